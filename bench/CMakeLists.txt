@@ -1,0 +1,8 @@
+# Google Benchmark targets: built in CI, run by hand (see README "Benchmarks").
+find_package(benchmark REQUIRED)
+file(GLOB _bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(src ${_bench_srcs})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE tasc::synth tasc::robot benchmark::benchmark benchmark::benchmark_main)
+endforeach()

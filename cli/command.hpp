@@ -1,0 +1,24 @@
+#pragma once
+// The subcommand table entry. Each cli/<name>.cpp defines one `add_<name>_command`, which adds its
+// options to the subcommand it is given and sets the callback that runs it. Callbacks throw
+// tasc::Error (UsageError, InputError, OutputError) for main() to turn into an exit code.
+#include <CLI/CLI.hpp>
+#include <string>
+
+namespace tasc::cli {
+
+struct CommandSpec {
+  const char* name;
+  const char* summary;
+  void (*add)(CLI::App& sub);
+};
+
+// Subcommands (one line each in main.cpp's table).
+void add_fk_command(CLI::App& sub);
+void add_ik_command(CLI::App& sub);
+void add_kinematics_demo_command(CLI::App& sub);
+
+// Writes data to stdout (the only thing that goes there) and flushes.
+void print_data(const std::string& text);
+
+}  // namespace tasc::cli

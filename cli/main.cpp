@@ -1,0 +1,78 @@
+// tasc: one binary, subcommands dispatched from the table below.
+// stdout carries data only; logs and errors go to stderr. Exit codes: see README ("Exit codes").
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <iostream>
+
+#include "cli/command.hpp"
+#include "tasc/core/error.hpp"
+#include "tasc/core/logging.hpp"
+#include "tasc/core/version.hpp"
+
+namespace tasc::cli {
+
+void print_data(const std::string& text) {
+  std::fwrite(text.data(), 1, text.size(), stdout);
+  std::fflush(stdout);
+}
+
+namespace {
+
+const CommandSpec kCommands[] = {
+    {"fk", "Forward kinematics of the FR3: TCP pose of a joint configuration, as JSON",
+     &add_fk_command},
+    {"ik", "Inverse kinematics of the FR3 (joint limits respected): joint configuration for a TCP "
+           "pose, as JSON",
+     &add_ik_command},
+    {"kinematics-demo",
+     "Drive the FR3 TCP along a square with differential IK and write a per-step CSV",
+     &add_kinematics_demo_command},
+};
+
+int run(int argc, char** argv) {
+  CLI::App app{"tasc: Task-Aware Shared Control (TASC) offline toolkit for the Franka Research 3"};
+  app.set_version_flag("--version", std::string("tasc ") + version() + " (git " + git_revision() + ")");
+  std::string log_level = "info";
+  app.add_option("--log-level", log_level, "stderr log level: trace, debug, info, warn, error, off")
+      ->capture_default_str();
+  app.require_subcommand(1);
+  app.parse_complete_callback([&] { configure_logging(log_level); });
+  for (const CommandSpec& spec : kCommands) spec.add(*app.add_subcommand(spec.name, spec.summary));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "tasc: usage error: " << e.what() << "\n"
+              << "Run 'tasc --help' or 'tasc <command> --help'.\n";
+    return static_cast<int>(ExitCode::kUsage);
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace tasc::cli
+
+int main(int argc, char** argv) {
+  try {
+    return tasc::cli::run(argc, argv);
+  } catch (const tasc::UsageError& e) {
+    std::cerr << "tasc: usage error: " << e.what() << "\n";
+    return static_cast<int>(e.exit_code());
+  } catch (const tasc::InputError& e) {
+    std::cerr << "tasc: bad input: " << e.what() << "\n";
+    return static_cast<int>(e.exit_code());
+  } catch (const tasc::Error& e) {
+    std::cerr << "tasc: error: " << e.what() << "\n";
+    return static_cast<int>(e.exit_code());
+  } catch (const std::exception& e) {
+    std::cerr << "tasc: internal error: " << e.what() << "\n";
+    return static_cast<int>(tasc::ExitCode::kFailure);
+  }
+}

@@ -1,0 +1,6 @@
+# Modules, in dependency order (each depends only on the ones above it).
+add_subdirectory(tasc/core)
+add_subdirectory(tasc/geometry)
+add_subdirectory(tasc/robot)
+add_subdirectory(tasc/scene)
+add_subdirectory(tasc/synth)

@@ -1,0 +1,1 @@
+tasc_module(NAME geometry DEPS tasc::core)

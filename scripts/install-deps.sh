@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages tasc needs, only those missing (idempotent). Nothing is
+# downloaded from anywhere but Debian's archive. Run as root (or with sudo available).
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake ninja-build git ccache pkg-config
+  libeigen3-dev          # linear algebra, rotations, everything geometric
+  libceres-dev           # bounded full-pose IK, robust alignment solve
+  libcli11-dev           # command-line parsing, subcommand dispatch
+  nlohmann-json3-dev     # JSON formats (scene.json, graph.json, tool outputs)
+  libspdlog-dev          # logging to stderr
+  libopencv-dev          # PNG I/O for RGB/depth/masks, overlay drawing
+  libcgal-dev            # AABB-tree ray casting for the synthetic renderer, oriented boxes
+  libpcl-dev             # point-cloud processing: RANSAC plane, clustering, PLY
+  libcpp-httplib-dev     # HTTP client for live OpenAI-compatible VLM servers (and the test server)
+  libgtest-dev libgmock-dev  # unit and end-to-end tests
+  libbenchmark-dev       # micro-benchmarks under bench/
+  gnuplot-nox            # plots (optional at run time)
+  graphviz               # graph.dot -> PNG (optional at run time)
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then
+  if command -v sudo >/dev/null 2>&1; then SUDO="sudo"; else
+    echo "install-deps: missing packages (${missing[*]}); run as root or install sudo" >&2
+    exit 1
+  fi
+fi
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+echo "install-deps: done"

@@ -1,0 +1,1 @@
+tasc_test(NAME core DEPS tasc::core)

@@ -1,0 +1,1 @@
+tasc_test(NAME geometry DEPS tasc::geometry)

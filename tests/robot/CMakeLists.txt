@@ -1,0 +1,1 @@
+tasc_test(NAME robot DEPS tasc::robot)

@@ -1,0 +1,1 @@
+tasc_test(NAME scene DEPS tasc::scene)

@@ -1,0 +1,1 @@
+tasc_test(NAME synth DEPS tasc::synth)

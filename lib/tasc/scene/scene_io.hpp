@@ -1,0 +1,67 @@
+#pragma once
+// Scene folder I/O (format in docs/formats.md and the header comment of scene.hpp), plus readers
+// for two common camera conventions so that a real capture loads without conversion.
+//
+// Every reader validates everything it reads and throws InputError(file, field, expected) on the
+// first problem: missing/unreadable/truncated PNG, wrong bit depth or channel count, size
+// mismatches between images and the camera, bad intrinsics, non-rigid poses, unknown names or
+// ids, NaN/Inf anywhere, image sizes beyond the limits below (checked from the PNG header BEFORE
+// decoding, so a hostile header cannot make us allocate gigabytes).
+#include <filesystem>
+#include <string>
+
+#include "tasc/scene/scene.hpp"
+
+namespace tasc {
+
+// Documented limits (docs/formats.md, "Limits").
+inline constexpr int kMaxImageSidePx = 8192;       // width and height each <= this
+inline constexpr std::size_t kMaxSceneJsonBytes = 64u << 20;  // scene.json larger than this is refused
+
+// Loads and validates a scene folder. `Scene::folder` = folder, `Scene::id` = scene.json "id" or
+// the folder name. Masks come from masks/<object>.png or from labels.png + the "labels" table
+// (never both); they are returned sorted by object name. Throws InputError naming the file
+// (full path) and the field (JSON pointer such as "/camera/K", or "image" / "bit depth" for PNGs).
+Scene load_scene(const std::filesystem::path& folder);
+
+struct WriteSceneOptions {
+  bool overwrite = false;     // replace an existing non-empty folder (else OutputError)
+  bool write_labels = false;  // masks as one 16-bit labels.png (ids from ObjectTruth::label_id
+                              // when set, else 1..n) instead of masks/<object>.png
+};
+
+// Writes the whole folder (scene.json, rgb.png, depth.png, masks) so that load_scene(folder)
+// returns a Scene equal to `scene` (except Scene::folder, which becomes `folder`). The folder is
+// built in a temporary sibling and renamed into place at the end: on any failure nothing is left
+// under `folder`. Throws InputError when `scene` itself is inconsistent (the same checks as
+// load_scene; source "<scene>"), OutputError when the folder exists and is non-empty without
+// options.overwrite, or when writing fails.
+void write_scene(const Scene& scene, const std::filesystem::path& folder,
+                 const WriteSceneOptions& options = {});
+
+// Exact equality of everything load/write round-trips (images, camera, truth, masks, generator,
+// id); `folder` is ignored. Poses compare matrix entries exactly.
+bool scenes_equal(const Scene& a, const Scene& b);
+
+// ---- Camera readers --------------------------------------------------------------------------
+
+// BOP scene_camera.json: {"<image id>": {"cam_K": [9 numbers, row-major], "depth_scale": mm per
+// depth unit, optional "cam_R_w2c" [9], "cam_t_w2c" [3, mm]}, ...}. `image_id` picks the entry
+// ("" = the lowest numeric id). width/height come from the caller (BOP keeps them elsewhere).
+// Converts to CameraModel: depth_scale = 1000 / bop_depth_scale (units per metre),
+// world_from_cam = inverse of (R_w2c, t_w2c / 1000) when present.
+CameraModel read_bop_camera(const std::filesystem::path& scene_camera_json, int width_px,
+                            int height_px, const std::string& image_id = "");
+
+// Plain intrinsics JSON: "fx", "fy", "cx"/"cy" (or "x_offset"/"y_offset"), "width"/"height" (or
+// "img_width"/"img_height"); optional "depth_scale" (units per metre, default 1000 = mm) or
+// "depth_unit_m" (metres per unit); optional "world_from_cam" 4x4.
+CameraModel read_plain_intrinsics(const std::filesystem::path& intrinsics_json);
+
+// A real capture: 8-bit RGB PNG (3 channels; BGR on disk as OpenCV writes it, RGB in memory),
+// 16-bit depth PNG, plain intrinsics JSON. Same validation as load_scene; no ground truth.
+// Scene::id = the RGB file stem, Scene::folder = the RGB file's folder.
+Scene load_capture(const std::filesystem::path& rgb_png, const std::filesystem::path& depth_png,
+                   const std::filesystem::path& intrinsics_json);
+
+}  // namespace tasc

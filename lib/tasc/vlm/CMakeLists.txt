@@ -1,0 +1,1 @@
+tasc_module(NAME vlm DEPS tasc::scene)

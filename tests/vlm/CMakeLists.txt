@@ -1,0 +1,1 @@
+tasc_test(NAME vlm DEPS tasc::vlm)

@@ -1,0 +1,1 @@
+tasc_test(NAME assist DEPS tasc::assist)

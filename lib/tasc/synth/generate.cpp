@@ -1,0 +1,315 @@
+#include "tasc/synth/generate.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <map>
+#include <set>
+
+#include "tasc/core/error.hpp"
+#include "tasc/core/json_io.hpp"
+#include "tasc/core/version.hpp"
+
+namespace tasc {
+
+const std::vector<RelationRule>& relation_rules() {
+  // The TASC authors' simulation graph, plus "lying flat" ([[2,2,1]]: the actor's up axis along
+  // the target's up axis) for the place relations they left without a constraint, plus relations
+  // for the distractors (docs/synth.md).
+  static const std::vector<RelationRule> rules = {
+      {"hammer", "hit", "peg_block", {{1, 2, -1}}},
+      {"hammer", "place", "plate", {{2, 2, 1}}},
+      {"banana", "place", "plate", {{2, 2, 1}}},
+      {"marker", "insert", "mug", {{0, 2, 1}}},
+      {"mug", "place", "plate", {{2, 2, 1}}},
+      {"can", "place", "bowl", {{2, 2, 1}}},
+      {"box", "place", "scale", {{2, 2, 1}}},
+      {"banana", "place", "scale", {{2, 2, 1}}},
+      {"bottle", "pour", "cup", {{2, 2, -1}}},
+      {"tube", "insert", "cup", {{0, 2, 1}}},
+  };
+  return rules;
+}
+
+const std::vector<SynthTask>& synth_tasks() {
+  static const std::vector<SynthTask> tasks = {
+      {"banana-plate", "banana", "plate"},
+      {"marker-mug", "marker", "mug"},
+      {"hammer-peg", "hammer", "peg_block"},
+  };
+  return tasks;
+}
+
+namespace {
+
+const std::vector<std::string> kTaskObjects = {"plate", "peg_block", "banana", "hammer", "mug", "marker"};
+
+std::string join(const std::vector<std::string>& v, const char* sep) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : sep) + x;
+  return s;
+}
+
+// Objects (categories) of the scene, and the rule index that must be the required relation
+// (-1: pick one of the present relations).
+struct Selection {
+  std::vector<std::string> categories;
+  int required_rule = -1;
+};
+
+Selection select_objects(const SynthOptions& o, Rng rng) {
+  const int modes = (o.task.empty() ? 0 : 1) + (o.objects.empty() ? 0 : 1) + (o.n_objects != 0 ? 1 : 0);
+  if (modes != 1)
+    throw UsageError("--task/--objects/--n-objects", "give exactly one of them");
+  Selection sel;
+  const auto& rules = relation_rules();
+  if (!o.task.empty()) {
+    const auto& tasks = synth_tasks();
+    const auto it = std::find_if(tasks.begin(), tasks.end(), [&](const SynthTask& t) { return t.name == o.task; });
+    if (it == tasks.end()) {
+      std::vector<std::string> names;
+      for (const auto& t : tasks) names.push_back(t.name);
+      throw UsageError("--task", "expected one of " + join(names, ", ") + ", got '" + o.task + "'");
+    }
+    sel.categories = kTaskObjects;
+    for (std::size_t r = 0; r < rules.size(); ++r)
+      if (rules[r].actor == it->actor && rules[r].target == it->target) sel.required_rule = static_cast<int>(r);
+    return sel;
+  }
+  if (!o.objects.empty()) {
+    for (const auto& c : o.objects)
+      if (!is_object_category(c))
+        throw UsageError("--objects", "unknown category '" + c + "' (known: " + join(object_categories(), ", ") + ")");
+    sel.categories = o.objects;
+    return sel;
+  }
+  const int total = static_cast<int>(object_categories().size());
+  if (o.n_objects < 2 || o.n_objects > total)
+    throw UsageError("--n-objects", "expected a count in [2, " + std::to_string(total) + "], got " +
+                                        std::to_string(o.n_objects));
+  // One related pair first, then distinct other categories (a seeded Fisher-Yates shuffle).
+  const int r = static_cast<int>(rng.uniform_int(0, static_cast<std::int64_t>(rules.size()) - 1));
+  sel.required_rule = r;
+  std::set<std::string> chosen = {rules[r].actor, rules[r].target};
+  std::vector<std::string> rest;
+  for (const auto& c : object_categories())
+    if (!chosen.count(c)) rest.push_back(c);
+  for (std::size_t i = rest.size(); i > 1; --i)
+    std::swap(rest[i - 1], rest[static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(i) - 1))]);
+  for (int i = 0; i < o.n_objects - 2; ++i) chosen.insert(rest[i]);
+  for (const auto& c : object_categories())  // library order, so the list reads the same always
+    if (chosen.count(c)) sel.categories.push_back(c);
+  return sel;
+}
+
+}  // namespace
+
+std::string synth_arguments(const SynthOptions& o) {
+  std::string s = "--seed " + std::to_string(o.seed);
+  if (!o.task.empty()) s += " --task " + o.task;
+  if (!o.objects.empty()) s += " --objects " + join(o.objects, ",");
+  if (o.n_objects != 0) s += " --n-objects " + std::to_string(o.n_objects);
+  s += " --camera " + o.camera.view + " --width " + std::to_string(o.camera.width_px) + " --height " +
+       std::to_string(o.camera.height_px);
+  if (!o.noise.enabled) s += " --no-noise";
+  return s;
+}
+
+GeneratedScene generate_synthetic_scene(const SynthOptions& options, const std::string& scene_id) {
+  const Rng root(options.seed);
+  const Selection sel = select_objects(options, root.fork(1));
+  const CameraModel camera = make_synth_camera(options.camera);
+
+  // Instances and names ("can" or, when repeated, "can_1", "can_2").
+  std::map<std::string, int> count, seen;
+  for (const auto& c : sel.categories) ++count[c];
+  GeneratedScene out;
+  std::vector<ObjectInstance> instances;
+  for (std::size_t i = 0; i < sel.categories.size(); ++i) {
+    const std::string& c = sel.categories[i];
+    Rng shape_rng = root.fork(100 + i);
+    instances.push_back(make_object(c, shape_rng));
+    SceneObject so;
+    so.name = count[c] > 1 ? c + "_" + std::to_string(++seen[c]) : c;
+    out.objects.push_back(so);
+  }
+  Rng place_rng = root.fork(2);
+  const std::vector<Pose> poses = place_objects(instances, options.placement, place_rng);
+  for (std::size_t i = 0; i < instances.size(); ++i) {
+    out.objects[i].object = std::move(instances[i]);
+    out.objects[i].world_from_object = poses[i];
+  }
+
+  RenderOptions render_options;
+  render_options.threads = options.threads;
+  render_options.table_height_m = options.placement.table_height_m;
+  RenderedView view = render_view(out.objects, camera, render_options);
+  apply_depth_noise(view.depth_m, camera.width_px, camera.height_px, options.noise, root.fork(3).next_u64(),
+                    options.threads);
+
+  Scene& scene = out.scene;
+  scene.id = scene_id;
+  scene.camera = camera;
+  scene.rgb = std::move(view.rgb);
+  scene.depth = quantize_depth(view.depth_m, camera.width_px, camera.height_px, camera.depth_scale,
+                               options.noise.max_range_m);
+
+  SceneTruth truth;
+  truth.table_height_m = options.placement.table_height_m;
+  truth.task = options.task;
+  for (std::size_t i = 0; i < out.objects.size(); ++i) {
+    const SceneObject& so = out.objects[i];
+    ObjectTruth t;
+    t.name = so.name;
+    t.category = so.object.category;
+    t.world_from_object = so.world_from_object;
+    t.size_m = so.object.size_m;
+    t.shape_params = so.object.shape_params;
+    t.label_id = static_cast<int>(i) + 1;
+    truth.objects.push_back(t);
+  }
+  // One relation per present (actor, target) instance pair of each rule, in rule order.
+  const auto& rules = relation_rules();
+  std::vector<int> rule_of_relation;
+  for (std::size_t r = 0; r < rules.size(); ++r)
+    for (const auto& a : out.objects)
+      for (const auto& b : out.objects)
+        if (a.object.category == rules[r].actor && b.object.category == rules[r].target) {
+          truth.relations.push_back({a.name, rules[r].action, b.name, rules[r].constraints});
+          rule_of_relation.push_back(static_cast<int>(r));
+        }
+  // Roles from the relations actually present in this scene.
+  for (ObjectTruth& t : truth.objects) {
+    bool acts = false, receives = false;
+    for (const auto& rel : truth.relations) {
+      acts = acts || rel.actor == t.name;
+      receives = receives || rel.target == t.name;
+    }
+    t.role = acts && receives ? "both" : acts ? "actor" : receives ? "target" : "distractor";
+  }
+  if (sel.required_rule >= 0) {
+    for (std::size_t k = 0; k < truth.relations.size(); ++k)
+      if (rule_of_relation[k] == sel.required_rule) {
+        truth.required.push_back(k);
+        break;
+      }
+  } else if (!truth.relations.empty()) {
+    Rng pick = root.fork(4);
+    truth.required.push_back(
+        static_cast<std::size_t>(pick.uniform_int(0, static_cast<std::int64_t>(truth.relations.size()) - 1)));
+  } else {
+    spdlog::warn("synth: scene '{}' has no related pair of objects, so no required relation", scene_id);
+  }
+  scene.truth = truth;
+
+  // Masks from the label image, sorted by object name (the Scene contract).
+  for (std::size_t i = 0; i < out.objects.size(); ++i) {
+    ObjectMask m;
+    m.object = out.objects[i].name;
+    m.width_px = camera.width_px;
+    m.height_px = camera.height_px;
+    m.mask.resize(view.labels.size());
+    for (std::size_t p = 0; p < view.labels.size(); ++p) m.mask[p] = view.labels[p] == i + 1 ? 1 : 0;
+    scene.masks.push_back(std::move(m));
+  }
+  std::sort(scene.masks.begin(), scene.masks.end(),
+            [](const ObjectMask& a, const ObjectMask& b) { return a.object < b.object; });
+
+  scene.generator = {{"tool", "tasc synth"},
+                     {"version", version()},
+                     {"git_revision", git_revision()},
+                     {"seed", std::to_string(options.seed)},
+                     {"arguments", synth_arguments(options)}};
+  return out;
+}
+
+// ---- Manifests --------------------------------------------------------------------------------
+
+namespace {
+
+void apply_view_fields(const Json& j, SynthOptions& o, const std::string& src, const std::string& where) {
+  if (j.contains("camera")) o.camera.view = require_string(j, "camera", src, where);
+  auto int_field = [&](const char* key, int lo, int hi, int& dst) {
+    if (!j.contains(key)) return;
+    const Json& v = j.at(key);
+    if (!v.is_number_integer() || v.get<long long>() < lo || v.get<long long>() > hi)
+      throw InputError(src, where + "/" + key, "expected an integer in [" + std::to_string(lo) + ", " +
+                                                   std::to_string(hi) + "]");
+    dst = v.get<int>();
+  };
+  int_field("width", 8, 8192, o.camera.width_px);
+  int_field("height", 8, 8192, o.camera.height_px);
+  if (j.contains("noise")) {
+    if (!j.at("noise").is_boolean()) throw InputError(src, where + "/noise", "expected true or false");
+    o.noise.enabled = j.at("noise").get<bool>();
+  }
+  if (o.camera.view != "top" && o.camera.view != "oblique")
+    throw InputError(src, where + "/camera", "expected \"top\" or \"oblique\"");
+}
+
+}  // namespace
+
+SynthManifest read_synth_manifest(const std::filesystem::path& path) {
+  const std::string src = path.string();
+  const Json j = read_json_file(path);
+  if (!j.is_object()) throw InputError(src, "", "expected a JSON object");
+  SynthManifest m;
+  m.name = require_string(j, "name", src, "");
+  if (j.contains("description")) m.description = require_string(j, "description", src, "");
+  SynthOptions defaults;
+  if (j.contains("defaults")) {
+    if (!j.at("defaults").is_object()) throw InputError(src, "/defaults", "expected an object");
+    apply_view_fields(j.at("defaults"), defaults, src, "/defaults");
+  }
+  const Json& scenes = require(j, "scenes", src, "");
+  if (!scenes.is_array() || scenes.empty()) throw InputError(src, "/scenes", "expected a non-empty list");
+  std::set<std::string> ids;
+  for (std::size_t i = 0; i < scenes.size(); ++i) {
+    const std::string where = "/scenes/" + std::to_string(i);
+    const Json& s = scenes[i];
+    if (!s.is_object()) throw InputError(src, where, "expected an object");
+    ManifestScene ms;
+    ms.options = defaults;
+    ms.id = require_string(s, "id", src, where);
+    if (ms.id.empty() || ms.id.find_first_of("/\\") != std::string::npos || ms.id == "." || ms.id == "..")
+      throw InputError(src, where + "/id", "expected a plain folder name");
+    if (!ids.insert(ms.id).second) throw InputError(src, where + "/id", "duplicate id '" + ms.id + "'");
+    const Json& seed = require(s, "seed", src, where);
+    if (!seed.is_number_unsigned()) throw InputError(src, where + "/seed", "expected a non-negative integer");
+    ms.options.seed = seed.get<std::uint64_t>();
+    int modes = 0;
+    if (s.contains("task")) {
+      ms.options.task = require_string(s, "task", src, where);
+      ++modes;
+    }
+    if (s.contains("objects")) {
+      const Json& list = s.at("objects");
+      if (!list.is_array() || list.empty()) throw InputError(src, where + "/objects", "expected a list of categories");
+      for (const Json& c : list) {
+        if (!c.is_string() || !is_object_category(c.get<std::string>()))
+          throw InputError(src, where + "/objects", "expected category names (" + join(object_categories(), ", ") + ")");
+        ms.options.objects.push_back(c.get<std::string>());
+      }
+      ++modes;
+    }
+    if (s.contains("n_objects")) {
+      const Json& n = s.at("n_objects");
+      const long long total = static_cast<long long>(object_categories().size());
+      if (!n.is_number_integer() || n.get<long long>() < 2 || n.get<long long>() > total)
+        throw InputError(src, where + "/n_objects", "expected an integer in [2, " + std::to_string(total) + "]");
+      ms.options.n_objects = n.get<int>();
+      ++modes;
+    }
+    if (modes != 1) throw InputError(src, where, "expected exactly one of \"task\", \"objects\", \"n_objects\"");
+    if (!ms.options.task.empty()) {
+      const auto& tasks = synth_tasks();
+      if (std::none_of(tasks.begin(), tasks.end(), [&](const SynthTask& t) { return t.name == ms.options.task; }))
+        throw InputError(src, where + "/task", "expected banana-plate, marker-mug or hammer-peg");
+    }
+    apply_view_fields(s, ms.options, src, where);
+    m.scenes.push_back(ms);
+  }
+  return m;
+}
+
+}  // namespace tasc

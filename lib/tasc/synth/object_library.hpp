@@ -1,0 +1,80 @@
+#pragma once
+// The synthetic object library: parametric triangle meshes built by our code, one per category,
+// with canonical axes, graspable regions, a nominal task role and a colour (docs/synth.md).
+//
+// Object frame (TASC convention): origin at the centre of the mesh's axis-aligned bounding box in
+// that frame, axis 2 up (the object rests on the table with axis 2 = world z), axis 0 the longest
+// in-plane direction, axis 1 = axis 2 x axis 0 (right-handed). Units: metres.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "tasc/core/rng.hpp"
+#include "tasc/geometry/pose.hpp"
+
+namespace tasc {
+
+// Franka Hand: the two fingers open to at most 0.08 m in total.
+inline constexpr double kFrankaHandMaxOpening_m = 0.08;
+
+struct TriangleMesh {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<Eigen::Vector3i> triangles;  // vertex indices, counter-clockwise seen from outside
+
+  void append(const TriangleMesh& other);
+  TriangleMesh transformed(const Pose& b_from_a) const;  // vertices mapped from frame a to b
+  Eigen::AlignedBox3d bounds() const;
+  double surface_area_m2() const;
+  // Signed volume (divergence theorem); positive for a closed, outward-oriented mesh.
+  double signed_volume_m3() const;
+};
+
+// A family of equivalent parallel-jaw grasps in the object frame. The grasp centre (midpoint
+// between the fingertips) may lie anywhere on the segment p0_object..p1_object; the hand moves
+// along `approach_object` (unit, the direction of motion toward the object) and its jaws close
+// along `closing_object` (unit, orthogonal to the approach); the object is `width_m` thick between
+// the jaws there (< kFrankaHandMaxOpening_m). When `symmetric_about_axis2` is set, the object is a
+// solid of revolution about its axis 2 and every rotation of the region about that axis (through
+// the origin) is an equally valid grasp.
+struct GraspRegion {
+  std::string name;
+  Eigen::Vector3d p0_object = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p1_object = Eigen::Vector3d::Zero();
+  Eigen::Vector3d approach_object = -Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d closing_object = Eigen::Vector3d::UnitY();
+  double width_m = 0.0;
+  bool symmetric_about_axis2 = false;
+};
+
+// `count` grasp frames object_from_grasp evenly along the region's segment (count >= 1; one
+// frame at the midpoint when count == 1). Grasp frame: Franka Hand convention, z = approach,
+// y = closing direction, x = y cross z, origin at the grasp centre.
+std::vector<Pose> sample_grasp_frames(const GraspRegion& region, int count);
+
+struct ObjectInstance {
+  std::string category;
+  std::string role;                           // nominal task role: actor, target, both, distractor
+  std::array<std::uint8_t, 3> colour_rgb{};   // category colour, sRGB
+  TriangleMesh mesh;                          // in the object frame
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();  // bounding-box extents along axes 0,1,2
+  std::map<std::string, double> shape_params;        // parametric values, metres
+  std::vector<GraspRegion> grasps;
+};
+
+// The categories, in a fixed order: the paper's simulation set first (plate, peg_block, banana,
+// hammer, mug, marker), then the distractors (box, can, bottle, bowl, cup, scale, tube).
+const std::vector<std::string>& object_categories();
+bool is_object_category(const std::string& category);
+
+// Builds one instance of `category`. Sizes are realistic nominal values scaled per parameter by
+// seeded factors (about +-8 %); `rng` supplies them (the same rng state gives the same object).
+// Throws InputError("object library", "category", ...) for an unknown category.
+ObjectInstance make_object(const std::string& category, Rng& rng);
+// The nominal instance (no variation), for documentation and tests.
+ObjectInstance make_nominal_object(const std::string& category);
+
+}  // namespace tasc

@@ -1,0 +1,155 @@
+// The only translation unit that includes CGAL's AABB tree for rendering (it compiles slowly).
+#include "tasc/synth/render.hpp"
+
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Simple_cartesian.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "tasc/core/error.hpp"
+#include "tasc/core/parallel.hpp"
+
+namespace tasc {
+
+namespace {
+
+using Kernel = CGAL::Simple_cartesian<double>;
+using Triangle3 = Kernel::Triangle_3;
+using TriangleIterator = std::vector<Triangle3>::const_iterator;
+using Primitive = CGAL::AABB_triangle_primitive<Kernel, TriangleIterator>;
+using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+
+Kernel::Point_3 cgal_point(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
+Kernel::Vector_3 cgal_vector(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+// Light from above, slightly to the robot's left and from the front (unit, toward the light).
+const Eigen::Vector3d kToLight = Eigen::Vector3d(0.35, 0.3, 1.0).normalized();
+constexpr double kAmbient = 0.38, kDiffuse = 0.62;
+
+// Deterministic hash of an integer lattice cell -> [0, 1).
+double cell_noise(long i, long j) {
+  std::uint64_t h = static_cast<std::uint64_t>(i) * 0x9E3779B97F4A7C15ULL ^
+                    (static_cast<std::uint64_t>(j) + 0x632BE59BD9B4E019ULL) * 0xC2B2AE3D27D4EB4FULL;
+  h ^= h >> 31;
+  h *= 0xBF58476D1CE4E5B9ULL;
+  h ^= h >> 29;
+  return static_cast<double>(h >> 11) * 0x1.0p-53;
+}
+
+// Light wood: planks 0.15 m wide along x, grain stripes with a slow wobble, per-plank tint.
+Eigen::Vector3d table_albedo(double x, double y) {
+  const long plank = static_cast<long>(std::floor(y / 0.15));
+  const double tint = 0.92 + 0.12 * cell_noise(plank, 7);
+  const double grain = 0.5 + 0.5 * std::sin(2.0 * 3.14159265358979 * (y / 0.012 + 0.8 * std::sin(x / 0.21 + plank)));
+  const double speck = cell_noise(static_cast<long>(std::floor(x / 0.004)), static_cast<long>(std::floor(y / 0.004)));
+  const double gap = std::abs(y - 0.15 * std::round(y / 0.15)) < 0.0015 ? 0.7 : 1.0;
+  const double k = tint * gap * (0.9 + 0.07 * grain + 0.03 * speck);
+  return k * Eigen::Vector3d(205, 178, 138);
+}
+
+}  // namespace
+
+RenderedView render_view(const std::vector<SceneObject>& objects, const CameraModel& camera,
+                         const RenderOptions& options) {
+  if (!camera.world_from_cam)
+    throw InputError("<camera>", "world_from_cam", "the renderer needs the camera pose");
+  if (camera.width_px <= 0 || camera.height_px <= 0)
+    throw InputError("<camera>", "size", "expected a positive image size");
+  const int W = camera.width_px, H = camera.height_px;
+
+  std::vector<Triangle3> triangles;
+  std::vector<int> owner;  // object index of each triangle
+  std::vector<Eigen::Vector3d> normals;
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    const TriangleMesh mesh = objects[i].object.mesh.transformed(objects[i].world_from_object);
+    for (const Eigen::Vector3i& t : mesh.triangles) {
+      const Eigen::Vector3d &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
+      const Eigen::Vector3d n = (b - a).cross(c - a);
+      if (n.norm() <= 1e-14) continue;  // degenerate: no surface to hit
+      triangles.emplace_back(cgal_point(a), cgal_point(b), cgal_point(c));
+      owner.push_back(static_cast<int>(i));
+      normals.push_back(n.normalized());
+    }
+  }
+  Tree tree(triangles.begin(), triangles.end());
+  tree.build();  // explicit: the tree is built lazily otherwise, which would race between threads
+
+  const Pose& world_from_cam = *camera.world_from_cam;
+  const Eigen::Vector3d origin = world_from_cam.translation();
+  const double fx = camera.K(0, 0), fy = camera.K(1, 1), cx = camera.K(0, 2), cy = camera.K(1, 2);
+  const double table_z = options.table_height_m, floor_z = table_z - options.floor_below_table_m;
+
+  RenderedView view;
+  view.rgb.width_px = W;
+  view.rgb.height_px = H;
+  view.rgb.rgb.assign(static_cast<std::size_t>(W) * H * 3, 0);
+  view.depth_m.assign(static_cast<std::size_t>(W) * H, 0.0);
+  view.labels.assign(static_cast<std::size_t>(W) * H, 0);
+
+  auto in_shadow = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& n) {
+    if (triangles.empty()) return false;
+    const Kernel::Ray_3 ray(cgal_point(p + 1e-5 * n), cgal_vector(kToLight));
+    return tree.do_intersect(ray);
+  };
+
+  parallel_for(static_cast<std::size_t>(H), options.threads, [&](std::size_t row) {
+    const int v = static_cast<int>(row);
+    for (int u = 0; u < W; ++u) {
+      const Eigen::Vector3d d_cam((u - cx) / fx, (v - cy) / fy, 1.0);  // z = 1: ray parameter = depth
+      const Eigen::Vector3d d_world = world_from_cam.linear() * d_cam;
+      double best_t = std::numeric_limits<double>::infinity();
+      Eigen::Vector3d albedo(92, 96, 104), normal = Eigen::Vector3d::UnitZ();  // background wall
+      int label = 0;
+      bool hit = false;
+      if (!triangles.empty()) {
+        const Kernel::Ray_3 ray(cgal_point(origin), cgal_vector(d_world));
+        const auto found = tree.first_intersection(ray);
+        if (found) {
+          if (const Kernel::Point_3* p = boost::get<Kernel::Point_3>(&found->first)) {
+            const Eigen::Vector3d p_world(p->x(), p->y(), p->z());
+            const std::size_t tri = static_cast<std::size_t>(found->second - triangles.begin());
+            best_t = (p_world - origin).dot(d_world) / d_world.squaredNorm();
+            const auto& c = objects[owner[tri]].object.colour_rgb;
+            albedo = Eigen::Vector3d(c[0], c[1], c[2]);
+            normal = normals[tri];
+            label = owner[tri] + 1;
+            hit = true;
+          }
+        }
+      }
+      if (d_world.z() < 0.0) {  // table top, else the floor
+        const double t_table = (table_z - origin.z()) / d_world.z();
+        const Eigen::Vector3d p = origin + t_table * d_world;
+        const bool on_table = t_table > 0.0 && p.x() >= options.table_x_min_m && p.x() <= options.table_x_max_m &&
+                              p.y() >= options.table_y_min_m && p.y() <= options.table_y_max_m;
+        const double t_plane = on_table ? t_table : (floor_z - origin.z()) / d_world.z();
+        if (t_plane > 0.0 && t_plane < best_t) {
+          best_t = t_plane;
+          const Eigen::Vector3d q = origin + t_plane * d_world;
+          albedo = on_table ? table_albedo(q.x(), q.y()) : Eigen::Vector3d(70, 70, 74);
+          normal = Eigen::Vector3d::UnitZ();
+          label = 0;
+          hit = true;
+        }
+      }
+      const std::size_t pix = static_cast<std::size_t>(v) * W + u;
+      double shade = 0.85;  // unlit background
+      if (hit) {
+        if (normal.dot(d_world) > 0.0) normal = -normal;  // face the camera
+        const Eigen::Vector3d p = origin + best_t * d_world;
+        const double lambert = std::max(0.0, normal.dot(kToLight));
+        shade = kAmbient + (lambert > 0.0 && !in_shadow(p, normal) ? kDiffuse * lambert : 0.0);
+        view.depth_m[pix] = best_t;
+        view.labels[pix] = static_cast<std::uint16_t>(label);
+      }
+      for (int k = 0; k < 3; ++k)
+        view.rgb.rgb[pix * 3 + k] = static_cast<std::uint8_t>(std::clamp(std::lround(albedo[k] * shade), 0L, 255L));
+    }
+  });
+  return view;
+}
+
+}  // namespace tasc

@@ -1,0 +1,1 @@
+tasc_module(NAME inference DEPS tasc::geometry)

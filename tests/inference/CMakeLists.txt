@@ -1,0 +1,1 @@
+tasc_test(NAME inference DEPS tasc::inference)

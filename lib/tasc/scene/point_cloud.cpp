@@ -1,0 +1,126 @@
+#include "tasc/scene/point_cloud.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "tasc/core/error.hpp"
+
+namespace tasc {
+
+namespace {
+
+constexpr const char* kSource = "<depth>";
+
+void check_options(const DepthToCloudOptions& o) {
+  if (!std::isfinite(o.min_depth_m) || !std::isfinite(o.max_depth_m) || o.min_depth_m < 0.0 ||
+      o.min_depth_m > o.max_depth_m) {
+    throw InputError(kSource, "depth range", "expected 0 <= min_depth_m <= max_depth_m, finite");
+  }
+}
+
+bool valid_depth(std::uint16_t raw, double z, const DepthToCloudOptions& o) {
+  return raw != 0 && std::isfinite(z) && z >= o.min_depth_m && z <= o.max_depth_m;
+}
+
+}  // namespace
+
+Eigen::Vector3d back_project(const CameraModel& c, double u, double v, double z) {
+  const double fx = c.K(0, 0), fy = c.K(1, 1), s = c.K(0, 1), cx = c.K(0, 2), cy = c.K(1, 2);
+  const double yn = (v - cy) / fy;
+  const double xn = (u - cx - s * yn) / fx;
+  return Eigen::Vector3d(xn * z, yn * z, z);
+}
+
+Eigen::Vector2d project_to_pixel(const CameraModel& c, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d h = c.K * p;
+  return Eigen::Vector2d(h.x() / h.z(), h.y() / h.z());
+}
+
+PointCloud depth_to_cloud(const DepthImage& depth, const CameraModel& camera, const RgbImage* rgb,
+                          const DepthToCloudOptions& options) {
+  check_options(options);
+  if (depth.width_px != camera.width_px || depth.height_px != camera.height_px ||
+      depth.raw.size() != static_cast<std::size_t>(std::max(0, depth.width_px)) *
+                              static_cast<std::size_t>(std::max(0, depth.height_px))) {
+    throw InputError(kSource, "image size", "depth image does not match the camera's " +
+                                                std::to_string(camera.width_px) + " x " +
+                                                std::to_string(camera.height_px));
+  }
+  if (!(depth.depth_scale > 0.0) || !std::isfinite(depth.depth_scale)) {
+    throw InputError(kSource, "depth_scale", "expected a positive number of units per metre");
+  }
+  const bool colour = options.with_rgb && rgb != nullptr && !rgb->rgb.empty();
+  if (colour && (rgb->width_px != depth.width_px || rgb->height_px != depth.height_px ||
+                 rgb->rgb.size() != 3 * depth.raw.size())) {
+    throw InputError("<rgb>", "image size", "RGB image does not match the depth image");
+  }
+  if (options.frame == CloudFrame::kWorld && !camera.world_from_cam) {
+    throw InputError(kSource, "camera/world_from_cam", "a world-frame cloud needs the camera pose");
+  }
+  const int w = depth.width_px, h = depth.height_px;
+  const std::size_t n_px = depth.raw.size();
+  std::size_t n = n_px;
+  if (!options.organized) {
+    n = 0;
+    for (std::size_t i = 0; i < n_px; ++i) n += valid_depth(depth.raw[i], depth.raw[i] / depth.depth_scale, options);
+  }
+  PointCloud cloud;
+  cloud.organized = options.organized;
+  cloud.width_px = w;
+  cloud.height_px = h;
+  cloud.frame = "cam";
+  cloud.points.resize(3, static_cast<Eigen::Index>(n));
+  cloud.pixel_index.resize(n);
+  if (colour) cloud.rgb.resize(3, static_cast<Eigen::Index>(n));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  Eigen::Index k = 0;
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * w + u;
+      const double z = depth.raw[i] / depth.depth_scale;
+      const bool ok = valid_depth(depth.raw[i], z, options);
+      if (!ok && !options.organized) continue;
+      cloud.points.col(k) = ok ? back_project(camera, u, v, z) : Eigen::Vector3d(nan, nan, nan);
+      cloud.pixel_index[static_cast<std::size_t>(k)] = static_cast<std::uint32_t>(i);
+      if (colour) {
+        for (int c = 0; c < 3; ++c) cloud.rgb(c, k) = rgb->rgb[3 * i + static_cast<std::size_t>(c)];
+      }
+      ++k;
+    }
+  }
+  if (options.frame == CloudFrame::kWorld) return transform_cloud(cloud, *camera.world_from_cam, "world");
+  return cloud;
+}
+
+PointCloud depth_to_cloud(const Scene& scene, const DepthToCloudOptions& options) {
+  try {
+    return depth_to_cloud(scene.depth, scene.camera, &scene.rgb, options);
+  } catch (const InputError& e) {
+    // Name the scene instead of the placeholder source.
+    const std::string src = scene.folder.empty() ? e.source() : scene.folder.string();
+    throw InputError(src, e.field(), e.problem());
+  }
+}
+
+PointCloud transform_cloud(const PointCloud& cloud, const Pose& b_from_a, const std::string& new_frame) {
+  PointCloud out = cloud;
+  // NaN columns stay NaN: R * NaN + t is NaN in every coordinate.
+  out.points = (b_from_a.linear() * cloud.points).colwise() + b_from_a.translation();
+  out.frame = new_frame;
+  return out;
+}
+
+DepthStats depth_stats(const DepthImage& depth, const DepthToCloudOptions& options) {
+  check_options(options);
+  DepthStats s;
+  for (std::uint16_t raw : depth.raw) {
+    const double z = raw / depth.depth_scale;
+    if (!valid_depth(raw, z, options)) continue;
+    if (s.valid_px == 0 || z < s.min_depth_m) s.min_depth_m = z;
+    if (s.valid_px == 0 || z > s.max_depth_m) s.max_depth_m = z;
+    ++s.valid_px;
+  }
+  return s;
+}
+
+}  // namespace tasc

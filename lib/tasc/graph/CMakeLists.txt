@@ -1,0 +1,1 @@
+tasc_module(NAME graph DEPS tasc::scene)

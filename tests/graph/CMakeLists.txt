@@ -1,0 +1,1 @@
+tasc_test(NAME graph DEPS tasc::graph)

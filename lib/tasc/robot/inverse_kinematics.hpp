@@ -17,7 +17,7 @@ struct InverseKinematicsOptions {
   double rotation_tolerance_rad = 1e-5;
   // Seeds, in order: the caller's seed (clamped into the limits), the home configuration, then
   // random in-limit configurations from Rng(random_seed). Stops at the first reachable one.
-  int max_seeds = 24;
+  int max_seeds = 64;
   std::uint64_t random_seed = 1;
   // Per-seed solver budget.
   int max_iterations = 100;

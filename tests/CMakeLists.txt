@@ -11,3 +11,4 @@ add_subdirectory(inference)
 add_subdirectory(vlm)
 add_subdirectory(assist)
 add_subdirectory(cli)
+target_link_libraries(test_cli PRIVATE tasc::robot)  # the robot CLI tests compare with the library

@@ -23,6 +23,16 @@ constexpr const char* kFormatTag = "tasc-scene/1";
 constexpr const char* kInMemory = "<scene>";  // source name for errors in a Scene given to write_scene
 constexpr double kRigidTol = 1e-6;
 
+// nlohmann reports some bad numbers (overflow, e.g. 1e999) as out_of_range instead of a parse
+// error, which read_json_file does not catch: turn every JSON library error into an InputError.
+Json read_json_checked(const fs::path& path) {
+  try {
+    return read_json_file(path);
+  } catch (const Json::exception& e) {
+    throw InputError(path.string(), "number", std::string("invalid JSON: ") + e.what());
+  }
+}
+
 // ---- JSON parsing helpers (every failure names the JSON pointer) ------------------------------
 
 void check_keys(const Json& obj, std::initializer_list<const char*> allowed, const std::string& src,
@@ -395,6 +405,38 @@ OrderedJson scene_json(const Scene& s, const std::string& id, const std::map<int
   return j;
 }
 
+// Pretty JSON with every list of plain values on one line, so that matrices read as rows.
+void dump_compact_lists(const OrderedJson& j, int indent, std::string& out) {
+  const auto scalar_list = [](const OrderedJson& a) {
+    return a.is_array() && std::all_of(a.begin(), a.end(), [](const OrderedJson& e) { return e.is_primitive(); });
+  };
+  const std::string pad(static_cast<std::size_t>(indent + 2), ' ');
+  if (j.is_object() && !j.empty()) {
+    out += "{\n";
+    std::size_t k = 0;
+    for (auto it = j.begin(); it != j.end(); ++it, ++k) {
+      out += pad + OrderedJson(it.key()).dump() + ": ";
+      dump_compact_lists(it.value(), indent + 2, out);
+      out += k + 1 < j.size() ? ",\n" : "\n";
+    }
+    out += std::string(static_cast<std::size_t>(indent), ' ') + "}";
+  } else if (j.is_array() && !j.empty() && !scalar_list(j)) {
+    out += "[\n";
+    for (std::size_t k = 0; k < j.size(); ++k) {
+      out += pad;
+      dump_compact_lists(j[k], indent + 2, out);
+      out += k + 1 < j.size() ? ",\n" : "\n";
+    }
+    out += std::string(static_cast<std::size_t>(indent), ' ') + "]";
+  } else if (j.is_array()) {
+    out += "[";
+    for (std::size_t k = 0; k < j.size(); ++k) out += (k ? ", " : "") + j[k].dump();
+    out += "]";
+  } else {
+    out += j.dump();
+  }
+}
+
 void validate_in_memory(const Scene& s) {
   const std::string src = kInMemory;
   check_camera(s.camera, src, "/camera");
@@ -466,7 +508,7 @@ Scene load_scene(const fs::path& folder) {
       fs::file_size(json_path, ec) > kMaxSceneJsonBytes) {
     throw InputError(src, "", "larger than " + std::to_string(kMaxSceneJsonBytes >> 20) + " MB");
   }
-  const Json j = read_json_file(json_path);
+  const Json j = read_json_checked(json_path);
   check_keys(j, {"format", "id", "camera", "ground_truth", "labels", "generator"}, src, "");
   if (j.contains("format") && require_string(j, "format", src, "") != kFormatTag) {
     throw InputError(src, "/format", std::string("expected \"") + kFormatTag + "\"");
@@ -615,7 +657,9 @@ void write_scene(const Scene& scene, const fs::path& folder, const WriteSceneOpt
   TempFolderGuard guard(tmp);
 
   const std::string id = scene.id.empty() ? folder_name_of(folder).string() : scene.id;
-  write_json_file(tmp / "scene.json", scene_json(scene, id, labels.empty() ? nullptr : &labels));
+  std::string text;
+  dump_compact_lists(scene_json(scene, id, labels.empty() ? nullptr : &labels), 0, text);
+  write_file_atomically(tmp / "scene.json", text + "\n");
   write_png_rgb(tmp / "rgb.png", scene.rgb);
   write_png_gray16(tmp / "depth.png", scene.depth.width_px, scene.depth.height_px, scene.depth.raw);
   if (!labels.empty()) {
@@ -702,7 +746,7 @@ bool scenes_equal(const Scene& a, const Scene& b) {
 
 CameraModel read_bop_camera(const fs::path& path, int width_px, int height_px, const std::string& image_id) {
   const std::string src = path.string();
-  const Json j = read_json_file(path);
+  const Json j = read_json_checked(path);
   if (!j.is_object() || j.empty()) throw InputError(src, "/", "expected an object of per-image entries");
   std::string key = image_id;
   if (key.empty()) {
@@ -744,7 +788,7 @@ CameraModel read_bop_camera(const fs::path& path, int width_px, int height_px, c
 
 CameraModel read_plain_intrinsics(const fs::path& path) {
   const std::string src = path.string();
-  const Json j = read_json_file(path);
+  const Json j = read_json_checked(path);
   if (!j.is_object()) throw InputError(src, "/", "expected an object");
   auto one_of = [&](const char* a, const char* b) -> double {
     if (j.contains(a) && j.contains(b)) throw InputError(src, std::string("/") + b, std::string("give only one of ") + a + " and " + b);

@@ -67,7 +67,6 @@ DifferentialIkStep differential_ik_step(const Fr3Model& model, const Vector7d& q
                                         const DifferentialIkOptions& options, Fr3Data& data) {
   const Jacobian6x7& J = compute_tcp_jacobian(model, q, data);
   DifferentialIkStep step;
-  step.manipulability = manipulability(J);
 
   // Bounds for this step: speed limits intersected with "q + qdot dt stays inside the range".
   const JointLimits& lim = model.limits;
@@ -104,19 +103,26 @@ DifferentialIkStep differential_ik_step(const Fr3Model& model, const Vector7d& q
         z(i) = 0.0;
       }
     }
-    const double w = pass == 0 ? step.manipulability : manipulability(Jw);
+    // One Cholesky of Jw Jw^T gives both the manipulability (product of the factor's diagonal)
+    // and, when no damping is needed, the solver; damping needs a second factorisation.
+    const Matrix6d JJt = Jw * Jw.transpose();
+    Eigen::LLT<Matrix6d> llt(JJt);
+    const double w = llt.info() == Eigen::Success ? llt.matrixLLT().diagonal().prod() : 0.0;
+    if (pass == 0) step.manipulability = w;
     double lambda2 = options.damping_min * options.damping_min;
     if (w < w0) {
       const double f = 1.0 - w / w0;
       lambda2 += options.damping_max * options.damping_max * f * f;
     }
     step.damping = std::sqrt(lambda2);
-    Matrix6d A = Jw * Jw.transpose();
-    A.diagonal().array() += lambda2;
-    const Eigen::LDLT<Matrix6d> ldlt(A);
+    if (lambda2 > 0.0) {
+      Matrix6d A = JJt;
+      A.diagonal().array() += lambda2;
+      llt.compute(A);
+    }
     // Damped pseudo-inverse J# = Jw^T A^-1; posture term projected with (I - J# Jw).
-    const Vector7d qdot_task = Jw.transpose() * ldlt.solve(v_remaining);
-    const Vector7d qdot_null = z - Jw.transpose() * ldlt.solve(Jw * z);
+    const Vector7d qdot_task = Jw.transpose() * llt.solve(v_remaining);
+    const Vector7d qdot_null = z - Jw.transpose() * llt.solve(Jw * z);
     qdot = qdot_task + qdot_null;
     for (int i = 0; i < kFr3Joints; ++i)
       if (locked(i)) qdot(i) = qdot_locked(i);

@@ -1,11 +1,10 @@
 #include "tasc/graph/graph.hpp"
 
 #include <algorithm>
-#include <cctype>
 #include <set>
 
 #include "tasc/core/error.hpp"
-#include "tasc/core/number_format.hpp"
+#include "tasc/core/text.hpp"
 #include "tasc/geometry/so3.hpp"
 
 namespace tasc {
@@ -115,20 +114,6 @@ double relation_reduction_ratio(std::size_t n, std::size_t k) {
   return 1.0 - static_cast<double>(k) / static_cast<double>(n * (n - 1));
 }
 
-std::string node_id_from_name(const std::string& name) {
-  std::string id;
-  bool gap = false;
-  for (char ch : name) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (std::isalnum(c)) {
-      if (gap && !id.empty()) id += '_';
-      gap = false;
-      id += static_cast<char>(std::tolower(c));
-    } else {
-      gap = true;
-    }
-  }
-  return id.empty() ? "object" : id;
-}
+std::string node_id_from_name(const std::string& name) { return identifier_from_name(name); }
 
 }  // namespace tasc

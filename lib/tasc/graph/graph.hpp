@@ -70,7 +70,7 @@ class InteractionGraph {
 // relations (all ordered pairs are possible relations). 1 for n < 2.
 double relation_reduction_ratio(std::size_t n_objects, std::size_t n_relations_kept);
 
-// An identifier from a free-form name: lower case, runs of other characters become '_'.
+// A node id from a free-form name (tasc::identifier_from_name): "Wood Block" -> "wood_block".
 std::string node_id_from_name(const std::string& name);
 
 }  // namespace tasc

@@ -1,0 +1,122 @@
+// The oracle answers from the scene's ground truth, so that the rest of the pipeline can be
+// scored without a model, and robustness studies can inject known errors. Its replies go through
+// the same parser as a model's (it writes the tagged text, then parses it).
+#include <algorithm>
+#include <mutex>
+#include <set>
+#include <sstream>
+
+#include "tasc/core/error.hpp"
+#include "tasc/core/rng.hpp"
+#include "tasc/vlm/providers_internal.hpp"
+
+namespace tasc {
+
+namespace {
+
+// FNV-1a: a stable hash, so each scene and pair draws its own errors whatever the order of calls.
+std::uint64_t stable_hash(const std::string& s) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+std::string relation_key(const RelationTruth& r) { return r.actor + "-" + r.action + "-" + r.target; }
+
+class OracleProvider final : public VlmProvider {
+ public:
+  explicit OracleProvider(const OracleErrors& e) : errors_(e) {}
+  std::string name() const override { return "oracle"; }
+  const OracleLog* oracle_log() const override { return &log_; }
+
+  VlmSceneReply query_scene(const SceneQuery& q) override {
+    const SceneTruth& truth = require_truth(q.truth, q.scene_id);
+    Rng rng = Rng(errors_.seed).fork(stable_hash("scene:" + q.scene_id));
+    std::ostringstream text;
+    text << "<output1>\n";
+    for (std::size_t i = 0; i < truth.objects.size(); ++i) text << i << "-" << truth.objects[i].name << "\n";
+    text << "</output1>\n<output2>\n";
+    auto index_of = [&](const std::string& name) {
+      for (std::size_t i = 0; i < truth.objects.size(); ++i)
+        if (truth.objects[i].name == name) return static_cast<int>(i);
+      throw InputError(q.scene_id, "ground_truth/relations", "relation names unknown object '" + name + "'");
+    };
+    std::set<std::pair<int, int>> related;
+    for (const auto& r : truth.relations) {
+      const int a = index_of(r.actor), t = index_of(r.target);
+      related.insert({a, t});
+      if (rng.bernoulli(errors_.drop_relation)) {
+        record(log_.dropped, relation_key(r));
+        continue;
+      }
+      text << a << "-" << r.action << "-" << t << "\n";
+    }
+    const int n = static_cast<int>(truth.objects.size());
+    if (n >= 2 && rng.bernoulli(errors_.spurious_relation)) {
+      std::vector<std::pair<int, int>> free_pairs;
+      for (int a = 0; a < n; ++a)
+        for (int t = 0; t < n; ++t)
+          if (a != t && !related.count({a, t})) free_pairs.push_back({a, t});
+      if (!free_pairs.empty()) {
+        const auto [a, t] = free_pairs[static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(free_pairs.size()) - 1))];
+        text << a << "-place-" << t << "\n";
+        record(log_.spurious, truth.objects[a].name + "-place-" + truth.objects[t].name);
+      }
+    }
+    text << "</output2>\n";
+    return parse_scene_reply(text.str(), "oracle reply for scene " + q.scene_id);
+  }
+
+  std::vector<AxisConstraint> query_constraints(const ConstraintQuery& q) override {
+    const SceneTruth& truth = require_truth(q.truth, q.scene_id);
+    const RelationTruth* rel = nullptr;
+    for (const auto& r : truth.relations)
+      if (r.actor == q.actor_name && r.target == q.target_name) rel = &r;
+    if (!rel) return {};  // a spurious relation: the oracle sees no constraint
+    Rng rng = Rng(errors_.seed).fork(stable_hash("pair:" + q.scene_id + "/" + q.actor_name + "/" + q.target_name));
+    std::vector<AxisConstraint> out = rel->constraints;
+    bool corrupted = false;
+    for (auto& c : out) {
+      if (rng.bernoulli(errors_.flip_sign)) {
+        c.sign = -c.sign;
+        corrupted = true;
+      }
+      if (rng.bernoulli(errors_.swap_axis)) {
+        c.actor_axis = (c.actor_axis + 1 + static_cast<int>(rng.uniform_int(0, 1))) % 3;
+        corrupted = true;
+      }
+    }
+    if (corrupted) record(log_.corrupted, relation_key(*rel));
+    std::ostringstream text;
+    text << "<output>[";
+    for (std::size_t k = 0; k < out.size(); ++k) {
+      text << (k ? ", " : "") << "[" << out[k].actor_axis << ", " << out[k].target_axis << ", " << out[k].sign << "]";
+    }
+    text << "]</output>";
+    return parse_constraint_reply(text.str(), "oracle reply for " + q.actor_name + " -> " + q.target_name);
+  }
+
+ private:
+  static const SceneTruth& require_truth(const SceneTruth* t, const std::string& scene) {
+    if (!t) throw InputError(scene, "ground_truth", "the oracle VLM needs a scene with ground truth");
+    return *t;
+  }
+  void record(std::vector<std::string>& list, const std::string& item) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    list.push_back(item);
+  }
+  OracleErrors errors_;
+  OracleLog log_;
+  std::mutex mutex_;
+};
+
+}  // namespace
+
+std::unique_ptr<VlmProvider> make_oracle_provider(const OracleErrors& errors) {
+  return std::make_unique<OracleProvider>(errors);
+}
+
+}  // namespace tasc

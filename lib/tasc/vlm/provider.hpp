@@ -1,0 +1,107 @@
+#pragma once
+// The VLM stage behind one interface. Providers:
+//   recorded  replies stored in the scene's vlm/ folder (tagged TASC text or JSON)
+//   openai    a live OpenAI-compatible chat-completions server (vLLM, Ollama, hosted APIs); every
+//             reply that parses is cached into the scene's vlm/ folder, so a rerun with
+//             `recorded` reproduces it offline
+//   oracle    replies generated from the scene's ground truth, with optional seeded error
+//             injection; always labelled "oracle" in outputs
+//   none      no VLM: perception only (the graph builder names clusters object_<k>, no edges)
+// Recorded layout (docs/formats.md): vlm/scene.txt | vlm/scene.json, and
+// vlm/constraints/<actor_id>__<target_id>.txt | .json, ids from tasc::identifier_from_name.
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tasc/scene/scene.hpp"
+#include "tasc/vlm/reply_parser.hpp"
+
+namespace tasc {
+
+struct VlmImage {
+  std::string name;       // e.g. "rgb.png", "hammer__peg_block_top.png"
+  std::string png_bytes;  // PNG-encoded image
+};
+
+struct SceneQuery {
+  std::string scene_id;
+  std::filesystem::path scene_folder;  // where recorded replies live and live replies are cached
+  std::vector<VlmImage> images;        // the RGB view
+  std::string prompt;                  // filled scene prompt
+  const SceneTruth* truth = nullptr;   // for the oracle
+};
+
+struct ConstraintQuery {
+  std::string scene_id;
+  std::filesystem::path scene_folder;
+  std::string actor_name, action, target_name;  // as the scene reply named them
+  std::vector<VlmImage> images;                 // axis overlays of the pair
+  std::string prompt;                           // filled constraint prompt
+  const SceneTruth* truth = nullptr;
+};
+
+// What an oracle may get wrong on purpose (robustness studies). Probabilities per item, seeded.
+struct OracleErrors {
+  double drop_relation = 0.0;      // each true relation is left out
+  double spurious_relation = 0.0;  // per scene: one relation between unrelated objects is added
+  double flip_sign = 0.0;          // each constraint's sign is flipped
+  double swap_axis = 0.0;          // each constraint's actor axis is replaced by another index
+  std::uint64_t seed = 0;
+  bool any() const { return drop_relation > 0 || spurious_relation > 0 || flip_sign > 0 || swap_axis > 0; }
+};
+
+// What the oracle did, for checking that metrics drop by what was injected.
+struct OracleLog {
+  std::vector<std::string> dropped;    // "actor-action-target"
+  std::vector<std::string> spurious;
+  std::vector<std::string> corrupted;  // "actor-action-target" whose constraints were altered
+};
+
+struct OpenAiOptions {
+  std::string base_url = "http://127.0.0.1:8000/v1";  // config / $TASC_VLM_BASE_URL
+  std::string model = "Qwen/Qwen2.5-VL-7B-Instruct";  // config / $TASC_VLM_MODEL
+  std::string api_key;       // $TASC_VLM_API_KEY or $OPENAI_API_KEY; empty: no Authorization header
+  double timeout_s = 60.0;   // per request (connect + read)
+  int retries = 2;           // further attempts after a timeout, connection error or HTTP 5xx/429
+  double retry_backoff_s = 1.0;  // doubled after each attempt
+  int max_tokens = 1024;
+  double temperature = 0.0;  // deterministic decoding where the server honours it
+  bool cache_replies = true; // write parsed replies into <scene>/vlm/
+};
+
+struct VlmOptions {
+  std::string provider = "recorded";  // recorded | openai | oracle | none
+  OpenAiOptions openai;
+  OracleErrors oracle_errors;
+};
+
+class VlmProvider {
+ public:
+  virtual ~VlmProvider() = default;
+  virtual std::string name() const = 0;  // recorded | openai | oracle | none
+  // Objects and candidate interactions. Throws InputError for a malformed or missing reply,
+  // tasc::Error (exit 1) when a server cannot be reached.
+  virtual VlmSceneReply query_scene(const SceneQuery& query) = 0;
+  // Axis constraints of one candidate interaction.
+  virtual std::vector<AxisConstraint> query_constraints(const ConstraintQuery& query) = 0;
+  virtual const OracleLog* oracle_log() const { return nullptr; }
+};
+
+// Throws UsageError("--vlm", ...) for an unknown provider name.
+std::unique_ptr<VlmProvider> make_vlm_provider(const VlmOptions& options);
+// Reads base URL, model and key from the environment where set ($TASC_VLM_BASE_URL, ...).
+OpenAiOptions openai_options_from_environment(OpenAiOptions defaults = {});
+
+// File names of recorded replies (relative to the scene folder).
+std::filesystem::path recorded_scene_reply_stem();  // "vlm/scene"
+std::filesystem::path recorded_constraint_reply_stem(const std::string& actor_name,
+                                                     const std::string& target_name);
+
+// Built-in prompt templates (configs/prompts/, embedded at build time): "scene", "constraints".
+// A folder given by the user overrides them (file <name>.txt). Throws InputError when a given
+// folder lacks the file.
+std::string prompt_template(const std::string& name, const std::filesystem::path& override_folder = {});
+
+}  // namespace tasc

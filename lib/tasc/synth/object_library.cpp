@@ -149,8 +149,8 @@ TriangleMesh sweep_tube(const std::vector<Eigen::Vector3d>& centreline, const st
   m.vertices.push_back(centreline.back());
   for (int j = 0; j < segments; ++j) {
     const int jn = (j + 1) % segments;
-    m.triangles.emplace_back(first_cap, jn, j);
-    m.triangles.emplace_back(first_cap + 1, (n - 1) * segments + j, (n - 1) * segments + jn);
+    m.triangles.emplace_back(first_cap, j, jn);
+    m.triangles.emplace_back(first_cap + 1, (n - 1) * segments + jn, (n - 1) * segments + j);
   }
   orient_outward(m);
   return m;

@@ -92,9 +92,10 @@ std::vector<Pose> place_objects(const std::vector<ObjectInstance>& objects,
         Footprint f{{x, y}, yaw, 0.5 * obj.size_m.head<2>()};
         const Footprint g = grown(f, half_margin);
         bool inside = true;
-        for (const auto& c : corners(g))
-          inside = inside && c.x() >= options.x_min_m && c.x() <= options.x_max_m &&
-                   c.y() >= options.y_min_m && c.y() <= options.y_max_m;
+        const double o = options.max_overhang_m;
+        for (const auto& c : corners(f))
+          inside = inside && c.x() >= options.x_min_m - o && c.x() <= options.x_max_m + o &&
+                   c.y() >= options.y_min_m - o && c.y() <= options.y_max_m + o;
         if (!inside) continue;
         bool clear = true;
         for (const Footprint& other : placed)

@@ -3,8 +3,10 @@
 //
 // Each object's footprint is its bounding rectangle in the table plane (extents size_m(0) x
 // size_m(1) about the object origin, turned by its yaw). A placement is accepted when every
-// footprint, grown by margin_m / 2 on each side, lies inside the placement region and is
-// separated from every other grown footprint: so footprints end up at least margin_m apart.
+// object origin lies in the placement region, every footprint stays within max_overhang_m of the
+// region, and every footprint grown by margin_m / 2 on each side is separated from every other
+// grown footprint: so footprints end up at least margin_m apart. (Requiring whole footprints
+// inside the 0.45 m x 0.70 m region makes ten objects too dense for random placement.)
 #include <Eigen/Core>
 #include <vector>
 
@@ -19,6 +21,7 @@ struct PlacementOptions {
   double y_min_m = -0.35, y_max_m = 0.35;  // world y (left)
   double table_height_m = 0.0;             // table top z in world
   double margin_m = 0.02;                  // minimum gap between footprints
+  double max_overhang_m = 0.10;            // how far a footprint may reach beyond the region
   int attempts_per_object = 400;           // random poses tried per object before a restart
   int restarts = 50;                       // fresh layouts tried before giving up
 };

@@ -1,0 +1,125 @@
+#pragma once
+// Grounding: from one RGB-D scene to objects in 3-D (points, centre, canonical axes, extents).
+// Two paths (docs/perception.md):
+//   "masks"     per-object masks (Scene::masks: a segmenter's or the synthetic ground truth)
+//   "geometric" no masks: table plane by seeded RANSAC, points above it segmented into objects
+//               using depth discontinuities of the organized cloud, normals and colour.
+// Frames: every `_world` quantity is in the world frame (z up). When the scene has no
+// camera.world_from_cam, the world frame is defined by the table plane (see
+// GroundingResult::world_from_cam and docs/perception.md, "World frame from the table").
+// Units: metres for 3-D quantities, pixels (`_px`) for image quantities; pixel centres at integer
+// (u, v), u = column, v = row (as tasc/scene/point_cloud.hpp).
+#include <Eigen/Core>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tasc/geometry/pose.hpp"
+#include "tasc/scene/scene.hpp"
+
+namespace tasc {
+
+struct GroundedObject {
+  std::string label;                  // mask's object name (masks path) or "object_<k>" (geometric)
+  std::vector<std::uint32_t> pixels;  // pixel indices v*width+u of its (inlier) points, ascending
+  Eigen::Matrix3Xd points_world;      // its points after outlier removal, world frame, metres
+  Eigen::Vector3d centre_world = Eigen::Vector3d::Zero();  // object centre, world frame, metres:
+      // x/y = centre of the in-plane box along axes 0/1, z = (top + table height) / 2 (objects
+      // rest on the table; the hidden part extends down to it). Without a table (masks path with
+      // no table found) z = centre of the visible points' extent along axis 2.
+  Eigen::Matrix3d axes_world = Eigen::Matrix3d::Identity();  // columns = canonical axes 0,1,2
+      // (TASC convention): axis 2 = table normal (world up), axis 0 = major in-plane principal
+      // direction, axis 1 = axis 2 x axis 0 (right-handed). Sign rule: axis 0 has a positive
+      // world-x component (ties |x| < 1e-9: positive y).  Option "obb": CGAL's box axes, sorted
+      // and signed as documented in docs/perception.md.
+  Eigen::Vector3d extents_m = Eigen::Vector3d::Zero();  // size along axes 0,1,2, metres (axis 2
+      // from the table to the top when a table is known)
+  Eigen::Vector2d centroid_px = Eigen::Vector2d::Zero();  // mean pixel (u, v) of `pixels`
+  Eigen::Vector4d box_px = Eigen::Vector4d::Zero();       // u_min, v_min, u_max, v_max (inclusive)
+};
+
+struct TablePlane {
+  Eigen::Vector3d normal_world = Eigen::Vector3d::UnitZ();  // unit, world frame, toward the camera
+  double height_m = 0.0;  // plane: normal_world . p_world = height_m (table top z when normal = z)
+  std::size_t inliers = 0;  // RANSAC inliers (points of the analysed cloud)
+};
+
+struct GroundingResult {
+  Pose world_from_cam = Pose::Identity();  // given by the scene, or estimated from the table plane
+  bool world_from_table = false;           // true when estimated from the table plane
+  std::optional<TablePlane> table;         // absent when no plane was found (masks path only)
+  std::vector<GroundedObject> objects;     // masks: by label; geometric: by centroid (v, then u)
+};
+
+struct GroundingOptions {
+  std::string segmentation = "geometric";  // "masks" | "geometric"
+  std::string axes = "pca";                // "pca" (TASC in-plane PCA) | "obb" (CGAL 3-D box)
+  std::uint64_t seed = 0;                  // RANSAC and OBB randomness
+
+  // Depth validity (camera z, metres).
+  double min_depth_m = 0.1;
+  double max_depth_m = 3.0;
+
+  // Statistical outlier removal (PCL) per object: k neighbours, stddev multiplier.
+  int outlier_k = 20;
+  double outlier_stddev = 2.0;
+
+  // Table plane (PCL SACSegmentation, RANSAC with the seed above).
+  double plane_distance_m = 0.01;    // inlier threshold
+  int plane_max_iterations = 1000;
+  int plane_stride_px = 4;           // analyse every n-th pixel in u and v (speed)
+  double plane_max_tilt_deg = 60.0;  // with a known world frame, the plane normal must be within
+                                     // this angle of world z (else the floor/wall is refused)
+
+  // Geometric segmentation.
+  double min_height_m = 0.008;        // points at least this far above the table are "object"
+  double depth_jump_ratio = 0.02;     // neighbours whose depths differ by more than
+                                      // ratio * depth (+ depth_jump_min_m) are not connected
+  double depth_jump_min_m = 0.004;
+  double normal_angle_deg = 35.0;     // neighbours whose normals differ more are not connected
+                                      // (only at concave creases: see docs)
+  double colour_distance = 60.0;      // RGB Euclidean distance cutting connections (0 = off)
+  int min_cluster_px = 150;           // clusters with fewer pixels are dropped
+  double min_object_size_m = 0.015;   // largest extent below this: dropped
+  double max_object_size_m = 0.6;     // largest extent above this: dropped (not an object)
+
+  // Both paths: an object needs at least this many valid points after outlier removal.
+  int min_object_points = 30;
+};
+
+// Grounds the scene's objects. Throws InputError("<scene id>", field, ...) for an empty or
+// invalid scene (no valid depth at all, images inconsistent with the camera), for unknown option
+// values, for "masks" without masks, and when the world frame is unknown and no table plane can
+// be found. Masks with too few valid points are skipped with an spdlog warning.
+GroundingResult ground_objects(const Scene& scene, const GroundingOptions& options = {});
+
+// Matching named objects (e.g. the VLM's) to grounded ones by 2-D hints.
+struct NamedHint {
+  std::string name;
+  std::optional<Eigen::Vector4d> box_px;    // u0, v0, u1, v1 (pixels of the scene image)
+  std::optional<Eigen::Vector2d> point_px;  // u, v
+};
+struct MatchOptions {
+  // Gating: a pair is admissible when its cost is below 1. Box hints: cost = 1 - IoU(hint box,
+  // object box), admissible when IoU >= min_iou. Point / no-box hints: cost = distance from the
+  // point to the object's centroid / max_point_distance_px, admissible only when the point lies
+  // inside the object's box grown by box_margin_px, or within max_point_distance_px.
+  double min_iou = 0.1;
+  double max_point_distance_px = 80.0;
+  double box_margin_px = 5.0;
+};
+// Returns, per hint, the index into `objects` it is matched to, or -1. The assignment is
+// one-to-one and minimises the total cost over admissible pairs (maximum number of matches
+// first, then minimum cost; Hungarian algorithm). A hint with neither box nor point matches -1.
+std::vector<int> match_named_objects(const std::vector<NamedHint>& hints,
+                                     const std::vector<GroundedObject>& objects,
+                                     const MatchOptions& options = {});
+
+// Debug/report image: the scene RGB with each object's pixels tinted, its box and label, and the
+// table inliers shaded; PNG written atomically. OutputError when writing fails.
+void write_grounding_overlay(const Scene& scene, const GroundingResult& result,
+                             const std::filesystem::path& png_path);
+
+}  // namespace tasc

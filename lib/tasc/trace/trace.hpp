@@ -1,0 +1,77 @@
+#pragma once
+// Trial traces: one record per control tick of a (simulated or real) teleoperation trial, with the
+// user's command, the end-effector pose and, optionally, joint positions and what the assistance
+// method computed. On disk: CSV, one row per tick (columns and units in docs/formats.md, "Trial
+// traces"). Frames: EEF pose is world_from_eef (world z up, metres); commands are twists in the
+// world frame (m/s, rad/s).
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "tasc/geometry/pose.hpp"
+
+namespace tasc {
+
+// Gripper command on a tick. CSV: "none", "open", "close".
+enum class GripperCommand { kNone, kOpen, kClose };
+const char* to_string(GripperCommand g);
+
+struct TraceTick {
+  double t_s = 0.0;                                  // time since trial start, strictly increasing
+  Eigen::Vector3d user_lin_mps = Eigen::Vector3d::Zero();    // u_x, u_y, u_z
+  Eigen::Vector3d user_rot_radps = Eigen::Vector3d::Zero();  // w_x, w_y, w_z
+  GripperCommand gripper = GripperCommand::kNone;
+  std::vector<std::string> events;                   // discrete inputs on this tick, e.g. "key_up"
+  Eigen::Vector3d eef_p_world = Eigen::Vector3d::Zero();     // eef_x, eef_y, eef_z (m)
+  // Orientation as stored (unit within 1e-6; kept exactly so that CSV round trips are lossless).
+  Eigen::Quaterniond eef_q_world = Eigen::Quaterniond::Identity();  // eef_qw, eef_qx, eef_qy, eef_qz
+  Eigen::Matrix<double, 7, 1> q_rad = Eigen::Matrix<double, 7, 1>::Zero();  // q1..q7 (if has_q)
+  Vector6d assist = Vector6d::Zero();  // assist_vx..vz (m/s), assist_wx..wz (rad/s) (if has_assist)
+  std::string mode;                    // assistance mode / phase label (if has_mode)
+  bool assisted = false;               // assistance applied on this tick (if has_mode)
+  std::string goal;                    // method's current goal node (if has_goal)
+  std::vector<double> belief;          // p per Trace::belief_nodes (if non-empty)
+  std::string true_goal;               // the user's actual goal (if has_true_goal)
+
+  Pose world_from_eef() const { return make_pose(eef_q_world, eef_p_world); }
+  // Any non-zero user command: translation, rotation or gripper.
+  bool has_user_input() const;
+};
+
+struct Trace {
+  std::string source;  // file it came from (for messages)
+  bool has_q = false, has_assist = false, has_mode = false, has_goal = false, has_true_goal = false;
+  std::vector<std::string> belief_nodes;  // column p_<node> for each, in this order
+  std::vector<TraceTick> ticks;
+};
+
+struct TraceStats {
+  std::size_t ticks = 0;
+  double duration_s = 0.0;      // last t_s - first t_s
+  std::size_t inputs = 0;       // ticks with any non-zero user command
+  double path_length_m = 0.0;   // sum of EEF position steps
+};
+TraceStats trace_stats(const Trace& trace);
+
+// Checks the invariants the readers guarantee (finite values, strictly increasing time, unit
+// quaternions, gripper/events syntax, belief sizes and range); throws InputError(source, field).
+// write_trace_csv calls it with source "<trace>".
+void validate_trace(const Trace& trace, const std::string& source);
+
+// Our CSV format. Throws InputError(file, "line N, column 'x'", ...) on the first bad row.
+Trace read_trace_csv(const std::filesystem::path& path);
+Trace parse_trace_csv(const std::string& text, const std::string& source);
+// Written atomically (temp + rename); numbers in shortest round-trip form.
+void write_trace_csv(const Trace& trace, const std::filesystem::path& path);
+std::string format_trace_csv(const Trace& trace);
+
+// The TASC authors' per-frame recording CSV (frame_id, time_elapsed, assistance_mode,
+// assistance_goal, is_assisted, user_action, assist_action, eef_pose, prob_distribution; JSON
+// cells). Mapping in docs/formats.md, "TASC recording import".
+Trace import_tasc_recording(const std::filesystem::path& path);
+Trace parse_tasc_recording(const std::string& text, const std::string& source);
+
+}  // namespace tasc

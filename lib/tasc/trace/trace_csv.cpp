@@ -1,0 +1,270 @@
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "tasc/core/atomic_file.hpp"
+#include "tasc/core/csv.hpp"
+#include "tasc/core/error.hpp"
+#include "tasc/core/number_format.hpp"
+#include "tasc/trace/trace.hpp"
+
+namespace tasc {
+
+namespace {
+
+constexpr double kUnitTol = 1e-6;  // |‖q‖ - 1| allowed for a stored orientation
+
+const std::vector<std::string> kBase = {"t_s",   "u_x",   "u_y",   "u_z",   "w_x",   "w_y",
+                                        "w_z",   "gripper", "events", "eef_x", "eef_y", "eef_z",
+                                        "eef_qw", "eef_qx", "eef_qy", "eef_qz"};
+const std::vector<std::string> kQ = {"q1", "q2", "q3", "q4", "q5", "q6", "q7"};
+const std::vector<std::string> kAssistW = {"assist_wx", "assist_wy", "assist_wz"};
+const std::vector<std::string> kAssistV = {"assist_vx", "assist_vy", "assist_vz"};
+
+bool valid_event(const std::string& e) {
+  if (e.empty()) return false;
+  return std::all_of(e.begin(), e.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '+' || c == '.';
+  });
+}
+
+std::vector<std::string> split_events(const std::string& cell) {
+  std::vector<std::string> out;
+  if (cell.empty()) return out;
+  std::string cur;
+  for (char c : cell) {
+    if (c == ';') {
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+std::string join_events(const std::vector<std::string>& ev) {
+  std::string s;
+  for (std::size_t i = 0; i < ev.size(); ++i) s += (i ? ";" : "") + ev[i];
+  return s;
+}
+
+bool parse_gripper(const std::string& s, GripperCommand* g) {
+  if (s == "none") *g = GripperCommand::kNone;
+  else if (s == "open") *g = GripperCommand::kOpen;
+  else if (s == "close") *g = GripperCommand::kClose;
+  else return false;
+  return true;
+}
+
+bool valid_node_name(const std::string& n) {
+  return !n.empty() && n.find_first_of(",\"\n\r") == std::string::npos;
+}
+
+}  // namespace
+
+const char* to_string(GripperCommand g) {
+  switch (g) {
+    case GripperCommand::kOpen: return "open";
+    case GripperCommand::kClose: return "close";
+    case GripperCommand::kNone: break;
+  }
+  return "none";
+}
+
+bool TraceTick::has_user_input() const {
+  return (user_lin_mps.array() != 0.0).any() || (user_rot_radps.array() != 0.0).any() ||
+         gripper != GripperCommand::kNone;
+}
+
+TraceStats trace_stats(const Trace& trace) {
+  TraceStats s;
+  s.ticks = trace.ticks.size();
+  if (trace.ticks.empty()) return s;
+  s.duration_s = trace.ticks.back().t_s - trace.ticks.front().t_s;
+  for (std::size_t i = 0; i < trace.ticks.size(); ++i) {
+    s.inputs += trace.ticks[i].has_user_input();
+    if (i > 0) s.path_length_m += (trace.ticks[i].eef_p_world - trace.ticks[i - 1].eef_p_world).norm();
+  }
+  return s;
+}
+
+void validate_trace(const Trace& trace, const std::string& src) {
+  std::set<std::string> nodes;
+  for (const std::string& n : trace.belief_nodes) {
+    if (!valid_node_name(n)) throw InputError(src, "belief_nodes", "node name '" + n + "' is empty or has , \" or a newline");
+    if (!nodes.insert(n).second) throw InputError(src, "belief_nodes", "node '" + n + "' listed twice");
+  }
+  for (std::size_t i = 0; i < trace.ticks.size(); ++i) {
+    const TraceTick& t = trace.ticks[i];
+    const std::string at = "tick " + std::to_string(i);
+    if (!std::isfinite(t.t_s)) throw InputError(src, at + ", t_s", "expected a finite time");
+    if (i > 0 && !(t.t_s > trace.ticks[i - 1].t_s)) throw InputError(src, at + ", t_s", "time must increase strictly");
+    if (!t.user_lin_mps.allFinite() || !t.user_rot_radps.allFinite()) throw InputError(src, at + ", u/w", "non-finite command");
+    if (!t.eef_p_world.allFinite() || !t.eef_q_world.coeffs().allFinite()) throw InputError(src, at + ", eef", "non-finite pose");
+    if (std::abs(t.eef_q_world.norm() - 1.0) > kUnitTol) throw InputError(src, at + ", eef_q", "non-unit quaternion");
+    for (const std::string& e : t.events)
+      if (!valid_event(e)) throw InputError(src, at + ", events", "event '" + e + "' must be non-empty [A-Za-z0-9_+-.]");
+    if (trace.has_q && !t.q_rad.allFinite()) throw InputError(src, at + ", q", "non-finite joint position");
+    if (trace.has_assist && !t.assist.allFinite()) throw InputError(src, at + ", assist", "non-finite assistance");
+    if (t.belief.size() != trace.belief_nodes.size()) throw InputError(src, at + ", belief", "one value per belief node expected");
+    for (double p : t.belief)
+      if (!(p >= 0.0 && p <= 1.0)) throw InputError(src, at + ", belief", "probabilities must be in [0, 1]");
+  }
+}
+
+Trace parse_trace_csv(const std::string& text, const std::string& source) {
+  const CsvTable table = parse_csv(text, source);
+  Trace tr;
+  tr.source = source;
+  // Header: every column known, groups complete.
+  std::set<std::string> seen;
+  for (const std::string& h : table.header) {
+    if (!seen.insert(h).second) throw InputError(source, "column '" + h + "'", "duplicate column");
+    const bool known = std::find(kBase.begin(), kBase.end(), h) != kBase.end() ||
+                       std::find(kQ.begin(), kQ.end(), h) != kQ.end() ||
+                       std::find(kAssistW.begin(), kAssistW.end(), h) != kAssistW.end() ||
+                       std::find(kAssistV.begin(), kAssistV.end(), h) != kAssistV.end() || h == "mode" ||
+                       h == "assisted" || h == "goal" || h == "true_goal" || h.rfind("p_", 0) == 0;
+    if (!known) throw InputError(source, "column '" + h + "'", "unknown column (see docs/formats.md, trial traces)");
+    if (h.rfind("p_", 0) == 0) {
+      const std::string node = h.substr(2);
+      if (!valid_node_name(node)) throw InputError(source, "column '" + h + "'", "empty belief node name");
+      tr.belief_nodes.push_back(node);
+    }
+  }
+  for (const std::string& c : kBase) (void)table.column(c);  // "missing column"
+  auto group = [&](const std::vector<std::string>& cols) {
+    const std::size_t n = static_cast<std::size_t>(
+        std::count_if(cols.begin(), cols.end(), [&](const std::string& c) { return table.has_column(c); }));
+    if (n != 0 && n != cols.size()) {
+      for (const std::string& c : cols) (void)table.column(c);
+    }
+    return n == cols.size();
+  };
+  tr.has_q = group(kQ);
+  const bool has_w = group(kAssistW), has_v = group(kAssistV);
+  if (has_v && !has_w) (void)table.column("assist_wx");
+  tr.has_assist = has_w;
+  if (table.has_column("mode") != table.has_column("assisted")) {
+    (void)table.column(table.has_column("mode") ? "assisted" : "mode");
+  }
+  tr.has_mode = table.has_column("mode");
+  tr.has_goal = table.has_column("goal");
+  tr.has_true_goal = table.has_column("true_goal");
+
+  auto col = [&](const std::string& name) { return table.column(name); };
+  std::vector<std::size_t> base(kBase.size());
+  for (std::size_t i = 0; i < kBase.size(); ++i) base[i] = col(kBase[i]);
+  std::vector<std::size_t> belief_cols;
+  for (const std::string& n : tr.belief_nodes) belief_cols.push_back(col("p_" + n));
+
+  for (const CsvRecord& row : table.rows) {
+    TraceTick t;
+    auto num = [&](std::size_t c) { return table.number(row, c); };
+    t.t_s = num(base[0]);
+    if (!tr.ticks.empty() && !(t.t_s > tr.ticks.back().t_s)) {
+      throw InputError(source, table.where(row, base[0]),
+                       "time must increase strictly (previous tick at " + format_double(tr.ticks.back().t_s) + " s)");
+    }
+    t.user_lin_mps = Eigen::Vector3d(num(base[1]), num(base[2]), num(base[3]));
+    t.user_rot_radps = Eigen::Vector3d(num(base[4]), num(base[5]), num(base[6]));
+    if (!parse_gripper(row.fields[base[7]], &t.gripper)) {
+      throw InputError(source, table.where(row, base[7]),
+                       "expected none, open or close, got '" + row.fields[base[7]] + "'");
+    }
+    t.events = split_events(row.fields[base[8]]);
+    for (const std::string& e : t.events) {
+      if (!valid_event(e)) {
+        throw InputError(source, table.where(row, base[8]),
+                         "events are ';'-separated names of [A-Za-z0-9_+-.], got '" + row.fields[base[8]] + "'");
+      }
+    }
+    t.eef_p_world = Eigen::Vector3d(num(base[9]), num(base[10]), num(base[11]));
+    t.eef_q_world = Eigen::Quaterniond(num(base[12]), num(base[13]), num(base[14]), num(base[15]));
+    const double qn = t.eef_q_world.norm();
+    if (std::abs(qn - 1.0) > kUnitTol) {
+      throw InputError(source, table.where(row, base[12]),
+                       "eef_qw..eef_qz must be a unit quaternion, norm is " + format_double(qn));
+    }
+    if (tr.has_q)
+      for (int j = 0; j < 7; ++j) t.q_rad(j) = num(col(kQ[static_cast<std::size_t>(j)]));
+    if (tr.has_assist) {
+      for (int j = 0; j < 3; ++j) {
+        t.assist(3 + j) = num(col(kAssistW[static_cast<std::size_t>(j)]));
+        if (has_v) t.assist(j) = num(col(kAssistV[static_cast<std::size_t>(j)]));
+      }
+    }
+    if (tr.has_mode) {
+      t.mode = row.fields[col("mode")];
+      const std::string& a = row.fields[col("assisted")];
+      if (a != "0" && a != "1") throw InputError(source, table.where(row, col("assisted")), "expected 0 or 1");
+      t.assisted = a == "1";
+    }
+    if (tr.has_goal) t.goal = row.fields[col("goal")];
+    if (tr.has_true_goal) t.true_goal = row.fields[col("true_goal")];
+    for (std::size_t b = 0; b < belief_cols.size(); ++b) {
+      const double p = num(belief_cols[b]);
+      if (p < 0.0 || p > 1.0) {
+        throw InputError(source, table.where(row, belief_cols[b]), "probability must be in [0, 1], got " + format_double(p));
+      }
+      t.belief.push_back(p);
+    }
+    tr.ticks.push_back(std::move(t));
+  }
+  return tr;
+}
+
+Trace read_trace_csv(const std::filesystem::path& path) {
+  return parse_trace_csv(read_text_file(path), path.string());
+}
+
+std::string format_trace_csv(const Trace& trace) {
+  validate_trace(trace, "<trace>");
+  std::vector<std::string> header = kBase;
+  if (trace.has_q) header.insert(header.end(), kQ.begin(), kQ.end());
+  if (trace.has_assist) {
+    header.insert(header.end(), kAssistV.begin(), kAssistV.end());
+    header.insert(header.end(), kAssistW.begin(), kAssistW.end());
+  }
+  if (trace.has_mode) {
+    header.push_back("mode");
+    header.push_back("assisted");
+  }
+  if (trace.has_goal) header.push_back("goal");
+  for (const std::string& n : trace.belief_nodes) header.push_back("p_" + n);
+  if (trace.has_true_goal) header.push_back("true_goal");
+
+  std::ostringstream out;
+  CsvWriter w(out, header);
+  for (const TraceTick& t : trace.ticks) {
+    w.cell(t.t_s);
+    for (int j = 0; j < 3; ++j) w.cell(t.user_lin_mps(j));
+    for (int j = 0; j < 3; ++j) w.cell(t.user_rot_radps(j));
+    w.cell(to_string(t.gripper));
+    w.cell(join_events(t.events));
+    for (int j = 0; j < 3; ++j) w.cell(t.eef_p_world(j));
+    w.cell(t.eef_q_world.w()).cell(t.eef_q_world.x()).cell(t.eef_q_world.y()).cell(t.eef_q_world.z());
+    if (trace.has_q)
+      for (int j = 0; j < 7; ++j) w.cell(t.q_rad(j));
+    if (trace.has_assist)
+      for (int j = 0; j < 6; ++j) w.cell(t.assist(j));
+    if (trace.has_mode) {
+      w.cell(t.mode);
+      w.cell(t.assisted ? "1" : "0");
+    }
+    if (trace.has_goal) w.cell(t.goal);
+    for (double p : t.belief) w.cell(p);
+    if (trace.has_true_goal) w.cell(t.true_goal);
+    w.end_row();
+  }
+  return out.str();
+}
+
+void write_trace_csv(const Trace& trace, const std::filesystem::path& path) {
+  write_file_atomically(path, format_trace_csv(trace));
+}
+
+}  // namespace tasc

@@ -1,0 +1,1 @@
+tasc_test(NAME trace DEPS tasc::trace)

@@ -214,3 +214,27 @@ TEST(DeadlockDetector, RejectsBadOptions) {
   d.min_direction_scale = 1.5;
   EXPECT_THROW(d.validate(), tasc::InputError);
 }
+
+TEST(DifferentialIk, SpeedLimitScalesWholeQdotKeepingDirection) {
+  const tasc::Fr3Model model = tasc::make_fr3_model(tasc::LimitSet::kConservative);
+  const RefLimits ref = reference_limits(tasc::LimitSet::kConservative);
+  tasc::Fr3Data data;
+  tasc::DifferentialIkOptions opt;
+  opt.posture_gain_per_s = 0.0;  // pure task: qdot is then exactly proportional to the command
+  Vector6d twist;
+  twist << 0.6, 0.3, -0.2, 0.0, 0.0, 0.0;  // too fast for the conservative speed limits at home
+  const tasc::DifferentialIkStep s =
+      tasc::differential_ik_step(model, model.q_home_rad, twist, 0.001, opt, data);
+  EXPECT_EQ(violation(ref, model.q_home_rad, s.qdot_rad_s, 0.001), "");
+  ASSERT_TRUE(s.limited);
+  ASSERT_EQ(s.locked_joints, 0);
+  EXPECT_GT(s.scale, opt.min_direction_scale);
+  EXPECT_LT(s.scale, 1.0);
+  // Direction kept: the achieved twist is the commanded one, shortened.
+  EXPECT_LT((s.twist_achieved - s.scale * twist).norm(), 1e-9);
+  EXPECT_NEAR(s.tracking_ratio, s.scale, 1e-9);
+  // ...and one joint sits exactly at its speed limit (the scale is the largest feasible one).
+  double tightest = 0.0;
+  for (int i = 0; i < 7; ++i) tightest = std::max(tightest, std::abs(s.qdot_rad_s(i)) / ref.v_max[i]);
+  EXPECT_NEAR(tightest, 1.0, 1e-12);
+}

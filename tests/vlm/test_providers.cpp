@@ -296,3 +296,25 @@ TEST(Text, Base64KnownVectors) {
   EXPECT_EQ(tasc::base64_encode("foobar"), "Zm9vYmFy");
   EXPECT_EQ(tasc::identifier_from_name("Wood Block (with peg)"), "wood_block_with_peg");
 }
+
+TEST(OracleProvider, ConstraintsAreExpressedInThePerceivedAxes) {
+  // The truth's marker axes are the world axes; perception found axis 0 and 1 pointing the other
+  // way (a 180-degree turn about z). "marker axis 0 aligned with mug axis 2" must then read
+  // "perceived axis 0 ANTI-aligned": the same physical rotation.
+  auto truth = marker_mug_truth();
+  auto p = tasc::make_vlm_provider({"oracle", {}, {}});
+  tasc::ConstraintQuery cq;
+  cq.truth = &truth;
+  cq.actor_name = "marker";
+  cq.target_name = "mug";
+  cq.actor_axes_world = Eigen::Vector3d(-1, -1, 1).asDiagonal();
+  auto c = p->query_constraints(cq);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0].actor_axis, 0);
+  EXPECT_EQ(c[0].sign, -1);
+  // Perceived axes permuted: perceived axis 1 is the true axis 0.
+  cq.actor_axes_world << 0, 1, 0, /**/ 1, 0, 0, /**/ 0, 0, -1;  // columns: y, x, -z (right-handed)
+  c = p->query_constraints(cq);
+  EXPECT_EQ(c[0].actor_axis, 1);
+  EXPECT_EQ(c[0].sign, 1);
+}

@@ -2,6 +2,7 @@
 // scored without a model, and robustness studies can inject known errors. Its replies go through
 // the same parser as a model's (it writes the tagged text, then parses it).
 #include <algorithm>
+#include <cmath>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -76,8 +77,17 @@ class OracleProvider final : public VlmProvider {
     for (const auto& r : truth.relations)
       if (r.actor == q.actor_name && r.target == q.target_name) rel = &r;
     if (!rel) return {};  // a spurious relation: the oracle sees no constraint
+    const ObjectTruth* actor = find_object(truth, rel->actor);
+    const ObjectTruth* target = find_object(truth, rel->target);
     Rng rng = Rng(errors_.seed).fork(stable_hash("pair:" + q.scene_id + "/" + q.actor_name + "/" + q.target_name));
-    std::vector<AxisConstraint> out = rel->constraints;
+    std::vector<AxisConstraint> out;
+    for (const auto& c : rel->constraints) {
+      // Express the true constraint in the perceived axes: the perceived axis closest to the
+      // true one (up to sign) takes its index, and the signs fold into s.
+      const auto [ia, sa] = closest_axis(q.actor_axes_world, actor->axes_world().col(c.actor_axis));
+      const auto [it, st] = closest_axis(q.target_axes_world, target->axes_world().col(c.target_axis));
+      out.push_back({ia, it, c.sign * sa * st});
+    }
     bool corrupted = false;
     for (auto& c : out) {
       if (rng.bernoulli(errors_.flip_sign)) {
@@ -100,6 +110,17 @@ class OracleProvider final : public VlmProvider {
   }
 
  private:
+  static const ObjectTruth* find_object(const SceneTruth& t, const std::string& name) {
+    for (const auto& o : t.objects)
+      if (o.name == name) return &o;
+    throw InputError("ground truth", "relations", "relation names unknown object '" + name + "'");
+  }
+  static std::pair<int, int> closest_axis(const Eigen::Matrix3d& axes, const Eigen::Vector3d& v) {
+    int best = 0;
+    for (int k = 1; k < 3; ++k)
+      if (std::abs(axes.col(k).dot(v)) > std::abs(axes.col(best).dot(v))) best = k;
+    return {best, axes.col(best).dot(v) >= 0.0 ? 1 : -1};
+  }
   static const SceneTruth& require_truth(const SceneTruth* t, const std::string& scene) {
     if (!t) throw InputError(scene, "ground_truth", "the oracle VLM needs a scene with ground truth");
     return *t;

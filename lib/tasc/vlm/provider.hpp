@@ -40,6 +40,11 @@ struct ConstraintQuery {
   std::vector<VlmImage> images;                 // axis overlays of the pair
   std::string prompt;                           // filled constraint prompt
   const SceneTruth* truth = nullptr;
+  // The perceived canonical axes (columns, world frame) that the overlays show and that the
+  // answer's indices refer to. The oracle maps the ground-truth constraints onto them, as a
+  // model looking at the overlays would; identity when unknown.
+  Eigen::Matrix3d actor_axes_world = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d target_axes_world = Eigen::Matrix3d::Identity();
 };
 
 // What an oracle may get wrong on purpose (robustness studies). Probabilities per item, seeded.

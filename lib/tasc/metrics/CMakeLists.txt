@@ -1,0 +1,1 @@
+tasc_module(NAME metrics DEPS tasc::graph tasc::assist)

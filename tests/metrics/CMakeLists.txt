@@ -1,0 +1,1 @@
+tasc_test(NAME metrics DEPS tasc::metrics)

@@ -11,5 +11,6 @@ add_subdirectory(graph)
 add_subdirectory(inference)
 add_subdirectory(vlm)
 add_subdirectory(assist)
+add_subdirectory(metrics)
 add_subdirectory(cli)
 target_link_libraries(test_cli PRIVATE tasc::robot)  # the robot CLI tests compare with the library

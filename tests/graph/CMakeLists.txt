@@ -1,1 +1,2 @@
 tasc_test(NAME graph DEPS tasc::graph)
+target_link_libraries(test_graph PRIVATE opencv_core opencv_imgcodecs)  # decodes the overlays

@@ -133,7 +133,7 @@ void run_demo(const DemoArgs& a) {
       detector.update(twist, step.twist_achieved, dt);
     }
     if (k % static_cast<long>(std::max(1.0, a.rate_hz)) == 0) {
-      spdlog::debug("t = {:.2f} s, reference error {:.4f} m, manipulability {:.4f}", t, error_m, w);
+      spdlog::info("t = {:.2f} s, reference error {:.4f} m, manipulability {:.4f}", t, error_m, w);
     }
   }
   file.commit();

@@ -299,3 +299,35 @@ TEST(Generate, GroundTruthOfTasksAndClutter) {
 
 }  // namespace
 }  // namespace tasc
+
+namespace tasc {
+namespace {
+
+// The committed fixtures load, and (noise off) every mask pixel back-projects into its object's
+// ground-truth box (pose + size from scene.json): the frames written to the file are right.
+TEST(Fixtures, LoadAndMasksLieInTheirBoxes) {
+  const std::filesystem::path root = std::filesystem::path(TASC_SOURCE_DIR) / "tests/data/synth";
+  for (const char* id : {"banana-plate-top", "marker-mug-oblique", "hammer-peg-exact", "clutter-6"}) {
+    const Scene s = load_scene(root / id);
+    ASSERT_TRUE(s.truth) << id;
+    EXPECT_EQ(s.masks.size(), s.truth->objects.size()) << id;
+    EXPECT_FALSE(s.truth->required.empty()) << id;
+    if (std::string(id) != "hammer-peg-exact") continue;
+    for (const ObjectTruth& o : s.truth->objects) {
+      const ObjectMask& m = mask_of(s, o.name);
+      int n = 0;
+      for (int v = 0; v < s.camera.height_px; ++v)
+        for (int u = 0; u < s.camera.width_px; ++u) {
+          if (!m.mask[static_cast<std::size_t>(v) * s.camera.width_px + u]) continue;
+          const Eigen::Vector3d p_object = o.world_from_object.inverse() * back_project(s, u, v, s.depth.depth_m(u, v));
+          EXPECT_TRUE((p_object.cwiseAbs().array() <= 0.5 * o.size_m.array() + 1e-3).all())
+              << id << " " << o.name << " " << p_object.transpose();
+          ++n;
+        }
+      EXPECT_GT(n, 0) << o.name;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace tasc

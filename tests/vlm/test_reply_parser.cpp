@@ -123,3 +123,24 @@ TEST(ConstraintReply, RejectsBadIndicesSignsAndCode) {
   expect_bad_constraints("", "empty");
   expect_bad_constraints("sure! align the axes", "not a constraint reply");
 }
+
+TEST(SceneReply, TwoDimensionalHints) {
+  const auto r = parse_scene_reply(
+      "<output1>\n0-hammer [10, 20, 110, 60]\n1-peg block [200.5, 80]\n2-plate\n</output1>\n<output2>\n0-hit-1\n</output2>",
+      "r.txt");
+  ASSERT_TRUE(r.objects[0].box_px.has_value());
+  EXPECT_EQ(*r.objects[0].box_px, Eigen::Vector4d(10, 20, 110, 60));
+  EXPECT_EQ(r.objects[0].name, "hammer");
+  ASSERT_TRUE(r.objects[1].point_px.has_value());
+  EXPECT_DOUBLE_EQ(r.objects[1].point_px->x(), 200.5);
+  EXPECT_EQ(r.objects[1].name, "peg block");
+  EXPECT_FALSE(r.objects[2].box_px || r.objects[2].point_px);
+  const auto j = parse_scene_reply(R"({"objects": [{"index": 0, "name": "mug", "bbox_2d": [1, 2, 3, 4]},
+                                                    {"index": 1, "name": "pen", "point_2d": [5, 6]}]})",
+                                   "r.txt");
+  EXPECT_EQ(*j.objects[0].box_px, Eigen::Vector4d(1, 2, 3, 4));
+  EXPECT_EQ(*j.objects[1].point_px, Eigen::Vector2d(5, 6));
+  expect_bad_scene("<output1>\n0-hammer [1, 2, 3]\n</output1><output2></output2>", "<output1> line 2");
+  expect_bad_scene("<output1>\n0-hammer [os.system(1), 2]\n</output1><output2></output2>", "<output1> line 2");
+  expect_bad_scene(R"({"objects": [{"index": 0, "name": "mug", "bbox_2d": [1, 2]}]})", "/objects/0/bbox_2d");
+}

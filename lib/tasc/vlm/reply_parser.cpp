@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -149,11 +150,35 @@ VlmSceneReply parse_tagged_scene(const std::string& text, const std::string& sou
     const std::string field = "<output1> line " + std::to_string(n);
     const auto dash = line.find('-');
     const auto index = dash == std::string::npos ? std::nullopt : small_index(line.substr(0, dash));
-    const std::string name = dash == std::string::npos ? "" : normalise_words(line.substr(dash + 1));
-    if (!index || !is_plain_words(name)) {
+    std::string rest = dash == std::string::npos ? "" : line.substr(dash + 1);
+    VlmObject obj;
+    // A trailing [..] group is a 2-D hint: parsed as numbers, never evaluated.
+    const auto open = rest.rfind('[');
+    const std::string trimmed = trim(rest);
+    if (open != std::string::npos && !trimmed.empty() && trimmed.back() == ']') {
+      const std::string group = rest.substr(open + 1, rest.rfind(']') - open - 1);
+      std::vector<double> v;
+      std::stringstream ss(group);
+      std::string tok;
+      bool ok = true;
+      while (std::getline(ss, tok, ',')) {
+        const auto d = parse_double(tok);
+        if (!d || std::abs(*d) > 1e5) ok = false;
+        else v.push_back(*d);
+      }
+      if (!ok || (v.size() != 2 && v.size() != 4)) {
+        throw InputError(source, field, "a 2-D hint must be [u, v] or [u0, v0, u1, v1], got '[" + group.substr(0, 60) + "]'");
+      }
+      if (v.size() == 4) obj.box_px = Eigen::Vector4d(v[0], v[1], v[2], v[3]);
+      else obj.point_px = Eigen::Vector2d(v[0], v[1]);
+      rest = rest.substr(0, open);
+    }
+    obj.name = normalise_words(rest);
+    if (!index || !is_plain_words(obj.name)) {
       throw InputError(source, field, "expected 'Index-Name' (e.g. '0-hammer'), got '" + line.substr(0, 80) + "'");
     }
-    reply.objects.push_back({*index, name});
+    obj.index = *index;
+    reply.objects.push_back(std::move(obj));
   }
   for (const auto& [n, line] : non_empty_lines(*relations_block)) {
     const std::string field = "<output2> line " + std::to_string(n);
@@ -209,6 +234,10 @@ VlmSceneReply parse_json_scene(const Json& j, const std::string& source) {
       }
       obj.index = static_cast<int>(idx.get<long long>());
       obj.name = normalise_words(require_string(o, "name", source, field));
+      for (const char* key : {"bbox_2d", "box_2d"}) {
+        if (o.contains(key)) obj.box_px = require_matrix(o[key], 1, 4, source, field + "/" + key).row(0).transpose();
+      }
+      if (o.contains("point_2d")) obj.point_px = require_matrix(o["point_2d"], 1, 2, source, field + "/point_2d").row(0).transpose();
     } else {
       throw InputError(source, field, "expected a name or {\"index\", \"name\"}");
     }

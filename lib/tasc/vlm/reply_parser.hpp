@@ -5,7 +5,8 @@
 //
 // Accepted formats (see docs/formats.md, "VLM replies"):
 //  * scene call, TASC tagged text:
-//      <output1>            one object per line: `Index-Name`       e.g. `0-hammer`, `3-wooden block`
+//      <output1>            one object per line: `Index-Name`       e.g. `0-hammer`, `3-wooden block`,
+//                           optionally with a 2-D box or point: `0-hammer [12, 40, 96, 130]`
 //      </output1>
 //      <output2>            one candidate per line: `Actor-action-Target`, indices into output1,
 //      </output2>           the action may hold spaces or hyphens: `2-pour into-5`, `0-put-on-1`
@@ -15,6 +16,8 @@
 //  * constraint call, tagged: <output>[[i, j, s], ...]</output> (may be empty: [])
 //  * constraint call, JSON: {"constraints": [[i, j, s], ...]} or a bare list.
 // Markdown code fences around a reply are ignored.
+#include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +28,11 @@ namespace tasc {
 struct VlmObject {
   int index = 0;     // as the model numbered it
   std::string name;  // trimmed, inner whitespace collapsed
+  // Optional 2-D grounding (Qwen-VL style), pixels of the scene image: a box u0, v0, u1, v1 or a
+  // point u, v. Tagged form: `0-hammer [u0, v0, u1, v1]` or `0-hammer [u, v]`; JSON form:
+  // "bbox_2d" (or "box_2d") and "point_2d".
+  std::optional<Eigen::Vector4d> box_px;
+  std::optional<Eigen::Vector2d> point_px;
 };
 
 struct VlmRelation {

@@ -1,4 +1,5 @@
 # The `tasc` binary: main.cpp holds the dispatch table, one .cpp per subcommand.
 file(GLOB _cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(tasc ${_cli_srcs})
-target_link_libraries(tasc PRIVATE tasc::synth tasc::robot CLI11::CLI11 tasc_warnings)
+target_include_directories(tasc PRIVATE ${PROJECT_SOURCE_DIR})  # "cli/command.hpp"
+target_link_libraries(tasc PRIVATE tasc::robot tasc::scene tasc::trace tasc::synth CLI11::CLI11 tasc_warnings)

@@ -9,7 +9,7 @@
 #include <mutex>
 #include <sstream>
 
-#include "command.hpp"  // same folder: the tasc target has no include path for cli/
+#include "cli/command.hpp"
 #include "tasc/core/error.hpp"
 #include "tasc/core/parallel.hpp"
 #include "tasc/scene/scene_io.hpp"

@@ -29,6 +29,7 @@ const CommandSpec kCommands[] = {
      "Drive the FR3 TCP along a square with differential IK and write a per-step CSV",
      &add_kinematics_demo_command},
     {"synth", "Generate synthetic RGB-D scenes with ground truth (one scene, or a dataset manifest)", &add_synth_command},
+    {"check", "Validate a scene folder, an RGB-D capture or a trial trace; print a JSON summary", &add_check_command},
 };
 
 int run(int argc, char** argv) {

@@ -79,11 +79,20 @@ struct GroundingOptions {
                                       // ratio * depth (+ depth_jump_min_m) are not connected
   double depth_jump_min_m = 0.004;
   double normal_angle_deg = 35.0;     // neighbours whose normals differ more are not connected
-                                      // (only at concave creases: see docs)
-  double colour_distance = 60.0;      // RGB Euclidean distance cutting connections (0 = off)
-  int min_cluster_px = 150;           // clusters with fewer pixels are dropped
+                                      // (only at concave creases: see docs); 0 = off
+  double normal_smoothing_px = 10.0;  // PCL integral-image normal smoothing window
+  double colour_distance = 0.0;       // RGB Euclidean distance cutting connections (0 = off:
+                                      // on the real captures it splits labelled objects)
+  int min_cluster_px = 50;            // clusters with fewer pixels are dropped (fragments)
+  double min_visible_area_m2 = 0.001; // clusters whose visible surface (sum over pixels of
+                                      // (z/fx)(z/fy), i.e. fronto-parallel area) is smaller are
+                                      // dropped: the documented minimum visible area (10 cm^2)
+  double min_object_width_m = 0.012;  // smaller in-plane extent below this: dropped (slivers)
   double min_object_size_m = 0.015;   // largest extent below this: dropped
   double max_object_size_m = 0.6;     // largest extent above this: dropped (not an object)
+  // A cluster whose image box lies inside a larger cluster's box and whose top is lower (the
+  // inside of a bowl or cup, cut off by the rim's depth jump) is merged into that cluster.
+  bool merge_contained = true;
 
   // Both paths: an object needs at least this many valid points after outlier removal.
   int min_object_points = 30;
@@ -102,10 +111,10 @@ struct NamedHint {
   std::optional<Eigen::Vector2d> point_px;  // u, v
 };
 struct MatchOptions {
-  // Gating: a pair is admissible when its cost is below 1. Box hints: cost = 1 - IoU(hint box,
-  // object box), admissible when IoU >= min_iou. Point / no-box hints: cost = distance from the
-  // point to the object's centroid / max_point_distance_px, admissible only when the point lies
-  // inside the object's box grown by box_margin_px, or within max_point_distance_px.
+  // Gating. Box hints: cost = 1 - IoU(hint box, object box), admissible when IoU >= min_iou.
+  // Point hints: cost = |point - object centroid| / max_point_distance_px, admissible when the
+  // point lies inside the object's box grown by box_margin_px, or within max_point_distance_px
+  // of its centroid. A hint with a box uses the box (its point is ignored).
   double min_iou = 0.1;
   double max_point_distance_px = 80.0;
   double box_margin_px = 5.0;
@@ -117,8 +126,8 @@ std::vector<int> match_named_objects(const std::vector<NamedHint>& hints,
                                      const std::vector<GroundedObject>& objects,
                                      const MatchOptions& options = {});
 
-// Debug/report image: the scene RGB with each object's pixels tinted, its box and label, and the
-// table inliers shaded; PNG written atomically. OutputError when writing fails.
+// Debug/report image: the scene RGB with each object's pixels tinted, its box and label; PNG
+// written atomically. InputError when the scene has no RGB, OutputError when writing fails.
 void write_grounding_overlay(const Scene& scene, const GroundingResult& result,
                              const std::filesystem::path& png_path);
 

@@ -1,0 +1,265 @@
+// ground_objects: the two grounding paths (masks / geometric) on top of the table plane, the
+// world frame from the table when the scene has no camera pose, and per-object frames.
+#include "tasc/perception/grounding.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "tasc/core/error.hpp"
+#include "tasc/perception/perception_internal.hpp"
+#include "tasc/scene/point_cloud.hpp"
+
+namespace tasc {
+
+using namespace perception_detail;
+
+namespace {
+
+void check_options(const GroundingOptions& o, const std::string& source) {
+  if (o.segmentation != "masks" && o.segmentation != "geometric")
+    throw InputError(source, "segmentation", "expected \"masks\" or \"geometric\", got \"" + o.segmentation + "\"");
+  if (o.axes != "pca" && o.axes != "obb")
+    throw InputError(source, "axes", "expected \"pca\" or \"obb\", got \"" + o.axes + "\"");
+  if (!(o.min_depth_m >= 0.0) || !(o.max_depth_m > o.min_depth_m))
+    throw InputError(source, "min_depth_m/max_depth_m", "expected 0 <= min < max");
+  if (!(o.plane_distance_m > 0.0)) throw InputError(source, "plane_distance_m", "expected > 0");
+  if (!(o.min_object_size_m >= 0.0) || !(o.max_object_size_m > o.min_object_size_m))
+    throw InputError(source, "min_object_size_m/max_object_size_m", "expected 0 <= min < max");
+}
+
+// World frame from the table plane (docs/perception.md): z = plane normal toward the camera;
+// x = the image "up" direction (camera -y) projected on the plane (camera +x if that is
+// degenerate); y = z x x; origin = where the optical axis meets the plane (the foot of the
+// perpendicular from the camera when the axis does not hit the plane in front of it).
+Pose world_from_table(const CameraPlane& plane) {
+  const Eigen::Vector3d n = plane.n_cam;
+  const Eigen::Vector3d image_up(0, -1, 0);
+  Eigen::Vector3d x = image_up - image_up.dot(n) * n;
+  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX() - n.x() * n;
+  x.normalize();
+  const Eigen::Vector3d y = n.cross(x);
+  Eigen::Vector3d origin;
+  const double t = n.z() != 0.0 ? -plane.d / n.z() : -1.0;  // (0,0,t) on the plane
+  if (t > 0.0 && std::isfinite(t)) origin = Eigen::Vector3d(0, 0, t);
+  else origin = -plane.d * n;
+  Eigen::Matrix3d cam_R_world;
+  cam_R_world.col(0) = x;
+  cam_R_world.col(1) = y;
+  cam_R_world.col(2) = n;
+  Pose cam_from_world = Pose::Identity();
+  cam_from_world.linear() = cam_R_world;
+  cam_from_world.translation() = origin;
+  return cam_from_world.inverse(Eigen::Isometry);
+}
+
+struct Context {
+  const Scene& scene;
+  const GroundingOptions& o;
+  std::string source;
+  const PointCloud& cloud_cam;
+  Pose world_from_cam;
+  Eigen::Vector3d up_world;
+  std::optional<double> table_height_m;
+};
+
+// One object from its pixels, or nullopt (with a warning) when too few valid points remain.
+std::optional<GroundedObject> build_object(const Context& c, const std::string& label,
+                                           const std::vector<std::uint32_t>& pixels) {
+  const int min_points = std::max(c.o.min_object_points, c.o.axes == "obb" ? 4 : 1);
+  if (static_cast<int>(pixels.size()) < min_points) {
+    spdlog::warn("{}: object \"{}\" skipped: {} valid depth points, need at least {}", c.source, label,
+                 pixels.size(), min_points);
+    return std::nullopt;
+  }
+  Eigen::Matrix3Xd pts(3, static_cast<Eigen::Index>(pixels.size()));
+  for (std::size_t k = 0; k < pixels.size(); ++k)
+    pts.col(static_cast<Eigen::Index>(k)) = c.world_from_cam * Eigen::Vector3d(c.cloud_cam.points.col(pixels[k]));
+  const std::vector<int> kept = statistical_inliers(pts, c.o.outlier_k, c.o.outlier_stddev);
+  if (static_cast<int>(kept.size()) < min_points) {
+    spdlog::warn("{}: object \"{}\" skipped: {} points after outlier removal, need at least {}", c.source,
+                 label, kept.size(), min_points);
+    return std::nullopt;
+  }
+  GroundedObject g;
+  g.label = label;
+  g.points_world.resize(3, static_cast<Eigen::Index>(kept.size()));
+  g.pixels.reserve(kept.size());
+  const int W = c.cloud_cam.width_px;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  g.box_px << std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+      -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    const std::uint32_t px = pixels[static_cast<std::size_t>(kept[k])];
+    g.pixels.push_back(px);
+    g.points_world.col(static_cast<Eigen::Index>(k)) = pts.col(kept[k]);
+    const double u = px % static_cast<std::uint32_t>(W), v = px / static_cast<std::uint32_t>(W);
+    sum += Eigen::Vector2d(u, v);
+    g.box_px << std::min(g.box_px(0), u), std::min(g.box_px(1), v), std::max(g.box_px(2), u), std::max(g.box_px(3), v);
+  }
+  g.centroid_px = sum / static_cast<double>(kept.size());
+  const ObjectFrame f = c.o.axes == "obb" ? obb_frame(g.points_world, c.up_world, c.o.seed, c.source + ": " + label)
+                                          : pca_frame(g.points_world, c.up_world, c.table_height_m);
+  g.centre_world = f.centre;
+  g.axes_world = f.axes;
+  g.extents_m = f.extents;
+  return g;
+}
+
+}  // namespace
+
+GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
+  const std::string source = scene.id.empty() ? std::string("<scene>") : scene.id;
+  check_options(o, source);
+  if (scene.depth.raw.empty() || scene.depth.width_px <= 0 || scene.depth.height_px <= 0)
+    throw InputError(source, "depth", "empty depth image");
+  DepthToCloudOptions dc;
+  dc.min_depth_m = o.min_depth_m;
+  dc.max_depth_m = o.max_depth_m;
+  dc.organized = true;
+  dc.with_rgb = true;
+  dc.frame = CloudFrame::kCamera;
+  const PointCloud cloud = depth_to_cloud(scene, dc);
+  const int W = cloud.width_px, H = cloud.height_px;
+  const std::size_t n_px = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
+  std::vector<std::uint8_t> valid(n_px, 0);
+  std::size_t n_valid = 0;
+  for (std::size_t i = 0; i < n_px; ++i)
+    if (std::isfinite(cloud.points(2, static_cast<Eigen::Index>(i)))) {
+      valid[i] = 1;
+      ++n_valid;
+    }
+  if (n_valid == 0)
+    throw InputError(source, "depth", "no valid depth reading between " + std::to_string(o.min_depth_m) + " and " +
+                                          std::to_string(o.max_depth_m) + " m");
+
+  const bool use_masks = o.segmentation == "masks";
+  if (use_masks && scene.masks.empty())
+    throw InputError(source, "masks", "segmentation \"masks\" needs per-object masks; the scene has none");
+  std::vector<std::uint8_t> exclude;
+  if (use_masks) {
+    exclude.assign(n_px, 0);
+    for (const ObjectMask& m : scene.masks) {
+      if (m.width_px != W || m.height_px != H || m.mask.size() != n_px)
+        throw InputError(source, "masks/" + m.object, "mask size differs from the depth image");
+      for (std::size_t i = 0; i < n_px; ++i) exclude[i] |= m.mask[i] ? 1 : 0;
+    }
+  }
+
+  std::optional<Eigen::Vector3d> up_cam;
+  if (scene.camera.world_from_cam) up_cam = scene.camera.world_from_cam->linear().transpose() * Eigen::Vector3d::UnitZ();
+  const std::optional<CameraPlane> plane = fit_table_plane(cloud, up_cam, exclude, o);
+
+  GroundingResult result;
+  if (scene.camera.world_from_cam) {
+    result.world_from_cam = *scene.camera.world_from_cam;
+  } else if (plane) {
+    result.world_from_cam = world_from_table(*plane);
+    result.world_from_table = true;
+  } else {
+    throw InputError(source, "camera/world_from_cam", "no camera pose given and no table plane found in the depth");
+  }
+  if (plane) {
+    TablePlane t;
+    t.normal_world = result.world_from_cam.linear() * plane->n_cam;
+    // n_cam . p_cam + d = 0 and p_cam = R^T (p_world - t)  =>  n_world . p_world = n_world . t - d.
+    t.height_m = t.normal_world.dot(result.world_from_cam.translation()) - plane->d;
+    t.inliers = plane->inliers;
+    result.table = t;
+  }
+  Context c{scene, o, source, cloud, result.world_from_cam,
+            result.table ? result.table->normal_world : Eigen::Vector3d::UnitZ(), std::nullopt};
+  if (result.table) c.table_height_m = result.table->height_m;
+
+  if (use_masks) {
+    for (const ObjectMask& m : scene.masks) {  // sorted by name already (Scene contract)
+      std::vector<std::uint32_t> pixels;
+      for (std::size_t i = 0; i < n_px; ++i)
+        if (m.mask[i] && valid[i]) pixels.push_back(static_cast<std::uint32_t>(i));
+      if (auto g = build_object(c, m.object, pixels)) result.objects.push_back(std::move(*g));
+    }
+    std::sort(result.objects.begin(), result.objects.end(),
+              [](const GroundedObject& a, const GroundedObject& b) { return a.label < b.label; });
+    return result;
+  }
+
+  if (!plane) throw InputError(source, "depth", "geometric segmentation needs a table plane; none found");
+  std::vector<std::uint8_t> candidate(n_px, 0);
+  const double max_height_m = o.max_object_size_m;
+  for (std::size_t i = 0; i < n_px; ++i) {
+    if (!valid[i] || plane->table_px[i]) continue;
+    const Eigen::Vector3d p = cloud.points.col(static_cast<Eigen::Index>(i));
+    const double h = plane->n_cam.dot(p) + plane->d;
+    if (h < o.min_height_m || h > max_height_m) continue;
+    const Eigen::Vector3d foot = p - h * plane->n_cam;
+    if (!(foot.z() > 0.0)) continue;
+    if (!inside_hull(plane->hull_px, project_to_pixel(scene.camera, foot))) continue;
+    candidate[i] = 1;
+  }
+  const std::vector<int> labels = segment_candidates(cloud, candidate, o);
+  std::map<int, std::vector<std::uint32_t>> groups;
+  for (std::size_t i = 0; i < n_px; ++i)
+    if (labels[i] >= 0) groups[labels[i]].push_back(static_cast<std::uint32_t>(i));
+  // Clusters: pixels, image box, top height above the table, visible area.
+  struct Cluster {
+    std::vector<std::uint32_t> pixels;
+    Eigen::Vector4d box;
+    double top_m = 0.0, area_m2 = 0.0;
+  };
+  std::vector<Cluster> clusters;
+  const double fx = scene.camera.K(0, 0), fy = scene.camera.K(1, 1);
+  for (auto& [l, pixels] : groups) {
+    if (static_cast<int>(pixels.size()) < o.min_cluster_px) continue;  // fragments, noise
+    Cluster cl;
+    cl.box << W, H, -1, -1;
+    cl.top_m = -std::numeric_limits<double>::infinity();
+    for (std::uint32_t px : pixels) {
+      const Eigen::Vector3d p = cloud.points.col(px);
+      const double u = px % static_cast<std::uint32_t>(W), v = px / static_cast<std::uint32_t>(W);
+      cl.box << std::min(cl.box(0), u), std::min(cl.box(1), v), std::max(cl.box(2), u), std::max(cl.box(3), v);
+      cl.top_m = std::max(cl.top_m, plane->n_cam.dot(p) + plane->d);
+      cl.area_m2 += (p.z() / fx) * (p.z() / fy);
+    }
+    cl.pixels = std::move(pixels);
+    clusters.push_back(std::move(cl));
+  }
+  if (o.merge_contained) {
+    // Largest first, so a fragment goes to the largest container holding it.
+    std::stable_sort(clusters.begin(), clusters.end(),
+                     [](const Cluster& a, const Cluster& b) { return a.pixels.size() > b.pixels.size(); });
+    for (std::size_t k = clusters.size(); k-- > 1;) {
+      for (std::size_t j = 0; j < k; ++j) {
+        const Cluster& big = clusters[j];
+        Cluster& small = clusters[k];
+        const bool inside = small.box(0) >= big.box(0) && small.box(1) >= big.box(1) && small.box(2) <= big.box(2) &&
+                            small.box(3) <= big.box(3);
+        if (!inside || small.top_m >= big.top_m || big.pixels.empty()) continue;
+        clusters[j].pixels.insert(clusters[j].pixels.end(), small.pixels.begin(), small.pixels.end());
+        std::sort(clusters[j].pixels.begin(), clusters[j].pixels.end());
+        clusters[j].area_m2 += small.area_m2;
+        small.pixels.clear();
+        break;
+      }
+    }
+  }
+  for (const Cluster& cl : clusters) {
+    if (cl.pixels.empty() || cl.area_m2 < o.min_visible_area_m2) continue;
+    std::optional<GroundedObject> g = build_object(c, "cluster", cl.pixels);
+    if (!g) continue;
+    const double largest = g->extents_m.maxCoeff();
+    if (largest < o.min_object_size_m || largest > o.max_object_size_m) continue;  // implausible
+    if (std::min(g->extents_m(0), g->extents_m(1)) < o.min_object_width_m) continue;  // sliver
+    result.objects.push_back(std::move(*g));
+  }
+  std::sort(result.objects.begin(), result.objects.end(), [](const GroundedObject& a, const GroundedObject& b) {
+    if (a.centroid_px.y() != b.centroid_px.y()) return a.centroid_px.y() < b.centroid_px.y();
+    return a.centroid_px.x() < b.centroid_px.x();
+  });
+  for (std::size_t k = 0; k < result.objects.size(); ++k) result.objects[k].label = "object_" + std::to_string(k);
+  return result;
+}
+
+}  // namespace tasc

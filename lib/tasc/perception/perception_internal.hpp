@@ -1,0 +1,62 @@
+#pragma once
+// Internal pieces of the perception module shared between its .cpp files (not installed API).
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tasc/perception/grounding.hpp"
+#include "tasc/scene/point_cloud.hpp"
+
+namespace tasc::perception_detail {
+
+// Table plane in the camera frame: n_cam . p_cam + d = 0, n_cam unit and pointing toward the
+// camera (so d > 0). `table_px` marks the table's pixels (the largest connected inlier region);
+// `hull_px` is its convex hull in the image (u, v), used to keep only points above the table.
+struct CameraPlane {
+  Eigen::Vector3d n_cam = Eigen::Vector3d::UnitZ();
+  double d = 0.0;
+  std::size_t inliers = 0;
+  std::vector<std::uint8_t> table_px;
+  std::vector<Eigen::Vector2d> hull_px;
+};
+
+// Seeded RANSAC (PCL SACSegmentation) on every stride-th valid pixel of the organized camera
+// cloud. When up_cam is given the normal is constrained to within plane_max_tilt_deg of it.
+// `exclude` (may be empty) marks pixels not to use (e.g. mask pixels). nullopt when no plane
+// has enough support.
+std::optional<CameraPlane> fit_table_plane(const PointCloud& cloud_cam,
+                                           const std::optional<Eigen::Vector3d>& up_cam,
+                                           const std::vector<std::uint8_t>& exclude,
+                                           const GroundingOptions& options);
+
+// True when (u, v) lies inside the convex polygon (image pixels).
+bool inside_hull(const std::vector<Eigen::Vector2d>& hull_px, const Eigen::Vector2d& uv);
+
+// Organized segmentation of candidate pixels (PCL OrganizedConnectedComponentSegmentation with
+// our comparator): returns one label per pixel, -1 for non-candidates.
+std::vector<int> segment_candidates(const PointCloud& cloud_cam, const std::vector<std::uint8_t>& candidate,
+                                    const GroundingOptions& options);
+
+// PCL statistical outlier removal; returns the indices (into the columns of points) kept.
+std::vector<int> statistical_inliers(const Eigen::Matrix3Xd& points, int k, double stddev);
+
+// Canonical frame of a point set (TASC): see grounding.hpp. table_height_m along `up`.
+struct ObjectFrame {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d extents = Eigen::Vector3d::Zero();
+};
+ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& up_world,
+                      std::optional<double> table_height_m);
+// CGAL optimal oriented bounding box (seeded), axes re-ordered/signed by the TASC rule.
+// Throws InputError(source, "points", ...) for fewer than 4 points.
+ObjectFrame obb_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& up_world,
+                      std::uint64_t seed, const std::string& source);
+
+// The sign rule: flips `a` so that its x component is positive (ties |x| < 1e-9: positive y,
+// then positive z).
+Eigen::Vector3d canonical_sign(const Eigen::Vector3d& a);
+
+}  // namespace tasc::perception_detail

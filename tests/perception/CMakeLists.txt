@@ -1,0 +1,1 @@
+tasc_test(NAME perception DEPS tasc::perception tasc::synth)

@@ -156,3 +156,33 @@ TEST(SceneIo, InconsistentSceneIsRefusedAndNothingIsWritten) {
   EXPECT_FALSE(fs::exists(tmp / "o"));
   EXPECT_TRUE(fs::is_empty(tmp.path()));
 }
+
+TEST(SceneIo, DocumentedExampleSceneJsonLoads) {
+  // The example in docs/formats.md must stay a valid scene.json.
+  const std::string doc = tasc::test::slurp(fs::path(TASC_SOURCE_DIR) / "docs" / "formats.md");
+  const std::size_t section = doc.find("### scene.json");
+  ASSERT_NE(section, std::string::npos);
+  const std::size_t begin = doc.find("```json\n", section);
+  ASSERT_NE(begin, std::string::npos);
+  const std::size_t end = doc.find("```", begin + 8);
+  const std::string json = doc.substr(begin + 8, end - begin - 8);
+  TempDir tmp;
+  const fs::path f = tmp / "example";
+  tasc::test::spit(f / "scene.json", json);
+  ASSERT_TRUE(cv::imwrite((f / "rgb.png").string(), cv::Mat(480, 640, CV_8UC3, cv::Scalar(10, 20, 30))));
+  ASSERT_TRUE(cv::imwrite((f / "depth.png").string(), cv::Mat(480, 640, CV_16UC1, cv::Scalar(1000))));
+  cv::Mat labels(480, 640, CV_16UC1, cv::Scalar(0));
+  labels(cv::Rect(100, 100, 20, 10)) = 1;
+  labels(cv::Rect(300, 200, 40, 40)) = 2;
+  ASSERT_TRUE(cv::imwrite((f / "labels.png").string(), labels));
+  const Scene s = tasc::load_scene(f);
+  EXPECT_EQ(s.id, "banana-plate-0007");
+  ASSERT_TRUE(s.truth.has_value());
+  EXPECT_EQ(s.truth->objects.size(), 2u);
+  ASSERT_EQ(s.masks.size(), 2u);
+  EXPECT_EQ(s.masks[0].object, "banana");
+  std::size_t banana_px = 0;
+  for (std::uint8_t m : s.masks[0].mask) banana_px += m;
+  EXPECT_EQ(banana_px, 20u * 10u);
+  EXPECT_EQ(s.truth->required, (std::vector<std::size_t>{0}));
+}

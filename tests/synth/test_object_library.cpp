@@ -71,7 +71,7 @@ TEST(ObjectLibrary, CanonicalAxesArePrincipalDirectionsAndSizesAreExtents) {
       const Eigen::Matrix3d C = surface_covariance(o.mesh);
       for (int i = 0; i < 3; ++i)
         for (int j = i + 1; j < 3; ++j)
-          EXPECT_LT(std::abs(C(i, j)) / std::sqrt(C(i, i) * C(j, j)), 0.05) << c << " axes " << i << "," << j;
+          EXPECT_LT(std::abs(C(i, j)) / std::sqrt(C(i, i) * C(j, j)), 0.03) << c << " axes " << i << "," << j;
       // Axis 0 is the larger in-plane principal direction (equal for solids of revolution).
       EXPECT_GE(C(0, 0), C(1, 1) * (1.0 - 1e-9)) << c;
       EXPECT_GE(o.size_m.x(), o.size_m.y() - 1e-12) << c;

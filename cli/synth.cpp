@@ -92,7 +92,12 @@ void run_manifest(const SynthArgs& a, const std::vector<std::string>& given) {
   parallel_for(m.scenes.size(), a.threads, [&](std::size_t i) {
     SynthOptions o = m.scenes[i].options;
     o.threads = 1;
-    GeneratedScene g = generate_synthetic_scene(o, m.scenes[i].id);
+    GeneratedScene g;
+    try {
+      g = generate_synthetic_scene(o, m.scenes[i].id);
+    } catch (const InputError& e) {  // e.g. objects that do not fit: say which scene
+      throw InputError(a.manifest, "/scenes/" + std::to_string(i) + " (" + m.scenes[i].id + ")", e.what());
+    }
     g.scene.generator["manifest"] = m.name;
     write_generated(g, root / m.scenes[i].id, a.overwrite);
     const std::size_t k = ++done;

@@ -167,3 +167,30 @@ TEST(PointCloud, PlyIsBinaryLittleEndianWithAllPoints) {
   for (const auto& e : std::filesystem::directory_iterator(tmp / "out")) files += e.is_regular_file();
   EXPECT_EQ(files, 1);
 }
+
+TEST(PointCloud, OrganizedPlyKeepsTheGrid) {
+  // PCL's organized PLY: the valid points as vertices plus a range_grid element with one entry
+  // per pixel (count 1 + vertex index, or count 0 for an invalid pixel).
+  tasc::test::TempDir tmp;
+  ExactPlane p;
+  p.depth.raw[3] = 0;
+  tasc::DepthToCloudOptions o;
+  o.organized = true;
+  const PointCloud c = tasc::depth_to_cloud(p.depth, p.cam, nullptr, o);
+  tasc::write_ply(c, tmp / "g.ply");
+  const std::string bytes = tasc::test::slurp(tmp / "g.ply");
+  const std::size_t end = bytes.find("end_header\n");
+  ASSERT_NE(end, std::string::npos);
+  const std::string header = bytes.substr(0, end);
+  EXPECT_NE(header.find("obj_info num_cols 4\n"), std::string::npos);
+  EXPECT_NE(header.find("obj_info num_rows 4\n"), std::string::npos);
+  EXPECT_NE(header.find("element vertex 15\n"), std::string::npos);
+  EXPECT_NE(header.find("element range_grid 16\n"), std::string::npos);
+  const std::size_t body = end + std::strlen("end_header\n");
+  // 15 vertices of 12 bytes, then 15 grid entries of 1 + 4 bytes and one of 1 byte.
+  ASSERT_EQ(bytes.size() - body, 15u * 12u + 15u * 5u + 1u);
+  float xyz[3];
+  std::memcpy(xyz, bytes.data() + body + 12 * 3, 12);  // vertex 3 = pixel 4 (pixel 3 is invalid)
+  EXPECT_FLOAT_EQ(xyz[2], static_cast<float>(c.points(2, 4)));
+  EXPECT_EQ(bytes[body + 180 + 3 * 5], 0);  // pixel 3: no vertex
+}

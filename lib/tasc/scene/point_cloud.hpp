@@ -70,8 +70,9 @@ struct DepthStats {
 DepthStats depth_stats(const DepthImage& depth, const DepthToCloudOptions& options = {});
 
 // Binary little-endian PLY (x, y, z as float32 metres; red, green, blue as uint8 when present),
-// written through a temporary sibling and renamed into place. NaN points of an organized cloud
-// are written as NaN (the grid is kept). OutputError on failure.
+// written through a temporary sibling and renamed into place. Organized clouds are written the
+// way PCL stores them: valid points as vertices plus a `range_grid` element with one entry per
+// pixel (its vertex index, or none) and obj_info num_cols/num_rows. OutputError on failure.
 void write_ply(const PointCloud& cloud, const std::filesystem::path& path);
 
 }  // namespace tasc

@@ -29,6 +29,8 @@ const CommandSpec kCommands[] = {
      "Drive the FR3 TCP along a square with differential IK and write a per-step CSV",
      &add_kinematics_demo_command},
     {"synth", "Generate synthetic RGB-D scenes with ground truth (one scene, or a dataset manifest)", &add_synth_command},
+    {"build-graph", "Interaction graph of a scene, capture or dataset (grounding + VLM), with Rel-SR, Rel-RR, Aff-SR",
+     &add_build_graph_command},
     {"check", "Validate a scene folder, an RGB-D capture or a trial trace; print a JSON summary", &add_check_command},
 };
 
@@ -39,6 +41,7 @@ int run(int argc, char** argv) {
   app.add_option("--log-level", log_level, "stderr log level: trace, debug, info, warn, error, off")
       ->capture_default_str();
   app.require_subcommand(1);
+  app.fallthrough();  // global options (--log-level) may also follow the subcommand
   app.parse_complete_callback([&] { configure_logging(log_level); });
   for (const CommandSpec& spec : kCommands) spec.add(*app.add_subcommand(spec.name, spec.summary));
 

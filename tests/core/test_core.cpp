@@ -240,3 +240,39 @@ TEST(Parallel, ExceptionPropagates) {
                                   }),
                tasc::InputError);
 }
+
+#include "tasc/core/staging_folder.hpp"
+
+TEST(StagingFolder, AppearsOnlyOnCommitAndReplacesOnRequest) {
+  TempDir dir;
+  const fs::path out = dir / "result";
+  {
+    tasc::StagingFolder s(out, false);
+    tasc::write_file_atomically(s.path() / "a.txt", "1");
+    EXPECT_FALSE(fs::exists(out));
+  }  // abandoned: nothing left
+  EXPECT_TRUE(fs::is_empty(dir.path()));
+  {
+    tasc::StagingFolder s(out, false);
+    tasc::write_file_atomically(s.path() / "a.txt", "1");
+    s.commit();
+  }
+  EXPECT_EQ(tasc::test::slurp(out / "a.txt"), "1");
+  EXPECT_THROW(tasc::StagingFolder(out, false), tasc::OutputError);
+  {
+    tasc::StagingFolder s(out, true);
+    tasc::write_file_atomically(s.path() / "b.txt", "2");
+    // abandoned replacement: the earlier result stays whole
+  }
+  EXPECT_TRUE(fs::exists(out / "a.txt"));
+  {
+    tasc::StagingFolder s(out, true);
+    tasc::write_file_atomically(s.path() / "b.txt", "2");
+    s.commit();
+  }
+  EXPECT_FALSE(fs::exists(out / "a.txt"));
+  EXPECT_EQ(tasc::test::slurp(out / "b.txt"), "2");
+  int entries = 0;
+  for (auto& e : fs::directory_iterator(dir.path())) (void)e, ++entries;
+  EXPECT_EQ(entries, 1);  // no temporaries left behind
+}

@@ -9,6 +9,7 @@
 
 #include "tasc/core/error.hpp"
 #include "tasc/core/rng.hpp"
+#include "tasc/scene/point_cloud.hpp"
 #include "tasc/vlm/providers_internal.hpp"
 
 namespace tasc {
@@ -38,7 +39,18 @@ class OracleProvider final : public VlmProvider {
     Rng rng = Rng(errors_.seed).fork(stable_hash("scene:" + q.scene_id));
     std::ostringstream text;
     text << "<output1>\n";
-    for (std::size_t i = 0; i < truth.objects.size(); ++i) text << i << "-" << truth.objects[i].name << "\n";
+    for (std::size_t i = 0; i < truth.objects.size(); ++i) {
+      text << i << "-" << truth.objects[i].name;
+      // Like a grounding-capable model, point at each object: its centre projected into the image.
+      if (q.camera && q.camera->world_from_cam) {
+        const Eigen::Vector3d p_cam = q.camera->world_from_cam->inverse() * truth.objects[i].world_from_object.translation();
+        if (p_cam.z() > 1e-6) {
+          const Eigen::Vector2d uv = project_to_pixel(*q.camera, p_cam);
+          text << " [" << std::lround(uv.x()) << ", " << std::lround(uv.y()) << "]";
+        }
+      }
+      text << "\n";
+    }
     text << "</output1>\n<output2>\n";
     auto index_of = [&](const std::string& name) {
       for (std::size_t i = 0; i < truth.objects.size(); ++i)

@@ -31,6 +31,7 @@ struct SceneQuery {
   std::vector<VlmImage> images;        // the RGB view
   std::string prompt;                  // filled scene prompt
   const SceneTruth* truth = nullptr;   // for the oracle
+  const CameraModel* camera = nullptr; // for the oracle's 2-D hints (needs world_from_cam)
 };
 
 struct ConstraintQuery {

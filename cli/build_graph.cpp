@@ -1,0 +1,252 @@
+// `tasc build-graph`: the interaction graph of one scene, a capture, or every scene of a dataset,
+// with the relation metrics when ground truth is present (relations.csv).
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdlib>
+#include <optional>
+#include <tuple>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cli/command.hpp"
+#include "tasc/core/atomic_file.hpp"
+#include "tasc/core/csv.hpp"
+#include "tasc/core/error.hpp"
+#include "tasc/core/json_io.hpp"
+#include "tasc/core/number_format.hpp"
+#include "tasc/core/parallel.hpp"
+#include "tasc/core/staging_folder.hpp"
+#include "tasc/core/version.hpp"
+#include "tasc/graph/graph_builder.hpp"
+#include "tasc/graph/graph_io.hpp"
+#include "tasc/metrics/relation_metrics.hpp"
+#include "tasc/scene/point_cloud.hpp"
+#include "tasc/scene/scene_io.hpp"
+
+namespace fs = std::filesystem;
+
+namespace tasc::cli {
+
+namespace {
+
+struct BuildGraphArgs {
+  std::vector<std::string> scenes;
+  std::string dataset;
+  std::string capture_rgb, capture_depth, intrinsics;
+  std::string out;
+  std::string vlm = "recorded";
+  std::string segmentation = "auto";
+  std::string axes = "pca";
+  std::string prompts;
+  unsigned threads = 0;
+  bool ply = false;
+  bool overwrite = false;
+  std::uint64_t seed = 0;
+  OpenAiOptions openai = openai_options_from_environment();
+  OracleErrors oracle;
+  double aff_tolerance_rad = RelationMetricOptions{}.aff_tolerance_rad;
+};
+
+// Scene folders of a dataset: every sub-folder (recursively) that holds a scene.json, sorted.
+std::vector<fs::path> dataset_scenes(const fs::path& root) {
+  std::error_code ec;
+  if (!fs::is_directory(root, ec)) throw InputError(root.string(), "", "dataset folder not found");
+  std::vector<fs::path> out;
+  for (auto it = fs::recursive_directory_iterator(root, ec); it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    if (ec) throw InputError(root.string(), "", "cannot list: " + ec.message());
+    if (it->is_regular_file() && it->path().filename() == "scene.json") out.push_back(it->path().parent_path());
+  }
+  std::sort(out.begin(), out.end());
+  if (out.empty()) throw InputError(root.string(), "", "no scene folders (with scene.json) inside");
+  return out;
+}
+
+struct SceneOutcome {
+  std::string id;
+  fs::path relative;  // output sub-folder
+  std::optional<RelationScore> score;
+  std::size_t nodes = 0, edges = 0;
+};
+
+std::string resolve_segmentation(const std::string& requested, const Scene& scene) {
+  if (requested == "auto") return scene.masks.empty() ? "geometric" : "masks";
+  return requested;
+}
+
+// Builds one scene's outputs in a staging folder that appears whole at `out_folder`.
+SceneOutcome build_one(const Scene& scene, VlmProvider& vlm, const BuildGraphArgs& a, const fs::path& out_folder) {
+  GraphBuildOptions o;
+  o.grounding.segmentation = resolve_segmentation(a.segmentation, scene);
+  o.grounding.axes = a.axes;
+  o.grounding.seed = a.seed;
+  o.prompt_folder = a.prompts;
+  GraphBuildResult r = build_graph(scene, vlm, o);
+  r.graph.provenance["tool"] = std::string("tasc ") + version() + " (git " + git_revision() + ")";
+  r.graph.provenance["seed"] = std::to_string(a.seed);
+  if (vlm.name() == "openai") r.graph.provenance["vlm_model"] = a.openai.model;
+  if (vlm.name() == "oracle" && a.oracle.any()) {
+    r.graph.provenance["oracle_errors"] = "drop " + format_double(a.oracle.drop_relation) + ", spurious " +
+                                          format_double(a.oracle.spurious_relation) + ", flip " +
+                                          format_double(a.oracle.flip_sign) + ", swap " + format_double(a.oracle.swap_axis);
+  }
+  StagingFolder stage(out_folder, a.overwrite);
+  write_graph_json(r.graph, stage.path() / "graph.json");
+  write_graph_dot(r.graph, stage.path() / "graph.dot");
+  for (std::size_t e = 0; e < r.graph.edges.size(); ++e) {
+    if (r.overlay_png[e].empty()) continue;
+    const auto& edge = r.graph.edges[e];
+    write_file_atomically(stage.path() / "overlays" / (edge.actor + "__" + edge.target + ".png"), r.overlay_png[e], true);
+  }
+  if (!scene.rgb.rgb.empty()) write_grounding_overlay(scene, r.grounding, stage.path() / "grounding.png");
+  if (a.ply) {
+    for (std::size_t n = 0; n < r.graph.nodes.size(); ++n) {
+      PointCloud c;
+      c.points = r.grounding.objects[r.grounded_index[n]].points_world;
+      c.frame = "world";
+      write_ply(c, stage.path() / "objects" / (r.graph.nodes[n].id + ".ply"));
+    }
+  }
+  SceneOutcome s;
+  s.id = scene.id;
+  s.nodes = r.graph.nodes.size();
+  s.edges = r.graph.edges.size();
+  if (scene.truth && !scene.truth->required.empty()) {
+    RelationMetricOptions mo;
+    mo.aff_tolerance_rad = a.aff_tolerance_rad;
+    s.score = score_relations(r.graph, *scene.truth, mo);
+  }
+  stage.commit();
+  // graph.png when Graphviz is installed (optional, outside the atomic folder contract).
+  if (std::system("command -v dot >/dev/null 2>&1") == 0) {
+    const std::string cmd = "dot -Tpng '" + (out_folder / "graph.dot").string() + "' -o '" +
+                            (out_folder / "graph.png").string() + "' 2>/dev/null";
+    if (std::system(cmd.c_str()) != 0) spdlog::warn("{}: graphviz could not draw graph.png", scene.id);
+  }
+  return s;
+}
+
+void write_relations_csv(const std::vector<SceneOutcome>& outcomes, const std::string& dataset, const fs::path& path) {
+  AtomicFileWriter w(path);
+  CsvWriter csv(w.stream(), {"kind", "dataset", "scene", "n_objects", "n_relations_kept", "rel_rr", "rel_success",
+                              "aff_success", "aff_error_rad", "missing"});
+  std::size_t n = 0, rel = 0, aff = 0;
+  double objects = 0, kept = 0, rr = 0, err = 0;
+  for (const auto& o : outcomes) {
+    if (!o.score) continue;
+    const auto& s = *o.score;
+    std::string missing;
+    for (const auto& m : s.missing) missing += (missing.empty() ? "" : ";") + m;
+    csv.cell("scene").cell(dataset).cell(s.scene).cell(s.n_objects).cell(s.n_relations_kept).cell(s.rel_rr)
+        .cell(s.rel_success).cell(s.aff_success).cell(s.aff_error_rad).cell(missing).end_row();
+    ++n;
+    rel += s.rel_success;
+    aff += s.aff_success;
+    objects += static_cast<double>(s.n_objects);
+    kept += static_cast<double>(s.n_relations_kept);
+    rr += s.rel_rr;
+    err += s.aff_error_rad;
+  }
+  if (n > 0) {
+    const double dn = static_cast<double>(n);
+    // The summary row: means of the counts and of Rel-RR; Rel-SR and Aff-SR as rates.
+    csv.cell("summary").cell(dataset).cell(std::to_string(n) + " scenes").cell(objects / dn).cell(kept / dn)
+        .cell(rr / dn).cell(static_cast<double>(rel) / dn).cell(static_cast<double>(aff) / dn).cell(err / dn).cell("")
+        .end_row();
+  }
+  w.commit();
+}
+
+void run_build_graph(BuildGraphArgs a) {
+  const int modes = (!a.scenes.empty()) + (!a.dataset.empty()) + (!a.capture_rgb.empty());
+  if (modes != 1) throw UsageError("--scene/--dataset/--capture-rgb", "give exactly one of them");
+  if (!a.capture_rgb.empty() && (a.capture_depth.empty() || a.intrinsics.empty())) {
+    throw UsageError("--capture-rgb", "needs --capture-depth and --intrinsics too");
+  }
+  for (const auto& [flag, value, allowed] :
+       {std::tuple<const char*, std::string, std::vector<std::string>>{"--segmentation", a.segmentation, {"auto", "masks", "geometric"}},
+        {"--axes", a.axes, {"pca", "obb"}}}) {
+    if (std::find(allowed.begin(), allowed.end(), value) == allowed.end()) {
+      throw UsageError(flag, "unknown value '" + value + "'");
+    }
+  }
+  for (double p : {a.oracle.drop_relation, a.oracle.spurious_relation, a.oracle.flip_sign, a.oracle.swap_axis}) {
+    if (!(p >= 0.0 && p <= 1.0)) throw UsageError("--oracle-*", "probabilities must lie in [0, 1]");
+  }
+  a.oracle.seed = a.seed;
+  VlmOptions vo;
+  vo.provider = a.vlm;
+  vo.openai = a.openai;
+  vo.oracle_errors = a.oracle;
+  std::unique_ptr<VlmProvider> vlm = make_vlm_provider(vo);
+  const fs::path out = a.out;
+
+  if (!a.capture_rgb.empty()) {
+    const Scene scene = load_capture(a.capture_rgb, a.capture_depth, a.intrinsics);
+    const auto s = build_one(scene, *vlm, a, out / scene.id);
+    spdlog::info("{}: {} nodes, {} edges -> {}", scene.id, s.nodes, s.edges, (out / scene.id).string());
+    return;
+  }
+  std::vector<fs::path> folders;
+  std::string dataset_name;
+  if (!a.dataset.empty()) {
+    folders = dataset_scenes(a.dataset);
+    dataset_name = fs::path(a.dataset).lexically_normal().filename().string();
+    if (dataset_name.empty()) dataset_name = fs::path(a.dataset).lexically_normal().parent_path().filename().string();
+  } else {
+    for (const auto& s : a.scenes) folders.emplace_back(s);
+    dataset_name = "scenes";
+  }
+  std::vector<SceneOutcome> outcomes(folders.size());
+  std::atomic<std::size_t> done{0};
+  parallel_for(folders.size(), a.threads, [&](std::size_t i) {
+    const Scene scene = load_scene(folders[i]);
+    const fs::path rel = a.dataset.empty() ? fs::path(scene.id) : folders[i].lexically_relative(a.dataset);
+    outcomes[i] = build_one(scene, *vlm, a, out / rel);
+    outcomes[i].relative = rel;
+    const std::size_t k = ++done;
+    spdlog::info("[{}/{}] {}: {} nodes, {} edges{}", k, folders.size(), scene.id, outcomes[i].nodes, outcomes[i].edges,
+                 outcomes[i].score ? (outcomes[i].score->rel_success ? ", required relation found" : ", required relation MISSING") : "");
+  });
+  const bool any_scores = std::any_of(outcomes.begin(), outcomes.end(), [](const SceneOutcome& o) { return o.score.has_value(); });
+  if (any_scores) {
+    write_relations_csv(outcomes, dataset_name, out / "relations.csv");
+    spdlog::info("wrote {}", (out / "relations.csv").string());
+  }
+}
+
+}  // namespace
+
+void add_build_graph_command(CLI::App& sub) {
+  auto a = std::make_shared<BuildGraphArgs>();
+  sub.add_option("--scene", a->scenes, "scene folder(s) (scene.json, rgb.png, depth.png, ...)");
+  sub.add_option("--dataset", a->dataset, "a folder of scene folders (searched recursively for scene.json)");
+  sub.add_option("--capture-rgb", a->capture_rgb, "a real capture: 8-bit RGB PNG (with --capture-depth, --intrinsics)");
+  sub.add_option("--capture-depth", a->capture_depth, "the capture's 16-bit depth PNG");
+  sub.add_option("--intrinsics", a->intrinsics, "the capture's plain intrinsics JSON (fx, fy, cx/x_offset, ...)");
+  sub.add_option("--out", a->out, "output folder: <out>/<scene>/graph.json, graph.dot, overlays/, grounding.png; "
+                                  "<out>/relations.csv with ground truth")->required();
+  sub.add_option("--vlm", a->vlm, "VLM provider: recorded (the scene's vlm/ replies), openai (live server), "
+                                  "oracle (ground truth), none (grounding only)")->capture_default_str();
+  sub.add_option("--segmentation", a->segmentation, "auto (masks when the scene has them), masks, geometric")->capture_default_str();
+  sub.add_option("--axes", a->axes, "object axes: pca (TASC in-plane PCA) or obb (CGAL 3-D box)")->capture_default_str();
+  sub.add_option("--prompts", a->prompts, "folder with scene.txt / constraints.txt overriding the built-in prompts");
+  sub.add_option("--threads", a->threads, "scenes built in parallel (0 = all cores); outputs do not depend on it")->capture_default_str();
+  sub.add_flag("--ply", a->ply, "also write objects/<node>.ply (world frame)");
+  sub.add_flag("--overwrite", a->overwrite, "replace existing per-scene output folders");
+  sub.add_option("--seed", a->seed, "seed for RANSAC, OBB and oracle error injection")->capture_default_str();
+  sub.add_option("--vlm-base-url", a->openai.base_url, "openai: server base URL ($TASC_VLM_BASE_URL)")->capture_default_str();
+  sub.add_option("--vlm-model", a->openai.model, "openai: model name ($TASC_VLM_MODEL)")->capture_default_str();
+  sub.add_option("--vlm-timeout", a->openai.timeout_s, "openai: seconds per request")->capture_default_str();
+  sub.add_option("--vlm-retries", a->openai.retries, "openai: further attempts after timeouts and 5xx")->capture_default_str();
+  sub.add_option("--oracle-drop", a->oracle.drop_relation, "oracle: probability of leaving out each true relation");
+  sub.add_option("--oracle-spurious", a->oracle.spurious_relation, "oracle: probability per scene of one spurious relation");
+  sub.add_option("--oracle-flip", a->oracle.flip_sign, "oracle: probability of flipping each constraint's sign");
+  sub.add_option("--oracle-swap", a->oracle.swap_axis, "oracle: probability of changing each constraint's actor axis");
+  sub.add_option("--aff-tolerance-rad", a->aff_tolerance_rad, "Aff-SR: largest constraint angle counted as right")->capture_default_str();
+  sub.callback([a] { run_build_graph(*a); });
+}
+
+}  // namespace tasc::cli

@@ -1,0 +1,185 @@
+#include "tasc/graph/graph_builder.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <iomanip>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <set>
+#include <sstream>
+
+#include "tasc/core/error.hpp"
+#include "tasc/core/text.hpp"
+#include "tasc/graph/axis_overlay.hpp"
+
+namespace tasc {
+
+namespace {
+
+std::string encode_rgb_png(const RgbImage& rgb) {
+  if (rgb.rgb.empty()) return {};
+  cv::Mat img(rgb.height_px, rgb.width_px, CV_8UC3, const_cast<std::uint8_t*>(rgb.rgb.data()));
+  cv::Mat bgr;
+  cv::cvtColor(img, bgr, cv::COLOR_RGB2BGR);
+  std::vector<uchar> png;
+  if (!cv::imencode(".png", bgr, png)) throw Error("internal: PNG encoding failed");
+  return std::string(png.begin(), png.end());
+}
+
+std::string unique_id(const std::string& name, std::set<std::string>& used) {
+  const std::string base = identifier_from_name(name);
+  std::string id = base;
+  for (int k = 2; used.count(id); ++k) id = base + "_" + std::to_string(k);
+  used.insert(id);
+  return id;
+}
+
+std::string size_text(const Eigen::Vector3d& e) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(3) << e.x() << " x " << e.y() << " x " << e.z() << " m";
+  return s.str();
+}
+
+GraphNode node_from(const GroundedObject& g, const std::string& id, const std::string& name) {
+  GraphNode n;
+  n.id = id;
+  n.name = name;
+  n.centre_world = g.centre_world;
+  n.axes_world = g.axes_world;
+  n.extents_m = g.extents_m;
+  n.point_count = static_cast<std::size_t>(g.points_world.cols());
+  return n;
+}
+
+}  // namespace
+
+GraphBuildResult build_graph(const Scene& scene, VlmProvider& vlm, const GraphBuildOptions& options) {
+  GraphBuildResult out;
+  out.grounding = ground_objects(scene, options.grounding);
+  const auto& objects = out.grounding.objects;
+  InteractionGraph& g = out.graph;
+  g.scene = scene.id;
+  g.provenance["vlm"] = vlm.name();
+  g.provenance["segmentation"] = options.grounding.segmentation;
+  g.provenance["axes"] = options.grounding.axes;
+  g.provenance["world_frame"] = out.grounding.world_from_table ? "table plane" : "scene camera pose";
+
+  std::set<std::string> used_ids;
+  if (vlm.name() == "none") {
+    for (std::size_t i = 0; i < objects.size(); ++i) {
+      g.nodes.push_back(node_from(objects[i], unique_id(objects[i].label, used_ids), objects[i].label));
+      out.grounded_index.push_back(i);
+    }
+    return out;
+  }
+
+  // 2. the scene query
+  SceneQuery sq;
+  sq.scene_id = scene.id;
+  sq.scene_folder = scene.folder;
+  sq.truth = scene.truth ? &*scene.truth : nullptr;
+  sq.camera = &scene.camera;
+  std::string hint;
+  sq.prompt = fill_template(prompt_template("scene", options.prompt_folder), {{"hint", hint}});
+  if (vlm.name() == "openai") sq.images = {{"rgb.png", encode_rgb_png(scene.rgb)}};
+  const VlmSceneReply reply = vlm.query_scene(sq);
+
+  // 3. match named objects to grounded ones
+  std::vector<int> match(reply.objects.size(), -1);
+  std::vector<bool> taken(objects.size(), false);
+  for (std::size_t i = 0; i < reply.objects.size(); ++i) {  // same name (masks carry names)
+    const std::string want = identifier_from_name(reply.objects[i].name);
+    for (std::size_t j = 0; j < objects.size(); ++j) {
+      if (!taken[j] && identifier_from_name(objects[j].label) == want) {
+        match[i] = static_cast<int>(j);
+        taken[j] = true;
+        break;
+      }
+    }
+  }
+  std::vector<NamedHint> hints;
+  std::vector<std::size_t> hint_of;
+  std::vector<GroundedObject> free_objects;
+  std::vector<std::size_t> free_index;
+  for (std::size_t j = 0; j < objects.size(); ++j) {
+    if (!taken[j]) {
+      free_objects.push_back(objects[j]);
+      free_index.push_back(j);
+    }
+  }
+  for (std::size_t i = 0; i < reply.objects.size(); ++i) {
+    if (match[i] >= 0) continue;
+    hints.push_back({reply.objects[i].name, reply.objects[i].box_px, reply.objects[i].point_px});
+    hint_of.push_back(i);
+  }
+  if (!hints.empty() && !free_objects.empty()) {
+    const std::vector<int> m = match_named_objects(hints, free_objects);
+    for (std::size_t h = 0; h < hints.size(); ++h)
+      if (m[h] >= 0) match[hint_of[h]] = static_cast<int>(free_index[static_cast<std::size_t>(m[h])]);
+  }
+  std::vector<std::string> node_of_reply(reply.objects.size());
+  for (std::size_t i = 0; i < reply.objects.size(); ++i) {
+    if (match[i] < 0) {
+      out.warnings.push_back("'" + reply.objects[i].name + "' named by the VLM could not be grounded");
+      continue;
+    }
+    const std::string id = unique_id(reply.objects[i].name, used_ids);
+    node_of_reply[i] = id;
+    g.nodes.push_back(node_from(objects[static_cast<std::size_t>(match[i])], id, reply.objects[i].name));
+    out.grounded_index.push_back(static_cast<std::size_t>(match[i]));
+  }
+  auto reply_pos = [&](int index) {
+    for (std::size_t i = 0; i < reply.objects.size(); ++i)
+      if (reply.objects[i].index == index) return i;
+    return reply.objects.size();  // the parser guarantees this does not happen
+  };
+
+  // 4. edges and their constraints
+  for (const auto& r : reply.relations) {
+    const std::size_t a = reply_pos(r.actor), t = reply_pos(r.target);
+    if (node_of_reply[a].empty() || node_of_reply[t].empty()) {
+      out.warnings.push_back("interaction " + reply.objects[a].name + " -" + r.action + "-> " +
+                             reply.objects[t].name + " dropped: an object was not grounded");
+      continue;
+    }
+    GraphEdge e;
+    e.actor = node_of_reply[a];
+    e.action = r.action;
+    e.target = node_of_reply[t];
+    std::string overlay;
+    if (options.query_constraints) {
+      const GraphNode& an = *g.find_node(e.actor);
+      const GraphNode& tn = *g.find_node(e.target);
+      const GroundedObject& ag = objects[out.grounded_index[static_cast<std::size_t>(g.node_index(e.actor))]];
+      const GroundedObject& tg = objects[out.grounded_index[static_cast<std::size_t>(g.node_index(e.target))]];
+      overlay = render_axis_overlay_png({an.name, ag.points_world, an.centre_world, an.axes_world, an.extents_m},
+                                        {tn.name, tg.points_world, tn.centre_world, tn.axes_world, tn.extents_m});
+      ConstraintQuery cq;
+      cq.scene_id = scene.id;
+      cq.scene_folder = scene.folder;
+      cq.actor_name = an.name;
+      cq.target_name = tn.name;
+      cq.action = e.action;
+      cq.truth = sq.truth;
+      cq.actor_axes_world = an.axes_world;
+      cq.target_axes_world = tn.axes_world;
+      cq.images = {{e.actor + "__" + e.target + ".png", overlay}};
+      cq.prompt = fill_template(prompt_template("constraints", options.prompt_folder),
+                                {{"actor", an.name},
+                                 {"target", tn.name},
+                                 {"action", e.action},
+                                 {"axes", "The " + an.name + " measures " + size_text(an.extents_m) + " along its axes 0, 1, 2; the " +
+                                              tn.name + " measures " + size_text(tn.extents_m) + "."}});
+      e.constraints = vlm.query_constraints(cq);
+      e.constraints_known = true;
+    }
+    out.overlay_png.push_back(std::move(overlay));
+    g.edges.push_back(std::move(e));
+  }
+  for (const auto& w : out.warnings) spdlog::warn("{}: {}", scene.id, w);
+  g.validate("graph of " + scene.id);
+  return out;
+}
+
+}  // namespace tasc

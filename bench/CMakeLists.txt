@@ -6,3 +6,4 @@ foreach(src ${_bench_srcs})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE tasc::synth tasc::robot benchmark::benchmark benchmark::benchmark_main)
 endforeach()
+target_link_libraries(bench_perception PRIVATE tasc::perception)  # grounding benchmark

@@ -227,19 +227,42 @@ GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
     clusters.push_back(std::move(cl));
   }
   if (o.merge_contained) {
-    // Largest first, so a fragment goes to the largest container holding it.
+    // Pieces of one object (a hollow mug's rim broken by dropouts into arcs, the inside of a bowl
+    // cut off at its rim) overlap in the image: merge a cluster into a larger one when its box
+    // lies mostly inside the larger one's (intersection >= half its own box) and either it is
+    // entirely inside and lower (an inside), or the two come within merge_gap_m in 3-D.
+    // Largest first, so a piece goes to the largest cluster holding it.
     std::stable_sort(clusters.begin(), clusters.end(),
                      [](const Cluster& a, const Cluster& b) { return a.pixels.size() > b.pixels.size(); });
+    auto box_area = [](const Eigen::Vector4d& b) { return (b(2) - b(0) + 1) * (b(3) - b(1) + 1); };
+    auto gap_m = [&](const Cluster& a, const Cluster& b) {
+      // Subsampled brute force: only run for the few pairs whose boxes overlap.
+      const std::size_t sa = std::max<std::size_t>(1, a.pixels.size() / 400);
+      const std::size_t sb = std::max<std::size_t>(1, b.pixels.size() / 400);
+      double best = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < a.pixels.size(); i += sa)
+        for (std::size_t j = 0; j < b.pixels.size(); j += sb)
+          best = std::min(best, (cloud.points.col(a.pixels[i]) - cloud.points.col(b.pixels[j])).squaredNorm());
+      return std::sqrt(best);
+    };
     for (std::size_t k = clusters.size(); k-- > 1;) {
       for (std::size_t j = 0; j < k; ++j) {
         const Cluster& big = clusters[j];
         Cluster& small = clusters[k];
+        if (big.pixels.empty()) continue;
+        const double iw = std::min(small.box(2), big.box(2)) - std::max(small.box(0), big.box(0)) + 1;
+        const double ih = std::min(small.box(3), big.box(3)) - std::max(small.box(1), big.box(1)) + 1;
+        if (iw <= 0 || ih <= 0 || iw * ih < 0.5 * box_area(small.box)) continue;
         const bool inside = small.box(0) >= big.box(0) && small.box(1) >= big.box(1) && small.box(2) <= big.box(2) &&
                             small.box(3) <= big.box(3);
-        if (!inside || small.top_m >= big.top_m || big.pixels.empty()) continue;
-        clusters[j].pixels.insert(clusters[j].pixels.end(), small.pixels.begin(), small.pixels.end());
-        std::sort(clusters[j].pixels.begin(), clusters[j].pixels.end());
-        clusters[j].area_m2 += small.area_m2;
+        if (!(inside && small.top_m < big.top_m) && !(gap_m(small, big) <= o.merge_gap_m)) continue;
+        Cluster& dst = clusters[j];
+        dst.pixels.insert(dst.pixels.end(), small.pixels.begin(), small.pixels.end());
+        std::sort(dst.pixels.begin(), dst.pixels.end());
+        for (int e = 0; e < 2; ++e) dst.box(e) = std::min(dst.box(e), small.box(e));
+        for (int e = 2; e < 4; ++e) dst.box(e) = std::max(dst.box(e), small.box(e));
+        dst.top_m = std::max(dst.top_m, small.top_m);
+        dst.area_m2 += small.area_m2;
         small.pixels.clear();
         break;
       }

@@ -78,7 +78,7 @@ struct GroundingOptions {
   double depth_jump_ratio = 0.02;     // neighbours whose depths differ by more than
                                       // ratio * depth (+ depth_jump_min_m) are not connected
   double depth_jump_min_m = 0.004;
-  double normal_angle_deg = 35.0;     // neighbours whose normals differ more are not connected
+  double normal_angle_deg = 0.0;      // > 0: neighbours whose normals differ more are not connected
                                       // (only at concave creases: see docs); 0 = off
   double normal_smoothing_px = 10.0;  // PCL integral-image normal smoothing window
   double colour_distance = 0.0;       // RGB Euclidean distance cutting connections (0 = off:
@@ -90,9 +90,11 @@ struct GroundingOptions {
   double min_object_width_m = 0.012;  // smaller in-plane extent below this: dropped (slivers)
   double min_object_size_m = 0.015;   // largest extent below this: dropped
   double max_object_size_m = 0.6;     // largest extent above this: dropped (not an object)
-  // A cluster whose image box lies inside a larger cluster's box and whose top is lower (the
-  // inside of a bowl or cup, cut off by the rim's depth jump) is merged into that cluster.
+  // Pieces of one object are merged: a cluster whose image box lies mostly (>= half) inside a
+  // larger cluster's box is merged into it when it is wholly inside and lower (the inside of a
+  // bowl) or when the two come within merge_gap_m in 3-D (a hollow rim broken by dropouts).
   bool merge_contained = true;
+  double merge_gap_m = 0.015;
 
   // Both paths: an object needs at least this many valid points after outlier removal.
   int min_object_points = 30;

@@ -1,0 +1,162 @@
+// Named-object matching (optimality against brute force, gating) and bad input.
+#include <gtest/gtest.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <numeric>
+
+#include "tasc/core/error.hpp"
+#include "tasc/core/rng.hpp"
+#include "tasc/perception/grounding.hpp"
+#include "tasc/synth/generate.hpp"
+
+namespace {
+
+tasc::GroundedObject object_at(double u, double v, double half) {
+  tasc::GroundedObject g;
+  g.centroid_px = Eigen::Vector2d(u, v);
+  g.box_px = Eigen::Vector4d(u - half, v - half, u + half, v + half);
+  return g;
+}
+tasc::NamedHint point_hint(const std::string& name, double u, double v) {
+  tasc::NamedHint h;
+  h.name = name;
+  h.point_px = Eigen::Vector2d(u, v);
+  return h;
+}
+
+tasc::Scene small_scene() {
+  tasc::SynthOptions o;
+  o.seed = 4;
+  o.objects = {"box", "can"};
+  o.camera.width_px = 160;
+  o.camera.height_px = 120;
+  o.threads = 1;
+  return tasc::generate_synthetic_scene(o, "small").scene;
+}
+
+}  // namespace
+
+TEST(Matching, OptimalWhereGreedyFails) {
+  // Objects A at u = 0 and B at u = 30 (small boxes). Hint 1 at u = 14 is nearest A (14 < 16);
+  // hint 2 at u = -60 can only reach A (B is 90 px away, beyond the 80 px gate). Greedy in hint
+  // order gives 1 -> A and leaves 2 unmatched; the optimum matches both: 1 -> B, 2 -> A.
+  const std::vector<tasc::GroundedObject> objects = {object_at(0, 0, 2), object_at(30, 0, 2)};
+  const std::vector<tasc::NamedHint> hints = {point_hint("one", 14, 0), point_hint("two", -60, 0)};
+  EXPECT_EQ(tasc::match_named_objects(hints, objects), (std::vector<int>{1, 0}));
+}
+
+TEST(Matching, MinimumTotalCostAgreesWithBruteForce) {
+  tasc::Rng rng(11);
+  tasc::MatchOptions opt;
+  opt.max_point_distance_px = 1e9;  // no gating: pure assignment
+  for (int trial = 0; trial < 30; ++trial) {
+    const int n = 1 + static_cast<int>(rng.uniform_int(0, 4));
+    std::vector<tasc::GroundedObject> objects;
+    std::vector<tasc::NamedHint> hints;
+    for (int k = 0; k < n; ++k) objects.push_back(object_at(rng.uniform(0, 100), rng.uniform(0, 100), 1));
+    for (int k = 0; k < n; ++k) hints.push_back(point_hint("h", rng.uniform(0, 100), rng.uniform(0, 100)));
+    const std::vector<int> m = tasc::match_named_objects(hints, objects, opt);
+    auto total = [&](const std::vector<int>& perm) {
+      double c = 0;
+      for (int h = 0; h < n; ++h) c += (hints[h].point_px.value() - objects[perm[h]].centroid_px).norm();
+      return c;
+    };
+    std::vector<int> perm(n);
+    std::iota(perm.begin(), perm.end(), 0);
+    double best = 1e300;
+    do {
+      best = std::min(best, total(perm));
+    } while (std::next_permutation(perm.begin(), perm.end()));
+    for (int x : m) ASSERT_GE(x, 0);
+    EXPECT_NEAR(total(m), best, 1e-9) << "trial " << trial;
+  }
+}
+
+TEST(Matching, GatingLeavesUnfitHintsUnmatched) {
+  const std::vector<tasc::GroundedObject> objects = {object_at(50, 50, 10)};
+  tasc::NamedHint far = point_hint("far", 300, 300);
+  tasc::NamedHint inside = point_hint("inside", 52, 45);
+  tasc::NamedHint box_off;
+  box_off.name = "box_off";
+  box_off.box_px = Eigen::Vector4d(58, 58, 100, 100);  // IoU = 4/(441+1764-4) < 0.1
+  tasc::NamedHint box_on;
+  box_on.name = "box_on";
+  box_on.box_px = Eigen::Vector4d(41, 41, 61, 61);
+  tasc::NamedHint nothing;
+  nothing.name = "nothing";
+  EXPECT_EQ(tasc::match_named_objects({far}, objects), (std::vector<int>{-1}));
+  EXPECT_EQ(tasc::match_named_objects({inside}, objects), (std::vector<int>{0}));
+  EXPECT_EQ(tasc::match_named_objects({box_off}, objects), (std::vector<int>{-1}));
+  EXPECT_EQ(tasc::match_named_objects({box_on}, objects), (std::vector<int>{0}));
+  EXPECT_EQ(tasc::match_named_objects({box_off, box_on}, objects), (std::vector<int>{-1, 0}));
+  EXPECT_EQ(tasc::match_named_objects({nothing}, objects), (std::vector<int>{-1}));
+  EXPECT_TRUE(tasc::match_named_objects({}, objects).empty());
+  EXPECT_EQ(tasc::match_named_objects({inside}, {}), (std::vector<int>{-1}));
+}
+
+TEST(BadInput, EmptyDepthIsAnInputError) {
+  tasc::Scene s;
+  s.id = "empty";
+  EXPECT_THROW(tasc::ground_objects(s, {}), tasc::InputError);
+  tasc::Scene z = small_scene();
+  std::fill(z.depth.raw.begin(), z.depth.raw.end(), 0);
+  EXPECT_THROW(tasc::ground_objects(z, {}), tasc::InputError);
+}
+
+TEST(BadInput, UnknownOptionsAndMissingMasks) {
+  tasc::Scene s = small_scene();
+  tasc::GroundingOptions o;
+  o.segmentation = "magic";
+  EXPECT_THROW(tasc::ground_objects(s, o), tasc::InputError);
+  o.segmentation = "masks";
+  o.axes = "round";
+  EXPECT_THROW(tasc::ground_objects(s, o), tasc::InputError);
+  s.masks.clear();
+  o.axes = "pca";
+  EXPECT_THROW(tasc::ground_objects(s, o), tasc::InputError);
+}
+
+TEST(BadInput, TinyAndDepthlessMasksAreSkippedWithAWarning) {
+  spdlog::set_level(spdlog::level::off);
+  tasc::Scene s = small_scene();
+  const int W = s.camera.width_px;
+  tasc::ObjectMask one{"a_one_pixel", W, s.camera.height_px, std::vector<std::uint8_t>(s.depth.raw.size(), 0)};
+  one.mask[static_cast<std::size_t>(60 * W + 80)] = 1;
+  tasc::ObjectMask dry{"b_no_depth", W, s.camera.height_px, std::vector<std::uint8_t>(s.depth.raw.size(), 0)};
+  for (int v = 0; v < 10; ++v)
+    for (int u = 0; u < 10; ++u) {
+      dry.mask[static_cast<std::size_t>(v * W + u)] = 1;
+      s.depth.raw[static_cast<std::size_t>(v * W + u)] = 0;
+    }
+  s.masks.push_back(one);
+  s.masks.push_back(dry);
+  tasc::GroundingOptions o;
+  o.segmentation = "masks";
+  for (const std::string axes : {"pca", "obb"}) {
+    o.axes = axes;
+    o.min_object_points = 1;  // even then the OBB needs 4 points: skipped, not thrown
+    const tasc::GroundingResult r = tasc::ground_objects(s, o);
+    for (const auto& g : r.objects) {
+      if (axes == "obb") {
+        EXPECT_NE(g.label, "a_one_pixel");
+      }
+      EXPECT_NE(g.label, "b_no_depth");
+    }
+    EXPECT_GE(r.objects.size(), 2u) << "the real objects remain";
+  }
+  spdlog::set_level(spdlog::level::info);
+}
+
+TEST(Overlay, WritesAPngWithTintedObjects) {
+  const tasc::Scene s = small_scene();
+  const tasc::GroundingResult r = tasc::ground_objects(s, {});
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "tasc_perception_overlay_test";
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path png = dir / "overlay.png";
+  tasc::write_grounding_overlay(s, r, png);
+  ASSERT_TRUE(std::filesystem::exists(png));
+  EXPECT_GT(std::filesystem::file_size(png), 100u);
+  std::filesystem::remove_all(dir);
+}

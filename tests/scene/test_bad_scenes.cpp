@@ -106,3 +106,24 @@ TEST(CameraReaders, CaptureWithMismatchedIntrinsicsNamesTheImage) {
     EXPECT_EQ(e.field(), "image size");
   }
 }
+
+TEST(BadScenes, EveryTruncationOfTheDepthPngIsAnInputError) {
+  // Cutting the file at any byte must give InputError on depth.png (never a crash, never a
+  // silently half-decoded image).
+  tasc::test::TempDir tmp;
+  const fs::path folder = tmp / "scene";
+  fs::copy(tasc::test::bad_scene_data() / "valid", folder, fs::copy_options::recursive);
+  const std::string full = tasc::test::slurp(folder / "depth.png");
+  ASSERT_GT(full.size(), 100u);
+  for (std::size_t n = 0; n < full.size(); ++n) {
+    tasc::test::spit(folder / "depth.png", full.substr(0, n));
+    try {
+      tasc::load_scene(folder);
+      ADD_FAILURE() << "truncated to " << n << " bytes but loaded";
+    } catch (const tasc::InputError& e) {
+      EXPECT_EQ(e.source(), (folder / "depth.png").string()) << n;
+    }
+  }
+  tasc::test::spit(folder / "depth.png", full);
+  EXPECT_NO_THROW(tasc::load_scene(folder));
+}

@@ -3,4 +3,5 @@
 add_library(tasc_warnings INTERFACE)
 target_compile_options(tasc_warnings INTERFACE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor
-  -Wcast-align -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion -Wformat=2>)
+  -Wcast-align -Woverloaded-virtual -Wdouble-promotion -Wformat=2>)
+# Not -Wnull-dereference: GCC 12 reports false positives inside libstdc++ at -O2.

@@ -14,4 +14,4 @@ add_subdirectory(vlm)
 add_subdirectory(assist)
 add_subdirectory(metrics)
 add_subdirectory(cli)
-target_link_libraries(test_cli PRIVATE tasc::robot)  # the robot CLI tests compare with the library
+target_link_libraries(test_cli PRIVATE tasc::robot tasc::scene)  # CLI tests compare with the library

@@ -186,3 +186,13 @@ TEST(SceneIo, DocumentedExampleSceneJsonLoads) {
   EXPECT_EQ(banana_px, 20u * 10u);
   EXPECT_EQ(s.truth->required, (std::vector<std::size_t>{0}));
 }
+
+TEST(SceneIo, OutputIsByteIdenticalAcrossRuns) {
+  TempDir tmp;
+  const Scene s = tasc::test::make_valid_scene();
+  tasc::write_scene(s, tmp / "a");
+  tasc::write_scene(s, tmp / "b");
+  for (const char* f : {"scene.json", "rgb.png", "depth.png", "masks/mug.png", "masks/plate.png"}) {
+    EXPECT_EQ(tasc::test::slurp(tmp / "a" / f), tasc::test::slurp(tmp / "b" / f)) << f;
+  }
+}

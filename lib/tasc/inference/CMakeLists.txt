@@ -1,1 +1,1 @@
-tasc_module(NAME inference DEPS tasc::geometry)
+tasc_module(NAME inference DEPS tasc::graph)

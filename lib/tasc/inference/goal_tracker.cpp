@@ -1,0 +1,81 @@
+#include "tasc/inference/goal_tracker.hpp"
+
+#include "tasc/core/error.hpp"
+
+namespace tasc {
+
+const char* to_string(Phase p) { return p == Phase::kGrasp ? "grasp" : "interaction"; }
+
+GoalTrackerOptions GoalTrackerOptions::for_model(const std::string& model) {
+  GoalTrackerOptions o;
+  if (model == "tasc") return o;
+  if (model == "tasc-minus") {
+    o.rule = CandidateRule::kAllObjects;
+    return o;
+  }
+  if (model == "reference") {
+    o.belief = BeliefOptions::reference();
+    o.rule = CandidateRule::kReference;
+    return o;
+  }
+  throw UsageError("--model", "expected tasc, tasc-minus or reference; got '" + model + "'");
+}
+
+GoalTracker::GoalTracker(const InteractionGraph& graph, GoalTrackerOptions options)
+    : graph_(graph), options_(options), belief_(options.belief) {}
+
+void GoalTracker::start(const Eigen::Vector3d& eef) {
+  grasped_.clear();
+  enter(Phase::kGrasp, eef);
+}
+
+void GoalTracker::enter(Phase phase, const Eigen::Vector3d& eef) {
+  phase_ = phase;
+  candidates_ = phase == Phase::kGrasp ? graph_.grasp_candidates(options_.rule)
+                                       : graph_.interaction_candidates(grasped_, options_.rule);
+  std::vector<Eigen::Vector3d> centres;
+  for (const auto& id : candidates_) centres.push_back(graph_.find_node(id)->centre_world);
+  belief_.reset(centres, eef);
+}
+
+GoalTracker::Step GoalTracker::step(const Eigen::Vector3d& eef, const Eigen::Matrix<double, 6, 1>& u,
+                                    bool close_command, bool open_command) {
+  Step s;
+  if (close_command && phase_ == Phase::kGrasp) {
+    // What the hand closed on: the nearest object within reach (any node: the user may grasp an
+    // object the method did not consider a candidate).
+    double best = options_.grasp_radius_m;
+    std::string held;
+    for (const auto& n : graph_.nodes) {
+      const double d = (n.centre_world - eef).norm();
+      if (d <= best) {
+        best = d;
+        held = n.id;
+      }
+    }
+    if (!held.empty()) {
+      grasped_ = held;
+      enter(Phase::kInteraction, eef);
+      s.phase_changed = true;
+    }
+  } else if (open_command && phase_ == Phase::kInteraction) {
+    grasped_.clear();
+    enter(Phase::kGrasp, eef);
+    s.phase_changed = true;
+  }
+  s.updated = belief_.update(eef, u);
+  s.phase = phase_;
+  s.grasped = grasped_;
+  const int a = belief_.argmax();
+  s.argmax = a < 0 ? "" : candidates_[static_cast<std::size_t>(a)];
+  return s;
+}
+
+Eigen::VectorXd GoalTracker::node_probabilities() const {
+  Eigen::VectorXd p = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(graph_.nodes.size()));
+  const Eigen::VectorXd b = belief_.probabilities();
+  for (std::size_t i = 0; i < candidates_.size(); ++i) p(graph_.node_index(candidates_[i])) = b(static_cast<Eigen::Index>(i));
+  return p;
+}
+
+}  // namespace tasc

@@ -1,0 +1,67 @@
+#pragma once
+// Online goal inference over a trial (TASC paper Sec. III-C): the belief filter restricted to the
+// candidate set of the current phase, with the phase switched by the gripper:
+//   grasp phase        candidates = graph.grasp_candidates(rule)          (gripper open)
+//   close command      the candidate nearest the EEF (within grasp_radius_m) becomes grasped;
+//                      if none is near, the grasp failed and the phase stays
+//   interaction phase  candidates = graph.interaction_candidates(grasped, rule)
+//   open command       release: back to the grasp phase
+// Each phase change re-initialises the belief with the distance prior.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "tasc/graph/graph.hpp"
+#include "tasc/inference/belief.hpp"
+
+namespace tasc {
+
+enum class Phase { kGrasp, kInteraction };
+const char* to_string(Phase p);
+
+struct GoalTrackerOptions {
+  BeliefOptions belief = BeliefOptions::ours();
+  CandidateRule rule = CandidateRule::kGraph;
+  double grasp_radius_m = 0.12;  // TCP to object centre, for deciding what a close command grasped
+
+  // "tasc" (graph-restricted, our value function), "tasc-minus" (every object a candidate),
+  // "reference" (the authors' predictor and candidate rule). UsageError("--model") otherwise.
+  static GoalTrackerOptions for_model(const std::string& model);
+};
+
+class GoalTracker {
+ public:
+  GoalTracker(const InteractionGraph& graph, GoalTrackerOptions options);
+
+  void start(const Eigen::Vector3d& eef_world);  // grasp phase, nothing held
+
+  struct Step {
+    Phase phase = Phase::kGrasp;
+    std::string grasped;                  // node id, "" in the grasp phase
+    bool phase_changed = false;
+    bool updated = false;                 // the belief moved (the tick had input)
+    std::string argmax;                   // node id, "" when there is no candidate
+  };
+  // One tick: gripper command first (it may change the phase), then the belief update with the
+  // user's action (6 entries: linear m/s, angular rad/s) from the EEF position of this tick.
+  Step step(const Eigen::Vector3d& eef_world, const Eigen::Matrix<double, 6, 1>& user_action,
+            bool close_command, bool open_command);
+
+  Phase phase() const { return phase_; }
+  const std::string& grasped() const { return grasped_; }
+  const std::vector<std::string>& candidates() const { return candidates_; }
+  // Probability per graph node (graph order); 0 for nodes outside the candidate set.
+  Eigen::VectorXd node_probabilities() const;
+  const BeliefFilter& belief() const { return belief_; }
+
+ private:
+  void enter(Phase phase, const Eigen::Vector3d& eef_world);
+  const InteractionGraph& graph_;
+  GoalTrackerOptions options_;
+  BeliefFilter belief_;
+  Phase phase_ = Phase::kGrasp;
+  std::string grasped_;
+  std::vector<std::string> candidates_;
+};
+
+}  // namespace tasc

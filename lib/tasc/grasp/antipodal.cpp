@@ -1,0 +1,254 @@
+// Classical antipodal grasp sampler for the Franka Hand on an object point cloud, and the
+// three-box hand model used to reject grasps that touch the scene or the table.
+// PCL supplies the k-d tree (neighbour and radius queries) and the PCA normals.
+#include <pcl/features/normal_3d.h>
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tasc/core/error.hpp"
+#include "tasc/core/number_format.hpp"
+#include "tasc/core/rng.hpp"
+#include "tasc/grasp/grasp.hpp"
+
+namespace tasc {
+namespace {
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr to_pcl(const Eigen::Matrix3Xd& points) {
+  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  cloud->reserve(static_cast<std::size_t>(points.cols()));
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    if (!points.col(i).allFinite()) continue;
+    cloud->push_back(pcl::PointXYZ(static_cast<float>(points(0, i)), static_cast<float>(points(1, i)),
+                                   static_cast<float>(points(2, i))));
+  }
+  return cloud;
+}
+
+Eigen::Vector3d eigen_of(const pcl::PointXYZ& p) { return Eigen::Vector3d(p.x, p.y, p.z); }
+
+std::array<Eigen::Vector3d, 8> corners(const HandBox& b) {
+  std::array<Eigen::Vector3d, 8> c;
+  for (int k = 0; k < 8; ++k) {
+    c[static_cast<std::size_t>(k)] = Eigen::Vector3d((k & 1) ? b.hi_grasp.x() : b.lo_grasp.x(),
+                                                     (k & 2) ? b.hi_grasp.y() : b.lo_grasp.y(),
+                                                     (k & 4) ? b.hi_grasp.z() : b.lo_grasp.z());
+  }
+  return c;
+}
+
+// Scene points in a k-d tree (empty scene: no tree), for the box queries.
+class SceneIndex {
+ public:
+  explicit SceneIndex(const Eigen::Matrix3Xd& scene_points_world) : cloud_(to_pcl(scene_points_world)) {
+    if (!cloud_->empty()) {
+      tree_.setInputCloud(cloud_);
+    }
+  }
+  // True when a point lies strictly inside box b (grasp frame) of a hand at world_from_grasp.
+  bool any_inside(const Pose& world_from_grasp, const HandBox& b) const {
+    if (cloud_->empty()) return false;
+    const Eigen::Vector3d centre_grasp = 0.5 * (b.lo_grasp + b.hi_grasp);
+    const double radius = 0.5 * (b.hi_grasp - b.lo_grasp).norm() + 1e-6;
+    const Eigen::Vector3d c = world_from_grasp * centre_grasp;
+    std::vector<int> idx;
+    std::vector<float> d2;
+    tree_.radiusSearch(pcl::PointXYZ(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z())),
+                       radius, idx, d2);
+    const Pose grasp_from_world = world_from_grasp.inverse();
+    for (const int i : idx) {
+      const Eigen::Vector3d p = grasp_from_world * eigen_of((*cloud_)[static_cast<std::size_t>(i)]);
+      if ((p.array() > b.lo_grasp.array()).all() && (p.array() < b.hi_grasp.array()).all()) return true;
+    }
+    return false;
+  }
+
+ private:
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud_;
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree_;
+};
+
+bool below_table(const Pose& world_from_grasp, const std::vector<HandBox>& boxes, const TablePlane& table,
+                 double margin_m) {
+  for (const auto& b : boxes) {
+    for (const auto& c : corners(b)) {
+      if (table.height_of(world_from_grasp * c) < margin_m) return true;
+    }
+  }
+  return false;
+}
+
+bool collides(const Pose& world_from_grasp, const std::vector<HandBox>& boxes, const SceneIndex& scene,
+              const TablePlane& table, double margin_m) {
+  if (below_table(world_from_grasp, boxes, table, margin_m)) return true;
+  for (const auto& b : boxes) {
+    if (scene.any_inside(world_from_grasp, b)) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+std::vector<HandBox> hand_boxes(const FrankaHandModel& hand, double width_m) {
+  const double tip_z = 0.5 * hand.pad_length_m;
+  const double inner = 0.5 * width_m + hand.clearance_m;
+  const double hx = 0.5 * hand.pad_width_m;
+  const double finger_base_z = tip_z - hand.finger_length_m;
+  std::vector<HandBox> boxes(3);
+  boxes[0].lo_grasp = Eigen::Vector3d(-hx, -inner - hand.finger_thickness_m, finger_base_z);
+  boxes[0].hi_grasp = Eigen::Vector3d(hx, -inner, tip_z);
+  boxes[1].lo_grasp = Eigen::Vector3d(-hx, inner, finger_base_z);
+  boxes[1].hi_grasp = Eigen::Vector3d(hx, inner + hand.finger_thickness_m, tip_z);
+  boxes[2].lo_grasp = Eigen::Vector3d(-0.5 * hand.palm_depth_m, -0.5 * hand.palm_width_m, finger_base_z - hand.palm_height_m);
+  boxes[2].hi_grasp = Eigen::Vector3d(0.5 * hand.palm_depth_m, 0.5 * hand.palm_width_m, finger_base_z);
+  return boxes;
+}
+
+bool hand_collides(const GraspCandidate& candidate, const Eigen::Matrix3Xd& scene_points_world, const TablePlane& table,
+                   const FrankaHandModel& hand, double table_margin_m) {
+  const SceneIndex scene(scene_points_world);
+  return collides(candidate.world_from_grasp, hand_boxes(hand, candidate.width_m), scene, table, table_margin_m);
+}
+
+void AntipodalOptions::validate() const {
+  auto positive = [](double v, const char* field) {
+    if (!(v > 0.0) || !std::isfinite(v)) throw InputError("AntipodalOptions", field, "expected a finite value > 0, got " + format_double(v));
+  };
+  positive(hand.max_opening_m, "hand.max_opening_m");
+  positive(hand.pad_length_m, "hand.pad_length_m");
+  positive(hand.pad_width_m, "hand.pad_width_m");
+  positive(hand.finger_length_m, "hand.finger_length_m");
+  positive(hand.finger_thickness_m, "hand.finger_thickness_m");
+  positive(hand.palm_width_m, "hand.palm_width_m");
+  positive(hand.palm_depth_m, "hand.palm_depth_m");
+  positive(hand.palm_height_m, "hand.palm_height_m");
+  positive(friction_angle_rad, "friction_angle_rad");
+  positive(line_tolerance_m, "line_tolerance_m");
+  if (!(hand.clearance_m >= 0.0)) throw InputError("AntipodalOptions", "hand.clearance_m", "expected >= 0");
+  if (!(min_width_m >= 0.0) || min_width_m + 2.0 * hand.clearance_m >= hand.max_opening_m) {
+    throw InputError("AntipodalOptions", "min_width_m", "expected >= 0 and min_width + 2 clearance < max opening");
+  }
+  if (friction_angle_rad >= M_PI / 2) throw InputError("AntipodalOptions", "friction_angle_rad", "expected < pi/2");
+  if (normal_neighbours < 3) throw InputError("AntipodalOptions", "normal_neighbours", "expected >= 3");
+  if (max_attempts < 0 || max_grasps < 0) throw InputError("AntipodalOptions", "max_attempts", "expected >= 0");
+  if (approach_samples < 1) throw InputError("AntipodalOptions", "approach_samples", "expected >= 1");
+  if (!std::isfinite(max_approach_elevation_rad) || !std::isfinite(table_margin_m)) {
+    throw InputError("AntipodalOptions", "max_approach_elevation_rad", "expected finite values");
+  }
+}
+
+std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& object_points_world,
+                                                    const Eigen::Matrix3Xd& scene_points_world, const TablePlane& table,
+                                                    const AntipodalOptions& options, std::uint64_t seed) {
+  options.validate();
+  const auto object = to_pcl(object_points_world);
+  if (object->size() < static_cast<std::size_t>(options.normal_neighbours)) {
+    throw InputError("antipodal", "object points",
+                     "expected at least " + std::to_string(options.normal_neighbours) + " finite points, got " +
+                         std::to_string(object->size()));
+  }
+  auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
+  pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> estimator;
+  estimator.setInputCloud(object);
+  estimator.setSearchMethod(tree);
+  estimator.setKSearch(options.normal_neighbours);
+  pcl::PointCloud<pcl::Normal> normals;
+  estimator.compute(normals);
+
+  pcl::KdTreeFLANN<pcl::PointXYZ> object_tree;
+  object_tree.setInputCloud(object);
+  const SceneIndex scene(scene_points_world);
+
+  const double cos_friction = std::cos(options.friction_angle_rad);
+  const double max_width = options.hand.max_opening_m - 2.0 * options.hand.clearance_m;
+  const Eigen::Vector3d up = table.normal_world.normalized();
+  const double max_up = std::sin(options.max_approach_elevation_rad);
+
+  // Approach angles about y, in the order tried: 0, +d, -d, +2d, -2d, ... (closest to straight down first).
+  std::vector<double> angles;
+  const double step = 2.0 * M_PI / options.approach_samples;
+  angles.push_back(0.0);
+  for (int k = 1; static_cast<int>(angles.size()) < options.approach_samples; ++k) {
+    angles.push_back(k * step);
+    if (static_cast<int>(angles.size()) < options.approach_samples) angles.push_back(-k * step);
+  }
+
+  auto normal_of = [&](std::size_t i) -> Eigen::Vector3d {
+    const auto& n = normals[i];
+    return Eigen::Vector3d(n.normal_x, n.normal_y, n.normal_z);
+  };
+
+  Rng rng(seed);
+  std::vector<GraspCandidate> grasps;
+  std::vector<int> idx;
+  std::vector<float> d2;
+  const auto n_points = static_cast<std::int64_t>(object->size());
+  for (int attempt = 0; attempt < options.max_attempts && static_cast<int>(grasps.size()) < options.max_grasps; ++attempt) {
+    const auto i = static_cast<std::size_t>(rng.uniform_int(0, n_points - 1));
+    const Eigen::Vector3d n1 = normal_of(i);
+    if (!n1.allFinite() || n1.norm() < 0.5) continue;  // PCL leaves NaN for degenerate neighbourhoods
+    const Eigen::Vector3d p1 = eigen_of((*object)[i]);
+    object_tree.radiusSearch((*object)[i], max_width, idx, d2);
+    // Nearest valid second contact on each side of the closing line.
+    std::array<int, 2> best = {-1, -1};
+    std::array<double, 2> best_dist = {1e300, 1e300};
+    std::array<double, 2> best_score = {0.0, 0.0};
+    for (const int j : idx) {
+      const Eigen::Vector3d d = eigen_of((*object)[static_cast<std::size_t>(j)]) - p1;
+      const double along = d.dot(n1);
+      const double dist = d.norm();
+      if (std::fabs(along) < options.min_width_m || dist > max_width) continue;
+      if ((d - along * n1).norm() > options.line_tolerance_m) continue;
+      const Eigen::Vector3d n2 = normal_of(static_cast<std::size_t>(j));
+      if (!n2.allFinite() || n2.norm() < 0.5) continue;
+      const Eigen::Vector3d u = d / dist;
+      const double c1 = std::fabs(n1.dot(u)), c2 = std::fabs(n2.dot(u));
+      if (c1 < cos_friction || c2 < cos_friction) continue;
+      const int side = along > 0 ? 0 : 1;
+      if (dist < best_dist[static_cast<std::size_t>(side)]) {
+        best_dist[static_cast<std::size_t>(side)] = dist;
+        best[static_cast<std::size_t>(side)] = j;
+        best_score[static_cast<std::size_t>(side)] = std::min(c1, c2);
+      }
+    }
+    for (std::size_t side = 0; side < 2; ++side) {
+      if (best[side] < 0 || static_cast<int>(grasps.size()) >= options.max_grasps) continue;
+      const Eigen::Vector3d p2 = eigen_of((*object)[static_cast<std::size_t>(best[side])]);
+      const double width = (p2 - p1).norm();
+      const Eigen::Vector3d y = (p2 - p1) / width;
+      const Eigen::Vector3d centre = 0.5 * (p1 + p2);
+      Eigen::Vector3d z0 = -up - (-up).dot(y) * y;
+      if (z0.norm() < 1e-6) z0 = y.unitOrthogonal();
+      z0.normalize();
+      const Eigen::Vector3d x0 = y.cross(z0);
+      const std::vector<HandBox> boxes = hand_boxes(options.hand, width);
+      for (const double theta : angles) {
+        const Eigen::Vector3d z = std::cos(theta) * z0 + std::sin(theta) * x0;
+        if (z.dot(up) > max_up) continue;
+        Eigen::Matrix3d R;
+        R.col(0) = y.cross(z);
+        R.col(1) = y;
+        R.col(2) = z;
+        const Pose world_from_grasp = make_pose(R, centre);
+        if (collides(world_from_grasp, boxes, scene, table, options.table_margin_m)) continue;
+        GraspCandidate g;
+        g.world_from_grasp = world_from_grasp;
+        g.width_m = width;
+        g.score = best_score[side];
+        g.object = options.object;
+        grasps.push_back(std::move(g));
+        break;
+      }
+    }
+  }
+  return grasps;
+}
+
+}  // namespace tasc

@@ -64,20 +64,35 @@ int run(int argc, char** argv) {
 }  // namespace
 }  // namespace tasc::cli
 
+namespace {
+// Errors are one line: a message quoting file contents (a CSV cell with a newline, a VLM reply)
+// must not break that, so control characters are shown escaped.
+std::string one_line(const char* what) {
+  std::string out;
+  for (const char* c = what; *c; ++c) {
+    if (*c == '\n') out += "\\n";
+    else if (*c == '\r') out += "\\r";
+    else if (static_cast<unsigned char>(*c) < 0x20) out += ' ';
+    else out += *c;
+  }
+  return out;
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   try {
     return tasc::cli::run(argc, argv);
   } catch (const tasc::UsageError& e) {
-    std::cerr << "tasc: usage error: " << e.what() << "\n";
+    std::cerr << "tasc: usage error: " << one_line(e.what()) << "\n";
     return static_cast<int>(e.exit_code());
   } catch (const tasc::InputError& e) {
-    std::cerr << "tasc: bad input: " << e.what() << "\n";
+    std::cerr << "tasc: bad input: " << one_line(e.what()) << "\n";
     return static_cast<int>(e.exit_code());
   } catch (const tasc::Error& e) {
-    std::cerr << "tasc: error: " << e.what() << "\n";
+    std::cerr << "tasc: error: " << one_line(e.what()) << "\n";
     return static_cast<int>(e.exit_code());
   } catch (const std::exception& e) {
-    std::cerr << "tasc: internal error: " << e.what() << "\n";
+    std::cerr << "tasc: internal error: " << one_line(e.what()) << "\n";
     return static_cast<int>(tasc::ExitCode::kFailure);
   }
 }

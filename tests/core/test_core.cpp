@@ -276,3 +276,7 @@ TEST(StagingFolder, AppearsOnlyOnCommitAndReplacesOnRequest) {
   for (auto& e : fs::directory_iterator(dir.path())) (void)e, ++entries;
   EXPECT_EQ(entries, 1);  // no temporaries left behind
 }
+
+TEST(Json, NumberOutOfRangeIsBadInput) {
+  EXPECT_THROW(tasc::parse_json("{\"a\": 1e999}", "big.json"), tasc::InputError);
+}

@@ -83,3 +83,31 @@ TEST(GoalTracker, ClosingFarFromEveryObjectIsAFailedGrasp) {
   EXPECT_EQ(s.phase, tasc::Phase::kGrasp);
   EXPECT_THROW(tasc::GoalTrackerOptions::for_model("oracle"), tasc::UsageError);
 }
+
+#include <cmath>
+
+#include "tasc/inference/prediction_summary.hpp"
+
+TEST(PredictionSummary, HandCountedTrial) {
+  // grasp: wrong, right, wrong, right, right (t = 0..0.4); interaction: right throughout.
+  const std::vector<tasc::PredictionTick> ticks = {
+      {0.0, "grasp", "mug", "marker"},   {0.1, "grasp", "marker", "marker"}, {0.2, "grasp", "mug", "marker"},
+      {0.3, "grasp", "marker", "marker"}, {0.4, "grasp", "marker", "marker"}, {0.5, "interaction", "cup", ""},
+      {0.6, "interaction", "mug", "mug"}, {0.7, "interaction", "mug", "mug"}};
+  const auto g = tasc::summarise_phase(ticks, "grasp");
+  EXPECT_EQ(g.ticks, 5u);
+  EXPECT_DOUBLE_EQ(g.accuracy, 0.6);
+  EXPECT_DOUBLE_EQ(g.first_correct_s, 0.1);
+  EXPECT_NEAR(g.convergence_s, 0.3, 1e-15);
+  EXPECT_EQ(g.switches, 3u);
+  const auto i = tasc::summarise_phase(ticks, "interaction");
+  EXPECT_EQ(i.ticks, 2u);  // the first tick has no true goal
+  EXPECT_DOUBLE_EQ(i.accuracy, 1.0);
+  EXPECT_DOUBLE_EQ(i.first_correct_s, 0.0);
+  EXPECT_DOUBLE_EQ(i.convergence_s, 0.0);
+  EXPECT_EQ(i.switches, 1u);  // cup -> mug
+  const auto never = tasc::summarise_phase({{0.0, "grasp", "a", "b"}}, "grasp");
+  EXPECT_TRUE(std::isnan(never.convergence_s));
+  EXPECT_TRUE(std::isnan(never.first_correct_s));
+  EXPECT_DOUBLE_EQ(never.accuracy, 0.0);
+}

@@ -35,6 +35,8 @@ Json parse_json(const std::string& text, const std::string& source, int max_dept
     return Json::parse(text);
   } catch (const Json::parse_error& e) {
     throw InputError(source, "byte " + std::to_string(e.byte), "invalid JSON");
+  } catch (const Json::exception& e) {  // e.g. a number out of range (1e999)
+    throw InputError(source, "", std::string("invalid JSON: ") + e.what());
   }
 }
 

@@ -122,14 +122,6 @@ TEST(GroundingSynth, GeometricFindsEveryVisibleObjectWithCentreAndAxes) {
       }
     }
     EXPECT_EQ(r.objects.size(), expected) << "seed " << cs.seed;  // one cluster per object
-    if (std::getenv("XDBG")) {
-      tasc::write_grounding_overlay(s, r, "/tmp/perc/synth_" + std::to_string(cs.seed) + ".png");
-      for (const auto& g : r.objects) {
-        std::string best; std::size_t bn = 0;
-        for (const auto& m : s.masks) { std::size_t n = 0; for (auto px : g.pixels) n += m.mask[px]; if (n > bn) { bn = n; best = m.object; } }
-        std::printf("%s px=%zu best=%s (%zu) ext=%.3f %.3f %.3f\n", g.label.c_str(), g.pixels.size(), best.c_str(), bn, g.extents_m(0), g.extents_m(1), g.extents_m(2));
-      }
-    }
     for (int u : used) EXPECT_LE(u, 1) << "two truth objects merged into one cluster";
   }
 }
@@ -139,6 +131,7 @@ TEST(GroundingSynth, MasksPathCentresWithinOneCentimetre) {
     const Scene s = make_scene(cs.seed, cs.objects);
     GroundingOptions o;
     o.segmentation = "masks";
+    o.outlier_removal = cs.seed == 2 ? "pcl" : "grid";  // both outlier filters on real data
     const GroundingResult r = tasc::ground_objects(s, o);
     ASSERT_EQ(r.objects.size(), s.masks.size());
     for (const GroundedObject& g : r.objects) {

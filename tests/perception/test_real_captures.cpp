@@ -22,14 +22,10 @@ void check_capture(const std::string& name, std::size_t expected_objects) {
   if (!fs::exists(dir / (name + "-color.png"))) GTEST_SKIP() << "no real captures at " << dir;
   const tasc::Scene scene = tasc::load_capture(dir / (name + "-color.png"), dir / (name + "-depth.png"),
                                                dir / "camera_params.json");
-  tasc::GroundingOptions o;
-  if (const char* e = std::getenv("XC")) o.colour_distance = std::atof(e);
-  if (const char* e = std::getenv("XN")) o.normal_angle_deg = std::atof(e);
-  if (const char* e = std::getenv("XJ")) o.depth_jump_ratio = std::atof(e);
-  if (const char* e = std::getenv("XM")) o.min_cluster_px = std::atoi(e);
-  const tasc::GroundingResult r = tasc::ground_objects(scene, o);
+  const tasc::GroundingResult r = tasc::ground_objects(scene, {});
   ASSERT_TRUE(r.table.has_value());
   EXPECT_TRUE(r.world_from_table);
+  // Set TASC_PERCEPTION_OVERLAY_DIR to look at the clusters (docs/perception.md).
   if (const char* out = std::getenv("TASC_PERCEPTION_OVERLAY_DIR"))
     tasc::write_grounding_overlay(scene, r, fs::path(out) / ("perception-" + name + ".png"));
   for (const auto& g : r.objects)
@@ -37,6 +33,14 @@ void check_capture(const std::string& name, std::size_t expected_objects) {
                 g.pixels.size(), g.centre_world.x(), g.centre_world.y(), g.centre_world.z(), g.extents_m.x(),
                 g.extents_m.y(), g.extents_m.z(), g.box_px(0), g.box_px(1), g.box_px(2), g.box_px(3));
   EXPECT_EQ(r.objects.size(), expected_objects);
+  // Plausible objects: resting on the estimated table (world z up, table at z = 0), sized like
+  // the YCB-style objects of the README (1.5 cm .. 30 cm).
+  EXPECT_NEAR(r.table->height_m, 0.0, 1e-9);
+  for (const auto& g : r.objects) {
+    EXPECT_GT(g.centre_world.z(), 0.0) << g.label;
+    EXPECT_GT(g.extents_m.maxCoeff(), 0.015) << g.label;
+    EXPECT_LT(g.extents_m.maxCoeff(), 0.30) << g.label;
+  }
 }
 
 }  // namespace

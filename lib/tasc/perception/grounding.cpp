@@ -22,6 +22,8 @@ namespace {
 void check_options(const GroundingOptions& o, const std::string& source) {
   if (o.segmentation != "masks" && o.segmentation != "geometric")
     throw InputError(source, "segmentation", "expected \"masks\" or \"geometric\", got \"" + o.segmentation + "\"");
+  if (o.outlier_removal != "grid" && o.outlier_removal != "pcl" && o.outlier_removal != "none")
+    throw InputError(source, "outlier_removal", "expected \"grid\", \"pcl\" or \"none\", got \"" + o.outlier_removal + "\"");
   if (o.axes != "pca" && o.axes != "obb")
     throw InputError(source, "axes", "expected \"pca\" or \"obb\", got \"" + o.axes + "\"");
   if (!(o.min_depth_m >= 0.0) || !(o.max_depth_m > o.min_depth_m))
@@ -78,7 +80,15 @@ std::optional<GroundedObject> build_object(const Context& c, const std::string& 
   Eigen::Matrix3Xd pts(3, static_cast<Eigen::Index>(pixels.size()));
   for (std::size_t k = 0; k < pixels.size(); ++k)
     pts.col(static_cast<Eigen::Index>(k)) = c.world_from_cam * Eigen::Vector3d(c.cloud_cam.points.col(pixels[k]));
-  const std::vector<int> kept = statistical_inliers(pts, c.o.outlier_k, c.o.outlier_stddev);
+  std::vector<int> kept;
+  if (c.o.outlier_removal == "pcl") {
+    kept = statistical_inliers(pts, c.o.outlier_k, c.o.outlier_stddev);
+  } else if (c.o.outlier_removal == "grid") {
+    kept = grid_statistical_inliers(c.cloud_cam, pixels, c.o.outlier_stddev);
+  } else {
+    kept.resize(pixels.size());
+    for (std::size_t k = 0; k < kept.size(); ++k) kept[k] = static_cast<int>(k);
+  }
   if (static_cast<int>(kept.size()) < min_points) {
     spdlog::warn("{}: object \"{}\" skipped: {} points after outlier removal, need at least {}", c.source,
                  label, kept.size(), min_points);
@@ -120,7 +130,7 @@ GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
   dc.min_depth_m = o.min_depth_m;
   dc.max_depth_m = o.max_depth_m;
   dc.organized = true;
-  dc.with_rgb = true;
+  dc.with_rgb = o.colour_distance > 0.0;  // colours only when the colour cut is on (speed)
   dc.frame = CloudFrame::kCamera;
   const PointCloud cloud = depth_to_cloud(scene, dc);
   const int W = cloud.width_px, H = cloud.height_px;

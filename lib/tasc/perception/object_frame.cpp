@@ -4,6 +4,7 @@
 #include <pcl/point_types.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -29,6 +30,51 @@ std::vector<int> statistical_inliers(const Eigen::Matrix3Xd& points, int k, doub
   std::vector<int> out(kept.begin(), kept.end());
   std::sort(out.begin(), out.end());
   return out;
+}
+
+std::vector<int> grid_statistical_inliers(const PointCloud& cloud, const std::vector<std::uint32_t>& pixels,
+                                          double stddev) {
+  const int W = cloud.width_px, H = cloud.height_px;
+  const std::size_t n = pixels.size();
+  std::vector<double> mean_d(n, -1.0);
+  // Membership by a bitmap over the object's bounding rows (cheaper than a search per neighbour).
+  const std::uint32_t first_row = pixels.empty() ? 0 : pixels.front() / static_cast<std::uint32_t>(W);
+  const std::uint32_t base = first_row * static_cast<std::uint32_t>(W);
+  std::vector<std::uint8_t> member(pixels.empty() ? 0 : pixels.back() - base + 1, 0);
+  for (std::uint32_t px : pixels) member[px - base] = 1;
+  auto index_of = [&](std::uint32_t px) -> long {
+    return px >= base && px - base < member.size() && member[px - base] ? 0 : -1;
+  };
+  double sum = 0.0, sum2 = 0.0;
+  std::size_t counted = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const int u = static_cast<int>(pixels[k] % static_cast<std::uint32_t>(W));
+    const int v = static_cast<int>(pixels[k] / static_cast<std::uint32_t>(W));
+    const Eigen::Vector3d p = cloud.points.col(pixels[k]);
+    double s = 0.0;
+    int m = 0;
+    for (int dv = -1; dv <= 1; ++dv)
+      for (int du = -1; du <= 1; ++du) {
+        if ((du == 0 && dv == 0) || u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) continue;
+        const std::uint32_t q = static_cast<std::uint32_t>((v + dv) * W + (u + du));
+        if (index_of(q) < 0) continue;
+        s += (cloud.points.col(q) - p).norm();
+        ++m;
+      }
+    if (m == 0) continue;  // isolated pixel: outlier
+    mean_d[k] = s / m;
+    sum += mean_d[k];
+    sum2 += mean_d[k] * mean_d[k];
+    ++counted;
+  }
+  std::vector<int> kept;
+  if (counted == 0) return kept;
+  const double mu = sum / static_cast<double>(counted);
+  const double sigma = std::sqrt(std::max(0.0, sum2 / static_cast<double>(counted) - mu * mu));
+  const double limit = mu + stddev * sigma;
+  for (std::size_t k = 0; k < n; ++k)
+    if (mean_d[k] >= 0.0 && mean_d[k] <= limit) kept.push_back(static_cast<int>(k));
+  return kept;
 }
 
 Eigen::Vector3d canonical_sign(const Eigen::Vector3d& a) {

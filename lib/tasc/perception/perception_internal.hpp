@@ -41,6 +41,12 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam, const std::vect
 
 // PCL statistical outlier removal; returns the indices (into the columns of points) kept.
 std::vector<int> statistical_inliers(const Eigen::Matrix3Xd& points, int k, double stddev);
+// The same statistic on the organized grid: each point's neighbours are the object's pixels
+// among its 8 image neighbours (instead of a k-d tree's k nearest); a point with none is an
+// outlier; kept when its mean neighbour distance <= mean + stddev * sigma over the object.
+// `pixels` ascending, points in camera or world frame (distances are frame-independent).
+std::vector<int> grid_statistical_inliers(const PointCloud& cloud, const std::vector<std::uint32_t>& pixels,
+                                          double stddev);
 
 // Canonical frame of a point set (TASC): see grounding.hpp. table_height_m along `up`.
 struct ObjectFrame {

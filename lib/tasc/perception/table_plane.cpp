@@ -100,14 +100,26 @@ std::optional<CameraPlane> fit_table_plane(const PointCloud& cloud_cam,
   }
   if (best < 0) return std::nullopt;
   plane.table_px.assign(static_cast<std::size_t>(W) * H, 0);
+  // The hull of a pixel set is the hull of each row's leftmost and rightmost pixels: at most 2H
+  // points instead of all table pixels (exact, and ~100x faster).
   std::vector<cv::Point> pts;
   const int* lab = labels.ptr<int>(0);
-  for (int i = 0; i < W * H; ++i)
-    if (lab[i] == best) {
-      plane.table_px[static_cast<std::size_t>(i)] = 1;
-      pts.emplace_back(i % W, i / W);
+  std::size_t count = 0;
+  for (int v = 0; v < H; ++v) {
+    int first = -1, last = -1;
+    for (int u = 0; u < W; ++u)
+      if (lab[v * W + u] == best) {
+        plane.table_px[static_cast<std::size_t>(v * W + u)] = 1;
+        if (first < 0) first = u;
+        last = u;
+        ++count;
+      }
+    if (first >= 0) {
+      pts.emplace_back(first, v);
+      if (last != first) pts.emplace_back(last, v);
     }
-  plane.inliers = pts.size();
+  }
+  plane.inliers = count;
   std::vector<cv::Point> hull;
   cv::convexHull(pts, hull);
   for (const cv::Point& p : hull) plane.hull_px.emplace_back(p.x, p.y);

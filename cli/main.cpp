@@ -31,6 +31,8 @@ const CommandSpec kCommands[] = {
     {"synth", "Generate synthetic RGB-D scenes with ground truth (one scene, or a dataset manifest)", &add_synth_command},
     {"build-graph", "Interaction graph of a scene, capture or dataset (grounding + VLM), with Rel-SR, Rel-RR, Aff-SR",
      &add_build_graph_command},
+    {"infer", "Goal inference over a graph for a logged trial: per-tick posterior.csv and a per-phase summary",
+     &add_infer_command},
     {"check", "Validate a scene folder, an RGB-D capture or a trial trace; print a JSON summary", &add_check_command},
 };
 

@@ -8,10 +8,11 @@ add_subdirectory(scene)
 add_subdirectory(trace)
 add_subdirectory(synth)
 add_subdirectory(perception)
+add_subdirectory(grasp)
 add_subdirectory(graph)
 add_subdirectory(inference)
 add_subdirectory(vlm)
 add_subdirectory(assist)
 add_subdirectory(metrics)
 add_subdirectory(cli)
-target_link_libraries(test_cli PRIVATE tasc::robot tasc::scene)  # CLI tests compare with the library
+target_link_libraries(test_cli PRIVATE tasc::robot tasc::scene tasc::trace tasc::graph)  # CLI tests compare with the library

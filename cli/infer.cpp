@@ -1,0 +1,145 @@
+// `tasc infer`: replays a trial's motion through a goal predictor over an interaction graph and
+// writes the per-tick posterior and a per-phase summary.
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include "cli/command.hpp"
+#include "tasc/core/atomic_file.hpp"
+#include "tasc/core/csv.hpp"
+#include "tasc/core/error.hpp"
+#include "tasc/core/json_io.hpp"
+#include "tasc/core/number_format.hpp"
+#include "tasc/core/staging_folder.hpp"
+#include "tasc/core/version.hpp"
+#include "tasc/graph/graph_io.hpp"
+#include "tasc/inference/goal_tracker.hpp"
+#include "tasc/inference/prediction_summary.hpp"
+#include "tasc/trace/trace.hpp"
+
+namespace fs = std::filesystem;
+
+namespace tasc::cli {
+
+namespace {
+
+struct InferArgs {
+  std::string graph, trace, out;
+  std::string model = "tasc";
+  std::string format = "auto";
+  double grasp_radius_m = GoalTrackerOptions{}.grasp_radius_m;
+  double rationality = BeliefOptions{}.rationality;
+  double decay = -1.0;  // < 0: the model's own
+  bool overwrite = false;
+};
+
+Trace read_any_trace(const std::string& path, const std::string& format) {
+  std::string f = format;
+  if (f == "auto") {
+    const std::string head = read_text_file(path).substr(0, 512);
+    f = head.find("frame_id") != std::string::npos && head.find("time_elapsed") != std::string::npos ? "tasc-recording" : "tasc";
+  }
+  if (f == "tasc") return read_trace_csv(path);
+  if (f == "tasc-recording") return import_tasc_recording(path);
+  throw UsageError("--format", "expected auto, tasc or tasc-recording; got '" + format + "'");
+}
+
+void run_infer(const InferArgs& a) {
+  const InteractionGraph graph = read_graph_json(a.graph);
+  const Trace trace = read_any_trace(a.trace, a.format);
+  if (trace.ticks.empty()) throw InputError(a.trace, "", "the trace has no ticks");
+  GoalTrackerOptions o = GoalTrackerOptions::for_model(a.model);
+  if (!(a.grasp_radius_m > 0.0)) throw UsageError("--grasp-radius-m", "must be positive");
+  if (!(a.rationality > 0.0)) throw UsageError("--rationality", "must be positive");
+  o.grasp_radius_m = a.grasp_radius_m;
+  o.belief.rationality = a.rationality;
+  if (a.decay >= 0.0) {
+    if (a.decay > 1.0) throw UsageError("--decay", "must lie in [0, 1]");
+    o.belief.decay = a.decay;
+  }
+  if (trace.has_true_goal) {
+    for (std::size_t i = 0; i < trace.ticks.size(); ++i) {
+      const auto& g = trace.ticks[i].true_goal;
+      if (!g.empty() && graph.node_index(g) < 0) {
+        throw InputError(a.trace, "tick " + std::to_string(i + 1) + ", column 'true_goal'",
+                         "'" + g + "' is not a node of " + a.graph);
+      }
+    }
+  }
+
+  GoalTracker tracker(graph, o);
+  tracker.start(trace.ticks.front().eef_p_world);
+  std::vector<std::string> header = {"t_s", "phase", "grasped"};
+  for (const auto& n : graph.nodes) header.push_back("p_" + n.id);
+  header.insert(header.end(), {"argmax", "true_goal", "correct"});
+
+  StagingFolder stage(a.out, a.overwrite);
+  std::vector<PredictionTick> summary_ticks;
+  {
+    AtomicFileWriter w(stage.path() / "posterior.csv");
+    CsvWriter csv(w.stream(), header);
+    for (const auto& tick : trace.ticks) {
+      Vector6d u;
+      u << tick.user_lin_mps, tick.user_rot_radps;
+      const auto s = tracker.step(tick.eef_p_world, u, tick.gripper == GripperCommand::kClose,
+                                  tick.gripper == GripperCommand::kOpen);
+      csv.cell(tick.t_s).cell(to_string(s.phase)).cell(s.grasped);
+      const Eigen::VectorXd p = tracker.node_probabilities();
+      for (Eigen::Index k = 0; k < p.size(); ++k) csv.cell(p(k));
+      csv.cell(s.argmax).cell(tick.true_goal);
+      if (tick.true_goal.empty()) csv.cell("");
+      else csv.cell(s.argmax == tick.true_goal);
+      csv.end_row();
+      summary_ticks.push_back({tick.t_s, to_string(s.phase), s.argmax, tick.true_goal});
+    }
+    w.commit();
+  }
+  {
+    AtomicFileWriter w(stage.path() / "summary.csv");
+    CsvWriter csv(w.stream(), {"trace", "graph", "model", "ticks", "phase", "counted_ticks", "accuracy",
+                               "first_correct_s", "convergence_s", "argmax_switches"});
+    for (const char* phase : {"grasp", "interaction"}) {
+      const PhaseSummary s = summarise_phase(summary_ticks, phase);
+      csv.cell(fs::path(a.trace).filename().string()).cell(graph.scene).cell(a.model).cell(trace.ticks.size()).cell(phase)
+          .cell(s.ticks).cell(s.accuracy).cell(s.first_correct_s).cell(s.convergence_s).cell(s.switches).end_row();
+    }
+    w.commit();
+  }
+  OrderedJson run;
+  run["tool"] = std::string("tasc ") + version() + " (git " + git_revision() + ")";
+  run["graph"] = a.graph;
+  run["trace"] = a.trace;
+  run["model"] = a.model;
+  run["candidate_rule"] = to_string(o.rule);
+  run["belief"] = {{"linear_scale", o.belief.value.linear_scale}, {"delta_m", o.belief.value.delta_m},
+                   {"tau_s", o.belief.value.tau_s}, {"rationality", o.belief.rationality},
+                   {"decay", o.belief.decay}, {"cap", o.belief.cap}, {"input_threshold", o.belief.input_threshold}};
+  run["grasp_radius_m"] = o.grasp_radius_m;
+  write_json_file(stage.path() / "run.json", run);
+  stage.commit();
+  const PhaseSummary g = summarise_phase(summary_ticks, "grasp");
+  spdlog::info("{} ticks; grasp-phase accuracy {} -> {}", trace.ticks.size(),
+               std::isnan(g.accuracy) ? std::string("n/a (no true goal)") : format_fixed(g.accuracy, 3), a.out);
+}
+
+}  // namespace
+
+void add_infer_command(CLI::App& sub) {
+  auto a = std::make_shared<InferArgs>();
+  sub.add_option("--graph", a->graph, "graph.json (from build-graph)")->required();
+  sub.add_option("--trace", a->trace, "trial trace: our CSV or the TASC authors' recording CSV")->required();
+  sub.add_option("--out", a->out, "output folder: posterior.csv, summary.csv, run.json")->required();
+  sub.add_option("--model", a->model, "tasc (graph-restricted), tasc-minus (all objects), reference (the authors' predictor)")
+      ->capture_default_str();
+  sub.add_option("--format", a->format, "trace format: auto, tasc, tasc-recording")->capture_default_str();
+  sub.add_option("--grasp-radius-m", a->grasp_radius_m, "a close command grasps the nearest object within this distance")
+      ->capture_default_str();
+  sub.add_option("--rationality", a->rationality, "likelihood sharpness beta (1/temperature)")->capture_default_str();
+  sub.add_option("--decay", a->decay, "log-belief decay per update in [0, 1] (default: the model's, 0.95)");
+  sub.add_flag("--overwrite", a->overwrite, "replace an existing output folder");
+  sub.callback([a] { run_infer(*a); });
+}
+
+}  // namespace tasc::cli

@@ -138,6 +138,7 @@ void AntipodalOptions::validate() const {
   if (friction_angle_rad >= M_PI / 2) throw InputError("AntipodalOptions", "friction_angle_rad", "expected < pi/2");
   if (normal_neighbours < 3) throw InputError("AntipodalOptions", "normal_neighbours", "expected >= 3");
   if (max_attempts < 0 || max_grasps < 0) throw InputError("AntipodalOptions", "max_attempts", "expected >= 0");
+  if (depth_samples < 1) throw InputError("AntipodalOptions", "depth_samples", "expected >= 1");
   if (approach_samples < 1) throw InputError("AntipodalOptions", "approach_samples", "expected >= 1");
   if (!std::isfinite(max_approach_elevation_rad) || !std::isfinite(table_margin_m)) {
     throw InputError("AntipodalOptions", "max_approach_elevation_rad", "expected finite values");
@@ -170,6 +171,7 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
   const double max_width = options.hand.max_opening_m - 2.0 * options.hand.clearance_m;
   const Eigen::Vector3d up = table.normal_world.normalized();
   const double max_up = std::sin(options.max_approach_elevation_rad);
+  const double max_depth = std::max(0.0, 0.5 * options.hand.pad_length_m - 0.001);
 
   // Approach angles about y, in the order tried: 0, +d, -d, +2d, -2d, ... (closest to straight down first).
   std::vector<double> angles;
@@ -236,15 +238,21 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
         R.col(0) = y.cross(z);
         R.col(1) = y;
         R.col(2) = z;
-        const Pose world_from_grasp = make_pose(R, centre);
-        if (collides(world_from_grasp, boxes, scene, table, options.table_margin_m)) continue;
-        GraspCandidate g;
-        g.world_from_grasp = world_from_grasp;
-        g.width_m = width;
-        g.score = best_score[side];
-        g.object = options.object;
-        grasps.push_back(std::move(g));
-        break;
+        bool accepted = false;
+        for (int k = 0; k < options.depth_samples && !accepted; ++k) {
+          const double depth = options.depth_samples == 1 ? 0.0 : max_depth * k / (options.depth_samples - 1);
+          const Pose world_from_grasp = make_pose(R, centre - depth * z);
+          if (collides(world_from_grasp, boxes, scene, table, options.table_margin_m)) continue;
+          GraspCandidate g;
+          g.world_from_grasp = world_from_grasp;
+          g.width_m = width;
+          g.score = best_score[side];
+          g.object = options.object;
+          g.contact_depth_m = depth;
+          grasps.push_back(std::move(g));
+          accepted = true;
+        }
+        if (accepted) break;
       }
     }
   }

@@ -32,6 +32,10 @@ struct GraspCandidate {
   double width_m = 0.0;   // jaw opening at contact: distance between the two pad contacts
   double score = 0.0;     // planner score, or our antipodal quality in [0, 1]; higher = better
   std::string object;     // object id / label it belongs to ("" = unknown)
+  // Where the object sits on the pads: the contacts are at TCP + contact_depth_m z +- width/2 y,
+  // 0 = the pad centre, up to pad_length/2 = the fingertip end (grasps of thin objects lying on
+  // the table: the TCP is lifted so that the fingertips clear it). 0 for imported grasps.
+  double contact_depth_m = 0.0;
   bool flipped = false;   // the 180-degree jaw-flip twin of another candidate
 };
 
@@ -119,6 +123,7 @@ struct AntipodalOptions {
   // Second contact: object points within this distance of the closing line through contact 1.
   double line_tolerance_m = 0.003;
   int approach_samples = 12;           // approach directions tried per contact pair (about y)
+  int depth_samples = 3;               // contact depths on the pad tried per approach (>= 1)
   // Approaches from below the horizontal (z pointing up by more than this) are not tried.
   double max_approach_elevation_rad = 0.35;
   double table_margin_m = 0.002;       // every hand-box corner stays this far above the table
@@ -130,9 +135,10 @@ struct AntipodalOptions {
 // object_points_world: the object's points (3 x N, world frame, NaN columns ignored), N >= the
 // neighbour count; scene_points_world: everything the hand must not touch (may include the
 // object's own points, which is the usual case; 3 x M, may be empty). For each accepted contact
-// pair (p1, p2) the grasp has TCP = (p1 + p2)/2, y = (p2 - p1)/|p2 - p1|, width = |p2 - p1|, and
-// the approach the first collision-free one among approach_samples directions about y ordered by
-// how close they are to straight down (-table normal). Score = min of the two |cos| between the
+// pair (p1, p2) the grasp has y = (p2 - p1)/|p2 - p1|, width = |p2 - p1|, the approach z the
+// first collision-free one among approach_samples directions about y ordered by how close they
+// are to straight down (-table normal), and TCP = (p1 + p2)/2 - contact_depth_m z with the first
+// collision-free depth of depth_samples in [0, pad_length/2 - 1 mm]. Score = min of the two |cos| between the
 // contact normals and the closing line, in [cos(friction), 1]. Deterministic for a seed; grasps
 // are in the order they were accepted. Throws InputError("antipodal", ...) for too few points.
 std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& object_points_world,

@@ -1,0 +1,1 @@
+tasc_test(NAME grasp DEPS tasc::grasp tasc::synth)

@@ -1,0 +1,255 @@
+// The antipodal sampler on the synth library's meshes: every grasp's two fingertip contacts lie on
+// the mesh surface (brute-force point-to-triangle distance, not the sampler's point cloud), the
+// mesh normals there are along the closing line (friction cone), the opening fits the Franka Hand,
+// no hand box reaches below the table and no scene point lies inside a hand box (brute force over
+// all points, not the sampler's k-d tree), and the output is deterministic for a seed.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "tasc/core/error.hpp"
+#include "tasc/core/rng.hpp"
+#include "tasc/grasp/grasp.hpp"
+#include "tasc/synth/object_library.hpp"
+
+namespace tasc {
+namespace {
+
+// Closest point on triangle abc to p (Ericson, Real-Time Collision Detection, 5.1.5).
+Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                    const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + d1 / (d1 - d3) * ab;
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+  const double denom = 1.0 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+struct SurfaceHit {
+  double distance_m = 1e300;
+  // max |n . axis| over the triangles within 1 mm of the closest distance (at an edge or a
+  // finely tessellated curve, several faces are equally "the surface" there).
+  double best_alignment = 0.0;
+};
+
+SurfaceHit closest_on_mesh(const TriangleMesh& mesh, const Eigen::Vector3d& p, const Eigen::Vector3d& axis) {
+  SurfaceHit hit;
+  std::vector<std::pair<double, double>> per_triangle;  // distance, |n . axis|
+  for (const auto& t : mesh.triangles) {
+    const auto& a = mesh.vertices[static_cast<std::size_t>(t[0])];
+    const auto& b = mesh.vertices[static_cast<std::size_t>(t[1])];
+    const auto& c = mesh.vertices[static_cast<std::size_t>(t[2])];
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    if (n.norm() < 1e-14) continue;
+    const double d = (closest_on_triangle(p, a, b, c) - p).norm();
+    per_triangle.emplace_back(d, std::fabs(n.normalized().dot(axis)));
+    hit.distance_m = std::min(hit.distance_m, d);
+  }
+  for (const auto& [d, al] : per_triangle)
+    if (d <= hit.distance_m + 0.001) hit.best_alignment = std::max(hit.best_alignment, al);
+  return hit;
+}
+
+// Area-weighted uniform samples on the mesh surface (an independent "sensor": full coverage).
+Eigen::Matrix3Xd sample_surface(const TriangleMesh& mesh, int n, std::uint64_t seed) {
+  std::vector<double> cumulative;
+  double total = 0.0;
+  for (const auto& t : mesh.triangles) {
+    const auto& a = mesh.vertices[static_cast<std::size_t>(t[0])];
+    total += 0.5 * (mesh.vertices[static_cast<std::size_t>(t[1])] - a)
+                       .cross(mesh.vertices[static_cast<std::size_t>(t[2])] - a)
+                       .norm();
+    cumulative.push_back(total);
+  }
+  Rng rng(seed);
+  Eigen::Matrix3Xd pts(3, n);
+  for (int i = 0; i < n; ++i) {
+    const double r = rng.uniform(0.0, total);
+    const auto k = static_cast<std::size_t>(std::lower_bound(cumulative.begin(), cumulative.end(), r) - cumulative.begin());
+    const auto& t = mesh.triangles[std::min(k, mesh.triangles.size() - 1)];
+    const double s = std::sqrt(rng.uniform()), u = rng.uniform();
+    pts.col(i) = (1 - s) * mesh.vertices[static_cast<std::size_t>(t[0])] +
+                 s * (1 - u) * mesh.vertices[static_cast<std::size_t>(t[1])] +
+                 s * u * mesh.vertices[static_cast<std::size_t>(t[2])];
+  }
+  return pts;
+}
+
+// The hand boxes written out from the documented geometry (grasp.hpp), not via hand_boxes().
+std::array<std::pair<Eigen::Vector3d, Eigen::Vector3d>, 3> documented_boxes(const FrankaHandModel& h, double w) {
+  const double tip = h.pad_length_m / 2, base = tip - h.finger_length_m, in = w / 2 + h.clearance_m;
+  const double hx = h.pad_width_m / 2;
+  return {{{Eigen::Vector3d(-hx, -in - h.finger_thickness_m, base), Eigen::Vector3d(hx, -in, tip)},
+           {Eigen::Vector3d(-hx, in, base), Eigen::Vector3d(hx, in + h.finger_thickness_m, tip)},
+           {Eigen::Vector3d(-h.palm_depth_m / 2, -h.palm_width_m / 2, base - h.palm_height_m),
+            Eigen::Vector3d(h.palm_depth_m / 2, h.palm_width_m / 2, base)}}};
+}
+
+struct PlacedObject {
+  TriangleMesh mesh_world;
+  Eigen::Matrix3Xd points_world;
+};
+
+PlacedObject place(const std::string& category, const Eigen::Vector3d& xy, double yaw, int n_points, std::uint64_t seed) {
+  const ObjectInstance o = make_nominal_object(category);
+  const Pose world_from_object =
+      make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())), Eigen::Vector3d(xy.x(), xy.y(), o.size_m(2) / 2));
+  PlacedObject p;
+  p.mesh_world = o.mesh.transformed(world_from_object);
+  p.points_world = sample_surface(p.mesh_world, n_points, seed);
+  return p;
+}
+
+void check_grasps(const std::vector<GraspCandidate>& grasps, const TriangleMesh& mesh, const Eigen::Matrix3Xd& scene,
+                  const AntipodalOptions& options, const std::string& what) {
+  const TablePlane table;  // z = 0
+  int normals_ok = 0;
+  for (std::size_t g = 0; g < grasps.size(); ++g) {
+    const auto& c = grasps[g];
+    SCOPED_TRACE(what + " grasp " + std::to_string(g));
+    const Eigen::Matrix3d R = c.world_from_grasp.linear();
+    const Eigen::Vector3d t = c.world_from_grasp.translation();
+    ASSERT_LT((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-9);
+    ASSERT_NEAR(R.determinant(), 1.0, 1e-9);
+    // Opening.
+    EXPECT_LE(c.width_m, 0.08);
+    EXPECT_LE(c.width_m + 2 * options.hand.clearance_m, 0.08 + 1e-12);
+    EXPECT_GE(c.width_m, options.min_width_m);
+    // Both fingertip contacts on the mesh surface.
+    // The contacts sit on the pads: contact_depth_m along z from the TCP, between the pad centre
+    // and the fingertip end.
+    EXPECT_GE(c.contact_depth_m, 0.0);
+    EXPECT_LE(c.contact_depth_m, options.hand.pad_length_m / 2);
+    const Eigen::Vector3d mid = t + c.contact_depth_m * R.col(2);
+    const Eigen::Vector3d left = mid - 0.5 * c.width_m * R.col(1), right = mid + 0.5 * c.width_m * R.col(1);
+    const SurfaceHit hl = closest_on_mesh(mesh, left, R.col(1)), hr = closest_on_mesh(mesh, right, R.col(1));
+    EXPECT_LT(hl.distance_m, 0.002);
+    EXPECT_LT(hr.distance_m, 0.002);
+    // Mesh normals along the closing line (a margin over the friction angle for PCA normals).
+    const double limit = std::cos(options.friction_angle_rad + 0.2);
+    if (hl.best_alignment >= limit && hr.best_alignment >= limit) ++normals_ok;
+    // Approach not from below.
+    EXPECT_LE(R.col(2).z(), std::sin(options.max_approach_elevation_rad) + 1e-12);
+    // Hand boxes: every corner above the table, no scene point inside.
+    for (const auto& [lo, hi] : documented_boxes(options.hand, c.width_m)) {
+      for (int k = 0; k < 8; ++k) {
+        const Eigen::Vector3d corner((k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(), (k & 4) ? hi.z() : lo.z());
+        EXPECT_GE((c.world_from_grasp * corner).z(), options.table_margin_m - 1e-12);
+      }
+      int inside = 0;
+      for (Eigen::Index i = 0; i < scene.cols(); ++i) {
+        const Eigen::Vector3d p = c.world_from_grasp.inverse() * Eigen::Vector3d(scene.col(i));
+        // float32 inside PCL: allow 1e-6 m.
+        if ((p.array() > lo.array() + 1e-6).all() && (p.array() < hi.array() - 1e-6).all()) ++inside;
+      }
+      EXPECT_EQ(inside, 0);
+    }
+  }
+  // Nearly every grasp is antipodal on the true surface (PCA normals near edges can tilt).
+  EXPECT_GE(normals_ok, static_cast<int>(0.9 * static_cast<double>(grasps.size()))) << what;
+}
+
+class AntipodalOnMeshes : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(AntipodalOnMeshes, ContactsOnSurfaceFitTheHandAndAvoidTableAndScene) {
+  const std::string category = GetParam();
+  const PlacedObject obj = place(category, Eigen::Vector3d(0.5, 0.0, 0.0), 0.4, 2500, 7);
+  // A neighbour 0.12 m away, in the scene cloud only: grasps must not hit it either.
+  const PlacedObject other = place("box", Eigen::Vector3d(0.5, 0.13, 0.0), 0.0, 2500, 8);
+  Eigen::Matrix3Xd scene(3, obj.points_world.cols() + other.points_world.cols());
+  scene << obj.points_world, other.points_world;
+  AntipodalOptions options;
+  options.object = category;
+  options.max_attempts = 600;
+  options.max_grasps = 60;
+  const auto grasps = sample_antipodal_grasps(obj.points_world, scene, TablePlane{}, options, 3);
+  ASSERT_GE(grasps.size(), 5u) << category;
+  for (const auto& g : grasps) EXPECT_EQ(g.object, category);
+  check_grasps(grasps, obj.mesh_world, scene, options, category);
+}
+
+INSTANTIATE_TEST_SUITE_P(Categories, AntipodalOnMeshes,
+                         ::testing::Values("can", "mug", "marker", "banana", "bottle", "cup"));
+
+TEST(Antipodal, DeterministicForASeedAndSeedDependent) {
+  const PlacedObject obj = place("can", Eigen::Vector3d(0.5, 0.0, 0.0), 0.0, 1500, 1);
+  AntipodalOptions options;
+  options.max_attempts = 200;
+  const auto a = sample_antipodal_grasps(obj.points_world, obj.points_world, TablePlane{}, options, 11);
+  const auto b = sample_antipodal_grasps(obj.points_world, obj.points_world, TablePlane{}, options, 11);
+  const auto c = sample_antipodal_grasps(obj.points_world, obj.points_world, TablePlane{}, options, 12);
+  ASSERT_FALSE(a.empty());
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].world_from_grasp.matrix(), b[i].world_from_grasp.matrix());
+    EXPECT_EQ(a[i].width_m, b[i].width_m);
+  }
+  bool differs = c.size() != a.size();
+  for (std::size_t i = 0; !differs && i < a.size(); ++i) differs = a[i].world_from_grasp.matrix() != c[i].world_from_grasp.matrix();
+  EXPECT_TRUE(differs);
+}
+
+TEST(Antipodal, TooWideObjectGivesNoGraspAcrossIt) {
+  // A 0.12 m cube: the only antipodal pairs are across 0.12 m (> 0.08), so nothing is accepted.
+  TriangleMesh cube;
+  const double h = 0.06;
+  for (int k = 0; k < 8; ++k) cube.vertices.emplace_back((k & 1) ? h : -h, (k & 2) ? h : -h, ((k & 4) ? h : -h) + h);
+  const int faces[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                            {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  for (const auto& f : faces) cube.triangles.emplace_back(f[0], f[1], f[2]);
+  const Eigen::Matrix3Xd pts = sample_surface(cube, 3000, 5);
+  AntipodalOptions options;
+  options.max_attempts = 300;
+  EXPECT_TRUE(sample_antipodal_grasps(pts, pts, TablePlane{}, options, 1).empty());
+}
+
+TEST(Antipodal, RejectsTooFewPointsAndBadOptions) {
+  const Eigen::Matrix3Xd few = Eigen::Matrix3Xd::Random(3, 5);
+  EXPECT_THROW(sample_antipodal_grasps(few, few, TablePlane{}, AntipodalOptions{}, 1), InputError);
+  AntipodalOptions bad;
+  bad.friction_angle_rad = -1.0;
+  const Eigen::Matrix3Xd pts = Eigen::Matrix3Xd::Random(3, 100);
+  EXPECT_THROW(sample_antipodal_grasps(pts, pts, TablePlane{}, bad, 1), InputError);
+}
+
+TEST(HandCollides, TableAndPointsInsideTheBoxes) {
+  GraspCandidate g;
+  g.width_m = 0.04;
+  // Straight down (z = -world z), TCP 5 mm above the table: the finger tips (pad_length/2 = 8.75 mm
+  // below the TCP) reach under the table.
+  Eigen::Matrix3d R;
+  R << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+  g.world_from_grasp = make_pose(R, Eigen::Vector3d(0.5, 0, 0.005));
+  const Eigen::Matrix3Xd none(3, 0);
+  EXPECT_TRUE(hand_collides(g, none, TablePlane{}, FrankaHandModel{}));
+  g.world_from_grasp.translation().z() = 0.02;
+  EXPECT_FALSE(hand_collides(g, none, TablePlane{}, FrankaHandModel{}));
+  // A point between the fingers is fine; one inside the right finger (world y = -0.03: grasp y
+  // is -world y) is a collision; one in the palm too.
+  Eigen::Matrix3Xd between(3, 1), finger(3, 1), palm(3, 1);
+  between << 0.5, 0.0, 0.02;
+  finger << 0.5, -(0.02 + 0.004 + 0.006), 0.02;
+  palm << 0.5, 0.05, 0.02 + 0.054;
+  EXPECT_FALSE(hand_collides(g, between, TablePlane{}, FrankaHandModel{}));
+  EXPECT_TRUE(hand_collides(g, finger, TablePlane{}, FrankaHandModel{}));
+  EXPECT_TRUE(hand_collides(g, palm, TablePlane{}, FrankaHandModel{}));
+}
+
+}  // namespace
+}  // namespace tasc

@@ -17,6 +17,48 @@ double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 
 }  // namespace
 
+std::vector<std::string> match_nodes_to_truth(const InteractionGraph& graph, const SceneTruth& truth,
+                                              double match_radius_m) {
+  std::vector<std::vector<double>> cost(truth.objects.size(), std::vector<double>(graph.nodes.size()));
+  for (std::size_t i = 0; i < truth.objects.size(); ++i)
+    for (std::size_t j = 0; j < graph.nodes.size(); ++j)
+      cost[i][j] = (truth.objects[i].world_from_object.translation() - graph.nodes[j].centre_world).norm();
+  const std::vector<int> match = optimal_assignment(cost, match_radius_m);
+  std::vector<std::string> out(truth.objects.size());
+  for (std::size_t i = 0; i < truth.objects.size(); ++i)
+    if (match[i] >= 0) out[i] = graph.nodes[static_cast<std::size_t>(match[i])].id;
+  return out;
+}
+
+Eigen::Matrix3d implied_alignment(const InteractionGraph& graph, const GraphEdge& edge) {
+  const GraphNode* an = graph.find_node(edge.actor);
+  const GraphNode* tn = graph.find_node(edge.target);
+  if (!an || !tn) throw InputError(graph.scene, "edges", "edge names an unknown node");
+  std::vector<AlignmentTerm> terms;
+  for (const auto& c : edge.constraints) {
+    AlignmentTerm t;
+    t.a = an->axes_world.col(c.actor_axis);
+    t.b = tn->axes_world.col(c.target_axis);
+    t.sign = c.sign;
+    terms.push_back(t);
+  }
+  return solve_alignment(terms).rotation;
+}
+
+double constraint_error_rad(const Eigen::Matrix3d& R, const RelationTruth& rel, const SceneTruth& truth) {
+  auto object_of = [&](const std::string& name) -> const ObjectTruth& {
+    for (const auto& o : truth.objects)
+      if (o.name == name) return o;
+    throw InputError("ground truth", "relations", "unknown object '" + name + "'");
+  };
+  const Eigen::Matrix3d A = object_of(rel.actor).axes_world(), B = object_of(rel.target).axes_world();
+  double worst = 0.0;
+  for (const auto& c : rel.constraints) {
+    worst = std::max(worst, angle_between(R * A.col(c.actor_axis), c.sign * B.col(c.target_axis)));
+  }
+  return worst;
+}
+
 RelationScore score_relations(const InteractionGraph& graph, const SceneTruth& truth,
                               const RelationMetricOptions& options) {
   if (truth.required.empty()) throw InputError(graph.scene, "ground_truth/required", "no required relation to score");
@@ -25,25 +67,12 @@ RelationScore score_relations(const InteractionGraph& graph, const SceneTruth& t
   s.n_objects = graph.nodes.size();
   s.n_relations_kept = graph.edges.size();
   s.rel_rr = relation_reduction_ratio(s.n_objects, s.n_relations_kept);
-
-  std::vector<std::vector<double>> cost(truth.objects.size(), std::vector<double>(graph.nodes.size()));
-  for (std::size_t i = 0; i < truth.objects.size(); ++i)
-    for (std::size_t j = 0; j < graph.nodes.size(); ++j)
-      cost[i][j] = (truth.objects[i].world_from_object.translation() - graph.nodes[j].centre_world).norm();
-  const std::vector<int> match = optimal_assignment(cost, options.match_radius_m);
-  s.node_for_object.resize(truth.objects.size());
+  s.node_for_object = match_nodes_to_truth(graph, truth, options.match_radius_m);
   auto node_of = [&](const std::string& object_name) -> std::string {
     for (std::size_t i = 0; i < truth.objects.size(); ++i)
-      if (truth.objects[i].name == object_name) return match[i] < 0 ? "" : graph.nodes[static_cast<std::size_t>(match[i])].id;
+      if (truth.objects[i].name == object_name) return s.node_for_object[i];
     throw InputError(graph.scene, "ground_truth/relations", "relation names unknown object '" + object_name + "'");
   };
-  auto object_of = [&](const std::string& name) -> const ObjectTruth& {
-    for (const auto& o : truth.objects)
-      if (o.name == name) return o;
-    throw InputError(graph.scene, "ground_truth/relations", "unknown object '" + name + "'");
-  };
-  for (std::size_t i = 0; i < truth.objects.size(); ++i) s.node_for_object[i] = match[i] < 0 ? "" : graph.nodes[static_cast<std::size_t>(match[i])].id;
-
   s.rel_success = true;
   s.aff_success = true;
   for (std::size_t r : truth.required) {
@@ -57,24 +86,7 @@ RelationScore score_relations(const InteractionGraph& graph, const SceneTruth& t
       s.aff_success = false;
       continue;
     }
-    // The rotation the recovered constraints imply, on the perceived axes.
-    const GraphNode& an = *graph.find_node(actor);
-    const GraphNode& tn = *graph.find_node(target);
-    std::vector<AlignmentTerm> terms;
-    for (const auto& c : edge->constraints) {
-      AlignmentTerm t;
-      t.a = an.axes_world.col(c.actor_axis);
-      t.b = tn.axes_world.col(c.target_axis);
-      t.sign = c.sign;
-      terms.push_back(t);
-    }
-    const Eigen::Matrix3d R_pred = solve_alignment(terms).rotation;
-    const Eigen::Matrix3d A_true = object_of(rel.actor).axes_world();
-    const Eigen::Matrix3d B_true = object_of(rel.target).axes_world();
-    for (const auto& c : rel.constraints) {
-      const double err = angle_between(R_pred * A_true.col(c.actor_axis), c.sign * B_true.col(c.target_axis));
-      s.aff_error_rad = std::max(s.aff_error_rad, err);
-    }
+    s.aff_error_rad = std::max(s.aff_error_rad, constraint_error_rad(implied_alignment(graph, *edge), rel, truth));
   }
   if (s.aff_error_rad > options.aff_tolerance_rad) s.aff_success = false;
   return s;

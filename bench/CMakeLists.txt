@@ -7,3 +7,4 @@ foreach(src ${_bench_srcs})
   target_link_libraries(${name} PRIVATE tasc::synth tasc::robot benchmark::benchmark benchmark::benchmark_main)
 endforeach()
 target_link_libraries(bench_perception PRIVATE tasc::perception)  # grounding benchmark
+target_link_libraries(bench_grasp PRIVATE tasc::grasp)  # grasp selection benchmark

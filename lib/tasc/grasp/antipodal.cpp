@@ -47,7 +47,9 @@ std::array<Eigen::Vector3d, 8> corners(const HandBox& b) {
 // Scene points in a k-d tree (empty scene: no tree), for the box queries.
 class SceneIndex {
  public:
-  explicit SceneIndex(const Eigen::Matrix3Xd& scene_points_world) : cloud_(to_pcl(scene_points_world)) {
+  // Unsorted radius results: only "any point inside" is asked, sorting would be wasted work.
+  explicit SceneIndex(const Eigen::Matrix3Xd& scene_points_world)
+      : cloud_(to_pcl(scene_points_world)), tree_(/*sorted=*/false) {
     if (!cloud_->empty()) {
       tree_.setInputCloud(cloud_);
     }
@@ -62,7 +64,7 @@ class SceneIndex {
     std::vector<float> d2;
     tree_.radiusSearch(pcl::PointXYZ(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z())),
                        radius, idx, d2);
-    const Pose grasp_from_world = world_from_grasp.inverse();
+    const Pose grasp_from_world = world_from_grasp.inverse(Eigen::Isometry);
     for (const int i : idx) {
       const Eigen::Vector3d p = grasp_from_world * eigen_of((*cloud_)[static_cast<std::size_t>(i)]);
       if ((p.array() > b.lo_grasp.array()).all() && (p.array() < b.hi_grasp.array()).all()) return true;
@@ -85,13 +87,20 @@ bool below_table(const Pose& world_from_grasp, const std::vector<HandBox>& boxes
   return false;
 }
 
+enum class Contact { kFree, kTable, kScene };
+
+Contact collision(const Pose& world_from_grasp, const std::vector<HandBox>& boxes, const SceneIndex& scene,
+                  const TablePlane& table, double margin_m) {
+  if (below_table(world_from_grasp, boxes, table, margin_m)) return Contact::kTable;
+  for (const auto& b : boxes) {
+    if (scene.any_inside(world_from_grasp, b)) return Contact::kScene;
+  }
+  return Contact::kFree;
+}
+
 bool collides(const Pose& world_from_grasp, const std::vector<HandBox>& boxes, const SceneIndex& scene,
               const TablePlane& table, double margin_m) {
-  if (below_table(world_from_grasp, boxes, table, margin_m)) return true;
-  for (const auto& b : boxes) {
-    if (scene.any_inside(world_from_grasp, b)) return true;
-  }
-  return false;
+  return collision(world_from_grasp, boxes, scene, table, margin_m) != Contact::kFree;
 }
 
 }  // namespace
@@ -163,7 +172,7 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
   pcl::PointCloud<pcl::Normal> normals;
   estimator.compute(normals);
 
-  pcl::KdTreeFLANN<pcl::PointXYZ> object_tree;
+  pcl::KdTreeFLANN<pcl::PointXYZ> object_tree(/*sorted=*/false);
   object_tree.setInputCloud(object);
   const SceneIndex scene(scene_points_world);
 
@@ -242,7 +251,10 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
         for (int k = 0; k < options.depth_samples && !accepted; ++k) {
           const double depth = options.depth_samples == 1 ? 0.0 : max_depth * k / (options.depth_samples - 1);
           const Pose world_from_grasp = make_pose(R, centre - depth * z);
-          if (collides(world_from_grasp, boxes, scene, table, options.table_margin_m)) continue;
+          const Contact contact = collision(world_from_grasp, boxes, scene, table, options.table_margin_m);
+          // Lifting the TCP only helps against the table; a scene contact ends this approach.
+          if (contact == Contact::kScene) break;
+          if (contact == Contact::kTable) continue;
           GraspCandidate g;
           g.world_from_grasp = world_from_grasp;
           g.width_m = width;

@@ -22,7 +22,9 @@ void check_capture(const std::string& name, std::size_t expected_objects) {
   if (!fs::exists(dir / (name + "-color.png"))) GTEST_SKIP() << "no real captures at " << dir;
   const tasc::Scene scene = tasc::load_capture(dir / (name + "-color.png"), dir / (name + "-depth.png"),
                                                dir / "camera_params.json");
-  const tasc::GroundingResult r = tasc::ground_objects(scene, {});
+  tasc::GroundingOptions options;
+  if (const char* f = std::getenv("TASC_PERCEPTION_OUTLIERS")) options.outlier_removal = f;
+  const tasc::GroundingResult r = tasc::ground_objects(scene, options);
   ASSERT_TRUE(r.table.has_value());
   EXPECT_TRUE(r.world_from_table);
   // Set TASC_PERCEPTION_OVERLAY_DIR to look at the clusters (docs/perception.md).

@@ -35,6 +35,7 @@ std::vector<int> statistical_inliers(const Eigen::Matrix3Xd& points, int k, doub
 std::vector<int> grid_statistical_inliers(const PointCloud& cloud, const std::vector<std::uint32_t>& pixels,
                                           double stddev) {
   const int W = cloud.width_px, H = cloud.height_px;
+  constexpr int kR = 1;  // 3x3 window; 5x5 and 7x7 measured no better on the real captures
   const std::size_t n = pixels.size();
   std::vector<double> mean_d(n, -1.0);
   // Membership by a bitmap over the object's bounding rows (cheaper than a search per neighbour).
@@ -53,8 +54,8 @@ std::vector<int> grid_statistical_inliers(const PointCloud& cloud, const std::ve
     const Eigen::Vector3d p = cloud.points.col(pixels[k]);
     double s = 0.0;
     int m = 0;
-    for (int dv = -1; dv <= 1; ++dv)
-      for (int du = -1; du <= 1; ++du) {
+    for (int dv = -kR; dv <= kR; ++dv)
+      for (int du = -kR; du <= kR; ++du) {
         if ((du == 0 && dv == 0) || u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) continue;
         const std::uint32_t q = static_cast<std::uint32_t>((v + dv) * W + (u + du));
         if (index_of(q) < 0) continue;

@@ -211,3 +211,26 @@ TEST(GroundingSynth, DeterministicAcrossRuns) {
     EXPECT_EQ(a.objects[k].centre_world, b.objects[k].centre_world);
   }
 }
+
+TEST(GroundingSynth, OptionalNormalAndColourCutsStillFindTheObjects) {
+  // The optional cuts may only split, never merge: every visible object is still the best
+  // overlap of some cluster, and no cluster straddles two objects' masks substantially.
+  const Scene s = make_scene(3, kCases[2].objects, "top", 320, 240);
+  GroundingOptions o;
+  o.normal_angle_deg = 35.0;
+  o.colour_distance = 120.0;
+  const GroundingResult r = tasc::ground_objects(s, o);
+  for (const tasc::ObjectMask& m : s.masks) {
+    if (visible_area_m2(s, m) < 1.5 * o.min_visible_area_m2) continue;
+    EXPECT_GE(best_overlap(r.objects, m), 0) << m.object;
+  }
+  for (const GroundedObject& g : r.objects) {
+    std::size_t best = 0;
+    for (const tasc::ObjectMask& m : s.masks) {
+      std::size_t n = 0;
+      for (std::uint32_t px : g.pixels) n += m.mask[px] ? 1 : 0;
+      best = std::max(best, n);
+    }
+    EXPECT_GT(static_cast<double>(best), 0.9 * static_cast<double>(g.pixels.size())) << g.label;
+  }
+}

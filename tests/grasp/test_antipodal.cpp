@@ -14,6 +14,8 @@
 #include "tasc/core/error.hpp"
 #include "tasc/core/rng.hpp"
 #include "tasc/grasp/grasp.hpp"
+#include "tasc/scene/point_cloud.hpp"
+#include "tasc/synth/generate.hpp"
 #include "tasc/synth/object_library.hpp"
 
 namespace tasc {
@@ -186,6 +188,52 @@ TEST_P(AntipodalOnMeshes, ContactsOnSurfaceFitTheHandAndAvoidTableAndScene) {
 
 INSTANTIATE_TEST_SUITE_P(Categories, AntipodalOnMeshes,
                          ::testing::Values("can", "mug", "marker", "banana", "bottle", "cup"));
+
+// A rendered single-view scene (the paper's Marker-Mug task layout): the object clouds come from
+// the depth image and the masks, the scene cloud is every depth pixel (table included).
+TEST(Antipodal, OnAGeneratedScenesCloud) {
+  SynthOptions o;
+  o.seed = 4;
+  o.task = "marker-mug";
+  o.camera.view = "oblique";
+  o.camera.width_px = 424;
+  o.camera.height_px = 318;
+  o.noise.enabled = false;
+  o.threads = 1;
+  const GeneratedScene g = generate_synthetic_scene(o, "grasp_test");
+  DepthToCloudOptions co;
+  co.organized = true;
+  co.with_rgb = false;
+  co.frame = CloudFrame::kWorld;
+  const PointCloud cloud = depth_to_cloud(g.scene, co);
+  std::vector<Eigen::Index> valid;
+  for (Eigen::Index i = 0; i < cloud.points.cols(); ++i)
+    if (cloud.points.col(i).allFinite()) valid.push_back(i);
+  Eigen::Matrix3Xd scene(3, static_cast<Eigen::Index>(valid.size()));
+  for (std::size_t k = 0; k < valid.size(); ++k) scene.col(static_cast<Eigen::Index>(k)) = cloud.points.col(valid[k]);
+  std::size_t total = 0;
+  for (const SceneObject& obj : g.objects) {
+    const ObjectMask* mask = nullptr;
+    for (const auto& m : g.scene.masks)
+      if (m.object == obj.name) mask = &m;
+    ASSERT_NE(mask, nullptr) << obj.name;
+    std::vector<Eigen::Index> cols;
+    for (std::size_t i = 0; i < mask->mask.size(); ++i)
+      if (mask->mask[i] && cloud.points.col(static_cast<Eigen::Index>(i)).allFinite()) cols.push_back(static_cast<Eigen::Index>(i));
+    if (cols.size() < 50) continue;
+    Eigen::Matrix3Xd points(3, static_cast<Eigen::Index>(cols.size()));
+    for (std::size_t k = 0; k < cols.size(); ++k) points.col(static_cast<Eigen::Index>(k)) = cloud.points.col(cols[k]);
+    AntipodalOptions options;
+    options.object = obj.name;
+    options.max_attempts = 300;
+    options.max_grasps = 30;
+    const auto grasps = sample_antipodal_grasps(points, scene, TablePlane{}, options, 1);
+    total += grasps.size();
+    ::testing::Test::RecordProperty(obj.name + "_grasps", static_cast<int>(grasps.size()));
+    check_grasps(grasps, obj.object.mesh.transformed(obj.world_from_object), scene, options, obj.name);
+  }
+  EXPECT_GT(total, 10u);
+}
 
 TEST(Antipodal, DeterministicForASeedAndSeedDependent) {
   const PlacedObject obj = place("can", Eigen::Vector3d(0.5, 0.0, 0.0), 0.0, 1500, 1);

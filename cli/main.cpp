@@ -33,6 +33,8 @@ const CommandSpec kCommands[] = {
      &add_build_graph_command},
     {"infer", "Goal inference over a graph for a logged trial: per-tick posterior.csv and a per-phase summary",
      &add_infer_command},
+    {"solve-align", "Target orientation per constrained edge (Wahba over the axis constraints): align.csv",
+     &add_solve_align_command},
     {"check", "Validate a scene folder, an RGB-D capture or a trial trace; print a JSON summary", &add_check_command},
 };
 

@@ -8,3 +8,4 @@ foreach(src ${_bench_srcs})
 endforeach()
 target_link_libraries(bench_perception PRIVATE tasc::perception)  # grounding benchmark
 target_link_libraries(bench_grasp PRIVATE tasc::grasp)  # grasp selection benchmark
+target_link_libraries(bench_inference PRIVATE tasc::inference tasc::assist)  # belief, alignment, assist

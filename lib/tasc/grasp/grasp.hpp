@@ -137,8 +137,8 @@ struct AntipodalOptions {
 // object's own points, which is the usual case; 3 x M, may be empty). For each accepted contact
 // pair (p1, p2) the grasp has y = (p2 - p1)/|p2 - p1|, width = |p2 - p1|, the approach z the
 // first collision-free one among approach_samples directions about y ordered by how close they
-// are to straight down (-table normal), and TCP = (p1 + p2)/2 - contact_depth_m z with the first
-// collision-free depth of depth_samples in [0, pad_length/2 - 1 mm]. Score = min of the two |cos| between the
+// are to straight down (-table normal), and TCP = (p1 + p2)/2 - contact_depth_m z, the depth
+// raised in depth_samples steps over [0, pad_length/2 - 1 mm] only while the hand touches the table. Score = min of the two |cos| between the
 // contact normals and the closing line, in [cos(friction), 1]. Deterministic for a seed; grasps
 // are in the order they were accepted. Throws InputError("antipodal", ...) for too few points.
 std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& object_points_world,

@@ -28,7 +28,8 @@ struct GroundedObject {
   Eigen::Vector3d centre_world = Eigen::Vector3d::Zero();  // object centre, world frame, metres:
       // x/y = centre of the in-plane box along axes 0/1, z = (top + table height) / 2 (objects
       // rest on the table; the hidden part extends down to it). Without a table (masks path with
-      // no table found) z = centre of the visible points' extent along axis 2.
+      // no table found) z = centre of the visible points' extent along axis 2. Option "obb":
+      // the centre of the oriented box of the visible points (not extended to the table).
   Eigen::Matrix3d axes_world = Eigen::Matrix3d::Identity();  // columns = canonical axes 0,1,2
       // (TASC convention): axis 2 = table normal (world up), axis 0 = major in-plane principal
       // direction, axis 1 = axis 2 x axis 0 (right-handed). Sign rule: axis 0 has a positive

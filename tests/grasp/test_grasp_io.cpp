@@ -44,6 +44,17 @@ TEST(ReadGrasps, CsvWithHeaderConvertsGraspNetFrame) {
   EXPECT_EQ(g[1].object, "-1");
 }
 
+TEST(ReadGrasps, MatchFingertipDepthMovesTheTcpAlongTheApproach) {
+  GraspReadOptions options;
+  options.match_fingertip_depth = true;
+  const auto g = read_grasps_csv(kData / "anygrasp_two.csv", options);
+  ASSERT_EQ(g.size(), 2u);
+  // Row 1: approach = world +x, depth 0.03: TCP = t + (0.03 - 0.00875) x. Row 2: approach = -z,
+  // depth 0.01: TCP = t - (0.01 - 0.00875) z.
+  EXPECT_LT((g[0].world_from_grasp.translation() - Eigen::Vector3d(0.52125, 0.1, 0.05)).norm(), 1e-15);
+  EXPECT_LT((g[1].world_from_grasp.translation() - Eigen::Vector3d(0.45, -0.05, 0.11875)).norm(), 1e-15);
+}
+
 TEST(ReadGrasps, HeaderlessCsvIsTheSame) { expect_two_rows(read_grasps_csv(kData / "anygrasp_noheader.csv")); }
 
 TEST(ReadGrasps, JsonGraspNetAndTascFrames) {

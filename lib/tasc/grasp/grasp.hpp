@@ -11,7 +11,8 @@
 //   line joining the two pads), x = y cross z. Units: metres, radians.
 // GraspNet / AnyGrasp frame: x = approach, y = closing, z = x cross y. The readers convert:
 //   x_ours = -z_gn, y_ours = y_gn, z_ours = x_gn, i.e. R_ours = R_gn * graspnet_from_tasc_rotation(),
-// and the origin is kept (the GraspNet translation is the grasp centre between the fingers).
+// and the origin is kept (the GraspNet translation is the grasp centre between the fingers; see
+// GraspReadOptions::match_fingertip_depth for the alternative).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstddef>
@@ -96,6 +97,12 @@ struct GraspReadOptions {
   // drop_too_wide is set (GraspNet's planners propose widths up to 0.1 m).
   double max_width_m = 0.08;
   bool drop_too_wide = false;
+  // GraspNet draws the fingers from the centre back to centre + depth * approach (the fingertip
+  // end). By default the TCP is the file's translation (the centre, where the object sits); with
+  // this set, the TCP is moved to translation + (depth - tcp_to_fingertip_m) * approach so that the
+  // Franka fingertips end where GraspNet's do (pads centred on the TCP: half the pad length).
+  bool match_fingertip_depth = false;
+  double tcp_to_fingertip_m = 0.00875;
 };
 // Throws InputError(file, "line N, column 'c'" / JSON pointer, expected) on: missing file, wrong
 // header or column count, a non-finite or malformed number, a negative width/height/depth, a

@@ -61,7 +61,9 @@ bool finish_grasp(GraspCandidate& g, double width, double height, double depth, 
   }
   Eigen::Matrix3d R = project_to_so3(R_file);
   if (graspnet_frame) R = R * graspnet_from_tasc_rotation();
-  g.world_from_grasp = make_pose(R, t);
+  Eigen::Vector3d tcp = t;
+  if (options.match_fingertip_depth) tcp += (depth - options.tcp_to_fingertip_m) * R.col(2);
+  g.world_from_grasp = make_pose(R, tcp);
   g.width_m = width;
   return true;
 }

@@ -61,6 +61,9 @@ std::optional<CameraPlane> fit_table_plane(const PointCloud& cloud_cam,
   seg.setMethodType(pcl::SAC_RANSAC);
   seg.setDistanceThreshold(options.plane_distance_m);
   seg.setMaxIterations(std::max(1, options.plane_max_iterations));
+  // PCL 1.13's RANSAC defaults to one OpenMP thread per core (threads = -1), whose samples and
+  // tie-breaks depend on scheduling: one thread keeps the result identical across runs/machines.
+  seg.setNumberOfThreads(1);
   seg.setInputCloud(pc);
   pcl::PointIndices inl;
   pcl::ModelCoefficients coef;

@@ -13,7 +13,9 @@
 
 #include "tasc/core/error.hpp"
 #include "tasc/core/rng.hpp"
+#include "tasc/geometry/so3.hpp"
 #include "tasc/grasp/grasp.hpp"
+#include "tasc/robot/kinematics.hpp"
 #include "tasc/scene/point_cloud.hpp"
 #include "tasc/synth/generate.hpp"
 #include "tasc/synth/object_library.hpp"
@@ -233,6 +235,36 @@ TEST(Antipodal, OnAGeneratedScenesCloud) {
     check_grasps(grasps, obj.object.mesh.transformed(obj.world_from_object), scene, options, obj.name);
   }
   EXPECT_GT(total, 10u);
+}
+
+// The whole grasp-phase chain as the assistance uses it: sample, thin to 5, add flips, keep the
+// FR3-reachable ones, choose. The choice is the brute-force minimum over what was kept, every
+// kept grasp is a member of the flipped subset, and the chosen one's IK reaches it.
+TEST(GraspPipeline, SampleThinFlipReachChoose) {
+  const PlacedObject mug = place("mug", Eigen::Vector3d(0.5, 0.1, 0.0), 0.3, 2500, 21);
+  AntipodalOptions options;
+  options.max_attempts = 600;
+  const auto sampled = sample_antipodal_grasps(mug.points_world, mug.points_world, TablePlane{}, options, 5);
+  ASSERT_GE(sampled.size(), 5u);
+  const auto subset = farthest_point_subset(sampled, kDefaultGraspSubsetSize, 5);
+  const auto both = with_jaw_flips(subset);
+  ASSERT_EQ(both.size(), 10u);
+  const Fr3Model model = make_fr3_model();
+  std::vector<ReachableGrasp> details;
+  const auto kept = reachable_grasps(both, model, model.q_home_rad, ReachabilityOptions{}, &details);
+  ASSERT_FALSE(kept.empty());
+  Fr3Data data;
+  const Eigen::Matrix3d R_tcp = forward_kinematics(model, model.q_home_rad, data).linear();
+  const GraspChoice c = choose_least_rotation(kept, R_tcp);
+  ASSERT_LT(c.index, kept.size());
+  double best = 1e9;
+  for (const auto& g : kept) best = std::min(best, so3_log(R_tcp.transpose() * g.world_from_grasp.linear()).norm());
+  EXPECT_NEAR(c.rotation_rad, best, 1e-9);
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    EXPECT_EQ(kept[i].world_from_grasp.matrix(), both[details[i].input_index].world_from_grasp.matrix());
+  }
+  const Pose reached = forward_kinematics(model, details[c.index].q_grasp_rad, data);
+  EXPECT_LT((reached.translation() - kept[c.index].world_from_grasp.translation()).norm(), 1e-5);
 }
 
 TEST(Antipodal, DeterministicForASeedAndSeedDependent) {

@@ -35,7 +35,9 @@ Json parse_json(const std::string& text, const std::string& source, int max_dept
     return Json::parse(text);
   } catch (const Json::parse_error& e) {
     throw InputError(source, "byte " + std::to_string(e.byte), "invalid JSON");
-  } catch (const Json::exception& e) {  // e.g. a number out of range (1e999)
+  } catch (const Json::out_of_range& e) {  // a number nlohmann cannot hold (1e999)
+    throw InputError(source, "number", std::string("invalid JSON: ") + e.what());
+  } catch (const Json::exception& e) {
     throw InputError(source, "", std::string("invalid JSON: ") + e.what());
   }
 }

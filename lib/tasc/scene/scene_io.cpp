@@ -23,16 +23,6 @@ constexpr const char* kFormatTag = "tasc-scene/1";
 constexpr const char* kInMemory = "<scene>";  // source name for errors in a Scene given to write_scene
 constexpr double kRigidTol = 1e-6;
 
-// nlohmann reports some bad numbers (overflow, e.g. 1e999) as out_of_range instead of a parse
-// error, which read_json_file does not catch: turn every JSON library error into an InputError.
-Json read_json_checked(const fs::path& path) {
-  try {
-    return read_json_file(path);
-  } catch (const Json::exception& e) {
-    throw InputError(path.string(), "number", std::string("invalid JSON: ") + e.what());
-  }
-}
-
 // ---- JSON parsing helpers (every failure names the JSON pointer) ------------------------------
 
 void check_keys(const Json& obj, std::initializer_list<const char*> allowed, const std::string& src,
@@ -508,7 +498,7 @@ Scene load_scene(const fs::path& folder) {
       fs::file_size(json_path, ec) > kMaxSceneJsonBytes) {
     throw InputError(src, "", "larger than " + std::to_string(kMaxSceneJsonBytes >> 20) + " MB");
   }
-  const Json j = read_json_checked(json_path);
+  const Json j = read_json_file(json_path);
   check_keys(j, {"format", "id", "camera", "ground_truth", "labels", "generator"}, src, "");
   if (j.contains("format") && require_string(j, "format", src, "") != kFormatTag) {
     throw InputError(src, "/format", std::string("expected \"") + kFormatTag + "\"");
@@ -746,7 +736,7 @@ bool scenes_equal(const Scene& a, const Scene& b) {
 
 CameraModel read_bop_camera(const fs::path& path, int width_px, int height_px, const std::string& image_id) {
   const std::string src = path.string();
-  const Json j = read_json_checked(path);
+  const Json j = read_json_file(path);
   if (!j.is_object() || j.empty()) throw InputError(src, "/", "expected an object of per-image entries");
   std::string key = image_id;
   if (key.empty()) {
@@ -788,7 +778,7 @@ CameraModel read_bop_camera(const fs::path& path, int width_px, int height_px, c
 
 CameraModel read_plain_intrinsics(const fs::path& path) {
   const std::string src = path.string();
-  const Json j = read_json_checked(path);
+  const Json j = read_json_file(path);
   if (!j.is_object()) throw InputError(src, "/", "expected an object");
   auto one_of = [&](const char* a, const char* b) -> double {
     if (j.contains(a) && j.contains(b)) throw InputError(src, std::string("/") + b, std::string("give only one of ") + a + " and " + b);

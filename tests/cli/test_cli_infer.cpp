@@ -90,7 +90,9 @@ TEST(CliInfer, PosteriorIsADistributionOverThePhaseCandidates) {
     }
     // With the graph the choice is peg block vs plate and the motion decides it; without it
     // (tasc-minus) objects along the way may win, which is the paper's point, so no claim there.
-    if (model != "tasc-minus") EXPECT_EQ(post.rows.back().fields[post.column("argmax")], "peg_block") << model;
+    if (model != "tasc-minus") {
+      EXPECT_EQ(post.rows.back().fields[post.column("argmax")], "peg_block") << model;
+    }
     const CsvTable sum = read_csv_file(out / "summary.csv");
     ASSERT_EQ(sum.rows.size(), 2u);
     for (int ph = 0; ph < 2; ++ph) {
@@ -118,11 +120,21 @@ TEST(CliInfer, BadInputIsExit3WithOneLineAndNoOutput) {
     return s.replace(p, 9, "anvil");
   }());
   std::string graph = slurp(f.graph);
-  spit(f.dir / "nofield.json", graph.replace(graph.find("\"extents_m\""), 11, "\"extent\""));
+  auto edit = [&](const std::string& from, const std::string& to) {
+    std::string g = graph;
+    const auto p = g.find(from);
+    EXPECT_NE(p, std::string::npos) << from;
+    return g.replace(p, from.size(), to);
+  };
+  spit(f.dir / "nofield.json", edit("\"extents_m\"", "\"extent\""));
+  spit(f.dir / "unknown_node.json", edit("\"target\": \"peg_block\"", "\"target\": \"anvil\""));
+  spit(f.dir / "sign0.json", edit("\"constraints\": [\n        [\n          1,\n          2,\n          -1", "\"constraints\": [[1, 2, 0"));
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{"--graph", f.graph.string(), "--trace", (f.dir / "nan.csv").string()}, "nan.csv"},
       {{"--graph", f.graph.string(), "--trace", (f.dir / "badgoal.csv").string()}, "anvil"},
       {{"--graph", (f.dir / "nofield.json").string(), "--trace", f.trace.string()}, "extents_m"},
+      {{"--graph", (f.dir / "unknown_node.json").string(), "--trace", f.trace.string()}, "unknown node 'anvil'"},
+      {{"--graph", (f.dir / "sign0.json").string(), "--trace", f.trace.string()}, "sign must be +1 or -1"},
       {{"--graph", (f.dir / "missing.json").string(), "--trace", f.trace.string()}, "missing.json"},
   };
   for (const auto& [args, needle] : cases) {
@@ -138,6 +150,30 @@ TEST(CliInfer, BadInputIsExit3WithOneLineAndNoOutput) {
                                 (f.dir / "bad").string(), "--model", "oracle"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_FALSE(fs::exists(f.dir / "bad"));
+}
+
+TEST(CliInfer, ReadsTheAuthorsRecordingFormat) {
+  // The authors' recording names goals by object index; a graph whose node ids are those indices.
+  TempDir dir;
+  InteractionGraph g;
+  g.scene = "recorded";
+  for (const char* id : {"2", "4", "5"}) {
+    GraphNode n;
+    n.id = id;
+    n.name = std::string("object ") + id;
+    n.centre_world = Eigen::Vector3d(0.5 + 0.05 * (id[0] - '0'), 0.0, 0.0);
+    g.nodes.push_back(n);
+  }
+  g.edges = {{"2", "place", "5", {}, true}, {"4", "insert", "5", {{0, 2, 1}}, true}};
+  write_graph_json(g, dir / "graph.json");
+  const fs::path rec = fs::path(TASC_SOURCE_DIR) / "tests/data/traces/tasc_recording_small.csv";
+  const RunResult r = run_tasc({"infer", "--graph", (dir / "graph.json").string(), "--trace", rec.string(), "--out",
+                                (dir / "out").string(), "--model", "reference"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const CsvTable post = read_csv_file(dir / "out/posterior.csv");
+  const Trace trace = import_tasc_recording(rec);
+  EXPECT_EQ(post.rows.size(), trace.ticks.size());
+  EXPECT_TRUE(post.has_column("p_4"));
 }
 
 }  // namespace

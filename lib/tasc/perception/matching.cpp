@@ -1,9 +1,10 @@
 // Named hints (a VLM's boxes or points) -> grounded objects: optimal one-to-one assignment
-// (Hungarian algorithm) over gated costs.
+// (tasc::optimal_assignment, Hungarian) over gated costs.
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
+#include "tasc/core/assignment.hpp"
 #include "tasc/perception/grounding.hpp"
 
 namespace tasc {
@@ -21,67 +22,15 @@ double iou(const Eigen::Vector4d& a, const Eigen::Vector4d& b) {
   return uni > 0.0 ? inter / uni : 0.0;
 }
 
-// Minimum-cost assignment of every row to a distinct column (rows <= cols), O(n^2 m).
-std::vector<int> hungarian(const std::vector<std::vector<double>>& cost) {
-  const std::size_t n = cost.size(), m = cost.empty() ? 0 : cost[0].size();
-  const double inf = std::numeric_limits<double>::infinity();
-  std::vector<double> u(n + 1, 0.0), v(m + 1, 0.0);
-  std::vector<std::size_t> p(m + 1, 0), way(m + 1, 0);
-  for (std::size_t i = 1; i <= n; ++i) {
-    p[0] = i;
-    std::size_t j0 = 0;
-    std::vector<double> minv(m + 1, inf);
-    std::vector<char> used(m + 1, 0);
-    do {
-      used[j0] = 1;
-      const std::size_t i0 = p[j0];
-      double delta = inf;
-      std::size_t j1 = 0;
-      for (std::size_t j = 1; j <= m; ++j)
-        if (!used[j]) {
-          const double cur = cost[i0 - 1][j - 1] - u[i0] - v[j];
-          if (cur < minv[j]) {
-            minv[j] = cur;
-            way[j] = j0;
-          }
-          if (minv[j] < delta) {
-            delta = minv[j];
-            j1 = j;
-          }
-        }
-      for (std::size_t j = 0; j <= m; ++j)
-        if (used[j]) {
-          u[p[j]] += delta;
-          v[j] -= delta;
-        } else {
-          minv[j] -= delta;
-        }
-      j0 = j1;
-    } while (p[j0] != 0);
-    do {
-      const std::size_t j1 = way[j0];
-      p[j0] = p[j1];
-      j0 = j1;
-    } while (j0 != 0);
-  }
-  std::vector<int> row_to_col(n, -1);
-  for (std::size_t j = 1; j <= m; ++j)
-    if (p[j] != 0) row_to_col[p[j] - 1] = static_cast<int>(j - 1);
-  return row_to_col;
-}
-
 }  // namespace
 
 std::vector<int> match_named_objects(const std::vector<NamedHint>& hints, const std::vector<GroundedObject>& objects,
                                      const MatchOptions& options) {
   std::vector<int> out(hints.size(), -1);
   if (hints.empty() || objects.empty()) return out;
-  // Inadmissible pairs get a cost larger than any sum of admissible ones, so the optimum first
-  // maximises the number of admissible matches, then minimises their total cost.
   const std::size_t nh = hints.size(), no = objects.size();
   std::vector<std::vector<double>> cost(nh, std::vector<double>(no, 0.0));
   std::vector<std::vector<char>> ok(nh, std::vector<char>(no, 0));
-  double max_admissible = 0.0;
   for (std::size_t h = 0; h < nh; ++h)
     for (std::size_t k = 0; k < no; ++k) {
       const NamedHint& hint = hints[h];
@@ -99,24 +48,14 @@ std::vector<int> match_named_objects(const std::vector<NamedHint>& hints, const 
         ok[h][k] = inside || d <= options.max_point_distance_px;
         cost[h][k] = d / std::max(options.max_point_distance_px, 1e-9);
       }
-      if (ok[h][k]) max_admissible = std::max(max_admissible, cost[h][k]);
     }
-  const double big = (max_admissible + 1.0) * static_cast<double>(nh + no + 1);
+  // Inadmissible pairs are forbidden; optimal_assignment maximises the number of admissible
+  // matches first, then minimises their total cost.
+  const double forbidden = std::numeric_limits<double>::infinity();
   for (std::size_t h = 0; h < nh; ++h)
     for (std::size_t k = 0; k < no; ++k)
-      if (!ok[h][k]) cost[h][k] = big;
-  std::vector<int> assign;
-  if (nh <= no) {
-    assign = hungarian(cost);
-  } else {  // more hints than objects: assign objects to hints
-    std::vector<std::vector<double>> t(no, std::vector<double>(nh));
-    for (std::size_t h = 0; h < nh; ++h)
-      for (std::size_t k = 0; k < no; ++k) t[k][h] = cost[h][k];
-    const std::vector<int> obj_to_hint = hungarian(t);
-    assign.assign(nh, -1);
-    for (std::size_t k = 0; k < no; ++k)
-      if (obj_to_hint[k] >= 0) assign[static_cast<std::size_t>(obj_to_hint[k])] = static_cast<int>(k);
-  }
+      if (!ok[h][k]) cost[h][k] = forbidden;
+  const std::vector<int> assign = optimal_assignment(cost, forbidden);
   for (std::size_t h = 0; h < nh; ++h)
     if (assign[h] >= 0 && ok[h][static_cast<std::size_t>(assign[h])]) out[h] = assign[h];
   return out;

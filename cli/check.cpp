@@ -24,13 +24,6 @@ struct CheckArgs {
   double max_depth_m = 10.0;
 };
 
-// Messages quote input text; keep the promised single stderr line even if that text has breaks.
-std::string one_line(const std::string& s) {
-  std::string out;
-  for (char c : s) out += (c == '\n' || c == '\r') ? ' ' : c;
-  return out;
-}
-
 OrderedJson scene_summary(const Scene& s, const CheckArgs& args, const DepthToCloudOptions& depth_options) {
   OrderedJson j;
   j["kind"] = args.scene.empty() ? "capture" : "scene";
@@ -104,36 +97,32 @@ void run_check(const CheckArgs& args) {
   }
   if (args.ply_frame != "camera" && args.ply_frame != "world") throw UsageError("--ply-frame", "expected camera or world");
   OrderedJson summary;
-  try {
-    if (!args.trace.empty()) {
-      if (!args.ply.empty()) throw UsageError("--ply", "only for a scene or a capture");
-      const Trace t = args.format == "tasc" ? read_trace_csv(args.trace) : import_tasc_recording(args.trace);
-      summary = trace_summary(t, args);
-    } else {
-      if (args.scene.empty() && (args.capture_rgb.empty() || args.capture_depth.empty() || args.intrinsics.empty())) {
-        throw UsageError("--capture-rgb/--capture-depth/--intrinsics", "a capture needs all three");
-      }
-      DepthToCloudOptions opt;
-      opt.min_depth_m = args.min_depth_m;
-      opt.max_depth_m = args.max_depth_m;
-      if (!(opt.min_depth_m >= 0.0 && opt.min_depth_m <= opt.max_depth_m && opt.max_depth_m < 1e6)) {
-        throw UsageError("--min-depth/--max-depth", "expected 0 <= min <= max");
-      }
-      const Scene s = !args.scene.empty() ? load_scene(args.scene)
-                                          : load_capture(args.capture_rgb, args.capture_depth, args.intrinsics);
-      summary = scene_summary(s, args, opt);
-      if (!args.ply.empty()) {
-        opt.frame = args.ply_frame == "world" ? CloudFrame::kWorld : CloudFrame::kCamera;
-        const PointCloud cloud = depth_to_cloud(s, opt);
-        if (cloud.size() == 0) {
-          throw InputError(args.scene.empty() ? args.capture_depth : args.scene, "depth", "no valid depth pixel to write");
-        }
-        write_ply(cloud, args.ply);  // atomic; only after everything validated
-        summary["ply"] = {{"path", args.ply}, {"points", cloud.size()}, {"frame", cloud.frame}};
-      }
+  if (!args.trace.empty()) {
+    if (!args.ply.empty()) throw UsageError("--ply", "only for a scene or a capture");
+    const Trace t = args.format == "tasc" ? read_trace_csv(args.trace) : import_tasc_recording(args.trace);
+    summary = trace_summary(t, args);
+  } else {
+    if (args.scene.empty() && (args.capture_rgb.empty() || args.capture_depth.empty() || args.intrinsics.empty())) {
+      throw UsageError("--capture-rgb/--capture-depth/--intrinsics", "a capture needs all three");
     }
-  } catch (const InputError& e) {
-    throw InputError(one_line(e.source()), one_line(e.field()), one_line(e.problem()));
+    DepthToCloudOptions opt;
+    opt.min_depth_m = args.min_depth_m;
+    opt.max_depth_m = args.max_depth_m;
+    if (!(opt.min_depth_m >= 0.0 && opt.min_depth_m <= opt.max_depth_m && opt.max_depth_m < 1e6)) {
+      throw UsageError("--min-depth/--max-depth", "expected 0 <= min <= max");
+    }
+    const Scene s = !args.scene.empty() ? load_scene(args.scene)
+                                        : load_capture(args.capture_rgb, args.capture_depth, args.intrinsics);
+    summary = scene_summary(s, args, opt);
+    if (!args.ply.empty()) {
+      opt.frame = args.ply_frame == "world" ? CloudFrame::kWorld : CloudFrame::kCamera;
+      const PointCloud cloud = depth_to_cloud(s, opt);
+      if (cloud.size() == 0) {
+        throw InputError(args.scene.empty() ? args.capture_depth : args.scene, "depth", "no valid depth pixel to write");
+      }
+      write_ply(cloud, args.ply);  // atomic; only after everything validated
+      summary["ply"] = {{"path", args.ply}, {"points", cloud.size()}, {"frame", cloud.frame}};
+    }
   }
   print_data(summary.dump(2) + "\n");
 }

@@ -66,7 +66,6 @@ std::vector<fs::path> dataset_scenes(const fs::path& root) {
 
 struct SceneOutcome {
   std::string id;
-  fs::path relative;  // output sub-folder
   std::optional<RelationScore> score;
   std::size_t nodes = 0, edges = 0;
 };
@@ -77,7 +76,8 @@ std::string resolve_segmentation(const std::string& requested, const Scene& scen
 }
 
 // Builds one scene's outputs in a staging folder that appears whole at `out_folder`.
-SceneOutcome build_one(const Scene& scene, VlmProvider& vlm, const BuildGraphArgs& a, const fs::path& out_folder) {
+SceneOutcome build_one(const Scene& scene, VlmProvider& vlm, const BuildGraphArgs& a, const fs::path& out_folder,
+                       bool have_graphviz) {
   GraphBuildOptions o;
   o.grounding.segmentation = resolve_segmentation(a.segmentation, scene);
   o.grounding.axes = a.axes;
@@ -120,7 +120,7 @@ SceneOutcome build_one(const Scene& scene, VlmProvider& vlm, const BuildGraphArg
   }
   stage.commit();
   // graph.png when Graphviz is installed (optional, outside the atomic folder contract).
-  if (std::system("command -v dot >/dev/null 2>&1") == 0) {
+  if (have_graphviz) {
     const std::string cmd = "dot -Tpng '" + (out_folder / "graph.dot").string() + "' -o '" +
                             (out_folder / "graph.png").string() + "' 2>/dev/null";
     if (std::system(cmd.c_str()) != 0) spdlog::warn("{}: graphviz could not draw graph.png", scene.id);
@@ -181,11 +181,13 @@ void run_build_graph(BuildGraphArgs a) {
   vo.openai = a.openai;
   vo.oracle_errors = a.oracle;
   std::unique_ptr<VlmProvider> vlm = make_vlm_provider(vo);
+  // Looked up once, not per scene (graph.png is optional).
+  const bool have_graphviz = std::system("command -v dot >/dev/null 2>&1") == 0;
   const fs::path out = a.out;
 
   if (!a.capture_rgb.empty()) {
     const Scene scene = load_capture(a.capture_rgb, a.capture_depth, a.intrinsics);
-    const auto s = build_one(scene, *vlm, a, out / scene.id);
+    const auto s = build_one(scene, *vlm, a, out / scene.id, have_graphviz);
     spdlog::info("{}: {} nodes, {} edges -> {}", scene.id, s.nodes, s.edges, (out / scene.id).string());
     return;
   }
@@ -204,8 +206,7 @@ void run_build_graph(BuildGraphArgs a) {
   parallel_for(folders.size(), a.threads, [&](std::size_t i) {
     const Scene scene = load_scene(folders[i]);
     const fs::path rel = a.dataset.empty() ? fs::path(scene.id) : folders[i].lexically_relative(a.dataset);
-    outcomes[i] = build_one(scene, *vlm, a, out / rel);
-    outcomes[i].relative = rel;
+    outcomes[i] = build_one(scene, *vlm, a, out / rel, have_graphviz);
     const std::size_t k = ++done;
     spdlog::info("[{}/{}] {}: {} nodes, {} edges{}", k, folders.size(), scene.id, outcomes[i].nodes, outcomes[i].edges,
                  outcomes[i].score ? (outcomes[i].score->rel_success ? ", required relation found" : ", required relation MISSING") : "");

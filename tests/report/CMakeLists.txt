@@ -1,0 +1,1 @@
+tasc_test(NAME report DEPS tasc::report)

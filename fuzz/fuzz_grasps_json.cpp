@@ -1,0 +1,13 @@
+// Grasp JSON, GraspNet or TASC frame (read_grasps_json, lib/tasc/grasp).
+#include "fuzz_support.hpp"
+#include "tasc/grasp/grasp.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const auto p = tasc::fuzz::write_input("grasps.json", data, size);
+  tasc::fuzz::expect_clean([&] { (void)tasc::read_grasps_json(p); });
+  tasc::GraspReadOptions o;
+  o.drop_too_wide = true;
+  o.match_fingertip_depth = true;
+  tasc::fuzz::expect_clean([&] { (void)tasc::read_grasps_json(p, o); });
+  return 0;
+}

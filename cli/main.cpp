@@ -35,6 +35,7 @@ const CommandSpec kCommands[] = {
      &add_infer_command},
     {"solve-align", "Target orientation per constrained edge (Wahba over the axis constraints): align.csv",
      &add_solve_align_command},
+    {"score", "Tables, paired statistics, plots and the metric regression gate over relations/trials/posterior/align CSVs", &add_score_command},
     {"check", "Validate a scene folder, an RGB-D capture or a trial trace; print a JSON summary", &add_check_command},
 };
 

@@ -14,5 +14,6 @@ add_subdirectory(inference)
 add_subdirectory(vlm)
 add_subdirectory(assist)
 add_subdirectory(metrics)
+add_subdirectory(report)
 add_subdirectory(cli)
 target_link_libraries(test_cli PRIVATE tasc::robot tasc::scene tasc::trace tasc::graph)  # CLI tests compare with the library

@@ -213,11 +213,28 @@ GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
   std::map<int, std::vector<std::uint32_t>> groups;
   for (std::size_t i = 0; i < n_px; ++i)
     if (labels[i] >= 0) groups[labels[i]].push_back(static_cast<std::uint32_t>(i));
-  // Clusters: pixels, image box, top height above the table, visible area.
+  // Clusters: pixels, image box, top height above the table, visible area, footprint (convex
+  // hull of the points projected on the table plane, in an in-plane basis e1, e2; metres).
   struct Cluster {
     std::vector<std::uint32_t> pixels;
     Eigen::Vector4d box;
     double top_m = 0.0, area_m2 = 0.0;
+    std::vector<Eigen::Vector2d> footprint;
+    Eigen::Vector4d footprint_box;  // e1_min, e2_min, e1_max, e2_max
+  };
+  const Eigen::Vector3d n_cam = plane->n_cam;
+  const Eigen::Vector3d e1 =
+      (std::abs(n_cam.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()).cross(n_cam).normalized();
+  const Eigen::Vector3d e2 = n_cam.cross(e1);
+  auto on_table = [&](std::uint32_t px) {
+    const Eigen::Vector3d p = cloud.points.col(px);
+    return Eigen::Vector2d(e1.dot(p), e2.dot(p));
+  };
+  auto set_footprint = [](std::vector<Eigen::Vector2d> hull, Eigen::Vector4d& box) {
+    box << std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+        -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector2d& h : hull) box << std::min(box(0), h.x()), std::min(box(1), h.y()), std::max(box(2), h.x()), std::max(box(3), h.y());
+    return hull;
   };
   std::vector<Cluster> clusters;
   const double fx = scene.camera.K(0, 0), fy = scene.camera.K(1, 1);
@@ -226,21 +243,30 @@ GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
     Cluster cl;
     cl.box << W, H, -1, -1;
     cl.top_m = -std::numeric_limits<double>::infinity();
+    Eigen::Matrix2Xd foot(2, static_cast<Eigen::Index>(pixels.size()));
+    Eigen::Index n_foot = 0;
     for (std::uint32_t px : pixels) {
       const Eigen::Vector3d p = cloud.points.col(px);
       const double u = px % static_cast<std::uint32_t>(W), v = px / static_cast<std::uint32_t>(W);
       cl.box << std::min(cl.box(0), u), std::min(cl.box(1), v), std::max(cl.box(2), u), std::max(cl.box(3), v);
       cl.top_m = std::max(cl.top_m, plane->n_cam.dot(p) + plane->d);
       cl.area_m2 += (p.z() / fx) * (p.z() / fy);
+      foot.col(n_foot++) = on_table(px);
     }
+    cl.footprint = set_footprint(approximate_hull(foot), cl.footprint_box);
     cl.pixels = std::move(pixels);
     clusters.push_back(std::move(cl));
   }
   if (o.merge_contained) {
-    // Pieces of one object (a hollow mug's rim broken by dropouts into arcs, the inside of a bowl
-    // cut off at its rim) overlap in the image: merge a cluster into a larger one when its box
-    // lies mostly inside the larger one's (intersection >= half its own box) and either it is
-    // entirely inside and lower (an inside), or the two come within merge_gap_m in 3-D.
+    // Pieces of one object are merged into a larger cluster:
+    // (a) stacked parts: the piece stands on the larger one's footprint (at least
+    //     merge_footprint_fraction of its points project inside the larger cluster's footprint
+    //     hull on the table): a peg on its block, the inside of a bowl cut off at its rim. Depth
+    //     jumps separate them, and the peg's top alone is below the minimum visible area.
+    // (b) broken pieces: the piece's image box lies mostly (>= half) inside the larger one's and
+    //     the two come within merge_gap_m in 3-D (a hollow rim broken by dropouts into arcs).
+    // Objects standing side by side on the table have disjoint footprints and are not merged by
+    // (a), however their image boxes overlap (a marker lying between a hammer's handle and head).
     // Largest first, so a piece goes to the largest cluster holding it.
     std::stable_sort(clusters.begin(), clusters.end(),
                      [](const Cluster& a, const Cluster& b) { return a.pixels.size() > b.pixels.size(); });
@@ -255,17 +281,29 @@ GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
           best = std::min(best, (cloud.points.col(a.pixels[i]) - cloud.points.col(b.pixels[j])).squaredNorm());
       return std::sqrt(best);
     };
+    auto stands_on = [&](const Cluster& piece, const Cluster& base) {
+      if (base.footprint.size() < 3) return false;
+      const Eigen::Vector4d& b = base.footprint_box;
+      const Eigen::Vector4d& p = piece.footprint_box;
+      if (p(0) > b(2) || p(2) < b(0) || p(1) > b(3) || p(3) < b(1)) return false;
+      const std::size_t step = std::max<std::size_t>(1, piece.pixels.size() / 200);
+      std::size_t inside = 0, tested = 0;
+      for (std::size_t i = 0; i < piece.pixels.size(); i += step, ++tested)
+        inside += inside_hull(base.footprint, on_table(piece.pixels[i])) ? 1 : 0;
+      return static_cast<double>(inside) >= o.merge_footprint_fraction * static_cast<double>(tested);
+    };
     for (std::size_t k = clusters.size(); k-- > 1;) {
       for (std::size_t j = 0; j < k; ++j) {
         const Cluster& big = clusters[j];
         Cluster& small = clusters[k];
         if (big.pixels.empty()) continue;
-        const double iw = std::min(small.box(2), big.box(2)) - std::max(small.box(0), big.box(0)) + 1;
-        const double ih = std::min(small.box(3), big.box(3)) - std::max(small.box(1), big.box(1)) + 1;
-        if (iw <= 0 || ih <= 0 || iw * ih < 0.5 * box_area(small.box)) continue;
-        const bool inside = small.box(0) >= big.box(0) && small.box(1) >= big.box(1) && small.box(2) <= big.box(2) &&
-                            small.box(3) <= big.box(3);
-        if (!(inside && small.top_m < big.top_m) && !(gap_m(small, big) <= o.merge_gap_m)) continue;
+        bool merge = stands_on(small, big);
+        if (!merge) {
+          const double iw = std::min(small.box(2), big.box(2)) - std::max(small.box(0), big.box(0)) + 1;
+          const double ih = std::min(small.box(3), big.box(3)) - std::max(small.box(1), big.box(1)) + 1;
+          merge = iw > 0 && ih > 0 && iw * ih >= 0.5 * box_area(small.box) && gap_m(small, big) <= o.merge_gap_m;
+        }
+        if (!merge) continue;
         Cluster& dst = clusters[j];
         dst.pixels.insert(dst.pixels.end(), small.pixels.begin(), small.pixels.end());
         std::sort(dst.pixels.begin(), dst.pixels.end());
@@ -273,6 +311,11 @@ GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
         for (int e = 2; e < 4; ++e) dst.box(e) = std::max(dst.box(e), small.box(e));
         dst.top_m = std::max(dst.top_m, small.top_m);
         dst.area_m2 += small.area_m2;
+        Eigen::Matrix2Xd both(2, static_cast<Eigen::Index>(dst.footprint.size() + small.footprint.size()));
+        Eigen::Index n_both = 0;
+        for (const Eigen::Vector2d& h : dst.footprint) both.col(n_both++) = h;
+        for (const Eigen::Vector2d& h : small.footprint) both.col(n_both++) = h;
+        dst.footprint = set_footprint(approximate_hull(both), dst.footprint_box);
         small.pixels.clear();
         break;
       }

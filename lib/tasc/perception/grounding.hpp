@@ -31,10 +31,12 @@ struct GroundedObject {
       // no table found) z = centre of the visible points' extent along axis 2. Option "obb":
       // the centre of the oriented box of the visible points (not extended to the table).
   Eigen::Matrix3d axes_world = Eigen::Matrix3d::Identity();  // columns = canonical axes 0,1,2
-      // (TASC convention): axis 2 = table normal (world up), axis 0 = major in-plane principal
-      // direction, axis 1 = axis 2 x axis 0 (right-handed). Sign rule: axis 0 has a positive
-      // world-x component (ties |x| < 1e-9: positive y).  Option "obb": CGAL's box axes, sorted
-      // and signed as documented in docs/perception.md.
+      // (TASC convention): axis 2 = table normal (world up); axes 0/1 = the in-plane box axes:
+      // aligned with the footprint's mirror-symmetry axis when it has one (a mug: along the
+      // handle, where PCA is ill-conditioned), else the principal directions (2-D PCA); axis 0
+      // is the longer box side (PCA: the major direction), axis 1 = axis 2 x axis 0
+      // (right-handed). Sign rule: axis 0 has a positive world-x component (ties |x| < 1e-9:
+      // positive y). Option "obb": CGAL's box axes, sorted and signed as in docs/perception.md.
   Eigen::Vector3d extents_m = Eigen::Vector3d::Zero();  // size along axes 0,1,2, metres (axis 2
       // from the table to the top when a table is known)
   Eigen::Vector2d centroid_px = Eigen::Vector2d::Zero();  // mean pixel (u, v) of `pixels`
@@ -83,6 +85,8 @@ struct GroundingOptions {
   double depth_jump_ratio = 0.02;     // neighbours whose depths differ by more than
                                       // ratio * depth (+ depth_jump_min_m) are not connected
   double depth_jump_min_m = 0.004;
+  int link_radius_px = 2;             // pixels up to this far apart in the image are tested for a
+                                      // link (1 = 4-neighbours): bridges dropouts in thin rims
   double normal_angle_deg = 0.0;      // > 0: neighbours whose normals differ more are not connected
                                       // (only at concave creases: see docs); 0 = off
   double normal_smoothing_px = 10.0;  // PCL integral-image normal smoothing window
@@ -95,10 +99,13 @@ struct GroundingOptions {
   double min_object_width_m = 0.012;  // smaller in-plane extent below this: dropped (slivers)
   double min_object_size_m = 0.015;   // largest extent below this: dropped
   double max_object_size_m = 0.6;     // largest extent above this: dropped (not an object)
-  // Pieces of one object are merged: a cluster whose image box lies mostly (>= half) inside a
-  // larger cluster's box is merged into it when it is wholly inside and lower (the inside of a
-  // bowl) or when the two come within merge_gap_m in 3-D (a hollow rim broken by dropouts).
+  // Pieces of one object are merged into a larger cluster when (a) at least
+  // merge_footprint_fraction of the piece's points project (on the table plane) inside the larger
+  // cluster's footprint hull (stacked parts: a peg on its block, the inside of a bowl), or (b)
+  // its image box lies mostly (>= half) inside the larger one's box and the two come within
+  // merge_gap_m in 3-D (a hollow rim broken by dropouts).
   bool merge_contained = true;
+  double merge_footprint_fraction = 0.9;
   double merge_gap_m = 0.015;
 
   // Both paths: an object needs at least this many valid points after outlier removal.

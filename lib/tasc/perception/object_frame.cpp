@@ -1,10 +1,13 @@
-// Per-object statistics: PCL statistical outlier removal and the TASC canonical frame by 2-D PCA
-// of the points projected on the table plane.
+// Per-object statistics: PCL statistical outlier removal and the TASC canonical frame of the
+// points projected on the table plane: the box aligned with the footprint's mirror-symmetry axis
+// (every library object and most household objects have one; it is what the synthetic truth's
+// canonical frame is aligned with), else with the 2-D principal directions.
 #include <pcl/filters/statistical_outlier_removal.h>
 #include <pcl/point_types.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -87,6 +90,126 @@ Eigen::Vector3d canonical_sign(const Eigen::Vector3d& a) {
   return a;
 }
 
+std::vector<Eigen::Vector2d> approximate_hull(const Eigen::Matrix2Xd& q) {
+  constexpr int kDirections = 64;
+  std::vector<Eigen::Vector2d> hull;
+  if (q.cols() == 0) return hull;
+  static const Eigen::Matrix<double, kDirections, 2> dirs = [] {
+    Eigen::Matrix<double, kDirections, 2> d;
+    for (int k = 0; k < kDirections; ++k) {
+      const double a = 2.0 * 3.14159265358979323846 * k / kDirections;
+      d(k, 0) = std::cos(a);
+      d(k, 1) = std::sin(a);
+    }
+    return d;
+  }();
+  // Support point per direction; the first point wins ties (deterministic).
+  std::array<double, kDirections> best;
+  best.fill(-std::numeric_limits<double>::infinity());
+  std::array<Eigen::Index, kDirections> arg{};
+  for (Eigen::Index i = 0; i < q.cols(); ++i) {
+    const double x = q(0, i), y = q(1, i);
+    for (int k = 0; k < kDirections; ++k) {
+      const double s = dirs(k, 0) * x + dirs(k, 1) * y;
+      if (s > best[static_cast<std::size_t>(k)]) {
+        best[static_cast<std::size_t>(k)] = s;
+        arg[static_cast<std::size_t>(k)] = i;
+      }
+    }
+  }
+  // Support points of increasing direction angle run counter-clockwise around the hull.
+  for (int k = 0; k < kDirections; ++k) {
+    const Eigen::Index i = arg[static_cast<std::size_t>(k)];
+    if (!hull.empty() && (hull.back() - Eigen::Vector2d(q.col(i))).squaredNorm() == 0.0) continue;
+    hull.emplace_back(q.col(i));
+  }
+  while (hull.size() > 1 && (hull.back() - hull.front()).squaredNorm() == 0.0) hull.pop_back();
+  return hull;
+}
+
+namespace {
+
+// Footprints with a larger residual asymmetry (mean |r(a) - r(2 theta - a)| / mean r) have no
+// mirror axis and use PCA. Measured on the synthetic library objects (top view, noise): <= 0.033.
+constexpr double kMaxMirrorAsymmetry = 0.05;
+constexpr double kPi = 3.14159265358979323846;
+
+// Mirror-symmetry axis of a footprint: the 2-D points' convex hull, its radius function r(alpha)
+// about the hull's area centroid sampled every degree, and the reflection (alpha -> 2 theta -
+// alpha) that best preserves it, theta in half-degree steps. Returns the axis direction and the
+// residual asymmetry, mean |r(alpha) - r(2 theta - alpha)| / mean r (0 = perfectly symmetric).
+struct MirrorAxis {
+  Eigen::Vector2d direction = Eigen::Vector2d::UnitX();
+  double asymmetry = std::numeric_limits<double>::infinity();
+};
+MirrorAxis mirror_axis(const Eigen::Matrix2Xd& q) {
+  MirrorAxis out;
+  const std::vector<Eigen::Vector2d> hull = approximate_hull(q);
+  const std::size_t m = hull.size();
+  if (m < 3) return out;
+  // Area centroid (shoelace).
+  double a2 = 0.0, cx = 0.0, cy = 0.0;
+  for (std::size_t k = 0; k < m; ++k) {
+    const Eigen::Vector2d& p = hull[k];
+    const Eigen::Vector2d& r = hull[(k + 1) % m];
+    const double c = p.x() * r.y() - r.x() * p.y();
+    a2 += c;
+    cx += (p.x() + r.x()) * c;
+    cy += (p.y() + r.y()) * c;
+  }
+  if (!(std::abs(a2) > 1e-12)) return out;
+  const Eigen::Vector2d centroid(cx / (3.0 * a2), cy / (3.0 * a2));
+  // r(alpha): the ray from the centroid (inside the convex hull) leaves it through exactly one
+  // edge. Vertex angles about the centroid are monotonic along the hull, so one walk around it
+  // finds each sample direction's edge.
+  constexpr int kN = 360;
+  std::vector<double> vertex_angle(m);
+  for (std::size_t k = 0; k < m; ++k) vertex_angle[k] = std::atan2(hull[k].y() - centroid.y(), hull[k].x() - centroid.x());
+  std::array<double, kN> radius{};
+  double radius_sum = 0.0;
+  for (std::size_t e = 0; e < m; ++e) {
+    const Eigen::Vector2d& a = hull[e];
+    const Eigen::Vector2d& b = hull[(e + 1) % m];
+    double a0 = vertex_angle[e], a1 = vertex_angle[(e + 1) % m];
+    if (a1 < a0) std::swap(a0, a1);
+    const bool wraps = a1 - a0 > kPi;  // the edge crosses the +-pi cut
+    const Eigen::Vector2d ab = b - a, ca = a - centroid;
+    for (int k = 0; k < kN; ++k) {
+      double alpha = k * kPi / 180.0;
+      if (alpha > kPi) alpha -= 2.0 * kPi;
+      const bool in = wraps ? (alpha >= a1 || alpha <= a0) : (alpha >= a0 && alpha <= a1);
+      if (!in) continue;
+      const Eigen::Vector2d u(std::cos(alpha), std::sin(alpha));
+      const double den = u.x() * ab.y() - u.y() * ab.x();
+      if (std::abs(den) < 1e-15) continue;
+      radius[static_cast<std::size_t>(k)] = std::max(radius[static_cast<std::size_t>(k)], (ca.x() * ab.y() - ca.y() * ab.x()) / den);
+    }
+  }
+  for (double r : radius) radius_sum += r;
+  if (!(radius_sum > 0.0)) return out;
+  // Reflection about the axis at theta = j / 2 degrees maps direction k to (j - k) mod 360;
+  // `twice` holds r twice so that (j - k) mod 360 = j - k + 360 indexes it without a modulo.
+  std::array<double, 2 * kN> twice{};
+  for (int k = 0; k < 2 * kN; ++k) twice[static_cast<std::size_t>(k)] = radius[static_cast<std::size_t>(k % kN)];
+  double best = std::numeric_limits<double>::infinity();
+  int best_j = 0;
+  for (int j = 0; j < kN; ++j) {
+    double s = 0.0;
+    for (int k = 0; k < kN; ++k)
+      s += std::abs(radius[static_cast<std::size_t>(k)] - twice[static_cast<std::size_t>(j - k + kN)]);
+    if (s < best) {
+      best = s;
+      best_j = j;
+    }
+  }
+  const double theta = 0.5 * best_j * kPi / 180.0;
+  out.direction = Eigen::Vector2d(std::cos(theta), std::sin(theta));
+  out.asymmetry = best / radius_sum;
+  return out;
+}
+
+}  // namespace
+
 ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& up_world,
                       std::optional<double> table_height_m) {
   ObjectFrame f;
@@ -102,7 +225,21 @@ ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3
   const Eigen::Matrix2Xd c = q.colwise() - mean;
   const Eigen::Matrix2d cov = c * c.transpose() / static_cast<double>(std::max<Eigen::Index>(n, 1));
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
-  const Eigen::Vector2d major = es.eigenvectors().col(1);  // largest eigenvalue last
+  Eigen::Vector2d major = es.eigenvectors().col(1);  // largest eigenvalue last
+  const MirrorAxis mirror = mirror_axis(q);
+  if (mirror.asymmetry <= kMaxMirrorAsymmetry) {
+    // The box is aligned with the mirror axis; axis 0 is the longer of its two sides.
+    const Eigen::Vector2d d = mirror.direction, p(-d.y(), d.x());
+    double lo_d = std::numeric_limits<double>::infinity(), hi_d = -lo_d, lo_p = lo_d, hi_p = -lo_d;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double sd = d.dot(q.col(i)), sp = p.dot(q.col(i));
+      lo_d = std::min(lo_d, sd);
+      hi_d = std::max(hi_d, sd);
+      lo_p = std::min(lo_p, sp);
+      hi_p = std::max(hi_p, sp);
+    }
+    major = hi_d - lo_d >= hi_p - lo_p ? d : p;
+  }
   Eigen::Vector3d a0 = canonical_sign((major.x() * e1 + major.y() * e2).normalized());
   const Eigen::Vector3d a1 = z.cross(a0);
   f.axes.col(0) = a0;

@@ -31,11 +31,14 @@ std::optional<CameraPlane> fit_table_plane(const PointCloud& cloud_cam,
                                            const std::vector<std::uint8_t>& exclude,
                                            const GroundingOptions& options);
 
-// True when (u, v) lies inside the convex polygon (image pixels).
+// True when (u, v) lies inside the convex polygon (either orientation; image pixels or any 2-D
+// coordinates).
 bool inside_hull(const std::vector<Eigen::Vector2d>& hull_px, const Eigen::Vector2d& uv);
 
-// Organized segmentation of candidate pixels (PCL OrganizedConnectedComponentSegmentation with
-// our comparator): returns one label per pixel, -1 for non-candidates.
+// Organized segmentation of candidate pixels: connected components where pixels up to
+// link_radius_px apart are linked unless a depth jump (or the optional normal / colour cut)
+// separates them. Returns one label per pixel (0, 1, ... in order of first pixel), -1 for
+// non-candidates.
 std::vector<int> segment_candidates(const PointCloud& cloud_cam, const std::vector<std::uint8_t>& candidate,
                                     const GroundingOptions& options);
 
@@ -47,6 +50,11 @@ std::vector<int> statistical_inliers(const Eigen::Matrix3Xd& points, int k, doub
 // `pixels` ascending, points in camera or world frame (distances are frame-independent).
 std::vector<int> grid_statistical_inliers(const PointCloud& cloud, const std::vector<std::uint32_t>& pixels,
                                           double stddev);
+
+// Convex hull of 2-D points (columns), approximated by their support points in 64 directions:
+// counter-clockwise vertices, an inner approximation within r (1 - cos(pi / 64)) = 0.0012 r of
+// the exact hull (0.05 mm at r = 4 cm), in O(64 n) instead of a sort of all points.
+std::vector<Eigen::Vector2d> approximate_hull(const Eigen::Matrix2Xd& points);
 
 // Canonical frame of a point set (TASC): see grounding.hpp. table_height_m along `up`.
 struct ObjectFrame {

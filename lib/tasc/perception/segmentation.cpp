@@ -1,15 +1,23 @@
-// Geometric segmentation of the points above the table: PCL's organized connected-component
-// segmentation with a comparator that cuts 4-neighbour links at depth discontinuities (occlusion
-// boundaries between objects), at concave creases of the smoothed normals (where two touching
-// objects meet) and, optionally, at strong colour edges. Plain Euclidean clustering merges
-// touching objects (pitfalls.md); these cues separate most of them.
+// Geometric segmentation of the points above the table: connected components of the organized
+// cloud where two candidate pixels are linked unless a cue says they belong to different
+// surfaces: a depth discontinuity (occlusion boundary between objects), a concave crease of the
+// smoothed normals (where two touching objects meet; optional) or a strong colour edge
+// (optional). Plain Euclidean clustering merges touching objects (pitfalls.md); these cues
+// separate most of them.
+//
+// Links are tested between each pixel and every pixel within `link_radius_px` in the image (not
+// only its 4 neighbours, as PCL's OrganizedConnectedComponentSegmentation does): a thin rim (a
+// 3 mm cup wall is under 2 px) loses about half its readings to edge dropouts, and 4-neighbour
+// connectivity breaks it into arcs that are then lost or shift the object's box. Bridging holes
+// of up to link_radius_px - 1 pixels keeps such rims whole; the depth cut is not widened with the
+// pixel distance, so a wider window never links across an occlusion boundary that the 4-neighbour
+// test would cut. Union-find over the links; labels are numbered in pixel order (deterministic).
 #include <pcl/features/integral_image_normal.h>
 #include <pcl/point_types.h>
-#include <pcl/segmentation/comparator.h>
-#include <pcl/segmentation/organized_connected_component_segmentation.h>
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "tasc/perception/perception_internal.hpp"
 
@@ -18,55 +26,34 @@ namespace tasc::perception_detail {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
-class CutComparator : public pcl::Comparator<pcl::PointXYZ> {
- public:
-  // PCL indices are into the crop (u0, v0, crop_w wide); `full` maps them to image pixels.
-  CutComparator(const tasc::PointCloud& cloud, const std::vector<std::uint8_t>& candidate,
-                const pcl::PointCloud<pcl::Normal>* normals, const GroundingOptions& o, int u0, int v0, int crop_w)
-      : cloud_(cloud), candidate_(candidate), normals_(normals), o_(o),
-        cos_normal_(std::cos(o.normal_angle_deg * kPi / 180.0)), u0_(u0), v0_(v0), crop_w_(crop_w) {}
-
-  int full(int j) const { return (v0_ + j / crop_w_) * cloud_.width_px + u0_ + j % crop_w_; }
-
-  bool compare(int ja, int jb) const override {
-    const int a = full(ja), b = full(jb);
-    if (!candidate_[static_cast<std::size_t>(a)] || !candidate_[static_cast<std::size_t>(b)]) return false;
-    const Eigen::Vector3d pa = cloud_.points.col(a), pb = cloud_.points.col(b);
-    const double z = std::min(pa.z(), pb.z());
-    if (std::abs(pa.z() - pb.z()) > o_.depth_jump_ratio * z + o_.depth_jump_min_m) return false;
-    if (o_.colour_distance > 0.0 && cloud_.has_rgb()) {
-      const Eigen::Vector3d ca = cloud_.rgb.col(a).cast<double>(), cb = cloud_.rgb.col(b).cast<double>();
-      if ((ca - cb).norm() > o_.colour_distance) return false;
+// Disjoint sets over crop-local indices with path halving; the smaller index becomes the root,
+// so the final labels do not depend on the order links are found in.
+struct DisjointSets {
+  std::vector<int> parent;
+  explicit DisjointSets(int n) : parent(static_cast<std::size_t>(n)) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int a) {
+    while (parent[static_cast<std::size_t>(a)] != a) {
+      parent[static_cast<std::size_t>(a)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(a)])];
+      a = parent[static_cast<std::size_t>(a)];
     }
-    if (normals_ != nullptr) {
-      const pcl::Normal& na = (*normals_)[static_cast<std::size_t>(ja)];
-      const pcl::Normal& nb = (*normals_)[static_cast<std::size_t>(jb)];
-      if (std::isfinite(na.normal_x) && std::isfinite(nb.normal_x)) {
-        const Eigen::Vector3d ea(na.normal_x, na.normal_y, na.normal_z), eb(nb.normal_x, nb.normal_y, nb.normal_z);
-        // Concave (LCCP's criterion: convex when (n_a - n_b) . (p_a - p_b) > 0) and sharp.
-        if (ea.dot(eb) < cos_normal_ && (ea - eb).dot(pa - pb) < 0.0) return false;
-      }
-    }
-    return true;
+    return a;
   }
-
- private:
-  const tasc::PointCloud& cloud_;
-  const std::vector<std::uint8_t>& candidate_;
-  const pcl::PointCloud<pcl::Normal>* normals_;
-  const GroundingOptions& o_;
-  double cos_normal_;
-  int u0_, v0_, crop_w_;
+  void unite(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a == b) return;
+    if (a < b) parent[static_cast<std::size_t>(b)] = a;
+    else parent[static_cast<std::size_t>(a)] = b;
+  }
 };
 }  // namespace
 
 std::vector<int> segment_candidates(const PointCloud& cloud_cam, const std::vector<std::uint8_t>& candidate,
                                     const GroundingOptions& options) {
   const int W = cloud_cam.width_px, H = cloud_cam.height_px;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
   std::vector<int> out(static_cast<std::size_t>(W) * H, -1);
-  // Work on the candidates' bounding box (plus a margin for the normal window) only: the PCL
-  // clouds are allocated per frame and page faults on them dominated the run time.
+  // Work on the candidates' bounding box (plus a margin for the normal window) only: per-frame
+  // full-image buffers cost more in page faults than the segmentation itself.
   int u_min = W, v_min = H, u_max = -1, v_max = -1;
   for (int i = 0; i < W * H; ++i)
     if (candidate[static_cast<std::size_t>(i)]) {
@@ -76,26 +63,30 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam, const std::vect
       v_max = std::max(v_max, i / W);
     }
   if (u_max < 0) return out;
-  const int margin = static_cast<int>(std::ceil(options.normal_smoothing_px)) + 1;
+  const bool use_normals = options.normal_angle_deg > 0.0 && options.normal_angle_deg < 180.0;
+  const int margin = use_normals ? static_cast<int>(std::ceil(options.normal_smoothing_px)) + 1 : 0;
   const int u0 = std::max(0, u_min - margin), v0 = std::max(0, v_min - margin);
   const int cw = std::min(W - 1, u_max + margin) - u0 + 1, ch = std::min(H - 1, v_max + margin) - v0 + 1;
-  pcl::PointCloud<pcl::PointXYZ>::Ptr pc(new pcl::PointCloud<pcl::PointXYZ>(static_cast<std::uint32_t>(cw),
-                                                                             static_cast<std::uint32_t>(ch)));
-  pc->is_dense = false;
-  for (int j = 0; j < cw * ch; ++j) {
-    const int i = (v0 + j / cw) * W + u0 + j % cw;
-    pcl::PointXYZ& p = (*pc)[static_cast<std::size_t>(j)];
-    if (std::isfinite(cloud_cam.points(2, i))) {
-      p.x = static_cast<float>(cloud_cam.points(0, i));
-      p.y = static_cast<float>(cloud_cam.points(1, i));
-      p.z = static_cast<float>(cloud_cam.points(2, i));
-    } else {
-      p.x = p.y = p.z = nan;
-    }
-  }
+  auto full = [&](int j) { return (v0 + j / cw) * W + u0 + j % cw; };
+
+  // Smoothed normals (PCL integral images) of the crop, only when the normal cut is on.
   pcl::PointCloud<pcl::Normal> normals;
-  const bool use_normals = options.normal_angle_deg > 0.0 && options.normal_angle_deg < 180.0;
   if (use_normals) {
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    pcl::PointCloud<pcl::PointXYZ>::Ptr pc(
+        new pcl::PointCloud<pcl::PointXYZ>(static_cast<std::uint32_t>(cw), static_cast<std::uint32_t>(ch)));
+    pc->is_dense = false;
+    for (int j = 0; j < cw * ch; ++j) {
+      const int i = full(j);
+      pcl::PointXYZ& p = (*pc)[static_cast<std::size_t>(j)];
+      if (std::isfinite(cloud_cam.points(2, i))) {
+        p.x = static_cast<float>(cloud_cam.points(0, i));
+        p.y = static_cast<float>(cloud_cam.points(1, i));
+        p.z = static_cast<float>(cloud_cam.points(2, i));
+      } else {
+        p.x = p.y = p.z = nan;
+      }
+    }
     pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
     ne.setNormalEstimationMethod(ne.AVERAGE_3D_GRADIENT);
     ne.setMaxDepthChangeFactor(static_cast<float>(options.depth_jump_ratio));
@@ -104,22 +95,60 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam, const std::vect
     ne.setInputCloud(pc);
     ne.compute(normals);
   }
-  // Only candidates take part: the others become NaN so PCL gives them no label.
-  for (int j = 0; j < cw * ch; ++j)
-    if (!candidate[static_cast<std::size_t>((v0 + j / cw) * W + u0 + j % cw)]) (*pc)[static_cast<std::size_t>(j)].x = nan;
-  auto comparator =
-      std::make_shared<CutComparator>(cloud_cam, candidate, use_normals ? &normals : nullptr, options, u0, v0, cw);
-  comparator->setInputCloud(pc);
-  pcl::OrganizedConnectedComponentSegmentation<pcl::PointXYZ, pcl::Label> seg(comparator);
-  seg.setInputCloud(pc);
-  pcl::PointCloud<pcl::Label> labels;
-  std::vector<pcl::PointIndices> label_indices;
-  seg.segment(labels, label_indices);
-  for (std::size_t l = 0; l < label_indices.size(); ++l)
-    for (int j : label_indices[l].indices) {
-      const int i = comparator->full(j);
-      if (candidate[static_cast<std::size_t>(i)]) out[static_cast<std::size_t>(i)] = static_cast<int>(l);
+  const double cos_normal = std::cos(options.normal_angle_deg * kPi / 180.0);
+  const bool use_colour = options.colour_distance > 0.0 && cloud_cam.has_rgb();
+
+  // The link test between two candidate pixels (crop indices).
+  auto linked = [&](int ja, int jb) {
+    const int a = full(ja), b = full(jb);
+    const Eigen::Vector3d pa = cloud_cam.points.col(a), pb = cloud_cam.points.col(b);
+    const double z = std::min(pa.z(), pb.z());
+    if (std::abs(pa.z() - pb.z()) > options.depth_jump_ratio * z + options.depth_jump_min_m) return false;
+    if (use_colour) {
+      const Eigen::Vector3d ca = cloud_cam.rgb.col(a).cast<double>(), cb = cloud_cam.rgb.col(b).cast<double>();
+      if ((ca - cb).norm() > options.colour_distance) return false;
     }
+    if (use_normals) {
+      const pcl::Normal& na = normals[static_cast<std::size_t>(ja)];
+      const pcl::Normal& nb = normals[static_cast<std::size_t>(jb)];
+      if (std::isfinite(na.normal_x) && std::isfinite(nb.normal_x)) {
+        const Eigen::Vector3d ea(na.normal_x, na.normal_y, na.normal_z), eb(nb.normal_x, nb.normal_y, nb.normal_z);
+        // Concave (LCCP's criterion: convex when (n_a - n_b) . (p_a - p_b) > 0) and sharp.
+        if (ea.dot(eb) < cos_normal && (ea - eb).dot(pa - pb) < 0.0) return false;
+      }
+    }
+    return true;
+  };
+
+  std::vector<std::uint8_t> cand(static_cast<std::size_t>(cw) * ch, 0);
+  for (int j = 0; j < cw * ch; ++j) cand[static_cast<std::size_t>(j)] = candidate[static_cast<std::size_t>(full(j))];
+  const int r = std::max(1, options.link_radius_px);
+  DisjointSets sets(cw * ch);
+  // Each unordered pair once: the forward half of the (2r+1)^2 window (same row to the right,
+  // then the rows below), restricted to the disc of radius r.
+  for (int y = 0; y < ch; ++y)
+    for (int x = 0; x < cw; ++x) {
+      const int ja = y * cw + x;
+      if (!cand[static_cast<std::size_t>(ja)]) continue;
+      for (int dy = 0; dy <= r && y + dy < ch; ++dy)
+        for (int dx = -r; dx <= r; ++dx) {
+          if (dy == 0 && dx <= 0) continue;
+          if (dx * dx + dy * dy > r * r) continue;
+          if (x + dx < 0 || x + dx >= cw) continue;
+          const int jb = (y + dy) * cw + x + dx;
+          if (!cand[static_cast<std::size_t>(jb)] || sets.find(ja) == sets.find(jb)) continue;
+          if (linked(ja, jb)) sets.unite(ja, jb);
+        }
+    }
+  // Labels 0, 1, ... in order of each component's first pixel.
+  std::vector<int> label_of_root(static_cast<std::size_t>(cw) * ch, -1);
+  int next = 0;
+  for (int j = 0; j < cw * ch; ++j) {
+    if (!cand[static_cast<std::size_t>(j)]) continue;
+    int& l = label_of_root[static_cast<std::size_t>(sets.find(j))];
+    if (l < 0) l = next++;
+    out[static_cast<std::size_t>(full(j))] = l;
+  }
   return out;
 }
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <optional>
 #include <set>
@@ -207,7 +208,13 @@ GateResult evaluate_gate(const std::map<std::string, double>& baseline, const st
 }
 
 namespace {
-std::string show(double v) { return std::isnan(v) ? "-" : format_double(v); }
+// Six significant digits on the terminal; gate.csv keeps the exact values.
+std::string show(double v, bool sign = false) {
+  if (std::isnan(v)) return "-";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, sign ? "%+.6g" : "%.6g", v);
+  return buf;
+}
 const char* direction_label(GateDirection d) {
   switch (d) {
     case GateDirection::kHigher: return "higher is better";
@@ -221,31 +228,39 @@ const char* direction_label(GateDirection d) {
 std::string format_gate_table(const GateResult& r) {
   std::vector<std::vector<std::string>> cells;
   cells.push_back({"metric", "baseline", "new", "change", "tolerance", "direction", "verdict"});
+  std::size_t unchanged = 0, gated = 0;
   for (const auto& row : r.rows) {
-    const double change = row.value - row.baseline;
-    cells.push_back({row.metric, show(row.baseline), show(row.value), show(change),
-                     row.verdict == GateVerdict::kNew ? "-" : row.tolerance,
+    gated += row.verdict != GateVerdict::kNew;
+    if (row.verdict == GateVerdict::kUnchanged) {
+      ++unchanged;
+      continue;  // only what moved (gate.csv lists every metric)
+    }
+    std::string tol = "-";
+    if (row.verdict != GateVerdict::kNew) tol = row.tolerance + " (" + show(row.allowed) + ")";
+    cells.push_back({row.metric, show(row.baseline), show(row.value), show(row.value - row.baseline, true), tol,
                      direction_label(row.direction), to_string(row.verdict)});
   }
-  std::vector<std::size_t> width(cells.front().size(), 0);
-  for (const auto& row : cells)
-    for (std::size_t k = 0; k < row.size(); ++k) width[k] = std::max(width[k], row[k].size());
   std::ostringstream out;
-  for (std::size_t i = 0; i < cells.size(); ++i) {
-    for (std::size_t k = 0; k < cells[i].size(); ++k) {
-      out << cells[i][k];
-      if (k + 1 < cells[i].size()) out << std::string(width[k] - cells[i][k].size() + 2, ' ');
-    }
-    out << '\n';
-    if (i == 0) {
-      for (std::size_t k = 0; k < width.size(); ++k) out << std::string(width[k], '-') << (k + 1 < width.size() ? "  " : "");
+  if (cells.size() == 1) {
+    out << "gate: no metric moved\n";
+  } else {
+    std::vector<std::size_t> width(cells.front().size(), 0);
+    for (const auto& row : cells)
+      for (std::size_t k = 0; k < row.size(); ++k) width[k] = std::max(width[k], row[k].size());
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      for (std::size_t k = 0; k < cells[i].size(); ++k) {
+        out << cells[i][k];
+        if (k + 1 < cells[i].size()) out << std::string(width[k] - cells[i][k].size() + 2, ' ');
+      }
       out << '\n';
+      if (i == 0) {
+        for (std::size_t k = 0; k < width.size(); ++k) out << std::string(width[k], '-') << (k + 1 < width.size() ? "  " : "");
+        out << '\n';
+      }
     }
   }
-  std::size_t gated = 0;
-  for (const auto& row : r.rows) gated += row.verdict != GateVerdict::kNew;
-  out << "gate: " << gated << " metrics against the baseline, " << r.regressed << " regressed, " << r.missing
-      << " missing -> " << (r.passed() ? "PASS" : "FAIL") << '\n';
+  out << "gate: " << gated << " metrics against the baseline (" << unchanged << " unchanged, not listed), "
+      << r.regressed << " regressed, " << r.missing << " missing -> " << (r.passed() ? "PASS" : "FAIL") << '\n';
   return out.str();
 }
 

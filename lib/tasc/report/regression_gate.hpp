@@ -65,8 +65,9 @@ struct GateResult {
 GateResult evaluate_gate(const std::map<std::string, double>& baseline, const std::map<std::string, double>& metrics,
                          const Tolerances& tolerances, const std::string& baseline_source);
 
-// A fixed-width text table for a terminal (metric, baseline, new, change, tolerance, direction,
-// verdict) and a last line with the totals and PASS / FAIL.
+// A fixed-width text table for a terminal of the metrics that moved, were missing or are new
+// (metric, baseline, new, change, tolerance (allowed move), direction, verdict; 6 significant
+// digits) and a last line with the totals and PASS / FAIL.
 std::string format_gate_table(const GateResult& result);
 void write_gate_csv(std::ostream& out, const GateResult& result);
 

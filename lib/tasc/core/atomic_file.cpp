@@ -71,12 +71,27 @@ std::string read_text_file(const fs::path& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(path.string(), "", "file not found");
   if (fs::is_directory(path, ec)) throw InputError(path.string(), "", "is a folder, expected a file");
+  // Regular files are checked before reading; anything else (a FIFO, /dev/zero) is read with the
+  // same cap, since its size is unknown until read.
+  const std::uintmax_t size = fs::is_regular_file(path, ec) ? fs::file_size(path, ec) : 0;
+  if (!ec && size > kMaxTextFileBytes) {
+    throw InputError(path.string(), "file size",
+                     "larger than the limit of " + std::to_string(kMaxTextFileBytes >> 20) + " MiB");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), "", std::string("cannot read: ") + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
+  std::string text;
+  if (!ec) text.reserve(static_cast<std::size_t>(size));
+  char buf[1 << 16];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    text.append(buf, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxTextFileBytes) {
+      throw InputError(path.string(), "file size",
+                       "larger than the limit of " + std::to_string(kMaxTextFileBytes >> 20) + " MiB");
+    }
+  }
   if (in.bad()) throw InputError(path.string(), "", "read error");
-  return ss.str();
+  return text;
 }
 
 }  // namespace tasc

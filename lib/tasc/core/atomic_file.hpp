@@ -1,6 +1,7 @@
 #pragma once
 // Outputs are written to a temporary file beside the target and renamed into place on commit(),
 // so a crash or an error never leaves a half-written file under the final name.
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -31,7 +32,12 @@ class AtomicFileWriter {
 void write_file_atomically(const std::filesystem::path& path, std::string_view contents,
                            bool binary = false);
 
-// Reads a whole file; throws InputError(path, "", "cannot read ...") when it cannot.
+// Largest file read_text_file accepts (docs/formats.md, "Limits"): checked from the file size
+// before reading, so a huge or endless input (a device, a log gone wild) is refused, not loaded.
+inline constexpr std::uintmax_t kMaxTextFileBytes = std::uintmax_t{256} << 20;
+
+// Reads a whole file; throws InputError(path, "", "cannot read ...") when it cannot, and
+// InputError(path, "file size", ...) when it is larger than kMaxTextFileBytes.
 std::string read_text_file(const std::filesystem::path& path);
 
 // A path for a temporary sibling of `path` (same folder, unique per process and call).

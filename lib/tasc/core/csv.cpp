@@ -86,8 +86,14 @@ CsvTable parse_csv(std::string_view text, const std::string& source) {
       static_cast<unsigned char>(text[1]) == 0xBB && static_cast<unsigned char>(text[2]) == 0xBF) {
     text.remove_prefix(3);
   }
-  std::size_t line = 1, i = 0;
+  std::size_t line = 1, i = 0, cells = 0;
   bool have_header = false;
+  auto count_cell = [&](std::size_t at_line) {
+    if (++cells > kMaxCsvCells) {
+      throw InputError(source, "line " + std::to_string(at_line),
+                       "more than " + std::to_string(kMaxCsvCells) + " cells (the CSV size limit)");
+    }
+  };
   while (i < text.size()) {
     CsvRecord rec;
     rec.line = line;
@@ -114,6 +120,7 @@ CsvTable parse_csv(std::string_view text, const std::string& source) {
         }
         in_quotes = true;
       } else if (c == ',') {
+        count_cell(rec.line);
         rec.fields.push_back(std::move(field));
         field.clear();
       } else if (c == '\n' || c == '\r') {
@@ -126,6 +133,7 @@ CsvTable parse_csv(std::string_view text, const std::string& source) {
     }
     if (in_quotes) throw InputError(source, "line " + std::to_string(rec.line), "unterminated quote");
     if (!any) break;
+    count_cell(rec.line);
     rec.fields.push_back(std::move(field));
     if (rec.fields.size() == 1 && rec.fields[0].empty()) continue;  // empty line
     if (!have_header) {

@@ -53,8 +53,14 @@ struct CsvTable {
   std::string where(const CsvRecord& row, std::size_t col) const;  // "line 12, column 'x'"
 };
 
+// Most cells (header included) parse_csv accepts (docs/formats.md, "Limits"): ~0.5 GB of cell
+// strings at worst, and e.g. a one-hour 100 Hz trace of 40 columns (14.4 M) still fits. Counted
+// while reading, so a hostile file of commas is refused before it is split.
+inline constexpr std::size_t kMaxCsvCells = std::size_t{16} << 20;
+
 // Parses CSV text. Every record must have as many fields as the header (else InputError with
-// the line). A UTF-8 BOM and a trailing newline are accepted; empty lines are skipped.
+// the line). A UTF-8 BOM and a trailing newline are accepted; empty lines are skipped. More than
+// kMaxCsvCells cells: InputError(source, "line N", ...).
 CsvTable parse_csv(std::string_view text, const std::string& source);
 CsvTable read_csv_file(const std::filesystem::path& path);
 

@@ -30,6 +30,9 @@ void check_depth(const std::string& text, const std::string& source, int max_dep
 }  // namespace
 
 Json parse_json(const std::string& text, const std::string& source, int max_depth) {
+  if (text.size() > kMaxJsonBytes) {
+    throw InputError(source, "size", "JSON larger than the limit of " + std::to_string(kMaxJsonBytes >> 20) + " MiB");
+  }
   check_depth(text, source, max_depth);
   try {
     return Json::parse(text);

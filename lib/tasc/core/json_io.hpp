@@ -10,8 +10,13 @@ namespace tasc {
 using Json = nlohmann::json;
 using OrderedJson = nlohmann::ordered_json;  // for outputs: keys in insertion order
 
+// Largest JSON text parsed (docs/formats.md, "Limits"): a parsed value takes ~16 bytes per
+// element, so this bounds the tree to ~0.5 GB whatever the file holds.
+inline constexpr std::size_t kMaxJsonBytes = std::size_t{64} << 20;
+
 // Reads and parses a file; InputError on a missing file or a syntax error (with byte position).
-// Nesting deeper than max_depth is rejected before it can exhaust the stack.
+// Nesting deeper than max_depth is rejected before it can exhaust the stack; a text longer than
+// kMaxJsonBytes is InputError(source, "size", ...).
 Json read_json_file(const std::filesystem::path& path, int max_depth = 64);
 Json parse_json(const std::string& text, const std::string& source, int max_depth = 64);
 

@@ -110,10 +110,8 @@ TEST(GroundingSynth, GeometricFindsEveryVisibleObjectWithCentreAndAxes) {
       const GroundedObject& g = r.objects[static_cast<std::size_t>(k)];
       const tasc::ObjectTruth& t = truth_of(s, m.object);
       const Eigen::Vector3d err = g.centre_world - t.world_from_object.translation();
-      // Known limitation: the cup's 3 mm wall is under 2 px wide at 640 px, its rim breaks into
-      // arcs and a piece can be lost (measured 1.7 cm); every other object meets 1 cm.
-      const double tol = t.category == "cup" ? 0.02 : 0.01;
-      EXPECT_LT(err.norm(), tol) << "seed " << cs.seed << " " << m.object << " centre error " << err.transpose();
+      // Every object, the cup's 3 mm rim included (under 2 px wide at 640 px), meets 1 cm.
+      EXPECT_LE(err.norm(), 0.01) << "seed " << cs.seed << " " << m.object << " centre error " << err.transpose();
       expect_canonical_axes(g);
       EXPECT_LT(angle_deg(g.axes_world.col(2), Eigen::Vector3d::UnitZ()), 3.0) << m.object;
       if (elongated(t)) {

@@ -45,7 +45,11 @@ ScoreTables compute_score_tables(const ScoreInputs& in, const ScoreOptions& opti
   // Efficiency: group trials by (task, user_model, method); std::map keeps the output order fixed.
   std::map<GroupKey, std::vector<const TrialRow*>> groups;
   for (const auto& r : in.trials) groups[{r.task, r.user_model, r.method}].push_back(&r);
-  for (const auto& [key, rows] : groups) {
+  for (auto& [key, rows] : groups) {
+    // Sums in trial order (scene, seed), not file order: any shard split gives the same bits.
+    std::sort(rows.begin(), rows.end(), [](const TrialRow* a, const TrialRow* b) {
+      return std::tie(a->scene, a->seed) < std::tie(b->scene, b->seed);
+    });
     EfficiencyRow e;
     std::tie(e.task, e.user_model, e.method) = key;
     e.n = rows.size();
@@ -123,7 +127,10 @@ ScoreTables compute_score_tables(const ScoreInputs& in, const ScoreOptions& opti
   // Robustness per object count.
   std::map<long long, std::vector<const RelationRow*>> by_n;
   for (const auto& r : in.relations) by_n[r.n_objects].push_back(&r);
-  for (const auto& [n, rows] : by_n) {
+  for (auto& [n, rows] : by_n) {
+    std::sort(rows.begin(), rows.end(), [](const RelationRow* a, const RelationRow* b) {
+      return std::tie(a->dataset, a->scene) < std::tie(b->dataset, b->scene);
+    });
     RobustnessRow r;
     r.n_objects = n;
     r.n_scenes = rows.size();
@@ -143,7 +150,10 @@ ScoreTables compute_score_tables(const ScoreInputs& in, const ScoreOptions& opti
   // Goal inference per model and phase (infer's summary.csv rows, one per trial and phase).
   std::map<std::pair<std::string, std::string>, std::vector<const InferSummaryRow*>> by_model;
   for (const auto& r : in.infer_summaries) by_model[{r.model, r.phase}].push_back(&r);
-  for (const auto& [key, rows] : by_model) {
+  for (auto& [key, rows] : by_model) {
+    std::sort(rows.begin(), rows.end(), [](const InferSummaryRow* a, const InferSummaryRow* b) {
+      return std::tie(a->graph, a->trace, a->source, a->line) < std::tie(b->graph, b->trace, b->source, b->line);
+    });
     InferenceRow r;
     std::tie(r.model, r.phase) = key;
     r.n_trials = rows.size();

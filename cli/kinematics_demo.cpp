@@ -88,11 +88,12 @@ void run_demo(const DemoArgs& a) {
                                                 p0 + Eigen::Vector3d(0, a.side_m, 0), p0};
   const double duration_s = 4.0 * a.side_m / a.speed_m_s + a.settle_s;
   const long commands = std::lround(std::ceil(duration_s * a.rate_hz));
-  spdlog::info("kinematics-demo: {} limits, square {} m at {} m/s, {} commands at {} Hz, {} substeps",
-               limit_set_name(model.limits.set), a.side_m, a.speed_m_s, commands, a.rate_hz, substeps);
-
+  // The output is opened first: a folder that cannot be created fails before any progress line,
+  // so the error is the only line on stderr.
   const std::filesystem::path dir(a.out);
   AtomicFileWriter file(dir / "trajectory.csv");
+  spdlog::info("kinematics-demo: {} limits, square {} m at {} m/s, {} commands at {} Hz, {} substeps",
+               limit_set_name(model.limits.set), a.side_m, a.speed_m_s, commands, a.rate_hz, substeps);
   CsvWriter csv(file.stream(),
                 {"t_s", "q1_rad", "q2_rad", "q3_rad", "q4_rad", "q5_rad", "q6_rad", "q7_rad",
                  "tcp_x_m", "tcp_y_m", "tcp_z_m", "quat_w", "quat_x", "quat_y", "quat_z",

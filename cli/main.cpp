@@ -59,8 +59,10 @@ int run(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "tasc: usage error: " << e.what() << "\n"
-              << "Run 'tasc --help' or 'tasc <command> --help'.\n";
+    // One line, like every other error (the hint rides on it): scripts and tests read one line.
+    std::string what = e.what();
+    for (char& c : what) if (c == '\n' || c == '\r') c = ' ';
+    std::cerr << "tasc: usage error: " << what << " (see 'tasc <command> --help')\n";
     return static_cast<int>(ExitCode::kUsage);
   }
   return 0;

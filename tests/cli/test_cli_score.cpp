@@ -270,6 +270,26 @@ TEST(CliScore, PlotsArePngAndSvgWithTheirScripts) {
     EXPECT_TRUE(fs::exists(out / "plots" / (std::string(stem) + ".dat"))) << stem;
     EXPECT_FALSE(fs::exists(out / "plots" / (std::string(stem) + ".png"))) << stem;
   }
+  // The stacked areas: per tick, c0 = 0, c1 = p_mug, c2 = p_mug + p_marker = 1 (this test's data).
+  {
+    std::istringstream dat(slurp(out / "plots/posterior_trial_1.dat"));
+    int rows = 0;
+    for (std::string line; std::getline(dat, line);) {
+      if (line.empty() || line[0] == '#') continue;
+      std::istringstream ls(line);
+      double t, dt, c0, c1, c2;
+      std::string correct;
+      ls >> t >> dt >> c0 >> c1 >> c2 >> correct;
+      const double p_mug = rows < 10 ? 0.4 : 0.8;
+      EXPECT_NEAR(t, 0.05 * rows, 1e-12);
+      EXPECT_EQ(c0, 0.0);
+      EXPECT_NEAR(c1, p_mug, 1e-12);
+      EXPECT_EQ(c2, 1.0);
+      EXPECT_EQ(correct, rows < 10 ? "0" : "1");
+      ++rows;
+    }
+    EXPECT_EQ(rows, 40);
+  }
   // gnuplot that fails: a clear error, exit 1, no report.
   args = in;
   args.insert(args.end(), {"--out", (f.dir / "r-false").string(), "--gnuplot", "/bin/false"});

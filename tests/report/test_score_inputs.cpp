@@ -133,6 +133,22 @@ TEST(ScoreInputs, PosteriorMustBeADistribution) {
             "line 3, column 't_s'");
 }
 
+TEST(ScoreInputs, InferSummaryUndefinedTimesMayBeEmptyOrNan) {
+  ScoreInputs in;
+  add_score_csv(in,
+                "trace,graph,model,ticks,phase,counted_ticks,accuracy,first_correct_s,convergence_s,argmax_switches\n"
+                "t.csv,g,tasc,10,grasp,6,0.5,0.2,nan,1\nt.csv,g,tasc,10,interaction,0,,,,0\n",
+                "summary.csv");
+  ASSERT_EQ(in.infer_summaries.size(), 2u);
+  EXPECT_EQ(in.infer_summaries[0].first_correct_s, 0.2);
+  EXPECT_TRUE(std::isnan(in.infer_summaries[0].convergence_s));
+  EXPECT_TRUE(std::isnan(in.infer_summaries[1].accuracy));
+  EXPECT_EQ(expect_input_error("trace,graph,model,ticks,phase,counted_ticks,accuracy,first_correct_s,convergence_s,"
+                               "argmax_switches\nt,g,tasc,10,grasp,6,1.5,0,0,1\n")
+                .field(),
+            "line 2, column 'accuracy'");
+}
+
 TEST(ScoreInputs, DuplicateTrialAcrossShardsNamesBothFiles) {
   TempDir dir;
   spit(dir / "shard0/trials.csv", kTrialsHeader + "mm,tasc,s1,1,keyboard,1,,1,1,1,0,0,\nmm,tasc,s1,2,keyboard,1,,1,1,1,0,0,\n");

@@ -83,25 +83,37 @@ void posterior_plot(const fs::path& folder, const PosteriorSeries& s, const std:
     }
     dat << ' ' << (s.correct[i] < 0 ? std::string("?") : std::to_string(s.correct[i])) << '\n';
   }
-  const int corr_col = static_cast<int>(k) + 4;
   std::ostringstream gp;
   gp << script_head(stem, 1000, 480);
   gp << "set title " << gq("Goal probability over time: " + s.label) << "\n"
      << "set xlabel 'time (s)'\nset ylabel 'P(goal)'\n"
      << "set xrange [" << d(s.t_s.front()) << ":" << d(s.t_s.back() + typical_dt) << "]\n"
      << "set yrange [0:1.08]\nset ytics 0,0.2,1\nset key outside right top\n"
-     << "set style fill solid 0.85 noborder\n"
-     << "dat = " << gq(stem + ".dat") << "\n"
+     << "set style fill solid 0.85 noborder\n";
+  // Correct-goal periods: one rectangle per run of ticks whose argmax is the true goal (a tick
+  // lasts until the next one): a dark band above 1 and a white hatch over the areas.
+  int object = 1;
+  for (std::size_t i = 0; i < s.t_s.size();) {
+    if (s.correct[i] != 1) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j + 1 < s.t_s.size() && s.correct[j + 1] == 1) ++j;
+    const double t0 = s.t_s[i], t1 = j + 1 < s.t_s.size() ? s.t_s[j + 1] : s.t_s[j] + typical_dt;
+    gp << "set object " << object++ << " rect from " << d(t0) << ",1.005 to " << d(t1)
+       << ",1.075 front fc rgb '#222222' fs solid 1.0 noborder\n";
+    gp << "set object " << object++ << " rect from " << d(t0) << ",0 to " << d(t1)
+       << ",1 front fc rgb '#ffffff' fs transparent pattern 4 noborder\n";
+    i = j + 1;
+  }
+  gp << "dat = " << gq(stem + ".dat") << "\n"
      << "plot \\\n";
   for (std::size_t j = 0; j < k; ++j) {
     gp << "  dat using 1:" << j + 3 << ":" << j + 4 << " with filledcurves fc rgb " << gq(kPalette[j % 10])
        << " title " << gq(s.nodes[j]) << ", \\\n";
   }
-  // Correct-goal periods: a dark band above 1 and a white hatched overlay over the areas.
-  gp << "  dat using ($1+$2/2):(column(" << corr_col << ")==1 ? 1.04 : 1/0):($2/2):(0.035) with boxxyerror"
-     << " fs solid 1.0 noborder fc rgb '#222222' title 'correct goal', \\\n"
-     << "  dat using ($1+$2/2):(column(" << corr_col << ")==1 ? 0.5 : 1/0):($2/2):(0.5) with boxxyerror"
-     << " fs transparent pattern 4 noborder fc rgb '#ffffff' notitle\n";
+  gp << "  NaN with boxes fs solid 1.0 fc rgb '#222222' title 'correct goal (band, hatch)'\n";
   gp << script_tail(stem, 1000, 480);
   write_pair(folder, stem, dat.str(), gp.str());
 }

@@ -76,9 +76,9 @@ struct Cells {
     return s;
   }
   double number(const std::string& col) const { return t.number(row, t.column(col)); }
-  double number_or_nan(const std::string& col) const {
-    return text(col).empty() ? kNaN : number(col);
-  }
+  // Empty, or "nan" as infer writes an undefined time or accuracy: undefined (NaN).
+  bool undefined(const std::string& col) const { return text(col).empty() || text(col) == "nan"; }
+  double number_or_nan(const std::string& col) const { return undefined(col) ? kNaN : number(col); }
   double at_least(const std::string& col, double lo) const {
     const double v = number(col);
     if (v < lo) fail(col, "expected a number >= " + format_double(lo) + ", got '" + text(col) + "'");
@@ -218,7 +218,7 @@ void read_infer_summary(ScoreInputs& in, const CsvTable& t) {
     r.phase = c.one_of("phase", {"grasp", "interaction"});
     r.ticks = c.integer("ticks", 0);
     r.counted_ticks = c.integer("counted_ticks", 0);
-    r.accuracy = c.in_unit("accuracy", true);
+    r.accuracy = c.undefined("accuracy") ? kNaN : c.in_unit("accuracy", false);
     r.first_correct_s = c.number_or_nan("first_correct_s");
     r.convergence_s = c.number_or_nan("convergence_s");
     r.argmax_switches = c.integer("argmax_switches", 0);

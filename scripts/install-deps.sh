@@ -18,6 +18,8 @@ PACKAGES=(
   libbenchmark-dev       # micro-benchmarks under bench/
   gnuplot-nox            # plots (optional at run time)
   graphviz               # graph.dot -> PNG (optional at run time)
+  libboost-math-dev      # t and normal distributions for score's statistics (header-only)
+  libyaml-cpp-dev        # configs/regression.yaml (the regression gate's tolerances)
 )
 
 missing=()

@@ -113,6 +113,14 @@ TEST(BadInput, UnknownOptionsAndMissingMasks) {
   o.segmentation = "masks";
   o.axes = "round";
   EXPECT_THROW(tasc::ground_objects(s, o), tasc::InputError);
+  o.axes = "pca";
+  o.link_radius_px = 0;
+  EXPECT_THROW(tasc::ground_objects(s, o), tasc::InputError);
+  o.link_radius_px = 2;
+  o.merge_footprint_fraction = 1.5;
+  EXPECT_THROW(tasc::ground_objects(s, o), tasc::InputError);
+  o.merge_footprint_fraction = 0.9;
+  EXPECT_NO_THROW(tasc::ground_objects(s, o));
   s.masks.clear();
   o.axes = "pca";
   EXPECT_THROW(tasc::ground_objects(s, o), tasc::InputError);

@@ -29,6 +29,10 @@ void check_options(const GroundingOptions& o, const std::string& source) {
   if (!(o.min_depth_m >= 0.0) || !(o.max_depth_m > o.min_depth_m))
     throw InputError(source, "min_depth_m/max_depth_m", "expected 0 <= min < max");
   if (!(o.plane_distance_m > 0.0)) throw InputError(source, "plane_distance_m", "expected > 0");
+  if (o.link_radius_px < 1 || o.link_radius_px > 8)
+    throw InputError(source, "link_radius_px", "expected 1..8 pixels, got " + std::to_string(o.link_radius_px));
+  if (!(o.merge_footprint_fraction > 0.0 && o.merge_footprint_fraction <= 1.0))
+    throw InputError(source, "merge_footprint_fraction", "expected a fraction in (0, 1]");
   if (!(o.min_object_size_m >= 0.0) || !(o.max_object_size_m > o.min_object_size_m))
     throw InputError(source, "min_object_size_m/max_object_size_m", "expected 0 <= min < max");
 }

@@ -86,7 +86,8 @@ struct GroundingOptions {
                                       // ratio * depth (+ depth_jump_min_m) are not connected
   double depth_jump_min_m = 0.004;
   int link_radius_px = 2;             // pixels up to this far apart in the image are tested for a
-                                      // link (1 = 4-neighbours): bridges dropouts in thin rims
+                                      // link (1 = 4-neighbours; 1..8): bridges dropouts in thin
+                                      // rims
   double normal_angle_deg = 0.0;      // > 0: neighbours whose normals differ more are not connected
                                       // (only at concave creases: see docs); 0 = off
   double normal_smoothing_px = 10.0;  // PCL integral-image normal smoothing window

@@ -167,9 +167,9 @@ Pose z_to_x() {
 
 struct Builder {
   ObjectInstance obj;
-  std::function<double(double)> vary;  // nominal -> varied value
+  std::function<double(const std::string&, double)> vary;  // (name, nominal) -> value
   double param(const std::string& name, double nominal) {
-    const double v = vary(nominal);
+    const double v = vary(name, nominal);
     obj.shape_params[name] = v;
     return v;
   }
@@ -348,7 +348,8 @@ const CategorySpec& spec_of(const std::string& category) {
   throw InputError("object library", "category", "unknown category '" + category + "' (known: " + known + ")");
 }
 
-ObjectInstance build(const std::string& category, const std::function<double(double)>& vary) {
+ObjectInstance build(const std::string& category,
+                     const std::function<double(const std::string&, double)>& vary) {
   const CategorySpec& spec = spec_of(category);
   Builder b;
   b.vary = vary;
@@ -385,11 +386,24 @@ bool is_object_category(const std::string& category) {
 }
 
 ObjectInstance make_object(const std::string& category, Rng& rng) {
-  return build(category, [&rng](double nominal) { return nominal * rng.uniform(0.92, 1.08); });
+  return build(category, [&rng](const std::string&, double nominal) { return nominal * rng.uniform(0.92, 1.08); });
 }
 
 ObjectInstance make_nominal_object(const std::string& category) {
-  return build(category, [](double nominal) { return nominal; });
+  return build(category, [](const std::string&, double nominal) { return nominal; });
+}
+
+ObjectInstance make_object_from_params(const std::string& category,
+                                       const std::map<std::string, double>& shape_params,
+                                       const std::string& source) {
+  return build(category, [&](const std::string& name, double) {
+    const auto it = shape_params.find(name);
+    if (it == shape_params.end())
+      throw InputError(source, "shape_params." + name, "missing (needed to rebuild the " + category + ")");
+    if (!std::isfinite(it->second) || it->second <= 0.0)
+      throw InputError(source, "shape_params." + name, "must be a positive finite length in metres");
+    return it->second;
+  });
 }
 
 }  // namespace tasc

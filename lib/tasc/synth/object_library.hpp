@@ -76,5 +76,11 @@ bool is_object_category(const std::string& category);
 ObjectInstance make_object(const std::string& category, Rng& rng);
 // The nominal instance (no variation), for documentation and tests.
 ObjectInstance make_nominal_object(const std::string& category);
+// Rebuilds the instance a scene's ground truth describes (ObjectTruth::category, shape_params):
+// the same mesh and grasp regions the generator rendered, e.g. for the replay world. Throws
+// InputError(source, "shape_params.<name>", ...) for a missing or non-positive parameter.
+ObjectInstance make_object_from_params(const std::string& category,
+                                       const std::map<std::string, double>& shape_params,
+                                       const std::string& source);
 
 }  // namespace tasc

@@ -48,7 +48,7 @@ const std::vector<tasc::GraspCandidate>& mug_grasps() {
     const BenchObject mug = make_cloud("mug", 3000);
     tasc::AntipodalOptions options;
     options.max_grasps = 60;
-    return tasc::sample_antipodal_grasps(mug.points_world, mug.points_world, tasc::TablePlane{}, options, 1);
+    return tasc::sample_antipodal_grasps(mug.points_world, mug.points_world, tasc::SupportPlane{}, options, 1);
   }();
   return g;
 }
@@ -92,7 +92,7 @@ void BM_AntipodalSampling(benchmark::State& state) {
   options.max_grasps = 60;
   std::size_t n = 0;
   for (auto _ : state) {
-    const auto g = tasc::sample_antipodal_grasps(cloud.points_world, cloud.points_world, tasc::TablePlane{}, options, 1);
+    const auto g = tasc::sample_antipodal_grasps(cloud.points_world, cloud.points_world, tasc::SupportPlane{}, options, 1);
     n = g.size();
     benchmark::DoNotOptimize(g.data());
   }

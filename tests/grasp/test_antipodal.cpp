@@ -122,7 +122,7 @@ PlacedObject place(const std::string& category, const Eigen::Vector3d& xy, doubl
 
 void check_grasps(const std::vector<GraspCandidate>& grasps, const TriangleMesh& mesh, const Eigen::Matrix3Xd& scene,
                   const AntipodalOptions& options, const std::string& what) {
-  const TablePlane table;  // z = 0
+  const SupportPlane table;  // z = 0
   int normals_ok = 0;
   for (std::size_t g = 0; g < grasps.size(); ++g) {
     const auto& c = grasps[g];
@@ -182,7 +182,7 @@ TEST_P(AntipodalOnMeshes, ContactsOnSurfaceFitTheHandAndAvoidTableAndScene) {
   options.object = category;
   options.max_attempts = 600;
   options.max_grasps = 60;
-  const auto grasps = sample_antipodal_grasps(obj.points_world, scene, TablePlane{}, options, 3);
+  const auto grasps = sample_antipodal_grasps(obj.points_world, scene, SupportPlane{}, options, 3);
   ASSERT_GE(grasps.size(), 5u) << category;
   for (const auto& g : grasps) EXPECT_EQ(g.object, category);
   check_grasps(grasps, obj.mesh_world, scene, options, category);
@@ -229,7 +229,7 @@ TEST(Antipodal, OnAGeneratedScenesCloud) {
     options.object = obj.name;
     options.max_attempts = 300;
     options.max_grasps = 30;
-    const auto grasps = sample_antipodal_grasps(points, scene, TablePlane{}, options, 1);
+    const auto grasps = sample_antipodal_grasps(points, scene, SupportPlane{}, options, 1);
     total += grasps.size();
     ::testing::Test::RecordProperty(obj.name + "_grasps", static_cast<int>(grasps.size()));
     check_grasps(grasps, obj.object.mesh.transformed(obj.world_from_object), scene, options, obj.name);
@@ -244,7 +244,7 @@ TEST(GraspPipeline, SampleThinFlipReachChoose) {
   const PlacedObject mug = place("mug", Eigen::Vector3d(0.5, 0.1, 0.0), 0.3, 2500, 21);
   AntipodalOptions options;
   options.max_attempts = 600;
-  const auto sampled = sample_antipodal_grasps(mug.points_world, mug.points_world, TablePlane{}, options, 5);
+  const auto sampled = sample_antipodal_grasps(mug.points_world, mug.points_world, SupportPlane{}, options, 5);
   ASSERT_GE(sampled.size(), 5u);
   const auto subset = farthest_point_subset(sampled, kDefaultGraspSubsetSize, 5);
   const auto both = with_jaw_flips(subset);
@@ -271,9 +271,9 @@ TEST(Antipodal, DeterministicForASeedAndSeedDependent) {
   const PlacedObject obj = place("can", Eigen::Vector3d(0.5, 0.0, 0.0), 0.0, 1500, 1);
   AntipodalOptions options;
   options.max_attempts = 200;
-  const auto a = sample_antipodal_grasps(obj.points_world, obj.points_world, TablePlane{}, options, 11);
-  const auto b = sample_antipodal_grasps(obj.points_world, obj.points_world, TablePlane{}, options, 11);
-  const auto c = sample_antipodal_grasps(obj.points_world, obj.points_world, TablePlane{}, options, 12);
+  const auto a = sample_antipodal_grasps(obj.points_world, obj.points_world, SupportPlane{}, options, 11);
+  const auto b = sample_antipodal_grasps(obj.points_world, obj.points_world, SupportPlane{}, options, 11);
+  const auto c = sample_antipodal_grasps(obj.points_world, obj.points_world, SupportPlane{}, options, 12);
   ASSERT_FALSE(a.empty());
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
@@ -296,16 +296,16 @@ TEST(Antipodal, TooWideObjectGivesNoGraspAcrossIt) {
   const Eigen::Matrix3Xd pts = sample_surface(cube, 3000, 5);
   AntipodalOptions options;
   options.max_attempts = 300;
-  EXPECT_TRUE(sample_antipodal_grasps(pts, pts, TablePlane{}, options, 1).empty());
+  EXPECT_TRUE(sample_antipodal_grasps(pts, pts, SupportPlane{}, options, 1).empty());
 }
 
 TEST(Antipodal, RejectsTooFewPointsAndBadOptions) {
   const Eigen::Matrix3Xd few = Eigen::Matrix3Xd::Random(3, 5);
-  EXPECT_THROW(sample_antipodal_grasps(few, few, TablePlane{}, AntipodalOptions{}, 1), InputError);
+  EXPECT_THROW(sample_antipodal_grasps(few, few, SupportPlane{}, AntipodalOptions{}, 1), InputError);
   AntipodalOptions bad;
   bad.friction_angle_rad = -1.0;
   const Eigen::Matrix3Xd pts = Eigen::Matrix3Xd::Random(3, 100);
-  EXPECT_THROW(sample_antipodal_grasps(pts, pts, TablePlane{}, bad, 1), InputError);
+  EXPECT_THROW(sample_antipodal_grasps(pts, pts, SupportPlane{}, bad, 1), InputError);
 }
 
 TEST(HandCollides, TableAndPointsInsideTheBoxes) {
@@ -317,18 +317,18 @@ TEST(HandCollides, TableAndPointsInsideTheBoxes) {
   R << 1, 0, 0, 0, -1, 0, 0, 0, -1;
   g.world_from_grasp = make_pose(R, Eigen::Vector3d(0.5, 0, 0.005));
   const Eigen::Matrix3Xd none(3, 0);
-  EXPECT_TRUE(hand_collides(g, none, TablePlane{}, FrankaHandModel{}));
+  EXPECT_TRUE(hand_collides(g, none, SupportPlane{}, FrankaHandModel{}));
   g.world_from_grasp.translation().z() = 0.02;
-  EXPECT_FALSE(hand_collides(g, none, TablePlane{}, FrankaHandModel{}));
+  EXPECT_FALSE(hand_collides(g, none, SupportPlane{}, FrankaHandModel{}));
   // A point between the fingers is fine; one inside the right finger (world y = -0.03: grasp y
   // is -world y) is a collision; one in the palm too.
   Eigen::Matrix3Xd between(3, 1), finger(3, 1), palm(3, 1);
   between << 0.5, 0.0, 0.02;
   finger << 0.5, -(0.02 + 0.004 + 0.006), 0.02;
   palm << 0.5, 0.05, 0.02 + 0.054;
-  EXPECT_FALSE(hand_collides(g, between, TablePlane{}, FrankaHandModel{}));
-  EXPECT_TRUE(hand_collides(g, finger, TablePlane{}, FrankaHandModel{}));
-  EXPECT_TRUE(hand_collides(g, palm, TablePlane{}, FrankaHandModel{}));
+  EXPECT_FALSE(hand_collides(g, between, SupportPlane{}, FrankaHandModel{}));
+  EXPECT_TRUE(hand_collides(g, finger, SupportPlane{}, FrankaHandModel{}));
+  EXPECT_TRUE(hand_collides(g, palm, SupportPlane{}, FrankaHandModel{}));
 }
 
 }  // namespace

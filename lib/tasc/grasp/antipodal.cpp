@@ -77,7 +77,7 @@ class SceneIndex {
   pcl::KdTreeFLANN<pcl::PointXYZ> tree_;
 };
 
-bool below_table(const Pose& world_from_grasp, const std::vector<HandBox>& boxes, const TablePlane& table,
+bool below_table(const Pose& world_from_grasp, const std::vector<HandBox>& boxes, const SupportPlane& table,
                  double margin_m) {
   for (const auto& b : boxes) {
     for (const auto& c : corners(b)) {
@@ -90,7 +90,7 @@ bool below_table(const Pose& world_from_grasp, const std::vector<HandBox>& boxes
 enum class Contact { kFree, kTable, kScene };
 
 Contact collision(const Pose& world_from_grasp, const std::vector<HandBox>& boxes, const SceneIndex& scene,
-                  const TablePlane& table, double margin_m) {
+                  const SupportPlane& table, double margin_m) {
   if (below_table(world_from_grasp, boxes, table, margin_m)) return Contact::kTable;
   for (const auto& b : boxes) {
     if (scene.any_inside(world_from_grasp, b)) return Contact::kScene;
@@ -99,7 +99,7 @@ Contact collision(const Pose& world_from_grasp, const std::vector<HandBox>& boxe
 }
 
 bool collides(const Pose& world_from_grasp, const std::vector<HandBox>& boxes, const SceneIndex& scene,
-              const TablePlane& table, double margin_m) {
+              const SupportPlane& table, double margin_m) {
   return collision(world_from_grasp, boxes, scene, table, margin_m) != Contact::kFree;
 }
 
@@ -120,7 +120,7 @@ std::vector<HandBox> hand_boxes(const FrankaHandModel& hand, double width_m) {
   return boxes;
 }
 
-bool hand_collides(const GraspCandidate& candidate, const Eigen::Matrix3Xd& scene_points_world, const TablePlane& table,
+bool hand_collides(const GraspCandidate& candidate, const Eigen::Matrix3Xd& scene_points_world, const SupportPlane& table,
                    const FrankaHandModel& hand, double table_margin_m) {
   const SceneIndex scene(scene_points_world);
   return collides(candidate.world_from_grasp, hand_boxes(hand, candidate.width_m), scene, table, table_margin_m);
@@ -155,7 +155,7 @@ void AntipodalOptions::validate() const {
 }
 
 std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& object_points_world,
-                                                    const Eigen::Matrix3Xd& scene_points_world, const TablePlane& table,
+                                                    const Eigen::Matrix3Xd& scene_points_world, const SupportPlane& table,
                                                     const AntipodalOptions& options, std::uint64_t seed) {
   options.validate();
   const auto object = to_pcl(object_points_world);

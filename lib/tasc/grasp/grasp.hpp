@@ -69,9 +69,10 @@ struct HandBox {
 // Left finger, right finger, palm (in that order) for a grasp of width width_m.
 std::vector<HandBox> hand_boxes(const FrankaHandModel& hand, double width_m);
 
-// The table as a plane in the world frame: points p with normal_world . p >= offset_m are above
+// The support (table) plane in the world frame, as the grasp sampler sees it (distinct from
+// perception's estimated TablePlane): points p with normal_world . p >= offset_m are above
 // it. Default: the synth/perception convention, table top z = 0, z up.
-struct TablePlane {
+struct SupportPlane {
   Eigen::Vector3d normal_world = Eigen::Vector3d::UnitZ();  // unit, pointing up
   double offset_m = 0.0;
   double height_of(const Eigen::Vector3d& p_world) const { return normal_world.dot(p_world) - offset_m; }
@@ -150,14 +151,14 @@ struct AntipodalOptions {
 // are in the order they were accepted. Throws InputError("antipodal", ...) for too few points.
 std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& object_points_world,
                                                     const Eigen::Matrix3Xd& scene_points_world,
-                                                    const TablePlane& table,
+                                                    const SupportPlane& table,
                                                     const AntipodalOptions& options,
                                                     std::uint64_t seed);
 
 // True when any scene point lies inside a hand box of the candidate, or a box corner is below
 // table + margin. The same test the sampler uses, exposed for checks on imported grasps.
 bool hand_collides(const GraspCandidate& candidate, const Eigen::Matrix3Xd& scene_points_world,
-                   const TablePlane& table, const FrankaHandModel& hand, double table_margin_m = 0.0);
+                   const SupportPlane& table, const FrankaHandModel& hand, double table_margin_m = 0.0);
 
 // ---------------------------------------------------------------------------------------------
 // 3) Thinning, flips, reachability.

@@ -50,20 +50,6 @@ struct BuildGraphArgs {
   double aff_tolerance_rad = RelationMetricOptions{}.aff_tolerance_rad;
 };
 
-// Scene folders of a dataset: every sub-folder (recursively) that holds a scene.json, sorted.
-std::vector<fs::path> dataset_scenes(const fs::path& root) {
-  std::error_code ec;
-  if (!fs::is_directory(root, ec)) throw InputError(root.string(), "", "dataset folder not found");
-  std::vector<fs::path> out;
-  for (auto it = fs::recursive_directory_iterator(root, ec); it != fs::recursive_directory_iterator(); it.increment(ec)) {
-    if (ec) throw InputError(root.string(), "", "cannot list: " + ec.message());
-    if (it->is_regular_file() && it->path().filename() == "scene.json") out.push_back(it->path().parent_path());
-  }
-  std::sort(out.begin(), out.end());
-  if (out.empty()) throw InputError(root.string(), "", "no scene folders (with scene.json) inside");
-  return out;
-}
-
 struct SceneOutcome {
   std::string id;
   std::optional<RelationScore> score;
@@ -194,7 +180,7 @@ void run_build_graph(BuildGraphArgs a) {
   std::vector<fs::path> folders;
   std::string dataset_name;
   if (!a.dataset.empty()) {
-    folders = dataset_scenes(a.dataset);
+    folders = list_dataset_scenes(a.dataset);
     dataset_name = fs::path(a.dataset).lexically_normal().filename().string();
     if (dataset_name.empty()) dataset_name = fs::path(a.dataset).lexically_normal().parent_path().filename().string();
   } else {

@@ -839,4 +839,19 @@ Scene load_capture(const fs::path& rgb_png, const fs::path& depth_png, const fs:
   return s;
 }
 
+std::vector<std::filesystem::path> list_dataset_scenes(const std::filesystem::path& root) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(root, ec)) throw InputError(root.string(), "", "dataset folder not found");
+  std::vector<fs::path> out;
+  for (auto it = fs::recursive_directory_iterator(root, ec); it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    if (ec) throw InputError(root.string(), "", "cannot list: " + ec.message());
+    if (it->is_regular_file() && it->path().filename() == "scene.json") out.push_back(it->path().parent_path());
+  }
+  if (ec) throw InputError(root.string(), "", "cannot list: " + ec.message());
+  std::sort(out.begin(), out.end());
+  if (out.empty()) throw InputError(root.string(), "", "no scene folders (with scene.json) inside");
+  return out;
+}
+
 }  // namespace tasc

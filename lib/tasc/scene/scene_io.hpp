@@ -18,6 +18,10 @@ namespace tasc {
 inline constexpr int kMaxImageSidePx = 8192;       // width and height each <= this
 inline constexpr std::size_t kMaxSceneJsonBytes = 64u << 20;  // scene.json larger than this is refused
 
+// Scene folders of a dataset: every sub-folder (recursively) holding a scene.json, sorted.
+// InputError(root, ...) when the folder is missing, cannot be listed or holds no scene.
+std::vector<std::filesystem::path> list_dataset_scenes(const std::filesystem::path& root);
+
 // Loads and validates a scene folder. `Scene::folder` = folder, `Scene::id` = scene.json "id" or
 // the folder name. Masks come from masks/<object>.png or from labels.png + the "labels" table
 // (never both); they are returned sorted by object name. Throws InputError naming the file

@@ -22,6 +22,7 @@ void add_check_command(CLI::App& sub);
 void add_build_graph_command(CLI::App& sub);
 void add_infer_command(CLI::App& sub);
 void add_solve_align_command(CLI::App& sub);
+void add_replay_command(CLI::App& sub);
 void add_score_command(CLI::App& sub);
 
 // Writes data to stdout (the only thing that goes there) and flushes.

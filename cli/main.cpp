@@ -36,6 +36,8 @@ const CommandSpec kCommands[] = {
     {"solve-align", "Target orientation per constrained edge (Wahba over the axis constraints): align.csv",
      &add_solve_align_command},
     {"score", "Tables, paired statistics, plots and the metric regression gate over relations/trials/posterior/align CSVs", &add_score_command},
+    {"replay", "FR3 kinematic replay: simulated user studies for every method, or a logged trace re-executed; trials.csv",
+     &add_replay_command},
     {"check", "Validate a scene folder, an RGB-D capture or a trial trace; print a JSON summary", &add_check_command},
 };
 

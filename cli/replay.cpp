@@ -1,0 +1,250 @@
+// tasc replay: closed-loop simulated user studies (every method x task x user), open-loop
+// re-execution of a logged trace, and merging of shard outputs. A thin shell over lib/tasc/sim.
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <sstream>
+
+#include "cli/command.hpp"
+#include "tasc/core/atomic_file.hpp"
+#include "tasc/core/error.hpp"
+#include "tasc/core/json_io.hpp"
+#include "tasc/core/number_format.hpp"
+#include "tasc/core/parallel.hpp"
+#include "tasc/core/staging_folder.hpp"
+#include "tasc/core/text.hpp"
+#include "tasc/core/version.hpp"
+#include "tasc/scene/scene_io.hpp"
+#include "tasc/sim/replay.hpp"
+#include "tasc/vlm/provider.hpp"
+
+namespace tasc::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ReplayArgs {
+  std::string dataset, out, trace, scene, method, shard, user_model = "keyboard", segmentation = "masks";
+  std::string limits = limit_set_name(kDefaultLimitSet);
+  std::vector<std::string> tasks, methods = assist_method_names(), merge;
+  int users = 10;
+  std::uint64_t seed = 0;
+  unsigned threads = 0;
+  bool traces = false, overwrite = false;
+  ReplayOptions options;
+};
+
+std::vector<std::string> split_list(const std::vector<std::string>& items) {
+  std::vector<std::string> out;  // accepts "a,b c" as well as repeated flags
+  for (const auto& item : items) {
+    std::stringstream in(item);
+    std::string s;
+    while (std::getline(in, s, ','))
+      if (!s.empty()) out.push_back(s);
+  }
+  return out;
+}
+
+OrderedJson options_json(const ReplayArgs& a) {
+  OrderedJson j;
+  j["tool"] = "tasc replay";
+  j["version"] = version();
+  j["git_revision"] = git_revision();
+  j["seed"] = a.seed;
+  j["limits"] = a.limits;
+  j["control_rate_hz"] = a.options.world.control_rate_hz;
+  j["substeps"] = a.options.world.substeps;
+  j["timeout_s"] = a.options.timeout_s;
+  j["max_failed_grasps"] = a.options.max_failed_grasps;
+  j["user_model"] = a.options.user.model;
+  j["user"] = {{"reaction_time_s", a.options.user.reaction_time_s},
+               {"wrong_key_probability", a.options.user.wrong_key_probability},
+               {"position_noise_m", a.options.user.position_noise_m},
+               {"rotation_noise_rad", a.options.user.rotation_noise_rad},
+               {"rotation_tolerance_rad", a.options.user.rotation_tolerance_rad},
+               {"key_translation_step_m", a.options.user.key_translation_step_m},
+               {"key_rotation_step_rad", a.options.user.key_rotation_step_rad}};
+  j["graph"] = {{"vlm", "oracle"}, {"segmentation", a.segmentation}};
+  return j;
+}
+
+// The scenes of a dataset, prepared in parallel (graph, grasps), in sorted folder order.
+std::vector<std::unique_ptr<ReplayScene>> prepare_scenes(const std::vector<fs::path>& folders, const ReplayArgs& a) {
+  VlmOptions vo;
+  vo.provider = "oracle";
+  std::unique_ptr<VlmProvider> vlm = make_vlm_provider(vo);
+  SceneSetupOptions so;
+  so.graph.grounding.segmentation = a.segmentation;
+  so.graph.grounding.seed = a.seed;
+  so.graph.query_constraints = true;
+  so.seed = a.seed;
+  std::vector<std::unique_ptr<ReplayScene>> scenes(folders.size());
+  std::atomic<std::size_t> done{0};
+  parallel_for(folders.size(), a.threads, [&](std::size_t i) {
+    const Scene scene = load_scene(folders[i]);
+    scenes[i] = prepare_replay_scene(scene, *vlm, so);
+    spdlog::debug("[{}/{}] prepared {}", ++done, folders.size(), scene.id);
+  });
+  return scenes;
+}
+
+std::string trace_file_name(const TrialSpec& s, const std::string& user_model) {
+  return identifier_from_name(s.task) + "__" + identifier_from_name(s.method) + "__" + identifier_from_name(s.scene) +
+         "__" + std::to_string(s.seed) + "__" + user_model + ".csv";
+}
+
+void run_study(const ReplayArgs& a) {
+  if (a.out.empty()) throw UsageError("--out", "an output folder is required");
+  StudySpec spec;
+  spec.tasks = split_list(a.tasks);
+  spec.methods = split_list(a.methods);
+  spec.users = a.users;
+  spec.seed = a.seed;
+  int shard_i = 1, shard_n = 1;
+  if (!a.shard.empty()) std::tie(shard_i, shard_n) = parse_shard(a.shard);
+  StagingFolder staging(a.out, a.overwrite);  // refuses a non-empty folder before any work
+
+  const std::vector<fs::path> folders = list_dataset_scenes(a.dataset);
+  spdlog::info("replay: preparing {} scenes (oracle graph, {} grounding, grasp candidates)", folders.size(), a.segmentation);
+  const auto scenes = prepare_scenes(folders, a);
+  std::vector<const ReplayScene*> views;
+  std::map<std::string, const ReplayScene*> by_id;
+  for (const auto& s : scenes) {
+    views.push_back(s.get());
+    if (!by_id.emplace(s->id, s.get()).second)
+      throw InputError(a.dataset, "scene ids", "two scene folders have the id '" + s->id + "'");
+  }
+  const std::vector<TrialSpec> plan = plan_study(views, spec);
+  const std::vector<TrialSpec> mine = shard_of(plan, shard_i, shard_n);
+  spdlog::info("replay: {} trials ({} tasks x {} methods x {} users){}", mine.size(),
+               plan.size() / (spec.methods.size() * static_cast<std::size_t>(spec.users)), spec.methods.size(), spec.users,
+               shard_n > 1 ? ", shard " + a.shard + " of " + std::to_string(plan.size()) : std::string());
+
+  if (a.traces) fs::create_directories(staging.path() / "traces");
+  std::vector<TrialResult> results(mine.size());
+  std::atomic<std::size_t> done{0};
+  std::mutex progress;
+  const std::size_t step = std::max<std::size_t>(1, mine.size() / 20);
+  parallel_for(mine.size(), a.threads, [&](std::size_t i) {
+    results[i] = run_closed_loop_trial(*by_id.at(mine[i].scene), mine[i], a.options, a.traces);
+    if (a.traces) {
+      write_trace_csv(results[i].trace, staging.path() / "traces" / trace_file_name(mine[i], a.options.user.model));
+      results[i].trace = Trace{};
+    }
+    const std::size_t k = ++done;
+    if (k % step == 0 || k == mine.size()) {
+      std::lock_guard<std::mutex> lock(progress);
+      spdlog::info("replay: {}/{} trials ({}%)", k, mine.size(), 100 * k / std::max<std::size_t>(1, mine.size()));
+    }
+  });
+  write_file_atomically(staging.path() / "trials.csv", format_trials_csv(results));
+  OrderedJson run = options_json(a);
+  run["dataset"] = a.dataset;
+  run["tasks"] = spec.tasks;
+  run["methods"] = spec.methods;
+  run["users"] = spec.users;
+  run["shard"] = std::to_string(shard_i) + "/" + std::to_string(shard_n);
+  run["trials_in_plan"] = plan.size();
+  run["trials_here"] = mine.size();
+  write_json_file(staging.path() / "run.json", run);
+  staging.commit();
+  std::size_t ok = 0;
+  for (const auto& r : results) ok += r.success ? 1 : 0;
+  spdlog::info("replay: wrote {} ({} of {} trials succeeded)", (fs::path(a.out) / "trials.csv").string(), ok, results.size());
+}
+
+void run_open(const ReplayArgs& a) {
+  if (a.scene.empty()) throw UsageError("--scene", "open-loop replay needs the trial's scene folder");
+  if (a.out.empty()) throw UsageError("--out", "an output folder is required");
+  const std::string method = a.method.empty() ? "teleop" : a.method;
+  StagingFolder staging(a.out, a.overwrite);
+  const Trace logged = read_trace_csv(a.trace);
+  const auto scenes = prepare_scenes({fs::path(a.scene)}, a);
+  const OpenLoopResult r = run_open_loop(*scenes.front(), logged, method, a.options);
+  write_trace_csv(r.trace, staging.path() / "replayed.csv");
+  OrderedJson j = options_json(a);
+  j["trace"] = a.trace;
+  j["scene"] = a.scene;
+  j["method"] = method;
+  j["ticks"] = r.stats.ticks;
+  j["max_deviation_m"] = r.max_deviation_m;
+  j["mean_deviation_m"] = r.mean_deviation_m;
+  j["path_length_m"] = r.stats.path_length_m;
+  j["inputs"] = r.stats.inputs;
+  write_json_file(staging.path() / "replay.json", j);
+  staging.commit();
+  print_data("ticks " + std::to_string(r.stats.ticks) + ", EEF deviation from the log: max " +
+             format_double(r.max_deviation_m) + " m, mean " + format_double(r.mean_deviation_m) + " m\n");
+}
+
+void run_replay(ReplayArgs a) {
+  const int modes = (!a.dataset.empty()) + (!a.trace.empty()) + (!a.merge.empty());
+  if (modes != 1) throw UsageError("--dataset/--trace/--merge", "give exactly one of them");
+  if (a.segmentation != "masks" && a.segmentation != "geometric")
+    throw UsageError("--segmentation", "expected masks or geometric; got '" + a.segmentation + "'");
+  a.options.world.limits = parse_limit_set(a.limits);
+  a.options.user.validate();
+  if (!(a.options.timeout_s > 0.0 && a.options.timeout_s <= 3600.0))
+    throw UsageError("--timeout-s", "must be in (0, 3600]");
+  try {
+    a.options.world.validate();
+  } catch (const InputError& e) {
+    throw UsageError("--rate-hz/--substeps", e.what());
+  }
+  if (!a.merge.empty()) {
+    if (a.out.empty()) throw UsageError("--out", "an output folder is required");
+    std::vector<fs::path> files;
+    for (const auto& m : a.merge) files.emplace_back(m);
+    const std::string merged = merge_trials_csv(files);
+    StagingFolder staging(a.out, a.overwrite);
+    write_file_atomically(staging.path() / "trials.csv", merged);
+    staging.commit();
+    spdlog::info("replay: merged {} files into {}", files.size(), (fs::path(a.out) / "trials.csv").string());
+    return;
+  }
+  if (!a.trace.empty()) return run_open(a);
+  run_study(a);
+}
+
+}  // namespace
+
+void add_replay_command(CLI::App& sub) {
+  auto a = std::make_shared<ReplayArgs>();
+  sub.add_option("--dataset", a->dataset, "closed loop: a folder of scene folders with ground truth (tasks)");
+  sub.add_option("--trace", a->trace, "open loop: a logged trace CSV (ours, with q1..q7) to re-execute");
+  sub.add_option("--merge", a->merge, "merge trials.csv files of shards into <out>/trials.csv");
+  sub.add_option("--out", a->out, "output folder (trials.csv, run.json, traces/; or replayed.csv, replay.json)");
+  sub.add_option("--scene", a->scene, "open loop: the scene folder the trace was recorded in");
+  sub.add_option("--method", a->method, "open loop: method to re-execute with (default teleop)");
+  sub.add_option("--users", a->users, "simulated users per task and method")->capture_default_str();
+  sub.add_option("--tasks", a->tasks, "tasks (comma-separated; default: every task in the dataset)");
+  sub.add_option("--methods", a->methods, "methods (comma-separated): teleop, tasc, tasc-minus, vosa, maxent-ioc")
+      ->capture_default_str();
+  sub.add_option("--user-model", a->options.user.model, "keyboard (the paper's simulation) or joystick (the real setup)")
+      ->capture_default_str();
+  sub.add_option("--seed", a->seed, "study seed (users, grounding, grasp sampling)")->capture_default_str();
+  sub.add_option("--threads", a->threads, "trials run in parallel (0 = all cores); outputs do not depend on it")
+      ->capture_default_str();
+  sub.add_option("--shard", a->shard, "i/n: run only the i-th of n interleaved parts of the study (job arrays)");
+  sub.add_flag("--traces", a->traces, "also write one per-tick trace per trial into <out>/traces/");
+  sub.add_flag("--overwrite", a->overwrite, "replace an existing non-empty output folder");
+  sub.add_option("--segmentation", a->segmentation, "grounding for the methods' graph: masks or geometric")
+      ->capture_default_str();
+  sub.add_option("--limits", a->limits, "FR3 joint limit set: conservative or hardware")->capture_default_str();
+  sub.add_option("--rate-hz", a->options.world.control_rate_hz, "command rate")->capture_default_str();
+  sub.add_option("--substeps", a->options.world.substeps, "differential IK steps per command")->capture_default_str();
+  sub.add_option("--timeout-s", a->options.timeout_s, "a trial fails with 'timeout' after this long")
+      ->capture_default_str();
+  sub.add_option("--user-reaction-time", a->options.user.reaction_time_s, "s")->capture_default_str();
+  sub.add_option("--user-wrong-key", a->options.user.wrong_key_probability, "probability per key press")
+      ->capture_default_str();
+  sub.add_option("--user-position-noise", a->options.user.position_noise_m, "m (std per axis)")->capture_default_str();
+  sub.add_option("--user-rotation-noise", a->options.user.rotation_noise_rad, "rad (std per axis)")->capture_default_str();
+  sub.add_option("--user-rotation-tolerance", a->options.user.rotation_tolerance_rad,
+                 "rad: the user fixes orientation only beyond this")->capture_default_str();
+  sub.callback([a] { run_replay(*a); });
+}
+
+}  // namespace tasc::cli

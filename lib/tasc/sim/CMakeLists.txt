@@ -1,0 +1,5 @@
+# The kinematic world, task checks, simulated users and the replay engine (issue 6).
+# Depends on the graph builder (in-process oracle graphs), the methods (assist) and the synthetic
+# object library (meshes and valid grasps of ground-truth objects).
+tasc_module(NAME sim DEPS tasc::assist tasc::robot tasc::graph tasc::metrics tasc::synth tasc::trace tasc::grasp
+            PRIVATE_DEPS spdlog::spdlog)

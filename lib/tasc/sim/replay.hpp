@@ -1,0 +1,119 @@
+#pragma once
+// The replay engine (issue 6): closed-loop trials of a simulated user with a method in the
+// kinematic world, open-loop re-execution of a logged trace, and the study plan with shards.
+// docs/replay.md has the definitions of every trials.csv column.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tasc/assist/method.hpp"
+#include "tasc/graph/graph_builder.hpp"
+#include "tasc/sim/task_check.hpp"
+#include "tasc/sim/user_model.hpp"
+#include "tasc/sim/world.hpp"
+#include "tasc/trace/trace.hpp"
+
+namespace tasc {
+
+// Everything a trial on one scene needs, built once and shared read-only by all its trials.
+struct ReplayScene {
+  std::string id;
+  SceneTruth truth;
+  std::vector<WorldObject> objects;   // the physical world (ground truth)
+  InteractionGraph graph;             // what the methods know (perceived)
+  MethodContext context;              // points into `graph`: keep ReplayScene where it is
+  std::vector<std::string> node_for_object;  // per truth object: matched node id or ""
+  ReplayScene() = default;
+  ReplayScene(const ReplayScene&) = delete;
+  ReplayScene& operator=(const ReplayScene&) = delete;
+};
+
+struct SceneSetupOptions {
+  GraphBuildOptions graph;             // grounding (default: the scene's masks) for the graph
+  std::size_t grasps_per_node = kDefaultGraspSubsetSize;  // farthest point subset (+ jaw flips)
+  int antipodal_attempts = 2000;
+  int box_grasps = 3;                  // fallback top-down grasps when the sampler finds < 2
+  double match_radius_m = 0.05;        // nodes to true objects
+  std::uint64_t seed = 0;
+};
+// Builds the graph with `vlm` (oracle for studies), then per node grasp candidates from the
+// antipodal sampler on the node's points. InputError when the scene has no ground truth.
+std::unique_ptr<ReplayScene> prepare_replay_scene(const Scene& scene, VlmProvider& vlm,
+                                                  const SceneSetupOptions& options);
+
+// Top-down grasps from a node's box: approach straight down, jaws closing along the in-plane
+// minor axis (axis 1), `count` TCPs at the centre height spread over the middle half of axis 0.
+// Empty when the object is wider than the Franka Hand opens (0.08 m).
+std::vector<GraspCandidate> box_grasps(const GraphNode& node, int count);
+
+struct ReplayOptions {
+  WorldOptions world;
+  MethodOptions method;
+  UserOptions user;
+  TaskCheckOptions check;
+  double timeout_s = 120.0;
+  int max_failed_grasps = 3;
+};
+
+struct TrialSpec {
+  std::string task;    // scene truth task, e.g. "marker-mug"
+  std::string method;  // assist_method_names()
+  std::string scene;   // scene id
+  std::uint64_t seed = 0;
+};
+
+struct TrialResult {
+  TrialSpec spec;
+  std::string user_model;
+  bool success = false;
+  std::string failure;  // "", deadlock, timeout, failed_grasp_limit, dropped
+  double completion_time_s = 0.0;
+  double path_length_m = 0.0;
+  std::size_t inputs = 0;           // ticks with any user input (key, stick or gripper)
+  std::size_t rotation_inputs = 0;  // ticks with a user rotation command
+  double assisted_fraction = 0.0;   // ticks on which the method changed the command / ticks
+  std::optional<double> goal_accuracy;  // belief-update ticks whose argmax was the true goal
+  Trace trace;                      // per tick, when asked for
+};
+
+// One closed-loop trial. Deterministic in (scene, spec, options). Throws std::logic_error from
+// the limit guard if a joint command ever leaves the limits (a bug).
+TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spec, const ReplayOptions& options,
+                                  bool keep_trace);
+
+struct OpenLoopResult {
+  Trace trace;                  // the re-executed trial, our trace format
+  double max_deviation_m = 0.0; // |EEF - logged EEF|, worst tick
+  double mean_deviation_m = 0.0;
+  TraceStats stats;
+};
+// Re-executes the logged user commands (u, w, gripper) through `method` from the logged first
+// joint configuration (q1..q7 required) and compares the EEF path with the logged one.
+OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, const std::string& method,
+                             const ReplayOptions& options);
+
+struct StudySpec {
+  std::vector<std::string> tasks;    // empty: every task of the scenes
+  std::vector<std::string> methods;
+  int users = 10;                    // per task and method
+  std::uint64_t seed = 0;
+};
+// User k (0-based) of a task runs on the task's scenes in turn (k mod count, scenes sorted by id)
+// with seed = study seed * 1000003 + k, the same for every method (paired comparisons).
+// Sorted by (task, method, scene, seed). UsageError for a task with no scene.
+std::vector<TrialSpec> plan_study(const std::vector<const ReplayScene*>& scenes, const StudySpec& spec);
+// Shard i of n (1-based, "--shard i/n"): the trials whose index in the plan is = i - 1 mod n.
+std::vector<TrialSpec> shard_of(const std::vector<TrialSpec>& plan, int index, int count);
+// Parses "i/n" (1 <= i <= n). UsageError("--shard") otherwise.
+std::pair<int, int> parse_shard(const std::string& text);
+
+// trials.csv (docs/replay.md); rows sorted by (task, method, scene, seed, user_model).
+extern const char* const kTrialsCsvHeader;
+std::string format_trials_csv(std::vector<TrialResult> results);
+// Merges trials.csv files (shards): checks the header, rejects a trial that appears twice
+// (InputError naming both files), and returns the merged text in the canonical order.
+std::string merge_trials_csv(const std::vector<std::filesystem::path>& files);
+
+}  // namespace tasc

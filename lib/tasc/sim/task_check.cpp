@@ -1,0 +1,148 @@
+#include "tasc/sim/task_check.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace tasc {
+namespace {
+
+constexpr double kExtremeBand_m = 0.002;  // vertices within this of the extreme form the "face"
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+bool has_word(const std::string& text, const std::string& word) {
+  std::istringstream in(text);
+  std::string w;
+  while (in >> w)
+    if (w == word) return true;
+  return false;
+}
+
+// Round categories have a "radius" shape parameter: their footprint is a disc.
+bool is_round(const WorldObject& o) { return o.shape.shape_params.count("radius") > 0; }
+
+// Position of p in the target's frame within its footprint (x, y only).
+bool within_footprint(const WorldObject& target, const Eigen::Vector3d& p_world) {
+  const Eigen::Vector3d p = target.world_from_object.inverse() * p_world;
+  const double hx = target.shape.size_m.x() / 2.0, hy = target.shape.size_m.y() / 2.0;
+  if (is_round(target)) return (p.x() / hx) * (p.x() / hx) + (p.y() / hy) * (p.y() / hy) <= 1.0;
+  return std::abs(p.x()) <= hx && std::abs(p.y()) <= hy;
+}
+
+}  // namespace
+
+TaskKind task_kind_from_action(const std::string& action) {
+  const std::string a = lower(action);
+  if (has_word(a, "insert") || has_word(a, "in") || has_word(a, "into")) return TaskKind::kInsert;
+  if (has_word(a, "hit") || has_word(a, "hammer") || has_word(a, "strike") || has_word(a, "pound"))
+    return TaskKind::kHit;
+  if (has_word(a, "place") || has_word(a, "put") || has_word(a, "stack") || has_word(a, "on") ||
+      has_word(a, "onto"))
+    return TaskKind::kPlace;
+  return TaskKind::kGeneric;
+}
+
+const char* to_string(TaskKind kind) {
+  switch (kind) {
+    case TaskKind::kPlace: return "place";
+    case TaskKind::kInsert: return "insert";
+    case TaskKind::kHit: return "hit";
+    case TaskKind::kGeneric: return "generic";
+  }
+  return "generic";
+}
+
+ObjectGeometry object_geometry(const WorldObject& object) {
+  ObjectGeometry g;
+  const auto& verts = object.shape.mesh.vertices;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const Eigen::Vector3d& v : verts) {
+    const double z = (object.world_from_object * v).z();
+    lo = std::min(lo, z);
+    hi = std::max(hi, z);
+  }
+  Eigen::Vector3d sum_lo = Eigen::Vector3d::Zero(), sum_hi = Eigen::Vector3d::Zero();
+  int n_lo = 0, n_hi = 0;
+  for (const Eigen::Vector3d& v : verts) {
+    const Eigen::Vector3d w = object.world_from_object * v;
+    if (w.z() <= lo + kExtremeBand_m) sum_lo += w, ++n_lo;
+    if (w.z() >= hi - kExtremeBand_m) sum_hi += w, ++n_hi;
+  }
+  g.bottom_z = lo;
+  g.top_z = hi;
+  g.lowest_world = n_lo > 0 ? Eigen::Vector3d(sum_lo / n_lo) : object.world_from_object.translation();
+  g.top_centre_world = n_hi > 0 ? Eigen::Vector3d(sum_hi / n_hi) : object.world_from_object.translation();
+  return g;
+}
+
+double relation_constraint_error(const RelationTruth& relation, const WorldObject& actor, const WorldObject& target) {
+  double worst = 0.0;
+  for (const AxisConstraint& c : relation.constraints) {
+    const Eigen::Vector3d a = actor.world_from_object.linear().col(c.actor_axis);
+    const Eigen::Vector3d b = c.sign * target.world_from_object.linear().col(c.target_axis);
+    worst = std::max(worst, std::atan2(a.cross(b).norm(), a.dot(b)));
+  }
+  return worst;
+}
+
+TaskStatus check_task(const RelationTruth& relation, const WorldObject& actor, const WorldObject& target,
+                      bool actor_held, const TaskCheckOptions& options) {
+  TaskStatus status;
+  status.constraint_error_rad = relation_constraint_error(relation, actor, target);
+  const bool aligned = status.constraint_error_rad <= options.constraint_tolerance_rad;
+  const ObjectGeometry a = object_geometry(actor), t = object_geometry(target);
+  const auto fail = [&](const std::string& why) {
+    status.satisfied = false;
+    status.detail = why;
+    return status;
+  };
+  switch (task_kind_from_action(relation.action)) {
+    case TaskKind::kPlace:
+      if (actor_held) return fail("still held");
+      if (!within_footprint(target, actor.world_from_object.translation())) return fail("not over the target");
+      if (a.bottom_z < t.top_z - options.place_below_m || a.bottom_z > t.top_z + options.place_above_m)
+        return fail("not resting on the target");
+      if (!aligned) return fail("constraints not met");
+      break;
+    case TaskKind::kInsert: {
+      if (!aligned) return fail("constraints not met");
+      // The opening's axis: the target's axis 2 through the centroid of its highest vertices
+      // (the rim of a mug or cup; the frame origin is the box centre, off-axis with a handle).
+      const Eigen::Vector3d up = target.world_from_object.linear().col(2);
+      Eigen::Vector3d off = a.lowest_world - t.top_centre_world;
+      off -= off.dot(up) * up;
+      const auto radius = target.shape.shape_params.find("radius");
+      const auto wall = target.shape.shape_params.find("wall");
+      const double inner = radius != target.shape.shape_params.end()
+                               ? radius->second - (wall != target.shape.shape_params.end() ? wall->second : 0.0)
+                               : std::min(target.shape.size_m.x(), target.shape.size_m.y()) / 2.0;
+      if (off.norm() > inner) return fail("tip not over the opening");
+      if (a.lowest_world.z() > t.top_z) return fail("tip above the rim");
+      if (a.lowest_world.z() < t.bottom_z + options.insert_floor_clearance_m) return fail("tip below the floor");
+      break;
+    }
+    case TaskKind::kHit: {
+      if (!actor_held) return fail("not held");
+      if (!aligned) return fail("striking face not toward the target");
+      const Eigen::Vector2d d = (a.lowest_world - t.top_centre_world).head<2>();
+      if (d.norm() > options.hit_radius_m) return fail("not over the target's top");
+      if (std::abs(a.lowest_world.z() - t.top_z) > options.hit_height_m) return fail("not touching the top");
+      break;
+    }
+    case TaskKind::kGeneric:
+      if (!aligned) return fail("constraints not met");
+      if (!within_footprint(target, a.lowest_world)) return fail("not over the target");
+      if (a.bottom_z > t.top_z + options.place_above_m) return fail("not at the target");
+      break;
+  }
+  status.satisfied = true;
+  return status;
+}
+
+}  // namespace tasc

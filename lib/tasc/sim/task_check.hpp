@@ -1,0 +1,58 @@
+#pragma once
+// Task success checks of a replay (docs/replay.md "Success checks"). The world is kinematic, so
+// "resting" and "inside" are geometric tests on the objects' meshes at their current poses.
+//   place   the actor is released, its centre lies within the target's footprint (the inscribed
+//           ellipse of the target's box for round categories, the box otherwise), and its lowest
+//           point is between place_below_m under and place_above_m over the target's top; the
+//           relation's axis constraints (e.g. upright) hold within constraint_tolerance_rad
+//   insert  the constraints hold within constraint_tolerance_rad, and the actor's lowest point
+//           (its tip) is inside the target's opening: within the inner radius (radius - wall)
+//           of the axis through the target's rim centre, below the rim and above the bottom
+//   hit     the constraints hold (striking face toward the target) and the actor's lowest point
+//           is within hit_radius_m of the target's top centre horizontally and hit_height_m of its
+//           top vertically, while held
+//   other   any other verb: the constraints hold and the actor's lowest point is within the
+//           target's footprint and place_above_m of its top
+#include <string>
+
+#include "tasc/scene/scene.hpp"
+#include "tasc/sim/world.hpp"
+
+namespace tasc {
+
+enum class TaskKind { kPlace, kInsert, kHit, kGeneric };
+// "place", "put", "stack" ... -> place; "insert", "put in" -> insert; "hit", "hammer", "strike"
+// -> hit; anything else generic. Case-insensitive, on the verb's words.
+TaskKind task_kind_from_action(const std::string& action);
+const char* to_string(TaskKind kind);
+
+struct TaskCheckOptions {
+  double constraint_tolerance_rad = 0.26;  // ~15 degrees
+  double place_below_m = 0.01;
+  double place_above_m = 0.03;
+  double insert_floor_clearance_m = 0.0;
+  double hit_radius_m = 0.02;
+  double hit_height_m = 0.01;
+};
+
+struct TaskStatus {
+  bool satisfied = false;
+  double constraint_error_rad = 0.0;  // worst constraint angle (0 without constraints)
+  std::string detail;                 // why not, for logs
+};
+
+// Geometry of an object at its current pose that the checks and the simulated users use.
+struct ObjectGeometry {
+  Eigen::Vector3d lowest_world = Eigen::Vector3d::Zero();  // centroid of the lowest mesh vertices
+  double bottom_z = 0.0, top_z = 0.0;                      // mesh extremes along world z
+  Eigen::Vector3d top_centre_world = Eigen::Vector3d::Zero();  // centroid of the highest vertices
+};
+ObjectGeometry object_geometry(const WorldObject& object);
+
+// Worst angle between R_actor a_i and s_i R_target b_i over the relation's constraints.
+double relation_constraint_error(const RelationTruth& relation, const WorldObject& actor, const WorldObject& target);
+
+TaskStatus check_task(const RelationTruth& relation, const WorldObject& actor, const WorldObject& target,
+                      bool actor_held, const TaskCheckOptions& options = {});
+
+}  // namespace tasc

@@ -1,0 +1,326 @@
+#include "tasc/sim/user_model.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "tasc/assist/alignment.hpp"
+#include "tasc/core/error.hpp"
+#include "tasc/geometry/so3.hpp"
+
+namespace tasc {
+namespace {
+
+const char* const kAxisName[3][2] = {{"key_x-", "key_x+"}, {"key_y-", "key_y+"}, {"key_z-", "key_z+"}};
+const char* const kRotName[3][2] = {{"key_roll-", "key_roll+"}, {"key_pitch-", "key_pitch+"}, {"key_yaw-", "key_yaw+"}};
+
+Eigen::Vector3d noise3(Rng& rng, double sigma) {
+  if (sigma <= 0.0) return Eigen::Vector3d::Zero();
+  // Drawn in a fixed order (x, y, z): argument evaluation order is unspecified in C++.
+  const double x = rng.normal(0.0, sigma);
+  const double y = rng.normal(0.0, sigma);
+  const double z = rng.normal(0.0, sigma);
+  return {x, y, z};
+}
+
+int largest_axis(const Eigen::Vector3d& v) {
+  int k = 0;
+  for (int i = 1; i < 3; ++i)
+    if (std::abs(v[i]) > std::abs(v[k])) k = i;
+  return k;
+}
+
+}  // namespace
+
+bool UserCommand::any() const {
+  return lin_mps.cwiseAbs().maxCoeff() > 0.0 || rot_radps.cwiseAbs().maxCoeff() > 0.0 ||
+         gripper != GripperCommand::kNone;
+}
+
+const char* to_string(UserStage s) {
+  switch (s) {
+    case UserStage::kApproach: return "approach";
+    case UserStage::kDescend: return "descend";
+    case UserStage::kTransport: return "transport";
+    case UserStage::kLower: return "lower";
+    case UserStage::kDone: return "done";
+  }
+  return "approach";
+}
+
+void UserOptions::validate() const {
+  if (model != "keyboard" && model != "joystick")
+    throw UsageError("--user-model", "expected keyboard or joystick; got '" + model + "'");
+  const auto positive = [](double v, const char* flag) {
+    if (!(std::isfinite(v) && v > 0.0)) throw UsageError(flag, "must be a positive number");
+  };
+  const auto non_negative = [](double v, const char* flag) {
+    if (!(std::isfinite(v) && v >= 0.0)) throw UsageError(flag, "must be a non-negative number");
+  };
+  positive(key_translation_step_m, "--user-key-step");
+  positive(key_rotation_step_rad, "--user-key-rotation-step");
+  if (!(wrong_key_probability >= 0.0 && wrong_key_probability <= 1.0))
+    throw UsageError("--user-wrong-key", "must be a probability in [0, 1]");
+  positive(joystick_linear_mps, "--user-joystick-linear");
+  positive(joystick_angular_radps, "--user-joystick-angular");
+  positive(joystick_slow_distance_m, "--user-joystick-slow-distance");
+  positive(joystick_slow_angle_rad, "--user-joystick-slow-angle");
+  non_negative(reaction_time_s, "--user-reaction-time");
+  positive(position_tolerance_m, "--user-position-tolerance");
+  positive(waypoint_tolerance_m, "--user-waypoint-tolerance");
+  positive(rotation_tolerance_rad, "--user-rotation-tolerance");
+  positive(grasp_rotation_tolerance_rad, "--user-grasp-rotation-tolerance");
+  positive(orientation_distance_m, "--user-orientation-distance");
+  positive(carry_orientation_distance_m, "--user-carry-orientation-distance");
+  non_negative(reach_weight_per_m, "--user-reach-weight");
+  non_negative(wrist_weight_rad, "--user-wrist-weight");
+  positive(comfortable_reach_m, "--user-comfortable-reach");
+  non_negative(position_noise_m, "--user-position-noise");
+  non_negative(rotation_noise_rad, "--user-rotation-noise");
+  non_negative(tap_distance_m, "--user-tap-distance");
+  non_negative(fight_margin_rad, "--user-fight-margin");
+  non_negative(fight_pause_s, "--user-fight-pause");
+}
+
+SimulatedUser::SimulatedUser(const UserOptions& options, const RelationTruth& task, std::uint64_t seed)
+    : options_(options), task_(task), rng_(seed) {
+  options_.validate();
+}
+
+int SimulatedUser::reaction_ticks(double dt_s) const {
+  return static_cast<int>(std::lround(options_.reaction_time_s / dt_s));
+}
+
+void SimulatedUser::on_grasp_result(GraspEvent event, const std::string& object) {
+  if (event == GraspEvent::kAttached && object == task_.actor) {
+    stage_ = UserStage::kTransport;
+    goal_rotation_.reset();
+    return;
+  }
+  if (event == GraspEvent::kAttached || event == GraspEvent::kFailed) {
+    ++failed_grasps_;  // nothing, or the wrong object, in the hand: open and try again
+    open_pending_ = true;
+    stage_ = UserStage::kApproach;
+  }
+}
+
+Pose SimulatedUser::object_pose_for(const Eigen::Matrix3d& R_obj, const WorldObject& actor,
+                                    const ObjectGeometry& tg) const {
+  // Lowest part of the held object in that orientation (offset from its centre).
+  double lo = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& v : actor.shape.mesh.vertices) lo = std::min(lo, (R_obj * v).z());
+  Eigen::Vector3d low = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (const Eigen::Vector3d& v : actor.shape.mesh.vertices) {
+    const Eigen::Vector3d w = R_obj * v;
+    if (w.z() <= lo + 0.002) low += w, ++n;
+  }
+  if (n > 0) low /= n;
+  Eigen::Vector3d centre;
+  switch (task_kind_from_action(task_.action)) {
+    case TaskKind::kInsert:
+      centre << tg.top_centre_world.x() - low.x(), tg.top_centre_world.y() - low.y(),
+          tg.top_z - options_.insert_depth_m - low.z();
+      break;
+    case TaskKind::kHit:
+      centre << tg.top_centre_world.x() - low.x(), tg.top_centre_world.y() - low.y(), tg.top_z - low.z();
+      break;
+    default:
+      centre << tg.top_centre_world.x(), tg.top_centre_world.y(), tg.top_z + options_.place_clearance_m - low.z();
+      break;
+  }
+  return make_pose(R_obj, centre);
+}
+
+SimulatedUser::Goal SimulatedUser::stage_goal(const KinematicWorld& world, const Pose& tcp) {
+  const int ia = world.object_index(task_.actor), it = world.object_index(task_.target);
+  if (ia < 0 || it < 0) throw InputError("task", "actor/target", "the world has no object '" + task_.actor + "' or '" + task_.target + "'");
+  if (stage_ == UserStage::kApproach || stage_ == UserStage::kDescend) {
+    // The grasp that needs the least turning of the hand (a small preference for near ones),
+    // re-chosen every decision: when the robot turns the hand toward another valid grasp, the
+    // user goes along with it.
+    double best = std::numeric_limits<double>::infinity();
+    for (const GraspFrame& g : world.grasp_frames(static_cast<std::size_t>(ia))) {
+      const double score = geodesic_angle(g.world_from_grasp.linear(), tcp.linear()) +
+                           0.5 * (g.world_from_grasp.translation() - tcp.translation()).norm();
+      if (score < best) {
+        best = score;
+        grasp_world_ = g.world_from_grasp;
+      }
+    }
+    if (stage_ == UserStage::kDescend) return {grasp_world_, options_.position_tolerance_m};
+    Pose pre = grasp_world_;
+    pre.translation() -= options_.pregrasp_distance_m * grasp_world_.linear().col(2);
+    return {pre, options_.waypoint_tolerance_m};
+  }
+
+  // After the grasp: the smallest rotation that meets the constraints, and the goal position of
+  // the held object for the task kind.
+  const WorldObject& actor = world.objects()[static_cast<std::size_t>(ia)];
+  const WorldObject& target = world.objects()[static_cast<std::size_t>(it)];
+  const ObjectGeometry tg = object_geometry(target);
+  const Pose object_from_tcp = actor.world_from_object.inverse() * world.world_from_tcp();
+  if (!goal_rotation_) {
+    // Chosen once after the grasp (the target does not move): the smallest rotation of the held
+    // object that meets the constraints, then, when the constraints only involve the target's
+    // vertical axis (so every turn about the vertical meets them too), the smallest extra turn
+    // that leaves the hand within comfortable reach of the robot (a hammer is not swung with
+    // its handle pointing away from the arm at full reach).
+    std::vector<AlignmentTerm> terms;
+    for (const AxisConstraint& c : task_.constraints)
+      terms.push_back({actor.world_from_object.linear().col(c.actor_axis),
+                       target.world_from_object.linear().col(c.target_axis), c.sign, 1.0});
+    const Eigen::Matrix3d R_fix = terms.empty() ? Eigen::Matrix3d::Identity() : solve_alignment(terms).rotation;
+    const Eigen::Matrix3d R_min = R_fix * actor.world_from_object.linear();
+    bool vertical = true;
+    for (const AxisConstraint& c : task_.constraints)
+      vertical = vertical && std::abs(target.world_from_object.linear().col(c.target_axis).z()) > 0.99;
+    goal_rotation_ = R_min;
+    if (vertical) {
+      double best = std::numeric_limits<double>::infinity();
+      for (int k = -6; k < 6; ++k) {
+        const double yaw = k * 3.14159265358979323846 / 6.0;
+        const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_min;
+        const Pose g = object_pose_for(R, actor, tg) * object_from_tcp;
+        const double reach = g.translation().head<2>().norm();
+        // A hand pointing back at the robot (approach axis against the outward direction from
+        // the base) needs the wrist folded: people avoid it.
+        const Eigen::Vector2d out = g.translation().head<2>() / std::max(reach, 1e-9);
+        const double back = std::max(0.0, -out.dot(g.linear().col(2).head<2>()));
+        const double cost = std::abs(yaw) +
+                            options_.reach_weight_per_m * std::max(0.0, reach - options_.comfortable_reach_m) +
+                            options_.wrist_weight_rad * back;
+        if (cost < best) {
+          best = cost;
+          goal_rotation_ = R;
+        }
+      }
+    }
+  }
+  const Pose object_goal = object_pose_for(*goal_rotation_, actor, tg);
+  Pose goal = object_goal * object_from_tcp;
+  if (stage_ == UserStage::kTransport) {
+    goal.translation().z() += options_.approach_height_m;
+    return {goal, options_.waypoint_tolerance_m};
+  }
+  return {goal, options_.position_tolerance_m};
+}
+
+UserCommand SimulatedUser::act(const KinematicWorld& world, const Pose& perceived_tcp) {
+  UserCommand cmd;
+  if (stage_ == UserStage::kDone) return cmd;
+  if (wait_ticks_ > 0) {
+    --wait_ticks_;
+    return cmd;
+  }
+  if (open_pending_) {
+    open_pending_ = false;
+    cmd.gripper = GripperCommand::kOpen;
+    cmd.events.emplace_back("key_gripper");
+    // Back off along the approach before trying again.
+    return cmd;
+  }
+  const double dt = world.dt_s();
+  for (int pass = 0; pass < 3; ++pass) {
+    const Goal goal = stage_goal(world, perceived_tcp);
+    last_goal_ = goal.world_from_tcp;
+    const Eigen::Vector3d e_p =
+        goal.world_from_tcp.translation() - perceived_tcp.translation() + noise3(rng_, options_.position_noise_m);
+    const Eigen::Vector3d e_r =
+        so3_log(goal.world_from_tcp.linear() * perceived_tcp.linear().transpose()) +
+        noise3(rng_, options_.rotation_noise_rad);
+    // Fighting the robot: the last press turned the hand, yet the orientation error grew (the
+    // assistance turns it toward another goal). The user then stops turning for a while and
+    // moves toward the object instead, which is what tells the robot the goal.
+    if (pass == 0) {
+      if (last_was_rotation_ && e_r.norm() > last_rotation_error_ + options_.fight_margin_rad)
+        translate_only_ticks_ = static_cast<int>(std::lround(options_.fight_pause_s / dt));
+      last_rotation_error_ = e_r.norm();
+      last_was_rotation_ = false;
+      if (translate_only_ticks_ > 0) --translate_only_ticks_;
+    }
+    const bool at_position = e_p.norm() < goal.tolerance_m;
+    if (at_position && translate_only_ticks_ > 0 && stage_ == UserStage::kApproach) {
+      stage_ = UserStage::kDescend;  // come closer rather than argue about the orientation
+      continue;
+    }
+    const bool grasping = stage_ == UserStage::kApproach || stage_ == UserStage::kDescend;
+    const bool at_rotation =
+        e_r.norm() < (grasping ? options_.grasp_rotation_tolerance_rad : options_.rotation_tolerance_rad);
+    if (at_position && at_rotation) {
+      if (stage_ == UserStage::kApproach) {
+        stage_ = UserStage::kDescend;
+        continue;
+      }
+      if (stage_ == UserStage::kDescend) {
+        cmd.gripper = GripperCommand::kClose;
+        cmd.events.emplace_back("key_gripper");
+        return cmd;
+      }
+      if (stage_ == UserStage::kTransport) {
+        stage_ = UserStage::kLower;
+        continue;
+      }
+      // Lowered: a place ends with the release; insert and hit are judged while held.
+      const TaskKind kind = task_kind_from_action(task_.action);
+      if (kind == TaskKind::kPlace || kind == TaskKind::kGeneric) {
+        cmd.gripper = GripperCommand::kOpen;
+        cmd.events.emplace_back("key_gripper");
+        released_ = true;
+        stage_ = UserStage::kDone;
+      }
+      return cmd;
+    }
+    const bool final_stage = stage_ == UserStage::kDescend || stage_ == UserStage::kLower;
+    const double orient_within = stage_ == UserStage::kTransport ? options_.carry_orientation_distance_m
+                                                                 : options_.orientation_distance_m;
+    const bool rotate =
+        !at_rotation && translate_only_ticks_ == 0 && (final_stage || e_p.norm() < orient_within);
+    const bool near = e_p.norm() < options_.tap_distance_m;
+    UserCommand cmd_out = options_.model == "keyboard" ? keyboard(e_p, e_r, rotate, dt, near) : joystick(e_p, e_r, rotate);
+    last_was_rotation_ = cmd_out.rotation();
+    return cmd_out;
+  }
+  return cmd;
+}
+
+UserCommand SimulatedUser::keyboard(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r, bool rotate,
+                                    double dt_s, bool near) {
+  UserCommand cmd;
+  int kind = rotate ? 1 : 0;  // 0 translation, 1 rotation
+  int axis = rotate ? largest_axis(e_r) : largest_axis(e_p);
+  int sign = (rotate ? e_r[axis] : e_p[axis]) >= 0.0 ? 1 : 0;
+  if (!rotate && std::abs(e_p[axis]) < 0.5 * options_.key_translation_step_m) return cmd;  // within a step
+  bool tap = rotate ? e_r.norm() < 3.0 * options_.key_rotation_step_rad : near;
+  if (options_.wrong_key_probability > 0.0 && rng_.uniform() < options_.wrong_key_probability) {
+    const int k = static_cast<int>(rng_.uniform() * 12.0) % 12;
+    kind = k / 6;
+    axis = (k % 6) / 2;
+    sign = k % 2;
+    tap = true;  // a slip is a single press
+  }
+  const double s = sign == 1 ? 1.0 : -1.0;
+  if (kind == 1) {
+    cmd.rot_radps[axis] = s * options_.key_rotation_step_rad / dt_s;
+    cmd.events.emplace_back(kRotName[axis][sign]);
+  } else {
+    cmd.lin_mps[axis] = s * options_.key_translation_step_m / dt_s;
+    cmd.events.emplace_back(kAxisName[axis][sign]);
+  }
+  if (tap) wait_ticks_ = static_cast<int>(std::lround(options_.reaction_time_s / dt_s));
+  return cmd;
+}
+
+UserCommand SimulatedUser::joystick(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r, bool rotate) {
+  UserCommand cmd;
+  const double d = e_p.norm();
+  if (d > 0.5 * options_.position_tolerance_m)
+    cmd.lin_mps = options_.joystick_linear_mps * std::min(1.0, d / options_.joystick_slow_distance_m) * e_p / d;
+  if (rotate) {
+    const double a = e_r.norm();
+    cmd.rot_radps = options_.joystick_angular_radps * std::min(1.0, a / options_.joystick_slow_angle_rad) * e_r / a;
+  }
+  if (cmd.any()) cmd.events.emplace_back("joystick");
+  return cmd;
+}
+
+}  // namespace tasc

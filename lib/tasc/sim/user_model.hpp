@@ -1,0 +1,126 @@
+#pragma once
+// Simulated users (docs/replay.md "User models"). A user pursues a hidden intended task (a
+// ground-truth relation actor -> target) through the stages
+//   approach (to 7 cm behind the grasp, along its approach) -> descend -> close ->
+//   transport (to 8 cm above the goal pose) -> lower -> release (place) / contact (insert, hit)
+// and reacts to what the robot does: each decision starts from the TCP pose it perceives
+// (delayed by its reaction time, with perception noise on its own errors), so assistance that
+// already turned the hand leaves it less to correct, and assistance toward the wrong goal makes
+// it correct more. Its grasp is whichever valid grasp of the actor needs the least rotation from
+// the current hand (re-chosen while approaching), and its orientation goal after the grasp is the
+// smallest rotation that satisfies the relation's axis constraints.
+//
+//   keyboard  like the paper's simulation: one key per tick, +-x, +-y, +-z, +-roll, +-pitch,
+//             +-yaw (world axes) or the gripper; a fixed step per press (5 mm, 0.075 rad); keys are
+//             held while far from a stage goal and tapped (press, then wait for its reaction time)
+//             when close; orientation is fixed only near the stage goal and only when its error
+//             exceeds the user's tolerance; an occasional wrong key.
+//   joystick  like the real setup: a continuous twist scaled to 0.1 m/s and 0.4 rad/s, slowing
+//             down proportionally near the goal, rotation with the same tolerance rule.
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tasc/core/rng.hpp"
+#include "tasc/geometry/pose.hpp"
+#include "tasc/scene/scene.hpp"
+#include "tasc/sim/task_check.hpp"
+#include "tasc/sim/world.hpp"
+#include "tasc/trace/trace.hpp"
+
+namespace tasc {
+
+struct UserCommand {
+  Eigen::Vector3d lin_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rot_radps = Eigen::Vector3d::Zero();
+  GripperCommand gripper = GripperCommand::kNone;
+  std::vector<std::string> events;  // key names, e.g. "key_x+", "key_yaw-", "key_gripper"
+  bool any() const;
+  bool rotation() const { return rot_radps.cwiseAbs().maxCoeff() > 0.0; }
+};
+
+struct UserOptions {
+  std::string model = "keyboard";  // "keyboard" | "joystick"
+  // Keyboard.
+  double key_translation_step_m = 0.005;  // per press (one tick at 20 Hz: 0.1 m/s)
+  double key_rotation_step_rad = 0.075;   // per press (the authors' simulation)
+  double wrong_key_probability = 0.02;    // per press: a random motion key instead
+  double tap_distance_m = 0.02;           // closer than this to a stage goal: tap, do not hold
+  // Joystick (the real setup's scaling).
+  double joystick_linear_mps = 0.1;
+  double joystick_angular_radps = 0.4;
+  double joystick_slow_distance_m = 0.03;  // proportional inside this distance
+  double joystick_slow_angle_rad = 0.2;
+  // Both.
+  double reaction_time_s = 0.15;         // perception delay; also the wait after a tap
+  double position_tolerance_m = 0.005;   // "there" for a stage goal
+  double waypoint_tolerance_m = 0.015;   // for the intermediate stage goals (pre-grasp, above goal)
+  double rotation_tolerance_rad = 0.12;  // orientation is fixed only beyond this error
+  double grasp_rotation_tolerance_rad = 0.2;  // ... before the grasp: "roughly right" will do
+  double orientation_distance_m = 0.10;  // ... and only within this distance of the stage goal
+  double carry_orientation_distance_m = 0.25;  // ... or of the goal above the target, when carrying
+  double position_noise_m = 0.002;       // perception noise on its own errors, per axis (std)
+  double rotation_noise_rad = 0.02;
+  double pregrasp_distance_m = 0.07;
+  double approach_height_m = 0.08;       // transport to this far above the goal pose
+  double place_clearance_m = 0.01;       // release this far above the target's top
+  double insert_depth_m = 0.03;          // tip this far below the target's rim
+  double comfortable_reach_m = 0.55;     // horizontal TCP distance from the base the user prefers
+  double reach_weight_per_m = 20.0;      // rad of extra turn worth 1 m less reach
+  double wrist_weight_rad = 3.0;         // rad of extra turn worth not pointing the hand back
+  // When a rotation press is followed by a larger orientation error (the robot turns the other
+  // way), the user stops turning for fight_pause_s and translates toward its goal instead.
+  double fight_margin_rad = 0.01;
+  double fight_pause_s = 1.0;
+  void validate() const;                 // UsageError("--user-*", ...) on bad values
+};
+
+enum class UserStage { kApproach, kDescend, kTransport, kLower, kDone };
+const char* to_string(UserStage s);
+
+class SimulatedUser {
+ public:
+  SimulatedUser(const UserOptions& options, const RelationTruth& task, std::uint64_t seed);
+  // One decision. `perceived_tcp` is the TCP pose the user sees (the runner delays it by the
+  // reaction time); the objects are read from the world.
+  UserCommand act(const KinematicWorld& world, const Pose& perceived_tcp);
+  // The runner reports grasp outcomes: a failed or wrong grasp makes the user open and retry.
+  void on_grasp_result(GraspEvent event, const std::string& object);
+  UserStage stage() const { return stage_; }
+  int failed_grasps() const { return failed_grasps_; }
+  bool released() const { return released_; }
+  int reaction_ticks(double dt_s) const;
+  // The TCP pose the user was steering toward at its last decision (for logs and checks).
+  const Pose& last_goal() const { return last_goal_; }
+
+ private:
+  struct Goal {
+    Pose world_from_tcp = Pose::Identity();
+    double tolerance_m = 0.0;
+  };
+  Goal stage_goal(const KinematicWorld& world, const Pose& tcp);
+  // The held object's goal pose for its orientation R_obj: its lowest part placed for the task.
+  Pose object_pose_for(const Eigen::Matrix3d& R_obj, const WorldObject& actor, const ObjectGeometry& tg) const;
+  UserCommand keyboard(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r, bool rotate, double dt_s, bool near);
+  UserCommand joystick(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r, bool rotate);
+
+  UserOptions options_;
+  RelationTruth task_;
+  Rng rng_;
+  UserStage stage_ = UserStage::kApproach;
+  Pose grasp_world_ = Pose::Identity();  // chosen grasp (world), kept while descending
+  bool gripper_pending_ = false;         // close (or open) on the next decision
+  bool open_pending_ = false;
+  bool released_ = false;
+  int failed_grasps_ = 0;
+  int wait_ticks_ = 0;                   // after a tap
+  std::optional<Eigen::Matrix3d> goal_rotation_;  // held object's goal orientation, once chosen
+  Pose last_goal_ = Pose::Identity();
+  bool last_was_rotation_ = false;
+  double last_rotation_error_ = 0.0;
+  int translate_only_ticks_ = 0;
+};
+
+}  // namespace tasc

@@ -299,13 +299,16 @@ std::string tables_markdown(const ScoreTables& t) {
   if (!t.efficiency.empty()) {
     md << "## Efficiency (per task, user model and method)\n\n"
        << "Time, path and inputs: mean ± sample std over successful trials.\n\n"
-       << "| task | user | method | n | success | time (s) | path (m) | inputs | rotation inputs | assisted |\n"
-       << "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+       << "| task | user | method | n | success | time (s) | path (m) | inputs | rotation inputs | assisted | failures |\n"
+       << "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |\n";
     for (const auto& e : t.efficiency) {
       md << "| " << e.task << " | " << e.user_model << " | " << e.method << " | " << e.n << " | "
          << fx(100.0 * e.success_rate, 1) << " % | " << mean_sd(e.completion_time_s, 2) << " | "
          << mean_sd(e.path_length_m, 3) << " | " << mean_sd(e.inputs, 1) << " | " << mean_sd(e.rotation_inputs, 1)
-         << " | " << fx(e.assisted_fraction.mean, 2) << " |\n";
+         << " | " << fx(e.assisted_fraction.mean, 2) << " | ";
+      std::string failures;
+      for (const auto& [name, count] : e.failures) failures += (failures.empty() ? "" : ", ") + name + " " + std::to_string(count);
+      md << (failures.empty() ? "–" : failures) << " |\n";
     }
     md << "\n";
   }

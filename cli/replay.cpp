@@ -5,6 +5,7 @@
 #include <atomic>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <sstream>
 
 #include "cli/command.hpp"
@@ -70,8 +71,8 @@ OrderedJson options_json(const ReplayArgs& a) {
   return j;
 }
 
-// The scenes of a dataset, prepared in parallel (graph, grasps), in sorted folder order.
-std::vector<std::unique_ptr<ReplayScene>> prepare_scenes(const std::vector<fs::path>& folders, const ReplayArgs& a) {
+// Scenes prepared in parallel (graph, grasps), in the given order.
+std::vector<std::unique_ptr<ReplayScene>> prepare_scenes(const std::vector<const Scene*>& loaded, const ReplayArgs& a) {
   VlmOptions vo;
   vo.provider = "oracle";
   std::unique_ptr<VlmProvider> vlm = make_vlm_provider(vo);
@@ -80,12 +81,11 @@ std::vector<std::unique_ptr<ReplayScene>> prepare_scenes(const std::vector<fs::p
   so.graph.grounding.seed = a.seed;
   so.graph.query_constraints = true;
   so.seed = a.seed;
-  std::vector<std::unique_ptr<ReplayScene>> scenes(folders.size());
+  std::vector<std::unique_ptr<ReplayScene>> scenes(loaded.size());
   std::atomic<std::size_t> done{0};
-  parallel_for(folders.size(), a.threads, [&](std::size_t i) {
-    const Scene scene = load_scene(folders[i]);
-    scenes[i] = prepare_replay_scene(scene, *vlm, so);
-    spdlog::debug("[{}/{}] prepared {}", ++done, folders.size(), scene.id);
+  parallel_for(loaded.size(), a.threads, [&](std::size_t i) {
+    scenes[i] = prepare_replay_scene(*loaded[i], *vlm, so);
+    spdlog::debug("[{}/{}] prepared {}", ++done, loaded.size(), loaded[i]->id);
   });
   return scenes;
 }
@@ -106,9 +106,28 @@ void run_study(const ReplayArgs& a) {
   if (!a.shard.empty()) std::tie(shard_i, shard_n) = parse_shard(a.shard);
   StagingFolder staging(a.out, a.overwrite);  // refuses a non-empty folder before any work
 
+  // Load every scene (cheap), check the flags against what the dataset holds, then prepare only
+  // the scenes of the requested tasks (graph and grasp candidates: the expensive part).
+  for (const std::string& m : spec.methods)
+    if (std::find(assist_method_names().begin(), assist_method_names().end(), m) == assist_method_names().end())
+      make_assist_method(m, MethodContext{}, {});  // throws the UsageError listing the names
+  if (spec.users < 1) throw UsageError("--users", "must be at least 1");
   const std::vector<fs::path> folders = list_dataset_scenes(a.dataset);
-  spdlog::info("replay: preparing {} scenes (oracle graph, {} grounding, grasp candidates)", folders.size(), a.segmentation);
-  const auto scenes = prepare_scenes(folders, a);
+  std::vector<Scene> loaded;
+  for (const fs::path& f : folders) loaded.push_back(load_scene(f));
+  std::set<std::string> tasks_present;
+  for (const Scene& s : loaded)
+    if (s.truth && !s.truth->task.empty()) tasks_present.insert(s.truth->task);
+  for (const std::string& t : spec.tasks)
+    if (!tasks_present.count(t)) throw UsageError("--tasks", "no scene of the dataset has task '" + t + "'");
+  std::vector<const Scene*> needed;
+  for (const Scene& s : loaded)
+    if (s.truth && !s.truth->task.empty() &&
+        (spec.tasks.empty() || std::find(spec.tasks.begin(), spec.tasks.end(), s.truth->task) != spec.tasks.end()))
+      needed.push_back(&s);
+  if (needed.empty()) throw InputError(a.dataset, "ground_truth.task", "no scene has a task to replay");
+  spdlog::info("replay: preparing {} scenes (oracle graph, {} grounding, grasp candidates)", needed.size(), a.segmentation);
+  const auto scenes = prepare_scenes(needed, a);
   std::vector<const ReplayScene*> views;
   std::map<std::string, const ReplayScene*> by_id;
   for (const auto& s : scenes) {
@@ -161,7 +180,8 @@ void run_open(const ReplayArgs& a) {
   const std::string method = a.method.empty() ? "teleop" : a.method;
   StagingFolder staging(a.out, a.overwrite);
   const Trace logged = read_trace_csv(a.trace);
-  const auto scenes = prepare_scenes({fs::path(a.scene)}, a);
+  const Scene scene = load_scene(a.scene);
+  const auto scenes = prepare_scenes({&scene}, a);
   const OpenLoopResult r = run_open_loop(*scenes.front(), logged, method, a.options);
   write_trace_csv(r.trace, staging.path() / "replayed.csv");
   OrderedJson j = options_json(a);

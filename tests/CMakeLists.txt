@@ -15,6 +15,7 @@ add_subdirectory(vlm)
 add_subdirectory(assist)
 add_subdirectory(metrics)
 add_subdirectory(report)
+add_subdirectory(sim)
 add_subdirectory(cli)
 add_subdirectory(badinput)
 target_link_libraries(test_cli PRIVATE tasc::robot tasc::scene tasc::trace tasc::graph)  # CLI tests compare with the library

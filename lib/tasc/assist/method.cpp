@@ -163,8 +163,6 @@ const std::vector<std::string>& assist_method_names() {
 std::unique_ptr<AssistMethod> make_assist_method(const std::string& name, const MethodContext& context,
                                                  const MethodOptions& options) {
   if (name == "teleop") return std::make_unique<Teleop>();
-  if (context.graph == nullptr || context.node_grasps.size() != context.graph->nodes.size())
-    throw std::invalid_argument("make_assist_method: context needs a graph and grasps per node");
   Recipe r;
   if (name == "tasc") {
     r = {CandidateRule::kGraph, true, true, false, false};
@@ -179,6 +177,8 @@ std::unique_ptr<AssistMethod> make_assist_method(const std::string& name, const 
     for (const auto& n : assist_method_names()) known += (known.empty() ? "" : ", ") + n;
     throw UsageError("--methods", "unknown method '" + name + "' (known: " + known + ")");
   }
+  if (context.graph == nullptr || context.node_grasps.size() != context.graph->nodes.size())
+    throw std::invalid_argument("make_assist_method: context needs a graph and grasps per node");
   return std::make_unique<GoalDirected>(name, r, context, options);
 }
 

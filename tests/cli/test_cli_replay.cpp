@@ -1,0 +1,90 @@
+// tasc replay end to end: thread-count and shard invariance of trials.csv, open-loop mode, errors.
+#include <gtest/gtest.h>
+
+#include "support/test_support.hpp"
+
+namespace tasc {
+namespace {
+
+using test::run_tasc;
+using test::slurp;
+
+const std::string kData = std::string(TASC_SOURCE_DIR) + "/tests/data/synth";
+const std::string kHeader =
+    "task,method,scene,seed,user_model,success,failure,completion_time_s,path_length_m,inputs,rotation_inputs,"
+    "assisted_fraction,goal_accuracy";
+
+std::vector<std::string> study(const std::string& out) {
+  return {"replay", "--dataset", kData, "--users", "3", "--methods", "teleop,tasc,vosa", "--timeout-s", "30",
+          "--seed", "5", "--out", out};
+}
+
+TEST(CliReplay, TrialsCsvIsIdenticalForAnyThreadCountAndShardSplit) {
+  test::TempDir dir;
+  const auto one = (dir.path() / "t1").string(), two = (dir.path() / "t2").string();
+  auto a = study(one);
+  a.insert(a.end(), {"--threads", "1"});
+  auto b = study(two);
+  b.insert(b.end(), {"--threads", "2"});
+  const auto ra = run_tasc(a), rb = run_tasc(b);
+  ASSERT_EQ(ra.exit_code, 0) << ra.err;
+  ASSERT_EQ(rb.exit_code, 0) << rb.err;
+  const std::string t1 = slurp(one + "/trials.csv");
+  EXPECT_EQ(t1, slurp(two + "/trials.csv"));
+  // 3 tasks (fixtures) x 3 methods x 3 users, plus the header.
+  EXPECT_EQ(test::count_lines(t1), 28u);
+  EXPECT_EQ(t1.substr(0, kHeader.size()), kHeader);
+
+  for (const std::string i : {"1", "2"}) {
+    auto s = study((dir.path() / ("s" + i)).string());
+    s.insert(s.end(), {"--shard", i + "/2", "--threads", "2"});
+    const auto r = run_tasc(s);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  EXPECT_LT(test::count_lines(slurp((dir.path() / "s1/trials.csv").string())), 28u);
+  const auto m = run_tasc({"replay", "--merge", (dir.path() / "s2/trials.csv").string(),
+                           (dir.path() / "s1/trials.csv").string(), "--out", (dir.path() / "merged").string()});
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  EXPECT_EQ(slurp((dir.path() / "merged/trials.csv").string()), t1);
+  // Merging a shard with itself is an error naming the file, and writes nothing.
+  const auto d = run_tasc({"replay", "--merge", (dir.path() / "s1/trials.csv").string(),
+                           (dir.path() / "s1/trials.csv").string(), "--out", (dir.path() / "dup").string()});
+  EXPECT_EQ(d.exit_code, 3);
+  EXPECT_NE(d.err.find("s1/trials.csv"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "dup"));
+}
+
+TEST(CliReplay, OpenLoopReplaysAWrittenTraceWithItsMethod) {
+  test::TempDir dir;
+  auto s = std::vector<std::string>{"replay", "--dataset", kData, "--users", "1", "--methods", "tasc", "--tasks",
+                                    "marker-mug", "--traces", "--out", (dir.path() / "study").string()};
+  const auto r = run_tasc(s);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::filesystem::path trace;
+  for (const auto& e : std::filesystem::directory_iterator(dir.path() / "study/traces")) trace = e.path();
+  ASSERT_FALSE(trace.empty());
+  const auto o = run_tasc({"replay", "--trace", trace.string(), "--scene", kData + "/marker-mug-oblique", "--method",
+                           "tasc", "--out", (dir.path() / "open").string()});
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  EXPECT_NE(o.out.find("max 0 m"), std::string::npos) << o.out;
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "open/replayed.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "open/replay.json"));
+}
+
+TEST(CliReplay, BadFlagsAreUsageErrorsAndWriteNothing) {
+  test::TempDir dir;
+  const auto out = (dir.path() / "x").string();
+  for (const auto& extra : std::vector<std::vector<std::string>>{
+           {"--shard", "3/2"}, {"--methods", "autopilot"}, {"--users", "0"}, {"--user-model", "mouse"},
+           {"--tasks", "juggle"}, {"--timeout-s", "-1"}}) {
+    auto a = study(out);
+    a.insert(a.end(), extra.begin(), extra.end());
+    const auto r = run_tasc(a);
+    EXPECT_EQ(r.exit_code, 2) << extra[0] << ": " << r.err;
+    EXPECT_EQ(test::count_lines(r.err), 1u) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << extra[0];
+  }
+}
+
+}  // namespace
+}  // namespace tasc

@@ -1,0 +1,1 @@
+tasc_test(NAME sim DEPS tasc::sim)

@@ -10,12 +10,17 @@ set(_fuzz_sanitizers -fsanitize=address,undefined -fno-sanitize-recover=undefine
 # the rest (perception, robot, ...) are linked as plain clang code. Every library sees the same
 # Eigen allocator setting (see cmake/TascSanitizers.cmake: Debian's PCL allocates with malloc).
 set(_fuzzed_libs tasc_core tasc_geometry tasc_scene tasc_trace tasc_synth tasc_grasp tasc_vlm tasc_graph)
+if(TARGET tasc_report)
+  list(APPEND _fuzzed_libs tasc_report)
+endif()
 foreach(_lib ${_fuzzed_libs})
   target_compile_options(${_lib} PRIVATE -fsanitize=fuzzer-no-link ${_fuzz_sanitizers})
 endforeach()
 foreach(_lib tasc_core tasc_geometry tasc_robot tasc_scene tasc_trace tasc_synth tasc_perception
-             tasc_grasp tasc_vlm tasc_graph tasc_inference tasc_assist tasc_metrics)
-  target_compile_definitions(${_lib} PUBLIC EIGEN_MALLOC_ALREADY_ALIGNED=1)
+             tasc_grasp tasc_vlm tasc_graph tasc_inference tasc_assist tasc_metrics tasc_report tasc_sim)
+  if(TARGET ${_lib})
+    target_compile_definitions(${_lib} PUBLIC EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  endif()
 endforeach()
 
 set(TASC_FUZZ_TARGETS)
@@ -42,6 +47,10 @@ tasc_fuzz_target(fuzz_vlm_constraint_reply tasc::vlm)
 tasc_fuzz_target(fuzz_grasps_csv tasc::grasp)
 tasc_fuzz_target(fuzz_grasps_json tasc::grasp)
 tasc_fuzz_target(fuzz_synth_manifest tasc::synth)
+if(TARGET tasc_report)
+  tasc_fuzz_target(fuzz_score_csv tasc::report)
+  tasc_fuzz_target(fuzz_score_gate tasc::report)
+endif()
 
 # `cmake --build build-fuzz --target fuzz_all` builds every target; scripts/fuzz.sh reads the list.
 add_custom_target(fuzz_all DEPENDS ${TASC_FUZZ_TARGETS})

@@ -39,6 +39,8 @@ seeds() {
     fuzz_grasps_csv) find tests/data/grasps -name '*.csv' ;;
     fuzz_grasps_json) find tests/data/grasps fuzz/seeds/grasps_json -name '*.json' ;;
     fuzz_synth_manifest) find datasets fuzz/seeds/synth_manifest -name '*.json' ;;
+    fuzz_score_csv) find fuzz/seeds/score_csv -type f ;;
+    fuzz_score_gate) find configs fuzz/seeds/score_gate -name '*.yaml' -o -name '*.csv' ;;
     *) echo "fuzz: no seeds listed for $1 (add it to scripts/fuzz.sh)" >&2; return 1 ;;
   esac
   # Regression inputs from earlier findings, filed by target (tests/data/bad/fuzz/<target>/).
@@ -47,7 +49,7 @@ seeds() {
 dict_of() {
   case "$1" in
     fuzz_png) echo fuzz/dicts/png.dict ;;
-    fuzz_csv | fuzz_trace_csv | fuzz_tasc_recording | fuzz_grasps_csv | fuzz_vlm_*) echo fuzz/dicts/text.dict ;;
+    fuzz_csv | fuzz_trace_csv | fuzz_tasc_recording | fuzz_grasps_csv | fuzz_vlm_* | fuzz_score_*) echo fuzz/dicts/text.dict ;;
     *) echo fuzz/dicts/json.dict ;;
   esac
 }

@@ -1,23 +1,48 @@
 #!/usr/bin/env bash
 # Quick start, command 1: installs what is missing, builds, and runs the main job on the bundled
-# data (the dataset manifests under datasets/). Output goes to ${TASC_OUT:-out}/.
+# data: regenerate the scenes from datasets/*.json, build their interaction graphs (oracle
+# replies; given masks, then geometric grounding), run the simulated user study for every method
+# and task, and score it all into a report. Output goes to ${TASC_OUT:-out}/ (report: out/report).
+# TASC_USERS (default 50) sets the simulated users per task and method.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 bash scripts/build.sh
 BUILD_DIR=${TASC_BUILD_DIR:-build}
 OUT=${TASC_OUT:-out}
+USERS=${TASC_USERS:-50}
 BIN="$BUILD_DIR/cli/tasc"
 mkdir -p "$OUT"
-# 1. FR3 kinematics: a differential-IK square.
+start=$(date +%s)
+step() { echo "main job [$(( $(date +%s) - start )) s]: $*" >&2; }
+
+step "1/7 FR3 kinematics check (differential-IK square)"
 "$BIN" kinematics-demo --out "$OUT/kinematics"
-# 2. The clutter study's scenes (3, 6, 10 objects x 10), regenerated from the manifest.
+step "2/7 scenes: robustness (3, 6, 10 objects x 10) and the three simulation tasks (x 10)"
 "$BIN" synth --manifest datasets/robustness.json --out "$OUT/datasets/robustness" --overwrite
-# 3. Their interaction graphs: geometric grounding + oracle VLM, scored against the ground truth.
-"$BIN" build-graph --dataset "$OUT/datasets/robustness" --out "$OUT/graphs" --vlm oracle \
+"$BIN" synth --manifest datasets/sim-tasks.json --out "$OUT/datasets/sim-tasks" --overwrite
+step "3/7 interaction graphs, oracle replies: given masks, then geometric grounding"
+"$BIN" build-graph --dataset "$OUT/datasets/robustness" --out "$OUT/graphs/robustness-masks" --vlm oracle \
+  --segmentation masks --overwrite
+"$BIN" build-graph --dataset "$OUT/datasets/robustness" --out "$OUT/graphs/robustness" --vlm oracle \
   --segmentation geometric --overwrite
-# 4. The target orientations of one scene's constrained edges.
-"$BIN" solve-align --graph "$OUT/graphs/n06-00/graph.json" --scene "$OUT/datasets/robustness/n06-00" \
-  --out "$OUT/align.csv"
-echo "demo: wrote $OUT/kinematics/trajectory.csv, $OUT/graphs/relations.csv (Rel-SR, Rel-RR, Aff-SR), $OUT/align.csv"
-tail -n 1 "$OUT/graphs/relations.csv" | awk -F, '{ printf "demo: %s: Rel-SR %s, Aff-SR %s, mean Rel-RR %.3f\n", $3, $7, $8, $6 }'
+"$BIN" build-graph --dataset "$OUT/datasets/sim-tasks" --out "$OUT/graphs/sim-tasks" --vlm oracle \
+  --segmentation masks --overwrite
+step "4/7 target orientations of one scene's constrained edges"
+mkdir -p "$OUT/align"
+"$BIN" solve-align --graph "$OUT/graphs/robustness/n06-00/graph.json" --scene "$OUT/datasets/robustness/n06-00" \
+  --out "$OUT/align/align.csv"
+step "5/7 simulated user study: $USERS keyboard users x 3 tasks x 5 methods"
+"$BIN" replay --dataset "$OUT/datasets/sim-tasks" --users "$USERS" --out "$OUT/study" --overwrite
+step "6/7 one traced TASC trial on marker-mug, and goal inference over it"
+"$BIN" replay --dataset "$OUT/datasets/sim-tasks" --tasks marker-mug --methods tasc --users 1 --traces \
+  --out "$OUT/trial" --overwrite
+trace=$(ls "$OUT"/trial/traces/*.csv | head -n 1)
+scene=$(basename "$trace" | awk -F__ '{ gsub("_", "-", $3); print $3 }')
+"$BIN" infer --graph "$OUT/graphs/sim-tasks/$scene/graph.json" --trace "$trace" --rationality 10 \
+  --out "$OUT/inference" --overwrite
+step "7/7 score: tables, paired statistics, plots"
+"$BIN" score --in "$OUT/graphs/robustness/relations.csv" "$OUT/study/trials.csv" "$OUT/inference/posterior.csv" \
+  "$OUT/align/align.csv" --out "$OUT/report" --overwrite
+step "done: the report is $OUT/report/summary.md (tables: $OUT/report/*.csv, plots: $OUT/report/plots/)"
+echo "$OUT/report/summary.md"

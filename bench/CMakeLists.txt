@@ -9,3 +9,4 @@ endforeach()
 target_link_libraries(bench_perception PRIVATE tasc::perception)  # grounding benchmark
 target_link_libraries(bench_grasp PRIVATE tasc::grasp)  # grasp selection benchmark
 target_link_libraries(bench_inference PRIVATE tasc::inference tasc::assist)  # belief, alignment, assist
+target_link_libraries(bench_replay PRIVATE tasc::sim)  # world step, trials, scene preparation

@@ -1,0 +1,66 @@
+// Replay costs: one world step (10 differential-IK substeps + the limit guard), one closed-loop
+// trial of each method (keyboard user, marker-mug, 640x480 scene prepared once), and preparing a
+// scene (oracle graph on masks + grasp candidates). A 750-trial study costs about 750 trials.
+#include <benchmark/benchmark.h>
+
+#include "tasc/sim/replay.hpp"
+#include "tasc/synth/generate.hpp"
+#include "tasc/vlm/provider.hpp"
+
+namespace {
+
+const tasc::Scene& scene_640() {
+  static const tasc::Scene s = [] {
+    tasc::SynthOptions o;
+    o.seed = 201;
+    o.task = "marker-mug";
+    o.threads = 1;
+    return tasc::generate_synthetic_scene(o, "marker-mug-bench").scene;
+  }();
+  return s;
+}
+
+std::unique_ptr<tasc::ReplayScene> prepare() {
+  tasc::VlmOptions vo;
+  vo.provider = "oracle";
+  const auto vlm = tasc::make_vlm_provider(vo);
+  tasc::SceneSetupOptions so;
+  so.graph.grounding.segmentation = "masks";
+  return tasc::prepare_replay_scene(scene_640(), *vlm, so);
+}
+
+void BM_WorldStep(benchmark::State& state) {
+  const auto rs = prepare();
+  tasc::KinematicWorld world(rs->objects, tasc::WorldOptions{});
+  tasc::Vector6d twist;
+  twist << 0.02, 0.01, -0.01, 0.1, 0.0, 0.05;
+  int k = 0;
+  for (auto _ : state) {
+    if (++k % 200 == 0) world.reset(world.model().q_home_rad);
+    benchmark::DoNotOptimize(world.step(twist, tasc::GripperCommand::kNone));
+  }
+}
+BENCHMARK(BM_WorldStep);
+
+void BM_Trial(benchmark::State& state, const char* method) {
+  static const auto rs = prepare();
+  std::uint64_t seed = 0;
+  double ticks = 0;
+  for (auto _ : state) {
+    const tasc::TrialResult r = tasc::run_closed_loop_trial(*rs, {"marker-mug", method, rs->id, seed++}, {}, false);
+    ticks += r.completion_time_s * 20.0;
+    benchmark::DoNotOptimize(r.inputs);
+  }
+  state.counters["ticks_per_trial"] = benchmark::Counter(ticks / static_cast<double>(state.iterations()));
+}
+BENCHMARK_CAPTURE(BM_Trial, teleop, "teleop")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Trial, tasc, "tasc")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Trial, maxent_ioc, "maxent-ioc")->Unit(benchmark::kMillisecond);
+
+void BM_PrepareScene(benchmark::State& state) {
+  scene_640();
+  for (auto _ : state) benchmark::DoNotOptimize(prepare());
+}
+BENCHMARK(BM_PrepareScene)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+}  // namespace

@@ -4,7 +4,7 @@
 // ground-truth pose. The scenes are those of datasets/robustness.json and datasets/sim-tasks.json
 // where grounding used to fail (same seeds, generated in process): thin cup rims broken into
 // arcs, a mug whose PCA axes missed its handle, a peg whose top was lost, a marker lying between
-// a hammer's handle and head that was merged into the hammer. The truth (poses, masks, sizes)
+// a hammer's handle and head that was merged into the hammer; and one more cup scene. The truth (poses, masks, sizes)
 // comes from the generator, never from the code under test.
 #include <gtest/gtest.h>
 
@@ -24,9 +24,10 @@ using tasc::Scene;
 struct Case {
   std::string id;  // the dataset scene it reproduces
   std::uint64_t seed;
-  std::string task;  // or n_objects
+  std::string task;  // or n_objects, or objects
   int n_objects;
   std::string focus;  // the category that used to fail
+  std::vector<std::string> objects = {};
 };
 
 const std::vector<Case> kCases = {
@@ -36,6 +37,9 @@ const std::vector<Case> kCases = {
     {"sim-tasks banana-plate-00", 100, "banana-plate", 0, "peg_block"},
     {"sim-tasks hammer-peg-08", 308, "hammer-peg", 0, "peg_block"},
     {"sim-tasks banana-plate-07", 107, "banana-plate", 0, "marker"},
+    // Not from a dataset: a cup near the image centre whose rim loses arcs of under
+    // min_cluster_px to dropouts wider than the link window (9.2 mm before fragments joined).
+    {"two cups, seed 89002", 89002, "", 0, "cup", {"cup", "mug", "cup", "bowl", "can", "marker", "hammer"}},
 };
 
 Scene make_scene(const Case& c) {
@@ -43,6 +47,7 @@ Scene make_scene(const Case& c) {
   o.seed = c.seed;
   o.task = c.task;
   o.n_objects = c.n_objects;
+  o.objects = c.objects;
   o.camera.view = "top";
   o.camera.width_px = 640;
   o.camera.height_px = 480;
@@ -164,7 +169,7 @@ TEST(GroundingCentres, EveryObjectAboveTheMinimumAreaFoundWithinOneCentimetre) {
     for (std::size_t k = 0; k < used.size(); ++k)
       EXPECT_LE(used[k], 1) << c.id << ": " << r.objects[k].label << " holds two truth objects";
   }
-  EXPECT_GE(checked, 40u);  // 10 + 10 + 6 + 3 x 6 objects, all well above 10 cm^2 in top view
+  EXPECT_GE(checked, 51u);  // 10 + 10 + 6 + 3 x 6 + 7 objects, all well above 10 cm^2 in top view
 }
 
 TEST(GroundingCentres, MugBoxFollowsItsHandle) {

@@ -242,8 +242,12 @@ GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
   };
   std::vector<Cluster> clusters;
   const double fx = scene.camera.K(0, 0), fy = scene.camera.K(1, 1);
+  std::vector<std::vector<std::uint32_t>> fragments;  // groups under min_cluster_px
   for (auto& [l, pixels] : groups) {
-    if (static_cast<int>(pixels.size()) < o.min_cluster_px) continue;  // fragments, noise
+    if (static_cast<int>(pixels.size()) < o.min_cluster_px) {
+      fragments.push_back(std::move(pixels));
+      continue;
+    }
     Cluster cl;
     cl.box << W, H, -1, -1;
     cl.top_m = -std::numeric_limits<double>::infinity();
@@ -324,6 +328,68 @@ GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
         break;
       }
     }
+  }
+  if (o.fragment_link_radius_px > 0 && !clusters.empty()) {
+    // Fragments (groups under min_cluster_px: pieces of a thin rim cut off by dropouts wider
+    // than the link window, flying pixels) join the cluster of a pixel within
+    // fragment_link_radius_px of one of theirs that passes the depth test; the rest are dropped.
+    // Only fragments move, so two clusters of min_cluster_px or more are never joined here.
+    // A few passes let a chain of fragments reach its cluster. Deterministic: fragments in
+    // label order, the first linked pixel in window order wins.
+    std::vector<int> owner(n_px, -1);
+    for (std::size_t k = 0; k < clusters.size(); ++k)
+      for (std::uint32_t px : clusters[k].pixels) owner[px] = static_cast<int>(k);
+    const int R = o.fragment_link_radius_px;
+    std::vector<std::uint8_t> grown(clusters.size(), 0);
+    for (int pass = 0; pass < 3; ++pass) {
+      bool changed = false;
+      for (std::vector<std::uint32_t>& f : fragments) {
+        if (f.empty()) continue;
+        // Cheap rejection: no cluster's image box within R of the fragment's.
+        double fu0 = W, fv0 = H, fu1 = -1, fv1 = -1;
+        for (std::uint32_t px : f) {
+          const double u = px % static_cast<std::uint32_t>(W), v = px / static_cast<std::uint32_t>(W);
+          fu0 = std::min(fu0, u), fv0 = std::min(fv0, v), fu1 = std::max(fu1, u), fv1 = std::max(fv1, v);
+        }
+        bool near = false;
+        for (const Cluster& cl : clusters)
+          near |= !cl.pixels.empty() && fu0 <= cl.box(2) + R && fu1 >= cl.box(0) - R && fv0 <= cl.box(3) + R &&
+                  fv1 >= cl.box(1) - R;
+        if (!near) continue;
+        int target = -1;
+        for (std::size_t i = 0; i < f.size() && target < 0; ++i) {
+          const int u = static_cast<int>(f[i] % static_cast<std::uint32_t>(W)), v = static_cast<int>(f[i] / static_cast<std::uint32_t>(W));
+          const double z = cloud.points(2, f[i]);
+          for (int dv = -R; dv <= R && target < 0; ++dv)
+            for (int du = -R; du <= R; ++du) {
+              if (du * du + dv * dv > R * R || u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) continue;
+              const std::size_t q = static_cast<std::size_t>((v + dv) * W + u + du);
+              if (owner[q] < 0) continue;
+              const double zq = cloud.points(2, static_cast<Eigen::Index>(q));
+              if (std::abs(z - zq) > o.fragment_depth_step_m) continue;
+              target = owner[q];
+              break;
+            }
+        }
+        if (target < 0) continue;
+        Cluster& dst = clusters[static_cast<std::size_t>(target)];
+        for (std::uint32_t px : f) {
+          const Eigen::Vector3d p = cloud.points.col(px);
+          const double u = px % static_cast<std::uint32_t>(W), v = px / static_cast<std::uint32_t>(W);
+          dst.box << std::min(dst.box(0), u), std::min(dst.box(1), v), std::max(dst.box(2), u), std::max(dst.box(3), v);
+          dst.top_m = std::max(dst.top_m, plane->n_cam.dot(p) + plane->d);
+          dst.area_m2 += (p.z() / fx) * (p.z() / fy);
+          dst.pixels.push_back(px);
+          owner[px] = target;
+        }
+        grown[static_cast<std::size_t>(target)] = 1;
+        f.clear();
+        changed = true;
+      }
+      if (!changed) break;
+    }
+    for (std::size_t k = 0; k < clusters.size(); ++k)
+      if (grown[k]) std::sort(clusters[k].pixels.begin(), clusters[k].pixels.end());
   }
   for (const Cluster& cl : clusters) {
     if (cl.pixels.empty() || cl.area_m2 < o.min_visible_area_m2) continue;

@@ -93,7 +93,13 @@ struct GroundingOptions {
   double normal_smoothing_px = 10.0;  // PCL integral-image normal smoothing window
   double colour_distance = 0.0;       // RGB Euclidean distance cutting connections (0 = off:
                                       // on the real captures it splits labelled objects)
-  int min_cluster_px = 50;            // clusters with fewer pixels are dropped (fragments)
+  int min_cluster_px = 50;            // groups with fewer pixels are fragments: they join a
+                                      // cluster with a pixel within fragment_link_radius_px that
+                                      // passes the depth test (rim pieces), or are dropped
+  int fragment_link_radius_px = 4;    // 0 = fragments are always dropped
+  double fragment_depth_step_m = 0.004;  // a fragment's link: depths differ by at most this
+                                         // (same surface; flying pixels between an object and
+                                         // the background differ more)
   double min_visible_area_m2 = 0.001; // clusters whose visible surface (sum over pixels of
                                       // (z/fx)(z/fy), i.e. fronto-parallel area) is smaller are
                                       // dropped: the documented minimum visible area (10 cm^2)

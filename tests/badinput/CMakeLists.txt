@@ -3,5 +3,4 @@
 tasc_test(NAME badinput DEPS tasc::core)
 if(TARGET test_badinput)
   add_dependencies(test_badinput tasc)
-
 endif()

@@ -5,7 +5,8 @@
 //   * the documented exit code (2 bad flag, 3 bad input, 1 output not writable; README),
 //   * stderr is exactly one line, "tasc: ..." naming the file and the field (or the flag),
 //   * nothing on stdout, and no output file or folder exists afterwards.
-// Regression inputs found by fuzzing live under tests/data/bad/ (see RegressionFiles below).
+// Inputs that made a fuzz target fail are kept under tests/data/bad/fuzz/<target>/ (seeds of every
+// later fuzz run) and get a case here when a subcommand reads them.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -53,6 +54,10 @@ std::string trace_with_row(std::size_t row, const std::string& text) {
   for (std::size_t i = 0; i < kTraceRows.size(); ++i) t += i == row ? text : kTraceRows[i];
   return t;
 }
+
+const std::string kTrialsHeader =
+    "task,method,scene,seed,user_model,success,failure,completion_time_s,path_length_m,inputs,rotation_inputs,"
+    "assisted_fraction,goal_accuracy\n";
 
 json valid_graph() {
   auto node = [](const std::string& id, double x, double y, double z) {
@@ -499,8 +504,58 @@ std::vector<BadCase> bad_cases() {
   // ---- global ----
   c.push_back(flag_case("UnknownSubcommand", {"teleport"}, 2, {"subcommand"}));
   c.push_back(flag_case("UnknownLogLevel", {"--log-level", "loud", "fk", "--q", "0,0,0,-1.5,0,1.5,0.7"}, 2, {"loud"}));
-  // HOOK(replay, issue 6) / HOOK(score, issue 7): add their cases here (a shard 3/2, a commanded
-  // joint beyond the FR3 limits, a score input with a missing trial, ...) once the commands exist.
+  // ---- replay (issue 6) ----
+  const std::string synth_data = (kSource / "tests/data/synth").string();
+  c.push_back(flag_case("ReplayShardThreeOfTwo", {"replay", "--dataset", synth_data, "--out", "{out}", "--shard", "3/2"}, 2,
+                        {"--shard", "3/2"}));
+  c.push_back(flag_case("ReplayUnknownMethod", {"replay", "--dataset", synth_data, "--out", "{out}", "--methods", "teleop,magic"},
+                        2, {"--methods", "magic"}));
+  c.push_back(flag_case("ReplayZeroUsers", {"replay", "--dataset", synth_data, "--out", "{out}", "--users", "0"}, 2, {"--users"}));
+  c.push_back({"ReplayTraceIsNotATrace", [](const fs::path& dir) {
+                 write(dir / "trials.csv", kTrialsHeader + "marker-mug,tasc,s0,1,keyboard,1,,12,0.8,40,3,0.5,0.9\n");
+                 return Prepared{{"replay", "--trace", (dir / "trials.csv").string(), "--scene", kValidScene.string(), "--out",
+                                  (dir / "out").string()},
+                                 3,
+                                 {"trials.csv", "column"},
+                                 {dir / "out"}};
+               }});
+  // HOOK(replay): a logged trace commanding a joint beyond the FR3 limits, once replay --trace
+  // reports it as bad input (the limit guard is the lead's, issue 8 item 4).
+  // ---- score (issue 7) ----
+  c.push_back({"ScoreUnknownCsvHeader", [](const fs::path& dir) {
+                 write(dir / "x.csv", "a,b,c\n1,2,3\n");
+                 return Prepared{{"score", "--in", (dir / "x.csv").string(), "--out", (dir / "out").string()},
+                                 3,
+                                 {"x.csv", "header"},
+                                 {dir / "out"}};
+               }});
+  c.push_back({"ScoreTrialsInf", [](const fs::path& dir) {
+                 write(dir / "trials.csv", kTrialsHeader + "marker-mug,tasc,s0,1,keyboard,1,,inf,0.8,40,3,0.5,0.9\n");
+                 return Prepared{{"score", "--in", (dir / "trials.csv").string(), "--out", (dir / "out").string()},
+                                 3,
+                                 {"trials.csv", "line 2", "completion_time_s"},
+                                 {dir / "out"}};
+               }});
+  c.push_back({"ScoreToleranceWithoutBaseline", [](const fs::path& dir) {
+                 write(dir / "trials.csv", kTrialsHeader + "marker-mug,tasc,s0,1,keyboard,1,,12,0.8,40,3,0.5,0.9\n");
+                 return Prepared{{"score", "--in", (dir / "trials.csv").string(), "--out", (dir / "out").string(),
+                                  "--tolerances", (kSource / "configs/regression.yaml").string()},
+                                 2,
+                                 {"--baseline"},
+                                 {dir / "out"}};
+               }});
+  c.push_back({"ScoreBadTolerancesYaml", [](const fs::path& dir) {
+                 // Teleop and tasc trials of one cell, so that scoring itself has nothing to warn about.
+                 write(dir / "trials.csv", kTrialsHeader + "marker-mug,tasc,s0,1,keyboard,1,,12,0.8,40,3,0.5,0.9\n" +
+                                               "marker-mug,teleop,s0,1,keyboard,1,,20,1.1,90,30,0,\n");
+                 write(dir / "baseline.csv", "metric,value\nx,1\n");
+                 write(dir / "tolerances.yaml", "rules:\n  - metric: [unclosed\n");
+                 return Prepared{{"score", "--in", (dir / "trials.csv").string(), "--out", (dir / "out").string(), "--baseline",
+                                  (dir / "baseline.csv").string(), "--tolerances", (dir / "tolerances.yaml").string()},
+                                 3,
+                                 {"tolerances.yaml", "line 3"},
+                                 {dir / "out"}};
+               }});
   return c;
 }
 

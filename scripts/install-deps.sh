@@ -20,6 +20,7 @@ PACKAGES=(
   graphviz               # graph.dot -> PNG (optional at run time)
   libboost-math-dev      # t and normal distributions for score's statistics (header-only)
   libyaml-cpp-dev        # configs/regression.yaml (the regression gate's tolerances)
+  clang libclang-rt-14-dev  # libFuzzer targets under fuzz/ (scripts/fuzz.sh, the CI fuzz smoke run)
 )
 
 missing=()

@@ -33,6 +33,36 @@ std::string node_of(const ReplayScene& scene, const std::string& object) {
 // Sort key of a trial row: task, method, scene, seed (numeric), user model.
 using TrialKey = std::tuple<std::string, std::string, std::string, std::uint64_t, std::string>;
 
+// One tick of a trace: the user's command of this tick with the state it was issued in.
+TraceTick trace_tick(double t_s, const Eigen::Vector3d& lin, const Eigen::Vector3d& rot, GripperCommand gripper,
+                     const std::vector<std::string>& events, const KinematicWorld& world, const MethodOutput& out) {
+  TraceTick t;
+  t.t_s = t_s;
+  t.user_lin_mps = lin;
+  t.user_rot_radps = rot;
+  t.gripper = gripper;
+  t.events = events;
+  t.eef_p_world = world.world_from_tcp().translation();
+  t.eef_q_world = Eigen::Quaterniond(world.world_from_tcp().linear());
+  if (t.eef_q_world.w() < 0) t.eef_q_world.coeffs() *= -1.0;
+  t.q_rad = world.q();
+  t.assist = out.assist;
+  t.mode = out.mode;
+  t.assisted = out.assisted;
+  return t;
+}
+
+MethodInput method_input(const KinematicWorld& world, const Eigen::Vector3d& lin, const Eigen::Vector3d& rot,
+                         GripperCommand gripper) {
+  MethodInput in;
+  in.world_from_tcp = world.world_from_tcp();
+  in.user_lin_mps = lin;
+  in.user_rot_radps = rot;
+  in.close_command = gripper == GripperCommand::kClose;
+  in.open_command = gripper == GripperCommand::kOpen;
+  return in;
+}
+
 }  // namespace
 
 std::vector<GraspCandidate> box_grasps(const GraphNode& node, int count) {
@@ -154,28 +184,11 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
     if (user.stage() != stage_before)
       spdlog::debug("{} t={:.2f}: user {} -> {}", r.trace.source.empty() ? spec.scene : r.trace.source,
                     static_cast<double>(tick) * dt, to_string(stage_before), to_string(user.stage()));
-    MethodInput in;
-    in.world_from_tcp = world.world_from_tcp();
-    in.user_lin_mps = cmd.lin_mps;
-    in.user_rot_radps = cmd.rot_radps;
-    in.close_command = cmd.gripper == GripperCommand::kClose;
-    in.open_command = cmd.gripper == GripperCommand::kOpen;
-    const MethodOutput out = method->step(in);
+    const MethodOutput out = method->step(method_input(world, cmd.lin_mps, cmd.rot_radps, cmd.gripper));
     const std::string true_goal = out.mode == "interaction" ? target_node : actor_node;
     if (keep_trace) {
-      TraceTick t;
-      t.t_s = static_cast<double>(tick) * dt;
-      t.user_lin_mps = cmd.lin_mps;
-      t.user_rot_radps = cmd.rot_radps;
-      t.gripper = cmd.gripper;
-      t.events = cmd.events;
-      t.eef_p_world = world.world_from_tcp().translation();
-      t.eef_q_world = Eigen::Quaterniond(world.world_from_tcp().linear());
-      if (t.eef_q_world.w() < 0) t.eef_q_world.coeffs() *= -1.0;
-      t.q_rad = world.q();
-      t.assist = out.assist;
-      t.mode = out.mode;
-      t.assisted = out.assisted;
+      TraceTick t = trace_tick(static_cast<double>(tick) * dt, cmd.lin_mps, cmd.rot_radps, cmd.gripper, cmd.events,
+                               world, out);
       if (r.trace.has_goal) {
         t.goal = out.goal;
         t.belief.assign(out.node_probabilities.data(), out.node_probabilities.data() + out.node_probabilities.size());
@@ -254,27 +267,8 @@ OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, cons
     const double dev = (world.world_from_tcp().translation() - lt.eef_p_world).norm();
     r.max_deviation_m = std::max(r.max_deviation_m, dev);
     sum += dev;
-    MethodInput in;
-    in.world_from_tcp = world.world_from_tcp();
-    in.user_lin_mps = lt.user_lin_mps;
-    in.user_rot_radps = lt.user_rot_radps;
-    in.close_command = lt.gripper == GripperCommand::kClose;
-    in.open_command = lt.gripper == GripperCommand::kOpen;
-    const MethodOutput out = method->step(in);
-    TraceTick t;
-    t.t_s = lt.t_s;
-    t.user_lin_mps = lt.user_lin_mps;
-    t.user_rot_radps = lt.user_rot_radps;
-    t.gripper = lt.gripper;
-    t.events = lt.events;
-    t.eef_p_world = world.world_from_tcp().translation();
-    t.eef_q_world = Eigen::Quaterniond(world.world_from_tcp().linear());
-    if (t.eef_q_world.w() < 0) t.eef_q_world.coeffs() *= -1.0;
-    t.q_rad = world.q();
-    t.assist = out.assist;
-    t.mode = out.mode;
-    t.assisted = out.assisted;
-    r.trace.ticks.push_back(std::move(t));
+    const MethodOutput out = method->step(method_input(world, lt.user_lin_mps, lt.user_rot_radps, lt.gripper));
+    r.trace.ticks.push_back(trace_tick(lt.t_s, lt.user_lin_mps, lt.user_rot_radps, lt.gripper, lt.events, world, out));
     world.step(out.twist, lt.gripper);
   }
   r.mean_deviation_m = sum / static_cast<double>(logged.ticks.size());

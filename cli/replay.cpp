@@ -2,6 +2,7 @@
 // re-execution of a logged trace, and merging of shard outputs. A thin shell over lib/tasc/sim.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
 #include <memory>
 #include <mutex>
@@ -174,12 +175,29 @@ void run_study(const ReplayArgs& a) {
   spdlog::info("replay: wrote {} ({} of {} trials succeeded)", (fs::path(a.out) / "trials.csv").string(), ok, results.size());
 }
 
+// The method a trace was recorded with: the method part of replay's trace file names
+// (<task>__<method>__<scene>__<seed>__<user>.csv), or teleop when every tick's mode says so.
+std::string recorded_method(const fs::path& file, const Trace& trace) {
+  const std::string stem = file.stem().string();
+  const auto a = stem.find("__");
+  const auto b = a == std::string::npos ? a : stem.find("__", a + 2);
+  if (b != std::string::npos) {
+    std::string m = stem.substr(a + 2, b - a - 2);
+    std::replace(m.begin(), m.end(), '_', '-');
+    if (std::find(assist_method_names().begin(), assist_method_names().end(), m) != assist_method_names().end()) return m;
+  }
+  if (trace.has_mode && std::all_of(trace.ticks.begin(), trace.ticks.end(), [](const TraceTick& t) { return t.mode == "teleop"; }))
+    return "teleop";
+  throw UsageError("--method", "cannot tell which method " + file.string() + " was recorded with; give --method");
+}
+
 void run_open(const ReplayArgs& a) {
   if (a.scene.empty()) throw UsageError("--scene", "open-loop replay needs the trial's scene folder");
   if (a.out.empty()) throw UsageError("--out", "an output folder is required");
-  const std::string method = a.method.empty() ? "teleop" : a.method;
   StagingFolder staging(a.out, a.overwrite);
   const Trace logged = read_trace_csv(a.trace);
+  const std::string method = a.method.empty() ? recorded_method(a.trace, logged) : a.method;
+  if (a.method.empty()) spdlog::info("replay: re-executing with the recorded method '{}'", method);
   const Scene scene = load_scene(a.scene);
   const auto scenes = prepare_scenes({&scene}, a);
   const OpenLoopResult r = run_open_loop(*scenes.front(), logged, method, a.options);
@@ -237,7 +255,7 @@ void add_replay_command(CLI::App& sub) {
   sub.add_option("--merge", a->merge, "merge trials.csv files of shards into <out>/trials.csv");
   sub.add_option("--out", a->out, "output folder (trials.csv, run.json, traces/; or replayed.csv, replay.json)");
   sub.add_option("--scene", a->scene, "open loop: the scene folder the trace was recorded in");
-  sub.add_option("--method", a->method, "open loop: method to re-execute with (default teleop)");
+  sub.add_option("--method", a->method, "open loop: method to re-execute with (default: the recorded one, from replay's trace file name)");
   sub.add_option("--users", a->users, "simulated users per task and method")->capture_default_str();
   sub.add_option("--tasks", a->tasks, "tasks (comma-separated; default: every task in the dataset)");
   sub.add_option("--methods", a->methods, "methods (comma-separated): teleop, tasc, tasc-minus, vosa, maxent-ioc")

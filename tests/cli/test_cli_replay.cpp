@@ -63,12 +63,19 @@ TEST(CliReplay, OpenLoopReplaysAWrittenTraceWithItsMethod) {
   std::filesystem::path trace;
   for (const auto& e : std::filesystem::directory_iterator(dir.path() / "study/traces")) trace = e.path();
   ASSERT_FALSE(trace.empty());
-  const auto o = run_tasc({"replay", "--trace", trace.string(), "--scene", kData + "/marker-mug-oblique", "--method",
-                           "tasc", "--out", (dir.path() / "open").string()});
+  // No --method: the recorded one (tasc, from the file name) reproduces the path exactly.
+  const auto o = run_tasc({"replay", "--trace", trace.string(), "--scene", kData + "/marker-mug-oblique", "--out",
+                           (dir.path() / "open").string()});
   ASSERT_EQ(o.exit_code, 0) << o.err;
   EXPECT_NE(o.out.find("max 0 m"), std::string::npos) << o.out;
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "open/replayed.csv"));
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "open/replay.json"));
+  EXPECT_NE(slurp((dir.path() / "open/replay.json").string()).find("\"method\": \"tasc\""), std::string::npos);
+  // With another method the same keys give another path, and the deviation says so.
+  const auto t = run_tasc({"replay", "--trace", trace.string(), "--scene", kData + "/marker-mug-oblique", "--method",
+                           "teleop", "--out", (dir.path() / "teleop").string()});
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_EQ(t.out.find("max 0 m"), std::string::npos) << t.out;
 }
 
 TEST(CliReplay, BadFlagsAreUsageErrorsAndWriteNothing) {

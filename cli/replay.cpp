@@ -112,7 +112,8 @@ void run_study(const ReplayArgs& a) {
   for (const std::string& m : spec.methods)
     if (std::find(assist_method_names().begin(), assist_method_names().end(), m) == assist_method_names().end())
       make_assist_method(m, MethodContext{}, {});  // throws the UsageError listing the names
-  if (spec.users < 1) throw UsageError("--users", "must be at least 1");
+  if (spec.users < 1 || spec.users > kMaxUsersPerCell)
+    throw UsageError("--users", "must be in 1.." + std::to_string(kMaxUsersPerCell));
   const std::vector<fs::path> folders = list_dataset_scenes(a.dataset);
   std::vector<Scene> loaded;
   for (const fs::path& f : folders) loaded.push_back(load_scene(f));

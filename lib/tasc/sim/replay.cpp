@@ -277,7 +277,8 @@ OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, cons
 }
 
 std::vector<TrialSpec> plan_study(const std::vector<const ReplayScene*>& scenes, const StudySpec& spec) {
-  if (spec.users < 1) throw UsageError("--users", "must be at least 1");
+  if (spec.users < 1 || spec.users > kMaxUsersPerCell)
+    throw UsageError("--users", "must be in 1.." + std::to_string(kMaxUsersPerCell));
   if (spec.methods.empty()) throw UsageError("--methods", "no method given");
   for (const std::string& m : spec.methods)
     if (std::find(assist_method_names().begin(), assist_method_names().end(), m) == assist_method_names().end())

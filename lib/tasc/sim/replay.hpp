@@ -94,6 +94,9 @@ struct OpenLoopResult {
 OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, const std::string& method,
                              const ReplayOptions& options);
 
+// Most simulated users per task and method (a bound on the plan's size: docs/formats.md "Limits").
+inline constexpr int kMaxUsersPerCell = 100000;
+
 struct StudySpec {
   std::vector<std::string> tasks;    // empty: every task of the scenes
   std::vector<std::string> methods;

@@ -48,6 +48,7 @@ void WorldOptions::validate() const {
     if (!(std::isfinite(v) && v > 0.0)) throw InputError("WorldOptions", field, "must be a positive number");
   };
   positive(control_rate_hz, "control_rate_hz");
+  if (control_rate_hz > 1000.0) throw InputError("WorldOptions", "control_rate_hz", "must be at most 1000 (the FR3's 1 kHz)");
   if (substeps < 1 || substeps > 1000) throw InputError("WorldOptions", "substeps", "must be in 1..1000");
   positive(max_linear_speed_mps, "max_linear_speed_mps");
   positive(max_angular_speed_radps, "max_angular_speed_radps");

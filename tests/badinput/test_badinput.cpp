@@ -405,6 +405,9 @@ std::vector<BadCase> bad_cases() {
   c.push_back(vlm_case("VlmConstraintAxisIndex3", kGoodScene, "<output>[[3, 0, 1]]</output>\n",
                        {"hammer__peg_block.txt"}));
   c.push_back(vlm_case("VlmConstraintSign0", kGoodScene, "<output>[[2, 2, 0]]</output>\n", {"hammer__peg_block.txt"}));
+  // Found by fuzz_vlm_constraint_reply (tests/data/bad/fuzz/): a number far outside int range was
+  // cast to an integer before its range was checked (undefined behaviour).
+  c.push_back(vlm_case("VlmConstraintHugeNumber", kGoodScene, "```json\n[[2, 0, 8.8e87]]\n```\n", {"hammer__peg_block.txt"}));
   c.push_back(flag_case("BuildGraphUnknownVlm", {"build-graph", "--scene", kHammerPeg.string(), "--out", "{out}", "--vlm", "gpt-9"},
                         2, {"--vlm", "gpt-9"}));
   c.push_back(flag_case("BuildGraphUnknownAxesMethod",

@@ -272,9 +272,9 @@ std::vector<AxisConstraint> constraints_from_json(const Json& list, const std::s
     int v[3];
     for (int c = 0; c < 3; ++c) {
       const Json& e = t[static_cast<std::size_t>(c)];
-      // 1.0 is accepted as 1 (models write floats); 1.5 is not an index.
-      if (!e.is_number() || e.get<double>() != static_cast<double>(static_cast<long long>(e.get<double>())) ||
-          std::abs(e.get<double>()) > 10) {
+      // 1.0 is accepted as 1 (models write floats); 1.5 is not an index. The range is checked
+      // before any integer conversion: casting 1e88 to an integer is undefined (found by fuzzing).
+      if (!e.is_number() || !(std::abs(e.get<double>()) <= 10) || e.get<double>() != std::trunc(e.get<double>())) {
         throw InputError(source, field, "expected integers in [i, j, s]");
       }
       v[c] = static_cast<int>(e.get<double>());

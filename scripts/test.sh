@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Quick start, command 2: installs what is missing, builds, runs the whole test suite (ctest), then
+# Quick start, command 2: installs what is missing, builds, runs the whole test suite (ctest) and the
+# metric regression gate, then
 # the tests again under AddressSanitizer + UndefinedBehaviorSanitizer and a short fuzz smoke run of
 # every parser (docs/reliability.md). Any sanitizer report or fuzz finding fails the run.
 set -euo pipefail
@@ -8,6 +9,10 @@ bash scripts/install-deps.sh
 bash scripts/build.sh
 BUILD_DIR=${TASC_BUILD_DIR:-build}
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$(nproc)"
+
+# 1b) Metric regression gate: a reduced study + the robustness graphs, scored against the committed
+# baseline (reports/baseline/ci.csv, configs/regression.yaml); exit 1 when a metric got worse.
+TASC_BUILD_DIR="$BUILD_DIR" bash scripts/regression-gate.sh
 
 # 2) Sanitizers: a second build (tests and the binary, no benchmarks) with -DTASC_SANITIZE=ON.
 # TASC_ASAN_EXCLUDE: ctest -E regex of tests left out there because they are slow under ASan

@@ -20,7 +20,10 @@ if [ ! -f "$BUILD_DIR/build.ninja" ]; then
   CC=clang CXX=clang++ cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DTASC_FUZZ=ON -DTASC_BUILD_TESTS=OFF -DTASC_BUILD_BENCH=OFF >/dev/null
 fi
-cmake --build "$BUILD_DIR" -j "$(nproc)" --target fuzz_all
+# TASC_FUZZ_NO_BUILD=1 runs the binaries as they are (e.g. while the tree is being edited).
+if [ "${TASC_FUZZ_NO_BUILD:-0}" != 1 ]; then
+  cmake --build "$BUILD_DIR" -j "$(nproc)" --target fuzz_all
+fi
 
 # Seeds of a target: fixture files (copied, never modified) and fuzz/seeds/<name>/.
 seeds() {

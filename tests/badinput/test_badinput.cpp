@@ -522,8 +522,23 @@ std::vector<BadCase> bad_cases() {
                                  {"trials.csv", "column"},
                                  {dir / "out"}};
                }});
-  // HOOK(replay): a logged trace commanding a joint beyond the FR3 limits, once replay --trace
-  // reports it as bad input (the limit guard is the lead's, issue 8 item 4).
+  // A logged trace whose arm starts beyond the FR3 limits (joint 4 at 0 rad; the conservative
+  // range is [-2.7714, -0.4226]): refused before anything is re-executed. Commands that would
+  // drive the arm past a limit are not bad input: the IK stops at the bound, and the limit guard
+  // checks every step (a violation would be a bug, exit 1; tests/sim).
+  c.push_back({"ReplayTraceJointBeyondLimits", [](const fs::path& dir) {
+                 write(dir / "trial.csv",
+                       "t_s,u_x,u_y,u_z,w_x,w_y,w_z,gripper,events,eef_x,eef_y,eef_z,eef_qw,eef_qx,eef_qy,eef_qz,"
+                       "q1,q2,q3,q4,q5,q6,q7\n"
+                       "0,0,0,0,0,0,0,none,,0.3,0,0.5,1,0,0,0,0,-0.7854,0,0,0,1.5708,0.7854\n"
+                       "0.05,0.1,0,0,0,0,0,none,,0.3,0,0.5,1,0,0,0,0,-0.7854,0,0,0,1.5708,0.7854\n");
+                 return Prepared{{"replay", "--trace", (dir / "trial.csv").string(), "--scene",
+                                  (kSource / "tests/data/synth/marker-mug-oblique").string(), "--method", "teleop",
+                                  "--out", (dir / "out").string()},
+                                 3,
+                                 {"trial.csv", "q4"},
+                                 {dir / "out"}};
+               }});
   // ---- score (issue 7) ----
   c.push_back({"ScoreUnknownCsvHeader", [](const fs::path& dir) {
                  write(dir / "x.csv", "a,b,c\n1,2,3\n");

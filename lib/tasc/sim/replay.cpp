@@ -14,6 +14,7 @@
 #include "tasc/core/number_format.hpp"
 #include "tasc/geometry/so3.hpp"
 #include "tasc/metrics/relation_metrics.hpp"
+#include "tasc/robot/joint_limits.hpp"
 
 namespace tasc {
 namespace {
@@ -256,6 +257,15 @@ OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, cons
   if (!logged.has_q) throw InputError(logged.source, "q1..q7", "open-loop replay needs the logged joint positions");
   if (logged.ticks.empty()) throw InputError(logged.source, "rows", "the trace has no ticks");
   KinematicWorld world(scene.objects, options.world);
+  const JointLimits limits = fr3_joint_limits(options.world.limits);
+  for (int j = 0; j < kFr3Joints; ++j) {
+    const double q = logged.ticks.front().q_rad[j];
+    if (!(q >= limits.q_min_rad[j] && q <= limits.q_max_rad[j]))
+      throw InputError(logged.source, "first row, column 'q" + std::to_string(j + 1) + "'",
+                       "joint position " + format_double(q) + " rad outside the " + limit_set_name(limits.set) +
+                           " FR3 limits [" + format_double(limits.q_min_rad[j]) + ", " +
+                           format_double(limits.q_max_rad[j]) + "]");
+  }
   world.reset(logged.ticks.front().q_rad);
   std::unique_ptr<AssistMethod> method = make_assist_method(method_name, scene.context, options.method);
   method->start(world.world_from_tcp());

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -66,6 +67,13 @@ void run_score(const ScoreArgs& a) {
   // 1. Read and check everything (InputError, exit 3, before any output exists).
   std::vector<fs::path> paths(a.in.begin(), a.in.end());
   const ScoreInputs inputs = read_score_inputs(collect_score_files(paths));
+  // The gate's files too, before anything is computed or logged (a bad file: one error line).
+  std::optional<std::map<std::string, double>> baseline;
+  std::optional<Tolerances> tolerances;
+  if (!a.baseline.empty()) {
+    baseline = read_baseline_csv(a.baseline);
+    tolerances = read_tolerances(a.tolerances);
+  }
   ScoreOptions options;
   options.reference_method = a.reference;
   options.wilcoxon_exact_max_n = a.wilcoxon_exact_max_n;
@@ -73,11 +81,7 @@ void run_score(const ScoreArgs& a) {
   for (const auto& w : tables.warnings) spdlog::warn("{}", w);
   const std::map<std::string, double> metrics = score_metrics(tables);
   std::unique_ptr<GateResult> gate;
-  if (!a.baseline.empty()) {
-    const auto baseline = read_baseline_csv(a.baseline);
-    const Tolerances tolerances = read_tolerances(a.tolerances);
-    gate = std::make_unique<GateResult>(evaluate_gate(baseline, metrics, tolerances, a.baseline));
-  }
+  if (baseline) gate = std::make_unique<GateResult>(evaluate_gate(*baseline, metrics, *tolerances, a.baseline));
 
   // 2. Write the report folder all at once.
   StagingFolder stage(a.out, a.overwrite);

@@ -14,16 +14,22 @@ ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$(nproc)"
 # baseline (reports/baseline/ci.csv, configs/regression.yaml); exit 1 when a metric got worse.
 TASC_BUILD_DIR="$BUILD_DIR" bash scripts/regression-gate.sh
 
-# 2) Sanitizers: a second build (tests and the binary, no benchmarks) with -DTASC_SANITIZE=ON.
-# TASC_ASAN_EXCLUDE: ctest -E regex of tests left out there because they are slow under ASan
-# (they run in the normal pass above); measured times in docs/reliability.md.
+# 2) Sanitizers: a second build with -DTASC_SANITIZE=ON (ASan + UBSan), at -O1 without debug info
+# (the fastest build ASan is reliable at), of the binary and the unit tests except the two slowest
+# to build and run under ASan (test_synth: the CGAL renderer; test_cli: end-to-end runs, whose
+# error paths test_badinput covers under ASan). Both run in the normal pass above.
+# TASC_ASAN_EXCLUDE: a further ctest -E regex; measured times in docs/reliability.md.
 ASAN_DIR=${TASC_ASAN_BUILD_DIR:-build-asan}
 ASAN_EXCLUDE=${TASC_ASAN_EXCLUDE:-__none__}
-TASC_BUILD_DIR="$ASAN_DIR" bash scripts/build.sh \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTASC_SANITIZE=ON -DTASC_BUILD_BENCH=OFF
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
+cmake -S . -B "$ASAN_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG" \
+  -DTASC_SANITIZE=ON -DTASC_BUILD_BENCH=OFF >/dev/null
+ASAN_TARGETS=(tasc test_core test_geometry test_robot test_scene test_trace test_perception test_grasp test_vlm
+              test_graph test_inference test_assist test_metrics test_report test_sim test_badinput)
+cmake --build "$ASAN_DIR" -j "${TASC_JOBS:-$(nproc)}" --target "${ASAN_TARGETS[@]}"
 ASAN_OPTIONS=halt_on_error=1:abort_on_error=1:detect_leaks=1:strict_string_checks=1 \
 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-  ctest --test-dir "$ASAN_DIR" --output-on-failure -j "$(nproc)" -E "$ASAN_EXCLUDE"
+  ctest --test-dir "$ASAN_DIR" --output-on-failure -j "$(nproc)" -E "_NOT_BUILT|$ASAN_EXCLUDE"
 
 # 3) Fuzz smoke run: every libFuzzer target for a few seconds (clang from scripts/install-deps.sh).
 if command -v clang++ >/dev/null 2>&1; then

@@ -109,11 +109,7 @@ void run_study(const ReplayArgs& a) {
 
   // Load every scene (cheap), check the flags against what the dataset holds, then prepare only
   // the scenes of the requested tasks (graph and grasp candidates: the expensive part).
-  for (const std::string& m : spec.methods)
-    if (std::find(assist_method_names().begin(), assist_method_names().end(), m) == assist_method_names().end())
-      make_assist_method(m, MethodContext{}, {});  // throws the UsageError listing the names
-  if (spec.users < 1 || spec.users > kMaxUsersPerCell)
-    throw UsageError("--users", "must be in 1.." + std::to_string(kMaxUsersPerCell));
+  validate_study_spec(spec);
   const std::vector<fs::path> folders = list_dataset_scenes(a.dataset);
   std::vector<Scene> loaded;
   for (const fs::path& f : folders) loaded.push_back(load_scene(f));

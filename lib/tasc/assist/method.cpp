@@ -160,8 +160,17 @@ const std::vector<std::string>& assist_method_names() {
   return names;
 }
 
+void check_assist_method_name(const std::string& name) {
+  const auto& names = assist_method_names();
+  if (std::find(names.begin(), names.end(), name) != names.end()) return;
+  std::string known;
+  for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+  throw UsageError("--methods", "unknown method '" + name + "' (known: " + known + ")");
+}
+
 std::unique_ptr<AssistMethod> make_assist_method(const std::string& name, const MethodContext& context,
                                                  const MethodOptions& options) {
+  check_assist_method_name(name);
   if (name == "teleop") return std::make_unique<Teleop>();
   Recipe r;
   if (name == "tasc") {
@@ -170,12 +179,8 @@ std::unique_ptr<AssistMethod> make_assist_method(const std::string& name, const 
     r = {CandidateRule::kAllObjects, true, true, false, false};
   } else if (name == "vosa") {
     r = {CandidateRule::kAllObjects, false, false, true, true};
-  } else if (name == "maxent-ioc") {
+  } else {  // maxent-ioc (the name was checked above)
     r = {CandidateRule::kAllObjects, true, false, true, true};
-  } else {
-    std::string known;
-    for (const auto& n : assist_method_names()) known += (known.empty() ? "" : ", ") + n;
-    throw UsageError("--methods", "unknown method '" + name + "' (known: " + known + ")");
   }
   if (context.graph == nullptr || context.node_grasps.size() != context.graph->nodes.size())
     throw std::invalid_argument("make_assist_method: context needs a graph and grasps per node");

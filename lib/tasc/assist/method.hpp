@@ -97,5 +97,7 @@ class AssistMethod {
 std::unique_ptr<AssistMethod> make_assist_method(const std::string& name, const MethodContext& context,
                                                  const MethodOptions& options = {});
 const std::vector<std::string>& assist_method_names();
+// UsageError("--methods", ... listing the names) unless `name` is one of assist_method_names().
+void check_assist_method_name(const std::string& name);
 
 }  // namespace tasc

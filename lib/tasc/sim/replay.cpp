@@ -286,13 +286,15 @@ OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, cons
   return r;
 }
 
-std::vector<TrialSpec> plan_study(const std::vector<const ReplayScene*>& scenes, const StudySpec& spec) {
+void validate_study_spec(const StudySpec& spec) {
   if (spec.users < 1 || spec.users > kMaxUsersPerCell)
     throw UsageError("--users", "must be in 1.." + std::to_string(kMaxUsersPerCell));
   if (spec.methods.empty()) throw UsageError("--methods", "no method given");
-  for (const std::string& m : spec.methods)
-    if (std::find(assist_method_names().begin(), assist_method_names().end(), m) == assist_method_names().end())
-      make_assist_method(m, MethodContext{}, {});  // throws the UsageError listing the names
+  for (const std::string& m : spec.methods) check_assist_method_name(m);
+}
+
+std::vector<TrialSpec> plan_study(const std::vector<const ReplayScene*>& scenes, const StudySpec& spec) {
+  validate_study_spec(spec);
   std::map<std::string, std::vector<std::string>> by_task;  // task -> scene ids (sorted)
   for (const ReplayScene* s : scenes)
     if (!s->truth.task.empty()) by_task[s->truth.task].push_back(s->id);

@@ -103,6 +103,8 @@ struct StudySpec {
   int users = 10;                    // per task and method
   std::uint64_t seed = 0;
 };
+// UsageError for a user count outside 1..kMaxUsersPerCell, no method, or an unknown method.
+void validate_study_spec(const StudySpec& spec);
 // User k (0-based) of a task runs on the task's scenes in turn (k mod count, scenes sorted by id)
 // with seed = study seed * 1000003 + k, the same for every method (paired comparisons).
 // Sorted by (task, method, scene, seed). UsageError for a task with no scene.

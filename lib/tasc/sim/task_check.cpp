@@ -59,25 +59,29 @@ const char* to_string(TaskKind kind) {
 }
 
 ObjectGeometry object_geometry(const WorldObject& object) {
+  return mesh_geometry(object.shape.mesh, object.world_from_object);
+}
+
+ObjectGeometry mesh_geometry(const TriangleMesh& mesh, const Pose& world_from_object) {
   ObjectGeometry g;
-  const auto& verts = object.shape.mesh.vertices;
+  const auto& verts = mesh.vertices;
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (const Eigen::Vector3d& v : verts) {
-    const double z = (object.world_from_object * v).z();
+    const double z = (world_from_object * v).z();
     lo = std::min(lo, z);
     hi = std::max(hi, z);
   }
   Eigen::Vector3d sum_lo = Eigen::Vector3d::Zero(), sum_hi = Eigen::Vector3d::Zero();
   int n_lo = 0, n_hi = 0;
   for (const Eigen::Vector3d& v : verts) {
-    const Eigen::Vector3d w = object.world_from_object * v;
+    const Eigen::Vector3d w = world_from_object * v;
     if (w.z() <= lo + kExtremeBand_m) sum_lo += w, ++n_lo;
     if (w.z() >= hi - kExtremeBand_m) sum_hi += w, ++n_hi;
   }
   g.bottom_z = lo;
   g.top_z = hi;
-  g.lowest_world = n_lo > 0 ? Eigen::Vector3d(sum_lo / n_lo) : object.world_from_object.translation();
-  g.top_centre_world = n_hi > 0 ? Eigen::Vector3d(sum_hi / n_hi) : object.world_from_object.translation();
+  g.lowest_world = n_lo > 0 ? Eigen::Vector3d(sum_lo / n_lo) : world_from_object.translation();
+  g.top_centre_world = n_hi > 0 ? Eigen::Vector3d(sum_hi / n_hi) : world_from_object.translation();
   return g;
 }
 

@@ -48,6 +48,8 @@ struct ObjectGeometry {
   Eigen::Vector3d top_centre_world = Eigen::Vector3d::Zero();  // centroid of the highest vertices
 };
 ObjectGeometry object_geometry(const WorldObject& object);
+// The same for a mesh (object frame) placed at world_from_object.
+ObjectGeometry mesh_geometry(const TriangleMesh& mesh, const Pose& world_from_object);
 
 // Worst angle between R_actor a_i and s_i R_target b_i over the relation's constraints.
 double relation_constraint_error(const RelationTruth& relation, const WorldObject& actor, const WorldObject& target);

@@ -106,15 +106,8 @@ void SimulatedUser::on_grasp_result(GraspEvent event, const std::string& object)
 Pose SimulatedUser::object_pose_for(const Eigen::Matrix3d& R_obj, const WorldObject& actor,
                                     const ObjectGeometry& tg) const {
   // Lowest part of the held object in that orientation (offset from its centre).
-  double lo = std::numeric_limits<double>::infinity();
-  for (const Eigen::Vector3d& v : actor.shape.mesh.vertices) lo = std::min(lo, (R_obj * v).z());
-  Eigen::Vector3d low = Eigen::Vector3d::Zero();
-  int n = 0;
-  for (const Eigen::Vector3d& v : actor.shape.mesh.vertices) {
-    const Eigen::Vector3d w = R_obj * v;
-    if (w.z() <= lo + 0.002) low += w, ++n;
-  }
-  if (n > 0) low /= n;
+  const Eigen::Vector3d low =
+      mesh_geometry(actor.shape.mesh, make_pose(R_obj, Eigen::Vector3d::Zero())).lowest_world;
   Eigen::Vector3d centre;
   switch (task_kind_from_action(task_.action)) {
     case TaskKind::kInsert:

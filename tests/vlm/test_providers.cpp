@@ -269,6 +269,30 @@ TEST(OpenAiProvider, ReplyInTheWrongFormatIsBadInputAndNotCached) {
   EXPECT_TRUE(nothing_cached(dir.path()));
 }
 
+TEST(OpenAiProvider, OverlongReplyIsCutOffAndNotCached) {
+  FakeServer server;
+  const std::string reply_text = "<output1>\n0-marker\n1-mug\n</output1>\n<output2>\n0-insert-1\n</output2>";
+  server.handler = [&](const httplib::Request&, httplib::Response& res) {
+    res.set_content(FakeServer::completion(reply_text + std::string(6000, ' ')), "application/json");
+  };
+  TempDir dir;
+  auto o = fast_options(server);
+  o.max_reply_bytes = 4096;
+  auto p = tasc::make_vlm_provider({"openai", o, {}});
+  try {
+    p->query_scene(query_in(dir.path()));
+    FAIL() << "a 6 kB reply passed a 4 kB cap";
+  } catch (const tasc::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("longer than 4096 bytes"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(server.requests.load(), 1);  // not retried: the server would send the same again
+  EXPECT_TRUE(nothing_cached(dir.path()));
+  // The same reply exactly at the cap still parses: the cap counts the whole HTTP body.
+  o.max_reply_bytes = FakeServer::completion(reply_text + std::string(6000, ' ')).size();
+  auto q = tasc::make_vlm_provider({"openai", o, {}});
+  EXPECT_EQ(q->query_scene(query_in(dir.path())).relations.size(), 1u);
+}
+
 TEST(OpenAiProvider, BadOptionsAreUsageErrors) {
   tasc::VlmOptions o{"openai", {}, {}};
   o.openai.base_url = "ftp://x";

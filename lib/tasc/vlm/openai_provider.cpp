@@ -49,6 +49,7 @@ class OpenAiProvider final : public VlmProvider {
   explicit OpenAiProvider(OpenAiOptions o) : options_(std::move(o)), endpoint_(parse_base_url(options_.base_url)) {
     if (!(options_.timeout_s > 0.0)) throw UsageError("--vlm-timeout", "must be positive");
     if (options_.retries < 0) throw UsageError("--vlm-retries", "must be >= 0");
+    if (options_.max_reply_bytes == 0) throw UsageError("max_reply_bytes", "must be positive");
   }
   std::string name() const override { return "openai"; }
 
@@ -102,9 +103,28 @@ class OpenAiProvider final : public VlmProvider {
       client.set_connection_timeout(secs, usecs);
       client.set_read_timeout(secs, usecs);
       client.set_write_timeout(secs, usecs);
-      httplib::Headers headers;
-      if (!options_.api_key.empty()) headers.emplace("Authorization", "Bearer " + options_.api_key);
-      auto res = client.Post(endpoint_.path, headers, body, "application/json");
+      httplib::Request req;
+      req.method = "POST";
+      req.path = endpoint_.path;
+      req.body = body;
+      req.headers.emplace("Content-Type", "application/json");
+      if (!options_.api_key.empty()) req.headers.emplace("Authorization", "Bearer " + options_.api_key);
+      // The reply is read through a receiver so that its size is bounded while it streams in.
+      std::string reply;
+      bool too_large = false;
+      req.content_receiver = [&](const char* data, std::size_t n, std::uint64_t, std::uint64_t) {
+        if (reply.size() + n > options_.max_reply_bytes) {
+          too_large = true;
+          return false;
+        }
+        reply.append(data, n);
+        return true;
+      };
+      const auto res = client.send(req);
+      if (too_large) {
+        throw InputError(source, "", "server reply longer than " + std::to_string(options_.max_reply_bytes) +
+                                         " bytes (max_reply_bytes); not read further");
+      }
       if (!res) {
         last_error = "request to " + options_.base_url + " failed: " + httplib::to_string(res.error());
         continue;
@@ -115,9 +135,9 @@ class OpenAiProvider final : public VlmProvider {
       }
       if (res->status != 200) {
         throw Error("vlm: HTTP " + std::to_string(res->status) + " from " + options_.base_url + endpoint_.path +
-                    ": " + res->body.substr(0, 200));
+                    ": " + reply.substr(0, 200));
       }
-      return extract_content(res->body, source);
+      return extract_content(reply, source);
     }
     throw Error("vlm: " + last_error + " (gave up after " + std::to_string(options_.retries + 1) + " attempts)");
   }

@@ -9,6 +9,7 @@
 //   none      no VLM: perception only (the graph builder names clusters object_<k>, no edges)
 // Recorded layout (docs/formats.md): vlm/scene.txt | vlm/scene.json, and
 // vlm/constraints/<actor_id>__<target_id>.txt | .json, ids from tasc::identifier_from_name.
+#include <cstddef>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -65,6 +66,9 @@ struct OracleLog {
   std::vector<std::string> corrupted;  // "actor-action-target" whose constraints were altered
 };
 
+// A chat completion of max_tokens text is a few kB; 16 MiB leaves room for any server's framing.
+inline constexpr std::size_t kMaxOpenAiReplyBytes = std::size_t{16} << 20;
+
 struct OpenAiOptions {
   std::string base_url = "http://127.0.0.1:8000/v1";  // config / $TASC_VLM_BASE_URL
   std::string model = "Qwen/Qwen2.5-VL-7B-Instruct";  // config / $TASC_VLM_MODEL
@@ -75,6 +79,9 @@ struct OpenAiOptions {
   int max_tokens = 1024;
   double temperature = 0.0;  // deterministic decoding where the server honours it
   bool cache_replies = true; // write parsed replies into <scene>/vlm/
+  // Largest server reply read (docs/formats.md, Limits); a longer one is cut off while it streams
+  // in and reported as bad input, so a misbehaving server cannot exhaust memory.
+  std::size_t max_reply_bytes = kMaxOpenAiReplyBytes;
 };
 
 struct VlmOptions {

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "support/authors_graph.hpp"
 #include "support/test_support.hpp"
 #include "tasc/core/error.hpp"
 #include "tasc/core/json_io.hpp"
@@ -12,26 +13,16 @@ using tasc::CandidateRule;
 using tasc::InteractionGraph;
 
 namespace {
-// The authors' cached simulation graph (tasc.md) plus an isolated apple.
+// The authors' cached simulation graph (tasc.md) plus an isolated apple, in a row along x.
 InteractionGraph authors_graph() {
-  InteractionGraph g;
-  g.scene = "sim";
+  std::vector<std::pair<std::string, Eigen::Vector3d>> nodes;
   double x = 0.3;
   for (const char* id : {"plate", "block", "banana", "hammer", "mug", "marker", "apple"}) {
-    tasc::GraphNode n;
-    n.id = id;
-    n.name = id;
-    n.centre_world = Eigen::Vector3d(x, 0.1, 0.02);
-    n.extents_m = Eigen::Vector3d(0.1, 0.05, 0.03);
-    n.point_count = 100;
+    nodes.emplace_back(id, Eigen::Vector3d(x, 0.1, 0.02));
     x += 0.05;
-    g.nodes.push_back(n);
   }
-  g.edges = {{"hammer", "hammer", "block", {{1, 2, -1}}, true},
-             {"hammer", "place", "plate", {}, true},
-             {"banana", "place", "plate", {}, true},
-             {"marker", "insert", "mug", {{0, 2, 1}}, true},
-             {"mug", "place", "plate", {{2, 2, 1}}, true}};
+  InteractionGraph g = tasc::test::authors_graph_with(nodes, Eigen::Vector3d(0.1, 0.05, 0.03), 100);
+  g.scene = "sim";
   return g;
 }
 

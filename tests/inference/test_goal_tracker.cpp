@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "support/authors_graph.hpp"
 #include "tasc/core/error.hpp"
 #include "tasc/inference/goal_tracker.hpp"
 
@@ -8,23 +9,9 @@ using Vec6 = Eigen::Matrix<double, 6, 1>;
 
 namespace {
 tasc::InteractionGraph authors_graph() {
-  tasc::InteractionGraph g;
-  const std::vector<std::pair<std::string, Vector3d>> nodes = {
-      {"plate", {0.6, 0.2, 0.01}}, {"block", {0.6, -0.2, 0.03}}, {"banana", {0.4, 0.25, 0.02}},
-      {"hammer", {0.45, -0.25, 0.02}}, {"mug", {0.5, 0.0, 0.05}}, {"marker", {0.35, 0.0, 0.01}}};
-  for (const auto& [id, c] : nodes) {
-    tasc::GraphNode n;
-    n.id = id;
-    n.name = id;
-    n.centre_world = c;
-    g.nodes.push_back(n);
-  }
-  g.edges = {{"hammer", "hammer", "block", {{1, 2, -1}}, true},
-             {"hammer", "place", "plate", {}, true},
-             {"banana", "place", "plate", {}, true},
-             {"marker", "insert", "mug", {{0, 2, 1}}, true},
-             {"mug", "place", "plate", {{2, 2, 1}}, true}};
-  return g;
+  return tasc::test::authors_graph_with(
+      {{"plate", {0.6, 0.2, 0.01}}, {"block", {0.6, -0.2, 0.03}}, {"banana", {0.4, 0.25, 0.02}},
+       {"hammer", {0.45, -0.25, 0.02}}, {"mug", {0.5, 0.0, 0.05}}, {"marker", {0.35, 0.0, 0.01}}});
 }
 Vec6 toward(const Vector3d& from, const Vector3d& to) {
   Vec6 u = Vec6::Zero();

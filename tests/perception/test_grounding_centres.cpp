@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "perception/overlap.hpp"
 #include "tasc/perception/grounding.hpp"
 #include "tasc/synth/generate.hpp"
 
@@ -103,20 +104,7 @@ Eigen::Vector4d mask_box(const Scene& s, const tasc::ObjectMask& m) {
   return b;
 }
 
-// The grounded object sharing most pixels with the truth mask (-1 when none shares any).
-int best_overlap(const std::vector<GroundedObject>& objects, const tasc::ObjectMask& m) {
-  int best = -1;
-  std::size_t best_n = 0;
-  for (std::size_t k = 0; k < objects.size(); ++k) {
-    std::size_t n = 0;
-    for (std::uint32_t px : objects[k].pixels) n += m.mask[px] ? 1 : 0;
-    if (n > best_n) {
-      best_n = n;
-      best = static_cast<int>(k);
-    }
-  }
-  return best;
-}
+using tasc::test::best_overlap;
 
 // The scenes are the hard cases they claim to be (so that passing means something).
 void expect_case_is_hard(const Scene& s, const Case& c) {

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "tasc/core/error.hpp"
+#include "perception/overlap.hpp"
 #include "tasc/perception/grounding.hpp"
 #include "tasc/synth/generate.hpp"
 
@@ -52,20 +53,7 @@ const tasc::ObjectTruth& truth_of(const Scene& s, const std::string& name) {
   throw std::runtime_error("no truth " + name);
 }
 
-// The grounded object sharing most pixels with the truth mask (-1 when none shares any).
-int best_overlap(const std::vector<GroundedObject>& objects, const tasc::ObjectMask& m) {
-  int best = -1;
-  std::size_t best_n = 0;
-  for (std::size_t k = 0; k < objects.size(); ++k) {
-    std::size_t n = 0;
-    for (std::uint32_t px : objects[k].pixels) n += m.mask[px] ? 1 : 0;
-    if (n > best_n) {
-      best_n = n;
-      best = static_cast<int>(k);
-    }
-  }
-  return best;
-}
+using tasc::test::best_overlap;
 
 void expect_canonical_axes(const GroundedObject& g) {
   const Eigen::Matrix3d& A = g.axes_world;

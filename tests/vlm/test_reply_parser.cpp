@@ -113,8 +113,8 @@ TEST(ConstraintReply, TaggedAndJsonForms) {
 TEST(ConstraintReply, RejectsBadIndicesSignsAndCode) {
   expect_bad_constraints("<output>[[3, 2, 1]]</output>", "outside 0..2");
   expect_bad_constraints("<output>[[0, -1, 1]]</output>", "outside 0..2");
-  expect_bad_constraints("<output>[[0, 2, 0]]</output>", "not +1 or -1");
-  expect_bad_constraints("<output>[[0, 2, 2]]</output>", "not +1 or -1");
+  expect_bad_constraints("<output>[[0, 2, 0]]</output>", "must be +1 or -1");
+  expect_bad_constraints("<output>[[0, 2, 2]]</output>", "must be +1 or -1");
   expect_bad_constraints("<output>[[0, 2]]</output>", "triple");
   expect_bad_constraints("<output>[[0.5, 2, 1]]</output>", "integers");
   expect_bad_constraints("<output>[[0, 2, 1], [0, 2, -1]]</output>", "twice");

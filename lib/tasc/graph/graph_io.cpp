@@ -5,6 +5,7 @@
 #include "tasc/core/atomic_file.hpp"
 #include "tasc/core/error.hpp"
 #include "tasc/core/json_io.hpp"
+#include "tasc/scene/constraint_json.hpp"
 
 namespace tasc {
 
@@ -68,20 +69,7 @@ InteractionGraph graph_from_json_text(const std::string& text, const std::string
     edge.actor = require_string(e, "actor", source, w);
     edge.action = require_string(e, "action", source, w);
     edge.target = require_string(e, "target", source, w);
-    const Json& cs = require(e, "constraints", source, w);
-    if (!cs.is_array()) throw InputError(source, w + "/constraints", "expected a list of [i, j, s]");
-    for (std::size_t k = 0; k < cs.size(); ++k) {
-      const std::string cw = w + "/constraints/" + std::to_string(k);
-      const Json& c = cs[k];
-      if (!c.is_array() || c.size() != 3) throw InputError(source, cw, "expected [i, j, s]");
-      int v[3];
-      for (std::size_t m = 0; m < 3; ++m) {
-        if (!c[m].is_number_integer()) throw InputError(source, cw, "expected integers in [i, j, s]");
-        const long long x = c[m].get<long long>();
-        v[m] = x > 100 ? 100 : x < -100 ? -100 : static_cast<int>(x);  // range checked in validate()
-      }
-      edge.constraints.push_back({v[0], v[1], v[2]});
-    }
+    edge.constraints = constraints_from_json(require(e, "constraints", source, w), source, w + "/constraints");
     if (e.contains("constraints_known")) {
       if (!e["constraints_known"].is_boolean()) throw InputError(source, w + "/constraints_known", "expected true or false");
       edge.constraints_known = e["constraints_known"].get<bool>();
@@ -125,9 +113,7 @@ std::string graph_to_json_text(const InteractionGraph& g) {
     o["actor"] = e.actor;
     o["action"] = e.action;
     o["target"] = e.target;
-    OrderedJson cs = OrderedJson::array();
-    for (const auto& c : e.constraints) cs.push_back(OrderedJson::array({c.actor_axis, c.target_axis, c.sign}));
-    o["constraints"] = std::move(cs);
+    o["constraints"] = constraints_to_json(e.constraints);
     o["constraints_known"] = e.constraints_known;
     edges.push_back(std::move(o));
   }

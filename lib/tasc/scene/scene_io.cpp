@@ -8,6 +8,7 @@
 #include "tasc/core/atomic_file.hpp"
 #include "tasc/core/error.hpp"
 #include "tasc/core/json_io.hpp"
+#include "tasc/scene/constraint_json.hpp"
 #include "tasc/core/number_format.hpp"
 #include "tasc/geometry/pose.hpp"
 #include "tasc/geometry/so3.hpp"
@@ -246,24 +247,7 @@ SceneTruth parse_truth(const Json& j, const std::string& src) {
       rt.actor = require_string(r, "actor", src, at);
       rt.action = require_string(r, "action", src, at);
       rt.target = require_string(r, "target", src, at);
-      if (r.contains("constraints")) {
-        const Json& cs = r["constraints"];
-        if (!cs.is_array()) throw InputError(src, at + "/constraints", "expected a list of [i, j, s]");
-        for (std::size_t k = 0; k < cs.size(); ++k) {
-          const std::string ck = at + "/constraints/" + std::to_string(k);
-          if (!cs[k].is_array() || cs[k].size() != 3) throw InputError(src, ck, "expected [i, j, s]");
-          AxisConstraint c;
-          const long long a = as_int(cs[k][0], src, ck + "/0"), b = as_int(cs[k][1], src, ck + "/1"),
-                          s = as_int(cs[k][2], src, ck + "/2");
-          if (a < 0 || a > 2) throw InputError(src, ck + "/0", "axis index must be 0, 1 or 2");
-          if (b < 0 || b > 2) throw InputError(src, ck + "/1", "axis index must be 0, 1 or 2");
-          if (s != 1 && s != -1) throw InputError(src, ck + "/2", "sign must be +1 or -1");
-          c.actor_axis = static_cast<int>(a);
-          c.target_axis = static_cast<int>(b);
-          c.sign = static_cast<int>(s);
-          rt.constraints.push_back(c);
-        }
-      }
+      if (r.contains("constraints")) rt.constraints = constraints_from_json(r["constraints"], src, at + "/constraints");
       t.relations.push_back(std::move(rt));
     }
   }
@@ -371,9 +355,7 @@ OrderedJson scene_json(const Scene& s, const std::string& id, const std::map<int
       rj["actor"] = r.actor;
       rj["action"] = r.action;
       rj["target"] = r.target;
-      OrderedJson cs = OrderedJson::array();
-      for (const AxisConstraint& c : r.constraints) cs.push_back({c.actor_axis, c.target_axis, c.sign});
-      rj["constraints"] = cs;
+      rj["constraints"] = constraints_to_json(r.constraints);
       rels.push_back(rj);
     }
     g["relations"] = rels;

@@ -10,6 +10,7 @@
 
 #include "tasc/core/error.hpp"
 #include "tasc/core/json_io.hpp"
+#include "tasc/scene/constraint_json.hpp"
 #include "tasc/core/number_format.hpp"
 
 namespace tasc {
@@ -261,36 +262,10 @@ VlmSceneReply parse_json_scene(const Json& j, const std::string& source) {
   return reply;
 }
 
-std::vector<AxisConstraint> constraints_from_json(const Json& list, const std::string& source,
-                                                  const std::string& where) {
-  if (!list.is_array()) throw InputError(source, where, "expected a list of [i, j, s] triples");
-  std::vector<AxisConstraint> out;
-  for (std::size_t k = 0; k < list.size(); ++k) {
-    const std::string field = where + "/" + std::to_string(k);
-    const Json& t = list[k];
-    if (!t.is_array() || t.size() != 3) throw InputError(source, field, "expected a triple [i, j, s]");
-    int v[3];
-    for (int c = 0; c < 3; ++c) {
-      const Json& e = t[static_cast<std::size_t>(c)];
-      // 1.0 is accepted as 1 (models write floats); 1.5 is not an index. The range is checked
-      // before any integer conversion: casting 1e88 to an integer is undefined (found by fuzzing).
-      if (!e.is_number() || !(std::abs(e.get<double>()) <= 10) || e.get<double>() != std::trunc(e.get<double>())) {
-        throw InputError(source, field, "expected integers in [i, j, s]");
-      }
-      v[c] = static_cast<int>(e.get<double>());
-    }
-    if (v[0] < 0 || v[0] > 2) throw InputError(source, field, "actor axis index " + std::to_string(v[0]) + " outside 0..2");
-    if (v[1] < 0 || v[1] > 2) throw InputError(source, field, "target axis index " + std::to_string(v[1]) + " outside 0..2");
-    if (v[2] != 1 && v[2] != -1) throw InputError(source, field, "sign " + std::to_string(v[2]) + " is not +1 or -1");
-    for (const auto& prev : out) {
-      if (prev.actor_axis == v[0] && prev.target_axis == v[1]) {
-        throw InputError(source, field, "the axis pair (" + std::to_string(v[0]) + ", " + std::to_string(v[1]) + ") is constrained twice");
-      }
-    }
-    out.push_back({v[0], v[1], v[2]});
-  }
-  if (out.size() > 3) throw InputError(source, where, "more than 3 constraints");
-  return out;
+std::vector<AxisConstraint> reply_constraints(const Json& list, const std::string& source, const std::string& where) {
+  ConstraintListOptions o;
+  o.accept_integral_floats = true;  // models write 1.0 for 1; 1.5 is not an index
+  return constraints_from_json(list, source, where, o);
 }
 
 std::optional<Json> try_json(const std::string& text) {
@@ -335,11 +310,11 @@ std::vector<AxisConstraint> parse_constraint_reply(const std::string& raw, const
     if (body.empty()) return {};
     const auto j = try_json(body);
     if (!j) throw InputError(source, "<output>", "expected a list of [i, j, s] triples, got '" + body.substr(0, 80) + "'");
-    return constraints_from_json(*j, source, "<output>");
+    return reply_constraints(*j, source, "<output>");
   }
   if (auto j = try_json(text)) {
-    if (j->is_object()) return constraints_from_json(require(*j, "constraints", source, ""), source, "/constraints");
-    return constraints_from_json(*j, source, "");
+    if (j->is_object()) return reply_constraints(require(*j, "constraints", source, ""), source, "/constraints");
+    return reply_constraints(*j, source, "");
   }
   throw InputError(source, "", "not a constraint reply: expected <output>[[i, j, s], ...]</output> or JSON");
 }

@@ -32,7 +32,7 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr to_pcl(const Eigen::Matrix3Xd& points) {
   return cloud;
 }
 
-Eigen::Vector3d eigen_of(const pcl::PointXYZ& p) { return Eigen::Vector3d(p.x, p.y, p.z); }
+Eigen::Vector3d eigen_of(const pcl::PointXYZ& p) { return p.getVector3fMap().cast<double>(); }
 
 std::array<Eigen::Vector3d, 8> corners(const HandBox& b) {
   std::array<Eigen::Vector3d, 8> c;
@@ -193,7 +193,7 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
 
   auto normal_of = [&](std::size_t i) -> Eigen::Vector3d {
     const auto& n = normals[i];
-    return Eigen::Vector3d(n.normal_x, n.normal_y, n.normal_z);
+    return n.getNormalVector3fMap().cast<double>();
   };
 
   Rng rng(seed);

@@ -112,7 +112,7 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam, const std::vect
       const pcl::Normal& na = normals[static_cast<std::size_t>(ja)];
       const pcl::Normal& nb = normals[static_cast<std::size_t>(jb)];
       if (std::isfinite(na.normal_x) && std::isfinite(nb.normal_x)) {
-        const Eigen::Vector3d ea(na.normal_x, na.normal_y, na.normal_z), eb(nb.normal_x, nb.normal_y, nb.normal_z);
+        const Eigen::Vector3d ea = na.getNormalVector3fMap().cast<double>(), eb = nb.getNormalVector3fMap().cast<double>();
         // Concave (LCCP's criterion: convex when (n_a - n_b) . (p_a - p_b) > 0) and sharp.
         if (ea.dot(eb) < cos_normal && (ea - eb).dot(pa - pb) < 0.0) return false;
       }

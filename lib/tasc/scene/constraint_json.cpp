@@ -39,10 +39,10 @@ std::vector<AxisConstraint> constraints_from_json(const Json& list, const std::s
     for (std::size_t c = 0; c < 3; ++c) {
       v[c] = triple_number(t[c], source, field + "/" + std::to_string(c), options.accept_integral_floats);
     }
-    const auto shown = [&](int x) { return x == 100 ? std::string("out of range") : std::to_string(x); };
-    if (v[0] < 0 || v[0] > 2) throw InputError(source, field + "/0", "actor axis index " + shown(v[0]) + " outside 0..2");
-    if (v[1] < 0 || v[1] > 2) throw InputError(source, field + "/1", "target axis index " + shown(v[1]) + " outside 0..2");
-    if (v[2] != 1 && v[2] != -1) throw InputError(source, field + "/2", "sign must be +1 or -1, got " + shown(v[2]));
+    // Messages show the number as written (v holds 100 for anything beyond +-10).
+    if (v[0] < 0 || v[0] > 2) throw InputError(source, field + "/0", "actor axis index " + t[0].dump() + " outside 0..2");
+    if (v[1] < 0 || v[1] > 2) throw InputError(source, field + "/1", "target axis index " + t[1].dump() + " outside 0..2");
+    if (v[2] != 1 && v[2] != -1) throw InputError(source, field + "/2", "sign must be +1 or -1, got " + t[2].dump());
     for (const AxisConstraint& prev : out) {
       if (prev.actor_axis == v[0] && prev.target_axis == v[1]) {
         throw InputError(source, field, "the axis pair (" + std::to_string(v[0]) + ", " + std::to_string(v[1]) +

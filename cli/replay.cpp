@@ -11,6 +11,7 @@
 
 #include "cli/command.hpp"
 #include "tasc/core/atomic_file.hpp"
+#include "tasc/core/csv.hpp"
 #include "tasc/core/error.hpp"
 #include "tasc/core/json_io.hpp"
 #include "tasc/core/number_format.hpp"
@@ -19,6 +20,7 @@
 #include "tasc/core/text.hpp"
 #include "tasc/core/version.hpp"
 #include "tasc/scene/scene_io.hpp"
+#include "tasc/sim/partial_trials.hpp"
 #include "tasc/sim/replay.hpp"
 #include "tasc/vlm/provider.hpp"
 
@@ -104,7 +106,8 @@ void run_study(const ReplayArgs& a) {
   spec.users = a.users;
   spec.seed = a.seed;
   int shard_i = 1, shard_n = 1;
-  if (!a.shard.empty()) std::tie(shard_i, shard_n) = parse_shard(a.shard);
+  if (!a.shard.empty()) std::tie(shard_i, shard_n) = resolve_shard(a.shard);
+  const std::string shard = std::to_string(shard_i) + "/" + std::to_string(shard_n);
   StagingFolder staging(a.out, a.overwrite);  // refuses a non-empty folder before any work
 
   // Load every scene (cheap), check the flags against what the dataset holds, then prepare only
@@ -124,52 +127,86 @@ void run_study(const ReplayArgs& a) {
         (spec.tasks.empty() || std::find(spec.tasks.begin(), spec.tasks.end(), s.truth->task) != spec.tasks.end()))
       needed.push_back(&s);
   if (needed.empty()) throw InputError(a.dataset, "ground_truth.task", "no scene has a task to replay");
-  spdlog::info("replay: preparing {} scenes (oracle graph, {} grounding, grasp candidates)", needed.size(), a.segmentation);
-  const auto scenes = prepare_scenes(needed, a);
+  // The plan needs only each scene's id and task: it is made, and the partial results of an
+  // earlier run checked against it, before the expensive preparation.
+  std::vector<std::unique_ptr<ReplayScene>> heads;
   std::vector<const ReplayScene*> views;
-  std::map<std::string, const ReplayScene*> by_id;
-  for (const auto& s : scenes) {
-    views.push_back(s.get());
-    if (!by_id.emplace(s->id, s.get()).second)
-      throw InputError(a.dataset, "scene ids", "two scene folders have the id '" + s->id + "'");
+  std::set<std::string> ids;
+  for (const Scene* s : needed) {
+    heads.push_back(std::make_unique<ReplayScene>());
+    heads.back()->id = s->id;
+    heads.back()->truth = *s->truth;
+    views.push_back(heads.back().get());
+    if (!ids.insert(s->id).second) throw InputError(a.dataset, "scene ids", "two scene folders have the id '" + s->id + "'");
   }
   const std::vector<TrialSpec> plan = plan_study(views, spec);
   const std::vector<TrialSpec> mine = shard_of(plan, shard_i, shard_n);
+
+  // Every finished trial is appended to <out>.partial/trials.csv at once; a rerun after a kill
+  // checks that file and runs only the trials it lacks (docs/cluster.md, "Resumable shards").
+  OrderedJson study = options_json(a);
+  study["tasks"] = spec.tasks;
+  study["methods"] = spec.methods;
+  study["users"] = spec.users;
+  study["shard"] = shard;
+  study["traces"] = a.traces;
+  study["plan"] = plan_fingerprint(mine, a.options.user.model);
+  PartialTrials partial(partial_folder_for(a.out), study, mine, a.options.user.model);
+  std::vector<const TrialSpec*> todo;
+  std::set<std::string> todo_scenes;
+  for (const TrialSpec& t : mine)
+    if (!partial.finished(t)) {
+      todo.push_back(&t);
+      todo_scenes.insert(t.scene);
+    }
   spdlog::info("replay: {} trials ({} tasks x {} methods x {} users){}", mine.size(),
                plan.size() / (spec.methods.size() * static_cast<std::size_t>(spec.users)), spec.methods.size(), spec.users,
-               shard_n > 1 ? ", shard " + a.shard + " of " + std::to_string(plan.size()) : std::string());
+               shard_n > 1 ? ", shard " + shard + " of " + std::to_string(plan.size()) : std::string());
+  if (partial.finished_count() > 0)
+    spdlog::info("replay: resuming {}: {} of {} trials already finished", partial.folder().string(),
+                 partial.finished_count(), mine.size());
+  std::vector<const Scene*> to_prepare;
+  for (const Scene* s : needed)
+    if (todo_scenes.count(s->id)) to_prepare.push_back(s);
+  spdlog::info("replay: preparing {} scenes (oracle graph, {} grounding, grasp candidates)", to_prepare.size(), a.segmentation);
+  const auto scenes = prepare_scenes(to_prepare, a);
+  std::map<std::string, const ReplayScene*> by_id;
+  for (const auto& s : scenes) by_id.emplace(s->id, s.get());
 
-  if (a.traces) fs::create_directories(staging.path() / "traces");
-  std::vector<TrialResult> results(mine.size());
+  const fs::path traces = partial.folder() / "traces";
+  if (a.traces) fs::create_directories(traces);
   std::atomic<std::size_t> done{0};
   std::mutex progress;
-  const std::size_t step = std::max<std::size_t>(1, mine.size() / 20);
-  parallel_for(mine.size(), a.threads, [&](std::size_t i) {
-    results[i] = run_closed_loop_trial(*by_id.at(mine[i].scene), mine[i], a.options, a.traces);
-    if (a.traces) {
-      write_trace_csv(results[i].trace, staging.path() / "traces" / trace_file_name(mine[i], a.options.user.model));
-      results[i].trace = Trace{};
-    }
+  const std::size_t step = std::max<std::size_t>(1, todo.size() / 20);
+  parallel_for(todo.size(), a.threads, [&](std::size_t i) {
+    TrialResult r = run_closed_loop_trial(*by_id.at(todo[i]->scene), *todo[i], a.options, a.traces);
+    if (a.traces) write_trace_csv(r.trace, traces / trace_file_name(*todo[i], a.options.user.model));
+    r.trace = Trace{};
+    partial.append(r);
     const std::size_t k = ++done;
-    if (k % step == 0 || k == mine.size()) {
+    if (k % step == 0 || k == todo.size()) {
       std::lock_guard<std::mutex> lock(progress);
-      spdlog::info("replay: {}/{} trials ({}%)", k, mine.size(), 100 * k / std::max<std::size_t>(1, mine.size()));
+      spdlog::info("replay: {}/{} trials ({}%)", k, todo.size(), 100 * k / std::max<std::size_t>(1, todo.size()));
     }
   });
-  write_file_atomically(staging.path() / "trials.csv", format_trials_csv(results));
+  const std::string trials = partial.trials_csv();
+  write_file_atomically(staging.path() / "trials.csv", trials);
+  if (a.traces) fs::rename(traces, staging.path() / "traces");
   OrderedJson run = options_json(a);
   run["dataset"] = a.dataset;
   run["tasks"] = spec.tasks;
   run["methods"] = spec.methods;
   run["users"] = spec.users;
-  run["shard"] = std::to_string(shard_i) + "/" + std::to_string(shard_n);
+  run["shard"] = shard;
   run["trials_in_plan"] = plan.size();
   run["trials_here"] = mine.size();
   write_json_file(staging.path() / "run.json", run);
   staging.commit();
-  std::size_t ok = 0;
-  for (const auto& r : results) ok += r.success ? 1 : 0;
-  spdlog::info("replay: wrote {} ({} of {} trials succeeded)", (fs::path(a.out) / "trials.csv").string(), ok, results.size());
+  partial.remove();
+  const CsvTable rows = parse_csv(trials, (fs::path(a.out) / "trials.csv").string());
+  const std::size_t success = rows.column("success");
+  const auto ok = std::count_if(rows.rows.begin(), rows.rows.end(), [&](const CsvRecord& r) { return r.fields[success] == "1"; });
+  spdlog::info("replay: wrote {} ({} of {} trials succeeded)", (fs::path(a.out) / "trials.csv").string(), ok, rows.rows.size());
 }
 
 // The method a trace was recorded with: the method part of replay's trace file names
@@ -262,7 +299,8 @@ void add_replay_command(CLI::App& sub) {
   sub.add_option("--seed", a->seed, "study seed (users, grounding, grasp sampling)")->capture_default_str();
   sub.add_option("--threads", a->threads, "trials run in parallel (0 = all cores); outputs do not depend on it")
       ->capture_default_str();
-  sub.add_option("--shard", a->shard, "i/n: run only the i-th of n interleaved parts of the study (job arrays)");
+  sub.add_option("--shard", a->shard, "i/n: run only the i-th of n interleaved parts of the study; auto: the Slurm array task's part "
+                 "(SLURM_ARRAY_TASK_ID/_MIN/_COUNT, docs/cluster.md)");
   sub.add_flag("--traces", a->traces, "also write one per-tick trace per trial into <out>/traces/");
   sub.add_flag("--overwrite", a->overwrite, "replace an existing non-empty output folder");
   sub.add_option("--segmentation", a->segmentation, "grounding for the methods' graph: masks or geometric")

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <deque>
 #include <map>
 #include <sstream>
@@ -330,6 +331,27 @@ std::pair<int, int> parse_shard(const std::string& text) {
   const std::optional<long long> n = slash == std::string::npos ? std::nullopt : parse_int(text.substr(slash + 1));
   if (!i || !n || *n < 1 || *n > 100000 || *i < 1 || *i > *n) throw UsageError("--shard", "expected i/n with 1 <= i <= n; got '" + text + "'");
   return {static_cast<int>(*i), static_cast<int>(*n)};
+}
+
+std::pair<int, int> resolve_shard(const std::string& text) {
+  if (text != "auto") return parse_shard(text);
+  long long v[3] = {0, 0, 0};
+  const char* const names[3] = {"SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_MIN", "SLURM_ARRAY_TASK_COUNT"};
+  for (int k = 0; k < 3; ++k) {
+    const char* env = std::getenv(names[k]);
+    const std::optional<long long> x = env ? parse_int(env) : std::nullopt;
+    if (!x)
+      throw UsageError("--shard", std::string("auto needs ") + names[k] +
+                                      (env ? " to be an integer; got '" + std::string(env) + "'"
+                                           : " (set inside a Slurm job array: sbatch --array=...); it is not set"));
+    v[k] = *x;
+  }
+  const long long i = v[0] - v[1] + 1, n = v[2];
+  if (n < 1 || i < 1 || i > n)
+    throw UsageError("--shard", "auto: array task " + std::to_string(v[0]) + " of a " + std::to_string(n) +
+                                    "-task array starting at " + std::to_string(v[1]) +
+                                    " is not a shard (use a contiguous --array=0-" + std::to_string(n - 1) + ")");
+  return parse_shard(std::to_string(i) + "/" + std::to_string(n));
 }
 
 const char* const kTrialsCsvHeader =

@@ -113,6 +113,10 @@ std::vector<TrialSpec> plan_study(const std::vector<const ReplayScene*>& scenes,
 std::vector<TrialSpec> shard_of(const std::vector<TrialSpec>& plan, int index, int count);
 // Parses "i/n" (1 <= i <= n). UsageError("--shard") otherwise.
 std::pair<int, int> parse_shard(const std::string& text);
+// "auto": the shard of a Slurm array task, i = SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN + 1 of
+// n = SLURM_ARRAY_TASK_COUNT (docs/cluster.md); UsageError("--shard") naming the variable when
+// one is unset or not an integer, or when the array is sparse (i > n). Else parse_shard(text).
+std::pair<int, int> resolve_shard(const std::string& text);
 
 // trials.csv (docs/replay.md); rows sorted by (task, method, scene, seed, user_model).
 extern const char* const kTrialsCsvHeader;

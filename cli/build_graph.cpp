@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdlib>
+#include <map>
 #include <optional>
+#include <sstream>
 #include <tuple>
 #include <memory>
 #include <string>
@@ -25,6 +27,7 @@
 #include "tasc/metrics/relation_metrics.hpp"
 #include "tasc/scene/point_cloud.hpp"
 #include "tasc/scene/scene_io.hpp"
+#include "tasc/sim/replay.hpp"
 
 namespace fs = std::filesystem;
 
@@ -41,6 +44,8 @@ struct BuildGraphArgs {
   std::string segmentation = "auto";
   std::string axes = "pca";
   std::string prompts;
+  std::string shard;                // --dataset: "i/n" or "auto" (Slurm array task)
+  std::vector<std::string> merge;   // relations.csv files of shards
   unsigned threads = 0;
   bool ply = false;
   bool overwrite = false;
@@ -114,10 +119,13 @@ SceneOutcome build_one(const Scene& scene, VlmProvider& vlm, const BuildGraphArg
   return s;
 }
 
+// relations.csv (docs/formats.md): one row per scored scene, then the summary row.
+const std::vector<std::string> kRelationsColumns = {"kind", "dataset", "scene", "n_objects", "n_relations_kept", "rel_rr",
+                                                    "rel_success", "aff_success", "aff_error_rad", "missing"};
+
 void write_relations_csv(const std::vector<SceneOutcome>& outcomes, const std::string& dataset, const fs::path& path) {
   AtomicFileWriter w(path);
-  CsvWriter csv(w.stream(), {"kind", "dataset", "scene", "n_objects", "n_relations_kept", "rel_rr", "rel_success",
-                              "aff_success", "aff_error_rad", "missing"});
+  CsvWriter csv(w.stream(), kRelationsColumns);
   std::size_t n = 0, rel = 0, aff = 0;
   double objects = 0, kept = 0, rr = 0, err = 0;
   for (const auto& o : outcomes) {
@@ -145,9 +153,61 @@ void write_relations_csv(const std::vector<SceneOutcome>& outcomes, const std::s
   w.commit();
 }
 
+// The relations.csv of shards (build-graph --dataset --shard) merged into one: the scene rows
+// sorted by scene id, the summary row recomputed with write_relations_csv. The same as an
+// unsharded run's file when scene folders sort like their ids (true of synth's datasets).
+void merge_relations_csv(const std::vector<std::string>& files, const fs::path& out) {
+  std::map<std::string, std::pair<SceneOutcome, std::string>> scenes;  // scene -> outcome, file
+  std::string dataset;
+  for (const std::string& f : files) {
+    const CsvTable t = read_csv_file(f);
+    if (t.header != kRelationsColumns) throw InputError(f, "header", "not a relations.csv header");
+    for (const CsvRecord& rec : t.rows) {
+      if (rec.fields[0] == "summary") continue;
+      if (rec.fields[0] != "scene") throw InputError(f, t.where(rec, 0), "expected 'scene' or 'summary'");
+      if (dataset.empty()) dataset = rec.fields[1];
+      if (rec.fields[1] != dataset)
+        throw InputError(f, t.where(rec, 1), "dataset '" + rec.fields[1] + "', other files have '" + dataset + "'");
+      const auto count = [&](std::size_t c) {
+        const std::optional<long long> v = parse_int(rec.fields[c]);
+        if (!v || *v < 0) throw InputError(f, t.where(rec, c), "expected a non-negative integer");
+        return static_cast<std::size_t>(*v);
+      };
+      RelationScore s;
+      s.scene = rec.fields[2];
+      s.n_objects = count(3);
+      s.n_relations_kept = count(4);
+      s.rel_rr = t.number(rec, 5);
+      s.rel_success = count(6) != 0;
+      s.aff_success = count(7) != 0;
+      s.aff_error_rad = t.number(rec, 8);
+      std::stringstream missing(rec.fields[9]);
+      for (std::string m; std::getline(missing, m, ';');) s.missing.push_back(m);
+      SceneOutcome o;
+      o.id = s.scene;
+      o.score = s;
+      const auto [it, inserted] = scenes.emplace(s.scene, std::make_pair(o, f));
+      if (!inserted)
+        throw InputError(f, "line " + std::to_string(rec.line), "scene " + s.scene + " also in " + it->second.second);
+    }
+  }
+  std::vector<SceneOutcome> outcomes;
+  for (const auto& [id, o] : scenes) outcomes.push_back(o.first);
+  fs::create_directories(out);
+  write_relations_csv(outcomes, dataset, out / "relations.csv");
+  spdlog::info("merged {} files ({} scenes) into {}", files.size(), outcomes.size(), (out / "relations.csv").string());
+}
+
 void run_build_graph(BuildGraphArgs a) {
+  if (!a.merge.empty()) {
+    if (a.out.empty()) throw UsageError("--out", "an output folder is required");
+    if (!a.scenes.empty() || !a.dataset.empty() || !a.capture_rgb.empty())
+      throw UsageError("--merge", "merges relations.csv files; give no --scene/--dataset/--capture-rgb with it");
+    return merge_relations_csv(a.merge, a.out);
+  }
   const int modes = (!a.scenes.empty()) + (!a.dataset.empty()) + (!a.capture_rgb.empty());
   if (modes != 1) throw UsageError("--scene/--dataset/--capture-rgb", "give exactly one of them");
+  if (!a.shard.empty() && a.dataset.empty()) throw UsageError("--shard", "shards a --dataset build (by scene)");
   if (!a.capture_rgb.empty() && (a.capture_depth.empty() || a.intrinsics.empty())) {
     throw UsageError("--capture-rgb", "needs --capture-depth and --intrinsics too");
   }
@@ -178,11 +238,20 @@ void run_build_graph(BuildGraphArgs a) {
     return;
   }
   std::vector<fs::path> folders;
-  std::string dataset_name;
+  std::string dataset_name, relations_name = "relations.csv";
   if (!a.dataset.empty()) {
     folders = list_dataset_scenes(a.dataset);
     dataset_name = fs::path(a.dataset).lexically_normal().filename().string();
     if (dataset_name.empty()) dataset_name = fs::path(a.dataset).lexically_normal().parent_path().filename().string();
+    if (!a.shard.empty()) {  // scene k of the sorted list goes to shard (k mod n) + 1
+      const auto [i, n] = resolve_shard(a.shard);
+      std::vector<fs::path> mine;
+      for (std::size_t k = static_cast<std::size_t>(i - 1); k < folders.size(); k += static_cast<std::size_t>(n))
+        mine.push_back(folders[k]);
+      spdlog::info("build-graph: shard {}/{}: {} of {} scenes", i, n, mine.size(), folders.size());
+      folders = std::move(mine);
+      relations_name = "relations.shard-" + std::to_string(i) + "-of-" + std::to_string(n) + ".csv";
+    }
   } else {
     for (const auto& s : a.scenes) folders.emplace_back(s);
     dataset_name = "scenes";
@@ -199,8 +268,8 @@ void run_build_graph(BuildGraphArgs a) {
   });
   const bool any_scores = std::any_of(outcomes.begin(), outcomes.end(), [](const SceneOutcome& o) { return o.score.has_value(); });
   if (any_scores) {
-    write_relations_csv(outcomes, dataset_name, out / "relations.csv");
-    spdlog::info("wrote {}", (out / "relations.csv").string());
+    write_relations_csv(outcomes, dataset_name, out / relations_name);
+    spdlog::info("wrote {}", (out / relations_name).string());
   }
 }
 
@@ -210,6 +279,9 @@ void add_build_graph_command(CLI::App& sub) {
   auto a = std::make_shared<BuildGraphArgs>();
   sub.add_option("--scene", a->scenes, "scene folder(s) (scene.json, rgb.png, depth.png, ...)");
   sub.add_option("--dataset", a->dataset, "a folder of scene folders (searched recursively for scene.json)");
+  sub.add_option("--shard", a->shard, "--dataset: i/n builds every n-th scene from the i-th (relations.shard-i-of-n.csv); "
+                 "auto: the Slurm array task's part (docs/cluster.md)");
+  sub.add_option("--merge", a->merge, "merge the relations.csv files of shards into <out>/relations.csv");
   sub.add_option("--capture-rgb", a->capture_rgb, "a real capture: 8-bit RGB PNG (with --capture-depth, --intrinsics)");
   sub.add_option("--capture-depth", a->capture_depth, "the capture's 16-bit depth PNG");
   sub.add_option("--intrinsics", a->intrinsics, "the capture's plain intrinsics JSON (fx, fy, cx/x_offset, ...)");

@@ -21,6 +21,8 @@ PACKAGES=(
   libboost-math-dev      # t and normal distributions for score's statistics (header-only)
   libyaml-cpp-dev        # configs/regression.yaml (the regression gate's tolerances)
   clang libclang-rt-14-dev  # libFuzzer targets under fuzz/ (scripts/fuzz.sh, the CI fuzz smoke run)
+  slurm-wlm munge        # the single-node Slurm cluster of scripts/slurm/test-local-cluster.sh (docs/cluster.md)
+  python3 python3-yaml   # scripts/slurm/sweep.py: expands a YAML grid of profiles x limit sets x methods into arrays
 )
 
 missing=()

@@ -14,6 +14,11 @@ ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$(nproc)"
 # baseline (reports/baseline/ci.csv, configs/regression.yaml); exit 1 when a metric got worse.
 TASC_BUILD_DIR="$BUILD_DIR" bash scripts/regression-gate.sh
 
+# 1c) A real Slurm cluster on this machine (scripts/slurm/test-local-cluster.sh, docs/cluster.md):
+# a 4-task study array + the dependent merge + score job, then a scancelled and resubmitted task,
+# each merged trials.csv checked byte for byte against a single-process run (~45 s).
+TASC_BUILD_DIR="$BUILD_DIR" bash scripts/slurm/test-local-cluster.sh
+
 # 2) Sanitizers: a second build with -DTASC_SANITIZE=ON (ASan + UBSan), at -O1 without debug info
 # (the fastest build ASan is reliable at), of the binary and the unit tests except the two slowest
 # to build and run under ASan (test_synth: the CGAL renderer; test_cli: end-to-end runs, whose

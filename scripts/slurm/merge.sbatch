@@ -4,7 +4,8 @@
 #   sbatch --dependency=afterok:<array job id> scripts/slurm/merge.sbatch study OUT N [tasc score arguments...]
 #   sbatch --dependency=afterok:<array job id> scripts/slurm/merge.sbatch graphs OUT N
 #
-# study:  OUT/shard-*/trials.csv (N of them) -> OUT/merged/trials.csv -> tasc score -> OUT/report/
+# study:  OUT/shard-*/trials.csv and OUT/*/shard-*/trials.csv (a sweep's methods; N in all)
+#         -> OUT/merged/trials.csv -> tasc score -> OUT/report/
 # graphs: OUT/relations.shard-*-of-N.csv     -> OUT/relations.csv
 # Fails (exit 1) when fewer than N shard files exist, so a lost shard is never merged away.
 # TASC_BIN: the tasc binary (default: tasc on PATH).
@@ -26,7 +27,7 @@ TASC_BIN=${TASC_BIN:-tasc}
 shopt -s nullglob
 case "$KIND" in
   study)
-    files=("$OUT"/shard-*/trials.csv)
+    files=("$OUT"/shard-*/trials.csv "$OUT"/*/shard-*/trials.csv)
     ;;
   graphs)
     files=("$OUT"/relations.shard-*-of-"$N".csv)

@@ -7,7 +7,8 @@
 #      against a single-process run of the same study;
 #   2. runs the array again, scancels one task once its partial file holds a few trials,
 #      resubmits that task, merges again and checks the same identity;
-#   3. prints the accounting of the jobs (sacct --completion: jobcomp/filetxt, no slurmdbd).
+#   3. runs a 2 limit sets x 2 methods sweep through sweep.py and checks both merged groups;
+#   4. prints the accounting of the jobs (sacct --completion: jobcomp/filetxt, no slurmdbd).
 # Needs root (slurmd launches jobs) and scripts/install-deps.sh's packages.
 # TASC_BUILD_DIR: where tasc is built (default build). TASC_SLURM_PORT: slurmctld port (slurmd: +1).
 set -euo pipefail
@@ -35,6 +36,11 @@ export SLURM_CONF="$WORK/slurm.conf"
 stop_cluster() {
   local rc=$?
   set +e
+  # Jobs still running (a failed check) are cancelled first, so no job outlives its cluster.
+  if [ -s "$WORK/slurmctld.pid" ]; then
+    scancel --quiet --user=root 2>/dev/null
+    for _ in $(seq 50); do [ -z "$(squeue -h -o %i 2>/dev/null)" ] && break; sleep 0.2; done
+  fi
   for pidfile in "$WORK/slurmd.pid" "$WORK/slurmctld.pid" "$WORK/munged.pid"; do
     [ -s "$pidfile" ] || continue
     pid=$(cat "$pidfile")
@@ -167,7 +173,36 @@ wait_for "$resubmitted" "$merge2"
 grep -q "resuming" "$WORK"/jobs/study-"${resubmitted}"_1.out || fail "the resubmitted task did not resume"
 check_identity "$WORK/b"
 
-# ---- 3. accounting. Without slurmdbd, sacct --completion reads the job completion log
+# ---- 3. a sweep: 2 limit sets x 2 methods (sweep.py), 2 shards per cell, one merge + score per
+# limit set; each merged trials.csv against a single-process run of both methods
+cat > "$WORK/grid.yaml" <<GRID
+dataset: $ROOT/tests/data/synth
+out: $WORK/sweep
+users: 2
+seed: 3
+shards: 2
+replay_args: [--timeout-s, "30"]
+sbatch_args: [--chdir=$WORK/jobs, "--output=$WORK/jobs/sweep-%A_%a.out", "--export=ALL,TASC_BIN=$BIN"]
+grid:
+  limits: [conservative, hardware]
+  methods: [teleop, tasc]
+GRID
+TASC_BIN="$BIN" python3 "$SLURM_SCRIPTS/sweep.py" "$WORK/grid.yaml" > "$WORK/sweep.txt"
+sweep_jobs=$(grep -o -- '-> job [0-9]*' "$WORK/sweep.txt" | awk '{ print $3 }' | paste -sd' ')
+[ "$(echo "$sweep_jobs" | wc -w)" -eq 6 ] || fail "the sweep submitted '$sweep_jobs', expected 4 arrays + 2 merge jobs"
+say "sweep submitted jobs $sweep_jobs (4 arrays of 2 tasks, 2 merge + score jobs)"
+# shellcheck disable=SC2086
+wait_for $sweep_jobs
+for limits in conservative hardware; do
+  "$BIN" --log-level error replay --dataset "$ROOT/tests/data/synth" --users 2 --seed 3 --timeout-s 30 \
+    --methods teleop,tasc --limits "$limits" --out "$WORK/sweep-single-$limits"
+  cmp "$WORK/sweep/$limits/merged/trials.csv" "$WORK/sweep-single-$limits/trials.csv" ||
+    fail "sweep $limits: merged trials.csv differs from the single-process run"
+  [ -f "$WORK/sweep/$limits/report/summary.md" ] || fail "sweep $limits: no report"
+done
+say "sweep: both limit sets' merged trials.csv are byte-identical to single-process runs"
+
+# ---- 4. accounting. Without slurmdbd, sacct --completion reads the job completion log
 # (jobcomp/filetxt). Slurm 22.05's sacct does not parse the log's ArrayJobId/ArrayTaskId fields
 # (it warns "Unknown type" once per array task; those warnings are dropped here), so the log's
 # own lines follow, with the array task of every job.
@@ -179,4 +214,4 @@ awk '{ for (i = 1; i <= NF; i++) { split($i, kv, "="); f[kv[1]] = substr($i, len
        task = ("ArrayJobId" in f) ? f["ArrayJobId"] "_" f["ArrayTaskId"] : "-"
        printf "%-6s %-8s %-11s %-10s %-7s %s %s\n", f["JobId"], task, f["Name"], f["JobState"], f["ExitCode"], f["StartTime"], f["EndTime"]
        delete f }' "$WORK/jobcomp.txt"
-say "PASS: 2 arrays x 4 tasks, 2 merge + score jobs, 1 scancel + resubmission"
+say "PASS: 2 arrays x 4 tasks, 2 merge + score jobs, 1 scancel + resubmission, a 2 x 2 sweep"

@@ -1,13 +1,14 @@
-# An example sweep grid for scripts/slurm/sweep.py (docs/cluster.md, "Sweeps"): the paper's three
-# simulation tasks, 2 limit sets x 5 methods = 10 cells of 1000 users per task and method,
-# 30 000 trials each, 300 000 in all, in 10 x 8 array tasks.
+# A 10^5-trial sweep for scripts/slurm/sweep.py (docs/cluster.md, "A 10^5-trial sweep"): the
+# paper's three simulation tasks, 2 limit sets x 5 methods = 10 cells of 3334 users per task and
+# method (10 002 trials each, 100 020 in all), 4 array tasks per cell, one merge + score job per
+# limit set.
 dataset: out/datasets/sim-tasks
 out: sweeps/example
-users: 1000
+users: 3334
 seed: 0
-shards: 8
+shards: 4
 replay_args: [--timeout-s, "120"]
-sbatch_args: [--time=04:00:00]
+sbatch_args: [--time=01:00:00]
 grid:
   limits: [conservative, hardware]
   methods: [teleop, tasc, tasc-minus, vosa, maxent-ioc]

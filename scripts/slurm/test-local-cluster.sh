@@ -7,6 +7,7 @@
 #      against a single-process run of the same study;
 #   2. runs the array again, scancels one task once its partial file holds a few trials,
 #      resubmits that task, merges again and checks the same identity;
+#   2b. requeues a running task (scontrol requeue, as preemption does): it resumes, same identity;
 #   3. runs a 2 limit sets x 2 methods sweep through sweep.py and checks both merged groups;
 #   4. prints the accounting of the jobs (sacct --completion: jobcomp/filetxt, no slurmdbd).
 # Needs root (slurmd launches jobs) and scripts/install-deps.sh's packages.
@@ -173,6 +174,29 @@ wait_for "$resubmitted" "$merge2"
 grep -q "resuming" "$WORK"/jobs/study-"${resubmitted}"_1.out || fail "the resubmitted task did not resume"
 check_identity "$WORK/b"
 
+# ---- 2b. preemption: `scontrol requeue` kills a running task and queues it again with the same
+# array variables (what PreemptMode=REQUEUE and a node failure with --requeue do); it resumes
+array3=$(submit_array "$WORK/c")
+merge3=$(submit_merge "$WORK/c" "$array3")
+partial="$WORK/c/shard-2.partial/trials.csv"
+for _ in $(seq 1200); do
+  [ -f "$partial" ] && [ "$(wc -l < "$partial")" -ge 4 ] && break
+  sleep 0.05
+done
+[ -f "$partial" ] || fail "task ${array3}_2 wrote no partial file"
+scontrol requeue "${array3}_2"
+# Slurm holds a requeued job back for a while (its begin time moves ~2 minutes ahead); a real
+# preemption waits the same. The test moves it to now once the job is pending again.
+for _ in $(seq 100); do
+  [ "$(job_state "${array3}_2")" = PENDING ] && scontrol update JobId="${array3}_2" StartTime=now 2>/dev/null && break
+  sleep 0.1
+done
+say "requeued running task ${array3}_2 with $(($(wc -l < "$partial") - 1)) trials in its partial file"
+wait_for "$array3" "$merge3"
+[ "$(job_state "$merge3")" = COMPLETED ] || fail "merge job $merge3 ended $(job_state "$merge3")"
+grep -q "resuming" "$WORK"/jobs/study-"${array3}"_2.out || fail "the requeued task did not resume"
+check_identity "$WORK/c"
+
 # ---- 3. a sweep: 2 limit sets x 2 methods (sweep.py), 2 shards per cell, one merge + score per
 # limit set; each merged trials.csv against a single-process run of both methods
 cat > "$WORK/grid.yaml" <<GRID
@@ -214,4 +238,4 @@ awk '{ for (i = 1; i <= NF; i++) { split($i, kv, "="); f[kv[1]] = substr($i, len
        task = ("ArrayJobId" in f) ? f["ArrayJobId"] "_" f["ArrayTaskId"] : "-"
        printf "%-6s %-8s %-11s %-10s %-7s %s %s\n", f["JobId"], task, f["Name"], f["JobState"], f["ExitCode"], f["StartTime"], f["EndTime"]
        delete f }' "$WORK/jobcomp.txt"
-say "PASS: 2 arrays x 4 tasks, 2 merge + score jobs, 1 scancel + resubmission, a 2 x 2 sweep"
+say "PASS: 2 arrays x 4 tasks, 2 merge + score jobs, 1 scancel + resubmission, 1 requeue, a 2 x 2 sweep"

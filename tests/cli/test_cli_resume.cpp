@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <functional>
 #include <iostream>
 #include <random>
 #include <thread>
@@ -23,6 +24,7 @@ namespace {
 namespace fs = std::filesystem;
 using test::run_tasc;
 using test::slurp;
+using test::RunResult;
 using test::spit;
 
 const std::string kData = std::string(TASC_SOURCE_DIR) + "/tests/data/synth";
@@ -39,9 +41,10 @@ int rows_in(const fs::path& file) {
   return t.empty() ? 0 : static_cast<int>(std::count(t.begin(), t.end(), '\n')) - 1;
 }
 
-// Starts `tasc args` and SIGKILLs it as soon as its partial file holds `at_least` trials.
-// Returns false when the run ended by itself first.
-bool kill_after(const std::vector<std::string>& args, const fs::path& partial_trials, int at_least) {
+// Starts `tasc args` and SIGKILLs it as soon as its partial file holds `at_least` trials, after
+// calling `meanwhile` (the run still going). Returns false when the run ended by itself first.
+bool kill_after(const std::vector<std::string>& args, const fs::path& partial_trials, int at_least,
+                const std::function<void()>& meanwhile = [] {}) {
   std::vector<std::string> argv_s = {test::tasc_binary()};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
@@ -60,6 +63,7 @@ bool kill_after(const std::vector<std::string>& args, const fs::path& partial_tr
     if (::waitpid(pid, &status, WNOHANG) == pid) return false;
     std::this_thread::sleep_for(std::chrono::microseconds(500));
   }
+  meanwhile();
   ::kill(pid, SIGKILL);
   ::waitpid(pid, &status, 0);
   return WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
@@ -190,6 +194,23 @@ TEST_F(CorruptPartial, TrialTwiceIsExit3) {
   t += t.substr(row2, t.find('\n', row2) + 1 - row2);
   spit(trials(), t);
   expect_refused("appears twice");
+}
+
+TEST(CliResume, ASecondRunOnTheSamePartialResultsIsRefused) {
+  // Slurm can start one array task twice (a node lost and found): the second writer must not
+  // append the same trials again.
+  test::TempDir dir;
+  auto a = study(dir / "study");
+  a.insert(a.end(), {"--threads", "1"});
+  RunResult second;
+  ASSERT_TRUE(kill_after(a, dir / "study.partial/trials.csv", 2, [&] { second = run_tasc(study(dir / "study")); }));
+  EXPECT_EQ(second.exit_code, 1) << second.err;
+  EXPECT_NE(second.err.find("another tasc replay is writing these partial results"), std::string::npos) << second.err;
+  EXPECT_EQ(std::count(second.err.begin(), second.err.end(), '\n'), 1) << second.err;
+  // The partial file holds each trial once: the first run resumed finishes.
+  const auto r = run_tasc(a);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(slurp(dir / "study/trials.csv"), reference_trials());
 }
 
 TEST(CliResume, ShardAutoReadsTheSlurmArrayVariables) {

@@ -1,6 +1,7 @@
 #include "tasc/sim/partial_trials.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -71,9 +72,7 @@ PartialTrials::PartialTrials(fs::path folder, const OrderedJson& study, const st
     : folder_(std::move(folder)) {
   std::error_code ec;
   const bool have_trials = fs::exists(trials_path(), ec);
-  if (have_trials) {
-    load_existing(study, planned, user_model);
-  } else {
+  if (!have_trials) {
     fs::create_directories(folder_, ec);
     if (ec) throw OutputError(folder_.string(), "cannot create folder: " + ec.message());
     write_json_file(folder_ / "study.json", study);
@@ -81,6 +80,20 @@ PartialTrials::PartialTrials(fs::path folder, const OrderedJson& study, const st
   }
   fd_ = ::open(trials_path().c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
   if (fd_ < 0) throw OutputError(trials_path().string(), std::string("cannot open for appending: ") + std::strerror(errno));
+  // One writer at a time: a second run on the same output (a task Slurm started twice) would
+  // append the same trials again.
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd_);
+    throw OutputError(trials_path().string(), "another tasc replay is writing these partial results (locked)");
+  }
+  if (have_trials) {
+    try {
+      load_existing(study, planned, user_model);
+    } catch (...) {
+      ::close(fd_);
+      throw;
+    }
+  }
 }
 
 PartialTrials::~PartialTrials() {

@@ -211,7 +211,9 @@ grid:
   limits: [conservative, hardware]
   methods: [teleop, tasc]
 GRID
-TASC_BIN="$BIN" python3 "$SLURM_SCRIPTS/sweep.py" "$WORK/grid.yaml" > "$WORK/sweep.txt"
+PY=python3  # one that has PyYAML (Debian's python3-yaml is for /usr/bin/python3)
+python3 -c 'import yaml' 2>/dev/null || PY=/usr/bin/python3
+TASC_BIN="$BIN" "$PY" "$SLURM_SCRIPTS/sweep.py" "$WORK/grid.yaml" > "$WORK/sweep.txt"
 sweep_jobs=$(grep -o -- '-> job [0-9]*' "$WORK/sweep.txt" | awk '{ print $3 }' | paste -sd' ')
 [ "$(echo "$sweep_jobs" | wc -w)" -eq 6 ] || fail "the sweep submitted '$sweep_jobs', expected 4 arrays + 2 merge jobs"
 say "sweep submitted jobs $sweep_jobs (4 arrays of 2 tasks, 2 merge + score jobs)"

@@ -5,13 +5,13 @@
 #include <gtest/gtest.h>
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
-#include <functional>
 #include <iostream>
 #include <random>
 #include <thread>
@@ -41,10 +41,9 @@ int rows_in(const fs::path& file) {
   return t.empty() ? 0 : static_cast<int>(std::count(t.begin(), t.end(), '\n')) - 1;
 }
 
-// Starts `tasc args` and SIGKILLs it as soon as its partial file holds `at_least` trials, after
-// calling `meanwhile` (the run still going). Returns false when the run ended by itself first.
-bool kill_after(const std::vector<std::string>& args, const fs::path& partial_trials, int at_least,
-                const std::function<void()>& meanwhile = [] {}) {
+// Starts `tasc args` and SIGKILLs it as soon as its partial file holds `at_least` trials.
+// Returns false when the run ended by itself first.
+bool kill_after(const std::vector<std::string>& args, const fs::path& partial_trials, int at_least) {
   std::vector<std::string> argv_s = {test::tasc_binary()};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
@@ -63,7 +62,6 @@ bool kill_after(const std::vector<std::string>& args, const fs::path& partial_tr
     if (::waitpid(pid, &status, WNOHANG) == pid) return false;
     std::this_thread::sleep_for(std::chrono::microseconds(500));
   }
-  meanwhile();
   ::kill(pid, SIGKILL);
   ::waitpid(pid, &status, 0);
   return WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
@@ -197,17 +195,26 @@ TEST_F(CorruptPartial, TrialTwiceIsExit3) {
 }
 
 TEST(CliResume, ASecondRunOnTheSamePartialResultsIsRefused) {
-  // Slurm can start one array task twice (a node lost and found): the second writer must not
-  // append the same trials again.
+  // Slurm can start one array task twice (a node lost and found): while one run holds the
+  // partial file's lock (here: this test, as the first run would), another must not append.
   test::TempDir dir;
   auto a = study(dir / "study");
   a.insert(a.end(), {"--threads", "1"});
-  RunResult second;
-  ASSERT_TRUE(kill_after(a, dir / "study.partial/trials.csv", 2, [&] { second = run_tasc(study(dir / "study")); }));
+  const fs::path partial = dir / "study.partial/trials.csv";
+  ASSERT_TRUE(kill_after(a, partial, 2));
+  const std::string before = slurp(partial);
+  const int fd = ::open(partial.c_str(), O_RDONLY);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  const RunResult second = run_tasc(a);
+  ::close(fd);  // releases the lock
   EXPECT_EQ(second.exit_code, 1) << second.err;
-  EXPECT_NE(second.err.find("another tasc replay is writing these partial results"), std::string::npos) << second.err;
+  EXPECT_NE(second.err.find(partial.string() + ": another tasc replay is writing these partial results"), std::string::npos)
+      << second.err;
   EXPECT_EQ(std::count(second.err.begin(), second.err.end(), '\n'), 1) << second.err;
-  // The partial file holds each trial once: the first run resumed finishes.
+  EXPECT_EQ(slurp(partial), before);
+  EXPECT_FALSE(fs::exists(dir / "study"));
+  // Once the lock is free the run resumes and finishes.
   const auto r = run_tasc(a);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(slurp(dir / "study/trials.csv"), reference_trials());

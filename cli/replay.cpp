@@ -20,9 +20,10 @@
 #include "tasc/core/text.hpp"
 #include "tasc/core/version.hpp"
 #include "tasc/scene/scene_io.hpp"
+#include "tasc/sim/dataset_scenes.hpp"
 #include "tasc/sim/partial_trials.hpp"
 #include "tasc/sim/replay.hpp"
-#include "tasc/vlm/provider.hpp"
+#include "tasc/sim/user_profile.hpp"
 
 namespace tasc::cli {
 namespace {
@@ -38,7 +39,23 @@ struct ReplayArgs {
   unsigned threads = 0;
   bool traces = false, overwrite = false;
   ReplayOptions options;
+  std::string user_profile;          // --user-profile FILE ("" = built-in defaults)
+  std::string user_profile_sha256;   // of the file's bytes
+  std::vector<std::pair<CLI::Option*, double UserOptions::*>> user_flags;  // override the profile
+  CLI::Option* user_model_flag = nullptr;
 };
+
+// The profile file (when given) with the --user-* flags given on the command line on top.
+void apply_user_profile(ReplayArgs& a) {
+  if (a.user_profile.empty()) return;
+  const UserProfile p = load_user_profile(a.user_profile);
+  UserOptions u = p.user;
+  for (const auto& [flag, field] : a.user_flags)
+    if (flag->count() > 0) u.*field = a.options.user.*field;
+  if (a.user_model_flag->count() > 0) u.model = a.options.user.model;
+  a.options.user = u;
+  a.user_profile_sha256 = p.sha256;
+}
 
 std::vector<std::string> split_list(const std::vector<std::string>& items) {
   std::vector<std::string> out;  // accepts "a,b c" as well as repeated flags
@@ -63,6 +80,17 @@ OrderedJson options_json(const ReplayArgs& a) {
   j["timeout_s"] = a.options.timeout_s;
   j["max_failed_grasps"] = a.options.max_failed_grasps;
   j["user_model"] = a.options.user.model;
+  {
+    OrderedJson profile;
+    profile["file"] = a.user_profile.empty() ? "(built-in defaults)" : a.user_profile;
+    profile["sha256"] = a.user_profile_sha256;
+    // The effective parameters (profile and flags) and the hash of their canonical text.
+    profile["effective_sha256"] = sha256_hex(format_user_profile(a.options.user, ""));
+    OrderedJson values;
+    for (const UserParameter& p : user_parameters()) values[p.name] = user_parameter_value(a.options.user, p);
+    profile["parameters"] = values;
+    j["user_profile"] = profile;
+  }
   j["user"] = {{"reaction_time_s", a.options.user.reaction_time_s},
                {"wrong_key_probability", a.options.user.wrong_key_probability},
                {"position_noise_m", a.options.user.position_noise_m},
@@ -76,21 +104,7 @@ OrderedJson options_json(const ReplayArgs& a) {
 
 // Scenes prepared in parallel (graph, grasps), in the given order.
 std::vector<std::unique_ptr<ReplayScene>> prepare_scenes(const std::vector<const Scene*>& loaded, const ReplayArgs& a) {
-  VlmOptions vo;
-  vo.provider = "oracle";
-  std::unique_ptr<VlmProvider> vlm = make_vlm_provider(vo);
-  SceneSetupOptions so;
-  so.graph.grounding.segmentation = a.segmentation;
-  so.graph.grounding.seed = a.seed;
-  so.graph.query_constraints = true;
-  so.seed = a.seed;
-  std::vector<std::unique_ptr<ReplayScene>> scenes(loaded.size());
-  std::atomic<std::size_t> done{0};
-  parallel_for(loaded.size(), a.threads, [&](std::size_t i) {
-    scenes[i] = prepare_replay_scene(*loaded[i], *vlm, so);
-    spdlog::debug("[{}/{}] prepared {}", ++done, loaded.size(), loaded[i]->id);
-  });
-  return scenes;
+  return prepare_replay_scenes(loaded, SceneSetupChoice{a.segmentation, a.seed, a.threads});
 }
 
 std::string trace_file_name(const TrialSpec& s, const std::string& user_model) {
@@ -257,6 +271,7 @@ void run_replay(ReplayArgs a) {
   if (a.segmentation != "masks" && a.segmentation != "geometric")
     throw UsageError("--segmentation", "expected masks or geometric; got '" + a.segmentation + "'");
   a.options.world.limits = parse_limit_set(a.limits);
+  apply_user_profile(a);
   a.options.user.validate();
   if (!(a.options.timeout_s > 0.0 && a.options.timeout_s <= 3600.0))
     throw UsageError("--timeout-s", "must be in (0, 3600]");
@@ -294,8 +309,12 @@ void add_replay_command(CLI::App& sub) {
   sub.add_option("--tasks", a->tasks, "tasks (comma-separated; default: every task in the dataset)");
   sub.add_option("--methods", a->methods, "methods (comma-separated): teleop, tasc, tasc-minus, vosa, maxent-ioc")
       ->capture_default_str();
-  sub.add_option("--user-model", a->options.user.model, "keyboard (the paper's simulation) or joystick (the real setup)")
-      ->capture_default_str();
+  a->user_model_flag =
+      sub.add_option("--user-model", a->options.user.model, "keyboard (the paper's simulation) or joystick (the real setup)")
+          ->capture_default_str();
+  sub.add_option("--user-profile", a->user_profile,
+                 "user profile YAML (configs/users/; default: the built-in defaults = configs/users/default.yaml); "
+                 "--user-* flags given as well override it");
   sub.add_option("--seed", a->seed, "study seed (users, grounding, grasp sampling)")->capture_default_str();
   sub.add_option("--threads", a->threads, "trials run in parallel (0 = all cores); outputs do not depend on it")
       ->capture_default_str();
@@ -310,13 +329,15 @@ void add_replay_command(CLI::App& sub) {
   sub.add_option("--substeps", a->options.world.substeps, "differential IK steps per command")->capture_default_str();
   sub.add_option("--timeout-s", a->options.timeout_s, "a trial fails with 'timeout' after this long")
       ->capture_default_str();
-  sub.add_option("--user-reaction-time", a->options.user.reaction_time_s, "s")->capture_default_str();
-  sub.add_option("--user-wrong-key", a->options.user.wrong_key_probability, "probability per key press")
-      ->capture_default_str();
-  sub.add_option("--user-position-noise", a->options.user.position_noise_m, "m (std per axis)")->capture_default_str();
-  sub.add_option("--user-rotation-noise", a->options.user.rotation_noise_rad, "rad (std per axis)")->capture_default_str();
-  sub.add_option("--user-rotation-tolerance", a->options.user.rotation_tolerance_rad,
-                 "rad: the user fixes orientation only beyond this")->capture_default_str();
+  const auto user_flag = [&](const char* flag, double UserOptions::*field, const char* help) {
+    a->user_flags.emplace_back(sub.add_option(flag, a->options.user.*field, help)->capture_default_str(), field);
+  };
+  user_flag("--user-reaction-time", &UserOptions::reaction_time_s, "s");
+  user_flag("--user-wrong-key", &UserOptions::wrong_key_probability, "probability per key press");
+  user_flag("--user-position-noise", &UserOptions::position_noise_m, "m (std per axis)");
+  user_flag("--user-rotation-noise", &UserOptions::rotation_noise_rad, "rad (std per axis)");
+  user_flag("--user-rotation-tolerance", &UserOptions::rotation_tolerance_rad,
+            "rad: the user fixes orientation only beyond this");
   sub.callback([a] { run_replay(*a); });
 }
 

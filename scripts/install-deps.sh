@@ -20,6 +20,8 @@ PACKAGES=(
   graphviz               # graph.dot -> PNG (optional at run time)
   libboost-math-dev      # t and normal distributions for score's statistics (header-only)
   libyaml-cpp-dev        # configs/regression.yaml (the regression gate's tolerances)
+  libnlopt-dev           # derivative-free bounded optimiser (Subplex) for `tasc calibrate-user`
+  libssl-dev             # SHA-256 of user profiles recorded in run.json (also pulled in by cpp-httplib)
   clang libclang-rt-14-dev  # libFuzzer targets under fuzz/ (scripts/fuzz.sh, the CI fuzz smoke run)
   slurm-wlm munge        # the single-node Slurm cluster of scripts/slurm/test-local-cluster.sh (docs/cluster.md)
   python3 python3-yaml   # scripts/slurm/sweep.py: expands a YAML grid of profiles x limit sets x methods into arrays

@@ -153,9 +153,15 @@ std::unique_ptr<ReplayScene> prepare_replay_scene(const Scene& scene, VlmProvide
 
 TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spec, const ReplayOptions& options,
                                   bool keep_trace) {
+  std::unique_ptr<AssistMethod> method = make_assist_method(spec.method, scene.context, options.method);
+  return run_closed_loop_trial(scene, spec, options, keep_trace, *method);
+}
+
+TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spec, const ReplayOptions& options,
+                                  bool keep_trace, AssistMethod& robot) {
   const RelationTruth& relation = required_relation(scene);
   KinematicWorld world(scene.objects, options.world);
-  std::unique_ptr<AssistMethod> method = make_assist_method(spec.method, scene.context, options.method);
+  AssistMethod* method = &robot;
   method->start(world.world_from_tcp());
   SimulatedUser user(options.user, relation, spec.seed);
   const int actor = world.object_index(relation.actor), target = world.object_index(relation.target);
@@ -232,7 +238,7 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
         r.success = true;
         break;
       }
-      if (!held) {
+      if (!held && !user.backing_off()) {  // a back-off's release is a regrasp, not a drop
         r.failure = "dropped";
         break;
       }

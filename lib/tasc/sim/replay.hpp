@@ -82,6 +82,9 @@ struct TrialResult {
 // the limit guard if a joint command ever leaves the limits (a bug).
 TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spec, const ReplayOptions& options,
                                   bool keep_trace);
+// The same with a given robot (scripted ones in tests); spec.method only names the trial.
+TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spec, const ReplayOptions& options,
+                                  bool keep_trace, AssistMethod& method);
 
 struct OpenLoopResult {
   Trace trace;                  // the re-executed trial, our trace format

@@ -43,6 +43,7 @@ const char* to_string(UserStage s) {
     case UserStage::kTransport: return "transport";
     case UserStage::kLower: return "lower";
     case UserStage::kDone: return "done";
+    case UserStage::kBackOff: return "back_off";
   }
   return "approach";
 }
@@ -79,10 +80,20 @@ void UserOptions::validate() const {
   non_negative(tap_distance_m, "--user-tap-distance");
   non_negative(fight_margin_rad, "--user-fight-margin");
   non_negative(fight_pause_s, "--user-fight-pause");
+  non_negative(hold_mean_s, "hold_mean_s");
+  positive(hold_sigma, "hold_sigma");
+  non_negative(think_pause_mean_s, "think_pause_mean_s");
+  positive(think_pause_sigma, "think_pause_sigma");
+  if (!(think_pause_probability >= 0.0 && think_pause_probability <= 1.0))
+    throw UsageError("think_pause_probability", "must be a probability in [0, 1]");
+  non_negative(counter_rotation_s, "counter_rotation_s");
+  non_negative(stuck_time_s, "stuck_time_s");
+  positive(backoff_distance_m, "backoff_distance_m");
+  if (backoff_attempts < 0) throw UsageError("backoff_attempts", "must be a non-negative integer");
 }
 
 SimulatedUser::SimulatedUser(const UserOptions& options, const RelationTruth& task, std::uint64_t seed)
-    : options_(options), task_(task), rng_(seed) {
+    : options_(options), task_(task), rng_(seed), behaviour_rng_(Rng(seed).fork(1)) {
   options_.validate();
 }
 
@@ -94,11 +105,13 @@ void SimulatedUser::on_grasp_result(GraspEvent event, const std::string& object)
   if (event == GraspEvent::kAttached && object == task_.actor) {
     stage_ = UserStage::kTransport;
     goal_rotation_.reset();
+    pause_pending_ = true;  // a sub-goal reached
     return;
   }
   if (event == GraspEvent::kAttached || event == GraspEvent::kFailed) {
     ++failed_grasps_;  // nothing, or the wrong object, in the hand: open and try again
     open_pending_ = true;
+    pause_pending_ = true;  // a surprise
     stage_ = UserStage::kApproach;
   }
 }
@@ -131,15 +144,18 @@ SimulatedUser::Goal SimulatedUser::stage_goal(const KinematicWorld& world, const
     // The grasp that needs the least turning of the hand (a small preference for near ones),
     // re-chosen every decision: when the robot turns the hand toward another valid grasp, the
     // user goes along with it.
+    // Grasps that got the user stuck are avoided (back-off) while any other is left.
     double best = std::numeric_limits<double>::infinity();
-    for (const GraspFrame& g : world.grasp_frames(static_cast<std::size_t>(ia))) {
-      const double score = geodesic_angle(g.world_from_grasp.linear(), tcp.linear()) +
-                           0.5 * (g.world_from_grasp.translation() - tcp.translation()).norm();
-      if (score < best) {
-        best = score;
-        grasp_world_ = g.world_from_grasp;
+    for (int with_bans = object_from_banned_tcp_.empty() ? 0 : 1; with_bans >= 0 && std::isinf(best); --with_bans)
+      for (const GraspFrame& g : world.grasp_frames(static_cast<std::size_t>(ia))) {
+        if (with_bans && banned(world, g.world_from_grasp)) continue;
+        const double score = geodesic_angle(g.world_from_grasp.linear(), tcp.linear()) +
+                             0.5 * (g.world_from_grasp.translation() - tcp.translation()).norm();
+        if (score < best) {
+          best = score;
+          grasp_world_ = g.world_from_grasp;
+        }
       }
-    }
     if (stage_ == UserStage::kDescend) return {grasp_world_, options_.position_tolerance_m};
     Pose pre = grasp_world_;
     pre.translation() -= options_.pregrasp_distance_m * grasp_world_.linear().col(2);
@@ -198,23 +214,130 @@ SimulatedUser::Goal SimulatedUser::stage_goal(const KinematicWorld& world, const
   return {goal, options_.position_tolerance_m};
 }
 
+int SimulatedUser::ticks_of(double s, double dt_s) const { return static_cast<int>(std::lround(s / dt_s)); }
+
+int SimulatedUser::lognormal_ticks(double mean_s, double sigma, double dt_s) {
+  // Lognormal with the given mean: mu = ln(mean) - sigma^2 / 2.
+  const double mu = std::log(mean_s) - 0.5 * sigma * sigma;
+  return ticks_of(std::exp(mu + sigma * behaviour_rng_.normal()), dt_s);
+}
+
+void SimulatedUser::think_pause(double dt_s) {
+  // The pause includes the tick on which it starts (the caller returns no input on it).
+  wait_ticks_ = std::max(wait_ticks_, std::max(0, lognormal_ticks(options_.think_pause_mean_s, options_.think_pause_sigma, dt_s) - 1));
+}
+
+int SimulatedUser::release_wait(double dt_s) {
+  if (options_.think_pause_probability > 0.0 && options_.think_pause_mean_s > 0.0 &&
+      behaviour_rng_.uniform() < options_.think_pause_probability)
+    return lognormal_ticks(options_.think_pause_mean_s, options_.think_pause_sigma, dt_s);
+  return ticks_of(options_.reaction_time_s, dt_s);
+}
+
+void SimulatedUser::commit_hold(const UserCommand& cmd, double dt_s) {
+  hold_cmd_ = cmd;
+  hold_left_ = std::max(2, lognormal_ticks(options_.hold_mean_s, options_.hold_sigma, dt_s)) - 1;
+}
+
+bool SimulatedUser::stalled(const Pose& perceived_tcp, double dt_s) {
+  // Commanded vs seen motion since the anchor, rotation counted at 0.1 m per rad. Time counts
+  // only while pressing; seeing the hand follow (30 % of the command) clears it.
+  constexpr double kMetresPerRad = 0.1, kFollowedRatio = 0.3;
+  const double commanded = (last_cmd_.lin_mps.norm() + kMetresPerRad * last_cmd_.rot_radps.norm()) * dt_s;
+  if (commanded > 0.0 && counter_ticks_ == 0) {  // pressing against the robot is not being stuck
+    stall_s_ += dt_s;
+    stall_commanded_ += commanded;
+  }
+  const double moved = (perceived_tcp.translation() - stall_anchor_.translation()).norm() +
+                       kMetresPerRad * geodesic_angle(perceived_tcp.linear(), stall_anchor_.linear());
+  if (moved >= kFollowedRatio * stall_commanded_) {
+    stall_anchor_ = perceived_tcp;
+    stall_s_ = stall_commanded_ = 0.0;
+    return false;
+  }
+  return stall_s_ >= options_.stuck_time_s;
+}
+
+bool SimulatedUser::banned(const KinematicWorld& world, const Pose& world_from_grasp) const {
+  constexpr double kSameGraspM = 0.03, kSameGraspRad = 0.5;
+  const Pose& world_from_actor = world.objects()[static_cast<std::size_t>(world.object_index(task_.actor))].world_from_object;
+  for (const Pose& b : object_from_banned_tcp_) {
+    const Pose g = world_from_actor * b;
+    if ((g.translation() - world_from_grasp.translation()).norm() < kSameGraspM &&
+        geodesic_angle(g.linear(), world_from_grasp.linear()) < kSameGraspRad)
+      return true;
+  }
+  return false;
+}
+
+void SimulatedUser::start_backoff(const KinematicWorld& world, const Pose& perceived_tcp) {
+  stall_anchor_ = perceived_tcp;
+  stall_s_ = stall_commanded_ = 0.0;
+  if (backoffs_ >= options_.backoff_attempts) return;  // out of ideas: keeps pressing
+  ++backoffs_;
+  hold_left_ = 0;
+  counter_ticks_ = 0;
+  const int ia = world.object_index(task_.actor);
+  const Pose& world_from_actor = world.objects()[static_cast<std::size_t>(ia)].world_from_object;
+  if (stage_ == UserStage::kApproach || stage_ == UserStage::kDescend)
+    object_from_banned_tcp_.push_back(world_from_actor.inverse() * grasp_world_);
+  else if (world.held() == ia)
+    object_from_banned_tcp_.push_back(world_from_actor.inverse() * world.world_from_tcp());
+  if (world.hand_closed()) open_pending_ = true;
+  backoff_goal_ = perceived_tcp;
+  backoff_goal_.translation().z() += options_.backoff_distance_m;
+  stage_ = UserStage::kBackOff;
+  goal_rotation_.reset();
+  pause_pending_ = true;  // a surprise
+}
+
 UserCommand SimulatedUser::act(const KinematicWorld& world, const Pose& perceived_tcp) {
-  UserCommand cmd;
-  if (stage_ == UserStage::kDone) return cmd;
-  if (wait_ticks_ > 0) {
-    --wait_ticks_;
-    return cmd;
-  }
-  if (open_pending_) {
-    open_pending_ = false;
-    cmd.gripper = GripperCommand::kOpen;
-    cmd.events.emplace_back("key_gripper");
-    // Back off along the approach before trying again.
-    return cmd;
-  }
   const double dt = world.dt_s();
+  const UserCommand cmd = [&]() -> UserCommand {
+    if (stage_ == UserStage::kDone) return {};
+    if (options_.stuck_time_s > 0.0 && stalled(perceived_tcp, dt)) start_backoff(world, perceived_tcp);
+    if (wait_ticks_ > 0) {
+      --wait_ticks_;
+      return {};
+    }
+    if (hold_left_ > 0) {
+      if (--hold_left_ == 0) wait_ticks_ = release_wait(dt);  // released: look again
+      return hold_cmd_;
+    }
+    if (pause_pending_) {
+      pause_pending_ = false;
+      if (options_.think_pause_mean_s > 0.0) {
+        think_pause(dt);
+        return {};
+      }
+    }
+    if (open_pending_) {
+      open_pending_ = false;
+      UserCommand open;
+      open.gripper = GripperCommand::kOpen;
+      open.events.emplace_back("key_gripper");
+      return open;
+    }
+    return decide(world, perceived_tcp);
+  }();
+  last_cmd_ = cmd;
+  return cmd;
+}
+
+UserCommand SimulatedUser::decide(const KinematicWorld& world, const Pose& perceived_tcp) {
+  UserCommand cmd;
+  const double dt = world.dt_s();
+  // A sub-goal reached: with think pauses on, the user stops here (this tick and the pause);
+  // otherwise it goes on to the next stage's goal in the same decision.
+  const auto pause_at_subgoal = [&]() {
+    if (options_.think_pause_mean_s <= 0.0) return false;
+    think_pause(dt);
+    return true;
+  };
   for (int pass = 0; pass < 3; ++pass) {
-    const Goal goal = stage_goal(world, perceived_tcp);
+    const bool backing_off = stage_ == UserStage::kBackOff;
+    const Goal goal =
+        backing_off ? Goal{backoff_goal_, options_.waypoint_tolerance_m} : stage_goal(world, perceived_tcp);
     last_goal_ = goal.world_from_tcp;
     const Eigen::Vector3d e_p =
         goal.world_from_tcp.translation() - perceived_tcp.translation() + noise3(rng_, options_.position_noise_m);
@@ -222,18 +345,48 @@ UserCommand SimulatedUser::act(const KinematicWorld& world, const Pose& perceive
         so3_log(goal.world_from_tcp.linear() * perceived_tcp.linear().transpose()) +
         noise3(rng_, options_.rotation_noise_rad);
     // Fighting the robot: the last press turned the hand, yet the orientation error grew (the
-    // assistance turns it toward another goal). The user then stops turning for a while and
-    // moves toward the object instead, which is what tells the robot the goal.
+    // assistance turns it toward another goal). The original user then stops turning for a
+    // while and moves toward the object instead, which is what tells the robot the goal; with
+    // counter-rotation it first presses back for counter_rotation_s and stops turning only if
+    // the robot won (the error did not come down), after a pause.
     if (pass == 0) {
-      if (last_was_rotation_ && e_r.norm() > last_rotation_error_ + options_.fight_margin_rad)
-        translate_only_ticks_ = static_cast<int>(std::lround(options_.fight_pause_s / dt));
+      const bool grew = last_was_rotation_ && e_r.norm() > last_rotation_error_ + options_.fight_margin_rad;
+      if (options_.counter_rotation_s > 0.0) {
+        if (counter_ticks_ > 0) {
+          if (--counter_ticks_ == 0 && e_r.norm() >= counter_start_error_) {
+            translate_only_ticks_ = ticks_of(options_.fight_pause_s, dt);
+            if (pause_at_subgoal()) {
+              last_rotation_error_ = e_r.norm();
+              last_was_rotation_ = false;
+              return cmd;
+            }
+          }
+        } else if (grew && translate_only_ticks_ == 0) {
+          counter_ticks_ = std::max(1, ticks_of(options_.counter_rotation_s, dt));
+          counter_start_error_ = last_rotation_error_;
+        }
+      } else if (grew) {
+        translate_only_ticks_ = ticks_of(options_.fight_pause_s, dt);
+      }
       last_rotation_error_ = e_r.norm();
       last_was_rotation_ = false;
       if (translate_only_ticks_ > 0) --translate_only_ticks_;
     }
     const bool at_position = e_p.norm() < goal.tolerance_m;
+    if (backing_off) {
+      if (at_position) {  // lifted clear: try another grasp
+        stage_ = UserStage::kApproach;
+        if (pause_at_subgoal()) return cmd;
+        continue;
+      }
+      UserCommand out = options_.model == "keyboard" ? keyboard(e_p, e_r, false, dt, e_p.norm() < options_.tap_distance_m)
+                                                     : joystick(e_p, e_r, false);
+      if (options_.model != "keyboard" && options_.hold_mean_s > 0.0 && out.any()) commit_hold(out, dt);
+      return out;
+    }
     if (at_position && translate_only_ticks_ > 0 && stage_ == UserStage::kApproach) {
       stage_ = UserStage::kDescend;  // come closer rather than argue about the orientation
+      if (pause_at_subgoal()) return cmd;
       continue;
     }
     const bool grasping = stage_ == UserStage::kApproach || stage_ == UserStage::kDescend;
@@ -242,6 +395,7 @@ UserCommand SimulatedUser::act(const KinematicWorld& world, const Pose& perceive
     if (at_position && at_rotation) {
       if (stage_ == UserStage::kApproach) {
         stage_ = UserStage::kDescend;
+        if (pause_at_subgoal()) return cmd;
         continue;
       }
       if (stage_ == UserStage::kDescend) {
@@ -251,6 +405,7 @@ UserCommand SimulatedUser::act(const KinematicWorld& world, const Pose& perceive
       }
       if (stage_ == UserStage::kTransport) {
         stage_ = UserStage::kLower;
+        if (pause_at_subgoal()) return cmd;
         continue;
       }
       // Lowered: a place ends with the release; insert and hit are judged while held.
@@ -266,10 +421,12 @@ UserCommand SimulatedUser::act(const KinematicWorld& world, const Pose& perceive
     const bool final_stage = stage_ == UserStage::kDescend || stage_ == UserStage::kLower;
     const double orient_within = stage_ == UserStage::kTransport ? options_.carry_orientation_distance_m
                                                                  : options_.orientation_distance_m;
-    const bool rotate =
-        !at_rotation && translate_only_ticks_ == 0 && (final_stage || e_p.norm() < orient_within);
+    const bool countering = counter_ticks_ > 0;
+    const bool rotate = !at_rotation && (countering || (translate_only_ticks_ == 0 &&
+                                                        (final_stage || e_p.norm() < orient_within)));
     const bool near = e_p.norm() < options_.tap_distance_m;
     UserCommand cmd_out = options_.model == "keyboard" ? keyboard(e_p, e_r, rotate, dt, near) : joystick(e_p, e_r, rotate);
+    if (options_.model != "keyboard" && options_.hold_mean_s > 0.0 && cmd_out.any()) commit_hold(cmd_out, dt);
     last_was_rotation_ = cmd_out.rotation();
     return cmd_out;
   }
@@ -299,7 +456,10 @@ UserCommand SimulatedUser::keyboard(const Eigen::Vector3d& e_p, const Eigen::Vec
     cmd.lin_mps[axis] = s * options_.key_translation_step_m / dt_s;
     cmd.events.emplace_back(kAxisName[axis][sign]);
   }
-  if (tap) wait_ticks_ = static_cast<int>(std::lround(options_.reaction_time_s / dt_s));
+  if (tap)
+    wait_ticks_ = release_wait(dt_s);
+  else if (options_.hold_mean_s > 0.0)
+    commit_hold(cmd, dt_s);  // held for a drawn time, even past the goal: overshoot, then correction
   return cmd;
 }
 

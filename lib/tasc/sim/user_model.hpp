@@ -17,6 +17,13 @@
 //             exceeds the user's tolerance; an occasional wrong key.
 //   joystick  like the real setup: a continuous twist scaled to 0.1 m/s and 0.4 rad/s, slowing
 //             down proportionally near the goal, rotation with the same tolerance rule.
+//
+// Human-like behaviours (docs/replay.md "Behaviours"), each off at its default so that the
+// defaults (configs/users/default.yaml) are the original model: committed key holds (stick
+// deflections) of a drawn length, with the overshoot and correction they cause; think pauses at
+// sub-goals, after surprises and after releases; counter-rotation against assistance that turns
+// the hand away from the user's goal; back-off and regrasp when the hand stops following.
+// Every parameter is in the profile table (user_profile.hpp).
 #include <Eigen/Core>
 #include <memory>
 #include <optional>
@@ -74,10 +81,32 @@ struct UserOptions {
   // way), the user stops turning for fight_pause_s and translates toward its goal instead.
   double fight_margin_rad = 0.01;
   double fight_pause_s = 1.0;
+  // Key holds: > 0 commits a held key (a stick deflection) for a lognormal duration of this mean
+  // (at least two ticks), even past the goal, then releases it for the reaction time. 0: the
+  // original model, which re-decides every tick and so stops exactly at the goal.
+  double hold_mean_s = 0.0;
+  double hold_sigma = 0.5;               // lognormal shape of the hold duration
+  // Think pauses: > 0 pauses (no input) for a lognormal duration of this mean at each sub-goal
+  // (stage change, grasp), after surprises (failed grasp, a fight, a back-off) and, with
+  // think_pause_probability, after a released hold or tap instead of the reaction wait.
+  double think_pause_mean_s = 0.0;
+  double think_pause_sigma = 0.5;
+  double think_pause_probability = 0.0;
+  // Counter-rotation: > 0 makes a user who sees its orientation error grow (the robot turns the
+  // hand away from its goal) press rotation keys back toward its goal for this long, whatever
+  // the distance, before it stops turning for fight_pause_s. 0: the original fight rule (stop
+  // turning as soon as a rotation press is followed by a larger error).
+  double counter_rotation_s = 0.0;
+  // Back-off: > 0 makes a user that has pressed this long (command time) without the hand
+  // following at least 30 % of the commanded motion (a joint limit, a deadlock) open the hand,
+  // lift it by backoff_distance_m and try another grasp, at most backoff_attempts times.
+  double stuck_time_s = 0.0;
+  double backoff_distance_m = 0.08;
+  int backoff_attempts = 3;
   void validate() const;                 // UsageError("--user-*", ...) on bad values
 };
 
-enum class UserStage { kApproach, kDescend, kTransport, kLower, kDone };
+enum class UserStage { kApproach, kDescend, kTransport, kLower, kDone, kBackOff };
 const char* to_string(UserStage s);
 
 class SimulatedUser {
@@ -90,6 +119,9 @@ class SimulatedUser {
   void on_grasp_result(GraspEvent event, const std::string& object);
   UserStage stage() const { return stage_; }
   int failed_grasps() const { return failed_grasps_; }
+  int backoffs() const { return backoffs_; }
+  // Backing off: a release now is a regrasp, not a drop.
+  bool backing_off() const { return stage_ == UserStage::kBackOff; }
   bool released() const { return released_; }
   int reaction_ticks(double dt_s) const;
   // The TCP pose the user was steering toward at its last decision (for logs and checks).
@@ -105,6 +137,16 @@ class SimulatedUser {
   Pose object_pose_for(const Eigen::Matrix3d& R_obj, const WorldObject& actor, const ObjectGeometry& tg) const;
   UserCommand keyboard(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r, bool rotate, double dt_s, bool near);
   UserCommand joystick(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r, bool rotate);
+  // Behaviours.
+  int ticks_of(double s, double dt_s) const;
+  int lognormal_ticks(double mean_s, double sigma, double dt_s);
+  void think_pause(double dt_s);                    // at a sub-goal or after a surprise
+  int release_wait(double dt_s);                    // after a released hold or tap
+  void commit_hold(const UserCommand& cmd, double dt_s);
+  bool stalled(const Pose& perceived_tcp, double dt_s);  // back-off trigger
+  void start_backoff(const KinematicWorld& world, const Pose& perceived_tcp);
+  bool banned(const KinematicWorld& world, const Pose& world_from_grasp) const;
+  UserCommand decide(const KinematicWorld& world, const Pose& perceived_tcp);
 
   UserOptions options_;
   RelationTruth task_;
@@ -113,6 +155,7 @@ class SimulatedUser {
   Pose grasp_world_ = Pose::Identity();  // chosen grasp (world), kept while descending
   bool gripper_pending_ = false;         // close (or open) on the next decision
   bool open_pending_ = false;
+  bool pause_pending_ = false;           // think pause at the next decision (sub-goal, surprise)
   bool released_ = false;
   int failed_grasps_ = 0;
   int wait_ticks_ = 0;                   // after a tap
@@ -121,6 +164,19 @@ class SimulatedUser {
   bool last_was_rotation_ = false;
   double last_rotation_error_ = 0.0;
   int translate_only_ticks_ = 0;
+  // Behaviour state (drawn from behaviour_rng_, a stream of its own, so that the original
+  // model's draws are the same with or without them).
+  Rng behaviour_rng_;
+  UserCommand hold_cmd_;
+  int hold_left_ = 0;
+  int counter_ticks_ = 0;
+  double counter_start_error_ = 0.0;
+  UserCommand last_cmd_;
+  Pose stall_anchor_ = Pose::Identity();
+  double stall_commanded_ = 0.0, stall_s_ = 0.0;
+  int backoffs_ = 0;
+  Pose backoff_goal_ = Pose::Identity();
+  std::vector<Pose> object_from_banned_tcp_;  // grasps (actor frame) that got stuck
 };
 
 }  // namespace tasc

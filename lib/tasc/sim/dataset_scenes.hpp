@@ -1,0 +1,34 @@
+#pragma once
+// Scenes of a dataset prepared for replay once (oracle graph, grounding, grasp candidates: the
+// expensive part), for every caller that then runs many trials on them in-process: `tasc replay`
+// and `tasc calibrate-user` (whose objective re-runs only the trials).
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tasc/scene/scene.hpp"
+#include "tasc/sim/replay.hpp"
+
+namespace tasc {
+
+struct SceneSetupChoice {
+  std::string segmentation = "masks";  // grounding of the methods' graph: masks or geometric
+  std::uint64_t seed = 0;              // grounding and grasp sampling
+  unsigned threads = 0;
+};
+// Prepared in parallel, in the given order; the oracle VLM provider.
+std::vector<std::unique_ptr<ReplayScene>> prepare_replay_scenes(const std::vector<const Scene*>& scenes,
+                                                                const SceneSetupChoice& choice);
+
+struct DatasetScenes {
+  std::vector<Scene> loaded;
+  std::vector<std::unique_ptr<ReplayScene>> prepared;  // those of the requested tasks, sorted by id
+  std::vector<const ReplayScene*> views() const;
+};
+// Every scene folder of `dataset` with a task in `tasks` (all tasks when empty). UsageError
+// ("--tasks") for a task no scene has; InputError when no scene has a task or two share an id.
+DatasetScenes prepare_dataset_scenes(const std::filesystem::path& dataset, const std::vector<std::string>& tasks,
+                                     const SceneSetupChoice& choice);
+
+}  // namespace tasc

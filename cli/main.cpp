@@ -38,6 +38,8 @@ const CommandSpec kCommands[] = {
     {"score", "Tables, paired statistics, plots and the metric regression gate over relations/trials/posterior/align CSVs", &add_score_command},
     {"replay", "FR3 kinematic replay: simulated user studies for every method, or a logged trace re-executed; trials.csv",
      &add_replay_command},
+    {"calibrate-user", "Fit simulated-user profile parameters to unassisted (teleop) targets: a means CSV or teleop traces",
+     &add_calibrate_user_command},
     {"check", "Validate a scene folder, an RGB-D capture or a trial trace; print a JSON summary", &add_check_command},
 };
 

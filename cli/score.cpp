@@ -18,6 +18,7 @@
 #include "tasc/report/plots.hpp"
 #include "tasc/report/regression_gate.hpp"
 #include "tasc/report/score_inputs.hpp"
+#include "tasc/report/profile_conclusions.hpp"
 #include "tasc/report/score_summary.hpp"
 #include "tasc/report/score_tables.hpp"
 
@@ -35,6 +36,7 @@ struct ScoreArgs {
   std::size_t wilcoxon_exact_max_n = ScoreOptions{}.wilcoxon_exact_max_n;
   std::string baseline, tolerances, write_baseline;
   std::string gnuplot = "auto";
+  std::vector<std::string> profile_studies;  // NAME=trials.csv: the study under other user profiles
 };
 
 std::string quoted(const std::string& s) {
@@ -83,6 +85,10 @@ void run_score(const ScoreArgs& a) {
   std::unique_ptr<GateResult> gate;
   if (baseline) gate = std::make_unique<GateResult>(evaluate_gate(*baseline, metrics, *tolerances, a.baseline));
 
+  std::vector<ProfileStudy> profile_studies;
+  for (const std::string& p : a.profile_studies) profile_studies.push_back(parse_profile_study(p));
+  if (!profile_studies.empty()) profile_conclusions(profile_studies, a.reference);  // bad input before any output
+
   // 2. Write the report folder all at once.
   StagingFolder stage(a.out, a.overwrite);
   auto write_csv = [&](const char* name, void (*writer)(std::ostream&, const ScoreTables&)) {
@@ -114,8 +120,13 @@ void run_score(const ScoreArgs& a) {
                  {"baseline", a.baseline.empty() ? "none" : a.baseline},
                  {"tolerances", a.tolerances.empty() ? "none" : a.tolerances},
                  {"gnuplot", gnuplot.empty() ? "not run" : gnuplot}};
-  write_file_atomically(stage.path() / "summary.md",
-                        summary_markdown(prov, inputs, tables, gate.get(), stems, !gnuplot.empty()));
+  std::string summary = summary_markdown(prov, inputs, tables, gate.get(), stems, !gnuplot.empty());
+  if (!profile_studies.empty()) {  // which conclusions survive the user model (issue 14)
+    const auto conclusions = profile_conclusions(profile_studies, a.reference);
+    summary += "\n" + profile_conclusions_markdown(profile_studies, conclusions);
+    write_file_atomically(stage.path() / "profiles.csv", profile_conclusions_csv(profile_studies, conclusions));
+  }
+  write_file_atomically(stage.path() / "summary.md", summary);
   stage.commit();
   spdlog::info("{} input files, {} trials, {} scenes -> {}", inputs.files.size(), inputs.trials.size(),
                inputs.relations.size(), (fs::path(a.out) / "summary.md").string());
@@ -148,6 +159,9 @@ void add_score_command(CLI::App& sub) {
                  "exact Wilcoxon p up to this many non-zero differences, normal approximation above")
       ->capture_default_str()
       ->check(CLI::Range(0, 200));
+  sub.add_option("--profile-study", a->profile_studies,
+                 "NAME=trials.csv (repeatable): the same study under other user profiles; summary.md then shows which "
+                 "conclusions hold under every profile (profiles.csv)");
   sub.add_option("--baseline", a->baseline, "regression gate: committed baseline CSV (metric,value)");
   sub.add_option("--tolerances", a->tolerances, "regression gate: per-metric tolerances (configs/regression.yaml)");
   sub.add_option("--write-baseline", a->write_baseline, "also write this run's metrics as a baseline CSV here");

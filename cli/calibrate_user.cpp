@@ -87,7 +87,8 @@ void run_calibrate(const CalibrateArgs& a) {
                     " m, key turn " + format_double(s.key_rotation_step_rad) + " rad, hold " +
                     format_double(s.hold_mean_s) + " s (" + std::to_string(s.holds) + " holds), reaction gap " +
                     format_double(s.reaction_time_s) + " s, think pause " + format_double(s.think_pause_mean_s) +
-                    " s (" + std::to_string(s.long_gaps) + " of " + std::to_string(s.gaps) + " gaps), input rate " +
+                    " s (" + std::to_string(s.long_gaps) + " of " + std::to_string(s.gaps) + " gaps: probability " +
+                    format_double(s.think_pause_probability) + "), input rate " +
                     format_double(s.input_rate_hz) + " Hz (reported, sets no parameter)");
   }
   CalibrationOptions co;

@@ -43,11 +43,22 @@ struct ReplayArgs {
   std::string user_profile_sha256;   // of the file's bytes
   std::vector<std::pair<CLI::Option*, double UserOptions::*>> user_flags;  // override the profile
   CLI::Option* user_model_flag = nullptr;
+  std::string user_skill;            // --user-skill GROUP=FACTOR (the skill sweep)
 };
 
 // The profile file (when given) with the --user-* flags given on the command line on top.
 void apply_user_profile(ReplayArgs& a) {
-  if (a.user_profile.empty()) return;
+  if (!a.user_skill.empty()) {
+    const auto eq = a.user_skill.find('=');
+    const std::optional<double> f = eq == std::string::npos ? std::nullopt : parse_double(a.user_skill.substr(eq + 1));
+    if (!f || !(*f > 0.0)) throw UsageError("--user-skill", "expected GROUP=FACTOR (e.g. speed=0.5); got '" + a.user_skill + "'");
+  }
+  const auto scale = [&a] {
+    if (a.user_skill.empty()) return;
+    const auto eq = a.user_skill.find('=');
+    a.options.user = scale_user_skill(a.options.user, a.user_skill.substr(0, eq), *parse_double(a.user_skill.substr(eq + 1)));
+  };
+  if (a.user_profile.empty()) return scale();
   const UserProfile p = load_user_profile(a.user_profile);
   UserOptions u = p.user;
   for (const auto& [flag, field] : a.user_flags)
@@ -55,6 +66,7 @@ void apply_user_profile(ReplayArgs& a) {
   if (a.user_model_flag->count() > 0) u.model = a.options.user.model;
   a.options.user = u;
   a.user_profile_sha256 = p.sha256;
+  scale();
 }
 
 std::vector<std::string> split_list(const std::vector<std::string>& items) {
@@ -84,6 +96,7 @@ OrderedJson options_json(const ReplayArgs& a) {
     OrderedJson profile;
     profile["file"] = a.user_profile.empty() ? "(built-in defaults)" : a.user_profile;
     profile["sha256"] = a.user_profile_sha256;
+    profile["skill_scale"] = a.user_skill;
     // The effective parameters (profile and flags) and the hash of their canonical text.
     profile["effective_sha256"] = sha256_hex(format_user_profile(a.options.user, ""));
     OrderedJson values;
@@ -315,6 +328,8 @@ void add_replay_command(CLI::App& sub) {
   sub.add_option("--user-profile", a->user_profile,
                  "user profile YAML (configs/users/; default: the built-in defaults = configs/users/default.yaml); "
                  "--user-* flags given as well override it");
+  sub.add_option("--user-skill", a->user_skill,
+                 "GROUP=FACTOR: scale the profile's speed, pause or precision parameters (the skill sweep)");
   sub.add_option("--seed", a->seed, "study seed (users, grounding, grasp sampling)")->capture_default_str();
   sub.add_option("--threads", a->threads, "trials run in parallel (0 = all cores); outputs do not depend on it")
       ->capture_default_str();

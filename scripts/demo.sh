@@ -3,7 +3,8 @@
 # data: regenerate the scenes from datasets/*.json, build their interaction graphs (oracle
 # replies; given masks, then geometric grounding), run the simulated user study for every method
 # and task, and score it all into a report. Output goes to ${TASC_OUT:-out}/ (report: out/report).
-# TASC_USERS (default 50) sets the simulated users per task and method.
+# TASC_USERS (default 50) sets the simulated users per task and method; TASC_SWEEP_USERS (default
+# 20) those of each study of the user-skill sweep.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -11,6 +12,8 @@ bash scripts/build.sh
 BUILD_DIR=${TASC_BUILD_DIR:-build}
 OUT=${TASC_OUT:-out}
 USERS=${TASC_USERS:-50}
+SWEEP_USERS=${TASC_SWEEP_USERS:-20}
+FITTED=configs/users/paper-sim-fitted.yaml
 BIN="$BUILD_DIR/cli/tasc"
 mkdir -p "$OUT"
 start=$(date +%s)
@@ -34,6 +37,19 @@ mkdir -p "$OUT/align"
   --out "$OUT/align/align.csv"
 step "5/7 simulated user study: $USERS keyboard users x 3 tasks x 5 methods"
 "$BIN" replay --dataset "$OUT/datasets/sim-tasks" --users "$USERS" --out "$OUT/study" --overwrite
+step "5/7 the same study with the user fitted to the paper's Teleop row ($FITTED), then the user-skill sweep"
+t0=$(date +%s)
+"$BIN" replay --dataset "$OUT/datasets/sim-tasks" --users "$USERS" --user-profile "$FITTED" --out "$OUT/study-fitted" \
+  --overwrite
+step "5/7 fitted-profile study: $(( $(date +%s) - t0 )) s wall (scene preparation included)"
+profile_studies=(--profile-study "default=$OUT/study/trials.csv" --profile-study "fitted=$OUT/study-fitted/trials.csv")
+for group in speed pause precision; do
+  for factor in 0.5 2; do
+    "$BIN" replay --dataset "$OUT/datasets/sim-tasks" --users "$SWEEP_USERS" --user-profile "$FITTED" \
+      --user-skill "$group=$factor" --out "$OUT/sweep/$group-x$factor" --overwrite
+    profile_studies+=(--profile-study "fitted $group x$factor=$OUT/sweep/$group-x$factor/trials.csv")
+  done
+done
 step "6/7 one traced TASC trial on marker-mug, and goal inference over it"
 "$BIN" replay --dataset "$OUT/datasets/sim-tasks" --tasks marker-mug --methods tasc --users 1 --traces \
   --out "$OUT/trial" --overwrite
@@ -43,6 +59,6 @@ scene=$(basename "$trace" | awk -F__ '{ gsub("_", "-", $3); print $3 }')
   --out "$OUT/inference" --overwrite
 step "7/7 score: tables, paired statistics, plots"
 "$BIN" score --in "$OUT/graphs/robustness/relations.csv" "$OUT/study/trials.csv" "$OUT/inference/posterior.csv" \
-  "$OUT/align/align.csv" --out "$OUT/report" --overwrite
+  "$OUT/align/align.csv" "${profile_studies[@]}" --out "$OUT/report" --overwrite
 step "done: the report is $OUT/report/summary.md (tables: $OUT/report/*.csv, plots: $OUT/report/plots/)"
 echo "$OUT/report/summary.md"

@@ -539,6 +539,29 @@ std::vector<BadCase> bad_cases() {
                                  {"trial.csv", "q4"},
                                  {dir / "out"}};
                }});
+  // ---- user profiles (issue 14) ----
+  const auto profile_case = [&](const char* name, std::string text, std::string key) {
+    return BadCase{name, [=](const fs::path& dir) {
+                     if (!text.empty()) write(dir / "user.yaml", text);
+                     return Prepared{{"replay", "--dataset", synth_data, "--users", "1", "--user-profile",
+                                      (dir / "user.yaml").string(), "--out", (dir / "out").string()},
+                                     3,
+                                     {"user.yaml", key},
+                                     {dir / "out"}};
+                   }};
+  };
+  c.push_back(profile_case("ReplayProfileUnknownKey", "model: keyboard\nthink_pause_mean: 2\n", "think_pause_mean"));
+  c.push_back(profile_case("ReplayProfileValueOutOfRange", "wrong_key_probability: 1.5\n", "wrong_key_probability"));
+  c.push_back(profile_case("ReplayProfileMissing", "", "file"));
+  c.push_back(profile_case("ReplayProfileNotANumber", "hold_mean_s: long\n", "hold_mean_s"));
+  c.push_back({"CalibrateTargetsNegative", [](const fs::path& dir) {
+                 write(dir / "targets.csv", "task,completion_time_s,path_length_m,inputs\nbanana-plate,-5,1.5,100\n");
+                 return Prepared{{"calibrate-user", "--dataset", (kSource / "tests/data/synth").string(), "--targets",
+                                  (dir / "targets.csv").string(), "--out", (dir / "out").string()},
+                                 3,
+                                 {"targets.csv", "completion_time_s"},
+                                 {dir / "out"}};
+               }});
   // ---- score (issue 7) ----
   c.push_back({"ScoreUnknownCsvHeader", [](const fs::path& dir) {
                  write(dir / "x.csv", "a,b,c\n1,2,3\n");

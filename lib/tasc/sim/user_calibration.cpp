@@ -98,10 +98,11 @@ double median(std::vector<double> v) {
 struct TraceObservations {
   std::vector<double> dts, steps, turns;
   std::vector<std::size_t> holds, gaps;
-  std::size_t input_ticks = 0, ticks = 0;
+  std::size_t input_ticks = 0, ticks = 0, trials = 0;
 
   void add(const Trace& tr) {
     const auto& k = tr.ticks;
+    ++trials;
     ticks += k.size();
     for (std::size_t i = 0; i + 1 < k.size(); ++i) {
       dts.push_back(k[i + 1].t_s - k[i].t_s);
@@ -152,7 +153,7 @@ struct TraceObservations {
       s.hold_mean_s = sum / static_cast<double>(holds.size()) * s.dt_s;
     }
     s.gaps = gaps.size();
-    s.reaction_time_s = s.think_pause_mean_s = nan;
+    s.reaction_time_s = s.think_pause_mean_s = s.think_pause_probability = nan;
     if (!gaps.empty()) {
       std::map<std::size_t, std::size_t> count;
       for (std::size_t g : gaps) ++count[g];
@@ -167,6 +168,11 @@ struct TraceObservations {
           ++s.long_gaps;
         }
       if (s.long_gaps > 0) s.think_pause_mean_s = sum / static_cast<double>(s.long_gaps) * s.dt_s;
+      // A gap is the wait after a released hold or tap: a think pause with the probability, or
+      // made one by the pause at a sub-goal (three per trial: pre-grasp, grasp, above the goal).
+      constexpr double kSubgoalsPerTrial = 3.0;
+      const double subgoals = std::min(kSubgoalsPerTrial * static_cast<double>(trials), 0.5 * static_cast<double>(s.long_gaps));
+      s.think_pause_probability = (static_cast<double>(s.long_gaps) - subgoals) / (static_cast<double>(s.gaps) - subgoals);
     }
     s.input_rate_hz = ticks ? static_cast<double>(input_ticks) / (static_cast<double>(ticks) * s.dt_s) : nan;
     return s;
@@ -240,6 +246,7 @@ std::vector<std::string> apply_trace_statistics(const TraceStatistics& s, UserOp
   apply("hold_mean_s", s.hold_mean_s);
   apply("reaction_time_s", s.reaction_time_s);
   apply("think_pause_mean_s", s.think_pause_mean_s);
+  apply("think_pause_probability", s.think_pause_probability);
   return set;
 }
 

@@ -39,6 +39,8 @@ struct TraceStatistics {
   double hold_mean_s = 0.0;             // mean length of runs (>= 2 ticks) of one held key
   double reaction_time_s = 0.0;         // most common idle gap between inputs (the look after a tap)
   double think_pause_mean_s = 0.0;      // mean idle gap longer than that by more than 2 ticks
+  double think_pause_probability = 0.0; // share of the idle gaps that are such think pauses, less
+                                        // the three sub-goal pauses of a trial
   double input_rate_hz = 0.0;           // input ticks per second of trial
   std::size_t holds = 0, gaps = 0, long_gaps = 0;
 };

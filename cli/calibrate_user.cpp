@@ -25,7 +25,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct CalibrateArgs {
-  std::string dataset, targets, traces, profile, out, segmentation = "masks", name = "fitted";
+  std::string dataset, targets, traces, profile, out, segmentation = "masks", name = "fitted by tasc calibrate-user";
   std::vector<std::string> fit;
   int users = 10, max_evaluations = 80;
   std::uint64_t seed = 0;
@@ -128,7 +128,7 @@ void run_calibrate(const CalibrateArgs& a) {
   for (std::string& h : header)
     while (!h.empty() && h.back() == ' ') h.pop_back();
   write_file_atomically(staging.path() / "profile.yaml",
-                        format_user_profile(r.fitted, start.description.empty() ? a.name : start.description, header));
+                        format_user_profile(r.fitted, a.name, header));
   notes.push_back("optimiser: NLopt LN_SBPLX (Subplex, derivative-free, bounded); common random numbers: the same " +
                   std::to_string(r.trials_per_evaluation) + " teleop trials (seed " + std::to_string(a.seed) +
                   ") at every evaluation");
@@ -155,7 +155,7 @@ void add_calibrate_user_command(CLI::App& sub) {
   sub.add_option("--segmentation", a->segmentation, "grounding of the (unused by teleop) graph: masks or geometric")
       ->capture_default_str();
   sub.add_option("--timeout-s", a->timeout_s, "a trial fails with 'timeout' after this long")->capture_default_str();
-  sub.add_option("--name", a->name, "description written into the fitted profile (when the start has none)")
+  sub.add_option("--name", a->name, "description written into the fitted profile")
       ->capture_default_str();
   sub.add_option("--out", a->out, "output folder: profile.yaml, calibration.md, calibration.json");
   sub.add_flag("--overwrite", a->overwrite, "replace an existing non-empty output folder");

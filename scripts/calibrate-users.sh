@@ -15,8 +15,8 @@ fi
 start=$(date +%s)
 "$BIN" calibrate-user --dataset "$OUT/datasets/sim-tasks" --targets datasets/calibration/paper-sim-teleop.csv \
   --profile configs/users/human.yaml --name "keyboard user fitted to the paper's Teleop row (Table I)" \
-  --fit key_translation_step_m:0.003:0.03,key_rotation_step_rad:0.02:0.15,hold_mean_s:0.1:2,think_pause_mean_s:0.3:6,think_pause_probability:0.02:0.9 \
-  --users "${TASC_CALIBRATION_USERS:-10}" --seed 0 --max-evaluations "${TASC_CALIBRATION_EVALUATIONS:-200}" \
+  --fit key_translation_step_m:0.003:0.03,hold_mean_s:0.1:2,think_pause_mean_s:0.3:6,think_pause_probability:0.02:0.9 \
+  --users 10 --seed 0 --max-evaluations 150 \
   --out "$OUT/calibration" --overwrite >/dev/null
 cp "$OUT/calibration/profile.yaml" configs/users/paper-sim-fitted.yaml
 echo "calibrate-users: $(( $(date +%s) - start )) s; wrote configs/users/paper-sim-fitted.yaml (report: $OUT/calibration/calibration.md)" >&2

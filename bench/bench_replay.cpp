@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include "tasc/sim/replay.hpp"
+#include "tasc/sim/user_profile.hpp"
 #include "tasc/synth/generate.hpp"
 #include "tasc/vlm/provider.hpp"
 
@@ -56,6 +57,24 @@ void BM_Trial(benchmark::State& state, const char* method) {
 BENCHMARK_CAPTURE(BM_Trial, teleop, "teleop")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Trial, tasc, "tasc")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Trial, maxent_ioc, "maxent-ioc")->Unit(benchmark::kMillisecond);
+
+// A teleop trial of the user fitted to the paper's Teleop row (configs/users/paper-sim-fitted.yaml):
+// its trials are longer (think pauses), so a 750-trial study costs more than with the defaults.
+void BM_TrialFittedUser(benchmark::State& state, const char* method) {
+  static const auto rs = prepare();
+  tasc::ReplayOptions o;
+  o.user = tasc::load_user_profile(TASC_BENCH_SOURCE_DIR "/configs/users/paper-sim-fitted.yaml").user;
+  std::uint64_t seed = 0;
+  double ticks = 0;
+  for (auto _ : state) {
+    const tasc::TrialResult r = tasc::run_closed_loop_trial(*rs, {"marker-mug", method, rs->id, seed++}, o, false);
+    ticks += r.completion_time_s * 20.0;
+    benchmark::DoNotOptimize(r.inputs);
+  }
+  state.counters["ticks_per_trial"] = benchmark::Counter(ticks / static_cast<double>(state.iterations()));
+}
+BENCHMARK_CAPTURE(BM_TrialFittedUser, teleop, "teleop")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrialFittedUser, tasc, "tasc")->Unit(benchmark::kMillisecond);
 
 void BM_PrepareScene(benchmark::State& state) {
   scene_640();

@@ -61,8 +61,9 @@ std::vector<ProfileConclusion> profile_conclusions(const std::vector<ProfileStud
   for (const auto& [tm, unused] : cells) {
     (void)unused;
     for (std::size_t m = 0; m < std::size(kMetrics); ++m) {
-      ProfileConclusion c{tm.first, tm.second, kMetrics[m], {}, true};
+      ProfileConclusion c{tm.first, tm.second, kMetrics[m], {}, true, ""};
       int common = 0;
+      bool plus = false, minus = false;
       for (const auto& d : data) {
         ProfileCell cell;
         const auto mi = d.find(tm), ri = d.find({tm.first, reference});
@@ -85,11 +86,14 @@ std::vector<ProfileConclusion> profile_conclusions(const std::vector<ProfileStud
             cell.sign = t.mean_diff > 0.0 ? 1 : t.mean_diff < 0.0 ? -1 : 0;
           }
         }
+        plus = plus || cell.sign > 0;
+        minus = minus || cell.sign < 0;
         if (cell.pairs == 0 || cell.sign == 0) c.holds = false;
         if (common == 0) common = cell.sign;
         if (cell.sign != common) c.holds = false;
         c.cells.push_back(cell);
       }
+      c.verdict = c.holds ? "holds" : plus && minus ? "flips" : plus || minus ? "vanishes" : "no difference";
       out.push_back(std::move(c));
     }
   }
@@ -103,11 +107,12 @@ std::string profile_conclusions_markdown(const std::vector<ProfileStudy>& studie
      << "The same study under " << studies.size() << " simulated-user profiles. Each cell: the sign of the mean "
      << "paired difference method - teleop (pairs: same scene and seed; * = paired t p < 0.05) and, in brackets, "
      << "the ratio of the means method / teleop. A conclusion **holds** when its sign is the same under every "
-     << "profile, and **flips** otherwise.\n\n";
-  std::size_t holds = 0;
-  for (const ProfileConclusion& c : conclusions) holds += c.holds ? 1 : 0;
-  os << holds << " of " << conclusions.size() << " conclusions hold under every profile; "
-     << conclusions.size() - holds << " flip (or vanish).\n\n| task | method | metric |";
+     << "profile, **flips** when both signs occur, *vanishes* when it is zero under some profile.\n\n";
+  std::map<std::string, std::size_t> count;
+  for (const ProfileConclusion& c : conclusions) ++count[c.verdict];
+  os << "Of " << conclusions.size() << " conclusions, " << count["holds"] << " hold under every profile, "
+     << count["flips"] << " flip, " << count["vanishes"] << " vanish under some profile (a zero difference there) and "
+     << count["no difference"] << " show no difference under any.\n\n| task | method | metric |";
   for (const ProfileStudy& s : studies) os << " " << s.name << " |";
   os << " verdict |\n| --- | --- | --- |";
   for (std::size_t i = 0; i < studies.size(); ++i) os << " ---: |";
@@ -115,7 +120,7 @@ std::string profile_conclusions_markdown(const std::vector<ProfileStudy>& studie
   for (const ProfileConclusion& c : conclusions) {
     os << "| " << c.task << " | " << c.method << " | " << c.metric << " |";
     for (const ProfileCell& cell : c.cells) os << " " << sign_text(cell) << " |";
-    os << " " << (c.holds ? "holds" : "**flips**") << " |\n";
+    os << " " << (c.verdict == "flips" ? "**flips**" : c.verdict) << " |\n";
   }
   os << "\nProfiles:\n\n";
   for (const ProfileStudy& s : studies) os << "- " << s.name << ": `" << s.trials_csv.string() << "`\n";
@@ -125,14 +130,14 @@ std::string profile_conclusions_markdown(const std::vector<ProfileStudy>& studie
 std::string profile_conclusions_csv(const std::vector<ProfileStudy>& studies,
                                     const std::vector<ProfileConclusion>& conclusions) {
   std::ostringstream os;
-  CsvWriter w(os, {"task", "method", "metric", "profile", "pairs", "mean_diff", "p", "ratio", "sign", "holds"});
+  CsvWriter w(os, {"task", "method", "metric", "profile", "pairs", "mean_diff", "p", "ratio", "sign", "verdict"});
   for (const ProfileConclusion& c : conclusions)
     for (std::size_t i = 0; i < c.cells.size(); ++i) {
       const ProfileCell& cell = c.cells[i];
       w.cell(c.task).cell(c.method).cell(c.metric).cell(studies[i].name).cell(cell.pairs).cell(cell.mean_diff);
       if (std::isfinite(cell.p)) w.cell(cell.p); else w.cell("");
       if (std::isfinite(cell.ratio)) w.cell(cell.ratio); else w.cell("");
-      w.cell(std::to_string(cell.sign)).cell(c.holds);
+      w.cell(std::to_string(cell.sign)).cell(c.verdict);
       w.end_row();
     }
   return os.str();

@@ -28,6 +28,9 @@ struct ProfileConclusion {
   std::string task, method, metric;
   std::vector<ProfileCell> cells;  // per study, in the given order
   bool holds = false;              // the same non-zero sign under every study
+  // "holds", "flips" (both signs occur), "vanishes" (one non-zero sign, zero or no pairs under
+  // some study) or "no difference" (zero everywhere).
+  std::string verdict;
 };
 // InputError(file, column, ...) for a file that is not a trials.csv.
 std::vector<ProfileConclusion> profile_conclusions(const std::vector<ProfileStudy>& studies,

@@ -23,10 +23,10 @@ const tasc::Scene& scene_640() {
 std::unique_ptr<tasc::ReplayScene> prepare() {
   tasc::VlmOptions vo;
   vo.provider = "oracle";
-  const auto vlm = tasc::make_vlm_provider(vo);
+  const std::shared_ptr<tasc::VlmProvider> vlm = tasc::make_vlm_provider(vo);
   tasc::SceneSetupOptions so;
   so.graph.grounding.segmentation = "masks";
-  return tasc::prepare_replay_scene(scene_640(), *vlm, so);
+  return tasc::prepare_replay_scene(scene_640(), vlm, so);
 }
 
 void BM_WorldStep(benchmark::State& state) {

@@ -121,12 +121,13 @@ SceneOutcome build_one(const Scene& scene, VlmProvider& vlm, const BuildGraphArg
 
 // relations.csv (docs/formats.md): one row per scored scene, then the summary row.
 const std::vector<std::string> kRelationsColumns = {"kind", "dataset", "scene", "n_objects", "n_relations_kept", "rel_rr",
-                                                    "rel_success", "aff_success", "aff_error_rad", "missing"};
+                                                    "rel_success", "aff_success", "aff_error_rad", "missing",
+                                                    "aff_success_implied"};
 
 void write_relations_csv(const std::vector<SceneOutcome>& outcomes, const std::string& dataset, const fs::path& path) {
   AtomicFileWriter w(path);
   CsvWriter csv(w.stream(), kRelationsColumns);
-  std::size_t n = 0, rel = 0, aff = 0;
+  std::size_t n = 0, rel = 0, aff = 0, implied = 0;
   double objects = 0, kept = 0, rr = 0, err = 0;
   for (const auto& o : outcomes) {
     if (!o.score) continue;
@@ -134,8 +135,10 @@ void write_relations_csv(const std::vector<SceneOutcome>& outcomes, const std::s
     std::string missing;
     for (const auto& m : s.missing) missing += (missing.empty() ? "" : ";") + m;
     csv.cell("scene").cell(dataset).cell(s.scene).cell(s.n_objects).cell(s.n_relations_kept).cell(s.rel_rr)
-        .cell(s.rel_success).cell(s.aff_success).cell(s.aff_error_rad).cell(missing).end_row();
+        .cell(s.rel_success).cell(s.aff_success).cell(s.aff_error_rad).cell(missing).cell(s.aff_success_implied)
+        .end_row();
     ++n;
+    implied += s.aff_success_implied;
     rel += s.rel_success;
     aff += s.aff_success;
     objects += static_cast<double>(s.n_objects);
@@ -148,6 +151,7 @@ void write_relations_csv(const std::vector<SceneOutcome>& outcomes, const std::s
     // The summary row: means of the counts and of Rel-RR; Rel-SR and Aff-SR as rates.
     csv.cell("summary").cell(dataset).cell(std::to_string(n) + " scenes").cell(objects / dn).cell(kept / dn)
         .cell(rr / dn).cell(static_cast<double>(rel) / dn).cell(static_cast<double>(aff) / dn).cell(err / dn).cell("")
+        .cell(static_cast<double>(implied) / dn)
         .end_row();
   }
   w.commit();
@@ -181,6 +185,7 @@ void merge_relations_csv(const std::vector<std::string>& files, const fs::path& 
       s.rel_success = count(6) != 0;
       s.aff_success = count(7) != 0;
       s.aff_error_rad = t.number(rec, 8);
+      s.aff_success_implied = count(10) != 0;
       std::stringstream missing(rec.fields[9]);
       for (std::string m; std::getline(missing, m, ';');) s.missing.push_back(m);
       SceneOutcome o;

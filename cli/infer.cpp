@@ -69,8 +69,19 @@ void run_infer(const InferArgs& a) {
     }
   }
 
+  if (trace.has_held) {
+    for (std::size_t i = 0; i < trace.ticks.size(); ++i) {
+      const auto& h = trace.ticks[i].held;
+      if (!h.empty() && h != kUnknownHeld && graph.node_index(h) < 0) {
+        throw InputError(a.trace, "tick " + std::to_string(i + 1) + ", column 'held'",
+                         "'" + h + "' is neither a node of " + a.graph + " nor 'unknown'");
+      }
+    }
+  }
+
   GoalTracker tracker(graph, o);
   tracker.start(trace.ticks.front().eef_p_world);
+  std::string held_before;  // the gripper state the previous tick left (with a held column)
   std::vector<std::string> header = {"t_s", "phase", "grasped"};
   for (const auto& n : graph.nodes) header.push_back("p_" + n.id);
   header.insert(header.end(), {"argmax", "true_goal", "correct"});
@@ -83,8 +94,21 @@ void run_infer(const InferArgs& a) {
     for (const auto& tick : trace.ticks) {
       Vector6d u;
       u << tick.user_lin_mps, tick.user_rot_radps;
-      const auto s = tracker.step(tick.eef_p_world, u, tick.gripper == GripperCommand::kClose,
-                                  tick.gripper == GripperCommand::kOpen);
+      // With the gripper state logged, the phase follows what the hand held after the previous tick
+      // (as the closed-loop method learns it); otherwise the close/open commands (fallback).
+      GoalTracker::Step s;
+      if (trace.has_held) {
+        const std::size_t i = static_cast<std::size_t>(&tick - trace.ticks.data());
+        const std::string& now = i == 0 ? std::string() : trace.ticks[i - 1].held;
+        HandEvent hand;
+        if (held_before.empty() && !now.empty()) hand = {HandEventKind::kGrasped, now == kUnknownHeld ? "" : now};
+        else if (!held_before.empty() && now != held_before) hand = {HandEventKind::kReleased, ""};
+        held_before = now;
+        s = tracker.step(tick.eef_p_world, u, hand);
+      } else {
+        s = tracker.step(tick.eef_p_world, u, tick.gripper == GripperCommand::kClose,
+                         tick.gripper == GripperCommand::kOpen);
+      }
       csv.cell(tick.t_s).cell(to_string(s.phase)).cell(s.grasped);
       const Eigen::VectorXd p = tracker.node_probabilities();
       for (Eigen::Index k = 0; k < p.size(); ++k) csv.cell(p(k));
@@ -117,6 +141,8 @@ void run_infer(const InferArgs& a) {
                    {"tau_s", o.belief.value.tau_s}, {"rationality", o.belief.rationality},
                    {"decay", o.belief.decay}, {"cap", o.belief.cap}, {"input_threshold", o.belief.input_threshold}};
   run["grasp_radius_m"] = o.grasp_radius_m;
+  run["phase_from"] = trace.has_held ? "gripper state (the trace's held column)"
+                                     : "gripper commands, nearest centre within grasp_radius_m (no held column)";
   write_json_file(stage.path() / "run.json", run);
   stage.commit();
   const PhaseSummary g = summarise_phase(summary_ticks, "grasp");

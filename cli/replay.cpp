@@ -31,6 +31,7 @@ namespace fs = std::filesystem;
 
 struct ReplayArgs {
   std::string dataset, out, trace, scene, method, shard, user_model = "keyboard", segmentation = "masks";
+  std::string vlm = "oracle";
   std::string limits = limit_set_name(kDefaultLimitSet);
   std::vector<std::string> tasks, methods = assist_method_names(), merge;
   int users = 10;
@@ -70,15 +71,17 @@ OrderedJson options_json(const ReplayArgs& a) {
                {"rotation_tolerance_rad", a.options.user.rotation_tolerance_rad},
                {"key_translation_step_m", a.options.user.key_translation_step_m},
                {"key_rotation_step_rad", a.options.user.key_rotation_step_rad}};
-  j["graph"] = {{"vlm", "oracle"}, {"segmentation", a.segmentation}};
+  j["graph"] = {{"vlm", a.vlm}, {"segmentation", a.segmentation}};
   return j;
 }
 
 // Scenes prepared in parallel (graph, grasps), in the given order.
 std::vector<std::unique_ptr<ReplayScene>> prepare_scenes(const std::vector<const Scene*>& loaded, const ReplayArgs& a) {
   VlmOptions vo;
-  vo.provider = "oracle";
-  std::unique_ptr<VlmProvider> vlm = make_vlm_provider(vo);
+  vo.provider = a.vlm;
+  vo.openai = openai_options_from_environment();
+  // Kept by every scene: TASC-minus asks it about the pairs it predicts while the trials run.
+  const std::shared_ptr<VlmProvider> vlm = make_vlm_provider(vo);
   SceneSetupOptions so;
   so.graph.grounding.segmentation = a.segmentation;
   so.graph.grounding.seed = a.seed;
@@ -87,10 +90,42 @@ std::vector<std::unique_ptr<ReplayScene>> prepare_scenes(const std::vector<const
   std::vector<std::unique_ptr<ReplayScene>> scenes(loaded.size());
   std::atomic<std::size_t> done{0};
   parallel_for(loaded.size(), a.threads, [&](std::size_t i) {
-    scenes[i] = prepare_replay_scene(*loaded[i], *vlm, so);
+    scenes[i] = prepare_replay_scene(*loaded[i], vlm, so);
     spdlog::debug("[{}/{}] prepared {}", ++done, loaded.size(), loaded[i]->id);
   });
   return scenes;
+}
+
+// Per scene: grasp candidates, how many the world's attach rule would reject, the nodes that are
+// not graspable and why (docs/replay.md "Graspable").
+OrderedJson grasp_evidence_json(const std::vector<const ReplayScene*>& scenes) {
+  OrderedJson out = OrderedJson::object();
+  for (const ReplayScene* s : scenes) {
+    OrderedJson j;
+    j["candidates"] = grasp_candidate_count(*s);
+    j["world_rejects"] = world_rejected_candidate_count(*s);
+    OrderedJson ungraspable = OrderedJson::object();
+    for (const NodeGraspEvidence& ev : s->grasp_evidence)
+      if (ev.candidates == 0) ungraspable[ev.node] = ev.reason;
+    j["not_graspable"] = ungraspable;
+    out[s->id] = j;
+  }
+  return out;
+}
+
+// Per scene: every pair TASC-minus asked the VLM about, with the reply.
+OrderedJson pair_queries_json(const std::vector<const ReplayScene*>& scenes) {
+  OrderedJson out = OrderedJson::object();
+  for (const ReplayScene* s : scenes) {
+    OrderedJson list = OrderedJson::array();
+    for (const PairAnswer& p : s->pairs->answers()) {
+      OrderedJson c = OrderedJson::array();
+      for (const AxisConstraint& k : p.reply.constraints) c.push_back({k.actor_axis, k.target_axis, k.sign});
+      list.push_back({{"held", p.held}, {"target", p.target}, {"action", p.reply.action}, {"constraints", c}});
+    }
+    if (!list.empty()) out[s->id] = list;
+  }
+  return out;
 }
 
 std::string trace_file_name(const TrialSpec& s, const std::string& user_model) {
@@ -139,6 +174,9 @@ void run_study(const ReplayArgs& a) {
     views.push_back(heads.back().get());
     if (!ids.insert(s->id).second) throw InputError(a.dataset, "scene ids", "two scene folders have the id '" + s->id + "'");
   }
+  // Recorded pair replies are files: check them all before the trials rather than in the middle.
+  if (a.vlm == "recorded" && std::find(spec.methods.begin(), spec.methods.end(), "tasc-minus") != spec.methods.end())
+    for (const ReplayScene* s : views) s->pairs->ask_all();
   const std::vector<TrialSpec> plan = plan_study(views, spec);
   const std::vector<TrialSpec> mine = shard_of(plan, shard_i, shard_n);
 
@@ -200,6 +238,8 @@ void run_study(const ReplayArgs& a) {
   run["shard"] = shard;
   run["trials_in_plan"] = plan.size();
   run["trials_here"] = mine.size();
+  run["grasp_candidates"] = grasp_evidence_json(views);
+  run["pair_queries"] = pair_queries_json(views);
   write_json_file(staging.path() / "run.json", run);
   staging.commit();
   partial.remove();
@@ -254,6 +294,8 @@ void run_open(const ReplayArgs& a) {
 void run_replay(ReplayArgs a) {
   const int modes = (!a.dataset.empty()) + (!a.trace.empty()) + (!a.merge.empty());
   if (modes != 1) throw UsageError("--dataset/--trace/--merge", "give exactly one of them");
+  if (a.vlm != "oracle" && a.vlm != "recorded" && a.vlm != "openai")
+    throw UsageError("--vlm", "expected oracle, recorded or openai; got '" + a.vlm + "'");
   if (a.segmentation != "masks" && a.segmentation != "geometric")
     throw UsageError("--segmentation", "expected masks or geometric; got '" + a.segmentation + "'");
   a.options.world.limits = parse_limit_set(a.limits);
@@ -303,6 +345,9 @@ void add_replay_command(CLI::App& sub) {
                  "(SLURM_ARRAY_TASK_ID/_MIN/_COUNT, docs/cluster.md)");
   sub.add_flag("--traces", a->traces, "also write one per-tick trace per trial into <out>/traces/");
   sub.add_flag("--overwrite", a->overwrite, "replace an existing non-empty output folder");
+  sub.add_option("--vlm", a->vlm, "VLM provider of the methods' graphs and of TASC-minus's pair queries: oracle, "
+                                 "recorded (the scenes' vlm/ replies) or openai ($TASC_VLM_BASE_URL, ...)")
+      ->capture_default_str();
   sub.add_option("--segmentation", a->segmentation, "grounding for the methods' graph: masks or geometric")
       ->capture_default_str();
   sub.add_option("--limits", a->limits, "FR3 joint limit set: conservative or hardware")->capture_default_str();

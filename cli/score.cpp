@@ -31,7 +31,7 @@ struct ScoreArgs {
   std::vector<std::string> in;
   std::string out;
   bool overwrite = false;
-  std::string reference = ScoreOptions{}.reference_method;
+  std::vector<std::string> references = ScoreOptions{}.reference_methods;
   std::size_t wilcoxon_exact_max_n = ScoreOptions{}.wilcoxon_exact_max_n;
   std::string baseline, tolerances, write_baseline;
   std::string gnuplot = "auto";
@@ -49,7 +49,9 @@ std::string command_line(const ScoreArgs& a) {
   std::ostringstream c;
   c << "tasc score --in";
   for (const auto& p : a.in) c << ' ' << quoted(p);
-  c << " --out " << quoted(a.out) << " --reference " << quoted(a.reference) << " --wilcoxon-exact-max-n "
+  c << " --out " << quoted(a.out);
+  for (const auto& r : a.references) c << " --reference " << quoted(r);
+  c << " --wilcoxon-exact-max-n "
     << a.wilcoxon_exact_max_n << " --gnuplot " << quoted(a.gnuplot);
   if (!a.baseline.empty()) c << " --baseline " << quoted(a.baseline) << " --tolerances " << quoted(a.tolerances);
   if (!a.write_baseline.empty()) c << " --write-baseline " << quoted(a.write_baseline);
@@ -61,7 +63,9 @@ void run_score(const ScoreArgs& a) {
   if (a.baseline.empty() != a.tolerances.empty()) {
     throw UsageError(a.baseline.empty() ? "--tolerances" : "--baseline", "--baseline and --tolerances go together");
   }
-  if (a.reference.empty()) throw UsageError("--reference", "must name a method");
+  if (a.references.empty()) throw UsageError("--reference", "must name a method");
+  for (const auto& r : a.references)
+    if (r.empty()) throw UsageError("--reference", "must name a method");
   const std::string gnuplot = find_gnuplot(a.gnuplot);
 
   // 1. Read and check everything (InputError, exit 3, before any output exists).
@@ -75,7 +79,7 @@ void run_score(const ScoreArgs& a) {
     tolerances = read_tolerances(a.tolerances);
   }
   ScoreOptions options;
-  options.reference_method = a.reference;
+  options.reference_methods = a.references;
   options.wilcoxon_exact_max_n = a.wilcoxon_exact_max_n;
   const ScoreTables tables = compute_score_tables(inputs, options);
   for (const auto& w : tables.warnings) spdlog::warn("{}", w);
@@ -108,7 +112,9 @@ void run_score(const ScoreArgs& a) {
   ScoreProvenance prov;
   prov.command = command_line(a);
   prov.tool = std::string("tasc ") + version() + " (git " + git_revision() + ")";
-  prov.config = {{"reference method", a.reference},
+  std::string refs;
+  for (const auto& r : a.references) refs += (refs.empty() ? "" : ", ") + r;
+  prov.config = {{"reference methods", refs},
                  {"Wilcoxon", "exact up to " + std::to_string(a.wilcoxon_exact_max_n) +
                                   " non-zero differences, else normal approximation (tie + continuity correction)"},
                  {"baseline", a.baseline.empty() ? "none" : a.baseline},
@@ -128,7 +134,8 @@ void run_score(const ScoreArgs& a) {
     print_data(format_gate_table(*gate));
     if (!gate->passed()) {
       throw Error("regression gate failed against " + a.baseline + ": " + std::to_string(gate->regressed) +
-                  " regressed, " + std::to_string(gate->missing) + " missing (table on stdout)");
+                  " regressed, " + std::to_string(gate->changed) + " changed, " + std::to_string(gate->missing) +
+                  " missing (table on stdout)");
     }
   }
 }
@@ -143,7 +150,10 @@ void add_score_command(CLI::App& sub) {
   sub.add_option("--out", a->out, "output folder: efficiency.csv, robustness.csv, comparisons.csv, summary.md, plots/")
       ->required();
   sub.add_flag("--overwrite", a->overwrite, "replace an existing output folder");
-  sub.add_option("--reference", a->reference, "comparisons: every method against this one")->capture_default_str();
+  sub.add_option("--reference", a->references,
+                 "comparisons: every method against this one (any method; repeat or comma-separate for several)")
+      ->delimiter(',')
+      ->capture_default_str();
   sub.add_option("--wilcoxon-exact-max-n", a->wilcoxon_exact_max_n,
                  "exact Wilcoxon p up to this many non-zero differences, normal approximation above")
       ->capture_default_str()

@@ -13,26 +13,34 @@
 # so that a change of the user model's noise does not fail CI but a method that gets clearly
 # worse does. Scene metrics are deterministic (oracle replies, given masks): losing one scene of
 # ten per object count (0.1) fails.
+#
+# Directions: TASC's metrics and the graph metrics are directional (a move the bad way beyond the
+# tolerance is REGRESSED; a move the good way passes). A baseline method's metrics (teleop,
+# tasc-minus, vosa, maxent-ioc) have no meant direction: a move beyond the tolerance either way
+# fails as CHANGED (a baseline that got "better" changed what TASC is compared against).
 rules:
-  - metric: "efficiency/*/success_rate"
+  - metric: "efficiency/*/tasc/success_rate"
     direction: higher
     abs: 0.05
-  - metric: "efficiency/*/inputs_mean"
-    direction: lower
-    rel: 0.08
-  - metric: "efficiency/*/rotation_inputs_mean"
+  - metric: "efficiency/*/tasc/rotation_*"
     direction: lower
     rel: 0.12
-  - metric: "efficiency/*/completion_time_s_mean"
+  - metric: "efficiency/*/tasc/*"
     direction: lower
     rel: 0.08
-  - metric: "efficiency/*/path_length_m_mean"
-    direction: lower
+  - metric: "efficiency/*/success_rate"
+    direction: both
+    abs: 0.05
+  - metric: "efficiency/*/rotation_*"
+    direction: both
+    rel: 0.12
+  - metric: "efficiency/*"
+    direction: both
     rel: 0.08
   - metric: "robustness/*/rel_sr"
     direction: higher
     abs: 0.05
-  - metric: "robustness/*/aff_sr"
+  - metric: "robustness/*/aff_sr*"
     direction: higher
     abs: 0.05
   - metric: "robustness/*/rel_rr"

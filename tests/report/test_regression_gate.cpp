@@ -54,8 +54,11 @@ TEST(Gate, DirectionAndToleranceDecide) {
   EXPECT_EQ(verdict_of(r, "efficiency/a/k/tasc/success_rate"), GateVerdict::kRegressed);
   r = run(0.9, 111.0, 1.0);  // rel 10 % of 100 = 10
   EXPECT_EQ(verdict_of(r, "efficiency/a/k/tasc/inputs_mean"), GateVerdict::kRegressed);
-  r = run(0.9, 100.0, 0.98);  // both: a move down beyond 0.01 fails too
-  EXPECT_EQ(verdict_of(r, "other"), GateVerdict::kRegressed);
+  r = run(0.9, 100.0, 0.98);  // both: a move down beyond 0.01 fails too, as "changed"
+  EXPECT_EQ(verdict_of(r, "other"), GateVerdict::kChanged);
+  EXPECT_FALSE(r.passed());
+  EXPECT_EQ(r.changed, 1u);
+  EXPECT_EQ(r.regressed, 0u);
   // Exactly at the tolerance is within it.
   r = run(0.85, 110.0, 1.01);
   EXPECT_TRUE(r.passed()) << format_gate_table(r);
@@ -120,6 +123,33 @@ TEST(Gate, BadYamlAndBaselineAreInputErrors) {
   // Written baselines read back exactly (shortest round-trip numbers).
   const std::map<std::string, double> m = {{"x/y", 0.1 + 0.2}, {"z", 1e-300}};
   EXPECT_EQ(parse_baseline_csv(baseline_csv_text(m), "b.csv"), m);
+}
+
+// The committed configs/regression.yaml: TASC's metrics are directional, a baseline method's
+// fail on a move beyond tolerance either way ("changed"), e.g. made 20 % worse or 20 % better.
+TEST(Gate, BaselineMethodsFailOnAChangeEitherWayTascOnlyWhenWorse) {
+  const Tolerances tol = read_tolerances(std::filesystem::path(TASC_SOURCE_DIR) / "configs/regression.yaml");
+  for (const std::string method : {"teleop", "tasc-minus", "vosa", "maxent-ioc"}) {
+    for (const std::string metric : {"inputs_mean", "completion_time_s_mean", "presses_all_mean", "rotation_inputs_mean"}) {
+      const std::string key = "efficiency/hammer-peg/keyboard/" + method + "/" + metric;
+      for (const double factor : {1.2, 0.8}) {
+        const GateResult r = evaluate_gate({{key, 100.0}}, {{key, 100.0 * factor}}, tol, "ci.csv");
+        EXPECT_FALSE(r.passed()) << key << " x " << factor;
+        EXPECT_EQ(verdict_of(r, key), GateVerdict::kChanged) << key << " x " << factor;
+        EXPECT_NE(format_gate_table(r).find("CHANGED"), std::string::npos);
+      }
+      // Within tolerance either way: passes.
+      EXPECT_TRUE(evaluate_gate({{key, 100.0}}, {{key, 103.0}}, tol, "ci.csv").passed()) << key;
+    }
+    const std::string sr = "efficiency/hammer-peg/keyboard/" + method + "/success_rate";
+    EXPECT_EQ(verdict_of(evaluate_gate({{sr, 0.8}}, {{sr, 0.96}}, tol, "ci.csv"), sr), GateVerdict::kChanged);
+  }
+  const std::string tasc = "efficiency/hammer-peg/keyboard/tasc/inputs_mean";
+  EXPECT_EQ(verdict_of(evaluate_gate({{tasc, 100.0}}, {{tasc, 120.0}}, tol, "ci.csv"), tasc), GateVerdict::kRegressed);
+  EXPECT_TRUE(evaluate_gate({{tasc, 100.0}}, {{tasc, 80.0}}, tol, "ci.csv").passed());
+  const std::string graph = "robustness/10/aff_sr";
+  EXPECT_TRUE(evaluate_gate({{graph, 0.8}}, {{graph, 1.0}}, tol, "ci.csv").passed());
+  EXPECT_EQ(verdict_of(evaluate_gate({{graph, 0.8}}, {{graph, 0.6}}, tol, "ci.csv"), graph), GateVerdict::kRegressed);
 }
 
 }  // namespace

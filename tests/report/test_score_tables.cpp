@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 #include <sstream>
 
 #include "tasc/core/csv.hpp"
@@ -44,9 +45,9 @@ ScoreInputs study() {
   return in;
 }
 
-const ComparisonRow& find(const ScoreTables& t, const std::string& metric) {
+const ComparisonRow& find(const ScoreTables& t, const std::string& metric, TrialSet set = TrialSet::kSuccessful) {
   for (const auto& c : t.comparisons)
-    if (c.metric == metric) return c;
+    if (c.metric == metric && (c.trials == set || metric == "success")) return c;
   throw std::runtime_error("no comparison row for " + metric);
 }
 
@@ -71,12 +72,20 @@ TEST(ScoreTables, EfficiencyOverSuccessfulTrials) {
   EXPECT_NEAR(tasc.inputs.sd, sd, 1e-12);
   EXPECT_NEAR(tasc.completion_time_s.mean, (20.0 + 25.0 + 27.0 + 22.0) / 4.0, 1e-12);
   EXPECT_NEAR(tasc.assisted_fraction.mean, 0.5, 1e-15);
+  // Over all trials, the failed one (400 inputs, 90 s) counted to its end.
+  EXPECT_EQ(tasc.all_trials.at("inputs").n, 5u);
+  EXPECT_NEAR(tasc.all_trials.at("inputs").mean, (70.0 + 85.0 + 100.0 + 400.0 + 60.0) / 5.0, 1e-12);
+  EXPECT_NEAR(tasc.all_trials.at("completion_time_s").mean, (20.0 + 25.0 + 27.0 + 90.0 + 22.0) / 5.0, 1e-12);
+  EXPECT_NEAR(tasc.successful.at("inputs").mean, mean, 1e-12);
+  EXPECT_EQ(tasc.all_trials.at("presses").n, 0u);  // no presses column in these rows
   EXPECT_EQ(tasc.goal_accuracy.n, 0u);
 }
 
 TEST(ScoreTables, PairedComparisonsAgainstClosedForms) {
   const ScoreTables t = compute_score_tables(study());
-  ASSERT_EQ(t.comparisons.size(), trial_metrics().size());  // tasc vs teleop, one row per metric
+  // tasc vs teleop: success, and each cost metric these rows have (no presses / phase columns) over
+  // all trials and over successful ones.
+  ASSERT_EQ(t.comparisons.size(), 1u + 2u * 4u);
   // inputs: pairs where both succeeded: (70-100, 85-120, 100-150) = (-30, -35, -50), df = 2.
   const ComparisonRow& in = find(t, "inputs");
   EXPECT_EQ(in.n_pairs, 3u);
@@ -97,6 +106,12 @@ TEST(ScoreTables, PairedComparisonsAgainstClosedForms) {
   EXPECT_EQ(in.w.w_plus, 0.0);
   EXPECT_TRUE(in.w.exact);
   EXPECT_NEAR(in.w.p, 0.25, 1e-15);
+  // inputs over all 4 pairs: the failed tasc trial counts its 400 inputs up to its timeout:
+  // d = (-30, -35, -50, 310).
+  const ComparisonRow& all = find(t, "inputs", TrialSet::kAll);
+  EXPECT_EQ(all.n_pairs, 4u);
+  EXPECT_NEAR(all.t.mean_diff, (-30.0 - 35.0 - 50.0 + 310.0) / 4.0, 1e-12);
+  EXPECT_NEAR(all.mean_method, (70.0 + 85.0 + 100.0 + 400.0) / 4.0, 1e-12);
   // success over all 4 pairs: d = (0, 0, 0, -1): mean -1/4, sd 1/2, t = -1, df = 3:
   // p = 2/3 - sqrt(3) / (2 pi) (A&S 26.7.3 at theta = pi/6).
   const ComparisonRow& su = find(t, "success");
@@ -112,7 +127,7 @@ TEST(ScoreTables, PairedComparisonsAgainstClosedForms) {
 
 TEST(ScoreTables, NoReferenceMeansNoComparisonsAndAWarning) {
   ScoreOptions o;
-  o.reference_method = "vosa";
+  o.reference_methods = {"vosa"};
   const ScoreTables t = compute_score_tables(study(), o);
   EXPECT_TRUE(t.comparisons.empty());
   ASSERT_EQ(t.warnings.size(), 1u);
@@ -161,6 +176,69 @@ TEST(ScoreTables, CsvWritersLeaveUndefinedCellsEmpty) {
   EXPECT_EQ(csv.rows[0].fields[csv.column("inputs_mean")], "");
   EXPECT_EQ(csv.rows[0].fields[csv.column("success_rate")], "0");
   EXPECT_EQ(csv.rows[0].fields[csv.column("failures_timeout")], "1");
+}
+
+}  // namespace
+}  // namespace tasc
+
+namespace tasc {
+namespace {
+
+// Presses and the split at the grasp: the after-grasp values are the totals minus the before.
+TEST(ScoreTables, PressesAndPhasesOverAllTrials) {
+  ScoreInputs in = study();
+  for (TrialRow& r : in.trials) {
+    r.has_presses = r.has_phases = true;
+    r.presses = static_cast<double>(r.inputs) / 5.0;
+    r.rotation_presses = static_cast<double>(r.rotation_inputs) / 5.0;
+    r.time_to_grasp_s = r.success ? 0.25 * r.completion_time_s : std::nan("");  // the failure never grasped
+    r.inputs_to_grasp = r.success ? 10.0 : static_cast<double>(r.inputs);
+    r.rotation_inputs_to_grasp = r.success ? 2.0 : static_cast<double>(r.rotation_inputs);
+    r.presses_to_grasp = r.success ? 3.0 : r.presses;
+    r.rotation_presses_to_grasp = 0.0;
+  }
+  const ScoreTables t = compute_score_tables(in);
+  const EfficiencyRow& tasc = t.efficiency[0];
+  ASSERT_EQ(tasc.method, "tasc");
+  EXPECT_EQ(tasc.n_grasped, 4u);
+  EXPECT_NEAR(tasc.all_trials.at("grasp_time_s").mean, (5.0 + 6.25 + 6.75 + 90.0 + 5.5) / 5.0, 1e-12);
+  EXPECT_NEAR(tasc.all_trials.at("interaction_time_s").mean, (15.0 + 18.75 + 20.25 + 0.0 + 16.5) / 5.0, 1e-12);
+  EXPECT_NEAR(tasc.all_trials.at("interaction_inputs").mean, (60.0 + 75.0 + 90.0 + 0.0 + 50.0) / 5.0, 1e-12);
+  EXPECT_NEAR(tasc.all_trials.at("presses").mean, (14.0 + 17.0 + 20.0 + 80.0 + 12.0) / 5.0, 1e-12);
+  EXPECT_NEAR(tasc.successful.at("presses").mean, (14.0 + 17.0 + 20.0 + 12.0) / 4.0, 1e-12);
+  const ComparisonRow* presses = nullptr;
+  for (const auto& c : t.comparisons)
+    if (c.metric == "interaction_presses" && c.trials == TrialSet::kAll) presses = &c;
+  ASSERT_NE(presses, nullptr);
+  // tasc - teleop on (hp-0 1, hp-0 2, hp-1 1, hp-1 2): (14-3)-(20-3), (17-3)-(24-3), (20-3)-(30-3), (80-80)-(18-3).
+  EXPECT_NEAR(presses->t.mean_diff, (-6.0 - 7.0 - 10.0 - 15.0) / 4.0, 1e-12);
+  std::ostringstream md;
+  md << tables_markdown(t);
+  for (const char* section : {"Efficiency, all trials", "Efficiency, successful trials only", "Per phase"})
+    EXPECT_NE(md.str().find(section), std::string::npos) << section;
+}
+
+// The paper has TASC ahead of every baseline; a run where TASC needs more inputs says so.
+TEST(ScoreTables, DisagreementsWithThePaperAreListed) {
+  ScoreOptions o;
+  o.reference_methods = {"teleop"};
+  ScoreInputs in = study();
+  for (TrialRow& r : in.trials)
+    if (r.method == "tasc") r.inputs += 1000;
+  const std::vector<PaperDisagreement> d = paper_disagreements(compute_score_tables(in, o));
+  bool inputs = false, success = false;
+  for (const auto& x : d) {
+    inputs = inputs || (x.metric == "inputs" && x.reference == "teleop" && x.mean_diff > 0);
+    success = success || x.metric == "success";
+  }
+  EXPECT_TRUE(inputs);
+  EXPECT_TRUE(success);  // 3 of 4 against 4 of 4
+  // Unchanged rows: over all trials the failed tasc trial (90 s, 400 inputs) outweighs the three
+  // faster ones, d = (-10, -9, -14, +62) s and (-30, -35, -50, +310) inputs, so time, inputs and
+  // success disagree.
+  std::set<std::string> metrics;
+  for (const auto& x : paper_disagreements(compute_score_tables(study(), o))) metrics.insert(x.metric);
+  EXPECT_EQ(metrics, (std::set<std::string>{"success", "completion_time_s", "inputs"}));
 }
 
 }  // namespace

@@ -20,10 +20,10 @@ inline std::unique_ptr<ReplayScene> make_replay_scene(const std::string& task, s
   const GeneratedScene g = generate_synthetic_scene(so, id.empty() ? task + "-" + std::to_string(seed) : id);
   VlmOptions vo;
   vo.provider = "oracle";
-  const auto vlm = make_vlm_provider(vo);
+  const std::shared_ptr<VlmProvider> vlm = make_vlm_provider(vo);
   SceneSetupOptions setup;
   setup.graph.grounding.segmentation = "masks";
-  return prepare_replay_scene(g.scene, *vlm, setup);
+  return prepare_replay_scene(g.scene, vlm, setup);
 }
 
 }  // namespace tasc::test

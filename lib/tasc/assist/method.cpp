@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "tasc/assist/alignment.hpp"
 #include "tasc/core/error.hpp"
@@ -43,13 +44,14 @@ struct Recipe {
   bool rotate_to_constraints = false;
   bool position_to_grasp = false;
   bool position_to_target = false;
+  bool constraints_from_pairs = false;  // tasc-minus: ask the pair source, never the graph's edges
 };
 
 class GoalDirected final : public AssistMethod {
  public:
   GoalDirected(std::string name, Recipe recipe, const MethodContext& context, const MethodOptions& options)
       : name_(std::move(name)), recipe_(recipe), context_(context), options_(options),
-        tracker_(*context.graph, tracker_options(recipe, options)) {}
+        tracker_(*context.graph, tracker_options(recipe, context, options)) {}
 
   const std::string& name() const override { return name_; }
 
@@ -67,7 +69,8 @@ class GoalDirected final : public AssistMethod {
     const bool input = user.cwiseAbs().maxCoeff() > options_.input_threshold;
     const Phase before = tracker_.phase();
     const GoalTracker::Step s =
-        tracker_.step(in.world_from_tcp.translation(), user, in.close_command, in.open_command);
+        in.hand ? tracker_.step(in.world_from_tcp.translation(), user, *in.hand)
+                : tracker_.step(in.world_from_tcp.translation(), user, in.close_command, in.open_command);
     if (s.phase == Phase::kInteraction && before == Phase::kGrasp) {
       R_tcp_at_grasp_ = in.world_from_tcp.linear();
       p_tcp_at_grasp_ = in.world_from_tcp.translation();
@@ -102,10 +105,10 @@ class GoalDirected final : public AssistMethod {
       // The held object turns with the hand: its axes now are R R_grasp^T A_node.
       const Eigen::Matrix3d R_hand = R * R_tcp_at_grasp_.transpose();
       if (recipe_.rotate_to_constraints && held != nullptr) {
-        if (const GraphEdge* e = graph.find_edge(held->id, target.id); e != nullptr && !e->constraints.empty()) {
+        if (const std::vector<AxisConstraint>& constraints = constraints_for(held->id, target.id); !constraints.empty()) {
           std::vector<AlignmentTerm> terms;
           const Eigen::Matrix3d A = R_hand * held->axes_world;
-          for (const AxisConstraint& c : e->constraints)
+          for (const AxisConstraint& c : constraints)
             terms.push_back({A.col(c.actor_axis), target.axes_world.col(c.target_axis), c.sign, 1.0});
           R_target = solve_alignment(terms).rotation * R;
         }
@@ -137,12 +140,27 @@ class GoalDirected final : public AssistMethod {
   }
 
  private:
-  static GoalTrackerOptions tracker_options(const Recipe& recipe, const MethodOptions& options) {
+  static GoalTrackerOptions tracker_options(const Recipe& recipe, const MethodContext& context,
+                                            const MethodOptions& options) {
     GoalTrackerOptions o;
     o.belief = options.belief;
     o.rule = recipe.rule;
     o.grasp_radius_m = options.grasp_radius_m;
+    o.graspable = graspable_nodes(context);
     return o;
+  }
+  // The constraints the method applies for held -> target: the graph edge's (tasc), or the pair
+  // source's answer (tasc-minus, remembered for the trial).
+  const std::vector<AxisConstraint>& constraints_for(const std::string& held, const std::string& target) {
+    static const std::vector<AxisConstraint> none;
+    if (!recipe_.constraints_from_pairs) {
+      const GraphEdge* e = context_.graph->find_edge(held, target);
+      return e != nullptr ? e->constraints : none;
+    }
+    const auto key = std::make_pair(held, target);
+    auto it = pair_constraints_.find(key);
+    if (it == pair_constraints_.end()) it = pair_constraints_.emplace(key, context_.pairs->constraints(held, target)).first;
+    return it->second;
   }
   std::string name_;
   Recipe recipe_;
@@ -151,9 +169,17 @@ class GoalDirected final : public AssistMethod {
   GoalTracker tracker_;
   Eigen::Matrix3d R_tcp_at_grasp_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p_tcp_at_grasp_ = Eigen::Vector3d::Zero();
+  std::map<std::pair<std::string, std::string>, std::vector<AxisConstraint>> pair_constraints_;
 };
 
 }  // namespace
+
+std::vector<std::string> graspable_nodes(const MethodContext& context) {
+  std::vector<std::string> out;
+  for (std::size_t n = 0; n < context.node_grasps.size() && context.graph != nullptr; ++n)
+    if (!context.node_grasps[n].empty()) out.push_back(context.graph->nodes[n].id);
+  return out;
+}
 
 const std::vector<std::string>& assist_method_names() {
   static const std::vector<std::string> names = {"teleop", "tasc", "tasc-minus", "vosa", "maxent-ioc"};
@@ -176,7 +202,7 @@ std::unique_ptr<AssistMethod> make_assist_method(const std::string& name, const 
   if (name == "tasc") {
     r = {CandidateRule::kGraph, true, true, false, false};
   } else if (name == "tasc-minus") {
-    r = {CandidateRule::kAllObjects, true, true, false, false};
+    r = {CandidateRule::kAllObjects, true, true, false, false, true};
   } else if (name == "vosa") {
     r = {CandidateRule::kAllObjects, false, false, true, true};
   } else {  // maxent-ioc (the name was checked above)
@@ -184,6 +210,8 @@ std::unique_ptr<AssistMethod> make_assist_method(const std::string& name, const 
   }
   if (context.graph == nullptr || context.node_grasps.size() != context.graph->nodes.size())
     throw std::invalid_argument("make_assist_method: context needs a graph and grasps per node");
+  if (r.constraints_from_pairs && context.pairs == nullptr)
+    throw std::invalid_argument("make_assist_method: tasc-minus needs the pair queries (context.pairs)");
   return std::make_unique<GoalDirected>(name, r, context, options);
 }
 

@@ -7,8 +7,11 @@
 //               interaction phase: targets of the grasped node), rotation assistance only:
 //               toward the least-rotation grasp of the most likely object, then toward R* of the
 //               edge's axis constraints (Wahba). Translation is never altered.
-//   tasc-minus  as tasc, but every object is a candidate in both phases (no graph). A predicted
-//               pair without an edge has no constraints, so no interaction help for it.
+//   tasc-minus  TASC without the interaction graph (the paper's ablation): it never reads graph
+//               edges. Grasp phase: every graspable object is a candidate; interaction phase:
+//               every other object. The constraints for the predicted (held, target) pair come
+//               from the VLM provider, asked about that pair at run time with the constraints
+//               prompt and no relation (MethodContext::pairs, cached per pair).
 //   vosa        our implementation of the VOSA idea (vision-based intent over every visible
 //               object, position assistance for pick-and-place): blends the user's translation
 //               with a pull toward the predicted goal (its grasp before the grasp, the top of
@@ -20,6 +23,7 @@
 // None of the baselines is the original authors' code; docs/replay.md says what each leaves out.
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,13 +35,26 @@
 
 namespace tasc {
 
+// TASC-minus's pair queries: the axis constraints of `held` acting on `target` (node ids), from a
+// VLM asked about the pair with no relation. Implementations cache per pair and are thread-safe;
+// they throw InputError when the provider has no answer (a recorded reply missing).
+class PairConstraintSource {
+ public:
+  virtual ~PairConstraintSource() = default;
+  virtual std::vector<AxisConstraint> constraints(const std::string& held, const std::string& target) const = 0;
+};
+
 // Per scene, read-only, shared by every trial on it (and every thread).
 struct MethodContext {
   const InteractionGraph* graph = nullptr;
   // Per graph node (graph order): grasp candidates with their jaw-flip twins (with_jaw_flips),
-  // world frame; may be empty for a node (then no grasp help toward it).
+  // world frame. A node without candidates is not graspable: no goal-directed method makes it a
+  // grasp-phase candidate (docs/replay.md "Graspable").
   std::vector<std::vector<GraspCandidate>> node_grasps;
+  const PairConstraintSource* pairs = nullptr;  // required by tasc-minus; must outlive the method
 };
+// The ids of the nodes with at least one grasp candidate, in node order.
+std::vector<std::string> graspable_nodes(const MethodContext& context);
 
 struct PositionAssistOptions {
   double gain_per_s = 2.0;        // pull = gain (goal - p), clipped to max_speed
@@ -71,6 +88,10 @@ struct MethodInput {
   Eigen::Vector3d user_rot_radps = Eigen::Vector3d::Zero();
   bool close_command = false;
   bool open_command = false;
+  // What the hand did on the previous tick (closed loop: the world's attach / release event, the
+  // node of the attached object). nullopt: no hand state, the phase follows the gripper commands
+  // (nearest-centre rule, GoalTracker).
+  std::optional<HandEvent> hand;
 };
 
 struct MethodOutput {
@@ -93,7 +114,7 @@ class AssistMethod {
 };
 
 // "teleop", "tasc", "tasc-minus", "vosa", "maxent-ioc"; UsageError("--methods") otherwise.
-// `context` must outlive the method.
+// `context` must outlive the method; tasc-minus needs context.pairs (std::invalid_argument).
 std::unique_ptr<AssistMethod> make_assist_method(const std::string& name, const MethodContext& context,
                                                  const MethodOptions& options = {});
 const std::vector<std::string>& assist_method_names();

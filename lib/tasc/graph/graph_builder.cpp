@@ -54,6 +54,32 @@ GraphNode node_from(const GroundedObject& g, const std::string& id, const std::s
 
 }  // namespace
 
+ConstraintQuery make_constraint_query(const PairQueryScene& scene, const GraphNode& actor,
+                                      const Eigen::Matrix3Xd& actor_points_world, const GraphNode& target,
+                                      const Eigen::Matrix3Xd& target_points_world, const std::string& action) {
+  ConstraintQuery cq;
+  cq.scene_id = scene.id;
+  cq.scene_folder = scene.folder;
+  cq.actor_name = actor.name;
+  cq.target_name = target.name;
+  cq.action = action;
+  cq.truth = scene.truth;
+  cq.actor_axes_world = actor.axes_world;
+  cq.target_axes_world = target.axes_world;
+  cq.images = {{actor.id + "__" + target.id + ".png",
+                render_axis_overlay_png(
+                    {actor.name, actor_points_world, actor.centre_world, actor.axes_world, actor.extents_m},
+                    {target.name, target_points_world, target.centre_world, target.axes_world, target.extents_m})}};
+  cq.prompt = fill_template(prompt_template("constraints", scene.prompt_folder),
+                            {{"actor", actor.name},
+                             {"target", target.name},
+                             {"action", action},
+                             {"axes", "The " + actor.name + " measures " + size_text(actor.extents_m) +
+                                          " along its axes 0, 1, 2; the " + target.name + " measures " +
+                                          size_text(target.extents_m) + "."}});
+  return cq;
+}
+
 GraphBuildResult build_graph(const Scene& scene, VlmProvider& vlm, const GraphBuildOptions& options) {
   GraphBuildResult out;
   out.grounding = ground_objects(scene, options.grounding);
@@ -153,24 +179,9 @@ GraphBuildResult build_graph(const Scene& scene, VlmProvider& vlm, const GraphBu
       const GraphNode& tn = *g.find_node(e.target);
       const GroundedObject& ag = objects[out.grounded_index[static_cast<std::size_t>(g.node_index(e.actor))]];
       const GroundedObject& tg = objects[out.grounded_index[static_cast<std::size_t>(g.node_index(e.target))]];
-      overlay = render_axis_overlay_png({an.name, ag.points_world, an.centre_world, an.axes_world, an.extents_m},
-                                        {tn.name, tg.points_world, tn.centre_world, tn.axes_world, tn.extents_m});
-      ConstraintQuery cq;
-      cq.scene_id = scene.id;
-      cq.scene_folder = scene.folder;
-      cq.actor_name = an.name;
-      cq.target_name = tn.name;
-      cq.action = e.action;
-      cq.truth = sq.truth;
-      cq.actor_axes_world = an.axes_world;
-      cq.target_axes_world = tn.axes_world;
-      cq.images = {{e.actor + "__" + e.target + ".png", overlay}};
-      cq.prompt = fill_template(prompt_template("constraints", options.prompt_folder),
-                                {{"actor", an.name},
-                                 {"target", tn.name},
-                                 {"action", e.action},
-                                 {"axes", "The " + an.name + " measures " + size_text(an.extents_m) + " along its axes 0, 1, 2; the " +
-                                              tn.name + " measures " + size_text(tn.extents_m) + "."}});
+      ConstraintQuery cq = make_constraint_query({scene.id, scene.folder, sq.truth, options.prompt_folder}, an,
+                                                 ag.points_world, tn, tg.points_world, e.action);
+      overlay = cq.images.front().png_bytes;
       e.constraints = vlm.query_constraints(cq);
       e.constraints_known = true;
     }

@@ -34,6 +34,20 @@ struct GraphBuildResult {
   std::vector<std::string> warnings;  // named objects not grounded, edges dropped, ...
 };
 
+// Where a constraint query comes from: the scene and the prompt templates.
+struct PairQueryScene {
+  std::string id;
+  std::filesystem::path folder;
+  const SceneTruth* truth = nullptr;    // for the oracle
+  std::filesystem::path prompt_folder;  // empty: the built-in templates
+};
+// The constraint query of a (actor, target) pair of nodes: their axis overlay (from the nodes'
+// points) and the constraints prompt filled with `action`. build_graph asks it with the edge's
+// verb; TASC-minus's pair queries with kPairQueryAction.
+ConstraintQuery make_constraint_query(const PairQueryScene& scene, const GraphNode& actor,
+                                      const Eigen::Matrix3Xd& actor_points_world, const GraphNode& target,
+                                      const Eigen::Matrix3Xd& target_points_world, const std::string& action);
+
 // Throws InputError for bad scene data or a malformed VLM reply (naming its source), tasc::Error
 // when a live VLM cannot be reached. `vlm` must be safe to call from several threads when
 // builds run in parallel (all providers here are).

@@ -1,5 +1,7 @@
 #include "tasc/inference/goal_tracker.hpp"
 
+#include <algorithm>
+
 #include "tasc/core/error.hpp"
 
 namespace tasc {
@@ -33,36 +35,71 @@ void GoalTracker::enter(Phase phase, const Eigen::Vector3d& eef) {
   phase_ = phase;
   candidates_ = phase == Phase::kGrasp ? graph_.grasp_candidates(options_.rule)
                                        : graph_.interaction_candidates(grasped_, options_.rule);
+  if (phase == Phase::kGrasp && options_.graspable) {
+    const auto& ok = *options_.graspable;
+    candidates_.erase(std::remove_if(candidates_.begin(), candidates_.end(),
+                                     [&](const std::string& id) { return std::find(ok.begin(), ok.end(), id) == ok.end(); }),
+                      candidates_.end());
+  }
   std::vector<Eigen::Vector3d> centres;
   for (const auto& id : candidates_) centres.push_back(graph_.find_node(id)->centre_world);
   belief_.reset(centres, eef);
 }
 
+std::string GoalTracker::nearest_node(const Eigen::Vector3d& eef) const {
+  // Any node: the user may grasp an object the method did not consider a candidate.
+  double best = options_.grasp_radius_m;
+  std::string held;
+  for (const auto& n : graph_.nodes) {
+    const double d = (n.centre_world - eef).norm();
+    if (d <= best) {
+      best = d;
+      held = n.id;
+    }
+  }
+  return held;
+}
+
 GoalTracker::Step GoalTracker::step(const Eigen::Vector3d& eef, const Eigen::Matrix<double, 6, 1>& u,
                                     bool close_command, bool open_command) {
-  Step s;
+  bool changed = false;
   if (close_command && phase_ == Phase::kGrasp) {
-    // What the hand closed on: the nearest object within reach (any node: the user may grasp an
-    // object the method did not consider a candidate).
-    double best = options_.grasp_radius_m;
-    std::string held;
-    for (const auto& n : graph_.nodes) {
-      const double d = (n.centre_world - eef).norm();
-      if (d <= best) {
-        best = d;
-        held = n.id;
-      }
-    }
+    // What the hand closed on, without a hand state: the nearest object within reach.
+    const std::string held = nearest_node(eef);
     if (!held.empty()) {
       grasped_ = held;
       enter(Phase::kInteraction, eef);
-      s.phase_changed = true;
+      changed = true;
     }
   } else if (open_command && phase_ == Phase::kInteraction) {
     grasped_.clear();
     enter(Phase::kGrasp, eef);
-    s.phase_changed = true;
+    changed = true;
   }
+  return finish(eef, u, changed);
+}
+
+GoalTracker::Step GoalTracker::step(const Eigen::Vector3d& eef, const Eigen::Matrix<double, 6, 1>& u,
+                                    const HandEvent& hand) {
+  bool changed = false;
+  if (hand.kind == HandEventKind::kGrasped && phase_ == Phase::kGrasp) {
+    // The hand holds something: which object, when the hand does not say, by the nearest centre.
+    grasped_ = graph_.find_node(hand.node) != nullptr ? hand.node : nearest_node(eef);
+    if (!grasped_.empty()) {
+      enter(Phase::kInteraction, eef);
+      changed = true;
+    }
+  } else if (hand.kind == HandEventKind::kReleased && phase_ == Phase::kInteraction) {
+    grasped_.clear();
+    enter(Phase::kGrasp, eef);
+    changed = true;
+  }
+  return finish(eef, u, changed);
+}
+
+GoalTracker::Step GoalTracker::finish(const Eigen::Vector3d& eef, const Eigen::Matrix<double, 6, 1>& u, bool changed) {
+  Step s;
+  s.phase_changed = changed;
   s.updated = belief_.update(eef, u);
   s.phase = phase_;
   s.grasped = grasped_;

@@ -6,8 +6,13 @@
 //                      if none is near, the grasp failed and the phase stays
 //   interaction phase  candidates = graph.interaction_candidates(grasped, rule)
 //   open command       release: back to the grasp phase
-// Each phase change re-initialises the belief with the distance prior.
+// Each phase change re-initialises the belief with the distance prior. When the hand's state is
+// known (closed loop: the world's attach and release events; a logged trace with a `held`
+// column), step(eef, u, HandEvent) switches on what the hand did instead: a close that grasped
+// nothing keeps the grasp phase, and the grasped object is the one the hand holds. The
+// close-command rule (nearest centre within grasp_radius_m) is the fallback without a hand state.
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,9 +24,19 @@ namespace tasc {
 enum class Phase { kGrasp, kInteraction };
 const char* to_string(Phase p);
 
+// What the hand did since the last tick.
+enum class HandEventKind { kNone, kGrasped, kReleased };
+struct HandEvent {
+  HandEventKind kind = HandEventKind::kNone;
+  std::string node;  // kGrasped: the held object's node id; "" or not a node: unknown (nearest centre)
+};
+
 struct GoalTrackerOptions {
   BeliefOptions belief = BeliefOptions::ours();
   CandidateRule rule = CandidateRule::kGraph;
+  // Grasp phase: only these nodes are candidates (the objects with a grasp candidate, see
+  // docs/replay.md "Graspable"); nullopt: no restriction (infer over a graph without grasps).
+  std::optional<std::vector<std::string>> graspable;
   double grasp_radius_m = 0.12;  // TCP to object centre, for deciding what a close command grasped
 
   // "tasc" (graph-restricted, our value function), "tasc-minus" (every object a candidate),
@@ -46,6 +61,8 @@ class GoalTracker {
   // user's action (6 entries: linear m/s, angular rad/s) from the EEF position of this tick.
   Step step(const Eigen::Vector3d& eef_world, const Eigen::Matrix<double, 6, 1>& user_action,
             bool close_command, bool open_command);
+  // One tick with the hand's state known: the phase follows the hand event, not the commands.
+  Step step(const Eigen::Vector3d& eef_world, const Eigen::Matrix<double, 6, 1>& user_action, const HandEvent& hand);
 
   Phase phase() const { return phase_; }
   const std::string& grasped() const { return grasped_; }
@@ -56,6 +73,8 @@ class GoalTracker {
 
  private:
   void enter(Phase phase, const Eigen::Vector3d& eef_world);
+  std::string nearest_node(const Eigen::Vector3d& eef_world) const;  // within grasp_radius_m, or ""
+  Step finish(const Eigen::Vector3d& eef_world, const Eigen::Matrix<double, 6, 1>& user_action, bool changed);
   const InteractionGraph& graph_;
   GoalTrackerOptions options_;
   BeliefFilter belief_;

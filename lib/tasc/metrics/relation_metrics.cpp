@@ -75,6 +75,7 @@ RelationScore score_relations(const InteractionGraph& graph, const SceneTruth& t
   };
   s.rel_success = true;
   s.aff_success = true;
+  bool stated = true;  // every recovered required edge states constraints (where the truth has any)
   for (std::size_t r : truth.required) {
     if (r >= truth.relations.size()) throw InputError(graph.scene, "ground_truth/required", "index out of range");
     const RelationTruth& rel = truth.relations[r];
@@ -87,8 +88,11 @@ RelationScore score_relations(const InteractionGraph& graph, const SceneTruth& t
       continue;
     }
     s.aff_error_rad = std::max(s.aff_error_rad, constraint_error_rad(implied_alignment(graph, *edge), rel, truth));
+    if (edge->constraints.empty() && !rel.constraints.empty()) stated = false;
   }
   if (s.aff_error_rad > options.aff_tolerance_rad) s.aff_success = false;
+  s.aff_success_implied = s.aff_success;
+  s.aff_success = s.aff_success && stated;
   return s;
 }
 

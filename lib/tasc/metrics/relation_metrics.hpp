@@ -8,7 +8,11 @@
 //             by the rotation they imply rather than by index equality (axis signs and indices
 //             may legitimately differ between perception and ground truth): R_pred, the
 //             alignment implied by the edge's constraints on the perceived axes, must satisfy
-//             every true constraint on the true axes within `aff_tolerance_rad`.
+//             every true constraint on the true axes within `aff_tolerance_rad`. Judged on the
+//             constraints the graph states: an edge without constraints fails (unless the true
+//             relation has none either), even when the rest pose happens to satisfy the truth.
+//   Aff-SR (implied) = the same without that rule: an edge without constraints counts as the
+//             identity alignment (relations.csv column aff_success_implied).
 // Nodes are matched to ground-truth objects by 3-D centre (optimal one-to-one assignment within
 // `match_radius_m`), so that the names a model chose do not matter.
 #include <string>
@@ -31,6 +35,7 @@ struct RelationScore {
   double rel_rr = 1.0;
   bool rel_success = false;
   bool aff_success = false;
+  bool aff_success_implied = false;  // aff_success without the stated-constraints rule
   double aff_error_rad = 0.0;        // worst constraint angle over the required relations
   std::vector<std::string> missing;  // required relations not recovered ("actor-action-target")
   std::vector<std::string> node_for_object;  // per true object: matched node id or ""

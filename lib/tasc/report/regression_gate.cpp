@@ -50,6 +50,7 @@ const char* to_string(GateVerdict v) {
     case GateVerdict::kWorseWithin: return "worse, within tolerance";
     case GateVerdict::kChangedWithin: return "changed, within tolerance";
     case GateVerdict::kRegressed: return "REGRESSED";
+    case GateVerdict::kChanged: return "CHANGED";
     case GateVerdict::kMissing: return "MISSING (regression)";
     case GateVerdict::kNew: return "new (not gated)";
   }
@@ -181,7 +182,11 @@ GateResult evaluate_gate(const std::map<std::string, double>& baseline, const st
       case GateDirection::kLower: worse = change; break;
       case GateDirection::kBoth: worse = std::fabs(change); break;
     }
-    if (worse > row.allowed + slop) {
+    if (worse > row.allowed + slop && rule->direction == GateDirection::kBoth) {
+      // No direction is meant (a baseline method's metrics): moving either way is a change.
+      row.verdict = GateVerdict::kChanged;
+      ++res.changed;
+    } else if (worse > row.allowed + slop) {
       row.verdict = GateVerdict::kRegressed;
       ++res.regressed;
     } else if (std::fabs(change) <= slop) {
@@ -260,7 +265,7 @@ std::string format_gate_table(const GateResult& r) {
     }
   }
   out << "gate: " << gated << " metrics against the baseline (" << unchanged << " unchanged, not listed), "
-      << r.regressed << " regressed, " << r.missing << " missing -> " << (r.passed() ? "PASS" : "FAIL") << '\n';
+      << r.regressed << " regressed, " << r.changed << " changed, " << r.missing << " missing -> " << (r.passed() ? "PASS" : "FAIL") << '\n';
   return out.str();
 }
 

@@ -42,7 +42,9 @@ std::map<std::string, double> parse_baseline_csv(const std::string& text, const 
 std::map<std::string, double> read_baseline_csv(const std::filesystem::path& path);
 std::string baseline_csv_text(const std::map<std::string, double>& metrics);  // sorted by key
 
-enum class GateVerdict { kUnchanged, kBetter, kWorseWithin, kChangedWithin, kRegressed, kMissing, kNew };
+// kRegressed: moved the bad way beyond tolerance (directional rules); kChanged: moved either way
+// beyond tolerance under a `both` rule (baseline methods, where no direction is meant). Both fail.
+enum class GateVerdict { kUnchanged, kBetter, kWorseWithin, kChangedWithin, kRegressed, kChanged, kMissing, kNew };
 const char* to_string(GateVerdict v);
 
 struct GateRow {
@@ -57,8 +59,8 @@ struct GateRow {
 
 struct GateResult {
   std::vector<GateRow> rows;  // baseline metrics in key order, then the new ones
-  std::size_t regressed = 0, missing = 0;
-  bool passed() const { return regressed == 0 && missing == 0; }
+  std::size_t regressed = 0, changed = 0, missing = 0;
+  bool passed() const { return regressed == 0 && changed == 0 && missing == 0; }
 };
 
 // InputError(tolerances.source, "rules", ...) when a baseline metric matches no rule.

@@ -25,6 +25,10 @@ const std::vector<std::string> kRelationsColumns = {"kind", "dataset", "scene", 
 const std::vector<std::string> kTrialsColumns = {
     "task",   "method",          "scene",           "seed",          "user_model",        "success",      "failure",
     "completion_time_s", "path_length_m", "inputs", "rotation_inputs", "assisted_fraction", "goal_accuracy"};
+const std::vector<std::string> kTrialsPressColumns = {"presses", "rotation_presses"};
+const std::vector<std::string> kTrialsPhaseColumns = {"time_to_grasp_s", "inputs_to_grasp", "rotation_inputs_to_grasp",
+                                                      "presses_to_grasp", "rotation_presses_to_grasp"};
+const std::vector<std::string> kRelationsOptional = {"aff_success_implied"};
 const std::vector<std::string> kPosteriorColumns = {"t_s", "phase", "grasped", "argmax", "true_goal", "correct"};
 const std::vector<std::string> kInferSummaryColumns = {"trace", "graph", "model", "ticks", "phase", "counted_ticks",
                                                        "accuracy", "first_correct_s", "convergence_s", "argmax_switches"};
@@ -113,6 +117,39 @@ struct Cells {
   }
 };
 
+// The optional count columns: all of a group or none (a partial group is a missing column).
+void read_trial_counts(const Cells& c, TrialRow& r) {
+  const auto group = [&](const std::vector<std::string>& cols) {
+    std::size_t n = 0;
+    for (const auto& col : cols) n += c.t.has_column(col) ? 1 : 0;
+    if (n != 0 && n != cols.size())
+      for (const auto& col : cols)
+        if (!c.t.has_column(col)) throw InputError(c.t.source, "header", "missing column '" + col + "' of trials");
+    return n == cols.size();
+  };
+  const auto count = [&](const std::string& col, double most) {
+    const double v = static_cast<double>(c.integer(col, 0));
+    if (v > most) c.fail(col, "exceeds " + format_double(most));
+    return v;
+  };
+  const double inputs = static_cast<double>(r.inputs), rotation = static_cast<double>(r.rotation_inputs);
+  r.has_presses = group(kTrialsPressColumns);
+  if (r.has_presses) {
+    r.presses = count("presses", inputs);  // a press starts on a tick with input
+    r.rotation_presses = count("rotation_presses", rotation);
+  }
+  r.has_phases = group(kTrialsPhaseColumns);
+  if (r.has_phases) {
+    r.time_to_grasp_s = c.number_or_nan("time_to_grasp_s");
+    if (r.time_to_grasp_s < 0.0 || r.time_to_grasp_s > r.completion_time_s)
+      c.fail("time_to_grasp_s", "expected a time in [0, completion_time_s], got '" + c.text("time_to_grasp_s") + "'");
+    r.inputs_to_grasp = count("inputs_to_grasp", inputs);
+    r.rotation_inputs_to_grasp = count("rotation_inputs_to_grasp", rotation);
+    r.presses_to_grasp = count("presses_to_grasp", r.has_presses ? r.presses : inputs);
+    r.rotation_presses_to_grasp = count("rotation_presses_to_grasp", r.has_presses ? r.rotation_presses : rotation);
+  }
+}
+
 void read_trials(ScoreInputs& in, const CsvTable& t) {
   for (const auto& row : t.rows) {
     const Cells c{t, row};
@@ -135,6 +172,7 @@ void read_trials(ScoreInputs& in, const CsvTable& t) {
     }
     r.assisted_fraction = c.in_unit("assisted_fraction", false);
     r.goal_accuracy = c.in_unit("goal_accuracy", true);
+    read_trial_counts(c, r);
     r.source = t.source;
     r.line = row.line;
     in.trials.push_back(std::move(r));
@@ -162,6 +200,11 @@ void read_relations(ScoreInputs& in, const CsvTable& t) {
     r.aff_success = c.flag("aff_success");
     if (r.aff_success && !r.rel_success) c.fail("aff_success", "is 1 while rel_success is 0");
     r.aff_error_rad = c.at_least("aff_error_rad", 0.0);
+    if (t.has_column("aff_success_implied")) {
+      r.aff_success_implied = c.flag("aff_success_implied") ? 1 : 0;
+      if (r.aff_success && r.aff_success_implied == 0)
+        c.fail("aff_success_implied", "is 0 while aff_success is 1 (stated constraints that are right are implied too)");
+    }
     r.missing = c.text("missing");
     r.source = t.source;
     r.line = row.line;
@@ -296,11 +339,15 @@ void add_score_csv(ScoreInputs& inputs, const std::string& text, const std::stri
   const ScoreFileKind kind = classify_score_csv(t.header, source);
   switch (kind) {
     case ScoreFileKind::kTrials:
-      check_schema(t, kind, kTrialsColumns, {}, no_extra);
+      check_schema(t, kind, kTrialsColumns, [] {
+        std::vector<std::string> o = kTrialsPressColumns;
+        o.insert(o.end(), kTrialsPhaseColumns.begin(), kTrialsPhaseColumns.end());
+        return o;
+      }(), no_extra);
       read_trials(inputs, t);
       break;
     case ScoreFileKind::kRelations:
-      check_schema(t, kind, kRelationsColumns, {}, no_extra);
+      check_schema(t, kind, kRelationsColumns, kRelationsOptional, no_extra);
       read_relations(inputs, t);
       break;
     case ScoreFileKind::kPosterior:

@@ -27,6 +27,13 @@ struct TrialRow {
   long long inputs = 0, rotation_inputs = 0;
   double assisted_fraction = 0.0;
   double goal_accuracy = 0.0;  // NaN when the cell is empty
+  // Optional columns (trials.csv from before they existed: NaN / false). Key-down transitions,
+  // and the counts up to the grasp (docs/replay.md); time_to_grasp_s is NaN when the trial never
+  // grasped the actor (its whole length is then "before the grasp").
+  bool has_presses = false, has_phases = false;
+  double presses = 0.0, rotation_presses = 0.0;
+  double time_to_grasp_s = 0.0, inputs_to_grasp = 0.0, rotation_inputs_to_grasp = 0.0, presses_to_grasp = 0.0,
+         rotation_presses_to_grasp = 0.0;
   std::string source;          // file
   std::size_t line = 0;
 };
@@ -36,6 +43,7 @@ struct RelationRow {  // kind=scene rows; summary rows are checked and then reco
   long long n_objects = 0, n_relations_kept = 0;
   double rel_rr = 0.0;
   bool rel_success = false, aff_success = false;
+  int aff_success_implied = -1;  // optional column: 0/1, -1 when absent
   double aff_error_rad = 0.0;
   std::string missing;
   std::string source;

@@ -17,9 +17,11 @@ std::string summary_markdown(const ScoreProvenance& p, const ScoreInputs& in, co
   md << "\n## Inputs\n\n| file | kind | rows |\n| --- | --- | ---: |\n";
   for (const auto& f : in.files) md << "| `" << f.path << "` | " << to_string(f.kind) << " | " << f.rows << " |\n";
   md << "\n" << tables_markdown(t);
+  if (!t.comparisons.empty()) md << paper_disagreements_markdown(t);
   if (gate) {
     md << "## Regression gate: " << (gate->passed() ? "PASS" : "FAIL") << "\n\n"
-       << gate->regressed << " regressed, " << gate->missing << " missing; moved metrics:\n\n"
+       << gate->regressed << " regressed, " << gate->changed << " changed, " << gate->missing
+       << " missing; moved metrics:\n\n"
        << "| metric | baseline | new | tolerance | direction | verdict |\n| --- | ---: | ---: | --- | --- | --- |\n";
     std::size_t listed = 0;
     for (const auto& r : gate->rows) {

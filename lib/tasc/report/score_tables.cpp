@@ -13,22 +13,50 @@
 
 namespace tasc {
 
+const std::vector<std::string>& trial_metrics() {
+  static const std::vector<std::string> m = [] {
+    std::vector<std::string> v = {"success"};
+    v.insert(v.end(), cost_metrics().begin(), cost_metrics().end());
+    return v;
+  }();
+  return m;
+}
+
+const char* to_string(TrialSet s) { return s == TrialSet::kAll ? "all" : "success"; }
+
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 const char* const kFailureNames[] = {"deadlock", "timeout", "failed_grasp_limit", "dropped"};
 
+// A trial's value of a metric; NaN when its trials.csv has no column for it.
 double metric_value(const TrialRow& r, const std::string& metric) {
   if (metric == "success") return r.success ? 1.0 : 0.0;
   if (metric == "completion_time_s") return r.completion_time_s;
   if (metric == "path_length_m") return r.path_length_m;
   if (metric == "inputs") return static_cast<double>(r.inputs);
   if (metric == "rotation_inputs") return static_cast<double>(r.rotation_inputs);
+  if (metric == "presses") return r.has_presses ? r.presses : kNaN;
+  if (metric == "rotation_presses") return r.has_presses ? r.rotation_presses : kNaN;
+  if (!r.has_phases) return kNaN;
+  // Never grasped: the whole trial was before the grasp.
+  const double grasp_time = std::isnan(r.time_to_grasp_s) ? r.completion_time_s : r.time_to_grasp_s;
+  if (metric == "grasp_time_s") return grasp_time;
+  if (metric == "interaction_time_s") return r.completion_time_s - grasp_time;
+  if (metric == "grasp_inputs") return r.inputs_to_grasp;
+  if (metric == "interaction_inputs") return static_cast<double>(r.inputs) - r.inputs_to_grasp;
+  if (metric == "grasp_rotation_inputs") return r.rotation_inputs_to_grasp;
+  if (metric == "interaction_rotation_inputs") return static_cast<double>(r.rotation_inputs) - r.rotation_inputs_to_grasp;
+  if (!r.has_presses) return kNaN;
+  if (metric == "grasp_presses") return r.presses_to_grasp;
+  if (metric == "interaction_presses") return r.presses - r.presses_to_grasp;
   return kNaN;
 }
 
-// A trial counts for a metric when the metric is defined for it (see trial_metrics()).
-bool counts_for(const TrialRow& r, const std::string& metric) { return metric == "success" || r.success; }
+// A trial counts for a metric over a trial set when it is in the set and the metric is defined.
+bool counts_for(const TrialRow& r, const std::string& metric, TrialSet set) {
+  return (set == TrialSet::kAll || metric == "success" || r.success) && !std::isnan(metric_value(r, metric));
+}
 
 void num(CsvWriter& csv, double v) {
   if (std::isnan(v)) csv.cell("");
@@ -68,6 +96,16 @@ ScoreTables compute_score_tables(const ScoreInputs& in, const ScoreOptions& opti
       rot.push_back(static_cast<double>(r->rotation_inputs));
     }
     e.success_rate = static_cast<double>(e.n_success) / static_cast<double>(e.n);
+    for (const TrialRow* r : rows) e.n_grasped += r->has_phases && !std::isnan(r->time_to_grasp_s) ? 1 : 0;
+    for (const std::string& m : cost_metrics()) {
+      std::vector<double> all, ok;
+      for (const TrialRow* r : rows) {
+        if (counts_for(*r, m, TrialSet::kAll)) all.push_back(metric_value(*r, m));
+        if (counts_for(*r, m, TrialSet::kSuccessful)) ok.push_back(metric_value(*r, m));
+      }
+      e.all_trials[m] = describe(all);
+      e.successful[m] = describe(ok);
+    }
     e.completion_time_s = describe(time);
     e.path_length_m = describe(path);
     e.inputs = describe(inputs);
@@ -82,47 +120,56 @@ ScoreTables compute_score_tables(const ScoreInputs& in, const ScoreOptions& opti
   using PairKey = std::pair<std::string, long long>;
   std::map<std::pair<std::string, std::string>, std::map<std::string, std::map<PairKey, const TrialRow*>>> by_cell;
   for (const auto& r : in.trials) by_cell[{r.task, r.user_model}][r.method][{r.scene, r.seed}] = &r;
-  for (const auto& [cell, methods] : by_cell) {
-    const auto ref = methods.find(options.reference_method);
-    if (ref == methods.end()) {
-      out.warnings.push_back("no " + options.reference_method + " trials for task " + cell.first + " (" + cell.second +
-                             "): no comparisons there");
-      continue;
-    }
-    for (const auto& [method, trials] : methods) {
-      if (method == options.reference_method) continue;
-      std::size_t unpaired = 0;
-      for (const auto& [pk, r] : trials) unpaired += ref->second.count(pk) == 0;
-      if (unpaired > 0) {
-        out.warnings.push_back(std::to_string(unpaired) + " " + method + " trials of task " + cell.first + " (" +
-                               cell.second + ") have no " + options.reference_method + " trial with the same scene and seed");
+  for (const std::string& reference : options.reference_methods) {
+    for (const auto& [cell, methods] : by_cell) {
+      const auto ref = methods.find(reference);
+      if (ref == methods.end()) {
+        out.warnings.push_back("no " + reference + " trials for task " + cell.first + " (" + cell.second +
+                               "): no comparisons with it there");
+        continue;
       }
-      for (const auto& metric : trial_metrics()) {
-        ComparisonRow c;
-        c.task = cell.first;
-        c.user_model = cell.second;
-        c.method = method;
-        c.reference = options.reference_method;
-        c.metric = metric;
-        std::vector<double> d, xs, ys;
-        for (const auto& [pk, r] : trials) {
-          const auto partner = ref->second.find(pk);
-          if (partner == ref->second.end()) continue;
-          if (!counts_for(*r, metric) || !counts_for(*partner->second, metric)) continue;
-          const double x = metric_value(*r, metric), y = metric_value(*partner->second, metric);
-          xs.push_back(x);
-          ys.push_back(y);
-          d.push_back(x - y);
+      for (const auto& [method, trials] : methods) {
+        if (method == reference) continue;
+        std::size_t unpaired = 0;
+        for (const auto& [pk, r] : trials) unpaired += ref->second.count(pk) == 0;
+        if (unpaired > 0) {
+          out.warnings.push_back(std::to_string(unpaired) + " " + method + " trials of task " + cell.first + " (" +
+                                 cell.second + ") have no " + reference + " trial with the same scene and seed");
         }
-        c.n_pairs = d.size();
-        c.mean_method = describe(xs).mean;
-        c.mean_reference = describe(ys).mean;
-        c.t = paired_t_test(d);
-        c.w = wilcoxon_signed_rank(d, options.wilcoxon_exact_max_n);
-        out.comparisons.push_back(std::move(c));
+        for (const auto& metric : trial_metrics()) {
+          for (const TrialSet set : {TrialSet::kAll, TrialSet::kSuccessful}) {
+            if (metric == "success" && set == TrialSet::kSuccessful) continue;
+            ComparisonRow c;
+            c.task = cell.first;
+            c.user_model = cell.second;
+            c.method = method;
+            c.reference = reference;
+            c.metric = metric;
+            c.trials = set;
+            std::vector<double> d, xs, ys;
+            for (const auto& [pk, r] : trials) {
+              const auto partner = ref->second.find(pk);
+              if (partner == ref->second.end()) continue;
+              if (!counts_for(*r, metric, set) || !counts_for(*partner->second, metric, set)) continue;
+              const double x = metric_value(*r, metric), y = metric_value(*partner->second, metric);
+              xs.push_back(x);
+              ys.push_back(y);
+              d.push_back(x - y);
+            }
+            if (d.empty() && xs.empty() && std::isnan(metric_value(*trials.begin()->second, metric))) continue;
+            c.n_pairs = d.size();
+            c.mean_method = describe(xs).mean;
+            c.mean_reference = describe(ys).mean;
+            c.t = paired_t_test(d);
+            c.w = wilcoxon_signed_rank(d, options.wilcoxon_exact_max_n);
+            out.comparisons.push_back(std::move(c));
+          }
+        }
       }
     }
   }
+  for (const auto& r : in.trials)
+    if (r.method == options.headline_method) out.headline_method = options.headline_method;
 
   // Robustness per object count.
   std::map<long long, std::vector<const RelationRow*>> by_n;
@@ -135,14 +182,18 @@ ScoreTables compute_score_tables(const ScoreInputs& in, const ScoreOptions& opti
     r.n_objects = n;
     r.n_scenes = rows.size();
     std::vector<double> rr;
-    double rel = 0.0, aff = 0.0;
+    double rel = 0.0, aff = 0.0, implied = 0.0;
+    bool have_implied = true;
     for (const RelationRow* s : rows) {
       rr.push_back(s->rel_rr);
       rel += s->rel_success;
       aff += s->aff_success;
+      implied += s->aff_success_implied == 1 ? 1.0 : 0.0;
+      have_implied = have_implied && s->aff_success_implied >= 0;
     }
     r.rel_sr = rel / static_cast<double>(rows.size());
     r.aff_sr = aff / static_cast<double>(rows.size());
+    r.aff_sr_implied = have_implied ? implied / static_cast<double>(rows.size()) : kNaN;
     r.rel_rr = describe(rr);
     out.robustness.push_back(r);
   }
@@ -200,12 +251,19 @@ std::map<std::string, double> score_metrics(const ScoreTables& t) {
     put(p + "path_length_m_mean", e.path_length_m.mean);
     put(p + "inputs_mean", e.inputs.mean);
     put(p + "rotation_inputs_mean", e.rotation_inputs.mean);
+    for (const char* m : {"presses", "rotation_presses"}) {
+      const auto it = e.successful.find(m);
+      if (it != e.successful.end() && it->second.n > 0) put(p + m + "_mean", it->second.mean);
+    }
+    for (const auto& [m, stats] : e.all_trials)
+      if (stats.n > 0) put(p + m + "_all_mean", stats.mean);
   }
   for (const auto& r : t.robustness) {
     const std::string p = "robustness/" + std::to_string(r.n_objects) + "/";
     put(p + "rel_sr", r.rel_sr);
     put(p + "rel_rr", r.rel_rr.mean);
     put(p + "aff_sr", r.aff_sr);
+    put(p + "aff_sr_implied", r.aff_sr_implied);
   }
   for (const auto& r : t.inference) put("inference/" + r.model + "/" + r.phase + "/accuracy_mean", r.accuracy.mean);
   if (t.align.n_edges > 0) {
@@ -223,6 +281,12 @@ void write_efficiency_csv(std::ostream& out, const ScoreTables& t) {
   }
   header.insert(header.end(), {"assisted_fraction_mean", "goal_accuracy_mean", "goal_accuracy_n"});
   for (const char* f : kFailureNames) header.push_back(std::string("failures_") + f);
+  header.push_back("n_grasped");
+  for (const std::string& m : cost_metrics())
+    for (const char* set : {"_all", "_success"}) {
+      header.push_back(m + set + "_mean");
+      header.push_back(m + set + "_std");
+    }
   CsvWriter csv(out, header);
   for (const auto& e : t.efficiency) {
     csv.cell(e.task).cell(e.user_model).cell(e.method).cell(e.n).cell(e.n_success).cell(e.success_rate);
@@ -237,26 +301,36 @@ void write_efficiency_csv(std::ostream& out, const ScoreTables& t) {
       const auto it = e.failures.find(f);
       csv.cell(it == e.failures.end() ? std::size_t{0} : it->second);
     }
+    csv.cell(e.n_grasped);
+    for (const std::string& m : cost_metrics())
+      for (const auto* set : {&e.all_trials, &e.successful}) {
+        const auto it = set->find(m);
+        num(csv, it == set->end() ? kNaN : it->second.mean);
+        num(csv, it == set->end() ? kNaN : it->second.sd);
+      }
     csv.end_row();
   }
 }
 
 void write_robustness_csv(std::ostream& out, const ScoreTables& t) {
-  CsvWriter csv(out, {"n_objects", "n_scenes", "rel_sr", "rel_rr_mean", "rel_rr_std", "aff_sr"});
+  CsvWriter csv(out, {"n_objects", "n_scenes", "rel_sr", "rel_rr_mean", "rel_rr_std", "aff_sr", "aff_sr_implied"});
   for (const auto& r : t.robustness) {
     csv.cell(r.n_objects).cell(r.n_scenes).cell(r.rel_sr);
     num(csv, r.rel_rr.mean);
     num(csv, r.rel_rr.sd);
-    csv.cell(r.aff_sr).end_row();
+    csv.cell(r.aff_sr);
+    num(csv, r.aff_sr_implied);
+    csv.end_row();
   }
 }
 
 void write_comparisons_csv(std::ostream& out, const ScoreTables& t) {
-  CsvWriter csv(out, {"task", "user_model", "method", "reference", "metric", "n_pairs", "mean_method", "mean_reference",
+  CsvWriter csv(out, {"task", "user_model", "method", "reference", "metric", "trials", "n_pairs", "mean_method", "mean_reference",
                       "mean_diff", "std_diff", "ci95_low", "ci95_high", "t", "df", "p_t", "wilcoxon_n",
                       "wilcoxon_w_plus", "p_wilcoxon", "wilcoxon_method", "cohen_dz"});
   for (const auto& c : t.comparisons) {
-    csv.cell(c.task).cell(c.user_model).cell(c.method).cell(c.reference).cell(c.metric).cell(c.n_pairs);
+    csv.cell(c.task).cell(c.user_model).cell(c.method).cell(c.reference).cell(c.metric).cell(to_string(c.trials));
+    csv.cell(c.n_pairs);
     for (double v : {c.mean_method, c.mean_reference, c.t.mean_diff, c.t.sd_diff, c.t.ci_low, c.t.ci_high, c.t.t, c.t.df,
                      c.t.p})
       num(csv, v);
@@ -292,46 +366,113 @@ std::string pval(double p) {
   return buf;
 }
 
+
+// One efficiency cell: mean ± std of a cost metric over a trial set ("–" when undefined).
+std::string cost_cell(const std::map<std::string, SampleStats>& set, const std::string& metric, int decimals) {
+  const auto it = set.find(metric);
+  return it == set.end() ? "–" : mean_sd(it->second, decimals);
+}
+
+int decimals_of(const std::string& metric) {
+  if (metric.find("time_s") != std::string::npos) return 2;
+  if (metric == "path_length_m") return 3;
+  return 1;
+}
+
+std::string failures_text(const EfficiencyRow& e) {
+  std::string failures;
+  for (const auto& [name, count] : e.failures) failures += (failures.empty() ? "" : ", ") + name + " " + std::to_string(count);
+  return failures.empty() ? "–" : failures;
+}
+
+void efficiency_markdown(std::ostringstream& md, const ScoreTables& t) {
+  static const std::vector<std::string> totals = {"completion_time_s", "path_length_m", "inputs", "presses",
+                                                  "rotation_inputs", "rotation_presses"};
+  md << "## Efficiency, all trials (per task, user model and method)\n\n"
+     << "Mean ± sample std over **all** trials: a failed trial (failures column) is counted up to its end "
+        "(a timeout's time is the timeout). Inputs count ticks with input, presses count key-down "
+        "transitions (the paper's button presses).\n\n"
+     << "| task | user | method | n | success | failures (counted) | time (s) | path (m) | inputs | presses | "
+        "rotation inputs | rotation presses | assisted |\n"
+     << "| --- | --- | --- | ---: | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+  for (const auto& e : t.efficiency) {
+    md << "| " << e.task << " | " << e.user_model << " | " << e.method << " | " << e.n << " | "
+       << fx(100.0 * e.success_rate, 1) << " % | " << failures_text(e) << " | ";
+    for (const std::string& m : totals) md << cost_cell(e.all_trials, m, decimals_of(m)) << " | ";
+    md << fx(e.assisted_fraction.mean, 2) << " |\n";
+  }
+  md << "\n## Efficiency, successful trials only\n\n"
+     << "The same over successful trials only: methods with different success sets are averaged over "
+        "different trials here.\n\n"
+     << "| task | user | method | successes | time (s) | path (m) | inputs | presses | rotation inputs | "
+        "rotation presses |\n| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+  for (const auto& e : t.efficiency) {
+    md << "| " << e.task << " | " << e.user_model << " | " << e.method << " | " << e.n_success;
+    for (const std::string& m : totals) md << " | " << cost_cell(e.successful, m, decimals_of(m));
+    md << " |\n";
+  }
+  md << "\n## Per phase, all trials: before / after the grasp\n\n"
+     << "Before = up to and including the tick the world attached the task's actor (the whole trial when it "
+        "never did: grasped column); after = the rest.\n\n"
+     << "| task | user | method | grasped | time before (s) | time after (s) | inputs before | inputs after | "
+        "rotation inputs before | rotation inputs after | presses before | presses after |\n"
+     << "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+  for (const auto& e : t.efficiency) {
+    md << "| " << e.task << " | " << e.user_model << " | " << e.method << " | " << e.n_grasped << "/" << e.n;
+    for (const char* m : {"grasp_time_s", "interaction_time_s", "grasp_inputs", "interaction_inputs",
+                          "grasp_rotation_inputs", "interaction_rotation_inputs", "grasp_presses",
+                          "interaction_presses"})
+      md << " | " << cost_cell(e.all_trials, m, decimals_of(m));
+    md << " |\n";
+  }
+  md << "\n";
+}
+
+void comparisons_markdown(std::ostringstream& md, const ScoreTables& t) {
+  md << "## Paired comparisons (method − reference, paired by scene and seed)\n\n";
+  if (!t.headline_method.empty())
+    md << "Method " << t.headline_method << " against each reference; every method's comparisons are in "
+       << "comparisons.csv. ";
+  md << "All trials: every pair (failed trials counted up to their end); success only: the pairs in which "
+        "both trials succeeded.\n\n"
+     << "| task | user | method | reference | metric | pairs (all) | mean diff (all) | 95 % CI (all) | "
+        "p Wilcoxon (all) | d_z (all) | pairs (success) | mean diff (success) | p Wilcoxon (success) |\n"
+     << "| --- | --- | --- | --- | --- | ---: | ---: | --- | ---: | ---: | ---: | ---: | ---: |\n";
+  const auto wilcoxon = [](const ComparisonRow& c) {
+    return pval(c.w.p) + (c.w.n_nonzero == 0 ? "" : (c.w.exact ? " (exact)" : " (normal)"));
+  };
+  for (std::size_t i = 0; i < t.comparisons.size(); ++i) {
+    const ComparisonRow& c = t.comparisons[i];
+    if (c.trials != TrialSet::kAll) continue;
+    if (!t.headline_method.empty() && c.method != t.headline_method) continue;
+    const ComparisonRow* ok = i + 1 < t.comparisons.size() && t.comparisons[i + 1].trials == TrialSet::kSuccessful &&
+                                      t.comparisons[i + 1].metric == c.metric
+                                  ? &t.comparisons[i + 1]
+                                  : nullptr;
+    md << "| " << c.task << " | " << c.user_model << " | " << c.method << " | " << c.reference << " | " << c.metric
+       << " | " << c.n_pairs << " | " << fx(c.t.mean_diff, 3) << " | "
+       << (std::isnan(c.t.ci_low) ? std::string("–") : "[" + fx(c.t.ci_low, 3) + ", " + fx(c.t.ci_high, 3) + "]")
+       << " | " << wilcoxon(c) << " | " << fx(c.t.cohen_dz, 2) << " | ";
+    if (ok) md << ok->n_pairs << " | " << fx(ok->t.mean_diff, 3) << " | " << wilcoxon(*ok) << " |\n";
+    else md << "– | – | – |\n";
+  }
+  md << "\n";
+}
+
 }  // namespace
 
 std::string tables_markdown(const ScoreTables& t) {
   std::ostringstream md;
-  if (!t.efficiency.empty()) {
-    md << "## Efficiency (per task, user model and method)\n\n"
-       << "Time, path and inputs: mean ± sample std over successful trials.\n\n"
-       << "| task | user | method | n | success | time (s) | path (m) | inputs | rotation inputs | assisted | failures |\n"
-       << "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |\n";
-    for (const auto& e : t.efficiency) {
-      md << "| " << e.task << " | " << e.user_model << " | " << e.method << " | " << e.n << " | "
-         << fx(100.0 * e.success_rate, 1) << " % | " << mean_sd(e.completion_time_s, 2) << " | "
-         << mean_sd(e.path_length_m, 3) << " | " << mean_sd(e.inputs, 1) << " | " << mean_sd(e.rotation_inputs, 1)
-         << " | " << fx(e.assisted_fraction.mean, 2) << " | ";
-      std::string failures;
-      for (const auto& [name, count] : e.failures) failures += (failures.empty() ? "" : ", ") + name + " " + std::to_string(count);
-      md << (failures.empty() ? "–" : failures) << " |\n";
-    }
-    md << "\n";
-  }
-  if (!t.comparisons.empty()) {
-    md << "## Paired comparisons (method − reference, paired by scene and seed)\n\n"
-       << "| task | user | method | reference | metric | pairs | mean diff | 95 % CI | t | p (t) | p (Wilcoxon) | d_z |\n"
-       << "| --- | --- | --- | --- | --- | ---: | ---: | --- | ---: | ---: | ---: | ---: |\n";
-    for (const auto& c : t.comparisons) {
-      md << "| " << c.task << " | " << c.user_model << " | " << c.method << " | " << c.reference << " | " << c.metric
-         << " | " << c.n_pairs << " | " << fx(c.t.mean_diff, 3) << " | "
-         << (std::isnan(c.t.ci_low) ? std::string("–") : "[" + fx(c.t.ci_low, 3) + ", " + fx(c.t.ci_high, 3) + "]")
-         << " | " << fx(c.t.t, 2) << " | " << pval(c.t.p) << " | " << pval(c.w.p)
-         << (c.w.n_nonzero == 0 ? "" : (c.w.exact ? " (exact)" : " (normal)")) << " | " << fx(c.t.cohen_dz, 2)
-         << " |\n";
-    }
-    md << "\n";
-  }
+  if (!t.efficiency.empty()) efficiency_markdown(md, t);
+  if (!t.comparisons.empty()) comparisons_markdown(md, t);
   if (!t.robustness.empty()) {
     md << "## Graph robustness (per object count)\n\n"
-       << "| objects | scenes | Rel-SR | Rel-RR | Aff-SR |\n| ---: | ---: | ---: | ---: | ---: |\n";
+       << "Aff-SR judges the constraints the graph states (an edge without constraints fails); Aff-SR "
+          "(implied) also counts an edge without constraints whose rest pose happens to satisfy the truth.\n\n"
+       << "| objects | scenes | Rel-SR | Rel-RR | Aff-SR | Aff-SR (implied) |\n| ---: | ---: | ---: | ---: | ---: | ---: |\n";
     for (const auto& r : t.robustness) {
       md << "| " << r.n_objects << " | " << r.n_scenes << " | " << fx(r.rel_sr, 3) << " | " << mean_sd(r.rel_rr, 3)
-         << " | " << fx(r.aff_sr, 3) << " |\n";
+         << " | " << fx(r.aff_sr, 3) << " | " << fx(r.aff_sr_implied, 3) << " |\n";
     }
     md << "\n";
   }
@@ -358,6 +499,49 @@ std::string tables_markdown(const ScoreTables& t) {
     for (const auto& w : t.warnings) md << "- " << w << "\n";
     md << "\n";
   }
+  return md.str();
+}
+
+std::vector<PaperDisagreement> paper_disagreements(const ScoreTables& t) {
+  // The paper's simulation table: TASC lowest in time and inputs, highest success, against every
+  // simulation baseline.
+  static const std::vector<std::string> references = {"teleop", "tasc-minus", "vosa"};
+  static const std::vector<std::pair<std::string, double>> metrics = {
+      {"success", +1.0}, {"completion_time_s", -1.0}, {"inputs", -1.0}, {"presses", -1.0}};
+  std::vector<PaperDisagreement> out;
+  for (const ComparisonRow& c : t.comparisons) {
+    if (c.method != "tasc" || c.trials != TrialSet::kAll || c.n_pairs == 0 || std::isnan(c.t.mean_diff)) continue;
+    if (std::find(references.begin(), references.end(), c.reference) == references.end()) continue;
+    for (const auto& [metric, sign] : metrics) {
+      if (c.metric != metric) continue;
+      // A tie on success (both at the same rate) agrees with "at least as often".
+      const bool agrees = metric == "success" ? c.t.mean_diff >= 0.0 : c.t.mean_diff < 0.0;
+      if (!agrees)
+        out.push_back({c.task, c.user_model, c.reference, metric, c.t.mean_diff,
+                       sign > 0 ? "TASC higher" : "TASC lower"});
+    }
+  }
+  return out;
+}
+
+std::string paper_disagreements_markdown(const ScoreTables& t) {
+  const std::vector<PaperDisagreement> d = paper_disagreements(t);
+  std::ostringstream md;
+  md << "## Where this study disagrees with the paper\n\n"
+     << "The TASC paper's simulation table has TASC succeed at least as often as, and need less time and fewer "
+        "inputs than, Teleop, TASC-minus and VOSA on every task. Comparisons of this run (all trials, paired) whose "
+        "direction differs:\n\n";
+  if (d.empty()) {
+    md << "None.\n\n";
+    return md.str();
+  }
+  md << "| task | user | TASC vs | metric | mean diff (TASC − reference) | paper |\n| --- | --- | --- | --- | ---: | --- |\n";
+  for (const PaperDisagreement& x : d)
+    md << "| " << x.task << " | " << x.user_model << " | " << x.reference << " | " << x.metric << " | "
+       << fx(x.mean_diff, 3) << " | " << x.paper << " |\n";
+  md << "\nThe reasons, as far as they are known, are in docs/replay.md (\"Where the study differs from the "
+        "paper\"): the simulated user is not the paper's participants, the kinematic world is not robosuite, and "
+        "our baselines are variants, not the authors' code.\n\n";
   return md.str();
 }
 

@@ -13,17 +13,31 @@
 namespace tasc {
 
 struct ScoreOptions {
-  std::string reference_method = "teleop";  // comparisons: every other method against this one
+  // Comparisons: every other method against each of these, in turn (`--reference`, repeatable).
+  std::vector<std::string> reference_methods = {"teleop"};
+  // summary.md lists the paired comparisons of this method (all of them in comparisons.csv);
+  // every method's when it has no trials.
+  std::string headline_method = "tasc";
   std::size_t wilcoxon_exact_max_n = kWilcoxonExactMaxN;
 };
 
-// Trial metrics compared and summarised. `success` is 0/1 over all trials; the others are taken
-// over successful trials only (a failed trial's time is a timeout, not a completion time).
-inline const std::vector<std::string>& trial_metrics() {
-  static const std::vector<std::string> m = {"success", "completion_time_s", "path_length_m", "inputs",
-                                             "rotation_inputs"};
+// Trial costs summarised and compared (docs/report.md "Costs"): totals, key presses, and the split
+// at the grasp ("grasp_" = up to and including the tick the world attached the actor; the whole
+// trial when it never did; "interaction_" = the rest). Each is reported twice: over all trials
+// (a failed trial counted up to its end: a timeout's time is the timeout) and over successful
+// trials only.
+inline const std::vector<std::string>& cost_metrics() {
+  static const std::vector<std::string> m = {
+      "completion_time_s", "path_length_m", "inputs", "presses", "rotation_inputs", "rotation_presses",
+      "grasp_time_s", "interaction_time_s", "grasp_inputs", "interaction_inputs", "grasp_rotation_inputs",
+      "interaction_rotation_inputs", "grasp_presses", "interaction_presses"};
   return m;
 }
+// Metrics compared: success (0/1 over all trials), then every cost metric.
+const std::vector<std::string>& trial_metrics();
+// Which trials a statistic is over.
+enum class TrialSet { kAll, kSuccessful };
+const char* to_string(TrialSet s);  // "all", "success"
 
 struct EfficiencyRow {
   std::string task, user_model, method;
@@ -32,17 +46,23 @@ struct EfficiencyRow {
   SampleStats completion_time_s, path_length_m, inputs, rotation_inputs;  // successful trials
   SampleStats assisted_fraction, goal_accuracy;                            // all trials (accuracy: non-empty)
   std::map<std::string, std::size_t> failures;                             // failure name -> count
+  std::size_t n_grasped = 0;                                               // trials that grasped the actor
+  // Per cost metric (cost_metrics()), over all trials and over successful ones; n = 0 where the
+  // trials.csv had no such column.
+  std::map<std::string, SampleStats> all_trials, successful;
 };
 
 struct RobustnessRow {
   long long n_objects = 0;  // graph nodes (relations.csv n_objects)
   std::size_t n_scenes = 0;
   double rel_sr = 0.0, aff_sr = 0.0;
+  double aff_sr_implied = 0.0;  // NaN when relations.csv has no aff_success_implied column
   SampleStats rel_rr;
 };
 
 struct ComparisonRow {
   std::string task, user_model, method, reference, metric;
+  TrialSet trials = TrialSet::kAll;  // pairs of all trials, or of trials both of which succeeded
   std::size_t n_pairs = 0;
   double mean_method = 0.0, mean_reference = 0.0;
   PairedTTest t;     // on d = method - reference
@@ -64,7 +84,8 @@ struct AlignSummary {
 struct ScoreTables {
   std::vector<EfficiencyRow> efficiency;    // sorted by task, user_model, method
   std::vector<RobustnessRow> robustness;    // sorted by n_objects
-  std::vector<ComparisonRow> comparisons;   // sorted by task, user_model, method, metric order
+  std::vector<ComparisonRow> comparisons;   // sorted by task, user_model, reference, method, metric order
+  std::string headline_method;              // ScoreOptions::headline_method, when it has trials
   std::vector<InferenceRow> inference;      // sorted by model, phase
   AlignSummary align;
   std::vector<std::string> warnings;        // e.g. no reference trials for a task
@@ -85,5 +106,17 @@ void write_inference_csv(std::ostream& out, const ScoreTables& tables);
 
 // The tables as Markdown sections (no title, no provenance: see write_summary_md).
 std::string tables_markdown(const ScoreTables& tables);
+
+// Where the study's direction differs from the paper's (TASC paper, simulation table: TASC needs
+// less time and fewer inputs than Teleop, TASC-minus and VOSA on every task, and succeeds at least
+// as often): one line per disagreeing (task, reference, metric), over all trials. docs/replay.md
+// gives the reasons as far as they are known.
+struct PaperDisagreement {
+  std::string task, user_model, reference, metric;
+  double mean_diff = 0.0;  // tasc - reference
+  std::string paper;       // the paper's direction, e.g. "TASC lower"
+};
+std::vector<PaperDisagreement> paper_disagreements(const ScoreTables& tables);
+std::string paper_disagreements_markdown(const ScoreTables& tables);
 
 }  // namespace tasc

@@ -54,6 +54,21 @@ TraceTick trace_tick(double t_s, const Eigen::Vector3d& lin, const Eigen::Vector
   return t;
 }
 
+// What the method learns on the next tick from the world's grasp report: the attach (with the
+// node of the attached object) or the release.
+HandEvent hand_event(const ReplayScene& scene, const KinematicWorld::StepReport& rep) {
+  if (rep.grasp == GraspEvent::kAttached) return {HandEventKind::kGrasped, node_of(scene, rep.object)};
+  if (rep.grasp == GraspEvent::kReleased) return {HandEventKind::kReleased, ""};
+  return {};
+}
+
+// The trace's `held` cell after a tick: the held object's node, "unknown" without one, "" when none.
+std::string held_cell(const ReplayScene& scene, const KinematicWorld& world) {
+  if (world.held() < 0) return "";
+  const std::string& node = scene.node_for_object[static_cast<std::size_t>(world.held())];
+  return node.empty() ? kUnknownHeld : node;
+}
+
 MethodInput method_input(const KinematicWorld& world, const Eigen::Vector3d& lin, const Eigen::Vector3d& rot,
                          GripperCommand gripper) {
   MethodInput in;
@@ -91,14 +106,15 @@ std::vector<GraspCandidate> box_grasps(const GraphNode& node, int count) {
   return out;
 }
 
-std::unique_ptr<ReplayScene> prepare_replay_scene(const Scene& scene, VlmProvider& vlm,
+std::unique_ptr<ReplayScene> prepare_replay_scene(const Scene& scene, std::shared_ptr<VlmProvider> vlm,
                                                   const SceneSetupOptions& options) {
+  if (!vlm) throw std::invalid_argument("prepare_replay_scene: no VLM provider");
   if (!scene.truth) throw InputError((scene.folder / "scene.json").string(), "truth", "replay needs the scene's ground truth");
   auto out = std::make_unique<ReplayScene>();
   out->id = scene.id;
   out->truth = *scene.truth;
   out->objects = world_objects_from_truth(scene);
-  GraphBuildResult built = build_graph(scene, vlm, options.graph);
+  GraphBuildResult built = build_graph(scene, *vlm, options.graph);
   out->graph = std::move(built.graph);
   out->node_for_object = match_nodes_to_truth(out->graph, out->truth, options.match_radius_m);
 
@@ -124,10 +140,33 @@ std::unique_ptr<ReplayScene> prepare_replay_scene(const Scene& scene, VlmProvide
       grasps = sample_antipodal_grasps(g.points_world, scene_points, table, ao, seed);
       grasps = with_jaw_flips(farthest_point_subset(grasps, options.grasps_per_node, seed));
     }
+    // What the antipodal sampler misses on a top view: top-down grasps of the parts that fit the
+    // hand, side grasps of upright objects.
+    for (auto extra : {slab_grasps(out->graph.nodes[n], g.points_world), side_grasps(out->graph.nodes[n], g.points_world)})
+      for (const GraspCandidate& c : with_jaw_flips(extra)) grasps.push_back(c);
     if (grasps.size() < 2) grasps = with_jaw_flips(box_grasps(out->graph.nodes[n], options.box_grasps));
+    if (grasps.empty()) grasps = with_jaw_flips(rim_pinch_grasps(out->graph.nodes[n], options.rim_pinches));
     out->context.node_grasps.push_back(std::move(grasps));
   }
   out->context.graph = &out->graph;
+  // TASC-minus's pair queries go to the same provider, with the nodes' points for the overlays.
+  std::vector<Eigen::Matrix3Xd> node_points;
+  if (provider_reads_images(*vlm))
+    for (std::size_t n = 0; n < out->graph.nodes.size(); ++n)
+      node_points.push_back(built.grounding.objects[built.grounded_index[n]].points_world);
+  out->vlm = vlm;
+  out->pairs = std::make_unique<VlmPairQueries>(
+      vlm, PairQueryScene{scene.id, scene.folder, &out->truth, options.graph.prompt_folder}, out->graph,
+      std::move(node_points));
+  out->context.pairs = out->pairs.get();
+  // Graspable from evidence: the candidates against the world's attach rule.
+  out->grasp_evidence = check_grasps_against_world(out->graph, out->context.node_grasps, out->node_for_object,
+                                                   KinematicWorld(out->objects, WorldOptions{}));
+  for (const NodeGraspEvidence& ev : out->grasp_evidence) {
+    if (ev.candidates == 0) spdlog::info("{}: {} is not graspable: {}", out->id, ev.node, ev.reason);
+    else if (!ev.object.empty() && ev.world_accepts == 0)
+      spdlog::debug("{}: none of the {} grasp candidates of {} is accepted by the world", out->id, ev.candidates, ev.node);
+  }
   // How far the methods' grasp candidates are from the valid grasps of the true object: logged,
   // since a candidate far from every valid grasp makes grasp assistance pull the wrong way.
   if (spdlog::should_log(spdlog::level::debug)) {
@@ -151,6 +190,18 @@ std::unique_ptr<ReplayScene> prepare_replay_scene(const Scene& scene, VlmProvide
   return out;
 }
 
+std::size_t grasp_candidate_count(const ReplayScene& scene) {
+  std::size_t n = 0;
+  for (const NodeGraspEvidence& ev : scene.grasp_evidence) n += ev.candidates;
+  return n;
+}
+
+std::size_t world_rejected_candidate_count(const ReplayScene& scene) {
+  std::size_t n = 0;
+  for (const NodeGraspEvidence& ev : scene.grasp_evidence) n += ev.candidates - ev.world_accepts;
+  return n;
+}
+
 TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spec, const ReplayOptions& options,
                                   bool keep_trace) {
   const RelationTruth& relation = required_relation(scene);
@@ -170,7 +221,7 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
   std::deque<Pose> seen;  // TCP poses of the last `delay` ticks, oldest first
   if (keep_trace) {
     r.trace.source = spec.task + "/" + spec.method + "/" + spec.scene + "/" + std::to_string(spec.seed);
-    r.trace.has_q = r.trace.has_assist = r.trace.has_mode = r.trace.has_true_goal = true;
+    r.trace.has_q = r.trace.has_assist = r.trace.has_mode = r.trace.has_true_goal = r.trace.has_held = true;
     r.trace.has_goal = spec.method != "teleop";
     if (r.trace.has_goal)
       for (const GraphNode& n : scene.graph.nodes) r.trace.belief_nodes.push_back(n.id);
@@ -178,6 +229,8 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
   std::size_t assisted = 0, counted = 0, correct = 0;
   const auto max_ticks = static_cast<std::size_t>(std::ceil(options.timeout_s / dt));
   std::size_t tick = 0;
+  InputCounter counter;
+  HandEvent hand;  // the world's grasp event of the previous tick, told to the method
   for (; tick < max_ticks; ++tick) {
     seen.push_back(world.world_from_tcp());
     if (static_cast<int>(seen.size()) > delay + 1) seen.pop_front();
@@ -186,7 +239,9 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
     if (user.stage() != stage_before)
       spdlog::debug("{} t={:.2f}: user {} -> {}", r.trace.source.empty() ? spec.scene : r.trace.source,
                     static_cast<double>(tick) * dt, to_string(stage_before), to_string(user.stage()));
-    const MethodOutput out = method->step(method_input(world, cmd.lin_mps, cmd.rot_radps, cmd.gripper));
+    MethodInput in = method_input(world, cmd.lin_mps, cmd.rot_radps, cmd.gripper);
+    in.hand = hand;
+    const MethodOutput out = method->step(in);
     const std::string true_goal = out.mode == "interaction" ? target_node : actor_node;
     if (keep_trace) {
       TraceTick t = trace_tick(static_cast<double>(tick) * dt, cmd.lin_mps, cmd.rot_radps, cmd.gripper, cmd.events,
@@ -201,8 +256,13 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
     const Eigen::Vector3d before = world.world_from_tcp().translation();
     const KinematicWorld::StepReport rep = world.step(out.twist, cmd.gripper);
     r.path_length_m += (world.world_from_tcp().translation() - before).norm();
-    r.inputs += cmd.any() ? 1 : 0;
-    r.rotation_inputs += cmd.rotation() ? 1 : 0;
+    hand = hand_event(scene, rep);
+    if (keep_trace) r.trace.ticks.back().held = held_cell(scene, world);
+    counter.add(cmd.events, cmd.any(), cmd.rotation());
+    if (!r.time_to_grasp_s && rep.grasp == GraspEvent::kAttached && rep.object == relation.actor) {
+      r.time_to_grasp_s = static_cast<double>(tick + 1) * dt;
+      r.to_grasp = counter.counts();
+    }
     assisted += out.assisted ? 1 : 0;
     if (out.belief_updated && !true_goal.empty()) {
       ++counted;
@@ -248,6 +308,12 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
                   g.translation().z(), geodesic_angle(g.linear(), c.linear()));
   }
   r.completion_time_s = static_cast<double>(std::min(tick + 1, max_ticks)) * dt;
+  const InputCounts& counts = counter.counts();
+  r.inputs = counts.inputs;
+  r.rotation_inputs = counts.rotation_inputs;
+  r.presses = counts.presses;
+  r.rotation_presses = counts.rotation_presses;
+  if (!r.time_to_grasp_s) r.to_grasp = counts;
   r.assisted_fraction = static_cast<double>(assisted) / static_cast<double>(std::min(tick + 1, max_ticks));
   if (spec.method != "teleop" && counted > 0) r.goal_accuracy = static_cast<double>(correct) / counted;
   return r;
@@ -274,13 +340,16 @@ OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, cons
   r.trace.source = logged.source + " (replayed with " + method_name + ")";
   r.trace.has_q = r.trace.has_assist = r.trace.has_mode = true;
   double sum = 0.0;
+  HandEvent hand;  // the world's grasp events reach the method as in closed loop
   for (const TraceTick& lt : logged.ticks) {
     const double dev = (world.world_from_tcp().translation() - lt.eef_p_world).norm();
     r.max_deviation_m = std::max(r.max_deviation_m, dev);
     sum += dev;
-    const MethodOutput out = method->step(method_input(world, lt.user_lin_mps, lt.user_rot_radps, lt.gripper));
+    MethodInput in = method_input(world, lt.user_lin_mps, lt.user_rot_radps, lt.gripper);
+    in.hand = hand;
+    const MethodOutput out = method->step(in);
     r.trace.ticks.push_back(trace_tick(lt.t_s, lt.user_lin_mps, lt.user_rot_radps, lt.gripper, lt.events, world, out));
-    world.step(out.twist, lt.gripper);
+    hand = hand_event(scene, world.step(out.twist, lt.gripper));
   }
   r.mean_deviation_m = sum / static_cast<double>(logged.ticks.size());
   r.stats = trace_stats(r.trace);
@@ -356,7 +425,8 @@ std::pair<int, int> resolve_shard(const std::string& text) {
 
 const char* const kTrialsCsvHeader =
     "task,method,scene,seed,user_model,success,failure,completion_time_s,path_length_m,inputs,rotation_inputs,"
-    "assisted_fraction,goal_accuracy";
+    "assisted_fraction,goal_accuracy,presses,rotation_presses,time_to_grasp_s,inputs_to_grasp,"
+    "rotation_inputs_to_grasp,presses_to_grasp,rotation_presses_to_grasp";
 
 namespace {
 std::vector<std::string> trials_header() {
@@ -380,6 +450,9 @@ std::string format_trials_csv(std::vector<TrialResult> results) {
     w.cell(r.success).cell(r.failure).cell(r.completion_time_s).cell(r.path_length_m).cell(r.inputs);
     w.cell(r.rotation_inputs).cell(r.assisted_fraction);
     if (r.goal_accuracy) w.cell(*r.goal_accuracy); else w.cell("");
+    w.cell(r.presses).cell(r.rotation_presses);
+    if (r.time_to_grasp_s) w.cell(*r.time_to_grasp_s); else w.cell("");
+    w.cell(r.to_grasp.inputs).cell(r.to_grasp.rotation_inputs).cell(r.to_grasp.presses).cell(r.to_grasp.rotation_presses);
     w.end_row();
   }
   return os.str();

@@ -10,6 +10,9 @@
 
 #include "tasc/assist/method.hpp"
 #include "tasc/graph/graph_builder.hpp"
+#include "tasc/sim/grasp_evidence.hpp"
+#include "tasc/sim/pair_queries.hpp"
+#include "tasc/sim/input_counts.hpp"
 #include "tasc/sim/task_check.hpp"
 #include "tasc/sim/user_model.hpp"
 #include "tasc/sim/world.hpp"
@@ -25,6 +28,9 @@ struct ReplayScene {
   InteractionGraph graph;             // what the methods know (perceived)
   MethodContext context;              // points into `graph`: keep ReplayScene where it is
   std::vector<std::string> node_for_object;  // per truth object: matched node id or ""
+  std::shared_ptr<VlmProvider> vlm;   // built the graph; answers TASC-minus's pair queries
+  std::unique_ptr<VlmPairQueries> pairs;     // context.pairs points here
+  std::vector<NodeGraspEvidence> grasp_evidence;  // per node: candidates vs the world's attach rule
   ReplayScene() = default;
   ReplayScene(const ReplayScene&) = delete;
   ReplayScene& operator=(const ReplayScene&) = delete;
@@ -35,13 +41,19 @@ struct SceneSetupOptions {
   std::size_t grasps_per_node = kDefaultGraspSubsetSize;  // farthest point subset (+ jaw flips)
   int antipodal_attempts = 2000;
   int box_grasps = 3;                  // fallback top-down grasps when the sampler finds < 2
+  int rim_pinches = 8;                 // ... and rim pinches around a round outline when neither fits
   double match_radius_m = 0.05;        // nodes to true objects
   std::uint64_t seed = 0;
 };
-// Builds the graph with `vlm` (oracle for studies), then per node grasp candidates from the
-// antipodal sampler on the node's points. InputError when the scene has no ground truth.
-std::unique_ptr<ReplayScene> prepare_replay_scene(const Scene& scene, VlmProvider& vlm,
+// Builds the graph with `vlm` (oracle for studies), then per node grasp candidates: the antipodal
+// sampler on the node's points, else top-down box grasps, else rim / edge pinches (a node with
+// none is not graspable; the reason is logged). The scene keeps `vlm` for TASC-minus's pair
+// queries. InputError when the scene has no ground truth.
+std::unique_ptr<ReplayScene> prepare_replay_scene(const Scene& scene, std::shared_ptr<VlmProvider> vlm,
                                                   const SceneSetupOptions& options);
+// Summed over nodes: candidates, and those the world's attach rule rejects (run.json).
+std::size_t grasp_candidate_count(const ReplayScene& scene);
+std::size_t world_rejected_candidate_count(const ReplayScene& scene);
 
 // Top-down grasps from a node's box: approach straight down, jaws closing along the in-plane
 // minor axis (axis 1), `count` TCPs at the centre height spread over the middle half of axis 0.
@@ -73,6 +85,12 @@ struct TrialResult {
   double path_length_m = 0.0;
   std::size_t inputs = 0;           // ticks with any user input (key, stick or gripper)
   std::size_t rotation_inputs = 0;  // ticks with a user rotation command
+  std::size_t presses = 0;          // key-down transitions (input_counts.hpp)
+  std::size_t rotation_presses = 0;
+  // Up to and including the tick on which the world first attached the task's actor ("before the
+  // grasp"); the whole trial when it never did (then time_to_grasp_s is empty).
+  std::optional<double> time_to_grasp_s;
+  InputCounts to_grasp;
   double assisted_fraction = 0.0;   // ticks on which the method changed the command / ticks
   std::optional<double> goal_accuracy;  // belief-update ticks whose argmax was the true goal
   Trace trace;                      // per tick, when asked for

@@ -35,15 +35,23 @@ struct TraceTick {
   std::string goal;                    // method's current goal node (if has_goal)
   std::vector<double> belief;          // p per Trace::belief_nodes (if non-empty)
   std::string true_goal;               // the user's actual goal (if has_true_goal)
+  // The gripper's state after the tick (if has_held): the id of the object the hand holds, "" when
+  // it holds nothing. Closed-loop traces write the graph node of the attached object (or
+  // "unknown" when no node matches it); `infer` switches phases on it when present.
+  std::string held;
 
   Pose world_from_eef() const { return make_pose(eef_q_world, eef_p_world); }
   // Any non-zero user command: translation, rotation or gripper.
   bool has_user_input() const;
 };
 
+// The `held` value of a hand holding an object that matches no graph node.
+inline constexpr const char* kUnknownHeld = "unknown";
+
 struct Trace {
   std::string source;  // file it came from (for messages)
   bool has_q = false, has_assist = false, has_mode = false, has_goal = false, has_true_goal = false;
+  bool has_held = false;
   std::vector<std::string> belief_nodes;  // column p_<node> for each, in this order
   std::vector<TraceTick> ticks;
 };

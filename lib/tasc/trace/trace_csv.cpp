@@ -127,7 +127,7 @@ Trace parse_trace_csv(const std::string& text, const std::string& source) {
                        std::find(kQ.begin(), kQ.end(), h) != kQ.end() ||
                        std::find(kAssistW.begin(), kAssistW.end(), h) != kAssistW.end() ||
                        std::find(kAssistV.begin(), kAssistV.end(), h) != kAssistV.end() || h == "mode" ||
-                       h == "assisted" || h == "goal" || h == "true_goal" || h.rfind("p_", 0) == 0;
+                       h == "assisted" || h == "goal" || h == "true_goal" || h == "held" || h.rfind("p_", 0) == 0;
     if (!known) throw InputError(source, "column '" + h + "'", "unknown column (see docs/formats.md, trial traces)");
     if (h.rfind("p_", 0) == 0) {
       const std::string node = h.substr(2);
@@ -154,6 +154,7 @@ Trace parse_trace_csv(const std::string& text, const std::string& source) {
   tr.has_mode = table.has_column("mode");
   tr.has_goal = table.has_column("goal");
   tr.has_true_goal = table.has_column("true_goal");
+  tr.has_held = table.has_column("held");
 
   auto col = [&](const std::string& name) { return table.column(name); };
   std::vector<std::size_t> base(kBase.size());
@@ -205,6 +206,7 @@ Trace parse_trace_csv(const std::string& text, const std::string& source) {
     }
     if (tr.has_goal) t.goal = row.fields[col("goal")];
     if (tr.has_true_goal) t.true_goal = row.fields[col("true_goal")];
+    if (tr.has_held) t.held = row.fields[col("held")];
     for (std::size_t b = 0; b < belief_cols.size(); ++b) {
       const double p = num(belief_cols[b]);
       if (p < 0.0 || p > 1.0) {
@@ -236,6 +238,7 @@ std::string format_trace_csv(const Trace& trace) {
   if (trace.has_goal) header.push_back("goal");
   for (const std::string& n : trace.belief_nodes) header.push_back("p_" + n);
   if (trace.has_true_goal) header.push_back("true_goal");
+  if (trace.has_held) header.push_back("held");
 
   std::ostringstream out;
   CsvWriter w(out, header);
@@ -258,6 +261,7 @@ std::string format_trace_csv(const Trace& trace) {
     if (trace.has_goal) w.cell(t.goal);
     for (double p : t.belief) w.cell(p);
     if (trace.has_true_goal) w.cell(t.true_goal);
+    if (trace.has_held) w.cell(t.held);
     w.end_row();
   }
   return out.str();

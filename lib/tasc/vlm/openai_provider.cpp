@@ -71,6 +71,15 @@ class OpenAiProvider final : public VlmProvider {
     return constraints;
   }
 
+  PairReply query_pair(const ConstraintQuery& q) override {
+    const std::string source =
+        "openai reply (" + options_.model + ") to the pair query " + q.actor_name + " -> " + q.target_name;
+    const std::string text = complete(q.prompt, q.images, source);
+    PairReply reply{"", parse_constraint_reply(text, source)};
+    if (options_.cache_replies) cache_reply(q.scene_folder, recorded_pair_reply_stem(q.actor_name, q.target_name), text);
+    return reply;
+  }
+
  private:
   std::string request_body(const std::string& prompt, const std::vector<VlmImage>& images) const {
     Json content = Json::array();

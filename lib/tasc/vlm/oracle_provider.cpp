@@ -28,6 +28,41 @@ std::uint64_t stable_hash(const std::string& s) {
 
 std::string relation_key(const RelationTruth& r) { return r.actor + "-" + r.action + "-" + r.target; }
 
+}  // namespace
+
+const std::vector<OraclePairPolicy>& oracle_pair_policies() {
+  // Per target category (object library): what a person would do with an object held over it.
+  // Axis 2 is the table normal of both objects; axis 0 the held object's long axis (tip -> cap
+  // for markers and tubes, as in marker -> mug).
+  static const std::vector<OraclePairPolicy> table = {
+      {"mug", "insert", {{0, 2, 1}}, "an opening on top: the held object goes in along its long axis"},
+      {"cup", "insert", {{0, 2, 1}}, "an opening on top: the held object goes in along its long axis"},
+      {"bottle", "insert", {{0, 2, 1}}, "a narrow opening on top: the held object goes in along its long axis"},
+      {"bowl", "put in", {{2, 2, 1}}, "a wide opening: the held object goes in upright"},
+      {"plate", "put on", {{2, 2, 1}}, "a flat top: the held object is put on it upright"},
+      {"peg_block", "put on", {{2, 2, 1}}, "a flat top: the held object is put on it upright"},
+      {"box", "put on", {{2, 2, 1}}, "a flat top: the held object is put on it upright"},
+      {"can", "put on", {{2, 2, 1}}, "a flat top: the held object is put on it upright"},
+      {"scale", "put on", {{2, 2, 1}}, "a flat top: the held object is put on it upright"},
+      {"banana", "put on", {{2, 2, 1}}, "no opening, no flat top: put on it, kept upright"},
+      {"hammer", "put on", {{2, 2, 1}}, "no opening, no flat top: put on it, kept upright"},
+      {"marker", "put on", {{2, 2, 1}}, "no opening, no flat top: put on it, kept upright"},
+      {"tube", "put on", {{2, 2, 1}}, "no opening, no flat top: put on it, kept upright"},
+  };
+  return table;
+}
+
+const OraclePairPolicy& oracle_pair_policy(const std::string& category, const std::map<std::string, double>& shape) {
+  for (const OraclePairPolicy& p : oracle_pair_policies())
+    if (p.category == category) return p;
+  // A category the table does not know: from its shape, an opening when it has a wall.
+  static const OraclePairPolicy opening{"", "insert", {{0, 2, 1}}, "an unknown category with a wall: an opening"};
+  static const OraclePairPolicy flat{"", "put on", {{2, 2, 1}}, "an unknown category without a wall: put on it upright"};
+  return shape.count("wall") ? opening : flat;
+}
+
+namespace {
+
 class OracleProvider final : public VlmProvider {
  public:
   explicit OracleProvider(const OracleErrors& e) : errors_(e) {}
@@ -85,15 +120,38 @@ class OracleProvider final : public VlmProvider {
 
   std::vector<AxisConstraint> query_constraints(const ConstraintQuery& q) override {
     const SceneTruth& truth = require_truth(q.truth, q.scene_id);
-    const RelationTruth* rel = nullptr;
-    for (const auto& r : truth.relations)
-      if (r.actor == q.actor_name && r.target == q.target_name) rel = &r;
+    const RelationTruth* rel = find_relation(truth, q);
     if (!rel) return {};  // a spurious relation: the oracle sees no constraint
-    const ObjectTruth* actor = find_object(truth, rel->actor);
-    const ObjectTruth* target = find_object(truth, rel->target);
+    return answer(q, *rel, relation_key(*rel));
+  }
+
+  PairReply query_pair(const ConstraintQuery& q) override {
+    const SceneTruth& truth = require_truth(q.truth, q.scene_id);
+    // A pair with a true relation gets the truth (as a model that understood the scene would);
+    // any other pair the pair policy's plausible use of the target, never no answer.
+    if (const RelationTruth* rel = find_relation(truth, q)) return {rel->action, answer(q, *rel, relation_key(*rel))};
+    const ObjectTruth* target = find_object(truth, q.target_name);
+    find_object(truth, q.actor_name);
+    const OraclePairPolicy& policy = oracle_pair_policy(target->category, target->shape_params);
+    const RelationTruth guessed{q.actor_name, policy.action, q.target_name, policy.constraints};
+    return {policy.action, answer(q, guessed, "pair:" + relation_key(guessed))};
+  }
+
+ private:
+  static const RelationTruth* find_relation(const SceneTruth& truth, const ConstraintQuery& q) {
+    for (const auto& r : truth.relations)
+      if (r.actor == q.actor_name && r.target == q.target_name) return &r;
+    return nullptr;
+  }
+  // The relation's constraints (true-object axes) expressed in the perceived axes of the query,
+  // with the configured errors injected, through the parser like a model's reply.
+  std::vector<AxisConstraint> answer(const ConstraintQuery& q, const RelationTruth& rel, const std::string& key) {
+    const SceneTruth& truth = *q.truth;
+    const ObjectTruth* actor = find_object(truth, rel.actor);
+    const ObjectTruth* target = find_object(truth, rel.target);
     Rng rng = Rng(errors_.seed).fork(stable_hash("pair:" + q.scene_id + "/" + q.actor_name + "/" + q.target_name));
     std::vector<AxisConstraint> out;
-    for (const auto& c : rel->constraints) {
+    for (const auto& c : rel.constraints) {
       // Express the true constraint in the perceived axes: the perceived axis closest to the
       // true one (up to sign) takes its index, and the signs fold into s.
       const auto [ia, sa] = closest_axis(q.actor_axes_world, actor->axes_world().col(c.actor_axis));
@@ -111,7 +169,7 @@ class OracleProvider final : public VlmProvider {
         corrupted = true;
       }
     }
-    if (corrupted) record(log_.corrupted, relation_key(*rel));
+    if (corrupted) record(log_.corrupted, key);
     std::ostringstream text;
     text << "<output>[";
     for (std::size_t k = 0; k < out.size(); ++k) {
@@ -120,8 +178,6 @@ class OracleProvider final : public VlmProvider {
     text << "]</output>";
     return parse_constraint_reply(text.str(), "oracle reply for " + q.actor_name + " -> " + q.target_name);
   }
-
- private:
   static const ObjectTruth* find_object(const SceneTruth& t, const std::string& name) {
     for (const auto& o : t.objects)
       if (o.name == name) return &o;

@@ -16,6 +16,10 @@ std::filesystem::path recorded_constraint_reply_stem(const std::string& actor, c
          (identifier_from_name(actor) + "__" + identifier_from_name(target));
 }
 
+std::filesystem::path recorded_pair_reply_stem(const std::string& actor, const std::string& target) {
+  return std::filesystem::path("vlm") / "pairs" / (identifier_from_name(actor) + "__" + identifier_from_name(target));
+}
+
 std::unique_ptr<VlmProvider> make_vlm_provider(const VlmOptions& options) {
   if (options.provider == "recorded") return make_recorded_provider();
   if (options.provider == "oracle") return make_oracle_provider(options.oracle_errors);
@@ -47,8 +51,10 @@ std::string prompt_template(const std::string& name, const std::filesystem::path
 
 namespace {
 
-// The reply file for a stem: .txt (tagged) or .json; InputError naming both when neither exists.
-std::filesystem::path find_reply(const std::filesystem::path& folder, const std::filesystem::path& stem) {
+// The reply file for a stem: .txt (tagged) or .json; InputError(<stem>.txt, field, ...) when
+// neither exists.
+std::filesystem::path find_reply(const std::filesystem::path& folder, const std::filesystem::path& stem,
+                                 const std::string& field = "", const std::string& what = "VLM reply") {
   for (const char* ext : {".txt", ".json"}) {
     auto p = folder / stem;
     p += ext;
@@ -56,7 +62,8 @@ std::filesystem::path find_reply(const std::filesystem::path& folder, const std:
   }
   auto txt = folder / stem;
   txt += ".txt";
-  throw InputError(txt.string(), "", "no recorded VLM reply (nor .json); record one with --vlm openai or use --vlm oracle");
+  throw InputError(txt.string(), field,
+                   "no recorded " + what + " (nor .json); record one with --vlm openai or use --vlm oracle");
 }
 
 class RecordedProvider final : public VlmProvider {
@@ -70,6 +77,11 @@ class RecordedProvider final : public VlmProvider {
     const auto path = find_reply(q.scene_folder, recorded_constraint_reply_stem(q.actor_name, q.target_name));
     return parse_constraint_reply(read_text_file(path), path.string());
   }
+  PairReply query_pair(const ConstraintQuery& q) override {
+    const auto path = find_reply(q.scene_folder, recorded_pair_reply_stem(q.actor_name, q.target_name),
+                                 "pair " + q.actor_name + " -> " + q.target_name, "reply to the pair query");
+    return {"", parse_constraint_reply(read_text_file(path), path.string())};
+  }
 };
 
 class NoneProvider final : public VlmProvider {
@@ -77,6 +89,7 @@ class NoneProvider final : public VlmProvider {
   std::string name() const override { return "none"; }
   VlmSceneReply query_scene(const SceneQuery&) override { return {}; }
   std::vector<AxisConstraint> query_constraints(const ConstraintQuery&) override { return {}; }
+  PairReply query_pair(const ConstraintQuery&) override { return {}; }
 };
 
 }  // namespace

@@ -8,9 +8,11 @@
 //             injection; always labelled "oracle" in outputs
 //   none      no VLM: perception only (the graph builder names clusters object_<k>, no edges)
 // Recorded layout (docs/formats.md): vlm/scene.txt | vlm/scene.json, and
-// vlm/constraints/<actor_id>__<target_id>.txt | .json, ids from tasc::identifier_from_name.
+// vlm/constraints/<actor_id>__<target_id>.txt | .json, ids from tasc::identifier_from_name, and
+// vlm/pairs/<actor_id>__<target_id>.txt | .json for the pair queries of TASC-minus (below).
 #include <cstddef>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -48,6 +50,19 @@ struct ConstraintQuery {
   Eigen::Matrix3d actor_axes_world = Eigen::Matrix3d::Identity();
   Eigen::Matrix3d target_axes_world = Eigen::Matrix3d::Identity();
 };
+
+// The reply to a pair query: a (held, target) pair asked about with the constraints prompt and no
+// relation from the graph (TASC-minus asks it at run time for the pair it predicts). `action` is
+// what the provider thinks the pair is for, when it says (the oracle does; a model answering the
+// constraints prompt does not, so it is "" for recorded and openai replies).
+struct PairReply {
+  std::string action;
+  std::vector<AxisConstraint> constraints;
+};
+
+// The action a pair query's prompt names: the pair has no relation, so the prompt asks how the
+// held object must be oriented to be used with the target at all.
+inline constexpr const char* kPairQueryAction = "use";
 
 // What an oracle may get wrong on purpose (robustness studies). Probabilities per item, seeded.
 struct OracleErrors {
@@ -99,8 +114,25 @@ class VlmProvider {
   virtual VlmSceneReply query_scene(const SceneQuery& query) = 0;
   // Axis constraints of one candidate interaction.
   virtual std::vector<AxisConstraint> query_constraints(const ConstraintQuery& query) = 0;
+  // A pair query (query.action = kPairQueryAction, the prompt filled with it). Every provider
+  // answers: recorded from vlm/pairs/ (a missing reply is an InputError naming the pair and the
+  // file), openai live (cached into vlm/pairs/), oracle by its pair policy (docs/replay.md,
+  // "TASC-minus"), none with no constraints.
+  virtual PairReply query_pair(const ConstraintQuery& query) = 0;
   virtual const OracleLog* oracle_log() const { return nullptr; }
 };
+
+// The oracle's answer to a pair query for a pair with no true relation (docs/replay.md,
+// "TASC-minus"): from the target's category, or from its shape for a category not in the table
+// (a wall means an opening). Constraints in the objects' canonical axes.
+struct OraclePairPolicy {
+  std::string category;
+  std::string action;
+  std::vector<AxisConstraint> constraints;
+  std::string reason;
+};
+const std::vector<OraclePairPolicy>& oracle_pair_policies();
+const OraclePairPolicy& oracle_pair_policy(const std::string& category, const std::map<std::string, double>& shape_params);
 
 // Throws UsageError("--vlm", ...) for an unknown provider name.
 std::unique_ptr<VlmProvider> make_vlm_provider(const VlmOptions& options);
@@ -111,6 +143,7 @@ OpenAiOptions openai_options_from_environment(OpenAiOptions defaults = {});
 std::filesystem::path recorded_scene_reply_stem();  // "vlm/scene"
 std::filesystem::path recorded_constraint_reply_stem(const std::string& actor_name,
                                                      const std::string& target_name);
+std::filesystem::path recorded_pair_reply_stem(const std::string& actor_name, const std::string& target_name);
 
 // Built-in prompt templates (configs/prompts/, embedded at build time): "scene", "constraints".
 // A folder given by the user overrides them (file <name>.txt). Throws InputError when a given

@@ -43,6 +43,6 @@ scene=$(basename "$trace" | awk -F__ '{ gsub("_", "-", $3); print $3 }')
   --out "$OUT/inference" --overwrite
 step "7/7 score: tables, paired statistics, plots"
 "$BIN" score --in "$OUT/graphs/robustness/relations.csv" "$OUT/study/trials.csv" "$OUT/inference/posterior.csv" \
-  "$OUT/align/align.csv" --out "$OUT/report" --overwrite
+  "$OUT/align/align.csv" --reference teleop --reference tasc-minus --out "$OUT/report" --overwrite
 step "done: the report is $OUT/report/summary.md (tables: $OUT/report/*.csv, plots: $OUT/report/plots/)"
 echo "$OUT/report/summary.md"

@@ -40,9 +40,16 @@ std::vector<GraspCandidate> slab_grasps(const GraphNode& node, const Eigen::Matr
   std::vector<GraspCandidate> out;
   if (points_world.cols() < kMinSlabPoints) return out;
   const Eigen::Vector3d a0 = horizontal(node.axes_world.col(0)), a1 = Eigen::Vector3d::UnitZ().cross(a0);
-  const double half = 0.5 * node.extents_m.x();
+  // Stations over the middle half of the major axis (as box_grasps), the centre first: a method
+  // that has to choose among equally good grasps takes the one nearest the middle.
+  const double half = 0.25 * node.extents_m.x();
   const double fits = hand.max_opening_m - 2.0 * hand.clearance_m;
-  for (double s = -half + 0.5 * kSlabStep_m; s < half; s += kSlabStep_m) {
+  std::vector<double> stations = {0.0};
+  for (double s = kSlabStep_m; s <= half; s += kSlabStep_m) {
+    stations.push_back(s);
+    stations.push_back(-s);
+  }
+  for (const double s : stations) {
     double lo = 1e9, hi = -1e9, top = -1e9;
     int n = 0;
     for (Eigen::Index k = 0; k < points_world.cols(); ++k) {

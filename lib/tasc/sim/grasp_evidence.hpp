@@ -13,10 +13,11 @@
 
 namespace tasc {
 
-// Top-down grasps of the parts of a lying object that fit the hand: stations every 2 cm along its
-// in-plane major axis; where the node's points in the station's slab are narrower (across the
-// minor axis) than the hand opens, less its clearance, one grasp across them, the TCP half the
-// slab's width (at most a pad length) below its top (a hammer's handle next to its wide head).
+// Top-down grasps of the parts of a lying object that fit the hand: stations every 2 cm over the
+// middle half of its in-plane major axis (as box_grasps), the centre first; where the node's
+// points in the station's slab are narrower (across the minor axis) than the hand opens, less its
+// clearance, one grasp across them, the TCP half the slab's width (at most a pad length) below
+// its top (a hammer's handle, whose head makes the box too wide for box_grasps).
 std::vector<GraspCandidate> slab_grasps(const GraphNode& node, const Eigen::Matrix3Xd& points_world,
                                         const FrankaHandModel& hand = {});
 // Side grasps of an upright object (taller than 5 cm) whose width across its in-plane minor axis

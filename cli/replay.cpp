@@ -174,9 +174,6 @@ void run_study(const ReplayArgs& a) {
     views.push_back(heads.back().get());
     if (!ids.insert(s->id).second) throw InputError(a.dataset, "scene ids", "two scene folders have the id '" + s->id + "'");
   }
-  // Recorded pair replies are files: check them all before the trials rather than in the middle.
-  if (a.vlm == "recorded" && std::find(spec.methods.begin(), spec.methods.end(), "tasc-minus") != spec.methods.end())
-    for (const ReplayScene* s : views) s->pairs->ask_all();
   const std::vector<TrialSpec> plan = plan_study(views, spec);
   const std::vector<TrialSpec> mine = shard_of(plan, shard_i, shard_n);
 
@@ -206,10 +203,18 @@ void run_study(const ReplayArgs& a) {
   std::vector<const Scene*> to_prepare;
   for (const Scene* s : needed)
     if (todo_scenes.count(s->id)) to_prepare.push_back(s);
-  spdlog::info("replay: preparing {} scenes (oracle graph, {} grounding, grasp candidates)", to_prepare.size(), a.segmentation);
+  spdlog::info("replay: preparing {} scenes ({} graph, {} grounding, grasp candidates)", to_prepare.size(), a.vlm,
+               a.segmentation);
   const auto scenes = prepare_scenes(to_prepare, a);
   std::map<std::string, const ReplayScene*> by_id;
-  for (const auto& s : scenes) by_id.emplace(s->id, s.get());
+  std::vector<const ReplayScene*> prepared;
+  for (const auto& s : scenes) {
+    by_id.emplace(s->id, s.get());
+    prepared.push_back(s.get());
+  }
+  // Recorded pair replies are files: check them all before the trials rather than in the middle.
+  if (a.vlm == "recorded" && std::find(spec.methods.begin(), spec.methods.end(), "tasc-minus") != spec.methods.end())
+    for (const ReplayScene* s : prepared) s->pairs->ask_all();
 
   const fs::path traces = partial.folder() / "traces";
   if (a.traces) fs::create_directories(traces);
@@ -238,8 +243,9 @@ void run_study(const ReplayArgs& a) {
   run["shard"] = shard;
   run["trials_in_plan"] = plan.size();
   run["trials_here"] = mine.size();
-  run["grasp_candidates"] = grasp_evidence_json(views);
-  run["pair_queries"] = pair_queries_json(views);
+  // Of the scenes prepared by this run (a resumed run prepares only those with trials left).
+  run["grasp_candidates"] = grasp_evidence_json(prepared);
+  run["pair_queries"] = pair_queries_json(prepared);
   write_json_file(staging.path() / "run.json", run);
   staging.commit();
   partial.remove();

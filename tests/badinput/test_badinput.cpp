@@ -217,6 +217,23 @@ BadCase vlm_case(const std::string& name, const std::string& scene_reply, const 
           }};
 }
 
+// `tasc replay --vlm recorded --methods tasc-minus` on a dataset of the hammer-peg fixture whose
+// recorded replies lack TASC-minus's pair query for hammer -> peg block.
+BadCase pair_case(const std::string& name, std::vector<std::string> mentions) {
+  return {name, [=](const fs::path& dir) {
+            const fs::path s = copy_scene(kHammerPeg, dir / "dataset" / "hammer-peg-exact");
+            write(s / "vlm/scene.txt", "<output1>\n0-hammer\n1-peg block\n</output1>\n<output2>\n0-hit-1\n</output2>\n");
+            write(s / "vlm/constraints/hammer__peg_block.txt", "<output>[[1, 2, -1]]</output>\n");
+            write(s / "vlm/pairs/peg_block__hammer.txt", "<output>[[2, 2, 1]]</output>\n");
+            const fs::path out = dir / "study";
+            return Prepared{{"--log-level", "warn", "replay", "--dataset", (dir / "dataset").string(), "--vlm", "recorded", "--methods",
+                             "tasc-minus", "--users", "1", "--out", out.string()},
+                            3,
+                            mentions,
+                            {out}};
+          }};
+}
+
 // Any subcommand with fixed arguments; `{out}` in an argument is replaced by <dir>/out.
 BadCase flag_case(const std::string& name, std::vector<std::string> args, int code, std::vector<std::string> mentions) {
   return {name, [=](const fs::path& dir) {
@@ -402,6 +419,7 @@ std::vector<BadCase> bad_cases() {
   c.push_back(vlm_case("VlmReplyObjectIndexUnknown",
                        "<output1>\n0-hammer\n1-peg block\n</output1>\n<output2>\n0-hit-7\n</output2>\n", "",
                        {"scene.txt"}));
+  c.push_back(pair_case("RecordedPairReplyMissing", {"vlm/pairs/hammer__peg_block.txt", "pair hammer -> peg block"}));
   c.push_back(vlm_case("VlmConstraintAxisIndex3", kGoodScene, "<output>[[3, 0, 1]]</output>\n",
                        {"hammer__peg_block.txt"}));
   c.push_back(vlm_case("VlmConstraintSign0", kGoodScene, "<output>[[2, 2, 0]]</output>\n", {"hammer__peg_block.txt"}));

@@ -144,7 +144,7 @@ TEST(CliScore, ComparisonsMatchIndependentStatisticsAndTables) {
   EXPECT_NEAR(rb.number(rb.rows[0], rb.column("aff_sr")), 0.5, 1e-15);
   EXPECT_NEAR(rb.number(rb.rows[0], rb.column("rel_rr_mean")), 0.75, 1e-12);
   const std::string md = slurp(out / "summary.md");
-  for (const char* text : {"tasc score --in", "tool: tasc ", "reference method: teleop", "| marker-mug | keyboard | tasc |",
+  for (const char* text : {"tasc score --in", "tool: tasc ", "reference methods: teleop", "| marker-mug | keyboard | tasc |",
                            "## Paired comparisons", "## Graph robustness"})
     EXPECT_NE(md.find(text), std::string::npos) << text;
 }

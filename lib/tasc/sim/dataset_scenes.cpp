@@ -16,8 +16,9 @@ namespace tasc {
 std::vector<std::unique_ptr<ReplayScene>> prepare_replay_scenes(const std::vector<const Scene*>& scenes,
                                                                 const SceneSetupChoice& choice) {
   VlmOptions vo;
-  vo.provider = "oracle";
-  std::unique_ptr<VlmProvider> vlm = make_vlm_provider(vo);
+  vo.provider = choice.vlm;
+  vo.openai = openai_options_from_environment();
+  const std::shared_ptr<VlmProvider> vlm = make_vlm_provider(vo);
   SceneSetupOptions so;
   so.graph.grounding.segmentation = choice.segmentation;
   so.graph.grounding.seed = choice.seed;
@@ -26,7 +27,7 @@ std::vector<std::unique_ptr<ReplayScene>> prepare_replay_scenes(const std::vecto
   std::vector<std::unique_ptr<ReplayScene>> out(scenes.size());
   std::atomic<std::size_t> done{0};
   parallel_for(scenes.size(), choice.threads, [&](std::size_t i) {
-    out[i] = prepare_replay_scene(*scenes[i], *vlm, so);
+    out[i] = prepare_replay_scene(*scenes[i], vlm, so);
     spdlog::debug("[{}/{}] prepared {}", ++done, scenes.size(), scenes[i]->id);
   });
   return out;

@@ -16,8 +16,10 @@ struct SceneSetupChoice {
   std::string segmentation = "masks";  // grounding of the methods' graph: masks or geometric
   std::uint64_t seed = 0;              // grounding and grasp sampling
   unsigned threads = 0;
+  std::string vlm = "oracle";          // provider of the graphs and of TASC-minus's pair queries
 };
-// Prepared in parallel, in the given order; the oracle VLM provider.
+// Prepared in parallel, in the given order. Every scene keeps the one provider: TASC-minus asks
+// it about the pairs it predicts while the trials run.
 std::vector<std::unique_ptr<ReplayScene>> prepare_replay_scenes(const std::vector<const Scene*>& scenes,
                                                                 const SceneSetupChoice& choice);
 

@@ -91,7 +91,10 @@ void run_score(const ScoreArgs& a) {
 
   std::vector<ProfileStudy> profile_studies;
   for (const std::string& p : a.profile_studies) profile_studies.push_back(parse_profile_study(p));
-  if (!profile_studies.empty()) profile_conclusions(profile_studies, a.reference);  // bad input before any output
+  // Against the first reference method (teleop in the main job); computed before any output so
+  // that bad input leaves nothing behind.
+  std::vector<ProfileConclusion> conclusions;
+  if (!profile_studies.empty()) conclusions = profile_conclusions(profile_studies, a.references.front());
 
   // 2. Write the report folder all at once.
   StagingFolder stage(a.out, a.overwrite);
@@ -128,7 +131,6 @@ void run_score(const ScoreArgs& a) {
                  {"gnuplot", gnuplot.empty() ? "not run" : gnuplot}};
   std::string summary = summary_markdown(prov, inputs, tables, gate.get(), stems, !gnuplot.empty());
   if (!profile_studies.empty()) {  // which conclusions survive the user model (issue 14)
-    const auto conclusions = profile_conclusions(profile_studies, a.reference);
     summary += "\n" + profile_conclusions_markdown(profile_studies, conclusions);
     write_file_atomically(stage.path() / "profiles.csv", profile_conclusions_csv(profile_studies, conclusions));
   }

@@ -35,20 +35,9 @@ struct InferArgs {
   bool overwrite = false;
 };
 
-Trace read_any_trace(const std::string& path, const std::string& format) {
-  std::string f = format;
-  if (f == "auto") {
-    const std::string head = read_text_file(path).substr(0, 512);
-    f = head.find("frame_id") != std::string::npos && head.find("time_elapsed") != std::string::npos ? "tasc-recording" : "tasc";
-  }
-  if (f == "tasc") return read_trace_csv(path);
-  if (f == "tasc-recording") return import_tasc_recording(path);
-  throw UsageError("--format", "expected auto, tasc or tasc-recording; got '" + format + "'");
-}
-
 void run_infer(const InferArgs& a) {
   const InteractionGraph graph = read_graph_json(a.graph);
-  const Trace trace = read_any_trace(a.trace, a.format);
+  const Trace trace = read_trace_file(a.trace, resolve_trace_format(a.trace, a.format));
   if (trace.ticks.empty()) throw InputError(a.trace, "", "the trace has no ticks");
   GoalTrackerOptions o = GoalTrackerOptions::for_model(a.model);
   if (!(a.grasp_radius_m > 0.0)) throw UsageError("--grasp-radius-m", "must be positive");

@@ -8,7 +8,9 @@
 #include <Eigen/Geometry>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "tasc/geometry/pose.hpp"
@@ -18,6 +20,8 @@ namespace tasc {
 // Gripper command on a tick. CSV: "none", "open", "close".
 enum class GripperCommand { kNone, kOpen, kClose };
 const char* to_string(GripperCommand g);
+// Inverse of to_string; nullopt for any other text.
+std::optional<GripperCommand> gripper_command_from_string(std::string_view text);
 
 struct TraceTick {
   double t_s = 0.0;                                  // time since trial start, strictly increasing
@@ -46,6 +50,10 @@ struct Trace {
   bool has_q = false, has_assist = false, has_mode = false, has_goal = false, has_true_goal = false;
   std::vector<std::string> belief_nodes;  // column p_<node> for each, in this order
   std::vector<TraceTick> ticks;
+  // Frame ids of a TASC recording (frame_id), one per tick; empty for our CSV (frame = tick index).
+  std::vector<long long> frame_ids;
+  // The frame id of tick i, for messages and per-frame outputs.
+  long long frame_id(std::size_t i) const { return i < frame_ids.size() ? frame_ids[i] : static_cast<long long>(i); }
 };
 
 struct TraceStats {
@@ -70,8 +78,17 @@ std::string format_trace_csv(const Trace& trace);
 
 // The TASC authors' per-frame recording CSV (frame_id, time_elapsed, assistance_mode,
 // assistance_goal, is_assisted, user_action, assist_action, eef_pose, prob_distribution; JSON
-// cells). Mapping in docs/formats.md, "TASC recording import".
+// cells; optional `gripper`, our extension). Mapping in docs/formats.md, "TASC recording import".
+// The poses stay in the recording's frames (simulation world, the log's EEF site); the
+// conversion to our base/TCP frames and the writer are in tasc_recording.hpp.
 Trace import_tasc_recording(const std::filesystem::path& path);
 Trace parse_tasc_recording(const std::string& text, const std::string& source);
+
+// Trace file formats by name: "tasc" (ours) and "tasc-recording" (the authors'); "auto" guesses
+// from the header (frame_id and time_elapsed: a recording). UsageError(argument) for other names.
+std::string resolve_trace_format(const std::filesystem::path& path, const std::string& format,
+                                 const std::string& argument = "--format");
+// Reads a trace in a resolved format (read_trace_csv or import_tasc_recording).
+Trace read_trace_file(const std::filesystem::path& path, const std::string& resolved_format);
 
 }  // namespace tasc

@@ -51,14 +51,6 @@ std::string join_events(const std::vector<std::string>& ev) {
   return s;
 }
 
-bool parse_gripper(const std::string& s, GripperCommand* g) {
-  if (s == "none") *g = GripperCommand::kNone;
-  else if (s == "open") *g = GripperCommand::kOpen;
-  else if (s == "close") *g = GripperCommand::kClose;
-  else return false;
-  return true;
-}
-
 bool valid_node_name(const std::string& n) {
   return !n.empty() && n.find_first_of(",\"\n\r") == std::string::npos;
 }
@@ -72,6 +64,12 @@ const char* to_string(GripperCommand g) {
     case GripperCommand::kNone: break;
   }
   return "none";
+}
+
+std::optional<GripperCommand> gripper_command_from_string(std::string_view text) {
+  for (GripperCommand g : {GripperCommand::kNone, GripperCommand::kOpen, GripperCommand::kClose})
+    if (text == to_string(g)) return g;
+  return std::nullopt;
 }
 
 bool TraceTick::has_user_input() const {
@@ -97,6 +95,11 @@ void validate_trace(const Trace& trace, const std::string& src) {
     if (!valid_node_name(n)) throw InputError(src, "belief_nodes", "node name '" + n + "' is empty or has , \" or a newline");
     if (!nodes.insert(n).second) throw InputError(src, "belief_nodes", "node '" + n + "' listed twice");
   }
+  if (!trace.frame_ids.empty() && trace.frame_ids.size() != trace.ticks.size())
+    throw InputError(src, "frame_ids", "one frame id per tick expected");
+  for (std::size_t i = 1; i < trace.frame_ids.size(); ++i)
+    if (trace.frame_ids[i] <= trace.frame_ids[i - 1])
+      throw InputError(src, "tick " + std::to_string(i) + ", frame_id", "frame ids must increase");
   for (std::size_t i = 0; i < trace.ticks.size(); ++i) {
     const TraceTick& t = trace.ticks[i];
     const std::string at = "tick " + std::to_string(i);
@@ -171,10 +174,12 @@ Trace parse_trace_csv(const std::string& text, const std::string& source) {
     }
     t.user_lin_mps = Eigen::Vector3d(num(base[1]), num(base[2]), num(base[3]));
     t.user_rot_radps = Eigen::Vector3d(num(base[4]), num(base[5]), num(base[6]));
-    if (!parse_gripper(row.fields[base[7]], &t.gripper)) {
+    const std::optional<GripperCommand> gripper = gripper_command_from_string(row.fields[base[7]]);
+    if (!gripper) {
       throw InputError(source, table.where(row, base[7]),
                        "expected none, open or close, got '" + row.fields[base[7]] + "'");
     }
+    t.gripper = *gripper;
     t.events = split_events(row.fields[base[8]]);
     for (const std::string& e : t.events) {
       if (!valid_event(e)) {

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "tasc/core/error.hpp"
+#include "tasc/core/number_format.hpp"
 #include "tasc/geometry/so3.hpp"
 
 namespace tasc {
@@ -38,6 +39,21 @@ Pose pose_from_matrix(const Eigen::Matrix4d& M, const std::string& source, const
   }
   // Re-orthonormalise so that downstream products stay in SO(3) to machine precision.
   return make_pose(project_to_so3(R), M.topRightCorner<3, 1>());
+}
+
+Pose parse_pose_argument(const std::string& text, const std::string& argument) {
+  const std::vector<double> v = parse_double_list(text, argument, 7);
+  const Eigen::Vector4d wxyz(v[3], v[4], v[5], v[6]);
+  if (!(wxyz.norm() > 1e-9)) throw UsageError(argument, "quaternion qw,qx,qy,qz has (near) zero norm; expected a rotation");
+  return make_pose(quaternion_from_wxyz(wxyz), Eigen::Vector3d(v[0], v[1], v[2]));
+}
+
+std::string format_pose_argument(const Pose& pose) {
+  const Eigen::Vector4d q = quaternion_to_wxyz(Eigen::Quaterniond(pose.linear()));
+  std::string s;
+  for (int i = 0; i < 3; ++i) s += format_double(pose.translation()(i)) + ",";
+  for (int i = 0; i < 4; ++i) s += format_double(q(i)) + (i < 3 ? "," : "");
+  return s;
 }
 
 Vector6d pose_error(const Pose& target, const Pose& current) {

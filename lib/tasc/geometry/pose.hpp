@@ -20,6 +20,12 @@ bool is_rigid(const Eigen::Matrix4d& M, double tol = 1e-6);
 Pose pose_from_matrix(const Eigen::Matrix4d& M, const std::string& source, const std::string& field,
                       double tol = 1e-6);
 
+// A pose given on the command line as "x,y,z,qw,qx,qy,qz" (metres; quaternion w first, normalised
+// here). UsageError(argument, ...) for a wrong count, a non-number or a (near) zero quaternion.
+Pose parse_pose_argument(const std::string& text, const std::string& argument);
+// The same pose as text, for outputs and messages (shortest round-trip numbers, w >= 0).
+std::string format_pose_argument(const Pose& pose);
+
 // Error twist that takes `current` to `target`, both expressed in the same (world) frame:
 // [p_target - p_current; log(R_target R_current^T)] (rotation error in the world frame).
 Vector6d pose_error(const Pose& target, const Pose& current);

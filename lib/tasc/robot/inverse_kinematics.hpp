@@ -23,6 +23,15 @@ struct InverseKinematicsOptions {
   int max_iterations = 100;
   // The rotation residual (rad) is multiplied by this length (m) so that both parts weigh alike.
   double rotation_weight_m = 0.3;
+  // Nearest to the seed: a redundant arm reaches a pose along a one-parameter self-motion, and
+  // multi-start finds several branches. When set, seeds are tried until nearest_solutions
+  // reachable ones are found (or max_seeds), and the one nearest the caller's seed (Euclidean,
+  // joint space) is returned; each attempt is first solved with an extra residual
+  // seed_pull_weight_m * (q - q_seed), which slides the solution along the self-motion toward the
+  // seed, then polished without it.
+  bool nearest_to_seed = false;
+  int nearest_solutions = 4;
+  double seed_pull_weight_m = 0.01;
 
   void validate() const;  // InputError("InverseKinematicsOptions", field, ...)
 };
@@ -33,6 +42,7 @@ struct InverseKinematicsResult {
   double position_error_m = 0.0;      // |p_tcp(q) - p_target|
   double rotation_error_rad = 0.0;    // geodesic angle between R_tcp(q) and R_target
   int seeds_tried = 0;
+  int solutions_found = 0;       // reachable attempts among those tried
   int iterations = 0;            // solver iterations summed over the seeds tried
   std::string termination;       // Ceres termination of the returned attempt, e.g. "CONVERGENCE"
 };

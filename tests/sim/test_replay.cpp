@@ -8,6 +8,7 @@
 #include "support/test_support.hpp"
 #include "tasc/core/error.hpp"
 #include "tasc/robot/joint_limits.hpp"
+#include "tasc/sim/log_replay.hpp"
 #include "tasc/trace/trace.hpp"
 
 namespace tasc {

@@ -16,6 +16,7 @@
 #include "tasc/geometry/so3.hpp"
 #include "tasc/metrics/relation_metrics.hpp"
 #include "tasc/robot/joint_limits.hpp"
+#include "tasc/sim/replay_steps.hpp"
 
 namespace tasc {
 namespace {
@@ -34,6 +35,8 @@ std::string node_of(const ReplayScene& scene, const std::string& object) {
 
 // Sort key of a trial row: task, method, scene, seed (numeric), user model.
 using TrialKey = std::tuple<std::string, std::string, std::string, std::uint64_t, std::string>;
+
+}  // namespace
 
 // One tick of a trace: the user's command of this tick with the state it was issued in.
 TraceTick trace_tick(double t_s, const Eigen::Vector3d& lin, const Eigen::Vector3d& rot, GripperCommand gripper,
@@ -64,8 +67,6 @@ MethodInput method_input(const KinematicWorld& world, const Eigen::Vector3d& lin
   in.open_command = gripper == GripperCommand::kOpen;
   return in;
 }
-
-}  // namespace
 
 std::vector<GraspCandidate> box_grasps(const GraphNode& node, int count) {
   // Top-down grasps across the minor in-plane axis, spread along the major one: what a person
@@ -256,40 +257,6 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
   r.completion_time_s = static_cast<double>(std::min(tick + 1, max_ticks)) * dt;
   r.assisted_fraction = static_cast<double>(assisted) / static_cast<double>(std::min(tick + 1, max_ticks));
   if (spec.method != "teleop" && counted > 0) r.goal_accuracy = static_cast<double>(correct) / counted;
-  return r;
-}
-
-OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, const std::string& method_name,
-                             const ReplayOptions& options) {
-  if (!logged.has_q) throw InputError(logged.source, "q1..q7", "open-loop replay needs the logged joint positions");
-  if (logged.ticks.empty()) throw InputError(logged.source, "rows", "the trace has no ticks");
-  KinematicWorld world(scene.objects, options.world);
-  const JointLimits limits = fr3_joint_limits(options.world.limits);
-  for (int j = 0; j < kFr3Joints; ++j) {
-    const double q = logged.ticks.front().q_rad[j];
-    if (!(q >= limits.q_min_rad[j] && q <= limits.q_max_rad[j]))
-      throw InputError(logged.source, "first row, column 'q" + std::to_string(j + 1) + "'",
-                       "joint position " + format_double(q) + " rad outside the " + limit_set_name(limits.set) +
-                           " FR3 limits [" + format_double(limits.q_min_rad[j]) + ", " +
-                           format_double(limits.q_max_rad[j]) + "]");
-  }
-  world.reset(logged.ticks.front().q_rad);
-  std::unique_ptr<AssistMethod> method = make_assist_method(method_name, scene.context, options.method);
-  method->start(world.world_from_tcp());
-  OpenLoopResult r;
-  r.trace.source = logged.source + " (replayed with " + method_name + ")";
-  r.trace.has_q = r.trace.has_assist = r.trace.has_mode = true;
-  double sum = 0.0;
-  for (const TraceTick& lt : logged.ticks) {
-    const double dev = (world.world_from_tcp().translation() - lt.eef_p_world).norm();
-    r.max_deviation_m = std::max(r.max_deviation_m, dev);
-    sum += dev;
-    const MethodOutput out = method->step(method_input(world, lt.user_lin_mps, lt.user_rot_radps, lt.gripper));
-    r.trace.ticks.push_back(trace_tick(lt.t_s, lt.user_lin_mps, lt.user_rot_radps, lt.gripper, lt.events, world, out));
-    world.step(out.twist, lt.gripper);
-  }
-  r.mean_deviation_m = sum / static_cast<double>(logged.ticks.size());
-  r.stats = trace_stats(r.trace);
   return r;
 }
 

@@ -1,6 +1,6 @@
 #pragma once
 // The replay engine (issue 6): closed-loop trials of a simulated user with a method in the
-// kinematic world, open-loop re-execution of a logged trace, and the study plan with shards.
+// kinematic world and the study plan with shards (replays of a log: log_replay.hpp).
 // docs/replay.md has the definitions of every trials.csv column.
 #include <cstdint>
 #include <memory>
@@ -86,16 +86,7 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
 TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spec, const ReplayOptions& options,
                                   bool keep_trace, AssistMethod& method);
 
-struct OpenLoopResult {
-  Trace trace;                  // the re-executed trial, our trace format
-  double max_deviation_m = 0.0; // |EEF - logged EEF|, worst tick
-  double mean_deviation_m = 0.0;
-  TraceStats stats;
-};
-// Re-executes the logged user commands (u, w, gripper) through `method` from the logged first
-// joint configuration (q1..q7 required) and compares the EEF path with the logged one.
-OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, const std::string& method,
-                             const ReplayOptions& options);
+// Open-loop re-execution of a logged trace and pose tracking: log_replay.hpp.
 
 // Most simulated users per task and method (a bound on the plan's size: docs/formats.md "Limits").
 inline constexpr int kMaxUsersPerCell = 100000;

@@ -40,6 +40,7 @@ const CommandSpec kCommands[] = {
      &add_replay_command},
     {"calibrate-user", "Fit simulated-user profile parameters to unassisted (teleop) targets: a means CSV or teleop traces",
      &add_calibrate_user_command},
+    {"export", "Write one of our traces in another format: the TASC authors' recording CSV", &add_export_command},
     {"check", "Validate a scene folder, an RGB-D capture or a trial trace; print a JSON summary", &add_check_command},
 };
 

@@ -19,19 +19,30 @@
 #include "tasc/core/staging_folder.hpp"
 #include "tasc/core/text.hpp"
 #include "tasc/core/version.hpp"
+#include "tasc/robot/joint_limits.hpp"
 #include "tasc/scene/scene_io.hpp"
 #include "tasc/sim/dataset_scenes.hpp"
+#include "tasc/sim/log_replay.hpp"
 #include "tasc/sim/partial_trials.hpp"
 #include "tasc/sim/replay.hpp"
 #include "tasc/sim/user_profile.hpp"
+#include "tasc/trace/tasc_recording.hpp"
 
 namespace tasc::cli {
 namespace {
 
 namespace fs = std::filesystem;
 
+// Track logs at least this long report progress on stderr (every 10 %).
+constexpr std::size_t kTrackProgressFrames = 2000;
+
 struct ReplayArgs {
   std::string dataset, out, trace, scene, method, shard, user_model = "keyboard", segmentation = "masks";
+  // A logged trial (--trace): format, mode, start, recording frames, track tolerances.
+  std::string format = "auto", replay_mode = to_string(ReplayMode::kCommands), start = "auto", q0;
+  std::string world_from_base = format_pose_argument(RecordingFrames{}.world_from_base);
+  std::string eef_from_tcp = format_pose_argument(RecordingFrames{}.eef_from_tcp);
+  TrackOptions track;
   std::string limits = limit_set_name(kDefaultLimitSet);
   std::vector<std::string> tasks, methods = assist_method_names(), merge;
   int users = 10;
@@ -252,30 +263,117 @@ std::string recorded_method(const fs::path& file, const Trace& trace) {
   throw UsageError("--method", "cannot tell which method " + file.string() + " was recorded with; give --method");
 }
 
-void run_open(const ReplayArgs& a) {
-  if (a.scene.empty()) throw UsageError("--scene", "open-loop replay needs the trial's scene folder");
-  if (a.out.empty()) throw UsageError("--out", "an output folder is required");
-  StagingFolder staging(a.out, a.overwrite);
-  const Trace logged = read_trace_csv(a.trace);
-  const std::string method = a.method.empty() ? recorded_method(a.trace, logged) : a.method;
+// The logged trial in our frames (base_from_tcp, base twists), and how it got there.
+struct LoggedTrial {
+  Trace trace;
+  std::string format;       // "tasc" or "tasc-recording"
+  std::string pose_column;  // where the pose is in the file, for messages
+  OrderedJson frames;       // the recording frames used (recordings only)
+};
+
+LoggedTrial load_logged_trial(const ReplayArgs& a) {
+  LoggedTrial log;
+  log.format = resolve_trace_format(a.trace, a.format);
+  log.trace = read_trace_file(a.trace, log.format);
+  if (log.format == "tasc") {
+    log.pose_column = "eef_x..eef_qz";
+    return log;
+  }
+  RecordingFrames frames;
+  frames.world_from_base = parse_pose_argument(a.world_from_base, "--world-from-base");
+  frames.eef_from_tcp = parse_pose_argument(a.eef_from_tcp, "--eef-from-tcp");
+  log.trace = tcp_trace_from_recording(log.trace, frames);
+  log.pose_column = "eef_pose";
+  log.frames = {{"world_from_base", format_pose_argument(frames.world_from_base)},
+                {"eef_from_tcp", format_pose_argument(frames.eef_from_tcp)}};
+  return log;
+}
+
+// --start auto: the logged joints when the trace has them, else IK of the first pose.
+StartConfiguration choose_start(const Fr3Model& model, const LoggedTrial& log, const ReplayArgs& a) {
+  if (a.start != "auto" && a.start != "logged" && a.start != "ik")
+    throw UsageError("--start", "expected auto, logged or ik; got '" + a.start + "'");
+  Vector7d seed = model.q_home_rad;  // Franka's ready posture
+  if (!a.q0.empty()) {
+    const std::vector<double> q = parse_double_list(a.q0, "--q0", kFr3Joints);
+    seed = Eigen::Map<const Vector7d>(q.data());
+    if (!within_limits(model, seed))
+      throw UsageError("--q0", std::string("outside the ") + limit_set_name(model.limits.set) + " joint limits");
+  }
+  const bool logged = a.start == "logged" || (a.start == "auto" && log.trace.has_q && a.q0.empty());
+  if (logged) return start_configuration_from_joints(model, log.trace);
+  return start_configuration_from_pose(model, log.trace, seed, log.pose_column);
+}
+
+void run_log_commands(const ReplayArgs& a, const LoggedTrial& log, const StartConfiguration& start,
+                      const fs::path& staging, OrderedJson& j) {
+  const std::string method = a.method.empty() ? recorded_method(a.trace, log.trace) : a.method;
   if (a.method.empty()) spdlog::info("replay: re-executing with the recorded method '{}'", method);
   const Scene scene = load_scene(a.scene);
   const auto scenes = prepare_scenes({&scene}, a);
-  const OpenLoopResult r = run_open_loop(*scenes.front(), logged, method, a.options);
-  write_trace_csv(r.trace, staging.path() / "replayed.csv");
-  OrderedJson j = options_json(a);
-  j["trace"] = a.trace;
+  const OpenLoopResult r = run_open_loop(*scenes.front(), log.trace, method, a.options, start.q_rad);
+  write_trace_csv(r.trace, staging / "replayed.csv");
   j["scene"] = a.scene;
   j["method"] = method;
   j["ticks"] = r.stats.ticks;
   j["max_deviation_m"] = r.max_deviation_m;
   j["mean_deviation_m"] = r.mean_deviation_m;
+  j["max_rotation_deviation_rad"] = r.max_rotation_deviation_rad;
   j["path_length_m"] = r.stats.path_length_m;
   j["inputs"] = r.stats.inputs;
+  print_data("ticks " + std::to_string(r.stats.ticks) + ", EEF deviation from the log: max " +
+             format_double(r.max_deviation_m) + " m, mean " + format_double(r.mean_deviation_m) + " m, rotation max " +
+             format_double(r.max_rotation_deviation_rad) + " rad\n");
+}
+
+void run_log_track(const ReplayArgs& a, const LoggedTrial& log, const StartConfiguration& start,
+                   const fs::path& staging, OrderedJson& j) {
+  if (!a.scene.empty()) spdlog::warn("replay: --scene is not used by --replay-mode track (no objects, no method)");
+  TrackOptions o = a.track;
+  try {
+    o.validate();
+  } catch (const InputError& e) {
+    throw UsageError("--follow-tolerance-m/--follow-tolerance-rad", e.problem());
+  }
+  const std::size_t step = std::max<std::size_t>(1, log.trace.ticks.size() / 10);
+  o.progress = [step](std::size_t done, std::size_t total) {
+    if (total >= kTrackProgressFrames && (done % step == 0 || done == total))
+      spdlog::info("replay: tracked {}/{} frames ({}%)", done, total, 100 * done / total);
+  };
+  const TrackResult r = run_track(log.trace, start.q_rad, a.options.world, o);
+  write_file_atomically(staging / "replayed.csv", format_track_csv(r));
+  j["follow_tolerance_m"] = o.follow_tolerance_m;
+  j["follow_tolerance_rad"] = o.follow_tolerance_rad;
+  j["at_limit_margin_rad"] = o.at_limit_margin_rad;
+  j["track"] = track_summary_json(r);
+  std::string where = "followed throughout";
+  if (r.first_not_following)
+    where = "not followed from frame " + std::to_string(r.frames[*r.first_not_following].frame) + " (" +
+            std::to_string(r.not_following.size()) + " segments)";
+  print_data("frames " + std::to_string(r.frames.size()) + ", tracking error max " + format_double(r.max_position_error_m) +
+             " m, " + format_double(r.max_rotation_error_rad) + " rad; " + where + "; deadlocks " +
+             std::to_string(r.deadlocks) + "\n");
+}
+
+void run_open(const ReplayArgs& a) {
+  const ReplayMode mode = parse_replay_mode(a.replay_mode);
+  if (mode == ReplayMode::kCommands && a.scene.empty())
+    throw UsageError("--scene", "commands replay needs the trial's scene folder");
+  if (a.out.empty()) throw UsageError("--out", "an output folder is required");
+  StagingFolder staging(a.out, a.overwrite);
+  const LoggedTrial log = load_logged_trial(a);
+  const Fr3Model model = make_fr3_model(a.options.world.limits);
+  const StartConfiguration start = choose_start(model, log, a);
+  OrderedJson j = options_json(a);
+  j["trace"] = a.trace;
+  j["format"] = log.format;
+  if (!log.frames.is_null()) j["recording_frames"] = log.frames;
+  j["replay_mode"] = to_string(mode);
+  j["start"] = start_json(start);
+  if (mode == ReplayMode::kCommands) run_log_commands(a, log, start, staging.path(), j);
+  else run_log_track(a, log, start, staging.path(), j);
   write_json_file(staging.path() / "replay.json", j);
   staging.commit();
-  print_data("ticks " + std::to_string(r.stats.ticks) + ", EEF deviation from the log: max " +
-             format_double(r.max_deviation_m) + " m, mean " + format_double(r.mean_deviation_m) + " m\n");
 }
 
 void run_replay(ReplayArgs a) {
@@ -313,11 +411,29 @@ void run_replay(ReplayArgs a) {
 void add_replay_command(CLI::App& sub) {
   auto a = std::make_shared<ReplayArgs>();
   sub.add_option("--dataset", a->dataset, "closed loop: a folder of scene folders with ground truth (tasks)");
-  sub.add_option("--trace", a->trace, "open loop: a logged trace CSV (ours, with q1..q7) to re-execute");
+  sub.add_option("--trace", a->trace, "a logged trial to replay: our trace CSV or the TASC authors' recording CSV");
   sub.add_option("--merge", a->merge, "merge trials.csv files of shards into <out>/trials.csv");
   sub.add_option("--out", a->out, "output folder (trials.csv, run.json, traces/; or replayed.csv, replay.json)");
   sub.add_option("--scene", a->scene, "open loop: the scene folder the trace was recorded in");
-  sub.add_option("--method", a->method, "open loop: method to re-execute with (default: the recorded one, from replay's trace file name)");
+  sub.add_option("--method", a->method, "commands replay: method to re-execute with (default: the recorded one, from replay's trace file name)");
+  sub.add_option("--format", a->format, "--trace format: auto, tasc or tasc-recording")->capture_default_str();
+  sub.add_option("--replay-mode", a->replay_mode,
+                 "--trace: commands (re-execute the logged commands through --method) or track (follow the logged "
+                 "TCP poses under the FR3 limits)")
+      ->capture_default_str();
+  sub.add_option("--start", a->start, "--trace start: auto (logged q1..q7 if present, else IK), logged or ik")
+      ->capture_default_str();
+  sub.add_option("--q0", a->q0, "IK seed q1,...,q7 (rad) for the start configuration (default: the ready posture)");
+  sub.add_option("--world-from-base", a->world_from_base,
+                 "recordings: our FR3 base in the recording's world frame, x,y,z,qw,qx,qy,qz (default: robosuite's Panda base)")
+      ->capture_default_str();
+  sub.add_option("--eef-from-tcp", a->eef_from_tcp,
+                 "recordings: our TCP in the recording's EEF frame, x,y,z,qw,qx,qy,qz")
+      ->capture_default_str();
+  sub.add_option("--follow-tolerance-m", a->track.follow_tolerance_m, "track: a frame is followed within this (m)")
+      ->capture_default_str();
+  sub.add_option("--follow-tolerance-rad", a->track.follow_tolerance_rad, "track: ... and this (rad)")
+      ->capture_default_str();
   sub.add_option("--users", a->users, "simulated users per task and method")->capture_default_str();
   sub.add_option("--tasks", a->tasks, "tasks (comma-separated; default: every task in the dataset)");
   sub.add_option("--methods", a->methods, "methods (comma-separated): teleop, tasc, tasc-minus, vosa, maxent-ioc")

@@ -562,6 +562,46 @@ std::vector<BadCase> bad_cases() {
                                  {"targets.csv", "completion_time_s"},
                                  {dir / "out"}};
                }});
+  // ---- replay of a pose-only log (issue 16): the authors' recording, track mode ----
+  // Each: one defect in the committed recording fixture; the line names the file, the frame and
+  // the column. The fixture's own first pose (z up, 1.06 m from robosuite's base) is unreachable.
+  const auto recording_case = [](const std::string& name, const std::string& from, const std::string& to,
+                                 std::vector<std::string> mentions) {
+    return BadCase{name, [=](const fs::path& dir) {
+                     std::string t = slurp(kRecording);
+                     if (!from.empty()) t.replace(t.find(from), from.size(), to);
+                     write(dir / "rec.csv", t);
+                     return Prepared{{"replay", "--trace", (dir / "rec.csv").string(), "--format", "tasc-recording",
+                                      "--replay-mode", "track", "--out", (dir / "out").string()},
+                                     3,
+                                     mentions,
+                                     {dir / "out"}};
+                   }};
+  };
+  c.push_back(recording_case("ReplayRecordingNonOrthonormalRotation", "[[1, 0, 0, 0.5], [0, 1, 0, 0]",
+                             "[[1, 0.2, 0, 0.5], [0, 1, 0, 0]", {"rec.csv", "frame 0", "eef_pose", "orthonormal"}));
+  c.push_back(recording_case("ReplayRecordingNaNTime", "1,0.05,", "1,NaN,", {"rec.csv", "frame 1", "time_elapsed"}));
+  c.push_back(recording_case("ReplayRecordingNaNInPose", "[[0, -1, 0, 0.503]", "[[0, -1, 0, NaN]",
+                             {"rec.csv", "frame 1", "eef_pose"}));
+  c.push_back(recording_case("ReplayRecordingMissingColumn", "frame_id,time_elapsed,", "frame_id,time,",
+                             {"rec.csv", "header", "time_elapsed"}));
+  c.push_back(recording_case("ReplayRecordingTimeNotIncreasing", "2,0.1,", "2,0.05,", {"rec.csv", "frame 2", "time_elapsed"}));
+  c.push_back(recording_case("ReplayRecordingUnreachableFirstPose", "", "", {"rec.csv", "frame 0", "eef_pose", "unreachable"}));
+  c.push_back(flag_case("ReplayUnknownReplayMode",
+                        {"replay", "--trace", kRecording.string(), "--replay-mode", "teleport", "--out", "{out}"}, 2,
+                        {"--replay-mode", "teleport"}));
+  c.push_back(flag_case("ReplayQ0OutsideLimits",
+                        {"replay", "--trace", kRecording.string(), "--replay-mode", "track", "--q0", "0,0,0,0,0,1.5,0.7",
+                         "--out", "{out}"},
+                        2, {"--q0"}));
+  c.push_back(flag_case("ExportUnknownFormat", {"export", "--trace", kRecording.string(), "--format", "bag", "--out", "{out}"},
+                        2, {"--format", "bag"}));
+  c.push_back({"ExportRecordingIsNotOurTrace", [](const fs::path& dir) {
+                 return Prepared{{"export", "--trace", kRecording.string(), "--out", (dir / "x.csv").string()},
+                                 3,
+                                 {"tasc_recording_small.csv", "column"},
+                                 {dir / "x.csv"}};
+               }});
   // ---- score (issue 7) ----
   c.push_back({"ScoreUnknownCsvHeader", [](const fs::path& dir) {
                  write(dir / "x.csv", "a,b,c\n1,2,3\n");

@@ -1,6 +1,8 @@
 // tasc replay end to end: thread-count and shard invariance of trials.csv, open-loop mode, errors.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "support/test_support.hpp"
 
 namespace tasc {
@@ -76,6 +78,46 @@ TEST(CliReplay, OpenLoopReplaysAWrittenTraceWithItsMethod) {
                            "teleop", "--out", (dir.path() / "teleop").string()});
   ASSERT_EQ(t.exit_code, 0) << t.err;
   EXPECT_EQ(t.out.find("max 0 m"), std::string::npos) << t.out;
+}
+
+// Issue 16 end to end: a closed-loop trial exported to the authors' format, imported and replayed
+// in both modes from the IK start (the export drops the joints).
+TEST(CliReplay, ExportedRecordingReplaysInCommandsAndTrackModeFromTheIkStart) {
+  test::TempDir dir;
+  const auto r = run_tasc({"replay", "--dataset", kData, "--users", "1", "--methods", "tasc", "--tasks", "marker-mug",
+                           "--traces", "--out", (dir.path() / "study").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::filesystem::path trace;
+  for (const auto& e : std::filesystem::directory_iterator(dir.path() / "study/traces")) trace = e.path();
+  const std::string rec = (dir.path() / "rec.csv").string();
+  const auto x = run_tasc({"export", "--trace", trace.string(), "--format", "tasc-recording", "--out", rec});
+  ASSERT_EQ(x.exit_code, 0) << x.err;
+  EXPECT_EQ(slurp(rec).rfind("frame_id,time_elapsed,", 0), 0u);
+  EXPECT_EQ(slurp(rec).find("q1"), std::string::npos);  // pose only
+  // Exporting over an existing file needs --overwrite.
+  EXPECT_EQ(run_tasc({"export", "--trace", trace.string(), "--out", rec}).exit_code, 2);
+
+  const auto c = run_tasc({"replay", "--trace", rec, "--replay-mode", "commands", "--method", "tasc", "--scene",
+                           kData + "/marker-mug-oblique", "--out", (dir.path() / "commands").string()});
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  const auto jc = nlohmann::json::parse(slurp((dir.path() / "commands/replay.json").string()));
+  EXPECT_EQ(jc["format"], "tasc-recording");
+  EXPECT_EQ(jc["start"]["source"], "ik-of-first-pose");
+  EXPECT_LE(jc["max_deviation_m"].get<double>(), 1e-6);
+  EXPECT_LE(jc["max_rotation_deviation_rad"].get<double>(), 1e-6);
+
+  const auto t = run_tasc({"replay", "--trace", rec, "--replay-mode", "track", "--out", (dir.path() / "track").string()});
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  const auto jt = nlohmann::json::parse(slurp((dir.path() / "track/replay.json").string()));
+  EXPECT_LE(jt["track"]["max_position_error_m"].get<double>(), 1e-3);
+  EXPECT_EQ(jt["track"]["feasible"], true);
+  EXPECT_TRUE(jt["track"]["first_frame_not_followed"].is_null());
+  const std::string per_frame = slurp((dir.path() / "track/replayed.csv").string());
+  EXPECT_EQ(per_frame.rfind("frame,t_s,log_x,", 0), 0u);
+  EXPECT_EQ(test::count_lines(per_frame), test::count_lines(slurp(rec)));
+  std::printf("[ measured ] cli round trip: commands %.3g m / %.3g rad; track max %.3g m\n",
+              jc["max_deviation_m"].get<double>(), jc["max_rotation_deviation_rad"].get<double>(),
+              jt["track"]["max_position_error_m"].get<double>());
 }
 
 TEST(CliReplay, BadFlagsAreUsageErrorsAndWriteNothing) {

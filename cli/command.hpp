@@ -25,6 +25,7 @@ void add_solve_align_command(CLI::App& sub);
 void add_replay_command(CLI::App& sub);
 void add_score_command(CLI::App& sub);
 void add_calibrate_user_command(CLI::App& sub);
+void add_bag_command(CLI::App& sub);
 
 // Writes data to stdout (the only thing that goes there) and flushes.
 void print_data(const std::string& text);

@@ -40,6 +40,7 @@ const CommandSpec kCommands[] = {
      &add_replay_command},
     {"calibrate-user", "Fit simulated-user profile parameters to unassisted (teleop) targets: a means CSV or teleop traces",
      &add_calibrate_user_command},
+    {"bag", "ROS 2 bags (sqlite3, MCAP): 'info' lists topics as JSON, 'export' writes a capture scene and a trace", &add_bag_command},
     {"check", "Validate a scene folder, an RGB-D capture or a trial trace; print a JSON summary", &add_check_command},
 };
 

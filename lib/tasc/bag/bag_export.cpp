@@ -211,8 +211,11 @@ Collected collect(const fs::path& bag, const BagExportOptions& o) {
     ++c.counts[name];
     const std::string src = m.file->string();
     if (o.capture && name == map.color) {
+      if (!c.color.has_target()) {  // no capture time: the first colour frame, and the depth nearest it
+        c.color.set_target(m.log_time_ns);
+        c.depth.set_target(m.log_time_ns);
+      }
       c.color.offer(m);
-      if (!c.depth.has_target()) c.depth.set_target(m.log_time_ns);  // first colour frame chosen
     } else if (o.capture && name == map.depth) {
       c.depth.offer(m);
     } else if (o.capture && name == map.camera_info) {

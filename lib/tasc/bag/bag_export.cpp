@@ -141,6 +141,13 @@ struct ButtonPress {
   GripperCommand command = GripperCommand::kNone;
 };
 
+// TF quaternions as recorded when unit to rounding (so that a pose round-trips exactly), else
+// normalised (publishers that compose in float).
+constexpr double kUnitQuaternionTol = 1e-12;
+Eigen::Quaterniond unit(const Eigen::Quaterniond& q) {
+  return std::abs(q.norm() - 1.0) <= kUnitQuaternionTol ? q : q.normalized();
+}
+
 // A message's time: its header stamp, or the log time when the stamp is zero (not filled in).
 std::int64_t message_time_ns(const RosHeader& h, std::int64_t log_time_ns) {
   return h.stamp_ns != 0 ? h.stamp_ns : log_time_ns;
@@ -305,7 +312,7 @@ Scene build_capture(const Collected& c, const fs::path& bag, const TopicMap& map
   const std::string cam_frame = frame_of(color);
   std::optional<TimedTransform> base_from_cam;
   if (!cam_frame.empty()) base_from_cam = c.tf.lookup(map.base_frame, cam_frame, color.log_time_ns);
-  if (base_from_cam) scene.camera.world_from_cam = make_pose(base_from_cam->q.normalized(), base_from_cam->p);
+  if (base_from_cam) scene.camera.world_from_cam = make_pose(unit(base_from_cam->q), base_from_cam->p);
   const bool distorted = std::any_of(info.d.begin(), info.d.end(), [](double d) { return d != 0.0; });
   if (distorted) spdlog::warn("bag export: {} has non-zero distortion ({}); the capture uses K only", c.camera_info->field(), info.distortion_model);
   scene.generator = {{"tool", "tasc bag export"}, {"bag", bag.string()},
@@ -390,7 +397,7 @@ Trace build_trace(Collected& c, const fs::path& bag, const TopicMap& map, std::v
       ++tf_ticks;
       const Eigen::Quaterniond q_fk(row.fk.linear());
       max_dp_m = std::max(max_dp_m, (row.fk.translation() - row.tf->p).norm());
-      max_dangle_rad = std::max(max_dangle_rad, q_fk.angularDistance(row.tf->q.normalized()));
+      max_dangle_rad = std::max(max_dangle_rad, q_fk.angularDistance(unit(row.tf->q)));
     }
     if (map.tcp_pose == TcpSource::kTf) {
       if (!row.tf) throw InputError(bag.string(), "topic '" + map.tf + "'", "no chain " + map.base_frame + " <- " + map.tcp_frame);
@@ -441,7 +448,7 @@ std::string tcp_check_csv(const std::vector<TcpCheckRow>& rows) {
     if (r.tf) {
       for (double x : {r.tf->p.x(), r.tf->p.y(), r.tf->p.z(), r.tf->q.w(), r.tf->q.x(), r.tf->q.y(), r.tf->q.z()})
         out += "," + format_double(x);
-      out += "," + format_double((p - r.tf->p).norm()) + "," + format_double(q.angularDistance(r.tf->q.normalized()));
+      out += "," + format_double((p - r.tf->p).norm()) + "," + format_double(q.angularDistance(unit(r.tf->q)));
     } else {
       out += ",,,,,,,,,";
     }

@@ -12,6 +12,7 @@ namespace tasc::cli {
 namespace {
 struct BagInfoArgs {
   std::string bag;
+  bool decode = false;
 };
 struct BagExportArgs {
   std::string bag, out, topics;
@@ -27,7 +28,8 @@ void add_bag_command(CLI::App& sub) {
   CLI::App* info = sub.add_subcommand("info", "Topics, types, message counts and time span of a bag, as JSON");
   auto a = std::make_shared<BagInfoArgs>();
   info->add_option("bag", a->bag, "bag folder (metadata.yaml + .db3/.mcap files) or one .db3/.mcap file")->required();
-  info->callback([a] { print_data(bag_info_json(read_bag_info(a->bag, true))); });
+  info->add_flag("--decode", a->decode, "also decode every message of a known type (checks the whole bag)");
+  info->callback([a] { print_data(bag_info_json(read_bag_info(a->bag, true, a->decode))); });
 
   CLI::App* ex = sub.add_subcommand("export", "A capture scene folder (<out>/capture) and a trace (<out>/trace.csv, "
                                               "tcp_check.csv) from a bag; summary as JSON on stdout");

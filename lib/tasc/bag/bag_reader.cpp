@@ -11,6 +11,7 @@
 
 #include "tasc/bag/cdr.hpp"
 #include "tasc/bag/mcap_reader.hpp"
+#include "tasc/bag/ros_messages.hpp"
 #include "tasc/core/atomic_file.hpp"
 #include "tasc/core/error.hpp"
 #include "tasc/core/json_io.hpp"
@@ -263,7 +264,7 @@ std::map<std::string, BagTopic> read_bag(const fs::path& bag, const std::functio
   return topics;
 }
 
-BagInfo read_bag_info(const fs::path& bag, bool progress) {
+BagInfo read_bag_info(const fs::path& bag, bool progress, bool decode) {
   BagInfo info;
   info.files = locate_bag(bag);
   std::map<std::string, BagTopicInfo> by_name;
@@ -280,6 +281,10 @@ BagInfo read_bag_info(const fs::path& bag, bool progress) {
     info.end_ns = std::max(info.end_ns, m.log_time_ns);
     ++info.messages;
     info.bytes += m.size;
+    if (decode && has_message_definition(m.topic->type)) {
+      decode_bag_message(m);
+      ++info.decoded;
+    }
   }, options);
   for (const auto& [name, topic] : topics) {
     BagTopicInfo t = by_name[name];
@@ -298,6 +303,7 @@ std::string bag_info_json(const BagInfo& info) {
   j["files"] = files;
   j["messages"] = info.messages;
   j["payload_bytes"] = info.bytes;
+  j["decoded_messages"] = info.decoded;
   j["start_ns"] = info.start_ns;
   j["end_ns"] = info.end_ns;
   j["duration_s"] = static_cast<double>(info.end_ns - info.start_ns) * 1e-9;

@@ -74,10 +74,13 @@ struct BagInfo {
   std::uint64_t messages = 0;
   std::int64_t start_ns = 0, end_ns = 0;
   std::uint64_t bytes = 0;  // payload bytes
+  std::uint64_t decoded = 0;  // messages decoded (decode = true)
 };
 // Reads the whole bag (counts are what is there, not what metadata.yaml claims). Topics declared
 // without messages (in metadata.yaml or an MCAP channel) are listed with count 0.
-BagInfo read_bag_info(const std::filesystem::path& bag, bool progress = false);
+// With `decode`, every message of a type the decoder knows is decoded too (a full check of the
+// bag: InputError naming file, topic and message index for the first that does not fit).
+BagInfo read_bag_info(const std::filesystem::path& bag, bool progress = false, bool decode = false);
 std::string bag_info_json(const BagInfo& info);
 
 }  // namespace tasc

@@ -11,3 +11,4 @@ target_link_libraries(bench_grasp PRIVATE tasc::grasp)  # grasp selection benchm
 target_link_libraries(bench_inference PRIVATE tasc::inference tasc::assist)  # belief, alignment, assist
 target_link_libraries(bench_replay PRIVATE tasc::sim)  # world step, trials, scene preparation
 target_compile_definitions(bench_replay PRIVATE TASC_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")  # user profiles
+target_link_libraries(bench_bag PRIVATE tasc::bag)  # CDR decoding, MCAP parsing

@@ -9,14 +9,14 @@ set(_fuzz_sanitizers -fsanitize=address,undefined -fno-sanitize-recover=undefine
 # The libraries holding parsers get coverage instrumentation (fuzzer-no-link) plus the sanitizers;
 # the rest (perception, robot, ...) are linked as plain clang code. Every library sees the same
 # Eigen allocator setting (see cmake/TascSanitizers.cmake: Debian's PCL allocates with malloc).
-set(_fuzzed_libs tasc_core tasc_geometry tasc_scene tasc_trace tasc_synth tasc_grasp tasc_vlm tasc_graph)
+set(_fuzzed_libs tasc_core tasc_geometry tasc_scene tasc_trace tasc_bag tasc_synth tasc_grasp tasc_vlm tasc_graph)
 if(TARGET tasc_report)
   list(APPEND _fuzzed_libs tasc_report)
 endif()
 foreach(_lib ${_fuzzed_libs})
   target_compile_options(${_lib} PRIVATE -fsanitize=fuzzer-no-link ${_fuzz_sanitizers})
 endforeach()
-foreach(_lib tasc_core tasc_geometry tasc_robot tasc_scene tasc_trace tasc_synth tasc_perception
+foreach(_lib tasc_core tasc_geometry tasc_robot tasc_scene tasc_trace tasc_bag tasc_synth tasc_perception
              tasc_grasp tasc_vlm tasc_graph tasc_inference tasc_assist tasc_metrics tasc_report tasc_sim)
   if(TARGET ${_lib})
     target_compile_definitions(${_lib} PUBLIC EIGEN_MALLOC_ALREADY_ALIGNED=1)
@@ -41,6 +41,8 @@ tasc_fuzz_target(fuzz_bop_camera tasc::scene)
 tasc_fuzz_target(fuzz_png tasc::scene)
 tasc_fuzz_target(fuzz_trace_csv tasc::trace)
 tasc_fuzz_target(fuzz_tasc_recording tasc::trace)
+tasc_fuzz_target(fuzz_cdr tasc::bag)
+tasc_fuzz_target(fuzz_mcap tasc::bag)
 tasc_fuzz_target(fuzz_graph_json tasc::graph)
 tasc_fuzz_target(fuzz_vlm_scene_reply tasc::vlm)
 tasc_fuzz_target(fuzz_vlm_constraint_reply tasc::vlm)

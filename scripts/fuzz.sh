@@ -36,6 +36,8 @@ seeds() {
     fuzz_png) find tests/data -name '*.png' -size -40k ;;
     fuzz_trace_csv) find fuzz/seeds/trace_csv -type f ;;
     fuzz_tasc_recording) find tests/data/traces -name '*.csv' ;;
+    fuzz_cdr) find fuzz/seeds/cdr -type f ;;
+    fuzz_mcap) find tests/data/bags -name '*.mcap' ;;
     fuzz_graph_json) find fuzz/seeds/graph_json -type f ;;
     fuzz_vlm_scene_reply) find fuzz/seeds/vlm_scene_reply -type f ;;
     fuzz_vlm_constraint_reply) find fuzz/seeds/vlm_constraint_reply -type f ;;
@@ -52,6 +54,7 @@ seeds() {
 dict_of() {
   case "$1" in
     fuzz_png) echo fuzz/dicts/png.dict ;;
+    fuzz_cdr | fuzz_mcap) echo fuzz/dicts/bag.dict ;;
     fuzz_csv | fuzz_trace_csv | fuzz_tasc_recording | fuzz_grasps_csv | fuzz_vlm_* | fuzz_score_*) echo fuzz/dicts/text.dict ;;
     *) echo fuzz/dicts/json.dict ;;
   esac

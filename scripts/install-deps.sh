@@ -25,7 +25,14 @@ PACKAGES=(
   clang libclang-rt-14-dev  # libFuzzer targets under fuzz/ (scripts/fuzz.sh, the CI fuzz smoke run)
   slurm-wlm munge        # the single-node Slurm cluster of scripts/slurm/test-local-cluster.sh (docs/cluster.md)
   python3 python3-yaml   # scripts/slurm/sweep.py: expands a YAML grid of profiles x limit sets x methods into arrays
+  libsqlite3-dev         # ROS 2 bags: the rosbag2 sqlite3 storage (.db3, Foxy to Humble)
+  libzstd-dev liblz4-dev # ROS 2 bags: zstd / lz4 compressed MCAP chunks
+  zlib1g-dev             # ROS 2 bags: CRC-32 of MCAP chunks
 )
+# Test-time only: node + npm run the independent MCAP/CDR bag writer of tests/bag (tests/package.json).
+# Debian's packages unless a node is already installed (another node's npm would conflict).
+command -v node >/dev/null 2>&1 || PACKAGES+=(nodejs)
+command -v npm >/dev/null 2>&1 || PACKAGES+=(npm)
 
 missing=()
 for p in "${PACKAGES[@]}"; do

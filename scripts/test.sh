@@ -8,6 +8,10 @@ cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 bash scripts/build.sh
 BUILD_DIR=${TASC_BUILD_DIR:-build}
+# 1a) The independent bag writer of tests/bag (Foxglove's MCAP + ROS 2 CDR, pinned in tests/package.json
+# and its lock file; a few seconds). With TASC_REQUIRE_NODE_BAGS=1 those tests fail instead of skipping.
+(cd tests && npm ci --no-audit --no-fund --loglevel=error)
+export TASC_REQUIRE_NODE_BAGS=1
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$(nproc)"
 
 # 1b) Metric regression gate: a reduced study + the robustness graphs, scored against the committed

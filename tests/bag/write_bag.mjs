@@ -8,6 +8,9 @@
 // SPEC: {"compression": "zstd" | "lz4" | "none", "chunk_size": bytes,
 //        "messages": [{"topic", "type": "pkg/msg/Type", "log_time_ns": "decimal string", "msg": {...}}]}
 // In "msg", {"$base64": "..."} stands for a uint8[] and times are {"sec", "nanosec"}.
+// A large bag for streaming measurements (not run in CI): SPEC {"compression", "synthetic":
+// {"megabytes": N, "width": W, "height": H}} writes 30 Hz rgb8 colour + 16UC1 depth frames and
+// 100 Hz joint states until the payload reaches N MB.
 import { readFileSync, openSync, writeSync, closeSync, renameSync } from "node:fs";
 import { McapWriter } from "@mcap/core";
 import { MessageWriter } from "@foxglove/rosmsg2-serialization";
@@ -41,6 +44,7 @@ function definitionsOf(type) {
 }
 
 function revive(value) {
+  if (value instanceof Uint8Array) return value;
   if (Array.isArray(value)) return value.map(revive);
   if (value && typeof value === "object") {
     if (typeof value.$base64 === "string") return new Uint8Array(Buffer.from(value.$base64, "base64"));
@@ -84,6 +88,39 @@ const writer = new McapWriter({
 });
 await writer.start({ profile: "ros2", library: "tasc tests/bag/write_bag.mjs" });
 
+if (spec.synthetic) spec.messages = syntheticMessages(spec.synthetic);
+
+function* syntheticMessages({ megabytes, width = 640, height = 480 }) {
+  const t0 = 1700000000n * 1000000000n;
+  const rgb = new Uint8Array(width * height * 3);
+  const depth = new Uint8Array(width * height * 2);
+  let bytes = 0;
+  const names = [1, 2, 3, 4, 5, 6, 7].map((j) => `fr3_joint${j}`);
+  for (let k = 0; bytes < megabytes * 1024 * 1024; ++k) {
+    const t = t0 + BigInt(k) * 33333333n;
+    const stamp = { sec: Number(t / 1000000000n), nanosec: Number(t % 1000000000n) };
+    for (let i = 0; i < rgb.length; i += 97) rgb[i] = (i + k) & 255;  // frames differ, compress like video
+    for (let i = 0; i < depth.length; i += 89) depth[i] = (i * 7 + k) & 255;
+    const header = { stamp, frame_id: "camera_color_optical_frame" };
+    yield { topic: "/camera/color/image_raw", type: "sensor_msgs/msg/Image", log_time_ns: t.toString(),
+            msg: { header, height, width, encoding: "rgb8", is_bigendian: 0, step: width * 3, data: rgb } };
+    yield { topic: "/camera/aligned_depth_to_color/camera_info", type: "sensor_msgs/msg/CameraInfo", log_time_ns: t.toString(),
+            msg: { header, height, width, distortion_model: "plumb_bob", d: [0, 0, 0, 0, 0],
+                   k: [615, 0, width / 2, 0, 615, height / 2, 0, 0, 1], r: [1, 0, 0, 0, 1, 0, 0, 0, 1],
+                   p: [615, 0, width / 2, 0, 0, 615, height / 2, 0, 0, 0, 1, 0], binning_x: 0, binning_y: 0,
+                   roi: { x_offset: 0, y_offset: 0, height: 0, width: 0, do_rectify: false } } };
+    yield { topic: "/camera/aligned_depth_to_color/image_raw", type: "sensor_msgs/msg/Image", log_time_ns: (t + 1n).toString(),
+            msg: { header, height, width, encoding: "16UC1", is_bigendian: 0, step: width * 2, data: depth } };
+    for (let j = 0; j < 3; ++j) {
+      const tj = t + BigInt(j) * 10000000n + 2n;
+      yield { topic: "/joint_states", type: "sensor_msgs/msg/JointState", log_time_ns: tj.toString(),
+              msg: { header: { stamp: { sec: Number(tj / 1000000000n), nanosec: Number(tj % 1000000000n) }, frame_id: "" },
+                     name: names, position: names.map((_, i) => 0.1 * i + 1e-4 * k), velocity: [], effort: [] } };
+    }
+    bytes += rgb.length + depth.length;
+  }
+}
+
 const channels = new Map();
 const encoders = new Map();
 const sequence = new Map();
@@ -114,4 +151,4 @@ for (const m of spec.messages) {
 await writer.end();
 closeSync(writable.fd);
 renameSync(tmpPath, outPath);
-console.error(`write_bag: ${spec.messages.length} messages, ${compression} chunks -> ${outPath}`);
+console.error(`write_bag: ${compression} chunks -> ${outPath}`);

@@ -265,3 +265,48 @@ TEST_P(FoxgloveBag, ExportsTheCaptureAndTheTrace) {
 INSTANTIATE_TEST_SUITE_P(Compression, FoxgloveBag, ::testing::Values("zstd", "lz4", "none"));
 
 }  // namespace
+
+namespace {
+
+TEST(MultiFileBag, FilesAreReadInMetadataOrderAsOneStream) {
+  REQUIRE_NODE_WRITER();
+  tasc::test::TempDir tmp;
+  // Two files of 10 joint states each, listed in metadata.yaml: one stream in the listed order,
+  // message indices continuing across the files.
+  for (int f = 0; f < 2; ++f) {
+    Spec spec = tasc::test::new_spec("zstd");
+    for (int k = 0; k < 10; ++k) {
+      const int i = 10 * f + k;
+      const std::int64_t t = kT0 + i * kTick;
+      std::vector<double> q(7, 0.01 * i);
+      tasc::test::add_message(spec, "/joint_states", "sensor_msgs/msg/JointState", t,
+                              {{"header", tasc::test::header_json(t, "")},
+                               {"name", std::vector<std::string>(kJoints.begin(), kJoints.begin() + 7)},
+                               {"position", q}, {"velocity", Spec::array()}, {"effort", Spec::array()}});
+    }
+    ASSERT_EQ(tasc::test::write_bag_with_node(spec, tmp / "bag" / ("part_" + std::to_string(f) + ".mcap")), 0);
+  }
+  tasc::test::spit(tmp / "bag" / "metadata.yaml",
+                   "rosbag2_bagfile_information:\n  version: 5\n  storage_identifier: mcap\n"
+                   "  relative_file_paths:\n    - part_0.mcap\n    - part_1.mcap\n"
+                   "  topics_with_message_count:\n    - topic_metadata:\n        name: /joint_states\n"
+                   "        type: sensor_msgs/msg/JointState\n        serialization_format: cdr\n      message_count: 20\n"
+                   "  compression_format: \"\"\n  compression_mode: \"\"\n");
+  std::vector<std::uint64_t> indices;
+  std::vector<double> q1;
+  tasc::read_bag(tmp / "bag", [&](const tasc::BagMessage& m) {
+    indices.push_back(m.index);
+    q1.push_back(tasc::to_joint_state(tasc::decode_bag_message(m)).position[0]);
+  });
+  ASSERT_EQ(indices.size(), 20u);
+  for (std::size_t i = 0; i < 20; ++i) {
+    EXPECT_EQ(indices[i], i);
+    EXPECT_EQ(q1[i], 0.01 * static_cast<double>(i));
+  }
+  const tasc::BagInfo info = tasc::read_bag_info(tmp / "bag");
+  EXPECT_EQ(info.files.files.size(), 2u);
+  ASSERT_EQ(info.topics.size(), 1u);
+  EXPECT_EQ(info.topics[0].count, 20u);
+}
+
+}  // namespace

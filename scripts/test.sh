@@ -29,11 +29,12 @@ TASC_BUILD_DIR="$BUILD_DIR" bash scripts/slurm/test-local-cluster.sh
 # error paths test_badinput covers under ASan). Both run in the normal pass above.
 # TASC_ASAN_EXCLUDE: a further ctest -E regex; measured times in docs/reliability.md.
 ASAN_DIR=${TASC_ASAN_BUILD_DIR:-build-asan}
-ASAN_EXCLUDE=${TASC_ASAN_EXCLUDE:-__none__}
+# BagEndToEnd reruns replay and build-graph through the binary (test_cli's ground): normal pass only.
+ASAN_EXCLUDE=${TASC_ASAN_EXCLUDE:-BagEndToEnd}
 export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
 cmake -S . -B "$ASAN_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG" \
   -DTASC_SANITIZE=ON -DTASC_BUILD_BENCH=OFF >/dev/null
-ASAN_TARGETS=(tasc test_core test_geometry test_robot test_scene test_trace test_perception test_grasp test_vlm
+ASAN_TARGETS=(tasc test_core test_geometry test_robot test_scene test_trace test_bag test_perception test_grasp test_vlm
               test_graph test_inference test_assist test_metrics test_report test_sim test_badinput)
 cmake --build "$ASAN_DIR" -j "${TASC_JOBS:-$(nproc)}" --target "${ASAN_TARGETS[@]}"
 ASAN_OPTIONS=halt_on_error=1:abort_on_error=1:detect_leaks=1:strict_string_checks=1 \

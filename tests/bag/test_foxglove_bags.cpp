@@ -310,3 +310,48 @@ TEST(MultiFileBag, FilesAreReadInMetadataOrderAsOneStream) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(CaptureTime, ExportTakesTheFramesNearestTheChosenTime) {
+  REQUIRE_NODE_WRITER();
+  tasc::test::TempDir tmp;
+  const int w = 4, h = 2;
+  Spec spec = tasc::test::new_spec("lz4");
+  const std::int64_t s = 1000000000LL;
+  Spec info{{"header", tasc::test::header_json(kT0, "cam")}, {"height", h}, {"width", w}, {"distortion_model", "plumb_bob"},
+            {"d", Spec::array()}, {"k", {3.0, 0.0, 2.0, 0.0, 3.0, 1.0, 0.0, 0.0, 1.0}}, {"r", std::vector<double>(9, 0.0)},
+            {"p", std::vector<double>(12, 0.0)}, {"binning_x", 0}, {"binning_y", 0},
+            {"roi", {{"x_offset", 0}, {"y_offset", 0}, {"height", 0}, {"width", 0}, {"do_rectify", false}}}};
+  tasc::test::add_message(spec, "/camera/aligned_depth_to_color/camera_info", "sensor_msgs/msg/CameraInfo", kT0, info);
+  for (int k = 0; k < 3; ++k) {
+    // Frame k: every colour byte = 10 k + 1, every depth value = 1000 (k + 1) (= k + 1 metres).
+    const std::vector<std::uint8_t> rgb(w * h * 3, static_cast<std::uint8_t>(10 * k + 1));
+    std::vector<std::uint8_t> depth;
+    for (int i = 0; i < w * h; ++i) depth.push_back(static_cast<std::uint8_t>((1000 * (k + 1)) & 255)), depth.push_back(static_cast<std::uint8_t>((1000 * (k + 1)) >> 8));
+    tasc::test::add_message(spec, "/camera/color/image_raw", "sensor_msgs/msg/Image", kT0 + k * s, image_json(kT0 + k * s, "rgb8", w, h, 3, rgb));
+    const std::int64_t td = kT0 + k * s + s / 10;
+    tasc::test::add_message(spec, "/camera/aligned_depth_to_color/image_raw", "sensor_msgs/msg/Image", td, image_json(td, "16UC1", w, h, 2, depth));
+  }
+  ASSERT_EQ(tasc::test::write_bag_with_node(spec, tmp / "frames.mcap"), 0);
+  tasc::BagExportOptions o;
+  o.progress = false;
+  o.trace = false;
+  o.capture_time_s = 1.2;  // colour frame 1 (0.2 s away), depth frame 1 (0.1 s away)
+  tasc::export_bag(tmp / "frames.mcap", tmp / "at", o);
+  const tasc::Scene at = tasc::load_scene(tmp / "at" / "capture");
+  EXPECT_EQ(at.rgb.rgb[0], 11);
+  EXPECT_EQ(at.depth.raw[0], 2000);
+  EXPECT_FALSE(at.camera.world_from_cam.has_value());  // no TF in this bag
+  EXPECT_EQ(at.camera.K(0, 2), 2.0);
+  o.capture_time_s = 2.5;  // past the last frames: the last ones
+  tasc::export_bag(tmp / "frames.mcap", tmp / "late", o);
+  EXPECT_EQ(tasc::load_scene(tmp / "late" / "capture").rgb.rgb[0], 21);
+  o.capture_time_s.reset();  // the first colour frame, the depth nearest it
+  tasc::export_bag(tmp / "frames.mcap", tmp / "first", o);
+  const tasc::Scene first = tasc::load_scene(tmp / "first" / "capture");
+  EXPECT_EQ(first.rgb.rgb[0], 1);
+  EXPECT_EQ(first.depth.raw[0], 1000);
+}
+
+}  // namespace

@@ -251,6 +251,20 @@ TEST_P(FoxgloveBag, ExportsTheCaptureAndTheTrace) {
   const std::string check = tasc::test::slurp(tmp / "out" / "tcp_check.csv");
   EXPECT_EQ(tasc::test::count_lines(check), kTicks + 1);
 
+  // command: joy, through the documented default mapping (docs/formats.md, "Command mapping"):
+  // vx = 0.1 axes[1], vy = 0.1 axes[0], vz = 0.1 axes[4], wx = wy = 0, wz = 0.5 axes[3].
+  tasc::BagExportOptions joy = o;
+  joy.capture = false;
+  joy.map.command = tasc::CommandSource::kJoy;
+  tasc::export_bag(bag, tmp / "out_joy", joy);
+  const tasc::Trace joy_trace = tasc::read_trace_csv(tmp / "out_joy" / "trace.csv");
+  for (int k = 0; k < kTicks; ++k) {
+    std::vector<double> a(c.joy_axes[k].begin(), c.joy_axes[k].end());
+    const tasc::TraceTick& t = joy_trace.ticks[k];
+    EXPECT_EQ(t.user_lin_mps, Eigen::Vector3d(0.1 * a[1], 0.1 * a[0], 0.1 * a[4])) << k;
+    EXPECT_EQ(t.user_rot_radps, Eigen::Vector3d(0.0, 0.0, 0.5 * a[3])) << k;
+  }
+
   // tcp_pose: tf puts the TF pose into the trace, exactly.
   o.map.tcp_pose = tasc::TcpSource::kTf;
   o.capture = false;

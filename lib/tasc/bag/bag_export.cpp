@@ -378,14 +378,16 @@ Trace build_trace(Collected& c, const fs::path& bag, const TopicMap& map, std::v
   trace.source = bag.string();
   trace.has_q = true;
   const std::int64_t t0 = c.joints.front().t_ns;
-  std::size_t press = 0, skipped = 0, dropped_presses = 0;
+  std::size_t press = 0, skipped = 0;
   double max_dp_m = 0.0, max_dangle_rad = 0.0;
   std::size_t tf_ticks = 0;
+  std::optional<std::int64_t> last_ns;
   for (const JointSample& j : c.joints) {
-    if (!trace.ticks.empty() && j.t_ns <= c.joints[0].t_ns + static_cast<std::int64_t>(std::llround(trace.ticks.back().t_s * kNsPerS))) {
+    if (last_ns && j.t_ns <= *last_ns) {
       ++skipped;  // not after the previous tick
       continue;
     }
+    last_ns = j.t_ns;
     TraceTick tick;
     tick.t_s = static_cast<double>(j.t_ns - t0) / kNsPerS;
     tick.q_rad = j.q;
@@ -422,7 +424,7 @@ Trace build_trace(Collected& c, const fs::path& bag, const TopicMap& map, std::v
     trace.ticks.push_back(std::move(tick));
     check.push_back(row);
   }
-  dropped_presses = c.presses.size() - press;
+  const std::size_t dropped_presses = c.presses.size() - press;
   OrderedJson t;
   t["ticks"] = trace.ticks.size();
   t["duplicate_times_skipped"] = skipped;

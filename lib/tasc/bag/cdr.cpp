@@ -298,7 +298,7 @@ MsgValue decode_scalar(const MsgRegistry& reg, const FieldDef& f, CdrReader& r, 
     case Prim::kInt16: v.kind = MsgValue::Kind::kInt; v.i = r.read<std::int16_t>(path); break;
     case Prim::kInt32: v.kind = MsgValue::Kind::kInt; v.i = r.read<std::int32_t>(path); break;
     case Prim::kInt64: v.kind = MsgValue::Kind::kInt; v.i = r.read<std::int64_t>(path); break;
-    case Prim::kFloat32: v.kind = MsgValue::Kind::kFloat; v.f = r.read<float>(path); break;
+    case Prim::kFloat32: v.kind = MsgValue::Kind::kFloat; v.f = static_cast<double>(r.read<float>(path)); break;
     case Prim::kFloat64: v.kind = MsgValue::Kind::kFloat; v.f = r.read<double>(path); break;
     case Prim::kString: {
       const auto n = r.read<std::uint32_t>(path);

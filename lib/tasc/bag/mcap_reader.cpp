@@ -6,6 +6,7 @@
 #include <zlib.h>
 #include <zstd.h>
 
+#include <algorithm>
 #include <cstring>
 #include <memory>
 #include <vector>
@@ -188,7 +189,6 @@ class McapStream {
     if (compression.empty()) {
       if (n != size) throw InputError(source_, field, "uncompressed chunk of " + std::to_string(n) + " bytes states " + std::to_string(size));
     } else {
-      chunk_.resize(static_cast<std::size_t>(size));
       if (compression == "zstd") unzstd(src, n, size, field);
       else if (compression == "lz4") unlz4(src, n, size, field);
       else throw InputError(source_, field, "unsupported chunk compression '" + compression + "' (none, zstd, lz4)");
@@ -208,24 +208,54 @@ class McapStream {
     }
   }
 
+  // Output grows with what actually decompresses (from a guess of 16x the input, doubling up to
+  // the stated size), so a hostile stated size in a tiny chunk does not allocate a gigabyte.
+  void grow(std::size_t done, std::uint64_t size) {
+    if (done < chunk_.size()) return;
+    const std::size_t want = std::max<std::size_t>(chunk_.size() * 2, std::size_t{1} << 16);
+    chunk_.resize(static_cast<std::size_t>(std::min<std::uint64_t>(want, size)));
+  }
+  void start_output(std::uint64_t n, std::uint64_t size) {
+    chunk_.clear();
+    chunk_.resize(static_cast<std::size_t>(std::min<std::uint64_t>(size, std::max<std::uint64_t>(16 * n, 1 << 16))));
+  }
+
   void unzstd(const std::uint8_t* src, std::uint64_t n, std::uint64_t size, const std::string& field) {
-    const std::size_t got = ZSTD_decompress(chunk_.data(), static_cast<std::size_t>(size), src, static_cast<std::size_t>(n));
-    if (ZSTD_isError(got)) throw InputError(source_, field, std::string("zstd chunk does not decompress: ") + ZSTD_getErrorName(got));
-    if (got != size) throw InputError(source_, field, "zstd chunk decompresses to " + std::to_string(got) + " bytes, states " + std::to_string(size));
+    std::unique_ptr<ZSTD_DCtx, decltype(&ZSTD_freeDCtx)> ctx(ZSTD_createDCtx(), &ZSTD_freeDCtx);
+    if (!ctx) throw std::bad_alloc();
+    start_output(n, size);
+    ZSTD_inBuffer in{src, static_cast<std::size_t>(n), 0};
+    std::size_t done = 0;
+    for (;;) {
+      grow(done, size);  // with the stated size reached, zstd may still read the frame's epilogue
+      ZSTD_outBuffer out{chunk_.data(), chunk_.size(), done};
+      const std::size_t in_before = in.pos;
+      const std::size_t r = ZSTD_decompressStream(ctx.get(), &out, &in);
+      if (ZSTD_isError(r)) throw InputError(source_, field, std::string("zstd chunk does not decompress: ") + ZSTD_getErrorName(r));
+      const bool progressed = out.pos != done || in.pos != in_before;
+      done = out.pos;
+      if (r == 0 && in.pos == in.size) break;  // frame complete, input used up
+      if (!progressed) break;                  // input ends early, or output beyond the stated size
+    }
+    if (done != size || in.pos != in.size)
+      throw InputError(source_, field, "zstd chunk decompresses to " + std::to_string(done) + " bytes (" +
+                                           std::to_string(n - in.pos) + " input bytes left), states " + std::to_string(size));
   }
   void unlz4(const std::uint8_t* src, std::uint64_t n, std::uint64_t size, const std::string& field) {
-    LZ4F_dctx* ctx = nullptr;
-    if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION))) throw std::bad_alloc();
-    std::unique_ptr<LZ4F_dctx, decltype(&LZ4F_freeDecompressionContext)> guard(ctx, &LZ4F_freeDecompressionContext);
+    LZ4F_dctx* raw = nullptr;
+    if (LZ4F_isError(LZ4F_createDecompressionContext(&raw, LZ4F_VERSION))) throw std::bad_alloc();
+    std::unique_ptr<LZ4F_dctx, decltype(&LZ4F_freeDecompressionContext)> ctx(raw, &LZ4F_freeDecompressionContext);
+    start_output(n, size);
     std::size_t in_done = 0, out_done = 0;
     for (;;) {
-      std::size_t in_n = static_cast<std::size_t>(n) - in_done, out_n = static_cast<std::size_t>(size) - out_done;
-      const std::size_t r = LZ4F_decompress(ctx, chunk_.data() + out_done, &out_n, src + in_done, &in_n, nullptr);
+      grow(out_done, size);
+      std::size_t in_n = static_cast<std::size_t>(n) - in_done, out_n = chunk_.size() - out_done;
+      const std::size_t r = LZ4F_decompress(ctx.get(), chunk_.data() + out_done, &out_n, src + in_done, &in_n, nullptr);
       if (LZ4F_isError(r)) throw InputError(source_, field, std::string("lz4 chunk does not decompress: ") + LZ4F_getErrorName(r));
       in_done += in_n;
       out_done += out_n;
       if (r == 0) break;  // frame complete
-      if (in_n == 0 && out_n == 0)
+      if (in_n == 0 && out_n == 0)  // stuck: input ends early, or output beyond the stated size
         throw InputError(source_, field, "lz4 chunk ends early or decompresses beyond its stated " + std::to_string(size) + " bytes");
     }
     if (out_done != size) throw InputError(source_, field, "lz4 chunk decompresses to " + std::to_string(out_done) + " bytes, states " + std::to_string(size));

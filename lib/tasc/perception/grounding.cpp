@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -19,11 +20,16 @@ using namespace perception_detail;
 
 namespace {
 
+using Clock = std::chrono::steady_clock;
+double seconds_between(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
 void check_options(const GroundingOptions& o, const std::string& source) {
   if (o.segmentation != "masks" && o.segmentation != "geometric")
     throw InputError(source, "segmentation", "expected \"masks\" or \"geometric\", got \"" + o.segmentation + "\"");
   if (o.outlier_removal != "grid" && o.outlier_removal != "pcl" && o.outlier_removal != "none")
     throw InputError(source, "outlier_removal", "expected \"grid\", \"pcl\" or \"none\", got \"" + o.outlier_removal + "\"");
+  if (o.object_split != "watershed-lccp" && o.object_split != "depth")
+    throw InputError(source, "object_split", "expected \"watershed-lccp\" or \"depth\", got \"" + o.object_split + "\"");
   if (o.axes != "pca" && o.axes != "obb")
     throw InputError(source, "axes", "expected \"pca\" or \"obb\", got \"" + o.axes + "\"");
   if (!(o.min_depth_m >= 0.0) || !(o.max_depth_m > o.min_depth_m))
@@ -136,6 +142,8 @@ GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
   dc.organized = true;
   dc.with_rgb = o.colour_distance > 0.0;  // colours only when the colour cut is on (speed)
   dc.frame = CloudFrame::kCamera;
+  GroundingResult result;
+  const auto t_cloud = Clock::now();
   const PointCloud cloud = depth_to_cloud(scene, dc);
   const int W = cloud.width_px, H = cloud.height_px;
   const std::size_t n_px = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
@@ -165,9 +173,21 @@ GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
 
   std::optional<Eigen::Vector3d> up_cam;
   if (scene.camera.world_from_cam) up_cam = scene.camera.world_from_cam->linear().transpose() * Eigen::Vector3d::UnitZ();
-  const std::optional<CameraPlane> plane = fit_table_plane(cloud, up_cam, exclude, o);
+  const auto t_plane = Clock::now();
+  result.timings.cloud_s = seconds_between(t_cloud, t_plane);
+  const std::optional<CameraPlane> plane = find_support_plane(cloud, scene.camera, up_cam, exclude, o);
+  const auto t_plane_done = Clock::now();
+  result.timings.plane_s = seconds_between(t_plane, t_plane_done);
+  if (plane) {
+    result.plane_candidates = plane->candidates;
+    for (std::size_t k = 0; k < plane->candidates.size(); ++k) {
+      const PlaneCandidate& pc = plane->candidates[k];
+      spdlog::debug("{}: plane candidate {}: n_cam ({:.3f} {:.3f} {:.3f}) d {:.3f} m, region {} px, supports {} px{}",
+                    source, k, pc.n_cam.x(), pc.n_cam.y(), pc.n_cam.z(), pc.d_m, pc.region_px, pc.supported_px,
+                    pc.chosen ? " <- support plane" : pc.same_surface_as_larger ? " (same surface as a larger one)" : "");
+    }
+  }
 
-  GroundingResult result;
   if (scene.camera.world_from_cam) {
     result.world_from_cam = *scene.camera.world_from_cam;
   } else if (plane) {
@@ -195,6 +215,7 @@ GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
         if (m.mask[i] && valid[i]) pixels.push_back(static_cast<std::uint32_t>(i));
       if (auto g = build_object(c, m.object, pixels)) result.objects.push_back(std::move(*g));
     }
+    result.timings.objects_s = seconds_between(t_plane_done, Clock::now());
     std::sort(result.objects.begin(), result.objects.end(),
               [](const GroundedObject& a, const GroundedObject& b) { return a.label < b.label; });
     return result;
@@ -203,17 +224,33 @@ GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
   if (!plane) throw InputError(source, "depth", "geometric segmentation needs a table plane; none found");
   std::vector<std::uint8_t> candidate(n_px, 0);
   const double max_height_m = o.max_object_size_m;
+  const double min_height_m = std::max(o.min_height_m, o.plane_noise_factor * plane->noise_m);
+  result.min_height_used_m = min_height_m;
+  spdlog::debug("{}: table noise {:.4f} m, objects from {:.4f} m above it", source, plane->noise_m, min_height_m);
+  // Real-clutter split: thin objects lying flat (a marker's smoothed depth is ~1 cm) are kept
+  // where their colour is not the table's; table-coloured low pixels (remnants, blurred object
+  // bases) may be flooded but never seed a region.
+  const bool regions = o.object_split == "watershed-lccp";
+  std::vector<float> colour_d2;
+  if (regions && !scene.rgb.rgb.empty()) colour_d2 = table_colour_distance2(scene.rgb, plane->table_px);
+  const double thin_min_height_m = std::max(o.thin_min_height_m, 2.0 * plane->noise_m);
+  const double seed_min_height_m = o.seed_height_factor * min_height_m;
+  const double colour_d2_min = o.table_colour_sigmas * o.table_colour_sigmas;
+  std::vector<std::uint8_t> seedable(n_px, 0);
   for (std::size_t i = 0; i < n_px; ++i) {
-    if (!valid[i] || plane->table_px[i]) continue;
+    if (!valid[i]) continue;
     const Eigen::Vector3d p = cloud.points.col(static_cast<Eigen::Index>(i));
     const double h = plane->n_cam.dot(p) + plane->d;
-    if (h < o.min_height_m || h > max_height_m) continue;
-    const Eigen::Vector3d foot = p - h * plane->n_cam;
-    if (!(foot.z() > 0.0)) continue;
-    if (!inside_hull(plane->hull_px, project_to_pixel(scene.camera, foot))) continue;
+    const bool off_table_colour = !colour_d2.empty() && colour_d2[i] > colour_d2_min;
+    const bool thin = off_table_colour && h >= thin_min_height_m;
+    if (plane->table_px[i] && !thin) continue;
+    if ((h < min_height_m && !thin) || h > max_height_m) continue;
+    seedable[i] = h >= seed_min_height_m || off_table_colour;
+    if (!plane->supports(scene.camera, cloud, p, h, see_through_tolerance_m(o, p.z()))) continue;  // never beside the table
     candidate[i] = 1;
   }
-  const std::vector<int> labels = segment_candidates(cloud, candidate, o);
+  const std::vector<int> labels = o.object_split == "depth" ? segment_candidates(cloud, candidate, o)
+                                  : segment_regions(cloud, scene.rgb.rgb.empty() ? nullptr : &scene.rgb, candidate, seedable, o);
   std::map<int, std::vector<std::uint32_t>> groups;
   for (std::size_t i = 0; i < n_px; ++i)
     if (labels[i] >= 0) groups[labels[i]].push_back(static_cast<std::uint32_t>(i));
@@ -391,6 +428,8 @@ GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
     for (std::size_t k = 0; k < clusters.size(); ++k)
       if (grown[k]) std::sort(clusters[k].pixels.begin(), clusters[k].pixels.end());
   }
+  const auto t_segmented = Clock::now();
+  result.timings.segmentation_s = seconds_between(t_plane_done, t_segmented);
   for (const Cluster& cl : clusters) {
     if (cl.pixels.empty() || cl.area_m2 < o.min_visible_area_m2) continue;
     std::optional<GroundedObject> g = build_object(c, "cluster", cl.pixels);
@@ -405,6 +444,10 @@ GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
     return a.centroid_px.x() < b.centroid_px.x();
   });
   for (std::size_t k = 0; k < result.objects.size(); ++k) result.objects[k].label = "object_" + std::to_string(k);
+  result.timings.objects_s = seconds_between(t_segmented, Clock::now());
+  spdlog::debug("{}: grounding times: cloud {:.2f} ms, plane {:.2f} ms, segmentation {:.2f} ms, objects {:.2f} ms", source,
+                1e3 * result.timings.cloud_s, 1e3 * result.timings.plane_s, 1e3 * result.timings.segmentation_s,
+                1e3 * result.timings.objects_s);
   return result;
 }
 

@@ -49,11 +49,35 @@ struct TablePlane {
   std::size_t inliers = 0;  // RANSAC inliers (points of the analysed cloud)
 };
 
+// One plane considered as the support (camera frame: n_cam . p_cam + d_m = 0, n_cam toward the
+// camera), with the evidence the choice was made on (docs/perception.md, "Support plane").
+struct PlaneCandidate {
+  Eigen::Vector3d n_cam = Eigen::Vector3d::UnitZ();
+  double d_m = 0.0;
+  std::size_t region_px = 0;     // pixels of its largest connected inlier region
+  std::size_t supported_px = 0;  // off-plane pixels for which it is the nearest plane below
+                                 // (foot inside its hull; estimated from a strided grid)
+  bool chosen = false;
+  bool same_surface_as_larger = false;  // a slice of a larger candidate: not competing
+};
+
+// Wall-clock seconds per stage of ground_objects (never part of deterministic outputs).
+struct GroundingTimings {
+  double cloud_s = 0.0;         // depth -> organized cloud
+  double plane_s = 0.0;         // support plane candidates and choice
+  double segmentation_s = 0.0;  // candidates, segmentation, merges
+  double objects_s = 0.0;       // per-object outlier removal and frames
+};
+
 struct GroundingResult {
   Pose world_from_cam = Pose::Identity();  // given by the scene, or estimated from the table plane
   bool world_from_table = false;           // true when estimated from the table plane
   std::optional<TablePlane> table;         // absent when no plane was found (masks path only)
+  std::vector<PlaneCandidate> plane_candidates;  // every plane considered, the chosen one marked
+  double min_height_used_m = 0.0;  // geometric path: the height threshold used (max of
+                                   // min_height_m and plane_noise_factor * the table's noise)
   std::vector<GroundedObject> objects;     // masks: by label; geometric: by centroid (v, then u)
+  GroundingTimings timings;
 };
 
 struct GroundingOptions {
@@ -76,11 +100,33 @@ struct GroundingOptions {
   // Table plane (PCL SACSegmentation, RANSAC with the seed above).
   double plane_distance_m = 0.01;    // inlier threshold
   int plane_max_iterations = 1000;
-  int plane_stride_px = 8;           // analyse every n-th pixel in u and v (speed)
+  int plane_stride_px = 8;           // analyse every n-th pixel in u and v (speed; for a
+                                     // 640 px wide image, scaled with the width)
+  int plane_candidates = 5;          // planes found by sequential RANSAC, then the support chosen
+  double plane_min_fraction = 0.04;  // a candidate needs this fraction of the sampled points
+  double plane_same_surface_deg = 10.0;  // a smaller candidate this parallel to a larger one and
+  double plane_same_surface_m = 0.02;    // this close (median over its region) is the same surface
+  int plane_evidence_stride_px = 2;  // support evidence from every n-th pixel (640 px; scaled)
+  double plane_noise_factor = 3.0;   // objects start at max(min_height_m, this * table noise)
   double plane_max_tilt_deg = 60.0;  // with a known world frame, the plane normal must be within
                                      // this angle of world z (else the floor/wall is refused)
 
-  // Geometric segmentation.
+  // Geometric segmentation. object_split: "watershed-lccp" (default: OpenCV watershed on colour +
+  // depth from seeds away from Canny edges and depth steps, regions merged by PCL LCCP) or
+  // "depth" (connected components cut at depth steps only: the previous method).
+  std::string object_split = "depth";
+  double canny_low = 40.0, canny_high = 120.0;  // Canny hysteresis thresholds (colour edges)
+  int seed_edge_gap_px = 2;          // depth steps tested between pixels this far apart; seeds
+                                     // keep this far from any edge
+  int min_seed_px = 20;              // smaller seed pieces are not seeds (flooded by neighbours)
+  int min_contact_pairs = 5;         // regions touch in 3-D with at least this many step-free
+                                     // pixel pairs across their boundary (and most pairs so)
+  double concavity_tolerance_deg = 10.0;
+  double thin_min_height_m = 0.004;  // not table-coloured pixels count from this height (and
+                                     // 2x the table noise): markers lying flat
+  double table_colour_sigmas = 4.0;  // "not table-coloured": Mahalanobis distance in CIE Lab
+  double seed_height_factor = 2.0;   // table-coloured candidates seed regions only this many
+                                     // times min height above the table  // LCCP: concave connections up to this angle still join
   double min_height_m = 0.008;        // points at least this far above the table are "object"
   double depth_jump_ratio = 0.02;     // neighbours whose depths differ by more than
                                       // ratio * depth (+ depth_jump_min_m) are not connected

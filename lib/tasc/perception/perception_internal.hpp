@@ -13,23 +13,41 @@ namespace tasc::perception_detail {
 
 // Table plane in the camera frame: n_cam . p_cam + d = 0, n_cam unit and pointing toward the
 // camera (so d > 0). `table_px` marks the table's pixels (the largest connected inlier region);
-// `hull_px` is its convex hull in the image (u, v), used to keep only points above the table.
+// `hull_px` is its convex hull in the image (u, v) and `hull_mask` that hull rasterised (1 inside):
+// only points whose foot on the plane projects inside it can be objects. `noise_m` is the robust
+// spread of the region's heights (1.4826 * median |residual|). `candidates` lists every plane
+// that was considered (support evidence, for the log and the run's JSON).
 struct CameraPlane {
   Eigen::Vector3d n_cam = Eigen::Vector3d::UnitZ();
   double d = 0.0;
   std::size_t inliers = 0;
   std::vector<std::uint8_t> table_px;
   std::vector<Eigen::Vector2d> hull_px;
+  std::vector<std::uint8_t> hull_mask;
+  double noise_m = 0.0;
+  std::vector<PlaneCandidate> candidates;
+  // True when a point at height h_m above the plane can stand on it: its foot (p_cam - h n_cam)
+  // projects inside hull_mask and the camera does not see through the foot (the depth reading at
+  // the foot's pixel, when there is one, is not farther than the foot by more than tolerance_m:
+  // the plane is really there or hidden behind something).
+  bool supports(const CameraModel& camera, const PointCloud& cloud_cam, const Eigen::Vector3d& p_cam, double h_m,
+                double tolerance_m) const;
 };
 
-// Seeded RANSAC (PCL SACSegmentation) on every stride-th valid pixel of the organized camera
-// cloud. When up_cam is given the normal is constrained to within plane_max_tilt_deg of it.
-// `exclude` (may be empty) marks pixels not to use (e.g. mask pixels). nullopt when no plane
+// Depth margin of CameraPlane::supports at depth z_m: plane_distance_m + depth_jump_ratio * z_m.
+double see_through_tolerance_m(const GroundingOptions& options, double z_m);
+
+// The support plane (docs/perception.md, "Support plane"): up to plane_candidates planes by
+// sequential seeded RANSAC (PCL SACSegmentation) on every stride-th valid pixel (stride scaled
+// with the image width), each reduced to its largest connected inlier region; the chosen one is
+// the candidate that most off-plane points stand on (nearest candidate below them, foot inside
+// its hull). When up_cam is given the normals are constrained to within plane_max_tilt_deg of
+// it. `exclude` (may be empty) marks pixels not to use (e.g. mask pixels). nullopt when no plane
 // has enough support.
-std::optional<CameraPlane> fit_table_plane(const PointCloud& cloud_cam,
-                                           const std::optional<Eigen::Vector3d>& up_cam,
-                                           const std::vector<std::uint8_t>& exclude,
-                                           const GroundingOptions& options);
+std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam, const CameraModel& camera,
+                                              const std::optional<Eigen::Vector3d>& up_cam,
+                                              const std::vector<std::uint8_t>& exclude,
+                                              const GroundingOptions& options);
 
 // True when (u, v) lies inside the convex polygon (either orientation; image pixels or any 2-D
 // coordinates).
@@ -41,6 +59,19 @@ bool inside_hull(const std::vector<Eigen::Vector2d>& hull_px, const Eigen::Vecto
 // non-candidates.
 std::vector<int> segment_candidates(const PointCloud& cloud_cam, const std::vector<std::uint8_t>& candidate,
                                     const GroundingOptions& options);
+
+// Real-clutter segmentation (region_segmentation.cpp): OpenCV watershed on the colour + depth
+// image from seeds away from Canny colour edges and depth steps, then PCL LCCP over the regions
+// that touch in 3-D. `rgb` may be null (depth only). Labels as segment_candidates.
+// `seedable` marks the candidates that may seed a region (tall enough, or not table-coloured);
+// the other candidates are only flooded.
+std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rgb,
+                                 const std::vector<std::uint8_t>& candidate, const std::vector<std::uint8_t>& seedable,
+                                 const GroundingOptions& options);
+
+// Squared Mahalanobis distance of every pixel's CIE Lab colour to the table's colour (mean and
+// covariance over the table region's pixels, every 4th in u and v).
+std::vector<float> table_colour_distance2(const RgbImage& rgb, const std::vector<std::uint8_t>& table_px);
 
 // PCL statistical outlier removal; returns the indices (into the columns of points) kept.
 std::vector<int> statistical_inliers(const Eigen::Matrix3Xd& points, int k, double stddev);

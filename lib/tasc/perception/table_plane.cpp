@@ -1,6 +1,12 @@
-// Table plane: seeded RANSAC on a strided subset of the organized cloud, then the full-resolution
-// inliers, their largest connected region (the table, not other coplanar bits) and its convex
-// hull in the image.
+// Support plane: sequential seeded RANSAC (PCL SACSegmentation) on a strided subset of the
+// organized cloud gives up to plane_candidates planes; each is reduced to its largest connected
+// full-resolution inlier region and that region's convex hull in the image. The support plane is
+// the candidate that the most off-plane points stand on: every point that is not on any candidate
+// region is assigned to the candidate right below it (the smallest height in
+// [min_height_m, max_object_size_m] above it with its foot inside the candidate's hull), and the
+// candidate with the most such points wins. A floor below a table gets the table's legs, not the
+// objects (the table is nearer under them); a wall or a box face gets little; the dominant plane
+// is not necessarily the support (a carpet filling the view around a low table).
 #include <pcl/ModelCoefficients.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
@@ -19,31 +25,21 @@ namespace tasc::perception_detail {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-// A plane needs at least this many sampled inliers to count as the table (of the strided cloud).
+// A plane needs at least this many sampled inliers to be a candidate (of the strided cloud).
 constexpr std::size_t kMinSampledInliers = 50;
-}  // namespace
+// Image width the pixel strides are given for; wider images scale them (same sample count).
+constexpr double kReferenceWidthPx = 640.0;
 
-std::optional<CameraPlane> fit_table_plane(const PointCloud& cloud_cam,
-                                           const std::optional<Eigen::Vector3d>& up_cam,
-                                           const std::vector<std::uint8_t>& exclude,
-                                           const GroundingOptions& options) {
-  const int W = cloud_cam.width_px, H = cloud_cam.height_px;
-  const int stride = std::max(1, options.plane_stride_px);
-  std::vector<int> sample;  // pixel indices
-  for (int v = 0; v < H; v += stride)
-    for (int u = 0; u < W; u += stride) {
-      const int i = v * W + u;
-      if (!std::isfinite(cloud_cam.points(2, i))) continue;
-      if (!exclude.empty() && exclude[static_cast<std::size_t>(i)]) continue;
-      sample.push_back(i);
-    }
-  if (sample.size() < kMinSampledInliers) return std::nullopt;
-  // PCL's RANSAC draws with its own fixed-seed generator (SampleConsensusModel(random = false));
-  // our seed permutes the input order, which changes the draws deterministically.
-  Rng rng(options.seed);
-  for (std::size_t k = sample.size() - 1; k > 0; --k)
-    std::swap(sample[k], sample[static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(k)))]);
+int scaled_stride(int stride_px, int width_px) {
+  return std::max(1, static_cast<int>(std::lround(std::max(1, stride_px) * width_px / kReferenceWidthPx)));
+}
 
+// One RANSAC plane of `sample` (pixel indices); nullopt when it has too few inliers. Removes the
+// inliers from `sample`.
+std::optional<std::pair<Eigen::Vector3d, double>> ransac_plane(const PointCloud& cloud_cam, std::vector<int>& sample,
+                                                               const std::optional<Eigen::Vector3d>& up_cam,
+                                                               std::size_t min_inliers, const GroundingOptions& o) {
+  if (sample.size() < min_inliers) return std::nullopt;
   pcl::PointCloud<pcl::PointXYZ>::Ptr pc(new pcl::PointCloud<pcl::PointXYZ>);
   pc->reserve(sample.size());
   for (int i : sample)
@@ -54,13 +50,13 @@ std::optional<CameraPlane> fit_table_plane(const PointCloud& cloud_cam,
   if (up_cam) {
     seg.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
     seg.setAxis(up_cam->cast<float>());
-    seg.setEpsAngle(options.plane_max_tilt_deg * kPi / 180.0);
+    seg.setEpsAngle(o.plane_max_tilt_deg * kPi / 180.0);
   } else {
     seg.setModelType(pcl::SACMODEL_PLANE);
   }
   seg.setMethodType(pcl::SAC_RANSAC);
-  seg.setDistanceThreshold(options.plane_distance_m);
-  seg.setMaxIterations(std::max(1, options.plane_max_iterations));
+  seg.setDistanceThreshold(o.plane_distance_m);
+  seg.setMaxIterations(std::max(1, o.plane_max_iterations));
   // PCL 1.13's RANSAC defaults to one OpenMP thread per core (threads = -1), whose samples and
   // tie-breaks depend on scheduling: one thread keeps the result identical across runs/machines.
   seg.setNumberOfThreads(1);
@@ -68,9 +64,7 @@ std::optional<CameraPlane> fit_table_plane(const PointCloud& cloud_cam,
   pcl::PointIndices inl;
   pcl::ModelCoefficients coef;
   seg.segment(inl, coef);
-  if (inl.indices.size() < kMinSampledInliers || coef.values.size() != 4) return std::nullopt;
-
-  CameraPlane plane;
+  if (inl.indices.size() < min_inliers || coef.values.size() != 4) return std::nullopt;
   Eigen::Vector3d n(coef.values[0], coef.values[1], coef.values[2]);
   double d = coef.values[3];
   const double norm = n.norm();
@@ -81,15 +75,27 @@ std::optional<CameraPlane> fit_table_plane(const PointCloud& cloud_cam,
     n = -n;
     d = -d;
   }
+  std::vector<std::uint8_t> drop(sample.size(), 0);
+  for (int k : inl.indices) drop[static_cast<std::size_t>(k)] = 1;
+  std::size_t w = 0;
+  for (std::size_t k = 0; k < sample.size(); ++k)
+    if (!drop[k]) sample[w++] = sample[k];
+  sample.resize(w);
+  return std::make_pair(n, d);
+}
+
+// The candidate's full-resolution inliers, their largest 8-connected region, its image hull and
+// the hull rasterised.
+CameraPlane plane_region(const PointCloud& cloud_cam, const Eigen::Vector3d& n, double d, const GroundingOptions& o) {
+  const int W = cloud_cam.width_px, H = cloud_cam.height_px;
+  CameraPlane plane;
   plane.n_cam = n;
   plane.d = d;
-
-  // Full-resolution inliers, then the largest 8-connected region.
   cv::Mat mask(H, W, CV_8U, cv::Scalar(0));
   for (int i = 0; i < W * H; ++i) {
     const double z = cloud_cam.points(2, i);
     if (!std::isfinite(z)) continue;
-    if (std::abs(n.dot(cloud_cam.points.col(i)) + d) <= options.plane_distance_m) mask.data[i] = 1;
+    if (std::abs(n.dot(cloud_cam.points.col(i)) + d) <= o.plane_distance_m) mask.data[i] = 1;
   }
   cv::Mat labels, stats, centroids;
   const int n_labels = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
@@ -101,10 +107,11 @@ std::optional<CameraPlane> fit_table_plane(const PointCloud& cloud_cam,
       best = l;
     }
   }
-  if (best < 0) return std::nullopt;
   plane.table_px.assign(static_cast<std::size_t>(W) * H, 0);
+  plane.hull_mask.assign(static_cast<std::size_t>(W) * H, 0);
+  if (best < 0) return plane;
   // The hull of a pixel set is the hull of each row's leftmost and rightmost pixels: at most 2H
-  // points instead of all table pixels (exact, and ~100x faster).
+  // points instead of all region pixels (exact, and ~100x faster).
   std::vector<cv::Point> pts;
   const int* lab = labels.ptr<int>(0);
   std::size_t count = 0;
@@ -126,7 +133,140 @@ std::optional<CameraPlane> fit_table_plane(const PointCloud& cloud_cam,
   std::vector<cv::Point> hull;
   cv::convexHull(pts, hull);
   for (const cv::Point& p : hull) plane.hull_px.emplace_back(p.x, p.y);
+  cv::Mat hull_mask(H, W, CV_8U, plane.hull_mask.data());
+  cv::fillConvexPoly(hull_mask, hull, cv::Scalar(1));
   return plane;
+}
+
+// Robust spread of the region's heights about the plane: 1.4826 * median absolute residual.
+double region_noise_m(const PointCloud& cloud_cam, const CameraPlane& plane, int stride) {
+  const int W = cloud_cam.width_px, H = cloud_cam.height_px;
+  std::vector<double> r;
+  for (int v = 0; v < H; v += stride)
+    for (int u = 0; u < W; u += stride) {
+      const int i = v * W + u;
+      if (plane.table_px[static_cast<std::size_t>(i)]) r.push_back(std::abs(plane.n_cam.dot(cloud_cam.points.col(i)) + plane.d));
+    }
+  if (r.empty()) return 0.0;
+  std::nth_element(r.begin(), r.begin() + static_cast<std::ptrdiff_t>(r.size() / 2), r.end());
+  return 1.4826 * r[r.size() / 2];
+}
+
+}  // namespace
+
+double see_through_tolerance_m(const GroundingOptions& o, double z_m) {
+  return o.plane_distance_m + o.depth_jump_ratio * z_m;
+}
+
+bool CameraPlane::supports(const CameraModel& camera, const PointCloud& cloud_cam, const Eigen::Vector3d& p_cam,
+                           double h_m, double tolerance_m) const {
+  const Eigen::Vector3d foot = p_cam - h_m * n_cam;
+  if (!(foot.z() > 0.0)) return false;
+  const Eigen::Vector2d uv = project_to_pixel(camera, foot);
+  const long u = std::lround(uv.x()), v = std::lround(uv.y());
+  if (u < 0 || v < 0 || u >= camera.width_px || v >= camera.height_px) return false;
+  const std::size_t i = static_cast<std::size_t>(v * camera.width_px + u);
+  if (!hull_mask[i]) return false;
+  const double z_seen = cloud_cam.points(2, static_cast<Eigen::Index>(i));
+  return !(std::isfinite(z_seen) && z_seen > foot.z() + tolerance_m);
+}
+
+std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam, const CameraModel& camera,
+                                              const std::optional<Eigen::Vector3d>& up_cam,
+                                              const std::vector<std::uint8_t>& exclude, const GroundingOptions& o) {
+  const int W = cloud_cam.width_px, H = cloud_cam.height_px;
+  const int stride = scaled_stride(o.plane_stride_px, W);
+  std::vector<int> sample;  // pixel indices
+  for (int v = 0; v < H; v += stride)
+    for (int u = 0; u < W; u += stride) {
+      const int i = v * W + u;
+      if (!std::isfinite(cloud_cam.points(2, i))) continue;
+      if (!exclude.empty() && exclude[static_cast<std::size_t>(i)]) continue;
+      sample.push_back(i);
+    }
+  if (sample.size() < kMinSampledInliers) return std::nullopt;
+  // PCL's RANSAC draws with its own fixed-seed generator (SampleConsensusModel(random = false));
+  // our seed permutes the input order, which changes the draws deterministically.
+  Rng rng(o.seed);
+  for (std::size_t k = sample.size() - 1; k > 0; --k)
+    std::swap(sample[k], sample[static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(k)))]);
+  const std::size_t min_inliers = std::max(
+      kMinSampledInliers, static_cast<std::size_t>(std::ceil(o.plane_min_fraction * static_cast<double>(sample.size()))));
+
+  std::vector<CameraPlane> candidates;
+  while (static_cast<int>(candidates.size()) < std::max(1, o.plane_candidates)) {
+    const auto nd = ransac_plane(cloud_cam, sample, up_cam, min_inliers, o);
+    if (!nd) break;
+    CameraPlane c = plane_region(cloud_cam, nd->first, nd->second, o);
+    if (c.inliers > 0) candidates.push_back(std::move(c));
+  }
+  if (candidates.empty()) return std::nullopt;
+
+  // Evidence: off-plane points assigned to the candidate right below them.
+  std::vector<std::uint8_t> on_plane(static_cast<std::size_t>(W) * H, 0);
+  for (const CameraPlane& c : candidates)
+    for (std::size_t i = 0; i < on_plane.size(); ++i) on_plane[i] |= c.table_px[i];
+  // A candidate that is a slice of a larger one (a noisy or slightly curved table cut by a tilted
+  // plane: normals within plane_same_surface_deg, its region's median distance to the larger
+  // plane within plane_same_surface_m) is the same surface: it does not compete.
+  std::vector<std::uint8_t> duplicate(candidates.size(), 0);
+  const double cos_same = std::cos(o.plane_same_surface_deg * kPi / 180.0);
+  for (std::size_t k = 0; k < candidates.size(); ++k)
+    for (std::size_t j = 0; j < candidates.size() && !duplicate[k]; ++j) {
+      if (j == k || duplicate[j] || candidates[j].inliers <= candidates[k].inliers) continue;
+      if (candidates[j].n_cam.dot(candidates[k].n_cam) < cos_same) continue;
+      std::vector<double> dist;
+      for (std::size_t i = 0; i < on_plane.size(); i += 7)
+        if (candidates[k].table_px[i])
+          dist.push_back(std::abs(candidates[j].n_cam.dot(cloud_cam.points.col(static_cast<Eigen::Index>(i))) + candidates[j].d));
+      if (dist.empty()) continue;
+      std::nth_element(dist.begin(), dist.begin() + static_cast<std::ptrdiff_t>(dist.size() / 2), dist.end());
+      if (dist[dist.size() / 2] <= o.plane_same_surface_m) duplicate[k] = 1;
+    }
+  const int estride = scaled_stride(o.plane_evidence_stride_px, W);
+  std::vector<std::size_t> supported(candidates.size(), 0);
+  for (int v = 0; v < H; v += estride)
+    for (int u = 0; u < W; u += estride) {
+      const std::size_t i = static_cast<std::size_t>(v * W + u);
+      if (on_plane[i] || !std::isfinite(cloud_cam.points(2, static_cast<Eigen::Index>(i)))) continue;
+      if (!exclude.empty() && exclude[i]) continue;
+      const Eigen::Vector3d p = cloud_cam.points.col(static_cast<Eigen::Index>(i));
+      int below = -1;
+      double below_h = std::numeric_limits<double>::infinity();
+      for (std::size_t k = 0; k < candidates.size(); ++k) {
+        if (duplicate[k]) continue;
+        const CameraPlane& c = candidates[k];
+        const double h = c.n_cam.dot(p) + c.d;
+        if (h < o.min_height_m || h > o.max_object_size_m || h >= below_h) continue;
+        if (!c.supports(camera, cloud_cam, p, h, see_through_tolerance_m(o, p.z()))) continue;
+        below = static_cast<int>(k);
+        below_h = h;
+      }
+      if (below >= 0) ++supported[static_cast<std::size_t>(below)];
+    }
+  // Most supported points; ties (an empty table: none) go to the larger region, then the first.
+  std::size_t best = 0;
+  while (duplicate[best]) ++best;  // the largest candidate is never a duplicate
+  for (std::size_t k = best + 1; k < candidates.size(); ++k) {
+    if (duplicate[k]) continue;
+    if (supported[k] > supported[best] ||
+        (supported[k] == supported[best] && candidates[k].inliers > candidates[best].inliers))
+      best = k;
+  }
+  CameraPlane chosen = std::move(candidates[best]);
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    const CameraPlane& c = k == best ? chosen : candidates[k];
+    PlaneCandidate e;
+    e.n_cam = c.n_cam;
+    e.d_m = c.d;
+    e.region_px = c.inliers;
+    e.supported_px = supported[k] * static_cast<std::size_t>(estride) * static_cast<std::size_t>(estride);
+    e.chosen = k == best;
+    e.same_surface_as_larger = duplicate[k] != 0;
+    chosen.candidates.push_back(e);
+  }
+  chosen.noise_m = region_noise_m(cloud_cam, chosen, estride);
+  return chosen;
 }
 
 bool inside_hull(const std::vector<Eigen::Vector2d>& hull_px, const Eigen::Vector2d& uv) {

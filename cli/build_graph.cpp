@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <map>
 #include <optional>
@@ -25,6 +26,7 @@
 #include "tasc/graph/graph_builder.hpp"
 #include "tasc/graph/graph_io.hpp"
 #include "tasc/metrics/relation_metrics.hpp"
+#include "tasc/scene/png_io.hpp"
 #include "tasc/scene/point_cloud.hpp"
 #include "tasc/scene/scene_io.hpp"
 #include "tasc/sim/replay.hpp"
@@ -43,6 +45,8 @@ struct BuildGraphArgs {
   std::string vlm = "recorded";
   std::string segmentation = "auto";
   std::string axes = "pca";
+  std::string object_split = "auto";
+  bool capture = false;  // set for --capture-rgb runs
   std::string prompts;
   std::string shard;                // --dataset: "i/n" or "auto" (Slurm array task)
   std::vector<std::string> merge;   // relations.csv files of shards
@@ -66,15 +70,63 @@ std::string resolve_segmentation(const std::string& requested, const Scene& scen
   return requested;
 }
 
+// labels.png: the instance segmentation the nodes were grounded from, 16-bit, id = the node's
+// label_id (graph.json "labels" is the id -> node table, as scene.json's), 0 = no node.
+void write_labels_png(const Scene& scene, const GraphBuildResult& r, const fs::path& path) {
+  const int w = scene.depth.width_px, h = scene.depth.height_px;
+  std::vector<std::uint16_t> ids(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0);
+  for (std::size_t n = 0; n < r.graph.nodes.size(); ++n)
+    for (std::uint32_t px : r.grounding.objects[r.grounded_index[n]].pixels)
+      ids[px] = static_cast<std::uint16_t>(r.graph.nodes[n].label_id);
+  write_png_gray16(path, w, h, ids);
+}
+
+// run.json: how the grounding went: the support plane candidates with their evidence, the height
+// threshold used, and wall-clock times per stage (the only content that differs between runs).
+void write_run_json(const GraphBuildResult& r, double build_s, double outputs_s, const fs::path& path) {
+  OrderedJson run;
+  run["tool"] = std::string("tasc ") + version() + " (git " + git_revision() + ")";
+  OrderedJson planes = OrderedJson::array();
+  for (const PlaneCandidate& c : r.grounding.plane_candidates) {
+    OrderedJson p;
+    p["normal_cam"] = OrderedJson::array({c.n_cam.x(), c.n_cam.y(), c.n_cam.z()});
+    p["distance_m"] = c.d_m;
+    p["region_px"] = c.region_px;
+    p["supported_px"] = c.supported_px;
+    p["same_surface_as_larger"] = c.same_surface_as_larger;
+    p["chosen"] = c.chosen;
+    planes.push_back(std::move(p));
+  }
+  run["plane_candidates"] = std::move(planes);
+  run["world_from_table"] = r.grounding.world_from_table;
+  run["min_height_m"] = r.grounding.min_height_used_m;
+  run["objects"] = r.grounding.objects.size();
+  run["nodes"] = r.graph.nodes.size();
+  const GroundingTimings& t = r.grounding.timings;
+  run["timings_s"] = {{"cloud", t.cloud_s}, {"plane", t.plane_s}, {"segmentation", t.segmentation_s},
+                      {"objects", t.objects_s}, {"graph_total", build_s}, {"outputs", outputs_s}};
+  spdlog::debug("{}: build-graph times: grounding+graph {:.1f} ms, outputs {:.1f} ms", r.graph.scene, 1e3 * build_s,
+                1e3 * outputs_s);
+  write_json_file(path, run);
+}
+
 // Builds one scene's outputs in a staging folder that appears whole at `out_folder`.
 SceneOutcome build_one(const Scene& scene, VlmProvider& vlm, const BuildGraphArgs& a, const fs::path& out_folder,
                        bool have_graphviz) {
   GraphBuildOptions o;
   o.grounding.segmentation = resolve_segmentation(a.segmentation, scene);
   o.grounding.axes = a.axes;
+  // Captures: real sensor depth, smoothed across object boundaries -> watershed + LCCP; scene
+  // folders (synthetic, sharp depth) keep the depth-step components (docs/perception.md).
+  o.grounding.object_split = a.object_split != "auto" ? a.object_split : a.capture ? "watershed-lccp" : "depth";
   o.grounding.seed = a.seed;
   o.prompt_folder = a.prompts;
+  const auto t_start = std::chrono::steady_clock::now();
   GraphBuildResult r = build_graph(scene, vlm, o);
+  const auto t_built = std::chrono::steady_clock::now();
+  // The frame the nodes are in, and each node's id in labels.png (its grounded object's pixels).
+  r.graph.world_from_cam = r.grounding.world_from_cam;
+  for (std::size_t n = 0; n < r.graph.nodes.size(); ++n) r.graph.nodes[n].label_id = static_cast<int>(n) + 1;
   r.graph.provenance["tool"] = std::string("tasc ") + version() + " (git " + git_revision() + ")";
   r.graph.provenance["seed"] = std::to_string(a.seed);
   if (vlm.name() == "openai") r.graph.provenance["vlm_model"] = a.openai.model;
@@ -92,6 +144,7 @@ SceneOutcome build_one(const Scene& scene, VlmProvider& vlm, const BuildGraphArg
     write_file_atomically(stage.path() / "overlays" / (edge.actor + "__" + edge.target + ".png"), r.overlay_png[e], true);
   }
   if (!scene.rgb.rgb.empty()) write_grounding_overlay(scene, r.grounding, stage.path() / "grounding.png");
+  write_labels_png(scene, r, stage.path() / "labels.png");
   if (a.ply) {
     for (std::size_t n = 0; n < r.graph.nodes.size(); ++n) {
       PointCloud c;
@@ -100,6 +153,9 @@ SceneOutcome build_one(const Scene& scene, VlmProvider& vlm, const BuildGraphArg
       write_ply(c, stage.path() / "objects" / (r.graph.nodes[n].id + ".ply"));
     }
   }
+  const auto t_written = std::chrono::steady_clock::now();
+  write_run_json(r, std::chrono::duration<double>(t_built - t_start).count(),
+                 std::chrono::duration<double>(t_written - t_built).count(), stage.path() / "run.json");
   SceneOutcome s;
   s.id = scene.id;
   s.nodes = r.graph.nodes.size();
@@ -213,7 +269,8 @@ void run_build_graph(BuildGraphArgs a) {
   }
   for (const auto& [flag, value, allowed] :
        {std::tuple<const char*, std::string, std::vector<std::string>>{"--segmentation", a.segmentation, {"auto", "masks", "geometric"}},
-        {"--axes", a.axes, {"pca", "obb"}}}) {
+        {"--axes", a.axes, {"pca", "obb"}},
+        {"--object-split", a.object_split, {"auto", "depth", "watershed-lccp"}}}) {
     if (std::find(allowed.begin(), allowed.end(), value) == allowed.end()) {
       throw UsageError(flag, "unknown value '" + value + "'");
     }
@@ -233,6 +290,7 @@ void run_build_graph(BuildGraphArgs a) {
 
   if (!a.capture_rgb.empty()) {
     const Scene scene = load_capture(a.capture_rgb, a.capture_depth, a.intrinsics);
+    a.capture = true;
     const auto s = build_one(scene, *vlm, a, out / scene.id, have_graphviz);
     spdlog::info("{}: {} nodes, {} edges -> {}", scene.id, s.nodes, s.edges, (out / scene.id).string());
     return;
@@ -285,12 +343,14 @@ void add_build_graph_command(CLI::App& sub) {
   sub.add_option("--capture-rgb", a->capture_rgb, "a real capture: 8-bit RGB PNG (with --capture-depth, --intrinsics)");
   sub.add_option("--capture-depth", a->capture_depth, "the capture's 16-bit depth PNG");
   sub.add_option("--intrinsics", a->intrinsics, "the capture's plain intrinsics JSON (fx, fy, cx/x_offset, ...)");
-  sub.add_option("--out", a->out, "output folder: <out>/<scene>/graph.json, graph.dot, overlays/, grounding.png; "
+  sub.add_option("--out", a->out, "output folder: <out>/<scene>/graph.json, graph.dot, overlays/, grounding.png, labels.png, run.json; "
                                   "<out>/relations.csv with ground truth")->required();
   sub.add_option("--vlm", a->vlm, "VLM provider: recorded (the scene's vlm/ replies), openai (live server), "
                                   "oracle (ground truth), none (grounding only)")->capture_default_str();
   sub.add_option("--segmentation", a->segmentation, "auto (masks when the scene has them), masks, geometric")->capture_default_str();
   sub.add_option("--axes", a->axes, "object axes: pca (TASC in-plane PCA) or obb (CGAL 3-D box)")->capture_default_str();
+  sub.add_option("--object-split", a->object_split, "geometric split of touching objects: auto (watershed-lccp for "
+                                                    "captures, depth for scene folders), depth, watershed-lccp")->capture_default_str();
   sub.add_option("--prompts", a->prompts, "folder with scene.txt / constraints.txt overriding the built-in prompts");
   sub.add_option("--threads", a->threads, "scenes built in parallel (0 = all cores); outputs do not depend on it")->capture_default_str();
   sub.add_flag("--ply", a->ply, "also write objects/<node>.ply (world frame)");

@@ -20,6 +20,8 @@
 #include <vector>
 
 #include "support/test_support.hpp"
+#include "tasc/core/rng.hpp"
+#include "tasc/scene/png_io.hpp"
 
 namespace tasc::test {
 namespace {
@@ -165,6 +167,33 @@ BadCase capture_case(const std::string& name, const std::string& intrinsics,
                             3,
                             mentions,
                             {ply}};
+          }};
+}
+
+// `tasc build-graph --capture-*` (geometric grounding, no VLM) on a W x H capture whose depth PNG
+// `make_depth` writes; the RGB is mid-grey.
+BadCase grounding_case(const std::string& name, int w, int h, std::function<void(const fs::path&, int, int)> make_depth,
+                       std::vector<std::string> mentions) {
+  return {name, [=](const fs::path& dir) {
+            RgbImage rgb;
+            rgb.width_px = w;
+            rgb.height_px = h;
+            rgb.rgb.assign(static_cast<std::size_t>(3 * w * h), 128);
+            write_png_rgb(dir / "rgb.png", rgb);
+            make_depth(dir / "depth.png", w, h);
+            json k = valid_intrinsics();
+            k["width"] = w;
+            k["height"] = h;
+            k["cx"] = 0.5 * (w - 1);
+            k["cy"] = 0.5 * (h - 1);
+            write(dir / "intrinsics.json", k.dump());
+            const fs::path out = dir / "out";
+            return Prepared{{"build-graph", "--capture-rgb", (dir / "rgb.png").string(), "--capture-depth",
+                             (dir / "depth.png").string(), "--intrinsics", (dir / "intrinsics.json").string(), "--vlm",
+                             "none", "--out", out.string()},
+                            3,
+                            mentions,
+                            {out}};
           }};
 }
 
@@ -317,6 +346,24 @@ std::vector<BadCase> bad_cases() {
   c.push_back(capture_case("IntrinsicsNotJson", "fx = 30\n", {"intrinsics.json"}));
   c.push_back(capture_case("CaptureRgbIsGray", valid_intrinsics().dump(), {"gray8_32x24.png", "pixel format"},
                            "gray8_32x24.png"));
+  // ---- build-graph --capture: depth the grounding cannot use ----
+  c.push_back(grounding_case("CaptureDepthAllZero", 64, 48,
+                             [](const fs::path& p, int w, int h) {
+                               write_png_gray16(p, w, h, std::vector<std::uint16_t>(static_cast<std::size_t>(w * h), 0));
+                             },
+                             {"depth", "no valid depth"}));
+  // Depths uniform in 0.5..2.5 m: no plane holds 4 % of the points within 1 cm.
+  c.push_back(grounding_case("CaptureDepthWithoutPlane", 320, 240,
+                             [](const fs::path& p, int w, int h) {
+                               Rng rng(15);
+                               std::vector<std::uint16_t> d(static_cast<std::size_t>(w * h));
+                               for (auto& x : d) x = static_cast<std::uint16_t>(rng.uniform_int(500, 2500));
+                               write_png_gray16(p, w, h, d);
+                             },
+                             {"plane"}));
+  c.push_back(grounding_case("CaptureDepthNot16Bit", 32, 24,
+                             [](const fs::path& p, int, int) { fs::copy_file(kPngFixtures / "gray8_32x24.png", p); },
+                             {"depth.png", "pixel format"}));
   // ---- check --trace ----
   c.push_back(trace_case("TraceNaN", trace_with_row(1, "0.05,nan,0,0,0,0,0,none,,0.405,0,0.3,1,0,0,0\n"),
                          {"trial.csv", "line 3", "u_x"}));

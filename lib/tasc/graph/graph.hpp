@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "tasc/geometry/pose.hpp"
 #include "tasc/scene/scene.hpp"
 
 namespace tasc {
@@ -24,6 +25,7 @@ struct GraphNode {
   Eigen::Matrix3d axes_world = Eigen::Matrix3d::Identity();
   Eigen::Vector3d extents_m = Eigen::Vector3d::Zero();  // box size along axes 0, 1, 2
   std::size_t point_count = 0;                           // points of the object's cloud
+  int label_id = 0;  // the object's id in the run's labels.png (16-bit instance image); 0 = none
 };
 
 struct GraphEdge {
@@ -47,6 +49,9 @@ class InteractionGraph {
  public:
   std::string scene;                          // scene id
   std::map<std::string, std::string> provenance;  // vlm provider, segmentation, version, ...
+  // The camera pose the nodes are expressed in: the scene's, or estimated from the table plane
+  // (captures); absent in graphs written before it was recorded.
+  std::optional<Pose> world_from_cam;
   std::vector<GraphNode> nodes;               // in a stable order (as built)
   std::vector<GraphEdge> edges;
 

@@ -14,6 +14,7 @@ namespace {
 constexpr int kFormatVersion = 1;
 constexpr std::size_t kMaxNodes = 1000;
 constexpr std::size_t kMaxEdges = 100000;
+constexpr std::uint64_t kMaxLabelId = 65535;  // 16-bit labels.png
 
 Eigen::Vector3d vec3(const Json& v, const std::string& source, const std::string& where) {
   return require_matrix(v, 1, 3, source, where).row(0).transpose();
@@ -41,6 +42,10 @@ InteractionGraph graph_from_json_text(const std::string& text, const std::string
       g.provenance[it.key()] = it->is_string() ? it->get<std::string>() : it->dump();
     }
   }
+  if (j.contains("world_from_cam")) {
+    g.world_from_cam = pose_from_matrix(require_matrix(j["world_from_cam"], 4, 4, source, "/world_from_cam"), source,
+                                        "/world_from_cam");
+  }
   const Json& nodes = require(j, "nodes", source, "");
   if (!nodes.is_array()) throw InputError(source, "/nodes", "expected a list");
   if (nodes.size() > kMaxNodes) throw InputError(source, "/nodes", "more than " + std::to_string(kMaxNodes) + " nodes");
@@ -57,6 +62,12 @@ InteractionGraph graph_from_json_text(const std::string& text, const std::string
     const Json& pc = require(n, "point_count", source, w);
     if (!pc.is_number_unsigned()) throw InputError(source, w + "/point_count", "expected a non-negative integer");
     node.point_count = pc.get<std::size_t>();
+    if (n.contains("label_id")) {
+      const Json& l = n["label_id"];
+      if (!l.is_number_unsigned() || l.get<std::uint64_t>() > kMaxLabelId)
+        throw InputError(source, w + "/label_id", "expected an integer 0..65535");
+      node.label_id = l.get<int>();
+    }
     g.nodes.push_back(std::move(node));
   }
   const Json& edges = require(j, "edges", source, "");
@@ -94,7 +105,15 @@ std::string graph_to_json_text(const InteractionGraph& g) {
   OrderedJson prov = OrderedJson::object();
   for (const auto& [k, v] : g.provenance) prov[k] = v;
   j["provenance"] = prov;
+  if (g.world_from_cam) {
+    OrderedJson m = OrderedJson::array();
+    for (int r = 0; r < 4; ++r)
+      m.push_back(OrderedJson::array({g.world_from_cam->matrix()(r, 0), g.world_from_cam->matrix()(r, 1),
+                                      g.world_from_cam->matrix()(r, 2), g.world_from_cam->matrix()(r, 3)}));
+    j["world_from_cam"] = std::move(m);
+  }
   OrderedJson nodes = OrderedJson::array();
+  OrderedJson labels = OrderedJson::object();
   for (const auto& n : g.nodes) {
     OrderedJson o;
     o["id"] = n.id;
@@ -104,9 +123,15 @@ std::string graph_to_json_text(const InteractionGraph& g) {
                                     vec_json(n.axes_world.col(2))});
     o["extents_m"] = vec_json(n.extents_m);
     o["point_count"] = n.point_count;
+    if (n.label_id > 0) {
+      o["label_id"] = n.label_id;
+      labels[std::to_string(n.label_id)] = n.id;
+    }
     nodes.push_back(std::move(o));
   }
   j["nodes"] = std::move(nodes);
+  // The scene format's label table ("<id>": name) for the run's labels.png.
+  if (!labels.empty()) j["labels"] = std::move(labels);
   OrderedJson edges = OrderedJson::array();
   for (const auto& e : g.edges) {
     OrderedJson o;

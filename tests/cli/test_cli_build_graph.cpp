@@ -3,6 +3,8 @@
 // reply, unreachable server, bad flags): one stderr line, the documented exit code, no output.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <filesystem>
 #include <map>
 
@@ -72,6 +74,16 @@ TEST(CliBuildGraph, SameOutputForAnyThreadCount) {
   EXPECT_EQ(a.size(), b.size());
   for (const auto& [name, bytes] : a) {
     if (name.size() > 4 && name.substr(name.size() - 4) == ".png" && name.find("graph.png") != std::string::npos) continue;
+    if (name.size() >= 8 && name.substr(name.size() - 8) == "run.json") {
+      // run.json: identical except the wall-clock stage times (docs/perception.md).
+      ASSERT_TRUE(b.count(name)) << name;
+      auto ja = nlohmann::json::parse(bytes), jb = nlohmann::json::parse(b[name]);
+      ASSERT_TRUE(ja.contains("timings_s")) << name;
+      ja.erase("timings_s");
+      jb.erase("timings_s");
+      EXPECT_EQ(ja, jb) << name;
+      continue;
+    }
     EXPECT_TRUE(b.count(name) && b[name] == bytes) << name;
   }
 }

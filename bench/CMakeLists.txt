@@ -7,6 +7,7 @@ foreach(src ${_bench_srcs})
   target_link_libraries(${name} PRIVATE tasc::synth tasc::robot benchmark::benchmark benchmark::benchmark_main)
 endforeach()
 target_link_libraries(bench_perception PRIVATE tasc::perception)  # grounding benchmark
+target_compile_definitions(bench_perception PRIVATE TASC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")  # real captures
 target_link_libraries(bench_grasp PRIVATE tasc::grasp)  # grasp selection benchmark
 target_link_libraries(bench_inference PRIVATE tasc::inference tasc::assist)  # belief, alignment, assist
 target_link_libraries(bench_replay PRIVATE tasc::sim)  # world step, trials, scene preparation

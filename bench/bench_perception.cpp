@@ -1,39 +1,78 @@
-// Geometric grounding of one 640x480 synthetic frame (oblique view, ten objects, sensor noise).
-// Run: build/bench/bench_perception  (single-threaded: the grounding itself uses one core).
+// Geometric grounding benchmarks (single-threaded: the grounding itself uses one core):
+//   * 640x480 synthetic frames (top and oblique view, ten objects, sensor noise), and a
+//     1280x720 synthetic top view (ten objects), depth-step split (what scene folders use);
+//   * the real RealSense captures table_a..table_e at native 640x480, with the watershed + LCCP
+//     split that build-graph uses for captures; read from $TASC_REAL_CAPTURES or
+//     <source>/../shared/real-captures, skipped (state.SkipWithError) when absent.
+// Run: taskset -c 1 build/bench/bench_perception --benchmark_repetitions=5
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+
 #include "tasc/perception/grounding.hpp"
+#include "tasc/scene/scene_io.hpp"
 #include "tasc/synth/generate.hpp"
 
 namespace {
 
-const tasc::Scene& frame(const std::string& view) {
+namespace fs = std::filesystem;
+
+const tasc::Scene& frame(const std::string& view, int width_px, int height_px) {
   static std::map<std::string, tasc::Scene> cache;
-  auto it = cache.find(view);
+  const std::string key = view + std::to_string(width_px);
+  auto it = cache.find(key);
   if (it == cache.end()) {
     tasc::SynthOptions o;
     o.seed = 7;
     o.n_objects = 10;
     o.camera.view = view;
-    o.camera.width_px = 640;
-    o.camera.height_px = 480;
+    o.camera.width_px = width_px;
+    o.camera.height_px = height_px;
     o.threads = 1;
-    it = cache.emplace(view, tasc::generate_synthetic_scene(o, "bench").scene).first;
+    it = cache.emplace(key, tasc::generate_synthetic_scene(o, "bench").scene).first;
   }
   return it->second;
 }
 
-void BM_GeometricGrounding(benchmark::State& state, const std::string& view) {
-  const tasc::Scene& s = frame(view);
+void run(benchmark::State& state, const tasc::Scene& s, const tasc::GroundingOptions& options) {
   std::size_t n = 0;
   for (auto _ : state) {
-    const tasc::GroundingResult r = tasc::ground_objects(s, {});
+    const tasc::GroundingResult r = tasc::ground_objects(s, options);
     n = r.objects.size();
     benchmark::DoNotOptimize(n);
   }
   state.counters["objects"] = static_cast<double>(n);
 }
-BENCHMARK_CAPTURE(BM_GeometricGrounding, top_640x480, std::string("top"))->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_GeometricGrounding, oblique_640x480, std::string("oblique"))->Unit(benchmark::kMillisecond);
+
+void BM_GeometricGrounding(benchmark::State& state, const std::string& view, int width_px, int height_px) {
+  run(state, frame(view, width_px, height_px), {});
+}
+BENCHMARK_CAPTURE(BM_GeometricGrounding, top_640x480, std::string("top"), 640, 480)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_GeometricGrounding, oblique_640x480, std::string("oblique"), 640, 480)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_GeometricGrounding, top_1280x720, std::string("top"), 1280, 720)->Unit(benchmark::kMillisecond);
+
+void BM_RealCapture(benchmark::State& state, const std::string& name) {
+  const char* env = std::getenv("TASC_REAL_CAPTURES");
+  const fs::path dir = env ? fs::path(env) : fs::path(TASC_SOURCE_DIR) / ".." / "shared" / "real-captures";
+  if (!fs::exists(dir / (name + "-color.png"))) {
+    state.SkipWithError(("no real captures at " + dir.string()).c_str());
+    return;
+  }
+  static std::map<std::string, tasc::Scene> cache;
+  auto it = cache.find(name);
+  if (it == cache.end())
+    it = cache.emplace(name, tasc::load_capture(dir / (name + "-color.png"), dir / (name + "-depth.png"),
+                                                dir / "camera_params.json")).first;
+  tasc::GroundingOptions o;
+  o.object_split = "watershed-lccp";
+  run(state, it->second, o);
+}
+BENCHMARK_CAPTURE(BM_RealCapture, table_a, std::string("table_a"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_RealCapture, table_b, std::string("table_b"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_RealCapture, table_c, std::string("table_c"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_RealCapture, table_d, std::string("table_d"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_RealCapture, table_e, std::string("table_e"))->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -1,5 +1,5 @@
 #pragma once
-// Pieces shared by the replay engine's loops (closed loop in replay.cpp, logs in log_replay.cpp):
+// Pieces shared by the replay engine's loops (closed loop in trial_loop.cpp, logs in log_replay.cpp):
 // internal to lib/tasc/sim.
 #include <string>
 #include <vector>

@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 BUILD_DIR=${TASC_BUILD_DIR:-build}
 OUT=${TASC_OUT:-out}
 BIN="$BUILD_DIR/cli/tasc"
-[ -x "$BIN" ] || bash scripts/build.sh
+[ -x "$BIN" ] || TASC_TARGETS=tasc bash scripts/build.sh
 if [ ! -d "$OUT/datasets/sim-tasks" ]; then
   "$BIN" synth --manifest datasets/sim-tasks.json --out "$OUT/datasets/sim-tasks" --overwrite
 fi

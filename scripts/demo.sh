@@ -8,7 +8,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-bash scripts/build.sh
+# The main job runs only the binary: build that target, not the tests and benchmarks (test.sh does).
+TASC_TARGETS=tasc bash scripts/build.sh
 BUILD_DIR=${TASC_BUILD_DIR:-build}
 OUT=${TASC_OUT:-out}
 USERS=${TASC_USERS:-50}

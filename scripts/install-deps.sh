@@ -22,6 +22,7 @@ PACKAGES=(
   libyaml-cpp-dev        # configs/regression.yaml (the regression gate's tolerances)
   libnlopt-dev           # derivative-free bounded optimiser (Subplex) for `tasc calibrate-user`
   libssl-dev             # SHA-256 of user profiles recorded in run.json (also pulled in by cpp-httplib)
+  clang-format           # the CI formatting check (scripts/check-format.sh, .clang-format)
   clang libclang-rt-14-dev  # libFuzzer targets under fuzz/ (scripts/fuzz.sh, the CI fuzz smoke run)
   slurm-wlm munge        # the single-node Slurm cluster of scripts/slurm/test-local-cluster.sh (docs/cluster.md)
   python3 python3-yaml   # scripts/slurm/sweep.py: expands a YAML grid of profiles x limit sets x methods into arrays

@@ -18,6 +18,7 @@
 #include "tasc/core/atomic_file.hpp"
 #include "tasc/core/csv.hpp"
 #include "tasc/core/error.hpp"
+#include "tasc/core/formats.hpp"
 #include "tasc/core/json_io.hpp"
 #include "tasc/core/number_format.hpp"
 #include "tasc/core/parallel.hpp"
@@ -175,14 +176,12 @@ SceneOutcome build_one(const Scene& scene, VlmProvider& vlm, const BuildGraphArg
   return s;
 }
 
-// relations.csv (docs/formats.md): one row per scored scene, then the summary row.
-const std::vector<std::string> kRelationsColumns = {"kind", "dataset", "scene", "n_objects", "n_relations_kept", "rel_rr",
-                                                    "rel_success", "aff_success", "aff_error_rad", "missing",
-                                                    "aff_success_implied"};
+// relations.csv (docs/formats.md, columns: core/formats.hpp): one row per scored scene, then the
+// summary row.
 
 void write_relations_csv(const std::vector<SceneOutcome>& outcomes, const std::string& dataset, const fs::path& path) {
   AtomicFileWriter w(path);
-  CsvWriter csv(w.stream(), kRelationsColumns);
+  CsvWriter csv(w.stream(), relations_csv_header());
   std::size_t n = 0, rel = 0, aff = 0, implied = 0;
   double objects = 0, kept = 0, rr = 0, err = 0;
   for (const auto& o : outcomes) {
@@ -221,7 +220,7 @@ void merge_relations_csv(const std::vector<std::string>& files, const fs::path& 
   std::string dataset;
   for (const std::string& f : files) {
     const CsvTable t = read_csv_file(f);
-    if (t.header != kRelationsColumns) throw InputError(f, "header", "not a relations.csv header");
+    if (t.header != relations_csv_header()) throw InputError(f, "header", "not a relations.csv header");
     for (const CsvRecord& rec : t.rows) {
       if (rec.fields[0] == "summary") continue;
       if (rec.fields[0] != "scene") throw InputError(f, t.where(rec, 0), "expected 'scene' or 'summary'");

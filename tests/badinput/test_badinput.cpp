@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "support/test_support.hpp"
+#include "tasc/core/formats.hpp"
 #include "tasc/core/rng.hpp"
 #include "tasc/scene/png_io.hpp"
 
@@ -58,8 +59,7 @@ std::string trace_with_row(std::size_t row, const std::string& text) {
 }
 
 const std::string kTrialsHeader =
-    "task,method,scene,seed,user_model,success,failure,completion_time_s,path_length_m,inputs,rotation_inputs,"
-    "assisted_fraction,goal_accuracy\n";
+    csv_header_line(kTrialsColumns) + "\n";
 
 json valid_graph() {
   auto node = [](const std::string& id, double x, double y, double z) {

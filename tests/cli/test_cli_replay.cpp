@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/test_support.hpp"
+#include "tasc/core/formats.hpp"
 
 namespace tasc {
 namespace {
@@ -12,9 +13,7 @@ using test::run_tasc;
 using test::slurp;
 
 const std::string kData = std::string(TASC_SOURCE_DIR) + "/tests/data/synth";
-const std::string kHeader =
-    "task,method,scene,seed,user_model,success,failure,completion_time_s,path_length_m,inputs,rotation_inputs,"
-    "assisted_fraction,goal_accuracy";
+const std::string kHeader = csv_header_line(trials_csv_header()) + "\n";
 
 std::vector<std::string> study(const std::string& out) {
   return {"replay", "--dataset", kData, "--users", "3", "--methods", "teleop,tasc,vosa", "--timeout-s", "30",

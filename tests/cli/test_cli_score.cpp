@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "support/test_support.hpp"
+#include "tasc/core/formats.hpp"
 #include "tasc/core/csv.hpp"
 
 namespace tasc::test {
@@ -16,8 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 
 const std::string kHeader =
-    "task,method,scene,seed,user_model,success,failure,completion_time_s,path_length_m,inputs,rotation_inputs,"
-    "assisted_fraction,goal_accuracy\n";
+    csv_header_line(kTrialsColumns) + "\n";
 
 // Ten paired trials on marker-mug. Inputs: tasc = teleop + d with d = (+1, -2, ..., +7, ..., -10):
 // no ties, W+ = 1 + 7 = 8, the two-sided 5 % critical value of the signed-rank tables for n = 10
@@ -64,7 +64,7 @@ struct Files {
     spit(all, all_rows);
     relations = dir / "graphs/relations.csv";
     spit(relations,
-         "kind,dataset,scene,n_objects,n_relations_kept,rel_rr,rel_success,aff_success,aff_error_rad,missing\n"
+         csv_header_line(kRelationsColumns) + "\n" +
          "scene,r,n03-00,3,1,0.8333333333333334,1,1,0,\nscene,r,n03-01,3,2,0.6666666666666667,1,0,0.3,\n"
          "scene,r,n06-00,6,3,0.9,0,0,0,a-place-b\n");
     posterior = dir / "infer/trial-1/posterior.csv";

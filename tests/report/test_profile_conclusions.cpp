@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "support/test_support.hpp"
+#include "tasc/core/formats.hpp"
 #include "tasc/core/error.hpp"
 #include "tasc/report/profile_conclusions.hpp"
 
@@ -10,8 +11,7 @@ namespace tasc {
 namespace {
 
 const std::string kHeader =
-    "task,method,scene,seed,user_model,success,failure,completion_time_s,path_length_m,inputs,rotation_inputs,"
-    "assisted_fraction,goal_accuracy\n";
+    csv_header_line(kTrialsColumns) + "\n";
 
 std::string row(const std::string& method, int seed, double time, double path, int inputs, int success) {
   return "mm," + method + ",s0," + std::to_string(seed) + ",keyboard," + std::to_string(success) + "," +

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "support/test_support.hpp"
+#include "tasc/core/formats.hpp"
 #include "tasc/core/error.hpp"
 #include "tasc/report/score_inputs.hpp"
 
@@ -15,8 +16,7 @@ using test::spit;
 using test::TempDir;
 
 const std::string kTrialsHeader =
-    "task,method,scene,seed,user_model,success,failure,completion_time_s,path_length_m,inputs,rotation_inputs,"
-    "assisted_fraction,goal_accuracy\n";
+    csv_header_line(kTrialsColumns) + "\n";
 
 InputError expect_input_error(const std::string& text, const std::string& source = "x.csv") {
   ScoreInputs in;
@@ -102,7 +102,7 @@ TEST(ScoreInputs, HeadersAreRecognisedOrRejected) {
 TEST(ScoreInputs, RelationsScenesAndSummaryRows) {
   ScoreInputs in;
   add_score_csv(in,
-                "kind,dataset,scene,n_objects,n_relations_kept,rel_rr,rel_success,aff_success,aff_error_rad,missing\n"
+                csv_header_line(kRelationsColumns) + "\n" +
                 "scene,robustness,n03-00,3,1,0.8333333333333334,1,1,0,\n"
                 "scene,robustness,n03-01,3,2,0.6666666666666667,0,0,0.5,a-place-b\n"
                 "summary,robustness,2 scenes,3,1.5,0.75,0.5,0.5,0.25,\n",
@@ -111,7 +111,7 @@ TEST(ScoreInputs, RelationsScenesAndSummaryRows) {
   EXPECT_EQ(in.relations[1].missing, "a-place-b");
   EXPECT_FALSE(in.relations[1].rel_success);
   const InputError e = expect_input_error(
-      "kind,dataset,scene,n_objects,n_relations_kept,rel_rr,rel_success,aff_success,aff_error_rad,missing\n"
+      csv_header_line(kRelationsColumns) + "\n" +
       "scene,d,s,3,1,0.8,0,1,0,\n");
   EXPECT_EQ(e.field(), "line 2, column 'aff_success'");
 }

@@ -6,6 +6,7 @@
 
 #include "tasc/assist/alignment.hpp"
 #include "tasc/core/error.hpp"
+#include "tasc/core/formats.hpp"
 
 namespace tasc {
 namespace {
@@ -182,7 +183,11 @@ std::vector<std::string> graspable_nodes(const MethodContext& context) {
 }
 
 const std::vector<std::string>& assist_method_names() {
-  static const std::vector<std::string> names = {"teleop", "tasc", "tasc-minus", "vosa", "maxent-ioc"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const auto& entry : kMethodNames) v.push_back(entry.second);
+    return v;
+  }();
   return names;
 }
 

@@ -10,6 +10,7 @@
 #include "tasc/core/atomic_file.hpp"
 #include "tasc/core/csv.hpp"
 #include "tasc/core/error.hpp"
+#include "tasc/core/formats.hpp"
 #include "tasc/core/number_format.hpp"
 
 namespace fs = std::filesystem;
@@ -20,15 +21,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-const std::vector<std::string> kRelationsColumns = {"kind", "dataset", "scene", "n_objects", "n_relations_kept",
-                                                    "rel_rr", "rel_success", "aff_success", "aff_error_rad", "missing"};
-const std::vector<std::string> kTrialsColumns = {
-    "task",   "method",          "scene",           "seed",          "user_model",        "success",      "failure",
-    "completion_time_s", "path_length_m", "inputs", "rotation_inputs", "assisted_fraction", "goal_accuracy"};
-const std::vector<std::string> kTrialsPressColumns = {"presses", "rotation_presses"};
-const std::vector<std::string> kTrialsPhaseColumns = {"time_to_grasp_s", "inputs_to_grasp", "rotation_inputs_to_grasp",
-                                                      "presses_to_grasp", "rotation_presses_to_grasp"};
-const std::vector<std::string> kRelationsOptional = {"aff_success_implied"};
 const std::vector<std::string> kPosteriorColumns = {"t_s", "phase", "grasped", "argmax", "true_goal", "correct"};
 const std::vector<std::string> kInferSummaryColumns = {"trace", "graph", "model", "ticks", "phase", "counted_ticks",
                                                        "accuracy", "first_correct_s", "convergence_s", "argmax_switches"};
@@ -38,9 +30,17 @@ const std::vector<std::string> kAlignColumns = {"actor", "target", "action", "n_
                                                 "residuals", "degenerate"};
 const std::vector<std::string> kAlignOptional = {"aff_success", "aff_error_rad"};
 
-const std::set<std::string> kMethods = {"teleop", "tasc", "tasc-minus", "vosa", "maxent-ioc"};
-const std::set<std::string> kUserModels = {"keyboard", "joystick"};
-const std::set<std::string> kFailures = {"deadlock", "timeout", "failed_grasp_limit", "dropped"};
+// The names of a closed set (core/formats.hpp) a cell may hold; the empty name (no failure) is not one.
+template <class E, std::size_t N>
+std::set<std::string> name_set(const NameTable<E, N>& table) {
+  std::set<std::string> out;
+  for (const auto& entry : table)
+    if (*entry.second != '\0') out.insert(entry.second);
+  return out;
+}
+const std::set<std::string> kMethods = name_set(kMethodNames);
+const std::set<std::string> kUserModels = name_set(kUserModelNames);
+const std::set<std::string> kFailures = name_set(kTrialFailureNames);
 
 bool contains(const std::vector<std::string>& v, const std::string& s) {
   return std::find(v.begin(), v.end(), s) != v.end();
@@ -347,7 +347,7 @@ void add_score_csv(ScoreInputs& inputs, const std::string& text, const std::stri
       read_trials(inputs, t);
       break;
     case ScoreFileKind::kRelations:
-      check_schema(t, kind, kRelationsColumns, kRelationsOptional, no_extra);
+      check_schema(t, kind, kRelationsColumns, kRelationsOptionalColumns, no_extra);
       read_relations(inputs, t);
       break;
     case ScoreFileKind::kPosterior:

@@ -9,6 +9,7 @@
 #include <tuple>
 
 #include "tasc/core/csv.hpp"
+#include "tasc/core/formats.hpp"
 #include "tasc/core/number_format.hpp"
 
 namespace tasc {
@@ -27,7 +28,6 @@ const char* to_string(TrialSet s) { return s == TrialSet::kAll ? "all" : "succes
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-const char* const kFailureNames[] = {"deadlock", "timeout", "failed_grasp_limit", "dropped"};
 
 // A trial's value of a metric; NaN when its trials.csv has no column for it.
 double metric_value(const TrialRow& r, const std::string& metric) {
@@ -280,7 +280,8 @@ void write_efficiency_csv(std::ostream& out, const ScoreTables& t) {
     header.push_back(std::string(m) + "_std");
   }
   header.insert(header.end(), {"assisted_fraction_mean", "goal_accuracy_mean", "goal_accuracy_n"});
-  for (const char* f : kFailureNames) header.push_back(std::string("failures_") + f);
+  for (const auto& [f, name] : kTrialFailureNames)
+    if (f != TrialFailure::kNone) header.push_back(std::string("failures_") + name);
   header.push_back("n_grasped");
   for (const std::string& m : cost_metrics())
     for (const char* set : {"_all", "_success"}) {
@@ -297,8 +298,9 @@ void write_efficiency_csv(std::ostream& out, const ScoreTables& t) {
     num(csv, e.assisted_fraction.mean);
     num(csv, e.goal_accuracy.mean);
     csv.cell(e.goal_accuracy.n);
-    for (const char* f : kFailureNames) {
-      const auto it = e.failures.find(f);
+    for (const auto& [f, name] : kTrialFailureNames) {
+      if (f == TrialFailure::kNone) continue;
+      const auto it = e.failures.find(name);
       csv.cell(it == e.failures.end() ? std::size_t{0} : it->second);
     }
     csv.cell(e.n_grasped);

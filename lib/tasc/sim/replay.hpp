@@ -130,8 +130,8 @@ std::pair<int, int> parse_shard(const std::string& text);
 // one is unset or not an integer, or when the array is sparse (i > n). Else parse_shard(text).
 std::pair<int, int> resolve_shard(const std::string& text);
 
-// trials.csv (docs/replay.md); rows sorted by (task, method, scene, seed, user_model).
-extern const char* const kTrialsCsvHeader;
+// trials.csv (docs/replay.md, columns: core/formats.hpp); rows sorted by (task, method, scene,
+// seed, user_model).
 std::string format_trials_csv(std::vector<TrialResult> results);
 // Merges trials.csv files (shards): checks the header, rejects a trial that appears twice
 // (InputError naming both files), and returns the merged text in the canonical order.

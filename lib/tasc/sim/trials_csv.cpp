@@ -6,6 +6,7 @@
 
 #include "tasc/core/csv.hpp"
 #include "tasc/core/error.hpp"
+#include "tasc/core/formats.hpp"
 #include "tasc/core/number_format.hpp"
 #include "tasc/sim/replay.hpp"
 
@@ -15,28 +16,13 @@ namespace {
 using TrialKey = std::tuple<std::string, std::string, std::string, std::uint64_t, std::string>;
 }  // namespace
 
-const char* const kTrialsCsvHeader =
-    "task,method,scene,seed,user_model,success,failure,completion_time_s,path_length_m,inputs,rotation_inputs,"
-    "assisted_fraction,goal_accuracy,presses,rotation_presses,time_to_grasp_s,inputs_to_grasp,"
-    "rotation_inputs_to_grasp,presses_to_grasp,rotation_presses_to_grasp";
-
-namespace {
-std::vector<std::string> trials_header() {
-  std::vector<std::string> h;
-  std::stringstream in(kTrialsCsvHeader);
-  std::string c;
-  while (std::getline(in, c, ',')) h.push_back(c);
-  return h;
-}
-}  // namespace
-
 std::string format_trials_csv(std::vector<TrialResult> results) {
   std::sort(results.begin(), results.end(), [](const TrialResult& a, const TrialResult& b) {
     return TrialKey{a.spec.task, a.spec.method, a.spec.scene, a.spec.seed, a.user_model} <
            TrialKey{b.spec.task, b.spec.method, b.spec.scene, b.spec.seed, b.user_model};
   });
   std::ostringstream os;
-  CsvWriter w(os, trials_header());
+  CsvWriter w(os, trials_csv_header());
   for (const TrialResult& r : results) {
     w.cell(r.spec.task).cell(r.spec.method).cell(r.spec.scene).cell(std::to_string(r.spec.seed)).cell(r.user_model);
     w.cell(r.success).cell(r.failure).cell(r.completion_time_s).cell(r.path_length_m).cell(r.inputs);
@@ -51,12 +37,12 @@ std::string format_trials_csv(std::vector<TrialResult> results) {
 }
 
 std::string merge_trials_csv(const std::vector<std::filesystem::path>& files) {
-  const std::vector<std::string> header = trials_header();
+  const std::vector<std::string> header = trials_csv_header();
   std::map<TrialKey, std::pair<std::vector<std::string>, std::string>> rows;  // key -> cells, file
   for (const auto& f : files) {
     const CsvTable t = read_csv_file(f);
     if (t.header != header)
-      throw InputError(f.string(), "header", std::string("not a trials.csv header (expected ") + kTrialsCsvHeader + ")");
+      throw InputError(f.string(), "header", "not a trials.csv header (expected " + csv_header_line(header) + ")");
     for (const CsvRecord& rec : t.rows) {
       const std::optional<long long> seed = parse_int(rec.fields[3]);
       if (!seed || *seed < 0) throw InputError(f.string(), t.where(rec, 3), "expected a non-negative integer seed");

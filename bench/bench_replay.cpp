@@ -43,7 +43,7 @@ void BM_WorldStep(benchmark::State& state) {
 }
 BENCHMARK(BM_WorldStep);
 
-void BM_Trial(benchmark::State& state, const char* method) {
+void BM_Trial(benchmark::State& state, tasc::MethodId method) {
   static const auto rs = prepare();
   std::uint64_t seed = 0;
   double ticks = 0;
@@ -54,13 +54,13 @@ void BM_Trial(benchmark::State& state, const char* method) {
   }
   state.counters["ticks_per_trial"] = benchmark::Counter(ticks / static_cast<double>(state.iterations()));
 }
-BENCHMARK_CAPTURE(BM_Trial, teleop, "teleop")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Trial, tasc, "tasc")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Trial, maxent_ioc, "maxent-ioc")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Trial, teleop, tasc::MethodId::kTeleop)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Trial, tasc, tasc::MethodId::kTasc)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Trial, maxent_ioc, tasc::MethodId::kMaxentIoc)->Unit(benchmark::kMillisecond);
 
 // A teleop trial of the user fitted to the paper's Teleop row (configs/users/paper-sim-fitted.yaml):
 // its trials are longer (think pauses), so a 750-trial study costs more than with the defaults.
-void BM_TrialFittedUser(benchmark::State& state, const char* method) {
+void BM_TrialFittedUser(benchmark::State& state, tasc::MethodId method) {
   static const auto rs = prepare();
   tasc::ReplayOptions o;
   o.user = tasc::load_user_profile(TASC_BENCH_SOURCE_DIR "/configs/users/paper-sim-fitted.yaml").user;
@@ -73,8 +73,8 @@ void BM_TrialFittedUser(benchmark::State& state, const char* method) {
   }
   state.counters["ticks_per_trial"] = benchmark::Counter(ticks / static_cast<double>(state.iterations()));
 }
-BENCHMARK_CAPTURE(BM_TrialFittedUser, teleop, "teleop")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_TrialFittedUser, tasc, "tasc")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrialFittedUser, teleop, tasc::MethodId::kTeleop)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrialFittedUser, tasc, tasc::MethodId::kTasc)->Unit(benchmark::kMillisecond);
 
 void BM_PrepareScene(benchmark::State& state) {
   scene_640();

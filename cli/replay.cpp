@@ -37,7 +37,7 @@ namespace fs = std::filesystem;
 constexpr std::size_t kTrackProgressFrames = 2000;
 
 struct ReplayArgs {
-  std::string dataset, out, trace, scene, method, shard, user_model = "keyboard", segmentation = "masks";
+  std::string dataset, out, trace, scene, method, shard, user_model = to_string(UserModel::kKeyboard), segmentation = "masks";
   std::string vlm = "oracle";
   // A logged trial (--trace): format, mode, start, recording frames, track tolerances.
   std::string format = "auto", replay_mode = to_string(ReplayMode::kCommands), start = "auto", q0;
@@ -45,7 +45,7 @@ struct ReplayArgs {
   std::string eef_from_tcp = format_pose_argument(RecordingFrames{}.eef_from_tcp);
   TrackOptions track;
   std::string limits = limit_set_name(kDefaultLimitSet);
-  std::vector<std::string> tasks, methods = assist_method_names(), merge;
+  std::vector<std::string> tasks, methods = name_list(kMethodNames), merge;
   int users = 10;
   std::uint64_t seed = 0;
   unsigned threads = 0;
@@ -58,8 +58,18 @@ struct ReplayArgs {
   std::string user_skill;            // --user-skill GROUP=FACTOR (the skill sweep)
 };
 
+// A method name given on the command line (`flag`).
+MethodId parse_method_flag(const std::string& name, const char* flag) {
+  const std::optional<MethodId> m = method_from_string(name);
+  if (!m) throw UsageError(flag, "unknown method '" + name + "' (known: " + names_of(kMethodNames) + ")");
+  return *m;
+}
+
 // The profile file (when given) with the --user-* flags given on the command line on top.
 void apply_user_profile(ReplayArgs& a) {
+  const std::optional<UserModel> model = user_model_from_string(a.user_model);
+  if (!model) throw UsageError("--user-model", "expected " + names_of(kUserModelNames) + "; got '" + a.user_model + "'");
+  a.options.user.model = *model;
   if (!a.user_skill.empty()) {
     const auto eq = a.user_skill.find('=');
     const std::optional<double> f = eq == std::string::npos ? std::nullopt : parse_double(a.user_skill.substr(eq + 1));
@@ -103,7 +113,7 @@ OrderedJson options_json(const ReplayArgs& a) {
   j["substeps"] = a.options.world.substeps;
   j["timeout_s"] = a.options.timeout_s;
   j["max_failed_grasps"] = a.options.max_failed_grasps;
-  j["user_model"] = a.options.user.model;
+  j["user_model"] = to_string(a.options.user.model);
   {
     OrderedJson profile;
     profile["file"] = a.user_profile.empty() ? "(built-in defaults)" : a.user_profile;
@@ -164,16 +174,17 @@ OrderedJson pair_queries_json(const std::vector<const ReplayScene*>& scenes) {
   return out;
 }
 
-std::string trace_file_name(const TrialSpec& s, const std::string& user_model) {
-  return identifier_from_name(s.task) + "__" + identifier_from_name(s.method) + "__" + identifier_from_name(s.scene) +
-         "__" + std::to_string(s.seed) + "__" + user_model + ".csv";
+std::string trace_file_name(const TrialSpec& s, UserModel user_model) {
+  return identifier_from_name(s.task) + "__" + identifier_from_name(to_string(s.method)) + "__" +
+         identifier_from_name(s.scene) + "__" + std::to_string(s.seed) + "__" + to_string(user_model) + ".csv";
 }
 
 void run_study(const ReplayArgs& a) {
   if (a.out.empty()) throw UsageError("--out", "an output folder is required");
   StudySpec spec;
   spec.tasks = split_list(a.tasks);
-  spec.methods = split_list(a.methods);
+  const std::vector<std::string> methods = split_list(a.methods);
+  for (const std::string& m : methods) spec.methods.push_back(parse_method_flag(m, "--methods"));
   spec.users = a.users;
   spec.seed = a.seed;
   int shard_i = 1, shard_n = 1;
@@ -217,7 +228,7 @@ void run_study(const ReplayArgs& a) {
   // checks that file and runs only the trials it lacks (docs/cluster.md, "Resumable shards").
   OrderedJson study = options_json(a);
   study["tasks"] = spec.tasks;
-  study["methods"] = spec.methods;
+  study["methods"] = methods;
   study["users"] = spec.users;
   study["shard"] = shard;
   study["traces"] = a.traces;
@@ -249,7 +260,7 @@ void run_study(const ReplayArgs& a) {
     prepared.push_back(s.get());
   }
   // Recorded pair replies are files: check them all before the trials rather than in the middle.
-  if (a.vlm == "recorded" && std::find(spec.methods.begin(), spec.methods.end(), "tasc-minus") != spec.methods.end())
+  if (a.vlm == "recorded" && std::find(spec.methods.begin(), spec.methods.end(), MethodId::kTascMinus) != spec.methods.end())
     for (const ReplayScene* s : prepared) s->pairs->ask_all();
 
   const fs::path traces = partial.folder() / "traces";
@@ -274,7 +285,7 @@ void run_study(const ReplayArgs& a) {
   OrderedJson run = options_json(a);
   run["dataset"] = a.dataset;
   run["tasks"] = spec.tasks;
-  run["methods"] = spec.methods;
+  run["methods"] = methods;
   run["users"] = spec.users;
   run["shard"] = shard;
   run["trials_in_plan"] = plan.size();
@@ -293,17 +304,19 @@ void run_study(const ReplayArgs& a) {
 
 // The method a trace was recorded with: the method part of replay's trace file names
 // (<task>__<method>__<scene>__<seed>__<user>.csv), or teleop when every tick's mode says so.
-std::string recorded_method(const fs::path& file, const Trace& trace) {
+MethodId recorded_method(const fs::path& file, const Trace& trace) {
   const std::string stem = file.stem().string();
   const auto a = stem.find("__");
   const auto b = a == std::string::npos ? a : stem.find("__", a + 2);
   if (b != std::string::npos) {
     std::string m = stem.substr(a + 2, b - a - 2);
     std::replace(m.begin(), m.end(), '_', '-');
-    if (std::find(assist_method_names().begin(), assist_method_names().end(), m) != assist_method_names().end()) return m;
+    if (const std::optional<MethodId> id = method_from_string(m)) return *id;
   }
-  if (trace.has_mode && std::all_of(trace.ticks.begin(), trace.ticks.end(), [](const TraceTick& t) { return t.mode == "teleop"; }))
-    return "teleop";
+  if (trace.has_mode && std::all_of(trace.ticks.begin(), trace.ticks.end(), [](const TraceTick& t) {
+        return assist_mode_from_string(t.mode) == AssistMode::kTeleop;
+      }))
+    return MethodId::kTeleop;
   throw UsageError("--method", "cannot tell which method " + file.string() + " was recorded with; give --method");
 }
 
@@ -351,14 +364,14 @@ StartConfiguration choose_start(const Fr3Model& model, const LoggedTrial& log, c
 
 void run_log_commands(const ReplayArgs& a, const LoggedTrial& log, const StartConfiguration& start,
                       const fs::path& staging, OrderedJson& j) {
-  const std::string method = a.method.empty() ? recorded_method(a.trace, log.trace) : a.method;
-  if (a.method.empty()) spdlog::info("replay: re-executing with the recorded method '{}'", method);
+  const MethodId method = a.method.empty() ? recorded_method(a.trace, log.trace) : parse_method_flag(a.method, "--method");
+  if (a.method.empty()) spdlog::info("replay: re-executing with the recorded method '{}'", to_string(method));
   const Scene scene = load_scene(a.scene);
   const auto scenes = prepare_scenes({&scene}, a);
   const OpenLoopResult r = run_open_loop(*scenes.front(), log.trace, method, a.options, start.q_rad);
   write_trace_csv(r.trace, staging / "replayed.csv");
   j["scene"] = a.scene;
-  j["method"] = method;
+  j["method"] = to_string(method);
   j["ticks"] = r.stats.ticks;
   j["max_deviation_m"] = r.max_deviation_m;
   j["mean_deviation_m"] = r.mean_deviation_m;
@@ -485,7 +498,7 @@ void add_replay_command(CLI::App& sub) {
   sub.add_option("--methods", a->methods, "methods (comma-separated): teleop, tasc, tasc-minus, vosa, maxent-ioc")
       ->capture_default_str();
   a->user_model_flag =
-      sub.add_option("--user-model", a->options.user.model, "keyboard (the paper's simulation) or joystick (the real setup)")
+      sub.add_option("--user-model", a->user_model, "keyboard (the paper's simulation) or joystick (the real setup)")
           ->capture_default_str();
   sub.add_option("--user-profile", a->user_profile,
                  "user profile YAML (configs/users/; default: the built-in defaults = configs/users/default.yaml); "

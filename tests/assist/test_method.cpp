@@ -84,7 +84,7 @@ void grasp(AssistMethod& m, const InteractionGraph& g, const std::string& held, 
   in.close_command = false;
   in.hand = HandEvent{HandEventKind::kGrasped, held};
   const MethodOutput out = m.step(in);
-  ASSERT_EQ(out.mode, "interaction");
+  ASSERT_EQ(out.mode, AssistMode::kInteraction);
 }
 
 // The rotation vector (axis * angle) of the smallest rotation taking unit a to unit b.
@@ -96,7 +96,7 @@ Eigen::Vector3d smallest_rotation(const Eigen::Vector3d& a, const Eigen::Vector3
 TEST(Method, InteractionTargetIsRStarOfTheHeldObjectsCurrentAxes) {
   const InteractionGraph g = small_graph(true);
   const MethodContext ctx = context_for(g, nullptr);
-  const auto tasc = make_assist_method("tasc", ctx);
+  const auto tasc = make_assist_method(MethodId::kTasc, ctx);
   grasp(*tasc, g, "marker", kDown);
   // The hand has turned since the grasp: the marker's axes turned with it, A = R1 R0^T I.
   const Eigen::Matrix3d R1 = Eigen::AngleAxisd(0.5, Eigen::Vector3d(1, 2, 0).normalized()).toRotationMatrix() * kDown;
@@ -119,7 +119,7 @@ TEST(Method, TascMinusAppliesTheProvidersAnswerForAPairThatIsNotAnEdge) {
   ScriptedPairs pairs;
   pairs.answers[{"marker", "plate"}] = {{2, 2, 1}};  // not an edge of the graph
   const MethodContext ctx = context_for(g, &pairs);
-  const auto minus = make_assist_method("tasc-minus", ctx);
+  const auto minus = make_assist_method(MethodId::kTascMinus, ctx);
   grasp(*minus, g, "marker", kDown);
   const Eigen::Matrix3d R1 = Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitY()).toRotationMatrix() * kDown;
   const Eigen::Vector3d a2 = (R1 * kDown.transpose()).col(2);
@@ -140,7 +140,7 @@ TEST(Method, TascMinusAppliesTheProvidersAnswerForAPairThatIsNotAnEdge) {
   // Without an answer for the pair (a provider that says "no constraint") there is no help.
   ScriptedPairs silent;
   const MethodContext ctx2 = context_for(g, &silent);
-  const auto minus2 = make_assist_method("tasc-minus", ctx2);
+  const auto minus2 = make_assist_method(MethodId::kTascMinus, ctx2);
   grasp(*minus2, g, "marker", kDown);
   p = g.find_node("marker")->centre_world + Eigen::Vector3d(0, 0, 0.1);
   MethodOutput quiet;
@@ -159,7 +159,7 @@ TEST(Method, TascMinusDoesNotReadTheGraphsEdges) {
   pairs.answers[{"marker", "mug"}] = {{0, 2, -1}};
   pairs.answers[{"marker", "plate"}] = {{2, 2, 1}};
   const MethodContext a = context_for(with, &pairs), b = context_for(without, &pairs);
-  const auto ma = make_assist_method("tasc-minus", a), mb = make_assist_method("tasc-minus", b);
+  const auto ma = make_assist_method(MethodId::kTascMinus, a), mb = make_assist_method(MethodId::kTascMinus, b);
   grasp(*ma, with, "marker", kDown);
   grasp(*mb, without, "marker", kDown);
   Eigen::Vector3d p = with.find_node("marker")->centre_world + Eigen::Vector3d(0, 0, 0.1);
@@ -186,30 +186,31 @@ TEST(Method, CandidateSetsPerPhase) {
   ScriptedPairs pairs;
   const MethodContext ctx = context_for(g, &pairs);
   const std::set<std::string> graspable = {"marker", "mug", "banana"};  // the plate has no grasp candidate
-  const std::map<std::string, std::pair<std::set<std::string>, std::set<std::string>>> expected = {
-      {"tasc", {{"marker", "banana"}, {"mug"}}},  // out-degree > 0; the held marker's targets
-      {"tasc-minus", {graspable, {"mug", "plate", "banana"}}},
-      {"vosa", {graspable, {"mug", "plate", "banana"}}},
-      {"maxent-ioc", {graspable, {"mug", "plate", "banana"}}},
+  const std::map<MethodId, std::pair<std::set<std::string>, std::set<std::string>>> expected = {
+      {MethodId::kTasc, {{"marker", "banana"}, {"mug"}}},  // out-degree > 0; the held marker's targets
+      {MethodId::kTascMinus, {graspable, {"mug", "plate", "banana"}}},
+      {MethodId::kVosa, {graspable, {"mug", "plate", "banana"}}},
+      {MethodId::kMaxentIoc, {graspable, {"mug", "plate", "banana"}}},
   };
-  for (const auto& [name, sets] : expected) {
-    const auto m = make_assist_method(name, ctx);
+  for (const auto& [method, sets] : expected) {
+    const std::string name = to_string(method);
+    const auto m = make_assist_method(method, ctx);
     m->start(make_pose(kDown, Eigen::Vector3d(0.4, 0.0, 0.3)));
     const MethodOutput before = m->step(input_at(Eigen::Vector3d(0.4, 0.0, 0.3), kDown, Eigen::Vector3d(0, 0, -0.1)));
-    EXPECT_EQ(before.mode, "grasp") << name;
+    EXPECT_EQ(before.mode, AssistMode::kGrasp) << name;
     EXPECT_EQ(candidates(g, before), sets.first) << name;
     grasp(*m, g, "marker", kDown);
     const MethodOutput after = m->step(input_at(Eigen::Vector3d(0.4, 0.0, 0.2), kDown, Eigen::Vector3d(0, 0, 0.1)));
     EXPECT_EQ(candidates(g, after), sets.second) << name;
   }
-  const auto teleop = make_assist_method("teleop", ctx);
+  const auto teleop = make_assist_method(MethodId::kTeleop, ctx);
   EXPECT_EQ(teleop->step(input_at(Eigen::Vector3d(0.4, 0, 0.3), kDown, Eigen::Vector3d(0.1, 0, 0))).node_probabilities.size(), 0);
 }
 
 TEST(Method, TascMinusNeedsPairQueries) {
   const InteractionGraph g = small_graph(true);
   const MethodContext ctx = context_for(g, nullptr);
-  EXPECT_THROW(make_assist_method("tasc-minus", ctx), std::invalid_argument);
+  EXPECT_THROW(make_assist_method(MethodId::kTascMinus, ctx), std::invalid_argument);
 }
 
 }  // namespace

@@ -59,7 +59,7 @@ TEST(InputCounts, HoldTenTicksThenTapThreeTimes) {
 }
 
 TEST(ClosedLoop, TheMethodAndTheTraceFollowTheWorldsGraspEvents) {
-  for (const std::string method : {"tasc", "tasc-minus", "maxent-ioc"}) {
+  for (const MethodId method : {MethodId::kTasc, MethodId::kTascMinus, MethodId::kMaxentIoc}) {
     const TrialResult r = run_closed_loop_trial(banana_plate(), {"banana-plate", method, banana_plate().id, 5}, {}, true);
     ASSERT_TRUE(r.trace.has_held);
     bool grasped = false;
@@ -68,11 +68,11 @@ TEST(ClosedLoop, TheMethodAndTheTraceFollowTheWorldsGraspEvents) {
       // The method learns on tick i what the hand did on tick i - 1: interaction exactly while
       // the hand held something after the previous tick.
       const bool held_before = i > 0 && !r.trace.ticks[i - 1].held.empty();
-      ASSERT_EQ(r.trace.ticks[i].mode, held_before ? "interaction" : "grasp") << method << " tick " << i;
+      ASSERT_EQ(r.trace.ticks[i].mode, held_before ? "interaction" : "grasp") << to_string(method) << " tick " << i;
       if (!r.trace.ticks[i].held.empty() && first_held == r.trace.ticks.size()) first_held = i;
       grasped = grasped || r.trace.ticks[i].held == "banana";
     }
-    if (method != "maxent-ioc") EXPECT_TRUE(grasped) << method;
+    if (method != MethodId::kMaxentIoc) EXPECT_TRUE(grasped) << to_string(method);
     // The counts of trials.csv against a recount from the trace.
     const InputCounts c = count_inputs(r.trace);
     EXPECT_EQ(r.inputs, c.inputs);
@@ -107,7 +107,7 @@ TEST(ClosedLoop, TascMinusExecutesTheSameTwistsWithAndWithoutTheGraphsEdges) {
   b.context.pairs = a.context.pairs;  // the same VLM answers per pair
   ASSERT_FALSE(a.graph.edges.empty());
   for (std::uint64_t seed : {1u, 2u}) {
-    const TrialSpec spec{"banana-plate", "tasc-minus", a.id, seed};
+    const TrialSpec spec{"banana-plate", MethodId::kTascMinus, a.id, seed};
     const TrialResult with = run_closed_loop_trial(a, spec, {}, true), without = run_closed_loop_trial(b, spec, {}, true);
     ASSERT_EQ(with.trace.ticks.size(), without.trace.ticks.size());
     bool helped = false;
@@ -118,7 +118,7 @@ TEST(ClosedLoop, TascMinusExecutesTheSameTwistsWithAndWithoutTheGraphsEdges) {
     }
     EXPECT_TRUE(helped);  // it did help after the grasp, from the pair answers
     // TASC does read them: without edges it has no candidates and gives no help.
-    const TrialSpec tasc{"banana-plate", "tasc", a.id, seed};
+    const TrialSpec tasc{"banana-plate", MethodId::kTasc, a.id, seed};
     const TrialResult t = run_closed_loop_trial(b, tasc, {}, true);
     for (const TraceTick& tick : t.trace.ticks) ASSERT_FALSE(tick.assisted);
   }

@@ -82,8 +82,8 @@ TEST(StartConfiguration, AnUnreachableFirstPoseIsBadInputNamingTheFrame) {
 // A closed-loop trial, written in the authors' format and read back: the IK start is the
 // trial's ready posture, commands mode reproduces its TCP path, track mode follows it.
 TEST(LogReplay, RecordingRoundTripReproducesAClosedLoopTrialInBothModes) {
-  const TrialResult trial = run_closed_loop_trial(marker_mug(), {"marker-mug", "tasc", marker_mug().id, 4}, {}, true);
-  ASSERT_TRUE(trial.success) << trial.failure;
+  const TrialResult trial = run_closed_loop_trial(marker_mug(), {"marker-mug", MethodId::kTasc, marker_mug().id, 4}, {}, true);
+  ASSERT_TRUE(trial.success) << to_string(trial.failure);
   const RecordingFrames frames;  // robosuite's Panda base
   const Trace imported = parse_tasc_recording(format_tasc_recording(trial.trace, frames), "rec.csv");
   ASSERT_FALSE(imported.has_q);
@@ -97,7 +97,7 @@ TEST(LogReplay, RecordingRoundTripReproducesAClosedLoopTrialInBothModes) {
   EXPECT_LE(start.position_error_m, 1e-6);
   EXPECT_LE(start.rotation_error_rad, 1e-5);
 
-  const OpenLoopResult c = run_open_loop(marker_mug(), log, "tasc", {}, start.q_rad);
+  const OpenLoopResult c = run_open_loop(marker_mug(), log, MethodId::kTasc, {}, start.q_rad);
   ASSERT_EQ(c.trace.ticks.size(), trial.trace.ticks.size());
   double max_p = 0.0, max_r = 0.0;  // against the original trial, not the imported log
   for (std::size_t i = 0; i < c.trace.ticks.size(); ++i) {
@@ -111,7 +111,7 @@ TEST(LogReplay, RecordingRoundTripReproducesAClosedLoopTrialInBothModes) {
   // The gripper travelled in our extension column: without it the grasp never happens.
   Trace no_gripper = log;
   for (TraceTick& t : no_gripper.ticks) t.gripper = GripperCommand::kNone;
-  EXPECT_GT(run_open_loop(marker_mug(), no_gripper, "tasc", {}, start.q_rad).max_deviation_m, 1e-3);
+  EXPECT_GT(run_open_loop(marker_mug(), no_gripper, MethodId::kTasc, {}, start.q_rad).max_deviation_m, 1e-3);
 
   const TrackResult t = run_track(log, start.q_rad, WorldOptions{}, TrackOptions{});
   ASSERT_EQ(t.frames.size(), log.ticks.size());

@@ -50,11 +50,11 @@ TEST(UserProfile, FormattedProfilesReadBackExactly) {
   u.key_translation_step_m = 0.0123456789012345;
   u.think_pause_mean_s = 1.0 / 3.0;
   u.backoff_attempts = 5;
-  u.model = "joystick";
+  u.model = UserModel::kJoystick;
   const UserProfile back = parse_user_profile(format_user_profile(u, "a \"quoted\" note: yes", {"header"}), "mem");
   for (const UserParameter& q : user_parameters())
     EXPECT_EQ(user_parameter_value(back.user, q), user_parameter_value(u, q)) << q.name;
-  EXPECT_EQ(back.user.model, "joystick");
+  EXPECT_EQ(back.user.model, UserModel::kJoystick);
   EXPECT_EQ(back.description, "a \"quoted\" note: yes");
 }
 
@@ -106,7 +106,7 @@ class JointLimitRobot : public AssistMethod {
   void start(const Pose&) override {}
   MethodOutput step(const MethodInput& in) override {
     MethodOutput out;
-    out.mode = "teleop";
+    out.mode = AssistMode::kTeleop;
     out.twist << in.user_lin_mps, in.user_rot_radps;
     const Eigen::Vector3d p = in.world_from_tcp.translation();
     if (active_ && hit_z_ && p.z() > *hit_z_ + 0.05) {
@@ -139,14 +139,14 @@ TEST(UserBehaviour, BackOffEndsAStuckTrialInARegraspNotATimeout) {
   ReplayOptions o;
   o.timeout_s = 60.0;
   const Eigen::Vector3d banana = object_position(s, actor_of(s));
-  const TrialSpec spec{"banana-plate", "teleop", s.id, 7};
+  const TrialSpec spec{"banana-plate", MethodId::kTeleop, s.id, 7};
 
   // Without back-off the user presses against the bound until the timeout (the arm is frozen:
   // nothing is commanded, so the world's deadlock clock does not even run).
   JointLimitRobot stuck(banana, 0.14);
   const TrialResult without = run_closed_loop_trial(s, spec, o, false, stuck);
   EXPECT_FALSE(without.success);
-  EXPECT_EQ(without.failure, "timeout");
+  EXPECT_EQ(without.failure, TrialFailure::kTimeout);
   EXPECT_FALSE(stuck.lifted);
   EXPECT_GT(stuck.blocked_ticks, 100);
 
@@ -154,8 +154,8 @@ TEST(UserBehaviour, BackOffEndsAStuckTrialInARegraspNotATimeout) {
   JointLimitRobot limit(banana, 0.14);
   const TrialResult with = run_closed_loop_trial(s, spec, o, true, limit);
   EXPECT_TRUE(limit.lifted);  // it backed off, lifting the hand out of the blocked posture
-  EXPECT_TRUE(with.success) << with.failure;  // regrasped and finished
-  EXPECT_NE(with.failure, "timeout");
+  EXPECT_TRUE(with.success) << to_string(with.failure);  // regrasped and finished
+  EXPECT_NE(with.failure, TrialFailure::kTimeout);
   // The back-off: once stuck, no command toward the object until the hand is lifted, and the
   // lift happens within a few seconds of the first blocked command (not at the timeout).
   double first_block_s = -1.0, lift_s = -1.0;
@@ -186,7 +186,7 @@ class WrongTurnRobot : public AssistMethod {
   void start(const Pose&) override {}
   MethodOutput step(const MethodInput& in) override {
     MethodOutput out;
-    out.mode = "teleop";
+    out.mode = AssistMode::kTeleop;
     out.twist << in.user_lin_mps, in.user_rot_radps;
     closed_ = (closed_ || in.close_command) && !in.open_command;
     const bool input = in.user_lin_mps.norm() > 0.0 || in.user_rot_radps.norm() > 0.0;
@@ -233,13 +233,13 @@ TEST(UserBehaviour, CounterRotationAgainstWrongAssistanceCostsMoreInputsThanNoAs
   const ReplayOptions original = o;  // the original fight rule: stop turning at once
   o.user.counter_rotation_s = 1.0;
   for (std::uint64_t seed : {3u, 4u, 5u}) {
-    const TrialSpec spec{"banana-plate", "teleop", s.id, seed};
+    const TrialSpec spec{"banana-plate", MethodId::kTeleop, s.id, seed};
     const TrialResult none = run_closed_loop_trial(s, spec, o, false);
     WrongTurnRobot robot(banana, 2.0, 60), robot2(banana, 2.0, 60);
     const TrialResult wrong = run_closed_loop_trial(s, spec, o, true, robot);
     const TrialResult wrong_original = run_closed_loop_trial(s, spec, original, true, robot2);
-    ASSERT_TRUE(none.success) << none.failure;
-    ASSERT_TRUE(wrong.success) << wrong.failure;
+    ASSERT_TRUE(none.success) << to_string(none.failure);
+    ASSERT_TRUE(wrong.success) << to_string(wrong.failure);
     EXPECT_GT(wrong.inputs, none.inputs) << "seed " << seed;  // fighting the robot costs inputs
     // The user presses against the robot, no sooner than its reaction time after the robot began
     // to turn, and more often than a user that stops turning at once.
@@ -265,7 +265,7 @@ TEST(UserBehaviour, HoldsAndThinkPausesShowTheirDrawnDurations) {
   std::map<std::size_t, std::size_t> gaps;
   double hold_sum = 0.0, holds = 0.0;
   for (std::uint64_t seed = 10; seed < 16; ++seed) {
-    const TrialResult r = run_closed_loop_trial(s, {"banana-plate", "teleop", s.id, seed}, o, true);
+    const TrialResult r = run_closed_loop_trial(s, {"banana-plate", MethodId::kTeleop, s.id, seed}, o, true);
     std::size_t gap = 0, run = 0;
     std::string key;
     bool started = false;

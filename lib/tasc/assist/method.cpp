@@ -30,12 +30,12 @@ class Teleop final : public AssistMethod {
   MethodOutput step(const MethodInput& in) override {
     MethodOutput out;
     out.twist << in.user_lin_mps, in.user_rot_radps;
-    out.mode = "teleop";
+    out.mode = AssistMode::kTeleop;
     return out;
   }
 
  private:
-  std::string name_ = "teleop";
+  std::string name_ = to_string(MethodId::kTeleop);
 };
 
 // What a goal-directed method helps with, per phase.
@@ -76,7 +76,7 @@ class GoalDirected final : public AssistMethod {
       R_tcp_at_grasp_ = in.world_from_tcp.linear();
       p_tcp_at_grasp_ = in.world_from_tcp.translation();
     }
-    out.mode = to_string(s.phase);
+    out.mode = s.phase == Phase::kInteraction ? AssistMode::kInteraction : AssistMode::kGrasp;
     out.goal = s.argmax;
     out.belief_updated = s.updated;
     out.node_probabilities = tracker_.node_probabilities();
@@ -182,42 +182,21 @@ std::vector<std::string> graspable_nodes(const MethodContext& context) {
   return out;
 }
 
-const std::vector<std::string>& assist_method_names() {
-  static const std::vector<std::string> names = [] {
-    std::vector<std::string> v;
-    for (const auto& entry : kMethodNames) v.push_back(entry.second);
-    return v;
-  }();
-  return names;
-}
-
-void check_assist_method_name(const std::string& name) {
-  const auto& names = assist_method_names();
-  if (std::find(names.begin(), names.end(), name) != names.end()) return;
-  std::string known;
-  for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
-  throw UsageError("--methods", "unknown method '" + name + "' (known: " + known + ")");
-}
-
-std::unique_ptr<AssistMethod> make_assist_method(const std::string& name, const MethodContext& context,
+std::unique_ptr<AssistMethod> make_assist_method(MethodId method, const MethodContext& context,
                                                  const MethodOptions& options) {
-  check_assist_method_name(name);
-  if (name == "teleop") return std::make_unique<Teleop>();
   Recipe r;
-  if (name == "tasc") {
-    r = {CandidateRule::kGraph, true, true, false, false};
-  } else if (name == "tasc-minus") {
-    r = {CandidateRule::kAllObjects, true, true, false, false, true};
-  } else if (name == "vosa") {
-    r = {CandidateRule::kAllObjects, false, false, true, true};
-  } else {  // maxent-ioc (the name was checked above)
-    r = {CandidateRule::kAllObjects, true, false, true, true};
+  switch (method) {
+    case MethodId::kTeleop: return std::make_unique<Teleop>();
+    case MethodId::kTasc: r = {CandidateRule::kGraph, true, true, false, false}; break;
+    case MethodId::kTascMinus: r = {CandidateRule::kAllObjects, true, true, false, false, true}; break;
+    case MethodId::kVosa: r = {CandidateRule::kAllObjects, false, false, true, true}; break;
+    case MethodId::kMaxentIoc: r = {CandidateRule::kAllObjects, true, false, true, true}; break;
   }
   if (context.graph == nullptr || context.node_grasps.size() != context.graph->nodes.size())
     throw std::invalid_argument("make_assist_method: context needs a graph and grasps per node");
   if (r.constraints_from_pairs && context.pairs == nullptr)
     throw std::invalid_argument("make_assist_method: tasc-minus needs the pair queries (context.pairs)");
-  return std::make_unique<GoalDirected>(name, r, context, options);
+  return std::make_unique<GoalDirected>(to_string(method), r, context, options);
 }
 
 }  // namespace tasc

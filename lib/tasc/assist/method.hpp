@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "tasc/assist/rotation_assist.hpp"
+#include "tasc/core/formats.hpp"
 #include "tasc/geometry/pose.hpp"
 #include "tasc/grasp/grasp.hpp"
 #include "tasc/graph/graph.hpp"
@@ -94,11 +95,21 @@ struct MethodInput {
   std::optional<HandEvent> hand;
 };
 
+// What a method is doing on a tick: no help (teleop), or helping toward a grasp or an interaction
+// (the goal tracker's phase). Written to traces as the `mode` column.
+enum class AssistMode { kTeleop, kGrasp, kInteraction };
+inline constexpr NameTable<AssistMode, 3> kAssistModeNames = {
+    {{AssistMode::kTeleop, "teleop"}, {AssistMode::kGrasp, "grasp"}, {AssistMode::kInteraction, "interaction"}}};
+inline const char* to_string(AssistMode m) { return detail::name_in(kAssistModeNames, m); }
+inline std::optional<AssistMode> assist_mode_from_string(std::string_view name) {
+  return detail::value_in(kAssistModeNames, name);
+}
+
 struct MethodOutput {
   Vector6d twist = Vector6d::Zero();   // executed [v; w], world frame
   Vector6d assist = Vector6d::Zero();  // twist - user command
   bool assisted = false;               // the method changed the command on this tick
-  std::string mode;                    // "teleop", "grasp", "interaction"
+  AssistMode mode = AssistMode::kTeleop;
   std::string goal;                    // most likely node id ("" when none)
   bool belief_updated = false;         // the tick moved the belief (it had input)
   Eigen::VectorXd node_probabilities;  // per graph node (empty for teleop)
@@ -113,12 +124,9 @@ class AssistMethod {
   virtual MethodOutput step(const MethodInput& input) = 0;
 };
 
-// "teleop", "tasc", "tasc-minus", "vosa", "maxent-ioc"; UsageError("--methods") otherwise.
+// The method's name: to_string(method) (core/formats.hpp, kMethodNames).
 // `context` must outlive the method; tasc-minus needs context.pairs (std::invalid_argument).
-std::unique_ptr<AssistMethod> make_assist_method(const std::string& name, const MethodContext& context,
+std::unique_ptr<AssistMethod> make_assist_method(MethodId method, const MethodContext& context,
                                                  const MethodOptions& options = {});
-const std::vector<std::string>& assist_method_names();
-// UsageError("--methods", ... listing the names) unless `name` is one of assist_method_names().
-void check_assist_method_name(const std::string& name);
 
 }  // namespace tasc

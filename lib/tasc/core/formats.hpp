@@ -85,6 +85,14 @@ std::string names_of(const NameTable<E, N>& table) {
   return out;
 }
 
+// The names of a table, in its order.
+template <class E, std::size_t N>
+std::vector<std::string> name_list(const NameTable<E, N>& table) {
+  std::vector<std::string> out;
+  for (const auto& entry : table) out.emplace_back(entry.second);
+  return out;
+}
+
 // The assistance methods of tasc replay (assist/method.hpp says what each does); trials.csv
 // column `method`, the --methods flag.
 enum class MethodId { kTeleop, kTasc, kTascMinus, kVosa, kMaxentIoc };

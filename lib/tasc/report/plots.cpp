@@ -14,6 +14,7 @@
 
 #include "tasc/core/atomic_file.hpp"
 #include "tasc/core/error.hpp"
+#include "tasc/core/formats.hpp"
 #include "tasc/core/number_format.hpp"
 #include "tasc/core/text.hpp"
 
@@ -25,10 +26,11 @@ namespace {
 
 // Fixed colours: a method keeps its colour across plots.
 std::string method_colour(const std::string& method) {
-  static const std::map<std::string, std::string> c = {{"teleop", "#7f7f7f"}, {"tasc", "#1f5fbf"},
-                                                      {"tasc-minus", "#7fb2e5"}, {"vosa", "#e08a1e"},
-                                                      {"maxent-ioc", "#3a9e4f"}};
-  const auto it = c.find(method);
+  static const std::map<MethodId, std::string> c = {{MethodId::kTeleop, "#7f7f7f"}, {MethodId::kTasc, "#1f5fbf"},
+                                                   {MethodId::kTascMinus, "#7fb2e5"}, {MethodId::kVosa, "#e08a1e"},
+                                                   {MethodId::kMaxentIoc, "#3a9e4f"}};
+  const std::optional<MethodId> m = method_from_string(method);
+  const auto it = m ? c.find(*m) : c.end();
   return it == c.end() ? "#aa3377" : it->second;
 }
 const char* const kPalette[] = {"#4477aa", "#ee6677", "#228833", "#ccbb44", "#66ccee", "#aa3377", "#bbbbbb",
@@ -161,12 +163,14 @@ std::vector<std::string> bar_plots(const fs::path& folder, const ScoreTables& t)
       cell[{e.task, e.method}] = &e;
     }
     // Method order: the reference-like teleop first, then the others as in the paper.
-    const std::vector<std::string> order = {"teleop", "vosa", "maxent-ioc", "tasc-minus", "tasc"};
-    std::stable_sort(methods.begin(), methods.end(), [&](const std::string& a, const std::string& b) {
-      const auto ia = std::find(order.begin(), order.end(), a) - order.begin();
-      const auto ib = std::find(order.begin(), order.end(), b) - order.begin();
-      return ia < ib;
-    });
+    const std::vector<MethodId> order = {MethodId::kTeleop, MethodId::kVosa, MethodId::kMaxentIoc,
+                                         MethodId::kTascMinus, MethodId::kTasc};
+    const auto rank = [&](const std::string& name) {
+      const std::optional<MethodId> m = method_from_string(name);
+      return m ? std::find(order.begin(), order.end(), *m) - order.begin() : static_cast<std::ptrdiff_t>(order.size());
+    };
+    std::stable_sort(methods.begin(), methods.end(),
+                     [&](const std::string& a, const std::string& b) { return rank(a) < rank(b); });
     for (const Metric& m : metrics) {
       const std::string stem = std::string("bars_") + m.key + "_" + identifier_from_name(um);
       std::ostringstream dat;

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "tasc/core/formats.hpp"
+
 namespace tasc {
 
 struct ProfileStudy {
@@ -34,7 +36,7 @@ struct ProfileConclusion {
 };
 // InputError(file, column, ...) for a file that is not a trials.csv.
 std::vector<ProfileConclusion> profile_conclusions(const std::vector<ProfileStudy>& studies,
-                                                   const std::string& reference = "teleop");
+                                                   const std::string& reference = to_string(MethodId::kTeleop));
 // The summary.md section ("## Conclusions under every user profile") and a CSV of the cells.
 std::string profile_conclusions_markdown(const std::vector<ProfileStudy>& studies,
                                          const std::vector<ProfileConclusion>& conclusions);

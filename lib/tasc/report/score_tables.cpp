@@ -507,13 +507,16 @@ std::string tables_markdown(const ScoreTables& t) {
 std::vector<PaperDisagreement> paper_disagreements(const ScoreTables& t) {
   // The paper's simulation table: TASC lowest in time and inputs, highest success, against every
   // simulation baseline.
-  static const std::vector<std::string> references = {"teleop", "tasc-minus", "vosa"};
+  static const std::vector<MethodId> references = {MethodId::kTeleop, MethodId::kTascMinus, MethodId::kVosa};
   static const std::vector<std::pair<std::string, double>> metrics = {
       {"success", +1.0}, {"completion_time_s", -1.0}, {"inputs", -1.0}, {"presses", -1.0}};
   std::vector<PaperDisagreement> out;
   for (const ComparisonRow& c : t.comparisons) {
-    if (c.method != "tasc" || c.trials != TrialSet::kAll || c.n_pairs == 0 || std::isnan(c.t.mean_diff)) continue;
-    if (std::find(references.begin(), references.end(), c.reference) == references.end()) continue;
+    if (method_from_string(c.method) != MethodId::kTasc || c.trials != TrialSet::kAll || c.n_pairs == 0 ||
+        std::isnan(c.t.mean_diff))
+      continue;
+    const std::optional<MethodId> reference = method_from_string(c.reference);
+    if (!reference || std::find(references.begin(), references.end(), *reference) == references.end()) continue;
     for (const auto& [metric, sign] : metrics) {
       if (c.metric != metric) continue;
       // A tie on success (both at the same rate) agrees with "at least as often".

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "tasc/core/formats.hpp"
 #include "tasc/report/score_inputs.hpp"
 #include "tasc/report/statistics.hpp"
 
@@ -14,10 +15,10 @@ namespace tasc {
 
 struct ScoreOptions {
   // Comparisons: every other method against each of these, in turn (`--reference`, repeatable).
-  std::vector<std::string> reference_methods = {"teleop"};
+  std::vector<std::string> reference_methods = {to_string(MethodId::kTeleop)};
   // summary.md lists the paired comparisons of this method (all of them in comparisons.csv);
   // every method's when it has no trials.
-  std::string headline_method = "tasc";
+  std::string headline_method = to_string(MethodId::kTasc);
   std::size_t wilcoxon_exact_max_n = kWilcoxonExactMaxN;
 };
 

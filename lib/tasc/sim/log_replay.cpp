@@ -198,13 +198,13 @@ StartConfiguration start_configuration_from_joints(const Fr3Model& model, const 
   return s;
 }
 
-OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, const std::string& method_name,
+OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, MethodId method_name,
                              const ReplayOptions& options) {
   return run_open_loop(scene, logged, method_name, options,
                        start_configuration_from_joints(make_fr3_model(options.world.limits), logged).q_rad);
 }
 
-OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, const std::string& method_name,
+OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, MethodId method_name,
                              const ReplayOptions& options, const Vector7d& q_start) {
   if (logged.ticks.empty()) throw InputError(logged.source, "rows", "the trace has no ticks");
   KinematicWorld world(scene.objects, options.world);
@@ -212,7 +212,7 @@ OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, cons
   std::unique_ptr<AssistMethod> method = make_assist_method(method_name, scene.context, options.method);
   method->start(world.world_from_tcp());
   OpenLoopResult r;
-  r.trace.source = logged.source + " (replayed with " + method_name + ")";
+  r.trace.source = logged.source + " (replayed with " + std::string(to_string(method_name)) + ")";
   r.trace.has_q = r.trace.has_assist = r.trace.has_mode = true;
   r.trace.frame_ids = logged.frame_ids;
   double sum = 0.0;

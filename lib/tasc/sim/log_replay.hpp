@@ -63,10 +63,10 @@ struct OpenLoopResult {
 };
 // Re-executes the logged user commands (u, w, gripper) through `method` from q_start (inside the
 // limits) and compares the TCP path, tick by tick before each step, with the logged one.
-OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, const std::string& method,
+OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, MethodId method,
                              const ReplayOptions& options, const Vector7d& q_start);
 // The same from the logged first joint configuration (q1..q7 required).
-OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, const std::string& method,
+OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, MethodId method,
                              const ReplayOptions& options);
 
 // ---- track ---------------------------------------------------------------------------------

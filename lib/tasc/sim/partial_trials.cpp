@@ -24,7 +24,7 @@ std::string trial_key(const std::string& task, const std::string& method, const 
                       std::uint64_t seed) {
   return task + '\x1f' + method + '\x1f' + scene + '\x1f' + std::to_string(seed);
 }
-std::string trial_key(const TrialSpec& s) { return trial_key(s.task, s.method, s.scene, s.seed); }
+std::string trial_key(const TrialSpec& s) { return trial_key(s.task, to_string(s.method), s.scene, s.seed); }
 
 // The header and one row as format_trials_csv writes them (the one trials.csv writer).
 std::string header_text() { return format_trials_csv({}); }
@@ -52,10 +52,10 @@ fs::path partial_folder_for(const fs::path& out) {
   return p.parent_path() / (p.filename().string() + ".partial");
 }
 
-OrderedJson plan_fingerprint(const std::vector<TrialSpec>& plan, const std::string& user_model) {
+OrderedJson plan_fingerprint(const std::vector<TrialSpec>& plan, UserModel user_model) {
   std::uint64_t h = 14695981039346656037ULL;  // FNV-1a 64: offset basis and prime
   for (const TrialSpec& s : plan)
-    for (const char c : trial_key(s) + '\x1e' + user_model + '\x1d') {
+    for (const char c : trial_key(s) + '\x1e' + to_string(user_model) + '\x1d') {
       h ^= static_cast<unsigned char>(c);
       h *= 1099511628211ULL;
     }
@@ -68,7 +68,7 @@ OrderedJson plan_fingerprint(const std::vector<TrialSpec>& plan, const std::stri
 }
 
 PartialTrials::PartialTrials(fs::path folder, const OrderedJson& study, const std::vector<TrialSpec>& planned,
-                             const std::string& user_model)
+                             UserModel user_model)
     : folder_(std::move(folder)) {
   std::error_code ec;
   const bool have_trials = fs::exists(trials_path(), ec);
@@ -101,7 +101,7 @@ PartialTrials::~PartialTrials() {
 }
 
 void PartialTrials::load_existing(const OrderedJson& study, const std::vector<TrialSpec>& planned,
-                                  const std::string& user_model) {
+                                  UserModel user_model) {
   const fs::path study_path = folder_ / "study.json";
   const std::string hint = "; delete " + folder_.string() + " to start this run over";
   if (!fs::exists(study_path))
@@ -135,7 +135,7 @@ void PartialTrials::load_existing(const OrderedJson& study, const std::vector<Tr
                                     static_cast<std::uint64_t>(*seed));
     const std::string name = rec.fields[c_task] + "/" + rec.fields[c_method] + "/" + rec.fields[c_scene] + "/" +
                              rec.fields[c_seed];
-    if (rec.fields[c_user] != user_model || !plan_keys.count(k))
+    if (rec.fields[c_user] != to_string(user_model) || !plan_keys.count(k))
       throw InputError(path.string(), "line " + std::to_string(rec.line),
                        "trial " + name + " (" + rec.fields[c_user] + ") is not one of this run's trials" + hint);
     if (!finished_.insert(k).second)

@@ -27,7 +27,7 @@ std::filesystem::path partial_folder_for(const std::filesystem::path& out);
 
 // A fingerprint of a plan (count and FNV-1a 64 of the trial keys) for study.json: a partial file
 // of a shard whose plan differs (other tasks, users, scenes, shard) is refused.
-OrderedJson plan_fingerprint(const std::vector<TrialSpec>& plan, const std::string& user_model);
+OrderedJson plan_fingerprint(const std::vector<TrialSpec>& plan, UserModel user_model);
 
 class PartialTrials {
  public:
@@ -37,7 +37,7 @@ class PartialTrials {
   //   is named); trials.csv with another header, a truncated line (no line end, or fewer
   //   fields), a trial that is not one of `planned` (with `user_model`), or a trial twice.
   PartialTrials(std::filesystem::path folder, const OrderedJson& study, const std::vector<TrialSpec>& planned,
-                const std::string& user_model);
+                UserModel user_model);
   ~PartialTrials();
   PartialTrials(const PartialTrials&) = delete;
   PartialTrials& operator=(const PartialTrials&) = delete;
@@ -55,7 +55,7 @@ class PartialTrials {
   void remove();
 
  private:
-  void load_existing(const OrderedJson& study, const std::vector<TrialSpec>& planned, const std::string& user_model);
+  void load_existing(const OrderedJson& study, const std::vector<TrialSpec>& planned, UserModel user_model);
 
   std::filesystem::path folder_;
   std::set<std::string> finished_;  // trial keys (task, method, scene, seed)

@@ -71,16 +71,16 @@ struct ReplayOptions {
 
 struct TrialSpec {
   std::string task;    // scene truth task, e.g. "marker-mug"
-  std::string method;  // assist_method_names()
+  MethodId method = MethodId::kTeleop;
   std::string scene;   // scene id
   std::uint64_t seed = 0;
 };
 
 struct TrialResult {
   TrialSpec spec;
-  std::string user_model;
+  UserModel user_model = UserModel::kKeyboard;
   bool success = false;
-  std::string failure;  // "", deadlock, timeout, failed_grasp_limit, dropped
+  TrialFailure failure = TrialFailure::kNone;
   double completion_time_s = 0.0;
   double path_length_m = 0.0;
   std::size_t inputs = 0;           // ticks with any user input (key, stick or gripper)
@@ -111,11 +111,11 @@ inline constexpr int kMaxUsersPerCell = 100000;
 
 struct StudySpec {
   std::vector<std::string> tasks;    // empty: every task of the scenes
-  std::vector<std::string> methods;
+  std::vector<MethodId> methods;
   int users = 10;                    // per task and method
   std::uint64_t seed = 0;
 };
-// UsageError for a user count outside 1..kMaxUsersPerCell, no method, or an unknown method.
+// UsageError for a user count outside 1..kMaxUsersPerCell or no method.
 void validate_study_spec(const StudySpec& spec);
 // User k (0-based) of a task runs on the task's scenes in turn (k mod count, scenes sorted by id)
 // with seed = study seed * 1000003 + k, the same for every method (paired comparisons).

@@ -15,7 +15,6 @@ void validate_study_spec(const StudySpec& spec) {
   if (spec.users < 1 || spec.users > kMaxUsersPerCell)
     throw UsageError("--users", "must be in 1.." + std::to_string(kMaxUsersPerCell));
   if (spec.methods.empty()) throw UsageError("--methods", "no method given");
-  for (const std::string& m : spec.methods) check_assist_method_name(m);
 }
 
 std::vector<TrialSpec> plan_study(const std::vector<const ReplayScene*>& scenes, const StudySpec& spec) {
@@ -31,13 +30,15 @@ std::vector<TrialSpec> plan_study(const std::vector<const ReplayScene*>& scenes,
   for (const std::string& task : tasks) {
     const auto it = by_task.find(task);
     if (it == by_task.end()) throw UsageError("--tasks", "no scene of the dataset has task '" + task + "'");
-    for (const std::string& method : spec.methods)
+    for (const MethodId method : spec.methods)
       for (int k = 0; k < spec.users; ++k)
         plan.push_back({task, method, it->second[static_cast<std::size_t>(k) % it->second.size()],
                         spec.seed * 1000003ULL + static_cast<std::uint64_t>(k)});
   }
   std::sort(plan.begin(), plan.end(), [](const TrialSpec& a, const TrialSpec& b) {
-    return std::tie(a.task, a.method, a.scene, a.seed) < std::tie(b.task, b.method, b.scene, b.seed);
+    // By the method's name, the order of trials.csv (and so of the shards).
+    const std::string_view ma = to_string(a.method), mb = to_string(b.method);
+    return std::tie(a.task, ma, a.scene, a.seed) < std::tie(b.task, mb, b.scene, b.seed);
   });
   return plan;
 }

@@ -49,7 +49,7 @@ TraceTick trace_tick(double t_s, const Eigen::Vector3d& lin, const Eigen::Vector
   if (t.eef_q_world.w() < 0) t.eef_q_world.coeffs() *= -1.0;
   t.q_rad = world.q();
   t.assist = out.assist;
-  t.mode = out.mode;
+  t.mode = to_string(out.mode);
   t.assisted = out.assisted;
   return t;
 }
@@ -103,9 +103,9 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
   const int delay = user.reaction_ticks(dt);
   std::deque<Pose> seen;  // TCP poses of the last `delay` ticks, oldest first
   if (keep_trace) {
-    r.trace.source = spec.task + "/" + spec.method + "/" + spec.scene + "/" + std::to_string(spec.seed);
+    r.trace.source = spec.task + "/" + to_string(spec.method) + "/" + spec.scene + "/" + std::to_string(spec.seed);
     r.trace.has_q = r.trace.has_assist = r.trace.has_mode = r.trace.has_true_goal = r.trace.has_held = true;
-    r.trace.has_goal = spec.method != "teleop";
+    r.trace.has_goal = spec.method != MethodId::kTeleop;
     if (r.trace.has_goal)
       for (const GraphNode& n : scene.graph.nodes) r.trace.belief_nodes.push_back(n.id);
   }
@@ -125,7 +125,7 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
     MethodInput in = method_input(world, cmd.lin_mps, cmd.rot_radps, cmd.gripper);
     in.hand = hand;
     const MethodOutput out = method->step(in);
-    const std::string true_goal = out.mode == "interaction" ? target_node : actor_node;
+    const std::string true_goal = out.mode == AssistMode::kInteraction ? target_node : actor_node;
     if (keep_trace) {
       TraceTick t = trace_tick(static_cast<double>(tick) * dt, cmd.lin_mps, cmd.rot_radps, cmd.gripper, cmd.events,
                                world, out);
@@ -156,12 +156,12 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
     if (rep.grasp == GraspEvent::kAttached || rep.grasp == GraspEvent::kFailed) {
       user.on_grasp_result(rep.grasp, rep.object);
       if (user.failed_grasps() >= options.max_failed_grasps) {
-        r.failure = "failed_grasp_limit";
+        r.failure = TrialFailure::kFailedGraspLimit;
         break;
       }
     }
     if (rep.deadlocked) {
-      r.failure = "deadlock";
+      r.failure = TrialFailure::kDeadlock;
       break;
     }
     const bool held = world.held() == actor;
@@ -176,17 +176,17 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
         break;
       }
       if (!held && !user.backing_off()) {  // a back-off's release is a regrasp, not a drop
-        r.failure = "dropped";
+        r.failure = TrialFailure::kDropped;
         break;
       }
     }
   }
-  if (!r.success && r.failure.empty()) r.failure = "timeout";
+  if (!r.success && r.failure == TrialFailure::kNone) r.failure = TrialFailure::kTimeout;
   if (!r.success) {
     const Pose& g = user.last_goal();
     const Pose& c = world.world_from_tcp();
     spdlog::debug("{}/{}/{}: {} in stage {}: TCP ({:.3f}, {:.3f}, {:.3f}), goal ({:.3f}, {:.3f}, {:.3f}), {:.2f} rad apart",
-                  spec.method, spec.scene, spec.seed, r.failure, to_string(user.stage()), c.translation().x(),
+                  to_string(spec.method), spec.scene, spec.seed, to_string(r.failure), to_string(user.stage()), c.translation().x(),
                   c.translation().y(), c.translation().z(), g.translation().x(), g.translation().y(),
                   g.translation().z(), geodesic_angle(g.linear(), c.linear()));
   }
@@ -198,7 +198,7 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
   r.rotation_presses = counts.rotation_presses;
   if (!r.time_to_grasp_s) r.to_grasp = counts;
   r.assisted_fraction = static_cast<double>(assisted) / static_cast<double>(std::min(tick + 1, max_ticks));
-  if (spec.method != "teleop" && counted > 0) r.goal_accuracy = static_cast<double>(correct) / counted;
+  if (spec.method != MethodId::kTeleop && counted > 0) r.goal_accuracy = static_cast<double>(correct) / counted;
   return r;
 }
 

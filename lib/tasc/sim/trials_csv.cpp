@@ -18,14 +18,14 @@ using TrialKey = std::tuple<std::string, std::string, std::string, std::uint64_t
 
 std::string format_trials_csv(std::vector<TrialResult> results) {
   std::sort(results.begin(), results.end(), [](const TrialResult& a, const TrialResult& b) {
-    return TrialKey{a.spec.task, a.spec.method, a.spec.scene, a.spec.seed, a.user_model} <
-           TrialKey{b.spec.task, b.spec.method, b.spec.scene, b.spec.seed, b.user_model};
+    return TrialKey{a.spec.task, to_string(a.spec.method), a.spec.scene, a.spec.seed, to_string(a.user_model)} <
+           TrialKey{b.spec.task, to_string(b.spec.method), b.spec.scene, b.spec.seed, to_string(b.user_model)};
   });
   std::ostringstream os;
   CsvWriter w(os, trials_csv_header());
   for (const TrialResult& r : results) {
-    w.cell(r.spec.task).cell(r.spec.method).cell(r.spec.scene).cell(std::to_string(r.spec.seed)).cell(r.user_model);
-    w.cell(r.success).cell(r.failure).cell(r.completion_time_s).cell(r.path_length_m).cell(r.inputs);
+    w.cell(r.spec.task).cell(to_string(r.spec.method)).cell(r.spec.scene).cell(std::to_string(r.spec.seed)).cell(to_string(r.user_model));
+    w.cell(r.success).cell(to_string(r.failure)).cell(r.completion_time_s).cell(r.path_length_m).cell(r.inputs);
     w.cell(r.rotation_inputs).cell(r.assisted_fraction);
     if (r.goal_accuracy) w.cell(*r.goal_accuracy); else w.cell("");
     w.cell(r.presses).cell(r.rotation_presses);

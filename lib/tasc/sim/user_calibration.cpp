@@ -203,9 +203,10 @@ TraceTargets targets_from_traces(const fs::path& folder) {
     std::string task = stem.substr(0, a), method = stem.substr(a + 2, b - a - 2);
     std::replace(task.begin(), task.end(), '_', '-');
     const Trace tr = read_trace_csv(f);
-    bool assisted = method != "teleop";
+    bool assisted = method_from_string(method) != MethodId::kTeleop;
     if (tr.has_mode)
-      for (const TraceTick& t : tr.ticks) assisted = assisted || t.mode != "teleop" || t.assisted;
+      for (const TraceTick& t : tr.ticks)
+        assisted = assisted || assist_mode_from_string(t.mode) != AssistMode::kTeleop || t.assisted;
     if (assisted)
       throw InputError(f.string(), "method", "an assisted trial: users are calibrated on unassisted (teleop) trials only");
     if (tr.ticks.size() < 2) throw InputError(f.string(), "rows", "a trace needs at least two ticks");
@@ -293,7 +294,7 @@ struct Evaluator {
       : scenes(s), targets(t), base(b), options(o) {
     StudySpec spec;
     for (const CalibrationTarget& x : targets) spec.tasks.push_back(x.task);
-    spec.methods = {"teleop"};  // unassisted only, by construction
+    spec.methods = {MethodId::kTeleop};  // unassisted only, by construction
     spec.users = options.users;
     spec.seed = options.seed;
     std::vector<std::string> present;

@@ -49,8 +49,6 @@ const char* to_string(UserStage s) {
 }
 
 void UserOptions::validate() const {
-  if (model != "keyboard" && model != "joystick")
-    throw UsageError("--user-model", "expected keyboard or joystick; got '" + model + "'");
   const auto positive = [](double v, const char* flag) {
     if (!(std::isfinite(v) && v > 0.0)) throw UsageError(flag, "must be a positive number");
   };
@@ -379,9 +377,9 @@ UserCommand SimulatedUser::decide(const KinematicWorld& world, const Pose& perce
         if (pause_at_subgoal()) return cmd;
         continue;
       }
-      UserCommand out = options_.model == "keyboard" ? keyboard(e_p, e_r, false, dt, e_p.norm() < options_.tap_distance_m)
+      UserCommand out = options_.model == UserModel::kKeyboard ? keyboard(e_p, e_r, false, dt, e_p.norm() < options_.tap_distance_m)
                                                      : joystick(e_p, e_r, false);
-      if (options_.model != "keyboard" && options_.hold_mean_s > 0.0 && out.any()) commit_hold(out, dt);
+      if (options_.model != UserModel::kKeyboard && options_.hold_mean_s > 0.0 && out.any()) commit_hold(out, dt);
       return out;
     }
     if (at_position && translate_only_ticks_ > 0 && stage_ == UserStage::kApproach) {
@@ -425,8 +423,8 @@ UserCommand SimulatedUser::decide(const KinematicWorld& world, const Pose& perce
     const bool rotate = !at_rotation && (countering || (translate_only_ticks_ == 0 &&
                                                         (final_stage || e_p.norm() < orient_within)));
     const bool near = e_p.norm() < options_.tap_distance_m;
-    UserCommand cmd_out = options_.model == "keyboard" ? keyboard(e_p, e_r, rotate, dt, near) : joystick(e_p, e_r, rotate);
-    if (options_.model != "keyboard" && options_.hold_mean_s > 0.0 && cmd_out.any()) commit_hold(cmd_out, dt);
+    UserCommand cmd_out = options_.model == UserModel::kKeyboard ? keyboard(e_p, e_r, rotate, dt, near) : joystick(e_p, e_r, rotate);
+    if (options_.model != UserModel::kKeyboard && options_.hold_mean_s > 0.0 && cmd_out.any()) commit_hold(cmd_out, dt);
     last_was_rotation_ = cmd_out.rotation();
     return cmd_out;
   }

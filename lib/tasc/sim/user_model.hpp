@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "tasc/core/formats.hpp"
 #include "tasc/core/rng.hpp"
 #include "tasc/geometry/pose.hpp"
 #include "tasc/scene/scene.hpp"
@@ -49,7 +50,7 @@ struct UserCommand {
 };
 
 struct UserOptions {
-  std::string model = "keyboard";  // "keyboard" | "joystick"
+  UserModel model = UserModel::kKeyboard;
   // Keyboard.
   double key_translation_step_m = 0.005;  // per press (one tick at 20 Hz: 0.1 m/s)
   double key_rotation_step_rad = 0.075;   // per press (the authors' simulation)

@@ -123,9 +123,9 @@ UserProfile parse_user_profile(const std::string& text, const std::string& sourc
     const YAML::Node& v = kv.second;
     if (!v.IsScalar()) throw InputError(source, key, "expected a single value (" + yaml_where(v.Mark()) + ")");
     if (key == "model") {
-      if (v.Scalar() != "keyboard" && v.Scalar() != "joystick")
-        throw InputError(source, key, "expected keyboard or joystick; got '" + v.Scalar() + "'");
-      out.user.model = v.Scalar();
+      const std::optional<UserModel> model = user_model_from_string(v.Scalar());
+      if (!model) throw InputError(source, key, "expected " + names_of(kUserModelNames) + "; got '" + v.Scalar() + "'");
+      out.user.model = *model;
       continue;
     }
     if (key == "description") {
@@ -155,7 +155,7 @@ std::string format_user_profile(const UserOptions& user, const std::string& desc
                                 const std::vector<std::string>& header) {
   std::ostringstream os;
   for (const std::string& h : header) os << "# " << h << "\n";
-  os << "model: " << user.model << "\n";
+  os << "model: " << to_string(user.model) << "\n";
   if (!description.empty()) {
     YAML::Emitter e;
     e << YAML::DoubleQuoted << description;

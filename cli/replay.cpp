@@ -91,6 +91,15 @@ void apply_user_profile(ReplayArgs& a) {
   scale();
 }
 
+// Where a UserOptions field got its value, for reporting the library's field error: the --user-*
+// flag bound to it when given, else the skill scaling or the profile (or its built-in defaults).
+std::string user_flag_for(const ReplayArgs& a, const std::string& field) {
+  const UserParameter* p = find_user_parameter(field);
+  for (const auto& [flag, member] : a.user_flags)
+    if (p != nullptr && member == p->real && flag->count() > 0) return flag->get_name();
+  return a.user_skill.empty() ? "--user-profile" : "--user-skill";
+}
+
 std::vector<std::string> split_list(const std::vector<std::string>& items) {
   std::vector<std::string> out;  // accepts "a,b c" as well as repeated flags
   for (const auto& item : items) {
@@ -192,23 +201,17 @@ void run_study(const ReplayArgs& a) {
   const std::string shard = std::to_string(shard_i) + "/" + std::to_string(shard_n);
   StagingFolder staging(a.out, a.overwrite);  // refuses a non-empty folder before any work
 
-  // Load every scene (cheap), check the flags against what the dataset holds, then prepare only
-  // the scenes of the requested tasks (graph and grasp candidates: the expensive part).
-  validate_study_spec(spec);
+  // Load every scene (cheap), plan against what the dataset holds (plan_study checks the flags),
+  // then prepare only the scenes of the requested tasks (graph and grasp candidates: the expensive
+  // part).
   const std::vector<fs::path> folders = list_dataset_scenes(a.dataset);
   std::vector<Scene> loaded;
   for (const fs::path& f : folders) loaded.push_back(load_scene(f));
-  std::set<std::string> tasks_present;
-  for (const Scene& s : loaded)
-    if (s.truth && !s.truth->task.empty()) tasks_present.insert(s.truth->task);
-  for (const std::string& t : spec.tasks)
-    if (!tasks_present.count(t)) throw UsageError("--tasks", "no scene of the dataset has task '" + t + "'");
   std::vector<const Scene*> needed;
   for (const Scene& s : loaded)
     if (s.truth && !s.truth->task.empty() &&
         (spec.tasks.empty() || std::find(spec.tasks.begin(), spec.tasks.end(), s.truth->task) != spec.tasks.end()))
       needed.push_back(&s);
-  if (needed.empty()) throw InputError(a.dataset, "ground_truth.task", "no scene has a task to replay");
   // The plan needs only each scene's id and task: it is made, and the partial results of an
   // earlier run checked against it, before the expensive preparation.
   std::vector<std::unique_ptr<ReplayScene>> heads;
@@ -222,6 +225,7 @@ void run_study(const ReplayArgs& a) {
     if (!ids.insert(s->id).second) throw InputError(a.dataset, "scene ids", "two scene folders have the id '" + s->id + "'");
   }
   const std::vector<TrialSpec> plan = plan_study(views, spec);
+  if (needed.empty()) throw InputError(a.dataset, "ground_truth.task", "no scene has a task to replay");
   const std::vector<TrialSpec> mine = shard_of(plan, shard_i, shard_n);
 
   // Every finished trial is appended to <out>.partial/trials.csv at once; a rerun after a kill
@@ -442,7 +446,11 @@ void run_replay(ReplayArgs a) {
     throw UsageError("--segmentation", "expected masks or geometric; got '" + a.segmentation + "'");
   a.options.world.limits = parse_limit_set(a.limits);
   apply_user_profile(a);
-  a.options.user.validate();
+  try {
+    a.options.user.validate();
+  } catch (const InputError& e) {
+    throw UsageError(user_flag_for(a, e.field()), e.field() + " " + e.problem());
+  }
   if (!(a.options.timeout_s > 0.0 && a.options.timeout_s <= 3600.0))
     throw UsageError("--timeout-s", "must be in (0, 3600]");
   try {

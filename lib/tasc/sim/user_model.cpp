@@ -49,45 +49,47 @@ const char* to_string(UserStage s) {
 }
 
 void UserOptions::validate() const {
-  const auto positive = [](double v, const char* flag) {
-    if (!(std::isfinite(v) && v > 0.0)) throw UsageError(flag, "must be a positive number");
+  // The field and the rule it breaks (the CLI names the flag or the profile that set it).
+  const auto fail = [](const char* field, const char* rule) { throw InputError("UserOptions", field, rule); };
+  const auto positive = [&](double v, const char* field) {
+    if (!(std::isfinite(v) && v > 0.0)) fail(field, "must be a positive number");
   };
-  const auto non_negative = [](double v, const char* flag) {
-    if (!(std::isfinite(v) && v >= 0.0)) throw UsageError(flag, "must be a non-negative number");
+  const auto non_negative = [&](double v, const char* field) {
+    if (!(std::isfinite(v) && v >= 0.0)) fail(field, "must be a non-negative number");
   };
-  positive(key_translation_step_m, "--user-key-step");
-  positive(key_rotation_step_rad, "--user-key-rotation-step");
+  positive(key_translation_step_m, "key_translation_step_m");
+  positive(key_rotation_step_rad, "key_rotation_step_rad");
   if (!(wrong_key_probability >= 0.0 && wrong_key_probability <= 1.0))
-    throw UsageError("--user-wrong-key", "must be a probability in [0, 1]");
-  positive(joystick_linear_mps, "--user-joystick-linear");
-  positive(joystick_angular_radps, "--user-joystick-angular");
-  positive(joystick_slow_distance_m, "--user-joystick-slow-distance");
-  positive(joystick_slow_angle_rad, "--user-joystick-slow-angle");
-  non_negative(reaction_time_s, "--user-reaction-time");
-  positive(position_tolerance_m, "--user-position-tolerance");
-  positive(waypoint_tolerance_m, "--user-waypoint-tolerance");
-  positive(rotation_tolerance_rad, "--user-rotation-tolerance");
-  positive(grasp_rotation_tolerance_rad, "--user-grasp-rotation-tolerance");
-  positive(orientation_distance_m, "--user-orientation-distance");
-  positive(carry_orientation_distance_m, "--user-carry-orientation-distance");
-  non_negative(reach_weight_per_m, "--user-reach-weight");
-  non_negative(wrist_weight_rad, "--user-wrist-weight");
-  positive(comfortable_reach_m, "--user-comfortable-reach");
-  non_negative(position_noise_m, "--user-position-noise");
-  non_negative(rotation_noise_rad, "--user-rotation-noise");
-  non_negative(tap_distance_m, "--user-tap-distance");
-  non_negative(fight_margin_rad, "--user-fight-margin");
-  non_negative(fight_pause_s, "--user-fight-pause");
+    fail("wrong_key_probability", "must be a probability in [0, 1]");
+  positive(joystick_linear_mps, "joystick_linear_mps");
+  positive(joystick_angular_radps, "joystick_angular_radps");
+  positive(joystick_slow_distance_m, "joystick_slow_distance_m");
+  positive(joystick_slow_angle_rad, "joystick_slow_angle_rad");
+  non_negative(reaction_time_s, "reaction_time_s");
+  positive(position_tolerance_m, "position_tolerance_m");
+  positive(waypoint_tolerance_m, "waypoint_tolerance_m");
+  positive(rotation_tolerance_rad, "rotation_tolerance_rad");
+  positive(grasp_rotation_tolerance_rad, "grasp_rotation_tolerance_rad");
+  positive(orientation_distance_m, "orientation_distance_m");
+  positive(carry_orientation_distance_m, "carry_orientation_distance_m");
+  non_negative(reach_weight_per_m, "reach_weight_per_m");
+  non_negative(wrist_weight_rad, "wrist_weight_rad");
+  positive(comfortable_reach_m, "comfortable_reach_m");
+  non_negative(position_noise_m, "position_noise_m");
+  non_negative(rotation_noise_rad, "rotation_noise_rad");
+  non_negative(tap_distance_m, "tap_distance_m");
+  non_negative(fight_margin_rad, "fight_margin_rad");
+  non_negative(fight_pause_s, "fight_pause_s");
   non_negative(hold_mean_s, "hold_mean_s");
   positive(hold_sigma, "hold_sigma");
   non_negative(think_pause_mean_s, "think_pause_mean_s");
   positive(think_pause_sigma, "think_pause_sigma");
   if (!(think_pause_probability >= 0.0 && think_pause_probability <= 1.0))
-    throw UsageError("think_pause_probability", "must be a probability in [0, 1]");
+    fail("think_pause_probability", "must be a probability in [0, 1]");
   non_negative(counter_rotation_s, "counter_rotation_s");
   non_negative(stuck_time_s, "stuck_time_s");
   positive(backoff_distance_m, "backoff_distance_m");
-  if (backoff_attempts < 0) throw UsageError("backoff_attempts", "must be a non-negative integer");
+  if (backoff_attempts < 0) fail("backoff_attempts", "must be a non-negative integer");
 }
 
 SimulatedUser::SimulatedUser(const UserOptions& options, const RelationTruth& task, std::uint64_t seed)

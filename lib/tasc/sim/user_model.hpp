@@ -104,7 +104,8 @@ struct UserOptions {
   double stuck_time_s = 0.0;
   double backoff_distance_m = 0.08;
   int backoff_attempts = 3;
-  void validate() const;                 // UsageError("--user-*", ...) on bad values
+  // InputError("UserOptions", <field>, <rule>) for the first field that breaks its rule.
+  void validate() const;
 };
 
 enum class UserStage { kApproach, kDescend, kTransport, kLower, kDone, kBackOff };

@@ -11,7 +11,6 @@
 namespace tasc {
 namespace {
 
-constexpr double kPregraspDistance_m = 0.07;  // the authors' pre-grasp distance
 constexpr double kAboveTarget_m = 0.08;
 
 // The point of the approach corridor [goal, entry] nearest p: the pull brings the hand onto the
@@ -97,7 +96,7 @@ class GoalDirected final : public AssistMethod {
         if (recipe_.rotate_to_grasp) R_target = grasps[choice.index].world_from_grasp.linear();
         if (recipe_.position_to_grasp) {
           const Pose& g = grasps[choice.index].world_from_grasp;
-          p_target = corridor_point(p, g.translation(), g.translation() - kPregraspDistance_m * g.linear().col(2));
+          p_target = corridor_point(p, g.translation(), g.translation() - kDefaultPregraspDistance_m * g.linear().col(2));
         }
       }
     } else {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "tasc/core/error.hpp"
+#include "tasc/core/math_constants.hpp"
 #include "tasc/core/number_format.hpp"
 #include "tasc/core/rng.hpp"
 #include "tasc/grasp/grasp.hpp"
@@ -144,7 +145,7 @@ void AntipodalOptions::validate() const {
   if (!(min_width_m >= 0.0) || min_width_m + 2.0 * hand.clearance_m >= hand.max_opening_m) {
     throw InputError("AntipodalOptions", "min_width_m", "expected >= 0 and min_width + 2 clearance < max opening");
   }
-  if (friction_angle_rad >= M_PI / 2) throw InputError("AntipodalOptions", "friction_angle_rad", "expected < pi/2");
+  if (friction_angle_rad >= kPi / 2) throw InputError("AntipodalOptions", "friction_angle_rad", "expected < pi/2");
   if (normal_neighbours < 3) throw InputError("AntipodalOptions", "normal_neighbours", "expected >= 3");
   if (max_attempts < 0 || max_grasps < 0) throw InputError("AntipodalOptions", "max_attempts", "expected >= 0");
   if (depth_samples < 1) throw InputError("AntipodalOptions", "depth_samples", "expected >= 1");
@@ -184,7 +185,7 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
 
   // Approach angles about y, in the order tried: 0, +d, -d, +2d, -2d, ... (closest to straight down first).
   std::vector<double> angles;
-  const double step = 2.0 * M_PI / options.approach_samples;
+  const double step = 2.0 * kPi / options.approach_samples;
   angles.push_back(0.0);
   for (int k = 1; static_cast<int>(angles.size()) < options.approach_samples; ++k) {
     angles.push_back(k * step);

@@ -24,6 +24,7 @@
 
 #include "tasc/geometry/pose.hpp"
 #include "tasc/robot/fr3_model.hpp"
+#include "tasc/robot/franka_hand.hpp"
 #include "tasc/robot/inverse_kinematics.hpp"
 
 namespace tasc {
@@ -47,7 +48,7 @@ struct GraspCandidate {
 // the palm is x in [-palm_depth/2, palm_depth/2], y in [-palm_width/2, palm_width/2],
 //   z in [tip_z - finger_length - palm_height, tip_z - finger_length].
 struct FrankaHandModel {
-  double max_opening_m = 0.08;         // two fingers of 0..0.04 m each (fr3.md)
+  double max_opening_m = kFrankaHandMaxOpening_m;
   double pad_length_m = 0.0175;        // finger pad extent along the approach (z)
   double pad_width_m = 0.0152;         // finger pad extent along x
   double finger_length_m = 0.054;      // fingertip to palm, along z
@@ -96,7 +97,7 @@ struct GraspReadOptions {
   double rotation_tolerance = 1e-4;
   // A width above this is an InputError naming the line (default), or the row is dropped when
   // drop_too_wide is set (GraspNet's planners propose widths up to 0.1 m).
-  double max_width_m = 0.08;
+  double max_width_m = kFrankaHandMaxOpening_m;
   bool drop_too_wide = false;
   // GraspNet draws the fingers from the centre back to centre + depth * approach (the fingertip
   // end). By default the TCP is the file's translation (the centre, where the object sits); with

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "tasc/core/error.hpp"
+#include "tasc/core/math_constants.hpp"
 
 namespace tasc {
 
@@ -15,7 +16,7 @@ DhRow dh(double a_m, double d_m, double alpha_rad) {
   r.alpha_rad = alpha_rad;
   // Exact values for multiples of pi/2, so that e.g. the home TCP rotation is exactly diag(1,-1,-1)
   // up to the joint angles' own rounding (cos(pi/2) would otherwise be 6e-17).
-  const double quarter_turns = alpha_rad / (M_PI / 2.0);
+  const double quarter_turns = alpha_rad / (kPi / 2.0);
   const double rounded = std::round(quarter_turns);
   if (std::abs(quarter_turns - rounded) < 1e-12) {
     const int k = ((static_cast<int>(rounded) % 4) + 4) % 4;
@@ -73,17 +74,17 @@ JointLimits fr3_joint_limits(LimitSet set) {
 
 Fr3Model make_fr3_model(LimitSet set) {
   Fr3Model m;
-  m.joints = {dh(0.0, 0.333, 0.0),         dh(0.0, 0.0, -M_PI / 2.0),
-              dh(0.0, 0.316, M_PI / 2.0),  dh(0.0825, 0.0, M_PI / 2.0),
-              dh(-0.0825, 0.384, -M_PI / 2.0), dh(0.0, 0.0, M_PI / 2.0),
-              dh(0.088, 0.0, M_PI / 2.0)};
+  m.joints = {dh(0.0, 0.333, 0.0),         dh(0.0, 0.0, -kPi / 2.0),
+              dh(0.0, 0.316, kPi / 2.0),  dh(0.0825, 0.0, kPi / 2.0),
+              dh(-0.0825, 0.384, -kPi / 2.0), dh(0.0, 0.0, kPi / 2.0),
+              dh(0.088, 0.0, kPi / 2.0)};
   m.flange = dh(0.0, 0.107, 0.0);
   m.flange_from_hand = Pose::Identity();
-  m.flange_from_hand.linear() = Eigen::AngleAxisd(-M_PI / 4.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  m.flange_from_hand.linear() = Eigen::AngleAxisd(-kPi / 4.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   m.hand_from_tcp = Pose::Identity();
   m.hand_from_tcp.translation() = Eigen::Vector3d(0.0, 0.0, 0.1034);
   m.limits = fr3_joint_limits(set);
-  m.q_home_rad = v7(0.0, -M_PI / 4.0, 0.0, -3.0 * M_PI / 4.0, 0.0, M_PI / 2.0, M_PI / 4.0);
+  m.q_home_rad = v7(0.0, -kPi / 4.0, 0.0, -3.0 * kPi / 4.0, 0.0, kPi / 2.0, kPi / 4.0);
   return m;
 }
 

@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "tasc/core/math_constants.hpp"
 #include "tasc/core/number_format.hpp"
 
 namespace tasc {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kRoundOutlineRatio = 0.15;  // in-plane extents this close: a round outline
 constexpr double kSlabStep_m = 0.02;         // stations along a lying object's major axis
 constexpr int kMinSlabPoints = 10;           // points a station needs to measure its width

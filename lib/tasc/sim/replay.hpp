@@ -57,7 +57,7 @@ std::size_t world_rejected_candidate_count(const ReplayScene& scene);
 
 // Top-down grasps from a node's box: approach straight down, jaws closing along the in-plane
 // minor axis (axis 1), `count` TCPs at the centre height spread over the middle half of axis 0.
-// Empty when the object is wider than the Franka Hand opens (0.08 m).
+// Empty when the object is wider than the Franka Hand opens (kFrankaHandMaxOpening_m).
 std::vector<GraspCandidate> box_grasps(const GraphNode& node, int count);
 
 struct ReplayOptions {

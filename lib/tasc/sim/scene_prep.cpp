@@ -10,6 +10,7 @@
 #include "tasc/core/number_format.hpp"
 #include "tasc/geometry/so3.hpp"
 #include "tasc/metrics/relation_metrics.hpp"
+#include "tasc/robot/franka_hand.hpp"
 
 namespace tasc {
 
@@ -19,7 +20,7 @@ std::vector<GraspCandidate> box_grasps(const GraphNode& node, int count) {
   // view shows the upper half of a lying cylinder, with no antipodal pair of normals).
   std::vector<GraspCandidate> out;
   const double width = node.extents_m.y();
-  if (!(width > 0.0) || width > 0.08 || count < 1) return out;
+  if (!(width > 0.0) || width > kFrankaHandMaxOpening_m || count < 1) return out;
   const Eigen::Vector3d x0 = node.axes_world.col(0), up = Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d y = (node.axes_world.col(1) - node.axes_world.col(1).dot(up) * up).normalized();
   const Eigen::Vector3d z = -up, x = y.cross(z);

@@ -5,6 +5,7 @@
 
 #include "tasc/assist/alignment.hpp"
 #include "tasc/core/error.hpp"
+#include "tasc/core/math_constants.hpp"
 #include "tasc/geometry/so3.hpp"
 
 namespace tasc {
@@ -187,7 +188,7 @@ SimulatedUser::Goal SimulatedUser::stage_goal(const KinematicWorld& world, const
     if (vertical) {
       double best = std::numeric_limits<double>::infinity();
       for (int k = -6; k < 6; ++k) {
-        const double yaw = k * 3.14159265358979323846 / 6.0;
+        const double yaw = k * kPi / 6.0;
         const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_min;
         const Pose g = object_pose_for(R, actor, tg) * object_from_tcp;
         const double reach = g.translation().head<2>().norm();

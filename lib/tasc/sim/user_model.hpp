@@ -33,6 +33,7 @@
 #include "tasc/core/formats.hpp"
 #include "tasc/core/rng.hpp"
 #include "tasc/geometry/pose.hpp"
+#include "tasc/grasp/grasp.hpp"
 #include "tasc/scene/scene.hpp"
 #include "tasc/sim/task_check.hpp"
 #include "tasc/sim/world.hpp"
@@ -71,7 +72,7 @@ struct UserOptions {
   double carry_orientation_distance_m = 0.25;  // ... or of the goal above the target, when carrying
   double position_noise_m = 0.002;       // perception noise on its own errors, per axis (std)
   double rotation_noise_rad = 0.02;
-  double pregrasp_distance_m = 0.07;
+  double pregrasp_distance_m = kDefaultPregraspDistance_m;
   double approach_height_m = 0.08;       // transport to this far above the goal pose
   double place_clearance_m = 0.01;       // release this far above the target's top
   double insert_depth_m = 0.03;          // tip this far below the target's rim

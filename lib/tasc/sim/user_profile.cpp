@@ -9,13 +9,13 @@
 #include <sstream>
 
 #include "tasc/core/error.hpp"
+#include "tasc/core/math_constants.hpp"
 #include "tasc/core/number_format.hpp"
 
 namespace tasc {
 namespace {
 
 using U = UserOptions;
-constexpr double kPi = 3.14159265358979323846;
 
 UserParameter real(const char* name, double U::*m, double lo, double hi, bool lo_open, const char* skill = "") {
   UserParameter p;

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "tasc/core/error.hpp"
+#include "tasc/core/math_constants.hpp"
 #include "tasc/geometry/so3.hpp"
 #include "tasc/robot/joint_limits.hpp"
 #include "tasc/robot/kinematics.hpp"
@@ -12,7 +13,6 @@
 namespace tasc {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 Pose rot_z(double angle_rad) {
   return make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(angle_rad, Eigen::Vector3d::UnitZ())), Eigen::Vector3d::Zero());

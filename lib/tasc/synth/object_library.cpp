@@ -5,6 +5,7 @@
 #include <functional>
 
 #include "tasc/core/error.hpp"
+#include "tasc/core/math_constants.hpp"
 
 namespace tasc {
 
@@ -62,7 +63,6 @@ namespace {
 
 // ---- Mesh builders (all produce closed meshes, oriented outward by orient_outward) ----------
 
-constexpr double kPi = 3.14159265358979323846;
 
 void orient_outward(TriangleMesh& mesh) {
   if (mesh.signed_volume_m3() < 0.0)

@@ -15,11 +15,9 @@
 
 #include "tasc/core/rng.hpp"
 #include "tasc/geometry/pose.hpp"
+#include "tasc/robot/franka_hand.hpp"
 
 namespace tasc {
-
-// Franka Hand: the two fingers open to at most 0.08 m in total.
-inline constexpr double kFrankaHandMaxOpening_m = 0.08;
 
 struct TriangleMesh {
   std::vector<Eigen::Vector3d> vertices;

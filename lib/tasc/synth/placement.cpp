@@ -7,13 +7,13 @@
 #include <string>
 
 #include "tasc/core/error.hpp"
+#include "tasc/core/math_constants.hpp"
 #include "tasc/core/number_format.hpp"
 
 namespace tasc {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 Eigen::Matrix2d rot2(double yaw) {
   Eigen::Matrix2d R;

@@ -66,7 +66,7 @@ void BM_RealCapture(benchmark::State& state, const std::string& name) {
     it = cache.emplace(name, tasc::load_capture(dir / (name + "-color.png"), dir / (name + "-depth.png"),
                                                 dir / "camera_params.json")).first;
   tasc::GroundingOptions o;
-  o.object_split = "watershed-lccp";
+  o.object_split = tasc::ObjectSplit::kWatershedLccp;
   run(state, it->second, o);
 }
 BENCHMARK_CAPTURE(BM_RealCapture, table_a, std::string("table_a"))->Unit(benchmark::kMillisecond);

@@ -26,7 +26,7 @@ std::unique_ptr<tasc::ReplayScene> prepare() {
   vo.provider = "oracle";
   const std::shared_ptr<tasc::VlmProvider> vlm = tasc::make_vlm_provider(vo);
   tasc::SceneSetupOptions so;
-  so.graph.grounding.segmentation = "masks";
+  so.graph.grounding.segmentation = tasc::Segmentation::kMasks;
   return tasc::prepare_replay_scene(scene_640(), vlm, so);
 }
 

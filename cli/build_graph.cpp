@@ -43,9 +43,12 @@ struct BuildGraphArgs {
   std::string capture_rgb, capture_depth, intrinsics;
   std::string out;
   std::string vlm = "recorded";
-  std::string segmentation = "auto";
+  std::string segmentation = "auto";  // flags as given; parsed below (auto = nullopt)
   std::string axes = "pca";
   std::string object_split = "auto";
+  std::optional<Segmentation> segmentation_choice;
+  ObjectAxes axes_choice = ObjectAxes::kPca;
+  std::optional<ObjectSplit> object_split_choice;
   bool capture = false;  // set for --capture-rgb runs
   std::string prompts;
   std::string shard;                // --dataset: "i/n" or "auto" (Slurm array task)
@@ -65,9 +68,13 @@ struct SceneOutcome {
   std::size_t nodes = 0, edges = 0;
 };
 
-std::string resolve_segmentation(const std::string& requested, const Scene& scene) {
-  if (requested == "auto") return scene.masks.empty() ? "geometric" : "masks";
-  return requested;
+// A closed-set flag: "auto" (when allowed) -> nullopt, else the library's from-string parser.
+template <class E>
+std::optional<E> parse_choice(const char* flag, const std::string& value, std::optional<E> (*from_string)(std::string_view),
+                              const std::string& allowed, bool auto_allowed) {
+  if (auto_allowed && value == "auto") return std::nullopt;
+  if (const std::optional<E> e = from_string(value)) return e;
+  throw UsageError(flag, "unknown value '" + value + "' (expected " + allowed + ")");
 }
 
 // labels.png: the instance segmentation the nodes were grounded from, 16-bit, id = the node's
@@ -114,11 +121,12 @@ void write_run_json(const GraphBuildResult& r, double build_s, double outputs_s,
 SceneOutcome build_one(const Scene& scene, VlmProvider& vlm, const BuildGraphArgs& a, const fs::path& out_folder,
                        bool have_graphviz) {
   GraphBuildOptions o;
-  o.grounding.segmentation = resolve_segmentation(a.segmentation, scene);
-  o.grounding.axes = a.axes;
+  // auto: masks when the scene has them.
+  o.grounding.segmentation = a.segmentation_choice.value_or(scene.masks.empty() ? Segmentation::kGeometric : Segmentation::kMasks);
+  o.grounding.axes = a.axes_choice;
   // Captures: real sensor depth, smoothed across object boundaries -> watershed + LCCP; scene
   // folders (synthetic, sharp depth) keep the depth-step components (docs/perception.md).
-  o.grounding.object_split = a.object_split != "auto" ? a.object_split : a.capture ? "watershed-lccp" : "depth";
+  o.grounding.object_split = a.object_split_choice.value_or(a.capture ? ObjectSplit::kWatershedLccp : ObjectSplit::kDepth);
   o.grounding.seed = a.seed;
   o.prompt_folder = a.prompts;
   const auto t_start = std::chrono::steady_clock::now();
@@ -272,14 +280,10 @@ void run_build_graph(BuildGraphArgs a) {
   if (!a.capture_rgb.empty() && (a.capture_depth.empty() || a.intrinsics.empty())) {
     throw UsageError("--capture-rgb", "needs --capture-depth and --intrinsics too");
   }
-  for (const auto& [flag, value, allowed] :
-       {std::tuple<const char*, std::string, std::vector<std::string>>{"--segmentation", a.segmentation, {"auto", "masks", "geometric"}},
-        {"--axes", a.axes, {"pca", "obb"}},
-        {"--object-split", a.object_split, {"auto", "depth", "watershed-lccp"}}}) {
-    if (std::find(allowed.begin(), allowed.end(), value) == allowed.end()) {
-      throw UsageError(flag, "unknown value '" + value + "'");
-    }
-  }
+  a.segmentation_choice = parse_choice("--segmentation", a.segmentation, segmentation_from_string, "auto, masks, geometric", true);
+  a.axes_choice = *parse_choice("--axes", a.axes, object_axes_from_string, "pca, obb", false);
+  a.object_split_choice =
+      parse_choice("--object-split", a.object_split, object_split_from_string, "auto, depth, watershed-lccp", true);
   for (double p : {a.oracle.drop_relation, a.oracle.spurious_relation, a.oracle.flip_sign, a.oracle.swap_axis}) {
     if (!(p >= 0.0 && p <= 1.0)) throw UsageError("--oracle-*", "probabilities must lie in [0, 1]");
   }

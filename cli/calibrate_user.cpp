@@ -67,7 +67,7 @@ void run_calibrate(const CalibrateArgs& a) {
   if (a.targets.empty() == a.traces.empty()) throw UsageError("--targets/--traces", "give exactly one of them");
   if (a.users < 1 || a.users > kMaxUsersPerCell) throw UsageError("--users", "must be in 1.." + std::to_string(kMaxUsersPerCell));
   if (a.max_evaluations < 1 || a.max_evaluations > 100000) throw UsageError("--max-evaluations", "must be in 1..100000");
-  if (a.segmentation != "masks" && a.segmentation != "geometric")
+  if (!segmentation_from_string(a.segmentation))
     throw UsageError("--segmentation", "expected masks or geometric; got '" + a.segmentation + "'");
   if (!(a.timeout_s > 0.0 && a.timeout_s <= 3600.0)) throw UsageError("--timeout-s", "must be in (0, 3600]");
   UserProfile start;
@@ -104,7 +104,7 @@ void run_calibrate(const CalibrateArgs& a) {
   StagingFolder staging(a.out, a.overwrite);
   std::vector<std::string> tasks;
   for (const CalibrationTarget& t : targets) tasks.push_back(t.task);
-  const DatasetScenes scenes = prepare_dataset_scenes(a.dataset, tasks, SceneSetupChoice{a.segmentation, a.seed, a.threads});
+  const DatasetScenes scenes = prepare_dataset_scenes(a.dataset, tasks, SceneSetupChoice{*segmentation_from_string(a.segmentation), a.seed, a.threads});
   ReplayOptions base;
   base.timeout_s = a.timeout_s;
   const auto t0 = std::chrono::steady_clock::now();

@@ -129,7 +129,7 @@ OrderedJson options_json(const ReplayArgs& a) {
 
 // Scenes prepared in parallel (graph, grasps), in the given order.
 std::vector<std::unique_ptr<ReplayScene>> prepare_scenes(const std::vector<const Scene*>& loaded, const ReplayArgs& a) {
-  return prepare_replay_scenes(loaded, SceneSetupChoice{a.segmentation, a.seed, a.threads, a.vlm});
+  return prepare_replay_scenes(loaded, SceneSetupChoice{*segmentation_from_string(a.segmentation), a.seed, a.threads, a.vlm});
 }
 
 // Per scene: grasp candidates, how many the world's attach rule would reject, the nodes that are
@@ -425,7 +425,7 @@ void run_replay(ReplayArgs a) {
   if (modes != 1) throw UsageError("--dataset/--trace/--merge", "give exactly one of them");
   if (a.vlm != "oracle" && a.vlm != "recorded" && a.vlm != "openai")
     throw UsageError("--vlm", "expected oracle, recorded or openai; got '" + a.vlm + "'");
-  if (a.segmentation != "masks" && a.segmentation != "geometric")
+  if (!segmentation_from_string(a.segmentation))
     throw UsageError("--segmentation", "expected masks or geometric; got '" + a.segmentation + "'");
   a.options.world.limits = parse_limit_set(a.limits);
   apply_user_profile(a);

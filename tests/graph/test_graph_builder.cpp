@@ -34,7 +34,7 @@ const std::vector<tasc::Scene>& scenes() {
 
 tasc::RelationScore build_and_score(const tasc::Scene& scene, tasc::VlmProvider& vlm, const std::string& segmentation) {
   tasc::GraphBuildOptions o;
-  o.grounding.segmentation = segmentation;
+  o.grounding.segmentation = *tasc::segmentation_from_string(segmentation);
   const auto r = tasc::build_graph(scene, vlm, o);
   return tasc::score_relations(r.graph, *scene.truth);
 }
@@ -113,7 +113,7 @@ TEST(GraphBuilder, NoVlmGivesOneNodePerGroundedObjectAndNoEdges) {
   auto vlm = tasc::make_vlm_provider({"none", {}, {}});
   const auto& scene = scenes()[3];  // six objects
   tasc::GraphBuildOptions o;
-  o.grounding.segmentation = "masks";
+  o.grounding.segmentation = tasc::Segmentation::kMasks;
   const auto r = tasc::build_graph(scene, *vlm, o);
   EXPECT_EQ(r.graph.nodes.size(), r.grounding.objects.size());
   EXPECT_EQ(r.graph.nodes.size(), scene.truth->objects.size());

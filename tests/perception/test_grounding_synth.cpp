@@ -116,8 +116,8 @@ TEST(GroundingSynth, MasksPathCentresWithinOneCentimetre) {
   for (const Case& cs : kCases) {
     const Scene s = make_scene(cs.seed, cs.objects);
     GroundingOptions o;
-    o.segmentation = "masks";
-    o.outlier_removal = cs.seed == 2 ? "pcl" : "grid";  // both outlier filters on real data
+    o.segmentation = tasc::Segmentation::kMasks;
+    o.outlier_removal = cs.seed == 2 ? tasc::OutlierRemoval::kPcl : tasc::OutlierRemoval::kGrid;  // both outlier filters on real data
     const GroundingResult r = tasc::ground_objects(s, o);
     ASSERT_EQ(r.objects.size(), s.masks.size());
     for (const GroundedObject& g : r.objects) {
@@ -173,7 +173,7 @@ TEST(GroundingSynth, ObliqueViewCentres) {
 TEST(GroundingSynth, ObbOptionGivesRightHandedTascAxes) {
   const Scene s = make_scene(2, kCases[1].objects, "top", 320, 240);
   GroundingOptions o;
-  o.axes = "obb";
+  o.axes = tasc::ObjectAxes::kObb;
   const GroundingResult r = tasc::ground_objects(s, o);
   ASSERT_FALSE(r.objects.empty());
   for (const GroundedObject& g : r.objects) {

@@ -108,12 +108,7 @@ TEST(BadInput, EmptyDepthIsAnInputError) {
 TEST(BadInput, UnknownOptionsAndMissingMasks) {
   tasc::Scene s = small_scene();
   tasc::GroundingOptions o;
-  o.segmentation = "magic";
-  EXPECT_THROW(tasc::ground_objects(s, o), tasc::InputError);
-  o.segmentation = "masks";
-  o.axes = "round";
-  EXPECT_THROW(tasc::ground_objects(s, o), tasc::InputError);
-  o.axes = "pca";
+  o.segmentation = tasc::Segmentation::kMasks;
   o.link_radius_px = 0;
   EXPECT_THROW(tasc::ground_objects(s, o), tasc::InputError);
   o.link_radius_px = 2;
@@ -122,7 +117,6 @@ TEST(BadInput, UnknownOptionsAndMissingMasks) {
   o.merge_footprint_fraction = 0.9;
   EXPECT_NO_THROW(tasc::ground_objects(s, o));
   s.masks.clear();
-  o.axes = "pca";
   EXPECT_THROW(tasc::ground_objects(s, o), tasc::InputError);
 }
 
@@ -141,13 +135,13 @@ TEST(BadInput, TinyAndDepthlessMasksAreSkippedWithAWarning) {
   s.masks.push_back(one);
   s.masks.push_back(dry);
   tasc::GroundingOptions o;
-  o.segmentation = "masks";
-  for (const std::string axes : {"pca", "obb"}) {
+  o.segmentation = tasc::Segmentation::kMasks;
+  for (const tasc::ObjectAxes axes : {tasc::ObjectAxes::kPca, tasc::ObjectAxes::kObb}) {
     o.axes = axes;
     o.min_object_points = 1;  // even then the OBB needs 4 points: skipped, not thrown
     const tasc::GroundingResult r = tasc::ground_objects(s, o);
     for (const auto& g : r.objects) {
-      if (axes == "obb") {
+      if (axes == tasc::ObjectAxes::kObb) {
         EXPECT_NE(g.label, "a_one_pixel");
       }
       EXPECT_NE(g.label, "b_no_depth");
@@ -167,4 +161,38 @@ TEST(Overlay, WritesAPngWithTintedObjects) {
   ASSERT_TRUE(std::filesystem::exists(png));
   EXPECT_GT(std::filesystem::file_size(png), 100u);
   std::filesystem::remove_all(dir);
+}
+
+TEST(OptionNames, EveryChoiceRoundTripsAndUnknownNamesAreRefused) {
+  // The stable names written to graph.json provenance and accepted by the CLI flags.
+  const std::vector<std::pair<std::string, tasc::Segmentation>> seg = {{"masks", tasc::Segmentation::kMasks},
+                                                                      {"geometric", tasc::Segmentation::kGeometric}};
+  for (const auto& [name, e] : seg) {
+    EXPECT_EQ(tasc::to_string(e), name);
+    EXPECT_EQ(tasc::segmentation_from_string(name), e);
+  }
+  const std::vector<std::pair<std::string, tasc::ObjectAxes>> axes = {{"pca", tasc::ObjectAxes::kPca},
+                                                                     {"obb", tasc::ObjectAxes::kObb}};
+  for (const auto& [name, e] : axes) {
+    EXPECT_EQ(tasc::to_string(e), name);
+    EXPECT_EQ(tasc::object_axes_from_string(name), e);
+  }
+  const std::vector<std::pair<std::string, tasc::OutlierRemoval>> out = {
+      {"grid", tasc::OutlierRemoval::kGrid}, {"pcl", tasc::OutlierRemoval::kPcl}, {"none", tasc::OutlierRemoval::kNone}};
+  for (const auto& [name, e] : out) {
+    EXPECT_EQ(tasc::to_string(e), name);
+    EXPECT_EQ(tasc::outlier_removal_from_string(name), e);
+  }
+  const std::vector<std::pair<std::string, tasc::ObjectSplit>> split = {
+      {"depth", tasc::ObjectSplit::kDepth}, {"watershed-lccp", tasc::ObjectSplit::kWatershedLccp}};
+  for (const auto& [name, e] : split) {
+    EXPECT_EQ(tasc::to_string(e), name);
+    EXPECT_EQ(tasc::object_split_from_string(name), e);
+  }
+  for (const char* bad : {"magic", "", "Masks", "round", "auto"}) {
+    EXPECT_FALSE(tasc::segmentation_from_string(bad).has_value()) << bad;
+    EXPECT_FALSE(tasc::object_axes_from_string(bad).has_value()) << bad;
+    EXPECT_FALSE(tasc::outlier_removal_from_string(bad).has_value()) << bad;
+    EXPECT_FALSE(tasc::object_split_from_string(bad).has_value()) << bad;
+  }
 }

@@ -8,6 +8,7 @@
 #include <limits>
 #include <set>
 
+#include "organized_grid.hpp"
 #include "tasc/perception/perception_internal.hpp"
 
 namespace {
@@ -17,30 +18,11 @@ using tasc::PointCloud;
 namespace pd = tasc::perception_detail;
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr int kW = 120, kH = 100;
-constexpr double kF = 600.0;  // focal length, pixels; principal point at the image centre
-
-// An organized camera-frame cloud: depth z_m(u, v) where it returns a positive value, NaN else.
-template <class Depth>
-PointCloud organized_cloud(Depth z_m) {
-  PointCloud c;
-  c.organized = true;
-  c.width_px = kW;
-  c.height_px = kH;
-  c.points.setConstant(3, kW * kH, std::numeric_limits<double>::quiet_NaN());
-  for (int v = 0; v < kH; ++v)
-    for (int u = 0; u < kW; ++u) {
-      const double z = z_m(u, v);
-      if (z > 0.0) c.points.col(v * kW + u) << (u - 0.5 * (kW - 1)) * z / kF, (v - 0.5 * (kH - 1)) * z / kF, z;
-    }
-  return c;
-}
-
-std::vector<std::uint8_t> valid_pixels(const PointCloud& c) {
-  std::vector<std::uint8_t> m(static_cast<std::size_t>(kW * kH), 0);
-  for (int i = 0; i < kW * kH; ++i) m[static_cast<std::size_t>(i)] = std::isfinite(c.points(2, i)) ? 1 : 0;
-  return m;
-}
+using tasc::test::kF;
+using tasc::test::kH;
+using tasc::test::kW;
+using tasc::test::organized_cloud;
+std::vector<std::uint8_t> valid_pixels(const PointCloud& c) { return tasc::test::finite_mask(c); }
 
 std::set<int> labels_of(const std::vector<int>& labels) {
   std::set<int> s;

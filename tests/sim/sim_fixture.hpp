@@ -22,7 +22,7 @@ inline std::unique_ptr<ReplayScene> make_replay_scene(const std::string& task, s
   vo.provider = "oracle";
   const std::shared_ptr<VlmProvider> vlm = make_vlm_provider(vo);
   SceneSetupOptions setup;
-  setup.graph.grounding.segmentation = "masks";
+  setup.graph.grounding.segmentation = tasc::Segmentation::kMasks;
   return prepare_replay_scene(g.scene, vlm, setup);
 }
 

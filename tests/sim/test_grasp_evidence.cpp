@@ -24,7 +24,7 @@ void every_actor_has_an_accepted_candidate(const std::string& manifest) {
     o.threads = 1;
     const GeneratedScene g = generate_synthetic_scene(o, m.scenes[i].id);
     SceneSetupOptions setup;
-    setup.graph.grounding.segmentation = "masks";
+    setup.graph.grounding.segmentation = tasc::Segmentation::kMasks;
     const auto scene = prepare_replay_scene(g.scene, vlm, setup);
     for (const RelationTruth& r : scene->truth.relations) {
       std::size_t accepted = 0;

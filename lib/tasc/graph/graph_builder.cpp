@@ -87,8 +87,8 @@ GraphBuildResult build_graph(const Scene& scene, VlmProvider& vlm, const GraphBu
   InteractionGraph& g = out.graph;
   g.scene = scene.id;
   g.provenance["vlm"] = vlm.name();
-  g.provenance["segmentation"] = options.grounding.segmentation;
-  g.provenance["axes"] = options.grounding.axes;
+  g.provenance["segmentation"] = to_string(options.grounding.segmentation);
+  g.provenance["axes"] = to_string(options.grounding.axes);
   g.provenance["world_frame"] = out.grounding.world_from_table ? "table plane" : "scene camera pose";
 
   std::set<std::string> used_ids;

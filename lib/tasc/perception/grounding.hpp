@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "tasc/geometry/pose.hpp"
@@ -80,9 +81,37 @@ struct GroundingResult {
   GroundingTimings timings;
 };
 
+// Closed option sets (docs/perception.md). Each has one stable name (to_string) and its inverse
+// (*_from_string: nullopt for an unknown name); callers parse at their edge (CLI flags, files).
+enum class Segmentation {
+  kMasks,      // "masks": per-object masks (Scene::masks)
+  kGeometric,  // "geometric": table plane, then the points above it split into objects
+};
+enum class ObjectAxes {
+  kPca,  // "pca": TASC in-plane PCA / mirror axis
+  kObb,  // "obb": CGAL optimal 3-D oriented box
+};
+enum class OutlierRemoval {
+  kGrid,  // "grid": statistical outliers among the 8 image neighbours (organized cloud)
+  kPcl,   // "pcl": PCL StatisticalOutlierRemoval (k-d tree, outlier_k neighbours)
+  kNone,  // "none"
+};
+enum class ObjectSplit {
+  kDepth,          // "depth": connected components cut at depth steps
+  kWatershedLccp,  // "watershed-lccp": OpenCV watershed regions merged by PCL LCCP
+};
+const char* to_string(Segmentation s);
+const char* to_string(ObjectAxes a);
+const char* to_string(OutlierRemoval r);
+const char* to_string(ObjectSplit s);
+std::optional<Segmentation> segmentation_from_string(std::string_view name);
+std::optional<ObjectAxes> object_axes_from_string(std::string_view name);
+std::optional<OutlierRemoval> outlier_removal_from_string(std::string_view name);
+std::optional<ObjectSplit> object_split_from_string(std::string_view name);
+
 struct GroundingOptions {
-  std::string segmentation = "geometric";  // "masks" | "geometric"
-  std::string axes = "pca";                // "pca" (TASC in-plane PCA) | "obb" (CGAL 3-D box)
+  Segmentation segmentation = Segmentation::kGeometric;
+  ObjectAxes axes = ObjectAxes::kPca;
   std::uint64_t seed = 0;                  // RANSAC and OBB randomness
 
   // Depth validity (camera z, metres).
@@ -90,10 +119,10 @@ struct GroundingOptions {
   double max_depth_m = 3.0;
 
   // Statistical outlier removal per object (mean neighbour distance > mean + stddev * sigma):
-  // "grid" = neighbours are the object's pixels among the 8 image neighbours of the organized
-  // cloud (default: ~0.1 us/point); "pcl" = PCL StatisticalOutlierRemoval with a k-d tree and
-  // outlier_k nearest neighbours (~4 us/point measured, 200 ms on a 640x480 frame); "none".
-  std::string outlier_removal = "grid";
+  // kGrid = neighbours are the object's pixels among the 8 image neighbours of the organized
+  // cloud (default: ~0.1 us/point); kPcl = PCL StatisticalOutlierRemoval with a k-d tree and
+  // outlier_k nearest neighbours (~4 us/point measured, 200 ms on a 640x480 frame); kNone.
+  OutlierRemoval outlier_removal = OutlierRemoval::kGrid;
   int outlier_k = 20;
   double outlier_stddev = 2.0;
 
@@ -111,22 +140,22 @@ struct GroundingOptions {
   double plane_max_tilt_deg = 60.0;  // with a known world frame, the plane normal must be within
                                      // this angle of world z (else the floor/wall is refused)
 
-  // Geometric segmentation. object_split: "watershed-lccp" (default: OpenCV watershed on colour +
-  // depth from seeds away from Canny edges and depth steps, regions merged by PCL LCCP) or
-  // "depth" (connected components cut at depth steps only: the previous method).
-  std::string object_split = "depth";
+  // Geometric segmentation. object_split: kWatershedLccp (OpenCV watershed on colour + depth
+  // from seeds away from Canny edges and depth steps, regions merged by PCL LCCP; build-graph's
+  // choice for captures) or kDepth (default: connected components cut at depth steps only).
+  ObjectSplit object_split = ObjectSplit::kDepth;
   double canny_low = 40.0, canny_high = 120.0;  // Canny hysteresis thresholds (colour edges)
   int seed_edge_gap_px = 2;          // depth steps tested between pixels this far apart; seeds
                                      // keep this far from any edge
   int min_seed_px = 20;              // smaller seed pieces are not seeds (flooded by neighbours)
   int min_contact_pairs = 5;         // regions touch in 3-D with at least this many step-free
                                      // pixel pairs across their boundary (and most pairs so)
-  double concavity_tolerance_deg = 10.0;
+  double concavity_tolerance_deg = 10.0;  // LCCP: concave connections up to this angle still join
   double thin_min_height_m = 0.004;  // not table-coloured pixels count from this height (and
                                      // 2x the table noise): markers lying flat
   double table_colour_sigmas = 4.0;  // "not table-coloured": Mahalanobis distance in CIE Lab
   double seed_height_factor = 2.0;   // table-coloured candidates seed regions only this many
-                                     // times min height above the table  // LCCP: concave connections up to this angle still join
+                                     // times min height above the table
   double min_height_m = 0.008;        // points at least this far above the table are "object"
   double depth_jump_ratio = 0.02;     // neighbours whose depths differ by more than
                                       // ratio * depth (+ depth_jump_min_m) are not connected
@@ -166,8 +195,8 @@ struct GroundingOptions {
 };
 
 // Grounds the scene's objects. Throws InputError("<scene id>", field, ...) for an empty or
-// invalid scene (no valid depth at all, images inconsistent with the camera), for unknown option
-// values, for "masks" without masks, and when the world frame is unknown and no table plane can
+// invalid scene (no valid depth at all, images inconsistent with the camera), for inconsistent
+// option values, for kMasks without masks, and when the world frame is unknown and no table plane can
 // be found. Masks with too few valid points are skipped with an spdlog warning.
 GroundingResult ground_objects(const Scene& scene, const GroundingOptions& options = {});
 

@@ -87,6 +87,73 @@ std::vector<int> grid_statistical_inliers(const PointCloud& cloud, const std::ve
 // the exact hull (0.05 mm at r = 4 cm), in O(64 n) instead of a sort of all points.
 std::vector<Eigen::Vector2d> approximate_hull(const Eigen::Matrix2Xd& points);
 
+// ---- The stages of the geometric path (clusters.cpp), in the order ground_objects runs them ----
+
+// 1. Valid pixels: 1 where the organized cloud has a finite point (depth in range).
+std::vector<std::uint8_t> valid_pixels(const PointCloud& cloud_cam);
+
+// 2. Candidate pixels: valid, not table (unless a thin off-table-colour object lies there),
+// between min_height_m (thin_min_height_m for pixels not of the table's colour, watershed-lccp
+// only) and max_object_size_m above the plane, standing on the table (CameraPlane::supports).
+// `seedable` (watershed-lccp): candidates that may seed a region (tall enough or not
+// table-coloured).
+struct CandidatePixels {
+  std::vector<std::uint8_t> candidate;
+  std::vector<std::uint8_t> seedable;
+};
+CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud_cam, const std::vector<std::uint8_t>& valid,
+                                 const CameraPlane& plane, double min_height_m, const GroundingOptions& options);
+
+// The support plane's in-plane basis (e1, e2) and the camera's focal lengths: heights, footprints
+// (points projected on the plane, metres) and visible areas of single pixels.
+struct TableGeometry {
+  TableGeometry(const PointCloud& cloud_cam, const CameraPlane& plane, const CameraModel& camera);
+  const PointCloud& cloud_cam;
+  Eigen::Vector3d n_cam, e1, e2;
+  double d_m = 0.0, fx_px = 1.0, fy_px = 1.0;
+  double height_m(std::uint32_t px) const;
+  Eigen::Vector2d on_table(std::uint32_t px) const;
+  double area_m2(std::uint32_t px) const;  // fronto-parallel area (z/fx)(z/fy)
+};
+
+// A segment with what the merge and filter stages need: pixels (ascending), image box (u_min,
+// v_min, u_max, v_max), top height above the table, visible area, footprint hull on the table and
+// its box (e1_min, e2_min, e1_max, e2_max).
+struct PixelCluster {
+  std::vector<std::uint32_t> pixels;
+  Eigen::Vector4d box_px = Eigen::Vector4d::Zero();
+  double top_m = 0.0, area_m2 = 0.0;
+  std::vector<Eigen::Vector2d> footprint;
+  Eigen::Vector4d footprint_box = Eigen::Vector4d::Zero();
+};
+
+// 3. Clusters: the segmentation's labels grouped (label order); groups under min_cluster_px are
+// returned as fragments instead.
+struct ClusterSet {
+  std::vector<PixelCluster> clusters;
+  std::vector<std::vector<std::uint32_t>> fragments;
+};
+ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& table, int min_cluster_px);
+
+// 4. Merge: pieces of one object join a larger cluster (largest first) when stacked (at least
+// merge_footprint_fraction of the piece projects inside the larger one's footprint) or broken
+// (image box at least half inside the larger one's and within merge_gap_m in 3-D). Merged-away
+// clusters are left empty (pixels cleared).
+void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& table, const GroundingOptions& options);
+
+// 5. Fragments: each joins the cluster of a pixel within fragment_link_radius_px whose depth
+// differs by at most fragment_depth_step_m (a few passes for chains); the rest stay unassigned.
+// Only fragments move: two clusters are never joined here.
+void absorb_fragments(std::vector<PixelCluster>& clusters, std::vector<std::vector<std::uint32_t>>& fragments,
+                      const TableGeometry& table, const GroundingOptions& options);
+
+// 6. Filter: true when a cluster of this visible area, grounded as `object`, is a plausible
+// object (documented size limits: minimum visible area, extents, width).
+bool plausible_object(double area_m2, const GroundedObject& object, const GroundingOptions& options);
+
+// 7. Label: objects sorted by image centroid (v, then u) and named object_0, object_1, ...
+void label_objects(std::vector<GroundedObject>& objects);
+
 // Canonical frame of a point set (TASC): see grounding.hpp. table_height_m along `up`.
 struct ObjectFrame {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();

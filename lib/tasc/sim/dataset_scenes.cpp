@@ -58,7 +58,7 @@ DatasetScenes prepare_dataset_scenes(const std::filesystem::path& dataset, const
   for (std::size_t i = 1; i < needed.size(); ++i)
     if (needed[i]->id == needed[i - 1]->id)
       throw InputError(dataset.string(), "scene ids", "two scene folders have the id '" + needed[i]->id + "'");
-  spdlog::info("preparing {} scenes (oracle graph, {} grounding, grasp candidates)", needed.size(), choice.segmentation);
+  spdlog::info("preparing {} scenes (oracle graph, {} grounding, grasp candidates)", needed.size(), to_string(choice.segmentation));
   out.prepared = prepare_replay_scenes(needed, choice);
   return out;
 }

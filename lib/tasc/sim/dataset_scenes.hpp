@@ -13,7 +13,7 @@
 namespace tasc {
 
 struct SceneSetupChoice {
-  std::string segmentation = "masks";  // grounding of the methods' graph: masks or geometric
+  Segmentation segmentation = Segmentation::kMasks;  // grounding of the methods' graph
   std::uint64_t seed = 0;              // grounding and grasp sampling
   unsigned threads = 0;
   std::string vlm = "oracle";          // provider of the graphs and of TASC-minus's pair queries

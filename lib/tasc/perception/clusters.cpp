@@ -1,0 +1,251 @@
+// The named stages of the geometric path between the support plane and the objects
+// (docs/perception.md, "Geometric path"): valid pixels, candidate pixels, clusters, merge,
+// fragments, filter, label. ground_objects (grounding.cpp) runs them in that order.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "tasc/perception/perception_internal.hpp"
+
+namespace tasc::perception_detail {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+Eigen::Vector2d pixel_uv(std::uint32_t px, int width_px) {
+  return Eigen::Vector2d(px % static_cast<std::uint32_t>(width_px), px / static_cast<std::uint32_t>(width_px));
+}
+
+void grow_box(Eigen::Vector4d& box, const Eigen::Vector2d& p) {
+  box(0) = std::min(box(0), p.x());
+  box(1) = std::min(box(1), p.y());
+  box(2) = std::max(box(2), p.x());
+  box(3) = std::max(box(3), p.y());
+}
+
+Eigen::Vector4d empty_box() { return Eigen::Vector4d(kInf, kInf, -kInf, -kInf); }
+
+void set_footprint(PixelCluster& c, std::vector<Eigen::Vector2d> hull) {
+  c.footprint_box = empty_box();
+  for (const Eigen::Vector2d& h : hull) grow_box(c.footprint_box, h);
+  c.footprint = std::move(hull);
+}
+
+// Adds one pixel to the cluster's box, top and area (not its footprint).
+void add_pixel(PixelCluster& c, std::uint32_t px, const TableGeometry& t) {
+  grow_box(c.box_px, pixel_uv(px, t.cloud_cam.width_px));
+  c.top_m = std::max(c.top_m, t.height_m(px));
+  c.area_m2 += t.area_m2(px);
+  c.pixels.push_back(px);
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> valid_pixels(const PointCloud& cloud_cam) {
+  const std::size_t n = static_cast<std::size_t>(cloud_cam.width_px) * static_cast<std::size_t>(cloud_cam.height_px);
+  std::vector<std::uint8_t> valid(n, 0);
+  for (std::size_t i = 0; i < n; ++i) valid[i] = std::isfinite(cloud_cam.points(2, static_cast<Eigen::Index>(i))) ? 1 : 0;
+  return valid;
+}
+
+CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud, const std::vector<std::uint8_t>& valid,
+                                 const CameraPlane& plane, double min_height_m, const GroundingOptions& o) {
+  const std::size_t n_px = valid.size();
+  CandidatePixels out;
+  out.candidate.assign(n_px, 0);
+  out.seedable.assign(n_px, 0);
+  const double max_height_m = o.max_object_size_m;
+  // Real-clutter split: thin objects lying flat (a marker's smoothed depth is ~1 cm) are kept
+  // where their colour is not the table's; table-coloured low pixels (remnants, blurred object
+  // bases) may be flooded but never seed a region.
+  const bool regions = o.object_split == ObjectSplit::kWatershedLccp;
+  std::vector<float> colour_d2;
+  if (regions && !scene.rgb.rgb.empty()) colour_d2 = table_colour_distance2(scene.rgb, plane.table_px);
+  const double thin_min_height_m = std::max(o.thin_min_height_m, 2.0 * plane.noise_m);
+  const double seed_min_height_m = o.seed_height_factor * min_height_m;
+  const double colour_d2_min = o.table_colour_sigmas * o.table_colour_sigmas;
+  for (std::size_t i = 0; i < n_px; ++i) {
+    if (!valid[i]) continue;
+    const Eigen::Vector3d p = cloud.points.col(static_cast<Eigen::Index>(i));
+    const double h = plane.n_cam.dot(p) + plane.d;
+    const bool off_table_colour = !colour_d2.empty() && static_cast<double>(colour_d2[i]) > colour_d2_min;
+    const bool thin = off_table_colour && h >= thin_min_height_m;
+    if (plane.table_px[i] && !thin) continue;
+    if ((h < min_height_m && !thin) || h > max_height_m) continue;
+    out.seedable[i] = h >= seed_min_height_m || off_table_colour;
+    if (!plane.supports(scene.camera, cloud, p, h, see_through_tolerance_m(o, p.z()))) continue;  // never beside the table
+    out.candidate[i] = 1;
+  }
+  return out;
+}
+
+TableGeometry::TableGeometry(const PointCloud& cloud, const CameraPlane& plane, const CameraModel& camera)
+    : cloud_cam(cloud), n_cam(plane.n_cam), d_m(plane.d), fx_px(camera.K(0, 0)), fy_px(camera.K(1, 1)) {
+  e1 = (std::abs(n_cam.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()).cross(n_cam).normalized();
+  e2 = n_cam.cross(e1);
+}
+
+double TableGeometry::height_m(std::uint32_t px) const { return n_cam.dot(cloud_cam.points.col(px)) + d_m; }
+
+Eigen::Vector2d TableGeometry::on_table(std::uint32_t px) const {
+  const Eigen::Vector3d p = cloud_cam.points.col(px);
+  return Eigen::Vector2d(e1.dot(p), e2.dot(p));
+}
+
+double TableGeometry::area_m2(std::uint32_t px) const {
+  const double z = cloud_cam.points(2, px);
+  return (z / fx_px) * (z / fy_px);
+}
+
+ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& t, int min_cluster_px) {
+  std::map<int, std::vector<std::uint32_t>> groups;
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    if (labels[i] >= 0) groups[labels[i]].push_back(static_cast<std::uint32_t>(i));
+  ClusterSet out;
+  for (auto& [l, pixels] : groups) {
+    if (static_cast<int>(pixels.size()) < min_cluster_px) {
+      out.fragments.push_back(std::move(pixels));
+      continue;
+    }
+    PixelCluster c;
+    c.box_px = empty_box();
+    c.top_m = -kInf;
+    c.pixels.reserve(pixels.size());
+    Eigen::Matrix2Xd foot(2, static_cast<Eigen::Index>(pixels.size()));
+    for (std::size_t k = 0; k < pixels.size(); ++k) {
+      add_pixel(c, pixels[k], t);
+      foot.col(static_cast<Eigen::Index>(k)) = t.on_table(pixels[k]);
+    }
+    set_footprint(c, approximate_hull(foot));
+    out.clusters.push_back(std::move(c));
+  }
+  return out;
+}
+
+void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t, const GroundingOptions& o) {
+  // Largest first, so a piece goes to the largest cluster holding it. Objects standing side by
+  // side on the table have disjoint footprints and are not merged by the stacked rule, however
+  // their image boxes overlap (a marker lying between a hammer's handle and head).
+  std::stable_sort(clusters.begin(), clusters.end(),
+                   [](const PixelCluster& a, const PixelCluster& b) { return a.pixels.size() > b.pixels.size(); });
+  auto box_area = [](const Eigen::Vector4d& b) { return (b(2) - b(0) + 1) * (b(3) - b(1) + 1); };
+  auto gap_m = [&](const PixelCluster& a, const PixelCluster& b) {
+    // Subsampled brute force: only run for the few pairs whose boxes overlap.
+    const std::size_t sa = std::max<std::size_t>(1, a.pixels.size() / 400);
+    const std::size_t sb = std::max<std::size_t>(1, b.pixels.size() / 400);
+    double best = kInf;
+    for (std::size_t i = 0; i < a.pixels.size(); i += sa)
+      for (std::size_t j = 0; j < b.pixels.size(); j += sb)
+        best = std::min(best, (t.cloud_cam.points.col(a.pixels[i]) - t.cloud_cam.points.col(b.pixels[j])).squaredNorm());
+    return std::sqrt(best);
+  };
+  auto stands_on = [&](const PixelCluster& piece, const PixelCluster& base) {
+    if (base.footprint.size() < 3) return false;
+    const Eigen::Vector4d& b = base.footprint_box;
+    const Eigen::Vector4d& p = piece.footprint_box;
+    if (p(0) > b(2) || p(2) < b(0) || p(1) > b(3) || p(3) < b(1)) return false;
+    const std::size_t step = std::max<std::size_t>(1, piece.pixels.size() / 200);
+    std::size_t inside = 0, tested = 0;
+    for (std::size_t i = 0; i < piece.pixels.size(); i += step, ++tested)
+      inside += inside_hull(base.footprint, t.on_table(piece.pixels[i])) ? 1 : 0;
+    return static_cast<double>(inside) >= o.merge_footprint_fraction * static_cast<double>(tested);
+  };
+  auto broken_piece = [&](const PixelCluster& piece, const PixelCluster& big) {
+    const double iw = std::min(piece.box_px(2), big.box_px(2)) - std::max(piece.box_px(0), big.box_px(0)) + 1;
+    const double ih = std::min(piece.box_px(3), big.box_px(3)) - std::max(piece.box_px(1), big.box_px(1)) + 1;
+    return iw > 0 && ih > 0 && iw * ih >= 0.5 * box_area(piece.box_px) && gap_m(piece, big) <= o.merge_gap_m;
+  };
+  for (std::size_t k = clusters.size(); k-- > 1;) {
+    for (std::size_t j = 0; j < k; ++j) {
+      PixelCluster& dst = clusters[j];
+      PixelCluster& small = clusters[k];
+      if (dst.pixels.empty()) continue;
+      if (!stands_on(small, dst) && !broken_piece(small, dst)) continue;
+      dst.pixels.insert(dst.pixels.end(), small.pixels.begin(), small.pixels.end());
+      std::sort(dst.pixels.begin(), dst.pixels.end());
+      for (int e = 0; e < 2; ++e) dst.box_px(e) = std::min(dst.box_px(e), small.box_px(e));
+      for (int e = 2; e < 4; ++e) dst.box_px(e) = std::max(dst.box_px(e), small.box_px(e));
+      dst.top_m = std::max(dst.top_m, small.top_m);
+      dst.area_m2 += small.area_m2;
+      Eigen::Matrix2Xd both(2, static_cast<Eigen::Index>(dst.footprint.size() + small.footprint.size()));
+      Eigen::Index n_both = 0;
+      for (const Eigen::Vector2d& h : dst.footprint) both.col(n_both++) = h;
+      for (const Eigen::Vector2d& h : small.footprint) both.col(n_both++) = h;
+      set_footprint(dst, approximate_hull(both));
+      small.pixels.clear();
+      break;
+    }
+  }
+}
+
+void absorb_fragments(std::vector<PixelCluster>& clusters, std::vector<std::vector<std::uint32_t>>& fragments,
+                      const TableGeometry& t, const GroundingOptions& o) {
+  if (o.fragment_link_radius_px <= 0 || clusters.empty()) return;
+  const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
+  // Deterministic: fragments in label order, the first linked pixel in window order wins.
+  std::vector<int> owner(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), -1);
+  for (std::size_t k = 0; k < clusters.size(); ++k)
+    for (std::uint32_t px : clusters[k].pixels) owner[px] = static_cast<int>(k);
+  const int R = o.fragment_link_radius_px;
+  // The cluster of a pixel within R of (u, v) on the same surface (depth within the step), or -1.
+  auto linked_cluster = [&](std::uint32_t px) {
+    const int u = static_cast<int>(px % static_cast<std::uint32_t>(W)), v = static_cast<int>(px / static_cast<std::uint32_t>(W));
+    const double z = t.cloud_cam.points(2, px);
+    for (int dv = -R; dv <= R; ++dv)
+      for (int du = -R; du <= R; ++du) {
+        if (du * du + dv * dv > R * R || u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) continue;
+        const std::size_t q = static_cast<std::size_t>((v + dv) * W + u + du);
+        if (owner[q] < 0) continue;
+        if (std::abs(z - t.cloud_cam.points(2, static_cast<Eigen::Index>(q))) > o.fragment_depth_step_m) continue;
+        return owner[q];
+      }
+    return -1;
+  };
+  std::vector<std::uint8_t> grown(clusters.size(), 0);
+  for (int pass = 0; pass < 3; ++pass) {  // a few passes let a chain of fragments reach its cluster
+    bool changed = false;
+    for (std::vector<std::uint32_t>& f : fragments) {
+      if (f.empty()) continue;
+      // Cheap rejection: no cluster's image box within R of the fragment's.
+      Eigen::Vector4d fb = empty_box();
+      for (std::uint32_t px : f) grow_box(fb, pixel_uv(px, W));
+      bool near = false;
+      for (const PixelCluster& cl : clusters)
+        near |= !cl.pixels.empty() && fb(0) <= cl.box_px(2) + R && fb(2) >= cl.box_px(0) - R &&
+                fb(1) <= cl.box_px(3) + R && fb(3) >= cl.box_px(1) - R;
+      if (!near) continue;
+      int target = -1;
+      for (std::size_t i = 0; i < f.size() && target < 0; ++i) target = linked_cluster(f[i]);
+      if (target < 0) continue;
+      PixelCluster& dst = clusters[static_cast<std::size_t>(target)];
+      for (std::uint32_t px : f) {
+        add_pixel(dst, px, t);
+        owner[px] = target;
+      }
+      grown[static_cast<std::size_t>(target)] = 1;
+      f.clear();
+      changed = true;
+    }
+    if (!changed) break;
+  }
+  for (std::size_t k = 0; k < clusters.size(); ++k)
+    if (grown[k]) std::sort(clusters[k].pixels.begin(), clusters[k].pixels.end());
+}
+
+bool plausible_object(double area_m2, const GroundedObject& g, const GroundingOptions& o) {
+  if (area_m2 < o.min_visible_area_m2) return false;
+  const double largest = g.extents_m.maxCoeff();
+  if (largest < o.min_object_size_m || largest > o.max_object_size_m) return false;  // implausible size
+  return std::min(g.extents_m(0), g.extents_m(1)) >= o.min_object_width_m;            // else a sliver
+}
+
+void label_objects(std::vector<GroundedObject>& objects) {
+  std::sort(objects.begin(), objects.end(), [](const GroundedObject& a, const GroundedObject& b) {
+    if (a.centroid_px.y() != b.centroid_px.y()) return a.centroid_px.y() < b.centroid_px.y();
+    return a.centroid_px.x() < b.centroid_px.x();
+  });
+  for (std::size_t k = 0; k < objects.size(); ++k) objects[k].label = "object_" + std::to_string(k);
+}
+
+}  // namespace tasc::perception_detail

@@ -1,0 +1,198 @@
+// The named stages of ground_objects' geometric path (valid pixels, candidate pixels, clusters,
+// merge, fragments, filter, label), each on a hand-made organized cloud whose answer is known in
+// closed form: a camera looking straight down at a table 1 m away, boxes standing on it.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "organized_grid.hpp"
+#include "tasc/perception/perception_internal.hpp"
+
+namespace {
+
+using tasc::GroundingOptions;
+using tasc::PointCloud;
+using tasc::test::kF;
+using tasc::test::kH;
+using tasc::test::kW;
+namespace pd = tasc::perception_detail;
+
+constexpr double kTableZ = 1.0;
+
+// The table z = 1 m seen from above: n_cam = (0, 0, -1) toward the camera, d = 1, so the height
+// of a camera point above it is 1 - z. Its region (and hull) is the whole image unless `hull_u1`
+// cuts the table at that column.
+pd::CameraPlane table_plane(const PointCloud& c, int hull_u1 = kW - 1) {
+  pd::CameraPlane p;
+  p.n_cam = Eigen::Vector3d(0, 0, -1);
+  p.d = kTableZ;
+  p.table_px.assign(static_cast<std::size_t>(kW * kH), 0);
+  p.hull_mask.assign(static_cast<std::size_t>(kW * kH), 0);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u <= hull_u1; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v * kW + u);
+      p.hull_mask[i] = 1;
+      p.table_px[i] = std::isfinite(c.points(2, static_cast<Eigen::Index>(i))) &&
+                      std::abs(c.points(2, static_cast<Eigen::Index>(i)) - kTableZ) < 1e-9;
+    }
+  p.hull_px = {{0, 0}, {static_cast<double>(hull_u1), 0}, {static_cast<double>(hull_u1), kH - 1.0}, {0, kH - 1.0}};
+  return p;
+}
+
+tasc::Scene scene_of(const PointCloud&) {
+  tasc::Scene s;
+  s.camera = tasc::test::grid_camera();
+  return s;
+}
+
+bool in_rect(int u, int v, int u0, int v0, int u1, int v1) { return u >= u0 && u <= u1 && v >= v0 && v <= v1; }
+
+std::uint32_t px(int u, int v) { return static_cast<std::uint32_t>(v * kW + u); }
+
+}  // namespace
+
+TEST(GroundingStages, ValidPixelsAreTheDepthReadings) {
+  // Every 7th pixel has no reading.
+  const PointCloud c = tasc::test::organized_cloud([](int u, int v) { return (u + 3 * v) % 7 == 0 ? 0.0 : 0.8; });
+  const std::vector<std::uint8_t> valid = pd::valid_pixels(c);
+  ASSERT_EQ(valid.size(), static_cast<std::size_t>(kW * kH));
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) EXPECT_EQ(valid[static_cast<std::size_t>(v * kW + u)] != 0, (u + 3 * v) % 7 != 0);
+}
+
+TEST(GroundingStages, CandidatesStandOnTheTableBetweenTheHeightLimits) {
+  // A 5 cm box at u 20..39, a 3 mm sticker (below min height) at u 60..69, a 5 cm box at
+  // u 100..109 beyond the table's hull (cut at u = 89): only the first box is a candidate.
+  const PointCloud c = tasc::test::organized_cloud([](int u, int v) {
+    if (in_rect(u, v, 20, 30, 39, 49)) return kTableZ - 0.05;
+    if (in_rect(u, v, 60, 30, 69, 49)) return kTableZ - 0.003;
+    if (in_rect(u, v, 100, 30, 109, 49)) return kTableZ - 0.05;
+    return kTableZ;
+  });
+  pd::CameraPlane plane = table_plane(c, 89);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 90; u < kW; ++u) plane.table_px[static_cast<std::size_t>(v * kW + u)] = 0;
+  GroundingOptions o;
+  const pd::CandidatePixels cand = pd::candidate_pixels(scene_of(c), c, pd::valid_pixels(c), plane, o.min_height_m, o);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u)
+      EXPECT_EQ(cand.candidate[static_cast<std::size_t>(v * kW + u)] != 0, in_rect(u, v, 20, 30, 39, 49)) << u << "," << v;
+}
+
+TEST(GroundingStages, ClustersCarryBoxTopAreaAndFootprint) {
+  // Label 0: a 10 x 10 px patch 4 cm above the table (z = 0.96); label 1: 5 px (a fragment).
+  const PointCloud c = tasc::test::organized_cloud([](int, int) { return kTableZ - 0.04; });
+  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+  for (int v = 10; v < 20; ++v)
+    for (int u = 30; u < 40; ++u) labels[px(u, v)] = 0;
+  for (int u = 70; u < 75; ++u) labels[px(u, 50)] = 1;
+  const pd::CameraPlane plane = table_plane(c);
+  const pd::TableGeometry t(c, plane, tasc::test::grid_camera());
+  const pd::ClusterSet set = pd::make_clusters(labels, t, 50);
+  ASSERT_EQ(set.clusters.size(), 1u);
+  ASSERT_EQ(set.fragments.size(), 1u);
+  EXPECT_EQ(set.fragments[0].size(), 5u);
+  const pd::PixelCluster& cl = set.clusters[0];
+  EXPECT_EQ(cl.pixels.size(), 100u);
+  EXPECT_EQ(cl.box_px, Eigen::Vector4d(30, 10, 39, 19));
+  EXPECT_NEAR(cl.top_m, 0.04, 1e-12);
+  const double z = kTableZ - 0.04;
+  EXPECT_NEAR(cl.area_m2, 100 * (z / kF) * (z / kF), 1e-15);
+  // Footprint: the patch's points on the table plane span 9 pixel pitches (z / f) per side.
+  const double side = 9 * z / kF;
+  EXPECT_NEAR(cl.footprint_box(2) - cl.footprint_box(0), side, 1e-9);
+  EXPECT_NEAR(cl.footprint_box(3) - cl.footprint_box(1), side, 1e-9);
+}
+
+TEST(GroundingStages, MergeJoinsAStackedPieceButNotANeighbour) {
+  // Base 20 x 20 px at 5 cm; a 6 x 6 px block on top of it (8 cm: inside its footprint); a
+  // 10 x 10 px box beside it (disjoint footprint, 1 px gap in the image, > merge_gap_m in 3-D
+  // because of its height).
+  const PointCloud c = tasc::test::organized_cloud([](int u, int v) {
+    if (in_rect(u, v, 27, 27, 32, 32)) return kTableZ - 0.08;
+    if (in_rect(u, v, 20, 20, 39, 39)) return kTableZ - 0.05;
+    if (in_rect(u, v, 41, 20, 50, 29)) return kTableZ - 0.12;
+    return kTableZ;
+  });
+  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      if (in_rect(u, v, 27, 27, 32, 32)) labels[px(u, v)] = 1;
+      else if (in_rect(u, v, 20, 20, 39, 39)) labels[px(u, v)] = 0;
+      else if (in_rect(u, v, 41, 20, 50, 29)) labels[px(u, v)] = 2;
+    }
+  const pd::CameraPlane plane = table_plane(c);
+  const pd::TableGeometry t(c, plane, tasc::test::grid_camera());
+  pd::ClusterSet set = pd::make_clusters(labels, t, 10);
+  ASSERT_EQ(set.clusters.size(), 3u);
+  GroundingOptions o;
+  pd::merge_pieces(set.clusters, t, o);
+  std::vector<std::size_t> sizes;
+  for (const pd::PixelCluster& cl : set.clusters)
+    if (!cl.pixels.empty()) sizes.push_back(cl.pixels.size());
+  std::sort(sizes.begin(), sizes.end());
+  EXPECT_EQ(sizes, (std::vector<std::size_t>{100, 400}));  // base + block (364 + 36), box apart
+  for (const pd::PixelCluster& cl : set.clusters)
+    if (cl.pixels.size() == 400) EXPECT_NEAR(cl.top_m, 0.08, 1e-12);
+}
+
+TEST(GroundingStages, FragmentsJoinOnlyTheSameSurface) {
+  // A cluster at 5 cm; fragment A 2 px to its right at the same depth joins; fragment B 2 px
+  // below it 3 cm higher (a depth step) does not.
+  const PointCloud c = tasc::test::organized_cloud([](int u, int v) {
+    if (in_rect(u, v, 20, 20, 29, 29) || in_rect(u, v, 32, 24, 33, 25)) return kTableZ - 0.05;
+    if (in_rect(u, v, 24, 32, 25, 33)) return kTableZ - 0.08;
+    return kTableZ;
+  });
+  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      if (in_rect(u, v, 20, 20, 29, 29)) labels[px(u, v)] = 0;
+      if (in_rect(u, v, 32, 24, 33, 25)) labels[px(u, v)] = 1;
+      if (in_rect(u, v, 24, 32, 25, 33)) labels[px(u, v)] = 2;
+    }
+  const pd::CameraPlane plane = table_plane(c);
+  const pd::TableGeometry t(c, plane, tasc::test::grid_camera());
+  pd::ClusterSet set = pd::make_clusters(labels, t, 50);
+  ASSERT_EQ(set.clusters.size(), 1u);
+  ASSERT_EQ(set.fragments.size(), 2u);
+  GroundingOptions o;
+  pd::absorb_fragments(set.clusters, set.fragments, t, o);
+  const pd::PixelCluster& cl = set.clusters[0];
+  EXPECT_EQ(cl.pixels.size(), 104u);
+  EXPECT_TRUE(std::is_sorted(cl.pixels.begin(), cl.pixels.end()));
+  EXPECT_EQ(cl.box_px, Eigen::Vector4d(20, 20, 33, 29));
+  EXPECT_TRUE(set.fragments[0].empty());
+  EXPECT_EQ(set.fragments[1].size(), 4u);
+  o.fragment_link_radius_px = 0;  // off: fragments are never joined
+  pd::ClusterSet again = pd::make_clusters(labels, t, 50);
+  pd::absorb_fragments(again.clusters, again.fragments, t, o);
+  EXPECT_EQ(again.clusters[0].pixels.size(), 100u);
+}
+
+TEST(GroundingStages, FilterAppliesTheDocumentedSizeLimits) {
+  GroundingOptions o;
+  tasc::GroundedObject g;
+  g.extents_m = Eigen::Vector3d(0.08, 0.05, 0.10);
+  EXPECT_TRUE(pd::plausible_object(2 * o.min_visible_area_m2, g, o));
+  EXPECT_FALSE(pd::plausible_object(0.5 * o.min_visible_area_m2, g, o));  // too little visible
+  g.extents_m = Eigen::Vector3d(0.08, 0.5 * o.min_object_width_m, 0.10);  // a sliver
+  EXPECT_FALSE(pd::plausible_object(2 * o.min_visible_area_m2, g, o));
+  g.extents_m = Eigen::Vector3d(1.2 * o.max_object_size_m, 0.05, 0.10);  // not an object
+  EXPECT_FALSE(pd::plausible_object(2 * o.min_visible_area_m2, g, o));
+  g.extents_m = Eigen::Vector3d::Constant(0.5 * o.min_object_size_m);
+  EXPECT_FALSE(pd::plausible_object(2 * o.min_visible_area_m2, g, o));
+}
+
+TEST(GroundingStages, LabelsFollowImageRowsThenColumns) {
+  std::vector<tasc::GroundedObject> objects(4);
+  const Eigen::Vector2d centroids[] = {{50, 40}, {10, 40}, {90, 5}, {0, 80}};
+  for (std::size_t k = 0; k < 4; ++k) objects[k].centroid_px = centroids[k];
+  pd::label_objects(objects);
+  const Eigen::Vector2d expected[] = {{90, 5}, {10, 40}, {50, 40}, {0, 80}};
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(objects[k].centroid_px, expected[k]);
+    EXPECT_EQ(objects[k].label, "object_" + std::to_string(k));
+  }
+}

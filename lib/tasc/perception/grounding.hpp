@@ -129,6 +129,8 @@ struct GroundingOptions {
   // Table plane (PCL SACSegmentation, RANSAC with the seed above).
   double plane_distance_m = 0.01;    // inlier threshold
   int plane_max_iterations = 1000;
+  double plane_sample_radius_m = 0.15;  // RANSAC draws its 2nd and 3rd points within this of the
+                                        // 1st (local sampling; 0 = uniform over the cloud)
   int plane_stride_px = 8;           // analyse every n-th pixel in u and v (speed; for a
                                      // 640 px wide image, scaled with the width)
   int plane_candidates = 5;          // planes found by sequential RANSAC, then the support chosen

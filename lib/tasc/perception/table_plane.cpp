@@ -11,6 +11,7 @@
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
+#include <pcl/search/kdtree.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
 #include <algorithm>
@@ -27,6 +28,10 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 // A plane needs at least this many sampled inliers to be a candidate (of the strided cloud).
 constexpr std::size_t kMinSampledInliers = 50;
+// RANSAC: probability of drawing at least one all-inlier sample (PCL's default), and the share
+// of a first point's neighbours (within plane_sample_radius_m) assumed to lie on its plane.
+constexpr double kRansacConfidence = 0.99;
+constexpr double kLocalInlierShare = 0.5;
 // Image width the pixel strides are given for; wider images scale them (same sample count).
 constexpr double kReferenceWidthPx = 640.0;
 
@@ -55,8 +60,30 @@ std::optional<std::pair<Eigen::Vector3d, double>> ransac_plane(const PointCloud&
     seg.setModelType(pcl::SACMODEL_PLANE);
   }
   seg.setMethodType(pcl::SAC_RANSAC);
+  if (o.plane_sample_radius_m > 0.0) {
+    // Local samples (NAPSAC, PCL's setSamplesMaxDist): the second and third points are drawn
+    // within plane_sample_radius_m of the first, so a hypothesis is all-inlier with probability
+    // ~w (the inlier fraction) instead of w^3, and RANSAC's own stopping rule ends after tens of
+    // iterations instead of plane_max_iterations for the smaller candidates (profile: counting
+    // inliers of 1000 global hypotheses was a third of a capture's grounding time).
+    pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+    tree->setInputCloud(pc);
+    seg.setSamplesMaxDist(o.plane_sample_radius_m, tree);
+  }
   seg.setDistanceThreshold(o.plane_distance_m);
-  seg.setMaxIterations(std::max(1, o.plane_max_iterations));
+  int iterations = std::max(1, o.plane_max_iterations);
+  if (o.plane_sample_radius_m > 0.0) {
+    // PCL's stopping rule assumes uniform samples (all-inlier with probability w^3); with local
+    // samples it is ~w q^2 (q: the inlier share among the first point's neighbours, taken as
+    // kLocalInlierShare). Enough iterations to draw one all-inlier sample of the smallest
+    // acceptable plane (min_inliers of the remaining points) with probability kRansacConfidence.
+    const double w_min = std::min(1.0, static_cast<double>(min_inliers) / static_cast<double>(sample.size()));
+    const double p_good = w_min * kLocalInlierShare * kLocalInlierShare;
+    const double needed = std::log(1.0 - kRansacConfidence) / std::log(1.0 - p_good);
+    if (std::isfinite(needed)) iterations = std::min(iterations, std::max(1, static_cast<int>(std::ceil(needed))));
+  }
+  seg.setMaxIterations(iterations);
+  seg.setProbability(kRansacConfidence);
   // PCL 1.13's RANSAC defaults to one OpenMP thread per core (threads = -1), whose samples and
   // tie-breaks depend on scheduling: one thread keeps the result identical across runs/machines.
   seg.setNumberOfThreads(1);

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "tasc/perception/perception_internal.hpp"
 
@@ -13,6 +15,40 @@ namespace tasc::perception_detail {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Image width local_table_window_px is given for (wider images scale it).
+constexpr double kReferenceWidthPx = 640.0;
+
+// The table's local offset from its fitted plane at every pixel: the mean height of the table
+// region's pixels in a window around it (normalized box filter); 0 where no table pixel is near.
+// The fitted plane is one global least-squares fit; a real table seen by a RealSense bends away
+// from it by several millimetres (warp, the sensor's depth bias growing toward the image edges),
+// which is as much as a lying marker's height.
+// The window (local_table_window_px) is wider than a lying marker (~15 px across) so that one
+// does not lift the table under it, and narrow enough to follow the bias (several mm over ~10 cm
+// on table_e).
+std::vector<float> local_table_offset_m(const PointCloud& cloud, const CameraPlane& plane, int window_px) {
+  const int W = cloud.width_px, H = cloud.height_px;
+  if (window_px <= 0) return std::vector<float>(static_cast<std::size_t>(W) * H, 0.0f);
+  cv::Mat h(H, W, CV_32F, cv::Scalar(0)), w(H, W, CV_32F, cv::Scalar(0));
+  for (int i = 0; i < W * H; ++i)
+    if (plane.table_px[static_cast<std::size_t>(i)]) {
+      h.ptr<float>()[i] = static_cast<float>(plane.n_cam.dot(cloud.points.col(i)) + plane.d);
+      w.ptr<float>()[i] = 1.0f;
+    }
+  int k = static_cast<int>(std::lround(window_px * W / kReferenceWidthPx));
+  k |= 1;
+  cv::boxFilter(h, h, -1, cv::Size(k, k), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  cv::boxFilter(w, w, -1, cv::Size(k, k), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  std::vector<float> out(static_cast<std::size_t>(W) * H, 0.0f);
+  // At least a tenth of the window must be table for a local estimate.
+  const float min_weight = 0.1f * static_cast<float>(k * k);
+  for (int i = 0; i < W * H; ++i) {
+    const float wi = w.ptr<float>()[i];
+    if (wi >= min_weight) out[static_cast<std::size_t>(i)] = h.ptr<float>()[i] / wi;
+  }
+  return out;
+}
+
 Eigen::Vector2d pixel_uv(std::uint32_t px, int width_px) {
   return Eigen::Vector2d(px % static_cast<std::uint32_t>(width_px), px / static_cast<std::uint32_t>(width_px));
 }
@@ -65,16 +101,18 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud, co
   const double thin_min_height_m = std::max(o.thin_min_height_m, 2.0 * plane.noise_m);
   const double seed_min_height_m = o.seed_height_factor * min_height_m;
   const double colour_d2_min = o.table_colour_sigmas * o.table_colour_sigmas;
+  const std::vector<float> ground_m = local_table_offset_m(cloud, plane, o.local_table_window_px);
   for (std::size_t i = 0; i < n_px; ++i) {
     if (!valid[i]) continue;
     const Eigen::Vector3d p = cloud.points.col(static_cast<Eigen::Index>(i));
-    const double h = plane.n_cam.dot(p) + plane.d;
+    const double h_plane = plane.n_cam.dot(p) + plane.d;
+    const double h = h_plane - static_cast<double>(ground_m[i]);  // above the local table surface
     const bool off_table_colour = !colour_d2.empty() && static_cast<double>(colour_d2[i]) > colour_d2_min;
     const bool thin = off_table_colour && h >= thin_min_height_m;
     if (plane.table_px[i] && !thin) continue;
     if ((h < min_height_m && !thin) || h > max_height_m) continue;
     out.seedable[i] = h >= seed_min_height_m || off_table_colour;
-    if (!plane.supports(scene.camera, cloud, p, h, see_through_tolerance_m(o, p.z()))) continue;  // never beside the table
+    if (!plane.supports(scene.camera, cloud, p, h_plane, see_through_tolerance_m(o, p.z()))) continue;  // never beside the table
     out.candidate[i] = 1;
   }
   return out;

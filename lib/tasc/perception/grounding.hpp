@@ -139,6 +139,9 @@ struct GroundingOptions {
   double plane_same_surface_m = 0.02;    // this close (median over its region) is the same surface
   int plane_evidence_stride_px = 2;  // support evidence from every n-th pixel (640 px; scaled)
   double plane_noise_factor = 3.0;   // objects start at max(min_height_m, this * table noise)
+  int local_table_window_px = 61;    // heights are taken above the local table surface: the
+                                     // table pixels' mean offset from the fitted plane in this
+                                     // window (640 px; scaled with the width); 0 = the plane
   double plane_max_tilt_deg = 60.0;  // with a known world frame, the plane normal must be within
                                      // this angle of world z (else the floor/wall is refused)
 

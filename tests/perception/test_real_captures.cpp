@@ -12,6 +12,9 @@
 #include <filesystem>
 
 #include "tasc/perception/grounding.hpp"
+#include "tasc/perception/perception_internal.hpp"
+#include "tasc/scene/png_io.hpp"
+#include "tasc/scene/point_cloud.hpp"
 #include "tasc/scene/scene_io.hpp"
 
 namespace fs = std::filesystem;
@@ -31,6 +34,39 @@ struct Frame {
                             // the acceptance allows, recorded so that the gap cannot grow
 };
 
+// Debug image of the segmentation before merges and filters (TASC_PERCEPTION_OVERLAY_DIR): each
+// segment of the split in its own colour over the dimmed RGB, candidate pixels that may not seed
+// a region darker, the chosen table's region tinted blue.
+void write_stage_image(const tasc::Scene& scene, const tasc::GroundingOptions& o, const fs::path& path) {
+  namespace pd = tasc::perception_detail;
+  tasc::DepthToCloudOptions dc;
+  dc.min_depth_m = o.min_depth_m;
+  dc.max_depth_m = o.max_depth_m;
+  dc.organized = true;
+  dc.frame = tasc::CloudFrame::kCamera;
+  const tasc::PointCloud cloud = tasc::depth_to_cloud(scene, dc);
+  const auto plane = pd::find_support_plane(cloud, scene.camera, std::nullopt, {}, o);
+  if (!plane) return;
+  const double min_h = std::max(o.min_height_m, o.plane_noise_factor * plane->noise_m);
+  const pd::CandidatePixels cand = pd::candidate_pixels(scene, cloud, pd::valid_pixels(cloud), *plane, min_h, o);
+  const std::vector<int> labels = pd::segment_regions(cloud, &scene.rgb, cand.candidate, cand.seedable, o);
+  tasc::RgbImage img = scene.rgb;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    std::uint8_t* c = &img.rgb[3 * i];
+    if (labels[i] >= 0) {
+      const unsigned h = static_cast<unsigned>(labels[i]) * 2654435761u;
+      const double k = cand.seedable[i] ? 1.0 : 0.5;
+      c[0] = static_cast<std::uint8_t>(k * (64 + (h >> 8) % 192));
+      c[1] = static_cast<std::uint8_t>(k * (64 + (h >> 16) % 192));
+      c[2] = static_cast<std::uint8_t>(k * (64 + (h >> 24) % 192));
+    } else {
+      for (int e = 0; e < 3; ++e) c[e] = static_cast<std::uint8_t>(c[e] / 3);
+      if (plane->table_px[i]) c[2] = static_cast<std::uint8_t>(c[2] + 80);
+    }
+  }
+  tasc::write_png_rgb(path, img);
+}
+
 void check_capture(const Frame& f) {
   const fs::path dir = captures_dir();
   const std::string name = f.name;
@@ -40,14 +76,16 @@ void check_capture(const Frame& f) {
   // TASC_PERCEPTION_DEBUG=1 logs the plane candidates, the choice and the stage times.
   if (std::getenv("TASC_PERCEPTION_DEBUG")) spdlog::set_level(spdlog::level::debug);
   tasc::GroundingOptions options;
-  options.object_split = "watershed-lccp";  // what build-graph uses for captures
-  if (const char* o = std::getenv("TASC_PERCEPTION_OUTLIERS")) options.outlier_removal = o;
+  options.object_split = tasc::ObjectSplit::kWatershedLccp;  // what build-graph uses for captures
+  if (const char* o = std::getenv("TASC_PERCEPTION_OUTLIERS")) options.outlier_removal = *tasc::outlier_removal_from_string(o);
   const tasc::GroundingResult r = tasc::ground_objects(scene, options);
   ASSERT_TRUE(r.table.has_value());
   EXPECT_TRUE(r.world_from_table);
   // Set TASC_PERCEPTION_OVERLAY_DIR to look at the clusters (docs/perception.md).
-  if (const char* out = std::getenv("TASC_PERCEPTION_OVERLAY_DIR"))
+  if (const char* out = std::getenv("TASC_PERCEPTION_OVERLAY_DIR")) {
     tasc::write_grounding_overlay(scene, r, fs::path(out) / ("perception-" + name + ".png"));
+    write_stage_image(scene, options, fs::path(out) / ("segments-" + name + ".png"));
+  }
   for (const auto& g : r.objects)
     std::printf("%s px=%zu centre=(%.3f %.3f %.3f) ext=(%.3f %.3f %.3f) box=(%g %g %g %g)\n", g.label.c_str(),
                 g.pixels.size(), g.centre_world.x(), g.centre_world.y(), g.centre_world.z(), g.extents_m.x(),

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 
+#include "tasc/core/math_constants.hpp"
 #include "tasc/perception/perception_internal.hpp"
 
 namespace tasc::perception_detail {
@@ -97,7 +98,7 @@ std::vector<Eigen::Vector2d> approximate_hull(const Eigen::Matrix2Xd& q) {
   static const Eigen::Matrix<double, kDirections, 2> dirs = [] {
     Eigen::Matrix<double, kDirections, 2> d;
     for (int k = 0; k < kDirections; ++k) {
-      const double a = 2.0 * 3.14159265358979323846 * k / kDirections;
+      const double a = 2.0 * kPi * k / kDirections;
       d(k, 0) = std::cos(a);
       d(k, 1) = std::sin(a);
     }
@@ -132,7 +133,6 @@ namespace {
 // Footprints with a larger residual asymmetry (mean |r(a) - r(2 theta - a)| / mean r) have no
 // mirror axis and use PCA. Measured on the synthetic library objects (top view, noise): <= 0.033.
 constexpr double kMaxMirrorAsymmetry = 0.05;
-constexpr double kPi = 3.14159265358979323846;
 
 // Mirror-symmetry axis of a footprint: the 2-D points' convex hull, its radius function r(alpha)
 // about the hull's area centroid sampled every degree, and the reflection (alpha -> 2 theta -

@@ -19,12 +19,12 @@
 #include <cmath>
 #include <numeric>
 
+#include "tasc/core/math_constants.hpp"
 #include "tasc/perception/perception_internal.hpp"
 
 namespace tasc::perception_detail {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 // Disjoint sets over crop-local indices with path halving; the smaller index becomes the root,
 // so the final labels do not depend on the order links are found in.

@@ -58,6 +58,16 @@ const char* to_string(TaskKind kind) {
   return "generic";
 }
 
+JudgedAt judged_at(TaskKind kind) {
+  switch (kind) {
+    case TaskKind::kInsert:
+    case TaskKind::kHit: return JudgedAt::kWhileHeld;
+    case TaskKind::kPlace:
+    case TaskKind::kGeneric: return JudgedAt::kRelease;
+  }
+  return JudgedAt::kRelease;
+}
+
 ObjectGeometry object_geometry(const WorldObject& object) {
   return mesh_geometry(object.shape.mesh, object.world_from_object);
 }

@@ -26,6 +26,12 @@ enum class TaskKind { kPlace, kInsert, kHit, kGeneric };
 TaskKind task_kind_from_action(const std::string& action);
 const char* to_string(TaskKind kind);
 
+// When a relation is judged: a place (and any other verb) ends at the release of the actor; an
+// insert and a hit are judged while the actor is held. The one statement of that rule: the trial
+// loop judges by it and the simulated user releases by it.
+enum class JudgedAt { kRelease, kWhileHeld };
+JudgedAt judged_at(TaskKind kind);
+
 struct TaskCheckOptions {
   double constraint_tolerance_rad = 0.26;  // ~15 degrees
   double place_below_m = 0.01;

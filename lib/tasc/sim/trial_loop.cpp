@@ -165,8 +165,7 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
       break;
     }
     const bool held = world.held() == actor;
-    const TaskKind kind = task_kind_from_action(relation.action);
-    const bool judged_now = (kind == TaskKind::kPlace || kind == TaskKind::kGeneric)
+    const bool judged_now = judged_at(task_kind_from_action(relation.action)) == JudgedAt::kRelease
                                 ? rep.grasp == GraspEvent::kReleased && rep.object == relation.actor
                                 : held;
     if (judged_now) {

@@ -22,6 +22,11 @@ Eigen::Vector3d noise3(Rng& rng, double sigma) {
   return {x, y, z};
 }
 
+constexpr double kPi = 3.14159265358979323846;
+
+// Stages in which the user is after a grasp (its orientation goal is "roughly right").
+bool grasping(UserStage s) { return s == UserStage::kApproach || s == UserStage::kDescend; }
+
 int largest_axis(const Eigen::Vector3d& v) {
   int k = 0;
   for (int i = 1; i < 3; ++i)
@@ -137,83 +142,103 @@ Pose SimulatedUser::object_pose_for(const Eigen::Matrix3d& R_obj, const WorldObj
   return make_pose(R_obj, centre);
 }
 
-SimulatedUser::Goal SimulatedUser::stage_goal(const KinematicWorld& world, const Pose& tcp) {
-  const int ia = world.object_index(task_.actor), it = world.object_index(task_.target);
-  if (ia < 0 || it < 0) throw InputError("task", "actor/target", "the world has no object '" + task_.actor + "' or '" + task_.target + "'");
-  if (stage_ == UserStage::kApproach || stage_ == UserStage::kDescend) {
-    // The grasp that needs the least turning of the hand (a small preference for near ones),
-    // re-chosen every decision: when the robot turns the hand toward another valid grasp, the
-    // user goes along with it.
-    // Grasps that got the user stuck are avoided (back-off) while any other is left.
-    double best = std::numeric_limits<double>::infinity();
-    for (int with_bans = object_from_banned_tcp_.empty() ? 0 : 1; with_bans >= 0 && std::isinf(best); --with_bans)
-      for (const GraspFrame& g : world.grasp_frames(static_cast<std::size_t>(ia))) {
-        if (with_bans && banned(world, g.world_from_grasp)) continue;
-        const double score = geodesic_angle(g.world_from_grasp.linear(), tcp.linear()) +
-                             0.5 * (g.world_from_grasp.translation() - tcp.translation()).norm();
-        if (score < best) {
-          best = score;
-          grasp_world_ = g.world_from_grasp;
-        }
-      }
-    if (stage_ == UserStage::kDescend) return {grasp_world_, options_.position_tolerance_m};
-    Pose pre = grasp_world_;
-    pre.translation() -= options_.pregrasp_distance_m * grasp_world_.linear().col(2);
-    return {pre, options_.waypoint_tolerance_m};
-  }
-
-  // After the grasp: the smallest rotation that meets the constraints, and the goal position of
-  // the held object for the task kind.
-  const WorldObject& actor = world.objects()[static_cast<std::size_t>(ia)];
-  const WorldObject& target = world.objects()[static_cast<std::size_t>(it)];
-  const ObjectGeometry tg = object_geometry(target);
-  const Pose object_from_tcp = actor.world_from_object.inverse() * world.world_from_tcp();
-  if (!goal_rotation_) {
-    // Chosen once after the grasp (the target does not move): the smallest rotation of the held
-    // object that meets the constraints, then, when the constraints only involve the target's
-    // vertical axis (so every turn about the vertical meets them too), the smallest extra turn
-    // that leaves the hand within comfortable reach of the robot (a hammer is not swung with
-    // its handle pointing away from the arm at full reach).
-    std::vector<AlignmentTerm> terms;
-    for (const AxisConstraint& c : task_.constraints)
-      terms.push_back({actor.world_from_object.linear().col(c.actor_axis),
-                       target.world_from_object.linear().col(c.target_axis), c.sign, 1.0});
-    const Eigen::Matrix3d R_fix = terms.empty() ? Eigen::Matrix3d::Identity() : solve_alignment(terms).rotation;
-    const Eigen::Matrix3d R_min = R_fix * actor.world_from_object.linear();
-    bool vertical = true;
-    for (const AxisConstraint& c : task_.constraints)
-      vertical = vertical && std::abs(target.world_from_object.linear().col(c.target_axis).z()) > 0.99;
-    goal_rotation_ = R_min;
-    if (vertical) {
-      double best = std::numeric_limits<double>::infinity();
-      for (int k = -6; k < 6; ++k) {
-        const double yaw = k * 3.14159265358979323846 / 6.0;
-        const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_min;
-        const Pose g = object_pose_for(R, actor, tg) * object_from_tcp;
-        const double reach = g.translation().head<2>().norm();
-        // A hand pointing back at the robot (approach axis against the outward direction from
-        // the base) needs the wrist folded: people avoid it.
-        const Eigen::Vector2d out = g.translation().head<2>() / std::max(reach, 1e-9);
-        const double back = std::max(0.0, -out.dot(g.linear().col(2).head<2>()));
-        const double cost = std::abs(yaw) +
-                            options_.reach_weight_per_m * std::max(0.0, reach - options_.comfortable_reach_m) +
-                            options_.wrist_weight_rad * back;
-        if (cost < best) {
-          best = cost;
-          goal_rotation_ = R;
-        }
+Pose SimulatedUser::choose_grasp(const KinematicWorld& world, const Pose& tcp) const {
+  // The grasp that needs the least turning of the hand (a small preference for near ones),
+  // re-chosen every decision: when the robot turns the hand toward another valid grasp, the
+  // user goes along with it. Grasps that got the user stuck are avoided (back-off) while any
+  // other is left.
+  const int ia = world.object_index(task_.actor);
+  Pose chosen = grasp_world_;
+  double best = std::numeric_limits<double>::infinity();
+  for (int with_bans = object_from_banned_tcp_.empty() ? 0 : 1; with_bans >= 0 && std::isinf(best); --with_bans)
+    for (const GraspFrame& g : world.grasp_frames(static_cast<std::size_t>(ia))) {
+      if (with_bans && banned(world, g.world_from_grasp)) continue;
+      const double score = geodesic_angle(g.world_from_grasp.linear(), tcp.linear()) +
+                           0.5 * (g.world_from_grasp.translation() - tcp.translation()).norm();
+      if (score < best) {
+        best = score;
+        chosen = g.world_from_grasp;
       }
     }
+  return chosen;
+}
+
+Eigen::Matrix3d SimulatedUser::choose_goal_rotation(const KinematicWorld& world) const {
+  // Chosen once after the grasp (the target does not move): the smallest rotation of the held
+  // object that meets the constraints, then, when the constraints only involve the target's
+  // vertical axis (so every turn about the vertical meets them too), the smallest extra turn
+  // that leaves the hand within comfortable reach of the robot (a hammer is not swung with its
+  // handle pointing away from the arm at full reach).
+  const WorldObject& actor = world.objects()[static_cast<std::size_t>(world.object_index(task_.actor))];
+  const WorldObject& target = world.objects()[static_cast<std::size_t>(world.object_index(task_.target))];
+  const ObjectGeometry tg = object_geometry(target);
+  const Pose object_from_tcp = actor.world_from_object.inverse() * world.world_from_tcp();
+  std::vector<AlignmentTerm> terms;
+  for (const AxisConstraint& c : task_.constraints)
+    terms.push_back({actor.world_from_object.linear().col(c.actor_axis),
+                     target.world_from_object.linear().col(c.target_axis), c.sign, 1.0});
+  const Eigen::Matrix3d R_fix = terms.empty() ? Eigen::Matrix3d::Identity() : solve_alignment(terms).rotation;
+  const Eigen::Matrix3d R_min = R_fix * actor.world_from_object.linear();
+  bool vertical = true;
+  for (const AxisConstraint& c : task_.constraints)
+    vertical = vertical && std::abs(target.world_from_object.linear().col(c.target_axis).z()) > 0.99;
+  if (!vertical) return R_min;
+  Eigen::Matrix3d chosen = R_min;
+  double best = std::numeric_limits<double>::infinity();
+  for (int k = -6; k < 6; ++k) {
+    const double yaw = k * kPi / 6.0;
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_min;
+    const Pose g = object_pose_for(R, actor, tg) * object_from_tcp;
+    const double reach = g.translation().head<2>().norm();
+    // A hand pointing back at the robot (approach axis against the outward direction from the
+    // base) needs the wrist folded: people avoid it.
+    const Eigen::Vector2d out = g.translation().head<2>() / std::max(reach, 1e-9);
+    const double back = std::max(0.0, -out.dot(g.linear().col(2).head<2>()));
+    const double cost = std::abs(yaw) +
+                        options_.reach_weight_per_m * std::max(0.0, reach - options_.comfortable_reach_m) +
+                        options_.wrist_weight_rad * back;
+    if (cost < best) {
+      best = cost;
+      chosen = R;
+    }
   }
-  const Pose object_goal = object_pose_for(*goal_rotation_, actor, tg);
-  Pose goal = object_goal * object_from_tcp;
+  return chosen;
+}
+
+void SimulatedUser::update_plan(const KinematicWorld& world, const Pose& tcp) {
+  const int ia = world.object_index(task_.actor), it = world.object_index(task_.target);
+  if (ia < 0 || it < 0) throw InputError("task", "actor/target", "the world has no object '" + task_.actor + "' or '" + task_.target + "'");
+  if (grasping(stage_))
+    grasp_world_ = choose_grasp(world, tcp);
+  else if (stage_ != UserStage::kBackOff && !goal_rotation_)
+    goal_rotation_ = choose_goal_rotation(world);
+}
+
+SimulatedUser::Goal SimulatedUser::stage_goal(const KinematicWorld& world) const {
+  switch (stage_) {
+    case UserStage::kBackOff: return {backoff_goal_, options_.waypoint_tolerance_m};
+    case UserStage::kApproach: {
+      Pose pre = grasp_world_;
+      pre.translation() -= options_.pregrasp_distance_m * grasp_world_.linear().col(2);
+      return {pre, options_.waypoint_tolerance_m};
+    }
+    case UserStage::kDescend: return {grasp_world_, options_.position_tolerance_m};
+    case UserStage::kTransport:
+    case UserStage::kLower:
+    case UserStage::kDone: break;
+  }
+  // After the grasp: the planned orientation of the held object and its goal position for the
+  // task kind, above the goal while transporting.
+  const WorldObject& actor = world.objects()[static_cast<std::size_t>(world.object_index(task_.actor))];
+  const WorldObject& target = world.objects()[static_cast<std::size_t>(world.object_index(task_.target))];
+  const Pose object_from_tcp = actor.world_from_object.inverse() * world.world_from_tcp();
+  Pose goal = object_pose_for(*goal_rotation_, actor, object_geometry(target)) * object_from_tcp;
   if (stage_ == UserStage::kTransport) {
     goal.translation().z() += options_.approach_height_m;
     return {goal, options_.waypoint_tolerance_m};
   }
   return {goal, options_.position_tolerance_m};
 }
-
 int SimulatedUser::ticks_of(double s, double dt_s) const { return static_cast<int>(std::lround(s / dt_s)); }
 
 int SimulatedUser::lognormal_ticks(double mean_s, double sigma, double dt_s) {
@@ -325,7 +350,6 @@ UserCommand SimulatedUser::act(const KinematicWorld& world, const Pose& perceive
 }
 
 UserCommand SimulatedUser::decide(const KinematicWorld& world, const Pose& perceived_tcp) {
-  UserCommand cmd;
   const double dt = world.dt_s();
   // A sub-goal reached: with think pauses on, the user stops here (this tick and the pause);
   // otherwise it goes on to the next stage's goal in the same decision.
@@ -335,104 +359,115 @@ UserCommand SimulatedUser::decide(const KinematicWorld& world, const Pose& perce
     return true;
   };
   for (int pass = 0; pass < 3; ++pass) {
-    const bool backing_off = stage_ == UserStage::kBackOff;
-    const Goal goal =
-        backing_off ? Goal{backoff_goal_, options_.waypoint_tolerance_m} : stage_goal(world, perceived_tcp);
+    update_plan(world, perceived_tcp);
+    const Goal goal = stage_goal(world);
     last_goal_ = goal.world_from_tcp;
     const Eigen::Vector3d e_p =
         goal.world_from_tcp.translation() - perceived_tcp.translation() + noise3(rng_, options_.position_noise_m);
     const Eigen::Vector3d e_r =
         so3_log(goal.world_from_tcp.linear() * perceived_tcp.linear().transpose()) +
         noise3(rng_, options_.rotation_noise_rad);
-    // Fighting the robot: the last press turned the hand, yet the orientation error grew (the
-    // assistance turns it toward another goal). The original user then stops turning for a
-    // while and moves toward the object instead, which is what tells the robot the goal; with
-    // counter-rotation it first presses back for counter_rotation_s and stops turning only if
-    // the robot won (the error did not come down), after a pause.
-    if (pass == 0) {
-      const bool grew = last_was_rotation_ && e_r.norm() > last_rotation_error_ + options_.fight_margin_rad;
-      if (options_.counter_rotation_s > 0.0) {
-        if (counter_ticks_ > 0) {
-          if (--counter_ticks_ == 0 && e_r.norm() >= counter_start_error_) {
-            translate_only_ticks_ = ticks_of(options_.fight_pause_s, dt);
-            if (pause_at_subgoal()) {
-              last_rotation_error_ = e_r.norm();
-              last_was_rotation_ = false;
-              return cmd;
-            }
-          }
-        } else if (grew && translate_only_ticks_ == 0) {
-          counter_ticks_ = std::max(1, ticks_of(options_.counter_rotation_s, dt));
-          counter_start_error_ = last_rotation_error_;
-        }
-      } else if (grew) {
-        translate_only_ticks_ = ticks_of(options_.fight_pause_s, dt);
-      }
-      last_rotation_error_ = e_r.norm();
-      last_was_rotation_ = false;
-      if (translate_only_ticks_ > 0) --translate_only_ticks_;
-    }
+    if (pass == 0 && watch_for_fight(e_r.norm(), dt) && pause_at_subgoal())
+      return {};
     const bool at_position = e_p.norm() < goal.tolerance_m;
-    if (backing_off) {
-      if (at_position) {  // lifted clear: try another grasp
-        stage_ = UserStage::kApproach;
-        if (pause_at_subgoal()) return cmd;
-        continue;
-      }
-      UserCommand out = options_.model == "keyboard" ? keyboard(e_p, e_r, false, dt, e_p.norm() < options_.tap_distance_m)
-                                                     : joystick(e_p, e_r, false);
-      if (options_.model != "keyboard" && options_.hold_mean_s > 0.0 && out.any()) commit_hold(out, dt);
-      return out;
-    }
-    if (at_position && translate_only_ticks_ > 0 && stage_ == UserStage::kApproach) {
-      stage_ = UserStage::kDescend;  // come closer rather than argue about the orientation
-      if (pause_at_subgoal()) return cmd;
+    const bool at_rotation =
+        e_r.norm() < (grasping(stage_) ? options_.grasp_rotation_tolerance_rad : options_.rotation_tolerance_rad);
+    // The stage machine: on reaching the stage's goal, the user either moves on to the next
+    // stage (and decides again, unless it pauses at the sub-goal) or acts with the gripper.
+    const Reached reached = on_goal(at_position, at_rotation);
+    if (reached.next) {
+      stage_ = *reached.next;
+      if (pause_at_subgoal()) return {};
       continue;
     }
-    const bool grasping = stage_ == UserStage::kApproach || stage_ == UserStage::kDescend;
-    const bool at_rotation =
-        e_r.norm() < (grasping ? options_.grasp_rotation_tolerance_rad : options_.rotation_tolerance_rad);
-    if (at_position && at_rotation) {
-      if (stage_ == UserStage::kApproach) {
-        stage_ = UserStage::kDescend;
-        if (pause_at_subgoal()) return cmd;
-        continue;
+    if (reached.command) return *reached.command;
+    return steer(e_p, e_r, at_rotation, dt);
+  }
+  return {};
+}
+
+bool SimulatedUser::watch_for_fight(double rotation_error, double dt_s) {
+  // Fighting the robot: the last press turned the hand, yet the orientation error grew (the
+  // assistance turns it toward another goal). The original user then stops turning for a while
+  // and moves toward the object instead, which is what tells the robot the goal; with
+  // counter-rotation it first presses back for counter_rotation_s and stops turning only if the
+  // robot won (the error did not come down), after a pause. True: the robot won, pause now.
+  const bool grew = last_was_rotation_ && rotation_error > last_rotation_error_ + options_.fight_margin_rad;
+  bool lost = false;
+  if (options_.counter_rotation_s > 0.0) {
+    if (counter_ticks_ > 0) {
+      if (--counter_ticks_ == 0 && rotation_error >= counter_start_error_) {
+        translate_only_ticks_ = ticks_of(options_.fight_pause_s, dt_s);
+        lost = true;
       }
-      if (stage_ == UserStage::kDescend) {
-        cmd.gripper = GripperCommand::kClose;
-        cmd.events.emplace_back("key_gripper");
-        return cmd;
-      }
-      if (stage_ == UserStage::kTransport) {
-        stage_ = UserStage::kLower;
-        if (pause_at_subgoal()) return cmd;
-        continue;
-      }
-      // Lowered: a place ends with the release; insert and hit are judged while held.
-      const TaskKind kind = task_kind_from_action(task_.action);
-      if (kind == TaskKind::kPlace || kind == TaskKind::kGeneric) {
-        cmd.gripper = GripperCommand::kOpen;
-        cmd.events.emplace_back("key_gripper");
+    } else if (grew && translate_only_ticks_ == 0) {
+      counter_ticks_ = std::max(1, ticks_of(options_.counter_rotation_s, dt_s));
+      counter_start_error_ = last_rotation_error_;
+    }
+  } else if (grew) {
+    translate_only_ticks_ = ticks_of(options_.fight_pause_s, dt_s);
+  }
+  last_rotation_error_ = rotation_error;
+  last_was_rotation_ = false;
+  if (lost && options_.think_pause_mean_s > 0.0) return true;
+  if (translate_only_ticks_ > 0) --translate_only_ticks_;
+  return false;
+}
+
+SimulatedUser::Reached SimulatedUser::on_goal(bool at_position, bool at_rotation) {
+  const auto gripper = [](GripperCommand g) {
+    UserCommand cmd;
+    cmd.gripper = g;
+    cmd.events.emplace_back("key_gripper");
+    return cmd;
+  };
+  switch (stage_) {
+    case UserStage::kBackOff:  // lifted clear: try another grasp
+      if (at_position) return {UserStage::kApproach, std::nullopt};
+      break;
+    case UserStage::kApproach:  // while fighting, come closer rather than argue about the orientation
+      if (at_position && (at_rotation || translate_only_ticks_ > 0)) return {UserStage::kDescend, std::nullopt};
+      break;
+    case UserStage::kDescend:
+      if (at_position && at_rotation) return {std::nullopt, gripper(GripperCommand::kClose)};
+      break;
+    case UserStage::kTransport:
+      if (at_position && at_rotation) return {UserStage::kLower, std::nullopt};
+      break;
+    case UserStage::kLower:
+      // Lowered: a relation judged at the release ends with it; the others are judged while held.
+      if (at_position && at_rotation) {
+        if (judged_at(task_kind_from_action(task_.action)) != JudgedAt::kRelease) return {std::nullopt, UserCommand{}};
         released_ = true;
         stage_ = UserStage::kDone;
+        return {std::nullopt, gripper(GripperCommand::kOpen)};
       }
-      return cmd;
-    }
+      break;
+    case UserStage::kDone: return {std::nullopt, UserCommand{}};
+  }
+  return {};
+}
+
+UserCommand SimulatedUser::steer(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r, bool at_rotation,
+                                 double dt_s) {
+  // Backing off is a straight lift; otherwise orientation is fixed only in the final stages, or
+  // near the stage goal (nearer the goal above the target when carrying), or while countering.
+  bool rotate = false;
+  if (stage_ != UserStage::kBackOff) {
     const bool final_stage = stage_ == UserStage::kDescend || stage_ == UserStage::kLower;
     const double orient_within = stage_ == UserStage::kTransport ? options_.carry_orientation_distance_m
                                                                  : options_.orientation_distance_m;
     const bool countering = counter_ticks_ > 0;
-    const bool rotate = !at_rotation && (countering || (translate_only_ticks_ == 0 &&
-                                                        (final_stage || e_p.norm() < orient_within)));
-    const bool near = e_p.norm() < options_.tap_distance_m;
-    UserCommand cmd_out = options_.model == "keyboard" ? keyboard(e_p, e_r, rotate, dt, near) : joystick(e_p, e_r, rotate);
-    if (options_.model != "keyboard" && options_.hold_mean_s > 0.0 && cmd_out.any()) commit_hold(cmd_out, dt);
-    last_was_rotation_ = cmd_out.rotation();
-    return cmd_out;
+    rotate = !at_rotation &&
+             (countering || (translate_only_ticks_ == 0 && (final_stage || e_p.norm() < orient_within)));
   }
-  return cmd;
+  const bool near = e_p.norm() < options_.tap_distance_m;
+  UserCommand out =
+      options_.model == "keyboard" ? keyboard(e_p, e_r, rotate, dt_s, near) : joystick(e_p, e_r, rotate);
+  if (options_.model != "keyboard" && options_.hold_mean_s > 0.0 && out.any()) commit_hold(out, dt_s);
+  if (stage_ != UserStage::kBackOff) last_was_rotation_ = out.rotation();
+  return out;
 }
-
 UserCommand SimulatedUser::keyboard(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r, bool rotate,
                                     double dt_s, bool near) {
   UserCommand cmd;
@@ -477,3 +512,4 @@ UserCommand SimulatedUser::joystick(const Eigen::Vector3d& e_p, const Eigen::Vec
 }
 
 }  // namespace tasc
+

@@ -132,7 +132,21 @@ class SimulatedUser {
     Pose world_from_tcp = Pose::Identity();
     double tolerance_m = 0.0;
   };
-  Goal stage_goal(const KinematicWorld& world, const Pose& tcp);
+  // The stage machine's state (stage_) and plan (grasp_world_, goal_rotation_): update_plan
+  // re-chooses the grasp while grasping and chooses the held object's goal orientation once after
+  // the grasp; stage_goal only reads them.
+  Pose choose_grasp(const KinematicWorld& world, const Pose& tcp) const;
+  Eigen::Matrix3d choose_goal_rotation(const KinematicWorld& world) const;
+  void update_plan(const KinematicWorld& world, const Pose& tcp);
+  Goal stage_goal(const KinematicWorld& world) const;
+  // Reaching the stage goal: the next stage, or a command (close, release, or nothing).
+  struct Reached {
+    std::optional<UserStage> next;
+    std::optional<UserCommand> command;
+  };
+  Reached on_goal(bool at_position, bool at_rotation);
+  UserCommand steer(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r, bool at_rotation, double dt_s);
+  bool watch_for_fight(double rotation_error, double dt_s);  // true: pause now (the robot won)
   // The held object's goal pose for its orientation R_obj: its lowest part placed for the task.
   Pose object_pose_for(const Eigen::Matrix3d& R_obj, const WorldObject& actor, const ObjectGeometry& tg) const;
   UserCommand keyboard(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r, bool rotate, double dt_s, bool near);

@@ -32,8 +32,12 @@ Eigen::Matrix3d surface_covariance(const TriangleMesh& m) {
 
 TEST(ObjectLibrary, HasThePaperSetAndTheDistractors) {
   for (const char* c : {"banana", "plate", "marker", "mug", "hammer", "peg_block", "box", "can", "bottle", "bowl",
-                        "cup", "scale", "tube"})
+                        "cup", "scale", "tube", "orange", "cabinet", "drawer"})
     EXPECT_TRUE(is_object_category(c)) << c;
+  // The seeded --n-objects draw keeps to the first 13 (the datasets made before the real-robot
+  // objects stay the same).
+  ASSERT_EQ(drawn_object_categories().size(), 13u);
+  EXPECT_EQ(drawn_object_categories().back(), "tube");
   EXPECT_FALSE(is_object_category("nail"));
   Rng rng(1);
   EXPECT_THROW(make_object("nail", rng), InputError);
@@ -113,7 +117,8 @@ TEST(ObjectLibrary, RealisticSizesAndSeededVariation) {
                                                  {"mug", 0.105},   {"hammer", 0.30}, {"peg_block", 0.12},
                                                  {"can", 0.122},   {"bottle", 0.22}, {"bowl", 0.16},
                                                  {"box", 0.12},    {"cup", 0.09},    {"scale", 0.19},
-                                                 {"tube", 0.15}};
+                                                 {"tube", 0.15},   {"orange", 0.075}, {"cabinet", 0.35},
+                                                 {"drawer", 0.30}};
   for (const auto& [c, expect] : longest) {
     const ObjectInstance o = make_nominal_object(c);
     EXPECT_NEAR(o.size_m.maxCoeff(), expect, 0.25 * expect) << c;
@@ -134,6 +139,10 @@ TEST(ObjectLibrary, GraspRegionsFitTheFrankaHand) {
   for (int rep = 0; rep < 5; ++rep)
     for (const std::string& c : object_categories()) {
       const ObjectInstance o = make_object(c, rng);
+      if (c == "cabinet") {  // a fixed body: only its mounted drawer front is grasped
+        EXPECT_TRUE(o.grasps.empty());
+        continue;
+      }
       ASSERT_FALSE(o.grasps.empty()) << c;
       const Eigen::AlignedBox3d box = o.mesh.bounds();
       for (const GraspRegion& g : o.grasps) {

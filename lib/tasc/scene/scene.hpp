@@ -56,6 +56,18 @@ struct AxisConstraint {
   int sign = 1;         // +1 or -1
 };
 
+// A revolute joint of an articulated object (the cabinet's hinged drawer front), in the object's
+// frame: the object turns about the line through point_object along axis_object (a unit vector)
+// by an angle in [lower_rad, upper_rad] from its pose in the scene (0 = as modelled: closed).
+// scene.json: "hinge": {"point_object": [x, y, z], "axis_object": [x, y, z], "range_rad": [lo, hi]}.
+struct Hinge {
+  Eigen::Vector3d point_object = Eigen::Vector3d::Zero();
+  Eigen::Vector3d axis_object = Eigen::Vector3d::UnitZ();
+  double lower_rad = 0.0, upper_rad = 0.0;
+};
+// The hinge's axis must be a unit vector within this (scene.json is checked against it).
+inline constexpr double kHingeAxisUnitTolerance = 1e-6;
+
 struct ObjectTruth {
   std::string name;      // unique in the scene, e.g. "mug" or "can_2"
   std::string category;  // object-library category, e.g. "mug"
@@ -64,6 +76,7 @@ struct ObjectTruth {
   std::map<std::string, double> shape_params;        // parametric-mesh parameters, metres
   std::string role;      // "actor", "target", "both" or "distractor"
   int label_id = 0;      // id in labels.png (0 = none)
+  std::optional<Hinge> hinge;  // articulated objects only
   // Canonical axes in world coordinates (columns 0,1,2): right-handed, axis 2 up.
   Eigen::Matrix3d axes_world() const { return world_from_object.linear(); }
 };

@@ -113,6 +113,14 @@ bool valid_role(const std::string& r) {
   return r.empty() || r == "actor" || r == "target" || r == "both" || r == "distractor";
 }
 
+void check_hinge(const Hinge& h, const std::string& src, const std::string& at) {
+  if (!h.point_object.allFinite()) throw InputError(src, at + "/point_object", "expected 3 finite numbers (m)");
+  if (!h.axis_object.allFinite() || std::abs(h.axis_object.norm() - 1.0) > kHingeAxisUnitTolerance)
+    throw InputError(src, at + "/axis_object", "expected a unit vector (norm 1 within 1e-6)");
+  if (!(std::isfinite(h.lower_rad) && std::isfinite(h.upper_rad) && h.lower_rad <= 0.0 && 0.0 <= h.upper_rad))
+    throw InputError(src, at + "/range_rad", "expected [lower, upper] with lower <= 0 <= upper (rad)");
+}
+
 void check_truth(const SceneTruth& t, const std::string& src) {
   const std::string g = "/ground_truth";
   if (!std::isfinite(t.table_height_m)) throw InputError(src, g + "/table_height_m", "expected a finite number");
@@ -142,6 +150,7 @@ void check_truth(const SceneTruth& t, const std::string& src) {
     if (o.label_id != 0 && !label_ids.insert(o.label_id).second) {
       throw InputError(src, at + "/label_id", "duplicate label id " + std::to_string(o.label_id));
     }
+    if (o.hinge) check_hinge(*o.hinge, src, at + "/hinge");
   }
   for (std::size_t i = 0; i < t.relations.size(); ++i) {
     const RelationTruth& r = t.relations[i];
@@ -215,7 +224,7 @@ SceneTruth parse_truth(const Json& j, const std::string& src) {
   for (std::size_t i = 0; i < objs.size(); ++i) {
     const Json& o = objs[i];
     const std::string at = g + "/objects/" + std::to_string(i);
-    check_keys(o, {"name", "category", "pose", "size_m", "shape_params", "role", "label_id"}, src, at);
+    check_keys(o, {"name", "category", "pose", "size_m", "shape_params", "role", "label_id", "hinge"}, src, at);
     ObjectTruth ot;
     ot.name = require_string(o, "name", src, at);
     if (o.contains("category")) ot.category = require_string(o, "category", src, at);
@@ -233,6 +242,20 @@ SceneTruth parse_truth(const Json& j, const std::string& src) {
       const long long id = require_int(o, "label_id", src, at);
       if (id < 0 || id > 65535) throw InputError(src, at + "/label_id", "expected 0..65535");
       ot.label_id = static_cast<int>(id);
+    }
+    if (o.contains("hinge")) {
+      const Json& h = o["hinge"];
+      const std::string hat = at + "/hinge";
+      check_keys(h, {"point_object", "axis_object", "range_rad"}, src, hat);
+      Hinge hinge;
+      hinge.point_object = require_vec3(require(h, "point_object", src, hat), src, hat + "/point_object");
+      hinge.axis_object = require_vec3(require(h, "axis_object", src, hat), src, hat + "/axis_object");
+      const Json& range = require(h, "range_rad", src, hat);
+      if (!range.is_array() || range.size() != 2 || !range[0].is_number() || !range[1].is_number())
+        throw InputError(src, hat + "/range_rad", "expected [lower, upper] (rad)");
+      hinge.lower_rad = range[0].get<double>();
+      hinge.upper_rad = range[1].get<double>();
+      ot.hinge = hinge;
     }
     t.objects.push_back(std::move(ot));
   }
@@ -346,6 +369,13 @@ OrderedJson scene_json(const Scene& s, const std::string& id, const std::map<int
       oj["shape_params"] = sp;
       oj["role"] = o.role;
       oj["label_id"] = o.label_id;
+      if (o.hinge) {
+        OrderedJson hj;
+        hj["point_object"] = to_json_vector(o.hinge->point_object);
+        hj["axis_object"] = to_json_vector(o.hinge->axis_object);
+        hj["range_rad"] = OrderedJson::array({o.hinge->lower_rad, o.hinge->upper_rad});
+        oj["hinge"] = hj;
+      }
       objs.push_back(oj);
     }
     g["objects"] = objs;

@@ -27,22 +27,42 @@ const std::vector<RelationRule>& relation_rules() {
       {"banana", "place", "scale", {{2, 2, 1}}},
       {"bottle", "pour", "cup", {{2, 2, -1}}},
       {"tube", "insert", "cup", {{0, 2, 1}}},
+      // The real-robot tasks (not drawn by --n-objects: kDrawnRelationRules).
+      {"orange", "place", "scale", {{2, 2, 1}}},
+      {"tube", "insert", "mug", {{0, 2, 1}}},
+      {"drawer", "open", "cabinet", {}},
   };
   return rules;
 }
 
 const std::vector<SynthTask>& synth_tasks() {
+  static const std::vector<std::string> sim = {"plate", "peg_block", "banana", "hammer", "mug", "marker"};
   static const std::vector<SynthTask> tasks = {
-      {"banana-plate", "banana", "plate"},
-      {"marker-mug", "marker", "mug"},
-      {"hammer-peg", "hammer", "peg_block"},
+      {"banana-plate", sim, {{"banana", "plate"}}},
+      {"marker-mug", sim, {{"marker", "mug"}}},
+      {"hammer-peg", sim, {{"hammer", "peg_block"}}},
+      {"scale-fruits", {"scale", "banana", "orange", "bowl", "can", "cup", "box"}, {{"banana", "scale"}, {"orange", "scale"}}},
+      {"insert-tube", {"mug", "tube", "bottle", "box"}, {{"tube", "mug"}}},
+      {"open-drawer", {"cabinet", "drawer", "can", "bottle"}, {{"drawer", "cabinet"}}},
   };
   return tasks;
 }
 
+const SynthTask* find_synth_task(const std::string& name) {
+  for (const SynthTask& t : synth_tasks())
+    if (t.name == name) return &t;
+  return nullptr;
+}
+
+std::string synth_task_names() {
+  std::string s;
+  for (const SynthTask& t : synth_tasks()) s += (s.empty() ? "" : ", ") + t.name;
+  return s;
+}
+
 namespace {
 
-const std::vector<std::string> kTaskObjects = {"plate", "peg_block", "banana", "hammer", "mug", "marker"};
+constexpr double kPi = 3.14159265358979323846;
 
 std::string join(const std::vector<std::string>& v, const char* sep) {
   std::string s;
@@ -54,7 +74,7 @@ std::string join(const std::vector<std::string>& v, const char* sep) {
 // (-1: pick one of the present relations).
 struct Selection {
   std::vector<std::string> categories;
-  int required_rule = -1;
+  std::vector<int> required_rules;  // empty: pick one of the present relations
 };
 
 Selection select_objects(const SynthOptions& o, Rng rng) {
@@ -64,16 +84,12 @@ Selection select_objects(const SynthOptions& o, Rng rng) {
   Selection sel;
   const auto& rules = relation_rules();
   if (!o.task.empty()) {
-    const auto& tasks = synth_tasks();
-    const auto it = std::find_if(tasks.begin(), tasks.end(), [&](const SynthTask& t) { return t.name == o.task; });
-    if (it == tasks.end()) {
-      std::vector<std::string> names;
-      for (const auto& t : tasks) names.push_back(t.name);
-      throw UsageError("--task", "expected one of " + join(names, ", ") + ", got '" + o.task + "'");
-    }
-    sel.categories = kTaskObjects;
-    for (std::size_t r = 0; r < rules.size(); ++r)
-      if (rules[r].actor == it->actor && rules[r].target == it->target) sel.required_rule = static_cast<int>(r);
+    const SynthTask* task = find_synth_task(o.task);
+    if (task == nullptr) throw UsageError("--task", "expected one of " + synth_task_names() + ", got '" + o.task + "'");
+    sel.categories = task->objects;
+    for (const auto& [actor, target] : task->required)
+      for (std::size_t r = 0; r < rules.size(); ++r)
+        if (rules[r].actor == actor && rules[r].target == target) sel.required_rules.push_back(static_cast<int>(r));
     return sel;
   }
   if (!o.objects.empty()) {
@@ -83,23 +99,77 @@ Selection select_objects(const SynthOptions& o, Rng rng) {
     sel.categories = o.objects;
     return sel;
   }
-  const int total = static_cast<int>(object_categories().size());
+  const auto& drawn = drawn_object_categories();
+  const int total = static_cast<int>(drawn.size());
   if (o.n_objects < 2 || o.n_objects > total)
     throw UsageError("--n-objects", "expected a count in [2, " + std::to_string(total) + "], got " +
                                         std::to_string(o.n_objects));
   // One related pair first, then distinct other categories (a seeded Fisher-Yates shuffle).
-  const int r = static_cast<int>(rng.uniform_int(0, static_cast<std::int64_t>(rules.size()) - 1));
-  sel.required_rule = r;
+  const int r = static_cast<int>(rng.uniform_int(0, static_cast<std::int64_t>(kDrawnRelationRules) - 1));
+  sel.required_rules = {r};
   std::set<std::string> chosen = {rules[r].actor, rules[r].target};
   std::vector<std::string> rest;
-  for (const auto& c : object_categories())
+  for (const auto& c : drawn)
     if (!chosen.count(c)) rest.push_back(c);
   for (std::size_t i = rest.size(); i > 1; --i)
     std::swap(rest[i - 1], rest[static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(i) - 1))]);
   for (int i = 0; i < o.n_objects - 2; ++i) chosen.insert(rest[i]);
-  for (const auto& c : object_categories())  // library order, so the list reads the same always
+  for (const auto& c : drawn)  // library order, so the list reads the same always
     if (chosen.count(c)) sel.categories.push_back(c);
   return sel;
+}
+
+// Poses of every object: mounted parts (a drawer front) sit on their body, which stands facing
+// the robot (its front toward the base, yaw seeded within +-kMountedYawJitter_rad) at a seeded
+// place at the back of the region; the free objects are placed around it, keeping off the body,
+// the part and the space the part sweeps when it opens.
+constexpr double kMountedYawJitter_rad = 0.15;
+
+std::vector<Pose> place_scene_objects(const std::vector<ObjectInstance>& instances, const PlacementOptions& options,
+                                      Rng& rng) {
+  int body = -1, part = -1;
+  for (std::size_t i = 0; i < instances.size(); ++i)
+    if (!mounted_on(instances[i].category).empty()) {
+      part = static_cast<int>(i);
+      for (std::size_t j = 0; j < instances.size(); ++j)
+        if (instances[j].category == mounted_on(instances[i].category)) body = static_cast<int>(j);
+      if (body < 0)
+        throw InputError("placement", instances[i].category,
+                         "a " + instances[i].category + " is mounted on a " + mounted_on(instances[i].category) +
+                             ": add one to the scene");
+    }
+  if (part < 0) return place_objects(instances, options, rng);
+  const ObjectInstance& b = instances[static_cast<std::size_t>(body)];
+  const ObjectInstance& p = instances[static_cast<std::size_t>(part)];
+  const Pose body_from_part = *mount_pose(b, p);
+  // Front toward the robot: the body's -y axis along world -x (yaw -pi/2), the front face at the
+  // back half of the region.
+  const double yaw = -kPi / 2.0 + rng.uniform(-kMountedYawJitter_rad, kMountedYawJitter_rad);
+  const double x = rng.uniform(0.5 * (options.x_min_m + options.x_max_m), options.x_max_m) + b.size_m.y() / 2.0;
+  const double y = rng.uniform(0.5 * options.y_min_m, 0.5 * options.y_max_m);
+  const Pose world_from_body = make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),
+                                         Eigen::Vector3d(x, y, options.table_height_m + b.size_m.z() / 2.0));
+  // Keep-out: the body and, in front of it, the part's depth and its swing (its width).
+  const double front = p.size_m.y() + p.size_m.x();
+  const Pose world_from_keep_out = world_from_body * make_pose(Eigen::Matrix3d::Identity(),
+                                                               Eigen::Vector3d(0.0, -front / 2.0, 0.0));
+  PlacementOptions free_options = options;
+  free_options.keep_out.push_back(
+      {world_from_keep_out.translation().head<2>(), yaw,
+       Eigen::Vector2d(std::max(b.size_m.x(), p.size_m.x()) / 2.0, (b.size_m.y() + front) / 2.0)});
+  std::vector<ObjectInstance> free;
+  std::vector<std::size_t> free_index;
+  for (std::size_t i = 0; i < instances.size(); ++i)
+    if (static_cast<int>(i) != body && static_cast<int>(i) != part) {
+      free.push_back(instances[i]);
+      free_index.push_back(i);
+    }
+  std::vector<Pose> poses(instances.size(), Pose::Identity());
+  const std::vector<Pose> free_poses = place_objects(free, free_options, rng);
+  for (std::size_t k = 0; k < free.size(); ++k) poses[free_index[k]] = free_poses[k];
+  poses[static_cast<std::size_t>(body)] = world_from_body;
+  poses[static_cast<std::size_t>(part)] = world_from_body * body_from_part;
+  return poses;
 }
 
 }  // namespace
@@ -134,7 +204,7 @@ GeneratedScene generate_synthetic_scene(const SynthOptions& options, const std::
     out.objects.push_back(so);
   }
   Rng place_rng = root.fork(2);
-  const std::vector<Pose> poses = place_objects(instances, options.placement, place_rng);
+  const std::vector<Pose> poses = place_scene_objects(instances, options.placement, place_rng);
   for (std::size_t i = 0; i < instances.size(); ++i) {
     out.objects[i].object = std::move(instances[i]);
     out.objects[i].world_from_object = poses[i];
@@ -166,6 +236,7 @@ GeneratedScene generate_synthetic_scene(const SynthOptions& options, const std::
     t.size_m = so.object.size_m;
     t.shape_params = so.object.shape_params;
     t.label_id = static_cast<int>(i) + 1;
+    t.hinge = so.object.hinge;
     truth.objects.push_back(t);
   }
   // One relation per present (actor, target) instance pair of each rule, in rule order.
@@ -187,12 +258,13 @@ GeneratedScene generate_synthetic_scene(const SynthOptions& options, const std::
     }
     t.role = acts && receives ? "both" : acts ? "actor" : receives ? "target" : "distractor";
   }
-  if (sel.required_rule >= 0) {
-    for (std::size_t k = 0; k < truth.relations.size(); ++k)
-      if (rule_of_relation[k] == sel.required_rule) {
-        truth.required.push_back(k);
-        break;
-      }
+  if (!sel.required_rules.empty()) {
+    for (const int rule : sel.required_rules)
+      for (std::size_t k = 0; k < truth.relations.size(); ++k)
+        if (rule_of_relation[k] == rule) {
+          truth.required.push_back(k);
+          break;
+        }
   } else if (!truth.relations.empty()) {
     Rng pick = root.fork(4);
     truth.required.push_back(
@@ -301,11 +373,8 @@ SynthManifest read_synth_manifest(const std::filesystem::path& path) {
       ++modes;
     }
     if (modes != 1) throw InputError(src, where, "expected exactly one of \"task\", \"objects\", \"n_objects\"");
-    if (!ms.options.task.empty()) {
-      const auto& tasks = synth_tasks();
-      if (std::none_of(tasks.begin(), tasks.end(), [&](const SynthTask& t) { return t.name == ms.options.task; }))
-        throw InputError(src, where + "/task", "expected banana-plate, marker-mug or hammer-peg");
-    }
+    if (!ms.options.task.empty() && find_synth_task(ms.options.task) == nullptr)
+      throw InputError(src, where + "/task", "expected one of " + synth_task_names() + ", got '" + ms.options.task + "'");
     apply_view_fields(s, ms.options, src, where);
     m.scenes.push_back(ms);
   }

@@ -22,14 +22,24 @@ struct RelationRule {
   std::vector<AxisConstraint> constraints;
 };
 const std::vector<RelationRule>& relation_rules();
+// How many of the first relation_rules() a seeded `--n-objects` scene draws its required pair
+// from (those that existed before the real-robot tasks: the older datasets stay the same).
+inline constexpr std::size_t kDrawnRelationRules = 10;
 
-// The paper's simulation tasks: each places the six objects plate, peg_block, banana, hammer,
-// mug, marker and requires one relation.
+// The paper's tasks. Simulation (banana-plate, marker-mug, hammer-peg): the six objects plate,
+// peg_block, banana, hammer, mug, marker, one relation required. Real robot (scale-fruits,
+// insert-tube, open-drawer): the task's objects among a few distractors; scale-fruits requires
+// two relations in sequence (banana, then orange onto the scale).
 struct SynthTask {
-  std::string name;   // "banana-plate", "marker-mug", "hammer-peg"
-  std::string actor, target;
+  std::string name;
+  std::vector<std::string> objects;  // categories
+  std::vector<std::pair<std::string, std::string>> required;  // (actor, target) categories, in order
 };
 const std::vector<SynthTask>& synth_tasks();
+// The task of that name, or nullptr.
+const SynthTask* find_synth_task(const std::string& name);
+// "banana-plate, marker-mug, ..." for messages.
+std::string synth_task_names();
 
 struct SynthOptions {
   std::uint64_t seed = 0;

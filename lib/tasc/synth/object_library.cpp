@@ -317,6 +317,45 @@ void build_tube(Builder& b) {
   b.grasp("body", {0.04, 0, 0}, {L - 0.02, 0, 0}, kDown, kY, 2 * r);
 }
 
+void build_orange(Builder& b) {
+  // A slightly flattened sphere (an oblate spheroid), resting on its flat-ish bottom.
+  const double R = b.param("radius", 0.035), H = b.param("height", 0.064);
+  std::vector<Eigen::Vector2d> profile;
+  for (int k = 0; k <= 12; ++k) {
+    const double a = -kPi / 2 + kPi * k / 12.0;
+    profile.emplace_back(R * std::cos(a), H / 2 + H / 2 * std::sin(a));
+  }
+  profile.front().x() = profile.back().x() = 0.0;
+  b.obj.mesh = revolve(profile, 32);
+  b.grasp("body", {0, 0, H / 2}, {0, 0, H / 2}, kDown, kY, 2 * R, true);
+}
+
+// The cabinet's body: a closed box, its front face at -y (axis 1 points from the front inward).
+void build_cabinet(Builder& b) {
+  const double L = b.param("length", 0.34), D = b.param("depth", 0.26), H = b.param("height", 0.24);
+  b.obj.mesh = box_mesh({0, 0, H / 2}, {L, D, H});
+}
+
+// The cabinet's hinged drawer front: a panel (axis 0 along its width, outer face at -y) with a
+// bar handle standing off the centre of the outer face, hinged along its inner edge at
+// x = -width / 2. Axis -z turns the free end outward (away from the cabinet) for positive angles.
+void build_drawer(Builder& b) {
+  const double W = b.param("width", 0.30), T = b.param("thickness", 0.018), H = b.param("height", 0.20),
+               rb = b.param("handle_radius", 0.006), so = b.param("handle_standoff", 0.035),
+               lh = b.param("handle_length", 0.10);
+  b.obj.mesh = box_mesh({0, 0, H / 2}, {W, T, H});
+  const double zh = 0.5 * H, xc = 0.0, yb = -T / 2 - so;  // centred: the panel's axes stay principal
+  // Bar along axis 0 and two square posts to the panel.
+  b.obj.mesh.append(
+      revolve({{0, 0}, {rb, 0}, {rb, lh}, {0, lh}}, 16).transformed(make_pose(
+          Eigen::Matrix3d(Eigen::AngleAxisd(kPi / 2.0, kY)), Eigen::Vector3d(xc - lh / 2, yb, zh))));
+  for (const double xp : {xc - lh / 2 + rb, xc + lh / 2 - rb})
+    b.obj.mesh.append(box_mesh({xp, -T / 2 - so / 2, zh}, {2 * rb, so, 2 * rb}));
+  // From above, the jaws closing across the bar (the finger between bar and panel fits the gap).
+  b.grasp("handle", {xc - 0.025, yb, zh}, {xc + 0.025, yb, zh}, kDown, kY, 2 * rb);
+  b.obj.hinge = Hinge{{-W / 2, T / 2, H / 2}, -kZ, 0.0, 1.75};
+}
+
 struct CategorySpec {
   const char* name;
   const char* role;
@@ -338,7 +377,12 @@ const CategorySpec kCategories[] = {
     {"cup", "distractor", {230, 130, 172}, &build_cup},
     {"scale", "distractor", {44, 44, 50}, &build_scale},
     {"tube", "distractor", {170, 60, 170}, &build_tube},
+    // Not drawn by --n-objects (drawn_object_categories): the real-robot tasks' objects.
+    {"orange", "actor", {240, 140, 20}, &build_orange},
+    {"cabinet", "target", {200, 190, 170}, &build_cabinet},
+    {"drawer", "actor", {120, 84, 60}, &build_drawer},
 };
+constexpr std::size_t kDrawnCategories = 13;
 
 const CategorySpec& spec_of(const std::string& category) {
   for (const CategorySpec& s : kCategories)
@@ -365,6 +409,7 @@ ObjectInstance build(const std::string& category,
     g.p0_object -= centre;
     g.p1_object -= centre;
   }
+  if (b.obj.hinge) b.obj.hinge->point_object -= centre;
   b.obj.size_m = box.sizes();
   return b.obj;
 }
@@ -378,6 +423,23 @@ const std::vector<std::string>& object_categories() {
     return v;
   }();
   return names;
+}
+
+const std::vector<std::string>& drawn_object_categories() {
+  static const std::vector<std::string> names(object_categories().begin(),
+                                              object_categories().begin() + kDrawnCategories);
+  return names;
+}
+
+std::string mounted_on(const std::string& category) { return category == "drawer" ? "cabinet" : ""; }
+
+std::optional<Pose> mount_pose(const ObjectInstance& body, const ObjectInstance& part) {
+  if (mounted_on(part.category) != body.category || body.category.empty()) return std::nullopt;
+  // The part's inner face (its +y extreme) on the body's front face (y = -depth / 2), centred
+  // across the face, top edges flush.
+  const Eigen::AlignedBox3d bb = body.mesh.bounds(), pb = part.mesh.bounds();
+  const Eigen::Vector3d t(0.0, bb.min().y() - pb.max().y(), bb.max().z() - pb.max().z());
+  return make_pose(Eigen::Matrix3d::Identity(), t);
 }
 
 bool is_object_category(const std::string& category) {

@@ -10,11 +10,13 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "tasc/core/rng.hpp"
 #include "tasc/geometry/pose.hpp"
+#include "tasc/scene/scene.hpp"
 
 namespace tasc {
 
@@ -63,12 +65,25 @@ struct ObjectInstance {
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();  // bounding-box extents along axes 0,1,2
   std::map<std::string, double> shape_params;        // parametric values, metres
   std::vector<GraspRegion> grasps;
+  std::optional<Hinge> hinge;                 // articulated parts (the drawer front) only
 };
 
 // The categories, in a fixed order: the paper's simulation set first (plate, peg_block, banana,
-// hammer, mug, marker), then the distractors (box, can, bottle, bowl, cup, scale, tube).
+// hammer, mug, marker), then the distractors (box, can, bottle, bowl, cup, scale, tube), then the
+// objects of the paper's real-robot tasks that the seeded `--n-objects` draw leaves out (orange,
+// cabinet, drawer: a drawer front is only ever mounted on a cabinet).
 const std::vector<std::string>& object_categories();
 bool is_object_category(const std::string& category);
+// The categories a seeded `--n-objects` scene draws from (the first 13: the datasets made before
+// the real-robot objects existed stay what they were).
+const std::vector<std::string>& drawn_object_categories();
+
+// Where an articulated part sits on the object it is mounted on (the drawer front on the
+// cabinet's front face, top edges flush, closed): body_from_part, or nothing when `part` is not
+// mounted on `body`'s category.
+std::optional<Pose> mount_pose(const ObjectInstance& body, const ObjectInstance& part);
+// The category a part is mounted on ("cabinet" for "drawer"), "" for a free object.
+std::string mounted_on(const std::string& category);
 
 // Builds one instance of `category`. Sizes are realistic nominal values scaled per parameter by
 // seeded factors (about +-8 %); `rng` supplies them (the same rng state gives the same object).

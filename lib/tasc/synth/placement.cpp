@@ -103,6 +103,11 @@ std::vector<Pose> place_objects(const std::vector<ObjectInstance>& objects,
             clear = false;
             break;
           }
+        for (const Footprint& other : options.keep_out)
+          if (clear && footprints_overlap(g, grown(other, half_margin))) {
+            clear = false;
+            break;
+          }
         if (!clear) continue;
         placed.push_back(f);
         poses[idx] = make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),

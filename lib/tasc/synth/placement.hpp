@@ -16,6 +16,13 @@
 
 namespace tasc {
 
+// An oriented rectangle in the table plane (world x, y).
+struct Footprint {
+  Eigen::Vector2d centre_m = Eigen::Vector2d::Zero();
+  double yaw_rad = 0.0;
+  Eigen::Vector2d half_extents_m = Eigen::Vector2d::Zero();
+};
+
 struct PlacementOptions {
   double x_min_m = 0.30, x_max_m = 0.75;   // region in front of the FR3 (world x, forward)
   double y_min_m = -0.35, y_max_m = 0.35;  // world y (left)
@@ -24,14 +31,9 @@ struct PlacementOptions {
   double max_overhang_m = 0.10;            // how far a footprint may reach beyond the region
   int attempts_per_object = 400;           // random poses tried per object before a restart
   int restarts = 50;                       // fresh layouts tried before giving up
+  std::vector<Footprint> keep_out;          // areas already taken (a cabinet and its door's swing)
 };
 
-// An oriented rectangle in the table plane (world x, y).
-struct Footprint {
-  Eigen::Vector2d centre_m = Eigen::Vector2d::Zero();
-  double yaw_rad = 0.0;
-  Eigen::Vector2d half_extents_m = Eigen::Vector2d::Zero();
-};
 
 Footprint footprint_of(const ObjectInstance& object, const Pose& world_from_object);
 // True when the rectangles overlap or touch (separating-axis test).

@@ -6,6 +6,8 @@
 #include <limits>
 #include <sstream>
 
+#include "tasc/core/error.hpp"
+
 namespace tasc {
 namespace {
 
@@ -42,6 +44,7 @@ TaskKind task_kind_from_action(const std::string& action) {
   if (has_word(a, "insert") || has_word(a, "in") || has_word(a, "into")) return TaskKind::kInsert;
   if (has_word(a, "hit") || has_word(a, "hammer") || has_word(a, "strike") || has_word(a, "pound"))
     return TaskKind::kHit;
+  if (has_word(a, "open")) return TaskKind::kOpen;
   if (has_word(a, "place") || has_word(a, "put") || has_word(a, "stack") || has_word(a, "on") ||
       has_word(a, "onto"))
     return TaskKind::kPlace;
@@ -53,6 +56,7 @@ const char* to_string(TaskKind kind) {
     case TaskKind::kPlace: return "place";
     case TaskKind::kInsert: return "insert";
     case TaskKind::kHit: return "hit";
+    case TaskKind::kOpen: return "open";
     case TaskKind::kGeneric: return "generic";
   }
   return "generic";
@@ -61,7 +65,8 @@ const char* to_string(TaskKind kind) {
 JudgedAt judged_at(TaskKind kind) {
   switch (kind) {
     case TaskKind::kInsert:
-    case TaskKind::kHit: return JudgedAt::kWhileHeld;
+    case TaskKind::kHit:
+    case TaskKind::kOpen: return JudgedAt::kWhileHeld;
     case TaskKind::kPlace:
     case TaskKind::kGeneric: return JudgedAt::kRelease;
   }
@@ -149,6 +154,11 @@ TaskStatus check_task(const RelationTruth& relation, const WorldObject& actor, c
       if (std::abs(a.lowest_world.z() - t.top_z) > options.hit_height_m) return fail("not touching the top");
       break;
     }
+    case TaskKind::kOpen:
+      if (!actor.joint) return fail("not articulated");
+      if (!actor_held) return fail("not held");
+      if (actor.joint->angle_rad < options.open_angle_rad) return fail("not turned far enough");
+      break;
     case TaskKind::kGeneric:
       if (!aligned) return fail("constraints not met");
       if (!within_footprint(target, a.lowest_world)) return fail("not over the target");
@@ -156,6 +166,24 @@ TaskStatus check_task(const RelationTruth& relation, const WorldObject& actor, c
       break;
   }
   status.satisfied = true;
+  return status;
+}
+
+TaskStatus check_tasks(const std::vector<RelationTruth>& relations, const KinematicWorld& world,
+                       const TaskCheckOptions& options) {
+  TaskStatus status;
+  status.satisfied = !relations.empty();
+  for (const RelationTruth& r : relations) {
+    const int a = world.object_index(r.actor), t = world.object_index(r.target);
+    if (a < 0 || t < 0) throw InputError("task", "actor/target", "the world has no object '" + r.actor + "' or '" + r.target + "'");
+    const TaskStatus one = check_task(r, world.objects()[static_cast<std::size_t>(a)],
+                                      world.objects()[static_cast<std::size_t>(t)], world.held() == a, options);
+    status.constraint_error_rad = std::max(status.constraint_error_rad, one.constraint_error_rad);
+    if (!one.satisfied && status.satisfied) {
+      status.satisfied = false;
+      status.detail = r.actor + ": " + one.detail;
+    }
+  }
   return status;
 }
 

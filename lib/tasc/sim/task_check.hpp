@@ -11,8 +11,12 @@
 //   hit     the constraints hold (striking face toward the target) and the actor's lowest point
 //           is within hit_radius_m of the target's top centre horizontally and hit_height_m of its
 //           top vertically, while held
+//   open    the actor is articulated (a drawer front on its hinge) and held, and its hinge angle
+//           is at least open_angle_rad
 //   other   any other verb: the constraints hold and the actor's lowest point is within the
 //           target's footprint and place_above_m of its top
+// A task of several relations in sequence (scale-fruits: banana, then orange onto the scale)
+// succeeds when the last is judged satisfied and every earlier one still holds.
 #include <string>
 
 #include "tasc/scene/scene.hpp"
@@ -20,9 +24,10 @@
 
 namespace tasc {
 
-enum class TaskKind { kPlace, kInsert, kHit, kGeneric };
+enum class TaskKind { kPlace, kInsert, kHit, kOpen, kGeneric };
 // "place", "put", "stack" ... -> place; "insert", "put in" -> insert; "hit", "hammer", "strike"
-// -> hit; anything else generic. Case-insensitive, on the verb's words.
+// -> hit; "open", "pull open" -> open; anything else generic. Case-insensitive, on the verb's
+// words.
 TaskKind task_kind_from_action(const std::string& action);
 const char* to_string(TaskKind kind);
 
@@ -39,6 +44,7 @@ struct TaskCheckOptions {
   double insert_floor_clearance_m = 0.0;
   double hit_radius_m = 0.02;
   double hit_height_m = 0.01;
+  double open_angle_rad = 0.785398163397448;  // 45 degrees: "open" for a hinged front
 };
 
 struct TaskStatus {
@@ -62,5 +68,10 @@ double relation_constraint_error(const RelationTruth& relation, const WorldObjec
 
 TaskStatus check_task(const RelationTruth& relation, const WorldObject& actor, const WorldObject& target,
                       bool actor_held, const TaskCheckOptions& options = {});
+// Every relation of a sequence at once, in the world's current state (an actor is held when the
+// world holds it). Unsatisfied with the first failing relation's detail ("<actor>: <why>").
+// InputError("task", "actor/target", ...) for a relation naming an object the world lacks.
+TaskStatus check_tasks(const std::vector<RelationTruth>& relations, const KinematicWorld& world,
+                       const TaskCheckOptions& options = {});
 
 }  // namespace tasc

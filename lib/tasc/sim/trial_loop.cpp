@@ -21,10 +21,16 @@
 namespace tasc {
 namespace {
 
-const RelationTruth& required_relation(const ReplayScene& scene) {
-  if (scene.truth.required.empty() || scene.truth.required.front() >= scene.truth.relations.size())
-    throw InputError(scene.id, "truth.required", "the scene has no required relation to replay");
-  return scene.truth.relations[scene.truth.required.front()];
+// The required relations in their order (a sequence: scale-fruits has two).
+std::vector<RelationTruth> required_relations(const ReplayScene& scene) {
+  if (scene.truth.required.empty()) throw InputError(scene.id, "truth.required", "the scene has no required relation to replay");
+  std::vector<RelationTruth> out;
+  for (const std::size_t r : scene.truth.required) {
+    if (r >= scene.truth.relations.size())
+      throw InputError(scene.id, "truth.required", "relation index " + std::to_string(r) + " out of range");
+    out.push_back(scene.truth.relations[r]);
+  }
+  return out;
 }
 
 std::string node_of(const ReplayScene& scene, const std::string& object) {
@@ -87,14 +93,15 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
 
 TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spec, const ReplayOptions& options,
                                   bool keep_trace, AssistMethod& robot) {
-  const RelationTruth& relation = required_relation(scene);
+  const std::vector<RelationTruth> relations = required_relations(scene);
   KinematicWorld world(scene.objects, options.world);
   AssistMethod* method = &robot;
   method->start(world.world_from_tcp());
-  SimulatedUser user(options.user, relation, spec.seed);
-  const int actor = world.object_index(relation.actor), target = world.object_index(relation.target);
-  if (actor < 0 || target < 0) throw InputError(scene.id, "truth.relations", "required relation names a missing object");
-  const std::string actor_node = node_of(scene, relation.actor), target_node = node_of(scene, relation.target);
+  SimulatedUser user(options.user, relations, spec.seed);
+  for (const RelationTruth& rel : relations)
+    if (world.object_index(rel.actor) < 0 || world.object_index(rel.target) < 0)
+      throw InputError(scene.id, "truth.relations", "required relation names a missing object");
+  const std::string first_actor = relations.front().actor;
 
   TrialResult r;
   r.spec = spec;
@@ -118,6 +125,8 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
     seen.push_back(world.world_from_tcp());
     if (static_cast<int>(seen.size()) > delay + 1) seen.pop_front();
     const UserStage stage_before = user.stage();
+    // The relation pursued at this decision (a release that completes it moves the user on).
+    const RelationTruth& relation = relations[user.relation_index()];
     const UserCommand cmd = user.act(world, seen.front());
     if (user.stage() != stage_before)
       spdlog::debug("{} t={:.2f}: user {} -> {}", r.trace.source.empty() ? spec.scene : r.trace.source,
@@ -125,7 +134,8 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
     MethodInput in = method_input(world, cmd.lin_mps, cmd.rot_radps, cmd.gripper);
     in.hand = hand;
     const MethodOutput out = method->step(in);
-    const std::string true_goal = out.mode == "interaction" ? target_node : actor_node;
+    const int actor = world.object_index(relation.actor);
+    const std::string true_goal = node_of(scene, out.mode == "interaction" ? relation.target : relation.actor);
     if (keep_trace) {
       TraceTick t = trace_tick(static_cast<double>(tick) * dt, cmd.lin_mps, cmd.rot_radps, cmd.gripper, cmd.events,
                                world, out);
@@ -142,7 +152,7 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
     hand = hand_event(scene, rep);
     if (keep_trace) r.trace.ticks.back().held = held_cell(scene, world);
     counter.add(cmd.events, cmd.any(), cmd.rotation());
-    if (!r.time_to_grasp_s && rep.grasp == GraspEvent::kAttached && rep.object == relation.actor) {
+    if (!r.time_to_grasp_s && rep.grasp == GraspEvent::kAttached && rep.object == first_actor) {
       r.time_to_grasp_s = static_cast<double>(tick + 1) * dt;
       r.to_grasp = counter.counts();
     }
@@ -169,12 +179,14 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
                                 ? rep.grasp == GraspEvent::kReleased && rep.object == relation.actor
                                 : held;
     if (judged_now) {
-      const TaskStatus st = check_task(relation, world.objects()[actor], world.objects()[target], held, options.check);
-      if (st.satisfied) {
-        r.success = true;
+      const TaskStatus st = check_tasks({relation}, world, options.check);
+      if (st.satisfied && &relation == &relations.back()) {
+        // The last relation of the sequence: the task is done when every relation still holds.
+        r.success = check_tasks(relations, world, options.check).satisfied;
+        if (!r.success) r.failure = "dropped";
         break;
       }
-      if (!held && !user.backing_off()) {  // a back-off's release is a regrasp, not a drop
+      if (!st.satisfied && !held && !user.backing_off()) {  // a back-off's release is a regrasp, not a drop
         r.failure = "dropped";
         break;
       }

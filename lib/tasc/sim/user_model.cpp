@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "tasc/assist/alignment.hpp"
 #include "tasc/core/error.hpp"
@@ -47,6 +48,7 @@ const char* to_string(UserStage s) {
     case UserStage::kDescend: return "descend";
     case UserStage::kTransport: return "transport";
     case UserStage::kLower: return "lower";
+    case UserStage::kPull: return "pull";
     case UserStage::kDone: return "done";
     case UserStage::kBackOff: return "back_off";
   }
@@ -98,8 +100,13 @@ void UserOptions::validate() const {
 }
 
 SimulatedUser::SimulatedUser(const UserOptions& options, const RelationTruth& task, std::uint64_t seed)
-    : options_(options), task_(task), rng_(seed), behaviour_rng_(Rng(seed).fork(1)) {
+    : SimulatedUser(options, std::vector<RelationTruth>{task}, seed) {}
+
+SimulatedUser::SimulatedUser(const UserOptions& options, std::vector<RelationTruth> sequence, std::uint64_t seed)
+    : options_(options), sequence_(std::move(sequence)), rng_(seed), behaviour_rng_(Rng(seed).fork(1)) {
   options_.validate();
+  if (sequence_.empty()) throw std::invalid_argument("SimulatedUser: no relation to pursue");
+  task_ = sequence_.front();
 }
 
 int SimulatedUser::reaction_ticks(double dt_s) const {
@@ -108,7 +115,7 @@ int SimulatedUser::reaction_ticks(double dt_s) const {
 
 void SimulatedUser::on_grasp_result(GraspEvent event, const std::string& object) {
   if (event == GraspEvent::kAttached && object == task_.actor) {
-    stage_ = UserStage::kTransport;
+    stage_ = task_kind_from_action(task_.action) == TaskKind::kOpen ? UserStage::kPull : UserStage::kTransport;
     goal_rotation_.reset();
     pause_pending_ = true;  // a sub-goal reached
     return;
@@ -121,7 +128,7 @@ void SimulatedUser::on_grasp_result(GraspEvent event, const std::string& object)
   }
 }
 
-Pose SimulatedUser::object_pose_for(const Eigen::Matrix3d& R_obj, const WorldObject& actor,
+Pose SimulatedUser::object_pose_for(const Eigen::Matrix3d& R_obj, const WorldObject& actor, const WorldObject& target,
                                     const ObjectGeometry& tg) const {
   // Lowest part of the held object in that orientation (offset from its centre).
   const Eigen::Vector3d low =
@@ -135,9 +142,22 @@ Pose SimulatedUser::object_pose_for(const Eigen::Matrix3d& R_obj, const WorldObj
     case TaskKind::kHit:
       centre << tg.top_centre_world.x() - low.x(), tg.top_centre_world.y() - low.y(), tg.top_z - low.z();
       break;
-    default:
-      centre << tg.top_centre_world.x(), tg.top_centre_world.y(), tg.top_z + options_.place_clearance_m - low.z();
+    default: {
+      // Relations of the sequence that share this target put their actors side by side along
+      // the target's axis 0 (one slot: its top centre).
+      std::size_t slots = 0, slot = 0;
+      for (std::size_t k = 0; k < sequence_.size(); ++k)
+        if (sequence_[k].target == task_.target) {
+          if (k == index_) slot = slots;
+          ++slots;
+        }
+      Eigen::Vector3d top = tg.top_centre_world;
+      if (slots > 1)
+        top += (static_cast<double>(slot) - 0.5 * static_cast<double>(slots - 1)) * target.shape.size_m.x() /
+               (2.0 * static_cast<double>(slots)) * target.world_from_object.linear().col(0);
+      centre << top.x(), top.y(), tg.top_z + options_.place_clearance_m - low.z();
       break;
+    }
   }
   return make_pose(R_obj, centre);
 }
@@ -188,7 +208,7 @@ Eigen::Matrix3d SimulatedUser::choose_goal_rotation(const KinematicWorld& world)
   for (int k = -6; k < 6; ++k) {
     const double yaw = k * kPi / 6.0;
     const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_min;
-    const Pose g = object_pose_for(R, actor, tg) * object_from_tcp;
+    const Pose g = object_pose_for(R, actor, target, tg) * object_from_tcp;
     const double reach = g.translation().head<2>().norm();
     // A hand pointing back at the robot (approach axis against the outward direction from the
     // base) needs the wrist folded: people avoid it.
@@ -210,8 +230,19 @@ void SimulatedUser::update_plan(const KinematicWorld& world, const Pose& tcp) {
   if (ia < 0 || it < 0) throw InputError("task", "actor/target", "the world has no object '" + task_.actor + "' or '" + task_.target + "'");
   if (grasping(stage_))
     grasp_world_ = choose_grasp(world, tcp);
-  else if (stage_ != UserStage::kBackOff && !goal_rotation_)
+  else if (stage_ != UserStage::kBackOff && stage_ != UserStage::kPull && !goal_rotation_)
     goal_rotation_ = choose_goal_rotation(world);
+}
+
+SimulatedUser::Goal SimulatedUser::pull_goal(const KinematicWorld& world) const {
+  // The hand where it would be with the front turned a step further along the arc.
+  const WorldObject& actor = world.objects()[static_cast<std::size_t>(world.object_index(task_.actor))];
+  if (!actor.joint)
+    throw InputError("task", "actor", "'" + task_.actor + "' is opened but has no hinge");
+  const WorldJoint& j = *actor.joint;
+  const double angle = std::min(options_.open_angle_rad, j.angle_rad + options_.pull_step_rad);
+  const Pose object_from_tcp = actor.world_from_object.inverse() * world.world_from_tcp();
+  return {j.pose_at(angle) * object_from_tcp, options_.waypoint_tolerance_m};
 }
 
 SimulatedUser::Goal SimulatedUser::stage_goal(const KinematicWorld& world) const {
@@ -223,6 +254,7 @@ SimulatedUser::Goal SimulatedUser::stage_goal(const KinematicWorld& world) const
       return {pre, options_.waypoint_tolerance_m};
     }
     case UserStage::kDescend: return {grasp_world_, options_.position_tolerance_m};
+    case UserStage::kPull: return pull_goal(world);
     case UserStage::kTransport:
     case UserStage::kLower:
     case UserStage::kDone: break;
@@ -232,7 +264,7 @@ SimulatedUser::Goal SimulatedUser::stage_goal(const KinematicWorld& world) const
   const WorldObject& actor = world.objects()[static_cast<std::size_t>(world.object_index(task_.actor))];
   const WorldObject& target = world.objects()[static_cast<std::size_t>(world.object_index(task_.target))];
   const Pose object_from_tcp = actor.world_from_object.inverse() * world.world_from_tcp();
-  Pose goal = object_pose_for(*goal_rotation_, actor, object_geometry(target)) * object_from_tcp;
+  Pose goal = object_pose_for(*goal_rotation_, actor, target, object_geometry(target)) * object_from_tcp;
   if (stage_ == UserStage::kTransport) {
     goal.translation().z() += options_.approach_height_m;
     return {goal, options_.waypoint_tolerance_m};
@@ -386,6 +418,18 @@ UserCommand SimulatedUser::decide(const KinematicWorld& world, const Pose& perce
   return {};
 }
 
+void SimulatedUser::next_relation() {
+  if (index_ + 1 >= sequence_.size()) {
+    stage_ = UserStage::kDone;
+    return;
+  }
+  task_ = sequence_[++index_];
+  stage_ = UserStage::kApproach;
+  goal_rotation_.reset();
+  object_from_banned_tcp_.clear();  // bans are per actor
+  pause_pending_ = true;            // a sub-goal reached
+}
+
 bool SimulatedUser::watch_for_fight(double rotation_error, double dt_s) {
   // Fighting the robot: the last press turned the hand, yet the orientation error grew (the
   // assistance turns it toward another goal). The original user then stops turning for a while
@@ -439,9 +483,11 @@ SimulatedUser::Reached SimulatedUser::on_goal(bool at_position, bool at_rotation
       if (at_position && at_rotation) {
         if (judged_at(task_kind_from_action(task_.action)) != JudgedAt::kRelease) return {std::nullopt, UserCommand{}};
         released_ = true;
-        stage_ = UserStage::kDone;
+        next_relation();
         return {std::nullopt, gripper(GripperCommand::kOpen)};
       }
+      break;
+    case UserStage::kPull:  // pulled as far as it meant to: holds (the trial judges while held)
       break;
     case UserStage::kDone: return {std::nullopt, UserCommand{}};
   }
@@ -454,7 +500,7 @@ UserCommand SimulatedUser::steer(const Eigen::Vector3d& e_p, const Eigen::Vector
   // near the stage goal (nearer the goal above the target when carrying), or while countering.
   bool rotate = false;
   if (stage_ != UserStage::kBackOff) {
-    const bool final_stage = stage_ == UserStage::kDescend || stage_ == UserStage::kLower;
+    const bool final_stage = stage_ == UserStage::kDescend || stage_ == UserStage::kLower || stage_ == UserStage::kPull;
     const double orient_within = stage_ == UserStage::kTransport ? options_.carry_orientation_distance_m
                                                                  : options_.orientation_distance_m;
     const bool countering = counter_ticks_ > 0;

@@ -3,6 +3,11 @@
 // ground-truth relation actor -> target) through the stages
 //   approach (to 7 cm behind the grasp, along its approach) -> descend -> close ->
 //   transport (to 8 cm above the goal pose) -> lower -> release (place) / contact (insert, hit)
+//   ... or, for an articulated actor (open a hinged drawer front): close -> pull, a pull along
+//   the hinge's arc (the goal a waypoint pull_step_rad ahead on the arc, up to open_angle_rad).
+// A task of several relations (scale-fruits) is a sequence: after each release the user starts
+// over at approach with the next relation's actor; relations that share a target put their
+// actors side by side on it (slots along the target's axis 0).
 // and reacts to what the robot does: each decision starts from the TCP pose it perceives
 // (delayed by its reaction time, with perception noise on its own errors), so assistance that
 // already turned the hand leaves it less to correct, and assistance toward the wrong goal makes
@@ -103,15 +108,22 @@ struct UserOptions {
   double stuck_time_s = 0.0;
   double backoff_distance_m = 0.08;
   int backoff_attempts = 3;
+  // Opening a hinged front: pull along the arc to this angle, a waypoint this far ahead at a time.
+  double open_angle_rad = 1.0;
+  double pull_step_rad = 0.2;
   void validate() const;                 // UsageError("--user-*", ...) on bad values
 };
 
-enum class UserStage { kApproach, kDescend, kTransport, kLower, kDone, kBackOff };
+enum class UserStage { kApproach, kDescend, kTransport, kLower, kPull, kDone, kBackOff };
 const char* to_string(UserStage s);
 
 class SimulatedUser {
  public:
   SimulatedUser(const UserOptions& options, const RelationTruth& task, std::uint64_t seed);
+  // A sequence of relations, pursued in order (at least one).
+  SimulatedUser(const UserOptions& options, std::vector<RelationTruth> sequence, std::uint64_t seed);
+  // The relation pursued now (index into the sequence).
+  std::size_t relation_index() const { return index_; }
   // One decision. `perceived_tcp` is the TCP pose the user sees (the runner delays it by the
   // reaction time); the objects are read from the world.
   UserCommand act(const KinematicWorld& world, const Pose& perceived_tcp);
@@ -139,6 +151,8 @@ class SimulatedUser {
   Eigen::Matrix3d choose_goal_rotation(const KinematicWorld& world) const;
   void update_plan(const KinematicWorld& world, const Pose& tcp);
   Goal stage_goal(const KinematicWorld& world) const;
+  Goal pull_goal(const KinematicWorld& world) const;
+  void next_relation();  // after a release: the next relation of the sequence, or done
   // Reaching the stage goal: the next stage, or a command (close, release, or nothing).
   struct Reached {
     std::optional<UserStage> next;
@@ -148,7 +162,8 @@ class SimulatedUser {
   UserCommand steer(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r, bool at_rotation, double dt_s);
   bool watch_for_fight(double rotation_error, double dt_s);  // true: pause now (the robot won)
   // The held object's goal pose for its orientation R_obj: its lowest part placed for the task.
-  Pose object_pose_for(const Eigen::Matrix3d& R_obj, const WorldObject& actor, const ObjectGeometry& tg) const;
+  Pose object_pose_for(const Eigen::Matrix3d& R_obj, const WorldObject& actor, const WorldObject& target,
+                       const ObjectGeometry& tg) const;
   UserCommand keyboard(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r, bool rotate, double dt_s, bool near);
   UserCommand joystick(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r, bool rotate);
   // Behaviours.
@@ -163,7 +178,9 @@ class SimulatedUser {
   UserCommand decide(const KinematicWorld& world, const Pose& perceived_tcp);
 
   UserOptions options_;
-  RelationTruth task_;
+  std::vector<RelationTruth> sequence_;
+  std::size_t index_ = 0;
+  RelationTruth task_;  // sequence_[index_]
   Rng rng_;
   UserStage stage_ = UserStage::kApproach;
   Pose grasp_world_ = Pose::Identity();  // chosen grasp (world), kept while descending

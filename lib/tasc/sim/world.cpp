@@ -1,5 +1,6 @@
 #include "tasc/sim/world.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -32,6 +33,46 @@ Vector6d clip_twist(const Vector6d& twist, double max_lin, double max_ang) {
 }
 
 }  // namespace
+
+Pose WorldJoint::pose_at(double angle) const {
+  const Eigen::Matrix3d R(Eigen::AngleAxisd(angle, axis_world));
+  return make_pose(R, point_world - R * point_world) * world_from_object_at_zero;
+}
+
+double WorldJoint::angle_between_levers(const Eigen::Vector3d& a_world, const Eigen::Vector3d& b_world) const {
+  const auto lever = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d r = p - point_world;
+    return Eigen::Vector3d(r - r.dot(axis_world) * axis_world);
+  };
+  const Eigen::Vector3d a = lever(a_world), b = lever(b_world);
+  return std::atan2(axis_world.dot(a.cross(b)), a.dot(b));
+}
+
+WorldJoint make_world_joint(const Hinge& hinge, const Pose& world_from_object, const std::string& source) {
+  if (!hinge.axis_object.allFinite() || std::abs(hinge.axis_object.norm() - 1.0) > kHingeAxisUnitTolerance)
+    throw InputError(source, "hinge.axis_object", "expected a unit vector (norm 1 within 1e-6)");
+  WorldJoint j;
+  j.point_world = world_from_object * hinge.point_object;
+  j.axis_world = world_from_object.linear() * hinge.axis_object;
+  j.lower_rad = hinge.lower_rad;
+  j.upper_rad = hinge.upper_rad;
+  j.world_from_object_at_zero = world_from_object;
+  return j;
+}
+
+Vector6d KinematicWorld::joint_twist(const WorldJoint& joint, const Vector6d& commanded, double dt_s) const {
+  const Eigen::Vector3d r = world_from_tcp_.translation() - joint.point_world;
+  const Eigen::Vector3d lever = r - r.dot(joint.axis_world) * joint.axis_world;
+  const Eigen::Vector3d tangent = joint.axis_world.cross(lever);  // |tangent| = |lever|
+  const double lever2 = lever.squaredNorm();
+  Vector6d out = Vector6d::Zero();
+  if (lever2 < 1e-8) return out;  // grasped on the axis: nothing to turn it with
+  double rate = commanded.head<3>().dot(tangent) / lever2;
+  rate = std::clamp(rate, (joint.lower_rad - joint.angle_rad) / dt_s, (joint.upper_rad - joint.angle_rad) / dt_s);
+  out.head<3>() = rate * tangent;
+  out.tail<3>() = rate * joint.axis_world;
+  return out;
+}
 
 const char* to_string(GraspEvent e) {
   switch (e) {
@@ -153,8 +194,12 @@ KinematicWorld::StepReport KinematicWorld::step(const Vector6d& twist_world, Gri
 
   report.commanded = clip_twist(twist_world, options_.max_linear_speed_mps, options_.max_angular_speed_radps);
   const double dt = dt_s() / options_.substeps;
+  WorldJoint* joint = held_ >= 0 && objects_[held_].joint ? &*objects_[held_].joint : nullptr;
+  const Eigen::Vector3d grasped_at = world_from_tcp_.translation();
+  const double angle_at_grasp = joint != nullptr ? joint->angle_rad : 0.0;
   for (int s = 0; s < options_.substeps; ++s) {
-    const DifferentialIkStep ik = differential_ik_step(model_, q_, report.commanded, dt, options_.ik, data_);
+    const Vector6d executed = joint != nullptr ? joint_twist(*joint, report.commanded, dt) : report.commanded;
+    const DifferentialIkStep ik = differential_ik_step(model_, q_, executed, dt, options_.ik, data_);
     const Vector7d q_next = q_ + ik.qdot_rad_s * dt;
     guard_joint_command(model_.limits, q_, ik.qdot_rad_s, q_next);
     q_ = q_next;
@@ -175,9 +220,18 @@ KinematicWorld::StepReport KinematicWorld::step(const Vector6d& twist_world, Gri
     clock(stalled_angular_s_, report.commanded.tail<3>(), ik.twist_achieved.tail<3>(), d.rotation_scale_m);
     stalled_s_ = std::max(stalled_linear_s_, stalled_angular_s_);
     if (stalled_s_ >= d.duration_s) deadlocked_ = true;
+    if (joint != nullptr) {
+      // The front follows the hand projected onto its hinge, within its range.
+      world_from_tcp_ = forward_kinematics(model_, q_, data_);
+      joint->angle_rad = std::clamp(angle_at_grasp + joint->angle_between_levers(grasped_at, world_from_tcp_.translation()),
+                                    joint->lower_rad, joint->upper_rad);
+    }
   }
   world_from_tcp_ = forward_kinematics(model_, q_, data_);
-  if (held_ >= 0) objects_[held_].world_from_object = world_from_tcp_ * tcp_from_held_;
+  if (joint != nullptr)
+    objects_[held_].world_from_object = joint->pose_at(joint->angle_rad);
+  else if (held_ >= 0)
+    objects_[held_].world_from_object = world_from_tcp_ * tcp_from_held_;
   report.deadlocked = deadlocked_;
   return report;
 }
@@ -191,6 +245,7 @@ std::vector<WorldObject> world_objects_from_truth(const Scene& scene) {
     o.category = t.category;
     o.world_from_object = t.world_from_object;
     o.shape = make_object_from_params(t.category, t.shape_params, (scene.folder / "scene.json").string());
+    if (t.hinge) o.joint = make_world_joint(*t.hinge, t.world_from_object, (scene.folder / "scene.json").string());
     out.push_back(std::move(o));
   }
   return out;

@@ -4,6 +4,12 @@
 // held. No dynamics, no collisions: a held object moves rigidly with the TCP; a released one
 // stays at the pose it had (kinematic "resting" is judged by the task checks).
 //
+// Articulation is kinematic: a held object with a joint (the drawer front) follows the hand's
+// motion projected onto its hinge. The commanded linear velocity at the TCP becomes a turn rate
+// about the hinge (its component along the arc's tangent over the lever), clamped at the hinge's
+// range; the arm executes only that turn (the hand held by the handle), so a pull along the
+// radius or past the range is commanded but not followed, which the deadlock rule counts.
+//
 // Frames: world = FR3 base frame (synthetic scenes), z up, table top at z = 0. Twists are
 // [v; w] in the world frame at the TCP (m/s, rad/s).
 #include <optional>
@@ -19,11 +25,31 @@
 
 namespace tasc {
 
+// An articulated object's revolute joint in the world (its body does not move): the object turns
+// about the line through point_world along axis_world (unit) by angle_rad in [lower_rad,
+// upper_rad]; at angle 0 it has the pose of the scene (closed).
+struct WorldJoint {
+  Eigen::Vector3d point_world = Eigen::Vector3d::Zero();
+  Eigen::Vector3d axis_world = Eigen::Vector3d::UnitZ();
+  double lower_rad = 0.0, upper_rad = 0.0;
+  double angle_rad = 0.0;
+  Pose world_from_object_at_zero = Pose::Identity();
+  // world_from_object at `angle` (not clamped).
+  Pose pose_at(double angle) const;
+  // The signed angle (about axis_world) from lever a to lever b, both taken perpendicular to the
+  // axis from point_world.
+  double angle_between_levers(const Eigen::Vector3d& a_world, const Eigen::Vector3d& b_world) const;
+};
+// The joint of an object with a hinge (object frame) at world_from_object; InputError(source,
+// "hinge.axis_object", ...) when the axis is not a unit vector.
+WorldJoint make_world_joint(const Hinge& hinge, const Pose& world_from_object, const std::string& source);
+
 struct WorldObject {
   std::string name;
   std::string category;
   Pose world_from_object = Pose::Identity();
   ObjectInstance shape;  // mesh (object frame), size, valid grasp regions
+  std::optional<WorldJoint> joint;  // articulated objects (a drawer front) only
 };
 
 // Kinematic grasp model: closing the hand attaches the object when the TCP is within these
@@ -114,6 +140,8 @@ class KinematicWorld {
   bool hand_closed_ = false;
   int held_ = -1;
   Pose tcp_from_held_ = Pose::Identity();
+  // The twist a held articulated object lets the hand make (see above), over a period of dt_s.
+  Vector6d joint_twist(const WorldJoint& joint, const Vector6d& commanded, double dt_s) const;
   double stalled_s_ = 0.0;  // see step(): the deadlock rule of a replay
   double stalled_linear_s_ = 0.0, stalled_angular_s_ = 0.0;
   bool deadlocked_ = false;

@@ -459,10 +459,64 @@ void comparisons_markdown(std::ostringstream& md, const ScoreTables& t) {
   md << "\n";
 }
 
+// The paper's Table II shape (real robot, joystick users): per task, each method's success rate
+// with its Wilson 95 % interval and the execution time of its successful trials (mean ± std),
+// then the paired tests against teleop. Only when the trials have joystick users.
+void joystick_study_markdown(std::ostringstream& md, const ScoreTables& t) {
+  std::vector<std::string> methods, tasks;
+  for (const char* m : {"teleop", "maxent-ioc", "tasc"})
+    for (const auto& e : t.efficiency)
+      if (e.user_model == "joystick" && e.method == m) {
+        methods.emplace_back(m);
+        break;
+      }
+  for (const auto& e : t.efficiency)
+    if (e.user_model == "joystick" && std::find(tasks.begin(), tasks.end(), e.task) == tasks.end())
+      tasks.push_back(e.task);
+  if (methods.empty()) return;
+  md << "## Joystick study (the paper's real-robot table: success rate and execution time)\n\n"
+     << "Success rate with its Wilson 95 % interval; time = execution time of the successful trials, "
+        "mean ± sample std (s). Paired tests against teleop (pairs = same scene and seed) are below the "
+        "table: success by the exact Wilcoxon signed-rank test of the 0/1 differences (for 0/1 "
+        "differences this is McNemar's exact test), time over the pairs in which both succeeded.\n\n"
+     << "| task |";
+  for (const auto& m : methods) md << " " << m << " success [95 % CI] | " << m << " time (s) |";
+  md << "\n| --- |";
+  for (std::size_t i = 0; i < methods.size(); ++i) md << " ---: | ---: |";
+  md << "\n";
+  for (const auto& task : tasks) {
+    md << "| " << task << " |";
+    for (const auto& m : methods) {
+      const EfficiencyRow* row = nullptr;
+      for (const auto& e : t.efficiency)
+        if (e.user_model == "joystick" && e.task == task && e.method == m) row = &e;
+      if (row == nullptr) {
+        md << " – | – |";
+        continue;
+      }
+      const ProportionInterval ci = wilson_interval(row->n_success, row->n);
+      md << " " << fx(row->success_rate, 2) << " [" << fx(ci.low, 2) << ", " << fx(ci.high, 2) << "] (n " << row->n
+         << ") | " << mean_sd(row->completion_time_s, 1) << " |";
+    }
+    md << "\n";
+  }
+  md << "\n| task | method | metric | pairs | mean diff | p Wilcoxon |\n| --- | --- | --- | ---: | ---: | ---: |\n";
+  for (const ComparisonRow& c : t.comparisons) {
+    if (c.user_model != "joystick" || c.reference != "teleop") continue;
+    const bool success = c.metric == "success" && c.trials == TrialSet::kAll;
+    const bool time = c.metric == "completion_time_s" && c.trials == TrialSet::kSuccessful;
+    if (!success && !time) continue;
+    md << "| " << c.task << " | " << c.method << " | " << (success ? "success" : "time (both succeeded)") << " | "
+       << c.n_pairs << " | " << fx(c.t.mean_diff, 3) << " | " << pval(c.w.p) << " |\n";
+  }
+  md << "\n";
+}
+
 }  // namespace
 
 std::string tables_markdown(const ScoreTables& t) {
   std::ostringstream md;
+  if (!t.efficiency.empty()) joystick_study_markdown(md, t);
   if (!t.efficiency.empty()) efficiency_markdown(md, t);
   if (!t.comparisons.empty()) comparisons_markdown(md, t);
   if (!t.robustness.empty()) {

@@ -140,4 +140,13 @@ WilcoxonResult wilcoxon_signed_rank(const std::vector<double>& d, std::size_t ex
   return r;
 }
 
+ProportionInterval wilson_interval(std::size_t k, std::size_t n, double confidence) {
+  if (n == 0) return {std::nan(""), std::nan("")};
+  const double z = boost::math::quantile(boost::math::normal(), 0.5 * (1.0 + confidence));
+  const double nd = static_cast<double>(n), kd = static_cast<double>(std::min(k, n)), z2 = z * z;
+  const double centre = (kd + z2 / 2.0) / (nd + z2);
+  const double half = z * std::sqrt(kd * (nd - kd) / nd + z2 / 4.0) / (nd + z2);
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
 }  // namespace tasc

@@ -12,6 +12,8 @@
 //   W+ given the tie pattern, by dynamic programming over doubled ranks) when the number of
 //   non-zero differences is <= kWilcoxonExactMaxN, else the normal approximation with the tie
 //   correction of the variance and a continuity correction of 0.5.
+//   Wilson score interval of a proportion k / n at confidence c: with z = Phi^-1((1 + c) / 2),
+//   centre (k + z^2 / 2) / (n + z^2), half-width z sqrt(k (n - k) / n + z^2 / 4) / (n + z^2).
 // Undefined values (n too small, zero spread) are NaN; they are written as empty cells.
 #include <cstddef>
 #include <string>
@@ -40,6 +42,12 @@ struct PairedTTest {
 };
 // Paired t-test on differences d (method - reference).
 PairedTTest paired_t_test(const std::vector<double>& d);
+
+struct ProportionInterval {
+  double low = 0.0, high = 0.0;  // NaN when n == 0
+};
+// Wilson score interval of k successes in n trials (k <= n), default 95 %.
+ProportionInterval wilson_interval(std::size_t k, std::size_t n, double confidence = 0.95);
 
 inline constexpr std::size_t kWilcoxonExactMaxN = 50;
 

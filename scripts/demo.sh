@@ -14,6 +14,9 @@ OUT=${TASC_OUT:-out}
 USERS=${TASC_USERS:-50}
 SWEEP_USERS=${TASC_SWEEP_USERS:-20}
 FITTED=configs/users/paper-sim-fitted.yaml
+# The joystick user of the real-robot study (issue 19): fitted to the paper's Teleop row of its
+# real study (scripts/calibrate-users.sh); the default joystick user when the file is absent.
+REAL_PROFILE=configs/users/paper-real-fitted.yaml
 BIN="$BUILD_DIR/cli/tasc"
 mkdir -p "$OUT"
 start=$(date +%s)
@@ -21,9 +24,10 @@ step() { echo "main job [$(( $(date +%s) - start )) s]: $*" >&2; }
 
 step "1/7 FR3 kinematics check (differential-IK square)"
 "$BIN" kinematics-demo --out "$OUT/kinematics"
-step "2/7 scenes: robustness (3, 6, 10 objects x 10) and the three simulation tasks (x 10)"
+step "2/7 scenes: robustness (3, 6, 10 objects x 10), the three simulation tasks and the three real-robot tasks (x 10)"
 "$BIN" synth --manifest datasets/robustness.json --out "$OUT/datasets/robustness" --overwrite
 "$BIN" synth --manifest datasets/sim-tasks.json --out "$OUT/datasets/sim-tasks" --overwrite
+"$BIN" synth --manifest datasets/real-tasks.json --out "$OUT/datasets/real-tasks" --overwrite
 step "3/7 interaction graphs, oracle replies: given masks, then geometric grounding"
 "$BIN" build-graph --dataset "$OUT/datasets/robustness" --out "$OUT/graphs/robustness-masks" --vlm oracle \
   --segmentation masks --overwrite
@@ -50,6 +54,13 @@ for group in speed pause precision; do
     profile_studies+=(--profile-study "fitted $group x$factor=$OUT/sweep/$group-x$factor/trials.csv")
   done
 done
+real_user=(--user-model joystick)
+[ -f "$REAL_PROFILE" ] && real_user=(--user-profile "$REAL_PROFILE")
+step "5/7 the real-robot study: $USERS joystick users x 3 tasks (real-tasks) x teleop, maxent-ioc, tasc (${real_user[*]})"
+t0=$(date +%s)
+"$BIN" replay --dataset "$OUT/datasets/real-tasks" --users "$USERS" --methods teleop,maxent-ioc,tasc "${real_user[@]}" \
+  --out "$OUT/study-real" --overwrite
+step "5/7 real-robot study: $(( $(date +%s) - t0 )) s wall (scene preparation included)"
 step "6/7 one traced TASC trial on marker-mug, and goal inference over it"
 "$BIN" replay --dataset "$OUT/datasets/sim-tasks" --tasks marker-mug --methods tasc --users 1 --traces \
   --out "$OUT/trial" --overwrite
@@ -58,7 +69,8 @@ scene=$(basename "$trace" | awk -F__ '{ gsub("_", "-", $3); print $3 }')
 "$BIN" infer --graph "$OUT/graphs/sim-tasks/$scene/graph.json" --trace "$trace" --rationality 10 \
   --out "$OUT/inference" --overwrite
 step "7/7 score: tables, paired statistics, plots"
-"$BIN" score --in "$OUT/graphs/robustness/relations.csv" "$OUT/study/trials.csv" "$OUT/inference/posterior.csv" \
+"$BIN" score --in "$OUT/graphs/robustness/relations.csv" "$OUT/study/trials.csv" "$OUT/study-real/trials.csv" \
+  "$OUT/inference/posterior.csv" \
   "$OUT/align/align.csv" --reference teleop --reference tasc-minus "${profile_studies[@]}" --out "$OUT/report" --overwrite
 step "done: the report is $OUT/report/summary.md (tables: $OUT/report/*.csv, plots: $OUT/report/plots/)"
 echo "$OUT/report/summary.md"

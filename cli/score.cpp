@@ -37,6 +37,7 @@ struct ScoreArgs {
   std::string baseline, tolerances, write_baseline;
   std::string gnuplot = "auto";
   std::vector<std::string> profile_studies;  // NAME=trials.csv: the study under other user profiles
+  std::vector<std::string> notes;            // --note: lines for summary.md's provenance
 };
 
 std::string quoted(const std::string& s) {
@@ -129,6 +130,7 @@ void run_score(const ScoreArgs& a) {
                  {"baseline", a.baseline.empty() ? "none" : a.baseline},
                  {"tolerances", a.tolerances.empty() ? "none" : a.tolerances},
                  {"gnuplot", gnuplot.empty() ? "not run" : gnuplot}};
+  for (const std::string& n : a.notes) prov.config.emplace_back("note", n);
   std::string summary = summary_markdown(prov, inputs, tables, gate.get(), stems, !gnuplot.empty());
   if (!profile_studies.empty()) {  // which conclusions survive the user model (issue 14)
     summary += "\n" + profile_conclusions_markdown(profile_studies, conclusions);
@@ -174,6 +176,7 @@ void add_score_command(CLI::App& sub) {
   sub.add_option("--profile-study", a->profile_studies,
                  "NAME=trials.csv (repeatable): the same study under other user profiles; summary.md then shows which "
                  "conclusions hold under every profile (profiles.csv)");
+  sub.add_option("--note", a->notes, "a line for summary.md's provenance (repeatable), e.g. which user profile a study used");
   sub.add_option("--baseline", a->baseline, "regression gate: committed baseline CSV (metric,value)");
   sub.add_option("--tolerances", a->tolerances, "regression gate: per-metric tolerances (configs/regression.yaml)");
   sub.add_option("--write-baseline", a->write_baseline, "also write this run's metrics as a baseline CSV here");

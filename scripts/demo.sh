@@ -55,7 +55,11 @@ for group in speed pause precision; do
   done
 done
 real_user=(--user-model joystick)
-[ -f "$REAL_PROFILE" ] && real_user=(--user-profile "$REAL_PROFILE")
+real_note="real-robot study (real-tasks): the default joystick user (configs/users/default.yaml with model joystick), not calibrated: no profile fitted to the paper's real Teleop row exists yet (docs/replay.md)"
+if [ -f "$REAL_PROFILE" ]; then
+  real_user=(--user-profile "$REAL_PROFILE")
+  real_note="real-robot study (real-tasks): joystick user $REAL_PROFILE, fitted to the paper's real Teleop row only"
+fi
 step "5/7 the real-robot study: $USERS joystick users x 3 tasks (real-tasks) x teleop, maxent-ioc, tasc (${real_user[*]})"
 t0=$(date +%s)
 "$BIN" replay --dataset "$OUT/datasets/real-tasks" --users "$USERS" --methods teleop,maxent-ioc,tasc "${real_user[@]}" \
@@ -71,6 +75,6 @@ scene=$(basename "$trace" | awk -F__ '{ gsub("_", "-", $3); print $3 }')
 step "7/7 score: tables, paired statistics, plots"
 "$BIN" score --in "$OUT/graphs/robustness/relations.csv" "$OUT/study/trials.csv" "$OUT/study-real/trials.csv" \
   "$OUT/inference/posterior.csv" \
-  "$OUT/align/align.csv" --reference teleop --reference tasc-minus "${profile_studies[@]}" --out "$OUT/report" --overwrite
+  "$OUT/align/align.csv" --note "$real_note" --reference teleop --reference tasc-minus "${profile_studies[@]}" --out "$OUT/report" --overwrite
 step "done: the report is $OUT/report/summary.md (tables: $OUT/report/*.csv, plots: $OUT/report/plots/)"
 echo "$OUT/report/summary.md"

@@ -56,6 +56,36 @@ TEST(CliReplay, TrialsCsvIsIdenticalForAnyThreadCountAndShardSplit) {
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "dup"));
 }
 
+TEST(CliReplay, TheRealRobotTasksAreIdenticalForAnyThreadCountAndShardSplit) {
+  // Issue 19: scale-fruits (a sequence of two relations), insert-tube and open-drawer (the
+  // articulated front) with joystick users, the three methods of the paper's real study.
+  test::TempDir dir;
+  const auto data = dir.path() / "real";
+  for (const std::string task : {"scale-fruits", "insert-tube", "open-drawer"}) {
+    const auto r = run_tasc({"synth", "--task", task, "--seed", "3", "--width", "160", "--height", "120", "--out",
+                             (data / (task + "-3")).string()});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  const auto run = [&](const std::string& out, std::vector<std::string> extra) {
+    std::vector<std::string> args = {"replay", "--dataset", data.string(), "--users", "2", "--methods",
+                                     "teleop,maxent-ioc,tasc", "--user-model", "joystick", "--timeout-s", "40",
+                                     "--out", (dir.path() / out).string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto r = run_tasc(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return slurp((dir.path() / out / "trials.csv").string());
+  };
+  const std::string one = run("t1", {"--threads", "1"});
+  EXPECT_EQ(one, run("t2", {"--threads", "2"}));
+  EXPECT_EQ(test::count_lines(one), 19u);  // 3 tasks x 3 methods x 2 users + header
+  run("s1", {"--shard", "1/2", "--threads", "2"});
+  run("s2", {"--shard", "2/2", "--threads", "1"});
+  const auto m = run_tasc({"replay", "--merge", (dir.path() / "s2/trials.csv").string(),
+                           (dir.path() / "s1/trials.csv").string(), "--out", (dir.path() / "merged").string()});
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  EXPECT_EQ(slurp((dir.path() / "merged/trials.csv").string()), one);
+}
+
 TEST(CliReplay, OpenLoopReplaysAWrittenTraceWithItsMethod) {
   test::TempDir dir;
   auto s = std::vector<std::string>{"replay", "--dataset", kData, "--users", "1", "--methods", "tasc", "--tasks",

@@ -3,6 +3,8 @@
 // overwrite (exit 1), manifests generating every scene.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -130,6 +132,39 @@ TEST(CliSynth, ManifestGeneratesEveryScene) {
             2);
   EXPECT_EQ(run_tasc({"synth", "--manifest", (dir / "missing.json").string(), "--out", (dir / "o5").string()}).exit_code,
             3);
+}
+
+TEST(CliSynth, AnUnknownTaskInAManifestIsBadInput) {
+  TempDir dir;
+  spit(dir / "m.json", R"({"name": "bad", "scenes": [{"id": "a", "seed": 1, "task": "open-door"}]})");
+  const RunResult r = run_tasc({"synth", "--manifest", (dir / "m.json").string(), "--out", (dir / "o").string()});
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("/scenes/0/task"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("open-drawer"), std::string::npos) << r.err;  // the known tasks are listed
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "o"));
+}
+
+TEST(CliSynth, ADrawerWhoseHingeAxisIsNotAUnitVectorIsBadInput) {
+  // A written open-drawer scene, its hinge axis scaled by 1.1: replaying it is bad input naming
+  // the field.
+  TempDir dir;
+  const auto scene = dir / "data" / "open-drawer-1";
+  const RunResult g = run_tasc({"synth", "--task", "open-drawer", "--seed", "1", "--width", "64", "--height", "48",
+                                "--out", scene.string()});
+  ASSERT_EQ(g.exit_code, 0) << g.err;
+  std::string text = slurp(scene / "scene.json");
+  const std::string key = "\"axis_object\": [";
+  const auto at = text.find(key);
+  ASSERT_NE(at, std::string::npos);
+  const auto end = text.find(']', at);
+  text.replace(at + key.size(), end - at - key.size(), "0.0, 0.0, -1.1");
+  spit(scene / "scene.json", text);
+  const RunResult r = run_tasc({"replay", "--dataset", (dir / "data").string(), "--users", "1", "--methods", "teleop",
+                                "--out", (dir / "study").string()});
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("hinge/axis_object"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "study"));
 }
 
 TEST(CliSynth, TooManyObjectsFailClearly) {

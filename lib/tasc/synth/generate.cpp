@@ -242,7 +242,10 @@ GeneratedScene generate_synthetic_scene(const SynthOptions& options, const std::
   // One relation per present (actor, target) instance pair of each rule, in rule order.
   const auto& rules = relation_rules();
   std::vector<int> rule_of_relation;
-  for (std::size_t r = 0; r < rules.size(); ++r)
+  // The real-robot rules (past kDrawnRelationRules) hold in task scenes only, so that scenes of
+  // --n-objects and --objects (the robustness dataset) keep the relations they always had.
+  const std::size_t n_rules = options.task.empty() ? kDrawnRelationRules : rules.size();
+  for (std::size_t r = 0; r < n_rules; ++r)
     for (const auto& a : out.objects)
       for (const auto& b : out.objects)
         if (a.object.category == rules[r].actor && b.object.category == rules[r].target) {

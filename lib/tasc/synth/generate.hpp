@@ -23,7 +23,9 @@ struct RelationRule {
 };
 const std::vector<RelationRule>& relation_rules();
 // How many of the first relation_rules() a seeded `--n-objects` scene draws its required pair
-// from (those that existed before the real-robot tasks: the older datasets stay the same).
+// from, and the rules of scenes without a task: those that existed before the real-robot tasks
+// (orange -> scale, tube -> mug, drawer -> cabinet hold in task scenes only), so the older
+// datasets stay the same.
 inline constexpr std::size_t kDrawnRelationRules = 10;
 
 // The paper's tasks. Simulation (banana-plate, marker-mug, hammer-peg): the six objects plate,

@@ -252,3 +252,34 @@ TEST(Wilcoxon, NormalApproximationWithTieAndContinuityCorrection) {
 
 }  // namespace
 }  // namespace tasc
+
+namespace tasc {
+namespace {
+
+// Wilson's interval is the set of p with (k/n - p)^2 <= z^2 p (1 - p) / n: its ends are the roots
+// of that quadratic, checked here on the equation itself (z for 95 % typed from tables).
+TEST(Statistics, WilsonIntervalEndsSolveItsDefiningQuadratic) {
+  const double z = 1.959963984540054;
+  for (const auto& [k, n] : std::vector<std::pair<std::size_t, std::size_t>>{{9, 10}, {43, 50}, {7, 50}, {25, 50}}) {
+    const ProportionInterval ci = wilson_interval(k, n);
+    const double ph = static_cast<double>(k) / static_cast<double>(n);
+    for (const double p : {ci.low, ci.high})
+      EXPECT_NEAR((ph - p) * (ph - p), z * z * p * (1.0 - p) / static_cast<double>(n), 1e-12) << k << "/" << n;
+    EXPECT_LT(ci.low, ph);
+    EXPECT_GT(ci.high, ph);
+  }
+  // 9 of 10: the textbook example, [0.596, 0.982].
+  const ProportionInterval a = wilson_interval(9, 10);
+  EXPECT_NEAR(a.low, 0.596, 5e-4);
+  EXPECT_NEAR(a.high, 0.982, 5e-4);
+  // All or none: one end at the boundary, the other z^2 / (n + z^2) inside it.
+  const ProportionInterval all = wilson_interval(50, 50), none = wilson_interval(0, 50);
+  EXPECT_DOUBLE_EQ(all.high, 1.0);
+  EXPECT_NEAR(all.low, 50.0 / (50.0 + z * z), 1e-12);
+  EXPECT_DOUBLE_EQ(none.low, 0.0);
+  EXPECT_NEAR(none.high, z * z / (50.0 + z * z), 1e-12);
+  EXPECT_TRUE(std::isnan(wilson_interval(0, 0).low));
+}
+
+}  // namespace
+}  // namespace tasc

@@ -102,6 +102,14 @@ bool valid_role(const std::string& r) {
   return r.empty() || r == "actor" || r == "target" || r == "both" || r == "distractor";
 }
 
+void check_hinge(const Hinge& h, const std::string& src, const std::string& at) {
+  if (!h.point_object.allFinite()) throw InputError(src, at + "/point_object", "expected 3 finite numbers (m)");
+  if (!h.axis_object.allFinite() || std::abs(h.axis_object.norm() - 1.0) > kHingeAxisUnitTolerance)
+    throw InputError(src, at + "/axis_object", "expected a unit vector (norm 1 within 1e-6)");
+  if (!(std::isfinite(h.lower_rad) && std::isfinite(h.upper_rad) && h.lower_rad <= 0.0 && 0.0 <= h.upper_rad))
+    throw InputError(src, at + "/range_rad", "expected [lower, upper] with lower <= 0 <= upper (rad)");
+}
+
 }  // namespace
 
 void check_truth(const SceneTruth& t, const std::string& src) {
@@ -133,6 +141,7 @@ void check_truth(const SceneTruth& t, const std::string& src) {
     if (o.label_id != 0 && !label_ids.insert(o.label_id).second) {
       throw InputError(src, at + "/label_id", "duplicate label id " + std::to_string(o.label_id));
     }
+    if (o.hinge) check_hinge(*o.hinge, src, at + "/hinge");
   }
   for (std::size_t i = 0; i < t.relations.size(); ++i) {
     const RelationTruth& r = t.relations[i];

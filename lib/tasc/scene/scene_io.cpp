@@ -62,7 +62,7 @@ SceneTruth parse_truth(const Json& j, const std::string& src) {
   for (std::size_t i = 0; i < objs.size(); ++i) {
     const Json& o = objs[i];
     const std::string at = g + "/objects/" + std::to_string(i);
-    check_keys(o, {"name", "category", "pose", "size_m", "shape_params", "role", "label_id"}, src, at);
+    check_keys(o, {"name", "category", "pose", "size_m", "shape_params", "role", "label_id", "hinge"}, src, at);
     ObjectTruth ot;
     ot.name = require_string(o, "name", src, at);
     if (o.contains("category")) ot.category = require_string(o, "category", src, at);
@@ -80,6 +80,20 @@ SceneTruth parse_truth(const Json& j, const std::string& src) {
       const long long id = require_int(o, "label_id", src, at);
       if (id < 0 || id > 65535) throw InputError(src, at + "/label_id", "expected 0..65535");
       ot.label_id = static_cast<int>(id);
+    }
+    if (o.contains("hinge")) {
+      const Json& h = o["hinge"];
+      const std::string hat = at + "/hinge";
+      check_keys(h, {"point_object", "axis_object", "range_rad"}, src, hat);
+      Hinge hinge;
+      hinge.point_object = require_vec3(require(h, "point_object", src, hat), src, hat + "/point_object");
+      hinge.axis_object = require_vec3(require(h, "axis_object", src, hat), src, hat + "/axis_object");
+      const Json& range = require(h, "range_rad", src, hat);
+      if (!range.is_array() || range.size() != 2 || !range[0].is_number() || !range[1].is_number())
+        throw InputError(src, hat + "/range_rad", "expected [lower, upper] (rad)");
+      hinge.lower_rad = range[0].get<double>();
+      hinge.upper_rad = range[1].get<double>();
+      ot.hinge = hinge;
     }
     t.objects.push_back(std::move(ot));
   }
@@ -183,6 +197,13 @@ OrderedJson scene_json(const Scene& s, const std::string& id, const std::map<int
       oj["shape_params"] = sp;
       oj["role"] = o.role;
       oj["label_id"] = o.label_id;
+      if (o.hinge) {
+        OrderedJson hj;
+        hj["point_object"] = to_json_vector(o.hinge->point_object);
+        hj["axis_object"] = to_json_vector(o.hinge->axis_object);
+        hj["range_rad"] = OrderedJson::array({o.hinge->lower_rad, o.hinge->upper_rad});
+        oj["hinge"] = hj;
+      }
       objs.push_back(oj);
     }
     g["objects"] = objs;
@@ -476,6 +497,10 @@ bool scenes_equal(const Scene& a, const Scene& b) {
         x.size_m != y.size_m || x.shape_params != y.shape_params || x.role != y.role || x.label_id != y.label_id) {
       return false;
     }
+    if (x.hinge.has_value() != y.hinge.has_value()) return false;
+    if (x.hinge && (x.hinge->point_object != y.hinge->point_object || x.hinge->axis_object != y.hinge->axis_object ||
+                    x.hinge->lower_rad != y.hinge->lower_rad || x.hinge->upper_rad != y.hinge->upper_rad))
+      return false;
   }
   for (std::size_t i = 0; i < ta.relations.size(); ++i) {
     const RelationTruth &x = ta.relations[i], &y = tb.relations[i];

@@ -31,6 +31,7 @@ struct CalibrateArgs {
   std::uint64_t seed = 0;
   unsigned threads = 0;
   double timeout_s = 120.0;
+  std::string collisions = WorldOptions{}.collisions ? "on" : "off";
   bool overwrite = false;
 };
 
@@ -43,6 +44,7 @@ OrderedJson report_json(const CalibrateArgs& a, const CalibrationResult& r, cons
   j["start_profile"] = a.profile.empty() ? "(built-in defaults)" : a.profile;
   j["users_per_task"] = a.users;
   j["seed"] = a.seed;
+  j["collisions"] = a.collisions;
   j["optimiser"] = "NLopt LN_SBPLX (Subplex)";
   j["evaluations"] = r.evaluations;
   j["stop_reason"] = r.stop_reason;
@@ -107,6 +109,7 @@ void run_calibrate(const CalibrateArgs& a) {
   const DatasetScenes scenes = prepare_dataset_scenes(a.dataset, tasks, SceneSetupChoice{a.segmentation, a.seed, a.threads});
   ReplayOptions base;
   base.timeout_s = a.timeout_s;
+  base.world.collisions = collisions_on(a.collisions);
   const auto t0 = std::chrono::steady_clock::now();
   const CalibrationResult r = calibrate_user(scenes.views(), targets, start.user, base, co, [&](int k, double cost, double best) {
     spdlog::info("calibrate-user: evaluation {}/{}: cost {:.5f} (best {:.5f})", k, co.max_evaluations, cost, best);
@@ -155,6 +158,7 @@ void add_calibrate_user_command(CLI::App& sub) {
   sub.add_option("--segmentation", a->segmentation, "grounding of the (unused by teleop) graph: masks or geometric")
       ->capture_default_str();
   sub.add_option("--timeout-s", a->timeout_s, "a trial fails with 'timeout' after this long")->capture_default_str();
+  add_collisions_option(sub, a->collisions);
   sub.add_option("--name", a->name, "description written into the fitted profile")
       ->capture_default_str();
   sub.add_option("--out", a->out, "output folder: profile.yaml, calibration.md, calibration.json");

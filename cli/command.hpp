@@ -31,4 +31,10 @@ void add_bag_command(CLI::App& sub);
 // Writes data to stdout (the only thing that goes there) and flushes.
 void print_data(const std::string& text);
 
+// `--collisions on|off` of the commands that run closed-loop trials (replay, calibrate-user):
+// the world's contact checks (docs/replay.md "Collisions"). `value` starts as the default.
+void add_collisions_option(CLI::App& sub, std::string& value);
+// true for "on", false for "off"; UsageError("--collisions") otherwise.
+bool collisions_on(const std::string& value);
+
 }  // namespace tasc::cli

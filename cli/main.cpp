@@ -17,6 +17,19 @@ void print_data(const std::string& text) {
   std::fflush(stdout);
 }
 
+void add_collisions_option(CLI::App& sub, std::string& value) {
+  sub.add_option("--collisions", value,
+                 "on: the hand or the held object touching the scene deeper than the contact tolerance ends a trial as 'disturbed'; "
+                 "off: the hand may pass through things")
+      ->capture_default_str();
+}
+
+bool collisions_on(const std::string& value) {
+  if (value == "on") return true;
+  if (value == "off") return false;
+  throw UsageError("--collisions", "expected on or off; got '" + value + "'");
+}
+
 namespace {
 
 const CommandSpec kCommands[] = {

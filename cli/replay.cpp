@@ -45,6 +45,7 @@ struct ReplayArgs {
   std::string eef_from_tcp = format_pose_argument(RecordingFrames{}.eef_from_tcp);
   TrackOptions track;
   std::string limits = limit_set_name(kDefaultLimitSet);
+  std::string collisions = WorldOptions{}.collisions ? "on" : "off";
   std::vector<std::string> tasks, methods = assist_method_names(), merge;
   int users = 10;
   std::uint64_t seed = 0;
@@ -101,6 +102,8 @@ OrderedJson options_json(const ReplayArgs& a) {
   j["limits"] = a.limits;
   j["control_rate_hz"] = a.options.world.control_rate_hz;
   j["substeps"] = a.options.world.substeps;
+  j["collisions"] = a.collisions;
+  j["contact_tolerance_m"] = kContactTolerance_m;
   j["timeout_s"] = a.options.timeout_s;
   j["max_failed_grasps"] = a.options.max_failed_grasps;
   j["user_model"] = a.options.user.model;
@@ -428,6 +431,7 @@ void run_replay(ReplayArgs a) {
   if (a.segmentation != "masks" && a.segmentation != "geometric")
     throw UsageError("--segmentation", "expected masks or geometric; got '" + a.segmentation + "'");
   a.options.world.limits = parse_limit_set(a.limits);
+  a.options.world.collisions = collisions_on(a.collisions);
   apply_user_profile(a);
   a.options.user.validate();
   if (!(a.options.timeout_s > 0.0 && a.options.timeout_s <= 3600.0))
@@ -505,6 +509,7 @@ void add_replay_command(CLI::App& sub) {
   sub.add_option("--segmentation", a->segmentation, "grounding for the methods' graph: masks or geometric")
       ->capture_default_str();
   sub.add_option("--limits", a->limits, "FR3 joint limit set: conservative or hardware")->capture_default_str();
+  add_collisions_option(sub, a->collisions);
   sub.add_option("--rate-hz", a->options.world.control_rate_hz, "command rate")->capture_default_str();
   sub.add_option("--substeps", a->options.world.substeps, "differential IK steps per command")->capture_default_str();
   sub.add_option("--timeout-s", a->options.timeout_s, "a trial fails with 'timeout' after this long")

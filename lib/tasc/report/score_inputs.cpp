@@ -40,7 +40,7 @@ const std::vector<std::string> kAlignOptional = {"aff_success", "aff_error_rad"}
 
 const std::set<std::string> kMethods = {"teleop", "tasc", "tasc-minus", "vosa", "maxent-ioc"};
 const std::set<std::string> kUserModels = {"keyboard", "joystick"};
-const std::set<std::string> kFailures = {"deadlock", "timeout", "failed_grasp_limit", "dropped"};
+const std::set<std::string> kFailures = {"deadlock", "timeout", "failed_grasp_limit", "dropped", "disturbed"};
 
 bool contains(const std::vector<std::string>& v, const std::string& s) {
   return std::find(v.begin(), v.end(), s) != v.end();

@@ -27,7 +27,7 @@ const char* to_string(TrialSet s) { return s == TrialSet::kAll ? "all" : "succes
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-const char* const kFailureNames[] = {"deadlock", "timeout", "failed_grasp_limit", "dropped"};
+const char* const kFailureNames[] = {"deadlock", "timeout", "failed_grasp_limit", "dropped", "disturbed"};
 
 // A trial's value of a metric; NaN when its trials.csv has no column for it.
 double metric_value(const TrialRow& r, const std::string& metric) {

@@ -207,7 +207,11 @@ OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, cons
 OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, const std::string& method_name,
                              const ReplayOptions& options, const Vector7d& q_start) {
   if (logged.ticks.empty()) throw InputError(logged.source, "rows", "the trace has no ticks");
-  KinematicWorld world(scene.objects, options.world);
+  // A log is re-executed as recorded: its commands came from a person in a world with its own
+  // physics, so contacts are not judged here (closed-loop trials only).
+  WorldOptions world_options = options.world;
+  world_options.collisions = false;
+  KinematicWorld world(scene.objects, world_options);
   world.reset(q_start);
   std::unique_ptr<AssistMethod> method = make_assist_method(method_name, scene.context, options.method);
   method->start(world.world_from_tcp());

@@ -80,7 +80,7 @@ struct TrialResult {
   TrialSpec spec;
   std::string user_model;
   bool success = false;
-  std::string failure;  // "", deadlock, timeout, failed_grasp_limit, dropped
+  std::string failure;  // "", deadlock, timeout, failed_grasp_limit, dropped, disturbed
   double completion_time_s = 0.0;
   double path_length_m = 0.0;
   std::size_t inputs = 0;           // ticks with any user input (key, stick or gripper)

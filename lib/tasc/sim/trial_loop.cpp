@@ -16,6 +16,7 @@
 #include "tasc/geometry/so3.hpp"
 #include "tasc/metrics/relation_metrics.hpp"
 #include "tasc/robot/joint_limits.hpp"
+#include "tasc/sim/collision_rule.hpp"
 #include "tasc/sim/replay_steps.hpp"
 
 namespace tasc {
@@ -89,6 +90,7 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
                                   bool keep_trace, AssistMethod& robot) {
   const RelationTruth& relation = required_relation(scene);
   KinematicWorld world(scene.objects, options.world);
+  world.set_collision_rule(collision_rule(relation, world));
   AssistMethod* method = &robot;
   method->start(world.world_from_tcp());
   SimulatedUser user(options.user, relation, spec.seed);
@@ -162,6 +164,12 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
     }
     if (rep.deadlocked) {
       r.failure = "deadlock";
+      break;
+    }
+    if (rep.contact) {  // an irreversible disturbance of the scene (collisions on)
+      spdlog::debug("{} t={:.2f}: disturbed: {} touched {}", spec.scene, static_cast<double>(tick + 1) * dt,
+                    rep.contact->part, rep.contact->object);
+      r.failure = "disturbed";
       break;
     }
     const bool held = world.held() == actor;

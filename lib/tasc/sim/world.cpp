@@ -129,6 +129,11 @@ std::optional<GraspFrame> KinematicWorld::matching_grasp(const Pose& world_from_
   return best;
 }
 
+void KinematicWorld::set_collision_rule(const CollisionRule& rule) {
+  collision_rule_ = rule;
+  collision_.reset();
+}
+
 KinematicWorld::StepReport KinematicWorld::step(const Vector6d& twist_world, GripperCommand gripper) {
   StepReport report;
   if (!twist_world.allFinite()) throw std::logic_error("KinematicWorld::step: non-finite twist command");
@@ -179,6 +184,10 @@ KinematicWorld::StepReport KinematicWorld::step(const Vector6d& twist_world, Gri
   world_from_tcp_ = forward_kinematics(model_, q_, data_);
   if (held_ >= 0) objects_[held_].world_from_object = world_from_tcp_ * tcp_from_held_;
   report.deadlocked = deadlocked_;
+  if (options_.collisions) {
+    if (!collision_) collision_ = std::make_shared<const CollisionChecker>(objects_, collision_rule_);
+    report.contact = collision_->first_contact(objects_, world_from_tcp_, hand_closed_, held_);
+  }
   return report;
 }
 

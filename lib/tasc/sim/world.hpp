@@ -1,11 +1,13 @@
 #pragma once
 // The kinematic world of a replay (docs/replay.md): the FR3 with the Franka Hand driven by an
 // end-effector twist through differential IK, and rigid objects that stay where they are unless
-// held. No dynamics, no collisions: a held object moves rigidly with the TCP; a released one
-// stays at the pose it had (kinematic "resting" is judged by the task checks).
+// held. No dynamics: a held object moves rigidly with the TCP; a released one stays at the pose it
+// had (kinematic "resting" is judged by the task checks). With collisions on, every command period
+// ends with a contact check of the hand and the held object (collision.hpp).
 //
 // Frames: world = FR3 base frame (synthetic scenes), z up, table top at z = 0. Twists are
 // [v; w] in the world frame at the TCP (m/s, rad/s).
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,6 +16,7 @@
 #include "tasc/robot/differential_ik.hpp"
 #include "tasc/robot/fr3_model.hpp"
 #include "tasc/scene/scene.hpp"
+#include "tasc/sim/collision.hpp"
 #include "tasc/synth/object_library.hpp"
 #include "tasc/trace/trace.hpp"
 
@@ -55,6 +58,12 @@ struct WorldOptions {
   double max_linear_speed_mps = 3.0;   // FR3 Cartesian limits (fr3.md): commands are clipped
   double max_angular_speed_radps = 2.5;
   GraspToleranceOptions grasp;
+  // Contact checks of the hand and the held object (collision.hpp); off = the hand may pass
+  // through things, the world of issue 6. Off by default: the simulated users do not yet avoid
+  // contact (they descend misaligned, transport at grasp height, tap 5 mm keys down to a
+  // fingertip 0.25 mm above the table), so with checks on most trials of every method end
+  // `disturbed` (docs/replay.md "Collisions: on and off").
+  bool collisions = false;
   void validate() const;  // InputError("WorldOptions", field, ...)
 };
 
@@ -83,6 +92,8 @@ class KinematicWorld {
                                           // of commanded time; idle periods pause the clock
     GraspEvent grasp = GraspEvent::kNone;
     std::string object;                     // attached / released object
+    std::optional<Contact> contact;         // collisions on: a contact deeper than the tolerance
+                                            // at the end of the period (the scene is disturbed)
   };
   // One command period: the gripper command first (close: attach or fail; open: release), then
   // the twist integrated over `substeps` differential-IK steps. Every commanded joint position
@@ -102,6 +113,9 @@ class KinematicWorld {
   std::vector<GraspFrame> grasp_frames(std::size_t object) const;
   // The valid grasp the TCP pose is within tolerance of, on any object not held.
   std::optional<GraspFrame> matching_grasp(const Pose& world_from_tcp) const;
+  // Which contacts with the task's objects are allowed (collision_rule.hpp); before any call,
+  // only the grasped object's. Takes effect from the next step().
+  void set_collision_rule(const CollisionRule& rule);
 
  private:
   Fr3Model model_;
@@ -117,6 +131,8 @@ class KinematicWorld {
   double stalled_s_ = 0.0;  // see step(): the deadlock rule of a replay
   double stalled_linear_s_ = 0.0, stalled_angular_s_ = 0.0;
   bool deadlocked_ = false;
+  CollisionRule collision_rule_;
+  std::shared_ptr<const CollisionChecker> collision_;  // built at the first step with collisions on
 };
 
 // The world of a scene's ground truth: every object rebuilt from its category and shape

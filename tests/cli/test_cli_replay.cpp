@@ -21,12 +21,19 @@ std::vector<std::string> study(const std::string& out) {
           "--seed", "5", "--out", out};
 }
 
-TEST(CliReplay, TrialsCsvIsIdenticalForAnyThreadCountAndShardSplit) {
+// With collisions on and off (the default): the contact checks keep the study deterministic.
+void expect_thread_and_shard_invariance(const std::string& collisions) {
+  SCOPED_TRACE("--collisions " + collisions);
   test::TempDir dir;
+  const auto with_flag = [&](const std::string& out) {
+    auto args = study(out);
+    args.insert(args.end(), {"--collisions", collisions});
+    return args;
+  };
   const auto one = (dir.path() / "t1").string(), two = (dir.path() / "t2").string();
-  auto a = study(one);
+  auto a = with_flag(one);
   a.insert(a.end(), {"--threads", "1"});
-  auto b = study(two);
+  auto b = with_flag(two);
   b.insert(b.end(), {"--threads", "2"});
   const auto ra = run_tasc(a), rb = run_tasc(b);
   ASSERT_EQ(ra.exit_code, 0) << ra.err;
@@ -36,9 +43,11 @@ TEST(CliReplay, TrialsCsvIsIdenticalForAnyThreadCountAndShardSplit) {
   // 3 tasks (fixtures) x 3 methods x 3 users, plus the header.
   EXPECT_EQ(test::count_lines(t1), 28u);
   EXPECT_EQ(t1.substr(0, kHeader.size()), kHeader);
+  // The contact checks are exercised: the fixtures' collision-blind users disturb some scenes.
+  EXPECT_EQ(t1.find(",disturbed,") != std::string::npos, collisions == "on");
 
   for (const std::string i : {"1", "2"}) {
-    auto s = study((dir.path() / ("s" + i)).string());
+    auto s = with_flag((dir.path() / ("s" + i)).string());
     s.insert(s.end(), {"--shard", i + "/2", "--threads", "2"});
     const auto r = run_tasc(s);
     ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -54,6 +63,11 @@ TEST(CliReplay, TrialsCsvIsIdenticalForAnyThreadCountAndShardSplit) {
   EXPECT_EQ(d.exit_code, 3);
   EXPECT_NE(d.err.find("s1/trials.csv"), std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "dup"));
+}
+
+TEST(CliReplay, TrialsCsvIsIdenticalForAnyThreadCountAndShardSplit) {
+  expect_thread_and_shard_invariance("off");
+  expect_thread_and_shard_invariance("on");
 }
 
 TEST(CliReplay, OpenLoopReplaysAWrittenTraceWithItsMethod) {
@@ -124,7 +138,7 @@ TEST(CliReplay, BadFlagsAreUsageErrorsAndWriteNothing) {
   test::TempDir dir;
   const auto out = (dir.path() / "x").string();
   for (const auto& extra : std::vector<std::vector<std::string>>{
-           {"--shard", "3/2"}, {"--methods", "autopilot"}, {"--users", "0"}, {"--user-model", "mouse"},
+           {"--shard", "3/2"}, {"--methods", "autopilot"}, {"--users", "0"}, {"--user-model", "mouse"}, {"--collisions", "maybe"},
            {"--tasks", "juggle"}, {"--timeout-s", "-1"}}) {
     auto a = study(out);
     a.insert(a.end(), extra.begin(), extra.end());

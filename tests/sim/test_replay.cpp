@@ -86,6 +86,10 @@ TEST(Replay, TrialsAreDeterministic) {
   const std::string a = format_trials_csv({run_closed_loop_trial(marker_mug(), spec, {}, false)});
   const std::string b = format_trials_csv({run_closed_loop_trial(marker_mug(), spec, {}, false)});
   EXPECT_EQ(a, b);
+  ReplayOptions on;  // the contact checks are deterministic too
+  on.world.collisions = true;
+  const std::string c = format_trials_csv({run_closed_loop_trial(marker_mug(), spec, on, false)});
+  EXPECT_EQ(c, format_trials_csv({run_closed_loop_trial(marker_mug(), spec, on, false)}));
 }
 
 TEST(Replay, StudyPlansPairMethodsAndShardsPartitionThem) {

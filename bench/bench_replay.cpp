@@ -3,6 +3,7 @@
 // scene (oracle graph on masks + grasp candidates). A 750-trial study costs about 750 trials.
 #include <benchmark/benchmark.h>
 
+#include "tasc/sim/collision.hpp"
 #include "tasc/sim/replay.hpp"
 #include "tasc/sim/user_profile.hpp"
 #include "tasc/synth/generate.hpp"
@@ -30,9 +31,11 @@ std::unique_ptr<tasc::ReplayScene> prepare() {
   return tasc::prepare_replay_scene(scene_640(), vlm, so);
 }
 
-void BM_WorldStep(benchmark::State& state) {
+void BM_WorldStep(benchmark::State& state, bool collisions) {
   const auto rs = prepare();
-  tasc::KinematicWorld world(rs->objects, tasc::WorldOptions{});
+  tasc::WorldOptions wo;
+  wo.collisions = collisions;
+  tasc::KinematicWorld world(rs->objects, wo);
   tasc::Vector6d twist;
   twist << 0.02, 0.01, -0.01, 0.1, 0.0, 0.05;
   int k = 0;
@@ -41,7 +44,26 @@ void BM_WorldStep(benchmark::State& state) {
     benchmark::DoNotOptimize(world.step(twist, tasc::GripperCommand::kNone));
   }
 }
-BENCHMARK(BM_WorldStep);
+BENCHMARK_CAPTURE(BM_WorldStep, collisions_off, false);
+// The same with the contact checks (collision.hpp): the hand's and held object's boxes against
+// every object's bounds, and the exact tests where they overlap.
+BENCHMARK_CAPTURE(BM_WorldStep, collisions_on, true);
+
+// One contact check with the open hand 1 cm above the marker-mug scene's mug rim, and over its
+// opening: the narrow phase against the mug's tree runs every time.
+void BM_ContactCheckAboveTheMug(benchmark::State& state) {
+  const auto rs = prepare();
+  const tasc::RelationTruth& rel = rs->truth.relations[rs->truth.required.front()];
+  int target = -1;
+  for (std::size_t i = 0; i < rs->objects.size(); ++i)
+    if (rs->objects[i].name == rel.target) target = static_cast<int>(i);
+  const tasc::CollisionChecker checker(rs->objects, tasc::CollisionRule{});
+  const tasc::ObjectGeometry g = tasc::object_geometry(rs->objects[static_cast<std::size_t>(target)]);
+  tasc::Pose tcp = tasc::make_pose(Eigen::Matrix3d(Eigen::Vector3d(1, -1, -1).asDiagonal()),
+                                   g.top_centre_world + Eigen::Vector3d(0, 0, 0.01 + 0.00875));
+  for (auto _ : state) benchmark::DoNotOptimize(checker.first_contact(rs->objects, tcp, false, -1));
+}
+BENCHMARK(BM_ContactCheckAboveTheMug);
 
 void BM_Trial(benchmark::State& state, const char* method) {
   static const auto rs = prepare();

@@ -49,8 +49,8 @@ BENCHMARK_CAPTURE(BM_WorldStep, collisions_off, false);
 // every object's bounds, and the exact tests where they overlap.
 BENCHMARK_CAPTURE(BM_WorldStep, collisions_on, true);
 
-// One contact check with the open hand 1 cm above the marker-mug scene's mug rim, and over its
-// opening: the narrow phase against the mug's tree runs every time.
+// One contact check with the open hand over the marker-mug scene's mug, its fingertips 1 cm
+// above the rim: the usual case near an object, decided by the bounds (no tree query).
 void BM_ContactCheckAboveTheMug(benchmark::State& state) {
   const auto rs = prepare();
   const tasc::RelationTruth& rel = rs->truth.relations[rs->truth.required.front()];

@@ -117,12 +117,13 @@ inline std::optional<UserModel> user_model_from_string(std::string_view name) {
 
 // Why a closed-loop trial failed (docs/replay.md "Failures"); trials.csv column `failure`, empty
 // for a successful trial. The table's order is the order of score's failures_* columns.
-enum class TrialFailure { kNone, kDeadlock, kTimeout, kFailedGraspLimit, kDropped };
-inline constexpr NameTable<TrialFailure, 5> kTrialFailureNames = {{{TrialFailure::kNone, ""},
+enum class TrialFailure { kNone, kDeadlock, kTimeout, kFailedGraspLimit, kDropped, kDisturbed };
+inline constexpr NameTable<TrialFailure, 6> kTrialFailureNames = {{{TrialFailure::kNone, ""},
                                                                    {TrialFailure::kDeadlock, "deadlock"},
                                                                    {TrialFailure::kTimeout, "timeout"},
                                                                    {TrialFailure::kFailedGraspLimit, "failed_grasp_limit"},
-                                                                   {TrialFailure::kDropped, "dropped"}}};
+                                                                   {TrialFailure::kDropped, "dropped"},
+                                                                   {TrialFailure::kDisturbed, "disturbed"}}};
 inline const char* to_string(TrialFailure f) { return detail::name_in(kTrialFailureNames, f); }
 inline std::optional<TrialFailure> trial_failure_from_string(std::string_view name) {
   return detail::value_in(kTrialFailureNames, name);

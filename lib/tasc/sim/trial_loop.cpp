@@ -16,6 +16,7 @@
 #include "tasc/geometry/so3.hpp"
 #include "tasc/metrics/relation_metrics.hpp"
 #include "tasc/robot/joint_limits.hpp"
+#include "tasc/sim/collision_rule.hpp"
 #include "tasc/sim/replay_steps.hpp"
 
 namespace tasc {
@@ -95,6 +96,7 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
                                   bool keep_trace, AssistMethod& robot) {
   const std::vector<RelationTruth> relations = required_relations(scene);
   KinematicWorld world(scene.objects, options.world);
+  world.set_collision_rule(collision_rule(relations.front(), world));
   AssistMethod* method = &robot;
   method->start(world.world_from_tcp());
   SimulatedUser user(options.user, relations, spec.seed);
@@ -121,12 +123,17 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
   std::size_t tick = 0;
   InputCounter counter;
   HandEvent hand;  // the world's grasp event of the previous tick, told to the method
+  const RelationTruth* pursued = &relations.front();  // the relation the collision rule is for
   for (; tick < max_ticks; ++tick) {
     seen.push_back(world.world_from_tcp());
     if (static_cast<int>(seen.size()) > delay + 1) seen.pop_front();
     const UserStage stage_before = user.stage();
     // The relation pursued at this decision (a release that completes it moves the user on).
     const RelationTruth& relation = relations[user.relation_index()];
+    if (&relation != pursued) {  // the next relation of a sequence: its actor, target and exemption
+      world.set_collision_rule(collision_rule(relation, world));
+      pursued = &relation;
+    }
     const UserCommand cmd = user.act(world, seen.front());
     if (user.stage() != stage_before)
       spdlog::debug("{} t={:.2f}: user {} -> {}", r.trace.source.empty() ? spec.scene : r.trace.source,
@@ -172,6 +179,12 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
     }
     if (rep.deadlocked) {
       r.failure = TrialFailure::kDeadlock;
+      break;
+    }
+    if (rep.contact) {  // an irreversible disturbance of the scene (collisions on)
+      spdlog::debug("{} t={:.2f}: disturbed: {} touched {}", spec.scene, static_cast<double>(tick + 1) * dt,
+                    rep.contact->part, rep.contact->object);
+      r.failure = TrialFailure::kDisturbed;
       break;
     }
     const bool held = world.held() == actor;

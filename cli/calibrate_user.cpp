@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli/command.hpp"
+#include "cli/prepared_cache_flags.hpp"
 #include "tasc/core/atomic_file.hpp"
 #include "tasc/core/error.hpp"
 #include "tasc/core/json_io.hpp"
@@ -32,6 +33,7 @@ struct CalibrateArgs {
   unsigned threads = 0;
   double timeout_s = 120.0;
   bool overwrite = false;
+  PreparedCacheFlags prepared_cache;
 };
 
 OrderedJson report_json(const CalibrateArgs& a, const CalibrationResult& r, const std::vector<std::string>& direct) {
@@ -104,7 +106,8 @@ void run_calibrate(const CalibrateArgs& a) {
   StagingFolder staging(a.out, a.overwrite);
   std::vector<std::string> tasks;
   for (const CalibrationTarget& t : targets) tasks.push_back(t.task);
-  const DatasetScenes scenes = prepare_dataset_scenes(a.dataset, tasks, SceneSetupChoice{a.segmentation, a.seed, a.threads});
+  const DatasetScenes scenes = prepare_dataset_scenes(a.dataset, tasks, SceneSetupChoice{a.segmentation, a.seed, a.threads, "oracle",
+                                                        prepared_cache_folder(a.prepared_cache, a.dataset)});
   ReplayOptions base;
   base.timeout_s = a.timeout_s;
   const auto t0 = std::chrono::steady_clock::now();
@@ -159,6 +162,7 @@ void add_calibrate_user_command(CLI::App& sub) {
       ->capture_default_str();
   sub.add_option("--out", a->out, "output folder: profile.yaml, calibration.md, calibration.json");
   sub.add_flag("--overwrite", a->overwrite, "replace an existing non-empty output folder");
+  add_prepared_cache_flags(sub, a->prepared_cache);
   sub.callback([a] { run_calibrate(*a); });
 }
 

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "cli/command.hpp"
+#include "cli/prepared_cache_flags.hpp"
 #include "tasc/core/atomic_file.hpp"
 #include "tasc/core/csv.hpp"
 #include "tasc/core/error.hpp"
@@ -56,6 +57,7 @@ struct ReplayArgs {
   std::vector<std::pair<CLI::Option*, double UserOptions::*>> user_flags;  // override the profile
   CLI::Option* user_model_flag = nullptr;
   std::string user_skill;            // --user-skill GROUP=FACTOR (the skill sweep)
+  PreparedCacheFlags prepared_cache;
 };
 
 // A method name given on the command line (`flag`).
@@ -146,9 +148,11 @@ OrderedJson options_json(const ReplayArgs& a) {
   return j;
 }
 
-// Scenes prepared in parallel (graph, grasps), in the given order.
+// Scenes prepared in parallel (graph, grasps), in the given order, through the prepared-scene
+// cache beside the dataset (or the scene folder of an open-loop replay).
 std::vector<std::unique_ptr<ReplayScene>> prepare_scenes(const std::vector<const Scene*>& loaded, const ReplayArgs& a) {
-  return prepare_replay_scenes(loaded, SceneSetupChoice{a.segmentation, a.seed, a.threads, a.vlm});
+  const fs::path cache = prepared_cache_folder(a.prepared_cache, a.dataset.empty() ? a.scene : a.dataset);
+  return prepare_replay_scenes(loaded, SceneSetupChoice{a.segmentation, a.seed, a.threads, a.vlm, cache});
 }
 
 // Per scene: grasp candidates, how many the world's attach rule would reject, the nodes that are
@@ -525,6 +529,7 @@ void add_replay_command(CLI::App& sub) {
       ->capture_default_str();
   sub.add_option("--segmentation", a->segmentation, "grounding for the methods' graph: masks or geometric")
       ->capture_default_str();
+  add_prepared_cache_flags(sub, a->prepared_cache);
   sub.add_option("--limits", a->limits, "FR3 joint limit set: conservative or hardware")->capture_default_str();
   sub.add_option("--rate-hz", a->options.world.control_rate_hz, "command rate")->capture_default_str();
   sub.add_option("--substeps", a->options.world.substeps, "differential IK steps per command")->capture_default_str();

@@ -134,5 +134,56 @@ TEST(CliReplay, BadFlagsAreUsageErrorsAndWriteNothing) {
   }
 }
 
+// The prepared-scene cache (issue 21): two processes that start together on an empty cache both
+// prepare and store every scene; a third run reads them all; trials.csv and run.json are
+// byte-identical across the three and to a run without the cache.
+TEST(CliReplay, WarmPreparedCacheGivesTheColdRunsOutputsAndConcurrentWritersAreSafe) {
+  test::TempDir dir;
+  const std::string cache = (dir.path() / "cache").string();
+  const auto args = [&](const std::string& name, bool cached) {
+    auto a = study((dir.path() / name).string());
+    if (cached) a.insert(a.end(), {"--prepared-cache", cache});
+    else a.push_back("--no-prepared-cache");
+    return a;
+  };
+  // Both cold runs at once, through one shell that starts them in the background and waits.
+  std::string both;
+  for (const std::string name : {"cold1", "cold2"}) {
+    std::string cmd = "'" + test::tasc_binary() + "'";
+    for (const std::string& x : args(name, true)) cmd += " '" + x + "'";
+    both += "( " + cmd + " 2>'" + (dir.path() / (name + ".err")).string() + "'; echo $? >'" +
+            (dir.path() / (name + ".rc")).string() + "' ) & ";
+  }
+  ASSERT_EQ(std::system((both + "wait").c_str()), 0);
+  for (const std::string name : {"cold1", "cold2"})
+    ASSERT_EQ(slurp((dir.path() / (name + ".rc")).string()), "0\n") << slurp((dir.path() / (name + ".err")).string());
+  const auto warm = run_tasc(args("warm", true));
+  ASSERT_EQ(warm.exit_code, 0) << warm.err;
+  const auto none = run_tasc(args("none", false));
+  ASSERT_EQ(none.exit_code, 0) << none.err;
+  // Every entry the concurrent writers left is valid: the warm run read all 3 scenes with a task from them.
+  EXPECT_NE(warm.err.find("3 of 3 scenes read from it, 0 stored"), std::string::npos) << warm.err;
+  std::size_t entries = 0;
+  for (const auto& e : std::filesystem::directory_iterator(cache)) entries += e.path().extension() == ".zst";
+  EXPECT_EQ(entries, 3u);  // one per scene, no temporary left behind
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(cache), std::filesystem::directory_iterator()), 3);
+  for (const std::string file : {"/trials.csv", "/run.json"}) {
+    const std::string reference = slurp((dir.path() / "none").string() + file);
+    ASSERT_FALSE(reference.empty());
+    for (const std::string name : {"cold1", "cold2", "warm"})
+      EXPECT_EQ(slurp((dir.path() / name).string() + file), reference) << name << file;
+  }
+  // A corrupted entry: one warning naming it, the scene prepared again, the same outputs.
+  const auto first = *std::filesystem::directory_iterator(cache);
+  std::string bytes = slurp(first.path());
+  bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x5a);
+  test::spit(first.path(), bytes);
+  const auto again = run_tasc(args("again", true));
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_NE(again.err.find(first.path().filename().string()), std::string::npos) << again.err;
+  EXPECT_NE(again.err.find("2 of 3 scenes read from it, 1 stored"), std::string::npos) << again.err;
+  EXPECT_EQ(slurp((dir.path() / "again/trials.csv").string()), slurp((dir.path() / "none/trials.csv").string()));
+}
+
 }  // namespace
 }  // namespace tasc

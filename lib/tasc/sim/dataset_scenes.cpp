@@ -4,11 +4,13 @@
 
 #include <algorithm>
 #include <atomic>
+#include <optional>
 #include <set>
 
 #include "tasc/core/error.hpp"
 #include "tasc/core/parallel.hpp"
 #include "tasc/scene/scene_io.hpp"
+#include "tasc/sim/prepared_cache.hpp"
 #include "tasc/vlm/provider.hpp"
 
 namespace tasc {
@@ -24,12 +26,17 @@ std::vector<std::unique_ptr<ReplayScene>> prepare_replay_scenes(const std::vecto
   so.graph.grounding.seed = choice.seed;
   so.graph.query_constraints = true;
   so.seed = choice.seed;
+  std::optional<PreparedSceneCache> cache;
+  if (!choice.prepared_cache.empty()) cache.emplace(choice.prepared_cache);
   std::vector<std::unique_ptr<ReplayScene>> out(scenes.size());
   std::atomic<std::size_t> done{0};
   parallel_for(scenes.size(), choice.threads, [&](std::size_t i) {
-    out[i] = prepare_replay_scene(*scenes[i], vlm, so);
+    out[i] = prepare_replay_scene(*scenes[i], vlm, so, cache ? &*cache : nullptr);
     spdlog::debug("[{}/{}] prepared {}", ++done, scenes.size(), scenes[i]->id);
   });
+  if (cache)
+    spdlog::info("prepared-scene cache {}: {} of {} scenes read from it, {} stored", cache->folder().string(),
+                 cache->hits(), scenes.size(), cache->stores());
   return out;
 }
 

@@ -17,8 +17,10 @@ struct SceneSetupChoice {
   std::uint64_t seed = 0;              // grounding and grasp sampling
   unsigned threads = 0;
   std::string vlm = "oracle";          // provider of the graphs and of TASC-minus's pair queries
+  std::filesystem::path prepared_cache;  // the prepared-scene cache's folder; empty: no cache
 };
-// Prepared in parallel, in the given order. Every scene keeps the one provider: TASC-minus asks
+// Prepared in parallel, in the given order, through the prepared-scene cache when the choice names
+// one (prepared_cache.hpp; how many came from it is logged). Every scene keeps the one provider: TASC-minus asks
 // it about the pairs it predicts while the trials run.
 std::vector<std::unique_ptr<ReplayScene>> prepare_replay_scenes(const std::vector<const Scene*>& scenes,
                                                                 const SceneSetupChoice& choice);

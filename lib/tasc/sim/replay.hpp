@@ -20,6 +20,8 @@
 
 namespace tasc {
 
+class PreparedSceneCache;
+
 // Everything a trial on one scene needs, built once and shared read-only by all its trials.
 struct ReplayScene {
   std::string id;
@@ -48,9 +50,12 @@ struct SceneSetupOptions {
 // Builds the graph with `vlm` (oracle for studies), then per node grasp candidates: the antipodal
 // sampler on the node's points, else top-down box grasps, else rim / edge pinches (a node with
 // none is not graspable; the reason is logged). The scene keeps `vlm` for TASC-minus's pair
-// queries. InputError when the scene has no ground truth.
+// queries. InputError when the scene has no ground truth. With a cache (prepared_cache.hpp), the
+// graph and the grasp candidates are read from it when a valid entry of the scene's key is there,
+// and stored into it when not (never for a live VLM); the result is the same either way.
 std::unique_ptr<ReplayScene> prepare_replay_scene(const Scene& scene, std::shared_ptr<VlmProvider> vlm,
-                                                  const SceneSetupOptions& options);
+                                                  const SceneSetupOptions& options,
+                                                  const PreparedSceneCache* cache = nullptr);
 // Summed over nodes: candidates, and those the world's attach rule rejects (run.json).
 std::size_t grasp_candidate_count(const ReplayScene& scene);
 std::size_t world_rejected_candidate_count(const ReplayScene& scene);

@@ -11,6 +11,8 @@
 #include "tasc/geometry/so3.hpp"
 #include "tasc/metrics/relation_metrics.hpp"
 #include "tasc/robot/franka_hand.hpp"
+#include "tasc/perception/grounding.hpp"
+#include "tasc/sim/prepared_cache.hpp"
 
 namespace tasc {
 
@@ -38,35 +40,34 @@ std::vector<GraspCandidate> box_grasps(const GraphNode& node, int count) {
   return out;
 }
 
-std::unique_ptr<ReplayScene> prepare_replay_scene(const Scene& scene, std::shared_ptr<VlmProvider> vlm,
-                                                  const SceneSetupOptions& options) {
-  if (!vlm) throw std::invalid_argument("prepare_replay_scene: no VLM provider");
-  if (!scene.truth) throw InputError((scene.folder / "scene.json").string(), "truth", "replay needs the scene's ground truth");
-  auto out = std::make_unique<ReplayScene>();
-  out->id = scene.id;
-  out->truth = *scene.truth;
-  out->objects = world_objects_from_truth(scene);
-  GraphBuildResult built = build_graph(scene, *vlm, options.graph);
-  out->graph = std::move(built.graph);
-  out->node_for_object = match_nodes_to_truth(out->graph, out->truth, options.match_radius_m);
+namespace {
 
-  // Grasp candidates per node: antipodal sampler on the node's points, the rest of the scene as
-  // obstacles, thinned by farthest point sampling, with the jaw-flip twins.
+// Stage 1, the expensive part (cached): the graph and, per node, its grasp candidates: the
+// antipodal sampler on the node's points, the rest of the scene as obstacles, thinned by farthest
+// point sampling, with the jaw-flip twins; then the fallbacks.
+PreparedSceneParts compute_prepared_parts(const Scene& scene, VlmProvider& vlm, const SceneSetupOptions& options,
+                                          GroundingResult& grounding) {
+  GraphBuildResult built = build_graph(scene, vlm, options.graph);
+  PreparedSceneParts parts;
+  parts.graph = std::move(built.graph);
+  parts.grounded_index = std::move(built.grounded_index);
+  grounding = std::move(built.grounding);
   Eigen::Index total = 0;
-  for (const GroundedObject& g : built.grounding.objects) total += g.points_world.cols();
+  for (const GroundedObject& g : grounding.objects) total += g.points_world.cols();
   Eigen::Matrix3Xd scene_points(3, total);
   Eigen::Index at = 0;
-  for (const GroundedObject& g : built.grounding.objects) {
+  for (const GroundedObject& g : grounding.objects) {
     scene_points.middleCols(at, g.points_world.cols()) = g.points_world;
     at += g.points_world.cols();
   }
   SupportPlane table;  // synthetic scenes: z = 0 is the table top in the world frame
-  for (std::size_t n = 0; n < out->graph.nodes.size(); ++n) {
+  for (std::size_t n = 0; n < parts.graph.nodes.size(); ++n) {
     std::vector<GraspCandidate> grasps;
-    const GroundedObject& g = built.grounding.objects[built.grounded_index[n]];
+    const GraphNode& node = parts.graph.nodes[n];
+    const GroundedObject& g = grounding.objects[parts.grounded_index[n]];
     AntipodalOptions ao;
     ao.max_attempts = options.antipodal_attempts;
-    ao.object = out->graph.nodes[n].id;
+    ao.object = node.id;
     if (g.points_world.cols() > ao.normal_neighbours) {
       const std::uint64_t seed = Rng(options.seed).fork(n).next_u64();
       grasps = sample_antipodal_grasps(g.points_world, scene_points, table, ao, seed);
@@ -74,18 +75,64 @@ std::unique_ptr<ReplayScene> prepare_replay_scene(const Scene& scene, std::share
     }
     // What the antipodal sampler misses on a top view: top-down grasps of the parts that fit the
     // hand, side grasps of upright objects.
-    for (auto extra : {slab_grasps(out->graph.nodes[n], g.points_world), side_grasps(out->graph.nodes[n], g.points_world)})
+    for (auto extra : {slab_grasps(node, g.points_world), side_grasps(node, g.points_world)})
       for (const GraspCandidate& c : with_jaw_flips(extra)) grasps.push_back(c);
-    if (grasps.size() < 2) grasps = with_jaw_flips(box_grasps(out->graph.nodes[n], options.box_grasps));
-    if (grasps.empty()) grasps = with_jaw_flips(rim_pinch_grasps(out->graph.nodes[n], options.rim_pinches));
-    out->context.node_grasps.push_back(std::move(grasps));
+    if (grasps.size() < 2) grasps = with_jaw_flips(box_grasps(node, options.box_grasps));
+    if (grasps.empty()) grasps = with_jaw_flips(rim_pinch_grasps(node, options.rim_pinches));
+    parts.node_grasps.push_back(std::move(grasps));
   }
+  return parts;
+}
+
+// How far the methods' grasp candidates are from the valid grasps of the true object: logged,
+// since a candidate far from every valid grasp makes grasp assistance pull the wrong way.
+void log_grasp_angles(const ReplayScene& s) {
+  const KinematicWorld world(s.objects, WorldOptions{});
+  for (std::size_t o = 0; o < s.truth.objects.size(); ++o) {
+    const int n = s.graph.node_index(s.node_for_object[o]);
+    if (n < 0) continue;
+    std::vector<double> angles;
+    for (const GraspCandidate& c : s.context.node_grasps[static_cast<std::size_t>(n)]) {
+      double best = 10.0;
+      for (const GraspFrame& f : world.grasp_frames(o))
+        best = std::min(best, geodesic_angle(f.world_from_grasp.linear(), c.world_from_grasp.linear()));
+      angles.push_back(best);
+    }
+    std::sort(angles.begin(), angles.end());
+    std::string list;
+    for (double a : angles) list += format_fixed(a, 2) + " ";
+    spdlog::debug("{}: {} grasp candidates vs valid grasps (rad): {}", s.id, s.truth.objects[o].name, list);
+  }
+}
+
+// Stage 2, cheap (recomputed on every load): the world, the node-to-object match, the pair
+// queries and the grasp evidence. `grounding` is the one the parts were built on, or null (a
+// cached entry): then it is computed again only when the provider looks at the nodes' points.
+std::unique_ptr<ReplayScene> assemble_replay_scene(const Scene& scene, std::shared_ptr<VlmProvider> vlm,
+                                                   const SceneSetupOptions& options, PreparedSceneParts parts,
+                                                   const GroundingResult* grounding) {
+  auto out = std::make_unique<ReplayScene>();
+  out->id = scene.id;
+  out->truth = *scene.truth;
+  out->objects = world_objects_from_truth(scene);
+  out->graph = std::move(parts.graph);
+  out->context.node_grasps = std::move(parts.node_grasps);
+  out->node_for_object = match_nodes_to_truth(out->graph, out->truth, options.match_radius_m);
   out->context.graph = &out->graph;
   // TASC-minus's pair queries go to the same provider, with the nodes' points for the overlays.
   std::vector<Eigen::Matrix3Xd> node_points;
-  if (provider_reads_images(*vlm))
-    for (std::size_t n = 0; n < out->graph.nodes.size(); ++n)
-      node_points.push_back(built.grounding.objects[built.grounded_index[n]].points_world);
+  if (provider_reads_images(*vlm)) {
+    GroundingResult again;
+    if (!grounding) {
+      again = ground_objects(scene, options.graph.grounding);
+      grounding = &again;
+    }
+    for (const std::size_t g : parts.grounded_index) {
+      if (g >= grounding->objects.size())
+        throw InputError(scene.folder.string(), "grounding", "the cached graph's grounding index does not fit the scene");
+      node_points.push_back(grounding->objects[g].points_world);
+    }
+  }
   out->vlm = vlm;
   out->pairs = std::make_unique<VlmPairQueries>(
       vlm, PairQueryScene{scene.id, scene.folder, &out->truth, options.graph.prompt_folder}, out->graph,
@@ -99,27 +146,32 @@ std::unique_ptr<ReplayScene> prepare_replay_scene(const Scene& scene, std::share
     else if (!ev.object.empty() && ev.world_accepts == 0)
       spdlog::debug("{}: none of the {} grasp candidates of {} is accepted by the world", out->id, ev.candidates, ev.node);
   }
-  // How far the methods' grasp candidates are from the valid grasps of the true object: logged,
-  // since a candidate far from every valid grasp makes grasp assistance pull the wrong way.
-  if (spdlog::should_log(spdlog::level::debug)) {
-    const KinematicWorld world(out->objects, WorldOptions{});
-    for (std::size_t o = 0; o < out->truth.objects.size(); ++o) {
-      const int n = out->graph.node_index(out->node_for_object[o]);
-      if (n < 0) continue;
-      std::vector<double> angles;
-      for (const GraspCandidate& c : out->context.node_grasps[static_cast<std::size_t>(n)]) {
-        double best = 10.0;
-        for (const GraspFrame& f : world.grasp_frames(o))
-          best = std::min(best, geodesic_angle(f.world_from_grasp.linear(), c.world_from_grasp.linear()));
-        angles.push_back(best);
-      }
-      std::sort(angles.begin(), angles.end());
-      std::string list;
-      for (double a : angles) list += format_fixed(a, 2) + " ";
-      spdlog::debug("{}: {} grasp candidates vs valid grasps (rad): {}", out->id, out->truth.objects[o].name, list);
+  if (spdlog::should_log(spdlog::level::debug)) log_grasp_angles(*out);
+  return out;
+}
+
+// A live model's answers are not a function of the scene's files: never cached.
+bool cacheable(const VlmProvider& vlm) { return vlm.name() != "openai"; }
+
+}  // namespace
+
+std::unique_ptr<ReplayScene> prepare_replay_scene(const Scene& scene, std::shared_ptr<VlmProvider> vlm,
+                                                  const SceneSetupOptions& options, const PreparedSceneCache* cache) {
+  if (!vlm) throw std::invalid_argument("prepare_replay_scene: no VLM provider");
+  if (!scene.truth) throw InputError((scene.folder / "scene.json").string(), "truth", "replay needs the scene's ground truth");
+  std::string key, key_material;
+  if (cache && cacheable(*vlm)) {
+    key_material = prepared_scene_key_material(scene, vlm->name(), options);
+    key = prepared_scene_key(key_material);
+    if (std::optional<PreparedSceneParts> hit = cache->load(key, scene.id)) {
+      spdlog::debug("{}: prepared scene from the cache ({})", scene.id, cache->entry_path(key).string());
+      return assemble_replay_scene(scene, vlm, options, std::move(*hit), nullptr);
     }
   }
-  return out;
+  GroundingResult grounding;
+  PreparedSceneParts parts = compute_prepared_parts(scene, *vlm, options, grounding);
+  if (!key.empty()) cache->store(key, key_material, scene.id, parts);
+  return assemble_replay_scene(scene, vlm, options, std::move(parts), &grounding);
 }
 
 std::size_t grasp_candidate_count(const ReplayScene& scene) {

@@ -1,6 +1,6 @@
 // Grasp benchmarks: one grasp selection (choose_least_rotation over K = 5 candidates plus their
 // jaw flips; target < 50 us), the whole thinning + flips + choice from 60 sampled grasps, the
-// antipodal sampler on a mug cloud, and the FR3 IK filter (grasp + pre-grasp) on 10 candidates.
+// antipodal sampler on a mug cloud (and as scene preparation calls it, on five categories), and the FR3 IK filter (grasp + pre-grasp) on 10 candidates.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -100,6 +100,26 @@ void BM_AntipodalSampling(benchmark::State& state) {
   state.counters["grasps"] = static_cast<double>(n);
 }
 BENCHMARK(BM_AntipodalSampling)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// The sampler as replay's scene preparation calls it per object (sim/scene_prep.cpp: default
+// options, 2000 attempts, up to 200 grasps), on 1500 points (a masks-grounded object of the
+// sim-tasks scenes has 300-3000) of the study's object categories.
+void BM_AntipodalSampling_ScenePrep(benchmark::State& state) {
+  static const char* const kCategories[] = {"mug", "can", "marker", "banana", "hammer"};
+  const char* category = kCategories[state.range(0)];
+  const BenchObject cloud = make_cloud(category, 1500);
+  tasc::AntipodalOptions options;
+  options.max_attempts = 2000;
+  std::size_t n = 0;
+  for (auto _ : state) {
+    const auto g = tasc::sample_antipodal_grasps(cloud.points_world, cloud.points_world, tasc::SupportPlane{}, options, 1);
+    n = g.size();
+    benchmark::DoNotOptimize(g.data());
+  }
+  state.SetLabel(std::string(category) + ", 1500 points");
+  state.counters["grasps"] = static_cast<double>(n);
+}
+BENCHMARK(BM_AntipodalSampling_ScenePrep)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 
 void BM_ReachabilityFilter_10(benchmark::State& state) {
   const auto candidates = tasc::with_jaw_flips(tasc::farthest_point_subset(mug_grasps(), 5, 1));

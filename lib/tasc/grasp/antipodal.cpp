@@ -197,27 +197,36 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
     return n.getNormalVector3fMap().cast<double>();
   };
 
-  Rng rng(seed);
-  std::vector<GraspCandidate> grasps;
+  // Everything after drawing the first contact i depends on i alone: its second contacts (one per
+  // side of the closing line) and, per side, the first collision-free grasp. It is computed once
+  // per distinct i and replayed when i is drawn again (2000 draws over a few hundred to a few
+  // thousand points repeat many), which gives exactly the grasps of computing it every time.
+  struct ContactResult {
+    std::array<bool, 2> found = {false, false};  // a grasp on this side
+    std::array<GraspCandidate, 2> grasp;
+  };
+  const auto n_points = static_cast<std::int64_t>(object->size());
+  std::vector<std::int32_t> memo_slot(static_cast<std::size_t>(n_points), -1);
+  std::vector<ContactResult> memo;
   std::vector<int> idx;
   std::vector<float> d2;
-  const auto n_points = static_cast<std::int64_t>(object->size());
-  for (int attempt = 0; attempt < options.max_attempts && static_cast<int>(grasps.size()) < options.max_grasps; ++attempt) {
-    const auto i = static_cast<std::size_t>(rng.uniform_int(0, n_points - 1));
-    const Eigen::Vector3d n1 = normal_of(i);
-    if (!n1.allFinite() || n1.norm() < 0.5) continue;  // PCL leaves NaN for degenerate neighbourhoods
+  const double min_width = options.min_width_m, line_tolerance = options.line_tolerance_m;
+  const auto compute_contact = [&](std::size_t i, const Eigen::Vector3d& n1) {
+    ContactResult result;
     const Eigen::Vector3d p1 = eigen_of((*object)[i]);
     object_tree.radiusSearch((*object)[i], max_width, idx, d2);
-    // Nearest valid second contact on each side of the closing line.
+    // Nearest valid second contact on each side of the closing line. The tests are pure, so they
+    // run cheapest and most selective first: the offset along n1, then the distance from the line.
     std::array<int, 2> best = {-1, -1};
     std::array<double, 2> best_dist = {1e300, 1e300};
     std::array<double, 2> best_score = {0.0, 0.0};
     for (const int j : idx) {
       const Eigen::Vector3d d = eigen_of((*object)[static_cast<std::size_t>(j)]) - p1;
       const double along = d.dot(n1);
+      if (std::fabs(along) < min_width) continue;
+      if ((d - along * n1).norm() > line_tolerance) continue;
       const double dist = d.norm();
-      if (std::fabs(along) < options.min_width_m || dist > max_width) continue;
-      if ((d - along * n1).norm() > options.line_tolerance_m) continue;
+      if (dist > max_width) continue;
       const Eigen::Vector3d n2 = normal_of(static_cast<std::size_t>(j));
       if (!n2.allFinite() || n2.norm() < 0.5) continue;
       const Eigen::Vector3d u = d / dist;
@@ -231,7 +240,7 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
       }
     }
     for (std::size_t side = 0; side < 2; ++side) {
-      if (best[side] < 0 || static_cast<int>(grasps.size()) >= options.max_grasps) continue;
+      if (best[side] < 0) continue;
       const Eigen::Vector3d p2 = eigen_of((*object)[static_cast<std::size_t>(best[side])]);
       const double width = (p2 - p1).norm();
       const Eigen::Vector3d y = (p2 - p1) / width;
@@ -248,26 +257,40 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
         R.col(0) = y.cross(z);
         R.col(1) = y;
         R.col(2) = z;
-        bool accepted = false;
-        for (int k = 0; k < options.depth_samples && !accepted; ++k) {
+        for (int k = 0; k < options.depth_samples && !result.found[side]; ++k) {
           const double depth = options.depth_samples == 1 ? 0.0 : max_depth * k / (options.depth_samples - 1);
           const Pose world_from_grasp = make_pose(R, centre - depth * z);
           const Contact contact = collision(world_from_grasp, boxes, scene, table, options.table_margin_m);
           // Lifting the TCP only helps against the table; a scene contact ends this approach.
           if (contact == Contact::kScene) break;
           if (contact == Contact::kTable) continue;
-          GraspCandidate g;
+          GraspCandidate& g = result.grasp[side];
           g.world_from_grasp = world_from_grasp;
           g.width_m = width;
           g.score = best_score[side];
           g.object = options.object;
           g.contact_depth_m = depth;
-          grasps.push_back(std::move(g));
-          accepted = true;
+          result.found[side] = true;
         }
-        if (accepted) break;
+        if (result.found[side]) break;
       }
     }
+    return result;
+  };
+
+  Rng rng(seed);
+  std::vector<GraspCandidate> grasps;
+  for (int attempt = 0; attempt < options.max_attempts && static_cast<int>(grasps.size()) < options.max_grasps; ++attempt) {
+    const auto i = static_cast<std::size_t>(rng.uniform_int(0, n_points - 1));
+    const Eigen::Vector3d n1 = normal_of(i);
+    if (!n1.allFinite() || n1.norm() < 0.5) continue;  // PCL leaves NaN for degenerate neighbourhoods
+    if (memo_slot[i] < 0) {
+      memo_slot[i] = static_cast<std::int32_t>(memo.size());
+      memo.push_back(compute_contact(i, n1));
+    }
+    const ContactResult& r = memo[static_cast<std::size_t>(memo_slot[i])];
+    for (std::size_t side = 0; side < 2; ++side)
+      if (r.found[side] && static_cast<int>(grasps.size()) < options.max_grasps) grasps.push_back(r.grasp[side]);
   }
   return grasps;
 }

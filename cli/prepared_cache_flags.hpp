@@ -14,6 +14,7 @@ struct PreparedCacheFlags {
 void add_prepared_cache_flags(CLI::App& sub, PreparedCacheFlags& flags);
 // The cache folder to use for scenes of `dataset` (a dataset folder, or a scene folder for an
 // open-loop replay); empty when --no-prepared-cache.
-std::filesystem::path prepared_cache_folder(const PreparedCacheFlags& flags, const std::filesystem::path& dataset);
+std::filesystem::path prepared_cache_folder(const PreparedCacheFlags& flags,
+                                            const std::filesystem::path& dataset);
 
 }  // namespace tasc::cli

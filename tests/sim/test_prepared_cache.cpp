@@ -53,7 +53,8 @@ void expect_same_grasp(const GraspCandidate& a, const GraspCandidate& b) {
 void expect_same_scene(const ReplayScene& a, const ReplayScene& b) {
   EXPECT_EQ(graph_to_json_text(a.graph), graph_to_json_text(b.graph));
   ASSERT_EQ(a.graph.world_from_cam.has_value(), b.graph.world_from_cam.has_value());
-  if (a.graph.world_from_cam) EXPECT_TRUE(a.graph.world_from_cam->matrix() == b.graph.world_from_cam->matrix());
+  if (a.graph.world_from_cam)
+    EXPECT_TRUE(a.graph.world_from_cam->matrix() == b.graph.world_from_cam->matrix());
   EXPECT_EQ(a.node_for_object, b.node_for_object);
   ASSERT_EQ(a.context.node_grasps.size(), b.context.node_grasps.size());
   for (std::size_t n = 0; n < a.context.node_grasps.size(); ++n) {
@@ -103,7 +104,8 @@ TEST(PreparedCache, CorruptTruncatedOrForeignEntriesAreMissesAndAreRecomputed) {
   const auto reference = prepare_replay_scene(scene, vlm, masks_setup());
   const PreparedSceneCache cache(copy.dir / "cache");
   prepare_replay_scene(scene, vlm, masks_setup(), &cache);
-  const std::string key = prepared_scene_key(prepared_scene_key_material(scene, "oracle", masks_setup()));
+  const std::string key =
+      prepared_scene_key(prepared_scene_key_material(scene, "oracle", masks_setup()));
   const fs::path entry = cache.entry_path(key);
   ASSERT_TRUE(fs::is_regular_file(entry));
   const std::string good = test::slurp(entry);
@@ -115,7 +117,8 @@ TEST(PreparedCache, CorruptTruncatedOrForeignEntriesAreMissesAndAreRecomputed) {
   // A valid entry of another key (another seed) under this key's name.
   SceneSetupOptions other = masks_setup();
   other.seed = 4;
-  const std::string other_key = prepared_scene_key(prepared_scene_key_material(scene, "oracle", other));
+  const std::string other_key =
+      prepared_scene_key(prepared_scene_key_material(scene, "oracle", other));
   ASSERT_NE(other_key, key);
   PreparedSceneParts parts;
   parts.graph = reference->graph;
@@ -137,7 +140,8 @@ TEST(PreparedCache, CorruptTruncatedOrForeignEntriesAreMissesAndAreRecomputed) {
 TEST(PreparedCache, KeyFollowsTheSceneFilesAndEveryOptionButNotTheFolderPath) {
   SceneCopy copy;
   const Scene scene = load_scene(copy.folder);
-  const auto key_of = [](const Scene& s, const SceneSetupOptions& o, const std::string& vlm = "oracle") {
+  const auto key_of = [](const Scene& s, const SceneSetupOptions& o,
+                         const std::string& vlm = "oracle") {
     return prepared_scene_key(prepared_scene_key_material(s, vlm, o));
   };
   const std::string base = key_of(scene, masks_setup());
@@ -178,8 +182,8 @@ TEST(PreparedCache, FolderHashIsTheDocumentedDigest) {
   test::TempDir dir;
   test::spit(dir / "s" / "b.txt", "bee");
   test::spit(dir / "s" / "a" / "c.bin", std::string("\x01\x00\x02", 3));
-  const std::string bytes = std::string("a/c.bin") + '\0' + "3" + '\0' + std::string("\x01\x00\x02", 3) + "b.txt" +
-                            '\0' + "3" + '\0' + "bee";
+  const std::string bytes = std::string("a/c.bin") + '\0' + "3" + '\0' +
+                            std::string("\x01\x00\x02", 3) + "b.txt" + '\0' + "3" + '\0' + "bee";
   test::spit(dir / "bytes", bytes);
   const std::string cmd = "sha256sum '" + (dir / "bytes").string() + "'";
   FILE* pipe = ::popen(cmd.c_str(), "r");
@@ -191,8 +195,10 @@ TEST(PreparedCache, FolderHashIsTheDocumentedDigest) {
 }
 
 TEST(PreparedCache, DefaultFolderIsBesideTheDataset) {
-  EXPECT_EQ(default_prepared_cache_folder("out/datasets/sim-tasks"), fs::path("out/datasets/.tasc-cache"));
-  EXPECT_EQ(default_prepared_cache_folder("out/datasets/sim-tasks/"), fs::path("out/datasets/.tasc-cache"));
+  EXPECT_EQ(default_prepared_cache_folder("out/datasets/sim-tasks"),
+            fs::path("out/datasets/.tasc-cache"));
+  EXPECT_EQ(default_prepared_cache_folder("out/datasets/sim-tasks/"),
+            fs::path("out/datasets/.tasc-cache"));
   EXPECT_EQ(default_prepared_cache_folder("/data/sim"), fs::path("/data/.tasc-cache"));
 }
 

@@ -39,36 +39,70 @@ constexpr std::size_t kHashChunkBytes = 1 << 16;
 OrderedJson grounding_options_json(const GroundingOptions& o) {
 #if defined(__GLIBCXX__) && defined(__x86_64__)
   static_assert(sizeof(GroundingOptions) == 440,
-                "GroundingOptions changed: add the new field to grounding_options_json (the prepared-scene key), "
-                "then update this size");
+                "GroundingOptions changed: add the new field to grounding_options_json "
+                "(the prepared-scene key), then update this size");
 #endif
   OrderedJson j;
 #define TASC_KEY_FIELD(f) j[#f] = o.f
-  TASC_KEY_FIELD(segmentation); TASC_KEY_FIELD(axes); TASC_KEY_FIELD(seed); TASC_KEY_FIELD(min_depth_m);
-  TASC_KEY_FIELD(max_depth_m); TASC_KEY_FIELD(outlier_removal); TASC_KEY_FIELD(outlier_k);
-  TASC_KEY_FIELD(outlier_stddev); TASC_KEY_FIELD(plane_distance_m); TASC_KEY_FIELD(plane_max_iterations);
-  TASC_KEY_FIELD(plane_stride_px); TASC_KEY_FIELD(plane_candidates); TASC_KEY_FIELD(plane_min_fraction);
-  TASC_KEY_FIELD(plane_same_surface_deg); TASC_KEY_FIELD(plane_same_surface_m);
-  TASC_KEY_FIELD(plane_evidence_stride_px); TASC_KEY_FIELD(plane_noise_factor); TASC_KEY_FIELD(plane_max_tilt_deg);
-  TASC_KEY_FIELD(object_split); TASC_KEY_FIELD(canny_low); TASC_KEY_FIELD(canny_high);
-  TASC_KEY_FIELD(seed_edge_gap_px); TASC_KEY_FIELD(min_seed_px); TASC_KEY_FIELD(min_contact_pairs);
-  TASC_KEY_FIELD(concavity_tolerance_deg); TASC_KEY_FIELD(thin_min_height_m); TASC_KEY_FIELD(table_colour_sigmas);
-  TASC_KEY_FIELD(seed_height_factor); TASC_KEY_FIELD(min_height_m); TASC_KEY_FIELD(depth_jump_ratio);
-  TASC_KEY_FIELD(depth_jump_min_m); TASC_KEY_FIELD(link_radius_px); TASC_KEY_FIELD(normal_angle_deg);
-  TASC_KEY_FIELD(normal_smoothing_px); TASC_KEY_FIELD(colour_distance); TASC_KEY_FIELD(min_cluster_px);
-  TASC_KEY_FIELD(fragment_link_radius_px); TASC_KEY_FIELD(fragment_depth_step_m);
-  TASC_KEY_FIELD(min_visible_area_m2); TASC_KEY_FIELD(min_object_width_m); TASC_KEY_FIELD(min_object_size_m);
-  TASC_KEY_FIELD(max_object_size_m); TASC_KEY_FIELD(merge_contained); TASC_KEY_FIELD(merge_footprint_fraction);
-  TASC_KEY_FIELD(merge_gap_m); TASC_KEY_FIELD(min_object_points);
+  TASC_KEY_FIELD(segmentation);
+  TASC_KEY_FIELD(axes);
+  TASC_KEY_FIELD(seed);
+  TASC_KEY_FIELD(min_depth_m);
+  TASC_KEY_FIELD(max_depth_m);
+  TASC_KEY_FIELD(outlier_removal);
+  TASC_KEY_FIELD(outlier_k);
+  TASC_KEY_FIELD(outlier_stddev);
+  TASC_KEY_FIELD(plane_distance_m);
+  TASC_KEY_FIELD(plane_max_iterations);
+  TASC_KEY_FIELD(plane_stride_px);
+  TASC_KEY_FIELD(plane_candidates);
+  TASC_KEY_FIELD(plane_min_fraction);
+  TASC_KEY_FIELD(plane_same_surface_deg);
+  TASC_KEY_FIELD(plane_same_surface_m);
+  TASC_KEY_FIELD(plane_evidence_stride_px);
+  TASC_KEY_FIELD(plane_noise_factor);
+  TASC_KEY_FIELD(plane_max_tilt_deg);
+  TASC_KEY_FIELD(object_split);
+  TASC_KEY_FIELD(canny_low);
+  TASC_KEY_FIELD(canny_high);
+  TASC_KEY_FIELD(seed_edge_gap_px);
+  TASC_KEY_FIELD(min_seed_px);
+  TASC_KEY_FIELD(min_contact_pairs);
+  TASC_KEY_FIELD(concavity_tolerance_deg);
+  TASC_KEY_FIELD(thin_min_height_m);
+  TASC_KEY_FIELD(table_colour_sigmas);
+  TASC_KEY_FIELD(seed_height_factor);
+  TASC_KEY_FIELD(min_height_m);
+  TASC_KEY_FIELD(depth_jump_ratio);
+  TASC_KEY_FIELD(depth_jump_min_m);
+  TASC_KEY_FIELD(link_radius_px);
+  TASC_KEY_FIELD(normal_angle_deg);
+  TASC_KEY_FIELD(normal_smoothing_px);
+  TASC_KEY_FIELD(colour_distance);
+  TASC_KEY_FIELD(min_cluster_px);
+  TASC_KEY_FIELD(fragment_link_radius_px);
+  TASC_KEY_FIELD(fragment_depth_step_m);
+  TASC_KEY_FIELD(min_visible_area_m2);
+  TASC_KEY_FIELD(min_object_width_m);
+  TASC_KEY_FIELD(min_object_size_m);
+  TASC_KEY_FIELD(max_object_size_m);
+  TASC_KEY_FIELD(merge_contained);
+  TASC_KEY_FIELD(merge_footprint_fraction);
+  TASC_KEY_FIELD(merge_gap_m);
+  TASC_KEY_FIELD(min_object_points);
 #undef TASC_KEY_FIELD
   return j;
 }
 
 OrderedJson hand_json(const FrankaHandModel& h) {
-  return {{"max_opening_m", h.max_opening_m},     {"pad_length_m", h.pad_length_m},
-          {"pad_width_m", h.pad_width_m},         {"finger_length_m", h.finger_length_m},
-          {"finger_thickness_m", h.finger_thickness_m}, {"palm_width_m", h.palm_width_m},
-          {"palm_depth_m", h.palm_depth_m},       {"palm_height_m", h.palm_height_m},
+  return {{"max_opening_m", h.max_opening_m},
+          {"pad_length_m", h.pad_length_m},
+          {"pad_width_m", h.pad_width_m},
+          {"finger_length_m", h.finger_length_m},
+          {"finger_thickness_m", h.finger_thickness_m},
+          {"palm_width_m", h.palm_width_m},
+          {"palm_depth_m", h.palm_depth_m},
+          {"palm_height_m", h.palm_height_m},
           {"clearance_m", h.clearance_m}};
 }
 
@@ -104,13 +138,15 @@ class Sha256 {
       throw std::runtime_error("sha256: OpenSSL EVP_DigestInit_ex failed");
   }
   void update(const void* data, std::size_t size) {
-    if (EVP_DigestUpdate(ctx_.get(), data, size) != 1) throw std::runtime_error("sha256: OpenSSL EVP_DigestUpdate failed");
+    if (EVP_DigestUpdate(ctx_.get(), data, size) != 1)
+      throw std::runtime_error("sha256: OpenSSL EVP_DigestUpdate failed");
   }
   void update(const std::string& s) { update(s.data(), s.size() + 1); }  // with its terminating NUL
   std::string hex_digest() {
     unsigned char digest[EVP_MAX_MD_SIZE];
     unsigned int size = 0;
-    if (EVP_DigestFinal_ex(ctx_.get(), digest, &size) != 1) throw std::runtime_error("sha256: OpenSSL EVP_DigestFinal_ex failed");
+    if (EVP_DigestFinal_ex(ctx_.get(), digest, &size) != 1)
+      throw std::runtime_error("sha256: OpenSSL EVP_DigestFinal_ex failed");
     return hex(digest, size);
   }
 
@@ -133,18 +169,24 @@ Pose exact_pose_from_json(const Json& m, const std::string& source, const std::s
   for (int r = 0; r < 4; ++r)
     for (int k = 0; k < 4; ++k) {
       const Json& v = m[static_cast<std::size_t>(4 * r + k)];
-      if (!v.is_number() || !std::isfinite(v.get<double>())) throw InputError(source, where, "expected 16 finite numbers");
+      if (!v.is_number() || !std::isfinite(v.get<double>()))
+        throw InputError(source, where, "expected 16 finite numbers");
       pose.matrix()(r, k) = v.get<double>();
     }
   return pose;
 }
 
 OrderedJson grasp_json(const GraspCandidate& c) {
-  return {{"world_from_grasp", exact_pose_json(c.world_from_grasp)}, {"width_m", c.width_m},   {"score", c.score},
-          {"object", c.object},     {"contact_depth_m", c.contact_depth_m}, {"flipped", c.flipped}};
+  return {{"world_from_grasp", exact_pose_json(c.world_from_grasp)},
+          {"width_m", c.width_m},
+          {"score", c.score},
+          {"object", c.object},
+          {"contact_depth_m", c.contact_depth_m},
+          {"flipped", c.flipped}};
 }
 
-double finite_number(const Json& j, const std::string& key, const std::string& source, const std::string& where) {
+double finite_number(const Json& j, const std::string& key, const std::string& source,
+                     const std::string& where) {
   const double v = require_number(j, key, source, where);
   if (!std::isfinite(v)) throw InputError(source, where + "/" + key, "expected a finite number");
   return v;
@@ -152,7 +194,8 @@ double finite_number(const Json& j, const std::string& key, const std::string& s
 
 GraspCandidate grasp_from_json(const Json& j, const std::string& source, const std::string& where) {
   GraspCandidate c;
-  c.world_from_grasp = exact_pose_from_json(require(j, "world_from_grasp", source, where), source, where + "/world_from_grasp");
+  c.world_from_grasp = exact_pose_from_json(require(j, "world_from_grasp", source, where), source,
+                                            where + "/world_from_grasp");
   c.width_m = finite_number(j, "width_m", source, where);
   c.score = finite_number(j, "score", source, where);
   c.object = require_string(j, "object", source, where);
@@ -167,11 +210,15 @@ std::string decompress(const std::string& bytes, const std::string& source) {
   const unsigned long long size = ZSTD_getFrameContentSize(bytes.data(), bytes.size());
   if (size == ZSTD_CONTENTSIZE_ERROR || size == ZSTD_CONTENTSIZE_UNKNOWN)
     throw InputError(source, "zstd frame", "not a zstd frame with its content size");
-  if (size > kMaxEntryBytes) throw InputError(source, "zstd frame", "content larger than the entry limit");
+  if (size > kMaxEntryBytes)
+    throw InputError(source, "zstd frame", "content larger than the entry limit");
   std::string out(static_cast<std::size_t>(size), '\0');
   const std::size_t r = ZSTD_decompress(out.data(), out.size(), bytes.data(), bytes.size());
-  if (ZSTD_isError(r)) throw InputError(source, "zstd frame", std::string("does not decompress: ") + ZSTD_getErrorName(r));
-  if (r != out.size()) throw InputError(source, "zstd frame", "decompresses to fewer bytes than it states");
+  if (ZSTD_isError(r))
+    throw InputError(source, "zstd frame",
+                     std::string("does not decompress: ") + ZSTD_getErrorName(r));
+  if (r != out.size())
+    throw InputError(source, "zstd frame", "decompresses to fewer bytes than it states");
   return out;
 }
 
@@ -199,11 +246,13 @@ fs::path default_prepared_cache_folder(const fs::path& dataset) {
 std::string scene_folder_sha256(const fs::path& folder) {
   std::vector<fs::path> files;
   std::error_code ec;
-  for (auto it = fs::recursive_directory_iterator(folder, ec); !ec && it != fs::recursive_directory_iterator();
-       it.increment(ec)) {
+  for (auto it = fs::recursive_directory_iterator(folder, ec);
+       !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
     // A cache kept inside the scene folder would change the scene's hash with every entry.
-    if (it->is_directory() && it->path().filename() == kPreparedCacheFolderName) it.disable_recursion_pending();
-    else if (it->is_regular_file()) files.push_back(fs::relative(it->path(), folder));
+    if (it->is_directory() && it->path().filename() == kPreparedCacheFolderName)
+      it.disable_recursion_pending();
+    else if (it->is_regular_file())
+      files.push_back(fs::relative(it->path(), folder));
   }
   if (ec) throw InputError(folder.string(), "", "cannot list the scene folder: " + ec.message());
   std::sort(files.begin(), files.end());
@@ -253,8 +302,8 @@ std::string prepared_scene_key(const std::string& key_material) {
   return h.hex_digest();
 }
 
-std::string format_prepared_entry(const std::string& key, const std::string& key_material, const std::string& scene_id,
-                                  const PreparedSceneParts& parts) {
+std::string format_prepared_entry(const std::string& key, const std::string& key_material,
+                                  const std::string& scene_id, const PreparedSceneParts& parts) {
   OrderedJson j;
   j["format"] = kEntryFormat;
   j["format_version"] = kEntryFormatVersion;
@@ -262,7 +311,8 @@ std::string format_prepared_entry(const std::string& key, const std::string& key
   j["key_material"] = OrderedJson::parse(key_material);
   j["scene"] = scene_id;
   j["graph"] = OrderedJson::parse(graph_to_json_text(parts.graph));
-  if (parts.graph.world_from_cam) j["graph_world_from_cam"] = exact_pose_json(*parts.graph.world_from_cam);
+  if (parts.graph.world_from_cam)
+    j["graph_world_from_cam"] = exact_pose_json(*parts.graph.world_from_cam);
   j["grounded_index"] = parts.grounded_index;
   OrderedJson grasps = OrderedJson::array();
   for (const auto& node : parts.node_grasps) {
@@ -274,18 +324,22 @@ std::string format_prepared_entry(const std::string& key, const std::string& key
   return compress(j.dump());
 }
 
-PreparedSceneParts parse_prepared_entry(const std::string& bytes, const std::string& key, const std::string& source) {
+PreparedSceneParts parse_prepared_entry(const std::string& bytes, const std::string& key,
+                                        const std::string& source) {
   const Json j = parse_json(decompress(bytes, source), source);
   if (!j.is_object()) throw InputError(source, "/", "expected a JSON object");
   if (require_string(j, "format", source, "") != kEntryFormat)
     throw InputError(source, "/format", std::string("expected \"") + kEntryFormat + "\"");
   if (require_number(j, "format_version", source, "") != kEntryFormatVersion)
-    throw InputError(source, "/format_version", "this tool reads version " + std::to_string(kEntryFormatVersion));
-  if (require_string(j, "key", source, "") != key) throw InputError(source, "/key", "the entry is of another key");
+    throw InputError(source, "/format_version",
+                     "this tool reads version " + std::to_string(kEntryFormatVersion));
+  if (require_string(j, "key", source, "") != key)
+    throw InputError(source, "/key", "the entry is of another key");
   PreparedSceneParts p;
   p.graph = graph_from_json_text(require(j, "graph", source, "").dump(), source + " (graph)");
   if (p.graph.world_from_cam)
-    p.graph.world_from_cam = exact_pose_from_json(require(j, "graph_world_from_cam", source, ""), source, "/graph_world_from_cam");
+    p.graph.world_from_cam = exact_pose_from_json(require(j, "graph_world_from_cam", source, ""),
+                                                  source, "/graph_world_from_cam");
   const Json& index = require(j, "grounded_index", source, "");
   const Json& grasps = require(j, "node_grasps", source, "");
   if (!index.is_array() || index.size() != p.graph.nodes.size())
@@ -293,20 +347,25 @@ PreparedSceneParts parse_prepared_entry(const std::string& bytes, const std::str
   if (!grasps.is_array() || grasps.size() != p.graph.nodes.size())
     throw InputError(source, "/node_grasps", "expected one list per graph node");
   for (std::size_t n = 0; n < index.size(); ++n) {
-    if (!index[n].is_number_unsigned()) throw InputError(source, "/grounded_index/" + std::to_string(n), "expected an index");
+    if (!index[n].is_number_unsigned())
+      throw InputError(source, "/grounded_index/" + std::to_string(n), "expected an index");
     p.grounded_index.push_back(index[n].get<std::size_t>());
     const std::string w = "/node_grasps/" + std::to_string(n);
     if (!grasps[n].is_array()) throw InputError(source, w, "expected a list");
     std::vector<GraspCandidate> list;
-    for (std::size_t k = 0; k < grasps[n].size(); ++k) list.push_back(grasp_from_json(grasps[n][k], source, w + "/" + std::to_string(k)));
+    for (std::size_t k = 0; k < grasps[n].size(); ++k)
+      list.push_back(grasp_from_json(grasps[n][k], source, w + "/" + std::to_string(k)));
     p.node_grasps.push_back(std::move(list));
   }
   return p;
 }
 
-fs::path PreparedSceneCache::entry_path(const std::string& key) const { return folder_ / (key + kEntrySuffix); }
+fs::path PreparedSceneCache::entry_path(const std::string& key) const {
+  return folder_ / (key + kEntrySuffix);
+}
 
-std::optional<PreparedSceneParts> PreparedSceneCache::load(const std::string& key, const std::string& scene_id) const {
+std::optional<PreparedSceneParts> PreparedSceneCache::load(const std::string& key,
+                                                           const std::string& scene_id) const {
   const fs::path path = entry_path(key);
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return std::nullopt;
@@ -323,10 +382,12 @@ std::optional<PreparedSceneParts> PreparedSceneCache::load(const std::string& ke
   }
 }
 
-void PreparedSceneCache::store(const std::string& key, const std::string& key_material, const std::string& scene_id,
-                               const PreparedSceneParts& parts) const {
+void PreparedSceneCache::store(const std::string& key, const std::string& key_material,
+                               const std::string& scene_id, const PreparedSceneParts& parts) const {
   try {
-    write_file_atomically(entry_path(key), format_prepared_entry(key, key_material, scene_id, parts), /*binary=*/true);
+    write_file_atomically(entry_path(key),
+                          format_prepared_entry(key, key_material, scene_id, parts),
+                          /*binary=*/true);
     ++stores_;
   } catch (const Error& e) {
     spdlog::warn("prepared-scene cache: {}: not stored: {}", scene_id, e.what());

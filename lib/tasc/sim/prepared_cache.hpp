@@ -48,7 +48,7 @@ std::filesystem::path default_prepared_cache_folder(const std::filesystem::path&
 // The cached part of a prepared scene.
 struct PreparedSceneParts {
   InteractionGraph graph;
-  std::vector<std::size_t> grounded_index;               // per node: index into the grounding's objects
+  std::vector<std::size_t> grounded_index;  // per node: index into the grounding's objects
   std::vector<std::vector<GraspCandidate>> node_grasps;  // per node
 };
 
@@ -85,9 +85,10 @@ class PreparedSceneCache {
 };
 
 // The entry's bytes and their parse (exposed for tests and for `zstd -dc` documentation).
-std::string format_prepared_entry(const std::string& key, const std::string& key_material, const std::string& scene_id,
-                                  const PreparedSceneParts& parts);
+std::string format_prepared_entry(const std::string& key, const std::string& key_material,
+                                  const std::string& scene_id, const PreparedSceneParts& parts);
 // InputError(source, field, ...) when the bytes are not a valid entry for `key`.
-PreparedSceneParts parse_prepared_entry(const std::string& bytes, const std::string& key, const std::string& source);
+PreparedSceneParts parse_prepared_entry(const std::string& bytes, const std::string& key,
+                                        const std::string& source);
 
 }  // namespace tasc

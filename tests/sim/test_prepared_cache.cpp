@@ -53,8 +53,9 @@ void expect_same_grasp(const GraspCandidate& a, const GraspCandidate& b) {
 void expect_same_scene(const ReplayScene& a, const ReplayScene& b) {
   EXPECT_EQ(graph_to_json_text(a.graph), graph_to_json_text(b.graph));
   ASSERT_EQ(a.graph.world_from_cam.has_value(), b.graph.world_from_cam.has_value());
-  if (a.graph.world_from_cam)
+  if (a.graph.world_from_cam) {
     EXPECT_TRUE(a.graph.world_from_cam->matrix() == b.graph.world_from_cam->matrix());
+  }
   EXPECT_EQ(a.node_for_object, b.node_for_object);
   ASSERT_EQ(a.context.node_grasps.size(), b.context.node_grasps.size());
   for (std::size_t n = 0; n < a.context.node_grasps.size(); ++n) {
@@ -74,8 +75,8 @@ std::string trials_of(const ReplayScene& scene) {
   std::vector<TrialResult> results;
   ReplayOptions o;
   o.timeout_s = 30.0;
-  for (const std::string& m : assist_method_names())
-    results.push_back(run_closed_loop_trial(scene, {scene.truth.task, m, scene.id, 11}, o, false));
+  for (const auto& [method, name] : kMethodNames)
+    results.push_back(run_closed_loop_trial(scene, {scene.truth.task, method, scene.id, 11}, o, false));
   return format_trials_csv(results);
 }
 

@@ -176,7 +176,7 @@ TEST(CliReplay, WarmPreparedCacheGivesTheColdRunsOutputsAndConcurrentWritersAreS
   // A corrupted entry: one warning naming it, the scene prepared again, the same outputs.
   const auto first = *std::filesystem::directory_iterator(cache);
   std::string bytes = slurp(first.path());
-  bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x5a);
+  bytes.back() = static_cast<char>(bytes.back() ^ 0x5a);  // its content checksum
   test::spit(first.path(), bytes);
   const auto again = run_tasc(args("again", true));
   ASSERT_EQ(again.exit_code, 0) << again.err;

@@ -112,8 +112,10 @@ TEST(PreparedCache, CorruptTruncatedOrForeignEntriesAreMissesAndAreRecomputed) {
   const std::string good = test::slurp(entry);
   ASSERT_TRUE(cache.load(key, scene.id).has_value());
 
+  // A changed byte of the content checksum (a byte changed elsewhere may leave the content, and
+  // so the entry, intact: zstd ignores some bits of its tables).
   std::string flipped = good;
-  flipped[flipped.size() / 2] = static_cast<char>(flipped[flipped.size() / 2] ^ 0x10);
+  flipped.back() = static_cast<char>(flipped.back() ^ 0x10);
   const std::string truncated = good.substr(0, good.size() - 7);
   // A valid entry of another key (another seed) under this key's name.
   SceneSetupOptions other = masks_setup();

@@ -226,7 +226,7 @@ std::string compress(const std::string& text) {
   std::unique_ptr<ZSTD_CCtx, decltype(&ZSTD_freeCCtx)> ctx(ZSTD_createCCtx(), &ZSTD_freeCCtx);
   if (!ctx) throw std::runtime_error("zstd: cannot create a compression context");
   ZSTD_CCtx_setParameter(ctx.get(), ZSTD_c_compressionLevel, kZstdLevel);
-  ZSTD_CCtx_setParameter(ctx.get(), ZSTD_c_checksumFlag, 1);  // a flipped byte fails the read
+  ZSTD_CCtx_setParameter(ctx.get(), ZSTD_c_checksumFlag, 1);  // changed content fails the read
   std::string out(ZSTD_compressBound(text.size()), '\0');
   const std::size_t n = ZSTD_compress2(ctx.get(), out.data(), out.size(), text.data(), text.size());
   if (ZSTD_isError(n)) throw std::runtime_error(std::string("zstd: ") + ZSTD_getErrorName(n));

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli/command.hpp"
+#include "cli/prepared_cache_flags.hpp"
 #include "tasc/core/atomic_file.hpp"
 #include "tasc/core/error.hpp"
 #include "tasc/core/json_io.hpp"
@@ -33,6 +34,7 @@ struct CalibrateArgs {
   double timeout_s = 120.0;
   std::string collisions = WorldOptions{}.collisions ? "on" : "off";
   bool overwrite = false;
+  PreparedCacheFlags prepared_cache;
 };
 
 OrderedJson report_json(const CalibrateArgs& a, const CalibrationResult& r, const std::vector<std::string>& direct) {
@@ -106,7 +108,8 @@ void run_calibrate(const CalibrateArgs& a) {
   StagingFolder staging(a.out, a.overwrite);
   std::vector<std::string> tasks;
   for (const CalibrationTarget& t : targets) tasks.push_back(t.task);
-  const DatasetScenes scenes = prepare_dataset_scenes(a.dataset, tasks, SceneSetupChoice{*segmentation_from_string(a.segmentation), a.seed, a.threads});
+  const DatasetScenes scenes = prepare_dataset_scenes(a.dataset, tasks, SceneSetupChoice{*segmentation_from_string(a.segmentation), a.seed, a.threads, "oracle",
+                                                        prepared_cache_folder(a.prepared_cache, a.dataset)});
   ReplayOptions base;
   base.timeout_s = a.timeout_s;
   base.world.collisions = collisions_on(a.collisions);
@@ -163,6 +166,7 @@ void add_calibrate_user_command(CLI::App& sub) {
       ->capture_default_str();
   sub.add_option("--out", a->out, "output folder: profile.yaml, calibration.md, calibration.json");
   sub.add_flag("--overwrite", a->overwrite, "replace an existing non-empty output folder");
+  add_prepared_cache_flags(sub, a->prepared_cache);
   sub.callback([a] { run_calibrate(*a); });
 }
 

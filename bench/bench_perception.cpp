@@ -1,6 +1,9 @@
 // Geometric grounding benchmarks (single-threaded: the grounding itself uses one core):
 //   * 640x480 synthetic frames (top and oblique view, ten objects, sensor noise), and a
 //     1280x720 synthetic top view (ten objects), depth-step split (what scene folders use);
+//   * the 1280x720 clutter frames of datasets/clutter.json (15 objects, touching, stacked and
+//     nested, a table smaller than the view above a carpet; top and oblique), with each
+//     --object-split method;
 //   * the real RealSense captures table_a..table_e at native 640x480, with the watershed + LCCP
 //     split that build-graph uses for captures; read from $TASC_REAL_CAPTURES or
 //     <source>/../shared/real-captures, skipped (state.SkipWithError) when absent.
@@ -52,6 +55,35 @@ void BM_GeometricGrounding(benchmark::State& state, const std::string& view, int
 BENCHMARK_CAPTURE(BM_GeometricGrounding, top_640x480, std::string("top"), 640, 480)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_GeometricGrounding, oblique_640x480, std::string("oblique"), 640, 480)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_GeometricGrounding, top_1280x720, std::string("top"), 1280, 720)->Unit(benchmark::kMillisecond);
+
+const tasc::Scene& clutter_frame(const std::string& id) {
+  static std::map<std::string, tasc::Scene> cache;
+  auto it = cache.find(id);
+  if (it == cache.end()) {
+    for (const tasc::ManifestScene& ms :
+         tasc::read_synth_manifest(fs::path(TASC_SOURCE_DIR) / "datasets" / "clutter.json").scenes)
+      if (ms.id == id) {
+        tasc::SynthOptions o = ms.options;
+        o.threads = 1;
+        it = cache.emplace(id, tasc::generate_synthetic_scene(o, id).scene).first;
+      }
+  }
+  return it->second;
+}
+
+void BM_ClutterGrounding(benchmark::State& state, const std::string& id, const std::string& split) {
+  tasc::GroundingOptions o;
+  o.object_split = *tasc::object_split_from_string(split);
+  run(state, clutter_frame(id), o);
+}
+BENCHMARK_CAPTURE(BM_ClutterGrounding, top_1280x720_depth, std::string("mixed15-top-1280-10"), std::string("depth"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ClutterGrounding, top_1280x720_watershed_lccp, std::string("mixed15-top-1280-10"),
+                  std::string("watershed-lccp"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ClutterGrounding, oblique_1280x720_watershed_lccp, std::string("mixed15-oblique-1280-11"),
+                  std::string("watershed-lccp"))
+    ->Unit(benchmark::kMillisecond);
 
 void BM_RealCapture(benchmark::State& state, const std::string& name) {
   const char* env = std::getenv("TASC_REAL_CAPTURES");

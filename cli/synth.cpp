@@ -24,7 +24,36 @@ struct SynthArgs {
   int n_objects = 0, width = 640, height = 480;
   bool no_noise = false, overwrite = false;
   unsigned threads = 0;
+  std::string layout = "apart", table, floor = "plain";
+  double touching = 0.0, table_thickness_m = 0.0, floor_below_m = TableOptions{}.floor_below_table_m;
+  std::vector<std::string> stack, nest;
 };
+
+// "child/parent" -> the pair (--stack / --nest).
+ClutterPair parse_pair(const std::string& text, const char* flag) {
+  const auto slash = text.find('/');
+  if (slash == std::string::npos || slash == 0 || slash + 1 == text.size() || text.find('/', slash + 1) != std::string::npos)
+    throw UsageError(flag, "expected child/parent object names (e.g. marker/mug), got '" + text + "'");
+  return {text.substr(0, slash), text.substr(slash + 1)};
+}
+
+// "--table x_min,x_max,y_min,y_max" (metres).
+void parse_table_extent(const std::string& text, TableOptions& t) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  for (std::string item; std::getline(ss, item, ',');) {
+    double x = 0.0;
+    const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), x);
+    if (item.empty() || ec != std::errc() || end != item.data() + item.size())
+      throw UsageError("--table", "expected x_min,x_max,y_min,y_max in metres, got '" + text + "'");
+    v.push_back(x);
+  }
+  if (v.size() != 4) throw UsageError("--table", "expected x_min,x_max,y_min,y_max in metres, got '" + text + "'");
+  t.x_min_m = v[0];
+  t.x_max_m = v[1];
+  t.y_min_m = v[2];
+  t.y_max_m = v[3];
+}
 
 std::vector<std::string> split_list(const std::string& text) {
   std::vector<std::string> items;
@@ -70,6 +99,14 @@ void run_single(const SynthArgs& a, const std::vector<std::string>& given) {
   o.camera.height_px = a.height;
   o.noise.enabled = !a.no_noise;
   o.threads = a.threads;
+  if (!a.table.empty()) parse_table_extent(a.table, o.table);
+  o.table.thickness_m = a.table_thickness_m;
+  o.table.floor_below_table_m = a.floor_below_m;
+  o.table.floor = floor_look_from_string(a.floor, "--floor");
+  o.layout = synth_layout_from_string(a.layout, "--layout");
+  o.clutter.touching = a.touching;
+  for (const std::string& p : a.stack) o.clutter.stacked.push_back(parse_pair(p, "--stack"));
+  for (const std::string& p : a.nest) o.clutter.nested.push_back(parse_pair(p, "--nest"));
   const auto t0 = std::chrono::steady_clock::now();
   const GeneratedScene g = generate_synthetic_scene(o, folder_name(a.out));
   write_generated(g, a.out, a.overwrite);
@@ -80,7 +117,8 @@ void run_single(const SynthArgs& a, const std::vector<std::string>& given) {
 
 void run_manifest(const SynthArgs& a, const std::vector<std::string>& given) {
   for (const char* flag : {"--seed", "--task", "--objects", "--n-objects", "--camera", "--width", "--height",
-                           "--no-noise"})
+                           "--no-noise", "--table", "--table-thickness", "--floor-below", "--floor", "--layout",
+                           "--touching", "--stack", "--nest"})
     if (std::count(given.begin(), given.end(), flag))
       throw UsageError(flag, "not allowed with --manifest (the manifest sets it per scene)");
   const SynthManifest m = read_synth_manifest(a.manifest);
@@ -135,6 +173,22 @@ void add_synth_command(CLI::App& sub) {
   sub.add_option("--width", a->width, "Image width in pixels")->capture_default_str();
   sub.add_option("--height", a->height, "Image height in pixels")->capture_default_str();
   sub.add_flag("--no-noise", a->no_noise, "Exact depth (no sensor noise, dropouts or holes; still quantised)");
+  sub.add_option("--table", a->table, "Table top extent x_min,x_max,y_min,y_max in metres (world; default "
+                                      "-0.25,1.25,-0.75,0.75: fills every view)");
+  sub.add_option("--table-thickness", a->table_thickness_m, "Table slab thickness in metres (0: only the top "
+                                                            "plane; > 0: its sides are rendered)")
+      ->capture_default_str();
+  sub.add_option("--floor-below", a->floor_below_m, "Floor plane this far below the table top, metres")->capture_default_str();
+  sub.add_option("--floor", a->floor, "Floor look: plain (grey) or carpet (textured)")->capture_default_str();
+  sub.add_option("--layout", a->layout, "apart (footprints >= 2 cm apart) or clutter (touching, stacked and "
+                                        "nested objects, kept on the table)")
+      ->capture_default_str();
+  sub.add_option("--touching", a->touching, "clutter: probability that an object is placed touching another")
+      ->capture_default_str();
+  sub.add_option("--stack", a->stack, "clutter: child/parent, the child resting on the parent (e.g. can_2/can_1); "
+                                      "repeatable");
+  sub.add_option("--nest", a->nest, "clutter: child/parent, the child inside a hollow parent (mug, cup, bowl, plate; "
+                                    "e.g. marker/mug); repeatable");
   sub.add_flag("--overwrite", a->overwrite, "Replace existing non-empty scene folders");
   sub.add_option("--threads", a->threads, "Worker threads (0 = all cores); outputs do not depend on it")
       ->capture_default_str();

@@ -19,6 +19,7 @@ PACKAGES=(
   gnuplot-nox            # plots (optional at run time)
   graphviz               # graph.dot -> PNG (optional at run time)
   libboost-math-dev      # t and normal distributions for score's statistics (header-only)
+  libboost-dev           # Boost.Geometry (header-only): convex-hull footprints of the synthetic clutter layout
   libyaml-cpp-dev        # configs/regression.yaml (the regression gate's tolerances)
   libnlopt-dev           # derivative-free bounded optimiser (Subplex) for `tasc calibrate-user`
   libssl-dev             # SHA-256 of user profiles recorded in run.json (also pulled in by cpp-httplib)

@@ -3,11 +3,13 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <set>
 
 #include "tasc/core/error.hpp"
 #include "tasc/core/json_io.hpp"
+#include "tasc/core/number_format.hpp"
 #include "tasc/core/version.hpp"
 
 namespace tasc {
@@ -102,7 +104,61 @@ Selection select_objects(const SynthOptions& o, Rng rng) {
   return sel;
 }
 
+// The problem with a table description, or "" when it is usable.
+std::string table_problem(const TableOptions& t) {
+  for (double v : {t.x_min_m, t.x_max_m, t.y_min_m, t.y_max_m, t.thickness_m, t.floor_below_table_m})
+    if (!std::isfinite(v)) return "expected finite numbers";
+  if (!(t.x_min_m < t.x_max_m && t.y_min_m < t.y_max_m)) return "expected x_min < x_max and y_min < y_max";
+  if (t.thickness_m < 0.0) return "expected a thickness >= 0";
+  if (!(t.floor_below_table_m > t.thickness_m)) return "expected the floor below the table's underside";
+  return "";
+}
+
+std::string table_arguments(const TableOptions& t) {
+  const TableOptions d;
+  std::string s;
+  if (t.x_min_m != d.x_min_m || t.x_max_m != d.x_max_m || t.y_min_m != d.y_min_m || t.y_max_m != d.y_max_m)
+    s += " --table " + format_double(t.x_min_m) + "," + format_double(t.x_max_m) + "," + format_double(t.y_min_m) +
+         "," + format_double(t.y_max_m);
+  if (t.thickness_m != d.thickness_m) s += " --table-thickness " + format_double(t.thickness_m);
+  if (t.floor_below_table_m != d.floor_below_table_m) s += " --floor-below " + format_double(t.floor_below_table_m);
+  if (t.floor != d.floor) s += " --floor " + to_string(t.floor);
+  return s;
+}
+
+std::vector<Pose> place(const SynthOptions& o, const std::vector<ObjectInstance>& instances,
+                        const std::vector<SceneObject>& named, Rng& rng) {
+  if (const std::string p = table_problem(o.table); !p.empty()) throw UsageError("--table", p);
+  if (o.layout == SynthLayout::clutter) {
+    std::vector<std::string> names;
+    for (const SceneObject& so : named) names.push_back(so.name);
+    return place_clutter(instances, names, o.placement, o.table, o.clutter, rng);
+  }
+  if (!o.clutter.stacked.empty() || !o.clutter.nested.empty() || o.clutter.touching != 0.0)
+    throw UsageError("--stack/--nest/--touching", "need --layout clutter");
+  std::vector<Pose> poses = place_objects(instances, o.placement, rng);
+  if (!(o.table == TableOptions{}))  // a smaller table: every footprint must stand on it
+    for (std::size_t i = 0; i < poses.size(); ++i) {
+      const Footprint f = footprint_of(instances[i], poses[i]);
+      const double r = f.half_extents_m.norm();
+      if (f.centre_m.x() - r < o.table.x_min_m || f.centre_m.x() + r > o.table.x_max_m ||
+          f.centre_m.y() - r < o.table.y_min_m || f.centre_m.y() + r > o.table.y_max_m)
+        throw InputError("placement", instances[i].category,
+                         "placed off the table (" + table_arguments(o.table) + "); use --layout clutter, which keeps "
+                         "objects on the table");
+    }
+  return poses;
+}
+
 }  // namespace
+
+std::string to_string(SynthLayout layout) { return layout == SynthLayout::clutter ? "clutter" : "apart"; }
+
+SynthLayout synth_layout_from_string(const std::string& text, const std::string& field) {
+  if (text == "apart") return SynthLayout::apart;
+  if (text == "clutter") return SynthLayout::clutter;
+  throw UsageError(field, "expected 'apart' or 'clutter', got '" + text + "'");
+}
 
 std::string synth_arguments(const SynthOptions& o) {
   std::string s = "--seed " + std::to_string(o.seed);
@@ -112,6 +168,11 @@ std::string synth_arguments(const SynthOptions& o) {
   s += " --camera " + o.camera.view + " --width " + std::to_string(o.camera.width_px) + " --height " +
        std::to_string(o.camera.height_px);
   if (!o.noise.enabled) s += " --no-noise";
+  s += table_arguments(o.table);
+  if (o.layout != SynthLayout::apart) s += " --layout " + to_string(o.layout);
+  if (o.clutter.touching != 0.0) s += " --touching " + format_double(o.clutter.touching);
+  for (const ClutterPair& p : o.clutter.stacked) s += " --stack " + p.child + "/" + p.parent;
+  for (const ClutterPair& p : o.clutter.nested) s += " --nest " + p.child + "/" + p.parent;
   return s;
 }
 
@@ -134,7 +195,7 @@ GeneratedScene generate_synthetic_scene(const SynthOptions& options, const std::
     out.objects.push_back(so);
   }
   Rng place_rng = root.fork(2);
-  const std::vector<Pose> poses = place_objects(instances, options.placement, place_rng);
+  const std::vector<Pose> poses = place(options, instances, out.objects, place_rng);
   for (std::size_t i = 0; i < instances.size(); ++i) {
     out.objects[i].object = std::move(instances[i]);
     out.objects[i].world_from_object = poses[i];
@@ -143,6 +204,7 @@ GeneratedScene generate_synthetic_scene(const SynthOptions& options, const std::
   RenderOptions render_options;
   render_options.threads = options.threads;
   render_options.table_height_m = options.placement.table_height_m;
+  render_options.table = options.table;
   RenderedView view = render_view(out.objects, camera, render_options);
   apply_depth_noise(view.depth_m, camera.width_px, camera.height_px, options.noise, root.fork(3).next_u64(),
                     options.threads);
@@ -245,6 +307,57 @@ void apply_view_fields(const Json& j, SynthOptions& o, const std::string& src, c
   }
   if (o.camera.view != "top" && o.camera.view != "oblique")
     throw InputError(src, where + "/camera", "expected \"top\" or \"oblique\"");
+  auto number = [&](const Json& obj, const char* key, const std::string& at, double& dst) {
+    if (!obj.contains(key)) return;
+    if (!obj.at(key).is_number()) throw InputError(src, at + "/" + key, "expected a number");
+    dst = obj.at(key).get<double>();
+  };
+  if (j.contains("table")) {
+    const Json& t = j.at("table");
+    const std::string at = where + "/table";
+    if (!t.is_object()) throw InputError(src, at, "expected an object");
+    auto range = [&](const char* key, double& lo, double& hi) {
+      if (!t.contains(key)) return;
+      const Json& r = t.at(key);
+      if (!r.is_array() || r.size() != 2 || !r[0].is_number() || !r[1].is_number())
+        throw InputError(src, at + "/" + key, "expected [min, max] in metres");
+      lo = r[0].get<double>();
+      hi = r[1].get<double>();
+    };
+    range("x_m", o.table.x_min_m, o.table.x_max_m);
+    range("y_m", o.table.y_min_m, o.table.y_max_m);
+    number(t, "thickness_m", at, o.table.thickness_m);
+    number(t, "floor_below_m", at, o.table.floor_below_table_m);
+    if (t.contains("floor")) {
+      const std::string f = require_string(t, "floor", src, at);
+      if (f != "plain" && f != "carpet") throw InputError(src, at + "/floor", "expected \"plain\" or \"carpet\"");
+      o.table.floor = floor_look_from_string(f, "floor");
+    }
+    if (const std::string p = table_problem(o.table); !p.empty()) throw InputError(src, at, p);
+  }
+  if (j.contains("layout")) {
+    const std::string l = require_string(j, "layout", src, where);
+    if (l != "apart" && l != "clutter") throw InputError(src, where + "/layout", "expected \"apart\" or \"clutter\"");
+    o.layout = synth_layout_from_string(l, "layout");
+  }
+  number(j, "touching", where, o.clutter.touching);
+  if (!(o.clutter.touching >= 0.0 && o.clutter.touching <= 1.0))
+    throw InputError(src, where + "/touching", "expected a probability in [0, 1]");
+  for (const bool nested : {false, true}) {
+    const char* key = nested ? "nested" : "stacked";
+    if (!j.contains(key)) continue;
+    const Json& list = j.at(key);
+    const std::string at = where + "/" + key;
+    if (!list.is_array()) throw InputError(src, at, "expected a list of [child, parent] object names");
+    for (const Json& pair : list) {
+      if (!pair.is_array() || pair.size() != 2 || !pair[0].is_string() || !pair[1].is_string())
+        throw InputError(src, at, "expected a list of [child, parent] object names");
+      (nested ? o.clutter.nested : o.clutter.stacked).push_back({pair[0].get<std::string>(), pair[1].get<std::string>()});
+    }
+  }
+  if (o.layout != SynthLayout::clutter &&
+      (!o.clutter.stacked.empty() || !o.clutter.nested.empty() || o.clutter.touching != 0.0))
+    throw InputError(src, where, "\"stacked\", \"nested\" and \"touching\" need \"layout\": \"clutter\"");
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "tasc/scene/scene.hpp"
+#include "tasc/synth/clutter.hpp"
 #include "tasc/synth/depth_noise.hpp"
 #include "tasc/synth/object_library.hpp"
 #include "tasc/synth/placement.hpp"
@@ -31,6 +32,13 @@ struct SynthTask {
 };
 const std::vector<SynthTask>& synth_tasks();
 
+// How objects are laid out: apart (footprint rectangles >= 2 cm apart, placement.hpp) or
+// clutter (touching, stacked and nested objects, clutter.hpp).
+enum class SynthLayout { apart, clutter };
+std::string to_string(SynthLayout layout);
+// Throws UsageError(field, ...) for anything but "apart" / "clutter".
+SynthLayout synth_layout_from_string(const std::string& text, const std::string& field);
+
 struct SynthOptions {
   std::uint64_t seed = 0;
   // Exactly one of: a task name, a list of categories (repeats allowed: "can_1", "can_2"), or a
@@ -41,11 +49,15 @@ struct SynthOptions {
   SynthCameraOptions camera;
   DepthNoiseOptions noise;  // noise.enabled = false for --no-noise
   PlacementOptions placement;
+  SynthLayout layout = SynthLayout::apart;
+  ClutterOptions clutter;   // layout clutter only (stacked/nested/touching refused otherwise)
+  TableOptions table;       // table extent, slab thickness, floor (defaults: the original table)
   unsigned threads = 0;     // render threads (0 = all cores); output does not depend on it
 };
 
 // The canonical arguments that reproduce `options` ("--seed 3 --task banana-plate --camera top
-// --width 640 --height 480" [+ " --no-noise"]), recorded in Scene::generator.
+// --width 640 --height 480" [+ " --no-noise"] [+ table and clutter flags when they differ from
+// the defaults]), recorded in Scene::generator.
 std::string synth_arguments(const SynthOptions& options);
 
 struct GeneratedScene {
@@ -58,8 +70,9 @@ struct GeneratedScene {
 GeneratedScene generate_synthetic_scene(const SynthOptions& options, const std::string& scene_id);
 
 // A dataset manifest (datasets/<name>.json): {"name", "description", "defaults": {camera, width,
-// height, noise}, "scenes": [{"id", "seed", one of "task" / "objects" / "n_objects", optional
-// overrides of the defaults}]}. Throws InputError(path, JSON pointer, expected) on any problem.
+// height, noise, table, layout, touching}, "scenes": [{"id", "seed", one of "task" / "objects" /
+// "n_objects", optional overrides of the defaults, "stacked" / "nested": [[child, parent], ...]}]}
+// (docs/synth.md). Throws InputError(path, JSON pointer, expected) on any problem.
 struct ManifestScene {
   std::string id;
   SynthOptions options;

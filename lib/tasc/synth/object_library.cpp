@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 
 #include "tasc/core/error.hpp"
 #include "tasc/core/math_constants.hpp"
@@ -41,6 +42,19 @@ double TriangleMesh::signed_volume_m3() const {
   for (const Eigen::Vector3i& t : triangles)
     volume += vertices[t[0]].dot(vertices[t[1]].cross(vertices[t[2]])) / 6.0;
   return volume;
+}
+
+double cavity_floor_z(const Cavity& cavity, double rho_m) {
+  const std::vector<Eigen::Vector2d>& p = cavity.profile_rz;
+  if (rho_m >= p.back().x()) return p.back().y();
+  double h = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i + 1 < p.size(); ++i) {
+    const Eigen::Vector2d &a = p[i], &b = p[i + 1];
+    if (rho_m < a.x() || rho_m > b.x()) continue;
+    h = std::max(h, b.x() - a.x() < 1e-12 ? std::max(a.y(), b.y())
+                                          : a.y() + (b.y() - a.y()) * (rho_m - a.x()) / (b.x() - a.x()));
+  }
+  return h;
 }
 
 std::vector<Pose> sample_grasp_frames(const GraspRegion& region, int count) {
@@ -190,6 +204,7 @@ void build_plate(Builder& b) {
   b.obj.mesh = revolve({{0, 0}, {0.6 * R, 0}, {R, 0.7 * h}, {R, h}, {R - w, h}, {R - w - 0.01, 0.3 * h},
                         {0, 0.3 * h}},
                        48);
+  b.obj.cavity = Cavity{{0, 0}, {{0, 0.3 * h}, {R - w - 0.01, 0.3 * h}, {R - w, h}}};
   // Edge pinch: the hand comes in horizontally toward the centre, jaws close vertically.
   const Eigen::Vector3d c(R - 0.012, 0, 0.8 * h);
   b.grasp("rim", c, c, -kX, kZ, 0.45 * h, true);
@@ -235,6 +250,7 @@ void build_mug(Builder& b) {
   const double R = b.param("radius", 0.037), H = b.param("height", 0.095), t = b.param("wall", 0.005),
                Rh = b.param("handle_radius", 0.028), rh = b.param("handle_thickness", 0.005);
   b.obj.mesh = revolve({{0, 0}, {R, 0}, {R, H}, {R - t, H}, {R - t, 0.008}, {0, 0.008}}, 48);
+  b.obj.cavity = Cavity{{0, 0}, {{0, 0.008}, {R - t, 0.008}, {R - t, H}}};
   std::vector<Eigen::Vector3d> line;
   std::vector<double> radii;
   for (int i = 0; i <= 24; ++i) {
@@ -285,6 +301,10 @@ void build_bowl(Builder& b) {
   for (int k = 6; k >= 0; --k) profile.emplace_back(outer[k].x() - t, std::max(outer[k].y(), t));
   profile.emplace_back(0, t);
   b.obj.mesh = revolve(profile, 48);
+  Cavity cavity;  // the inner surface, from the floor centre to the rim
+  for (auto it = profile.rbegin(); it != profile.rend() && it->y() < H; ++it) cavity.profile_rz.push_back(*it);
+  cavity.profile_rz.emplace_back(outer[6].x() - t, H);
+  b.obj.cavity = cavity;
   b.grasp("rim", {R - t / 2, 0, H - 0.012}, {R - t / 2, 0, H - 0.012}, kDown, kX, t, true);
 }
 
@@ -292,6 +312,7 @@ void build_cup(Builder& b) {
   const double Rb = b.param("bottom_radius", 0.028), Rt = b.param("top_radius", 0.037),
                H = b.param("height", 0.09), t = 0.003;
   b.obj.mesh = revolve({{0, 0}, {Rb, 0}, {Rt, H}, {Rt - t, H}, {Rb - t, 0.004}, {0, 0.004}}, 48);
+  b.obj.cavity = Cavity{{0, 0}, {{0, 0.004}, {Rb - t, 0.004}, {Rt - t, H}}};
   b.grasp("body", {0, 0, 0.5 * H}, {0, 0, 0.5 * H}, kX, kY, Rb + Rt, true);
 }
 
@@ -364,6 +385,10 @@ ObjectInstance build(const std::string& category,
   for (GraspRegion& g : b.obj.grasps) {
     g.p0_object -= centre;
     g.p1_object -= centre;
+  }
+  if (b.obj.cavity) {
+    b.obj.cavity->axis_object -= centre.head<2>();
+    for (Eigen::Vector2d& p : b.obj.cavity->profile_rz) p.y() -= centre.z();
   }
   b.obj.size_m = box.sizes();
   return b.obj;

@@ -10,6 +10,7 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,21 @@ struct GraspRegion {
 // y = closing direction, x = y cross z, origin at the grasp centre.
 std::vector<Pose> sample_grasp_frames(const GraspRegion& region, int count);
 
+// The open inside of a hollow object (mug, cup, bowl, plate), a solid of revolution about a
+// vertical axis through `axis_object` (x, y in the object frame): `profile_rz` = (r, z) points of
+// its inner surface in the object frame, from the floor centre (r = 0) outward and upward to the
+// rim (the last point: radius of the opening, height of the rim top). r never decreases along the
+// profile; equal r = a vertical wall. What rests inside it (tasc synth's nested objects) stays
+// above this surface (cavity_floor_z).
+struct Cavity {
+  Eigen::Vector2d axis_object = Eigen::Vector2d::Zero();
+  std::vector<Eigen::Vector2d> profile_rz;
+};
+// Height (object frame) of the cavity's inner surface at distance rho_m from its axis: the
+// highest profile point at that radius (a vertical wall counts at its top); beyond the opening,
+// the rim height.
+double cavity_floor_z(const Cavity& cavity, double rho_m);
+
 struct ObjectInstance {
   std::string category;
   std::string role;                           // nominal task role: actor, target, both, distractor
@@ -61,6 +77,7 @@ struct ObjectInstance {
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();  // bounding-box extents along axes 0,1,2
   std::map<std::string, double> shape_params;        // parametric values, metres
   std::vector<GraspRegion> grasps;
+  std::optional<Cavity> cavity;                      // hollow objects only
 };
 
 // The categories, in a fixed order: the paper's simulation set first (plate, peg_block, banana,

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "tasc/core/error.hpp"
 #include "tasc/core/parallel.hpp"
@@ -50,7 +51,51 @@ Eigen::Vector3d table_albedo(double x, double y) {
   return k * Eigen::Vector3d(205, 178, 138);
 }
 
+// Carpet: a warm and a cool dye in slow blotches (0.1 m scale), 1 cm tufts and 2 mm fibres.
+Eigen::Vector3d carpet_albedo(double x, double y) {
+  const double blotch = 0.5 + 0.5 * std::sin(x / 0.07 + 2.0 * std::sin(y / 0.11)) * std::cos(y / 0.09 - x / 0.23);
+  const double tuft = cell_noise(static_cast<long>(std::floor(x / 0.01)) + 1013, static_cast<long>(std::floor(y / 0.01)));
+  const double fibre = cell_noise(static_cast<long>(std::floor(x / 0.002)), static_cast<long>(std::floor(y / 0.002)) + 77);
+  const double k = 0.7 + 0.18 * tuft + 0.12 * fibre;
+  return k * ((1.0 - blotch) * Eigen::Vector3d(150, 84, 66) + blotch * Eigen::Vector3d(70, 86, 128));
+}
+
+// The table slab's sides (world planes x = const or y = const, outward normals): the nearest one
+// the ray enters between the table top and thickness_m below it, if any.
+struct SideHit {
+  double t = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitX();
+};
+SideHit table_side_hit(const Eigen::Vector3d& origin, const Eigen::Vector3d& d, double table_z,
+                       const TableOptions& table) {
+  SideHit hit;
+  const double lo[2] = {table.x_min_m, table.y_min_m}, hi[2] = {table.x_max_m, table.y_max_m};
+  for (int axis = 0; axis < 2; ++axis)
+    for (int side = 0; side < 2; ++side) {
+      const double plane = side == 0 ? lo[axis] : hi[axis], outward = side == 0 ? -1.0 : 1.0;
+      if (d[axis] * outward >= 0.0) continue;  // the ray leaves through this face, or runs along it
+      const double t = (plane - origin[axis]) / d[axis];
+      if (!(t > 0.0 && t < hit.t)) continue;
+      const Eigen::Vector3d q = origin + t * d;
+      const int other = 1 - axis;
+      if (q.z() > table_z || q.z() < table_z - table.thickness_m || q[other] < lo[other] || q[other] > hi[other])
+        continue;
+      hit.t = t;
+      hit.normal = Eigen::Vector3d::Zero();
+      hit.normal[axis] = outward;
+    }
+  return hit;
+}
+
 }  // namespace
+
+std::string to_string(FloorLook look) { return look == FloorLook::carpet ? "carpet" : "plain"; }
+
+FloorLook floor_look_from_string(const std::string& text, const std::string& field) {
+  if (text == "plain") return FloorLook::plain;
+  if (text == "carpet") return FloorLook::carpet;
+  throw UsageError(field, "expected 'plain' or 'carpet', got '" + text + "'");
+}
 
 RenderedView render_view(const std::vector<SceneObject>& objects, const CameraModel& camera,
                          const RenderOptions& options) {
@@ -80,7 +125,8 @@ RenderedView render_view(const std::vector<SceneObject>& objects, const CameraMo
   const Pose& world_from_cam = *camera.world_from_cam;
   const Eigen::Vector3d origin = world_from_cam.translation();
   const double fx = camera.K(0, 0), fy = camera.K(1, 1), cx = camera.K(0, 2), cy = camera.K(1, 2);
-  const double table_z = options.table_height_m, floor_z = table_z - options.floor_below_table_m;
+  const TableOptions& table = options.table;
+  const double table_z = options.table_height_m, floor_z = table_z - table.floor_below_table_m;
 
   RenderedView view;
   view.rgb.width_px = W;
@@ -123,14 +169,18 @@ RenderedView render_view(const std::vector<SceneObject>& objects, const CameraMo
       if (d_world.z() < 0.0) {  // table top, else the floor
         const double t_table = (table_z - origin.z()) / d_world.z();
         const Eigen::Vector3d p = origin + t_table * d_world;
-        const bool on_table = t_table > 0.0 && p.x() >= options.table_x_min_m && p.x() <= options.table_x_max_m &&
-                              p.y() >= options.table_y_min_m && p.y() <= options.table_y_max_m;
-        const double t_plane = on_table ? t_table : (floor_z - origin.z()) / d_world.z();
+        const bool on_table = t_table > 0.0 && p.x() >= table.x_min_m && p.x() <= table.x_max_m &&
+                              p.y() >= table.y_min_m && p.y() <= table.y_max_m;
+        const SideHit side = on_table || table.thickness_m <= 0.0 ? SideHit{} : table_side_hit(origin, d_world, table_z, table);
+        const bool on_side = side.t < std::numeric_limits<double>::infinity();
+        const double t_plane = on_table ? t_table : on_side ? side.t : (floor_z - origin.z()) / d_world.z();
         if (t_plane > 0.0 && t_plane < best_t) {
           best_t = t_plane;
           const Eigen::Vector3d q = origin + t_plane * d_world;
-          albedo = on_table ? table_albedo(q.x(), q.y()) : Eigen::Vector3d(70, 70, 74);
-          normal = Eigen::Vector3d::UnitZ();
+          albedo = on_table ? table_albedo(q.x(), q.y())
+                   : on_side ? 0.8 * table_albedo(q.x() + q.y(), q.z())  // end grain, darker
+                   : table.floor == FloorLook::carpet ? carpet_albedo(q.x(), q.y()) : Eigen::Vector3d(70, 70, 74);
+          normal = on_side ? side.normal : Eigen::Vector3d::UnitZ();
           label = 0;
           hit = true;
         }

@@ -8,6 +8,7 @@
 // objects (the table is nearer under them); a wall or a box face gets little; the dominant plane
 // is not necessarily the support (a carpet filling the view around a low table).
 #include <pcl/ModelCoefficients.h>
+#include <pcl/console/print.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
@@ -48,6 +49,10 @@ std::optional<std::pair<Eigen::Vector3d, double>> ransac_plane(const PointCloud&
   for (int i : sample)
     pc->push_back(pcl::PointXYZ(static_cast<float>(cloud_cam.points(0, i)), static_cast<float>(cloud_cam.points(1, i)),
                                 static_cast<float>(cloud_cam.points(2, i))));
+  // Locally drawn samples (setSamplesMaxDist) are often collinear; PCL reports each rejected
+  // draw on stderr ("isSampleGood ... collinear"). Those rejections are normal RANSAC work and
+  // the fit is checked here, so PCL's console stays quiet (one error line per failure is ours).
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   pcl::SACSegmentation<pcl::PointXYZ> seg;
   seg.setOptimizeCoefficients(true);
   if (up_cam) {

@@ -30,6 +30,17 @@ std::string fill_template(std::string text, const std::map<std::string, std::str
   return text;
 }
 
+std::string hex_lower(const unsigned char* bytes, std::size_t size) {
+  static const char* const kHex = "0123456789abcdef";
+  std::string out;
+  out.reserve(2 * size);
+  for (std::size_t i = 0; i < size; ++i) {
+    out += kHex[bytes[i] >> 4];
+    out += kHex[bytes[i] & 15];
+  }
+  return out;
+}
+
 std::string base64_encode(const std::string& bytes) {
   static const char* const kAlphabet =
       "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";

@@ -1,6 +1,7 @@
 #pragma once
 // Small text helpers shared by the modules that turn free-form names into identifiers and fill
 // text templates.
+#include <cstddef>
 #include <map>
 #include <string>
 
@@ -15,5 +16,8 @@ std::string fill_template(std::string text, const std::map<std::string, std::str
 
 // Standard base64 (RFC 4648, with padding), for images sent inline to a server.
 std::string base64_encode(const std::string& bytes);
+
+// Lower-case hexadecimal, two digits per byte (digests: SHA-256 of profiles and cache keys).
+std::string hex_lower(const unsigned char* bytes, std::size_t size);
 
 }  // namespace tasc

@@ -16,6 +16,7 @@
 #include "tasc/core/atomic_file.hpp"
 #include "tasc/core/error.hpp"
 #include "tasc/core/json_io.hpp"
+#include "tasc/core/text.hpp"
 #include "tasc/graph/graph_io.hpp"
 #include "tasc/perception/grounding.hpp"
 #include "tasc/sim/replay.hpp"
@@ -125,16 +126,6 @@ OrderedJson antipodal_defaults_json() {
           {"table_margin_m", a.table_margin_m}};
 }
 
-std::string hex(const unsigned char* digest, unsigned int size) {
-  static const char* const kHex = "0123456789abcdef";
-  std::string out;
-  for (unsigned int i = 0; i < size; ++i) {
-    out += kHex[digest[i] >> 4];
-    out += kHex[digest[i] & 15];
-  }
-  return out;
-}
-
 class Sha256 {
  public:
   Sha256() : ctx_(EVP_MD_CTX_new(), &EVP_MD_CTX_free) {
@@ -151,7 +142,7 @@ class Sha256 {
     unsigned int size = 0;
     if (EVP_DigestFinal_ex(ctx_.get(), digest, &size) != 1)
       throw std::runtime_error("sha256: OpenSSL EVP_DigestFinal_ex failed");
-    return hex(digest, size);
+    return hex_lower(digest, size);
   }
 
  private:

@@ -11,6 +11,7 @@
 #include "tasc/core/error.hpp"
 #include "tasc/core/math_constants.hpp"
 #include "tasc/core/number_format.hpp"
+#include "tasc/core/text.hpp"
 
 namespace tasc {
 namespace {
@@ -171,13 +172,7 @@ std::string sha256_hex(const std::string& bytes) {
   unsigned int size = 0;
   if (EVP_Digest(bytes.data(), bytes.size(), digest, &size, EVP_sha256(), nullptr) != 1)
     throw std::runtime_error("sha256: OpenSSL EVP_Digest failed");
-  static const char* const kHex = "0123456789abcdef";
-  std::string out;
-  for (unsigned int i = 0; i < size; ++i) {
-    out += kHex[digest[i] >> 4];
-    out += kHex[digest[i] & 15];
-  }
-  return out;
+  return hex_lower(digest, size);
 }
 
 UserOptions scale_user_skill(const UserOptions& user, const std::string& group, double factor) {

@@ -96,6 +96,15 @@ TEST(UserProfile, SkillSweepScalesOnlyItsGroup) {
 
 // ---- scripted robots --------------------------------------------------------------------------
 
+// What teleop does with a tick: the user's twist, unassisted. The scripted robots below start
+// from it and add their one disturbance.
+MethodOutput pass_through(const MethodInput& in) {
+  MethodOutput out;
+  out.mode = AssistMode::kTeleop;
+  out.twist << in.user_lin_mps, in.user_rot_radps;
+  return out;
+}
+
 // Follows the user's command, except that the arm freezes (as at a joint bound, every joint
 // command cut) when a command would bring the hand closer than `wall_m` to `object`; the bound is
 // gone once the hand has been lifted 5 cm above where it first stopped (another arm posture).
@@ -105,9 +114,7 @@ class JointLimitRobot : public AssistMethod {
   const std::string& name() const override { return name_; }
   void start(const Pose&) override {}
   MethodOutput step(const MethodInput& in) override {
-    MethodOutput out;
-    out.mode = AssistMode::kTeleop;
-    out.twist << in.user_lin_mps, in.user_rot_radps;
+    MethodOutput out = pass_through(in);
     const Eigen::Vector3d p = in.world_from_tcp.translation();
     if (active_ && hit_z_ && p.z() > *hit_z_ + 0.05) {
       active_ = false;
@@ -185,9 +192,7 @@ class WrongTurnRobot : public AssistMethod {
   const std::string& name() const override { return name_; }
   void start(const Pose&) override {}
   MethodOutput step(const MethodInput& in) override {
-    MethodOutput out;
-    out.mode = AssistMode::kTeleop;
-    out.twist << in.user_lin_mps, in.user_rot_radps;
+    MethodOutput out = pass_through(in);
     closed_ = (closed_ || in.close_command) && !in.open_command;
     const bool input = in.user_lin_mps.norm() > 0.0 || in.user_rot_radps.norm() > 0.0;
     const bool near = (in.world_from_tcp.translation() - object_).norm() < 0.15;

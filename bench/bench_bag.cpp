@@ -43,7 +43,8 @@ std::vector<std::uint8_t> image_payload() {
   align(b, 4);
   put_u32(b, kWidth * 3);
   put_u32(b, kWidth * kHeight * 3);
-  for (std::uint32_t i = 0; i < kWidth * kHeight * 3; ++i) b.push_back(static_cast<std::uint8_t>(i * 31));
+  for (std::uint32_t i = 0; i < kWidth * kHeight * 3; ++i)
+    b.push_back(static_cast<std::uint8_t>(i * 31));
   return b;
 }
 
@@ -61,7 +62,8 @@ BENCHMARK(BM_DecodeImage)->Unit(benchmark::kMillisecond);
 std::string mcap_bag(int frames) {
   const std::vector<std::uint8_t> payload = image_payload();
   std::vector<std::uint8_t> f = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
-  auto record = [](std::vector<std::uint8_t>& out, std::uint8_t op, const std::vector<std::uint8_t>& body) {
+  auto record = [](std::vector<std::uint8_t>& out, std::uint8_t op,
+                   const std::vector<std::uint8_t>& body) {
     out.push_back(op);
     put_u64(out, body.size());
     out.insert(out.end(), body.begin(), body.end());
@@ -71,14 +73,18 @@ std::string mcap_bag(int frames) {
   record(f, 0x01, header);
   std::vector<std::uint8_t> schema = {1, 0};
   const std::string name = "sensor_msgs/msg/Image", enc = "ros2msg";
-  put_u32(schema, static_cast<std::uint32_t>(name.size())), schema.insert(schema.end(), name.begin(), name.end());
-  put_u32(schema, static_cast<std::uint32_t>(enc.size())), schema.insert(schema.end(), enc.begin(), enc.end());
+  put_u32(schema, static_cast<std::uint32_t>(name.size())),
+      schema.insert(schema.end(), name.begin(), name.end());
+  put_u32(schema, static_cast<std::uint32_t>(enc.size())),
+      schema.insert(schema.end(), enc.begin(), enc.end());
   put_u32(schema, 0);
   record(f, 0x03, schema);
   std::vector<std::uint8_t> channel = {1, 0, 1, 0};
   const std::string topic = "/camera/color/image_raw", cdr = "cdr";
-  put_u32(channel, static_cast<std::uint32_t>(topic.size())), channel.insert(channel.end(), topic.begin(), topic.end());
-  put_u32(channel, static_cast<std::uint32_t>(cdr.size())), channel.insert(channel.end(), cdr.begin(), cdr.end());
+  put_u32(channel, static_cast<std::uint32_t>(topic.size())),
+      channel.insert(channel.end(), topic.begin(), topic.end());
+  put_u32(channel, static_cast<std::uint32_t>(cdr.size())),
+      channel.insert(channel.end(), cdr.begin(), cdr.end());
   put_u32(channel, 0);
   record(f, 0x04, channel);
   for (int k = 0; k < frames; ++k) {
@@ -89,7 +95,8 @@ std::string mcap_bag(int frames) {
     std::vector<std::uint8_t> records;
     record(records, 0x05, msg);
     std::vector<std::uint8_t> chunk;
-    put_u64(chunk, k), put_u64(chunk, k), put_u64(chunk, records.size()), put_u32(chunk, 0), put_u32(chunk, 0);
+    put_u64(chunk, k), put_u64(chunk, k), put_u64(chunk, records.size()), put_u32(chunk, 0),
+        put_u32(chunk, 0);
     put_u64(chunk, records.size());
     chunk.insert(chunk.end(), records.begin(), records.end());
     record(f, 0x06, chunk);

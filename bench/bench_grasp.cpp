@@ -1,6 +1,7 @@
 // Grasp benchmarks: one grasp selection (choose_least_rotation over K = 5 candidates plus their
 // jaw flips; target < 50 us), the whole thinning + flips + choice from 60 sampled grasps, the
-// antipodal sampler on a mug cloud (and as scene preparation calls it, on five categories), and the FR3 IK filter (grasp + pre-grasp) on 10 candidates.
+// antipodal sampler on a mug cloud (and as scene preparation calls it, on five categories), and the
+// FR3 IK filter (grasp + pre-grasp) on 10 candidates.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -22,23 +23,29 @@ struct BenchObject {
 BenchObject make_cloud(const std::string& category, int n) {
   const tasc::ObjectInstance o = tasc::make_nominal_object(category);
   const tasc::TriangleMesh mesh = o.mesh.transformed(
-      tasc::make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ())), Eigen::Vector3d(0.5, 0.0, o.size_m(2) / 2)));
+      tasc::make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ())),
+                      Eigen::Vector3d(0.5, 0.0, o.size_m(2) / 2)));
   std::vector<double> cumulative;
   double total = 0.0;
   for (const auto& t : mesh.triangles) {
     const auto& a = mesh.vertices[static_cast<std::size_t>(t[0])];
-    total += 0.5 * (mesh.vertices[static_cast<std::size_t>(t[1])] - a).cross(mesh.vertices[static_cast<std::size_t>(t[2])] - a).norm();
+    total += 0.5 * (mesh.vertices[static_cast<std::size_t>(t[1])] - a)
+                       .cross(mesh.vertices[static_cast<std::size_t>(t[2])] - a)
+                       .norm();
     cumulative.push_back(total);
   }
   tasc::Rng rng(5);
   BenchObject b;
   b.points_world.resize(3, n);
   for (int i = 0; i < n; ++i) {
-    const auto k = static_cast<std::size_t>(std::lower_bound(cumulative.begin(), cumulative.end(), rng.uniform(0.0, total)) - cumulative.begin());
+    const auto k = static_cast<std::size_t>(
+        std::lower_bound(cumulative.begin(), cumulative.end(), rng.uniform(0.0, total)) -
+        cumulative.begin());
     const auto& t = mesh.triangles[std::min(k, mesh.triangles.size() - 1)];
     const double s = std::sqrt(rng.uniform()), u = rng.uniform();
     b.points_world.col(i) = (1 - s) * mesh.vertices[static_cast<std::size_t>(t[0])] +
-                            s * (1 - u) * mesh.vertices[static_cast<std::size_t>(t[1])] + s * u * mesh.vertices[static_cast<std::size_t>(t[2])];
+                            s * (1 - u) * mesh.vertices[static_cast<std::size_t>(t[1])] +
+                            s * u * mesh.vertices[static_cast<std::size_t>(t[2])];
   }
   return b;
 }
@@ -48,7 +55,8 @@ const std::vector<tasc::GraspCandidate>& mug_grasps() {
     const BenchObject mug = make_cloud("mug", 3000);
     tasc::AntipodalOptions options;
     options.max_grasps = 60;
-    return tasc::sample_antipodal_grasps(mug.points_world, mug.points_world, tasc::SupportPlane{}, options, 1);
+    return tasc::sample_antipodal_grasps(mug.points_world, mug.points_world, tasc::SupportPlane{},
+                                         options, 1);
   }();
   return g;
 }
@@ -57,7 +65,9 @@ std::vector<Eigen::Matrix3d> eef_rotations(int n) {
   tasc::Rng rng(9);
   std::vector<Eigen::Matrix3d> r;
   for (int i = 0; i < n; ++i)
-    r.push_back(Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal()).normalized().toRotationMatrix());
+    r.push_back(Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal())
+                    .normalized()
+                    .toRotationMatrix());
   return r;
 }
 
@@ -92,7 +102,8 @@ void BM_AntipodalSampling(benchmark::State& state) {
   options.max_grasps = 60;
   std::size_t n = 0;
   for (auto _ : state) {
-    const auto g = tasc::sample_antipodal_grasps(cloud.points_world, cloud.points_world, tasc::SupportPlane{}, options, 1);
+    const auto g = tasc::sample_antipodal_grasps(cloud.points_world, cloud.points_world,
+                                                 tasc::SupportPlane{}, options, 1);
     n = g.size();
     benchmark::DoNotOptimize(g.data());
   }
@@ -112,7 +123,8 @@ void BM_AntipodalSampling_ScenePrep(benchmark::State& state) {
   options.max_attempts = 2000;
   std::size_t n = 0;
   for (auto _ : state) {
-    const auto g = tasc::sample_antipodal_grasps(cloud.points_world, cloud.points_world, tasc::SupportPlane{}, options, 1);
+    const auto g = tasc::sample_antipodal_grasps(cloud.points_world, cloud.points_world,
+                                                 tasc::SupportPlane{}, options, 1);
     n = g.size();
     benchmark::DoNotOptimize(g.data());
   }

@@ -49,12 +49,16 @@ void run(benchmark::State& state, const tasc::Scene& s, const tasc::GroundingOpt
   state.counters["objects"] = static_cast<double>(n);
 }
 
-void BM_GeometricGrounding(benchmark::State& state, const std::string& view, int width_px, int height_px) {
+void BM_GeometricGrounding(benchmark::State& state, const std::string& view, int width_px,
+                           int height_px) {
   run(state, frame(view, width_px, height_px), {});
 }
-BENCHMARK_CAPTURE(BM_GeometricGrounding, top_640x480, std::string("top"), 640, 480)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_GeometricGrounding, oblique_640x480, std::string("oblique"), 640, 480)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_GeometricGrounding, top_1280x720, std::string("top"), 1280, 720)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_GeometricGrounding, top_640x480, std::string("top"), 640, 480)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_GeometricGrounding, oblique_640x480, std::string("oblique"), 640, 480)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_GeometricGrounding, top_1280x720, std::string("top"), 1280, 720)
+    ->Unit(benchmark::kMillisecond);
 
 const tasc::Scene& clutter_frame(const std::string& id) {
   static std::map<std::string, tasc::Scene> cache;
@@ -76,18 +80,20 @@ void BM_ClutterGrounding(benchmark::State& state, const std::string& id, const s
   o.object_split = *tasc::object_split_from_string(split);
   run(state, clutter_frame(id), o);
 }
-BENCHMARK_CAPTURE(BM_ClutterGrounding, top_1280x720_depth, std::string("mixed15-top-1280-10"), std::string("depth"))
+BENCHMARK_CAPTURE(BM_ClutterGrounding, top_1280x720_depth, std::string("mixed15-top-1280-10"),
+                  std::string("depth"))
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_ClutterGrounding, top_1280x720_watershed_lccp, std::string("mixed15-top-1280-10"),
-                  std::string("watershed-lccp"))
+BENCHMARK_CAPTURE(BM_ClutterGrounding, top_1280x720_watershed_lccp,
+                  std::string("mixed15-top-1280-10"), std::string("watershed-lccp"))
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_ClutterGrounding, oblique_1280x720_watershed_lccp, std::string("mixed15-oblique-1280-11"),
-                  std::string("watershed-lccp"))
+BENCHMARK_CAPTURE(BM_ClutterGrounding, oblique_1280x720_watershed_lccp,
+                  std::string("mixed15-oblique-1280-11"), std::string("watershed-lccp"))
     ->Unit(benchmark::kMillisecond);
 
 void BM_RealCapture(benchmark::State& state, const std::string& name) {
   const char* env = std::getenv("TASC_REAL_CAPTURES");
-  const fs::path dir = env ? fs::path(env) : fs::path(TASC_SOURCE_DIR) / ".." / "shared" / "real-captures";
+  const fs::path dir =
+      env ? fs::path(env) : fs::path(TASC_SOURCE_DIR) / ".." / "shared" / "real-captures";
   if (!fs::exists(dir / (name + "-color.png"))) {
     state.SkipWithError(("no real captures at " + dir.string()).c_str());
     return;
@@ -95,8 +101,11 @@ void BM_RealCapture(benchmark::State& state, const std::string& name) {
   static std::map<std::string, tasc::Scene> cache;
   auto it = cache.find(name);
   if (it == cache.end())
-    it = cache.emplace(name, tasc::load_capture(dir / (name + "-color.png"), dir / (name + "-depth.png"),
-                                                dir / "camera_params.json")).first;
+    it = cache
+             .emplace(name,
+                      tasc::load_capture(dir / (name + "-color.png"), dir / (name + "-depth.png"),
+                                         dir / "camera_params.json"))
+             .first;
   tasc::GroundingOptions o;
   o.object_split = tasc::ObjectSplit::kWatershedLccp;
   run(state, it->second, o);

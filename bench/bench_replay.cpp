@@ -58,7 +58,8 @@ void BM_ContactCheckAboveTheMug(benchmark::State& state) {
   for (std::size_t i = 0; i < rs->objects.size(); ++i)
     if (rs->objects[i].name == rel.target) target = static_cast<int>(i);
   const tasc::CollisionChecker checker(rs->objects, tasc::CollisionRule{});
-  const tasc::ObjectGeometry g = tasc::object_geometry(rs->objects[static_cast<std::size_t>(target)]);
+  const tasc::ObjectGeometry g =
+      tasc::object_geometry(rs->objects[static_cast<std::size_t>(target)]);
   tasc::Pose tcp = tasc::make_pose(Eigen::Matrix3d(Eigen::Vector3d(1, -1, -1).asDiagonal()),
                                    g.top_centre_world + Eigen::Vector3d(0, 0, 0.01 + 0.00875));
   for (auto _ : state) benchmark::DoNotOptimize(checker.first_contact(rs->objects, tcp, false, -1));
@@ -70,32 +71,39 @@ void BM_Trial(benchmark::State& state, tasc::MethodId method) {
   std::uint64_t seed = 0;
   double ticks = 0;
   for (auto _ : state) {
-    const tasc::TrialResult r = tasc::run_closed_loop_trial(*rs, {"marker-mug", method, rs->id, seed++}, {}, false);
+    const tasc::TrialResult r =
+        tasc::run_closed_loop_trial(*rs, {"marker-mug", method, rs->id, seed++}, {}, false);
     ticks += r.completion_time_s * 20.0;
     benchmark::DoNotOptimize(r.inputs);
   }
-  state.counters["ticks_per_trial"] = benchmark::Counter(ticks / static_cast<double>(state.iterations()));
+  state.counters["ticks_per_trial"] =
+      benchmark::Counter(ticks / static_cast<double>(state.iterations()));
 }
 BENCHMARK_CAPTURE(BM_Trial, teleop, tasc::MethodId::kTeleop)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Trial, tasc, tasc::MethodId::kTasc)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Trial, maxent_ioc, tasc::MethodId::kMaxentIoc)->Unit(benchmark::kMillisecond);
 
-// A teleop trial of the user fitted to the paper's Teleop row (configs/users/paper-sim-fitted.yaml):
-// its trials are longer (think pauses), so a 750-trial study costs more than with the defaults.
+// A teleop trial of the user fitted to the paper's Teleop row
+// (configs/users/paper-sim-fitted.yaml): its trials are longer (think pauses), so a 750-trial study
+// costs more than with the defaults.
 void BM_TrialFittedUser(benchmark::State& state, tasc::MethodId method) {
   static const auto rs = prepare();
   tasc::ReplayOptions o;
-  o.user = tasc::load_user_profile(TASC_BENCH_SOURCE_DIR "/configs/users/paper-sim-fitted.yaml").user;
+  o.user =
+      tasc::load_user_profile(TASC_BENCH_SOURCE_DIR "/configs/users/paper-sim-fitted.yaml").user;
   std::uint64_t seed = 0;
   double ticks = 0;
   for (auto _ : state) {
-    const tasc::TrialResult r = tasc::run_closed_loop_trial(*rs, {"marker-mug", method, rs->id, seed++}, o, false);
+    const tasc::TrialResult r =
+        tasc::run_closed_loop_trial(*rs, {"marker-mug", method, rs->id, seed++}, o, false);
     ticks += r.completion_time_s * 20.0;
     benchmark::DoNotOptimize(r.inputs);
   }
-  state.counters["ticks_per_trial"] = benchmark::Counter(ticks / static_cast<double>(state.iterations()));
+  state.counters["ticks_per_trial"] =
+      benchmark::Counter(ticks / static_cast<double>(state.iterations()));
 }
-BENCHMARK_CAPTURE(BM_TrialFittedUser, teleop, tasc::MethodId::kTeleop)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrialFittedUser, teleop, tasc::MethodId::kTeleop)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_TrialFittedUser, tasc, tasc::MethodId::kTasc)->Unit(benchmark::kMillisecond);
 
 void BM_PrepareScene(benchmark::State& state) {

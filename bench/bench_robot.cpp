@@ -16,7 +16,8 @@ std::vector<tasc::Vector7d> configurations(const tasc::Fr3Model& model, int n) {
   tasc::Rng rng(42);
   std::vector<tasc::Vector7d> qs(static_cast<std::size_t>(n));
   for (auto& q : qs)
-    for (int i = 0; i < 7; ++i) q(i) = rng.uniform(model.limits.q_min_rad(i), model.limits.q_max_rad(i));
+    for (int i = 0; i < 7; ++i)
+      q(i) = rng.uniform(model.limits.q_min_rad(i), model.limits.q_max_rad(i));
   return qs;
 }
 

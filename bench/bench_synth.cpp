@@ -17,14 +17,16 @@ std::vector<tasc::SceneObject> task_objects() {
 void BM_MakeObjects(benchmark::State& state) {
   tasc::Rng rng(1);
   for (auto _ : state)
-    for (const auto& c : tasc::object_categories()) benchmark::DoNotOptimize(tasc::make_object(c, rng));
+    for (const auto& c : tasc::object_categories())
+      benchmark::DoNotOptimize(tasc::make_object(c, rng));
 }
 BENCHMARK(BM_MakeObjects);
 
 void BM_PlaceTenObjects(benchmark::State& state) {
   tasc::Rng shapes(2);
   std::vector<tasc::ObjectInstance> objects;
-  for (int i = 0; i < 10; ++i) objects.push_back(tasc::make_object(tasc::object_categories()[i], shapes));
+  for (int i = 0; i < 10; ++i)
+    objects.push_back(tasc::make_object(tasc::object_categories()[i], shapes));
   std::uint64_t seed = 0;
   for (auto _ : state) {
     tasc::Rng rng(seed++);
@@ -45,7 +47,11 @@ void BM_RenderView(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(tasc::render_view(objects, cam, r));
   state.SetItemsProcessed(state.iterations() * c.width_px * c.height_px);
 }
-BENCHMARK(BM_RenderView)->Args({160, 1})->Args({640, 1})->Args({640, 2})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderView)
+    ->Args({160, 1})
+    ->Args({640, 1})
+    ->Args({640, 2})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_GenerateScene(benchmark::State& state) {
   tasc::SynthOptions o;

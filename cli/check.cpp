@@ -24,7 +24,8 @@ struct CheckArgs {
   double max_depth_m = 10.0;
 };
 
-OrderedJson scene_summary(const Scene& s, const CheckArgs& args, const DepthToCloudOptions& depth_options) {
+OrderedJson scene_summary(const Scene& s, const CheckArgs& args,
+                          const DepthToCloudOptions& depth_options) {
   OrderedJson j;
   j["kind"] = args.scene.empty() ? "capture" : "scene";
   j["path"] = args.scene.empty() ? args.capture_rgb : args.scene;
@@ -50,15 +51,18 @@ OrderedJson scene_summary(const Scene& s, const CheckArgs& args, const DepthToCl
   OrderedJson masks = OrderedJson::array();
   for (const ObjectMask& m : s.masks) masks.push_back(m.object);
   j["masks"] = masks;
-  OrderedJson objects = OrderedJson::array(), relations = OrderedJson::array(), required = OrderedJson::array();
+  OrderedJson objects = OrderedJson::array(), relations = OrderedJson::array(),
+              required = OrderedJson::array();
   if (s.truth) {
     for (const ObjectTruth& o : s.truth->objects) {
       objects.push_back({{"name", o.name}, {"category", o.category}, {"role", o.role}});
     }
     for (const RelationTruth& r : s.truth->relations) {
       OrderedJson cs = OrderedJson::array();
-      for (const AxisConstraint& c : r.constraints) cs.push_back({c.actor_axis, c.target_axis, c.sign});
-      relations.push_back({{"actor", r.actor}, {"action", r.action}, {"target", r.target}, {"constraints", cs}});
+      for (const AxisConstraint& c : r.constraints)
+        cs.push_back({c.actor_axis, c.target_axis, c.sign});
+      relations.push_back(
+          {{"actor", r.actor}, {"action", r.action}, {"target", r.target}, {"constraints", cs}});
     }
     for (std::size_t i : s.truth->required) required.push_back(i);
   }
@@ -80,29 +84,37 @@ OrderedJson trace_summary(const Trace& t, const CheckArgs& args) {
   j["duration_s"] = st.duration_s;
   j["inputs"] = st.inputs;
   j["path_length_m"] = st.path_length_m;
-  j["columns"] = {{"q", t.has_q}, {"assist", t.has_assist}, {"mode", t.has_mode}, {"goal", t.has_goal},
+  j["columns"] = {{"q", t.has_q},
+                  {"assist", t.has_assist},
+                  {"mode", t.has_mode},
+                  {"goal", t.has_goal},
                   {"true_goal", t.has_true_goal}};
   j["belief_nodes"] = t.belief_nodes;
   return j;
 }
 
 void run_check(const CheckArgs& args) {
-  const int modes = !args.scene.empty() + !args.trace.empty() +
-                    (!args.capture_rgb.empty() || !args.capture_depth.empty() || !args.intrinsics.empty());
+  const int modes =
+      !args.scene.empty() + !args.trace.empty() +
+      (!args.capture_rgb.empty() || !args.capture_depth.empty() || !args.intrinsics.empty());
   if (modes != 1) {
-    throw UsageError("--scene/--capture-*/--trace", "give exactly one of --scene, a capture, or --trace");
+    throw UsageError("--scene/--capture-*/--trace",
+                     "give exactly one of --scene, a capture, or --trace");
   }
   if (args.format != "tasc" && args.format != "tasc-recording") {
     throw UsageError("--format", "expected tasc or tasc-recording");
   }
-  if (args.ply_frame != "camera" && args.ply_frame != "world") throw UsageError("--ply-frame", "expected camera or world");
+  if (args.ply_frame != "camera" && args.ply_frame != "world")
+    throw UsageError("--ply-frame", "expected camera or world");
   OrderedJson summary;
   if (!args.trace.empty()) {
     if (!args.ply.empty()) throw UsageError("--ply", "only for a scene or a capture");
-    const Trace t = args.format == "tasc" ? read_trace_csv(args.trace) : import_tasc_recording(args.trace);
+    const Trace t =
+        args.format == "tasc" ? read_trace_csv(args.trace) : import_tasc_recording(args.trace);
     summary = trace_summary(t, args);
   } else {
-    if (args.scene.empty() && (args.capture_rgb.empty() || args.capture_depth.empty() || args.intrinsics.empty())) {
+    if (args.scene.empty() &&
+        (args.capture_rgb.empty() || args.capture_depth.empty() || args.intrinsics.empty())) {
       throw UsageError("--capture-rgb/--capture-depth/--intrinsics", "a capture needs all three");
     }
     DepthToCloudOptions opt;
@@ -111,14 +123,16 @@ void run_check(const CheckArgs& args) {
     if (!(opt.min_depth_m >= 0.0 && opt.min_depth_m <= opt.max_depth_m && opt.max_depth_m < 1e6)) {
       throw UsageError("--min-depth/--max-depth", "expected 0 <= min <= max");
     }
-    const Scene s = !args.scene.empty() ? load_scene(args.scene)
-                                        : load_capture(args.capture_rgb, args.capture_depth, args.intrinsics);
+    const Scene s = !args.scene.empty()
+                        ? load_scene(args.scene)
+                        : load_capture(args.capture_rgb, args.capture_depth, args.intrinsics);
     summary = scene_summary(s, args, opt);
     if (!args.ply.empty()) {
       opt.frame = args.ply_frame == "world" ? CloudFrame::kWorld : CloudFrame::kCamera;
       const PointCloud cloud = depth_to_cloud(s, opt);
       if (cloud.size() == 0) {
-        throw InputError(args.scene.empty() ? args.capture_depth : args.scene, "depth", "no valid depth pixel to write");
+        throw InputError(args.scene.empty() ? args.capture_depth : args.scene, "depth",
+                         "no valid depth pixel to write");
       }
       write_ply(cloud, args.ply);  // atomic; only after everything validated
       summary["ply"] = {{"path", args.ply}, {"points", cloud.size()}, {"frame", cloud.frame}};
@@ -134,16 +148,21 @@ void add_check_command(CLI::App& sub) {
   sub.add_option("--scene", args->scene, "scene folder (scene.json, rgb.png, depth.png, ...)");
   sub.add_option("--capture-rgb", args->capture_rgb, "raw capture: 8-bit RGB PNG");
   sub.add_option("--capture-depth", args->capture_depth, "raw capture: 16-bit depth PNG");
-  sub.add_option("--intrinsics", args->intrinsics, "raw capture: plain intrinsics JSON (fx, fy, cx/x_offset, ...)");
+  sub.add_option("--intrinsics", args->intrinsics,
+                 "raw capture: plain intrinsics JSON (fx, fy, cx/x_offset, ...)");
   sub.add_option("--trace", args->trace, "trial trace CSV");
-  sub.add_option("--format", args->format, "trace format: tasc (ours) or tasc-recording (the authors')")
+  sub.add_option("--format", args->format,
+                 "trace format: tasc (ours) or tasc-recording (the authors')")
       ->capture_default_str();
-  sub.add_option("--ply", args->ply, "also write the depth as a binary PLY point cloud (scene/capture)");
-  sub.add_option("--ply-frame", args->ply_frame, "PLY frame: camera or world (needs world_from_cam)")
+  sub.add_option("--ply", args->ply,
+                 "also write the depth as a binary PLY point cloud (scene/capture)");
+  sub.add_option("--ply-frame", args->ply_frame,
+                 "PLY frame: camera or world (needs world_from_cam)")
       ->capture_default_str();
   sub.add_option("--min-depth", args->min_depth_m, "depth readings below this (m) count as invalid")
       ->capture_default_str();
-  sub.add_option("--max-depth", args->max_depth_m, "depth readings beyond this (m) count as invalid")
+  sub.add_option("--max-depth", args->max_depth_m,
+                 "depth readings beyond this (m) count as invalid")
       ->capture_default_str();
   sub.callback([args] { run_check(*args); });
 }

@@ -22,7 +22,8 @@ struct ExportArgs {
 };
 
 void run_export(const ExportArgs& a) {
-  if (a.format != "tasc-recording") throw UsageError("--format", "expected tasc-recording; got '" + a.format + "'");
+  if (a.format != "tasc-recording")
+    throw UsageError("--format", "expected tasc-recording; got '" + a.format + "'");
   if (!a.overwrite && std::filesystem::exists(a.out))
     throw UsageError("--out", a.out + " exists; give --overwrite to replace it");
   RecordingFrames frames;
@@ -30,8 +31,9 @@ void run_export(const ExportArgs& a) {
   frames.eef_from_tcp = parse_pose_argument(a.eef_from_tcp, "--eef-from-tcp");
   const Trace trace = read_trace_csv(a.trace);
   write_tasc_recording(trace, a.out, frames);
-  spdlog::info("export: wrote {} ({} frames, world_from_base {}, eef_from_tcp {})", a.out, trace.ticks.size(),
-               format_pose_argument(frames.world_from_base), format_pose_argument(frames.eef_from_tcp));
+  spdlog::info("export: wrote {} ({} frames, world_from_base {}, eef_from_tcp {})", a.out,
+               trace.ticks.size(), format_pose_argument(frames.world_from_base),
+               format_pose_argument(frames.eef_from_tcp));
 }
 
 }  // namespace
@@ -42,9 +44,11 @@ void add_export_command(CLI::App& sub) {
   sub.add_option("--format", a->format, "output format: tasc-recording")->capture_default_str();
   sub.add_option("--out", a->out, "output file (written atomically)")->required();
   sub.add_option("--world-from-base", a->world_from_base,
-                 "our FR3 base in the recording's world frame, x,y,z,qw,qx,qy,qz (default: robosuite's Panda base)")
+                 "our FR3 base in the recording's world frame, x,y,z,qw,qx,qy,qz (default: "
+                 "robosuite's Panda base)")
       ->capture_default_str();
-  sub.add_option("--eef-from-tcp", a->eef_from_tcp, "our TCP in the recording's EEF frame, x,y,z,qw,qx,qy,qz")
+  sub.add_option("--eef-from-tcp", a->eef_from_tcp,
+                 "our TCP in the recording's EEF frame, x,y,z,qw,qx,qy,qz")
       ->capture_default_str();
   sub.add_flag("--overwrite", a->overwrite, "replace an existing output file");
   sub.callback([a] { run_export(*a); });

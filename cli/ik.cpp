@@ -31,7 +31,8 @@ void run_ik(const IkArgs& args) {
   const Eigen::Vector4d wxyz(w[0], w[1], w[2], w[3]);
   const double norm = wxyz.norm();
   if (!(norm > 1e-9) || !std::isfinite(norm)) {
-    throw UsageError("--quaternion", "quaternion w,x,y,z has (near) zero norm; expected a rotation");
+    throw UsageError("--quaternion",
+                     "quaternion w,x,y,z has (near) zero norm; expected a rotation");
   }
   const Fr3Model model = make_fr3_model(parse_limit_set(args.limits, "--limits"));
   Vector7d seed_q = model.q_home_rad;

@@ -90,8 +90,10 @@ void run_infer(const InferArgs& a) {
         const std::size_t i = static_cast<std::size_t>(&tick - trace.ticks.data());
         const std::string& now = i == 0 ? std::string() : trace.ticks[i - 1].held;
         HandEvent hand;
-        if (held_before.empty() && !now.empty()) hand = {HandEventKind::kGrasped, now == kUnknownHeld ? "" : now};
-        else if (!held_before.empty() && now != held_before) hand = {HandEventKind::kReleased, ""};
+        if (held_before.empty() && !now.empty())
+          hand = {HandEventKind::kGrasped, now == kUnknownHeld ? "" : now};
+        else if (!held_before.empty() && now != held_before)
+          hand = {HandEventKind::kReleased, ""};
         held_before = now;
         s = tracker.step(tick.eef_p_world, u, hand);
       } else {
@@ -102,8 +104,10 @@ void run_infer(const InferArgs& a) {
       const Eigen::VectorXd p = tracker.node_probabilities();
       for (Eigen::Index k = 0; k < p.size(); ++k) csv.cell(p(k));
       csv.cell(s.argmax).cell(tick.true_goal);
-      if (tick.true_goal.empty()) csv.cell("");
-      else csv.cell(s.argmax == tick.true_goal);
+      if (tick.true_goal.empty())
+        csv.cell("");
+      else
+        csv.cell(s.argmax == tick.true_goal);
       csv.end_row();
       summary_ticks.push_back({tick.t_s, to_string(s.phase), s.argmax, tick.true_goal});
     }
@@ -111,12 +115,21 @@ void run_infer(const InferArgs& a) {
   }
   {
     AtomicFileWriter w(stage.path() / "summary.csv");
-    CsvWriter csv(w.stream(), {"trace", "graph", "model", "ticks", "phase", "counted_ticks", "accuracy",
-                               "first_correct_s", "convergence_s", "argmax_switches"});
+    CsvWriter csv(w.stream(), {"trace", "graph", "model", "ticks", "phase", "counted_ticks",
+                               "accuracy", "first_correct_s", "convergence_s", "argmax_switches"});
     for (const char* phase : {"grasp", "interaction"}) {
       const PhaseSummary s = summarise_phase(summary_ticks, phase);
-      csv.cell(fs::path(a.trace).filename().string()).cell(graph.scene).cell(a.model).cell(trace.ticks.size()).cell(phase)
-          .cell(s.ticks).cell(s.accuracy).cell(s.first_correct_s).cell(s.convergence_s).cell(s.switches).end_row();
+      csv.cell(fs::path(a.trace).filename().string())
+          .cell(graph.scene)
+          .cell(a.model)
+          .cell(trace.ticks.size())
+          .cell(phase)
+          .cell(s.ticks)
+          .cell(s.accuracy)
+          .cell(s.first_correct_s)
+          .cell(s.convergence_s)
+          .cell(s.switches)
+          .end_row();
     }
     w.commit();
   }
@@ -126,17 +139,24 @@ void run_infer(const InferArgs& a) {
   run["trace"] = a.trace;
   run["model"] = a.model;
   run["candidate_rule"] = to_string(o.rule);
-  run["belief"] = {{"linear_scale", o.belief.value.linear_scale}, {"delta_m", o.belief.value.delta_m},
-                   {"tau_s", o.belief.value.tau_s}, {"rationality", o.belief.rationality},
-                   {"decay", o.belief.decay}, {"cap", o.belief.cap}, {"input_threshold", o.belief.input_threshold}};
+  run["belief"] = {{"linear_scale", o.belief.value.linear_scale},
+                   {"delta_m", o.belief.value.delta_m},
+                   {"tau_s", o.belief.value.tau_s},
+                   {"rationality", o.belief.rationality},
+                   {"decay", o.belief.decay},
+                   {"cap", o.belief.cap},
+                   {"input_threshold", o.belief.input_threshold}};
   run["grasp_radius_m"] = o.grasp_radius_m;
-  run["phase_from"] = trace.has_held ? "gripper state (the trace's held column)"
-                                     : "gripper commands, nearest centre within grasp_radius_m (no held column)";
+  run["phase_from"] =
+      trace.has_held ? "gripper state (the trace's held column)"
+                     : "gripper commands, nearest centre within grasp_radius_m (no held column)";
   write_json_file(stage.path() / "run.json", run);
   stage.commit();
   const PhaseSummary g = summarise_phase(summary_ticks, "grasp");
-  spdlog::info("{} ticks; grasp-phase accuracy {} -> {}", trace.ticks.size(),
-               std::isnan(g.accuracy) ? std::string("n/a (no true goal)") : format_fixed(g.accuracy, 3), a.out);
+  spdlog::info(
+      "{} ticks; grasp-phase accuracy {} -> {}", trace.ticks.size(),
+      std::isnan(g.accuracy) ? std::string("n/a (no true goal)") : format_fixed(g.accuracy, 3),
+      a.out);
 }
 
 }  // namespace
@@ -144,15 +164,23 @@ void run_infer(const InferArgs& a) {
 void add_infer_command(CLI::App& sub) {
   auto a = std::make_shared<InferArgs>();
   sub.add_option("--graph", a->graph, "graph.json (from build-graph)")->required();
-  sub.add_option("--trace", a->trace, "trial trace: our CSV or the TASC authors' recording CSV")->required();
-  sub.add_option("--out", a->out, "output folder: posterior.csv, summary.csv, run.json")->required();
-  sub.add_option("--model", a->model, "tasc (graph-restricted), tasc-minus (all objects), reference (the authors' predictor)")
+  sub.add_option("--trace", a->trace, "trial trace: our CSV or the TASC authors' recording CSV")
+      ->required();
+  sub.add_option("--out", a->out, "output folder: posterior.csv, summary.csv, run.json")
+      ->required();
+  sub.add_option(
+         "--model", a->model,
+         "tasc (graph-restricted), tasc-minus (all objects), reference (the authors' predictor)")
       ->capture_default_str();
-  sub.add_option("--format", a->format, "trace format: auto, tasc, tasc-recording")->capture_default_str();
-  sub.add_option("--grasp-radius-m", a->grasp_radius_m, "a close command grasps the nearest object within this distance")
+  sub.add_option("--format", a->format, "trace format: auto, tasc, tasc-recording")
       ->capture_default_str();
-  sub.add_option("--rationality", a->rationality, "likelihood sharpness beta (1/temperature)")->capture_default_str();
-  sub.add_option("--decay", a->decay, "log-belief decay per update in [0, 1] (default: the model's, 0.95)");
+  sub.add_option("--grasp-radius-m", a->grasp_radius_m,
+                 "a close command grasps the nearest object within this distance")
+      ->capture_default_str();
+  sub.add_option("--rationality", a->rationality, "likelihood sharpness beta (1/temperature)")
+      ->capture_default_str();
+  sub.add_option("--decay", a->decay,
+                 "log-belief decay per update in [0, 1] (default: the model's, 0.95)");
   sub.add_flag("--overwrite", a->overwrite, "replace an existing output folder");
   sub.callback([a] { run_infer(*a); });
 }

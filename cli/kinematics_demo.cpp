@@ -34,8 +34,8 @@ struct DemoArgs {
   double internal_rate_hz = 1000.0;
   double side_m = 0.15;
   double speed_m_s = 0.05;
-  double gain_per_s = 2.0;   // feedback on the position/orientation error, added to feed-forward
-  double settle_s = 1.0;     // extra time at the end to settle on the start corner
+  double gain_per_s = 2.0;  // feedback on the position/orientation error, added to feed-forward
+  double settle_s = 1.0;    // extra time at the end to settle on the start corner
 };
 
 void require_positive(double v, const char* flag) {
@@ -67,8 +67,10 @@ void run_demo(const DemoArgs& a) {
   require_positive(a.side_m, "--side-m");
   require_positive(a.speed_m_s, "--speed-m-s");
   require_positive(a.gain_per_s, "--gain-per-s");
-  if (!std::isfinite(a.settle_s) || a.settle_s < 0.0) throw UsageError("--settle-s", "expected >= 0");
-  if (a.side_m > 0.5) throw UsageError("--side-m", "expected at most 0.5 m (the FR3 reach is ~0.85 m)");
+  if (!std::isfinite(a.settle_s) || a.settle_s < 0.0)
+    throw UsageError("--settle-s", "expected >= 0");
+  if (a.side_m > 0.5)
+    throw UsageError("--side-m", "expected at most 0.5 m (the FR3 reach is ~0.85 m)");
   const int substeps = static_cast<int>(std::lround(a.internal_rate_hz / a.rate_hz));
   if (substeps < 1) throw UsageError("--internal-rate-hz", "must be at least --rate-hz");
   const double dt_cmd = 1.0 / a.rate_hz, dt = dt_cmd / substeps;
@@ -92,8 +94,9 @@ void run_demo(const DemoArgs& a) {
   // so the error is the only line on stderr.
   const std::filesystem::path dir(a.out);
   AtomicFileWriter file(dir / "trajectory.csv");
-  spdlog::info("kinematics-demo: {} limits, square {} m at {} m/s, {} commands at {} Hz, {} substeps",
-               limit_set_name(model.limits.set), a.side_m, a.speed_m_s, commands, a.rate_hz, substeps);
+  spdlog::info(
+      "kinematics-demo: {} limits, square {} m at {} m/s, {} commands at {} Hz, {} substeps",
+      limit_set_name(model.limits.set), a.side_m, a.speed_m_s, commands, a.rate_hz, substeps);
   CsvWriter csv(file.stream(),
                 {"t_s", "q1_rad", "q2_rad", "q3_rad", "q4_rad", "q5_rad", "q6_rad", "q7_rad",
                  "tcp_x_m", "tcp_y_m", "tcp_z_m", "quat_w", "quat_x", "quat_y", "quat_z",
@@ -143,9 +146,9 @@ void run_demo(const DemoArgs& a) {
   run["tool"] = {{"name", "tasc"}, {"version", version()}, {"git_revision", git_revision()}};
   run["command"] = "kinematics-demo";
   run["limit_set"] = limit_set_name(model.limits.set);
-  run["options"] = {{"rate_hz", a.rate_hz},         {"internal_rate_hz", a.internal_rate_hz},
-                    {"substeps", substeps},         {"side_m", a.side_m},
-                    {"speed_m_s", a.speed_m_s},     {"gain_per_s", a.gain_per_s},
+  run["options"] = {{"rate_hz", a.rate_hz},     {"internal_rate_hz", a.internal_rate_hz},
+                    {"substeps", substeps},     {"side_m", a.side_m},
+                    {"speed_m_s", a.speed_m_s}, {"gain_per_s", a.gain_per_s},
                     {"settle_s", a.settle_s}};
   run["differential_ik"] = {{"manipulability_threshold", dls.manipulability_threshold},
                             {"damping_max", dls.damping_max},
@@ -187,7 +190,8 @@ void add_kinematics_demo_command(CLI::App& sub) {
       ->capture_default_str();
   sub.add_option("--gain-per-s", a->gain_per_s, "feedback gain on the pose error (1/s)")
       ->capture_default_str();
-  sub.add_option("--settle-s", a->settle_s, "extra time after the square (s)")->capture_default_str();
+  sub.add_option("--settle-s", a->settle_s, "extra time after the square (s)")
+      ->capture_default_str();
   sub.callback([a] { run_demo(*a); });
 }
 

@@ -38,7 +38,8 @@ namespace fs = std::filesystem;
 constexpr std::size_t kTrackProgressFrames = 2000;
 
 struct ReplayArgs {
-  std::string dataset, out, trace, scene, method, shard, user_model = to_string(UserModel::kKeyboard), segmentation = "masks";
+  std::string dataset, out, trace, scene, method, shard,
+      user_model = to_string(UserModel::kKeyboard), segmentation = "masks";
   std::string vlm = "oracle";
   // A logged trial (--trace): format, mode, start, recording frames, track tolerances.
   std::string format = "auto", replay_mode = to_string(ReplayMode::kCommands), start = "auto", q0;
@@ -53,35 +54,42 @@ struct ReplayArgs {
   unsigned threads = 0;
   bool traces = false, overwrite = false;
   ReplayOptions options;
-  std::string user_profile;          // --user-profile FILE ("" = built-in defaults)
-  std::string user_profile_sha256;   // of the file's bytes
+  std::string user_profile;         // --user-profile FILE ("" = built-in defaults)
+  std::string user_profile_sha256;  // of the file's bytes
   std::vector<std::pair<CLI::Option*, double UserOptions::*>> user_flags;  // override the profile
   CLI::Option* user_model_flag = nullptr;
-  std::string user_skill;            // --user-skill GROUP=FACTOR (the skill sweep)
+  std::string user_skill;  // --user-skill GROUP=FACTOR (the skill sweep)
   PreparedCacheFlags prepared_cache;
 };
 
 // A method name given on the command line (`flag`).
 MethodId parse_method_flag(const std::string& name, const char* flag) {
   const std::optional<MethodId> m = method_from_string(name);
-  if (!m) throw UsageError(flag, "unknown method '" + name + "' (known: " + names_of(kMethodNames) + ")");
+  if (!m)
+    throw UsageError(flag, "unknown method '" + name + "' (known: " + names_of(kMethodNames) + ")");
   return *m;
 }
 
 // The profile file (when given) with the --user-* flags given on the command line on top.
 void apply_user_profile(ReplayArgs& a) {
   const std::optional<UserModel> model = user_model_from_string(a.user_model);
-  if (!model) throw UsageError("--user-model", "expected " + names_of(kUserModelNames) + "; got '" + a.user_model + "'");
+  if (!model)
+    throw UsageError("--user-model",
+                     "expected " + names_of(kUserModelNames) + "; got '" + a.user_model + "'");
   a.options.user.model = *model;
   if (!a.user_skill.empty()) {
     const auto eq = a.user_skill.find('=');
-    const std::optional<double> f = eq == std::string::npos ? std::nullopt : parse_double(a.user_skill.substr(eq + 1));
-    if (!f || !(*f > 0.0)) throw UsageError("--user-skill", "expected GROUP=FACTOR (e.g. speed=0.5); got '" + a.user_skill + "'");
+    const std::optional<double> f =
+        eq == std::string::npos ? std::nullopt : parse_double(a.user_skill.substr(eq + 1));
+    if (!f || !(*f > 0.0))
+      throw UsageError("--user-skill",
+                       "expected GROUP=FACTOR (e.g. speed=0.5); got '" + a.user_skill + "'");
   }
   const auto scale = [&a] {
     if (a.user_skill.empty()) return;
     const auto eq = a.user_skill.find('=');
-    a.options.user = scale_user_skill(a.options.user, a.user_skill.substr(0, eq), *parse_double(a.user_skill.substr(eq + 1)));
+    a.options.user = scale_user_skill(a.options.user, a.user_skill.substr(0, eq),
+                                      *parse_double(a.user_skill.substr(eq + 1)));
   };
   if (a.user_profile.empty()) return scale();
   const UserProfile p = load_user_profile(a.user_profile);
@@ -136,7 +144,8 @@ OrderedJson options_json(const ReplayArgs& a) {
     // The effective parameters (profile and flags) and the hash of their canonical text.
     profile["effective_sha256"] = sha256_hex(format_user_profile(a.options.user, ""));
     OrderedJson values;
-    for (const UserParameter& p : user_parameters()) values[p.name] = user_parameter_value(a.options.user, p);
+    for (const UserParameter& p : user_parameters())
+      values[p.name] = user_parameter_value(a.options.user, p);
     profile["parameters"] = values;
     j["user_profile"] = profile;
   }
@@ -153,9 +162,12 @@ OrderedJson options_json(const ReplayArgs& a) {
 
 // Scenes prepared in parallel (graph, grasps), in the given order, through the prepared-scene
 // cache beside the dataset (or the scene folder of an open-loop replay).
-std::vector<std::unique_ptr<ReplayScene>> prepare_scenes(const std::vector<const Scene*>& loaded, const ReplayArgs& a) {
-  const fs::path cache = prepared_cache_folder(a.prepared_cache, a.dataset.empty() ? a.scene : a.dataset);
-  return prepare_replay_scenes(loaded, SceneSetupChoice{*segmentation_from_string(a.segmentation), a.seed, a.threads, a.vlm, cache});
+std::vector<std::unique_ptr<ReplayScene>> prepare_scenes(const std::vector<const Scene*>& loaded,
+                                                         const ReplayArgs& a) {
+  const fs::path cache =
+      prepared_cache_folder(a.prepared_cache, a.dataset.empty() ? a.scene : a.dataset);
+  return prepare_replay_scenes(loaded, SceneSetupChoice{*segmentation_from_string(a.segmentation),
+                                                        a.seed, a.threads, a.vlm, cache});
 }
 
 // Per scene: grasp candidates, how many the world's attach rule would reject, the nodes that are
@@ -182,8 +194,10 @@ OrderedJson pair_queries_json(const std::vector<const ReplayScene*>& scenes) {
     OrderedJson list = OrderedJson::array();
     for (const PairAnswer& p : s->pairs->answers()) {
       OrderedJson c = OrderedJson::array();
-      for (const AxisConstraint& k : p.reply.constraints) c.push_back({k.actor_axis, k.target_axis, k.sign});
-      list.push_back({{"held", p.held}, {"target", p.target}, {"action", p.reply.action}, {"constraints", c}});
+      for (const AxisConstraint& k : p.reply.constraints)
+        c.push_back({k.actor_axis, k.target_axis, k.sign});
+      list.push_back(
+          {{"held", p.held}, {"target", p.target}, {"action", p.reply.action}, {"constraints", c}});
     }
     if (!list.empty()) out[s->id] = list;
   }
@@ -192,7 +206,8 @@ OrderedJson pair_queries_json(const std::vector<const ReplayScene*>& scenes) {
 
 std::string trace_file_name(const TrialSpec& s, UserModel user_model) {
   return identifier_from_name(s.task) + "__" + identifier_from_name(to_string(s.method)) + "__" +
-         identifier_from_name(s.scene) + "__" + std::to_string(s.seed) + "__" + to_string(user_model) + ".csv";
+         identifier_from_name(s.scene) + "__" + std::to_string(s.seed) + "__" +
+         to_string(user_model) + ".csv";
 }
 
 void run_study(const ReplayArgs& a) {
@@ -217,7 +232,8 @@ void run_study(const ReplayArgs& a) {
   std::vector<const Scene*> needed;
   for (const Scene& s : loaded)
     if (s.truth && !s.truth->task.empty() &&
-        (spec.tasks.empty() || std::find(spec.tasks.begin(), spec.tasks.end(), s.truth->task) != spec.tasks.end()))
+        (spec.tasks.empty() ||
+         std::find(spec.tasks.begin(), spec.tasks.end(), s.truth->task) != spec.tasks.end()))
       needed.push_back(&s);
   // The plan needs only each scene's id and task: it is made, and the partial results of an
   // earlier run checked against it, before the expensive preparation.
@@ -229,10 +245,12 @@ void run_study(const ReplayArgs& a) {
     heads.back()->id = s->id;
     heads.back()->truth = *s->truth;
     views.push_back(heads.back().get());
-    if (!ids.insert(s->id).second) throw InputError(a.dataset, "scene ids", "two scene folders have the id '" + s->id + "'");
+    if (!ids.insert(s->id).second)
+      throw InputError(a.dataset, "scene ids", "two scene folders have the id '" + s->id + "'");
   }
   const std::vector<TrialSpec> plan = plan_study(views, spec);
-  if (needed.empty()) throw InputError(a.dataset, "ground_truth.task", "no scene has a task to replay");
+  if (needed.empty())
+    throw InputError(a.dataset, "ground_truth.task", "no scene has a task to replay");
   const std::vector<TrialSpec> mine = shard_of(plan, shard_i, shard_n);
 
   // Every finished trial is appended to <out>.partial/trials.csv at once; a rerun after a kill
@@ -252,17 +270,19 @@ void run_study(const ReplayArgs& a) {
       todo.push_back(&t);
       todo_scenes.insert(t.scene);
     }
-  spdlog::info("replay: {} trials ({} tasks x {} methods x {} users){}", mine.size(),
-               plan.size() / (spec.methods.size() * static_cast<std::size_t>(spec.users)), spec.methods.size(), spec.users,
-               shard_n > 1 ? ", shard " + shard + " of " + std::to_string(plan.size()) : std::string());
+  spdlog::info(
+      "replay: {} trials ({} tasks x {} methods x {} users){}", mine.size(),
+      plan.size() / (spec.methods.size() * static_cast<std::size_t>(spec.users)),
+      spec.methods.size(), spec.users,
+      shard_n > 1 ? ", shard " + shard + " of " + std::to_string(plan.size()) : std::string());
   if (partial.finished_count() > 0)
     spdlog::info("replay: resuming {}: {} of {} trials already finished", partial.folder().string(),
                  partial.finished_count(), mine.size());
   std::vector<const Scene*> to_prepare;
   for (const Scene* s : needed)
     if (todo_scenes.count(s->id)) to_prepare.push_back(s);
-  spdlog::info("replay: preparing {} scenes ({} graph, {} grounding, grasp candidates)", to_prepare.size(), a.vlm,
-               a.segmentation);
+  spdlog::info("replay: preparing {} scenes ({} graph, {} grounding, grasp candidates)",
+               to_prepare.size(), a.vlm, a.segmentation);
   const auto scenes = prepare_scenes(to_prepare, a);
   std::map<std::string, const ReplayScene*> by_id;
   std::vector<const ReplayScene*> prepared;
@@ -271,7 +291,8 @@ void run_study(const ReplayArgs& a) {
     prepared.push_back(s.get());
   }
   // Recorded pair replies are files: check them all before the trials rather than in the middle.
-  if (a.vlm == "recorded" && std::find(spec.methods.begin(), spec.methods.end(), MethodId::kTascMinus) != spec.methods.end())
+  if (a.vlm == "recorded" && std::find(spec.methods.begin(), spec.methods.end(),
+                                       MethodId::kTascMinus) != spec.methods.end())
     for (const ReplayScene* s : prepared) s->pairs->ask_all();
 
   const fs::path traces = partial.folder() / "traces";
@@ -281,13 +302,15 @@ void run_study(const ReplayArgs& a) {
   const std::size_t step = std::max<std::size_t>(1, todo.size() / 20);
   parallel_for(todo.size(), a.threads, [&](std::size_t i) {
     TrialResult r = run_closed_loop_trial(*by_id.at(todo[i]->scene), *todo[i], a.options, a.traces);
-    if (a.traces) write_trace_csv(r.trace, traces / trace_file_name(*todo[i], a.options.user.model));
+    if (a.traces)
+      write_trace_csv(r.trace, traces / trace_file_name(*todo[i], a.options.user.model));
     r.trace = Trace{};
     partial.append(r);
     const std::size_t k = ++done;
     if (k % step == 0 || k == todo.size()) {
       std::lock_guard<std::mutex> lock(progress);
-      spdlog::info("replay: {}/{} trials ({}%)", k, todo.size(), 100 * k / std::max<std::size_t>(1, todo.size()));
+      spdlog::info("replay: {}/{} trials ({}%)", k, todo.size(),
+                   100 * k / std::max<std::size_t>(1, todo.size()));
     }
   });
   const std::string trials = partial.trials_csv();
@@ -309,8 +332,10 @@ void run_study(const ReplayArgs& a) {
   partial.remove();
   const CsvTable rows = parse_csv(trials, (fs::path(a.out) / "trials.csv").string());
   const std::size_t success = rows.column("success");
-  const auto ok = std::count_if(rows.rows.begin(), rows.rows.end(), [&](const CsvRecord& r) { return r.fields[success] == "1"; });
-  spdlog::info("replay: wrote {} ({} of {} trials succeeded)", (fs::path(a.out) / "trials.csv").string(), ok, rows.rows.size());
+  const auto ok = std::count_if(rows.rows.begin(), rows.rows.end(),
+                                [&](const CsvRecord& r) { return r.fields[success] == "1"; });
+  spdlog::info("replay: wrote {} ({} of {} trials succeeded)",
+               (fs::path(a.out) / "trials.csv").string(), ok, rows.rows.size());
 }
 
 // The method a trace was recorded with: the method part of replay's trace file names
@@ -328,7 +353,8 @@ MethodId recorded_method(const fs::path& file, const Trace& trace) {
         return assist_mode_from_string(t.mode) == AssistMode::kTeleop;
       }))
     return MethodId::kTeleop;
-  throw UsageError("--method", "cannot tell which method " + file.string() + " was recorded with; give --method");
+  throw UsageError("--method", "cannot tell which method " + file.string() +
+                                   " was recorded with; give --method");
 }
 
 // The logged trial in our frames (base_from_tcp, base twists), and how it got there.
@@ -358,7 +384,8 @@ LoggedTrial load_logged_trial(const ReplayArgs& a) {
 }
 
 // --start auto: the logged joints when the trace has them, else IK of the first pose.
-StartConfiguration choose_start(const Fr3Model& model, const LoggedTrial& log, const ReplayArgs& a) {
+StartConfiguration choose_start(const Fr3Model& model, const LoggedTrial& log,
+                                const ReplayArgs& a) {
   if (a.start != "auto" && a.start != "logged" && a.start != "ik")
     throw UsageError("--start", "expected auto, logged or ik; got '" + a.start + "'");
   Vector7d seed = model.q_home_rad;  // Franka's ready posture
@@ -366,7 +393,8 @@ StartConfiguration choose_start(const Fr3Model& model, const LoggedTrial& log, c
     const std::vector<double> q = parse_double_list(a.q0, "--q0", kFr3Joints);
     seed = Eigen::Map<const Vector7d>(q.data());
     if (!within_limits(model, seed))
-      throw UsageError("--q0", std::string("outside the ") + limit_set_name(model.limits.set) + " joint limits");
+      throw UsageError(
+          "--q0", std::string("outside the ") + limit_set_name(model.limits.set) + " joint limits");
   }
   const bool logged = a.start == "logged" || (a.start == "auto" && log.trace.has_q && a.q0.empty());
   if (logged) return start_configuration_from_joints(model, log.trace);
@@ -375,11 +403,14 @@ StartConfiguration choose_start(const Fr3Model& model, const LoggedTrial& log, c
 
 void run_log_commands(const ReplayArgs& a, const LoggedTrial& log, const StartConfiguration& start,
                       const fs::path& staging, OrderedJson& j) {
-  const MethodId method = a.method.empty() ? recorded_method(a.trace, log.trace) : parse_method_flag(a.method, "--method");
-  if (a.method.empty()) spdlog::info("replay: re-executing with the recorded method '{}'", to_string(method));
+  const MethodId method = a.method.empty() ? recorded_method(a.trace, log.trace)
+                                           : parse_method_flag(a.method, "--method");
+  if (a.method.empty())
+    spdlog::info("replay: re-executing with the recorded method '{}'", to_string(method));
   const Scene scene = load_scene(a.scene);
   const auto scenes = prepare_scenes({&scene}, a);
-  const OpenLoopResult r = run_open_loop(*scenes.front(), log.trace, method, a.options, start.q_rad);
+  const OpenLoopResult r =
+      run_open_loop(*scenes.front(), log.trace, method, a.options, start.q_rad);
   write_trace_csv(r.trace, staging / "replayed.csv");
   j["scene"] = a.scene;
   j["method"] = to_string(method);
@@ -390,13 +421,14 @@ void run_log_commands(const ReplayArgs& a, const LoggedTrial& log, const StartCo
   j["path_length_m"] = r.stats.path_length_m;
   j["inputs"] = r.stats.inputs;
   print_data("ticks " + std::to_string(r.stats.ticks) + ", EEF deviation from the log: max " +
-             format_double(r.max_deviation_m) + " m, mean " + format_double(r.mean_deviation_m) + " m, rotation max " +
-             format_double(r.max_rotation_deviation_rad) + " rad\n");
+             format_double(r.max_deviation_m) + " m, mean " + format_double(r.mean_deviation_m) +
+             " m, rotation max " + format_double(r.max_rotation_deviation_rad) + " rad\n");
 }
 
 void run_log_track(const ReplayArgs& a, const LoggedTrial& log, const StartConfiguration& start,
                    const fs::path& staging, OrderedJson& j) {
-  if (!a.scene.empty()) spdlog::warn("replay: --scene is not used by --replay-mode track (no objects, no method)");
+  if (!a.scene.empty())
+    spdlog::warn("replay: --scene is not used by --replay-mode track (no objects, no method)");
   TrackOptions o = a.track;
   try {
     o.validate();
@@ -416,10 +448,11 @@ void run_log_track(const ReplayArgs& a, const LoggedTrial& log, const StartConfi
   j["track"] = track_summary_json(r);
   std::string where = "followed throughout";
   if (r.first_not_following)
-    where = "not followed from frame " + std::to_string(r.frames[*r.first_not_following].frame) + " (" +
-            std::to_string(r.not_following.size()) + " segments)";
-  print_data("frames " + std::to_string(r.frames.size()) + ", tracking error max " + format_double(r.max_position_error_m) +
-             " m, " + format_double(r.max_rotation_error_rad) + " rad; " + where + "; deadlocks " +
+    where = "not followed from frame " + std::to_string(r.frames[*r.first_not_following].frame) +
+            " (" + std::to_string(r.not_following.size()) + " segments)";
+  print_data("frames " + std::to_string(r.frames.size()) + ", tracking error max " +
+             format_double(r.max_position_error_m) + " m, " +
+             format_double(r.max_rotation_error_rad) + " rad; " + where + "; deadlocks " +
              std::to_string(r.deadlocks) + "\n");
 }
 
@@ -438,8 +471,10 @@ void run_open(const ReplayArgs& a) {
   if (!log.frames.is_null()) j["recording_frames"] = log.frames;
   j["replay_mode"] = to_string(mode);
   j["start"] = start_json(start);
-  if (mode == ReplayMode::kCommands) run_log_commands(a, log, start, staging.path(), j);
-  else run_log_track(a, log, start, staging.path(), j);
+  if (mode == ReplayMode::kCommands)
+    run_log_commands(a, log, start, staging.path(), j);
+  else
+    run_log_track(a, log, start, staging.path(), j);
   write_json_file(staging.path() / "replay.json", j);
   staging.commit();
 }
@@ -474,7 +509,8 @@ void run_replay(ReplayArgs a) {
     StagingFolder staging(a.out, a.overwrite);
     write_file_atomically(staging.path() / "trials.csv", merged);
     staging.commit();
-    spdlog::info("replay: merged {} files into {}", files.size(), (fs::path(a.out) / "trials.csv").string());
+    spdlog::info("replay: merged {} files into {}", files.size(),
+                 (fs::path(a.out) / "trials.csv").string());
     return;
   }
   if (!a.trace.empty()) return run_open(a);
@@ -485,63 +521,92 @@ void run_replay(ReplayArgs a) {
 
 void add_replay_command(CLI::App& sub) {
   auto a = std::make_shared<ReplayArgs>();
-  sub.add_option("--dataset", a->dataset, "closed loop: a folder of scene folders with ground truth (tasks)");
-  sub.add_option("--trace", a->trace, "a logged trial to replay: our trace CSV or the TASC authors' recording CSV");
+  sub.add_option("--dataset", a->dataset,
+                 "closed loop: a folder of scene folders with ground truth (tasks)");
+  sub.add_option("--trace", a->trace,
+                 "a logged trial to replay: our trace CSV or the TASC authors' recording CSV");
   sub.add_option("--merge", a->merge, "merge trials.csv files of shards into <out>/trials.csv");
-  sub.add_option("--out", a->out, "output folder (trials.csv, run.json, traces/; or replayed.csv, replay.json)");
+  sub.add_option("--out", a->out,
+                 "output folder (trials.csv, run.json, traces/; or replayed.csv, replay.json)");
   sub.add_option("--scene", a->scene, "open loop: the scene folder the trace was recorded in");
-  sub.add_option("--method", a->method, "commands replay: method to re-execute with (default: the recorded one, from replay's trace file name)");
-  sub.add_option("--format", a->format, "--trace format: auto, tasc or tasc-recording")->capture_default_str();
+  sub.add_option("--method", a->method,
+                 "commands replay: method to re-execute with (default: the recorded one, from "
+                 "replay's trace file name)");
+  sub.add_option("--format", a->format, "--trace format: auto, tasc or tasc-recording")
+      ->capture_default_str();
   sub.add_option("--replay-mode", a->replay_mode,
-                 "--trace: commands (re-execute the logged commands through --method) or track (follow the logged "
+                 "--trace: commands (re-execute the logged commands through --method) or track "
+                 "(follow the logged "
                  "TCP poses under the FR3 limits)")
       ->capture_default_str();
-  sub.add_option("--start", a->start, "--trace start: auto (logged q1..q7 if present, else IK), logged or ik")
+  sub.add_option("--start", a->start,
+                 "--trace start: auto (logged q1..q7 if present, else IK), logged or ik")
       ->capture_default_str();
-  sub.add_option("--q0", a->q0, "IK seed q1,...,q7 (rad) for the start configuration (default: the ready posture)");
+  sub.add_option(
+      "--q0", a->q0,
+      "IK seed q1,...,q7 (rad) for the start configuration (default: the ready posture)");
   sub.add_option("--world-from-base", a->world_from_base,
-                 "recordings: our FR3 base in the recording's world frame, x,y,z,qw,qx,qy,qz (default: robosuite's Panda base)")
+                 "recordings: our FR3 base in the recording's world frame, x,y,z,qw,qx,qy,qz "
+                 "(default: robosuite's Panda base)")
       ->capture_default_str();
   sub.add_option("--eef-from-tcp", a->eef_from_tcp,
                  "recordings: our TCP in the recording's EEF frame, x,y,z,qw,qx,qy,qz")
       ->capture_default_str();
-  sub.add_option("--follow-tolerance-m", a->track.follow_tolerance_m, "track: a frame is followed within this (m)")
+  sub.add_option("--follow-tolerance-m", a->track.follow_tolerance_m,
+                 "track: a frame is followed within this (m)")
       ->capture_default_str();
-  sub.add_option("--follow-tolerance-rad", a->track.follow_tolerance_rad, "track: ... and this (rad)")
+  sub.add_option("--follow-tolerance-rad", a->track.follow_tolerance_rad,
+                 "track: ... and this (rad)")
       ->capture_default_str();
   sub.add_option("--users", a->users, "simulated users per task and method")->capture_default_str();
-  sub.add_option("--tasks", a->tasks, "tasks (comma-separated; default: every task in the dataset)");
-  sub.add_option("--methods", a->methods, "methods (comma-separated): teleop, tasc, tasc-minus, vosa, maxent-ioc")
+  sub.add_option("--tasks", a->tasks,
+                 "tasks (comma-separated; default: every task in the dataset)");
+  sub.add_option("--methods", a->methods,
+                 "methods (comma-separated): teleop, tasc, tasc-minus, vosa, maxent-ioc")
       ->capture_default_str();
   a->user_model_flag =
-      sub.add_option("--user-model", a->user_model, "keyboard (the paper's simulation) or joystick (the real setup)")
+      sub.add_option("--user-model", a->user_model,
+                     "keyboard (the paper's simulation) or joystick (the real setup)")
           ->capture_default_str();
   sub.add_option("--user-profile", a->user_profile,
-                 "user profile YAML (configs/users/; default: the built-in defaults = configs/users/default.yaml); "
+                 "user profile YAML (configs/users/; default: the built-in defaults = "
+                 "configs/users/default.yaml); "
                  "--user-* flags given as well override it");
-  sub.add_option("--user-skill", a->user_skill,
-                 "GROUP=FACTOR: scale the profile's speed, pause or precision parameters (the skill sweep)");
-  sub.add_option("--seed", a->seed, "study seed (users, grounding, grasp sampling)")->capture_default_str();
-  sub.add_option("--threads", a->threads, "trials run in parallel (0 = all cores); outputs do not depend on it")
+  sub.add_option(
+      "--user-skill", a->user_skill,
+      "GROUP=FACTOR: scale the profile's speed, pause or precision parameters (the skill sweep)");
+  sub.add_option("--seed", a->seed, "study seed (users, grounding, grasp sampling)")
       ->capture_default_str();
-  sub.add_option("--shard", a->shard, "i/n: run only the i-th of n interleaved parts of the study; auto: the Slurm array task's part "
+  sub.add_option("--threads", a->threads,
+                 "trials run in parallel (0 = all cores); outputs do not depend on it")
+      ->capture_default_str();
+  sub.add_option("--shard", a->shard,
+                 "i/n: run only the i-th of n interleaved parts of the study; auto: the Slurm "
+                 "array task's part "
                  "(SLURM_ARRAY_TASK_ID/_MIN/_COUNT, docs/cluster.md)");
   sub.add_flag("--traces", a->traces, "also write one per-tick trace per trial into <out>/traces/");
   sub.add_flag("--overwrite", a->overwrite, "replace an existing non-empty output folder");
-  sub.add_option("--vlm", a->vlm, "VLM provider of the methods' graphs and of TASC-minus's pair queries: oracle, "
-                                 "recorded (the scenes' vlm/ replies) or openai ($TASC_VLM_BASE_URL, ...)")
+  sub.add_option("--vlm", a->vlm,
+                 "VLM provider of the methods' graphs and of TASC-minus's pair queries: oracle, "
+                 "recorded (the scenes' vlm/ replies) or openai ($TASC_VLM_BASE_URL, ...)")
       ->capture_default_str();
-  sub.add_option("--segmentation", a->segmentation, "grounding for the methods' graph: masks or geometric")
+  sub.add_option("--segmentation", a->segmentation,
+                 "grounding for the methods' graph: masks or geometric")
       ->capture_default_str();
   add_prepared_cache_flags(sub, a->prepared_cache);
-  sub.add_option("--limits", a->limits, "FR3 joint limit set: conservative or hardware")->capture_default_str();
+  sub.add_option("--limits", a->limits, "FR3 joint limit set: conservative or hardware")
+      ->capture_default_str();
   add_collisions_option(sub, a->collisions);
-  sub.add_option("--rate-hz", a->options.world.control_rate_hz, "command rate")->capture_default_str();
-  sub.add_option("--substeps", a->options.world.substeps, "differential IK steps per command")->capture_default_str();
-  sub.add_option("--timeout-s", a->options.timeout_s, "a trial fails with 'timeout' after this long")
+  sub.add_option("--rate-hz", a->options.world.control_rate_hz, "command rate")
+      ->capture_default_str();
+  sub.add_option("--substeps", a->options.world.substeps, "differential IK steps per command")
+      ->capture_default_str();
+  sub.add_option("--timeout-s", a->options.timeout_s,
+                 "a trial fails with 'timeout' after this long")
       ->capture_default_str();
   const auto user_flag = [&](const char* flag, double UserOptions::*field, const char* help) {
-    a->user_flags.emplace_back(sub.add_option(flag, a->options.user.*field, help)->capture_default_str(), field);
+    a->user_flags.emplace_back(
+        sub.add_option(flag, a->options.user.*field, help)->capture_default_str(), field);
   };
   user_flag("--user-reaction-time", &UserOptions::reaction_time_s, "s");
   user_flag("--user-wrong-key", &UserOptions::wrong_key_probability, "probability per key press");

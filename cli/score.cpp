@@ -16,9 +16,9 @@
 #include "tasc/core/staging_folder.hpp"
 #include "tasc/core/version.hpp"
 #include "tasc/report/plots.hpp"
+#include "tasc/report/profile_conclusions.hpp"
 #include "tasc/report/regression_gate.hpp"
 #include "tasc/report/score_inputs.hpp"
-#include "tasc/report/profile_conclusions.hpp"
 #include "tasc/report/score_summary.hpp"
 #include "tasc/report/score_tables.hpp"
 
@@ -54,9 +54,9 @@ std::string command_line(const ScoreArgs& a) {
   for (const auto& p : a.in) c << ' ' << quoted(p);
   c << " --out " << quoted(a.out);
   for (const auto& r : a.references) c << " --reference " << quoted(r);
-  c << " --wilcoxon-exact-max-n "
-    << a.wilcoxon_exact_max_n << " --gnuplot " << quoted(a.gnuplot);
-  if (!a.baseline.empty()) c << " --baseline " << quoted(a.baseline) << " --tolerances " << quoted(a.tolerances);
+  c << " --wilcoxon-exact-max-n " << a.wilcoxon_exact_max_n << " --gnuplot " << quoted(a.gnuplot);
+  if (!a.baseline.empty())
+    c << " --baseline " << quoted(a.baseline) << " --tolerances " << quoted(a.tolerances);
   if (!a.write_baseline.empty()) c << " --write-baseline " << quoted(a.write_baseline);
   if (a.overwrite) c << " --overwrite";
   return c.str();
@@ -64,7 +64,8 @@ std::string command_line(const ScoreArgs& a) {
 
 void run_score(const ScoreArgs& a) {
   if (a.baseline.empty() != a.tolerances.empty()) {
-    throw UsageError(a.baseline.empty() ? "--tolerances" : "--baseline", "--baseline and --tolerances go together");
+    throw UsageError(a.baseline.empty() ? "--tolerances" : "--baseline",
+                     "--baseline and --tolerances go together");
   }
   if (a.references.empty()) throw UsageError("--reference", "must name a method");
   for (const auto& r : a.references)
@@ -88,14 +89,16 @@ void run_score(const ScoreArgs& a) {
   for (const auto& w : tables.warnings) spdlog::warn("{}", w);
   const std::map<std::string, double> metrics = score_metrics(tables);
   std::unique_ptr<GateResult> gate;
-  if (baseline) gate = std::make_unique<GateResult>(evaluate_gate(*baseline, metrics, *tolerances, a.baseline));
+  if (baseline)
+    gate = std::make_unique<GateResult>(evaluate_gate(*baseline, metrics, *tolerances, a.baseline));
 
   std::vector<ProfileStudy> profile_studies;
   for (const std::string& p : a.profile_studies) profile_studies.push_back(parse_profile_study(p));
   // Against the first reference method (teleop in the main job); computed before any output so
   // that bad input leaves nothing behind.
   std::vector<ProfileConclusion> conclusions;
-  if (!profile_studies.empty()) conclusions = profile_conclusions(profile_studies, a.references.front());
+  if (!profile_studies.empty())
+    conclusions = profile_conclusions(profile_studies, a.references.front());
 
   // 2. Write the report folder all at once.
   StagingFolder stage(a.out, a.overwrite);
@@ -116,30 +119,36 @@ void run_score(const ScoreArgs& a) {
   }
   const fs::path plots = stage.path() / "plots";
   const std::vector<std::string> stems = write_plot_sources(plots, tables, inputs);
-  if (!gnuplot.empty()) render_plots(plots, stems, gnuplot);
-  else if (!stems.empty()) spdlog::warn("gnuplot not found (or --gnuplot none): wrote the plots' .dat and .gp files only");
+  if (!gnuplot.empty())
+    render_plots(plots, stems, gnuplot);
+  else if (!stems.empty())
+    spdlog::warn("gnuplot not found (or --gnuplot none): wrote the plots' .dat and .gp files only");
 
   ScoreProvenance prov;
   prov.command = command_line(a);
   prov.tool = std::string("tasc ") + version() + " (git " + git_revision() + ")";
   std::string refs;
   for (const auto& r : a.references) refs += (refs.empty() ? "" : ", ") + r;
-  prov.config = {{"reference methods", refs},
-                 {"Wilcoxon", "exact up to " + std::to_string(a.wilcoxon_exact_max_n) +
-                                  " non-zero differences, else normal approximation (tie + continuity correction)"},
-                 {"baseline", a.baseline.empty() ? "none" : a.baseline},
-                 {"tolerances", a.tolerances.empty() ? "none" : a.tolerances},
-                 {"gnuplot", gnuplot.empty() ? "not run" : gnuplot}};
+  prov.config = {
+      {"reference methods", refs},
+      {"Wilcoxon",
+       "exact up to " + std::to_string(a.wilcoxon_exact_max_n) +
+           " non-zero differences, else normal approximation (tie + continuity correction)"},
+      {"baseline", a.baseline.empty() ? "none" : a.baseline},
+      {"tolerances", a.tolerances.empty() ? "none" : a.tolerances},
+      {"gnuplot", gnuplot.empty() ? "not run" : gnuplot}};
   for (const std::string& n : a.notes) prov.config.emplace_back("note", n);
   std::string summary = summary_markdown(prov, inputs, tables, gate.get(), stems, !gnuplot.empty());
   if (!profile_studies.empty()) {  // which conclusions survive the user model (issue 14)
     summary += "\n" + profile_conclusions_markdown(profile_studies, conclusions);
-    write_file_atomically(stage.path() / "profiles.csv", profile_conclusions_csv(profile_studies, conclusions));
+    write_file_atomically(stage.path() / "profiles.csv",
+                          profile_conclusions_csv(profile_studies, conclusions));
   }
   write_file_atomically(stage.path() / "summary.md", summary);
   stage.commit();
-  spdlog::info("{} input files, {} trials, {} scenes -> {}", inputs.files.size(), inputs.trials.size(),
-               inputs.relations.size(), (fs::path(a.out) / "summary.md").string());
+  spdlog::info("{} input files, {} trials, {} scenes -> {}", inputs.files.size(),
+               inputs.trials.size(), inputs.relations.size(),
+               (fs::path(a.out) / "summary.md").string());
 
   if (!a.write_baseline.empty()) {
     write_file_atomically(a.write_baseline, baseline_csv_text(metrics));
@@ -148,9 +157,9 @@ void run_score(const ScoreArgs& a) {
   if (gate) {
     print_data(format_gate_table(*gate));
     if (!gate->passed()) {
-      throw Error("regression gate failed against " + a.baseline + ": " + std::to_string(gate->regressed) +
-                  " regressed, " + std::to_string(gate->changed) + " changed, " + std::to_string(gate->missing) +
-                  " missing (table on stdout)");
+      throw Error("regression gate failed against " + a.baseline + ": " +
+                  std::to_string(gate->regressed) + " regressed, " + std::to_string(gate->changed) +
+                  " changed, " + std::to_string(gate->missing) + " missing (table on stdout)");
     }
   }
 }
@@ -159,28 +168,41 @@ void run_score(const ScoreArgs& a) {
 
 void add_score_command(CLI::App& sub) {
   auto a = std::make_shared<ScoreArgs>();
-  sub.add_option("--in", a->in, "relations.csv, trials.csv (shards), posterior.csv, summary.csv, align.csv files or folders")
+  sub.add_option("--in", a->in,
+                 "relations.csv, trials.csv (shards), posterior.csv, summary.csv, align.csv files "
+                 "or folders")
       ->required()
       ->expected(1, -1);
-  sub.add_option("--out", a->out, "output folder: efficiency.csv, robustness.csv, comparisons.csv, summary.md, plots/")
+  sub.add_option(
+         "--out", a->out,
+         "output folder: efficiency.csv, robustness.csv, comparisons.csv, summary.md, plots/")
       ->required();
   sub.add_flag("--overwrite", a->overwrite, "replace an existing output folder");
   sub.add_option("--reference", a->references,
-                 "comparisons: every method against this one (any method; repeat or comma-separate for several)")
+                 "comparisons: every method against this one (any method; repeat or comma-separate "
+                 "for several)")
       ->delimiter(',')
       ->capture_default_str();
-  sub.add_option("--wilcoxon-exact-max-n", a->wilcoxon_exact_max_n,
-                 "exact Wilcoxon p up to this many non-zero differences, normal approximation above")
+  sub.add_option(
+         "--wilcoxon-exact-max-n", a->wilcoxon_exact_max_n,
+         "exact Wilcoxon p up to this many non-zero differences, normal approximation above")
       ->capture_default_str()
       ->check(CLI::Range(0, 200));
   sub.add_option("--profile-study", a->profile_studies,
-                 "NAME=trials.csv (repeatable): the same study under other user profiles; summary.md then shows which "
+                 "NAME=trials.csv (repeatable): the same study under other user profiles; "
+                 "summary.md then shows which "
                  "conclusions hold under every profile (profiles.csv)");
-  sub.add_option("--note", a->notes, "a line for summary.md's provenance (repeatable), e.g. which user profile a study used");
-  sub.add_option("--baseline", a->baseline, "regression gate: committed baseline CSV (metric,value)");
-  sub.add_option("--tolerances", a->tolerances, "regression gate: per-metric tolerances (configs/regression.yaml)");
-  sub.add_option("--write-baseline", a->write_baseline, "also write this run's metrics as a baseline CSV here");
-  sub.add_option("--gnuplot", a->gnuplot, "auto (search PATH), none (only .dat/.gp), or the gnuplot executable")
+  sub.add_option(
+      "--note", a->notes,
+      "a line for summary.md's provenance (repeatable), e.g. which user profile a study used");
+  sub.add_option("--baseline", a->baseline,
+                 "regression gate: committed baseline CSV (metric,value)");
+  sub.add_option("--tolerances", a->tolerances,
+                 "regression gate: per-metric tolerances (configs/regression.yaml)");
+  sub.add_option("--write-baseline", a->write_baseline,
+                 "also write this run's metrics as a baseline CSV here");
+  sub.add_option("--gnuplot", a->gnuplot,
+                 "auto (search PATH), none (only .dat/.gp), or the gnuplot executable")
       ->capture_default_str();
   sub.callback([a] { run_score(*a); });
 }

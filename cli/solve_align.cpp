@@ -38,31 +38,39 @@ void run_solve_align(const SolveAlignArgs& a) {
   const Eigen::Vector4d wxyz(q[0], q[1], q[2], q[3]);
   if (!(wxyz.norm() > 1e-9)) throw UsageError("--eef-quaternion", "zero quaternion");
   const Eigen::Matrix3d R_eef = quaternion_from_wxyz(wxyz).toRotationMatrix();
-  if (a.solver != "closed-form" && a.solver != "robust") throw UsageError("--solver", "expected closed-form or robust");
-  if ((a.actor.empty()) != (a.target.empty())) throw UsageError("--actor/--target", "give both or neither");
+  if (a.solver != "closed-form" && a.solver != "robust")
+    throw UsageError("--solver", "expected closed-form or robust");
+  if ((a.actor.empty()) != (a.target.empty()))
+    throw UsageError("--actor/--target", "give both or neither");
   RobustAlignmentOptions ro;
   ro.loss = a.loss;
-  if (a.loss != "none" && a.loss != "huber" && a.loss != "cauchy") throw UsageError("--loss", "expected none, huber or cauchy");
+  if (a.loss != "none" && a.loss != "huber" && a.loss != "cauchy")
+    throw UsageError("--loss", "expected none, huber or cauchy");
 
   const InteractionGraph graph = read_graph_json(a.graph);
   std::optional<Scene> scene;
   std::vector<std::string> node_for_object;
   if (!a.scene.empty()) {
     scene = load_scene(a.scene);
-    if (!scene->truth) throw InputError(a.scene, "ground_truth", "--scene was given for Aff but has no ground truth");
+    if (!scene->truth)
+      throw InputError(a.scene, "ground_truth",
+                       "--scene was given for Aff but has no ground truth");
     node_for_object = match_nodes_to_truth(graph, *scene->truth, a.match_radius_m);
   }
   std::vector<const GraphEdge*> edges;
   for (const auto& e : graph.edges) {
-    if (!a.actor.empty() ? (e.actor == a.actor && e.target == a.target) : !e.constraints.empty()) edges.push_back(&e);
+    if (!a.actor.empty() ? (e.actor == a.actor && e.target == a.target) : !e.constraints.empty())
+      edges.push_back(&e);
   }
   if (!a.actor.empty() && edges.empty()) {
     throw InputError(a.graph, "edges", "no edge " + a.actor + " -> " + a.target);
   }
 
-  std::vector<std::string> header = {"actor", "target", "action", "n_constraints", "rstar_qw", "rstar_qx", "rstar_qy",
-                                     "rstar_qz", "eef_target_qw", "eef_target_qx", "eef_target_qy", "eef_target_qz",
-                                     "angle_rad", "residual_max", "residuals", "degenerate"};
+  std::vector<std::string> header = {
+      "actor",         "target",        "action",        "n_constraints",
+      "rstar_qw",      "rstar_qx",      "rstar_qy",      "rstar_qz",
+      "eef_target_qw", "eef_target_qx", "eef_target_qy", "eef_target_qz",
+      "angle_rad",     "residual_max",  "residuals",     "degenerate"};
   if (scene) header.insert(header.end(), {"aff_success", "aff_error_rad"});
   AtomicFileWriter w(a.out);
   CsvWriter csv(w.stream(), header);
@@ -77,7 +85,8 @@ void run_solve_align(const SolveAlignArgs& a) {
       t.sign = c.sign;
       terms.push_back(t);
     }
-    const AlignmentResult r = a.solver == "robust" ? solve_alignment_robust(terms, ro) : solve_alignment(terms);
+    const AlignmentResult r =
+        a.solver == "robust" ? solve_alignment_robust(terms, ro) : solve_alignment(terms);
     const Eigen::Vector4d rq = quaternion_to_wxyz(Eigen::Quaterniond(r.rotation));
     const Eigen::Vector4d eq = quaternion_to_wxyz(Eigen::Quaterniond(r.rotation * R_eef));
     double worst = 0.0;
@@ -97,7 +106,8 @@ void run_solve_align(const SolveAlignArgs& a) {
         for (std::size_t i = 0; i < scene->truth->objects.size(); ++i) {
           if (scene->truth->objects[i].name != t.actor || node_for_object[i] != e->actor) continue;
           for (std::size_t j = 0; j < scene->truth->objects.size(); ++j)
-            if (scene->truth->objects[j].name == t.target && node_for_object[j] == e->target) rel = &t;
+            if (scene->truth->objects[j].name == t.target && node_for_object[j] == e->target)
+              rel = &t;
         }
       }
       if (rel) {
@@ -119,14 +129,19 @@ void add_solve_align_command(CLI::App& sub) {
   auto a = std::make_shared<SolveAlignArgs>();
   sub.add_option("--graph", a->graph, "graph.json (from build-graph)")->required();
   sub.add_option("--out", a->out, "align.csv to write")->required();
-  sub.add_option("--eef-quaternion", a->eef_quaternion, "current EEF orientation w,x,y,z (world); default: TCP pointing down")
+  sub.add_option("--eef-quaternion", a->eef_quaternion,
+                 "current EEF orientation w,x,y,z (world); default: TCP pointing down")
       ->capture_default_str();
   sub.add_option("--actor", a->actor, "only this edge: actor node id (with --target)");
   sub.add_option("--target", a->target, "only this edge: target node id (with --actor)");
   sub.add_option("--scene", a->scene, "scene folder with ground truth: adds aff_success per edge");
-  sub.add_option("--solver", a->solver, "closed-form (SVD) or robust (Ceres, robust loss)")->capture_default_str();
-  sub.add_option("--loss", a->loss, "robust solver loss: none, huber, cauchy")->capture_default_str();
-  sub.add_option("--aff-tolerance-rad", a->aff_tolerance_rad, "largest constraint angle counted as right")->capture_default_str();
+  sub.add_option("--solver", a->solver, "closed-form (SVD) or robust (Ceres, robust loss)")
+      ->capture_default_str();
+  sub.add_option("--loss", a->loss, "robust solver loss: none, huber, cauchy")
+      ->capture_default_str();
+  sub.add_option("--aff-tolerance-rad", a->aff_tolerance_rad,
+                 "largest constraint angle counted as right")
+      ->capture_default_str();
   sub.callback([a] { run_solve_align(*a); });
 }
 

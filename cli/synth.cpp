@@ -25,15 +25,18 @@ struct SynthArgs {
   bool no_noise = false, overwrite = false;
   unsigned threads = 0;
   std::string layout = "apart", table, floor = "plain";
-  double touching = 0.0, table_thickness_m = 0.0, floor_below_m = TableOptions{}.floor_below_table_m;
+  double touching = 0.0, table_thickness_m = 0.0,
+         floor_below_m = TableOptions{}.floor_below_table_m;
   std::vector<std::string> stack, nest;
 };
 
 // "child/parent" -> the pair (--stack / --nest).
 ClutterPair parse_pair(const std::string& text, const char* flag) {
   const auto slash = text.find('/');
-  if (slash == std::string::npos || slash == 0 || slash + 1 == text.size() || text.find('/', slash + 1) != std::string::npos)
-    throw UsageError(flag, "expected child/parent object names (e.g. marker/mug), got '" + text + "'");
+  if (slash == std::string::npos || slash == 0 || slash + 1 == text.size() ||
+      text.find('/', slash + 1) != std::string::npos)
+    throw UsageError(flag,
+                     "expected child/parent object names (e.g. marker/mug), got '" + text + "'");
   return {text.substr(0, slash), text.substr(slash + 1)};
 }
 
@@ -48,7 +51,8 @@ void parse_table_extent(const std::string& text, TableOptions& t) {
       throw UsageError("--table", "expected x_min,x_max,y_min,y_max in metres, got '" + text + "'");
     v.push_back(x);
   }
-  if (v.size() != 4) throw UsageError("--table", "expected x_min,x_max,y_min,y_max in metres, got '" + text + "'");
+  if (v.size() != 4)
+    throw UsageError("--table", "expected x_min,x_max,y_min,y_max in metres, got '" + text + "'");
   t.x_min_m = v[0];
   t.x_max_m = v[1];
   t.y_min_m = v[2];
@@ -111,14 +115,15 @@ void run_single(const SynthArgs& a, const std::vector<std::string>& given) {
   const GeneratedScene g = generate_synthetic_scene(o, folder_name(a.out));
   write_generated(g, a.out, a.overwrite);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  spdlog::info("synth: wrote {} ({} objects, {} relations) in {:.2f} s", a.out, g.scene.truth->objects.size(),
-               g.scene.truth->relations.size(), s);
+  spdlog::info("synth: wrote {} ({} objects, {} relations) in {:.2f} s", a.out,
+               g.scene.truth->objects.size(), g.scene.truth->relations.size(), s);
 }
 
 void run_manifest(const SynthArgs& a, const std::vector<std::string>& given) {
-  for (const char* flag : {"--seed", "--task", "--objects", "--n-objects", "--camera", "--width", "--height",
-                           "--no-noise", "--table", "--table-thickness", "--floor-below", "--floor", "--layout",
-                           "--touching", "--stack", "--nest"})
+  for (const char* flag :
+       {"--seed", "--task", "--objects", "--n-objects", "--camera", "--width", "--height",
+        "--no-noise", "--table", "--table-thickness", "--floor-below", "--floor", "--layout",
+        "--touching", "--stack", "--nest"})
     if (std::count(given.begin(), given.end(), flag))
       throw UsageError(flag, "not allowed with --manifest (the manifest sets it per scene)");
   const SynthManifest m = read_synth_manifest(a.manifest);
@@ -134,7 +139,8 @@ void run_manifest(const SynthArgs& a, const std::vector<std::string>& given) {
     try {
       g = generate_synthetic_scene(o, m.scenes[i].id);
     } catch (const InputError& e) {  // e.g. objects that do not fit: say which scene
-      throw InputError(a.manifest, "/scenes/" + std::to_string(i) + " (" + m.scenes[i].id + ")", e.what());
+      throw InputError(a.manifest, "/scenes/" + std::to_string(i) + " (" + m.scenes[i].id + ")",
+                       e.what());
     }
     g.scene.generator["manifest"] = m.name;
     write_generated(g, root / m.scenes[i].id, a.overwrite);
@@ -143,54 +149,72 @@ void run_manifest(const SynthArgs& a, const std::vector<std::string>& given) {
     spdlog::info("synth: [{}/{}] {} {}", k, m.scenes.size(), m.name, m.scenes[i].id);
   });
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  spdlog::info("synth: manifest '{}': {} scenes in {:.1f} s ({} threads) under {}", m.name, m.scenes.size(), s,
-               resolve_thread_count(a.threads), root.string());
+  spdlog::info("synth: manifest '{}': {} scenes in {:.1f} s ({} threads) under {}", m.name,
+               m.scenes.size(), s, resolve_thread_count(a.threads), root.string());
 }
 
 }  // namespace
 
 void add_synth_command(CLI::App& sub) {
   auto a = std::make_shared<SynthArgs>();
-  sub.add_option("--out", a->out, "Output scene folder (with --manifest: the folder that receives one "
-                                  "sub-folder per scene)")
+  sub.add_option("--out", a->out,
+                 "Output scene folder (with --manifest: the folder that receives one "
+                 "sub-folder per scene)")
       ->required();
-  sub.add_option("--seed", a->seed_text, "Seed of every random choice (objects, sizes, placement, noise), 0..2^64-1")
+  sub.add_option("--seed", a->seed_text,
+                 "Seed of every random choice (objects, sizes, placement, noise), 0..2^64-1")
       ->capture_default_str();
-  auto* task = sub.add_option("--task", a->task, "Paper task: banana-plate, marker-mug or hammer-peg (places the "
-                                                 "six simulation objects, requires the task's relation)");
-  auto* objects = sub.add_option("--objects", a->objects, "Comma-separated categories, e.g. mug,marker,can,can");
-  auto* n_objects = sub.add_option("--n-objects", a->n_objects,
-                                   "Number of distinct categories picked by the seed (2..13, with at least one "
-                                   "actor-target pair)");
-  auto* manifest = sub.add_option("--manifest", a->manifest, "Dataset manifest (datasets/<name>.json): generate "
-                                                             "all its scenes under --out");
+  auto* task = sub.add_option("--task", a->task,
+                              "Paper task: banana-plate, marker-mug or hammer-peg (places the "
+                              "six simulation objects, requires the task's relation)");
+  auto* objects = sub.add_option("--objects", a->objects,
+                                 "Comma-separated categories, e.g. mug,marker,can,can");
+  auto* n_objects =
+      sub.add_option("--n-objects", a->n_objects,
+                     "Number of distinct categories picked by the seed (2..13, with at least one "
+                     "actor-target pair)");
+  auto* manifest = sub.add_option("--manifest", a->manifest,
+                                  "Dataset manifest (datasets/<name>.json): generate "
+                                  "all its scenes under --out");
   task->excludes(objects)->excludes(n_objects)->excludes(manifest);
   objects->excludes(n_objects)->excludes(manifest);
   n_objects->excludes(manifest);
-  sub.add_option("--camera", a->camera, "Camera: top (1.0 m above the table centre) or oblique (45 degrees, "
-                                        "from the front)")
+  sub.add_option("--camera", a->camera,
+                 "Camera: top (1.0 m above the table centre) or oblique (45 degrees, "
+                 "from the front)")
       ->capture_default_str();
   sub.add_option("--width", a->width, "Image width in pixels")->capture_default_str();
   sub.add_option("--height", a->height, "Image height in pixels")->capture_default_str();
-  sub.add_flag("--no-noise", a->no_noise, "Exact depth (no sensor noise, dropouts or holes; still quantised)");
-  sub.add_option("--table", a->table, "Table top extent x_min,x_max,y_min,y_max in metres (world; default "
-                                      "-0.25,1.25,-0.75,0.75: fills every view)");
-  sub.add_option("--table-thickness", a->table_thickness_m, "Table slab thickness in metres (0: only the top "
-                                                            "plane; > 0: its sides are rendered)")
+  sub.add_flag("--no-noise", a->no_noise,
+               "Exact depth (no sensor noise, dropouts or holes; still quantised)");
+  sub.add_option("--table", a->table,
+                 "Table top extent x_min,x_max,y_min,y_max in metres (world; default "
+                 "-0.25,1.25,-0.75,0.75: fills every view)");
+  sub.add_option("--table-thickness", a->table_thickness_m,
+                 "Table slab thickness in metres (0: only the top "
+                 "plane; > 0: its sides are rendered)")
       ->capture_default_str();
-  sub.add_option("--floor-below", a->floor_below_m, "Floor plane this far below the table top, metres")->capture_default_str();
-  sub.add_option("--floor", a->floor, "Floor look: plain (grey) or carpet (textured)")->capture_default_str();
-  sub.add_option("--layout", a->layout, "apart (footprints >= 2 cm apart) or clutter (touching, stacked and "
-                                        "nested objects, kept on the table)")
+  sub.add_option("--floor-below", a->floor_below_m,
+                 "Floor plane this far below the table top, metres")
       ->capture_default_str();
-  sub.add_option("--touching", a->touching, "clutter: probability that an object is placed touching another")
+  sub.add_option("--floor", a->floor, "Floor look: plain (grey) or carpet (textured)")
       ->capture_default_str();
-  sub.add_option("--stack", a->stack, "clutter: child/parent, the child resting on the parent (e.g. can_2/can_1); "
-                                      "repeatable");
-  sub.add_option("--nest", a->nest, "clutter: child/parent, the child inside a hollow parent (mug, cup, bowl, plate; "
-                                    "e.g. marker/mug); repeatable");
+  sub.add_option("--layout", a->layout,
+                 "apart (footprints >= 2 cm apart) or clutter (touching, stacked and "
+                 "nested objects, kept on the table)")
+      ->capture_default_str();
+  sub.add_option("--touching", a->touching,
+                 "clutter: probability that an object is placed touching another")
+      ->capture_default_str();
+  sub.add_option("--stack", a->stack,
+                 "clutter: child/parent, the child resting on the parent (e.g. can_2/can_1); "
+                 "repeatable");
+  sub.add_option("--nest", a->nest,
+                 "clutter: child/parent, the child inside a hollow parent (mug, cup, bowl, plate; "
+                 "e.g. marker/mug); repeatable");
   sub.add_flag("--overwrite", a->overwrite, "Replace existing non-empty scene folders");
-  sub.add_option("--threads", a->threads, "Worker threads (0 = all cores); outputs do not depend on it")
+  sub.add_option("--threads", a->threads,
+                 "Worker threads (0 = all cores); outputs do not depend on it")
       ->capture_default_str();
   sub.callback([a, &sub] {
     std::vector<std::string> given;
@@ -200,7 +224,8 @@ void add_synth_command(CLI::App& sub) {
       run_manifest(*a, given);
       return;
     }
-    if (a->task.empty() && a->objects.empty() && !std::count(given.begin(), given.end(), "--n-objects"))
+    if (a->task.empty() && a->objects.empty() &&
+        !std::count(given.begin(), given.end(), "--n-objects"))
       throw UsageError("--task/--objects/--n-objects/--manifest", "give one of them");
     run_single(*a, given);
   });

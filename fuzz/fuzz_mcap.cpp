@@ -12,8 +12,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));
     std::map<std::uint16_t, std::string> schemas, channels;
     tasc::McapHandler h;
-    h.on_schema = [&](std::uint16_t id, const std::string& name, const std::string&, const std::string&) { schemas[id] = name; };
-    h.on_channel = [&](std::uint16_t id, std::uint16_t schema, const std::string&, const std::string&) {
+    h.on_schema = [&](std::uint16_t id, const std::string& name, const std::string&,
+                      const std::string&) { schemas[id] = name; };
+    h.on_channel = [&](std::uint16_t id, std::uint16_t schema, const std::string&,
+                       const std::string&) {
       channels[id] = schemas.count(schema) ? schemas[schema] : "";
     };
     h.on_message = [&](std::uint16_t channel, std::uint64_t, const std::uint8_t* p, std::size_t n) {

@@ -1,5 +1,5 @@
-// `tasc score` inputs (lib/tasc/report/score_inputs): relations, trials, posterior, infer summary and
-// align CSVs recognised by header; the same text added twice must be caught as a duplicate.
+// `tasc score` inputs (lib/tasc/report/score_inputs): relations, trials, posterior, infer summary
+// and align CSVs recognised by header; the same text added twice must be caught as a duplicate.
 #include "fuzz_support.hpp"
 #include "tasc/report/score_inputs.hpp"
 

@@ -12,8 +12,12 @@ using Eigen::Vector3d;
 
 namespace {
 
-Vector3d random_unit(tasc::Rng& r) { return Vector3d(r.normal(), r.normal(), r.normal()).normalized(); }
-Matrix3d random_rotation(tasc::Rng& r) { return tasc::so3_exp(r.uniform(0.0, M_PI) * random_unit(r)); }
+Vector3d random_unit(tasc::Rng& r) {
+  return Vector3d(r.normal(), r.normal(), r.normal()).normalized();
+}
+Matrix3d random_rotation(tasc::Rng& r) {
+  return tasc::so3_exp(r.uniform(0.0, M_PI) * random_unit(r));
+}
 
 // Davenport's q-method, an independent solution of Wahba's problem: R* is the rotation of the
 // unit quaternion (v, w) maximising [v; w]^T K [v; w] (derivation in the test's comments:
@@ -103,8 +107,8 @@ TEST(Alignment, SingleConstraintIsTheMinimalRotation) {
     EXPECT_LT(tasc::geodesic_angle(res.rotation, minimal), 1e-9);
     EXPECT_LT(res.residuals[0], 1e-12);
     // The minimal rotation's angle is the angle between a and s b.
-    EXPECT_NEAR(res.angle_from_reference_rad, std::acos(std::clamp(t.a.dot(t.sign * t.b), -1.0, 1.0)),
-                1e-7);
+    EXPECT_NEAR(res.angle_from_reference_rad,
+                std::acos(std::clamp(t.a.dot(t.sign * t.b), -1.0, 1.0)), 1e-7);
   }
 }
 
@@ -122,7 +126,8 @@ TEST(Alignment, DegenerateFamilyPicksMemberClosestToReference) {
     double best = 1e9;
     for (int k = 0; k < 50000; ++k) {
       const double phi = 2.0 * M_PI * k / 50000.0;
-      best = std::min(best, tasc::geodesic_angle(Eigen::AngleAxisd(phi, bp).toRotationMatrix() * R0, reference));
+      best = std::min(best, tasc::geodesic_angle(Eigen::AngleAxisd(phi, bp).toRotationMatrix() * R0,
+                                                 reference));
     }
     EXPECT_LT((res.rotation * t.a - bp).norm(), 1e-12);
     EXPECT_NEAR(res.angle_from_reference_rad, best, 1e-6);

@@ -23,8 +23,10 @@ TEST(RotationAssist, StepsAlongTheGeodesicLikeSlerp) {
   tasc::RotationAssistOptions o;
   o.max_speed_radps = 1e9;
   for (int trial = 0; trial < 200; ++trial) {
-    const Matrix3d R = tasc::so3_exp(r.uniform(0, 3) * Vector3d(r.normal(), r.normal(), r.normal()).normalized());
-    const Matrix3d T = tasc::so3_exp(r.uniform(0, 3) * Vector3d(r.normal(), r.normal(), r.normal()).normalized());
+    const Matrix3d R =
+        tasc::so3_exp(r.uniform(0, 3) * Vector3d(r.normal(), r.normal(), r.normal()).normalized());
+    const Matrix3d T =
+        tasc::so3_exp(r.uniform(0, 3) * Vector3d(r.normal(), r.normal(), r.normal()).normalized());
     const double angle = tasc::geodesic_angle(R, T);
     if (angle < 0.1 || angle > 3.0) continue;
     const Vector3d w = tasc::rotation_assist(R, T, true, 1.0, o);
@@ -39,11 +41,13 @@ TEST(RotationAssist, StepsAlongTheGeodesicLikeSlerp) {
 TEST(RotationAssist, DeadBandSpeedLimitConfidenceAndInputGate) {
   const Matrix3d R = Matrix3d::Identity();
   const tasc::RotationAssistOptions o;
-  EXPECT_EQ(tasc::rotation_assist(R, tasc::so3_exp(Vector3d(0.04, 0, 0)), true, 1, o), Vector3d::Zero());
+  EXPECT_EQ(tasc::rotation_assist(R, tasc::so3_exp(Vector3d(0.04, 0, 0)), true, 1, o),
+            Vector3d::Zero());
   const Vector3d w = tasc::rotation_assist(R, tasc::so3_exp(Vector3d(0, 0, 1.5)), true, 1, o);
   EXPECT_NEAR(w.norm(), 2.5, 1e-12);  // K(1.5) * 1.5 > 2.5: clipped
   EXPECT_NEAR(w.normalized().z(), 1.0, 1e-12);
-  EXPECT_EQ(tasc::rotation_assist(R, tasc::so3_exp(Vector3d(0, 0, 1.5)), false, 1, o), Vector3d::Zero());
+  EXPECT_EQ(tasc::rotation_assist(R, tasc::so3_exp(Vector3d(0, 0, 1.5)), false, 1, o),
+            Vector3d::Zero());
   tasc::RotationAssistOptions c = o;
   c.scale_by_confidence = true;
   EXPECT_NEAR(tasc::rotation_assist(R, tasc::so3_exp(Vector3d(0, 0.2, 0)), true, 0.5, c).norm(),
@@ -56,7 +60,8 @@ TEST(RotationAssist, ClosedLoopConvergesIntoTheDeadBandWithoutTouchingTranslatio
   const Vector3d u_t(0.05, -0.02, 0.01);
   double previous = tasc::geodesic_angle(R, T);
   for (int k = 0; k < 2000; ++k) {  // 1 kHz for 2 s
-    const auto cmd = tasc::blend_command(u_t, Vector3d::Zero(), tasc::rotation_assist(R, T, true, 1.0));
+    const auto cmd =
+        tasc::blend_command(u_t, Vector3d::Zero(), tasc::rotation_assist(R, T, true, 1.0));
     EXPECT_EQ(cmd.head<3>(), u_t);
     R = tasc::so3_exp(cmd.tail<3>() * 1e-3) * R;
     const double a = tasc::geodesic_angle(R, T);

@@ -18,7 +18,9 @@ namespace tasc::test {
 
 using Spec = nlohmann::ordered_json;
 
-inline std::filesystem::path tests_dir() { return std::filesystem::path(TASC_SOURCE_DIR) / "tests"; }
+inline std::filesystem::path tests_dir() {
+  return std::filesystem::path(TASC_SOURCE_DIR) / "tests";
+}
 
 // Empty when node and the pinned packages are there; else why not.
 inline std::string node_writer_missing() {
@@ -28,22 +30,22 @@ inline std::string node_writer_missing() {
   return "";
 }
 
-#define REQUIRE_NODE_WRITER()                                                         \
-  do {                                                                                \
-    const std::string why = ::tasc::test::node_writer_missing();                      \
-    if (!why.empty()) {                                                               \
-      const char* req = std::getenv("TASC_REQUIRE_NODE_BAGS");                        \
-      if (req && std::string(req) == "1") FAIL() << why;                              \
-      GTEST_SKIP() << why;                                                            \
-    }                                                                                 \
+#define REQUIRE_NODE_WRITER()                                    \
+  do {                                                           \
+    const std::string why = ::tasc::test::node_writer_missing(); \
+    if (!why.empty()) {                                          \
+      const char* req = std::getenv("TASC_REQUIRE_NODE_BAGS");   \
+      if (req && std::string(req) == "1") FAIL() << why;         \
+      GTEST_SKIP() << why;                                       \
+    }                                                            \
   } while (0)
 
 // Runs the node writer; returns its exit code (stderr shown on failure by the caller's ASSERT).
 inline int write_bag_with_node(const Spec& spec, const std::filesystem::path& mcap) {
   const std::filesystem::path spec_path = mcap.string() + ".spec.json";
   spit(spec_path, spec.dump());
-  const std::string cmd = "node '" + (tests_dir() / "bag" / "write_bag.mjs").string() + "' '" + spec_path.string() +
-                          "' '" + mcap.string() + "' 2>/dev/null";
+  const std::string cmd = "node '" + (tests_dir() / "bag" / "write_bag.mjs").string() + "' '" +
+                          spec_path.string() + "' '" + mcap.string() + "' 2>/dev/null";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
 }
@@ -79,7 +81,9 @@ inline Spec stamp_json(std::int64_t t_ns) {
 inline Spec header_json(std::int64_t t_ns, const std::string& frame) {
   return Spec{{"stamp", stamp_json(t_ns)}, {"frame_id", frame}};
 }
-inline Spec vec3_json(const Eigen::Vector3d& v) { return Spec{{"x", v.x()}, {"y", v.y()}, {"z", v.z()}}; }
+inline Spec vec3_json(const Eigen::Vector3d& v) {
+  return Spec{{"x", v.x()}, {"y", v.y()}, {"z", v.z()}};
+}
 inline Spec quat_json(const Eigen::Quaterniond& q) {
   return Spec{{"x", q.x()}, {"y", q.y()}, {"z", q.z()}, {"w", q.w()}};
 }
@@ -90,14 +94,17 @@ inline Spec transform_json(std::int64_t t_ns, const std::string& parent, const s
               {"transform", {{"translation", vec3_json(p)}, {"rotation", quat_json(q)}}}};
 }
 
-inline void add_message(Spec& spec, const std::string& topic, const std::string& type, std::int64_t log_time_ns,
-                        Spec msg) {
-  spec["messages"].push_back(
-      Spec{{"topic", topic}, {"type", type}, {"log_time_ns", std::to_string(log_time_ns)}, {"msg", std::move(msg)}});
+inline void add_message(Spec& spec, const std::string& topic, const std::string& type,
+                        std::int64_t log_time_ns, Spec msg) {
+  spec["messages"].push_back(Spec{{"topic", topic},
+                                  {"type", type},
+                                  {"log_time_ns", std::to_string(log_time_ns)},
+                                  {"msg", std::move(msg)}});
 }
 
 inline Spec new_spec(const std::string& compression, std::size_t chunk_size = 1 << 20) {
-  return Spec{{"compression", compression}, {"chunk_size", chunk_size}, {"messages", Spec::array()}};
+  return Spec{
+      {"compression", compression}, {"chunk_size", chunk_size}, {"messages", Spec::array()}};
 }
 
 }  // namespace tasc::test

@@ -6,9 +6,9 @@
 
 #include <cmath>
 #include <cstdlib>
-#include <sstream>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "support/test_support.hpp"
 #include "tasc/bag/cdr.hpp"
@@ -24,18 +24,20 @@ fs::path fixtures() {
   if (const char* env = std::getenv("TASC_ROSBAG2_FIXTURES")) return env;
   return fs::path(TASC_SOURCE_DIR) / ".." / "shared" / "fixtures" / "rosbag2";
 }
-#define REQUIRE_FIXTURES()                                                   \
-  if (!fs::exists(fixtures() / "mcap" / "talker" / "talker.mcap"))           \
+#define REQUIRE_FIXTURES()                                         \
+  if (!fs::exists(fixtures() / "mcap" / "talker" / "talker.mcap")) \
   GTEST_SKIP() << "no rosbag2 fixtures at " << fixtures()
 
 std::string read_bytes(const fs::path& p) { return tasc::test::slurp(p); }
 
-void expect_bad_input(const std::vector<std::string>& args, const std::vector<std::string>& mentions) {
+void expect_bad_input(const std::vector<std::string>& args,
+                      const std::vector<std::string>& mentions) {
   const auto r = run_tasc(args);
   EXPECT_EQ(r.exit_code, 3) << r.err;
   EXPECT_TRUE(r.out.empty()) << r.out;
   EXPECT_EQ(tasc::test::count_lines(r.err), 1) << r.err;
-  for (const std::string& m : mentions) EXPECT_NE(r.err.find(m), std::string::npos) << "'" << m << "' not in: " << r.err;
+  for (const std::string& m : mentions)
+    EXPECT_NE(r.err.find(m), std::string::npos) << "'" << m << "' not in: " << r.err;
 }
 
 void exec_sql(const fs::path& db3, const std::string& sql) {
@@ -78,7 +80,8 @@ TEST(BagErrors, McapChunkWithBadCrcOrCorruptDataIsBadInput) {
   std::string crc = bytes;
   crc[45 + 9 + 24] ^= 0x01;
   tasc::test::spit(tmp / "crc.mcap", crc);
-  expect_bad_input({"bag", "info", (tmp / "crc.mcap").string()}, {"crc.mcap", "Chunk", "CRC mismatch"});
+  expect_bad_input({"bag", "info", (tmp / "crc.mcap").string()},
+                   {"crc.mcap", "Chunk", "CRC mismatch"});
   std::string data = bytes;
   data[45 + 9 + 60] ^= 0x5a;  // inside the zstd frame
   tasc::test::spit(tmp / "data.mcap", data);
@@ -100,7 +103,8 @@ TEST(BagErrors, MessageShorterThanItsSchemaNamesFileTopicAndIndex) {
   const fs::path bag = copy_bag(fixtures() / "sqlite3" / "talker", tmp / "talker");
   // The 4th /topic message (index 3) loses its last bytes: its string runs past the payload.
   exec_sql(bag / "talker.db3",
-           "UPDATE messages SET data = substr(data, 1, 12) WHERE id = (SELECT m.id FROM messages m JOIN topics t "
+           "UPDATE messages SET data = substr(data, 1, 12) WHERE id = (SELECT m.id FROM messages m "
+           "JOIN topics t "
            "ON m.topic_id = t.id WHERE t.name = '/topic' ORDER BY m.timestamp LIMIT 1 OFFSET 3)");
   const auto ok = run_tasc({"bag", "info", bag.string()});  // counting does not decode
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
@@ -114,24 +118,31 @@ TEST(BagErrors, UnsupportedEncodingIsBadInput) {
   const fs::path bag = copy_bag(fixtures() / "sqlite3" / "talker", tmp / "talker");
   // XCDR2 encapsulation (00 07) on the first /topic message.
   exec_sql(bag / "talker.db3",
-           "UPDATE messages SET data = X'0007' || substr(data, 3) WHERE id = (SELECT m.id FROM messages m JOIN topics t "
+           "UPDATE messages SET data = X'0007' || substr(data, 3) WHERE id = (SELECT m.id FROM "
+           "messages m JOIN topics t "
            "ON m.topic_id = t.id WHERE t.name = '/topic' ORDER BY m.timestamp LIMIT 1)");
-  expect_bad_input({"bag", "info", "--decode", bag.string()}, {"talker.db3", "topic '/topic', message 0", "unsupported encoding"});
+  expect_bad_input({"bag", "info", "--decode", bag.string()},
+                   {"talker.db3", "topic '/topic', message 0", "unsupported encoding"});
   // A serialisation other than CDR.
   const fs::path bag2 = copy_bag(fixtures() / "sqlite3" / "talker", tmp / "talker2");
-  exec_sql(bag2 / "talker.db3", "UPDATE topics SET serialization_format = 'json' WHERE name = '/topic'");
+  exec_sql(bag2 / "talker.db3",
+           "UPDATE topics SET serialization_format = 'json' WHERE name = '/topic'");
   fs::remove(bag2 / "metadata.yaml");  // the table, not the metadata, says so
-  expect_bad_input({"bag", "info", "--decode", bag2.string()}, {"talker.db3", "topic '/topic'", "unsupported encoding 'json'"});
+  expect_bad_input({"bag", "info", "--decode", bag2.string()},
+                   {"talker.db3", "topic '/topic'", "unsupported encoding 'json'"});
 }
 
 TEST(BagErrors, MissingBagAndBadMetadataAreBadInput) {
   tasc::test::TempDir tmp;
   expect_bad_input({"bag", "info", (tmp / "nothing").string()}, {"nothing"});
-  tasc::test::spit(tmp / "b" / "metadata.yaml", "rosbag2_bagfile_information:\n  storage_identifier: hdf5\n");
+  tasc::test::spit(tmp / "b" / "metadata.yaml",
+                   "rosbag2_bagfile_information:\n  storage_identifier: hdf5\n");
   expect_bad_input({"bag", "info", (tmp / "b").string()}, {"metadata.yaml", "storage_identifier"});
-  tasc::test::spit(tmp / "c" / "metadata.yaml", "rosbag2_bagfile_information:\n  storage_identifier: mcap\n"
-                                                "  relative_file_paths: [c_0.mcap]\n");
-  expect_bad_input({"bag", "info", (tmp / "c").string()}, {"metadata.yaml", "relative_file_paths", "c_0.mcap"});
+  tasc::test::spit(tmp / "c" / "metadata.yaml",
+                   "rosbag2_bagfile_information:\n  storage_identifier: mcap\n"
+                   "  relative_file_paths: [c_0.mcap]\n");
+  expect_bad_input({"bag", "info", (tmp / "c").string()},
+                   {"metadata.yaml", "relative_file_paths", "c_0.mcap"});
 }
 
 // ---- CDR decoder on hand-made payloads (layout by the XCDR1 rules, written out byte by byte) --
@@ -172,16 +183,20 @@ TEST(Cdr, BigEndianPayloadsDecodeToTheSameValues) {
 
 TEST(Cdr, RefusesHostileCountsAndTrailingBytes) {
   // A sequence claiming 2^32-1 names in a 16-byte payload: refused before allocating.
-  std::vector<std::uint8_t> js = {0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0xff, 0xff, 0xff, 0xff};
-  EXPECT_THROW(tasc::decode_cdr("sensor_msgs/msg/JointState", js.data(), js.size()), tasc::CdrError);
+  std::vector<std::uint8_t> js = {0, 1, 0, 0, 0, 0, 0, 0, 0,    0,    0,    0,
+                                  1, 0, 0, 0, 0, 0, 0, 0, 0xff, 0xff, 0xff, 0xff};
+  EXPECT_THROW(tasc::decode_cdr("sensor_msgs/msg/JointState", js.data(), js.size()),
+               tasc::CdrError);
   // A String followed by 8 bytes no definition accounts for.
-  const std::vector<std::uint8_t> extra = {0, 1, 0, 0, 2, 0, 0, 0, 'a', 0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8};
+  const std::vector<std::uint8_t> extra = {0, 1, 0, 0, 2, 0, 0, 0, 'a', 0,
+                                           0, 0, 1, 2, 3, 4, 5, 6, 7,   8};
   EXPECT_THROW(tasc::decode_cdr("std_msgs/msg/String", extra.data(), extra.size()), tasc::CdrError);
   // A bool that is neither 0 nor 1.
   std::vector<std::uint8_t> roi(4 + 17, 0);
   roi[1] = 1;
   roi[4 + 16] = 7;
-  EXPECT_THROW(tasc::decode_cdr("test_msgs/msg/BasicTypes", roi.data(), roi.size()), tasc::CdrError);
+  EXPECT_THROW(tasc::decode_cdr("test_msgs/msg/BasicTypes", roi.data(), roi.size()),
+               tasc::CdrError);
   EXPECT_FALSE(tasc::has_message_definition("sensor_msgs/msg/Imu"));
 }
 

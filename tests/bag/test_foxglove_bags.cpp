@@ -24,8 +24,9 @@ constexpr std::int64_t kT0 = 1700000000LL * 1000000000LL + 123456789LL;
 constexpr std::int64_t kTick = 50000000;  // 20 Hz
 constexpr int kTicks = 25;
 const char* kScene = TASC_SOURCE_DIR "/tests/data/synth/marker-mug-oblique";
-const std::vector<std::string> kJoints = {"fr3_joint1", "fr3_joint2", "fr3_joint3", "fr3_joint4", "fr3_joint5",
-                                          "fr3_joint6", "fr3_joint7", "fr3_finger_joint1"};
+const std::vector<std::string> kJoints = {"fr3_joint1", "fr3_joint2",       "fr3_joint3",
+                                          "fr3_joint4", "fr3_joint5",       "fr3_joint6",
+                                          "fr3_joint7", "fr3_finger_joint1"};
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
@@ -52,11 +53,13 @@ Content make_content(const fs::path& tmp) {
     c.joint_positions.push_back(q);
     c.joy_axes.push_back({static_cast<float>(axis(rng)), static_cast<float>(axis(rng)), 0.0f,
                           static_cast<float>(axis(rng)), static_cast<float>(axis(rng)), -1.0f});
-    c.joy_buttons.push_back({k == 5 || k == 6 ? 1 : 0, k == 15 ? 1 : 0});  // close pressed (held), open
+    c.joy_buttons.push_back(
+        {k == 5 || k == 6 ? 1 : 0, k == 15 ? 1 : 0});  // close pressed (held), open
     tasc::Vector6d v;
     for (int i = 0; i < 6; ++i) v(i) = axis(rng) * 0.1;
     c.twists.push_back(v);
-    c.tcp_q.push_back(Eigen::Quaterniond(Eigen::AngleAxisd(angle(rng), Eigen::Vector3d(axis(rng), axis(rng), 1).normalized())));
+    c.tcp_q.push_back(Eigen::Quaterniond(
+        Eigen::AngleAxisd(angle(rng), Eigen::Vector3d(axis(rng), axis(rng), 1).normalized())));
     c.tcp_p.push_back({axis(rng), axis(rng), axis(rng)});
   }
   tasc::write_png_rgb(tmp / "color.png", c.scene.rgb);
@@ -68,8 +71,12 @@ Content make_content(const fs::path& tmp) {
 Spec image_json(std::int64_t t, const std::string& encoding, int w, int h, std::size_t bpp,
                 const std::vector<std::uint8_t>& data) {
   return Spec{{"header", tasc::test::header_json(t, "camera_color_optical_frame")},
-              {"height", h}, {"width", w}, {"encoding", encoding}, {"is_bigendian", 0},
-              {"step", w * bpp}, {"data", tasc::test::bytes_json(data)}};
+              {"height", h},
+              {"width", w},
+              {"encoding", encoding},
+              {"is_bigendian", 0},
+              {"step", w * bpp},
+              {"data", tasc::test::bytes_json(data)}};
 }
 
 Spec make_spec(const Content& c, const std::string& compression) {
@@ -77,56 +84,85 @@ Spec make_spec(const Content& c, const std::string& compression) {
   const tasc::Scene& s = c.scene;
   const int w = s.rgb.width_px, h = s.rgb.height_px;
   const tasc::Pose& world_from_cam = *s.camera.world_from_cam;
-  tasc::test::add_message(spec, "/tf_static", "tf2_msgs/msg/TFMessage", kT0,
-                          {{"transforms", Spec::array({tasc::test::transform_json(kT0, "fr3_link0", "camera_color_optical_frame",
-                                                                                  Eigen::Quaterniond(world_from_cam.linear()),
-                                                                                  world_from_cam.translation())})}});
-  std::vector<std::uint8_t> bgr = s.rgb.rgb, depth16(s.depth.raw.size() * 2), depth32(s.depth.raw.size() * 4);
+  tasc::test::add_message(
+      spec, "/tf_static", "tf2_msgs/msg/TFMessage", kT0,
+      {{"transforms",
+        Spec::array({tasc::test::transform_json(kT0, "fr3_link0", "camera_color_optical_frame",
+                                                Eigen::Quaterniond(world_from_cam.linear()),
+                                                world_from_cam.translation())})}});
+  std::vector<std::uint8_t> bgr = s.rgb.rgb, depth16(s.depth.raw.size() * 2),
+                            depth32(s.depth.raw.size() * 4);
   for (std::size_t i = 0; i < bgr.size(); i += 3) std::swap(bgr[i], bgr[i + 2]);
   std::memcpy(depth16.data(), s.depth.raw.data(), depth16.size());
   for (std::size_t i = 0; i < s.depth.raw.size(); ++i) {
     const float m = static_cast<float>(s.depth.raw[i] / s.depth.depth_scale);
     std::memcpy(depth32.data() + 4 * i, &m, 4);
   }
-  Spec info{{"header", tasc::test::header_json(kT0, "camera_color_optical_frame")},
-            {"height", h}, {"width", w}, {"distortion_model", "plumb_bob"}, {"d", {0.0, 0.0, 0.0, 0.0, 0.0}},
-            {"k", Spec::array()}, {"r", {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0}}, {"p", Spec::array()},
-            {"binning_x", 0}, {"binning_y", 0},
-            {"roi", {{"x_offset", 0}, {"y_offset", 0}, {"height", 0}, {"width", 0}, {"do_rectify", false}}}};
+  Spec info{
+      {"header", tasc::test::header_json(kT0, "camera_color_optical_frame")},
+      {"height", h},
+      {"width", w},
+      {"distortion_model", "plumb_bob"},
+      {"d", {0.0, 0.0, 0.0, 0.0, 0.0}},
+      {"k", Spec::array()},
+      {"r", {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0}},
+      {"p", Spec::array()},
+      {"binning_x", 0},
+      {"binning_y", 0},
+      {"roi",
+       {{"x_offset", 0}, {"y_offset", 0}, {"height", 0}, {"width", 0}, {"do_rectify", false}}}};
   for (int r = 0; r < 3; ++r)
     for (int col = 0; col < 3; ++col) info["k"].push_back(s.camera.K(r, col));
   for (int r = 0; r < 3; ++r)
     for (int col = 0; col < 4; ++col) info["p"].push_back(col < 3 ? s.camera.K(r, col) : 0.0);
-  tasc::test::add_message(spec, "/camera/aligned_depth_to_color/camera_info", "sensor_msgs/msg/CameraInfo", kT0 + 1, info);
-  tasc::test::add_message(spec, "/camera/color/image_raw", "sensor_msgs/msg/Image", kT0 + 2, image_json(kT0 + 2, "rgb8", w, h, 3, s.rgb.rgb));
-  tasc::test::add_message(spec, "/camera/color/image_bgr", "sensor_msgs/msg/Image", kT0 + 3, image_json(kT0 + 3, "bgr8", w, h, 3, bgr));
-  tasc::test::add_message(spec, "/camera/color/image_raw/compressed", "sensor_msgs/msg/CompressedImage", kT0 + 4,
-                          {{"header", tasc::test::header_json(kT0 + 4, "camera_color_optical_frame")}, {"format", "png"},
-                           {"data", tasc::test::bytes_json(c.png)}});
-  tasc::test::add_message(spec, "/camera/aligned_depth_to_color/image_raw", "sensor_msgs/msg/Image", kT0 + 5,
-                          image_json(kT0 + 5, "16UC1", w, h, 2, depth16));
-  tasc::test::add_message(spec, "/camera/depth/image_float", "sensor_msgs/msg/Image", kT0 + 6, image_json(kT0 + 6, "32FC1", w, h, 4, depth32));
+  tasc::test::add_message(spec, "/camera/aligned_depth_to_color/camera_info",
+                          "sensor_msgs/msg/CameraInfo", kT0 + 1, info);
+  tasc::test::add_message(spec, "/camera/color/image_raw", "sensor_msgs/msg/Image", kT0 + 2,
+                          image_json(kT0 + 2, "rgb8", w, h, 3, s.rgb.rgb));
+  tasc::test::add_message(spec, "/camera/color/image_bgr", "sensor_msgs/msg/Image", kT0 + 3,
+                          image_json(kT0 + 3, "bgr8", w, h, 3, bgr));
+  tasc::test::add_message(
+      spec, "/camera/color/image_raw/compressed", "sensor_msgs/msg/CompressedImage", kT0 + 4,
+      {{"header", tasc::test::header_json(kT0 + 4, "camera_color_optical_frame")},
+       {"format", "png"},
+       {"data", tasc::test::bytes_json(c.png)}});
+  tasc::test::add_message(spec, "/camera/aligned_depth_to_color/image_raw", "sensor_msgs/msg/Image",
+                          kT0 + 5, image_json(kT0 + 5, "16UC1", w, h, 2, depth16));
+  tasc::test::add_message(spec, "/camera/depth/image_float", "sensor_msgs/msg/Image", kT0 + 6,
+                          image_json(kT0 + 6, "32FC1", w, h, 4, depth32));
   // A type our decoder does not know: listed and skipped.
   tasc::test::add_message(spec, "/imu", "sensor_msgs/msg/Imu", kT0 + 7,
-                          {{"header", tasc::test::header_json(kT0 + 7, "imu")}, {"orientation", tasc::test::quat_json(Eigen::Quaterniond::Identity())},
-                           {"orientation_covariance", std::vector<double>(9, 0.0)}, {"angular_velocity", tasc::test::vec3_json(Eigen::Vector3d::Zero())},
-                           {"angular_velocity_covariance", std::vector<double>(9, 0.0)}, {"linear_acceleration", tasc::test::vec3_json(Eigen::Vector3d::Zero())},
+                          {{"header", tasc::test::header_json(kT0 + 7, "imu")},
+                           {"orientation", tasc::test::quat_json(Eigen::Quaterniond::Identity())},
+                           {"orientation_covariance", std::vector<double>(9, 0.0)},
+                           {"angular_velocity", tasc::test::vec3_json(Eigen::Vector3d::Zero())},
+                           {"angular_velocity_covariance", std::vector<double>(9, 0.0)},
+                           {"linear_acceleration", tasc::test::vec3_json(Eigen::Vector3d::Zero())},
                            {"linear_acceleration_covariance", std::vector<double>(9, 0.0)}});
   for (int k = 0; k < kTicks; ++k) {
     const std::int64_t t = kT0 + 1000000 + k * kTick;
-    tasc::test::add_message(spec, "/servo_node/delta_twist_cmds", "geometry_msgs/msg/TwistStamped", t - 10,
+    tasc::test::add_message(spec, "/servo_node/delta_twist_cmds", "geometry_msgs/msg/TwistStamped",
+                            t - 10,
                             {{"header", tasc::test::header_json(t, "fr3_link0")},
-                             {"twist", {{"linear", tasc::test::vec3_json(c.twists[k].head<3>())},
-                                        {"angular", tasc::test::vec3_json(c.twists[k].tail<3>())}}}});
+                             {"twist",
+                              {{"linear", tasc::test::vec3_json(c.twists[k].head<3>())},
+                               {"angular", tasc::test::vec3_json(c.twists[k].tail<3>())}}}});
     Spec axes = Spec::array();
     for (float a : c.joy_axes[k]) axes.push_back(static_cast<double>(a));
     tasc::test::add_message(spec, "/joy", "sensor_msgs/msg/Joy", t - 5,
-                            {{"header", tasc::test::header_json(t, "joy")}, {"axes", axes}, {"buttons", c.joy_buttons[k]}});
-    tasc::test::add_message(spec, "/tf", "tf2_msgs/msg/TFMessage", t - 1,
-                            {{"transforms", Spec::array({tasc::test::transform_json(t, "fr3_link0", "fr3_hand_tcp", c.tcp_q[k], c.tcp_p[k])})}});
+                            {{"header", tasc::test::header_json(t, "joy")},
+                             {"axes", axes},
+                             {"buttons", c.joy_buttons[k]}});
+    tasc::test::add_message(
+        spec, "/tf", "tf2_msgs/msg/TFMessage", t - 1,
+        {{"transforms", Spec::array({tasc::test::transform_json(t, "fr3_link0", "fr3_hand_tcp",
+                                                                c.tcp_q[k], c.tcp_p[k])})}});
     tasc::test::add_message(spec, "/joint_states", "sensor_msgs/msg/JointState", t,
-                            {{"header", tasc::test::header_json(t, "")}, {"name", kJoints}, {"position", c.joint_positions[k]},
-                             {"velocity", std::vector<double>(kJoints.size(), 0.0)}, {"effort", Spec::array()}});
+                            {{"header", tasc::test::header_json(t, "")},
+                             {"name", kJoints},
+                             {"position", c.joint_positions[k]},
+                             {"velocity", std::vector<double>(kJoints.size(), 0.0)},
+                             {"effort", Spec::array()}});
   }
   return spec;
 }
@@ -164,21 +200,26 @@ TEST_P(FoxgloveBag, DecodesExactlyWhatWasWritten) {
       EXPECT_EQ(ci.data, c.png);
       EXPECT_EQ(tasc::to_rgb_image(ci, src, field).rgb, s.rgb.rgb);
     } else if (topic == "/camera/aligned_depth_to_color/image_raw") {
-      EXPECT_EQ(tasc::to_depth_image(tasc::to_image(v), 1000.0, 1000.0, src, field).raw, s.depth.raw);
+      EXPECT_EQ(tasc::to_depth_image(tasc::to_image(v), 1000.0, 1000.0, src, field).raw,
+                s.depth.raw);
     } else if (topic == "/camera/depth/image_float") {
       // metres as float32, back to raw units: the 16-bit values survive (float error << 0.5 unit).
-      EXPECT_EQ(tasc::to_depth_image(tasc::to_image(v), 1000.0, s.depth.depth_scale, src, field).raw, s.depth.raw);
+      EXPECT_EQ(
+          tasc::to_depth_image(tasc::to_image(v), 1000.0, s.depth.depth_scale, src, field).raw,
+          s.depth.raw);
     } else if (topic == "/camera/aligned_depth_to_color/camera_info") {
       const tasc::CameraInfoMsg info = tasc::to_camera_info(v);
       EXPECT_EQ(static_cast<int>(info.width), s.camera.width_px);
-      for (int i = 0; i < 9; ++i) EXPECT_TRUE(same_bits(info.K(i / 3, i % 3), s.camera.K(i / 3, i % 3)));
+      for (int i = 0; i < 9; ++i)
+        EXPECT_TRUE(same_bits(info.K(i / 3, i % 3), s.camera.K(i / 3, i % 3)));
       EXPECT_EQ(info.d, std::vector<double>(5, 0.0));
       EXPECT_EQ(info.distortion_model, "plumb_bob");
     } else if (topic == "/joint_states") {
       const tasc::JointStateMsg js = tasc::to_joint_state(v);
       EXPECT_EQ(js.name, kJoints);
       ASSERT_EQ(js.position.size(), kJoints.size());
-      for (std::size_t j = 0; j < kJoints.size(); ++j) EXPECT_TRUE(same_bits(js.position[j], c.joint_positions[k][j]));
+      for (std::size_t j = 0; j < kJoints.size(); ++j)
+        EXPECT_TRUE(same_bits(js.position[j], c.joint_positions[k][j]));
       EXPECT_TRUE(js.effort.empty());
       EXPECT_EQ(js.header.stamp_ns, kT0 + 1000000 + k * kTick);
     } else if (topic == "/joy") {
@@ -209,7 +250,8 @@ TEST_P(FoxgloveBag, DecodesExactlyWhatWasWritten) {
 
   const tasc::BagInfo info = tasc::read_bag_info(bag);
   EXPECT_EQ(info.messages, 8u + 4u * kTicks);
-  for (const tasc::BagTopicInfo& t : info.topics) EXPECT_EQ(t.decodable, t.topic.name != "/imu") << t.topic.name;
+  for (const tasc::BagTopicInfo& t : info.topics)
+    EXPECT_EQ(t.decodable, t.topic.name != "/imu") << t.topic.name;
 }
 
 TEST_P(FoxgloveBag, ExportsTheCaptureAndTheTrace) {
@@ -229,7 +271,10 @@ TEST_P(FoxgloveBag, ExportsTheCaptureAndTheTrace) {
   EXPECT_EQ(capture.camera.K, c.scene.camera.K);
   ASSERT_TRUE(capture.camera.world_from_cam.has_value());
   // Through a quaternion and back: equal to rounding.
-  EXPECT_LT((capture.camera.world_from_cam->matrix() - c.scene.camera.world_from_cam->matrix()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((capture.camera.world_from_cam->matrix() - c.scene.camera.world_from_cam->matrix())
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-12);
 
   const tasc::Trace trace = tasc::read_trace_csv(tmp / "out" / "trace.csv");
   ASSERT_EQ(trace.ticks.size(), static_cast<std::size_t>(kTicks));
@@ -243,8 +288,9 @@ TEST_P(FoxgloveBag, ExportsTheCaptureAndTheTrace) {
       EXPECT_TRUE(same_bits(t.user_rot_radps(i), c.twists[k](3 + i)));
     }
     // Joy button 0 pressed on ticks 5 and 6 (held): one close at 5; button 1 on 15: open.
-    const tasc::GripperCommand expected = k == 5 ? tasc::GripperCommand::kClose
-                                          : k == 15 ? tasc::GripperCommand::kOpen : tasc::GripperCommand::kNone;
+    const tasc::GripperCommand expected = k == 5    ? tasc::GripperCommand::kClose
+                                          : k == 15 ? tasc::GripperCommand::kOpen
+                                                    : tasc::GripperCommand::kNone;
     EXPECT_EQ(t.gripper, expected) << k;
   }
   // tcp_check.csv holds the TF pose as written.
@@ -293,19 +339,26 @@ TEST(MultiFileBag, FilesAreReadInMetadataOrderAsOneStream) {
       const int i = 10 * f + k;
       const std::int64_t t = kT0 + i * kTick;
       std::vector<double> q(7, 0.01 * i);
-      tasc::test::add_message(spec, "/joint_states", "sensor_msgs/msg/JointState", t,
-                              {{"header", tasc::test::header_json(t, "")},
-                               {"name", std::vector<std::string>(kJoints.begin(), kJoints.begin() + 7)},
-                               {"position", q}, {"velocity", Spec::array()}, {"effort", Spec::array()}});
+      tasc::test::add_message(
+          spec, "/joint_states", "sensor_msgs/msg/JointState", t,
+          {{"header", tasc::test::header_json(t, "")},
+           {"name", std::vector<std::string>(kJoints.begin(), kJoints.begin() + 7)},
+           {"position", q},
+           {"velocity", Spec::array()},
+           {"effort", Spec::array()}});
     }
-    ASSERT_EQ(tasc::test::write_bag_with_node(spec, tmp / "bag" / ("part_" + std::to_string(f) + ".mcap")), 0);
+    ASSERT_EQ(tasc::test::write_bag_with_node(
+                  spec, tmp / "bag" / ("part_" + std::to_string(f) + ".mcap")),
+              0);
   }
-  tasc::test::spit(tmp / "bag" / "metadata.yaml",
-                   "rosbag2_bagfile_information:\n  version: 5\n  storage_identifier: mcap\n"
-                   "  relative_file_paths:\n    - part_0.mcap\n    - part_1.mcap\n"
-                   "  topics_with_message_count:\n    - topic_metadata:\n        name: /joint_states\n"
-                   "        type: sensor_msgs/msg/JointState\n        serialization_format: cdr\n      message_count: 20\n"
-                   "  compression_format: \"\"\n  compression_mode: \"\"\n");
+  tasc::test::spit(
+      tmp / "bag" / "metadata.yaml",
+      "rosbag2_bagfile_information:\n  version: 5\n  storage_identifier: mcap\n"
+      "  relative_file_paths:\n    - part_0.mcap\n    - part_1.mcap\n"
+      "  topics_with_message_count:\n    - topic_metadata:\n        name: /joint_states\n"
+      "        type: sensor_msgs/msg/JointState\n        serialization_format: cdr\n      "
+      "message_count: 20\n"
+      "  compression_format: \"\"\n  compression_mode: \"\"\n");
   std::vector<std::uint64_t> indices;
   std::vector<double> q1;
   tasc::read_bag(tmp / "bag", [&](const tasc::BagMessage& m) {
@@ -333,19 +386,33 @@ TEST(CaptureTime, ExportTakesTheFramesNearestTheChosenTime) {
   const int w = 4, h = 2;
   Spec spec = tasc::test::new_spec("lz4");
   const std::int64_t s = 1000000000LL;
-  Spec info{{"header", tasc::test::header_json(kT0, "cam")}, {"height", h}, {"width", w}, {"distortion_model", "plumb_bob"},
-            {"d", Spec::array()}, {"k", {3.0, 0.0, 2.0, 0.0, 3.0, 1.0, 0.0, 0.0, 1.0}}, {"r", std::vector<double>(9, 0.0)},
-            {"p", std::vector<double>(12, 0.0)}, {"binning_x", 0}, {"binning_y", 0},
-            {"roi", {{"x_offset", 0}, {"y_offset", 0}, {"height", 0}, {"width", 0}, {"do_rectify", false}}}};
-  tasc::test::add_message(spec, "/camera/aligned_depth_to_color/camera_info", "sensor_msgs/msg/CameraInfo", kT0, info);
+  Spec info{
+      {"header", tasc::test::header_json(kT0, "cam")},
+      {"height", h},
+      {"width", w},
+      {"distortion_model", "plumb_bob"},
+      {"d", Spec::array()},
+      {"k", {3.0, 0.0, 2.0, 0.0, 3.0, 1.0, 0.0, 0.0, 1.0}},
+      {"r", std::vector<double>(9, 0.0)},
+      {"p", std::vector<double>(12, 0.0)},
+      {"binning_x", 0},
+      {"binning_y", 0},
+      {"roi",
+       {{"x_offset", 0}, {"y_offset", 0}, {"height", 0}, {"width", 0}, {"do_rectify", false}}}};
+  tasc::test::add_message(spec, "/camera/aligned_depth_to_color/camera_info",
+                          "sensor_msgs/msg/CameraInfo", kT0, info);
   for (int k = 0; k < 3; ++k) {
     // Frame k: every colour byte = 10 k + 1, every depth value = 1000 (k + 1) (= k + 1 metres).
     const std::vector<std::uint8_t> rgb(w * h * 3, static_cast<std::uint8_t>(10 * k + 1));
     std::vector<std::uint8_t> depth;
-    for (int i = 0; i < w * h; ++i) depth.push_back(static_cast<std::uint8_t>((1000 * (k + 1)) & 255)), depth.push_back(static_cast<std::uint8_t>((1000 * (k + 1)) >> 8));
-    tasc::test::add_message(spec, "/camera/color/image_raw", "sensor_msgs/msg/Image", kT0 + k * s, image_json(kT0 + k * s, "rgb8", w, h, 3, rgb));
+    for (int i = 0; i < w * h; ++i)
+      depth.push_back(static_cast<std::uint8_t>((1000 * (k + 1)) & 255)),
+          depth.push_back(static_cast<std::uint8_t>((1000 * (k + 1)) >> 8));
+    tasc::test::add_message(spec, "/camera/color/image_raw", "sensor_msgs/msg/Image", kT0 + k * s,
+                            image_json(kT0 + k * s, "rgb8", w, h, 3, rgb));
     const std::int64_t td = kT0 + k * s + s / 10;
-    tasc::test::add_message(spec, "/camera/aligned_depth_to_color/image_raw", "sensor_msgs/msg/Image", td, image_json(td, "16UC1", w, h, 2, depth));
+    tasc::test::add_message(spec, "/camera/aligned_depth_to_color/image_raw",
+                            "sensor_msgs/msg/Image", td, image_json(td, "16UC1", w, h, 2, depth));
   }
   ASSERT_EQ(tasc::test::write_bag_with_node(spec, tmp / "frames.mcap"), 0);
   tasc::BagExportOptions o;

@@ -22,8 +22,8 @@ fs::path fixtures() {
   return fs::path(TASC_SOURCE_DIR) / ".." / "shared" / "fixtures" / "rosbag2";
 }
 
-#define REQUIRE_FIXTURES()                                                                 \
-  if (!fs::exists(fixtures() / "sqlite3" / "talker" / "metadata.yaml"))                    \
+#define REQUIRE_FIXTURES()                                              \
+  if (!fs::exists(fixtures() / "sqlite3" / "talker" / "metadata.yaml")) \
   GTEST_SKIP() << "no rosbag2 fixtures at " << fixtures()
 
 struct Expected {
@@ -64,9 +64,10 @@ Decoded decode_all(const fs::path& bag) {
 
 TEST(Rosbag2Fixtures, InfoListsExactlyTheTalkerTopicsAndCounts) {
   REQUIRE_FIXTURES();
-  const std::map<std::string, Expected> talker = {{"/topic", {"std_msgs/msg/String", 10}},
-                                                  {"/rosout", {"rcl_interfaces/msg/Log", 10}},
-                                                  {"/parameter_events", {"rcl_interfaces/msg/ParameterEvent", 0}}};
+  const std::map<std::string, Expected> talker = {
+      {"/topic", {"std_msgs/msg/String", 10}},
+      {"/rosout", {"rcl_interfaces/msg/Log", 10}},
+      {"/parameter_events", {"rcl_interfaces/msg/ParameterEvent", 0}}};
   expect_topics(fixtures() / "sqlite3" / "talker", talker);
   expect_topics(fixtures() / "mcap" / "talker", talker);
 }
@@ -103,7 +104,8 @@ TEST(Rosbag2Fixtures, Sqlite3AndMcapCopiesDecodeIdentically) {
     ASSERT_EQ(a.size(), b.size()) << bag;
     for (const auto& [topic, msgs] : a) {
       ASSERT_EQ(msgs.size(), b.at(topic).size()) << topic;
-      for (std::size_t i = 0; i < msgs.size(); ++i) EXPECT_EQ(msgs[i], b.at(topic)[i]) << topic << " #" << i;
+      for (std::size_t i = 0; i < msgs.size(); ++i)
+        EXPECT_EQ(msgs[i], b.at(topic)[i]) << topic << " #" << i;
     }
   }
 }

@@ -36,12 +36,13 @@ fs::path copy_fixture(const TempDir& dir, const std::string& name) {
 
 TEST(CliBuildGraph, OracleOnTheFixtureDatasetScoresEveryScene) {
   TempDir dir;
-  const RunResult r = run_tasc({"build-graph", "--dataset", kFixtures.string(), "--out", (dir / "out").string(),
-                                "--vlm", "oracle", "--threads", "2"});
+  const RunResult r = run_tasc({"build-graph", "--dataset", kFixtures.string(), "--out",
+                                (dir / "out").string(), "--vlm", "oracle", "--threads", "2"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const CsvTable t = read_csv_file(dir / "out/relations.csv");
   ASSERT_EQ(t.rows.size(), 5u);  // 4 scenes + the summary row
-  for (const char* scene : {"banana-plate-top", "clutter-6", "hammer-peg-exact", "marker-mug-oblique"}) {
+  for (const char* scene :
+       {"banana-plate-top", "clutter-6", "hammer-peg-exact", "marker-mug-oblique"}) {
     EXPECT_TRUE(fs::exists(dir / "out" / scene / "graph.json")) << scene;
     EXPECT_TRUE(fs::exists(dir / "out" / scene / "grounding.png")) << scene;
   }
@@ -49,7 +50,8 @@ TEST(CliBuildGraph, OracleOnTheFixtureDatasetScoresEveryScene) {
   for (const auto& row : t.rows) {
     if (row.fields[t.column("kind")] != "scene") continue;
     ++scenes;
-    const double n = t.number(row, t.column("n_objects")), k = t.number(row, t.column("n_relations_kept"));
+    const double n = t.number(row, t.column("n_objects")),
+                 k = t.number(row, t.column("n_relations_kept"));
     EXPECT_DOUBLE_EQ(t.number(row, t.column("rel_rr")), 1.0 - k / (n * (n - 1)));
     EXPECT_EQ(row.fields[t.column("rel_success")], "1") << row.fields[t.column("scene")];
     EXPECT_EQ(row.fields[t.column("aff_success")], "1") << row.fields[t.column("scene")];
@@ -73,7 +75,9 @@ TEST(CliBuildGraph, SameOutputForAnyThreadCount) {
   ASSERT_FALSE(a.empty());
   EXPECT_EQ(a.size(), b.size());
   for (const auto& [name, bytes] : a) {
-    if (name.size() > 4 && name.substr(name.size() - 4) == ".png" && name.find("graph.png") != std::string::npos) continue;
+    if (name.size() > 4 && name.substr(name.size() - 4) == ".png" &&
+        name.find("graph.png") != std::string::npos)
+      continue;
     if (name.size() >= 8 && name.substr(name.size() - 8) == "run.json") {
       // run.json: identical except the wall-clock stage times (docs/perception.md).
       ASSERT_TRUE(b.count(name)) << name;
@@ -91,8 +95,9 @@ TEST(CliBuildGraph, SameOutputForAnyThreadCount) {
 TEST(CliBuildGraph, NoVlmOnARealStyleCaptureWritesNodesOnly) {
   TempDir dir;
   const fs::path scene = kFixtures / "clutter-6";
-  const RunResult r = run_tasc({"build-graph", "--scene", scene.string(), "--out", (dir / "out").string(), "--vlm",
-                                "none", "--segmentation", "geometric"});
+  const RunResult r =
+      run_tasc({"build-graph", "--scene", scene.string(), "--out", (dir / "out").string(), "--vlm",
+                "none", "--segmentation", "geometric"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string graph = slurp(dir / "out/clutter-6/graph.json");
   EXPECT_NE(graph.find("\"id\": \"object_0\""), std::string::npos);
@@ -102,8 +107,10 @@ TEST(CliBuildGraph, NoVlmOnARealStyleCaptureWritesNodesOnly) {
 TEST(CliBuildGraph, MalformedRecordedReplyIsExit3NamingTheFileAndWritesNothing) {
   TempDir dir;
   const fs::path scene = copy_fixture(dir, "clutter-6");
-  spit(scene / "vlm/scene.txt", "<output1>\n0-can\n1-bowl\n</output1>\n<output2>\n0-place-7\n</output2>\n");
-  const RunResult r = run_tasc({"build-graph", "--scene", scene.string(), "--out", (dir / "out").string()});
+  spit(scene / "vlm/scene.txt",
+       "<output1>\n0-can\n1-bowl\n</output1>\n<output2>\n0-place-7\n</output2>\n");
+  const RunResult r =
+      run_tasc({"build-graph", "--scene", scene.string(), "--out", (dir / "out").string()});
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_EQ(count_lines(r.err), 1) << r.err;
   EXPECT_NE(r.err.find("vlm/scene.txt"), std::string::npos) << r.err;
@@ -114,7 +121,8 @@ TEST(CliBuildGraph, MalformedRecordedReplyIsExit3NamingTheFileAndWritesNothing) 
 TEST(CliBuildGraph, MissingRecordedReplyIsExit3) {
   TempDir dir;
   const fs::path scene = copy_fixture(dir, "clutter-6");
-  const RunResult r = run_tasc({"build-graph", "--scene", scene.string(), "--out", (dir / "out").string(), "--vlm", "recorded"});
+  const RunResult r = run_tasc({"build-graph", "--scene", scene.string(), "--out",
+                                (dir / "out").string(), "--vlm", "recorded"});
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_EQ(count_lines(r.err), 1) << r.err;
   EXPECT_NE(r.err.find("no recorded VLM reply"), std::string::npos) << r.err;
@@ -134,16 +142,18 @@ TEST(CliBuildGraph, RecordedRepliesAreMatchedToObjectsByTheirPointHints) {
       for (int v = 0; v < m.height_px; ++v)
         for (int u = 0; u < m.width_px; ++u)
           if (m.mask[static_cast<std::size_t>(v * m.width_px + u)]) su += u, sv += v, n += 1;
-      return "[" + std::to_string(static_cast<int>(su / n)) + ", " + std::to_string(static_cast<int>(sv / n)) + "]";
+      return "[" + std::to_string(static_cast<int>(su / n)) + ", " +
+             std::to_string(static_cast<int>(sv / n)) + "]";
     }
     ADD_FAILURE() << "no mask " << name;
     return std::string("[0, 0]");
   };
-  spit(scene / "vlm/scene.txt", "<output1>\n0-black felt pen " + centroid("marker") + "\n1-coffee cup " + centroid("mug") +
+  spit(scene / "vlm/scene.txt", "<output1>\n0-black felt pen " + centroid("marker") +
+                                    "\n1-coffee cup " + centroid("mug") +
                                     "\n</output1>\n<output2>\n0-put into-1\n</output2>\n");
   spit(scene / "vlm/constraints/black_felt_pen__coffee_cup.txt", "<output>[[0, 2, 1]]</output>");
-  RunResult r = run_tasc({"build-graph", "--scene", scene.string(), "--out", (dir / "rec").string(), "--vlm", "recorded",
-                          "--segmentation", "masks"});
+  RunResult r = run_tasc({"build-graph", "--scene", scene.string(), "--out", (dir / "rec").string(),
+                          "--vlm", "recorded", "--segmentation", "masks"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string graph = slurp(dir / "rec/marker-mug-oblique/graph.json");
   EXPECT_NE(graph.find("\"actor\": \"black_felt_pen\""), std::string::npos) << graph;
@@ -153,18 +163,21 @@ TEST(CliBuildGraph, RecordedRepliesAreMatchedToObjectsByTheirPointHints) {
   const CsvTable t = read_csv_file(dir / "rec/relations.csv");
   EXPECT_EQ(t.rows[0].fields[t.column("rel_success")], "1");
   // Without hints and with other names nothing can be grounded: a warning, not an error.
-  spit(scene / "vlm/scene.txt", "<output1>\n0-black felt pen\n1-coffee cup\n</output1>\n<output2>\n0-put into-1\n</output2>\n");
-  r = run_tasc({"build-graph", "--scene", scene.string(), "--out", (dir / "rec2").string(), "--vlm", "recorded",
-                "--segmentation", "masks"});
+  spit(scene / "vlm/scene.txt",
+       "<output1>\n0-black felt pen\n1-coffee cup\n</output1>\n<output2>\n0-put "
+       "into-1\n</output2>\n");
+  r = run_tasc({"build-graph", "--scene", scene.string(), "--out", (dir / "rec2").string(), "--vlm",
+                "recorded", "--segmentation", "masks"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("could not be grounded"), std::string::npos);
 }
 
 TEST(CliBuildGraph, UnreachableServerIsExit1AndWritesNothing) {
   TempDir dir;
-  const RunResult r = run_tasc({"build-graph", "--scene", (kFixtures / "clutter-6").string(), "--out",
-                                (dir / "out").string(), "--vlm", "openai", "--vlm-base-url", "http://127.0.0.1:9/v1",
-                                "--vlm-timeout", "0.5", "--vlm-retries", "0"});
+  const RunResult r =
+      run_tasc({"build-graph", "--scene", (kFixtures / "clutter-6").string(), "--out",
+                (dir / "out").string(), "--vlm", "openai", "--vlm-base-url",
+                "http://127.0.0.1:9/v1", "--vlm-timeout", "0.5", "--vlm-retries", "0"});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("127.0.0.1:9"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "out/clutter-6"));
@@ -176,10 +189,14 @@ TEST(CliBuildGraph, UsageErrorsAreExit2) {
   const std::string out = (dir / "out").string();
   for (const auto& args : std::vector<std::vector<std::string>>{
            {"build-graph", "--out", out},
-           {"build-graph", "--scene", (kFixtures / "clutter-6").string(), "--dataset", kFixtures.string(), "--out", out},
-           {"build-graph", "--scene", (kFixtures / "clutter-6").string(), "--out", out, "--vlm", "gpt5"},
-           {"build-graph", "--scene", (kFixtures / "clutter-6").string(), "--out", out, "--segmentation", "sam"},
-           {"build-graph", "--scene", (kFixtures / "clutter-6").string(), "--out", out, "--oracle-drop", "1.5"}}) {
+           {"build-graph", "--scene", (kFixtures / "clutter-6").string(), "--dataset",
+            kFixtures.string(), "--out", out},
+           {"build-graph", "--scene", (kFixtures / "clutter-6").string(), "--out", out, "--vlm",
+            "gpt5"},
+           {"build-graph", "--scene", (kFixtures / "clutter-6").string(), "--out", out,
+            "--segmentation", "sam"},
+           {"build-graph", "--scene", (kFixtures / "clutter-6").string(), "--out", out,
+            "--oracle-drop", "1.5"}}) {
     const RunResult r = run_tasc(args);
     EXPECT_EQ(r.exit_code, 2) << args.back() << ": " << r.err;
     EXPECT_FALSE(fs::exists(dir / "out/clutter-6"));
@@ -188,7 +205,8 @@ TEST(CliBuildGraph, UsageErrorsAreExit2) {
 
 TEST(CliBuildGraph, MissingSceneFolderIsExit3) {
   TempDir dir;
-  const RunResult r = run_tasc({"build-graph", "--scene", (dir / "nope").string(), "--out", (dir / "out").string(), "--vlm", "oracle"});
+  const RunResult r = run_tasc({"build-graph", "--scene", (dir / "nope").string(), "--out",
+                                (dir / "out").string(), "--vlm", "oracle"});
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_EQ(count_lines(r.err), 1) << r.err;
   EXPECT_NE(r.err.find("nope"), std::string::npos);

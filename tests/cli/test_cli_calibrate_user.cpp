@@ -54,24 +54,27 @@ TEST(CliCalibrateUser, RecoversAKnownProfileFromItsTraces) {
   test::TempDir dir;
   test::spit(dir.path() / "known.yaml", kKnown);
   test::spit(dir.path() / "start.yaml", kStart);
-  const auto gen = run_tasc({"replay", "--dataset", kData, "--tasks", "banana-plate", "--methods", "teleop", "--users", "16",
-                             "--user-profile", (dir.path() / "known.yaml").string(), "--traces", "--seed", "3",
-                             "--out", (dir.path() / "gen").string()});
+  const auto gen =
+      run_tasc({"replay", "--dataset", kData, "--tasks", "banana-plate", "--methods", "teleop",
+                "--users", "16", "--user-profile", (dir.path() / "known.yaml").string(), "--traces",
+                "--seed", "3", "--out", (dir.path() / "gen").string()});
   ASSERT_EQ(gen.exit_code, 0) << gen.err;
-  const auto cal = run_tasc({"calibrate-user", "--dataset", kData, "--traces", (dir.path() / "gen/traces").string(),
-                             "--profile", (dir.path() / "start.yaml").string(), "--fit",
+  const auto cal = run_tasc({"calibrate-user", "--dataset", kData, "--traces",
+                             (dir.path() / "gen/traces").string(), "--profile",
+                             (dir.path() / "start.yaml").string(), "--fit",
                              "tap_distance_m:0.005:0.1", "--users", "16", "--seed", "11",
                              "--max-evaluations", "30", "--out", (dir.path() / "cal").string()});
   ASSERT_EQ(cal.exit_code, 0) << cal.err;
   EXPECT_NE(cal.err.find("evaluation 1/30"), std::string::npos);  // progress on stderr
   const std::string fitted = slurp(dir.path() / "cal/profile.yaml");
   // Shown directly by the logs: within 10 %.
-  for (const auto& [key, truth] : std::vector<std::pair<std::string, double>>{{"key_translation_step_m", 0.008},
-                                                                             {"key_rotation_step_rad", 0.06},
-                                                                             {"reaction_time_s", 0.2},
-                                                                             {"hold_mean_s", 0.6},
-                                                                             {"think_pause_mean_s", 2.0},
-                                                                             {"think_pause_probability", 0.25}})
+  for (const auto& [key, truth] :
+       std::vector<std::pair<std::string, double>>{{"key_translation_step_m", 0.008},
+                                                   {"key_rotation_step_rad", 0.06},
+                                                   {"reaction_time_s", 0.2},
+                                                   {"hold_mean_s", 0.6},
+                                                   {"think_pause_mean_s", 2.0},
+                                                   {"think_pause_probability", 0.25}})
     EXPECT_NEAR(value_of(fitted, key), truth, 0.1 * truth) << key;
   // Fitted to the per-task means (other users: seed 11, not 3): within 20 %.
   EXPECT_NEAR(value_of(fitted, "tap_distance_m"), 0.04, 0.2 * 0.04);
@@ -83,8 +86,9 @@ TEST(CliCalibrateUser, RecoversAKnownProfileFromItsTraces) {
     fs::copy_file(e.path(), dir.path() / "assisted" / name);
     break;
   }
-  const auto bad = run_tasc({"calibrate-user", "--dataset", kData, "--traces", (dir.path() / "assisted").string(),
-                             "--out", (dir.path() / "bad").string()});
+  const auto bad =
+      run_tasc({"calibrate-user", "--dataset", kData, "--traces",
+                (dir.path() / "assisted").string(), "--out", (dir.path() / "bad").string()});
   EXPECT_EQ(bad.exit_code, 3);
   EXPECT_NE(bad.err.find("method"), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(dir.path() / "bad"));
@@ -92,20 +96,24 @@ TEST(CliCalibrateUser, RecoversAKnownProfileFromItsTraces) {
 
 TEST(CliCalibrateUser, SameTargetsAndSeedsGiveAByteIdenticalProfile) {
   test::TempDir dir;
-  test::spit(dir.path() / "targets.csv",
-             "# a made-up target\ntask,completion_time_s,path_length_m,inputs,success_rate\nmarker-mug,40,1.5,200,\n");
+  test::spit(
+      dir.path() / "targets.csv",
+      "# a made-up "
+      "target\ntask,completion_time_s,path_length_m,inputs,success_rate\nmarker-mug,40,1.5,200,\n");
   std::vector<std::string> out;
   for (const std::string threads : {"1", "2"}) {
     out.push_back((dir.path() / ("t" + threads)).string());
-    const auto r = run_tasc({"calibrate-user", "--dataset", kData, "--targets", (dir.path() / "targets.csv").string(),
-                             "--profile", kSource + "/configs/users/human.yaml", "--fit",
-                             "key_translation_step_m:0.003:0.02,think_pause_probability:0.05:0.8", "--users", "4",
-                             "--max-evaluations", "8", "--threads", threads, "--out", out.back()});
+    const auto r = run_tasc(
+        {"calibrate-user", "--dataset", kData, "--targets", (dir.path() / "targets.csv").string(),
+         "--profile", kSource + "/configs/users/human.yaml", "--fit",
+         "key_translation_step_m:0.003:0.02,think_pause_probability:0.05:0.8", "--users", "4",
+         "--max-evaluations", "8", "--threads", threads, "--out", out.back()});
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
   EXPECT_EQ(slurp(out[0] + "/profile.yaml"), slurp(out[1] + "/profile.yaml"));
   EXPECT_EQ(slurp(out[0] + "/calibration.md"), slurp(out[1] + "/calibration.md"));
-  EXPECT_NE(slurp(out[0] + "/calibration.md").find("| marker-mug | inputs | 200.000 |"), std::string::npos);
+  EXPECT_NE(slurp(out[0] + "/calibration.md").find("| marker-mug | inputs | 200.000 |"),
+            std::string::npos);
 }
 
 TEST(CliCalibrateUser, AProfilesTrialsDoNotDependOnTheThreadCountAndRunJsonRecordsIt) {
@@ -114,8 +122,9 @@ TEST(CliCalibrateUser, AProfilesTrialsDoNotDependOnTheThreadCountAndRunJsonRecor
   std::vector<std::string> out;
   for (const std::string threads : {"1", "2"}) {
     out.push_back((dir.path() / ("t" + threads)).string());
-    const auto r = run_tasc({"replay", "--dataset", kData, "--users", "3", "--methods", "teleop,tasc", "--user-profile",
-                             profile, "--threads", threads, "--timeout-s", "60", "--out", out.back()});
+    const auto r = run_tasc({"replay", "--dataset", kData, "--users", "3", "--methods",
+                             "teleop,tasc", "--user-profile", profile, "--threads", threads,
+                             "--timeout-s", "60", "--out", out.back()});
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
   EXPECT_EQ(slurp(out[0] + "/trials.csv"), slurp(out[1] + "/trials.csv"));

@@ -5,8 +5,8 @@
 
 #include <cstdlib>
 #include <cstring>
-#include <set>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "scene/bad_scene_cases.hpp"
 #include "support/test_support.hpp"
@@ -25,10 +25,11 @@ fs::path valid_scene() { return tasc::test::bad_scene_data() / "valid"; }
 // size, intrinsics, pose, ids, axis, number, and each trace row problem); the library tests cover
 // every case. TASC_CLI_ALL_CASES=1 runs them all.
 const std::set<std::string> kCliSubset = {
-    "MissingRgb",         "TruncatedDepth",    "RgbIsGray",      "DepthIs8Bit",   "DepthSizeMismatch",
-    "HugeClaimedSize",    "NonPositiveFocal",  "NonRigidObjectPose", "UnknownLabelId", "AxisIndexOutOfRange",
-    "NonFiniteNumber",    "NaNCommand",        "TimeGoesBack",   "ExtraCell",     "NonUnitQuaternion",
-    "RecPythonDict",      "RecNonRigidPose"};
+    "MissingRgb",        "TruncatedDepth",      "RgbIsGray",         "DepthIs8Bit",
+    "DepthSizeMismatch", "HugeClaimedSize",     "NonPositiveFocal",  "NonRigidObjectPose",
+    "UnknownLabelId",    "AxisIndexOutOfRange", "NonFiniteNumber",   "NaNCommand",
+    "TimeGoesBack",      "ExtraCell",           "NonUnitQuaternion", "RecPythonDict",
+    "RecNonRigidPose"};
 
 template <typename Case>
 std::vector<Case> cli_cases(std::vector<Case> all) {
@@ -50,7 +51,8 @@ void expect_one_bad_input_line(const tasc::test::RunResult& r, const std::string
 
 TEST(CliCheck, ValidSceneSummaryAndPly) {
   TempDir out;
-  const auto r = run_tasc({"check", "--scene", valid_scene().string(), "--ply", (out / "c.ply").string()});
+  const auto r =
+      run_tasc({"check", "--scene", valid_scene().string(), "--ply", (out / "c.ply").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["width_px"], 32);
@@ -101,7 +103,8 @@ TEST_P(CliBadScene, ExitThreeOneLineNoPly) {
   const fs::path folder = tmp / "scene";
   fs::copy(valid_scene(), folder, fs::copy_options::recursive);
   c.mutate(folder);
-  const auto r = run_tasc({"check", "--scene", folder.string(), "--ply", (out / "cloud.ply").string()});
+  const auto r =
+      run_tasc({"check", "--scene", folder.string(), "--ply", (out / "cloud.ply").string()});
   expect_one_bad_input_line(r, c.file.empty() ? folder.string() : (folder / c.file).string());
   if (!c.field.empty()) {
     EXPECT_NE(r.err.find(": " + c.field + ": "), std::string::npos) << r.err;
@@ -109,33 +112,42 @@ TEST_P(CliBadScene, ExitThreeOneLineNoPly) {
   EXPECT_TRUE(fs::is_empty(out.path()));  // neither the PLY nor a temporary
 }
 
-INSTANTIATE_TEST_SUITE_P(Cases, CliBadScene, ::testing::ValuesIn(cli_cases(tasc::test::bad_scene_cases())),
-                         [](const ::testing::TestParamInfo<tasc::test::BadSceneCase>& i) { return i.param.name; });
+INSTANTIATE_TEST_SUITE_P(Cases, CliBadScene,
+                         ::testing::ValuesIn(cli_cases(tasc::test::bad_scene_cases())),
+                         [](const ::testing::TestParamInfo<tasc::test::BadSceneCase>& i) {
+                           return i.param.name;
+                         });
 
 class CliBadTrace : public ::testing::TestWithParam<tasc::test::BadTraceCase> {};
 
 TEST_P(CliBadTrace, ExitThreeOneLine) {
   const auto& c = GetParam();
-  tasc::test::CellTable cells = c.recording ? tasc::test::valid_recording_cells() : tasc::test::valid_trace_cells();
+  tasc::test::CellTable cells =
+      c.recording ? tasc::test::valid_recording_cells() : tasc::test::valid_trace_cells();
   c.mutate(cells);
   TempDir tmp;
   const fs::path path = tmp / "trace.csv";
   tasc::test::spit(path, tasc::test::to_csv(cells));
-  const auto r = run_tasc({"check", "--trace", path.string(), "--format", c.recording ? "tasc-recording" : "tasc"});
+  const auto r = run_tasc(
+      {"check", "--trace", path.string(), "--format", c.recording ? "tasc-recording" : "tasc"});
   expect_one_bad_input_line(r, path.string());
   EXPECT_NE(r.err.find(": " + c.field + ": "), std::string::npos) << r.err;
 }
 
-INSTANTIATE_TEST_SUITE_P(Cases, CliBadTrace, ::testing::ValuesIn(cli_cases(tasc::test::bad_trace_cases())),
-                         [](const ::testing::TestParamInfo<tasc::test::BadTraceCase>& i) { return i.param.name; });
+INSTANTIATE_TEST_SUITE_P(Cases, CliBadTrace,
+                         ::testing::ValuesIn(cli_cases(tasc::test::bad_trace_cases())),
+                         [](const ::testing::TestParamInfo<tasc::test::BadTraceCase>& i) {
+                           return i.param.name;
+                         });
 
 TEST(CliCheck, CaptureWithPly) {
   const fs::path dir = fs::path(TASC_SOURCE_DIR) / ".." / "shared" / "real-captures";
   if (!fs::exists(dir / "table_b-depth.png")) GTEST_SKIP() << "real captures not found";
   TempDir out;
-  const auto r = run_tasc({"check", "--capture-rgb", (dir / "table_b-color.png").string(), "--capture-depth",
-                           (dir / "table_b-depth.png").string(), "--intrinsics", (dir / "camera_params.json").string(),
-                           "--ply", (out / "b.ply").string(), "--max-depth", "3"});
+  const auto r = run_tasc({"check", "--capture-rgb", (dir / "table_b-color.png").string(),
+                           "--capture-depth", (dir / "table_b-depth.png").string(), "--intrinsics",
+                           (dir / "camera_params.json").string(), "--ply", (out / "b.ply").string(),
+                           "--max-depth", "3"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["width_px"], 640);

@@ -20,8 +20,10 @@ struct Fixture {
   fs::path graph, trace;
   InteractionGraph g;
   Fixture() {
-    const RunResult r = run_tasc({"build-graph", "--scene", (fs::path(TASC_SOURCE_DIR) / "tests/data/synth/hammer-peg-exact").string(),
-                                  "--out", (dir / "graphs").string(), "--vlm", "oracle"});
+    const RunResult r =
+        run_tasc({"build-graph", "--scene",
+                  (fs::path(TASC_SOURCE_DIR) / "tests/data/synth/hammer-peg-exact").string(),
+                  "--out", (dir / "graphs").string(), "--vlm", "oracle"});
     EXPECT_EQ(r.exit_code, 0) << r.err;
     graph = dir / "graphs/hammer-peg-exact/graph.json";
     g = read_graph_json(graph);
@@ -60,8 +62,8 @@ TEST(CliInfer, PosteriorIsADistributionOverThePhaseCandidates) {
   Fixture f;
   for (const std::string model : {"tasc", "tasc-minus", "reference"}) {
     const fs::path out = f.dir / ("infer-" + model);
-    const RunResult r = run_tasc({"infer", "--graph", f.graph.string(), "--trace", f.trace.string(), "--out", out.string(),
-                                  "--model", model});
+    const RunResult r = run_tasc({"infer", "--graph", f.graph.string(), "--trace", f.trace.string(),
+                                  "--out", out.string(), "--model", model});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const CsvTable post = read_csv_file(out / "posterior.csv");
     const Trace trace = read_trace_csv(f.trace);
@@ -80,9 +82,11 @@ TEST(CliInfer, PosteriorIsADistributionOverThePhaseCandidates) {
       const bool interaction = row.fields[post.column("phase")] == "interaction";
       if (interaction) {
         EXPECT_EQ(row.fields[post.column("grasped")], "hammer");
-        EXPECT_EQ(post.number(row, post.column("p_hammer")), 0.0);  // the held object is never a goal
+        EXPECT_EQ(post.number(row, post.column("p_hammer")),
+                  0.0);  // the held object is never a goal
         // tasc: only the hammer's targets (peg block, plate); tasc-minus: every other object
-        EXPECT_EQ(non_zero, model == "tasc-minus" ? static_cast<int>(f.g.nodes.size()) - 1 : 2) << model;
+        EXPECT_EQ(non_zero, model == "tasc-minus" ? static_cast<int>(f.g.nodes.size()) - 1 : 2)
+            << model;
       }
       const int ph = interaction ? 1 : 0;
       ++counted[ph];
@@ -99,7 +103,8 @@ TEST(CliInfer, PosteriorIsADistributionOverThePhaseCandidates) {
       const auto& row = sum.rows[static_cast<std::size_t>(ph)];
       EXPECT_EQ(row.fields[sum.column("phase")], ph ? "interaction" : "grasp");
       EXPECT_DOUBLE_EQ(sum.number(row, sum.column("accuracy")),
-                       static_cast<double>(correct[ph]) / static_cast<double>(counted[ph])) << model;
+                       static_cast<double>(correct[ph]) / static_cast<double>(counted[ph]))
+          << model;
     }
   }
 }
@@ -128,13 +133,17 @@ TEST(CliInfer, BadInputIsExit3WithOneLineAndNoOutput) {
   };
   spit(f.dir / "nofield.json", edit("\"extents_m\"", "\"extent\""));
   spit(f.dir / "unknown_node.json", edit("\"target\": \"peg_block\"", "\"target\": \"anvil\""));
-  spit(f.dir / "sign0.json", edit("\"constraints\": [\n        [\n          1,\n          2,\n          -1", "\"constraints\": [[1, 2, 0"));
+  spit(f.dir / "sign0.json",
+       edit("\"constraints\": [\n        [\n          1,\n          2,\n          -1",
+            "\"constraints\": [[1, 2, 0"));
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{"--graph", f.graph.string(), "--trace", (f.dir / "nan.csv").string()}, "nan.csv"},
       {{"--graph", f.graph.string(), "--trace", (f.dir / "badgoal.csv").string()}, "anvil"},
       {{"--graph", (f.dir / "nofield.json").string(), "--trace", f.trace.string()}, "extents_m"},
-      {{"--graph", (f.dir / "unknown_node.json").string(), "--trace", f.trace.string()}, "unknown node 'anvil'"},
-      {{"--graph", (f.dir / "sign0.json").string(), "--trace", f.trace.string()}, "sign must be +1 or -1"},
+      {{"--graph", (f.dir / "unknown_node.json").string(), "--trace", f.trace.string()},
+       "unknown node 'anvil'"},
+      {{"--graph", (f.dir / "sign0.json").string(), "--trace", f.trace.string()},
+       "sign must be +1 or -1"},
       {{"--graph", (f.dir / "missing.json").string(), "--trace", f.trace.string()}, "missing.json"},
   };
   for (const auto& [args, needle] : cases) {
@@ -146,8 +155,8 @@ TEST(CliInfer, BadInputIsExit3WithOneLineAndNoOutput) {
     EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(f.dir / "bad"));
   }
-  const RunResult r = run_tasc({"infer", "--graph", f.graph.string(), "--trace", f.trace.string(), "--out",
-                                (f.dir / "bad").string(), "--model", "oracle"});
+  const RunResult r = run_tasc({"infer", "--graph", f.graph.string(), "--trace", f.trace.string(),
+                                "--out", (f.dir / "bad").string(), "--model", "oracle"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_FALSE(fs::exists(f.dir / "bad"));
 }
@@ -167,8 +176,9 @@ TEST(CliInfer, ReadsTheAuthorsRecordingFormat) {
   g.edges = {{"2", "place", "5", {}, true}, {"4", "insert", "5", {{0, 2, 1}}, true}};
   write_graph_json(g, dir / "graph.json");
   const fs::path rec = fs::path(TASC_SOURCE_DIR) / "tests/data/traces/tasc_recording_small.csv";
-  const RunResult r = run_tasc({"infer", "--graph", (dir / "graph.json").string(), "--trace", rec.string(), "--out",
-                                (dir / "out").string(), "--model", "reference"});
+  const RunResult r =
+      run_tasc({"infer", "--graph", (dir / "graph.json").string(), "--trace", rec.string(), "--out",
+                (dir / "out").string(), "--model", "reference"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const CsvTable post = read_csv_file(dir / "out/posterior.csv");
   const Trace trace = import_tasc_recording(rec);

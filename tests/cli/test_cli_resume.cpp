@@ -2,8 +2,8 @@
 // again gives a trials.csv byte-identical to an uninterrupted run's; corrupt or foreign partial
 // results are bad input (exit 3, one line) and are left as they were. `--shard auto` reads the
 // Slurm array variables. No Slurm needed: the kill comes from this test.
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/file.h>
 #include <sys/wait.h>
@@ -23,16 +23,16 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::run_tasc;
-using test::slurp;
 using test::RunResult;
+using test::slurp;
 using test::spit;
 
 const std::string kData = std::string(TASC_SOURCE_DIR) + "/tests/data/synth";
 constexpr int kTrials = 27;  // 3 tasks (fixtures) x 3 methods x 3 users
 
 std::vector<std::string> study(const fs::path& out, const std::string& seed = "5") {
-  return {"replay", "--dataset", kData, "--users", "3", "--methods", "teleop,tasc,vosa", "--timeout-s", "30",
-          "--seed", seed, "--out", out.string()};
+  return {"replay",      "--dataset", kData,    "--users", "3",     "--methods", "teleop,tasc,vosa",
+          "--timeout-s", "30",        "--seed", seed,      "--out", out.string()};
 }
 
 // Finished trials in a partial trials.csv (its lines less the header; 0 while it is absent).
@@ -43,7 +43,8 @@ int rows_in(const fs::path& file) {
 
 // Starts `tasc args` and SIGKILLs it as soon as its partial file holds `at_least` trials.
 // Returns false when the run ended by itself first.
-bool kill_after(const std::vector<std::string>& args, const fs::path& partial_trials, int at_least) {
+bool kill_after(const std::vector<std::string>& args, const fs::path& partial_trials,
+                int at_least) {
   std::vector<std::string> argv_s = {test::tasc_binary()};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
@@ -84,8 +85,10 @@ TEST(CliResume, ShardKilledAtARandomTrialAndRerunIsByteIdentical) {
   // A random kill point, printed so that a failure can be replayed (TASC_KILL_AT=k).
   const char* fixed = std::getenv("TASC_KILL_AT");
   std::random_device entropy;
-  const int k = fixed ? std::atoi(fixed) : std::uniform_int_distribution<int>(1, kTrials - 2)(entropy);
-  std::cout << "killing the shard once its partial file holds " << k << " of " << kTrials << " trials (TASC_KILL_AT)\n";
+  const int k =
+      fixed ? std::atoi(fixed) : std::uniform_int_distribution<int>(1, kTrials - 2)(entropy);
+  std::cout << "killing the shard once its partial file holds " << k << " of " << kTrials
+            << " trials (TASC_KILL_AT)\n";
   test::TempDir dir;
   const fs::path out = dir / "study", partial = dir / "study.partial/trials.csv";
   auto first = study(out);
@@ -105,10 +108,13 @@ TEST(CliResume, ShardKilledAtARandomTrialAndRerunIsByteIdentical) {
   const auto r = run_tasc(again);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("resuming"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find(std::to_string(kept) + " of " + std::to_string(kTrials) + " trials already finished"), std::string::npos)
+  EXPECT_NE(r.err.find(std::to_string(kept) + " of " + std::to_string(kTrials) +
+                       " trials already finished"),
+            std::string::npos)
       << r.err;
   EXPECT_EQ(slurp(out / "trials.csv"), reference_trials());
-  EXPECT_FALSE(fs::exists(dir / "study.partial")) << "the partial results are removed once the output is written";
+  EXPECT_FALSE(fs::exists(dir / "study.partial"))
+      << "the partial results are removed once the output is written";
 }
 
 TEST(CliResume, KilledShardOfATwoWaySplitMergesToTheSingleRun) {
@@ -120,8 +126,8 @@ TEST(CliResume, KilledShardOfATwoWaySplitMergesToTheSingleRun) {
   auto s2 = study(dir / "s2");
   s2.insert(s2.end(), {"--shard", "2/2"});
   ASSERT_EQ(run_tasc(s2).exit_code, 0);
-  const auto m = run_tasc({"replay", "--merge", (dir / "s1/trials.csv").string(), (dir / "s2/trials.csv").string(),
-                           "--out", (dir / "merged").string()});
+  const auto m = run_tasc({"replay", "--merge", (dir / "s1/trials.csv").string(),
+                           (dir / "s2/trials.csv").string(), "--out", (dir / "merged").string()});
   ASSERT_EQ(m.exit_code, 0) << m.err;
   EXPECT_EQ(slurp(dir / "merged/trials.csv"), reference_trials());
 }
@@ -155,7 +161,8 @@ TEST_F(CorruptPartial, TruncatedLastLineIsExit3) {
   std::string t = slurp(trials());
   t.resize(t.size() - 4);  // the end of the last row, line end included
   spit(trials(), t);
-  expect_refused(trials().string() + ": line " + std::to_string(std::count(t.begin(), t.end(), '\n') + 1) + ": truncated");
+  expect_refused(trials().string() + ": line " +
+                 std::to_string(std::count(t.begin(), t.end(), '\n') + 1) + ": truncated");
 }
 
 TEST_F(CorruptPartial, RowCutShortInsideTheFileIsExit3) {
@@ -182,7 +189,8 @@ TEST_F(CorruptPartial, PartialResultsOfAnotherStudyAreExit3) {
   fs::rename(dir_ / "other.partial", dir_ / "study.partial");
   expect_refused(study_json().string() + ": seed: the partial results are of another study");
   // Its trials under our study.json: each row is checked against this run's plan.
-  fs::copy_file(dir_ / "ours.partial/study.json", study_json(), fs::copy_options::overwrite_existing);
+  fs::copy_file(dir_ / "ours.partial/study.json", study_json(),
+                fs::copy_options::overwrite_existing);
   expect_refused(trials().string() + ": line 2: trial ");
 }
 
@@ -209,7 +217,9 @@ TEST(CliResume, ASecondRunOnTheSamePartialResultsIsRefused) {
   const RunResult second = run_tasc(a);
   ::close(fd);  // releases the lock
   EXPECT_EQ(second.exit_code, 1) << second.err;
-  EXPECT_NE(second.err.find(partial.string() + ": another tasc replay is writing these partial results"), std::string::npos)
+  EXPECT_NE(
+      second.err.find(partial.string() + ": another tasc replay is writing these partial results"),
+      std::string::npos)
       << second.err;
   EXPECT_EQ(std::count(second.err.begin(), second.err.end(), '\n'), 1) << second.err;
   EXPECT_EQ(slurp(partial), before);

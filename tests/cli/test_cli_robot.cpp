@@ -15,8 +15,8 @@
 #include "tasc/robot/joint_limits.hpp"
 #include "tasc/robot/kinematics.hpp"
 
-using tasc::test::run_tasc;
 using tasc::Vector7d;
+using tasc::test::run_tasc;
 
 namespace {
 
@@ -26,7 +26,9 @@ std::string join(const Vector7d& q) {
   return s;
 }
 
-Eigen::Vector3d vec3(const tasc::Json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
+Eigen::Vector3d vec3(const tasc::Json& j) {
+  return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()};
+}
 
 }  // namespace
 
@@ -37,7 +39,8 @@ TEST(CliRobot, FkMatchesLibrary) {
     for (int k = 0; k < 4; ++k) {
       Vector7d q = model.q_home_rad;
       if (k > 0)
-        for (int i = 0; i < 7; ++i) q(i) = rng.uniform(model.limits.q_min_rad(i), model.limits.q_max_rad(i));
+        for (int i = 0; i < 7; ++i)
+          q(i) = rng.uniform(model.limits.q_min_rad(i), model.limits.q_max_rad(i));
       if (k == 3) q(3) = -0.2;  // in the hardware range only
       const auto r = run_tasc({"fk", "--q=" + join(q), "--limits", tasc::limit_set_name(set)});
       ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -59,7 +62,9 @@ TEST(CliRobot, FkMatchesLibrary) {
     }
   }
   // fr3.md's check value through the CLI, default limit set recorded.
-  const auto r = run_tasc({"fk", "--q", "0,-0.7853981633974483,0,-2.356194490192345,0,1.5707963267948966,0.7853981633974483"});
+  const auto r = run_tasc(
+      {"fk", "--q",
+       "0,-0.7853981633974483,0,-2.356194490192345,0,1.5707963267948966,0.7853981633974483"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const tasc::Json j = tasc::parse_json(r.out, "stdout");
   EXPECT_LT((vec3(j.at("position_m")) - Eigen::Vector3d(0.30689, 0.0, 0.48688)).norm(), 1e-5);
@@ -68,8 +73,8 @@ TEST(CliRobot, FkMatchesLibrary) {
 }
 
 TEST(CliRobot, FkBadQIsUsageErrorNamingTheFlag) {
-  for (const std::string& bad : {std::string("1,2"), std::string("a,b,c,d,e,f,g"),
-                                 std::string("0,0,0,-1,0,1,nan")}) {
+  for (const std::string& bad :
+       {std::string("1,2"), std::string("a,b,c,d,e,f,g"), std::string("0,0,0,-1,0,1,nan")}) {
     const auto r = run_tasc({"fk", "--q", bad});
     EXPECT_EQ(r.exit_code, 2) << bad;
     EXPECT_EQ(r.out, "") << bad;
@@ -82,7 +87,8 @@ TEST(CliRobot, FkBadQIsUsageErrorNamingTheFlag) {
 }
 
 TEST(CliRobot, IkUnreachableIsExitZeroWithReachableFalse) {
-  const auto r = run_tasc({"ik", "--position", "2.3,0,0.5", "--quaternion", "0,1,0,0", "--max-seeds", "4"});
+  const auto r =
+      run_tasc({"ik", "--position", "2.3,0,0.5", "--quaternion", "0,1,0,0", "--max-seeds", "4"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const tasc::Json j = tasc::parse_json(r.out, "stdout");
   EXPECT_FALSE(j.at("reachable").get<bool>());
@@ -100,9 +106,11 @@ TEST(CliRobot, IkSolutionReproducesTargetThroughLibraryFk) {
   const tasc::Pose T = tasc::forward_kinematics(model, q_true, data);
   const Eigen::Vector4d wxyz = tasc::quaternion_to_wxyz(Eigen::Quaterniond(T.linear()));
   const Eigen::Vector3d p = T.translation();
-  const auto r = run_tasc({"ik", "--limits", "hardware",
-                           "--position", tasc::format_double(p.x()) + "," + tasc::format_double(p.y()) + "," + tasc::format_double(p.z()),
-                           "--quaternion", tasc::format_double(wxyz(0)) + "," + tasc::format_double(wxyz(1)) + "," +
+  const auto r = run_tasc({"ik", "--limits", "hardware", "--position",
+                           tasc::format_double(p.x()) + "," + tasc::format_double(p.y()) + "," +
+                               tasc::format_double(p.z()),
+                           "--quaternion",
+                           tasc::format_double(wxyz(0)) + "," + tasc::format_double(wxyz(1)) + "," +
                                tasc::format_double(wxyz(2)) + "," + tasc::format_double(wxyz(3))});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const tasc::Json j = tasc::parse_json(r.out, "stdout");
@@ -157,7 +165,8 @@ TEST(CliRobot, KinematicsDemoWritesTraceWithinLimits) {
       }
       // The logged TCP is the FK of the logged q, and stays on the horizontal plane.
       const tasc::Pose& T = tasc::forward_kinematics(model, q, data);
-      const Eigen::Vector3d p(csv.number(row, csv.column("tcp_x_m")), csv.number(row, csv.column("tcp_y_m")),
+      const Eigen::Vector3d p(csv.number(row, csv.column("tcp_x_m")),
+                              csv.number(row, csv.column("tcp_y_m")),
                               csv.number(row, csv.column("tcp_z_m")));
       EXPECT_LT((T.translation() - p).norm(), 1e-12);
       EXPECT_NEAR(p.z(), z0, 1e-3);

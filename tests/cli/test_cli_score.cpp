@@ -8,16 +8,15 @@
 #include <sstream>
 
 #include "support/test_support.hpp"
-#include "tasc/core/formats.hpp"
 #include "tasc/core/csv.hpp"
+#include "tasc/core/formats.hpp"
 
 namespace tasc::test {
 namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kHeader =
-    csv_header_line(kTrialsColumns) + "\n";
+const std::string kHeader = csv_header_line(kTrialsColumns) + "\n";
 
 // Ten paired trials on marker-mug. Inputs: tasc = teleop + d with d = (+1, -2, ..., +7, ..., -10):
 // no ties, W+ = 1 + 7 = 8, the two-sided 5 % critical value of the signed-rank tables for n = 10
@@ -37,9 +36,10 @@ struct Study {
       std::ostringstream a, b;
       a.precision(17);
       b.precision(17);
-      a << "marker-mug,teleop,mm-0" << i % 3 << "," << i << ",keyboard,1,," << base_time << ",2.5," << base_inputs << ",40,0,\n";
-      b << "marker-mug,tasc,mm-0" << i % 3 << "," << i << ",keyboard,1,," << base_time + dt << ",2.0," << base_inputs + di
-        << ",20,0.6,0.8\n";
+      a << "marker-mug,teleop,mm-0" << i % 3 << "," << i << ",keyboard,1,," << base_time << ",2.5,"
+        << base_inputs << ",40,0,\n";
+      b << "marker-mug,tasc,mm-0" << i % 3 << "," << i << ",keyboard,1,," << base_time + dt
+        << ",2.0," << base_inputs + di << ",20,0.6,0.8\n";
       teleop.push_back(a.str());
       tasc.push_back(b.str());
     }
@@ -63,18 +63,18 @@ struct Files {
     spit(shard1, b);
     spit(all, all_rows);
     relations = dir / "graphs/relations.csv";
-    spit(relations,
-         csv_header_line(kRelationsColumns) + "\n" +
-         "scene,r,n03-00,3,1,0.8333333333333334,1,1,0,\nscene,r,n03-01,3,2,0.6666666666666667,1,0,0.3,\n"
-         "scene,r,n06-00,6,3,0.9,0,0,0,a-place-b\n");
+    spit(relations, csv_header_line(kRelationsColumns) + "\n" +
+                        "scene,r,n03-00,3,1,0.8333333333333334,1,1,0,\nscene,r,n03-01,3,2,0."
+                        "6666666666666667,1,0,0.3,\n"
+                        "scene,r,n06-00,6,3,0.9,0,0,0,a-place-b\n");
     posterior = dir / "infer/trial-1/posterior.csv";
     std::string p = "t_s,phase,grasped,p_mug,p_marker,argmax,true_goal,correct\n";
     for (int i = 0; i < 40; ++i) {
       const double pm = i < 10 ? 0.4 : 0.8;
       std::ostringstream row;
       row.precision(17);
-      row << 0.05 * i << ",grasp,," << pm << "," << 1.0 - pm << "," << (pm > 0.5 ? "mug" : "marker") << ",mug,"
-          << (pm > 0.5 ? 1 : 0) << "\n";
+      row << 0.05 * i << ",grasp,," << pm << "," << 1.0 - pm << "," << (pm > 0.5 ? "mug" : "marker")
+          << ",mug," << (pm > 0.5 ? 1 : 0) << "\n";
       p += row.str();
     }
     spit(posterior, p);
@@ -89,16 +89,18 @@ const CsvRecord& row_of(const CsvTable& t, const std::string& method, const std:
 
 bool looks_like_png(const fs::path& p) {
   const std::string b = slurp(p);
-  return b.size() > 20 && b.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0 && b.compare(b.size() - 8, 4, "IEND") == 0;
+  return b.size() > 20 && b.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0 &&
+         b.compare(b.size() - 8, 4, "IEND") == 0;
 }
 
 TEST(CliScore, ComparisonsMatchIndependentStatisticsAndTables) {
   Files f;
   const fs::path out = f.dir / "report";
-  const RunResult r = run_tasc({"score", "--in", (f.dir / "study").string(), f.relations.string(), "--out", out.string(),
-                                "--gnuplot", "none"});
+  const RunResult r = run_tasc({"score", "--in", (f.dir / "study").string(), f.relations.string(),
+                                "--out", out.string(), "--gnuplot", "none"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* name : {"efficiency.csv", "robustness.csv", "comparisons.csv", "summary.md", "metrics.csv"})
+  for (const char* name :
+       {"efficiency.csv", "robustness.csv", "comparisons.csv", "summary.md", "metrics.csv"})
     EXPECT_TRUE(fs::exists(out / name)) << name;
   const CsvTable c = read_csv_file(out / "comparisons.csv");
   const Study s;
@@ -110,7 +112,8 @@ TEST(CliScore, ComparisonsMatchIndependentStatisticsAndTables) {
       sum += d;
       sum_sq += d * d;
     }
-    const double mean = sum / 10, sd = std::sqrt((sum_sq - 10 * mean * mean) / 9), t = mean / (sd / std::sqrt(10.0));
+    const double mean = sum / 10, sd = std::sqrt((sum_sq - 10 * mean * mean) / 9),
+                 t = mean / (sd / std::sqrt(10.0));
     EXPECT_NEAR(c.number(in, c.column("mean_diff")), mean, 1e-9);
     EXPECT_NEAR(c.number(in, c.column("std_diff")), sd, 1e-9);
     EXPECT_NEAR(c.number(in, c.column("t")), t, 1e-9);
@@ -138,22 +141,25 @@ TEST(CliScore, ComparisonsMatchIndependentStatisticsAndTables) {
   double teleop_inputs = 0;
   for (int i = 1; i <= 10; ++i) teleop_inputs += (100 + 3 * i) / 10.0;
   EXPECT_NEAR(e.number(e.rows[1], e.column("inputs_mean")), teleop_inputs, 1e-9);
-  EXPECT_NEAR(e.number(e.rows[1], e.column("inputs_std")), 3.0 * std::sqrt(10.0 * 11.0 / 12.0), 1e-9);
+  EXPECT_NEAR(e.number(e.rows[1], e.column("inputs_std")), 3.0 * std::sqrt(10.0 * 11.0 / 12.0),
+              1e-9);
   const CsvTable rb = read_csv_file(out / "robustness.csv");
   ASSERT_EQ(rb.rows.size(), 2u);
   EXPECT_NEAR(rb.number(rb.rows[0], rb.column("aff_sr")), 0.5, 1e-15);
   EXPECT_NEAR(rb.number(rb.rows[0], rb.column("rel_rr_mean")), 0.75, 1e-12);
   const std::string md = slurp(out / "summary.md");
-  for (const char* text : {"tasc score --in", "tool: tasc ", "reference methods: teleop", "| marker-mug | keyboard | tasc |",
-                           "## Paired comparisons", "## Graph robustness"})
+  for (const char* text :
+       {"tasc score --in", "tool: tasc ", "reference methods: teleop",
+        "| marker-mug | keyboard | tasc |", "## Paired comparisons", "## Graph robustness"})
     EXPECT_NE(md.find(text), std::string::npos) << text;
 }
 
 TEST(CliScore, ShardsMergeToTheSameTablesAsOneFile) {
   Files f;
-  const RunResult a = run_tasc({"score", "--in", f.shard1.string(), f.shard0.string(), "--out", (f.dir / "a").string(),
-                                "--gnuplot", "none"});
-  const RunResult b = run_tasc({"score", "--in", f.all.string(), "--out", (f.dir / "b").string(), "--gnuplot", "none"});
+  const RunResult a = run_tasc({"score", "--in", f.shard1.string(), f.shard0.string(), "--out",
+                                (f.dir / "a").string(), "--gnuplot", "none"});
+  const RunResult b = run_tasc(
+      {"score", "--in", f.all.string(), "--out", (f.dir / "b").string(), "--gnuplot", "none"});
   ASSERT_EQ(a.exit_code, 0) << a.err;
   ASSERT_EQ(b.exit_code, 0) << b.err;
   for (const char* name : {"efficiency.csv", "comparisons.csv", "metrics.csv"})
@@ -164,7 +170,8 @@ TEST(CliScore, GateExitCodesAndTable) {
   Files f;
   const fs::path tol = fs::path(TASC_SOURCE_DIR) / "configs/regression.yaml";
   const fs::path base = f.dir / "baseline.csv";
-  const std::vector<std::string> in = {"score", "--in", (f.dir / "study").string(), f.relations.string(), "--gnuplot", "none"};
+  const std::vector<std::string> in = {
+      "score", "--in", (f.dir / "study").string(), f.relations.string(), "--gnuplot", "none"};
   auto with = [&](std::vector<std::string> extra) {
     std::vector<std::string> args = in;
     args.insert(args.end(), extra.begin(), extra.end());
@@ -175,7 +182,8 @@ TEST(CliScore, GateExitCodesAndTable) {
   ASSERT_TRUE(fs::exists(base));
   EXPECT_EQ(slurp(base), slurp(f.dir / "r0/metrics.csv"));
   // Same results: pass, nothing moved.
-  r = with({"--out", (f.dir / "r1").string(), "--baseline", base.string(), "--tolerances", tol.string()});
+  r = with({"--out", (f.dir / "r1").string(), "--baseline", base.string(), "--tolerances",
+            tol.string()});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("no metric moved"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("PASS"), std::string::npos);
@@ -199,21 +207,26 @@ TEST(CliScore, GateExitCodesAndTable) {
     spit(f.dir / "edited.csv", text + extra_line);
     return (f.dir / "edited.csv").string();
   };
-  r = with({"--out", (f.dir / "r2").string(), "--baseline", baseline_with(now / 1.10, ""), "--tolerances", tol.string()});
+  r = with({"--out", (f.dir / "r2").string(), "--baseline", baseline_with(now / 1.10, ""),
+            "--tolerances", tol.string()});
   EXPECT_EQ(r.exit_code, 1) << r.err;
-  for (const std::string& s : std::vector<std::string>{key, "REGRESSED", "rel 8 %", "lower is better", "FAIL"})
+  for (const std::string& s :
+       std::vector<std::string>{key, "REGRESSED", "rel 8 %", "lower is better", "FAIL"})
     EXPECT_NE(r.out.find(s), std::string::npos) << s << "\n" << r.out;
   EXPECT_NE(r.err.find("regression gate failed"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::exists(f.dir / "r2/gate.csv"));  // the report is still written
-  r = with({"--out", (f.dir / "r3").string(), "--baseline", baseline_with(now / 1.05, ""), "--tolerances", tol.string()});
+  r = with({"--out", (f.dir / "r3").string(), "--baseline", baseline_with(now / 1.05, ""),
+            "--tolerances", tol.string()});
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("worse, within tolerance"), std::string::npos) << r.out;
-  r = with({"--out", (f.dir / "r4").string(), "--baseline", baseline_with(now * 1.5, ""), "--tolerances", tol.string()});
+  r = with({"--out", (f.dir / "r4").string(), "--baseline", baseline_with(now * 1.5, ""),
+            "--tolerances", tol.string()});
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("better"), std::string::npos) << r.out;
   // A baseline metric the new results lack is a regression.
   r = with({"--out", (f.dir / "r5").string(), "--baseline",
-            baseline_with(now, "efficiency/hammer-peg/keyboard/tasc/inputs_mean,50\n"), "--tolerances", tol.string()});
+            baseline_with(now, "efficiency/hammer-peg/keyboard/tasc/inputs_mean,50\n"),
+            "--tolerances", tol.string()});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.out.find("MISSING"), std::string::npos) << r.out;
   // --baseline without --tolerances is a usage error.
@@ -227,7 +240,8 @@ TEST(CliScore, CorruptOrMismatchedInputWritesNothing) {
   auto expect_exit3 = [&](const std::vector<std::string>& inputs, const std::string& needle) {
     std::vector<std::string> args = {"score", "--in"};
     args.insert(args.end(), inputs.begin(), inputs.end());
-    args.insert(args.end(), {"--out", out.string(), "--write-baseline", base.string(), "--gnuplot", "none"});
+    args.insert(args.end(),
+                {"--out", out.string(), "--write-baseline", base.string(), "--gnuplot", "none"});
     const RunResult r = run_tasc(args);
     EXPECT_EQ(r.exit_code, 3) << r.err;
     EXPECT_EQ(count_lines(r.err), 1) << r.err;
@@ -236,12 +250,14 @@ TEST(CliScore, CorruptOrMismatchedInputWritesNothing) {
     EXPECT_FALSE(fs::exists(out));
     EXPECT_FALSE(fs::exists(base));
     std::size_t entries = 0;
-    for (const auto& e : fs::directory_iterator(f.dir.path())) entries += e.path().filename().string().rfind(".report", 0) == 0;
+    for (const auto& e : fs::directory_iterator(f.dir.path()))
+      entries += e.path().filename().string().rfind(".report", 0) == 0;
     EXPECT_EQ(entries, 0u);  // no staging folder left behind
   };
   const fs::path bad = f.dir / "bad/trials.csv";
   spit(bad, kHeader + "marker-mug,tasc,mm-00,77,keyboard,1,,12.x,1,1,0,0,\n");
-  expect_exit3({f.shard0.string(), bad.string()}, bad.string() + ": line 2, column 'completion_time_s'");
+  expect_exit3({f.shard0.string(), bad.string()},
+               bad.string() + ": line 2, column 'completion_time_s'");
   spit(bad, "task,method,scene,seed,user_model\nmm,tasc,s,1,keyboard\n");
   expect_exit3({bad.string()}, "missing column");
   spit(bad, "foo,bar\n1,2\n");
@@ -250,8 +266,10 @@ TEST(CliScore, CorruptOrMismatchedInputWritesNothing) {
   expect_exit3({(f.dir / "study").string(), f.all.string()}, f.all.string());
   expect_exit3({(f.dir / "study").string(), f.all.string()}, "already in " + f.shard0.string());
   spit(f.dir / "tol.yaml", "rules:\n  - {metric: '*', direction: sideways}\n");
-  std::vector<std::string> args = {"score", "--in", f.shard0.string(), "--out", out.string(), "--baseline",
-                                   f.shard0.string(), "--tolerances", (f.dir / "tol.yaml").string()};
+  std::vector<std::string> args = {
+      "score",           "--in",         f.shard0.string(),
+      "--out",           out.string(),   "--baseline",
+      f.shard0.string(), "--tolerances", (f.dir / "tol.yaml").string()};
   const RunResult r = run_tasc(args);
   EXPECT_EQ(r.exit_code, 3) << r.err;  // the baseline is not metric,value
   EXPECT_FALSE(fs::exists(out));
@@ -260,12 +278,14 @@ TEST(CliScore, CorruptOrMismatchedInputWritesNothing) {
 TEST(CliScore, PlotsArePngAndSvgWithTheirScripts) {
   Files f;
   const fs::path out = f.dir / "report";
-  const std::vector<std::string> in = {"score", "--in", (f.dir / "study").string(), f.relations.string(), f.posterior.string()};
+  const std::vector<std::string> in = {"score", "--in", (f.dir / "study").string(),
+                                       f.relations.string(), f.posterior.string()};
   auto args = in;
   args.insert(args.end(), {"--out", out.string(), "--gnuplot", "none"});
   RunResult r = run_tasc(args);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* stem : {"posterior_trial_1", "robustness", "bars_inputs_keyboard", "bars_completion_time_s_keyboard"}) {
+  for (const char* stem : {"posterior_trial_1", "robustness", "bars_inputs_keyboard",
+                           "bars_completion_time_s_keyboard"}) {
     EXPECT_TRUE(fs::exists(out / "plots" / (std::string(stem) + ".gp"))) << stem;
     EXPECT_TRUE(fs::exists(out / "plots" / (std::string(stem) + ".dat"))) << stem;
     EXPECT_FALSE(fs::exists(out / "plots" / (std::string(stem) + ".png"))) << stem;
@@ -306,11 +326,15 @@ TEST(CliScore, PlotsArePngAndSvgWithTheirScripts) {
   args.insert(args.end(), {"--out", (f.dir / "r-png").string(), "--gnuplot", "/usr/bin/gnuplot"});
   r = run_tasc(args);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* stem : {"posterior_trial_1", "robustness", "bars_inputs_keyboard", "bars_path_length_m_keyboard"}) {
+  for (const char* stem :
+       {"posterior_trial_1", "robustness", "bars_inputs_keyboard", "bars_path_length_m_keyboard"}) {
     EXPECT_TRUE(looks_like_png(f.dir / "r-png/plots" / (std::string(stem) + ".png"))) << stem;
-    EXPECT_NE(slurp(f.dir / "r-png/plots" / (std::string(stem) + ".svg")).find("<svg"), std::string::npos) << stem;
+    EXPECT_NE(slurp(f.dir / "r-png/plots" / (std::string(stem) + ".svg")).find("<svg"),
+              std::string::npos)
+        << stem;
   }
-  EXPECT_NE(slurp(f.dir / "r-png/summary.md").find("![robustness](plots/robustness.png)"), std::string::npos);
+  EXPECT_NE(slurp(f.dir / "r-png/summary.md").find("![robustness](plots/robustness.png)"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -87,7 +87,8 @@ TEST(So3, ProjectionAndChecks) {
 }
 
 TEST(So3, QuaternionWxyzOrder) {
-  const Eigen::Quaterniond q = tasc::quaternion_from_wxyz(Eigen::Vector4d(0, 1, 0, 0));  // 180 about x
+  const Eigen::Quaterniond q =
+      tasc::quaternion_from_wxyz(Eigen::Vector4d(0, 1, 0, 0));  // 180 about x
   EXPECT_LT((q.toRotationMatrix() - Eigen::Vector3d(1, -1, -1).asDiagonal().toDenseMatrix()).norm(),
             1e-15);
   const Eigen::Vector4d back = tasc::quaternion_to_wxyz(Eigen::Quaterniond(-0.5, -0.5, -0.5, -0.5));
@@ -119,8 +120,10 @@ TEST(Pose, ValidationNamesTheProblem) {
 
 TEST(Pose, ErrorTwistReachesTarget) {
   // Applying the error twist (position add, world-frame rotation exp) to current gives target.
-  const tasc::Pose cur = tasc::make_pose(tasc::so3_exp(Vector3d(0.2, -0.4, 1.0)), Vector3d(0.1, 0.2, 0.3));
-  const tasc::Pose tgt = tasc::make_pose(tasc::so3_exp(Vector3d(-1.0, 0.5, 0.2)), Vector3d(-0.3, 0.0, 0.9));
+  const tasc::Pose cur =
+      tasc::make_pose(tasc::so3_exp(Vector3d(0.2, -0.4, 1.0)), Vector3d(0.1, 0.2, 0.3));
+  const tasc::Pose tgt =
+      tasc::make_pose(tasc::so3_exp(Vector3d(-1.0, 0.5, 0.2)), Vector3d(-0.3, 0.0, 0.9));
   const tasc::Vector6d e = tasc::pose_error(tgt, cur);
   EXPECT_LT((cur.translation() + e.head<3>() - tgt.translation()).norm(), 1e-15);
   EXPECT_LT((tasc::so3_exp(e.tail<3>()) * cur.linear() - tgt.linear()).norm(), 1e-12);

@@ -17,7 +17,7 @@ Blob colour_blob(const cv::Mat& img, int u0, int u1, int channel) {
   for (int v = 0; v < img.rows; ++v)
     for (int u = u0; u < u1; ++u) {
       const cv::Vec3b p = img.at<cv::Vec3b>(v, u);  // BGR
-      const int c = p[2 - channel];  // channel 0 = red
+      const int c = p[2 - channel];                 // channel 0 = red
       const int others = p[0] + p[1] + p[2] - c;
       if (c > 150 && others < 2 * 120) {
         b.u += u;
@@ -45,8 +45,9 @@ TEST(AxisOverlay, ArrowsPointWhereTheAxesPoint) {
   a.points_world = Eigen::Matrix3Xd::Random(3, 500) * 0.01;
   a.points_world.colwise() += a.centre_world;
   const std::string png = tasc::render_axis_overlay_png(a, t);
-  const cv::Mat img = cv::imdecode(cv::Mat(1, static_cast<int>(png.size()), CV_8UC1, const_cast<char*>(png.data())),
-                                   cv::IMREAD_COLOR);
+  const cv::Mat img =
+      cv::imdecode(cv::Mat(1, static_cast<int>(png.size()), CV_8UC1, const_cast<char*>(png.data())),
+                   cv::IMREAD_COLOR);
   ASSERT_EQ(img.cols, 960);
   ASSERT_EQ(img.rows, 480);
   // Top panel: red (axis 0 = +x for the marker, +y for the mug) lies to the right of / above the
@@ -61,5 +62,6 @@ TEST(AxisOverlay, ArrowsPointWhereTheAxesPoint) {
   ASSERT_GT(blue_front.n, 50);
   EXPECT_LT(blue_front.v, red_front.v);
   EXPECT_EQ(tasc::render_axis_overlay_png(a, t), png);  // deterministic
-  if (const char* dump = std::getenv("TASC_TEST_DUMP_DIR")) cv::imwrite(std::string(dump) + "/axis_overlay.png", img);
+  if (const char* dump = std::getenv("TASC_TEST_DUMP_DIR"))
+    cv::imwrite(std::string(dump) + "/axis_overlay.png", img);
 }

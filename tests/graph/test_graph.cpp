@@ -43,7 +43,8 @@ TEST(Graph, CandidateSetsPerPhaseAndRule) {
   const auto g = authors_graph();
   EXPECT_EQ(g.grasp_candidates(CandidateRule::kGraph), ids({"banana", "hammer", "mug", "marker"}));
   // The authors keep isolated nodes and drop only leaves (out-degree 0, in-degree > 0).
-  EXPECT_EQ(g.grasp_candidates(CandidateRule::kReference), ids({"banana", "hammer", "mug", "marker", "apple"}));
+  EXPECT_EQ(g.grasp_candidates(CandidateRule::kReference),
+            ids({"banana", "hammer", "mug", "marker", "apple"}));
   EXPECT_EQ(g.grasp_candidates(CandidateRule::kAllObjects).size(), 7u);
   EXPECT_EQ(g.interaction_candidates("hammer", CandidateRule::kGraph), ids({"plate", "block"}));
   EXPECT_EQ(g.interaction_candidates("mug", CandidateRule::kGraph), ids({"plate"}));
@@ -86,7 +87,8 @@ TEST(GraphIo, JsonRoundTripAndDot) {
   const auto j = tasc::Json::parse(text);
   EXPECT_NEAR(j["nodes"][2]["axes"][0][1].get<double>(), std::sin(0.7), 1e-15);
   const std::string dot = tasc::graph_to_dot(g);
-  EXPECT_NE(dot.find("\"marker\" -> \"mug\" [label=\"insert\\n[0,2,+1]\"]"), std::string::npos) << dot;
+  EXPECT_NE(dot.find("\"marker\" -> \"mug\" [label=\"insert\\n[0,2,+1]\"]"), std::string::npos)
+      << dot;
 }
 
 TEST(GraphIo, RejectsBadGraphs) {
@@ -98,8 +100,10 @@ TEST(GraphIo, RejectsBadGraphs) {
     return s.replace(p, from.size(), to);
   };
   expect_bad_graph(with("\"target\": \"block\"", "\"target\": \"anvil\""), "/edges/0/target");
-  expect_bad_graph(with("[\n          1,\n          2,\n          -1\n        ]", "[3, 2, -1]"), "/edges/0/constraints/0");
-  expect_bad_graph(with("[\n          1,\n          2,\n          -1\n        ]", "[1, 2, 0]"), "/edges/0/constraints/0");
+  expect_bad_graph(with("[\n          1,\n          2,\n          -1\n        ]", "[3, 2, -1]"),
+                   "/edges/0/constraints/0");
+  expect_bad_graph(with("[\n          1,\n          2,\n          -1\n        ]", "[1, 2, 0]"),
+                   "/edges/0/constraints/0");
   expect_bad_graph(with("\"id\": \"banana\"", "\"id\": \"plate\""), "/nodes/2/id");
   expect_bad_graph(with("\"extents_m\"", "\"extent\""), "/nodes/0/extents_m");
   expect_bad_graph(with("\"format\": \"tasc-graph\"", "\"format\": \"other\""), "/format");

@@ -21,7 +21,9 @@ std::vector<tasc::Scene> clutter_scenes() {
       o.camera.width_px = 320;
       o.camera.height_px = 240;
       o.threads = 1;
-      out.push_back(tasc::generate_synthetic_scene(o, "n" + std::to_string(n) + "-" + std::to_string(k)).scene);
+      out.push_back(
+          tasc::generate_synthetic_scene(o, "n" + std::to_string(n) + "-" + std::to_string(k))
+              .scene);
     }
   }
   return out;
@@ -32,7 +34,8 @@ const std::vector<tasc::Scene>& scenes() {
   return s;
 }
 
-tasc::RelationScore build_and_score(const tasc::Scene& scene, tasc::VlmProvider& vlm, const std::string& segmentation) {
+tasc::RelationScore build_and_score(const tasc::Scene& scene, tasc::VlmProvider& vlm,
+                                    const std::string& segmentation) {
   tasc::GraphBuildOptions o;
   o.grounding.segmentation = *tasc::segmentation_from_string(segmentation);
   const auto r = tasc::build_graph(scene, vlm, o);
@@ -55,7 +58,8 @@ TEST(GraphBuilder, OracleWithoutErrorsRecoversEveryRelation) {
       EXPECT_TRUE(s.aff_success) << scene.id << " " << seg << " error " << s.aff_error_rad;
       EXPECT_EQ(s.n_objects, n) << scene.id << " " << seg;
       EXPECT_EQ(s.n_relations_kept, k) << scene.id << " " << seg;
-      EXPECT_DOUBLE_EQ(s.rel_rr, 1.0 - static_cast<double>(k) / static_cast<double>(n * (n - 1))) << scene.id;
+      EXPECT_DOUBLE_EQ(s.rel_rr, 1.0 - static_cast<double>(k) / static_cast<double>(n * (n - 1)))
+          << scene.id;
     }
   }
 }
@@ -72,7 +76,8 @@ TEST(GraphBuilder, DroppedRelationsLowerRelSrByExactlyWhatWasDropped) {
     const auto& dropped = vlm->oracle_log()->dropped;
     const std::set<std::string> now(dropped.begin() + static_cast<long>(before), dropped.end());
     before = dropped.size();
-    const bool required_dropped = now.count(key(scene.truth->relations[scene.truth->required[0]])) > 0;
+    const bool required_dropped =
+        now.count(key(scene.truth->relations[scene.truth->required[0]])) > 0;
     EXPECT_EQ(s.rel_success, !required_dropped) << scene.id;
     EXPECT_EQ(s.n_relations_kept, scene.truth->relations.size() - now.size()) << scene.id;
     expected_failures += required_dropped;

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "support/brute_force_geometry.hpp"
 #include "tasc/core/error.hpp"
 #include "tasc/core/rng.hpp"
 #include "tasc/geometry/so3.hpp"
@@ -19,7 +20,6 @@
 #include "tasc/scene/point_cloud.hpp"
 #include "tasc/synth/generate.hpp"
 #include "tasc/synth/object_library.hpp"
-#include "support/brute_force_geometry.hpp"
 
 namespace tasc {
 namespace {
@@ -33,7 +33,8 @@ struct SurfaceHit {
   double best_alignment = 0.0;
 };
 
-SurfaceHit closest_on_mesh(const TriangleMesh& mesh, const Eigen::Vector3d& p, const Eigen::Vector3d& axis) {
+SurfaceHit closest_on_mesh(const TriangleMesh& mesh, const Eigen::Vector3d& p,
+                           const Eigen::Vector3d& axis) {
   SurfaceHit hit;
   std::vector<std::pair<double, double>> per_triangle;  // distance, |n . axis|
   for (const auto& t : mesh.triangles) {
@@ -66,7 +67,8 @@ Eigen::Matrix3Xd sample_surface(const TriangleMesh& mesh, int n, std::uint64_t s
   Eigen::Matrix3Xd pts(3, n);
   for (int i = 0; i < n; ++i) {
     const double r = rng.uniform(0.0, total);
-    const auto k = static_cast<std::size_t>(std::lower_bound(cumulative.begin(), cumulative.end(), r) - cumulative.begin());
+    const auto k = static_cast<std::size_t>(
+        std::lower_bound(cumulative.begin(), cumulative.end(), r) - cumulative.begin());
     const auto& t = mesh.triangles[std::min(k, mesh.triangles.size() - 1)];
     const double s = std::sqrt(rng.uniform()), u = rng.uniform();
     pts.col(i) = (1 - s) * mesh.vertices[static_cast<std::size_t>(t[0])] +
@@ -77,7 +79,8 @@ Eigen::Matrix3Xd sample_surface(const TriangleMesh& mesh, int n, std::uint64_t s
 }
 
 // The hand boxes written out from the documented geometry (grasp.hpp), not via hand_boxes().
-std::array<std::pair<Eigen::Vector3d, Eigen::Vector3d>, 3> documented_boxes(const FrankaHandModel& h, double w) {
+std::array<std::pair<Eigen::Vector3d, Eigen::Vector3d>, 3> documented_boxes(
+    const FrankaHandModel& h, double w) {
   const double tip = h.pad_length_m / 2, base = tip - h.finger_length_m, in = w / 2 + h.clearance_m;
   const double hx = h.pad_width_m / 2;
   return {{{Eigen::Vector3d(-hx, -in - h.finger_thickness_m, base), Eigen::Vector3d(hx, -in, tip)},
@@ -91,18 +94,21 @@ struct PlacedObject {
   Eigen::Matrix3Xd points_world;
 };
 
-PlacedObject place(const std::string& category, const Eigen::Vector3d& xy, double yaw, int n_points, std::uint64_t seed) {
+PlacedObject place(const std::string& category, const Eigen::Vector3d& xy, double yaw, int n_points,
+                   std::uint64_t seed) {
   const ObjectInstance o = make_nominal_object(category);
   const Pose world_from_object =
-      make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())), Eigen::Vector3d(xy.x(), xy.y(), o.size_m(2) / 2));
+      make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),
+                Eigen::Vector3d(xy.x(), xy.y(), o.size_m(2) / 2));
   PlacedObject p;
   p.mesh_world = o.mesh.transformed(world_from_object);
   p.points_world = sample_surface(p.mesh_world, n_points, seed);
   return p;
 }
 
-void check_grasps(const std::vector<GraspCandidate>& grasps, const TriangleMesh& mesh, const Eigen::Matrix3Xd& scene,
-                  const AntipodalOptions& options, const std::string& what) {
+void check_grasps(const std::vector<GraspCandidate>& grasps, const TriangleMesh& mesh,
+                  const Eigen::Matrix3Xd& scene, const AntipodalOptions& options,
+                  const std::string& what) {
   const SupportPlane table;  // z = 0
   int normals_ok = 0;
   for (std::size_t g = 0; g < grasps.size(); ++g) {
@@ -122,8 +128,10 @@ void check_grasps(const std::vector<GraspCandidate>& grasps, const TriangleMesh&
     EXPECT_GE(c.contact_depth_m, 0.0);
     EXPECT_LE(c.contact_depth_m, options.hand.pad_length_m / 2);
     const Eigen::Vector3d mid = t + c.contact_depth_m * R.col(2);
-    const Eigen::Vector3d left = mid - 0.5 * c.width_m * R.col(1), right = mid + 0.5 * c.width_m * R.col(1);
-    const SurfaceHit hl = closest_on_mesh(mesh, left, R.col(1)), hr = closest_on_mesh(mesh, right, R.col(1));
+    const Eigen::Vector3d left = mid - 0.5 * c.width_m * R.col(1),
+                          right = mid + 0.5 * c.width_m * R.col(1);
+    const SurfaceHit hl = closest_on_mesh(mesh, left, R.col(1)),
+                     hr = closest_on_mesh(mesh, right, R.col(1));
     EXPECT_LT(hl.distance_m, 0.002);
     EXPECT_LT(hr.distance_m, 0.002);
     // Mesh normals along the closing line (a margin over the friction angle for PCA normals).
@@ -134,14 +142,16 @@ void check_grasps(const std::vector<GraspCandidate>& grasps, const TriangleMesh&
     // Hand boxes: every corner above the table, no scene point inside.
     for (const auto& [lo, hi] : documented_boxes(options.hand, c.width_m)) {
       for (int k = 0; k < 8; ++k) {
-        const Eigen::Vector3d corner((k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(), (k & 4) ? hi.z() : lo.z());
+        const Eigen::Vector3d corner((k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(),
+                                     (k & 4) ? hi.z() : lo.z());
         EXPECT_GE((c.world_from_grasp * corner).z(), options.table_margin_m - 1e-12);
       }
       int inside = 0;
       for (Eigen::Index i = 0; i < scene.cols(); ++i) {
         const Eigen::Vector3d p = c.world_from_grasp.inverse() * Eigen::Vector3d(scene.col(i));
         // float32 inside PCL: allow 1e-6 m.
-        if ((p.array() > lo.array() + 1e-6).all() && (p.array() < hi.array() - 1e-6).all()) ++inside;
+        if ((p.array() > lo.array() + 1e-6).all() && (p.array() < hi.array() - 1e-6).all())
+          ++inside;
       }
       EXPECT_EQ(inside, 0);
     }
@@ -193,7 +203,8 @@ TEST(Antipodal, OnAGeneratedScenesCloud) {
   for (Eigen::Index i = 0; i < cloud.points.cols(); ++i)
     if (cloud.points.col(i).allFinite()) valid.push_back(i);
   Eigen::Matrix3Xd scene(3, static_cast<Eigen::Index>(valid.size()));
-  for (std::size_t k = 0; k < valid.size(); ++k) scene.col(static_cast<Eigen::Index>(k)) = cloud.points.col(valid[k]);
+  for (std::size_t k = 0; k < valid.size(); ++k)
+    scene.col(static_cast<Eigen::Index>(k)) = cloud.points.col(valid[k]);
   std::size_t total = 0;
   for (const SceneObject& obj : g.objects) {
     const ObjectMask* mask = nullptr;
@@ -202,10 +213,12 @@ TEST(Antipodal, OnAGeneratedScenesCloud) {
     ASSERT_NE(mask, nullptr) << obj.name;
     std::vector<Eigen::Index> cols;
     for (std::size_t i = 0; i < mask->mask.size(); ++i)
-      if (mask->mask[i] && cloud.points.col(static_cast<Eigen::Index>(i)).allFinite()) cols.push_back(static_cast<Eigen::Index>(i));
+      if (mask->mask[i] && cloud.points.col(static_cast<Eigen::Index>(i)).allFinite())
+        cols.push_back(static_cast<Eigen::Index>(i));
     if (cols.size() < 50) continue;
     Eigen::Matrix3Xd points(3, static_cast<Eigen::Index>(cols.size()));
-    for (std::size_t k = 0; k < cols.size(); ++k) points.col(static_cast<Eigen::Index>(k)) = cloud.points.col(cols[k]);
+    for (std::size_t k = 0; k < cols.size(); ++k)
+      points.col(static_cast<Eigen::Index>(k)) = cloud.points.col(cols[k]);
     AntipodalOptions options;
     options.object = obj.name;
     options.max_attempts = 300;
@@ -213,7 +226,8 @@ TEST(Antipodal, OnAGeneratedScenesCloud) {
     const auto grasps = sample_antipodal_grasps(points, scene, SupportPlane{}, options, 1);
     total += grasps.size();
     ::testing::Test::RecordProperty(obj.name + "_grasps", static_cast<int>(grasps.size()));
-    check_grasps(grasps, obj.object.mesh.transformed(obj.world_from_object), scene, options, obj.name);
+    check_grasps(grasps, obj.object.mesh.transformed(obj.world_from_object), scene, options,
+                 obj.name);
   }
   EXPECT_GT(total, 10u);
 }
@@ -225,24 +239,28 @@ TEST(GraspPipeline, SampleThinFlipReachChoose) {
   const PlacedObject mug = place("mug", Eigen::Vector3d(0.5, 0.1, 0.0), 0.3, 2500, 21);
   AntipodalOptions options;
   options.max_attempts = 600;
-  const auto sampled = sample_antipodal_grasps(mug.points_world, mug.points_world, SupportPlane{}, options, 5);
+  const auto sampled =
+      sample_antipodal_grasps(mug.points_world, mug.points_world, SupportPlane{}, options, 5);
   ASSERT_GE(sampled.size(), 5u);
   const auto subset = farthest_point_subset(sampled, kDefaultGraspSubsetSize, 5);
   const auto both = with_jaw_flips(subset);
   ASSERT_EQ(both.size(), 10u);
   const Fr3Model model = make_fr3_model();
   std::vector<ReachableGrasp> details;
-  const auto kept = reachable_grasps(both, model, model.q_home_rad, ReachabilityOptions{}, &details);
+  const auto kept =
+      reachable_grasps(both, model, model.q_home_rad, ReachabilityOptions{}, &details);
   ASSERT_FALSE(kept.empty());
   Fr3Data data;
   const Eigen::Matrix3d R_tcp = forward_kinematics(model, model.q_home_rad, data).linear();
   const GraspChoice c = choose_least_rotation(kept, R_tcp);
   ASSERT_LT(c.index, kept.size());
   double best = 1e9;
-  for (const auto& g : kept) best = std::min(best, so3_log(R_tcp.transpose() * g.world_from_grasp.linear()).norm());
+  for (const auto& g : kept)
+    best = std::min(best, so3_log(R_tcp.transpose() * g.world_from_grasp.linear()).norm());
   EXPECT_NEAR(c.rotation_rad, best, 1e-9);
   for (std::size_t i = 0; i < kept.size(); ++i) {
-    EXPECT_EQ(kept[i].world_from_grasp.matrix(), both[details[i].input_index].world_from_grasp.matrix());
+    EXPECT_EQ(kept[i].world_from_grasp.matrix(),
+              both[details[i].input_index].world_from_grasp.matrix());
   }
   const Pose reached = forward_kinematics(model, details[c.index].q_grasp_rad, data);
   EXPECT_LT((reached.translation() - kept[c.index].world_from_grasp.translation()).norm(), 1e-5);
@@ -252,9 +270,12 @@ TEST(Antipodal, DeterministicForASeedAndSeedDependent) {
   const PlacedObject obj = place("can", Eigen::Vector3d(0.5, 0.0, 0.0), 0.0, 1500, 1);
   AntipodalOptions options;
   options.max_attempts = 200;
-  const auto a = sample_antipodal_grasps(obj.points_world, obj.points_world, SupportPlane{}, options, 11);
-  const auto b = sample_antipodal_grasps(obj.points_world, obj.points_world, SupportPlane{}, options, 11);
-  const auto c = sample_antipodal_grasps(obj.points_world, obj.points_world, SupportPlane{}, options, 12);
+  const auto a =
+      sample_antipodal_grasps(obj.points_world, obj.points_world, SupportPlane{}, options, 11);
+  const auto b =
+      sample_antipodal_grasps(obj.points_world, obj.points_world, SupportPlane{}, options, 11);
+  const auto c =
+      sample_antipodal_grasps(obj.points_world, obj.points_world, SupportPlane{}, options, 12);
   ASSERT_FALSE(a.empty());
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
@@ -262,7 +283,8 @@ TEST(Antipodal, DeterministicForASeedAndSeedDependent) {
     EXPECT_EQ(a[i].width_m, b[i].width_m);
   }
   bool differs = c.size() != a.size();
-  for (std::size_t i = 0; !differs && i < a.size(); ++i) differs = a[i].world_from_grasp.matrix() != c[i].world_from_grasp.matrix();
+  for (std::size_t i = 0; !differs && i < a.size(); ++i)
+    differs = a[i].world_from_grasp.matrix() != c[i].world_from_grasp.matrix();
   EXPECT_TRUE(differs);
 }
 
@@ -270,7 +292,8 @@ TEST(Antipodal, TooWideObjectGivesNoGraspAcrossIt) {
   // A 0.12 m cube: the only antipodal pairs are across 0.12 m (> 0.08), so nothing is accepted.
   TriangleMesh cube;
   const double h = 0.06;
-  for (int k = 0; k < 8; ++k) cube.vertices.emplace_back((k & 1) ? h : -h, (k & 2) ? h : -h, ((k & 4) ? h : -h) + h);
+  for (int k = 0; k < 8; ++k)
+    cube.vertices.emplace_back((k & 1) ? h : -h, (k & 2) ? h : -h, ((k & 4) ? h : -h) + h);
   const int faces[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
                             {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
   for (const auto& f : faces) cube.triangles.emplace_back(f[0], f[1], f[2]);
@@ -282,7 +305,8 @@ TEST(Antipodal, TooWideObjectGivesNoGraspAcrossIt) {
 
 TEST(Antipodal, RejectsTooFewPointsAndBadOptions) {
   const Eigen::Matrix3Xd few = Eigen::Matrix3Xd::Random(3, 5);
-  EXPECT_THROW(sample_antipodal_grasps(few, few, SupportPlane{}, AntipodalOptions{}, 1), InputError);
+  EXPECT_THROW(sample_antipodal_grasps(few, few, SupportPlane{}, AntipodalOptions{}, 1),
+               InputError);
   AntipodalOptions bad;
   bad.friction_angle_rad = -1.0;
   const Eigen::Matrix3Xd pts = Eigen::Matrix3Xd::Random(3, 100);

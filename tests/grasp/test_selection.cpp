@@ -25,25 +25,31 @@ std::vector<GraspCandidate> random_candidates(std::size_t n, std::uint64_t seed)
   Rng rng(seed);
   std::vector<GraspCandidate> c(n);
   for (auto& g : c) {
-    g.world_from_grasp = make_pose(random_rotation(rng), Eigen::Vector3d(rng.uniform(0.3, 0.7), rng.uniform(-0.3, 0.3), rng.uniform(0, 0.2)));
+    g.world_from_grasp = make_pose(
+        random_rotation(rng),
+        Eigen::Vector3d(rng.uniform(0.3, 0.7), rng.uniform(-0.3, 0.3), rng.uniform(0, 0.2)));
     g.width_m = rng.uniform(0.01, 0.07);
   }
   return c;
 }
 
 // Angle from the rotation vector (a different formula from the choice's quaternion one).
-double angle_between(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) { return so3_log(a.transpose() * b).norm(); }
+double angle_between(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return so3_log(a.transpose() * b).norm();
+}
 
 TEST(JawFlip, IsPiAboutTheApproachAxisSameTcp) {
   const auto cands = random_candidates(20, 1);
   for (const auto& c : cands) {
     const GraspCandidate f = jaw_flipped(c);
     const Eigen::Matrix3d expected =
-        c.world_from_grasp.linear() * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+        c.world_from_grasp.linear() *
+        Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     EXPECT_LT((f.world_from_grasp.linear() - expected).cwiseAbs().maxCoeff(), 1e-12);
     EXPECT_EQ(f.world_from_grasp.translation(), c.world_from_grasp.translation());
     EXPECT_EQ(f.world_from_grasp.linear().col(2), c.world_from_grasp.linear().col(2));
-    EXPECT_NEAR(angle_between(f.world_from_grasp.linear(), c.world_from_grasp.linear()), M_PI, 1e-9);
+    EXPECT_NEAR(angle_between(f.world_from_grasp.linear(), c.world_from_grasp.linear()), M_PI,
+                1e-9);
     EXPECT_TRUE(f.flipped);
     EXPECT_EQ(f.width_m, c.width_m);
   }
@@ -53,7 +59,8 @@ TEST(JawFlip, IsPiAboutTheApproachAxisSameTcp) {
     EXPECT_FALSE(both[2 * i].flipped);
     EXPECT_TRUE(both[2 * i + 1].flipped);
     EXPECT_EQ(both[2 * i].world_from_grasp.matrix(), cands[i].world_from_grasp.matrix());
-    EXPECT_EQ(both[2 * i + 1].world_from_grasp.translation(), cands[i].world_from_grasp.translation());
+    EXPECT_EQ(both[2 * i + 1].world_from_grasp.translation(),
+              cands[i].world_from_grasp.translation());
   }
   // Already-flipped entries are not doubled.
   EXPECT_EQ(with_jaw_flips(both).size(), 3 * cands.size());
@@ -62,7 +69,8 @@ TEST(JawFlip, IsPiAboutTheApproachAxisSameTcp) {
 TEST(ChooseLeastRotation, IsTheBruteForceMinimumOverCandidatesAndFlips) {
   Rng rng(42);
   for (int trial = 0; trial < 300; ++trial) {
-    const auto cands = with_jaw_flips(random_candidates(5, 100 + static_cast<std::uint64_t>(trial)));
+    const auto cands =
+        with_jaw_flips(random_candidates(5, 100 + static_cast<std::uint64_t>(trial)));
     const Eigen::Matrix3d R_tcp = random_rotation(rng);
     const GraspChoice choice = choose_least_rotation(cands, R_tcp);
     double best = 1e9;
@@ -90,7 +98,9 @@ TEST(ChooseLeastRotation, IsTheBruteForceMinimumOverCandidatesAndFlips) {
 TEST(ChooseLeastRotation, SmallAnglesAreAccurateAndEmptyGivesNone) {
   GraspCandidate g;
   const double small = 1e-7;
-  g.world_from_grasp = make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(small, Eigen::Vector3d(1, 2, 3).normalized())), Eigen::Vector3d::Zero());
+  g.world_from_grasp =
+      make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(small, Eigen::Vector3d(1, 2, 3).normalized())),
+                Eigen::Vector3d::Zero());
   const GraspChoice c = choose_least_rotation({g}, Eigen::Matrix3d::Identity());
   EXPECT_EQ(c.index, 0u);
   EXPECT_NEAR(c.rotation_rad, small, 1e-15);
@@ -102,7 +112,8 @@ TEST(ChooseReference, NearestCandidateThenTheSmallerOfItAndItsFlip) {
   Rng rng(7);
   for (int trial = 0; trial < 100; ++trial) {
     const auto cands = random_candidates(6, 500 + static_cast<std::uint64_t>(trial));
-    const Pose tcp = make_pose(random_rotation(rng), Eigen::Vector3d(rng.uniform(0.3, 0.7), rng.uniform(-0.3, 0.3), 0.3));
+    const Pose tcp = make_pose(random_rotation(rng),
+                               Eigen::Vector3d(rng.uniform(0.3, 0.7), rng.uniform(-0.3, 0.3), 0.3));
     std::size_t nearest = 0;
     for (std::size_t i = 1; i < cands.size(); ++i) {
       if ((cands[i].world_from_grasp.translation() - tcp.translation()).norm() <
@@ -110,8 +121,9 @@ TEST(ChooseReference, NearestCandidateThenTheSmallerOfItAndItsFlip) {
         nearest = i;
     }
     const double a0 = angle_between(tcp.linear(), cands[nearest].world_from_grasp.linear());
-    const double a1 = angle_between(tcp.linear(), cands[nearest].world_from_grasp.linear() *
-                                                      Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix());
+    const double a1 = angle_between(
+        tcp.linear(), cands[nearest].world_from_grasp.linear() *
+                          Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix());
     const GraspChoice c = choose_reference(cands, tcp);
     EXPECT_EQ(c.index, 2 * nearest + (a1 < a0 ? 1 : 0));
     EXPECT_NEAR(c.rotation_rad, std::min(a0, a1), 1e-9);
@@ -155,7 +167,9 @@ TEST(FarthestPointSubset, GreedyPicksAndDispersionAgainstRandomSubsets) {
     for (int r = 0; r < 2000; ++r) {
       std::vector<std::size_t> idx(cands.size());
       std::iota(idx.begin(), idx.end(), 0);
-      for (std::size_t i = 0; i < K; ++i) std::swap(idx[i], idx[i + static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(idx.size() - i - 1)))]);
+      for (std::size_t i = 0; i < K; ++i)
+        std::swap(idx[i], idx[i + static_cast<std::size_t>(rng.uniform_int(
+                                      0, static_cast<std::int64_t>(idx.size() - i - 1)))]);
       std::vector<GraspCandidate> s;
       for (std::size_t i = 0; i < K; ++i) s.push_back(cands[idx[i]]);
       random_mins.push_back(min_pairwise(s, w));
@@ -171,11 +185,13 @@ TEST(FarthestPointSubset, DeterministicAndEdgeCases) {
   const auto cands = random_candidates(30, 2);
   const auto a = farthest_point_subset(cands, 5, 1), b = farthest_point_subset(cands, 5, 1);
   ASSERT_EQ(a.size(), b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].world_from_grasp.matrix(), b[i].world_from_grasp.matrix());
+  for (std::size_t i = 0; i < a.size(); ++i)
+    EXPECT_EQ(a[i].world_from_grasp.matrix(), b[i].world_from_grasp.matrix());
   // Different seeds start from different candidates (for at least one of several seeds).
   bool differs = false;
   for (std::uint64_t s = 2; s < 10 && !differs; ++s)
-    differs = farthest_point_subset(cands, 5, s)[0].world_from_grasp.matrix() != a[0].world_from_grasp.matrix();
+    differs = farthest_point_subset(cands, 5, s)[0].world_from_grasp.matrix() !=
+              a[0].world_from_grasp.matrix();
   EXPECT_TRUE(differs);
   EXPECT_EQ(farthest_point_subset(cands, 100, 1).size(), cands.size());
   EXPECT_TRUE(farthest_point_subset(cands, 0, 1).empty());
@@ -186,7 +202,10 @@ TEST(Pregrasp, IsSevenCentimetresBackAlongTheApproach) {
   const auto c = random_candidates(5, 3);
   for (const auto& g : c) {
     const Pose pre = pregrasp_pose(g);
-    EXPECT_LT((pre.translation() - (g.world_from_grasp.translation() - 0.07 * g.world_from_grasp.linear().col(2))).norm(), 1e-15);
+    EXPECT_LT((pre.translation() -
+               (g.world_from_grasp.translation() - 0.07 * g.world_from_grasp.linear().col(2)))
+                  .norm(),
+              1e-15);
     EXPECT_EQ(pre.linear(), g.world_from_grasp.linear());
   }
 }
@@ -200,14 +219,17 @@ TEST(ReachableGrasps, KeepsPosesFromForwardKinematicsDropsFarOnes) {
   near_grasp.world_from_grasp = home;
   near_grasp.world_from_grasp.translation().z() -= 0.15;
   GraspCandidate far_grasp = near_grasp;
-  far_grasp.world_from_grasp.translation() = Eigen::Vector3d(1.5, 0.0, 0.2);  // beyond the 0.855 m reach
+  far_grasp.world_from_grasp.translation() =
+      Eigen::Vector3d(1.5, 0.0, 0.2);  // beyond the 0.855 m reach
   ReachabilityOptions options;
   std::vector<ReachableGrasp> details;
-  const auto kept = reachable_grasps({far_grasp, near_grasp}, model, model.q_home_rad, options, &details);
+  const auto kept =
+      reachable_grasps({far_grasp, near_grasp}, model, model.q_home_rad, options, &details);
   ASSERT_EQ(kept.size(), 1u);
   ASSERT_EQ(details.size(), 1u);
   EXPECT_EQ(details[0].input_index, 1u);
-  // The returned joints reach the grasp and the pre-grasp (checked by forward kinematics) inside the limits.
+  // The returned joints reach the grasp and the pre-grasp (checked by forward kinematics) inside
+  // the limits.
   const Pose at_grasp = forward_kinematics(model, details[0].q_grasp_rad, data);
   EXPECT_LT((at_grasp.translation() - near_grasp.world_from_grasp.translation()).norm(), 1e-5);
   EXPECT_LT(angle_between(at_grasp.linear(), near_grasp.world_from_grasp.linear()), 1e-4);

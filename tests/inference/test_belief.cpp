@@ -86,7 +86,10 @@ TEST(Belief, ReferenceMatchesHandComputation) {
       const double diff_per = (std::max(p0, p1) - 0.99) / 1.0;
       l0 = std::log(p0 + diff_per);
       l1 = std::log(p1 + diff_per);
-      if (p0 >= p1) l0 = std::log(0.99); else l1 = std::log(0.99);
+      if (p0 >= p1)
+        l0 = std::log(0.99);
+      else
+        l1 = std::log(0.99);
     }
   };
   for (std::size_t t = 0; t < eef.size(); ++t) {
@@ -122,7 +125,8 @@ TEST(Belief, StraightMotionToOneGoalConverges) {
       goals.emplace_back(0.5 + 0.3 * std::cos(a), 0.3 * std::sin(a), 0.0);
     }
     for (const bool reference : {false, true}) {
-      tasc::BeliefFilter f(reference ? tasc::BeliefOptions::reference() : tasc::BeliefOptions::ours());
+      tasc::BeliefFilter f(reference ? tasc::BeliefOptions::reference()
+                                     : tasc::BeliefOptions::ours());
       Vector3d p(0.5, 0.0, 0.25);
       f.reset(goals, p);
       const Vector3d dir = (goals[target] - p).normalized();

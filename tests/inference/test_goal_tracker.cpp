@@ -9,9 +9,12 @@ using Vec6 = Eigen::Matrix<double, 6, 1>;
 
 namespace {
 tasc::InteractionGraph authors_graph() {
-  return tasc::test::authors_graph_with(
-      {{"plate", {0.6, 0.2, 0.01}}, {"block", {0.6, -0.2, 0.03}}, {"banana", {0.4, 0.25, 0.02}},
-       {"hammer", {0.45, -0.25, 0.02}}, {"mug", {0.5, 0.0, 0.05}}, {"marker", {0.35, 0.0, 0.01}}});
+  return tasc::test::authors_graph_with({{"plate", {0.6, 0.2, 0.01}},
+                                         {"block", {0.6, -0.2, 0.03}},
+                                         {"banana", {0.4, 0.25, 0.02}},
+                                         {"hammer", {0.45, -0.25, 0.02}},
+                                         {"mug", {0.5, 0.0, 0.05}},
+                                         {"marker", {0.35, 0.0, 0.01}}});
 }
 Vec6 toward(const Vector3d& from, const Vector3d& to) {
   Vec6 u = Vec6::Zero();
@@ -78,8 +81,9 @@ TEST(GoalTracker, ClosingFarFromEveryObjectIsAFailedGrasp) {
 TEST(PredictionSummary, HandCountedTrial) {
   // grasp: wrong, right, wrong, right, right (t = 0..0.4); interaction: right throughout.
   const std::vector<tasc::PredictionTick> ticks = {
-      {0.0, "grasp", "mug", "marker"},   {0.1, "grasp", "marker", "marker"}, {0.2, "grasp", "mug", "marker"},
-      {0.3, "grasp", "marker", "marker"}, {0.4, "grasp", "marker", "marker"}, {0.5, "interaction", "cup", ""},
+      {0.0, "grasp", "mug", "marker"},    {0.1, "grasp", "marker", "marker"},
+      {0.2, "grasp", "mug", "marker"},    {0.3, "grasp", "marker", "marker"},
+      {0.4, "grasp", "marker", "marker"}, {0.5, "interaction", "cup", ""},
       {0.6, "interaction", "mug", "mug"}, {0.7, "interaction", "mug", "mug"}};
   const auto g = tasc::summarise_phase(ticks, "grasp");
   EXPECT_EQ(g.ticks, 5u);

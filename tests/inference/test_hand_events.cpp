@@ -12,9 +12,12 @@ using Eigen::Vector3d;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 
 tasc::InteractionGraph graph() {
-  return tasc::test::authors_graph_with({{"plate", {0.6, 0.2, 0.01}}, {"block", {0.6, -0.2, 0.03}},
-                                         {"banana", {0.4, 0.25, 0.02}}, {"hammer", {0.45, -0.25, 0.02}},
-                                         {"mug", {0.5, 0.0, 0.05}}, {"marker", {0.42, 0.0, 0.01}}});
+  return tasc::test::authors_graph_with({{"plate", {0.6, 0.2, 0.01}},
+                                         {"block", {0.6, -0.2, 0.03}},
+                                         {"banana", {0.4, 0.25, 0.02}},
+                                         {"hammer", {0.45, -0.25, 0.02}},
+                                         {"mug", {0.5, 0.0, 0.05}},
+                                         {"marker", {0.42, 0.0, 0.01}}});
 }
 
 TEST(HandEvents, TheHeldObjectIsTheOneTheHandReportsNotTheNearest) {
@@ -57,7 +60,8 @@ TEST(HandEvents, OnlyGraspableObjectsAreGraspPhaseCandidates) {
   EXPECT_EQ(t.candidates(), (std::vector<std::string>{"banana", "marker"}));
   t.step({0.5, 0.0, 0.3}, Vec6::Zero(), {tasc::HandEventKind::kGrasped, "marker"});
   // Every other object is a target, graspable or not.
-  EXPECT_EQ(t.candidates(), (std::vector<std::string>{"plate", "block", "banana", "hammer", "mug"}));
+  EXPECT_EQ(t.candidates(),
+            (std::vector<std::string>{"plate", "block", "banana", "hammer", "mug"}));
 }
 
 }  // namespace

@@ -8,10 +8,12 @@ namespace {
 
 tasc::SceneTruth place_truth() {
   tasc::SceneTruth t;
-  for (const auto& [n, x] : std::vector<std::pair<std::string, double>>{{"banana", 0.4}, {"plate", 0.6}}) {
+  for (const auto& [n, x] :
+       std::vector<std::pair<std::string, double>>{{"banana", 0.4}, {"plate", 0.6}}) {
     tasc::ObjectTruth o;
     o.name = o.category = n;
-    o.world_from_object = tasc::make_pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(x, 0.0, 0.02));
+    o.world_from_object =
+        tasc::make_pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(x, 0.0, 0.02));
     t.objects.push_back(o);
   }
   t.relations = {{"banana", "place", "plate", {{2, 2, 1}}}};  // upright: the rest pose satisfies it
@@ -22,7 +24,8 @@ tasc::SceneTruth place_truth() {
 tasc::InteractionGraph graph_with(const std::vector<tasc::AxisConstraint>& constraints) {
   tasc::InteractionGraph g;
   g.scene = "s";
-  for (const auto& [n, x] : std::vector<std::pair<std::string, double>>{{"banana", 0.4}, {"plate", 0.6}}) {
+  for (const auto& [n, x] :
+       std::vector<std::pair<std::string, double>>{{"banana", 0.4}, {"plate", 0.6}}) {
     tasc::GraphNode node;
     node.id = node.name = n;
     node.centre_world = {x, 0.0, 0.02};

@@ -24,11 +24,11 @@ namespace tasc::test {
 
 struct TruthObjectScore {
   std::string name, category;
-  std::size_t visible_px = 0;      // truth mask pixels (all, with or without depth)
-  double visible_area_m2 = 0.0;    // fronto-parallel area of its pixels with depth
-  int grounded = -1;               // index into the grounded objects, -1 = unassigned
-  double iou = 0.0;                // with the assigned grounded object (0 when none)
-  double centre_error_m = -1.0;    // |grounded centre - truth centre| when assigned, else -1
+  std::size_t visible_px = 0;    // truth mask pixels (all, with or without depth)
+  double visible_area_m2 = 0.0;  // fronto-parallel area of its pixels with depth
+  int grounded = -1;             // index into the grounded objects, -1 = unassigned
+  double iou = 0.0;              // with the assigned grounded object (0 when none)
+  double centre_error_m = -1.0;  // |grounded centre - truth centre| when assigned, else -1
   Eigen::Vector3d centre_error_world = Eigen::Vector3d::Zero();  // grounded - truth, world, m
 };
 
@@ -36,11 +36,13 @@ struct SceneGroundingScore {
   std::vector<TruthObjectScore> objects;  // in ground-truth order
   std::vector<int> truth_of_grounded;     // per grounded object: truth index or -1 (spurious)
   std::size_t spurious() const {
-    return static_cast<std::size_t>(std::count(truth_of_grounded.begin(), truth_of_grounded.end(), -1));
+    return static_cast<std::size_t>(
+        std::count(truth_of_grounded.begin(), truth_of_grounded.end(), -1));
   }
 };
 
-inline SceneGroundingScore score_grounding(const Scene& s, const std::vector<GroundedObject>& grounded) {
+inline SceneGroundingScore score_grounding(const Scene& s,
+                                           const std::vector<GroundedObject>& grounded) {
   const std::size_t n_px = s.depth.raw.size();
   // Truth label per pixel (0 = none), from the masks by object name.
   std::vector<int> label(n_px, 0);
@@ -82,8 +84,11 @@ inline SceneGroundingScore score_grounding(const Scene& s, const std::vector<Gro
   for (std::size_t g = 0; g < G; ++g)
     for (std::size_t t = 0; t < T; ++t)
       if (inter[g][t] > 0)
-        pairs.push_back({static_cast<double>(inter[g][t]) / static_cast<double>(grounded_px[g] + truth_px[t] - inter[g][t]), g, t});
-  std::stable_sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.iou > b.iou; });
+        pairs.push_back({static_cast<double>(inter[g][t]) /
+                             static_cast<double>(grounded_px[g] + truth_px[t] - inter[g][t]),
+                         g, t});
+  std::stable_sort(pairs.begin(), pairs.end(),
+                   [](const Pair& a, const Pair& b) { return a.iou > b.iou; });
   out.truth_of_grounded.assign(G, -1);
   for (const Pair& p : pairs) {
     if (out.truth_of_grounded[p.g] >= 0 || out.objects[p.t].grounded >= 0) continue;
@@ -91,7 +96,8 @@ inline SceneGroundingScore score_grounding(const Scene& s, const std::vector<Gro
     TruthObjectScore& o = out.objects[p.t];
     o.grounded = static_cast<int>(p.g);
     o.iou = p.iou;
-    o.centre_error_world = grounded[p.g].centre_world - s.truth->objects[p.t].world_from_object.translation();
+    o.centre_error_world =
+        grounded[p.g].centre_world - s.truth->objects[p.t].world_from_object.translation();
     o.centre_error_m = o.centre_error_world.norm();
   }
   return out;

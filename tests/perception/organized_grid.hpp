@@ -33,7 +33,8 @@ PointCloud organized_cloud(Depth z_m) {
   for (int v = 0; v < kH; ++v)
     for (int u = 0; u < kW; ++u) {
       const double z = z_m(u, v);
-      if (z > 0.0) c.points.col(v * kW + u) << (u - 0.5 * (kW - 1)) * z / kF, (v - 0.5 * (kH - 1)) * z / kF, z;
+      if (z > 0.0)
+        c.points.col(v * kW + u) << (u - 0.5 * (kW - 1)) * z / kF, (v - 0.5 * (kH - 1)) * z / kF, z;
     }
   return c;
 }
@@ -41,7 +42,8 @@ PointCloud organized_cloud(Depth z_m) {
 // 1 where the cloud has a finite point.
 inline std::vector<std::uint8_t> finite_mask(const PointCloud& c) {
   std::vector<std::uint8_t> m(static_cast<std::size_t>(kW * kH), 0);
-  for (int i = 0; i < kW * kH; ++i) m[static_cast<std::size_t>(i)] = std::isfinite(c.points(2, i)) ? 1 : 0;
+  for (int i = 0; i < kW * kH; ++i)
+    m[static_cast<std::size_t>(i)] = std::isfinite(c.points(2, i)) ? 1 : 0;
   return m;
 }
 

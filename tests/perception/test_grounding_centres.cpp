@@ -4,8 +4,8 @@
 // ground-truth pose. The scenes are those of datasets/robustness.json and datasets/sim-tasks.json
 // where grounding used to fail (same seeds, generated in process): thin cup rims broken into
 // arcs, a mug whose PCA axes missed its handle, a peg whose top was lost, a marker lying between
-// a hammer's handle and head that was merged into the hammer; and one more cup scene. The truth (poses, masks, sizes)
-// comes from the generator, never from the code under test.
+// a hammer's handle and head that was merged into the hammer; and one more cup scene. The truth
+// (poses, masks, sizes) comes from the generator, never from the code under test.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -40,7 +40,12 @@ const std::vector<Case> kCases = {
     {"sim-tasks banana-plate-07", 107, "banana-plate", 0, "marker"},
     // Not from a dataset: a cup near the image centre whose rim loses arcs of under
     // min_cluster_px to dropouts wider than the link window (9.2 mm before fragments joined).
-    {"two cups, seed 89002", 89002, "", 0, "cup", {"cup", "mug", "cup", "bowl", "can", "marker", "hammer"}},
+    {"two cups, seed 89002",
+     89002,
+     "",
+     0,
+     "cup",
+     {"cup", "mug", "cup", "bowl", "can", "marker", "hammer"}},
 };
 
 Scene make_scene(const Case& c) {
@@ -61,7 +66,8 @@ Eigen::Vector3d pixel_world(const Scene& s, std::size_t i) {
   const double z = s.depth.raw[i] / s.depth.depth_scale;
   const double u = static_cast<double>(i % static_cast<std::size_t>(s.depth.width_px));
   const double v = static_cast<double>(i / static_cast<std::size_t>(s.depth.width_px));
-  const Eigen::Vector3d p_cam((u - s.camera.K(0, 2)) * z / s.camera.K(0, 0), (v - s.camera.K(1, 2)) * z / s.camera.K(1, 1), z);
+  const Eigen::Vector3d p_cam((u - s.camera.K(0, 2)) * z / s.camera.K(0, 0),
+                              (v - s.camera.K(1, 2)) * z / s.camera.K(1, 1), z);
   return *s.camera.world_from_cam * p_cam;
 }
 
@@ -116,18 +122,23 @@ void expect_case_is_hard(const Scene& s, const Case& c) {
     // The peg's top alone (points above the block) is below the minimum visible area, so it is
     // found only when merged into its block.
     const tasc::ObjectTruth& t = truth_of(s, "peg_block");
-    const double block_top = t.world_from_object.translation().z() - 0.5 * t.size_m(2) + t.shape_params.at("height");
-    const double peg_area = visible_area_m2(s, mask_of(s, "peg_block"),
-                                            [&](const Eigen::Vector3d& p) { return p.z() > block_top + 0.01; });
+    const double block_top =
+        t.world_from_object.translation().z() - 0.5 * t.size_m(2) + t.shape_params.at("height");
+    const double peg_area =
+        visible_area_m2(s, mask_of(s, "peg_block"),
+                        [&](const Eigen::Vector3d& p) { return p.z() > block_top + 0.01; });
     EXPECT_GT(peg_area, 0.0) << c.id;
     EXPECT_LT(peg_area, o.min_visible_area_m2) << c.id;
   }
   if (c.focus == "marker") {
     // The marker's image box overlaps the hammer's by at least half of its own area, while their
     // footprints stay apart (the generator keeps footprints >= 2 cm apart).
-    const Eigen::Vector4d a = mask_box(s, mask_of(s, "marker")), b = mask_box(s, mask_of(s, "hammer"));
-    const double iw = std::min(a(2), b(2)) - std::max(a(0), b(0)) + 1, ih = std::min(a(3), b(3)) - std::max(a(1), b(1)) + 1;
-    EXPECT_GE(std::max(iw, 0.0) * std::max(ih, 0.0), 0.5 * (a(2) - a(0) + 1) * (a(3) - a(1) + 1)) << c.id;
+    const Eigen::Vector4d a = mask_box(s, mask_of(s, "marker")),
+                          b = mask_box(s, mask_of(s, "hammer"));
+    const double iw = std::min(a(2), b(2)) - std::max(a(0), b(0)) + 1,
+                 ih = std::min(a(3), b(3)) - std::max(a(1), b(1)) + 1;
+    EXPECT_GE(std::max(iw, 0.0) * std::max(ih, 0.0), 0.5 * (a(2) - a(0) + 1) * (a(3) - a(1) + 1))
+        << c.id;
   }
 }
 
@@ -149,8 +160,10 @@ TEST(GroundingCentres, EveryObjectAboveTheMinimumAreaFoundWithinOneCentimetre) {
       ASSERT_GE(k, 0) << c.id << ": " << m.object << " not found";
       ++used[static_cast<std::size_t>(k)];
       const tasc::ObjectTruth& t = truth_of(s, m.object);
-      const Eigen::Vector3d err = r.objects[static_cast<std::size_t>(k)].centre_world - t.world_from_object.translation();
-      EXPECT_LE(err.norm(), 0.01) << c.id << ": " << m.object << " centre error " << err.transpose() << " m";
+      const Eigen::Vector3d err =
+          r.objects[static_cast<std::size_t>(k)].centre_world - t.world_from_object.translation();
+      EXPECT_LE(err.norm(), 0.01) << c.id << ": " << m.object << " centre error " << err.transpose()
+                                  << " m";
       ++checked;
     }
     EXPECT_EQ(r.objects.size(), expected) << c.id << ": one cluster per object";

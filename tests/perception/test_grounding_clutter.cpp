@@ -31,7 +31,8 @@ constexpr double kMinMatchedFraction = 0.9;
 constexpr std::size_t kMaxSpuriousPerScene = 1;
 constexpr std::size_t kCentreCheckMinPx = 500;
 constexpr double kMaxCentreError_m = 0.01;
-constexpr double kMinVisibleArea_m2 = 0.001;  // docs/perception.md: the documented minimum (10 cm^2)
+constexpr double kMinVisibleArea_m2 =
+    0.001;  // docs/perception.md: the documented minimum (10 cm^2)
 
 const tasc::SynthManifest& clutter_manifest() {
   static const tasc::SynthManifest m =
@@ -80,7 +81,8 @@ TEST_P(ClutterGrounding, DISABLED_MatchesTheTruthMasksAndCentres) {
   go.object_split = *tasc::object_split_from_string(GetParam());
   std::size_t counted = 0, matched = 0;
   std::printf("object_split %s\n", GetParam().c_str());
-  std::printf("%-26s %8s %8s %8s %9s %12s\n", "scene", "counted", "matched", "spurious", "nodes", "worst_ctr_mm");
+  std::printf("%-26s %8s %8s %8s %9s %12s\n", "scene", "counted", "matched", "spurious", "nodes",
+              "worst_ctr_mm");
   for (std::size_t k = 0; k < m.scenes.size(); ++k) {
     const tasc::ManifestScene& ms = m.scenes[k];
     const tasc::Scene& s = clutter_scenes()[k].scene;
@@ -96,31 +98,37 @@ TEST_P(ClutterGrounding, DISABLED_MatchesTheTruthMasksAndCentres) {
       scene_matched += ok ? 1 : 0;
       char line[256];
       if (!ok) {
-        std::snprintf(line, sizeof line, "    miss %-10s IoU %.2f, %zu px %s\n", ob.name.c_str(), ob.iou, ob.visible_px,
-                      mode_of(ms, ob.name).c_str());
+        std::snprintf(line, sizeof line, "    miss %-10s IoU %.2f, %zu px %s\n", ob.name.c_str(),
+                      ob.iou, ob.visible_px, mode_of(ms, ob.name).c_str());
         misses += line;
       }
       if (ok && ob.visible_px >= kCentreCheckMinPx) {
         worst_centre = std::max(worst_centre, ob.centre_error_m);
         EXPECT_LE(ob.centre_error_m, kMaxCentreError_m)
-            << ms.id << ": " << ob.name << " (" << mode_of(ms, ob.name) << ") centre " << 1e3 * ob.centre_error_m << " mm off (x y z "
+            << ms.id << ": " << ob.name << " (" << mode_of(ms, ob.name) << ") centre "
+            << 1e3 * ob.centre_error_m << " mm off (x y z "
             << 1e3 * ob.centre_error_world.transpose() << " mm), IoU " << ob.iou;
       }
     }
-    std::printf("%-26s %8zu %8zu %8zu %9zu %12.1f\n%s", ms.id.c_str(), scene_counted, scene_matched, score.spurious(),
-                r.objects.size(), 1e3 * worst_centre, misses.c_str());
+    std::printf("%-26s %8zu %8zu %8zu %9zu %12.1f\n%s", ms.id.c_str(), scene_counted, scene_matched,
+                score.spurious(), r.objects.size(), 1e3 * worst_centre, misses.c_str());
     EXPECT_LE(score.spurious(), kMaxSpuriousPerScene) << ms.id << ": spurious nodes";
     counted += scene_counted;
     matched += scene_matched;
   }
-  std::printf("all: %zu of %zu objects matched (%.1f %%)\n", matched, counted, 100.0 * matched / std::max<std::size_t>(counted, 1));
+  std::printf("all: %zu of %zu objects matched (%.1f %%)\n", matched, counted,
+              100.0 * matched / std::max<std::size_t>(counted, 1));
   std::fflush(stdout);
   EXPECT_GE(static_cast<double>(matched), kMinMatchedFraction * static_cast<double>(counted))
       << matched << " of " << counted << " objects matched with IoU >= " << kMinIou;
 }
 
-INSTANTIATE_TEST_SUITE_P(ObjectSplit, ClutterGrounding, ::testing::Values("watershed-lccp", "depth"),
-                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param == "watershed-lccp" ? std::string("watershed_lccp") : p.param; });
+INSTANTIATE_TEST_SUITE_P(ObjectSplit, ClutterGrounding,
+                         ::testing::Values("watershed-lccp", "depth"),
+                         [](const ::testing::TestParamInfo<std::string>& p) {
+                           return p.param == "watershed-lccp" ? std::string("watershed_lccp")
+                                                              : p.param;
+                         });
 
 // The set has what it claims: touching objects (truth masks that are 4-neighbours in the image),
 // stacked and nested children raised above the table, lying thin objects, 10 and 15 objects, and
@@ -142,9 +150,12 @@ TEST(ClutterSet, HasEveryFailureMode) {
         EXPECT_GT(bottom_z, 0.003) << ms.id << ": " << t.name << " " << mode << " is not raised";
         (mode[0] == 's' ? stacked : nested) += 1;
       } else {
-        EXPECT_NEAR(bottom_z, 0.0, 1e-9) << ms.id << ": " << t.name << " does not rest on the table";
+        EXPECT_NEAR(bottom_z, 0.0, 1e-9)
+            << ms.id << ": " << t.name << " does not rest on the table";
       }
-      if ((t.category == "marker" || t.category == "tube") && mode.empty() && 2.0 * half_height <= 0.02) ++lying_thin;
+      if ((t.category == "marker" || t.category == "tube") && mode.empty() &&
+          2.0 * half_height <= 0.02)
+        ++lying_thin;
     }
     // Touching: pairs of objects whose masks are 4-neighbours somewhere in the image.
     const int W = s.camera.width_px, H = s.camera.height_px;
@@ -156,7 +167,8 @@ TEST(ClutterSet, HasEveryFailureMode) {
     for (int v = 0; v + 1 < H; ++v)
       for (int u = 0; u + 1 < W; ++u) {
         const int a = label[static_cast<std::size_t>(v) * W + u];
-        for (const int b : {label[static_cast<std::size_t>(v) * W + u + 1], label[static_cast<std::size_t>(v + 1) * W + u]})
+        for (const int b : {label[static_cast<std::size_t>(v) * W + u + 1],
+                            label[static_cast<std::size_t>(v + 1) * W + u]})
           if (a > 0 && b > 0 && a != b) touching.insert({std::min(a, b), std::max(a, b)});
       }
     EXPECT_GE(touching.size(), 4u) << ms.id << ": too few touching objects";

@@ -36,7 +36,10 @@ pd::CameraPlane table_plane(const PointCloud& c, int hull_u1 = kW - 1) {
       p.table_px[i] = std::isfinite(c.points(2, static_cast<Eigen::Index>(i))) &&
                       std::abs(c.points(2, static_cast<Eigen::Index>(i)) - kTableZ) < 1e-9;
     }
-  p.hull_px = {{0, 0}, {static_cast<double>(hull_u1), 0}, {static_cast<double>(hull_u1), kH - 1.0}, {0, kH - 1.0}};
+  p.hull_px = {{0, 0},
+               {static_cast<double>(hull_u1), 0},
+               {static_cast<double>(hull_u1), kH - 1.0},
+               {0, kH - 1.0}};
   return p;
 }
 
@@ -46,7 +49,9 @@ tasc::Scene scene_of(const PointCloud&) {
   return s;
 }
 
-bool in_rect(int u, int v, int u0, int v0, int u1, int v1) { return u >= u0 && u <= u1 && v >= v0 && v <= v1; }
+bool in_rect(int u, int v, int u0, int v0, int u1, int v1) {
+  return u >= u0 && u <= u1 && v >= v0 && v <= v1;
+}
 
 std::uint32_t px(int u, int v) { return static_cast<std::uint32_t>(v * kW + u); }
 
@@ -54,11 +59,13 @@ std::uint32_t px(int u, int v) { return static_cast<std::uint32_t>(v * kW + u); 
 
 TEST(GroundingStages, ValidPixelsAreTheDepthReadings) {
   // Every 7th pixel has no reading.
-  const PointCloud c = tasc::test::organized_cloud([](int u, int v) { return (u + 3 * v) % 7 == 0 ? 0.0 : 0.8; });
+  const PointCloud c =
+      tasc::test::organized_cloud([](int u, int v) { return (u + 3 * v) % 7 == 0 ? 0.0 : 0.8; });
   const std::vector<std::uint8_t> valid = pd::valid_pixels(c);
   ASSERT_EQ(valid.size(), static_cast<std::size_t>(kW * kH));
   for (int v = 0; v < kH; ++v)
-    for (int u = 0; u < kW; ++u) EXPECT_EQ(valid[static_cast<std::size_t>(v * kW + u)] != 0, (u + 3 * v) % 7 != 0);
+    for (int u = 0; u < kW; ++u)
+      EXPECT_EQ(valid[static_cast<std::size_t>(v * kW + u)] != 0, (u + 3 * v) % 7 != 0);
 }
 
 TEST(GroundingStages, CandidatesStandOnTheTableBetweenTheHeightLimits) {
@@ -74,10 +81,13 @@ TEST(GroundingStages, CandidatesStandOnTheTableBetweenTheHeightLimits) {
   for (int v = 0; v < kH; ++v)
     for (int u = 90; u < kW; ++u) plane.table_px[static_cast<std::size_t>(v * kW + u)] = 0;
   GroundingOptions o;
-  const pd::CandidatePixels cand = pd::candidate_pixels(scene_of(c), c, pd::valid_pixels(c), plane, o.min_height_m, o);
+  const pd::CandidatePixels cand =
+      pd::candidate_pixels(scene_of(c), c, pd::valid_pixels(c), plane, o.min_height_m, o);
   for (int v = 0; v < kH; ++v)
     for (int u = 0; u < kW; ++u)
-      EXPECT_EQ(cand.candidate[static_cast<std::size_t>(v * kW + u)] != 0, in_rect(u, v, 20, 30, 39, 49)) << u << "," << v;
+      EXPECT_EQ(cand.candidate[static_cast<std::size_t>(v * kW + u)] != 0,
+                in_rect(u, v, 20, 30, 39, 49))
+          << u << "," << v;
 }
 
 TEST(GroundingStages, ClustersCarryBoxTopAreaAndFootprint) {
@@ -118,9 +128,12 @@ TEST(GroundingStages, MergeJoinsAStackedPieceButNotANeighbour) {
   std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
   for (int v = 0; v < kH; ++v)
     for (int u = 0; u < kW; ++u) {
-      if (in_rect(u, v, 27, 27, 32, 32)) labels[px(u, v)] = 1;
-      else if (in_rect(u, v, 20, 20, 39, 39)) labels[px(u, v)] = 0;
-      else if (in_rect(u, v, 41, 20, 50, 29)) labels[px(u, v)] = 2;
+      if (in_rect(u, v, 27, 27, 32, 32))
+        labels[px(u, v)] = 1;
+      else if (in_rect(u, v, 20, 20, 39, 39))
+        labels[px(u, v)] = 0;
+      else if (in_rect(u, v, 41, 20, 50, 29))
+        labels[px(u, v)] = 2;
     }
   const pd::CameraPlane plane = table_plane(c);
   const pd::TableGeometry t(c, plane, tasc::test::grid_camera());

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "tasc/core/error.hpp"
 #include "perception/overlap.hpp"
+#include "tasc/core/error.hpp"
 #include "tasc/perception/grounding.hpp"
 #include "tasc/synth/generate.hpp"
 
@@ -22,8 +22,8 @@ double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return deg(std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)));
 }
 
-Scene make_scene(std::uint64_t seed, const std::vector<std::string>& objects, const std::string& view = "top",
-                 int width = 640, int height = 480) {
+Scene make_scene(std::uint64_t seed, const std::vector<std::string>& objects,
+                 const std::string& view = "top", int width = 640, int height = 480) {
   tasc::SynthOptions o;
   o.seed = seed;
   o.objects = objects;
@@ -99,12 +99,14 @@ TEST(GroundingSynth, GeometricFindsEveryVisibleObjectWithCentreAndAxes) {
       const tasc::ObjectTruth& t = truth_of(s, m.object);
       const Eigen::Vector3d err = g.centre_world - t.world_from_object.translation();
       // Every object, the cup's 3 mm rim included (under 2 px wide at 640 px), meets 1 cm.
-      EXPECT_LE(err.norm(), 0.01) << "seed " << cs.seed << " " << m.object << " centre error " << err.transpose();
+      EXPECT_LE(err.norm(), 0.01) << "seed " << cs.seed << " " << m.object << " centre error "
+                                  << err.transpose();
       expect_canonical_axes(g);
       EXPECT_LT(angle_deg(g.axes_world.col(2), Eigen::Vector3d::UnitZ()), 3.0) << m.object;
       if (elongated(t)) {
         const double a = angle_deg(g.axes_world.col(0), t.axes_world().col(0));
-        EXPECT_LT(std::min(a, 180.0 - a), 5.0) << "seed " << cs.seed << " " << m.object << " axis 0";
+        EXPECT_LT(std::min(a, 180.0 - a), 5.0)
+            << "seed " << cs.seed << " " << m.object << " axis 0";
       }
     }
     EXPECT_EQ(r.objects.size(), expected) << "seed " << cs.seed;  // one cluster per object
@@ -117,7 +119,9 @@ TEST(GroundingSynth, MasksPathCentresWithinOneCentimetre) {
     const Scene s = make_scene(cs.seed, cs.objects);
     GroundingOptions o;
     o.segmentation = tasc::Segmentation::kMasks;
-    o.outlier_removal = cs.seed == 2 ? tasc::OutlierRemoval::kPcl : tasc::OutlierRemoval::kGrid;  // both outlier filters on real data
+    o.outlier_removal = cs.seed == 2
+                            ? tasc::OutlierRemoval::kPcl
+                            : tasc::OutlierRemoval::kGrid;  // both outlier filters on real data
     const GroundingResult r = tasc::ground_objects(s, o);
     ASSERT_EQ(r.objects.size(), s.masks.size());
     for (const GroundedObject& g : r.objects) {
@@ -139,8 +143,10 @@ TEST(GroundingSynth, WorldFrameFromTheTableWhenThePoseIsUnknown) {
   EXPECT_NEAR(r.table->height_m, 0.0, 1e-9);
   EXPECT_NEAR((r.table->normal_world - Eigen::Vector3d::UnitZ()).norm(), 0.0, 1e-9);
   // The estimated up direction, seen from the camera, is the true world z seen from the camera.
-  const Eigen::Vector3d up_cam_est = r.world_from_cam.linear().transpose() * Eigen::Vector3d::UnitZ();
-  const Eigen::Vector3d up_cam_truth = truth_world_from_cam.linear().transpose() * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d up_cam_est =
+      r.world_from_cam.linear().transpose() * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d up_cam_truth =
+      truth_world_from_cam.linear().transpose() * Eigen::Vector3d::UnitZ();
   EXPECT_LT(angle_deg(up_cam_est, up_cam_truth), 1.0);
   // x = image up (camera -y) projected on the table: in the plane of image-up and the normal.
   const Eigen::Vector3d x_cam = r.world_from_cam.linear().transpose() * Eigen::Vector3d::UnitX();
@@ -165,7 +171,10 @@ TEST(GroundingSynth, ObliqueViewCentres) {
     const int k = best_overlap(r.objects, m);
     ASSERT_GE(k, 0) << m.object;
     const tasc::ObjectTruth& t = truth_of(s, m.object);
-    EXPECT_LT((r.objects[static_cast<std::size_t>(k)].centre_world - t.world_from_object.translation()).norm(), 0.02)
+    EXPECT_LT(
+        (r.objects[static_cast<std::size_t>(k)].centre_world - t.world_from_object.translation())
+            .norm(),
+        0.02)
         << m.object;
   }
 }

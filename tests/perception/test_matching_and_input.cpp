@@ -55,12 +55,15 @@ TEST(Matching, MinimumTotalCostAgreesWithBruteForce) {
     const int n = 1 + static_cast<int>(rng.uniform_int(0, 4));
     std::vector<tasc::GroundedObject> objects;
     std::vector<tasc::NamedHint> hints;
-    for (int k = 0; k < n; ++k) objects.push_back(object_at(rng.uniform(0, 100), rng.uniform(0, 100), 1));
-    for (int k = 0; k < n; ++k) hints.push_back(point_hint("h", rng.uniform(0, 100), rng.uniform(0, 100)));
+    for (int k = 0; k < n; ++k)
+      objects.push_back(object_at(rng.uniform(0, 100), rng.uniform(0, 100), 1));
+    for (int k = 0; k < n; ++k)
+      hints.push_back(point_hint("h", rng.uniform(0, 100), rng.uniform(0, 100)));
     const std::vector<int> m = tasc::match_named_objects(hints, objects, opt);
     auto total = [&](const std::vector<int>& perm) {
       double c = 0;
-      for (int h = 0; h < n; ++h) c += (hints[h].point_px.value() - objects[perm[h]].centroid_px).norm();
+      for (int h = 0; h < n; ++h)
+        c += (hints[h].point_px.value() - objects[perm[h]].centroid_px).norm();
       return c;
     };
     std::vector<int> perm(n);
@@ -124,9 +127,11 @@ TEST(BadInput, TinyAndDepthlessMasksAreSkippedWithAWarning) {
   spdlog::set_level(spdlog::level::off);
   tasc::Scene s = small_scene();
   const int W = s.camera.width_px;
-  tasc::ObjectMask one{"a_one_pixel", W, s.camera.height_px, std::vector<std::uint8_t>(s.depth.raw.size(), 0)};
+  tasc::ObjectMask one{"a_one_pixel", W, s.camera.height_px,
+                       std::vector<std::uint8_t>(s.depth.raw.size(), 0)};
   one.mask[static_cast<std::size_t>(60 * W + 80)] = 1;
-  tasc::ObjectMask dry{"b_no_depth", W, s.camera.height_px, std::vector<std::uint8_t>(s.depth.raw.size(), 0)};
+  tasc::ObjectMask dry{"b_no_depth", W, s.camera.height_px,
+                       std::vector<std::uint8_t>(s.depth.raw.size(), 0)};
   for (int v = 0; v < 10; ++v)
     for (int u = 0; u < 10; ++u) {
       dry.mask[static_cast<std::size_t>(v * W + u)] = 1;
@@ -154,7 +159,8 @@ TEST(BadInput, TinyAndDepthlessMasksAreSkippedWithAWarning) {
 TEST(Overlay, WritesAPngWithTintedObjects) {
   const tasc::Scene s = small_scene();
   const tasc::GroundingResult r = tasc::ground_objects(s, {});
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "tasc_perception_overlay_test";
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "tasc_perception_overlay_test";
   std::filesystem::create_directories(dir);
   const std::filesystem::path png = dir / "overlay.png";
   tasc::write_grounding_overlay(s, r, png);
@@ -165,20 +171,22 @@ TEST(Overlay, WritesAPngWithTintedObjects) {
 
 TEST(OptionNames, EveryChoiceRoundTripsAndUnknownNamesAreRefused) {
   // The stable names written to graph.json provenance and accepted by the CLI flags.
-  const std::vector<std::pair<std::string, tasc::Segmentation>> seg = {{"masks", tasc::Segmentation::kMasks},
-                                                                      {"geometric", tasc::Segmentation::kGeometric}};
+  const std::vector<std::pair<std::string, tasc::Segmentation>> seg = {
+      {"masks", tasc::Segmentation::kMasks}, {"geometric", tasc::Segmentation::kGeometric}};
   for (const auto& [name, e] : seg) {
     EXPECT_EQ(tasc::to_string(e), name);
     EXPECT_EQ(tasc::segmentation_from_string(name), e);
   }
-  const std::vector<std::pair<std::string, tasc::ObjectAxes>> axes = {{"pca", tasc::ObjectAxes::kPca},
-                                                                     {"obb", tasc::ObjectAxes::kObb}};
+  const std::vector<std::pair<std::string, tasc::ObjectAxes>> axes = {
+      {"pca", tasc::ObjectAxes::kPca}, {"obb", tasc::ObjectAxes::kObb}};
   for (const auto& [name, e] : axes) {
     EXPECT_EQ(tasc::to_string(e), name);
     EXPECT_EQ(tasc::object_axes_from_string(name), e);
   }
   const std::vector<std::pair<std::string, tasc::OutlierRemoval>> out = {
-      {"grid", tasc::OutlierRemoval::kGrid}, {"pcl", tasc::OutlierRemoval::kPcl}, {"none", tasc::OutlierRemoval::kNone}};
+      {"grid", tasc::OutlierRemoval::kGrid},
+      {"pcl", tasc::OutlierRemoval::kPcl},
+      {"none", tasc::OutlierRemoval::kNone}};
   for (const auto& [name, e] : out) {
     EXPECT_EQ(tasc::to_string(e), name);
     EXPECT_EQ(tasc::outlier_removal_from_string(name), e);

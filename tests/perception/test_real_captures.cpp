@@ -28,16 +28,17 @@ fs::path captures_dir() {
 
 struct Frame {
   const char* name;
-  std::size_t listed;       // objects in the README's list
-  std::size_t may_merge;    // listed objects stacked on / nested in another (may share its node)
-  std::size_t shortfall;    // NOT MET yet (docs/perception.md "Real captures"): nodes fewer than
-                            // the acceptance allows, recorded so that the gap cannot grow
+  std::size_t listed;     // objects in the README's list
+  std::size_t may_merge;  // listed objects stacked on / nested in another (may share its node)
+  std::size_t shortfall;  // NOT MET yet (docs/perception.md "Real captures"): nodes fewer than
+                          // the acceptance allows, recorded so that the gap cannot grow
 };
 
 // Debug image of the segmentation before merges and filters (TASC_PERCEPTION_OVERLAY_DIR): each
 // segment of the split in its own colour over the dimmed RGB, candidate pixels that may not seed
 // a region darker, the chosen table's region tinted blue.
-void write_stage_image(const tasc::Scene& scene, const tasc::GroundingOptions& o, const fs::path& path) {
+void write_stage_image(const tasc::Scene& scene, const tasc::GroundingOptions& o,
+                       const fs::path& path) {
   namespace pd = tasc::perception_detail;
   tasc::DepthToCloudOptions dc;
   dc.min_depth_m = o.min_depth_m;
@@ -48,8 +49,10 @@ void write_stage_image(const tasc::Scene& scene, const tasc::GroundingOptions& o
   const auto plane = pd::find_support_plane(cloud, scene.camera, std::nullopt, {}, o);
   if (!plane) return;
   const double min_h = std::max(o.min_height_m, o.plane_noise_factor * plane->noise_m);
-  const pd::CandidatePixels cand = pd::candidate_pixels(scene, cloud, pd::valid_pixels(cloud), *plane, min_h, o);
-  const std::vector<int> labels = pd::segment_regions(cloud, &scene.rgb, cand.candidate, cand.seedable, o);
+  const pd::CandidatePixels cand =
+      pd::candidate_pixels(scene, cloud, pd::valid_pixels(cloud), *plane, min_h, o);
+  const std::vector<int> labels =
+      pd::segment_regions(cloud, &scene.rgb, cand.candidate, cand.seedable, o);
   tasc::RgbImage img = scene.rgb;
   for (std::size_t i = 0; i < labels.size(); ++i) {
     std::uint8_t* c = &img.rgb[3 * i];
@@ -71,13 +74,14 @@ void check_capture(const Frame& f) {
   const fs::path dir = captures_dir();
   const std::string name = f.name;
   if (!fs::exists(dir / (name + "-color.png"))) GTEST_SKIP() << "no real captures at " << dir;
-  const tasc::Scene scene = tasc::load_capture(dir / (name + "-color.png"), dir / (name + "-depth.png"),
-                                               dir / "camera_params.json");
+  const tasc::Scene scene = tasc::load_capture(
+      dir / (name + "-color.png"), dir / (name + "-depth.png"), dir / "camera_params.json");
   // TASC_PERCEPTION_DEBUG=1 logs the plane candidates, the choice and the stage times.
   if (std::getenv("TASC_PERCEPTION_DEBUG")) spdlog::set_level(spdlog::level::debug);
   tasc::GroundingOptions options;
   options.object_split = tasc::ObjectSplit::kWatershedLccp;  // what build-graph uses for captures
-  if (const char* o = std::getenv("TASC_PERCEPTION_OUTLIERS")) options.outlier_removal = *tasc::outlier_removal_from_string(o);
+  if (const char* o = std::getenv("TASC_PERCEPTION_OUTLIERS"))
+    options.outlier_removal = *tasc::outlier_removal_from_string(o);
   const tasc::GroundingResult r = tasc::ground_objects(scene, options);
   ASSERT_TRUE(r.table.has_value());
   EXPECT_TRUE(r.world_from_table);
@@ -87,9 +91,10 @@ void check_capture(const Frame& f) {
     write_stage_image(scene, options, fs::path(out) / ("segments-" + name + ".png"));
   }
   for (const auto& g : r.objects)
-    std::printf("%s px=%zu centre=(%.3f %.3f %.3f) ext=(%.3f %.3f %.3f) box=(%g %g %g %g)\n", g.label.c_str(),
-                g.pixels.size(), g.centre_world.x(), g.centre_world.y(), g.centre_world.z(), g.extents_m.x(),
-                g.extents_m.y(), g.extents_m.z(), g.box_px(0), g.box_px(1), g.box_px(2), g.box_px(3));
+    std::printf("%s px=%zu centre=(%.3f %.3f %.3f) ext=(%.3f %.3f %.3f) box=(%g %g %g %g)\n",
+                g.label.c_str(), g.pixels.size(), g.centre_world.x(), g.centre_world.y(),
+                g.centre_world.z(), g.extents_m.x(), g.extents_m.y(), g.extents_m.z(), g.box_px(0),
+                g.box_px(1), g.box_px(2), g.box_px(3));
   // Every listed object found (stacked/nested ones may share a node), at most one spurious node.
   EXPECT_GE(r.objects.size(), f.listed - f.may_merge - f.shortfall) << name;
   EXPECT_LE(r.objects.size(), f.listed + 1) << name;
@@ -99,7 +104,8 @@ void check_capture(const Frame& f) {
   for (const auto& g : r.objects) {
     EXPECT_GT(g.centre_world.z(), 0.0) << g.label;
     EXPECT_GT(g.extents_m.maxCoeff(), 0.015) << g.label;
-    EXPECT_LT(g.extents_m.maxCoeff(), 0.40) << g.label;  // table_d: glossy table remnants widen one box
+    EXPECT_LT(g.extents_m.maxCoeff(), 0.40)
+        << g.label;  // table_d: glossy table remnants widen one box
   }
 }
 

@@ -51,7 +51,8 @@ TEST(Segmentation, RingWithDropoutsStaysOneComponent) {
   o.link_radius_px = 2;
   const std::vector<int> labels = pd::segment_candidates(c, cand, o);
   EXPECT_EQ(labels_of(labels).size(), 1u);
-  for (int i = 0; i < kW * kH; ++i) EXPECT_EQ(labels[static_cast<std::size_t>(i)] >= 0, cand[static_cast<std::size_t>(i)] != 0);
+  for (int i = 0; i < kW * kH; ++i)
+    EXPECT_EQ(labels[static_cast<std::size_t>(i)] >= 0, cand[static_cast<std::size_t>(i)] != 0);
 }
 
 TEST(Segmentation, WiderWindowDoesNotLinkAcrossADepthJump) {
@@ -87,7 +88,8 @@ TEST(ObjectFrame, MugLikeFootprintBoxFollowsTheHandle) {
     const Eigen::Vector2d skew(std::cos(1.0), std::sin(1.0));
     for (double x = -0.037; x <= 0.037 + 1e-12; x += 0.001)
       for (double y = -0.037; y <= 0.037 + 1e-12; y += 0.001)
-        if (x * x + y * y <= 0.037 * 0.037 + 1e-12 && (x * x + y * y >= 0.033 * 0.033 || skew.dot(Eigen::Vector2d(x, y)) > 0.0)) {
+        if (x * x + y * y <= 0.037 * 0.037 + 1e-12 &&
+            (x * x + y * y >= 0.033 * 0.033 || skew.dot(Eigen::Vector2d(x, y)) > 0.0)) {
           const Eigen::Vector2d q = disc_centre + x * d + y * p;
           pts.emplace_back(q.x(), q.y(), 0.095);
         }
@@ -102,7 +104,8 @@ TEST(ObjectFrame, MugLikeFootprintBoxFollowsTheHandle) {
     const Eigen::Vector2d mean = m.topRows<2>().rowwise().mean();
     const Eigen::Matrix2Xd c = m.topRows<2>().colwise() - mean;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(c * c.transpose());
-    EXPECT_LT(std::abs(es.eigenvectors().col(1).dot(d)), std::cos(10.0 * kPi / 180.0)) << "phi " << phi_deg;
+    EXPECT_LT(std::abs(es.eigenvectors().col(1).dot(d)), std::cos(10.0 * kPi / 180.0))
+        << "phi " << phi_deg;
     const pd::ObjectFrame f = pd::pca_frame(m, Eigen::Vector3d::UnitZ(), 0.0);
     const Eigen::Vector2d a0 = f.axes.col(0).head<2>();
     EXPECT_GT(std::abs(a0.dot(d)), std::cos(1.0 * kPi / 180.0)) << "phi " << phi_deg;
@@ -120,7 +123,9 @@ TEST(ObjectFrame, ApproximateHullOfACircle) {
   // its area lies between the inscribed 64-gon's and the circle's.
   const double r = 0.05;
   Eigen::Matrix2Xd q(2, 1000);
-  for (int i = 0; i < 1000; ++i) q.col(i) << 0.3 + r * std::cos(0.00731 + 2 * kPi * i / 1000), r * std::sin(0.00731 + 2 * kPi * i / 1000);
+  for (int i = 0; i < 1000; ++i)
+    q.col(i) << 0.3 + r * std::cos(0.00731 + 2 * kPi * i / 1000),
+        r * std::sin(0.00731 + 2 * kPi * i / 1000);
   const std::vector<Eigen::Vector2d> h = pd::approximate_hull(q);
   ASSERT_GE(h.size(), 60u);
   double area2 = 0.0;

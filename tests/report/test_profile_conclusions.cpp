@@ -3,32 +3,35 @@
 #include <gtest/gtest.h>
 
 #include "support/test_support.hpp"
-#include "tasc/core/formats.hpp"
 #include "tasc/core/error.hpp"
+#include "tasc/core/formats.hpp"
 #include "tasc/report/profile_conclusions.hpp"
 
 namespace tasc {
 namespace {
 
-const std::string kHeader =
-    csv_header_line(kTrialsColumns) + "\n";
+const std::string kHeader = csv_header_line(kTrialsColumns) + "\n";
 
-std::string row(const std::string& method, int seed, double time, double path, int inputs, int success) {
-  return "mm," + method + ",s0," + std::to_string(seed) + ",keyboard," + std::to_string(success) + "," +
-         (success ? "" : "timeout") + "," + std::to_string(time) + "," + std::to_string(path) + "," +
-         std::to_string(inputs) + ",0,0.5,\n";
+std::string row(const std::string& method, int seed, double time, double path, int inputs,
+                int success) {
+  return "mm," + method + ",s0," + std::to_string(seed) + ",keyboard," + std::to_string(success) +
+         "," + (success ? "" : "timeout") + "," + std::to_string(time) + "," +
+         std::to_string(path) + "," + std::to_string(inputs) + ",0,0.5,\n";
 }
 
 TEST(ProfileConclusions, SignsOfPairedDifferencesHoldFlipOrVanish) {
   test::TempDir dir;
   // Profile a: tasc faster (-10, -20 s), shorter (-0.1, -0.1), more inputs (+5, +5), same success.
-  test::spit(dir.path() / "a.csv", kHeader + row("teleop", 1, 50, 1.0, 100, 1) + row("teleop", 2, 60, 1.2, 110, 1) +
-                                       row("tasc", 1, 40, 0.9, 105, 1) + row("tasc", 2, 40, 1.1, 115, 1));
+  test::spit(dir.path() / "a.csv",
+             kHeader + row("teleop", 1, 50, 1.0, 100, 1) + row("teleop", 2, 60, 1.2, 110, 1) +
+                 row("tasc", 1, 40, 0.9, 105, 1) + row("tasc", 2, 40, 1.1, 115, 1));
   // Profile b: tasc faster (-5, -5), longer (+0.2, +0.1), more inputs (+1, +3), one more success.
-  test::spit(dir.path() / "b.csv", kHeader + row("teleop", 1, 50, 1.0, 100, 0) + row("teleop", 2, 60, 1.2, 110, 1) +
-                                       row("tasc", 1, 45, 1.2, 101, 1) + row("tasc", 2, 55, 1.3, 113, 1));
-  const std::vector<ProfileStudy> studies = {parse_profile_study("a=" + (dir.path() / "a.csv").string()),
-                                             parse_profile_study("b=" + (dir.path() / "b.csv").string())};
+  test::spit(dir.path() / "b.csv",
+             kHeader + row("teleop", 1, 50, 1.0, 100, 0) + row("teleop", 2, 60, 1.2, 110, 1) +
+                 row("tasc", 1, 45, 1.2, 101, 1) + row("tasc", 2, 55, 1.3, 113, 1));
+  const std::vector<ProfileStudy> studies = {
+      parse_profile_study("a=" + (dir.path() / "a.csv").string()),
+      parse_profile_study("b=" + (dir.path() / "b.csv").string())};
   const auto c = profile_conclusions(studies);
   ASSERT_EQ(c.size(), 4u);  // one task x one method x four metrics
   std::map<std::string, const ProfileConclusion*> by;

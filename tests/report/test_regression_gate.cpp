@@ -33,7 +33,10 @@ TEST(Gate, DirectionAndToleranceDecide) {
                                               {"efficiency/a/k/tasc/inputs_mean", 100.0},
                                               {"other", 1.0}};
   auto run = [&](double sr, double inputs, double other) {
-    return evaluate_gate(base, {{"efficiency/a/k/tasc/success_rate", sr}, {"efficiency/a/k/tasc/inputs_mean", inputs}, {"other", other}},
+    return evaluate_gate(base,
+                         {{"efficiency/a/k/tasc/success_rate", sr},
+                          {"efficiency/a/k/tasc/inputs_mean", inputs},
+                          {"other", other}},
                          tol, "base.csv");
   };
   // Within tolerance in the bad direction, or better: pass.
@@ -82,13 +85,15 @@ TEST(Gate, TableNamesMetricBaselineNewAndTolerance) {
   const GateResult r = evaluate_gate({{"efficiency/a/k/tasc/inputs_mean", 100.0}},
                                      {{"efficiency/a/k/tasc/inputs_mean", 125.0}}, tol, "base.csv");
   const std::string table = format_gate_table(r);
-  for (const char* s : {"efficiency/a/k/tasc/inputs_mean", "100", "125", "+25", "rel 10 %", "lower is better", "REGRESSED"})
+  for (const char* s : {"efficiency/a/k/tasc/inputs_mean", "100", "125", "+25", "rel 10 %",
+                        "lower is better", "REGRESSED"})
     EXPECT_NE(table.find(s), std::string::npos) << s << "\n" << table;
 }
 
 TEST(Gate, FirstMatchingRuleWinsAndUnmatchedMetricsAreErrors) {
-  const Tolerances tol = parse_tolerances_yaml("rules:\n  - {metric: 'a/*', direction: lower}\n  - {metric: 'a/b', direction: higher}\n",
-                                               "r.yaml");
+  const Tolerances tol = parse_tolerances_yaml(
+      "rules:\n  - {metric: 'a/*', direction: lower}\n  - {metric: 'a/b', direction: higher}\n",
+      "r.yaml");
   EXPECT_EQ(tol.find("a/b")->direction, GateDirection::kLower);
   EXPECT_EQ(tol.find("zzz"), nullptr);
   EXPECT_THROW(evaluate_gate({{"zzz", 1.0}}, {{"zzz", 1.0}}, tol, "base.csv"), InputError);
@@ -105,9 +110,12 @@ TEST(Gate, BadYamlAndBaselineAreInputErrors) {
   };
   EXPECT_EQ(field("rules: [\n"), "line 2, column 1");  // unterminated flow sequence
   EXPECT_EQ(field("rules: []\n"), "rules");
-  EXPECT_NE(field("rules:\n  - {metric: a, direction: up}\n").find("rules[0].direction"), std::string::npos);
-  EXPECT_NE(field("rules:\n  - {metric: a, direction: lower, abs: -1}\n").find("rules[0].abs"), std::string::npos);
-  EXPECT_NE(field("rules:\n  - {metric: a, direction: lower, tol: 1}\n").find("rules[0].tol"), std::string::npos);
+  EXPECT_NE(field("rules:\n  - {metric: a, direction: up}\n").find("rules[0].direction"),
+            std::string::npos);
+  EXPECT_NE(field("rules:\n  - {metric: a, direction: lower, abs: -1}\n").find("rules[0].abs"),
+            std::string::npos);
+  EXPECT_NE(field("rules:\n  - {metric: a, direction: lower, tol: 1}\n").find("rules[0].tol"),
+            std::string::npos);
   EXPECT_EQ(field("rules:\n  - {direction: lower}\n"), "rules[0]");
   EXPECT_NE(field("rule:\n  - {metric: a, direction: lower}\n").find("rule"), std::string::npos);
 
@@ -128,9 +136,11 @@ TEST(Gate, BadYamlAndBaselineAreInputErrors) {
 // The committed configs/regression.yaml: TASC's metrics are directional, a baseline method's
 // fail on a move beyond tolerance either way ("changed"), e.g. made 20 % worse or 20 % better.
 TEST(Gate, BaselineMethodsFailOnAChangeEitherWayTascOnlyWhenWorse) {
-  const Tolerances tol = read_tolerances(std::filesystem::path(TASC_SOURCE_DIR) / "configs/regression.yaml");
+  const Tolerances tol =
+      read_tolerances(std::filesystem::path(TASC_SOURCE_DIR) / "configs/regression.yaml");
   for (const std::string method : {"teleop", "tasc-minus", "vosa", "maxent-ioc"}) {
-    for (const std::string metric : {"inputs_mean", "completion_time_s_mean", "presses_all_mean", "rotation_inputs_mean"}) {
+    for (const std::string metric :
+         {"inputs_mean", "completion_time_s_mean", "presses_all_mean", "rotation_inputs_mean"}) {
       const std::string key = "efficiency/hammer-peg/keyboard/" + method + "/" + metric;
       for (const double factor : {1.2, 0.8}) {
         const GateResult r = evaluate_gate({{key, 100.0}}, {{key, 100.0 * factor}}, tol, "ci.csv");
@@ -142,14 +152,17 @@ TEST(Gate, BaselineMethodsFailOnAChangeEitherWayTascOnlyWhenWorse) {
       EXPECT_TRUE(evaluate_gate({{key, 100.0}}, {{key, 103.0}}, tol, "ci.csv").passed()) << key;
     }
     const std::string sr = "efficiency/hammer-peg/keyboard/" + method + "/success_rate";
-    EXPECT_EQ(verdict_of(evaluate_gate({{sr, 0.8}}, {{sr, 0.96}}, tol, "ci.csv"), sr), GateVerdict::kChanged);
+    EXPECT_EQ(verdict_of(evaluate_gate({{sr, 0.8}}, {{sr, 0.96}}, tol, "ci.csv"), sr),
+              GateVerdict::kChanged);
   }
   const std::string tasc = "efficiency/hammer-peg/keyboard/tasc/inputs_mean";
-  EXPECT_EQ(verdict_of(evaluate_gate({{tasc, 100.0}}, {{tasc, 120.0}}, tol, "ci.csv"), tasc), GateVerdict::kRegressed);
+  EXPECT_EQ(verdict_of(evaluate_gate({{tasc, 100.0}}, {{tasc, 120.0}}, tol, "ci.csv"), tasc),
+            GateVerdict::kRegressed);
   EXPECT_TRUE(evaluate_gate({{tasc, 100.0}}, {{tasc, 80.0}}, tol, "ci.csv").passed());
   const std::string graph = "robustness/10/aff_sr";
   EXPECT_TRUE(evaluate_gate({{graph, 0.8}}, {{graph, 1.0}}, tol, "ci.csv").passed());
-  EXPECT_EQ(verdict_of(evaluate_gate({{graph, 0.8}}, {{graph, 0.6}}, tol, "ci.csv"), graph), GateVerdict::kRegressed);
+  EXPECT_EQ(verdict_of(evaluate_gate({{graph, 0.8}}, {{graph, 0.6}}, tol, "ci.csv"), graph),
+            GateVerdict::kRegressed);
 }
 
 }  // namespace

@@ -14,8 +14,8 @@ namespace {
 
 const double kPi = std::acos(-1.0);
 
-TrialRow trial(const std::string& method, const std::string& scene, long long seed, bool success, double time_s,
-               long long inputs) {
+TrialRow trial(const std::string& method, const std::string& scene, long long seed, bool success,
+               double time_s, long long inputs) {
   TrialRow r;
   r.task = "hammer-peg";
   r.method = method;
@@ -37,15 +37,17 @@ ScoreInputs study() {
   ScoreInputs in;
   // teleop and tasc on the same 4 (scene, seed) pairs; tasc fails on hp-1 seed 2; one extra tasc
   // trial (seed 99) has no teleop partner.
-  in.trials = {trial("teleop", "hp-0", 1, true, 30.0, 100), trial("teleop", "hp-0", 2, true, 34.0, 120),
-               trial("teleop", "hp-1", 1, true, 41.0, 150), trial("teleop", "hp-1", 2, true, 28.0, 90),
-               trial("tasc", "hp-0", 1, true, 20.0, 70),    trial("tasc", "hp-0", 2, true, 25.0, 85),
-               trial("tasc", "hp-1", 1, true, 27.0, 100),   trial("tasc", "hp-1", 2, false, 90.0, 400),
-               trial("tasc", "hp-2", 99, true, 22.0, 60)};
+  in.trials = {
+      trial("teleop", "hp-0", 1, true, 30.0, 100), trial("teleop", "hp-0", 2, true, 34.0, 120),
+      trial("teleop", "hp-1", 1, true, 41.0, 150), trial("teleop", "hp-1", 2, true, 28.0, 90),
+      trial("tasc", "hp-0", 1, true, 20.0, 70),    trial("tasc", "hp-0", 2, true, 25.0, 85),
+      trial("tasc", "hp-1", 1, true, 27.0, 100),   trial("tasc", "hp-1", 2, false, 90.0, 400),
+      trial("tasc", "hp-2", 99, true, 22.0, 60)};
   return in;
 }
 
-const ComparisonRow& find(const ScoreTables& t, const std::string& metric, TrialSet set = TrialSet::kSuccessful) {
+const ComparisonRow& find(const ScoreTables& t, const std::string& metric,
+                          TrialSet set = TrialSet::kSuccessful) {
   for (const auto& c : t.comparisons)
     if (c.metric == metric && (c.trials == set || metric == "success")) return c;
   throw std::runtime_error("no comparison row for " + metric);
@@ -75,7 +77,8 @@ TEST(ScoreTables, EfficiencyOverSuccessfulTrials) {
   // Over all trials, the failed one (400 inputs, 90 s) counted to its end.
   EXPECT_EQ(tasc.all_trials.at("inputs").n, 5u);
   EXPECT_NEAR(tasc.all_trials.at("inputs").mean, (70.0 + 85.0 + 100.0 + 400.0 + 60.0) / 5.0, 1e-12);
-  EXPECT_NEAR(tasc.all_trials.at("completion_time_s").mean, (20.0 + 25.0 + 27.0 + 90.0 + 22.0) / 5.0, 1e-12);
+  EXPECT_NEAR(tasc.all_trials.at("completion_time_s").mean,
+              (20.0 + 25.0 + 27.0 + 90.0 + 22.0) / 5.0, 1e-12);
   EXPECT_NEAR(tasc.successful.at("inputs").mean, mean, 1e-12);
   EXPECT_EQ(tasc.all_trials.at("presses").n, 0u);  // no presses column in these rows
   EXPECT_EQ(tasc.goal_accuracy.n, 0u);
@@ -90,13 +93,15 @@ TEST(ScoreTables, PairedComparisonsAgainstClosedForms) {
   const ComparisonRow& in = find(t, "inputs");
   EXPECT_EQ(in.n_pairs, 3u);
   const double mean = -115.0 / 3.0;
-  const double sd = std::sqrt(((-30 - mean) * (-30 - mean) + (-35 - mean) * (-35 - mean) + (-50 - mean) * (-50 - mean)) / 2.0);
+  const double sd = std::sqrt(
+      ((-30 - mean) * (-30 - mean) + (-35 - mean) * (-35 - mean) + (-50 - mean) * (-50 - mean)) /
+      2.0);
   const double tt = mean / (sd / std::sqrt(3.0));
   EXPECT_NEAR(in.t.mean_diff, mean, 1e-12);
   EXPECT_NEAR(in.t.sd_diff, sd, 1e-12);
   EXPECT_NEAR(in.t.t, tt, 1e-12);
   EXPECT_NEAR(in.t.p, 1.0 - std::fabs(tt) / std::sqrt(2.0 + tt * tt), 1e-12);  // Student t, df = 2
-  const double q = 0.95 / std::sqrt(2.0 * 0.975 * 0.025);                         // t_{0.975, 2}
+  const double q = 0.95 / std::sqrt(2.0 * 0.975 * 0.025);                      // t_{0.975, 2}
   EXPECT_NEAR(in.t.ci_low, mean - q * sd / std::sqrt(3.0), 1e-9);
   EXPECT_NEAR(in.t.ci_high, mean + q * sd / std::sqrt(3.0), 1e-9);
   EXPECT_NEAR(in.t.cohen_dz, mean / sd, 1e-12);
@@ -147,8 +152,8 @@ TEST(ScoreTables, RobustnessPerObjectCountAndMetricKeys) {
     r.aff_success = aff_ok;
     return r;
   };
-  in.relations = {rel("a", 3, 1, true, true), rel("b", 3, 2, true, false), rel("c", 3, 1, false, false),
-                  rel("d", 6, 4, true, true)};
+  in.relations = {rel("a", 3, 1, true, true), rel("b", 3, 2, true, false),
+                  rel("c", 3, 1, false, false), rel("d", 6, 4, true, true)};
   const ScoreTables t = compute_score_tables(in);
   ASSERT_EQ(t.robustness.size(), 2u);
   EXPECT_EQ(t.robustness[0].n_objects, 3);
@@ -191,7 +196,8 @@ TEST(ScoreTables, PressesAndPhasesOverAllTrials) {
     r.has_presses = r.has_phases = true;
     r.presses = static_cast<double>(r.inputs) / 5.0;
     r.rotation_presses = static_cast<double>(r.rotation_inputs) / 5.0;
-    r.time_to_grasp_s = r.success ? 0.25 * r.completion_time_s : std::nan("");  // the failure never grasped
+    r.time_to_grasp_s =
+        r.success ? 0.25 * r.completion_time_s : std::nan("");  // the failure never grasped
     r.inputs_to_grasp = r.success ? 10.0 : static_cast<double>(r.inputs);
     r.rotation_inputs_to_grasp = r.success ? 2.0 : static_cast<double>(r.rotation_inputs);
     r.presses_to_grasp = r.success ? 3.0 : r.presses;
@@ -201,20 +207,25 @@ TEST(ScoreTables, PressesAndPhasesOverAllTrials) {
   const EfficiencyRow& tasc = t.efficiency[0];
   ASSERT_EQ(tasc.method, "tasc");
   EXPECT_EQ(tasc.n_grasped, 4u);
-  EXPECT_NEAR(tasc.all_trials.at("grasp_time_s").mean, (5.0 + 6.25 + 6.75 + 90.0 + 5.5) / 5.0, 1e-12);
-  EXPECT_NEAR(tasc.all_trials.at("interaction_time_s").mean, (15.0 + 18.75 + 20.25 + 0.0 + 16.5) / 5.0, 1e-12);
-  EXPECT_NEAR(tasc.all_trials.at("interaction_inputs").mean, (60.0 + 75.0 + 90.0 + 0.0 + 50.0) / 5.0, 1e-12);
+  EXPECT_NEAR(tasc.all_trials.at("grasp_time_s").mean, (5.0 + 6.25 + 6.75 + 90.0 + 5.5) / 5.0,
+              1e-12);
+  EXPECT_NEAR(tasc.all_trials.at("interaction_time_s").mean,
+              (15.0 + 18.75 + 20.25 + 0.0 + 16.5) / 5.0, 1e-12);
+  EXPECT_NEAR(tasc.all_trials.at("interaction_inputs").mean,
+              (60.0 + 75.0 + 90.0 + 0.0 + 50.0) / 5.0, 1e-12);
   EXPECT_NEAR(tasc.all_trials.at("presses").mean, (14.0 + 17.0 + 20.0 + 80.0 + 12.0) / 5.0, 1e-12);
   EXPECT_NEAR(tasc.successful.at("presses").mean, (14.0 + 17.0 + 20.0 + 12.0) / 4.0, 1e-12);
   const ComparisonRow* presses = nullptr;
   for (const auto& c : t.comparisons)
     if (c.metric == "interaction_presses" && c.trials == TrialSet::kAll) presses = &c;
   ASSERT_NE(presses, nullptr);
-  // tasc - teleop on (hp-0 1, hp-0 2, hp-1 1, hp-1 2): (14-3)-(20-3), (17-3)-(24-3), (20-3)-(30-3), (80-80)-(18-3).
+  // tasc - teleop on (hp-0 1, hp-0 2, hp-1 1, hp-1 2): (14-3)-(20-3), (17-3)-(24-3), (20-3)-(30-3),
+  // (80-80)-(18-3).
   EXPECT_NEAR(presses->t.mean_diff, (-6.0 - 7.0 - 10.0 - 15.0) / 4.0, 1e-12);
   std::ostringstream md;
   md << tables_markdown(t);
-  for (const char* section : {"Efficiency, all trials", "Efficiency, successful trials only", "Per phase"})
+  for (const char* section :
+       {"Efficiency, all trials", "Efficiency, successful trials only", "Per phase"})
     EXPECT_NE(md.str().find(section), std::string::npos) << section;
 }
 
@@ -237,7 +248,8 @@ TEST(ScoreTables, DisagreementsWithThePaperAreListed) {
   // faster ones, d = (-10, -9, -14, +62) s and (-30, -35, -50, +310) inputs, so time, inputs and
   // success disagree.
   std::set<std::string> metrics;
-  for (const auto& x : paper_disagreements(compute_score_tables(study(), o))) metrics.insert(x.metric);
+  for (const auto& x : paper_disagreements(compute_score_tables(study(), o)))
+    metrics.insert(x.metric);
   EXPECT_EQ(metrics, (std::set<std::string>{"success", "completion_time_s", "inputs"}));
 }
 

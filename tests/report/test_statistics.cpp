@@ -71,7 +71,8 @@ TEST(StudentsT, TwoSidedPMatchesClosedFormsForDf1And2AndTheSeriesForOthers) {
     EXPECT_NEAR(students_t_two_sided_p(t, 1), 1.0 - 2.0 / kPi * std::atan(t), 1e-12) << t;
     EXPECT_NEAR(students_t_two_sided_p(-t, 2), 1.0 - t / std::sqrt(2.0 + t * t), 1e-12) << t;
     for (int v : {3, 4, 5, 9, 10, 29, 30}) {
-      EXPECT_NEAR(students_t_two_sided_p(t, v), t_two_sided_p_series(t, v), 1e-12) << t << " df " << v;
+      EXPECT_NEAR(students_t_two_sided_p(t, v), t_two_sided_p_series(t, v), 1e-12)
+          << t << " df " << v;
     }
   }
 }
@@ -260,11 +261,13 @@ namespace {
 // of that quadratic, checked here on the equation itself (z for 95 % typed from tables).
 TEST(Statistics, WilsonIntervalEndsSolveItsDefiningQuadratic) {
   const double z = 1.959963984540054;
-  for (const auto& [k, n] : std::vector<std::pair<std::size_t, std::size_t>>{{9, 10}, {43, 50}, {7, 50}, {25, 50}}) {
+  for (const auto& [k, n] :
+       std::vector<std::pair<std::size_t, std::size_t>>{{9, 10}, {43, 50}, {7, 50}, {25, 50}}) {
     const ProportionInterval ci = wilson_interval(k, n);
     const double ph = static_cast<double>(k) / static_cast<double>(n);
     for (const double p : {ci.low, ci.high})
-      EXPECT_NEAR((ph - p) * (ph - p), z * z * p * (1.0 - p) / static_cast<double>(n), 1e-12) << k << "/" << n;
+      EXPECT_NEAR((ph - p) * (ph - p), z * z * p * (1.0 - p) / static_cast<double>(n), 1e-12)
+          << k << "/" << n;
     EXPECT_LT(ci.low, ph);
     EXPECT_GT(ci.high, ph);
   }

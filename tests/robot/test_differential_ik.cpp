@@ -46,8 +46,12 @@ std::string violation(const RefLimits& L, const Vector7d& q, const Vector7d& qdo
   for (int i = 0; i < 7; ++i) {
     double up = L.v_max[i], down = L.v_max[i];
     if (L.pos_dep) {
-      up = std::min(up, std::max(0.0, -L.off[i] + std::sqrt(std::max(0.0, 2 * L.dec[i] * (L.q_max[i] - q(i))))));
-      down = std::min(down, std::max(0.0, -L.off[i] + std::sqrt(std::max(0.0, 2 * L.dec[i] * (q(i) - L.q_min[i])))));
+      up = std::min(
+          up,
+          std::max(0.0, -L.off[i] + std::sqrt(std::max(0.0, 2 * L.dec[i] * (L.q_max[i] - q(i))))));
+      down = std::min(
+          down,
+          std::max(0.0, -L.off[i] + std::sqrt(std::max(0.0, 2 * L.dec[i] * (q(i) - L.q_min[i])))));
     }
     if (qdot(i) > up || qdot(i) < -down) {
       return "joint " + std::to_string(i + 1) + " speed " + std::to_string(qdot(i));
@@ -114,7 +118,8 @@ TEST(DifferentialIk, DrivingAwayFromBaseEndsInReportedDeadlock) {
     for (int k = 0; k < 8000; ++k) {
       const tasc::DifferentialIkStep s = tasc::differential_ik_step(model, q, twist, dt, opt, data);
       if (k == 0) x_start = data.base_from_tcp().translation().x();
-      ASSERT_EQ(violation(ref, q, s.qdot_rad_s, dt), "") << tasc::limit_set_name(set) << " step " << k;
+      ASSERT_EQ(violation(ref, q, s.qdot_rad_s, dt), "")
+          << tasc::limit_set_name(set) << " step " << k;
       if (k < 500) {
         EXPECT_GT(s.tracking_ratio, 0.99) << "feasible at first, step " << k;
       }
@@ -126,7 +131,7 @@ TEST(DifferentialIk, DrivingAwayFromBaseEndsInReportedDeadlock) {
       }
     }
     ASSERT_GT(t_deadlock, 0.0) << tasc::limit_set_name(set) << ": stalled silently";
-    EXPECT_GT(t_deadlock, 1.0);  // it did move out first...
+    EXPECT_GT(t_deadlock, 1.0);                                     // it did move out first...
     EXPECT_GT(x_end - x_start, 0.15) << tasc::limit_set_name(set);  // ...a good way
     EXPECT_GE(detector.stalled_for_s(), 0.5 - 1e-9);
   }
@@ -144,7 +149,8 @@ TEST(DifferentialIk, FeasibleSmallTwistIsTrackedAndAchievedTwistIsReal) {
       for (int i = 0; i < 7; ++i) q(i) += rng.uniform(-0.4, 0.4);
     Vector6d twist;
     twist << 0.01, -0.02, 0.005, 0.02, 0.0, -0.01;
-    const tasc::DifferentialIkStep s = tasc::differential_ik_step(model, q, twist, 0.001, opt, data);
+    const tasc::DifferentialIkStep s =
+        tasc::differential_ik_step(model, q, twist, 0.001, opt, data);
     if (s.manipulability < opt.manipulability_threshold) continue;  // damped region: not exact
     ++checked;
     EXPECT_FALSE(s.limited);
@@ -173,8 +179,8 @@ TEST(DifferentialIk, PostureTermStaysInNullSpace) {
   q(0) -= 0.2;
   const Vector6d zero = Vector6d::Zero();
   const tasc::DifferentialIkStep s = tasc::differential_ik_step(model, q, zero, 0.001, opt, data);
-  EXPECT_GT(s.qdot_rad_s.norm(), 0.05);                 // it moves the joints...
-  EXPECT_LT(s.twist_achieved.norm(), 1e-10);            // ...without moving the TCP
+  EXPECT_GT(s.qdot_rad_s.norm(), 0.05);                  // it moves the joints...
+  EXPECT_LT(s.twist_achieved.norm(), 1e-10);             // ...without moving the TCP
   EXPECT_LT(s.qdot_rad_s.dot(q - opt.q_rest_rad), 0.0);  // toward the rest posture
 }
 
@@ -235,6 +241,7 @@ TEST(DifferentialIk, SpeedLimitScalesWholeQdotKeepingDirection) {
   EXPECT_NEAR(s.tracking_ratio, s.scale, 1e-9);
   // ...and one joint sits exactly at its speed limit (the scale is the largest feasible one).
   double tightest = 0.0;
-  for (int i = 0; i < 7; ++i) tightest = std::max(tightest, std::abs(s.qdot_rad_s(i)) / ref.v_max[i]);
+  for (int i = 0; i < 7; ++i)
+    tightest = std::max(tightest, std::abs(s.qdot_rad_s(i)) / ref.v_max[i]);
   EXPECT_NEAR(tightest, 1.0, 1e-12);
 }

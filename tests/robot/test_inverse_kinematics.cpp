@@ -36,7 +36,8 @@ TEST(InverseKinematics, RecoversRandomReachablePoses) {
       ASSERT_GT((seed - q_true).norm(), 1e-3);
       tasc::InverseKinematicsOptions opt;
       opt.random_seed = static_cast<std::uint64_t>(k);
-      const tasc::InverseKinematicsResult r = tasc::solve_inverse_kinematics(model, target, seed, opt);
+      const tasc::InverseKinematicsResult r =
+          tasc::solve_inverse_kinematics(model, target, seed, opt);
       ++total;
       // Judge with our own FK, not the solver's reported errors.
       ASSERT_TRUE(tasc::within_limits(model, r.q_rad)) << k;

@@ -48,8 +48,10 @@ inline void edit_json(const fs::path& folder, const std::function<void(json&)>& 
   f(j);
   write_all(folder / "scene.json", j.dump(1));
 }
-inline void replace_with(const fs::path& folder, const std::string& file, const std::string& fixture) {
-  fs::copy_file(bad_scene_data() / "png" / fixture, folder / file, fs::copy_options::overwrite_existing);
+inline void replace_with(const fs::path& folder, const std::string& file,
+                         const std::string& fixture) {
+  fs::copy_file(bad_scene_data() / "png" / fixture, folder / file,
+                fs::copy_options::overwrite_existing);
 }
 // Rewrites the IHDR width and height (big-endian at bytes 16..23) without touching the data.
 inline void claim_size(const fs::path& p, std::uint32_t w, std::uint32_t h) {
@@ -73,37 +75,48 @@ inline std::vector<BadSceneCase> bad_scene_cases() {
          write_all(f / "depth.png", b.substr(0, b.size() / 2));
        },
        "depth.png", "PNG data"},
-      {"RgbNotAPng", [](const fs::path& f) { write_all(f / "rgb.png", "this is not an image\n"); }, "rgb.png",
-       "PNG header"},
-      {"RgbIsGray", [](const fs::path& f) { replace_with(f, "rgb.png", "gray8_32x24.png"); }, "rgb.png",
-       "pixel format"},
-      {"RgbIs16Bit", [](const fs::path& f) { replace_with(f, "rgb.png", "rgb16_32x24.png"); }, "rgb.png",
-       "pixel format"},
-      {"DepthIs8Bit", [](const fs::path& f) { replace_with(f, "depth.png", "gray8_32x24.png"); }, "depth.png",
-       "pixel format"},
-      {"DepthSizeMismatch", [](const fs::path& f) { replace_with(f, "depth.png", "depth16_31x24.png"); },
-       "depth.png", "image size"},
-      {"MaskSizeMismatch", [](const fs::path& f) { replace_with(f, "masks/mug.png", "gray8_31x24.png"); },
-       "masks/mug.png", "image size"},
-      {"HugeClaimedSize", [](const fs::path& f) { claim_size(f / "rgb.png", 100000, 100000); }, "rgb.png",
+      {"RgbNotAPng", [](const fs::path& f) { write_all(f / "rgb.png", "this is not an image\n"); },
+       "rgb.png", "PNG header"},
+      {"RgbIsGray", [](const fs::path& f) { replace_with(f, "rgb.png", "gray8_32x24.png"); },
+       "rgb.png", "pixel format"},
+      {"RgbIs16Bit", [](const fs::path& f) { replace_with(f, "rgb.png", "rgb16_32x24.png"); },
+       "rgb.png", "pixel format"},
+      {"DepthIs8Bit", [](const fs::path& f) { replace_with(f, "depth.png", "gray8_32x24.png"); },
+       "depth.png", "pixel format"},
+      {"DepthSizeMismatch",
+       [](const fs::path& f) { replace_with(f, "depth.png", "depth16_31x24.png"); }, "depth.png",
        "image size"},
-      {"KNot3x3", [](const fs::path& f) { edit_json(f, [](J& j) { j["camera"]["K"] = J::array({1, 2, 3, 4}); }); },
+      {"MaskSizeMismatch",
+       [](const fs::path& f) { replace_with(f, "masks/mug.png", "gray8_31x24.png"); },
+       "masks/mug.png", "image size"},
+      {"HugeClaimedSize", [](const fs::path& f) { claim_size(f / "rgb.png", 100000, 100000); },
+       "rgb.png", "image size"},
+      {"KNot3x3",
+       [](const fs::path& f) {
+         edit_json(f, [](J& j) { j["camera"]["K"] = J::array({1, 2, 3, 4}); });
+       },
        "scene.json", "/camera/K"},
       {"NonPositiveFocal",
-       [](const fs::path& f) { edit_json(f, [](J& j) { j["camera"]["K"][1][1] = -31.0; }); }, "scene.json",
-       "/camera/K"},
+       [](const fs::path& f) { edit_json(f, [](J& j) { j["camera"]["K"][1][1] = -31.0; }); },
+       "scene.json", "/camera/K"},
       {"PrincipalPointOutside",
-       [](const fs::path& f) { edit_json(f, [](J& j) { j["camera"]["K"][0][2] = 40.0; }); }, "scene.json",
-       "/camera/K"},
-      {"DepthScaleZero", [](const fs::path& f) { edit_json(f, [](J& j) { j["camera"]["depth_scale"] = 0; }); },
+       [](const fs::path& f) { edit_json(f, [](J& j) { j["camera"]["K"][0][2] = 40.0; }); },
+       "scene.json", "/camera/K"},
+      {"DepthScaleZero",
+       [](const fs::path& f) { edit_json(f, [](J& j) { j["camera"]["depth_scale"] = 0; }); },
        "scene.json", "/camera/depth_scale"},
       {"CameraSizeDisagreesWithImages",
-       [](const fs::path& f) { edit_json(f, [](J& j) { j["camera"]["width"] = 33; }); }, "rgb.png", "image size"},
+       [](const fs::path& f) { edit_json(f, [](J& j) { j["camera"]["width"] = 33; }); }, "rgb.png",
+       "image size"},
       {"NonRigidObjectPose",
-       [](const fs::path& f) { edit_json(f, [](J& j) { j["ground_truth"]["objects"][0]["pose"][0][0] = 1.5; }); },
+       [](const fs::path& f) {
+         edit_json(f, [](J& j) { j["ground_truth"]["objects"][0]["pose"][0][0] = 1.5; });
+       },
        "scene.json", "/ground_truth/objects/0/pose"},
       {"NonRigidCameraPose",
-       [](const fs::path& f) { edit_json(f, [](J& j) { j["camera"]["world_from_cam"][3][0] = 0.2; }); },
+       [](const fs::path& f) {
+         edit_json(f, [](J& j) { j["camera"]["world_from_cam"][3][0] = 0.2; });
+       },
        "scene.json", "/camera/world_from_cam"},
       {"NonFiniteNumber",
        [](const fs::path& f) {
@@ -115,8 +128,8 @@ inline std::vector<BadSceneCase> bad_scene_cases() {
        },
        "scene.json", "number"},
       {"UnknownMaskObject",
-       [](const fs::path& f) { fs::copy_file(f / "masks" / "mug.png", f / "masks" / "cup.png"); }, "masks/cup.png",
-       "object"},
+       [](const fs::path& f) { fs::copy_file(f / "masks" / "mug.png", f / "masks" / "cup.png"); },
+       "masks/cup.png", "object"},
       {"UnknownLabelId",
        [](const fs::path& f) {
          fs::remove_all(f / "masks");
@@ -125,10 +138,14 @@ inline std::vector<BadSceneCase> bad_scene_cases() {
        },
        "labels.png", "pixel (30, 20)"},
       {"DuplicateObjectName",
-       [](const fs::path& f) { edit_json(f, [](J& j) { j["ground_truth"]["objects"][1]["name"] = "mug"; }); },
+       [](const fs::path& f) {
+         edit_json(f, [](J& j) { j["ground_truth"]["objects"][1]["name"] = "mug"; });
+       },
        "scene.json", "/ground_truth/objects/1/name"},
       {"RelationUnknownObject",
-       [](const fs::path& f) { edit_json(f, [](J& j) { j["ground_truth"]["relations"][0]["target"] = "bowl"; }); },
+       [](const fs::path& f) {
+         edit_json(f, [](J& j) { j["ground_truth"]["relations"][0]["target"] = "bowl"; });
+       },
        "scene.json", "/ground_truth/relations/0/target"},
       {"AxisIndexOutOfRange",
        [](const fs::path& f) {
@@ -141,18 +158,18 @@ inline std::vector<BadSceneCase> bad_scene_cases() {
        },
        "scene.json", "/ground_truth/relations/0/constraints/0/2"},
       {"RequiredIndexOutOfRange",
-       [](const fs::path& f) { edit_json(f, [](J& j) { j["ground_truth"]["required"] = {0, 4}; }); },
+       [](const fs::path& f) {
+         edit_json(f, [](J& j) { j["ground_truth"]["required"] = {0, 4}; });
+       },
        "scene.json", "/ground_truth/required/1"},
-      {"MissingCameraWidth", [](const fs::path& f) { edit_json(f, [](J& j) { j["camera"].erase("width"); }); },
+      {"MissingCameraWidth",
+       [](const fs::path& f) { edit_json(f, [](J& j) { j["camera"].erase("width"); }); },
        "scene.json", "/camera/width"},
       {"MisspelledField",
-       [](const fs::path& f) {
-         edit_json(f, [](J& j) {
-           j["camera"]["depth_scal"] = 1000;
-         });
-       },
+       [](const fs::path& f) { edit_json(f, [](J& j) { j["camera"]["depth_scal"] = 1000; }); },
        "scene.json", "/camera/depth_scal"},
-      {"JsonSyntaxError", [](const fs::path& f) { write_all(f / "scene.json", "{\"camera\": {\"width\": 32,,}"); },
+      {"JsonSyntaxError",
+       [](const fs::path& f) { write_all(f / "scene.json", "{\"camera\": {\"width\": 32,,}"); },
        "scene.json", "byte 25"},
   };
 }

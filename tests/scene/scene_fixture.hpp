@@ -71,7 +71,8 @@ inline Scene make_valid_scene() {
     m.height_px = 24;
     m.mask.assign(32 * 24, 0);
     for (int v = 5; v < 12; ++v)
-      for (int u = 0; u < 8; ++u) m.mask[static_cast<std::size_t>(v) * 32 + u + (name[0] == 'm' ? 4 : 20)] = 1;
+      for (int u = 0; u < 8; ++u)
+        m.mask[static_cast<std::size_t>(v) * 32 + u + (name[0] == 'm' ? 4 : 20)] = 1;
     s.masks.push_back(m);
   }
   s.generator = {{"tool", "test"}, {"seed", "7"}};

@@ -30,14 +30,17 @@ TEST_P(BadScene, LoadThrowsInputErrorNamingFileAndField) {
     tasc::load_scene(folder);
     FAIL() << c.name << ": expected InputError";
   } catch (const tasc::InputError& e) {
-    EXPECT_EQ(e.source(), c.file.empty() ? folder.string() : (folder / c.file).string()) << e.what();
+    EXPECT_EQ(e.source(), c.file.empty() ? folder.string() : (folder / c.file).string())
+        << e.what();
     EXPECT_EQ(e.field(), c.field) << e.what();
     EXPECT_FALSE(e.problem().empty());
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, BadScene, ::testing::ValuesIn(tasc::test::bad_scene_cases()),
-                         [](const ::testing::TestParamInfo<tasc::test::BadSceneCase>& i) { return i.param.name; });
+                         [](const ::testing::TestParamInfo<tasc::test::BadSceneCase>& i) {
+                           return i.param.name;
+                         });
 
 // Foreign camera formats: BOP scene_camera.json and a plain intrinsics file.
 TEST(CameraReaders, BopSceneCameraConvertsUnits) {
@@ -55,7 +58,8 @@ TEST(CameraReaders, BopSceneCameraConvertsUnits) {
   EXPECT_EQ(c.K(0, 2), 320.0);
   EXPECT_DOUBLE_EQ(c.depth_scale, 10000.0);  // 0.1 mm per unit = 10000 units per metre
   ASSERT_TRUE(c.world_from_cam.has_value());
-  // The camera centre in world: -R^T t = -[[0,1,0],[-1,0,0],[0,0,1]] (0.1, 0, 0.5) = (0, 0.1, -0.5).
+  // The camera centre in world: -R^T t = -[[0,1,0],[-1,0,0],[0,0,1]] (0.1, 0, 0.5) = (0, 0.1,
+  // -0.5).
   EXPECT_LT((c.world_from_cam->translation() - Eigen::Vector3d(0.0, 0.1, -0.5)).norm(), 1e-12);
   // A world point 1 m along the camera's z axis: R^T (0,0,1) + centre.
   const Eigen::Vector3d p = *c.world_from_cam * Eigen::Vector3d(0, 0, 1);
@@ -71,7 +75,8 @@ TEST(CameraReaders, BopSceneCameraConvertsUnits) {
 
 TEST(CameraReaders, PlainIntrinsicsBothSpellings) {
   tasc::test::TempDir tmp;
-  tasc::test::spit(tmp / "a.json", R"({"fx": 500, "fy": 501, "cx": 319.5, "cy": 239.5, "width": 640, "height": 480,
+  tasc::test::spit(tmp / "a.json",
+                   R"({"fx": 500, "fy": 501, "cx": 319.5, "cy": 239.5, "width": 640, "height": 480,
                                        "depth_unit_m": 0.00025})");
   const tasc::CameraModel a = tasc::read_plain_intrinsics(tmp / "a.json");
   EXPECT_EQ(a.K(0, 2), 319.5);
@@ -82,7 +87,8 @@ TEST(CameraReaders, PlainIntrinsicsBothSpellings) {
   const tasc::CameraModel b = tasc::read_plain_intrinsics(tmp / "b.json");
   EXPECT_TRUE(a.K == b.K);
   EXPECT_EQ(b.depth_scale, 1000.0);
-  tasc::test::spit(tmp / "c.json", R"({"fx": 500, "fy": 501, "cx": 319.5, "x_offset": 319.5, "cy": 1,
+  tasc::test::spit(tmp / "c.json",
+                   R"({"fx": 500, "fy": 501, "cx": 319.5, "x_offset": 319.5, "cy": 1,
                                        "width": 640, "height": 480})");
   try {
     tasc::read_plain_intrinsics(tmp / "c.json");
@@ -90,14 +96,16 @@ TEST(CameraReaders, PlainIntrinsicsBothSpellings) {
   } catch (const tasc::InputError& e) {
     EXPECT_EQ(e.field(), "/x_offset");
   }
-  tasc::test::spit(tmp / "d.json", R"({"fx": 0, "fy": 501, "cx": 319.5, "cy": 1, "width": 640, "height": 480})");
+  tasc::test::spit(tmp / "d.json",
+                   R"({"fx": 0, "fy": 501, "cx": 319.5, "cy": 1, "width": 640, "height": 480})");
   EXPECT_THROW(tasc::read_plain_intrinsics(tmp / "d.json"), tasc::InputError);
 }
 
 TEST(CameraReaders, CaptureWithMismatchedIntrinsicsNamesTheImage) {
   tasc::test::TempDir tmp;
   const fs::path v = tasc::test::bad_scene_data() / "valid";
-  tasc::test::spit(tmp / "k.json", R"({"fx": 30, "fy": 31, "cx": 15, "cy": 11, "width": 64, "height": 24})");
+  tasc::test::spit(tmp / "k.json",
+                   R"({"fx": 30, "fy": 31, "cx": 15, "cy": 11, "width": 64, "height": 24})");
   try {
     tasc::load_capture(v / "rgb.png", v / "depth.png", tmp / "k.json");
     FAIL();

@@ -52,7 +52,8 @@ TEST(ConstraintJson, HugeNumbersAreOutOfRangeNotOverflow) {
   EXPECT_EQ(error_pointer("[[-9223372036854775808,0,1]]"), "/c/0/0");
   EXPECT_EQ(error_pointer("[[18446744073709551615,0,1]]"), "/c/0/0");
   EXPECT_EQ(error_pointer("[[1e88,0,1]]", true), "/c/0/0");
-  EXPECT_EQ(error_pointer("[[0,0,4294967297]]"), "/c/0/2");  // 2^32 + 1 would be 1 if truncated to 32 bits
+  EXPECT_EQ(error_pointer("[[0,0,4294967297]]"),
+            "/c/0/2");  // 2^32 + 1 would be 1 if truncated to 32 bits
 }
 
 TEST(ConstraintJson, IntegralFloatsOnlyWhenAsked) {

@@ -54,7 +54,8 @@ TEST(PointCloud, BackProjectionOfAnExactPlaneLiesOnItAndReprojectsToItsPixel) {
   ASSERT_EQ(c.size(), 16u);
   for (std::size_t i = 0; i < c.size(); ++i) {
     const Eigen::Vector3d pt = c.points.col(static_cast<Eigen::Index>(i));
-    const int u = static_cast<int>(c.pixel_index[i] % 4), v = static_cast<int>(c.pixel_index[i] / 4);
+    const int u = static_cast<int>(c.pixel_index[i] % 4),
+              v = static_cast<int>(c.pixel_index[i] / 4);
     EXPECT_NEAR((p.n.dot(pt) - 1.0) / p.n.norm(), 0.0, 1e-9) << "pixel " << u << "," << v;
     // Reprojection written out by hand: u = fx x / z + cx, v = fy y / z + cy.
     EXPECT_NEAR(5.0 * pt.x() / pt.z() + 1.7, u, 1e-9);
@@ -80,10 +81,10 @@ TEST(PointCloud, PixelCentresAreAtIntegerCoordinates) {
 }
 
 TEST(PointCloud, InvalidPixelsAreDroppedOrNaN) {
-  ExactPlane p;  // depths 1.5015 .. 2.4024 m
-  p.depth.raw[0] = 0;       // no reading
-  p.depth.raw[5] = 30000;   // 3.0 m, beyond max
-  p.depth.raw[6] = 5000;    // 0.5 m, below min
+  ExactPlane p;            // depths 1.5015 .. 2.4024 m
+  p.depth.raw[0] = 0;      // no reading
+  p.depth.raw[5] = 30000;  // 3.0 m, beyond max
+  p.depth.raw[6] = 5000;   // 0.5 m, below min
   tasc::DepthToCloudOptions o;
   o.min_depth_m = 1.0;
   o.max_depth_m = 2.5;
@@ -113,7 +114,8 @@ TEST(PointCloud, ColoursFollowTheirPixels) {
   EXPECT_EQ(c.size(), 32u * 24u - 6u);  // the fixture's 3 x 2 hole
   for (std::size_t i = 0; i < c.size(); i += 37) {
     const std::uint32_t px = c.pixel_index[i];
-    for (int k = 0; k < 3; ++k) EXPECT_EQ(c.rgb(k, static_cast<Eigen::Index>(i)), s.rgb.rgb[3 * px + k]);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_EQ(c.rgb(k, static_cast<Eigen::Index>(i)), s.rgb.rgb[3 * px + k]);
   }
 }
 
@@ -164,7 +166,8 @@ TEST(PointCloud, PlyIsBinaryLittleEndianWithAllPoints) {
   }
   // Only the final file is left.
   int files = 0;
-  for (const auto& e : std::filesystem::directory_iterator(tmp / "out")) files += e.is_regular_file();
+  for (const auto& e : std::filesystem::directory_iterator(tmp / "out"))
+    files += e.is_regular_file();
   EXPECT_EQ(files, 1);
 }
 

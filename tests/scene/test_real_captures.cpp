@@ -24,20 +24,22 @@ fs::path captures_dir() {
 
 struct PlaneFit {
   Eigen::Vector3d n = Eigen::Vector3d::UnitZ();  // unit normal, oriented toward the camera
-  double d = 0.0;                                 // n . p = d; |d| = distance of the camera centre
+  double d = 0.0;                                // n . p = d; |d| = distance of the camera centre
   double inlier_share = 0.0;
 };
 
 // RANSAC with a fixed seed: 3-point hypotheses, inliers within tol_m, best count wins, then a
 // least-squares refit (PCA of the inliers).
-PlaneFit ransac_plane(const Eigen::Matrix3Xd& pts, double tol_m, int iterations, std::uint64_t seed) {
+PlaneFit ransac_plane(const Eigen::Matrix3Xd& pts, double tol_m, int iterations,
+                      std::uint64_t seed) {
   tasc::Rng rng(seed);
   const Eigen::Index n = pts.cols();
   std::size_t best = 0;
   Eigen::Vector3d best_n = Eigen::Vector3d::UnitZ();
   double best_d = 0.0;
   for (int it = 0; it < iterations; ++it) {
-    const Eigen::Vector3d a = pts.col(rng.uniform_int(0, n - 1)), b = pts.col(rng.uniform_int(0, n - 1)),
+    const Eigen::Vector3d a = pts.col(rng.uniform_int(0, n - 1)),
+                          b = pts.col(rng.uniform_int(0, n - 1)),
                           c = pts.col(rng.uniform_int(0, n - 1));
     Eigen::Vector3d nn = (b - a).cross(c - a);
     if (nn.norm() < 1e-9) continue;
@@ -61,7 +63,8 @@ PlaneFit ransac_plane(const Eigen::Matrix3Xd& pts, double tol_m, int iterations,
   mean /= static_cast<double>(m);
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   for (Eigen::Index i = 0; i < n; ++i)
-    if (std::abs(best_n.dot(pts.col(i)) - best_d) < tol_m) cov += (pts.col(i) - mean) * (pts.col(i) - mean).transpose();
+    if (std::abs(best_n.dot(pts.col(i)) - best_d) < tol_m)
+      cov += (pts.col(i) - mean) * (pts.col(i) - mean).transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
   PlaneFit f;
   f.n = es.eigenvectors().col(0);
@@ -78,7 +81,8 @@ PlaneFit ransac_plane(const Eigen::Matrix3Xd& pts, double tol_m, int iterations,
 
 void check_capture(const std::string& name) {
   const fs::path dir = captures_dir();
-  if (!fs::exists(dir / (name + "-depth.png"))) GTEST_SKIP() << "real captures not found in " << dir;
+  if (!fs::exists(dir / (name + "-depth.png")))
+    GTEST_SKIP() << "real captures not found in " << dir;
   const tasc::Scene s = tasc::load_capture(dir / (name + "-color.png"), dir / (name + "-depth.png"),
                                            dir / "camera_params.json");
   // The README's published intrinsics, read back through x_offset / y_offset / img_width.
@@ -96,8 +100,9 @@ void check_capture(const std::string& name) {
   ASSERT_GT(c.size(), 640u * 480u / 2);  // most pixels have a reading
   const PlaneFit f = ransac_plane(c.points, 0.01, 200, 42);
   ::testing::Test::RecordProperty("inlier_share", std::to_string(f.inlier_share));
-  std::printf("%s: %zu valid points, plane n = (%.3f, %.3f, %.3f), distance %.3f m, inliers %.1f %%\n",
-              name.c_str(), c.size(), f.n.x(), f.n.y(), f.n.z(), -f.d, 100 * f.inlier_share);
+  std::printf(
+      "%s: %zu valid points, plane n = (%.3f, %.3f, %.3f), distance %.3f m, inliers %.1f %%\n",
+      name.c_str(), c.size(), f.n.x(), f.n.y(), f.n.z(), -f.d, 100 * f.inlier_share);
   EXPECT_GT(f.inlier_share, 0.35);
   EXPECT_GT(-f.d, 0.3);
   EXPECT_LT(-f.d, 2.0);

@@ -83,7 +83,8 @@ TEST(SceneIo, WriteThenLoadReproducesTheScene) {
   EXPECT_TRUE(fs::exists(tmp / "s1" / "masks" / "mug.png"));
   EXPECT_TRUE(fs::exists(tmp / "s1" / "masks" / "plate.png"));
   int entries = 0;
-  for (const auto& e : fs::directory_iterator(tmp.path())) entries += e.path().filename() == "s1" ? 1 : 100;
+  for (const auto& e : fs::directory_iterator(tmp.path()))
+    entries += e.path().filename() == "s1" ? 1 : 100;
   EXPECT_EQ(entries, 1);
 }
 
@@ -169,8 +170,10 @@ TEST(SceneIo, DocumentedExampleSceneJsonLoads) {
   TempDir tmp;
   const fs::path f = tmp / "example";
   tasc::test::spit(f / "scene.json", json);
-  ASSERT_TRUE(cv::imwrite((f / "rgb.png").string(), cv::Mat(480, 640, CV_8UC3, cv::Scalar(10, 20, 30))));
-  ASSERT_TRUE(cv::imwrite((f / "depth.png").string(), cv::Mat(480, 640, CV_16UC1, cv::Scalar(1000))));
+  ASSERT_TRUE(
+      cv::imwrite((f / "rgb.png").string(), cv::Mat(480, 640, CV_8UC3, cv::Scalar(10, 20, 30))));
+  ASSERT_TRUE(
+      cv::imwrite((f / "depth.png").string(), cv::Mat(480, 640, CV_16UC1, cv::Scalar(1000))));
   cv::Mat labels(480, 640, CV_16UC1, cv::Scalar(0));
   labels(cv::Rect(100, 100, 20, 10)) = 1;
   labels(cv::Rect(300, 200, 40, 40)) = 2;

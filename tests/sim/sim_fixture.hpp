@@ -17,7 +17,8 @@ inline std::unique_ptr<ReplayScene> make_replay_scene(const std::string& task, s
   so.camera.width_px = 320;
   so.camera.height_px = 240;
   so.threads = 1;
-  const GeneratedScene g = generate_synthetic_scene(so, id.empty() ? task + "-" + std::to_string(seed) : id);
+  const GeneratedScene g =
+      generate_synthetic_scene(so, id.empty() ? task + "-" + std::to_string(seed) : id);
   VlmOptions vo;
   vo.provider = "oracle";
   const std::shared_ptr<VlmProvider> vlm = make_vlm_provider(vo);

@@ -16,7 +16,8 @@ constexpr double kPi = 3.14159265358979323846;
 
 struct Cabinet {
   std::vector<WorldObject> objects;  // cabinet, drawer
-  Eigen::Vector3d hinge_point = Eigen::Vector3d::Zero(), hinge_axis = Eigen::Vector3d::UnitZ();  // from the mesh
+  Eigen::Vector3d hinge_point = Eigen::Vector3d::Zero(),
+                  hinge_axis = Eigen::Vector3d::UnitZ();  // from the mesh
 };
 
 // A cabinet facing the robot (its front toward the base), the drawer front mounted and closed.
@@ -27,8 +28,9 @@ Cabinet make_cabinet() {
   body.shape = make_nominal_object("cabinet");
   front.name = front.category = "drawer";
   front.shape = make_nominal_object("drawer");
-  body.world_from_object = make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(-kPi / 2.0, Eigen::Vector3d::UnitZ())),
-                                     Eigen::Vector3d(0.72, 0.05, body.shape.size_m.z() / 2.0));
+  body.world_from_object =
+      make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(-kPi / 2.0, Eigen::Vector3d::UnitZ())),
+                Eigen::Vector3d(0.72, 0.05, body.shape.size_m.z() / 2.0));
   front.world_from_object = body.world_from_object * *mount_pose(body.shape, front.shape);
   front.joint = make_world_joint(*front.shape.hinge, front.world_from_object, "test");
   // The hinge line from the mesh: the front's vertices at its hinged end (least x in its frame)
@@ -46,7 +48,8 @@ Cabinet make_cabinet() {
   c.hinge_axis = (edge[1] - edge[0]).normalized();
   // Orient the axis so that a positive turn moves the free end away from the cabinet.
   const Eigen::Vector3d lever = front.world_from_object.translation() - c.hinge_point;
-  const Eigen::Vector3d out = front.world_from_object.translation() - body.world_from_object.translation();
+  const Eigen::Vector3d out =
+      front.world_from_object.translation() - body.world_from_object.translation();
   if (c.hinge_axis.cross(lever).dot(out) < 0.0) c.hinge_axis = -c.hinge_axis;
   c.objects = {body, front};
   return c;
@@ -88,7 +91,8 @@ TEST(Articulation, TheFrontFollowsAPullAlongTheArcAboutItsHinge) {
   const Pose closed = world.objects()[1].world_from_object;
   // The scripted pull: 5 cm/s along the arc's tangent (from the test's hinge line) for 2 s.
   for (int k = 0; k < 40; ++k) {
-    const Eigen::Vector3d t = c.hinge_axis.cross(lever_of(c, world.world_from_tcp().translation())).normalized();
+    const Eigen::Vector3d t =
+        c.hinge_axis.cross(lever_of(c, world.world_from_tcp().translation())).normalized();
     Vector6d tw = Vector6d::Zero();
     tw.head<3>() = 0.05 * t;
     const auto rep = world.step(tw, GripperCommand::kNone);
@@ -117,7 +121,8 @@ TEST(Articulation, PullingAlongTheLeverAgainstTheHingeIsADeadlock) {
   int ticks = 0;
   for (; ticks < 60 && !deadlocked; ++ticks) {
     Vector6d tw = Vector6d::Zero();
-    tw.head<3>() = 0.05 * lever_of(c, world.world_from_tcp().translation()).normalized();  // straight away from the hinge
+    tw.head<3>() = 0.05 * lever_of(c, world.world_from_tcp().translation())
+                              .normalized();  // straight away from the hinge
     deadlocked = world.step(tw, GripperCommand::kNone).deadlocked;
   }
   EXPECT_TRUE(deadlocked);
@@ -134,7 +139,8 @@ TEST(Articulation, PushingTheClosedFrontIntoTheCabinetIsHeldByTheRangeAndDeadloc
   bool deadlocked = false;
   for (int k = 0; k < 60 && !deadlocked; ++k) {
     Vector6d tw = Vector6d::Zero();
-    tw.head<3>() = -0.05 * c.hinge_axis.cross(lever_of(c, world.world_from_tcp().translation())).normalized();
+    tw.head<3>() =
+        -0.05 * c.hinge_axis.cross(lever_of(c, world.world_from_tcp().translation())).normalized();
     deadlocked = world.step(tw, GripperCommand::kNone).deadlocked;
     EXPECT_GE(world.objects()[1].joint->angle_rad, 0.0);
   }
@@ -148,7 +154,8 @@ TEST(Articulation, AStraightPullOpensTheFrontUntilTheArcTurnsAwayFromIt) {
   const Cabinet c = make_cabinet();
   KinematicWorld world(c.objects, WorldOptions{});
   grasp_handle(world);
-  const Eigen::Vector3d out = c.hinge_axis.cross(lever_of(c, world.world_from_tcp().translation())).normalized();
+  const Eigen::Vector3d out =
+      c.hinge_axis.cross(lever_of(c, world.world_from_tcp().translation())).normalized();
   const Eigen::Vector3d p0 = world.world_from_tcp().translation();
   bool deadlocked = false;
   double angle_at_deadlock = 0.0;

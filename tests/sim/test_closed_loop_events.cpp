@@ -60,7 +60,8 @@ TEST(InputCounts, HoldTenTicksThenTapThreeTimes) {
 
 TEST(ClosedLoop, TheMethodAndTheTraceFollowTheWorldsGraspEvents) {
   for (const MethodId method : {MethodId::kTasc, MethodId::kTascMinus, MethodId::kMaxentIoc}) {
-    const TrialResult r = run_closed_loop_trial(banana_plate(), {"banana-plate", method, banana_plate().id, 5}, {}, true);
+    const TrialResult r = run_closed_loop_trial(
+        banana_plate(), {"banana-plate", method, banana_plate().id, 5}, {}, true);
     ASSERT_TRUE(r.trace.has_held);
     bool grasped = false;
     std::size_t first_held = r.trace.ticks.size();
@@ -68,7 +69,8 @@ TEST(ClosedLoop, TheMethodAndTheTraceFollowTheWorldsGraspEvents) {
       // The method learns on tick i what the hand did on tick i - 1: interaction exactly while
       // the hand held something after the previous tick.
       const bool held_before = i > 0 && !r.trace.ticks[i - 1].held.empty();
-      ASSERT_EQ(r.trace.ticks[i].mode, held_before ? "interaction" : "grasp") << to_string(method) << " tick " << i;
+      ASSERT_EQ(r.trace.ticks[i].mode, held_before ? "interaction" : "grasp")
+          << to_string(method) << " tick " << i;
       if (!r.trace.ticks[i].held.empty() && first_held == r.trace.ticks.size()) first_held = i;
       grasped = grasped || r.trace.ticks[i].held == "banana";
     }
@@ -108,13 +110,16 @@ TEST(ClosedLoop, TascMinusExecutesTheSameTwistsWithAndWithoutTheGraphsEdges) {
   ASSERT_FALSE(a.graph.edges.empty());
   for (std::uint64_t seed : {1u, 2u}) {
     const TrialSpec spec{"banana-plate", MethodId::kTascMinus, a.id, seed};
-    const TrialResult with = run_closed_loop_trial(a, spec, {}, true), without = run_closed_loop_trial(b, spec, {}, true);
+    const TrialResult with = run_closed_loop_trial(a, spec, {}, true),
+                      without = run_closed_loop_trial(b, spec, {}, true);
     ASSERT_EQ(with.trace.ticks.size(), without.trace.ticks.size());
     bool helped = false;
     for (std::size_t i = 0; i < with.trace.ticks.size(); ++i) {
       ASSERT_EQ(with.trace.ticks[i].assist, without.trace.ticks[i].assist) << "tick " << i;
-      ASSERT_EQ(with.trace.ticks[i].user_rot_radps, without.trace.ticks[i].user_rot_radps) << "tick " << i;
-      helped = helped || (with.trace.ticks[i].mode == "interaction" && with.trace.ticks[i].assisted);
+      ASSERT_EQ(with.trace.ticks[i].user_rot_radps, without.trace.ticks[i].user_rot_radps)
+          << "tick " << i;
+      helped =
+          helped || (with.trace.ticks[i].mode == "interaction" && with.trace.ticks[i].assisted);
     }
     EXPECT_TRUE(helped);  // it did help after the grasp, from the pair answers
     // TASC does read them: without edges it has no candidates and gives no help.

@@ -45,7 +45,8 @@ struct PlacedMesh {
   }
   double distance(const Eigen::Vector3d& p) const {  // exhaustive
     double best = std::numeric_limits<double>::infinity();
-    for (const auto& t : tri) best = std::min(best, (test::closest_on_triangle(p, t[0], t[1], t[2]) - p).norm());
+    for (const auto& t : tri)
+      best = std::min(best, (test::closest_on_triangle(p, t[0], t[1], t[2]) - p).norm());
     return best;
   }
   // Generalized winding number (solid angles, van Oosterom & Strackee): ~1 inside a closed mesh.
@@ -72,9 +73,11 @@ double box_depth(const PlacedMesh& mesh, const HandBox& b, const Pose& world_fro
   for (int i = 0; i <= n.x(); ++i)
     for (int j = 0; j <= n.y(); ++j)
       for (int k = 0; k <= n.z(); ++k) {
-        const Eigen::Vector3d f(static_cast<double>(i) / n.x(), static_cast<double>(j) / n.y(), static_cast<double>(k) / n.z());
+        const Eigen::Vector3d f(static_cast<double>(i) / n.x(), static_cast<double>(j) / n.y(),
+                                static_cast<double>(k) / n.z());
         const Eigen::Vector3d local = b.lo_grasp + f.cwiseProduct(size);
-        const double to_face = std::min((local - b.lo_grasp).minCoeff(), (b.hi_grasp - local).minCoeff());
+        const double to_face =
+            std::min((local - b.lo_grasp).minCoeff(), (b.hi_grasp - local).minCoeff());
         if (to_face <= best) continue;
         if (mesh.inside(world_from_tcp * local)) best = to_face;
       }
@@ -82,15 +85,18 @@ double box_depth(const PlacedMesh& mesh, const HandBox& b, const Pose& world_fro
 }
 
 // Smallest distance between a hand box's surface (grid) and the mesh.
-double box_distance(const PlacedMesh& mesh, const HandBox& b, const Pose& world_from_tcp, double grid_m) {
+double box_distance(const PlacedMesh& mesh, const HandBox& b, const Pose& world_from_tcp,
+                    double grid_m) {
   double best = std::numeric_limits<double>::infinity();
   const Eigen::Vector3d size = b.hi_grasp - b.lo_grasp;
   const Eigen::Vector3i n = (size / grid_m).array().ceil().cast<int>();
   for (int i = 0; i <= n.x(); ++i)
     for (int j = 0; j <= n.y(); ++j)
       for (int k = 0; k <= n.z(); ++k) {
-        if (i != 0 && i != n.x() && j != 0 && j != n.y() && k != 0 && k != n.z()) continue;  // surface only
-        const Eigen::Vector3d f(static_cast<double>(i) / n.x(), static_cast<double>(j) / n.y(), static_cast<double>(k) / n.z());
+        if (i != 0 && i != n.x() && j != 0 && j != n.y() && k != 0 && k != n.z())
+          continue;  // surface only
+        const Eigen::Vector3d f(static_cast<double>(i) / n.x(), static_cast<double>(j) / n.y(),
+                                static_cast<double>(k) / n.z());
         best = std::min(best, mesh.distance(world_from_tcp * (b.lo_grasp + f.cwiseProduct(size))));
       }
   return best;
@@ -106,11 +112,13 @@ double mesh_depth(const PlacedMesh& a, const PlacedMesh& b) {
       tb.extend(t[1]);
       tb.extend(t[2]);
       if (!tb.intersects(into.box)) continue;
-      const double longest = std::max({(t[1] - t[0]).norm(), (t[2] - t[1]).norm(), (t[0] - t[2]).norm()});
+      const double longest =
+          std::max({(t[1] - t[0]).norm(), (t[2] - t[1]).norm(), (t[0] - t[2]).norm()});
       const int n = std::max(1, static_cast<int>(std::ceil(longest / (2.0 * kGrid_m))));
       for (int i = 0; i <= n; ++i)
         for (int j = 0; i + j <= n; ++j) {
-          const Eigen::Vector3d p = t[0] + (static_cast<double>(i) / n) * (t[1] - t[0]) + (static_cast<double>(j) / n) * (t[2] - t[0]);
+          const Eigen::Vector3d p = t[0] + (static_cast<double>(i) / n) * (t[1] - t[0]) +
+                                    (static_cast<double>(j) / n) * (t[2] - t[0]);
           if (!into.inside(p)) continue;
           best = std::max(best, into.distance(p));
         }
@@ -121,7 +129,8 @@ double mesh_depth(const PlacedMesh& a, const PlacedMesh& b) {
   return best;
 }
 
-// ---- The scene: a nominal mug with its handle along +x, a marker ---------------------------------
+// ---- The scene: a nominal mug with its handle along +x, a marker
+// ---------------------------------
 
 WorldObject nominal(const std::string& category, const Pose& world_from_object) {
   WorldObject o;
@@ -134,22 +143,28 @@ WorldObject nominal(const std::string& category, const Pose& world_from_object) 
 
 WorldObject mug_at(double x, double y) {
   const ObjectInstance m = make_nominal_object("mug");
-  return nominal("mug", make_pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(x, y, m.size_m.z() / 2.0)));
+  return nominal("mug",
+                 make_pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(x, y, m.size_m.z() / 2.0)));
 }
 
 Eigen::Vector3d mug_axis(const WorldObject& mug) { return object_geometry(mug).top_centre_world; }
-double param(const WorldObject& o, const std::string& name) { return o.shape.shape_params.at(name); }
+double param(const WorldObject& o, const std::string& name) {
+  return o.shape.shape_params.at(name);
+}
 
 // The home hand (TCP pointing down, y_tcp = -y world) moved to a TCP position by IK.
-Vector7d q_for(const Eigen::Vector3d& p_tcp, const Eigen::Matrix3d& R = Eigen::Vector3d(1, -1, -1).asDiagonal()) {
+Vector7d q_for(const Eigen::Vector3d& p_tcp,
+               const Eigen::Matrix3d& R = Eigen::Vector3d(1, -1, -1).asDiagonal()) {
   const Fr3Model model = make_fr3_model(kDefaultLimitSet);
-  const InverseKinematicsResult ik = solve_inverse_kinematics(model, make_pose(R, p_tcp), model.q_home_rad);
+  const InverseKinematicsResult ik =
+      solve_inverse_kinematics(model, make_pose(R, p_tcp), model.q_home_rad);
   EXPECT_TRUE(ik.reachable) << p_tcp.transpose();
   return ik.q_rad;
 }
 
 // A twist toward a TCP position at `speed`, holding orientation R.
-Vector6d toward(const Pose& tcp, const Eigen::Vector3d& goal, double speed_mps, const Eigen::Matrix3d& R) {
+Vector6d toward(const Pose& tcp, const Eigen::Vector3d& goal, double speed_mps,
+                const Eigen::Matrix3d& R) {
   Vector6d tw = Vector6d::Zero();
   Eigen::Vector3d v = 20.0 * (goal - tcp.translation());
   if (v.norm() > speed_mps) v *= speed_mps / v.norm();
@@ -174,7 +189,8 @@ Eigen::Vector3d drive_start(const WorldObject& mug, const FrankaHandModel& hand)
   const double wall_centre = param(mug, "radius") - param(mug, "wall") / 2.0;
   const double finger_centre = hand.max_opening_m / 2.0 + hand.finger_thickness_m / 2.0;
   const double tip_z = object_geometry(mug).top_z + 0.046;
-  return Eigen::Vector3d(axis.x(), axis.y() - wall_centre + finger_centre, tip_z + hand.pad_length_m / 2.0);
+  return Eigen::Vector3d(axis.x(), axis.y() - wall_centre + finger_centre,
+                         tip_z + hand.pad_length_m / 2.0);
 }
 
 TEST(Collision, HandDrivenIntoAMugIsReportedAtTheFirstContactTick) {
@@ -195,10 +211,12 @@ TEST(Collision, HandDrivenIntoAMugIsReportedAtTheFirstContactTick) {
       EXPECT_EQ(rep.contact->part, "left_finger");
     }
     double depth = 0.0;
-    for (const HandBox& b : franka_hand_boxes(hand, hand.max_opening_m / 2.0, hand.max_opening_m / 2.0))
+    for (const HandBox& b :
+         franka_hand_boxes(hand, hand.max_opening_m / 2.0, hand.max_opening_m / 2.0))
       depth = std::max(depth, box_depth(brute, b, world.world_from_tcp()));
     // The crossing must be clear-cut for the grid: never within 2 grid steps of the tolerance.
-    ASSERT_GT(std::abs(depth - kContactTolerance_m), 2.0 * kGrid_m) << "tick " << tick << " depth " << depth;
+    ASSERT_GT(std::abs(depth - kContactTolerance_m), 2.0 * kGrid_m)
+        << "tick " << tick << " depth " << depth;
     if (depth > kContactTolerance_m && brute_first < 0) brute_first = tick;
   }
   ASSERT_GE(brute_first, 1) << "the hand must start clear of the mug";
@@ -215,8 +233,11 @@ TEST(Collision, ClosedLoopTrialThroughTheMugFailsDisturbedOnThatTick) {
     MethodOutput step(const MethodInput& in) override {
       MethodOutput out;
       out.mode = AssistMode::kTeleop;
-      if (!descending_ && (in.world_from_tcp.translation() - start_).norm() < 1e-3) descending_ = true;
-      out.twist = descending_ ? toward(in.world_from_tcp, in.world_from_tcp.translation() - Eigen::Vector3d(0, 0, 1), 0.1, kDown)
+      if (!descending_ && (in.world_from_tcp.translation() - start_).norm() < 1e-3)
+        descending_ = true;
+      out.twist = descending_ ? toward(in.world_from_tcp,
+                                       in.world_from_tcp.translation() - Eigen::Vector3d(0, 0, 1),
+                                       0.1, kDown)
                               : toward(in.world_from_tcp, start_, 0.1, kDown);
       return out;
     }
@@ -235,10 +256,12 @@ TEST(Collision, ClosedLoopTrialThroughTheMugFailsDisturbedOnThatTick) {
     WorldObject& o = scene->objects[i];
     if (o.name == rel.target) {
       ASSERT_EQ(o.category, "mug");
-      o.world_from_object = make_pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.5, 0.05, o.shape.size_m.z() / 2.0));
+      o.world_from_object = make_pose(Eigen::Matrix3d::Identity(),
+                                      Eigen::Vector3d(0.5, 0.05, o.shape.size_m.z() / 2.0));
       scene_mug = o;
     } else {
-      o.world_from_object.translation() = Eigen::Vector3d(-0.6, -0.3 + 0.2 * static_cast<double>(i), o.shape.size_m.z() / 2.0);
+      o.world_from_object.translation() =
+          Eigen::Vector3d(-0.6, -0.3 + 0.2 * static_cast<double>(i), o.shape.size_m.z() / 2.0);
     }
   }
   ASSERT_TRUE(scene_mug);
@@ -247,7 +270,8 @@ TEST(Collision, ClosedLoopTrialThroughTheMugFailsDisturbedOnThatTick) {
   DriveThrough robot(start);
   ReplayOptions options;
   options.world.collisions = true;
-  const TrialResult r = run_closed_loop_trial(*scene, {"marker-mug", MethodId::kTeleop, scene->id, 1}, options, true, robot);
+  const TrialResult r = run_closed_loop_trial(
+      *scene, {"marker-mug", MethodId::kTeleop, scene->id, 1}, options, true, robot);
   EXPECT_FALSE(r.success);
   ASSERT_EQ(r.failure, TrialFailure::kDisturbed);
   // The same robot in a bare world: the brute force's first tick deeper than the tolerance.
@@ -276,7 +300,9 @@ TEST(Collision, ClosedLoopTrialThroughTheMugFailsDisturbedOnThatTick) {
   options.world.collisions = false;
   options.timeout_s = 5.0;
   DriveThrough third(start);
-  EXPECT_NE(run_closed_loop_trial(*scene, {"marker-mug", MethodId::kTeleop, scene->id, 1}, options, false, third).failure,
+  EXPECT_NE(run_closed_loop_trial(*scene, {"marker-mug", MethodId::kTeleop, scene->id, 1}, options,
+                                  false, third)
+                .failure,
             TrialFailure::kDisturbed);
 }
 
@@ -295,10 +321,12 @@ TEST(Collision, HandPassingFiveMillimetresBesideTheMugIsNotReported) {
   const Eigen::Vector3d goal(axis.x() + 0.1, y, z);
   double closest = std::numeric_limits<double>::infinity();
   for (int tick = 0; tick < 60; ++tick) {
-    const KinematicWorld::StepReport rep = world.step(toward(world.world_from_tcp(), goal, 0.1, kDown), GripperCommand::kNone);
+    const KinematicWorld::StepReport rep =
+        world.step(toward(world.world_from_tcp(), goal, 0.1, kDown), GripperCommand::kNone);
     EXPECT_FALSE(rep.contact) << "tick " << tick << ": " << rep.contact->part;
     if (std::abs(world.world_from_tcp().translation().x() - axis.x()) < 0.02)
-      for (const HandBox& b : franka_hand_boxes(hand, hand.max_opening_m / 2.0, hand.max_opening_m / 2.0))
+      for (const HandBox& b :
+           franka_hand_boxes(hand, hand.max_opening_m / 2.0, hand.max_opening_m / 2.0))
         closest = std::min(closest, box_distance(brute, b, world.world_from_tcp(), 0.001));
   }
   EXPECT_NEAR(world.world_from_tcp().translation().x(), goal.x(), 1e-3);
@@ -321,12 +349,14 @@ Lowering lower_marker(double offset_m, const CollisionRule& rule) {
   // x_tcp = -z (the marker's axis vertical), z_tcp horizontal toward +x-y (the palm away from the
   // handle): turned 90 degrees about y, then -45 degrees about the vertical (reachable under the
   // conservative limits).
-  const Eigen::Matrix3d R = Eigen::Matrix3d(Eigen::AngleAxisd(-kPi / 4.0, Eigen::Vector3d::UnitZ())) *
-                            Eigen::Matrix3d(Eigen::AngleAxisd(kPi / 2.0, Eigen::Vector3d::UnitY()));
+  const Eigen::Matrix3d R =
+      Eigen::Matrix3d(Eigen::AngleAxisd(-kPi / 4.0, Eigen::Vector3d::UnitZ())) *
+      Eigen::Matrix3d(Eigen::AngleAxisd(kPi / 2.0, Eigen::Vector3d::UnitY()));
   WorldObject marker = nominal("marker", Pose::Identity());
   const Pose object_from_grasp = sample_grasp_frames(marker.shape.grasps.front(), 1).front();
   const double grasp_above_tip = [&] {  // the marker's lowest point below the grasp, held this way
-    const ObjectGeometry g = mesh_geometry(marker.shape.mesh, make_pose(R, Eigen::Vector3d::Zero()) * object_from_grasp.inverse());
+    const ObjectGeometry g = mesh_geometry(
+        marker.shape.mesh, make_pose(R, Eigen::Vector3d::Zero()) * object_from_grasp.inverse());
     return -g.bottom_z;
   }();
   const double rim = object_geometry(mug).top_z;
@@ -339,9 +369,11 @@ Lowering lower_marker(double offset_m, const CollisionRule& rule) {
   const Eigen::Vector3d goal = start - Eigen::Vector3d(0, 0, 0.05);
   Lowering out;
   for (int tick = 0; tick < 40 && !out.contact; ++tick)
-    out.contact = world.step(toward(world.world_from_tcp(), goal, 0.1, R), GripperCommand::kNone).contact;
-  out.depth_m = mesh_depth(PlacedMesh(world.objects()[1].shape.mesh, world.objects()[1].world_from_object),
-                           PlacedMesh(mug.shape.mesh, mug.world_from_object));
+    out.contact =
+        world.step(toward(world.world_from_tcp(), goal, 0.1, R), GripperCommand::kNone).contact;
+  out.depth_m =
+      mesh_depth(PlacedMesh(world.objects()[1].shape.mesh, world.objects()[1].world_from_object),
+                 PlacedMesh(mug.shape.mesh, mug.world_from_object));
   RelationTruth insert;
   insert.actor = "marker";
   insert.target = "mug";
@@ -363,7 +395,8 @@ TEST(Collision, HeldMarkerEnteringTheMugsOpeningIsNotReported) {
   // point of it inside the wall is nearest the inner wall or the rim). The brute force finds it
   // deeper than the tolerance; only the insert's final-stage exemption lets it through.
   const WorldObject mug = mug_at(0.5, 0.05), marker = nominal("marker", Pose::Identity());
-  const double offset = param(mug, "radius") - param(mug, "wall") + 0.00245 - param(marker, "radius");
+  const double offset =
+      param(mug, "radius") - param(mug, "wall") + 0.00245 - param(marker, "radius");
   const Lowering exempt = lower_marker(offset, insert);
   EXPECT_FALSE(exempt.contact) << exempt.contact->part << " " << exempt.contact->object;
   EXPECT_GT(exempt.depth_m, kContactTolerance_m);
@@ -374,8 +407,10 @@ TEST(Collision, HeldMarkerEnteringTheMugsOpeningIsNotReported) {
 }
 
 TEST(Collision, ExemptionsAreAFunctionOfTheRelationKind) {
-  EXPECT_EQ(final_stage_exemption(task_kind_from_action("put on")), ContactExemption::kTargetTopAndInterior);
-  EXPECT_EQ(final_stage_exemption(task_kind_from_action("insert")), ContactExemption::kTargetTopAndInterior);
+  EXPECT_EQ(final_stage_exemption(task_kind_from_action("put on")),
+            ContactExemption::kTargetTopAndInterior);
+  EXPECT_EQ(final_stage_exemption(task_kind_from_action("insert")),
+            ContactExemption::kTargetTopAndInterior);
   EXPECT_EQ(final_stage_exemption(task_kind_from_action("hit")), ContactExemption::kNone);
   EXPECT_EQ(final_stage_exemption(task_kind_from_action("wave at")), ContactExemption::kNone);
 }

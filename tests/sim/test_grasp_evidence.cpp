@@ -14,7 +14,8 @@ namespace tasc {
 namespace {
 
 void every_actor_has_an_accepted_candidate(const std::string& manifest) {
-  const SynthManifest m = read_synth_manifest(std::filesystem::path(TASC_SOURCE_DIR) / "datasets" / manifest);
+  const SynthManifest m =
+      read_synth_manifest(std::filesystem::path(TASC_SOURCE_DIR) / "datasets" / manifest);
   const std::shared_ptr<VlmProvider> vlm = make_vlm_provider({"oracle", {}, {}});
   std::mutex mutex;
   std::vector<std::string> failures;
@@ -38,7 +39,8 @@ void every_actor_has_an_accepted_candidate(const std::string& manifest) {
             }
       std::lock_guard<std::mutex> lock(mutex);
       ++actors;
-      if (!found || accepted == 0) failures.push_back(scene->id + ": " + r.actor + (found ? "" : " (no node)"));
+      if (!found || accepted == 0)
+        failures.push_back(scene->id + ": " + r.actor + (found ? "" : " (no node)"));
     }
   });
   EXPECT_GT(actors, m.scenes.size());

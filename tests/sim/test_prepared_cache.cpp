@@ -76,7 +76,8 @@ std::string trials_of(const ReplayScene& scene) {
   ReplayOptions o;
   o.timeout_s = 30.0;
   for (const auto& [method, name] : kMethodNames)
-    results.push_back(run_closed_loop_trial(scene, {scene.truth.task, method, scene.id, 11}, o, false));
+    results.push_back(
+        run_closed_loop_trial(scene, {scene.truth.task, method, scene.id, 11}, o, false));
   return format_trials_csv(results);
 }
 

@@ -25,7 +25,8 @@ TEST(Replay, EveryTickOfEveryMethodStaysInsideTheJointLimits) {
   options.timeout_s = 40.0;
   for (const auto& [method, name] : kMethodNames) {
     for (std::uint64_t seed : {1u, 2u}) {
-      const TrialResult r = run_closed_loop_trial(marker_mug(), {"marker-mug", method, marker_mug().id, seed}, options, true);
+      const TrialResult r = run_closed_loop_trial(
+          marker_mug(), {"marker-mug", method, marker_mug().id, seed}, options, true);
       ASSERT_FALSE(r.trace.ticks.empty());
       for (std::size_t i = 0; i < r.trace.ticks.size(); ++i) {
         ASSERT_TRUE(within_limits(limits, r.trace.ticks[i].q_rad, 1e-9)) << name << " tick " << i;
@@ -49,14 +50,16 @@ TEST(Replay, EveryTickOfEveryMethodStaysInsideTheJointLimits) {
 }
 
 TEST(Replay, TascNeverAltersTheUsersTranslation) {
-  const TrialResult r = run_closed_loop_trial(marker_mug(), {"marker-mug", MethodId::kTasc, marker_mug().id, 3}, {}, true);
+  const TrialResult r = run_closed_loop_trial(
+      marker_mug(), {"marker-mug", MethodId::kTasc, marker_mug().id, 3}, {}, true);
   bool rotated = false;
   for (const TraceTick& t : r.trace.ticks) {
     ASSERT_EQ(t.assist.head<3>(), Eigen::Vector3d::Zero());
     rotated = rotated || t.assist.tail<3>().norm() > 0.0;
   }
   EXPECT_TRUE(rotated);  // it did help with rotation
-  const TrialResult v = run_closed_loop_trial(marker_mug(), {"marker-mug", MethodId::kVosa, marker_mug().id, 3}, {}, true);
+  const TrialResult v = run_closed_loop_trial(
+      marker_mug(), {"marker-mug", MethodId::kVosa, marker_mug().id, 3}, {}, true);
   bool moved = false;
   for (const TraceTick& t : v.trace.ticks) {
     ASSERT_EQ(t.assist.tail<3>(), Eigen::Vector3d::Zero());  // VOSA: no orientation help
@@ -68,7 +71,8 @@ TEST(Replay, TascNeverAltersTheUsersTranslation) {
 TEST(Replay, OpenLoopReplayOfAClosedLoopTraceReproducesItsPath) {
   test::TempDir dir;
   for (const MethodId method : {MethodId::kTasc, MethodId::kMaxentIoc}) {
-    const TrialResult r = run_closed_loop_trial(marker_mug(), {"marker-mug", method, marker_mug().id, 4}, {}, true);
+    const TrialResult r =
+        run_closed_loop_trial(marker_mug(), {"marker-mug", method, marker_mug().id, 4}, {}, true);
     const auto file = dir.path() / (std::string(to_string(method)) + ".csv");
     write_trace_csv(r.trace, file);  // through the file format, as a user would
     const Trace logged = read_trace_csv(file);
@@ -101,14 +105,17 @@ TEST(Replay, StudyPlansPairMethodsAndShardsPartitionThem) {
   const auto plan = plan_study({&marker_mug(), other.get()}, spec);
   ASSERT_EQ(plan.size(), 10u);
   std::set<std::pair<std::string, std::uint64_t>> teleop, tasc;
-  for (const auto& t : plan) (t.method == MethodId::kTeleop ? teleop : tasc).insert({t.scene, t.seed});
+  for (const auto& t : plan)
+    (t.method == MethodId::kTeleop ? teleop : tasc).insert({t.scene, t.seed});
   EXPECT_EQ(teleop, tasc);  // same scenes and seeds for every method
   EXPECT_EQ(teleop.size(), 5u);
   std::multiset<std::string> seen;
   for (int i = 1; i <= 3; ++i)
-    for (const auto& t : shard_of(plan, i, 3)) seen.insert(to_string(t.method) + t.scene + std::to_string(t.seed));
+    for (const auto& t : shard_of(plan, i, 3))
+      seen.insert(to_string(t.method) + t.scene + std::to_string(t.seed));
   EXPECT_EQ(seen.size(), plan.size());
-  for (const auto& t : plan) EXPECT_EQ(seen.count(to_string(t.method) + t.scene + std::to_string(t.seed)), 1u);
+  for (const auto& t : plan)
+    EXPECT_EQ(seen.count(to_string(t.method) + t.scene + std::to_string(t.seed)), 1u);
   EXPECT_THROW(parse_shard("3/2"), UsageError);
   EXPECT_THROW(parse_shard("0/2"), UsageError);
   EXPECT_THROW(parse_shard("a/b"), UsageError);
@@ -119,7 +126,9 @@ TEST(Replay, StudyPlansPairMethodsAndShardsPartitionThem) {
 
 TEST(Replay, MergingShardsRestoresTheOrderAndRejectsDuplicates) {
   std::vector<TrialResult> all;
-  for (std::uint64_t s = 0; s < 4; ++s) all.push_back(run_closed_loop_trial(marker_mug(), {"marker-mug", MethodId::kTeleop, marker_mug().id, s}, {}, false));
+  for (std::uint64_t s = 0; s < 4; ++s)
+    all.push_back(run_closed_loop_trial(
+        marker_mug(), {"marker-mug", MethodId::kTeleop, marker_mug().id, s}, {}, false));
   test::TempDir dir;
   test::spit(dir.path() / "a.csv", format_trials_csv({all[3], all[0]}));
   test::spit(dir.path() / "b.csv", format_trials_csv({all[2], all[1]}));

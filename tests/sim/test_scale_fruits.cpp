@@ -20,7 +20,8 @@ WorldObject object(const std::string& category, const Eigen::Vector3d& at) {
 }
 
 double mesh_z(const WorldObject& o, bool top) {
-  double z = top ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
+  double z =
+      top ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
   for (const auto& v : o.shape.mesh.vertices) {
     const double w = (o.world_from_object * v).z();
     z = top ? std::max(z, w) : std::min(z, w);
@@ -31,7 +32,8 @@ double mesh_z(const WorldObject& o, bool top) {
 // The fruit with its lowest point `above_m` over the scale's top, its centre `dx` along the scale.
 void rest_on(WorldObject& fruit, const WorldObject& scale, double dx, double above_m) {
   const double top = mesh_z(scale, true);
-  fruit.world_from_object.translation() = scale.world_from_object.translation() + Eigen::Vector3d(dx, 0.0, 0.0);
+  fruit.world_from_object.translation() =
+      scale.world_from_object.translation() + Eigen::Vector3d(dx, 0.0, 0.0);
   fruit.world_from_object.translation().z() = 0.0;
   fruit.world_from_object.translation().z() = top + above_m - mesh_z(fruit, false);
 }
@@ -78,7 +80,8 @@ TEST(ScaleFruits, AFruitDroppedBesideTheScaleFails) {
   rest_on(l.banana, l.scale, -0.045, 0.002);
   // On the table just past the scale's edge (half its length + the orange's radius + 1 cm).
   rest_on_table(l.orange, l.scale.world_from_object.translation() +
-                              Eigen::Vector3d(l.scale.shape.size_m.x() / 2.0 + l.orange.shape.size_m.x() / 2.0 + 0.01,
+                              Eigen::Vector3d(l.scale.shape.size_m.x() / 2.0 +
+                                                  l.orange.shape.size_m.x() / 2.0 + 0.01,
                                               0.0, 0.0));
   const TaskStatus st = l.check();
   EXPECT_FALSE(st.satisfied);

@@ -29,12 +29,16 @@ Vector6d twist_of(const UserCommand& c) {
   return t;
 }
 
-const RelationTruth& task(const ReplayScene& s) { return s.truth.relations[s.truth.required.front()]; }
+const RelationTruth& task(const ReplayScene& s) {
+  return s.truth.relations[s.truth.required.front()];
+}
 
 // One tick: the robot executes `twist` with the user's gripper command; grasp results go back.
-KinematicWorld::StepReport tick(KinematicWorld& world, SimulatedUser& user, const UserCommand& c, const Vector6d& twist) {
+KinematicWorld::StepReport tick(KinematicWorld& world, SimulatedUser& user, const UserCommand& c,
+                                const Vector6d& twist) {
   const KinematicWorld::StepReport rep = world.step(twist, c.gripper);
-  if (rep.grasp == GraspEvent::kAttached || rep.grasp == GraspEvent::kFailed) user.on_grasp_result(rep.grasp, rep.object);
+  if (rep.grasp == GraspEvent::kAttached || rep.grasp == GraspEvent::kFailed)
+    user.on_grasp_result(rep.grasp, rep.object);
   return rep;
 }
 
@@ -62,8 +66,9 @@ TEST(SimulatedUser, StagesFollowEachOtherThroughToTheRelease) {
     }
     if (user.stage() != stages.back()) stages.push_back(user.stage());
   }
-  EXPECT_EQ(stages, (std::vector<UserStage>{UserStage::kApproach, UserStage::kDescend, UserStage::kTransport,
-                                            UserStage::kLower, UserStage::kDone}));
+  EXPECT_EQ(stages,
+            (std::vector<UserStage>{UserStage::kApproach, UserStage::kDescend,
+                                    UserStage::kTransport, UserStage::kLower, UserStage::kDone}));
   EXPECT_TRUE(attached);
   EXPECT_TRUE(released);
   EXPECT_TRUE(user.released());

@@ -28,7 +28,9 @@ Eigen::Vector3d object_position(const ReplayScene& scene, const std::string& nam
   return Eigen::Vector3d::Zero();
 }
 
-std::string actor_of(const ReplayScene& scene) { return scene.truth.relations[scene.truth.required.front()].actor; }
+std::string actor_of(const ReplayScene& scene) {
+  return scene.truth.relations[scene.truth.required.front()].actor;
+}
 
 // ---- profiles ---------------------------------------------------------------------------------
 
@@ -41,7 +43,8 @@ TEST(UserProfile, DefaultYamlHoldsTheBuiltInDefaultsExactly) {
   // Every parameter of the table is written in the file (nothing left to a default silently).
   std::ifstream in(kSource / "configs/users/default.yaml");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  for (const UserParameter& q : user_parameters()) EXPECT_NE(text.find(std::string(q.name) + ":"), std::string::npos) << q.name;
+  for (const UserParameter& q : user_parameters())
+    EXPECT_NE(text.find(std::string(q.name) + ":"), std::string::npos) << q.name;
   EXPECT_EQ(p.sha256.size(), 64u);
 }
 
@@ -51,7 +54,8 @@ TEST(UserProfile, FormattedProfilesReadBackExactly) {
   u.think_pause_mean_s = 1.0 / 3.0;
   u.backoff_attempts = 5;
   u.model = UserModel::kJoystick;
-  const UserProfile back = parse_user_profile(format_user_profile(u, "a \"quoted\" note: yes", {"header"}), "mem");
+  const UserProfile back =
+      parse_user_profile(format_user_profile(u, "a \"quoted\" note: yes", {"header"}), "mem");
   for (const UserParameter& q : user_parameters())
     EXPECT_EQ(user_parameter_value(back.user, q), user_parameter_value(u, q)) << q.name;
   EXPECT_EQ(back.user.model, UserModel::kJoystick);
@@ -110,7 +114,8 @@ MethodOutput pass_through(const MethodInput& in) {
 // gone once the hand has been lifted 5 cm above where it first stopped (another arm posture).
 class JointLimitRobot : public AssistMethod {
  public:
-  JointLimitRobot(Eigen::Vector3d object, double wall_m) : object_(std::move(object)), wall_m_(wall_m) {}
+  JointLimitRobot(Eigen::Vector3d object, double wall_m)
+      : object_(std::move(object)), wall_m_(wall_m) {}
   const std::string& name() const override { return name_; }
   void start(const Pose&) override {}
   MethodOutput step(const MethodInput& in) override {
@@ -270,13 +275,15 @@ TEST(UserBehaviour, HoldsAndThinkPausesShowTheirDrawnDurations) {
   std::map<std::size_t, std::size_t> gaps;
   double hold_sum = 0.0, holds = 0.0;
   for (std::uint64_t seed = 10; seed < 16; ++seed) {
-    const TrialResult r = run_closed_loop_trial(s, {"banana-plate", MethodId::kTeleop, s.id, seed}, o, true);
+    const TrialResult r =
+        run_closed_loop_trial(s, {"banana-plate", MethodId::kTeleop, s.id, seed}, o, true);
     std::size_t gap = 0, run = 0;
     std::string key;
     bool started = false;
     for (const TraceTick& t : r.trace.ticks) {
       const std::string k = t.events.size() == 1 && t.events[0] != "key_gripper" ? t.events[0] : "";
-      if (!k.empty() && k == key) ++run;
+      if (!k.empty() && k == key)
+        ++run;
       else {
         if (run >= 2) hold_sum += static_cast<double>(run), holds += 1.0;
         run = k.empty() ? 0 : 1;

@@ -4,11 +4,11 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "tasc/core/error.hpp"
 #include "tasc/geometry/so3.hpp"
 #include "tasc/robot/joint_limits.hpp"
 #include "tasc/robot/kinematics.hpp"
 #include "tasc/sim/limit_guard.hpp"
-#include "tasc/core/error.hpp"
 #include "tasc/sim/world.hpp"
 
 namespace tasc {
@@ -20,7 +20,8 @@ std::vector<WorldObject> one_marker() {
   o.name = "marker";
   o.category = "marker";
   o.shape = make_nominal_object("marker");
-  o.world_from_object = make_pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.5, 0.0, o.shape.size_m.z() / 2));
+  o.world_from_object =
+      make_pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.5, 0.0, o.shape.size_m.z() / 2));
   return {o};
 }
 
@@ -56,7 +57,8 @@ TEST(KinematicWorld, DrivingIntoTheWorkspaceBoundaryDeadlocksWithinTheLimits) {
       deadlocked = world.step(twist, GripperCommand::kNone).deadlocked;
       ASSERT_TRUE(within_limits(limits, world.q(), 1e-9)) << "step " << steps;
       const Vector7d qdot = (world.q() - q_prev) / world.dt_s();
-      for (int i = 0; i < 7; ++i) ASSERT_LE(std::abs(qdot[i]), limits.qdot_max_rad_s[i] + 1e-9) << "joint " << i;
+      for (int i = 0; i < 7; ++i)
+        ASSERT_LE(std::abs(qdot[i]), limits.qdot_max_rad_s[i] + 1e-9) << "joint " << i;
       q_prev = world.q();
     }
     EXPECT_TRUE(deadlocked) << limit_set_name(set);
@@ -82,14 +84,16 @@ TEST(KinematicWorld, ClosingAtAValidGraspAttachesAndTheObjectFollowsTheHand) {
   // Within tolerance: a frame itself, 1 cm off, turned 0.2 rad about the approach.
   Pose near = frames.front().world_from_grasp;
   near.translation() += Eigen::Vector3d(0.01, 0.0, 0.0);
-  near.linear() = near.linear() * Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  near.linear() =
+      near.linear() * Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   EXPECT_TRUE(world.matching_grasp(near).has_value());
   // Outside: 3 cm above (tolerance 2 cm), or the approach tilted by 0.5 rad.
   Pose far = frames.front().world_from_grasp;
   far.translation().z() += 0.03;
   EXPECT_FALSE(world.matching_grasp(far).has_value());
   Pose tilted = frames.front().world_from_grasp;
-  tilted.linear() = tilted.linear() * Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  tilted.linear() =
+      tilted.linear() * Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitX()).toRotationMatrix();
   EXPECT_FALSE(world.matching_grasp(tilted).has_value());
 }
 
@@ -98,7 +102,8 @@ TEST(KinematicWorld, CloseAwayFromObjectsFailsAndAHeldObjectMovesRigidly) {
   // At home the TCP is 0.49 m above the table: nothing to grasp.
   EXPECT_EQ(world.step(Vector6d::Zero(), GripperCommand::kClose).grasp, GraspEvent::kFailed);
   EXPECT_TRUE(world.hand_closed());
-  EXPECT_EQ(world.step(Vector6d::Zero(), GripperCommand::kOpen).grasp, GraspEvent::kNone);  // nothing held
+  EXPECT_EQ(world.step(Vector6d::Zero(), GripperCommand::kOpen).grasp,
+            GraspEvent::kNone);  // nothing held
 
   // Drive the TCP onto the marker's middle grasp frame by differential steps toward it.
   const Pose goal = world.grasp_frames(0).front().world_from_grasp;
@@ -113,13 +118,15 @@ TEST(KinematicWorld, CloseAwayFromObjectsFailsAndAHeldObjectMovesRigidly) {
   const KinematicWorld::StepReport attach = world.step(Vector6d::Zero(), GripperCommand::kClose);
   ASSERT_EQ(attach.grasp, GraspEvent::kAttached);
   EXPECT_EQ(attach.object, "marker");
-  const Pose tcp_from_object = world.world_from_tcp().inverse() * world.objects()[0].world_from_object;
+  const Pose tcp_from_object =
+      world.world_from_tcp().inverse() * world.objects()[0].world_from_object;
   Vector6d up = Vector6d::Zero();
   up[2] = 0.1;
   up[5] = 0.5;
   for (int k = 0; k < 20; ++k) world.step(up, GripperCommand::kNone);
   const Pose expected = world.world_from_tcp() * tcp_from_object;
-  EXPECT_LT((world.objects()[0].world_from_object.translation() - expected.translation()).norm(), 1e-12);
+  EXPECT_LT((world.objects()[0].world_from_object.translation() - expected.translation()).norm(),
+            1e-12);
   EXPECT_GT(world.objects()[0].world_from_object.translation().z(), 0.09);
   // Released: it stays where it is while the hand moves on.
   EXPECT_EQ(world.step(Vector6d::Zero(), GripperCommand::kOpen).grasp, GraspEvent::kReleased);
@@ -135,7 +142,8 @@ TEST(KinematicWorld, RebuiltObjectsMatchTheGeneratorsMeshes) {
     const ObjectInstance a = make_object(c, fork);
     const ObjectInstance b = make_object_from_params(c, a.shape_params, "test");
     ASSERT_EQ(a.mesh.vertices.size(), b.mesh.vertices.size()) << c;
-    for (std::size_t i = 0; i < a.mesh.vertices.size(); ++i) ASSERT_EQ(a.mesh.vertices[i], b.mesh.vertices[i]) << c;
+    for (std::size_t i = 0; i < a.mesh.vertices.size(); ++i)
+      ASSERT_EQ(a.mesh.vertices[i], b.mesh.vertices[i]) << c;
     ASSERT_EQ(a.grasps.size(), b.grasps.size());
   }
   std::map<std::string, double> missing;

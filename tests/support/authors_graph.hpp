@@ -21,9 +21,9 @@ inline std::vector<GraphEdge> authors_graph_edges() {
 }
 
 // The graph with one node per (id, centre); extents and point counts as given.
-inline InteractionGraph authors_graph_with(const std::vector<std::pair<std::string, Eigen::Vector3d>>& nodes,
-                                           const Eigen::Vector3d& extents_m = Eigen::Vector3d::Zero(),
-                                           std::size_t point_count = 0) {
+inline InteractionGraph authors_graph_with(
+    const std::vector<std::pair<std::string, Eigen::Vector3d>>& nodes,
+    const Eigen::Vector3d& extents_m = Eigen::Vector3d::Zero(), std::size_t point_count = 0) {
   InteractionGraph g;
   for (const auto& [id, c] : nodes) {
     GraphNode n;

@@ -32,7 +32,9 @@ struct WorldMesh {
     const tasc::TriangleMesh m = o.object.mesh.transformed(o.world_from_object);
     vertices = m.vertices;
     for (const Eigen::Vector3i& t : m.triangles) {
-      const auto p = [&](int k) { return Kernel::Point_3(m.vertices[t[k]].x(), m.vertices[t[k]].y(), m.vertices[t[k]].z()); };
+      const auto p = [&](int k) {
+        return Kernel::Point_3(m.vertices[t[k]].x(), m.vertices[t[k]].y(), m.vertices[t[k]].z());
+      };
       triangles.emplace_back(p(0), p(1), p(2));
     }
     tree = std::make_unique<Tree>(triangles.begin(), triangles.end());
@@ -43,7 +45,8 @@ struct WorldMesh {
   }
   // Ray parity along an oblique direction (no mesh edge or face is parallel to it).
   bool contains(const Eigen::Vector3d& p) const {
-    const Kernel::Ray_3 ray(Kernel::Point_3(p.x(), p.y(), p.z()), Kernel::Vector_3(0.3141, 0.2718, 0.9135));
+    const Kernel::Ray_3 ray(Kernel::Point_3(p.x(), p.y(), p.z()),
+                            Kernel::Vector_3(0.3141, 0.2718, 0.9135));
     return tree->number_of_intersected_primitives(ray) % 2 == 1;
   }
 };
@@ -51,7 +54,9 @@ struct WorldMesh {
 std::vector<tasc::GeneratedScene> clutter_layouts() {
   std::vector<tasc::GeneratedScene> v;
   for (const tasc::ManifestScene& ms :
-       tasc::read_synth_manifest(std::filesystem::path(TASC_SOURCE_DIR) / "datasets" / "clutter.json").scenes) {
+       tasc::read_synth_manifest(std::filesystem::path(TASC_SOURCE_DIR) / "datasets" /
+                                 "clutter.json")
+           .scenes) {
     tasc::SynthOptions o = ms.options;
     o.camera.width_px = 64;  // the layout does not depend on the image; keep rendering cheap
     o.camera.height_px = 48;
@@ -61,7 +66,8 @@ std::vector<tasc::GeneratedScene> clutter_layouts() {
 }
 
 TEST(ClutterPlacement, NothingInterpenetratesChildrenRestTouchingPairsTouch) {
-  const tasc::SynthManifest m = tasc::read_synth_manifest(std::filesystem::path(TASC_SOURCE_DIR) / "datasets" / "clutter.json");
+  const tasc::SynthManifest m = tasc::read_synth_manifest(std::filesystem::path(TASC_SOURCE_DIR) /
+                                                          "datasets" / "clutter.json");
   const std::vector<tasc::GeneratedScene> scenes = clutter_layouts();
   std::size_t children = 0;
   for (std::size_t k = 0; k < scenes.size(); ++k) {
@@ -73,7 +79,8 @@ TEST(ClutterPlacement, NothingInterpenetratesChildrenRestTouchingPairsTouch) {
     for (std::size_t i = 0; i < objs.size(); ++i) {
       const tasc::TableOptions& t = m.scenes[k].options.table;
       for (const Eigen::Vector3d& p : meshes[i].vertices) {
-        ASSERT_TRUE(p.x() > t.x_min_m && p.x() < t.x_max_m && p.y() > t.y_min_m && p.y() < t.y_max_m)
+        ASSERT_TRUE(p.x() > t.x_min_m && p.x() < t.x_max_m && p.y() > t.y_min_m &&
+                    p.y() < t.y_max_m)
             << id << ": " << objs[i].name << " off the table";
         ASSERT_GE(p.z(), -1e-9) << id << ": " << objs[i].name << " below the table top";
       }
@@ -86,7 +93,8 @@ TEST(ClutterPlacement, NothingInterpenetratesChildrenRestTouchingPairsTouch) {
           closest = std::min(closest, meshes[j].distance(p));
         }
         EXPECT_EQ(inside, 0u) << id << ": " << objs[i].name << " inside " << objs[j].name;
-        gap[std::min(i, j)][std::max(i, j)] = std::min(gap[std::min(i, j)][std::max(i, j)], closest);
+        gap[std::min(i, j)][std::max(i, j)] =
+            std::min(gap[std::min(i, j)][std::max(i, j)], closest);
       }
     }
     std::size_t close_pairs = 0;  // vertices of one within 3 mm of the other's mesh, either way
@@ -105,14 +113,17 @@ TEST(ClutterPlacement, NothingInterpenetratesChildrenRestTouchingPairsTouch) {
         // Points every 1 mm along the child's triangle edges (faces meet faces: a box on a box
         // touches along edges, not at its corners).
         double closest = 1e9;
-        const tasc::TriangleMesh child = objs[ci].object.mesh.transformed(objs[ci].world_from_object);
+        const tasc::TriangleMesh child =
+            objs[ci].object.mesh.transformed(objs[ci].world_from_object);
         for (const Eigen::Vector3i& t : child.triangles)
           for (int e = 0; e < 3; ++e) {
             const Eigen::Vector3d &a = child.vertices[t[e]], &b = child.vertices[t[(e + 1) % 3]];
             const int n = 1 + static_cast<int>((b - a).norm() / 0.001);
-            for (int q = 0; q <= n; ++q) closest = std::min(closest, meshes[pi].distance(a + (b - a) * (double(q) / n)));
+            for (int q = 0; q <= n; ++q)
+              closest = std::min(closest, meshes[pi].distance(a + (b - a) * (double(q) / n)));
           }
-        EXPECT_LE(closest, c.clearance_m + 0.001) << id << ": " << p.child << " floats above " << p.parent;
+        EXPECT_LE(closest, c.clearance_m + 0.001)
+            << id << ": " << p.child << " floats above " << p.parent;
         EXPECT_GT(closest, 0.0) << id << ": " << p.child << " touches into " << p.parent;
         ++children;
       }
@@ -180,15 +191,17 @@ TEST(ClutterPlacement, DefaultArgumentsUnchangedNewOnesRecorded) {
   tasc::SynthOptions o;
   o.seed = 3;
   o.task = "banana-plate";
-  EXPECT_EQ(tasc::synth_arguments(o), "--seed 3 --task banana-plate --camera top --width 640 --height 480");
+  EXPECT_EQ(tasc::synth_arguments(o),
+            "--seed 3 --task banana-plate --camera top --width 640 --height 480");
   o.layout = tasc::SynthLayout::clutter;
   o.clutter.touching = 0.5;
   o.clutter.nested = {{"marker", "mug"}};
   o.table.x_min_m = 0.2;
   o.table.floor = tasc::FloorLook::carpet;
-  EXPECT_EQ(tasc::synth_arguments(o), "--seed 3 --task banana-plate --camera top --width 640 --height 480"
-                                      " --table 0.2,1.25,-0.75,0.75 --floor carpet --layout clutter --touching 0.5"
-                                      " --nest marker/mug");
+  EXPECT_EQ(tasc::synth_arguments(o),
+            "--seed 3 --task banana-plate --camera top --width 640 --height 480"
+            " --table 0.2,1.25,-0.75,0.75 --floor carpet --layout clutter --touching 0.5"
+            " --nest marker/mug");
 }
 
 }  // namespace

@@ -24,15 +24,16 @@ Eigen::Matrix3d surface_covariance(const TriangleMesh& m) {
     const Eigen::Vector3d s = a + b + c;
     area += A;
     first += A * s / 3.0;
-    second += A / 12.0 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
+    second +=
+        A / 12.0 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
   }
   const Eigen::Vector3d mean = first / area;
   return second / area - mean * mean.transpose();
 }
 
 TEST(ObjectLibrary, HasThePaperSetAndTheDistractors) {
-  for (const char* c : {"banana", "plate", "marker", "mug", "hammer", "peg_block", "box", "can", "bottle", "bowl",
-                        "cup", "scale", "tube", "orange", "cabinet", "drawer"})
+  for (const char* c : {"banana", "plate", "marker", "mug", "hammer", "peg_block", "box", "can",
+                        "bottle", "bowl", "cup", "scale", "tube", "orange", "cabinet", "drawer"})
     EXPECT_TRUE(is_object_category(c)) << c;
   // The seeded --n-objects draw keeps to the first 13 (the datasets made before the real-robot
   // objects stay the same).
@@ -53,7 +54,8 @@ TEST(ObjectLibrary, MeshesAreClosedAndOutward) {
       for (int k = 0; k < 3; ++k) ++edges[{t[k], t[(k + 1) % 3]}];
     int bad = 0;
     for (const auto& [e, n] : edges)
-      if (n != 1 || edges.count({e.second, e.first}) == 0 || edges.at({e.second, e.first}) != 1) ++bad;
+      if (n != 1 || edges.count({e.second, e.first}) == 0 || edges.at({e.second, e.first}) != 1)
+        ++bad;
     EXPECT_EQ(bad, 0) << c;
     EXPECT_GT(o.mesh.signed_volume_m3(), 0.0) << c;
     // Outward: the volume is less than the bounding box volume (an inside-out or self-inverted
@@ -75,7 +77,8 @@ TEST(ObjectLibrary, CanonicalAxesArePrincipalDirectionsAndSizesAreExtents) {
       const Eigen::Matrix3d C = surface_covariance(o.mesh);
       for (int i = 0; i < 3; ++i)
         for (int j = i + 1; j < 3; ++j)
-          EXPECT_LT(std::abs(C(i, j)) / std::sqrt(C(i, i) * C(j, j)), 0.03) << c << " axes " << i << "," << j;
+          EXPECT_LT(std::abs(C(i, j)) / std::sqrt(C(i, i) * C(j, j)), 0.03)
+              << c << " axes " << i << "," << j;
       // Axis 0 is the larger in-plane principal direction (equal for solids of revolution).
       EXPECT_GE(C(0, 0), C(1, 1) * (1.0 - 1e-9)) << c;
       EXPECT_GE(o.size_m.x(), o.size_m.y() - 1e-12) << c;
@@ -101,7 +104,8 @@ TEST(ObjectLibrary, AxesMatchKnownShapes) {
   const ObjectInstance marker = make_nominal_object("marker");
   double r_min_end = 1, r_max_end = 0;
   for (const auto& v : marker.mesh.vertices) {
-    if (v.x() < -marker.size_m.x() / 2 + 1e-9) r_min_end = std::min(r_min_end, v.tail<2>().norm() + 1e-12);
+    if (v.x() < -marker.size_m.x() / 2 + 1e-9)
+      r_min_end = std::min(r_min_end, v.tail<2>().norm() + 1e-12);
     if (v.x() > marker.size_m.x() / 2 - 1e-9) r_max_end = std::max(r_max_end, v.tail<2>().norm());
   }
   EXPECT_LT(r_min_end, 0.004);
@@ -113,18 +117,18 @@ TEST(ObjectLibrary, AxesMatchKnownShapes) {
 
 TEST(ObjectLibrary, RealisticSizesAndSeededVariation) {
   // Nominal extents (metres) of the real objects, +-25 %.
-  const std::map<std::string, double> longest = {{"banana", 0.19}, {"plate", 0.25}, {"marker", 0.135},
-                                                 {"mug", 0.105},   {"hammer", 0.30}, {"peg_block", 0.12},
-                                                 {"can", 0.122},   {"bottle", 0.22}, {"bowl", 0.16},
-                                                 {"box", 0.12},    {"cup", 0.09},    {"scale", 0.19},
-                                                 {"tube", 0.15},   {"orange", 0.075}, {"cabinet", 0.35},
-                                                 {"drawer", 0.30}};
+  const std::map<std::string, double> longest = {
+      {"banana", 0.19}, {"plate", 0.25},     {"marker", 0.135}, {"mug", 0.105},
+      {"hammer", 0.30}, {"peg_block", 0.12}, {"can", 0.122},    {"bottle", 0.22},
+      {"bowl", 0.16},   {"box", 0.12},       {"cup", 0.09},     {"scale", 0.19},
+      {"tube", 0.15},   {"orange", 0.075},   {"cabinet", 0.35}, {"drawer", 0.30}};
   for (const auto& [c, expect] : longest) {
     const ObjectInstance o = make_nominal_object(c);
     EXPECT_NEAR(o.size_m.maxCoeff(), expect, 0.25 * expect) << c;
   }
   Rng a(7), b(7), d(8);
-  const ObjectInstance x = make_object("mug", a), y = make_object("mug", b), z = make_object("mug", d);
+  const ObjectInstance x = make_object("mug", a), y = make_object("mug", b),
+                       z = make_object("mug", d);
   EXPECT_EQ(x.shape_params, y.shape_params);
   EXPECT_NE(x.shape_params, z.shape_params);
   const ObjectInstance nominal = make_nominal_object("mug");

@@ -19,7 +19,9 @@ Quad rectangle(const ObjectInstance& o, const Pose& world_from_object) {
   return {c + ax + ay, c - ax + ay, c - ax - ay, c + ax - ay};
 }
 
-double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
 
 bool inside_convex(const Quad& q, const Eigen::Vector2d& p) {
   int pos = 0, neg = 0;
@@ -50,15 +52,15 @@ double quad_distance(const Quad& a, const Quad& b) {
       const double d1 = cross2(a1 - a0, b0 - a0), d2 = cross2(a1 - a0, b1 - a0);
       const double d3 = cross2(b1 - b0, a0 - b0), d4 = cross2(b1 - b0, a1 - b0);
       if (d1 * d2 < 0 && d3 * d4 < 0) return 0.0;
-      d = std::min({d, point_segment(a0, b0, b1), point_segment(a1, b0, b1), point_segment(b0, a0, a1),
-                    point_segment(b1, a0, a1)});
+      d = std::min({d, point_segment(a0, b0, b1), point_segment(a1, b0, b1),
+                    point_segment(b0, a0, a1), point_segment(b1, a0, a1)});
     }
   return d;
 }
 
 TEST(Placement, NeverOverlapsAndStaysOnTheTable) {
-  const std::vector<std::string> cats = {"plate", "peg_block", "banana", "hammer", "mug", "marker",
-                                         "can", "box", "cup", "tube"};
+  const std::vector<std::string> cats = {"plate",  "peg_block", "banana", "hammer", "mug",
+                                         "marker", "can",       "box",    "cup",    "tube"};
   PlacementOptions opt;
   int placed_sets = 0;
   for (std::uint64_t seed = 0; seed < 40; ++seed) {
@@ -85,7 +87,8 @@ TEST(Placement, NeverOverlapsAndStaysOnTheTable) {
       EXPECT_LT((poses[i].linear().col(2) - Eigen::Vector3d::UnitZ()).norm(), 1e-12);
       EXPECT_NEAR(poses[i].linear().determinant(), 1.0, 1e-12);
       const Eigen::Vector3d c = poses[i].translation();
-      EXPECT_TRUE(c.x() >= opt.x_min_m && c.x() <= opt.x_max_m && c.y() >= opt.y_min_m && c.y() <= opt.y_max_m);
+      EXPECT_TRUE(c.x() >= opt.x_min_m && c.x() <= opt.x_max_m && c.y() >= opt.y_min_m &&
+                  c.y() <= opt.y_max_m);
       for (const auto& p : q) {
         EXPECT_GE(p.x(), opt.x_min_m - opt.max_overhang_m);
         EXPECT_LE(p.x(), opt.x_max_m + opt.max_overhang_m);
@@ -95,16 +98,19 @@ TEST(Placement, NeverOverlapsAndStaysOnTheTable) {
     }
     for (std::size_t i = 0; i < n; ++i)
       for (std::size_t j = i + 1; j < n; ++j)
-        EXPECT_GE(quad_distance(quads[i], quads[j]), opt.margin_m - 1e-9) << "seed " << seed << " " << i << "," << j;
+        EXPECT_GE(quad_distance(quads[i], quads[j]), opt.margin_m - 1e-9)
+            << "seed " << seed << " " << i << "," << j;
   }
   EXPECT_EQ(placed_sets, 40);
 }
 
 TEST(Placement, SeededAndRandomYaw) {
   Rng shape(1);
-  std::vector<ObjectInstance> objects = {make_object("hammer", shape), make_object("banana", shape)};
+  std::vector<ObjectInstance> objects = {make_object("hammer", shape),
+                                         make_object("banana", shape)};
   Rng a(5), b(5), c(6);
-  const auto pa = place_objects(objects, {}, a), pb = place_objects(objects, {}, b), pc = place_objects(objects, {}, c);
+  const auto pa = place_objects(objects, {}, a), pb = place_objects(objects, {}, b),
+             pc = place_objects(objects, {}, c);
   EXPECT_TRUE(pa[0].isApprox(pb[0], 0.0) && pa[1].isApprox(pb[1], 0.0));
   EXPECT_FALSE(pa[0].isApprox(pc[0], 1e-6));
   // Over many seeds the yaw covers the circle (not always axis-aligned).
@@ -142,10 +148,12 @@ TEST(Placement, OverlapTestAgreesWithDistance) {
   const ObjectInstance box = make_object("box", rng);
   int overlaps = 0;
   for (int k = 0; k < 2000; ++k) {
-    const Pose pa = make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(rng.uniform(-3, 3), Eigen::Vector3d::UnitZ())),
-                              Eigen::Vector3d(rng.uniform(0, 0.2), rng.uniform(0, 0.2), 0));
-    const Pose pb = make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(rng.uniform(-3, 3), Eigen::Vector3d::UnitZ())),
-                              Eigen::Vector3d(rng.uniform(0, 0.2), rng.uniform(0, 0.2), 0));
+    const Pose pa =
+        make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(rng.uniform(-3, 3), Eigen::Vector3d::UnitZ())),
+                  Eigen::Vector3d(rng.uniform(0, 0.2), rng.uniform(0, 0.2), 0));
+    const Pose pb =
+        make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(rng.uniform(-3, 3), Eigen::Vector3d::UnitZ())),
+                  Eigen::Vector3d(rng.uniform(0, 0.2), rng.uniform(0, 0.2), 0));
     const double d = quad_distance(rectangle(box, pa), rectangle(box, pb));
     const bool o = footprints_overlap(footprint_of(box, pa), footprint_of(box, pb));
     if (d > 1e-9) {

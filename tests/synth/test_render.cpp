@@ -34,7 +34,8 @@ struct MeshDistance {
     for (const auto& t : m.triangles) {
       const auto &a = m.vertices[t[0]], &b = m.vertices[t[1]], &c = m.vertices[t[2]];
       if ((b - a).cross(c - a).norm() > 1e-14)
-        tris.emplace_back(Kernel::Point_3(a.x(), a.y(), a.z()), Kernel::Point_3(b.x(), b.y(), b.z()),
+        tris.emplace_back(Kernel::Point_3(a.x(), a.y(), a.z()),
+                          Kernel::Point_3(b.x(), b.y(), b.z()),
                           Kernel::Point_3(c.x(), c.y(), c.z()));
     }
     tree = std::make_unique<Tree>(tris.begin(), tris.end());
@@ -84,8 +85,10 @@ const ObjectMask& mask_of(const Scene& s, const std::string& name) {
 class BackProjection : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(BackProjection, DepthLiesOnTheMeshesAndNoiseMatchesTheModel) {
-  const GeneratedScene clean = generate_synthetic_scene(small_options(5, GetParam(), false), "clean");
-  const GeneratedScene noisy = generate_synthetic_scene(small_options(5, GetParam(), true), "noisy");
+  const GeneratedScene clean =
+      generate_synthetic_scene(small_options(5, GetParam(), false), "clean");
+  const GeneratedScene noisy =
+      generate_synthetic_scene(small_options(5, GetParam(), true), "noisy");
   const Scene& s = clean.scene;
   const int W = s.camera.width_px, H = s.camera.height_px;
   std::vector<double> d_clean, d_noisy, predicted;
@@ -107,7 +110,9 @@ TEST_P(BackProjection, DepthLiesOnTheMeshesAndNoiseMatchesTheModel) {
         bool edge = false;
         for (auto [du, dv] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
           const int un = u + du, vn = v + dv;
-          if (un >= 0 && vn >= 0 && un < W && vn < H && !m.mask[static_cast<std::size_t>(vn) * W + un]) edge = true;
+          if (un >= 0 && vn >= 0 && un < W && vn < H &&
+              !m.mask[static_cast<std::size_t>(vn) * W + un])
+            edge = true;
         }
         const double zn = noisy.scene.depth.depth_m(u, v);
         if (edge) {
@@ -136,8 +141,10 @@ TEST_P(BackProjection, DepthLiesOnTheMeshesAndNoiseMatchesTheModel) {
   // Noise on: the median distance is what the axial model predicts (within 30 %; interior
   // pixels, so the incidence is that of one surface).
   const double m_noisy = median(d_noisy), m_pred = median(predicted);
-  std::printf("[ measured ] %s: median distance clean %.4f mm, noisy %.4f mm (predicted %.4f mm), %d edge pixels\n",
-              GetParam().c_str(), 1e3 * median(d_clean), 1e3 * m_noisy, 1e3 * m_pred, edge_pixels);
+  std::printf(
+      "[ measured ] %s: median distance clean %.4f mm, noisy %.4f mm (predicted %.4f mm), %d edge "
+      "pixels\n",
+      GetParam().c_str(), 1e3 * median(d_clean), 1e3 * m_noisy, 1e3 * m_pred, edge_pixels);
   EXPECT_GT(m_noisy, 0.7 * m_pred) << "predicted " << m_pred;
   EXPECT_LT(m_noisy, 1.3 * m_pred) << "predicted " << m_pred;
   EXPECT_GT(m_pred, 3e-4);  // the noise is not negligible at this distance
@@ -157,7 +164,8 @@ TEST(Render, TablePixelsLieOnTheTablePlane) {
   for (int v = 0; v < s.camera.height_px; v += 3)
     for (int u = 0; u < s.camera.width_px; u += 3) {
       bool object = false;
-      for (const auto& m : s.masks) object = object || m.mask[static_cast<std::size_t>(v) * s.camera.width_px + u];
+      for (const auto& m : s.masks)
+        object = object || m.mask[static_cast<std::size_t>(v) * s.camera.width_px + u];
       if (object) continue;
       EXPECT_NEAR(back_project(s, u, v, s.depth.depth_m(u, v)).z(), 0.0, 1e-4);
       ++n;
@@ -307,7 +315,8 @@ namespace {
 // ground-truth box (pose + size from scene.json): the frames written to the file are right.
 TEST(Fixtures, LoadAndMasksLieInTheirBoxes) {
   const std::filesystem::path root = std::filesystem::path(TASC_SOURCE_DIR) / "tests/data/synth";
-  for (const char* id : {"banana-plate-top", "marker-mug-oblique", "hammer-peg-exact", "clutter-6"}) {
+  for (const char* id :
+       {"banana-plate-top", "marker-mug-oblique", "hammer-peg-exact", "clutter-6"}) {
     const Scene s = load_scene(root / id);
     ASSERT_TRUE(s.truth) << id;
     EXPECT_EQ(s.masks.size(), s.truth->objects.size()) << id;
@@ -319,7 +328,8 @@ TEST(Fixtures, LoadAndMasksLieInTheirBoxes) {
       for (int v = 0; v < s.camera.height_px; ++v)
         for (int u = 0; u < s.camera.width_px; ++u) {
           if (!m.mask[static_cast<std::size_t>(v) * s.camera.width_px + u]) continue;
-          const Eigen::Vector3d p_object = o.world_from_object.inverse() * back_project(s, u, v, s.depth.depth_m(u, v));
+          const Eigen::Vector3d p_object =
+              o.world_from_object.inverse() * back_project(s, u, v, s.depth.depth_m(u, v));
           EXPECT_TRUE((p_object.cwiseAbs().array() <= 0.5 * o.size_m.array() + 1e-3).all())
               << id << " " << o.name << " " << p_object.transpose();
           ++n;

@@ -38,25 +38,29 @@ inline std::size_t column_of(const CellTable& t, const std::string& name) {
 // Ours: 3 ticks at 20 Hz, belief over mug/plate. Hand-checkable values (see test_trace.cpp).
 inline CellTable valid_trace_cells() {
   return {
-      {"t_s", "u_x", "u_y", "u_z", "w_x", "w_y", "w_z", "gripper", "events", "eef_x", "eef_y", "eef_z", "eef_qw",
-       "eef_qx", "eef_qy", "eef_qz", "goal", "p_mug", "p_plate"},
-      {"0", "0", "0", "0", "0", "0", "0", "none", "", "0.3", "0", "0.5", "1", "0", "0", "0", "mug", "0.5", "0.5"},
-      {"0.05", "0.1", "0", "0", "0", "0", "0", "none", "key_up", "0.3", "0.4", "0.5", "1", "0", "0", "0", "mug", "0.6",
-       "0.4"},
-      {"0.1", "0", "0", "0", "0", "0", "0.2", "close", "space;key_q", "0.3", "0.4", "1.7", "0", "1", "0", "0", "plate",
-       "0.3", "0.7"},
+      {"t_s", "u_x", "u_y", "u_z", "w_x", "w_y", "w_z", "gripper", "events", "eef_x", "eef_y",
+       "eef_z", "eef_qw", "eef_qx", "eef_qy", "eef_qz", "goal", "p_mug", "p_plate"},
+      {"0", "0", "0", "0", "0", "0", "0", "none", "", "0.3", "0", "0.5", "1", "0", "0", "0", "mug",
+       "0.5", "0.5"},
+      {"0.05", "0.1", "0", "0", "0", "0", "0", "none", "key_up", "0.3", "0.4", "0.5", "1", "0", "0",
+       "0", "mug", "0.6", "0.4"},
+      {"0.1", "0", "0", "0", "0", "0", "0.2", "close", "space;key_q", "0.3", "0.4", "1.7", "0", "1",
+       "0", "0", "plate", "0.3", "0.7"},
   };
 }
 
 // The authors' recording: JSON cells. Frame 1 rotates the EEF by +90 deg about z.
 inline CellTable valid_recording_cells() {
   return {
-      {"frame_id", "time_elapsed", "assistance_mode", "assistance_goal", "is_assisted", "user_action",
-       "assist_action", "eef_pose", "prob_distribution"},
+      {"frame_id", "time_elapsed", "assistance_mode", "assistance_goal", "is_assisted",
+       "user_action", "assist_action", "eef_pose", "prob_distribution"},
       {"0", "0.0", "grasp", "None", "False", "[0, 0, 0, 0, 0, 0]", "[0, 0, 0, 0, 0, 0]",
-       "[[1, 0, 0, 0.5], [0, 1, 0, 0], [0, 0, 1, 1.0], [0, 0, 0, 1]]", "{\"2\": 0.25, \"4\": 0.75}"},
-      {"1", "0.05", "grasp", "4", "True", "[0.1, 0.0, -0.2, 0, 0, 0.5]", "[0, 0, 0, 0.01, 0.02, 0.03]",
-       "[[0, -1, 0, 0.503], [1, 0, 0, 0.004], [0, 0, 1, 0.99], [0, 0, 0, 1]]", "{\"2\": 0.2, \"4\": 0.8}"},
+       "[[1, 0, 0, 0.5], [0, 1, 0, 0], [0, 0, 1, 1.0], [0, 0, 0, 1]]",
+       "{\"2\": 0.25, \"4\": 0.75}"},
+      {"1", "0.05", "grasp", "4", "True", "[0.1, 0.0, -0.2, 0, 0, 0.5]",
+       "[0, 0, 0, 0.01, 0.02, 0.03]",
+       "[[0, -1, 0, 0.503], [1, 0, 0, 0.004], [0, 0, 1, 0.99], [0, 0, 0, 1]]",
+       "{\"2\": 0.2, \"4\": 0.8}"},
       {"2", "0.1", "interaction", "5", "True", "[0, 0, 0, 0, 0, 0]", "[0, 0, 0, 0, 0, 0]",
        "[[0, -1, 0, 0.503], [1, 0, 0, 0.004], [0, 0, 1, 0.99], [0, 0, 0, 1]]", "{\"5\": 1.0}"},
   };
@@ -93,25 +97,34 @@ inline std::vector<BadTraceCase> bad_trace_cases() {
          for (auto& row : t) row.erase(row.begin() + static_cast<std::ptrdiff_t>(c));
        },
        "eef_qz"},
-      {"UnknownColumn", false, [](CellTable& t) {
+      {"UnknownColumn", false,
+       [](CellTable& t) {
          t[0].push_back("speed");
          for (std::size_t r = 1; r < t.size(); ++r) t[r].push_back("1");
        },
        "column 'speed'"},
-      {"RecTimeGoesBack", true, set(3, "time_elapsed", "0.05"), "line 4, frame 2, column 'time_elapsed'"},
+      {"RecTimeGoesBack", true, set(3, "time_elapsed", "0.05"),
+       "line 4, frame 2, column 'time_elapsed'"},
       {"RecNaNTime", true, set(2, "time_elapsed", "NaN"), "line 3, frame 1, column 'time_elapsed'"},
-      {"RecPythonTuple", true, set(2, "user_action", "(0.1, 0, 0, 0, 0, 0)"), "line 3, frame 1, column 'user_action'"},
-      {"RecFiveActions", true, set(2, "assist_action", "[0, 0, 0, 0, 0]"), "line 3, frame 1, column 'assist_action'"},
-      {"RecNaNInJson", true, set(1, "user_action", "[NaN, 0, 0, 0, 0, 0]"), "line 2, frame 0, column 'user_action'"},
-      {"RecOverflowInJson", true, set(1, "user_action", "[1e999, 0, 0, 0, 0, 0]"), "line 2, frame 0, column 'user_action'"},
-      {"RecNonRigidPose", true, set(3, "eef_pose", "[[2, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]"),
+      {"RecPythonTuple", true, set(2, "user_action", "(0.1, 0, 0, 0, 0, 0)"),
+       "line 3, frame 1, column 'user_action'"},
+      {"RecFiveActions", true, set(2, "assist_action", "[0, 0, 0, 0, 0]"),
+       "line 3, frame 1, column 'assist_action'"},
+      {"RecNaNInJson", true, set(1, "user_action", "[NaN, 0, 0, 0, 0, 0]"),
+       "line 2, frame 0, column 'user_action'"},
+      {"RecOverflowInJson", true, set(1, "user_action", "[1e999, 0, 0, 0, 0, 0]"),
+       "line 2, frame 0, column 'user_action'"},
+      {"RecNonRigidPose", true,
+       set(3, "eef_pose", "[[2, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]"),
        "line 4, frame 2, column 'eef_pose'"},
-      {"RecPoseNot4x4", true, set(3, "eef_pose", "[[1, 0, 0], [0, 1, 0], [0, 0, 1]]"), "line 4, frame 2, column 'eef_pose'"},
+      {"RecPoseNot4x4", true, set(3, "eef_pose", "[[1, 0, 0], [0, 1, 0], [0, 0, 1]]"),
+       "line 4, frame 2, column 'eef_pose'"},
       {"RecPythonDict", true, set(2, "prob_distribution", "{'2': 0.2, '4': 0.8}"),
        "line 3, frame 1, column 'prob_distribution'"},
       {"RecProbabilityNegative", true, set(2, "prob_distribution", "{\"2\": -0.2}"),
        "line 3, frame 1, column 'prob_distribution'"},
-      {"RecBadAssistedFlag", true, set(1, "is_assisted", "maybe"), "line 2, frame 0, column 'is_assisted'"},
+      {"RecBadAssistedFlag", true, set(1, "is_assisted", "maybe"),
+       "line 2, frame 0, column 'is_assisted'"},
       {"RecFrameIdRepeats", true, set(2, "frame_id", "0"), "line 3, column 'frame_id'"},
       {"RecExtraCell", true, [](CellTable& t) { t[3].push_back("x"); }, "line 4"},
   };

@@ -15,12 +15,15 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-Trace small_recording() { return parse_tasc_recording(test::to_csv(test::valid_recording_cells()), "rec.csv"); }
+Trace small_recording() {
+  return parse_tasc_recording(test::to_csv(test::valid_recording_cells()), "rec.csv");
+}
 
 TEST(RecordingFrames, DefaultIsRobosuitesPandaBaseAndAnIdentityTcp) {
   const RecordingFrames f;
   EXPECT_TRUE(f.world_from_base.linear().isIdentity(0.0));
-  EXPECT_EQ(f.world_from_base.translation(), Eigen::Vector3d(-0.56, 0.0, 0.912));  // -0.16 - 0.8 / 2
+  EXPECT_EQ(f.world_from_base.translation(),
+            Eigen::Vector3d(-0.56, 0.0, 0.912));  // -0.16 - 0.8 / 2
   EXPECT_TRUE(f.eef_from_tcp.matrix().isIdentity(0.0));
 }
 
@@ -29,8 +32,9 @@ TEST(RecordingFrames, DefaultIsRobosuitesPandaBaseAndAnIdentityTcp) {
 // the EEF's z: by hand, base_from_tcp = Rz(-90) (p - t) + Rz(-90) Rz(90) (0, 0, 0.1).
 TEST(RecordingFrames, ConvertsPosesAndCommandsToTheBaseAndTcpAsComputedByHand) {
   RecordingFrames f;
-  f.world_from_base = make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitZ())),
-                                Eigen::Vector3d(-0.56, 0.0, 0.912));
+  f.world_from_base =
+      make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitZ())),
+                Eigen::Vector3d(-0.56, 0.0, 0.912));
   f.eef_from_tcp = make_pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 0.1));
   const Trace ours = tcp_trace_from_recording(small_recording(), f);
   const TraceTick& t = ours.ticks[1];
@@ -54,7 +58,8 @@ TEST(RecordingExport, ImportOfTheExportGivesBackWhatTheFormatCarries) {
   const RecordingFrames f;
   const std::string csv = format_tasc_recording(tr, f);
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
-            "frame_id,time_elapsed,assistance_mode,assistance_goal,is_assisted,user_action,assist_action,eef_pose,"
+            "frame_id,time_elapsed,assistance_mode,assistance_goal,is_assisted,user_action,assist_"
+            "action,eef_pose,"
             "prob_distribution,gripper");
   const Trace back = tcp_trace_from_recording(parse_tasc_recording(csv, "x.csv"), f);
   ASSERT_EQ(back.ticks.size(), tr.ticks.size());
@@ -85,7 +90,8 @@ TEST(RecordingExport, WriterRefusesAnInvalidTraceAndLeavesNoFile) {
 
 TEST(RecordingImport, AMirroredEefFrameIsRefused) {
   test::CellTable cells = test::valid_recording_cells();
-  cells[2][test::column_of(cells, "eef_pose")] = "[[1, 0, 0, 0.5], [0, 1, 0, 0], [0, 0, -1, 1.0], [0, 0, 0, 1]]";
+  cells[2][test::column_of(cells, "eef_pose")] =
+      "[[1, 0, 0, 0.5], [0, 1, 0, 0], [0, 0, -1, 1.0], [0, 0, 0, 1]]";
   try {
     parse_tasc_recording(test::to_csv(cells), "rec.csv");
     FAIL() << "a left-handed EEF frame was accepted";

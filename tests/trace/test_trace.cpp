@@ -30,7 +30,8 @@ Trace random_full_trace(std::uint64_t seed) {
       k.user_rot_radps(j) = rng.normal() * 1e-7;
       k.eef_p_world(j) = rng.uniform(-1, 1);
     }
-    k.eef_q_world = Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal()).normalized();
+    k.eef_q_world =
+        Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal()).normalized();
     for (int j = 0; j < 7; ++j) k.q_rad(j) = rng.uniform(-2.8, 2.8);
     for (int j = 0; j < 6; ++j) k.assist(j) = rng.uniform(-1, 1) / 3.0;
     k.gripper = static_cast<tasc::GripperCommand>(i % 3);
@@ -98,14 +99,16 @@ TEST(TraceCsv, MinimalTraceHasTheDocumentedColumns) {
   k.gripper = tasc::GripperCommand::kOpen;
   tr.ticks.push_back(k);
   const std::string csv = tasc::format_trace_csv(tr);
-  EXPECT_EQ(csv,
-            "t_s,u_x,u_y,u_z,w_x,w_y,w_z,gripper,events,eef_x,eef_y,eef_z,eef_qw,eef_qx,eef_qy,eef_qz\n"
-            "0.5,0,0,0,0,0,0,open,,0,0,0,1,0,0,0\n");
+  EXPECT_EQ(
+      csv,
+      "t_s,u_x,u_y,u_z,w_x,w_y,w_z,gripper,events,eef_x,eef_y,eef_z,eef_qw,eef_qx,eef_qy,eef_qz\n"
+      "0.5,0,0,0,0,0,0,open,,0,0,0,1,0,0,0\n");
   expect_same(tr, tasc::parse_trace_csv(csv, "mem"));
 }
 
 TEST(TraceCsv, ReadsTheHandMadeTraceAndItsStatistics) {
-  const Trace tr = tasc::parse_trace_csv(tasc::test::to_csv(tasc::test::valid_trace_cells()), "t.csv");
+  const Trace tr =
+      tasc::parse_trace_csv(tasc::test::to_csv(tasc::test::valid_trace_cells()), "t.csv");
   ASSERT_EQ(tr.ticks.size(), 3u);
   EXPECT_EQ(tr.belief_nodes, (std::vector<std::string>{"mug", "plate"}));
   EXPECT_EQ(tr.ticks[2].gripper, tasc::GripperCommand::kClose);
@@ -157,9 +160,11 @@ TEST(TascRecording, ImportMatchesHandComputedValues) {
 }
 
 TEST(TascRecording, CommittedFixtureImports) {
-  const auto path = std::filesystem::path(TASC_SOURCE_DIR) / "tests/data/traces/tasc_recording_small.csv";
+  const auto path =
+      std::filesystem::path(TASC_SOURCE_DIR) / "tests/data/traces/tasc_recording_small.csv";
   const Trace a = tasc::import_tasc_recording(path);
-  const Trace b = tasc::parse_tasc_recording(tasc::test::to_csv(tasc::test::valid_recording_cells()), "mem");
+  const Trace b =
+      tasc::parse_tasc_recording(tasc::test::to_csv(tasc::test::valid_recording_cells()), "mem");
   expect_same(a, b);
 }
 
@@ -167,7 +172,8 @@ class BadTrace : public ::testing::TestWithParam<tasc::test::BadTraceCase> {};
 
 TEST_P(BadTrace, ReportsFileLineAndColumn) {
   const tasc::test::BadTraceCase& c = GetParam();
-  tasc::test::CellTable cells = c.recording ? tasc::test::valid_recording_cells() : tasc::test::valid_trace_cells();
+  tasc::test::CellTable cells =
+      c.recording ? tasc::test::valid_recording_cells() : tasc::test::valid_trace_cells();
   tasc::test::TempDir tmp;
   const auto path = tmp / "trace.csv";
   tasc::test::spit(path, tasc::test::to_csv(cells));
@@ -176,8 +182,10 @@ TEST_P(BadTrace, ReportsFileLineAndColumn) {
   c.mutate(cells);
   tasc::test::spit(path, tasc::test::to_csv(cells));
   try {
-    if (c.recording) tasc::import_tasc_recording(path);
-    else tasc::read_trace_csv(path);
+    if (c.recording)
+      tasc::import_tasc_recording(path);
+    else
+      tasc::read_trace_csv(path);
     FAIL() << c.name << ": expected InputError";
   } catch (const tasc::InputError& e) {
     EXPECT_EQ(e.source(), path.string()) << e.what();
@@ -186,7 +194,9 @@ TEST_P(BadTrace, ReportsFileLineAndColumn) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, BadTrace, ::testing::ValuesIn(tasc::test::bad_trace_cases()),
-                         [](const ::testing::TestParamInfo<tasc::test::BadTraceCase>& i) { return i.param.name; });
+                         [](const ::testing::TestParamInfo<tasc::test::BadTraceCase>& i) {
+                           return i.param.name;
+                         });
 
 TEST(TraceCsv, WriterRefusesAnInvalidTraceAndLeavesNoFile) {
   tasc::test::TempDir tmp;

@@ -28,13 +28,14 @@ tasc::SceneTruth truth() {
     o.category = n;
     t.objects.push_back(o);
   }
-  t.relations = {{"marker", "insert", "mug", {{0, 2, 1}}}, {"banana", "place", "plate", {{2, 2, 1}}}};
+  t.relations = {{"marker", "insert", "mug", {{0, 2, 1}}},
+                 {"banana", "place", "plate", {{2, 2, 1}}}};
   t.required = {0};
   return t;
 }
 
-tasc::ConstraintQuery pair(const fs::path& folder, const tasc::SceneTruth* t, const std::string& held,
-                           const std::string& target) {
+tasc::ConstraintQuery pair(const fs::path& folder, const tasc::SceneTruth* t,
+                           const std::string& held, const std::string& target) {
   tasc::ConstraintQuery q;
   q.scene_id = "s";
   q.scene_folder = folder;
@@ -49,7 +50,8 @@ tasc::ConstraintQuery pair(const fs::path& folder, const tasc::SceneTruth* t, co
 TEST(PairQuery, RecordedReadsVlmPairsAndNamesAMissingPairAndItsFile) {
   TempDir dir;
   tasc::test::spit(dir / "vlm/pairs/marker__plate.txt", "<output>[[2, 2, 1]]</output>");
-  // A constraint reply of the edge marker -> mug is not a pair reply: pairs are asked without a relation.
+  // A constraint reply of the edge marker -> mug is not a pair reply: pairs are asked without a
+  // relation.
   tasc::test::spit(dir / "vlm/constraints/marker__mug.txt", "<output>[[0, 2, 1]]</output>");
   auto p = tasc::make_vlm_provider({});
   const tasc::PairReply r = p->query_pair(pair(dir.path(), nullptr, "marker", "plate"));
@@ -89,7 +91,8 @@ TEST(PairQuery, OracleAnswersTrueRelationsWithTheTruthAndOtherPairsByItsPolicy) 
   r = p->query_pair(pair("/nonexistent", &t, "mug", "bowl"));
   EXPECT_EQ(r.action, "put in");
   // Never silent: every category of the object library has an answer with a constraint.
-  for (const tasc::OraclePairPolicy& policy : tasc::oracle_pair_policies()) EXPECT_FALSE(policy.constraints.empty()) << policy.category;
+  for (const tasc::OraclePairPolicy& policy : tasc::oracle_pair_policies())
+    EXPECT_FALSE(policy.constraints.empty()) << policy.category;
   // The answer is in the perceived axes: with the marker's perceived axes turned by 90 degrees
   // about z and its axis 2 flipped, the truth's axis 2 is perceived axis 2 with the sign folded.
   tasc::ConstraintQuery q = pair("/nonexistent", &t, "marker", "plate");
@@ -116,7 +119,8 @@ TEST(PairQuery, OpenAiAsksLiveAndCachesForARecordedRerun) {
   std::string body;
   server.Post("/v1/chat/completions", [&](const httplib::Request& req, httplib::Response& res) {
     body = req.body;
-    const tasc::Json reply = {{"choices", {{{"message", {{"content", "<output>[[2, 2, 1]]</output>"}}}}}}};
+    const tasc::Json reply = {
+        {"choices", {{{"message", {{"content", "<output>[[2, 2, 1]]</output>"}}}}}}};
     res.set_content(reply.dump(), "application/json");
   });
   const int port = server.bind_to_any_port("127.0.0.1");
@@ -135,7 +139,8 @@ TEST(PairQuery, OpenAiAsksLiveAndCachesForARecordedRerun) {
   EXPECT_NE(body.find("pair prompt"), std::string::npos);
   ASSERT_TRUE(fs::exists(dir / "vlm/pairs/marker__plate.txt"));
   auto recorded = tasc::make_vlm_provider({});
-  EXPECT_EQ(recorded->query_pair(pair(dir.path(), nullptr, "marker", "plate")).constraints.size(), 1u);
+  EXPECT_EQ(recorded->query_pair(pair(dir.path(), nullptr, "marker", "plate")).constraints.size(),
+            1u);
 }
 
 }  // namespace

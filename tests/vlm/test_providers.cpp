@@ -41,16 +41,18 @@ class FakeServer {
   std::string last_body, last_auth;
 
   FakeServer() {
-    server_.Post("/v1/chat/completions", [this](const httplib::Request& req, httplib::Response& res) {
-      ++requests;
-      last_body = req.body;
-      last_auth = req.get_header_value("Authorization");
-      handler(req, res);
-    });
+    server_.Post("/v1/chat/completions",
+                 [this](const httplib::Request& req, httplib::Response& res) {
+                   ++requests;
+                   last_body = req.body;
+                   last_auth = req.get_header_value("Authorization");
+                   handler(req, res);
+                 });
     port_ = server_.bind_to_any_port("127.0.0.1");
     thread_ = std::thread([this] { server_.listen_after_bind(); });
     // The socket is bound already (connections queue); wait briefly for the accept loop.
-    for (int i = 0; i < 2000 && !server_.is_running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    for (int i = 0; i < 2000 && !server_.is_running(); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   ~FakeServer() {
     server_.stop();
@@ -58,7 +60,8 @@ class FakeServer {
   }
   std::string base_url() const { return "http://127.0.0.1:" + std::to_string(port_) + "/v1"; }
   static std::string completion(const std::string& content) {
-    return tasc::Json{{"choices", {{{"message", {{"role", "assistant"}, {"content", content}}}}}}}.dump();
+    return tasc::Json{{"choices", {{{"message", {{"role", "assistant"}, {"content", content}}}}}}}
+        .dump();
   }
 
  private:
@@ -93,7 +96,8 @@ bool nothing_cached(const fs::path& folder) { return !fs::exists(folder / "vlm")
 
 TEST(RecordedProvider, ReadsTaggedAndJsonRepliesAndNamesMissingFiles) {
   TempDir dir;
-  tasc::test::spit(dir / "vlm/scene.txt", "<output1>\n0-marker\n1-mug\n</output1>\n<output2>\n0-insert-1\n</output2>\n");
+  tasc::test::spit(dir / "vlm/scene.txt",
+                   "<output1>\n0-marker\n1-mug\n</output1>\n<output2>\n0-insert-1\n</output2>\n");
   tasc::test::spit(dir / "vlm/constraints/marker__mug.json", R"({"constraints": [[0, 2, 1]]})");
   auto p = tasc::make_vlm_provider({});
   EXPECT_EQ(p->name(), "recorded");
@@ -109,9 +113,11 @@ TEST(RecordedProvider, ReadsTaggedAndJsonRepliesAndNamesMissingFiles) {
     p->query_constraints(cq);
     FAIL();
   } catch (const tasc::InputError& e) {
-    EXPECT_NE(e.source().find("vlm/constraints/marker__plate_big.txt"), std::string::npos) << e.what();
+    EXPECT_NE(e.source().find("vlm/constraints/marker__plate_big.txt"), std::string::npos)
+        << e.what();
   }
-  tasc::test::spit(dir / "vlm/scene.txt", "<output1>\n0-marker\n</output1>\n<output2>\n0-insert-3\n</output2>\n");
+  tasc::test::spit(dir / "vlm/scene.txt",
+                   "<output1>\n0-marker\n</output1>\n<output2>\n0-insert-3\n</output2>\n");
   try {
     p->query_scene(query_in(dir.path()));
     FAIL();
@@ -185,8 +191,10 @@ TEST(OracleProvider, InjectedErrorsAreLoggedAndSeeded) {
 TEST(OpenAiProvider, RoundTripSendsImagesAndCachesTheReply) {
   FakeServer server;
   server.handler = [](const httplib::Request&, httplib::Response& res) {
-    res.set_content(FakeServer::completion("<output1>\n0-marker\n1-mug\n</output1>\n<output2>\n0-insert-1\n</output2>"),
-                     "application/json");
+    res.set_content(
+        FakeServer::completion(
+            "<output1>\n0-marker\n1-mug\n</output1>\n<output2>\n0-insert-1\n</output2>"),
+        "application/json");
   };
   TempDir dir;
   auto p = tasc::make_vlm_provider({"openai", fast_options(server), {}});
@@ -198,7 +206,8 @@ TEST(OpenAiProvider, RoundTripSendsImagesAndCachesTheReply) {
   EXPECT_EQ(body["model"], "test-model");
   const auto& content = body["messages"][0]["content"];
   EXPECT_EQ(content[0]["text"], "describe");
-  EXPECT_EQ(content[1]["image_url"]["url"], "data:image/png;base64," + tasc::base64_encode(std::string("\x89PNG fake", 9)));
+  EXPECT_EQ(content[1]["image_url"]["url"],
+            "data:image/png;base64," + tasc::base64_encode(std::string("\x89PNG fake", 9)));
   // cached: a recorded provider now answers the same offline
   ASSERT_TRUE(fs::exists(dir / "vlm/scene.txt"));
   auto recorded = tasc::make_vlm_provider({});
@@ -209,7 +218,8 @@ TEST(OpenAiProvider, TimeoutIsAClearErrorAndCachesNothing) {
   FakeServer server;
   server.handler = [](const httplib::Request&, httplib::Response& res) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1200));
-    res.set_content(FakeServer::completion("<output1>0-a</output1><output2></output2>"), "application/json");
+    res.set_content(FakeServer::completion("<output1>0-a</output1><output2></output2>"),
+                    "application/json");
   };
   TempDir dir;
   auto o = fast_options(server);
@@ -222,7 +232,8 @@ TEST(OpenAiProvider, TimeoutIsAClearErrorAndCachesNothing) {
     FAIL() << "a timeout is not bad input";
   } catch (const tasc::Error& e) {
     EXPECT_EQ(e.exit_code(), tasc::ExitCode::kFailure);
-    EXPECT_NE(std::string(e.what()).find("gave up after 2 attempts"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("gave up after 2 attempts"), std::string::npos)
+        << e.what();
   }
   EXPECT_TRUE(nothing_cached(dir.path()));
 }
@@ -262,18 +273,23 @@ TEST(OpenAiProvider, ReplyInTheWrongFormatIsBadInputAndNotCached) {
     p->query_scene(query_in(dir.path()));
     FAIL();
   } catch (const tasc::InputError& e) {
-    EXPECT_NE(e.source().find("openai reply (test-model) for scene s1"), std::string::npos) << e.what();
+    EXPECT_NE(e.source().find("openai reply (test-model) for scene s1"), std::string::npos)
+        << e.what();
   }
-  server.handler = [](const httplib::Request&, httplib::Response& res) { res.set_content("not json", "text/plain"); };
+  server.handler = [](const httplib::Request&, httplib::Response& res) {
+    res.set_content("not json", "text/plain");
+  };
   EXPECT_THROW(p->query_scene(query_in(dir.path())), tasc::InputError);
   EXPECT_TRUE(nothing_cached(dir.path()));
 }
 
 TEST(OpenAiProvider, OverlongReplyIsCutOffAndNotCached) {
   FakeServer server;
-  const std::string reply_text = "<output1>\n0-marker\n1-mug\n</output1>\n<output2>\n0-insert-1\n</output2>";
+  const std::string reply_text =
+      "<output1>\n0-marker\n1-mug\n</output1>\n<output2>\n0-insert-1\n</output2>";
   server.handler = [&](const httplib::Request&, httplib::Response& res) {
-    res.set_content(FakeServer::completion(reply_text + std::string(6000, ' ')), "application/json");
+    res.set_content(FakeServer::completion(reply_text + std::string(6000, ' ')),
+                    "application/json");
   };
   TempDir dir;
   auto o = fast_options(server);
@@ -303,8 +319,9 @@ TEST(OpenAiProvider, BadOptionsAreUsageErrors) {
 TEST(Prompts, BuiltinTemplatesAreEmbedded) {
   const std::string scene = tasc::prompt_template("scene");
   EXPECT_NE(scene.find("<output1>"), std::string::npos);
-  const std::string c = tasc::fill_template(tasc::prompt_template("constraints"),
-                                            {{"actor", "marker"}, {"target", "mug"}, {"action", "insert"}});
+  const std::string c =
+      tasc::fill_template(tasc::prompt_template("constraints"),
+                          {{"actor", "marker"}, {"target", "mug"}, {"action", "insert"}});
   EXPECT_NE(c.find("holds the marker"), std::string::npos);
   EXPECT_EQ(c.find("{{actor}}"), std::string::npos);
   TempDir dir;

@@ -48,7 +48,8 @@ TEST(SceneReply, AuthorsSimulationGraphTagged) {
 
 TEST(SceneReply, MultiWordAndHyphenatedVerbsAndFences) {
   const auto r = parse_scene_reply(
-      "```\n<output1>\n0-kettle\n1- cup \n</output1>\n<output2>\n- 0-pour  into-1\n1-put-on-0\n</output2>\n```",
+      "```\n<output1>\n0-kettle\n1- cup \n</output1>\n<output2>\n- 0-pour  "
+      "into-1\n1-put-on-0\n</output2>\n```",
       "r.txt");
   ASSERT_EQ(r.relations.size(), 2u);
   EXPECT_EQ(r.relations[0].action, "pour into");
@@ -80,23 +81,29 @@ TEST(SceneReply, RejectsMalformed) {
   expect_bad_scene("<output1>\n0-a\n0-b\n</output1><output2></output2>", "objects");
   expect_bad_scene("<output1>\n0-a\n1-a\n</output1><output2></output2>", "objects");
   expect_bad_scene("<output1>\n0-a\n1-b\n</output1><output2>\n0-hit-0\n</output2>", "relations");
-  expect_bad_scene("<output1>\n0-a\n1-b\n</output1><output2>\n0-hit-1\n0-hit-1\n</output2>", "relations");
-  expect_bad_scene("<output1>\n0-a\n1-b\n</output1><output2>\nhit 0 1\n</output2>", "<output2> line 2");
+  expect_bad_scene("<output1>\n0-a\n1-b\n</output1><output2>\n0-hit-1\n0-hit-1\n</output2>",
+                   "relations");
+  expect_bad_scene("<output1>\n0-a\n1-b\n</output1><output2>\nhit 0 1\n</output2>",
+                   "<output2> line 2");
   expect_bad_scene("<output1></output1><output2></output2>", "objects");
   expect_bad_scene(R"({"objects": [{"index": -1, "name": "a"}]})", "/objects/0/index");
-  expect_bad_scene(R"({"objects": ["a"], "relations": [{"actor": "zz", "action": "x", "target": 0}]})",
-                   "/relations/0/actor");
+  expect_bad_scene(
+      R"({"objects": ["a"], "relations": [{"actor": "zz", "action": "x", "target": 0}]})",
+      "/relations/0/actor");
 }
 
 TEST(SceneReply, CodeIsNeverAcceptedAsAName) {
-  expect_bad_scene("<output1>\n0-__import__('os').system('rm -rf /')\n</output1><output2></output2>",
-                   "<output1> line 2");
-  expect_bad_scene("<output1>\n0-a\n1-b\n</output1><output2>\n0-exec(open('x').read())-1\n</output2>",
-                   "<output2> line 2");
+  expect_bad_scene(
+      "<output1>\n0-__import__('os').system('rm -rf /')\n</output1><output2></output2>",
+      "<output1> line 2");
+  expect_bad_scene(
+      "<output1>\n0-a\n1-b\n</output1><output2>\n0-exec(open('x').read())-1\n</output2>",
+      "<output2> line 2");
 }
 
 TEST(ConstraintReply, TaggedAndJsonForms) {
-  const auto c = parse_constraint_reply("The marker goes in tip-down.\n<output>[[0, 2, 1]]</output>", "c.txt");
+  const auto c =
+      parse_constraint_reply("The marker goes in tip-down.\n<output>[[0, 2, 1]]</output>", "c.txt");
   ASSERT_EQ(c.size(), 1u);
   EXPECT_EQ(c[0].actor_axis, 0);
   EXPECT_EQ(c[0].target_axis, 2);
@@ -126,7 +133,8 @@ TEST(ConstraintReply, RejectsBadIndicesSignsAndCode) {
 
 TEST(SceneReply, TwoDimensionalHints) {
   const auto r = parse_scene_reply(
-      "<output1>\n0-hammer [10, 20, 110, 60]\n1-peg block [200.5, 80]\n2-plate\n</output1>\n<output2>\n0-hit-1\n</output2>",
+      "<output1>\n0-hammer [10, 20, 110, 60]\n1-peg block [200.5, "
+      "80]\n2-plate\n</output1>\n<output2>\n0-hit-1\n</output2>",
       "r.txt");
   ASSERT_TRUE(r.objects[0].box_px.has_value());
   EXPECT_EQ(*r.objects[0].box_px, Eigen::Vector4d(10, 20, 110, 60));
@@ -135,12 +143,16 @@ TEST(SceneReply, TwoDimensionalHints) {
   EXPECT_DOUBLE_EQ(r.objects[1].point_px->x(), 200.5);
   EXPECT_EQ(r.objects[1].name, "peg block");
   EXPECT_FALSE(r.objects[2].box_px || r.objects[2].point_px);
-  const auto j = parse_scene_reply(R"({"objects": [{"index": 0, "name": "mug", "bbox_2d": [1, 2, 3, 4]},
+  const auto j =
+      parse_scene_reply(R"({"objects": [{"index": 0, "name": "mug", "bbox_2d": [1, 2, 3, 4]},
                                                     {"index": 1, "name": "pen", "point_2d": [5, 6]}]})",
-                                   "r.txt");
+                        "r.txt");
   EXPECT_EQ(*j.objects[0].box_px, Eigen::Vector4d(1, 2, 3, 4));
   EXPECT_EQ(*j.objects[1].point_px, Eigen::Vector2d(5, 6));
-  expect_bad_scene("<output1>\n0-hammer [1, 2, 3]\n</output1><output2></output2>", "<output1> line 2");
-  expect_bad_scene("<output1>\n0-hammer [os.system(1), 2]\n</output1><output2></output2>", "<output1> line 2");
-  expect_bad_scene(R"({"objects": [{"index": 0, "name": "mug", "bbox_2d": [1, 2]}]})", "/objects/0/bbox_2d");
+  expect_bad_scene("<output1>\n0-hammer [1, 2, 3]\n</output1><output2></output2>",
+                   "<output1> line 2");
+  expect_bad_scene("<output1>\n0-hammer [os.system(1), 2]\n</output1><output2></output2>",
+                   "<output1> line 2");
+  expect_bad_scene(R"({"objects": [{"index": 0, "name": "mug", "bbox_2d": [1, 2]}]})",
+                   "/objects/0/bbox_2d");
 }

@@ -52,7 +52,8 @@ AlignmentResult solve_alignment(const std::vector<AlignmentTerm>& terms,
   AlignmentResult result;
   // Attitude profile matrix: R* maximises trace(R^T B).
   Eigen::Matrix3d B = Eigen::Matrix3d::Zero();
-  for (const auto& t : terms) B += t.weight * (t.sign * t.b.normalized()) * t.a.normalized().transpose();
+  for (const auto& t : terms)
+    B += t.weight * (t.sign * t.b.normalized()) * t.a.normalized().transpose();
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(B, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Eigen::Vector3d sv = svd.singularValues();
   const double scale = terms.empty() ? 0.0 : sv(0);

@@ -46,8 +46,8 @@ struct RobustAlignmentOptions {
 // Iterative solve with a robust loss (Ceres, quaternion on its manifold), started from the closed
 // form: useful when constraints conflict (one wrong VLM constraint is down-weighted instead of
 // pulling the answer half-way). With loss "none" it agrees with solve_alignment.
-AlignmentResult solve_alignment_robust(const std::vector<AlignmentTerm>& terms,
-                                       const RobustAlignmentOptions& options = {},
-                                       const Eigen::Matrix3d& reference = Eigen::Matrix3d::Identity());
+AlignmentResult solve_alignment_robust(
+    const std::vector<AlignmentTerm>& terms, const RobustAlignmentOptions& options = {},
+    const Eigen::Matrix3d& reference = Eigen::Matrix3d::Identity());
 
 }  // namespace tasc

@@ -65,7 +65,8 @@ AlignmentResult solve_alignment_robust(const std::vector<AlignmentTerm>& terms,
                                        .toRotationMatrix());
   result.residuals.clear();
   for (const auto& t : terms) {
-    result.residuals.push_back((result.rotation * t.a.normalized() - t.sign * t.b.normalized()).norm());
+    result.residuals.push_back(
+        (result.rotation * t.a.normalized() - t.sign * t.b.normalized()).norm());
   }
   result.angle_from_reference_rad = geodesic_angle(reference, result.rotation);
   return result;

@@ -16,9 +16,11 @@ constexpr double kAboveTarget_m = 0.08;
 // The point of the approach corridor [goal, entry] nearest p: the pull brings the hand onto the
 // line it will come in along instead of straight at the goal, so a user still approaching from
 // above is not dragged down through the object.
-Eigen::Vector3d corridor_point(const Eigen::Vector3d& p, const Eigen::Vector3d& goal, const Eigen::Vector3d& entry) {
+Eigen::Vector3d corridor_point(const Eigen::Vector3d& p, const Eigen::Vector3d& goal,
+                               const Eigen::Vector3d& entry) {
   const Eigen::Vector3d d = entry - goal;
-  const double s = d.squaredNorm() > 0.0 ? std::clamp((p - goal).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+  const double s =
+      d.squaredNorm() > 0.0 ? std::clamp((p - goal).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
   return goal + s * d;
 }
 
@@ -49,8 +51,12 @@ struct Recipe {
 
 class GoalDirected final : public AssistMethod {
  public:
-  GoalDirected(std::string name, Recipe recipe, const MethodContext& context, const MethodOptions& options)
-      : name_(std::move(name)), recipe_(recipe), context_(context), options_(options),
+  GoalDirected(std::string name, Recipe recipe, const MethodContext& context,
+               const MethodOptions& options)
+      : name_(std::move(name)),
+        recipe_(recipe),
+        context_(context),
+        options_(options),
         tracker_(*context.graph, tracker_options(recipe, context, options)) {}
 
   const std::string& name() const override { return name_; }
@@ -68,9 +74,10 @@ class GoalDirected final : public AssistMethod {
     user << in.user_lin_mps, in.user_rot_radps;
     const bool input = user.cwiseAbs().maxCoeff() > options_.input_threshold;
     const Phase before = tracker_.phase();
-    const GoalTracker::Step s =
-        in.hand ? tracker_.step(in.world_from_tcp.translation(), user, *in.hand)
-                : tracker_.step(in.world_from_tcp.translation(), user, in.close_command, in.open_command);
+    const GoalTracker::Step s = in.hand
+                                    ? tracker_.step(in.world_from_tcp.translation(), user, *in.hand)
+                                    : tracker_.step(in.world_from_tcp.translation(), user,
+                                                    in.close_command, in.open_command);
     if (s.phase == Phase::kInteraction && before == Phase::kGrasp) {
       R_tcp_at_grasp_ = in.world_from_tcp.linear();
       p_tcp_at_grasp_ = in.world_from_tcp.translation();
@@ -96,7 +103,8 @@ class GoalDirected final : public AssistMethod {
         if (recipe_.rotate_to_grasp) R_target = grasps[choice.index].world_from_grasp.linear();
         if (recipe_.position_to_grasp) {
           const Pose& g = grasps[choice.index].world_from_grasp;
-          p_target = corridor_point(p, g.translation(), g.translation() - kDefaultPregraspDistance_m * g.linear().col(2));
+          p_target = corridor_point(
+              p, g.translation(), g.translation() - kDefaultPregraspDistance_m * g.linear().col(2));
         }
       }
     } else {
@@ -105,33 +113,36 @@ class GoalDirected final : public AssistMethod {
       // The held object turns with the hand: its axes now are R R_grasp^T A_node.
       const Eigen::Matrix3d R_hand = R * R_tcp_at_grasp_.transpose();
       if (recipe_.rotate_to_constraints && held != nullptr) {
-        if (const std::vector<AxisConstraint>& constraints = constraints_for(held->id, target.id); !constraints.empty()) {
+        if (const std::vector<AxisConstraint>& constraints = constraints_for(held->id, target.id);
+            !constraints.empty()) {
           std::vector<AlignmentTerm> terms;
           const Eigen::Matrix3d A = R_hand * held->axes_world;
           for (const AxisConstraint& c : constraints)
-            terms.push_back({A.col(c.actor_axis), target.axes_world.col(c.target_axis), c.sign, 1.0});
+            terms.push_back(
+                {A.col(c.actor_axis), target.axes_world.col(c.target_axis), c.sign, 1.0});
           R_target = solve_alignment(terms).rotation * R;
         }
       }
       if (recipe_.position_to_target && held != nullptr) {
         // Put the held object's centre on the target's top: the TCP keeps its offset from it.
         const Eigen::Vector3d c_held = p + R_hand * (held->centre_world - p_tcp_at_grasp_);
-        const Eigen::Vector3d top = target.centre_world + 0.5 * target.extents_m.z() * target.axes_world.col(2) +
+        const Eigen::Vector3d top = target.centre_world +
+                                    0.5 * target.extents_m.z() * target.axes_world.col(2) +
                                     0.5 * held->extents_m.z() * Eigen::Vector3d::UnitZ();
-        p_target = corridor_point(p, p + (top - c_held), p + (top - c_held) + kAboveTarget_m * Eigen::Vector3d::UnitZ());
+        p_target = corridor_point(p, p + (top - c_held),
+                                  p + (top - c_held) + kAboveTarget_m * Eigen::Vector3d::UnitZ());
       }
     }
     if (R_target) {
-      const Eigen::Vector3d w =
-          rotation_assist(R, *R_target, true, confidence, options_.rotation);
+      const Eigen::Vector3d w = rotation_assist(R, *R_target, true, confidence, options_.rotation);
       out.twist.tail<3>() += w;
     }
     if (p_target) {
       const PositionAssistOptions& po = options_.position;
       Eigen::Vector3d pull = po.gain_per_s * (*p_target - p);
       if (pull.norm() > po.max_speed_mps) pull *= po.max_speed_mps / pull.norm();
-      const double alpha =
-          std::clamp((confidence - po.confidence_floor) / (1.0 - po.confidence_floor), 0.0, po.alpha_max);
+      const double alpha = std::clamp(
+          (confidence - po.confidence_floor) / (1.0 - po.confidence_floor), 0.0, po.alpha_max);
       out.twist.head<3>() = (1.0 - alpha) * in.user_lin_mps + alpha * pull;
     }
     out.assist = out.twist - user;
@@ -151,7 +162,8 @@ class GoalDirected final : public AssistMethod {
   }
   // The constraints the method applies for held -> target: the graph edge's (tasc), or the pair
   // source's answer (tasc-minus, remembered for the trial).
-  const std::vector<AxisConstraint>& constraints_for(const std::string& held, const std::string& target) {
+  const std::vector<AxisConstraint>& constraints_for(const std::string& held,
+                                                     const std::string& target) {
     static const std::vector<AxisConstraint> none;
     if (!recipe_.constraints_from_pairs) {
       const GraphEdge* e = context_.graph->find_edge(held, target);
@@ -159,7 +171,8 @@ class GoalDirected final : public AssistMethod {
     }
     const auto key = std::make_pair(held, target);
     auto it = pair_constraints_.find(key);
-    if (it == pair_constraints_.end()) it = pair_constraints_.emplace(key, context_.pairs->constraints(held, target)).first;
+    if (it == pair_constraints_.end())
+      it = pair_constraints_.emplace(key, context_.pairs->constraints(held, target)).first;
     return it->second;
   }
   std::string name_;
@@ -185,16 +198,26 @@ std::unique_ptr<AssistMethod> make_assist_method(MethodId method, const MethodCo
                                                  const MethodOptions& options) {
   Recipe r;
   switch (method) {
-    case MethodId::kTeleop: return std::make_unique<Teleop>();
-    case MethodId::kTasc: r = {CandidateRule::kGraph, true, true, false, false}; break;
-    case MethodId::kTascMinus: r = {CandidateRule::kAllObjects, true, true, false, false, true}; break;
-    case MethodId::kVosa: r = {CandidateRule::kAllObjects, false, false, true, true}; break;
-    case MethodId::kMaxentIoc: r = {CandidateRule::kAllObjects, true, false, true, true}; break;
+    case MethodId::kTeleop:
+      return std::make_unique<Teleop>();
+    case MethodId::kTasc:
+      r = {CandidateRule::kGraph, true, true, false, false};
+      break;
+    case MethodId::kTascMinus:
+      r = {CandidateRule::kAllObjects, true, true, false, false, true};
+      break;
+    case MethodId::kVosa:
+      r = {CandidateRule::kAllObjects, false, false, true, true};
+      break;
+    case MethodId::kMaxentIoc:
+      r = {CandidateRule::kAllObjects, true, false, true, true};
+      break;
   }
   if (context.graph == nullptr || context.node_grasps.size() != context.graph->nodes.size())
     throw std::invalid_argument("make_assist_method: context needs a graph and grasps per node");
   if (r.constraints_from_pairs && context.pairs == nullptr)
-    throw std::invalid_argument("make_assist_method: tasc-minus needs the pair queries (context.pairs)");
+    throw std::invalid_argument(
+        "make_assist_method: tasc-minus needs the pair queries (context.pairs)");
   return std::make_unique<GoalDirected>(to_string(method), r, context, options);
 }
 

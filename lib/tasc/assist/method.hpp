@@ -30,8 +30,8 @@
 #include "tasc/assist/rotation_assist.hpp"
 #include "tasc/core/formats.hpp"
 #include "tasc/geometry/pose.hpp"
-#include "tasc/grasp/grasp.hpp"
 #include "tasc/graph/graph.hpp"
+#include "tasc/grasp/grasp.hpp"
 #include "tasc/inference/goal_tracker.hpp"
 
 namespace tasc {
@@ -42,7 +42,8 @@ namespace tasc {
 class PairConstraintSource {
  public:
   virtual ~PairConstraintSource() = default;
-  virtual std::vector<AxisConstraint> constraints(const std::string& held, const std::string& target) const = 0;
+  virtual std::vector<AxisConstraint> constraints(const std::string& held,
+                                                  const std::string& target) const = 0;
 };
 
 // Per scene, read-only, shared by every trial on it (and every thread).
@@ -58,7 +59,7 @@ struct MethodContext {
 std::vector<std::string> graspable_nodes(const MethodContext& context);
 
 struct PositionAssistOptions {
-  double gain_per_s = 2.0;        // pull = gain (goal - p), clipped to max_speed
+  double gain_per_s = 2.0;  // pull = gain (goal - p), clipped to max_speed
   double max_speed_mps = 0.1;
   // Arbitration alpha = clamp((p_max - confidence_floor) / (1 - confidence_floor), 0, alpha_max),
   // executed v = (1 - alpha) u + alpha pull (Dragan & Srinivasa style linear blending).
@@ -73,14 +74,15 @@ struct MethodOptions {
   // straight at a goal at 0.1 m/s (the keyboard step, the joystick scaling) changes the log-odds
   // by at most 2 L tau |u| = 0.016 per tick, so with the 0.95 decay they settle at 0.32 and the
   // belief never leaves the prior; beta = 10 lets it reach ~0.9 among six goals. The same value
-  // for every method (it only changes how confident, not which goal is the argmax, up to the prior).
+  // for every method (it only changes how confident, not which goal is the argmax, up to the
+  // prior).
   BeliefOptions belief = [] {
     BeliefOptions b = BeliefOptions::ours();
     b.rationality = 10.0;
     return b;
   }();
-  double grasp_radius_m = 0.12;  // GoalTrackerOptions::grasp_radius_m
-  double input_threshold = 1e-9; // |user command| above this counts as input on the tick
+  double grasp_radius_m = 0.12;   // GoalTrackerOptions::grasp_radius_m
+  double input_threshold = 1e-9;  // |user command| above this counts as input on the tick
 };
 
 struct MethodInput {
@@ -99,7 +101,9 @@ struct MethodInput {
 // (the goal tracker's phase). Written to traces as the `mode` column.
 enum class AssistMode { kTeleop, kGrasp, kInteraction };
 inline constexpr NameTable<AssistMode, 3> kAssistModeNames = {
-    {{AssistMode::kTeleop, "teleop"}, {AssistMode::kGrasp, "grasp"}, {AssistMode::kInteraction, "interaction"}}};
+    {{AssistMode::kTeleop, "teleop"},
+     {AssistMode::kGrasp, "grasp"},
+     {AssistMode::kInteraction, "interaction"}}};
 inline const char* to_string(AssistMode m) { return detail::name_in(kAssistModeNames, m); }
 inline std::optional<AssistMode> assist_mode_from_string(std::string_view name) {
   return detail::value_in(kAssistModeNames, name);

@@ -7,10 +7,13 @@
 
 namespace tasc {
 
-double RotationAssistOptions::gain(double x) const { return gain_max / (1.0 + gain_offset * std::exp(-gain_rate * x)); }
+double RotationAssistOptions::gain(double x) const {
+  return gain_max / (1.0 + gain_offset * std::exp(-gain_rate * x));
+}
 
-Eigen::Vector3d rotation_assist(const Eigen::Matrix3d& R_current, const Eigen::Matrix3d& R_target, bool user_input,
-                                double confidence, const RotationAssistOptions& o) {
+Eigen::Vector3d rotation_assist(const Eigen::Matrix3d& R_current, const Eigen::Matrix3d& R_target,
+                                bool user_input, double confidence,
+                                const RotationAssistOptions& o) {
   if (o.only_with_user_input && !user_input) return Eigen::Vector3d::Zero();
   const Eigen::Vector3d e = so3_log(R_target * R_current.transpose());
   const double angle = e.norm();
@@ -22,7 +25,8 @@ Eigen::Vector3d rotation_assist(const Eigen::Matrix3d& R_current, const Eigen::M
   return w;
 }
 
-Vector6d blend_command(const Eigen::Vector3d& u_t, const Eigen::Vector3d& u_r, const Eigen::Vector3d& u_a) {
+Vector6d blend_command(const Eigen::Vector3d& u_t, const Eigen::Vector3d& u_r,
+                       const Eigen::Vector3d& u_a) {
   Vector6d out;
   out << u_t, u_r + u_a;
   return out;

@@ -18,9 +18,9 @@ namespace tasc {
 struct RotationAssistOptions {
   double gain_max = 20.0;
   double gain_offset = 3.0;
-  double gain_rate = 2.5;         // 1/rad
+  double gain_rate = 2.5;  // 1/rad
   double dead_band_rad = 0.05;
-  double max_speed_radps = 2.5;   // FR3 Cartesian rotational velocity limit
+  double max_speed_radps = 2.5;  // FR3 Cartesian rotational velocity limit
   bool scale_by_confidence = false;
   bool only_with_user_input = true;
 
@@ -30,7 +30,8 @@ struct RotationAssistOptions {
 // World-frame angular velocity (rad/s) toward R_target. `confidence` in [0, 1] is used only with
 // scale_by_confidence.
 Eigen::Vector3d rotation_assist(const Eigen::Matrix3d& R_current, const Eigen::Matrix3d& R_target,
-                                bool user_input, double confidence, const RotationAssistOptions& options = {});
+                                bool user_input, double confidence,
+                                const RotationAssistOptions& options = {});
 
 // [u_t; u_r + u_a]: the executed twist (world frame). u_t passes through untouched.
 Vector6d blend_command(const Eigen::Vector3d& user_lin_mps, const Eigen::Vector3d& user_rot_radps,

@@ -15,11 +15,13 @@ namespace tasc {
 
 enum class CommandSource { kAuto, kTwist, kJoy };
 const char* to_string(CommandSource s);
-CommandSource parse_command_source(const std::string& text, const std::string& source, const std::string& field);
+CommandSource parse_command_source(const std::string& text, const std::string& source,
+                                   const std::string& field);
 
 enum class TcpSource { kFk, kTf };
 const char* to_string(TcpSource s);
-TcpSource parse_tcp_source(const std::string& text, const std::string& source, const std::string& field);
+TcpSource parse_tcp_source(const std::string& text, const std::string& source,
+                           const std::string& field);
 
 // Joy -> twist: component k = scale * sign[k] * axes[axis[k]] (axis -1: always 0), linear in m/s
 // then angular in rad/s, in base_frame. Gripper: a press (0 -> 1) of close_button / open_button.
@@ -34,7 +36,8 @@ struct JoyMapping {
 
 struct TopicMap {
   std::string color = "/camera/color/image_raw";  // Image (rgb8/bgr8) or CompressedImage
-  std::string depth = "/camera/aligned_depth_to_color/image_raw";  // Image (16UC1/32FC1) or CompressedImage (PNG)
+  std::string depth =
+      "/camera/aligned_depth_to_color/image_raw";  // Image (16UC1/32FC1) or CompressedImage (PNG)
   std::string camera_info = "/camera/aligned_depth_to_color/camera_info";
   std::string joint_states = "/joint_states";
   std::string joy = "/joy";
@@ -45,11 +48,12 @@ struct TopicMap {
   std::string tcp_frame = "fr3_hand_tcp";
   std::vector<std::string> joint_names = {"fr3_joint1", "fr3_joint2", "fr3_joint3", "fr3_joint4",
                                           "fr3_joint5", "fr3_joint6", "fr3_joint7"};
-  CommandSource command = CommandSource::kAuto;  // auto: twist when its topic has messages, else joy
-  TcpSource tcp_pose = TcpSource::kFk;           // which TCP pose goes into the trace
-  double command_timeout_s = 0.2;  // an older command than this at a tick counts as none
-  double depth_scale_16u = 1000.0;  // raw units per metre of 16UC1 depth (RealSense: mm)
-  double depth_scale_32f = 1000.0;  // 32FC1 metres are written as round(m * this)
+  CommandSource command =
+      CommandSource::kAuto;             // auto: twist when its topic has messages, else joy
+  TcpSource tcp_pose = TcpSource::kFk;  // which TCP pose goes into the trace
+  double command_timeout_s = 0.2;       // an older command than this at a tick counts as none
+  double depth_scale_16u = 1000.0;      // raw units per metre of 16UC1 depth (RealSense: mm)
+  double depth_scale_32f = 1000.0;      // 32FC1 metres are written as round(m * this)
   JoyMapping joy_mapping;
 };
 
@@ -60,7 +64,8 @@ std::string topic_map_yaml(const TopicMap& map);  // the effective map, for expo
 
 struct BagExportOptions {
   TopicMap map;
-  std::optional<double> capture_time_s;  // seconds after the bag's first message; empty = first frames
+  std::optional<double>
+      capture_time_s;  // seconds after the bag's first message; empty = first frames
   bool capture = true, trace = true;
   bool overwrite = false;
   bool progress = true;

@@ -53,30 +53,43 @@ Metadata read_metadata(const fs::path& folder) {
   }
   try {
     const YAML::Node info = root["rosbag2_bagfile_information"];
-    if (!info || !info.IsMap()) throw InputError(src, "rosbag2_bagfile_information", "missing (not a rosbag2 metadata.yaml)");
-    const std::string storage = info["storage_identifier"] ? info["storage_identifier"].as<std::string>() : "";
-    if (storage == "sqlite3") m.files.storage = BagStorage::kSqlite3;
-    else if (storage == "mcap") m.files.storage = BagStorage::kMcap;
-    else throw InputError(src, "storage_identifier", "unsupported storage '" + storage + "' (sqlite3 or mcap)");
-    const std::string compression = info["compression_format"] ? info["compression_format"].as<std::string>() : "";
+    if (!info || !info.IsMap())
+      throw InputError(src, "rosbag2_bagfile_information", "missing (not a rosbag2 metadata.yaml)");
+    const std::string storage =
+        info["storage_identifier"] ? info["storage_identifier"].as<std::string>() : "";
+    if (storage == "sqlite3")
+      m.files.storage = BagStorage::kSqlite3;
+    else if (storage == "mcap")
+      m.files.storage = BagStorage::kMcap;
+    else
+      throw InputError(src, "storage_identifier",
+                       "unsupported storage '" + storage + "' (sqlite3 or mcap)");
+    const std::string compression =
+        info["compression_format"] ? info["compression_format"].as<std::string>() : "";
     if (!compression.empty())
-      throw InputError(src, "compression_format", "rosbag2 file/message compression '" + compression +
-                                                      "' is not supported (MCAP chunk compression is)");
+      throw InputError(src, "compression_format",
+                       "rosbag2 file/message compression '" + compression +
+                           "' is not supported (MCAP chunk compression is)");
     const YAML::Node paths = info["relative_file_paths"];
     if (!paths || !paths.IsSequence() || paths.size() == 0)
       throw InputError(src, "relative_file_paths", "expected a non-empty list of storage files");
     for (const YAML::Node& p : paths) {
       const fs::path file = folder / p.as<std::string>();
-      if (!fs::is_regular_file(file)) throw InputError(src, "relative_file_paths", "file " + file.string() + " does not exist");
+      if (!fs::is_regular_file(file))
+        throw InputError(src, "relative_file_paths", "file " + file.string() + " does not exist");
       m.files.files.push_back(file);
     }
-    if (const YAML::Node topics = info["topics_with_message_count"]; topics && topics.IsSequence()) {
+    if (const YAML::Node topics = info["topics_with_message_count"];
+        topics && topics.IsSequence()) {
       for (const YAML::Node& t : topics) {
         const YAML::Node md = t["topic_metadata"];
         if (!md || !md["name"] || !md["type"])
-          throw InputError(src, "topics_with_message_count", "entry without topic_metadata name/type");
-        m.topics.push_back({md["name"].as<std::string>(), normalise_type_name(md["type"].as<std::string>()),
-                            md["serialization_format"] ? md["serialization_format"].as<std::string>() : "cdr", "", ""});
+          throw InputError(src, "topics_with_message_count",
+                           "entry without topic_metadata name/type");
+        m.topics.push_back(
+            {md["name"].as<std::string>(), normalise_type_name(md["type"].as<std::string>()),
+             md["serialization_format"] ? md["serialization_format"].as<std::string>() : "cdr", "",
+             ""});
       }
     }
   } catch (const YAML::Exception& e) {
@@ -91,17 +104,20 @@ Metadata locate(const fs::path& bag) {
     // A folder without metadata.yaml: its one storage file.
     std::vector<fs::path> files;
     for (const auto& e : fs::directory_iterator(bag))
-      if (e.path().extension() == ".db3" || e.path().extension() == ".mcap") files.push_back(e.path());
+      if (e.path().extension() == ".db3" || e.path().extension() == ".mcap")
+        files.push_back(e.path());
     std::sort(files.begin(), files.end());
     if (files.size() != 1)
-      throw InputError(bag.string(), "metadata.yaml", "missing, and the folder holds " + std::to_string(files.size()) +
-                                                          " storage files (one needed without it)");
+      throw InputError(bag.string(), "metadata.yaml",
+                       "missing, and the folder holds " + std::to_string(files.size()) +
+                           " storage files (one needed without it)");
     Metadata m;
     m.files.storage = storage_of_file(files[0]);
     m.files.files = files;
     return m;
   }
-  if (!fs::is_regular_file(bag)) throw InputError(bag.string(), "", "no such bag (folder with metadata.yaml, .db3 or .mcap)");
+  if (!fs::is_regular_file(bag))
+    throw InputError(bag.string(), "", "no such bag (folder with metadata.yaml, .db3 or .mcap)");
   Metadata m;
   m.files.storage = storage_of_file(bag);
   m.files.files = {bag};
@@ -144,11 +160,13 @@ void read_sqlite(const fs::path& file, std::map<std::string, BagTopic>& topics,
   sqlite3* raw = nullptr;
   const int rc = sqlite3_open_v2(src.c_str(), &raw, SQLITE_OPEN_READONLY, nullptr);
   std::unique_ptr<sqlite3, SqliteCloser> db(raw);
-  if (rc != SQLITE_OK) throw InputError(src, "", std::string("cannot open as sqlite3: ") + sqlite3_errstr(rc));
+  if (rc != SQLITE_OK)
+    throw InputError(src, "", std::string("cannot open as sqlite3: ") + sqlite3_errstr(rc));
   auto prepare = [&](const char* sql, const char* table) {
     sqlite3_stmt* s = nullptr;
     if (sqlite3_prepare_v2(db.get(), sql, -1, &s, nullptr) != SQLITE_OK)
-      throw InputError(src, std::string("table ") + table, std::string("not a rosbag2 sqlite3 storage: ") + sqlite3_errmsg(db.get()));
+      throw InputError(src, std::string("table ") + table,
+                       std::string("not a rosbag2 sqlite3 storage: ") + sqlite3_errmsg(db.get()));
     return std::unique_ptr<sqlite3_stmt, StatementCloser>(s);
   };
   auto step_error = [&](const char* table) {
@@ -157,7 +175,8 @@ void read_sqlite(const fs::path& file, std::map<std::string, BagTopic>& topics,
   };
   std::map<std::int64_t, const BagTopic*> by_id;
   {
-    auto st = prepare("SELECT id, name, type, serialization_format FROM topics ORDER BY id", "topics");
+    auto st =
+        prepare("SELECT id, name, type, serialization_format FROM topics ORDER BY id", "topics");
     int r;
     while ((r = sqlite3_step(st.get())) == SQLITE_ROW) {
       auto text = [&](int col) {
@@ -171,14 +190,17 @@ void read_sqlite(const fs::path& file, std::map<std::string, BagTopic>& topics,
     }
     if (r != SQLITE_DONE) throw step_error("topics");
   }
-  auto st = prepare("SELECT topic_id, timestamp, data FROM messages ORDER BY timestamp, id", "messages");
+  auto st =
+      prepare("SELECT topic_id, timestamp, data FROM messages ORDER BY timestamp, id", "messages");
   int r;
   std::uint64_t bytes = 0;
   while ((r = sqlite3_step(st.get())) == SQLITE_ROW) {
     const auto it = by_id.find(sqlite3_column_int64(st.get(), 0));
     if (it == by_id.end())
-      throw InputError(src, "table messages", "a message names topic id " + std::to_string(sqlite3_column_int64(st.get(), 0)) +
-                                                  ", which the topics table does not hold");
+      throw InputError(src, "table messages",
+                       "a message names topic id " +
+                           std::to_string(sqlite3_column_int64(st.get(), 0)) +
+                           ", which the topics table does not hold");
     const BagTopic* topic = it->second;
     if (!options.topics.empty() && !options.topics.count(topic->name)) continue;
     BagMessage m;
@@ -211,10 +233,12 @@ void read_mcap_file(const fs::path& file, std::map<std::string, BagTopic>& topic
   std::map<std::uint16_t, Schema> schemas;
   std::map<std::uint16_t, const BagTopic*> channels;
   McapHandler h;
-  h.on_schema = [&](std::uint16_t id, const std::string& name, const std::string& encoding, const std::string& text) {
+  h.on_schema = [&](std::uint16_t id, const std::string& name, const std::string& encoding,
+                    const std::string& text) {
     schemas[id] = Schema{normalise_type_name(name), encoding, text};
   };
-  h.on_channel = [&](std::uint16_t id, std::uint16_t schema, const std::string& topic, const std::string& encoding) {
+  h.on_channel = [&](std::uint16_t id, std::uint16_t schema, const std::string& topic,
+                     const std::string& encoding) {
     if (channels.count(id)) return;
     const auto s = schemas.find(schema);
     auto& slot = topics[topic];
@@ -224,10 +248,12 @@ void read_mcap_file(const fs::path& file, std::map<std::string, BagTopic>& topic
     if (s != schemas.end()) slot.schema_encoding = s->second.encoding, slot.schema = s->second.text;
     channels[id] = &slot;
   };
-  h.on_message = [&](std::uint16_t channel, std::uint64_t log_time, const std::uint8_t* data, std::size_t size) {
+  h.on_message = [&](std::uint16_t channel, std::uint64_t log_time, const std::uint8_t* data,
+                     std::size_t size) {
     const auto it = channels.find(channel);
     if (it == channels.end())
-      throw InputError(src, "message on channel " + std::to_string(channel), "the channel is not defined before it");
+      throw InputError(src, "message on channel " + std::to_string(channel),
+                       "the channel is not defined before it");
     const BagTopic* topic = it->second;
     if (!options.topics.empty() && !options.topics.count(topic->name)) return;
     BagMessage m;
@@ -247,7 +273,8 @@ void read_mcap_file(const fs::path& file, std::map<std::string, BagTopic>& topic
 
 BagFiles locate_bag(const fs::path& bag) { return locate(bag).files; }
 
-std::map<std::string, BagTopic> read_bag(const fs::path& bag, const std::function<void(const BagMessage&)>& on_message,
+std::map<std::string, BagTopic> read_bag(const fs::path& bag,
+                                         const std::function<void(const BagMessage&)>& on_message,
                                          const BagReadOptions& options) {
   const Metadata md = locate(bag);
   std::map<std::string, BagTopic> topics;
@@ -257,8 +284,10 @@ std::map<std::string, BagTopic> read_bag(const fs::path& bag, const std::functio
   for (const fs::path& f : md.files.files) total += fs::file_size(f);
   Progress progress(options.progress, total);
   for (const fs::path& f : md.files.files) {
-    if (md.files.storage == BagStorage::kSqlite3) read_sqlite(f, topics, counters, options, on_message, progress);
-    else read_mcap_file(f, topics, counters, options, on_message, progress);
+    if (md.files.storage == BagStorage::kSqlite3)
+      read_sqlite(f, topics, counters, options, on_message, progress);
+    else
+      read_mcap_file(f, topics, counters, options, on_message, progress);
     progress.file_done(fs::file_size(f));
   }
   return topics;
@@ -270,22 +299,25 @@ BagInfo read_bag_info(const fs::path& bag, bool progress, bool decode) {
   std::map<std::string, BagTopicInfo> by_name;
   BagReadOptions options;
   options.progress = progress;
-  const auto topics = read_bag(bag, [&](const BagMessage& m) {
-    BagTopicInfo& t = by_name[m.topic->name];
-    if (t.count == 0) t.first_ns = m.log_time_ns;
-    t.first_ns = std::min(t.first_ns, m.log_time_ns);
-    t.last_ns = std::max(t.last_ns, m.log_time_ns);
-    ++t.count;
-    if (info.messages == 0) info.start_ns = info.end_ns = m.log_time_ns;
-    info.start_ns = std::min(info.start_ns, m.log_time_ns);
-    info.end_ns = std::max(info.end_ns, m.log_time_ns);
-    ++info.messages;
-    info.bytes += m.size;
-    if (decode && has_message_definition(m.topic->type)) {
-      decode_bag_message(m);
-      ++info.decoded;
-    }
-  }, options);
+  const auto topics = read_bag(
+      bag,
+      [&](const BagMessage& m) {
+        BagTopicInfo& t = by_name[m.topic->name];
+        if (t.count == 0) t.first_ns = m.log_time_ns;
+        t.first_ns = std::min(t.first_ns, m.log_time_ns);
+        t.last_ns = std::max(t.last_ns, m.log_time_ns);
+        ++t.count;
+        if (info.messages == 0) info.start_ns = info.end_ns = m.log_time_ns;
+        info.start_ns = std::min(info.start_ns, m.log_time_ns);
+        info.end_ns = std::max(info.end_ns, m.log_time_ns);
+        ++info.messages;
+        info.bytes += m.size;
+        if (decode && has_message_definition(m.topic->type)) {
+          decode_bag_message(m);
+          ++info.decoded;
+        }
+      },
+      options);
   for (const auto& [name, topic] : topics) {
     BagTopicInfo t = by_name[name];
     t.topic = topic;

@@ -32,8 +32,8 @@ struct BagTopic {
 
 struct BagMessage {
   const BagTopic* topic = nullptr;
-  std::int64_t log_time_ns = 0;   // receive time (rosbag2 "timestamp", MCAP log_time)
-  std::uint64_t index = 0;        // per topic, from 0
+  std::int64_t log_time_ns = 0;        // receive time (rosbag2 "timestamp", MCAP log_time)
+  std::uint64_t index = 0;             // per topic, from 0
   const std::uint8_t* data = nullptr;  // serialized payload, valid during the callback only
   std::size_t size = 0;
   const std::filesystem::path* file = nullptr;  // storage file it came from
@@ -73,7 +73,7 @@ struct BagInfo {
   std::vector<BagTopicInfo> topics;  // sorted by name
   std::uint64_t messages = 0;
   std::int64_t start_ns = 0, end_ns = 0;
-  std::uint64_t bytes = 0;  // payload bytes
+  std::uint64_t bytes = 0;    // payload bytes
   std::uint64_t decoded = 0;  // messages decoded (decode = true)
 };
 // Reads the whole bag (counts are what is there, not what metadata.yaml claims). Topics declared

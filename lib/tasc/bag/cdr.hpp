@@ -61,7 +61,8 @@ MsgValue decode_cdr(const std::string& type, const std::uint8_t* data, std::size
 // Parses a .msg definition set: the main type's text followed by "===...\nMSG: pkg/Type" sections,
 // as MCAP ros2msg schemas store it. Adds the types to a registry private to the caller.
 struct MsgRegistry;
-std::shared_ptr<MsgRegistry> parse_msg_definitions(const std::string& main_type, const std::string& text);
+std::shared_ptr<MsgRegistry> parse_msg_definitions(const std::string& main_type,
+                                                   const std::string& text);
 MsgValue decode_cdr(const MsgRegistry& registry, const std::string& type, const std::uint8_t* data,
                     std::size_t size);
 

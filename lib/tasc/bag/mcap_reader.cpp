@@ -19,28 +19,49 @@ namespace {
 constexpr std::uint8_t kMagic[8] = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
 
 enum class Op : std::uint8_t {
-  kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kChunk = 0x06,
+  kHeader = 0x01,
+  kFooter = 0x02,
+  kSchema = 0x03,
+  kChannel = 0x04,
+  kMessage = 0x05,
+  kChunk = 0x06,
   kDataEnd = 0x0F,
 };
 
 const char* op_name(std::uint8_t op) {
   switch (op) {
-    case 0x01: return "Header";
-    case 0x02: return "Footer";
-    case 0x03: return "Schema";
-    case 0x04: return "Channel";
-    case 0x05: return "Message";
-    case 0x06: return "Chunk";
-    case 0x07: return "MessageIndex";
-    case 0x08: return "ChunkIndex";
-    case 0x09: return "Attachment";
-    case 0x0A: return "AttachmentIndex";
-    case 0x0B: return "Statistics";
-    case 0x0C: return "Metadata";
-    case 0x0D: return "MetadataIndex";
-    case 0x0E: return "SummaryOffset";
-    case 0x0F: return "DataEnd";
-    default: return "unknown";
+    case 0x01:
+      return "Header";
+    case 0x02:
+      return "Footer";
+    case 0x03:
+      return "Schema";
+    case 0x04:
+      return "Channel";
+    case 0x05:
+      return "Message";
+    case 0x06:
+      return "Chunk";
+    case 0x07:
+      return "MessageIndex";
+    case 0x08:
+      return "ChunkIndex";
+    case 0x09:
+      return "Attachment";
+    case 0x0A:
+      return "AttachmentIndex";
+    case 0x0B:
+      return "Statistics";
+    case 0x0C:
+      return "Metadata";
+    case 0x0D:
+      return "MetadataIndex";
+    case 0x0E:
+      return "SummaryOffset";
+    case 0x0F:
+      return "DataEnd";
+    default:
+      return "unknown";
   }
 }
 
@@ -53,8 +74,9 @@ class Cursor {
   const std::uint8_t* here() const { return p_ + pos_; }
   const std::uint8_t* take(std::uint64_t k, const char* what) {
     if (k > remaining())
-      throw InputError(source_, field_, std::string("truncated ") + what + ": needs " + std::to_string(k) +
-                                            " bytes, " + std::to_string(remaining()) + " left");
+      throw InputError(source_, field_,
+                       std::string("truncated ") + what + ": needs " + std::to_string(k) +
+                           " bytes, " + std::to_string(remaining()) + " left");
     const std::uint8_t* q = p_ + pos_;
     pos_ += static_cast<std::size_t>(k);
     return q;
@@ -63,7 +85,8 @@ class Cursor {
   T num(const char* what) {
     const std::uint8_t* q = take(sizeof(T), what);
     T v = 0;
-    for (std::size_t k = 0; k < sizeof(T); ++k) v |= static_cast<T>(static_cast<T>(q[k]) << (8 * k));
+    for (std::size_t k = 0; k < sizeof(T); ++k)
+      v |= static_cast<T>(static_cast<T>(q[k]) << (8 * k));
     return v;
   }
   std::string str(const char* what) {
@@ -81,7 +104,8 @@ class Cursor {
 
 class McapStream {
  public:
-  McapStream(std::istream& in, const std::string& source, const McapHandler& h) : in_(in), source_(source), h_(h) {}
+  McapStream(std::istream& in, const std::string& source, const McapHandler& h)
+      : in_(in), source_(source), h_(h) {}
 
   void run() {
     std::uint8_t magic[8];
@@ -89,22 +113,29 @@ class McapStream {
     if (std::memcmp(magic, kMagic, 8) != 0) throw InputError(source_, "magic", "not an MCAP file");
     for (std::uint64_t record = 0;; ++record) {
       std::uint8_t head[9];
-      const std::string where = "record " + std::to_string(record) + " at byte " + std::to_string(offset_);
+      const std::string where =
+          "record " + std::to_string(record) + " at byte " + std::to_string(offset_);
       read_exact(head, 9, where, "record header (the file ends before its Footer)");
       const std::uint8_t op = head[0];
       std::uint64_t length = 0;
       for (int k = 0; k < 8; ++k) length |= static_cast<std::uint64_t>(head[1 + k]) << (8 * k);
       const std::string field = where + " (" + op_name(op) + ")";
       // The summary section after DataEnd repeats Schemas and Channels: only the Footer is read.
-      const bool data_op = op == static_cast<std::uint8_t>(Op::kChunk) || op == static_cast<std::uint8_t>(Op::kSchema) ||
-                           op == static_cast<std::uint8_t>(Op::kChannel) || op == static_cast<std::uint8_t>(Op::kMessage);
+      const bool data_op = op == static_cast<std::uint8_t>(Op::kChunk) ||
+                           op == static_cast<std::uint8_t>(Op::kSchema) ||
+                           op == static_cast<std::uint8_t>(Op::kChannel) ||
+                           op == static_cast<std::uint8_t>(Op::kMessage);
       if (op == static_cast<std::uint8_t>(Op::kDataEnd)) data_ended_ = true;
       if ((data_op && !data_ended_) || op == static_cast<std::uint8_t>(Op::kFooter)) {
         read_body(length, field);
         Cursor c(body_.data(), body_.size(), source_, field);
-        if (op == static_cast<std::uint8_t>(Op::kChunk)) chunk(c, field);
-        else if (op == static_cast<std::uint8_t>(Op::kFooter)) { footer(); return; }
-        else data_record(op, c);
+        if (op == static_cast<std::uint8_t>(Op::kChunk))
+          chunk(c, field);
+        else if (op == static_cast<std::uint8_t>(Op::kFooter)) {
+          footer();
+          return;
+        } else
+          data_record(op, c);
       } else {
         skip(length, field);
       }
@@ -122,13 +153,15 @@ class McapStream {
   // Grows the buffer as bytes arrive, so a hostile length in a short file allocates little.
   void read_body(std::uint64_t length, const std::string& field) {
     if (length > kMaxMcapRecordBytes)
-      throw InputError(source_, field, "record of " + std::to_string(length) + " bytes exceeds the limit of " +
-                                           std::to_string(kMaxMcapRecordBytes));
+      throw InputError(source_, field,
+                       "record of " + std::to_string(length) + " bytes exceeds the limit of " +
+                           std::to_string(kMaxMcapRecordBytes));
     constexpr std::size_t kStep = std::size_t{16} << 20;
     body_.clear();
     std::size_t done = 0;
     while (done < length) {
-      const std::size_t step = static_cast<std::size_t>(std::min<std::uint64_t>(kStep, length - done));
+      const std::size_t step =
+          static_cast<std::size_t>(std::min<std::uint64_t>(kStep, length - done));
       body_.resize(done + step);
       read_exact(body_.data() + done, step, field, "record body");
       done += step;
@@ -136,18 +169,21 @@ class McapStream {
   }
   void skip(std::uint64_t length, const std::string& field) {
     while (length > 0) {
-      const auto step = static_cast<std::streamsize>(std::min<std::uint64_t>(length, std::uint64_t{1} << 30));
+      const auto step =
+          static_cast<std::streamsize>(std::min<std::uint64_t>(length, std::uint64_t{1} << 30));
       in_.ignore(step);
       const auto got = static_cast<std::uint64_t>(in_.gcount());
       offset_ += got;
-      if (got != static_cast<std::uint64_t>(step)) throw InputError(source_, field, "truncated file: record body");
+      if (got != static_cast<std::uint64_t>(step))
+        throw InputError(source_, field, "truncated file: record body");
       length -= got;
     }
   }
   void footer() {
     std::uint8_t magic[8];
     read_exact(magic, 8, "closing magic", "closing magic");
-    if (std::memcmp(magic, kMagic, 8) != 0) throw InputError(source_, "closing magic", "not the MCAP magic");
+    if (std::memcmp(magic, kMagic, 8) != 0)
+      throw InputError(source_, "closing magic", "not the MCAP magic");
   }
 
   void data_record(std::uint8_t op, Cursor& c) {
@@ -157,7 +193,8 @@ class McapStream {
       const std::string encoding = c.str("schema encoding");
       const auto n = c.num<std::uint32_t>("schema data");
       const std::uint8_t* d = c.take(n, "schema data");
-      if (h_.on_schema) h_.on_schema(id, name, encoding, std::string(reinterpret_cast<const char*>(d), n));
+      if (h_.on_schema)
+        h_.on_schema(id, name, encoding, std::string(reinterpret_cast<const char*>(d), n));
     } else if (op == static_cast<std::uint8_t>(Op::kChannel)) {
       const auto id = c.num<std::uint16_t>("channel id");
       const auto schema = c.num<std::uint16_t>("channel schema id");
@@ -184,14 +221,23 @@ class McapStream {
     const auto n = c.num<std::uint64_t>("chunk records");
     const std::uint8_t* src = c.take(n, "chunk records");
     if (size > kMaxMcapChunkBytes)
-      throw InputError(source_, field, "chunk of " + std::to_string(size) + " bytes uncompressed exceeds the limit");
+      throw InputError(
+          source_, field,
+          "chunk of " + std::to_string(size) + " bytes uncompressed exceeds the limit");
     const std::uint8_t* records = src;
     if (compression.empty()) {
-      if (n != size) throw InputError(source_, field, "uncompressed chunk of " + std::to_string(n) + " bytes states " + std::to_string(size));
+      if (n != size)
+        throw InputError(
+            source_, field,
+            "uncompressed chunk of " + std::to_string(n) + " bytes states " + std::to_string(size));
     } else {
-      if (compression == "zstd") unzstd(src, n, size, field);
-      else if (compression == "lz4") unlz4(src, n, size, field);
-      else throw InputError(source_, field, "unsupported chunk compression '" + compression + "' (none, zstd, lz4)");
+      if (compression == "zstd")
+        unzstd(src, n, size, field);
+      else if (compression == "lz4")
+        unlz4(src, n, size, field);
+      else
+        throw InputError(source_, field,
+                         "unsupported chunk compression '" + compression + "' (none, zstd, lz4)");
       records = chunk_.data();
     }
     if (crc != 0) {
@@ -217,10 +263,12 @@ class McapStream {
   }
   void start_output(std::uint64_t n, std::uint64_t size) {
     chunk_.clear();
-    chunk_.resize(static_cast<std::size_t>(std::min<std::uint64_t>(size, std::max<std::uint64_t>(16 * n, 1 << 16))));
+    chunk_.resize(static_cast<std::size_t>(
+        std::min<std::uint64_t>(size, std::max<std::uint64_t>(16 * n, 1 << 16))));
   }
 
-  void unzstd(const std::uint8_t* src, std::uint64_t n, std::uint64_t size, const std::string& field) {
+  void unzstd(const std::uint8_t* src, std::uint64_t n, std::uint64_t size,
+              const std::string& field) {
     std::unique_ptr<ZSTD_DCtx, decltype(&ZSTD_freeDCtx)> ctx(ZSTD_createDCtx(), &ZSTD_freeDCtx);
     if (!ctx) throw std::bad_alloc();
     start_output(n, size);
@@ -231,34 +279,48 @@ class McapStream {
       ZSTD_outBuffer out{chunk_.data(), chunk_.size(), done};
       const std::size_t in_before = in.pos;
       const std::size_t r = ZSTD_decompressStream(ctx.get(), &out, &in);
-      if (ZSTD_isError(r)) throw InputError(source_, field, std::string("zstd chunk does not decompress: ") + ZSTD_getErrorName(r));
+      if (ZSTD_isError(r))
+        throw InputError(source_, field,
+                         std::string("zstd chunk does not decompress: ") + ZSTD_getErrorName(r));
       const bool progressed = out.pos != done || in.pos != in_before;
       done = out.pos;
       if (r == 0 && in.pos == in.size) break;  // frame complete, input used up
       if (!progressed) break;                  // input ends early, or output beyond the stated size
     }
     if (done != size || in.pos != in.size)
-      throw InputError(source_, field, "zstd chunk decompresses to " + std::to_string(done) + " bytes (" +
-                                           std::to_string(n - in.pos) + " input bytes left), states " + std::to_string(size));
+      throw InputError(source_, field,
+                       "zstd chunk decompresses to " + std::to_string(done) + " bytes (" +
+                           std::to_string(n - in.pos) + " input bytes left), states " +
+                           std::to_string(size));
   }
-  void unlz4(const std::uint8_t* src, std::uint64_t n, std::uint64_t size, const std::string& field) {
+  void unlz4(const std::uint8_t* src, std::uint64_t n, std::uint64_t size,
+             const std::string& field) {
     LZ4F_dctx* raw = nullptr;
     if (LZ4F_isError(LZ4F_createDecompressionContext(&raw, LZ4F_VERSION))) throw std::bad_alloc();
-    std::unique_ptr<LZ4F_dctx, decltype(&LZ4F_freeDecompressionContext)> ctx(raw, &LZ4F_freeDecompressionContext);
+    std::unique_ptr<LZ4F_dctx, decltype(&LZ4F_freeDecompressionContext)> ctx(
+        raw, &LZ4F_freeDecompressionContext);
     start_output(n, size);
     std::size_t in_done = 0, out_done = 0;
     for (;;) {
       grow(out_done, size);
       std::size_t in_n = static_cast<std::size_t>(n) - in_done, out_n = chunk_.size() - out_done;
-      const std::size_t r = LZ4F_decompress(ctx.get(), chunk_.data() + out_done, &out_n, src + in_done, &in_n, nullptr);
-      if (LZ4F_isError(r)) throw InputError(source_, field, std::string("lz4 chunk does not decompress: ") + LZ4F_getErrorName(r));
+      const std::size_t r = LZ4F_decompress(ctx.get(), chunk_.data() + out_done, &out_n,
+                                            src + in_done, &in_n, nullptr);
+      if (LZ4F_isError(r))
+        throw InputError(source_, field,
+                         std::string("lz4 chunk does not decompress: ") + LZ4F_getErrorName(r));
       in_done += in_n;
       out_done += out_n;
-      if (r == 0) break;  // frame complete
+      if (r == 0) break;            // frame complete
       if (in_n == 0 && out_n == 0)  // stuck: input ends early, or output beyond the stated size
-        throw InputError(source_, field, "lz4 chunk ends early or decompresses beyond its stated " + std::to_string(size) + " bytes");
+        throw InputError(source_, field,
+                         "lz4 chunk ends early or decompresses beyond its stated " +
+                             std::to_string(size) + " bytes");
     }
-    if (out_done != size) throw InputError(source_, field, "lz4 chunk decompresses to " + std::to_string(out_done) + " bytes, states " + std::to_string(size));
+    if (out_done != size)
+      throw InputError(source_, field,
+                       "lz4 chunk decompresses to " + std::to_string(out_done) + " bytes, states " +
+                           std::to_string(size));
   }
 
   std::istream& in_;

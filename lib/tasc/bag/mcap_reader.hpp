@@ -17,11 +17,14 @@ namespace tasc {
 
 struct McapHandler {
   std::function<void(std::uint16_t id, const std::string& name, const std::string& encoding,
-                     const std::string& data)> on_schema;
+                     const std::string& data)>
+      on_schema;
   std::function<void(std::uint16_t id, std::uint16_t schema_id, const std::string& topic,
-                     const std::string& message_encoding)> on_channel;
+                     const std::string& message_encoding)>
+      on_channel;
   std::function<void(std::uint16_t channel_id, std::uint64_t log_time_ns, const std::uint8_t* data,
-                     std::size_t size)> on_message;
+                     std::size_t size)>
+      on_message;
   std::function<void(std::uint64_t bytes_read)> on_progress;  // after each top-level record
 };
 

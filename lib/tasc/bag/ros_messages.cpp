@@ -16,13 +16,16 @@ namespace tasc {
 MsgValue decode_bag_message(const BagMessage& m) {
   const std::string src = m.file ? m.file->string() : "<bag>";
   if (m.topic->serialization_format != "cdr")
-    throw InputError(src, message_field(m), "unsupported encoding '" + m.topic->serialization_format + "' (cdr only)");
+    throw InputError(src, message_field(m),
+                     "unsupported encoding '" + m.topic->serialization_format + "' (cdr only)");
   if (!has_message_definition(m.topic->type))
-    throw InputError(src, message_field(m), "type '" + m.topic->type + "' is not one the decoder knows");
+    throw InputError(src, message_field(m),
+                     "type '" + m.topic->type + "' is not one the decoder knows");
   try {
     return decode_cdr(m.topic->type, m.data, m.size);
   } catch (const CdrError& e) {
-    throw InputError(src, message_field(m) + (e.field.empty() ? "" : ", field " + e.field), e.problem);
+    throw InputError(src, message_field(m) + (e.field.empty() ? "" : ", field " + e.field),
+                     e.problem);
   }
 }
 
@@ -30,7 +33,8 @@ namespace {
 
 RosHeader header_of(const MsgValue& h) {
   RosHeader out;
-  out.stamp_ns = h["stamp"]["sec"].i * 1000000000LL + static_cast<std::int64_t>(h["stamp"]["nanosec"].u);
+  out.stamp_ns =
+      h["stamp"]["sec"].i * 1000000000LL + static_cast<std::int64_t>(h["stamp"]["nanosec"].u);
   out.frame_id = h["frame_id"].s;
   return out;
 }
@@ -41,7 +45,9 @@ std::vector<double> doubles(const MsgValue& a) {
   return out;
 }
 Eigen::Vector3d vec3(const MsgValue& v) { return {v["x"].f, v["y"].f, v["z"].f}; }
-Eigen::Quaterniond quat(const MsgValue& v) { return Eigen::Quaterniond(v["w"].f, v["x"].f, v["y"].f, v["z"].f); }
+Eigen::Quaterniond quat(const MsgValue& v) {
+  return Eigen::Quaterniond(v["w"].f, v["x"].f, v["y"].f, v["z"].f);
+}
 
 }  // namespace
 
@@ -103,8 +109,8 @@ PoseStampedMsg to_pose_stamped(const MsgValue& v) {
 std::vector<TransformStampedMsg> to_tf_message(const MsgValue& v) {
   std::vector<TransformStampedMsg> out;
   for (const MsgValue& t : v["transforms"].items)
-    out.push_back({header_of(t["header"]), t["child_frame_id"].s, vec3(t["transform"]["translation"]),
-                   quat(t["transform"]["rotation"])});
+    out.push_back({header_of(t["header"]), t["child_frame_id"].s,
+                   vec3(t["transform"]["translation"]), quat(t["transform"]["rotation"])});
   return out;
 }
 
@@ -112,16 +118,20 @@ std::vector<TransformStampedMsg> to_tf_message(const MsgValue& v) {
 
 namespace {
 
-void check_image_size(const ImageMsg& m, std::size_t bytes_per_px, const std::string& source, const std::string& field) {
+void check_image_size(const ImageMsg& m, std::size_t bytes_per_px, const std::string& source,
+                      const std::string& field) {
   if (m.width == 0 || m.height == 0 || m.width > static_cast<std::uint32_t>(kMaxImageSidePx) ||
       m.height > static_cast<std::uint32_t>(kMaxImageSidePx))
     throw InputError(source, field + ", width/height",
-                     std::to_string(m.width) + " x " + std::to_string(m.height) + " (1.." + std::to_string(kMaxImageSidePx) + " each)");
+                     std::to_string(m.width) + " x " + std::to_string(m.height) + " (1.." +
+                         std::to_string(kMaxImageSidePx) + " each)");
   if (static_cast<std::size_t>(m.step) < m.width * bytes_per_px)
-    throw InputError(source, field + ", step", std::to_string(m.step) + " bytes is less than a row of " + m.encoding);
+    throw InputError(source, field + ", step",
+                     std::to_string(m.step) + " bytes is less than a row of " + m.encoding);
   if (m.data.size() != static_cast<std::size_t>(m.step) * m.height)
-    throw InputError(source, field + ", data", std::to_string(m.data.size()) + " bytes, step x height = " +
-                                                   std::to_string(static_cast<std::size_t>(m.step) * m.height));
+    throw InputError(source, field + ", data",
+                     std::to_string(m.data.size()) + " bytes, step x height = " +
+                         std::to_string(static_cast<std::size_t>(m.step) * m.height));
 }
 
 }  // namespace
@@ -129,11 +139,17 @@ void check_image_size(const ImageMsg& m, std::size_t bytes_per_px, const std::st
 RgbImage to_rgb_image(const ImageMsg& m, const std::string& source, const std::string& field) {
   std::size_t channels = 0;
   bool bgr = false;
-  if (m.encoding == "rgb8") channels = 3;
-  else if (m.encoding == "bgr8") channels = 3, bgr = true;
-  else if (m.encoding == "rgba8") channels = 4;
-  else if (m.encoding == "bgra8") channels = 4, bgr = true;
-  else throw InputError(source, field + ", encoding", "colour image encoding '" + m.encoding + "' (rgb8, bgr8, rgba8, bgra8)");
+  if (m.encoding == "rgb8")
+    channels = 3;
+  else if (m.encoding == "bgr8")
+    channels = 3, bgr = true;
+  else if (m.encoding == "rgba8")
+    channels = 4;
+  else if (m.encoding == "bgra8")
+    channels = 4, bgr = true;
+  else
+    throw InputError(source, field + ", encoding",
+                     "colour image encoding '" + m.encoding + "' (rgb8, bgr8, rgba8, bgra8)");
   check_image_size(m, channels, source, field);
   RgbImage out;
   out.width_px = static_cast<int>(m.width);
@@ -157,8 +173,11 @@ DepthImage to_depth_image(const ImageMsg& m, double depth_scale_16u, double dept
   DepthImage out;
   const bool u16 = m.encoding == "16UC1" || m.encoding == "mono16";
   const bool f32 = m.encoding == "32FC1";
-  if (!u16 && !f32) throw InputError(source, field + ", encoding", "depth image encoding '" + m.encoding + "' (16UC1, mono16, 32FC1)");
-  if (m.big_endian) throw InputError(source, field + ", is_bigendian", "big-endian depth images are not supported");
+  if (!u16 && !f32)
+    throw InputError(source, field + ", encoding",
+                     "depth image encoding '" + m.encoding + "' (16UC1, mono16, 32FC1)");
+  if (m.big_endian)
+    throw InputError(source, field + ", is_bigendian", "big-endian depth images are not supported");
   check_image_size(m, u16 ? 2 : 4, source, field);
   out.width_px = static_cast<int>(m.width);
   out.height_px = static_cast<int>(m.height);
@@ -173,8 +192,12 @@ DepthImage to_depth_image(const ImageMsg& m, double depth_scale_16u, double dept
       } else {
         float d;
         std::memcpy(&d, row + u * 4, 4);
-        const double raw = std::isfinite(d) && d > 0.0f ? std::round(static_cast<double>(d) * depth_scale_32f) : 0.0;
-        o = raw >= 65535.0 ? 0 : static_cast<std::uint16_t>(raw);  // beyond the 16-bit range: no reading
+        const double raw = std::isfinite(d) && d > 0.0f
+                               ? std::round(static_cast<double>(d) * depth_scale_32f)
+                               : 0.0;
+        o = raw >= 65535.0
+                ? 0
+                : static_cast<std::uint16_t>(raw);  // beyond the 16-bit range: no reading
       }
     }
   }
@@ -182,23 +205,30 @@ DepthImage to_depth_image(const ImageMsg& m, double depth_scale_16u, double dept
 }
 
 namespace {
-cv::Mat decode_compressed(const CompressedImageMsg& m, const std::string& source, const std::string& field) {
-  if (m.data.size() >= 8 && m.data[0] == 0x89 && m.data[1] == 'P') check_png_structure(m.data, source + " (" + field + ")");
-  const cv::Mat buf(1, static_cast<int>(m.data.size()), CV_8UC1, const_cast<std::uint8_t*>(m.data.data()));
+cv::Mat decode_compressed(const CompressedImageMsg& m, const std::string& source,
+                          const std::string& field) {
+  if (m.data.size() >= 8 && m.data[0] == 0x89 && m.data[1] == 'P')
+    check_png_structure(m.data, source + " (" + field + ")");
+  const cv::Mat buf(1, static_cast<int>(m.data.size()), CV_8UC1,
+                    const_cast<std::uint8_t*>(m.data.data()));
   cv::Mat img;
   try {
     img = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception&) {
     img.release();
   }
-  if (img.empty()) throw InputError(source, field + ", data", "CompressedImage (format '" + m.format + "') does not decode as PNG/JPEG");
+  if (img.empty())
+    throw InputError(source, field + ", data",
+                     "CompressedImage (format '" + m.format + "') does not decode as PNG/JPEG");
   if (img.cols > kMaxImageSidePx || img.rows > kMaxImageSidePx)
-    throw InputError(source, field + ", data", "image larger than " + std::to_string(kMaxImageSidePx) + " px a side");
+    throw InputError(source, field + ", data",
+                     "image larger than " + std::to_string(kMaxImageSidePx) + " px a side");
   return img;
 }
 }  // namespace
 
-RgbImage to_rgb_image(const CompressedImageMsg& m, const std::string& source, const std::string& field) {
+RgbImage to_rgb_image(const CompressedImageMsg& m, const std::string& source,
+                      const std::string& field) {
   const cv::Mat img = decode_compressed(m, source, field);
   if (img.depth() != CV_8U || (img.channels() != 3 && img.channels() != 4))
     throw InputError(source, field + ", data", "compressed colour image is not 8-bit BGR/BGRA");
@@ -216,11 +246,12 @@ RgbImage to_rgb_image(const CompressedImageMsg& m, const std::string& source, co
   return out;
 }
 
-DepthImage to_depth_image(const CompressedImageMsg& m, double depth_scale_16u, const std::string& source,
-                          const std::string& field) {
+DepthImage to_depth_image(const CompressedImageMsg& m, double depth_scale_16u,
+                          const std::string& source, const std::string& field) {
   const cv::Mat img = decode_compressed(m, source, field);
   if (img.depth() != CV_16U || img.channels() != 1)
-    throw InputError(source, field + ", data", "compressed depth image is not a 16-bit single-channel PNG");
+    throw InputError(source, field + ", data",
+                     "compressed depth image is not a 16-bit single-channel PNG");
   DepthImage out;
   out.width_px = img.cols;
   out.height_px = img.rows;

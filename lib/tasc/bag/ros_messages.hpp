@@ -14,8 +14,9 @@
 
 namespace tasc {
 
-// Decodes a message of a known type (cdr serialisation). InputError(file, "topic 't', message i[.field]",
-// problem) for an unsupported serialisation, an unknown type or a payload that does not fit.
+// Decodes a message of a known type (cdr serialisation). InputError(file, "topic 't', message
+// i[.field]", problem) for an unsupported serialisation, an unknown type or a payload that does not
+// fit.
 MsgValue decode_bag_message(const BagMessage& m);
 
 struct RosHeader {
@@ -87,8 +88,9 @@ RgbImage to_rgb_image(const ImageMsg& m, const std::string& source, const std::s
 DepthImage to_depth_image(const ImageMsg& m, double depth_scale_16u, double depth_scale_32f,
                           const std::string& source, const std::string& field);
 // CompressedImage (PNG or JPEG through OpenCV; colour only, or 16-bit PNG depth).
-RgbImage to_rgb_image(const CompressedImageMsg& m, const std::string& source, const std::string& field);
-DepthImage to_depth_image(const CompressedImageMsg& m, double depth_scale_16u, const std::string& source,
-                          const std::string& field);
+RgbImage to_rgb_image(const CompressedImageMsg& m, const std::string& source,
+                      const std::string& field);
+DepthImage to_depth_image(const CompressedImageMsg& m, double depth_scale_16u,
+                          const std::string& source, const std::string& field);
 
 }  // namespace tasc

@@ -6,7 +6,8 @@
 
 namespace tasc {
 
-std::vector<int> optimal_assignment(const std::vector<std::vector<double>>& cost, double forbidden) {
+std::vector<int> optimal_assignment(const std::vector<std::vector<double>>& cost,
+                                    double forbidden) {
   // Square-padded Hungarian algorithm (potentials, O(n^3)); forbidden pairs cost a large constant
   // and are dropped from the answer afterwards.
   const std::size_t rows = cost.size();
@@ -15,12 +16,12 @@ std::vector<int> optimal_assignment(const std::vector<std::vector<double>>& cost
   const std::size_t n = std::max(rows, cols);
   if (n == 0) return {};
   const double big = 1e6 * (1.0 + [&] {
-    double m = 0.0;
-    for (const auto& r : cost)
-      for (double c : r)
-        if (c < forbidden) m = std::max(m, std::abs(c));
-    return m;
-  }());
+                       double m = 0.0;
+                       for (const auto& r : cost)
+                         for (double c : r)
+                           if (c < forbidden) m = std::max(m, std::abs(c));
+                       return m;
+                     }());
   auto at = [&](std::size_t i, std::size_t j) {
     if (i >= rows || j >= cost[i].size()) return 0.0;  // padding
     return cost[i][j] >= forbidden ? big : cost[i][j];

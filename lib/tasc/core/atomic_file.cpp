@@ -25,12 +25,14 @@ AtomicFileWriter::AtomicFileWriter(fs::path path, bool binary) : path_(std::move
   std::error_code ec;
   if (path_.has_parent_path()) {
     fs::create_directories(path_.parent_path(), ec);
-    if (ec) throw OutputError(path_.parent_path().string(), "cannot create folder: " + ec.message());
+    if (ec)
+      throw OutputError(path_.parent_path().string(), "cannot create folder: " + ec.message());
   }
   temp_ = temporary_sibling(path_);
   out_.open(temp_, binary ? std::ios::out | std::ios::binary | std::ios::trunc
                           : std::ios::out | std::ios::trunc);
-  if (!out_) throw OutputError(path_.string(), std::string("cannot write: ") + std::strerror(errno));
+  if (!out_)
+    throw OutputError(path_.string(), std::string("cannot write: ") + std::strerror(errno));
 }
 
 AtomicFileWriter::~AtomicFileWriter() {
@@ -70,13 +72,15 @@ void write_file_atomically(const fs::path& path, std::string_view contents, bool
 std::string read_text_file(const fs::path& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(path.string(), "", "file not found");
-  if (fs::is_directory(path, ec)) throw InputError(path.string(), "", "is a folder, expected a file");
+  if (fs::is_directory(path, ec))
+    throw InputError(path.string(), "", "is a folder, expected a file");
   // Regular files are checked before reading; anything else (a FIFO, /dev/zero) is read with the
   // same cap, since its size is unknown until read.
   const std::uintmax_t size = fs::is_regular_file(path, ec) ? fs::file_size(path, ec) : 0;
   if (!ec && size > kMaxTextFileBytes) {
-    throw InputError(path.string(), "file size",
-                     "larger than the limit of " + std::to_string(kMaxTextFileBytes >> 20) + " MiB");
+    throw InputError(
+        path.string(), "file size",
+        "larger than the limit of " + std::to_string(kMaxTextFileBytes >> 20) + " MiB");
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), "", std::string("cannot read: ") + std::strerror(errno));
@@ -86,8 +90,9 @@ std::string read_text_file(const fs::path& path) {
   while (in.read(buf, sizeof buf) || in.gcount() > 0) {
     text.append(buf, static_cast<std::size_t>(in.gcount()));
     if (text.size() > kMaxTextFileBytes) {
-      throw InputError(path.string(), "file size",
-                       "larger than the limit of " + std::to_string(kMaxTextFileBytes >> 20) + " MiB");
+      throw InputError(
+          path.string(), "file size",
+          "larger than the limit of " + std::to_string(kMaxTextFileBytes >> 20) + " MiB");
     }
   }
   if (in.bad()) throw InputError(path.string(), "", "read error");

@@ -116,7 +116,8 @@ CsvTable parse_csv(std::string_view text, const std::string& source) {
         }
       } else if (c == '"') {
         if (!field.empty()) {
-          throw InputError(source, "line " + std::to_string(line), "quote inside an unquoted field");
+          throw InputError(source, "line " + std::to_string(line),
+                           "quote inside an unquoted field");
         }
         in_quotes = true;
       } else if (c == ',') {
@@ -131,7 +132,8 @@ CsvTable parse_csv(std::string_view text, const std::string& source) {
         field += c;
       }
     }
-    if (in_quotes) throw InputError(source, "line " + std::to_string(rec.line), "unterminated quote");
+    if (in_quotes)
+      throw InputError(source, "line " + std::to_string(rec.line), "unterminated quote");
     if (!any) break;
     count_cell(rec.line);
     rec.fields.push_back(std::move(field));

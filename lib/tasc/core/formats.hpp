@@ -22,22 +22,25 @@ namespace tasc {
 // The columns every trials.csv has; then two groups that files written before them lack (a reader
 // takes all of a group or none).
 inline const std::vector<std::string> kTrialsColumns = {
-    "task",   "method", "scene",           "seed",          "user_model",        "success",       "failure",
-    "completion_time_s", "path_length_m", "inputs", "rotation_inputs", "assisted_fraction", "goal_accuracy"};
+    "task",          "method",  "scene",           "seed",
+    "user_model",    "success", "failure",         "completion_time_s",
+    "path_length_m", "inputs",  "rotation_inputs", "assisted_fraction",
+    "goal_accuracy"};
 inline const std::vector<std::string> kTrialsPressColumns = {"presses", "rotation_presses"};
-inline const std::vector<std::string> kTrialsPhaseColumns = {"time_to_grasp_s", "inputs_to_grasp",
-                                                             "rotation_inputs_to_grasp", "presses_to_grasp",
-                                                             "rotation_presses_to_grasp"};
+inline const std::vector<std::string> kTrialsPhaseColumns = {
+    "time_to_grasp_s", "inputs_to_grasp", "rotation_inputs_to_grasp", "presses_to_grasp",
+    "rotation_presses_to_grasp"};
 
 // relations.csv (tasc build-graph, docs/formats.md): one row per scored scene, then the summary
 // row. aff_success_implied is optional for readers (files written before it lack it).
-inline const std::vector<std::string> kRelationsColumns = {"kind",        "dataset",     "scene",  "n_objects",
-                                                           "n_relations_kept", "rel_rr", "rel_success",
-                                                           "aff_success", "aff_error_rad", "missing"};
+inline const std::vector<std::string> kRelationsColumns = {
+    "kind",   "dataset",     "scene",       "n_objects",     "n_relations_kept",
+    "rel_rr", "rel_success", "aff_success", "aff_error_rad", "missing"};
 inline const std::vector<std::string> kRelationsOptionalColumns = {"aff_success_implied"};
 
 // The columns concatenated in order.
-inline std::vector<std::string> concat_columns(std::initializer_list<const std::vector<std::string>*> groups) {
+inline std::vector<std::string> concat_columns(
+    std::initializer_list<const std::vector<std::string>*> groups) {
   std::vector<std::string> out;
   for (const auto* g : groups) out.insert(out.end(), g->begin(), g->end());
   return out;
@@ -118,12 +121,13 @@ inline std::optional<UserModel> user_model_from_string(std::string_view name) {
 // Why a closed-loop trial failed (docs/replay.md "Failures"); trials.csv column `failure`, empty
 // for a successful trial. The table's order is the order of score's failures_* columns.
 enum class TrialFailure { kNone, kDeadlock, kTimeout, kFailedGraspLimit, kDropped, kDisturbed };
-inline constexpr NameTable<TrialFailure, 6> kTrialFailureNames = {{{TrialFailure::kNone, ""},
-                                                                   {TrialFailure::kDeadlock, "deadlock"},
-                                                                   {TrialFailure::kTimeout, "timeout"},
-                                                                   {TrialFailure::kFailedGraspLimit, "failed_grasp_limit"},
-                                                                   {TrialFailure::kDropped, "dropped"},
-                                                                   {TrialFailure::kDisturbed, "disturbed"}}};
+inline constexpr NameTable<TrialFailure, 6> kTrialFailureNames = {
+    {{TrialFailure::kNone, ""},
+     {TrialFailure::kDeadlock, "deadlock"},
+     {TrialFailure::kTimeout, "timeout"},
+     {TrialFailure::kFailedGraspLimit, "failed_grasp_limit"},
+     {TrialFailure::kDropped, "dropped"},
+     {TrialFailure::kDisturbed, "disturbed"}}};
 inline const char* to_string(TrialFailure f) { return detail::name_in(kTrialFailureNames, f); }
 inline std::optional<TrialFailure> trial_failure_from_string(std::string_view name) {
   return detail::value_in(kTrialFailureNames, name);

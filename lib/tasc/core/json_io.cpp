@@ -14,24 +14,31 @@ void check_depth(const std::string& text, const std::string& source, int max_dep
   bool in_string = false, escape = false;
   for (char c : text) {
     if (in_string) {
-      if (escape) escape = false;
-      else if (c == '\\') escape = true;
-      else if (c == '"') in_string = false;
+      if (escape)
+        escape = false;
+      else if (c == '\\')
+        escape = true;
+      else if (c == '"')
+        in_string = false;
       continue;
     }
-    if (c == '"') in_string = true;
+    if (c == '"')
+      in_string = true;
     else if (c == '[' || c == '{') {
       if (++depth > max_depth) {
         throw InputError(source, "", "JSON nested deeper than " + std::to_string(max_depth));
       }
-    } else if (c == ']' || c == '}') --depth;
+    } else if (c == ']' || c == '}')
+      --depth;
   }
 }
 }  // namespace
 
 Json parse_json(const std::string& text, const std::string& source, int max_depth) {
   if (text.size() > kMaxJsonBytes) {
-    throw InputError(source, "size", "JSON larger than the limit of " + std::to_string(kMaxJsonBytes >> 20) + " MiB");
+    throw InputError(
+        source, "size",
+        "JSON larger than the limit of " + std::to_string(kMaxJsonBytes >> 20) + " MiB");
   }
   check_depth(text, source, max_depth);
   try {
@@ -55,7 +62,8 @@ void write_json_file(const std::filesystem::path& path, const OrderedJson& j) {
 
 const Json& require(const Json& parent, const std::string& key, const std::string& source,
                     const std::string& where) {
-  if (!parent.is_object()) throw InputError(source, where.empty() ? "/" : where, "expected an object");
+  if (!parent.is_object())
+    throw InputError(source, where.empty() ? "/" : where, "expected an object");
   auto it = parent.find(key);
   if (it == parent.end()) throw InputError(source, where + "/" + key, "missing field");
   return *it;
@@ -91,12 +99,14 @@ Eigen::MatrixXd require_matrix(const Json& value, int rows, int cols, const std:
   if (value.size() == static_cast<std::size_t>(rows * cols) && !value.empty() &&
       !value[0].is_array()) {
     for (int i = 0; i < rows * cols; ++i)
-      m(i / cols, i % cols) = number_at(value[static_cast<std::size_t>(i)], where + "/" + std::to_string(i));
+      m(i / cols, i % cols) =
+          number_at(value[static_cast<std::size_t>(i)], where + "/" + std::to_string(i));
     return m;
   }
   if (value.size() != static_cast<std::size_t>(rows)) {
-    throw InputError(source, where, "expected a " + shape + " matrix, got " +
-                                        std::to_string(value.size()) + " rows");
+    throw InputError(
+        source, where,
+        "expected a " + shape + " matrix, got " + std::to_string(value.size()) + " rows");
   }
   for (int r = 0; r < rows; ++r) {
     const Json& row = value[static_cast<std::size_t>(r)];

@@ -10,8 +10,8 @@ namespace tasc {
 void configure_logging(const std::string& level) {
   auto lvl = spdlog::level::from_str(level);
   if (lvl == spdlog::level::off && level != "off") {
-    throw UsageError("--log-level", "expected one of trace, debug, info, warn, error, off; got '" +
-                                        level + "'");
+    throw UsageError("--log-level",
+                     "expected one of trace, debug, info, warn, error, off; got '" + level + "'");
   }
   auto logger = spdlog::get("tasc");
   if (!logger) logger = spdlog::stderr_color_mt("tasc");

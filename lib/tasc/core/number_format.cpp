@@ -27,8 +27,10 @@ std::string format_fixed(double v, int decimals) {
 }
 
 static std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r'))
+    s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
+    s.remove_suffix(1);
   return s;
 }
 
@@ -59,8 +61,8 @@ std::vector<double> parse_double_list(std::string_view text, const std::string& 
   std::size_t start = 0;
   while (true) {
     const std::size_t comma = text.find(',', start);
-    const std::string_view tok =
-        text.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+    const std::string_view tok = text.substr(
+        start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
     const auto v = parse_double(tok);
     if (!v) {
       throw UsageError(argument, "element " + std::to_string(out.size() + 1) + " '" +

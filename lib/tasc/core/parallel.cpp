@@ -15,8 +15,8 @@ unsigned resolve_thread_count(unsigned requested) {
 }
 
 void parallel_for(std::size_t n, unsigned threads, const std::function<void(std::size_t)>& fn) {
-  const unsigned workers =
-      static_cast<unsigned>(std::min<std::size_t>(resolve_thread_count(threads), std::max<std::size_t>(n, 1)));
+  const unsigned workers = static_cast<unsigned>(
+      std::min<std::size_t>(resolve_thread_count(threads), std::max<std::size_t>(n, 1)));
   if (workers <= 1) {
     for (std::size_t i = 0; i < n; ++i) fn(i);
     return;

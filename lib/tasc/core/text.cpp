@@ -23,7 +23,8 @@ std::string identifier_from_name(const std::string& name) {
 std::string fill_template(std::string text, const std::map<std::string, std::string>& values) {
   for (const auto& [key, value] : values) {
     const std::string tag = "{{" + key + "}}";
-    for (std::size_t p = text.find(tag); p != std::string::npos; p = text.find(tag, p + value.size())) {
+    for (std::size_t p = text.find(tag); p != std::string::npos;
+         p = text.find(tag, p + value.size())) {
       text.replace(p, tag.size(), value);
     }
   }

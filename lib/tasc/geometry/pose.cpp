@@ -34,8 +34,9 @@ Pose pose_from_matrix(const Eigen::Matrix4d& M, const std::string& source, const
   }
   const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
   if (!is_rotation(R, tol)) {
-    throw InputError(source, field,
-                     "pose's rotation is not orthonormal with determinant +1 (non-rigid transform)");
+    throw InputError(
+        source, field,
+        "pose's rotation is not orthonormal with determinant +1 (non-rigid transform)");
   }
   // Re-orthonormalise so that downstream products stay in SO(3) to machine precision.
   return make_pose(project_to_so3(R), M.topRightCorner<3, 1>());
@@ -44,7 +45,8 @@ Pose pose_from_matrix(const Eigen::Matrix4d& M, const std::string& source, const
 Pose parse_pose_argument(const std::string& text, const std::string& argument) {
   const std::vector<double> v = parse_double_list(text, argument, 7);
   const Eigen::Vector4d wxyz(v[3], v[4], v[5], v[6]);
-  if (!(wxyz.norm() > 1e-9)) throw UsageError(argument, "quaternion qw,qx,qy,qz has (near) zero norm; expected a rotation");
+  if (!(wxyz.norm() > 1e-9))
+    throw UsageError(argument, "quaternion qw,qx,qy,qz has (near) zero norm; expected a rotation");
   return make_pose(quaternion_from_wxyz(wxyz), Eigen::Vector3d(v[0], v[1], v[2]));
 }
 

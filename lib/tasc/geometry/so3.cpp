@@ -57,8 +57,8 @@ Eigen::Matrix3d slerp(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b, do
 }
 
 Eigen::Quaterniond slerp(const Eigen::Quaterniond& q_a, const Eigen::Quaterniond& q_b, double t) {
-  return Eigen::Quaterniond(slerp(q_a.normalized().toRotationMatrix(),
-                                  q_b.normalized().toRotationMatrix(), t));
+  return Eigen::Quaterniond(
+      slerp(q_a.normalized().toRotationMatrix(), q_b.normalized().toRotationMatrix(), t));
 }
 
 bool is_rotation(const Eigen::Matrix3d& R, double tol) {

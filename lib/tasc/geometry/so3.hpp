@@ -7,7 +7,7 @@
 namespace tasc {
 
 Eigen::Matrix3d hat(const Eigen::Vector3d& w);  // skew-symmetric: hat(a) * b = a x b
-Eigen::Vector3d vee(const Eigen::Matrix3d& W);   // inverse of hat (uses the antisymmetric part)
+Eigen::Vector3d vee(const Eigen::Matrix3d& W);  // inverse of hat (uses the antisymmetric part)
 
 // Exponential map (Rodrigues), exact to machine precision also for tiny angles.
 Eigen::Matrix3d so3_exp(const Eigen::Vector3d& rotation_vector);

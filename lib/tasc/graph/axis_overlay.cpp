@@ -14,7 +14,7 @@ namespace {
 
 // Orthographic view: picks two world coordinates for the image's right and up directions.
 struct View {
-  int right, up;        // world coordinate indices
+  int right, up;  // world coordinate indices
   double right_sign, up_sign;
   const char* title;
 };
@@ -23,7 +23,8 @@ const cv::Scalar kAxisColour[3] = {cv::Scalar(40, 40, 230), cv::Scalar(40, 180, 
                                    cv::Scalar(230, 90, 30)};  // BGR: red, green, blue
 const cv::Scalar kObjectColour[2] = {cv::Scalar(120, 120, 120), cv::Scalar(70, 160, 200)};
 
-void draw_panel(cv::Mat& panel, const View& view, const OverlayObject* objs[2], const AxisOverlayOptions& o) {
+void draw_panel(cv::Mat& panel, const View& view, const OverlayObject* objs[2],
+                const AxisOverlayOptions& o) {
   panel.setTo(cv::Scalar(255, 255, 255));
   // Bounds over points, centres and arrow tips.
   double lo[2] = {1e9, 1e9}, hi[2] = {-1e9, -1e9};
@@ -39,7 +40,8 @@ void draw_panel(cv::Mat& panel, const View& view, const OverlayObject* objs[2], 
     const OverlayObject& ob = *objs[k];
     arrow_len[static_cast<std::size_t>(k)] = std::max(0.03, 0.6 * ob.extents_m.maxCoeff());
     extend(ob.centre_world);
-    for (int a = 0; a < 3; ++a) extend(ob.centre_world + arrow_len[static_cast<std::size_t>(k)] * ob.axes_world.col(a));
+    for (int a = 0; a < 3; ++a)
+      extend(ob.centre_world + arrow_len[static_cast<std::size_t>(k)] * ob.axes_world.col(a));
     const Eigen::Index n = ob.points_world.cols();
     const Eigen::Index stride = std::max<Eigen::Index>(1, n / o.max_points);
     for (Eigen::Index i = 0; i < n; i += stride)
@@ -66,21 +68,25 @@ void draw_panel(cv::Mat& panel, const View& view, const OverlayObject* objs[2], 
     const OverlayObject& ob = *objs[k];
     const cv::Point c = px(ob.centre_world);
     for (int a = 0; a < 3; ++a) {
-      const cv::Point tip = px(ob.centre_world + arrow_len[static_cast<std::size_t>(k)] * ob.axes_world.col(a));
+      const cv::Point tip =
+          px(ob.centre_world + arrow_len[static_cast<std::size_t>(k)] * ob.axes_world.col(a));
       cv::arrowedLine(panel, c, tip, kAxisColour[a], 3, cv::LINE_AA, 0, 0.15);
       cv::putText(panel, std::to_string(a), tip + cv::Point(4, -4), cv::FONT_HERSHEY_SIMPLEX, 0.7,
                   kAxisColour[a], 2, cv::LINE_AA);
     }
-    cv::putText(panel, ob.name, c + cv::Point(-20, 28), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(panel, ob.name, c + cv::Point(-20, 28), cv::FONT_HERSHEY_SIMPLEX, 0.6,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
-  cv::putText(panel, view.title, cv::Point(10, 24), cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(0, 0, 0), 2, cv::LINE_AA);
+  cv::putText(panel, view.title, cv::Point(10, 24), cv::FONT_HERSHEY_SIMPLEX, 0.7,
+              cv::Scalar(0, 0, 0), 2, cv::LINE_AA);
 }
 
 }  // namespace
 
 std::string render_axis_overlay_png(const OverlayObject& actor, const OverlayObject& target,
                                     const AxisOverlayOptions& o) {
-  if (o.panel_px < 64 || o.panel_px > 4096) throw Error("internal: overlay panel size out of range");
+  if (o.panel_px < 64 || o.panel_px > 4096)
+    throw Error("internal: overlay panel size out of range");
   const OverlayObject* objs[2] = {&actor, &target};
   cv::Mat image(o.panel_px, 2 * o.panel_px, CV_8UC3);
   cv::Mat top = image(cv::Rect(0, 0, o.panel_px, o.panel_px));
@@ -89,7 +95,8 @@ std::string render_axis_overlay_png(const OverlayObject& actor, const OverlayObj
   // (from the robot's side of the table toward it is -y; we use +y so x stays to the right).
   draw_panel(top, View{0, 1, 1.0, 1.0, "top (x right, y up)"}, objs, o);
   draw_panel(front, View{0, 2, 1.0, 1.0, "front (x right, z up)"}, objs, o);
-  cv::line(image, cv::Point(o.panel_px, 0), cv::Point(o.panel_px, o.panel_px - 1), cv::Scalar(0, 0, 0), 1);
+  cv::line(image, cv::Point(o.panel_px, 0), cv::Point(o.panel_px, o.panel_px - 1),
+           cv::Scalar(0, 0, 0), 1);
   std::vector<uchar> png;
   if (!cv::imencode(".png", image, png)) throw Error("internal: PNG encoding failed");
   return std::string(png.begin(), png.end());

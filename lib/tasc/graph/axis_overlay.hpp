@@ -17,9 +17,9 @@ struct OverlayObject {
 };
 
 struct AxisOverlayOptions {
-  int panel_px = 480;        // each of the two panels is panel_px x panel_px
-  int max_points = 20000;    // per object; evenly strided beyond that
-  double margin = 0.15;      // fraction of the panel kept free around the content
+  int panel_px = 480;      // each of the two panels is panel_px x panel_px
+  int max_points = 20000;  // per object; evenly strided beyond that
+  double margin = 0.15;    // fraction of the panel kept free around the content
 };
 
 // Both panels side by side (top | front) as an 8-bit RGB PNG, returned as the encoded bytes.

@@ -17,14 +17,14 @@
 namespace tasc {
 
 struct GraphNode {
-  std::string id;        // unique, [A-Za-z0-9_.-]; the VLM's name made an identifier
-  std::string name;      // as the VLM (or ground truth) named it
+  std::string id;    // unique, [A-Za-z0-9_.-]; the VLM's name made an identifier
+  std::string name;  // as the VLM (or ground truth) named it
   Eigen::Vector3d centre_world = Eigen::Vector3d::Zero();  // metres
   // Canonical axes (columns 0, 1, 2), world frame, right-handed; TASC convention: axis 2 = table
   // normal, axis 0 = major in-plane direction.
   Eigen::Matrix3d axes_world = Eigen::Matrix3d::Identity();
   Eigen::Vector3d extents_m = Eigen::Vector3d::Zero();  // box size along axes 0, 1, 2
-  std::size_t point_count = 0;                           // points of the object's cloud
+  std::size_t point_count = 0;                          // points of the object's cloud
   int label_id = 0;  // the object's id in the run's labels.png (16-bit instance image); 0 = none
 };
 
@@ -38,21 +38,21 @@ struct GraphEdge {
 
 // Which candidate sets a method uses.
 enum class CandidateRule {
-  kGraph,      // TASC: grasp = out-degree > 0, interaction = targets of the grasped node
-  kAllObjects, // TASC-minus: grasp = every node, interaction = every other node
-  kReference,  // the authors' code: grasp = every node except leaves (out 0, in > 0)
+  kGraph,       // TASC: grasp = out-degree > 0, interaction = targets of the grasped node
+  kAllObjects,  // TASC-minus: grasp = every node, interaction = every other node
+  kReference,   // the authors' code: grasp = every node except leaves (out 0, in > 0)
 };
 CandidateRule candidate_rule_from_name(const std::string& name);  // "graph", "all", "reference"
 std::string to_string(CandidateRule rule);
 
 class InteractionGraph {
  public:
-  std::string scene;                          // scene id
+  std::string scene;                              // scene id
   std::map<std::string, std::string> provenance;  // vlm provider, segmentation, version, ...
   // The camera pose the nodes are expressed in: the scene's, or estimated from the table plane
   // (captures); absent in graphs written before it was recorded.
   std::optional<Pose> world_from_cam;
-  std::vector<GraphNode> nodes;               // in a stable order (as built)
+  std::vector<GraphNode> nodes;  // in a stable order (as built)
   std::vector<GraphEdge> edges;
 
   const GraphNode* find_node(const std::string& id) const;  // nullptr when absent
@@ -63,7 +63,8 @@ class InteractionGraph {
 
   // Node ids, in node order. `grasped` is the held node's id; it is never a candidate.
   std::vector<std::string> grasp_candidates(CandidateRule rule) const;
-  std::vector<std::string> interaction_candidates(const std::string& grasped, CandidateRule rule) const;
+  std::vector<std::string> interaction_candidates(const std::string& grasped,
+                                                  CandidateRule rule) const;
 
   // Throws InputError(source, field, ...) on duplicate node ids, edges naming unknown nodes,
   // self-edges, duplicate edges, non-finite numbers, axes that are not a rotation, constraint

@@ -55,8 +55,10 @@ GraphNode node_from(const GroundedObject& g, const std::string& id, const std::s
 }  // namespace
 
 ConstraintQuery make_constraint_query(const PairQueryScene& scene, const GraphNode& actor,
-                                      const Eigen::Matrix3Xd& actor_points_world, const GraphNode& target,
-                                      const Eigen::Matrix3Xd& target_points_world, const std::string& action) {
+                                      const Eigen::Matrix3Xd& actor_points_world,
+                                      const GraphNode& target,
+                                      const Eigen::Matrix3Xd& target_points_world,
+                                      const std::string& action) {
   ConstraintQuery cq;
   cq.scene_id = scene.id;
   cq.scene_folder = scene.folder;
@@ -67,20 +69,23 @@ ConstraintQuery make_constraint_query(const PairQueryScene& scene, const GraphNo
   cq.actor_axes_world = actor.axes_world;
   cq.target_axes_world = target.axes_world;
   cq.images = {{actor.id + "__" + target.id + ".png",
-                render_axis_overlay_png(
-                    {actor.name, actor_points_world, actor.centre_world, actor.axes_world, actor.extents_m},
-                    {target.name, target_points_world, target.centre_world, target.axes_world, target.extents_m})}};
-  cq.prompt = fill_template(prompt_template("constraints", scene.prompt_folder),
-                            {{"actor", actor.name},
-                             {"target", target.name},
-                             {"action", action},
-                             {"axes", "The " + actor.name + " measures " + size_text(actor.extents_m) +
-                                          " along its axes 0, 1, 2; the " + target.name + " measures " +
-                                          size_text(target.extents_m) + "."}});
+                render_axis_overlay_png({actor.name, actor_points_world, actor.centre_world,
+                                         actor.axes_world, actor.extents_m},
+                                        {target.name, target_points_world, target.centre_world,
+                                         target.axes_world, target.extents_m})}};
+  cq.prompt =
+      fill_template(prompt_template("constraints", scene.prompt_folder),
+                    {{"actor", actor.name},
+                     {"target", target.name},
+                     {"action", action},
+                     {"axes", "The " + actor.name + " measures " + size_text(actor.extents_m) +
+                                  " along its axes 0, 1, 2; the " + target.name + " measures " +
+                                  size_text(target.extents_m) + "."}});
   return cq;
 }
 
-GraphBuildResult build_graph(const Scene& scene, VlmProvider& vlm, const GraphBuildOptions& options) {
+GraphBuildResult build_graph(const Scene& scene, VlmProvider& vlm,
+                             const GraphBuildOptions& options) {
   GraphBuildResult out;
   out.grounding = ground_objects(scene, options.grounding);
   const auto& objects = out.grounding.objects;
@@ -89,12 +94,14 @@ GraphBuildResult build_graph(const Scene& scene, VlmProvider& vlm, const GraphBu
   g.provenance["vlm"] = vlm.name();
   g.provenance["segmentation"] = to_string(options.grounding.segmentation);
   g.provenance["axes"] = to_string(options.grounding.axes);
-  g.provenance["world_frame"] = out.grounding.world_from_table ? "table plane" : "scene camera pose";
+  g.provenance["world_frame"] =
+      out.grounding.world_from_table ? "table plane" : "scene camera pose";
 
   std::set<std::string> used_ids;
   if (vlm.name() == "none") {
     for (std::size_t i = 0; i < objects.size(); ++i) {
-      g.nodes.push_back(node_from(objects[i], unique_id(objects[i].label, used_ids), objects[i].label));
+      g.nodes.push_back(
+          node_from(objects[i], unique_id(objects[i].label, used_ids), objects[i].label));
       out.grounded_index.push_back(i);
     }
     return out;
@@ -142,17 +149,20 @@ GraphBuildResult build_graph(const Scene& scene, VlmProvider& vlm, const GraphBu
   if (!hints.empty() && !free_objects.empty()) {
     const std::vector<int> m = match_named_objects(hints, free_objects);
     for (std::size_t h = 0; h < hints.size(); ++h)
-      if (m[h] >= 0) match[hint_of[h]] = static_cast<int>(free_index[static_cast<std::size_t>(m[h])]);
+      if (m[h] >= 0)
+        match[hint_of[h]] = static_cast<int>(free_index[static_cast<std::size_t>(m[h])]);
   }
   std::vector<std::string> node_of_reply(reply.objects.size());
   for (std::size_t i = 0; i < reply.objects.size(); ++i) {
     if (match[i] < 0) {
-      out.warnings.push_back("'" + reply.objects[i].name + "' named by the VLM could not be grounded");
+      out.warnings.push_back("'" + reply.objects[i].name +
+                             "' named by the VLM could not be grounded");
       continue;
     }
     const std::string id = unique_id(reply.objects[i].name, used_ids);
     node_of_reply[i] = id;
-    g.nodes.push_back(node_from(objects[static_cast<std::size_t>(match[i])], id, reply.objects[i].name));
+    g.nodes.push_back(
+        node_from(objects[static_cast<std::size_t>(match[i])], id, reply.objects[i].name));
     out.grounded_index.push_back(static_cast<std::size_t>(match[i]));
   }
   auto reply_pos = [&](int index) {
@@ -177,10 +187,13 @@ GraphBuildResult build_graph(const Scene& scene, VlmProvider& vlm, const GraphBu
     if (options.query_constraints) {
       const GraphNode& an = *g.find_node(e.actor);
       const GraphNode& tn = *g.find_node(e.target);
-      const GroundedObject& ag = objects[out.grounded_index[static_cast<std::size_t>(g.node_index(e.actor))]];
-      const GroundedObject& tg = objects[out.grounded_index[static_cast<std::size_t>(g.node_index(e.target))]];
-      ConstraintQuery cq = make_constraint_query({scene.id, scene.folder, sq.truth, options.prompt_folder}, an,
-                                                 ag.points_world, tn, tg.points_world, e.action);
+      const GroundedObject& ag =
+          objects[out.grounded_index[static_cast<std::size_t>(g.node_index(e.actor))]];
+      const GroundedObject& tg =
+          objects[out.grounded_index[static_cast<std::size_t>(g.node_index(e.target))]];
+      ConstraintQuery cq =
+          make_constraint_query({scene.id, scene.folder, sq.truth, options.prompt_folder}, an,
+                                ag.points_world, tn, tg.points_world, e.action);
       overlay = cq.images.front().png_bytes;
       e.constraints = vlm.query_constraints(cq);
       e.constraints_known = true;

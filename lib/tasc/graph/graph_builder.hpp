@@ -45,12 +45,15 @@ struct PairQueryScene {
 // points) and the constraints prompt filled with `action`. build_graph asks it with the edge's
 // verb; TASC-minus's pair queries with kPairQueryAction.
 ConstraintQuery make_constraint_query(const PairQueryScene& scene, const GraphNode& actor,
-                                      const Eigen::Matrix3Xd& actor_points_world, const GraphNode& target,
-                                      const Eigen::Matrix3Xd& target_points_world, const std::string& action);
+                                      const Eigen::Matrix3Xd& actor_points_world,
+                                      const GraphNode& target,
+                                      const Eigen::Matrix3Xd& target_points_world,
+                                      const std::string& action);
 
 // Throws InputError for bad scene data or a malformed VLM reply (naming its source), tasc::Error
 // when a live VLM cannot be reached. `vlm` must be safe to call from several threads when
 // builds run in parallel (all providers here are).
-GraphBuildResult build_graph(const Scene& scene, VlmProvider& vlm, const GraphBuildOptions& options);
+GraphBuildResult build_graph(const Scene& scene, VlmProvider& vlm,
+                             const GraphBuildOptions& options);
 
 }  // namespace tasc

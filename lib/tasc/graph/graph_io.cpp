@@ -28,10 +28,12 @@ InteractionGraph graph_from_json_text(const std::string& text, const std::string
   const Json j = parse_json(text, source);
   if (!j.is_object()) throw InputError(source, "/", "expected a JSON object");
   const std::string format = require_string(j, "format", source, "");
-  if (format != "tasc-graph") throw InputError(source, "/format", "expected \"tasc-graph\", got \"" + format + "\"");
+  if (format != "tasc-graph")
+    throw InputError(source, "/format", "expected \"tasc-graph\", got \"" + format + "\"");
   const double version = require_number(j, "format_version", source, "");
   if (version != kFormatVersion) {
-    throw InputError(source, "/format_version", "this tool reads version " + std::to_string(kFormatVersion));
+    throw InputError(source, "/format_version",
+                     "this tool reads version " + std::to_string(kFormatVersion));
   }
   InteractionGraph g;
   g.scene = require_string(j, "scene", source, "");
@@ -43,12 +45,14 @@ InteractionGraph graph_from_json_text(const std::string& text, const std::string
     }
   }
   if (j.contains("world_from_cam")) {
-    g.world_from_cam = pose_from_matrix(require_matrix(j["world_from_cam"], 4, 4, source, "/world_from_cam"), source,
-                                        "/world_from_cam");
+    g.world_from_cam =
+        pose_from_matrix(require_matrix(j["world_from_cam"], 4, 4, source, "/world_from_cam"),
+                         source, "/world_from_cam");
   }
   const Json& nodes = require(j, "nodes", source, "");
   if (!nodes.is_array()) throw InputError(source, "/nodes", "expected a list");
-  if (nodes.size() > kMaxNodes) throw InputError(source, "/nodes", "more than " + std::to_string(kMaxNodes) + " nodes");
+  if (nodes.size() > kMaxNodes)
+    throw InputError(source, "/nodes", "more than " + std::to_string(kMaxNodes) + " nodes");
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     const std::string w = "/nodes/" + std::to_string(i);
     const Json& n = nodes[i];
@@ -57,10 +61,12 @@ InteractionGraph graph_from_json_text(const std::string& text, const std::string
     node.name = require_string(n, "name", source, w);
     node.centre_world = vec3(require(n, "centre_m", source, w), source, w + "/centre_m");
     // "axes": [axis0, axis1, axis2], each a unit vector in world: the rows are the matrix columns.
-    node.axes_world = require_matrix(require(n, "axes", source, w), 3, 3, source, w + "/axes").transpose();
+    node.axes_world =
+        require_matrix(require(n, "axes", source, w), 3, 3, source, w + "/axes").transpose();
     node.extents_m = vec3(require(n, "extents_m", source, w), source, w + "/extents_m");
     const Json& pc = require(n, "point_count", source, w);
-    if (!pc.is_number_unsigned()) throw InputError(source, w + "/point_count", "expected a non-negative integer");
+    if (!pc.is_number_unsigned())
+      throw InputError(source, w + "/point_count", "expected a non-negative integer");
     node.point_count = pc.get<std::size_t>();
     if (n.contains("label_id")) {
       const Json& l = n["label_id"];
@@ -80,9 +86,11 @@ InteractionGraph graph_from_json_text(const std::string& text, const std::string
     edge.actor = require_string(e, "actor", source, w);
     edge.action = require_string(e, "action", source, w);
     edge.target = require_string(e, "target", source, w);
-    edge.constraints = constraints_from_json(require(e, "constraints", source, w), source, w + "/constraints");
+    edge.constraints =
+        constraints_from_json(require(e, "constraints", source, w), source, w + "/constraints");
     if (e.contains("constraints_known")) {
-      if (!e["constraints_known"].is_boolean()) throw InputError(source, w + "/constraints_known", "expected true or false");
+      if (!e["constraints_known"].is_boolean())
+        throw InputError(source, w + "/constraints_known", "expected true or false");
       edge.constraints_known = e["constraints_known"].get<bool>();
     } else {
       edge.constraints_known = !edge.constraints.empty();
@@ -108,8 +116,9 @@ std::string graph_to_json_text(const InteractionGraph& g) {
   if (g.world_from_cam) {
     OrderedJson m = OrderedJson::array();
     for (int r = 0; r < 4; ++r)
-      m.push_back(OrderedJson::array({g.world_from_cam->matrix()(r, 0), g.world_from_cam->matrix()(r, 1),
-                                      g.world_from_cam->matrix()(r, 2), g.world_from_cam->matrix()(r, 3)}));
+      m.push_back(
+          OrderedJson::array({g.world_from_cam->matrix()(r, 0), g.world_from_cam->matrix()(r, 1),
+                              g.world_from_cam->matrix()(r, 2), g.world_from_cam->matrix()(r, 3)}));
     j["world_from_cam"] = std::move(m);
   }
   OrderedJson nodes = OrderedJson::array();
@@ -171,19 +180,22 @@ std::string dot_escape(const std::string& s) {
 
 std::string graph_to_dot(const InteractionGraph& g) {
   std::ostringstream o;
-  o << "digraph \"" << dot_escape(g.scene) << "\" {\n  rankdir=LR;\n  node [shape=box, style=rounded];\n";
+  o << "digraph \"" << dot_escape(g.scene)
+    << "\" {\n  rankdir=LR;\n  node [shape=box, style=rounded];\n";
   for (const auto& n : g.nodes) {
     o << "  \"" << dot_escape(n.id) << "\" [label=\"" << dot_escape(n.name) << "\"";
     if (g.out_degree(n.id) > 0) o << ", penwidth=2";
     o << "];\n";
   }
   for (const auto& e : g.edges) {
-    o << "  \"" << dot_escape(e.actor) << "\" -> \"" << dot_escape(e.target) << "\" [label=\"" << dot_escape(e.action);
+    o << "  \"" << dot_escape(e.actor) << "\" -> \"" << dot_escape(e.target) << "\" [label=\""
+      << dot_escape(e.action);
     if (!e.constraints.empty()) {
       o << "\\n";
       for (std::size_t k = 0; k < e.constraints.size(); ++k) {
         const auto& c = e.constraints[k];
-        o << (k ? " " : "") << "[" << c.actor_axis << "," << c.target_axis << "," << (c.sign > 0 ? "+1" : "-1") << "]";
+        o << (k ? " " : "") << "[" << c.actor_axis << "," << c.target_axis << ","
+          << (c.sign > 0 ? "+1" : "-1") << "]";
       }
     }
     o << "\"];\n";

@@ -27,7 +27,8 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr to_pcl(const Eigen::Matrix3Xd& points) {
   cloud->reserve(static_cast<std::size_t>(points.cols()));
   for (Eigen::Index i = 0; i < points.cols(); ++i) {
     if (!points.col(i).allFinite()) continue;
-    cloud->push_back(pcl::PointXYZ(static_cast<float>(points(0, i)), static_cast<float>(points(1, i)),
+    cloud->push_back(pcl::PointXYZ(static_cast<float>(points(0, i)),
+                                   static_cast<float>(points(1, i)),
                                    static_cast<float>(points(2, i))));
   }
   return cloud;
@@ -63,12 +64,14 @@ class SceneIndex {
     const Eigen::Vector3d c = world_from_grasp * centre_grasp;
     std::vector<int> idx;
     std::vector<float> d2;
-    tree_.radiusSearch(pcl::PointXYZ(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z())),
+    tree_.radiusSearch(pcl::PointXYZ(static_cast<float>(c.x()), static_cast<float>(c.y()),
+                                     static_cast<float>(c.z())),
                        radius, idx, d2);
     const Pose grasp_from_world = world_from_grasp.inverse(Eigen::Isometry);
     for (const int i : idx) {
       const Eigen::Vector3d p = grasp_from_world * eigen_of((*cloud_)[static_cast<std::size_t>(i)]);
-      if ((p.array() > b.lo_grasp.array()).all() && (p.array() < b.hi_grasp.array()).all()) return true;
+      if ((p.array() > b.lo_grasp.array()).all() && (p.array() < b.hi_grasp.array()).all())
+        return true;
     }
     return false;
   }
@@ -78,8 +81,8 @@ class SceneIndex {
   pcl::KdTreeFLANN<pcl::PointXYZ> tree_;
 };
 
-bool below_table(const Pose& world_from_grasp, const std::vector<HandBox>& boxes, const SupportPlane& table,
-                 double margin_m) {
+bool below_table(const Pose& world_from_grasp, const std::vector<HandBox>& boxes,
+                 const SupportPlane& table, double margin_m) {
   for (const auto& b : boxes) {
     for (const auto& c : corners(b)) {
       if (table.height_of(world_from_grasp * c) < margin_m) return true;
@@ -90,8 +93,8 @@ bool below_table(const Pose& world_from_grasp, const std::vector<HandBox>& boxes
 
 enum class Contact { kFree, kTable, kScene };
 
-Contact collision(const Pose& world_from_grasp, const std::vector<HandBox>& boxes, const SceneIndex& scene,
-                  const SupportPlane& table, double margin_m) {
+Contact collision(const Pose& world_from_grasp, const std::vector<HandBox>& boxes,
+                  const SceneIndex& scene, const SupportPlane& table, double margin_m) {
   if (below_table(world_from_grasp, boxes, table, margin_m)) return Contact::kTable;
   for (const auto& b : boxes) {
     if (scene.any_inside(world_from_grasp, b)) return Contact::kScene;
@@ -99,8 +102,8 @@ Contact collision(const Pose& world_from_grasp, const std::vector<HandBox>& boxe
   return Contact::kFree;
 }
 
-bool collides(const Pose& world_from_grasp, const std::vector<HandBox>& boxes, const SceneIndex& scene,
-              const SupportPlane& table, double margin_m) {
+bool collides(const Pose& world_from_grasp, const std::vector<HandBox>& boxes,
+              const SceneIndex& scene, const SupportPlane& table, double margin_m) {
   return collision(world_from_grasp, boxes, scene, table, margin_m) != Contact::kFree;
 }
 
@@ -116,20 +119,25 @@ std::vector<HandBox> hand_boxes(const FrankaHandModel& hand, double width_m) {
   boxes[0].hi_grasp = Eigen::Vector3d(hx, -inner, tip_z);
   boxes[1].lo_grasp = Eigen::Vector3d(-hx, inner, finger_base_z);
   boxes[1].hi_grasp = Eigen::Vector3d(hx, inner + hand.finger_thickness_m, tip_z);
-  boxes[2].lo_grasp = Eigen::Vector3d(-0.5 * hand.palm_depth_m, -0.5 * hand.palm_width_m, finger_base_z - hand.palm_height_m);
-  boxes[2].hi_grasp = Eigen::Vector3d(0.5 * hand.palm_depth_m, 0.5 * hand.palm_width_m, finger_base_z);
+  boxes[2].lo_grasp = Eigen::Vector3d(-0.5 * hand.palm_depth_m, -0.5 * hand.palm_width_m,
+                                      finger_base_z - hand.palm_height_m);
+  boxes[2].hi_grasp =
+      Eigen::Vector3d(0.5 * hand.palm_depth_m, 0.5 * hand.palm_width_m, finger_base_z);
   return boxes;
 }
 
-bool hand_collides(const GraspCandidate& candidate, const Eigen::Matrix3Xd& scene_points_world, const SupportPlane& table,
-                   const FrankaHandModel& hand, double table_margin_m) {
+bool hand_collides(const GraspCandidate& candidate, const Eigen::Matrix3Xd& scene_points_world,
+                   const SupportPlane& table, const FrankaHandModel& hand, double table_margin_m) {
   const SceneIndex scene(scene_points_world);
-  return collides(candidate.world_from_grasp, hand_boxes(hand, candidate.width_m), scene, table, table_margin_m);
+  return collides(candidate.world_from_grasp, hand_boxes(hand, candidate.width_m), scene, table,
+                  table_margin_m);
 }
 
 void AntipodalOptions::validate() const {
   auto positive = [](double v, const char* field) {
-    if (!(v > 0.0) || !std::isfinite(v)) throw InputError("AntipodalOptions", field, "expected a finite value > 0, got " + format_double(v));
+    if (!(v > 0.0) || !std::isfinite(v))
+      throw InputError("AntipodalOptions", field,
+                       "expected a finite value > 0, got " + format_double(v));
   };
   positive(hand.max_opening_m, "hand.max_opening_m");
   positive(hand.pad_length_m, "hand.pad_length_m");
@@ -141,29 +149,37 @@ void AntipodalOptions::validate() const {
   positive(hand.palm_height_m, "hand.palm_height_m");
   positive(friction_angle_rad, "friction_angle_rad");
   positive(line_tolerance_m, "line_tolerance_m");
-  if (!(hand.clearance_m >= 0.0)) throw InputError("AntipodalOptions", "hand.clearance_m", "expected >= 0");
+  if (!(hand.clearance_m >= 0.0))
+    throw InputError("AntipodalOptions", "hand.clearance_m", "expected >= 0");
   if (!(min_width_m >= 0.0) || min_width_m + 2.0 * hand.clearance_m >= hand.max_opening_m) {
-    throw InputError("AntipodalOptions", "min_width_m", "expected >= 0 and min_width + 2 clearance < max opening");
+    throw InputError("AntipodalOptions", "min_width_m",
+                     "expected >= 0 and min_width + 2 clearance < max opening");
   }
-  if (friction_angle_rad >= kPi / 2) throw InputError("AntipodalOptions", "friction_angle_rad", "expected < pi/2");
-  if (normal_neighbours < 3) throw InputError("AntipodalOptions", "normal_neighbours", "expected >= 3");
-  if (max_attempts < 0 || max_grasps < 0) throw InputError("AntipodalOptions", "max_attempts", "expected >= 0");
+  if (friction_angle_rad >= kPi / 2)
+    throw InputError("AntipodalOptions", "friction_angle_rad", "expected < pi/2");
+  if (normal_neighbours < 3)
+    throw InputError("AntipodalOptions", "normal_neighbours", "expected >= 3");
+  if (max_attempts < 0 || max_grasps < 0)
+    throw InputError("AntipodalOptions", "max_attempts", "expected >= 0");
   if (depth_samples < 1) throw InputError("AntipodalOptions", "depth_samples", "expected >= 1");
-  if (approach_samples < 1) throw InputError("AntipodalOptions", "approach_samples", "expected >= 1");
+  if (approach_samples < 1)
+    throw InputError("AntipodalOptions", "approach_samples", "expected >= 1");
   if (!std::isfinite(max_approach_elevation_rad) || !std::isfinite(table_margin_m)) {
     throw InputError("AntipodalOptions", "max_approach_elevation_rad", "expected finite values");
   }
 }
 
 std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& object_points_world,
-                                                    const Eigen::Matrix3Xd& scene_points_world, const SupportPlane& table,
-                                                    const AntipodalOptions& options, std::uint64_t seed) {
+                                                    const Eigen::Matrix3Xd& scene_points_world,
+                                                    const SupportPlane& table,
+                                                    const AntipodalOptions& options,
+                                                    std::uint64_t seed) {
   options.validate();
   const auto object = to_pcl(object_points_world);
   if (object->size() < static_cast<std::size_t>(options.normal_neighbours)) {
     throw InputError("antipodal", "object points",
-                     "expected at least " + std::to_string(options.normal_neighbours) + " finite points, got " +
-                         std::to_string(object->size()));
+                     "expected at least " + std::to_string(options.normal_neighbours) +
+                         " finite points, got " + std::to_string(object->size()));
   }
   auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
   pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> estimator;
@@ -183,7 +199,8 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
   const double max_up = std::sin(options.max_approach_elevation_rad);
   const double max_depth = std::max(0.0, 0.5 * options.hand.pad_length_m - 0.001);
 
-  // Approach angles about y, in the order tried: 0, +d, -d, +2d, -2d, ... (closest to straight down first).
+  // Approach angles about y, in the order tried: 0, +d, -d, +2d, -2d, ... (closest to straight down
+  // first).
   std::vector<double> angles;
   const double step = 2.0 * kPi / options.approach_samples;
   angles.push_back(0.0);
@@ -258,9 +275,11 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
         R.col(1) = y;
         R.col(2) = z;
         for (int k = 0; k < options.depth_samples && !result.found[side]; ++k) {
-          const double depth = options.depth_samples == 1 ? 0.0 : max_depth * k / (options.depth_samples - 1);
+          const double depth =
+              options.depth_samples == 1 ? 0.0 : max_depth * k / (options.depth_samples - 1);
           const Pose world_from_grasp = make_pose(R, centre - depth * z);
-          const Contact contact = collision(world_from_grasp, boxes, scene, table, options.table_margin_m);
+          const Contact contact =
+              collision(world_from_grasp, boxes, scene, table, options.table_margin_m);
           // Lifting the TCP only helps against the table; a scene contact ends this approach.
           if (contact == Contact::kScene) break;
           if (contact == Contact::kTable) continue;
@@ -280,17 +299,21 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
 
   Rng rng(seed);
   std::vector<GraspCandidate> grasps;
-  for (int attempt = 0; attempt < options.max_attempts && static_cast<int>(grasps.size()) < options.max_grasps; ++attempt) {
+  for (int attempt = 0;
+       attempt < options.max_attempts && static_cast<int>(grasps.size()) < options.max_grasps;
+       ++attempt) {
     const auto i = static_cast<std::size_t>(rng.uniform_int(0, n_points - 1));
     const Eigen::Vector3d n1 = normal_of(i);
-    if (!n1.allFinite() || n1.norm() < 0.5) continue;  // PCL leaves NaN for degenerate neighbourhoods
+    if (!n1.allFinite() || n1.norm() < 0.5)
+      continue;  // PCL leaves NaN for degenerate neighbourhoods
     if (memo_slot[i] < 0) {
       memo_slot[i] = static_cast<std::int32_t>(memo.size());
       memo.push_back(compute_contact(i, n1));
     }
     const ContactResult& r = memo[static_cast<std::size_t>(memo_slot[i])];
     for (std::size_t side = 0; side < 2; ++side)
-      if (r.found[side] && static_cast<int>(grasps.size()) < options.max_grasps) grasps.push_back(r.grasp[side]);
+      if (r.found[side] && static_cast<int>(grasps.size()) < options.max_grasps)
+        grasps.push_back(r.grasp[side]);
   }
   return grasps;
 }

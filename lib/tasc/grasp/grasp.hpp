@@ -10,7 +10,8 @@
 //   z = approach (the direction the hand moves toward the object), y = closing direction (the
 //   line joining the two pads), x = y cross z. Units: metres, radians.
 // GraspNet / AnyGrasp frame: x = approach, y = closing, z = x cross y. The readers convert:
-//   x_ours = -z_gn, y_ours = y_gn, z_ours = x_gn, i.e. R_ours = R_gn * graspnet_from_tasc_rotation(),
+//   x_ours = -z_gn, y_ours = y_gn, z_ours = x_gn, i.e. R_ours = R_gn *
+//   graspnet_from_tasc_rotation(),
 // and the origin is kept (the GraspNet translation is the grasp centre between the fingers; see
 // GraspReadOptions::match_fingertip_depth for the alternative).
 #include <Eigen/Core>
@@ -31,14 +32,14 @@ namespace tasc {
 
 struct GraspCandidate {
   Pose world_from_grasp = Pose::Identity();  // grasp frame (above) in the world frame
-  double width_m = 0.0;   // jaw opening at contact: distance between the two pad contacts
-  double score = 0.0;     // planner score, or our antipodal quality in [0, 1]; higher = better
-  std::string object;     // object id / label it belongs to ("" = unknown)
+  double width_m = 0.0;  // jaw opening at contact: distance between the two pad contacts
+  double score = 0.0;    // planner score, or our antipodal quality in [0, 1]; higher = better
+  std::string object;    // object id / label it belongs to ("" = unknown)
   // Where the object sits on the pads: the contacts are at TCP + contact_depth_m z +- width/2 y,
   // 0 = the pad centre, up to pad_length/2 = the fingertip end (grasps of thin objects lying on
   // the table: the TCP is lifted so that the fingertips clear it). 0 for imported grasps.
   double contact_depth_m = 0.0;
-  bool flipped = false;   // the 180-degree jaw-flip twin of another candidate
+  bool flipped = false;  // the 180-degree jaw-flip twin of another candidate
 };
 
 // The Franka Hand as three boxes in the grasp frame (docs/grasp.md "Hand model"), plus the
@@ -49,13 +50,13 @@ struct GraspCandidate {
 //   z in [tip_z - finger_length - palm_height, tip_z - finger_length].
 struct FrankaHandModel {
   double max_opening_m = kFrankaHandMaxOpening_m;
-  double pad_length_m = 0.0175;        // finger pad extent along the approach (z)
-  double pad_width_m = 0.0152;         // finger pad extent along x
-  double finger_length_m = 0.054;      // fingertip to palm, along z
-  double finger_thickness_m = 0.012;   // along y, outward from the pad surface
-  double palm_width_m = 0.204;         // hand body along y
-  double palm_depth_m = 0.064;         // hand body along x
-  double palm_height_m = 0.06;         // hand body along z (only the part near the fingers)
+  double pad_length_m = 0.0175;       // finger pad extent along the approach (z)
+  double pad_width_m = 0.0152;        // finger pad extent along x
+  double finger_length_m = 0.054;     // fingertip to palm, along z
+  double finger_thickness_m = 0.012;  // along y, outward from the pad surface
+  double palm_width_m = 0.204;        // hand body along y
+  double palm_depth_m = 0.064;        // hand body along x
+  double palm_height_m = 0.06;        // hand body along z (only the part near the fingers)
   // Free space left on each side between the object and a pad before closing: the fingers are
   // placed at y = +-(w/2 + clearance) for the collision check, and w + 2 clearance must fit in
   // max_opening_m.
@@ -76,7 +77,9 @@ std::vector<HandBox> hand_boxes(const FrankaHandModel& hand, double width_m);
 struct SupportPlane {
   Eigen::Vector3d normal_world = Eigen::Vector3d::UnitZ();  // unit, pointing up
   double offset_m = 0.0;
-  double height_of(const Eigen::Vector3d& p_world) const { return normal_world.dot(p_world) - offset_m; }
+  double height_of(const Eigen::Vector3d& p_world) const {
+    return normal_world.dot(p_world) - offset_m;
+  }
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -124,19 +127,19 @@ std::vector<GraspCandidate> transform_grasps(const std::vector<GraspCandidate>& 
 // 2) Antipodal sampler on an object point cloud.
 struct AntipodalOptions {
   FrankaHandModel hand;
-  int normal_neighbours = 16;          // k nearest neighbours for the PCA normal (PCL)
-  int max_attempts = 2000;             // first-contact samples drawn
-  int max_grasps = 200;                // stop when this many grasps were accepted
-  double friction_angle_rad = 0.26;    // ~15 deg: both normals within this of the closing line
-  double min_width_m = 0.004;          // thinner pinches are rejected
+  int normal_neighbours = 16;        // k nearest neighbours for the PCA normal (PCL)
+  int max_attempts = 2000;           // first-contact samples drawn
+  int max_grasps = 200;              // stop when this many grasps were accepted
+  double friction_angle_rad = 0.26;  // ~15 deg: both normals within this of the closing line
+  double min_width_m = 0.004;        // thinner pinches are rejected
   // Second contact: object points within this distance of the closing line through contact 1.
   double line_tolerance_m = 0.003;
-  int approach_samples = 12;           // approach directions tried per contact pair (about y)
-  int depth_samples = 3;               // contact depths on the pad tried per approach (>= 1)
+  int approach_samples = 12;  // approach directions tried per contact pair (about y)
+  int depth_samples = 3;      // contact depths on the pad tried per approach (>= 1)
   // Approaches from below the horizontal (z pointing up by more than this) are not tried.
   double max_approach_elevation_rad = 0.35;
-  double table_margin_m = 0.002;       // every hand-box corner stays this far above the table
-  std::string object;                  // label copied into GraspCandidate::object
+  double table_margin_m = 0.002;  // every hand-box corner stays this far above the table
+  std::string object;             // label copied into GraspCandidate::object
 
   void validate() const;  // InputError("AntipodalOptions", field, ...)
 };
@@ -147,9 +150,10 @@ struct AntipodalOptions {
 // pair (p1, p2) the grasp has y = (p2 - p1)/|p2 - p1|, width = |p2 - p1|, the approach z the
 // first collision-free one among approach_samples directions about y ordered by how close they
 // are to straight down (-table normal), and TCP = (p1 + p2)/2 - contact_depth_m z, the depth
-// raised in depth_samples steps over [0, pad_length/2 - 1 mm] only while the hand touches the table. Score = min of the two |cos| between the
-// contact normals and the closing line, in [cos(friction), 1]. Deterministic for a seed; grasps
-// are in the order they were accepted. Throws InputError("antipodal", ...) for too few points.
+// raised in depth_samples steps over [0, pad_length/2 - 1 mm] only while the hand touches the
+// table. Score = min of the two |cos| between the contact normals and the closing line, in
+// [cos(friction), 1]. Deterministic for a seed; grasps are in the order they were accepted. Throws
+// InputError("antipodal", ...) for too few points.
 std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& object_points_world,
                                                     const Eigen::Matrix3Xd& scene_points_world,
                                                     const SupportPlane& table,
@@ -159,13 +163,15 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
 // True when any scene point lies inside a hand box of the candidate, or a box corner is below
 // table + margin. The same test the sampler uses, exposed for checks on imported grasps.
 bool hand_collides(const GraspCandidate& candidate, const Eigen::Matrix3Xd& scene_points_world,
-                   const SupportPlane& table, const FrankaHandModel& hand, double table_margin_m = 0.0);
+                   const SupportPlane& table, const FrankaHandModel& hand,
+                   double table_margin_m = 0.0);
 
 // ---------------------------------------------------------------------------------------------
 // 3) Thinning, flips, reachability.
 // Distance used by the farthest point sampling: |p_i - p_j| + rotation_weight_m * angle(R_i, R_j)
 // (rotation_weight_m = 0: positions only).
-double grasp_distance(const GraspCandidate& a, const GraspCandidate& b, double rotation_weight_m = 0.0);
+double grasp_distance(const GraspCandidate& a, const GraspCandidate& b,
+                      double rotation_weight_m = 0.0);
 // Greedy farthest point sampling to K: the first pick is uniform from Rng(seed), then repeatedly
 // the candidate farthest (max of min distance) from those picked, ties to the lower index. All of
 // them when K >= size. Output keeps the pick order.
@@ -182,7 +188,8 @@ std::vector<GraspCandidate> with_jaw_flips(const std::vector<GraspCandidate>& ca
 
 // Pre-grasp: pregrasp_distance_m back along the approach axis (the authors use 0.07 m).
 inline constexpr double kDefaultPregraspDistance_m = 0.07;
-Pose pregrasp_pose(const GraspCandidate& candidate, double pregrasp_distance_m = kDefaultPregraspDistance_m);
+Pose pregrasp_pose(const GraspCandidate& candidate,
+                   double pregrasp_distance_m = kDefaultPregraspDistance_m);
 
 struct ReachabilityOptions {
   Pose base_from_world = Pose::Identity();  // synth scenes: world = FR3 base frame
@@ -197,7 +204,7 @@ struct ReachabilityOptions {
   }();
 };
 struct ReachableGrasp {
-  std::size_t input_index = 0;        // index into the candidates passed in
+  std::size_t input_index = 0;  // index into the candidates passed in
   Vector7d q_grasp_rad = Vector7d::Zero();
   Vector7d q_pregrasp_rad = Vector7d::Zero();  // zero when not checked
 };
@@ -224,6 +231,7 @@ GraspChoice choose_least_rotation(const std::vector<GraspCandidate>& candidates,
 // The authors' rule (tasc.md): the candidate whose TCP is nearest the current TCP position, then
 // whichever of it and its jaw flip needs the smaller rotation (angle = 2 acos |q1 . q2|).
 // `candidates` without flips; the returned index refers to with_jaw_flips(candidates).
-GraspChoice choose_reference(const std::vector<GraspCandidate>& candidates, const Pose& world_from_tcp);
+GraspChoice choose_reference(const std::vector<GraspCandidate>& candidates,
+                             const Pose& world_from_tcp);
 
 }  // namespace tasc

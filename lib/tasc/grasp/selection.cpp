@@ -12,13 +12,15 @@ namespace tasc {
 double grasp_distance(const GraspCandidate& a, const GraspCandidate& b, double rotation_weight_m) {
   double d = (a.world_from_grasp.translation() - b.world_from_grasp.translation()).norm();
   if (rotation_weight_m != 0.0) {
-    d += rotation_weight_m * geodesic_angle(a.world_from_grasp.linear(), b.world_from_grasp.linear());
+    d += rotation_weight_m *
+         geodesic_angle(a.world_from_grasp.linear(), b.world_from_grasp.linear());
   }
   return d;
 }
 
-std::vector<GraspCandidate> farthest_point_subset(const std::vector<GraspCandidate>& candidates, std::size_t K,
-                                                  std::uint64_t seed, double rotation_weight_m) {
+std::vector<GraspCandidate> farthest_point_subset(const std::vector<GraspCandidate>& candidates,
+                                                  std::size_t K, std::uint64_t seed,
+                                                  double rotation_weight_m) {
   const std::size_t n = candidates.size();
   if (n == 0 || K == 0) return {};
   if (K >= n) return candidates;
@@ -28,7 +30,8 @@ std::vector<GraspCandidate> farthest_point_subset(const std::vector<GraspCandida
   picked.push_back(static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(n) - 1)));
   // min_dist[i]: distance from candidate i to the nearest picked one (-1 once picked).
   std::vector<double> min_dist(n);
-  for (std::size_t i = 0; i < n; ++i) min_dist[i] = grasp_distance(candidates[i], candidates[picked[0]], rotation_weight_m);
+  for (std::size_t i = 0; i < n; ++i)
+    min_dist[i] = grasp_distance(candidates[i], candidates[picked[0]], rotation_weight_m);
   min_dist[picked[0]] = -1.0;
   while (picked.size() < K) {
     std::size_t best = 0;
@@ -43,7 +46,8 @@ std::vector<GraspCandidate> farthest_point_subset(const std::vector<GraspCandida
     min_dist[best] = -1.0;
     for (std::size_t i = 0; i < n; ++i) {
       if (min_dist[i] < 0.0) continue;
-      min_dist[i] = std::min(min_dist[i], grasp_distance(candidates[i], candidates[best], rotation_weight_m));
+      min_dist[i] =
+          std::min(min_dist[i], grasp_distance(candidates[i], candidates[best], rotation_weight_m));
     }
   }
   std::vector<GraspCandidate> out;
@@ -81,8 +85,9 @@ Pose pregrasp_pose(const GraspCandidate& candidate, double pregrasp_distance_m) 
   return p;
 }
 
-std::vector<GraspCandidate> reachable_grasps(const std::vector<GraspCandidate>& candidates, const Fr3Model& model,
-                                             const Vector7d& q_seed_rad, const ReachabilityOptions& options,
+std::vector<GraspCandidate> reachable_grasps(const std::vector<GraspCandidate>& candidates,
+                                             const Fr3Model& model, const Vector7d& q_seed_rad,
+                                             const ReachabilityOptions& options,
                                              std::vector<ReachableGrasp>* details) {
   options.ik.validate();
   std::vector<GraspCandidate> out;
@@ -93,7 +98,8 @@ std::vector<GraspCandidate> reachable_grasps(const std::vector<GraspCandidate>& 
     r.input_index = i;
     Vector7d seed = q_seed_rad;
     if (options.check_pregrasp) {
-      const Pose base_from_pre = options.base_from_world * pregrasp_pose(candidates[i], options.pregrasp_distance_m);
+      const Pose base_from_pre =
+          options.base_from_world * pregrasp_pose(candidates[i], options.pregrasp_distance_m);
       const auto pre = solve_inverse_kinematics(model, base_from_pre, q_seed_rad, options.ik);
       if (!pre.reachable) continue;
       r.q_pregrasp_rad = pre.q_rad;
@@ -108,7 +114,8 @@ std::vector<GraspCandidate> reachable_grasps(const std::vector<GraspCandidate>& 
   return out;
 }
 
-GraspChoice choose_least_rotation(const std::vector<GraspCandidate>& candidates, const Eigen::Matrix3d& R_world_from_tcp) {
+GraspChoice choose_least_rotation(const std::vector<GraspCandidate>& candidates,
+                                  const Eigen::Matrix3d& R_world_from_tcp) {
   GraspChoice choice;
   const Eigen::Quaterniond q_tcp(R_world_from_tcp);
   for (std::size_t i = 0; i < candidates.size(); ++i) {
@@ -125,13 +132,15 @@ GraspChoice choose_least_rotation(const std::vector<GraspCandidate>& candidates,
   return choice;
 }
 
-GraspChoice choose_reference(const std::vector<GraspCandidate>& candidates, const Pose& world_from_tcp) {
+GraspChoice choose_reference(const std::vector<GraspCandidate>& candidates,
+                             const Pose& world_from_tcp) {
   GraspChoice choice;
   if (candidates.empty()) return choice;
   std::size_t nearest = 0;
   double best = 1e300;
   for (std::size_t i = 0; i < candidates.size(); ++i) {
-    const double d = (candidates[i].world_from_grasp.translation() - world_from_tcp.translation()).norm();
+    const double d =
+        (candidates[i].world_from_grasp.translation() - world_from_tcp.translation()).norm();
     if (d < best) {
       best = d;
       nearest = i;

@@ -49,7 +49,8 @@ void BeliefFilter::reset(const std::vector<Eigen::Vector3d>& goals, const Eigen:
   goals_ = goals;
   log_belief_.resize(static_cast<Eigen::Index>(goals_.size()));
   for (std::size_t g = 0; g < goals_.size(); ++g) {
-    log_belief_(static_cast<Eigen::Index>(g)) = -options_.prior_scale_per_m * (eef - goals_[g]).norm();
+    log_belief_(static_cast<Eigen::Index>(g)) =
+        -options_.prior_scale_per_m * (eef - goals_[g]).norm();
   }
   normalise();
 }
@@ -60,7 +61,8 @@ bool BeliefFilter::update(const Eigen::Vector3d& eef, const Eigen::VectorXd& use
   const Eigen::Vector3d next = eef + options_.value.tau_s * user_action.head<3>();
   for (std::size_t g = 0; g < goals_.size(); ++g) {
     const double d = (eef - goals_[g]).norm();
-    const double q = options_.value.action_cost(d) + options_.value.value((next - goals_[g]).norm());
+    const double q =
+        options_.value.action_cost(d) + options_.value.value((next - goals_[g]).norm());
     auto& l = log_belief_(static_cast<Eigen::Index>(g));
     l = options_.decay * l + options_.rationality * (options_.value.value(d) - q);
   }

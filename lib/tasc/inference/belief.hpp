@@ -20,11 +20,11 @@
 namespace tasc {
 
 struct GoalValueModel {
-  double delta_m = 0.10;        // quadratic-to-linear switch distance
-  double slope_m = 1.5;         // "m"
-  double slope_c = 0.1;         // "c"
-  double linear_scale = 1.0;    // the authors' code uses 0.6 (a discontinuity at delta)
-  double tau_s = 0.05;          // how long the user's action is applied to predict the next position
+  double delta_m = 0.10;      // quadratic-to-linear switch distance
+  double slope_m = 1.5;       // "m"
+  double slope_c = 0.1;       // "c"
+  double linear_scale = 1.0;  // the authors' code uses 0.6 (a discontinuity at delta)
+  double tau_s = 0.05;        // how long the user's action is applied to predict the next position
 
   double k() const { return slope_m / delta_m; }
   double L() const { return slope_m + slope_c; }
@@ -35,11 +35,11 @@ struct GoalValueModel {
 
 struct BeliefOptions {
   GoalValueModel value;
-  double rationality = 1.0;       // beta: how strongly the likelihood follows the cost (1/temperature)
-  double decay = 0.95;            // forgetting of the log-belief per update (1 = none)
-  double cap = 0.99;              // largest probability allowed (applied with 2+ goals); >= 1 disables
-  double input_threshold = 1e-4;  // update only on ticks with max |u| above this
-  double prior_scale_per_m = 1.0; // prior p_g ~ exp(-prior_scale * d_g)
+  double rationality = 1.0;  // beta: how strongly the likelihood follows the cost (1/temperature)
+  double decay = 0.95;       // forgetting of the log-belief per update (1 = none)
+  double cap = 0.99;         // largest probability allowed (applied with 2+ goals); >= 1 disables
+  double input_threshold = 1e-4;   // update only on ticks with max |u| above this
+  double prior_scale_per_m = 1.0;  // prior p_g ~ exp(-prior_scale * d_g)
 
   static BeliefOptions ours();       // continuous value function (defaults above)
   static BeliefOptions reference();  // the authors' predictor: linear_scale 0.6
@@ -53,7 +53,8 @@ class BeliefFilter {
 
   // (Re)initialises over the given goal centres with the distance prior from the EEF position.
   // An empty goal list gives an empty belief (every update is a no-op).
-  void reset(const std::vector<Eigen::Vector3d>& goal_centres_world, const Eigen::Vector3d& eef_world);
+  void reset(const std::vector<Eigen::Vector3d>& goal_centres_world,
+             const Eigen::Vector3d& eef_world);
 
   // One control tick: the EEF position before the action and the user's action (the first three
   // entries are the linear command, m/s; the rest only count for the input check).

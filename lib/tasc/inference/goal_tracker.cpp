@@ -38,7 +38,9 @@ void GoalTracker::enter(Phase phase, const Eigen::Vector3d& eef) {
   if (phase == Phase::kGrasp && options_.graspable) {
     const auto& ok = *options_.graspable;
     candidates_.erase(std::remove_if(candidates_.begin(), candidates_.end(),
-                                     [&](const std::string& id) { return std::find(ok.begin(), ok.end(), id) == ok.end(); }),
+                                     [&](const std::string& id) {
+                                       return std::find(ok.begin(), ok.end(), id) == ok.end();
+                                     }),
                       candidates_.end());
   }
   std::vector<Eigen::Vector3d> centres;
@@ -60,8 +62,9 @@ std::string GoalTracker::nearest_node(const Eigen::Vector3d& eef) const {
   return held;
 }
 
-GoalTracker::Step GoalTracker::step(const Eigen::Vector3d& eef, const Eigen::Matrix<double, 6, 1>& u,
-                                    bool close_command, bool open_command) {
+GoalTracker::Step GoalTracker::step(const Eigen::Vector3d& eef,
+                                    const Eigen::Matrix<double, 6, 1>& u, bool close_command,
+                                    bool open_command) {
   bool changed = false;
   if (close_command && phase_ == Phase::kGrasp) {
     // What the hand closed on, without a hand state: the nearest object within reach.
@@ -79,8 +82,8 @@ GoalTracker::Step GoalTracker::step(const Eigen::Vector3d& eef, const Eigen::Mat
   return finish(eef, u, changed);
 }
 
-GoalTracker::Step GoalTracker::step(const Eigen::Vector3d& eef, const Eigen::Matrix<double, 6, 1>& u,
-                                    const HandEvent& hand) {
+GoalTracker::Step GoalTracker::step(const Eigen::Vector3d& eef,
+                                    const Eigen::Matrix<double, 6, 1>& u, const HandEvent& hand) {
   bool changed = false;
   if (hand.kind == HandEventKind::kGrasped && phase_ == Phase::kGrasp) {
     // The hand holds something: which object, when the hand does not say, by the nearest centre.
@@ -97,7 +100,8 @@ GoalTracker::Step GoalTracker::step(const Eigen::Vector3d& eef, const Eigen::Mat
   return finish(eef, u, changed);
 }
 
-GoalTracker::Step GoalTracker::finish(const Eigen::Vector3d& eef, const Eigen::Matrix<double, 6, 1>& u, bool changed) {
+GoalTracker::Step GoalTracker::finish(const Eigen::Vector3d& eef,
+                                      const Eigen::Matrix<double, 6, 1>& u, bool changed) {
   Step s;
   s.phase_changed = changed;
   s.updated = belief_.update(eef, u);
@@ -111,7 +115,8 @@ GoalTracker::Step GoalTracker::finish(const Eigen::Vector3d& eef, const Eigen::M
 Eigen::VectorXd GoalTracker::node_probabilities() const {
   Eigen::VectorXd p = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(graph_.nodes.size()));
   const Eigen::VectorXd b = belief_.probabilities();
-  for (std::size_t i = 0; i < candidates_.size(); ++i) p(graph_.node_index(candidates_[i])) = b(static_cast<Eigen::Index>(i));
+  for (std::size_t i = 0; i < candidates_.size(); ++i)
+    p(graph_.node_index(candidates_[i])) = b(static_cast<Eigen::Index>(i));
   return p;
 }
 

@@ -28,7 +28,8 @@ const char* to_string(Phase p);
 enum class HandEventKind { kNone, kGrasped, kReleased };
 struct HandEvent {
   HandEventKind kind = HandEventKind::kNone;
-  std::string node;  // kGrasped: the held object's node id; "" or not a node: unknown (nearest centre)
+  std::string
+      node;  // kGrasped: the held object's node id; "" or not a node: unknown (nearest centre)
 };
 
 struct GoalTrackerOptions {
@@ -52,17 +53,18 @@ class GoalTracker {
 
   struct Step {
     Phase phase = Phase::kGrasp;
-    std::string grasped;                  // node id, "" in the grasp phase
+    std::string grasped;  // node id, "" in the grasp phase
     bool phase_changed = false;
-    bool updated = false;                 // the belief moved (the tick had input)
-    std::string argmax;                   // node id, "" when there is no candidate
+    bool updated = false;  // the belief moved (the tick had input)
+    std::string argmax;    // node id, "" when there is no candidate
   };
   // One tick: gripper command first (it may change the phase), then the belief update with the
   // user's action (6 entries: linear m/s, angular rad/s) from the EEF position of this tick.
   Step step(const Eigen::Vector3d& eef_world, const Eigen::Matrix<double, 6, 1>& user_action,
             bool close_command, bool open_command);
   // One tick with the hand's state known: the phase follows the hand event, not the commands.
-  Step step(const Eigen::Vector3d& eef_world, const Eigen::Matrix<double, 6, 1>& user_action, const HandEvent& hand);
+  Step step(const Eigen::Vector3d& eef_world, const Eigen::Matrix<double, 6, 1>& user_action,
+            const HandEvent& hand);
 
   Phase phase() const { return phase_; }
   const std::string& grasped() const { return grasped_; }
@@ -74,7 +76,8 @@ class GoalTracker {
  private:
   void enter(Phase phase, const Eigen::Vector3d& eef_world);
   std::string nearest_node(const Eigen::Vector3d& eef_world) const;  // within grasp_radius_m, or ""
-  Step finish(const Eigen::Vector3d& eef_world, const Eigen::Matrix<double, 6, 1>& user_action, bool changed);
+  Step finish(const Eigen::Vector3d& eef_world, const Eigen::Matrix<double, 6, 1>& user_action,
+              bool changed);
   const InteractionGraph& graph_;
   GoalTrackerOptions options_;
   BeliefFilter belief_;

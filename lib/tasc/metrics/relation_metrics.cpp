@@ -17,12 +17,14 @@ double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 
 }  // namespace
 
-std::vector<std::string> match_nodes_to_truth(const InteractionGraph& graph, const SceneTruth& truth,
-                                              double match_radius_m) {
-  std::vector<std::vector<double>> cost(truth.objects.size(), std::vector<double>(graph.nodes.size()));
+std::vector<std::string> match_nodes_to_truth(const InteractionGraph& graph,
+                                              const SceneTruth& truth, double match_radius_m) {
+  std::vector<std::vector<double>> cost(truth.objects.size(),
+                                        std::vector<double>(graph.nodes.size()));
   for (std::size_t i = 0; i < truth.objects.size(); ++i)
     for (std::size_t j = 0; j < graph.nodes.size(); ++j)
-      cost[i][j] = (truth.objects[i].world_from_object.translation() - graph.nodes[j].centre_world).norm();
+      cost[i][j] =
+          (truth.objects[i].world_from_object.translation() - graph.nodes[j].centre_world).norm();
   const std::vector<int> match = optimal_assignment(cost, match_radius_m);
   std::vector<std::string> out(truth.objects.size());
   for (std::size_t i = 0; i < truth.objects.size(); ++i)
@@ -45,13 +47,15 @@ Eigen::Matrix3d implied_alignment(const InteractionGraph& graph, const GraphEdge
   return solve_alignment(terms).rotation;
 }
 
-double constraint_error_rad(const Eigen::Matrix3d& R, const RelationTruth& rel, const SceneTruth& truth) {
+double constraint_error_rad(const Eigen::Matrix3d& R, const RelationTruth& rel,
+                            const SceneTruth& truth) {
   auto object_of = [&](const std::string& name) -> const ObjectTruth& {
     for (const auto& o : truth.objects)
       if (o.name == name) return o;
     throw InputError("ground truth", "relations", "unknown object '" + name + "'");
   };
-  const Eigen::Matrix3d A = object_of(rel.actor).axes_world(), B = object_of(rel.target).axes_world();
+  const Eigen::Matrix3d A = object_of(rel.actor).axes_world(),
+                        B = object_of(rel.target).axes_world();
   double worst = 0.0;
   for (const auto& c : rel.constraints) {
     worst = std::max(worst, angle_between(R * A.col(c.actor_axis), c.sign * B.col(c.target_axis)));
@@ -61,7 +65,8 @@ double constraint_error_rad(const Eigen::Matrix3d& R, const RelationTruth& rel, 
 
 RelationScore score_relations(const InteractionGraph& graph, const SceneTruth& truth,
                               const RelationMetricOptions& options) {
-  if (truth.required.empty()) throw InputError(graph.scene, "ground_truth/required", "no required relation to score");
+  if (truth.required.empty())
+    throw InputError(graph.scene, "ground_truth/required", "no required relation to score");
   RelationScore s;
   s.scene = graph.scene;
   s.n_objects = graph.nodes.size();
@@ -71,23 +76,27 @@ RelationScore score_relations(const InteractionGraph& graph, const SceneTruth& t
   auto node_of = [&](const std::string& object_name) -> std::string {
     for (std::size_t i = 0; i < truth.objects.size(); ++i)
       if (truth.objects[i].name == object_name) return s.node_for_object[i];
-    throw InputError(graph.scene, "ground_truth/relations", "relation names unknown object '" + object_name + "'");
+    throw InputError(graph.scene, "ground_truth/relations",
+                     "relation names unknown object '" + object_name + "'");
   };
   s.rel_success = true;
   s.aff_success = true;
   bool stated = true;  // every recovered required edge states constraints (where the truth has any)
   for (std::size_t r : truth.required) {
-    if (r >= truth.relations.size()) throw InputError(graph.scene, "ground_truth/required", "index out of range");
+    if (r >= truth.relations.size())
+      throw InputError(graph.scene, "ground_truth/required", "index out of range");
     const RelationTruth& rel = truth.relations[r];
     const std::string actor = node_of(rel.actor), target = node_of(rel.target);
-    const GraphEdge* edge = actor.empty() || target.empty() ? nullptr : graph.find_edge(actor, target);
+    const GraphEdge* edge =
+        actor.empty() || target.empty() ? nullptr : graph.find_edge(actor, target);
     if (!edge) {
       s.missing.push_back(rel.actor + "-" + rel.action + "-" + rel.target);
       s.rel_success = false;
       s.aff_success = false;
       continue;
     }
-    s.aff_error_rad = std::max(s.aff_error_rad, constraint_error_rad(implied_alignment(graph, *edge), rel, truth));
+    s.aff_error_rad = std::max(s.aff_error_rad,
+                               constraint_error_rad(implied_alignment(graph, *edge), rel, truth));
     if (edge->constraints.empty() && !rel.constraints.empty()) stated = false;
   }
   if (s.aff_error_rad > options.aff_tolerance_rad) s.aff_success = false;

@@ -24,8 +24,8 @@
 namespace tasc {
 
 struct RelationMetricOptions {
-  double match_radius_m = 0.05;      // node centre to true centre, for the node <-> object match
-  double aff_tolerance_rad = 0.1745; // 10 degrees: per true constraint, angle(R_pred a, s b)
+  double match_radius_m = 0.05;       // node centre to true centre, for the node <-> object match
+  double aff_tolerance_rad = 0.1745;  // 10 degrees: per true constraint, angle(R_pred a, s b)
 };
 
 struct RelationScore {
@@ -43,13 +43,14 @@ struct RelationScore {
 
 // Per true object (truth order): the matched node id, or "" (optimal assignment by centre
 // distance, pairs farther than match_radius_m excluded).
-std::vector<std::string> match_nodes_to_truth(const InteractionGraph& graph, const SceneTruth& truth,
-                                              double match_radius_m);
+std::vector<std::string> match_nodes_to_truth(const InteractionGraph& graph,
+                                              const SceneTruth& truth, double match_radius_m);
 // The alignment a graph edge's constraints imply on the perceived axes (identity without any).
 Eigen::Matrix3d implied_alignment(const InteractionGraph& graph, const GraphEdge& edge);
 // Worst angle (rad) between R a_i and s_i b_i over the true relation's constraints, on the true
 // axes; 0 when the relation has none. InputError when the relation names an unknown object.
-double constraint_error_rad(const Eigen::Matrix3d& R, const RelationTruth& relation, const SceneTruth& truth);
+double constraint_error_rad(const Eigen::Matrix3d& R, const RelationTruth& relation,
+                            const SceneTruth& truth);
 
 // Throws InputError when the truth has no required relation (nothing to score).
 RelationScore score_relations(const InteractionGraph& graph, const SceneTruth& truth,

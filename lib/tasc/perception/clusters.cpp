@@ -24,7 +24,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // The window (local_table_window_px) is wider than a lying marker (~15 px across) so that one
 // does not lift the table under it, and narrow enough to follow the bias (several mm over ~10 cm
 // on table_e).
-std::vector<float> local_table_offset_m(const PointCloud& cloud, const CameraPlane& plane, int window_px) {
+std::vector<float> local_table_offset_m(const PointCloud& cloud, const CameraPlane& plane,
+                                        int window_px) {
   const int W = cloud.width_px, H = cloud.height_px;
   if (window_px <= 0) return std::vector<float>(static_cast<std::size_t>(W) * H, 0.0f);
   cv::Mat h(H, W, CV_32F, cv::Scalar(0)), w(H, W, CV_32F, cv::Scalar(0));
@@ -48,7 +49,8 @@ std::vector<float> local_table_offset_m(const PointCloud& cloud, const CameraPla
 }
 
 Eigen::Vector2d pixel_uv(std::uint32_t px, int width_px) {
-  return Eigen::Vector2d(px % static_cast<std::uint32_t>(width_px), px / static_cast<std::uint32_t>(width_px));
+  return Eigen::Vector2d(px % static_cast<std::uint32_t>(width_px),
+                         px / static_cast<std::uint32_t>(width_px));
 }
 
 void grow_box(Eigen::Vector4d& box, const Eigen::Vector2d& p) {
@@ -77,14 +79,17 @@ void add_pixel(PixelCluster& c, std::uint32_t px, const TableGeometry& t) {
 }  // namespace
 
 std::vector<std::uint8_t> valid_pixels(const PointCloud& cloud_cam) {
-  const std::size_t n = static_cast<std::size_t>(cloud_cam.width_px) * static_cast<std::size_t>(cloud_cam.height_px);
+  const std::size_t n =
+      static_cast<std::size_t>(cloud_cam.width_px) * static_cast<std::size_t>(cloud_cam.height_px);
   std::vector<std::uint8_t> valid(n, 0);
-  for (std::size_t i = 0; i < n; ++i) valid[i] = std::isfinite(cloud_cam.points(2, static_cast<Eigen::Index>(i))) ? 1 : 0;
+  for (std::size_t i = 0; i < n; ++i)
+    valid[i] = std::isfinite(cloud_cam.points(2, static_cast<Eigen::Index>(i))) ? 1 : 0;
   return valid;
 }
 
-CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud, const std::vector<std::uint8_t>& valid,
-                                 const CameraPlane& plane, double min_height_m, const GroundingOptions& o) {
+CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
+                                 const std::vector<std::uint8_t>& valid, const CameraPlane& plane,
+                                 double min_height_m, const GroundingOptions& o) {
   const std::size_t n_px = valid.size();
   CandidatePixels out;
   out.candidate.assign(n_px, 0);
@@ -95,7 +100,8 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud, co
   // bases) may be flooded but never seed a region.
   const bool regions = o.object_split == ObjectSplit::kWatershedLccp;
   std::vector<float> colour_d2;
-  if (regions && !scene.rgb.rgb.empty()) colour_d2 = table_colour_distance2(scene.rgb, plane.table_px);
+  if (regions && !scene.rgb.rgb.empty())
+    colour_d2 = table_colour_distance2(scene.rgb, plane.table_px);
   const double thin_min_height_m = std::max(o.thin_min_height_m, 2.0 * plane.noise_m);
   const double seed_min_height_m = o.seed_height_factor * min_height_m;
   const double colour_d2_min = o.table_colour_sigmas * o.table_colour_sigmas;
@@ -105,24 +111,35 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud, co
     const Eigen::Vector3d p = cloud.points.col(static_cast<Eigen::Index>(i));
     const double h_plane = plane.n_cam.dot(p) + plane.d;
     const double h = h_plane - static_cast<double>(ground_m[i]);  // above the local table surface
-    const bool off_table_colour = !colour_d2.empty() && static_cast<double>(colour_d2[i]) > colour_d2_min;
+    const bool off_table_colour =
+        !colour_d2.empty() && static_cast<double>(colour_d2[i]) > colour_d2_min;
     const bool thin = off_table_colour && h >= thin_min_height_m;
     if (plane.table_px[i] && !thin) continue;
     if ((h < min_height_m && !thin) || h > max_height_m) continue;
     out.seedable[i] = h >= seed_min_height_m || off_table_colour;
-    if (!plane.supports(scene.camera, cloud, p, h_plane, see_through_tolerance_m(o, p.z()))) continue;  // never beside the table
+    if (!plane.supports(scene.camera, cloud, p, h_plane, see_through_tolerance_m(o, p.z())))
+      continue;  // never beside the table
     out.candidate[i] = 1;
   }
   return out;
 }
 
-TableGeometry::TableGeometry(const PointCloud& cloud, const CameraPlane& plane, const CameraModel& camera)
-    : cloud_cam(cloud), n_cam(plane.n_cam), d_m(plane.d), fx_px(camera.K(0, 0)), fy_px(camera.K(1, 1)) {
-  e1 = (std::abs(n_cam.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()).cross(n_cam).normalized();
+TableGeometry::TableGeometry(const PointCloud& cloud, const CameraPlane& plane,
+                             const CameraModel& camera)
+    : cloud_cam(cloud),
+      n_cam(plane.n_cam),
+      d_m(plane.d),
+      fx_px(camera.K(0, 0)),
+      fy_px(camera.K(1, 1)) {
+  e1 = (std::abs(n_cam.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY())
+           .cross(n_cam)
+           .normalized();
   e2 = n_cam.cross(e1);
 }
 
-double TableGeometry::height_m(std::uint32_t px) const { return n_cam.dot(cloud_cam.points.col(px)) + d_m; }
+double TableGeometry::height_m(std::uint32_t px) const {
+  return n_cam.dot(cloud_cam.points.col(px)) + d_m;
+}
 
 Eigen::Vector2d TableGeometry::on_table(std::uint32_t px) const {
   const Eigen::Vector3d p = cloud_cam.points.col(px);
@@ -134,7 +151,8 @@ double TableGeometry::area_m2(std::uint32_t px) const {
   return (z / fx_px) * (z / fy_px);
 }
 
-ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& t, int min_cluster_px) {
+ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& t,
+                         int min_cluster_px) {
   std::map<int, std::vector<std::uint32_t>> groups;
   for (std::size_t i = 0; i < labels.size(); ++i)
     if (labels[i] >= 0) groups[labels[i]].push_back(static_cast<std::uint32_t>(i));
@@ -159,12 +177,15 @@ ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& t,
   return out;
 }
 
-void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t, const GroundingOptions& o) {
+void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
+                  const GroundingOptions& o) {
   // Largest first, so a piece goes to the largest cluster holding it. Objects standing side by
   // side on the table have disjoint footprints and are not merged by the stacked rule, however
   // their image boxes overlap (a marker lying between a hammer's handle and head).
   std::stable_sort(clusters.begin(), clusters.end(),
-                   [](const PixelCluster& a, const PixelCluster& b) { return a.pixels.size() > b.pixels.size(); });
+                   [](const PixelCluster& a, const PixelCluster& b) {
+                     return a.pixels.size() > b.pixels.size();
+                   });
   auto box_area = [](const Eigen::Vector4d& b) { return (b(2) - b(0) + 1) * (b(3) - b(1) + 1); };
   auto gap_m = [&](const PixelCluster& a, const PixelCluster& b) {
     // Subsampled brute force: only run for the few pairs whose boxes overlap.
@@ -173,7 +194,9 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t, c
     double best = kInf;
     for (std::size_t i = 0; i < a.pixels.size(); i += sa)
       for (std::size_t j = 0; j < b.pixels.size(); j += sb)
-        best = std::min(best, (t.cloud_cam.points.col(a.pixels[i]) - t.cloud_cam.points.col(b.pixels[j])).squaredNorm());
+        best = std::min(best,
+                        (t.cloud_cam.points.col(a.pixels[i]) - t.cloud_cam.points.col(b.pixels[j]))
+                            .squaredNorm());
     return std::sqrt(best);
   };
   auto stands_on = [&](const PixelCluster& piece, const PixelCluster& base) {
@@ -188,9 +211,12 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t, c
     return static_cast<double>(inside) >= o.merge_footprint_fraction * static_cast<double>(tested);
   };
   auto broken_piece = [&](const PixelCluster& piece, const PixelCluster& big) {
-    const double iw = std::min(piece.box_px(2), big.box_px(2)) - std::max(piece.box_px(0), big.box_px(0)) + 1;
-    const double ih = std::min(piece.box_px(3), big.box_px(3)) - std::max(piece.box_px(1), big.box_px(1)) + 1;
-    return iw > 0 && ih > 0 && iw * ih >= 0.5 * box_area(piece.box_px) && gap_m(piece, big) <= o.merge_gap_m;
+    const double iw =
+        std::min(piece.box_px(2), big.box_px(2)) - std::max(piece.box_px(0), big.box_px(0)) + 1;
+    const double ih =
+        std::min(piece.box_px(3), big.box_px(3)) - std::max(piece.box_px(1), big.box_px(1)) + 1;
+    return iw > 0 && ih > 0 && iw * ih >= 0.5 * box_area(piece.box_px) &&
+           gap_m(piece, big) <= o.merge_gap_m;
   };
   for (std::size_t k = clusters.size(); k-- > 1;) {
     for (std::size_t j = 0; j < k; ++j) {
@@ -204,7 +230,8 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t, c
       for (int e = 2; e < 4; ++e) dst.box_px(e) = std::max(dst.box_px(e), small.box_px(e));
       dst.top_m = std::max(dst.top_m, small.top_m);
       dst.area_m2 += small.area_m2;
-      Eigen::Matrix2Xd both(2, static_cast<Eigen::Index>(dst.footprint.size() + small.footprint.size()));
+      Eigen::Matrix2Xd both(
+          2, static_cast<Eigen::Index>(dst.footprint.size() + small.footprint.size()));
       Eigen::Index n_both = 0;
       for (const Eigen::Vector2d& h : dst.footprint) both.col(n_both++) = h;
       for (const Eigen::Vector2d& h : small.footprint) both.col(n_both++) = h;
@@ -215,8 +242,9 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t, c
   }
 }
 
-void absorb_fragments(std::vector<PixelCluster>& clusters, std::vector<std::vector<std::uint32_t>>& fragments,
-                      const TableGeometry& t, const GroundingOptions& o) {
+void absorb_fragments(std::vector<PixelCluster>& clusters,
+                      std::vector<std::vector<std::uint32_t>>& fragments, const TableGeometry& t,
+                      const GroundingOptions& o) {
   if (o.fragment_link_radius_px <= 0 || clusters.empty()) return;
   const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
   // Deterministic: fragments in label order, the first linked pixel in window order wins.
@@ -226,14 +254,18 @@ void absorb_fragments(std::vector<PixelCluster>& clusters, std::vector<std::vect
   const int R = o.fragment_link_radius_px;
   // The cluster of a pixel within R of (u, v) on the same surface (depth within the step), or -1.
   auto linked_cluster = [&](std::uint32_t px) {
-    const int u = static_cast<int>(px % static_cast<std::uint32_t>(W)), v = static_cast<int>(px / static_cast<std::uint32_t>(W));
+    const int u = static_cast<int>(px % static_cast<std::uint32_t>(W)),
+              v = static_cast<int>(px / static_cast<std::uint32_t>(W));
     const double z = t.cloud_cam.points(2, px);
     for (int dv = -R; dv <= R; ++dv)
       for (int du = -R; du <= R; ++du) {
-        if (du * du + dv * dv > R * R || u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) continue;
+        if (du * du + dv * dv > R * R || u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H)
+          continue;
         const std::size_t q = static_cast<std::size_t>((v + dv) * W + u + du);
         if (owner[q] < 0) continue;
-        if (std::abs(z - t.cloud_cam.points(2, static_cast<Eigen::Index>(q))) > o.fragment_depth_step_m) continue;
+        if (std::abs(z - t.cloud_cam.points(2, static_cast<Eigen::Index>(q))) >
+            o.fragment_depth_step_m)
+          continue;
         return owner[q];
       }
     return -1;
@@ -272,8 +304,9 @@ void absorb_fragments(std::vector<PixelCluster>& clusters, std::vector<std::vect
 bool plausible_object(double area_m2, const GroundedObject& g, const GroundingOptions& o) {
   if (area_m2 < o.min_visible_area_m2) return false;
   const double largest = g.extents_m.maxCoeff();
-  if (largest < o.min_object_size_m || largest > o.max_object_size_m) return false;  // implausible size
-  return std::min(g.extents_m(0), g.extents_m(1)) >= o.min_object_width_m;            // else a sliver
+  if (largest < o.min_object_size_m || largest > o.max_object_size_m)
+    return false;                                                           // implausible size
+  return std::min(g.extents_m(0), g.extents_m(1)) >= o.min_object_width_m;  // else a sliver
 }
 
 void label_objects(std::vector<GroundedObject>& objects) {

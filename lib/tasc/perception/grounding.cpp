@@ -22,13 +22,18 @@ const char* to_string(Segmentation s) { return s == Segmentation::kMasks ? "mask
 const char* to_string(ObjectAxes a) { return a == ObjectAxes::kObb ? "obb" : "pca"; }
 const char* to_string(OutlierRemoval r) {
   switch (r) {
-    case OutlierRemoval::kGrid: return "grid";
-    case OutlierRemoval::kPcl: return "pcl";
-    case OutlierRemoval::kNone: return "none";
+    case OutlierRemoval::kGrid:
+      return "grid";
+    case OutlierRemoval::kPcl:
+      return "pcl";
+    case OutlierRemoval::kNone:
+      return "none";
   }
   return "grid";
 }
-const char* to_string(ObjectSplit s) { return s == ObjectSplit::kWatershedLccp ? "watershed-lccp" : "depth"; }
+const char* to_string(ObjectSplit s) {
+  return s == ObjectSplit::kWatershedLccp ? "watershed-lccp" : "depth";
+}
 
 namespace {
 // Inverse of to_string over every value of a closed set.
@@ -56,14 +61,17 @@ std::optional<ObjectSplit> object_split_from_string(std::string_view name) {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_between(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+double seconds_between(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
 
 void check_options(const GroundingOptions& o, const std::string& source) {
   if (!(o.min_depth_m >= 0.0) || !(o.max_depth_m > o.min_depth_m))
     throw InputError(source, "min_depth_m/max_depth_m", "expected 0 <= min < max");
   if (!(o.plane_distance_m > 0.0)) throw InputError(source, "plane_distance_m", "expected > 0");
   if (o.link_radius_px < 1 || o.link_radius_px > 8)
-    throw InputError(source, "link_radius_px", "expected 1..8 pixels, got " + std::to_string(o.link_radius_px));
+    throw InputError(source, "link_radius_px",
+                     "expected 1..8 pixels, got " + std::to_string(o.link_radius_px));
   if (!(o.merge_footprint_fraction > 0.0 && o.merge_footprint_fraction <= 1.0))
     throw InputError(source, "merge_footprint_fraction", "expected a fraction in (0, 1]");
   if (!(o.min_object_size_m >= 0.0) || !(o.max_object_size_m > o.min_object_size_m))
@@ -83,8 +91,10 @@ Pose world_from_table(const CameraPlane& plane) {
   const Eigen::Vector3d y = n.cross(x);
   Eigen::Vector3d origin;
   const double t = n.z() != 0.0 ? -plane.d / n.z() : -1.0;  // (0,0,t) on the plane
-  if (t > 0.0 && std::isfinite(t)) origin = Eigen::Vector3d(0, 0, t);
-  else origin = -plane.d * n;
+  if (t > 0.0 && std::isfinite(t))
+    origin = Eigen::Vector3d(0, 0, t);
+  else
+    origin = -plane.d * n;
   Eigen::Matrix3d cam_R_world;
   cam_R_world.col(0) = x;
   cam_R_world.col(1) = y;
@@ -110,25 +120,30 @@ std::optional<GroundedObject> build_object(const Context& c, const std::string& 
                                            const std::vector<std::uint32_t>& pixels) {
   const int min_points = std::max(c.o.min_object_points, c.o.axes == ObjectAxes::kObb ? 4 : 1);
   if (static_cast<int>(pixels.size()) < min_points) {
-    spdlog::warn("{}: object \"{}\" skipped: {} valid depth points, need at least {}", c.source, label,
-                 pixels.size(), min_points);
+    spdlog::warn("{}: object \"{}\" skipped: {} valid depth points, need at least {}", c.source,
+                 label, pixels.size(), min_points);
     return std::nullopt;
   }
   Eigen::Matrix3Xd pts(3, static_cast<Eigen::Index>(pixels.size()));
   for (std::size_t k = 0; k < pixels.size(); ++k)
-    pts.col(static_cast<Eigen::Index>(k)) = c.world_from_cam * Eigen::Vector3d(c.cloud_cam.points.col(pixels[k]));
+    pts.col(static_cast<Eigen::Index>(k)) =
+        c.world_from_cam * Eigen::Vector3d(c.cloud_cam.points.col(pixels[k]));
   std::vector<int> kept;
   switch (c.o.outlier_removal) {
-    case OutlierRemoval::kPcl: kept = statistical_inliers(pts, c.o.outlier_k, c.o.outlier_stddev); break;
-    case OutlierRemoval::kGrid: kept = grid_statistical_inliers(c.cloud_cam, pixels, c.o.outlier_stddev); break;
+    case OutlierRemoval::kPcl:
+      kept = statistical_inliers(pts, c.o.outlier_k, c.o.outlier_stddev);
+      break;
+    case OutlierRemoval::kGrid:
+      kept = grid_statistical_inliers(c.cloud_cam, pixels, c.o.outlier_stddev);
+      break;
     case OutlierRemoval::kNone:
       kept.resize(pixels.size());
       for (std::size_t k = 0; k < kept.size(); ++k) kept[k] = static_cast<int>(k);
       break;
   }
   if (static_cast<int>(kept.size()) < min_points) {
-    spdlog::warn("{}: object \"{}\" skipped: {} points after outlier removal, need at least {}", c.source,
-                 label, kept.size(), min_points);
+    spdlog::warn("{}: object \"{}\" skipped: {} points after outlier removal, need at least {}",
+                 c.source, label, kept.size(), min_points);
     return std::nullopt;
   }
   GroundedObject g;
@@ -145,11 +160,14 @@ std::optional<GroundedObject> build_object(const Context& c, const std::string& 
     g.points_world.col(static_cast<Eigen::Index>(k)) = pts.col(kept[k]);
     const double u = px % static_cast<std::uint32_t>(W), v = px / static_cast<std::uint32_t>(W);
     sum += Eigen::Vector2d(u, v);
-    g.box_px << std::min(g.box_px(0), u), std::min(g.box_px(1), v), std::max(g.box_px(2), u), std::max(g.box_px(3), v);
+    g.box_px << std::min(g.box_px(0), u), std::min(g.box_px(1), v), std::max(g.box_px(2), u),
+        std::max(g.box_px(3), v);
   }
   g.centroid_px = sum / static_cast<double>(kept.size());
-  const ObjectFrame f = c.o.axes == ObjectAxes::kObb ? obb_frame(g.points_world, c.up_world, c.o.seed, c.source + ": " + label)
-                                          : pca_frame(g.points_world, c.up_world, c.table_height_m);
+  const ObjectFrame f =
+      c.o.axes == ObjectAxes::kObb
+          ? obb_frame(g.points_world, c.up_world, c.o.seed, c.source + ": " + label)
+          : pca_frame(g.points_world, c.up_world, c.table_height_m);
   g.centre_world = f.centre;
   g.axes_world = f.axes;
   g.extents_m = f.extents;
@@ -176,12 +194,14 @@ GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
   const std::size_t n_px = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
   const std::vector<std::uint8_t> valid = valid_pixels(cloud);
   if (std::find(valid.begin(), valid.end(), std::uint8_t{1}) == valid.end())
-    throw InputError(source, "depth", "no valid depth reading between " + std::to_string(o.min_depth_m) + " and " +
-                                          std::to_string(o.max_depth_m) + " m");
+    throw InputError(source, "depth",
+                     "no valid depth reading between " + std::to_string(o.min_depth_m) + " and " +
+                         std::to_string(o.max_depth_m) + " m");
 
   const bool use_masks = o.segmentation == Segmentation::kMasks;
   if (use_masks && scene.masks.empty())
-    throw InputError(source, "masks", "segmentation \"masks\" needs per-object masks; the scene has none");
+    throw InputError(source, "masks",
+                     "segmentation \"masks\" needs per-object masks; the scene has none");
   std::vector<std::uint8_t> exclude;
   if (use_masks) {
     exclude.assign(n_px, 0);
@@ -193,19 +213,26 @@ GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
   }
 
   std::optional<Eigen::Vector3d> up_cam;
-  if (scene.camera.world_from_cam) up_cam = scene.camera.world_from_cam->linear().transpose() * Eigen::Vector3d::UnitZ();
+  if (scene.camera.world_from_cam)
+    up_cam = scene.camera.world_from_cam->linear().transpose() * Eigen::Vector3d::UnitZ();
   const auto t_plane = Clock::now();
   result.timings.cloud_s = seconds_between(t_cloud, t_plane);
-  const std::optional<CameraPlane> plane = find_support_plane(cloud, scene.camera, up_cam, exclude, o);
+  const std::optional<CameraPlane> plane =
+      find_support_plane(cloud, scene.camera, up_cam, exclude, o);
   const auto t_plane_done = Clock::now();
   result.timings.plane_s = seconds_between(t_plane, t_plane_done);
   if (plane) {
     result.plane_candidates = plane->candidates;
     for (std::size_t k = 0; k < plane->candidates.size(); ++k) {
       const PlaneCandidate& pc = plane->candidates[k];
-      spdlog::debug("{}: plane candidate {}: n_cam ({:.3f} {:.3f} {:.3f}) d {:.3f} m, region {} px, supports {} px{}",
-                    source, k, pc.n_cam.x(), pc.n_cam.y(), pc.n_cam.z(), pc.d_m, pc.region_px, pc.supported_px,
-                    pc.chosen ? " <- support plane" : pc.same_surface_as_larger ? " (same surface as a larger one)" : "");
+      spdlog::debug(
+          "{}: plane candidate {}: n_cam ({:.3f} {:.3f} {:.3f}) d {:.3f} m, region {} px, supports "
+          "{} px{}",
+          source, k, pc.n_cam.x(), pc.n_cam.y(), pc.n_cam.z(), pc.d_m, pc.region_px,
+          pc.supported_px,
+          pc.chosen                   ? " <- support plane"
+          : pc.same_surface_as_larger ? " (same surface as a larger one)"
+                                      : "");
     }
   }
 
@@ -215,7 +242,8 @@ GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
     result.world_from_cam = world_from_table(*plane);
     result.world_from_table = true;
   } else {
-    throw InputError(source, "camera/world_from_cam", "no camera pose given and no table plane found in the depth");
+    throw InputError(source, "camera/world_from_cam",
+                     "no camera pose given and no table plane found in the depth");
   }
   if (plane) {
     TablePlane t;
@@ -225,8 +253,13 @@ GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
     t.inliers = plane->inliers;
     result.table = t;
   }
-  Context c{scene, o, source, cloud, result.world_from_cam,
-            result.table ? result.table->normal_world : Eigen::Vector3d::UnitZ(), std::nullopt};
+  Context c{scene,
+            o,
+            source,
+            cloud,
+            result.world_from_cam,
+            result.table ? result.table->normal_world : Eigen::Vector3d::UnitZ(),
+            std::nullopt};
   if (result.table) c.table_height_m = result.table->height_m;
 
   if (use_masks) {
@@ -242,15 +275,18 @@ GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
     return result;
   }
 
-  if (!plane) throw InputError(source, "depth", "geometric segmentation needs a table plane; none found");
+  if (!plane)
+    throw InputError(source, "depth", "geometric segmentation needs a table plane; none found");
   const double min_height_m = std::max(o.min_height_m, o.plane_noise_factor * plane->noise_m);
   result.min_height_used_m = min_height_m;
-  spdlog::debug("{}: table noise {:.4f} m, objects from {:.4f} m above it", source, plane->noise_m, min_height_m);
+  spdlog::debug("{}: table noise {:.4f} m, objects from {:.4f} m above it", source, plane->noise_m,
+                min_height_m);
   const CandidatePixels cand = candidate_pixels(scene, cloud, valid, *plane, min_height_m, o);
   const std::vector<int> labels =
       o.object_split == ObjectSplit::kDepth
           ? segment_candidates(cloud, cand.candidate, o)
-          : segment_regions(cloud, scene.rgb.rgb.empty() ? nullptr : &scene.rgb, cand.candidate, cand.seedable, o);
+          : segment_regions(cloud, scene.rgb.rgb.empty() ? nullptr : &scene.rgb, cand.candidate,
+                            cand.seedable, o);
   const TableGeometry table(cloud, *plane, scene.camera);
   ClusterSet set = make_clusters(labels, table, o.min_cluster_px);
   if (o.merge_contained) merge_pieces(set.clusters, table, o);
@@ -264,9 +300,11 @@ GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
   }
   label_objects(result.objects);
   result.timings.objects_s = seconds_between(t_segmented, Clock::now());
-  spdlog::debug("{}: grounding times: cloud {:.2f} ms, plane {:.2f} ms, segmentation {:.2f} ms, objects {:.2f} ms", source,
-                1e3 * result.timings.cloud_s, 1e3 * result.timings.plane_s, 1e3 * result.timings.segmentation_s,
-                1e3 * result.timings.objects_s);
+  spdlog::debug(
+      "{}: grounding times: cloud {:.2f} ms, plane {:.2f} ms, segmentation {:.2f} ms, objects "
+      "{:.2f} ms",
+      source, 1e3 * result.timings.cloud_s, 1e3 * result.timings.plane_s,
+      1e3 * result.timings.segmentation_s, 1e3 * result.timings.objects_s);
   return result;
 }
 

@@ -26,20 +26,26 @@ struct GroundedObject {
   std::string label;                  // mask's object name (masks path) or "object_<k>" (geometric)
   std::vector<std::uint32_t> pixels;  // pixel indices v*width+u of its (inlier) points, ascending
   Eigen::Matrix3Xd points_world;      // its points after outlier removal, world frame, metres
-  Eigen::Vector3d centre_world = Eigen::Vector3d::Zero();  // object centre, world frame, metres:
-      // x/y = centre of the in-plane box along axes 0/1, z = (top + table height) / 2 (objects
-      // rest on the table; the hidden part extends down to it). Without a table (masks path with
-      // no table found) z = centre of the visible points' extent along axis 2. Option "obb":
-      // the centre of the oriented box of the visible points (not extended to the table).
-  Eigen::Matrix3d axes_world = Eigen::Matrix3d::Identity();  // columns = canonical axes 0,1,2
-      // (TASC convention): axis 2 = table normal (world up); axes 0/1 = the in-plane box axes:
-      // aligned with the footprint's mirror-symmetry axis when it has one (a mug: along the
-      // handle, where PCA is ill-conditioned), else the principal directions (2-D PCA); axis 0
-      // is the longer box side (PCA: the major direction), axis 1 = axis 2 x axis 0
-      // (right-handed). Sign rule: axis 0 has a positive world-x component (ties |x| < 1e-9:
-      // positive y). Option "obb": CGAL's box axes, sorted and signed as in docs/perception.md.
-  Eigen::Vector3d extents_m = Eigen::Vector3d::Zero();  // size along axes 0,1,2, metres (axis 2
-      // from the table to the top when a table is known)
+  Eigen::Vector3d centre_world =
+      Eigen::Vector3d::Zero();  // object centre, world frame, metres:
+                                // x/y = centre of the in-plane box along axes 0/1, z = (top + table
+                                // height) / 2 (objects rest on the table; the hidden part extends
+                                // down to it). Without a table (masks path with no table found) z =
+                                // centre of the visible points' extent along axis 2. Option "obb":
+                                // the centre of the oriented box of the visible points (not
+                                // extended to the table).
+  Eigen::Matrix3d axes_world = Eigen::Matrix3d::
+      Identity();  // columns = canonical axes 0,1,2
+                   // (TASC convention): axis 2 = table normal (world up); axes 0/1 = the in-plane
+                   // box axes: aligned with the footprint's mirror-symmetry axis when it has one (a
+                   // mug: along the handle, where PCA is ill-conditioned), else the principal
+                   // directions (2-D PCA); axis 0 is the longer box side (PCA: the major
+                   // direction), axis 1 = axis 2 x axis 0 (right-handed). Sign rule: axis 0 has a
+                   // positive world-x component (ties |x| < 1e-9: positive y). Option "obb": CGAL's
+                   // box axes, sorted and signed as in docs/perception.md.
+  Eigen::Vector3d extents_m =
+      Eigen::Vector3d::Zero();  // size along axes 0,1,2, metres (axis 2
+                                // from the table to the top when a table is known)
   Eigen::Vector2d centroid_px = Eigen::Vector2d::Zero();  // mean pixel (u, v) of `pixels`
   Eigen::Vector4d box_px = Eigen::Vector4d::Zero();       // u_min, v_min, u_max, v_max (inclusive)
 };
@@ -75,9 +81,9 @@ struct GroundingResult {
   bool world_from_table = false;           // true when estimated from the table plane
   std::optional<TablePlane> table;         // absent when no plane was found (masks path only)
   std::vector<PlaneCandidate> plane_candidates;  // every plane considered, the chosen one marked
-  double min_height_used_m = 0.0;  // geometric path: the height threshold used (max of
-                                   // min_height_m and plane_noise_factor * the table's noise)
-  std::vector<GroundedObject> objects;     // masks: by label; geometric: by centroid (v, then u)
+  double min_height_used_m = 0.0;       // geometric path: the height threshold used (max of
+                                        // min_height_m and plane_noise_factor * the table's noise)
+  std::vector<GroundedObject> objects;  // masks: by label; geometric: by centroid (v, then u)
   GroundingTimings timings;
 };
 
@@ -112,7 +118,7 @@ std::optional<ObjectSplit> object_split_from_string(std::string_view name);
 struct GroundingOptions {
   Segmentation segmentation = Segmentation::kGeometric;
   ObjectAxes axes = ObjectAxes::kPca;
-  std::uint64_t seed = 0;                  // RANSAC and OBB randomness
+  std::uint64_t seed = 0;  // RANSAC and OBB randomness
 
   // Depth validity (camera z, metres).
   double min_depth_m = 0.1;
@@ -127,21 +133,21 @@ struct GroundingOptions {
   double outlier_stddev = 2.0;
 
   // Table plane (PCL SACSegmentation, RANSAC with the seed above).
-  double plane_distance_m = 0.01;    // inlier threshold
+  double plane_distance_m = 0.01;  // inlier threshold
   int plane_max_iterations = 1000;
   double plane_sample_radius_m = 0.15;  // RANSAC draws its 2nd and 3rd points within this of the
                                         // 1st (local sampling; 0 = uniform over the cloud)
-  int plane_stride_px = 8;           // analyse every n-th pixel in u and v (speed; for a
-                                     // 640 px wide image, scaled with the width)
+  int plane_stride_px = 8;              // analyse every n-th pixel in u and v (speed; for a
+                                        // 640 px wide image, scaled with the width)
   int plane_candidates = 5;          // planes found by sequential RANSAC, then the support chosen
   double plane_min_fraction = 0.04;  // a candidate needs this fraction of the sampled points
   double plane_same_surface_deg = 10.0;  // a smaller candidate this parallel to a larger one and
   double plane_same_surface_m = 0.02;    // this close (median over its region) is the same surface
-  int plane_evidence_stride_px = 2;  // support evidence from every n-th pixel (640 px; scaled)
-  double plane_noise_factor = 3.0;   // objects start at max(min_height_m, this * table noise)
-  int local_table_window_px = 61;    // heights are taken above the local table surface: the
-                                     // table pixels' mean offset from the fitted plane in this
-                                     // window (640 px; scaled with the width); 0 = the plane
+  int plane_evidence_stride_px = 2;      // support evidence from every n-th pixel (640 px; scaled)
+  double plane_noise_factor = 3.0;       // objects start at max(min_height_m, this * table noise)
+  int local_table_window_px = 61;        // heights are taken above the local table surface: the
+                                         // table pixels' mean offset from the fitted plane in this
+                                         // window (640 px; scaled with the width); 0 = the plane
   double plane_max_tilt_deg = 60.0;  // with a known world frame, the plane normal must be within
                                      // this angle of world z (else the floor/wall is refused)
 
@@ -150,20 +156,20 @@ struct GroundingOptions {
   // choice for captures) or kDepth (default: connected components cut at depth steps only).
   ObjectSplit object_split = ObjectSplit::kDepth;
   double canny_low = 40.0, canny_high = 120.0;  // Canny hysteresis thresholds (colour edges)
-  int seed_edge_gap_px = 2;          // depth steps tested between pixels this far apart; seeds
-                                     // keep this far from any edge
-  int min_seed_px = 20;              // smaller seed pieces are not seeds (flooded by neighbours)
-  int min_contact_pairs = 5;         // regions touch in 3-D with at least this many step-free
-                                     // pixel pairs across their boundary (and most pairs so)
+  int seed_edge_gap_px = 2;   // depth steps tested between pixels this far apart; seeds
+                              // keep this far from any edge
+  int min_seed_px = 20;       // smaller seed pieces are not seeds (flooded by neighbours)
+  int min_contact_pairs = 5;  // regions touch in 3-D with at least this many step-free
+                              // pixel pairs across their boundary (and most pairs so)
   double concavity_tolerance_deg = 10.0;  // LCCP: concave connections up to this angle still join
-  double thin_min_height_m = 0.004;  // not table-coloured pixels count from this height (and
-                                     // 2x the table noise): markers lying flat
-  double table_colour_sigmas = 4.0;  // "not table-coloured": Mahalanobis distance in CIE Lab
-  double seed_height_factor = 2.0;   // table-coloured candidates seed regions only this many
-                                     // times min height above the table
-  double min_height_m = 0.008;        // points at least this far above the table are "object"
-  double depth_jump_ratio = 0.02;     // neighbours whose depths differ by more than
-                                      // ratio * depth (+ depth_jump_min_m) are not connected
+  double thin_min_height_m = 0.004;       // not table-coloured pixels count from this height (and
+                                          // 2x the table noise): markers lying flat
+  double table_colour_sigmas = 4.0;       // "not table-coloured": Mahalanobis distance in CIE Lab
+  double seed_height_factor = 2.0;        // table-coloured candidates seed regions only this many
+                                          // times min height above the table
+  double min_height_m = 0.008;            // points at least this far above the table are "object"
+  double depth_jump_ratio = 0.02;         // neighbours whose depths differ by more than
+                                          // ratio * depth (+ depth_jump_min_m) are not connected
   double depth_jump_min_m = 0.004;
   int link_radius_px = 2;             // pixels up to this far apart in the image are tested for a
                                       // link (1 = 4-neighbours; 1..8): bridges dropouts in thin
@@ -180,12 +186,12 @@ struct GroundingOptions {
   double fragment_depth_step_m = 0.004;  // a fragment's link: depths differ by at most this
                                          // (same surface; flying pixels between an object and
                                          // the background differ more)
-  double min_visible_area_m2 = 0.001; // clusters whose visible surface (sum over pixels of
-                                      // (z/fx)(z/fy), i.e. fronto-parallel area) is smaller are
-                                      // dropped: the documented minimum visible area (10 cm^2)
-  double min_object_width_m = 0.012;  // smaller in-plane extent below this: dropped (slivers)
-  double min_object_size_m = 0.015;   // largest extent below this: dropped
-  double max_object_size_m = 0.6;     // largest extent above this: dropped (not an object)
+  double min_visible_area_m2 = 0.001;    // clusters whose visible surface (sum over pixels of
+                                         // (z/fx)(z/fy), i.e. fronto-parallel area) is smaller are
+                                         // dropped: the documented minimum visible area (10 cm^2)
+  double min_object_width_m = 0.012;     // smaller in-plane extent below this: dropped (slivers)
+  double min_object_size_m = 0.015;      // largest extent below this: dropped
+  double max_object_size_m = 0.6;        // largest extent above this: dropped (not an object)
   // Pieces of one object are merged into a larger cluster when (a) at least
   // merge_footprint_fraction of the piece's points project (on the table plane) inside the larger
   // cluster's footprint hull (stacked parts: a peg on its block, the inside of a bowl), or (b)
@@ -201,8 +207,8 @@ struct GroundingOptions {
 
 // Grounds the scene's objects. Throws InputError("<scene id>", field, ...) for an empty or
 // invalid scene (no valid depth at all, images inconsistent with the camera), for inconsistent
-// option values, for kMasks without masks, and when the world frame is unknown and no table plane can
-// be found. Masks with too few valid points are skipped with an spdlog warning.
+// option values, for kMasks without masks, and when the world frame is unknown and no table plane
+// can be found. Masks with too few valid points are skipped with an spdlog warning.
 GroundingResult ground_objects(const Scene& scene, const GroundingOptions& options = {});
 
 // Matching named objects (e.g. the VLM's) to grounded ones by 2-D hints.

@@ -24,7 +24,8 @@ double iou(const Eigen::Vector4d& a, const Eigen::Vector4d& b) {
 
 }  // namespace
 
-std::vector<int> match_named_objects(const std::vector<NamedHint>& hints, const std::vector<GroundedObject>& objects,
+std::vector<int> match_named_objects(const std::vector<NamedHint>& hints,
+                                     const std::vector<GroundedObject>& objects,
                                      const MatchOptions& options) {
   std::vector<int> out(hints.size(), -1);
   if (hints.empty() || objects.empty()) return out;

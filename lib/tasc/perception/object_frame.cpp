@@ -36,14 +36,15 @@ std::vector<int> statistical_inliers(const Eigen::Matrix3Xd& points, int k, doub
   return out;
 }
 
-std::vector<int> grid_statistical_inliers(const PointCloud& cloud, const std::vector<std::uint32_t>& pixels,
-                                          double stddev) {
+std::vector<int> grid_statistical_inliers(const PointCloud& cloud,
+                                          const std::vector<std::uint32_t>& pixels, double stddev) {
   const int W = cloud.width_px, H = cloud.height_px;
   constexpr int kR = 1;  // 3x3 window; 5x5 and 7x7 measured no better on the real captures
   const std::size_t n = pixels.size();
   std::vector<double> mean_d(n, -1.0);
   // Membership by a bitmap over the object's bounding rows (cheaper than a search per neighbour).
-  const std::uint32_t first_row = pixels.empty() ? 0 : pixels.front() / static_cast<std::uint32_t>(W);
+  const std::uint32_t first_row =
+      pixels.empty() ? 0 : pixels.front() / static_cast<std::uint32_t>(W);
   const std::uint32_t base = first_row * static_cast<std::uint32_t>(W);
   std::vector<std::uint8_t> member(pixels.empty() ? 0 : pixels.back() - base + 1, 0);
   for (std::uint32_t px : pixels) member[px - base] = 1;
@@ -60,7 +61,8 @@ std::vector<int> grid_statistical_inliers(const PointCloud& cloud, const std::ve
     int m = 0;
     for (int dv = -kR; dv <= kR; ++dv)
       for (int du = -kR; du <= kR; ++du) {
-        if ((du == 0 && dv == 0) || u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) continue;
+        if ((du == 0 && dv == 0) || u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H)
+          continue;
         const std::uint32_t q = static_cast<std::uint32_t>((v + dv) * W + (u + du));
         if (index_of(q) < 0) continue;
         s += (cloud.points.col(q) - p).norm();
@@ -164,7 +166,8 @@ MirrorAxis mirror_axis(const Eigen::Matrix2Xd& q) {
   // finds each sample direction's edge.
   constexpr int kN = 360;
   std::vector<double> vertex_angle(m);
-  for (std::size_t k = 0; k < m; ++k) vertex_angle[k] = std::atan2(hull[k].y() - centroid.y(), hull[k].x() - centroid.x());
+  for (std::size_t k = 0; k < m; ++k)
+    vertex_angle[k] = std::atan2(hull[k].y() - centroid.y(), hull[k].x() - centroid.x());
   std::array<double, kN> radius{};
   double radius_sum = 0.0;
   for (std::size_t e = 0; e < m; ++e) {
@@ -182,7 +185,8 @@ MirrorAxis mirror_axis(const Eigen::Matrix2Xd& q) {
       const Eigen::Vector2d u(std::cos(alpha), std::sin(alpha));
       const double den = u.x() * ab.y() - u.y() * ab.x();
       if (std::abs(den) < 1e-15) continue;
-      radius[static_cast<std::size_t>(k)] = std::max(radius[static_cast<std::size_t>(k)], (ca.x() * ab.y() - ca.y() * ab.x()) / den);
+      radius[static_cast<std::size_t>(k)] =
+          std::max(radius[static_cast<std::size_t>(k)], (ca.x() * ab.y() - ca.y() * ab.x()) / den);
     }
   }
   for (double r : radius) radius_sum += r;
@@ -190,13 +194,15 @@ MirrorAxis mirror_axis(const Eigen::Matrix2Xd& q) {
   // Reflection about the axis at theta = j / 2 degrees maps direction k to (j - k) mod 360;
   // `twice` holds r twice so that (j - k) mod 360 = j - k + 360 indexes it without a modulo.
   std::array<double, 2 * kN> twice{};
-  for (int k = 0; k < 2 * kN; ++k) twice[static_cast<std::size_t>(k)] = radius[static_cast<std::size_t>(k % kN)];
+  for (int k = 0; k < 2 * kN; ++k)
+    twice[static_cast<std::size_t>(k)] = radius[static_cast<std::size_t>(k % kN)];
   double best = std::numeric_limits<double>::infinity();
   int best_j = 0;
   for (int j = 0; j < kN; ++j) {
     double s = 0.0;
     for (int k = 0; k < kN; ++k)
-      s += std::abs(radius[static_cast<std::size_t>(k)] - twice[static_cast<std::size_t>(j - k + kN)]);
+      s += std::abs(radius[static_cast<std::size_t>(k)] -
+                    twice[static_cast<std::size_t>(j - k + kN)]);
     if (s < best) {
       best = s;
       best_j = j;
@@ -215,12 +221,14 @@ ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3
   ObjectFrame f;
   const Eigen::Vector3d z = up_world.normalized();
   // Any in-plane basis (e1, e2) to express the 2-D problem in.
-  const Eigen::Vector3d seed = std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d seed =
+      std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   const Eigen::Vector3d e1 = (seed - seed.dot(z) * z).normalized();
   const Eigen::Vector3d e2 = z.cross(e1);
   const Eigen::Index n = points_world.cols();
   Eigen::Matrix2Xd q(2, n);
-  for (Eigen::Index i = 0; i < n; ++i) q.col(i) << e1.dot(points_world.col(i)), e2.dot(points_world.col(i));
+  for (Eigen::Index i = 0; i < n; ++i)
+    q.col(i) << e1.dot(points_world.col(i)), e2.dot(points_world.col(i));
   const Eigen::Vector2d mean = q.rowwise().mean();
   const Eigen::Matrix2Xd c = q.colwise() - mean;
   const Eigen::Matrix2d cov = c * c.transpose() / static_cast<double>(std::max<Eigen::Index>(n, 1));

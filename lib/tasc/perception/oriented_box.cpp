@@ -18,15 +18,17 @@ using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 ObjectFrame obb_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& up_world,
                       std::uint64_t seed, const std::string& source) {
   if (points_world.cols() < 4)
-    throw InputError(source, "points", "the oriented bounding box needs at least 4 points, got " +
-                                           std::to_string(points_world.cols()));
+    throw InputError(source, "points",
+                     "the oriented bounding box needs at least 4 points, got " +
+                         std::to_string(points_world.cols()));
   std::vector<Kernel::Point_3> pts;
   pts.reserve(static_cast<std::size_t>(points_world.cols()));
   for (Eigen::Index i = 0; i < points_world.cols(); ++i)
     pts.emplace_back(points_world(0, i), points_world(1, i), points_world(2, i));
   CGAL::Aff_transformation_3<Kernel> box_from_world;
-  CGAL::oriented_bounding_box(pts, box_from_world,
-                              CGAL::parameters::random_seed(static_cast<unsigned>(seed & 0x7fffffffu)));
+  CGAL::oriented_bounding_box(
+      pts, box_from_world,
+      CGAL::parameters::random_seed(static_cast<unsigned>(seed & 0x7fffffffu)));
   // Rows of the rotation = the box axes in world coordinates.
   std::array<Eigen::Vector3d, 3> axis;
   for (int r = 0; r < 3; ++r)

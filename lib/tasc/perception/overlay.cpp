@@ -9,7 +9,8 @@
 
 namespace tasc {
 
-void write_grounding_overlay(const Scene& scene, const GroundingResult& result, const std::filesystem::path& png_path) {
+void write_grounding_overlay(const Scene& scene, const GroundingResult& result,
+                             const std::filesystem::path& png_path) {
   const int W = scene.rgb.width_px, H = scene.rgb.height_px;
   if (W <= 0 || H <= 0 || scene.rgb.rgb.size() != static_cast<std::size_t>(W) * H * 3)
     throw InputError(scene.id, "rgb", "an RGB image is needed for the overlay");
@@ -19,9 +20,9 @@ void write_grounding_overlay(const Scene& scene, const GroundingResult& result, 
     img.data[3 * i + 1] = scene.rgb.rgb[3 * static_cast<std::size_t>(i) + 1];
     img.data[3 * i + 2] = scene.rgb.rgb[3 * static_cast<std::size_t>(i) + 0];
   }
-  static const cv::Scalar kPalette[] = {{0, 0, 255},   {0, 200, 0},   {255, 0, 0},   {0, 220, 220}, {220, 0, 220},
-                                        {220, 220, 0}, {0, 128, 255}, {255, 0, 128}, {128, 255, 0}, {128, 0, 255},
-                                        {0, 255, 128}, {255, 128, 0}};
+  static const cv::Scalar kPalette[] = {{0, 0, 255},   {0, 200, 0},   {255, 0, 0},   {0, 220, 220},
+                                        {220, 0, 220}, {220, 220, 0}, {0, 128, 255}, {255, 0, 128},
+                                        {128, 255, 0}, {128, 0, 255}, {0, 255, 128}, {255, 128, 0}};
   constexpr std::size_t kColours = sizeof(kPalette) / sizeof(kPalette[0]);
   for (std::size_t k = 0; k < result.objects.size(); ++k) {
     const GroundedObject& g = result.objects[k];
@@ -34,12 +35,13 @@ void write_grounding_overlay(const Scene& scene, const GroundingResult& result, 
     const cv::Point p0(static_cast<int>(g.box_px(0)), static_cast<int>(g.box_px(1)));
     const cv::Point p1(static_cast<int>(g.box_px(2)), static_cast<int>(g.box_px(3)));
     cv::rectangle(img, p0, p1, c, 1);
-    cv::putText(img, g.label, cv::Point(p0.x, std::max(10, p0.y - 3)), cv::FONT_HERSHEY_SIMPLEX, 0.4, c, 1,
-                cv::LINE_AA);
+    cv::putText(img, g.label, cv::Point(p0.x, std::max(10, p0.y - 3)), cv::FONT_HERSHEY_SIMPLEX,
+                0.4, c, 1, cv::LINE_AA);
   }
   std::vector<std::uint8_t> png;
   if (!cv::imencode(".png", img, png)) throw OutputError(png_path.string(), "PNG encoding failed");
-  write_file_atomically(png_path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()), true);
+  write_file_atomically(
+      png_path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()), true);
 }
 
 }  // namespace tasc

@@ -33,8 +33,8 @@ struct CameraPlane {
   // projects inside hull_mask and the camera does not see through the foot (the depth reading at
   // the foot's pixel, when there is one, is not farther than the foot by more than tolerance_m:
   // the plane is really there or hidden behind something).
-  bool supports(const CameraModel& camera, const PointCloud& cloud_cam, const Eigen::Vector3d& p_cam, double h_m,
-                double tolerance_m) const;
+  bool supports(const CameraModel& camera, const PointCloud& cloud_cam,
+                const Eigen::Vector3d& p_cam, double h_m, double tolerance_m) const;
 };
 
 // Depth margin of CameraPlane::supports at depth z_m: plane_distance_m + depth_jump_ratio * z_m.
@@ -47,7 +47,8 @@ double see_through_tolerance_m(const GroundingOptions& options, double z_m);
 // its hull). When up_cam is given the normals are constrained to within plane_max_tilt_deg of
 // it. `exclude` (may be empty) marks pixels not to use (e.g. mask pixels). nullopt when no plane
 // has enough support.
-std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam, const CameraModel& camera,
+std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
+                                              const CameraModel& camera,
                                               const std::optional<Eigen::Vector3d>& up_cam,
                                               const std::vector<std::uint8_t>& exclude,
                                               const GroundingOptions& options);
@@ -60,7 +61,8 @@ bool inside_hull(const std::vector<Eigen::Vector2d>& hull_px, const Eigen::Vecto
 // link_radius_px apart are linked unless a depth jump (or the optional normal / colour cut)
 // separates them. Returns one label per pixel (0, 1, ... in order of first pixel), -1 for
 // non-candidates.
-std::vector<int> segment_candidates(const PointCloud& cloud_cam, const std::vector<std::uint8_t>& candidate,
+std::vector<int> segment_candidates(const PointCloud& cloud_cam,
+                                    const std::vector<std::uint8_t>& candidate,
                                     const GroundingOptions& options);
 
 // Real-clutter segmentation (region_segmentation.cpp): OpenCV watershed on the colour + depth
@@ -69,12 +71,14 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam, const std::vect
 // `seedable` marks the candidates that may seed a region (tall enough, or not table-coloured);
 // the other candidates are only flooded.
 std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rgb,
-                                 const std::vector<std::uint8_t>& candidate, const std::vector<std::uint8_t>& seedable,
+                                 const std::vector<std::uint8_t>& candidate,
+                                 const std::vector<std::uint8_t>& seedable,
                                  const GroundingOptions& options);
 
 // Squared Mahalanobis distance of every pixel's CIE Lab colour to the table's colour (mean and
 // covariance over the table region's pixels, every 4th in u and v).
-std::vector<float> table_colour_distance2(const RgbImage& rgb, const std::vector<std::uint8_t>& table_px);
+std::vector<float> table_colour_distance2(const RgbImage& rgb,
+                                          const std::vector<std::uint8_t>& table_px);
 
 // PCL statistical outlier removal; returns the indices (into the columns of points) kept.
 std::vector<int> statistical_inliers(const Eigen::Matrix3Xd& points, int k, double stddev);
@@ -82,8 +86,8 @@ std::vector<int> statistical_inliers(const Eigen::Matrix3Xd& points, int k, doub
 // among its 8 image neighbours (instead of a k-d tree's k nearest); a point with none is an
 // outlier; kept when its mean neighbour distance <= mean + stddev * sigma over the object.
 // `pixels` ascending, points in camera or world frame (distances are frame-independent).
-std::vector<int> grid_statistical_inliers(const PointCloud& cloud, const std::vector<std::uint32_t>& pixels,
-                                          double stddev);
+std::vector<int> grid_statistical_inliers(const PointCloud& cloud,
+                                          const std::vector<std::uint32_t>& pixels, double stddev);
 
 // Convex hull of 2-D points (columns), approximated by their support points in 64 directions:
 // counter-clockwise vertices, an inner approximation within r (1 - cos(pi / 64)) = 0.0012 r of
@@ -104,8 +108,9 @@ struct CandidatePixels {
   std::vector<std::uint8_t> candidate;
   std::vector<std::uint8_t> seedable;
 };
-CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud_cam, const std::vector<std::uint8_t>& valid,
-                                 const CameraPlane& plane, double min_height_m, const GroundingOptions& options);
+CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud_cam,
+                                 const std::vector<std::uint8_t>& valid, const CameraPlane& plane,
+                                 double min_height_m, const GroundingOptions& options);
 
 // The support plane's in-plane basis (e1, e2) and the camera's focal lengths: heights, footprints
 // (points projected on the plane, metres) and visible areas of single pixels.
@@ -136,23 +141,27 @@ struct ClusterSet {
   std::vector<PixelCluster> clusters;
   std::vector<std::vector<std::uint32_t>> fragments;
 };
-ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& table, int min_cluster_px);
+ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& table,
+                         int min_cluster_px);
 
 // 4. Merge: pieces of one object join a larger cluster (largest first) when stacked (at least
 // merge_footprint_fraction of the piece projects inside the larger one's footprint) or broken
 // (image box at least half inside the larger one's and within merge_gap_m in 3-D). Merged-away
 // clusters are left empty (pixels cleared).
-void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& table, const GroundingOptions& options);
+void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& table,
+                  const GroundingOptions& options);
 
 // 5. Fragments: each joins the cluster of a pixel within fragment_link_radius_px whose depth
 // differs by at most fragment_depth_step_m (a few passes for chains); the rest stay unassigned.
 // Only fragments move: two clusters are never joined here.
-void absorb_fragments(std::vector<PixelCluster>& clusters, std::vector<std::vector<std::uint32_t>>& fragments,
+void absorb_fragments(std::vector<PixelCluster>& clusters,
+                      std::vector<std::vector<std::uint32_t>>& fragments,
                       const TableGeometry& table, const GroundingOptions& options);
 
 // 6. Filter: true when a cluster of this visible area, grounded as `object`, is a plausible
 // object (documented size limits: minimum visible area, extents, width).
-bool plausible_object(double area_m2, const GroundedObject& object, const GroundingOptions& options);
+bool plausible_object(double area_m2, const GroundedObject& object,
+                      const GroundingOptions& options);
 
 // 7. Label: objects sorted by image centroid (v, then u) and named object_0, object_1, ...
 void label_objects(std::vector<GroundedObject>& objects);

@@ -14,8 +14,8 @@
 #include <spdlog/spdlog.h>
 
 #include <Eigen/Eigenvalues>
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <opencv2/core.hpp>
@@ -42,7 +42,8 @@ struct Region {
 }  // namespace
 
 std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rgb,
-                                 const std::vector<std::uint8_t>& candidate, const std::vector<std::uint8_t>& seedable,
+                                 const std::vector<std::uint8_t>& candidate,
+                                 const std::vector<std::uint8_t>& seedable,
                                  const GroundingOptions& o) {
   const int W = cloud_cam.width_px, H = cloud_cam.height_px;
   std::vector<int> out(static_cast<std::size_t>(W) * H, -1);
@@ -58,7 +59,8 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   auto ms = [&]() { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); };
   const int margin = 2;
   const int u0 = std::max(0, u_min - margin), v0 = std::max(0, v_min - margin);
-  const int cw = std::min(W - 1, u_max + margin) - u0 + 1, ch = std::min(H - 1, v_max + margin) - v0 + 1;
+  const int cw = std::min(W - 1, u_max + margin) - u0 + 1,
+            ch = std::min(H - 1, v_max + margin) - v0 + 1;
   auto full = [&](int x, int y) { return static_cast<std::size_t>((v0 + y) * W + u0 + x); };
 
   // Watershed image: L, (a + b) / 2 of CIE Lab and the depth code; Canny colour edges.
@@ -67,7 +69,8 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   double z_min = std::numeric_limits<double>::infinity();
   for (int y = 0; y < ch; ++y)
     for (int x = 0; x < cw; ++x)
-      if (candidate[full(x, y)]) z_min = std::min(z_min, cloud_cam.points(2, static_cast<Eigen::Index>(full(x, y))));
+      if (candidate[full(x, y)])
+        z_min = std::min(z_min, cloud_cam.points(2, static_cast<Eigen::Index>(full(x, y))));
   const bool have_rgb = rgb != nullptr && !rgb->rgb.empty();
   cv::Mat lab;
   if (have_rgb) {
@@ -86,11 +89,14 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
         px[1] = static_cast<std::uint8_t>((l[1] + l[2]) / 2);
       }
       const double z = cloud_cam.points(2, static_cast<Eigen::Index>(full(x, y)));
-      px[2] = std::isfinite(z) ? cv::saturate_cast<std::uint8_t>((z - z_min) / kDepthCodeStepM) : 255;
+      px[2] =
+          std::isfinite(z) ? cv::saturate_cast<std::uint8_t>((z - z_min) / kDepthCodeStepM) : 255;
     }
 
   // Seeds: candidates away from colour edges and depth steps, split into depth-connected pieces.
-  auto z_at = [&](int x, int y) { return cloud_cam.points(2, static_cast<Eigen::Index>(full(x, y))); };
+  auto z_at = [&](int x, int y) {
+    return cloud_cam.points(2, static_cast<Eigen::Index>(full(x, y)));
+  };
   auto jump = [&](double za, double zb) {
     return std::abs(za - zb) > o.depth_jump_ratio * std::min(za, zb) + o.depth_jump_min_m;
   };
@@ -108,11 +114,13 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
         }
       }
     }
-  cv::dilate(edges, edges, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * g + 1, 2 * g + 1)));
+  cv::dilate(edges, edges,
+             cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * g + 1, 2 * g + 1)));
   std::vector<std::uint8_t> seed_px(static_cast<std::size_t>(W) * H, 0);
   for (int y = 0; y < ch; ++y)
     for (int x = 0; x < cw; ++x)
-      if (candidate[full(x, y)] && seedable[full(x, y)] && !edges.at<std::uint8_t>(y, x)) seed_px[full(x, y)] = 1;
+      if (candidate[full(x, y)] && seedable[full(x, y)] && !edges.at<std::uint8_t>(y, x))
+        seed_px[full(x, y)] = 1;
   const double t_edges = ms();
   const std::vector<int> pieces = segment_candidates(cloud_cam, seed_px, o);
   const double t_seeds = ms();
@@ -130,7 +138,8 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
       }
       const int l = pieces[i];
       if (l < 0 || static_cast<int>(piece_size[l]) < o.min_seed_px) continue;
-      auto [it, added] = seed_of_piece.emplace(l, kFirstSeed + static_cast<int>(seed_of_piece.size()));
+      auto [it, added] =
+          seed_of_piece.emplace(l, kFirstSeed + static_cast<int>(seed_of_piece.size()));
       markers.at<int>(y, x) = it->second;
     }
   if (seed_of_piece.empty()) return out;
@@ -146,7 +155,8 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
       int m = markers.at<int>(y, x);
       if (m == -1) {
         double best = std::numeric_limits<double>::infinity();
-        for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+        for (const auto& [dx, dy] :
+             {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
           if (x + dx < 0 || x + dx >= cw || y + dy < 0 || y + dy >= ch) continue;
           const int q = markers.at<int>(y + dy, x + dx);
           if (q < kFirstSeed) continue;
@@ -201,7 +211,9 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   std::multimap<std::uint32_t, std::uint32_t> adjacency;
   for (const auto& [ab, c] : contact) {
     if (c.first < o.min_contact_pairs || 2 * c.second < c.first) continue;
-    if (!patches.count(static_cast<std::uint32_t>(ab.first)) || !patches.count(static_cast<std::uint32_t>(ab.second))) continue;
+    if (!patches.count(static_cast<std::uint32_t>(ab.first)) ||
+        !patches.count(static_cast<std::uint32_t>(ab.second)))
+      continue;
     adjacency.emplace(static_cast<std::uint32_t>(ab.first), static_cast<std::uint32_t>(ab.second));
     adjacency.emplace(static_cast<std::uint32_t>(ab.second), static_cast<std::uint32_t>(ab.first));
   }
@@ -218,8 +230,10 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
     lccp.segment();
     lccp.getSupervoxelToSegmentMap(segment_of);
   }
-  spdlog::debug("segment_regions: {} seeds, {} contacts; edges {:.1f} ms, seeds {:.1f}, watershed {:.1f}, regions {:.1f}, lccp {:.1f}",
-                n_regions, adjacency.size() / 2, t_edges, t_seeds, t_watershed, t_regions, ms());
+  spdlog::debug(
+      "segment_regions: {} seeds, {} contacts; edges {:.1f} ms, seeds {:.1f}, watershed {:.1f}, "
+      "regions {:.1f}, lccp {:.1f}",
+      n_regions, adjacency.size() / 2, t_edges, t_seeds, t_watershed, t_regions, ms());
   // Segments numbered in order of their first pixel (deterministic).
   std::map<std::uint32_t, int> number;
   for (int y = 0; y < ch; ++y)
@@ -227,14 +241,16 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
       const int a = label[static_cast<std::size_t>(y * cw + x)];
       if (a < 0) continue;
       const auto it = segment_of.find(static_cast<std::uint32_t>(a));
-      const std::uint32_t s = it == segment_of.end() ? 1000000u + static_cast<std::uint32_t>(a) : it->second;
+      const std::uint32_t s =
+          it == segment_of.end() ? 1000000u + static_cast<std::uint32_t>(a) : it->second;
       auto [n, added] = number.emplace(s, static_cast<int>(number.size()));
       out[full(x, y)] = n->second;
     }
   return out;
 }
 
-std::vector<float> table_colour_distance2(const RgbImage& rgb, const std::vector<std::uint8_t>& table_px) {
+std::vector<float> table_colour_distance2(const RgbImage& rgb,
+                                          const std::vector<std::uint8_t>& table_px) {
   const int W = rgb.width_px, H = rgb.height_px;
   cv::Mat src(H, W, CV_8UC3, const_cast<std::uint8_t*>(rgb.rgb.data()));
   cv::Mat lab;

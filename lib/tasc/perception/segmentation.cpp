@@ -30,10 +30,13 @@ namespace {
 // so the final labels do not depend on the order links are found in.
 struct DisjointSets {
   std::vector<int> parent;
-  explicit DisjointSets(int n) : parent(static_cast<std::size_t>(n)) { std::iota(parent.begin(), parent.end(), 0); }
+  explicit DisjointSets(int n) : parent(static_cast<std::size_t>(n)) {
+    std::iota(parent.begin(), parent.end(), 0);
+  }
   int find(int a) {
     while (parent[static_cast<std::size_t>(a)] != a) {
-      parent[static_cast<std::size_t>(a)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(a)])];
+      parent[static_cast<std::size_t>(a)] =
+          parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(a)])];
       a = parent[static_cast<std::size_t>(a)];
     }
     return a;
@@ -42,13 +45,16 @@ struct DisjointSets {
     a = find(a);
     b = find(b);
     if (a == b) return;
-    if (a < b) parent[static_cast<std::size_t>(b)] = a;
-    else parent[static_cast<std::size_t>(a)] = b;
+    if (a < b)
+      parent[static_cast<std::size_t>(b)] = a;
+    else
+      parent[static_cast<std::size_t>(a)] = b;
   }
 };
 }  // namespace
 
-std::vector<int> segment_candidates(const PointCloud& cloud_cam, const std::vector<std::uint8_t>& candidate,
+std::vector<int> segment_candidates(const PointCloud& cloud_cam,
+                                    const std::vector<std::uint8_t>& candidate,
                                     const GroundingOptions& options) {
   const int W = cloud_cam.width_px, H = cloud_cam.height_px;
   std::vector<int> out(static_cast<std::size_t>(W) * H, -1);
@@ -66,15 +72,16 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam, const std::vect
   const bool use_normals = options.normal_angle_deg > 0.0 && options.normal_angle_deg < 180.0;
   const int margin = use_normals ? static_cast<int>(std::ceil(options.normal_smoothing_px)) + 1 : 0;
   const int u0 = std::max(0, u_min - margin), v0 = std::max(0, v_min - margin);
-  const int cw = std::min(W - 1, u_max + margin) - u0 + 1, ch = std::min(H - 1, v_max + margin) - v0 + 1;
+  const int cw = std::min(W - 1, u_max + margin) - u0 + 1,
+            ch = std::min(H - 1, v_max + margin) - v0 + 1;
   auto full = [&](int j) { return (v0 + j / cw) * W + u0 + j % cw; };
 
   // Smoothed normals (PCL integral images) of the crop, only when the normal cut is on.
   pcl::PointCloud<pcl::Normal> normals;
   if (use_normals) {
     const float nan = std::numeric_limits<float>::quiet_NaN();
-    pcl::PointCloud<pcl::PointXYZ>::Ptr pc(
-        new pcl::PointCloud<pcl::PointXYZ>(static_cast<std::uint32_t>(cw), static_cast<std::uint32_t>(ch)));
+    pcl::PointCloud<pcl::PointXYZ>::Ptr pc(new pcl::PointCloud<pcl::PointXYZ>(
+        static_cast<std::uint32_t>(cw), static_cast<std::uint32_t>(ch)));
     pc->is_dense = false;
     for (int j = 0; j < cw * ch; ++j) {
       const int i = full(j);
@@ -103,16 +110,19 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam, const std::vect
     const int a = full(ja), b = full(jb);
     const Eigen::Vector3d pa = cloud_cam.points.col(a), pb = cloud_cam.points.col(b);
     const double z = std::min(pa.z(), pb.z());
-    if (std::abs(pa.z() - pb.z()) > options.depth_jump_ratio * z + options.depth_jump_min_m) return false;
+    if (std::abs(pa.z() - pb.z()) > options.depth_jump_ratio * z + options.depth_jump_min_m)
+      return false;
     if (use_colour) {
-      const Eigen::Vector3d ca = cloud_cam.rgb.col(a).cast<double>(), cb = cloud_cam.rgb.col(b).cast<double>();
+      const Eigen::Vector3d ca = cloud_cam.rgb.col(a).cast<double>(),
+                            cb = cloud_cam.rgb.col(b).cast<double>();
       if ((ca - cb).norm() > options.colour_distance) return false;
     }
     if (use_normals) {
       const pcl::Normal& na = normals[static_cast<std::size_t>(ja)];
       const pcl::Normal& nb = normals[static_cast<std::size_t>(jb)];
       if (std::isfinite(na.normal_x) && std::isfinite(nb.normal_x)) {
-        const Eigen::Vector3d ea = na.getNormalVector3fMap().cast<double>(), eb = nb.getNormalVector3fMap().cast<double>();
+        const Eigen::Vector3d ea = na.getNormalVector3fMap().cast<double>(),
+                              eb = nb.getNormalVector3fMap().cast<double>();
         // Concave (LCCP's criterion: convex when (n_a - n_b) . (p_a - p_b) > 0) and sharp.
         if (ea.dot(eb) < cos_normal && (ea - eb).dot(pa - pb) < 0.0) return false;
       }
@@ -121,7 +131,8 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam, const std::vect
   };
 
   std::vector<std::uint8_t> cand(static_cast<std::size_t>(cw) * ch, 0);
-  for (int j = 0; j < cw * ch; ++j) cand[static_cast<std::size_t>(j)] = candidate[static_cast<std::size_t>(full(j))];
+  for (int j = 0; j < cw * ch; ++j)
+    cand[static_cast<std::size_t>(j)] = candidate[static_cast<std::size_t>(full(j))];
   const int r = std::max(1, options.link_radius_px);
   DisjointSets sets(cw * ch);
   // Each unordered pair once: the forward half of the (2r+1)^2 window (same row to the right,

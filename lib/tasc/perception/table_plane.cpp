@@ -35,19 +35,22 @@ constexpr double kRansacConfidence = 0.99;
 constexpr double kLocalInlierShare = 0.5;
 
 int scaled_stride(int stride_px, int width_px) {
-  return std::max(1, static_cast<int>(std::lround(std::max(1, stride_px) * width_px / kReferenceWidthPx)));
+  return std::max(
+      1, static_cast<int>(std::lround(std::max(1, stride_px) * width_px / kReferenceWidthPx)));
 }
 
 // One RANSAC plane of `sample` (pixel indices); nullopt when it has too few inliers. Removes the
 // inliers from `sample`.
-std::optional<std::pair<Eigen::Vector3d, double>> ransac_plane(const PointCloud& cloud_cam, std::vector<int>& sample,
-                                                               const std::optional<Eigen::Vector3d>& up_cam,
-                                                               std::size_t min_inliers, const GroundingOptions& o) {
+std::optional<std::pair<Eigen::Vector3d, double>> ransac_plane(
+    const PointCloud& cloud_cam, std::vector<int>& sample,
+    const std::optional<Eigen::Vector3d>& up_cam, std::size_t min_inliers,
+    const GroundingOptions& o) {
   if (sample.size() < min_inliers) return std::nullopt;
   pcl::PointCloud<pcl::PointXYZ>::Ptr pc(new pcl::PointCloud<pcl::PointXYZ>);
   pc->reserve(sample.size());
   for (int i : sample)
-    pc->push_back(pcl::PointXYZ(static_cast<float>(cloud_cam.points(0, i)), static_cast<float>(cloud_cam.points(1, i)),
+    pc->push_back(pcl::PointXYZ(static_cast<float>(cloud_cam.points(0, i)),
+                                static_cast<float>(cloud_cam.points(1, i)),
                                 static_cast<float>(cloud_cam.points(2, i))));
   // Locally drawn samples (setSamplesMaxDist) are often collinear; PCL reports each rejected
   // draw on stderr ("isSampleGood ... collinear"). Those rejections are normal RANSAC work and
@@ -80,10 +83,12 @@ std::optional<std::pair<Eigen::Vector3d, double>> ransac_plane(const PointCloud&
     // samples it is ~w q^2 (q: the inlier share among the first point's neighbours, taken as
     // kLocalInlierShare). Enough iterations to draw one all-inlier sample of the smallest
     // acceptable plane (min_inliers of the remaining points) with probability kRansacConfidence.
-    const double w_min = std::min(1.0, static_cast<double>(min_inliers) / static_cast<double>(sample.size()));
+    const double w_min =
+        std::min(1.0, static_cast<double>(min_inliers) / static_cast<double>(sample.size()));
     const double p_good = w_min * kLocalInlierShare * kLocalInlierShare;
     const double needed = std::log(1.0 - kRansacConfidence) / std::log(1.0 - p_good);
-    if (std::isfinite(needed)) iterations = std::min(iterations, std::max(1, static_cast<int>(std::ceil(needed))));
+    if (std::isfinite(needed))
+      iterations = std::min(iterations, std::max(1, static_cast<int>(std::ceil(needed))));
   }
   seg.setMaxIterations(iterations);
   seg.setProbability(kRansacConfidence);
@@ -116,7 +121,8 @@ std::optional<std::pair<Eigen::Vector3d, double>> ransac_plane(const PointCloud&
 
 // The candidate's full-resolution inliers, their largest 8-connected region, its image hull and
 // the hull rasterised.
-CameraPlane plane_region(const PointCloud& cloud_cam, const Eigen::Vector3d& n, double d, const GroundingOptions& o) {
+CameraPlane plane_region(const PointCloud& cloud_cam, const Eigen::Vector3d& n, double d,
+                         const GroundingOptions& o) {
   const int W = cloud_cam.width_px, H = cloud_cam.height_px;
   CameraPlane plane;
   plane.n_cam = n;
@@ -175,7 +181,8 @@ double region_noise_m(const PointCloud& cloud_cam, const CameraPlane& plane, int
   for (int v = 0; v < H; v += stride)
     for (int u = 0; u < W; u += stride) {
       const int i = v * W + u;
-      if (plane.table_px[static_cast<std::size_t>(i)]) r.push_back(std::abs(plane.n_cam.dot(cloud_cam.points.col(i)) + plane.d));
+      if (plane.table_px[static_cast<std::size_t>(i)])
+        r.push_back(std::abs(plane.n_cam.dot(cloud_cam.points.col(i)) + plane.d));
     }
   if (r.empty()) return 0.0;
   std::nth_element(r.begin(), r.begin() + static_cast<std::ptrdiff_t>(r.size() / 2), r.end());
@@ -188,8 +195,8 @@ double see_through_tolerance_m(const GroundingOptions& o, double z_m) {
   return o.plane_distance_m + o.depth_jump_ratio * z_m;
 }
 
-bool CameraPlane::supports(const CameraModel& camera, const PointCloud& cloud_cam, const Eigen::Vector3d& p_cam,
-                           double h_m, double tolerance_m) const {
+bool CameraPlane::supports(const CameraModel& camera, const PointCloud& cloud_cam,
+                           const Eigen::Vector3d& p_cam, double h_m, double tolerance_m) const {
   const Eigen::Vector3d foot = p_cam - h_m * n_cam;
   if (!(foot.z() > 0.0)) return false;
   const Eigen::Vector2d uv = project_to_pixel(camera, foot);
@@ -201,9 +208,11 @@ bool CameraPlane::supports(const CameraModel& camera, const PointCloud& cloud_ca
   return !(std::isfinite(z_seen) && z_seen > foot.z() + tolerance_m);
 }
 
-std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam, const CameraModel& camera,
+std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
+                                              const CameraModel& camera,
                                               const std::optional<Eigen::Vector3d>& up_cam,
-                                              const std::vector<std::uint8_t>& exclude, const GroundingOptions& o) {
+                                              const std::vector<std::uint8_t>& exclude,
+                                              const GroundingOptions& o) {
   const int W = cloud_cam.width_px, H = cloud_cam.height_px;
   const int stride = scaled_stride(o.plane_stride_px, W);
   std::vector<int> sample;  // pixel indices
@@ -219,9 +228,11 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam, const
   // our seed permutes the input order, which changes the draws deterministically.
   Rng rng(o.seed);
   for (std::size_t k = sample.size() - 1; k > 0; --k)
-    std::swap(sample[k], sample[static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(k)))]);
-  const std::size_t min_inliers = std::max(
-      kMinSampledInliers, static_cast<std::size_t>(std::ceil(o.plane_min_fraction * static_cast<double>(sample.size()))));
+    std::swap(sample[k],
+              sample[static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(k)))]);
+  const std::size_t min_inliers =
+      std::max(kMinSampledInliers, static_cast<std::size_t>(std::ceil(
+                                       o.plane_min_fraction * static_cast<double>(sample.size()))));
 
   std::vector<CameraPlane> candidates;
   while (static_cast<int>(candidates.size()) < std::max(1, o.plane_candidates)) {
@@ -248,9 +259,12 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam, const
       std::vector<double> dist;
       for (std::size_t i = 0; i < on_plane.size(); i += 7)
         if (candidates[k].table_px[i])
-          dist.push_back(std::abs(candidates[j].n_cam.dot(cloud_cam.points.col(static_cast<Eigen::Index>(i))) + candidates[j].d));
+          dist.push_back(
+              std::abs(candidates[j].n_cam.dot(cloud_cam.points.col(static_cast<Eigen::Index>(i))) +
+                       candidates[j].d));
       if (dist.empty()) continue;
-      std::nth_element(dist.begin(), dist.begin() + static_cast<std::ptrdiff_t>(dist.size() / 2), dist.end());
+      std::nth_element(dist.begin(), dist.begin() + static_cast<std::ptrdiff_t>(dist.size() / 2),
+                       dist.end());
       if (dist[dist.size() / 2] <= o.plane_same_surface_m) duplicate[k] = 1;
     }
   const int estride = scaled_stride(o.plane_evidence_stride_px, W);
@@ -258,7 +272,8 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam, const
   for (int v = 0; v < H; v += estride)
     for (int u = 0; u < W; u += estride) {
       const std::size_t i = static_cast<std::size_t>(v * W + u);
-      if (on_plane[i] || !std::isfinite(cloud_cam.points(2, static_cast<Eigen::Index>(i)))) continue;
+      if (on_plane[i] || !std::isfinite(cloud_cam.points(2, static_cast<Eigen::Index>(i))))
+        continue;
       if (!exclude.empty() && exclude[i]) continue;
       const Eigen::Vector3d p = cloud_cam.points.col(static_cast<Eigen::Index>(i));
       int below = -1;
@@ -290,7 +305,8 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam, const
     e.n_cam = c.n_cam;
     e.d_m = c.d;
     e.region_px = c.inliers;
-    e.supported_px = supported[k] * static_cast<std::size_t>(estride) * static_cast<std::size_t>(estride);
+    e.supported_px =
+        supported[k] * static_cast<std::size_t>(estride) * static_cast<std::size_t>(estride);
     e.chosen = k == best;
     e.same_surface_as_larger = duplicate[k] != 0;
     chosen.candidates.push_back(e);
@@ -309,8 +325,10 @@ bool inside_hull(const std::vector<Eigen::Vector2d>& hull_px, const Eigen::Vecto
     const double c = (b.x() - a.x()) * (uv.y() - a.y()) - (b.y() - a.y()) * (uv.x() - a.x());
     if (c == 0.0) continue;
     const int s = c > 0 ? 1 : -1;
-    if (sign == 0) sign = s;
-    else if (s != sign) return false;
+    if (sign == 0)
+      sign = s;
+    else if (s != sign)
+      return false;
   }
   return true;
 }

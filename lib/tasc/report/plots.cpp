@@ -26,15 +26,17 @@ namespace {
 
 // Fixed colours: a method keeps its colour across plots.
 std::string method_colour(const std::string& method) {
-  static const std::map<MethodId, std::string> c = {{MethodId::kTeleop, "#7f7f7f"}, {MethodId::kTasc, "#1f5fbf"},
-                                                   {MethodId::kTascMinus, "#7fb2e5"}, {MethodId::kVosa, "#e08a1e"},
-                                                   {MethodId::kMaxentIoc, "#3a9e4f"}};
+  static const std::map<MethodId, std::string> c = {{MethodId::kTeleop, "#7f7f7f"},
+                                                    {MethodId::kTasc, "#1f5fbf"},
+                                                    {MethodId::kTascMinus, "#7fb2e5"},
+                                                    {MethodId::kVosa, "#e08a1e"},
+                                                    {MethodId::kMaxentIoc, "#3a9e4f"}};
   const std::optional<MethodId> m = method_from_string(method);
   const auto it = m ? c.find(*m) : c.end();
   return it == c.end() ? "#aa3377" : it->second;
 }
-const char* const kPalette[] = {"#4477aa", "#ee6677", "#228833", "#ccbb44", "#66ccee", "#aa3377", "#bbbbbb",
-                                "#332288", "#117733", "#882255"};
+const char* const kPalette[] = {"#4477aa", "#ee6677", "#228833", "#ccbb44", "#66ccee",
+                                "#aa3377", "#bbbbbb", "#332288", "#117733", "#882255"};
 
 // gnuplot's own string quoting: single quotes, a quote doubled.
 std::string gq(const std::string& s) {
@@ -46,18 +48,26 @@ std::string d(double v) { return std::isnan(v) ? "?" : format_double(v); }
 
 // Header of every script: PNG first, then the same plot again as SVG.
 std::string script_head(const std::string& stem, int w, int h) {
-  return "# " + stem + ": written by tasc score; render with `gnuplot " + stem + ".gp` in this folder\n"
-         "set terminal pngcairo size " + std::to_string(w) + "," + std::to_string(h) + " font 'Sans,10'\n"
-         "set output " + gq(stem + ".png") + "\n"
+  return "# " + stem + ": written by tasc score; render with `gnuplot " + stem +
+         ".gp` in this folder\n"
+         "set terminal pngcairo size " +
+         std::to_string(w) + "," + std::to_string(h) +
+         " font 'Sans,10'\n"
+         "set output " +
+         gq(stem + ".png") +
+         "\n"
          "set datafile missing '?'\n"
          "set termoption noenhanced\n";
 }
 std::string script_tail(const std::string& stem, int w, int h) {
-  return "set terminal svg size " + std::to_string(w) + "," + std::to_string(h) + " font 'Sans,10'\n"
-         "set output " + gq(stem + ".svg") + "\nreplot\nunset output\n";
+  return "set terminal svg size " + std::to_string(w) + "," + std::to_string(h) +
+         " font 'Sans,10'\n"
+         "set output " +
+         gq(stem + ".svg") + "\nreplot\nunset output\n";
 }
 
-void write_pair(const fs::path& folder, const std::string& stem, const std::string& dat, const std::string& gp) {
+void write_pair(const fs::path& folder, const std::string& stem, const std::string& dat,
+                const std::string& gp) {
   write_file_atomically(folder / (stem + ".dat"), dat);
   write_file_atomically(folder / (stem + ".gp"), gp);
 }
@@ -73,7 +83,8 @@ void posterior_plot(const fs::path& folder, const PosteriorSeries& s, const std:
   for (const auto& n : s.nodes) dat << ' ' << n;
   dat << '\n';
   double typical_dt = 0.05;
-  if (s.t_s.size() > 1) typical_dt = (s.t_s.back() - s.t_s.front()) / static_cast<double>(s.t_s.size() - 1);
+  if (s.t_s.size() > 1)
+    typical_dt = (s.t_s.back() - s.t_s.front()) / static_cast<double>(s.t_s.size() - 1);
   for (std::size_t i = 0; i < s.t_s.size(); ++i) {
     const double dt = i + 1 < s.t_s.size() ? s.t_s[i + 1] - s.t_s[i] : typical_dt;
     dat << d(s.t_s[i]) << ' ' << d(dt);
@@ -112,8 +123,8 @@ void posterior_plot(const fs::path& folder, const PosteriorSeries& s, const std:
   gp << "dat = " << gq(stem + ".dat") << "\n"
      << "plot \\\n";
   for (std::size_t j = 0; j < k; ++j) {
-    gp << "  dat using 1:" << j + 3 << ":" << j + 4 << " with filledcurves fc rgb " << gq(kPalette[j % 10])
-       << " title " << gq(s.nodes[j]) << ", \\\n";
+    gp << "  dat using 1:" << j + 3 << ":" << j + 4 << " with filledcurves fc rgb "
+       << gq(kPalette[j % 10]) << " title " << gq(s.nodes[j]) << ", \\\n";
   }
   gp << "  NaN with boxes fs solid 1.0 fc rgb '#222222' title 'correct goal (band, hatch)'\n";
   gp << script_tail(stem, 1000, 480);
@@ -125,18 +136,21 @@ void robustness_plot(const fs::path& folder, const ScoreTables& t) {
   dat << "# n_objects n_scenes rel_sr rel_rr_mean rel_rr_std aff_sr\n";
   for (const auto& r : t.robustness) {
     dat << r.n_objects << ' ' << r.n_scenes << ' ' << d(r.rel_sr) << ' ' << d(r.rel_rr.mean) << ' '
-        << (std::isnan(r.rel_rr.sd) ? std::string("0") : d(r.rel_rr.sd)) << ' ' << d(r.aff_sr) << '\n';
+        << (std::isnan(r.rel_rr.sd) ? std::string("0") : d(r.rel_rr.sd)) << ' ' << d(r.aff_sr)
+        << '\n';
   }
   std::ostringstream gp;
   gp << script_head("robustness", 800, 480)
-     << "set title 'Graph robustness per object count'\nset xlabel 'objects in the scene (graph nodes)'\n"
+     << "set title 'Graph robustness per object count'\nset xlabel 'objects in the scene (graph "
+        "nodes)'\n"
      << "set ylabel 'rate'\nset yrange [0:1.05]\nset key bottom left\nset grid ytics\n"
      << "set xtics 1\nset offsets 0.5, 0.5, 0, 0\n"
      << "dat = 'robustness.dat'\n"
      // Rel-SR >= Aff-SR always; the wider line underneath keeps both visible when they agree.
      << "plot dat using 1:3 with linespoints lw 5 pt 7 ps 1.6 lc rgb '#1f5fbf' title 'Rel-SR', \\\n"
      << "  dat using 1:6 with linespoints lw 2 pt 5 lc rgb '#e08a1e' title 'Aff-SR', \\\n"
-     << "  dat using 1:4:5 with yerrorlines lw 2 pt 9 lc rgb '#3a9e4f' title 'Rel-RR (mean ± std)'\n"
+     << "  dat using 1:4:5 with yerrorlines lw 2 pt 9 lc rgb '#3a9e4f' title 'Rel-RR (mean ± "
+        "std)'\n"
      << script_tail("robustness", 800, 480);
   write_pair(folder, "robustness", dat.str(), gp.str());
 }
@@ -150,16 +164,18 @@ std::vector<std::string> bar_plots(const fs::path& folder, const ScoreTables& t)
     const char* label;
     const SampleStats EfficiencyRow::*field;
   };
-  const Metric metrics[] = {{"inputs", "inputs (successful trials)", &EfficiencyRow::inputs},
-                            {"completion_time_s", "completion time (s)", &EfficiencyRow::completion_time_s},
-                            {"path_length_m", "EEF path length (m)", &EfficiencyRow::path_length_m}};
+  const Metric metrics[] = {
+      {"inputs", "inputs (successful trials)", &EfficiencyRow::inputs},
+      {"completion_time_s", "completion time (s)", &EfficiencyRow::completion_time_s},
+      {"path_length_m", "EEF path length (m)", &EfficiencyRow::path_length_m}};
   for (const auto& um : user_models) {
     std::vector<std::string> tasks, methods;
     std::map<std::pair<std::string, std::string>, const EfficiencyRow*> cell;
     for (const auto& e : t.efficiency) {
       if (e.user_model != um) continue;
       if (std::find(tasks.begin(), tasks.end(), e.task) == tasks.end()) tasks.push_back(e.task);
-      if (std::find(methods.begin(), methods.end(), e.method) == methods.end()) methods.push_back(e.method);
+      if (std::find(methods.begin(), methods.end(), e.method) == methods.end())
+        methods.push_back(e.method);
       cell[{e.task, e.method}] = &e;
     }
     // Method order: the reference-like teleop first, then the others as in the paper.
@@ -167,7 +183,8 @@ std::vector<std::string> bar_plots(const fs::path& folder, const ScoreTables& t)
                                          MethodId::kTascMinus, MethodId::kTasc};
     const auto rank = [&](const std::string& name) {
       const std::optional<MethodId> m = method_from_string(name);
-      return m ? std::find(order.begin(), order.end(), *m) - order.begin() : static_cast<std::ptrdiff_t>(order.size());
+      return m ? std::find(order.begin(), order.end(), *m) - order.begin()
+               : static_cast<std::ptrdiff_t>(order.size());
     };
     std::stable_sort(methods.begin(), methods.end(),
                      [&](const std::string& a, const std::string& b) { return rank(a) < rank(b); });
@@ -182,19 +199,23 @@ std::vector<std::string> bar_plots(const fs::path& folder, const ScoreTables& t)
         for (const auto& me : methods) {
           const auto it = cell.find({task, me});
           const SampleStats* s = it == cell.end() ? nullptr : &(it->second->*m.field);
-          dat << ' ' << (s ? d(s->mean) : "?") << ' ' << (s && !std::isnan(s->sd) ? d(s->sd) : (s ? "0" : "?"));
+          dat << ' ' << (s ? d(s->mean) : "?") << ' '
+              << (s && !std::isnan(s->sd) ? d(s->sd) : (s ? "0" : "?"));
         }
         dat << '\n';
       }
       std::ostringstream gp;
-      gp << script_head(stem, 900, 480) << "set title " << gq(std::string(m.label) + " per task and method, " + um + " users, mean ± std")
-         << "\nset ylabel " << gq(m.label) << "\nset yrange [0:*]\nset grid ytics\nset key top left\n"
+      gp << script_head(stem, 900, 480) << "set title "
+         << gq(std::string(m.label) + " per task and method, " + um + " users, mean ± std")
+         << "\nset ylabel " << gq(m.label)
+         << "\nset yrange [0:*]\nset grid ytics\nset key top left\n"
          << "set style data histogram\nset style histogram errorbars gap 2 lw 1\n"
          << "set style fill solid 0.85 border -1\nset boxwidth 0.9\n"
          << "dat = " << gq(stem + ".dat") << "\nplot \\\n";
       for (std::size_t j = 0; j < methods.size(); ++j) {
-        gp << "  dat using " << 2 * j + 2 << ":" << 2 * j + 3 << (j == 0 ? ":xtic(1)" : "") << " lc rgb "
-           << gq(method_colour(methods[j])) << " title " << gq(methods[j]) << (j + 1 < methods.size() ? ", \\\n" : "\n");
+        gp << "  dat using " << 2 * j + 2 << ":" << 2 * j + 3 << (j == 0 ? ":xtic(1)" : "")
+           << " lc rgb " << gq(method_colour(methods[j])) << " title " << gq(methods[j])
+           << (j + 1 < methods.size() ? ", \\\n" : "\n");
       }
       gp << script_tail(stem, 900, 480);
       write_pair(folder, stem, dat.str(), gp.str());
@@ -224,7 +245,8 @@ std::uint32_t be32(const std::string& s, std::size_t at) {
 
 }  // namespace
 
-std::vector<std::string> write_plot_sources(const fs::path& folder, const ScoreTables& tables, const ScoreInputs& inputs) {
+std::vector<std::string> write_plot_sources(const fs::path& folder, const ScoreTables& tables,
+                                            const ScoreInputs& inputs) {
   std::vector<std::string> stems;
   std::set<std::string> used;
   for (const auto& s : inputs.posteriors) {
@@ -248,7 +270,8 @@ std::vector<std::string> write_plot_sources(const fs::path& folder, const ScoreT
 std::string find_gnuplot(const std::string& option) {
   if (option == "none") return "";
   if (option != "auto") {
-    if (!is_executable_file(option)) throw UsageError("--gnuplot", "'" + option + "' is not an executable file");
+    if (!is_executable_file(option))
+      throw UsageError("--gnuplot", "'" + option + "' is not an executable file");
     return option;
   }
   const char* path = std::getenv("PATH");
@@ -283,7 +306,8 @@ bool is_complete_png(const fs::path& path) {
   return false;
 }
 
-void render_plots(const fs::path& folder, const std::vector<std::string>& stems, const std::string& gnuplot) {
+void render_plots(const fs::path& folder, const std::vector<std::string>& stems,
+                  const std::string& gnuplot) {
   const fs::path log = temporary_sibling(fs::temp_directory_path() / "tasc-gnuplot.log");
   struct Cleanup {
     fs::path p;
@@ -293,26 +317,29 @@ void render_plots(const fs::path& folder, const std::vector<std::string>& stems,
     }
   } cleanup{log};
   for (const auto& stem : stems) {
-    const std::string cmd = "cd " + shell_quote(folder.string()) + " && " + shell_quote(gnuplot) + " " +
-                            shell_quote(stem + ".gp") + " >/dev/null 2>" + shell_quote(log.string()) + " </dev/null";
+    const std::string cmd = "cd " + shell_quote(folder.string()) + " && " + shell_quote(gnuplot) +
+                            " " + shell_quote(stem + ".gp") + " >/dev/null 2>" +
+                            shell_quote(log.string()) + " </dev/null";
     const int status = std::system(cmd.c_str());
     std::string first_line;
     {
       std::ifstream in(log);
       std::string line;
       while (std::getline(in, line))
-        if (first_line.empty() && line.find_first_not_of(" \t^") != std::string::npos) first_line = line;
+        if (first_line.empty() && line.find_first_not_of(" \t^") != std::string::npos)
+          first_line = line;
     }
     if (status != 0) {
-      throw Error("gnuplot (" + gnuplot + ") failed on " + stem + ".gp (status " + std::to_string(status) + ")" +
-                  (first_line.empty() ? "" : ": " + first_line));
+      throw Error("gnuplot (" + gnuplot + ") failed on " + stem + ".gp (status " +
+                  std::to_string(status) + ")" + (first_line.empty() ? "" : ": " + first_line));
     }
     if (!is_complete_png(folder / (stem + ".png"))) {
       throw Error("gnuplot (" + gnuplot + ") wrote no complete PNG for " + stem + ".gp" +
                   (first_line.empty() ? "" : ": " + first_line));
     }
     std::error_code ec;
-    if (!fs::is_regular_file(folder / (stem + ".svg"), ec) || fs::file_size(folder / (stem + ".svg"), ec) == 0) {
+    if (!fs::is_regular_file(folder / (stem + ".svg"), ec) ||
+        fs::file_size(folder / (stem + ".svg"), ec) == 0) {
       throw Error("gnuplot (" + gnuplot + ") wrote no SVG for " + stem + ".gp");
     }
   }

@@ -19,8 +19,8 @@ namespace tasc {
 
 // Writes every plot's .dat and .gp into `folder` (created if needed) through AtomicFileWriter and
 // returns the stems, in a fixed order.
-std::vector<std::string> write_plot_sources(const std::filesystem::path& folder, const ScoreTables& tables,
-                                            const ScoreInputs& inputs);
+std::vector<std::string> write_plot_sources(const std::filesystem::path& folder,
+                                            const ScoreTables& tables, const ScoreInputs& inputs);
 
 // The gnuplot to run: `option` "auto" searches $PATH (empty result when absent), "none" gives
 // empty, anything else is a path that must be an executable file (UsageError("--gnuplot")).

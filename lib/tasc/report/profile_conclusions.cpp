@@ -37,7 +37,8 @@ std::string sign_text(const ProfileCell& c) {
   if (c.pairs == 0) return "n/a";
   const std::string s = c.sign > 0 ? "+" : c.sign < 0 ? "-" : "0";
   const std::string star = std::isfinite(c.p) && c.p < 0.05 ? "*" : "";
-  return s + star + " (" + (std::isfinite(c.ratio) ? format_fixed(c.ratio, 2) : std::string("n/a")) + ")";
+  return s + star + " (" +
+         (std::isfinite(c.ratio) ? format_fixed(c.ratio, 2) : std::string("n/a")) + ")";
 }
 
 }  // namespace
@@ -49,7 +50,8 @@ ProfileStudy parse_profile_study(const std::string& text) {
   return {text.substr(0, eq), text.substr(eq + 1)};
 }
 
-std::vector<ProfileConclusion> profile_conclusions(const std::vector<ProfileStudy>& studies, const std::string& reference) {
+std::vector<ProfileConclusion> profile_conclusions(const std::vector<ProfileStudy>& studies,
+                                                   const std::string& reference) {
   std::vector<std::map<PairKey, std::map<PairKey, std::vector<double>>>> data;
   for (const ProfileStudy& s : studies) data.push_back(read_study(s));
   // Every (task, method != reference) of any study, sorted.
@@ -93,7 +95,10 @@ std::vector<ProfileConclusion> profile_conclusions(const std::vector<ProfileStud
         if (cell.sign != common) c.holds = false;
         c.cells.push_back(cell);
       }
-      c.verdict = c.holds ? "holds" : plus && minus ? "flips" : plus || minus ? "vanishes" : "no difference";
+      c.verdict = c.holds         ? "holds"
+                  : plus && minus ? "flips"
+                  : plus || minus ? "vanishes"
+                                  : "no difference";
       out.push_back(std::move(c));
     }
   }
@@ -104,15 +109,20 @@ std::string profile_conclusions_markdown(const std::vector<ProfileStudy>& studie
                                          const std::vector<ProfileConclusion>& conclusions) {
   std::ostringstream os;
   os << "## Conclusions under every user profile\n\n"
-     << "The same study under " << studies.size() << " simulated-user profiles. Each cell: the sign of the mean "
-     << "paired difference method - teleop (pairs: same scene and seed; * = paired t p < 0.05) and, in brackets, "
-     << "the ratio of the means method / teleop. A conclusion **holds** when its sign is the same under every "
-     << "profile, **flips** when both signs occur, *vanishes* when it is zero under some profile.\n\n";
+     << "The same study under " << studies.size()
+     << " simulated-user profiles. Each cell: the sign of the mean "
+     << "paired difference method - teleop (pairs: same scene and seed; * = paired t p < 0.05) "
+        "and, in brackets, "
+     << "the ratio of the means method / teleop. A conclusion **holds** when its sign is the same "
+        "under every "
+     << "profile, **flips** when both signs occur, *vanishes* when it is zero under some "
+        "profile.\n\n";
   std::map<std::string, std::size_t> count;
   for (const ProfileConclusion& c : conclusions) ++count[c.verdict];
-  os << "Of " << conclusions.size() << " conclusions, " << count["holds"] << " hold under every profile, "
-     << count["flips"] << " flip, " << count["vanishes"] << " vanish under some profile (a zero difference there) and "
-     << count["no difference"] << " show no difference under any.\n\n| task | method | metric |";
+  os << "Of " << conclusions.size() << " conclusions, " << count["holds"]
+     << " hold under every profile, " << count["flips"] << " flip, " << count["vanishes"]
+     << " vanish under some profile (a zero difference there) and " << count["no difference"]
+     << " show no difference under any.\n\n| task | method | metric |";
   for (const ProfileStudy& s : studies) os << " " << s.name << " |";
   os << " verdict |\n| --- | --- | --- |";
   for (std::size_t i = 0; i < studies.size(); ++i) os << " ---: |";
@@ -123,20 +133,33 @@ std::string profile_conclusions_markdown(const std::vector<ProfileStudy>& studie
     os << " " << (c.verdict == "flips" ? "**flips**" : c.verdict) << " |\n";
   }
   os << "\nProfiles:\n\n";
-  for (const ProfileStudy& s : studies) os << "- " << s.name << ": `" << s.trials_csv.string() << "`\n";
+  for (const ProfileStudy& s : studies)
+    os << "- " << s.name << ": `" << s.trials_csv.string() << "`\n";
   return os.str();
 }
 
 std::string profile_conclusions_csv(const std::vector<ProfileStudy>& studies,
                                     const std::vector<ProfileConclusion>& conclusions) {
   std::ostringstream os;
-  CsvWriter w(os, {"task", "method", "metric", "profile", "pairs", "mean_diff", "p", "ratio", "sign", "verdict"});
+  CsvWriter w(os, {"task", "method", "metric", "profile", "pairs", "mean_diff", "p", "ratio",
+                   "sign", "verdict"});
   for (const ProfileConclusion& c : conclusions)
     for (std::size_t i = 0; i < c.cells.size(); ++i) {
       const ProfileCell& cell = c.cells[i];
-      w.cell(c.task).cell(c.method).cell(c.metric).cell(studies[i].name).cell(cell.pairs).cell(cell.mean_diff);
-      if (std::isfinite(cell.p)) w.cell(cell.p); else w.cell("");
-      if (std::isfinite(cell.ratio)) w.cell(cell.ratio); else w.cell("");
+      w.cell(c.task)
+          .cell(c.method)
+          .cell(c.metric)
+          .cell(studies[i].name)
+          .cell(cell.pairs)
+          .cell(cell.mean_diff);
+      if (std::isfinite(cell.p))
+        w.cell(cell.p);
+      else
+        w.cell("");
+      if (std::isfinite(cell.ratio))
+        w.cell(cell.ratio);
+      else
+        w.cell("");
       w.cell(std::to_string(cell.sign)).cell(c.verdict);
       w.end_row();
     }

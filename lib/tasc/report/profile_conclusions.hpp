@@ -13,7 +13,7 @@
 namespace tasc {
 
 struct ProfileStudy {
-  std::string name;                 // e.g. "fitted", "default", "fitted speed x0.5"
+  std::string name;  // e.g. "fitted", "default", "fitted speed x0.5"
   std::filesystem::path trials_csv;
 };
 // "NAME=FILE"; UsageError("--profile-study") otherwise.
@@ -35,8 +35,9 @@ struct ProfileConclusion {
   std::string verdict;
 };
 // InputError(file, column, ...) for a file that is not a trials.csv.
-std::vector<ProfileConclusion> profile_conclusions(const std::vector<ProfileStudy>& studies,
-                                                   const std::string& reference = to_string(MethodId::kTeleop));
+std::vector<ProfileConclusion> profile_conclusions(
+    const std::vector<ProfileStudy>& studies,
+    const std::string& reference = to_string(MethodId::kTeleop));
 // The summary.md section ("## Conclusions under every user profile") and a CSV of the cells.
 std::string profile_conclusions_markdown(const std::vector<ProfileStudy>& studies,
                                          const std::vector<ProfileConclusion>& conclusions);

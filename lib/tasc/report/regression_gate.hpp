@@ -21,8 +21,8 @@ const char* to_string(GateDirection d);
 struct ToleranceRule {
   std::string pattern;  // fnmatch(3) glob over the metric key; '*' also matches '/'
   GateDirection direction = GateDirection::kHigher;
-  double abs = 0.0;     // allowed move in the bad direction, in the metric's unit
-  double rel = 0.0;     // ... as a fraction of |baseline|
+  double abs = 0.0;  // allowed move in the bad direction, in the metric's unit
+  double rel = 0.0;  // ... as a fraction of |baseline|
 };
 
 struct Tolerances {
@@ -38,21 +38,31 @@ Tolerances parse_tolerances_yaml(const std::string& text, const std::string& sou
 Tolerances read_tolerances(const std::filesystem::path& path);
 
 // Baseline CSV: header `metric,value`, unique non-empty keys, finite values.
-std::map<std::string, double> parse_baseline_csv(const std::string& text, const std::string& source);
+std::map<std::string, double> parse_baseline_csv(const std::string& text,
+                                                 const std::string& source);
 std::map<std::string, double> read_baseline_csv(const std::filesystem::path& path);
 std::string baseline_csv_text(const std::map<std::string, double>& metrics);  // sorted by key
 
 // kRegressed: moved the bad way beyond tolerance (directional rules); kChanged: moved either way
 // beyond tolerance under a `both` rule (baseline methods, where no direction is meant). Both fail.
-enum class GateVerdict { kUnchanged, kBetter, kWorseWithin, kChangedWithin, kRegressed, kChanged, kMissing, kNew };
+enum class GateVerdict {
+  kUnchanged,
+  kBetter,
+  kWorseWithin,
+  kChangedWithin,
+  kRegressed,
+  kChanged,
+  kMissing,
+  kNew
+};
 const char* to_string(GateVerdict v);
 
 struct GateRow {
   std::string metric;
-  double baseline = 0.0;   // NaN for kNew
-  double value = 0.0;      // NaN for kMissing
-  double allowed = 0.0;    // max(abs, rel |baseline|)
-  std::string tolerance;   // as configured, e.g. "abs 0.05" or "rel 10 %"
+  double baseline = 0.0;  // NaN for kNew
+  double value = 0.0;     // NaN for kMissing
+  double allowed = 0.0;   // max(abs, rel |baseline|)
+  std::string tolerance;  // as configured, e.g. "abs 0.05" or "rel 10 %"
   GateDirection direction = GateDirection::kHigher;
   GateVerdict verdict = GateVerdict::kUnchanged;
 };
@@ -64,8 +74,9 @@ struct GateResult {
 };
 
 // InputError(tolerances.source, "rules", ...) when a baseline metric matches no rule.
-GateResult evaluate_gate(const std::map<std::string, double>& baseline, const std::map<std::string, double>& metrics,
-                         const Tolerances& tolerances, const std::string& baseline_source);
+GateResult evaluate_gate(const std::map<std::string, double>& baseline,
+                         const std::map<std::string, double>& metrics, const Tolerances& tolerances,
+                         const std::string& baseline_source);
 
 // A fixed-width text table for a terminal of the metrics that moved, were missing or are new
 // (metric, baseline, new, change, tolerance (allowed move), direction, verdict; 6 significant

@@ -21,16 +21,19 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-const std::vector<std::string> kPosteriorColumns = {"t_s", "phase", "grasped", "argmax", "true_goal", "correct"};
-const std::vector<std::string> kInferSummaryColumns = {"trace", "graph", "model", "ticks", "phase", "counted_ticks",
-                                                       "accuracy", "first_correct_s", "convergence_s", "argmax_switches"};
-const std::vector<std::string> kAlignColumns = {"actor", "target", "action", "n_constraints", "rstar_qw", "rstar_qx",
-                                                "rstar_qy", "rstar_qz", "eef_target_qw", "eef_target_qx",
-                                                "eef_target_qy", "eef_target_qz", "angle_rad", "residual_max",
-                                                "residuals", "degenerate"};
+const std::vector<std::string> kPosteriorColumns = {"t_s",    "phase",     "grasped",
+                                                    "argmax", "true_goal", "correct"};
+const std::vector<std::string> kInferSummaryColumns = {
+    "trace",         "graph",    "model",           "ticks",         "phase",
+    "counted_ticks", "accuracy", "first_correct_s", "convergence_s", "argmax_switches"};
+const std::vector<std::string> kAlignColumns = {
+    "actor",     "target",       "action",        "n_constraints", "rstar_qw",      "rstar_qx",
+    "rstar_qy",  "rstar_qz",     "eef_target_qw", "eef_target_qx", "eef_target_qy", "eef_target_qz",
+    "angle_rad", "residual_max", "residuals",     "degenerate"};
 const std::vector<std::string> kAlignOptional = {"aff_success", "aff_error_rad"};
 
-// The names of a closed set (core/formats.hpp) a cell may hold; the empty name (no failure) is not one.
+// The names of a closed set (core/formats.hpp) a cell may hold; the empty name (no failure) is not
+// one.
 template <class E, std::size_t N>
 std::set<std::string> name_set(const NameTable<E, N>& table) {
   std::set<std::string> out;
@@ -54,13 +57,15 @@ void check_schema(const CsvTable& t, ScoreFileKind kind, const std::vector<std::
   const std::string what = std::string(to_string(kind));
   std::set<std::string> seen;
   for (const auto& h : t.header) {
-    if (!seen.insert(h).second) throw InputError(t.source, "header", "column '" + h + "' appears twice");
+    if (!seen.insert(h).second)
+      throw InputError(t.source, "header", "column '" + h + "' appears twice");
     if (!contains(required, h) && !contains(optional, h) && !extra(h)) {
       throw InputError(t.source, "header", "unknown column '" + h + "' for " + what);
     }
   }
   for (const auto& r : required) {
-    if (!seen.count(r)) throw InputError(t.source, "header", "missing column '" + r + "' of " + what);
+    if (!seen.count(r))
+      throw InputError(t.source, "header", "missing column '" + r + "' of " + what);
   }
 }
 
@@ -85,7 +90,8 @@ struct Cells {
   double number_or_nan(const std::string& col) const { return undefined(col) ? kNaN : number(col); }
   double at_least(const std::string& col, double lo) const {
     const double v = number(col);
-    if (v < lo) fail(col, "expected a number >= " + format_double(lo) + ", got '" + text(col) + "'");
+    if (v < lo)
+      fail(col, "expected a number >= " + format_double(lo) + ", got '" + text(col) + "'");
     return v;
   }
   double in_unit(const std::string& col, bool allow_empty) const {
@@ -97,7 +103,8 @@ struct Cells {
   long long integer(const std::string& col, long long lo) const {
     const auto v = parse_int(text(col));
     if (!v) fail(col, "expected an integer, got '" + text(col) + "'");
-    if (*v < lo) fail(col, "expected an integer >= " + std::to_string(lo) + ", got '" + text(col) + "'");
+    if (*v < lo)
+      fail(col, "expected an integer >= " + std::to_string(lo) + ", got '" + text(col) + "'");
     return *v;
   }
   bool flag(const std::string& col) const {
@@ -124,7 +131,8 @@ void read_trial_counts(const Cells& c, TrialRow& r) {
     for (const auto& col : cols) n += c.t.has_column(col) ? 1 : 0;
     if (n != 0 && n != cols.size())
       for (const auto& col : cols)
-        if (!c.t.has_column(col)) throw InputError(c.t.source, "header", "missing column '" + col + "' of trials");
+        if (!c.t.has_column(col))
+          throw InputError(c.t.source, "header", "missing column '" + col + "' of trials");
     return n == cols.size();
   };
   const auto count = [&](const std::string& col, double most) {
@@ -132,7 +140,8 @@ void read_trial_counts(const Cells& c, TrialRow& r) {
     if (v > most) c.fail(col, "exceeds " + format_double(most));
     return v;
   };
-  const double inputs = static_cast<double>(r.inputs), rotation = static_cast<double>(r.rotation_inputs);
+  const double inputs = static_cast<double>(r.inputs),
+               rotation = static_cast<double>(r.rotation_inputs);
   r.has_presses = group(kTrialsPressColumns);
   if (r.has_presses) {
     r.presses = count("presses", inputs);  // a press starts on a tick with input
@@ -142,11 +151,13 @@ void read_trial_counts(const Cells& c, TrialRow& r) {
   if (r.has_phases) {
     r.time_to_grasp_s = c.number_or_nan("time_to_grasp_s");
     if (r.time_to_grasp_s < 0.0 || r.time_to_grasp_s > r.completion_time_s)
-      c.fail("time_to_grasp_s", "expected a time in [0, completion_time_s], got '" + c.text("time_to_grasp_s") + "'");
+      c.fail("time_to_grasp_s",
+             "expected a time in [0, completion_time_s], got '" + c.text("time_to_grasp_s") + "'");
     r.inputs_to_grasp = count("inputs_to_grasp", inputs);
     r.rotation_inputs_to_grasp = count("rotation_inputs_to_grasp", rotation);
     r.presses_to_grasp = count("presses_to_grasp", r.has_presses ? r.presses : inputs);
-    r.rotation_presses_to_grasp = count("rotation_presses_to_grasp", r.has_presses ? r.rotation_presses : rotation);
+    r.rotation_presses_to_grasp =
+        count("rotation_presses_to_grasp", r.has_presses ? r.rotation_presses : rotation);
   }
 }
 
@@ -161,7 +172,8 @@ void read_trials(ScoreInputs& in, const CsvTable& t) {
     r.user_model = c.one_of("user_model", kUserModels);
     r.success = c.flag("success");
     r.failure = c.text("failure");
-    if (r.success && !r.failure.empty()) c.fail("failure", "must be empty for a successful trial, got '" + r.failure + "'");
+    if (r.success && !r.failure.empty())
+      c.fail("failure", "must be empty for a successful trial, got '" + r.failure + "'");
     if (!r.success) c.one_of("failure", kFailures);
     r.completion_time_s = c.at_least("completion_time_s", 0.0);
     r.path_length_m = c.at_least("path_length_m", 0.0);
@@ -185,7 +197,8 @@ void read_relations(ScoreInputs& in, const CsvTable& t) {
     const std::string kind = c.one_of("kind", {"scene", "summary"});
     if (kind == "summary") {
       // Recomputed from the scene rows; only checked to be well-formed.
-      for (const char* col : {"n_objects", "n_relations_kept", "rel_rr", "rel_success", "aff_success", "aff_error_rad"})
+      for (const char* col : {"n_objects", "n_relations_kept", "rel_rr", "rel_success",
+                              "aff_success", "aff_error_rad"})
         c.number(col);
       continue;
     }
@@ -203,7 +216,8 @@ void read_relations(ScoreInputs& in, const CsvTable& t) {
     if (t.has_column("aff_success_implied")) {
       r.aff_success_implied = c.flag("aff_success_implied") ? 1 : 0;
       if (r.aff_success && r.aff_success_implied == 0)
-        c.fail("aff_success_implied", "is 0 while aff_success is 1 (stated constraints that are right are implied too)");
+        c.fail("aff_success_implied",
+               "is 0 while aff_success is 1 (stated constraints that are right are implied too)");
     }
     r.missing = c.text("missing");
     r.source = t.source;
@@ -236,12 +250,14 @@ void read_posterior(ScoreInputs& in, const CsvTable& t) {
     double sum = 0.0;
     for (std::size_t k : pcols) {
       const double v = t.number(row, k);
-      if (v < 0.0 || v > 1.0) throw InputError(t.source, t.where(row, k), "expected a probability in [0, 1]");
+      if (v < 0.0 || v > 1.0)
+        throw InputError(t.source, t.where(row, k), "expected a probability in [0, 1]");
       p.push_back(v);
       sum += v;
     }
     if (std::fabs(sum - 1.0) > 1e-6) {
-      throw InputError(t.source, "line " + std::to_string(row.line), "the p_<node> columns sum to " + format_double(sum) + ", not 1");
+      throw InputError(t.source, "line " + std::to_string(row.line),
+                       "the p_<node> columns sum to " + format_double(sum) + ", not 1");
     }
     s.p.push_back(std::move(p));
     s.argmax.push_back(c.text("argmax"));
@@ -283,8 +299,8 @@ void read_align(ScoreInputs& in, const CsvTable& t) {
     r.target = c.nonempty("target");
     r.action = c.text("action");
     r.n_constraints = c.integer("n_constraints", 0);
-    for (const char* col : {"rstar_qw", "rstar_qx", "rstar_qy", "rstar_qz", "eef_target_qw", "eef_target_qx",
-                            "eef_target_qy", "eef_target_qz"})
+    for (const char* col : {"rstar_qw", "rstar_qx", "rstar_qy", "rstar_qz", "eef_target_qw",
+                            "eef_target_qx", "eef_target_qy", "eef_target_qz"})
       c.number(col);
     r.angle_rad = c.at_least("angle_rad", 0.0);
     r.residual_max = c.at_least("residual_max", 0.0);
@@ -311,16 +327,22 @@ bool wanted_in_folder(const fs::path& p) {
 
 const char* to_string(ScoreFileKind kind) {
   switch (kind) {
-    case ScoreFileKind::kRelations: return "relations.csv";
-    case ScoreFileKind::kTrials: return "trials.csv";
-    case ScoreFileKind::kPosterior: return "posterior.csv";
-    case ScoreFileKind::kInferSummary: return "summary.csv (infer)";
-    case ScoreFileKind::kAlign: return "align.csv";
+    case ScoreFileKind::kRelations:
+      return "relations.csv";
+    case ScoreFileKind::kTrials:
+      return "trials.csv";
+    case ScoreFileKind::kPosterior:
+      return "posterior.csv";
+    case ScoreFileKind::kInferSummary:
+      return "summary.csv (infer)";
+    case ScoreFileKind::kAlign:
+      return "align.csv";
   }
   return "?";
 }
 
-ScoreFileKind classify_score_csv(const std::vector<std::string>& header, const std::string& source) {
+ScoreFileKind classify_score_csv(const std::vector<std::string>& header,
+                                 const std::string& source) {
   // One distinctive column per kind decides; check_schema then checks all of them.
   if (contains(header, "user_model")) return ScoreFileKind::kTrials;
   if (contains(header, "rel_rr")) return ScoreFileKind::kRelations;
@@ -330,8 +352,10 @@ ScoreFileKind classify_score_csv(const std::vector<std::string>& header, const s
   std::string first;
   for (std::size_t k = 0; k < header.size() && k < 4; ++k) first += (k ? "," : "") + header[k];
   throw InputError(source, "header",
-                   "not the header of relations.csv, trials.csv, posterior.csv, summary.csv (infer) or align.csv "
-                   "(starts '" + first + "')");
+                   "not the header of relations.csv, trials.csv, posterior.csv, summary.csv "
+                   "(infer) or align.csv "
+                   "(starts '" +
+                       first + "')");
 }
 
 void add_score_csv(ScoreInputs& inputs, const std::string& text, const std::string& source) {
@@ -339,11 +363,14 @@ void add_score_csv(ScoreInputs& inputs, const std::string& text, const std::stri
   const ScoreFileKind kind = classify_score_csv(t.header, source);
   switch (kind) {
     case ScoreFileKind::kTrials:
-      check_schema(t, kind, kTrialsColumns, [] {
-        std::vector<std::string> o = kTrialsPressColumns;
-        o.insert(o.end(), kTrialsPhaseColumns.begin(), kTrialsPhaseColumns.end());
-        return o;
-      }(), no_extra);
+      check_schema(
+          t, kind, kTrialsColumns,
+          [] {
+            std::vector<std::string> o = kTrialsPressColumns;
+            o.insert(o.end(), kTrialsPhaseColumns.begin(), kTrialsPhaseColumns.end());
+            return o;
+          }(),
+          no_extra);
       read_trials(inputs, t);
       break;
     case ScoreFileKind::kRelations:
@@ -351,7 +378,8 @@ void add_score_csv(ScoreInputs& inputs, const std::string& text, const std::stri
       read_relations(inputs, t);
       break;
     case ScoreFileKind::kPosterior:
-      check_schema(t, kind, kPosteriorColumns, {}, [](const std::string& h) { return h.rfind("p_", 0) == 0 && h.size() > 2; });
+      check_schema(t, kind, kPosteriorColumns, {},
+                   [](const std::string& h) { return h.rfind("p_", 0) == 0 && h.size() > 2; });
       read_posterior(inputs, t);
       break;
     case ScoreFileKind::kInferSummary:
@@ -367,15 +395,19 @@ void add_score_csv(ScoreInputs& inputs, const std::string& text, const std::stri
 }
 
 void check_score_duplicates(const ScoreInputs& inputs) {
-  std::map<std::tuple<std::string, std::string, std::string, long long, std::string>, const TrialRow*> trials;
+  std::map<std::tuple<std::string, std::string, std::string, long long, std::string>,
+           const TrialRow*>
+      trials;
   for (const auto& r : inputs.trials) {
-    const auto [it, fresh] = trials.emplace(std::make_tuple(r.task, r.method, r.scene, r.seed, r.user_model), &r);
+    const auto [it, fresh] =
+        trials.emplace(std::make_tuple(r.task, r.method, r.scene, r.seed, r.user_model), &r);
     if (!fresh) {
       const TrialRow& o = *it->second;
       throw InputError(r.source, "line " + std::to_string(r.line),
-                       "trial (task " + r.task + ", method " + r.method + ", scene " + r.scene + ", seed " +
-                           std::to_string(r.seed) + ", user_model " + r.user_model + ") already in " + o.source +
-                           " line " + std::to_string(o.line) + " (shards must hold disjoint trials)");
+                       "trial (task " + r.task + ", method " + r.method + ", scene " + r.scene +
+                           ", seed " + std::to_string(r.seed) + ", user_model " + r.user_model +
+                           ") already in " + o.source + " line " + std::to_string(o.line) +
+                           " (shards must hold disjoint trials)");
     }
   }
   std::map<std::pair<std::string, std::string>, const RelationRow*> scenes;
@@ -383,8 +415,8 @@ void check_score_duplicates(const ScoreInputs& inputs) {
     const auto [it, fresh] = scenes.emplace(std::make_pair(r.dataset, r.scene), &r);
     if (!fresh) {
       throw InputError(r.source, "line " + std::to_string(r.line),
-                       "scene " + r.scene + " of dataset '" + r.dataset + "' already in " + it->second->source +
-                           " line " + std::to_string(it->second->line));
+                       "scene " + r.scene + " of dataset '" + r.dataset + "' already in " +
+                           it->second->source + " line " + std::to_string(it->second->line));
     }
   }
 }
@@ -396,7 +428,8 @@ std::vector<fs::path> collect_score_files(const std::vector<fs::path>& paths) {
     std::error_code ec;
     fs::path canon = fs::weakly_canonical(p, ec);
     if (ec) canon = p;
-    if (!seen.insert(canon).second) throw InputError(p.string(), "", "given twice (directly or inside a folder)");
+    if (!seen.insert(canon).second)
+      throw InputError(p.string(), "", "given twice (directly or inside a folder)");
     files.push_back(p);
   };
   for (const auto& p : paths) {
@@ -409,7 +442,9 @@ std::vector<fs::path> collect_score_files(const std::vector<fs::path>& paths) {
       if (ec) throw InputError(p.string(), "", "cannot list the folder: " + ec.message());
       std::sort(found.begin(), found.end());
       if (found.empty()) {
-        throw InputError(p.string(), "", "no relations*.csv, trials*.csv, posterior*.csv, summary.csv or align*.csv in the folder");
+        throw InputError(p.string(), "",
+                         "no relations*.csv, trials*.csv, posterior*.csv, summary.csv or "
+                         "align*.csv in the folder");
       }
       for (const auto& f : found) add(f);
     } else if (fs::exists(p, ec)) {

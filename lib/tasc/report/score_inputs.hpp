@@ -32,9 +32,9 @@ struct TrialRow {
   // grasped the actor (its whole length is then "before the grasp").
   bool has_presses = false, has_phases = false;
   double presses = 0.0, rotation_presses = 0.0;
-  double time_to_grasp_s = 0.0, inputs_to_grasp = 0.0, rotation_inputs_to_grasp = 0.0, presses_to_grasp = 0.0,
-         rotation_presses_to_grasp = 0.0;
-  std::string source;          // file
+  double time_to_grasp_s = 0.0, inputs_to_grasp = 0.0, rotation_inputs_to_grasp = 0.0,
+         presses_to_grasp = 0.0, rotation_presses_to_grasp = 0.0;
+  std::string source;  // file
   std::size_t line = 0;
 };
 
@@ -52,13 +52,13 @@ struct RelationRow {  // kind=scene rows; summary rows are checked and then reco
 
 struct PosteriorSeries {  // one posterior.csv: one trial's per-tick goal belief
   std::string source;
-  std::string label;                    // the folder name of the file (infer --out DIR)
-  std::vector<std::string> nodes;       // p_<node> columns, in file order
+  std::string label;               // the folder name of the file (infer --out DIR)
+  std::vector<std::string> nodes;  // p_<node> columns, in file order
   std::vector<double> t_s;
-  std::vector<std::string> phase;       // grasp | interaction
-  std::vector<std::vector<double>> p;   // per tick, per node
+  std::vector<std::string> phase;      // grasp | interaction
+  std::vector<std::vector<double>> p;  // per tick, per node
   std::vector<std::string> argmax, true_goal;
-  std::vector<int> correct;             // 1, 0, or -1 when empty (no true goal)
+  std::vector<int> correct;  // 1, 0, or -1 when empty (no true goal)
 };
 
 struct InferSummaryRow {
@@ -103,7 +103,8 @@ ScoreFileKind classify_score_csv(const std::vector<std::string>& header, const s
 // searched recursively (sorted, so the merge order is stable) for files named relations*.csv,
 // trials*.csv, posterior*.csv, summary.csv and align*.csv; other files in folders are skipped.
 // InputError when a path does not exist, or when nothing readable was found.
-std::vector<std::filesystem::path> collect_score_files(const std::vector<std::filesystem::path>& paths);
+std::vector<std::filesystem::path> collect_score_files(
+    const std::vector<std::filesystem::path>& paths);
 
 // Reads and validates every file (see the header comment for the failure modes).
 ScoreInputs read_score_inputs(const std::vector<std::filesystem::path>& files);

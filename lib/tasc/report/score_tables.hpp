@@ -28,10 +28,20 @@ struct ScoreOptions {
 // (a failed trial counted up to its end: a timeout's time is the timeout) and over successful
 // trials only.
 inline const std::vector<std::string>& cost_metrics() {
-  static const std::vector<std::string> m = {
-      "completion_time_s", "path_length_m", "inputs", "presses", "rotation_inputs", "rotation_presses",
-      "grasp_time_s", "interaction_time_s", "grasp_inputs", "interaction_inputs", "grasp_rotation_inputs",
-      "interaction_rotation_inputs", "grasp_presses", "interaction_presses"};
+  static const std::vector<std::string> m = {"completion_time_s",
+                                             "path_length_m",
+                                             "inputs",
+                                             "presses",
+                                             "rotation_inputs",
+                                             "rotation_presses",
+                                             "grasp_time_s",
+                                             "interaction_time_s",
+                                             "grasp_inputs",
+                                             "interaction_inputs",
+                                             "grasp_rotation_inputs",
+                                             "interaction_rotation_inputs",
+                                             "grasp_presses",
+                                             "interaction_presses"};
   return m;
 }
 // Metrics compared: success (0/1 over all trials), then every cost metric.
@@ -45,9 +55,9 @@ struct EfficiencyRow {
   std::size_t n = 0, n_success = 0;
   double success_rate = 0.0;
   SampleStats completion_time_s, path_length_m, inputs, rotation_inputs;  // successful trials
-  SampleStats assisted_fraction, goal_accuracy;                            // all trials (accuracy: non-empty)
-  std::map<std::string, std::size_t> failures;                             // failure name -> count
-  std::size_t n_grasped = 0;                                               // trials that grasped the actor
+  SampleStats assisted_fraction, goal_accuracy;  // all trials (accuracy: non-empty)
+  std::map<std::string, std::size_t> failures;   // failure name -> count
+  std::size_t n_grasped = 0;                     // trials that grasped the actor
   // Per cost metric (cost_metrics()), over all trials and over successful ones; n = 0 where the
   // trials.csv had no such column.
   std::map<std::string, SampleStats> all_trials, successful;
@@ -83,13 +93,14 @@ struct AlignSummary {
 };
 
 struct ScoreTables {
-  std::vector<EfficiencyRow> efficiency;    // sorted by task, user_model, method
-  std::vector<RobustnessRow> robustness;    // sorted by n_objects
-  std::vector<ComparisonRow> comparisons;   // sorted by task, user_model, reference, method, metric order
-  std::string headline_method;              // ScoreOptions::headline_method, when it has trials
-  std::vector<InferenceRow> inference;      // sorted by model, phase
+  std::vector<EfficiencyRow> efficiency;  // sorted by task, user_model, method
+  std::vector<RobustnessRow> robustness;  // sorted by n_objects
+  std::vector<ComparisonRow>
+      comparisons;              // sorted by task, user_model, reference, method, metric order
+  std::string headline_method;  // ScoreOptions::headline_method, when it has trials
+  std::vector<InferenceRow> inference;  // sorted by model, phase
   AlignSummary align;
-  std::vector<std::string> warnings;        // e.g. no reference trials for a task
+  std::vector<std::string> warnings;  // e.g. no reference trials for a task
 };
 
 ScoreTables compute_score_tables(const ScoreInputs& inputs, const ScoreOptions& options = {});

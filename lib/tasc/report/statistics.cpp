@@ -83,8 +83,9 @@ WilcoxonResult wilcoxon_signed_rank(const std::vector<double>& d, std::size_t ex
   // Mid-ranks of |d|, kept doubled (2 * rank) so that they are integers even with ties.
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return std::fabs(nz[a]) < std::fabs(nz[b]); });
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return std::fabs(nz[a]) < std::fabs(nz[b]);
+  });
   std::vector<long long> rank2(n);
   double tie_term = 0.0;  // sum over tie groups of (t^3 - t)
   for (std::size_t i = 0; i < n;) {

@@ -16,8 +16,8 @@ using Matrix6d = Eigen::Matrix<double, 6, 6>;
 
 void require_positive(double v, const char* source, const char* field, bool allow_zero = false) {
   if (!std::isfinite(v) || v < 0.0 || (!allow_zero && v == 0.0)) {
-    throw InputError(source, field, allow_zero ? "expected a finite number >= 0"
-                                               : "expected a finite number > 0");
+    throw InputError(source, field,
+                     allow_zero ? "expected a finite number >= 0" : "expected a finite number > 0");
   }
 }
 
@@ -55,7 +55,8 @@ double weighted_twist_norm(const Vector6d& twist, double rotation_scale_m) {
   return weigh(twist, rotation_scale_m).norm();
 }
 
-double tracking_ratio(const Vector6d& achieved, const Vector6d& commanded, double rotation_scale_m) {
+double tracking_ratio(const Vector6d& achieved, const Vector6d& commanded,
+                      double rotation_scale_m) {
   const Vector6d c = weigh(commanded, rotation_scale_m);
   const double cc = c.squaredNorm();
   if (cc < 1e-24) return 1.0;
@@ -76,14 +77,18 @@ DifferentialIkStep differential_ik_step(const Fr3Model& model, const Vector7d& q
     const double room_up = lim.q_max_rad(i) - options.position_margin_rad - q(i);
     const double room_down = lim.q_min_rad(i) + options.position_margin_rad - q(i);
     // Inside the range the position bound never excludes 0; outside it demands motion back in.
-    const double pos_hi = (q(i) <= lim.q_max_rad(i)) ? std::max(0.0, room_up) / dt_s : room_up / dt_s;
-    const double pos_lo = (q(i) >= lim.q_min_rad(i)) ? std::min(0.0, room_down) / dt_s : room_down / dt_s;
+    const double pos_hi =
+        (q(i) <= lim.q_max_rad(i)) ? std::max(0.0, room_up) / dt_s : room_up / dt_s;
+    const double pos_lo =
+        (q(i) >= lim.q_min_rad(i)) ? std::min(0.0, room_down) / dt_s : room_down / dt_s;
     lo(i) = std::max(speed.lower_rad_s(i), pos_lo);
     hi(i) = std::min(speed.upper_rad_s(i), pos_hi);
     // Outside the range: move back at the speed limit rather than exceed it.
     if (lo(i) > hi(i)) {
-      if (q(i) > lim.q_max_rad(i)) hi(i) = lo(i) = speed.lower_rad_s(i) < 0.0 ? speed.lower_rad_s(i) : 0.0;
-      else hi(i) = lo(i) = speed.upper_rad_s(i) > 0.0 ? speed.upper_rad_s(i) : 0.0;
+      if (q(i) > lim.q_max_rad(i))
+        hi(i) = lo(i) = speed.lower_rad_s(i) < 0.0 ? speed.lower_rad_s(i) : 0.0;
+      else
+        hi(i) = lo(i) = speed.upper_rad_s(i) > 0.0 ? speed.upper_rad_s(i) : 0.0;
     }
   }
 
@@ -126,7 +131,8 @@ DifferentialIkStep differential_ik_step(const Fr3Model& model, const Vector7d& q
     qdot = qdot_task + qdot_null;
     for (int i = 0; i < kFr3Joints; ++i)
       if (locked(i)) qdot(i) = qdot_locked(i);
-    if (!qdot.allFinite()) {  // degenerate solve (all joints locked, exact singularity): stand still
+    if (!qdot.allFinite()) {  // degenerate solve (all joints locked, exact singularity): stand
+                              // still
       qdot.setZero();
       break;
     }
@@ -137,8 +143,10 @@ DifferentialIkStep differential_ik_step(const Fr3Model& model, const Vector7d& q
     for (int i = 0; i < kFr3Joints; ++i) {
       if (locked(i)) continue;
       double si = 1.0;
-      if (qdot(i) > hi(i)) si = hi(i) / qdot(i);
-      else if (qdot(i) < lo(i)) si = lo(i) / qdot(i);
+      if (qdot(i) > hi(i))
+        si = hi(i) / qdot(i);
+      else if (qdot(i) < lo(i))
+        si = lo(i) / qdot(i);
       if (si < s) {
         s = si;
         critical = i;
@@ -169,11 +177,13 @@ DifferentialIkStep differential_ik_step(const Fr3Model& model, const Vector7d& q
 
   step.qdot_rad_s = qdot;
   step.twist_achieved = J * qdot;
-  step.tracking_ratio = tracking_ratio(step.twist_achieved, twist_commanded, options.rotation_scale_m);
+  step.tracking_ratio =
+      tracking_ratio(step.twist_achieved, twist_commanded, options.rotation_scale_m);
   const double cn = weighted_twist_norm(twist_commanded, options.rotation_scale_m);
-  step.tracking_error =
-      cn < 1e-12 ? 0.0
-                 : weighted_twist_norm(step.twist_achieved - twist_commanded, options.rotation_scale_m) / cn;
+  step.tracking_error = cn < 1e-12 ? 0.0
+                                   : weighted_twist_norm(step.twist_achieved - twist_commanded,
+                                                         options.rotation_scale_m) /
+                                         cn;
   return step;
 }
 
@@ -184,10 +194,9 @@ DeadlockDetector::DeadlockDetector(const DeadlockOptions& options) : options_(op
 bool DeadlockDetector::update(const Vector6d& twist_commanded, const Vector6d& twist_achieved,
                               double dt_s) {
   const double commanded = weighted_twist_norm(twist_commanded, options_.rotation_scale_m);
-  const bool stalled =
-      commanded >= options_.min_commanded_speed &&
-      tracking_ratio(twist_achieved, twist_commanded, options_.rotation_scale_m) <
-          options_.tracking_ratio_threshold;
+  const bool stalled = commanded >= options_.min_commanded_speed &&
+                       tracking_ratio(twist_achieved, twist_commanded, options_.rotation_scale_m) <
+                           options_.tracking_ratio_threshold;
   stalled_s_ = stalled ? stalled_s_ + dt_s : 0.0;
   // Tolerance so that e.g. 500 periods of 1 ms count as 0.5 s despite rounding.
   if (stalled_s_ >= options_.duration_s - 1e-9) deadlocked_ = true;

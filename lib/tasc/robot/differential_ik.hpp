@@ -40,7 +40,7 @@ struct DifferentialIkOptions {
 };
 
 struct DifferentialIkStep {
-  Vector7d qdot_rad_s = Vector7d::Zero();  // command for this step
+  Vector7d qdot_rad_s = Vector7d::Zero();      // command for this step
   Vector6d twist_achieved = Vector6d::Zero();  // J(q) qdot, base frame
   // <achieved, commanded> / |commanded|^2 in the weighted norm: 1 when the command is followed,
   // < 1 when limits or damping cut it, 1 for a (near-)zero command.

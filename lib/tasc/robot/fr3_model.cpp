@@ -41,8 +41,10 @@ Vector7d v7(double a, double b, double c, double d, double e, double f, double g
 
 const char* limit_set_name(LimitSet set) {
   switch (set) {
-    case LimitSet::kHardware: return "hardware";
-    case LimitSet::kConservative: return "conservative";
+    case LimitSet::kHardware:
+      return "hardware";
+    case LimitSet::kConservative:
+      return "conservative";
   }
   return "unknown";
 }
@@ -74,13 +76,13 @@ JointLimits fr3_joint_limits(LimitSet set) {
 
 Fr3Model make_fr3_model(LimitSet set) {
   Fr3Model m;
-  m.joints = {dh(0.0, 0.333, 0.0),         dh(0.0, 0.0, -kPi / 2.0),
-              dh(0.0, 0.316, kPi / 2.0),  dh(0.0825, 0.0, kPi / 2.0),
-              dh(-0.0825, 0.384, -kPi / 2.0), dh(0.0, 0.0, kPi / 2.0),
+  m.joints = {dh(0.0, 0.333, 0.0),        dh(0.0, 0.0, -kPi / 2.0),       dh(0.0, 0.316, kPi / 2.0),
+              dh(0.0825, 0.0, kPi / 2.0), dh(-0.0825, 0.384, -kPi / 2.0), dh(0.0, 0.0, kPi / 2.0),
               dh(0.088, 0.0, kPi / 2.0)};
   m.flange = dh(0.0, 0.107, 0.0);
   m.flange_from_hand = Pose::Identity();
-  m.flange_from_hand.linear() = Eigen::AngleAxisd(-kPi / 4.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  m.flange_from_hand.linear() =
+      Eigen::AngleAxisd(-kPi / 4.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   m.hand_from_tcp = Pose::Identity();
   m.hand_from_tcp.translation() = Eigen::Vector3d(0.0, 0.0, 0.1034);
   m.limits = fr3_joint_limits(set);

@@ -41,7 +41,8 @@ struct JointLimits {
   Vector7d q_max_rad = Vector7d::Zero();
   Vector7d qdot_max_rad_s = Vector7d::Zero();
   // Position-dependent speed limit (hardware set only): near q_max the admissible speed toward the
-  // limit is min(qdot_max, max(0, -qdot_offset + sqrt(2 qddot_dec (q_max - q)))), same toward q_min.
+  // limit is min(qdot_max, max(0, -qdot_offset + sqrt(2 qddot_dec (q_max - q)))), same toward
+  // q_min.
   bool position_dependent_speed = false;
   Vector7d qdot_offset_rad_s = Vector7d::Zero();
   Vector7d qddot_dec_rad_s2 = Vector7d::Zero();
@@ -74,14 +75,22 @@ Fr3Model make_fr3_model(LimitSet set = kDefaultLimitSet);
 
 // Frames computed by forward_kinematics, index into Fr3Data::base_from_frame.
 enum class Fr3Frame : int {
-  kJoint1 = 0, kJoint2, kJoint3, kJoint4, kJoint5, kJoint6, kJoint7,
-  kFlange = 7, kHand = 8, kTcp = 9,
+  kJoint1 = 0,
+  kJoint2,
+  kJoint3,
+  kJoint4,
+  kJoint5,
+  kJoint6,
+  kJoint7,
+  kFlange = 7,
+  kHand = 8,
+  kTcp = 9,
 };
 inline constexpr int kFr3Frames = 10;
 
 // Workspace written by the algorithms. Values are those of the last q passed in.
 struct Fr3Data {
-  std::array<Pose, kFr3Frames> base_from_frame;  // base_from_joint1 ... base_from_tcp
+  std::array<Pose, kFr3Frames> base_from_frame;    // base_from_joint1 ... base_from_tcp
   Jacobian6x7 tcp_jacobian = Jacobian6x7::Zero();  // [linear; angular], base frame, at the TCP
 
   Fr3Data() { base_from_frame.fill(Pose::Identity()); }

@@ -64,7 +64,8 @@ class TcpPoseCost final : public ceres::SizedCostFunction<6, 7> {
 class SeedPullCost final : public ceres::SizedCostFunction<7, 7> {
  public:
   SeedPullCost(const Vector7d& seed, double weight) : seed_(seed), w_(weight) {}
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
     const Eigen::Map<const Vector7d> q(parameters[0]);
     Eigen::Map<Vector7d> r(residuals);
     r = w_ * (q - seed_);
@@ -89,7 +90,8 @@ struct Attempt {
 };
 
 // One bounded solve of the pose residual from q (in place), plus the seed pull when pull_to is set.
-ceres::Solver::Summary bounded_solve(const Fr3Model& model, const Pose& target, const InverseKinematicsOptions& options,
+ceres::Solver::Summary bounded_solve(const Fr3Model& model, const Pose& target,
+                                     const InverseKinematicsOptions& options,
                                      const Vector7d* pull_to, Vector7d& q) {
   const JointLimits& lim = model.limits;
   ceres::Problem::Options problem_options;
@@ -97,7 +99,8 @@ ceres::Solver::Summary bounded_solve(const Fr3Model& model, const Pose& target, 
   problem.AddResidualBlock(new TcpPoseCost(model, target, options.rotation_weight_m), nullptr,
                            q.data());
   if (pull_to != nullptr)
-    problem.AddResidualBlock(new SeedPullCost(*pull_to, options.seed_pull_weight_m), nullptr, q.data());
+    problem.AddResidualBlock(new SeedPullCost(*pull_to, options.seed_pull_weight_m), nullptr,
+                             q.data());
   for (int i = 0; i < kFr3Joints; ++i) {
     problem.SetParameterLowerBound(q.data(), i, lim.q_min_rad(i));
     problem.SetParameterUpperBound(q.data(), i, lim.q_max_rad(i));
@@ -133,24 +136,29 @@ Attempt judge(const Fr3Model& model, const Pose& target, const Vector7d& q, int 
 }
 
 bool within_tolerances(const Attempt& a, const InverseKinematicsOptions& options) {
-  return a.position_error_m <= options.position_tolerance_m && a.rotation_error_rad <= options.rotation_tolerance_rad;
+  return a.position_error_m <= options.position_tolerance_m &&
+         a.rotation_error_rad <= options.rotation_tolerance_rad;
 }
 
 // One attempt from a seed. With pull_to, a reachable solution is then slid toward pull_to
 // (pulled solve, then polished without the pull); the slid one is kept when still reachable.
 Attempt solve_from(const Fr3Model& model, const Pose& target, const Vector7d& seed,
-                   const InverseKinematicsOptions& options, const Vector7d* pull_to, Fr3Data& data) {
+                   const InverseKinematicsOptions& options, const Vector7d* pull_to,
+                   Fr3Data& data) {
   const JointLimits& lim = model.limits;
   Vector7d q = clamp_to_limits(lim, seed);
   const ceres::Solver::Summary summary = bounded_solve(model, target, options, nullptr, q);
-  const Attempt plain = judge(model, target, q, static_cast<int>(summary.iterations.size()), summary, data);
+  const Attempt plain =
+      judge(model, target, q, static_cast<int>(summary.iterations.size()), summary, data);
   if (pull_to == nullptr || !within_tolerances(plain, options)) return plain;
   Vector7d slid = plain.q;
   int iterations = plain.iterations;
-  iterations += static_cast<int>(bounded_solve(model, target, options, pull_to, slid).iterations.size());
+  iterations +=
+      static_cast<int>(bounded_solve(model, target, options, pull_to, slid).iterations.size());
   slid = clamp_to_limits(lim, slid);
   const ceres::Solver::Summary polish = bounded_solve(model, target, options, nullptr, slid);
-  const Attempt a = judge(model, target, slid, iterations + static_cast<int>(polish.iterations.size()), polish, data);
+  const Attempt a = judge(model, target, slid,
+                          iterations + static_cast<int>(polish.iterations.size()), polish, data);
   return within_tolerances(a, options) ? a : plain;
 }
 
@@ -193,9 +201,11 @@ InverseKinematicsResult solve_inverse_kinematics(const Fr3Model& model, const Po
     } else if (k == 1) {
       seed = model.q_home_rad;
     } else {
-      for (int i = 0; i < kFr3Joints; ++i) seed(i) = rng.uniform(lim.q_min_rad(i), lim.q_max_rad(i));
+      for (int i = 0; i < kFr3Joints; ++i)
+        seed(i) = rng.uniform(lim.q_min_rad(i), lim.q_max_rad(i));
     }
-    const Attempt a = solve_from(model, target, seed, options, options.nearest_to_seed ? &seed0 : nullptr, data);
+    const Attempt a =
+        solve_from(model, target, seed, options, options.nearest_to_seed ? &seed0 : nullptr, data);
     best.seeds_tried = k + 1;
     best.iterations += a.iterations;
     const bool reachable = within_tolerances(a, options);
@@ -214,7 +224,9 @@ InverseKinematicsResult solve_inverse_kinematics(const Fr3Model& model, const Po
       best.rotation_error_rad = a.rotation_error_rad;
       best.termination = a.termination;
     }
-    if (reachable && (!options.nearest_to_seed || best.solutions_found >= options.nearest_solutions)) break;
+    if (reachable &&
+        (!options.nearest_to_seed || best.solutions_found >= options.nearest_solutions))
+      break;
   }
   return best;
 }

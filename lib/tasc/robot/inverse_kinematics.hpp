@@ -42,14 +42,15 @@ struct InverseKinematicsResult {
   double position_error_m = 0.0;      // |p_tcp(q) - p_target|
   double rotation_error_rad = 0.0;    // geodesic angle between R_tcp(q) and R_target
   int seeds_tried = 0;
-  int solutions_found = 0;       // reachable attempts among those tried
-  int iterations = 0;            // solver iterations summed over the seeds tried
-  std::string termination;       // Ceres termination of the returned attempt, e.g. "CONVERGENCE"
+  int solutions_found = 0;  // reachable attempts among those tried
+  int iterations = 0;       // solver iterations summed over the seeds tried
+  std::string termination;  // Ceres termination of the returned attempt, e.g. "CONVERGENCE"
 };
 
 // base_from_tcp_target: target TCP pose in the base frame (rotation must be orthonormal; a
 // non-finite or non-rigid target throws InputError("ik", "target", ...)).
-InverseKinematicsResult solve_inverse_kinematics(const Fr3Model& model, const Pose& base_from_tcp_target,
+InverseKinematicsResult solve_inverse_kinematics(const Fr3Model& model,
+                                                 const Pose& base_from_tcp_target,
                                                  const Vector7d& q_seed_rad,
                                                  const InverseKinematicsOptions& options = {});
 

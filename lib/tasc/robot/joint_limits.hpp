@@ -13,7 +13,8 @@ inline bool within_limits(const Fr3Model& model, const Vector7d& q, double tol_r
 // Admissible joint speeds at q: qdot_lower <= qdot <= qdot_upper, qdot_lower <= 0 <= qdot_upper.
 // Hardware set: fr3.md's position-dependent limit,
 //   upper_i = min(qdot_max_i, max(0, -qdot_offset_i + sqrt(max(0, 2 qddot_dec_i (q_max_i - q_i)))))
-//   lower_i = -min(qdot_max_i, max(0, -qdot_offset_i + sqrt(max(0, 2 qddot_dec_i (q_i - q_min_i)))))
+//   lower_i = -min(qdot_max_i, max(0, -qdot_offset_i + sqrt(max(0, 2 qddot_dec_i (q_i -
+//   q_min_i)))))
 // so the speed toward a limit shrinks to 0 before it is reached. Conservative set: the constant
 // (rectangular) +-qdot_max. This is about speed only; keeping q + qdot dt inside [q_min, q_max]
 // is the caller's job (differential_ik_step does both).

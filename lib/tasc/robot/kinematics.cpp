@@ -14,9 +14,9 @@ inline Pose dh_transform(const DhRow& r, double q) {
   const double cq = std::cos(q), sq = std::sin(q);
   const double ca = r.cos_alpha, sa = r.sin_alpha;
   Pose T;
-  T.matrix() << cq, -sq, 0.0, r.a_m,          //
-      sq * ca, cq * ca, -sa, -sa * r.d_m,      //
-      sq * sa, cq * sa, ca, ca * r.d_m,        //
+  T.matrix() << cq, -sq, 0.0, r.a_m,       //
+      sq * ca, cq * ca, -sa, -sa * r.d_m,  //
+      sq * sa, cq * sa, ca, ca * r.d_m,    //
       0.0, 0.0, 0.0, 1.0;
   return T;
 }

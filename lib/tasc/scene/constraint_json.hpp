@@ -18,7 +18,8 @@ struct ConstraintListOptions {
 // Reads and checks a constraint list: a list of at most 3 triples, axis indices 0..2, sign +1 or
 // -1, no axis pair twice. Errors are InputError(source, pointer), the pointer naming the list
 // (`where`), the triple (`where/k`) or the number (`where/k/c`) at fault.
-std::vector<AxisConstraint> constraints_from_json(const Json& list, const std::string& source, const std::string& where,
+std::vector<AxisConstraint> constraints_from_json(const Json& list, const std::string& source,
+                                                  const std::string& where,
                                                   const ConstraintListOptions& options = {});
 
 // [[i, j, s], ...], in order.

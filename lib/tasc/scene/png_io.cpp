@@ -28,8 +28,8 @@ std::vector<std::uint8_t> read_bytes(const fs::path& path) {
   const std::uintmax_t size = fs::file_size(path, ec);
   if (ec) throw InputError(path.string(), "", "cannot read: " + ec.message());
   if (size > kMaxPngFileBytes) {
-    throw InputError(path.string(), "", "file is larger than " +
-                                            std::to_string(kMaxPngFileBytes >> 20) + " MB");
+    throw InputError(path.string(), "",
+                     "file is larger than " + std::to_string(kMaxPngFileBytes >> 20) + " MB");
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), "", std::string("cannot read: ") + std::strerror(errno));
@@ -49,12 +49,23 @@ std::uint32_t be32(const std::vector<std::uint8_t>& b, std::size_t at) {
 std::string describe(const PngHeader& h) {
   const char* kind = "unknown colour type";
   switch (h.color_type) {
-    case 0: kind = "grayscale (1 channel)"; break;
-    case 2: kind = "RGB (3 channels)"; break;
-    case 3: kind = "palette"; break;
-    case 4: kind = "grayscale+alpha (2 channels)"; break;
-    case 6: kind = "RGBA (4 channels)"; break;
-    default: break;
+    case 0:
+      kind = "grayscale (1 channel)";
+      break;
+    case 2:
+      kind = "RGB (3 channels)";
+      break;
+    case 3:
+      kind = "palette";
+      break;
+    case 4:
+      kind = "grayscale+alpha (2 channels)";
+      break;
+    case 6:
+      kind = "RGBA (4 channels)";
+      break;
+    default:
+      break;
   }
   return std::to_string(h.bit_depth) + "-bit " + kind;
 }
@@ -77,7 +88,8 @@ cv::Mat decode(const fs::path& path, int want_bit_depth, int want_color_type, in
   } catch (const cv::Exception& e) {
     throw InputError(path.string(), "PNG data", std::string("cannot decode: ") + e.what());
   }
-  if (image.empty()) throw InputError(path.string(), "PNG data", "cannot decode (corrupt image data)");
+  if (image.empty())
+    throw InputError(path.string(), "PNG data", "cannot decode (corrupt image data)");
   if (image.type() != want_cv_type || image.cols != h.width_px || image.rows != h.height_px) {
     throw InputError(path.string(), "pixel format",
                      std::string("expected ") + want_text + " after decoding");
@@ -94,8 +106,8 @@ void write_encoded(const fs::path& path, const cv::Mat& image) {
     throw OutputError(path.string(), std::string("cannot encode PNG: ") + e.what());
   }
   if (!ok) throw OutputError(path.string(), "cannot encode PNG");
-  write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()),
-                        true);
+  write_file_atomically(
+      path, std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()), true);
 }
 
 void check_buffer(const fs::path& path, int w, int h, std::size_t values, std::size_t have) {
@@ -123,7 +135,8 @@ PngHeader check_png_structure(const std::vector<std::uint8_t>& b, const fs::path
   hdr.bit_depth = b[24];
   hdr.color_type = b[25];
   if (w == 0 || h == 0) throw InputError(src, "image size", "width and height must be positive");
-  if (w > static_cast<std::uint32_t>(kMaxImageSidePx) || h > static_cast<std::uint32_t>(kMaxImageSidePx)) {
+  if (w > static_cast<std::uint32_t>(kMaxImageSidePx) ||
+      h > static_cast<std::uint32_t>(kMaxImageSidePx)) {
     throw InputError(src, "image size",
                      "header claims " + std::to_string(w) + " x " + std::to_string(h) +
                          " px, beyond the maximum " + std::to_string(kMaxImageSidePx) + " x " +

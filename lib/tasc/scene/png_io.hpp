@@ -24,8 +24,9 @@ struct PngHeader {
 PngHeader check_png_structure(const std::vector<std::uint8_t>& bytes,
                               const std::filesystem::path& source);
 
-RgbImage read_png_rgb(const std::filesystem::path& path);      // 8-bit, 3 channels
-DepthImage read_png_depth(const std::filesystem::path& path);  // 16-bit, 1 channel (depth_scale untouched)
+RgbImage read_png_rgb(const std::filesystem::path& path);  // 8-bit, 3 channels
+DepthImage read_png_depth(
+    const std::filesystem::path& path);  // 16-bit, 1 channel (depth_scale untouched)
 // 8-bit, 1 channel; returns the raw values (callers map non-zero to 1).
 std::vector<std::uint8_t> read_png_gray8(const std::filesystem::path& path, int* width_px,
                                          int* height_px);

@@ -42,9 +42,9 @@ PointCloud depth_to_cloud(const DepthImage& depth, const CameraModel& camera, co
   if (depth.width_px != camera.width_px || depth.height_px != camera.height_px ||
       depth.raw.size() != static_cast<std::size_t>(std::max(0, depth.width_px)) *
                               static_cast<std::size_t>(std::max(0, depth.height_px))) {
-    throw InputError(kSource, "image size", "depth image does not match the camera's " +
-                                                std::to_string(camera.width_px) + " x " +
-                                                std::to_string(camera.height_px));
+    throw InputError(kSource, "image size",
+                     "depth image does not match the camera's " + std::to_string(camera.width_px) +
+                         " x " + std::to_string(camera.height_px));
   }
   if (!(depth.depth_scale > 0.0) || !std::isfinite(depth.depth_scale)) {
     throw InputError(kSource, "depth_scale", "expected a positive number of units per metre");
@@ -62,7 +62,8 @@ PointCloud depth_to_cloud(const DepthImage& depth, const CameraModel& camera, co
   std::size_t n = n_px;
   if (!options.organized) {
     n = 0;
-    for (std::size_t i = 0; i < n_px; ++i) n += valid_depth(depth.raw[i], depth.raw[i] / depth.depth_scale, options);
+    for (std::size_t i = 0; i < n_px; ++i)
+      n += valid_depth(depth.raw[i], depth.raw[i] / depth.depth_scale, options);
   }
   PointCloud cloud;
   cloud.organized = options.organized;
@@ -88,7 +89,8 @@ PointCloud depth_to_cloud(const DepthImage& depth, const CameraModel& camera, co
       ++k;
     }
   }
-  if (options.frame == CloudFrame::kWorld) return transform_cloud(cloud, *camera.world_from_cam, "world");
+  if (options.frame == CloudFrame::kWorld)
+    return transform_cloud(cloud, *camera.world_from_cam, "world");
   return cloud;
 }
 
@@ -102,7 +104,8 @@ PointCloud depth_to_cloud(const Scene& scene, const DepthToCloudOptions& options
   }
 }
 
-PointCloud transform_cloud(const PointCloud& cloud, const Pose& b_from_a, const std::string& new_frame) {
+PointCloud transform_cloud(const PointCloud& cloud, const Pose& b_from_a,
+                           const std::string& new_frame) {
   PointCloud out = cloud;
   // NaN columns stay NaN: R * NaN + t is NaN in every coordinate.
   out.points = (b_from_a.linear() * cloud.points).colwise() + b_from_a.translation();

@@ -60,7 +60,8 @@ PointCloud depth_to_cloud(const DepthImage& depth, const CameraModel& camera, co
 PointCloud depth_to_cloud(const Scene& scene, const DepthToCloudOptions& options = {});
 
 // Applies b_from_a to every point (NaN points stay NaN); `frame` becomes new_frame.
-PointCloud transform_cloud(const PointCloud& cloud, const Pose& b_from_a, const std::string& new_frame);
+PointCloud transform_cloud(const PointCloud& cloud, const Pose& b_from_a,
+                           const std::string& new_frame);
 
 // Number of valid depth pixels and their depth range (metres) under the same rules.
 struct DepthStats {

@@ -26,8 +26,8 @@ struct CameraModel {
   int width_px = 0;
   int height_px = 0;
   Eigen::Matrix3d K = Eigen::Matrix3d::Identity();  // pinhole intrinsics, pixels
-  double depth_scale = 1000.0;                       // raw depth units per metre (1000 = mm)
-  std::optional<Pose> world_from_cam;                // absent: estimate from the table plane
+  double depth_scale = 1000.0;                      // raw depth units per metre (1000 = mm)
+  std::optional<Pose> world_from_cam;               // absent: estimate from the table plane
 };
 
 struct RgbImage {
@@ -39,11 +39,13 @@ struct DepthImage {
   int width_px = 0, height_px = 0;
   std::vector<std::uint16_t> raw;  // row-major; 0 = no reading
   double depth_scale = 1000.0;     // raw units per metre
-  double depth_m(int u, int v) const { return raw[static_cast<std::size_t>(v) * width_px + u] / depth_scale; }
+  double depth_m(int u, int v) const {
+    return raw[static_cast<std::size_t>(v) * width_px + u] / depth_scale;
+  }
 };
 
 struct ObjectMask {
-  std::string object;              // object name (ground-truth name or file stem)
+  std::string object;  // object name (ground-truth name or file stem)
   int width_px = 0, height_px = 0;
   std::vector<std::uint8_t> mask;  // row-major, 1 = object
 };
@@ -59,7 +61,8 @@ struct AxisConstraint {
 // A revolute joint of an articulated object (the cabinet's hinged drawer front), in the object's
 // frame: the object turns about the line through point_object along axis_object (a unit vector)
 // by an angle in [lower_rad, upper_rad] from its pose in the scene (0 = as modelled: closed).
-// scene.json: "hinge": {"point_object": [x, y, z], "axis_object": [x, y, z], "range_rad": [lo, hi]}.
+// scene.json: "hinge": {"point_object": [x, y, z], "axis_object": [x, y, z], "range_rad": [lo,
+// hi]}.
 struct Hinge {
   Eigen::Vector3d point_object = Eigen::Vector3d::Zero();
   Eigen::Vector3d axis_object = Eigen::Vector3d::UnitZ();
@@ -69,14 +72,14 @@ struct Hinge {
 inline constexpr double kHingeAxisUnitTolerance = 1e-6;
 
 struct ObjectTruth {
-  std::string name;      // unique in the scene, e.g. "mug" or "can_2"
-  std::string category;  // object-library category, e.g. "mug"
-  Pose world_from_object = Pose::Identity();  // object frame = canonical axes at the centre
+  std::string name;                                  // unique in the scene, e.g. "mug" or "can_2"
+  std::string category;                              // object-library category, e.g. "mug"
+  Pose world_from_object = Pose::Identity();         // object frame = canonical axes at the centre
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();  // extents along canonical axes 0,1,2
   std::map<std::string, double> shape_params;        // parametric-mesh parameters, metres
-  std::string role;      // "actor", "target", "both" or "distractor"
-  int label_id = 0;      // id in labels.png (0 = none)
-  std::optional<Hinge> hinge;  // articulated objects only
+  std::string role;                                  // "actor", "target", "both" or "distractor"
+  int label_id = 0;                                  // id in labels.png (0 = none)
+  std::optional<Hinge> hinge;                        // articulated objects only
   // Canonical axes in world coordinates (columns 0,1,2): right-handed, axis 2 up.
   Eigen::Matrix3d axes_world() const { return world_from_object.linear(); }
 };
@@ -100,7 +103,7 @@ struct Scene {
   CameraModel camera;
   RgbImage rgb;
   DepthImage depth;
-  std::vector<ObjectMask> masks;   // empty when the scene has none; sorted by object name
+  std::vector<ObjectMask> masks;  // empty when the scene has none; sorted by object name
   std::optional<SceneTruth> truth;
   std::map<std::string, std::string> generator;  // provenance: tool version, seed, arguments
 };

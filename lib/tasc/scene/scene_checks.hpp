@@ -13,7 +13,8 @@
 
 namespace tasc::scene_detail {
 
-inline constexpr const char* kInMemory = "<scene>";  // source name for errors in a Scene given to write_scene
+inline constexpr const char* kInMemory =
+    "<scene>";  // source name for errors in a Scene given to write_scene
 inline constexpr double kRigidTol = 1e-6;
 
 // ---- JSON parsing helpers --------------------------------------------------------------------
@@ -33,8 +34,8 @@ bool valid_file_stem(const std::string& name);
 void check_camera(const CameraModel& c, const std::string& src, const std::string& where);
 void check_truth(const SceneTruth& t, const std::string& src);
 // An image's size against the camera's; `camera_source` names where the camera came from.
-void check_size(int w, int h, const CameraModel& cam, const std::string& src, const std::string& field,
-                const std::string& camera_source);
+void check_size(int w, int h, const CameraModel& cam, const std::string& src,
+                const std::string& field, const std::string& camera_source);
 const ObjectTruth* find_object(const std::optional<SceneTruth>& t, const std::string& name);
 // write_scene's input: the same checks as load_scene, with source kInMemory.
 void validate_in_memory(const Scene& s);

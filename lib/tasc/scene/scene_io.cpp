@@ -6,13 +6,13 @@
 #include <system_error>
 
 #include "tasc/core/atomic_file.hpp"
-#include "tasc/core/staging_folder.hpp"
 #include "tasc/core/error.hpp"
 #include "tasc/core/json_io.hpp"
-#include "tasc/scene/constraint_json.hpp"
 #include "tasc/core/number_format.hpp"
+#include "tasc/core/staging_folder.hpp"
 #include "tasc/geometry/pose.hpp"
 #include "tasc/geometry/so3.hpp"
+#include "tasc/scene/constraint_json.hpp"
 #include "tasc/scene/png_io.hpp"
 #include "tasc/scene/scene_checks.hpp"
 
@@ -32,7 +32,8 @@ CameraModel parse_camera(const Json& j, const std::string& src) {
   const std::string w = "/camera";
   check_keys(j, {"width", "height", "K", "depth_scale", "world_from_cam"}, src, w);
   CameraModel c;
-  const long long width = require_int(j, "width", src, w), height = require_int(j, "height", src, w);
+  const long long width = require_int(j, "width", src, w),
+                  height = require_int(j, "height", src, w);
   if (width <= 0 || width > kMaxImageSidePx) {
     throw InputError(src, w + "/width", "expected 1.." + std::to_string(kMaxImageSidePx) + " px");
   }
@@ -44,8 +45,8 @@ CameraModel parse_camera(const Json& j, const std::string& src) {
   c.K = require_matrix(require(j, "K", src, w), 3, 3, src, w + "/K");
   c.depth_scale = require_number(j, "depth_scale", src, w);
   if (j.contains("world_from_cam")) {
-    c.world_from_cam = exact_pose(require_matrix4(j["world_from_cam"], src, w + "/world_from_cam"), src,
-                                  w + "/world_from_cam");
+    c.world_from_cam = exact_pose(require_matrix4(j["world_from_cam"], src, w + "/world_from_cam"),
+                                  src, w + "/world_from_cam");
   }
   check_camera(c, src, w);
   return c;
@@ -62,15 +63,19 @@ SceneTruth parse_truth(const Json& j, const std::string& src) {
   for (std::size_t i = 0; i < objs.size(); ++i) {
     const Json& o = objs[i];
     const std::string at = g + "/objects/" + std::to_string(i);
-    check_keys(o, {"name", "category", "pose", "size_m", "shape_params", "role", "label_id", "hinge"}, src, at);
+    check_keys(o,
+               {"name", "category", "pose", "size_m", "shape_params", "role", "label_id", "hinge"},
+               src, at);
     ObjectTruth ot;
     ot.name = require_string(o, "name", src, at);
     if (o.contains("category")) ot.category = require_string(o, "category", src, at);
-    ot.world_from_object = exact_pose(require_matrix4(require(o, "pose", src, at), src, at + "/pose"), src, at + "/pose");
+    ot.world_from_object = exact_pose(
+        require_matrix4(require(o, "pose", src, at), src, at + "/pose"), src, at + "/pose");
     if (o.contains("size_m")) ot.size_m = require_vec3(o["size_m"], src, at + "/size_m");
     if (o.contains("shape_params")) {
       const Json& sp = o["shape_params"];
-      if (!sp.is_object()) throw InputError(src, at + "/shape_params", "expected an object of numbers");
+      if (!sp.is_object())
+        throw InputError(src, at + "/shape_params", "expected an object of numbers");
       for (auto it = sp.begin(); it != sp.end(); ++it) {
         ot.shape_params[it.key()] = require_number(sp, it.key(), src, at + "/shape_params");
       }
@@ -86,8 +91,10 @@ SceneTruth parse_truth(const Json& j, const std::string& src) {
       const std::string hat = at + "/hinge";
       check_keys(h, {"point_object", "axis_object", "range_rad"}, src, hat);
       Hinge hinge;
-      hinge.point_object = require_vec3(require(h, "point_object", src, hat), src, hat + "/point_object");
-      hinge.axis_object = require_vec3(require(h, "axis_object", src, hat), src, hat + "/axis_object");
+      hinge.point_object =
+          require_vec3(require(h, "point_object", src, hat), src, hat + "/point_object");
+      hinge.axis_object =
+          require_vec3(require(h, "axis_object", src, hat), src, hat + "/axis_object");
       const Json& range = require(h, "range_rad", src, hat);
       if (!range.is_array() || range.size() != 2 || !range[0].is_number() || !range[1].is_number())
         throw InputError(src, hat + "/range_rad", "expected [lower, upper] (rad)");
@@ -108,7 +115,8 @@ SceneTruth parse_truth(const Json& j, const std::string& src) {
       rt.actor = require_string(r, "actor", src, at);
       rt.action = require_string(r, "action", src, at);
       rt.target = require_string(r, "target", src, at);
-      if (r.contains("constraints")) rt.constraints = constraints_from_json(r["constraints"], src, at + "/constraints");
+      if (r.contains("constraints"))
+        rt.constraints = constraints_from_json(r["constraints"], src, at + "/constraints");
       t.relations.push_back(std::move(rt));
     }
   }
@@ -124,10 +132,12 @@ SceneTruth parse_truth(const Json& j, const std::string& src) {
                           b = require_string(req[k], "target", src, at);
         std::size_t found = t.relations.size();
         for (std::size_t r = 0; r < t.relations.size(); ++r) {
-          if (t.relations[r].actor == a && t.relations[r].action == v && t.relations[r].target == b) found = r;
+          if (t.relations[r].actor == a && t.relations[r].action == v && t.relations[r].target == b)
+            found = r;
         }
         if (found == t.relations.size()) {
-          throw InputError(src, at, "no relation " + a + " -" + v + "-> " + b + " in /ground_truth/relations");
+          throw InputError(
+              src, at, "no relation " + a + " -" + v + "-> " + b + " in /ground_truth/relations");
         }
         t.required.push_back(found);
       } else {
@@ -143,17 +153,20 @@ SceneTruth parse_truth(const Json& j, const std::string& src) {
 
 // "labels": {"1": "mug", ...}: label id (1..65535) -> object name.
 std::map<int, std::string> parse_labels(const Json& j, const std::string& src) {
-  if (!j.is_object()) throw InputError(src, "/labels", "expected an object {\"<id>\": \"<object>\"}");
+  if (!j.is_object())
+    throw InputError(src, "/labels", "expected an object {\"<id>\": \"<object>\"}");
   std::map<int, std::string> out;
   std::set<std::string> names;
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string at = "/labels/" + it.key();
     const auto id = parse_int(it.key());
-    if (!id || *id < 1 || *id > 65535) throw InputError(src, at, "label id must be an integer 1..65535");
+    if (!id || *id < 1 || *id > 65535)
+      throw InputError(src, at, "label id must be an integer 1..65535");
     if (!it.value().is_string()) throw InputError(src, at, "expected an object name");
     const std::string name = it.value().get<std::string>();
     if (!valid_file_stem(name)) throw InputError(src, at, "expected a non-empty object name");
-    if (!names.insert(name).second) throw InputError(src, at, "object '" + name + "' has two label ids");
+    if (!names.insert(name).second)
+      throw InputError(src, at, "object '" + name + "' has two label ids");
     out[static_cast<int>(*id)] = name;
   }
   return out;
@@ -169,7 +182,8 @@ fs::path folder_name_of(const fs::path& folder) {
 
 OrderedJson pose_json(const Pose& T) { return to_json(T.matrix()); }
 
-OrderedJson scene_json(const Scene& s, const std::string& id, const std::map<int, std::string>* labels) {
+OrderedJson scene_json(const Scene& s, const std::string& id,
+                       const std::map<int, std::string>* labels) {
   OrderedJson j;
   j["format"] = kFormatTag;
   j["id"] = id;
@@ -238,7 +252,8 @@ OrderedJson scene_json(const Scene& s, const std::string& id, const std::map<int
 // Pretty JSON with every list of plain values on one line, so that matrices read as rows.
 void dump_compact_lists(const OrderedJson& j, int indent, std::string& out) {
   const auto scalar_list = [](const OrderedJson& a) {
-    return a.is_array() && std::all_of(a.begin(), a.end(), [](const OrderedJson& e) { return e.is_primitive(); });
+    return a.is_array() &&
+           std::all_of(a.begin(), a.end(), [](const OrderedJson& e) { return e.is_primitive(); });
   };
   const std::string pad(static_cast<std::size_t>(indent + 2), ' ');
   if (j.is_object() && !j.empty()) {
@@ -281,25 +296,32 @@ std::vector<ObjectMask> read_scene_masks(const fs::path& folder, const Scene& sc
   const CameraModel& camera = scene.camera;
   std::vector<ObjectMask> masks;
   const fs::path masks_dir = folder / "masks", labels_path = folder / "labels.png";
-  const bool have_masks_dir = fs::exists(masks_dir, ec), have_labels_png = fs::exists(labels_path, ec);
+  const bool have_masks_dir = fs::exists(masks_dir, ec),
+             have_labels_png = fs::exists(labels_path, ec);
   if (have_masks_dir && have_labels_png) {
     throw InputError(folder.string(), "masks", "has both masks/ and labels.png; keep one");
   }
-  if (labels && !have_labels_png) throw InputError(src, "/labels", "given, but labels.png is missing");
+  if (labels && !have_labels_png)
+    throw InputError(src, "/labels", "given, but labels.png is missing");
   if (have_labels_png && !labels) {
-    throw InputError(labels_path.string(), "", "labels.png needs the id table \"labels\" in scene.json");
+    throw InputError(labels_path.string(), "",
+                     "labels.png needs the id table \"labels\" in scene.json");
   }
   if (have_masks_dir) {
-    if (!fs::is_directory(masks_dir, ec)) throw InputError(masks_dir.string(), "", "expected a folder");
+    if (!fs::is_directory(masks_dir, ec))
+      throw InputError(masks_dir.string(), "", "expected a folder");
     std::vector<fs::path> files;
     for (const auto& e : fs::directory_iterator(masks_dir, ec)) files.push_back(e.path());
     if (ec) throw InputError(masks_dir.string(), "", "cannot list: " + ec.message());
     std::sort(files.begin(), files.end());
     for (const fs::path& p : files) {
-      if (p.extension() != ".png") throw InputError(p.string(), "", "unexpected file in masks/ (expected <object>.png)");
+      if (p.extension() != ".png")
+        throw InputError(p.string(), "", "unexpected file in masks/ (expected <object>.png)");
       const std::string name = p.stem().string();
       if (truth && !find_object(truth, name)) {
-        throw InputError(p.string(), "object", "mask of unknown object '" + name + "' (not in " + src + " /ground_truth/objects)");
+        throw InputError(
+            p.string(), "object",
+            "mask of unknown object '" + name + "' (not in " + src + " /ground_truth/objects)");
       }
       ObjectMask m;
       m.object = name;
@@ -312,10 +334,12 @@ std::vector<ObjectMask> read_scene_masks(const fs::path& folder, const Scene& sc
   } else if (labels) {
     for (const auto& [id, name] : *labels) {
       const ObjectTruth* o = find_object(truth, name);
-      if (truth && !o) throw InputError(src, "/labels/" + std::to_string(id), "unknown object '" + name + "'");
+      if (truth && !o)
+        throw InputError(src, "/labels/" + std::to_string(id), "unknown object '" + name + "'");
       if (o && o->label_id != 0 && o->label_id != id) {
         throw InputError(src, "/labels/" + std::to_string(id),
-                         "object '" + name + "' has label_id " + std::to_string(o->label_id) + " in /ground_truth");
+                         "object '" + name + "' has label_id " + std::to_string(o->label_id) +
+                             " in /ground_truth");
       }
     }
     int w = 0, h = 0;
@@ -323,10 +347,11 @@ std::vector<ObjectMask> read_scene_masks(const fs::path& folder, const Scene& sc
     check_size(w, h, camera, labels_path.string(), "image size", src);
     for (std::size_t i = 0; i < ids.size(); ++i) {
       if (ids[i] != 0 && !labels->count(ids[i])) {
-        throw InputError(labels_path.string(),
-                         "pixel (" + std::to_string(i % static_cast<std::size_t>(w)) + ", " +
-                             std::to_string(i / static_cast<std::size_t>(w)) + ")",
-                         "unknown label id " + std::to_string(ids[i]) + " (not in scene.json \"labels\")");
+        throw InputError(
+            labels_path.string(),
+            "pixel (" + std::to_string(i % static_cast<std::size_t>(w)) + ", " +
+                std::to_string(i / static_cast<std::size_t>(w)) + ")",
+            "unknown label id " + std::to_string(ids[i]) + " (not in scene.json \"labels\")");
       }
     }
     for (const auto& [id, name] : *labels) {
@@ -348,7 +373,8 @@ std::vector<ObjectMask> read_scene_masks(const fs::path& folder, const Scene& sc
 
 Scene load_scene(const fs::path& folder) {
   std::error_code ec;
-  if (!fs::is_directory(folder, ec)) throw InputError(folder.string(), "", "scene folder not found");
+  if (!fs::is_directory(folder, ec))
+    throw InputError(folder.string(), "", "scene folder not found");
   const fs::path json_path = folder / "scene.json";
   const std::string src = json_path.string();
   if (fs::exists(json_path, ec) && fs::is_regular_file(json_path, ec) &&
@@ -369,7 +395,8 @@ Scene load_scene(const fs::path& folder) {
   if (j.contains("generator")) {
     const Json& g = j["generator"];
     if (!g.is_object()) throw InputError(src, "/generator", "expected an object of strings");
-    for (auto it = g.begin(); it != g.end(); ++it) s.generator[it.key()] = require_string(g, it.key(), src, "/generator");
+    for (auto it = g.begin(); it != g.end(); ++it)
+      s.generator[it.key()] = require_string(g, it.key(), src, "/generator");
   }
   std::optional<std::map<int, std::string>> labels;
   if (j.contains("labels")) labels = parse_labels(j["labels"], src);
@@ -433,7 +460,8 @@ LabelImage label_image_of(const Scene& scene) {
 void write_scene_files(const Scene& scene, const std::string& id, const LabelImage& labels,
                        const fs::path& dir) {
   std::string text;
-  dump_compact_lists(scene_json(scene, id, labels.labels.empty() ? nullptr : &labels.labels), 0, text);
+  dump_compact_lists(scene_json(scene, id, labels.labels.empty() ? nullptr : &labels.labels), 0,
+                     text);
   write_file_atomically(dir / "scene.json", text + "\n");
   write_png_rgb(dir / "rgb.png", scene.rgb);
   write_png_gray16(dir / "depth.png", scene.depth.width_px, scene.depth.height_px, scene.depth.raw);
@@ -457,7 +485,8 @@ void write_scene(const Scene& scene, const fs::path& folder, const WriteSceneOpt
     throw OutputError(folder.string(), "exists and is not a folder");
   const LabelImage labels =
       options.write_labels && !scene.masks.empty() ? label_image_of(scene) : LabelImage{};
-  const fs::path target = folder.filename().empty() ? folder.parent_path() : folder;  // drop a trailing '/'
+  const fs::path target =
+      folder.filename().empty() ? folder.parent_path() : folder;  // drop a trailing '/'
   StagingFolder staging(target, options.overwrite);
   write_scene_files(scene, scene.id.empty() ? folder_name_of(folder).string() : scene.id, labels,
                     staging.path());
@@ -470,11 +499,14 @@ bool scenes_equal(const Scene& a, const Scene& b) {
   auto same_pose = [](const Pose& x, const Pose& y) { return x.matrix() == y.matrix(); };
   const CameraModel &ca = a.camera, &cb = b.camera;
   if (a.id != b.id || ca.width_px != cb.width_px || ca.height_px != cb.height_px || ca.K != cb.K ||
-      ca.depth_scale != cb.depth_scale || ca.world_from_cam.has_value() != cb.world_from_cam.has_value()) {
+      ca.depth_scale != cb.depth_scale ||
+      ca.world_from_cam.has_value() != cb.world_from_cam.has_value()) {
     return false;
   }
   if (ca.world_from_cam && !same_pose(*ca.world_from_cam, *cb.world_from_cam)) return false;
-  if (a.rgb.width_px != b.rgb.width_px || a.rgb.height_px != b.rgb.height_px || a.rgb.rgb != b.rgb.rgb) return false;
+  if (a.rgb.width_px != b.rgb.width_px || a.rgb.height_px != b.rgb.height_px ||
+      a.rgb.rgb != b.rgb.rgb)
+    return false;
   if (a.depth.width_px != b.depth.width_px || a.depth.height_px != b.depth.height_px ||
       a.depth.raw != b.depth.raw || a.depth.depth_scale != b.depth.depth_scale) {
     return false;
@@ -482,7 +514,9 @@ bool scenes_equal(const Scene& a, const Scene& b) {
   if (a.masks.size() != b.masks.size()) return false;
   for (std::size_t i = 0; i < a.masks.size(); ++i) {
     const ObjectMask &x = a.masks[i], &y = b.masks[i];
-    if (x.object != y.object || x.width_px != y.width_px || x.height_px != y.height_px || x.mask != y.mask) return false;
+    if (x.object != y.object || x.width_px != y.width_px || x.height_px != y.height_px ||
+        x.mask != y.mask)
+      return false;
   }
   if (a.generator != b.generator || a.truth.has_value() != b.truth.has_value()) return false;
   if (!a.truth) return true;
@@ -493,13 +527,16 @@ bool scenes_equal(const Scene& a, const Scene& b) {
   }
   for (std::size_t i = 0; i < ta.objects.size(); ++i) {
     const ObjectTruth &x = ta.objects[i], &y = tb.objects[i];
-    if (x.name != y.name || x.category != y.category || !same_pose(x.world_from_object, y.world_from_object) ||
-        x.size_m != y.size_m || x.shape_params != y.shape_params || x.role != y.role || x.label_id != y.label_id) {
+    if (x.name != y.name || x.category != y.category ||
+        !same_pose(x.world_from_object, y.world_from_object) || x.size_m != y.size_m ||
+        x.shape_params != y.shape_params || x.role != y.role || x.label_id != y.label_id) {
       return false;
     }
     if (x.hinge.has_value() != y.hinge.has_value()) return false;
-    if (x.hinge && (x.hinge->point_object != y.hinge->point_object || x.hinge->axis_object != y.hinge->axis_object ||
-                    x.hinge->lower_rad != y.hinge->lower_rad || x.hinge->upper_rad != y.hinge->upper_rad))
+    if (x.hinge &&
+        (x.hinge->point_object != y.hinge->point_object ||
+         x.hinge->axis_object != y.hinge->axis_object || x.hinge->lower_rad != y.hinge->lower_rad ||
+         x.hinge->upper_rad != y.hinge->upper_rad))
       return false;
   }
   for (std::size_t i = 0; i < ta.relations.size(); ++i) {
@@ -510,7 +547,8 @@ bool scenes_equal(const Scene& a, const Scene& b) {
     }
     for (std::size_t k = 0; k < x.constraints.size(); ++k) {
       const AxisConstraint &p = x.constraints[k], &q = y.constraints[k];
-      if (p.actor_axis != q.actor_axis || p.target_axis != q.target_axis || p.sign != q.sign) return false;
+      if (p.actor_axis != q.actor_axis || p.target_axis != q.target_axis || p.sign != q.sign)
+        return false;
     }
   }
   return true;
@@ -521,9 +559,11 @@ std::vector<std::filesystem::path> list_dataset_scenes(const std::filesystem::pa
   std::error_code ec;
   if (!fs::is_directory(root, ec)) throw InputError(root.string(), "", "dataset folder not found");
   std::vector<fs::path> out;
-  for (auto it = fs::recursive_directory_iterator(root, ec); it != fs::recursive_directory_iterator(); it.increment(ec)) {
+  for (auto it = fs::recursive_directory_iterator(root, ec);
+       it != fs::recursive_directory_iterator(); it.increment(ec)) {
     if (ec) throw InputError(root.string(), "", "cannot list: " + ec.message());
-    if (it->is_regular_file() && it->path().filename() == "scene.json") out.push_back(it->path().parent_path());
+    if (it->is_regular_file() && it->path().filename() == "scene.json")
+      out.push_back(it->path().parent_path());
   }
   if (ec) throw InputError(root.string(), "", "cannot list: " + ec.message());
   std::sort(out.begin(), out.end());

@@ -17,8 +17,9 @@
 namespace tasc {
 
 // Documented limits (docs/formats.md, "Limits").
-inline constexpr int kMaxImageSidePx = 8192;       // width and height each <= this
-inline constexpr std::size_t kMaxSceneJsonBytes = 64u << 20;  // scene.json larger than this is refused
+inline constexpr int kMaxImageSidePx = 8192;  // width and height each <= this
+inline constexpr std::size_t kMaxSceneJsonBytes = 64u
+                                                  << 20;  // scene.json larger than this is refused
 
 // Scene folders of a dataset: every sub-folder (recursively) holding a scene.json, sorted.
 // InputError(root, ...) when the folder is missing, cannot be listed or holds no scene.

@@ -60,11 +60,13 @@ Eigen::AlignedBox3d box_of(const std::array<Eigen::Vector3d, 3>& t) {
 // Grid points of spacing <= h on a triangle (vertices included).
 template <typename Visit>
 bool any_sample(const std::array<Eigen::Vector3d, 3>& t, double h, const Visit& visit) {
-  const double longest = std::max({(t[1] - t[0]).norm(), (t[2] - t[1]).norm(), (t[0] - t[2]).norm()});
+  const double longest =
+      std::max({(t[1] - t[0]).norm(), (t[2] - t[1]).norm(), (t[0] - t[2]).norm()});
   const int n = std::max(1, static_cast<int>(std::ceil(longest / h)));
   for (int i = 0; i <= n; ++i)
     for (int j = 0; i + j <= n; ++j) {
-      const Eigen::Vector3d p = t[0] + (static_cast<double>(i) / n) * (t[1] - t[0]) + (static_cast<double>(j) / n) * (t[2] - t[0]);
+      const Eigen::Vector3d p = t[0] + (static_cast<double>(i) / n) * (t[1] - t[0]) +
+                                (static_cast<double>(j) / n) * (t[2] - t[0]);
       if (visit(p)) return true;
     }
   return false;
@@ -74,14 +76,18 @@ bool any_sample(const std::array<Eigen::Vector3d, 3>& t, double h, const Visit& 
 
 const char* to_string(ContactExemption e) {
   switch (e) {
-    case ContactExemption::kNone: return "none";
-    case ContactExemption::kTargetTopAndInterior: return "target_top_and_interior";
-    case ContactExemption::kTarget: return "target";
+    case ContactExemption::kNone:
+      return "none";
+    case ContactExemption::kTargetTopAndInterior:
+      return "target_top_and_interior";
+    case ContactExemption::kTarget:
+      return "target";
   }
   return "none";
 }
 
-std::vector<HandBox> franka_hand_boxes(const FrankaHandModel& hand, double left_inner_m, double right_inner_m) {
+std::vector<HandBox> franka_hand_boxes(const FrankaHandModel& hand, double left_inner_m,
+                                       double right_inner_m) {
   std::vector<HandBox> boxes = hand_boxes(hand, 0.0);  // fingers' inner faces at +-clearance
   const auto shift = [&](HandBox& b, double dy) {
     b.lo_grasp.y() += dy;
@@ -96,10 +102,10 @@ std::vector<HandBox> franka_hand_boxes(const FrankaHandModel& hand, double left_
 struct ObjectShape {
   std::vector<Eigen::Vector3d> vertices;
   std::vector<std::array<Eigen::Vector3d, 3>> triangles;
-  Triangles all;                  // CGAL copies of `triangles`, same order
-  Tree tree;                      // over `all`
-  std::vector<char> exempt;       // per triangle: exempt in the final stage
-  Triangles counted;              // the non-exempt triangles (== all when nothing is exempt)
+  Triangles all;             // CGAL copies of `triangles`, same order
+  Tree tree;                 // over `all`
+  std::vector<char> exempt;  // per triangle: exempt in the final stage
+  Triangles counted;         // the non-exempt triangles (== all when nothing is exempt)
   Tree counted_tree;
   std::vector<char> counted_vertex;  // vertex of a counted triangle
   Eigen::AlignedBox3d box;
@@ -111,7 +117,8 @@ struct ObjectShape {
   bool inside(const Eigen::Vector3d& p) const {
     return side && box.contains(p) && (*side)(to_point(p)) == CGAL::ON_BOUNDED_SIDE;
   }
-  // p is farther than `t` from the surface, inside, and (when `use_exempt`) not nearest an exempt triangle.
+  // p is farther than `t` from the surface, inside, and (when `use_exempt`) not nearest an exempt
+  // triangle.
   bool deep(const Eigen::Vector3d& p, double t, bool use_exempt) const {
     if (!box.contains(p)) return false;
     const auto closest = tree.closest_point_and_primitive(to_point(p));
@@ -134,25 +141,29 @@ void mark_exempt(ObjectShape& s, double tolerance_m) {
   const Eigen::Vector2d axis = g.top_centre_world.head<2>();
   double inner_rim = std::numeric_limits<double>::infinity();
   for (const Eigen::Vector3d& v : s.vertices)
-    if (v.z() >= g.top_z - tolerance_m) inner_rim = std::min(inner_rim, (v.head<2>() - axis).norm());
+    if (v.z() >= g.top_z - tolerance_m)
+      inner_rim = std::min(inner_rim, (v.head<2>() - axis).norm());
   for (std::size_t i = 0; i < s.triangles.size(); ++i) {
     const auto& t = s.triangles[i];
     const Eigen::Vector3d n = (t[1] - t[0]).cross(t[2] - t[0]).normalized();
     const Eigen::Vector3d c = (t[0] + t[1] + t[2]) / 3.0;
     const Eigen::Vector2d radial = c.head<2>() - axis;
     const bool top = n.z() >= kTopFacingMinCos;
-    const bool interior = inner_rim > tolerance_m && radial.norm() <= inner_rim + tolerance_m && n.head<2>().dot(radial) < 0.0;
+    const bool interior = inner_rim > tolerance_m && radial.norm() <= inner_rim + tolerance_m &&
+                          n.head<2>().dot(radial) < 0.0;
     s.exempt[i] = top || interior;
   }
 }
 
-std::unique_ptr<ObjectShape> make_shape(const WorldObject& o, bool with_exemption, double tolerance_m) {
+std::unique_ptr<ObjectShape> make_shape(const WorldObject& o, bool with_exemption,
+                                        double tolerance_m) {
   auto s = std::make_unique<ObjectShape>();
   const TriangleMesh& m = o.shape.mesh;
   s->vertices = m.vertices;
   for (const Eigen::Vector3i& t : m.triangles) {
     s->triangles.push_back({m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]]});
-    s->all.emplace_back(to_point(m.vertices[t[0]]), to_point(m.vertices[t[1]]), to_point(m.vertices[t[2]]));
+    s->all.emplace_back(to_point(m.vertices[t[0]]), to_point(m.vertices[t[1]]),
+                        to_point(m.vertices[t[2]]));
   }
   s->box = m.bounds();
   s->exempt.assign(s->triangles.size(), 0);
@@ -197,26 +208,31 @@ struct ErodedBox {
   std::array<Eigen::Vector3d, 8> corners(const Pose& frame_from_tcp) const {
     std::array<Eigen::Vector3d, 8> c;
     for (int i = 0; i < 8; ++i)
-      c[static_cast<std::size_t>(i)] = frame_from_tcp * (centre_tcp + Eigen::Vector3d((i & 1) ? half_m.x() : -half_m.x(),
-                                                                                      (i & 2) ? half_m.y() : -half_m.y(),
-                                                                                      (i & 4) ? half_m.z() : -half_m.z()));
+      c[static_cast<std::size_t>(i)] =
+          frame_from_tcp * (centre_tcp + Eigen::Vector3d((i & 1) ? half_m.x() : -half_m.x(),
+                                                         (i & 2) ? half_m.y() : -half_m.y(),
+                                                         (i & 4) ? half_m.z() : -half_m.z()));
     return c;
   }
 };
 
 // Eroded box against object shape s placed at object_from_tcp.
-bool box_contact(const ObjectShape& s, const ErodedBox& b, const Pose& object_from_tcp, bool final_stage) {
+bool box_contact(const ObjectShape& s, const ErodedBox& b, const Pose& object_from_tcp,
+                 bool final_stage) {
   const std::array<Eigen::Vector3d, 8> c = b.corners(object_from_tcp);
   Eigen::AlignedBox3d aabb;
   for (const Eigen::Vector3d& p : c) aabb.extend(p);
   if (!aabb.intersects(s.box)) return false;
   const bool exempting = final_stage && s.has_exempt;
   const Tree& tree = counted_tree(s, final_stage);
-  static constexpr int kFaces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  static constexpr int kFaces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                                       {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   if (!(exempting && s.counted.empty()))
     for (const auto& q : kFaces) {
       const auto p = [&](int k) { return to_point(c[static_cast<std::size_t>(q[k])]); };
-      if (tree.do_intersect(Triangle(p(0), p(1), p(2))) || tree.do_intersect(Triangle(p(0), p(2), p(3)))) return true;
+      if (tree.do_intersect(Triangle(p(0), p(1), p(2))) ||
+          tree.do_intersect(Triangle(p(0), p(2), p(3))))
+        return true;
     }
   const Pose tcp_from_object = object_from_tcp.inverse();
   for (std::size_t i = 0; i < s.vertices.size(); ++i) {
@@ -228,9 +244,11 @@ bool box_contact(const ObjectShape& s, const ErodedBox& b, const Pose& object_fr
 }
 
 // Held shape a (at b_from_a) against shape b.
-bool held_contact(const ObjectShape& a, const ObjectShape& b, const Pose& b_from_a, double t, bool final_stage) {
+bool held_contact(const ObjectShape& a, const ObjectShape& b, const Pose& b_from_a, double t,
+                  bool final_stage) {
   Eigen::AlignedBox3d a_in_b;
-  for (int i = 0; i < 8; ++i) a_in_b.extend(b_from_a * a.box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(i)));
+  for (int i = 0; i < 8; ++i)
+    a_in_b.extend(b_from_a * a.box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(i)));
   if (!a_in_b.intersects(b.box)) return false;
   const bool exempting = final_stage && b.has_exempt;
   std::vector<std::array<Eigen::Vector3d, 3>> moved;  // a's triangles near b, in b's frame
@@ -239,7 +257,8 @@ bool held_contact(const ObjectShape& a, const ObjectShape& b, const Pose& b_from
     const std::array<Eigen::Vector3d, 3> m{b_from_a * tri[0], b_from_a * tri[1], b_from_a * tri[2]};
     if (!box_of(m).intersects(b.box)) continue;
     moved.push_back(m);
-    crossing = crossing || b.tree.do_intersect(Triangle(to_point(m[0]), to_point(m[1]), to_point(m[2])));
+    crossing =
+        crossing || b.tree.do_intersect(Triangle(to_point(m[0]), to_point(m[1]), to_point(m[2])));
   }
   const Pose a_from_b = b_from_a.inverse();
   if (!crossing) {  // disjoint surfaces: either solid inside the other, or apart
@@ -251,7 +270,8 @@ bool held_contact(const ObjectShape& a, const ObjectShape& b, const Pose& b_from
   const Eigen::AlignedBox3d region = a_in_b.intersection(b.box);
   for (const auto& m : moved) {
     if (!box_of(m).intersects(region)) continue;
-    if (any_sample(m, kDepthSampleSpacing_m, [&](const Eigen::Vector3d& p) { return b.deep(p, t, exempting); }))
+    if (any_sample(m, kDepthSampleSpacing_m,
+                   [&](const Eigen::Vector3d& p) { return b.deep(p, t, exempting); }))
       return true;
   }
   for (std::size_t i = 0; i < b.triangles.size(); ++i) {
@@ -266,10 +286,12 @@ bool held_contact(const ObjectShape& a, const ObjectShape& b, const Pose& b_from
 
 // The inner face of a finger closed on the held shape: where a ray from the open finger's pad
 // centre along the closing line first meets the object (0 when it misses).
-double finger_on_object(const ObjectShape& held, const Pose& held_from_tcp, double travel_m, double side) {
+double finger_on_object(const ObjectShape& held, const Pose& held_from_tcp, double travel_m,
+                        double side) {
   const Eigen::Vector3d from = held_from_tcp * Eigen::Vector3d(0.0, side * travel_m, 0.0);
   const Eigen::Vector3d dir = held_from_tcp.linear() * Eigen::Vector3d(0.0, -side, 0.0);
-  const auto hit = held.tree.first_intersection(Ray(to_point(from), Kernel::Vector_3(dir.x(), dir.y(), dir.z())));
+  const auto hit = held.tree.first_intersection(
+      Ray(to_point(from), Kernel::Vector_3(dir.x(), dir.y(), dir.z())));
   if (!hit) return 0.0;
   const Point* p = boost::get<Point>(&hit->first);
   if (p == nullptr) return 0.0;
@@ -278,35 +300,45 @@ double finger_on_object(const ObjectShape& held, const Pose& held_from_tcp, doub
 
 }  // namespace
 
-CollisionChecker::CollisionChecker(const std::vector<WorldObject>& objects, const CollisionRule& rule, double tolerance_m,
+CollisionChecker::CollisionChecker(const std::vector<WorldObject>& objects,
+                                   const CollisionRule& rule, double tolerance_m,
                                    const FrankaHandModel& hand)
     : impl_(std::make_unique<Impl>()), rule_(rule), tolerance_m_(tolerance_m), hand_(hand) {
   const bool exempting = rule.exemption == ContactExemption::kTargetTopAndInterior;
   for (std::size_t i = 0; i < objects.size(); ++i)
-    impl_->shapes.push_back(make_shape(objects[i], exempting && static_cast<int>(i) == rule.target, tolerance_m));
+    impl_->shapes.push_back(
+        make_shape(objects[i], exempting && static_cast<int>(i) == rule.target, tolerance_m));
 }
 
 CollisionChecker::~CollisionChecker() = default;
 
 bool CollisionChecker::final_stage(const std::vector<WorldObject>& objects, int held) const {
-  if (rule_.exemption != ContactExemption::kTargetTopAndInterior || held < 0 || held != rule_.actor || rule_.target < 0) return false;
+  if (rule_.exemption != ContactExemption::kTargetTopAndInterior || held < 0 ||
+      held != rule_.actor || rule_.target < 0)
+    return false;
   const WorldObject& target = objects[static_cast<std::size_t>(rule_.target)];
-  const Eigen::Vector3d lowest = object_geometry(objects[static_cast<std::size_t>(held)]).lowest_world;
+  const Eigen::Vector3d lowest =
+      object_geometry(objects[static_cast<std::size_t>(held)]).lowest_world;
   const Eigen::Vector3d p = target.world_from_object.inverse() * lowest;
-  return std::abs(p.x()) <= target.shape.size_m.x() / 2.0 && std::abs(p.y()) <= target.shape.size_m.y() / 2.0;
+  return std::abs(p.x()) <= target.shape.size_m.x() / 2.0 &&
+         std::abs(p.y()) <= target.shape.size_m.y() / 2.0;
 }
 
-std::optional<Contact> CollisionChecker::first_contact(const std::vector<WorldObject>& objects, const Pose& world_from_tcp,
-                                                       bool hand_closed, int held) const {
+std::optional<Contact> CollisionChecker::first_contact(const std::vector<WorldObject>& objects,
+                                                       const Pose& world_from_tcp, bool hand_closed,
+                                                       int held) const {
   const double t = tolerance_m_;
   const double travel = hand_.max_opening_m / 2.0;
   double left = travel, right = travel;
   if (hand_closed) {
     left = right = 0.0;
     if (held >= 0) {
-      const Pose held_from_tcp = objects[static_cast<std::size_t>(held)].world_from_object.inverse() * world_from_tcp;
-      left = finger_on_object(*impl_->shapes[static_cast<std::size_t>(held)], held_from_tcp, travel, 1.0);
-      right = finger_on_object(*impl_->shapes[static_cast<std::size_t>(held)], held_from_tcp, travel, -1.0);
+      const Pose held_from_tcp =
+          objects[static_cast<std::size_t>(held)].world_from_object.inverse() * world_from_tcp;
+      left = finger_on_object(*impl_->shapes[static_cast<std::size_t>(held)], held_from_tcp, travel,
+                              1.0);
+      right = finger_on_object(*impl_->shapes[static_cast<std::size_t>(held)], held_from_tcp,
+                               travel, -1.0);
     }
   }
   std::vector<ErodedBox> boxes;
@@ -330,9 +362,11 @@ std::optional<Contact> CollisionChecker::first_contact(const std::vector<WorldOb
     const bool exempting = final && static_cast<int>(i) == rule_.target;
     const Pose object_from_tcp = objects[i].world_from_object.inverse() * world_from_tcp;
     for (std::size_t k = 0; k < boxes.size(); ++k)
-      if (box_contact(s, boxes[k], object_from_tcp, exempting)) return Contact{kHandPartNames[k], objects[i].name};
+      if (box_contact(s, boxes[k], object_from_tcp, exempting))
+        return Contact{kHandPartNames[k], objects[i].name};
     if (held >= 0) {
-      const Pose b_from_a = objects[i].world_from_object.inverse() * objects[static_cast<std::size_t>(held)].world_from_object;
+      const Pose b_from_a = objects[i].world_from_object.inverse() *
+                            objects[static_cast<std::size_t>(held)].world_from_object;
       if (held_contact(*impl_->shapes[static_cast<std::size_t>(held)], s, b_from_a, t, exempting))
         return Contact{"held", objects[i].name};
     }

@@ -32,11 +32,12 @@ inline constexpr double kContactTolerance_m = 0.002;
 // the TCP along y: +left_inner_m (the finger on +y), -right_inner_m, each in 0..max_opening/2.
 // Order: left finger, right finger, palm (names: kHandPartNames).
 inline constexpr const char* kHandPartNames[] = {"left_finger", "right_finger", "palm"};
-std::vector<HandBox> franka_hand_boxes(const FrankaHandModel& hand, double left_inner_m, double right_inner_m);
+std::vector<HandBox> franka_hand_boxes(const FrankaHandModel& hand, double left_inner_m,
+                                       double right_inner_m);
 
 // Which contacts with the target a relation allows in its final stage.
 enum class ContactExemption {
-  kNone,                 // only the grasped object is exempt
+  kNone,                  // only the grasped object is exempt
   kTargetTopAndInterior,  // also the target's upward-facing surfaces and the inside of its opening
   kTarget                 // the whole target while the actor is held: an articulated part (a drawer
                           // front) is mounted on it and touches it at the hinge
@@ -65,12 +66,13 @@ class CollisionChecker {
   CollisionChecker& operator=(const CollisionChecker&) = delete;
 
   // The first contact deeper than the tolerance (table first, then objects in index order; the
-  // fingers, the palm, then the held object), or none. `objects` at their current poses (same order and
-  // shapes as at construction); `held` the held object's index or -1; `hand_closed` the gripper
+  // fingers, the palm, then the held object), or none. `objects` at their current poses (same order
+  // and shapes as at construction); `held` the held object's index or -1; `hand_closed` the gripper
   // state (closed without an object: fingers shut; closed on one: each finger at the object's
   // surface along its closing line).
-  std::optional<Contact> first_contact(const std::vector<WorldObject>& objects, const Pose& world_from_tcp,
-                                       bool hand_closed, int held) const;
+  std::optional<Contact> first_contact(const std::vector<WorldObject>& objects,
+                                       const Pose& world_from_tcp, bool hand_closed,
+                                       int held) const;
   // Final stage of the rule: the actor is held and its lowest point lies over the target's
   // footprint (its box in the target's x, y).
   bool final_stage(const std::vector<WorldObject>& objects, int held) const;

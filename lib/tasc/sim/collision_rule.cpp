@@ -5,10 +5,13 @@ namespace tasc {
 ContactExemption final_stage_exemption(TaskKind kind) {
   switch (kind) {
     case TaskKind::kPlace:
-    case TaskKind::kInsert: return ContactExemption::kTargetTopAndInterior;
-    case TaskKind::kOpen: return ContactExemption::kTarget;
+    case TaskKind::kInsert:
+      return ContactExemption::kTargetTopAndInterior;
+    case TaskKind::kOpen:
+      return ContactExemption::kTarget;
     case TaskKind::kHit:
-    case TaskKind::kGeneric: return ContactExemption::kNone;
+    case TaskKind::kGeneric:
+      return ContactExemption::kNone;
   }
   return ContactExemption::kNone;
 }

@@ -15,8 +15,8 @@
 
 namespace tasc {
 
-std::vector<std::unique_ptr<ReplayScene>> prepare_replay_scenes(const std::vector<const Scene*>& scenes,
-                                                                const SceneSetupChoice& choice) {
+std::vector<std::unique_ptr<ReplayScene>> prepare_replay_scenes(
+    const std::vector<const Scene*>& scenes, const SceneSetupChoice& choice) {
   VlmOptions vo;
   vo.provider = choice.vlm;
   vo.openai = openai_options_from_environment();
@@ -35,8 +35,8 @@ std::vector<std::unique_ptr<ReplayScene>> prepare_replay_scenes(const std::vecto
     spdlog::debug("[{}/{}] prepared {}", ++done, scenes.size(), scenes[i]->id);
   });
   if (cache)
-    spdlog::info("prepared-scene cache {}: {} of {} scenes read from it, {} stored", cache->folder().string(),
-                 cache->hits(), scenes.size(), cache->stores());
+    spdlog::info("prepared-scene cache {}: {} of {} scenes read from it, {} stored",
+                 cache->folder().string(), cache->hits(), scenes.size(), cache->stores());
   return out;
 }
 
@@ -46,7 +46,8 @@ std::vector<const ReplayScene*> DatasetScenes::views() const {
   return v;
 }
 
-DatasetScenes prepare_dataset_scenes(const std::filesystem::path& dataset, const std::vector<std::string>& tasks,
+DatasetScenes prepare_dataset_scenes(const std::filesystem::path& dataset,
+                                     const std::vector<std::string>& tasks,
                                      const SceneSetupChoice& choice) {
   DatasetScenes out;
   for (const auto& f : list_dataset_scenes(dataset)) out.loaded.push_back(load_scene(f));
@@ -54,18 +55,23 @@ DatasetScenes prepare_dataset_scenes(const std::filesystem::path& dataset, const
   for (const Scene& s : out.loaded)
     if (s.truth && !s.truth->task.empty()) present.insert(s.truth->task);
   for (const std::string& t : tasks)
-    if (!present.count(t)) throw UsageError("--tasks", "no scene of the dataset has task '" + t + "'");
+    if (!present.count(t))
+      throw UsageError("--tasks", "no scene of the dataset has task '" + t + "'");
   std::vector<const Scene*> needed;
   for (const Scene& s : out.loaded)
     if (s.truth && !s.truth->task.empty() &&
         (tasks.empty() || std::find(tasks.begin(), tasks.end(), s.truth->task) != tasks.end()))
       needed.push_back(&s);
-  if (needed.empty()) throw InputError(dataset.string(), "ground_truth.task", "no scene has a task to replay");
-  std::sort(needed.begin(), needed.end(), [](const Scene* a, const Scene* b) { return a->id < b->id; });
+  if (needed.empty())
+    throw InputError(dataset.string(), "ground_truth.task", "no scene has a task to replay");
+  std::sort(needed.begin(), needed.end(),
+            [](const Scene* a, const Scene* b) { return a->id < b->id; });
   for (std::size_t i = 1; i < needed.size(); ++i)
     if (needed[i]->id == needed[i - 1]->id)
-      throw InputError(dataset.string(), "scene ids", "two scene folders have the id '" + needed[i]->id + "'");
-  spdlog::info("preparing {} scenes (oracle graph, {} grounding, grasp candidates)", needed.size(), to_string(choice.segmentation));
+      throw InputError(dataset.string(), "scene ids",
+                       "two scene folders have the id '" + needed[i]->id + "'");
+  spdlog::info("preparing {} scenes (oracle graph, {} grounding, grasp candidates)", needed.size(),
+               to_string(choice.segmentation));
   out.prepared = prepare_replay_scenes(needed, choice);
   return out;
 }

@@ -14,16 +14,16 @@ namespace tasc {
 
 struct SceneSetupChoice {
   Segmentation segmentation = Segmentation::kMasks;  // grounding of the methods' graph
-  std::uint64_t seed = 0;              // grounding and grasp sampling
+  std::uint64_t seed = 0;                            // grounding and grasp sampling
   unsigned threads = 0;
-  std::string vlm = "oracle";          // provider of the graphs and of TASC-minus's pair queries
+  std::string vlm = "oracle";            // provider of the graphs and of TASC-minus's pair queries
   std::filesystem::path prepared_cache;  // the prepared-scene cache's folder; empty: no cache
 };
 // Prepared in parallel, in the given order, through the prepared-scene cache when the choice names
-// one (prepared_cache.hpp; how many came from it is logged). Every scene keeps the one provider: TASC-minus asks
-// it about the pairs it predicts while the trials run.
-std::vector<std::unique_ptr<ReplayScene>> prepare_replay_scenes(const std::vector<const Scene*>& scenes,
-                                                                const SceneSetupChoice& choice);
+// one (prepared_cache.hpp; how many came from it is logged). Every scene keeps the one provider:
+// TASC-minus asks it about the pairs it predicts while the trials run.
+std::vector<std::unique_ptr<ReplayScene>> prepare_replay_scenes(
+    const std::vector<const Scene*>& scenes, const SceneSetupChoice& choice);
 
 struct DatasetScenes {
   std::vector<Scene> loaded;
@@ -32,7 +32,8 @@ struct DatasetScenes {
 };
 // Every scene folder of `dataset` with a task in `tasks` (all tasks when empty). UsageError
 // ("--tasks") for a task no scene has; InputError when no scene has a task or two share an id.
-DatasetScenes prepare_dataset_scenes(const std::filesystem::path& dataset, const std::vector<std::string>& tasks,
+DatasetScenes prepare_dataset_scenes(const std::filesystem::path& dataset,
+                                     const std::vector<std::string>& tasks,
                                      const SceneSetupChoice& choice);
 
 }  // namespace tasc

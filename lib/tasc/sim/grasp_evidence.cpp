@@ -9,20 +9,20 @@
 namespace tasc {
 namespace {
 
-constexpr double kRoundOutlineRatio = 0.15;  // in-plane extents this close: a round outline
-constexpr double kSlabStep_m = 0.02;         // stations along a lying object's major axis
-constexpr int kMinSlabPoints = 10;           // points a station needs to measure its width
-constexpr double kUprightMinHeight_m = 0.05; // taller than this: an upright object, side grasps
-constexpr int kSideDirections = 12;          // approaches around an upright object (30 degrees apart)
-constexpr double kWidthPercentile = 0.02;    // robust width: 2nd to 98th percentile of the points
+constexpr double kRoundOutlineRatio = 0.15;   // in-plane extents this close: a round outline
+constexpr double kSlabStep_m = 0.02;          // stations along a lying object's major axis
+constexpr int kMinSlabPoints = 10;            // points a station needs to measure its width
+constexpr double kUprightMinHeight_m = 0.05;  // taller than this: an upright object, side grasps
+constexpr int kSideDirections = 12;        // approaches around an upright object (30 degrees apart)
+constexpr double kWidthPercentile = 0.02;  // robust width: 2nd to 98th percentile of the points
 
 Eigen::Vector3d horizontal(const Eigen::Vector3d& v) {
   const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   return (v - v.dot(up) * up).normalized();
 }
 
-GraspCandidate candidate(const Eigen::Vector3d& y, const Eigen::Vector3d& z, const Eigen::Vector3d& p, double width,
-                         const std::string& object) {
+GraspCandidate candidate(const Eigen::Vector3d& y, const Eigen::Vector3d& z,
+                         const Eigen::Vector3d& p, double width, const std::string& object) {
   Eigen::Matrix3d R;
   R << y.cross(z), y, z;
   GraspCandidate c;
@@ -39,7 +39,8 @@ std::vector<GraspCandidate> slab_grasps(const GraphNode& node, const Eigen::Matr
                                         const FrankaHandModel& hand) {
   std::vector<GraspCandidate> out;
   if (points_world.cols() < kMinSlabPoints) return out;
-  const Eigen::Vector3d a0 = horizontal(node.axes_world.col(0)), a1 = Eigen::Vector3d::UnitZ().cross(a0);
+  const Eigen::Vector3d a0 = horizontal(node.axes_world.col(0)),
+                        a1 = Eigen::Vector3d::UnitZ().cross(a0);
   // Stations over the middle half of the major axis (as box_grasps), the centre first: a method
   // that has to choose among equally good grasps takes the one nearest the middle.
   const double half = 0.25 * node.extents_m.x();
@@ -72,36 +73,46 @@ std::vector<GraspCandidate> slab_grasps(const GraphNode& node, const Eigen::Matr
 std::vector<GraspCandidate> side_grasps(const GraphNode& node, const Eigen::Matrix3Xd& points_world,
                                         const FrankaHandModel& hand) {
   std::vector<GraspCandidate> out;
-  const Eigen::Vector3d a0 = horizontal(node.axes_world.col(0)), up = Eigen::Vector3d::UnitZ(), a1 = up.cross(a0);
+  const Eigen::Vector3d a0 = horizontal(node.axes_world.col(0)), up = Eigen::Vector3d::UnitZ(),
+                        a1 = up.cross(a0);
   // The width across the minor axis from the points, without the depth-noise outliers that
   // inflate the box (2nd to 98th percentile).
   std::vector<double> across;
   for (Eigen::Index k = 0; k < points_world.cols(); ++k)
-    if (points_world.col(k).allFinite()) across.push_back((points_world.col(k) - node.centre_world).dot(a1));
-  if (static_cast<int>(across.size()) < kMinSlabPoints || !(node.extents_m.z() > kUprightMinHeight_m)) return out;
+    if (points_world.col(k).allFinite())
+      across.push_back((points_world.col(k) - node.centre_world).dot(a1));
+  if (static_cast<int>(across.size()) < kMinSlabPoints ||
+      !(node.extents_m.z() > kUprightMinHeight_m))
+    return out;
   std::sort(across.begin(), across.end());
-  const auto at = [&](double q) { return across[static_cast<std::size_t>(q * static_cast<double>(across.size() - 1))]; };
+  const auto at = [&](double q) {
+    return across[static_cast<std::size_t>(q * static_cast<double>(across.size() - 1))];
+  };
   const double width = at(1.0 - kWidthPercentile) - at(kWidthPercentile);
   if (width > hand.max_opening_m) return out;
   for (int k = 0; k < kSideDirections; ++k) {
     const double a = 2.0 * kPi * k / kSideDirections;
-    const Eigen::Vector3d z = std::cos(a) * a0 + std::sin(a) * a1;  // approach, horizontal, through the axis
+    const Eigen::Vector3d z =
+        std::cos(a) * a0 + std::sin(a) * a1;  // approach, horizontal, through the axis
     out.push_back(candidate(up.cross(z), z, node.centre_world, width, node.id));
   }
   return out;
 }
 
-std::vector<GraspCandidate> rim_pinch_grasps(const GraphNode& node, int count, const FrankaHandModel& hand) {
+std::vector<GraspCandidate> rim_pinch_grasps(const GraphNode& node, int count,
+                                             const FrankaHandModel& hand) {
   std::vector<GraspCandidate> out;
   const Eigen::Vector3d& e = node.extents_m;
-  if (count < 1 || !(e.y() > hand.max_opening_m) || !(e.z() > 0.0) || e.z() > hand.max_opening_m) return out;
+  if (count < 1 || !(e.y() > hand.max_opening_m) || !(e.z() > 0.0) || e.z() > hand.max_opening_m)
+    return out;
   const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   const auto in_plane = [&](const Eigen::Vector3d& v) { return (v - v.dot(up) * up).normalized(); };
   const Eigen::Vector3d a0 = in_plane(node.axes_world.col(0)), a1 = up.cross(a0);
   const double top = node.centre_world.z() + 0.5 * e.z();
   const double inset = 0.5 * hand.pad_length_m, below_top = 0.5 * hand.pad_width_m;
   const double pinch = std::min(e.z(), hand.max_opening_m - 2.0 * hand.clearance_m);
-  std::vector<std::pair<Eigen::Vector3d, double>> edges;  // outward direction, centre-to-edge distance
+  std::vector<std::pair<Eigen::Vector3d, double>>
+      edges;  // outward direction, centre-to-edge distance
   if (std::abs(e.x() - e.y()) <= kRoundOutlineRatio * e.x()) {
     for (int k = 0; k < count; ++k) {
       const double a = 2.0 * kPi * k / count;
@@ -130,14 +141,14 @@ std::string ungraspable_reason(const GraphNode& node, const FrankaHandModel& han
   const Eigen::Vector3d& e = node.extents_m;
   if (e.y() <= hand.max_opening_m) return "";
   if (e.z() <= hand.max_opening_m) return "";
-  return "wider than the hand opens (" + format_fixed(e.y(), 3) + " m > " + format_fixed(hand.max_opening_m, 3) +
-         " m) in every in-plane direction and taller (" + format_fixed(e.z(), 3) + " m) than an edge pinch can hold";
+  return "wider than the hand opens (" + format_fixed(e.y(), 3) + " m > " +
+         format_fixed(hand.max_opening_m, 3) + " m) in every in-plane direction and taller (" +
+         format_fixed(e.z(), 3) + " m) than an edge pinch can hold";
 }
 
-std::vector<NodeGraspEvidence> check_grasps_against_world(const InteractionGraph& graph,
-                                                          const std::vector<std::vector<GraspCandidate>>& node_grasps,
-                                                          const std::vector<std::string>& node_for_object,
-                                                          const KinematicWorld& world) {
+std::vector<NodeGraspEvidence> check_grasps_against_world(
+    const InteractionGraph& graph, const std::vector<std::vector<GraspCandidate>>& node_grasps,
+    const std::vector<std::string>& node_for_object, const KinematicWorld& world) {
   std::vector<NodeGraspEvidence> out;
   for (std::size_t n = 0; n < graph.nodes.size(); ++n) {
     NodeGraspEvidence ev;
@@ -149,7 +160,8 @@ std::vector<NodeGraspEvidence> check_grasps_against_world(const InteractionGraph
     ev.candidates = n < node_grasps.size() ? node_grasps[n].size() : 0;
     if (ev.candidates == 0) {
       ev.reason = ungraspable_reason(graph.nodes[n]);
-      if (ev.reason.empty()) ev.reason = "no antipodal, top-down or pinch candidate was found on its points";
+      if (ev.reason.empty())
+        ev.reason = "no antipodal, top-down or pinch candidate was found on its points";
     }
     for (std::size_t k = 0; k < ev.candidates; ++k) {
       const auto g = world.matching_grasp(node_grasps[n][k].world_from_grasp);

@@ -33,7 +33,8 @@ std::vector<GraspCandidate> side_grasps(const GraphNode& node, const Eigen::Matr
 // top. A round outline (in-plane extents within 15 %) gets `count` pinches around its rim, any
 // other outline the midpoints of its four edges. Empty when the object is taller than the hand
 // opens (nothing to pinch) or narrow enough for a top-down grasp (box_grasps).
-std::vector<GraspCandidate> rim_pinch_grasps(const GraphNode& node, int count, const FrankaHandModel& hand = {});
+std::vector<GraspCandidate> rim_pinch_grasps(const GraphNode& node, int count,
+                                             const FrankaHandModel& hand = {});
 // Why a node with no candidate cannot be grasped ("" when a top-down or pinch grasp fits it).
 std::string ungraspable_reason(const GraphNode& node, const FrankaHandModel& hand = {});
 
@@ -45,9 +46,8 @@ struct NodeGraspEvidence {
   std::string reason;             // no candidate: why (ungraspable_reason)
 };
 // Per node: its candidates checked against `world` (objects at their start poses).
-std::vector<NodeGraspEvidence> check_grasps_against_world(const InteractionGraph& graph,
-                                                          const std::vector<std::vector<GraspCandidate>>& node_grasps,
-                                                          const std::vector<std::string>& node_for_object,
-                                                          const KinematicWorld& world);
+std::vector<NodeGraspEvidence> check_grasps_against_world(
+    const InteractionGraph& graph, const std::vector<std::vector<GraspCandidate>>& node_grasps,
+    const std::vector<std::string>& node_for_object, const KinematicWorld& world);
 
 }  // namespace tasc

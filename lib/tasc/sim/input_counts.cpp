@@ -6,19 +6,22 @@ namespace tasc {
 namespace {
 
 bool is_rotation_key(const std::string& event) {
-  return event.rfind("key_roll", 0) == 0 || event.rfind("key_pitch", 0) == 0 || event.rfind("key_yaw", 0) == 0;
+  return event.rfind("key_roll", 0) == 0 || event.rfind("key_pitch", 0) == 0 ||
+         event.rfind("key_yaw", 0) == 0;
 }
 
 // Names down on this tick that were not down on the previous one.
 std::size_t new_downs(const std::vector<std::string>& now, const std::vector<std::string>& before) {
   std::size_t n = 0;
-  for (const std::string& k : now) n += std::find(before.begin(), before.end(), k) == before.end() ? 1 : 0;
+  for (const std::string& k : now)
+    n += std::find(before.begin(), before.end(), k) == before.end() ? 1 : 0;
   return n;
 }
 
 }  // namespace
 
-void InputCounter::add(const std::vector<std::string>& events, bool any_input, bool rotation_input) {
+void InputCounter::add(const std::vector<std::string>& events, bool any_input,
+                       bool rotation_input) {
   std::vector<std::string> down, rotation;
   if (any_input) {
     down = events;

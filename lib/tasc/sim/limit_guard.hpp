@@ -12,7 +12,7 @@ namespace tasc {
 // Throws std::logic_error("limit guard: joint i ...") when q (the position the command leads
 // to) is outside [q_min, q_max] or qdot is outside the admissible speeds at q_from, each with a
 // tolerance of tol (rad, rad/s) for rounding, or when any value is not finite.
-void guard_joint_command(const JointLimits& limits, const Vector7d& q_from_rad, const Vector7d& qdot_rad_s,
-                         const Vector7d& q_to_rad, double tol = 1e-9);
+void guard_joint_command(const JointLimits& limits, const Vector7d& q_from_rad,
+                         const Vector7d& qdot_rad_s, const Vector7d& q_to_rad, double tol = 1e-9);
 
 }  // namespace tasc

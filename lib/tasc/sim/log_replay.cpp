@@ -57,9 +57,13 @@ unsigned joints_at_limit(const JointLimits& limits, const Vector7d& q, double ma
 class PoseTracker {
  public:
   PoseTracker(const WorldOptions& world, const Vector7d& q_start)
-      : model_(make_fr3_model(world.limits)), world_(world), deadlock_(world.deadlock), q_(q_start) {
+      : model_(make_fr3_model(world.limits)),
+        world_(world),
+        deadlock_(world.deadlock),
+        q_(q_start) {
     world_.validate();
-    if (!within_limits(model_, q_, 1e-12)) throw std::logic_error("run_track: start configuration outside the limits");
+    if (!within_limits(model_, q_, 1e-12))
+      throw std::logic_error("run_track: start configuration outside the limits");
     tcp_ = forward_kinematics(model_, q_, data_);
   }
 
@@ -109,7 +113,8 @@ void summarise(TrackResult& r) {
     r.max_rotation_error_rad = std::max(r.max_rotation_error_rad, f.rotation_error_rad);
     sum += f.position_error_m;
     r.frames_limited += f.limited ? 1 : 0;
-    for (int j = 0; j < kFr3Joints; ++j) r.frames_at_limit[static_cast<std::size_t>(j)] += (f.joints_at_limit >> j) & 1u;
+    for (int j = 0; j < kFr3Joints; ++j)
+      r.frames_at_limit[static_cast<std::size_t>(j)] += (f.joints_at_limit >> j) & 1u;
     if (f.deadlocked && !deadlocked_before) {
       ++r.deadlocks;
       if (!r.first_deadlock) r.first_deadlock = i;
@@ -117,7 +122,8 @@ void summarise(TrackResult& r) {
     deadlocked_before = f.deadlocked;
     if (f.following) continue;
     if (!r.first_not_following) r.first_not_following = i;
-    if (r.not_following.empty() || r.not_following.back().last + 1 != i) r.not_following.push_back({i, i});
+    if (r.not_following.empty() || r.not_following.back().last + 1 != i)
+      r.not_following.push_back({i, i});
     TrackSegment& s = r.not_following.back();
     s.last = i;
     s.max_position_error_m = std::max(s.max_position_error_m, f.position_error_m);
@@ -155,16 +161,21 @@ InverseKinematicsOptions start_ik_options() {
   return o;
 }
 
-StartConfiguration start_configuration_from_pose(const Fr3Model& model, const Trace& trace, const Vector7d& q_seed,
-                                                 const std::string& pose_column, const InverseKinematicsOptions& ik) {
+StartConfiguration start_configuration_from_pose(const Fr3Model& model, const Trace& trace,
+                                                 const Vector7d& q_seed,
+                                                 const std::string& pose_column,
+                                                 const InverseKinematicsOptions& ik) {
   if (trace.ticks.empty()) throw InputError(trace.source, "rows", "the trace has no frames");
-  const InverseKinematicsResult r = solve_inverse_kinematics(model, trace.ticks.front().world_from_eef(), q_seed, ik);
+  const InverseKinematicsResult r =
+      solve_inverse_kinematics(model, trace.ticks.front().world_from_eef(), q_seed, ik);
   if (!r.reachable) {
     throw InputError(trace.source, frame_place(trace, 0, pose_column),
-                     "first pose unreachable by the FR3 within the " + std::string(limit_set_name(model.limits.set)) +
+                     "first pose unreachable by the FR3 within the " +
+                         std::string(limit_set_name(model.limits.set)) +
                          " limits (best IK: " + format_double(r.position_error_m) + " m, " +
-                         format_double(r.rotation_error_rad) + " rad from it, after " + std::to_string(r.seeds_tried) +
-                         " seeds; tolerances " + format_double(ik.position_tolerance_m) + " m, " +
+                         format_double(r.rotation_error_rad) + " rad from it, after " +
+                         std::to_string(r.seeds_tried) + " seeds; tolerances " +
+                         format_double(ik.position_tolerance_m) + " m, " +
                          format_double(ik.rotation_tolerance_rad) + " rad)");
   }
   StartConfiguration s;
@@ -185,8 +196,9 @@ StartConfiguration start_configuration_from_joints(const Fr3Model& model, const 
   for (int j = 0; j < kFr3Joints; ++j) {
     if (!(q[j] >= limits.q_min_rad[j] && q[j] <= limits.q_max_rad[j]))
       throw InputError(trace.source, "first row, column 'q" + std::to_string(j + 1) + "'",
-                       "joint position " + format_double(q[j]) + " rad outside the " + limit_set_name(limits.set) +
-                           " FR3 limits [" + format_double(limits.q_min_rad[j]) + ", " +
+                       "joint position " + format_double(q[j]) + " rad outside the " +
+                           limit_set_name(limits.set) + " FR3 limits [" +
+                           format_double(limits.q_min_rad[j]) + ", " +
                            format_double(limits.q_max_rad[j]) + "]");
   }
   StartConfiguration s;
@@ -200,8 +212,9 @@ StartConfiguration start_configuration_from_joints(const Fr3Model& model, const 
 
 OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, MethodId method_name,
                              const ReplayOptions& options) {
-  return run_open_loop(scene, logged, method_name, options,
-                       start_configuration_from_joints(make_fr3_model(options.world.limits), logged).q_rad);
+  return run_open_loop(
+      scene, logged, method_name, options,
+      start_configuration_from_joints(make_fr3_model(options.world.limits), logged).q_rad);
 }
 
 OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, MethodId method_name,
@@ -213,7 +226,8 @@ OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, Meth
   world_options.collisions = false;
   KinematicWorld world(scene.objects, world_options);
   world.reset(q_start);
-  std::unique_ptr<AssistMethod> method = make_assist_method(method_name, scene.context, options.method);
+  std::unique_ptr<AssistMethod> method =
+      make_assist_method(method_name, scene.context, options.method);
   method->start(world.world_from_tcp());
   OpenLoopResult r;
   r.trace.source = logged.source + " (replayed with " + std::string(to_string(method_name)) + ")";
@@ -225,12 +239,14 @@ OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, Meth
     const double dev = (world.world_from_tcp().translation() - lt.eef_p_world).norm();
     r.max_deviation_m = std::max(r.max_deviation_m, dev);
     r.max_rotation_deviation_rad =
-        std::max(r.max_rotation_deviation_rad, geodesic_angle(world.world_from_tcp().linear(), lt.world_from_eef().linear()));
+        std::max(r.max_rotation_deviation_rad,
+                 geodesic_angle(world.world_from_tcp().linear(), lt.world_from_eef().linear()));
     sum += dev;
     MethodInput in = method_input(world, lt.user_lin_mps, lt.user_rot_radps, lt.gripper);
     in.hand = hand;
     const MethodOutput out = method->step(in);
-    r.trace.ticks.push_back(trace_tick(lt.t_s, lt.user_lin_mps, lt.user_rot_radps, lt.gripper, lt.events, world, out));
+    r.trace.ticks.push_back(
+        trace_tick(lt.t_s, lt.user_lin_mps, lt.user_rot_radps, lt.gripper, lt.events, world, out));
     hand = hand_event(scene, world.step(out.twist, lt.gripper));
   }
   r.mean_deviation_m = sum / static_cast<double>(logged.ticks.size());
@@ -240,7 +256,8 @@ OpenLoopResult run_open_loop(const ReplayScene& scene, const Trace& logged, Meth
 
 void TrackOptions::validate() const {
   const auto positive = [](double v, const char* field) {
-    if (!(std::isfinite(v) && v > 0.0)) throw InputError("TrackOptions", field, "must be a positive number");
+    if (!(std::isfinite(v) && v > 0.0))
+      throw InputError("TrackOptions", field, "must be a positive number");
   };
   positive(follow_tolerance_m, "follow_tolerance_m");
   positive(follow_tolerance_rad, "follow_tolerance_rad");
@@ -265,7 +282,8 @@ TrackResult run_track(const Trace& logged, const Vector7d& q_start, const WorldO
     f.q_rad = tracker.q();
     f.position_error_m = (f.achieved.translation() - f.logged.translation()).norm();
     f.rotation_error_rad = geodesic_angle(f.achieved.linear(), f.logged.linear());
-    f.following = f.position_error_m <= options.follow_tolerance_m && f.rotation_error_rad <= options.follow_tolerance_rad;
+    f.following = f.position_error_m <= options.follow_tolerance_m &&
+                  f.rotation_error_rad <= options.follow_tolerance_rad;
     f.deadlocked = tracker.deadlocked();
     f.joints_at_limit = joints_at_limit(tracker.limits(), f.q_rad, options.at_limit_margin_rad);
     r.frames.push_back(f);
@@ -276,9 +294,27 @@ TrackResult run_track(const Trace& logged, const Vector7d& q_start, const WorldO
 }
 
 std::string format_track_csv(const TrackResult& result) {
-  std::vector<std::string> header = {"frame", "t_s", "log_x", "log_y", "log_z", "log_qw", "log_qx", "log_qy", "log_qz",
-                                     "tcp_x", "tcp_y", "tcp_z", "tcp_qw", "tcp_qx", "tcp_qy", "tcp_qz",
-                                     "position_error_m", "rotation_error_rad", "following", "limited", "deadlocked",
+  std::vector<std::string> header = {"frame",
+                                     "t_s",
+                                     "log_x",
+                                     "log_y",
+                                     "log_z",
+                                     "log_qw",
+                                     "log_qx",
+                                     "log_qy",
+                                     "log_qz",
+                                     "tcp_x",
+                                     "tcp_y",
+                                     "tcp_z",
+                                     "tcp_qw",
+                                     "tcp_qx",
+                                     "tcp_qy",
+                                     "tcp_qz",
+                                     "position_error_m",
+                                     "rotation_error_rad",
+                                     "following",
+                                     "limited",
+                                     "deadlocked",
                                      "joints_at_limit"};
   for (int j = 1; j <= kFr3Joints; ++j) header.push_back("q" + std::to_string(j));
   std::ostringstream out;
@@ -292,7 +328,11 @@ std::string format_track_csv(const TrackResult& result) {
     w.cell(f.frame).cell(f.t_s);
     pose(f.logged);
     pose(f.achieved);
-    w.cell(f.position_error_m).cell(f.rotation_error_rad).cell(f.following).cell(f.limited).cell(f.deadlocked);
+    w.cell(f.position_error_m)
+        .cell(f.rotation_error_rad)
+        .cell(f.following)
+        .cell(f.limited)
+        .cell(f.deadlocked);
     w.cell(joint_list(f.joints_at_limit));
     for (int j = 0; j < kFr3Joints; ++j) w.cell(f.q_rad(j));
     w.end_row();

@@ -23,7 +23,8 @@ namespace tasc {
 // "commands", "track".
 enum class ReplayMode { kCommands, kTrack };
 const char* to_string(ReplayMode mode);
-ReplayMode parse_replay_mode(const std::string& text, const std::string& argument = "--replay-mode");
+ReplayMode parse_replay_mode(const std::string& text,
+                             const std::string& argument = "--replay-mode");
 
 // How the replay's first joint configuration was chosen: the logged q1..q7, or IK of the first
 // logged pose.
@@ -36,7 +37,7 @@ struct StartConfiguration {
   Vector7d seed_rad = Vector7d::Zero();  // IK seed (the ready posture or --q0)
   double position_error_m = 0.0;         // |FK(q) - first logged pose|
   double rotation_error_rad = 0.0;
-  int solutions_found = 0;               // reachable IK attempts (branches) among those tried
+  int solutions_found = 0;  // reachable IK attempts (branches) among those tried
 };
 
 // The IK options of a start configuration: every seed tried, nearest to the seed kept.
@@ -46,17 +47,17 @@ InverseKinematicsOptions start_ik_options();
 // among those found (InverseKinematicsOptions::nearest_to_seed). An unreachable pose (errors above
 // the IK tolerances, 1e-6 m and 1e-5 rad) is bad input: InputError(trace.source,
 // "frame F, column '<pose_column>'", ...) with the errors and the limit set. An empty trace too.
-StartConfiguration start_configuration_from_pose(const Fr3Model& model, const Trace& trace, const Vector7d& q_seed,
-                                                 const std::string& pose_column,
-                                                 const InverseKinematicsOptions& ik = start_ik_options());
+StartConfiguration start_configuration_from_pose(
+    const Fr3Model& model, const Trace& trace, const Vector7d& q_seed,
+    const std::string& pose_column, const InverseKinematicsOptions& ik = start_ik_options());
 // The logged q1..q7 of the first tick, checked against the limits (InputError naming the column).
 StartConfiguration start_configuration_from_joints(const Fr3Model& model, const Trace& trace);
 
 // ---- commands ------------------------------------------------------------------------------
 
 struct OpenLoopResult {
-  Trace trace;                       // the re-executed trial, our trace format
-  double max_deviation_m = 0.0;      // |TCP - logged TCP|, worst tick
+  Trace trace;                   // the re-executed trial, our trace format
+  double max_deviation_m = 0.0;  // |TCP - logged TCP|, worst tick
   double mean_deviation_m = 0.0;
   double max_rotation_deviation_rad = 0.0;  // geodesic angle to the logged orientation, worst tick
   TraceStats stats;
@@ -92,7 +93,8 @@ struct TrackFrame {
   bool following = true;
   bool limited = false;     // a joint speed or position bound cut the motion during the frame
   bool deadlocked = false;  // commanded motion not followed for the deadlock time, up to this frame
-  unsigned joints_at_limit = 0;  // bit j: joint j + 1 at a limit (TrackOptions::at_limit_margin_rad)
+  unsigned joints_at_limit =
+      0;  // bit j: joint j + 1 at a limit (TrackOptions::at_limit_margin_rad)
   Vector7d q_rad = Vector7d::Zero();
 };
 
@@ -100,7 +102,7 @@ struct TrackFrame {
 struct TrackSegment {
   std::size_t first = 0, last = 0;  // indices into TrackResult::frames
   double max_position_error_m = 0.0, max_rotation_error_rad = 0.0;
-  unsigned joints_at_limit = 0;     // union over the segment
+  unsigned joints_at_limit = 0;  // union over the segment
   bool deadlocked = false;
 };
 

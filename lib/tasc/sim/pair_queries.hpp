@@ -25,9 +25,10 @@ class VlmPairQueries final : public PairConstraintSource {
  public:
   // `graph` must outlive this; `node_points_world` per graph node (for the overlay images; may be
   // empty when the provider does not look at images).
-  VlmPairQueries(std::shared_ptr<VlmProvider> vlm, PairQueryScene scene, const InteractionGraph& graph,
-                 std::vector<Eigen::Matrix3Xd> node_points_world);
-  std::vector<AxisConstraint> constraints(const std::string& held, const std::string& target) const override;
+  VlmPairQueries(std::shared_ptr<VlmProvider> vlm, PairQueryScene scene,
+                 const InteractionGraph& graph, std::vector<Eigen::Matrix3Xd> node_points_world);
+  std::vector<AxisConstraint> constraints(const std::string& held,
+                                          const std::string& target) const override;
   std::vector<PairAnswer> answers() const;  // every pair asked so far, sorted by (held, target)
   // Asks every ordered pair of nodes now: with recorded replies, a missing one is reported before
   // any trial runs instead of in the middle of a study.

@@ -24,7 +24,9 @@ std::string trial_key(const std::string& task, const std::string& method, const 
                       std::uint64_t seed) {
   return task + '\x1f' + method + '\x1f' + scene + '\x1f' + std::to_string(seed);
 }
-std::string trial_key(const TrialSpec& s) { return trial_key(s.task, to_string(s.method), s.scene, s.seed); }
+std::string trial_key(const TrialSpec& s) {
+  return trial_key(s.task, to_string(s.method), s.scene, s.seed);
+}
 
 // The header and one row as format_trials_csv writes them (the one trials.csv writer).
 std::string header_text() { return format_trials_csv({}); }
@@ -67,8 +69,8 @@ OrderedJson plan_fingerprint(const std::vector<TrialSpec>& plan, UserModel user_
   return j;
 }
 
-PartialTrials::PartialTrials(fs::path folder, const OrderedJson& study, const std::vector<TrialSpec>& planned,
-                             UserModel user_model)
+PartialTrials::PartialTrials(fs::path folder, const OrderedJson& study,
+                             const std::vector<TrialSpec>& planned, UserModel user_model)
     : folder_(std::move(folder)) {
   std::error_code ec;
   const bool have_trials = fs::exists(trials_path(), ec);
@@ -79,12 +81,15 @@ PartialTrials::PartialTrials(fs::path folder, const OrderedJson& study, const st
     write_file_atomically(trials_path(), header_text());
   }
   fd_ = ::open(trials_path().c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
-  if (fd_ < 0) throw OutputError(trials_path().string(), std::string("cannot open for appending: ") + std::strerror(errno));
+  if (fd_ < 0)
+    throw OutputError(trials_path().string(),
+                      std::string("cannot open for appending: ") + std::strerror(errno));
   // One writer at a time: a second run on the same output (a task Slurm started twice) would
   // append the same trials again.
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     ::close(fd_);
-    throw OutputError(trials_path().string(), "another tasc replay is writing these partial results (locked)");
+    throw OutputError(trials_path().string(),
+                      "another tasc replay is writing these partial results (locked)");
   }
   if (have_trials) {
     try {
@@ -105,45 +110,57 @@ void PartialTrials::load_existing(const OrderedJson& study, const std::vector<Tr
   const fs::path study_path = folder_ / "study.json";
   const std::string hint = "; delete " + folder_.string() + " to start this run over";
   if (!fs::exists(study_path))
-    throw InputError(study_path.string(), "", "missing beside partial results " + trials_path().string() + hint);
+    throw InputError(study_path.string(), "",
+                     "missing beside partial results " + trials_path().string() + hint);
   const Json there = read_json_file(study_path);
   const Json here = Json::parse(study.dump());
   const std::string key = first_difference(study, there);
   if (!key.empty())
     throw InputError(study_path.string(), key,
-                     "the partial results are of another study (here " + (here.contains(key) ? here.at(key).dump() : "absent") +
-                         ", there " + (there.contains(key) ? there.at(key).dump() : "absent") + ")" + hint);
+                     "the partial results are of another study (here " +
+                         (here.contains(key) ? here.at(key).dump() : "absent") + ", there " +
+                         (there.contains(key) ? there.at(key).dump() : "absent") + ")" + hint);
 
   const fs::path path = trials_path();
   const std::string text = read_text_file(path);
   if (!text.empty() && text.back() != '\n') {
-    const std::size_t line = 1 + static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+    const std::size_t line =
+        1 + static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
     throw InputError(path.string(), "line " + std::to_string(line),
                      "truncated: the last line has no line end (a write cut short)" + hint);
   }
-  const CsvTable t = parse_csv(text, path.string());  // a row with fewer fields: InputError with its line
+  const CsvTable t =
+      parse_csv(text, path.string());  // a row with fewer fields: InputError with its line
   if (t.header != parse_csv(header_text(), "trials.csv").header)
-    throw InputError(path.string(), "header", "not the trials.csv header of this tasc version" + hint);
+    throw InputError(path.string(), "header",
+                     "not the trials.csv header of this tasc version" + hint);
   std::set<std::string> plan_keys;
   for (const TrialSpec& s : planned) plan_keys.insert(trial_key(s));
-  const std::size_t c_task = t.column("task"), c_method = t.column("method"), c_scene = t.column("scene"),
-                    c_seed = t.column("seed"), c_user = t.column("user_model");
+  const std::size_t c_task = t.column("task"), c_method = t.column("method"),
+                    c_scene = t.column("scene"), c_seed = t.column("seed"),
+                    c_user = t.column("user_model");
   for (const CsvRecord& rec : t.rows) {
     const std::optional<long long> seed = parse_int(rec.fields[c_seed]);
-    if (!seed || *seed < 0) throw InputError(path.string(), t.where(rec, c_seed), "expected a non-negative integer seed" + hint);
+    if (!seed || *seed < 0)
+      throw InputError(path.string(), t.where(rec, c_seed),
+                       "expected a non-negative integer seed" + hint);
     const std::string k = trial_key(rec.fields[c_task], rec.fields[c_method], rec.fields[c_scene],
                                     static_cast<std::uint64_t>(*seed));
-    const std::string name = rec.fields[c_task] + "/" + rec.fields[c_method] + "/" + rec.fields[c_scene] + "/" +
-                             rec.fields[c_seed];
+    const std::string name = rec.fields[c_task] + "/" + rec.fields[c_method] + "/" +
+                             rec.fields[c_scene] + "/" + rec.fields[c_seed];
     if (rec.fields[c_user] != to_string(user_model) || !plan_keys.count(k))
-      throw InputError(path.string(), "line " + std::to_string(rec.line),
-                       "trial " + name + " (" + rec.fields[c_user] + ") is not one of this run's trials" + hint);
+      throw InputError(
+          path.string(), "line " + std::to_string(rec.line),
+          "trial " + name + " (" + rec.fields[c_user] + ") is not one of this run's trials" + hint);
     if (!finished_.insert(k).second)
-      throw InputError(path.string(), "line " + std::to_string(rec.line), "trial " + name + " appears twice" + hint);
+      throw InputError(path.string(), "line " + std::to_string(rec.line),
+                       "trial " + name + " appears twice" + hint);
   }
 }
 
-bool PartialTrials::finished(const TrialSpec& spec) const { return finished_.count(trial_key(spec)) > 0; }
+bool PartialTrials::finished(const TrialSpec& spec) const {
+  return finished_.count(trial_key(spec)) > 0;
+}
 
 void PartialTrials::append(const TrialResult& result) {
   const std::string row = row_text(result);
@@ -151,7 +168,8 @@ void PartialTrials::append(const TrialResult& result) {
   // One write(2) per row: a SIGKILL lands between rows, never inside one.
   const ssize_t n = ::write(fd_, row.data(), row.size());
   if (n != static_cast<ssize_t>(row.size()) || ::fdatasync(fd_) != 0)
-    throw OutputError(trials_path().string(), std::string("cannot append a trial: ") + std::strerror(errno));
+    throw OutputError(trials_path().string(),
+                      std::string("cannot append a trial: ") + std::strerror(errno));
   finished_.insert(trial_key(result.spec));
 }
 

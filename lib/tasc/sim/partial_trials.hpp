@@ -36,8 +36,8 @@ class PartialTrials {
   //   study.json missing beside a trials.csv, or differing from `study` (the first differing key
   //   is named); trials.csv with another header, a truncated line (no line end, or fewer
   //   fields), a trial that is not one of `planned` (with `user_model`), or a trial twice.
-  PartialTrials(std::filesystem::path folder, const OrderedJson& study, const std::vector<TrialSpec>& planned,
-                UserModel user_model);
+  PartialTrials(std::filesystem::path folder, const OrderedJson& study,
+                const std::vector<TrialSpec>& planned, UserModel user_model);
   ~PartialTrials();
   PartialTrials(const PartialTrials&) = delete;
   PartialTrials& operator=(const PartialTrials&) = delete;
@@ -55,7 +55,8 @@ class PartialTrials {
   void remove();
 
  private:
-  void load_existing(const OrderedJson& study, const std::vector<TrialSpec>& planned, UserModel user_model);
+  void load_existing(const OrderedJson& study, const std::vector<TrialSpec>& planned,
+                     UserModel user_model);
 
   std::filesystem::path folder_;
   std::set<std::string> finished_;  // trial keys (task, method, scene, seed)

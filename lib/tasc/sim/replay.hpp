@@ -11,8 +11,8 @@
 #include "tasc/assist/method.hpp"
 #include "tasc/graph/graph_builder.hpp"
 #include "tasc/sim/grasp_evidence.hpp"
-#include "tasc/sim/pair_queries.hpp"
 #include "tasc/sim/input_counts.hpp"
+#include "tasc/sim/pair_queries.hpp"
 #include "tasc/sim/task_check.hpp"
 #include "tasc/sim/user_model.hpp"
 #include "tasc/sim/world.hpp"
@@ -26,11 +26,11 @@ class PreparedSceneCache;
 struct ReplayScene {
   std::string id;
   SceneTruth truth;
-  std::vector<WorldObject> objects;   // the physical world (ground truth)
-  InteractionGraph graph;             // what the methods know (perceived)
-  MethodContext context;              // points into `graph`: keep ReplayScene where it is
+  std::vector<WorldObject> objects;          // the physical world (ground truth)
+  InteractionGraph graph;                    // what the methods know (perceived)
+  MethodContext context;                     // points into `graph`: keep ReplayScene where it is
   std::vector<std::string> node_for_object;  // per truth object: matched node id or ""
-  std::shared_ptr<VlmProvider> vlm;   // built the graph; answers TASC-minus's pair queries
+  std::shared_ptr<VlmProvider> vlm;          // built the graph; answers TASC-minus's pair queries
   std::unique_ptr<VlmPairQueries> pairs;     // context.pairs points here
   std::vector<NodeGraspEvidence> grasp_evidence;  // per node: candidates vs the world's attach rule
   ReplayScene() = default;
@@ -39,12 +39,12 @@ struct ReplayScene {
 };
 
 struct SceneSetupOptions {
-  GraphBuildOptions graph;             // grounding (default: the scene's masks) for the graph
+  GraphBuildOptions graph;  // grounding (default: the scene's masks) for the graph
   std::size_t grasps_per_node = kDefaultGraspSubsetSize;  // farthest point subset (+ jaw flips)
   int antipodal_attempts = 2000;
-  int box_grasps = 3;                  // fallback top-down grasps when the sampler finds < 2
-  int rim_pinches = 8;                 // ... and rim pinches around a round outline when neither fits
-  double match_radius_m = 0.05;        // nodes to true objects
+  int box_grasps = 3;            // fallback top-down grasps when the sampler finds < 2
+  int rim_pinches = 8;           // ... and rim pinches around a round outline when neither fits
+  double match_radius_m = 0.05;  // nodes to true objects
   std::uint64_t seed = 0;
 };
 // Builds the graph with `vlm` (oracle for studies), then per node grasp candidates: the antipodal
@@ -53,7 +53,8 @@ struct SceneSetupOptions {
 // queries. InputError when the scene has no ground truth. With a cache (prepared_cache.hpp), the
 // graph and the grasp candidates are read from it when a valid entry of the scene's key is there,
 // and stored into it when not (never for a live VLM); the result is the same either way.
-std::unique_ptr<ReplayScene> prepare_replay_scene(const Scene& scene, std::shared_ptr<VlmProvider> vlm,
+std::unique_ptr<ReplayScene> prepare_replay_scene(const Scene& scene,
+                                                  std::shared_ptr<VlmProvider> vlm,
                                                   const SceneSetupOptions& options,
                                                   const PreparedSceneCache* cache = nullptr);
 // Summed over nodes: candidates, and those the world's attach rule rejects (run.json).
@@ -75,9 +76,9 @@ struct ReplayOptions {
 };
 
 struct TrialSpec {
-  std::string task;    // scene truth task, e.g. "marker-mug"
+  std::string task;  // scene truth task, e.g. "marker-mug"
   MethodId method = MethodId::kTeleop;
-  std::string scene;   // scene id
+  std::string scene;  // scene id
   std::uint64_t seed = 0;
 };
 
@@ -96,18 +97,19 @@ struct TrialResult {
   // grasp"); the whole trial when it never did (then time_to_grasp_s is empty).
   std::optional<double> time_to_grasp_s;
   InputCounts to_grasp;
-  double assisted_fraction = 0.0;   // ticks on which the method changed the command / ticks
+  double assisted_fraction = 0.0;       // ticks on which the method changed the command / ticks
   std::optional<double> goal_accuracy;  // belief-update ticks whose argmax was the true goal
-  Trace trace;                      // per tick, when asked for
+  Trace trace;                          // per tick, when asked for
 };
 
 // One closed-loop trial. Deterministic in (scene, spec, options). Throws std::logic_error from
 // the limit guard if a joint command ever leaves the limits (a bug).
-TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spec, const ReplayOptions& options,
-                                  bool keep_trace);
+TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spec,
+                                  const ReplayOptions& options, bool keep_trace);
 // The same with a given robot (scripted ones in tests); spec.method only names the trial.
-TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spec, const ReplayOptions& options,
-                                  bool keep_trace, AssistMethod& method);
+TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spec,
+                                  const ReplayOptions& options, bool keep_trace,
+                                  AssistMethod& method);
 
 // Open-loop re-execution of a logged trace and pose tracking: log_replay.hpp.
 
@@ -115,9 +117,9 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
 inline constexpr int kMaxUsersPerCell = 100000;
 
 struct StudySpec {
-  std::vector<std::string> tasks;    // empty: every task of the scenes
+  std::vector<std::string> tasks;  // empty: every task of the scenes
   std::vector<MethodId> methods;
-  int users = 10;                    // per task and method
+  int users = 10;  // per task and method
   std::uint64_t seed = 0;
 };
 // UsageError for a user count outside 1..kMaxUsersPerCell or no method.
@@ -125,7 +127,8 @@ void validate_study_spec(const StudySpec& spec);
 // User k (0-based) of a task runs on the task's scenes in turn (k mod count, scenes sorted by id)
 // with seed = study seed * 1000003 + k, the same for every method (paired comparisons).
 // Sorted by (task, method, scene, seed). UsageError for a task with no scene.
-std::vector<TrialSpec> plan_study(const std::vector<const ReplayScene*>& scenes, const StudySpec& spec);
+std::vector<TrialSpec> plan_study(const std::vector<const ReplayScene*>& scenes,
+                                  const StudySpec& spec);
 // Shard i of n (1-based, "--shard i/n"): the trials whose index in the plan is = i - 1 mod n.
 std::vector<TrialSpec> shard_of(const std::vector<TrialSpec>& plan, int index, int count);
 // Parses "i/n" (1 <= i <= n). UsageError("--shard") otherwise.

@@ -10,8 +10,8 @@
 #include "tasc/core/number_format.hpp"
 #include "tasc/geometry/so3.hpp"
 #include "tasc/metrics/relation_metrics.hpp"
-#include "tasc/robot/franka_hand.hpp"
 #include "tasc/perception/grounding.hpp"
+#include "tasc/robot/franka_hand.hpp"
 #include "tasc/sim/prepared_cache.hpp"
 
 namespace tasc {
@@ -24,10 +24,12 @@ std::vector<GraspCandidate> box_grasps(const GraphNode& node, int count) {
   const double width = node.extents_m.y();
   if (!(width > 0.0) || width > kFrankaHandMaxOpening_m || count < 1) return out;
   const Eigen::Vector3d x0 = node.axes_world.col(0), up = Eigen::Vector3d::UnitZ();
-  const Eigen::Vector3d y = (node.axes_world.col(1) - node.axes_world.col(1).dot(up) * up).normalized();
+  const Eigen::Vector3d y =
+      (node.axes_world.col(1) - node.axes_world.col(1).dot(up) * up).normalized();
   const Eigen::Vector3d z = -up, x = y.cross(z);
   for (int k = 0; k < count; ++k) {
-    const double s = count == 1 ? 0.0 : (static_cast<double>(k) / (count - 1) - 0.5) * 0.5 * node.extents_m.x();
+    const double s =
+        count == 1 ? 0.0 : (static_cast<double>(k) / (count - 1) - 0.5) * 0.5 * node.extents_m.x();
     GraspCandidate c;
     Eigen::Matrix3d R;
     R << x, y, z;
@@ -45,7 +47,8 @@ namespace {
 // Stage 1, the expensive part (cached): the graph and, per node, its grasp candidates: the
 // antipodal sampler on the node's points, the rest of the scene as obstacles, thinned by farthest
 // point sampling, with the jaw-flip twins; then the fallbacks.
-PreparedSceneParts compute_prepared_parts(const Scene& scene, VlmProvider& vlm, const SceneSetupOptions& options,
+PreparedSceneParts compute_prepared_parts(const Scene& scene, VlmProvider& vlm,
+                                          const SceneSetupOptions& options,
                                           GroundingResult& grounding) {
   GraphBuildResult built = build_graph(scene, vlm, options.graph);
   PreparedSceneParts parts;
@@ -95,21 +98,25 @@ void log_grasp_angles(const ReplayScene& s) {
     for (const GraspCandidate& c : s.context.node_grasps[static_cast<std::size_t>(n)]) {
       double best = 10.0;
       for (const GraspFrame& f : world.grasp_frames(o))
-        best = std::min(best, geodesic_angle(f.world_from_grasp.linear(), c.world_from_grasp.linear()));
+        best = std::min(best,
+                        geodesic_angle(f.world_from_grasp.linear(), c.world_from_grasp.linear()));
       angles.push_back(best);
     }
     std::sort(angles.begin(), angles.end());
     std::string list;
     for (double a : angles) list += format_fixed(a, 2) + " ";
-    spdlog::debug("{}: {} grasp candidates vs valid grasps (rad): {}", s.id, s.truth.objects[o].name, list);
+    spdlog::debug("{}: {} grasp candidates vs valid grasps (rad): {}", s.id,
+                  s.truth.objects[o].name, list);
   }
 }
 
 // Stage 2, cheap (recomputed on every load): the world, the node-to-object match, the pair
 // queries and the grasp evidence. `grounding` is the one the parts were built on, or null (a
 // cached entry): then it is computed again only when the provider looks at the nodes' points.
-std::unique_ptr<ReplayScene> assemble_replay_scene(const Scene& scene, std::shared_ptr<VlmProvider> vlm,
-                                                   const SceneSetupOptions& options, PreparedSceneParts parts,
+std::unique_ptr<ReplayScene> assemble_replay_scene(const Scene& scene,
+                                                   std::shared_ptr<VlmProvider> vlm,
+                                                   const SceneSetupOptions& options,
+                                                   PreparedSceneParts parts,
                                                    const GroundingResult* grounding) {
   auto out = std::make_unique<ReplayScene>();
   out->id = scene.id;
@@ -129,22 +136,26 @@ std::unique_ptr<ReplayScene> assemble_replay_scene(const Scene& scene, std::shar
     }
     for (const std::size_t g : parts.grounded_index) {
       if (g >= grounding->objects.size())
-        throw InputError(scene.folder.string(), "grounding", "the cached graph's grounding index does not fit the scene");
+        throw InputError(scene.folder.string(), "grounding",
+                         "the cached graph's grounding index does not fit the scene");
       node_points.push_back(grounding->objects[g].points_world);
     }
   }
   out->vlm = vlm;
   out->pairs = std::make_unique<VlmPairQueries>(
-      vlm, PairQueryScene{scene.id, scene.folder, &out->truth, options.graph.prompt_folder}, out->graph,
-      std::move(node_points));
+      vlm, PairQueryScene{scene.id, scene.folder, &out->truth, options.graph.prompt_folder},
+      out->graph, std::move(node_points));
   out->context.pairs = out->pairs.get();
   // Graspable from evidence: the candidates against the world's attach rule.
-  out->grasp_evidence = check_grasps_against_world(out->graph, out->context.node_grasps, out->node_for_object,
-                                                   KinematicWorld(out->objects, WorldOptions{}));
+  out->grasp_evidence =
+      check_grasps_against_world(out->graph, out->context.node_grasps, out->node_for_object,
+                                 KinematicWorld(out->objects, WorldOptions{}));
   for (const NodeGraspEvidence& ev : out->grasp_evidence) {
-    if (ev.candidates == 0) spdlog::info("{}: {} is not graspable: {}", out->id, ev.node, ev.reason);
+    if (ev.candidates == 0)
+      spdlog::info("{}: {} is not graspable: {}", out->id, ev.node, ev.reason);
     else if (!ev.object.empty() && ev.world_accepts == 0)
-      spdlog::debug("{}: none of the {} grasp candidates of {} is accepted by the world", out->id, ev.candidates, ev.node);
+      spdlog::debug("{}: none of the {} grasp candidates of {} is accepted by the world", out->id,
+                    ev.candidates, ev.node);
   }
   if (spdlog::should_log(spdlog::level::debug)) log_grasp_angles(*out);
   return out;
@@ -155,16 +166,21 @@ bool cacheable(const VlmProvider& vlm) { return vlm.name() != "openai"; }
 
 }  // namespace
 
-std::unique_ptr<ReplayScene> prepare_replay_scene(const Scene& scene, std::shared_ptr<VlmProvider> vlm,
-                                                  const SceneSetupOptions& options, const PreparedSceneCache* cache) {
+std::unique_ptr<ReplayScene> prepare_replay_scene(const Scene& scene,
+                                                  std::shared_ptr<VlmProvider> vlm,
+                                                  const SceneSetupOptions& options,
+                                                  const PreparedSceneCache* cache) {
   if (!vlm) throw std::invalid_argument("prepare_replay_scene: no VLM provider");
-  if (!scene.truth) throw InputError((scene.folder / "scene.json").string(), "truth", "replay needs the scene's ground truth");
+  if (!scene.truth)
+    throw InputError((scene.folder / "scene.json").string(), "truth",
+                     "replay needs the scene's ground truth");
   std::string key, key_material;
   if (cache && cacheable(*vlm)) {
     key_material = prepared_scene_key_material(scene, vlm->name(), options);
     key = prepared_scene_key(key_material);
     if (std::optional<PreparedSceneParts> hit = cache->load(key, scene.id)) {
-      spdlog::debug("{}: prepared scene from the cache ({})", scene.id, cache->entry_path(key).string());
+      spdlog::debug("{}: prepared scene from the cache ({})", scene.id,
+                    cache->entry_path(key).string());
       return assemble_replay_scene(scene, vlm, options, std::move(*hit), nullptr);
     }
   }

@@ -53,11 +53,16 @@ TaskKind task_kind_from_action(const std::string& action) {
 
 const char* to_string(TaskKind kind) {
   switch (kind) {
-    case TaskKind::kPlace: return "place";
-    case TaskKind::kInsert: return "insert";
-    case TaskKind::kHit: return "hit";
-    case TaskKind::kOpen: return "open";
-    case TaskKind::kGeneric: return "generic";
+    case TaskKind::kPlace:
+      return "place";
+    case TaskKind::kInsert:
+      return "insert";
+    case TaskKind::kHit:
+      return "hit";
+    case TaskKind::kOpen:
+      return "open";
+    case TaskKind::kGeneric:
+      return "generic";
   }
   return "generic";
 }
@@ -66,9 +71,11 @@ JudgedAt judged_at(TaskKind kind) {
   switch (kind) {
     case TaskKind::kInsert:
     case TaskKind::kHit:
-    case TaskKind::kOpen: return JudgedAt::kWhileHeld;
+    case TaskKind::kOpen:
+      return JudgedAt::kWhileHeld;
     case TaskKind::kPlace:
-    case TaskKind::kGeneric: return JudgedAt::kRelease;
+    case TaskKind::kGeneric:
+      return JudgedAt::kRelease;
   }
   return JudgedAt::kRelease;
 }
@@ -100,7 +107,8 @@ ObjectGeometry mesh_geometry(const TriangleMesh& mesh, const Pose& world_from_ob
   return g;
 }
 
-double relation_constraint_error(const RelationTruth& relation, const WorldObject& actor, const WorldObject& target) {
+double relation_constraint_error(const RelationTruth& relation, const WorldObject& actor,
+                                 const WorldObject& target) {
   double worst = 0.0;
   for (const AxisConstraint& c : relation.constraints) {
     const Eigen::Vector3d a = actor.world_from_object.linear().col(c.actor_axis);
@@ -110,8 +118,8 @@ double relation_constraint_error(const RelationTruth& relation, const WorldObjec
   return worst;
 }
 
-TaskStatus check_task(const RelationTruth& relation, const WorldObject& actor, const WorldObject& target,
-                      bool actor_held, const TaskCheckOptions& options) {
+TaskStatus check_task(const RelationTruth& relation, const WorldObject& actor,
+                      const WorldObject& target, bool actor_held, const TaskCheckOptions& options) {
   TaskStatus status;
   status.constraint_error_rad = relation_constraint_error(relation, actor, target);
   const bool aligned = status.constraint_error_rad <= options.constraint_tolerance_rad;
@@ -124,8 +132,10 @@ TaskStatus check_task(const RelationTruth& relation, const WorldObject& actor, c
   switch (task_kind_from_action(relation.action)) {
     case TaskKind::kPlace:
       if (actor_held) return fail("still held");
-      if (!within_footprint(target, actor.world_from_object.translation())) return fail("not over the target");
-      if (a.bottom_z < t.top_z - options.place_below_m || a.bottom_z > t.top_z + options.place_above_m)
+      if (!within_footprint(target, actor.world_from_object.translation()))
+        return fail("not over the target");
+      if (a.bottom_z < t.top_z - options.place_below_m ||
+          a.bottom_z > t.top_z + options.place_above_m)
         return fail("not resting on the target");
       if (!aligned) return fail("constraints not met");
       break;
@@ -138,12 +148,14 @@ TaskStatus check_task(const RelationTruth& relation, const WorldObject& actor, c
       off -= off.dot(up) * up;
       const auto radius = target.shape.shape_params.find("radius");
       const auto wall = target.shape.shape_params.find("wall");
-      const double inner = radius != target.shape.shape_params.end()
-                               ? radius->second - (wall != target.shape.shape_params.end() ? wall->second : 0.0)
-                               : std::min(target.shape.size_m.x(), target.shape.size_m.y()) / 2.0;
+      const double inner =
+          radius != target.shape.shape_params.end()
+              ? radius->second - (wall != target.shape.shape_params.end() ? wall->second : 0.0)
+              : std::min(target.shape.size_m.x(), target.shape.size_m.y()) / 2.0;
       if (off.norm() > inner) return fail("tip not over the opening");
       if (a.lowest_world.z() > t.top_z) return fail("tip above the rim");
-      if (a.lowest_world.z() < t.bottom_z + options.insert_floor_clearance_m) return fail("tip below the floor");
+      if (a.lowest_world.z() < t.bottom_z + options.insert_floor_clearance_m)
+        return fail("tip below the floor");
       break;
     }
     case TaskKind::kHit: {
@@ -151,7 +163,8 @@ TaskStatus check_task(const RelationTruth& relation, const WorldObject& actor, c
       if (!aligned) return fail("striking face not toward the target");
       const Eigen::Vector2d d = (a.lowest_world - t.top_centre_world).head<2>();
       if (d.norm() > options.hit_radius_m) return fail("not over the target's top");
-      if (std::abs(a.lowest_world.z() - t.top_z) > options.hit_height_m) return fail("not touching the top");
+      if (std::abs(a.lowest_world.z() - t.top_z) > options.hit_height_m)
+        return fail("not touching the top");
       break;
     }
     case TaskKind::kOpen:
@@ -175,9 +188,12 @@ TaskStatus check_tasks(const std::vector<RelationTruth>& relations, const Kinema
   status.satisfied = !relations.empty();
   for (const RelationTruth& r : relations) {
     const int a = world.object_index(r.actor), t = world.object_index(r.target);
-    if (a < 0 || t < 0) throw InputError("task", "actor/target", "the world has no object '" + r.actor + "' or '" + r.target + "'");
-    const TaskStatus one = check_task(r, world.objects()[static_cast<std::size_t>(a)],
-                                      world.objects()[static_cast<std::size_t>(t)], world.held() == a, options);
+    if (a < 0 || t < 0)
+      throw InputError("task", "actor/target",
+                       "the world has no object '" + r.actor + "' or '" + r.target + "'");
+    const TaskStatus one =
+        check_task(r, world.objects()[static_cast<std::size_t>(a)],
+                   world.objects()[static_cast<std::size_t>(t)], world.held() == a, options);
     status.constraint_error_rad = std::max(status.constraint_error_rad, one.constraint_error_rad);
     if (!one.satisfied && status.satisfied) {
       status.satisfied = false;

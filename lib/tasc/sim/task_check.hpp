@@ -64,10 +64,12 @@ ObjectGeometry object_geometry(const WorldObject& object);
 ObjectGeometry mesh_geometry(const TriangleMesh& mesh, const Pose& world_from_object);
 
 // Worst angle between R_actor a_i and s_i R_target b_i over the relation's constraints.
-double relation_constraint_error(const RelationTruth& relation, const WorldObject& actor, const WorldObject& target);
+double relation_constraint_error(const RelationTruth& relation, const WorldObject& actor,
+                                 const WorldObject& target);
 
-TaskStatus check_task(const RelationTruth& relation, const WorldObject& actor, const WorldObject& target,
-                      bool actor_held, const TaskCheckOptions& options = {});
+TaskStatus check_task(const RelationTruth& relation, const WorldObject& actor,
+                      const WorldObject& target, bool actor_held,
+                      const TaskCheckOptions& options = {});
 // Every relation of a sequence at once, in the world's current state (an actor is held when the
 // world holds it). Unsatisfied with the first failing relation's detail ("<actor>: <why>").
 // InputError("task", "actor/target", ...) for a relation naming an object the world lacks.

@@ -24,11 +24,13 @@ namespace {
 
 // The required relations in their order (a sequence: scale-fruits has two).
 std::vector<RelationTruth> required_relations(const ReplayScene& scene) {
-  if (scene.truth.required.empty()) throw InputError(scene.id, "truth.required", "the scene has no required relation to replay");
+  if (scene.truth.required.empty())
+    throw InputError(scene.id, "truth.required", "the scene has no required relation to replay");
   std::vector<RelationTruth> out;
   for (const std::size_t r : scene.truth.required) {
     if (r >= scene.truth.relations.size())
-      throw InputError(scene.id, "truth.required", "relation index " + std::to_string(r) + " out of range");
+      throw InputError(scene.id, "truth.required",
+                       "relation index " + std::to_string(r) + " out of range");
     out.push_back(scene.truth.relations[r]);
   }
   return out;
@@ -43,8 +45,9 @@ std::string node_of(const ReplayScene& scene, const std::string& object) {
 }  // namespace
 
 // One tick of a trace: the user's command of this tick with the state it was issued in.
-TraceTick trace_tick(double t_s, const Eigen::Vector3d& lin, const Eigen::Vector3d& rot, GripperCommand gripper,
-                     const std::vector<std::string>& events, const KinematicWorld& world, const MethodOutput& out) {
+TraceTick trace_tick(double t_s, const Eigen::Vector3d& lin, const Eigen::Vector3d& rot,
+                     GripperCommand gripper, const std::vector<std::string>& events,
+                     const KinematicWorld& world, const MethodOutput& out) {
   TraceTick t;
   t.t_s = t_s;
   t.user_lin_mps = lin;
@@ -64,20 +67,22 @@ TraceTick trace_tick(double t_s, const Eigen::Vector3d& lin, const Eigen::Vector
 // What the method learns on the next tick from the world's grasp report: the attach (with the
 // node of the attached object) or the release.
 HandEvent hand_event(const ReplayScene& scene, const KinematicWorld::StepReport& rep) {
-  if (rep.grasp == GraspEvent::kAttached) return {HandEventKind::kGrasped, node_of(scene, rep.object)};
+  if (rep.grasp == GraspEvent::kAttached)
+    return {HandEventKind::kGrasped, node_of(scene, rep.object)};
   if (rep.grasp == GraspEvent::kReleased) return {HandEventKind::kReleased, ""};
   return {};
 }
 
-// The trace's `held` cell after a tick: the held object's node, "unknown" without one, "" when none.
+// The trace's `held` cell after a tick: the held object's node, "unknown" without one, "" when
+// none.
 std::string held_cell(const ReplayScene& scene, const KinematicWorld& world) {
   if (world.held() < 0) return "";
   const std::string& node = scene.node_for_object[static_cast<std::size_t>(world.held())];
   return node.empty() ? kUnknownHeld : node;
 }
 
-MethodInput method_input(const KinematicWorld& world, const Eigen::Vector3d& lin, const Eigen::Vector3d& rot,
-                         GripperCommand gripper) {
+MethodInput method_input(const KinematicWorld& world, const Eigen::Vector3d& lin,
+                         const Eigen::Vector3d& rot, GripperCommand gripper) {
   MethodInput in;
   in.world_from_tcp = world.world_from_tcp();
   in.user_lin_mps = lin;
@@ -86,14 +91,16 @@ MethodInput method_input(const KinematicWorld& world, const Eigen::Vector3d& lin
   in.open_command = gripper == GripperCommand::kOpen;
   return in;
 }
-TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spec, const ReplayOptions& options,
-                                  bool keep_trace) {
-  std::unique_ptr<AssistMethod> method = make_assist_method(spec.method, scene.context, options.method);
+TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spec,
+                                  const ReplayOptions& options, bool keep_trace) {
+  std::unique_ptr<AssistMethod> method =
+      make_assist_method(spec.method, scene.context, options.method);
   return run_closed_loop_trial(scene, spec, options, keep_trace, *method);
 }
 
-TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spec, const ReplayOptions& options,
-                                  bool keep_trace, AssistMethod& robot) {
+TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spec,
+                                  const ReplayOptions& options, bool keep_trace,
+                                  AssistMethod& robot) {
   const std::vector<RelationTruth> relations = required_relations(scene);
   KinematicWorld world(scene.objects, options.world);
   world.set_collision_rule(collision_rule(relations.front(), world));
@@ -112,8 +119,10 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
   const int delay = user.reaction_ticks(dt);
   std::deque<Pose> seen;  // TCP poses of the last `delay` ticks, oldest first
   if (keep_trace) {
-    r.trace.source = spec.task + "/" + to_string(spec.method) + "/" + spec.scene + "/" + std::to_string(spec.seed);
-    r.trace.has_q = r.trace.has_assist = r.trace.has_mode = r.trace.has_true_goal = r.trace.has_held = true;
+    r.trace.source = spec.task + "/" + to_string(spec.method) + "/" + spec.scene + "/" +
+                     std::to_string(spec.seed);
+    r.trace.has_q = r.trace.has_assist = r.trace.has_mode = r.trace.has_true_goal =
+        r.trace.has_held = true;
     r.trace.has_goal = spec.method != MethodId::kTeleop;
     if (r.trace.has_goal)
       for (const GraphNode& n : scene.graph.nodes) r.trace.belief_nodes.push_back(n.id);
@@ -136,19 +145,22 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
     }
     const UserCommand cmd = user.act(world, seen.front());
     if (user.stage() != stage_before)
-      spdlog::debug("{} t={:.2f}: user {} -> {}", r.trace.source.empty() ? spec.scene : r.trace.source,
-                    static_cast<double>(tick) * dt, to_string(stage_before), to_string(user.stage()));
+      spdlog::debug(
+          "{} t={:.2f}: user {} -> {}", r.trace.source.empty() ? spec.scene : r.trace.source,
+          static_cast<double>(tick) * dt, to_string(stage_before), to_string(user.stage()));
     MethodInput in = method_input(world, cmd.lin_mps, cmd.rot_radps, cmd.gripper);
     in.hand = hand;
     const MethodOutput out = method->step(in);
     const int actor = world.object_index(relation.actor);
-    const std::string true_goal = node_of(scene, out.mode == AssistMode::kInteraction ? relation.target : relation.actor);
+    const std::string true_goal =
+        node_of(scene, out.mode == AssistMode::kInteraction ? relation.target : relation.actor);
     if (keep_trace) {
-      TraceTick t = trace_tick(static_cast<double>(tick) * dt, cmd.lin_mps, cmd.rot_radps, cmd.gripper, cmd.events,
-                               world, out);
+      TraceTick t = trace_tick(static_cast<double>(tick) * dt, cmd.lin_mps, cmd.rot_radps,
+                               cmd.gripper, cmd.events, world, out);
       if (r.trace.has_goal) {
         t.goal = out.goal;
-        t.belief.assign(out.node_probabilities.data(), out.node_probabilities.data() + out.node_probabilities.size());
+        t.belief.assign(out.node_probabilities.data(),
+                        out.node_probabilities.data() + out.node_probabilities.size());
       }
       t.true_goal = true_goal;
       r.trace.ticks.push_back(std::move(t));
@@ -169,7 +181,8 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
       correct += out.goal == true_goal ? 1 : 0;
     }
     if (rep.grasp != GraspEvent::kNone)
-      spdlog::debug("{} t={:.2f}: grasp {} {}", spec.scene, static_cast<double>(tick) * dt, to_string(rep.grasp), rep.object);
+      spdlog::debug("{} t={:.2f}: grasp {} {}", spec.scene, static_cast<double>(tick) * dt,
+                    to_string(rep.grasp), rep.object);
     if (rep.grasp == GraspEvent::kAttached || rep.grasp == GraspEvent::kFailed) {
       user.on_grasp_result(rep.grasp, rep.object);
       if (user.failed_grasps() >= options.max_failed_grasps) {
@@ -182,8 +195,8 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
       break;
     }
     if (rep.contact) {  // an irreversible disturbance of the scene (collisions on)
-      spdlog::debug("{} t={:.2f}: disturbed: {} touched {}", spec.scene, static_cast<double>(tick + 1) * dt,
-                    rep.contact->part, rep.contact->object);
+      spdlog::debug("{} t={:.2f}: disturbed: {} touched {}", spec.scene,
+                    static_cast<double>(tick + 1) * dt, rep.contact->part, rep.contact->object);
       r.failure = TrialFailure::kDisturbed;
       break;
     }
@@ -199,7 +212,8 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
         if (!r.success) r.failure = TrialFailure::kDropped;
         break;
       }
-      if (!st.satisfied && !held && !user.backing_off()) {  // a back-off's release is a regrasp, not a drop
+      if (!st.satisfied && !held &&
+          !user.backing_off()) {  // a back-off's release is a regrasp, not a drop
         r.failure = TrialFailure::kDropped;
         break;
       }
@@ -209,10 +223,13 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
   if (!r.success) {
     const Pose& g = user.last_goal();
     const Pose& c = world.world_from_tcp();
-    spdlog::debug("{}/{}/{}: {} in stage {}: TCP ({:.3f}, {:.3f}, {:.3f}), goal ({:.3f}, {:.3f}, {:.3f}), {:.2f} rad apart",
-                  to_string(spec.method), spec.scene, spec.seed, to_string(r.failure), to_string(user.stage()), c.translation().x(),
-                  c.translation().y(), c.translation().z(), g.translation().x(), g.translation().y(),
-                  g.translation().z(), geodesic_angle(g.linear(), c.linear()));
+    spdlog::debug(
+        "{}/{}/{}: {} in stage {}: TCP ({:.3f}, {:.3f}, {:.3f}), goal ({:.3f}, {:.3f}, {:.3f}), "
+        "{:.2f} rad apart",
+        to_string(spec.method), spec.scene, spec.seed, to_string(r.failure),
+        to_string(user.stage()), c.translation().x(), c.translation().y(), c.translation().z(),
+        g.translation().x(), g.translation().y(), g.translation().z(),
+        geodesic_angle(g.linear(), c.linear()));
   }
   r.completion_time_s = static_cast<double>(std::min(tick + 1, max_ticks)) * dt;
   const InputCounts& counts = counter.counts();
@@ -221,8 +238,10 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
   r.presses = counts.presses;
   r.rotation_presses = counts.rotation_presses;
   if (!r.time_to_grasp_s) r.to_grasp = counts;
-  r.assisted_fraction = static_cast<double>(assisted) / static_cast<double>(std::min(tick + 1, max_ticks));
-  if (spec.method != MethodId::kTeleop && counted > 0) r.goal_accuracy = static_cast<double>(correct) / counted;
+  r.assisted_fraction =
+      static_cast<double>(assisted) / static_cast<double>(std::min(tick + 1, max_ticks));
+  if (spec.method != MethodId::kTeleop && counted > 0)
+    r.goal_accuracy = static_cast<double>(correct) / counted;
   return r;
 }
 

@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <array>
-#include <fstream>
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -21,25 +21,32 @@ namespace fs = std::filesystem;
 
 const char* to_string(CalibrationMetric m) {
   switch (m) {
-    case CalibrationMetric::kCompletionTime: return "completion_time_s";
-    case CalibrationMetric::kPathLength: return "path_length_m";
-    case CalibrationMetric::kInputs: return "inputs";
-    case CalibrationMetric::kSuccess: return "success_rate";
+    case CalibrationMetric::kCompletionTime:
+      return "completion_time_s";
+    case CalibrationMetric::kPathLength:
+      return "path_length_m";
+    case CalibrationMetric::kInputs:
+      return "inputs";
+    case CalibrationMetric::kSuccess:
+      return "success_rate";
   }
   return "completion_time_s";
 }
 
 const std::vector<CalibrationMetric>& calibration_metrics() {
-  static const std::vector<CalibrationMetric> all = {CalibrationMetric::kCompletionTime, CalibrationMetric::kPathLength,
-                                                     CalibrationMetric::kInputs, CalibrationMetric::kSuccess};
+  static const std::vector<CalibrationMetric> all = {
+      CalibrationMetric::kCompletionTime, CalibrationMetric::kPathLength,
+      CalibrationMetric::kInputs, CalibrationMetric::kSuccess};
   return all;
 }
 
 std::vector<CalibrationTarget> read_calibration_targets(const fs::path& file) {
   std::ifstream probe(file);
-  if (!probe) throw InputError(file.string(), "file", "cannot read the targets (missing or unreadable)");
+  if (!probe)
+    throw InputError(file.string(), "file", "cannot read the targets (missing or unreadable)");
   std::ostringstream text;
-  for (std::string line; std::getline(probe, line);) text << (line.rfind('#', 0) == 0 ? "" : line) << "\n";
+  for (std::string line; std::getline(probe, line);)
+    text << (line.rfind('#', 0) == 0 ? "" : line) << "\n";
   const CsvTable t = parse_csv(text.str(), file.string());
   const std::size_t task_col = t.column("task");
   std::vector<CalibrationTarget> out;
@@ -57,13 +64,20 @@ std::vector<CalibrationTarget> read_calibration_targets(const fs::path& file) {
       if (rec.fields[c].empty()) continue;
       const double v = t.number(rec, c);
       const bool ok = m == CalibrationMetric::kSuccess ? (v >= 0.0 && v <= 1.0) : v > 0.0;
-      if (!ok) throw InputError(file.string(), t.where(rec, c), m == CalibrationMetric::kSuccess ? "expected a rate in [0, 1]" : "expected a positive mean");
+      if (!ok)
+        throw InputError(file.string(), t.where(rec, c),
+                         m == CalibrationMetric::kSuccess ? "expected a rate in [0, 1]"
+                                                          : "expected a positive mean");
       target.value[static_cast<int>(m)] = v;
       any = true;
     }
-    if (!any) throw InputError(file.string(), "line " + std::to_string(rec.line), "no target value for task " + target.task);
+    if (!any)
+      throw InputError(file.string(), "line " + std::to_string(rec.line),
+                       "no target value for task " + target.task);
     for (const CalibrationTarget& o : out)
-      if (o.task == target.task) throw InputError(file.string(), t.where(rec, task_col), "task " + target.task + " appears twice");
+      if (o.task == target.task)
+        throw InputError(file.string(), t.where(rec, task_col),
+                         "task " + target.task + " appears twice");
     out.push_back(target);
   }
   if (out.empty()) throw InputError(file.string(), "rows", "no targets");
@@ -109,7 +123,8 @@ struct TraceObservations {
       const std::string key = single_key(k[i]);
       if (key.empty()) continue;
       if (is_rotation_key(key))
-        turns.push_back(geodesic_angle(k[i + 1].eef_q_world.toRotationMatrix(), k[i].eef_q_world.toRotationMatrix()));
+        turns.push_back(geodesic_angle(k[i + 1].eef_q_world.toRotationMatrix(),
+                                       k[i].eef_q_world.toRotationMatrix()));
       else
         steps.push_back((k[i + 1].eef_p_world - k[i].eef_p_world).norm());
     }
@@ -171,10 +186,13 @@ struct TraceObservations {
       // A gap is the wait after a released hold or tap: a think pause with the probability, or
       // made one by the pause at a sub-goal (three per trial: pre-grasp, grasp, above the goal).
       constexpr double kSubgoalsPerTrial = 3.0;
-      const double subgoals = std::min(kSubgoalsPerTrial * static_cast<double>(trials), 0.5 * static_cast<double>(s.long_gaps));
-      s.think_pause_probability = (static_cast<double>(s.long_gaps) - subgoals) / (static_cast<double>(s.gaps) - subgoals);
+      const double subgoals = std::min(kSubgoalsPerTrial * static_cast<double>(trials),
+                                       0.5 * static_cast<double>(s.long_gaps));
+      s.think_pause_probability =
+          (static_cast<double>(s.long_gaps) - subgoals) / (static_cast<double>(s.gaps) - subgoals);
     }
-    s.input_rate_hz = ticks ? static_cast<double>(input_ticks) / (static_cast<double>(ticks) * s.dt_s) : nan;
+    s.input_rate_hz =
+        ticks ? static_cast<double>(input_ticks) / (static_cast<double>(ticks) * s.dt_s) : nan;
     return s;
   }
 };
@@ -182,7 +200,8 @@ struct TraceObservations {
 }  // namespace
 
 TraceTargets targets_from_traces(const fs::path& folder) {
-  if (!fs::is_directory(folder)) throw InputError(folder.string(), "folder", "not a folder of trace CSVs");
+  if (!fs::is_directory(folder))
+    throw InputError(folder.string(), "folder", "not a folder of trace CSVs");
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(folder))
     if (e.is_regular_file() && e.path().extension() == ".csv") files.push_back(e.path());
@@ -199,7 +218,9 @@ TraceTargets targets_from_traces(const fs::path& folder) {
     const auto a = stem.find("__");
     const auto b = a == std::string::npos ? a : stem.find("__", a + 2);
     if (b == std::string::npos)
-      throw InputError(f.string(), "file name", "expected replay's trace name <task>__<method>__<scene>__<seed>__<user>.csv");
+      throw InputError(
+          f.string(), "file name",
+          "expected replay's trace name <task>__<method>__<scene>__<seed>__<user>.csv");
     std::string task = stem.substr(0, a), method = stem.substr(a + 2, b - a - 2);
     std::replace(task.begin(), task.end(), '_', '-');
     const Trace tr = read_trace_csv(f);
@@ -208,8 +229,11 @@ TraceTargets targets_from_traces(const fs::path& folder) {
       for (const TraceTick& t : tr.ticks)
         assisted = assisted || assist_mode_from_string(t.mode) != AssistMode::kTeleop || t.assisted;
     if (assisted)
-      throw InputError(f.string(), "method", "an assisted trial: users are calibrated on unassisted (teleop) trials only");
-    if (tr.ticks.size() < 2) throw InputError(f.string(), "rows", "a trace needs at least two ticks");
+      throw InputError(
+          f.string(), "method",
+          "an assisted trial: users are calibrated on unassisted (teleop) trials only");
+    if (tr.ticks.size() < 2)
+      throw InputError(f.string(), "rows", "a trace needs at least two ticks");
     obs.add(tr);
     const TraceStats st = trace_stats(tr);
     const double dt = tr.ticks[1].t_s - tr.ticks[0].t_s;
@@ -258,7 +282,9 @@ FittedParameter parse_fit_parameter(const std::string& text, const UserOptions& 
   if (parts.empty() || (parts.size() != 1 && parts.size() != 3))
     throw UsageError("--fit", "expected name or name:lo:hi; got '" + text + "'");
   const UserParameter* p = find_user_parameter(parts[0]);
-  if (!p || !p->real) throw UsageError("--fit", "'" + parts[0] + "' is not a real-valued user parameter (docs/replay.md)");
+  if (!p || !p->real)
+    throw UsageError("--fit",
+                     "'" + parts[0] + "' is not a real-valued user parameter (docs/replay.md)");
   FittedParameter f;
   f.name = p->name;
   f.lower = p->min;
@@ -271,8 +297,10 @@ FittedParameter parse_fit_parameter(const std::string& text, const UserOptions& 
   }
   const bool lo_bad = p->min_exclusive ? !(f.lower > p->min) : !(f.lower >= p->min);
   if (lo_bad || !(f.upper <= p->max) || !(f.lower < f.upper))
-    throw UsageError("--fit", "bounds of '" + text + "' must satisfy lo < hi inside the parameter's range " +
-                                  (p->min_exclusive ? "(" : "[") + format_double(p->min) + ", " + format_double(p->max) + "]");
+    throw UsageError("--fit", "bounds of '" + text +
+                                  "' must satisfy lo < hi inside the parameter's range " +
+                                  (p->min_exclusive ? "(" : "[") + format_double(p->min) + ", " +
+                                  format_double(p->max) + "]");
   f.start = std::clamp(start.*p->real, f.lower, f.upper);
   f.value = f.start;
   return f;
@@ -289,8 +317,8 @@ struct Evaluator {
   std::vector<TrialSpec> plan;
   std::map<std::string, const ReplayScene*> by_id;
 
-  Evaluator(const std::vector<const ReplayScene*>& s, const std::vector<CalibrationTarget>& t, const ReplayOptions& b,
-            const CalibrationOptions& o)
+  Evaluator(const std::vector<const ReplayScene*>& s, const std::vector<CalibrationTarget>& t,
+            const ReplayOptions& b, const CalibrationOptions& o)
       : scenes(s), targets(t), base(b), options(o) {
     StudySpec spec;
     for (const CalibrationTarget& x : targets) spec.tasks.push_back(x.task);
@@ -311,8 +339,9 @@ struct Evaluator {
     ReplayOptions ro = base;
     ro.user = user;
     std::vector<TrialResult> results(plan.size());
-    parallel_for(plan.size(), options.threads,
-                 [&](std::size_t i) { results[i] = run_closed_loop_trial(*by_id.at(plan[i].scene), plan[i], ro, false); });
+    parallel_for(plan.size(), options.threads, [&](std::size_t i) {
+      results[i] = run_closed_loop_trial(*by_id.at(plan[i].scene), plan[i], ro, false);
+    });
     std::vector<std::array<double, 4>> out;
     for (const CalibrationTarget& t : targets) {
       std::array<double, 4> sum{0.0, 0.0, 0.0, 0.0};
@@ -354,11 +383,13 @@ struct NloptState {
   double best = std::numeric_limits<double>::infinity();
 };
 
-UserOptions with_unit_values(const UserOptions& start, const std::vector<FittedParameter>& params, const double* x) {
+UserOptions with_unit_values(const UserOptions& start, const std::vector<FittedParameter>& params,
+                             const double* x) {
   UserOptions u = start;
   for (std::size_t i = 0; i < params.size(); ++i) {
     const FittedParameter& p = params[i];
-    u.*find_user_parameter(p.name)->real = p.lower + std::clamp(x[i], 0.0, 1.0) * (p.upper - p.lower);
+    u.*find_user_parameter(p.name)->real =
+        p.lower + std::clamp(x[i], 0.0, 1.0) * (p.upper - p.lower);
   }
   return u;
 }
@@ -376,23 +407,33 @@ double nlopt_objective(unsigned n, const double* x, double* grad, void* data) {
 
 const char* nlopt_reason(nlopt_result r) {
   switch (r) {
-    case NLOPT_SUCCESS: return "success";
-    case NLOPT_STOPVAL_REACHED: return "objective below the stop value";
-    case NLOPT_FTOL_REACHED: return "objective change below tolerance";
-    case NLOPT_XTOL_REACHED: return "parameter change below tolerance";
-    case NLOPT_MAXEVAL_REACHED: return "evaluation budget used";
-    case NLOPT_MAXTIME_REACHED: return "time budget used";
-    case NLOPT_ROUNDOFF_LIMITED: return "round-off limited";
-    case NLOPT_FORCED_STOP: return "forced stop";
-    default: return "failed";
+    case NLOPT_SUCCESS:
+      return "success";
+    case NLOPT_STOPVAL_REACHED:
+      return "objective below the stop value";
+    case NLOPT_FTOL_REACHED:
+      return "objective change below tolerance";
+    case NLOPT_XTOL_REACHED:
+      return "parameter change below tolerance";
+    case NLOPT_MAXEVAL_REACHED:
+      return "evaluation budget used";
+    case NLOPT_MAXTIME_REACHED:
+      return "time budget used";
+    case NLOPT_ROUNDOFF_LIMITED:
+      return "round-off limited";
+    case NLOPT_FORCED_STOP:
+      return "forced stop";
+    default:
+      return "failed";
   }
 }
 
 }  // namespace
 
 CalibrationResult calibrate_user(const std::vector<const ReplayScene*>& scenes,
-                                 const std::vector<CalibrationTarget>& targets, const UserOptions& start,
-                                 const ReplayOptions& base, const CalibrationOptions& options,
+                                 const std::vector<CalibrationTarget>& targets,
+                                 const UserOptions& start, const ReplayOptions& base,
+                                 const CalibrationOptions& options,
                                  const CalibrationProgress& progress) {
   start.validate();
   const Evaluator eval(scenes, targets, base, options);
@@ -444,25 +485,30 @@ CalibrationResult calibrate_user(const std::vector<const ReplayScene*>& scenes,
   return r;
 }
 
-std::string format_calibration_report(const CalibrationResult& r, const std::vector<std::string>& notes) {
+std::string format_calibration_report(const CalibrationResult& r,
+                                      const std::vector<std::string>& notes) {
   std::ostringstream os;
   os << "# User calibration report\n\n";
   for (const std::string& n : notes) os << "- " << n << "\n";
-  os << "- objective (sum of squared residuals): " << format_fixed(r.start_cost, 4) << " at the start, "
-     << format_fixed(r.cost, 4) << " fitted; " << r.evaluations << " evaluations of " << r.trials_per_evaluation
+  os << "- objective (sum of squared residuals): " << format_fixed(r.start_cost, 4)
+     << " at the start, " << format_fixed(r.cost, 4) << " fitted; " << r.evaluations
+     << " evaluations of " << r.trials_per_evaluation
      << " teleop trials each; stop: " << r.stop_reason << "\n\n";
-  os << "## Targets\n\n| task | metric | target | start | fitted | residual |\n| --- | --- | ---: | ---: | ---: | ---: |\n";
+  os << "## Targets\n\n| task | metric | target | start | fitted | residual |\n| --- | --- | ---: "
+        "| ---: | ---: | ---: |\n";
   for (const CalibrationRow& row : r.rows) {
     const bool rate = row.metric == CalibrationMetric::kSuccess;
-    os << "| " << row.task << " | " << to_string(row.metric) << " | " << format_fixed(row.target, 3) << " | "
-       << format_fixed(row.start, 3) << " | " << format_fixed(row.fitted, 3) << " | "
-       << (rate ? format_fixed(row.residual, 3) : format_fixed(100.0 * row.residual, 1) + " %") << " |\n";
+    os << "| " << row.task << " | " << to_string(row.metric) << " | " << format_fixed(row.target, 3)
+       << " | " << format_fixed(row.start, 3) << " | " << format_fixed(row.fitted, 3) << " | "
+       << (rate ? format_fixed(row.residual, 3) : format_fixed(100.0 * row.residual, 1) + " %")
+       << " |\n";
   }
   os << "\nResidual: (fitted - target) / target; for success_rate fitted - target.\n\n";
-  os << "## Fitted parameters\n\n| parameter | lower | upper | start | fitted |\n| --- | ---: | ---: | ---: | ---: |\n";
+  os << "## Fitted parameters\n\n| parameter | lower | upper | start | fitted |\n| --- | ---: | "
+        "---: | ---: | ---: |\n";
   for (const FittedParameter& p : r.parameters)
-    os << "| " << p.name << " | " << format_double(p.lower) << " | " << format_double(p.upper) << " | "
-       << format_double(p.start) << " | " << format_double(p.value) << " |\n";
+    os << "| " << p.name << " | " << format_double(p.lower) << " | " << format_double(p.upper)
+       << " | " << format_double(p.start) << " | " << format_double(p.value) << " |\n";
   return os.str();
 }
 

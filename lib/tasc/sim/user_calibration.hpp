@@ -37,11 +37,11 @@ struct TraceStatistics {
   double key_translation_step_m = 0.0;  // median TCP step on a tick with one translation key
   double key_rotation_step_rad = 0.0;   // median TCP turn on a tick with one rotation key
   double hold_mean_s = 0.0;             // mean length of runs (>= 2 ticks) of one held key
-  double reaction_time_s = 0.0;         // most common idle gap between inputs (the look after a tap)
-  double think_pause_mean_s = 0.0;      // mean idle gap longer than that by more than 2 ticks
-  double think_pause_probability = 0.0; // share of the idle gaps that are such think pauses, less
-                                        // the three sub-goal pauses of a trial
-  double input_rate_hz = 0.0;           // input ticks per second of trial
+  double reaction_time_s = 0.0;     // most common idle gap between inputs (the look after a tap)
+  double think_pause_mean_s = 0.0;  // mean idle gap longer than that by more than 2 ticks
+  double think_pause_probability = 0.0;  // share of the idle gaps that are such think pauses, less
+                                         // the three sub-goal pauses of a trial
+  double input_rate_hz = 0.0;            // input ticks per second of trial
   std::size_t holds = 0, gaps = 0, long_gaps = 0;
 };
 struct TraceTargets {
@@ -67,11 +67,11 @@ FittedParameter parse_fit_parameter(const std::string& text, const UserOptions& 
 
 struct CalibrationOptions {
   std::vector<FittedParameter> parameters;
-  int users = 10;                // simulated teleop users per task per evaluation
-  std::uint64_t seed = 0;        // study seed of those users (the same at every evaluation)
+  int users = 10;          // simulated teleop users per task per evaluation
+  std::uint64_t seed = 0;  // study seed of those users (the same at every evaluation)
   unsigned threads = 0;
   int max_evaluations = 80;
-  double initial_step = 0.2;     // of each parameter's range
+  double initial_step = 0.2;         // of each parameter's range
   double relative_tolerance = 1e-3;  // on the parameters (unit cube)
 };
 
@@ -94,10 +94,12 @@ using CalibrationProgress = std::function<void(int evaluation, double cost, doub
 // Runs the calibration on prepared scenes (teleop only). UsageError("--targets") for a target
 // task no scene has.
 CalibrationResult calibrate_user(const std::vector<const ReplayScene*>& scenes,
-                                 const std::vector<CalibrationTarget>& targets, const UserOptions& start,
-                                 const ReplayOptions& base, const CalibrationOptions& options,
+                                 const std::vector<CalibrationTarget>& targets,
+                                 const UserOptions& start, const ReplayOptions& base,
+                                 const CalibrationOptions& options,
                                  const CalibrationProgress& progress = {});
 // Markdown: targets vs start vs fitted with residuals; parameters with bounds.
-std::string format_calibration_report(const CalibrationResult& r, const std::vector<std::string>& notes);
+std::string format_calibration_report(const CalibrationResult& r,
+                                      const std::vector<std::string>& notes);
 
 }  // namespace tasc

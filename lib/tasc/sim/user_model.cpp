@@ -12,8 +12,10 @@
 namespace tasc {
 namespace {
 
-const char* const kAxisName[3][2] = {{"key_x-", "key_x+"}, {"key_y-", "key_y+"}, {"key_z-", "key_z+"}};
-const char* const kRotName[3][2] = {{"key_roll-", "key_roll+"}, {"key_pitch-", "key_pitch+"}, {"key_yaw-", "key_yaw+"}};
+const char* const kAxisName[3][2] = {
+    {"key_x-", "key_x+"}, {"key_y-", "key_y+"}, {"key_z-", "key_z+"}};
+const char* const kRotName[3][2] = {
+    {"key_roll-", "key_roll+"}, {"key_pitch-", "key_pitch+"}, {"key_yaw-", "key_yaw+"}};
 
 Eigen::Vector3d noise3(Rng& rng, double sigma) {
   if (sigma <= 0.0) return Eigen::Vector3d::Zero();
@@ -23,7 +25,6 @@ Eigen::Vector3d noise3(Rng& rng, double sigma) {
   const double z = rng.normal(0.0, sigma);
   return {x, y, z};
 }
-
 
 // Stages in which the user is after a grasp (its orientation goal is "roughly right").
 bool grasping(UserStage s) { return s == UserStage::kApproach || s == UserStage::kDescend; }
@@ -44,20 +45,29 @@ bool UserCommand::any() const {
 
 const char* to_string(UserStage s) {
   switch (s) {
-    case UserStage::kApproach: return "approach";
-    case UserStage::kDescend: return "descend";
-    case UserStage::kTransport: return "transport";
-    case UserStage::kLower: return "lower";
-    case UserStage::kPull: return "pull";
-    case UserStage::kDone: return "done";
-    case UserStage::kBackOff: return "back_off";
+    case UserStage::kApproach:
+      return "approach";
+    case UserStage::kDescend:
+      return "descend";
+    case UserStage::kTransport:
+      return "transport";
+    case UserStage::kLower:
+      return "lower";
+    case UserStage::kPull:
+      return "pull";
+    case UserStage::kDone:
+      return "done";
+    case UserStage::kBackOff:
+      return "back_off";
   }
   return "approach";
 }
 
 void UserOptions::validate() const {
   // The field and the rule it breaks (the CLI names the flag or the profile that set it).
-  const auto fail = [](const char* field, const char* rule) { throw InputError("UserOptions", field, rule); };
+  const auto fail = [](const char* field, const char* rule) {
+    throw InputError("UserOptions", field, rule);
+  };
   const auto positive = [&](double v, const char* field) {
     if (!(std::isfinite(v) && v > 0.0)) fail(field, "must be a positive number");
   };
@@ -101,11 +111,16 @@ void UserOptions::validate() const {
   positive(pull_step_rad, "pull_step_rad");
 }
 
-SimulatedUser::SimulatedUser(const UserOptions& options, const RelationTruth& task, std::uint64_t seed)
+SimulatedUser::SimulatedUser(const UserOptions& options, const RelationTruth& task,
+                             std::uint64_t seed)
     : SimulatedUser(options, std::vector<RelationTruth>{task}, seed) {}
 
-SimulatedUser::SimulatedUser(const UserOptions& options, std::vector<RelationTruth> sequence, std::uint64_t seed)
-    : options_(options), sequence_(std::move(sequence)), rng_(seed), behaviour_rng_(Rng(seed).fork(1)) {
+SimulatedUser::SimulatedUser(const UserOptions& options, std::vector<RelationTruth> sequence,
+                             std::uint64_t seed)
+    : options_(options),
+      sequence_(std::move(sequence)),
+      rng_(seed),
+      behaviour_rng_(Rng(seed).fork(1)) {
   options_.validate();
   if (sequence_.empty()) throw std::invalid_argument("SimulatedUser: no relation to pursue");
   task_ = sequence_.front();
@@ -117,7 +132,8 @@ int SimulatedUser::reaction_ticks(double dt_s) const {
 
 void SimulatedUser::on_grasp_result(GraspEvent event, const std::string& object) {
   if (event == GraspEvent::kAttached && object == task_.actor) {
-    stage_ = task_kind_from_action(task_.action) == TaskKind::kOpen ? UserStage::kPull : UserStage::kTransport;
+    stage_ = task_kind_from_action(task_.action) == TaskKind::kOpen ? UserStage::kPull
+                                                                    : UserStage::kTransport;
     goal_rotation_.reset();
     pause_pending_ = true;  // a sub-goal reached
     return;
@@ -130,8 +146,8 @@ void SimulatedUser::on_grasp_result(GraspEvent event, const std::string& object)
   }
 }
 
-Pose SimulatedUser::object_pose_for(const Eigen::Matrix3d& R_obj, const WorldObject& actor, const WorldObject& target,
-                                    const ObjectGeometry& tg) const {
+Pose SimulatedUser::object_pose_for(const Eigen::Matrix3d& R_obj, const WorldObject& actor,
+                                    const WorldObject& target, const ObjectGeometry& tg) const {
   // Lowest part of the held object in that orientation (offset from its centre).
   const Eigen::Vector3d low =
       mesh_geometry(actor.shape.mesh, make_pose(R_obj, Eigen::Vector3d::Zero())).lowest_world;
@@ -142,7 +158,8 @@ Pose SimulatedUser::object_pose_for(const Eigen::Matrix3d& R_obj, const WorldObj
           tg.top_z - options_.insert_depth_m - low.z();
       break;
     case TaskKind::kHit:
-      centre << tg.top_centre_world.x() - low.x(), tg.top_centre_world.y() - low.y(), tg.top_z - low.z();
+      centre << tg.top_centre_world.x() - low.x(), tg.top_centre_world.y() - low.y(),
+          tg.top_z - low.z();
       break;
     default: {
       // Relations of the sequence that share this target put their actors side by side along
@@ -155,8 +172,9 @@ Pose SimulatedUser::object_pose_for(const Eigen::Matrix3d& R_obj, const WorldObj
         }
       Eigen::Vector3d top = tg.top_centre_world;
       if (slots > 1)
-        top += (static_cast<double>(slot) - 0.5 * static_cast<double>(slots - 1)) * target.shape.size_m.x() /
-               (2.0 * static_cast<double>(slots)) * target.world_from_object.linear().col(0);
+        top += (static_cast<double>(slot) - 0.5 * static_cast<double>(slots - 1)) *
+               target.shape.size_m.x() / (2.0 * static_cast<double>(slots)) *
+               target.world_from_object.linear().col(0);
       centre << top.x(), top.y(), tg.top_z + options_.place_clearance_m - low.z();
       break;
     }
@@ -172,7 +190,8 @@ Pose SimulatedUser::choose_grasp(const KinematicWorld& world, const Pose& tcp) c
   const int ia = world.object_index(task_.actor);
   Pose chosen = grasp_world_;
   double best = std::numeric_limits<double>::infinity();
-  for (int with_bans = object_from_banned_tcp_.empty() ? 0 : 1; with_bans >= 0 && std::isinf(best); --with_bans)
+  for (int with_bans = object_from_banned_tcp_.empty() ? 0 : 1; with_bans >= 0 && std::isinf(best);
+       --with_bans)
     for (const GraspFrame& g : world.grasp_frames(static_cast<std::size_t>(ia))) {
       if (with_bans && banned(world, g.world_from_grasp)) continue;
       const double score = geodesic_angle(g.world_from_grasp.linear(), tcp.linear()) +
@@ -191,34 +210,40 @@ Eigen::Matrix3d SimulatedUser::choose_goal_rotation(const KinematicWorld& world)
   // vertical axis (so every turn about the vertical meets them too), the smallest extra turn
   // that leaves the hand within comfortable reach of the robot (a hammer is not swung with its
   // handle pointing away from the arm at full reach).
-  const WorldObject& actor = world.objects()[static_cast<std::size_t>(world.object_index(task_.actor))];
-  const WorldObject& target = world.objects()[static_cast<std::size_t>(world.object_index(task_.target))];
+  const WorldObject& actor =
+      world.objects()[static_cast<std::size_t>(world.object_index(task_.actor))];
+  const WorldObject& target =
+      world.objects()[static_cast<std::size_t>(world.object_index(task_.target))];
   const ObjectGeometry tg = object_geometry(target);
   const Pose object_from_tcp = actor.world_from_object.inverse() * world.world_from_tcp();
   std::vector<AlignmentTerm> terms;
   for (const AxisConstraint& c : task_.constraints)
     terms.push_back({actor.world_from_object.linear().col(c.actor_axis),
                      target.world_from_object.linear().col(c.target_axis), c.sign, 1.0});
-  const Eigen::Matrix3d R_fix = terms.empty() ? Eigen::Matrix3d::Identity() : solve_alignment(terms).rotation;
+  const Eigen::Matrix3d R_fix =
+      terms.empty() ? Eigen::Matrix3d::Identity() : solve_alignment(terms).rotation;
   const Eigen::Matrix3d R_min = R_fix * actor.world_from_object.linear();
   bool vertical = true;
   for (const AxisConstraint& c : task_.constraints)
-    vertical = vertical && std::abs(target.world_from_object.linear().col(c.target_axis).z()) > 0.99;
+    vertical =
+        vertical && std::abs(target.world_from_object.linear().col(c.target_axis).z()) > 0.99;
   if (!vertical) return R_min;
   Eigen::Matrix3d chosen = R_min;
   double best = std::numeric_limits<double>::infinity();
   for (int k = -6; k < 6; ++k) {
     const double yaw = k * kPi / 6.0;
-    const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_min;
+    const Eigen::Matrix3d R =
+        Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_min;
     const Pose g = object_pose_for(R, actor, target, tg) * object_from_tcp;
     const double reach = g.translation().head<2>().norm();
     // A hand pointing back at the robot (approach axis against the outward direction from the
     // base) needs the wrist folded: people avoid it.
     const Eigen::Vector2d out = g.translation().head<2>() / std::max(reach, 1e-9);
     const double back = std::max(0.0, -out.dot(g.linear().col(2).head<2>()));
-    const double cost = std::abs(yaw) +
-                        options_.reach_weight_per_m * std::max(0.0, reach - options_.comfortable_reach_m) +
-                        options_.wrist_weight_rad * back;
+    const double cost =
+        std::abs(yaw) +
+        options_.reach_weight_per_m * std::max(0.0, reach - options_.comfortable_reach_m) +
+        options_.wrist_weight_rad * back;
     if (cost < best) {
       best = cost;
       chosen = R;
@@ -229,7 +254,9 @@ Eigen::Matrix3d SimulatedUser::choose_goal_rotation(const KinematicWorld& world)
 
 void SimulatedUser::update_plan(const KinematicWorld& world, const Pose& tcp) {
   const int ia = world.object_index(task_.actor), it = world.object_index(task_.target);
-  if (ia < 0 || it < 0) throw InputError("task", "actor/target", "the world has no object '" + task_.actor + "' or '" + task_.target + "'");
+  if (ia < 0 || it < 0)
+    throw InputError("task", "actor/target",
+                     "the world has no object '" + task_.actor + "' or '" + task_.target + "'");
   if (grasping(stage_))
     grasp_world_ = choose_grasp(world, tcp);
   else if (stage_ != UserStage::kBackOff && stage_ != UserStage::kPull && !goal_rotation_)
@@ -238,7 +265,8 @@ void SimulatedUser::update_plan(const KinematicWorld& world, const Pose& tcp) {
 
 SimulatedUser::Goal SimulatedUser::pull_goal(const KinematicWorld& world) const {
   // The hand where it would be with the front turned a step further along the arc.
-  const WorldObject& actor = world.objects()[static_cast<std::size_t>(world.object_index(task_.actor))];
+  const WorldObject& actor =
+      world.objects()[static_cast<std::size_t>(world.object_index(task_.actor))];
   if (!actor.joint)
     throw InputError("task", "actor", "'" + task_.actor + "' is opened but has no hinge");
   const WorldJoint& j = *actor.joint;
@@ -249,31 +277,40 @@ SimulatedUser::Goal SimulatedUser::pull_goal(const KinematicWorld& world) const 
 
 SimulatedUser::Goal SimulatedUser::stage_goal(const KinematicWorld& world) const {
   switch (stage_) {
-    case UserStage::kBackOff: return {backoff_goal_, options_.waypoint_tolerance_m};
+    case UserStage::kBackOff:
+      return {backoff_goal_, options_.waypoint_tolerance_m};
     case UserStage::kApproach: {
       Pose pre = grasp_world_;
       pre.translation() -= options_.pregrasp_distance_m * grasp_world_.linear().col(2);
       return {pre, options_.waypoint_tolerance_m};
     }
-    case UserStage::kDescend: return {grasp_world_, options_.position_tolerance_m};
-    case UserStage::kPull: return pull_goal(world);
+    case UserStage::kDescend:
+      return {grasp_world_, options_.position_tolerance_m};
+    case UserStage::kPull:
+      return pull_goal(world);
     case UserStage::kTransport:
     case UserStage::kLower:
-    case UserStage::kDone: break;
+    case UserStage::kDone:
+      break;
   }
   // After the grasp: the planned orientation of the held object and its goal position for the
   // task kind, above the goal while transporting.
-  const WorldObject& actor = world.objects()[static_cast<std::size_t>(world.object_index(task_.actor))];
-  const WorldObject& target = world.objects()[static_cast<std::size_t>(world.object_index(task_.target))];
+  const WorldObject& actor =
+      world.objects()[static_cast<std::size_t>(world.object_index(task_.actor))];
+  const WorldObject& target =
+      world.objects()[static_cast<std::size_t>(world.object_index(task_.target))];
   const Pose object_from_tcp = actor.world_from_object.inverse() * world.world_from_tcp();
-  Pose goal = object_pose_for(*goal_rotation_, actor, target, object_geometry(target)) * object_from_tcp;
+  Pose goal =
+      object_pose_for(*goal_rotation_, actor, target, object_geometry(target)) * object_from_tcp;
   if (stage_ == UserStage::kTransport) {
     goal.translation().z() += options_.approach_height_m;
     return {goal, options_.waypoint_tolerance_m};
   }
   return {goal, options_.position_tolerance_m};
 }
-int SimulatedUser::ticks_of(double s, double dt_s) const { return static_cast<int>(std::lround(s / dt_s)); }
+int SimulatedUser::ticks_of(double s, double dt_s) const {
+  return static_cast<int>(std::lround(s / dt_s));
+}
 
 int SimulatedUser::lognormal_ticks(double mean_s, double sigma, double dt_s) {
   // Lognormal with the given mean: mu = ln(mean) - sigma^2 / 2.
@@ -283,7 +320,10 @@ int SimulatedUser::lognormal_ticks(double mean_s, double sigma, double dt_s) {
 
 void SimulatedUser::think_pause(double dt_s) {
   // The pause includes the tick on which it starts (the caller returns no input on it).
-  wait_ticks_ = std::max(wait_ticks_, std::max(0, lognormal_ticks(options_.think_pause_mean_s, options_.think_pause_sigma, dt_s) - 1));
+  wait_ticks_ = std::max(
+      wait_ticks_,
+      std::max(0,
+               lognormal_ticks(options_.think_pause_mean_s, options_.think_pause_sigma, dt_s) - 1));
 }
 
 int SimulatedUser::release_wait(double dt_s) {
@@ -302,13 +342,15 @@ bool SimulatedUser::stalled(const Pose& perceived_tcp, double dt_s) {
   // Commanded vs seen motion since the anchor, rotation counted at 0.1 m per rad. Time counts
   // only while pressing; seeing the hand follow (30 % of the command) clears it.
   constexpr double kMetresPerRad = 0.1, kFollowedRatio = 0.3;
-  const double commanded = (last_cmd_.lin_mps.norm() + kMetresPerRad * last_cmd_.rot_radps.norm()) * dt_s;
+  const double commanded =
+      (last_cmd_.lin_mps.norm() + kMetresPerRad * last_cmd_.rot_radps.norm()) * dt_s;
   if (commanded > 0.0 && counter_ticks_ == 0) {  // pressing against the robot is not being stuck
     stall_s_ += dt_s;
     stall_commanded_ += commanded;
   }
-  const double moved = (perceived_tcp.translation() - stall_anchor_.translation()).norm() +
-                       kMetresPerRad * geodesic_angle(perceived_tcp.linear(), stall_anchor_.linear());
+  const double moved =
+      (perceived_tcp.translation() - stall_anchor_.translation()).norm() +
+      kMetresPerRad * geodesic_angle(perceived_tcp.linear(), stall_anchor_.linear());
   if (moved >= kFollowedRatio * stall_commanded_) {
     stall_anchor_ = perceived_tcp;
     stall_s_ = stall_commanded_ = 0.0;
@@ -319,7 +361,8 @@ bool SimulatedUser::stalled(const Pose& perceived_tcp, double dt_s) {
 
 bool SimulatedUser::banned(const KinematicWorld& world, const Pose& world_from_grasp) const {
   constexpr double kSameGraspM = 0.03, kSameGraspRad = 0.5;
-  const Pose& world_from_actor = world.objects()[static_cast<std::size_t>(world.object_index(task_.actor))].world_from_object;
+  const Pose& world_from_actor =
+      world.objects()[static_cast<std::size_t>(world.object_index(task_.actor))].world_from_object;
   for (const Pose& b : object_from_banned_tcp_) {
     const Pose g = world_from_actor * b;
     if ((g.translation() - world_from_grasp.translation()).norm() < kSameGraspM &&
@@ -354,7 +397,8 @@ UserCommand SimulatedUser::act(const KinematicWorld& world, const Pose& perceive
   const double dt = world.dt_s();
   const UserCommand cmd = [&]() -> UserCommand {
     if (stage_ == UserStage::kDone) return {};
-    if (options_.stuck_time_s > 0.0 && stalled(perceived_tcp, dt)) start_backoff(world, perceived_tcp);
+    if (options_.stuck_time_s > 0.0 && stalled(perceived_tcp, dt))
+      start_backoff(world, perceived_tcp);
     if (wait_ticks_ > 0) {
       --wait_ticks_;
       return {};
@@ -396,16 +440,15 @@ UserCommand SimulatedUser::decide(const KinematicWorld& world, const Pose& perce
     update_plan(world, perceived_tcp);
     const Goal goal = stage_goal(world);
     last_goal_ = goal.world_from_tcp;
-    const Eigen::Vector3d e_p =
-        goal.world_from_tcp.translation() - perceived_tcp.translation() + noise3(rng_, options_.position_noise_m);
+    const Eigen::Vector3d e_p = goal.world_from_tcp.translation() - perceived_tcp.translation() +
+                                noise3(rng_, options_.position_noise_m);
     const Eigen::Vector3d e_r =
         so3_log(goal.world_from_tcp.linear() * perceived_tcp.linear().transpose()) +
         noise3(rng_, options_.rotation_noise_rad);
-    if (pass == 0 && watch_for_fight(e_r.norm(), dt) && pause_at_subgoal())
-      return {};
+    if (pass == 0 && watch_for_fight(e_r.norm(), dt) && pause_at_subgoal()) return {};
     const bool at_position = e_p.norm() < goal.tolerance_m;
-    const bool at_rotation =
-        e_r.norm() < (grasping(stage_) ? options_.grasp_rotation_tolerance_rad : options_.rotation_tolerance_rad);
+    const bool at_rotation = e_r.norm() < (grasping(stage_) ? options_.grasp_rotation_tolerance_rad
+                                                            : options_.rotation_tolerance_rad);
     // The stage machine: on reaching the stage's goal, the user either moves on to the next
     // stage (and decides again, unless it pauses at the sub-goal) or acts with the gripper.
     const Reached reached = on_goal(at_position, at_rotation);
@@ -438,7 +481,8 @@ bool SimulatedUser::watch_for_fight(double rotation_error, double dt_s) {
   // and moves toward the object instead, which is what tells the robot the goal; with
   // counter-rotation it first presses back for counter_rotation_s and stops turning only if the
   // robot won (the error did not come down), after a pause. True: the robot won, pause now.
-  const bool grew = last_was_rotation_ && rotation_error > last_rotation_error_ + options_.fight_margin_rad;
+  const bool grew =
+      last_was_rotation_ && rotation_error > last_rotation_error_ + options_.fight_margin_rad;
   bool lost = false;
   if (options_.counter_rotation_s > 0.0) {
     if (counter_ticks_ > 0) {
@@ -471,8 +515,10 @@ SimulatedUser::Reached SimulatedUser::on_goal(bool at_position, bool at_rotation
     case UserStage::kBackOff:  // lifted clear: try another grasp
       if (at_position) return {UserStage::kApproach, std::nullopt};
       break;
-    case UserStage::kApproach:  // while fighting, come closer rather than argue about the orientation
-      if (at_position && (at_rotation || translate_only_ticks_ > 0)) return {UserStage::kDescend, std::nullopt};
+    case UserStage::kApproach:  // while fighting, come closer rather than argue about the
+                                // orientation
+      if (at_position && (at_rotation || translate_only_ticks_ > 0))
+        return {UserStage::kDescend, std::nullopt};
       break;
     case UserStage::kDescend:
       if (at_position && at_rotation) return {std::nullopt, gripper(GripperCommand::kClose)};
@@ -483,7 +529,8 @@ SimulatedUser::Reached SimulatedUser::on_goal(bool at_position, bool at_rotation
     case UserStage::kLower:
       // Lowered: a relation judged at the release ends with it; the others are judged while held.
       if (at_position && at_rotation) {
-        if (judged_at(task_kind_from_action(task_.action)) != JudgedAt::kRelease) return {std::nullopt, UserCommand{}};
+        if (judged_at(task_kind_from_action(task_.action)) != JudgedAt::kRelease)
+          return {std::nullopt, UserCommand{}};
         released_ = true;
         next_relation();
         return {std::nullopt, gripper(GripperCommand::kOpen)};
@@ -491,38 +538,44 @@ SimulatedUser::Reached SimulatedUser::on_goal(bool at_position, bool at_rotation
       break;
     case UserStage::kPull:  // pulled as far as it meant to: holds (the trial judges while held)
       break;
-    case UserStage::kDone: return {std::nullopt, UserCommand{}};
+    case UserStage::kDone:
+      return {std::nullopt, UserCommand{}};
   }
   return {};
 }
 
-UserCommand SimulatedUser::steer(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r, bool at_rotation,
-                                 double dt_s) {
+UserCommand SimulatedUser::steer(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r,
+                                 bool at_rotation, double dt_s) {
   // Backing off is a straight lift; otherwise orientation is fixed only in the final stages, or
   // near the stage goal (nearer the goal above the target when carrying), or while countering.
   bool rotate = false;
   if (stage_ != UserStage::kBackOff) {
-    const bool final_stage = stage_ == UserStage::kDescend || stage_ == UserStage::kLower || stage_ == UserStage::kPull;
-    const double orient_within = stage_ == UserStage::kTransport ? options_.carry_orientation_distance_m
-                                                                 : options_.orientation_distance_m;
+    const bool final_stage =
+        stage_ == UserStage::kDescend || stage_ == UserStage::kLower || stage_ == UserStage::kPull;
+    const double orient_within = stage_ == UserStage::kTransport
+                                     ? options_.carry_orientation_distance_m
+                                     : options_.orientation_distance_m;
     const bool countering = counter_ticks_ > 0;
-    rotate = !at_rotation &&
-             (countering || (translate_only_ticks_ == 0 && (final_stage || e_p.norm() < orient_within)));
+    rotate =
+        !at_rotation &&
+        (countering || (translate_only_ticks_ == 0 && (final_stage || e_p.norm() < orient_within)));
   }
   const bool near = e_p.norm() < options_.tap_distance_m;
-  UserCommand out =
-      options_.model == UserModel::kKeyboard ? keyboard(e_p, e_r, rotate, dt_s, near) : joystick(e_p, e_r, rotate);
-  if (options_.model != UserModel::kKeyboard && options_.hold_mean_s > 0.0 && out.any()) commit_hold(out, dt_s);
+  UserCommand out = options_.model == UserModel::kKeyboard ? keyboard(e_p, e_r, rotate, dt_s, near)
+                                                           : joystick(e_p, e_r, rotate);
+  if (options_.model != UserModel::kKeyboard && options_.hold_mean_s > 0.0 && out.any())
+    commit_hold(out, dt_s);
   if (stage_ != UserStage::kBackOff) last_was_rotation_ = out.rotation();
   return out;
 }
-UserCommand SimulatedUser::keyboard(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r, bool rotate,
-                                    double dt_s, bool near) {
+UserCommand SimulatedUser::keyboard(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r,
+                                    bool rotate, double dt_s, bool near) {
   UserCommand cmd;
   int kind = rotate ? 1 : 0;  // 0 translation, 1 rotation
   int axis = rotate ? largest_axis(e_r) : largest_axis(e_p);
   int sign = (rotate ? e_r[axis] : e_p[axis]) >= 0.0 ? 1 : 0;
-  if (!rotate && std::abs(e_p[axis]) < 0.5 * options_.key_translation_step_m) return cmd;  // within a step
+  if (!rotate && std::abs(e_p[axis]) < 0.5 * options_.key_translation_step_m)
+    return cmd;  // within a step
   bool tap = rotate ? e_r.norm() < 3.0 * options_.key_rotation_step_rad : near;
   if (options_.wrong_key_probability > 0.0 && rng_.uniform() < options_.wrong_key_probability) {
     const int k = static_cast<int>(rng_.uniform() * 12.0) % 12;
@@ -542,22 +595,25 @@ UserCommand SimulatedUser::keyboard(const Eigen::Vector3d& e_p, const Eigen::Vec
   if (tap)
     wait_ticks_ = release_wait(dt_s);
   else if (options_.hold_mean_s > 0.0)
-    commit_hold(cmd, dt_s);  // held for a drawn time, even past the goal: overshoot, then correction
+    commit_hold(cmd,
+                dt_s);  // held for a drawn time, even past the goal: overshoot, then correction
   return cmd;
 }
 
-UserCommand SimulatedUser::joystick(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r, bool rotate) {
+UserCommand SimulatedUser::joystick(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r,
+                                    bool rotate) {
   UserCommand cmd;
   const double d = e_p.norm();
   if (d > 0.5 * options_.position_tolerance_m)
-    cmd.lin_mps = options_.joystick_linear_mps * std::min(1.0, d / options_.joystick_slow_distance_m) * e_p / d;
+    cmd.lin_mps = options_.joystick_linear_mps *
+                  std::min(1.0, d / options_.joystick_slow_distance_m) * e_p / d;
   if (rotate) {
     const double a = e_r.norm();
-    cmd.rot_radps = options_.joystick_angular_radps * std::min(1.0, a / options_.joystick_slow_angle_rad) * e_r / a;
+    cmd.rot_radps = options_.joystick_angular_radps *
+                    std::min(1.0, a / options_.joystick_slow_angle_rad) * e_r / a;
   }
   if (cmd.any()) cmd.events.emplace_back("joystick");
   return cmd;
 }
 
 }  // namespace tasc
-

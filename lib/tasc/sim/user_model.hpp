@@ -73,17 +73,17 @@ struct UserOptions {
   double waypoint_tolerance_m = 0.015;   // for the intermediate stage goals (pre-grasp, above goal)
   double rotation_tolerance_rad = 0.12;  // orientation is fixed only beyond this error
   double grasp_rotation_tolerance_rad = 0.2;  // ... before the grasp: "roughly right" will do
-  double orientation_distance_m = 0.10;  // ... and only within this distance of the stage goal
+  double orientation_distance_m = 0.10;       // ... and only within this distance of the stage goal
   double carry_orientation_distance_m = 0.25;  // ... or of the goal above the target, when carrying
-  double position_noise_m = 0.002;       // perception noise on its own errors, per axis (std)
+  double position_noise_m = 0.002;             // perception noise on its own errors, per axis (std)
   double rotation_noise_rad = 0.02;
   double pregrasp_distance_m = kDefaultPregraspDistance_m;
-  double approach_height_m = 0.08;       // transport to this far above the goal pose
-  double place_clearance_m = 0.01;       // release this far above the target's top
-  double insert_depth_m = 0.03;          // tip this far below the target's rim
-  double comfortable_reach_m = 0.55;     // horizontal TCP distance from the base the user prefers
-  double reach_weight_per_m = 20.0;      // rad of extra turn worth 1 m less reach
-  double wrist_weight_rad = 3.0;         // rad of extra turn worth not pointing the hand back
+  double approach_height_m = 0.08;    // transport to this far above the goal pose
+  double place_clearance_m = 0.01;    // release this far above the target's top
+  double insert_depth_m = 0.03;       // tip this far below the target's rim
+  double comfortable_reach_m = 0.55;  // horizontal TCP distance from the base the user prefers
+  double reach_weight_per_m = 20.0;   // rad of extra turn worth 1 m less reach
+  double wrist_weight_rad = 3.0;      // rad of extra turn worth not pointing the hand back
   // When a rotation press is followed by a larger orientation error (the robot turns the other
   // way), the user stops turning for fight_pause_s and translates toward its goal instead.
   double fight_margin_rad = 0.01;
@@ -92,7 +92,7 @@ struct UserOptions {
   // (at least two ticks), even past the goal, then releases it for the reaction time. 0: the
   // original model, which re-decides every tick and so stops exactly at the goal.
   double hold_mean_s = 0.0;
-  double hold_sigma = 0.5;               // lognormal shape of the hold duration
+  double hold_sigma = 0.5;  // lognormal shape of the hold duration
   // Think pauses: > 0 pauses (no input) for a lognormal duration of this mean at each sub-goal
   // (stage change, grasp), after surprises (failed grasp, a fight, a back-off) and, with
   // think_pause_probability, after a released hold or tap instead of the reaction wait.
@@ -124,7 +124,8 @@ class SimulatedUser {
  public:
   SimulatedUser(const UserOptions& options, const RelationTruth& task, std::uint64_t seed);
   // A sequence of relations, pursued in order (at least one).
-  SimulatedUser(const UserOptions& options, std::vector<RelationTruth> sequence, std::uint64_t seed);
+  SimulatedUser(const UserOptions& options, std::vector<RelationTruth> sequence,
+                std::uint64_t seed);
   // The relation pursued now (index into the sequence).
   std::size_t relation_index() const { return index_; }
   // One decision. `perceived_tcp` is the TCP pose the user sees (the runner delays it by the
@@ -162,18 +163,20 @@ class SimulatedUser {
     std::optional<UserCommand> command;
   };
   Reached on_goal(bool at_position, bool at_rotation);
-  UserCommand steer(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r, bool at_rotation, double dt_s);
+  UserCommand steer(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r, bool at_rotation,
+                    double dt_s);
   bool watch_for_fight(double rotation_error, double dt_s);  // true: pause now (the robot won)
   // The held object's goal pose for its orientation R_obj: its lowest part placed for the task.
-  Pose object_pose_for(const Eigen::Matrix3d& R_obj, const WorldObject& actor, const WorldObject& target,
-                       const ObjectGeometry& tg) const;
-  UserCommand keyboard(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r, bool rotate, double dt_s, bool near);
+  Pose object_pose_for(const Eigen::Matrix3d& R_obj, const WorldObject& actor,
+                       const WorldObject& target, const ObjectGeometry& tg) const;
+  UserCommand keyboard(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r, bool rotate,
+                       double dt_s, bool near);
   UserCommand joystick(const Eigen::Vector3d& e_p, const Eigen::Vector3d& e_r, bool rotate);
   // Behaviours.
   int ticks_of(double s, double dt_s) const;
   int lognormal_ticks(double mean_s, double sigma, double dt_s);
-  void think_pause(double dt_s);                    // at a sub-goal or after a surprise
-  int release_wait(double dt_s);                    // after a released hold or tap
+  void think_pause(double dt_s);  // at a sub-goal or after a surprise
+  int release_wait(double dt_s);  // after a released hold or tap
   void commit_hold(const UserCommand& cmd, double dt_s);
   bool stalled(const Pose& perceived_tcp, double dt_s);  // back-off trigger
   void start_backoff(const KinematicWorld& world, const Pose& perceived_tcp);
@@ -189,10 +192,10 @@ class SimulatedUser {
   Pose grasp_world_ = Pose::Identity();  // chosen grasp (world), kept while descending
   bool gripper_pending_ = false;         // close (or open) on the next decision
   bool open_pending_ = false;
-  bool pause_pending_ = false;           // think pause at the next decision (sub-goal, surprise)
+  bool pause_pending_ = false;  // think pause at the next decision (sub-goal, surprise)
   bool released_ = false;
   int failed_grasps_ = 0;
-  int wait_ticks_ = 0;                   // after a tap
+  int wait_ticks_ = 0;                            // after a tap
   std::optional<Eigen::Matrix3d> goal_rotation_;  // held object's goal orientation, once chosen
   Pose last_goal_ = Pose::Identity();
   bool last_was_rotation_ = false;

@@ -18,7 +18,8 @@ namespace {
 
 using U = UserOptions;
 
-UserParameter real(const char* name, double U::*m, double lo, double hi, bool lo_open, const char* skill = "") {
+UserParameter real(const char* name, double U::*m, double lo, double hi, bool lo_open,
+                   const char* skill = "") {
   UserParameter p;
   p.name = name;
   p.real = m;
@@ -95,14 +96,16 @@ double user_parameter_value(const UserOptions& u, const UserParameter& p) {
   return p.real ? u.*p.real : static_cast<double>(u.*p.integer);
 }
 
-void set_user_parameter(UserOptions& u, const UserParameter& p, double value, const std::string& source) {
+void set_user_parameter(UserOptions& u, const UserParameter& p, double value,
+                        const std::string& source) {
   const bool below = p.min_exclusive ? !(value > p.min) : !(value >= p.min);
   if (!std::isfinite(value) || below || !(value <= p.max))
     throw InputError(source, p.name,
-                     format_double(value) + " is out of range " + (p.min_exclusive ? "(" : "[") + format_double(p.min) +
-                         ", " + format_double(p.max) + "]");
+                     format_double(value) + " is out of range " + (p.min_exclusive ? "(" : "[") +
+                         format_double(p.min) + ", " + format_double(p.max) + "]");
   if (p.integer) {
-    if (value != std::floor(value)) throw InputError(source, p.name, format_double(value) + " is not an integer");
+    if (value != std::floor(value))
+      throw InputError(source, p.name, format_double(value) + " is not an integer");
     u.*p.integer = static_cast<int>(value);
   } else {
     u.*p.real = value;
@@ -116,16 +119,20 @@ UserProfile parse_user_profile(const std::string& text, const std::string& sourc
   } catch (const YAML::Exception& e) {
     throw InputError(source, yaml_where(e.mark), "not valid YAML: " + e.msg);
   }
-  if (!root.IsMap()) throw InputError(source, "document", "a user profile is a map of parameter: value");
+  if (!root.IsMap())
+    throw InputError(source, "document", "a user profile is a map of parameter: value");
   UserProfile out;
   out.source = source;
   for (const auto& kv : root) {
     const std::string key = kv.first.Scalar();
     const YAML::Node& v = kv.second;
-    if (!v.IsScalar()) throw InputError(source, key, "expected a single value (" + yaml_where(v.Mark()) + ")");
+    if (!v.IsScalar())
+      throw InputError(source, key, "expected a single value (" + yaml_where(v.Mark()) + ")");
     if (key == "model") {
       const std::optional<UserModel> model = user_model_from_string(v.Scalar());
-      if (!model) throw InputError(source, key, "expected " + names_of(kUserModelNames) + "; got '" + v.Scalar() + "'");
+      if (!model)
+        throw InputError(source, key,
+                         "expected " + names_of(kUserModelNames) + "; got '" + v.Scalar() + "'");
       out.user.model = *model;
       continue;
     }
@@ -134,7 +141,10 @@ UserProfile parse_user_profile(const std::string& text, const std::string& sourc
       continue;
     }
     const UserParameter* p = find_user_parameter(key);
-    if (!p) throw InputError(source, key, "unknown key (" + yaml_where(kv.first.Mark()) + "; docs/replay.md lists the parameters)");
+    if (!p)
+      throw InputError(
+          source, key,
+          "unknown key (" + yaml_where(kv.first.Mark()) + "; docs/replay.md lists the parameters)");
     const std::optional<double> value = parse_double(v.Scalar());
     if (!value) throw InputError(source, key, "expected a number; got '" + v.Scalar() + "'");
     set_user_parameter(out.user, *p, *value, source);
@@ -144,7 +154,8 @@ UserProfile parse_user_profile(const std::string& text, const std::string& sourc
 
 UserProfile load_user_profile(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file.string(), "file", "cannot read the user profile (missing or unreadable)");
+  if (!in)
+    throw InputError(file.string(), "file", "cannot read the user profile (missing or unreadable)");
   std::ostringstream text;
   text << in.rdbuf();
   UserProfile p = parse_user_profile(text.str(), file.string());

@@ -18,11 +18,11 @@
 namespace tasc {
 
 struct UserParameter {
-  const char* name;                       // YAML key = UserOptions field name
-  double UserOptions::*real = nullptr;    // exactly one of real / integer is set
+  const char* name;                     // YAML key = UserOptions field name
+  double UserOptions::*real = nullptr;  // exactly one of real / integer is set
   int UserOptions::*integer = nullptr;
-  double min = 0.0, max = 0.0;            // inclusive range, except...
-  bool min_exclusive = false;             // ... (min, max] for the strictly positive ones
+  double min = 0.0, max = 0.0;  // inclusive range, except...
+  bool min_exclusive = false;   // ... (min, max] for the strictly positive ones
   // For the skill sweep (docs/replay.md "Skill sweep"): "speed", "pause", "precision" or "".
   const char* skill = "";
 };
@@ -31,13 +31,14 @@ const std::vector<UserParameter>& user_parameters();
 const UserParameter* find_user_parameter(const std::string& name);
 double user_parameter_value(const UserOptions& u, const UserParameter& p);
 // InputError(source, p.name, ...) when `value` is out of p's range (or not an integer for one).
-void set_user_parameter(UserOptions& u, const UserParameter& p, double value, const std::string& source);
+void set_user_parameter(UserOptions& u, const UserParameter& p, double value,
+                        const std::string& source);
 
 struct UserProfile {
   UserOptions user;
   std::string description;
-  std::string source;   // file it came from ("" for the built-in defaults)
-  std::string sha256;   // of the file's bytes, lower-case hex ("" for the built-in defaults)
+  std::string source;  // file it came from ("" for the built-in defaults)
+  std::string sha256;  // of the file's bytes, lower-case hex ("" for the built-in defaults)
 };
 // Throws InputError(file, key, ...) for a missing or unreadable file, invalid YAML, an unknown
 // key, a non-number, or a value out of range (exit code 3).

@@ -45,13 +45,14 @@ struct WorldJoint {
 };
 // The joint of an object with a hinge (object frame) at world_from_object; InputError(source,
 // "hinge.axis_object", ...) when the axis is not a unit vector.
-WorldJoint make_world_joint(const Hinge& hinge, const Pose& world_from_object, const std::string& source);
+WorldJoint make_world_joint(const Hinge& hinge, const Pose& world_from_object,
+                            const std::string& source);
 
 struct WorldObject {
   std::string name;
   std::string category;
   Pose world_from_object = Pose::Identity();
-  ObjectInstance shape;  // mesh (object frame), size, valid grasp regions
+  ObjectInstance shape;             // mesh (object frame), size, valid grasp regions
   std::optional<WorldJoint> joint;  // articulated objects (a drawer front) only
 };
 
@@ -59,11 +60,11 @@ struct WorldObject {
 // tolerances of one of the object's valid grasps (synth GraspRegion frames, their jaw flips and,
 // for solids of revolution, their rotations about axis 2).
 struct GraspToleranceOptions {
-  double position_m = 0.02;       // TCP to the grasp segment
-  double approach_rad = 0.35;     // angle between TCP z and the grasp approach
-  double closing_rad = 0.35;      // angle between TCP y and the closing line (either sign)
-  int samples_per_region = 9;     // frames along a region's segment
-  int symmetric_steps = 36;       // rotations about axis 2 for symmetric regions
+  double position_m = 0.02;    // TCP to the grasp segment
+  double approach_rad = 0.35;  // angle between TCP z and the grasp approach
+  double closing_rad = 0.35;   // angle between TCP y and the closing line (either sign)
+  int samples_per_region = 9;  // frames along a region's segment
+  int symmetric_steps = 36;    // rotations about axis 2 for symmetric regions
 };
 
 struct WorldOptions {
@@ -81,7 +82,7 @@ struct WorldOptions {
     d.duration_s = 1.0;
     return d;
   }();
-  double max_linear_speed_mps = 3.0;   // FR3 Cartesian limits (fr3.md): commands are clipped
+  double max_linear_speed_mps = 3.0;  // FR3 Cartesian limits (fr3.md): commands are clipped
   double max_angular_speed_radps = 2.5;
   GraspToleranceOptions grasp;
   // Contact checks of the hand and the held object (collision.hpp); off = the hand may pass
@@ -114,12 +115,12 @@ class KinematicWorld {
     Vector6d achieved = Vector6d::Zero();   // mean J qdot over the period
     bool limited = false;                   // a joint bound cut the motion
     bool deadlocked = false;                // latched: commanded motion not followed (ratio below
-                                          // deadlock.tracking_ratio_threshold) for deadlock.duration_s
-                                          // of commanded time; idle periods pause the clock
+                              // deadlock.tracking_ratio_threshold) for deadlock.duration_s
+                              // of commanded time; idle periods pause the clock
     GraspEvent grasp = GraspEvent::kNone;
-    std::string object;                     // attached / released object
-    std::optional<Contact> contact;         // collisions on: a contact deeper than the tolerance
-                                            // at the end of the period (the scene is disturbed)
+    std::string object;              // attached / released object
+    std::optional<Contact> contact;  // collisions on: a contact deeper than the tolerance
+                                     // at the end of the period (the scene is disturbed)
   };
   // One command period: the gripper command first (close: attach or fail; open: release), then
   // the twist integrated over `substeps` differential-IK steps. Every commanded joint position

@@ -59,12 +59,14 @@ Polygon2 placed_hull(const Unit& u, const Eigen::Vector2d& origin, double yaw_ra
   const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
   std::vector<Eigen::Vector2d> pts;
   pts.reserve(u.outline.size());
-  for (const Eigen::Vector2d& p : u.outline) pts.emplace_back(origin.x() + c * p.x() - s * p.y(), origin.y() + s * p.x() + c * p.y());
+  for (const Eigen::Vector2d& p : u.outline)
+    pts.emplace_back(origin.x() + c * p.x() - s * p.y(), origin.y() + s * p.x() + c * p.y());
   return hull_of(pts);
 }
 
 // The child's horizontal footprint points in the parent's frame.
-void add_vertices_xy(const TriangleMesh& mesh, const Pose& frame_from_mesh, std::vector<Eigen::Vector2d>& out) {
+void add_vertices_xy(const TriangleMesh& mesh, const Pose& frame_from_mesh,
+                     std::vector<Eigen::Vector2d>& out) {
   for (const Eigen::Vector3d& v : mesh.vertices) out.push_back((frame_from_mesh * v).head<2>());
 }
 
@@ -84,7 +86,8 @@ std::vector<Eigen::Vector3d> surface_samples(const TriangleMesh& mesh) {
 // Rotation that stands a nested child in its parent: the child's axis that the library's
 // relation (child, parent) aligns with the parent's up axis points up (sign as the constraint);
 // upright (identity) when no relation says so.
-Eigen::Matrix3d standing_rotation(const std::string& child_category, const std::string& parent_category) {
+Eigen::Matrix3d standing_rotation(const std::string& child_category,
+                                  const std::string& parent_category) {
   for (const RelationRule& r : relation_rules()) {
     if (r.actor != child_category || r.target != parent_category) continue;
     for (const AxisConstraint& c : r.constraints) {
@@ -101,19 +104,24 @@ Eigen::Matrix3d standing_rotation(const std::string& child_category, const std::
 
 // A stacked child's pose in its parent's frame: clearance above the parent's box top, centre
 // within the middle half of the parent's box, random yaw.
-Pose stacked_pose(const ObjectInstance& parent, const ObjectInstance& child, double clearance_m, Rng& rng) {
-  const double x = rng.uniform(-0.25, 0.25) * parent.size_m.x(), y = rng.uniform(-0.25, 0.25) * parent.size_m.y();
+Pose stacked_pose(const ObjectInstance& parent, const ObjectInstance& child, double clearance_m,
+                  Rng& rng) {
+  const double x = rng.uniform(-0.25, 0.25) * parent.size_m.x(),
+               y = rng.uniform(-0.25, 0.25) * parent.size_m.y();
   const double z = 0.5 * parent.size_m.z() + clearance_m + 0.5 * child.size_m.z();
   return make_pose(yaw_rotation(rng.uniform(-kPi, kPi)), Eigen::Vector3d(x, y, z));
 }
 
 // A nested child's pose in its parent's frame (see clutter.hpp).
-Pose nested_pose(const ObjectInstance& parent, const ObjectInstance& child, double clearance_m, Rng& rng) {
+Pose nested_pose(const ObjectInstance& parent, const ObjectInstance& child, double clearance_m,
+                 Rng& rng) {
   const Cavity& cavity = *parent.cavity;
-  const Eigen::Matrix3d R = yaw_rotation(rng.uniform(-kPi, kPi)) * standing_rotation(child.category, parent.category);
+  const Eigen::Matrix3d R =
+      yaw_rotation(rng.uniform(-kPi, kPi)) * standing_rotation(child.category, parent.category);
   const std::vector<Eigen::Vector3d> samples = surface_samples(child.mesh);
   double child_radius = 0.0;
-  for (const Eigen::Vector3d& p : samples) child_radius = std::max(child_radius, (R * p).head<2>().norm());
+  for (const Eigen::Vector3d& p : samples)
+    child_radius = std::max(child_radius, (R * p).head<2>().norm());
   const double opening = cavity.profile_rz.back().x();
   // Wider than the opening: centred, resting on the rim (a banana across a plate).
   const double room = std::max(0.0, opening - child_radius - clearance_m);
@@ -129,8 +137,9 @@ Pose nested_pose(const ObjectInstance& parent, const ObjectInstance& child, doub
 }
 
 // The units: every object that is nobody's child, with its child attached.
-std::vector<Unit> make_units(const std::vector<ObjectInstance>& objects, const std::vector<std::string>& names,
-                             const ClutterOptions& options, Rng& rng) {
+std::vector<Unit> make_units(const std::vector<ObjectInstance>& objects,
+                             const std::vector<std::string>& names, const ClutterOptions& options,
+                             Rng& rng) {
   std::map<std::string, std::size_t> index;
   for (std::size_t i = 0; i < names.size(); ++i) index[names[i]] = i;
   std::map<std::size_t, std::pair<std::size_t, bool>> child_of;  // parent -> (child, nested)
@@ -148,14 +157,16 @@ std::vector<Unit> make_units(const std::vector<ObjectInstance>& objects, const s
       if (is_child[c]) throw UsageError(flag, "'" + p.child + "' is the child of two pairs");
       if (child_of.count(q)) throw UsageError(flag, "'" + p.parent + "' already holds an object");
       if (nested && !objects[q].cavity)
-        throw UsageError(flag, "'" + p.parent + "' (" + objects[q].category + ") is not hollow; containers: mug, cup, bowl, plate");
+        throw UsageError(flag, "'" + p.parent + "' (" + objects[q].category +
+                                   ") is not hollow; containers: mug, cup, bowl, plate");
       is_child[c] = true;
       child_of[q] = {c, nested};
     }
   }
   for (const auto& [parent, child] : child_of)
     if (is_child[parent] || child_of.count(child.first))
-      throw UsageError(child.second ? "--nest" : "--stack", "'" + names[parent] + "' is both a child and a parent; pairs do not chain");
+      throw UsageError(child.second ? "--nest" : "--stack",
+                       "'" + names[parent] + "' is both a child and a parent; pairs do not chain");
 
   std::vector<Unit> units;
   for (std::size_t i = 0; i < objects.size(); ++i) {
@@ -179,7 +190,8 @@ std::vector<Unit> make_units(const std::vector<ObjectInstance>& objects, const s
     units.push_back(std::move(u));
   }
   // Largest footprint first (stable: ties keep the input order).
-  std::stable_sort(units.begin(), units.end(), [](const Unit& a, const Unit& b) { return a.area_m2 > b.area_m2; });
+  std::stable_sort(units.begin(), units.end(),
+                   [](const Unit& a, const Unit& b) { return a.area_m2 > b.area_m2; });
   return units;
 }
 
@@ -191,24 +203,30 @@ struct Placed {
 
 // The base origin at which the unit, slid from the anchor's origin along `direction`, is `gap_m`
 // from the anchor's hull (the first such point: bisection on the monotone hull distance).
-Eigen::Vector2d slide_to_touch(const Unit& u, double yaw_rad, const Placed& anchor, double anchor_radius_m,
-                               const Eigen::Vector2d& direction, double gap_m) {
+Eigen::Vector2d slide_to_touch(const Unit& u, double yaw_rad, const Placed& anchor,
+                               double anchor_radius_m, const Eigen::Vector2d& direction,
+                               double gap_m) {
   double lo = 0.0, hi = anchor_radius_m + u.radius_m + gap_m + 0.01;
   for (int i = 0; i < kBisectionSteps; ++i) {
     const double mid = 0.5 * (lo + hi);
-    if (bg::distance(placed_hull(u, anchor.origin + mid * direction, yaw_rad), anchor.hull) >= gap_m) hi = mid;
-    else lo = mid;
+    if (bg::distance(placed_hull(u, anchor.origin + mid * direction, yaw_rad), anchor.hull) >=
+        gap_m)
+      hi = mid;
+    else
+      lo = mid;
   }
   return anchor.origin + hi * direction;
 }
 
 }  // namespace
 
-std::vector<Pose> place_clutter(const std::vector<ObjectInstance>& objects, const std::vector<std::string>& names,
+std::vector<Pose> place_clutter(const std::vector<ObjectInstance>& objects,
+                                const std::vector<std::string>& names,
                                 const PlacementOptions& region, const TableOptions& table,
                                 const ClutterOptions& options, Rng& rng) {
   if (!(options.touching >= 0.0 && options.touching <= 1.0))
-    throw UsageError("--touching", "expected a probability in [0, 1], got " + format_double(options.touching));
+    throw UsageError("--touching",
+                     "expected a probability in [0, 1], got " + format_double(options.touching));
   const std::vector<Unit> units = make_units(objects, names, options, rng);
   Polygon2 table_area;  // the table top shrunk by the inset
   {
@@ -229,22 +247,26 @@ std::vector<Pose> place_clutter(const std::vector<ObjectInstance>& objects, cons
       bool found = false;
       for (int attempt = 0; attempt < region.attempts_per_object && !found; ++attempt) {
         const double yaw = rng.uniform(-kPi, kPi);
-        Eigen::Vector2d origin(rng.uniform(region.x_min_m, region.x_max_m), rng.uniform(region.y_min_m, region.y_max_m));
+        Eigen::Vector2d origin(rng.uniform(region.x_min_m, region.x_max_m),
+                               rng.uniform(region.y_min_m, region.y_max_m));
         std::optional<std::size_t> anchor;
         if (!placed.empty() && rng.uniform(0.0, 1.0) < options.touching) {
-          anchor = static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(placed.size()) - 1));
+          anchor = static_cast<std::size_t>(
+              rng.uniform_int(0, static_cast<std::int64_t>(placed.size()) - 1));
           const double a = rng.uniform(-kPi, kPi);
           const double gap = rng.uniform(options.touch_gap_min_m, options.touch_gap_max_m);
-          origin = slide_to_touch(u, yaw, placed[*anchor], units[*anchor].radius_m, {std::cos(a), std::sin(a)}, gap);
+          origin = slide_to_touch(u, yaw, placed[*anchor], units[*anchor].radius_m,
+                                  {std::cos(a), std::sin(a)}, gap);
         }
-        if (origin.x() < region.x_min_m - o || origin.x() > region.x_max_m + o || origin.y() < region.y_min_m - o ||
-            origin.y() > region.y_max_m + o)
+        if (origin.x() < region.x_min_m - o || origin.x() > region.x_max_m + o ||
+            origin.y() < region.y_min_m - o || origin.y() > region.y_max_m + o)
           continue;
         Polygon2 hull = placed_hull(u, origin, yaw);
         if (!bg::within(hull, table_area)) continue;
         bool clear = true;
         for (std::size_t k = 0; k < placed.size() && clear; ++k)
-          clear = bg::distance(hull, placed[k].hull) >= (anchor && *anchor == k ? options.touch_gap_min_m : options.min_gap_m) - 1e-9;
+          clear = bg::distance(hull, placed[k].hull) >=
+                  (anchor && *anchor == k ? options.touch_gap_min_m : options.min_gap_m) - 1e-9;
         if (!clear) continue;
         placed.push_back({origin, yaw, std::move(hull)});
         found = true;
@@ -261,17 +283,20 @@ std::vector<Pose> place_clutter(const std::vector<ObjectInstance>& objects, cons
       const ObjectInstance& base = objects[units[k].base];
       const Pose world_from_base =
           make_pose(yaw_rotation(placed[k].yaw_rad),
-                    Eigen::Vector3d(placed[k].origin.x(), placed[k].origin.y(), region.table_height_m + 0.5 * base.size_m.z()));
+                    Eigen::Vector3d(placed[k].origin.x(), placed[k].origin.y(),
+                                    region.table_height_m + 0.5 * base.size_m.z()));
       poses[units[k].base] = world_from_base;
       if (units[k].child) poses[*units[k].child] = world_from_base * units[k].base_from_child;
     }
     return poses;
   }
   throw InputError("placement", worst,
-                   "cannot place " + std::to_string(objects.size()) + " cluttered objects on the table x [" +
-                       format_double(table.x_min_m) + ", " + format_double(table.x_max_m) + "] m, y [" +
-                       format_double(table.y_min_m) + ", " + format_double(table.y_max_m) + "] m after " +
-                       std::to_string(region.restarts) + " layouts of " + std::to_string(region.attempts_per_object) +
+                   "cannot place " + std::to_string(objects.size()) +
+                       " cluttered objects on the table x [" + format_double(table.x_min_m) + ", " +
+                       format_double(table.x_max_m) + "] m, y [" + format_double(table.y_min_m) +
+                       ", " + format_double(table.y_max_m) + "] m after " +
+                       std::to_string(region.restarts) + " layouts of " +
+                       std::to_string(region.attempts_per_object) +
                        " tries per object; use fewer or smaller objects or a larger table");
 }
 

@@ -17,9 +17,9 @@
 //   * nested (child in parent, which needs a Cavity): the child is stood with the axis that the
 //     library's relation (child, parent) aligns with the parent's up axis ("insert": a marker tip
 //     down, a tube bottom down), else upright; offset randomly from the cavity's axis as far as it
-//     fits (centred when it is wider than the opening), and lowered onto the cavity's inner surface: every vertex of the child, and points
-//     every 2 mm along its edges, stay clearance_m above cavity_floor_z (above the rim top outside
-//     the opening).
+//     fits (centred when it is wider than the opening), and lowered onto the cavity's inner
+//     surface: every vertex of the child, and points every 2 mm along its edges, stay clearance_m
+//     above cavity_floor_z (above the rim top outside the opening).
 // A stacked or nested pair moves as one unit whose footprint is the hull of both.
 #include <string>
 #include <vector>
@@ -42,16 +42,18 @@ struct ClutterOptions {
   double touching = 0.0;  // probability in [0, 1] that an object is placed touching another
   std::vector<ClutterPair> stacked, nested;
   double touch_gap_min_m = 0.0005, touch_gap_max_m = 0.002;  // hull gap of a touching pair
-  double min_gap_m = 0.0005;    // closest any two hulls may come
+  double min_gap_m = 0.0005;                                 // closest any two hulls may come
   double table_inset_m = 0.01;  // hulls stay this far inside the table edges
   double clearance_m = 0.0005;  // a stacked/nested child's gap above its support
 };
 
 // world_from_object for each object (names[i] is objects[i]'s instance name). Throws
 // UsageError("--stack"/"--nest", ...) for a pair naming an unknown object, an object in two
-// pairs as child, a child that is also a parent, a nested parent without a cavity; InputError("placement", <category>, ...) when the objects do not fit on the
-// table after options.restarts layouts.
-std::vector<Pose> place_clutter(const std::vector<ObjectInstance>& objects, const std::vector<std::string>& names,
+// pairs as child, a child that is also a parent, a nested parent without a cavity;
+// InputError("placement", <category>, ...) when the objects do not fit on the table after
+// options.restarts layouts.
+std::vector<Pose> place_clutter(const std::vector<ObjectInstance>& objects,
+                                const std::vector<std::string>& names,
                                 const PlacementOptions& region, const TableOptions& table,
                                 const ClutterOptions& options, Rng& rng);
 

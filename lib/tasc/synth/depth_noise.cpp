@@ -38,14 +38,16 @@ void apply_depth_noise(std::vector<double>& depth_m, int width_px, int height_px
     }
   });
   Rng holes = base.fork(static_cast<std::uint64_t>(H) + 1000003ULL);
-  const long count = std::lround(options.hole_count_per_megapixel * W * static_cast<double>(H) * 1e-6);
+  const long count =
+      std::lround(options.hole_count_per_megapixel * W * static_cast<double>(H) * 1e-6);
   for (long i = 0; i < count; ++i) {
     const int cu = static_cast<int>(holes.uniform_int(0, W - 1));
     const int cv = static_cast<int>(holes.uniform_int(0, H - 1));
     const int r = static_cast<int>(holes.uniform_int(1, std::max(1, options.hole_radius_max_px)));
     for (int v = std::max(0, cv - r); v <= std::min(H - 1, cv + r); ++v)
       for (int u = std::max(0, cu - r); u <= std::min(W - 1, cu + r); ++u)
-        if ((u - cu) * (u - cu) + (v - cv) * (v - cv) <= r * r) depth_m[static_cast<std::size_t>(v) * W + u] = 0.0;
+        if ((u - cu) * (u - cu) + (v - cv) * (v - cv) <= r * r)
+          depth_m[static_cast<std::size_t>(v) * W + u] = 0.0;
   }
 }
 

@@ -3,9 +3,9 @@
 //   axial noise   z' = z + N(0, sigma(z)^2), sigma(z) = sigma_base_m + sigma_quadratic_per_m * z^2
 //   edge dropouts pixels at a depth discontinuity (a 4-neighbour differs by more than
 //                 edge_jump_m, or has no reading) lose their reading with edge_dropout_probability
-//   holes         hole_count_per_megapixel small discs (radius 1..hole_radius_max_px) without reading
-//   range         readings beyond max_range_m become 0 (no reading)
-//   quantisation  raw = round(z * depth_scale) into 16 bits; 0 = no reading
+//   holes         hole_count_per_megapixel small discs (radius 1..hole_radius_max_px) without
+//   reading range         readings beyond max_range_m become 0 (no reading) quantisation  raw =
+//   round(z * depth_scale) into 16 bits; 0 = no reading
 // Depth maps are row-major, metres along the camera's optical axis (z), 0 = no reading.
 #include <cstdint>
 #include <vector>

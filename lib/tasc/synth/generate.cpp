@@ -38,12 +38,15 @@ const std::vector<RelationRule>& relation_rules() {
 }
 
 const std::vector<SynthTask>& synth_tasks() {
-  static const std::vector<std::string> sim = {"plate", "peg_block", "banana", "hammer", "mug", "marker"};
+  static const std::vector<std::string> sim = {"plate",  "peg_block", "banana",
+                                               "hammer", "mug",       "marker"};
   static const std::vector<SynthTask> tasks = {
       {"banana-plate", sim, {{"banana", "plate"}}},
       {"marker-mug", sim, {{"marker", "mug"}}},
       {"hammer-peg", sim, {{"hammer", "peg_block"}}},
-      {"scale-fruits", {"scale", "banana", "orange", "bowl", "can", "cup", "box"}, {{"banana", "scale"}, {"orange", "scale"}}},
+      {"scale-fruits",
+       {"scale", "banana", "orange", "bowl", "can", "cup", "box"},
+       {{"banana", "scale"}, {"orange", "scale"}}},
       {"insert-tube", {"mug", "tube", "bottle", "box"}, {{"tube", "mug"}}},
       {"open-drawer", {"cabinet", "drawer", "can", "bottle"}, {{"drawer", "cabinet"}}},
   };
@@ -80,24 +83,28 @@ struct Selection {
 };
 
 Selection select_objects(const SynthOptions& o, Rng rng) {
-  const int modes = (o.task.empty() ? 0 : 1) + (o.objects.empty() ? 0 : 1) + (o.n_objects != 0 ? 1 : 0);
-  if (modes != 1)
-    throw UsageError("--task/--objects/--n-objects", "give exactly one of them");
+  const int modes =
+      (o.task.empty() ? 0 : 1) + (o.objects.empty() ? 0 : 1) + (o.n_objects != 0 ? 1 : 0);
+  if (modes != 1) throw UsageError("--task/--objects/--n-objects", "give exactly one of them");
   Selection sel;
   const auto& rules = relation_rules();
   if (!o.task.empty()) {
     const SynthTask* task = find_synth_task(o.task);
-    if (task == nullptr) throw UsageError("--task", "expected one of " + synth_task_names() + ", got '" + o.task + "'");
+    if (task == nullptr)
+      throw UsageError("--task",
+                       "expected one of " + synth_task_names() + ", got '" + o.task + "'");
     sel.categories = task->objects;
     for (const auto& [actor, target] : task->required)
       for (std::size_t r = 0; r < rules.size(); ++r)
-        if (rules[r].actor == actor && rules[r].target == target) sel.required_rules.push_back(static_cast<int>(r));
+        if (rules[r].actor == actor && rules[r].target == target)
+          sel.required_rules.push_back(static_cast<int>(r));
     return sel;
   }
   if (!o.objects.empty()) {
     for (const auto& c : o.objects)
       if (!is_object_category(c))
-        throw UsageError("--objects", "unknown category '" + c + "' (known: " + join(object_categories(), ", ") + ")");
+        throw UsageError("--objects", "unknown category '" + c +
+                                          "' (known: " + join(object_categories(), ", ") + ")");
     sel.categories = o.objects;
     return sel;
   }
@@ -107,14 +114,16 @@ Selection select_objects(const SynthOptions& o, Rng rng) {
     throw UsageError("--n-objects", "expected a count in [2, " + std::to_string(total) + "], got " +
                                         std::to_string(o.n_objects));
   // One related pair first, then distinct other categories (a seeded Fisher-Yates shuffle).
-  const int r = static_cast<int>(rng.uniform_int(0, static_cast<std::int64_t>(kDrawnRelationRules) - 1));
+  const int r =
+      static_cast<int>(rng.uniform_int(0, static_cast<std::int64_t>(kDrawnRelationRules) - 1));
   sel.required_rules = {r};
   std::set<std::string> chosen = {rules[r].actor, rules[r].target};
   std::vector<std::string> rest;
   for (const auto& c : drawn)
     if (!chosen.count(c)) rest.push_back(c);
   for (std::size_t i = rest.size(); i > 1; --i)
-    std::swap(rest[i - 1], rest[static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(i) - 1))]);
+    std::swap(rest[i - 1],
+              rest[static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(i) - 1))]);
   for (int i = 0; i < o.n_objects - 2; ++i) chosen.insert(rest[i]);
   for (const auto& c : drawn)  // library order, so the list reads the same always
     if (chosen.count(c)) sel.categories.push_back(c);
@@ -127,8 +136,8 @@ Selection select_objects(const SynthOptions& o, Rng rng) {
 // the part and the space the part sweeps when it opens.
 constexpr double kMountedYawJitter_rad = 0.15;
 
-std::vector<Pose> place_scene_objects(const std::vector<ObjectInstance>& instances, const PlacementOptions& options,
-                                      Rng& rng) {
+std::vector<Pose> place_scene_objects(const std::vector<ObjectInstance>& instances,
+                                      const PlacementOptions& options, Rng& rng) {
   int body = -1, part = -1;
   for (std::size_t i = 0; i < instances.size(); ++i)
     if (!mounted_on(instances[i].category).empty()) {
@@ -137,8 +146,8 @@ std::vector<Pose> place_scene_objects(const std::vector<ObjectInstance>& instanc
         if (instances[j].category == mounted_on(instances[i].category)) body = static_cast<int>(j);
       if (body < 0)
         throw InputError("placement", instances[i].category,
-                         "a " + instances[i].category + " is mounted on a " + mounted_on(instances[i].category) +
-                             ": add one to the scene");
+                         "a " + instances[i].category + " is mounted on a " +
+                             mounted_on(instances[i].category) + ": add one to the scene");
     }
   if (part < 0) return place_objects(instances, options, rng);
   const ObjectInstance& b = instances[static_cast<std::size_t>(body)];
@@ -147,14 +156,17 @@ std::vector<Pose> place_scene_objects(const std::vector<ObjectInstance>& instanc
   // Front toward the robot: the body's -y axis along world -x (yaw -pi/2), the front face at the
   // back half of the region.
   const double yaw = -kPi / 2.0 + rng.uniform(-kMountedYawJitter_rad, kMountedYawJitter_rad);
-  const double x = rng.uniform(0.5 * (options.x_min_m + options.x_max_m), options.x_max_m) + b.size_m.y() / 2.0;
+  const double x =
+      rng.uniform(0.5 * (options.x_min_m + options.x_max_m), options.x_max_m) + b.size_m.y() / 2.0;
   const double y = rng.uniform(0.5 * options.y_min_m, 0.5 * options.y_max_m);
-  const Pose world_from_body = make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),
-                                         Eigen::Vector3d(x, y, options.table_height_m + b.size_m.z() / 2.0));
+  const Pose world_from_body =
+      make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),
+                Eigen::Vector3d(x, y, options.table_height_m + b.size_m.z() / 2.0));
   // Keep-out: the body and, in front of it, the part's depth and its swing (its width).
   const double front = p.size_m.y() + p.size_m.x();
-  const Pose world_from_keep_out = world_from_body * make_pose(Eigen::Matrix3d::Identity(),
-                                                               Eigen::Vector3d(0.0, -front / 2.0, 0.0));
+  const Pose world_from_keep_out =
+      world_from_body *
+      make_pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, -front / 2.0, 0.0));
   PlacementOptions free_options = options;
   free_options.keep_out.push_back(
       {world_from_keep_out.translation().head<2>(), yaw,
@@ -176,22 +188,27 @@ std::vector<Pose> place_scene_objects(const std::vector<ObjectInstance>& instanc
 
 // The problem with a table description, or "" when it is usable.
 std::string table_problem(const TableOptions& t) {
-  for (double v : {t.x_min_m, t.x_max_m, t.y_min_m, t.y_max_m, t.thickness_m, t.floor_below_table_m})
+  for (double v :
+       {t.x_min_m, t.x_max_m, t.y_min_m, t.y_max_m, t.thickness_m, t.floor_below_table_m})
     if (!std::isfinite(v)) return "expected finite numbers";
-  if (!(t.x_min_m < t.x_max_m && t.y_min_m < t.y_max_m)) return "expected x_min < x_max and y_min < y_max";
+  if (!(t.x_min_m < t.x_max_m && t.y_min_m < t.y_max_m))
+    return "expected x_min < x_max and y_min < y_max";
   if (t.thickness_m < 0.0) return "expected a thickness >= 0";
-  if (!(t.floor_below_table_m > t.thickness_m)) return "expected the floor below the table's underside";
+  if (!(t.floor_below_table_m > t.thickness_m))
+    return "expected the floor below the table's underside";
   return "";
 }
 
 std::string table_arguments(const TableOptions& t) {
   const TableOptions d;
   std::string s;
-  if (t.x_min_m != d.x_min_m || t.x_max_m != d.x_max_m || t.y_min_m != d.y_min_m || t.y_max_m != d.y_max_m)
-    s += " --table " + format_double(t.x_min_m) + "," + format_double(t.x_max_m) + "," + format_double(t.y_min_m) +
-         "," + format_double(t.y_max_m);
+  if (t.x_min_m != d.x_min_m || t.x_max_m != d.x_max_m || t.y_min_m != d.y_min_m ||
+      t.y_max_m != d.y_max_m)
+    s += " --table " + format_double(t.x_min_m) + "," + format_double(t.x_max_m) + "," +
+         format_double(t.y_min_m) + "," + format_double(t.y_max_m);
   if (t.thickness_m != d.thickness_m) s += " --table-thickness " + format_double(t.thickness_m);
-  if (t.floor_below_table_m != d.floor_below_table_m) s += " --floor-below " + format_double(t.floor_below_table_m);
+  if (t.floor_below_table_m != d.floor_below_table_m)
+    s += " --floor-below " + format_double(t.floor_below_table_m);
   if (t.floor != d.floor) s += " --floor " + to_string(t.floor);
   return s;
 }
@@ -214,15 +231,18 @@ std::vector<Pose> place(const SynthOptions& o, const std::vector<ObjectInstance>
       if (f.centre_m.x() - r < o.table.x_min_m || f.centre_m.x() + r > o.table.x_max_m ||
           f.centre_m.y() - r < o.table.y_min_m || f.centre_m.y() + r > o.table.y_max_m)
         throw InputError("placement", instances[i].category,
-                         "placed off the table (" + table_arguments(o.table) + "); use --layout clutter, which keeps "
-                         "objects on the table");
+                         "placed off the table (" + table_arguments(o.table) +
+                             "); use --layout clutter, which keeps "
+                             "objects on the table");
     }
   return poses;
 }
 
 }  // namespace
 
-std::string to_string(SynthLayout layout) { return layout == SynthLayout::clutter ? "clutter" : "apart"; }
+std::string to_string(SynthLayout layout) {
+  return layout == SynthLayout::clutter ? "clutter" : "apart";
+}
 
 SynthLayout synth_layout_from_string(const std::string& text, const std::string& field) {
   if (text == "apart") return SynthLayout::apart;
@@ -235,8 +255,8 @@ std::string synth_arguments(const SynthOptions& o) {
   if (!o.task.empty()) s += " --task " + o.task;
   if (!o.objects.empty()) s += " --objects " + join(o.objects, ",");
   if (o.n_objects != 0) s += " --n-objects " + std::to_string(o.n_objects);
-  s += " --camera " + o.camera.view + " --width " + std::to_string(o.camera.width_px) + " --height " +
-       std::to_string(o.camera.height_px);
+  s += " --camera " + o.camera.view + " --width " + std::to_string(o.camera.width_px) +
+       " --height " + std::to_string(o.camera.height_px);
   if (!o.noise.enabled) s += " --no-noise";
   s += table_arguments(o.table);
   if (o.layout != SynthLayout::apart) s += " --layout " + to_string(o.layout);
@@ -276,8 +296,8 @@ GeneratedScene generate_synthetic_scene(const SynthOptions& options, const std::
   render_options.table_height_m = options.placement.table_height_m;
   render_options.table = options.table;
   RenderedView view = render_view(out.objects, camera, render_options);
-  apply_depth_noise(view.depth_m, camera.width_px, camera.height_px, options.noise, root.fork(3).next_u64(),
-                    options.threads);
+  apply_depth_noise(view.depth_m, camera.width_px, camera.height_px, options.noise,
+                    root.fork(3).next_u64(), options.threads);
 
   Scene& scene = out.scene;
   scene.id = scene_id;
@@ -332,10 +352,11 @@ GeneratedScene generate_synthetic_scene(const SynthOptions& options, const std::
         }
   } else if (!truth.relations.empty()) {
     Rng pick = root.fork(4);
-    truth.required.push_back(
-        static_cast<std::size_t>(pick.uniform_int(0, static_cast<std::int64_t>(truth.relations.size()) - 1)));
+    truth.required.push_back(static_cast<std::size_t>(
+        pick.uniform_int(0, static_cast<std::int64_t>(truth.relations.size()) - 1)));
   } else {
-    spdlog::warn("synth: scene '{}' has no related pair of objects, so no required relation", scene_id);
+    spdlog::warn("synth: scene '{}' has no related pair of objects, so no required relation",
+                 scene_id);
   }
   scene.truth = truth;
 
@@ -346,7 +367,8 @@ GeneratedScene generate_synthetic_scene(const SynthOptions& options, const std::
     m.width_px = camera.width_px;
     m.height_px = camera.height_px;
     m.mask.resize(view.labels.size());
-    for (std::size_t p = 0; p < view.labels.size(); ++p) m.mask[p] = view.labels[p] == i + 1 ? 1 : 0;
+    for (std::size_t p = 0; p < view.labels.size(); ++p)
+      m.mask[p] = view.labels[p] == i + 1 ? 1 : 0;
     scene.masks.push_back(std::move(m));
   }
   std::sort(scene.masks.begin(), scene.masks.end(),
@@ -364,20 +386,23 @@ GeneratedScene generate_synthetic_scene(const SynthOptions& options, const std::
 
 namespace {
 
-void apply_view_fields(const Json& j, SynthOptions& o, const std::string& src, const std::string& where) {
+void apply_view_fields(const Json& j, SynthOptions& o, const std::string& src,
+                       const std::string& where) {
   if (j.contains("camera")) o.camera.view = require_string(j, "camera", src, where);
   auto int_field = [&](const char* key, int lo, int hi, int& dst) {
     if (!j.contains(key)) return;
     const Json& v = j.at(key);
     if (!v.is_number_integer() || v.get<long long>() < lo || v.get<long long>() > hi)
-      throw InputError(src, where + "/" + key, "expected an integer in [" + std::to_string(lo) + ", " +
-                                                   std::to_string(hi) + "]");
+      throw InputError(
+          src, where + "/" + key,
+          "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     dst = v.get<int>();
   };
   int_field("width", 8, 8192, o.camera.width_px);
   int_field("height", 8, 8192, o.camera.height_px);
   if (j.contains("noise")) {
-    if (!j.at("noise").is_boolean()) throw InputError(src, where + "/noise", "expected true or false");
+    if (!j.at("noise").is_boolean())
+      throw InputError(src, where + "/noise", "expected true or false");
     o.noise.enabled = j.at("noise").get<bool>();
   }
   if (o.camera.view != "top" && o.camera.view != "oblique")
@@ -405,14 +430,16 @@ void apply_view_fields(const Json& j, SynthOptions& o, const std::string& src, c
     number(t, "floor_below_m", at, o.table.floor_below_table_m);
     if (t.contains("floor")) {
       const std::string f = require_string(t, "floor", src, at);
-      if (f != "plain" && f != "carpet") throw InputError(src, at + "/floor", "expected \"plain\" or \"carpet\"");
+      if (f != "plain" && f != "carpet")
+        throw InputError(src, at + "/floor", "expected \"plain\" or \"carpet\"");
       o.table.floor = floor_look_from_string(f, "floor");
     }
     if (const std::string p = table_problem(o.table); !p.empty()) throw InputError(src, at, p);
   }
   if (j.contains("layout")) {
     const std::string l = require_string(j, "layout", src, where);
-    if (l != "apart" && l != "clutter") throw InputError(src, where + "/layout", "expected \"apart\" or \"clutter\"");
+    if (l != "apart" && l != "clutter")
+      throw InputError(src, where + "/layout", "expected \"apart\" or \"clutter\"");
     o.layout = synth_layout_from_string(l, "layout");
   }
   number(j, "touching", where, o.clutter.touching);
@@ -423,16 +450,19 @@ void apply_view_fields(const Json& j, SynthOptions& o, const std::string& src, c
     if (!j.contains(key)) continue;
     const Json& list = j.at(key);
     const std::string at = where + "/" + key;
-    if (!list.is_array()) throw InputError(src, at, "expected a list of [child, parent] object names");
+    if (!list.is_array())
+      throw InputError(src, at, "expected a list of [child, parent] object names");
     for (const Json& pair : list) {
       if (!pair.is_array() || pair.size() != 2 || !pair[0].is_string() || !pair[1].is_string())
         throw InputError(src, at, "expected a list of [child, parent] object names");
-      (nested ? o.clutter.nested : o.clutter.stacked).push_back({pair[0].get<std::string>(), pair[1].get<std::string>()});
+      (nested ? o.clutter.nested : o.clutter.stacked)
+          .push_back({pair[0].get<std::string>(), pair[1].get<std::string>()});
     }
   }
   if (o.layout != SynthLayout::clutter &&
       (!o.clutter.stacked.empty() || !o.clutter.nested.empty() || o.clutter.touching != 0.0))
-    throw InputError(src, where, "\"stacked\", \"nested\" and \"touching\" need \"layout\": \"clutter\"");
+    throw InputError(src, where,
+                     "\"stacked\", \"nested\" and \"touching\" need \"layout\": \"clutter\"");
 }
 
 }  // namespace
@@ -450,7 +480,8 @@ SynthManifest read_synth_manifest(const std::filesystem::path& path) {
     apply_view_fields(j.at("defaults"), defaults, src, "/defaults");
   }
   const Json& scenes = require(j, "scenes", src, "");
-  if (!scenes.is_array() || scenes.empty()) throw InputError(src, "/scenes", "expected a non-empty list");
+  if (!scenes.is_array() || scenes.empty())
+    throw InputError(src, "/scenes", "expected a non-empty list");
   std::set<std::string> ids;
   for (std::size_t i = 0; i < scenes.size(); ++i) {
     const std::string where = "/scenes/" + std::to_string(i);
@@ -459,11 +490,14 @@ SynthManifest read_synth_manifest(const std::filesystem::path& path) {
     ManifestScene ms;
     ms.options = defaults;
     ms.id = require_string(s, "id", src, where);
-    if (ms.id.empty() || ms.id.find_first_of("/\\") != std::string::npos || ms.id == "." || ms.id == "..")
+    if (ms.id.empty() || ms.id.find_first_of("/\\") != std::string::npos || ms.id == "." ||
+        ms.id == "..")
       throw InputError(src, where + "/id", "expected a plain folder name");
-    if (!ids.insert(ms.id).second) throw InputError(src, where + "/id", "duplicate id '" + ms.id + "'");
+    if (!ids.insert(ms.id).second)
+      throw InputError(src, where + "/id", "duplicate id '" + ms.id + "'");
     const Json& seed = require(s, "seed", src, where);
-    if (!seed.is_number_unsigned()) throw InputError(src, where + "/seed", "expected a non-negative integer");
+    if (!seed.is_number_unsigned())
+      throw InputError(src, where + "/seed", "expected a non-negative integer");
     ms.options.seed = seed.get<std::uint64_t>();
     int modes = 0;
     if (s.contains("task")) {
@@ -472,10 +506,12 @@ SynthManifest read_synth_manifest(const std::filesystem::path& path) {
     }
     if (s.contains("objects")) {
       const Json& list = s.at("objects");
-      if (!list.is_array() || list.empty()) throw InputError(src, where + "/objects", "expected a list of categories");
+      if (!list.is_array() || list.empty())
+        throw InputError(src, where + "/objects", "expected a list of categories");
       for (const Json& c : list) {
         if (!c.is_string() || !is_object_category(c.get<std::string>()))
-          throw InputError(src, where + "/objects", "expected category names (" + join(object_categories(), ", ") + ")");
+          throw InputError(src, where + "/objects",
+                           "expected category names (" + join(object_categories(), ", ") + ")");
         ms.options.objects.push_back(c.get<std::string>());
       }
       ++modes;
@@ -484,13 +520,16 @@ SynthManifest read_synth_manifest(const std::filesystem::path& path) {
       const Json& n = s.at("n_objects");
       const long long total = static_cast<long long>(object_categories().size());
       if (!n.is_number_integer() || n.get<long long>() < 2 || n.get<long long>() > total)
-        throw InputError(src, where + "/n_objects", "expected an integer in [2, " + std::to_string(total) + "]");
+        throw InputError(src, where + "/n_objects",
+                         "expected an integer in [2, " + std::to_string(total) + "]");
       ms.options.n_objects = n.get<int>();
       ++modes;
     }
-    if (modes != 1) throw InputError(src, where, "expected exactly one of \"task\", \"objects\", \"n_objects\"");
+    if (modes != 1)
+      throw InputError(src, where, "expected exactly one of \"task\", \"objects\", \"n_objects\"");
     if (!ms.options.task.empty() && find_synth_task(ms.options.task) == nullptr)
-      throw InputError(src, where + "/task", "expected one of " + synth_task_names() + ", got '" + ms.options.task + "'");
+      throw InputError(src, where + "/task",
+                       "expected one of " + synth_task_names() + ", got '" + ms.options.task + "'");
     apply_view_fields(s, ms.options, src, where);
     m.scenes.push_back(ms);
   }

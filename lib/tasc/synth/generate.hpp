@@ -36,7 +36,8 @@ inline constexpr std::size_t kDrawnRelationRules = 10;
 struct SynthTask {
   std::string name;
   std::vector<std::string> objects;  // categories
-  std::vector<std::pair<std::string, std::string>> required;  // (actor, target) categories, in order
+  std::vector<std::pair<std::string, std::string>>
+      required;  // (actor, target) categories, in order
 };
 const std::vector<SynthTask>& synth_tasks();
 // The task of that name, or nullptr.
@@ -62,9 +63,9 @@ struct SynthOptions {
   DepthNoiseOptions noise;  // noise.enabled = false for --no-noise
   PlacementOptions placement;
   SynthLayout layout = SynthLayout::apart;
-  ClutterOptions clutter;   // layout clutter only (stacked/nested/touching refused otherwise)
-  TableOptions table;       // table extent, slab thickness, floor (defaults: the original table)
-  unsigned threads = 0;     // render threads (0 = all cores); output does not depend on it
+  ClutterOptions clutter;  // layout clutter only (stacked/nested/touching refused otherwise)
+  TableOptions table;      // table extent, slab thickness, floor (defaults: the original table)
+  unsigned threads = 0;    // render threads (0 = all cores); output does not depend on it
 };
 
 // The canonical arguments that reproduce `options` ("--seed 3 --task banana-plate --camera top

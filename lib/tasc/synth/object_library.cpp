@@ -15,7 +15,8 @@ namespace tasc {
 void TriangleMesh::append(const TriangleMesh& other) {
   const int offset = static_cast<int>(vertices.size());
   vertices.insert(vertices.end(), other.vertices.begin(), other.vertices.end());
-  for (const Eigen::Vector3i& t : other.triangles) triangles.push_back(t + Eigen::Vector3i::Constant(offset));
+  for (const Eigen::Vector3i& t : other.triangles)
+    triangles.push_back(t + Eigen::Vector3i::Constant(offset));
 }
 
 TriangleMesh TriangleMesh::transformed(const Pose& b_from_a) const {
@@ -51,8 +52,9 @@ double cavity_floor_z(const Cavity& cavity, double rho_m) {
   for (std::size_t i = 0; i + 1 < p.size(); ++i) {
     const Eigen::Vector2d &a = p[i], &b = p[i + 1];
     if (rho_m < a.x() || rho_m > b.x()) continue;
-    h = std::max(h, b.x() - a.x() < 1e-12 ? std::max(a.y(), b.y())
-                                          : a.y() + (b.y() - a.y()) * (rho_m - a.x()) / (b.x() - a.x()));
+    h = std::max(h, b.x() - a.x() < 1e-12
+                        ? std::max(a.y(), b.y())
+                        : a.y() + (b.y() - a.y()) * (rho_m - a.x()) / (b.x() - a.x()));
   }
   return h;
 }
@@ -76,7 +78,6 @@ std::vector<Pose> sample_grasp_frames(const GraspRegion& region, int count) {
 namespace {
 
 // ---- Mesh builders (all produce closed meshes, oriented outward by orient_outward) ----------
-
 
 void orient_outward(TriangleMesh& mesh) {
   if (mesh.signed_volume_m3() < 0.0)
@@ -137,8 +138,9 @@ TriangleMesh box_mesh(const Eigen::Vector3d& centre, const Eigen::Vector3d& size
 
 // A tube of circular cross-section swept along a planar centreline (plane normal `binormal`),
 // radius radii[i] at centreline[i], closed with flat caps at both ends.
-TriangleMesh sweep_tube(const std::vector<Eigen::Vector3d>& centreline, const std::vector<double>& radii,
-                        const Eigen::Vector3d& binormal, int segments) {
+TriangleMesh sweep_tube(const std::vector<Eigen::Vector3d>& centreline,
+                        const std::vector<double>& radii, const Eigen::Vector3d& binormal,
+                        int segments) {
   TriangleMesh m;
   const int n = static_cast<int>(centreline.size());
   for (int i = 0; i < n; ++i) {
@@ -147,7 +149,8 @@ TriangleMesh sweep_tube(const std::vector<Eigen::Vector3d>& centreline, const st
     const Eigen::Vector3d normal = binormal.cross(tangent).normalized();
     for (int j = 0; j < segments; ++j) {
       const double a = 2.0 * kPi * j / segments;
-      m.vertices.push_back(centreline[i] + radii[i] * (std::cos(a) * normal + std::sin(a) * binormal));
+      m.vertices.push_back(centreline[i] +
+                           radii[i] * (std::cos(a) * normal + std::sin(a) * binormal));
     }
   }
   for (int i = 0; i + 1 < n; ++i)
@@ -190,7 +193,8 @@ struct Builder {
   void grasp(const std::string& name, const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
              const Eigen::Vector3d& approach, const Eigen::Vector3d& closing, double width,
              bool symmetric = false) {
-    obj.grasps.push_back({name, p0, p1, approach.normalized(), closing.normalized(), width, symmetric});
+    obj.grasps.push_back(
+        {name, p0, p1, approach.normalized(), closing.normalized(), width, symmetric});
   }
 };
 
@@ -201,7 +205,12 @@ const Eigen::Vector3d kDown = -Eigen::Vector3d::UnitZ();
 void build_plate(Builder& b) {
   const double R = b.param("radius", 0.125), h = b.param("height", 0.022),
                w = b.param("rim_width", 0.035);
-  b.obj.mesh = revolve({{0, 0}, {0.6 * R, 0}, {R, 0.7 * h}, {R, h}, {R - w, h}, {R - w - 0.01, 0.3 * h},
+  b.obj.mesh = revolve({{0, 0},
+                        {0.6 * R, 0},
+                        {R, 0.7 * h},
+                        {R, h},
+                        {R - w, h},
+                        {R - w - 0.01, 0.3 * h},
                         {0, 0.3 * h}},
                        48);
   b.obj.cavity = Cavity{{0, 0}, {{0, 0.3 * h}, {R - w - 0.01, 0.3 * h}, {R - w, h}}};
@@ -241,14 +250,16 @@ void build_hammer(Builder& b) {
                hy = b.param("head_length", 0.11), hx = b.param("head_width", 0.032),
                hz = std::max(b.param("head_height", 0.032), 2 * r + 0.002);
   b.obj.shape_params["head_height"] = hz;
-  b.obj.mesh = revolve({{0, 0}, {r, 0}, {r, L - hx / 2}, {0, L - hx / 2}}, 32).transformed(z_to_x());
+  b.obj.mesh =
+      revolve({{0, 0}, {r, 0}, {r, L - hx / 2}, {0, L - hx / 2}}, 32).transformed(z_to_x());
   b.obj.mesh.append(box_mesh({L - hx / 2, 0, 0}, {hx, hy, hz}));
   b.grasp("handle", {0.03, 0, 0}, {L - hx - 0.05, 0, 0}, kDown, kY, 2 * r);
 }
 
 void build_mug(Builder& b) {
-  const double R = b.param("radius", 0.037), H = b.param("height", 0.095), t = b.param("wall", 0.005),
-               Rh = b.param("handle_radius", 0.028), rh = b.param("handle_thickness", 0.005);
+  const double R = b.param("radius", 0.037), H = b.param("height", 0.095),
+               t = b.param("wall", 0.005), Rh = b.param("handle_radius", 0.028),
+               rh = b.param("handle_thickness", 0.005);
   b.obj.mesh = revolve({{0, 0}, {R, 0}, {R, H}, {R - t, H}, {R - t, 0.008}, {0, 0.008}}, 48);
   b.obj.cavity = Cavity{{0, 0}, {{0, 0.008}, {R - t, 0.008}, {R - t, H}}};
   std::vector<Eigen::Vector3d> line;
@@ -272,7 +283,8 @@ void build_marker(Builder& b) {
 }
 
 void build_box(Builder& b) {
-  const double L = b.param("length", 0.12), W = b.param("width", 0.065), H = b.param("height", 0.05);
+  const double L = b.param("length", 0.12), W = b.param("width", 0.065),
+               H = b.param("height", 0.05);
   b.obj.mesh = box_mesh({0, 0, H / 2}, {L, W, H});
   b.grasp("top", {-L / 2 + 0.02, 0, H - 0.015}, {L / 2 - 0.02, 0, H - 0.015}, kDown, kY, W);
 }
@@ -302,7 +314,8 @@ void build_bowl(Builder& b) {
   profile.emplace_back(0, t);
   b.obj.mesh = revolve(profile, 48);
   Cavity cavity;  // the inner surface, from the floor centre to the rim
-  for (auto it = profile.rbegin(); it != profile.rend() && it->y() < H; ++it) cavity.profile_rz.push_back(*it);
+  for (auto it = profile.rbegin(); it != profile.rend() && it->y() < H; ++it)
+    cavity.profile_rz.push_back(*it);
   cavity.profile_rz.emplace_back(outer[6].x() - t, H);
   b.obj.cavity = cavity;
   b.grasp("rim", {R - t / 2, 0, H - 0.012}, {R - t / 2, 0, H - 0.012}, kDown, kX, t, true);
@@ -317,10 +330,11 @@ void build_cup(Builder& b) {
 }
 
 void build_scale(Builder& b) {
-  const double L = b.param("length", 0.19), W = b.param("width", 0.15), H = b.param("height", 0.022),
-               rp = b.param("platform_radius", 0.065);
+  const double L = b.param("length", 0.19), W = b.param("width", 0.15),
+               H = b.param("height", 0.022), rp = b.param("platform_radius", 0.065);
   b.obj.mesh = box_mesh({0, 0, H / 2}, {L, W, H});
-  b.obj.mesh.append(revolve({{0, H - 0.001}, {rp, H - 0.001}, {rp, H + 0.006}, {0, H + 0.006}}, 48));
+  b.obj.mesh.append(
+      revolve({{0, H - 0.001}, {rp, H - 0.001}, {rp, H + 0.006}, {0, H + 0.006}}, 48));
   b.grasp("edge", {L / 2 - 0.015, -W / 4, H / 2}, {L / 2 - 0.015, W / 4, H / 2}, -kX, kZ, H);
 }
 
@@ -361,15 +375,16 @@ void build_cabinet(Builder& b) {
 // bar handle standing off the centre of the outer face, hinged along its inner edge at
 // x = -width / 2. Axis -z turns the free end outward (away from the cabinet) for positive angles.
 void build_drawer(Builder& b) {
-  const double W = b.param("width", 0.30), T = b.param("thickness", 0.018), H = b.param("height", 0.20),
-               rb = b.param("handle_radius", 0.006), so = b.param("handle_standoff", 0.035),
-               lh = b.param("handle_length", 0.10);
+  const double W = b.param("width", 0.30), T = b.param("thickness", 0.018),
+               H = b.param("height", 0.20), rb = b.param("handle_radius", 0.006),
+               so = b.param("handle_standoff", 0.035), lh = b.param("handle_length", 0.10);
   b.obj.mesh = box_mesh({0, 0, H / 2}, {W, T, H});
-  const double zh = 0.5 * H, xc = 0.0, yb = -T / 2 - so;  // centred: the panel's axes stay principal
+  const double zh = 0.5 * H, xc = 0.0,
+               yb = -T / 2 - so;  // centred: the panel's axes stay principal
   // Bar along axis 0 and two square posts to the panel.
-  b.obj.mesh.append(
-      revolve({{0, 0}, {rb, 0}, {rb, lh}, {0, lh}}, 16).transformed(make_pose(
-          Eigen::Matrix3d(Eigen::AngleAxisd(kPi / 2.0, kY)), Eigen::Vector3d(xc - lh / 2, yb, zh))));
+  b.obj.mesh.append(revolve({{0, 0}, {rb, 0}, {rb, lh}, {0, lh}}, 16)
+                        .transformed(make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(kPi / 2.0, kY)),
+                                               Eigen::Vector3d(xc - lh / 2, yb, zh))));
   for (const double xp : {xc - lh / 2 + rb, xc + lh / 2 - rb})
     b.obj.mesh.append(box_mesh({xp, -T / 2 - so / 2, zh}, {2 * rb, so, 2 * rb}));
   // From above, the jaws closing across the bar (the finger between bar and panel fits the gap).
@@ -409,8 +424,10 @@ const CategorySpec& spec_of(const std::string& category) {
   for (const CategorySpec& s : kCategories)
     if (category == s.name) return s;
   std::string known;
-  for (const CategorySpec& s : kCategories) known += std::string(known.empty() ? "" : ", ") + s.name;
-  throw InputError("object library", "category", "unknown category '" + category + "' (known: " + known + ")");
+  for (const CategorySpec& s : kCategories)
+    known += std::string(known.empty() ? "" : ", ") + s.name;
+  throw InputError("object library", "category",
+                   "unknown category '" + category + "' (known: " + known + ")");
 }
 
 ObjectInstance build(const std::string& category,
@@ -456,7 +473,9 @@ const std::vector<std::string>& drawn_object_categories() {
   return names;
 }
 
-std::string mounted_on(const std::string& category) { return category == "drawer" ? "cabinet" : ""; }
+std::string mounted_on(const std::string& category) {
+  return category == "drawer" ? "cabinet" : "";
+}
 
 std::optional<Pose> mount_pose(const ObjectInstance& body, const ObjectInstance& part) {
   if (mounted_on(part.category) != body.category || body.category.empty()) return std::nullopt;
@@ -473,7 +492,9 @@ bool is_object_category(const std::string& category) {
 }
 
 ObjectInstance make_object(const std::string& category, Rng& rng) {
-  return build(category, [&rng](const std::string&, double nominal) { return nominal * rng.uniform(0.92, 1.08); });
+  return build(category, [&rng](const std::string&, double nominal) {
+    return nominal * rng.uniform(0.92, 1.08);
+  });
 }
 
 ObjectInstance make_nominal_object(const std::string& category) {
@@ -486,9 +507,11 @@ ObjectInstance make_object_from_params(const std::string& category,
   return build(category, [&](const std::string& name, double) {
     const auto it = shape_params.find(name);
     if (it == shape_params.end())
-      throw InputError(source, "shape_params." + name, "missing (needed to rebuild the " + category + ")");
+      throw InputError(source, "shape_params." + name,
+                       "missing (needed to rebuild the " + category + ")");
     if (!std::isfinite(it->second) || it->second <= 0.0)
-      throw InputError(source, "shape_params." + name, "must be a positive finite length in metres");
+      throw InputError(source, "shape_params." + name,
+                       "must be a positive finite length in metres");
     return it->second;
   });
 }

@@ -72,14 +72,14 @@ double cavity_floor_z(const Cavity& cavity, double rho_m);
 
 struct ObjectInstance {
   std::string category;
-  std::string role;                           // nominal task role: actor, target, both, distractor
-  std::array<std::uint8_t, 3> colour_rgb{};   // category colour, sRGB
-  TriangleMesh mesh;                          // in the object frame
+  std::string role;                          // nominal task role: actor, target, both, distractor
+  std::array<std::uint8_t, 3> colour_rgb{};  // category colour, sRGB
+  TriangleMesh mesh;                         // in the object frame
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();  // bounding-box extents along axes 0,1,2
   std::map<std::string, double> shape_params;        // parametric values, metres
   std::vector<GraspRegion> grasps;
-  std::optional<Hinge> hinge;                 // articulated parts (the drawer front) only
-  std::optional<Cavity> cavity;                      // hollow objects only
+  std::optional<Hinge> hinge;    // articulated parts (the drawer front) only
+  std::optional<Cavity> cavity;  // hollow objects only
 };
 
 // The categories, in a fixed order: the paper's simulation set first (plate, peg_block, banana,

@@ -14,7 +14,6 @@ namespace tasc {
 
 namespace {
 
-
 Eigen::Matrix2d rot2(double yaw) {
   Eigen::Matrix2d R;
   R << std::cos(yaw), -std::sin(yaw), std::sin(yaw), std::cos(yaw);
@@ -24,8 +23,10 @@ Eigen::Matrix2d rot2(double yaw) {
 std::array<Eigen::Vector2d, 4> corners(const Footprint& f) {
   const Eigen::Matrix2d R = rot2(f.yaw_rad);
   const Eigen::Vector2d h = f.half_extents_m;
-  return {f.centre_m + R * Eigen::Vector2d(h.x(), h.y()), f.centre_m + R * Eigen::Vector2d(-h.x(), h.y()),
-          f.centre_m + R * Eigen::Vector2d(-h.x(), -h.y()), f.centre_m + R * Eigen::Vector2d(h.x(), -h.y())};
+  return {f.centre_m + R * Eigen::Vector2d(h.x(), h.y()),
+          f.centre_m + R * Eigen::Vector2d(-h.x(), h.y()),
+          f.centre_m + R * Eigen::Vector2d(-h.x(), -h.y()),
+          f.centre_m + R * Eigen::Vector2d(h.x(), -h.y())};
 }
 
 Footprint grown(Footprint f, double by) {
@@ -73,7 +74,8 @@ std::vector<Pose> place_objects(const std::vector<ObjectInstance>& objects,
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return objects[a].size_m.x() * objects[a].size_m.y() > objects[b].size_m.x() * objects[b].size_m.y();
+    return objects[a].size_m.x() * objects[a].size_m.y() >
+           objects[b].size_m.x() * objects[b].size_m.y();
   });
 
   const double half_margin = 0.5 * options.margin_m;
@@ -110,8 +112,9 @@ std::vector<Pose> place_objects(const std::vector<ObjectInstance>& objects,
           }
         if (!clear) continue;
         placed.push_back(f);
-        poses[idx] = make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),
-                               Eigen::Vector3d(x, y, options.table_height_m + 0.5 * obj.size_m.z()));
+        poses[idx] =
+            make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),
+                      Eigen::Vector3d(x, y, options.table_height_m + 0.5 * obj.size_m.z()));
         found = true;
       }
       if (!found) {
@@ -122,13 +125,15 @@ std::vector<Pose> place_objects(const std::vector<ObjectInstance>& objects,
     }
     if (ok) return poses;
   }
-  throw InputError("placement", worst,
-                   "cannot place " + std::to_string(n) + " objects without overlap in the region x [" +
-                       format_double(options.x_min_m) + ", " + format_double(options.x_max_m) + "] m, y [" +
-                       format_double(options.y_min_m) + ", " + format_double(options.y_max_m) + "] m with margin " +
-                       format_double(options.margin_m) + " m after " + std::to_string(options.restarts) +
-                       " layouts of " + std::to_string(options.attempts_per_object) +
-                       " tries per object; use fewer or smaller objects");
+  throw InputError(
+      "placement", worst,
+      "cannot place " + std::to_string(n) + " objects without overlap in the region x [" +
+          format_double(options.x_min_m) + ", " + format_double(options.x_max_m) + "] m, y [" +
+          format_double(options.y_min_m) + ", " + format_double(options.y_max_m) +
+          "] m with margin " + format_double(options.margin_m) + " m after " +
+          std::to_string(options.restarts) + " layouts of " +
+          std::to_string(options.attempts_per_object) +
+          " tries per object; use fewer or smaller objects");
 }
 
 }  // namespace tasc

@@ -31,9 +31,8 @@ struct PlacementOptions {
   double max_overhang_m = 0.10;            // how far a footprint may reach beyond the region
   int attempts_per_object = 400;           // random poses tried per object before a restart
   int restarts = 50;                       // fresh layouts tried before giving up
-  std::vector<Footprint> keep_out;          // areas already taken (a cabinet and its door's swing)
+  std::vector<Footprint> keep_out;         // areas already taken (a cabinet and its door's swing)
 };
-
 
 Footprint footprint_of(const ObjectInstance& object, const Pose& world_from_object);
 // True when the rectangles overlap or touch (separating-axis test).

@@ -44,8 +44,10 @@ double cell_noise(long i, long j) {
 Eigen::Vector3d table_albedo(double x, double y) {
   const long plank = static_cast<long>(std::floor(y / 0.15));
   const double tint = 0.92 + 0.12 * cell_noise(plank, 7);
-  const double grain = 0.5 + 0.5 * std::sin(2.0 * 3.14159265358979 * (y / 0.012 + 0.8 * std::sin(x / 0.21 + plank)));
-  const double speck = cell_noise(static_cast<long>(std::floor(x / 0.004)), static_cast<long>(std::floor(y / 0.004)));
+  const double grain =
+      0.5 + 0.5 * std::sin(2.0 * 3.14159265358979 * (y / 0.012 + 0.8 * std::sin(x / 0.21 + plank)));
+  const double speck = cell_noise(static_cast<long>(std::floor(x / 0.004)),
+                                  static_cast<long>(std::floor(y / 0.004)));
   const double gap = std::abs(y - 0.15 * std::round(y / 0.15)) < 0.0015 ? 0.7 : 1.0;
   const double k = tint * gap * (0.9 + 0.07 * grain + 0.03 * speck);
   return k * Eigen::Vector3d(205, 178, 138);
@@ -53,11 +55,15 @@ Eigen::Vector3d table_albedo(double x, double y) {
 
 // Carpet: a warm and a cool dye in slow blotches (0.1 m scale), 1 cm tufts and 2 mm fibres.
 Eigen::Vector3d carpet_albedo(double x, double y) {
-  const double blotch = 0.5 + 0.5 * std::sin(x / 0.07 + 2.0 * std::sin(y / 0.11)) * std::cos(y / 0.09 - x / 0.23);
-  const double tuft = cell_noise(static_cast<long>(std::floor(x / 0.01)) + 1013, static_cast<long>(std::floor(y / 0.01)));
-  const double fibre = cell_noise(static_cast<long>(std::floor(x / 0.002)), static_cast<long>(std::floor(y / 0.002)) + 77);
+  const double blotch =
+      0.5 + 0.5 * std::sin(x / 0.07 + 2.0 * std::sin(y / 0.11)) * std::cos(y / 0.09 - x / 0.23);
+  const double tuft = cell_noise(static_cast<long>(std::floor(x / 0.01)) + 1013,
+                                 static_cast<long>(std::floor(y / 0.01)));
+  const double fibre = cell_noise(static_cast<long>(std::floor(x / 0.002)),
+                                  static_cast<long>(std::floor(y / 0.002)) + 77);
   const double k = 0.7 + 0.18 * tuft + 0.12 * fibre;
-  return k * ((1.0 - blotch) * Eigen::Vector3d(150, 84, 66) + blotch * Eigen::Vector3d(70, 86, 128));
+  return k *
+         ((1.0 - blotch) * Eigen::Vector3d(150, 84, 66) + blotch * Eigen::Vector3d(70, 86, 128));
 }
 
 // The table slab's sides (world planes x = const or y = const, outward normals): the nearest one
@@ -78,7 +84,8 @@ SideHit table_side_hit(const Eigen::Vector3d& origin, const Eigen::Vector3d& d, 
       if (!(t > 0.0 && t < hit.t)) continue;
       const Eigen::Vector3d q = origin + t * d;
       const int other = 1 - axis;
-      if (q.z() > table_z || q.z() < table_z - table.thickness_m || q[other] < lo[other] || q[other] > hi[other])
+      if (q.z() > table_z || q.z() < table_z - table.thickness_m || q[other] < lo[other] ||
+          q[other] > hi[other])
         continue;
       hit.t = t;
       hit.normal = Eigen::Vector3d::Zero();
@@ -111,7 +118,8 @@ RenderedView render_view(const std::vector<SceneObject>& objects, const CameraMo
   for (std::size_t i = 0; i < objects.size(); ++i) {
     const TriangleMesh mesh = objects[i].object.mesh.transformed(objects[i].world_from_object);
     for (const Eigen::Vector3i& t : mesh.triangles) {
-      const Eigen::Vector3d &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
+      const Eigen::Vector3d &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]],
+                            &c = mesh.vertices[t[2]];
       const Eigen::Vector3d n = (b - a).cross(c - a);
       if (n.norm() <= 1e-14) continue;  // degenerate: no surface to hit
       triangles.emplace_back(cgal_point(a), cgal_point(b), cgal_point(c));
@@ -144,7 +152,8 @@ RenderedView render_view(const std::vector<SceneObject>& objects, const CameraMo
   parallel_for(static_cast<std::size_t>(H), options.threads, [&](std::size_t row) {
     const int v = static_cast<int>(row);
     for (int u = 0; u < W; ++u) {
-      const Eigen::Vector3d d_cam((u - cx) / fx, (v - cy) / fy, 1.0);  // z = 1: ray parameter = depth
+      const Eigen::Vector3d d_cam((u - cx) / fx, (v - cy) / fy,
+                                  1.0);  // z = 1: ray parameter = depth
       const Eigen::Vector3d d_world = world_from_cam.linear() * d_cam;
       double best_t = std::numeric_limits<double>::infinity();
       Eigen::Vector3d albedo(92, 96, 104), normal = Eigen::Vector3d::UnitZ();  // background wall
@@ -171,15 +180,20 @@ RenderedView render_view(const std::vector<SceneObject>& objects, const CameraMo
         const Eigen::Vector3d p = origin + t_table * d_world;
         const bool on_table = t_table > 0.0 && p.x() >= table.x_min_m && p.x() <= table.x_max_m &&
                               p.y() >= table.y_min_m && p.y() <= table.y_max_m;
-        const SideHit side = on_table || table.thickness_m <= 0.0 ? SideHit{} : table_side_hit(origin, d_world, table_z, table);
+        const SideHit side = on_table || table.thickness_m <= 0.0
+                                 ? SideHit{}
+                                 : table_side_hit(origin, d_world, table_z, table);
         const bool on_side = side.t < std::numeric_limits<double>::infinity();
-        const double t_plane = on_table ? t_table : on_side ? side.t : (floor_z - origin.z()) / d_world.z();
+        const double t_plane = on_table  ? t_table
+                               : on_side ? side.t
+                                         : (floor_z - origin.z()) / d_world.z();
         if (t_plane > 0.0 && t_plane < best_t) {
           best_t = t_plane;
           const Eigen::Vector3d q = origin + t_plane * d_world;
-          albedo = on_table ? table_albedo(q.x(), q.y())
+          albedo = on_table  ? table_albedo(q.x(), q.y())
                    : on_side ? 0.8 * table_albedo(q.x() + q.y(), q.z())  // end grain, darker
-                   : table.floor == FloorLook::carpet ? carpet_albedo(q.x(), q.y()) : Eigen::Vector3d(70, 70, 74);
+                   : table.floor == FloorLook::carpet ? carpet_albedo(q.x(), q.y())
+                                                      : Eigen::Vector3d(70, 70, 74);
           normal = on_side ? side.normal : Eigen::Vector3d::UnitZ();
           label = 0;
           hit = true;
@@ -196,7 +210,8 @@ RenderedView render_view(const std::vector<SceneObject>& objects, const CameraMo
         view.labels[pix] = static_cast<std::uint16_t>(label);
       }
       for (int k = 0; k < 3; ++k)
-        view.rgb.rgb[pix * 3 + k] = static_cast<std::uint8_t>(std::clamp(std::lround(albedo[k] * shade), 0L, 255L));
+        view.rgb.rgb[pix * 3 + k] =
+            static_cast<std::uint8_t>(std::clamp(std::lround(albedo[k] * shade), 0L, 255L));
     }
   });
   return view;

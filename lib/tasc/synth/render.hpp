@@ -32,25 +32,26 @@ FloorLook floor_look_from_string(const std::string& text, const std::string& fie
 struct TableOptions {
   double x_min_m = -0.25, x_max_m = 1.25;  // table extent in world
   double y_min_m = -0.75, y_max_m = 0.75;
-  double thickness_m = 0.0;                // 0 = only the top plane; > 0: the slab's sides are seen
-  double floor_below_table_m = 0.74;       // floor plane this far below the table top
+  double thickness_m = 0.0;           // 0 = only the top plane; > 0: the slab's sides are seen
+  double floor_below_table_m = 0.74;  // floor plane this far below the table top
   FloorLook floor = FloorLook::plain;
   bool operator==(const TableOptions& o) const {
-    return x_min_m == o.x_min_m && x_max_m == o.x_max_m && y_min_m == o.y_min_m && y_max_m == o.y_max_m &&
-           thickness_m == o.thickness_m && floor_below_table_m == o.floor_below_table_m && floor == o.floor;
+    return x_min_m == o.x_min_m && x_max_m == o.x_max_m && y_min_m == o.y_min_m &&
+           y_max_m == o.y_max_m && thickness_m == o.thickness_m &&
+           floor_below_table_m == o.floor_below_table_m && floor == o.floor;
   }
 };
 
 struct RenderOptions {
-  unsigned threads = 0;              // 0 = all cores; the images do not depend on it
+  unsigned threads = 0;  // 0 = all cores; the images do not depend on it
   double table_height_m = 0.0;
   TableOptions table;
 };
 
 struct RenderedView {
   RgbImage rgb;
-  std::vector<double> depth_m;         // clean depth, row-major, 0 = no hit
-  std::vector<std::uint16_t> labels;   // row-major, 0 = table/floor/nothing, i + 1 = objects[i]
+  std::vector<double> depth_m;        // clean depth, row-major, 0 = no hit
+  std::vector<std::uint16_t> labels;  // row-major, 0 = table/floor/nothing, i + 1 = objects[i]
 };
 
 // Throws InputError("<camera>", ...) when the camera has no world_from_cam or a bad size.

@@ -26,10 +26,21 @@ constexpr double kRecordingRigidTol = 1e-5;
 constexpr double kFrameRigidTol = 1e-9;
 
 // The authors' recorder's columns, in their order; then ours (optional when reading).
-enum RecordingColumn { kFrameId, kTime, kMode, kGoal, kAssisted, kUserAction, kAssistAction, kEefPose, kProb, kColumns };
+enum RecordingColumn {
+  kFrameId,
+  kTime,
+  kMode,
+  kGoal,
+  kAssisted,
+  kUserAction,
+  kAssistAction,
+  kEefPose,
+  kProb,
+  kColumns
+};
 constexpr std::array<const char*, kColumns> kRecordingColumns = {
-    "frame_id", "time_elapsed", "assistance_mode", "assistance_goal", "is_assisted",
-    "user_action", "assist_action", "eef_pose", "prob_distribution"};
+    "frame_id",    "time_elapsed",  "assistance_mode", "assistance_goal",  "is_assisted",
+    "user_action", "assist_action", "eef_pose",        "prob_distribution"};
 constexpr const char* kGripperColumn = "gripper";  // our extension
 
 // Python's spellings, as their recorder writes them.
@@ -43,8 +54,9 @@ class RowPlace {
   RowPlace(const CsvTable& table, const CsvRecord& row) : table_(table), row_(row) {}
   void set_frame(long long frame) { frame_ = frame; }
   std::string operator()(std::size_t col) const {
-    return "line " + std::to_string(row_.line) + (frame_ ? ", frame " + std::to_string(*frame_) : std::string()) +
-           ", column '" + table_.header[col] + "'";
+    return "line " + std::to_string(row_.line) +
+           (frame_ ? ", frame " + std::to_string(*frame_) : std::string()) + ", column '" +
+           table_.header[col] + "'";
   }
 
  private:
@@ -59,19 +71,23 @@ Json parse_cell(const CsvTable& table, const CsvRecord& row, const RowPlace& at,
   try {
     return parse_json(text, table.source, 16);
   } catch (const InputError& e) {
-    throw InputError(table.source, at(col), "expected " + expected + ", got invalid JSON ('" +
-                                                text.substr(0, 60) + "': " + e.field() + ")");
+    throw InputError(table.source, at(col),
+                     "expected " + expected + ", got invalid JSON ('" + text.substr(0, 60) +
+                         "': " + e.field() + ")");
   } catch (const Json::exception& e) {
     throw InputError(table.source, at(col), "expected " + expected + ": " + e.what());
   }
 }
 
-Vector6d six_numbers(const CsvTable& table, const CsvRecord& row, const RowPlace& at, std::size_t col) {
+Vector6d six_numbers(const CsvTable& table, const CsvRecord& row, const RowPlace& at,
+                     std::size_t col) {
   const Json j = parse_cell(table, row, at, col, "a JSON list of 6 numbers");
-  if (!j.is_array() || j.size() != 6) throw InputError(table.source, at(col), "expected a JSON list of 6 numbers");
+  if (!j.is_array() || j.size() != 6)
+    throw InputError(table.source, at(col), "expected a JSON list of 6 numbers");
   Vector6d v;
   for (std::size_t i = 0; i < 6; ++i) {
-    if (!j[i].is_number()) throw InputError(table.source, at(col), "expected a JSON list of 6 numbers");
+    if (!j[i].is_number())
+      throw InputError(table.source, at(col), "expected a JSON list of 6 numbers");
     v(static_cast<Eigen::Index>(i)) = j[i].get<double>();
   }
   if (!v.allFinite()) throw InputError(table.source, at(col), "non-finite entry");
@@ -79,13 +95,17 @@ Vector6d six_numbers(const CsvTable& table, const CsvRecord& row, const RowPlace
 }
 
 bool parse_bool(const std::string& s, bool* out) {
-  if (s == kTrue || s == "true" || s == "1") *out = true;
-  else if (s == kFalse || s == "false" || s == "0") *out = false;
-  else return false;
+  if (s == kTrue || s == "true" || s == "1")
+    *out = true;
+  else if (s == kFalse || s == "false" || s == "0")
+    *out = false;
+  else
+    return false;
   return true;
 }
 
-Pose parse_pose_cell(const CsvTable& table, const CsvRecord& row, const RowPlace& at, std::size_t col) {
+Pose parse_pose_cell(const CsvTable& table, const CsvRecord& row, const RowPlace& at,
+                     std::size_t col) {
   const Json pose = parse_cell(table, row, at, col, "a JSON 4x4 matrix");
   Eigen::Matrix4d M;
   try {
@@ -98,15 +118,17 @@ Pose parse_pose_cell(const CsvTable& table, const CsvRecord& row, const RowPlace
 }
 
 // The recording's probabilities of one frame; adds new ids to `nodes` in order of appearance.
-std::map<std::string, double> parse_probabilities(const CsvTable& table, const CsvRecord& row, const RowPlace& at,
-                                                  std::size_t col, std::vector<std::string>& nodes) {
+std::map<std::string, double> parse_probabilities(const CsvTable& table, const CsvRecord& row,
+                                                  const RowPlace& at, std::size_t col,
+                                                  std::vector<std::string>& nodes) {
   const Json prob = parse_cell(table, row, at, col, "a JSON object {id: p}");
   if (!prob.is_object()) throw InputError(table.source, at(col), "expected a JSON object {id: p}");
   std::map<std::string, double> b;
   for (auto it = prob.begin(); it != prob.end(); ++it) {
     const double p = it.value().is_number() ? it.value().get<double>() : std::nan("");
     if (!(p >= 0.0 && p <= 1.0))
-      throw InputError(table.source, at(col), "probability of '" + it.key() + "' must be a number in [0, 1]");
+      throw InputError(table.source, at(col),
+                       "probability of '" + it.key() + "' must be a number in [0, 1]");
     if (it.key().empty() || it.key().find_first_of(",\"\n\r") != std::string::npos)
       throw InputError(table.source, at(col), "bad goal id '" + it.key() + "'");
     b[it.key()] = p;
@@ -172,11 +194,14 @@ Trace parse_tasc_recording(const std::string& text, const std::string& source) {
       throw InputError(source, at(c[kFrameId]), "frame ids must increase");
     at.set_frame(*frame);
     const auto time = parse_double(row.fields[c[kTime]]);
-    if (!time) throw InputError(source, at(c[kTime]), "expected a finite number of seconds, got '" + row.fields[c[kTime]] + "'");
+    if (!time)
+      throw InputError(source, at(c[kTime]),
+                       "expected a finite number of seconds, got '" + row.fields[c[kTime]] + "'");
     t.t_s = *time;
     if (!tr.ticks.empty() && !(t.t_s > tr.ticks.back().t_s)) {
       throw InputError(source, at(c[kTime]),
-                       "time must increase strictly (previous frame at " + format_double(tr.ticks.back().t_s) + " s)");
+                       "time must increase strictly (previous frame at " +
+                           format_double(tr.ticks.back().t_s) + " s)");
     }
     t.mode = row.fields[c[kMode]];
     const std::string& goal = row.fields[c[kGoal]];
@@ -194,7 +219,9 @@ Trace parse_tasc_recording(const std::string& text, const std::string& source) {
     if (has_gripper) {
       const std::size_t g = table.column(kGripperColumn);
       const std::optional<GripperCommand> gripper = gripper_command_from_string(row.fields[g]);
-      if (!gripper) throw InputError(source, at(g), "expected none, open or close, got '" + row.fields[g] + "'");
+      if (!gripper)
+        throw InputError(source, at(g),
+                         "expected none, open or close, got '" + row.fields[g] + "'");
       t.gripper = *gripper;
     }
     tr.frame_ids.push_back(*frame);
@@ -217,7 +244,8 @@ Trace import_tasc_recording(const std::filesystem::path& path) {
 std::string resolve_trace_format(const std::filesystem::path& path, const std::string& format,
                                  const std::string& argument) {
   if (format == "tasc" || format == "tasc-recording") return format;
-  if (format != "auto") throw UsageError(argument, "expected auto, tasc or tasc-recording; got '" + format + "'");
+  if (format != "auto")
+    throw UsageError(argument, "expected auto, tasc or tasc-recording; got '" + format + "'");
   const std::string head = read_text_file(path).substr(0, 512);
   return head.find(kRecordingColumns[kFrameId]) != std::string::npos &&
                  head.find(kRecordingColumns[kTime]) != std::string::npos
@@ -232,11 +260,13 @@ Trace read_trace_file(const std::filesystem::path& path, const std::string& reso
 void RecordingFrames::validate(const std::string& source) const {
   if (!is_rigid(world_from_base.matrix(), kFrameRigidTol))
     throw InputError(source, "world_from_base", "not a rigid transform");
-  if (!is_rigid(eef_from_tcp.matrix(), kFrameRigidTol)) throw InputError(source, "eef_from_tcp", "not a rigid transform");
+  if (!is_rigid(eef_from_tcp.matrix(), kFrameRigidTol))
+    throw InputError(source, "eef_from_tcp", "not a rigid transform");
 }
 
 Trace tcp_trace_from_recording(const Trace& recording, const RecordingFrames& frames) {
-  return change_frames(recording, frames.world_from_base.inverse(Eigen::Isometry), frames.eef_from_tcp);
+  return change_frames(recording, frames.world_from_base.inverse(Eigen::Isometry),
+                       frames.eef_from_tcp);
 }
 
 Trace recording_from_tcp_trace(const Trace& trace, const RecordingFrames& frames) {
@@ -261,7 +291,8 @@ std::string format_tasc_recording(const Trace& trace, const RecordingFrames& fra
     w.cell(json_pose(t.world_from_eef()));
     std::string prob = "{";
     for (std::size_t n = 0; n < rec.belief_nodes.size(); ++n)
-      prob += (n ? ", " : "") + Json(rec.belief_nodes[n]).dump() + ": " + format_double(t.belief[n]);
+      prob +=
+          (n ? ", " : "") + Json(rec.belief_nodes[n]).dump() + ": " + format_double(t.belief[n]);
     w.cell(prob + "}");
     w.cell(to_string(t.gripper));
     w.end_row();
@@ -269,7 +300,8 @@ std::string format_tasc_recording(const Trace& trace, const RecordingFrames& fra
   return out.str();
 }
 
-void write_tasc_recording(const Trace& trace, const std::filesystem::path& path, const RecordingFrames& frames) {
+void write_tasc_recording(const Trace& trace, const std::filesystem::path& path,
+                          const RecordingFrames& frames) {
   write_file_atomically(path, format_tasc_recording(trace, frames));
 }
 

@@ -51,6 +51,7 @@ Trace recording_from_tcp_trace(const Trace& trace, const RecordingFrames& frames
 // frame ids, else the tick index. validate_trace first (InputError(source "<trace>", ...)).
 std::string format_tasc_recording(const Trace& trace, const RecordingFrames& frames);
 // Written atomically (temp + rename).
-void write_tasc_recording(const Trace& trace, const std::filesystem::path& path, const RecordingFrames& frames);
+void write_tasc_recording(const Trace& trace, const std::filesystem::path& path,
+                          const RecordingFrames& frames);
 
 }  // namespace tasc

@@ -24,14 +24,15 @@ const char* to_string(GripperCommand g);
 std::optional<GripperCommand> gripper_command_from_string(std::string_view text);
 
 struct TraceTick {
-  double t_s = 0.0;                                  // time since trial start, strictly increasing
+  double t_s = 0.0;  // time since trial start, strictly increasing
   Eigen::Vector3d user_lin_mps = Eigen::Vector3d::Zero();    // u_x, u_y, u_z
   Eigen::Vector3d user_rot_radps = Eigen::Vector3d::Zero();  // w_x, w_y, w_z
   GripperCommand gripper = GripperCommand::kNone;
-  std::vector<std::string> events;                   // discrete inputs on this tick, e.g. "key_up"
-  Eigen::Vector3d eef_p_world = Eigen::Vector3d::Zero();     // eef_x, eef_y, eef_z (m)
+  std::vector<std::string> events;  // discrete inputs on this tick, e.g. "key_up"
+  Eigen::Vector3d eef_p_world = Eigen::Vector3d::Zero();  // eef_x, eef_y, eef_z (m)
   // Orientation as stored (unit within 1e-6; kept exactly so that CSV round trips are lossless).
-  Eigen::Quaterniond eef_q_world = Eigen::Quaterniond::Identity();  // eef_qw, eef_qx, eef_qy, eef_qz
+  Eigen::Quaterniond eef_q_world =
+      Eigen::Quaterniond::Identity();  // eef_qw, eef_qx, eef_qy, eef_qz
   Eigen::Matrix<double, 7, 1> q_rad = Eigen::Matrix<double, 7, 1>::Zero();  // q1..q7 (if has_q)
   Vector6d assist = Vector6d::Zero();  // assist_vx..vz (m/s), assist_wx..wz (rad/s) (if has_assist)
   std::string mode;                    // assistance mode / phase label (if has_mode)
@@ -61,14 +62,16 @@ struct Trace {
   // Frame ids of a TASC recording (frame_id), one per tick; empty for our CSV (frame = tick index).
   std::vector<long long> frame_ids;
   // The frame id of tick i, for messages and per-frame outputs.
-  long long frame_id(std::size_t i) const { return i < frame_ids.size() ? frame_ids[i] : static_cast<long long>(i); }
+  long long frame_id(std::size_t i) const {
+    return i < frame_ids.size() ? frame_ids[i] : static_cast<long long>(i);
+  }
 };
 
 struct TraceStats {
   std::size_t ticks = 0;
-  double duration_s = 0.0;      // last t_s - first t_s
-  std::size_t inputs = 0;       // ticks with any non-zero user command
-  double path_length_m = 0.0;   // sum of EEF position steps
+  double duration_s = 0.0;     // last t_s - first t_s
+  std::size_t inputs = 0;      // ticks with any non-zero user command
+  double path_length_m = 0.0;  // sum of EEF position steps
 };
 TraceStats trace_stats(const Trace& trace);
 

@@ -15,9 +15,9 @@ namespace {
 
 constexpr double kUnitTol = 1e-6;  // |‖q‖ - 1| allowed for a stored orientation
 
-const std::vector<std::string> kBase = {"t_s",   "u_x",   "u_y",   "u_z",   "w_x",   "w_y",
-                                        "w_z",   "gripper", "events", "eef_x", "eef_y", "eef_z",
-                                        "eef_qw", "eef_qx", "eef_qy", "eef_qz"};
+const std::vector<std::string> kBase = {"t_s",    "u_x",     "u_y",    "u_z",   "w_x",   "w_y",
+                                        "w_z",    "gripper", "events", "eef_x", "eef_y", "eef_z",
+                                        "eef_qw", "eef_qx",  "eef_qy", "eef_qz"};
 const std::vector<std::string> kQ = {"q1", "q2", "q3", "q4", "q5", "q6", "q7"};
 const std::vector<std::string> kAssistW = {"assist_wx", "assist_wy", "assist_wz"};
 const std::vector<std::string> kAssistV = {"assist_vx", "assist_vy", "assist_vz"};
@@ -25,7 +25,8 @@ const std::vector<std::string> kAssistV = {"assist_vx", "assist_vy", "assist_vz"
 bool valid_event(const std::string& e) {
   if (e.empty()) return false;
   return std::all_of(e.begin(), e.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '+' || c == '.';
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '+' ||
+           c == '.';
   });
 }
 
@@ -59,9 +60,12 @@ bool valid_node_name(const std::string& n) {
 
 const char* to_string(GripperCommand g) {
   switch (g) {
-    case GripperCommand::kOpen: return "open";
-    case GripperCommand::kClose: return "close";
-    case GripperCommand::kNone: break;
+    case GripperCommand::kOpen:
+      return "open";
+    case GripperCommand::kClose:
+      return "close";
+    case GripperCommand::kNone:
+      break;
   }
   return "none";
 }
@@ -84,7 +88,8 @@ TraceStats trace_stats(const Trace& trace) {
   s.duration_s = trace.ticks.back().t_s - trace.ticks.front().t_s;
   for (std::size_t i = 0; i < trace.ticks.size(); ++i) {
     s.inputs += trace.ticks[i].has_user_input();
-    if (i > 0) s.path_length_m += (trace.ticks[i].eef_p_world - trace.ticks[i - 1].eef_p_world).norm();
+    if (i > 0)
+      s.path_length_m += (trace.ticks[i].eef_p_world - trace.ticks[i - 1].eef_p_world).norm();
   }
   return s;
 }
@@ -92,8 +97,11 @@ TraceStats trace_stats(const Trace& trace) {
 void validate_trace(const Trace& trace, const std::string& src) {
   std::set<std::string> nodes;
   for (const std::string& n : trace.belief_nodes) {
-    if (!valid_node_name(n)) throw InputError(src, "belief_nodes", "node name '" + n + "' is empty or has , \" or a newline");
-    if (!nodes.insert(n).second) throw InputError(src, "belief_nodes", "node '" + n + "' listed twice");
+    if (!valid_node_name(n))
+      throw InputError(src, "belief_nodes",
+                       "node name '" + n + "' is empty or has , \" or a newline");
+    if (!nodes.insert(n).second)
+      throw InputError(src, "belief_nodes", "node '" + n + "' listed twice");
   }
   if (!trace.frame_ids.empty() && trace.frame_ids.size() != trace.ticks.size())
     throw InputError(src, "frame_ids", "one frame id per tick expected");
@@ -104,17 +112,27 @@ void validate_trace(const Trace& trace, const std::string& src) {
     const TraceTick& t = trace.ticks[i];
     const std::string at = "tick " + std::to_string(i);
     if (!std::isfinite(t.t_s)) throw InputError(src, at + ", t_s", "expected a finite time");
-    if (i > 0 && !(t.t_s > trace.ticks[i - 1].t_s)) throw InputError(src, at + ", t_s", "time must increase strictly");
-    if (!t.user_lin_mps.allFinite() || !t.user_rot_radps.allFinite()) throw InputError(src, at + ", u/w", "non-finite command");
-    if (!t.eef_p_world.allFinite() || !t.eef_q_world.coeffs().allFinite()) throw InputError(src, at + ", eef", "non-finite pose");
-    if (std::abs(t.eef_q_world.norm() - 1.0) > kUnitTol) throw InputError(src, at + ", eef_q", "non-unit quaternion");
+    if (i > 0 && !(t.t_s > trace.ticks[i - 1].t_s))
+      throw InputError(src, at + ", t_s", "time must increase strictly");
+    if (!t.user_lin_mps.allFinite() || !t.user_rot_radps.allFinite())
+      throw InputError(src, at + ", u/w", "non-finite command");
+    if (!t.eef_p_world.allFinite() || !t.eef_q_world.coeffs().allFinite())
+      throw InputError(src, at + ", eef", "non-finite pose");
+    if (std::abs(t.eef_q_world.norm() - 1.0) > kUnitTol)
+      throw InputError(src, at + ", eef_q", "non-unit quaternion");
     for (const std::string& e : t.events)
-      if (!valid_event(e)) throw InputError(src, at + ", events", "event '" + e + "' must be non-empty [A-Za-z0-9_+-.]");
-    if (trace.has_q && !t.q_rad.allFinite()) throw InputError(src, at + ", q", "non-finite joint position");
-    if (trace.has_assist && !t.assist.allFinite()) throw InputError(src, at + ", assist", "non-finite assistance");
-    if (t.belief.size() != trace.belief_nodes.size()) throw InputError(src, at + ", belief", "one value per belief node expected");
+      if (!valid_event(e))
+        throw InputError(src, at + ", events",
+                         "event '" + e + "' must be non-empty [A-Za-z0-9_+-.]");
+    if (trace.has_q && !t.q_rad.allFinite())
+      throw InputError(src, at + ", q", "non-finite joint position");
+    if (trace.has_assist && !t.assist.allFinite())
+      throw InputError(src, at + ", assist", "non-finite assistance");
+    if (t.belief.size() != trace.belief_nodes.size())
+      throw InputError(src, at + ", belief", "one value per belief node expected");
     for (double p : t.belief)
-      if (!(p >= 0.0 && p <= 1.0)) throw InputError(src, at + ", belief", "probabilities must be in [0, 1]");
+      if (!(p >= 0.0 && p <= 1.0))
+        throw InputError(src, at + ", belief", "probabilities must be in [0, 1]");
   }
 }
 
@@ -129,19 +147,23 @@ Trace parse_trace_csv(const std::string& text, const std::string& source) {
     const bool known = std::find(kBase.begin(), kBase.end(), h) != kBase.end() ||
                        std::find(kQ.begin(), kQ.end(), h) != kQ.end() ||
                        std::find(kAssistW.begin(), kAssistW.end(), h) != kAssistW.end() ||
-                       std::find(kAssistV.begin(), kAssistV.end(), h) != kAssistV.end() || h == "mode" ||
-                       h == "assisted" || h == "goal" || h == "true_goal" || h == "held" || h.rfind("p_", 0) == 0;
-    if (!known) throw InputError(source, "column '" + h + "'", "unknown column (see docs/formats.md, trial traces)");
+                       std::find(kAssistV.begin(), kAssistV.end(), h) != kAssistV.end() ||
+                       h == "mode" || h == "assisted" || h == "goal" || h == "true_goal" ||
+                       h == "held" || h.rfind("p_", 0) == 0;
+    if (!known)
+      throw InputError(source, "column '" + h + "'",
+                       "unknown column (see docs/formats.md, trial traces)");
     if (h.rfind("p_", 0) == 0) {
       const std::string node = h.substr(2);
-      if (!valid_node_name(node)) throw InputError(source, "column '" + h + "'", "empty belief node name");
+      if (!valid_node_name(node))
+        throw InputError(source, "column '" + h + "'", "empty belief node name");
       tr.belief_nodes.push_back(node);
     }
   }
   for (const std::string& c : kBase) (void)table.column(c);  // "missing column"
   auto group = [&](const std::vector<std::string>& cols) {
-    const std::size_t n = static_cast<std::size_t>(
-        std::count_if(cols.begin(), cols.end(), [&](const std::string& c) { return table.has_column(c); }));
+    const std::size_t n = static_cast<std::size_t>(std::count_if(
+        cols.begin(), cols.end(), [&](const std::string& c) { return table.has_column(c); }));
     if (n != 0 && n != cols.size()) {
       for (const std::string& c : cols) (void)table.column(c);
     }
@@ -171,7 +193,8 @@ Trace parse_trace_csv(const std::string& text, const std::string& source) {
     t.t_s = num(base[0]);
     if (!tr.ticks.empty() && !(t.t_s > tr.ticks.back().t_s)) {
       throw InputError(source, table.where(row, base[0]),
-                       "time must increase strictly (previous tick at " + format_double(tr.ticks.back().t_s) + " s)");
+                       "time must increase strictly (previous tick at " +
+                           format_double(tr.ticks.back().t_s) + " s)");
     }
     t.user_lin_mps = Eigen::Vector3d(num(base[1]), num(base[2]), num(base[3]));
     t.user_rot_radps = Eigen::Vector3d(num(base[4]), num(base[5]), num(base[6]));
@@ -184,8 +207,9 @@ Trace parse_trace_csv(const std::string& text, const std::string& source) {
     t.events = split_events(row.fields[base[8]]);
     for (const std::string& e : t.events) {
       if (!valid_event(e)) {
-        throw InputError(source, table.where(row, base[8]),
-                         "events are ';'-separated names of [A-Za-z0-9_+-.], got '" + row.fields[base[8]] + "'");
+        throw InputError(
+            source, table.where(row, base[8]),
+            "events are ';'-separated names of [A-Za-z0-9_+-.], got '" + row.fields[base[8]] + "'");
       }
     }
     t.eef_p_world = Eigen::Vector3d(num(base[9]), num(base[10]), num(base[11]));
@@ -206,7 +230,8 @@ Trace parse_trace_csv(const std::string& text, const std::string& source) {
     if (tr.has_mode) {
       t.mode = row.fields[col("mode")];
       const std::string& a = row.fields[col("assisted")];
-      if (a != "0" && a != "1") throw InputError(source, table.where(row, col("assisted")), "expected 0 or 1");
+      if (a != "0" && a != "1")
+        throw InputError(source, table.where(row, col("assisted")), "expected 0 or 1");
       t.assisted = a == "1";
     }
     if (tr.has_goal) t.goal = row.fields[col("goal")];
@@ -215,7 +240,8 @@ Trace parse_trace_csv(const std::string& text, const std::string& source) {
     for (std::size_t b = 0; b < belief_cols.size(); ++b) {
       const double p = num(belief_cols[b]);
       if (p < 0.0 || p > 1.0) {
-        throw InputError(source, table.where(row, belief_cols[b]), "probability must be in [0, 1], got " + format_double(p));
+        throw InputError(source, table.where(row, belief_cols[b]),
+                         "probability must be in [0, 1], got " + format_double(p));
       }
       t.belief.push_back(p);
     }
@@ -254,7 +280,10 @@ std::string format_trace_csv(const Trace& trace) {
     w.cell(to_string(t.gripper));
     w.cell(join_events(t.events));
     for (int j = 0; j < 3; ++j) w.cell(t.eef_p_world(j));
-    w.cell(t.eef_q_world.w()).cell(t.eef_q_world.x()).cell(t.eef_q_world.y()).cell(t.eef_q_world.z());
+    w.cell(t.eef_q_world.w())
+        .cell(t.eef_q_world.x())
+        .cell(t.eef_q_world.y())
+        .cell(t.eef_q_world.z());
     if (trace.has_q)
       for (int j = 0; j < 7; ++j) w.cell(t.q_rad(j));
     if (trace.has_assist)

@@ -32,8 +32,10 @@ struct Endpoint {
 
 Endpoint parse_base_url(const std::string& url) {
   const auto scheme_end = url.find("://");
-  if (scheme_end == std::string::npos || (url.compare(0, scheme_end, "http") != 0 && url.compare(0, scheme_end, "https") != 0)) {
-    throw UsageError("--vlm-base-url", "expected http://host[:port][/path] or https://..., got '" + url + "'");
+  if (scheme_end == std::string::npos ||
+      (url.compare(0, scheme_end, "http") != 0 && url.compare(0, scheme_end, "https") != 0)) {
+    throw UsageError("--vlm-base-url",
+                     "expected http://host[:port][/path] or https://..., got '" + url + "'");
   }
   const auto path_start = url.find('/', scheme_end + 3);
   Endpoint e;
@@ -46,7 +48,8 @@ Endpoint parse_base_url(const std::string& url) {
 
 class OpenAiProvider final : public VlmProvider {
  public:
-  explicit OpenAiProvider(OpenAiOptions o) : options_(std::move(o)), endpoint_(parse_base_url(options_.base_url)) {
+  explicit OpenAiProvider(OpenAiOptions o)
+      : options_(std::move(o)), endpoint_(parse_base_url(options_.base_url)) {
     if (!(options_.timeout_s > 0.0)) throw UsageError("--vlm-timeout", "must be positive");
     if (options_.retries < 0) throw UsageError("--vlm-retries", "must be >= 0");
     if (options_.max_reply_bytes == 0) throw UsageError("max_reply_bytes", "must be positive");
@@ -62,21 +65,24 @@ class OpenAiProvider final : public VlmProvider {
   }
 
   std::vector<AxisConstraint> query_constraints(const ConstraintQuery& q) override {
-    const std::string source = "openai reply (" + options_.model + ") for " + q.actor_name + " -> " + q.target_name;
+    const std::string source =
+        "openai reply (" + options_.model + ") for " + q.actor_name + " -> " + q.target_name;
     const std::string text = complete(q.prompt, q.images, source);
     auto constraints = parse_constraint_reply(text, source);
     if (options_.cache_replies) {
-      cache_reply(q.scene_folder, recorded_constraint_reply_stem(q.actor_name, q.target_name), text);
+      cache_reply(q.scene_folder, recorded_constraint_reply_stem(q.actor_name, q.target_name),
+                  text);
     }
     return constraints;
   }
 
   PairReply query_pair(const ConstraintQuery& q) override {
-    const std::string source =
-        "openai reply (" + options_.model + ") to the pair query " + q.actor_name + " -> " + q.target_name;
+    const std::string source = "openai reply (" + options_.model + ") to the pair query " +
+                               q.actor_name + " -> " + q.target_name;
     const std::string text = complete(q.prompt, q.images, source);
     PairReply reply{"", parse_constraint_reply(text, source)};
-    if (options_.cache_replies) cache_reply(q.scene_folder, recorded_pair_reply_stem(q.actor_name, q.target_name), text);
+    if (options_.cache_replies)
+      cache_reply(q.scene_folder, recorded_pair_reply_stem(q.actor_name, q.target_name), text);
     return reply;
   }
 
@@ -85,8 +91,9 @@ class OpenAiProvider final : public VlmProvider {
     Json content = Json::array();
     content.push_back({{"type", "text"}, {"text", prompt}});
     for (const auto& img : images) {
-      content.push_back({{"type", "image_url"},
-                         {"image_url", {{"url", "data:image/png;base64," + base64_encode(img.png_bytes)}}}});
+      content.push_back(
+          {{"type", "image_url"},
+           {"image_url", {{"url", "data:image/png;base64," + base64_encode(img.png_bytes)}}}});
     }
     Json body = {{"model", options_.model},
                  {"temperature", options_.temperature},
@@ -96,7 +103,8 @@ class OpenAiProvider final : public VlmProvider {
   }
 
   // One completion, with retries on timeouts, connection errors, 429 and 5xx.
-  std::string complete(const std::string& prompt, const std::vector<VlmImage>& images, const std::string& source) {
+  std::string complete(const std::string& prompt, const std::vector<VlmImage>& images,
+                       const std::string& source) {
     const std::string body = request_body(prompt, images);
     const auto secs = static_cast<time_t>(options_.timeout_s);
     const auto usecs = static_cast<time_t>((options_.timeout_s - static_cast<double>(secs)) * 1e6);
@@ -104,7 +112,8 @@ class OpenAiProvider final : public VlmProvider {
     std::string last_error;
     for (int attempt = 0; attempt <= options_.retries; ++attempt) {
       if (attempt > 0) {
-        spdlog::warn("vlm: {} (attempt {}/{}), retrying in {:.1f} s", last_error, attempt, options_.retries + 1, backoff);
+        spdlog::warn("vlm: {} (attempt {}/{}), retrying in {:.1f} s", last_error, attempt,
+                     options_.retries + 1, backoff);
         std::this_thread::sleep_for(std::chrono::duration<double>(backoff));
         backoff *= 2.0;
       }
@@ -117,7 +126,8 @@ class OpenAiProvider final : public VlmProvider {
       req.path = endpoint_.path;
       req.body = body;
       req.headers.emplace("Content-Type", "application/json");
-      if (!options_.api_key.empty()) req.headers.emplace("Authorization", "Bearer " + options_.api_key);
+      if (!options_.api_key.empty())
+        req.headers.emplace("Authorization", "Bearer " + options_.api_key);
       // The reply is read through a receiver so that its size is bounded while it streams in.
       std::string reply;
       bool too_large = false;
@@ -131,11 +141,13 @@ class OpenAiProvider final : public VlmProvider {
       };
       const auto res = client.send(req);
       if (too_large) {
-        throw InputError(source, "", "server reply longer than " + std::to_string(options_.max_reply_bytes) +
-                                         " bytes (max_reply_bytes); not read further");
+        throw InputError(source, "",
+                         "server reply longer than " + std::to_string(options_.max_reply_bytes) +
+                             " bytes (max_reply_bytes); not read further");
       }
       if (!res) {
-        last_error = "request to " + options_.base_url + " failed: " + httplib::to_string(res.error());
+        last_error =
+            "request to " + options_.base_url + " failed: " + httplib::to_string(res.error());
         continue;
       }
       if (res->status == 429 || res->status >= 500) {
@@ -143,17 +155,19 @@ class OpenAiProvider final : public VlmProvider {
         continue;
       }
       if (res->status != 200) {
-        throw Error("vlm: HTTP " + std::to_string(res->status) + " from " + options_.base_url + endpoint_.path +
-                    ": " + reply.substr(0, 200));
+        throw Error("vlm: HTTP " + std::to_string(res->status) + " from " + options_.base_url +
+                    endpoint_.path + ": " + reply.substr(0, 200));
       }
       return extract_content(reply, source);
     }
-    throw Error("vlm: " + last_error + " (gave up after " + std::to_string(options_.retries + 1) + " attempts)");
+    throw Error("vlm: " + last_error + " (gave up after " + std::to_string(options_.retries + 1) +
+                " attempts)");
   }
 
   static std::string extract_content(const std::string& body, const std::string& source) {
     const Json j = Json::parse(body, nullptr, false);
-    if (j.is_discarded() || !j.is_object()) throw InputError(source, "", "server reply is not JSON");
+    if (j.is_discarded() || !j.is_object())
+      throw InputError(source, "", "server reply is not JSON");
     if (!j.contains("choices") || !j["choices"].is_array() || j["choices"].empty()) {
       throw InputError(source, "/choices", "missing in the server reply");
     }

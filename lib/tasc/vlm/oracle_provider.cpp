@@ -26,7 +26,9 @@ std::uint64_t stable_hash(const std::string& s) {
   return h;
 }
 
-std::string relation_key(const RelationTruth& r) { return r.actor + "-" + r.action + "-" + r.target; }
+std::string relation_key(const RelationTruth& r) {
+  return r.actor + "-" + r.action + "-" + r.target;
+}
 
 }  // namespace
 
@@ -35,9 +37,18 @@ const std::vector<OraclePairPolicy>& oracle_pair_policies() {
   // Axis 2 is the table normal of both objects; axis 0 the held object's long axis (tip -> cap
   // for markers and tubes, as in marker -> mug).
   static const std::vector<OraclePairPolicy> table = {
-      {"mug", "insert", {{0, 2, 1}}, "an opening on top: the held object goes in along its long axis"},
-      {"cup", "insert", {{0, 2, 1}}, "an opening on top: the held object goes in along its long axis"},
-      {"bottle", "insert", {{0, 2, 1}}, "a narrow opening on top: the held object goes in along its long axis"},
+      {"mug",
+       "insert",
+       {{0, 2, 1}},
+       "an opening on top: the held object goes in along its long axis"},
+      {"cup",
+       "insert",
+       {{0, 2, 1}},
+       "an opening on top: the held object goes in along its long axis"},
+      {"bottle",
+       "insert",
+       {{0, 2, 1}},
+       "a narrow opening on top: the held object goes in along its long axis"},
       {"bowl", "put in", {{2, 2, 1}}, "a wide opening: the held object goes in upright"},
       {"plate", "put on", {{2, 2, 1}}, "a flat top: the held object is put on it upright"},
       {"peg_block", "put on", {{2, 2, 1}}, "a flat top: the held object is put on it upright"},
@@ -52,12 +63,15 @@ const std::vector<OraclePairPolicy>& oracle_pair_policies() {
   return table;
 }
 
-const OraclePairPolicy& oracle_pair_policy(const std::string& category, const std::map<std::string, double>& shape) {
+const OraclePairPolicy& oracle_pair_policy(const std::string& category,
+                                           const std::map<std::string, double>& shape) {
   for (const OraclePairPolicy& p : oracle_pair_policies())
     if (p.category == category) return p;
   // A category the table does not know: from its shape, an opening when it has a wall.
-  static const OraclePairPolicy opening{"", "insert", {{0, 2, 1}}, "an unknown category with a wall: an opening"};
-  static const OraclePairPolicy flat{"", "put on", {{2, 2, 1}}, "an unknown category without a wall: put on it upright"};
+  static const OraclePairPolicy opening{
+      "", "insert", {{0, 2, 1}}, "an unknown category with a wall: an opening"};
+  static const OraclePairPolicy flat{
+      "", "put on", {{2, 2, 1}}, "an unknown category without a wall: put on it upright"};
   return shape.count("wall") ? opening : flat;
 }
 
@@ -78,7 +92,8 @@ class OracleProvider final : public VlmProvider {
       text << i << "-" << truth.objects[i].name;
       // Like a grounding-capable model, point at each object: its centre projected into the image.
       if (q.camera && q.camera->world_from_cam) {
-        const Eigen::Vector3d p_cam = q.camera->world_from_cam->inverse() * truth.objects[i].world_from_object.translation();
+        const Eigen::Vector3d p_cam =
+            q.camera->world_from_cam->inverse() * truth.objects[i].world_from_object.translation();
         if (p_cam.z() > 1e-6) {
           const Eigen::Vector2d uv = project_to_pixel(*q.camera, p_cam);
           text << " [" << std::lround(uv.x()) << ", " << std::lround(uv.y()) << "]";
@@ -90,7 +105,8 @@ class OracleProvider final : public VlmProvider {
     auto index_of = [&](const std::string& name) {
       for (std::size_t i = 0; i < truth.objects.size(); ++i)
         if (truth.objects[i].name == name) return static_cast<int>(i);
-      throw InputError(q.scene_id, "ground_truth/relations", "relation names unknown object '" + name + "'");
+      throw InputError(q.scene_id, "ground_truth/relations",
+                       "relation names unknown object '" + name + "'");
     };
     std::set<std::pair<int, int>> related;
     for (const auto& r : truth.relations) {
@@ -109,7 +125,8 @@ class OracleProvider final : public VlmProvider {
         for (int t = 0; t < n; ++t)
           if (a != t && !related.count({a, t})) free_pairs.push_back({a, t});
       if (!free_pairs.empty()) {
-        const auto [a, t] = free_pairs[static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(free_pairs.size()) - 1))];
+        const auto [a, t] = free_pairs[static_cast<std::size_t>(
+            rng.uniform_int(0, static_cast<std::int64_t>(free_pairs.size()) - 1))];
         text << a << "-place-" << t << "\n";
         record(log_.spurious, truth.objects[a].name + "-place-" + truth.objects[t].name);
       }
@@ -129,7 +146,8 @@ class OracleProvider final : public VlmProvider {
     const SceneTruth& truth = require_truth(q.truth, q.scene_id);
     // A pair with a true relation gets the truth (as a model that understood the scene would);
     // any other pair the pair policy's plausible use of the target, never no answer.
-    if (const RelationTruth* rel = find_relation(truth, q)) return {rel->action, answer(q, *rel, relation_key(*rel))};
+    if (const RelationTruth* rel = find_relation(truth, q))
+      return {rel->action, answer(q, *rel, relation_key(*rel))};
     const ObjectTruth* target = find_object(truth, q.target_name);
     find_object(truth, q.actor_name);
     const OraclePairPolicy& policy = oracle_pair_policy(target->category, target->shape_params);
@@ -145,17 +163,21 @@ class OracleProvider final : public VlmProvider {
   }
   // The relation's constraints (true-object axes) expressed in the perceived axes of the query,
   // with the configured errors injected, through the parser like a model's reply.
-  std::vector<AxisConstraint> answer(const ConstraintQuery& q, const RelationTruth& rel, const std::string& key) {
+  std::vector<AxisConstraint> answer(const ConstraintQuery& q, const RelationTruth& rel,
+                                     const std::string& key) {
     const SceneTruth& truth = *q.truth;
     const ObjectTruth* actor = find_object(truth, rel.actor);
     const ObjectTruth* target = find_object(truth, rel.target);
-    Rng rng = Rng(errors_.seed).fork(stable_hash("pair:" + q.scene_id + "/" + q.actor_name + "/" + q.target_name));
+    Rng rng =
+        Rng(errors_.seed)
+            .fork(stable_hash("pair:" + q.scene_id + "/" + q.actor_name + "/" + q.target_name));
     std::vector<AxisConstraint> out;
     for (const auto& c : rel.constraints) {
       // Express the true constraint in the perceived axes: the perceived axis closest to the
       // true one (up to sign) takes its index, and the signs fold into s.
       const auto [ia, sa] = closest_axis(q.actor_axes_world, actor->axes_world().col(c.actor_axis));
-      const auto [it, st] = closest_axis(q.target_axes_world, target->axes_world().col(c.target_axis));
+      const auto [it, st] =
+          closest_axis(q.target_axes_world, target->axes_world().col(c.target_axis));
       out.push_back({ia, it, c.sign * sa * st});
     }
     bool corrupted = false;
@@ -173,10 +195,12 @@ class OracleProvider final : public VlmProvider {
     std::ostringstream text;
     text << "<output>[";
     for (std::size_t k = 0; k < out.size(); ++k) {
-      text << (k ? ", " : "") << "[" << out[k].actor_axis << ", " << out[k].target_axis << ", " << out[k].sign << "]";
+      text << (k ? ", " : "") << "[" << out[k].actor_axis << ", " << out[k].target_axis << ", "
+           << out[k].sign << "]";
     }
     text << "]</output>";
-    return parse_constraint_reply(text.str(), "oracle reply for " + q.actor_name + " -> " + q.target_name);
+    return parse_constraint_reply(text.str(),
+                                  "oracle reply for " + q.actor_name + " -> " + q.target_name);
   }
   static const ObjectTruth* find_object(const SceneTruth& t, const std::string& name) {
     for (const auto& o : t.objects)
@@ -190,7 +214,8 @@ class OracleProvider final : public VlmProvider {
     return {best, axes.col(best).dot(v) >= 0.0 ? 1 : -1};
   }
   static const SceneTruth& require_truth(const SceneTruth* t, const std::string& scene) {
-    if (!t) throw InputError(scene, "ground_truth", "the oracle VLM needs a scene with ground truth");
+    if (!t)
+      throw InputError(scene, "ground_truth", "the oracle VLM needs a scene with ground truth");
     return *t;
   }
   void record(std::vector<std::string>& list, const std::string& item) {

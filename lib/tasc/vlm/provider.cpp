@@ -11,13 +11,16 @@ namespace tasc {
 
 std::filesystem::path recorded_scene_reply_stem() { return std::filesystem::path("vlm") / "scene"; }
 
-std::filesystem::path recorded_constraint_reply_stem(const std::string& actor, const std::string& target) {
+std::filesystem::path recorded_constraint_reply_stem(const std::string& actor,
+                                                     const std::string& target) {
   return std::filesystem::path("vlm") / "constraints" /
          (identifier_from_name(actor) + "__" + identifier_from_name(target));
 }
 
-std::filesystem::path recorded_pair_reply_stem(const std::string& actor, const std::string& target) {
-  return std::filesystem::path("vlm") / "pairs" / (identifier_from_name(actor) + "__" + identifier_from_name(target));
+std::filesystem::path recorded_pair_reply_stem(const std::string& actor,
+                                               const std::string& target) {
+  return std::filesystem::path("vlm") / "pairs" /
+         (identifier_from_name(actor) + "__" + identifier_from_name(target));
 }
 
 std::unique_ptr<VlmProvider> make_vlm_provider(const VlmOptions& options) {
@@ -25,7 +28,8 @@ std::unique_ptr<VlmProvider> make_vlm_provider(const VlmOptions& options) {
   if (options.provider == "oracle") return make_oracle_provider(options.oracle_errors);
   if (options.provider == "openai") return make_openai_provider(options.openai);
   if (options.provider == "none") return make_none_provider();
-  throw UsageError("--vlm", "expected recorded, openai, oracle or none; got '" + options.provider + "'");
+  throw UsageError("--vlm",
+                   "expected recorded, openai, oracle or none; got '" + options.provider + "'");
 }
 
 OpenAiOptions openai_options_from_environment(OpenAiOptions o) {
@@ -53,8 +57,9 @@ namespace {
 
 // The reply file for a stem: .txt (tagged) or .json; InputError(<stem>.txt, field, ...) when
 // neither exists.
-std::filesystem::path find_reply(const std::filesystem::path& folder, const std::filesystem::path& stem,
-                                 const std::string& field = "", const std::string& what = "VLM reply") {
+std::filesystem::path find_reply(const std::filesystem::path& folder,
+                                 const std::filesystem::path& stem, const std::string& field = "",
+                                 const std::string& what = "VLM reply") {
   for (const char* ext : {".txt", ".json"}) {
     auto p = folder / stem;
     p += ext;
@@ -62,8 +67,9 @@ std::filesystem::path find_reply(const std::filesystem::path& folder, const std:
   }
   auto txt = folder / stem;
   txt += ".txt";
-  throw InputError(txt.string(), field,
-                   "no recorded " + what + " (nor .json); record one with --vlm openai or use --vlm oracle");
+  throw InputError(
+      txt.string(), field,
+      "no recorded " + what + " (nor .json); record one with --vlm openai or use --vlm oracle");
 }
 
 class RecordedProvider final : public VlmProvider {
@@ -74,12 +80,14 @@ class RecordedProvider final : public VlmProvider {
     return parse_scene_reply(read_text_file(path), path.string());
   }
   std::vector<AxisConstraint> query_constraints(const ConstraintQuery& q) override {
-    const auto path = find_reply(q.scene_folder, recorded_constraint_reply_stem(q.actor_name, q.target_name));
+    const auto path =
+        find_reply(q.scene_folder, recorded_constraint_reply_stem(q.actor_name, q.target_name));
     return parse_constraint_reply(read_text_file(path), path.string());
   }
   PairReply query_pair(const ConstraintQuery& q) override {
-    const auto path = find_reply(q.scene_folder, recorded_pair_reply_stem(q.actor_name, q.target_name),
-                                 "pair " + q.actor_name + " -> " + q.target_name, "reply to the pair query");
+    const auto path =
+        find_reply(q.scene_folder, recorded_pair_reply_stem(q.actor_name, q.target_name),
+                   "pair " + q.actor_name + " -> " + q.target_name, "reply to the pair query");
     return {"", parse_constraint_reply(read_text_file(path), path.string())};
   }
 };
@@ -94,7 +102,9 @@ class NoneProvider final : public VlmProvider {
 
 }  // namespace
 
-std::unique_ptr<VlmProvider> make_recorded_provider() { return std::make_unique<RecordedProvider>(); }
+std::unique_ptr<VlmProvider> make_recorded_provider() {
+  return std::make_unique<RecordedProvider>();
+}
 std::unique_ptr<VlmProvider> make_none_provider() { return std::make_unique<NoneProvider>(); }
 
 }  // namespace tasc

@@ -30,11 +30,11 @@ struct VlmImage {
 
 struct SceneQuery {
   std::string scene_id;
-  std::filesystem::path scene_folder;  // where recorded replies live and live replies are cached
-  std::vector<VlmImage> images;        // the RGB view
-  std::string prompt;                  // filled scene prompt
-  const SceneTruth* truth = nullptr;   // for the oracle
-  const CameraModel* camera = nullptr; // for the oracle's 2-D hints (needs world_from_cam)
+  std::filesystem::path scene_folder;   // where recorded replies live and live replies are cached
+  std::vector<VlmImage> images;         // the RGB view
+  std::string prompt;                   // filled scene prompt
+  const SceneTruth* truth = nullptr;    // for the oracle
+  const CameraModel* camera = nullptr;  // for the oracle's 2-D hints (needs world_from_cam)
 };
 
 struct ConstraintQuery {
@@ -71,12 +71,14 @@ struct OracleErrors {
   double flip_sign = 0.0;          // each constraint's sign is flipped
   double swap_axis = 0.0;          // each constraint's actor axis is replaced by another index
   std::uint64_t seed = 0;
-  bool any() const { return drop_relation > 0 || spurious_relation > 0 || flip_sign > 0 || swap_axis > 0; }
+  bool any() const {
+    return drop_relation > 0 || spurious_relation > 0 || flip_sign > 0 || swap_axis > 0;
+  }
 };
 
 // What the oracle did, for checking that metrics drop by what was injected.
 struct OracleLog {
-  std::vector<std::string> dropped;    // "actor-action-target"
+  std::vector<std::string> dropped;  // "actor-action-target"
   std::vector<std::string> spurious;
   std::vector<std::string> corrupted;  // "actor-action-target" whose constraints were altered
 };
@@ -87,13 +89,13 @@ inline constexpr std::size_t kMaxOpenAiReplyBytes = std::size_t{16} << 20;
 struct OpenAiOptions {
   std::string base_url = "http://127.0.0.1:8000/v1";  // config / $TASC_VLM_BASE_URL
   std::string model = "Qwen/Qwen2.5-VL-7B-Instruct";  // config / $TASC_VLM_MODEL
-  std::string api_key;       // $TASC_VLM_API_KEY or $OPENAI_API_KEY; empty: no Authorization header
-  double timeout_s = 60.0;   // per request (connect + read)
-  int retries = 2;           // further attempts after a timeout, connection error or HTTP 5xx/429
+  std::string api_key;      // $TASC_VLM_API_KEY or $OPENAI_API_KEY; empty: no Authorization header
+  double timeout_s = 60.0;  // per request (connect + read)
+  int retries = 2;          // further attempts after a timeout, connection error or HTTP 5xx/429
   double retry_backoff_s = 1.0;  // doubled after each attempt
   int max_tokens = 1024;
-  double temperature = 0.0;  // deterministic decoding where the server honours it
-  bool cache_replies = true; // write parsed replies into <scene>/vlm/
+  double temperature = 0.0;   // deterministic decoding where the server honours it
+  bool cache_replies = true;  // write parsed replies into <scene>/vlm/
   // Largest server reply read (docs/formats.md, Limits); a longer one is cut off while it streams
   // in and reported as bad input, so a misbehaving server cannot exhaust memory.
   std::size_t max_reply_bytes = kMaxOpenAiReplyBytes;
@@ -132,7 +134,8 @@ struct OraclePairPolicy {
   std::string reason;
 };
 const std::vector<OraclePairPolicy>& oracle_pair_policies();
-const OraclePairPolicy& oracle_pair_policy(const std::string& category, const std::map<std::string, double>& shape_params);
+const OraclePairPolicy& oracle_pair_policy(const std::string& category,
+                                           const std::map<std::string, double>& shape_params);
 
 // Throws UsageError("--vlm", ...) for an unknown provider name.
 std::unique_ptr<VlmProvider> make_vlm_provider(const VlmOptions& options);
@@ -143,11 +146,13 @@ OpenAiOptions openai_options_from_environment(OpenAiOptions defaults = {});
 std::filesystem::path recorded_scene_reply_stem();  // "vlm/scene"
 std::filesystem::path recorded_constraint_reply_stem(const std::string& actor_name,
                                                      const std::string& target_name);
-std::filesystem::path recorded_pair_reply_stem(const std::string& actor_name, const std::string& target_name);
+std::filesystem::path recorded_pair_reply_stem(const std::string& actor_name,
+                                               const std::string& target_name);
 
 // Built-in prompt templates (configs/prompts/, embedded at build time): "scene", "constraints".
 // A folder given by the user overrides them (file <name>.txt). Throws InputError when a given
 // folder lacks the file.
-std::string prompt_template(const std::string& name, const std::filesystem::path& override_folder = {});
+std::string prompt_template(const std::string& name,
+                            const std::filesystem::path& override_folder = {});
 
 }  // namespace tasc

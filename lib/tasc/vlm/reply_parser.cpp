@@ -10,8 +10,8 @@
 
 #include "tasc/core/error.hpp"
 #include "tasc/core/json_io.hpp"
-#include "tasc/scene/constraint_json.hpp"
 #include "tasc/core/number_format.hpp"
+#include "tasc/scene/constraint_json.hpp"
 
 namespace tasc {
 
@@ -115,7 +115,8 @@ void validate_scene(VlmSceneReply& reply, const std::string& source) {
   std::set<std::string> names;
   for (const auto& o : reply.objects) {
     if (!indices.insert(o.index).second) {
-      throw InputError(source, "objects", "object index " + std::to_string(o.index) + " appears twice");
+      throw InputError(source, "objects",
+                       "object index " + std::to_string(o.index) + " appears twice");
     }
     if (!names.insert(o.name).second) {
       throw InputError(source, "objects", "object name '" + o.name + "' appears twice");
@@ -123,12 +124,17 @@ void validate_scene(VlmSceneReply& reply, const std::string& source) {
   }
   std::set<std::tuple<int, std::string, int>> seen;
   for (const auto& r : reply.relations) {
-    const std::string what = std::to_string(r.actor) + "-" + r.action + "-" + std::to_string(r.target);
+    const std::string what =
+        std::to_string(r.actor) + "-" + r.action + "-" + std::to_string(r.target);
     if (!indices.count(r.actor)) {
-      throw InputError(source, "relations", "'" + what + "': actor index " + std::to_string(r.actor) + " is not a listed object");
+      throw InputError(
+          source, "relations",
+          "'" + what + "': actor index " + std::to_string(r.actor) + " is not a listed object");
     }
     if (!indices.count(r.target)) {
-      throw InputError(source, "relations", "'" + what + "': target index " + std::to_string(r.target) + " is not a listed object");
+      throw InputError(
+          source, "relations",
+          "'" + what + "': target index " + std::to_string(r.target) + " is not a listed object");
     }
     if (r.actor == r.target) {
       throw InputError(source, "relations", "'" + what + "': an object cannot act on itself");
@@ -164,19 +170,26 @@ VlmSceneReply parse_tagged_scene(const std::string& text, const std::string& sou
       bool ok = true;
       while (std::getline(ss, tok, ',')) {
         const auto d = parse_double(tok);
-        if (!d || std::abs(*d) > 1e5) ok = false;
-        else v.push_back(*d);
+        if (!d || std::abs(*d) > 1e5)
+          ok = false;
+        else
+          v.push_back(*d);
       }
       if (!ok || (v.size() != 2 && v.size() != 4)) {
-        throw InputError(source, field, "a 2-D hint must be [u, v] or [u0, v0, u1, v1], got '[" + group.substr(0, 60) + "]'");
+        throw InputError(
+            source, field,
+            "a 2-D hint must be [u, v] or [u0, v0, u1, v1], got '[" + group.substr(0, 60) + "]'");
       }
-      if (v.size() == 4) obj.box_px = Eigen::Vector4d(v[0], v[1], v[2], v[3]);
-      else obj.point_px = Eigen::Vector2d(v[0], v[1]);
+      if (v.size() == 4)
+        obj.box_px = Eigen::Vector4d(v[0], v[1], v[2], v[3]);
+      else
+        obj.point_px = Eigen::Vector2d(v[0], v[1]);
       rest = rest.substr(0, open);
     }
     obj.name = normalise_words(rest);
     if (!index || !is_plain_words(obj.name)) {
-      throw InputError(source, field, "expected 'Index-Name' (e.g. '0-hammer'), got '" + line.substr(0, 80) + "'");
+      throw InputError(source, field,
+                       "expected 'Index-Name' (e.g. '0-hammer'), got '" + line.substr(0, 80) + "'");
     }
     obj.index = *index;
     reply.objects.push_back(std::move(obj));
@@ -194,7 +207,8 @@ VlmSceneReply parse_tagged_scene(const std::string& text, const std::string& sou
     }
     if (!actor || !target || !is_plain_words(action)) {
       throw InputError(source, field,
-                       "expected 'ActorIndex-action-TargetIndex' (e.g. '0-hit-1'), got '" + line.substr(0, 80) + "'");
+                       "expected 'ActorIndex-action-TargetIndex' (e.g. '0-hit-1'), got '" +
+                           line.substr(0, 80) + "'");
     }
     reply.relations.push_back({*actor, action, *target});
   }
@@ -236,13 +250,17 @@ VlmSceneReply parse_json_scene(const Json& j, const std::string& source) {
       obj.index = static_cast<int>(idx.get<long long>());
       obj.name = normalise_words(require_string(o, "name", source, field));
       for (const char* key : {"bbox_2d", "box_2d"}) {
-        if (o.contains(key)) obj.box_px = require_matrix(o[key], 1, 4, source, field + "/" + key).row(0).transpose();
+        if (o.contains(key))
+          obj.box_px = require_matrix(o[key], 1, 4, source, field + "/" + key).row(0).transpose();
       }
-      if (o.contains("point_2d")) obj.point_px = require_matrix(o["point_2d"], 1, 2, source, field + "/point_2d").row(0).transpose();
+      if (o.contains("point_2d"))
+        obj.point_px =
+            require_matrix(o["point_2d"], 1, 2, source, field + "/point_2d").row(0).transpose();
     } else {
       throw InputError(source, field, "expected a name or {\"index\", \"name\"}");
     }
-    if (!is_plain_words(obj.name)) throw InputError(source, field, "object name is empty or not plain text");
+    if (!is_plain_words(obj.name))
+      throw InputError(source, field, "object name is empty or not plain text");
     reply.objects.push_back(std::move(obj));
   }
   if (j.contains("relations")) {
@@ -252,17 +270,21 @@ VlmSceneReply parse_json_scene(const Json& j, const std::string& source) {
       const std::string field = "/relations/" + std::to_string(k);
       const Json& r = rels[k];
       VlmRelation rel;
-      rel.actor = json_index(require(r, "actor", source, field), reply.objects, source, field + "/actor");
-      rel.target = json_index(require(r, "target", source, field), reply.objects, source, field + "/target");
+      rel.actor =
+          json_index(require(r, "actor", source, field), reply.objects, source, field + "/actor");
+      rel.target =
+          json_index(require(r, "target", source, field), reply.objects, source, field + "/target");
       rel.action = normalise_words(require_string(r, "action", source, field));
-      if (!is_plain_words(rel.action)) throw InputError(source, field + "/action", "action is empty or not plain text");
+      if (!is_plain_words(rel.action))
+        throw InputError(source, field + "/action", "action is empty or not plain text");
       reply.relations.push_back(std::move(rel));
     }
   }
   return reply;
 }
 
-std::vector<AxisConstraint> reply_constraints(const Json& list, const std::string& source, const std::string& where) {
+std::vector<AxisConstraint> reply_constraints(const Json& list, const std::string& source,
+                                              const std::string& where) {
   ConstraintListOptions o;
   o.accept_integral_floats = true;  // models write 1.0 for 1; 1.5 is not an index
   return constraints_from_json(list, source, where, o);
@@ -294,13 +316,16 @@ VlmSceneReply parse_scene_reply(const std::string& raw, const std::string& sourc
     if (!j->is_object()) throw InputError(source, "", "expected a JSON object with \"objects\"");
     reply = parse_json_scene(*j, source);
   } else {
-    throw InputError(source, "", "not a scene reply: expected <output1>/<output2> tags or JSON with \"objects\"");
+    throw InputError(
+        source, "",
+        "not a scene reply: expected <output1>/<output2> tags or JSON with \"objects\"");
   }
   validate_scene(reply, source);
   return reply;
 }
 
-std::vector<AxisConstraint> parse_constraint_reply(const std::string& raw, const std::string& source) {
+std::vector<AxisConstraint> parse_constraint_reply(const std::string& raw,
+                                                   const std::string& source) {
   check_size(raw, source);
   const std::string text = strip_code_fences(raw);
   if (text.find("<output>") != std::string::npos) {
@@ -309,14 +334,18 @@ std::vector<AxisConstraint> parse_constraint_reply(const std::string& raw, const
     const std::string body = trim(*block);
     if (body.empty()) return {};
     const auto j = try_json(body);
-    if (!j) throw InputError(source, "<output>", "expected a list of [i, j, s] triples, got '" + body.substr(0, 80) + "'");
+    if (!j)
+      throw InputError(source, "<output>",
+                       "expected a list of [i, j, s] triples, got '" + body.substr(0, 80) + "'");
     return reply_constraints(*j, source, "<output>");
   }
   if (auto j = try_json(text)) {
-    if (j->is_object()) return reply_constraints(require(*j, "constraints", source, ""), source, "/constraints");
+    if (j->is_object())
+      return reply_constraints(require(*j, "constraints", source, ""), source, "/constraints");
     return reply_constraints(*j, source, "");
   }
-  throw InputError(source, "", "not a constraint reply: expected <output>[[i, j, s], ...]</output> or JSON");
+  throw InputError(source, "",
+                   "not a constraint reply: expected <output>[[i, j, s], ...]</output> or JSON");
 }
 
 }  // namespace tasc

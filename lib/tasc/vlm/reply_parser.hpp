@@ -5,7 +5,8 @@
 //
 // Accepted formats (see docs/formats.md, "VLM replies"):
 //  * scene call, TASC tagged text:
-//      <output1>            one object per line: `Index-Name`       e.g. `0-hammer`, `3-wooden block`,
+//      <output1>            one object per line: `Index-Name`       e.g. `0-hammer`, `3-wooden
+//      block`,
 //                           optionally with a 2-D box or point: `0-hammer [12, 40, 96, 130]`
 //      </output1>
 //      <output2>            one candidate per line: `Actor-action-Target`, indices into output1,
@@ -36,7 +37,7 @@ struct VlmObject {
 };
 
 struct VlmRelation {
-  int actor = 0;   // VlmObject::index
+  int actor = 0;  // VlmObject::index
   std::string action;
   int target = 0;  // VlmObject::index
 };

@@ -6,6 +6,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
+# 0) Formatting: every tracked C++ file as clang-format 14 leaves it (.clang-format); exit 1 naming
+# each file:line that differs (fix: bash scripts/check-format.sh --fix). Two seconds, so it runs first.
+bash scripts/check-format.sh
 bash scripts/build.sh
 BUILD_DIR=${TASC_BUILD_DIR:-build}
 # 1a) The independent bag writer of tests/bag (Foxglove's MCAP + ROS 2 CDR, pinned in tests/package.json

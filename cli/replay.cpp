@@ -77,19 +77,21 @@ void apply_user_profile(ReplayArgs& a) {
     throw UsageError("--user-model",
                      "expected " + names_of(kUserModelNames) + "; got '" + a.user_model + "'");
   a.options.user.model = *model;
+  std::optional<SkillGroup> group;
+  std::optional<double> factor;
   if (!a.user_skill.empty()) {
     const auto eq = a.user_skill.find('=');
-    const std::optional<double> f =
-        eq == std::string::npos ? std::nullopt : parse_double(a.user_skill.substr(eq + 1));
-    if (!f || !(*f > 0.0))
-      throw UsageError("--user-skill",
-                       "expected GROUP=FACTOR (e.g. speed=0.5); got '" + a.user_skill + "'");
+    if (eq != std::string::npos) {
+      group = skill_group_from_string(a.user_skill.substr(0, eq));
+      factor = parse_double(a.user_skill.substr(eq + 1));
+    }
+    if (!group || !factor || !(*factor > 0.0))
+      throw UsageError("--user-skill", "expected GROUP=FACTOR, GROUP one of " +
+                                           names_of(kSkillGroupNames) + " (e.g. speed=0.5); got '" +
+                                           a.user_skill + "'");
   }
-  const auto scale = [&a] {
-    if (a.user_skill.empty()) return;
-    const auto eq = a.user_skill.find('=');
-    a.options.user = scale_user_skill(a.options.user, a.user_skill.substr(0, eq),
-                                      *parse_double(a.user_skill.substr(eq + 1)));
+  const auto scale = [&a, group, factor] {
+    if (group) a.options.user = scale_user_skill(a.options.user, *group, *factor);
   };
   if (a.user_profile.empty()) return scale();
   const UserProfile p = load_user_profile(a.user_profile);

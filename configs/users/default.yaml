@@ -38,3 +38,5 @@ counter_rotation_s: 0
 stuck_time_s: 0
 backoff_distance_m: 0.08
 backoff_attempts: 3
+open_angle_rad: 1
+pull_step_rad: 0.2

@@ -86,16 +86,51 @@ TEST(UserProfile, BadProfilesNameTheFileAndTheKey) {
   EXPECT_THROW(load_user_profile("/nonexistent/profile.yaml"), InputError);
 }
 
+// UserOptions::validate and the profile reader apply the same table: each parameter at its
+// bounds is accepted, just past them refused by both, naming the parameter.
+TEST(UserProfile, ValidateAndProfilesShareOneRangePerParameter) {
+  EXPECT_NO_THROW(UserOptions{}.validate());
+  for (const UserParameter& q : user_parameters()) {
+    const double past_max = q.max + std::max(1.0, std::abs(q.max));
+    const double at_or_past_min = q.min_exclusive ? q.min : q.min - 1.0;
+    for (const double bad : {past_max, at_or_past_min}) {
+      UserOptions u;
+      if (q.real)
+        u.*q.real = bad;
+      else
+        u.*q.integer = static_cast<int>(bad);
+      try {
+        u.validate();
+        ADD_FAILURE() << q.name << " = " << bad << " passed validate";
+      } catch (const InputError& e) {
+        EXPECT_EQ(e.field(), q.name);
+      }
+      EXPECT_THROW(parse_user_profile(std::string(q.name) + ": " + std::to_string(bad) + "\n", "p"),
+                   InputError)
+          << q.name;
+    }
+    UserOptions u;
+    if (q.real)
+      u.*q.real = q.max;
+    else
+      u.*q.integer = static_cast<int>(q.max);
+    EXPECT_NO_THROW(u.validate()) << q.name;
+  }
+  // The hinged-front parameters are settable from a profile (they were validate-only).
+  EXPECT_DOUBLE_EQ(parse_user_profile("open_angle_rad: 1.2\n", "p").user.open_angle_rad, 1.2);
+}
+
 TEST(UserProfile, SkillSweepScalesOnlyItsGroup) {
   const UserOptions u;
-  const UserOptions fast = scale_user_skill(u, "speed", 2.0);
+  const UserOptions fast = scale_user_skill(u, SkillGroup::kSpeed, 2.0);
   EXPECT_DOUBLE_EQ(fast.key_translation_step_m, 0.01);
   EXPECT_DOUBLE_EQ(fast.joystick_linear_mps, 0.2);
   EXPECT_DOUBLE_EQ(fast.reaction_time_s, u.reaction_time_s);
-  const UserOptions sloppy = scale_user_skill(u, "precision", 2.0);
+  const UserOptions sloppy = scale_user_skill(u, SkillGroup::kPrecision, 2.0);
   EXPECT_DOUBLE_EQ(sloppy.position_noise_m, 0.004);
   EXPECT_DOUBLE_EQ(sloppy.key_translation_step_m, u.key_translation_step_m);
-  EXPECT_THROW(scale_user_skill(u, "luck", 2.0), UsageError);
+  EXPECT_FALSE(skill_group_from_string("luck").has_value());
+  EXPECT_EQ(skill_group_from_string("pause"), SkillGroup::kPause);
 }
 
 // ---- scripted robots --------------------------------------------------------------------------

@@ -8,6 +8,7 @@
 #include "tasc/core/error.hpp"
 #include "tasc/core/math_constants.hpp"
 #include "tasc/geometry/so3.hpp"
+#include "tasc/sim/user_profile.hpp"
 
 namespace tasc {
 namespace {
@@ -64,51 +65,12 @@ const char* to_string(UserStage s) {
 }
 
 void UserOptions::validate() const {
-  // The field and the rule it breaks (the CLI names the flag or the profile that set it).
-  const auto fail = [](const char* field, const char* rule) {
-    throw InputError("UserOptions", field, rule);
-  };
-  const auto positive = [&](double v, const char* field) {
-    if (!(std::isfinite(v) && v > 0.0)) fail(field, "must be a positive number");
-  };
-  const auto non_negative = [&](double v, const char* field) {
-    if (!(std::isfinite(v) && v >= 0.0)) fail(field, "must be a non-negative number");
-  };
-  positive(key_translation_step_m, "key_translation_step_m");
-  positive(key_rotation_step_rad, "key_rotation_step_rad");
-  if (!(wrong_key_probability >= 0.0 && wrong_key_probability <= 1.0))
-    fail("wrong_key_probability", "must be a probability in [0, 1]");
-  positive(joystick_linear_mps, "joystick_linear_mps");
-  positive(joystick_angular_radps, "joystick_angular_radps");
-  positive(joystick_slow_distance_m, "joystick_slow_distance_m");
-  positive(joystick_slow_angle_rad, "joystick_slow_angle_rad");
-  non_negative(reaction_time_s, "reaction_time_s");
-  positive(position_tolerance_m, "position_tolerance_m");
-  positive(waypoint_tolerance_m, "waypoint_tolerance_m");
-  positive(rotation_tolerance_rad, "rotation_tolerance_rad");
-  positive(grasp_rotation_tolerance_rad, "grasp_rotation_tolerance_rad");
-  positive(orientation_distance_m, "orientation_distance_m");
-  positive(carry_orientation_distance_m, "carry_orientation_distance_m");
-  non_negative(reach_weight_per_m, "reach_weight_per_m");
-  non_negative(wrist_weight_rad, "wrist_weight_rad");
-  positive(comfortable_reach_m, "comfortable_reach_m");
-  non_negative(position_noise_m, "position_noise_m");
-  non_negative(rotation_noise_rad, "rotation_noise_rad");
-  non_negative(tap_distance_m, "tap_distance_m");
-  non_negative(fight_margin_rad, "fight_margin_rad");
-  non_negative(fight_pause_s, "fight_pause_s");
-  non_negative(hold_mean_s, "hold_mean_s");
-  positive(hold_sigma, "hold_sigma");
-  non_negative(think_pause_mean_s, "think_pause_mean_s");
-  positive(think_pause_sigma, "think_pause_sigma");
-  if (!(think_pause_probability >= 0.0 && think_pause_probability <= 1.0))
-    fail("think_pause_probability", "must be a probability in [0, 1]");
-  non_negative(counter_rotation_s, "counter_rotation_s");
-  non_negative(stuck_time_s, "stuck_time_s");
-  positive(backoff_distance_m, "backoff_distance_m");
-  if (backoff_attempts < 0) fail("backoff_attempts", "must be a non-negative integer");
-  positive(open_angle_rad, "open_angle_rad");
-  positive(pull_step_rad, "pull_step_rad");
+  // The ranges of the one parameter table (user_profile.cpp); the error names the field and the
+  // rule (the CLI names the flag or the profile that set it).
+  for (const UserParameter& p : user_parameters()) {
+    const std::string violation = user_parameter_violation(p, user_parameter_value(*this, p));
+    if (!violation.empty()) throw InputError("UserOptions", p.name, violation);
+  }
 }
 
 SimulatedUser::SimulatedUser(const UserOptions& options, const RelationTruth& task,

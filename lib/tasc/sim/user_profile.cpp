@@ -19,7 +19,7 @@ namespace {
 using U = UserOptions;
 
 UserParameter real(const char* name, double U::*m, double lo, double hi, bool lo_open,
-                   const char* skill = "") {
+                   SkillGroup skill = SkillGroup::kNone) {
   UserParameter p;
   p.name = name;
   p.real = m;
@@ -39,24 +39,26 @@ std::string yaml_where(const YAML::Mark& m) {
 const std::vector<UserParameter>& user_parameters() {
   static const std::vector<UserParameter> table = [] {
     const bool open = true, closed = false;
+    constexpr SkillGroup speed = SkillGroup::kSpeed, pause = SkillGroup::kPause,
+                         precision = SkillGroup::kPrecision;
     std::vector<UserParameter> t = {
-        real("key_translation_step_m", &U::key_translation_step_m, 0.0, 0.05, open, "speed"),
-        real("key_rotation_step_rad", &U::key_rotation_step_rad, 0.0, 0.5, open, "speed"),
-        real("wrong_key_probability", &U::wrong_key_probability, 0.0, 1.0, closed, "precision"),
+        real("key_translation_step_m", &U::key_translation_step_m, 0.0, 0.05, open, speed),
+        real("key_rotation_step_rad", &U::key_rotation_step_rad, 0.0, 0.5, open, speed),
+        real("wrong_key_probability", &U::wrong_key_probability, 0.0, 1.0, closed, precision),
         real("tap_distance_m", &U::tap_distance_m, 0.0, 0.5, closed),
-        real("joystick_linear_mps", &U::joystick_linear_mps, 0.0, 1.0, open, "speed"),
-        real("joystick_angular_radps", &U::joystick_angular_radps, 0.0, 2.5, open, "speed"),
+        real("joystick_linear_mps", &U::joystick_linear_mps, 0.0, 1.0, open, speed),
+        real("joystick_angular_radps", &U::joystick_angular_radps, 0.0, 2.5, open, speed),
         real("joystick_slow_distance_m", &U::joystick_slow_distance_m, 0.0, 0.5, open),
         real("joystick_slow_angle_rad", &U::joystick_slow_angle_rad, 0.0, kPi, open),
-        real("reaction_time_s", &U::reaction_time_s, 0.0, 2.0, closed, "pause"),
+        real("reaction_time_s", &U::reaction_time_s, 0.0, 2.0, closed, pause),
         real("position_tolerance_m", &U::position_tolerance_m, 0.0, 0.05, open),
         real("waypoint_tolerance_m", &U::waypoint_tolerance_m, 0.0, 0.1, open),
         real("rotation_tolerance_rad", &U::rotation_tolerance_rad, 0.0, 1.0, open),
         real("grasp_rotation_tolerance_rad", &U::grasp_rotation_tolerance_rad, 0.0, 1.0, open),
         real("orientation_distance_m", &U::orientation_distance_m, 0.0, 1.0, open),
         real("carry_orientation_distance_m", &U::carry_orientation_distance_m, 0.0, 1.0, open),
-        real("position_noise_m", &U::position_noise_m, 0.0, 0.05, closed, "precision"),
-        real("rotation_noise_rad", &U::rotation_noise_rad, 0.0, 0.5, closed, "precision"),
+        real("position_noise_m", &U::position_noise_m, 0.0, 0.05, closed, precision),
+        real("rotation_noise_rad", &U::rotation_noise_rad, 0.0, 0.5, closed, precision),
         real("pregrasp_distance_m", &U::pregrasp_distance_m, 0.0, 0.3, closed),
         real("approach_height_m", &U::approach_height_m, 0.0, 0.3, closed),
         real("place_clearance_m", &U::place_clearance_m, 0.0, 0.1, closed),
@@ -65,15 +67,17 @@ const std::vector<UserParameter>& user_parameters() {
         real("reach_weight_per_m", &U::reach_weight_per_m, 0.0, 1000.0, closed),
         real("wrist_weight_rad", &U::wrist_weight_rad, 0.0, 100.0, closed),
         real("fight_margin_rad", &U::fight_margin_rad, 0.0, 1.0, closed),
-        real("fight_pause_s", &U::fight_pause_s, 0.0, 30.0, closed, "pause"),
+        real("fight_pause_s", &U::fight_pause_s, 0.0, 30.0, closed, pause),
         real("hold_mean_s", &U::hold_mean_s, 0.0, 10.0, closed),
         real("hold_sigma", &U::hold_sigma, 0.0, 3.0, open),
-        real("think_pause_mean_s", &U::think_pause_mean_s, 0.0, 60.0, closed, "pause"),
+        real("think_pause_mean_s", &U::think_pause_mean_s, 0.0, 60.0, closed, pause),
         real("think_pause_sigma", &U::think_pause_sigma, 0.0, 3.0, open),
         real("think_pause_probability", &U::think_pause_probability, 0.0, 1.0, closed),
         real("counter_rotation_s", &U::counter_rotation_s, 0.0, 10.0, closed),
         real("stuck_time_s", &U::stuck_time_s, 0.0, 10.0, closed),
         real("backoff_distance_m", &U::backoff_distance_m, 0.0, 0.5, open),
+        real("open_angle_rad", &U::open_angle_rad, 0.0, kPi, open),
+        real("pull_step_rad", &U::pull_step_rad, 0.0, 1.0, open),
     };
     UserParameter attempts;
     attempts.name = "backoff_attempts";
@@ -96,16 +100,20 @@ double user_parameter_value(const UserOptions& u, const UserParameter& p) {
   return p.real ? u.*p.real : static_cast<double>(u.*p.integer);
 }
 
-void set_user_parameter(UserOptions& u, const UserParameter& p, double value,
-                        const std::string& source) {
+std::string user_parameter_violation(const UserParameter& p, double value) {
   const bool below = p.min_exclusive ? !(value > p.min) : !(value >= p.min);
   if (!std::isfinite(value) || below || !(value <= p.max))
-    throw InputError(source, p.name,
-                     format_double(value) + " is out of range " + (p.min_exclusive ? "(" : "[") +
-                         format_double(p.min) + ", " + format_double(p.max) + "]");
+    return format_double(value) + " is out of range " + (p.min_exclusive ? "(" : "[") +
+           format_double(p.min) + ", " + format_double(p.max) + "]";
+  if (p.integer && value != std::floor(value)) return format_double(value) + " is not an integer";
+  return "";
+}
+
+void set_user_parameter(UserOptions& u, const UserParameter& p, double value,
+                        const std::string& source) {
+  const std::string violation = user_parameter_violation(p, value);
+  if (!violation.empty()) throw InputError(source, p.name, violation);
   if (p.integer) {
-    if (value != std::floor(value))
-      throw InputError(source, p.name, format_double(value) + " is not an integer");
     u.*p.integer = static_cast<int>(value);
   } else {
     u.*p.real = value;
@@ -186,12 +194,10 @@ std::string sha256_hex(const std::string& bytes) {
   return hex_lower(digest, size);
 }
 
-UserOptions scale_user_skill(const UserOptions& user, const std::string& group, double factor) {
-  if (group != "speed" && group != "pause" && group != "precision")
-    throw UsageError("--sweep", "expected speed, pause or precision; got '" + group + "'");
+UserOptions scale_user_skill(const UserOptions& user, SkillGroup group, double factor) {
   UserOptions out = user;
   for (const UserParameter& p : user_parameters()) {
-    if (group != p.skill || !p.real) continue;
+    if (group == SkillGroup::kNone || group != p.skill || !p.real) continue;
     out.*p.real = std::clamp(out.*p.real * factor, p.min, p.max);
   }
   return out;

@@ -10,12 +10,30 @@
 //   key_translation_step_m: 0.005
 //   ...                        # any parameter of the table; a missing one keeps its default
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "tasc/core/formats.hpp"
 #include "tasc/sim/user_model.hpp"
 
 namespace tasc {
+
+// The skill sweep's groups (docs/replay.md "Skill sweep"): "speed" (key steps and stick speeds),
+// "pause" (reaction time, think and fight pauses), "precision" (perception noise, wrong keys).
+// kNone: a parameter in no group.
+enum class SkillGroup { kNone, kSpeed, kPause, kPrecision };
+inline constexpr NameTable<SkillGroup, 3> kSkillGroupNames = {
+    {{SkillGroup::kSpeed, "speed"},
+     {SkillGroup::kPause, "pause"},
+     {SkillGroup::kPrecision, "precision"}}};
+inline const char* to_string(SkillGroup g) {
+  return g == SkillGroup::kNone ? "" : detail::name_in(kSkillGroupNames, g);
+}
+inline std::optional<SkillGroup> skill_group_from_string(std::string_view name) {
+  return detail::value_in(kSkillGroupNames, name);
+}
 
 struct UserParameter {
   const char* name;                     // YAML key = UserOptions field name
@@ -23,13 +41,17 @@ struct UserParameter {
   int UserOptions::*integer = nullptr;
   double min = 0.0, max = 0.0;  // inclusive range, except...
   bool min_exclusive = false;   // ... (min, max] for the strictly positive ones
-  // For the skill sweep (docs/replay.md "Skill sweep"): "speed", "pause", "precision" or "".
-  const char* skill = "";
+  SkillGroup skill = SkillGroup::kNone;
 };
+// The one table of the parameters and their ranges: profiles, CLI flags, UserOptions::validate
+// (the same ranges for every way a value gets in), run.json and calibrate-user all use it.
 const std::vector<UserParameter>& user_parameters();
 // nullptr when `name` is not in the table.
 const UserParameter* find_user_parameter(const std::string& name);
 double user_parameter_value(const UserOptions& u, const UserParameter& p);
+// The rule `value` breaks for p ("is out of range (0, 0.05]", "is not an integer"), or "" when
+// it is a valid value of p.
+std::string user_parameter_violation(const UserParameter& p, double value);
 // InputError(source, p.name, ...) when `value` is out of p's range (or not an integer for one).
 void set_user_parameter(UserOptions& u, const UserParameter& p, double value,
                         const std::string& source);
@@ -50,9 +72,7 @@ std::string format_user_profile(const UserOptions& user, const std::string& desc
                                 const std::vector<std::string>& header = {});
 std::string sha256_hex(const std::string& bytes);
 
-// The skill sweep: every parameter of `group` ("speed": key steps and stick speeds; "pause":
-// reaction time, think and fight pauses; "precision": perception noise and wrong keys)
-// multiplied by `factor`, clamped to its range. UsageError("--sweep") for an unknown group.
-UserOptions scale_user_skill(const UserOptions& user, const std::string& group, double factor);
+// The skill sweep: every parameter of `group` multiplied by `factor`, clamped to its range.
+UserOptions scale_user_skill(const UserOptions& user, SkillGroup group, double factor);
 
 }  // namespace tasc

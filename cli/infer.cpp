@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "cli/command.hpp"
@@ -35,11 +36,9 @@ struct InferArgs {
   bool overwrite = false;
 };
 
-void run_infer(const InferArgs& a) {
-  const InteractionGraph graph = read_graph_json(a.graph);
-  const Trace trace = read_trace_file(a.trace, resolve_trace_format(a.trace, a.format));
-  if (trace.ticks.empty()) throw InputError(a.trace, "", "the trace has no ticks");
-  GoalTrackerOptions o = GoalTrackerOptions::for_model(a.model);
+// The tracker's options: the model's, with the flags' overrides.
+GoalTrackerOptions tracker_options(const InferArgs& a, InferenceModel model) {
+  GoalTrackerOptions o = GoalTrackerOptions::for_model(model);
   if (!(a.grasp_radius_m > 0.0)) throw UsageError("--grasp-radius-m", "must be positive");
   if (!(a.rationality > 0.0)) throw UsageError("--rationality", "must be positive");
   o.grasp_radius_m = a.grasp_radius_m;
@@ -48,91 +47,95 @@ void run_infer(const InferArgs& a) {
     if (a.decay > 1.0) throw UsageError("--decay", "must lie in [0, 1]");
     o.belief.decay = a.decay;
   }
-  if (trace.has_true_goal) {
-    for (std::size_t i = 0; i < trace.ticks.size(); ++i) {
-      const auto& g = trace.ticks[i].true_goal;
-      if (!g.empty() && graph.node_index(g) < 0) {
-        throw InputError(a.trace, "tick " + std::to_string(i + 1) + ", column 'true_goal'",
-                         "'" + g + "' is not a node of " + a.graph);
-      }
-    }
-  }
+  return o;
+}
 
-  if (trace.has_held) {
-    for (std::size_t i = 0; i < trace.ticks.size(); ++i) {
-      const auto& h = trace.ticks[i].held;
-      if (!h.empty() && h != kUnknownHeld && graph.node_index(h) < 0) {
-        throw InputError(a.trace, "tick " + std::to_string(i + 1) + ", column 'held'",
-                         "'" + h + "' is neither a node of " + a.graph + " nor 'unknown'");
-      }
-    }
+// The trace's true_goal and held names must be nodes of the graph (held may be 'unknown').
+void check_trace_names(const InferArgs& a, const InteractionGraph& graph, const Trace& trace) {
+  for (std::size_t i = 0; i < trace.ticks.size(); ++i) {
+    const auto& g = trace.ticks[i].true_goal;
+    if (trace.has_true_goal && !g.empty() && graph.node_index(g) < 0)
+      throw InputError(a.trace, "tick " + std::to_string(i + 1) + ", column 'true_goal'",
+                       "'" + g + "' is not a node of " + a.graph);
+    const auto& h = trace.ticks[i].held;
+    if (trace.has_held && !h.empty() && h != kUnknownHeld && graph.node_index(h) < 0)
+      throw InputError(a.trace, "tick " + std::to_string(i + 1) + ", column 'held'",
+                       "'" + h + "' is neither a node of " + a.graph + " nor 'unknown'");
   }
+}
 
+// Replays the trace through the tracker, writing posterior.csv (one row per tick); returns the
+// ticks' predictions for the summary.
+std::vector<PredictionTick> write_posterior(const InteractionGraph& graph, const Trace& trace,
+                                            const GoalTrackerOptions& o, const fs::path& file) {
   GoalTracker tracker(graph, o);
   tracker.start(trace.ticks.front().eef_p_world);
   std::string held_before;  // the gripper state the previous tick left (with a held column)
   std::vector<std::string> header = {"t_s", "phase", "grasped"};
   for (const auto& n : graph.nodes) header.push_back("p_" + n.id);
   header.insert(header.end(), {"argmax", "true_goal", "correct"});
+  std::vector<PredictionTick> predictions;
+  AtomicFileWriter w(file);
+  CsvWriter csv(w.stream(), header);
+  for (std::size_t i = 0; i < trace.ticks.size(); ++i) {
+    const TraceTick& tick = trace.ticks[i];
+    Vector6d u;
+    u << tick.user_lin_mps, tick.user_rot_radps;
+    // With the gripper state logged, the phase follows what the hand held after the previous tick
+    // (as the closed-loop method learns it); otherwise the close/open commands (fallback).
+    GoalTracker::Step s;
+    if (trace.has_held) {
+      const std::string& now = i == 0 ? std::string() : trace.ticks[i - 1].held;
+      HandEvent hand;
+      if (held_before.empty() && !now.empty())
+        hand = {HandEventKind::kGrasped, now == kUnknownHeld ? "" : now};
+      else if (!held_before.empty() && now != held_before)
+        hand = {HandEventKind::kReleased, ""};
+      held_before = now;
+      s = tracker.step(tick.eef_p_world, u, hand);
+    } else {
+      s = tracker.step(tick.eef_p_world, u, tick.gripper == GripperCommand::kClose,
+                       tick.gripper == GripperCommand::kOpen);
+    }
+    csv.cell(tick.t_s).cell(to_string(s.phase)).cell(s.grasped);
+    const Eigen::VectorXd p = tracker.node_probabilities();
+    for (Eigen::Index k = 0; k < p.size(); ++k) csv.cell(p(k));
+    csv.cell(s.argmax).cell(tick.true_goal);
+    if (tick.true_goal.empty())
+      csv.cell("");
+    else
+      csv.cell(s.argmax == tick.true_goal);
+    csv.end_row();
+    predictions.push_back({tick.t_s, s.phase, s.argmax, tick.true_goal});
+  }
+  w.commit();
+  return predictions;
+}
 
-  StagingFolder stage(a.out, a.overwrite);
-  std::vector<PredictionTick> summary_ticks;
-  {
-    AtomicFileWriter w(stage.path() / "posterior.csv");
-    CsvWriter csv(w.stream(), header);
-    for (const auto& tick : trace.ticks) {
-      Vector6d u;
-      u << tick.user_lin_mps, tick.user_rot_radps;
-      // With the gripper state logged, the phase follows what the hand held after the previous tick
-      // (as the closed-loop method learns it); otherwise the close/open commands (fallback).
-      GoalTracker::Step s;
-      if (trace.has_held) {
-        const std::size_t i = static_cast<std::size_t>(&tick - trace.ticks.data());
-        const std::string& now = i == 0 ? std::string() : trace.ticks[i - 1].held;
-        HandEvent hand;
-        if (held_before.empty() && !now.empty())
-          hand = {HandEventKind::kGrasped, now == kUnknownHeld ? "" : now};
-        else if (!held_before.empty() && now != held_before)
-          hand = {HandEventKind::kReleased, ""};
-        held_before = now;
-        s = tracker.step(tick.eef_p_world, u, hand);
-      } else {
-        s = tracker.step(tick.eef_p_world, u, tick.gripper == GripperCommand::kClose,
-                         tick.gripper == GripperCommand::kOpen);
-      }
-      csv.cell(tick.t_s).cell(to_string(s.phase)).cell(s.grasped);
-      const Eigen::VectorXd p = tracker.node_probabilities();
-      for (Eigen::Index k = 0; k < p.size(); ++k) csv.cell(p(k));
-      csv.cell(s.argmax).cell(tick.true_goal);
-      if (tick.true_goal.empty())
-        csv.cell("");
-      else
-        csv.cell(s.argmax == tick.true_goal);
-      csv.end_row();
-      summary_ticks.push_back({tick.t_s, to_string(s.phase), s.argmax, tick.true_goal});
-    }
-    w.commit();
+// summary.csv: one row per phase.
+void write_summary(const InferArgs& a, const InteractionGraph& graph, const Trace& trace,
+                   const std::vector<PredictionTick>& predictions, const fs::path& file) {
+  AtomicFileWriter w(file);
+  CsvWriter csv(w.stream(), {"trace", "graph", "model", "ticks", "phase", "counted_ticks",
+                             "accuracy", "first_correct_s", "convergence_s", "argmax_switches"});
+  for (const auto& [phase, name] : kPhaseNames) {
+    const PhaseSummary s = summarise_phase(predictions, phase);
+    csv.cell(fs::path(a.trace).filename().string())
+        .cell(graph.scene)
+        .cell(a.model)
+        .cell(trace.ticks.size())
+        .cell(name)
+        .cell(s.ticks)
+        .cell(s.accuracy)
+        .cell(s.first_correct_s)
+        .cell(s.convergence_s)
+        .cell(s.switches)
+        .end_row();
   }
-  {
-    AtomicFileWriter w(stage.path() / "summary.csv");
-    CsvWriter csv(w.stream(), {"trace", "graph", "model", "ticks", "phase", "counted_ticks",
-                               "accuracy", "first_correct_s", "convergence_s", "argmax_switches"});
-    for (const char* phase : {"grasp", "interaction"}) {
-      const PhaseSummary s = summarise_phase(summary_ticks, phase);
-      csv.cell(fs::path(a.trace).filename().string())
-          .cell(graph.scene)
-          .cell(a.model)
-          .cell(trace.ticks.size())
-          .cell(phase)
-          .cell(s.ticks)
-          .cell(s.accuracy)
-          .cell(s.first_correct_s)
-          .cell(s.convergence_s)
-          .cell(s.switches)
-          .end_row();
-    }
-    w.commit();
-  }
+  w.commit();
+}
+
+OrderedJson run_json(const InferArgs& a, const GoalTrackerOptions& o, const Trace& trace) {
   OrderedJson run;
   run["tool"] = std::string("tasc ") + version() + " (git " + git_revision() + ")";
   run["graph"] = a.graph;
@@ -150,9 +153,27 @@ void run_infer(const InferArgs& a) {
   run["phase_from"] =
       trace.has_held ? "gripper state (the trace's held column)"
                      : "gripper commands, nearest centre within grasp_radius_m (no held column)";
-  write_json_file(stage.path() / "run.json", run);
+  return run;
+}
+
+void run_infer(const InferArgs& a) {
+  const std::optional<InferenceModel> model = inference_model_from_string(a.model);
+  if (!model)
+    throw UsageError("--model",
+                     "expected " + names_of(kInferenceModelNames) + "; got '" + a.model + "'");
+  const InteractionGraph graph = read_graph_json(a.graph);
+  const Trace trace = read_trace_file(a.trace, resolve_trace_format(a.trace, a.format));
+  if (trace.ticks.empty()) throw InputError(a.trace, "", "the trace has no ticks");
+  const GoalTrackerOptions o = tracker_options(a, *model);
+  check_trace_names(a, graph, trace);
+
+  StagingFolder stage(a.out, a.overwrite);
+  const std::vector<PredictionTick> predictions =
+      write_posterior(graph, trace, o, stage.path() / "posterior.csv");
+  write_summary(a, graph, trace, predictions, stage.path() / "summary.csv");
+  write_json_file(stage.path() / "run.json", run_json(a, o, trace));
   stage.commit();
-  const PhaseSummary g = summarise_phase(summary_ticks, "grasp");
+  const PhaseSummary g = summarise_phase(predictions, Phase::kGrasp);
   spdlog::info(
       "{} ticks; grasp-phase accuracy {} -> {}", trace.ticks.size(),
       std::isnan(g.accuracy) ? std::string("n/a (no true goal)") : format_fixed(g.accuracy, 3),

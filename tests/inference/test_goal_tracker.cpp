@@ -25,7 +25,7 @@ Vec6 toward(const Vector3d& from, const Vector3d& to) {
 
 TEST(GoalTracker, PhasesFollowTheGripperAndRestrictCandidates) {
   const auto g = authors_graph();
-  tasc::GoalTracker t(g, tasc::GoalTrackerOptions::for_model("tasc"));
+  tasc::GoalTracker t(g, tasc::GoalTrackerOptions::for_model(tasc::InferenceModel::kTasc));
   Vector3d p(0.45, 0.0, 0.3);
   t.start(p);
   EXPECT_EQ(t.candidates(), (std::vector<std::string>{"banana", "hammer", "mug", "marker"}));
@@ -52,7 +52,7 @@ TEST(GoalTracker, PhasesFollowTheGripperAndRestrictCandidates) {
 
 TEST(GoalTracker, TascMinusConsidersEveryObject) {
   const auto g = authors_graph();
-  tasc::GoalTracker t(g, tasc::GoalTrackerOptions::for_model("tasc-minus"));
+  tasc::GoalTracker t(g, tasc::GoalTrackerOptions::for_model(tasc::InferenceModel::kTascMinus));
   const Vector3d marker = g.find_node("marker")->centre_world;
   t.start(marker + Vector3d(0, 0, 0.05));
   EXPECT_EQ(t.candidates().size(), 6u);
@@ -66,12 +66,13 @@ TEST(GoalTracker, TascMinusConsidersEveryObject) {
 
 TEST(GoalTracker, ClosingFarFromEveryObjectIsAFailedGrasp) {
   const auto g = authors_graph();
-  tasc::GoalTracker t(g, tasc::GoalTrackerOptions::for_model("reference"));
+  tasc::GoalTracker t(g, tasc::GoalTrackerOptions::for_model(tasc::InferenceModel::kReference));
   t.start(Vector3d(0.3, 0.0, 0.5));
   const auto s = t.step(Vector3d(0.3, 0.0, 0.5), Vec6::Zero(), true, false);
   EXPECT_FALSE(s.phase_changed);
   EXPECT_EQ(s.phase, tasc::Phase::kGrasp);
-  EXPECT_THROW(tasc::GoalTrackerOptions::for_model("oracle"), tasc::UsageError);
+  EXPECT_FALSE(tasc::inference_model_from_string("oracle").has_value());
+  EXPECT_EQ(tasc::inference_model_from_string("tasc-minus"), tasc::InferenceModel::kTascMinus);
 }
 
 #include <cmath>
@@ -80,24 +81,28 @@ TEST(GoalTracker, ClosingFarFromEveryObjectIsAFailedGrasp) {
 
 TEST(PredictionSummary, HandCountedTrial) {
   // grasp: wrong, right, wrong, right, right (t = 0..0.4); interaction: right throughout.
-  const std::vector<tasc::PredictionTick> ticks = {
-      {0.0, "grasp", "mug", "marker"},    {0.1, "grasp", "marker", "marker"},
-      {0.2, "grasp", "mug", "marker"},    {0.3, "grasp", "marker", "marker"},
-      {0.4, "grasp", "marker", "marker"}, {0.5, "interaction", "cup", ""},
-      {0.6, "interaction", "mug", "mug"}, {0.7, "interaction", "mug", "mug"}};
-  const auto g = tasc::summarise_phase(ticks, "grasp");
+  const std::vector<tasc::PredictionTick> ticks = {{0.0, tasc::Phase::kGrasp, "mug", "marker"},
+                                                   {0.1, tasc::Phase::kGrasp, "marker", "marker"},
+                                                   {0.2, tasc::Phase::kGrasp, "mug", "marker"},
+                                                   {0.3, tasc::Phase::kGrasp, "marker", "marker"},
+                                                   {0.4, tasc::Phase::kGrasp, "marker", "marker"},
+                                                   {0.5, tasc::Phase::kInteraction, "cup", ""},
+                                                   {0.6, tasc::Phase::kInteraction, "mug", "mug"},
+                                                   {0.7, tasc::Phase::kInteraction, "mug", "mug"}};
+  const auto g = tasc::summarise_phase(ticks, tasc::Phase::kGrasp);
   EXPECT_EQ(g.ticks, 5u);
   EXPECT_DOUBLE_EQ(g.accuracy, 0.6);
   EXPECT_DOUBLE_EQ(g.first_correct_s, 0.1);
   EXPECT_NEAR(g.convergence_s, 0.3, 1e-15);
   EXPECT_EQ(g.switches, 3u);
-  const auto i = tasc::summarise_phase(ticks, "interaction");
+  const auto i = tasc::summarise_phase(ticks, tasc::Phase::kInteraction);
   EXPECT_EQ(i.ticks, 2u);  // the first tick has no true goal
   EXPECT_DOUBLE_EQ(i.accuracy, 1.0);
   EXPECT_DOUBLE_EQ(i.first_correct_s, 0.0);
   EXPECT_DOUBLE_EQ(i.convergence_s, 0.0);
   EXPECT_EQ(i.switches, 1u);  // cup -> mug
-  const auto never = tasc::summarise_phase({{0.0, "grasp", "a", "b"}}, "grasp");
+  const auto never =
+      tasc::summarise_phase({{0.0, tasc::Phase::kGrasp, "a", "b"}}, tasc::Phase::kGrasp);
   EXPECT_TRUE(std::isnan(never.convergence_s));
   EXPECT_TRUE(std::isnan(never.first_correct_s));
   EXPECT_DOUBLE_EQ(never.accuracy, 0.0);

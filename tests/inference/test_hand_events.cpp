@@ -22,7 +22,7 @@ tasc::InteractionGraph graph() {
 
 TEST(HandEvents, TheHeldObjectIsTheOneTheHandReportsNotTheNearest) {
   const auto g = graph();
-  tasc::GoalTracker t(g, tasc::GoalTrackerOptions::for_model("tasc-minus"));
+  tasc::GoalTracker t(g, tasc::GoalTrackerOptions::for_model(tasc::InferenceModel::kTascMinus));
   const Vector3d at_marker = g.find_node("marker")->centre_world;
   t.start(at_marker);
   // A failed close (nothing attached): the hand reports nothing, the phase stays.
@@ -42,7 +42,7 @@ TEST(HandEvents, TheHeldObjectIsTheOneTheHandReportsNotTheNearest) {
 
 TEST(HandEvents, WithoutAHandStateTheCloseCommandRuleIsTheFallback) {
   const auto g = graph();
-  tasc::GoalTracker t(g, tasc::GoalTrackerOptions::for_model("tasc-minus"));
+  tasc::GoalTracker t(g, tasc::GoalTrackerOptions::for_model(tasc::InferenceModel::kTascMinus));
   const Vector3d at_marker = g.find_node("marker")->centre_world;
   t.start(at_marker);
   // A close command switches the phase on the nearest centre, even if the world attached nothing.
@@ -53,7 +53,8 @@ TEST(HandEvents, WithoutAHandStateTheCloseCommandRuleIsTheFallback) {
 
 TEST(HandEvents, OnlyGraspableObjectsAreGraspPhaseCandidates) {
   const auto g = graph();
-  tasc::GoalTrackerOptions o = tasc::GoalTrackerOptions::for_model("tasc-minus");
+  tasc::GoalTrackerOptions o =
+      tasc::GoalTrackerOptions::for_model(tasc::InferenceModel::kTascMinus);
   o.graspable = std::vector<std::string>{"banana", "marker"};
   tasc::GoalTracker t(g, o);
   t.start({0.5, 0.0, 0.3});

@@ -109,6 +109,16 @@ inline std::optional<MethodId> method_from_string(std::string_view name) {
   return detail::value_in(kMethodNames, name);
 }
 
+// The goal tracker's phase (inference/goal_tracker.hpp): before the grasp, the grasp candidates;
+// after it, the grasped object's targets. infer's summary.csv column `phase`.
+enum class Phase { kGrasp, kInteraction };
+inline constexpr NameTable<Phase, 2> kPhaseNames = {
+    {{Phase::kGrasp, "grasp"}, {Phase::kInteraction, "interaction"}}};
+inline const char* to_string(Phase p) { return detail::name_in(kPhaseNames, p); }
+inline std::optional<Phase> phase_from_string(std::string_view name) {
+  return detail::value_in(kPhaseNames, name);
+}
+
 // The simulated user's input device (sim/user_model.hpp); trials.csv column `user_model`.
 enum class UserModel { kKeyboard, kJoystick };
 inline constexpr NameTable<UserModel, 2> kUserModelNames = {

@@ -6,21 +6,20 @@
 
 namespace tasc {
 
-const char* to_string(Phase p) { return p == Phase::kGrasp ? "grasp" : "interaction"; }
-
-GoalTrackerOptions GoalTrackerOptions::for_model(const std::string& model) {
+GoalTrackerOptions GoalTrackerOptions::for_model(InferenceModel model) {
   GoalTrackerOptions o;
-  if (model == "tasc") return o;
-  if (model == "tasc-minus") {
-    o.rule = CandidateRule::kAllObjects;
-    return o;
+  switch (model) {
+    case InferenceModel::kTasc:
+      break;
+    case InferenceModel::kTascMinus:
+      o.rule = CandidateRule::kAllObjects;
+      break;
+    case InferenceModel::kReference:
+      o.belief = BeliefOptions::reference();
+      o.rule = CandidateRule::kReference;
+      break;
   }
-  if (model == "reference") {
-    o.belief = BeliefOptions::reference();
-    o.rule = CandidateRule::kReference;
-    return o;
-  }
-  throw UsageError("--model", "expected tasc, tasc-minus or reference; got '" + model + "'");
+  return o;
 }
 
 GoalTracker::GoalTracker(const InteractionGraph& graph, GoalTrackerOptions options)

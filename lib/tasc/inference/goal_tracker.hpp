@@ -16,13 +16,28 @@
 #include <string>
 #include <vector>
 
+#include "tasc/core/formats.hpp"
 #include "tasc/graph/graph.hpp"
 #include "tasc/inference/belief.hpp"
 
 namespace tasc {
 
-enum class Phase { kGrasp, kInteraction };
-const char* to_string(Phase p);
+// Phase (kGrasp, kInteraction) and its names are in core/formats.hpp (infer's summary.csv).
+
+// The goal predictors of `tasc infer --model`.
+enum class InferenceModel {
+  kTasc,       // graph-restricted candidates, our value function
+  kTascMinus,  // every object a candidate
+  kReference,  // the TASC authors' predictor and candidate rule
+};
+inline constexpr NameTable<InferenceModel, 3> kInferenceModelNames = {
+    {{InferenceModel::kTasc, "tasc"},
+     {InferenceModel::kTascMinus, "tasc-minus"},
+     {InferenceModel::kReference, "reference"}}};
+inline const char* to_string(InferenceModel m) { return detail::name_in(kInferenceModelNames, m); }
+inline std::optional<InferenceModel> inference_model_from_string(std::string_view name) {
+  return detail::value_in(kInferenceModelNames, name);
+}
 
 // What the hand did since the last tick.
 enum class HandEventKind { kNone, kGrasped, kReleased };
@@ -40,9 +55,7 @@ struct GoalTrackerOptions {
   std::optional<std::vector<std::string>> graspable;
   double grasp_radius_m = 0.12;  // TCP to object centre, for deciding what a close command grasped
 
-  // "tasc" (graph-restricted, our value function), "tasc-minus" (every object a candidate),
-  // "reference" (the authors' predictor and candidate rule). UsageError("--model") otherwise.
-  static GoalTrackerOptions for_model(const std::string& model);
+  static GoalTrackerOptions for_model(InferenceModel model);
 };
 
 class GoalTracker {

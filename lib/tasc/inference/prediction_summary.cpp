@@ -2,7 +2,7 @@
 
 namespace tasc {
 
-PhaseSummary summarise_phase(const std::vector<PredictionTick>& ticks, const std::string& phase) {
+PhaseSummary summarise_phase(const std::vector<PredictionTick>& ticks, Phase phase) {
   PhaseSummary s;
   std::size_t correct = 0;
   double t0 = 0.0;

@@ -13,11 +13,13 @@
 #include <string>
 #include <vector>
 
+#include "tasc/core/formats.hpp"
+
 namespace tasc {
 
 struct PredictionTick {
   double t_s = 0.0;
-  std::string phase;      // "grasp" | "interaction"
+  Phase phase = Phase::kGrasp;
   std::string argmax;     // "" when there was no candidate
   std::string true_goal;  // "" when unknown
 };
@@ -30,6 +32,6 @@ struct PhaseSummary {
   std::size_t switches = 0;
 };
 
-PhaseSummary summarise_phase(const std::vector<PredictionTick>& ticks, const std::string& phase);
+PhaseSummary summarise_phase(const std::vector<PredictionTick>& ticks, Phase phase);
 
 }  // namespace tasc

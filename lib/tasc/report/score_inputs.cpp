@@ -44,6 +44,7 @@ std::set<std::string> name_set(const NameTable<E, N>& table) {
 const std::set<std::string> kMethods = name_set(kMethodNames);
 const std::set<std::string> kUserModels = name_set(kUserModelNames);
 const std::set<std::string> kFailures = name_set(kTrialFailureNames);
+const std::set<std::string> kPhases = name_set(kPhaseNames);
 
 bool contains(const std::vector<std::string>& v, const std::string& s) {
   return std::find(v.begin(), v.end(), s) != v.end();
@@ -245,7 +246,7 @@ void read_posterior(ScoreInputs& in, const CsvTable& t) {
     const double time = c.number("t_s");
     if (!s.t_s.empty() && !(time > s.t_s.back())) c.fail("t_s", "time must increase strictly");
     s.t_s.push_back(time);
-    s.phase.push_back(c.one_of("phase", {"grasp", "interaction"}));
+    s.phase.push_back(c.one_of("phase", kPhases));
     std::vector<double> p;
     double sum = 0.0;
     for (std::size_t k : pcols) {
@@ -274,7 +275,7 @@ void read_infer_summary(ScoreInputs& in, const CsvTable& t) {
     r.trace = c.text("trace");
     r.graph = c.text("graph");
     r.model = c.nonempty("model");
-    r.phase = c.one_of("phase", {"grasp", "interaction"});
+    r.phase = c.one_of("phase", kPhases);
     r.ticks = c.integer("ticks", 0);
     r.counted_ticks = c.integer("counted_ticks", 0);
     r.accuracy = c.undefined("accuracy") ? kNaN : c.in_unit("accuracy", false);

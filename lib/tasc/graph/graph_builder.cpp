@@ -84,30 +84,11 @@ ConstraintQuery make_constraint_query(const PairQueryScene& scene, const GraphNo
   return cq;
 }
 
-GraphBuildResult build_graph(const Scene& scene, VlmProvider& vlm,
-                             const GraphBuildOptions& options) {
-  GraphBuildResult out;
-  out.grounding = ground_objects(scene, options.grounding);
-  const auto& objects = out.grounding.objects;
-  InteractionGraph& g = out.graph;
-  g.scene = scene.id;
-  g.provenance["vlm"] = vlm.name();
-  g.provenance["segmentation"] = to_string(options.grounding.segmentation);
-  g.provenance["axes"] = to_string(options.grounding.axes);
-  g.provenance["world_frame"] =
-      out.grounding.world_from_table ? "table plane" : "scene camera pose";
+namespace {
 
-  std::set<std::string> used_ids;
-  if (vlm.name() == "none") {
-    for (std::size_t i = 0; i < objects.size(); ++i) {
-      g.nodes.push_back(
-          node_from(objects[i], unique_id(objects[i].label, used_ids), objects[i].label));
-      out.grounded_index.push_back(i);
-    }
-    return out;
-  }
-
-  // 2. the scene query
+// Step 2: the scene query (the image goes along only to a live server).
+SceneQuery scene_query(const Scene& scene, const VlmProvider& vlm,
+                       const GraphBuildOptions& options) {
   SceneQuery sq;
   sq.scene_id = scene.id;
   sq.scene_folder = scene.folder;
@@ -116,12 +97,16 @@ GraphBuildResult build_graph(const Scene& scene, VlmProvider& vlm,
   std::string hint;
   sq.prompt = fill_template(prompt_template("scene", options.prompt_folder), {{"hint", hint}});
   if (vlm.name() == "openai") sq.images = {{"rgb.png", encode_rgb_png(scene.rgb)}};
-  const VlmSceneReply reply = vlm.query_scene(sq);
+  return sq;
+}
 
-  // 3. match named objects to grounded ones
+// Step 3: the grounded object each named object of the reply is (-1: none). First by name (masks
+// carry names), then the rest by the reply's boxes and points (match_named_objects).
+std::vector<int> match_reply_objects(const VlmSceneReply& reply,
+                                     const std::vector<GroundedObject>& objects) {
   std::vector<int> match(reply.objects.size(), -1);
   std::vector<bool> taken(objects.size(), false);
-  for (std::size_t i = 0; i < reply.objects.size(); ++i) {  // same name (masks carry names)
+  for (std::size_t i = 0; i < reply.objects.size(); ++i) {
     const std::string want = identifier_from_name(reply.objects[i].name);
     for (std::size_t j = 0; j < objects.size(); ++j) {
       if (!taken[j] && identifier_from_name(objects[j].label) == want) {
@@ -152,6 +137,15 @@ GraphBuildResult build_graph(const Scene& scene, VlmProvider& vlm,
       if (m[h] >= 0)
         match[hint_of[h]] = static_cast<int>(free_index[static_cast<std::size_t>(m[h])]);
   }
+  return match;
+}
+
+// Step 3b: one node per matched reply object; returns the node id of each reply object ("" when
+// it was not grounded, with a warning).
+std::vector<std::string> add_matched_nodes(const VlmSceneReply& reply,
+                                           const std::vector<int>& match,
+                                           std::set<std::string>& used_ids, GraphBuildResult& out) {
+  const auto& objects = out.grounding.objects;
   std::vector<std::string> node_of_reply(reply.objects.size());
   for (std::size_t i = 0; i < reply.objects.size(); ++i) {
     if (match[i] < 0) {
@@ -161,17 +155,26 @@ GraphBuildResult build_graph(const Scene& scene, VlmProvider& vlm,
     }
     const std::string id = unique_id(reply.objects[i].name, used_ids);
     node_of_reply[i] = id;
-    g.nodes.push_back(
+    out.graph.nodes.push_back(
         node_from(objects[static_cast<std::size_t>(match[i])], id, reply.objects[i].name));
     out.grounded_index.push_back(static_cast<std::size_t>(match[i]));
   }
+  return node_of_reply;
+}
+
+// Step 4: the reply's interactions between grounded nodes as edges, each with its axis
+// constraints from a constraint query when options.query_constraints.
+void add_edges(const Scene& scene, VlmProvider& vlm, const GraphBuildOptions& options,
+               const VlmSceneReply& reply, const std::vector<std::string>& node_of_reply,
+               GraphBuildResult& out) {
+  const auto& objects = out.grounding.objects;
+  InteractionGraph& g = out.graph;
+  const SceneTruth* truth = scene.truth ? &*scene.truth : nullptr;
   auto reply_pos = [&](int index) {
     for (std::size_t i = 0; i < reply.objects.size(); ++i)
       if (reply.objects[i].index == index) return i;
     return reply.objects.size();  // the parser guarantees this does not happen
   };
-
-  // 4. edges and their constraints
   for (const auto& r : reply.relations) {
     const std::size_t a = reply_pos(r.actor), t = reply_pos(r.target);
     if (node_of_reply[a].empty() || node_of_reply[t].empty()) {
@@ -192,7 +195,7 @@ GraphBuildResult build_graph(const Scene& scene, VlmProvider& vlm,
       const GroundedObject& tg =
           objects[out.grounded_index[static_cast<std::size_t>(g.node_index(e.target))]];
       ConstraintQuery cq =
-          make_constraint_query({scene.id, scene.folder, sq.truth, options.prompt_folder}, an,
+          make_constraint_query({scene.id, scene.folder, truth, options.prompt_folder}, an,
                                 ag.points_world, tn, tg.points_world, e.action);
       overlay = cq.images.front().png_bytes;
       e.constraints = vlm.query_constraints(cq);
@@ -201,6 +204,37 @@ GraphBuildResult build_graph(const Scene& scene, VlmProvider& vlm,
     out.overlay_png.push_back(std::move(overlay));
     g.edges.push_back(std::move(e));
   }
+}
+
+}  // namespace
+
+GraphBuildResult build_graph(const Scene& scene, VlmProvider& vlm,
+                             const GraphBuildOptions& options) {
+  GraphBuildResult out;
+  // 1. grounding
+  out.grounding = ground_objects(scene, options.grounding);
+  const auto& objects = out.grounding.objects;
+  InteractionGraph& g = out.graph;
+  g.scene = scene.id;
+  g.provenance["vlm"] = vlm.name();
+  g.provenance["segmentation"] = to_string(options.grounding.segmentation);
+  g.provenance["axes"] = to_string(options.grounding.axes);
+  g.provenance["world_frame"] =
+      out.grounding.world_from_table ? "table plane" : "scene camera pose";
+
+  std::set<std::string> used_ids;
+  if (vlm.name() == "none") {  // the grounded objects alone, named by their labels
+    for (std::size_t i = 0; i < objects.size(); ++i) {
+      g.nodes.push_back(
+          node_from(objects[i], unique_id(objects[i].label, used_ids), objects[i].label));
+      out.grounded_index.push_back(i);
+    }
+    return out;
+  }
+  const VlmSceneReply reply = vlm.query_scene(scene_query(scene, vlm, options));
+  const std::vector<std::string> node_of_reply =
+      add_matched_nodes(reply, match_reply_objects(reply, objects), used_ids, out);
+  add_edges(scene, vlm, options, reply, node_of_reply, out);
   for (const auto& w : out.warnings) spdlog::warn("{}: {}", scene.id, w);
   g.validate("graph of " + scene.id);
   return out;

@@ -69,14 +69,13 @@ void num(CsvWriter& csv, double v) {
 
 using GroupKey = std::tuple<std::string, std::string, std::string>;  // task, user_model, method
 
-}  // namespace
+// ---- the stages of compute_score_tables, one per table ----
 
-ScoreTables compute_score_tables(const ScoreInputs& in, const ScoreOptions& options) {
-  ScoreTables out;
-
-  // Efficiency: group trials by (task, user_model, method); std::map keeps the output order fixed.
+// Efficiency: group trials by (task, user_model, method); std::map keeps the output order fixed.
+std::vector<EfficiencyRow> efficiency_rows(const std::vector<TrialRow>& trials) {
+  std::vector<EfficiencyRow> out;
   std::map<GroupKey, std::vector<const TrialRow*>> groups;
-  for (const auto& r : in.trials) groups[{r.task, r.user_model, r.method}].push_back(&r);
+  for (const auto& r : trials) groups[{r.task, r.user_model, r.method}].push_back(&r);
   for (auto& [key, rows] : groups) {
     // Sums in trial order (scene, seed), not file order: any shard split gives the same bits.
     std::sort(rows.begin(), rows.end(), [](const TrialRow* a, const TrialRow* b) {
@@ -117,22 +116,31 @@ ScoreTables compute_score_tables(const ScoreInputs& in, const ScoreOptions& opti
     e.rotation_inputs = describe(rot);
     e.assisted_fraction = describe(assisted);
     e.goal_accuracy = describe(accuracy);
-    out.efficiency.push_back(std::move(e));
+    out.push_back(std::move(e));
   }
 
-  // Comparisons: within (task, user_model), pair each method's trial with the reference's trial
-  // on the same (scene, seed).
+  return out;
+}
+
+// Comparisons: within (task, user_model), pair each method's trial with the reference's trial
+// on the same (scene, seed).
+// Appends a warning for each cell without the reference and each unpaired trial.
+std::vector<ComparisonRow> comparison_rows(const std::vector<TrialRow>& all_trials,
+                                           const ScoreOptions& options,
+                                           std::vector<std::string>& warnings) {
+  std::vector<ComparisonRow> out;
   using PairKey = std::pair<std::string, long long>;
   std::map<std::pair<std::string, std::string>,
            std::map<std::string, std::map<PairKey, const TrialRow*>>>
       by_cell;
-  for (const auto& r : in.trials) by_cell[{r.task, r.user_model}][r.method][{r.scene, r.seed}] = &r;
+  for (const auto& r : all_trials)
+    by_cell[{r.task, r.user_model}][r.method][{r.scene, r.seed}] = &r;
   for (const std::string& reference : options.reference_methods) {
     for (const auto& [cell, methods] : by_cell) {
       const auto ref = methods.find(reference);
       if (ref == methods.end()) {
-        out.warnings.push_back("no " + reference + " trials for task " + cell.first + " (" +
-                               cell.second + "): no comparisons with it there");
+        warnings.push_back("no " + reference + " trials for task " + cell.first + " (" +
+                           cell.second + "): no comparisons with it there");
         continue;
       }
       for (const auto& [method, trials] : methods) {
@@ -140,9 +148,9 @@ ScoreTables compute_score_tables(const ScoreInputs& in, const ScoreOptions& opti
         std::size_t unpaired = 0;
         for (const auto& [pk, r] : trials) unpaired += ref->second.count(pk) == 0;
         if (unpaired > 0) {
-          out.warnings.push_back(std::to_string(unpaired) + " " + method + " trials of task " +
-                                 cell.first + " (" + cell.second + ") have no " + reference +
-                                 " trial with the same scene and seed");
+          warnings.push_back(std::to_string(unpaired) + " " + method + " trials of task " +
+                             cell.first + " (" + cell.second + ") have no " + reference +
+                             " trial with the same scene and seed");
         }
         for (const auto& metric : trial_metrics()) {
           for (const TrialSet set : {TrialSet::kAll, TrialSet::kSuccessful}) {
@@ -173,18 +181,20 @@ ScoreTables compute_score_tables(const ScoreInputs& in, const ScoreOptions& opti
             c.mean_reference = describe(ys).mean;
             c.t = paired_t_test(d);
             c.w = wilcoxon_signed_rank(d, options.wilcoxon_exact_max_n);
-            out.comparisons.push_back(std::move(c));
+            out.push_back(std::move(c));
           }
         }
       }
     }
   }
-  for (const auto& r : in.trials)
-    if (r.method == options.headline_method) out.headline_method = options.headline_method;
+  return out;
+}
 
-  // Robustness per object count.
+// Robustness per object count.
+std::vector<RobustnessRow> robustness_rows(const std::vector<RelationRow>& relations) {
+  std::vector<RobustnessRow> out;
   std::map<long long, std::vector<const RelationRow*>> by_n;
-  for (const auto& r : in.relations) by_n[r.n_objects].push_back(&r);
+  for (const auto& r : relations) by_n[r.n_objects].push_back(&r);
   for (auto& [n, rows] : by_n) {
     std::sort(rows.begin(), rows.end(), [](const RelationRow* a, const RelationRow* b) {
       return std::tie(a->dataset, a->scene) < std::tie(b->dataset, b->scene);
@@ -206,12 +216,17 @@ ScoreTables compute_score_tables(const ScoreInputs& in, const ScoreOptions& opti
     r.aff_sr = aff / static_cast<double>(rows.size());
     r.aff_sr_implied = have_implied ? implied / static_cast<double>(rows.size()) : kNaN;
     r.rel_rr = describe(rr);
-    out.robustness.push_back(r);
+    out.push_back(r);
   }
 
-  // Goal inference per model and phase (infer's summary.csv rows, one per trial and phase).
+  return out;
+}
+
+// Goal inference per model and phase (infer's summary.csv rows, one per trial and phase).
+std::vector<InferenceRow> inference_rows(const std::vector<InferSummaryRow>& summaries) {
+  std::vector<InferenceRow> out;
   std::map<std::pair<std::string, std::string>, std::vector<const InferSummaryRow*>> by_model;
-  for (const auto& r : in.infer_summaries) by_model[{r.model, r.phase}].push_back(&r);
+  for (const auto& r : summaries) by_model[{r.model, r.phase}].push_back(&r);
   for (auto& [key, rows] : by_model) {
     std::sort(rows.begin(), rows.end(), [](const InferSummaryRow* a, const InferSummaryRow* b) {
       return std::tie(a->graph, a->trace, a->source, a->line) <
@@ -229,26 +244,44 @@ ScoreTables compute_score_tables(const ScoreInputs& in, const ScoreOptions& opti
     r.accuracy = describe(acc);
     r.first_correct_s = describe(first);
     r.convergence_s = describe(conv);
-    out.inference.push_back(r);
+    out.push_back(r);
   }
 
-  // Alignment over all align.csv rows.
+  return out;
+}
+
+// Alignment over all align.csv rows.
+AlignSummary align_summary(const std::vector<AlignRow>& aligns) {
+  AlignSummary out;
   std::vector<double> angle, residual;
   double aff = 0.0;
-  for (const auto& a : in.aligns) {
-    ++out.align.n_edges;
-    out.align.n_degenerate += a.degenerate;
+  for (const auto& a : aligns) {
+    ++out.n_edges;
+    out.n_degenerate += a.degenerate;
     angle.push_back(a.angle_rad);
     residual.push_back(a.residual_max);
     if (a.aff_success >= 0) {
-      ++out.align.n_with_truth;
+      ++out.n_with_truth;
       aff += a.aff_success;
     }
   }
-  out.align.aff_sr =
-      out.align.n_with_truth ? aff / static_cast<double>(out.align.n_with_truth) : kNaN;
-  out.align.angle_rad = describe(angle);
-  out.align.residual_max = describe(residual);
+  out.aff_sr = out.n_with_truth ? aff / static_cast<double>(out.n_with_truth) : kNaN;
+  out.angle_rad = describe(angle);
+  out.residual_max = describe(residual);
+  return out;
+}
+
+}  // namespace
+
+ScoreTables compute_score_tables(const ScoreInputs& in, const ScoreOptions& options) {
+  ScoreTables out;
+  out.efficiency = efficiency_rows(in.trials);
+  out.comparisons = comparison_rows(in.trials, options, out.warnings);
+  for (const auto& r : in.trials)
+    if (r.method == options.headline_method) out.headline_method = options.headline_method;
+  out.robustness = robustness_rows(in.relations);
+  out.inference = inference_rows(in.infer_summaries);
+  out.align = align_summary(in.aligns);
   return out;
 }
 

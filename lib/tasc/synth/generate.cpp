@@ -9,6 +9,7 @@
 
 #include "tasc/core/error.hpp"
 #include "tasc/core/json_io.hpp"
+#include "tasc/core/math_constants.hpp"
 #include "tasc/core/number_format.hpp"
 #include "tasc/core/version.hpp"
 
@@ -66,8 +67,6 @@ std::string synth_task_names() {
 }
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 std::string join(const std::vector<std::string>& v, const char* sep) {
   std::string s;
@@ -266,15 +265,15 @@ std::string synth_arguments(const SynthOptions& o) {
   return s;
 }
 
-GeneratedScene generate_synthetic_scene(const SynthOptions& options, const std::string& scene_id) {
-  const Rng root(options.seed);
-  const Selection sel = select_objects(options, root.fork(1));
-  const CameraModel camera = make_synth_camera(options.camera);
+namespace {
 
-  // Instances and names ("can" or, when repeated, "can_1", "can_2").
+// The selected objects as instances with names ("can" or, when repeated, "can_1", "can_2"),
+// shapes drawn from root.fork(100 + i), placed with root.fork(2).
+std::vector<SceneObject> instantiate_objects(const SynthOptions& options, const Selection& sel,
+                                             const Rng& root) {
   std::map<std::string, int> count, seen;
   for (const auto& c : sel.categories) ++count[c];
-  GeneratedScene out;
+  std::vector<SceneObject> objects;
   std::vector<ObjectInstance> instances;
   for (std::size_t i = 0; i < sel.categories.size(); ++i) {
     const std::string& c = sel.categories[i];
@@ -282,35 +281,44 @@ GeneratedScene generate_synthetic_scene(const SynthOptions& options, const std::
     instances.push_back(make_object(c, shape_rng));
     SceneObject so;
     so.name = count[c] > 1 ? c + "_" + std::to_string(++seen[c]) : c;
-    out.objects.push_back(so);
+    objects.push_back(so);
   }
   Rng place_rng = root.fork(2);
-  const std::vector<Pose> poses = place(options, instances, out.objects, place_rng);
+  const std::vector<Pose> poses = place(options, instances, objects, place_rng);
   for (std::size_t i = 0; i < instances.size(); ++i) {
-    out.objects[i].object = std::move(instances[i]);
-    out.objects[i].world_from_object = poses[i];
+    objects[i].object = std::move(instances[i]);
+    objects[i].world_from_object = poses[i];
   }
+  return objects;
+}
 
-  RenderOptions render_options;
-  render_options.threads = options.threads;
-  render_options.table_height_m = options.placement.table_height_m;
-  render_options.table = options.table;
-  RenderedView view = render_view(out.objects, camera, render_options);
-  apply_depth_noise(view.depth_m, camera.width_px, camera.height_px, options.noise,
-                    root.fork(3).next_u64(), options.threads);
+// One relation per present (actor, target) instance pair of each rule, in rule order; each
+// relation's rule index in rule_of_relation.
+void add_relations(const SynthOptions& options, const std::vector<SceneObject>& objects,
+                   SceneTruth& truth, std::vector<int>& rule_of_relation) {
+  const auto& rules = relation_rules();
+  // The real-robot rules (past kDrawnRelationRules) hold in task scenes only, so that scenes of
+  // --n-objects and --objects (the robustness dataset) keep the relations they always had.
+  const std::size_t n_rules = options.task.empty() ? kDrawnRelationRules : rules.size();
+  for (std::size_t r = 0; r < n_rules; ++r)
+    for (const auto& a : objects)
+      for (const auto& b : objects)
+        if (a.object.category == rules[r].actor && b.object.category == rules[r].target) {
+          truth.relations.push_back({a.name, rules[r].action, b.name, rules[r].constraints});
+          rule_of_relation.push_back(static_cast<int>(r));
+        }
+}
 
-  Scene& scene = out.scene;
-  scene.id = scene_id;
-  scene.camera = camera;
-  scene.rgb = std::move(view.rgb);
-  scene.depth = quantize_depth(view.depth_m, camera.width_px, camera.height_px, camera.depth_scale,
-                               options.noise.max_range_m);
-
+// The ground truth: objects, their relations and roles, and the required relation (the selection's
+// rules, else one drawn with root.fork(4)).
+SceneTruth scene_truth(const SynthOptions& options, const Selection& sel,
+                       const std::vector<SceneObject>& objects, const Rng& root,
+                       const std::string& scene_id) {
   SceneTruth truth;
   truth.table_height_m = options.placement.table_height_m;
   truth.task = options.task;
-  for (std::size_t i = 0; i < out.objects.size(); ++i) {
-    const SceneObject& so = out.objects[i];
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    const SceneObject& so = objects[i];
     ObjectTruth t;
     t.name = so.name;
     t.category = so.object.category;
@@ -321,19 +329,8 @@ GeneratedScene generate_synthetic_scene(const SynthOptions& options, const std::
     t.hinge = so.object.hinge;
     truth.objects.push_back(t);
   }
-  // One relation per present (actor, target) instance pair of each rule, in rule order.
-  const auto& rules = relation_rules();
   std::vector<int> rule_of_relation;
-  // The real-robot rules (past kDrawnRelationRules) hold in task scenes only, so that scenes of
-  // --n-objects and --objects (the robustness dataset) keep the relations they always had.
-  const std::size_t n_rules = options.task.empty() ? kDrawnRelationRules : rules.size();
-  for (std::size_t r = 0; r < n_rules; ++r)
-    for (const auto& a : out.objects)
-      for (const auto& b : out.objects)
-        if (a.object.category == rules[r].actor && b.object.category == rules[r].target) {
-          truth.relations.push_back({a.name, rules[r].action, b.name, rules[r].constraints});
-          rule_of_relation.push_back(static_cast<int>(r));
-        }
+  add_relations(options, objects, truth, rule_of_relation);
   // Roles from the relations actually present in this scene.
   for (ObjectTruth& t : truth.objects) {
     bool acts = false, receives = false;
@@ -358,22 +355,54 @@ GeneratedScene generate_synthetic_scene(const SynthOptions& options, const std::
     spdlog::warn("synth: scene '{}' has no related pair of objects, so no required relation",
                  scene_id);
   }
-  scene.truth = truth;
+  return truth;
+}
 
-  // Masks from the label image, sorted by object name (the Scene contract).
-  for (std::size_t i = 0; i < out.objects.size(); ++i) {
+// One mask per object from the label image (label i + 1 = object i), sorted by object name (the
+// Scene contract).
+std::vector<ObjectMask> masks_from_labels(const std::vector<SceneObject>& objects,
+                                          const std::vector<std::uint16_t>& labels,
+                                          const CameraModel& camera) {
+  std::vector<ObjectMask> masks;
+  for (std::size_t i = 0; i < objects.size(); ++i) {
     ObjectMask m;
-    m.object = out.objects[i].name;
+    m.object = objects[i].name;
     m.width_px = camera.width_px;
     m.height_px = camera.height_px;
-    m.mask.resize(view.labels.size());
-    for (std::size_t p = 0; p < view.labels.size(); ++p)
-      m.mask[p] = view.labels[p] == i + 1 ? 1 : 0;
-    scene.masks.push_back(std::move(m));
+    m.mask.resize(labels.size());
+    for (std::size_t p = 0; p < labels.size(); ++p) m.mask[p] = labels[p] == i + 1 ? 1 : 0;
+    masks.push_back(std::move(m));
   }
-  std::sort(scene.masks.begin(), scene.masks.end(),
+  std::sort(masks.begin(), masks.end(),
             [](const ObjectMask& a, const ObjectMask& b) { return a.object < b.object; });
+  return masks;
+}
 
+}  // namespace
+
+GeneratedScene generate_synthetic_scene(const SynthOptions& options, const std::string& scene_id) {
+  const Rng root(options.seed);
+  const Selection sel = select_objects(options, root.fork(1));
+  const CameraModel camera = make_synth_camera(options.camera);
+  GeneratedScene out;
+  out.objects = instantiate_objects(options, sel, root);
+
+  RenderOptions render_options;
+  render_options.threads = options.threads;
+  render_options.table_height_m = options.placement.table_height_m;
+  render_options.table = options.table;
+  RenderedView view = render_view(out.objects, camera, render_options);
+  apply_depth_noise(view.depth_m, camera.width_px, camera.height_px, options.noise,
+                    root.fork(3).next_u64(), options.threads);
+
+  Scene& scene = out.scene;
+  scene.id = scene_id;
+  scene.camera = camera;
+  scene.rgb = std::move(view.rgb);
+  scene.depth = quantize_depth(view.depth_m, camera.width_px, camera.height_px, camera.depth_scale,
+                               options.noise.max_range_m);
+  scene.truth = scene_truth(options, sel, out.objects, root, scene_id);
+  scene.masks = masks_from_labels(out.objects, view.labels, camera);
   scene.generator = {{"tool", "tasc synth"},
                      {"version", version()},
                      {"git_revision", git_revision()},

@@ -11,6 +11,7 @@
 #include <limits>
 
 #include "tasc/core/error.hpp"
+#include "tasc/core/math_constants.hpp"
 #include "tasc/core/parallel.hpp"
 
 namespace tasc {
@@ -45,7 +46,7 @@ Eigen::Vector3d table_albedo(double x, double y) {
   const long plank = static_cast<long>(std::floor(y / 0.15));
   const double tint = 0.92 + 0.12 * cell_noise(plank, 7);
   const double grain =
-      0.5 + 0.5 * std::sin(2.0 * 3.14159265358979 * (y / 0.012 + 0.8 * std::sin(x / 0.21 + plank)));
+      0.5 + 0.5 * std::sin(2.0 * kPi * (y / 0.012 + 0.8 * std::sin(x / 0.21 + plank)));
   const double speck = cell_noise(static_cast<long>(std::floor(x / 0.004)),
                                   static_cast<long>(std::floor(y / 0.004)));
   const double gap = std::abs(y - 0.15 * std::round(y / 0.15)) < 0.0015 ? 0.7 : 1.0;
@@ -104,6 +105,95 @@ FloorLook floor_look_from_string(const std::string& text, const std::string& fie
   throw UsageError(field, "expected 'plain' or 'carpet', got '" + text + "'");
 }
 
+namespace {
+
+// Every object's mesh in the world frame as one triangle soup, with each triangle's object index
+// and unit normal (degenerate triangles dropped: no surface to hit).
+struct TriangleSoup {
+  std::vector<Triangle3> triangles;
+  std::vector<int> owner;
+  std::vector<Eigen::Vector3d> normals;
+};
+
+TriangleSoup world_triangles(const std::vector<SceneObject>& objects) {
+  TriangleSoup soup;
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    const TriangleMesh mesh = objects[i].object.mesh.transformed(objects[i].world_from_object);
+    for (const Eigen::Vector3i& t : mesh.triangles) {
+      const Eigen::Vector3d &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]],
+                            &c = mesh.vertices[t[2]];
+      const Eigen::Vector3d n = (b - a).cross(c - a);
+      if (n.norm() <= 1e-14) continue;
+      soup.triangles.emplace_back(cgal_point(a), cgal_point(b), cgal_point(c));
+      soup.owner.push_back(static_cast<int>(i));
+      soup.normals.push_back(n.normalized());
+    }
+  }
+  return soup;
+}
+
+// What a camera ray sees first: its ray parameter (= depth, the ray's camera z is 1), surface
+// albedo and normal, object label (0: table, floor, wall).
+struct RayHit {
+  double t = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d albedo = Eigen::Vector3d(92, 96, 104);  // background wall
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  int label = 0;
+  bool hit = false;
+};
+
+void hit_objects(const Tree& tree, const TriangleSoup& soup,
+                 const std::vector<SceneObject>& objects, const Eigen::Vector3d& origin,
+                 const Eigen::Vector3d& d_world, RayHit& h) {
+  if (soup.triangles.empty()) return;
+  const Kernel::Ray_3 ray(cgal_point(origin), cgal_vector(d_world));
+  const auto found = tree.first_intersection(ray);
+  if (!found) return;
+  const Kernel::Point_3* p = boost::get<Kernel::Point_3>(&found->first);
+  if (p == nullptr) return;
+  const Eigen::Vector3d p_world(p->x(), p->y(), p->z());
+  const std::size_t tri = static_cast<std::size_t>(found->second - soup.triangles.begin());
+  h.t = (p_world - origin).dot(d_world) / d_world.squaredNorm();
+  const auto& c = objects[soup.owner[tri]].object.colour_rgb;
+  h.albedo = Eigen::Vector3d(c[0], c[1], c[2]);
+  h.normal = soup.normals[tri];
+  h.label = soup.owner[tri] + 1;
+  h.hit = true;
+}
+
+// The table top, its sides or the floor below, when nearer than what the ray hit so far.
+void hit_table_or_floor(const Eigen::Vector3d& origin, const Eigen::Vector3d& d_world,
+                        const RenderOptions& options, RayHit& h) {
+  if (!(d_world.z() < 0.0)) return;
+  const TableOptions& table = options.table;
+  const double table_z = options.table_height_m, floor_z = table_z - table.floor_below_table_m;
+  const double t_table = (table_z - origin.z()) / d_world.z();
+  const Eigen::Vector3d p = origin + t_table * d_world;
+  const bool on_table = t_table > 0.0 && p.x() >= table.x_min_m && p.x() <= table.x_max_m &&
+                        p.y() >= table.y_min_m && p.y() <= table.y_max_m;
+  const SideHit side = on_table || table.thickness_m <= 0.0
+                           ? SideHit{}
+                           : table_side_hit(origin, d_world, table_z, table);
+  const bool on_side = side.t < std::numeric_limits<double>::infinity();
+  const double t_plane = on_table  ? t_table
+                         : on_side ? side.t
+                                   : (floor_z - origin.z()) / d_world.z();
+  if (!(t_plane > 0.0 && t_plane < h.t)) return;
+  h.t = t_plane;
+  const Eigen::Vector3d q = origin + t_plane * d_world;
+  h.albedo = on_table  ? table_albedo(q.x(), q.y())
+             : on_side ? 0.8 * table_albedo(q.x() + q.y(), q.z())  // end grain, darker
+             : table.floor == FloorLook::carpet ? carpet_albedo(q.x(), q.y())
+                                                : Eigen::Vector3d(70, 70, 74);
+  h.normal = on_side ? side.normal : Eigen::Vector3d::UnitZ();
+  h.label = 0;
+  h.hit = true;
+}
+
+}  // namespace
+
+// Ray casting, one camera ray per pixel: the nearest of the objects (CGAL AABB tree) and the
+// table or floor, Lambert shading with ambient light and hard shadows toward kToLight.
 RenderedView render_view(const std::vector<SceneObject>& objects, const CameraModel& camera,
                          const RenderOptions& options) {
   if (!camera.world_from_cam)
@@ -112,29 +202,13 @@ RenderedView render_view(const std::vector<SceneObject>& objects, const CameraMo
     throw InputError("<camera>", "size", "expected a positive image size");
   const int W = camera.width_px, H = camera.height_px;
 
-  std::vector<Triangle3> triangles;
-  std::vector<int> owner;  // object index of each triangle
-  std::vector<Eigen::Vector3d> normals;
-  for (std::size_t i = 0; i < objects.size(); ++i) {
-    const TriangleMesh mesh = objects[i].object.mesh.transformed(objects[i].world_from_object);
-    for (const Eigen::Vector3i& t : mesh.triangles) {
-      const Eigen::Vector3d &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]],
-                            &c = mesh.vertices[t[2]];
-      const Eigen::Vector3d n = (b - a).cross(c - a);
-      if (n.norm() <= 1e-14) continue;  // degenerate: no surface to hit
-      triangles.emplace_back(cgal_point(a), cgal_point(b), cgal_point(c));
-      owner.push_back(static_cast<int>(i));
-      normals.push_back(n.normalized());
-    }
-  }
-  Tree tree(triangles.begin(), triangles.end());
+  const TriangleSoup soup = world_triangles(objects);
+  Tree tree(soup.triangles.begin(), soup.triangles.end());
   tree.build();  // explicit: the tree is built lazily otherwise, which would race between threads
 
   const Pose& world_from_cam = *camera.world_from_cam;
   const Eigen::Vector3d origin = world_from_cam.translation();
   const double fx = camera.K(0, 0), fy = camera.K(1, 1), cx = camera.K(0, 2), cy = camera.K(1, 2);
-  const TableOptions& table = options.table;
-  const double table_z = options.table_height_m, floor_z = table_z - table.floor_below_table_m;
 
   RenderedView view;
   view.rgb.width_px = W;
@@ -144,7 +218,7 @@ RenderedView render_view(const std::vector<SceneObject>& objects, const CameraMo
   view.labels.assign(static_cast<std::size_t>(W) * H, 0);
 
   auto in_shadow = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& n) {
-    if (triangles.empty()) return false;
+    if (soup.triangles.empty()) return false;
     const Kernel::Ray_3 ray(cgal_point(p + 1e-5 * n), cgal_vector(kToLight));
     return tree.do_intersect(ray);
   };
@@ -152,66 +226,24 @@ RenderedView render_view(const std::vector<SceneObject>& objects, const CameraMo
   parallel_for(static_cast<std::size_t>(H), options.threads, [&](std::size_t row) {
     const int v = static_cast<int>(row);
     for (int u = 0; u < W; ++u) {
-      const Eigen::Vector3d d_cam((u - cx) / fx, (v - cy) / fy,
-                                  1.0);  // z = 1: ray parameter = depth
+      const Eigen::Vector3d d_cam((u - cx) / fx, (v - cy) / fy, 1.0);  // z = 1: t = depth
       const Eigen::Vector3d d_world = world_from_cam.linear() * d_cam;
-      double best_t = std::numeric_limits<double>::infinity();
-      Eigen::Vector3d albedo(92, 96, 104), normal = Eigen::Vector3d::UnitZ();  // background wall
-      int label = 0;
-      bool hit = false;
-      if (!triangles.empty()) {
-        const Kernel::Ray_3 ray(cgal_point(origin), cgal_vector(d_world));
-        const auto found = tree.first_intersection(ray);
-        if (found) {
-          if (const Kernel::Point_3* p = boost::get<Kernel::Point_3>(&found->first)) {
-            const Eigen::Vector3d p_world(p->x(), p->y(), p->z());
-            const std::size_t tri = static_cast<std::size_t>(found->second - triangles.begin());
-            best_t = (p_world - origin).dot(d_world) / d_world.squaredNorm();
-            const auto& c = objects[owner[tri]].object.colour_rgb;
-            albedo = Eigen::Vector3d(c[0], c[1], c[2]);
-            normal = normals[tri];
-            label = owner[tri] + 1;
-            hit = true;
-          }
-        }
-      }
-      if (d_world.z() < 0.0) {  // table top, else the floor
-        const double t_table = (table_z - origin.z()) / d_world.z();
-        const Eigen::Vector3d p = origin + t_table * d_world;
-        const bool on_table = t_table > 0.0 && p.x() >= table.x_min_m && p.x() <= table.x_max_m &&
-                              p.y() >= table.y_min_m && p.y() <= table.y_max_m;
-        const SideHit side = on_table || table.thickness_m <= 0.0
-                                 ? SideHit{}
-                                 : table_side_hit(origin, d_world, table_z, table);
-        const bool on_side = side.t < std::numeric_limits<double>::infinity();
-        const double t_plane = on_table  ? t_table
-                               : on_side ? side.t
-                                         : (floor_z - origin.z()) / d_world.z();
-        if (t_plane > 0.0 && t_plane < best_t) {
-          best_t = t_plane;
-          const Eigen::Vector3d q = origin + t_plane * d_world;
-          albedo = on_table  ? table_albedo(q.x(), q.y())
-                   : on_side ? 0.8 * table_albedo(q.x() + q.y(), q.z())  // end grain, darker
-                   : table.floor == FloorLook::carpet ? carpet_albedo(q.x(), q.y())
-                                                      : Eigen::Vector3d(70, 70, 74);
-          normal = on_side ? side.normal : Eigen::Vector3d::UnitZ();
-          label = 0;
-          hit = true;
-        }
-      }
+      RayHit h;
+      hit_objects(tree, soup, objects, origin, d_world, h);
+      hit_table_or_floor(origin, d_world, options, h);
       const std::size_t pix = static_cast<std::size_t>(v) * W + u;
       double shade = 0.85;  // unlit background
-      if (hit) {
-        if (normal.dot(d_world) > 0.0) normal = -normal;  // face the camera
-        const Eigen::Vector3d p = origin + best_t * d_world;
-        const double lambert = std::max(0.0, normal.dot(kToLight));
-        shade = kAmbient + (lambert > 0.0 && !in_shadow(p, normal) ? kDiffuse * lambert : 0.0);
-        view.depth_m[pix] = best_t;
-        view.labels[pix] = static_cast<std::uint16_t>(label);
+      if (h.hit) {
+        if (h.normal.dot(d_world) > 0.0) h.normal = -h.normal;  // face the camera
+        const Eigen::Vector3d p = origin + h.t * d_world;
+        const double lambert = std::max(0.0, h.normal.dot(kToLight));
+        shade = kAmbient + (lambert > 0.0 && !in_shadow(p, h.normal) ? kDiffuse * lambert : 0.0);
+        view.depth_m[pix] = h.t;
+        view.labels[pix] = static_cast<std::uint16_t>(h.label);
       }
       for (int k = 0; k < 3; ++k)
         view.rgb.rgb[pix * 3 + k] =
-            static_cast<std::uint8_t>(std::clamp(std::lround(albedo[k] * shade), 0L, 255L));
+            static_cast<std::uint8_t>(std::clamp(std::lround(h.albedo[k] * shade), 0L, 255L));
     }
   });
   return view;

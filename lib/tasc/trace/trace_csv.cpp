@@ -136,11 +136,11 @@ void validate_trace(const Trace& trace, const std::string& src) {
   }
 }
 
-Trace parse_trace_csv(const std::string& text, const std::string& source) {
-  const CsvTable table = parse_csv(text, source);
-  Trace tr;
-  tr.source = source;
-  // Header: every column known, groups complete.
+namespace {
+
+// The header: every column known, no duplicate, each optional group complete or absent. Sets
+// tr's belief nodes and has_* flags; returns whether the assist_vx..vz group is there.
+bool read_trace_header(const CsvTable& table, const std::string& source, Trace& tr) {
   std::set<std::string> seen;
   for (const std::string& h : table.header) {
     if (!seen.insert(h).second) throw InputError(source, "column '" + h + "'", "duplicate column");
@@ -180,72 +180,111 @@ Trace parse_trace_csv(const std::string& text, const std::string& source) {
   tr.has_goal = table.has_column("goal");
   tr.has_true_goal = table.has_column("true_goal");
   tr.has_held = table.has_column("held");
+  return has_v;
+}
 
-  auto col = [&](const std::string& name) { return table.column(name); };
-  std::vector<std::size_t> base(kBase.size());
-  for (std::size_t i = 0; i < kBase.size(); ++i) base[i] = col(kBase[i]);
-  std::vector<std::size_t> belief_cols;
-  for (const std::string& n : tr.belief_nodes) belief_cols.push_back(col("p_" + n));
+// Column indices of a trace table, looked up once.
+struct TraceColumns {
+  std::vector<std::size_t> base, q, assist_w, assist_v, belief;
+  std::size_t mode = 0, assisted = 0, goal = 0, true_goal = 0, held = 0;
+};
 
+TraceColumns trace_columns(const CsvTable& table, const Trace& tr, bool has_v) {
+  TraceColumns c;
+  for (const std::string& n : kBase) c.base.push_back(table.column(n));
+  if (tr.has_q)
+    for (const std::string& n : kQ) c.q.push_back(table.column(n));
+  if (tr.has_assist) {
+    for (const std::string& n : kAssistW) c.assist_w.push_back(table.column(n));
+    if (has_v)
+      for (const std::string& n : kAssistV) c.assist_v.push_back(table.column(n));
+  }
+  if (tr.has_mode) {
+    c.mode = table.column("mode");
+    c.assisted = table.column("assisted");
+  }
+  if (tr.has_goal) c.goal = table.column("goal");
+  if (tr.has_true_goal) c.true_goal = table.column("true_goal");
+  if (tr.has_held) c.held = table.column("held");
+  for (const std::string& n : tr.belief_nodes) c.belief.push_back(table.column("p_" + n));
+  return c;
+}
+
+// One row as a tick; `previous` is the tick before it (nullptr for the first).
+TraceTick parse_trace_row(const CsvTable& table, const CsvRecord& row, const TraceColumns& c,
+                          const Trace& tr, const TraceTick* previous, const std::string& source) {
+  TraceTick t;
+  auto num = [&](std::size_t i) { return table.number(row, i); };
+  t.t_s = num(c.base[0]);
+  if (previous != nullptr && !(t.t_s > previous->t_s)) {
+    throw InputError(
+        source, table.where(row, c.base[0]),
+        "time must increase strictly (previous tick at " + format_double(previous->t_s) + " s)");
+  }
+  t.user_lin_mps = Eigen::Vector3d(num(c.base[1]), num(c.base[2]), num(c.base[3]));
+  t.user_rot_radps = Eigen::Vector3d(num(c.base[4]), num(c.base[5]), num(c.base[6]));
+  const std::optional<GripperCommand> gripper = gripper_command_from_string(row.fields[c.base[7]]);
+  if (!gripper) {
+    throw InputError(source, table.where(row, c.base[7]),
+                     "expected none, open or close, got '" + row.fields[c.base[7]] + "'");
+  }
+  t.gripper = *gripper;
+  t.events = split_events(row.fields[c.base[8]]);
+  for (const std::string& e : t.events) {
+    if (!valid_event(e)) {
+      throw InputError(
+          source, table.where(row, c.base[8]),
+          "events are ';'-separated names of [A-Za-z0-9_+-.], got '" + row.fields[c.base[8]] + "'");
+    }
+  }
+  t.eef_p_world = Eigen::Vector3d(num(c.base[9]), num(c.base[10]), num(c.base[11]));
+  t.eef_q_world =
+      Eigen::Quaterniond(num(c.base[12]), num(c.base[13]), num(c.base[14]), num(c.base[15]));
+  const double qn = t.eef_q_world.norm();
+  if (std::abs(qn - 1.0) > kUnitTol) {
+    throw InputError(source, table.where(row, c.base[12]),
+                     "eef_qw..eef_qz must be a unit quaternion, norm is " + format_double(qn));
+  }
+  if (tr.has_q)
+    for (int j = 0; j < 7; ++j) t.q_rad(j) = num(c.q[static_cast<std::size_t>(j)]);
+  if (tr.has_assist) {
+    for (int j = 0; j < 3; ++j) {
+      t.assist(3 + j) = num(c.assist_w[static_cast<std::size_t>(j)]);
+      if (!c.assist_v.empty()) t.assist(j) = num(c.assist_v[static_cast<std::size_t>(j)]);
+    }
+  }
+  if (tr.has_mode) {
+    t.mode = row.fields[c.mode];
+    const std::string& a = row.fields[c.assisted];
+    if (a != "0" && a != "1")
+      throw InputError(source, table.where(row, c.assisted), "expected 0 or 1");
+    t.assisted = a == "1";
+  }
+  if (tr.has_goal) t.goal = row.fields[c.goal];
+  if (tr.has_true_goal) t.true_goal = row.fields[c.true_goal];
+  if (tr.has_held) t.held = row.fields[c.held];
+  for (std::size_t b = 0; b < c.belief.size(); ++b) {
+    const double p = num(c.belief[b]);
+    if (p < 0.0 || p > 1.0) {
+      throw InputError(source, table.where(row, c.belief[b]),
+                       "probability must be in [0, 1], got " + format_double(p));
+    }
+    t.belief.push_back(p);
+  }
+  return t;
+}
+
+}  // namespace
+
+Trace parse_trace_csv(const std::string& text, const std::string& source) {
+  const CsvTable table = parse_csv(text, source);
+  Trace tr;
+  tr.source = source;
+  const bool has_v = read_trace_header(table, source, tr);
+  const TraceColumns columns = trace_columns(table, tr, has_v);
   for (const CsvRecord& row : table.rows) {
-    TraceTick t;
-    auto num = [&](std::size_t c) { return table.number(row, c); };
-    t.t_s = num(base[0]);
-    if (!tr.ticks.empty() && !(t.t_s > tr.ticks.back().t_s)) {
-      throw InputError(source, table.where(row, base[0]),
-                       "time must increase strictly (previous tick at " +
-                           format_double(tr.ticks.back().t_s) + " s)");
-    }
-    t.user_lin_mps = Eigen::Vector3d(num(base[1]), num(base[2]), num(base[3]));
-    t.user_rot_radps = Eigen::Vector3d(num(base[4]), num(base[5]), num(base[6]));
-    const std::optional<GripperCommand> gripper = gripper_command_from_string(row.fields[base[7]]);
-    if (!gripper) {
-      throw InputError(source, table.where(row, base[7]),
-                       "expected none, open or close, got '" + row.fields[base[7]] + "'");
-    }
-    t.gripper = *gripper;
-    t.events = split_events(row.fields[base[8]]);
-    for (const std::string& e : t.events) {
-      if (!valid_event(e)) {
-        throw InputError(
-            source, table.where(row, base[8]),
-            "events are ';'-separated names of [A-Za-z0-9_+-.], got '" + row.fields[base[8]] + "'");
-      }
-    }
-    t.eef_p_world = Eigen::Vector3d(num(base[9]), num(base[10]), num(base[11]));
-    t.eef_q_world = Eigen::Quaterniond(num(base[12]), num(base[13]), num(base[14]), num(base[15]));
-    const double qn = t.eef_q_world.norm();
-    if (std::abs(qn - 1.0) > kUnitTol) {
-      throw InputError(source, table.where(row, base[12]),
-                       "eef_qw..eef_qz must be a unit quaternion, norm is " + format_double(qn));
-    }
-    if (tr.has_q)
-      for (int j = 0; j < 7; ++j) t.q_rad(j) = num(col(kQ[static_cast<std::size_t>(j)]));
-    if (tr.has_assist) {
-      for (int j = 0; j < 3; ++j) {
-        t.assist(3 + j) = num(col(kAssistW[static_cast<std::size_t>(j)]));
-        if (has_v) t.assist(j) = num(col(kAssistV[static_cast<std::size_t>(j)]));
-      }
-    }
-    if (tr.has_mode) {
-      t.mode = row.fields[col("mode")];
-      const std::string& a = row.fields[col("assisted")];
-      if (a != "0" && a != "1")
-        throw InputError(source, table.where(row, col("assisted")), "expected 0 or 1");
-      t.assisted = a == "1";
-    }
-    if (tr.has_goal) t.goal = row.fields[col("goal")];
-    if (tr.has_true_goal) t.true_goal = row.fields[col("true_goal")];
-    if (tr.has_held) t.held = row.fields[col("held")];
-    for (std::size_t b = 0; b < belief_cols.size(); ++b) {
-      const double p = num(belief_cols[b]);
-      if (p < 0.0 || p > 1.0) {
-        throw InputError(source, table.where(row, belief_cols[b]),
-                         "probability must be in [0, 1], got " + format_double(p));
-      }
-      t.belief.push_back(p);
-    }
-    tr.ticks.push_back(std::move(t));
+    const TraceTick* previous = tr.ticks.empty() ? nullptr : &tr.ticks.back();
+    tr.ticks.push_back(parse_trace_row(table, row, columns, tr, previous, source));
   }
   return tr;
 }

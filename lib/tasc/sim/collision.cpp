@@ -23,6 +23,7 @@
 #include <cmath>
 #include <limits>
 
+#include "tasc/core/math_constants.hpp"
 #include "tasc/sim/task_check.hpp"
 #include "tasc/sim/world.hpp"
 
@@ -45,7 +46,7 @@ constexpr double kDepthSampleSpacing_m = kContactTolerance_m / 2.0;
 // A target triangle is "top" when its outward normal is within 70 degrees of the target's up
 // axis: flat tops, a plate's floor and the inner slope of its rim (57 degrees), a mug's rim and
 // floor; side walls (90 degrees) and undersides are not.
-const double kTopFacingMinCos = std::cos(70.0 * 3.14159265358979323846 / 180.0);
+const double kTopFacingMinCos = std::cos(70.0 * kPi / 180.0);
 
 Point to_point(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
 Eigen::Vector3d to_eigen(const Point& p) { return {p.x(), p.y(), p.z()}; }

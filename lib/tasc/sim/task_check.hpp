@@ -19,6 +19,7 @@
 // succeeds when the last is judged satisfied and every earlier one still holds.
 #include <string>
 
+#include "tasc/core/math_constants.hpp"
 #include "tasc/scene/scene.hpp"
 #include "tasc/sim/world.hpp"
 
@@ -44,7 +45,7 @@ struct TaskCheckOptions {
   double insert_floor_clearance_m = 0.0;
   double hit_radius_m = 0.02;
   double hit_height_m = 0.01;
-  double open_angle_rad = 0.785398163397448;  // 45 degrees: "open" for a hinged front
+  double open_angle_rad = kPi / 4.0;  // 45 degrees: "open" for a hinged front
 };
 
 struct TaskStatus {

@@ -16,6 +16,7 @@
 #include <optional>
 
 #include "tasc/core/error.hpp"
+#include "tasc/core/math_constants.hpp"
 #include "tasc/core/number_format.hpp"
 #include "tasc/synth/generate.hpp"
 
@@ -28,7 +29,6 @@ using Point2 = bg::model::d2::point_xy<double>;
 using Polygon2 = bg::model::polygon<Point2>;
 using MultiPoint2 = bg::model::multi_point<Point2>;
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kEdgeSampleStep_m = 0.002;  // nested: points along the child's edges
 constexpr int kBisectionSteps = 40;          // touching slide: 2^-40 of the slide range
 

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <string>
 
+#include "tasc/core/math_constants.hpp"
 #include "tasc/scene/scene.hpp"
 
 namespace tasc {
@@ -13,10 +14,10 @@ namespace tasc {
 struct SynthCameraOptions {
   std::string view = "top";  // "top" or "oblique"
   int width_px = 640, height_px = 480;
-  Eigen::Vector3d look_at_world{0.525, 0.0, 0.0};    // table centre of the placement region
-  double distance_m = 1.0;                           // camera centre to look_at point
-  double oblique_elevation_rad = 0.785398163397448;  // 45 degrees above the table
-  double depth_scale = 10000.0;                      // raw depth units per metre (0.1 mm)
+  Eigen::Vector3d look_at_world{0.525, 0.0, 0.0};  // table centre of the placement region
+  double distance_m = 1.0;                         // camera centre to look_at point
+  double oblique_elevation_rad = kPi / 4.0;        // 45 degrees above the table
+  double depth_scale = 10000.0;                    // raw depth units per metre (0.1 mm)
 };
 
 // `top`: the camera is distance_m straight above look_at, optical axis = -z, image up = world +x

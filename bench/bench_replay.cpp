@@ -24,7 +24,7 @@ const tasc::Scene& scene_640() {
 
 std::unique_ptr<tasc::ReplayScene> prepare() {
   tasc::VlmOptions vo;
-  vo.provider = "oracle";
+  vo.provider = tasc::VlmKind::kOracle;
   const std::shared_ptr<tasc::VlmProvider> vlm = tasc::make_vlm_provider(vo);
   tasc::SceneSetupOptions so;
   so.graph.grounding.segmentation = tasc::Segmentation::kMasks;

@@ -144,8 +144,8 @@ SceneOutcome build_one(const Scene& scene, VlmProvider& vlm, const BuildGraphArg
     r.graph.nodes[n].label_id = static_cast<int>(n) + 1;
   r.graph.provenance["tool"] = std::string("tasc ") + version() + " (git " + git_revision() + ")";
   r.graph.provenance["seed"] = std::to_string(a.seed);
-  if (vlm.name() == "openai") r.graph.provenance["vlm_model"] = a.openai.model;
-  if (vlm.name() == "oracle" && a.oracle.any()) {
+  if (vlm.kind() == VlmKind::kOpenai) r.graph.provenance["vlm_model"] = a.openai.model;
+  if (vlm.kind() == VlmKind::kOracle && a.oracle.any()) {
     r.graph.provenance["oracle_errors"] =
         "drop " + format_double(a.oracle.drop_relation) + ", spurious " +
         format_double(a.oracle.spurious_relation) + ", flip " + format_double(a.oracle.flip_sign) +
@@ -326,7 +326,7 @@ void run_build_graph(BuildGraphArgs a) {
   }
   a.oracle.seed = a.seed;
   VlmOptions vo;
-  vo.provider = a.vlm;
+  vo.provider = *parse_choice("--vlm", a.vlm, vlm_kind_from_string, names_of(kVlmKindNames), false);
   vo.openai = a.openai;
   vo.oracle_errors = a.oracle;
   std::unique_ptr<VlmProvider> vlm = make_vlm_provider(vo);

@@ -129,8 +129,8 @@ void run_calibrate(const CalibrateArgs& a) {
   for (const CalibrationTarget& t : targets) tasks.push_back(t.task);
   const DatasetScenes scenes = prepare_dataset_scenes(
       a.dataset, tasks,
-      SceneSetupChoice{*segmentation_from_string(a.segmentation), a.seed, a.threads, "oracle",
-                       prepared_cache_folder(a.prepared_cache, a.dataset)});
+      SceneSetupChoice{*segmentation_from_string(a.segmentation), a.seed, a.threads,
+                       VlmKind::kOracle, prepared_cache_folder(a.prepared_cache, a.dataset)});
   ReplayOptions base;
   base.timeout_s = a.timeout_s;
   base.world.collisions = collisions_on(a.collisions);

@@ -101,16 +101,16 @@ void run_check(const CheckArgs& args) {
     throw UsageError("--scene/--capture-*/--trace",
                      "give exactly one of --scene, a capture, or --trace");
   }
-  if (args.format != "tasc" && args.format != "tasc-recording") {
-    throw UsageError("--format", "expected tasc or tasc-recording");
-  }
+  const std::optional<TraceFormat> format = trace_format_from_string(args.format);
+  if (!format)
+    throw UsageError("--format",
+                     "expected " + names_of(kTraceFormatNames) + "; got '" + args.format + "'");
   if (args.ply_frame != "camera" && args.ply_frame != "world")
     throw UsageError("--ply-frame", "expected camera or world");
   OrderedJson summary;
   if (!args.trace.empty()) {
     if (!args.ply.empty()) throw UsageError("--ply", "only for a scene or a capture");
-    const Trace t =
-        args.format == "tasc" ? read_trace_csv(args.trace) : import_tasc_recording(args.trace);
+    const Trace t = read_trace_file(args.trace, *format);
     summary = trace_summary(t, args);
   } else {
     if (args.scene.empty() &&

@@ -22,8 +22,11 @@ struct ExportArgs {
 };
 
 void run_export(const ExportArgs& a) {
-  if (a.format != "tasc-recording")
-    throw UsageError("--format", "expected tasc-recording; got '" + a.format + "'");
+  if (trace_format_from_string(a.format) != TraceFormat::kTascRecording)
+    throw UsageError("--format", std::string("expected ") + to_string(TraceFormat::kTascRecording) +
+                                     " (the only export "
+                                     "format); got '" +
+                                     a.format + "'");
   if (!a.overwrite && std::filesystem::exists(a.out))
     throw UsageError("--out", a.out + " exists; give --overwrite to replace it");
   RecordingFrames frames;

@@ -168,8 +168,9 @@ std::vector<std::unique_ptr<ReplayScene>> prepare_scenes(const std::vector<const
                                                          const ReplayArgs& a) {
   const fs::path cache =
       prepared_cache_folder(a.prepared_cache, a.dataset.empty() ? a.scene : a.dataset);
-  return prepare_replay_scenes(loaded, SceneSetupChoice{*segmentation_from_string(a.segmentation),
-                                                        a.seed, a.threads, a.vlm, cache});
+  return prepare_replay_scenes(
+      loaded, SceneSetupChoice{*segmentation_from_string(a.segmentation), a.seed, a.threads,
+                               *vlm_kind_from_string(a.vlm), cache});
 }
 
 // Per scene: grasp candidates, how many the world's attach rule would reject, the nodes that are
@@ -293,8 +294,9 @@ void run_study(const ReplayArgs& a) {
     prepared.push_back(s.get());
   }
   // Recorded pair replies are files: check them all before the trials rather than in the middle.
-  if (a.vlm == "recorded" && std::find(spec.methods.begin(), spec.methods.end(),
-                                       MethodId::kTascMinus) != spec.methods.end())
+  if (vlm_kind_from_string(a.vlm) == VlmKind::kRecorded &&
+      std::find(spec.methods.begin(), spec.methods.end(), MethodId::kTascMinus) !=
+          spec.methods.end())
     for (const ReplayScene* s : prepared) s->pairs->ask_all();
 
   const fs::path traces = partial.folder() / "traces";
@@ -362,7 +364,7 @@ MethodId recorded_method(const fs::path& file, const Trace& trace) {
 // The logged trial in our frames (base_from_tcp, base twists), and how it got there.
 struct LoggedTrial {
   Trace trace;
-  std::string format;       // "tasc" or "tasc-recording"
+  TraceFormat format = TraceFormat::kTasc;
   std::string pose_column;  // where the pose is in the file, for messages
   OrderedJson frames;       // the recording frames used (recordings only)
 };
@@ -371,7 +373,7 @@ LoggedTrial load_logged_trial(const ReplayArgs& a) {
   LoggedTrial log;
   log.format = resolve_trace_format(a.trace, a.format);
   log.trace = read_trace_file(a.trace, log.format);
-  if (log.format == "tasc") {
+  if (log.format == TraceFormat::kTasc) {
     log.pose_column = "eef_x..eef_qz";
     return log;
   }
@@ -469,7 +471,7 @@ void run_open(const ReplayArgs& a) {
   const StartConfiguration start = choose_start(model, log, a);
   OrderedJson j = options_json(a);
   j["trace"] = a.trace;
-  j["format"] = log.format;
+  j["format"] = to_string(log.format);
   if (!log.frames.is_null()) j["recording_frames"] = log.frames;
   j["replay_mode"] = to_string(mode);
   j["start"] = start_json(start);
@@ -484,7 +486,8 @@ void run_open(const ReplayArgs& a) {
 void run_replay(ReplayArgs a) {
   const int modes = (!a.dataset.empty()) + (!a.trace.empty()) + (!a.merge.empty());
   if (modes != 1) throw UsageError("--dataset/--trace/--merge", "give exactly one of them");
-  if (a.vlm != "oracle" && a.vlm != "recorded" && a.vlm != "openai")
+  if (const std::optional<VlmKind> vlm = vlm_kind_from_string(a.vlm);
+      !vlm || *vlm == VlmKind::kNone)  // replay's methods need the graph's interactions
     throw UsageError("--vlm", "expected oracle, recorded or openai; got '" + a.vlm + "'");
   if (!segmentation_from_string(a.segmentation))
     throw UsageError("--segmentation", "expected masks or geometric; got '" + a.segmentation + "'");

@@ -43,9 +43,10 @@ void run_solve_align(const SolveAlignArgs& a) {
   if ((a.actor.empty()) != (a.target.empty()))
     throw UsageError("--actor/--target", "give both or neither");
   RobustAlignmentOptions ro;
-  ro.loss = a.loss;
-  if (a.loss != "none" && a.loss != "huber" && a.loss != "cauchy")
-    throw UsageError("--loss", "expected none, huber or cauchy");
+  const std::optional<RobustLoss> loss = robust_loss_from_string(a.loss);
+  if (!loss)
+    throw UsageError("--loss", "expected " + names_of(kRobustLossNames) + "; got '" + a.loss + "'");
+  ro.loss = *loss;
 
   const InteractionGraph graph = read_graph_json(a.graph);
   std::optional<Scene> scene;

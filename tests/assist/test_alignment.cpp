@@ -190,7 +190,7 @@ TEST(AlignmentRobust, NoLossAgreesWithClosedForm) {
       terms.push_back(t);
     }
     tasc::RobustAlignmentOptions o;
-    o.loss = "none";
+    o.loss = tasc::RobustLoss::kNone;
     const auto robust = tasc::solve_alignment_robust(terms, o);
     EXPECT_LT(tasc::geodesic_angle(robust.rotation, tasc::solve_alignment(terms).rotation), 1e-6);
   }

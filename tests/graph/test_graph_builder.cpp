@@ -50,7 +50,7 @@ TEST(GraphBuilder, OracleWithoutErrorsRecoversEveryRelation) {
   // The masks path isolates the graph stage; geometric grounding has its own tests (perception)
   // and is measured on the full-resolution datasets by the CLI tests.
   for (const std::string seg : {"masks"}) {
-    auto vlm = tasc::make_vlm_provider({"oracle", {}, {}});
+    auto vlm = tasc::make_vlm_provider({tasc::VlmKind::kOracle, {}, {}});
     for (const auto& scene : scenes()) {
       const auto s = build_and_score(scene, *vlm, seg);
       const std::size_t n = scene.truth->objects.size(), k = scene.truth->relations.size();
@@ -65,7 +65,7 @@ TEST(GraphBuilder, OracleWithoutErrorsRecoversEveryRelation) {
 }
 
 TEST(GraphBuilder, DroppedRelationsLowerRelSrByExactlyWhatWasDropped) {
-  tasc::VlmOptions o{"oracle", {}, {}};
+  tasc::VlmOptions o{tasc::VlmKind::kOracle, {}, {}};
   o.oracle_errors.drop_relation = 0.5;
   o.oracle_errors.seed = 4;
   auto vlm = tasc::make_vlm_provider(o);
@@ -89,7 +89,7 @@ TEST(GraphBuilder, DroppedRelationsLowerRelSrByExactlyWhatWasDropped) {
 }
 
 TEST(GraphBuilder, FlippedSignsBreakAffinityNotRelations) {
-  tasc::VlmOptions o{"oracle", {}, {}};
+  tasc::VlmOptions o{tasc::VlmKind::kOracle, {}, {}};
   o.oracle_errors.flip_sign = 1.0;
   auto vlm = tasc::make_vlm_provider(o);
   for (const auto& scene : scenes()) {
@@ -102,7 +102,7 @@ TEST(GraphBuilder, FlippedSignsBreakAffinityNotRelations) {
 }
 
 TEST(GraphBuilder, SpuriousRelationLowersRelRr) {
-  tasc::VlmOptions o{"oracle", {}, {}};
+  tasc::VlmOptions o{tasc::VlmKind::kOracle, {}, {}};
   o.oracle_errors.spurious_relation = 1.0;
   auto vlm = tasc::make_vlm_provider(o);
   for (const auto& scene : scenes()) {
@@ -115,7 +115,7 @@ TEST(GraphBuilder, SpuriousRelationLowersRelRr) {
 }
 
 TEST(GraphBuilder, NoVlmGivesOneNodePerGroundedObjectAndNoEdges) {
-  auto vlm = tasc::make_vlm_provider({"none", {}, {}});
+  auto vlm = tasc::make_vlm_provider({tasc::VlmKind::kNone, {}, {}});
   const auto& scene = scenes()[3];  // six objects
   tasc::GraphBuildOptions o;
   o.grounding.segmentation = tasc::Segmentation::kMasks;
@@ -127,7 +127,7 @@ TEST(GraphBuilder, NoVlmGivesOneNodePerGroundedObjectAndNoEdges) {
 }
 
 TEST(GraphBuilder, OverlaysAreMadeForEveryEdge) {
-  auto vlm = tasc::make_vlm_provider({"oracle", {}, {}});
+  auto vlm = tasc::make_vlm_provider({tasc::VlmKind::kOracle, {}, {}});
   const auto& scene = scenes()[0];
   const auto r = tasc::build_graph(scene, *vlm, {});
   ASSERT_EQ(r.overlay_png.size(), r.graph.edges.size());

@@ -20,7 +20,7 @@ inline std::unique_ptr<ReplayScene> make_replay_scene(const std::string& task, s
   const GeneratedScene g =
       generate_synthetic_scene(so, id.empty() ? task + "-" + std::to_string(seed) : id);
   VlmOptions vo;
-  vo.provider = "oracle";
+  vo.provider = VlmKind::kOracle;
   const std::shared_ptr<VlmProvider> vlm = make_vlm_provider(vo);
   SceneSetupOptions setup;
   setup.graph.grounding.segmentation = tasc::Segmentation::kMasks;

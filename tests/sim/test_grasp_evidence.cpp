@@ -16,7 +16,7 @@ namespace {
 void every_actor_has_an_accepted_candidate(const std::string& manifest) {
   const SynthManifest m =
       read_synth_manifest(std::filesystem::path(TASC_SOURCE_DIR) / "datasets" / manifest);
-  const std::shared_ptr<VlmProvider> vlm = make_vlm_provider({"oracle", {}, {}});
+  const std::shared_ptr<VlmProvider> vlm = make_vlm_provider({tasc::VlmKind::kOracle, {}, {}});
   std::mutex mutex;
   std::vector<std::string> failures;
   std::size_t actors = 0;

@@ -21,7 +21,9 @@ namespace fs = std::filesystem;
 
 const fs::path kScene = fs::path(TASC_SOURCE_DIR) / "tests/data/synth/marker-mug-oblique";
 
-std::shared_ptr<VlmProvider> oracle() { return make_vlm_provider({"oracle", {}, {}}); }
+std::shared_ptr<VlmProvider> oracle() {
+  return make_vlm_provider({tasc::VlmKind::kOracle, {}, {}});
+}
 
 SceneSetupOptions masks_setup() {
   SceneSetupOptions o;

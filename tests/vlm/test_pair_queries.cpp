@@ -69,7 +69,7 @@ TEST(PairQuery, RecordedReadsVlmPairsAndNamesAMissingPairAndItsFile) {
 
 TEST(PairQuery, OracleAnswersTrueRelationsWithTheTruthAndOtherPairsByItsPolicy) {
   const tasc::SceneTruth t = truth();
-  auto p = tasc::make_vlm_provider({"oracle", {}, {}});
+  auto p = tasc::make_vlm_provider({tasc::VlmKind::kOracle, {}, {}});
   // A true relation: its constraints (perceived axes = truth axes here).
   tasc::PairReply r = p->query_pair(pair("/nonexistent", &t, "marker", "mug"));
   EXPECT_EQ(r.action, "insert");
@@ -110,7 +110,7 @@ TEST(PairQuery, OraclePolicyFallsBackToTheShapeForAnUnknownCategory) {
 }
 
 TEST(PairQuery, NoneProviderHasNoConstraints) {
-  auto p = tasc::make_vlm_provider({"none", {}, {}});
+  auto p = tasc::make_vlm_provider({tasc::VlmKind::kNone, {}, {}});
   EXPECT_TRUE(p->query_pair(pair("/nonexistent", nullptr, "a", "b")).constraints.empty());
 }
 
@@ -131,7 +131,7 @@ TEST(PairQuery, OpenAiAsksLiveAndCachesForARecordedRerun) {
   o.base_url = "http://127.0.0.1:" + std::to_string(port) + "/v1";
   o.timeout_s = 5.0;
   o.retries = 0;
-  auto p = tasc::make_vlm_provider({"openai", o, {}});
+  auto p = tasc::make_vlm_provider({tasc::VlmKind::kOpenai, o, {}});
   const tasc::PairReply r = p->query_pair(pair(dir.path(), nullptr, "marker", "plate"));
   server.stop();
   thread.join();

@@ -128,7 +128,7 @@ TEST(RecordedProvider, ReadsTaggedAndJsonRepliesAndNamesMissingFiles) {
 
 TEST(OracleProvider, ReproducesGroundTruthWithoutErrors) {
   const auto truth = marker_mug_truth();
-  auto p = tasc::make_vlm_provider({"oracle", {}, {}});
+  auto p = tasc::make_vlm_provider({tasc::VlmKind::kOracle, {}, {}});
   auto q = query_in("/nonexistent");
   q.truth = &truth;
   const auto reply = p->query_scene(q);
@@ -147,7 +147,7 @@ TEST(OracleProvider, ReproducesGroundTruthWithoutErrors) {
 
 TEST(OracleProvider, InjectedErrorsAreLoggedAndSeeded) {
   const auto truth = marker_mug_truth();
-  tasc::VlmOptions o{"oracle", {}, {}};
+  tasc::VlmOptions o{tasc::VlmKind::kOracle, {}, {}};
   o.oracle_errors.drop_relation = 1.0;
   auto p = tasc::make_vlm_provider(o);
   auto q = query_in("/nonexistent");
@@ -197,7 +197,7 @@ TEST(OpenAiProvider, RoundTripSendsImagesAndCachesTheReply) {
         "application/json");
   };
   TempDir dir;
-  auto p = tasc::make_vlm_provider({"openai", fast_options(server), {}});
+  auto p = tasc::make_vlm_provider({tasc::VlmKind::kOpenai, fast_options(server), {}});
   const auto reply = p->query_scene(query_in(dir.path()));
   ASSERT_EQ(reply.relations.size(), 1u);
   EXPECT_EQ(server.requests.load(), 1);
@@ -224,7 +224,7 @@ TEST(OpenAiProvider, TimeoutIsAClearErrorAndCachesNothing) {
   TempDir dir;
   auto o = fast_options(server);
   o.timeout_s = 0.2;
-  auto p = tasc::make_vlm_provider({"openai", o, {}});
+  auto p = tasc::make_vlm_provider({tasc::VlmKind::kOpenai, o, {}});
   try {
     p->query_scene(query_in(dir.path()));
     FAIL();
@@ -246,7 +246,7 @@ TEST(OpenAiProvider, HttpErrorsRetryOnlyWhenWorthIt) {
     res.set_content("{\"error\": \"nope\"}", "application/json");
   };
   TempDir dir;
-  auto p = tasc::make_vlm_provider({"openai", fast_options(server), {}});
+  auto p = tasc::make_vlm_provider({tasc::VlmKind::kOpenai, fast_options(server), {}});
   EXPECT_THROW(p->query_scene(query_in(dir.path())), tasc::Error);
   EXPECT_EQ(server.requests.load(), 2);  // 1 + 1 retry
   status = 401;
@@ -268,7 +268,7 @@ TEST(OpenAiProvider, ReplyInTheWrongFormatIsBadInputAndNotCached) {
     res.set_content(FakeServer::completion(content), "application/json");
   };
   TempDir dir;
-  auto p = tasc::make_vlm_provider({"openai", fast_options(server), {}});
+  auto p = tasc::make_vlm_provider({tasc::VlmKind::kOpenai, fast_options(server), {}});
   try {
     p->query_scene(query_in(dir.path()));
     FAIL();
@@ -294,7 +294,7 @@ TEST(OpenAiProvider, OverlongReplyIsCutOffAndNotCached) {
   TempDir dir;
   auto o = fast_options(server);
   o.max_reply_bytes = 4096;
-  auto p = tasc::make_vlm_provider({"openai", o, {}});
+  auto p = tasc::make_vlm_provider({tasc::VlmKind::kOpenai, o, {}});
   try {
     p->query_scene(query_in(dir.path()));
     FAIL() << "a 6 kB reply passed a 4 kB cap";
@@ -305,15 +305,15 @@ TEST(OpenAiProvider, OverlongReplyIsCutOffAndNotCached) {
   EXPECT_TRUE(nothing_cached(dir.path()));
   // The same reply exactly at the cap still parses: the cap counts the whole HTTP body.
   o.max_reply_bytes = FakeServer::completion(reply_text + std::string(6000, ' ')).size();
-  auto q = tasc::make_vlm_provider({"openai", o, {}});
+  auto q = tasc::make_vlm_provider({tasc::VlmKind::kOpenai, o, {}});
   EXPECT_EQ(q->query_scene(query_in(dir.path())).relations.size(), 1u);
 }
 
 TEST(OpenAiProvider, BadOptionsAreUsageErrors) {
-  tasc::VlmOptions o{"openai", {}, {}};
+  tasc::VlmOptions o{tasc::VlmKind::kOpenai, {}, {}};
   o.openai.base_url = "ftp://x";
   EXPECT_THROW(tasc::make_vlm_provider(o), tasc::UsageError);
-  EXPECT_THROW(tasc::make_vlm_provider({"gpt", {}, {}}), tasc::UsageError);
+  EXPECT_FALSE(tasc::vlm_kind_from_string("gpt").has_value());
 }
 
 TEST(Prompts, BuiltinTemplatesAreEmbedded) {
@@ -343,7 +343,7 @@ TEST(OracleProvider, ConstraintsAreExpressedInThePerceivedAxes) {
   // way (a 180-degree turn about z). "marker axis 0 aligned with mug axis 2" must then read
   // "perceived axis 0 ANTI-aligned": the same physical rotation.
   auto truth = marker_mug_truth();
-  auto p = tasc::make_vlm_provider({"oracle", {}, {}});
+  auto p = tasc::make_vlm_provider({tasc::VlmKind::kOracle, {}, {}});
   tasc::ConstraintQuery cq;
   cq.truth = &truth;
   cq.actor_name = "marker";

@@ -8,8 +8,12 @@
 // The end effector follows because the object is rigid in the hand: R_eef* = R* R_eef.
 // Note: the authors' code stores the inverse (target onto grasped); this solves R* a_i = s_i b_i.
 #include <Eigen/Core>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
+
+#include "tasc/core/formats.hpp"
 
 namespace tasc {
 
@@ -37,9 +41,18 @@ struct AlignmentResult {
 AlignmentResult solve_alignment(const std::vector<AlignmentTerm>& terms,
                                 const Eigen::Matrix3d& reference = Eigen::Matrix3d::Identity());
 
+// The robust solver's loss on the per-term chord residual (Ceres's HuberLoss, CauchyLoss).
+enum class RobustLoss { kNone, kHuber, kCauchy };
+inline constexpr NameTable<RobustLoss, 3> kRobustLossNames = {
+    {{RobustLoss::kNone, "none"}, {RobustLoss::kHuber, "huber"}, {RobustLoss::kCauchy, "cauchy"}}};
+inline const char* to_string(RobustLoss l) { return detail::name_in(kRobustLossNames, l); }
+inline std::optional<RobustLoss> robust_loss_from_string(std::string_view name) {
+  return detail::value_in(kRobustLossNames, name);
+}
+
 struct RobustAlignmentOptions {
-  std::string loss = "cauchy";  // "none", "huber" or "cauchy" on the per-term chord residual
-  double loss_scale = 0.3;      // residual (chord length) where the loss starts to down-weight
+  RobustLoss loss = RobustLoss::kCauchy;
+  double loss_scale = 0.3;  // residual (chord length) where the loss starts to down-weight
   int max_iterations = 100;
 };
 

@@ -34,18 +34,15 @@ struct AxisResidual {
 AlignmentResult solve_alignment_robust(const std::vector<AlignmentTerm>& terms,
                                        const RobustAlignmentOptions& options,
                                        const Eigen::Matrix3d& reference) {
-  if (options.loss != "none" && options.loss != "huber" && options.loss != "cauchy") {
-    throw std::invalid_argument("alignment: unknown loss '" + options.loss + "'");
-  }
   AlignmentResult start = solve_alignment(terms, reference);
   if (start.unconstrained || start.degenerate) return start;  // nothing for a robust loss to weigh
   Eigen::Quaterniond q(start.rotation);
   double params[4] = {q.x(), q.y(), q.z(), q.w()};
   ceres::Problem problem;
   for (const auto& t : terms) {
-    ceres::LossFunction* loss = nullptr;
-    if (options.loss == "huber") loss = new ceres::HuberLoss(options.loss_scale);
-    if (options.loss == "cauchy") loss = new ceres::CauchyLoss(options.loss_scale);
+    ceres::LossFunction* loss = nullptr;  // kNone: plain least squares
+    if (options.loss == RobustLoss::kHuber) loss = new ceres::HuberLoss(options.loss_scale);
+    if (options.loss == RobustLoss::kCauchy) loss = new ceres::CauchyLoss(options.loss_scale);
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AxisResidual, 3, 4>(new AxisResidual(
                                  t.a.normalized(), t.sign * t.b.normalized(), std::sqrt(t.weight))),
                              loss, params);

@@ -96,7 +96,7 @@ SceneQuery scene_query(const Scene& scene, const VlmProvider& vlm,
   sq.camera = &scene.camera;
   std::string hint;
   sq.prompt = fill_template(prompt_template("scene", options.prompt_folder), {{"hint", hint}});
-  if (vlm.name() == "openai") sq.images = {{"rgb.png", encode_rgb_png(scene.rgb)}};
+  if (vlm.kind() == VlmKind::kOpenai) sq.images = {{"rgb.png", encode_rgb_png(scene.rgb)}};
   return sq;
 }
 
@@ -223,7 +223,7 @@ GraphBuildResult build_graph(const Scene& scene, VlmProvider& vlm,
       out.grounding.world_from_table ? "table plane" : "scene camera pose";
 
   std::set<std::string> used_ids;
-  if (vlm.name() == "none") {  // the grounded objects alone, named by their labels
+  if (vlm.kind() == VlmKind::kNone) {  // the grounded objects alone, named by their labels
     for (std::size_t i = 0; i < objects.size(); ++i) {
       g.nodes.push_back(
           node_from(objects[i], unique_id(objects[i].label, used_ids), objects[i].label));

@@ -16,7 +16,7 @@ struct SceneSetupChoice {
   Segmentation segmentation = Segmentation::kMasks;  // grounding of the methods' graph
   std::uint64_t seed = 0;                            // grounding and grasp sampling
   unsigned threads = 0;
-  std::string vlm = "oracle";            // provider of the graphs and of TASC-minus's pair queries
+  VlmKind vlm = VlmKind::kOracle;        // provider of the graphs and of TASC-minus's pair queries
   std::filesystem::path prepared_cache;  // the prepared-scene cache's folder; empty: no cache
 };
 // Prepared in parallel, in the given order, through the prepared-scene cache when the choice names

@@ -7,7 +7,7 @@
 namespace tasc {
 
 bool provider_reads_images(const VlmProvider& vlm) {
-  return vlm.name() != "oracle" && vlm.name() != "none";
+  return vlm.kind() != VlmKind::kOracle && vlm.kind() != VlmKind::kNone;
 }
 
 VlmPairQueries::VlmPairQueries(std::shared_ptr<VlmProvider> vlm, PairQueryScene scene,

@@ -162,7 +162,7 @@ std::unique_ptr<ReplayScene> assemble_replay_scene(const Scene& scene,
 }
 
 // A live model's answers are not a function of the scene's files: never cached.
-bool cacheable(const VlmProvider& vlm) { return vlm.name() != "openai"; }
+bool cacheable(const VlmProvider& vlm) { return vlm.kind() != VlmKind::kOpenai; }
 
 }  // namespace
 

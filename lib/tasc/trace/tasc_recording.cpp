@@ -241,20 +241,21 @@ Trace import_tasc_recording(const std::filesystem::path& path) {
   return parse_tasc_recording(read_text_file(path), path.string());
 }
 
-std::string resolve_trace_format(const std::filesystem::path& path, const std::string& format,
+TraceFormat resolve_trace_format(const std::filesystem::path& path, const std::string& format,
                                  const std::string& argument) {
-  if (format == "tasc" || format == "tasc-recording") return format;
+  if (const std::optional<TraceFormat> f = trace_format_from_string(format)) return *f;
   if (format != "auto")
-    throw UsageError(argument, "expected auto, tasc or tasc-recording; got '" + format + "'");
+    throw UsageError(argument,
+                     "expected auto, " + names_of(kTraceFormatNames) + "; got '" + format + "'");
   const std::string head = read_text_file(path).substr(0, 512);
   return head.find(kRecordingColumns[kFrameId]) != std::string::npos &&
                  head.find(kRecordingColumns[kTime]) != std::string::npos
-             ? "tasc-recording"
-             : "tasc";
+             ? TraceFormat::kTascRecording
+             : TraceFormat::kTasc;
 }
 
-Trace read_trace_file(const std::filesystem::path& path, const std::string& resolved_format) {
-  return resolved_format == "tasc-recording" ? import_tasc_recording(path) : read_trace_csv(path);
+Trace read_trace_file(const std::filesystem::path& path, TraceFormat format) {
+  return format == TraceFormat::kTascRecording ? import_tasc_recording(path) : read_trace_csv(path);
 }
 
 void RecordingFrames::validate(const std::string& source) const {

@@ -13,6 +13,7 @@
 #include <string_view>
 #include <vector>
 
+#include "tasc/core/formats.hpp"
 #include "tasc/geometry/pose.hpp"
 
 namespace tasc {
@@ -95,11 +96,19 @@ std::string format_trace_csv(const Trace& trace);
 Trace import_tasc_recording(const std::filesystem::path& path);
 Trace parse_tasc_recording(const std::string& text, const std::string& source);
 
-// Trace file formats by name: "tasc" (ours) and "tasc-recording" (the authors'); "auto" guesses
-// from the header (frame_id and time_elapsed: a recording). UsageError(argument) for other names.
-std::string resolve_trace_format(const std::filesystem::path& path, const std::string& format,
+// Trace file formats: ours (docs/formats.md, trial traces) and the TASC authors' recording CSV.
+enum class TraceFormat { kTasc, kTascRecording };
+inline constexpr NameTable<TraceFormat, 2> kTraceFormatNames = {
+    {{TraceFormat::kTasc, "tasc"}, {TraceFormat::kTascRecording, "tasc-recording"}}};
+inline const char* to_string(TraceFormat f) { return detail::name_in(kTraceFormatNames, f); }
+inline std::optional<TraceFormat> trace_format_from_string(std::string_view name) {
+  return detail::value_in(kTraceFormatNames, name);
+}
+// A --format value: a format's name, or "auto", which guesses from the file's header (frame_id
+// and time_elapsed: a recording). UsageError(argument) for other names.
+TraceFormat resolve_trace_format(const std::filesystem::path& path, const std::string& format,
                                  const std::string& argument = "--format");
-// Reads a trace in a resolved format (read_trace_csv or import_tasc_recording).
-Trace read_trace_file(const std::filesystem::path& path, const std::string& resolved_format);
+// Reads a trace in a format (read_trace_csv or import_tasc_recording).
+Trace read_trace_file(const std::filesystem::path& path, TraceFormat format);
 
 }  // namespace tasc

@@ -54,7 +54,7 @@ class OpenAiProvider final : public VlmProvider {
     if (options_.retries < 0) throw UsageError("--vlm-retries", "must be >= 0");
     if (options_.max_reply_bytes == 0) throw UsageError("max_reply_bytes", "must be positive");
   }
-  std::string name() const override { return "openai"; }
+  VlmKind kind() const override { return VlmKind::kOpenai; }
 
   VlmSceneReply query_scene(const SceneQuery& q) override {
     const std::string source = "openai reply (" + options_.model + ") for scene " + q.scene_id;

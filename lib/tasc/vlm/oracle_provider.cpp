@@ -80,7 +80,7 @@ namespace {
 class OracleProvider final : public VlmProvider {
  public:
   explicit OracleProvider(const OracleErrors& e) : errors_(e) {}
-  std::string name() const override { return "oracle"; }
+  VlmKind kind() const override { return VlmKind::kOracle; }
   const OracleLog* oracle_log() const override { return &log_; }
 
   VlmSceneReply query_scene(const SceneQuery& q) override {

@@ -24,12 +24,17 @@ std::filesystem::path recorded_pair_reply_stem(const std::string& actor,
 }
 
 std::unique_ptr<VlmProvider> make_vlm_provider(const VlmOptions& options) {
-  if (options.provider == "recorded") return make_recorded_provider();
-  if (options.provider == "oracle") return make_oracle_provider(options.oracle_errors);
-  if (options.provider == "openai") return make_openai_provider(options.openai);
-  if (options.provider == "none") return make_none_provider();
-  throw UsageError("--vlm",
-                   "expected recorded, openai, oracle or none; got '" + options.provider + "'");
+  switch (options.provider) {
+    case VlmKind::kRecorded:
+      return make_recorded_provider();
+    case VlmKind::kOracle:
+      return make_oracle_provider(options.oracle_errors);
+    case VlmKind::kOpenai:
+      return make_openai_provider(options.openai);
+    case VlmKind::kNone:
+      return make_none_provider();
+  }
+  return make_none_provider();  // not reached: every kind is handled above
 }
 
 OpenAiOptions openai_options_from_environment(OpenAiOptions o) {
@@ -74,7 +79,7 @@ std::filesystem::path find_reply(const std::filesystem::path& folder,
 
 class RecordedProvider final : public VlmProvider {
  public:
-  std::string name() const override { return "recorded"; }
+  VlmKind kind() const override { return VlmKind::kRecorded; }
   VlmSceneReply query_scene(const SceneQuery& q) override {
     const auto path = find_reply(q.scene_folder, recorded_scene_reply_stem());
     return parse_scene_reply(read_text_file(path), path.string());
@@ -94,7 +99,7 @@ class RecordedProvider final : public VlmProvider {
 
 class NoneProvider final : public VlmProvider {
  public:
-  std::string name() const override { return "none"; }
+  VlmKind kind() const override { return VlmKind::kNone; }
   VlmSceneReply query_scene(const SceneQuery&) override { return {}; }
   std::vector<AxisConstraint> query_constraints(const ConstraintQuery&) override { return {}; }
   PairReply query_pair(const ConstraintQuery&) override { return {}; }

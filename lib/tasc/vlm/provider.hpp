@@ -16,8 +16,10 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "tasc/core/formats.hpp"
 #include "tasc/scene/scene.hpp"
 #include "tasc/vlm/reply_parser.hpp"
 
@@ -101,8 +103,20 @@ struct OpenAiOptions {
   std::size_t max_reply_bytes = kMaxOpenAiReplyBytes;
 };
 
+// The VLM providers (the list at the top of this file); graph.json's provenance `vlm`, the --vlm
+// flag, the prepared-scene cache key.
+enum class VlmKind { kRecorded, kOpenai, kOracle, kNone };
+inline constexpr NameTable<VlmKind, 4> kVlmKindNames = {{{VlmKind::kRecorded, "recorded"},
+                                                         {VlmKind::kOpenai, "openai"},
+                                                         {VlmKind::kOracle, "oracle"},
+                                                         {VlmKind::kNone, "none"}}};
+inline const char* to_string(VlmKind k) { return detail::name_in(kVlmKindNames, k); }
+inline std::optional<VlmKind> vlm_kind_from_string(std::string_view name) {
+  return detail::value_in(kVlmKindNames, name);
+}
+
 struct VlmOptions {
-  std::string provider = "recorded";  // recorded | openai | oracle | none
+  VlmKind provider = VlmKind::kRecorded;
   OpenAiOptions openai;
   OracleErrors oracle_errors;
 };
@@ -110,7 +124,8 @@ struct VlmOptions {
 class VlmProvider {
  public:
   virtual ~VlmProvider() = default;
-  virtual std::string name() const = 0;  // recorded | openai | oracle | none
+  virtual VlmKind kind() const = 0;
+  std::string name() const { return to_string(kind()); }
   // Objects and candidate interactions. Throws InputError for a malformed or missing reply,
   // tasc::Error (exit 1) when a server cannot be reached.
   virtual VlmSceneReply query_scene(const SceneQuery& query) = 0;
@@ -137,7 +152,6 @@ const std::vector<OraclePairPolicy>& oracle_pair_policies();
 const OraclePairPolicy& oracle_pair_policy(const std::string& category,
                                            const std::map<std::string, double>& shape_params);
 
-// Throws UsageError("--vlm", ...) for an unknown provider name.
 std::unique_ptr<VlmProvider> make_vlm_provider(const VlmOptions& options);
 // Reads base URL, model and key from the environment where set ($TASC_VLM_BASE_URL, ...).
 OpenAiOptions openai_options_from_environment(OpenAiOptions defaults = {});

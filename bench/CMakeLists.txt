@@ -13,3 +13,8 @@ target_link_libraries(bench_inference PRIVATE tasc::inference tasc::assist)  # b
 target_link_libraries(bench_replay PRIVATE tasc::sim)  # world step, trials, scene preparation
 target_compile_definitions(bench_replay PRIVATE TASC_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")  # user profiles
 target_link_libraries(bench_bag PRIVATE tasc::bag)  # CDR decoding, MCAP parsing
+# Not a benchmark: a bit-exact dump of the grounding outputs, to check that a speed change leaves
+# them unchanged (bench/compare_digests.py compares two dumps).
+add_executable(grounding_digest grounding_digest.cpp)
+target_link_libraries(grounding_digest PRIVATE tasc::perception tasc::synth)
+target_compile_definitions(grounding_digest PRIVATE TASC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

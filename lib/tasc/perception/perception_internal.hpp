@@ -53,6 +53,14 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
                                               const std::vector<std::uint8_t>& exclude,
                                               const GroundingOptions& options);
 
+// RANSAC's inner loop (table_plane.cpp): the number of the n points (x, y, z arrays) whose
+// distance |plane . (p, 1)| is below threshold_m, bit-identical to PCL 1.13's
+// SampleConsensusModelPlane::countWithinDistance, which pcl_plane_inlier_count calls (for tests).
+std::size_t count_plane_inliers(const float* x, const float* y, const float* z, std::size_t n,
+                                const Eigen::Vector4f& plane, double threshold_m);
+std::size_t pcl_plane_inlier_count(const float* x, const float* y, const float* z, std::size_t n,
+                                   const Eigen::Vector4f& plane, double threshold_m);
+
 // True when (u, v) lies inside the convex polygon (either orientation; image pixels or any 2-D
 // coordinates).
 bool inside_hull(const std::vector<Eigen::Vector2d>& hull_px, const Eigen::Vector2d& uv);

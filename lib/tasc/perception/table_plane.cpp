@@ -12,11 +12,15 @@
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
+#include <pcl/sample_consensus/sac_model_perpendicular_plane.h>
+#include <pcl/sample_consensus/sac_model_plane.h>
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -33,6 +37,61 @@ constexpr std::size_t kMinSampledInliers = 50;
 // of a first point's neighbours (within plane_sample_radius_m) assumed to lie on its plane.
 constexpr double kRansacConfidence = 0.99;
 constexpr double kLocalInlierShare = 0.5;
+
+// PCL's plane models with RANSAC's inner loop, countWithinDistance, over a structure-of-arrays
+// copy of the cloud (the compiler vectorizes it: 4 points per SSE instruction) instead of PCL's
+// per-point gather through the index list (profile: that loop was half of a capture's grounding
+// time). The count is bit-identical to PCL 1.13's countWithinDistanceStandard, which Debian's
+// build uses (no SSE4.1): the same float operations in the same order, (c0 x + c2 z) + (c1 y +
+// c3) (Eigen's 4-lane dot product: the products summed as lanes 0+2, 1+3, then the two), and the
+// same strict comparison with the double threshold (against the smallest float >= it, which is
+// equivalent for float distances). Everything else (sampling, model fit, refinement) is PCL's.
+template <class PclModel>
+class SoaCountModel : public PclModel {
+ public:
+  SoaCountModel(const typename PclModel::PointCloudConstPtr& cloud, const pcl::Indices& indices,
+                bool random)
+      : PclModel(cloud, indices, random) {
+    x_.reserve(indices.size());
+    y_.reserve(indices.size());
+    z_.reserve(indices.size());
+    for (pcl::index_t i : indices) {
+      x_.push_back((*cloud)[static_cast<std::size_t>(i)].x);
+      y_.push_back((*cloud)[static_cast<std::size_t>(i)].y);
+      z_.push_back((*cloud)[static_cast<std::size_t>(i)].z);
+    }
+  }
+  std::size_t countWithinDistance(const Eigen::VectorXf& c, const double threshold) const override {
+    if (!this->isModelValid(c)) return 0;
+    return count_plane_inliers(x_.data(), y_.data(), z_.data(), x_.size(),
+                               Eigen::Vector4f(c[0], c[1], c[2], c[3]), threshold);
+  }
+
+ private:
+  std::vector<float> x_, y_, z_;
+};
+
+// SACSegmentation whose plane models count with SoaCountModel (axis and angle set as PCL's
+// initSACModel does).
+class SoaPlaneSegmentation : public pcl::SACSegmentation<pcl::PointXYZ> {
+ protected:
+  bool initSACModel(const int model_type) override {
+    model_.reset();
+    if (model_type == pcl::SACMODEL_PLANE) {
+      model_.reset(new SoaCountModel<pcl::SampleConsensusModelPlane<pcl::PointXYZ>>(
+          input_, *indices_, random_));
+      return true;
+    }
+    if (model_type != pcl::SACMODEL_PERPENDICULAR_PLANE)
+      return pcl::SACSegmentation<pcl::PointXYZ>::initSACModel(model_type);
+    using Perpendicular = pcl::SampleConsensusModelPerpendicularPlane<pcl::PointXYZ>;
+    auto model = std::make_shared<SoaCountModel<Perpendicular>>(input_, *indices_, random_);
+    if (axis_ != Eigen::Vector3f::Zero() && model->getAxis() != axis_) model->setAxis(axis_);
+    if (eps_angle_ != 0.0 && model->getEpsAngle() != eps_angle_) model->setEpsAngle(eps_angle_);
+    model_ = model;
+    return true;
+  }
+};
 
 int scaled_stride(int stride_px, int width_px) {
   return std::max(
@@ -56,7 +115,7 @@ std::optional<std::pair<Eigen::Vector3d, double>> ransac_plane(
   // draw on stderr ("isSampleGood ... collinear"). Those rejections are normal RANSAC work and
   // the fit is checked here, so PCL's console stays quiet (one error line per failure is ours).
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-  pcl::SACSegmentation<pcl::PointXYZ> seg;
+  SoaPlaneSegmentation seg;
   seg.setOptimizeCoefficients(true);
   if (up_cam) {
     seg.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
@@ -190,6 +249,30 @@ double region_noise_m(const PointCloud& cloud_cam, const CameraPlane& plane, int
 }
 
 }  // namespace
+
+std::size_t count_plane_inliers(const float* x, const float* y, const float* z, std::size_t n,
+                                const Eigen::Vector4f& plane, double threshold) {
+  float t = static_cast<float>(threshold);
+  if (static_cast<double>(t) < threshold)
+    t = std::nextafter(t, std::numeric_limits<float>::infinity());
+  const float c0 = plane[0], c1 = plane[1], c2 = plane[2], c3 = plane[3];
+  std::uint32_t count = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const float distance = (c0 * x[i] + c2 * z[i]) + (c1 * y[i] + c3);
+    count += std::abs(distance) < t ? 1u : 0u;
+  }
+  return count;
+}
+
+std::size_t pcl_plane_inlier_count(const float* x, const float* y, const float* z, std::size_t n,
+                                   const Eigen::Vector4f& plane, double threshold) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr pc(new pcl::PointCloud<pcl::PointXYZ>);
+  for (std::size_t i = 0; i < n; ++i) pc->push_back(pcl::PointXYZ(x[i], y[i], z[i]));
+  pcl::SampleConsensusModelPlane<pcl::PointXYZ> model(pc);
+  Eigen::VectorXf c(4);
+  c << plane[0], plane[1], plane[2], plane[3];
+  return model.countWithinDistance(c, threshold);
+}
 
 double see_through_tolerance_m(const GroundingOptions& o, double z_m) {
   return o.plane_distance_m + o.depth_jump_ratio * z_m;

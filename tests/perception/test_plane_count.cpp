@@ -1,0 +1,104 @@
+// RANSAC's inner loop (table_plane.cpp counts plane inliers over a structure-of-arrays copy of the
+// cloud instead of PCL's per-point loop) must count exactly what PCL's
+// SampleConsensusModelPlane::countWithinDistance counts, hypothesis by hypothesis: otherwise
+// RANSAC keeps another model and the grounding changes. Checked against PCL itself on points
+// placed at the threshold (where rounding decides) and on hypotheses drawn as RANSAC draws them.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <vector>
+
+#include "tasc/core/rng.hpp"
+#include "tasc/perception/perception_internal.hpp"
+
+namespace {
+
+using tasc::perception_detail::count_plane_inliers;
+using tasc::perception_detail::pcl_plane_inlier_count;
+
+struct Soa {
+  std::vector<float> x, y, z;
+  void push(const Eigen::Vector3f& p) {
+    x.push_back(p.x());
+    y.push_back(p.y());
+    z.push_back(p.z());
+  }
+  std::size_t size() const { return x.size(); }
+};
+
+Eigen::Vector3f random_unit(tasc::Rng& rng) {
+  Eigen::Vector3f n(static_cast<float>(rng.normal()), static_cast<float>(rng.normal()),
+                    static_cast<float>(rng.normal()));
+  return n.normalized();
+}
+
+TEST(PlaneInlierCount, MatchesPclOnPointsAtTheThreshold) {
+  tasc::Rng rng(15);
+  for (double threshold : {0.01, 0.005, 0.0125, 0.02}) {
+    for (int trial = 0; trial < 50; ++trial) {
+      const Eigen::Vector3f n = random_unit(rng);
+      const float d = static_cast<float>(rng.uniform(0.3, 2.0));
+      // Points whose distance to the plane is the threshold plus a few float ulps either way,
+      // plus uniform ones; 1001 points so that the vector loop has a remainder.
+      Soa pts;
+      for (int k = 0; k < 1001; ++k) {
+        const Eigen::Vector3f q(static_cast<float>(rng.uniform(-1, 1)),
+                                static_cast<float>(rng.uniform(-1, 1)),
+                                static_cast<float>(rng.uniform(0.2, 3)));
+        if (k % 3 == 0) {
+          pts.push(q);
+          continue;
+        }
+        const float h = static_cast<float>(threshold) *
+                        (1.0f + static_cast<float>(rng.uniform_int(-8, 8)) * 1e-7f) *
+                        (k % 2 ? 1.0f : -1.0f);
+        pts.push(q - (n.dot(q) + d - h) * n);
+      }
+      const Eigen::Vector4f plane(n.x(), n.y(), n.z(), d);
+      const std::size_t ours =
+          count_plane_inliers(pts.x.data(), pts.y.data(), pts.z.data(), pts.size(), plane, threshold);
+      const std::size_t pcl = pcl_plane_inlier_count(pts.x.data(), pts.y.data(), pts.z.data(),
+                                                     pts.size(), plane, threshold);
+      ASSERT_EQ(ours, pcl) << "threshold " << threshold << " trial " << trial;
+      ASSERT_GT(pcl, 0u);
+      ASSERT_LT(pcl, pts.size());
+    }
+  }
+}
+
+TEST(PlaneInlierCount, MatchesPclOnHypothesesThroughThreePoints) {
+  tasc::Rng rng(16);
+  // A noisy table and clutter above it, and planes through three of its points (RANSAC's
+  // hypotheses, normalized as PCL's computeModelCoefficients does).
+  Soa pts;
+  for (int k = 0; k < 4800; ++k) {
+    const float u = static_cast<float>(rng.uniform(-0.5, 0.5)),
+                v = static_cast<float>(rng.uniform(-0.4, 0.4));
+    const float h = k % 4 == 0 ? static_cast<float>(rng.uniform(0, 0.3))
+                               : static_cast<float>(rng.normal() * 0.003);
+    pts.push(Eigen::Vector3f(u, v + 0.5f * h, 1.0f + 0.3f * v - h));
+  }
+  std::size_t max_count = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    Eigen::Vector3f p[3];
+    for (auto& q : p) {
+      const auto i = static_cast<std::size_t>(
+          rng.uniform_int(0, static_cast<std::int64_t>(pts.size()) - 1));
+      q = Eigen::Vector3f(pts.x[i], pts.y[i], pts.z[i]);
+    }
+    Eigen::Vector3f n = (p[1] - p[0]).cross(p[2] - p[0]);
+    if (!(n.norm() > 0.0f)) continue;
+    n.normalize();
+    const Eigen::Vector4f plane(n.x(), n.y(), n.z(), -n.dot(p[0]));
+    const std::size_t ours =
+        count_plane_inliers(pts.x.data(), pts.y.data(), pts.z.data(), pts.size(), plane, 0.01);
+    ASSERT_EQ(ours, pcl_plane_inlier_count(pts.x.data(), pts.y.data(), pts.z.data(), pts.size(),
+                                           plane, 0.01))
+        << "trial " << trial;
+    max_count = std::max(max_count, ours);
+  }
+  EXPECT_GT(max_count, 3000u);  // some hypotheses found the table
+}
+
+}  // namespace

@@ -2,7 +2,8 @@
 // speed change leaves it unchanged (issue 15). Run it before and after a change and diff:
 //
 //   build/bench/grounding_digest > before.txt   # ... change, rebuild ...
-//   build/bench/grounding_digest > after.txt && python3 bench/compare_digests.py before.txt after.txt
+//   build/bench/grounding_digest > after.txt && python3 bench/compare_digests.py before.txt
+//   after.txt
 //
 // Sets: the real captures table_a..table_e (watershed-lccp, as build-graph runs captures; read
 // from $TASC_REAL_CAPTURES or <source>/../shared/real-captures, skipped when absent), the
@@ -53,8 +54,8 @@ void digest(const std::string& set, const tasc::Scene& scene, const tasc::Ground
     for (std::uint32_t px : r.objects[k].pixels) label[px] = static_cast<std::uint16_t>(k + 1);
   Fnv lh;
   lh.add(label.data(), label.size() * sizeof(std::uint16_t));
-  std::printf("%s %s %s objects %zu labels %016llx min_height %.17g", set.c_str(),
-              scene.id.c_str(), tasc::to_string(o.object_split), r.objects.size(),
+  std::printf("%s %s %s objects %zu labels %016llx min_height %.17g", set.c_str(), scene.id.c_str(),
+              tasc::to_string(o.object_split), r.objects.size(),
               static_cast<unsigned long long>(lh.h), r.min_height_used_m);
   if (r.table) {
     print_vector("table_normal", r.table->normal_world.data(), 3);
@@ -70,8 +71,7 @@ void digest(const std::string& set, const tasc::Scene& scene, const tasc::Ground
   }
   for (const tasc::GroundedObject& g : r.objects) {
     Fnv ph;
-    ph.add(g.points_world.data(),
-           static_cast<std::size_t>(g.points_world.size()) * sizeof(double));
+    ph.add(g.points_world.data(), static_cast<std::size_t>(g.points_world.size()) * sizeof(double));
     std::printf("  %s pixels %zu points %016llx", g.label.c_str(), g.pixels.size(),
                 static_cast<unsigned long long>(ph.h));
     print_vector("centre", g.centre_world.data(), 3);
@@ -110,8 +110,8 @@ void digest_real() {
                    dir.string().c_str());
       continue;
     }
-    const tasc::Scene scene = tasc::load_capture(dir / (n + "-color.png"),
-                                                 dir / (n + "-depth.png"), dir / "camera_params.json");
+    const tasc::Scene scene = tasc::load_capture(dir / (n + "-color.png"), dir / (n + "-depth.png"),
+                                                 dir / "camera_params.json");
     tasc::GroundingOptions o;
     o.object_split = tasc::ObjectSplit::kWatershedLccp;  // what build-graph uses for captures
     digest("real", scene, o);

@@ -56,8 +56,8 @@ TEST(PlaneInlierCount, MatchesPclOnPointsAtTheThreshold) {
         pts.push(q - (n.dot(q) + d - h) * n);
       }
       const Eigen::Vector4f plane(n.x(), n.y(), n.z(), d);
-      const std::size_t ours =
-          count_plane_inliers(pts.x.data(), pts.y.data(), pts.z.data(), pts.size(), plane, threshold);
+      const std::size_t ours = count_plane_inliers(pts.x.data(), pts.y.data(), pts.z.data(),
+                                                   pts.size(), plane, threshold);
       const std::size_t pcl = pcl_plane_inlier_count(pts.x.data(), pts.y.data(), pts.z.data(),
                                                      pts.size(), plane, threshold);
       ASSERT_EQ(ours, pcl) << "threshold " << threshold << " trial " << trial;
@@ -83,8 +83,8 @@ TEST(PlaneInlierCount, MatchesPclOnHypothesesThroughThreePoints) {
   for (int trial = 0; trial < 2000; ++trial) {
     Eigen::Vector3f p[3];
     for (auto& q : p) {
-      const auto i = static_cast<std::size_t>(
-          rng.uniform_int(0, static_cast<std::int64_t>(pts.size()) - 1));
+      const auto i =
+          static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(pts.size()) - 1));
       q = Eigen::Vector3f(pts.x[i], pts.y[i], pts.z[i]);
     }
     Eigen::Vector3f n = (p[1] - p[0]).cross(p[2] - p[0]);

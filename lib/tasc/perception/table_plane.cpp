@@ -178,59 +178,70 @@ std::optional<std::pair<Eigen::Vector3d, double>> ransac_plane(
   return std::make_pair(n, d);
 }
 
-// The candidate's full-resolution inliers, their largest 8-connected region, its image hull and
-// the hull rasterised.
-CameraPlane plane_region(const PointCloud& cloud_cam, const Eigen::Vector3d& n, double d,
-                         const GroundingOptions& o) {
+// Each candidate's full-resolution inliers, their largest 8-connected region, its image hull and
+// the hull rasterised. One pass over the cloud tests every plane (the cloud is read once, not
+// once per candidate: that pass is memory-bound).
+std::vector<CameraPlane> plane_regions(const PointCloud& cloud_cam,
+                                       const std::vector<std::pair<Eigen::Vector3d, double>>& nd,
+                                       const GroundingOptions& o) {
   const int W = cloud_cam.width_px, H = cloud_cam.height_px;
-  CameraPlane plane;
-  plane.n_cam = n;
-  plane.d = d;
-  cv::Mat mask(H, W, CV_8U, cv::Scalar(0));
+  std::vector<cv::Mat> masks;
+  for (std::size_t k = 0; k < nd.size(); ++k) masks.emplace_back(H, W, CV_8U, cv::Scalar(0));
   for (int i = 0; i < W * H; ++i) {
     const double z = cloud_cam.points(2, i);
     if (!std::isfinite(z)) continue;
-    if (std::abs(n.dot(cloud_cam.points.col(i)) + d) <= o.plane_distance_m) mask.data[i] = 1;
+    for (std::size_t k = 0; k < nd.size(); ++k)
+      if (std::abs(nd[k].first.dot(cloud_cam.points.col(i)) + nd[k].second) <= o.plane_distance_m)
+        masks[k].data[i] = 1;
   }
-  cv::Mat labels, stats, centroids;
-  const int n_labels = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
-  int best = -1, best_area = 0;
-  for (int l = 1; l < n_labels; ++l) {
-    const int area = stats.at<int>(l, cv::CC_STAT_AREA);
-    if (area > best_area) {
-      best_area = area;
-      best = l;
-    }
-  }
-  plane.table_px.assign(static_cast<std::size_t>(W) * H, 0);
-  plane.hull_mask.assign(static_cast<std::size_t>(W) * H, 0);
-  if (best < 0) return plane;
-  // The hull of a pixel set is the hull of each row's leftmost and rightmost pixels: at most 2H
-  // points instead of all region pixels (exact, and ~100x faster).
-  std::vector<cv::Point> pts;
-  const int* lab = labels.ptr<int>(0);
-  std::size_t count = 0;
-  for (int v = 0; v < H; ++v) {
-    int first = -1, last = -1;
-    for (int u = 0; u < W; ++u)
-      if (lab[v * W + u] == best) {
-        plane.table_px[static_cast<std::size_t>(v * W + u)] = 1;
-        if (first < 0) first = u;
-        last = u;
-        ++count;
+  std::vector<CameraPlane> out;
+  for (std::size_t k = 0; k < nd.size(); ++k) {
+    CameraPlane& plane = out.emplace_back();
+    plane.n_cam = nd[k].first;
+    plane.d = nd[k].second;
+    cv::Mat labels, stats, centroids;
+    const int n_labels =
+        cv::connectedComponentsWithStats(masks[k], labels, stats, centroids, 8, CV_32S);
+    int best = -1, best_area = 0;
+    for (int l = 1; l < n_labels; ++l) {
+      const int area = stats.at<int>(l, cv::CC_STAT_AREA);
+      if (area > best_area) {
+        best_area = area;
+        best = l;
       }
-    if (first >= 0) {
-      pts.emplace_back(first, v);
-      if (last != first) pts.emplace_back(last, v);
     }
+    plane.table_px.assign(static_cast<std::size_t>(W) * H, 0);
+    plane.hull_mask.assign(static_cast<std::size_t>(W) * H, 0);
+    if (best < 0) continue;
+    // The hull of a pixel set is the hull of each row's leftmost and rightmost pixels: at most 2H
+    // points instead of all region pixels (exact, and ~100x faster). Only the region's bounding
+    // box (from the component statistics) is scanned.
+    const int u0 = stats.at<int>(best, cv::CC_STAT_LEFT), v0 = stats.at<int>(best, cv::CC_STAT_TOP);
+    const int u1 = u0 + stats.at<int>(best, cv::CC_STAT_WIDTH),
+              v1 = v0 + stats.at<int>(best, cv::CC_STAT_HEIGHT);
+    std::vector<cv::Point> pts;
+    const int* lab = labels.ptr<int>(0);
+    for (int v = v0; v < v1; ++v) {
+      int first = -1, last = -1;
+      for (int u = u0; u < u1; ++u)
+        if (lab[v * W + u] == best) {
+          plane.table_px[static_cast<std::size_t>(v * W + u)] = 1;
+          if (first < 0) first = u;
+          last = u;
+        }
+      if (first >= 0) {
+        pts.emplace_back(first, v);
+        if (last != first) pts.emplace_back(last, v);
+      }
+    }
+    plane.inliers = static_cast<std::size_t>(best_area);
+    std::vector<cv::Point> hull;
+    cv::convexHull(pts, hull);
+    for (const cv::Point& p : hull) plane.hull_px.emplace_back(p.x, p.y);
+    cv::Mat hull_mask(H, W, CV_8U, plane.hull_mask.data());
+    cv::fillConvexPoly(hull_mask, hull, cv::Scalar(1));
   }
-  plane.inliers = count;
-  std::vector<cv::Point> hull;
-  cv::convexHull(pts, hull);
-  for (const cv::Point& p : hull) plane.hull_px.emplace_back(p.x, p.y);
-  cv::Mat hull_mask(H, W, CV_8U, plane.hull_mask.data());
-  cv::fillConvexPoly(hull_mask, hull, cv::Scalar(1));
-  return plane;
+  return out;
 }
 
 // Robust spread of the region's heights about the plane: 1.4826 * median absolute residual.
@@ -317,12 +328,24 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
       std::max(kMinSampledInliers, static_cast<std::size_t>(std::ceil(
                                        o.plane_min_fraction * static_cast<double>(sample.size()))));
 
+  // Sequential RANSAC on the sample (each round removes its sampled inliers), then every plane's
+  // full-resolution region in one pass; a plane without a region does not count, and more are
+  // drawn (the rounds do not depend on the regions, so this is plane-by-plane order).
+  const std::size_t wanted = static_cast<std::size_t>(std::max(1, o.plane_candidates));
   std::vector<CameraPlane> candidates;
-  while (static_cast<int>(candidates.size()) < std::max(1, o.plane_candidates)) {
-    const auto nd = ransac_plane(cloud_cam, sample, up_cam, min_inliers, o);
-    if (!nd) break;
-    CameraPlane c = plane_region(cloud_cam, nd->first, nd->second, o);
-    if (c.inliers > 0) candidates.push_back(std::move(c));
+  bool exhausted = false;
+  while (candidates.size() < wanted && !exhausted) {
+    std::vector<std::pair<Eigen::Vector3d, double>> planes;
+    while (candidates.size() + planes.size() < wanted) {
+      const auto nd = ransac_plane(cloud_cam, sample, up_cam, min_inliers, o);
+      if (!nd) {
+        exhausted = true;
+        break;
+      }
+      planes.push_back(*nd);
+    }
+    for (CameraPlane& c : plane_regions(cloud_cam, planes, o))
+      if (c.inliers > 0) candidates.push_back(std::move(c));
   }
   if (candidates.empty()) return std::nullopt;
 

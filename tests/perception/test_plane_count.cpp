@@ -1,3 +1,4 @@
+// Exact speed-ups of the grounding (issue 15): the outputs must not change.
 // RANSAC's inner loop (table_plane.cpp counts plane inliers over a structure-of-arrays copy of the
 // cloud instead of PCL's per-point loop) must count exactly what PCL's
 // SampleConsensusModelPlane::countWithinDistance counts, hypothesis by hypothesis: otherwise
@@ -7,8 +8,10 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
 #include <vector>
 
+#include "tasc/core/math_constants.hpp"
 #include "tasc/core/rng.hpp"
 #include "tasc/perception/perception_internal.hpp"
 
@@ -99,6 +102,62 @@ TEST(PlaneInlierCount, MatchesPclOnHypothesesThroughThreePoints) {
     max_count = std::max(max_count, ours);
   }
   EXPECT_GT(max_count, 3000u);  // some hypotheses found the table
+}
+
+}  // namespace
+
+namespace {
+
+// approximate_hull skips blocks of points that cannot reach the hull; the result must be what
+// testing every point gives: per direction the first point with the largest d . p (brute force
+// here, written from the documented definition), consecutive duplicates removed.
+std::vector<Eigen::Vector2d> brute_force_support_hull(const Eigen::Matrix2Xd& q) {
+  constexpr int kDirections = 64;
+  std::vector<Eigen::Vector2d> hull;
+  for (int k = 0; k < kDirections; ++k) {
+    const double a = 2.0 * tasc::kPi * k / kDirections;
+    const double dx = std::cos(a), dy = std::sin(a);
+    Eigen::Index arg = 0;
+    double best = -std::numeric_limits<double>::infinity();
+    for (Eigen::Index i = 0; i < q.cols(); ++i) {
+      const double s = dx * q(0, i) + dy * q(1, i);
+      if (s > best) best = s, arg = i;
+    }
+    if (!hull.empty() && hull.back() == Eigen::Vector2d(q.col(arg))) continue;
+    hull.emplace_back(q.col(arg));
+  }
+  while (hull.size() > 1 && hull.back() == hull.front()) hull.pop_back();
+  return hull;
+}
+
+TEST(ApproximateHull, SameAsTestingEveryPoint) {
+  tasc::Rng rng(17);
+  for (int trial = 0; trial < 40; ++trial) {
+    // Footprint-like: pixels of a blob in row order, back-projected onto a tilted table (rows of
+    // nearly collinear points, ties between points of one row), sometimes on a coarse grid
+    // (exact ties), with a far outlier now and then.
+    const double cx = rng.uniform(-0.5, 0.5), cy = rng.uniform(-0.5, 0.5);
+    const double rx = rng.uniform(0.01, 0.2), ry = rng.uniform(0.01, 0.2);
+    const bool grid = trial % 3 == 0;
+    std::vector<Eigen::Vector2d> pts;
+    for (int v = -60; v <= 60; ++v)
+      for (int u = -60; u <= 60; ++u) {
+        if (u * u + v * v > 3600 || rng.uniform() < 0.1) continue;
+        double x = cx + rx * u / 60.0 + 1e-4 * v, y = cy + ry * v / 60.0;
+        if (grid) x = std::round(x * 200.0) / 200.0, y = std::round(y * 200.0) / 200.0;
+        pts.emplace_back(x, y);
+      }
+    if (trial % 4 == 1)
+      pts.insert(pts.begin() + static_cast<std::ptrdiff_t>(pts.size() / 2),
+                 Eigen::Vector2d(cx + 3 * rx, cy));
+    Eigen::Matrix2Xd q(2, static_cast<Eigen::Index>(pts.size()));
+    for (std::size_t i = 0; i < pts.size(); ++i) q.col(static_cast<Eigen::Index>(i)) = pts[i];
+    const std::vector<Eigen::Vector2d> fast = tasc::perception_detail::approximate_hull(q);
+    const std::vector<Eigen::Vector2d> slow = brute_force_support_hull(q);
+    ASSERT_EQ(fast.size(), slow.size()) << "trial " << trial;
+    for (std::size_t k = 0; k < fast.size(); ++k)
+      ASSERT_EQ(fast[k], slow[k]) << "trial " << trial << " vertex " << k;  // bit-exact
+  }
 }
 
 }  // namespace

@@ -110,13 +110,34 @@ std::vector<Eigen::Vector2d> approximate_hull(const Eigen::Matrix2Xd& q) {
   std::array<double, kDirections> best;
   best.fill(-std::numeric_limits<double>::infinity());
   std::array<Eigen::Index, kDirections> arg{};
-  for (Eigen::Index i = 0; i < q.cols(); ++i) {
-    const double x = q(0, i), y = q(1, i);
-    for (int k = 0; k < kDirections; ++k) {
-      const double s = dirs(k, 0) * x + dirs(k, 1) * y;
-      if (s > best[static_cast<std::size_t>(k)]) {
-        best[static_cast<std::size_t>(k)] = s;
-        arg[static_cast<std::size_t>(k)] = i;
+  // Points in blocks (consecutive pixels: a short stretch of an image row, small on the table):
+  // a block whose bounding box cannot reach any direction's current best is skipped whole. Its
+  // bound is the box corner's projection plus a margin far above the rounding error of
+  // d . p (1e-9 of the coordinates' magnitude), so a skipped point would not have passed
+  // `s > best` either: the result is the same as testing every point, in far fewer tests (the
+  // interior of a footprint never reaches the hull).
+  constexpr Eigen::Index kBlock = 32;
+  for (Eigen::Index b0 = 0; b0 < q.cols(); b0 += kBlock) {
+    const Eigen::Index b1 = std::min<Eigen::Index>(q.cols(), b0 + kBlock);
+    const Eigen::Vector2d lo = q.middleCols(b0, b1 - b0).rowwise().minCoeff();
+    const Eigen::Vector2d hi = q.middleCols(b0, b1 - b0).rowwise().maxCoeff();
+    const double margin = 1e-9 * (std::max(std::abs(lo.x()), std::abs(hi.x())) +
+                                  std::max(std::abs(lo.y()), std::abs(hi.y())) + 1.0);
+    bool reachable = false;
+    for (int k = 0; k < kDirections && !reachable; ++k) {
+      const double bound = (dirs(k, 0) >= 0.0 ? dirs(k, 0) * hi.x() : dirs(k, 0) * lo.x()) +
+                           (dirs(k, 1) >= 0.0 ? dirs(k, 1) * hi.y() : dirs(k, 1) * lo.y());
+      reachable = !(bound + margin < best[static_cast<std::size_t>(k)]);  // NaN: reachable
+    }
+    if (!reachable) continue;
+    for (Eigen::Index i = b0; i < b1; ++i) {
+      const double x = q(0, i), y = q(1, i);
+      for (int k = 0; k < kDirections; ++k) {
+        const double s = dirs(k, 0) * x + dirs(k, 1) * y;
+        if (s > best[static_cast<std::size_t>(k)]) {
+          best[static_cast<std::size_t>(k)] = s;
+          arg[static_cast<std::size_t>(k)] = i;
+        }
       }
     }
   }

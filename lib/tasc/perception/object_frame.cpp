@@ -110,13 +110,22 @@ std::vector<Eigen::Vector2d> approximate_hull(const Eigen::Matrix2Xd& q) {
   std::array<double, kDirections> best;
   best.fill(-std::numeric_limits<double>::infinity());
   std::array<Eigen::Index, kDirections> arg{};
-  // Points in blocks (consecutive pixels: a short stretch of an image row, small on the table):
-  // a block whose bounding box cannot reach any direction's current best is skipped whole. Its
-  // bound is the box corner's projection plus a margin far above the rounding error of
-  // d . p (1e-9 of the coordinates' magnitude), so a skipped point would not have passed
-  // `s > best` either: the result is the same as testing every point, in far fewer tests (the
-  // interior of a footprint never reaches the hull).
-  constexpr Eigen::Index kBlock = 32;
+  // Points in blocks (consecutive pixels: a short stretch of an image row, small on the table).
+  // Lower bounds of every direction's maximum come first, from each block's first point; then a
+  // block whose bounding box cannot reach any of them is skipped whole. The box bound is its
+  // corner's projection plus a margin far above the rounding error of d . p (1e-9 of the
+  // coordinates' magnitude), so no skipped point attains a maximum, and the first point that does
+  // is found among the others in index order as before: the same result as testing every point,
+  // in fewer tests (a footprint's interior never reaches its hull; the points of a vertical face
+  // all project onto a hull edge, though, and are all tested).
+  constexpr Eigen::Index kBlock = 16;
+  auto project = [&](int k, Eigen::Index i) { return dirs(k, 0) * q(0, i) + dirs(k, 1) * q(1, i); };
+  std::array<double, kDirections> lower;
+  lower.fill(-std::numeric_limits<double>::infinity());
+  for (Eigen::Index b0 = 0; b0 < q.cols(); b0 += kBlock)
+    for (int k = 0; k < kDirections; ++k)
+      lower[static_cast<std::size_t>(k)] =
+          std::max(lower[static_cast<std::size_t>(k)], project(k, b0));
   for (Eigen::Index b0 = 0; b0 < q.cols(); b0 += kBlock) {
     const Eigen::Index b1 = std::min<Eigen::Index>(q.cols(), b0 + kBlock);
     const Eigen::Vector2d lo = q.middleCols(b0, b1 - b0).rowwise().minCoeff();
@@ -127,19 +136,17 @@ std::vector<Eigen::Vector2d> approximate_hull(const Eigen::Matrix2Xd& q) {
     for (int k = 0; k < kDirections && !reachable; ++k) {
       const double bound = (dirs(k, 0) >= 0.0 ? dirs(k, 0) * hi.x() : dirs(k, 0) * lo.x()) +
                            (dirs(k, 1) >= 0.0 ? dirs(k, 1) * hi.y() : dirs(k, 1) * lo.y());
-      reachable = !(bound + margin < best[static_cast<std::size_t>(k)]);  // NaN: reachable
+      reachable = !(bound + margin < lower[static_cast<std::size_t>(k)]);  // NaN: reachable
     }
     if (!reachable) continue;
-    for (Eigen::Index i = b0; i < b1; ++i) {
-      const double x = q(0, i), y = q(1, i);
+    for (Eigen::Index i = b0; i < b1; ++i)
       for (int k = 0; k < kDirections; ++k) {
-        const double s = dirs(k, 0) * x + dirs(k, 1) * y;
+        const double s = project(k, i);
         if (s > best[static_cast<std::size_t>(k)]) {
           best[static_cast<std::size_t>(k)] = s;
           arg[static_cast<std::size_t>(k)] = i;
         }
       }
-    }
   }
   // Support points of increasing direction angle run counter-clockwise around the hull.
   for (int k = 0; k < kDirections; ++k) {

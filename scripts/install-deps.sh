@@ -31,6 +31,10 @@ PACKAGES=(
   libzstd-dev liblz4-dev # ROS 2 bags: zstd / lz4 compressed MCAP chunks
   zlib1g-dev             # ROS 2 bags: CRC-32 of MCAP chunks
 )
+# Benchmark-only (not a tasc dependency): bench/open3d_plane_dbscan.py, the Open3D 0.16 plane
+# RANSAC + DBSCAN pipeline that docs/perception.md compares tasc's grounding with (time and
+# objects separated); OpenCV's and NumPy's Python bindings read the frames.
+PACKAGES+=(python3-open3d python3-opencv python3-numpy)
 # Test-time only: node + npm run the independent MCAP/CDR bag writer of tests/bag (tests/package.json).
 # Debian's packages unless a node is already installed (another node's npm would conflict).
 command -v node >/dev/null 2>&1 || PACKAGES+=(nodejs)

@@ -107,6 +107,29 @@ TEST(PointCloud, InvalidPixelsAreDroppedOrNaN) {
   EXPECT_DOUBLE_EQ(s.min_depth_m, (240240.0 / 16) / 10000.0);
 }
 
+TEST(PointCloud, EveryPointIsBackProjectOfItsPixelBitForBit) {
+  // depth_to_cloud computes the normalized coordinates per row and column; back_project, per
+  // pixel, is the definition. Without skew and with one.
+  for (double skew : {0.0, 0.37}) {
+    ExactPlane p;
+    p.cam.K(0, 1) = skew;
+    tasc::DepthToCloudOptions o;
+    o.min_depth_m = 0.0;
+    o.max_depth_m = 10.0;
+    o.organized = true;
+    const PointCloud g = tasc::depth_to_cloud(p.depth, p.cam, nullptr, o);
+    for (int v = 0; v < ExactPlane::kH; ++v)
+      for (int u = 0; u < ExactPlane::kW; ++u) {
+        const std::size_t i = static_cast<std::size_t>(v * ExactPlane::kW + u);
+        const Eigen::Vector3d q =
+            tasc::back_project(p.cam, u, v, p.depth.raw[i] / p.depth.depth_scale);
+        for (int c = 0; c < 3; ++c)
+          EXPECT_EQ(g.points(c, static_cast<Eigen::Index>(i)), q(c))
+              << "skew " << skew << " pixel " << u << "," << v;
+      }
+  }
+}
+
 TEST(PointCloud, ColoursFollowTheirPixels) {
   const tasc::Scene s = tasc::test::make_valid_scene();
   const PointCloud c = tasc::depth_to_cloud(s);

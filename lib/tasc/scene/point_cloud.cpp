@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "tasc/core/error.hpp"
 
@@ -74,14 +75,30 @@ PointCloud depth_to_cloud(const DepthImage& depth, const CameraModel& camera, co
   cloud.pixel_index.resize(n);
   if (colour) cloud.rgb.resize(3, static_cast<Eigen::Index>(n));
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  // back_project's normalized coordinates: y_n per row; without skew (s = 0, the usual case)
+  // x_n = (u - cx) / fx per column (u - cx - s y_n with s y_n = +-0): the same numbers.
+  const double fx = camera.K(0, 0), fy = camera.K(1, 1), skew = camera.K(0, 1), cx = camera.K(0, 2),
+               cy = camera.K(1, 2);
+  std::vector<double> xn_of_column;
+  if (skew == 0.0) {
+    xn_of_column.resize(static_cast<std::size_t>(w));
+    for (int u = 0; u < w; ++u) xn_of_column[static_cast<std::size_t>(u)] = (u - cx) / fx;
+  }
   Eigen::Index k = 0;
   for (int v = 0; v < h; ++v) {
+    const double yn = (v - cy) / fy;
     for (int u = 0; u < w; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * w + u;
       const double z = depth.raw[i] / depth.depth_scale;
       const bool ok = valid_depth(depth.raw[i], z, options);
       if (!ok && !options.organized) continue;
-      cloud.points.col(k) = ok ? back_project(camera, u, v, z) : Eigen::Vector3d(nan, nan, nan);
+      if (ok) {
+        const double xn = xn_of_column.empty() ? (u - cx - skew * yn) / fx
+                                               : xn_of_column[static_cast<std::size_t>(u)];
+        cloud.points.col(k) << xn * z, yn * z, z;  // back_project(camera, u, v, z)
+      } else {
+        cloud.points.col(k).setConstant(nan);
+      }
       cloud.pixel_index[static_cast<std::size_t>(k)] = static_cast<std::uint32_t>(i);
       if (colour) {
         for (int c = 0; c < 3; ++c) cloud.rgb(c, k) = rgb->rgb[3 * i + static_cast<std::size_t>(c)];

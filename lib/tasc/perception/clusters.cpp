@@ -224,8 +224,9 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
       PixelCluster& small = clusters[k];
       if (dst.pixels.empty()) continue;
       if (!stands_on(small, dst) && !broken_piece(small, dst)) continue;
+      const std::ptrdiff_t n_dst = static_cast<std::ptrdiff_t>(dst.pixels.size());
       dst.pixels.insert(dst.pixels.end(), small.pixels.begin(), small.pixels.end());
-      std::sort(dst.pixels.begin(), dst.pixels.end());
+      std::inplace_merge(dst.pixels.begin(), dst.pixels.begin() + n_dst, dst.pixels.end());
       for (int e = 0; e < 2; ++e) dst.box_px(e) = std::min(dst.box_px(e), small.box_px(e));
       for (int e = 2; e < 4; ++e) dst.box_px(e) = std::max(dst.box_px(e), small.box_px(e));
       dst.top_m = std::max(dst.top_m, small.top_m);

@@ -12,11 +12,15 @@
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
+#include <pcl/sample_consensus/sac_model_perpendicular_plane.h>
+#include <pcl/sample_consensus/sac_model_plane.h>
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -33,6 +37,61 @@ constexpr std::size_t kMinSampledInliers = 50;
 // of a first point's neighbours (within plane_sample_radius_m) assumed to lie on its plane.
 constexpr double kRansacConfidence = 0.99;
 constexpr double kLocalInlierShare = 0.5;
+
+// PCL's plane models with RANSAC's inner loop, countWithinDistance, over a structure-of-arrays
+// copy of the cloud (the compiler vectorizes it: 4 points per SSE instruction) instead of PCL's
+// per-point gather through the index list (profile: that loop was half of a capture's grounding
+// time). The count is bit-identical to PCL 1.13's countWithinDistanceStandard, which Debian's
+// build uses (no SSE4.1): the same float operations in the same order, (c0 x + c2 z) + (c1 y +
+// c3) (Eigen's 4-lane dot product: the products summed as lanes 0+2, 1+3, then the two), and the
+// same strict comparison with the double threshold (against the smallest float >= it, which is
+// equivalent for float distances). Everything else (sampling, model fit, refinement) is PCL's.
+template <class PclModel>
+class SoaCountModel : public PclModel {
+ public:
+  SoaCountModel(const typename PclModel::PointCloudConstPtr& cloud, const pcl::Indices& indices,
+                bool random)
+      : PclModel(cloud, indices, random) {
+    x_.reserve(indices.size());
+    y_.reserve(indices.size());
+    z_.reserve(indices.size());
+    for (pcl::index_t i : indices) {
+      x_.push_back((*cloud)[static_cast<std::size_t>(i)].x);
+      y_.push_back((*cloud)[static_cast<std::size_t>(i)].y);
+      z_.push_back((*cloud)[static_cast<std::size_t>(i)].z);
+    }
+  }
+  std::size_t countWithinDistance(const Eigen::VectorXf& c, const double threshold) const override {
+    if (!this->isModelValid(c)) return 0;
+    return count_plane_inliers(x_.data(), y_.data(), z_.data(), x_.size(),
+                               Eigen::Vector4f(c[0], c[1], c[2], c[3]), threshold);
+  }
+
+ private:
+  std::vector<float> x_, y_, z_;
+};
+
+// SACSegmentation whose plane models count with SoaCountModel (axis and angle set as PCL's
+// initSACModel does).
+class SoaPlaneSegmentation : public pcl::SACSegmentation<pcl::PointXYZ> {
+ protected:
+  bool initSACModel(const int model_type) override {
+    model_.reset();
+    if (model_type == pcl::SACMODEL_PLANE) {
+      model_.reset(new SoaCountModel<pcl::SampleConsensusModelPlane<pcl::PointXYZ>>(
+          input_, *indices_, random_));
+      return true;
+    }
+    if (model_type != pcl::SACMODEL_PERPENDICULAR_PLANE)
+      return pcl::SACSegmentation<pcl::PointXYZ>::initSACModel(model_type);
+    using Perpendicular = pcl::SampleConsensusModelPerpendicularPlane<pcl::PointXYZ>;
+    auto model = std::make_shared<SoaCountModel<Perpendicular>>(input_, *indices_, random_);
+    if (axis_ != Eigen::Vector3f::Zero() && model->getAxis() != axis_) model->setAxis(axis_);
+    if (eps_angle_ != 0.0 && model->getEpsAngle() != eps_angle_) model->setEpsAngle(eps_angle_);
+    model_ = model;
+    return true;
+  }
+};
 
 int scaled_stride(int stride_px, int width_px) {
   return std::max(
@@ -56,7 +115,7 @@ std::optional<std::pair<Eigen::Vector3d, double>> ransac_plane(
   // draw on stderr ("isSampleGood ... collinear"). Those rejections are normal RANSAC work and
   // the fit is checked here, so PCL's console stays quiet (one error line per failure is ours).
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-  pcl::SACSegmentation<pcl::PointXYZ> seg;
+  SoaPlaneSegmentation seg;
   seg.setOptimizeCoefficients(true);
   if (up_cam) {
     seg.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
@@ -119,59 +178,70 @@ std::optional<std::pair<Eigen::Vector3d, double>> ransac_plane(
   return std::make_pair(n, d);
 }
 
-// The candidate's full-resolution inliers, their largest 8-connected region, its image hull and
-// the hull rasterised.
-CameraPlane plane_region(const PointCloud& cloud_cam, const Eigen::Vector3d& n, double d,
-                         const GroundingOptions& o) {
+// Each candidate's full-resolution inliers, their largest 8-connected region, its image hull and
+// the hull rasterised. One pass over the cloud tests every plane (the cloud is read once, not
+// once per candidate: that pass is memory-bound).
+std::vector<CameraPlane> plane_regions(const PointCloud& cloud_cam,
+                                       const std::vector<std::pair<Eigen::Vector3d, double>>& nd,
+                                       const GroundingOptions& o) {
   const int W = cloud_cam.width_px, H = cloud_cam.height_px;
-  CameraPlane plane;
-  plane.n_cam = n;
-  plane.d = d;
-  cv::Mat mask(H, W, CV_8U, cv::Scalar(0));
+  std::vector<cv::Mat> masks;
+  for (std::size_t k = 0; k < nd.size(); ++k) masks.emplace_back(H, W, CV_8U, cv::Scalar(0));
   for (int i = 0; i < W * H; ++i) {
     const double z = cloud_cam.points(2, i);
     if (!std::isfinite(z)) continue;
-    if (std::abs(n.dot(cloud_cam.points.col(i)) + d) <= o.plane_distance_m) mask.data[i] = 1;
+    for (std::size_t k = 0; k < nd.size(); ++k)
+      if (std::abs(nd[k].first.dot(cloud_cam.points.col(i)) + nd[k].second) <= o.plane_distance_m)
+        masks[k].data[i] = 1;
   }
-  cv::Mat labels, stats, centroids;
-  const int n_labels = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
-  int best = -1, best_area = 0;
-  for (int l = 1; l < n_labels; ++l) {
-    const int area = stats.at<int>(l, cv::CC_STAT_AREA);
-    if (area > best_area) {
-      best_area = area;
-      best = l;
-    }
-  }
-  plane.table_px.assign(static_cast<std::size_t>(W) * H, 0);
-  plane.hull_mask.assign(static_cast<std::size_t>(W) * H, 0);
-  if (best < 0) return plane;
-  // The hull of a pixel set is the hull of each row's leftmost and rightmost pixels: at most 2H
-  // points instead of all region pixels (exact, and ~100x faster).
-  std::vector<cv::Point> pts;
-  const int* lab = labels.ptr<int>(0);
-  std::size_t count = 0;
-  for (int v = 0; v < H; ++v) {
-    int first = -1, last = -1;
-    for (int u = 0; u < W; ++u)
-      if (lab[v * W + u] == best) {
-        plane.table_px[static_cast<std::size_t>(v * W + u)] = 1;
-        if (first < 0) first = u;
-        last = u;
-        ++count;
+  std::vector<CameraPlane> out;
+  for (std::size_t k = 0; k < nd.size(); ++k) {
+    CameraPlane& plane = out.emplace_back();
+    plane.n_cam = nd[k].first;
+    plane.d = nd[k].second;
+    cv::Mat labels, stats, centroids;
+    const int n_labels =
+        cv::connectedComponentsWithStats(masks[k], labels, stats, centroids, 8, CV_32S);
+    int best = -1, best_area = 0;
+    for (int l = 1; l < n_labels; ++l) {
+      const int area = stats.at<int>(l, cv::CC_STAT_AREA);
+      if (area > best_area) {
+        best_area = area;
+        best = l;
       }
-    if (first >= 0) {
-      pts.emplace_back(first, v);
-      if (last != first) pts.emplace_back(last, v);
     }
+    plane.table_px.assign(static_cast<std::size_t>(W) * H, 0);
+    plane.hull_mask.assign(static_cast<std::size_t>(W) * H, 0);
+    if (best < 0) continue;
+    // The hull of a pixel set is the hull of each row's leftmost and rightmost pixels: at most 2H
+    // points instead of all region pixels (exact, and ~100x faster). Only the region's bounding
+    // box (from the component statistics) is scanned.
+    const int u0 = stats.at<int>(best, cv::CC_STAT_LEFT), v0 = stats.at<int>(best, cv::CC_STAT_TOP);
+    const int u1 = u0 + stats.at<int>(best, cv::CC_STAT_WIDTH),
+              v1 = v0 + stats.at<int>(best, cv::CC_STAT_HEIGHT);
+    std::vector<cv::Point> pts;
+    const int* lab = labels.ptr<int>(0);
+    for (int v = v0; v < v1; ++v) {
+      int first = -1, last = -1;
+      for (int u = u0; u < u1; ++u)
+        if (lab[v * W + u] == best) {
+          plane.table_px[static_cast<std::size_t>(v * W + u)] = 1;
+          if (first < 0) first = u;
+          last = u;
+        }
+      if (first >= 0) {
+        pts.emplace_back(first, v);
+        if (last != first) pts.emplace_back(last, v);
+      }
+    }
+    plane.inliers = static_cast<std::size_t>(best_area);
+    std::vector<cv::Point> hull;
+    cv::convexHull(pts, hull);
+    for (const cv::Point& p : hull) plane.hull_px.emplace_back(p.x, p.y);
+    cv::Mat hull_mask(H, W, CV_8U, plane.hull_mask.data());
+    cv::fillConvexPoly(hull_mask, hull, cv::Scalar(1));
   }
-  plane.inliers = count;
-  std::vector<cv::Point> hull;
-  cv::convexHull(pts, hull);
-  for (const cv::Point& p : hull) plane.hull_px.emplace_back(p.x, p.y);
-  cv::Mat hull_mask(H, W, CV_8U, plane.hull_mask.data());
-  cv::fillConvexPoly(hull_mask, hull, cv::Scalar(1));
-  return plane;
+  return out;
 }
 
 // Robust spread of the region's heights about the plane: 1.4826 * median absolute residual.
@@ -191,6 +261,30 @@ double region_noise_m(const PointCloud& cloud_cam, const CameraPlane& plane, int
 
 }  // namespace
 
+std::size_t count_plane_inliers(const float* x, const float* y, const float* z, std::size_t n,
+                                const Eigen::Vector4f& plane, double threshold) {
+  float t = static_cast<float>(threshold);
+  if (static_cast<double>(t) < threshold)
+    t = std::nextafter(t, std::numeric_limits<float>::infinity());
+  const float c0 = plane[0], c1 = plane[1], c2 = plane[2], c3 = plane[3];
+  std::uint32_t count = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const float distance = (c0 * x[i] + c2 * z[i]) + (c1 * y[i] + c3);
+    count += std::abs(distance) < t ? 1u : 0u;
+  }
+  return count;
+}
+
+std::size_t pcl_plane_inlier_count(const float* x, const float* y, const float* z, std::size_t n,
+                                   const Eigen::Vector4f& plane, double threshold) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr pc(new pcl::PointCloud<pcl::PointXYZ>);
+  for (std::size_t i = 0; i < n; ++i) pc->push_back(pcl::PointXYZ(x[i], y[i], z[i]));
+  pcl::SampleConsensusModelPlane<pcl::PointXYZ> model(pc);
+  Eigen::VectorXf c(4);
+  c << plane[0], plane[1], plane[2], plane[3];
+  return model.countWithinDistance(c, threshold);
+}
+
 double see_through_tolerance_m(const GroundingOptions& o, double z_m) {
   return o.plane_distance_m + o.depth_jump_ratio * z_m;
 }
@@ -199,8 +293,8 @@ bool CameraPlane::supports(const CameraModel& camera, const PointCloud& cloud_ca
                            const Eigen::Vector3d& p_cam, double h_m, double tolerance_m) const {
   const Eigen::Vector3d foot = p_cam - h_m * n_cam;
   if (!(foot.z() > 0.0)) return false;
-  const Eigen::Vector2d uv = project_to_pixel(camera, foot);
-  const long u = std::lround(uv.x()), v = std::lround(uv.y());
+  const Eigen::Vector3d h = camera.K * foot;  // project_to_pixel, inlined (per candidate pixel)
+  const long u = std::lround(h.x() / h.z()), v = std::lround(h.y() / h.z());
   if (u < 0 || v < 0 || u >= camera.width_px || v >= camera.height_px) return false;
   const std::size_t i = static_cast<std::size_t>(v * camera.width_px + u);
   if (!hull_mask[i]) return false;
@@ -234,12 +328,24 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
       std::max(kMinSampledInliers, static_cast<std::size_t>(std::ceil(
                                        o.plane_min_fraction * static_cast<double>(sample.size()))));
 
+  // Sequential RANSAC on the sample (each round removes its sampled inliers), then every plane's
+  // full-resolution region in one pass; a plane without a region does not count, and more are
+  // drawn (the rounds do not depend on the regions, so this is plane-by-plane order).
+  const std::size_t wanted = static_cast<std::size_t>(std::max(1, o.plane_candidates));
   std::vector<CameraPlane> candidates;
-  while (static_cast<int>(candidates.size()) < std::max(1, o.plane_candidates)) {
-    const auto nd = ransac_plane(cloud_cam, sample, up_cam, min_inliers, o);
-    if (!nd) break;
-    CameraPlane c = plane_region(cloud_cam, nd->first, nd->second, o);
-    if (c.inliers > 0) candidates.push_back(std::move(c));
+  bool exhausted = false;
+  while (candidates.size() < wanted && !exhausted) {
+    std::vector<std::pair<Eigen::Vector3d, double>> planes;
+    while (candidates.size() + planes.size() < wanted) {
+      const auto nd = ransac_plane(cloud_cam, sample, up_cam, min_inliers, o);
+      if (!nd) {
+        exhausted = true;
+        break;
+      }
+      planes.push_back(*nd);
+    }
+    for (CameraPlane& c : plane_regions(cloud_cam, planes, o))
+      if (c.inliers > 0) candidates.push_back(std::move(c));
   }
   if (candidates.empty()) return std::nullopt;
 

@@ -3,8 +3,10 @@
 // that the world's attach rule accepts, and the candidate generators produce what they promise.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <mutex>
 
+#include "tasc/core/math_constants.hpp"
 #include "tasc/core/parallel.hpp"
 #include "tasc/sim/replay.hpp"
 #include "tasc/synth/generate.hpp"
@@ -86,6 +88,65 @@ TEST(GraspEvidence, RimPinchesOfAPlateAndWhatIsNotGraspable) {
   EXPECT_TRUE(rim_pinch_grasps(node({0.3, 0.2, 0.15}), 8).empty());
   EXPECT_EQ(ungraspable_reason(node({0.2, 0.05, 0.02})), "");
   EXPECT_NE(ungraspable_reason(node({0.3, 0.2, 0.15})).find("taller"), std::string::npos);
+}
+
+// Points on the outline of a footprint (top view of an upright object), rotated by yaw about the
+// node's centre, for the side grasps.
+Eigen::Matrix3Xd outline_points(const GraphNode& n, const std::vector<Eigen::Vector2d>& outline,
+                                double yaw) {
+  Eigen::Matrix3Xd p(3, static_cast<Eigen::Index>(outline.size()));
+  const Eigen::Rotation2Dd R(yaw);
+  for (std::size_t i = 0; i < outline.size(); ++i) {
+    const Eigen::Vector2d q = R * outline[i];
+    p.col(static_cast<Eigen::Index>(i)) = n.centre_world + Eigen::Vector3d(q.x(), q.y(), 0.0);
+  }
+  return p;
+}
+std::vector<Eigen::Vector2d> rectangle(double lx, double ly) {  // a dense grid over it
+  std::vector<Eigen::Vector2d> out;
+  for (double x = -lx / 2; x <= lx / 2 + 1e-9; x += 0.002)
+    for (double y = -ly / 2; y <= ly / 2 + 1e-9; y += 0.002) out.emplace_back(x, y);
+  return out;
+}
+
+TEST(GraspEvidence, SideGraspsOnlyWhereTheHandSpansTheObjectAndThePalmClearsIt) {
+  const FrankaHandModel hand;
+  const double yaw = 0.4;
+  const auto with_axes = [&](GraphNode n) {
+    n.axes_world = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    return n;
+  };
+  // A can, 6 cm across: every one of the 12 approaches spans 6 cm (< 8 cm) and has 3 cm on the
+  // palm's side (< 5.4 cm fingers).
+  std::vector<Eigen::Vector2d> circle;
+  for (int k = 0; k < 360; ++k)
+    for (const double r : {0.01, 0.02, 0.03})
+      circle.emplace_back(r * std::cos(k * kPi / 180), r * std::sin(k * kPi / 180));
+  const GraphNode can = with_axes(node({0.06, 0.06, 0.12}));
+  EXPECT_EQ(side_grasps(can, outline_points(can, circle, yaw), hand).size(), 12u);
+  // A box 6 x 3 cm: its diagonal (6.7 cm) fits across, its half-diagonal (3.4 cm) between the
+  // fingers, so every approach.
+  const GraphNode small = with_axes(node({0.06, 0.03, 0.1}));
+  EXPECT_EQ(side_grasps(small, outline_points(small, rectangle(0.06, 0.03), yaw), hand).size(),
+            12u);
+  // A drawer front seen from above (30 cm wide, 6 cm deep with its handle): across its depth the
+  // jaws would close on 30 cm, along its width the TCP at the centre leaves 15 cm on the palm's
+  // side; at 30 degrees and beyond the span exceeds 8 cm. None.
+  const GraphNode front = with_axes(node({0.30, 0.06, 0.2}));
+  EXPECT_TRUE(side_grasps(front, outline_points(front, rectangle(0.30, 0.06), yaw), hand).empty());
+  // A 14 x 4 cm box: along its length 7 cm on the palm's side (> 5.4 cm), across it 14 cm; the
+  // 30-degree approach spans 14 sin 30 + 4 cos 30 = 10.5 cm, the 60-degree one 14.1 cm. None.
+  const GraphNode bar = with_axes(node({0.14, 0.04, 0.1}));
+  EXPECT_TRUE(side_grasps(bar, outline_points(bar, rectangle(0.14, 0.04), yaw), hand).empty());
+  // Too low to be upright: none, whatever its outline.
+  const GraphNode low = with_axes(node({0.06, 0.06, 0.04}));
+  EXPECT_TRUE(side_grasps(low, outline_points(low, circle, yaw), hand).empty());
+  // Every can candidate approaches horizontally through the axis, the jaws horizontal.
+  for (const GraspCandidate& c : side_grasps(can, outline_points(can, circle, yaw), hand)) {
+    EXPECT_NEAR(c.world_from_grasp.linear().col(2).z(), 0.0, 1e-12);
+    EXPECT_NEAR(c.world_from_grasp.linear().col(1).z(), 0.0, 1e-12);
+    EXPECT_NEAR((c.world_from_grasp.translation() - can.centre_world).norm(), 0.0, 1e-12);
+  }
 }
 
 }  // namespace

@@ -75,26 +75,37 @@ std::vector<GraspCandidate> side_grasps(const GraphNode& node, const Eigen::Matr
   std::vector<GraspCandidate> out;
   const Eigen::Vector3d a0 = horizontal(node.axes_world.col(0)), up = Eigen::Vector3d::UnitZ(),
                         a1 = up.cross(a0);
-  // The width across the minor axis from the points, without the depth-noise outliers that
-  // inflate the box (2nd to 98th percentile).
-  std::vector<double> across;
+  std::vector<Eigen::Vector3d> offsets;  // horizontal offsets of the points from the centre
   for (Eigen::Index k = 0; k < points_world.cols(); ++k)
-    if (points_world.col(k).allFinite())
-      across.push_back((points_world.col(k) - node.centre_world).dot(a1));
-  if (static_cast<int>(across.size()) < kMinSlabPoints ||
+    if (points_world.col(k).allFinite()) {
+      Eigen::Vector3d d = points_world.col(k) - node.centre_world;
+      d.z() = 0.0;
+      offsets.push_back(d);
+    }
+  if (static_cast<int>(offsets.size()) < kMinSlabPoints ||
       !(node.extents_m.z() > kUprightMinHeight_m))
     return out;
-  std::sort(across.begin(), across.end());
-  const auto at = [&](double q) {
-    return across[static_cast<std::size_t>(q * static_cast<double>(across.size() - 1))];
+  // Robust extents (2nd to 98th percentile of the points: depth-noise outliers inflate the box).
+  std::vector<double> along(offsets.size());
+  const auto percentile = [&](double q) {
+    return along[static_cast<std::size_t>(q * static_cast<double>(along.size() - 1))];
   };
-  const double width = at(1.0 - kWidthPercentile) - at(kWidthPercentile);
-  if (width > hand.max_opening_m) return out;
   for (int k = 0; k < kSideDirections; ++k) {
     const double a = 2.0 * kPi * k / kSideDirections;
-    const Eigen::Vector3d z =
-        std::cos(a) * a0 + std::sin(a) * a1;  // approach, horizontal, through the axis
-    out.push_back(candidate(up.cross(z), z, node.centre_world, width, node.id));
+    const Eigen::Vector3d z = std::cos(a) * a0 + std::sin(a) * a1,  // approach, through the axis
+        y = up.cross(z);                                            // closing line
+    // The jaws must span the object across the closing line, and the part of the object on the
+    // palm's side of the TCP must fit between the fingers (else the palm meets it first): a
+    // drawer front is narrow across its thickness but too deep along its width, and too wide
+    // across it; a mug's handle makes the width through it too large.
+    for (std::size_t i = 0; i < offsets.size(); ++i) along[i] = offsets[i].dot(y);
+    std::sort(along.begin(), along.end());
+    const double width = percentile(1.0 - kWidthPercentile) - percentile(kWidthPercentile);
+    for (std::size_t i = 0; i < offsets.size(); ++i) along[i] = -offsets[i].dot(z);
+    std::sort(along.begin(), along.end());
+    const double palm_side_m = percentile(1.0 - kWidthPercentile);
+    if (width > hand.max_opening_m || palm_side_m > hand.finger_length_m) continue;
+    out.push_back(candidate(y, z, node.centre_world, width, node.id));
   }
   return out;
 }

@@ -20,10 +20,12 @@ namespace tasc {
 // its top (a hammer's handle, whose head makes the box too wide for box_grasps).
 std::vector<GraspCandidate> slab_grasps(const GraphNode& node, const Eigen::Matrix3Xd& points_world,
                                         const FrankaHandModel& hand = {});
-// Side grasps of an upright object (taller than 5 cm) whose width across its in-plane minor axis
-// (2nd to 98th percentile of its points: depth-noise outliers inflate the box) fits the hand:
-// 12 horizontal approaches through its vertical axis at the node's centre height, jaws
-// horizontal (a mug or a can grasped around its body).
+// Side grasps of an upright object (taller than 5 cm): of 12 horizontal approaches through its
+// vertical axis at the node's centre height, jaws horizontal (a mug or a can grasped around its
+// body), those whose width across the closing line fits the hand and whose part on the palm's
+// side of the TCP fits between the fingers (2nd to 98th percentile of the points: depth-noise
+// outliers inflate the box). A drawer front or a long box gets none, a mug none through its
+// handle.
 std::vector<GraspCandidate> side_grasps(const GraphNode& node, const Eigen::Matrix3Xd& points_world,
                                         const FrankaHandModel& hand = {});
 

@@ -177,9 +177,9 @@ void add_calibrate_user_command(CLI::App& sub) {
   auto a = std::make_shared<CalibrateArgs>();
   sub.add_option("--dataset", a->dataset,
                  "scene folders (with tasks) to simulate the teleop trials in");
-  sub.add_option(
-      "--targets", a->targets,
-      "per-task targets CSV (task,completion_time_s,path_length_m,inputs[,success_rate])");
+  sub.add_option("--targets", a->targets,
+                 "per-task targets CSV "
+                 "(task,completion_time_s,path_length_m,inputs[,success_rate][,success_time_s])");
   sub.add_option("--traces", a->traces,
                  "or: a folder of teleop trace CSVs (replay --traces); assisted ones are refused");
   sub.add_option("--profile", a->profile, "start profile YAML (default: the built-in defaults)");

@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "support/test_support.hpp"
 
@@ -144,6 +146,68 @@ TEST(CliCalibrateUser, BadProfilesAreBadInputNamingFileAndKey) {
   EXPECT_NE(r.err.find("think_pause_mean"), std::string::npos);
   EXPECT_EQ(test::count_lines(r.err), 1);
   EXPECT_FALSE(fs::exists(dir.path() / "o"));
+}
+
+// success_time_s (the paper's real-robot execution time) is the mean time of the successful
+// teleop trials only: checked against replay's trials.csv of the same users (the calibration's
+// plan is the study plan of teleop, the task, --users and --seed), with a timeout short enough
+// that some trials fail.
+TEST(CliCalibrateUser, SuccessTimeIsTheMeanOverTheSuccessfulTrialsOfTheSameUsers) {
+  test::TempDir dir;
+  test::spit(dir.path() / "targets.csv",
+             "task,completion_time_s,path_length_m,inputs,success_rate,success_time_s\n"
+             "banana-plate,,,,0.5,30\n");
+  const std::string profile = kSource + "/configs/users/human.yaml";
+  const auto cal = run_tasc({"calibrate-user", "--dataset", kData, "--targets",
+                             (dir.path() / "targets.csv").string(), "--profile", profile, "--users",
+                             "8", "--timeout-s", "75", "--out", (dir.path() / "cal").string()});
+  ASSERT_EQ(cal.exit_code, 0) << cal.err;
+  const auto rep = run_tasc({"replay", "--dataset", kData, "--tasks", "banana-plate", "--methods",
+                             "teleop", "--users", "8", "--user-profile", profile, "--timeout-s",
+                             "75", "--out", (dir.path() / "rep").string()});
+  ASSERT_EQ(rep.exit_code, 0) << rep.err;
+  std::istringstream csv(slurp(dir.path() / "rep/trials.csv"));
+  std::string line;
+  std::getline(csv, line);
+  const auto column = [&](const std::string& name) {
+    std::istringstream h(line);
+    int i = 0;
+    for (std::string c; std::getline(h, c, ',');) {
+      if (c == name) return i;
+      ++i;
+    }
+    return -1;
+  };
+  const int success_col = column("success"), time_col = column("completion_time_s");
+  double n = 0, successes = 0, time_sum = 0;
+  for (std::string row; std::getline(csv, row);) {
+    std::vector<std::string> f;
+    std::istringstream r(row);
+    for (std::string c; std::getline(r, c, ',');) f.push_back(c);
+    n += 1;
+    if (f[success_col] == "1") {
+      successes += 1;
+      time_sum += std::stod(f[time_col]);
+    }
+  }
+  ASSERT_EQ(n, 8);
+  ASSERT_GT(successes, 0);
+  ASSERT_LT(successes, n);  // some fail: the mean over successes differs from the mean over all
+  const auto j = nlohmann::json::parse(slurp(dir.path() / "cal/calibration.json"));
+  std::map<std::string, double> start;
+  for (const auto& row : j["targets_vs_fitted"])
+    start[row["metric"].get<std::string>()] = row["start"].get<double>();
+  EXPECT_NEAR(start.at("success_rate"), successes / n, 1e-12);
+  EXPECT_NEAR(start.at("success_time_s"), time_sum / successes, 1e-9);
+  // A negative execution time is bad input naming the file and the column.
+  test::spit(dir.path() / "bad.csv",
+             "task,completion_time_s,path_length_m,inputs,success_time_s\nbanana-plate,,,,-3\n");
+  const auto bad =
+      run_tasc({"calibrate-user", "--dataset", kData, "--targets",
+                (dir.path() / "bad.csv").string(), "--out", (dir.path() / "bad").string()});
+  EXPECT_EQ(bad.exit_code, 3);
+  EXPECT_NE(bad.err.find("success_time_s"), std::string::npos) << bad.err;
+  EXPECT_EQ(test::count_lines(bad.err), 1);
 }
 
 }  // namespace

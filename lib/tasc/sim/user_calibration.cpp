@@ -29,6 +29,8 @@ const char* to_string(CalibrationMetric m) {
       return "inputs";
     case CalibrationMetric::kSuccess:
       return "success_rate";
+    case CalibrationMetric::kSuccessTime:
+      return "success_time_s";
   }
   return "completion_time_s";
 }
@@ -36,7 +38,7 @@ const char* to_string(CalibrationMetric m) {
 const std::vector<CalibrationMetric>& calibration_metrics() {
   static const std::vector<CalibrationMetric> all = {
       CalibrationMetric::kCompletionTime, CalibrationMetric::kPathLength,
-      CalibrationMetric::kInputs, CalibrationMetric::kSuccess};
+      CalibrationMetric::kInputs, CalibrationMetric::kSuccess, CalibrationMetric::kSuccessTime};
   return all;
 }
 
@@ -57,7 +59,8 @@ std::vector<CalibrationTarget> read_calibration_targets(const fs::path& file) {
     bool any = false;
     for (CalibrationMetric m : calibration_metrics()) {
       if (!t.has_column(to_string(m))) {
-        if (m != CalibrationMetric::kSuccess) t.column(to_string(m));  // throws: missing column
+        if (m != CalibrationMetric::kSuccess && m != CalibrationMetric::kSuccessTime)
+          t.column(to_string(m));  // throws: missing column
         continue;
       }
       const std::size_t c = t.column(to_string(m));
@@ -335,26 +338,36 @@ struct Evaluator {
   }
 
   // Per target, per metric: the simulated mean.
-  std::vector<std::array<double, 4>> means(const UserOptions& user) const {
+  using Means = std::array<double, kCalibrationMetricCount>;
+  std::vector<Means> means(const UserOptions& user) const {
     ReplayOptions ro = base;
     ro.user = user;
     std::vector<TrialResult> results(plan.size());
     parallel_for(plan.size(), options.threads, [&](std::size_t i) {
       results[i] = run_closed_loop_trial(*by_id.at(plan[i].scene), plan[i], ro, false);
     });
-    std::vector<std::array<double, 4>> out;
+    std::vector<Means> out;
+    const auto at = [](CalibrationMetric m) { return static_cast<std::size_t>(m); };
     for (const CalibrationTarget& t : targets) {
-      std::array<double, 4> sum{0.0, 0.0, 0.0, 0.0};
-      double n = 0.0;
+      Means sum{};
+      double n = 0.0, successes = 0.0;
       for (const TrialResult& r : results) {  // plan order: deterministic sums
         if (r.spec.task != t.task) continue;
-        sum[0] += r.completion_time_s;
-        sum[1] += r.path_length_m;
-        sum[2] += static_cast<double>(r.inputs);
-        sum[3] += r.success ? 1.0 : 0.0;
+        sum[at(CalibrationMetric::kCompletionTime)] += r.completion_time_s;
+        sum[at(CalibrationMetric::kPathLength)] += r.path_length_m;
+        sum[at(CalibrationMetric::kInputs)] += static_cast<double>(r.inputs);
+        if (r.success) {
+          successes += 1.0;
+          sum[at(CalibrationMetric::kSuccessTime)] += r.completion_time_s;
+        }
         n += 1.0;
       }
-      for (double& v : sum) v /= n;
+      for (CalibrationMetric m : {CalibrationMetric::kCompletionTime,
+                                  CalibrationMetric::kPathLength, CalibrationMetric::kInputs})
+        sum[at(m)] /= n;
+      sum[at(CalibrationMetric::kSuccess)] = successes / n;
+      sum[at(CalibrationMetric::kSuccessTime)] =
+          successes > 0.0 ? sum[at(CalibrationMetric::kSuccessTime)] / successes : base.timeout_s;
       out.push_back(sum);
     }
     return out;
@@ -363,7 +376,7 @@ struct Evaluator {
   static double residual(CalibrationMetric m, double fitted, double target) {
     return m == CalibrationMetric::kSuccess ? fitted - target : (fitted - target) / target;
   }
-  double cost(const std::vector<std::array<double, 4>>& m) const {
+  double cost(const std::vector<Means>& m) const {
     double c = 0.0;
     for (std::size_t i = 0; i < targets.size(); ++i)
       for (CalibrationMetric k : calibration_metrics()) {
@@ -503,7 +516,8 @@ std::string format_calibration_report(const CalibrationResult& r,
        << (rate ? format_fixed(row.residual, 3) : format_fixed(100.0 * row.residual, 1) + " %")
        << " |\n";
   }
-  os << "\nResidual: (fitted - target) / target; for success_rate fitted - target.\n\n";
+  os << "\nResidual: (fitted - target) / target; for success_rate fitted - target. success_time_s: "
+        "mean time of the successful trials (the timeout when none succeeded).\n\n";
   os << "## Fitted parameters\n\n| parameter | lower | upper | start | fitted |\n| --- | ---: | "
         "---: | ---: | ---: |\n";
   for (const FittedParameter& p : r.parameters)

@@ -18,17 +18,22 @@
 
 namespace tasc {
 
-enum class CalibrationMetric { kCompletionTime, kPathLength, kInputs, kSuccess };
+// kSuccessTime: the mean completion time of the successful trials only (the paper's real-robot
+// table reports the execution time of its trials next to a success rate below 1); a task with no
+// successful simulated trial scores the trial timeout.
+enum class CalibrationMetric { kCompletionTime, kPathLength, kInputs, kSuccess, kSuccessTime };
+inline constexpr int kCalibrationMetricCount = 5;
 const char* to_string(CalibrationMetric m);  // the targets CSV column names
 const std::vector<CalibrationMetric>& calibration_metrics();
 
 struct CalibrationTarget {
   std::string task;
-  std::optional<double> value[4];  // per CalibrationMetric; empty = not given
-  std::size_t trials = 0;          // trials the means come from (traces; 0 for a table)
+  std::optional<double> value[kCalibrationMetricCount];  // per CalibrationMetric; empty = none
+  std::size_t trials = 0;  // trials the means come from (traces; 0 for a table)
 };
-// Targets CSV: header task,completion_time_s,path_length_m,inputs[,success_rate]; '#' lines are
-// comments; an empty cell is "not given". InputError(file, "line N, column 'x'", ...) otherwise.
+// Targets CSV: header task,completion_time_s,path_length_m,inputs[,success_rate][,success_time_s];
+// '#' lines are comments; an empty cell is "not given". InputError(file, "line N, column 'x'",
+// ...) otherwise.
 std::vector<CalibrationTarget> read_calibration_targets(const std::filesystem::path& file);
 
 // What teleop traces show directly (keyboard traces; NaN where the traces have no such event).
@@ -79,7 +84,7 @@ struct CalibrationRow {
   std::string task;
   CalibrationMetric metric;
   double target = 0.0, start = 0.0, fitted = 0.0;
-  double residual = 0.0;  // (fitted - target) / target; success: fitted - target
+  double residual = 0.0;  // (fitted - target) / target; success rate: fitted - target
 };
 struct CalibrationResult {
   UserOptions fitted;

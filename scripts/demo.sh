@@ -56,10 +56,10 @@ for group in speed pause precision; do
   done
 done
 real_user=(--user-model joystick)
-real_note="real-robot study (real-tasks): the default joystick user (configs/users/default.yaml with model joystick), not calibrated: no profile fitted to the paper's real Teleop row exists yet (docs/replay.md)"
+real_note="real-robot study (real-tasks): the default joystick user (configs/users/default.yaml with model joystick), not calibrated: configs/users/paper-real-fitted.yaml is absent (scripts/calibrate-users.sh makes it; docs/replay.md)"
 if [ -f "$REAL_PROFILE" ]; then
   real_user=(--user-profile "$REAL_PROFILE")
-  real_note="real-robot study (real-tasks): joystick user $REAL_PROFILE, fitted to the paper's real Teleop row only"
+  real_note="real-robot study (real-tasks): joystick user $REAL_PROFILE, fitted to the paper's real Teleop row only (success rate and execution time, scripts/calibrate-users.sh; the fit misses every target by more than 10 %: open-drawer too fast, scale-fruits too slow); collisions off. Residuals, the collisions-on table and where the study disagrees with the paper (TASC is not more successful than Teleop; open-drawer: TASC's least-rotation grasp candidate is one the world rejects on 4 of 10 layouts): docs/replay.md, 'The real-robot study'"
 fi
 step "5/7 the real-robot study: $USERS joystick users x 3 tasks (real-tasks) x teleop, maxent-ioc, tasc (${real_user[*]})"
 t0=$(date +%s)

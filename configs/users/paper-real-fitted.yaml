@@ -37,4 +37,6 @@ think_pause_probability: 0.28683306579589846
 counter_rotation_s: 0.8
 stuck_time_s: 0.6
 backoff_distance_m: 0.08
+open_angle_rad: 1
+pull_step_rad: 0.2
 backoff_attempts: 3

@@ -336,5 +336,41 @@ TEST(HandCollides, TableAndPointsInsideTheBoxes) {
   EXPECT_TRUE(hand_collides(g, palm, SupportPlane{}, FrankaHandModel{}));
 }
 
+// The obstacle index (an octree over the scene) answers exactly what testing every point does:
+// random hand poses over a random cloud, each box's answer against the brute-force scan of all
+// points in the grasp frame; and one index serves any number of queries.
+TEST(HandObstacles, AnyInsideAgreesWithTestingEveryPoint) {
+  Rng rng(17);
+  Eigen::Matrix3Xd cloud(3, 4000);
+  for (Eigen::Index i = 0; i < cloud.cols(); ++i)
+    cloud.col(i) =
+        Eigen::Vector3d(rng.uniform(0.3, 0.7), rng.uniform(-0.2, 0.2), rng.uniform(0.0, 0.15));
+  const HandObstacles index(cloud);
+  const std::vector<HandBox> boxes = hand_boxes(FrankaHandModel{}, 0.05);
+  int inside = 0, outside = 0;
+  for (int q = 0; q < 300; ++q) {
+    const Eigen::Matrix3d R =
+        Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal())
+            .normalized()
+            .toRotationMatrix();
+    const Pose world_from_grasp = make_pose(
+        R, Eigen::Vector3d(rng.uniform(0.2, 0.8), rng.uniform(-0.3, 0.3), rng.uniform(-0.1, 0.3)));
+    const Pose grasp_from_world = world_from_grasp.inverse(Eigen::Isometry);
+    for (const HandBox& b : boxes) {
+      bool brute = false;
+      for (Eigen::Index i = 0; i < cloud.cols() && !brute; ++i) {
+        // The index keeps the points as floats: the brute force tests the same values.
+        const Eigen::Vector3d p =
+            grasp_from_world * cloud.col(i).cast<float>().cast<double>().eval();
+        brute = (p.array() > b.lo_grasp.array()).all() && (p.array() < b.hi_grasp.array()).all();
+      }
+      EXPECT_EQ(index.any_inside(world_from_grasp, b), brute) << "query " << q;
+      (brute ? inside : outside)++;
+    }
+  }
+  EXPECT_GT(inside, 50);  // both answers are exercised
+  EXPECT_GT(outside, 50);
+  EXPECT_FALSE(HandObstacles(Eigen::Matrix3Xd(3, 0)).any_inside(Pose::Identity(), boxes[2]));
+}
 }  // namespace
 }  // namespace tasc

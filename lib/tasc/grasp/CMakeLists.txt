@@ -1,8 +1,8 @@
-# PCL (k-d tree neighbours, PCA normals) stays private: the public header speaks Eigen and std.
+# PCL (k-d tree neighbours, PCA normals, the obstacle octree) stays private: the public header speaks Eigen and std.
 # PCL is located library by library, as in lib/tasc/perception (find_package(PCL) drags VTK/MPI).
 find_path(TASC_PCL_INCLUDE_DIR pcl/kdtree/kdtree_flann.h PATH_SUFFIXES pcl-1.13 REQUIRED)
 set(_tasc_grasp_pcl_libs)
-foreach(_c common search kdtree features)
+foreach(_c common search kdtree octree features)
   find_library(TASC_PCL_${_c}_LIBRARY NAMES pcl_${_c} REQUIRED)
   list(APPEND _tasc_grasp_pcl_libs ${TASC_PCL_${_c}_LIBRARY})
 endforeach()

@@ -1,14 +1,16 @@
 // Classical antipodal grasp sampler for the Franka Hand on an object point cloud, and the
 // three-box hand model used to reject grasps that touch the scene or the table.
-// PCL supplies the k-d tree (neighbour and radius queries) and the PCA normals.
+// PCL supplies the PCA normals (on its k-d tree) and the octree of the obstacle box queries.
 #include <pcl/features/normal_3d.h>
-#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/octree/octree_search.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -36,6 +38,13 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr to_pcl(const Eigen::Matrix3Xd& points) {
 
 Eigen::Vector3d eigen_of(const pcl::PointXYZ& p) { return p.getVector3fMap().cast<double>(); }
 
+// Octree leaf size of the obstacle index (the fastest of 1, 2 and 4 cm on the sim-tasks scenes);
+// the answers do not depend on it, only the query time.
+constexpr double kObstacleVoxel_m = 0.02;
+constexpr double kObstacleBoundsPad_m = 1e-5;
+// How far the float prefilter of second contacts widens its bounds (see sample_antipodal_grasps).
+constexpr double kPrefilterMargin_m = 1e-5;
+
 std::array<Eigen::Vector3d, 8> corners(const HandBox& b) {
   std::array<Eigen::Vector3d, 8> c;
   for (int k = 0; k < 8; ++k) {
@@ -46,40 +55,53 @@ std::array<Eigen::Vector3d, 8> corners(const HandBox& b) {
   return c;
 }
 
-// Scene points in a k-d tree (empty scene: no tree), for the box queries.
-class SceneIndex {
- public:
-  // Unsorted radius results: only "any point inside" is asked, sorting would be wasted work.
-  explicit SceneIndex(const Eigen::Matrix3Xd& scene_points_world)
-      : cloud_(to_pcl(scene_points_world)), tree_(/*sorted=*/false) {
-    if (!cloud_->empty()) {
-      tree_.setInputCloud(cloud_);
-    }
-  }
-  // True when a point lies strictly inside box b (grasp frame) of a hand at world_from_grasp.
-  bool any_inside(const Pose& world_from_grasp, const HandBox& b) const {
-    if (cloud_->empty()) return false;
-    const Eigen::Vector3d centre_grasp = 0.5 * (b.lo_grasp + b.hi_grasp);
-    const double radius = 0.5 * (b.hi_grasp - b.lo_grasp).norm() + 1e-6;
-    const Eigen::Vector3d c = world_from_grasp * centre_grasp;
-    std::vector<int> idx;
-    std::vector<float> d2;
-    tree_.radiusSearch(pcl::PointXYZ(static_cast<float>(c.x()), static_cast<float>(c.y()),
-                                     static_cast<float>(c.z())),
-                       radius, idx, d2);
-    const Pose grasp_from_world = world_from_grasp.inverse(Eigen::Isometry);
-    for (const int i : idx) {
-      const Eigen::Vector3d p = grasp_from_world * eigen_of((*cloud_)[static_cast<std::size_t>(i)]);
-      if ((p.array() > b.lo_grasp.array()).all() && (p.array() < b.hi_grasp.array()).all())
-        return true;
-    }
-    return false;
-  }
+}  // namespace
 
- private:
-  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud_;
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree_;
+// The scene points in an octree: a box query asks for the points in the world-frame bounds of the
+// (rotated) hand box, a few times fewer than in the sphere around it that a radius search would
+// return, and the exact inside test runs on those only.
+struct HandObstacles::Index {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud;
+  pcl::octree::OctreePointCloudSearch<pcl::PointXYZ> octree{kObstacleVoxel_m};
+  mutable std::vector<int> found;  // scratch of one query (the sampler runs on one thread)
 };
+
+HandObstacles::HandObstacles(const Eigen::Matrix3Xd& scene_points_world)
+    : index_(std::make_unique<Index>()) {
+  index_->cloud = to_pcl(scene_points_world);
+  if (!index_->cloud->empty()) {
+    index_->octree.setInputCloud(index_->cloud);
+    index_->octree.addPointsFromInputCloud();
+  }
+}
+HandObstacles::~HandObstacles() = default;
+HandObstacles::HandObstacles(HandObstacles&&) noexcept = default;
+HandObstacles& HandObstacles::operator=(HandObstacles&&) noexcept = default;
+
+bool HandObstacles::any_inside(const Pose& world_from_grasp, const HandBox& b) const {
+  if (index_->cloud->empty()) return false;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  for (const Eigen::Vector3d& c : corners(b)) {
+    const Eigen::Vector3d w = world_from_grasp * c;
+    lo = lo.cwiseMin(w);
+    hi = hi.cwiseMax(w);
+  }
+  // Padded so that float rounding of the bounds never drops a point strictly inside the box.
+  const Eigen::Vector3f lo_f = (lo.array() - kObstacleBoundsPad_m).matrix().cast<float>();
+  const Eigen::Vector3f hi_f = (hi.array() + kObstacleBoundsPad_m).matrix().cast<float>();
+  index_->octree.boxSearch(lo_f, hi_f, index_->found);
+  const Pose grasp_from_world = world_from_grasp.inverse(Eigen::Isometry);
+  for (const int i : index_->found) {
+    const Eigen::Vector3d p =
+        grasp_from_world * eigen_of((*index_->cloud)[static_cast<std::size_t>(i)]);
+    if ((p.array() > b.lo_grasp.array()).all() && (p.array() < b.hi_grasp.array()).all())
+      return true;
+  }
+  return false;
+}
+
+namespace {
 
 bool below_table(const Pose& world_from_grasp, const std::vector<HandBox>& boxes,
                  const SupportPlane& table, double margin_m) {
@@ -94,7 +116,7 @@ bool below_table(const Pose& world_from_grasp, const std::vector<HandBox>& boxes
 enum class Contact { kFree, kTable, kScene };
 
 Contact collision(const Pose& world_from_grasp, const std::vector<HandBox>& boxes,
-                  const SceneIndex& scene, const SupportPlane& table, double margin_m) {
+                  const HandObstacles& scene, const SupportPlane& table, double margin_m) {
   if (below_table(world_from_grasp, boxes, table, margin_m)) return Contact::kTable;
   for (const auto& b : boxes) {
     if (scene.any_inside(world_from_grasp, b)) return Contact::kScene;
@@ -103,7 +125,7 @@ Contact collision(const Pose& world_from_grasp, const std::vector<HandBox>& boxe
 }
 
 bool collides(const Pose& world_from_grasp, const std::vector<HandBox>& boxes,
-              const SceneIndex& scene, const SupportPlane& table, double margin_m) {
+              const HandObstacles& scene, const SupportPlane& table, double margin_m) {
   return collision(world_from_grasp, boxes, scene, table, margin_m) != Contact::kFree;
 }
 
@@ -128,7 +150,7 @@ std::vector<HandBox> hand_boxes(const FrankaHandModel& hand, double width_m) {
 
 bool hand_collides(const GraspCandidate& candidate, const Eigen::Matrix3Xd& scene_points_world,
                    const SupportPlane& table, const FrankaHandModel& hand, double table_margin_m) {
-  const SceneIndex scene(scene_points_world);
+  const HandObstacles scene(scene_points_world);
   return collides(candidate.world_from_grasp, hand_boxes(hand, candidate.width_m), scene, table,
                   table_margin_m);
 }
@@ -174,6 +196,15 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
                                                     const SupportPlane& table,
                                                     const AntipodalOptions& options,
                                                     std::uint64_t seed) {
+  return sample_antipodal_grasps(object_points_world, HandObstacles(scene_points_world), table,
+                                 options, seed);
+}
+
+std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& object_points_world,
+                                                    const HandObstacles& scene,
+                                                    const SupportPlane& table,
+                                                    const AntipodalOptions& options,
+                                                    std::uint64_t seed) {
   options.validate();
   const auto object = to_pcl(object_points_world);
   if (object->size() < static_cast<std::size_t>(options.normal_neighbours)) {
@@ -189,9 +220,19 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
   pcl::PointCloud<pcl::Normal> normals;
   estimator.compute(normals);
 
-  pcl::KdTreeFLANN<pcl::PointXYZ> object_tree(/*sorted=*/false);
-  object_tree.setInputCloud(object);
-  const SceneIndex scene(scene_points_world);
+  // The object's points as doubles (the same values the normals were computed from) for the
+  // exact second-contact tests, and as float columns for the vectorised prefilter.
+  const auto n_points = static_cast<std::int64_t>(object->size());
+  Eigen::Matrix3Xd points(3, n_points);
+  Eigen::ArrayXf xs(n_points), ys(n_points), zs(n_points);
+  for (Eigen::Index j = 0; j < n_points; ++j) {
+    const pcl::PointXYZ& p = (*object)[static_cast<std::size_t>(j)];
+    points.col(j) = eigen_of(p);
+    xs[j] = p.x;
+    ys[j] = p.y;
+    zs[j] = p.z;
+  }
+  std::vector<std::uint8_t> near_line(static_cast<std::size_t>(n_points));
 
   const double cos_friction = std::cos(options.friction_angle_rad);
   const double max_width = options.hand.max_opening_m - 2.0 * options.hand.clearance_m;
@@ -222,25 +263,47 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
     std::array<bool, 2> found = {false, false};  // a grasp on this side
     std::array<GraspCandidate, 2> grasp;
   };
-  const auto n_points = static_cast<std::int64_t>(object->size());
   std::vector<std::int32_t> memo_slot(static_cast<std::size_t>(n_points), -1);
   std::vector<ContactResult> memo;
-  std::vector<int> idx;
-  std::vector<float> d2;
   const double min_width = options.min_width_m, line_tolerance = options.line_tolerance_m;
+  // |d . n1| <= |d| |n1| and |n1| = 1 up to float rounding: a point this far along n1 is farther
+  // than max_width, so it is skipped before the line test.
+  const double max_along = max_width * (1.0 + 1e-6);
+  // The prefilter's bounds, widened by far more than float rounding of offsets within an object
+  // (< 1e-6 m): it keeps every point the exact tests accept, and drops almost all the others.
+  const auto lo_along = static_cast<float>(min_width - kPrefilterMargin_m);
+  const auto hi_along = static_cast<float>(max_along + kPrefilterMargin_m);
+  const auto max_perp2 = static_cast<float>((line_tolerance + kPrefilterMargin_m) *
+                                            (line_tolerance + kPrefilterMargin_m));
   const auto compute_contact = [&](std::size_t i, const Eigen::Vector3d& n1) {
     ContactResult result;
-    const Eigen::Vector3d p1 = eigen_of((*object)[i]);
-    object_tree.radiusSearch((*object)[i], max_width, idx, d2);
-    // Nearest valid second contact on each side of the closing line. The tests are pure, so they
-    // run cheapest and most selective first: the offset along n1, then the distance from the line.
+    const Eigen::Vector3d p1 = points.col(static_cast<Eigen::Index>(i));
+    // Nearest valid second contact on each side of the closing line, over every object point in
+    // index order (ties keep the lowest index). A branch-free float pass marks the points near
+    // the closing line (the compiler vectorises it); the exact tests run on those, cheapest and
+    // most selective first: the offset along n1, then the distance from the line.
+    const pcl::PointXYZ& q1 = (*object)[i];
+    const Eigen::Vector3f n1f = n1.cast<float>();
+    for (Eigen::Index j = 0; j < n_points; ++j) {
+      const float dx = xs[j] - q1.x, dy = ys[j] - q1.y, dz = zs[j] - q1.z;
+      const float along = dx * n1f.x() + dy * n1f.y() + dz * n1f.z();
+      const float a = std::fabs(along);
+      const float perp2 = dx * dx + dy * dy + dz * dz - along * along;
+      near_line[static_cast<std::size_t>(j)] =
+          static_cast<std::uint8_t>((a >= lo_along) & (a <= hi_along) & (perp2 <= max_perp2));
+    }
     std::array<int, 2> best = {-1, -1};
     std::array<double, 2> best_dist = {1e300, 1e300};
     std::array<double, 2> best_score = {0.0, 0.0};
-    for (const int j : idx) {
-      const Eigen::Vector3d d = eigen_of((*object)[static_cast<std::size_t>(j)]) - p1;
+    const std::uint8_t* const marks = near_line.data();
+    for (const std::uint8_t* m = marks;; ++m) {
+      m = static_cast<const std::uint8_t*>(
+          std::memchr(m, 1, static_cast<std::size_t>(marks + n_points - m)));
+      if (!m) break;
+      const Eigen::Index j = m - marks;
+      const Eigen::Vector3d d = points.col(j) - p1;
       const double along = d.dot(n1);
-      if (std::fabs(along) < min_width) continue;
+      if (std::fabs(along) < min_width || std::fabs(along) > max_along) continue;
       if ((d - along * n1).norm() > line_tolerance) continue;
       const double dist = d.norm();
       if (dist > max_width) continue;
@@ -252,13 +315,13 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
       const int side = along > 0 ? 0 : 1;
       if (dist < best_dist[static_cast<std::size_t>(side)]) {
         best_dist[static_cast<std::size_t>(side)] = dist;
-        best[static_cast<std::size_t>(side)] = j;
+        best[static_cast<std::size_t>(side)] = static_cast<int>(j);
         best_score[static_cast<std::size_t>(side)] = std::min(c1, c2);
       }
     }
     for (std::size_t side = 0; side < 2; ++side) {
       if (best[side] < 0) continue;
-      const Eigen::Vector3d p2 = eigen_of((*object)[static_cast<std::size_t>(best[side])]);
+      const Eigen::Vector3d p2 = points.col(best[side]);
       const double width = (p2 - p1).norm();
       const Eigen::Vector3d y = (p2 - p1) / width;
       const Eigen::Vector3d centre = 0.5 * (p1 + p2);

@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -156,6 +157,31 @@ struct AntipodalOptions {
 // InputError("antipodal", ...) for too few points.
 std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& object_points_world,
                                                     const Eigen::Matrix3Xd& scene_points_world,
+                                                    const SupportPlane& table,
+                                                    const AntipodalOptions& options,
+                                                    std::uint64_t seed);
+
+// The scene points the hand must not touch, indexed once (a PCL octree) for the hand-box checks:
+// scene preparation builds one per scene and samples every node's grasps against it. NaN columns
+// are ignored; an empty scene has nothing inside any box.
+class HandObstacles {
+ public:
+  explicit HandObstacles(const Eigen::Matrix3Xd& scene_points_world);
+  ~HandObstacles();
+  HandObstacles(HandObstacles&&) noexcept;
+  HandObstacles& operator=(HandObstacles&&) noexcept;
+  // True when a scene point lies strictly inside box b (grasp frame) of a hand at
+  // world_from_grasp.
+  bool any_inside(const Pose& world_from_grasp, const HandBox& b) const;
+
+ private:
+  struct Index;
+  std::unique_ptr<Index> index_;
+};
+
+// The same sampler against a prepared obstacle index (identical grasps to passing its points).
+std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& object_points_world,
+                                                    const HandObstacles& scene,
                                                     const SupportPlane& table,
                                                     const AntipodalOptions& options,
                                                     std::uint64_t seed);

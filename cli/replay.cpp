@@ -230,7 +230,7 @@ void run_study(const ReplayArgs& a) {
   // part).
   const std::vector<fs::path> folders = list_dataset_scenes(a.dataset);
   std::vector<Scene> loaded;
-  for (const fs::path& f : folders) loaded.push_back(load_scene(f));
+  for (const fs::path& f : folders) loaded.push_back(load_replay_scene(f, !a.prepared_cache.off));
   std::vector<const Scene*> needed;
   for (const Scene& s : loaded)
     if (s.truth && !s.truth->task.empty() &&

@@ -88,6 +88,26 @@ TEST(SceneIo, WriteThenLoadReproducesTheScene) {
   EXPECT_EQ(entries, 1);
 }
 
+// load_scene_description reads scene.json alone: everything but the images and masks, as
+// load_scene gives it, and it does not open the images (they may be missing).
+TEST(SceneIo, DescriptionIsTheSceneWithoutImagesOrMasks) {
+  TempDir tmp;
+  const Scene s = tasc::test::make_valid_scene();
+  tasc::write_scene(s, tmp / "s1");
+  Scene expected = tasc::load_scene(tmp / "s1");
+  EXPECT_TRUE(tasc::scene_has_images(expected));
+  expected.rgb = {};
+  expected.depth = {};
+  expected.masks.clear();
+  fs::remove(tmp / "s1" / "rgb.png");
+  fs::remove_all(tmp / "s1" / "masks");
+  const Scene d = tasc::load_scene_description(tmp / "s1");
+  EXPECT_FALSE(tasc::scene_has_images(d));
+  expect_same(expected, d);
+  EXPECT_EQ(d.folder, tmp / "s1");
+  EXPECT_THROW(tasc::load_scene(tmp / "s1"), tasc::InputError);
+}
+
 TEST(SceneIo, RgbIsStoredAsRgbOnDisk) {
   // Independent reader (OpenCV, BGR in memory): pixel (u=5, v=3) has R = 40, G = 30, B = 15.
   TempDir tmp;

@@ -10,6 +10,7 @@
 #include "support/test_support.hpp"
 #include "tasc/graph/graph_io.hpp"
 #include "tasc/scene/scene_io.hpp"
+#include "tasc/sim/dataset_scenes.hpp"
 #include "tasc/sim/prepared_cache.hpp"
 #include "tasc/sim/replay.hpp"
 #include "tasc/vlm/provider.hpp"
@@ -97,6 +98,27 @@ TEST(PreparedCache, WarmEntryGivesBackTheSceneAColdPreparationComputes) {
   expect_same_scene(*reference, *cold);
   expect_same_scene(*reference, *warm);
   EXPECT_EQ(trials_of(*reference), trials_of(*warm));
+}
+
+// Replay loads only scene.json when it has a cache (load_replay_scene): a miss decodes the images
+// then, a hit never does, and both give the scene a fully loaded one gives.
+TEST(PreparedCache, ADescriptionOnlySceneIsPreparedAsTheFullSceneOnAMissAndOnAHit) {
+  SceneCopy copy;
+  const Scene full = load_scene(copy.folder);
+  const Scene description = load_replay_scene(copy.folder, /*prepared_cache=*/true);
+  ASSERT_TRUE(scene_has_images(full));
+  ASSERT_FALSE(scene_has_images(description));
+  EXPECT_TRUE(scene_has_images(load_replay_scene(copy.folder, /*prepared_cache=*/false)));
+  const auto vlm = oracle();
+  const auto reference = prepare_replay_scene(full, vlm, masks_setup());
+  const PreparedSceneCache cache(copy.dir / "cache");
+  const auto miss = prepare_replay_scene(description, vlm, masks_setup(), &cache);
+  EXPECT_EQ(cache.stores(), 1u);
+  const auto hit = prepare_replay_scene(description, vlm, masks_setup(), &cache);
+  EXPECT_EQ(cache.hits(), 1u);
+  expect_same_scene(*reference, *miss);
+  expect_same_scene(*reference, *hit);
+  EXPECT_EQ(trials_of(*reference), trials_of(*hit));
 }
 
 TEST(PreparedCache, CorruptTruncatedOrForeignEntriesAreMissesAndAreRecomputed) {

@@ -58,7 +58,7 @@ ConstraintQuery make_constraint_query(const PairQueryScene& scene, const GraphNo
                                       const Eigen::Matrix3Xd& actor_points_world,
                                       const GraphNode& target,
                                       const Eigen::Matrix3Xd& target_points_world,
-                                      const std::string& action) {
+                                      const std::string& action, bool render_overlay) {
   ConstraintQuery cq;
   cq.scene_id = scene.id;
   cq.scene_folder = scene.folder;
@@ -68,11 +68,12 @@ ConstraintQuery make_constraint_query(const PairQueryScene& scene, const GraphNo
   cq.truth = scene.truth;
   cq.actor_axes_world = actor.axes_world;
   cq.target_axes_world = target.axes_world;
-  cq.images = {{actor.id + "__" + target.id + ".png",
-                render_axis_overlay_png({actor.name, actor_points_world, actor.centre_world,
-                                         actor.axes_world, actor.extents_m},
-                                        {target.name, target_points_world, target.centre_world,
-                                         target.axes_world, target.extents_m})}};
+  if (render_overlay)
+    cq.images = {{actor.id + "__" + target.id + ".png",
+                  render_axis_overlay_png({actor.name, actor_points_world, actor.centre_world,
+                                           actor.axes_world, actor.extents_m},
+                                          {target.name, target_points_world, target.centre_world,
+                                           target.axes_world, target.extents_m})}};
   cq.prompt =
       fill_template(prompt_template("constraints", scene.prompt_folder),
                     {{"actor", actor.name},
@@ -194,10 +195,10 @@ void add_edges(const Scene& scene, VlmProvider& vlm, const GraphBuildOptions& op
           objects[out.grounded_index[static_cast<std::size_t>(g.node_index(e.actor))]];
       const GroundedObject& tg =
           objects[out.grounded_index[static_cast<std::size_t>(g.node_index(e.target))]];
-      ConstraintQuery cq =
-          make_constraint_query({scene.id, scene.folder, truth, options.prompt_folder}, an,
-                                ag.points_world, tn, tg.points_world, e.action);
-      overlay = cq.images.front().png_bytes;
+      ConstraintQuery cq = make_constraint_query(
+          {scene.id, scene.folder, truth, options.prompt_folder}, an, ag.points_world, tn,
+          tg.points_world, e.action, options.render_overlays);
+      if (!cq.images.empty()) overlay = cq.images.front().png_bytes;
       e.constraints = vlm.query_constraints(cq);
       e.constraints_known = true;
     }

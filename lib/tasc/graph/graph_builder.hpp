@@ -22,6 +22,10 @@ struct GraphBuildOptions {
   GroundingOptions grounding;
   std::filesystem::path prompt_folder;  // empty: the built-in templates (configs/prompts/)
   bool query_constraints = true;
+  // Render each edge's axis overlay (GraphBuildResult::overlay_png, and the image the constraint
+  // query shows the VLM). Off, the graph is the same and overlay_png holds empty strings: for a
+  // caller that keeps only the graph and a provider that reads no image (replay's preparation).
+  bool render_overlays = true;
 };
 
 struct GraphBuildResult {
@@ -43,12 +47,13 @@ struct PairQueryScene {
 };
 // The constraint query of a (actor, target) pair of nodes: their axis overlay (from the nodes'
 // points) and the constraints prompt filled with `action`. build_graph asks it with the edge's
-// verb; TASC-minus's pair queries with kPairQueryAction.
+// verb; TASC-minus's pair queries with kPairQueryAction. Without render_overlay the query has no
+// image (for a provider that never looks at one: rendering it is most of a warm run's pair cost).
 ConstraintQuery make_constraint_query(const PairQueryScene& scene, const GraphNode& actor,
                                       const Eigen::Matrix3Xd& actor_points_world,
                                       const GraphNode& target,
                                       const Eigen::Matrix3Xd& target_points_world,
-                                      const std::string& action);
+                                      const std::string& action, bool render_overlay = true);
 
 // Throws InputError for bad scene data or a malformed VLM reply (naming its source), tasc::Error
 // when a live VLM cannot be reached. `vlm` must be safe to call from several threads when

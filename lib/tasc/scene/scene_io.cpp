@@ -371,7 +371,16 @@ std::vector<ObjectMask> read_scene_masks(const fs::path& folder, const Scene& sc
 
 // ---- load_scene ---------------------------------------------------------------------------------
 
-Scene load_scene(const fs::path& folder) {
+namespace {
+
+// scene.json of a scene folder, parsed and checked; the labels table is kept for the masks.
+struct SceneDescription {
+  Scene scene;
+  std::optional<std::map<int, std::string>> labels;
+  std::string source;  // scene.json's path, for messages
+};
+
+SceneDescription read_scene_description(const fs::path& folder) {
   std::error_code ec;
   if (!fs::is_directory(folder, ec))
     throw InputError(folder.string(), "", "scene folder not found");
@@ -387,7 +396,9 @@ Scene load_scene(const fs::path& folder) {
     throw InputError(src, "/format", std::string("expected \"") + kFormatTag + "\"");
   }
 
-  Scene s;
+  SceneDescription d;
+  d.source = src;
+  Scene& s = d.scene;
   s.folder = folder;
   s.id = j.contains("id") ? require_string(j, "id", src, "") : folder_name_of(folder).string();
   s.camera = parse_camera(require(j, "camera", src, ""), src);
@@ -398,9 +409,16 @@ Scene load_scene(const fs::path& folder) {
     for (auto it = g.begin(); it != g.end(); ++it)
       s.generator[it.key()] = require_string(g, it.key(), src, "/generator");
   }
-  std::optional<std::map<int, std::string>> labels;
-  if (j.contains("labels")) labels = parse_labels(j["labels"], src);
+  if (j.contains("labels")) d.labels = parse_labels(j["labels"], src);
+  return d;
+}
 
+}  // namespace
+
+Scene load_scene(const fs::path& folder) {
+  SceneDescription d = read_scene_description(folder);
+  Scene& s = d.scene;
+  const std::string& src = d.source;
   // Images: sizes must agree with the camera.
   const fs::path rgb_path = folder / "rgb.png", depth_path = folder / "depth.png";
   s.rgb = read_png_rgb(rgb_path);
@@ -409,11 +427,17 @@ Scene load_scene(const fs::path& folder) {
   check_size(s.depth.width_px, s.depth.height_px, s.camera, depth_path.string(), "image size", src);
   s.depth.depth_scale = s.camera.depth_scale;
 
-  s.masks = read_scene_masks(folder, s, labels, src);
+  s.masks = read_scene_masks(folder, s, d.labels, src);
   std::sort(s.masks.begin(), s.masks.end(),
             [](const ObjectMask& a, const ObjectMask& b) { return a.object < b.object; });
-  return s;
+  return std::move(d.scene);
 }
+
+Scene load_scene_description(const fs::path& folder) {
+  return std::move(read_scene_description(folder).scene);
+}
+
+bool scene_has_images(const Scene& scene) { return scene.rgb.width_px > 0; }
 
 // ---- write_scene --------------------------------------------------------------------------------
 

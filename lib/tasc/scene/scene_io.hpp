@@ -30,6 +30,12 @@ std::vector<std::filesystem::path> list_dataset_scenes(const std::filesystem::pa
 // (never both); they are returned sorted by object name. Throws InputError naming the file
 // (full path) and the field (JSON pointer such as "/camera/K", or "image" / "bit depth" for PNGs).
 Scene load_scene(const std::filesystem::path& folder);
+// Only scene.json (camera, ground truth, provenance), validated as by load_scene; no images and
+// no masks. For a consumer that finds the rest in a cache (replay's prepared scenes) and loads the
+// whole scene only on a miss.
+Scene load_scene_description(const std::filesystem::path& folder);
+// False for a scene from load_scene_description (a loaded or generated scene always has images).
+bool scene_has_images(const Scene& scene);
 
 struct WriteSceneOptions {
   bool overwrite = false;     // replace an existing non-empty folder (else OutputError)

@@ -15,6 +15,10 @@
 
 namespace tasc {
 
+Scene load_replay_scene(const std::filesystem::path& folder, bool prepared_cache) {
+  return prepared_cache ? load_scene_description(folder) : load_scene(folder);
+}
+
 std::vector<std::unique_ptr<ReplayScene>> prepare_replay_scenes(
     const std::vector<const Scene*>& scenes, const SceneSetupChoice& choice) {
   VlmOptions vo;
@@ -50,7 +54,8 @@ DatasetScenes prepare_dataset_scenes(const std::filesystem::path& dataset,
                                      const std::vector<std::string>& tasks,
                                      const SceneSetupChoice& choice) {
   DatasetScenes out;
-  for (const auto& f : list_dataset_scenes(dataset)) out.loaded.push_back(load_scene(f));
+  for (const auto& f : list_dataset_scenes(dataset))
+    out.loaded.push_back(load_replay_scene(f, !choice.prepared_cache.empty()));
   std::set<std::string> present;
   for (const Scene& s : out.loaded)
     if (s.truth && !s.truth->task.empty()) present.insert(s.truth->task);

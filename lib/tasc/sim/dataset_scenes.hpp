@@ -19,6 +19,10 @@ struct SceneSetupChoice {
   std::string vlm = "oracle";            // provider of the graphs and of TASC-minus's pair queries
   std::filesystem::path prepared_cache;  // the prepared-scene cache's folder; empty: no cache
 };
+// A scene folder as replay loads it: with a prepared-scene cache only its scene.json (the images
+// are decoded later, and only for a scene the cache does not hold: prepare_replay_scene loads them
+// on a miss), else the whole scene.
+Scene load_replay_scene(const std::filesystem::path& folder, bool prepared_cache);
 // Prepared in parallel, in the given order, through the prepared-scene cache when the choice names
 // one (prepared_cache.hpp; how many came from it is logged). Every scene keeps the one provider:
 // TASC-minus asks it about the pairs it predicts while the trials run.

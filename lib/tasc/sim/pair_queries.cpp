@@ -30,8 +30,9 @@ std::vector<AxisConstraint> VlmPairQueries::constraints(const std::string& held,
   const auto key = std::make_pair(held, target);
   if (const auto it = cache_.find(key); it != cache_.end()) return it->second.constraints;
   const auto hu = static_cast<std::size_t>(h), tu = static_cast<std::size_t>(t);
-  const ConstraintQuery q = make_constraint_query(scene_, graph_.nodes[hu], points_[hu],
-                                                  graph_.nodes[tu], points_[tu], kPairQueryAction);
+  const ConstraintQuery q =
+      make_constraint_query(scene_, graph_.nodes[hu], points_[hu], graph_.nodes[tu], points_[tu],
+                            kPairQueryAction, provider_reads_images(*vlm_));
   PairReply reply = vlm_->query_pair(q);
   spdlog::debug("{}: pair query {} -> {}: {} ({} constraints)", scene_.id, held, target,
                 reply.action.empty() ? "-" : reply.action, reply.constraints.size());

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <optional>
 
 #include "tasc/core/error.hpp"
 #include "tasc/core/number_format.hpp"
@@ -12,6 +13,7 @@
 #include "tasc/metrics/relation_metrics.hpp"
 #include "tasc/perception/grounding.hpp"
 #include "tasc/robot/franka_hand.hpp"
+#include "tasc/scene/scene_io.hpp"
 #include "tasc/sim/prepared_cache.hpp"
 
 namespace tasc {
@@ -50,7 +52,9 @@ namespace {
 PreparedSceneParts compute_prepared_parts(const Scene& scene, VlmProvider& vlm,
                                           const SceneSetupOptions& options,
                                           GroundingResult& grounding) {
-  GraphBuildResult built = build_graph(scene, vlm, options.graph);
+  GraphBuildOptions graph_options = options.graph;
+  graph_options.render_overlays = provider_reads_images(vlm);  // only the graph is kept
+  GraphBuildResult built = build_graph(scene, vlm, graph_options);
   PreparedSceneParts parts;
   parts.graph = std::move(built.graph);
   parts.grounded_index = std::move(built.grounded_index);
@@ -63,6 +67,7 @@ PreparedSceneParts compute_prepared_parts(const Scene& scene, VlmProvider& vlm,
     scene_points.middleCols(at, g.points_world.cols()) = g.points_world;
     at += g.points_world.cols();
   }
+  const HandObstacles obstacles(scene_points);  // indexed once, shared by every node
   SupportPlane table;  // synthetic scenes: z = 0 is the table top in the world frame
   for (std::size_t n = 0; n < parts.graph.nodes.size(); ++n) {
     std::vector<GraspCandidate> grasps;
@@ -73,7 +78,7 @@ PreparedSceneParts compute_prepared_parts(const Scene& scene, VlmProvider& vlm,
     ao.object = node.id;
     if (g.points_world.cols() > ao.normal_neighbours) {
       const std::uint64_t seed = Rng(options.seed).fork(n).next_u64();
-      grasps = sample_antipodal_grasps(g.points_world, scene_points, table, ao, seed);
+      grasps = sample_antipodal_grasps(g.points_world, obstacles, table, ao, seed);
       grasps = with_jaw_flips(farthest_point_subset(grasps, options.grasps_per_node, seed));
     }
     // What the antipodal sampler misses on a top view: top-down grasps of the parts that fit the
@@ -86,6 +91,25 @@ PreparedSceneParts compute_prepared_parts(const Scene& scene, VlmProvider& vlm,
   }
   return parts;
 }
+
+// The scene with its images: itself, or loaded again from its folder when it came from
+// load_scene_description (a run that expected the cache to hold it).
+class SceneWithImages {
+ public:
+  explicit SceneWithImages(const Scene& scene) : scene_(&scene) {
+    if (!scene_has_images(scene)) {
+      loaded_ = load_scene(scene.folder);
+      scene_ = &*loaded_;
+    }
+  }
+  SceneWithImages(const SceneWithImages&) = delete;
+  SceneWithImages& operator=(const SceneWithImages&) = delete;
+  const Scene& get() const { return *scene_; }
+
+ private:
+  const Scene* scene_;
+  std::optional<Scene> loaded_;
+};
 
 // How far the methods' grasp candidates are from the valid grasps of the true object: logged,
 // since a candidate far from every valid grasp makes grasp assistance pull the wrong way.
@@ -131,7 +155,8 @@ std::unique_ptr<ReplayScene> assemble_replay_scene(const Scene& scene,
   if (provider_reads_images(*vlm)) {
     GroundingResult again;
     if (!grounding) {
-      again = ground_objects(scene, options.graph.grounding);
+      const SceneWithImages full(scene);
+      again = ground_objects(full.get(), options.graph.grounding);
       grounding = &again;
     }
     for (const std::size_t g : parts.grounded_index) {
@@ -185,7 +210,8 @@ std::unique_ptr<ReplayScene> prepare_replay_scene(const Scene& scene,
     }
   }
   GroundingResult grounding;
-  PreparedSceneParts parts = compute_prepared_parts(scene, *vlm, options, grounding);
+  const SceneWithImages full(scene);
+  PreparedSceneParts parts = compute_prepared_parts(full.get(), *vlm, options, grounding);
   if (!key.empty()) cache->store(key, key_material, scene.id, parts);
   return assemble_replay_scene(scene, vlm, options, std::move(parts), &grounding);
 }

@@ -4,7 +4,6 @@
 #include <cctype>
 #include <cmath>
 #include <limits>
-#include <sstream>
 
 #include "tasc/core/error.hpp"
 
@@ -18,11 +17,20 @@ std::string lower(std::string s) {
   return s;
 }
 
+// Whether `word` is one of text's whitespace-separated words (the split of `istream >> string` in
+// the C locale, without building a stream: the trial loop asks this every tick).
 bool has_word(const std::string& text, const std::string& word) {
-  std::istringstream in(text);
-  std::string w;
-  while (in >> w)
-    if (w == word) return true;
+  const auto space = [](char c) {
+    return c == ' ' || c == '\t' || c == '\n' || c == '\v' || c == '\f' || c == '\r';
+  };
+  std::size_t i = 0;
+  while (i < text.size()) {
+    while (i < text.size() && space(text[i])) ++i;
+    std::size_t j = i;
+    while (j < text.size() && !space(text[j])) ++j;
+    if (j > i && text.compare(i, j - i, word) == 0) return true;
+    i = j;
+  }
   return false;
 }
 

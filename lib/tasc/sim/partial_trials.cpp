@@ -99,10 +99,35 @@ PartialTrials::PartialTrials(fs::path folder, const OrderedJson& study,
       throw;
     }
   }
+  flusher_ = std::thread(&PartialTrials::flush_loop, this);
 }
 
 PartialTrials::~PartialTrials() {
+  stop_flusher();
   if (fd_ >= 0) ::close(fd_);
+}
+
+void PartialTrials::flush_loop() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    wake_.wait(lock, [this] { return stopping_ || written_ > synced_; });
+    if (written_ == synced_) return;  // stopping, and every row is on disk
+    const std::uint64_t target = written_;
+    lock.unlock();
+    const int err = ::fdatasync(fd_) == 0 ? 0 : errno;
+    lock.lock();
+    if (err != 0 && sync_errno_ == 0) sync_errno_ = err;
+    synced_ = target;
+  }
+}
+
+void PartialTrials::stop_flusher() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+  }
+  wake_.notify_all();
+  if (flusher_.joinable()) flusher_.join();
 }
 
 void PartialTrials::load_existing(const OrderedJson& study, const std::vector<TrialSpec>& planned,
@@ -165,17 +190,23 @@ bool PartialTrials::finished(const TrialSpec& spec) const {
 void PartialTrials::append(const TrialResult& result) {
   const std::string row = row_text(result);
   std::lock_guard<std::mutex> lock(mutex_);
+  if (sync_errno_ != 0)
+    throw OutputError(trials_path().string(), std::string("cannot flush the trials to disk: ") +
+                                                  std::strerror(sync_errno_));
   // One write(2) per row: a SIGKILL lands between rows, never inside one.
   const ssize_t n = ::write(fd_, row.data(), row.size());
-  if (n != static_cast<ssize_t>(row.size()) || ::fdatasync(fd_) != 0)
+  if (n != static_cast<ssize_t>(row.size()))
     throw OutputError(trials_path().string(),
                       std::string("cannot append a trial: ") + std::strerror(errno));
   finished_.insert(trial_key(result.spec));
+  ++written_;
+  wake_.notify_one();
 }
 
 std::string PartialTrials::trials_csv() const { return merge_trials_csv({trials_path()}); }
 
 void PartialTrials::remove() {
+  stop_flusher();
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
   std::error_code ec;

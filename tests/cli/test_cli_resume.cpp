@@ -46,7 +46,7 @@ int rows_in(const fs::path& file) {
 bool kill_after(const std::vector<std::string>& args, const fs::path& partial_trials,
                 int at_least) {
   std::vector<std::string> argv_s = {test::tasc_binary()};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  for (const std::string& a : test::with_test_prepared_cache(args)) argv_s.push_back(a);
   std::vector<char*> argv;
   for (auto& s : argv_s) argv.push_back(s.data());
   argv.push_back(nullptr);

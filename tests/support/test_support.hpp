@@ -62,9 +62,33 @@ inline std::string tasc_binary() {
   return bin ? bin : "tasc";
 }
 
+// The prepared-scene cache of the test process: a temporary folder, so that a test never leaves
+// the default .tasc-cache/ beside tests/data (docs/replay.md "Prepared-scene cache").
+inline const std::filesystem::path& test_prepared_cache() {
+  static const TempDir cache;
+  return cache.path();
+}
+
+// `args` with --prepared-cache <test_prepared_cache()> added when they prepare scenes of a dataset
+// or scene folder (replay, calibrate-user) and name no cache flag themselves.
+inline std::vector<std::string> with_test_prepared_cache(std::vector<std::string> args) {
+  const auto has = [&args](const char* flag) {
+    for (const auto& a : args)
+      if (a == flag) return true;
+    return false;
+  };
+  const bool prepares =
+      (has("replay") || has("calibrate-user")) && (has("--dataset") || has("--scene"));
+  if (prepares && !has("--prepared-cache") && !has("--no-prepared-cache"))
+    args.insert(args.end(), {"--prepared-cache", test_prepared_cache().string()});
+  return args;
+}
+
 // Runs `tasc <args>` (args are shell-quoted here) and captures stdout, stderr and the exit code.
-inline RunResult run_tasc(const std::vector<std::string>& args) {
+// Scene preparation goes through the test process's temporary cache (with_test_prepared_cache).
+inline RunResult run_tasc(const std::vector<std::string>& raw_args) {
   TempDir tmp;
+  const std::vector<std::string> args = with_test_prepared_cache(raw_args);
   std::string cmd = "'" + tasc_binary() + "'";
   for (const auto& a : args) {
     std::string q;

@@ -5,6 +5,7 @@ foreach(src ${_bench_srcs})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE tasc::synth tasc::robot benchmark::benchmark benchmark::benchmark_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # tests/support helpers
 endforeach()
 target_link_libraries(bench_perception PRIVATE tasc::perception)  # grounding benchmark
 target_compile_definitions(bench_perception PRIVATE TASC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")  # real captures

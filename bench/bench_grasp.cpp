@@ -8,6 +8,7 @@
 #include <cmath>
 #include <vector>
 
+#include "support/surface_samples.hpp"
 #include "tasc/core/rng.hpp"
 #include "tasc/grasp/grasp.hpp"
 #include "tasc/robot/fr3_model.hpp"
@@ -25,28 +26,8 @@ BenchObject make_cloud(const std::string& category, int n) {
   const tasc::TriangleMesh mesh = o.mesh.transformed(
       tasc::make_pose(Eigen::Matrix3d(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ())),
                       Eigen::Vector3d(0.5, 0.0, o.size_m(2) / 2)));
-  std::vector<double> cumulative;
-  double total = 0.0;
-  for (const auto& t : mesh.triangles) {
-    const auto& a = mesh.vertices[static_cast<std::size_t>(t[0])];
-    total += 0.5 * (mesh.vertices[static_cast<std::size_t>(t[1])] - a)
-                       .cross(mesh.vertices[static_cast<std::size_t>(t[2])] - a)
-                       .norm();
-    cumulative.push_back(total);
-  }
-  tasc::Rng rng(5);
   BenchObject b;
-  b.points_world.resize(3, n);
-  for (int i = 0; i < n; ++i) {
-    const auto k = static_cast<std::size_t>(
-        std::lower_bound(cumulative.begin(), cumulative.end(), rng.uniform(0.0, total)) -
-        cumulative.begin());
-    const auto& t = mesh.triangles[std::min(k, mesh.triangles.size() - 1)];
-    const double s = std::sqrt(rng.uniform()), u = rng.uniform();
-    b.points_world.col(i) = (1 - s) * mesh.vertices[static_cast<std::size_t>(t[0])] +
-                            s * (1 - u) * mesh.vertices[static_cast<std::size_t>(t[1])] +
-                            s * u * mesh.vertices[static_cast<std::size_t>(t[2])];
-  }
+  b.points_world = tasc::test::sample_surface(mesh, n, 5);
   return b;
 }
 

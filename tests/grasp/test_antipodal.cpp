@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "support/brute_force_geometry.hpp"
+#include "support/surface_samples.hpp"
 #include "tasc/core/error.hpp"
 #include "tasc/core/rng.hpp"
 #include "tasc/geometry/so3.hpp"
@@ -25,6 +26,7 @@ namespace tasc {
 namespace {
 
 using test::closest_on_triangle;
+using test::sample_surface;
 
 struct SurfaceHit {
   double distance_m = 1e300;
@@ -50,32 +52,6 @@ SurfaceHit closest_on_mesh(const TriangleMesh& mesh, const Eigen::Vector3d& p,
   for (const auto& [d, al] : per_triangle)
     if (d <= hit.distance_m + 0.001) hit.best_alignment = std::max(hit.best_alignment, al);
   return hit;
-}
-
-// Area-weighted uniform samples on the mesh surface (an independent "sensor": full coverage).
-Eigen::Matrix3Xd sample_surface(const TriangleMesh& mesh, int n, std::uint64_t seed) {
-  std::vector<double> cumulative;
-  double total = 0.0;
-  for (const auto& t : mesh.triangles) {
-    const auto& a = mesh.vertices[static_cast<std::size_t>(t[0])];
-    total += 0.5 * (mesh.vertices[static_cast<std::size_t>(t[1])] - a)
-                       .cross(mesh.vertices[static_cast<std::size_t>(t[2])] - a)
-                       .norm();
-    cumulative.push_back(total);
-  }
-  Rng rng(seed);
-  Eigen::Matrix3Xd pts(3, n);
-  for (int i = 0; i < n; ++i) {
-    const double r = rng.uniform(0.0, total);
-    const auto k = static_cast<std::size_t>(
-        std::lower_bound(cumulative.begin(), cumulative.end(), r) - cumulative.begin());
-    const auto& t = mesh.triangles[std::min(k, mesh.triangles.size() - 1)];
-    const double s = std::sqrt(rng.uniform()), u = rng.uniform();
-    pts.col(i) = (1 - s) * mesh.vertices[static_cast<std::size_t>(t[0])] +
-                 s * (1 - u) * mesh.vertices[static_cast<std::size_t>(t[1])] +
-                 s * u * mesh.vertices[static_cast<std::size_t>(t[2])];
-  }
-  return pts;
 }
 
 // The hand boxes written out from the documented geometry (grasp.hpp), not via hand_boxes().

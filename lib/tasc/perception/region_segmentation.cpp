@@ -17,9 +17,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "tasc/perception/perception_internal.hpp"
 
@@ -32,6 +34,10 @@ constexpr int kBackground = 1;
 constexpr int kFirstSeed = 2;
 // Depth channel of the watershed image: one grey level per this many metres (0.51 m range).
 constexpr double kDepthCodeStepM = 0.002;
+// Segment keys of regions that LCCP did not see (no contact): this + the region index.
+constexpr std::uint32_t kUnmergedSegment = 1000000u;
+// The crop keeps this many pixels around the candidates' bounding box.
+constexpr int kCropMarginPx = 2;
 
 struct Region {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -39,76 +45,85 @@ struct Region {
   std::size_t n = 0;
 };
 
-}  // namespace
+using PointT = pcl::PointXYZRGBA;
 
-std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rgb,
-                                 const std::vector<std::uint8_t>& candidate,
-                                 const std::vector<std::uint8_t>& seedable,
-                                 const GroundingOptions& o) {
-  const int W = cloud_cam.width_px, H = cloud_cam.height_px;
-  std::vector<int> out(static_cast<std::size_t>(W) * H, -1);
+// The candidates' bounding box (plus a margin) and the image-wide buffers it indexes into.
+struct Crop {
+  const PointCloud& cloud;
+  const GroundingOptions& o;
+  int W = 0, u0 = 0, v0 = 0, cw = 0, ch = 0;
+  std::size_t full(int x, int y) const { return static_cast<std::size_t>((v0 + y) * W + u0 + x); }
+  double z_at(int x, int y) const { return cloud.points(2, static_cast<Eigen::Index>(full(x, y))); }
+  // A depth step between two readings (the depth path's link test).
+  bool jump(double za, double zb) const {
+    return std::abs(za - zb) > o.depth_jump_ratio * std::min(za, zb) + o.depth_jump_min_m;
+  }
+};
+
+// The crop around the candidates; nullopt when there are none.
+std::optional<Crop> candidate_crop(const PointCloud& cloud, const std::vector<std::uint8_t>& cand,
+                                   const GroundingOptions& o) {
+  const int W = cloud.width_px, H = cloud.height_px;
   int u_min = W, v_min = H, u_max = -1, v_max = -1;
   for (int i = 0; i < W * H; ++i)
-    if (candidate[static_cast<std::size_t>(i)]) {
+    if (cand[static_cast<std::size_t>(i)]) {
       u_min = std::min(u_min, i % W), u_max = std::max(u_max, i % W);
       v_min = std::min(v_min, i / W), v_max = std::max(v_max, i / W);
     }
-  if (u_max < 0) return out;
-  using Clock = std::chrono::steady_clock;
-  const auto t0 = Clock::now();
-  auto ms = [&]() { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); };
-  const int margin = 2;
-  const int u0 = std::max(0, u_min - margin), v0 = std::max(0, v_min - margin);
-  const int cw = std::min(W - 1, u_max + margin) - u0 + 1,
-            ch = std::min(H - 1, v_max + margin) - v0 + 1;
-  auto full = [&](int x, int y) { return static_cast<std::size_t>((v0 + y) * W + u0 + x); };
+  if (u_max < 0) return std::nullopt;
+  Crop c{cloud, o};
+  c.W = W;
+  c.u0 = std::max(0, u_min - kCropMarginPx);
+  c.v0 = std::max(0, v_min - kCropMarginPx);
+  c.cw = std::min(W - 1, u_max + kCropMarginPx) - c.u0 + 1;
+  c.ch = std::min(H - 1, v_max + kCropMarginPx) - c.v0 + 1;
+  return c;
+}
 
-  // Watershed image: L, (a + b) / 2 of CIE Lab and the depth code; Canny colour edges.
-  cv::Mat image(ch, cw, CV_8UC3, cv::Scalar(0, 0, 0));
-  cv::Mat edges(ch, cw, CV_8U, cv::Scalar(0));
+// The watershed image (L, (a + b) / 2 of CIE Lab and the depth code) and Canny colour edges.
+void watershed_image(const Crop& c, const RgbImage* rgb, const std::vector<std::uint8_t>& cand,
+                     cv::Mat& image, cv::Mat& edges) {
+  image = cv::Mat(c.ch, c.cw, CV_8UC3, cv::Scalar(0, 0, 0));
+  edges = cv::Mat(c.ch, c.cw, CV_8U, cv::Scalar(0));
   double z_min = std::numeric_limits<double>::infinity();
-  for (int y = 0; y < ch; ++y)
-    for (int x = 0; x < cw; ++x)
-      if (candidate[full(x, y)])
-        z_min = std::min(z_min, cloud_cam.points(2, static_cast<Eigen::Index>(full(x, y))));
+  for (int y = 0; y < c.ch; ++y)
+    for (int x = 0; x < c.cw; ++x)
+      if (cand[c.full(x, y)]) z_min = std::min(z_min, c.z_at(x, y));
   const bool have_rgb = rgb != nullptr && !rgb->rgb.empty();
   cv::Mat lab;
   if (have_rgb) {
-    cv::Mat crop_rgb(ch, cw, CV_8UC3);
-    for (int y = 0; y < ch; ++y)
-      std::copy_n(&rgb->rgb[3 * full(0, y)], 3 * cw, crop_rgb.ptr<std::uint8_t>(y));
+    cv::Mat crop_rgb(c.ch, c.cw, CV_8UC3);
+    for (int y = 0; y < c.ch; ++y)
+      std::copy_n(&rgb->rgb[3 * c.full(0, y)], 3 * c.cw, crop_rgb.ptr<std::uint8_t>(y));
     cv::cvtColor(crop_rgb, lab, cv::COLOR_RGB2Lab);
-    cv::Canny(crop_rgb, edges, o.canny_low, o.canny_high, 3, true);
+    cv::Canny(crop_rgb, edges, c.o.canny_low, c.o.canny_high, 3, true);
   }
-  for (int y = 0; y < ch; ++y)
-    for (int x = 0; x < cw; ++x) {
+  for (int y = 0; y < c.ch; ++y)
+    for (int x = 0; x < c.cw; ++x) {
       cv::Vec3b& px = image.at<cv::Vec3b>(y, x);
       if (have_rgb) {
         const cv::Vec3b& l = lab.at<cv::Vec3b>(y, x);
         px[0] = l[0];
         px[1] = static_cast<std::uint8_t>((l[1] + l[2]) / 2);
       }
-      const double z = cloud_cam.points(2, static_cast<Eigen::Index>(full(x, y)));
+      const double z = c.z_at(x, y);
       px[2] =
           std::isfinite(z) ? cv::saturate_cast<std::uint8_t>((z - z_min) / kDepthCodeStepM) : 255;
     }
+}
 
-  // Seeds: candidates away from colour edges and depth steps, split into depth-connected pieces.
-  auto z_at = [&](int x, int y) {
-    return cloud_cam.points(2, static_cast<Eigen::Index>(full(x, y)));
-  };
-  auto jump = [&](double za, double zb) {
-    return std::abs(za - zb) > o.depth_jump_ratio * std::min(za, zb) + o.depth_jump_min_m;
-  };
-  const int g = std::max(1, o.seed_edge_gap_px);
-  for (int y = 0; y < ch; ++y)
-    for (int x = 0; x < cw; ++x) {
-      if (!candidate[full(x, y)]) continue;
-      const double z = z_at(x, y);
+// Adds the depth steps (and missing readings) between candidates seed_edge_gap_px apart to the
+// edge map, then widens it by that gap: seeds keep this far from any edge.
+void add_depth_steps(const Crop& c, const std::vector<std::uint8_t>& cand, cv::Mat& edges) {
+  const int g = std::max(1, c.o.seed_edge_gap_px);
+  for (int y = 0; y < c.ch; ++y)
+    for (int x = 0; x < c.cw; ++x) {
+      if (!cand[c.full(x, y)]) continue;
+      const double z = c.z_at(x, y);
       for (const auto& [dx, dy] : {std::pair{g, 0}, std::pair{0, g}}) {
-        if (x + dx >= cw || y + dy >= ch) continue;
-        const double zq = z_at(x + dx, y + dy);
-        if (!std::isfinite(zq) || jump(z, zq)) {
+        if (x + dx >= c.cw || y + dy >= c.ch) continue;
+        const double zq = c.z_at(x + dx, y + dy);
+        if (!std::isfinite(zq) || c.jump(z, zq)) {
           edges.at<std::uint8_t>(y, x) = 255;
           edges.at<std::uint8_t>(y + dy, x + dx) = 255;
         }
@@ -116,81 +131,96 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
     }
   cv::dilate(edges, edges,
              cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * g + 1, 2 * g + 1)));
-  std::vector<std::uint8_t> seed_px(static_cast<std::size_t>(W) * H, 0);
-  for (int y = 0; y < ch; ++y)
-    for (int x = 0; x < cw; ++x)
-      if (candidate[full(x, y)] && seedable[full(x, y)] && !edges.at<std::uint8_t>(y, x))
-        seed_px[full(x, y)] = 1;
-  const double t_edges = ms();
-  const std::vector<int> pieces = segment_candidates(cloud_cam, seed_px, o);
-  const double t_seeds = ms();
+}
+
+// Watershed markers: every non-candidate pixel is the background; each depth-connected piece of
+// seedable candidates away from the edges (at least min_seed_px) is one seed. Returns the number
+// of seeds.
+int seed_markers(const Crop& c, const std::vector<std::uint8_t>& cand,
+                 const std::vector<std::uint8_t>& seedable, const cv::Mat& edges,
+                 cv::Mat& markers) {
+  std::vector<std::uint8_t> seed_px(cand.size(), 0);
+  for (int y = 0; y < c.ch; ++y)
+    for (int x = 0; x < c.cw; ++x)
+      if (cand[c.full(x, y)] && seedable[c.full(x, y)] && !edges.at<std::uint8_t>(y, x))
+        seed_px[c.full(x, y)] = 1;
+  const std::vector<int> pieces = segment_candidates(c.cloud, seed_px, c.o);
   std::map<int, std::size_t> piece_size;
   for (int l : pieces)
     if (l >= 0) ++piece_size[l];
-  cv::Mat markers(ch, cw, CV_32S, cv::Scalar(0));
+  markers = cv::Mat(c.ch, c.cw, CV_32S, cv::Scalar(0));
   std::map<int, int> seed_of_piece;
-  for (int y = 0; y < ch; ++y)
-    for (int x = 0; x < cw; ++x) {
-      const std::size_t i = full(x, y);
-      if (!candidate[i]) {
+  for (int y = 0; y < c.ch; ++y)
+    for (int x = 0; x < c.cw; ++x) {
+      const std::size_t i = c.full(x, y);
+      if (!cand[i]) {
         markers.at<int>(y, x) = kBackground;
         continue;
       }
       const int l = pieces[i];
-      if (l < 0 || static_cast<int>(piece_size[l]) < o.min_seed_px) continue;
+      if (l < 0 || static_cast<int>(piece_size[l]) < c.o.min_seed_px) continue;
       auto [it, added] =
           seed_of_piece.emplace(l, kFirstSeed + static_cast<int>(seed_of_piece.size()));
       markers.at<int>(y, x) = it->second;
     }
-  if (seed_of_piece.empty()) return out;
-  cv::watershed(image, markers);
-  const double t_watershed = ms();
+  return static_cast<int>(seed_of_piece.size());
+}
 
-  // Dams (-1) between regions go to a neighbouring region of the nearest depth.
-  const int n_regions = static_cast<int>(seed_of_piece.size());
-  std::vector<int> label(static_cast<std::size_t>(cw) * ch, -1);
-  for (int y = 0; y < ch; ++y)
-    for (int x = 0; x < cw; ++x) {
-      if (!candidate[full(x, y)]) continue;
+// Region per crop pixel (0, 1, ...; -1 = none) from the flooded markers: dams (-1) between
+// regions go to a neighbouring region of the nearest depth.
+std::vector<int> resolve_dams(const Crop& c, const std::vector<std::uint8_t>& cand,
+                              const cv::Mat& markers) {
+  std::vector<int> label(static_cast<std::size_t>(c.cw) * c.ch, -1);
+  for (int y = 0; y < c.ch; ++y)
+    for (int x = 0; x < c.cw; ++x) {
+      if (!cand[c.full(x, y)]) continue;
       int m = markers.at<int>(y, x);
       if (m == -1) {
         double best = std::numeric_limits<double>::infinity();
         for (const auto& [dx, dy] :
              {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
-          if (x + dx < 0 || x + dx >= cw || y + dy < 0 || y + dy >= ch) continue;
+          if (x + dx < 0 || x + dx >= c.cw || y + dy < 0 || y + dy >= c.ch) continue;
           const int q = markers.at<int>(y + dy, x + dx);
           if (q < kFirstSeed) continue;
-          const double dz = std::abs(z_at(x + dx, y + dy) - z_at(x, y));
+          const double dz = std::abs(c.z_at(x + dx, y + dy) - c.z_at(x, y));
           if (dz < best) best = dz, m = q;
         }
       }
-      if (m >= kFirstSeed) label[static_cast<std::size_t>(y * cw + x)] = m - kFirstSeed;
+      if (m >= kFirstSeed) label[static_cast<std::size_t>(y * c.cw + x)] = m - kFirstSeed;
     }
+  return label;
+}
 
-  // Region centroids and normals (PCA), and the regions that touch in 3-D: pixel pairs g apart
-  // across the region boundary, most of them without a depth step.
+// LCCP's input: one patch per region (centroid, PCA normal toward the camera) and the regions
+// that touch in 3-D (at least min_contact_pairs pixel pairs seed_edge_gap_px apart across their
+// boundary, most of them without a depth step).
+struct RegionGraph {
+  std::map<std::uint32_t, pcl::Supervoxel<PointT>::Ptr> patches;
+  std::multimap<std::uint32_t, std::uint32_t> adjacency;
+};
+RegionGraph region_graph(const Crop& c, const std::vector<int>& label, int n_regions) {
+  const int g = std::max(1, c.o.seed_edge_gap_px);
   std::vector<Region> regions(static_cast<std::size_t>(n_regions));
   std::map<std::pair<int, int>, std::pair<int, int>> contact;  // (a < b) -> (pairs, continuous)
-  for (int y = 0; y < ch; ++y)
-    for (int x = 0; x < cw; ++x) {
-      const int a = label[static_cast<std::size_t>(y * cw + x)];
+  for (int y = 0; y < c.ch; ++y)
+    for (int x = 0; x < c.cw; ++x) {
+      const int a = label[static_cast<std::size_t>(y * c.cw + x)];
       if (a < 0) continue;
-      const Eigen::Vector3d p = cloud_cam.points.col(static_cast<Eigen::Index>(full(x, y)));
+      const Eigen::Vector3d p = c.cloud.points.col(static_cast<Eigen::Index>(c.full(x, y)));
       Region& r = regions[static_cast<std::size_t>(a)];
       r.sum += p;
       r.outer += p * p.transpose();
       ++r.n;
       for (const auto& [dx, dy] : {std::pair{g, 0}, std::pair{0, g}}) {
-        if (x + dx >= cw || y + dy >= ch) continue;
-        const int b = label[static_cast<std::size_t>((y + dy) * cw + x + dx)];
+        if (x + dx >= c.cw || y + dy >= c.ch) continue;
+        const int b = label[static_cast<std::size_t>((y + dy) * c.cw + x + dx)];
         if (b < 0 || b == a) continue;
-        auto& c = contact[{std::min(a, b), std::max(a, b)}];
-        ++c.first;
-        if (!jump(p.z(), z_at(x + dx, y + dy))) ++c.second;
+        auto& ct = contact[{std::min(a, b), std::max(a, b)}];
+        ++ct.first;
+        if (!c.jump(p.z(), c.z_at(x + dx, y + dy))) ++ct.second;
       }
     }
-  using PointT = pcl::PointXYZRGBA;
-  std::map<std::uint32_t, pcl::Supervoxel<PointT>::Ptr> patches;
+  RegionGraph out;
   for (int k = 0; k < n_regions; ++k) {
     const Region& r = regions[static_cast<std::size_t>(k)];
     if (r.n == 0) continue;
@@ -206,45 +236,77 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
     sv->normal_.normal_x = static_cast<float>(normal.x());
     sv->normal_.normal_y = static_cast<float>(normal.y());
     sv->normal_.normal_z = static_cast<float>(normal.z());
-    patches[static_cast<std::uint32_t>(k)] = sv;
+    out.patches[static_cast<std::uint32_t>(k)] = sv;
   }
-  std::multimap<std::uint32_t, std::uint32_t> adjacency;
-  for (const auto& [ab, c] : contact) {
-    if (c.first < o.min_contact_pairs || 2 * c.second < c.first) continue;
-    if (!patches.count(static_cast<std::uint32_t>(ab.first)) ||
-        !patches.count(static_cast<std::uint32_t>(ab.second)))
-      continue;
-    adjacency.emplace(static_cast<std::uint32_t>(ab.first), static_cast<std::uint32_t>(ab.second));
-    adjacency.emplace(static_cast<std::uint32_t>(ab.second), static_cast<std::uint32_t>(ab.first));
+  for (const auto& [ab, ct] : contact) {
+    if (ct.first < c.o.min_contact_pairs || 2 * ct.second < ct.first) continue;
+    const auto a = static_cast<std::uint32_t>(ab.first), b = static_cast<std::uint32_t>(ab.second);
+    if (!out.patches.count(a) || !out.patches.count(b)) continue;
+    out.adjacency.emplace(a, b);
+    out.adjacency.emplace(b, a);
   }
-  const double t_regions = ms();
+  return out;
+}
+
+// PCL LCCP over the region graph: region -> segment.
+std::map<std::uint32_t, std::uint32_t> lccp_segments(const RegionGraph& graph,
+                                                     const GroundingOptions& o) {
   std::map<std::uint32_t, std::uint32_t> segment_of;
-  if (!adjacency.empty()) {
-    pcl::LCCPSegmentation<PointT> lccp;
-    lccp.setConcavityToleranceThreshold(static_cast<float>(o.concavity_tolerance_deg));
-    lccp.setSanityCheck(false);
-    lccp.setSmoothnessCheck(false, 0.0f, 0.0f);
-    lccp.setKFactor(0);
-    lccp.setMinSegmentSize(0);
-    lccp.setInputSupervoxels(patches, adjacency);
-    lccp.segment();
-    lccp.getSupervoxelToSegmentMap(segment_of);
-  }
+  if (graph.adjacency.empty()) return segment_of;
+  pcl::LCCPSegmentation<PointT> lccp;
+  lccp.setConcavityToleranceThreshold(static_cast<float>(o.concavity_tolerance_deg));
+  lccp.setSanityCheck(false);
+  lccp.setSmoothnessCheck(false, 0.0f, 0.0f);
+  lccp.setKFactor(0);
+  lccp.setMinSegmentSize(0);
+  lccp.setInputSupervoxels(graph.patches, graph.adjacency);
+  lccp.segment();
+  lccp.getSupervoxelToSegmentMap(segment_of);
+  return segment_of;
+}
+
+}  // namespace
+
+std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rgb,
+                                 const std::vector<std::uint8_t>& candidate,
+                                 const std::vector<std::uint8_t>& seedable,
+                                 const GroundingOptions& o) {
+  std::vector<int> out(candidate.size(), -1);
+  const std::optional<Crop> crop = candidate_crop(cloud_cam, candidate, o);
+  if (!crop) return out;
+  const Crop& c = *crop;
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  auto ms = [&]() { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); };
+  cv::Mat image, edges, markers;
+  watershed_image(c, rgb, candidate, image, edges);
+  add_depth_steps(c, candidate, edges);
+  const double t_edges = ms();
+  const int n_regions = seed_markers(c, candidate, seedable, edges, markers);
+  const double t_seeds = ms();
+  if (n_regions == 0) return out;
+  cv::watershed(image, markers);
+  const double t_watershed = ms();
+  const std::vector<int> label = resolve_dams(c, candidate, markers);
+  const RegionGraph graph = region_graph(c, label, n_regions);
+  const double t_regions = ms();
+  const std::map<std::uint32_t, std::uint32_t> segment_of = lccp_segments(graph, o);
   spdlog::debug(
       "segment_regions: {} seeds, {} contacts; edges {:.1f} ms, seeds {:.1f}, watershed {:.1f}, "
       "regions {:.1f}, lccp {:.1f}",
-      n_regions, adjacency.size() / 2, t_edges, t_seeds, t_watershed, t_regions, ms());
-  // Segments numbered in order of their first pixel (deterministic).
+      n_regions, graph.adjacency.size() / 2, t_edges, t_seeds, t_watershed, t_regions, ms());
+  // Segments numbered in order of their first pixel (deterministic); regions LCCP did not see
+  // (no contact) are segments of their own.
   std::map<std::uint32_t, int> number;
-  for (int y = 0; y < ch; ++y)
-    for (int x = 0; x < cw; ++x) {
-      const int a = label[static_cast<std::size_t>(y * cw + x)];
+  for (int y = 0; y < c.ch; ++y)
+    for (int x = 0; x < c.cw; ++x) {
+      const int a = label[static_cast<std::size_t>(y * c.cw + x)];
       if (a < 0) continue;
       const auto it = segment_of.find(static_cast<std::uint32_t>(a));
       const std::uint32_t s =
-          it == segment_of.end() ? 1000000u + static_cast<std::uint32_t>(a) : it->second;
+          it == segment_of.end() ? kUnmergedSegment + static_cast<std::uint32_t>(a) : it->second;
       auto [n, added] = number.emplace(s, static_cast<int>(number.size()));
-      out[full(x, y)] = n->second;
+      out[c.full(x, y)] = n->second;
     }
   return out;
 }

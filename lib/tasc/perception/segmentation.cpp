@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
 
 #include "tasc/core/math_constants.hpp"
 #include "tasc/perception/perception_internal.hpp"
@@ -53,13 +54,15 @@ struct DisjointSets {
 };
 }  // namespace
 
-std::vector<int> segment_candidates(const PointCloud& cloud_cam,
-                                    const std::vector<std::uint8_t>& candidate,
-                                    const GroundingOptions& options) {
-  const int W = cloud_cam.width_px, H = cloud_cam.height_px;
-  std::vector<int> out(static_cast<std::size_t>(W) * H, -1);
-  // Work on the candidates' bounding box (plus a margin for the normal window) only: per-frame
-  // full-image buffers cost more in page faults than the segmentation itself.
+namespace {
+
+// The candidates' bounding box plus `margin` pixels (crop-local index j -> image index).
+struct CandidateCrop {
+  int W = 0, u0 = 0, v0 = 0, cw = 0, ch = 0;
+  int full(int j) const { return (v0 + j / cw) * W + u0 + j % cw; }
+};
+std::optional<CandidateCrop> crop_of(const std::vector<std::uint8_t>& candidate, int W, int H,
+                                     int margin) {
   int u_min = W, v_min = H, u_max = -1, v_max = -1;
   for (int i = 0; i < W * H; ++i)
     if (candidate[static_cast<std::size_t>(i)]) {
@@ -68,46 +71,68 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam,
       v_min = std::min(v_min, i / W);
       v_max = std::max(v_max, i / W);
     }
-  if (u_max < 0) return out;
+  if (u_max < 0) return std::nullopt;
+  CandidateCrop c;
+  c.W = W;
+  c.u0 = std::max(0, u_min - margin);
+  c.v0 = std::max(0, v_min - margin);
+  c.cw = std::min(W - 1, u_max + margin) - c.u0 + 1;
+  c.ch = std::min(H - 1, v_max + margin) - c.v0 + 1;
+  return c;
+}
+
+// Smoothed normals of the crop (PCL integral images), for the optional normal cut.
+pcl::PointCloud<pcl::Normal> crop_normals(const PointCloud& cloud_cam, const CandidateCrop& c,
+                                          const GroundingOptions& options) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  pcl::PointCloud<pcl::PointXYZ>::Ptr pc(new pcl::PointCloud<pcl::PointXYZ>(
+      static_cast<std::uint32_t>(c.cw), static_cast<std::uint32_t>(c.ch)));
+  pc->is_dense = false;
+  for (int j = 0; j < c.cw * c.ch; ++j) {
+    const int i = c.full(j);
+    pcl::PointXYZ& p = (*pc)[static_cast<std::size_t>(j)];
+    if (std::isfinite(cloud_cam.points(2, i))) {
+      p.x = static_cast<float>(cloud_cam.points(0, i));
+      p.y = static_cast<float>(cloud_cam.points(1, i));
+      p.z = static_cast<float>(cloud_cam.points(2, i));
+    } else {
+      p.x = p.y = p.z = nan;
+    }
+  }
+  pcl::PointCloud<pcl::Normal> normals;
+  pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+  ne.setNormalEstimationMethod(ne.AVERAGE_3D_GRADIENT);
+  ne.setMaxDepthChangeFactor(static_cast<float>(options.depth_jump_ratio));
+  ne.setNormalSmoothingSize(static_cast<float>(options.normal_smoothing_px));
+  ne.setViewPoint(0.0f, 0.0f, 0.0f);
+  ne.setInputCloud(pc);
+  ne.compute(normals);
+  return normals;
+}
+
+}  // namespace
+
+std::vector<int> segment_candidates(const PointCloud& cloud_cam,
+                                    const std::vector<std::uint8_t>& candidate,
+                                    const GroundingOptions& options) {
+  const int W = cloud_cam.width_px, H = cloud_cam.height_px;
+  std::vector<int> out(static_cast<std::size_t>(W) * H, -1);
+  // Work on the candidates' bounding box (plus a margin for the normal window) only: per-frame
+  // full-image buffers cost more in page faults than the segmentation itself.
   const bool use_normals = options.normal_angle_deg > 0.0 && options.normal_angle_deg < 180.0;
   const int margin = use_normals ? static_cast<int>(std::ceil(options.normal_smoothing_px)) + 1 : 0;
-  const int u0 = std::max(0, u_min - margin), v0 = std::max(0, v_min - margin);
-  const int cw = std::min(W - 1, u_max + margin) - u0 + 1,
-            ch = std::min(H - 1, v_max + margin) - v0 + 1;
-  auto full = [&](int j) { return (v0 + j / cw) * W + u0 + j % cw; };
-
-  // Smoothed normals (PCL integral images) of the crop, only when the normal cut is on.
-  pcl::PointCloud<pcl::Normal> normals;
-  if (use_normals) {
-    const float nan = std::numeric_limits<float>::quiet_NaN();
-    pcl::PointCloud<pcl::PointXYZ>::Ptr pc(new pcl::PointCloud<pcl::PointXYZ>(
-        static_cast<std::uint32_t>(cw), static_cast<std::uint32_t>(ch)));
-    pc->is_dense = false;
-    for (int j = 0; j < cw * ch; ++j) {
-      const int i = full(j);
-      pcl::PointXYZ& p = (*pc)[static_cast<std::size_t>(j)];
-      if (std::isfinite(cloud_cam.points(2, i))) {
-        p.x = static_cast<float>(cloud_cam.points(0, i));
-        p.y = static_cast<float>(cloud_cam.points(1, i));
-        p.z = static_cast<float>(cloud_cam.points(2, i));
-      } else {
-        p.x = p.y = p.z = nan;
-      }
-    }
-    pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
-    ne.setNormalEstimationMethod(ne.AVERAGE_3D_GRADIENT);
-    ne.setMaxDepthChangeFactor(static_cast<float>(options.depth_jump_ratio));
-    ne.setNormalSmoothingSize(static_cast<float>(options.normal_smoothing_px));
-    ne.setViewPoint(0.0f, 0.0f, 0.0f);
-    ne.setInputCloud(pc);
-    ne.compute(normals);
-  }
+  const std::optional<CandidateCrop> crop = crop_of(candidate, W, H, margin);
+  if (!crop) return out;
+  const CandidateCrop& c = *crop;
+  const int cw = c.cw, ch = c.ch;
+  const pcl::PointCloud<pcl::Normal> normals =
+      use_normals ? crop_normals(cloud_cam, c, options) : pcl::PointCloud<pcl::Normal>();
   const double cos_normal = std::cos(options.normal_angle_deg * kPi / 180.0);
   const bool use_colour = options.colour_distance > 0.0 && cloud_cam.has_rgb();
 
   // The link test between two candidate pixels (crop indices).
   auto linked = [&](int ja, int jb) {
-    const int a = full(ja), b = full(jb);
+    const int a = c.full(ja), b = c.full(jb);
     const Eigen::Vector3d pa = cloud_cam.points.col(a), pb = cloud_cam.points.col(b);
     const double z = std::min(pa.z(), pb.z());
     if (std::abs(pa.z() - pb.z()) > options.depth_jump_ratio * z + options.depth_jump_min_m)
@@ -132,7 +157,7 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam,
 
   std::vector<std::uint8_t> cand(static_cast<std::size_t>(cw) * ch, 0);
   for (int j = 0; j < cw * ch; ++j)
-    cand[static_cast<std::size_t>(j)] = candidate[static_cast<std::size_t>(full(j))];
+    cand[static_cast<std::size_t>(j)] = candidate[static_cast<std::size_t>(c.full(j))];
   const int r = std::max(1, options.link_radius_px);
   DisjointSets sets(cw * ch);
   // Each unordered pair once: the forward half of the (2r+1)^2 window (same row to the right,
@@ -158,7 +183,7 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam,
     if (!cand[static_cast<std::size_t>(j)]) continue;
     int& l = label_of_root[static_cast<std::size_t>(sets.find(j))];
     if (l < 0) l = next++;
-    out[static_cast<std::size_t>(full(j))] = l;
+    out[static_cast<std::size_t>(c.full(j))] = l;
   }
   return out;
 }

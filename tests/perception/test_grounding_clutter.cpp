@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <set>
@@ -69,10 +70,11 @@ std::string mode_of(const tasc::ManifestScene& ms, const std::string& name) {
 
 class ClutterGrounding : public ::testing::TestWithParam<std::string> {};
 
-// Issue 15's acceptance test, with its thresholds. NOT MET yet (docs/synth.md, "clutter"): on
-// main after the perception and clutter merges, watershed-lccp matches 84 of 143 objects (58.7 %)
-// and depth 39 (27.3 %), against 90 %. Disabled so that CI stays meaningful while issue 15 is
-// open; run it with --gtest_also_run_disabled_tests. Enable it when perception meets it.
+// Issue 15's acceptance test, with its thresholds. NOT MET yet (docs/synth.md, "clutter"): after
+// the enclosed floors and support heights (branch issue-15-quality), watershed-lccp matches 85 of
+// 143 objects (59.4 %; 84 before) and depth 39 (27.3 %), against 90 %. Disabled so that CI stays
+// meaningful while issue 15 is open; run it with --gtest_also_run_disabled_tests. Enable it when
+// perception meets it.
 TEST_P(ClutterGrounding, DISABLED_MatchesTheTruthMasksAndCentres) {
   const tasc::SynthManifest& m = clutter_manifest();
   ASSERT_GE(m.scenes.size(), 10u);
@@ -87,6 +89,10 @@ TEST_P(ClutterGrounding, DISABLED_MatchesTheTruthMasksAndCentres) {
     const tasc::ManifestScene& ms = m.scenes[k];
     const tasc::Scene& s = clutter_scenes()[k].scene;
     const tasc::GroundingResult r = tasc::ground_objects(s, go);
+    // Set TASC_PERCEPTION_OVERLAY_DIR to look at the nodes (docs/perception.md, "Looking at it").
+    if (const char* dir = std::getenv("TASC_PERCEPTION_OVERLAY_DIR"))
+      tasc::write_grounding_overlay(
+          s, r, fs::path(dir) / ("clutter-" + GetParam() + "-" + ms.id + ".png"));
     const SceneGroundingScore score = tasc::test::score_grounding(s, r.objects);
     std::size_t scene_counted = 0, scene_matched = 0;
     double worst_centre = 0.0;

@@ -209,3 +209,70 @@ TEST(GroundingStages, LabelsFollowImageRowsThenColumns) {
     EXPECT_EQ(objects[k].label, "object_" + std::to_string(k));
   }
 }
+
+TEST(GroundingStages, EnclosedFloorJoinsItsWallButNotTheTableOrAHandleHole) {
+  // Cup A: a square wall 8 cm high around a floor 5 mm above the table (below the height
+  // threshold, not table). Patch B: 5 mm high, open to the table. Ring C: a wall around a patch
+  // 1 mm above the table (the table seen through a handle: under the noise criterion).
+  const PointCloud c = tasc::test::organized_cloud([](int u, int v) {
+    if (in_rect(u, v, 24, 24, 35, 35)) return kTableZ - 0.005;
+    if (in_rect(u, v, 20, 20, 39, 39)) return kTableZ - 0.08;
+    if (in_rect(u, v, 60, 20, 69, 29)) return kTableZ - 0.005;
+    if (in_rect(u, v, 64, 54, 75, 65)) return kTableZ - 0.001;
+    if (in_rect(u, v, 60, 50, 79, 69)) return kTableZ - 0.08;
+    return kTableZ;
+  });
+  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      if (in_rect(u, v, 20, 20, 39, 39) && !in_rect(u, v, 24, 24, 35, 35)) labels[px(u, v)] = 0;
+      if (in_rect(u, v, 60, 50, 79, 69) && !in_rect(u, v, 64, 54, 75, 65)) labels[px(u, v)] = 1;
+    }
+  pd::CameraPlane plane = table_plane(c);
+  plane.noise_m = 0.002;
+  GroundingOptions o;
+  pd::fill_enclosed_floors(labels, c, plane, 0.008, o);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      if (in_rect(u, v, 24, 24, 35, 35)) {
+        EXPECT_EQ(labels[px(u, v)], 0) << u << "," << v;
+      }
+      if (in_rect(u, v, 60, 20, 69, 29)) {
+        EXPECT_EQ(labels[px(u, v)], -1) << u << "," << v;
+      }
+      if (in_rect(u, v, 64, 54, 75, 65)) {
+        EXPECT_EQ(labels[px(u, v)], -1) << u << "," << v;
+      }
+    }
+}
+
+TEST(GroundingStages, SupportHeightIsTheTopOfTheObjectUnderneath) {
+  // Base 20 x 20 px at 5 cm with a 6 x 6 px block on top at 8 cm (kept apart: no merge): the
+  // block stands at 5 cm. A box beside the base (disjoint footprint) stands on the table, and so
+  // does the base.
+  const PointCloud c = tasc::test::organized_cloud([](int u, int v) {
+    if (in_rect(u, v, 27, 27, 32, 32)) return kTableZ - 0.08;
+    if (in_rect(u, v, 20, 20, 39, 39)) return kTableZ - 0.05;
+    if (in_rect(u, v, 40, 20, 49, 29)) return kTableZ - 0.12;
+    return kTableZ;
+  });
+  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      if (in_rect(u, v, 27, 27, 32, 32))
+        labels[px(u, v)] = 1;
+      else if (in_rect(u, v, 20, 20, 39, 39))
+        labels[px(u, v)] = 0;
+      else if (in_rect(u, v, 40, 20, 49, 29))
+        labels[px(u, v)] = 2;
+    }
+  const pd::CameraPlane plane = table_plane(c);
+  const pd::TableGeometry t(c, plane, tasc::test::grid_camera());
+  pd::ClusterSet set = pd::make_clusters(labels, t, 10);
+  ASSERT_EQ(set.clusters.size(), 3u);
+  GroundingOptions o;
+  pd::support_heights(set.clusters, t, o);
+  EXPECT_NEAR(set.clusters[0].base_m, 0.0, 1e-12);  // the base, on the table
+  EXPECT_NEAR(set.clusters[1].base_m, 0.05, 1e-9);  // the block, on the base's top
+  EXPECT_NEAR(set.clusters[2].base_m, 0.0, 1e-12);  // the box beside the base
+}

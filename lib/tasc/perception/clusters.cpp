@@ -124,6 +124,77 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
   return out;
 }
 
+void fill_enclosed_floors(std::vector<int>& labels, const PointCloud& cloud,
+                          const CameraPlane& plane, double min_height_m,
+                          const GroundingOptions& o) {
+  const int W = cloud.width_px, H = cloud.height_px;
+  const std::size_t n_px = labels.size();
+  auto height = [&](std::size_t i) {
+    return plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(i))) + plane.d;
+  };
+  // 0 = not a floor pixel, 1 = low valid pixel, 2 = no depth (crossed, never labelled).
+  std::vector<std::uint8_t> kind(n_px, 0);
+  for (std::size_t i = 0; i < n_px; ++i) {
+    if (labels[i] >= 0 || plane.table_px[i]) continue;
+    const double z = cloud.points(2, static_cast<Eigen::Index>(i));
+    if (!std::isfinite(z)) {
+      kind[i] = 2;
+      continue;
+    }
+    const double h = height(i);
+    if (h >= -o.plane_distance_m && h < min_height_m) kind[i] = 1;
+  }
+  std::vector<std::uint8_t> seen(n_px, 0);
+  std::vector<std::size_t> stack, component;
+  std::map<int, std::size_t> border;
+  std::vector<double> heights;
+  for (std::size_t start = 0; start < n_px; ++start) {
+    if (kind[start] != 1 || seen[start]) continue;
+    component.clear();
+    border.clear();
+    bool open = false;  // touches the table, the image border or something else unlabelled
+    stack.assign(1, start);
+    seen[start] = 1;
+    while (!stack.empty()) {
+      const std::size_t i = stack.back();
+      stack.pop_back();
+      component.push_back(i);
+      const int u = static_cast<int>(i % static_cast<std::size_t>(W)),
+                v = static_cast<int>(i / static_cast<std::size_t>(W));
+      if (u == 0 || v == 0 || u == W - 1 || v == H - 1) open = true;
+      for (const auto& [du, dv] :
+           {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+        if (u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) continue;
+        const std::size_t q = static_cast<std::size_t>((v + dv) * W + u + du);
+        if (labels[q] >= 0) {
+          ++border[labels[q]];
+        } else if (kind[q] != 0) {
+          if (!seen[q]) seen[q] = 1, stack.push_back(q);
+        } else {
+          open = true;  // table, or a pixel out of the height range (floor, too high, beside)
+        }
+      }
+    }
+    if (open || border.empty()) continue;
+    std::size_t total = 0, best_n = 0;
+    int best = -1;
+    for (const auto& [l, n] : border) {
+      total += n;
+      if (n > best_n) best_n = n, best = l;
+    }
+    if (static_cast<double>(best_n) < o.floor_enclosing_fraction * static_cast<double>(total))
+      continue;
+    heights.clear();
+    for (std::size_t i : component)
+      if (kind[i] == 1) heights.push_back(height(i));
+    if (heights.empty()) continue;
+    std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
+    if (heights[heights.size() / 2] < o.floor_min_height_factor * plane.noise_m) continue;
+    for (std::size_t i : component)
+      if (kind[i] == 1) labels[i] = best;
+  }
+}
+
 TableGeometry::TableGeometry(const PointCloud& cloud, const CameraPlane& plane,
                              const CameraModel& camera)
     : cloud_cam(cloud),
@@ -177,6 +248,67 @@ ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& t,
   return out;
 }
 
+void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb) {
+  if (rgb.rgb.empty()) return;
+  for (PixelCluster& c : clusters) {
+    if (c.pixels.empty()) continue;
+    cv::Mat src(1, static_cast<int>(c.pixels.size()), CV_8UC3), lab;
+    for (std::size_t k = 0; k < c.pixels.size(); ++k)
+      std::copy_n(&rgb.rgb[3 * static_cast<std::size_t>(c.pixels[k])], 3,
+                  src.ptr<std::uint8_t>(0) + 3 * k);
+    cv::cvtColor(src, lab, cv::COLOR_RGB2Lab);
+    const cv::Scalar m = cv::mean(lab);
+    c.lab = Eigen::Vector3d(m[0], m[1], m[2]);
+  }
+}
+
+void support_heights(std::vector<PixelCluster>& clusters, const TableGeometry& t,
+                     const GroundingOptions& o) {
+  const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
+  std::vector<int> owner(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), -1);
+  for (std::size_t k = 0; k < clusters.size(); ++k)
+    for (std::uint32_t px : clusters[k].pixels) owner[px] = static_cast<int>(k);
+  constexpr int kNextToPx = 2;  // "next to": within this many pixels in the image
+  for (std::size_t k = 0; k < clusters.size(); ++k) {
+    PixelCluster& child = clusters[k];
+    if (child.pixels.empty()) continue;
+    Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+    for (std::uint32_t px : child.pixels) centroid += t.on_table(px);
+    centroid /= static_cast<double>(child.pixels.size());
+    // Its low end (5th percentile of its heights): nothing of a stacked child is seen below the
+    // surface it stands on (an object beside a lower one shows its side or its inner floor).
+    std::vector<double> own;
+    own.reserve(child.pixels.size());
+    for (std::uint32_t px : child.pixels) own.push_back(t.height_m(px));
+    std::nth_element(own.begin(), own.begin() + own.size() / 20, own.end());
+    const double low_m = own[own.size() / 20];
+    // Heights of each other cluster's pixels next to the child.
+    std::map<int, std::vector<double>> next_to;
+    for (std::uint32_t px : child.pixels) {
+      const int u = static_cast<int>(px % static_cast<std::uint32_t>(W)),
+                v = static_cast<int>(px / static_cast<std::uint32_t>(W));
+      for (int dv = -kNextToPx; dv <= kNextToPx; ++dv)
+        for (int du = -kNextToPx; du <= kNextToPx; ++du) {
+          if (u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) continue;
+          const std::uint32_t q = static_cast<std::uint32_t>((v + dv) * W + u + du);
+          const int b = owner[q];
+          if (b >= 0 && b != static_cast<int>(k)) next_to[b].push_back(t.height_m(q));
+        }
+    }
+    for (auto& [b, heights] : next_to) {
+      const PixelCluster& base = clusters[static_cast<std::size_t>(b)];
+      if (base.top_m >= child.top_m || base.footprint.size() < 3 ||
+          !inside_hull(base.footprint, centroid))
+        continue;
+      std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
+      const double h = heights[heights.size() / 2];
+      if (h >= o.stacked_top_fraction * base.top_m && low_m >= h - o.min_height_m &&
+          h > child.base_m)
+        child.base_m = h;
+    }
+  }
+}
+
 void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
                   const GroundingOptions& o) {
   // Largest first, so a piece goes to the largest cluster holding it. Objects standing side by
@@ -199,8 +331,14 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
                             .squaredNorm());
     return std::sqrt(best);
   };
+  auto other_colour = [&](const PixelCluster& a, const PixelCluster& b) {
+    if (!a.lab || !b.lab) return false;
+    Eigen::Vector3d d = *a.lab - *b.lab;
+    d.x() *= 0.5;  // lightness varies with shading across one object's faces
+    return d.norm() > o.merge_colour_distance;
+  };
   auto stands_on = [&](const PixelCluster& piece, const PixelCluster& base) {
-    if (base.footprint.size() < 3) return false;
+    if (base.footprint.size() < 3 || other_colour(piece, base)) return false;
     const Eigen::Vector4d& b = base.footprint_box;
     const Eigen::Vector4d& p = piece.footprint_box;
     if (p(0) > b(2) || p(2) < b(0) || p(1) > b(3) || p(3) < b(1)) return false;
@@ -231,6 +369,11 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
       for (int e = 2; e < 4; ++e) dst.box_px(e) = std::max(dst.box_px(e), small.box_px(e));
       dst.top_m = std::max(dst.top_m, small.top_m);
       dst.area_m2 += small.area_m2;
+      if (dst.lab && small.lab) {
+        const double wd = static_cast<double>(dst.pixels.size() - small.pixels.size());
+        const double ws = static_cast<double>(small.pixels.size());
+        dst.lab = (wd * *dst.lab + ws * *small.lab) / (wd + ws);
+      }
       Eigen::Matrix2Xd both(
           2, static_cast<Eigen::Index>(dst.footprint.size() + small.footprint.size()));
       Eigen::Index n_both = 0;

@@ -116,8 +116,10 @@ struct Context {
 };
 
 // One object from its pixels, or nullopt (with a warning) when too few valid points remain.
+// base_m: height above the table of the surface the object stands on (stacked objects).
 std::optional<GroundedObject> build_object(const Context& c, const std::string& label,
-                                           const std::vector<std::uint32_t>& pixels) {
+                                           const std::vector<std::uint32_t>& pixels,
+                                           double base_m = 0.0) {
   const int min_points = std::max(c.o.min_object_points, c.o.axes == ObjectAxes::kObb ? 4 : 1);
   if (static_cast<int>(pixels.size()) < min_points) {
     spdlog::warn("{}: object \"{}\" skipped: {} valid depth points, need at least {}", c.source,
@@ -167,11 +169,63 @@ std::optional<GroundedObject> build_object(const Context& c, const std::string& 
   const ObjectFrame f =
       c.o.axes == ObjectAxes::kObb
           ? obb_frame(g.points_world, c.up_world, c.o.seed, c.source + ": " + label)
-          : pca_frame(g.points_world, c.up_world, c.table_height_m);
+          : pca_frame(g.points_world, c.up_world,
+                      c.table_height_m ? std::optional<double>(*c.table_height_m + base_m)
+                                       : std::nullopt);
   g.centre_world = f.centre;
   g.axes_world = f.axes;
   g.extents_m = f.extents;
   return g;
+}
+
+// Every support-plane candidate and the choice, at debug level.
+void log_plane_candidates(const std::string& source, const std::vector<PlaneCandidate>& cands) {
+  for (std::size_t k = 0; k < cands.size(); ++k) {
+    const PlaneCandidate& pc = cands[k];
+    spdlog::debug(
+        "{}: plane candidate {}: n_cam ({:.3f} {:.3f} {:.3f}) d {:.3f} m, region {} px, supports "
+        "{} px{}",
+        source, k, pc.n_cam.x(), pc.n_cam.y(), pc.n_cam.z(), pc.d_m, pc.region_px, pc.supported_px,
+        pc.chosen                   ? " <- support plane"
+        : pc.same_surface_as_larger ? " (same surface as a larger one)"
+                                    : "");
+  }
+}
+
+// The geometric path's stages after the support plane (docs/perception.md, "Stages"): candidate
+// pixels, split, enclosed floors, clusters, colours, merge, fragments, support heights, objects,
+// filter, label. Fills result.objects and the segmentation / objects timings.
+void ground_geometric(const Context& c, const CameraPlane& plane,
+                      const std::vector<std::uint8_t>& valid, GroundingResult& result) {
+  const GroundingOptions& o = c.o;
+  const Scene& scene = c.scene;
+  const auto t_start = Clock::now();
+  const double min_height_m = std::max(o.min_height_m, o.plane_noise_factor * plane.noise_m);
+  result.min_height_used_m = min_height_m;
+  spdlog::debug("{}: table noise {:.4f} m, objects from {:.4f} m above it", c.source, plane.noise_m,
+                min_height_m);
+  const CandidatePixels cand = candidate_pixels(scene, c.cloud_cam, valid, plane, min_height_m, o);
+  std::vector<int> labels =
+      o.object_split == ObjectSplit::kDepth
+          ? segment_candidates(c.cloud_cam, cand.candidate, o)
+          : segment_regions(c.cloud_cam, scene.rgb.rgb.empty() ? nullptr : &scene.rgb,
+                            cand.candidate, cand.seedable, o);
+  if (o.fill_floors) fill_enclosed_floors(labels, c.cloud_cam, plane, min_height_m, o);
+  const TableGeometry table(c.cloud_cam, plane, scene.camera);
+  ClusterSet set = make_clusters(labels, table, o.min_cluster_px);
+  if (!scene.rgb.rgb.empty() && o.merge_colour_distance > 0.0) set_colours(set.clusters, scene.rgb);
+  if (o.merge_contained) merge_pieces(set.clusters, table, o);
+  absorb_fragments(set.clusters, set.fragments, table, o);
+  support_heights(set.clusters, table, o);
+  const auto t_segmented = Clock::now();
+  result.timings.segmentation_s = seconds_between(t_start, t_segmented);
+  for (const PixelCluster& cl : set.clusters) {
+    if (cl.pixels.empty() || cl.area_m2 < o.min_visible_area_m2) continue;
+    std::optional<GroundedObject> g = build_object(c, "cluster", cl.pixels, cl.base_m);
+    if (g && plausible_object(cl.area_m2, *g, o)) result.objects.push_back(std::move(*g));
+  }
+  label_objects(result.objects);
+  result.timings.objects_s = seconds_between(t_segmented, Clock::now());
 }
 
 }  // namespace
@@ -223,17 +277,7 @@ GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
   result.timings.plane_s = seconds_between(t_plane, t_plane_done);
   if (plane) {
     result.plane_candidates = plane->candidates;
-    for (std::size_t k = 0; k < plane->candidates.size(); ++k) {
-      const PlaneCandidate& pc = plane->candidates[k];
-      spdlog::debug(
-          "{}: plane candidate {}: n_cam ({:.3f} {:.3f} {:.3f}) d {:.3f} m, region {} px, supports "
-          "{} px{}",
-          source, k, pc.n_cam.x(), pc.n_cam.y(), pc.n_cam.z(), pc.d_m, pc.region_px,
-          pc.supported_px,
-          pc.chosen                   ? " <- support plane"
-          : pc.same_surface_as_larger ? " (same surface as a larger one)"
-                                      : "");
-    }
+    log_plane_candidates(source, plane->candidates);
   }
 
   if (scene.camera.world_from_cam) {
@@ -277,29 +321,7 @@ GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
 
   if (!plane)
     throw InputError(source, "depth", "geometric segmentation needs a table plane; none found");
-  const double min_height_m = std::max(o.min_height_m, o.plane_noise_factor * plane->noise_m);
-  result.min_height_used_m = min_height_m;
-  spdlog::debug("{}: table noise {:.4f} m, objects from {:.4f} m above it", source, plane->noise_m,
-                min_height_m);
-  const CandidatePixels cand = candidate_pixels(scene, cloud, valid, *plane, min_height_m, o);
-  const std::vector<int> labels =
-      o.object_split == ObjectSplit::kDepth
-          ? segment_candidates(cloud, cand.candidate, o)
-          : segment_regions(cloud, scene.rgb.rgb.empty() ? nullptr : &scene.rgb, cand.candidate,
-                            cand.seedable, o);
-  const TableGeometry table(cloud, *plane, scene.camera);
-  ClusterSet set = make_clusters(labels, table, o.min_cluster_px);
-  if (o.merge_contained) merge_pieces(set.clusters, table, o);
-  absorb_fragments(set.clusters, set.fragments, table, o);
-  const auto t_segmented = Clock::now();
-  result.timings.segmentation_s = seconds_between(t_plane_done, t_segmented);
-  for (const PixelCluster& cl : set.clusters) {
-    if (cl.pixels.empty() || cl.area_m2 < o.min_visible_area_m2) continue;
-    std::optional<GroundedObject> g = build_object(c, "cluster", cl.pixels);
-    if (g && plausible_object(cl.area_m2, *g, o)) result.objects.push_back(std::move(*g));
-  }
-  label_objects(result.objects);
-  result.timings.objects_s = seconds_between(t_segmented, Clock::now());
+  ground_geometric(c, *plane, valid, result);
   spdlog::debug(
       "{}: grounding times: cloud {:.2f} ms, plane {:.2f} ms, segmentation {:.2f} ms, objects "
       "{:.2f} ms",

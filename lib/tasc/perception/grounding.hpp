@@ -168,6 +168,11 @@ struct GroundingOptions {
   double seed_height_factor = 2.0;        // table-coloured candidates seed regions only this many
                                           // times min height above the table
   double min_height_m = 0.008;            // points at least this far above the table are "object"
+  bool fill_floors = true;                // the inner floor of a hollow object (low, enclosed by
+                                          // one segment, not table) joins that segment
+  double floor_min_height_factor = 1.0;   // ... when its median height is at least this x the
+                                          // table noise (not the table seen through a handle)
+  double floor_enclosing_fraction = 0.8;  // ... and that segment holds this share of its border
   double depth_jump_ratio = 0.02;         // neighbours whose depths differ by more than
                                           // ratio * depth (+ depth_jump_min_m) are not connected
   double depth_jump_min_m = 0.004;
@@ -200,6 +205,11 @@ struct GroundingOptions {
   bool merge_contained = true;
   double merge_footprint_fraction = 0.9;
   double merge_gap_m = 0.015;
+  double merge_colour_distance = 0.0;  // > 0: stacked pieces of a different colour (CIE Lab
+                                       // distance, L at half weight, 8-bit scale) are objects
+                                       // apart; 0 = off (a bottle's cap, a drill's battery)
+  double stacked_top_fraction = 0.8;   // a child stands on a lower object whose pixels next to
+                                       // it are this high (share of its top): the child's base
 
   // Both paths: an object needs at least this many valid points after outlier removal.
   int min_object_points = 30;

@@ -120,6 +120,18 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud_cam
                                  const std::vector<std::uint8_t>& valid, const CameraPlane& plane,
                                  double min_height_m, const GroundingOptions& options);
 
+// 2b. Enclosed floors (after the split, before the clusters): the inner floor of a hollow object
+// (a bowl's, a mug's) lies within a few millimetres of the table, below the height threshold, and
+// is not part of the table region (the wall encloses it in the image, so it is not connected to
+// the table's inlier region). Each 4-connected set of such low pixels (valid, unlabelled, not
+// table, height in [-plane_distance_m, min_height_m)) that no table pixel and no image border
+// touches, at least floor_min_height_factor x the table noise above the plane (median; the
+// table seen through a handle is at the table's height), joins the label that holds at least
+// floor_enclosing_fraction of its labelled border (pixels without depth are skipped across).
+void fill_enclosed_floors(std::vector<int>& labels, const PointCloud& cloud_cam,
+                          const CameraPlane& plane, double min_height_m,
+                          const GroundingOptions& options);
+
 // The support plane's in-plane basis (e1, e2) and the camera's focal lengths: heights, footprints
 // (points projected on the plane, metres) and visible areas of single pixels.
 struct TableGeometry {
@@ -141,6 +153,11 @@ struct PixelCluster {
   double top_m = 0.0, area_m2 = 0.0;
   std::vector<Eigen::Vector2d> footprint;
   Eigen::Vector4d footprint_box = Eigen::Vector4d::Zero();
+  // Mean CIE Lab colour (OpenCV 8-bit scale) of its pixels; absent without RGB (set_colours).
+  std::optional<Eigen::Vector3d> lab;
+  // Height above the table of the surface it stands on: 0 on the table, the top of the object
+  // under it when stacked (support_heights).
+  double base_m = 0.0;
 };
 
 // 3. Clusters: the segmentation's labels grouped (label order); groups under min_cluster_px are
@@ -152,12 +169,26 @@ struct ClusterSet {
 ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& table,
                          int min_cluster_px);
 
+// 3b. Colours: each cluster's mean CIE Lab colour (for the merge's colour cue).
+void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb);
+
 // 4. Merge: pieces of one object join a larger cluster (largest first) when stacked (at least
 // merge_footprint_fraction of the piece projects inside the larger one's footprint) or broken
-// (image box at least half inside the larger one's and within merge_gap_m in 3-D). Merged-away
-// clusters are left empty (pixels cleared).
+// (image box at least half inside the larger one's and within merge_gap_m in 3-D). With colours
+// (set_colours), a stacked piece whose mean colour differs from the larger one's by more than
+// merge_colour_distance is a different object standing on it (a box on a scale) and stays apart.
+// Merged-away clusters are left empty (pixels cleared).
 void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& table,
                   const GroundingOptions& options);
+
+// 4b. Support heights: a cluster whose footprint centroid lies inside a lower cluster's footprint,
+// that touches it in the image where that cluster is flat at its top (median height of its
+// pixels next to the child within stacked_top_fraction of its top) and that shows nothing more
+// than min_height_m below that height (5th percentile of its heights) stands on it: base_m = that
+// median height. A child nested in a hollow one (a can in a bowl) touches its inner wall and
+// floor, far below its rim, and keeps base_m = 0 (its hidden part reaches down to the floor).
+void support_heights(std::vector<PixelCluster>& clusters, const TableGeometry& table,
+                     const GroundingOptions& options);
 
 // 5. Fragments: each joins the cluster of a pixel within fragment_link_radius_px whose depth
 // differs by at most fragment_depth_step_m (a few passes for chains); the rest stay unassigned.

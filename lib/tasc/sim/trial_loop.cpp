@@ -98,6 +98,95 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
   return run_closed_loop_trial(scene, spec, options, keep_trace, *method);
 }
 
+namespace {
+
+// The trial's trace header: every column group, and the belief columns for an assisted method.
+void start_trace(const ReplayScene& scene, const TrialSpec& spec, Trace& trace) {
+  trace.source =
+      spec.task + "/" + to_string(spec.method) + "/" + spec.scene + "/" + std::to_string(spec.seed);
+  trace.has_q = trace.has_assist = trace.has_mode = trace.has_true_goal = trace.has_held = true;
+  trace.has_goal = spec.method != MethodId::kTeleop;
+  if (trace.has_goal)
+    for (const GraphNode& n : scene.graph.nodes) trace.belief_nodes.push_back(n.id);
+}
+
+// Whether the trial ends after this tick (t_s: the time at its end), with r's success or failure:
+// the failed-grasp limit, a deadlock, a contact (collisions on), then the task check at the
+// moment the pursued relation is judged (judged_at: a place at release, insert and hit while
+// held). The user hears the grasp result first.
+bool trial_ends(const KinematicWorld::StepReport& rep, const std::vector<RelationTruth>& relations,
+                const RelationTruth& relation, const ReplayOptions& options, double t_s,
+                const KinematicWorld& world, SimulatedUser& user, TrialResult& r) {
+  const TrialSpec& spec = r.spec;
+  if (rep.grasp == GraspEvent::kAttached || rep.grasp == GraspEvent::kFailed) {
+    user.on_grasp_result(rep.grasp, rep.object);
+    if (user.failed_grasps() >= options.max_failed_grasps) {
+      r.failure = TrialFailure::kFailedGraspLimit;
+      return true;
+    }
+  }
+  if (rep.deadlocked) {
+    r.failure = TrialFailure::kDeadlock;
+    return true;
+  }
+  if (rep.contact) {  // an irreversible disturbance of the scene (collisions on)
+    spdlog::debug("{} t={:.2f}: disturbed: {} touched {}", spec.scene, t_s, rep.contact->part,
+                  rep.contact->object);
+    r.failure = TrialFailure::kDisturbed;
+    return true;
+  }
+  const bool held = world.held() == world.object_index(relation.actor);
+  const bool judged_now = judged_at(task_kind_from_action(relation.action)) == JudgedAt::kRelease
+                              ? rep.grasp == GraspEvent::kReleased && rep.object == relation.actor
+                              : held;
+  if (judged_now) {
+    const TaskStatus st = check_tasks({relation}, world, options.check);
+    if (st.satisfied && &relation == &relations.back()) {
+      // The last relation of the sequence: the task is done when every relation still holds.
+      r.success = check_tasks(relations, world, options.check).satisfied;
+      if (!r.success) r.failure = TrialFailure::kDropped;
+      return true;
+    }
+    if (!st.satisfied && !held &&
+        !user.backing_off()) {  // a back-off's release is a regrasp, not a drop
+      r.failure = TrialFailure::kDropped;
+      return true;
+    }
+  }
+  return false;
+}
+
+// The trial's totals after its last tick (`ticks` ticks of dt_s): failure by timeout when nothing
+// else ended it, completion time, inputs, the assisted fraction and goal accuracy.
+void finish_result(const TrialSpec& spec, const SimulatedUser& user, const KinematicWorld& world,
+                   const InputCounter& counter, std::size_t ticks, double dt, std::size_t assisted,
+                   std::size_t counted, std::size_t correct, TrialResult& r) {
+  if (!r.success && r.failure == TrialFailure::kNone) r.failure = TrialFailure::kTimeout;
+  if (!r.success) {
+    const Pose& g = user.last_goal();
+    const Pose& c = world.world_from_tcp();
+    spdlog::debug(
+        "{}/{}/{}: {} in stage {}: TCP ({:.3f}, {:.3f}, {:.3f}), goal ({:.3f}, {:.3f}, {:.3f}), "
+        "{:.2f} rad apart",
+        to_string(spec.method), spec.scene, spec.seed, to_string(r.failure),
+        to_string(user.stage()), c.translation().x(), c.translation().y(), c.translation().z(),
+        g.translation().x(), g.translation().y(), g.translation().z(),
+        geodesic_angle(g.linear(), c.linear()));
+  }
+  r.completion_time_s = static_cast<double>(ticks) * dt;
+  const InputCounts& counts = counter.counts();
+  r.inputs = counts.inputs;
+  r.rotation_inputs = counts.rotation_inputs;
+  r.presses = counts.presses;
+  r.rotation_presses = counts.rotation_presses;
+  if (!r.time_to_grasp_s) r.to_grasp = counts;
+  r.assisted_fraction = static_cast<double>(assisted) / static_cast<double>(ticks);
+  if (spec.method != MethodId::kTeleop && counted > 0)
+    r.goal_accuracy = static_cast<double>(correct) / counted;
+}
+
+}  // namespace
+
 TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spec,
                                   const ReplayOptions& options, bool keep_trace,
                                   AssistMethod& robot) {
@@ -118,15 +207,7 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
   const double dt = world.dt_s();
   const int delay = user.reaction_ticks(dt);
   std::deque<Pose> seen;  // TCP poses of the last `delay` ticks, oldest first
-  if (keep_trace) {
-    r.trace.source = spec.task + "/" + to_string(spec.method) + "/" + spec.scene + "/" +
-                     std::to_string(spec.seed);
-    r.trace.has_q = r.trace.has_assist = r.trace.has_mode = r.trace.has_true_goal =
-        r.trace.has_held = true;
-    r.trace.has_goal = spec.method != MethodId::kTeleop;
-    if (r.trace.has_goal)
-      for (const GraphNode& n : scene.graph.nodes) r.trace.belief_nodes.push_back(n.id);
-  }
+  if (keep_trace) start_trace(scene, spec, r.trace);
   std::size_t assisted = 0, counted = 0, correct = 0;
   const auto max_ticks = static_cast<std::size_t>(std::ceil(options.timeout_s / dt));
   std::size_t tick = 0;
@@ -151,7 +232,6 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
     MethodInput in = method_input(world, cmd.lin_mps, cmd.rot_radps, cmd.gripper);
     in.hand = hand;
     const MethodOutput out = method->step(in);
-    const int actor = world.object_index(relation.actor);
     const std::string true_goal =
         node_of(scene, out.mode == AssistMode::kInteraction ? relation.target : relation.actor);
     if (keep_trace) {
@@ -183,65 +263,12 @@ TrialResult run_closed_loop_trial(const ReplayScene& scene, const TrialSpec& spe
     if (rep.grasp != GraspEvent::kNone)
       spdlog::debug("{} t={:.2f}: grasp {} {}", spec.scene, static_cast<double>(tick) * dt,
                     to_string(rep.grasp), rep.object);
-    if (rep.grasp == GraspEvent::kAttached || rep.grasp == GraspEvent::kFailed) {
-      user.on_grasp_result(rep.grasp, rep.object);
-      if (user.failed_grasps() >= options.max_failed_grasps) {
-        r.failure = TrialFailure::kFailedGraspLimit;
-        break;
-      }
-    }
-    if (rep.deadlocked) {
-      r.failure = TrialFailure::kDeadlock;
+    if (trial_ends(rep, relations, relation, options, static_cast<double>(tick + 1) * dt, world,
+                   user, r))
       break;
-    }
-    if (rep.contact) {  // an irreversible disturbance of the scene (collisions on)
-      spdlog::debug("{} t={:.2f}: disturbed: {} touched {}", spec.scene,
-                    static_cast<double>(tick + 1) * dt, rep.contact->part, rep.contact->object);
-      r.failure = TrialFailure::kDisturbed;
-      break;
-    }
-    const bool held = world.held() == actor;
-    const bool judged_now = judged_at(task_kind_from_action(relation.action)) == JudgedAt::kRelease
-                                ? rep.grasp == GraspEvent::kReleased && rep.object == relation.actor
-                                : held;
-    if (judged_now) {
-      const TaskStatus st = check_tasks({relation}, world, options.check);
-      if (st.satisfied && &relation == &relations.back()) {
-        // The last relation of the sequence: the task is done when every relation still holds.
-        r.success = check_tasks(relations, world, options.check).satisfied;
-        if (!r.success) r.failure = TrialFailure::kDropped;
-        break;
-      }
-      if (!st.satisfied && !held &&
-          !user.backing_off()) {  // a back-off's release is a regrasp, not a drop
-        r.failure = TrialFailure::kDropped;
-        break;
-      }
-    }
   }
-  if (!r.success && r.failure == TrialFailure::kNone) r.failure = TrialFailure::kTimeout;
-  if (!r.success) {
-    const Pose& g = user.last_goal();
-    const Pose& c = world.world_from_tcp();
-    spdlog::debug(
-        "{}/{}/{}: {} in stage {}: TCP ({:.3f}, {:.3f}, {:.3f}), goal ({:.3f}, {:.3f}, {:.3f}), "
-        "{:.2f} rad apart",
-        to_string(spec.method), spec.scene, spec.seed, to_string(r.failure),
-        to_string(user.stage()), c.translation().x(), c.translation().y(), c.translation().z(),
-        g.translation().x(), g.translation().y(), g.translation().z(),
-        geodesic_angle(g.linear(), c.linear()));
-  }
-  r.completion_time_s = static_cast<double>(std::min(tick + 1, max_ticks)) * dt;
-  const InputCounts& counts = counter.counts();
-  r.inputs = counts.inputs;
-  r.rotation_inputs = counts.rotation_inputs;
-  r.presses = counts.presses;
-  r.rotation_presses = counts.rotation_presses;
-  if (!r.time_to_grasp_s) r.to_grasp = counts;
-  r.assisted_fraction =
-      static_cast<double>(assisted) / static_cast<double>(std::min(tick + 1, max_ticks));
-  if (spec.method != MethodId::kTeleop && counted > 0)
-    r.goal_accuracy = static_cast<double>(correct) / counted;
+  finish_result(spec, user, world, counter, std::min(tick + 1, max_ticks), dt, assisted, counted,
+                correct, r);
   return r;
 }
 

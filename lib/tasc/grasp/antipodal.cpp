@@ -12,6 +12,7 @@
 #include <cstring>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -200,6 +201,83 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
                                  options, seed);
 }
 
+namespace {
+
+// The object's surface normals from its k nearest neighbours (PCL; NaN for a degenerate
+// neighbourhood).
+pcl::PointCloud<pcl::Normal> object_normals(const pcl::PointCloud<pcl::PointXYZ>::Ptr& object,
+                                            int neighbours) {
+  auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
+  pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> estimator;
+  estimator.setInputCloud(object);
+  estimator.setSearchMethod(tree);
+  estimator.setKSearch(neighbours);
+  pcl::PointCloud<pcl::Normal> normals;
+  estimator.compute(normals);
+  return normals;
+}
+
+// Approach angles about the closing line, in the order tried: 0, +d, -d, +2d, -2d, ... (closest
+// to straight down first), `samples` of them, d = 2 pi / samples.
+std::vector<double> approach_angles(int samples) {
+  std::vector<double> angles;
+  const double step = 2.0 * kPi / samples;
+  angles.push_back(0.0);
+  for (int k = 1; static_cast<int>(angles.size()) < samples; ++k) {
+    angles.push_back(k * step);
+    if (static_cast<int>(angles.size()) < samples) angles.push_back(-k * step);
+  }
+  return angles;
+}
+
+// The first collision-free grasp closing from contact p1 to p2: approach angles in order, each
+// from the contact depth 0 down to half a pad, lifting the TCP only against the table (a scene
+// contact ends that approach). nullopt when every approach collides or is too steep.
+std::optional<GraspCandidate> first_free_grasp(const Eigen::Vector3d& p1, const Eigen::Vector3d& p2,
+                                               double score, const std::vector<double>& angles,
+                                               const AntipodalOptions& options,
+                                               const HandObstacles& scene,
+                                               const SupportPlane& table) {
+  const Eigen::Vector3d up = table.normal_world.normalized();
+  const double max_up = std::sin(options.max_approach_elevation_rad);
+  const double max_depth = std::max(0.0, 0.5 * options.hand.pad_length_m - 0.001);
+  const double width = (p2 - p1).norm();
+  const Eigen::Vector3d y = (p2 - p1) / width;
+  const Eigen::Vector3d centre = 0.5 * (p1 + p2);
+  Eigen::Vector3d z0 = -up - (-up).dot(y) * y;
+  if (z0.norm() < 1e-6) z0 = y.unitOrthogonal();
+  z0.normalize();
+  const Eigen::Vector3d x0 = y.cross(z0);
+  const std::vector<HandBox> boxes = hand_boxes(options.hand, width);
+  for (const double theta : angles) {
+    const Eigen::Vector3d z = std::cos(theta) * z0 + std::sin(theta) * x0;
+    if (z.dot(up) > max_up) continue;
+    Eigen::Matrix3d R;
+    R.col(0) = y.cross(z);
+    R.col(1) = y;
+    R.col(2) = z;
+    for (int k = 0; k < options.depth_samples; ++k) {
+      const double depth =
+          options.depth_samples == 1 ? 0.0 : max_depth * k / (options.depth_samples - 1);
+      const Pose world_from_grasp = make_pose(R, centre - depth * z);
+      const Contact contact =
+          collision(world_from_grasp, boxes, scene, table, options.table_margin_m);
+      if (contact == Contact::kScene) break;
+      if (contact == Contact::kTable) continue;
+      GraspCandidate g;
+      g.world_from_grasp = world_from_grasp;
+      g.width_m = width;
+      g.score = score;
+      g.object = options.object;
+      g.contact_depth_m = depth;
+      return g;
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
 std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& object_points_world,
                                                     const HandObstacles& scene,
                                                     const SupportPlane& table,
@@ -212,13 +290,7 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
                      "expected at least " + std::to_string(options.normal_neighbours) +
                          " finite points, got " + std::to_string(object->size()));
   }
-  auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
-  pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> estimator;
-  estimator.setInputCloud(object);
-  estimator.setSearchMethod(tree);
-  estimator.setKSearch(options.normal_neighbours);
-  pcl::PointCloud<pcl::Normal> normals;
-  estimator.compute(normals);
+  const pcl::PointCloud<pcl::Normal> normals = object_normals(object, options.normal_neighbours);
 
   // The object's points as doubles (the same values the normals were computed from) for the
   // exact second-contact tests, and as float columns for the vectorised prefilter.
@@ -236,19 +308,8 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
 
   const double cos_friction = std::cos(options.friction_angle_rad);
   const double max_width = options.hand.max_opening_m - 2.0 * options.hand.clearance_m;
-  const Eigen::Vector3d up = table.normal_world.normalized();
-  const double max_up = std::sin(options.max_approach_elevation_rad);
-  const double max_depth = std::max(0.0, 0.5 * options.hand.pad_length_m - 0.001);
 
-  // Approach angles about y, in the order tried: 0, +d, -d, +2d, -2d, ... (closest to straight down
-  // first).
-  std::vector<double> angles;
-  const double step = 2.0 * kPi / options.approach_samples;
-  angles.push_back(0.0);
-  for (int k = 1; static_cast<int>(angles.size()) < options.approach_samples; ++k) {
-    angles.push_back(k * step);
-    if (static_cast<int>(angles.size()) < options.approach_samples) angles.push_back(-k * step);
-  }
+  const std::vector<double> angles = approach_angles(options.approach_samples);
 
   auto normal_of = [&](std::size_t i) -> Eigen::Vector3d {
     const auto& n = normals[i];
@@ -321,40 +382,11 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
     }
     for (std::size_t side = 0; side < 2; ++side) {
       if (best[side] < 0) continue;
-      const Eigen::Vector3d p2 = points.col(best[side]);
-      const double width = (p2 - p1).norm();
-      const Eigen::Vector3d y = (p2 - p1) / width;
-      const Eigen::Vector3d centre = 0.5 * (p1 + p2);
-      Eigen::Vector3d z0 = -up - (-up).dot(y) * y;
-      if (z0.norm() < 1e-6) z0 = y.unitOrthogonal();
-      z0.normalize();
-      const Eigen::Vector3d x0 = y.cross(z0);
-      const std::vector<HandBox> boxes = hand_boxes(options.hand, width);
-      for (const double theta : angles) {
-        const Eigen::Vector3d z = std::cos(theta) * z0 + std::sin(theta) * x0;
-        if (z.dot(up) > max_up) continue;
-        Eigen::Matrix3d R;
-        R.col(0) = y.cross(z);
-        R.col(1) = y;
-        R.col(2) = z;
-        for (int k = 0; k < options.depth_samples && !result.found[side]; ++k) {
-          const double depth =
-              options.depth_samples == 1 ? 0.0 : max_depth * k / (options.depth_samples - 1);
-          const Pose world_from_grasp = make_pose(R, centre - depth * z);
-          const Contact contact =
-              collision(world_from_grasp, boxes, scene, table, options.table_margin_m);
-          // Lifting the TCP only helps against the table; a scene contact ends this approach.
-          if (contact == Contact::kScene) break;
-          if (contact == Contact::kTable) continue;
-          GraspCandidate& g = result.grasp[side];
-          g.world_from_grasp = world_from_grasp;
-          g.width_m = width;
-          g.score = best_score[side];
-          g.object = options.object;
-          g.contact_depth_m = depth;
-          result.found[side] = true;
-        }
-        if (result.found[side]) break;
+      const std::optional<GraspCandidate> g = first_free_grasp(
+          p1, points.col(best[side]), best_score[side], angles, options, scene, table);
+      if (g) {
+        result.grasp[side] = *g;
+        result.found[side] = true;
       }
     }
     return result;

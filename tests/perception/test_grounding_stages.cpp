@@ -115,29 +115,42 @@ TEST(GroundingStages, ClustersCarryBoxTopAreaAndFootprint) {
   EXPECT_NEAR(cl.footprint_box(3) - cl.footprint_box(1), side, 1e-9);
 }
 
+// Base 20 x 20 px at 5 cm, a 6 x 6 px block on it at 8 cm, and a 10 x 10 px box at 12 cm whose
+// left column is box_u0 (41: a 1 px image gap to the base; 40: touching it in the image); labels
+// 0 base, 1 block, 2 box.
+struct BlockOnBase {
+  PointCloud cloud;
+  std::vector<int> labels;
+  pd::CameraPlane plane;
+};
+BlockOnBase block_on_base_beside_box(int box_u0) {
+  const int box_u1 = box_u0 + 9;
+  const auto shape = [&](int u, int v) {
+    if (in_rect(u, v, 27, 27, 32, 32)) return 1;
+    if (in_rect(u, v, 20, 20, 39, 39)) return 0;
+    if (in_rect(u, v, box_u0, 20, box_u1, 29)) return 2;
+    return -1;
+  };
+  constexpr double kHeight_m[3] = {0.05, 0.08, 0.12};
+  BlockOnBase s;
+  s.cloud = tasc::test::organized_cloud([&](int u, int v) {
+    const int k = shape(u, v);
+    return k < 0 ? kTableZ : kTableZ - kHeight_m[k];
+  });
+  s.labels.assign(static_cast<std::size_t>(kW * kH), -1);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) s.labels[px(u, v)] = shape(u, v);
+  s.plane = table_plane(s.cloud);
+  return s;
+}
+
 TEST(GroundingStages, MergeJoinsAStackedPieceButNotANeighbour) {
   // Base 20 x 20 px at 5 cm; a 6 x 6 px block on top of it (8 cm: inside its footprint); a
   // 10 x 10 px box beside it (disjoint footprint, 1 px gap in the image, > merge_gap_m in 3-D
   // because of its height).
-  const PointCloud c = tasc::test::organized_cloud([](int u, int v) {
-    if (in_rect(u, v, 27, 27, 32, 32)) return kTableZ - 0.08;
-    if (in_rect(u, v, 20, 20, 39, 39)) return kTableZ - 0.05;
-    if (in_rect(u, v, 41, 20, 50, 29)) return kTableZ - 0.12;
-    return kTableZ;
-  });
-  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
-  for (int v = 0; v < kH; ++v)
-    for (int u = 0; u < kW; ++u) {
-      if (in_rect(u, v, 27, 27, 32, 32))
-        labels[px(u, v)] = 1;
-      else if (in_rect(u, v, 20, 20, 39, 39))
-        labels[px(u, v)] = 0;
-      else if (in_rect(u, v, 41, 20, 50, 29))
-        labels[px(u, v)] = 2;
-    }
-  const pd::CameraPlane plane = table_plane(c);
-  const pd::TableGeometry t(c, plane, tasc::test::grid_camera());
-  pd::ClusterSet set = pd::make_clusters(labels, t, 10);
+  const BlockOnBase scene = block_on_base_beside_box(41);
+  const pd::TableGeometry t(scene.cloud, scene.plane, tasc::test::grid_camera());
+  pd::ClusterSet set = pd::make_clusters(scene.labels, t, 10);
   ASSERT_EQ(set.clusters.size(), 3u);
   GroundingOptions o;
   pd::merge_pieces(set.clusters, t, o);
@@ -146,8 +159,11 @@ TEST(GroundingStages, MergeJoinsAStackedPieceButNotANeighbour) {
     if (!cl.pixels.empty()) sizes.push_back(cl.pixels.size());
   std::sort(sizes.begin(), sizes.end());
   EXPECT_EQ(sizes, (std::vector<std::size_t>{100, 400}));  // base + block (364 + 36), box apart
-  for (const pd::PixelCluster& cl : set.clusters)
-    if (cl.pixels.size() == 400) EXPECT_NEAR(cl.top_m, 0.08, 1e-12);
+  for (const pd::PixelCluster& cl : set.clusters) {
+    if (cl.pixels.size() == 400) {
+      EXPECT_NEAR(cl.top_m, 0.08, 1e-12);
+    }
+  }
 }
 
 TEST(GroundingStages, FragmentsJoinOnlyTheSameSurface) {
@@ -250,25 +266,9 @@ TEST(GroundingStages, SupportHeightIsTheTopOfTheObjectUnderneath) {
   // Base 20 x 20 px at 5 cm with a 6 x 6 px block on top at 8 cm (kept apart: no merge): the
   // block stands at 5 cm. A box beside the base (disjoint footprint) stands on the table, and so
   // does the base.
-  const PointCloud c = tasc::test::organized_cloud([](int u, int v) {
-    if (in_rect(u, v, 27, 27, 32, 32)) return kTableZ - 0.08;
-    if (in_rect(u, v, 20, 20, 39, 39)) return kTableZ - 0.05;
-    if (in_rect(u, v, 40, 20, 49, 29)) return kTableZ - 0.12;
-    return kTableZ;
-  });
-  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
-  for (int v = 0; v < kH; ++v)
-    for (int u = 0; u < kW; ++u) {
-      if (in_rect(u, v, 27, 27, 32, 32))
-        labels[px(u, v)] = 1;
-      else if (in_rect(u, v, 20, 20, 39, 39))
-        labels[px(u, v)] = 0;
-      else if (in_rect(u, v, 40, 20, 49, 29))
-        labels[px(u, v)] = 2;
-    }
-  const pd::CameraPlane plane = table_plane(c);
-  const pd::TableGeometry t(c, plane, tasc::test::grid_camera());
-  pd::ClusterSet set = pd::make_clusters(labels, t, 10);
+  const BlockOnBase scene = block_on_base_beside_box(40);
+  const pd::TableGeometry t(scene.cloud, scene.plane, tasc::test::grid_camera());
+  pd::ClusterSet set = pd::make_clusters(scene.labels, t, 10);
   ASSERT_EQ(set.clusters.size(), 3u);
   GroundingOptions o;
   pd::support_heights(set.clusters, t, o);

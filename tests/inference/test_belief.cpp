@@ -178,5 +178,4 @@ TEST(Belief, LogSumExpStable) {
   VectorXd x(3);
   x << 1000.0, 1000.0, -1000.0;
   EXPECT_NEAR(tasc::log_sum_exp(x), 1000.0 + std::log(2.0), 1e-12);
-  EXPECT_THROW(tasc::BeliefOptions::from_name("bogus"), tasc::UsageError);
 }

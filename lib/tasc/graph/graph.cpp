@@ -9,13 +9,6 @@
 
 namespace tasc {
 
-CandidateRule candidate_rule_from_name(const std::string& name) {
-  if (name == "graph") return CandidateRule::kGraph;
-  if (name == "all") return CandidateRule::kAllObjects;
-  if (name == "reference") return CandidateRule::kReference;
-  throw UsageError("--candidates", "expected graph, all or reference; got '" + name + "'");
-}
-
 std::string to_string(CandidateRule rule) {
   switch (rule) {
     case CandidateRule::kGraph:

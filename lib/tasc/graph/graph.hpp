@@ -42,7 +42,6 @@ enum class CandidateRule {
   kAllObjects,  // TASC-minus: grasp = every node, interaction = every other node
   kReference,   // the authors' code: grasp = every node except leaves (out 0, in > 0)
 };
-CandidateRule candidate_rule_from_name(const std::string& name);  // "graph", "all", "reference"
 std::string to_string(CandidateRule rule);
 
 class InteractionGraph {

@@ -30,12 +30,6 @@ BeliefOptions BeliefOptions::reference() {
   return o;
 }
 
-BeliefOptions BeliefOptions::from_name(const std::string& name) {
-  if (name == "ours") return ours();
-  if (name == "reference") return reference();
-  throw UsageError("--belief", "expected 'ours' or 'reference', got '" + name + "'");
-}
-
 double log_sum_exp(const Eigen::VectorXd& x) {
   if (x.size() == 0) return -std::numeric_limits<double>::infinity();
   const double m = x.maxCoeff();

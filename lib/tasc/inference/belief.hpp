@@ -43,8 +43,6 @@ struct BeliefOptions {
 
   static BeliefOptions ours();       // continuous value function (defaults above)
   static BeliefOptions reference();  // the authors' predictor: linear_scale 0.6
-  // Throws UsageError(name) for an unknown name. Names: "ours", "reference".
-  static BeliefOptions from_name(const std::string& name);
 };
 
 class BeliefFilter {

@@ -196,4 +196,40 @@ TEST(ClutterSet, HasEveryFailureMode) {
   EXPECT_EQ(floor_scenes, m.scenes.size());
 }
 
+// The masks path (per-object masks given, e.g. a segmenter's or the truth) on a table smaller than
+// the view with the floor below: the support plane is the table, not the floor (the mask pixels
+// are the support evidence). The table height is checked against the generator's truth. The
+// centres with the truth masks are printed: the ceiling of what any segmentation can reach with
+// this centre estimator (docs/perception.md, "Clutter set").
+TEST(ClutterSet, MasksPathStandsTheObjectsOnTheTable) {
+  const tasc::SynthManifest& m = clutter_manifest();
+  tasc::GroundingOptions go;
+  go.segmentation = tasc::Segmentation::kMasks;
+  std::size_t checked = 0, off = 0;
+  for (std::size_t k = 0; k < m.scenes.size(); ++k) {
+    const tasc::Scene& s = clutter_scenes()[k].scene;
+    const tasc::GroundingResult r = tasc::ground_objects(s, go);
+    ASSERT_TRUE(r.table.has_value()) << m.scenes[k].id;
+    EXPECT_NEAR(r.table->height_m, s.truth->table_height_m, 0.005) << m.scenes[k].id;
+    const SceneGroundingScore score = tasc::test::score_grounding(s, r.objects);
+    for (const auto& ob : score.objects) {
+      if (ob.grounded < 0 || ob.visible_px < kCentreCheckMinPx) continue;
+      ++checked;
+      if (ob.centre_error_m <= kMaxCentreError_m) continue;
+      ++off;
+      std::printf("%-26s %-10s centre %.1f mm off with the truth mask (x y z %s mm)\n",
+                  m.scenes[k].id.c_str(), ob.name.c_str(), 1e3 * ob.centre_error_m,
+                  [&] {
+                    char b[64];
+                    std::snprintf(b, sizeof b, "%.1f %.1f %.1f", 1e3 * ob.centre_error_world.x(),
+                                  1e3 * ob.centre_error_world.y(), 1e3 * ob.centre_error_world.z());
+                    return std::string(b);
+                  }()
+                      .c_str());
+    }
+  }
+  std::printf("truth masks: %zu of %zu objects (>= %zu px) with the centre more than %.0f mm off\n",
+              off, checked, kCentreCheckMinPx, 1e3 * kMaxCentreError_m);
+}
+
 }  // namespace

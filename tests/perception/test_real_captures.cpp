@@ -137,10 +137,11 @@ void check_listed_objects(const Frame& f, int width_px,
   for (const Listed& o : f.objects) {
     const bool lost = node_of[o.name] < 0;
     if (o.on != nullptr) continue;  // a stacked or nested object may be missed
-    if (listed_in(f.known_lost, o.name))
+    if (listed_in(f.known_lost, o.name)) {
       EXPECT_TRUE(lost) << f.name << ": " << o.name << " has a node now; update known_lost";
-    else
+    } else {
       EXPECT_FALSE(lost) << f.name << ": " << o.name << " has no node";
+    }
   }
   for (const auto& [x, y] : f.known_merged)
     EXPECT_TRUE(node_of[x] >= 0 && node_of[x] == node_of[y])
@@ -154,8 +155,9 @@ void check_listed_objects(const Frame& f, int width_px,
             << objects[static_cast<std::size_t>(k)].label;
   EXPECT_LE(spurious, kMaxSpurious + f.known_extra_spurious)
       << f.name << ": nodes holding no listed object";
-  if (f.known_extra_spurious > 0)
+  if (f.known_extra_spurious > 0) {
     EXPECT_GT(spurious, kMaxSpurious) << f.name << ": spurious nodes fixed; update the frame";
+  }
   // The node count per frame follows: at least one per listed object less the stacked or nested
   // ones and the known shortfalls, at most one more than listed.
   const auto stacked = static_cast<std::size_t>(std::count_if(

@@ -45,8 +45,9 @@ double see_through_tolerance_m(const GroundingOptions& options, double z_m);
 // with the image width), each reduced to its largest connected inlier region; the chosen one is
 // the candidate that most off-plane points stand on (nearest candidate below them, foot inside
 // its hull). When up_cam is given the normals are constrained to within plane_max_tilt_deg of
-// it. `exclude` (may be empty) marks pixels not to use (e.g. mask pixels). nullopt when no plane
-// has enough support.
+// it. `exclude` (may be empty) marks pixels not to fit planes to (e.g. mask pixels); they still
+// count as support evidence (they are the objects standing on it). nullopt when no plane has enough
+// support.
 std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
                                               const CameraModel& camera,
                                               const std::optional<Eigen::Vector3d>& up_cam,

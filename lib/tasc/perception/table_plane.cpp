@@ -378,9 +378,11 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
   for (int v = 0; v < H; v += estride)
     for (int u = 0; u < W; u += estride) {
       const std::size_t i = static_cast<std::size_t>(v * W + u);
+      // Excluded (mask) pixels count: they are the objects whose support is sought. Leaving
+      // them out left only the table's own sides as evidence, and with a floor in view the
+      // masks path chose the floor (every centre 0.22 m low on the clutter set).
       if (on_plane[i] || !std::isfinite(cloud_cam.points(2, static_cast<Eigen::Index>(i))))
         continue;
-      if (!exclude.empty() && exclude[i]) continue;
       const Eigen::Vector3d p = cloud_cam.points.col(static_cast<Eigen::Index>(i));
       int below = -1;
       double below_h = std::numeric_limits<double>::infinity();

@@ -41,6 +41,9 @@ struct ReplayArgs {
   std::string dataset, out, trace, scene, method, shard,
       user_model = to_string(UserModel::kKeyboard), segmentation = "masks";
   std::string vlm = "oracle";
+  // --vlm and --segmentation parsed once (run_replay), for every stage after it.
+  VlmKind vlm_kind = VlmKind::kOracle;
+  Segmentation segmentation_kind = Segmentation::kMasks;
   // A logged trial (--trace): format, mode, start, recording frames, track tolerances.
   std::string format = "auto", replay_mode = to_string(ReplayMode::kCommands), start = "auto", q0;
   std::string world_from_base = format_pose_argument(RecordingFrames{}.world_from_base);
@@ -169,8 +172,7 @@ std::vector<std::unique_ptr<ReplayScene>> prepare_scenes(const std::vector<const
   const fs::path cache =
       prepared_cache_folder(a.prepared_cache, a.dataset.empty() ? a.scene : a.dataset);
   return prepare_replay_scenes(
-      loaded, SceneSetupChoice{*segmentation_from_string(a.segmentation), a.seed, a.threads,
-                               *vlm_kind_from_string(a.vlm), cache});
+      loaded, SceneSetupChoice{a.segmentation_kind, a.seed, a.threads, a.vlm_kind, cache});
 }
 
 // Per scene: grasp candidates, how many the world's attach rule would reject, the nodes that are
@@ -213,6 +215,75 @@ std::string trace_file_name(const TrialSpec& s, UserModel user_model) {
          to_string(user_model) + ".csv";
 }
 
+// The scenes of the requested tasks (of every task when none is named), loaded (cheap: the
+// expensive preparation comes later, for the scenes with trials left). Scene ids are unique.
+std::vector<const Scene*> study_scenes(const std::vector<Scene>& loaded, const StudySpec& spec,
+                                       const std::string& dataset) {
+  std::vector<const Scene*> needed;
+  std::set<std::string> ids;
+  for (const Scene& s : loaded) {
+    if (!s.truth || s.truth->task.empty() ||
+        (!spec.tasks.empty() &&
+         std::find(spec.tasks.begin(), spec.tasks.end(), s.truth->task) == spec.tasks.end()))
+      continue;
+    if (!ids.insert(s.id).second)
+      throw InputError(dataset, "scene ids", "two scene folders have the id '" + s.id + "'");
+    needed.push_back(&s);
+  }
+  return needed;
+}
+
+// The plan needs only each scene's id and task: it is made, and the partial results of an earlier
+// run checked against it, before the expensive preparation.
+std::vector<TrialSpec> plan_for(const std::vector<const Scene*>& needed, const StudySpec& spec) {
+  std::vector<std::unique_ptr<ReplayScene>> heads;
+  std::vector<const ReplayScene*> views;
+  for (const Scene* s : needed) {
+    heads.push_back(std::make_unique<ReplayScene>());
+    heads.back()->id = s->id;
+    heads.back()->truth = *s->truth;
+    views.push_back(heads.back().get());
+  }
+  return plan_study(views, spec);
+}
+
+// Runs the trials left (in parallel), each appended to the partial results as it finishes, with
+// progress on stderr every 5 %; per-trial traces into `traces` when asked.
+void run_trials(const std::vector<const TrialSpec*>& todo,
+                const std::map<std::string, const ReplayScene*>& by_id, const ReplayArgs& a,
+                PartialTrials& partial, const fs::path& traces) {
+  std::atomic<std::size_t> done{0};
+  std::mutex progress;
+  const std::size_t step = std::max<std::size_t>(1, todo.size() / 20);
+  parallel_for(todo.size(), a.threads, [&](std::size_t i) {
+    TrialResult r = run_closed_loop_trial(*by_id.at(todo[i]->scene), *todo[i], a.options, a.traces);
+    if (a.traces)
+      write_trace_csv(r.trace, traces / trace_file_name(*todo[i], a.options.user.model));
+    r.trace = Trace{};
+    partial.append(r);
+    const std::size_t k = ++done;
+    if (k % step == 0 || k == todo.size()) {
+      std::lock_guard<std::mutex> lock(progress);
+      spdlog::info("replay: {}/{} trials ({}%)", k, todo.size(),
+                   100 * k / std::max<std::size_t>(1, todo.size()));
+    }
+  });
+}
+
+// The study's settings, as recorded in the partial results (the resume check) and, with the
+// dataset, in run.json.
+OrderedJson study_json(const ReplayArgs& a, const StudySpec& spec,
+                       const std::vector<std::string>& methods, const std::string& shard,
+                       bool with_dataset) {
+  OrderedJson j = options_json(a);
+  if (with_dataset) j["dataset"] = a.dataset;
+  j["tasks"] = spec.tasks;
+  j["methods"] = methods;
+  j["users"] = spec.users;
+  j["shard"] = shard;
+  return j;
+}
+
 void run_study(const ReplayArgs& a) {
   if (a.out.empty()) throw UsageError("--out", "an output folder is required");
   StudySpec spec;
@@ -226,43 +297,18 @@ void run_study(const ReplayArgs& a) {
   const std::string shard = std::to_string(shard_i) + "/" + std::to_string(shard_n);
   StagingFolder staging(a.out, a.overwrite);  // refuses a non-empty folder before any work
 
-  // Load every scene (cheap), plan against what the dataset holds (plan_study checks the flags),
-  // then prepare only the scenes of the requested tasks (graph and grasp candidates: the expensive
-  // part).
-  const std::vector<fs::path> folders = list_dataset_scenes(a.dataset);
   std::vector<Scene> loaded;
-  for (const fs::path& f : folders) loaded.push_back(load_replay_scene(f, !a.prepared_cache.off));
-  std::vector<const Scene*> needed;
-  for (const Scene& s : loaded)
-    if (s.truth && !s.truth->task.empty() &&
-        (spec.tasks.empty() ||
-         std::find(spec.tasks.begin(), spec.tasks.end(), s.truth->task) != spec.tasks.end()))
-      needed.push_back(&s);
-  // The plan needs only each scene's id and task: it is made, and the partial results of an
-  // earlier run checked against it, before the expensive preparation.
-  std::vector<std::unique_ptr<ReplayScene>> heads;
-  std::vector<const ReplayScene*> views;
-  std::set<std::string> ids;
-  for (const Scene* s : needed) {
-    heads.push_back(std::make_unique<ReplayScene>());
-    heads.back()->id = s->id;
-    heads.back()->truth = *s->truth;
-    views.push_back(heads.back().get());
-    if (!ids.insert(s->id).second)
-      throw InputError(a.dataset, "scene ids", "two scene folders have the id '" + s->id + "'");
-  }
-  const std::vector<TrialSpec> plan = plan_study(views, spec);
+  for (const fs::path& f : list_dataset_scenes(a.dataset))
+    loaded.push_back(load_replay_scene(f, !a.prepared_cache.off));
+  const std::vector<const Scene*> needed = study_scenes(loaded, spec, a.dataset);
+  const std::vector<TrialSpec> plan = plan_for(needed, spec);  // plan_study checks the flags
   if (needed.empty())
     throw InputError(a.dataset, "ground_truth.task", "no scene has a task to replay");
   const std::vector<TrialSpec> mine = shard_of(plan, shard_i, shard_n);
 
   // Every finished trial is appended to <out>.partial/trials.csv at once; a rerun after a kill
   // checks that file and runs only the trials it lacks (docs/cluster.md, "Resumable shards").
-  OrderedJson study = options_json(a);
-  study["tasks"] = spec.tasks;
-  study["methods"] = methods;
-  study["users"] = spec.users;
-  study["shard"] = shard;
+  OrderedJson study = study_json(a, spec, methods, shard, false);
   study["traces"] = a.traces;
   study["plan"] = plan_fingerprint(mine, a.options.user.model);
   PartialTrials partial(partial_folder_for(a.out), study, mine, a.options.user.model);
@@ -294,38 +340,17 @@ void run_study(const ReplayArgs& a) {
     prepared.push_back(s.get());
   }
   // Recorded pair replies are files: check them all before the trials rather than in the middle.
-  if (vlm_kind_from_string(a.vlm) == VlmKind::kRecorded &&
-      std::find(spec.methods.begin(), spec.methods.end(), MethodId::kTascMinus) !=
-          spec.methods.end())
+  if (a.vlm_kind == VlmKind::kRecorded && std::find(spec.methods.begin(), spec.methods.end(),
+                                                    MethodId::kTascMinus) != spec.methods.end())
     for (const ReplayScene* s : prepared) s->pairs->ask_all();
 
   const fs::path traces = partial.folder() / "traces";
   if (a.traces) fs::create_directories(traces);
-  std::atomic<std::size_t> done{0};
-  std::mutex progress;
-  const std::size_t step = std::max<std::size_t>(1, todo.size() / 20);
-  parallel_for(todo.size(), a.threads, [&](std::size_t i) {
-    TrialResult r = run_closed_loop_trial(*by_id.at(todo[i]->scene), *todo[i], a.options, a.traces);
-    if (a.traces)
-      write_trace_csv(r.trace, traces / trace_file_name(*todo[i], a.options.user.model));
-    r.trace = Trace{};
-    partial.append(r);
-    const std::size_t k = ++done;
-    if (k % step == 0 || k == todo.size()) {
-      std::lock_guard<std::mutex> lock(progress);
-      spdlog::info("replay: {}/{} trials ({}%)", k, todo.size(),
-                   100 * k / std::max<std::size_t>(1, todo.size()));
-    }
-  });
+  run_trials(todo, by_id, a, partial, traces);
   const std::string trials = partial.trials_csv();
   write_file_atomically(staging.path() / "trials.csv", trials);
   if (a.traces) fs::rename(traces, staging.path() / "traces");
-  OrderedJson run = options_json(a);
-  run["dataset"] = a.dataset;
-  run["tasks"] = spec.tasks;
-  run["methods"] = methods;
-  run["users"] = spec.users;
-  run["shard"] = shard;
+  OrderedJson run = study_json(a, spec, methods, shard, true);
   run["trials_in_plan"] = plan.size();
   run["trials_here"] = mine.size();
   // Of the scenes prepared by this run (a resumed run prepares only those with trials left).
@@ -486,11 +511,14 @@ void run_open(const ReplayArgs& a) {
 void run_replay(ReplayArgs a) {
   const int modes = (!a.dataset.empty()) + (!a.trace.empty()) + (!a.merge.empty());
   if (modes != 1) throw UsageError("--dataset/--trace/--merge", "give exactly one of them");
-  if (const std::optional<VlmKind> vlm = vlm_kind_from_string(a.vlm);
-      !vlm || *vlm == VlmKind::kNone)  // replay's methods need the graph's interactions
+  const std::optional<VlmKind> vlm = vlm_kind_from_string(a.vlm);
+  if (!vlm || *vlm == VlmKind::kNone)  // replay's methods need the graph's interactions
     throw UsageError("--vlm", "expected oracle, recorded or openai; got '" + a.vlm + "'");
-  if (!segmentation_from_string(a.segmentation))
+  a.vlm_kind = *vlm;
+  const std::optional<Segmentation> segmentation = segmentation_from_string(a.segmentation);
+  if (!segmentation)
     throw UsageError("--segmentation", "expected masks or geometric; got '" + a.segmentation + "'");
+  a.segmentation_kind = *segmentation;
   a.options.world.limits = parse_limit_set(a.limits);
   a.options.world.collisions = collisions_on(a.collisions);
   apply_user_profile(a);

@@ -278,6 +278,117 @@ std::optional<GraspCandidate> first_free_grasp(const Eigen::Vector3d& p1, const 
 
 }  // namespace
 
+namespace {
+
+// The second-contact search over one object's points: the points as doubles (the same values the
+// normals were computed from) for the exact tests, and as float columns for the vectorised
+// prefilter, with the bounds of both (docs/grasp.md, "Antipodal sampler").
+class AntipodalSearch {
+ public:
+  // Per side of the closing line (0: along n1, 1: against it): the nearest valid second contact's
+  // point index (-1: none) and its friction score (min |n . u| of the two contacts).
+  struct Contacts {
+    std::array<int, 2> index = {-1, -1};
+    std::array<double, 2> score = {0.0, 0.0};
+  };
+
+  AntipodalSearch(const pcl::PointCloud<pcl::PointXYZ>& object,
+                  const pcl::PointCloud<pcl::Normal>& normals, const AntipodalOptions& options)
+      : normals_(normals),
+        n_(static_cast<Eigen::Index>(object.size())),
+        points_(3, n_),
+        xs_(n_),
+        ys_(n_),
+        zs_(n_),
+        near_line_(static_cast<std::size_t>(n_)),
+        cos_friction_(std::cos(options.friction_angle_rad)),
+        max_width_(options.hand.max_opening_m - 2.0 * options.hand.clearance_m),
+        min_width_(options.min_width_m),
+        line_tolerance_(options.line_tolerance_m),
+        // |d . n1| <= |d| |n1| and |n1| = 1 up to float rounding: a point this far along n1 is
+        // farther than max_width, so it is skipped before the line test.
+        max_along_(max_width_ * (1.0 + 1e-6)),
+        // The prefilter's bounds, widened by far more than float rounding of offsets within an
+        // object (< 1e-6 m): it keeps every point the exact tests accept, and drops almost all
+        // the others.
+        lo_along_(static_cast<float>(min_width_ - kPrefilterMargin_m)),
+        hi_along_(static_cast<float>(max_along_ + kPrefilterMargin_m)),
+        max_perp2_(static_cast<float>((line_tolerance_ + kPrefilterMargin_m) *
+                                      (line_tolerance_ + kPrefilterMargin_m))) {
+    for (Eigen::Index j = 0; j < n_; ++j) {
+      const pcl::PointXYZ& p = object[static_cast<std::size_t>(j)];
+      points_.col(j) = eigen_of(p);
+      xs_[j] = p.x;
+      ys_[j] = p.y;
+      zs_[j] = p.z;
+    }
+  }
+
+  Eigen::Index size() const { return n_; }
+  Eigen::Vector3d point(Eigen::Index i) const { return points_.col(i); }
+  Eigen::Vector3d normal(std::size_t i) const {
+    return normals_[i].getNormalVector3fMap().cast<double>();
+  }
+
+  // Nearest valid second contact on each side of the closing line through point i along n1, over
+  // every object point in index order (ties keep the lowest index). A branch-free float pass
+  // marks the points near the closing line (the compiler vectorises it); the exact tests run on
+  // those, cheapest and most selective first: the offset along n1, then the distance from the
+  // line, the width, and both contacts' friction cones.
+  Contacts second_contacts(std::size_t i, const Eigen::Vector3d& n1) {
+    const Eigen::Vector3d p1 = points_.col(static_cast<Eigen::Index>(i));
+    const float qx = xs_[static_cast<Eigen::Index>(i)], qy = ys_[static_cast<Eigen::Index>(i)],
+                qz = zs_[static_cast<Eigen::Index>(i)];
+    const Eigen::Vector3f n1f = n1.cast<float>();
+    for (Eigen::Index j = 0; j < n_; ++j) {
+      const float dx = xs_[j] - qx, dy = ys_[j] - qy, dz = zs_[j] - qz;
+      const float along = dx * n1f.x() + dy * n1f.y() + dz * n1f.z();
+      const float a = std::fabs(along);
+      const float perp2 = dx * dx + dy * dy + dz * dz - along * along;
+      near_line_[static_cast<std::size_t>(j)] =
+          static_cast<std::uint8_t>((a >= lo_along_) & (a <= hi_along_) & (perp2 <= max_perp2_));
+    }
+    Contacts out;
+    std::array<double, 2> best_dist = {1e300, 1e300};
+    const std::uint8_t* const marks = near_line_.data();
+    for (const std::uint8_t* m = marks;; ++m) {
+      m = static_cast<const std::uint8_t*>(
+          std::memchr(m, 1, static_cast<std::size_t>(marks + n_ - m)));
+      if (!m) break;
+      const Eigen::Index j = m - marks;
+      const Eigen::Vector3d d = points_.col(j) - p1;
+      const double along = d.dot(n1);
+      if (std::fabs(along) < min_width_ || std::fabs(along) > max_along_) continue;
+      if ((d - along * n1).norm() > line_tolerance_) continue;
+      const double dist = d.norm();
+      if (dist > max_width_) continue;
+      const Eigen::Vector3d n2 = normal(static_cast<std::size_t>(j));
+      if (!n2.allFinite() || n2.norm() < 0.5) continue;
+      const Eigen::Vector3d u = d / dist;
+      const double c1 = std::fabs(n1.dot(u)), c2 = std::fabs(n2.dot(u));
+      if (c1 < cos_friction_ || c2 < cos_friction_) continue;
+      const auto side = static_cast<std::size_t>(along > 0 ? 0 : 1);
+      if (dist < best_dist[side]) {
+        best_dist[side] = dist;
+        out.index[side] = static_cast<int>(j);
+        out.score[side] = std::min(c1, c2);
+      }
+    }
+    return out;
+  }
+
+ private:
+  const pcl::PointCloud<pcl::Normal>& normals_;
+  Eigen::Index n_;
+  Eigen::Matrix3Xd points_;
+  Eigen::ArrayXf xs_, ys_, zs_;
+  std::vector<std::uint8_t> near_line_;  // the prefilter's marks (reused per first contact)
+  double cos_friction_, max_width_, min_width_, line_tolerance_, max_along_;
+  float lo_along_, hi_along_, max_perp2_;
+};
+
+}  // namespace
+
 std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& object_points_world,
                                                     const HandObstacles& scene,
                                                     const SupportPlane& table,
@@ -291,30 +402,8 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
                          " finite points, got " + std::to_string(object->size()));
   }
   const pcl::PointCloud<pcl::Normal> normals = object_normals(object, options.normal_neighbours);
-
-  // The object's points as doubles (the same values the normals were computed from) for the
-  // exact second-contact tests, and as float columns for the vectorised prefilter.
-  const auto n_points = static_cast<std::int64_t>(object->size());
-  Eigen::Matrix3Xd points(3, n_points);
-  Eigen::ArrayXf xs(n_points), ys(n_points), zs(n_points);
-  for (Eigen::Index j = 0; j < n_points; ++j) {
-    const pcl::PointXYZ& p = (*object)[static_cast<std::size_t>(j)];
-    points.col(j) = eigen_of(p);
-    xs[j] = p.x;
-    ys[j] = p.y;
-    zs[j] = p.z;
-  }
-  std::vector<std::uint8_t> near_line(static_cast<std::size_t>(n_points));
-
-  const double cos_friction = std::cos(options.friction_angle_rad);
-  const double max_width = options.hand.max_opening_m - 2.0 * options.hand.clearance_m;
-
+  AntipodalSearch search(*object, normals, options);
   const std::vector<double> angles = approach_angles(options.approach_samples);
-
-  auto normal_of = [&](std::size_t i) -> Eigen::Vector3d {
-    const auto& n = normals[i];
-    return n.getNormalVector3fMap().cast<double>();
-  };
 
   // Everything after drawing the first contact i depends on i alone: its second contacts (one per
   // side of the closing line) and, per side, the first collision-free grasp. It is computed once
@@ -324,66 +413,16 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
     std::array<bool, 2> found = {false, false};  // a grasp on this side
     std::array<GraspCandidate, 2> grasp;
   };
-  std::vector<std::int32_t> memo_slot(static_cast<std::size_t>(n_points), -1);
+  std::vector<std::int32_t> memo_slot(static_cast<std::size_t>(search.size()), -1);
   std::vector<ContactResult> memo;
-  const double min_width = options.min_width_m, line_tolerance = options.line_tolerance_m;
-  // |d . n1| <= |d| |n1| and |n1| = 1 up to float rounding: a point this far along n1 is farther
-  // than max_width, so it is skipped before the line test.
-  const double max_along = max_width * (1.0 + 1e-6);
-  // The prefilter's bounds, widened by far more than float rounding of offsets within an object
-  // (< 1e-6 m): it keeps every point the exact tests accept, and drops almost all the others.
-  const auto lo_along = static_cast<float>(min_width - kPrefilterMargin_m);
-  const auto hi_along = static_cast<float>(max_along + kPrefilterMargin_m);
-  const auto max_perp2 = static_cast<float>((line_tolerance + kPrefilterMargin_m) *
-                                            (line_tolerance + kPrefilterMargin_m));
   const auto compute_contact = [&](std::size_t i, const Eigen::Vector3d& n1) {
     ContactResult result;
-    const Eigen::Vector3d p1 = points.col(static_cast<Eigen::Index>(i));
-    // Nearest valid second contact on each side of the closing line, over every object point in
-    // index order (ties keep the lowest index). A branch-free float pass marks the points near
-    // the closing line (the compiler vectorises it); the exact tests run on those, cheapest and
-    // most selective first: the offset along n1, then the distance from the line.
-    const pcl::PointXYZ& q1 = (*object)[i];
-    const Eigen::Vector3f n1f = n1.cast<float>();
-    for (Eigen::Index j = 0; j < n_points; ++j) {
-      const float dx = xs[j] - q1.x, dy = ys[j] - q1.y, dz = zs[j] - q1.z;
-      const float along = dx * n1f.x() + dy * n1f.y() + dz * n1f.z();
-      const float a = std::fabs(along);
-      const float perp2 = dx * dx + dy * dy + dz * dz - along * along;
-      near_line[static_cast<std::size_t>(j)] =
-          static_cast<std::uint8_t>((a >= lo_along) & (a <= hi_along) & (perp2 <= max_perp2));
-    }
-    std::array<int, 2> best = {-1, -1};
-    std::array<double, 2> best_dist = {1e300, 1e300};
-    std::array<double, 2> best_score = {0.0, 0.0};
-    const std::uint8_t* const marks = near_line.data();
-    for (const std::uint8_t* m = marks;; ++m) {
-      m = static_cast<const std::uint8_t*>(
-          std::memchr(m, 1, static_cast<std::size_t>(marks + n_points - m)));
-      if (!m) break;
-      const Eigen::Index j = m - marks;
-      const Eigen::Vector3d d = points.col(j) - p1;
-      const double along = d.dot(n1);
-      if (std::fabs(along) < min_width || std::fabs(along) > max_along) continue;
-      if ((d - along * n1).norm() > line_tolerance) continue;
-      const double dist = d.norm();
-      if (dist > max_width) continue;
-      const Eigen::Vector3d n2 = normal_of(static_cast<std::size_t>(j));
-      if (!n2.allFinite() || n2.norm() < 0.5) continue;
-      const Eigen::Vector3d u = d / dist;
-      const double c1 = std::fabs(n1.dot(u)), c2 = std::fabs(n2.dot(u));
-      if (c1 < cos_friction || c2 < cos_friction) continue;
-      const int side = along > 0 ? 0 : 1;
-      if (dist < best_dist[static_cast<std::size_t>(side)]) {
-        best_dist[static_cast<std::size_t>(side)] = dist;
-        best[static_cast<std::size_t>(side)] = static_cast<int>(j);
-        best_score[static_cast<std::size_t>(side)] = std::min(c1, c2);
-      }
-    }
+    const AntipodalSearch::Contacts c = search.second_contacts(i, n1);
     for (std::size_t side = 0; side < 2; ++side) {
-      if (best[side] < 0) continue;
-      const std::optional<GraspCandidate> g = first_free_grasp(
-          p1, points.col(best[side]), best_score[side], angles, options, scene, table);
+      if (c.index[side] < 0) continue;
+      const std::optional<GraspCandidate> g =
+          first_free_grasp(search.point(static_cast<Eigen::Index>(i)), search.point(c.index[side]),
+                           c.score[side], angles, options, scene, table);
       if (g) {
         result.grasp[side] = *g;
         result.found[side] = true;
@@ -397,8 +436,8 @@ std::vector<GraspCandidate> sample_antipodal_grasps(const Eigen::Matrix3Xd& obje
   for (int attempt = 0;
        attempt < options.max_attempts && static_cast<int>(grasps.size()) < options.max_grasps;
        ++attempt) {
-    const auto i = static_cast<std::size_t>(rng.uniform_int(0, n_points - 1));
-    const Eigen::Vector3d n1 = normal_of(i);
+    const auto i = static_cast<std::size_t>(rng.uniform_int(0, search.size() - 1));
+    const Eigen::Vector3d n1 = search.normal(i);
     if (!n1.allFinite() || n1.norm() < 0.5)
       continue;  // PCL leaves NaN for degenerate neighbourhoods
     if (memo_slot[i] < 0) {

@@ -60,7 +60,8 @@ void square_reference(const std::vector<Eigen::Vector3d>& c, double speed, doubl
   v.setZero();
 }
 
-void run_demo(const DemoArgs& a) {
+// The flags checked (UsageError naming the flag); returns the IK substeps per command period.
+int checked_substeps(const DemoArgs& a) {
   if (a.out.empty()) throw UsageError("--out", "expected a folder");
   require_positive(a.rate_hz, "--rate-hz");
   require_positive(a.internal_rate_hz, "--internal-rate-hz");
@@ -73,6 +74,55 @@ void run_demo(const DemoArgs& a) {
     throw UsageError("--side-m", "expected at most 0.5 m (the FR3 reach is ~0.85 m)");
   const int substeps = static_cast<int>(std::lround(a.internal_rate_hz / a.rate_hz));
   if (substeps < 1) throw UsageError("--internal-rate-hz", "must be at least --rate-hz");
+  return substeps;
+}
+
+// What the run measured (run.json "results").
+struct DemoResults {
+  long rows = 0;
+  double duration_s = 0.0, max_error_m = 0.0, min_manipulability = 0.0;
+  long limited_steps = 0;
+  bool deadlock = false, final_within_limits = false;
+};
+
+// run.json: the tool, the options, the controller's and the deadlock detector's settings, and
+// the results.
+OrderedJson demo_run_json(const DemoArgs& a, const Fr3Model& model, int substeps,
+                          const DifferentialIkOptions& dls, const DeadlockOptions& dopt,
+                          const DemoResults& r) {
+  OrderedJson run;
+  run["tool"] = {{"name", "tasc"}, {"version", version()}, {"git_revision", git_revision()}};
+  run["command"] = "kinematics-demo";
+  run["limit_set"] = limit_set_name(model.limits.set);
+  run["options"] = {{"rate_hz", a.rate_hz},     {"internal_rate_hz", a.internal_rate_hz},
+                    {"substeps", substeps},     {"side_m", a.side_m},
+                    {"speed_m_s", a.speed_m_s}, {"gain_per_s", a.gain_per_s},
+                    {"settle_s", a.settle_s}};
+  run["differential_ik"] = {{"manipulability_threshold", dls.manipulability_threshold},
+                            {"damping_max", dls.damping_max},
+                            {"damping_min", dls.damping_min},
+                            {"posture_gain_per_s", dls.posture_gain_per_s},
+                            {"q_rest_rad", to_json_vector(dls.q_rest_rad)},
+                            {"min_direction_scale", dls.min_direction_scale},
+                            {"position_margin_rad", dls.position_margin_rad},
+                            {"rotation_scale_m", dls.rotation_scale_m}};
+  run["deadlock"] = {{"min_commanded_speed", dopt.min_commanded_speed},
+                     {"tracking_ratio_threshold", dopt.tracking_ratio_threshold},
+                     {"duration_s", dopt.duration_s},
+                     {"rotation_scale_m", dopt.rotation_scale_m}};
+  run["results"] = {{"rows", r.rows},
+                    {"duration_s", r.duration_s},
+                    {"max_reference_error_m", r.max_error_m},
+                    {"min_manipulability", r.min_manipulability},
+                    {"limited_steps", r.limited_steps},
+                    {"deadlock", r.deadlock},
+                    {"final_within_limits", r.final_within_limits}};
+  run["outputs"] = {"trajectory.csv"};
+  return run;
+}
+
+void run_demo(const DemoArgs& a) {
+  const int substeps = checked_substeps(a);
   const double dt_cmd = 1.0 / a.rate_hz, dt = dt_cmd / substeps;
 
   const Fr3Model model = make_fr3_model(parse_limit_set(a.limits, "--limits"));
@@ -142,35 +192,14 @@ void run_demo(const DemoArgs& a) {
   }
   file.commit();
 
-  OrderedJson run;
-  run["tool"] = {{"name", "tasc"}, {"version", version()}, {"git_revision", git_revision()}};
-  run["command"] = "kinematics-demo";
-  run["limit_set"] = limit_set_name(model.limits.set);
-  run["options"] = {{"rate_hz", a.rate_hz},     {"internal_rate_hz", a.internal_rate_hz},
-                    {"substeps", substeps},     {"side_m", a.side_m},
-                    {"speed_m_s", a.speed_m_s}, {"gain_per_s", a.gain_per_s},
-                    {"settle_s", a.settle_s}};
-  run["differential_ik"] = {{"manipulability_threshold", dls.manipulability_threshold},
-                            {"damping_max", dls.damping_max},
-                            {"damping_min", dls.damping_min},
-                            {"posture_gain_per_s", dls.posture_gain_per_s},
-                            {"q_rest_rad", to_json_vector(dls.q_rest_rad)},
-                            {"min_direction_scale", dls.min_direction_scale},
-                            {"position_margin_rad", dls.position_margin_rad},
-                            {"rotation_scale_m", dls.rotation_scale_m}};
-  run["deadlock"] = {{"min_commanded_speed", dopt.min_commanded_speed},
-                     {"tracking_ratio_threshold", dopt.tracking_ratio_threshold},
-                     {"duration_s", dopt.duration_s},
-                     {"rotation_scale_m", dopt.rotation_scale_m}};
-  run["results"] = {{"rows", commands + 1},
-                    {"duration_s", static_cast<double>(commands) * dt_cmd},
-                    {"max_reference_error_m", max_error_m},
-                    {"min_manipulability", min_manipulability},
-                    {"limited_steps", limited_steps},
-                    {"deadlock", detector.deadlocked()},
-                    {"final_within_limits", within_limits(model, q)}};
-  run["outputs"] = {"trajectory.csv"};
-  write_json_file(dir / "run.json", run);
+  const DemoResults results{commands + 1,
+                            static_cast<double>(commands) * dt_cmd,
+                            max_error_m,
+                            min_manipulability,
+                            limited_steps,
+                            detector.deadlocked(),
+                            within_limits(model, q)};
+  write_json_file(dir / "run.json", demo_run_json(a, model, substeps, dls, dopt, results));
   spdlog::info("kinematics-demo: wrote {} rows to {}, max reference error {:.4f} m, deadlock {}",
                commands + 1, (dir / "trajectory.csv").string(), max_error_m, detector.deadlocked());
 }

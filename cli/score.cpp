@@ -62,6 +62,25 @@ std::string command_line(const ScoreArgs& a) {
   return c.str();
 }
 
+// The summary's provenance: the command line, the tool and the settings the numbers depend on.
+ScoreProvenance score_provenance(const ScoreArgs& a, const std::string& gnuplot) {
+  ScoreProvenance prov;
+  prov.command = command_line(a);
+  prov.tool = std::string("tasc ") + version() + " (git " + git_revision() + ")";
+  std::string refs;
+  for (const auto& r : a.references) refs += (refs.empty() ? "" : ", ") + r;
+  prov.config = {
+      {"reference methods", refs},
+      {"Wilcoxon",
+       "exact up to " + std::to_string(a.wilcoxon_exact_max_n) +
+           " non-zero differences, else normal approximation (tie + continuity correction)"},
+      {"baseline", a.baseline.empty() ? "none" : a.baseline},
+      {"tolerances", a.tolerances.empty() ? "none" : a.tolerances},
+      {"gnuplot", gnuplot.empty() ? "not run" : gnuplot}};
+  for (const std::string& n : a.notes) prov.config.emplace_back("note", n);
+  return prov;
+}
+
 void run_score(const ScoreArgs& a) {
   if (a.baseline.empty() != a.tolerances.empty()) {
     throw UsageError(a.baseline.empty() ? "--tolerances" : "--baseline",
@@ -124,21 +143,8 @@ void run_score(const ScoreArgs& a) {
   else if (!stems.empty())
     spdlog::warn("gnuplot not found (or --gnuplot none): wrote the plots' .dat and .gp files only");
 
-  ScoreProvenance prov;
-  prov.command = command_line(a);
-  prov.tool = std::string("tasc ") + version() + " (git " + git_revision() + ")";
-  std::string refs;
-  for (const auto& r : a.references) refs += (refs.empty() ? "" : ", ") + r;
-  prov.config = {
-      {"reference methods", refs},
-      {"Wilcoxon",
-       "exact up to " + std::to_string(a.wilcoxon_exact_max_n) +
-           " non-zero differences, else normal approximation (tie + continuity correction)"},
-      {"baseline", a.baseline.empty() ? "none" : a.baseline},
-      {"tolerances", a.tolerances.empty() ? "none" : a.tolerances},
-      {"gnuplot", gnuplot.empty() ? "not run" : gnuplot}};
-  for (const std::string& n : a.notes) prov.config.emplace_back("note", n);
-  std::string summary = summary_markdown(prov, inputs, tables, gate.get(), stems, !gnuplot.empty());
+  std::string summary = summary_markdown(score_provenance(a, gnuplot), inputs, tables, gate.get(),
+                                         stems, !gnuplot.empty());
   if (!profile_studies.empty()) {  // which conclusions survive the user model (issue 14)
     summary += "\n" + profile_conclusions_markdown(profile_studies, conclusions);
     write_file_atomically(stage.path() / "profiles.csv",

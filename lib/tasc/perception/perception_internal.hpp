@@ -66,6 +66,21 @@ std::size_t pcl_plane_inlier_count(const float* x, const float* y, const float* 
 // coordinates).
 bool inside_hull(const std::vector<Eigen::Vector2d>& hull_px, const Eigen::Vector2d& uv);
 
+// The candidates' bounding box plus margin_px on every side, clipped to the image: the window
+// that the split stages (segment_candidates, segment_regions) work in. Crop pixel (x, y), or
+// crop-local index j = y * cw + x, is image pixel full(x, y) / full(j).
+struct CandidateCrop {
+  int W = 0, u0 = 0, v0 = 0, cw = 0, ch = 0;
+  std::size_t full(int x, int y) const {
+    return static_cast<std::size_t>(v0 + y) * static_cast<std::size_t>(W) +
+           static_cast<std::size_t>(u0 + x);
+  }
+  int full(int j) const { return (v0 + j / cw) * W + u0 + j % cw; }
+};
+// nullopt when no pixel is a candidate.
+std::optional<CandidateCrop> candidate_crop(const std::vector<std::uint8_t>& candidate,
+                                            int width_px, int height_px, int margin_px);
+
 // Organized segmentation of candidate pixels: connected components where pixels up to
 // link_radius_px apart are linked unless a depth jump (or the optional normal / colour cut)
 // separates them. Returns one label per pixel (0, 1, ... in order of first pixel), -1 for

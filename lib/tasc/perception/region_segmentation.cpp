@@ -47,38 +47,16 @@ struct Region {
 
 using PointT = pcl::PointXYZRGBA;
 
-// The candidates' bounding box (plus a margin) and the image-wide buffers it indexes into.
-struct Crop {
+// The candidates' crop (plus kCropMarginPx) and the image-wide buffers it indexes into.
+struct Crop : CandidateCrop {
   const PointCloud& cloud;
   const GroundingOptions& o;
-  int W = 0, u0 = 0, v0 = 0, cw = 0, ch = 0;
-  std::size_t full(int x, int y) const { return static_cast<std::size_t>((v0 + y) * W + u0 + x); }
   double z_at(int x, int y) const { return cloud.points(2, static_cast<Eigen::Index>(full(x, y))); }
   // A depth step between two readings (the depth path's link test).
   bool jump(double za, double zb) const {
     return std::abs(za - zb) > o.depth_jump_ratio * std::min(za, zb) + o.depth_jump_min_m;
   }
 };
-
-// The crop around the candidates; nullopt when there are none.
-std::optional<Crop> candidate_crop(const PointCloud& cloud, const std::vector<std::uint8_t>& cand,
-                                   const GroundingOptions& o) {
-  const int W = cloud.width_px, H = cloud.height_px;
-  int u_min = W, v_min = H, u_max = -1, v_max = -1;
-  for (int i = 0; i < W * H; ++i)
-    if (cand[static_cast<std::size_t>(i)]) {
-      u_min = std::min(u_min, i % W), u_max = std::max(u_max, i % W);
-      v_min = std::min(v_min, i / W), v_max = std::max(v_max, i / W);
-    }
-  if (u_max < 0) return std::nullopt;
-  Crop c{cloud, o};
-  c.W = W;
-  c.u0 = std::max(0, u_min - kCropMarginPx);
-  c.v0 = std::max(0, v_min - kCropMarginPx);
-  c.cw = std::min(W - 1, u_max + kCropMarginPx) - c.u0 + 1;
-  c.ch = std::min(H - 1, v_max + kCropMarginPx) - c.v0 + 1;
-  return c;
-}
 
 // The watershed image (L, (a + b) / 2 of CIE Lab and the depth code) and Canny colour edges.
 void watershed_image(const Crop& c, const RgbImage* rgb, const std::vector<std::uint8_t>& cand,
@@ -272,9 +250,10 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
                                  const std::vector<std::uint8_t>& seedable,
                                  const GroundingOptions& o) {
   std::vector<int> out(candidate.size(), -1);
-  const std::optional<Crop> crop = candidate_crop(cloud_cam, candidate, o);
-  if (!crop) return out;
-  const Crop& c = *crop;
+  const std::optional<CandidateCrop> box =
+      candidate_crop(candidate, cloud_cam.width_px, cloud_cam.height_px, kCropMarginPx);
+  if (!box) return out;
+  const Crop c{*box, cloud_cam, o};
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   auto ms = [&]() { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); };

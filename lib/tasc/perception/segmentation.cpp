@@ -56,31 +56,6 @@ struct DisjointSets {
 
 namespace {
 
-// The candidates' bounding box plus `margin` pixels (crop-local index j -> image index).
-struct CandidateCrop {
-  int W = 0, u0 = 0, v0 = 0, cw = 0, ch = 0;
-  int full(int j) const { return (v0 + j / cw) * W + u0 + j % cw; }
-};
-std::optional<CandidateCrop> crop_of(const std::vector<std::uint8_t>& candidate, int W, int H,
-                                     int margin) {
-  int u_min = W, v_min = H, u_max = -1, v_max = -1;
-  for (int i = 0; i < W * H; ++i)
-    if (candidate[static_cast<std::size_t>(i)]) {
-      u_min = std::min(u_min, i % W);
-      u_max = std::max(u_max, i % W);
-      v_min = std::min(v_min, i / W);
-      v_max = std::max(v_max, i / W);
-    }
-  if (u_max < 0) return std::nullopt;
-  CandidateCrop c;
-  c.W = W;
-  c.u0 = std::max(0, u_min - margin);
-  c.v0 = std::max(0, v_min - margin);
-  c.cw = std::min(W - 1, u_max + margin) - c.u0 + 1;
-  c.ch = std::min(H - 1, v_max + margin) - c.v0 + 1;
-  return c;
-}
-
 // Smoothed normals of the crop (PCL integral images), for the optional normal cut.
 pcl::PointCloud<pcl::Normal> crop_normals(const PointCloud& cloud_cam, const CandidateCrop& c,
                                           const GroundingOptions& options) {
@@ -112,6 +87,34 @@ pcl::PointCloud<pcl::Normal> crop_normals(const PointCloud& cloud_cam, const Can
 
 }  // namespace
 
+std::optional<CandidateCrop> candidate_crop(const std::vector<std::uint8_t>& candidate,
+                                            int width_px, int height_px, int margin_px) {
+  const int W = width_px, H = height_px;
+  int u_min = W, v_min = H, u_max = -1, v_max = -1;
+  for (int v = 0; v < H; ++v) {
+    const std::uint8_t* row = candidate.data() + static_cast<std::size_t>(v) * W;
+    int first = -1, last = -1;
+    for (int u = 0; u < W; ++u)
+      if (row[u]) {
+        if (first < 0) first = u;
+        last = u;
+      }
+    if (first < 0) continue;
+    u_min = std::min(u_min, first);
+    u_max = std::max(u_max, last);
+    v_min = std::min(v_min, v);
+    v_max = v;
+  }
+  if (u_max < 0) return std::nullopt;
+  CandidateCrop c;
+  c.W = W;
+  c.u0 = std::max(0, u_min - margin_px);
+  c.v0 = std::max(0, v_min - margin_px);
+  c.cw = std::min(W - 1, u_max + margin_px) - c.u0 + 1;
+  c.ch = std::min(H - 1, v_max + margin_px) - c.v0 + 1;
+  return c;
+}
+
 std::vector<int> segment_candidates(const PointCloud& cloud_cam,
                                     const std::vector<std::uint8_t>& candidate,
                                     const GroundingOptions& options) {
@@ -121,7 +124,7 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam,
   // full-image buffers cost more in page faults than the segmentation itself.
   const bool use_normals = options.normal_angle_deg > 0.0 && options.normal_angle_deg < 180.0;
   const int margin = use_normals ? static_cast<int>(std::ceil(options.normal_smoothing_px)) + 1 : 0;
-  const std::optional<CandidateCrop> crop = crop_of(candidate, W, H, margin);
+  const std::optional<CandidateCrop> crop = candidate_crop(candidate, W, H, margin);
   if (!crop) return out;
   const CandidateCrop& c = *crop;
   const int cw = c.cw, ch = c.ch;

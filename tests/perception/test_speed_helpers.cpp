@@ -19,8 +19,7 @@ TEST(SpeedHelpers, CandidateCropIsTheBoundingBoxPlusMarginClippedToTheImage) {
   for (int trial = 0; trial < 200; ++trial) {
     std::vector<std::uint8_t> cand(static_cast<std::size_t>(W * H), 0);
     const int n = static_cast<int>(rng.uniform_int(0, 6));
-    for (int k = 0; k < n; ++k)
-      cand[static_cast<std::size_t>(rng.uniform_int(0, W * H - 1))] = 1;
+    for (int k = 0; k < n; ++k) cand[static_cast<std::size_t>(rng.uniform_int(0, W * H - 1))] = 1;
     const int margin = static_cast<int>(rng.uniform_int(0, 4));
     const auto crop = pd::candidate_crop(cand, W, H, margin);
     // Brute force: every pixel's coordinates.
@@ -45,7 +44,8 @@ TEST(SpeedHelpers, CandidateCropIsTheBoundingBoxPlusMarginClippedToTheImage) {
       for (int x = 0; x < crop->cw; ++x)
         EXPECT_EQ(crop->full(x, y), static_cast<std::size_t>(crop->full(y * crop->cw + x)));
     std::size_t inside = 0;
-    for (int j = 0; j < crop->cw * crop->ch; ++j) inside += cand[static_cast<std::size_t>(crop->full(j))];
+    for (int j = 0; j < crop->cw * crop->ch; ++j)
+      inside += cand[static_cast<std::size_t>(crop->full(j))];
     EXPECT_EQ(inside, static_cast<std::size_t>(std::count(cand.begin(), cand.end(), 1)));
   }
 }

@@ -187,21 +187,39 @@ std::vector<CameraPlane> plane_regions(const PointCloud& cloud_cam,
   const int W = cloud_cam.width_px, H = cloud_cam.height_px;
   std::vector<cv::Mat> masks;
   for (std::size_t k = 0; k < nd.size(); ++k) masks.emplace_back(H, W, CV_8U, cv::Scalar(0));
-  for (int i = 0; i < W * H; ++i) {
-    const double z = cloud_cam.points(2, i);
-    if (!std::isfinite(z)) continue;
-    for (std::size_t k = 0; k < nd.size(); ++k)
-      if (std::abs(nd[k].first.dot(cloud_cam.points.col(i)) + nd[k].second) <= o.plane_distance_m)
-        masks[k].data[i] = 1;
-  }
+  // Each mask's bounding box (u_min, v_min, u_max, v_max).
+  std::vector<cv::Vec4i> box(nd.size(), cv::Vec4i(W, H, -1, -1));
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const int i = v * W + u;
+      const double z = cloud_cam.points(2, i);
+      if (!std::isfinite(z)) continue;
+      for (std::size_t k = 0; k < nd.size(); ++k)
+        if (std::abs(nd[k].first.dot(cloud_cam.points.col(i)) + nd[k].second) <=
+            o.plane_distance_m) {
+          masks[k].data[i] = 1;
+          cv::Vec4i& b = box[k];
+          b[0] = std::min(b[0], u), b[1] = std::min(b[1], v), b[2] = std::max(b[2], u), b[3] = v;
+        }
+    }
   std::vector<CameraPlane> out;
   for (std::size_t k = 0; k < nd.size(); ++k) {
     CameraPlane& plane = out.emplace_back();
     plane.n_cam = nd[k].first;
     plane.d = nd[k].second;
+    // Connected components of the mask's bounding box only (profile: the full-image labelling of
+    // every candidate was a sixth of a capture's grounding). Its origin is rounded down to even
+    // coordinates so that OpenCV's 2x2-block scan sees the same blocks in the same order as on
+    // the whole image: the same components, numbered in the same order (the tie-break below).
     cv::Mat labels, stats, centroids;
-    const int n_labels =
-        cv::connectedComponentsWithStats(masks[k], labels, stats, centroids, 8, CV_32S);
+    int n_labels = 1;
+    cv::Point origin(0, 0);
+    if (box[k][2] >= 0) {
+      origin = cv::Point(box[k][0] & ~1, box[k][1] & ~1);
+      const cv::Rect roi(origin.x, origin.y, box[k][2] - origin.x + 1, box[k][3] - origin.y + 1);
+      n_labels =
+          cv::connectedComponentsWithStats(masks[k](roi), labels, stats, centroids, 8, CV_32S);
+    }
     int best = -1, best_area = 0;
     for (int l = 1; l < n_labels; ++l) {
       const int area = stats.at<int>(l, cv::CC_STAT_AREA);
@@ -216,15 +234,16 @@ std::vector<CameraPlane> plane_regions(const PointCloud& cloud_cam,
     // The hull of a pixel set is the hull of each row's leftmost and rightmost pixels: at most 2H
     // points instead of all region pixels (exact, and ~100x faster). Only the region's bounding
     // box (from the component statistics) is scanned.
-    const int u0 = stats.at<int>(best, cv::CC_STAT_LEFT), v0 = stats.at<int>(best, cv::CC_STAT_TOP);
+    const int u0 = origin.x + stats.at<int>(best, cv::CC_STAT_LEFT),
+              v0 = origin.y + stats.at<int>(best, cv::CC_STAT_TOP);
     const int u1 = u0 + stats.at<int>(best, cv::CC_STAT_WIDTH),
               v1 = v0 + stats.at<int>(best, cv::CC_STAT_HEIGHT);
     std::vector<cv::Point> pts;
-    const int* lab = labels.ptr<int>(0);
     for (int v = v0; v < v1; ++v) {
+      const int* lab = labels.ptr<int>(v - origin.y);  // crop columns
       int first = -1, last = -1;
       for (int u = u0; u < u1; ++u)
-        if (lab[v * W + u] == best) {
+        if (lab[u - origin.x] == best) {
           plane.table_px[static_cast<std::size_t>(v * W + u)] = 1;
           if (first < 0) first = u;
           last = u;

@@ -123,11 +123,17 @@ int seed_markers(const Crop& c, const std::vector<std::uint8_t>& cand,
       if (cand[c.full(x, y)] && seedable[c.full(x, y)] && !edges.at<std::uint8_t>(y, x))
         seed_px[c.full(x, y)] = 1;
   const std::vector<int> pieces = segment_candidates(c.cloud, seed_px, c.o);
-  std::map<int, std::size_t> piece_size;
+  // Pieces are numbered 0, 1, ...: sizes and seed numbers in arrays (not a map per pixel).
+  std::vector<std::size_t> piece_size;
   for (int l : pieces)
-    if (l >= 0) ++piece_size[l];
+    if (l >= 0) {
+      if (static_cast<std::size_t>(l) >= piece_size.size())
+        piece_size.resize(static_cast<std::size_t>(l) + 1, 0);
+      ++piece_size[static_cast<std::size_t>(l)];
+    }
   markers = cv::Mat(c.ch, c.cw, CV_32S, cv::Scalar(0));
-  std::map<int, int> seed_of_piece;
+  std::vector<int> seed_of_piece(piece_size.size(), 0);  // 0: no seed yet
+  int n_seeds = 0;
   for (int y = 0; y < c.ch; ++y)
     for (int x = 0; x < c.cw; ++x) {
       const std::size_t i = c.full(x, y);
@@ -136,12 +142,13 @@ int seed_markers(const Crop& c, const std::vector<std::uint8_t>& cand,
         continue;
       }
       const int l = pieces[i];
-      if (l < 0 || static_cast<int>(piece_size[l]) < c.o.min_seed_px) continue;
-      auto [it, added] =
-          seed_of_piece.emplace(l, kFirstSeed + static_cast<int>(seed_of_piece.size()));
-      markers.at<int>(y, x) = it->second;
+      if (l < 0 || static_cast<int>(piece_size[static_cast<std::size_t>(l)]) < c.o.min_seed_px)
+        continue;
+      int& seed = seed_of_piece[static_cast<std::size_t>(l)];
+      if (seed == 0) seed = kFirstSeed + n_seeds++;
+      markers.at<int>(y, x) = seed;
     }
-  return static_cast<int>(seed_of_piece.size());
+  return n_seeds;
 }
 
 // Region per crop pixel (0, 1, ...; -1 = none) from the flooded markers: dams (-1) between
@@ -276,16 +283,21 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
       n_regions, graph.adjacency.size() / 2, t_edges, t_seeds, t_watershed, t_regions, ms());
   // Segments numbered in order of their first pixel (deterministic); regions LCCP did not see
   // (no contact) are segments of their own.
+  // Looked up once per region, not per pixel.
   std::map<std::uint32_t, int> number;
+  std::vector<int> number_of_region(static_cast<std::size_t>(n_regions), -1);
   for (int y = 0; y < c.ch; ++y)
     for (int x = 0; x < c.cw; ++x) {
       const int a = label[static_cast<std::size_t>(y * c.cw + x)];
       if (a < 0) continue;
-      const auto it = segment_of.find(static_cast<std::uint32_t>(a));
-      const std::uint32_t s =
-          it == segment_of.end() ? kUnmergedSegment + static_cast<std::uint32_t>(a) : it->second;
-      auto [n, added] = number.emplace(s, static_cast<int>(number.size()));
-      out[c.full(x, y)] = n->second;
+      int& na = number_of_region[static_cast<std::size_t>(a)];
+      if (na < 0) {
+        const auto it = segment_of.find(static_cast<std::uint32_t>(a));
+        const std::uint32_t s =
+            it == segment_of.end() ? kUnmergedSegment + static_cast<std::uint32_t>(a) : it->second;
+        na = number.emplace(s, static_cast<int>(number.size())).first->second;
+      }
+      out[c.full(x, y)] = na;
     }
   return out;
 }

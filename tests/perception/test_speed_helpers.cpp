@@ -1,9 +1,13 @@
-// Helpers that the speed work of issue 15 shares between stages, each checked against a brute
-// force over random masks: the candidates' crop (segment_candidates and segment_regions).
+// Helpers that the speed work of issue 15 shares between stages: the candidates' crop
+// (segment_candidates and segment_regions), checked against a brute force over random masks, and
+// the frame's CIE Lab image (converted once for candidate_pixels and segment_regions), checked
+// against closed-form colours and against converting each pixel on its own.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "tasc/core/rng.hpp"
@@ -48,6 +52,41 @@ TEST(SpeedHelpers, CandidateCropIsTheBoundingBoxPlusMarginClippedToTheImage) {
       inside += cand[static_cast<std::size_t>(crop->full(j))];
     EXPECT_EQ(inside, static_cast<std::size_t>(std::count(cand.begin(), cand.end(), 1)));
   }
+}
+
+tasc::RgbImage one_pixel(const std::uint8_t* rgb) {
+  tasc::RgbImage im;
+  im.width_px = im.height_px = 1;
+  im.rgb.assign(rgb, rgb + 3);
+  return im;
+}
+
+TEST(SpeedHelpers, LabImageIsPerPixel) {
+  // Closed form on OpenCV's 8-bit scale (L * 255 / 100, a + 128, b + 128): white, black, grey.
+  for (const auto& [rgb, lab] : {std::pair{std::array<std::uint8_t, 3>{255, 255, 255},
+                                           std::array<std::uint8_t, 3>{255, 128, 128}},
+                                 std::pair{std::array<std::uint8_t, 3>{0, 0, 0},
+                                           std::array<std::uint8_t, 3>{0, 128, 128}}}) {
+    const std::vector<std::uint8_t> got = pd::lab_image(one_pixel(rgb.data()));
+    ASSERT_EQ(got.size(), 3u);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_EQ(got[static_cast<std::size_t>(k)], lab[static_cast<std::size_t>(k)]);
+  }
+  // A frame's conversion (OpenCV's vectorized rows) equals each pixel converted alone, so a
+  // crop of it is the crop's conversion.
+  tasc::Rng rng(5);
+  tasc::RgbImage frame;
+  frame.width_px = 61;
+  frame.height_px = 7;
+  for (int k = 0; k < 3 * 61 * 7; ++k)
+    frame.rgb.push_back(static_cast<std::uint8_t>(rng.uniform_int(0, 255)));
+  const std::vector<std::uint8_t> lab = pd::lab_image(frame);
+  ASSERT_EQ(lab.size(), frame.rgb.size());
+  for (std::size_t i = 0; i < lab.size(); i += 3) {
+    const std::vector<std::uint8_t> alone = pd::lab_image(one_pixel(&frame.rgb[i]));
+    for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(lab[i + k], alone[k]) << "pixel " << i / 3;
+  }
+  EXPECT_TRUE(pd::lab_image(tasc::RgbImage{}).empty());
 }
 
 }  // namespace

@@ -100,8 +100,11 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
   // bases) may be flooded but never seed a region.
   const bool regions = o.object_split == ObjectSplit::kWatershedLccp;
   std::vector<float> colour_d2;
-  if (regions && !scene.rgb.rgb.empty())
-    colour_d2 = table_colour_distance2(scene.rgb, plane.table_px);
+  if (regions && !scene.rgb.rgb.empty()) {
+    out.lab = lab_image(scene.rgb);
+    colour_d2 =
+        table_colour_distance2(out.lab, scene.rgb.width_px, scene.rgb.height_px, plane.table_px);
+  }
   const double thin_min_height_m = std::max(o.thin_min_height_m, 2.0 * plane.noise_m);
   const double seed_min_height_m = o.seed_height_factor * min_height_m;
   const double colour_d2_min = o.table_colour_sigmas * o.table_colour_sigmas;

@@ -209,7 +209,7 @@ void ground_geometric(const Context& c, const CameraPlane& plane,
       o.object_split == ObjectSplit::kDepth
           ? segment_candidates(c.cloud_cam, cand.candidate, o)
           : segment_regions(c.cloud_cam, scene.rgb.rgb.empty() ? nullptr : &scene.rgb,
-                            cand.candidate, cand.seedable, o);
+                            cand.candidate, cand.seedable, o, cand.lab);
   if (o.fill_floors) fill_enclosed_floors(labels, c.cloud_cam, plane, min_height_m, o);
   const TableGeometry table(c.cloud_cam, plane, scene.camera);
   ClusterSet set = make_clusters(labels, table, o.min_cluster_px);

@@ -93,16 +93,23 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam,
 // image from seeds away from Canny colour edges and depth steps, then PCL LCCP over the regions
 // that touch in 3-D. `rgb` may be null (depth only). Labels as segment_candidates.
 // `seedable` marks the candidates that may seed a region (tall enough, or not table-coloured);
-// the other candidates are only flooded.
+// the other candidates are only flooded. `lab`: rgb's lab_image when the caller has it (the
+// frame is converted once, candidate_pixels does it); empty: converted here.
 std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rgb,
                                  const std::vector<std::uint8_t>& candidate,
                                  const std::vector<std::uint8_t>& seedable,
-                                 const GroundingOptions& options);
+                                 const GroundingOptions& options,
+                                 const std::vector<std::uint8_t>& lab = {});
 
-// Squared Mahalanobis distance of every pixel's CIE Lab colour to the table's colour (mean and
-// covariance over the table region's pixels, every 4th in u and v).
-std::vector<float> table_colour_distance2(const RgbImage& rgb,
-                                          const std::vector<std::uint8_t>& table_px);
+// The image in CIE Lab, OpenCV's 8-bit scale (cv::COLOR_RGB2Lab): 3 bytes per pixel, row-major;
+// empty when rgb is.
+std::vector<std::uint8_t> lab_image(const RgbImage& rgb);
+
+// Squared Mahalanobis distance of every pixel's CIE Lab colour (`lab`: lab_image of a
+// width_px x height_px frame) to the table's colour (mean and covariance over the table region's
+// pixels, every 4th in u and v).
+std::vector<float> table_colour_distance2(const std::vector<std::uint8_t>& lab, int width_px,
+                                          int height_px, const std::vector<std::uint8_t>& table_px);
 
 // PCL statistical outlier removal; returns the indices (into the columns of points) kept.
 std::vector<int> statistical_inliers(const Eigen::Matrix3Xd& points, int k, double stddev);
@@ -131,6 +138,7 @@ std::vector<std::uint8_t> valid_pixels(const PointCloud& cloud_cam);
 struct CandidatePixels {
   std::vector<std::uint8_t> candidate;
   std::vector<std::uint8_t> seedable;
+  std::vector<std::uint8_t> lab;  // lab_image of the frame (watershed-lccp with RGB), else empty
 };
 CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud_cam,
                                  const std::vector<std::uint8_t>& valid, const CameraPlane& plane,

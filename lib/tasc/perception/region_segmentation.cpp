@@ -59,8 +59,8 @@ struct Crop : CandidateCrop {
 };
 
 // The watershed image (L, (a + b) / 2 of CIE Lab and the depth code) and Canny colour edges.
-void watershed_image(const Crop& c, const RgbImage* rgb, const std::vector<std::uint8_t>& cand,
-                     cv::Mat& image, cv::Mat& edges) {
+void watershed_image(const Crop& c, const RgbImage* rgb, const std::vector<std::uint8_t>& lab_px,
+                     const std::vector<std::uint8_t>& cand, cv::Mat& image, cv::Mat& edges) {
   image = cv::Mat(c.ch, c.cw, CV_8UC3, cv::Scalar(0, 0, 0));
   edges = cv::Mat(c.ch, c.cw, CV_8U, cv::Scalar(0));
   double z_min = std::numeric_limits<double>::infinity();
@@ -68,19 +68,19 @@ void watershed_image(const Crop& c, const RgbImage* rgb, const std::vector<std::
     for (int x = 0; x < c.cw; ++x)
       if (cand[c.full(x, y)]) z_min = std::min(z_min, c.z_at(x, y));
   const bool have_rgb = rgb != nullptr && !rgb->rgb.empty();
-  cv::Mat lab;
   if (have_rgb) {
+    // Canny on a copy of the crop (its border rule, not the pixels beyond the crop); the Lab
+    // channels come from the frame's conversion (per pixel: the same as the crop's).
     cv::Mat crop_rgb(c.ch, c.cw, CV_8UC3);
     for (int y = 0; y < c.ch; ++y)
       std::copy_n(&rgb->rgb[3 * c.full(0, y)], 3 * c.cw, crop_rgb.ptr<std::uint8_t>(y));
-    cv::cvtColor(crop_rgb, lab, cv::COLOR_RGB2Lab);
     cv::Canny(crop_rgb, edges, c.o.canny_low, c.o.canny_high, 3, true);
   }
   for (int y = 0; y < c.ch; ++y)
     for (int x = 0; x < c.cw; ++x) {
       cv::Vec3b& px = image.at<cv::Vec3b>(y, x);
       if (have_rgb) {
-        const cv::Vec3b& l = lab.at<cv::Vec3b>(y, x);
+        const std::uint8_t* l = &lab_px[3 * c.full(x, y)];
         px[0] = l[0];
         px[1] = static_cast<std::uint8_t>((l[1] + l[2]) / 2);
       }
@@ -255,7 +255,7 @@ std::map<std::uint32_t, std::uint32_t> lccp_segments(const RegionGraph& graph,
 std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rgb,
                                  const std::vector<std::uint8_t>& candidate,
                                  const std::vector<std::uint8_t>& seedable,
-                                 const GroundingOptions& o) {
+                                 const GroundingOptions& o, const std::vector<std::uint8_t>& lab) {
   std::vector<int> out(candidate.size(), -1);
   const std::optional<CandidateCrop> box =
       candidate_crop(candidate, cloud_cam.width_px, cloud_cam.height_px, kCropMarginPx);
@@ -265,7 +265,9 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   const auto t0 = Clock::now();
   auto ms = [&]() { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); };
   cv::Mat image, edges, markers;
-  watershed_image(c, rgb, candidate, image, edges);
+  std::vector<std::uint8_t> own_lab;
+  if (rgb != nullptr && !rgb->rgb.empty() && lab.empty()) own_lab = lab_image(*rgb);
+  watershed_image(c, rgb, lab.empty() ? own_lab : lab, candidate, image, edges);
   add_depth_steps(c, candidate, edges);
   const double t_edges = ms();
   const int n_regions = seed_markers(c, candidate, seedable, edges, markers);
@@ -302,12 +304,20 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   return out;
 }
 
-std::vector<float> table_colour_distance2(const RgbImage& rgb,
-                                          const std::vector<std::uint8_t>& table_px) {
-  const int W = rgb.width_px, H = rgb.height_px;
-  cv::Mat src(H, W, CV_8UC3, const_cast<std::uint8_t*>(rgb.rgb.data()));
-  cv::Mat lab;
+std::vector<std::uint8_t> lab_image(const RgbImage& rgb) {
+  std::vector<std::uint8_t> out(rgb.rgb.size());
+  if (rgb.rgb.empty()) return out;
+  cv::Mat src(rgb.height_px, rgb.width_px, CV_8UC3, const_cast<std::uint8_t*>(rgb.rgb.data()));
+  cv::Mat lab(rgb.height_px, rgb.width_px, CV_8UC3, out.data());
   cv::cvtColor(src, lab, cv::COLOR_RGB2Lab);
+  return out;
+}
+
+std::vector<float> table_colour_distance2(const std::vector<std::uint8_t>& lab_px, int width_px,
+                                          int height_px,
+                                          const std::vector<std::uint8_t>& table_px) {
+  const int W = width_px, H = height_px;
+  const cv::Mat lab(H, W, CV_8UC3, const_cast<std::uint8_t*>(lab_px.data()));
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
   double n = 0.0;

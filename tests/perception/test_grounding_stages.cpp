@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "organized_grid.hpp"
@@ -275,4 +276,146 @@ TEST(GroundingStages, SupportHeightIsTheTopOfTheObjectUnderneath) {
   EXPECT_NEAR(set.clusters[0].base_m, 0.0, 1e-12);  // the base, on the table
   EXPECT_NEAR(set.clusters[1].base_m, 0.05, 1e-9);  // the block, on the base's top
   EXPECT_NEAR(set.clusters[2].base_m, 0.0, 1e-12);  // the box beside the base
+}
+
+namespace {
+
+// An RGB image of the grid's size whose colour at (u, v) is colour(u, v).
+template <class Colour>
+tasc::RgbImage rgb_image(Colour colour) {
+  tasc::RgbImage img;
+  img.width_px = kW;
+  img.height_px = kH;
+  img.rgb.resize(static_cast<std::size_t>(3 * kW * kH));
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      const std::array<std::uint8_t, 3> c = colour(u, v);
+      std::copy(c.begin(), c.end(), &img.rgb[3 * px(u, v)]);
+    }
+  return img;
+}
+
+// The documented chromaticity 100 (r, g, b) / (r + g + b + kChromaDarkOffset), by hand.
+Eigen::Vector3d chroma_of(double r, double g, double b) {
+  return 100.0 * Eigen::Vector3d(r, g, b) / (r + g + b + pd::kChromaDarkOffset);
+}
+
+}  // namespace
+
+TEST(GroundingStages, SurfaceColourIsTheMedianChromaticityAndItsSpread) {
+  // Row v of a 10-row patch: rows 0..7 orange (200, 100, 50), rows 8..9 blue (40, 60, 200).
+  const tasc::RgbImage img = rgb_image([](int, int v) {
+    return v % 10 < 8 ? std::array<std::uint8_t, 3>{200, 100, 50}
+                      : std::array<std::uint8_t, 3>{40, 60, 200};
+  });
+  std::vector<std::uint32_t> all, orange;
+  for (int v = 0; v < 10; ++v)
+    for (int u = 0; u < 10; ++u) {
+      all.push_back(px(u, v));
+      if (v < 8) orange.push_back(px(u, v));
+    }
+  const Eigen::Vector3d c_orange = chroma_of(200, 100, 50), c_blue = chroma_of(40, 60, 200);
+  // Uniform: the colour's chromaticity, no spread.
+  const pd::SurfaceColour u = pd::surface_colour(img, orange);
+  EXPECT_LT((u.chroma - c_orange).norm(), 1e-12);
+  EXPECT_NEAR(u.spread, 0.0, 1e-12);
+  // 20 % blue: the median stays orange, and the 90th percentile of the distances is a blue
+  // pixel's distance to orange.
+  const pd::SurfaceColour m = pd::surface_colour(img, all);
+  EXPECT_LT((m.chroma - c_orange).norm(), 1e-12);
+  EXPECT_NEAR(m.spread, (c_blue - c_orange).norm(), 1e-12);
+  // Shading: half the light on the same paint moves the chromaticity only through the offset.
+  const tasc::RgbImage dim = rgb_image([](int, int) {
+    return std::array<std::uint8_t, 3>{100, 50, 25};
+  });
+  const pd::SurfaceColour d = pd::surface_colour(dim, orange);
+  EXPECT_LT((d.chroma - chroma_of(100, 50, 25)).norm(), 1e-12);
+  EXPECT_LT((d.chroma - u.chroma).norm(), 5.0);
+}
+
+TEST(GroundingStages, DistinctSurfacesNeedADifferenceNeitherSpreadExplains) {
+  GroundingOptions o;
+  o.surface_colour_min_difference = 15.0;
+  o.surface_colour_spread_factor = 4.0;
+  pd::SurfaceColour a, b;
+  a.chroma = Eigen::Vector3d(50, 30, 10);
+  b.chroma = Eigen::Vector3d(50, 30, 30);  // 20 apart
+  EXPECT_TRUE(pd::distinct_surfaces(a, b, o));
+  EXPECT_TRUE(pd::distinct_surfaces(b, a, o));
+  b.spread = 4.9;  // 4 x 4.9 = 19.6 < 20: still distinct
+  EXPECT_TRUE(pd::distinct_surfaces(a, b, o));
+  b.spread = 5.1;  // 20.4 > 20: the textured surface's own variation explains the difference
+  EXPECT_FALSE(pd::distinct_surfaces(a, b, o));
+  b.spread = 0.0;
+  b.chroma = Eigen::Vector3d(50, 30, 24);  // 14 apart: below the minimum difference
+  EXPECT_FALSE(pd::distinct_surfaces(a, b, o));
+  o.surface_colour_min_difference = 0.0;  // off
+  b.chroma = Eigen::Vector3d(0, 0, 0);
+  EXPECT_FALSE(pd::distinct_surfaces(a, b, o));
+}
+
+TEST(GroundingStages, RegionsOfUniformlyDifferentColourStayApartInLccp) {
+  // Two 20 x 20 px boxes, 4 cm high, touching side by side (flat coplanar tops: LCCP's convexity
+  // joins them whatever their colour). Left (200, 60, 40) red, right (40, 160, 60) green.
+  const auto left = [](int u, int v) { return in_rect(u, v, 30, 30, 49, 49); };
+  const auto right = [](int u, int v) { return in_rect(u, v, 50, 30, 69, 49); };
+  const PointCloud c = tasc::test::organized_cloud(
+      [&](int u, int v) { return left(u, v) || right(u, v) ? kTableZ - 0.04 : kTableZ; });
+  std::vector<std::uint8_t> cand(static_cast<std::size_t>(kW * kH), 0);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) cand[px(u, v)] = left(u, v) || right(u, v);
+  auto segments = [&](const tasc::RgbImage& img, const GroundingOptions& o) {
+    const std::vector<int> labels = pd::segment_regions(c, &img, cand, cand, o);
+    // Every segment holds pixels of one box only when the boxes are apart (watershed dams at
+    // the boxes' corners may stay unlabelled).
+    std::vector<int> seen;
+    for (int v = 0; v < kH; ++v)
+      for (int u = 0; u < kW; ++u) {
+        const int l = labels[px(u, v)];
+        EXPECT_TRUE(l < 0 || cand[px(u, v)] != 0) << u << "," << v;
+        if (l >= 0 && std::find(seen.begin(), seen.end(), l) == seen.end()) seen.push_back(l);
+      }
+    if (seen.size() == 2) EXPECT_NE(labels[px(40, 40)], labels[px(60, 40)]);
+    return seen.size();
+  };
+  const auto paint = [&](std::array<std::uint8_t, 3> l, std::array<std::uint8_t, 3> r) {
+    return rgb_image([=](int u, int v) {
+      return left(u, v) ? l : right(u, v) ? r : std::array<std::uint8_t, 3>{180, 150, 110};
+    });
+  };
+  const tasc::RgbImage red_green = paint({200, 60, 40}, {40, 160, 60});
+  GroundingOptions o;
+  o.object_split = tasc::ObjectSplit::kWatershedLccp;
+  EXPECT_EQ(segments(red_green, o), 2u);
+  // The same paint lit half as much on the right (a face in shade): one surface, one segment.
+  EXPECT_EQ(segments(paint({200, 60, 40}, {100, 30, 20}), o), 1u);
+  // With the cue off, LCCP joins the red and the green box (flat contact).
+  o.surface_colour_min_difference = 0.0;
+  EXPECT_EQ(segments(red_green, o), 1u);
+}
+
+TEST(GroundingStages, MergeKeepsAUniformlyDifferentStackedPieceApart) {
+  // The block on the base (inside its footprint: the stacked rule joins it) with surface colours
+  // set by hand: a green block on a black base stays apart; a base whose own print spreads as
+  // far as that difference, or a block of the base's colour, joins.
+  const BlockOnBase scene = block_on_base_beside_box(41);
+  const pd::TableGeometry t(scene.cloud, scene.plane, tasc::test::grid_camera());
+  GroundingOptions o;
+  auto clusters_after_merge = [&](double block_chroma_g, double base_spread) {
+    pd::ClusterSet set = pd::make_clusters(scene.labels, t, 10);
+    pd::SurfaceColour base, block, box;
+    base.chroma = Eigen::Vector3d(30, 30, 30);
+    base.spread = base_spread;
+    block.chroma = Eigen::Vector3d(30, block_chroma_g, 30);
+    box.chroma = base.chroma;
+    set.clusters[0].surface = base;
+    set.clusters[1].surface = block;
+    set.clusters[2].surface = box;
+    pd::merge_pieces(set.clusters, t, o);
+    return std::count_if(set.clusters.begin(), set.clusters.end(),
+                         [](const pd::PixelCluster& cl) { return !cl.pixels.empty(); });
+  };
+  EXPECT_EQ(clusters_after_merge(60.0, 0.0), 3);  // 30 apart, uniform: block, base, box
+  EXPECT_EQ(clusters_after_merge(60.0, 8.0), 2);  // 4 x 8 = 32 > 30: texture explains it
+  EXPECT_EQ(clusters_after_merge(30.0, 0.0), 2);  // same colour: the stacked piece joins
 }

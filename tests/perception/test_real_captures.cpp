@@ -245,7 +245,9 @@ TEST(RealCaptures, TableC) {
                   {"white bowl", 412, 250}},
                  {},
                  {},
-                 1});
+                 // The drill in pieces: its handle, and its battery (in the teal bowl's node until
+                 // the appearance cue kept the orange battery and the teal bowl apart).
+                 2});
 }
 TEST(RealCaptures, TableD) {
   check_capture(

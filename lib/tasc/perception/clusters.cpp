@@ -251,10 +251,11 @@ ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& t,
   return out;
 }
 
-void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb) {
+void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb, bool surfaces) {
   if (rgb.rgb.empty()) return;
   for (PixelCluster& c : clusters) {
     if (c.pixels.empty()) continue;
+    if (surfaces) c.surface = surface_colour(rgb, c.pixels);
     cv::Mat src(1, static_cast<int>(c.pixels.size()), CV_8UC3), lab;
     for (std::size_t k = 0; k < c.pixels.size(); ++k)
       std::copy_n(&rgb.rgb[3 * static_cast<std::size_t>(c.pixels[k])], 3,
@@ -335,7 +336,8 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
     return std::sqrt(best);
   };
   auto other_colour = [&](const PixelCluster& a, const PixelCluster& b) {
-    if (!a.lab || !b.lab) return false;
+    if (a.surface && b.surface && distinct_surfaces(*a.surface, *b.surface, o)) return true;
+    if (!a.lab || !b.lab || !(o.merge_colour_distance > 0.0)) return false;
     Eigen::Vector3d d = *a.lab - *b.lab;
     d.x() *= 0.5;  // lightness varies with shading across one object's faces
     return d.norm() > o.merge_colour_distance;
@@ -357,6 +359,7 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
     const double ih =
         std::min(piece.box_px(3), big.box_px(3)) - std::max(piece.box_px(1), big.box_px(1)) + 1;
     return iw > 0 && ih > 0 && iw * ih >= 0.5 * box_area(piece.box_px) &&
+           !(piece.surface && big.surface && distinct_surfaces(*piece.surface, *big.surface, o)) &&
            gap_m(piece, big) <= o.merge_gap_m;
   };
   for (std::size_t k = clusters.size(); k-- > 1;) {

@@ -213,7 +213,10 @@ void ground_geometric(const Context& c, const CameraPlane& plane,
   if (o.fill_floors) fill_enclosed_floors(labels, c.cloud_cam, plane, min_height_m, o);
   const TableGeometry table(c.cloud_cam, plane, scene.camera);
   ClusterSet set = make_clusters(labels, table, o.min_cluster_px);
-  if (!scene.rgb.rgb.empty() && o.merge_colour_distance > 0.0) set_colours(set.clusters, scene.rgb);
+  const bool surfaces =
+      o.object_split == ObjectSplit::kWatershedLccp && o.surface_colour_min_difference > 0.0;
+  if (!scene.rgb.rgb.empty() && (o.merge_colour_distance > 0.0 || surfaces))
+    set_colours(set.clusters, scene.rgb, surfaces);
   if (o.merge_contained) merge_pieces(set.clusters, table, o);
   absorb_fragments(set.clusters, set.fragments, table, o);
   support_heights(set.clusters, table, o);

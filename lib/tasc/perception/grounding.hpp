@@ -208,8 +208,16 @@ struct GroundingOptions {
   double merge_colour_distance = 0.0;  // > 0: stacked pieces of a different colour (CIE Lab
                                        // distance, L at half weight, 8-bit scale) are objects
                                        // apart; 0 = off (a bottle's cap, a drill's battery)
-  double stacked_top_fraction = 0.8;   // a child stands on a lower object whose pixels next to
-                                       // it are this high (share of its top): the child's base
+  // Appearance boundaries (watershed-lccp only; docs/perception.md): two regions, or a piece and
+  // the cluster it would merge into, are different objects when their median chromaticities
+  // (100 (r, g, b) / (r + g + b + 30)) differ by more than surface_colour_min_difference and by
+  // more than surface_colour_spread_factor x the larger of their own spreads (90th percentile
+  // of their pixels' distance to the median): uniformly coloured surfaces of different colour
+  // stay apart, printed or textured ones are left to the geometry. 0 = off.
+  double surface_colour_min_difference = 15.0;
+  double surface_colour_spread_factor = 4.0;
+  double stacked_top_fraction = 0.8;  // a child stands on a lower object whose pixels next to
+                                      // it are this high (share of its top): the child's base
 
   // Both paths: an object needs at least this many valid points after outlier removal.
   int min_object_points = 30;

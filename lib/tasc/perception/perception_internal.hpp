@@ -91,7 +91,8 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam,
 
 // Real-clutter segmentation (region_segmentation.cpp): OpenCV watershed on the colour + depth
 // image from seeds away from Canny colour edges and depth steps, then PCL LCCP over the regions
-// that touch in 3-D. `rgb` may be null (depth only). Labels as segment_candidates.
+// that touch in 3-D and are not distinct_surfaces (with rgb). `rgb` may be null (depth only).
+// Labels as segment_candidates.
 // `seedable` marks the candidates that may seed a region (tall enough, or not table-coloured);
 // the other candidates are only flooded. `lab`: rgb's lab_image when the caller has it (the
 // frame is converted once, candidate_pixels does it); empty: converted here.
@@ -110,6 +111,25 @@ std::vector<std::uint8_t> lab_image(const RgbImage& rgb);
 // pixels, every 4th in u and v).
 std::vector<float> table_colour_distance2(const std::vector<std::uint8_t>& lab, int width_px,
                                           int height_px, const std::vector<std::uint8_t>& table_px);
+
+// Appearance of a surface (docs/perception.md, "Appearance boundaries"): the per-channel median of
+// its pixels' chromaticity 100 (r, g, b) / (r + g + b + kChromaDarkOffset) (independent of the
+// shading of a matte surface; the offset pulls near-black pixels, whose hue is noise, toward 0)
+// and its spread, the 90th percentile of the pixels' distance to that median (0 for a uniformly
+// coloured surface, large for print, labels and pictures).
+inline constexpr double kChromaDarkOffset = 30.0;
+struct SurfaceColour {
+  Eigen::Vector3d chroma = Eigen::Vector3d::Zero();
+  double spread = 0.0;
+};
+// Over the given pixel indices (v * width + u) of rgb; zero chroma and spread when empty.
+SurfaceColour surface_colour(const RgbImage& rgb, const std::vector<std::uint32_t>& pixels);
+// Felzenszwalb-style external vs internal difference: true when two surfaces are uniformly
+// different, i.e. their chromaticities differ by more than surface_colour_min_difference and
+// by more than surface_colour_spread_factor x the larger of their spreads (a difference that
+// neither surface's own texture explains). False when the cue is off (min difference <= 0).
+bool distinct_surfaces(const SurfaceColour& a, const SurfaceColour& b,
+                       const GroundingOptions& options);
 
 // PCL statistical outlier removal; returns the indices (into the columns of points) kept.
 std::vector<int> statistical_inliers(const Eigen::Matrix3Xd& points, int k, double stddev);
@@ -177,8 +197,10 @@ struct PixelCluster {
   double top_m = 0.0, area_m2 = 0.0;
   std::vector<Eigen::Vector2d> footprint;
   Eigen::Vector4d footprint_box = Eigen::Vector4d::Zero();
-  // Mean CIE Lab colour (OpenCV 8-bit scale) of its pixels; absent without RGB (set_colours).
+  // Mean CIE Lab colour (OpenCV 8-bit scale) of its pixels and its surface colour; absent
+  // without RGB (set_colours).
   std::optional<Eigen::Vector3d> lab;
+  std::optional<SurfaceColour> surface;
   // Height above the table of the surface it stands on: 0 on the table, the top of the object
   // under it when stacked (support_heights).
   double base_m = 0.0;
@@ -193,15 +215,19 @@ struct ClusterSet {
 ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& table,
                          int min_cluster_px);
 
-// 3b. Colours: each cluster's mean CIE Lab colour (for the merge's colour cue).
-void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb);
+// 3b. Colours: each cluster's mean CIE Lab colour and surface colour (for the merge's cues).
+// `surfaces`: also the surface colours (surface_colour; the watershed-lccp path's cue).
+void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb, bool surfaces);
 
 // 4. Merge: pieces of one object join a larger cluster (largest first) when stacked (at least
 // merge_footprint_fraction of the piece projects inside the larger one's footprint) or broken
 // (image box at least half inside the larger one's and within merge_gap_m in 3-D). With colours
 // (set_colours), a stacked piece whose mean colour differs from the larger one's by more than
-// merge_colour_distance is a different object standing on it (a box on a scale) and stays apart.
-// Merged-away clusters are left empty (pixels cleared).
+// merge_colour_distance is a different object standing on it (a box on a scale) and stays apart;
+// with surface colours (watershed-lccp), a piece that is distinct_surfaces from the larger one
+// joins it by neither rule (a uniformly coloured box on a uniformly coloured scale, a marker in a
+// mug). The merged cluster keeps the larger one's colours. Merged-away clusters are left empty
+// (pixels cleared).
 void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& table,
                   const GroundingOptions& options);
 

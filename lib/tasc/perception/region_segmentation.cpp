@@ -7,7 +7,10 @@
 // the background marker (table remnants next to the table are flooded from it), and (2) the
 // resulting regions are merged by PCL's LCCP (locally convex connected patches) over the graph of
 // regions that touch in 3-D: textured faces of one object (a can's label) join, touching objects
-// meeting at a concave crease or a depth step stay apart.
+// meeting at a concave crease or a depth step stay apart. (3) Regions of uniformly different
+// colour (distinct_surfaces: a chromaticity difference that neither region's own spread explains)
+// are not adjacent for LCCP, whose convexity test joins touching objects with flat or convex
+// contact (a plate beside a scale, a marker against a hammer) regardless of colour.
 #include <pcl/point_types.h>
 #include <pcl/segmentation/lccp_segmentation.h>
 
@@ -15,6 +18,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -178,14 +182,16 @@ std::vector<int> resolve_dams(const Crop& c, const std::vector<std::uint8_t>& ca
 
 // LCCP's input: one patch per region (centroid, PCA normal toward the camera) and the regions
 // that touch in 3-D (at least min_contact_pairs pixel pairs seed_edge_gap_px apart across their
-// boundary, most of them without a depth step).
+// boundary, most of them without a depth step) and, with colour, are not distinct_surfaces.
 struct RegionGraph {
   std::map<std::uint32_t, pcl::Supervoxel<PointT>::Ptr> patches;
   std::multimap<std::uint32_t, std::uint32_t> adjacency;
 };
-RegionGraph region_graph(const Crop& c, const std::vector<int>& label, int n_regions) {
+RegionGraph region_graph(const Crop& c, const RgbImage* rgb, const std::vector<int>& label,
+                         int n_regions) {
   const int g = std::max(1, c.o.seed_edge_gap_px);
   std::vector<Region> regions(static_cast<std::size_t>(n_regions));
+  std::vector<std::vector<std::uint32_t>> region_px(static_cast<std::size_t>(n_regions));
   std::map<std::pair<int, int>, std::pair<int, int>> contact;  // (a < b) -> (pairs, continuous)
   for (int y = 0; y < c.ch; ++y)
     for (int x = 0; x < c.cw; ++x) {
@@ -196,6 +202,7 @@ RegionGraph region_graph(const Crop& c, const std::vector<int>& label, int n_reg
       r.sum += p;
       r.outer += p * p.transpose();
       ++r.n;
+      region_px[static_cast<std::size_t>(a)].push_back(static_cast<std::uint32_t>(c.full(x, y)));
       for (const auto& [dx, dy] : {std::pair{g, 0}, std::pair{0, g}}) {
         if (x + dx >= c.cw || y + dy >= c.ch) continue;
         const int b = label[static_cast<std::size_t>((y + dy) * c.cw + x + dx)];
@@ -223,10 +230,16 @@ RegionGraph region_graph(const Crop& c, const std::vector<int>& label, int n_reg
     sv->normal_.normal_z = static_cast<float>(normal.z());
     out.patches[static_cast<std::uint32_t>(k)] = sv;
   }
+  const bool colour = rgb != nullptr && !rgb->rgb.empty() && c.o.surface_colour_min_difference > 0;
+  std::vector<SurfaceColour> surface;
+  if (colour)
+    for (const std::vector<std::uint32_t>& px : region_px)
+      surface.push_back(surface_colour(*rgb, px));
   for (const auto& [ab, ct] : contact) {
     if (ct.first < c.o.min_contact_pairs || 2 * ct.second < ct.first) continue;
     const auto a = static_cast<std::uint32_t>(ab.first), b = static_cast<std::uint32_t>(ab.second);
     if (!out.patches.count(a) || !out.patches.count(b)) continue;
+    if (colour && distinct_surfaces(surface[a], surface[b], c.o)) continue;
     out.adjacency.emplace(a, b);
     out.adjacency.emplace(b, a);
   }
@@ -276,7 +289,7 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   cv::watershed(image, markers);
   const double t_watershed = ms();
   const std::vector<int> label = resolve_dams(c, candidate, markers);
-  const RegionGraph graph = region_graph(c, label, n_regions);
+  const RegionGraph graph = region_graph(c, rgb, label, n_regions);
   const double t_regions = ms();
   const std::map<std::uint32_t, std::uint32_t> segment_of = lccp_segments(graph, o);
   spdlog::debug(
@@ -302,6 +315,40 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
       out[c.full(x, y)] = na;
     }
   return out;
+}
+
+SurfaceColour surface_colour(const RgbImage& rgb, const std::vector<std::uint32_t>& pixels) {
+  SurfaceColour out;
+  if (pixels.empty()) return out;
+  const std::size_t n = pixels.size();
+  std::vector<Eigen::Vector3d> chroma(n);
+  std::array<std::vector<double>, 3> channel;
+  for (auto& ch : channel) ch.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint8_t* p = &rgb.rgb[3 * static_cast<std::size_t>(pixels[k])];
+    const Eigen::Vector3d c(p[0], p[1], p[2]);
+    chroma[k] = 100.0 * c / (c.sum() + kChromaDarkOffset);
+    for (int e = 0; e < 3; ++e) channel[static_cast<std::size_t>(e)][k] = chroma[k](e);
+  }
+  for (int e = 0; e < 3; ++e) {
+    std::vector<double>& ch = channel[static_cast<std::size_t>(e)];
+    std::nth_element(ch.begin(), ch.begin() + static_cast<std::ptrdiff_t>(n / 2), ch.end());
+    out.chroma(e) = ch[n / 2];
+  }
+  std::vector<double>& distance = channel[0];
+  for (std::size_t k = 0; k < n; ++k) distance[k] = (chroma[k] - out.chroma).norm();
+  const std::size_t q = (9 * n) / 10;  // 90th percentile
+  std::nth_element(distance.begin(), distance.begin() + static_cast<std::ptrdiff_t>(q),
+                   distance.end());
+  out.spread = distance[q];
+  return out;
+}
+
+bool distinct_surfaces(const SurfaceColour& a, const SurfaceColour& b, const GroundingOptions& o) {
+  if (!(o.surface_colour_min_difference > 0.0)) return false;
+  const double d = (a.chroma - b.chroma).norm();
+  return d > o.surface_colour_min_difference &&
+         d > o.surface_colour_spread_factor * std::max(a.spread, b.spread);
 }
 
 std::vector<std::uint8_t> lab_image(const RgbImage& rgb) {

@@ -71,8 +71,8 @@ std::string mode_of(const tasc::ManifestScene& ms, const std::string& name) {
 class ClutterGrounding : public ::testing::TestWithParam<std::string> {};
 
 // Issue 15's acceptance test, with its thresholds. NOT MET yet (docs/synth.md, "clutter"): after
-// the enclosed floors and support heights (branch issue-15-quality), watershed-lccp matches 85 of
-// 143 objects (59.4 %; 84 before) and depth 39 (27.3 %), against 90 %. Disabled so that CI stays
+// the appearance boundaries (branch s3-colour), watershed-lccp matches 101 of 143 objects
+// (70.6 %; 85 before) and depth 39 (27.3 %), against 90 %. Disabled so that CI stays
 // meaningful while issue 15 is open; run it with --gtest_also_run_disabled_tests. Enable it when
 // perception meets it.
 TEST_P(ClutterGrounding, DISABLED_MatchesTheTruthMasksAndCentres) {

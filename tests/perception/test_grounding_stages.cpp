@@ -227,39 +227,115 @@ TEST(GroundingStages, LabelsFollowImageRowsThenColumns) {
   }
 }
 
-TEST(GroundingStages, EnclosedFloorJoinsItsWallButNotTheTableOrAHandleHole) {
-  // Cup A: a square wall 8 cm high around a floor 5 mm above the table (below the height
-  // threshold, not table). Patch B: 5 mm high, open to the table. Ring C: a wall around a patch
-  // 1 mm above the table (the table seen through a handle: under the noise criterion).
-  const PointCloud c = tasc::test::organized_cloud([](int u, int v) {
+TEST(GroundingStages, OutsideOfAMaskIsWhatTheBorderReachesPastItsNarrowGaps) {
+  // Ring A (columns 10..29) with a 1 px gap in its left wall: closing (2 px) bridges it, so its
+  // inside is enclosed. Ring B (columns 50..69) with a 6 px gap: its inside is outside.
+  std::vector<std::uint8_t> mask(static_cast<std::size_t>(kW * kH), 0);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      const bool ring_a =
+          in_rect(u, v, 10, 10, 29, 29) && !in_rect(u, v, 14, 14, 25, 25) && !(v == 20 && u < 14);
+      const bool ring_b = in_rect(u, v, 50, 10, 69, 29) && !in_rect(u, v, 54, 14, 65, 25) &&
+                          !(v >= 17 && v <= 22 && u < 54);
+      mask[px(u, v)] = ring_a || ring_b ? 1 : 0;
+    }
+  const std::vector<std::uint8_t> out = pd::outside_of(mask, kW, kH, 2);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      bool expected = !mask[px(u, v)];
+      if (in_rect(u, v, 14, 14, 25, 25)) expected = false;  // A's inside
+      if (v == 20 && u >= 10 && u < 14) expected = false;   // A's bridged gap
+      EXPECT_EQ(out[px(u, v)] != 0, expected) << u << "," << v;
+    }
+}
+
+namespace {
+
+// Cup A: a square wall 8 cm high (columns/rows 20..39) around a floor 5 mm above the table; its
+// wall has a 1 px dropout (no depth) right through it, and two floor pixels read the table's
+// height exactly (table region pixels leaking in through the dropout, as in a real frame). Patch
+// B: 5 mm high, open to the table. Ring C: a wall around a patch 1 mm above the table (the table
+// seen through a handle: under the noise criterion). Cup D: like A with a 6 px wide gap in its
+// wall (its floor is open to the table).
+PointCloud cups_on_a_table() {
+  return tasc::test::organized_cloud([](int u, int v) {
+    if (v == 30 && u >= 20 && u <= 23) return -1.0;  // A's dropout
+    if ((u == 26 && v == 28) || (u == 27 && v == 28)) return kTableZ;
     if (in_rect(u, v, 24, 24, 35, 35)) return kTableZ - 0.005;
     if (in_rect(u, v, 20, 20, 39, 39)) return kTableZ - 0.08;
     if (in_rect(u, v, 60, 20, 69, 29)) return kTableZ - 0.005;
     if (in_rect(u, v, 64, 54, 75, 65)) return kTableZ - 0.001;
     if (in_rect(u, v, 60, 50, 79, 69)) return kTableZ - 0.08;
+    if (v >= 57 && v <= 62 && u >= 20 && u <= 23) return kTableZ;  // D's gap
+    if (in_rect(u, v, 24, 54, 35, 65)) return kTableZ - 0.005;
+    if (in_rect(u, v, 20, 50, 39, 69)) return kTableZ - 0.08;
+    return kTableZ;
+  });
+}
+
+}  // namespace
+
+TEST(GroundingStages, EnclosedFloorIsTheInsideOfAWallNotTheTableOrAHandleHole) {
+  const PointCloud c = cups_on_a_table();
+  pd::CameraPlane plane = table_plane(c);
+  plane.noise_m = 0.002;
+  const double min_height_m = 0.008;
+  // The candidates by hand: valid pixels at least min_height_m above the table.
+  std::vector<std::uint8_t> candidate(static_cast<std::size_t>(kW * kH), 0);
+  for (int i = 0; i < kW * kH; ++i)
+    candidate[static_cast<std::size_t>(i)] =
+        std::isfinite(c.points(2, i)) && kTableZ - c.points(2, i) >= min_height_m;
+  const std::vector<std::uint8_t> valid = tasc::test::finite_mask(c);
+  const GroundingOptions o;
+  const std::vector<std::uint8_t> floors =
+      pd::enclosed_floors(candidate, c, valid, plane, min_height_m, o);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u)
+      EXPECT_EQ(floors[px(u, v)] != 0, in_rect(u, v, 24, 24, 35, 35)) << u << "," << v;
+}
+
+TEST(GroundingStages, FilledFloorJoinsTheWallAroundItWithinItsFootprint) {
+  // Walls 8 cm high, floors 5 mm high. Floor F1 (52..67 x 42..57, around the optical axis) inside
+  // wall 0: its points lie within 8.5 x 0.995 / 600 = 0.0141 m of the axis, the wall's outer side
+  // 9.5 x 0.92 / 600 = 0.0146 m. Floor F2 (10..19 x 10..19) between wall 1 (left half of its
+  // border) and wall 2 (right half): no wall holds 80 % of its border. Floor F3 (100..109 x 60..69)
+  // inside wall 3 (98..111 x 58..71) but read 1.5 m away: its points lie (u - 59.5) 1.5 / 600 >=
+  // 0.10 m right of the optical axis, beyond the wall's outer side at (111 - 59.5) 0.92 / 600 =
+  // 0.079 m: outside its footprint.
+  auto floor_px = [](int u, int v) {
+    return in_rect(u, v, 52, 42, 67, 57) || in_rect(u, v, 10, 10, 19, 19) ||
+           in_rect(u, v, 100, 60, 109, 69);
+  };
+  const PointCloud c = tasc::test::organized_cloud([&](int u, int v) {
+    if (in_rect(u, v, 100, 60, 109, 69)) return 1.5;
+    if (floor_px(u, v)) return kTableZ - 0.005;
+    if (in_rect(u, v, 50, 40, 69, 59) || in_rect(u, v, 8, 8, 21, 21) ||
+        in_rect(u, v, 98, 58, 111, 71))
+      return kTableZ - 0.08;
     return kTableZ;
   });
   std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+  std::vector<std::uint8_t> floors(static_cast<std::size_t>(kW * kH), 0);
   for (int v = 0; v < kH; ++v)
     for (int u = 0; u < kW; ++u) {
-      if (in_rect(u, v, 20, 20, 39, 39) && !in_rect(u, v, 24, 24, 35, 35)) labels[px(u, v)] = 0;
-      if (in_rect(u, v, 60, 50, 79, 69) && !in_rect(u, v, 64, 54, 75, 65)) labels[px(u, v)] = 1;
+      if (floor_px(u, v))
+        floors[px(u, v)] = 1;
+      else if (in_rect(u, v, 50, 40, 69, 59))
+        labels[px(u, v)] = 0;
+      else if (in_rect(u, v, 8, 8, 14, 21))
+        labels[px(u, v)] = 1;
+      else if (in_rect(u, v, 15, 8, 21, 21))
+        labels[px(u, v)] = 2;
+      else if (in_rect(u, v, 98, 58, 111, 71))
+        labels[px(u, v)] = 3;
     }
-  pd::CameraPlane plane = table_plane(c);
-  plane.noise_m = 0.002;
-  GroundingOptions o;
-  pd::fill_enclosed_floors(labels, c, plane, 0.008, o);
+  const pd::TableGeometry t(c, table_plane(c), tasc::test::grid_camera());
+  const GroundingOptions o;
+  pd::fill_enclosed_floors(labels, floors, t, o);
   for (int v = 0; v < kH; ++v)
     for (int u = 0; u < kW; ++u) {
-      if (in_rect(u, v, 24, 24, 35, 35)) {
-        EXPECT_EQ(labels[px(u, v)], 0) << u << "," << v;
-      }
-      if (in_rect(u, v, 60, 20, 69, 29)) {
-        EXPECT_EQ(labels[px(u, v)], -1) << u << "," << v;
-      }
-      if (in_rect(u, v, 64, 54, 75, 65)) {
-        EXPECT_EQ(labels[px(u, v)], -1) << u << "," << v;
-      }
+      if (!floor_px(u, v)) continue;
+      EXPECT_EQ(labels[px(u, v)], in_rect(u, v, 52, 42, 67, 57) ? 0 : -1) << u << "," << v;
     }
 }
 
@@ -365,7 +441,7 @@ TEST(GroundingStages, RegionsOfUniformlyDifferentColourStayApartInLccp) {
   for (int v = 0; v < kH; ++v)
     for (int u = 0; u < kW; ++u) cand[px(u, v)] = left(u, v) || right(u, v);
   auto segments = [&](const tasc::RgbImage& img, const GroundingOptions& o) {
-    const std::vector<int> labels = pd::segment_regions(c, &img, cand, cand, o);
+    const std::vector<int> labels = pd::segment_regions(c, &img, cand, cand, {}, o);
     // Every segment holds pixels of one box only when the boxes are apart (watershed dams at
     // the boxes' corners may stay unlabelled).
     std::vector<int> seen;

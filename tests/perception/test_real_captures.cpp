@@ -68,8 +68,9 @@ void write_stage_image(const tasc::Scene& scene, const tasc::GroundingOptions& o
   const double min_h = std::max(o.min_height_m, o.plane_noise_factor * plane->noise_m);
   const pd::CandidatePixels cand =
       pd::candidate_pixels(scene, cloud, pd::valid_pixels(cloud), *plane, min_h, o);
-  const std::vector<int> labels =
-      pd::segment_regions(cloud, &scene.rgb, cand.candidate, cand.seedable, o);
+  const std::vector<int> labels = pd::segment_regions(
+      cloud, &scene.rgb, cand.candidate, cand.seedable,
+      pd::enclosed_floors(cand.candidate, cloud, pd::valid_pixels(cloud), *plane, min_h, o), o);
   tasc::RgbImage img = scene.rgb;
   for (std::size_t i = 0; i < labels.size(); ++i) {
     std::uint8_t* c = &img.rgb[3 * i];

@@ -127,74 +127,123 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
   return out;
 }
 
-void fill_enclosed_floors(std::vector<int>& labels, const PointCloud& cloud,
-                          const CameraPlane& plane, double min_height_m,
-                          const GroundingOptions& o) {
+std::vector<std::uint8_t> outside_of(const std::vector<std::uint8_t>& mask, int width_px,
+                                     int height_px, int closing_px) {
+  const int W = width_px, H = height_px;
+  cv::Mat closed(H, W, CV_8U);
+  for (int i = 0; i < W * H; ++i)
+    closed.ptr<std::uint8_t>()[i] = mask[static_cast<std::size_t>(i)] ? 1 : 0;
+  if (closing_px > 0)
+    cv::morphologyEx(closed, closed, cv::MORPH_CLOSE,
+                     cv::getStructuringElement(cv::MORPH_RECT,
+                                               cv::Size(2 * closing_px + 1, 2 * closing_px + 1)));
+  cv::Mat open = closed == 0, comp;
+  const int n = cv::connectedComponents(open, comp, 4, CV_32S);
+  std::vector<std::uint8_t> border(static_cast<std::size_t>(n), 0);
+  for (int u = 0; u < W; ++u) border[comp.at<int>(0, u)] = border[comp.at<int>(H - 1, u)] = 1;
+  for (int v = 0; v < H; ++v) border[comp.at<int>(v, 0)] = border[comp.at<int>(v, W - 1)] = 1;
+  border[0] = 0;  // component 0: the closed mask itself
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(W) * H, 0);
+  for (int i = 0; i < W * H; ++i) out[static_cast<std::size_t>(i)] = border[comp.ptr<int>()[i]];
+  return out;
+}
+
+std::vector<std::uint8_t> enclosed_floors(const std::vector<std::uint8_t>& candidate,
+                                          const PointCloud& cloud,
+                                          const std::vector<std::uint8_t>& valid,
+                                          const CameraPlane& plane, double min_height_m,
+                                          const GroundingOptions& o) {
   const int W = cloud.width_px, H = cloud.height_px;
-  const std::size_t n_px = labels.size();
-  auto height = [&](std::size_t i) {
-    return plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(i))) + plane.d;
-  };
-  // 0 = not a floor pixel, 1 = low valid pixel, 2 = no depth (crossed, never labelled).
-  std::vector<std::uint8_t> kind(n_px, 0);
-  for (std::size_t i = 0; i < n_px; ++i) {
-    if (labels[i] >= 0 || plane.table_px[i]) continue;
-    const double z = cloud.points(2, static_cast<Eigen::Index>(i));
-    if (!std::isfinite(z)) {
-      kind[i] = 2;
-      continue;
-    }
-    const double h = height(i);
-    if (h >= -o.plane_distance_m && h < min_height_m) kind[i] = 1;
+  const std::vector<std::uint8_t> outside = outside_of(candidate, W, H, o.link_radius_px);
+  cv::Mat enclosed(H, W, CV_8U, cv::Scalar(0)), comp;
+  for (int i = 0; i < W * H; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    enclosed.ptr<std::uint8_t>()[i] = !candidate[k] && !outside[k] ? 1 : 0;
   }
-  std::vector<std::uint8_t> seen(n_px, 0);
-  std::vector<std::size_t> stack, component;
-  std::map<int, std::size_t> border;
-  std::vector<double> heights;
-  for (std::size_t start = 0; start < n_px; ++start) {
-    if (kind[start] != 1 || seen[start]) continue;
-    component.clear();
-    border.clear();
-    bool open = false;  // touches the table, the image border or something else unlabelled
-    stack.assign(1, start);
-    seen[start] = 1;
-    while (!stack.empty()) {
-      const std::size_t i = stack.back();
-      stack.pop_back();
-      component.push_back(i);
-      const int u = static_cast<int>(i % static_cast<std::size_t>(W)),
-                v = static_cast<int>(i / static_cast<std::size_t>(W));
-      if (u == 0 || v == 0 || u == W - 1 || v == H - 1) open = true;
+  const int n = cv::connectedComponents(enclosed, comp, 4, CV_32S);
+  const int* lab = comp.ptr<int>();
+  auto in_range = [&](std::size_t k) {
+    if (!valid[k]) return false;
+    const double h = plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(k))) + plane.d;
+    return h >= -o.plane_distance_m && h < min_height_m;
+  };
+  // Per enclosed component: the heights of its valid pixels in the floor's range.
+  std::vector<std::vector<double>> heights(static_cast<std::size_t>(n));
+  for (int i = 0; i < W * H; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    if (lab[i] != 0 && in_range(k))
+      heights[static_cast<std::size_t>(lab[i])].push_back(
+          plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(k))) + plane.d);
+  }
+  // A floor stands above the table (median at least floor_min_height_factor x its noise); the
+  // table seen through a handle or a gap between objects does not.
+  std::vector<std::uint8_t> is_floor(static_cast<std::size_t>(n), 0);
+  for (int l = 1; l < n; ++l) {
+    std::vector<double>& h = heights[static_cast<std::size_t>(l)];
+    if (h.empty()) continue;
+    std::nth_element(h.begin(), h.begin() + static_cast<std::ptrdiff_t>(h.size() / 2), h.end());
+    is_floor[static_cast<std::size_t>(l)] =
+        h[h.size() / 2] >= o.floor_min_height_factor * plane.noise_m ? 1 : 0;
+  }
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(W) * H, 0);
+  for (int i = 0; i < W * H; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    out[k] = is_floor[static_cast<std::size_t>(lab[i])] && in_range(k) ? 1 : 0;
+  }
+  return out;
+}
+
+void fill_enclosed_floors(std::vector<int>& labels, const std::vector<std::uint8_t>& floors,
+                          const TableGeometry& t, const GroundingOptions& o) {
+  const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
+  cv::Mat mask(H, W, CV_8U, cv::Scalar(0)), comp;
+  for (int i = 0; i < W * H; ++i)
+    mask.ptr<std::uint8_t>()[i] =
+        floors[static_cast<std::size_t>(i)] && labels[static_cast<std::size_t>(i)] < 0 ? 1 : 0;
+  const int n = cv::connectedComponents(mask, comp, 4, CV_32S);
+  const int* lab = comp.ptr<int>();
+  // Per floor piece: how many of its 4-neighbours each label holds.
+  std::vector<std::map<int, std::size_t>> border(static_cast<std::size_t>(n));
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const int l = lab[v * W + u];
+      if (l == 0) continue;
       for (const auto& [du, dv] :
            {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
         if (u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) continue;
-        const std::size_t q = static_cast<std::size_t>((v + dv) * W + u + du);
-        if (labels[q] >= 0) {
-          ++border[labels[q]];
-        } else if (kind[q] != 0) {
-          if (!seen[q]) seen[q] = 1, stack.push_back(q);
-        } else {
-          open = true;  // table, or a pixel out of the height range (floor, too high, beside)
-        }
+        const int q = labels[static_cast<std::size_t>((v + dv) * W + u + du)];
+        if (q >= 0) ++border[static_cast<std::size_t>(l)][q];
       }
     }
-    if (open || border.empty()) continue;
+  std::vector<int> joins(static_cast<std::size_t>(n), -1);
+  for (int l = 1; l < n; ++l) {
     std::size_t total = 0, best_n = 0;
-    int best = -1;
-    for (const auto& [l, n] : border) {
-      total += n;
-      if (n > best_n) best_n = n, best = l;
+    for (const auto& [q, k] : border[static_cast<std::size_t>(l)]) {
+      total += k;
+      if (k > best_n) best_n = k, joins[static_cast<std::size_t>(l)] = q;
     }
     if (static_cast<double>(best_n) < o.floor_enclosing_fraction * static_cast<double>(total))
-      continue;
-    heights.clear();
-    for (std::size_t i : component)
-      if (kind[i] == 1) heights.push_back(height(i));
-    if (heights.empty()) continue;
-    std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
-    if (heights[heights.size() / 2] < o.floor_min_height_factor * plane.noise_m) continue;
-    for (std::size_t i : component)
-      if (kind[i] == 1) labels[i] = best;
+      joins[static_cast<std::size_t>(l)] = -1;
+  }
+  // The footprint (hull on the table) of each wall a floor joins: a floor pixel whose point lies
+  // outside it is not that object's inside (a reading through the opening at the table's height
+  // far behind the wall, on a real frame).
+  std::map<int, std::vector<Eigen::Vector2d>> footprint;
+  for (int l = 1; l < n; ++l)
+    if (joins[static_cast<std::size_t>(l)] >= 0) footprint[joins[static_cast<std::size_t>(l)]];
+  for (auto& [q, hull] : footprint) {
+    std::vector<std::uint32_t> wall;
+    for (std::size_t i = 0; i < labels.size(); ++i)
+      if (labels[i] == q) wall.push_back(static_cast<std::uint32_t>(i));
+    Eigen::Matrix2Xd foot(2, static_cast<Eigen::Index>(wall.size()));
+    for (std::size_t k = 0; k < wall.size(); ++k)
+      foot.col(static_cast<Eigen::Index>(k)) = t.on_table(wall[k]);
+    hull = approximate_hull(foot);
+  }
+  for (int i = 0; i < W * H; ++i) {
+    const int q = lab[i] != 0 ? joins[static_cast<std::size_t>(lab[i])] : -1;
+    if (q >= 0 && inside_hull(footprint[q], t.on_table(static_cast<std::uint32_t>(i))))
+      labels[static_cast<std::size_t>(i)] = q;
   }
 }
 

@@ -193,8 +193,8 @@ void log_plane_candidates(const std::string& source, const std::vector<PlaneCand
 }
 
 // The geometric path's stages after the support plane (docs/perception.md, "Stages"): candidate
-// pixels, split, enclosed floors, clusters, colours, merge, fragments, support heights, objects,
-// filter, label. Fills result.objects and the segmentation / objects timings.
+// pixels, enclosed floors, split, floor fill, clusters, colours, merge, fragments, support heights,
+// objects, filter, label. Fills result.objects and the segmentation / objects timings.
 void ground_geometric(const Context& c, const CameraPlane& plane,
                       const std::vector<std::uint8_t>& valid, GroundingResult& result) {
   const GroundingOptions& o = c.o;
@@ -205,13 +205,16 @@ void ground_geometric(const Context& c, const CameraPlane& plane,
   spdlog::debug("{}: table noise {:.4f} m, objects from {:.4f} m above it", c.source, plane.noise_m,
                 min_height_m);
   const CandidatePixels cand = candidate_pixels(scene, c.cloud_cam, valid, plane, min_height_m, o);
+  const std::vector<std::uint8_t> floors =
+      o.fill_floors ? enclosed_floors(cand.candidate, c.cloud_cam, valid, plane, min_height_m, o)
+                    : std::vector<std::uint8_t>();
   std::vector<int> labels =
       o.object_split == ObjectSplit::kDepth
           ? segment_candidates(c.cloud_cam, cand.candidate, o)
           : segment_regions(c.cloud_cam, scene.rgb.rgb.empty() ? nullptr : &scene.rgb,
-                            cand.candidate, cand.seedable, o, cand.lab);
-  if (o.fill_floors) fill_enclosed_floors(labels, c.cloud_cam, plane, min_height_m, o);
+                            cand.candidate, cand.seedable, floors, o, cand.lab);
   const TableGeometry table(c.cloud_cam, plane, scene.camera);
+  if (o.fill_floors) fill_enclosed_floors(labels, floors, table, o);
   ClusterSet set = make_clusters(labels, table, o.min_cluster_px);
   const bool surfaces =
       o.object_split == ObjectSplit::kWatershedLccp && o.surface_colour_min_difference > 0.0;

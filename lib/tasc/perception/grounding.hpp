@@ -169,7 +169,8 @@ struct GroundingOptions {
                                           // times min height above the table
   double min_height_m = 0.008;            // points at least this far above the table are "object"
   bool fill_floors = true;                // the inner floor of a hollow object (low, enclosed by
-                                          // one segment, not table) joins that segment
+                                          // the candidates) joins the segment around it, within
+                                          // its footprint; it is not the watershed's background
   double floor_min_height_factor = 1.0;   // ... when its median height is at least this x the
                                           // table noise (not the table seen through a handle)
   double floor_enclosing_fraction = 0.8;  // ... and that segment holds this share of its border

@@ -81,6 +81,15 @@ struct CandidateCrop {
 std::optional<CandidateCrop> candidate_crop(const std::vector<std::uint8_t>& candidate,
                                             int width_px, int height_px, int margin_px);
 
+// The outside of a pixel set (a W x H mask): 1 where a pixel not in the mask closed by a
+// (2 closing_px + 1) square is 4-connected, through such pixels, to the image border. The other
+// pixels not in the mask are enclosed by it: the inside of a hollow object seen through its rim
+// (its inner floor, below the height threshold), a handle's hole, and gaps up to 2 closing_px
+// wide (depth dropouts on a rim do not open the inside to the table). OpenCV morphology and
+// connected components.
+std::vector<std::uint8_t> outside_of(const std::vector<std::uint8_t>& mask, int width_px,
+                                     int height_px, int closing_px);
+
 // Organized segmentation of candidate pixels: connected components where pixels up to
 // link_radius_px apart are linked unless a depth jump (or the optional normal / colour cut)
 // separates them. Returns one label per pixel (0, 1, ... in order of first pixel), -1 for
@@ -94,11 +103,14 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam,
 // that touch in 3-D and are not distinct_surfaces (with rgb). `rgb` may be null (depth only).
 // Labels as segment_candidates.
 // `seedable` marks the candidates that may seed a region (tall enough, or not table-coloured);
-// the other candidates are only flooded. `lab`: rgb's lab_image when the caller has it (the
-// frame is converted once, candidate_pixels does it); empty: converted here.
+// the other candidates are only flooded. `floors` (enclosed_floors; may be empty) are flooded too
+// but never labelled: the background marker is the other non-candidate pixels. `lab`: rgb's
+// lab_image when the caller has it (the frame is converted once, candidate_pixels does it);
+// empty: converted here.
 std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rgb,
                                  const std::vector<std::uint8_t>& candidate,
                                  const std::vector<std::uint8_t>& seedable,
+                                 const std::vector<std::uint8_t>& floors,
                                  const GroundingOptions& options,
                                  const std::vector<std::uint8_t>& lab = {});
 
@@ -164,17 +176,20 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud_cam
                                  const std::vector<std::uint8_t>& valid, const CameraPlane& plane,
                                  double min_height_m, const GroundingOptions& options);
 
-// 2b. Enclosed floors (after the split, before the clusters): the inner floor of a hollow object
-// (a bowl's, a mug's) lies within a few millimetres of the table, below the height threshold, and
-// is not part of the table region (the wall encloses it in the image, so it is not connected to
-// the table's inlier region). Each 4-connected set of such low pixels (valid, unlabelled, not
-// table, height in [-plane_distance_m, min_height_m)) that no table pixel and no image border
-// touches, at least floor_min_height_factor x the table noise above the plane (median; the
-// table seen through a handle is at the table's height), joins the label that holds at least
-// floor_enclosing_fraction of its labelled border (pixels without depth are skipped across).
-void fill_enclosed_floors(std::vector<int>& labels, const PointCloud& cloud_cam,
-                          const CameraPlane& plane, double min_height_m,
-                          const GroundingOptions& options);
+// 2b. Enclosed floors (after the candidates, before the split): the inner floor of a hollow
+// object (a bowl's, a mug's, a cup's) lies within a few millimetres of the table, below the height
+// threshold, and its wall encloses it in the image. Returns 1 for the valid pixels in the floor's
+// height range [-plane_distance_m, min_height_m) of every 4-connected set of non-candidate pixels
+// enclosed by the candidates (outside_of with closing_px = link_radius_px: dropouts on the rim,
+// and table-region pixels leaking in through them, do not open it) whose in-range heights have a
+// median at least floor_min_height_factor x the table noise (the table seen through a handle or
+// between objects is at the table's height). The watershed does not use floors as its background
+// marker (from which they flooded the inner wall: 30-40 % of a top-viewed cup left unlabelled).
+std::vector<std::uint8_t> enclosed_floors(const std::vector<std::uint8_t>& candidate,
+                                          const PointCloud& cloud_cam,
+                                          const std::vector<std::uint8_t>& valid,
+                                          const CameraPlane& plane, double min_height_m,
+                                          const GroundingOptions& options);
 
 // The support plane's in-plane basis (e1, e2) and the camera's focal lengths: heights, footprints
 // (points projected on the plane, metres) and visible areas of single pixels.
@@ -187,6 +202,13 @@ struct TableGeometry {
   Eigen::Vector2d on_table(std::uint32_t px) const;
   double area_m2(std::uint32_t px) const;  // fronto-parallel area (z/fx)(z/fy)
 };
+
+// 2c. Fill (after the split): each 4-connected piece of unlabelled floor pixels joins the label
+// that holds at least floor_enclosing_fraction of its labelled 4-neighbours (the wall around it;
+// a floor between two objects' walls stays unlabelled); only its pixels whose points lie inside
+// that wall's footprint (hull on the table) do: a hollow object's inside is within its outline.
+void fill_enclosed_floors(std::vector<int>& labels, const std::vector<std::uint8_t>& floors,
+                          const TableGeometry& table, const GroundingOptions& options);
 
 // A segment with what the merge and filter stages need: pixels (ascending), image box (u_min,
 // v_min, u_max, v_max), top height above the table, visible area, footprint hull on the table and

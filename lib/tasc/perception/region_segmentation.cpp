@@ -115,12 +115,13 @@ void add_depth_steps(const Crop& c, const std::vector<std::uint8_t>& cand, cv::M
              cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * g + 1, 2 * g + 1)));
 }
 
-// Watershed markers: every non-candidate pixel is the background; each depth-connected piece of
-// seedable candidates away from the edges (at least min_seed_px) is one seed. Returns the number
-// of seeds.
+// Watershed markers: every non-candidate pixel but the enclosed floors is the background (a floor
+// would flood its hollow object's inner wall as background; it is flooded instead and filled after
+// the split); each depth-connected piece of seedable candidates away from the edges (at least
+// min_seed_px) is one seed. Returns the number of seeds.
 int seed_markers(const Crop& c, const std::vector<std::uint8_t>& cand,
-                 const std::vector<std::uint8_t>& seedable, const cv::Mat& edges,
-                 cv::Mat& markers) {
+                 const std::vector<std::uint8_t>& seedable, const std::vector<std::uint8_t>& floors,
+                 const cv::Mat& edges, cv::Mat& markers) {
   std::vector<std::uint8_t> seed_px(cand.size(), 0);
   for (int y = 0; y < c.ch; ++y)
     for (int x = 0; x < c.cw; ++x)
@@ -142,7 +143,7 @@ int seed_markers(const Crop& c, const std::vector<std::uint8_t>& cand,
     for (int x = 0; x < c.cw; ++x) {
       const std::size_t i = c.full(x, y);
       if (!cand[i]) {
-        markers.at<int>(y, x) = kBackground;
+        if (floors.empty() || !floors[i]) markers.at<int>(y, x) = kBackground;
         continue;
       }
       const int l = pieces[i];
@@ -268,7 +269,8 @@ std::map<std::uint32_t, std::uint32_t> lccp_segments(const RegionGraph& graph,
 std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rgb,
                                  const std::vector<std::uint8_t>& candidate,
                                  const std::vector<std::uint8_t>& seedable,
-                                 const GroundingOptions& o, const std::vector<std::uint8_t>& lab) {
+                                 const std::vector<std::uint8_t>& floors, const GroundingOptions& o,
+                                 const std::vector<std::uint8_t>& lab) {
   std::vector<int> out(candidate.size(), -1);
   const std::optional<CandidateCrop> box =
       candidate_crop(candidate, cloud_cam.width_px, cloud_cam.height_px, kCropMarginPx);
@@ -283,7 +285,7 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   watershed_image(c, rgb, lab.empty() ? own_lab : lab, candidate, image, edges);
   add_depth_steps(c, candidate, edges);
   const double t_edges = ms();
-  const int n_regions = seed_markers(c, candidate, seedable, edges, markers);
+  const int n_regions = seed_markers(c, candidate, seedable, floors, edges, markers);
   const double t_seeds = ms();
   if (n_regions == 0) return out;
   cv::watershed(image, markers);

@@ -419,3 +419,21 @@ TEST(GroundingStages, MergeKeepsAUniformlyDifferentStackedPieceApart) {
   EXPECT_EQ(clusters_after_merge(60.0, 8.0), 2);  // 4 x 8 = 32 > 30: texture explains it
   EXPECT_EQ(clusters_after_merge(30.0, 0.0), 2);  // same colour: the stacked piece joins
 }
+
+TEST(GroundingStages, SupportHeightIgnoresTheBaseTopsNoisiestReadings) {
+  // The same block on its base, with 3 of the base's 364 visible pixels reading 2 cm above its
+  // top (depth noise spikes, under 1 %): the block still stands on the base's top at 5 cm (with
+  // the highest reading as the base's top, 5 cm < 0.8 x 7 cm and it stood on the table).
+  BlockOnBase scene = block_on_base_beside_box(40);
+  for (int u = 20; u < 23; ++u)
+    scene.cloud.points.col(static_cast<Eigen::Index>(px(u, 38))) *=
+        (kTableZ - 0.07) / (kTableZ - 0.05);
+  const pd::TableGeometry t(scene.cloud, scene.plane, tasc::test::grid_camera());
+  pd::ClusterSet set = pd::make_clusters(scene.labels, t, 10);
+  ASSERT_EQ(set.clusters.size(), 3u);
+  ASSERT_NEAR(set.clusters[0].top_m, 0.07, 1e-9);  // the spikes are the base's highest readings
+  GroundingOptions o;
+  pd::support_heights(set.clusters, t, o);
+  EXPECT_NEAR(set.clusters[1].base_m, 0.05, 1e-9);
+  EXPECT_NEAR(set.clusters[0].base_m, 0.0, 1e-12);
+}

@@ -132,6 +132,38 @@ TEST(GroundingSynth, MasksPathCentresWithinOneCentimetre) {
   }
 }
 
+TEST(GroundingSynth, MasksPathStandsAStackedObjectOnTheOneUnderIt) {
+  // A box on a scale and a box on a box (the generator rests each child 0.5 mm above its parent's
+  // top), oblique view: with the truth masks each child's centre is within 1 cm of the truth (its
+  // frame used to start at the table: z 11-25 mm low). Not asserted, measured in the top view of
+  // the same seeds: box_3 hides most of box_2, whose visible footprint then does not contain
+  // box_3's centroid (21-24 mm low), and seed 11's scale next to box_1 has a median height of
+  // 0.77 x its top (two levels: body and platform), under stacked_top_fraction (10.7 mm low).
+  for (const std::string view : {"oblique"})
+    for (std::uint64_t seed : {11u, 12u}) {
+      tasc::SynthOptions o;
+      o.seed = seed;
+      o.objects = {"scale", "box", "box", "box"};
+      o.camera.view = view;
+      o.noise.enabled = true;
+      o.threads = 1;
+      o.layout = tasc::SynthLayout::clutter;
+      o.clutter.stacked = {{"box_1", "scale"}, {"box_3", "box_2"}};
+      const Scene s = tasc::generate_synthetic_scene(o, "stacked").scene;
+      GroundingOptions go;
+      go.segmentation = tasc::Segmentation::kMasks;
+      const GroundingResult r = tasc::ground_objects(s, go);
+      ASSERT_EQ(r.objects.size(), s.masks.size());
+      for (const GroundedObject& g : r.objects) {
+        if (g.label != "box_1" && g.label != "box_3") continue;  // the children
+        const tasc::ObjectTruth& t = truth_of(s, g.label);
+        EXPECT_LT((g.centre_world - t.world_from_object.translation()).norm(), 0.01)
+            << view << " seed " << seed << " " << g.label << " centre error "
+            << (g.centre_world - t.world_from_object.translation()).transpose();
+      }
+    }
+}
+
 TEST(GroundingSynth, WorldFrameFromTheTableWhenThePoseIsUnknown) {
   Scene s = make_scene(3, kCases[2].objects, "oblique");
   const tasc::Pose truth_world_from_cam = *s.camera.world_from_cam;

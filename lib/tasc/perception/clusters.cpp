@@ -236,19 +236,23 @@ ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& t,
       out.fragments.push_back(std::move(pixels));
       continue;
     }
-    PixelCluster c;
-    c.box_px = empty_box();
-    c.top_m = -kInf;
-    c.pixels.reserve(pixels.size());
-    Eigen::Matrix2Xd foot(2, static_cast<Eigen::Index>(pixels.size()));
-    for (std::size_t k = 0; k < pixels.size(); ++k) {
-      add_pixel(c, pixels[k], t);
-      foot.col(static_cast<Eigen::Index>(k)) = t.on_table(pixels[k]);
-    }
-    set_footprint(c, approximate_hull(foot));
-    out.clusters.push_back(std::move(c));
+    out.clusters.push_back(cluster_of(pixels, t));
   }
   return out;
+}
+
+PixelCluster cluster_of(const std::vector<std::uint32_t>& pixels, const TableGeometry& t) {
+  PixelCluster c;
+  c.box_px = empty_box();
+  c.top_m = -kInf;
+  c.pixels.reserve(pixels.size());
+  Eigen::Matrix2Xd foot(2, static_cast<Eigen::Index>(pixels.size()));
+  for (std::size_t k = 0; k < pixels.size(); ++k) {
+    add_pixel(c, pixels[k], t);
+    foot.col(static_cast<Eigen::Index>(k)) = t.on_table(pixels[k]);
+  }
+  set_footprint(c, approximate_hull(foot));
+  return c;
 }
 
 void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb, bool surfaces) {
@@ -273,6 +277,23 @@ void support_heights(std::vector<PixelCluster>& clusters, const TableGeometry& t
   for (std::size_t k = 0; k < clusters.size(); ++k)
     for (std::uint32_t px : clusters[k].pixels) owner[px] = static_cast<int>(k);
   constexpr int kNextToPx = 2;  // "next to": within this many pixels in the image
+  // Each cluster's top for the flat-top test: the 99th percentile of its heights, not the highest
+  // reading, which is ~3 sigma of depth noise above the surface (7 mm on the synthetic scale, whose
+  // top then looked 25 % higher than the box standing on it saw it).
+  constexpr double kTopQuantile = 0.99;
+  std::vector<double> robust_top_m(clusters.size(), kInf);
+  auto robust_top = [&](std::size_t b) {
+    if (robust_top_m[b] == kInf) {
+      std::vector<double> hs;
+      hs.reserve(clusters[b].pixels.size());
+      for (std::uint32_t px : clusters[b].pixels) hs.push_back(t.height_m(px));
+      const std::size_t q =
+          static_cast<std::size_t>(kTopQuantile * static_cast<double>(hs.size() - 1));
+      std::nth_element(hs.begin(), hs.begin() + q, hs.end());
+      robust_top_m[b] = hs[q];
+    }
+    return robust_top_m[b];
+  };
   for (std::size_t k = 0; k < clusters.size(); ++k) {
     PixelCluster& child = clusters[k];
     if (child.pixels.empty()) continue;
@@ -306,8 +327,8 @@ void support_heights(std::vector<PixelCluster>& clusters, const TableGeometry& t
         continue;
       std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
       const double h = heights[heights.size() / 2];
-      if (h >= o.stacked_top_fraction * base.top_m && low_m >= h - o.min_height_m &&
-          h > child.base_m)
+      if (h >= o.stacked_top_fraction * robust_top(static_cast<std::size_t>(b)) &&
+          low_m >= h - o.min_height_m && h > child.base_m)
         child.base_m = h;
     }
   }

@@ -231,6 +231,30 @@ void ground_geometric(const Context& c, const CameraPlane& plane,
   result.timings.objects_s = seconds_between(t_segmented, Clock::now());
 }
 
+// The masks path: one object per mask, from its pixels with a depth reading. With a table plane,
+// the masks' clusters go through support_heights so that an object standing on another one
+// (a box on a scale) starts at that one's top, not at the table.
+void ground_masks(const Context& c, const CameraPlane* plane,
+                  const std::vector<std::uint8_t>& valid, GroundingResult& result) {
+  const std::vector<ObjectMask>& masks = c.scene.masks;  // sorted by name (Scene contract)
+  std::vector<std::vector<std::uint32_t>> pixels(masks.size());
+  for (std::size_t k = 0; k < masks.size(); ++k)
+    for (std::size_t i = 0; i < valid.size(); ++i)
+      if (masks[k].mask[i] && valid[i]) pixels[k].push_back(static_cast<std::uint32_t>(i));
+  std::vector<double> base_m(masks.size(), 0.0);
+  if (plane) {
+    const TableGeometry table(c.cloud_cam, *plane, c.scene.camera);
+    std::vector<PixelCluster> clusters;
+    clusters.reserve(masks.size());
+    for (const std::vector<std::uint32_t>& p : pixels) clusters.push_back(cluster_of(p, table));
+    support_heights(clusters, table, c.o);
+    for (std::size_t k = 0; k < masks.size(); ++k) base_m[k] = clusters[k].base_m;
+  }
+  for (std::size_t k = 0; k < masks.size(); ++k)
+    if (auto g = build_object(c, masks[k].object, pixels[k], base_m[k]))
+      result.objects.push_back(std::move(*g));
+}
+
 }  // namespace
 
 GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
@@ -310,12 +334,7 @@ GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
   if (result.table) c.table_height_m = result.table->height_m;
 
   if (use_masks) {
-    for (const ObjectMask& m : scene.masks) {  // sorted by name already (Scene contract)
-      std::vector<std::uint32_t> pixels;
-      for (std::size_t i = 0; i < n_px; ++i)
-        if (m.mask[i] && valid[i]) pixels.push_back(static_cast<std::uint32_t>(i));
-      if (auto g = build_object(c, m.object, pixels)) result.objects.push_back(std::move(*g));
-    }
+    ground_masks(c, plane ? &*plane : nullptr, valid, result);
     result.timings.objects_s = seconds_between(t_plane_done, Clock::now());
     std::sort(result.objects.begin(), result.objects.end(),
               [](const GroundedObject& a, const GroundedObject& b) { return a.label < b.label; });

@@ -214,6 +214,8 @@ struct ClusterSet {
 };
 ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& table,
                          int min_cluster_px);
+// One cluster of the given pixels (ascending): box, top, area and footprint hull.
+PixelCluster cluster_of(const std::vector<std::uint32_t>& pixels, const TableGeometry& table);
 
 // 3b. Colours: each cluster's mean CIE Lab colour and surface colour (for the merge's cues).
 // `surfaces`: also the surface colours (surface_colour; the watershed-lccp path's cue).

@@ -144,3 +144,93 @@ TEST(ObjectFrame, ApproximateHullOfACircle) {
     EXPECT_TRUE(pd::inside_hull(h, shrunk)) << i;
   }
 }
+
+namespace {
+Eigen::Matrix3Xd matrix_of(const std::vector<Eigen::Vector3d>& pts) {
+  Eigen::Matrix3Xd m(3, static_cast<Eigen::Index>(pts.size()));
+  for (std::size_t i = 0; i < pts.size(); ++i) m.col(static_cast<Eigen::Index>(i)) = pts[i];
+  return m;
+}
+std::vector<Eigen::Vector2d> hull_of(const Eigen::Matrix3Xd& m) {
+  return pd::approximate_hull(m.topRows<2>());
+}
+}  // namespace
+
+TEST(ObjectFrame, HalfSeenBottleIsBoxedByItsWidestCircle) {
+  // A bottle on the table z = 0: body radius 33 mm up to 0.15 m, neck radius 12 mm up to 0.20 m,
+  // centre c. Seen obliquely from horizontal direction `toward` (the camera side), only the near
+  // half of the body's side wall is visible (the shoulder hides the top), and all of the neck's
+  // top. The visible points' box misses the body's far half (its centre 7-10 mm off c); the
+  // frame is the circle's: centre c, in-plane extents 66 mm, z = 0.1 m.
+  const Eigen::Vector2d c(0.55, -0.12);
+  const double r = 0.033, r_neck = 0.012;
+  for (const double toward_deg : {0.0, 20.0, 135.0, 250.0}) {
+    const double a = toward_deg * kPi / 180.0;
+    const Eigen::Vector2d toward(std::cos(a), std::sin(a));
+    std::vector<Eigen::Vector3d> pts;
+    for (int k = 0; k < 360; ++k) {
+      const Eigen::Vector2d u(std::cos(k * kPi / 180.0), std::sin(k * kPi / 180.0));
+      if (u.dot(toward) < 0.0) continue;  // the far half of the body is hidden
+      for (double z = 0.005; z <= 0.15; z += 0.005)
+        pts.emplace_back(c.x() + r * u.x(), c.y() + r * u.y(), z);
+    }
+    for (double x = -r_neck; x <= r_neck; x += 0.001)
+      for (double y = -r_neck; y <= r_neck; y += 0.001)
+        if (x * x + y * y <= r_neck * r_neck) pts.emplace_back(c.x() + x, c.y() + y, 0.2);
+    const Eigen::Matrix3Xd m = matrix_of(pts);
+    const Eigen::Vector2d box_centre =
+        0.5 * (m.topRows<2>().rowwise().minCoeff() + m.topRows<2>().rowwise().maxCoeff());
+    ASSERT_GT((box_centre - c).norm(), 0.005) << "the case is hard: the visible box is off";
+    const pd::FootprintCircle circle = pd::footprint_circle(hull_of(m));
+    EXPECT_TRUE(circle.round()) << toward_deg;
+    const pd::ObjectFrame f = pd::pca_frame(m, Eigen::Vector3d::UnitZ(), 0.0);
+    EXPECT_NEAR((f.centre.head<2>() - c).norm(), 0.0, 0.0005) << toward_deg;
+    EXPECT_NEAR(f.centre.z(), 0.1, 1e-9);
+    EXPECT_NEAR(f.extents(0), 2 * r, 0.0005);
+    EXPECT_NEAR(f.extents(1), 2 * r, 0.0005);
+  }
+}
+
+TEST(ObjectFrame, BoxesAndCurvedObjectsAreNotCircles) {
+  // A 120 x 60 mm box footprint (dense, rotated 25 degrees): its corners lie on a circle, but
+  // the hull has no vertices between them; pca_frame keeps its box (centre, extents).
+  const double t = 25.0 * kPi / 180.0;
+  const Eigen::Vector2d d(std::cos(t), std::sin(t)), p(-d.y(), d.x()), c(0.4, 0.2);
+  std::vector<Eigen::Vector3d> box;
+  for (double x = -0.06; x <= 0.06 + 1e-12; x += 0.002)
+    for (double y = -0.03; y <= 0.03 + 1e-12; y += 0.002) {
+      const Eigen::Vector2d q = c + x * d + y * p;
+      box.emplace_back(q.x(), q.y(), 0.05);
+    }
+  const Eigen::Matrix3Xd mb = matrix_of(box);
+  EXPECT_FALSE(pd::footprint_circle(hull_of(mb)).round());
+  const pd::ObjectFrame f = pd::pca_frame(mb, Eigen::Vector3d::UnitZ(), 0.0);
+  EXPECT_NEAR((f.centre.head<2>() - c).norm(), 0.0, 1e-9);
+  EXPECT_NEAR(f.extents(0), 0.12, 1e-9);
+  EXPECT_NEAR(f.extents(1), 0.06, 1e-9);
+  // A banana-like curved tube: 28 mm thick along an arc of radius 100 mm spanning 110 degrees.
+  // Its outer curve is a circle arc, but covers less than the half circle a solid of revolution
+  // shows.
+  std::vector<Eigen::Vector3d> banana;
+  for (double a = -55.0; a <= 55.0; a += 1.0)
+    for (double s = -0.014; s <= 0.014 + 1e-12; s += 0.002) {
+      const double ar = a * kPi / 180.0;
+      banana.emplace_back((0.1 + s) * std::cos(ar), (0.1 + s) * std::sin(ar), 0.03);
+    }
+  EXPECT_FALSE(pd::footprint_circle(hull_of(matrix_of(banana))).round());
+}
+
+TEST(ObjectFrame, FootprintCircleOfAFullDisc) {
+  // The hull of a dense disc: the circle through it is the disc's (within the 64-direction hull's
+  // sampling), covering the whole turn.
+  std::vector<Eigen::Vector3d> disc;
+  const Eigen::Vector2d c(-0.2, 0.35);
+  for (double x = -0.04; x <= 0.04 + 1e-12; x += 0.0005)
+    for (double y = -0.04; y <= 0.04 + 1e-12; y += 0.0005)
+      if (x * x + y * y <= 0.04 * 0.04) disc.emplace_back(c.x() + x, c.y() + y, 0.0);
+  const pd::FootprintCircle circle = pd::footprint_circle(hull_of(matrix_of(disc)));
+  EXPECT_TRUE(circle.round());
+  EXPECT_NEAR((circle.centre - c).norm(), 0.0, 1e-4);
+  EXPECT_NEAR(circle.radius_m, 0.04, 5e-4);
+  EXPECT_GT(circle.coverage_rad, 1.9 * kPi);
+}

@@ -94,7 +94,7 @@ Eigen::Vector3d canonical_sign(const Eigen::Vector3d& a) {
 }
 
 std::vector<Eigen::Vector2d> approximate_hull(const Eigen::Matrix2Xd& q) {
-  constexpr int kDirections = 64;
+  constexpr int kDirections = kHullDirections;
   std::vector<Eigen::Vector2d> hull;
   if (q.cols() == 0) return hull;
   static const Eigen::Matrix<double, kDirections, 2> dirs = [] {
@@ -172,9 +172,8 @@ struct MirrorAxis {
   Eigen::Vector2d direction = Eigen::Vector2d::UnitX();
   double asymmetry = std::numeric_limits<double>::infinity();
 };
-MirrorAxis mirror_axis(const Eigen::Matrix2Xd& q) {
+MirrorAxis mirror_axis(const std::vector<Eigen::Vector2d>& hull) {
   MirrorAxis out;
-  const std::vector<Eigen::Vector2d> hull = approximate_hull(q);
   const std::size_t m = hull.size();
   if (m < 3) return out;
   // Area centroid (shoelace).
@@ -244,6 +243,80 @@ MirrorAxis mirror_axis(const Eigen::Matrix2Xd& q) {
 
 }  // namespace
 
+namespace {
+
+// Algebraic (Kasa) least-squares circle through the points: |p|^2 = 2 c . p + k, k = r^2 - |c|^2.
+bool fit_circle(const std::vector<Eigen::Vector2d>& pts, Eigen::Vector2d& centre, double& r_m) {
+  const Eigen::Index m = static_cast<Eigen::Index>(pts.size());
+  if (m < 3) return false;
+  Eigen::MatrixX3d a(m, 3);
+  Eigen::VectorXd b(m);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const Eigen::Vector2d& p = pts[static_cast<std::size_t>(i)];
+    a.row(i) << 2.0 * p.x(), 2.0 * p.y(), 1.0;
+    b(i) = p.squaredNorm();
+  }
+  const Eigen::Vector3d sol = a.colPivHouseholderQr().solve(b);
+  centre = sol.head<2>();
+  const double r2 = sol(2) + centre.squaredNorm();
+  if (!(r2 > 0.0) || !std::isfinite(r2)) return false;
+  r_m = std::sqrt(r2);
+  return true;
+}
+
+}  // namespace
+
+FootprintCircle footprint_circle(const std::vector<Eigen::Vector2d>& hull) {
+  FootprintCircle out;
+  if (!fit_circle(hull, out.centre, out.radius_m)) return out;
+  // The visible footprint of a solid of revolution lies inside its widest circle and reaches it
+  // along the seen arc; hull vertices well inside the fit (a bottle's neck behind its body's
+  // chord) are not on the circle: the arc is the vertices not inside the current fit by more
+  // than kMaxCircleResidual of its radius, fitted again until it no longer changes (at most
+  // kMaxCircleRefits times).
+  constexpr int kMaxCircleRefits = 8;
+  std::vector<Eigen::Vector2d> arc = hull, next;
+  for (int pass = 0; pass < kMaxCircleRefits; ++pass) {
+    next.clear();
+    for (const Eigen::Vector2d& p : hull)
+      if ((p - out.centre).norm() - out.radius_m >= -kMaxCircleResidual * out.radius_m)
+        next.push_back(p);
+    if (next.size() < 5) return FootprintCircle{};
+    if (next == arc) break;
+    arc.swap(next);
+    if (!fit_circle(arc, out.centre, out.radius_m)) return FootprintCircle{};
+  }
+  double sum2 = 0.0;
+  std::vector<double> angle(arc.size());
+  for (std::size_t i = 0; i < arc.size(); ++i) {
+    const Eigen::Vector2d d = arc[i] - out.centre;
+    const double e = d.norm() - out.radius_m;
+    sum2 += e * e;
+    angle[i] = std::atan2(d.y(), d.x());
+  }
+  out.relative_residual = std::sqrt(sum2 / static_cast<double>(arc.size())) / out.radius_m;
+  std::sort(angle.begin(), angle.end());
+  double largest = 0.0, second = 0.0;
+  for (std::size_t i = 0; i < angle.size(); ++i) {
+    const double gap =
+        i + 1 < angle.size() ? angle[i + 1] - angle[i] : angle.front() + 2.0 * kPi - angle.back();
+    if (gap > largest) {
+      second = largest;
+      largest = gap;
+    } else if (gap > second) {
+      second = gap;
+    }
+  }
+  out.coverage_rad = 2.0 * kPi - largest;
+  out.second_gap_rad = second;
+  return out;
+}
+
+bool FootprintCircle::round() const {
+  return relative_residual <= kMaxCircleResidual && second_gap_rad <= kMaxArcGapRad &&
+         coverage_rad >= kMinArcCoverageRad;
+}
+
 ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& up_world,
                       std::optional<double> table_height_m) {
   ObjectFrame f;
@@ -262,7 +335,8 @@ ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3
   const Eigen::Matrix2d cov = c * c.transpose() / static_cast<double>(std::max<Eigen::Index>(n, 1));
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
   Eigen::Vector2d major = es.eigenvectors().col(1);  // largest eigenvalue last
-  const MirrorAxis mirror = mirror_axis(q);
+  const std::vector<Eigen::Vector2d> hull = approximate_hull(q);
+  const MirrorAxis mirror = mirror_axis(hull);
   if (mirror.asymmetry <= kMaxMirrorAsymmetry) {
     // The box is aligned with the mirror axis; axis 0 is the longer of its two sides.
     const Eigen::Vector2d d = mirror.direction, p(-d.y(), d.x());
@@ -293,6 +367,18 @@ ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3
       hi[k] = std::max(hi[k], s);
     }
   if (table_height_m && *table_height_m < hi[2]) lo[2] = *table_height_m;  // resting on the table
+  // A round footprint (a solid of revolution: can, bottle, cup, bowl, plate): its box is the
+  // widest circle's, of which an oblique view shows only the near half when the top does not
+  // cover it (a bottle's body under its shoulder, a can under another one).
+  const FootprintCircle circle = footprint_circle(hull);
+  if (circle.round()) {
+    const Eigen::Vector3d c = circle.centre.x() * e1 + circle.centre.y() * e2;
+    for (int k = 0; k < 2; ++k) {
+      const double ck = f.axes.col(k).dot(c);
+      lo[k] = ck - circle.radius_m;
+      hi[k] = ck + circle.radius_m;
+    }
+  }
   for (int k = 0; k < 3; ++k) f.extents(k) = hi[k] - lo[k];
   f.centre = Eigen::Vector3d::Zero();
   for (int k = 0; k < 3; ++k) f.centre += 0.5 * (lo[k] + hi[k]) * f.axes.col(k);

@@ -2,10 +2,12 @@
 // Internal pieces of the perception module shared between its .cpp files (not installed API).
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "tasc/core/math_constants.hpp"
 #include "tasc/perception/grounding.hpp"
 #include "tasc/scene/point_cloud.hpp"
 
@@ -140,9 +142,11 @@ std::vector<int> statistical_inliers(const Eigen::Matrix3Xd& points, int k, doub
 std::vector<int> grid_statistical_inliers(const PointCloud& cloud,
                                           const std::vector<std::uint32_t>& pixels, double stddev);
 
-// Convex hull of 2-D points (columns), approximated by their support points in 64 directions:
+// Convex hull of 2-D points (columns), approximated by their support points in kHullDirections
+// (64) directions:
 // counter-clockwise vertices, an inner approximation within r (1 - cos(pi / 64)) = 0.0012 r of
 // the exact hull (0.05 mm at r = 4 cm), in O(64 n) instead of a sort of all points.
+inline constexpr int kHullDirections = 64;
 std::vector<Eigen::Vector2d> approximate_hull(const Eigen::Matrix2Xd& points);
 
 // ---- The stages of the geometric path (clusters.cpp), in the order ground_objects runs them ----
@@ -256,6 +260,25 @@ bool plausible_object(double area_m2, const GroundedObject& object,
 
 // 7. Label: objects sorted by image centroid (v, then u) and named object_0, object_1, ...
 void label_objects(std::vector<GroundedObject>& objects);
+
+// Least-squares (algebraic) circle through a footprint's hull vertices (approximate_hull), and how
+// well it explains them: RMS radial residual / radius, the angular coverage of the vertices about
+// the centre (2 pi minus their largest gap: the hidden side of a half-seen cylinder) and the
+// second-largest gap. round(): residual <= kMaxCircleResidual, second gap <= kMaxArcGapRad (a
+// polygon's corners leave wide gaps between the vertices; a circle's 64 support points do not),
+// coverage >= kMinArcCoverageRad (a solid of revolution seen from above the table shows at least
+// the near half of its widest circle; a banana's outer curve covers less).
+inline constexpr double kMaxCircleResidual = 0.05;
+inline constexpr double kMaxArcGapRad = 40.0 * kPi / 180.0;
+inline constexpr double kMinArcCoverageRad = kPi - 2.0 * (2.0 * kPi / kHullDirections);
+struct FootprintCircle {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  double radius_m = 0.0;
+  double relative_residual = std::numeric_limits<double>::infinity();
+  double coverage_rad = 0.0, second_gap_rad = 0.0;
+  bool round() const;
+};
+FootprintCircle footprint_circle(const std::vector<Eigen::Vector2d>& hull);
 
 // Canonical frame of a point set (TASC): see grounding.hpp. table_height_m along `up`.
 struct ObjectFrame {

@@ -28,9 +28,11 @@ struct GroundedObject {
   Eigen::Matrix3Xd points_world;      // its points after outlier removal, world frame, metres
   Eigen::Vector3d centre_world =
       Eigen::Vector3d::Zero();  // object centre, world frame, metres:
-                                // x/y = centre of the in-plane box along axes 0/1, z = (top + table
-                                // height) / 2 (objects rest on the table; the hidden part extends
-                                // down to it). Without a table (masks path with no table found) z =
+                                // x/y = centre of the in-plane box along axes 0/1 (of the circle
+                                // fitted to a round footprint), z = (top + base) / 2, base = the
+                                // table height, or the top of the object it stands on (support
+                                // heights; objects rest there, the hidden part extends down to
+                                // it). Without a table (masks path with no table found) z =
                                 // centre of the visible points' extent along axis 2. Option "obb":
                                 // the centre of the oriented box of the visible points (not
                                 // extended to the table).

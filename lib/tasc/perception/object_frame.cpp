@@ -372,9 +372,9 @@ ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3
   // cover it (a bottle's body under its shoulder, a can under another one).
   const FootprintCircle circle = footprint_circle(hull);
   if (circle.round()) {
-    const Eigen::Vector3d c = circle.centre.x() * e1 + circle.centre.y() * e2;
+    const Eigen::Vector3d circle_centre = circle.centre.x() * e1 + circle.centre.y() * e2;
     for (int k = 0; k < 2; ++k) {
-      const double ck = f.axes.col(k).dot(c);
+      const double ck = f.axes.col(k).dot(circle_centre);
       lo[k] = ck - circle.radius_m;
       hi[k] = ck + circle.radius_m;
     }

@@ -513,3 +513,54 @@ TEST(GroundingStages, SupportHeightIgnoresTheBaseTopsNoisiestReadings) {
   EXPECT_NEAR(set.clusters[1].base_m, 0.05, 1e-9);
   EXPECT_NEAR(set.clusters[0].base_m, 0.0, 1e-12);
 }
+
+TEST(GroundingStages, RejoinCrossedJoinsABoxCutByARodButNotTwoBoxes) {
+  // A box (5 cm) with a rod (8 cm top) lying across it from v = 20 to 59 (beyond the box on both
+  // sides): the rod cuts the box's visible top into two parts of one colour. Built by hand: one
+  // box and one rod. With a table gap between two boxes instead (the rod across both), the camera
+  // sees the table between them (free space at the boxes' height): they stay two.
+  const auto scene_with = [](int left_u1, int right_u0) {
+    const auto shape = [=](int u, int v) {
+      if (in_rect(u, v, 44, 20, 47, 59)) return 1;  // the rod
+      if (in_rect(u, v, 30, 30, left_u1, 49)) return 0;
+      if (in_rect(u, v, right_u0, 30, 61, 49)) return 2;
+      return -1;
+    };
+    BlockOnBase s;
+    s.cloud = tasc::test::organized_cloud([&](int u, int v) {
+      const int k = shape(u, v);
+      return k < 0 ? kTableZ : kTableZ - (k == 1 ? 0.08 : 0.05);
+    });
+    s.labels.assign(static_cast<std::size_t>(kW * kH), -1);
+    for (int v = 0; v < kH; ++v)
+      for (int u = 0; u < kW; ++u) s.labels[px(u, v)] = shape(u, v);
+    s.plane = table_plane(s.cloud);
+    return s;
+  };
+  const auto clusters_after = [](const BlockOnBase& s, double right_chroma_g) {
+    const pd::TableGeometry t(s.cloud, s.plane, tasc::test::grid_camera());
+    pd::ClusterSet set = pd::make_clusters(s.labels, t, 10);
+    pd::SurfaceColour box, rod, right;
+    box.chroma = Eigen::Vector3d(50, 25, 25);
+    rod.chroma = Eigen::Vector3d(25, 25, 50);
+    right.chroma = Eigen::Vector3d(50, right_chroma_g, 25);
+    set.clusters[0].surface = box;
+    set.clusters[1].surface = rod;
+    set.clusters[2].surface = right;
+    GroundingOptions o;
+    pd::rejoin_crossed_pieces(set.clusters, t, o);
+    std::vector<std::size_t> sizes;
+    for (const pd::PixelCluster& cl : set.clusters)
+      if (!cl.pixels.empty()) sizes.push_back(cl.pixels.size());
+    std::sort(sizes.begin(), sizes.end());
+    return sizes;
+  };
+  const BlockOnBase crossed = scene_with(43, 48);
+  // One box (32 x 20 px less the rod's 4 columns) and one rod (4 x 40 px).
+  EXPECT_EQ(clusters_after(crossed, 25.0), (std::vector<std::size_t>{160, 560}));
+  // The right part uniformly of another colour: another object, not joined.
+  EXPECT_EQ(clusters_after(crossed, 50.0), (std::vector<std::size_t>{160, 280, 280}));
+  // Two boxes 10 px apart with the rod between them: the table is seen in the gap.
+  const BlockOnBase two_boxes = scene_with(39, 52);
+  EXPECT_EQ(clusters_after(two_boxes, 25.0), (std::vector<std::size_t>{160, 200, 200}));
+}

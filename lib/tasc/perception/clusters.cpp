@@ -76,6 +76,35 @@ void add_pixel(PixelCluster& c, std::uint32_t px, const TableGeometry& t) {
   c.pixels.push_back(px);
 }
 
+// Convex hull of two convex hulls' vertices.
+std::vector<Eigen::Vector2d> hull_of_both(const std::vector<Eigen::Vector2d>& a,
+                                          const std::vector<Eigen::Vector2d>& b) {
+  Eigen::Matrix2Xd both(2, static_cast<Eigen::Index>(a.size() + b.size()));
+  Eigen::Index n = 0;
+  for (const Eigen::Vector2d& h : a) both.col(n++) = h;
+  for (const Eigen::Vector2d& h : b) both.col(n++) = h;
+  return approximate_hull(both);
+}
+
+// Moves `small` into `dst`: pixels (kept ascending), image box, top, area, mean colour
+// (pixel-weighted; the surface colour stays dst's) and footprint (hull of both hulls).
+void join_clusters(PixelCluster& dst, PixelCluster& small) {
+  const std::ptrdiff_t n_dst = static_cast<std::ptrdiff_t>(dst.pixels.size());
+  dst.pixels.insert(dst.pixels.end(), small.pixels.begin(), small.pixels.end());
+  std::inplace_merge(dst.pixels.begin(), dst.pixels.begin() + n_dst, dst.pixels.end());
+  for (int e = 0; e < 2; ++e) dst.box_px(e) = std::min(dst.box_px(e), small.box_px(e));
+  for (int e = 2; e < 4; ++e) dst.box_px(e) = std::max(dst.box_px(e), small.box_px(e));
+  dst.top_m = std::max(dst.top_m, small.top_m);
+  dst.area_m2 += small.area_m2;
+  if (dst.lab && small.lab) {
+    const double wd = static_cast<double>(dst.pixels.size() - small.pixels.size());
+    const double ws = static_cast<double>(small.pixels.size());
+    dst.lab = (wd * *dst.lab + ws * *small.lab) / (wd + ws);
+  }
+  set_footprint(dst, hull_of_both(dst.footprint, small.footprint));
+  small.pixels.clear();
+}
+
 }  // namespace
 
 std::vector<std::uint8_t> valid_pixels(const PointCloud& cloud_cam) {
@@ -253,7 +282,9 @@ TableGeometry::TableGeometry(const PointCloud& cloud, const CameraPlane& plane,
       n_cam(plane.n_cam),
       d_m(plane.d),
       fx_px(camera.K(0, 0)),
-      fy_px(camera.K(1, 1)) {
+      fy_px(camera.K(1, 1)),
+      cx_px(camera.K(0, 2)),
+      cy_px(camera.K(1, 2)) {
   e1 = (std::abs(n_cam.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY())
            .cross(n_cam)
            .normalized();
@@ -267,6 +298,17 @@ double TableGeometry::height_m(std::uint32_t px) const {
 Eigen::Vector2d TableGeometry::on_table(std::uint32_t px) const {
   const Eigen::Vector3d p = cloud_cam.points.col(px);
   return Eigen::Vector2d(e1.dot(p), e2.dot(p));
+}
+
+bool TableGeometry::seen_beyond(const Eigen::Vector2d& xy, double height_m,
+                                double tolerance_m) const {
+  const Eigen::Vector3d p = xy.x() * e1 + xy.y() * e2 + (height_m - d_m) * n_cam;
+  if (!(p.z() > 0.0)) return false;
+  const long u = std::lround(fx_px * p.x() / p.z() + cx_px),
+             v = std::lround(fy_px * p.y() / p.z() + cy_px);
+  if (u < 0 || v < 0 || u >= cloud_cam.width_px || v >= cloud_cam.height_px) return false;
+  const double z = cloud_cam.points(2, static_cast<Eigen::Index>(v * cloud_cam.width_px + u));
+  return std::isfinite(z) && z > p.z() + tolerance_m;
 }
 
 double TableGeometry::area_m2(std::uint32_t px) const {
@@ -438,26 +480,66 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
       PixelCluster& small = clusters[k];
       if (dst.pixels.empty()) continue;
       if (!stands_on(small, dst) && !broken_piece(small, dst)) continue;
-      const std::ptrdiff_t n_dst = static_cast<std::ptrdiff_t>(dst.pixels.size());
-      dst.pixels.insert(dst.pixels.end(), small.pixels.begin(), small.pixels.end());
-      std::inplace_merge(dst.pixels.begin(), dst.pixels.begin() + n_dst, dst.pixels.end());
-      for (int e = 0; e < 2; ++e) dst.box_px(e) = std::min(dst.box_px(e), small.box_px(e));
-      for (int e = 2; e < 4; ++e) dst.box_px(e) = std::max(dst.box_px(e), small.box_px(e));
-      dst.top_m = std::max(dst.top_m, small.top_m);
-      dst.area_m2 += small.area_m2;
-      if (dst.lab && small.lab) {
-        const double wd = static_cast<double>(dst.pixels.size() - small.pixels.size());
-        const double ws = static_cast<double>(small.pixels.size());
-        dst.lab = (wd * *dst.lab + ws * *small.lab) / (wd + ws);
-      }
-      Eigen::Matrix2Xd both(
-          2, static_cast<Eigen::Index>(dst.footprint.size() + small.footprint.size()));
-      Eigen::Index n_both = 0;
-      for (const Eigen::Vector2d& h : dst.footprint) both.col(n_both++) = h;
-      for (const Eigen::Vector2d& h : small.footprint) both.col(n_both++) = h;
-      set_footprint(dst, approximate_hull(both));
-      small.pixels.clear();
+      join_clusters(dst, small);
       break;
+    }
+  }
+}
+
+void rejoin_crossed_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
+                           const GroundingOptions& o) {
+  if (!(o.crossed_gap_fraction > 0.0)) return;
+  constexpr int kGapSamples = 32;  // grid of the two parts' joint hull box, per axis
+  auto boxes_overlap = [](const Eigen::Vector4d& a, const Eigen::Vector4d& b) {
+    return a(0) <= b(2) && b(0) <= a(2) && a(1) <= b(3) && b(1) <= a(3);
+  };
+  // The share of the joint hull of a and b that neither covers and `across` covers or hides; -1
+  // when the joint hull adds nothing to the two (no gap between them).
+  auto gap_covered = [&](const PixelCluster& a, const PixelCluster& b,
+                         const std::vector<Eigen::Vector2d>& joint, const PixelCluster& across) {
+    const double top_m = std::min(a.top_m, b.top_m);
+    Eigen::Vector4d jb = empty_box();
+    for (const Eigen::Vector2d& h : joint) grow_box(jb, h);
+    int gap = 0, covered = 0;
+    for (int i = 0; i < kGapSamples; ++i)
+      for (int j = 0; j < kGapSamples; ++j) {
+        const Eigen::Vector2d p(jb(0) + (i + 0.5) * (jb(2) - jb(0)) / kGapSamples,
+                                jb(1) + (j + 0.5) * (jb(3) - jb(1)) / kGapSamples);
+        if (!inside_hull(joint, p) || inside_hull(a.footprint, p) || inside_hull(b.footprint, p))
+          continue;
+        ++gap;
+        covered +=
+            inside_hull(across.footprint, p) || !t.seen_beyond(p, top_m, o.min_height_m) ? 1 : 0;
+      }
+    return gap == 0 ? -1.0 : static_cast<double>(covered) / gap;
+  };
+  bool joined = true;
+  while (joined) {  // a part rejoined may meet its next part (a box under two rods)
+    joined = false;
+    for (std::size_t a = 0; a < clusters.size() && !joined; ++a) {
+      for (std::size_t b = a + 1; b < clusters.size() && !joined; ++b) {
+        PixelCluster& pa = clusters[a];
+        PixelCluster& pb = clusters[b];
+        if (pa.pixels.empty() || pb.pixels.empty() || !pa.surface || !pb.surface ||
+            pa.footprint.size() < 3 || pb.footprint.size() < 3 ||
+            distinct_surfaces(*pa.surface, *pb.surface, o) ||
+            std::abs(pa.top_m - pb.top_m) > o.min_height_m)
+          continue;
+        const std::vector<Eigen::Vector2d> joint = hull_of_both(pa.footprint, pb.footprint);
+        Eigen::Vector4d jb = empty_box();
+        for (const Eigen::Vector2d& h : joint) grow_box(jb, h);
+        for (std::size_t c = 0; c < clusters.size() && !joined; ++c) {
+          const PixelCluster& across = clusters[c];
+          if (c == a || c == b || across.pixels.empty() || across.footprint.size() < 3 ||
+              across.top_m < std::max(pa.top_m, pb.top_m) + o.min_height_m ||
+              !boxes_overlap(across.footprint_box, jb))
+            continue;
+          if (gap_covered(pa, pb, joint, across) < o.crossed_gap_fraction) continue;
+          join_clusters(pa.pixels.size() >= pb.pixels.size() ? pa : pb,
+                        pa.pixels.size() >= pb.pixels.size() ? pb : pa);
+          joined = true;
+        }
+      }
     }
   }
 }

@@ -219,6 +219,11 @@ struct GroundingOptions {
   // stay apart, printed or textured ones are left to the geometry. 0 = off.
   double surface_colour_min_difference = 15.0;
   double surface_colour_spread_factor = 4.0;
+  // Crossed objects (watershed-lccp with colours; rejoin_crossed_pieces): two parts of one
+  // appearance and one top height join when at least this share of the gap between their
+  // footprints is under an object lying across them (top at least min_height_m higher) or hidden
+  // from the camera (not seen free at their top height). 0 = off.
+  double crossed_gap_fraction = 0.9;
   double stacked_top_fraction = 0.8;  // a child stands on a lower object whose pixels next to
                                       // it are this high (share of its top): the child's base
 

@@ -201,10 +201,14 @@ struct TableGeometry {
   TableGeometry(const PointCloud& cloud_cam, const CameraPlane& plane, const CameraModel& camera);
   const PointCloud& cloud_cam;
   Eigen::Vector3d n_cam, e1, e2;
-  double d_m = 0.0, fx_px = 1.0, fy_px = 1.0;
+  double d_m = 0.0, fx_px = 1.0, fy_px = 1.0, cx_px = 0.0, cy_px = 0.0;
   double height_m(std::uint32_t px) const;
   Eigen::Vector2d on_table(std::uint32_t px) const;
   double area_m2(std::uint32_t px) const;  // fronto-parallel area (z/fx)(z/fy)
+  // True when the camera sees past the point at `xy` on the table, height_m above it: the pixel
+  // it projects to has a point more than tolerance_m farther away (that point is free space).
+  // False when it is hidden (something in front), out of the image or without depth.
+  bool seen_beyond(const Eigen::Vector2d& xy, double height_m, double tolerance_m) const;
 };
 
 // 2c. Fill (after the split): each 4-connected piece of unlabelled floor pixels joins the label
@@ -258,6 +262,18 @@ void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb, bool 
 // (pixels cleared).
 void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& table,
                   const GroundingOptions& options);
+
+// 4a. Crossed objects: an object with another lying across it (a box under a rod) is seen as
+// two parts on either side of the crossing one. Two clusters (surface colours set) that are not
+// distinct_surfaces, whose tops are within min_height_m of each other (one top surface), join when
+// for a third cluster whose top is at least min_height_m above both, at least
+// crossed_gap_fraction of the gap between them (of the convex hull of their two footprints, the
+// part neither footprint covers; sampled on a 32 x 32 grid) is under its footprint or hidden from
+// the camera at their top height (TableGeometry::seen_beyond false): the two parts and the strip
+// the crossing object covers or hides would be one convex surface, and no free space seen between
+// them. Repeated until nothing joins; the larger part keeps the merged cluster. 0 = off.
+void rejoin_crossed_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& table,
+                           const GroundingOptions& options);
 
 // 4b. Support heights: a cluster whose footprint centroid lies inside a lower cluster's footprint,
 // that touches it in the image where that cluster is flat at its top (median height of its

@@ -39,7 +39,7 @@ constexpr std::size_t kHashChunkBytes = 1 << 16;
 // added here (the size check below fails to compile until it is, on the usual 64-bit libstdc++).
 OrderedJson grounding_options_json(const GroundingOptions& o) {
 #if defined(__GLIBCXX__) && defined(__x86_64__)
-  static_assert(sizeof(GroundingOptions) == 400,
+  static_assert(sizeof(GroundingOptions) == 408,
                 "GroundingOptions changed: add the new field to grounding_options_json "
                 "(the prepared-scene key), then update this size");
 #endif
@@ -99,6 +99,7 @@ OrderedJson grounding_options_json(const GroundingOptions& o) {
   TASC_KEY_FIELD(merge_colour_distance);
   TASC_KEY_FIELD(surface_colour_min_difference);
   TASC_KEY_FIELD(surface_colour_spread_factor);
+  TASC_KEY_FIELD(crossed_gap_fraction);
   TASC_KEY_FIELD(stacked_top_fraction);
   TASC_KEY_FIELD(min_object_points);
 #undef TASC_KEY_FIELD

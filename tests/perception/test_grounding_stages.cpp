@@ -201,6 +201,41 @@ TEST(GroundingStages, FragmentsJoinOnlyTheSameSurface) {
   EXPECT_EQ(again.clusters[0].pixels.size(), 100u);
 }
 
+TEST(GroundingStages, RegionSplitKeepsAThinObjectThatNoSeedReaches) {
+  // A 20 x 20 px box and, apart from it, a bar 3 px wide and 60 px long, both 5 cm above the
+  // table (a marker lying flat, seen from 1 m). The depth steps at the bar's sides (5 cm, above
+  // the 2 % + 4 mm jump) widened by seed_edge_gap_px cover all of its pixels: it has no seed, and
+  // the watershed alone floods it from the background. It is still a region of its own.
+  const PointCloud c = tasc::test::organized_cloud([](int u, int v) {
+    if (in_rect(u, v, 20, 30, 39, 49) || in_rect(u, v, 70, 20, 72, 79)) return kTableZ - 0.05;
+    return kTableZ;
+  });
+  std::vector<std::uint8_t> cand(static_cast<std::size_t>(kW * kH), 0);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u)
+      cand[px(u, v)] = in_rect(u, v, 20, 30, 39, 49) || in_rect(u, v, 70, 20, 72, 79);
+  GroundingOptions o;
+  o.object_split = tasc::ObjectSplit::kWatershedLccp;
+  ASSERT_GE(2 * o.seed_edge_gap_px + 1, 3);  // the bar is no wider than a widened edge
+  const std::vector<int> labels = pd::segment_regions(c, nullptr, cand, cand, {}, o);
+  const int box = labels[px(30, 40)], bar = labels[px(71, 50)];
+  EXPECT_GE(box, 0);
+  EXPECT_GE(bar, 0);
+  EXPECT_NE(box, bar);
+  int box_px = 0;
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      const int l = labels[px(u, v)];
+      if (in_rect(u, v, 20, 30, 39, 49)) {  // the watershed's dams may take a corner pixel
+        EXPECT_TRUE(l == box || l == -1) << u << "," << v;
+        box_px += l == box ? 1 : 0;
+      } else {
+        EXPECT_EQ(l, in_rect(u, v, 70, 20, 72, 79) ? bar : -1) << u << "," << v;
+      }
+    }
+  EXPECT_GE(box_px, 20 * 20 - 4);
+}
+
 TEST(GroundingStages, FilterAppliesTheDocumentedSizeLimits) {
   GroundingOptions o;
   tasc::GroundedObject g;

@@ -106,9 +106,11 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam,
 // Labels as segment_candidates.
 // `seedable` marks the candidates that may seed a region (tall enough, or not table-coloured);
 // the other candidates are only flooded. `floors` (enclosed_floors; may be empty) are flooded too
-// but never labelled: the background marker is the other non-candidate pixels. `lab`: rgb's
-// lab_image when the caller has it (the frame is converted once, candidate_pixels does it);
-// empty: converted here.
+// but never labelled: the background marker is the other non-candidate pixels. Seedable
+// candidates that no seed reached (an object thinner than the seed margin) become regions of
+// their own, one per depth-connected piece of at least min_seed_px that touches no seeded region.
+// `lab`: rgb's lab_image when the caller has it (the frame is converted once, candidate_pixels
+// does it); empty: converted here.
 std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rgb,
                                  const std::vector<std::uint8_t>& candidate,
                                  const std::vector<std::uint8_t>& seedable,

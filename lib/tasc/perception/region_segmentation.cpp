@@ -26,6 +26,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <set>
 
 #include "tasc/perception/perception_internal.hpp"
 
@@ -181,6 +182,48 @@ std::vector<int> resolve_dams(const Crop& c, const std::vector<std::uint8_t>& ca
   return label;
 }
 
+// Seedable candidates that the background flooded (no seed reached them: an object thinner than
+// the seed margin, whose every pixel lies within seed_edge_gap_px of a colour edge, a texture
+// speck or a dropout, such as a lying marker or a sliver of a bottle behind a can) become regions
+// of their own: each depth-connected piece of them of at least min_seed_px pixels, numbered from
+// n_regions on in order of first pixel. Table remnants are not seedable, so stay background.
+// Returns the new number of regions.
+int unseeded_pieces(const Crop& c, const std::vector<std::uint8_t>& cand,
+                    const std::vector<std::uint8_t>& seedable, int n_regions,
+                    std::vector<int>& label) {
+  std::vector<std::uint8_t> orphan(cand.size(), 0);
+  bool any = false;
+  for (int y = 0; y < c.ch; ++y)
+    for (int x = 0; x < c.cw; ++x) {
+      const std::size_t i = c.full(x, y);
+      if (cand[i] && seedable[i] && label[static_cast<std::size_t>(y * c.cw + x)] < 0)
+        orphan[i] = 1, any = true;
+    }
+  if (!any) return n_regions;
+  const std::vector<int> pieces = segment_candidates(c.cloud, orphan, c.o);
+  std::map<int, int> piece_size, region_of;
+  std::set<int> touching;  // pieces next to a seeded region (8-neighbours): rims, remnants
+  for (int y = 0; y < c.ch; ++y)
+    for (int x = 0; x < c.cw; ++x) {
+      const int l = pieces[c.full(x, y)];
+      if (l < 0) continue;
+      ++piece_size[l];
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          if (x + dx >= 0 && x + dx < c.cw && y + dy >= 0 && y + dy < c.ch &&
+              label[static_cast<std::size_t>((y + dy) * c.cw + x + dx)] >= 0)
+            touching.insert(l);
+    }
+  for (int y = 0; y < c.ch; ++y)
+    for (int x = 0; x < c.cw; ++x) {
+      const int l = pieces[c.full(x, y)];
+      if (l < 0 || piece_size[l] < c.o.min_seed_px || touching.count(l)) continue;
+      auto [it, added] = region_of.emplace(l, n_regions + static_cast<int>(region_of.size()));
+      label[static_cast<std::size_t>(y * c.cw + x)] = it->second;
+    }
+  return n_regions + static_cast<int>(region_of.size());
+}
+
 // LCCP's input: one patch per region (centroid, PCA normal toward the camera) and the regions
 // that touch in 3-D (at least min_contact_pairs pixel pairs seed_edge_gap_px apart across their
 // boundary, most of them without a depth step) and, with colour, are not distinct_surfaces.
@@ -285,19 +328,21 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   watershed_image(c, rgb, lab.empty() ? own_lab : lab, candidate, image, edges);
   add_depth_steps(c, candidate, edges);
   const double t_edges = ms();
-  const int n_regions = seed_markers(c, candidate, seedable, floors, edges, markers);
+  const int n_seeded = seed_markers(c, candidate, seedable, floors, edges, markers);
   const double t_seeds = ms();
-  if (n_regions == 0) return out;
-  cv::watershed(image, markers);
+  if (n_seeded > 0) cv::watershed(image, markers);  // else every candidate is background
   const double t_watershed = ms();
-  const std::vector<int> label = resolve_dams(c, candidate, markers);
+  std::vector<int> label = resolve_dams(c, candidate, markers);
+  int n_regions = n_seeded;
+  n_regions = unseeded_pieces(c, candidate, seedable, n_regions, label);
   const RegionGraph graph = region_graph(c, rgb, label, n_regions);
   const double t_regions = ms();
   const std::map<std::uint32_t, std::uint32_t> segment_of = lccp_segments(graph, o);
   spdlog::debug(
-      "segment_regions: {} seeds, {} contacts; edges {:.1f} ms, seeds {:.1f}, watershed {:.1f}, "
-      "regions {:.1f}, lccp {:.1f}",
-      n_regions, graph.adjacency.size() / 2, t_edges, t_seeds, t_watershed, t_regions, ms());
+      "segment_regions: {} seeds, {} unseeded pieces, {} contacts; edges {:.1f} ms, seeds {:.1f}, "
+      "watershed {:.1f}, regions {:.1f}, lccp {:.1f}",
+      n_seeded, n_regions - n_seeded, graph.adjacency.size() / 2, t_edges, t_seeds, t_watershed,
+      t_regions, ms());
   // Segments numbered in order of their first pixel (deterministic); regions LCCP did not see
   // (no contact) are segments of their own.
   // Looked up once per region, not per pixel.

@@ -201,6 +201,39 @@ TEST(GroundingStages, FragmentsJoinOnlyTheSameSurface) {
   EXPECT_EQ(again.clusters[0].pixels.size(), 100u);
 }
 
+TEST(GroundingStages, ThinObjectsAreColourRidgesWithACore) {
+  // Heights above the table with a table noise of 2 mm (core from max(4 mm, 2 x 2 mm), flanks
+  // from 1 x 2 mm): A, a marker's blurred ridge, not table-coloured: a 3 px core 6 mm high
+  // between 3 mm flanks; B, a stain not of the table's colour, 3 mm high everywhere (no core);
+  // C, a ridge like A but of the table's colour; D, a 3 mm flank pixel next to A's flank but
+  // table-coloured (the table under the marker's edge). Only A's pixels are thin.
+  const std::size_t n = static_cast<std::size_t>(kW * kH);
+  std::vector<double> h(n, 0.0);
+  std::vector<float> colour_d2(n, 1.0f);  // 1 sigma: the table's colour
+  std::vector<std::uint8_t> valid(n, 1);
+  auto a_core = [](int u, int v) { return in_rect(u, v, 20, 10, 22, 69); };
+  auto a_all = [](int u, int v) { return in_rect(u, v, 18, 10, 24, 69); };
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      const std::size_t i = px(u, v);
+      if (a_all(u, v)) h[i] = a_core(u, v) ? 0.006 : 0.003, colour_d2[i] = 36.0f;
+      if (in_rect(u, v, 50, 10, 60, 69)) h[i] = 0.003, colour_d2[i] = 36.0f;  // B
+      if (in_rect(u, v, 80, 10, 86, 69)) h[i] = in_rect(u, v, 82, 10, 84, 69) ? 0.006 : 0.003;
+      if (in_rect(u, v, 25, 10, 25, 69)) h[i] = 0.003;  // D: table-coloured
+    }
+  GroundingOptions o;
+  o.thin_min_height_m = 0.004;
+  o.thin_flank_noise_factor = 1.0;
+  const std::vector<std::uint8_t> thin = pd::thin_object_pixels(h, valid, colour_d2, kW, 0.002, o);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) EXPECT_EQ(thin[px(u, v)] != 0, a_all(u, v)) << u << "," << v;
+  // Without flanks only the core is thin (the rule before the hysteresis).
+  o.thin_flank_noise_factor = 0.0;
+  const std::vector<std::uint8_t> core = pd::thin_object_pixels(h, valid, colour_d2, kW, 0.002, o);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) EXPECT_EQ(core[px(u, v)] != 0, a_core(u, v)) << u << "," << v;
+}
+
 TEST(GroundingStages, RegionSplitKeepsAThinObjectThatNoSeedReaches) {
   // A 20 x 20 px box and, apart from it, a bar 3 px wide and 60 px long, both 5 cm above the
   // table (a marker lying flat, seen from 1 m). The depth steps at the bar's sides (5 cm, above

@@ -105,26 +105,71 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
     colour_d2 =
         table_colour_distance2(out.lab, scene.rgb.width_px, scene.rgb.height_px, plane.table_px);
   }
-  const double thin_min_height_m = std::max(o.thin_min_height_m, 2.0 * plane.noise_m);
   const double seed_min_height_m = o.seed_height_factor * min_height_m;
   const double colour_d2_min = o.table_colour_sigmas * o.table_colour_sigmas;
   const std::vector<float> ground_m = local_table_offset_m(cloud, plane, o.local_table_window_px);
+  std::vector<double> height_m(n_px, 0.0);  // above the local table surface
+  for (std::size_t i = 0; i < n_px; ++i)
+    if (valid[i])
+      height_m[i] = plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(i))) + plane.d -
+                    static_cast<double>(ground_m[i]);
+  const std::vector<std::uint8_t> thin =
+      colour_d2.empty()
+          ? std::vector<std::uint8_t>(n_px, 0)
+          : thin_object_pixels(height_m, valid, colour_d2, cloud.width_px, plane.noise_m, o);
   for (std::size_t i = 0; i < n_px; ++i) {
     if (!valid[i]) continue;
     const Eigen::Vector3d p = cloud.points.col(static_cast<Eigen::Index>(i));
     const double h_plane = plane.n_cam.dot(p) + plane.d;
-    const double h = h_plane - static_cast<double>(ground_m[i]);  // above the local table surface
+    const double h = height_m[i];
     const bool off_table_colour =
         !colour_d2.empty() && static_cast<double>(colour_d2[i]) > colour_d2_min;
-    const bool thin = off_table_colour && h >= thin_min_height_m;
-    if (plane.table_px[i] && !thin) continue;
-    if ((h < min_height_m && !thin) || h > max_height_m) continue;
+    if (plane.table_px[i] && !thin[i]) continue;
+    if ((h < min_height_m && !thin[i]) || h > max_height_m) continue;
     out.seedable[i] = h >= seed_min_height_m || off_table_colour;
     if (!plane.supports(scene.camera, cloud, p, h_plane, see_through_tolerance_m(o, p.z())))
       continue;  // never beside the table
     out.candidate[i] = 1;
   }
   return out;
+}
+
+std::vector<std::uint8_t> thin_object_pixels(const std::vector<double>& height_m,
+                                             const std::vector<std::uint8_t>& valid,
+                                             const std::vector<float>& colour_d2, int width_px,
+                                             double noise_m, const GroundingOptions& o) {
+  const std::size_t n_px = valid.size();
+  const int W = width_px, H = static_cast<int>(n_px / static_cast<std::size_t>(W));
+  const double core_m = std::max(o.thin_min_height_m, 2.0 * noise_m);
+  const double flank_m = o.thin_flank_noise_factor * noise_m;
+  const double colour_d2_min = o.table_colour_sigmas * o.table_colour_sigmas;
+  // 1 = flank (not table-coloured, at least flank_m high), 2 = core (at least core_m high).
+  std::vector<std::uint8_t> kind(n_px, 0);
+  std::vector<std::size_t> stack;
+  for (std::size_t i = 0; i < n_px; ++i) {
+    if (!valid[i] || static_cast<double>(colour_d2[i]) <= colour_d2_min) continue;
+    if (height_m[i] >= core_m) {
+      kind[i] = 2;
+      stack.push_back(i);
+    } else if (flank_m > 0.0 && height_m[i] >= flank_m) {
+      kind[i] = 1;
+    }
+  }
+  // Hysteresis: flanks 8-connected to a core through flanks join it.
+  while (!stack.empty()) {
+    const std::size_t i = stack.back();
+    stack.pop_back();
+    const int u = static_cast<int>(i % static_cast<std::size_t>(W)),
+              v = static_cast<int>(i / static_cast<std::size_t>(W));
+    for (int dv = -1; dv <= 1; ++dv)
+      for (int du = -1; du <= 1; ++du) {
+        if (u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) continue;
+        const std::size_t q = static_cast<std::size_t>((v + dv) * W + u + du);
+        if (kind[q] == 1) kind[q] = 2, stack.push_back(q);
+      }
+  }
+  for (std::uint8_t& k : kind) k = k == 2 ? 1 : 0;
+  return kind;
 }
 
 std::vector<std::uint8_t> outside_of(const std::vector<std::uint8_t>& mask, int width_px,

@@ -182,6 +182,18 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud_cam
                                  const std::vector<std::uint8_t>& valid, const CameraPlane& plane,
                                  double min_height_m, const GroundingOptions& options);
 
+// 2a. Thin objects lying flat (watershed-lccp with colour; part of candidate_pixels): pixels not
+// of the table's colour (squared Mahalanobis distance colour_d2 above table_colour_sigmas^2)
+// whose height above the local table (height_m, per pixel) is at least max(thin_min_height_m,
+// 2 x noise_m) are cores; such pixels at least thin_flank_noise_factor x noise_m high are
+// flanks, kept when 8-connected through flanks to a core (hysteresis, as Canny's: a marker's
+// depth is blurred into a ridge whose flanks are a few millimetres high, while a stain or a print
+// on the table has no core). Returns 1 per thin-object pixel.
+std::vector<std::uint8_t> thin_object_pixels(const std::vector<double>& height_m,
+                                             const std::vector<std::uint8_t>& valid,
+                                             const std::vector<float>& colour_d2, int width_px,
+                                             double noise_m, const GroundingOptions& options);
+
 // 2b. Enclosed floors (after the candidates, before the split): the inner floor of a hollow
 // object (a bowl's, a mug's, a cup's) lies within a few millimetres of the table, below the height
 // threshold, and its wall encloses it in the image. Returns 1 for the valid pixels in the floor's

@@ -203,33 +203,43 @@ TEST(GroundingStages, FragmentsJoinOnlyTheSameSurface) {
 
 TEST(GroundingStages, ThinObjectsAreColourRidgesWithACore) {
   // Heights above the table with a table noise of 2 mm (core from max(4 mm, 2 x 2 mm), flanks
-  // from 1 x 2 mm): A, a marker's blurred ridge, not table-coloured: a 3 px core 6 mm high
-  // between 3 mm flanks; B, a stain not of the table's colour, 3 mm high everywhere (no core);
-  // C, a ridge like A but of the table's colour; D, a 3 mm flank pixel next to A's flank but
-  // table-coloured (the table under the marker's edge). Only A's pixels are thin.
+  // from 1 x 2 mm, within 6 steps of a core: thin_flank_px = 32 at 640 px is 6 px at this
+  // image's 120 px): A, a marker's blurred ridge, not table-coloured: a 3 px core 6 mm high
+  // between 3 mm flanks 2 px wide; F, A's flank running on below its end for 10 rows (its first
+  // 6 rows are within 6 steps of the core); B, a stain not of the table's colour, 3 mm high (no
+  // core); C, a ridge like A but of the table's colour; D, a 3 mm flank pixel column next to A
+  // but table-coloured; E, a 3 mm column next to A that is not of the table region (a standing
+  // object's side). Only A and F's first 6 rows are thin.
   const std::size_t n = static_cast<std::size_t>(kW * kH);
   std::vector<double> h(n, 0.0);
   std::vector<float> colour_d2(n, 1.0f);  // 1 sigma: the table's colour
-  std::vector<std::uint8_t> valid(n, 1);
+  std::vector<std::uint8_t> valid(n, 1), table(n, 1);
   auto a_core = [](int u, int v) { return in_rect(u, v, 20, 10, 22, 69); };
   auto a_all = [](int u, int v) { return in_rect(u, v, 18, 10, 24, 69); };
+  auto f_joined = [](int u, int v) { return in_rect(u, v, 18, 70, 24, 75); };
   for (int v = 0; v < kH; ++v)
     for (int u = 0; u < kW; ++u) {
       const std::size_t i = px(u, v);
       if (a_all(u, v)) h[i] = a_core(u, v) ? 0.006 : 0.003, colour_d2[i] = 36.0f;
+      if (in_rect(u, v, 18, 70, 24, 79)) h[i] = 0.003, colour_d2[i] = 36.0f;  // F
       if (in_rect(u, v, 50, 10, 60, 69)) h[i] = 0.003, colour_d2[i] = 36.0f;  // B
       if (in_rect(u, v, 80, 10, 86, 69)) h[i] = in_rect(u, v, 82, 10, 84, 69) ? 0.006 : 0.003;
       if (in_rect(u, v, 25, 10, 25, 69)) h[i] = 0.003;  // D: table-coloured
+      if (in_rect(u, v, 17, 10, 17, 69)) h[i] = 0.003, colour_d2[i] = 36.0f, table[i] = 0;  // E
     }
   GroundingOptions o;
   o.thin_min_height_m = 0.004;
   o.thin_flank_noise_factor = 1.0;
-  const std::vector<std::uint8_t> thin = pd::thin_object_pixels(h, valid, colour_d2, kW, 0.002, o);
+  o.thin_flank_px = 32;
+  const std::vector<std::uint8_t> thin =
+      pd::thin_object_pixels(h, valid, table, colour_d2, kW, 0.002, o);
   for (int v = 0; v < kH; ++v)
-    for (int u = 0; u < kW; ++u) EXPECT_EQ(thin[px(u, v)] != 0, a_all(u, v)) << u << "," << v;
+    for (int u = 0; u < kW; ++u)
+      EXPECT_EQ(thin[px(u, v)] != 0, a_all(u, v) || f_joined(u, v)) << u << "," << v;
   // Without flanks only the core is thin (the rule before the hysteresis).
   o.thin_flank_noise_factor = 0.0;
-  const std::vector<std::uint8_t> core = pd::thin_object_pixels(h, valid, colour_d2, kW, 0.002, o);
+  const std::vector<std::uint8_t> core =
+      pd::thin_object_pixels(h, valid, table, colour_d2, kW, 0.002, o);
   for (int v = 0; v < kH; ++v)
     for (int u = 0; u < kW; ++u) EXPECT_EQ(core[px(u, v)] != 0, a_core(u, v)) << u << "," << v;
 }

@@ -114,9 +114,9 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
       height_m[i] = plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(i))) + plane.d -
                     static_cast<double>(ground_m[i]);
   const std::vector<std::uint8_t> thin =
-      colour_d2.empty()
-          ? std::vector<std::uint8_t>(n_px, 0)
-          : thin_object_pixels(height_m, valid, colour_d2, cloud.width_px, plane.noise_m, o);
+      colour_d2.empty() ? std::vector<std::uint8_t>(n_px, 0)
+                        : thin_object_pixels(height_m, valid, plane.table_px, colour_d2,
+                                             cloud.width_px, plane.noise_m, o);
   for (std::size_t i = 0; i < n_px; ++i) {
     if (!valid[i]) continue;
     const Eigen::Vector3d p = cloud.points.col(static_cast<Eigen::Index>(i));
@@ -136,6 +136,7 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
 
 std::vector<std::uint8_t> thin_object_pixels(const std::vector<double>& height_m,
                                              const std::vector<std::uint8_t>& valid,
+                                             const std::vector<std::uint8_t>& table_px,
                                              const std::vector<float>& colour_d2, int width_px,
                                              double noise_m, const GroundingOptions& o) {
   const std::size_t n_px = valid.size();
@@ -143,30 +144,35 @@ std::vector<std::uint8_t> thin_object_pixels(const std::vector<double>& height_m
   const double core_m = std::max(o.thin_min_height_m, 2.0 * noise_m);
   const double flank_m = o.thin_flank_noise_factor * noise_m;
   const double colour_d2_min = o.table_colour_sigmas * o.table_colour_sigmas;
-  // 1 = flank (not table-coloured, at least flank_m high), 2 = core (at least core_m high).
+  const int max_steps = static_cast<int>(std::lround(o.thin_flank_px * W / kReferenceWidthPx));
+  // 1 = flank (not table-coloured, at least flank_m high, in the table region), 2 = core (at
+  // least core_m high) or a flank reached from one.
   std::vector<std::uint8_t> kind(n_px, 0);
-  std::vector<std::size_t> stack;
+  std::vector<std::size_t> front, next;
   for (std::size_t i = 0; i < n_px; ++i) {
     if (!valid[i] || static_cast<double>(colour_d2[i]) <= colour_d2_min) continue;
     if (height_m[i] >= core_m) {
       kind[i] = 2;
-      stack.push_back(i);
-    } else if (flank_m > 0.0 && height_m[i] >= flank_m) {
+      front.push_back(i);
+    } else if (flank_m > 0.0 && height_m[i] >= flank_m && table_px[i]) {
       kind[i] = 1;
     }
   }
-  // Hysteresis: flanks 8-connected to a core through flanks join it.
-  while (!stack.empty()) {
-    const std::size_t i = stack.back();
-    stack.pop_back();
-    const int u = static_cast<int>(i % static_cast<std::size_t>(W)),
-              v = static_cast<int>(i / static_cast<std::size_t>(W));
-    for (int dv = -1; dv <= 1; ++dv)
-      for (int du = -1; du <= 1; ++du) {
-        if (u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) continue;
-        const std::size_t q = static_cast<std::size_t>((v + dv) * W + u + du);
-        if (kind[q] == 1) kind[q] = 2, stack.push_back(q);
-      }
+  // Hysteresis: flanks 8-connected to a core through flanks join it, up to max_steps pixels
+  // from it (breadth first; a marker's flank is a few pixels wide, a shadow is not).
+  for (int step = 0; step < max_steps && !front.empty(); ++step) {
+    next.clear();
+    for (std::size_t i : front) {
+      const int u = static_cast<int>(i % static_cast<std::size_t>(W)),
+                v = static_cast<int>(i / static_cast<std::size_t>(W));
+      for (int dv = -1; dv <= 1; ++dv)
+        for (int du = -1; du <= 1; ++du) {
+          if (u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) continue;
+          const std::size_t q = static_cast<std::size_t>((v + dv) * W + u + du);
+          if (kind[q] == 1) kind[q] = 2, next.push_back(q);
+        }
+    }
+    front.swap(next);
   }
   for (std::uint8_t& k : kind) k = k == 2 ? 1 : 0;
   return kind;

@@ -168,6 +168,7 @@ struct GroundingOptions {
                                           // 2x the table noise): markers lying flat
   double thin_flank_noise_factor = 1.0;   // ... and their flanks from this x the table noise
                                           // when connected to such a pixel (0 = no flanks)
+  int thin_flank_px = 4;                  // ... within this many pixels of it (640 px; scaled)
   double table_colour_sigmas = 4.0;       // "not table-coloured": Mahalanobis distance in CIE Lab
   double seed_height_factor = 2.0;        // table-coloured candidates seed regions only this many
                                           // times min height above the table

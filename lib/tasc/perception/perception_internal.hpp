@@ -185,12 +185,14 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud_cam
 // 2a. Thin objects lying flat (watershed-lccp with colour; part of candidate_pixels): pixels not
 // of the table's colour (squared Mahalanobis distance colour_d2 above table_colour_sigmas^2)
 // whose height above the local table (height_m, per pixel) is at least max(thin_min_height_m,
-// 2 x noise_m) are cores; such pixels at least thin_flank_noise_factor x noise_m high are
-// flanks, kept when 8-connected through flanks to a core (hysteresis, as Canny's: a marker's
-// depth is blurred into a ridge whose flanks are a few millimetres high, while a stain or a print
-// on the table has no core). Returns 1 per thin-object pixel.
+// 2 x noise_m) are cores; such pixels of the table region (table_px: a lying object's flanks are
+// within the table's inlier band) at least thin_flank_noise_factor x noise_m high are flanks,
+// kept when 8-connected through flanks to a core within thin_flank_px steps (hysteresis, as
+// Canny's: a marker's depth is blurred into a ridge whose flanks are a few millimetres high, while
+// a stain or a print on the table has no core). Returns 1 per thin-object pixel.
 std::vector<std::uint8_t> thin_object_pixels(const std::vector<double>& height_m,
                                              const std::vector<std::uint8_t>& valid,
+                                             const std::vector<std::uint8_t>& table_px,
                                              const std::vector<float>& colour_d2, int width_px,
                                              double noise_m, const GroundingOptions& options);
 

@@ -166,7 +166,7 @@ struct GroundingOptions {
   double concavity_tolerance_deg = 10.0;  // LCCP: concave connections up to this angle still join
   double thin_min_height_m = 0.004;       // not table-coloured pixels count from this height (and
                                           // 2x the table noise): markers lying flat
-  double thin_flank_noise_factor = 1.0;   // ... and their flanks from this x the table noise
+  double thin_flank_noise_factor = 0.0;   // ... and their flanks from this x the table noise
                                           // when connected to such a pixel (0 = no flanks)
   int thin_flank_px = 4;                  // ... within this many pixels of it (640 px; scaled)
   double table_colour_sigmas = 4.0;       // "not table-coloured": Mahalanobis distance in CIE Lab

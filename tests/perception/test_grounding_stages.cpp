@@ -201,6 +201,84 @@ TEST(GroundingStages, FragmentsJoinOnlyTheSameSurface) {
   EXPECT_EQ(again.clusters[0].pixels.size(), 100u);
 }
 
+TEST(GroundingStages, ThinObjectsAreColourRidgesWithACore) {
+  // Heights above the table with a table noise of 2 mm (core from max(4 mm, 2 x 2 mm), flanks
+  // from 1 x 2 mm, within 6 steps of a core: thin_flank_px = 32 at 640 px is 6 px at this
+  // image's 120 px): A, a marker's blurred ridge, not table-coloured: a 3 px core 6 mm high
+  // between 3 mm flanks 2 px wide; F, A's flank running on below its end for 10 rows (its first
+  // 6 rows are within 6 steps of the core); B, a stain not of the table's colour, 3 mm high (no
+  // core); C, a ridge like A but of the table's colour; D, a 3 mm flank pixel column next to A
+  // but table-coloured; E, a 3 mm column next to A that is not of the table region (a standing
+  // object's side). Only A and F's first 6 rows are thin.
+  const std::size_t n = static_cast<std::size_t>(kW * kH);
+  std::vector<double> h(n, 0.0);
+  std::vector<float> colour_d2(n, 1.0f);  // 1 sigma: the table's colour
+  std::vector<std::uint8_t> valid(n, 1), table(n, 1);
+  auto a_core = [](int u, int v) { return in_rect(u, v, 20, 10, 22, 69); };
+  auto a_all = [](int u, int v) { return in_rect(u, v, 18, 10, 24, 69); };
+  auto f_joined = [](int u, int v) { return in_rect(u, v, 18, 70, 24, 75); };
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      const std::size_t i = px(u, v);
+      if (a_all(u, v)) h[i] = a_core(u, v) ? 0.006 : 0.003, colour_d2[i] = 36.0f;
+      if (in_rect(u, v, 18, 70, 24, 79)) h[i] = 0.003, colour_d2[i] = 36.0f;  // F
+      if (in_rect(u, v, 50, 10, 60, 69)) h[i] = 0.003, colour_d2[i] = 36.0f;  // B
+      if (in_rect(u, v, 80, 10, 86, 69)) h[i] = in_rect(u, v, 82, 10, 84, 69) ? 0.006 : 0.003;
+      if (in_rect(u, v, 25, 10, 25, 69)) h[i] = 0.003;  // D: table-coloured
+      if (in_rect(u, v, 17, 10, 17, 69)) h[i] = 0.003, colour_d2[i] = 36.0f, table[i] = 0;  // E
+    }
+  GroundingOptions o;
+  o.thin_min_height_m = 0.004;
+  o.thin_flank_noise_factor = 1.0;
+  o.thin_flank_px = 32;
+  const std::vector<std::uint8_t> thin =
+      pd::thin_object_pixels(h, valid, table, colour_d2, kW, 0.002, o);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u)
+      EXPECT_EQ(thin[px(u, v)] != 0, a_all(u, v) || f_joined(u, v)) << u << "," << v;
+  // Without flanks only the core is thin (the rule before the hysteresis).
+  o.thin_flank_noise_factor = 0.0;
+  const std::vector<std::uint8_t> core =
+      pd::thin_object_pixels(h, valid, table, colour_d2, kW, 0.002, o);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) EXPECT_EQ(core[px(u, v)] != 0, a_core(u, v)) << u << "," << v;
+}
+
+TEST(GroundingStages, RegionSplitKeepsAThinObjectThatNoSeedReaches) {
+  // A 20 x 20 px box and, apart from it, a bar 3 px wide and 60 px long, both 5 cm above the
+  // table (a marker lying flat, seen from 1 m). The depth steps at the bar's sides (5 cm, above
+  // the 2 % + 4 mm jump) widened by seed_edge_gap_px cover all of its pixels: it has no seed, and
+  // the watershed alone floods it from the background. It is still a region of its own.
+  const PointCloud c = tasc::test::organized_cloud([](int u, int v) {
+    if (in_rect(u, v, 20, 30, 39, 49) || in_rect(u, v, 70, 20, 72, 79)) return kTableZ - 0.05;
+    return kTableZ;
+  });
+  std::vector<std::uint8_t> cand(static_cast<std::size_t>(kW * kH), 0);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u)
+      cand[px(u, v)] = in_rect(u, v, 20, 30, 39, 49) || in_rect(u, v, 70, 20, 72, 79);
+  GroundingOptions o;
+  o.object_split = tasc::ObjectSplit::kWatershedLccp;
+  ASSERT_GE(2 * o.seed_edge_gap_px + 1, 3);  // the bar is no wider than a widened edge
+  const std::vector<int> labels = pd::segment_regions(c, nullptr, cand, cand, {}, o);
+  const int box = labels[px(30, 40)], bar = labels[px(71, 50)];
+  EXPECT_GE(box, 0);
+  EXPECT_GE(bar, 0);
+  EXPECT_NE(box, bar);
+  int box_px = 0;
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      const int l = labels[px(u, v)];
+      if (in_rect(u, v, 20, 30, 39, 49)) {  // the watershed's dams may take a corner pixel
+        EXPECT_TRUE(l == box || l == -1) << u << "," << v;
+        box_px += l == box ? 1 : 0;
+      } else {
+        EXPECT_EQ(l, in_rect(u, v, 70, 20, 72, 79) ? bar : -1) << u << "," << v;
+      }
+    }
+  EXPECT_GE(box_px, 20 * 20 - 4);
+}
+
 TEST(GroundingStages, FilterAppliesTheDocumentedSizeLimits) {
   GroundingOptions o;
   tasc::GroundedObject g;

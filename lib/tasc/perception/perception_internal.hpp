@@ -106,9 +106,11 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam,
 // Labels as segment_candidates.
 // `seedable` marks the candidates that may seed a region (tall enough, or not table-coloured);
 // the other candidates are only flooded. `floors` (enclosed_floors; may be empty) are flooded too
-// but never labelled: the background marker is the other non-candidate pixels. `lab`: rgb's
-// lab_image when the caller has it (the frame is converted once, candidate_pixels does it);
-// empty: converted here.
+// but never labelled: the background marker is the other non-candidate pixels. Seedable
+// candidates that no seed reached (an object thinner than the seed margin) become regions of
+// their own, one per depth-connected piece of at least min_seed_px that touches no seeded region.
+// `lab`: rgb's lab_image when the caller has it (the frame is converted once, candidate_pixels
+// does it); empty: converted here.
 std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rgb,
                                  const std::vector<std::uint8_t>& candidate,
                                  const std::vector<std::uint8_t>& seedable,
@@ -179,6 +181,20 @@ struct CandidatePixels {
 CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud_cam,
                                  const std::vector<std::uint8_t>& valid, const CameraPlane& plane,
                                  double min_height_m, const GroundingOptions& options);
+
+// 2a. Thin objects lying flat (watershed-lccp with colour; part of candidate_pixels): pixels not
+// of the table's colour (squared Mahalanobis distance colour_d2 above table_colour_sigmas^2)
+// whose height above the local table (height_m, per pixel) is at least max(thin_min_height_m,
+// 2 x noise_m) are cores; such pixels of the table region (table_px: a lying object's flanks are
+// within the table's inlier band) at least thin_flank_noise_factor x noise_m high are flanks,
+// kept when 8-connected through flanks to a core within thin_flank_px steps (hysteresis, as
+// Canny's: a marker's depth is blurred into a ridge whose flanks are a few millimetres high, while
+// a stain or a print on the table has no core). Returns 1 per thin-object pixel.
+std::vector<std::uint8_t> thin_object_pixels(const std::vector<double>& height_m,
+                                             const std::vector<std::uint8_t>& valid,
+                                             const std::vector<std::uint8_t>& table_px,
+                                             const std::vector<float>& colour_d2, int width_px,
+                                             double noise_m, const GroundingOptions& options);
 
 // 2b. Enclosed floors (after the candidates, before the split): the inner floor of a hollow
 // object (a bowl's, a mug's, a cup's) lies within a few millimetres of the table, below the height

@@ -70,9 +70,10 @@ std::string mode_of(const tasc::ManifestScene& ms, const std::string& name) {
 
 class ClutterGrounding : public ::testing::TestWithParam<std::string> {};
 
-// Issue 15's acceptance test, with its thresholds. NOT MET yet (docs/synth.md, "clutter"): after
-// the appearance boundaries (branch s3-colour), watershed-lccp matches 101 of 143 objects
-// (70.6 %; 85 before) and depth 39 (27.3 %), against 90 %. Disabled so that CI stays
+// Issue 15's acceptance test, with its thresholds. NOT MET yet (docs/synth.md, "clutter"): on
+// main after the session-3 merges (appearance boundaries, enclosed floors, thin objects, crossed
+// objects, round footprints) watershed-lccp matches 107 of 143 objects (74.8 %; 85 at the
+// session's start) and depth 39 (27.3 %), against 90 %. Disabled so that CI stays
 // meaningful while issue 15 is open; run it with --gtest_also_run_disabled_tests. Enable it when
 // perception meets it.
 TEST_P(ClutterGrounding, DISABLED_MatchesTheTruthMasksAndCentres) {

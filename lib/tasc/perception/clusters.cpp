@@ -309,12 +309,20 @@ void fill_enclosed_floors(std::vector<int>& labels, const std::vector<std::uint8
   // outside it is not that object's inside (a reading through the opening at the table's height
   // far behind the wall, on a real frame).
   std::map<int, std::vector<Eigen::Vector2d>> footprint;
+  std::map<int, std::vector<std::uint32_t>> wall_px;  // the joined walls' pixels, ascending
   for (int l = 1; l < n; ++l)
-    if (joins[static_cast<std::size_t>(l)] >= 0) footprint[joins[static_cast<std::size_t>(l)]];
-  for (auto& [q, hull] : footprint) {
-    std::vector<std::uint32_t> wall;
-    for (std::size_t i = 0; i < labels.size(); ++i)
-      if (labels[i] == q) wall.push_back(static_cast<std::uint32_t>(i));
+    if (joins[static_cast<std::size_t>(l)] >= 0) wall_px[joins[static_cast<std::size_t>(l)]];
+  if (wall_px.empty()) return;
+  // One pass over the image for all the walls (not one per wall), by label value.
+  const int max_label = *std::max_element(labels.begin(), labels.end());
+  std::vector<std::vector<std::uint32_t>*> wall_of(static_cast<std::size_t>(max_label) + 1,
+                                                   nullptr);
+  for (auto& [q, px] : wall_px) wall_of[static_cast<std::size_t>(q)] = &px;
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    if (labels[i] >= 0 && wall_of[static_cast<std::size_t>(labels[i])])
+      wall_of[static_cast<std::size_t>(labels[i])]->push_back(static_cast<std::uint32_t>(i));
+  for (const auto& [q, wall] : wall_px) {
+    std::vector<Eigen::Vector2d>& hull = footprint[q];
     Eigen::Matrix2Xd foot(2, static_cast<Eigen::Index>(wall.size()));
     for (std::size_t k = 0; k < wall.size(); ++k)
       foot.col(static_cast<Eigen::Index>(k)) = t.on_table(wall[k]);

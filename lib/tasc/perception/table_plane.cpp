@@ -321,6 +321,75 @@ bool CameraPlane::supports(const CameraModel& camera, const PointCloud& cloud_ca
   return !(std::isfinite(z_seen) && z_seen > foot.z() + tolerance_m);
 }
 
+namespace {
+
+// A candidate that is a slice of a larger one (a noisy or slightly curved table cut by a tilted
+// plane: normals within plane_same_surface_deg, its region's median distance to the larger plane
+// within plane_same_surface_m) is the same surface: it does not compete (1 per such candidate).
+std::vector<std::uint8_t> same_surface_duplicates(const PointCloud& cloud_cam,
+                                                  const std::vector<CameraPlane>& candidates,
+                                                  const GroundingOptions& o) {
+  const std::size_t n_px =
+      static_cast<std::size_t>(cloud_cam.width_px) * static_cast<std::size_t>(cloud_cam.height_px);
+  std::vector<std::uint8_t> duplicate(candidates.size(), 0);
+  const double cos_same = std::cos(o.plane_same_surface_deg * kPi / 180.0);
+  for (std::size_t k = 0; k < candidates.size(); ++k)
+    for (std::size_t j = 0; j < candidates.size() && !duplicate[k]; ++j) {
+      if (j == k || duplicate[j] || candidates[j].inliers <= candidates[k].inliers) continue;
+      if (candidates[j].n_cam.dot(candidates[k].n_cam) < cos_same) continue;
+      std::vector<double> dist;
+      for (std::size_t i = 0; i < n_px; i += 7)
+        if (candidates[k].table_px[i])
+          dist.push_back(
+              std::abs(candidates[j].n_cam.dot(cloud_cam.points.col(static_cast<Eigen::Index>(i))) +
+                       candidates[j].d));
+      if (dist.empty()) continue;
+      std::nth_element(dist.begin(), dist.begin() + static_cast<std::ptrdiff_t>(dist.size() / 2),
+                       dist.end());
+      if (dist[dist.size() / 2] <= o.plane_same_surface_m) duplicate[k] = 1;
+    }
+  return duplicate;
+}
+
+// The support evidence per candidate: the off-plane points (every estride-th pixel in u and v)
+// for which it is the nearest candidate below (not a duplicate; height in [min_height_m,
+// max_object_size_m]; CameraPlane::supports).
+std::vector<std::size_t> support_evidence(const PointCloud& cloud_cam, const CameraModel& camera,
+                                          const std::vector<CameraPlane>& candidates,
+                                          const std::vector<std::uint8_t>& duplicate, int estride,
+                                          const GroundingOptions& o) {
+  const int W = cloud_cam.width_px, H = cloud_cam.height_px;
+  std::vector<std::uint8_t> on_plane(static_cast<std::size_t>(W) * H, 0);
+  for (const CameraPlane& c : candidates)
+    for (std::size_t i = 0; i < on_plane.size(); ++i) on_plane[i] |= c.table_px[i];
+  std::vector<std::size_t> supported(candidates.size(), 0);
+  for (int v = 0; v < H; v += estride)
+    for (int u = 0; u < W; u += estride) {
+      const std::size_t i = static_cast<std::size_t>(v * W + u);
+      // Excluded (mask) pixels count: they are the objects whose support is sought. Leaving
+      // them out left only the table's own sides as evidence, and with a floor in view the
+      // masks path chose the floor (every centre 0.22 m low on the clutter set).
+      if (on_plane[i] || !std::isfinite(cloud_cam.points(2, static_cast<Eigen::Index>(i))))
+        continue;
+      const Eigen::Vector3d p = cloud_cam.points.col(static_cast<Eigen::Index>(i));
+      int below = -1;
+      double below_h = std::numeric_limits<double>::infinity();
+      for (std::size_t k = 0; k < candidates.size(); ++k) {
+        if (duplicate[k]) continue;
+        const CameraPlane& c = candidates[k];
+        const double h = c.n_cam.dot(p) + c.d;
+        if (h < o.min_height_m || h > o.max_object_size_m || h >= below_h) continue;
+        if (!c.supports(camera, cloud_cam, p, h, see_through_tolerance_m(o, p.z()))) continue;
+        below = static_cast<int>(k);
+        below_h = h;
+      }
+      if (below >= 0) ++supported[static_cast<std::size_t>(below)];
+    }
+  return supported;
+}
+
+}  // namespace
+
 std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
                                               const CameraModel& camera,
                                               const std::optional<Eigen::Vector3d>& up_cam,
@@ -368,54 +437,10 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
   }
   if (candidates.empty()) return std::nullopt;
 
-  // Evidence: off-plane points assigned to the candidate right below them.
-  std::vector<std::uint8_t> on_plane(static_cast<std::size_t>(W) * H, 0);
-  for (const CameraPlane& c : candidates)
-    for (std::size_t i = 0; i < on_plane.size(); ++i) on_plane[i] |= c.table_px[i];
-  // A candidate that is a slice of a larger one (a noisy or slightly curved table cut by a tilted
-  // plane: normals within plane_same_surface_deg, its region's median distance to the larger
-  // plane within plane_same_surface_m) is the same surface: it does not compete.
-  std::vector<std::uint8_t> duplicate(candidates.size(), 0);
-  const double cos_same = std::cos(o.plane_same_surface_deg * kPi / 180.0);
-  for (std::size_t k = 0; k < candidates.size(); ++k)
-    for (std::size_t j = 0; j < candidates.size() && !duplicate[k]; ++j) {
-      if (j == k || duplicate[j] || candidates[j].inliers <= candidates[k].inliers) continue;
-      if (candidates[j].n_cam.dot(candidates[k].n_cam) < cos_same) continue;
-      std::vector<double> dist;
-      for (std::size_t i = 0; i < on_plane.size(); i += 7)
-        if (candidates[k].table_px[i])
-          dist.push_back(
-              std::abs(candidates[j].n_cam.dot(cloud_cam.points.col(static_cast<Eigen::Index>(i))) +
-                       candidates[j].d));
-      if (dist.empty()) continue;
-      std::nth_element(dist.begin(), dist.begin() + static_cast<std::ptrdiff_t>(dist.size() / 2),
-                       dist.end());
-      if (dist[dist.size() / 2] <= o.plane_same_surface_m) duplicate[k] = 1;
-    }
+  const std::vector<std::uint8_t> duplicate = same_surface_duplicates(cloud_cam, candidates, o);
   const int estride = scaled_stride(o.plane_evidence_stride_px, W);
-  std::vector<std::size_t> supported(candidates.size(), 0);
-  for (int v = 0; v < H; v += estride)
-    for (int u = 0; u < W; u += estride) {
-      const std::size_t i = static_cast<std::size_t>(v * W + u);
-      // Excluded (mask) pixels count: they are the objects whose support is sought. Leaving
-      // them out left only the table's own sides as evidence, and with a floor in view the
-      // masks path chose the floor (every centre 0.22 m low on the clutter set).
-      if (on_plane[i] || !std::isfinite(cloud_cam.points(2, static_cast<Eigen::Index>(i))))
-        continue;
-      const Eigen::Vector3d p = cloud_cam.points.col(static_cast<Eigen::Index>(i));
-      int below = -1;
-      double below_h = std::numeric_limits<double>::infinity();
-      for (std::size_t k = 0; k < candidates.size(); ++k) {
-        if (duplicate[k]) continue;
-        const CameraPlane& c = candidates[k];
-        const double h = c.n_cam.dot(p) + c.d;
-        if (h < o.min_height_m || h > o.max_object_size_m || h >= below_h) continue;
-        if (!c.supports(camera, cloud_cam, p, h, see_through_tolerance_m(o, p.z()))) continue;
-        below = static_cast<int>(k);
-        below_h = h;
-      }
-      if (below >= 0) ++supported[static_cast<std::size_t>(below)];
-    }
+  const std::vector<std::size_t> supported =
+      support_evidence(cloud_cam, camera, candidates, duplicate, estride, o);
   // Most supported points; ties (an empty table: none) go to the larger region, then the first.
   std::size_t best = 0;
   while (duplicate[best]) ++best;  // the largest candidate is never a duplicate

@@ -105,6 +105,12 @@ void join_clusters(PixelCluster& dst, PixelCluster& small) {
   small.pixels.clear();
 }
 
+// Two clusters whose surface colours (set_colours with surfaces) are distinct_surfaces; false
+// when either has none.
+bool distinct_appearance(const PixelCluster& a, const PixelCluster& b, const GroundingOptions& o) {
+  return a.surface && b.surface && distinct_surfaces(*a.surface, *b.surface, o);
+}
+
 }  // namespace
 
 std::vector<std::uint8_t> valid_pixels(const PointCloud& cloud_cam) {
@@ -242,18 +248,17 @@ std::vector<std::uint8_t> enclosed_floors(const std::vector<std::uint8_t>& candi
   }
   const int n = cv::connectedComponents(enclosed, comp, 4, CV_32S);
   const int* lab = comp.ptr<int>();
-  auto in_range = [&](std::size_t k) {
-    if (!valid[k]) return false;
-    const double h = plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(k))) + plane.d;
-    return h >= -o.plane_distance_m && h < min_height_m;
-  };
-  // Per enclosed component: the heights of its valid pixels in the floor's range.
+  // Per enclosed component: the heights of its valid pixels in the floor's range (those pixels
+  // marked, each height computed once).
+  std::vector<std::uint8_t> in_range(static_cast<std::size_t>(W) * H, 0);
   std::vector<std::vector<double>> heights(static_cast<std::size_t>(n));
   for (int i = 0; i < W * H; ++i) {
     const std::size_t k = static_cast<std::size_t>(i);
-    if (lab[i] != 0 && in_range(k))
-      heights[static_cast<std::size_t>(lab[i])].push_back(
-          plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(k))) + plane.d);
+    if (lab[i] == 0 || !valid[k]) continue;
+    const double h = plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(k))) + plane.d;
+    if (!(h >= -o.plane_distance_m && h < min_height_m)) continue;
+    in_range[k] = 1;
+    heights[static_cast<std::size_t>(lab[i])].push_back(h);
   }
   // A floor stands above the table (median at least floor_min_height_factor x its noise); the
   // table seen through a handle or a gap between objects does not.
@@ -268,7 +273,7 @@ std::vector<std::uint8_t> enclosed_floors(const std::vector<std::uint8_t>& candi
   std::vector<std::uint8_t> out(static_cast<std::size_t>(W) * H, 0);
   for (int i = 0; i < W * H; ++i) {
     const std::size_t k = static_cast<std::size_t>(i);
-    out[k] = is_floor[static_cast<std::size_t>(lab[i])] && in_range(k) ? 1 : 0;
+    out[k] = is_floor[static_cast<std::size_t>(lab[i])] && in_range[k] ? 1 : 0;
   }
   return out;
 }
@@ -507,7 +512,7 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
     return std::sqrt(best);
   };
   auto other_colour = [&](const PixelCluster& a, const PixelCluster& b) {
-    if (a.surface && b.surface && distinct_surfaces(*a.surface, *b.surface, o)) return true;
+    if (distinct_appearance(a, b, o)) return true;
     if (!a.lab || !b.lab || !(o.merge_colour_distance > 0.0)) return false;
     Eigen::Vector3d d = *a.lab - *b.lab;
     d.x() *= 0.5;  // lightness varies with shading across one object's faces
@@ -530,8 +535,7 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
     const double ih =
         std::min(piece.box_px(3), big.box_px(3)) - std::max(piece.box_px(1), big.box_px(1)) + 1;
     return iw > 0 && ih > 0 && iw * ih >= 0.5 * box_area(piece.box_px) &&
-           !(piece.surface && big.surface && distinct_surfaces(*piece.surface, *big.surface, o)) &&
-           gap_m(piece, big) <= o.merge_gap_m;
+           !distinct_appearance(piece, big, o) && gap_m(piece, big) <= o.merge_gap_m;
   };
   for (std::size_t k = clusters.size(); k-- > 1;) {
     for (std::size_t j = 0; j < k; ++j) {
@@ -555,10 +559,9 @@ void rejoin_crossed_pieces(std::vector<PixelCluster>& clusters, const TableGeome
   // The share of the joint hull of a and b that neither covers and `across` covers or hides; -1
   // when the joint hull adds nothing to the two (no gap between them).
   auto gap_covered = [&](const PixelCluster& a, const PixelCluster& b,
-                         const std::vector<Eigen::Vector2d>& joint, const PixelCluster& across) {
+                         const std::vector<Eigen::Vector2d>& joint, const Eigen::Vector4d& jb,
+                         const PixelCluster& across) {
     const double top_m = std::min(a.top_m, b.top_m);
-    Eigen::Vector4d jb = empty_box();
-    for (const Eigen::Vector2d& h : joint) grow_box(jb, h);
     int gap = 0, covered = 0;
     for (int i = 0; i < kGapSamples; ++i)
       for (int j = 0; j < kGapSamples; ++j) {
@@ -580,8 +583,7 @@ void rejoin_crossed_pieces(std::vector<PixelCluster>& clusters, const TableGeome
         PixelCluster& pa = clusters[a];
         PixelCluster& pb = clusters[b];
         if (pa.pixels.empty() || pb.pixels.empty() || !pa.surface || !pb.surface ||
-            pa.footprint.size() < 3 || pb.footprint.size() < 3 ||
-            distinct_surfaces(*pa.surface, *pb.surface, o) ||
+            pa.footprint.size() < 3 || pb.footprint.size() < 3 || distinct_appearance(pa, pb, o) ||
             std::abs(pa.top_m - pb.top_m) > o.min_height_m)
           continue;
         const std::vector<Eigen::Vector2d> joint = hull_of_both(pa.footprint, pb.footprint);
@@ -593,7 +595,7 @@ void rejoin_crossed_pieces(std::vector<PixelCluster>& clusters, const TableGeome
               across.top_m < std::max(pa.top_m, pb.top_m) + o.min_height_m ||
               !boxes_overlap(across.footprint_box, jb))
             continue;
-          if (gap_covered(pa, pb, joint, across) < o.crossed_gap_fraction) continue;
+          if (gap_covered(pa, pb, joint, jb, across) < o.crossed_gap_fraction) continue;
           join_clusters(pa.pixels.size() >= pb.pixels.size() ? pa : pb,
                         pa.pixels.size() >= pb.pixels.size() ? pb : pa);
           joined = true;

@@ -26,7 +26,6 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
-#include <set>
 
 #include "tasc/perception/perception_internal.hpp"
 
@@ -116,6 +115,19 @@ void add_depth_steps(const Crop& c, const std::vector<std::uint8_t>& cand, cv::M
              cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * g + 1, 2 * g + 1)));
 }
 
+// Pixels per piece of a segment_candidates labelling (pieces are numbered 0, 1, ...: an array
+// indexed by piece, not a map per pixel).
+std::vector<std::size_t> piece_sizes(const std::vector<int>& pieces) {
+  std::vector<std::size_t> size;
+  for (int l : pieces)
+    if (l >= 0) {
+      if (static_cast<std::size_t>(l) >= size.size())
+        size.resize(static_cast<std::size_t>(l) + 1, 0);
+      ++size[static_cast<std::size_t>(l)];
+    }
+  return size;
+}
+
 // Watershed markers: every non-candidate pixel but the enclosed floors is the background (a floor
 // would flood its hollow object's inner wall as background; it is flooded instead and filled after
 // the split); each depth-connected piece of seedable candidates away from the edges (at least
@@ -129,14 +141,7 @@ int seed_markers(const Crop& c, const std::vector<std::uint8_t>& cand,
       if (cand[c.full(x, y)] && seedable[c.full(x, y)] && !edges.at<std::uint8_t>(y, x))
         seed_px[c.full(x, y)] = 1;
   const std::vector<int> pieces = segment_candidates(c.cloud, seed_px, c.o);
-  // Pieces are numbered 0, 1, ...: sizes and seed numbers in arrays (not a map per pixel).
-  std::vector<std::size_t> piece_size;
-  for (int l : pieces)
-    if (l >= 0) {
-      if (static_cast<std::size_t>(l) >= piece_size.size())
-        piece_size.resize(static_cast<std::size_t>(l) + 1, 0);
-      ++piece_size[static_cast<std::size_t>(l)];
-    }
+  const std::vector<std::size_t> piece_size = piece_sizes(pieces);
   markers = cv::Mat(c.ch, c.cw, CV_32S, cv::Scalar(0));
   std::vector<int> seed_of_piece(piece_size.size(), 0);  // 0: no seed yet
   int n_seeds = 0;
@@ -201,27 +206,31 @@ int unseeded_pieces(const Crop& c, const std::vector<std::uint8_t>& cand,
     }
   if (!any) return n_regions;
   const std::vector<int> pieces = segment_candidates(c.cloud, orphan, c.o);
-  std::map<int, int> piece_size, region_of;
-  std::set<int> touching;  // pieces next to a seeded region (8-neighbours): rims, remnants
+  const std::vector<std::size_t> piece_size = piece_sizes(pieces);
+  // Pieces next to a seeded region (8-neighbours): rims, remnants.
+  std::vector<std::uint8_t> touching(piece_size.size(), 0);
   for (int y = 0; y < c.ch; ++y)
     for (int x = 0; x < c.cw; ++x) {
       const int l = pieces[c.full(x, y)];
-      if (l < 0) continue;
-      ++piece_size[l];
+      if (l < 0 || touching[static_cast<std::size_t>(l)]) continue;
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx)
           if (x + dx >= 0 && x + dx < c.cw && y + dy >= 0 && y + dy < c.ch &&
               label[static_cast<std::size_t>((y + dy) * c.cw + x + dx)] >= 0)
-            touching.insert(l);
+            touching[static_cast<std::size_t>(l)] = 1;
     }
+  std::vector<int> region_of(piece_size.size(), -1);  // -1: not numbered yet
+  int n_new = 0;
   for (int y = 0; y < c.ch; ++y)
     for (int x = 0; x < c.cw; ++x) {
       const int l = pieces[c.full(x, y)];
-      if (l < 0 || piece_size[l] < c.o.min_seed_px || touching.count(l)) continue;
-      auto [it, added] = region_of.emplace(l, n_regions + static_cast<int>(region_of.size()));
-      label[static_cast<std::size_t>(y * c.cw + x)] = it->second;
+      if (l < 0) continue;
+      const std::size_t k = static_cast<std::size_t>(l);
+      if (static_cast<int>(piece_size[k]) < c.o.min_seed_px || touching[k]) continue;
+      if (region_of[k] < 0) region_of[k] = n_regions + n_new++;
+      label[static_cast<std::size_t>(y * c.cw + x)] = region_of[k];
     }
-  return n_regions + static_cast<int>(region_of.size());
+  return n_regions + n_new;
 }
 
 // LCCP's input: one patch per region (centroid, PCA normal toward the camera) and the regions
@@ -333,8 +342,7 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   if (n_seeded > 0) cv::watershed(image, markers);  // else every candidate is background
   const double t_watershed = ms();
   std::vector<int> label = resolve_dams(c, candidate, markers);
-  int n_regions = n_seeded;
-  n_regions = unseeded_pieces(c, candidate, seedable, n_regions, label);
+  const int n_regions = unseeded_pieces(c, candidate, seedable, n_seeded, label);
   const RegionGraph graph = region_graph(c, rgb, label, n_regions);
   const double t_regions = ms();
   const std::map<std::uint32_t, std::uint32_t> segment_of = lccp_segments(graph, o);

@@ -211,20 +211,26 @@ std::vector<CameraPlane> plane_regions(const PointCloud& cloud_cam,
     // every candidate was a sixth of a capture's grounding). Its origin is rounded down to even
     // coordinates so that OpenCV's 2x2-block scan sees the same blocks in the same order as on
     // the whole image: the same components, numbered in the same order (the tie-break below).
-    cv::Mat labels, stats, centroids;
+    // cv::connectedComponents labels as connectedComponentsWithStats does (the same algorithm);
+    // the areas are counted here (its statistics took four times the labelling: profile).
+    cv::Mat labels;
     int n_labels = 1;
-    cv::Point origin(0, 0);
+    cv::Rect roi(0, 0, 0, 0);
     if (box[k][2] >= 0) {
-      origin = cv::Point(box[k][0] & ~1, box[k][1] & ~1);
-      const cv::Rect roi(origin.x, origin.y, box[k][2] - origin.x + 1, box[k][3] - origin.y + 1);
-      n_labels =
-          cv::connectedComponentsWithStats(masks[k](roi), labels, stats, centroids, 8, CV_32S);
+      const cv::Point origin(box[k][0] & ~1, box[k][1] & ~1);
+      roi = cv::Rect(origin.x, origin.y, box[k][2] - origin.x + 1, box[k][3] - origin.y + 1);
+      n_labels = cv::connectedComponents(masks[k](roi), labels, 8, CV_32S);
+    }
+    std::vector<int> area(static_cast<std::size_t>(n_labels), 0);
+    for (int y = 0; y < roi.height; ++y) {
+      const int* lab = labels.ptr<int>(y);
+      for (int x = 0; x < roi.width; ++x) ++area[static_cast<std::size_t>(lab[x])];
     }
     int best = -1, best_area = 0;
     for (int l = 1; l < n_labels; ++l) {
-      const int area = stats.at<int>(l, cv::CC_STAT_AREA);
-      if (area > best_area) {
-        best_area = area;
+      const int a = area[static_cast<std::size_t>(l)];
+      if (a > best_area) {
+        best_area = a;
         best = l;
       }
     }
@@ -232,18 +238,15 @@ std::vector<CameraPlane> plane_regions(const PointCloud& cloud_cam,
     plane.hull_mask.assign(static_cast<std::size_t>(W) * H, 0);
     if (best < 0) continue;
     // The hull of a pixel set is the hull of each row's leftmost and rightmost pixels: at most 2H
-    // points instead of all region pixels (exact, and ~100x faster). Only the region's bounding
-    // box (from the component statistics) is scanned.
-    const int u0 = origin.x + stats.at<int>(best, cv::CC_STAT_LEFT),
-              v0 = origin.y + stats.at<int>(best, cv::CC_STAT_TOP);
-    const int u1 = u0 + stats.at<int>(best, cv::CC_STAT_WIDTH),
-              v1 = v0 + stats.at<int>(best, cv::CC_STAT_HEIGHT);
+    // points instead of all region pixels (exact, and ~100x faster).
     std::vector<cv::Point> pts;
-    for (int v = v0; v < v1; ++v) {
-      const int* lab = labels.ptr<int>(v - origin.y);  // crop columns
+    for (int y = 0; y < roi.height; ++y) {
+      const int* lab = labels.ptr<int>(y);
+      const int v = roi.y + y;
       int first = -1, last = -1;
-      for (int u = u0; u < u1; ++u)
-        if (lab[u - origin.x] == best) {
+      for (int x = 0; x < roi.width; ++x)
+        if (lab[x] == best) {
+          const int u = roi.x + x;
           plane.table_px[static_cast<std::size_t>(v * W + u)] = 1;
           if (first < 0) first = u;
           last = u;

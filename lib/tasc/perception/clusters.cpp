@@ -382,11 +382,16 @@ double TableGeometry::area_m2(std::uint32_t px) const {
 
 ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& t,
                          int min_cluster_px) {
-  std::map<int, std::vector<std::uint32_t>> groups;
+  // Pixels per label in an array indexed by label (labels are small: 0, 1, ... from the split),
+  // in label order as a map would give them, empty labels skipped.
+  const int max_label = labels.empty() ? -1 : *std::max_element(labels.begin(), labels.end());
+  std::vector<std::vector<std::uint32_t>> groups(static_cast<std::size_t>(max_label + 1));
   for (std::size_t i = 0; i < labels.size(); ++i)
-    if (labels[i] >= 0) groups[labels[i]].push_back(static_cast<std::uint32_t>(i));
+    if (labels[i] >= 0)
+      groups[static_cast<std::size_t>(labels[i])].push_back(static_cast<std::uint32_t>(i));
   ClusterSet out;
-  for (auto& [l, pixels] : groups) {
+  for (std::vector<std::uint32_t>& pixels : groups) {
+    if (pixels.empty()) continue;
     if (static_cast<int>(pixels.size()) < min_cluster_px) {
       out.fragments.push_back(std::move(pixels));
       continue;
@@ -464,16 +469,21 @@ void support_heights(std::vector<PixelCluster>& clusters, const TableGeometry& t
     const double low_m = own[own.size() / 20];
     // Heights of each other cluster's pixels next to the child.
     std::map<int, std::vector<double>> next_to;
+    const int self = static_cast<int>(k);
     for (std::uint32_t px : child.pixels) {
       const int u = static_cast<int>(px % static_cast<std::uint32_t>(W)),
                 v = static_cast<int>(px / static_cast<std::uint32_t>(W));
-      for (int dv = -kNextToPx; dv <= kNextToPx; ++dv)
-        for (int du = -kNextToPx; du <= kNextToPx; ++du) {
-          if (u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) continue;
-          const std::uint32_t q = static_cast<std::uint32_t>((v + dv) * W + u + du);
+      // The window clipped to the image, row by row (most windows hold only the child's own
+      // pixels and unowned ones: one comparison per pixel).
+      const int du0 = std::max(-kNextToPx, -u), du1 = std::min(kNextToPx, W - 1 - u);
+      for (int dv = std::max(-kNextToPx, -v); dv <= std::min(kNextToPx, H - 1 - v); ++dv) {
+        const std::uint32_t row = static_cast<std::uint32_t>((v + dv) * W + u);
+        for (int du = du0; du <= du1; ++du) {
+          const std::uint32_t q = row + static_cast<std::uint32_t>(du);
           const int b = owner[q];
-          if (b >= 0 && b != static_cast<int>(k)) next_to[b].push_back(t.height_m(q));
+          if (b >= 0 && b != self) next_to[b].push_back(t.height_m(q));
         }
+      }
     }
     for (auto& [b, heights] : next_to) {
       const PixelCluster& base = clusters[static_cast<std::size_t>(b)];

@@ -186,22 +186,31 @@ std::vector<CameraPlane> plane_regions(const PointCloud& cloud_cam,
                                        const GroundingOptions& o) {
   const int W = cloud_cam.width_px, H = cloud_cam.height_px;
   std::vector<cv::Mat> masks;
-  for (std::size_t k = 0; k < nd.size(); ++k) masks.emplace_back(H, W, CV_8U, cv::Scalar(0));
-  // Each mask's bounding box (u_min, v_min, u_max, v_max).
+  for (std::size_t k = 0; k < nd.size(); ++k) masks.emplace_back(H, W, CV_8U);  // all written
+  // Each mask's bounding box (u_min, v_min, u_max, v_max). Row by row, plane by plane: a row of
+  // the cloud stays in cache while every plane tests it; an invalid (NaN) point fails the test.
   std::vector<cv::Vec4i> box(nd.size(), cv::Vec4i(W, H, -1, -1));
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) {
-      const int i = v * W + u;
-      const double z = cloud_cam.points(2, i);
-      if (!std::isfinite(z)) continue;
-      for (std::size_t k = 0; k < nd.size(); ++k)
-        if (std::abs(nd[k].first.dot(cloud_cam.points.col(i)) + nd[k].second) <=
-            o.plane_distance_m) {
-          masks[k].data[i] = 1;
-          cv::Vec4i& b = box[k];
-          b[0] = std::min(b[0], u), b[1] = std::min(b[1], v), b[2] = std::max(b[2], u), b[3] = v;
+  for (int v = 0; v < H; ++v) {
+    const double* row = cloud_cam.points.data() + 3 * static_cast<std::ptrdiff_t>(v) * W;
+    for (std::size_t k = 0; k < nd.size(); ++k) {
+      const Eigen::Vector3d n = nd[k].first;
+      const double d = nd[k].second;
+      std::uint8_t* m = masks[k].ptr<std::uint8_t>(v);
+      int first = W, last = -1;
+      for (int u = 0; u < W; ++u) {
+        const bool in = std::abs(n.dot(Eigen::Map<const Eigen::Vector3d>(row + 3 * u)) + d) <=
+                        o.plane_distance_m;
+        m[u] = in ? 1 : 0;
+        if (in) {
+          first = std::min(first, u);
+          last = u;
         }
+      }
+      if (last < 0) continue;
+      cv::Vec4i& b = box[k];
+      b[0] = std::min(b[0], first), b[1] = std::min(b[1], v), b[2] = std::max(b[2], last), b[3] = v;
     }
+  }
   std::vector<CameraPlane> out;
   for (std::size_t k = 0; k < nd.size(); ++k) {
     CameraPlane& plane = out.emplace_back();
@@ -435,7 +444,8 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
       }
       planes.push_back(*nd);
     }
-    for (CameraPlane& c : plane_regions(cloud_cam, planes, o))
+    auto regs = plane_regions(cloud_cam, planes, o);
+    for (CameraPlane& c : regs)
       if (c.inliers > 0) candidates.push_back(std::move(c));
   }
   if (candidates.empty()) return std::nullopt;

@@ -454,6 +454,16 @@ Eigen::Vector3d chroma_of(double r, double g, double b) {
   return 100.0 * Eigen::Vector3d(r, g, b) / (r + g + b + pd::kChromaDarkOffset);
 }
 
+// The number of segments segment_regions (watershed-lccp) makes of the candidates.
+std::size_t segment_count(const PointCloud& c, const tasc::RgbImage& img,
+                          const std::vector<std::uint8_t>& cand, const GroundingOptions& o) {
+  const std::vector<int> labels = pd::segment_regions(c, &img, cand, cand, {}, o);
+  std::vector<int> seen;
+  for (int l : labels)
+    if (l >= 0 && std::find(seen.begin(), seen.end(), l) == seen.end()) seen.push_back(l);
+  return seen.size();
+}
+
 }  // namespace
 
 TEST(GroundingStages, SurfaceColourIsTheMedianChromaticityAndItsSpread) {
@@ -546,6 +556,107 @@ TEST(GroundingStages, RegionsOfUniformlyDifferentColourStayApartInLccp) {
   // With the cue off, LCCP joins the red and the green box (flat contact).
   o.surface_colour_min_difference = 0.0;
   EXPECT_EQ(segments(red_green, o), 1u);
+}
+
+TEST(GroundingStages, DistinctLightnessNeedsAlikeNormalsAndARatioNeitherSpreadExplains) {
+  GroundingOptions o;
+  o.lightness_min_log_ratio = 1.1;
+  o.lightness_max_normal_angle_deg = 10.0;
+  o.surface_colour_spread_factor = 4.0;
+  // A white and a black matte surface: r + g + b = 690 and 90, lightnesses ln(720) and ln(120).
+  pd::SurfaceColour white, black;
+  white.lightness = std::log(720.0);
+  black.lightness = std::log(120.0);  // 1.79 apart: a 6:1 albedo ratio
+  EXPECT_TRUE(pd::distinct_lightness(white, black, 2.0, o));
+  EXPECT_TRUE(pd::distinct_lightness(black, white, 2.0, o));
+  // Normals 30 degrees apart: shading alone can make such a ratio (a lit and a shaded face).
+  EXPECT_FALSE(pd::distinct_lightness(white, black, 30.0, o));
+  // A surface whose own brightness varies this much (print, a cast shadow over part of it).
+  black.lightness_spread = 0.45;  // 4 x 0.45 = 1.8 > 1.79
+  EXPECT_FALSE(pd::distinct_lightness(white, black, 2.0, o));
+  black.lightness_spread = 0.44;  // 1.76 < 1.79
+  EXPECT_TRUE(pd::distinct_lightness(white, black, 2.0, o));
+  // The same paint at half the light (ln 2 = 0.69 apart): below the minimum ratio.
+  black.lightness_spread = 0.0;
+  black.lightness = white.lightness - std::log(2.0);
+  EXPECT_FALSE(pd::distinct_lightness(white, black, 0.0, o));
+  o.lightness_min_log_ratio = 0.0;  // off
+  black.lightness = std::log(120.0);
+  EXPECT_FALSE(pd::distinct_lightness(white, black, 0.0, o));
+}
+
+TEST(GroundingStages, SurfaceLightnessIsTheMedianLogIntensityAndItsSpread) {
+  // Rows 0..7 white (200, 200, 200), rows 8..9 black (20, 20, 20): the median is white's
+  // ln(600 + offset), the 90th percentile of the distances a black pixel's.
+  const tasc::RgbImage img = rgb_image([](int, int v) {
+    return v % 10 < 8 ? std::array<std::uint8_t, 3>{200, 200, 200}
+                      : std::array<std::uint8_t, 3>{20, 20, 20};
+  });
+  std::vector<std::uint32_t> all, white;
+  for (int v = 0; v < 10; ++v)
+    for (int u = 0; u < 10; ++u) {
+      all.push_back(px(u, v));
+      if (v < 8) white.push_back(px(u, v));
+    }
+  const double l_white = std::log(600.0 + pd::kChromaDarkOffset);
+  const double l_black = std::log(60.0 + pd::kChromaDarkOffset);
+  const pd::SurfaceColour w = pd::surface_colour(img, white);
+  EXPECT_NEAR(w.lightness, l_white, 1e-12);
+  EXPECT_NEAR(w.lightness_spread, 0.0, 1e-12);
+  const pd::SurfaceColour m = pd::surface_colour(img, all);
+  EXPECT_NEAR(m.lightness, l_white, 1e-12);
+  EXPECT_NEAR(m.lightness_spread, l_white - l_black, 1e-12);
+}
+
+TEST(GroundingStages, FlatNeutralSurfacesOfDifferentLightnessStayApartInLccp) {
+  // Two 20 x 20 px boxes, 4 cm high, touching side by side (flat coplanar tops: LCCP joins them),
+  // both neutral (chromaticities 12 apart: below the chromaticity cue): white beside black stays
+  // two segments; the same grey at half the light is one; with the cue off, one.
+  const auto left = [](int u, int v) { return in_rect(u, v, 30, 30, 49, 49); };
+  const auto right = [](int u, int v) { return in_rect(u, v, 50, 30, 69, 49); };
+  const PointCloud c = tasc::test::organized_cloud(
+      [&](int u, int v) { return left(u, v) || right(u, v) ? kTableZ - 0.04 : kTableZ; });
+  std::vector<std::uint8_t> cand(static_cast<std::size_t>(kW * kH), 0);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) cand[px(u, v)] = left(u, v) || right(u, v);
+  const auto paint = [&](std::array<std::uint8_t, 3> l, std::array<std::uint8_t, 3> r) {
+    return rgb_image([=](int u, int v) {
+      return left(u, v) ? l : right(u, v) ? r : std::array<std::uint8_t, 3>{180, 150, 110};
+    });
+  };
+  GroundingOptions o;
+  o.object_split = tasc::ObjectSplit::kWatershedLccp;
+  const tasc::RgbImage white_black = paint({230, 230, 230}, {30, 30, 30});
+  EXPECT_EQ(segment_count(c, white_black, cand, o), 2u);
+  EXPECT_EQ(segment_count(c, paint({200, 200, 200}, {100, 100, 100}), cand, o), 1u);
+  o.lightness_min_log_ratio = 0.0;
+  EXPECT_EQ(segment_count(c, white_black, cand, o), 1u);
+}
+
+TEST(GroundingStages, ALitAndAShadedFaceOfOneObjectStayOneSegment) {
+  // A ridge (a roof 40 x 20 px, 2 cm above the table at its eaves, faces tilted 30 degrees
+  // toward u: normals 60 degrees apart, a convex crease), its left face lit (200, 200, 200) and
+  // its right face in shade (50, 50, 50): the same lightness ratio as white against black
+  // (ln(630 / 180) = 1.25 > 1.1), but shading explains it: one segment.
+  const auto roof = [](int u, int v) { return in_rect(u, v, 30, 30, 69, 49); };
+  const double slope = std::tan(30.0 * tasc::kPi / 180.0) / kF;  // metres of z per pixel of u
+  const PointCloud c = tasc::test::organized_cloud([&](int u, int v) {
+    return roof(u, v) ? kTableZ - 0.02 - slope * (20.0 - std::abs(u - 49.5)) : kTableZ;
+  });
+  std::vector<std::uint8_t> cand(static_cast<std::size_t>(kW * kH), 0);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) cand[px(u, v)] = roof(u, v);
+  const tasc::RgbImage img = rgb_image([&](int u, int v) {
+    return !roof(u, v) ? std::array<std::uint8_t, 3>{180, 150, 110}
+           : u < 50    ? std::array<std::uint8_t, 3>{200, 200, 200}
+                       : std::array<std::uint8_t, 3>{50, 50, 50};
+  });
+  GroundingOptions o;
+  o.object_split = tasc::ObjectSplit::kWatershedLccp;
+  EXPECT_EQ(segment_count(c, img, cand, o), 1u);
+  // Without the normal condition the ratio would cut the crease.
+  o.lightness_max_normal_angle_deg = 90.0;
+  EXPECT_EQ(segment_count(c, img, cand, o), 2u);
 }
 
 TEST(GroundingStages, MergeKeepsAUniformlyDifferentStackedPieceApart) {

@@ -222,6 +222,12 @@ struct GroundingOptions {
   // stay apart, printed or textured ones are left to the geometry. 0 = off.
   double surface_colour_min_difference = 15.0;
   double surface_colour_spread_factor = 4.0;
+  // ... and two regions whose normals are within lightness_max_normal_angle_deg (shaded alike)
+  // are different objects when their lightnesses (median ln(r + g + b + 30)) differ by more than
+  // lightness_min_log_ratio and by more than surface_colour_spread_factor x the larger of their
+  // lightness spreads: a white plate against a black scale (chromaticities both neutral). 0 = off.
+  double lightness_min_log_ratio = 1.1;
+  double lightness_max_normal_angle_deg = 10.0;
   // Crossed objects (watershed-lccp with colours; rejoin_crossed_pieces): two parts of one
   // appearance and one top height join when at least this share of the gap between their
   // footprints is under an object lying across them (top at least min_height_m higher) or hidden

@@ -133,10 +133,14 @@ std::vector<float> table_colour_distance2(const std::vector<std::uint8_t>& lab, 
 // shading of a matte surface; the offset pulls near-black pixels, whose hue is noise, toward 0)
 // and its spread, the 90th percentile of the pixels' distance to that median (0 for a uniformly
 // coloured surface, large for print, labels and pictures).
+// Its lightness is the median of ln(r + g + b + kChromaDarkOffset) and its lightness spread the
+// 90th percentile of the pixels' |ln(...) - that median| (shading scales r + g + b, so a ratio
+// of intensities is a difference of these).
 inline constexpr double kChromaDarkOffset = 30.0;
 struct SurfaceColour {
   Eigen::Vector3d chroma = Eigen::Vector3d::Zero();
   double spread = 0.0;
+  double lightness = 0.0, lightness_spread = 0.0;
 };
 // Over the given pixel indices (v * width + u) of rgb; zero chroma and spread when empty.
 SurfaceColour surface_colour(const RgbImage& rgb, const std::vector<std::uint32_t>& pixels);
@@ -146,6 +150,16 @@ SurfaceColour surface_colour(const RgbImage& rgb, const std::vector<std::uint32_
 // neither surface's own texture explains). False when the cue is off (min difference <= 0).
 bool distinct_surfaces(const SurfaceColour& a, const SurfaceColour& b,
                        const GroundingOptions& options);
+// Albedo boundary (docs/perception.md, "Appearance boundaries"): a matte surface's brightness is
+// its albedo times a shading that depends only on its normal and the light, so two surfaces whose
+// normals are within lightness_max_normal_angle_deg of each other (normal_angle_deg) are shaded
+// alike and a brightness ratio between them is a ratio of albedos. True when their lightnesses
+// differ by more than lightness_min_log_ratio and by more than surface_colour_spread_factor x the
+// larger lightness spread (as distinct_surfaces: a difference neither surface's own texture
+// explains): a white plate against a black scale, whose chromaticities are both neutral. False
+// when the cue is off (lightness_min_log_ratio <= 0).
+bool distinct_lightness(const SurfaceColour& a, const SurfaceColour& b, double normal_angle_deg,
+                        const GroundingOptions& options);
 
 // PCL statistical outlier removal; returns the indices (into the columns of points) kept.
 std::vector<int> statistical_inliers(const Eigen::Matrix3Xd& points, int k, double stddev);

@@ -26,6 +26,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <tuple>
 
 #include "tasc/perception/perception_internal.hpp"
 
@@ -240,6 +241,13 @@ struct RegionGraph {
   std::map<std::uint32_t, pcl::Supervoxel<PointT>::Ptr> patches;
   std::multimap<std::uint32_t, std::uint32_t> adjacency;
 };
+// Angle between two patches' normals, in degrees.
+double normal_angle_deg(const pcl::Supervoxel<PointT>& a, const pcl::Supervoxel<PointT>& b) {
+  const Eigen::Vector3d na(a.normal_.normal_x, a.normal_.normal_y, a.normal_.normal_z);
+  const Eigen::Vector3d nb(b.normal_.normal_x, b.normal_.normal_y, b.normal_.normal_z);
+  return std::acos(std::clamp(na.normalized().dot(nb.normalized()), -1.0, 1.0)) * 180.0 / kPi;
+}
+
 RegionGraph region_graph(const Crop& c, const RgbImage* rgb, const std::vector<int>& label,
                          int n_regions) {
   const int g = std::max(1, c.o.seed_edge_gap_px);
@@ -292,7 +300,11 @@ RegionGraph region_graph(const Crop& c, const RgbImage* rgb, const std::vector<i
     if (ct.first < c.o.min_contact_pairs || 2 * ct.second < ct.first) continue;
     const auto a = static_cast<std::uint32_t>(ab.first), b = static_cast<std::uint32_t>(ab.second);
     if (!out.patches.count(a) || !out.patches.count(b)) continue;
-    if (colour && distinct_surfaces(surface[a], surface[b], c.o)) continue;
+    if (colour &&
+        (distinct_surfaces(surface[a], surface[b], c.o) ||
+         distinct_lightness(surface[a], surface[b],
+                            normal_angle_deg(*out.patches.at(a), *out.patches.at(b)), c.o)))
+      continue;
     out.adjacency.emplace(a, b);
     out.adjacency.emplace(b, a);
   }
@@ -372,18 +384,46 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   return out;
 }
 
+namespace {
+// ln(s + kChromaDarkOffset) for every sum s = r + g + b of an 8-bit pixel.
+const std::array<double, 766>& log_intensity_table() {
+  static const std::array<double, 766> table = [] {
+    std::array<double, 766> t{};
+    for (std::size_t s = 0; s < t.size(); ++s)
+      t[s] = std::log(static_cast<double>(s) + kChromaDarkOffset);
+    return t;
+  }();
+  return table;
+}
+
+// The median of `values` and the 90th percentile of their distances to it (reorders values).
+std::pair<double, double> median_and_spread(std::vector<double>& values) {
+  const std::size_t n = values.size();
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(n / 2),
+                   values.end());
+  const double median = values[n / 2];
+  for (double& x : values) x = std::abs(x - median);
+  const std::size_t q = (9 * n) / 10;  // 90th percentile
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(q), values.end());
+  return {median, values[q]};
+}
+}  // namespace
+
 SurfaceColour surface_colour(const RgbImage& rgb, const std::vector<std::uint32_t>& pixels) {
   SurfaceColour out;
   if (pixels.empty()) return out;
   const std::size_t n = pixels.size();
+  const std::array<double, 766>& log_intensity = log_intensity_table();
   std::vector<Eigen::Vector3d> chroma(n);
   std::array<std::vector<double>, 3> channel;
   for (auto& ch : channel) ch.resize(n);
+  std::vector<double> lightness(n);
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint8_t* p = &rgb.rgb[3 * static_cast<std::size_t>(pixels[k])];
     const Eigen::Vector3d c(p[0], p[1], p[2]);
     chroma[k] = 100.0 * c / (c.sum() + kChromaDarkOffset);
     for (int e = 0; e < 3; ++e) channel[static_cast<std::size_t>(e)][k] = chroma[k](e);
+    lightness[k] = log_intensity[static_cast<std::size_t>(p[0] + p[1] + p[2])];
   }
   for (int e = 0; e < 3; ++e) {
     std::vector<double>& ch = channel[static_cast<std::size_t>(e)];
@@ -396,6 +436,7 @@ SurfaceColour surface_colour(const RgbImage& rgb, const std::vector<std::uint32_
   std::nth_element(distance.begin(), distance.begin() + static_cast<std::ptrdiff_t>(q),
                    distance.end());
   out.spread = distance[q];
+  std::tie(out.lightness, out.lightness_spread) = median_and_spread(lightness);
   return out;
 }
 
@@ -404,6 +445,15 @@ bool distinct_surfaces(const SurfaceColour& a, const SurfaceColour& b, const Gro
   const double d = (a.chroma - b.chroma).norm();
   return d > o.surface_colour_min_difference &&
          d > o.surface_colour_spread_factor * std::max(a.spread, b.spread);
+}
+
+bool distinct_lightness(const SurfaceColour& a, const SurfaceColour& b, double normal_angle_deg,
+                        const GroundingOptions& o) {
+  if (!(o.lightness_min_log_ratio > 0.0) || !(normal_angle_deg <= o.lightness_max_normal_angle_deg))
+    return false;
+  const double d = std::abs(a.lightness - b.lightness);
+  return d > o.lightness_min_log_ratio &&
+         d > o.surface_colour_spread_factor * std::max(a.lightness_spread, b.lightness_spread);
 }
 
 std::vector<std::uint8_t> lab_image(const RgbImage& rgb) {

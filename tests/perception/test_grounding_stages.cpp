@@ -244,6 +244,56 @@ TEST(GroundingStages, ThinObjectsAreColourRidgesWithACore) {
     for (int u = 0; u < kW; ++u) EXPECT_EQ(core[px(u, v)] != 0, a_core(u, v)) << u << "," << v;
 }
 
+TEST(GroundingStages, FlatColourBarsAreSolidBarsLyingAlone) {
+  // The table seen from 1 m (1 px = 1/600 m = 1.67 mm on it), all of it table region with the
+  // table's colour (1 sigma) except: A, a solid bar of another colour 10 x 60 px (16.7 x 100 mm,
+  // aspect 6) lying alone; B, the same bar with a candidate 10 x 20 px box next to it (an
+  // object's fringe or shadow); C, a 20 x 20 px square (aspect 1); D, a line 3 px wide (5 mm,
+  // narrower than min_object_width_m); E, a checkerboard 16 x 80 px, one component through its
+  // corners but filling half of its rectangle (print, grain). Only A is a flat colour bar.
+  // Then G, A's outline as 10 x 2 px pieces a row apart, each under min_cluster_px: none.
+  const PointCloud c = tasc::test::organized_cloud([](int, int) { return kTableZ; });
+  const pd::CameraPlane plane = table_plane(c);
+  const std::size_t n = static_cast<std::size_t>(kW * kH);
+  std::vector<float> colour_d2(n, 1.0f);
+  std::vector<std::uint8_t> cand(n, 0);
+  auto a = [](int u, int v) { return in_rect(u, v, 5, 5, 14, 64); };
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      const std::size_t i = px(u, v);
+      const bool checker = in_rect(u, v, 95, 5, 110, 84) && (u + v) % 2 == 0;
+      if (a(u, v) || in_rect(u, v, 25, 5, 34, 64) || in_rect(u, v, 50, 5, 69, 24) ||
+          in_rect(u, v, 80, 5, 82, 64) || checker)
+        colour_d2[i] = 36.0f;
+      if (in_rect(u, v, 35, 20, 44, 39)) cand[i] = 1;  // B's neighbour
+    }
+  tasc::Scene s = scene_of(c);
+  const pd::TableGeometry t(c, plane, s.camera);
+  GroundingOptions o;
+  ASSERT_GE(10.0 / kF, o.min_object_width_m);  // A is wide enough, D (3 px) is not
+  ASSERT_LT(3.0 / kF, o.min_object_width_m);
+  const std::vector<std::uint8_t> table_px(plane.table_px.begin(), plane.table_px.end());
+  std::vector<std::uint8_t> table_only = table_px;
+  for (std::size_t i = 0; i < n; ++i)
+    if (cand[i]) table_only[i] = 0;  // a candidate is not table region
+  const std::vector<std::uint8_t> bars =
+      pd::flat_colour_bars(cand, tasc::test::finite_mask(c), table_only, colour_d2, t, o);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) EXPECT_EQ(bars[px(u, v)] != 0, a(u, v)) << u << "," << v;
+  // G: A's shape as pieces too small to be clusters is no bar; off (aspect 0): nothing.
+  std::vector<float> pieces(n, 1.0f);
+  for (int v = 5; v <= 64; ++v)
+    for (int u = 5; u <= 14; ++u)
+      if (v % 3 != 0) pieces[px(u, v)] = 36.0f;  // 10 x 2 px pieces, rows apart
+  const std::vector<std::uint8_t> none =
+      pd::flat_colour_bars(cand, tasc::test::finite_mask(c), table_only, pieces, t, o);
+  EXPECT_EQ(std::count(none.begin(), none.end(), std::uint8_t{1}), 0);
+  o.flat_bar_min_aspect = 0.0;
+  const std::vector<std::uint8_t> off =
+      pd::flat_colour_bars(cand, tasc::test::finite_mask(c), table_only, colour_d2, t, o);
+  EXPECT_EQ(std::count(off.begin(), off.end(), std::uint8_t{1}), 0);
+}
+
 TEST(GroundingStages, RegionSplitKeepsAThinObjectThatNoSeedReaches) {
   // A 20 x 20 px box and, apart from it, a bar 3 px wide and 60 px long, both 5 cm above the
   // table (a marker lying flat, seen from 1 m). The depth steps at the bar's sides (5 cm, above

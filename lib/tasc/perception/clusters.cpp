@@ -166,6 +166,13 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
       continue;  // never beside the table
     out.candidate[i] = 1;
   }
+  if (!colour_d2.empty() && o.flat_bar_min_aspect > 0.0) {
+    const std::vector<std::uint8_t> bars =
+        flat_colour_bars(out.candidate, valid, plane.table_px, colour_d2,
+                         TableGeometry(cloud, plane, scene.camera), o);
+    for (std::size_t i = 0; i < n_px; ++i)
+      if (bars[i]) out.candidate[i] = out.seedable[i] = 1;
+  }
   return out;
 }
 
@@ -211,6 +218,59 @@ std::vector<std::uint8_t> thin_object_pixels(const std::vector<double>& height_m
   }
   for (std::uint8_t& k : kind) k = k == 2 ? 1 : 0;
   return kind;
+}
+
+std::vector<std::uint8_t> flat_colour_bars(const std::vector<std::uint8_t>& candidate,
+                                           const std::vector<std::uint8_t>& valid,
+                                           const std::vector<std::uint8_t>& table_px,
+                                           const std::vector<float>& colour_d2,
+                                           const TableGeometry& t, const GroundingOptions& o) {
+  const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
+  const std::size_t n_px = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
+  std::vector<std::uint8_t> out(n_px, 0);
+  if (colour_d2.empty() || !(o.flat_bar_min_aspect > 0.0)) return out;
+  const double colour_d2_min = o.table_colour_sigmas * o.table_colour_sigmas;
+  cv::Mat off(H, W, CV_8U, cv::Scalar(0)), near(H, W, CV_8U, cv::Scalar(0)), comp, stats, centres;
+  for (std::size_t i = 0; i < n_px; ++i) {
+    const bool o_i = valid[i] && table_px[i] && static_cast<double>(colour_d2[i]) > colour_d2_min;
+    off.ptr<std::uint8_t>()[i] = o_i ? 1 : 0;
+    near.ptr<std::uint8_t>()[i] = candidate[i] && !o_i ? 1 : 0;
+  }
+  const int r = std::max(1, o.link_radius_px);
+  cv::dilate(near, near, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 2 * r + 1)));
+  const int n = cv::connectedComponentsWithStats(off, comp, stats, centres, 8, CV_32S);
+  // Per component of at least min_cluster_px: its pixels, and whether a candidate is near.
+  std::vector<std::vector<std::uint32_t>> pixels(static_cast<std::size_t>(n));
+  std::vector<std::uint8_t> touches(static_cast<std::size_t>(n), 0);
+  for (std::size_t i = 0; i < n_px; ++i) {
+    const int l = comp.ptr<int>()[i];
+    if (l == 0 || stats.at<int>(l, cv::CC_STAT_AREA) < o.min_cluster_px) continue;
+    pixels[static_cast<std::size_t>(l)].push_back(static_cast<std::uint32_t>(i));
+    touches[static_cast<std::size_t>(l)] |= near.ptr<std::uint8_t>()[i];
+  }
+  for (int l = 1; l < n; ++l) {
+    const std::vector<std::uint32_t>& px = pixels[static_cast<std::size_t>(l)];
+    if (px.empty() || touches[static_cast<std::size_t>(l)]) continue;
+    std::vector<cv::Point2f> image(px.size()), foot(px.size());
+    for (std::size_t k = 0; k < px.size(); ++k) {
+      const Eigen::Vector2d xy = t.on_table(px[k]);
+      image[k] = cv::Point2f(static_cast<float>(px[k] % static_cast<std::uint32_t>(W)),
+                             static_cast<float>(px[k] / static_cast<std::uint32_t>(W)));
+      foot[k] = cv::Point2f(static_cast<float>(xy.x()), static_cast<float>(xy.y()));
+    }
+    const cv::Size2f f = cv::minAreaRect(foot).size;
+    const double width_m = std::min(f.width, f.height), length_m = std::max(f.width, f.height);
+    // Pixel centres: a bar n px wide spans n - 1 between its outer centres.
+    const cv::Size2f b = cv::minAreaRect(image).size;
+    const double rect_px =
+        (static_cast<double>(b.width) + 1.0) * (static_cast<double>(b.height) + 1.0);
+    if (width_m < o.min_object_width_m || length_m > o.max_object_size_m ||
+        length_m < o.flat_bar_min_aspect * width_m ||
+        static_cast<double>(px.size()) < o.flat_bar_min_fill * rect_px)
+      continue;
+    for (std::uint32_t p : px) out[p] = 1;
+  }
+  return out;
 }
 
 std::vector<std::uint8_t> outside_of(const std::vector<std::uint8_t>& mask, int width_px,

@@ -170,6 +170,11 @@ struct GroundingOptions {
                                           // when connected to such a pixel (0 = no flanks)
   int thin_flank_px = 4;                  // ... within this many pixels of it (640 px; scaled)
   double table_colour_sigmas = 4.0;       // "not table-coloured": Mahalanobis distance in CIE Lab
+  double flat_bar_min_aspect = 4.0;       // a bar of not-table-coloured table pixels lying alone
+                                          // (no candidate next to it) at least this many times
+                                          // as long as wide is an object the depth does not
+                                          // show (a black marker: flat_colour_bars); 0 = off
+  double flat_bar_min_fill = 0.6;         // ... filling this share of its minimum-area rectangle
   double seed_height_factor = 2.0;        // table-coloured candidates seed regions only this many
                                           // times min height above the table
   double min_height_m = 0.008;            // points at least this far above the table are "object"

@@ -227,6 +227,25 @@ struct TableGeometry {
   bool seen_beyond(const Eigen::Vector2d& xy, double height_m, double tolerance_m) const;
 };
 
+// 2d. Objects lying flat that the depth does not show (watershed-lccp with colour; part of
+// candidate_pixels, after the height rules): the sensor reads the table through a black marker
+// (table_e: 1.5 mm above the local table where its noise is 3.1 mm), so only its colour shows it.
+// Returns 1 for the pixels of every 8-connected component of valid table-region pixels
+// (table_px), not candidates, not of the table's colour (colour_d2 above table_colour_sigmas^2)
+// that is a bar lying alone: no candidate within link_radius_px of it (the fringes, shadows and
+// blurred bases of objects adjoin their object), its footprint's minimum-area rectangle on the
+// table at least min_object_width_m wide, at most max_object_size_m long and at least
+// flat_bar_min_aspect times as long as wide, and the component filling at least
+// flat_bar_min_fill of its minimum-area rectangle in the image (one solid bar, not a scatter of
+// print or grain). Components under min_cluster_px are not considered. All 0 when
+// flat_bar_min_aspect <= 0 (off) or colour_d2 is empty.
+std::vector<std::uint8_t> flat_colour_bars(const std::vector<std::uint8_t>& candidate,
+                                           const std::vector<std::uint8_t>& valid,
+                                           const std::vector<std::uint8_t>& table_px,
+                                           const std::vector<float>& colour_d2,
+                                           const TableGeometry& table,
+                                           const GroundingOptions& options);
+
 // 2c. Fill (after the split): each 4-connected piece of unlabelled floor pixels joins the label
 // that holds at least floor_enclosing_fraction of its labelled 4-neighbours (the wall around it;
 // a floor between two objects' walls stays unlabelled); only its pixels whose points lie inside

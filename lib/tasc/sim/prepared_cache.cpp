@@ -39,7 +39,7 @@ constexpr std::size_t kHashChunkBytes = 1 << 16;
 // added here (the size check below fails to compile until it is, on the usual 64-bit libstdc++).
 OrderedJson grounding_options_json(const GroundingOptions& o) {
 #if defined(__GLIBCXX__) && defined(__x86_64__)
-  static_assert(sizeof(GroundingOptions) == 424,
+  static_assert(sizeof(GroundingOptions) == 440,
                 "GroundingOptions changed: add the new field to grounding_options_json "
                 "(the prepared-scene key), then update this size");
 #endif
@@ -77,6 +77,8 @@ OrderedJson grounding_options_json(const GroundingOptions& o) {
   TASC_KEY_FIELD(thin_flank_noise_factor);
   TASC_KEY_FIELD(thin_flank_px);
   TASC_KEY_FIELD(table_colour_sigmas);
+  TASC_KEY_FIELD(flat_bar_min_aspect);
+  TASC_KEY_FIELD(flat_bar_min_fill);
   TASC_KEY_FIELD(seed_height_factor);
   TASC_KEY_FIELD(fill_floors);
   TASC_KEY_FIELD(floor_min_height_factor);

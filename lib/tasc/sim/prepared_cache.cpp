@@ -77,6 +77,8 @@ OrderedJson grounding_options_json(const GroundingOptions& o) {
   TASC_KEY_FIELD(thin_flank_noise_factor);
   TASC_KEY_FIELD(thin_flank_px);
   TASC_KEY_FIELD(table_colour_sigmas);
+  TASC_KEY_FIELD(flat_bar_min_aspect);
+  TASC_KEY_FIELD(flat_bar_min_fill);
   TASC_KEY_FIELD(seed_height_factor);
   TASC_KEY_FIELD(fill_floors);
   TASC_KEY_FIELD(floor_min_height_factor);

@@ -475,11 +475,13 @@ PixelCluster cluster_of(const std::vector<std::uint32_t>& pixels, const TableGeo
   return c;
 }
 
-void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb, bool surfaces) {
+void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb, bool surfaces,
+                 bool mean_lab) {
   if (rgb.rgb.empty()) return;
   for (PixelCluster& c : clusters) {
     if (c.pixels.empty()) continue;
     if (surfaces) c.surface = surface_colour(rgb, c.pixels);
+    if (!mean_lab) continue;
     cv::Mat src(1, static_cast<int>(c.pixels.size()), CV_8UC3), lab;
     for (std::size_t k = 0; k < c.pixels.size(); ++k)
       std::copy_n(&rgb.rgb[3 * static_cast<std::size_t>(c.pixels[k])], 3,

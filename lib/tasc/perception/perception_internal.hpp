@@ -297,8 +297,11 @@ ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& ta
 PixelCluster cluster_of(const std::vector<std::uint32_t>& pixels, const TableGeometry& table);
 
 // 3b. Colours: each cluster's mean CIE Lab colour and surface colour (for the merge's cues).
-// `surfaces`: also the surface colours (surface_colour; the watershed-lccp path's cue).
-void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb, bool surfaces);
+// `surfaces`: the surface colours (surface_colour; the watershed-lccp path's cue); `mean_lab`:
+// the mean Lab colours (the merge's colour cue, merge_colour_distance > 0; a per-cluster Lab
+// conversion, skipped when the cue is off).
+void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb, bool surfaces,
+                 bool mean_lab);
 
 // 4. Merge: pieces of one object join a larger cluster (largest first) when stacked (at least
 // merge_footprint_fraction of the piece projects inside the larger one's footprint) or broken

@@ -18,7 +18,9 @@
 namespace {
 
 using tasc::perception_detail::count_plane_inliers;
+using tasc::perception_detail::grid_radius_neighbours;
 using tasc::perception_detail::pcl_plane_inlier_count;
+using tasc::perception_detail::pcl_radius_neighbours;
 
 struct Soa {
   std::vector<float> x, y, z;
@@ -157,6 +159,49 @@ TEST(ApproximateHull, SameAsTestingEveryPoint) {
     ASSERT_EQ(fast.size(), slow.size()) << "trial " << trial;
     for (std::size_t k = 0; k < fast.size(); ++k)
       ASSERT_EQ(fast[k], slow[k]) << "trial " << trial << " vertex " << k;  // bit-exact
+  }
+}
+
+// RANSAC's local samples are drawn by rank from the sorted neighbour list, so the grid search must
+// return PCL's KdTree list exactly: the same points (rounding at the radius decides) in the same
+// order (ties in distance by index). Points placed at the radius plus a few float ulps either way
+// around each query, exact duplicates (equal distances), and a table-like plane with clutter.
+TEST(PlaneSampleNeighbours, GridSearchReturnsPclKdTreeList) {
+  tasc::Rng rng(16);
+  for (double radius : {0.15, 0.05, 0.3}) {
+    for (int trial = 0; trial < 4; ++trial) {
+      Soa pts;
+      const Eigen::Vector3f n = random_unit(rng);
+      for (int k = 0; k < 1500; ++k) {
+        Eigen::Vector3f q(static_cast<float>(rng.uniform(-0.8, 0.8)),
+                          static_cast<float>(rng.uniform(-0.6, 0.6)),
+                          static_cast<float>(rng.uniform(0.5, 1.5)));
+        if (k % 2 == 0) q -= (n.dot(q) - 0.1f) * n;  // on a plane
+        pts.push(q);
+      }
+      for (int k = 0; k < 50; ++k) pts.push({pts.x[k], pts.y[k], pts.z[k]});  // duplicates
+      const std::size_t n_base = pts.size();
+      for (std::size_t qi = 0; qi < 60; ++qi) {  // points at the radius of the first 60
+        const Eigen::Vector3f c(pts.x[qi], pts.y[qi], pts.z[qi]);
+        for (int k = 0; k < 6; ++k) {
+          const float r = static_cast<float>(radius) *
+                          (1.0f + static_cast<float>(rng.uniform_int(-4, 4)) * 6e-8f);
+          pts.push(c + r * random_unit(rng));
+        }
+      }
+      std::size_t compared = 0, neighbours = 0;
+      for (std::size_t q = 0; q < n_base; q += 7) {
+        const std::vector<int> ours =
+            grid_radius_neighbours(pts.x.data(), pts.y.data(), pts.z.data(), pts.size(), q, radius);
+        const std::vector<int> pcl =
+            pcl_radius_neighbours(pts.x.data(), pts.y.data(), pts.z.data(), pts.size(), q, radius);
+        ASSERT_EQ(ours, pcl) << "radius " << radius << ", query " << q;
+        ++compared;
+        neighbours += ours.size();
+      }
+      // The lists are long (order and ties exercised): ~100 points within 0.15 m on average.
+      EXPECT_GT(neighbours, (radius >= 0.15 ? 10 : 2) * compared);
+    }
   }
 }
 

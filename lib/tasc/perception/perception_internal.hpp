@@ -64,6 +64,14 @@ std::size_t count_plane_inliers(const float* x, const float* y, const float* z, 
 std::size_t pcl_plane_inlier_count(const float* x, const float* y, const float* z, std::size_t n,
                                    const Eigen::Vector4f& plane, double threshold_m);
 
+// RANSAC's local sampling (table_plane.cpp): the points of the n-point cloud (x, y, z arrays)
+// within radius_m of point `query`, sorted by distance then index, as the grid search that the
+// sampler uses returns them, and as PCL's sorted KdTree (FLANN) returns them (for tests).
+std::vector<int> grid_radius_neighbours(const float* x, const float* y, const float* z,
+                                        std::size_t n, std::size_t query, double radius_m);
+std::vector<int> pcl_radius_neighbours(const float* x, const float* y, const float* z,
+                                       std::size_t n, std::size_t query, double radius_m);
+
 // True when (u, v) lies inside the convex polygon (either orientation; image pixels or any 2-D
 // coordinates).
 bool inside_hull(const std::vector<Eigen::Vector2d>& hull_px, const Eigen::Vector2d& uv);

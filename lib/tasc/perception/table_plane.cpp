@@ -15,10 +15,12 @@
 #include <pcl/sample_consensus/sac_model_perpendicular_plane.h>
 #include <pcl/sample_consensus/sac_model_plane.h>
 #include <pcl/search/kdtree.h>
+#include <pcl/search/search.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <opencv2/core.hpp>
@@ -93,6 +95,126 @@ class SoaPlaneSegmentation : public pcl::SACSegmentation<pcl::PointXYZ> {
   }
 };
 
+// RANSAC's local sampling (PCL's drawIndexSampleRadius) asks for every point within
+// plane_sample_radius_m of the first sample point, sorted, and picks two by rank. This search
+// returns what PCL's KdTree (FLANN, sorted) returns: the points whose float squared distance,
+// summed as FLANN's L2_Simple does ((dx dx + dy dy) + dz dz), is below the float squared radius,
+// ordered by (distance, index), from a uniform grid of cells one radius wide (the 27 cells around
+// the query hold every such point) instead of a k-d tree built per plane and traversed per draw
+// (profile: the tree's search and build were a third of the support plane's time).
+// tests/perception/test_plane_count.cpp checks it against PCL's KdTree.
+class GridRadiusSearch : public pcl::search::Search<pcl::PointXYZ> {
+ public:
+  // `radius_m`: the radius the sampler asks for (the cells are at least that wide).
+  GridRadiusSearch(const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, double radius_m)
+      : pcl::search::Search<pcl::PointXYZ>("GridRadiusSearch", true) {
+    input_ = cloud;
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+    Eigen::Vector3d hi = -lo;
+    for (const pcl::PointXYZ& q : *cloud) {
+      const Eigen::Vector3d v(q.x, q.y, q.z);
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+    if (cloud->empty()) lo = hi = Eigen::Vector3d::Zero();
+    origin_ = lo;
+    // A hair wider than the radius (every point within it is in the 27 cells around the query),
+    // and wide enough for at most kMaxCellsPerAxis^3 cells.
+    constexpr double kMaxCellsPerAxis = 128.0;
+    cell_m_ = std::max(radius_m * (1.0 + 1e-6), (hi - lo).maxCoeff() / kMaxCellsPerAxis);
+    for (int e = 0; e < 3; ++e) n_[e] = static_cast<int>(std::floor((hi(e) - lo(e)) / cell_m_)) + 1;
+    // Points by cell (counting sort).
+    start_.assign(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2] + 1, 0);
+    std::vector<int> cell_of(cloud->size());
+    for (std::size_t i = 0; i < cloud->size(); ++i) {
+      const pcl::PointXYZ& q = (*cloud)[i];
+      cell_of[i] = cell_index(coord(q.x, 0), coord(q.y, 1), coord(q.z, 2));
+      ++start_[static_cast<std::size_t>(cell_of[i]) + 1];
+    }
+    for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+    order_.resize(cloud->size());
+    std::vector<int> fill(start_.begin(), start_.end() - 1);
+    for (std::size_t i = 0; i < cloud->size(); ++i)
+      order_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of[i])]++)] =
+          static_cast<int>(i);
+  }
+  int radiusSearch(const pcl::PointXYZ& p, double radius, pcl::Indices& k_indices,
+                   std::vector<float>& k_sqr_distances, unsigned int max_nn = 0) const override {
+    const float r2 = static_cast<float>(radius * radius);
+    const int reach = std::max(1, static_cast<int>(std::ceil(radius / cell_m_)));
+    const int c[3] = {coord(p.x, 0), coord(p.y, 1), coord(p.z, 2)};
+    int lo[3], hi[3];
+    for (int e = 0; e < 3; ++e) {
+      lo[e] = std::max(0, c[e] - reach);
+      hi[e] = std::min(n_[e] - 1, c[e] + reach);
+    }
+    found_.clear();  // (distance bits << 32) | index: ordered by distance, then index
+    for (int ix = lo[0]; ix <= hi[0]; ++ix)
+      for (int iy = lo[1]; iy <= hi[1]; ++iy)
+        for (int iz = lo[2]; iz <= hi[2]; ++iz) {
+          const int cell = cell_index(ix, iy, iz);
+          for (int k = start_[static_cast<std::size_t>(cell)];
+               k < start_[static_cast<std::size_t>(cell) + 1]; ++k) {
+            const int i = order_[static_cast<std::size_t>(k)];
+            const float dist = flann_distance(p, (*input_)[static_cast<std::size_t>(i)]);
+            if (!(dist < r2)) continue;
+            std::uint32_t bits;
+            std::memcpy(&bits, &dist, sizeof bits);  // non-negative floats order as their bits
+            found_.push_back((static_cast<std::uint64_t>(bits) << 32) |
+                             static_cast<std::uint32_t>(i));
+          }
+        }
+    return emit(max_nn, k_indices, k_sqr_distances);
+  }
+  // Not used by the sampler: the k nearest, by brute force.
+  int nearestKSearch(const pcl::PointXYZ& p, int k, pcl::Indices& k_indices,
+                     std::vector<float>& k_sqr_distances) const override {
+    found_.clear();
+    for (std::size_t i = 0; i < input_->size(); ++i) {
+      const float dist = flann_distance(p, (*input_)[i]);
+      std::uint32_t bits;
+      std::memcpy(&bits, &dist, sizeof bits);
+      found_.push_back((static_cast<std::uint64_t>(bits) << 32) | static_cast<std::uint32_t>(i));
+    }
+    return emit(static_cast<unsigned int>(std::max(0, k)), k_indices, k_sqr_distances);
+  }
+
+ private:
+  // FLANN's L2_Simple<float>: the squared differences summed in x, y, z order.
+  static float flann_distance(const pcl::PointXYZ& a, const pcl::PointXYZ& b) {
+    float result = 0.0f, diff = a.x - b.x;
+    result += diff * diff;
+    diff = a.y - b.y;
+    result += diff * diff;
+    diff = a.z - b.z;
+    result += diff * diff;
+    return result;
+  }
+  int coord(float v, int axis) const {
+    const int c = static_cast<int>(std::floor((static_cast<double>(v) - origin_(axis)) / cell_m_));
+    return std::min(std::max(c, 0), n_[axis] - 1);
+  }
+  int cell_index(int ix, int iy, int iz) const { return (ix * n_[1] + iy) * n_[2] + iz; }
+  int emit(unsigned int max_nn, pcl::Indices& k_indices,
+           std::vector<float>& k_sqr_distances) const {
+    std::sort(found_.begin(), found_.end());
+    if (max_nn > 0 && found_.size() > max_nn) found_.resize(max_nn);
+    k_indices.resize(found_.size());
+    k_sqr_distances.resize(found_.size());
+    for (std::size_t k = 0; k < found_.size(); ++k) {
+      k_indices[k] = static_cast<int>(found_[k] & 0xffffffffu);
+      const std::uint32_t bits = static_cast<std::uint32_t>(found_[k] >> 32);
+      std::memcpy(&k_sqr_distances[k], &bits, sizeof bits);
+    }
+    return static_cast<int>(found_.size());
+  }
+  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
+  double cell_m_ = 1.0;
+  int n_[3] = {1, 1, 1};
+  std::vector<int> start_, order_;  // points by cell: order_[start_[c] .. start_[c + 1])
+  mutable std::vector<std::uint64_t> found_;
+};
+
 int scaled_stride(int stride_px, int width_px) {
   return std::max(
       1, static_cast<int>(std::lround(std::max(1, stride_px) * width_px / kReferenceWidthPx)));
@@ -131,9 +253,8 @@ std::optional<std::pair<Eigen::Vector3d, double>> ransac_plane(
     // ~w (the inlier fraction) instead of w^3, and RANSAC's own stopping rule ends after tens of
     // iterations instead of plane_max_iterations for the smaller candidates (profile: counting
     // inliers of 1000 global hypotheses was a third of a capture's grounding time).
-    pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
-    tree->setInputCloud(pc);
-    seg.setSamplesMaxDist(o.plane_sample_radius_m, tree);
+    seg.setSamplesMaxDist(o.plane_sample_radius_m,
+                          std::make_shared<GridRadiusSearch>(pc, o.plane_sample_radius_m));
   }
   seg.setDistanceThreshold(o.plane_distance_m);
   int iterations = std::max(1, o.plane_max_iterations);
@@ -314,6 +435,35 @@ std::size_t pcl_plane_inlier_count(const float* x, const float* y, const float* 
   Eigen::VectorXf c(4);
   c << plane[0], plane[1], plane[2], plane[3];
   return model.countWithinDistance(c, threshold);
+}
+
+namespace {
+pcl::PointCloud<pcl::PointXYZ>::Ptr cloud_of(const float* x, const float* y, const float* z,
+                                             std::size_t n) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr pc(new pcl::PointCloud<pcl::PointXYZ>);
+  for (std::size_t i = 0; i < n; ++i) pc->push_back(pcl::PointXYZ(x[i], y[i], z[i]));
+  return pc;
+}
+}  // namespace
+
+std::vector<int> grid_radius_neighbours(const float* x, const float* y, const float* z,
+                                        std::size_t n, std::size_t query, double radius_m) {
+  const pcl::PointCloud<pcl::PointXYZ>::Ptr pc = cloud_of(x, y, z, n);
+  pcl::Indices indices;
+  std::vector<float> sqr_dists;
+  GridRadiusSearch(pc, radius_m).radiusSearch((*pc)[query], radius_m, indices, sqr_dists);
+  return std::vector<int>(indices.begin(), indices.end());
+}
+
+std::vector<int> pcl_radius_neighbours(const float* x, const float* y, const float* z,
+                                       std::size_t n, std::size_t query, double radius_m) {
+  const pcl::PointCloud<pcl::PointXYZ>::Ptr pc = cloud_of(x, y, z, n);
+  pcl::search::KdTree<pcl::PointXYZ> tree;  // sorted, as RANSAC's sampler had it
+  tree.setInputCloud(pc);
+  pcl::Indices indices;
+  std::vector<float> sqr_dists;
+  tree.radiusSearch((*pc)[query], radius_m, indices, sqr_dists);
+  return std::vector<int>(indices.begin(), indices.end());
 }
 
 double see_through_tolerance_m(const GroundingOptions& o, double z_m) {

@@ -329,6 +329,40 @@ TEST(GroundingStages, RegionSplitKeepsAThinObjectThatNoSeedReaches) {
   EXPECT_GE(box_px, 20 * 20 - 4);
 }
 
+TEST(GroundingStages, RegionSplitKeepsAThinPieceNextToARegionApartFromIt) {
+  // A 20 x 20 px box 5 cm high and, against its right side, a bar 3 px wide and 40 px long 2 cm
+  // high (a lying marker against a container; a cup's thin rim): no seed reaches the bar (its
+  // depth steps, widened by seed_edge_gap_px, cover it) and the watershed floods it from the
+  // background. Its pieces are regions of their own (before: left unlabelled, since they touch
+  // the box's region), and LCCP does not give them the box's label: at most a few dam pixels
+  // where they meet do (and a few stay unlabelled).
+  auto box = [](int u, int v) { return in_rect(u, v, 20, 30, 39, 49); };
+  auto bar = [](int u, int v) { return in_rect(u, v, 40, 20, 42, 59); };
+  const PointCloud c = tasc::test::organized_cloud([&](int u, int v) {
+    if (box(u, v)) return kTableZ - 0.05;
+    if (bar(u, v)) return kTableZ - 0.02;
+    return kTableZ;
+  });
+  std::vector<std::uint8_t> cand(static_cast<std::size_t>(kW * kH), 0);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) cand[px(u, v)] = box(u, v) || bar(u, v);
+  GroundingOptions o;
+  o.object_split = tasc::ObjectSplit::kWatershedLccp;
+  const std::vector<int> labels = pd::segment_regions(c, nullptr, cand, cand, {}, o);
+  const int b = labels[px(30, 40)];
+  EXPECT_GE(b, 0);
+  int bar_unlabelled = 0, bar_as_box = 0, box_as_box = 0;
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      const int l = labels[px(u, v)];
+      if (bar(u, v)) bar_unlabelled += l < 0 ? 1 : 0, bar_as_box += l == b ? 1 : 0;
+      if (box(u, v)) box_as_box += l == b ? 1 : 0;
+    }
+  EXPECT_LE(bar_unlabelled, 3);  // of its 120 px (a dam pixel against the background)
+  EXPECT_LE(bar_as_box, 3);
+  EXPECT_GE(box_as_box, 20 * 20 - 4);
+}
+
 TEST(GroundingStages, FilterAppliesTheDocumentedSizeLimits) {
   GroundingOptions o;
   tasc::GroundedObject g;
@@ -733,6 +767,48 @@ TEST(GroundingStages, MergeKeepsAUniformlyDifferentStackedPieceApart) {
   EXPECT_EQ(clusters_after_merge(60.0, 0.0), 3);  // 30 apart, uniform: block, base, box
   EXPECT_EQ(clusters_after_merge(60.0, 8.0), 2);  // 4 x 8 = 32 > 30: texture explains it
   EXPECT_EQ(clusters_after_merge(30.0, 0.0), 2);  // same colour: the stacked piece joins
+}
+
+TEST(GroundingStages, MergeJoinsABrokenPieceOnlyOfAColourTheLargerOneHas) {
+  // A 30 x 30 px cluster 5 cm high with a 10 x 10 px notch, and a 15 x 10 px piece 4 cm high
+  // filling the notch and reaching 5 px beyond it: two thirds of its image box inside the
+  // larger one's, 1 cm from it in 3-D (within merge_gap_m), two thirds of its footprint inside
+  // the larger one's (under merge_footprint_fraction): only the broken-piece rule can join it.
+  // Surface colours by hand: the larger one grey (30, 30, 30) with spread 5; a piece 10 away in
+  // chromaticity joins (within surface_colour_min_difference), one 25 away does not (not a colour
+  // the larger one has), though it is not distinct_surfaces (its own spread 10: 4 x 10 > 25); a
+  // larger one whose spread is 30 has that colour: it joins.
+  auto notch = [](int u, int v) { return in_rect(u, v, 40, 30, 49, 39); };
+  auto big = [&](int u, int v) { return in_rect(u, v, 20, 20, 49, 49) && !notch(u, v); };
+  auto piece = [](int u, int v) { return in_rect(u, v, 40, 30, 54, 39); };
+  const PointCloud c = tasc::test::organized_cloud([&](int u, int v) {
+    if (big(u, v)) return kTableZ - 0.05;
+    if (piece(u, v)) return kTableZ - 0.04;
+    return kTableZ;
+  });
+  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) labels[px(u, v)] = big(u, v) ? 0 : piece(u, v) ? 1 : -1;
+  const pd::CameraPlane plane = table_plane(c);
+  const pd::TableGeometry t(c, plane, tasc::test::grid_camera());
+  GroundingOptions o;
+  auto clusters_after_merge = [&](double piece_chroma_g, double big_spread) {
+    pd::ClusterSet set = pd::make_clusters(labels, t, 10);
+    pd::SurfaceColour b, p;
+    b.chroma = Eigen::Vector3d(30, 30, 30);
+    b.spread = big_spread;
+    p.chroma = Eigen::Vector3d(30, piece_chroma_g, 30);
+    p.spread = 10.0;
+    set.clusters[0].surface = b;
+    set.clusters[1].surface = p;
+    EXPECT_FALSE(pd::distinct_surfaces(b, p, o));
+    pd::merge_pieces(set.clusters, t, o);
+    return std::count_if(set.clusters.begin(), set.clusters.end(),
+                         [](const pd::PixelCluster& cl) { return !cl.pixels.empty(); });
+  };
+  EXPECT_EQ(clusters_after_merge(40.0, 5.0), 1);   // 10 <= max(15, 5): a piece of it
+  EXPECT_EQ(clusters_after_merge(55.0, 5.0), 2);   // 25 > 15: not its colour
+  EXPECT_EQ(clusters_after_merge(55.0, 30.0), 1);  // 25 <= 30: its print has that colour
 }
 
 TEST(GroundingStages, SupportHeightIgnoresTheBaseTopsNoisiestReadings) {

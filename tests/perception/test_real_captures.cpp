@@ -247,8 +247,10 @@ TEST(RealCaptures, TableC) {
                  {},
                  {},
                  // The drill in pieces: its handle, and its battery (in the teal bowl's node until
-                 // the appearance cue kept the orange battery and the teal bowl apart).
-                 2});
+                 // the appearance cue kept the orange battery and the teal bowl apart). The teal
+                 // bowl's front rim, a node of its own before, is in the bowl's node since thin
+                 // pieces next to a region became regions (merged by the broken-piece rule).
+                 1});
 }
 TEST(RealCaptures, TableD) {
   check_capture(

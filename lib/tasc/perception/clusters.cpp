@@ -599,13 +599,22 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
       inside += inside_hull(base.footprint, t.on_table(piece.pixels[i])) ? 1 : 0;
     return static_cast<double>(inside) >= o.merge_footprint_fraction * static_cast<double>(tested);
   };
+  // A broken piece is a piece of the larger one's surface, so its colour is one that surface
+  // has: its median chromaticity within the larger one's spread of it (at least
+  // surface_colour_min_difference; true without surface colours or with the cue off).
+  auto colour_of = [&](const PixelCluster& piece, const PixelCluster& big) {
+    if (!piece.surface || !big.surface || !(o.surface_colour_min_difference > 0.0)) return true;
+    return (piece.surface->chroma - big.surface->chroma).norm() <=
+           std::max(o.surface_colour_min_difference, big.surface->spread);
+  };
   auto broken_piece = [&](const PixelCluster& piece, const PixelCluster& big) {
     const double iw =
         std::min(piece.box_px(2), big.box_px(2)) - std::max(piece.box_px(0), big.box_px(0)) + 1;
     const double ih =
         std::min(piece.box_px(3), big.box_px(3)) - std::max(piece.box_px(1), big.box_px(1)) + 1;
     return iw > 0 && ih > 0 && iw * ih >= 0.5 * box_area(piece.box_px) &&
-           !distinct_appearance(piece, big, o) && gap_m(piece, big) <= o.merge_gap_m;
+           !distinct_appearance(piece, big, o) && colour_of(piece, big) &&
+           gap_m(piece, big) <= o.merge_gap_m;
   };
   for (std::size_t k = clusters.size(); k-- > 1;) {
     for (std::size_t j = 0; j < k; ++j) {

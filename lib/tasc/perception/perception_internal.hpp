@@ -107,8 +107,9 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam,
 // `seedable` marks the candidates that may seed a region (tall enough, or not table-coloured);
 // the other candidates are only flooded. `floors` (enclosed_floors; may be empty) are flooded too
 // but never labelled: the background marker is the other non-candidate pixels. Seedable
-// candidates that no seed reached (an object thinner than the seed margin) become regions of
-// their own, one per depth-connected piece of at least min_seed_px that touches no seeded region.
+// candidates that no seed reached (an object thinner than the seed margin, a thin rim) become
+// regions of their own, one per depth-connected piece of at least min_seed_px; a piece that
+// touches a seeded region gets no contact in LCCP's graph (it joins an object only by the merge).
 // `lab`: rgb's lab_image when the caller has it (the frame is converted once, candidate_pixels
 // does it); empty: converted here.
 std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rgb,
@@ -307,7 +308,10 @@ void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb, bool 
 // merge_colour_distance is a different object standing on it (a box on a scale) and stays apart;
 // with surface colours (watershed-lccp), a piece that is distinct_surfaces from the larger one
 // joins it by neither rule (a uniformly coloured box on a uniformly coloured scale, a marker in a
-// mug). The merged cluster keeps the larger one's colours. Merged-away clusters are left empty
+// mug). A broken piece must also have a colour the larger one has: its median chromaticity within
+// the larger one's spread (at least surface_colour_min_difference) of the larger one's median (a
+// marker lying against a container is not a piece of it). The merged cluster keeps the larger
+// one's colours. Merged-away clusters are left empty
 // (pixels cleared).
 void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& table,
                   const GroundingOptions& options);

@@ -193,10 +193,15 @@ std::vector<int> resolve_dams(const Crop& c, const std::vector<std::uint8_t>& ca
 // speck or a dropout, such as a lying marker or a sliver of a bottle behind a can) become regions
 // of their own: each depth-connected piece of them of at least min_seed_px pixels, numbered from
 // n_regions on in order of first pixel. Table remnants are not seedable, so stay background.
+// `attached` (one flag per region, resized here) marks the new regions next to a seeded one (a
+// cup's thin rim, a marker against a container): they get no contact in region_graph, since LCCP
+// linked objects through them (table_e: the robot tin and the back cup through a remnant between
+// them; a sliver's patch normal is noise), and join a cluster only by merge_pieces' rules.
 // Returns the new number of regions.
 int unseeded_pieces(const Crop& c, const std::vector<std::uint8_t>& cand,
                     const std::vector<std::uint8_t>& seedable, int n_regions,
-                    std::vector<int>& label) {
+                    std::vector<int>& label, std::vector<std::uint8_t>& attached) {
+  attached.assign(static_cast<std::size_t>(n_regions), 0);
   std::vector<std::uint8_t> orphan(cand.size(), 0);
   bool any = false;
   for (int y = 0; y < c.ch; ++y)
@@ -227,8 +232,11 @@ int unseeded_pieces(const Crop& c, const std::vector<std::uint8_t>& cand,
       const int l = pieces[c.full(x, y)];
       if (l < 0) continue;
       const std::size_t k = static_cast<std::size_t>(l);
-      if (static_cast<int>(piece_size[k]) < c.o.min_seed_px || touching[k]) continue;
-      if (region_of[k] < 0) region_of[k] = n_regions + n_new++;
+      if (static_cast<int>(piece_size[k]) < c.o.min_seed_px) continue;
+      if (region_of[k] < 0) {
+        region_of[k] = n_regions + n_new++;
+        attached.push_back(touching[k]);
+      }
       label[static_cast<std::size_t>(y * c.cw + x)] = region_of[k];
     }
   return n_regions + n_new;
@@ -236,7 +244,8 @@ int unseeded_pieces(const Crop& c, const std::vector<std::uint8_t>& cand,
 
 // LCCP's input: one patch per region (centroid, PCA normal toward the camera) and the regions
 // that touch in 3-D (at least min_contact_pairs pixel pairs seed_edge_gap_px apart across their
-// boundary, most of them without a depth step) and, with colour, are not distinct_surfaces.
+// boundary, most of them without a depth step), are not `attached` and, with colour, are not
+// distinct_surfaces.
 struct RegionGraph {
   std::map<std::uint32_t, pcl::Supervoxel<PointT>::Ptr> patches;
   std::multimap<std::uint32_t, std::uint32_t> adjacency;
@@ -249,7 +258,7 @@ double normal_angle_deg(const pcl::Supervoxel<PointT>& a, const pcl::Supervoxel<
 }
 
 RegionGraph region_graph(const Crop& c, const RgbImage* rgb, const std::vector<int>& label,
-                         int n_regions) {
+                         int n_regions, const std::vector<std::uint8_t>& attached) {
   const int g = std::max(1, c.o.seed_edge_gap_px);
   std::vector<Region> regions(static_cast<std::size_t>(n_regions));
   std::vector<std::vector<std::uint32_t>> region_px(static_cast<std::size_t>(n_regions));
@@ -300,6 +309,7 @@ RegionGraph region_graph(const Crop& c, const RgbImage* rgb, const std::vector<i
     if (ct.first < c.o.min_contact_pairs || 2 * ct.second < ct.first) continue;
     const auto a = static_cast<std::uint32_t>(ab.first), b = static_cast<std::uint32_t>(ab.second);
     if (!out.patches.count(a) || !out.patches.count(b)) continue;
+    if (attached[a] || attached[b]) continue;  // no contact: see unseeded_pieces
     if (colour &&
         (distinct_surfaces(surface[a], surface[b], c.o) ||
          distinct_lightness(surface[a], surface[b],
@@ -354,8 +364,9 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   if (n_seeded > 0) cv::watershed(image, markers);  // else every candidate is background
   const double t_watershed = ms();
   std::vector<int> label = resolve_dams(c, candidate, markers);
-  const int n_regions = unseeded_pieces(c, candidate, seedable, n_seeded, label);
-  const RegionGraph graph = region_graph(c, rgb, label, n_regions);
+  std::vector<std::uint8_t> attached;
+  const int n_regions = unseeded_pieces(c, candidate, seedable, n_seeded, label, attached);
+  const RegionGraph graph = region_graph(c, rgb, label, n_regions, attached);
   const double t_regions = ms();
   const std::map<std::uint32_t, std::uint32_t> segment_of = lccp_segments(graph, o);
   spdlog::debug(

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <tuple>
 
 #include "organized_grid.hpp"
 #include "tasc/perception/perception_internal.hpp"
@@ -802,4 +803,89 @@ TEST(GroundingStages, RejoinCrossedJoinsABoxCutByARodButNotTwoBoxes) {
   // Two boxes 10 px apart with the rod between them: the table is seen in the gap.
   const BlockOnBase two_boxes = scene_with(39, 52);
   EXPECT_EQ(clusters_after(two_boxes, 25.0), (std::vector<std::size_t>{160, 200, 200}));
+}
+
+TEST(GroundingStages, HollowInsideJoinsItsRimButNotANeighbourOrANestedObject) {
+  // Seen straight down (table 1 m away, 1 px = 1.67 mm there). Built by hand, labels 0..8:
+  //   cup A at (25, 25): rim 9 <= r <= 12 px, 8 cm high (0); floor r < 9 px, 1 cm high (1);
+  //   can B at (25, 75): closed top r <= 12 px, 8 cm (2), and a box beside it touching it,
+  //     3 cm (3), of one colour with the can;
+  //   cup C at (80, 25): rim (4), floor 5 <= r < 9 px (5) and a can standing in it, r < 5 px,
+  //     12 cm (6): it sticks out of the rim;
+  //   cup D at (85, 75): rim (7) and a floor (8) of another colour (a marker lying in a mug).
+  // A line of sight straight down a pixel of a floor crosses the rim's height at that pixel, so
+  // the cup floors lie inside the openings their rims enclose; the box's pixels lie outside the
+  // can's top, which has no opening. Answer: A's floor joins A's rim and C's floor C's rim; the
+  // can, the box, the nested can and D's other-coloured floor stay apart.
+  struct Disc {
+    int u, v;
+  };
+  const auto r2 = [](int u, int v, Disc c) {
+    return (u - c.u) * (u - c.u) + (v - c.v) * (v - c.v);
+  };
+  const Disc a{25, 25}, b{25, 75}, cc{80, 25}, dd{85, 75};
+  const auto shape = [&](int u, int v) {
+    for (const auto& [c, rim, floor] :
+         {std::tuple{a, 0, 1}, std::tuple{cc, 4, 5}, std::tuple{dd, 7, 8}}) {
+      const int d2 = r2(u, v, c);
+      if (rim == 4 && d2 < 25) return 6;
+      if (d2 < 81) return floor;
+      if (d2 <= 144) return rim;
+    }
+    if (r2(u, v, b) <= 144) return 2;
+    if (in_rect(u, v, 36, 68, 50, 82)) return 3;
+    return -1;
+  };
+  const auto height_m = [](int k) {
+    switch (k) {
+      case 1:
+      case 5:
+      case 8:
+        return 0.01;
+      case 3:
+        return 0.03;
+      case 6:
+        return 0.12;
+      default:
+        return 0.08;
+    }
+  };
+  const PointCloud c = tasc::test::organized_cloud([&](int u, int v) {
+    const int k = shape(u, v);
+    return k < 0 ? kTableZ : kTableZ - height_m(k);
+  });
+  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+  std::array<std::size_t, 9> n{};
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      labels[px(u, v)] = shape(u, v);
+      if (shape(u, v) >= 0) ++n[static_cast<std::size_t>(shape(u, v))];
+    }
+  const pd::TableGeometry t(c, table_plane(c), tasc::test::grid_camera());
+  pd::ClusterSet set = pd::make_clusters(labels, t, 10);
+  ASSERT_EQ(set.clusters.size(), 9u);
+  for (std::size_t k = 0; k < 9; ++k) {
+    pd::SurfaceColour s;
+    s.chroma = k == 8 ? Eigen::Vector3d(25, 25, 50) : Eigen::Vector3d(50, 25, 25);
+    set.clusters[k].surface = s;
+  }
+  const GroundingOptions o;
+  // Most of A's floor is seen through its rim's opening (all but the pixels whose line of sight
+  // meets a rim cell at its edge); none of the box through the can's closed top.
+  EXPECT_GE(pd::seen_through_rim(set.clusters[1], set.clusters[0], 0.08, o.min_height_m, t), 0.5);
+  EXPECT_EQ(pd::seen_through_rim(set.clusters[3], set.clusters[2], 0.08, o.min_height_m, t), 0.0);
+  pd::join_hollow_insides(set.clusters, t, o);
+  std::vector<std::size_t> sizes;
+  for (const pd::PixelCluster& cl : set.clusters)
+    if (!cl.pixels.empty()) sizes.push_back(cl.pixels.size());
+  std::sort(sizes.begin(), sizes.end());
+  std::vector<std::size_t> expected{n[0] + n[1], n[2], n[3], n[4] + n[5], n[6], n[7], n[8]};
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(sizes, expected);
+  // Off: nothing joins.
+  pd::ClusterSet off = pd::make_clusters(labels, t, 10);
+  GroundingOptions o_off;
+  o_off.hollow_inside_fraction = 0.0;
+  pd::join_hollow_insides(off.clusters, t, o_off);
+  for (const pd::PixelCluster& cl : off.clusters) EXPECT_FALSE(cl.pixels.empty());
 }

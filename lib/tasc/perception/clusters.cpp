@@ -7,6 +7,7 @@
 #include <map>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <set>
 
 #include "tasc/perception/perception_internal.hpp"
 
@@ -614,6 +615,127 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
       if (dst.pixels.empty()) continue;
       if (!stands_on(small, dst) && !broken_piece(small, dst)) continue;
       join_clusters(dst, small);
+      break;
+    }
+  }
+}
+
+double seen_through_rim(const PixelCluster& inside, const PixelCluster& wall, double rim_m,
+                        double band_m, const TableGeometry& t) {
+  if (inside.pixels.empty()) return 0.0;
+  // The rim: every reading in the two clusters' image box within band_m of rim_m (rim pixels that
+  // neither cluster holds, a dam or an arc no seed reached, count too), rasterised on the table in
+  // cells of twice the mean pixel footprint (z / fx) at the rim's depth, so that a rim one pixel
+  // wide is a connected ring.
+  std::vector<std::uint32_t> rim;
+  double z_sum = 0.0;
+  const int W = t.cloud_cam.width_px;
+  for (int v = static_cast<int>(std::min(inside.box_px(1), wall.box_px(1)));
+       v <= static_cast<int>(std::max(inside.box_px(3), wall.box_px(3))); ++v)
+    for (int u = static_cast<int>(std::min(inside.box_px(0), wall.box_px(0)));
+         u <= static_cast<int>(std::max(inside.box_px(2), wall.box_px(2))); ++u) {
+      const std::uint32_t px = static_cast<std::uint32_t>(v * W + u);
+      const double z = t.cloud_cam.points(2, px);
+      if (!std::isfinite(z) || std::abs(t.height_m(px) - rim_m) > band_m) continue;
+      rim.push_back(px);
+      z_sum += z;
+    }
+  if (rim.empty()) return 0.0;
+  const double cell_m = 2.0 * (z_sum / static_cast<double>(rim.size())) / t.fx_px;
+  constexpr int kPadCells = 2;  // the grid's border cells are outside the rim
+  Eigen::Vector4d box = inside.footprint_box;
+  for (int e = 0; e < 2; ++e) box(e) = std::min(box(e), wall.footprint_box(e));
+  for (int e = 2; e < 4; ++e) box(e) = std::max(box(e), wall.footprint_box(e));
+  const int gw = static_cast<int>(std::ceil((box(2) - box(0)) / cell_m)) + 2 * kPadCells + 1;
+  const int gh = static_cast<int>(std::ceil((box(3) - box(1)) / cell_m)) + 2 * kPadCells + 1;
+  constexpr int kMaxCells = 1 << 20;  // an object's outline, not a table's
+  if (!(gw > 0 && gh > 0) || static_cast<double>(gw) * gh > kMaxCells) return 0.0;
+  auto cell_of = [&](const Eigen::Vector2d& xy) {
+    const int i = static_cast<int>(std::floor((xy.x() - box(0)) / cell_m)) + kPadCells;
+    const int j = static_cast<int>(std::floor((xy.y() - box(1)) / cell_m)) + kPadCells;
+    return i < 0 || j < 0 || i >= gw || j >= gh ? -1 : j * gw + i;
+  };
+  std::vector<std::uint8_t> rim_cells(static_cast<std::size_t>(gw) * gh, 0);
+  for (std::uint32_t px : rim) {
+    const int k = cell_of(t.on_table(px));
+    if (k >= 0) rim_cells[static_cast<std::size_t>(k)] = 1;
+  }
+  // The rim blocks the outside, and so does every cell whose point at the rim's height the camera
+  // does not see past (hidden behind something nearer, out of the image): an object in front of
+  // the rim hides part of its ring, which does not open it. The pad is beyond both footprints.
+  std::vector<std::uint8_t> blocked(rim_cells);
+  for (int j = 1; j + 1 < gh; ++j)
+    for (int i = 1; i + 1 < gw; ++i) {
+      const Eigen::Vector2d xy(box(0) + (i - kPadCells + 0.5) * cell_m,
+                               box(1) + (j - kPadCells + 0.5) * cell_m);
+      if (!t.seen_beyond(xy, rim_m, band_m)) blocked[static_cast<std::size_t>(j * gw + i)] = 1;
+    }
+  const std::vector<std::uint8_t> outside = outside_of(blocked, gw, gh, 1);
+  // The line of sight from the camera (the origin) to p crosses the height rim_m at s p with
+  // n . (s p) + d = rim_m, i.e. s = (d - rim_m) / (d - h(p)); its foot on the table is s
+  // on_table(p).
+  std::size_t through = 0;
+  for (std::uint32_t px : inside.pixels) {
+    const double h = t.height_m(px);
+    if (h >= rim_m - band_m) continue;
+    const double s = (t.d_m - rim_m) / (t.d_m - h);
+    const int k = cell_of(s * t.on_table(px));
+    if (k >= 0 && !blocked[static_cast<std::size_t>(k)] && !outside[static_cast<std::size_t>(k)])
+      ++through;
+  }
+  return static_cast<double>(through) / static_cast<double>(inside.pixels.size());
+}
+
+void join_hollow_insides(std::vector<PixelCluster>& clusters, const TableGeometry& t,
+                         const GroundingOptions& o) {
+  if (!(o.hollow_inside_fraction > 0.0)) return;
+  const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
+  constexpr double kTopQuantile = 0.99;  // the rim's height: not the noisiest reading
+  bool joined = true;
+  while (joined) {  // a hollow object in three pieces (a floor cut off) joins in two steps
+    joined = false;
+    std::vector<int> owner(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), -1);
+    std::vector<double> top_m(clusters.size(), 0.0);
+    for (std::size_t k = 0; k < clusters.size(); ++k) {
+      if (clusters[k].pixels.empty()) continue;
+      std::vector<double> hs;
+      hs.reserve(clusters[k].pixels.size());
+      for (std::uint32_t px : clusters[k].pixels) {
+        owner[px] = static_cast<int>(k);
+        hs.push_back(t.height_m(px));
+      }
+      const std::size_t q =
+          static_cast<std::size_t>(kTopQuantile * static_cast<double>(hs.size() - 1));
+      std::nth_element(hs.begin(), hs.begin() + static_cast<std::ptrdiff_t>(q), hs.end());
+      top_m[k] = hs[q];
+    }
+    std::set<std::pair<int, int>> touching;  // (a < b), 4-neighbours in the image
+    for (std::size_t a = 0; a < clusters.size(); ++a)
+      for (std::uint32_t px : clusters[a].pixels) {
+        const int u = static_cast<int>(px % static_cast<std::uint32_t>(W)),
+                  v = static_cast<int>(px / static_cast<std::uint32_t>(W));
+        for (const auto& [du, dv] : {std::pair{1, 0}, std::pair{0, 1}}) {
+          if (u + du >= W || v + dv >= H) continue;
+          const int b = owner[static_cast<std::size_t>((v + dv) * W + u + du)];
+          if (b >= 0 && b != static_cast<int>(a))
+            touching.emplace(std::min(static_cast<int>(a), b), std::max(static_cast<int>(a), b));
+        }
+      }
+    for (const auto& [a, b] : touching) {
+      PixelCluster& pa = clusters[static_cast<std::size_t>(a)];
+      PixelCluster& pb = clusters[static_cast<std::size_t>(b)];
+      const double ta = top_m[static_cast<std::size_t>(a)], tb = top_m[static_cast<std::size_t>(b)];
+      if (distinct_appearance(pa, pb, o)) continue;
+      // `inside` (top not above the rim) seen through the rim at `wall`'s top.
+      auto inside_of = [&](const PixelCluster& inside, double top_inside, const PixelCluster& wall,
+                           double rim_m) {
+        return top_inside <= rim_m + o.min_height_m &&
+               seen_through_rim(inside, wall, rim_m, o.min_height_m, t) >= o.hollow_inside_fraction;
+      };
+      if (!inside_of(pa, ta, pb, tb) && !inside_of(pb, tb, pa, ta)) continue;
+      join_clusters(pa.pixels.size() >= pb.pixels.size() ? pa : pb,
+                    pa.pixels.size() >= pb.pixels.size() ? pb : pa);
+      joined = true;
       break;
     }
   }

@@ -221,6 +221,7 @@ void ground_geometric(const Context& c, const CameraPlane& plane,
   if (!scene.rgb.rgb.empty() && (o.merge_colour_distance > 0.0 || surfaces))
     set_colours(set.clusters, scene.rgb, surfaces);
   if (o.merge_contained) merge_pieces(set.clusters, table, o);
+  join_hollow_insides(set.clusters, table, o);
   rejoin_crossed_pieces(set.clusters, table, o);
   absorb_fragments(set.clusters, set.fragments, table, o);
   support_heights(set.clusters, table, o);

@@ -312,6 +312,31 @@ void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb, bool 
 void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& table,
                   const GroundingOptions& options);
 
+// 4h. Hollow insides (after the merge; docs/perception.md, "Hollow insides"): a mug, cup or bowl
+// seen from above comes out as two segments, the outer wall and the inside seen through the
+// opening (LCCP's one normal per region makes the cavity concave against the wall, and neither
+// footprint holds the other in an oblique view: the wall is the near half of the outline, the
+// inside the far half). Two clusters that touch in the image (4-neighbours) and are not
+// distinct_surfaces join when one, the inside, has its top (99th height percentile) at most
+// min_height_m above the other's top, the rim height, and at least hollow_inside_fraction of its
+// pixels are seen through the rim's opening (seen_through_rim with band min_height_m). A nested
+// object sticking out of the rim (a can in a bowl, a tube in a cup) has a higher top; one of
+// another colour is distinct_surfaces: neither joins. Repeated until nothing joins (a floor cut
+// off as a third piece); the larger cluster keeps the merged one. 0 = off.
+void join_hollow_insides(std::vector<PixelCluster>& clusters, const TableGeometry& table,
+                         const GroundingOptions& options);
+
+// The share of `inside`'s pixels seen through the opening of a rim at rim_m above the table. The
+// rim: the readings in the two clusters' image box within band_m of rim_m, rasterised on the
+// table plane (cells of twice the pixel footprint at their depth). The opening: the cells that
+// are neither rim nor hidden at rim_m (TableGeometry::seen_beyond false: an object in front hides
+// part of the ring) and that the rim and the hidden cells enclose (outside_of, closing 1 cell).
+// A pixel is seen through it when it lies below the band and its line of sight crosses the
+// height rim_m over the opening: a closed top (a can's, a box's) would hide it, so only the
+// inside of a hollow object is seen that way.
+double seen_through_rim(const PixelCluster& inside, const PixelCluster& wall, double rim_m,
+                        double band_m, const TableGeometry& table);
+
 // 4a. Crossed objects: an object with another lying across it (a box under a rod) is seen as
 // two parts on either side of the crossing one. Two clusters (surface colours set) that are not
 // distinct_surfaces, whose tops are within min_height_m of each other (one top surface), join when

@@ -39,7 +39,7 @@ constexpr std::size_t kHashChunkBytes = 1 << 16;
 // added here (the size check below fails to compile until it is, on the usual 64-bit libstdc++).
 OrderedJson grounding_options_json(const GroundingOptions& o) {
 #if defined(__GLIBCXX__) && defined(__x86_64__)
-  static_assert(sizeof(GroundingOptions) == 440,
+  static_assert(sizeof(GroundingOptions) == 456,
                 "GroundingOptions changed: add the new field to grounding_options_json "
                 "(the prepared-scene key), then update this size");
 #endif

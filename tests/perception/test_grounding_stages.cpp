@@ -753,6 +753,145 @@ TEST(GroundingStages, SupportHeightIgnoresTheBaseTopsNoisiestReadings) {
   EXPECT_NEAR(set.clusters[0].base_m, 0.0, 1e-12);
 }
 
+namespace {
+
+// A round container on the optical axis of the grid camera (table 1 m away, seen from above), ray
+// cast by hand: outer radius 45 mm, rim 60 mm high, a vertical inner wall at 40 mm and a conical
+// inner surface h(rho) = 10 mm + rho / 2 inside it; with `child`, a cylinder (radius 12 mm,
+// 60 mm high) whose centre is 15 mm off the axis, resting where the cone is as high as its rim
+// reaches: h(27 mm) = 23.5 mm. Labels: 0 the container, 1 the child.
+constexpr double kRimHeight_m = 0.06, kInnerRadius_m = 0.04, kOuterRadius_m = 0.045;
+constexpr double kChildRadius_m = 0.012, kChildOffset_m = 0.015, kChildHeight_m = 0.06;
+double cone_height_m(double rho_m) { return 0.01 + 0.5 * rho_m; }
+struct RayCast {
+  PointCloud cloud;
+  std::vector<int> labels;
+};
+RayCast container_scene(bool child) {
+  const double child_base_m = cone_height_m(kChildOffset_m + kChildRadius_m);
+  const Eigen::Vector2d child_xy(kChildOffset_m, 0.0);
+  RayCast r;
+  r.labels.assign(static_cast<std::size_t>(kW * kH), -1);
+  r.cloud = tasc::test::organized_cloud([&](int u, int v) {
+    // The ray's point at depth z is z (sx, sy, 1); height above the table 1 - z.
+    const Eigen::Vector2d s((u - 0.5 * (kW - 1)) / kF, (v - 0.5 * (kH - 1)) / kF);
+    double z = kTableZ;
+    int label = -1;
+    auto hit = [&](double zh, int l) {
+      if (zh > 0.0 && zh < z) {
+        z = zh;
+        label = l;
+      }
+    };
+    if (child) {
+      const double z_top = kTableZ - child_base_m - kChildHeight_m;
+      if ((z_top * s - child_xy).norm() <= kChildRadius_m) hit(z_top, 1);
+      // Side wall: |z s - c| = r, the nearer root between its top and its base.
+      const double a = s.squaredNorm(), b = -2.0 * s.dot(child_xy),
+                   c = child_xy.squaredNorm() - kChildRadius_m * kChildRadius_m;
+      const double disc = b * b - 4.0 * a * c;
+      if (disc >= 0.0 && a > 0.0) {
+        const double zw = (-b - std::sqrt(disc)) / (2.0 * a);
+        if (zw >= z_top && zw <= kTableZ - child_base_m) hit(zw, 1);
+      }
+    }
+    const double z_rim = kTableZ - kRimHeight_m;
+    const double rim_rho = (z_rim * s).norm();
+    if (rim_rho >= kInnerRadius_m && rim_rho <= kOuterRadius_m) hit(z_rim, 0);
+    if (rim_rho < kInnerRadius_m) {
+      // Cone: z = 1 - 0.01 - |z s| / 2; beyond the inner radius the ray meets the inner wall.
+      const double zc = (kTableZ - 0.01) / (1.0 + 0.5 * s.norm());
+      if ((zc * s).norm() < kInnerRadius_m)
+        hit(zc, 0);
+      else
+        hit(kInnerRadius_m / s.norm(), 0);
+    }
+    r.labels[px(u, v)] = label;
+    return z;
+  });
+  return r;
+}
+
+}  // namespace
+
+TEST(GroundingStages, InnerSurfaceIsTheContainersInsideSeenThroughItsRim) {
+  const RayCast scene = container_scene(false);
+  const pd::TableGeometry t(scene.cloud, table_plane(scene.cloud), tasc::test::grid_camera());
+  pd::ClusterSet set = pd::make_clusters(scene.labels, t, 10);
+  ASSERT_EQ(set.clusters.size(), 1u);
+  const GroundingOptions o;
+  const pd::InnerSurface inside = pd::inner_surface(set.clusters[0], t, kRimHeight_m, o);
+  ASSERT_TRUE(inside.hollow());
+  EXPECT_TRUE(inside.circular);
+  EXPECT_NEAR(inside.radius_m, kOuterRadius_m, 0.002);
+  for (std::size_t k = 1; k < inside.profile.size(); ++k)
+    EXPECT_GE(inside.profile[k].y(), inside.profile[k - 1].y());
+  // The cone by hand, within a pixel's run of it (1.7 mm at 1 m; slope 1/2).
+  for (double rho : {0.01, 0.02, 0.03}) {
+    const std::optional<double> h = inside.height_at(rho);
+    ASSERT_TRUE(h.has_value()) << rho;
+    EXPECT_NEAR(*h, cone_height_m(rho), 0.001) << rho;
+  }
+  EXPECT_DOUBLE_EQ(*inside.height_at(0.05), kRimHeight_m);  // beyond the opening: the rim
+  // A solid cylinder of the same outline (a can: a flat top at the rim's height) is not hollow.
+  const PointCloud can = tasc::test::organized_cloud([&](int u, int v) {
+    const Eigen::Vector2d s((u - 0.5 * (kW - 1)) / kF, (v - 0.5 * (kH - 1)) / kF);
+    return ((kTableZ - kRimHeight_m) * s).norm() <= kOuterRadius_m ? kTableZ - kRimHeight_m
+                                                                   : kTableZ;
+  });
+  std::vector<int> can_labels(static_cast<std::size_t>(kW * kH), -1);
+  for (int i = 0; i < kW * kH; ++i)
+    if (can.points(2, i) < kTableZ - 0.01) can_labels[static_cast<std::size_t>(i)] = 0;
+  const pd::TableGeometry tc(can, table_plane(can), tasc::test::grid_camera());
+  const pd::ClusterSet can_set = pd::make_clusters(can_labels, tc, 10);
+  ASSERT_EQ(can_set.clusters.size(), 1u);
+  const pd::InnerSurface solid = pd::inner_surface(can_set.clusters[0], tc, kRimHeight_m, o);
+  EXPECT_FALSE(solid.hollow());
+  EXPECT_TRUE(solid.circular);
+}
+
+TEST(GroundingStages, SupportHeightOfANestedChildIsTheInnerSurfaceWhereItRests) {
+  // The cylinder in the container: it rests on the cone at 23.5 mm (by construction), not on the
+  // table (the stacked rule does not hold: the container's pixels next to it are far below its
+  // rim), and the container stands on the table.
+  const RayCast scene = container_scene(true);
+  const pd::TableGeometry t(scene.cloud, table_plane(scene.cloud), tasc::test::grid_camera());
+  pd::ClusterSet set = pd::make_clusters(scene.labels, t, 10);
+  ASSERT_EQ(set.clusters.size(), 2u);
+  GroundingOptions o;
+  pd::support_heights(set.clusters, t, o);
+  EXPECT_NEAR(set.clusters[0].base_m, 0.0, 1e-12);
+  // Within the child's footprint circle's pixel rounding (~1 px = 1.3 mm of radius, slope 1/2).
+  EXPECT_NEAR(set.clusters[1].base_m, cone_height_m(kChildOffset_m + kChildRadius_m), 0.0015);
+}
+
+TEST(GroundingStages, SupportHeightOnATwoLevelTopIsItsUpperLevel) {
+  // A support 50 x 40 px at 20 mm with a raised platform (u 45..66, v 42..57) at 30 mm, and a
+  // box (u 44..63, v 41..58, 80 mm) on the platform that overhangs it on three sides: most of the
+  // support's pixels next to the box are its lower level (20 mm < 0.8 x 30 mm), but nothing of the
+  // box is seen below the platform, so it stands on the platform at 30 mm.
+  const auto shape = [](int u, int v) {
+    if (in_rect(u, v, 44, 41, 63, 58)) return 1;
+    if (in_rect(u, v, 30, 30, 79, 69)) return 0;
+    return -1;
+  };
+  const PointCloud c = tasc::test::organized_cloud([&](int u, int v) {
+    if (shape(u, v) == 1) return kTableZ - 0.08;
+    if (in_rect(u, v, 45, 42, 66, 57)) return kTableZ - 0.03;
+    return shape(u, v) == 0 ? kTableZ - 0.02 : kTableZ;
+  });
+  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) labels[px(u, v)] = shape(u, v);
+  const pd::TableGeometry t(c, table_plane(c), tasc::test::grid_camera());
+  pd::ClusterSet set = pd::make_clusters(labels, t, 10);
+  ASSERT_EQ(set.clusters.size(), 2u);
+  GroundingOptions o;
+  pd::support_heights(set.clusters, t, o);
+  EXPECT_NEAR(set.clusters[0].base_m, 0.0, 1e-12);
+  EXPECT_NEAR(set.clusters[1].base_m, 0.03, 1e-9);
+}
+
 TEST(GroundingStages, RejoinCrossedJoinsABoxCutByARodButNotTwoBoxes) {
   // A box (5 cm) with a rod (8 cm top) lying across it from v = 20 to 59 (beyond the box on both
   // sides): the rod cuts the box's visible top into two parts of one colour. Built by hand: one

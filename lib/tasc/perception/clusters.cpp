@@ -490,6 +490,63 @@ void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb, bool 
   }
 }
 
+std::optional<double> InnerSurface::height_at(double rho_m) const {
+  if (profile.empty() || rho_m < profile.front().x()) return std::nullopt;
+  if (rho_m >= radius_m) return rim_m;
+  // The block whose rho range holds rho_m: the last one starting at or before it.
+  const auto it =
+      std::upper_bound(profile.begin(), profile.end(), rho_m,
+                       [](double r, const Eigen::Vector2d& block) { return r < block.x(); });
+  return std::prev(it)->y();
+}
+
+InnerSurface inner_surface(const PixelCluster& c, const TableGeometry& t, double rim_m,
+                           const GroundingOptions& o) {
+  InnerSurface out;
+  const FootprintCircle circle = footprint_circle(c.footprint, /*drop_outside=*/true);
+  out.circular =
+      circle.relative_residual <= kMaxCircleResidual && circle.second_gap_rad <= kMaxCircularGapRad;
+  if (!circle.round() || c.pixels.empty()) return out;
+  out.axis = circle.centre;
+  out.radius_m = circle.radius_m;
+  out.rim_m = rim_m;
+  // The camera is at height d_m above the table over its origin (on_table of the camera centre).
+  const double opening_m = circle.radius_m * (1.0 - kMaxCircleResidual);
+  std::vector<Eigen::Vector2d> inner;  // (rho, height)
+  for (std::uint32_t px : c.pixels) {
+    const double h = t.height_m(px);
+    if (!(h < rim_m - o.min_height_m) || !(t.d_m > rim_m)) continue;
+    const Eigen::Vector2d xy = t.on_table(px);
+    const Eigen::Vector2d at_rim = xy * ((t.d_m - rim_m) / (t.d_m - h));  // the ray at rim height
+    if ((at_rim - circle.centre).norm() >= opening_m) continue;
+    inner.emplace_back((xy - circle.centre).norm(), h);
+  }
+  if (inner.size() < 3 ||
+      static_cast<double>(inner.size()) < kMinInnerFraction * static_cast<double>(c.pixels.size()))
+    return out;
+  std::sort(inner.begin(), inner.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  // Pool adjacent violators: blocks (first rho, mean height, weight), merged while a block's mean
+  // is below its predecessor's.
+  struct Block {
+    double rho, sum, n;
+  };
+  std::vector<Block> blocks;
+  for (const Eigen::Vector2d& p : inner) {
+    blocks.push_back({p.x(), p.y(), 1.0});
+    while (blocks.size() > 1 && blocks.back().sum / blocks.back().n <
+                                    blocks[blocks.size() - 2].sum / blocks[blocks.size() - 2].n) {
+      const Block last = blocks.back();
+      blocks.pop_back();
+      blocks.back().sum += last.sum;
+      blocks.back().n += last.n;
+    }
+  }
+  for (const Block& b : blocks) out.profile.emplace_back(b.rho, b.sum / b.n);
+  return out;
+}
+
 void support_heights(std::vector<PixelCluster>& clusters, const TableGeometry& t,
                      const GroundingOptions& o) {
   const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
@@ -513,6 +570,20 @@ void support_heights(std::vector<PixelCluster>& clusters, const TableGeometry& t
       robust_top_m[b] = hs[q];
     }
     return robust_top_m[b];
+  };
+  std::vector<std::optional<InnerSurface>> inner_m(clusters.size());
+  auto inner_surface_of = [&](std::size_t b) -> const InnerSurface& {
+    if (!inner_m[b]) inner_m[b] = inner_surface(clusters[b], t, robust_top(b), o);
+    return *inner_m[b];
+  };
+  // How far from `axis` a child reaches on the table: its footprint circle's farthest point when
+  // round (its near side may be hidden by the container's wall), else its hull's farthest vertex.
+  auto farthest_from = [](const PixelCluster& c, const Eigen::Vector2d& axis) {
+    const FootprintCircle circle = footprint_circle(c.footprint);
+    if (circle.round()) return (circle.centre - axis).norm() + circle.radius_m;
+    double r = 0.0;
+    for (const Eigen::Vector2d& v : c.footprint) r = std::max(r, (v - axis).norm());
+    return r;
   };
   for (std::size_t k = 0; k < clusters.size(); ++k) {
     PixelCluster& child = clusters[k];
@@ -550,11 +621,28 @@ void support_heights(std::vector<PixelCluster>& clusters, const TableGeometry& t
       if (base.top_m >= child.top_m || base.footprint.size() < 3 ||
           !inside_hull(base.footprint, centroid))
         continue;
+      const double top = robust_top(static_cast<std::size_t>(b));
+      const InnerSurface& inside = inner_surface_of(static_cast<std::size_t>(b));
+      if (inside.hollow() && (centroid - inside.axis).norm() < inside.radius_m) {
+        // Nested: on the inner surface where it is as wide as the child.
+        const std::optional<double> h = inside.height_at(farthest_from(child, inside.axis));
+        if (h && std::min(*h, low_m) > child.base_m) child.base_m = std::min(*h, low_m);
+        continue;
+      }
       std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
       const double h = heights[heights.size() / 2];
-      if (h >= o.stacked_top_fraction * robust_top(static_cast<std::size_t>(b)) &&
-          low_m >= h - o.min_height_m && h > child.base_m)
-        child.base_m = h;
+      if (h >= o.stacked_top_fraction * top && low_m >= h - o.min_height_m) {
+        if (h > child.base_m) child.base_m = h;
+      } else if (!inside.circular && low_m >= top - o.min_height_m) {
+        // Nothing of the child below the support's top: on its top, whose height is that of the
+        // neighbours within stacked_top_fraction of it (not of its lower faces next to the child).
+        std::vector<double> at_top;
+        for (double x : heights)
+          if (x >= o.stacked_top_fraction * top) at_top.push_back(x);
+        if (at_top.empty()) continue;
+        std::nth_element(at_top.begin(), at_top.begin() + at_top.size() / 2, at_top.end());
+        if (at_top[at_top.size() / 2] > child.base_m) child.base_m = at_top[at_top.size() / 2];
+      }
     }
   }
 }

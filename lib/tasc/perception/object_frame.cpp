@@ -266,7 +266,7 @@ bool fit_circle(const std::vector<Eigen::Vector2d>& pts, Eigen::Vector2d& centre
 
 }  // namespace
 
-FootprintCircle footprint_circle(const std::vector<Eigen::Vector2d>& hull) {
+FootprintCircle footprint_circle(const std::vector<Eigen::Vector2d>& hull, bool drop_outside) {
   FootprintCircle out;
   if (!fit_circle(hull, out.centre, out.radius_m)) return out;
   // The visible footprint of a solid of revolution lies inside its widest circle and reaches it
@@ -278,9 +278,12 @@ FootprintCircle footprint_circle(const std::vector<Eigen::Vector2d>& hull) {
   std::vector<Eigen::Vector2d> arc = hull, next;
   for (int pass = 0; pass < kMaxCircleRefits; ++pass) {
     next.clear();
-    for (const Eigen::Vector2d& p : hull)
-      if ((p - out.centre).norm() - out.radius_m >= -kMaxCircleResidual * out.radius_m)
+    for (const Eigen::Vector2d& p : hull) {
+      const double e = (p - out.centre).norm() - out.radius_m;
+      if (e >= -kMaxCircleResidual * out.radius_m &&
+          (!drop_outside || e <= kMaxCircleResidual * out.radius_m))
         next.push_back(p);
+    }
     if (next.size() < 5) return FootprintCircle{};
     if (next == arc) break;
     arc.swap(next);

@@ -328,10 +328,48 @@ void rejoin_crossed_pieces(std::vector<PixelCluster>& clusters, const TableGeome
 // that touches it in the image where that cluster is flat at its top (median height of its
 // pixels next to the child within stacked_top_fraction of its top) and that shows nothing more
 // than min_height_m below that height (5th percentile of its heights) stands on it: base_m = that
-// median height. A child nested in a hollow one (a can in a bowl) touches its inner wall and
-// floor, far below its rim, and keeps base_m = 0 (its hidden part reaches down to the floor).
+// median height. A child whose footprint centroid lies in the opening of a hollow cluster
+// (inner_surface) is nested in it: base_m = the inner surface's height where it is as wide as
+// the child (the child's footprint circle's farthest point from the axis, else its hull's), at
+// most the child's 5th-percentile height; the table when that part of the inside is hidden.
+// A child on a cluster that is not circular (InnerSurface::circular: not a cup or mug whose inside
+// the child hides) also stands on it when nothing of it is seen more than
+// min_height_m below that cluster's top (a box on a two-level scale whose front face touches it
+// in the image: most of its neighbours are below the top): base_m = the median of the neighbour
+// heights within stacked_top_fraction of the top.
 void support_heights(std::vector<PixelCluster>& clusters, const TableGeometry& table,
                      const GroundingOptions& options);
+
+// 4b'. The inside of a hollow support (support_heights): a cluster whose footprint is round
+// (footprint_circle with drop_outside: a handle is not the body) and of whose pixels at least
+// kMinInnerFraction are seen through its opening (the camera's ray to the point crosses the rim
+// height, rim_m above the table, inside the circle less kMaxCircleResidual of its radius) at least
+// min_height_m below the rim: its inner wall or floor (an outer wall's rays pass outside the rim; a
+// closed top is at the rim's height). Its inner surface is a solid of revolution about the circle's
+// axis whose height never decreases outward (a bowl's, a cup's, a plate's), so `profile` is the
+// non-decreasing least-squares fit of the inner points' heights to their distance from the axis
+// (pool-adjacent-violators): (rho, height) per pooled block, rho ascending. Empty profile: not
+// hollow.
+inline constexpr double kMinInnerFraction = 0.05;
+// A rectangle's corners lie on a circle too, but leave two gaps of at least 90 degrees between
+// them (opposite gaps are equal); a mug's handle and what stands in it leave less than this.
+inline constexpr double kMaxCircularGapRad = 60.0 * kPi / 180.0;
+struct InnerSurface {
+  Eigen::Vector2d axis = Eigen::Vector2d::Zero();  // on the table, TableGeometry::on_table
+  double radius_m = 0.0, rim_m = 0.0;
+  // The footprint hull lies on a circle (RMS residual <= kMaxCircleResidual, no gap but the
+  // largest wider than kMaxCircularGapRad), however much of it is seen: a solid of revolution,
+  // hollow or not (its inside may be hidden by what stands in it).
+  bool circular = false;
+  std::vector<Eigen::Vector2d> profile;
+  bool hollow() const { return !profile.empty(); }
+  // The fitted height at distance rho_m from the axis: the rim beyond the opening, the last block's
+  // beyond the widest inner point; nullopt nearer the axis than every inner point (the floor
+  // there is hidden: only an upper bound is seen).
+  std::optional<double> height_at(double rho_m) const;
+};
+InnerSurface inner_surface(const PixelCluster& cluster, const TableGeometry& table, double rim_m,
+                           const GroundingOptions& options);
 
 // 5. Fragments: each joins the cluster of a pixel within fragment_link_radius_px whose depth
 // differs by at most fragment_depth_step_m (a few passes for chains); the rest stay unassigned.
@@ -365,7 +403,10 @@ struct FootprintCircle {
   double coverage_rad = 0.0, second_gap_rad = 0.0;
   bool round() const;
 };
-FootprintCircle footprint_circle(const std::vector<Eigen::Vector2d>& hull);
+// drop_outside: vertices more than kMaxCircleResidual of the radius outside the fit are dropped
+// too (a mug's handle: the body's circle; inner_surface), not only those inside it.
+FootprintCircle footprint_circle(const std::vector<Eigen::Vector2d>& hull,
+                                 bool drop_outside = false);
 
 // Canonical frame of a point set (TASC): see grounding.hpp. table_height_m along `up`.
 struct ObjectFrame {

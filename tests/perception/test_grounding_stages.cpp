@@ -1025,8 +1025,8 @@ TEST(GroundingStages, HollowInsideJoinsItsRimButNotANeighbourOrANestedObject) {
   //   cup A at (25, 25): rim 9 <= r <= 12 px, 8 cm high (0); floor r < 9 px, 1 cm high (1);
   //   can B at (25, 75): closed top r <= 12 px, 8 cm (2), and a box beside it touching it,
   //     3 cm (3), of one colour with the can;
-  //   cup C at (80, 25): rim (4), floor 5 <= r < 9 px (5) and a can standing in it, r < 5 px,
-  //     12 cm (6): it sticks out of the rim;
+  //   cup C at (82, 22): rim 14 <= r <= 17 px (4), floor 5 <= r < 14 px (5) and a can standing
+  //     in it, r < 5 px, 12 cm (6): it sticks out of the rim;
   //   cup D at (85, 75): rim (7) and a floor (8) of another colour (a marker lying in a mug).
   // A line of sight straight down a pixel of a floor crosses the rim's height at that pixel, so
   // the cup floors lie inside the openings their rims enclose; the box's pixels lie outside the
@@ -1038,14 +1038,14 @@ TEST(GroundingStages, HollowInsideJoinsItsRimButNotANeighbourOrANestedObject) {
   const auto r2 = [](int u, int v, Disc c) {
     return (u - c.u) * (u - c.u) + (v - c.v) * (v - c.v);
   };
-  const Disc a{25, 25}, b{25, 75}, cc{80, 25}, dd{85, 75};
+  const Disc a{25, 25}, b{25, 75}, cc{82, 22}, dd{85, 75};
   const auto shape = [&](int u, int v) {
-    for (const auto& [c, rim, floor] :
-         {std::tuple{a, 0, 1}, std::tuple{cc, 4, 5}, std::tuple{dd, 7, 8}}) {
+    for (const auto& [c, rim, floor, r_in, r_out] :
+         {std::tuple{a, 0, 1, 9, 12}, std::tuple{cc, 4, 5, 14, 17}, std::tuple{dd, 7, 8, 9, 12}}) {
       const int d2 = r2(u, v, c);
       if (rim == 4 && d2 < 25) return 6;
-      if (d2 < 81) return floor;
-      if (d2 <= 144) return rim;
+      if (d2 < r_in * r_in) return floor;
+      if (d2 <= r_out * r_out) return rim;
     }
     if (r2(u, v, b) <= 144) return 2;
     if (in_rect(u, v, 36, 68, 50, 82)) return 3;

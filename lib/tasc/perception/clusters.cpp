@@ -719,6 +719,10 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
   }
 }
 
+// A hollow object's rim (its wall's thickness plus the inner wall's band below the rim) is at
+// most this wide, seen from above: a mug's or cup's wall is 3-5 mm, a bowl's flared rim ~1 cm.
+constexpr double kMaxRimWidthM = 0.01;
+
 double seen_through_rim(const PixelCluster& inside, const PixelCluster& wall, double rim_m,
                         double band_m, const TableGeometry& t) {
   if (inside.pixels.empty()) return 0.0;
@@ -770,6 +774,32 @@ double seen_through_rim(const PixelCluster& inside, const PixelCluster& wall, do
       if (!t.seen_beyond(xy, rim_m, band_m)) blocked[static_cast<std::size_t>(j * gw + i)] = 1;
     }
   const std::vector<std::uint8_t> outside = outside_of(blocked, gw, gh, 1);
+  // The opening: the enclosed cells that the same closing leaves open (not the one-cell gaps
+  // between a flat top's sparse readings).
+  cv::Mat closed(gh, gw, CV_8U);
+  for (int k = 0; k < gw * gh; ++k)
+    closed.ptr<std::uint8_t>()[k] = blocked[static_cast<std::size_t>(k)];
+  cv::morphologyEx(closed, closed, cv::MORPH_CLOSE,
+                   cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+  std::vector<std::uint8_t> open_cell(static_cast<std::size_t>(gw) * gh, 0);
+  for (int k = 0; k < gw * gh; ++k)
+    open_cell[static_cast<std::size_t>(k)] =
+        !closed.ptr<std::uint8_t>()[k] && !outside[static_cast<std::size_t>(k)] ? 1 : 0;
+  // The wall must be that rim's wall: most of its points (its outer surface below the rim) lie on
+  // the table within kMaxRimWidthM of the opening (a plate's own rim encloses its inside; the
+  // scale it touches has most of its footprint far from it). A mug's handle may stick out.
+  cv::Mat opening(gh, gw, CV_8U, cv::Scalar(0));
+  for (int k = 0; k < gw * gh; ++k)
+    opening.ptr<std::uint8_t>()[k] = open_cell[static_cast<std::size_t>(k)];
+  const int reach = static_cast<int>(std::ceil(kMaxRimWidthM / cell_m));
+  cv::dilate(opening, opening,
+             cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * reach + 1, 2 * reach + 1)));
+  std::size_t wall_near = 0;
+  for (std::uint32_t px : wall.pixels) {
+    const int c = cell_of(t.on_table(px));
+    wall_near += c >= 0 && opening.ptr<std::uint8_t>()[c] ? 1 : 0;
+  }
+  if (2 * wall_near < wall.pixels.size()) return 0.0;
   // The line of sight from the camera (the origin) to p crosses the height rim_m at s p with
   // n . (s p) + d = rim_m, i.e. s = (d - rim_m) / (d - h(p)); its foot on the table is s
   // on_table(p).
@@ -779,8 +809,7 @@ double seen_through_rim(const PixelCluster& inside, const PixelCluster& wall, do
     if (h >= rim_m - band_m) continue;
     const double s = (t.d_m - rim_m) / (t.d_m - h);
     const int k = cell_of(s * t.on_table(px));
-    if (k >= 0 && !blocked[static_cast<std::size_t>(k)] && !outside[static_cast<std::size_t>(k)])
-      ++through;
+    if (k >= 0 && open_cell[static_cast<std::size_t>(k)]) ++through;
   }
   return static_cast<double>(through) / static_cast<double>(inside.pixels.size());
 }

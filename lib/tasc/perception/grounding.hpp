@@ -238,10 +238,10 @@ struct GroundingOptions {
   // footprints is under an object lying across them (top at least min_height_m higher) or hidden
   // from the camera (not seen free at their top height). 0 = off.
   double crossed_gap_fraction = 0.9;
-  // Hollow insides (join_hollow_insides): two touching segments of one appearance whose tops are
-  // within min_height_m (one rim) join when at least this share of one's pixels is seen through
-  // the opening of their common rim (the line of sight crosses the rim's plane inside the ring the
-  // rim encloses): a mug's or cup's inside and its outer wall. 0 = off.
+  // Hollow insides (join_hollow_insides): two touching segments of one appearance join when one,
+  // whose top is at most min_height_m above the other's (the rim), has at least this share of its
+  // pixels seen through the rim's opening (the line of sight crosses the rim's height inside the
+  // ring the rim encloses): a mug's or cup's inside and its outer wall. 0 = off.
   double hollow_inside_fraction = 0.5;
   double stacked_top_fraction = 0.8;  // a child stands on a lower object whose pixels next to
                                       // it are this high (share of its top): the child's base

@@ -345,7 +345,9 @@ void join_hollow_insides(std::vector<PixelCluster>& clusters, const TableGeometr
 // rim: the readings in the two clusters' image box within band_m of rim_m, rasterised on the
 // table plane (cells of twice the pixel footprint at their depth). The opening: the cells that
 // are neither rim nor hidden at rim_m (TableGeometry::seen_beyond false: an object in front hides
-// part of the ring) and that the rim and the hidden cells enclose (outside_of, closing 1 cell).
+// part of the ring) and that the rim and the hidden cells enclose (outside_of, closing 1 cell;
+// the cells that closing fills are no opening). 0 unless `wall` is that rim's wall: at least half
+// of its points lie on the table within 1 cm (a wall and the inner band) of the opening.
 // A pixel is seen through it when it lies below the band and its line of sight crosses the
 // height rim_m over the opening: a closed top (a can's, a box's) would hide it, so only the
 // inside of a hollow object is seen that way.

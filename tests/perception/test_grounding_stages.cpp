@@ -1103,4 +1103,19 @@ TEST(GroundingStages, HollowInsideJoinsItsRimButNotANeighbourOrANestedObject) {
   o_off.hollow_inside_fraction = 0.0;
   pd::join_hollow_insides(off.clusters, t, o_off);
   for (const pd::PixelCluster& cl : off.clusters) EXPECT_FALSE(cl.pixels.empty());
+  // Albedo: A's rim and floor are flat and parallel (normals alike, shaded alike); a floor 6x
+  // darker than the rim (white against black, both neutral) is another object and stays apart,
+  // one at half the rim's light (ln 2 below it) joins.
+  for (const double darker : {std::log(6.0), std::log(2.0)}) {
+    pd::ClusterSet albedo = pd::make_clusters(labels, t, 10);
+    for (std::size_t k = 0; k < 9; ++k) {
+      pd::SurfaceColour s;
+      s.chroma = Eigen::Vector3d(30, 30, 30);
+      s.lightness = std::log(720.0) - (k == 1 ? darker : 0.0);
+      albedo.clusters[k].surface = s;
+    }
+    pd::join_hollow_insides(albedo.clusters, t, o);
+    const bool apart = !albedo.clusters[0].pixels.empty() && !albedo.clusters[1].pixels.empty();
+    EXPECT_EQ(apart, darker > o.lightness_min_log_ratio) << darker;
+  }
 }

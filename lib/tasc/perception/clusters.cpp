@@ -1,6 +1,7 @@
 // The named stages of the geometric path between the support plane and the objects
 // (docs/perception.md, "Geometric path"): valid pixels, candidate pixels, clusters, merge,
 // fragments, filter, label. ground_objects (grounding.cpp) runs them in that order.
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -110,6 +111,30 @@ void join_clusters(PixelCluster& dst, PixelCluster& small) {
 // when either has none.
 bool distinct_appearance(const PixelCluster& a, const PixelCluster& b, const GroundingOptions& o) {
   return a.surface && b.surface && distinct_surfaces(*a.surface, *b.surface, o);
+}
+
+// The PCA normal of a cluster's camera points (unit; sign arbitrary).
+Eigen::Vector3d cluster_normal(const PixelCluster& c, const TableGeometry& t) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+  for (std::uint32_t px : c.pixels) {
+    const Eigen::Vector3d p = t.cloud_cam.points.col(px);
+    sum += p;
+    outer += p * p.transpose();
+  }
+  const double n = static_cast<double>(c.pixels.size());
+  const Eigen::Vector3d mean = sum / n;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(outer / n - mean * mean.transpose());
+  return es.eigenvectors().col(0);
+}
+
+// Two clusters (surface colours set) of alike normals whose lightnesses are distinct_lightness:
+// different albedos (a white plate against a black scale), as in the LCCP region graph.
+bool distinct_albedo(const PixelCluster& a, const PixelCluster& b, const TableGeometry& t,
+                     const GroundingOptions& o) {
+  if (!a.surface || !b.surface || !(o.lightness_min_log_ratio > 0.0)) return false;
+  const double cos_angle = std::min(1.0, std::abs(cluster_normal(a, t).dot(cluster_normal(b, t))));
+  return distinct_lightness(*a.surface, *b.surface, std::acos(cos_angle) * 180.0 / kPi, o);
 }
 
 }  // namespace
@@ -853,7 +878,7 @@ void join_hollow_insides(std::vector<PixelCluster>& clusters, const TableGeometr
       PixelCluster& pa = clusters[static_cast<std::size_t>(a)];
       PixelCluster& pb = clusters[static_cast<std::size_t>(b)];
       const double ta = top_m[static_cast<std::size_t>(a)], tb = top_m[static_cast<std::size_t>(b)];
-      if (distinct_appearance(pa, pb, o)) continue;
+      if (distinct_appearance(pa, pb, o) || distinct_albedo(pa, pb, t, o)) continue;
       // `inside` (top not above the rim) seen through the rim at `wall`'s top.
       auto inside_of = [&](const PixelCluster& inside, double top_inside, const PixelCluster& wall,
                            double rim_m) {

@@ -332,7 +332,9 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& tabl
 // opening (LCCP's one normal per region makes the cavity concave against the wall, and neither
 // footprint holds the other in an oblique view: the wall is the near half of the outline, the
 // inside the far half). Two clusters that touch in the image (4-neighbours) and are not
-// distinct_surfaces join when one, the inside, has its top (99th height percentile) at most
+// distinct_surfaces (nor, with their PCA normals within lightness_max_normal_angle_deg,
+// distinct_lightness: a flat white plate and the flat black scale beside it) join when one, the
+// inside, has its top (99th height percentile) at most
 // min_height_m above the other's top, the rim height, and at least hollow_inside_fraction of its
 // pixels are seen through the rim's opening (seen_through_rim with band min_height_m). A nested
 // object sticking out of the rim (a can in a bowl, a tube in a cup) has a higher top; one of

@@ -539,6 +539,25 @@ Eigen::Vector3d chroma_of(double r, double g, double b) {
   return 100.0 * Eigen::Vector3d(r, g, b) / (r + g + b + pd::kChromaDarkOffset);
 }
 
+// A patch of 10 x 10 pixels at the grid's origin: rows 0..7 of colour `top`, rows 8..9 of colour
+// `bottom` (every row v of the image repeats row v % 10); `all` holds the patch's pixels, `upper`
+// its rows 0..7.
+struct TwoColourPatch {
+  tasc::RgbImage img;
+  std::vector<std::uint32_t> all, upper;
+};
+TwoColourPatch two_colour_patch(std::array<std::uint8_t, 3> top,
+                                std::array<std::uint8_t, 3> bottom) {
+  TwoColourPatch p;
+  p.img = rgb_image([=](int, int v) { return v % 10 < 8 ? top : bottom; });
+  for (int v = 0; v < 10; ++v)
+    for (int u = 0; u < 10; ++u) {
+      p.all.push_back(px(u, v));
+      if (v < 8) p.upper.push_back(px(u, v));
+    }
+  return p;
+}
+
 // The number of segments segment_regions (watershed-lccp) makes of the candidates.
 std::size_t segment_count(const PointCloud& c, const tasc::RgbImage& img,
                           const std::vector<std::uint8_t>& cand, const GroundingOptions& o) {
@@ -553,16 +572,7 @@ std::size_t segment_count(const PointCloud& c, const tasc::RgbImage& img,
 
 TEST(GroundingStages, SurfaceColourIsTheMedianChromaticityAndItsSpread) {
   // Row v of a 10-row patch: rows 0..7 orange (200, 100, 50), rows 8..9 blue (40, 60, 200).
-  const tasc::RgbImage img = rgb_image([](int, int v) {
-    return v % 10 < 8 ? std::array<std::uint8_t, 3>{200, 100, 50}
-                      : std::array<std::uint8_t, 3>{40, 60, 200};
-  });
-  std::vector<std::uint32_t> all, orange;
-  for (int v = 0; v < 10; ++v)
-    for (int u = 0; u < 10; ++u) {
-      all.push_back(px(u, v));
-      if (v < 8) orange.push_back(px(u, v));
-    }
+  const auto [img, all, orange] = two_colour_patch({200, 100, 50}, {40, 60, 200});
   const Eigen::Vector3d c_orange = chroma_of(200, 100, 50), c_blue = chroma_of(40, 60, 200);
   // Uniform: the colour's chromaticity, no spread.
   const pd::SurfaceColour u = pd::surface_colour(img, orange);
@@ -673,16 +683,7 @@ TEST(GroundingStages, DistinctLightnessNeedsAlikeNormalsAndARatioNeitherSpreadEx
 TEST(GroundingStages, SurfaceLightnessIsTheMedianLogIntensityAndItsSpread) {
   // Rows 0..7 white (200, 200, 200), rows 8..9 black (20, 20, 20): the median is white's
   // ln(600 + offset), the 90th percentile of the distances a black pixel's.
-  const tasc::RgbImage img = rgb_image([](int, int v) {
-    return v % 10 < 8 ? std::array<std::uint8_t, 3>{200, 200, 200}
-                      : std::array<std::uint8_t, 3>{20, 20, 20};
-  });
-  std::vector<std::uint32_t> all, white;
-  for (int v = 0; v < 10; ++v)
-    for (int u = 0; u < 10; ++u) {
-      all.push_back(px(u, v));
-      if (v < 8) white.push_back(px(u, v));
-    }
+  const auto [img, all, white] = two_colour_patch({200, 200, 200}, {20, 20, 20});
   const double l_white = std::log(600.0 + pd::kChromaDarkOffset);
   const double l_black = std::log(60.0 + pd::kChromaDarkOffset);
   const pd::SurfaceColour w = pd::surface_colour(img, white);

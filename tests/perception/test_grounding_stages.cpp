@@ -558,6 +558,24 @@ TwoColourPatch two_colour_patch(std::array<std::uint8_t, 3> top,
   return p;
 }
 
+// Two 20 x 20 px boxes, 4 cm high, touching side by side on the table (their tops flat and
+// coplanar): the cloud and the candidate mask (the boxes' pixels).
+bool in_left_box(int u, int v) { return in_rect(u, v, 30, 30, 49, 49); }
+bool in_right_box(int u, int v) { return in_rect(u, v, 50, 30, 69, 49); }
+struct TwoBoxes {
+  PointCloud cloud;
+  std::vector<std::uint8_t> cand;
+};
+TwoBoxes two_touching_boxes() {
+  const auto on_box = [](int u, int v) { return in_left_box(u, v) || in_right_box(u, v); };
+  TwoBoxes b{tasc::test::organized_cloud(
+                 [&](int u, int v) { return on_box(u, v) ? kTableZ - 0.04 : kTableZ; }),
+             std::vector<std::uint8_t>(static_cast<std::size_t>(kW * kH), 0)};
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) b.cand[px(u, v)] = on_box(u, v);
+  return b;
+}
+
 // The number of segments segment_regions (watershed-lccp) makes of the candidates.
 std::size_t segment_count(const PointCloud& c, const tasc::RgbImage& img,
                           const std::vector<std::uint8_t>& cand, const GroundingOptions& o) {
@@ -616,13 +634,10 @@ TEST(GroundingStages, DistinctSurfacesNeedADifferenceNeitherSpreadExplains) {
 TEST(GroundingStages, RegionsOfUniformlyDifferentColourStayApartInLccp) {
   // Two 20 x 20 px boxes, 4 cm high, touching side by side (flat coplanar tops: LCCP's convexity
   // joins them whatever their colour). Left (200, 60, 40) red, right (40, 160, 60) green.
-  const auto left = [](int u, int v) { return in_rect(u, v, 30, 30, 49, 49); };
-  const auto right = [](int u, int v) { return in_rect(u, v, 50, 30, 69, 49); };
-  const PointCloud c = tasc::test::organized_cloud(
-      [&](int u, int v) { return left(u, v) || right(u, v) ? kTableZ - 0.04 : kTableZ; });
-  std::vector<std::uint8_t> cand(static_cast<std::size_t>(kW * kH), 0);
-  for (int v = 0; v < kH; ++v)
-    for (int u = 0; u < kW; ++u) cand[px(u, v)] = left(u, v) || right(u, v);
+  const auto left = in_left_box, right = in_right_box;
+  const TwoBoxes boxes = two_touching_boxes();
+  const PointCloud& c = boxes.cloud;
+  const std::vector<std::uint8_t>& cand = boxes.cand;
   auto segments = [&](const tasc::RgbImage& img, const GroundingOptions& o) {
     const std::vector<int> labels = pd::segment_regions(c, &img, cand, cand, {}, o);
     // Every segment holds pixels of one box only when the boxes are apart (watershed dams at
@@ -634,7 +649,9 @@ TEST(GroundingStages, RegionsOfUniformlyDifferentColourStayApartInLccp) {
         EXPECT_TRUE(l < 0 || cand[px(u, v)] != 0) << u << "," << v;
         if (l >= 0 && std::find(seen.begin(), seen.end(), l) == seen.end()) seen.push_back(l);
       }
-    if (seen.size() == 2) EXPECT_NE(labels[px(40, 40)], labels[px(60, 40)]);
+    if (seen.size() == 2) {
+      EXPECT_NE(labels[px(40, 40)], labels[px(60, 40)]);
+    }
     return seen.size();
   };
   const auto paint = [&](std::array<std::uint8_t, 3> l, std::array<std::uint8_t, 3> r) {
@@ -698,13 +715,10 @@ TEST(GroundingStages, FlatNeutralSurfacesOfDifferentLightnessStayApartInLccp) {
   // Two 20 x 20 px boxes, 4 cm high, touching side by side (flat coplanar tops: LCCP joins them),
   // both neutral (chromaticities 12 apart: below the chromaticity cue): white beside black stays
   // two segments; the same grey at half the light is one; with the cue off, one.
-  const auto left = [](int u, int v) { return in_rect(u, v, 30, 30, 49, 49); };
-  const auto right = [](int u, int v) { return in_rect(u, v, 50, 30, 69, 49); };
-  const PointCloud c = tasc::test::organized_cloud(
-      [&](int u, int v) { return left(u, v) || right(u, v) ? kTableZ - 0.04 : kTableZ; });
-  std::vector<std::uint8_t> cand(static_cast<std::size_t>(kW * kH), 0);
-  for (int v = 0; v < kH; ++v)
-    for (int u = 0; u < kW; ++u) cand[px(u, v)] = left(u, v) || right(u, v);
+  const auto left = in_left_box, right = in_right_box;
+  const TwoBoxes boxes = two_touching_boxes();
+  const PointCloud& c = boxes.cloud;
+  const std::vector<std::uint8_t>& cand = boxes.cand;
   const auto paint = [&](std::array<std::uint8_t, 3> l, std::array<std::uint8_t, 3> r) {
     return rgb_image([=](int u, int v) {
       return left(u, v) ? l : right(u, v) ? r : std::array<std::uint8_t, 3>{180, 150, 110};

@@ -74,7 +74,9 @@ TEST(ClosedLoop, TheMethodAndTheTraceFollowTheWorldsGraspEvents) {
       if (!r.trace.ticks[i].held.empty() && first_held == r.trace.ticks.size()) first_held = i;
       grasped = grasped || r.trace.ticks[i].held == "banana";
     }
-    if (method != MethodId::kMaxentIoc) EXPECT_TRUE(grasped) << to_string(method);
+    if (method != MethodId::kMaxentIoc) {
+      EXPECT_TRUE(grasped) << to_string(method);
+    }
     // The counts of trials.csv against a recount from the trace.
     const InputCounts c = count_inputs(r.trace);
     EXPECT_EQ(r.inputs, c.inputs);

@@ -297,12 +297,12 @@ std::map<std::string, double> score_metrics(const ScoreTables& t) {
     put(p + "path_length_m_mean", e.path_length_m.mean);
     put(p + "inputs_mean", e.inputs.mean);
     put(p + "rotation_inputs_mean", e.rotation_inputs.mean);
-    for (const char* m : {"presses", "rotation_presses"}) {
-      const auto it = e.successful.find(m);
-      if (it != e.successful.end() && it->second.n > 0) put(p + m + "_mean", it->second.mean);
+    for (const char* count : {"presses", "rotation_presses"}) {
+      const auto it = e.successful.find(count);
+      if (it != e.successful.end() && it->second.n > 0) put(p + count + "_mean", it->second.mean);
     }
-    for (const auto& [m, stats] : e.all_trials)
-      if (stats.n > 0) put(p + m + "_all_mean", stats.mean);
+    for (const auto& [count, stats] : e.all_trials)
+      if (stats.n > 0) put(p + count + "_all_mean", stats.mean);
   }
   for (const auto& r : t.robustness) {
     const std::string p = "robustness/" + std::to_string(r.n_objects) + "/";

@@ -137,11 +137,10 @@ using PixelPair = std::array<int, 4>;
 // its own region's pixels (`label`, crop-local, one region id per pixel, -1 none) within 4 px,
 // and the pair is concave when the normals are more than the tolerance apart and
 // (n_a - n_b) . (c_a - c_b) <= 0. Pairs with a side of fewer than 20 own pixels (a sliver) are not
-// tested; 0 when none is. At most 32 pairs, evenly spaced in `pairs`, are tested. segment_regions
-// drops an LCCP contact whose share is at least concave_contact_share and whose regions' patch
-// normals are more than the tolerance apart (box_2 standing on box_1: LCCP's whole-region test
-// calls the contact convex), and reports the two segments in `concave_segments`; merge_pieces'
-// broken-piece rule does not join across them.
+// tested; 0 when none is. segment_regions drops an LCCP contact whose share is at least
+// concave_contact_share and whose regions' patch normals are more than the tolerance apart (box_2
+// standing on box_1: LCCP's whole-region test calls the contact convex), and reports the two
+// segments in `concave_segments`; merge_pieces' broken-piece rule does not join across them.
 double concave_contact_share(const PointCloud& cloud, const CandidateCrop& crop,
                              const std::vector<int>& label, const std::vector<PixelPair>& pairs,
                              double concavity_tolerance_deg);

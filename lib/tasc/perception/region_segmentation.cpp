@@ -263,7 +263,6 @@ double normal_angle_deg(const pcl::Supervoxel<PointT>& a, const pcl::Supervoxel<
 // normal is noise).
 constexpr int kCreaseRadiusPx = 4;
 constexpr int kCreaseMinPx = 20;
-constexpr std::size_t kMaxCreasePairs = 32;
 struct LocalPatch {
   Eigen::Vector3d centroid, normal;
 };
@@ -295,11 +294,8 @@ double concave_contact_share(const PointCloud& cloud, const CandidateCrop& c,
                              const std::vector<int>& label, const std::vector<PixelPair>& pairs,
                              double concavity_tolerance_deg) {
   const double cos_tol = std::cos(concavity_tolerance_deg * kPi / 180.0);
-  // At most kMaxCreasePairs pairs, evenly spaced along the list (the share, not every pair).
-  const std::size_t step = std::max<std::size_t>(1, pairs.size() / kMaxCreasePairs);
   int tested = 0, concave = 0;
-  for (std::size_t i = 0; i < pairs.size(); i += step) {
-    const auto& [xa, ya, xb, yb] = pairs[i];
+  for (const auto& [xa, ya, xb, yb] : pairs) {
     const std::optional<LocalPatch> pa = local_patch(cloud, c, label, xa, ya);
     const std::optional<LocalPatch> pb = local_patch(cloud, c, label, xb, yb);
     if (!pa || !pb) continue;

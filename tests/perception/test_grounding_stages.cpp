@@ -295,61 +295,6 @@ TEST(GroundingStages, FlatColourBarsAreSolidBarsLyingAlone) {
   EXPECT_EQ(std::count(off.begin(), off.end(), std::uint8_t{1}), 0);
 }
 
-// Two planar faces meeting along the row v = 19.5 of a 40 x 40 crop, 1 m in front of the camera,
-// each leaving the crease at `bend_rad` from the image plane (positive: away from the camera, a
-// box's top and its front face seen over their ridge; negative: toward it, box_2's front face
-// standing on box_1's top, a valley): rows above the crease are region 0, below region 1.
-struct CreaseScene {
-  PointCloud cloud;
-  pd::CandidateCrop crop;
-  std::vector<int> label;
-  std::vector<pd::PixelPair> pairs;  // across the crease, 2 px apart (segment_regions' pairs)
-};
-CreaseScene crease_scene(double bend_rad) {
-  constexpr int kSide = 40, kCrease = 20;
-  constexpr double kStepM = 0.002;
-  CreaseScene s;
-  s.cloud.organized = true;
-  s.cloud.width_px = s.cloud.height_px = kSide;
-  s.cloud.points.resize(3, kSide * kSide);
-  s.crop.W = s.crop.cw = s.crop.ch = kSide;
-  s.label.resize(static_cast<std::size_t>(kSide * kSide));
-  for (int v = 0; v < kSide; ++v)
-    for (int u = 0; u < kSide; ++u) {
-      const bool upper = v < kCrease;
-      const double t = (upper ? kCrease - v : v - kCrease + 1) * kStepM;
-      const Eigen::Vector3d dir(0.0, (upper ? -1.0 : 1.0) * std::cos(bend_rad), std::sin(bend_rad));
-      s.cloud.points.col(v * kSide + u) =
-          Eigen::Vector3d((u - kSide / 2) * kStepM, 0.0, 1.0) + t * dir;
-      s.label[static_cast<std::size_t>(v * kSide + u)] = upper ? 0 : 1;
-    }
-  for (int u = 4; u < kSide - 4; ++u)
-    for (int v = kCrease - 2; v < kCrease; ++v) s.pairs.push_back({u, v, u, v + 2});
-  return s;
-}
-
-TEST(GroundingStages, ConcaveContactShareTellsAValleyFromARidge) {
-  // Closed forms: two faces at 90 deg meeting in a valley (the camera sees into the crease) are
-  // concave at every pair; over a ridge (a box's top and front face) at none; a 4 deg valley (two
-  // faces 8 deg apart, under the 10 deg tolerance) and one plane at none either.
-  const double tol_deg = GroundingOptions{}.concavity_tolerance_deg;
-  auto share = [&](double bend_deg) {
-    const CreaseScene s = crease_scene(bend_deg * tasc::kPi / 180.0);
-    return pd::concave_contact_share(s.cloud, s.crop, s.label, s.pairs, tol_deg);
-  };
-  EXPECT_DOUBLE_EQ(share(-45.0), 1.0);  // stacked boxes: apart
-  EXPECT_DOUBLE_EQ(share(45.0), 0.0);   // one box's top and front face: one
-  EXPECT_DOUBLE_EQ(share(-4.0), 0.0);   // within the tolerance
-  EXPECT_DOUBLE_EQ(share(0.0), 0.0);    // one plane
-  // A sliver (a side with fewer than 20 own pixels within 4 px) is not tested.
-  CreaseScene s = crease_scene(-45.0 * tasc::kPi / 180.0);
-  for (int& l : s.label) l = l == 1 ? 1 : 2;
-  for (int u = 0; u < 40; ++u)
-    for (int v = 17; v < 20; ++v) s.label[static_cast<std::size_t>(v * 40 + u)] = 0;
-  for (int u = 0; u < 40; ++u) s.label[static_cast<std::size_t>(17 * 40 + u)] = 2;
-  EXPECT_DOUBLE_EQ(pd::concave_contact_share(s.cloud, s.crop, s.label, s.pairs, tol_deg), 0.0);
-}
-
 TEST(GroundingStages, RegionSplitKeepsAThinObjectThatNoSeedReaches) {
   // A 20 x 20 px box and, apart from it, a bar 3 px wide and 60 px long, both 5 cm above the
   // table (a marker lying flat, seen from 1 m). The depth steps at the bar's sides (5 cm, above

@@ -676,8 +676,7 @@ void support_heights(std::vector<PixelCluster>& clusters, const TableGeometry& t
 }
 
 void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
-                  const GroundingOptions& o, const std::vector<int>& labels,
-                  const std::vector<std::pair<int, int>>& concave_segments) {
+                  const GroundingOptions& o) {
   // Largest first, so a piece goes to the largest cluster holding it. Objects standing side by
   // side on the table have disjoint footprints and are not merged by the stacked rule, however
   // their image boxes overlap (a marker lying between a hammer's handle and head).
@@ -733,26 +732,13 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
            !distinct_appearance(piece, big, o) && colour_of(piece, big) &&
            gap_m(piece, big) <= o.merge_gap_m;
   };
-  // Each cluster's segments (labels), for the concave contacts between them.
-  std::vector<std::set<int>> segments(clusters.size());
-  if (!concave_segments.empty())
-    for (std::size_t k = 0; k < clusters.size(); ++k)
-      for (std::uint32_t px : clusters[k].pixels) segments[k].insert(labels[px]);
-  auto concave_contact = [&](std::size_t a, std::size_t b) {
-    for (const auto& [x, y] : concave_segments)
-      if ((segments[a].count(x) && segments[b].count(y)) ||
-          (segments[a].count(y) && segments[b].count(x)))
-        return true;
-    return false;
-  };
   for (std::size_t k = clusters.size(); k-- > 1;) {
     for (std::size_t j = 0; j < k; ++j) {
       PixelCluster& dst = clusters[j];
       PixelCluster& small = clusters[k];
       if (dst.pixels.empty()) continue;
-      if (!stands_on(small, dst) && !(broken_piece(small, dst) && !concave_contact(k, j))) continue;
+      if (!stands_on(small, dst) && !broken_piece(small, dst)) continue;
       join_clusters(dst, small);
-      segments[j].insert(segments[k].begin(), segments[k].end());
       break;
     }
   }

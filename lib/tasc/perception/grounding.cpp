@@ -208,12 +208,11 @@ void ground_geometric(const Context& c, const CameraPlane& plane,
   const std::vector<std::uint8_t> floors =
       o.fill_floors ? enclosed_floors(cand.candidate, c.cloud_cam, valid, plane, min_height_m, o)
                     : std::vector<std::uint8_t>();
-  std::vector<std::pair<int, int>> concave_segments;  // watershed-lccp: concave contacts
   std::vector<int> labels =
       o.object_split == ObjectSplit::kDepth
           ? segment_candidates(c.cloud_cam, cand.candidate, o)
           : segment_regions(c.cloud_cam, scene.rgb.rgb.empty() ? nullptr : &scene.rgb,
-                            cand.candidate, cand.seedable, floors, o, cand.lab, &concave_segments);
+                            cand.candidate, cand.seedable, floors, o, cand.lab);
   const TableGeometry table(c.cloud_cam, plane, scene.camera);
   if (o.fill_floors) fill_enclosed_floors(labels, floors, table, o);
   ClusterSet set = make_clusters(labels, table, o.min_cluster_px);
@@ -221,7 +220,7 @@ void ground_geometric(const Context& c, const CameraPlane& plane,
       o.object_split == ObjectSplit::kWatershedLccp && o.surface_colour_min_difference > 0.0;
   if (!scene.rgb.rgb.empty() && (o.merge_colour_distance > 0.0 || surfaces))
     set_colours(set.clusters, scene.rgb, surfaces, o.merge_colour_distance > 0.0);
-  if (o.merge_contained) merge_pieces(set.clusters, table, o, labels, concave_segments);
+  if (o.merge_contained) merge_pieces(set.clusters, table, o);
   join_hollow_insides(set.clusters, table, o);
   rejoin_crossed_pieces(set.clusters, table, o);
   absorb_fragments(set.clusters, set.fragments, table, o);

@@ -164,9 +164,6 @@ struct GroundingOptions {
   int min_contact_pairs = 5;  // regions touch in 3-D with at least this many step-free
                               // pixel pairs across their boundary (and most pairs so)
   double concavity_tolerance_deg = 10.0;  // LCCP: concave connections up to this angle still join
-  double concave_contact_share = 0.9;     // ... a contact this share of whose boundary pixel
-                                          // pairs is concave does not (0 = off; see
-                                          // concave_contact_share)
   double thin_min_height_m = 0.004;       // not table-coloured pixels count from this height (and
                                           // 2x the table noise): markers lying flat
   double thin_flank_noise_factor = 0.0;   // ... and their flanks from this x the table noise

@@ -1,7 +1,6 @@
 #pragma once
 // Internal pieces of the perception module shared between its .cpp files (not installed API).
 #include <Eigen/Core>
-#include <array>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -126,24 +125,7 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
                                  const std::vector<std::uint8_t>& seedable,
                                  const std::vector<std::uint8_t>& floors,
                                  const GroundingOptions& options,
-                                 const std::vector<std::uint8_t>& lab = {},
-                                 std::vector<std::pair<int, int>>* concave_segments = nullptr);
-
-// A boundary pixel pair of two regions in a crop: (x_a, y_a, x_b, y_b), crop pixels.
-using PixelPair = std::array<int, 4>;
-// Concave contacts (docs/perception.md, "Concave contacts"): the share of `pairs` whose two sides
-// meet at a concave crease sharper than concavity_tolerance_deg, by LCCP's own criterion applied
-// pixel by pixel: each side's local patch is the centroid and PCA normal (toward the camera) of
-// its own region's pixels (`label`, crop-local, one region id per pixel, -1 none) within 4 px,
-// and the pair is concave when the normals are more than the tolerance apart and
-// (n_a - n_b) . (c_a - c_b) <= 0. Pairs with a side of fewer than 20 own pixels (a sliver) are not
-// tested; 0 when none is. segment_regions drops an LCCP contact whose share is at least
-// concave_contact_share and whose regions' patch normals are more than the tolerance apart (box_2
-// standing on box_1: LCCP's whole-region test calls the contact convex), and reports the two
-// segments in `concave_segments`; merge_pieces' broken-piece rule does not join across them.
-double concave_contact_share(const PointCloud& cloud, const CandidateCrop& crop,
-                             const std::vector<int>& label, const std::vector<PixelPair>& pairs,
-                             double concavity_tolerance_deg);
+                                 const std::vector<std::uint8_t>& lab = {});
 
 // The image in CIE Lab, OpenCV's 8-bit scale (cv::COLOR_RGB2Lab): 3 bytes per pixel, row-major;
 // empty when rgb is.
@@ -342,11 +324,8 @@ void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb, bool 
 // marker lying against a container is not a piece of it). The merged cluster keeps the larger
 // one's colours. Merged-away clusters are left empty
 // (pixels cleared).
-// `labels` and `concave_segments` (segment_regions'): a piece with a concave contact to the larger
-// one (a segment of each) is not a broken piece of it.
 void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& table,
-                  const GroundingOptions& options, const std::vector<int>& labels = {},
-                  const std::vector<std::pair<int, int>>& concave_segments = {});
+                  const GroundingOptions& options);
 
 // 4h. Hollow insides (after the merge; docs/perception.md, "Hollow insides"): a mug, cup or bowl
 // seen from above comes out as two segments, the outer wall and the inside seen through the

@@ -249,7 +249,6 @@ int unseeded_pieces(const Crop& c, const std::vector<std::uint8_t>& cand,
 struct RegionGraph {
   std::map<std::uint32_t, pcl::Supervoxel<PointT>::Ptr> patches;
   std::multimap<std::uint32_t, std::uint32_t> adjacency;
-  std::vector<std::pair<int, int>> concave;  // contacts dropped as concave_contact (a < b)
 };
 // Angle between two patches' normals, in degrees.
 double normal_angle_deg(const pcl::Supervoxel<PointT>& a, const pcl::Supervoxel<PointT>& b) {
@@ -258,64 +257,12 @@ double normal_angle_deg(const pcl::Supervoxel<PointT>& a, const pcl::Supervoxel<
   return std::acos(std::clamp(na.normalized().dot(nb.normalized()), -1.0, 1.0)) * 180.0 / kPi;
 }
 
-// Local surface at one boundary pixel: centroid and PCA normal (toward the camera) of the region's
-// own pixels within kCreaseRadiusPx; nullopt with fewer than kCreaseMinPx of them (a sliver's
-// normal is noise).
-constexpr int kCreaseRadiusPx = 4;
-constexpr int kCreaseMinPx = 20;
-struct LocalPatch {
-  Eigen::Vector3d centroid, normal;
-};
-std::optional<LocalPatch> local_patch(const PointCloud& cloud, const CandidateCrop& c,
-                                      const std::vector<int>& label, int x, int y) {
-  const int region = label[static_cast<std::size_t>(y * c.cw + x)];
-  Region r;
-  for (int v = std::max(0, y - kCreaseRadiusPx); v <= std::min(c.ch - 1, y + kCreaseRadiusPx); ++v)
-    for (int u = std::max(0, x - kCreaseRadiusPx); u <= std::min(c.cw - 1, x + kCreaseRadiusPx);
-         ++u) {
-      if (label[static_cast<std::size_t>(v * c.cw + u)] != region) continue;
-      const Eigen::Vector3d p = cloud.points.col(static_cast<Eigen::Index>(c.full(u, v)));
-      r.sum += p;
-      r.outer += p * p.transpose();
-      ++r.n;
-    }
-  if (static_cast<int>(r.n) < kCreaseMinPx) return std::nullopt;
-  const Eigen::Vector3d mean = r.sum / static_cast<double>(r.n);
-  const Eigen::Matrix3d cov = r.outer / static_cast<double>(r.n) - mean * mean.transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-  Eigen::Vector3d normal = es.eigenvectors().col(0);
-  if (normal.dot(mean) > 0.0) normal = -normal;  // toward the camera
-  return LocalPatch{mean, normal};
-}
-
-}  // namespace
-
-double concave_contact_share(const PointCloud& cloud, const CandidateCrop& c,
-                             const std::vector<int>& label, const std::vector<PixelPair>& pairs,
-                             double concavity_tolerance_deg) {
-  const double cos_tol = std::cos(concavity_tolerance_deg * kPi / 180.0);
-  int tested = 0, concave = 0;
-  for (const auto& [xa, ya, xb, yb] : pairs) {
-    const std::optional<LocalPatch> pa = local_patch(cloud, c, label, xa, ya);
-    const std::optional<LocalPatch> pb = local_patch(cloud, c, label, xb, yb);
-    if (!pa || !pb) continue;
-    ++tested;
-    if (pa->normal.dot(pb->normal) < cos_tol &&
-        (pa->normal - pb->normal).dot(pa->centroid - pb->centroid) <= 0.0)
-      ++concave;
-  }
-  return tested == 0 ? 0.0 : static_cast<double>(concave) / tested;
-}
-
-namespace {
-
 RegionGraph region_graph(const Crop& c, const RgbImage* rgb, const std::vector<int>& label,
                          int n_regions, const std::vector<std::uint8_t>& attached) {
   const int g = std::max(1, c.o.seed_edge_gap_px);
   std::vector<Region> regions(static_cast<std::size_t>(n_regions));
   std::vector<std::vector<std::uint32_t>> region_px(static_cast<std::size_t>(n_regions));
   std::map<std::pair<int, int>, std::pair<int, int>> contact;  // (a < b) -> (pairs, continuous)
-  std::map<std::pair<int, int>, std::vector<PixelPair>> continuous;  // (a < b) -> step-free pairs
   for (int y = 0; y < c.ch; ++y)
     for (int x = 0; x < c.cw; ++x) {
       const int a = label[static_cast<std::size_t>(y * c.cw + x)];
@@ -332,11 +279,7 @@ RegionGraph region_graph(const Crop& c, const RgbImage* rgb, const std::vector<i
         if (b < 0 || b == a) continue;
         auto& ct = contact[{std::min(a, b), std::max(a, b)}];
         ++ct.first;
-        if (!c.jump(p.z(), c.z_at(x + dx, y + dy))) {
-          ++ct.second;
-          if (c.o.concave_contact_share > 0.0)
-            continuous[{std::min(a, b), std::max(a, b)}].push_back({x, y, x + dx, y + dy});
-        }
+        if (!c.jump(p.z(), c.z_at(x + dx, y + dy))) ++ct.second;
       }
     }
   RegionGraph out;
@@ -372,15 +315,6 @@ RegionGraph region_graph(const Crop& c, const RgbImage* rgb, const std::vector<i
          distinct_lightness(surface[a], surface[b],
                             normal_angle_deg(*out.patches.at(a), *out.patches.at(b)), c.o)))
       continue;
-    // A concave crease at the boundary, pixel by pixel, where the whole regions' patches disagree
-    // too (LCCP's tolerance not the reason they would join): two objects, one on the other.
-    if (c.o.concave_contact_share > 0.0 &&
-        normal_angle_deg(*out.patches.at(a), *out.patches.at(b)) > c.o.concavity_tolerance_deg &&
-        concave_contact_share(c.cloud, c, label, continuous[ab], c.o.concavity_tolerance_deg) >=
-            c.o.concave_contact_share) {
-      out.concave.push_back(ab);
-      continue;
-    }
     out.adjacency.emplace(a, b);
     out.adjacency.emplace(b, a);
   }
@@ -410,8 +344,7 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
                                  const std::vector<std::uint8_t>& candidate,
                                  const std::vector<std::uint8_t>& seedable,
                                  const std::vector<std::uint8_t>& floors, const GroundingOptions& o,
-                                 const std::vector<std::uint8_t>& lab,
-                                 std::vector<std::pair<int, int>>* concave_segments) {
+                                 const std::vector<std::uint8_t>& lab) {
   std::vector<int> out(candidate.size(), -1);
   const std::optional<CandidateCrop> box =
       candidate_crop(candidate, cloud_cam.width_px, cloud_cam.height_px, kCropMarginPx);
@@ -458,12 +391,6 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
         na = number.emplace(s, static_cast<int>(number.size())).first->second;
       }
       out[c.full(x, y)] = na;
-    }
-  if (concave_segments != nullptr)
-    for (const auto& [a, b] : graph.concave) {
-      const int sa = number_of_region[static_cast<std::size_t>(a)],
-                sb = number_of_region[static_cast<std::size_t>(b)];
-      if (sa >= 0 && sb >= 0 && sa != sb) concave_segments->emplace_back(sa, sb);
     }
   return out;
 }

@@ -57,6 +57,15 @@ bool in_rect(int u, int v, int u0, int v0, int u1, int v1) {
 
 std::uint32_t px(int u, int v) { return static_cast<std::uint32_t>(v * kW + u); }
 
+// The pixel counts of the clusters a merge left non-empty, ascending.
+std::vector<std::size_t> sorted_sizes(const std::vector<pd::PixelCluster>& clusters) {
+  std::vector<std::size_t> sizes;
+  for (const pd::PixelCluster& cl : clusters)
+    if (!cl.pixels.empty()) sizes.push_back(cl.pixels.size());
+  std::sort(sizes.begin(), sizes.end());
+  return sizes;
+}
+
 }  // namespace
 
 TEST(GroundingStages, ValidPixelsAreTheDepthReadings) {
@@ -156,11 +165,8 @@ TEST(GroundingStages, MergeJoinsAStackedPieceButNotANeighbour) {
   ASSERT_EQ(set.clusters.size(), 3u);
   GroundingOptions o;
   pd::merge_pieces(set.clusters, t, o);
-  std::vector<std::size_t> sizes;
-  for (const pd::PixelCluster& cl : set.clusters)
-    if (!cl.pixels.empty()) sizes.push_back(cl.pixels.size());
-  std::sort(sizes.begin(), sizes.end());
-  EXPECT_EQ(sizes, (std::vector<std::size_t>{100, 400}));  // base + block (364 + 36), box apart
+  EXPECT_EQ(sorted_sizes(set.clusters),
+            (std::vector<std::size_t>{100, 400}));  // base + block (364 + 36), box apart
   for (const pd::PixelCluster& cl : set.clusters) {
     if (cl.pixels.size() == 400) {
       EXPECT_NEAR(cl.top_m, 0.08, 1e-12);
@@ -1019,11 +1025,7 @@ TEST(GroundingStages, RejoinCrossedJoinsABoxCutByARodButNotTwoBoxes) {
     set.clusters[2].surface = right;
     GroundingOptions o;
     pd::rejoin_crossed_pieces(set.clusters, t, o);
-    std::vector<std::size_t> sizes;
-    for (const pd::PixelCluster& cl : set.clusters)
-      if (!cl.pixels.empty()) sizes.push_back(cl.pixels.size());
-    std::sort(sizes.begin(), sizes.end());
-    return sizes;
+    return sorted_sizes(set.clusters);
   };
   const BlockOnBase crossed = scene_with(43, 48);
   // One box (32 x 20 px less the rod's 4 columns) and one rod (4 x 40 px).
@@ -1105,13 +1107,9 @@ TEST(GroundingStages, HollowInsideJoinsItsRimButNotANeighbourOrANestedObject) {
   EXPECT_GE(pd::seen_through_rim(set.clusters[1], set.clusters[0], 0.08, o.min_height_m, t), 0.5);
   EXPECT_EQ(pd::seen_through_rim(set.clusters[3], set.clusters[2], 0.08, o.min_height_m, t), 0.0);
   pd::join_hollow_insides(set.clusters, t, o);
-  std::vector<std::size_t> sizes;
-  for (const pd::PixelCluster& cl : set.clusters)
-    if (!cl.pixels.empty()) sizes.push_back(cl.pixels.size());
-  std::sort(sizes.begin(), sizes.end());
   std::vector<std::size_t> expected{n[0] + n[1], n[2], n[3], n[4] + n[5], n[6], n[7], n[8]};
   std::sort(expected.begin(), expected.end());
-  EXPECT_EQ(sizes, expected);
+  EXPECT_EQ(sorted_sizes(set.clusters), expected);
   // Off: nothing joins.
   pd::ClusterSet off = pd::make_clusters(labels, t, 10);
   GroundingOptions o_off;

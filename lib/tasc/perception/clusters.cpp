@@ -137,6 +137,19 @@ bool distinct_albedo(const PixelCluster& a, const PixelCluster& b, const TableGe
   return distinct_lightness(*a.surface, *b.surface, std::acos(cos_angle) * 180.0 / kPi, o);
 }
 
+// A cluster's top for the flat-top and rim tests: the 99th percentile of its heights above the
+// table, not the highest reading, which is ~3 sigma of depth noise above the surface (7 mm on the
+// synthetic scale, whose top then looked 25 % higher than the box standing on it saw it).
+constexpr double kTopQuantile = 0.99;
+double top_quantile_m(const PixelCluster& c, const TableGeometry& t) {
+  std::vector<double> hs;
+  hs.reserve(c.pixels.size());
+  for (std::uint32_t px : c.pixels) hs.push_back(t.height_m(px));
+  const std::size_t q = static_cast<std::size_t>(kTopQuantile * static_cast<double>(hs.size() - 1));
+  std::nth_element(hs.begin(), hs.begin() + static_cast<std::ptrdiff_t>(q), hs.end());
+  return hs[q];
+}
+
 }  // namespace
 
 std::vector<std::uint8_t> valid_pixels(const PointCloud& cloud_cam) {
@@ -169,11 +182,13 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
   const double seed_min_height_m = o.seed_height_factor * min_height_m;
   const double colour_d2_min = o.table_colour_sigmas * o.table_colour_sigmas;
   const std::vector<float> ground_m = local_table_offset_m(cloud, plane, o.local_table_window_px);
-  std::vector<double> height_m(n_px, 0.0);  // above the local table surface
+  std::vector<double> plane_height_m(n_px, 0.0);  // above the table plane
+  std::vector<double> height_m(n_px, 0.0);        // above the local table surface
   for (std::size_t i = 0; i < n_px; ++i)
-    if (valid[i])
-      height_m[i] = plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(i))) + plane.d -
-                    static_cast<double>(ground_m[i]);
+    if (valid[i]) {
+      plane_height_m[i] = plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(i))) + plane.d;
+      height_m[i] = plane_height_m[i] - static_cast<double>(ground_m[i]);
+    }
   const std::vector<std::uint8_t> thin =
       colour_d2.empty() ? std::vector<std::uint8_t>(n_px, 0)
                         : thin_object_pixels(height_m, valid, plane.table_px, colour_d2,
@@ -181,7 +196,7 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
   for (std::size_t i = 0; i < n_px; ++i) {
     if (!valid[i]) continue;
     const Eigen::Vector3d p = cloud.points.col(static_cast<Eigen::Index>(i));
-    const double h_plane = plane.n_cam.dot(p) + plane.d;
+    const double h_plane = plane_height_m[i];
     const double h = height_m[i];
     const bool off_table_colour =
         !colour_d2.empty() && static_cast<double>(colour_d2[i]) > colour_d2_min;
@@ -582,21 +597,10 @@ void support_heights(std::vector<PixelCluster>& clusters, const TableGeometry& t
   for (std::size_t k = 0; k < clusters.size(); ++k)
     for (std::uint32_t px : clusters[k].pixels) owner[px] = static_cast<int>(k);
   constexpr int kNextToPx = 2;  // "next to": within this many pixels in the image
-  // Each cluster's top for the flat-top test: the 99th percentile of its heights, not the highest
-  // reading, which is ~3 sigma of depth noise above the surface (7 mm on the synthetic scale, whose
-  // top then looked 25 % higher than the box standing on it saw it).
-  constexpr double kTopQuantile = 0.99;
+  // Each cluster's top for the flat-top test (top_quantile_m), computed when first needed.
   std::vector<double> robust_top_m(clusters.size(), kInf);
   auto robust_top = [&](std::size_t b) {
-    if (robust_top_m[b] == kInf) {
-      std::vector<double> hs;
-      hs.reserve(clusters[b].pixels.size());
-      for (std::uint32_t px : clusters[b].pixels) hs.push_back(t.height_m(px));
-      const std::size_t q =
-          static_cast<std::size_t>(kTopQuantile * static_cast<double>(hs.size() - 1));
-      std::nth_element(hs.begin(), hs.begin() + q, hs.end());
-      robust_top_m[b] = hs[q];
-    }
+    if (robust_top_m[b] == kInf) robust_top_m[b] = top_quantile_m(clusters[b], t);
     return robust_top_m[b];
   };
   std::vector<std::optional<InnerSurface>> inner_m(clusters.size());
@@ -843,7 +847,6 @@ void join_hollow_insides(std::vector<PixelCluster>& clusters, const TableGeometr
                          const GroundingOptions& o) {
   if (!(o.hollow_inside_fraction > 0.0)) return;
   const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
-  constexpr double kTopQuantile = 0.99;  // the rim's height: not the noisiest reading
   bool joined = true;
   while (joined) {  // a hollow object in three pieces (a floor cut off) joins in two steps
     joined = false;
@@ -851,16 +854,8 @@ void join_hollow_insides(std::vector<PixelCluster>& clusters, const TableGeometr
     std::vector<double> top_m(clusters.size(), 0.0);
     for (std::size_t k = 0; k < clusters.size(); ++k) {
       if (clusters[k].pixels.empty()) continue;
-      std::vector<double> hs;
-      hs.reserve(clusters[k].pixels.size());
-      for (std::uint32_t px : clusters[k].pixels) {
-        owner[px] = static_cast<int>(k);
-        hs.push_back(t.height_m(px));
-      }
-      const std::size_t q =
-          static_cast<std::size_t>(kTopQuantile * static_cast<double>(hs.size() - 1));
-      std::nth_element(hs.begin(), hs.begin() + static_cast<std::ptrdiff_t>(q), hs.end());
-      top_m[k] = hs[q];
+      for (std::uint32_t px : clusters[k].pixels) owner[px] = static_cast<int>(k);
+      top_m[k] = top_quantile_m(clusters[k], t);  // the rim's height: not the noisiest reading
     }
     std::set<std::pair<int, int>> touching;  // (a < b), 4-neighbours in the image
     for (std::size_t a = 0; a < clusters.size(); ++a)

@@ -547,8 +547,7 @@ InnerSurface inner_surface(const PixelCluster& c, const TableGeometry& t, double
                            const GroundingOptions& o) {
   InnerSurface out;
   const FootprintCircle circle = footprint_circle(c.footprint, /*drop_outside=*/true);
-  out.circular =
-      circle.relative_residual <= kMaxCircleResidual && circle.second_gap_rad <= kMaxCircularGapRad;
+  out.circular = circle.circular();
   if (!circle.round() || c.pixels.empty()) return out;
   out.axis = circle.centre;
   out.radius_m = circle.radius_m;

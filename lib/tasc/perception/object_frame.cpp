@@ -320,6 +320,10 @@ bool FootprintCircle::round() const {
          coverage_rad >= kMinArcCoverageRad;
 }
 
+bool FootprintCircle::circular() const {
+  return relative_residual <= kMaxCircleResidual && second_gap_rad <= kMaxCircularGapRad;
+}
+
 ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& up_world,
                       std::optional<double> table_height_m) {
   ObjectFrame f;

@@ -446,6 +446,10 @@ struct FootprintCircle {
   double relative_residual = std::numeric_limits<double>::infinity();
   double coverage_rad = 0.0, second_gap_rad = 0.0;
   bool round() const;
+  // circular(): residual <= kMaxCircleResidual and second gap <= kMaxCircularGapRad, whatever the
+  // coverage (a support whose footprint is a circle, its handle or a child breaking it up to that
+  // gap: inner_surface).
+  bool circular() const;
 };
 // drop_outside: vertices more than kMaxCircleResidual of the radius outside the fit are dropped
 // too (a mug's handle: the body's circle; inner_surface), not only those inside it.

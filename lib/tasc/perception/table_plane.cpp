@@ -427,16 +427,6 @@ std::size_t count_plane_inliers(const float* x, const float* y, const float* z, 
   return count;
 }
 
-std::size_t pcl_plane_inlier_count(const float* x, const float* y, const float* z, std::size_t n,
-                                   const Eigen::Vector4f& plane, double threshold) {
-  pcl::PointCloud<pcl::PointXYZ>::Ptr pc(new pcl::PointCloud<pcl::PointXYZ>);
-  for (std::size_t i = 0; i < n; ++i) pc->push_back(pcl::PointXYZ(x[i], y[i], z[i]));
-  pcl::SampleConsensusModelPlane<pcl::PointXYZ> model(pc);
-  Eigen::VectorXf c(4);
-  c << plane[0], plane[1], plane[2], plane[3];
-  return model.countWithinDistance(c, threshold);
-}
-
 namespace {
 pcl::PointCloud<pcl::PointXYZ>::Ptr cloud_of(const float* x, const float* y, const float* z,
                                              std::size_t n) {
@@ -445,6 +435,14 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr cloud_of(const float* x, const float* y, con
   return pc;
 }
 }  // namespace
+
+std::size_t pcl_plane_inlier_count(const float* x, const float* y, const float* z, std::size_t n,
+                                   const Eigen::Vector4f& plane, double threshold) {
+  pcl::SampleConsensusModelPlane<pcl::PointXYZ> model(cloud_of(x, y, z, n));
+  Eigen::VectorXf c(4);
+  c << plane[0], plane[1], plane[2], plane[3];
+  return model.countWithinDistance(c, threshold);
+}
 
 std::vector<int> grid_radius_neighbours(const float* x, const float* y, const float* z,
                                         std::size_t n, std::size_t query, double radius_m) {

@@ -315,7 +315,8 @@ std::vector<std::uint8_t> flat_colour_bars(const std::vector<std::uint8_t>& cand
 }
 
 std::vector<std::uint8_t> outside_of(const std::vector<std::uint8_t>& mask, int width_px,
-                                     int height_px, int closing_px) {
+                                     int height_px, int closing_px,
+                                     std::vector<std::uint8_t>* closed_out) {
   const int W = width_px, H = height_px;
   cv::Mat closed(H, W, CV_8U);
   for (int i = 0; i < W * H; ++i)
@@ -324,6 +325,8 @@ std::vector<std::uint8_t> outside_of(const std::vector<std::uint8_t>& mask, int 
     cv::morphologyEx(closed, closed, cv::MORPH_CLOSE,
                      cv::getStructuringElement(cv::MORPH_RECT,
                                                cv::Size(2 * closing_px + 1, 2 * closing_px + 1)));
+  if (closed_out)
+    closed_out->assign(closed.ptr<std::uint8_t>(), closed.ptr<std::uint8_t>() + W * H);
   cv::Mat open = closed == 0, comp;
   const int n = cv::connectedComponents(open, comp, 4, CV_32S);
   std::vector<std::uint8_t> border(static_cast<std::size_t>(n), 0);
@@ -801,24 +804,18 @@ double seen_through_rim(const PixelCluster& inside, const PixelCluster& wall, do
                                box(1) + (j - kPadCells + 0.5) * cell_m);
       if (!t.seen_beyond(xy, rim_m, band_m)) blocked[static_cast<std::size_t>(j * gw + i)] = 1;
     }
-  const std::vector<std::uint8_t> outside = outside_of(blocked, gw, gh, 1);
+  std::vector<std::uint8_t> closed;
+  const std::vector<std::uint8_t> outside = outside_of(blocked, gw, gh, 1, &closed);
   // The opening: the enclosed cells that the same closing leaves open (not the one-cell gaps
   // between a flat top's sparse readings).
-  cv::Mat closed(gh, gw, CV_8U);
-  for (int k = 0; k < gw * gh; ++k)
-    closed.ptr<std::uint8_t>()[k] = blocked[static_cast<std::size_t>(k)];
-  cv::morphologyEx(closed, closed, cv::MORPH_CLOSE,
-                   cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
   std::vector<std::uint8_t> open_cell(static_cast<std::size_t>(gw) * gh, 0);
-  for (int k = 0; k < gw * gh; ++k)
-    open_cell[static_cast<std::size_t>(k)] =
-        !closed.ptr<std::uint8_t>()[k] && !outside[static_cast<std::size_t>(k)] ? 1 : 0;
+  for (std::size_t k = 0; k < open_cell.size(); ++k)
+    open_cell[k] = !closed[k] && !outside[k] ? 1 : 0;
   // The wall must be that rim's wall: most of its points (its outer surface below the rim) lie on
   // the table within kMaxRimWidthM of the opening (a plate's own rim encloses its inside; the
   // scale it touches has most of its footprint far from it). A mug's handle may stick out.
-  cv::Mat opening(gh, gw, CV_8U, cv::Scalar(0));
-  for (int k = 0; k < gw * gh; ++k)
-    opening.ptr<std::uint8_t>()[k] = open_cell[static_cast<std::size_t>(k)];
+  cv::Mat opening(gh, gw, CV_8U);
+  std::copy(open_cell.begin(), open_cell.end(), opening.ptr<std::uint8_t>());
   const int reach = static_cast<int>(std::ceil(kMaxRimWidthM / cell_m));
   cv::dilate(opening, opening,
              cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * reach + 1, 2 * reach + 1)));

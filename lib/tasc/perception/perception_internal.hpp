@@ -96,9 +96,10 @@ std::optional<CandidateCrop> candidate_crop(const std::vector<std::uint8_t>& can
 // pixels not in the mask are enclosed by it: the inside of a hollow object seen through its rim
 // (its inner floor, below the height threshold), a handle's hole, and gaps up to 2 closing_px
 // wide (depth dropouts on a rim do not open the inside to the table). OpenCV morphology and
-// connected components.
+// connected components. `closed` (optional): the closed mask itself, 1 inside, 0 elsewhere.
 std::vector<std::uint8_t> outside_of(const std::vector<std::uint8_t>& mask, int width_px,
-                                     int height_px, int closing_px);
+                                     int height_px, int closing_px,
+                                     std::vector<std::uint8_t>* closed = nullptr);
 
 // Organized segmentation of candidate pixels: connected components where pixels up to
 // link_radius_px apart are linked unless a depth jump (or the optional normal / colour cut)

@@ -1132,3 +1132,117 @@ TEST(GroundingStages, HollowInsideJoinsItsRimButNotANeighbourOrANestedObject) {
     EXPECT_EQ(apart, darker > o.lightness_min_log_ratio) << darker;
   }
 }
+
+namespace {
+
+// Labelled boxes at heights above the table (top view of the grid camera): label k is rects[k]
+// (u0, v0, u1, v1) at heights_m[k]; the clusters with hand-set surface colours chroma[k]
+// (spread spread[k]).
+struct Part {
+  int u0, v0, u1, v1;
+  double height_m;
+  Eigen::Vector3d chroma;
+  double spread = 5.0;
+};
+struct PartsScene {
+  PointCloud cloud;
+  std::vector<int> labels;
+  pd::CameraPlane plane;
+};
+PartsScene parts_scene(const std::vector<Part>& parts) {
+  auto label_at = [&](int u, int v) {
+    for (std::size_t k = 0; k < parts.size(); ++k)
+      if (in_rect(u, v, parts[k].u0, parts[k].v0, parts[k].u1, parts[k].v1))
+        return static_cast<int>(k);
+    return -1;
+  };
+  PartsScene s;
+  s.cloud = tasc::test::organized_cloud([&](int u, int v) {
+    const int k = label_at(u, v);
+    return k < 0 ? kTableZ : kTableZ - parts[static_cast<std::size_t>(k)].height_m;
+  });
+  s.labels.assign(static_cast<std::size_t>(kW * kH), -1);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) s.labels[px(u, v)] = label_at(u, v);
+  s.plane = table_plane(s.cloud);
+  return s;
+}
+std::vector<std::size_t> sizes_after_attached_parts(const std::vector<Part>& parts,
+                                                    const GroundingOptions& o) {
+  const PartsScene s = parts_scene(parts);
+  const pd::TableGeometry t(s.cloud, s.plane, tasc::test::grid_camera());
+  pd::ClusterSet set = pd::make_clusters(s.labels, t, 10);
+  EXPECT_EQ(set.clusters.size(), parts.size());  // labels in order, none a fragment
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    pd::SurfaceColour c;
+    c.chroma = parts[k].chroma;
+    c.spread = parts[k].spread;
+    set.clusters[k].surface = c;
+  }
+  pd::join_attached_parts(set.clusters, t, o);
+  for (const pd::PixelCluster& cl : set.clusters)
+    EXPECT_TRUE(std::is_sorted(cl.pixels.begin(), cl.pixels.end()));
+  return sorted_sizes(set.clusters);
+}
+std::size_t area_px(const Part& p) {
+  return static_cast<std::size_t>((p.u1 - p.u0 + 1) * (p.v1 - p.v0 + 1));
+}
+
+}  // namespace
+
+TEST(GroundingStages, ASmallPartTouchingOnlyItsWholeInThreeDJoinsIt) {
+  // Heights 3-5 cm above a table 1 m away: a pixel covers (0.96 / 600)^2 m^2, so
+  // min_visible_area_m2 (10 cm^2) is ~390 px. Depth steps: 4-neighbours whose depths differ by
+  // more than 2 % + 4 mm (2.3 cm here); 1 cm between a body and its handle is no step.
+  const Eigen::Vector3d grey(30, 30, 30), green(30, 55, 30), other_grey(30, 30, 33);
+  const std::vector<Part> parts{
+      {20, 20, 49, 49, 0.05, grey},        // 0: body, 900 px
+      {50, 30, 55, 37, 0.04, grey},        // 1: handle, 48 px, touches only the body: joins
+      {30, 50, 37, 55, 0.005, grey},       // 2: touches the body across a 4.5 cm depth step
+      {10, 28, 19, 35, 0.04, grey},        // 3: touches the body and box 4 in 3-D: stays
+      {10, 36, 17, 50, 0.04, other_grey},  // 4: box, 120 px, touches only 3, which is smaller
+      {50, 40, 55, 47, 0.04, green},       // 5: not the body's colour (25 apart, spread 5)
+      {50, 0, 74, 24, 0.04, grey},         // 6: 500 px (over 10 cm^2): an object alone
+  };
+  GroundingOptions o;
+  std::vector<std::size_t> expected{area_px(parts[0]) + area_px(parts[1])};
+  for (std::size_t k = 2; k < parts.size(); ++k) expected.push_back(area_px(parts[k]));
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(sizes_after_attached_parts(parts, o), expected);
+  // Piece 5 is not distinct_surfaces from the body (25 < 4 x spread 10) yet not of its colour.
+  std::vector<Part> spread_parts = parts;
+  spread_parts[5].spread = 10.0;
+  EXPECT_EQ(sizes_after_attached_parts(spread_parts, o), expected);
+  // Off: nothing joins.
+  GroundingOptions off;
+  off.attached_part_share = 0.0;
+  std::vector<std::size_t> apart;
+  for (const Part& p : parts) apart.push_back(area_px(p));
+  std::sort(apart.begin(), apart.end());
+  EXPECT_EQ(sizes_after_attached_parts(parts, off), apart);
+}
+
+TEST(GroundingStages, APartEnclosedBetweenTwoJoinsTheOneWhoseColourItHas) {
+  // A drill lying on the table: body above, battery below, the handle between them (12 x 4 px:
+  // outline 32 pixel pairs, 12 to the body and 12 to the battery, both step-free: 0.75 of it is
+  // joint, over attached_part_share). It joins the one whose colour it has; a part as wide but
+  // 16 px tall (outline 56, joint 24: 0.43) stays, though it touches both in 3-D.
+  const Eigen::Vector3d black(25, 25, 25), orange(55, 30, 10), blue(10, 30, 55);
+  auto drill = [&](const Eigen::Vector3d& handle, int handle_rows) {
+    const int v1 = 35 + handle_rows - 1;
+    return std::vector<Part>{{20, 20, 59, 34, 0.05, black},             // body, 600 px
+                             {30, 35, 41, v1, 0.04, handle},            // handle
+                             {20, v1 + 1, 59, v1 + 15, 0.05, orange}};  // battery, 600 px
+  };
+  GroundingOptions o;
+  EXPECT_EQ(sizes_after_attached_parts(drill(black, 4), o), (std::vector<std::size_t>{600, 648}));
+  EXPECT_EQ(sizes_after_attached_parts(drill(orange, 4), o), (std::vector<std::size_t>{600, 648}));
+  EXPECT_EQ(sizes_after_attached_parts(drill(blue, 4), o),
+            (std::vector<std::size_t>{48, 600, 600}));  // the colour of neither: stays
+  EXPECT_EQ(sizes_after_attached_parts(drill(black, 16), o),
+            (std::vector<std::size_t>{192, 600, 600}));  // more free than joint outline
+  // The handle's depth steps away from both (1 cm above the table): not touching in 3-D.
+  std::vector<Part> stepped = drill(black, 4);
+  stepped[1].height_m = 0.01;
+  EXPECT_EQ(sizes_after_attached_parts(stepped, o), (std::vector<std::size_t>{48, 600, 600}));
+}

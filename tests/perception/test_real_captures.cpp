@@ -234,6 +234,9 @@ TEST(RealCaptures, TableB) {
                  {}});
 }
 TEST(RealCaptures, TableC) {
+  // The drill's battery is a node of its own (the one spurious node allowed): LCCP cuts it from
+  // the handle at a concave junction and its orange is not the black handle's colour. The handle
+  // joins the body (join_attached_parts: most of its outline touches the body and the battery).
   check_capture({"table_c",
                  {{"cracker box", 262, 60},
                   {"mustard bottle", 195, 140},
@@ -245,12 +248,7 @@ TEST(RealCaptures, TableC) {
                   {"dark blue mug", 480, 130},
                   {"white bowl", 412, 250}},
                  {},
-                 {},
-                 // The drill in pieces: its handle, and its battery (in the teal bowl's node until
-                 // the appearance cue kept the orange battery and the teal bowl apart). The teal
-                 // bowl's front rim, a node of its own before, is in the bowl's node since thin
-                 // pieces next to a region became regions (merged by the broken-piece rule).
-                 1});
+                 {}});
 }
 TEST(RealCaptures, TableD) {
   check_capture(

@@ -137,6 +137,15 @@ bool distinct_albedo(const PixelCluster& a, const PixelCluster& b, const TableGe
   return distinct_lightness(*a.surface, *b.surface, std::acos(cos_angle) * 180.0 / kPi, o);
 }
 
+// A piece of a larger cluster's surface has a colour that surface has: its median chromaticity
+// within the larger one's spread of it (at least surface_colour_min_difference; true without
+// surface colours or with the cue off). merge_pieces' broken-piece rule, join_attached_parts.
+bool colour_of(const PixelCluster& piece, const PixelCluster& big, const GroundingOptions& o) {
+  if (!piece.surface || !big.surface || !(o.surface_colour_min_difference > 0.0)) return true;
+  return (piece.surface->chroma - big.surface->chroma).norm() <=
+         std::max(o.surface_colour_min_difference, big.surface->spread);
+}
+
 // A cluster's top for the flat-top and rim tests: the 99th percentile of its heights above the
 // table, not the highest reading, which is ~3 sigma of depth noise above the surface (7 mm on the
 // synthetic scale, whose top then looked 25 % higher than the box standing on it saw it).
@@ -721,21 +730,13 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
       inside += inside_hull(base.footprint, t.on_table(piece.pixels[i])) ? 1 : 0;
     return static_cast<double>(inside) >= o.merge_footprint_fraction * static_cast<double>(tested);
   };
-  // A broken piece is a piece of the larger one's surface, so its colour is one that surface
-  // has: its median chromaticity within the larger one's spread of it (at least
-  // surface_colour_min_difference; true without surface colours or with the cue off).
-  auto colour_of = [&](const PixelCluster& piece, const PixelCluster& big) {
-    if (!piece.surface || !big.surface || !(o.surface_colour_min_difference > 0.0)) return true;
-    return (piece.surface->chroma - big.surface->chroma).norm() <=
-           std::max(o.surface_colour_min_difference, big.surface->spread);
-  };
   auto broken_piece = [&](const PixelCluster& piece, const PixelCluster& big) {
     const double iw =
         std::min(piece.box_px(2), big.box_px(2)) - std::max(piece.box_px(0), big.box_px(0)) + 1;
     const double ih =
         std::min(piece.box_px(3), big.box_px(3)) - std::max(piece.box_px(1), big.box_px(1)) + 1;
     return iw > 0 && ih > 0 && iw * ih >= 0.5 * box_area(piece.box_px) &&
-           !distinct_appearance(piece, big, o) && colour_of(piece, big) &&
+           !distinct_appearance(piece, big, o) && colour_of(piece, big, o) &&
            gap_m(piece, big) <= o.merge_gap_m;
   };
   for (std::size_t k = clusters.size(); k-- > 1;) {
@@ -998,6 +999,80 @@ void absorb_fragments(std::vector<PixelCluster>& clusters,
   }
   for (std::size_t k = 0; k < clusters.size(); ++k)
     if (grown[k]) std::sort(clusters[k].pixels.begin(), clusters[k].pixels.end());
+}
+
+void join_attached_parts(std::vector<PixelCluster>& clusters, const TableGeometry& t,
+                         const GroundingOptions& o) {
+  if (!(o.attached_part_share > 0.0)) return;
+  const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
+  const int n = static_cast<int>(clusters.size());
+  std::vector<int> owner(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), -1);
+  for (int k = 0; k < n; ++k)
+    for (std::uint32_t px : clusters[static_cast<std::size_t>(k)].pixels) owner[px] = k;
+  // Outline pairs per cluster; per pair of clusters (a < b) their pixel pairs and step-free ones.
+  std::vector<std::size_t> outline(clusters.size(), 0);
+  std::map<std::pair<int, int>, std::pair<int, int>> contact;
+  for (int a = 0; a < n; ++a)
+    for (std::uint32_t px : clusters[static_cast<std::size_t>(a)].pixels) {
+      const int u = static_cast<int>(px % static_cast<std::uint32_t>(W)),
+                v = static_cast<int>(px / static_cast<std::uint32_t>(W));
+      for (const auto& [du, dv] :
+           {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+        if (u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) {
+          ++outline[static_cast<std::size_t>(a)];
+          continue;
+        }
+        const std::size_t q = static_cast<std::size_t>((v + dv) * W + u + du);
+        const int b = owner[q];
+        if (b == a) continue;
+        ++outline[static_cast<std::size_t>(a)];
+        if (b < a) continue;  // counted from the lower index, once per pair
+        const double za = t.cloud_cam.points(2, px), zb = t.cloud_cam.points(2, q);
+        auto& ct = contact[{a, b}];
+        ++ct.first;
+        if (std::abs(za - zb) <= o.depth_jump_ratio * std::min(za, zb) + o.depth_jump_min_m)
+          ++ct.second;
+      }
+    }
+  // Per cluster: the clusters it touches in 3-D with their step-free pairs.
+  std::vector<std::vector<std::pair<int, int>>> touching(clusters.size());
+  for (const auto& [ab, ct] : contact) {
+    if (ct.first < o.min_contact_pairs || 2 * ct.second < ct.first) continue;
+    touching[static_cast<std::size_t>(ab.first)].emplace_back(ab.second, ct.second);
+    touching[static_cast<std::size_t>(ab.second)].emplace_back(ab.first, ct.second);
+  }
+  std::vector<int> target(clusters.size(), -1);
+  for (int a = 0; a < n; ++a) {
+    const PixelCluster& part = clusters[static_cast<std::size_t>(a)];
+    const auto& near = touching[static_cast<std::size_t>(a)];
+    if (part.pixels.empty() || !part.surface || near.empty()) continue;
+    std::size_t joint = 0;
+    int best = -1, best_pairs = 0;
+    for (const auto& [b, pairs] : near) {
+      joint += static_cast<std::size_t>(pairs);
+      const PixelCluster& whole = clusters[static_cast<std::size_t>(b)];
+      if (whole.pixels.size() <= part.pixels.size() || !whole.surface ||
+          distinct_appearance(part, whole, o) || !colour_of(part, whole, o) || pairs <= best_pairs)
+        continue;
+      best = b;
+      best_pairs = pairs;
+    }
+    if (best < 0) continue;
+    const bool small_alone = part.area_m2 < o.min_visible_area_m2 && near.size() == 1;
+    const bool enclosed =
+        static_cast<double>(joint) >=
+        o.attached_part_share * static_cast<double>(outline[static_cast<std::size_t>(a)]);
+    if (small_alone || enclosed) target[static_cast<std::size_t>(a)] = best;
+  }
+  // A whole is larger than its part, so the targets form no cycle: each part goes to the end of
+  // its chain.
+  for (int a = 0; a < n; ++a) {
+    int root = target[static_cast<std::size_t>(a)];
+    if (root < 0) continue;
+    while (target[static_cast<std::size_t>(root)] >= 0)
+      root = target[static_cast<std::size_t>(root)];
+    join_clusters(clusters[static_cast<std::size_t>(root)], clusters[static_cast<std::size_t>(a)]);
+  }
 }
 
 bool plausible_object(double area_m2, const GroundedObject& g, const GroundingOptions& o) {

@@ -224,6 +224,7 @@ void ground_geometric(const Context& c, const CameraPlane& plane,
   join_hollow_insides(set.clusters, table, o);
   rejoin_crossed_pieces(set.clusters, table, o);
   absorb_fragments(set.clusters, set.fragments, table, o);
+  join_attached_parts(set.clusters, table, o);
   support_heights(set.clusters, table, o);
   const auto t_segmented = Clock::now();
   result.timings.segmentation_s = seconds_between(t_start, t_segmented);

@@ -243,6 +243,12 @@ struct GroundingOptions {
   // pixels seen through the rim's opening (the line of sight crosses the rim's height inside the
   // ring the rim encloses): a mug's or cup's inside and its outer wall. 0 = off.
   double hollow_inside_fraction = 0.5;
+  // Attached parts (watershed-lccp with colours; join_attached_parts): a segment joins the one
+  // larger segment whose colour it has when it touches it in 3-D and (a) is too small to be an
+  // object alone (under min_visible_area_m2) and touches no other segment in 3-D (a mug's
+  // handle), or (b) at least this share of its outline touches other segments in 3-D (a drill's
+  // handle between its body and its battery: more joint than free outline). 0 = off.
+  double attached_part_share = 0.5;
   double stacked_top_fraction = 0.8;  // a child stands on a lower object whose pixels next to
                                       // it are this high (share of its top): the child's base
 

@@ -423,6 +423,24 @@ void absorb_fragments(std::vector<PixelCluster>& clusters,
                       std::vector<std::vector<std::uint32_t>>& fragments,
                       const TableGeometry& table, const GroundingOptions& options);
 
+// 5a. Attached parts (after the fragments; watershed-lccp with surface colours; docs/perception.md,
+// "Attached parts"): LCCP cuts an object at a concave junction between its parts (a mug's body and
+// its handle, a drill's body and its handle), and no merge rule joins them (the part sticks out of
+// the whole's footprint and image box). Two clusters touch in 3-D when at least min_contact_pairs
+// 4-neighbour pixel pairs join them in the image and at least half of those pairs have no depth
+// step (depth_jump_ratio, depth_jump_min_m). A cluster joins a larger one that it touches in 3-D,
+// that is not distinct_surfaces from it and whose colour it has (its median chromaticity within
+// the larger one's spread, at least surface_colour_min_difference, of the larger one's median:
+// the broken-piece rule's colour test) when (a) it is under min_visible_area_m2 (too small to be
+// an object alone) and touches no other cluster in 3-D, or (b) at least attached_part_share of
+// its outline (its pixels' 4-neighbour pairs to pixels not its own, or off the image) are step-free
+// pairs to clusters it touches in 3-D: more joint than free outline (Hoffman and Singh's
+// protrusion below 1), so it lies between parts, not beside them; it joins the one of longest
+// step-free contact. Decided on the clusters as they come in, then applied (a chain of parts goes
+// to its last larger one). Clusters without a surface colour are left alone. 0 = off.
+void join_attached_parts(std::vector<PixelCluster>& clusters, const TableGeometry& table,
+                         const GroundingOptions& options);
+
 // 6. Filter: true when a cluster of this visible area, grounded as `object`, is a plausible
 // object (documented size limits: minimum visible area, extents, width).
 bool plausible_object(double area_m2, const GroundedObject& object,

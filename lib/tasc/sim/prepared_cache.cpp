@@ -39,7 +39,7 @@ constexpr std::size_t kHashChunkBytes = 1 << 16;
 // added here (the size check below fails to compile until it is, on the usual 64-bit libstdc++).
 OrderedJson grounding_options_json(const GroundingOptions& o) {
 #if defined(__GLIBCXX__) && defined(__x86_64__)
-  static_assert(sizeof(GroundingOptions) == 464,
+  static_assert(sizeof(GroundingOptions) == 472,
                 "GroundingOptions changed: add the new field to grounding_options_json "
                 "(the prepared-scene key), then update this size");
 #endif
@@ -107,6 +107,7 @@ OrderedJson grounding_options_json(const GroundingOptions& o) {
   TASC_KEY_FIELD(lightness_max_normal_angle_deg);
   TASC_KEY_FIELD(crossed_gap_fraction);
   TASC_KEY_FIELD(hollow_inside_fraction);
+  TASC_KEY_FIELD(attached_part_share);
   TASC_KEY_FIELD(stacked_top_fraction);
   TASC_KEY_FIELD(min_object_points);
 #undef TASC_KEY_FIELD

@@ -1194,19 +1194,23 @@ TEST(GroundingStages, ASmallPartTouchingOnlyItsWholeInThreeDJoinsIt) {
   // Heights 3-5 cm above a table 1 m away: a pixel covers (0.96 / 600)^2 m^2, so
   // min_visible_area_m2 (10 cm^2) is ~390 px. Depth steps: 4-neighbours whose depths differ by
   // more than 2 % + 4 mm (2.3 cm here); 1 cm between a body and its handle is no step.
-  const Eigen::Vector3d grey(30, 30, 30), green(30, 55, 30), other_grey(30, 30, 33);
+  const Eigen::Vector3d grey(30, 30, 30), green(30, 55, 30), other_grey(30, 30, 33),
+      blue(10, 30, 55);
   const std::vector<Part> parts{
       {20, 20, 49, 49, 0.05, grey},        // 0: body, 900 px
       {50, 30, 55, 37, 0.04, grey},        // 1: handle, 48 px, touches only the body: joins
       {30, 50, 37, 55, 0.005, grey},       // 2: touches the body across a 4.5 cm depth step
-      {10, 28, 19, 35, 0.04, grey},        // 3: touches the body and box 4 in 3-D: stays
+      {10, 28, 19, 35, 0.04, grey},        // 3: touches the body and box 4, both its colour: stays
       {10, 36, 17, 50, 0.04, other_grey},  // 4: box, 120 px, touches only 3, which is smaller
       {50, 40, 55, 47, 0.04, green},       // 5: not the body's colour (25 apart, spread 5)
       {50, 0, 74, 24, 0.04, grey},         // 6: 500 px (over 10 cm^2): an object alone
+      {40, 50, 47, 55, 0.04, grey},        // 7: touches the body and box 8 in 3-D: joins the body
+      {40, 56, 49, 70, 0.04, blue},        // 8: 150 px, distinct from 7: no whole 7 belongs to
   };
   GroundingOptions o;
-  std::vector<std::size_t> expected{area_px(parts[0]) + area_px(parts[1])};
-  for (std::size_t k = 2; k < parts.size(); ++k) expected.push_back(area_px(parts[k]));
+  std::vector<std::size_t> expected{area_px(parts[0]) + area_px(parts[1]) + area_px(parts[7])};
+  for (std::size_t k = 2; k < parts.size(); ++k)
+    if (k != 7) expected.push_back(area_px(parts[k]));
   std::sort(expected.begin(), expected.end());
   EXPECT_EQ(sizes_after_attached_parts(parts, o), expected);
   // Piece 5 is not distinct_surfaces from the body (25 < 4 x spread 10) yet not of its colour.
@@ -1226,7 +1230,8 @@ TEST(GroundingStages, APartEnclosedBetweenTwoJoinsTheOneWhoseColourItHas) {
   // A drill lying on the table: body above, battery below, the handle between them (12 x 4 px:
   // outline 32 pixel pairs, 12 to the body and 12 to the battery, both step-free: 0.75 of it is
   // joint, over attached_part_share). It joins the one whose colour it has; a part as wide but
-  // 16 px tall (outline 56, joint 24: 0.43) stays, though it touches both in 3-D.
+  // 40 px tall (480 px, over min_visible_area_m2; outline 104, joint 24: 0.23) stays, though it
+  // touches both in 3-D.
   const Eigen::Vector3d black(25, 25, 25), orange(55, 30, 10), blue(10, 30, 55);
   auto drill = [&](const Eigen::Vector3d& handle, int handle_rows) {
     const int v1 = 35 + handle_rows - 1;
@@ -1239,8 +1244,8 @@ TEST(GroundingStages, APartEnclosedBetweenTwoJoinsTheOneWhoseColourItHas) {
   EXPECT_EQ(sizes_after_attached_parts(drill(orange, 4), o), (std::vector<std::size_t>{600, 648}));
   EXPECT_EQ(sizes_after_attached_parts(drill(blue, 4), o),
             (std::vector<std::size_t>{48, 600, 600}));  // the colour of neither: stays
-  EXPECT_EQ(sizes_after_attached_parts(drill(black, 16), o),
-            (std::vector<std::size_t>{192, 600, 600}));  // more free than joint outline
+  EXPECT_EQ(sizes_after_attached_parts(drill(black, 40), o),
+            (std::vector<std::size_t>{480, 600, 600}));  // more free than joint outline
   // The handle's depth steps away from both (1 cm above the table): not touching in 3-D.
   std::vector<Part> stepped = drill(black, 4);
   stepped[1].height_m = 0.01;

@@ -1046,19 +1046,20 @@ void join_attached_parts(std::vector<PixelCluster>& clusters, const TableGeometr
     const PixelCluster& part = clusters[static_cast<std::size_t>(a)];
     const auto& near = touching[static_cast<std::size_t>(a)];
     if (part.pixels.empty() || !part.surface || near.empty()) continue;
-    std::size_t joint = 0;
+    std::size_t joint = 0, wholes = 0;  // wholes: the neighbours in 3-D whose colour it has
     int best = -1, best_pairs = 0;
     for (const auto& [b, pairs] : near) {
       joint += static_cast<std::size_t>(pairs);
       const PixelCluster& whole = clusters[static_cast<std::size_t>(b)];
-      if (whole.pixels.size() <= part.pixels.size() || !whole.surface ||
-          distinct_appearance(part, whole, o) || !colour_of(part, whole, o) || pairs <= best_pairs)
+      if (!whole.surface || distinct_appearance(part, whole, o) || !colour_of(part, whole, o))
         continue;
+      ++wholes;
+      if (whole.pixels.size() <= part.pixels.size() || pairs <= best_pairs) continue;
       best = b;
       best_pairs = pairs;
     }
     if (best < 0) continue;
-    const bool small_alone = part.area_m2 < o.min_visible_area_m2 && near.size() == 1;
+    const bool small_alone = part.area_m2 < o.min_visible_area_m2 && wholes == 1;
     const bool enclosed =
         static_cast<double>(joint) >=
         o.attached_part_share * static_cast<double>(outline[static_cast<std::size_t>(a)]);

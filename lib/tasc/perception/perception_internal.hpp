@@ -432,7 +432,8 @@ void absorb_fragments(std::vector<PixelCluster>& clusters,
 // that is not distinct_surfaces from it and whose colour it has (its median chromaticity within
 // the larger one's spread, at least surface_colour_min_difference, of the larger one's median:
 // the broken-piece rule's colour test) when (a) it is under min_visible_area_m2 (too small to be
-// an object alone) and touches no other cluster in 3-D, or (b) at least attached_part_share of
+// an object alone) and touches no other cluster of its colour in 3-D (a mug's handle; one it
+// touches of another colour is no whole it can belong to), or (b) at least attached_part_share of
 // its outline (its pixels' 4-neighbour pairs to pixels not its own, or off the image) are step-free
 // pairs to clusters it touches in 3-D: more joint than free outline (Hoffman and Singh's
 // protrusion below 1), so it lies between parts, not beside them; it joins the one of longest

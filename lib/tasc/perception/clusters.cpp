@@ -191,27 +191,27 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
   const double seed_min_height_m = o.seed_height_factor * min_height_m;
   const double colour_d2_min = o.table_colour_sigmas * o.table_colour_sigmas;
   const std::vector<float> ground_m = local_table_offset_m(cloud, plane, o.local_table_window_px);
-  std::vector<double> plane_height_m(n_px, 0.0);  // above the table plane
-  std::vector<double> height_m(n_px, 0.0);        // above the local table surface
+  // Above the local table surface (the height above the plane is recomputed where it is needed,
+  // the same expression: a second full-image array of doubles cost more than the products).
+  std::vector<double> height_m(n_px, 0.0);
   for (std::size_t i = 0; i < n_px; ++i)
-    if (valid[i]) {
-      plane_height_m[i] = plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(i))) + plane.d;
-      height_m[i] = plane_height_m[i] - static_cast<double>(ground_m[i]);
-    }
+    if (valid[i])
+      height_m[i] = (plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(i))) + plane.d) -
+                    static_cast<double>(ground_m[i]);
   const std::vector<std::uint8_t> thin =
       colour_d2.empty() ? std::vector<std::uint8_t>(n_px, 0)
                         : thin_object_pixels(height_m, valid, plane.table_px, colour_d2,
                                              cloud.width_px, plane.noise_m, o);
   for (std::size_t i = 0; i < n_px; ++i) {
     if (!valid[i]) continue;
-    const Eigen::Vector3d p = cloud.points.col(static_cast<Eigen::Index>(i));
-    const double h_plane = plane_height_m[i];
+    if (plane.table_px[i] && !thin[i]) continue;
     const double h = height_m[i];
+    if ((h < min_height_m && !thin[i]) || h > max_height_m) continue;
     const bool off_table_colour =
         !colour_d2.empty() && static_cast<double>(colour_d2[i]) > colour_d2_min;
-    if (plane.table_px[i] && !thin[i]) continue;
-    if ((h < min_height_m && !thin[i]) || h > max_height_m) continue;
     out.seedable[i] = h >= seed_min_height_m || off_table_colour;
+    const Eigen::Vector3d p = cloud.points.col(static_cast<Eigen::Index>(i));
+    const double h_plane = plane.n_cam.dot(p) + plane.d;
     if (!plane.supports(scene.camera, cloud, p, h_plane, see_through_tolerance_m(o, p.z())))
       continue;  // never beside the table
     out.candidate[i] = 1;
@@ -280,7 +280,7 @@ std::vector<std::uint8_t> flat_colour_bars(const std::vector<std::uint8_t>& cand
   std::vector<std::uint8_t> out(n_px, 0);
   if (colour_d2.empty() || !(o.flat_bar_min_aspect > 0.0)) return out;
   const double colour_d2_min = o.table_colour_sigmas * o.table_colour_sigmas;
-  cv::Mat off(H, W, CV_8U, cv::Scalar(0)), near(H, W, CV_8U, cv::Scalar(0)), comp, stats, centres;
+  cv::Mat off(H, W, CV_8U, cv::Scalar(0)), near(H, W, CV_8U, cv::Scalar(0)), comp;
   for (std::size_t i = 0; i < n_px; ++i) {
     const bool o_i = valid[i] && table_px[i] && static_cast<double>(colour_d2[i]) > colour_d2_min;
     off.ptr<std::uint8_t>()[i] = o_i ? 1 : 0;
@@ -288,13 +288,17 @@ std::vector<std::uint8_t> flat_colour_bars(const std::vector<std::uint8_t>& cand
   }
   const int r = std::max(1, o.link_radius_px);
   cv::dilate(near, near, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 2 * r + 1)));
-  const int n = cv::connectedComponentsWithStats(off, comp, stats, centres, 8, CV_32S);
+  // cv::connectedComponents numbers the components as connectedComponentsWithStats does (the
+  // same algorithm); the areas are counted here (its statistics cost ~4x the labelling: profile).
+  const int n = cv::connectedComponents(off, comp, 8, CV_32S);
+  std::vector<int> area(static_cast<std::size_t>(n), 0);
+  for (std::size_t i = 0; i < n_px; ++i) ++area[static_cast<std::size_t>(comp.ptr<int>()[i])];
   // Per component of at least min_cluster_px: its pixels, and whether a candidate is near.
   std::vector<std::vector<std::uint32_t>> pixels(static_cast<std::size_t>(n));
   std::vector<std::uint8_t> touches(static_cast<std::size_t>(n), 0);
   for (std::size_t i = 0; i < n_px; ++i) {
     const int l = comp.ptr<int>()[i];
-    if (l == 0 || stats.at<int>(l, cv::CC_STAT_AREA) < o.min_cluster_px) continue;
+    if (l == 0 || area[static_cast<std::size_t>(l)] < o.min_cluster_px) continue;
     pixels[static_cast<std::size_t>(l)].push_back(static_cast<std::uint32_t>(i));
     touches[static_cast<std::size_t>(l)] |= near.ptr<std::uint8_t>()[i];
   }

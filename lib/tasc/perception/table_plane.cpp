@@ -299,37 +299,41 @@ std::optional<std::pair<Eigen::Vector3d, double>> ransac_plane(
   return std::make_pair(n, d);
 }
 
-// Each candidate's full-resolution inliers, their largest 8-connected region, its image hull and
-// the hull rasterised. One pass over the cloud tests every plane (the cloud is read once, not
+// Each candidate's inliers on the grid of every step-th pixel in u and v (step 1: every pixel),
+// their largest 8-connected region on that grid, its image hull and the hull rasterised at full
+// resolution. table_px marks the region's grid pixels; inliers counts them times step^2 (pixels
+// the region stands for). One pass over the cloud tests every plane (the cloud is read once, not
 // once per candidate: that pass is memory-bound).
 std::vector<CameraPlane> plane_regions(const PointCloud& cloud_cam,
                                        const std::vector<std::pair<Eigen::Vector3d, double>>& nd,
-                                       const GroundingOptions& o) {
+                                       int step, const GroundingOptions& o) {
   const int W = cloud_cam.width_px, H = cloud_cam.height_px;
+  const int Ws = (W + step - 1) / step, Hs = (H + step - 1) / step;  // the grid
   std::vector<cv::Mat> masks;
-  for (std::size_t k = 0; k < nd.size(); ++k) masks.emplace_back(H, W, CV_8U);  // all written
-  // Each mask's bounding box (u_min, v_min, u_max, v_max). Row by row, plane by plane: a row of
-  // the cloud stays in cache while every plane tests it; an invalid (NaN) point fails the test.
-  std::vector<cv::Vec4i> box(nd.size(), cv::Vec4i(W, H, -1, -1));
-  for (int v = 0; v < H; ++v) {
-    const double* row = cloud_cam.points.data() + 3 * static_cast<std::ptrdiff_t>(v) * W;
+  for (std::size_t k = 0; k < nd.size(); ++k) masks.emplace_back(Hs, Ws, CV_8U);  // all written
+  // Each mask's bounding box on the grid (x_min, y_min, x_max, y_max). Row by row, plane by
+  // plane: a row of the cloud stays in cache while every plane tests it; an invalid (NaN) point
+  // fails the test.
+  std::vector<cv::Vec4i> box(nd.size(), cv::Vec4i(Ws, Hs, -1, -1));
+  for (int y = 0; y < Hs; ++y) {
+    const double* row = cloud_cam.points.data() + 3 * static_cast<std::ptrdiff_t>(y) * step * W;
     for (std::size_t k = 0; k < nd.size(); ++k) {
       const Eigen::Vector3d n = nd[k].first;
       const double d = nd[k].second;
-      std::uint8_t* m = masks[k].ptr<std::uint8_t>(v);
-      int first = W, last = -1;
-      for (int u = 0; u < W; ++u) {
-        const bool in = std::abs(n.dot(Eigen::Map<const Eigen::Vector3d>(row + 3 * u)) + d) <=
-                        o.plane_distance_m;
-        m[u] = in ? 1 : 0;
+      std::uint8_t* m = masks[k].ptr<std::uint8_t>(y);
+      int first = Ws, last = -1;
+      for (int x = 0; x < Ws; ++x) {
+        const bool in = std::abs(n.dot(Eigen::Map<const Eigen::Vector3d>(row + 3 * x * step)) +
+                                 d) <= o.plane_distance_m;
+        m[x] = in ? 1 : 0;
         if (in) {
-          first = std::min(first, u);
-          last = u;
+          first = std::min(first, x);
+          last = x;
         }
       }
       if (last < 0) continue;
       cv::Vec4i& b = box[k];
-      b[0] = std::min(b[0], first), b[1] = std::min(b[1], v), b[2] = std::max(b[2], last), b[3] = v;
+      b[0] = std::min(b[0], first), b[1] = std::min(b[1], y), b[2] = std::max(b[2], last), b[3] = y;
     }
   }
   std::vector<CameraPlane> out;
@@ -372,11 +376,11 @@ std::vector<CameraPlane> plane_regions(const PointCloud& cloud_cam,
     std::vector<cv::Point> pts;
     for (int y = 0; y < roi.height; ++y) {
       const int* lab = labels.ptr<int>(y);
-      const int v = roi.y + y;
+      const int v = (roi.y + y) * step;
       int first = -1, last = -1;
       for (int x = 0; x < roi.width; ++x)
         if (lab[x] == best) {
-          const int u = roi.x + x;
+          const int u = (roi.x + x) * step;
           plane.table_px[static_cast<std::size_t>(v * W + u)] = 1;
           if (first < 0) first = u;
           last = u;
@@ -386,7 +390,7 @@ std::vector<CameraPlane> plane_regions(const PointCloud& cloud_cam,
         if (last != first) pts.emplace_back(last, v);
       }
     }
-    plane.inliers = static_cast<std::size_t>(best_area);
+    plane.inliers = static_cast<std::size_t>(best_area) * static_cast<std::size_t>(step * step);
     std::vector<cv::Point> hull;
     cv::convexHull(pts, hull);
     for (const cv::Point& p : hull) plane.hull_px.emplace_back(p.x, p.y);
@@ -488,21 +492,22 @@ namespace {
 // within plane_same_surface_m) is the same surface: it does not compete (1 per such candidate).
 std::vector<std::uint8_t> same_surface_duplicates(const PointCloud& cloud_cam,
                                                   const std::vector<CameraPlane>& candidates,
-                                                  const GroundingOptions& o) {
-  const std::size_t n_px =
-      static_cast<std::size_t>(cloud_cam.width_px) * static_cast<std::size_t>(cloud_cam.height_px);
+                                                  int step, const GroundingOptions& o) {
+  const int W = cloud_cam.width_px, H = cloud_cam.height_px;
   std::vector<std::uint8_t> duplicate(candidates.size(), 0);
   const double cos_same = std::cos(o.plane_same_surface_deg * kPi / 180.0);
   for (std::size_t k = 0; k < candidates.size(); ++k)
     for (std::size_t j = 0; j < candidates.size() && !duplicate[k]; ++j) {
       if (j == k || duplicate[j] || candidates[j].inliers <= candidates[k].inliers) continue;
       if (candidates[j].n_cam.dot(candidates[k].n_cam) < cos_same) continue;
-      std::vector<double> dist;
-      for (std::size_t i = 0; i < n_px; i += 7)
-        if (candidates[k].table_px[i])
-          dist.push_back(
-              std::abs(candidates[j].n_cam.dot(cloud_cam.points.col(static_cast<Eigen::Index>(i))) +
-                       candidates[j].d));
+      std::vector<double> dist;  // over the region's grid pixels (the regions' grid)
+      for (int v = 0; v < H; v += step)
+        for (int u = 0; u < W; u += step) {
+          const int i = v * W + u;
+          if (candidates[k].table_px[static_cast<std::size_t>(i)])
+            dist.push_back(
+                std::abs(candidates[j].n_cam.dot(cloud_cam.points.col(i)) + candidates[j].d));
+        }
       if (dist.empty()) continue;
       std::nth_element(dist.begin(), dist.begin() + static_cast<std::ptrdiff_t>(dist.size() / 2),
                        dist.end());
@@ -579,6 +584,9 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
   // Sequential RANSAC on the sample (each round removes its sampled inliers), then every plane's
   // full-resolution region in one pass; a plane without a region does not count, and more are
   // drawn (the rounds do not depend on the regions, so this is plane-by-plane order).
+  // The candidates' regions and their support evidence on the evidence grid (every estride-th
+  // pixel); only the chosen plane's region at full resolution (speed: docs/perception.md).
+  const int estride = scaled_stride(o.plane_evidence_stride_px, W);
   const std::size_t wanted = static_cast<std::size_t>(std::max(1, o.plane_candidates));
   std::vector<CameraPlane> candidates;
   bool exhausted = false;
@@ -592,14 +600,14 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
       }
       planes.push_back(*nd);
     }
-    auto regs = plane_regions(cloud_cam, planes, o);
+    auto regs = plane_regions(cloud_cam, planes, estride, o);
     for (CameraPlane& c : regs)
       if (c.inliers > 0) candidates.push_back(std::move(c));
   }
   if (candidates.empty()) return std::nullopt;
 
-  const std::vector<std::uint8_t> duplicate = same_surface_duplicates(cloud_cam, candidates, o);
-  const int estride = scaled_stride(o.plane_evidence_stride_px, W);
+  const std::vector<std::uint8_t> duplicate =
+      same_surface_duplicates(cloud_cam, candidates, estride, o);
   const std::vector<std::size_t> supported =
       support_evidence(cloud_cam, camera, candidates, duplicate, estride, o);
   // Most supported points; ties (an empty table: none) go to the larger region, then the first.
@@ -611,7 +619,9 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
         (supported[k] == supported[best] && candidates[k].inliers > candidates[best].inliers))
       best = k;
   }
-  CameraPlane chosen = std::move(candidates[best]);
+  // The chosen plane's region at full resolution (the grid region's plane: the same n, d).
+  CameraPlane chosen = std::move(
+      plane_regions(cloud_cam, {{candidates[best].n_cam, candidates[best].d}}, 1, o).front());
   for (std::size_t k = 0; k < candidates.size(); ++k) {
     const CameraPlane& c = k == best ? chosen : candidates[k];
     PlaneCandidate e;

@@ -139,14 +139,23 @@ std::vector<Eigen::Vector2d> approximate_hull(const Eigen::Matrix2Xd& q) {
       reachable = !(bound + margin < lower[static_cast<std::size_t>(k)]);  // NaN: reachable
     }
     if (!reachable) continue;
+    // Each direction's maximum over the block first (branch-free, vectorized), then, only where
+    // it beats the best so far, the block's first point that attains it: the same first
+    // maximising point as testing the points one by one (the same products; NaN never wins).
+    std::array<double, kDirections> block_max;
+    block_max.fill(-std::numeric_limits<double>::infinity());
     for (Eigen::Index i = b0; i < b1; ++i)
-      for (int k = 0; k < kDirections; ++k) {
-        const double s = project(k, i);
-        if (s > best[static_cast<std::size_t>(k)]) {
-          best[static_cast<std::size_t>(k)] = s;
-          arg[static_cast<std::size_t>(k)] = i;
-        }
-      }
+      for (int k = 0; k < kDirections; ++k)
+        block_max[static_cast<std::size_t>(k)] =
+            std::max(block_max[static_cast<std::size_t>(k)], project(k, i));
+    for (int k = 0; k < kDirections; ++k) {
+      const double m = block_max[static_cast<std::size_t>(k)];
+      if (!(m > best[static_cast<std::size_t>(k)])) continue;
+      Eigen::Index i = b0;
+      while (!(project(k, i) == m)) ++i;
+      best[static_cast<std::size_t>(k)] = m;
+      arg[static_cast<std::size_t>(k)] = i;
+    }
   }
   // Support points of increasing direction angle run counter-clockwise around the hull.
   for (int k = 0; k < kDirections; ++k) {

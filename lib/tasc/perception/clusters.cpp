@@ -398,17 +398,31 @@ std::vector<std::uint8_t> enclosed_floors(const std::vector<std::uint8_t>& candi
 void fill_enclosed_floors(std::vector<int>& labels, const std::vector<std::uint8_t>& floors,
                           const TableGeometry& t, const GroundingOptions& o) {
   const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
-  cv::Mat mask(H, W, CV_8U, cv::Scalar(0)), comp;
-  for (int i = 0; i < W * H; ++i)
-    mask.ptr<std::uint8_t>()[i] =
-        floors[static_cast<std::size_t>(i)] && labels[static_cast<std::size_t>(i)] < 0 ? 1 : 0;
-  const int n = cv::connectedComponents(mask, comp, 4, CV_32S);
-  const int* lab = comp.ptr<int>();
-  // Per floor piece: how many of its 4-neighbours each label holds.
-  std::vector<std::map<int, std::size_t>> border(static_cast<std::size_t>(n));
+  // The floor pieces are labelled inside the bounding box of the unlabelled floor pixels only
+  // (every use below is per piece, so the pieces' numbering does not matter); none: nothing to do.
+  int u0 = W, v0 = H, u1 = -1, v1 = -1;
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
-      const int l = lab[v * W + u];
+      const std::size_t i = static_cast<std::size_t>(v * W + u);
+      if (floors[i] && labels[i] < 0)
+        u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = v;
+    }
+  if (u1 < 0) return;
+  const cv::Rect roi(u0, v0, u1 - u0 + 1, v1 - v0 + 1);
+  cv::Mat mask(roi.height, roi.width, CV_8U), comp;
+  for (int v = v0; v <= v1; ++v)
+    for (int u = u0; u <= u1; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v * W + u);
+      mask.at<std::uint8_t>(v - v0, u - u0) = floors[i] && labels[i] < 0 ? 1 : 0;
+    }
+  const int n = cv::connectedComponents(mask, comp, 4, CV_32S);
+  // Piece of full-image pixel (u, v) inside the box (0: none).
+  auto piece = [&](int u, int v) { return comp.at<int>(v - v0, u - u0); };
+  // Per floor piece: how many of its 4-neighbours each label holds.
+  std::vector<std::map<int, std::size_t>> border(static_cast<std::size_t>(n));
+  for (int v = v0; v <= v1; ++v)
+    for (int u = u0; u <= u1; ++u) {
+      const int l = piece(u, v);
       if (l == 0) continue;
       for (const auto& [du, dv] :
            {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
@@ -450,11 +464,13 @@ void fill_enclosed_floors(std::vector<int>& labels, const std::vector<std::uint8
       foot.col(static_cast<Eigen::Index>(k)) = t.on_table(wall[k]);
     hull = approximate_hull(foot);
   }
-  for (int i = 0; i < W * H; ++i) {
-    const int q = lab[i] != 0 ? joins[static_cast<std::size_t>(lab[i])] : -1;
-    if (q >= 0 && inside_hull(footprint[q], t.on_table(static_cast<std::uint32_t>(i))))
-      labels[static_cast<std::size_t>(i)] = q;
-  }
+  for (int v = v0; v <= v1; ++v)
+    for (int u = u0; u <= u1; ++u) {
+      const int l = piece(u, v);
+      const int q = l != 0 ? joins[static_cast<std::size_t>(l)] : -1;
+      const std::uint32_t i = static_cast<std::uint32_t>(v * W + u);
+      if (q >= 0 && inside_hull(footprint[q], t.on_table(i))) labels[i] = q;
+    }
 }
 
 TableGeometry::TableGeometry(const PointCloud& cloud, const CameraPlane& plane,

@@ -272,6 +272,6 @@ TEST(RealCaptures, TableE) {
                   {"blue marker", 385, 278, "green mug"},
                   {"green marker", 590, 290},
                   {"purple cup (front)", 530, 380}},
-                 {"green marker"},
+                 {},
                  {{"toy block", "long container"}}});
 }

@@ -30,22 +30,35 @@ std::vector<float> local_table_offset_m(const PointCloud& cloud, const CameraPla
                                         int window_px) {
   const int W = cloud.width_px, H = cloud.height_px;
   if (window_px <= 0) return std::vector<float>(static_cast<std::size_t>(W) * H, 0.0f);
-  cv::Mat h(H, W, CV_32F, cv::Scalar(0)), w(H, W, CV_32F, cv::Scalar(0));
-  for (int i = 0; i < W * H; ++i)
-    if (plane.table_px[static_cast<std::size_t>(i)]) {
-      h.ptr<float>()[i] = static_cast<float>(plane.n_cam.dot(cloud.points.col(i)) + plane.d);
-      w.ptr<float>()[i] = 1.0f;
+  // On the grid of every step-th pixel (2 at 640 px: the support evidence's grid), the window
+  // scaled to it; each pixel takes its nearest grid point's value (speed: the offset is smooth
+  // over the window, which is 15-30x the step; docs/perception.md "Speed, session 5").
+  const int step = std::max(1, static_cast<int>(std::lround(2.0 * W / kReferenceWidthPx)));
+  const int Ws = (W + step - 1) / step, Hs = (H + step - 1) / step;
+  cv::Mat h(Hs, Ws, CV_32F, cv::Scalar(0)), w(Hs, Ws, CV_32F, cv::Scalar(0));
+  for (int y = 0; y < Hs; ++y)
+    for (int x = 0; x < Ws; ++x) {
+      const int i = y * step * W + x * step;
+      if (!plane.table_px[static_cast<std::size_t>(i)]) continue;
+      h.at<float>(y, x) = static_cast<float>(plane.n_cam.dot(cloud.points.col(i)) + plane.d);
+      w.at<float>(y, x) = 1.0f;
     }
-  int k = static_cast<int>(std::lround(window_px * W / kReferenceWidthPx));
+  int k = static_cast<int>(std::lround(window_px * W / kReferenceWidthPx / step));
   k |= 1;
   cv::boxFilter(h, h, -1, cv::Size(k, k), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
   cv::boxFilter(w, w, -1, cv::Size(k, k), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
-  std::vector<float> out(static_cast<std::size_t>(W) * H, 0.0f);
   // At least a tenth of the window must be table for a local estimate.
   const float min_weight = 0.1f * static_cast<float>(k * k);
-  for (int i = 0; i < W * H; ++i) {
-    const float wi = w.ptr<float>()[i];
-    if (wi >= min_weight) out[static_cast<std::size_t>(i)] = h.ptr<float>()[i] / wi;
+  cv::Mat grid(Hs, Ws, CV_32F, cv::Scalar(0));
+  for (int y = 0; y < Hs; ++y)
+    for (int x = 0; x < Ws; ++x)
+      if (w.at<float>(y, x) >= min_weight)
+        grid.at<float>(y, x) = h.at<float>(y, x) / w.at<float>(y, x);
+  std::vector<float> out(static_cast<std::size_t>(W) * H);
+  for (int v = 0; v < H; ++v) {
+    const float* row = grid.ptr<float>(std::min(Hs - 1, (v + step / 2) / step));
+    for (int u = 0; u < W; ++u)
+      out[static_cast<std::size_t>(v * W + u)] = row[std::min(Ws - 1, (u + step / 2) / step)];
   }
   return out;
 }

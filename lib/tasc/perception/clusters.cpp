@@ -344,23 +344,36 @@ std::vector<std::uint8_t> outside_of(const std::vector<std::uint8_t>& mask, int 
                                      int height_px, int closing_px,
                                      std::vector<std::uint8_t>* closed_out) {
   const int W = width_px, H = height_px;
-  cv::Mat closed(H, W, CV_8U);
-  for (int i = 0; i < W * H; ++i)
-    closed.ptr<std::uint8_t>()[i] = mask[static_cast<std::size_t>(i)] ? 1 : 0;
+  // Computed on the mask's bounding box plus a margin of 2 closing_px + 2 (the same result as on
+  // the whole image): the closing does not reach the margin's outer ring (it stays within
+  // closing_px of the box, so the erosion's border rule at an inner crop edge meets only pixels
+  // that are off after the dilation), and every pixel beyond the box is off and 4-connected to
+  // the image border, so a component of the crop that touches the crop's edge is outside and one
+  // that does not is enclosed as in the whole image.
+  const int margin = 2 * std::max(0, closing_px) + 2;
+  const std::optional<CandidateCrop> box = candidate_crop(mask, W, H, margin);
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(W) * H, 1);
+  if (closed_out) closed_out->assign(static_cast<std::size_t>(W) * H, 0);
+  if (!box) return out;
+  const CandidateCrop& c = *box;
+  cv::Mat closed(c.ch, c.cw, CV_8U);
+  for (int y = 0; y < c.ch; ++y)
+    for (int x = 0; x < c.cw; ++x) closed.at<std::uint8_t>(y, x) = mask[c.full(x, y)] ? 1 : 0;
   if (closing_px > 0)
     cv::morphologyEx(closed, closed, cv::MORPH_CLOSE,
                      cv::getStructuringElement(cv::MORPH_RECT,
                                                cv::Size(2 * closing_px + 1, 2 * closing_px + 1)));
   if (closed_out)
-    closed_out->assign(closed.ptr<std::uint8_t>(), closed.ptr<std::uint8_t>() + W * H);
+    for (int y = 0; y < c.ch; ++y)
+      std::copy_n(closed.ptr<std::uint8_t>(y), c.cw, closed_out->data() + c.full(0, y));
   cv::Mat open = closed == 0, comp;
   const int n = cv::connectedComponents(open, comp, 4, CV_32S);
   std::vector<std::uint8_t> border(static_cast<std::size_t>(n), 0);
-  for (int u = 0; u < W; ++u) border[comp.at<int>(0, u)] = border[comp.at<int>(H - 1, u)] = 1;
-  for (int v = 0; v < H; ++v) border[comp.at<int>(v, 0)] = border[comp.at<int>(v, W - 1)] = 1;
+  for (int x = 0; x < c.cw; ++x) border[comp.at<int>(0, x)] = border[comp.at<int>(c.ch - 1, x)] = 1;
+  for (int y = 0; y < c.ch; ++y) border[comp.at<int>(y, 0)] = border[comp.at<int>(y, c.cw - 1)] = 1;
   border[0] = 0;  // component 0: the closed mask itself
-  std::vector<std::uint8_t> out(static_cast<std::size_t>(W) * H, 0);
-  for (int i = 0; i < W * H; ++i) out[static_cast<std::size_t>(i)] = border[comp.ptr<int>()[i]];
+  for (int y = 0; y < c.ch; ++y)
+    for (int x = 0; x < c.cw; ++x) out[c.full(x, y)] = border[comp.at<int>(y, x)];
   return out;
 }
 
@@ -371,25 +384,33 @@ std::vector<std::uint8_t> enclosed_floors(const std::vector<std::uint8_t>& candi
                                           const GroundingOptions& o) {
   const int W = cloud.width_px, H = cloud.height_px;
   const std::vector<std::uint8_t> outside = outside_of(candidate, W, H, o.link_radius_px);
-  cv::Mat enclosed(H, W, CV_8U, cv::Scalar(0)), comp;
-  for (int i = 0; i < W * H; ++i) {
-    const std::size_t k = static_cast<std::size_t>(i);
-    enclosed.ptr<std::uint8_t>()[i] = !candidate[k] && !outside[k] ? 1 : 0;
-  }
+  std::vector<std::uint8_t> enclosed_px(static_cast<std::size_t>(W) * H, 0);
+  for (std::size_t k = 0; k < enclosed_px.size(); ++k)
+    enclosed_px[k] = !candidate[k] && !outside[k] ? 1 : 0;
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(W) * H, 0);
+  // Labelled inside the enclosed pixels' bounding box only (every use is per component, so the
+  // numbering does not matter).
+  const std::optional<CandidateCrop> box = candidate_crop(enclosed_px, W, H, 0);
+  if (!box) return out;
+  const CandidateCrop& c = *box;
+  cv::Mat enclosed(c.ch, c.cw, CV_8U), comp;
+  for (int y = 0; y < c.ch; ++y)
+    std::copy_n(enclosed_px.data() + c.full(0, y), c.cw, enclosed.ptr<std::uint8_t>(y));
   const int n = cv::connectedComponents(enclosed, comp, 4, CV_32S);
-  const int* lab = comp.ptr<int>();
   // Per enclosed component: the heights of its valid pixels in the floor's range (those pixels
   // marked, each height computed once).
   std::vector<std::uint8_t> in_range(static_cast<std::size_t>(W) * H, 0);
   std::vector<std::vector<double>> heights(static_cast<std::size_t>(n));
-  for (int i = 0; i < W * H; ++i) {
-    const std::size_t k = static_cast<std::size_t>(i);
-    if (lab[i] == 0 || !valid[k]) continue;
-    const double h = plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(k))) + plane.d;
-    if (!(h >= -o.plane_distance_m && h < min_height_m)) continue;
-    in_range[k] = 1;
-    heights[static_cast<std::size_t>(lab[i])].push_back(h);
-  }
+  for (int y = 0; y < c.ch; ++y)
+    for (int x = 0; x < c.cw; ++x) {
+      const int l = comp.at<int>(y, x);
+      const std::size_t k = c.full(x, y);
+      if (l == 0 || !valid[k]) continue;
+      const double h = plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(k))) + plane.d;
+      if (!(h >= -o.plane_distance_m && h < min_height_m)) continue;
+      in_range[k] = 1;
+      heights[static_cast<std::size_t>(l)].push_back(h);
+    }
   // A floor stands above the table (median at least floor_min_height_factor x its noise); the
   // table seen through a handle or a gap between objects does not.
   std::vector<std::uint8_t> is_floor(static_cast<std::size_t>(n), 0);
@@ -400,11 +421,11 @@ std::vector<std::uint8_t> enclosed_floors(const std::vector<std::uint8_t>& candi
     is_floor[static_cast<std::size_t>(l)] =
         h[h.size() / 2] >= o.floor_min_height_factor * plane.noise_m ? 1 : 0;
   }
-  std::vector<std::uint8_t> out(static_cast<std::size_t>(W) * H, 0);
-  for (int i = 0; i < W * H; ++i) {
-    const std::size_t k = static_cast<std::size_t>(i);
-    out[k] = is_floor[static_cast<std::size_t>(lab[i])] && in_range[k] ? 1 : 0;
-  }
+  for (int y = 0; y < c.ch; ++y)
+    for (int x = 0; x < c.cw; ++x) {
+      const std::size_t k = c.full(x, y);
+      out[k] = is_floor[static_cast<std::size_t>(comp.at<int>(y, x))] && in_range[k] ? 1 : 0;
+    }
   return out;
 }
 
@@ -429,6 +450,7 @@ void fill_enclosed_floors(std::vector<int>& labels, const std::vector<std::uint8
       mask.at<std::uint8_t>(v - v0, u - u0) = floors[i] && labels[i] < 0 ? 1 : 0;
     }
   const int n = cv::connectedComponents(mask, comp, 4, CV_32S);
+  // Piece of
   // Piece of full-image pixel (u, v) inside the box (0: none).
   auto piece = [&](int u, int v) { return comp.at<int>(v - v0, u - u0); };
   // Per floor piece: how many of its 4-neighbours each label holds.

@@ -89,4 +89,81 @@ TEST(SpeedHelpers, LabImageIsPerPixel) {
   EXPECT_TRUE(pd::lab_image(tasc::RgbImage{}).empty());
 }
 
+// outside_of works on the mask's bounding box plus a margin; checked against a brute force on
+// the whole image: the closing pixel by pixel (dilation: any mask pixel in the square inside the
+// image; erosion: every dilated pixel in the square, pixels beyond the image counting as set, as
+// OpenCV's erosion border does), then a 4-connected flood from the image border over the pixels
+// the closed mask leaves free.
+TEST(SpeedHelpers, OutsideOfEqualsTheWholeImageClosingAndFlood) {
+  tasc::Rng rng(5);
+  const int W = 41, H = 29;
+  for (int trial = 0; trial < 300; ++trial) {
+    std::vector<std::uint8_t> mask(static_cast<std::size_t>(W * H), 0);
+    // A few random rectangles' outlines with gaps (rings, some touching the image border) and
+    // random specks.
+    const int rings = static_cast<int>(rng.uniform_int(0, 3));
+    for (int k = 0; k < rings; ++k) {
+      const int u0 = static_cast<int>(rng.uniform_int(-2, W - 3)),
+                v0 = static_cast<int>(rng.uniform_int(-2, H - 3));
+      const int u1 = u0 + static_cast<int>(rng.uniform_int(2, 14)),
+                v1 = v0 + static_cast<int>(rng.uniform_int(2, 14));
+      for (int v = std::max(0, v0); v <= std::min(H - 1, v1); ++v)
+        for (int u = std::max(0, u0); u <= std::min(W - 1, u1); ++u)
+          if ((u == u0 || u == u1 || v == v0 || v == v1) && rng.uniform() > 0.15)
+            mask[static_cast<std::size_t>(v * W + u)] = 1;
+    }
+    const int specks = static_cast<int>(rng.uniform_int(0, 8));
+    for (int k = 0; k < specks; ++k)
+      mask[static_cast<std::size_t>(rng.uniform_int(0, W * H - 1))] = 1;
+    const int c = static_cast<int>(rng.uniform_int(0, 3));
+    auto at = [&](const std::vector<std::uint8_t>& m, int u, int v) {
+      return m[static_cast<std::size_t>(v * W + u)] != 0;
+    };
+    std::vector<std::uint8_t> dilated(mask.size(), 0), closed(mask.size(), 0);
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u)
+        for (int dv = -c; dv <= c; ++dv)
+          for (int du = -c; du <= c; ++du)
+            if (u + du >= 0 && u + du < W && v + dv >= 0 && v + dv < H && at(mask, u + du, v + dv))
+              dilated[static_cast<std::size_t>(v * W + u)] = 1;
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u) {
+        bool all = true;
+        for (int dv = -c; dv <= c; ++dv)
+          for (int du = -c; du <= c; ++du)
+            if (u + du >= 0 && u + du < W && v + dv >= 0 && v + dv < H &&
+                !at(dilated, u + du, v + dv))
+              all = false;
+        closed[static_cast<std::size_t>(v * W + u)] = all ? 1 : 0;
+      }
+    std::vector<std::uint8_t> expected(mask.size(), 0);
+    std::vector<std::pair<int, int>> front;
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u)
+        if ((u == 0 || v == 0 || u == W - 1 || v == H - 1) && !at(closed, u, v)) {
+          expected[static_cast<std::size_t>(v * W + u)] = 1;
+          front.emplace_back(u, v);
+        }
+    while (!front.empty()) {
+      const auto [u, v] = front.back();
+      front.pop_back();
+      for (const auto& [du, dv] :
+           {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+        const int a = u + du, b = v + dv;
+        if (a < 0 || a >= W || b < 0 || b >= H || at(closed, a, b) || at(expected, a, b)) continue;
+        expected[static_cast<std::size_t>(b * W + a)] = 1;
+        front.emplace_back(a, b);
+      }
+    }
+    std::vector<std::uint8_t> closed_out;
+    const std::vector<std::uint8_t> out = pd::outside_of(mask, W, H, c, &closed_out);
+    ASSERT_EQ(out.size(), mask.size());
+    ASSERT_EQ(closed_out.size(), mask.size());
+    for (std::size_t i = 0; i < mask.size(); ++i) {
+      EXPECT_EQ(out[i] != 0, expected[i] != 0) << "trial " << trial << " pixel " << i;
+      EXPECT_EQ(closed_out[i] != 0, closed[i] != 0) << "trial " << trial << " pixel " << i;
+    }
+  }
+}
+
 }  // namespace

@@ -833,6 +833,109 @@ TEST(GroundingStages, MergeJoinsABrokenPieceOnlyOfAColourTheLargerOneHas) {
   EXPECT_EQ(clusters_after_merge(55.0, 30.0), 1);  // 25 <= 30: its print has that colour
 }
 
+TEST(GroundingStages, SupportIsALevelTopUnderTheObjectNotABoxBesideAFlankOrAnInside) {
+  // Seen straight down, table 1 m away (1 px = 1.6 mm at 5 cm). (a) The block on its base: the
+  // base is its support, not the other way round; the box beside the base (touching it in the
+  // image, 12 cm) is not over it: its footprint centroid is outside the base's footprint.
+  {
+    const BlockOnBase scene = block_on_base_beside_box(40);
+    const pd::TableGeometry t(scene.cloud, scene.plane, tasc::test::grid_camera());
+    const pd::ClusterSet set = pd::make_clusters(scene.labels, t, 10);
+    ASSERT_EQ(set.clusters.size(), 3u);
+    const GroundingOptions o;
+    EXPECT_TRUE(pd::is_support_of(set.clusters[0], set.clusters[1], t, o));
+    EXPECT_FALSE(pd::is_support_of(set.clusters[1], set.clusters[0], t, o));
+    EXPECT_FALSE(pd::is_support_of(set.clusters[0], set.clusters[2], t, o));
+  }
+  // (b) A 10 x 10 px box 10 cm high in a ring 8 px wide around it: a level ring 5 cm high (the
+  // top of a wider object under it) is its support; the same ring falling away from it at 45 deg
+  // (a flank cut from the object, steeper than atan 0.5) is not.
+  for (const bool level : {true, false}) {
+    auto ring = [](int u, int v) {
+      return std::max(std::max(50 - u, u - 59), std::max(40 - v, v - 49));  // 1..8 in the ring
+    };
+    const PointCloud c = tasc::test::organized_cloud([&](int u, int v) {
+      const int d = ring(u, v);
+      if (d <= 0) return kTableZ - 0.10;
+      if (d > 8) return kTableZ;
+      const double pitch_m = (kTableZ - 0.05) / kF;  // one pixel on the table near the ring
+      return kTableZ - (level ? 0.05 : 0.05 - (d - 1) * pitch_m);
+    });
+    std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+    for (int v = 0; v < kH; ++v)
+      for (int u = 0; u < kW; ++u) {
+        const int d = ring(u, v);
+        labels[px(u, v)] = d <= 0 ? 0 : d <= 8 ? 1 : -1;
+      }
+    const pd::TableGeometry t(c, table_plane(c), tasc::test::grid_camera());
+    const pd::ClusterSet set = pd::make_clusters(labels, t, 10);
+    ASSERT_EQ(set.clusters.size(), 2u);
+    EXPECT_EQ(pd::is_support_of(set.clusters[1], set.clusters[0], t, GroundingOptions()), level)
+        << (level ? "level ring" : "sloped ring");
+  }
+  // (c) A cup: rim 9..12 px from its axis, 8 cm; floor inside it, 1 cm, level and under the rim,
+  // but seen through the rim's opening: the cup's inside, not its support.
+  {
+    const auto shape = [](int u, int v) {
+      const int d2 = (u - 60) * (u - 60) + (v - 50) * (v - 50);
+      return d2 < 81 ? 1 : d2 <= 144 ? 0 : -1;
+    };
+    const PointCloud c = tasc::test::organized_cloud([&](int u, int v) {
+      const int k = shape(u, v);
+      return k < 0 ? kTableZ : kTableZ - (k == 0 ? 0.08 : 0.01);
+    });
+    std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+    for (int v = 0; v < kH; ++v)
+      for (int u = 0; u < kW; ++u) labels[px(u, v)] = shape(u, v);
+    const pd::TableGeometry t(c, table_plane(c), tasc::test::grid_camera());
+    const pd::ClusterSet set = pd::make_clusters(labels, t, 10);
+    ASSERT_EQ(set.clusters.size(), 2u);
+    EXPECT_FALSE(pd::is_support_of(set.clusters[1], set.clusters[0], t, GroundingOptions()));
+  }
+}
+
+TEST(GroundingStages, MergeKeepsTheSupportUnderTheLargerClusterApart) {
+  // A box (10 cm, 30 x 30 px) on a scale (4 cm, 43 x 38 px), the box's cluster holding a 5 px
+  // strip of the scale beside it (a watershed region across the box's edge, as in
+  // stack10-top-02): the rest of the scale is a smaller piece whose image box is mostly inside
+  // the larger cluster's and which touches its strip (the broken-piece rule's conditions). The
+  // box stands on it: it stays apart. With only the scale's right part as the piece (the box's
+  // centre is not over it) it joins as before.
+  for (const bool whole_scale : {true, false}) {
+    auto box = [](int u, int v) { return in_rect(u, v, 40, 30, 69, 59); };
+    auto strip = [](int u, int v) { return in_rect(u, v, 70, 30, 74, 59); };
+    auto scale = [&](int u, int v) {
+      return in_rect(u, v, whole_scale ? 36 : 60, 26, 78, 63) && !box(u, v) && !strip(u, v);
+    };
+    const PointCloud c = tasc::test::organized_cloud([&](int u, int v) {
+      if (box(u, v)) return kTableZ - 0.10;
+      if (strip(u, v) || in_rect(u, v, 36, 26, 78, 63)) return kTableZ - 0.04;
+      return kTableZ;
+    });
+    std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+    std::size_t n_big = 0, n_piece = 0;
+    for (int v = 0; v < kH; ++v)
+      for (int u = 0; u < kW; ++u) {
+        if (box(u, v) || strip(u, v)) {
+          labels[px(u, v)] = 0;
+          ++n_big;
+        } else if (scale(u, v)) {
+          labels[px(u, v)] = 1;
+          ++n_piece;
+        }
+      }
+    const pd::TableGeometry t(c, table_plane(c), tasc::test::grid_camera());
+    pd::ClusterSet set = pd::make_clusters(labels, t, 10);
+    ASSERT_EQ(set.clusters.size(), 2u);
+    pd::merge_pieces(set.clusters, t, GroundingOptions());
+    if (whole_scale) {
+      EXPECT_EQ(sorted_sizes(set.clusters), (std::vector<std::size_t>{n_piece, n_big}));
+    } else {
+      EXPECT_EQ(sorted_sizes(set.clusters), (std::vector<std::size_t>{n_piece + n_big}));
+    }
+  }
+}
+
 TEST(GroundingStages, SupportHeightIgnoresTheBaseTopsNoisiestReadings) {
   // The same block on its base, with 3 of the base's 364 visible pixels reading 2 cm above its
   // top (depth noise spikes, under 1 %): the block still stands on the base's top at 5 cm (with

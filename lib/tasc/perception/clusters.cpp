@@ -745,6 +745,97 @@ void support_heights(std::vector<PixelCluster>& clusters, const TableGeometry& t
   }
 }
 
+bool is_support_of(const PixelCluster& lower, const PixelCluster& upper, const TableGeometry& t,
+                   const GroundingOptions& o) {
+  if (lower.pixels.empty() || upper.pixels.empty() || !(lower.top_m < upper.top_m) ||
+      lower.footprint.size() < 3)
+    return false;
+  // Over it: upper's footprint centroid inside lower's footprint.
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+  for (std::uint32_t px : upper.pixels) centroid += t.on_table(px);
+  centroid /= static_cast<double>(upper.pixels.size());
+  if (!inside_hull(lower.footprint, centroid)) return false;
+  // The contact: lower's pixels within kNextToPx of upper's in the image, each once (a mask over
+  // lower's image box).
+  constexpr int kNextToPx = 2;
+  const int W = t.cloud_cam.width_px;
+  const int u0 = static_cast<int>(lower.box_px(0)), v0 = static_cast<int>(lower.box_px(1));
+  const int bw = static_cast<int>(lower.box_px(2)) - u0 + 1,
+            bh = static_cast<int>(lower.box_px(3)) - v0 + 1;
+  auto cell = [&](int x, int y) {
+    return static_cast<std::size_t>(y) * static_cast<std::size_t>(bw) + static_cast<std::size_t>(x);
+  };
+  std::vector<std::uint8_t> in_lower(static_cast<std::size_t>(bw) * static_cast<std::size_t>(bh),
+                                     0);
+  for (std::uint32_t px : lower.pixels)
+    in_lower[cell(static_cast<int>(px % static_cast<std::uint32_t>(W)) - u0,
+                  static_cast<int>(px / static_cast<std::uint32_t>(W)) - v0)] = 1;
+  std::vector<std::uint8_t> in_contact(in_lower.size(), 0);
+  std::vector<Eigen::Vector2i> contact;  // (x, y) in lower's image box
+  for (std::uint32_t px : upper.pixels) {
+    const int u = static_cast<int>(px % static_cast<std::uint32_t>(W)) - u0,
+              v = static_cast<int>(px / static_cast<std::uint32_t>(W)) - v0;
+    for (int y = std::max(0, v - kNextToPx); y <= std::min(bh - 1, v + kNextToPx); ++y)
+      for (int x = std::max(0, u - kNextToPx); x <= std::min(bw - 1, u + kNextToPx); ++x) {
+        if (!in_lower[cell(x, y)] || in_contact[cell(x, y)]) continue;
+        in_contact[cell(x, y)] = 1;
+        contact.emplace_back(x, y);
+      }
+  }
+  if (contact.empty()) return false;
+  auto full = [&](int x, int y) { return static_cast<std::uint32_t>((v0 + y) * W + u0 + x); };
+  // At lower's top (median contact height h at least stacked_top_fraction of its top).
+  std::vector<double> hs;
+  hs.reserve(contact.size());
+  for (const Eigen::Vector2i& q : contact) hs.push_back(t.height_m(full(q.x(), q.y())));
+  std::nth_element(hs.begin(), hs.begin() + static_cast<std::ptrdiff_t>(hs.size() / 2), hs.end());
+  const double h = hs[hs.size() / 2];
+  if (!(h >= o.stacked_top_fraction * top_quantile_m(lower, t))) return false;
+  // Standing on h: nothing of upper seen more than min_height_m below it (5th height percentile),
+  // and upper an object on that surface by the candidates' own rule (its median height at least
+  // min_height_m above it), not more of one level surface.
+  std::vector<double> own;
+  own.reserve(upper.pixels.size());
+  for (std::uint32_t px : upper.pixels) own.push_back(t.height_m(px));
+  std::nth_element(own.begin(), own.begin() + static_cast<std::ptrdiff_t>(own.size() / 20),
+                   own.end());
+  if (!(own[own.size() / 20] >= h - o.min_height_m)) return false;
+  std::nth_element(own.begin(), own.begin() + static_cast<std::ptrdiff_t>(own.size() / 2),
+                   own.end());
+  if (!(own[own.size() / 2] >= h + o.min_height_m)) return false;
+  // Level: at at least half the contact pixels, lower's own surface (PCA normal of its points
+  // within kNormalWindowPx) is tilted at most kMaxSupportTiltRad from the table's normal.
+  constexpr int kNormalWindowPx = 3;
+  constexpr std::size_t kMinNormalPoints = 6;
+  const double cos_max_tilt = std::cos(kMaxSupportTiltRad);
+  std::size_t level = 0;
+  for (const Eigen::Vector2i& q : contact) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+    std::size_t n = 0;
+    for (int y = std::max(0, q.y() - kNormalWindowPx);
+         y <= std::min(bh - 1, q.y() + kNormalWindowPx); ++y)
+      for (int x = std::max(0, q.x() - kNormalWindowPx);
+           x <= std::min(bw - 1, q.x() + kNormalWindowPx); ++x) {
+        if (!in_lower[cell(x, y)]) continue;
+        const Eigen::Vector3d p = t.cloud_cam.points.col(full(x, y));
+        sum += p;
+        outer += p * p.transpose();
+        ++n;
+      }
+    if (n < kMinNormalPoints) continue;
+    const Eigen::Vector3d mean = sum / static_cast<double>(n);
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(outer / static_cast<double>(n) -
+                                                            mean * mean.transpose());
+    if (std::abs(es.eigenvectors().col(0).dot(t.n_cam)) >= cos_max_tilt) ++level;
+  }
+  if (2 * level < contact.size()) return false;
+  // Not its inside: a bowl's or a mug's floor is level under the wall too, but seen through the
+  // rim's opening.
+  return seen_through_rim(lower, upper, top_quantile_m(upper, t), o.min_height_m, t) <
+         o.hollow_inside_fraction;
+}
+
 void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
                   const GroundingOptions& o) {
   // Largest first, so a piece goes to the largest cluster holding it. Objects standing side by
@@ -800,6 +891,7 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
       PixelCluster& small = clusters[k];
       if (dst.pixels.empty()) continue;
       if (!stands_on(small, dst) && !broken_piece(small, dst)) continue;
+      if (is_support_of(small, dst, t, o)) continue;  // the object it stands on, not a piece
       join_clusters(dst, small);
       break;
     }

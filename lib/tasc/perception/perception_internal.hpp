@@ -322,11 +322,32 @@ void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb, bool 
 // joins it by neither rule (a uniformly coloured box on a uniformly coloured scale, a marker in a
 // mug). A broken piece must also have a colour the larger one has: its median chromaticity within
 // the larger one's spread (at least surface_colour_min_difference) of the larger one's median (a
-// marker lying against a container is not a piece of it). The merged cluster keeps the larger
-// one's colours. Merged-away clusters are left empty
-// (pixels cleared).
+// marker lying against a container is not a piece of it). A piece that is the larger one's
+// support (is_support_of: a scale under a box, a lower box under an upper one) joins it by
+// neither rule. The merged cluster keeps the larger one's colours. Merged-away clusters are left
+// empty (pixels cleared).
 void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& table,
                   const GroundingOptions& options);
+
+// 4'. Support (merge_pieces; docs/perception.md, "Stacked objects in the merge"): true when
+// `upper` stands on `lower`'s top, i.e. lower is the object under it, not a piece of it:
+//  - lower is lower (top_m) and upper is over it: upper's footprint centroid (the mean of its
+//    points on the table) lies inside lower's footprint (an object rests on a support that holds
+//    its centre of mass; support_heights' test);
+//  - they touch at lower's top: the median height h of lower's pixels within 2 px of upper's in
+//    the image is at least stacked_top_fraction of lower's top (99th height percentile);
+//  - upper stands on h: its 5th height percentile at least h - min_height_m, and it is an object
+//    above that surface by the candidates' rule, its median height at least h + min_height_m
+//    (not more of the same level surface);
+//  - the surface there is one to stand on: at at least half of those contact pixels, lower's own
+//    surface (PCA normal of its points within 3 px) is tilted at most kMaxSupportTiltRad from the
+//    table's normal (a cut across one object's wall or a banana's flank is steep there);
+//  - lower is not upper's inside: seen_through_rim(lower, upper, upper's top, min_height_m) below
+//    hollow_inside_fraction (a bowl's or a mug's floor is level under its wall too).
+// The tilt bound is the friction angle atan(0.5): household objects slide off a steeper surface.
+inline constexpr double kMaxSupportTiltRad = 0.46364760900080611;  // atan(0.5)
+bool is_support_of(const PixelCluster& lower, const PixelCluster& upper, const TableGeometry& table,
+                   const GroundingOptions& options);
 
 // 4h. Hollow insides (after the merge; docs/perception.md, "Hollow insides"): a mug, cup or bowl
 // seen from above comes out as two segments, the outer wall and the inside seen through the

@@ -936,6 +936,72 @@ TEST(GroundingStages, MergeKeepsTheSupportUnderTheLargerClusterApart) {
   }
 }
 
+TEST(GroundingStages, ChromaShareIsTheShareOfPixelsNearAColour) {
+  // Red where (v * kW + u) % 10 < 3, blue elsewhere: 30 % of every run of 10 pixels, and of every
+  // 3rd pixel (the whole image is 12000 pixels: sampled with step 3, 3 of each 30 are red).
+  const std::array<std::uint8_t, 3> red{200, 50, 50}, blue{50, 50, 200};
+  const tasc::RgbImage img =
+      rgb_image([&](int u, int v) { return px(u, v) % 10 < 3 ? red : blue; });
+  std::vector<std::uint32_t> all, first_row;
+  for (std::uint32_t i = 0; i < static_cast<std::uint32_t>(kW * kH); ++i) all.push_back(i);
+  for (int u = 0; u < kW; ++u) first_row.push_back(px(u, 0));
+  const Eigen::Vector3d r = chroma_of(200, 50, 50), b = chroma_of(50, 50, 200);
+  EXPECT_DOUBLE_EQ(pd::chroma_share(img, first_row, r, 1.0), 0.3);
+  EXPECT_DOUBLE_EQ(pd::chroma_share(img, all, r, 1.0), 0.3);
+  EXPECT_DOUBLE_EQ(pd::chroma_share(img, all, b, 1.0), 0.7);
+  // Both colours within a radius just over their distance from the red; none far from both.
+  EXPECT_DOUBLE_EQ(pd::chroma_share(img, all, r, (r - b).norm() + 1e-9), 1.0);
+  EXPECT_DOUBLE_EQ(pd::chroma_share(img, all, Eigen::Vector3d(0, 100, 0), 15.0), 0.0);
+  EXPECT_DOUBLE_EQ(pd::chroma_share(img, {}, r, 1.0), 0.0);
+}
+
+TEST(GroundingStages, MergeKeepsAPieceOfAColourTheLargerOneLacksApart) {
+  // A grey scale (60, 60, 70; 30 x 30 px, 4 cm) whose lower 12 rows are a yellow banana lying
+  // against it (200, 180, 40), and a 10 x 10 px box (10 cm) standing on the grey part: inside its
+  // footprint (the stacked rule). The yellow widens the scale's spread to the yellow's distance
+  // (31 > 45 % of its pixels), so a muted green box (60, 120, 60; 20 from the grey, 26 from the
+  // yellow) is neither distinct_surfaces from it nor outside its spread, but no pixel of the
+  // scale has its colour: it stays apart. A grey box joins.
+  for (const bool green : {true, false}) {
+    auto box = [](int u, int v) { return in_rect(u, v, 38, 34, 47, 43); };
+    auto scale = [&](int u, int v) { return in_rect(u, v, 30, 30, 59, 59) && !box(u, v); };
+    const PointCloud c = tasc::test::organized_cloud([&](int u, int v) {
+      return box(u, v) ? kTableZ - 0.10 : scale(u, v) ? kTableZ - 0.04 : kTableZ;
+    });
+    const std::array<std::uint8_t, 3> grey{60, 60, 70}, yellow{200, 180, 40}, muted{60, 120, 60},
+        wood{150, 120, 90};
+    const tasc::RgbImage img = rgb_image([&](int u, int v) {
+      if (box(u, v)) return green ? muted : grey;
+      if (scale(u, v)) return v >= 48 ? yellow : grey;
+      return wood;
+    });
+    std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+    for (int v = 0; v < kH; ++v)
+      for (int u = 0; u < kW; ++u) labels[px(u, v)] = box(u, v) ? 1 : scale(u, v) ? 0 : -1;
+    const pd::TableGeometry t(c, table_plane(c), tasc::test::grid_camera());
+    pd::ClusterSet set = pd::make_clusters(labels, t, 10);
+    ASSERT_EQ(set.clusters.size(), 2u);
+    pd::set_colours(set.clusters, img, true, false);
+    const GroundingOptions o;
+    const pd::SurfaceColour& sc = *set.clusters[0].surface;
+    const pd::SurfaceColour& bx = *set.clusters[1].surface;
+    ASSERT_NEAR((sc.chroma - chroma_of(60, 60, 70)).norm(), 0.0, 1e-9);  // median: the grey
+    EXPECT_NEAR(sc.spread, (chroma_of(200, 180, 40) - chroma_of(60, 60, 70)).norm(), 1e-9);
+    EXPECT_FALSE(pd::distinct_surfaces(sc, bx, o));
+    EXPECT_LE((sc.chroma - bx.chroma).norm(), sc.spread);
+    pd::merge_pieces(set.clusters, t, o);  // without the image: joins by the stacked rule
+    EXPECT_EQ(sorted_sizes(set.clusters), (std::vector<std::size_t>{900}));
+    set = pd::make_clusters(labels, t, 10);
+    pd::set_colours(set.clusters, img, true, false);
+    pd::merge_pieces(set.clusters, t, o, &img);
+    if (green) {
+      EXPECT_EQ(sorted_sizes(set.clusters), (std::vector<std::size_t>{100, 800}));
+    } else {
+      EXPECT_EQ(sorted_sizes(set.clusters), (std::vector<std::size_t>{900}));
+    }
+  }
+}
+
 TEST(GroundingStages, SupportHeightIgnoresTheBaseTopsNoisiestReadings) {
   // The same block on its base, with 3 of the base's 364 visible pixels reading 2 cm above its
   // top (depth noise spikes, under 1 %): the block still stands on the base's top at 5 cm (with

@@ -837,7 +837,7 @@ bool is_support_of(const PixelCluster& lower, const PixelCluster& upper, const T
 }
 
 void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
-                  const GroundingOptions& o) {
+                  const GroundingOptions& o, const RgbImage* rgb) {
   // Largest first, so a piece goes to the largest cluster holding it. Objects standing side by
   // side on the table have disjoint footprints and are not merged by the stacked rule, however
   // their image boxes overlap (a marker lying between a hammer's handle and head).
@@ -876,6 +876,15 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
       inside += inside_hull(base.footprint, t.on_table(piece.pixels[i])) ? 1 : 0;
     return static_cast<double>(inside) >= o.merge_footprint_fraction * static_cast<double>(tested);
   };
+  // Either rule: a piece of the larger one has a colour that at least kMinColourShare of the
+  // larger one's pixels have (pixel_chroma within surface_colour_min_difference of the piece's
+  // median; true without RGB, surface colours or with the cue off).
+  auto holds_colour_of = [&](const PixelCluster& piece, const PixelCluster& big) {
+    if (!rgb || !piece.surface || !big.surface || !(o.surface_colour_min_difference > 0.0))
+      return true;
+    return chroma_share(*rgb, big.pixels, piece.surface->chroma, o.surface_colour_min_difference) >=
+           kMinColourShare;
+  };
   auto broken_piece = [&](const PixelCluster& piece, const PixelCluster& big) {
     const double iw =
         std::min(piece.box_px(2), big.box_px(2)) - std::max(piece.box_px(0), big.box_px(0)) + 1;
@@ -890,8 +899,10 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
       PixelCluster& dst = clusters[j];
       PixelCluster& small = clusters[k];
       if (dst.pixels.empty()) continue;
-      if (!stands_on(small, dst) && !broken_piece(small, dst)) continue;
+      const bool st = stands_on(small, dst);
+      if (!st && !broken_piece(small, dst)) continue;
       if (is_support_of(small, dst, t, o)) continue;  // the object it stands on, not a piece
+      if (!holds_colour_of(small, dst)) continue;     // an object of another colour on it
       join_clusters(dst, small);
       break;
     }

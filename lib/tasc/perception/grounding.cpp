@@ -220,7 +220,8 @@ void ground_geometric(const Context& c, const CameraPlane& plane,
       o.object_split == ObjectSplit::kWatershedLccp && o.surface_colour_min_difference > 0.0;
   if (!scene.rgb.rgb.empty() && (o.merge_colour_distance > 0.0 || surfaces))
     set_colours(set.clusters, scene.rgb, surfaces, o.merge_colour_distance > 0.0);
-  if (o.merge_contained) merge_pieces(set.clusters, table, o);
+  if (o.merge_contained)
+    merge_pieces(set.clusters, table, o, scene.rgb.rgb.empty() ? nullptr : &scene.rgb);
   join_hollow_insides(set.clusters, table, o);
   rejoin_crossed_pieces(set.clusters, table, o);
   absorb_fragments(set.clusters, set.fragments, table, o);

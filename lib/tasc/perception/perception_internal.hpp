@@ -147,6 +147,17 @@ std::vector<float> table_colour_distance2(const std::vector<std::uint8_t>& lab, 
 // 90th percentile of the pixels' |ln(...) - that median| (shading scales r + g + b, so a ratio
 // of intensities is a difference of these).
 inline constexpr double kChromaDarkOffset = 30.0;
+// One 8-bit RGB pixel's chromaticity 100 (r, g, b) / (r + g + b + kChromaDarkOffset).
+inline Eigen::Vector3d pixel_chroma(const std::uint8_t* rgb) {
+  const Eigen::Vector3d c(rgb[0], rgb[1], rgb[2]);
+  return 100.0 * c / (c.sum() + kChromaDarkOffset);
+}
+// The share of the given pixels (v * width + u of rgb) whose pixel_chroma lies within radius of
+// `chroma`, over every step-th pixel (at most kMaxChromaShareSamples evenly spaced; a share to
+// within ~1 %); 0 when empty.
+inline constexpr std::size_t kMaxChromaShareSamples = 4096;
+double chroma_share(const RgbImage& rgb, const std::vector<std::uint32_t>& pixels,
+                    const Eigen::Vector3d& chroma, double radius);
 struct SurfaceColour {
   Eigen::Vector3d chroma = Eigen::Vector3d::Zero();
   double spread = 0.0;
@@ -322,12 +333,17 @@ void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb, bool 
 // joins it by neither rule (a uniformly coloured box on a uniformly coloured scale, a marker in a
 // mug). A broken piece must also have a colour the larger one has: its median chromaticity within
 // the larger one's spread (at least surface_colour_min_difference) of the larger one's median (a
-// marker lying against a container is not a piece of it). A piece that is the larger one's
-// support (is_support_of: a scale under a box, a lower box under an upper one) joins it by
-// neither rule. The merged cluster keeps the larger one's colours. Merged-away clusters are left
-// empty (pixels cleared).
+// marker lying against a container is not a piece of it). With `rgb` and surface colours, a piece
+// joins by neither rule unless its colour is one that at least kMinColourShare of the larger
+// one's pixels have (chroma_share within surface_colour_min_difference of the piece's median): a
+// green box on a black scale whose print and a banana beside it widen its spread past the box's
+// colour. A piece that is the larger one's support (is_support_of: a scale under a box) joins it
+// by neither rule. The merged cluster keeps the larger one's colours. Merged-away clusters are
+// left empty (pixels cleared).
+// kMinColourShare: the share of a surface's pixels that its spread (90th percentile) leaves out.
+inline constexpr double kMinColourShare = 0.1;
 void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& table,
-                  const GroundingOptions& options);
+                  const GroundingOptions& options, const RgbImage* rgb = nullptr);
 
 // 4'. Support (merge_pieces; docs/perception.md, "Stacked objects in the merge"): true when
 // `upper` stands on `lower`'s top, i.e. lower is the object under it, not a piece of it:

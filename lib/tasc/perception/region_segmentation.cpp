@@ -431,8 +431,7 @@ SurfaceColour surface_colour(const RgbImage& rgb, const std::vector<std::uint32_
   std::vector<double> lightness(n);
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint8_t* p = &rgb.rgb[3 * static_cast<std::size_t>(pixels[k])];
-    const Eigen::Vector3d c(p[0], p[1], p[2]);
-    chroma[k] = 100.0 * c / (c.sum() + kChromaDarkOffset);
+    chroma[k] = pixel_chroma(p);
     for (int e = 0; e < 3; ++e) channel[static_cast<std::size_t>(e)][k] = chroma[k](e);
     lightness[k] = log_intensity[static_cast<std::size_t>(p[0] + p[1] + p[2])];
   }
@@ -449,6 +448,17 @@ SurfaceColour surface_colour(const RgbImage& rgb, const std::vector<std::uint32_
   out.spread = distance[q];
   std::tie(out.lightness, out.lightness_spread) = median_and_spread(lightness);
   return out;
+}
+
+double chroma_share(const RgbImage& rgb, const std::vector<std::uint32_t>& pixels,
+                    const Eigen::Vector3d& chroma, double radius) {
+  if (pixels.empty()) return 0.0;
+  const std::size_t step = (pixels.size() + kMaxChromaShareSamples - 1) / kMaxChromaShareSamples;
+  std::size_t near = 0, tested = 0;
+  for (std::size_t k = 0; k < pixels.size(); k += step, ++tested)
+    if ((pixel_chroma(&rgb.rgb[3 * static_cast<std::size_t>(pixels[k])]) - chroma).norm() <= radius)
+      ++near;
+  return static_cast<double>(near) / static_cast<double>(tested);
 }
 
 bool distinct_surfaces(const SurfaceColour& a, const SurfaceColour& b, const GroundingOptions& o) {

@@ -301,6 +301,46 @@ TEST(GroundingStages, FlatColourBarsAreSolidBarsLyingAlone) {
   EXPECT_EQ(std::count(off.begin(), off.end(), std::uint8_t{1}), 0);
 }
 
+TEST(GroundingStages, LyingColourBarIsAFlatBarOfObjectColour) {
+  // The table seen from 1 m (1 px = 1.67 mm on it) and four clusters on it: A, a bar 10 x 50 px
+  // (15 mm between its outer pixel centres across, 82 mm along: aspect 5.4) 15 mm high, of
+  // another colour than the table's (6 sigma); C, the same footprint 60 mm high (a standing slab,
+  // or a strip of a standing object's face); D, a 20 x 20 px square 15 mm high (aspect 1); E, a
+  // checkerboard bar 16 x 80 px 15 mm high (one cluster filling half of its rectangle). Only A is
+  // a lying bar: its top (15 mm) is within its width (15 mm) plus min_height_m; C's is not. A of
+  // the table's colour (1 sigma) is no bar either; nor is anything with the cue off.
+  auto a = [](int u, int v) { return in_rect(u, v, 5, 5, 14, 54); };
+  auto c_slab = [](int u, int v) { return in_rect(u, v, 25, 5, 34, 54); };
+  auto d = [](int u, int v) { return in_rect(u, v, 45, 5, 64, 24); };
+  auto e = [](int u, int v) { return in_rect(u, v, 80, 5, 95, 84) && (u + v) % 2 == 0; };
+  const PointCloud c = tasc::test::organized_cloud([&](int u, int v) {
+    if (c_slab(u, v)) return kTableZ - 0.060;
+    return a(u, v) || d(u, v) || e(u, v) ? kTableZ - 0.015 : kTableZ;
+  });
+  const pd::TableGeometry t(c, table_plane(c), tasc::test::grid_camera());
+  auto cluster = [&](auto in) {
+    std::vector<std::uint32_t> pixels;
+    for (int v = 0; v < kH; ++v)
+      for (int u = 0; u < kW; ++u)
+        if (in(u, v)) pixels.push_back(px(u, v));
+    return pd::cluster_of(pixels, t);
+  };
+  const std::size_t n = static_cast<std::size_t>(kW * kH);
+  std::vector<float> object_colour(n, 36.0f), table_colour(n, 1.0f);
+  GroundingOptions o;
+  ASSERT_GE(9.0 / kF, o.min_object_width_m);  // A's width between pixel centres
+  ASSERT_LE(0.015, 9.0 / kF * (1.0 - 0.015) + o.min_height_m);
+  ASSERT_GT(0.060, 9.0 / kF + o.min_height_m);
+  EXPECT_TRUE(pd::lying_colour_bar(cluster(a), object_colour, t, o));
+  EXPECT_FALSE(pd::lying_colour_bar(cluster(a), table_colour, t, o));
+  EXPECT_FALSE(pd::lying_colour_bar(cluster(c_slab), object_colour, t, o));
+  EXPECT_FALSE(pd::lying_colour_bar(cluster(d), object_colour, t, o));
+  EXPECT_FALSE(pd::lying_colour_bar(cluster(e), object_colour, t, o));
+  EXPECT_FALSE(pd::lying_colour_bar(cluster(a), {}, t, o));  // no colour
+  o.flat_bar_min_aspect = 0.0;
+  EXPECT_FALSE(pd::lying_colour_bar(cluster(a), object_colour, t, o));
+}
+
 TEST(GroundingStages, RegionSplitKeepsAThinObjectThatNoSeedReaches) {
   // A 20 x 20 px box and, apart from it, a bar 3 px wide and 60 px long, both 5 cm above the
   // table (a marker lying flat, seen from 1 m). The depth steps at the bar's sides (5 cm, above

@@ -272,6 +272,8 @@ TEST(RealCaptures, TableE) {
                   {"blue marker", 385, 278, "green mug"},
                   {"green marker", 590, 290},
                   {"purple cup (front)", 530, 380}},
+                 // The green marker's body is a lying colour bar (kept under the minimum visible
+                 // area); its dark cap is a piece of its own, dropped.
                  {},
                  {{"toy block", "long container"}}});
 }

@@ -8,6 +8,7 @@
 #include <map>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <set>
 
 #include "tasc/perception/perception_internal.hpp"
@@ -172,6 +173,34 @@ double top_quantile_m(const PixelCluster& c, const TableGeometry& t) {
   return hs[q];
 }
 
+// The shape test of a bar lying on the table (flat_colour_bars, lying_colour_bar): the
+// minimum-area rectangle (cv::minAreaRect) of the pixels' footprint on the table at least
+// min_object_width_m wide, at most max_object_size_m long and at least flat_bar_min_aspect times
+// as long as wide, and the pixels filling at least flat_bar_min_fill of their minimum-area
+// rectangle in the image (one solid bar, not a scatter of print or grain). Its width, or nullopt.
+std::optional<double> bar_width_m(const std::vector<std::uint32_t>& px, const TableGeometry& t,
+                                  const GroundingOptions& o) {
+  const int W = t.cloud_cam.width_px;
+  std::vector<cv::Point2f> image(px.size()), foot(px.size());
+  for (std::size_t k = 0; k < px.size(); ++k) {
+    const Eigen::Vector2d xy = t.on_table(px[k]);
+    image[k] = cv::Point2f(static_cast<float>(px[k] % static_cast<std::uint32_t>(W)),
+                           static_cast<float>(px[k] / static_cast<std::uint32_t>(W)));
+    foot[k] = cv::Point2f(static_cast<float>(xy.x()), static_cast<float>(xy.y()));
+  }
+  const cv::Size2f f = cv::minAreaRect(foot).size;
+  const double width_m = std::min(f.width, f.height), length_m = std::max(f.width, f.height);
+  // Pixel centres: a bar n px wide spans n - 1 between its outer centres.
+  const cv::Size2f b = cv::minAreaRect(image).size;
+  const double rect_px =
+      (static_cast<double>(b.width) + 1.0) * (static_cast<double>(b.height) + 1.0);
+  if (width_m < o.min_object_width_m || length_m > o.max_object_size_m ||
+      length_m < o.flat_bar_min_aspect * width_m ||
+      static_cast<double>(px.size()) < o.flat_bar_min_fill * rect_px)
+    return std::nullopt;
+  return width_m;
+}
+
 }  // namespace
 
 std::vector<std::uint8_t> valid_pixels(const PointCloud& cloud_cam) {
@@ -236,6 +265,7 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
     for (std::size_t i = 0; i < n_px; ++i)
       if (bars[i]) out.candidate[i] = out.seedable[i] = 1;
   }
+  out.colour_d2 = std::move(colour_d2);
   return out;
 }
 
@@ -317,27 +347,25 @@ std::vector<std::uint8_t> flat_colour_bars(const std::vector<std::uint8_t>& cand
   }
   for (int l = 1; l < n; ++l) {
     const std::vector<std::uint32_t>& px = pixels[static_cast<std::size_t>(l)];
-    if (px.empty() || touches[static_cast<std::size_t>(l)]) continue;
-    std::vector<cv::Point2f> image(px.size()), foot(px.size());
-    for (std::size_t k = 0; k < px.size(); ++k) {
-      const Eigen::Vector2d xy = t.on_table(px[k]);
-      image[k] = cv::Point2f(static_cast<float>(px[k] % static_cast<std::uint32_t>(W)),
-                             static_cast<float>(px[k] / static_cast<std::uint32_t>(W)));
-      foot[k] = cv::Point2f(static_cast<float>(xy.x()), static_cast<float>(xy.y()));
-    }
-    const cv::Size2f f = cv::minAreaRect(foot).size;
-    const double width_m = std::min(f.width, f.height), length_m = std::max(f.width, f.height);
-    // Pixel centres: a bar n px wide spans n - 1 between its outer centres.
-    const cv::Size2f b = cv::minAreaRect(image).size;
-    const double rect_px =
-        (static_cast<double>(b.width) + 1.0) * (static_cast<double>(b.height) + 1.0);
-    if (width_m < o.min_object_width_m || length_m > o.max_object_size_m ||
-        length_m < o.flat_bar_min_aspect * width_m ||
-        static_cast<double>(px.size()) < o.flat_bar_min_fill * rect_px)
-      continue;
+    if (px.empty() || touches[static_cast<std::size_t>(l)] || !bar_width_m(px, t, o)) continue;
     for (std::uint32_t p : px) out[p] = 1;
   }
   return out;
+}
+
+bool lying_colour_bar(const PixelCluster& cluster, const std::vector<float>& colour_d2,
+                      const TableGeometry& t, const GroundingOptions& o) {
+  if (!(o.flat_bar_min_aspect > 0.0) || colour_d2.empty() || cluster.pixels.empty()) return false;
+  // Of object colour: the median pixel is not of the table's colour.
+  std::vector<float> d2(cluster.pixels.size());
+  for (std::size_t k = 0; k < d2.size(); ++k) d2[k] = colour_d2[cluster.pixels[k]];
+  std::nth_element(d2.begin(), d2.begin() + static_cast<std::ptrdiff_t>(d2.size() / 2), d2.end());
+  if (!(static_cast<double>(d2[d2.size() / 2]) > o.table_colour_sigmas * o.table_colour_sigmas))
+    return false;
+  const std::optional<double> width_m = bar_width_m(cluster.pixels, t, o);
+  // Lying: a bar on the table is no higher than it is wide (a marker's, a pen's or a tube's
+  // cross-section), plus the height threshold for the depth noise at its top.
+  return width_m && top_quantile_m(cluster, t) <= *width_m + o.min_height_m;
 }
 
 std::vector<std::uint8_t> outside_of(const std::vector<std::uint8_t>& mask, int width_px,

@@ -229,9 +229,13 @@ void ground_geometric(const Context& c, const CameraPlane& plane,
   const auto t_segmented = Clock::now();
   result.timings.segmentation_s = seconds_between(t_start, t_segmented);
   for (const PixelCluster& cl : set.clusters) {
-    if (cl.pixels.empty() || cl.area_m2 < o.min_visible_area_m2) continue;
+    if (cl.pixels.empty()) continue;
+    // A bar lying on the table is an object under the minimum visible area too.
+    const bool small = cl.area_m2 < o.min_visible_area_m2;
+    if (small && !lying_colour_bar(cl, cand.colour_d2, table, o)) continue;
+    const double area_m2 = small ? o.min_visible_area_m2 : cl.area_m2;
     std::optional<GroundedObject> g = build_object(c, "cluster", cl.pixels, cl.base_m);
-    if (g && plausible_object(cl.area_m2, *g, o)) result.objects.push_back(std::move(*g));
+    if (g && plausible_object(area_m2, *g, o)) result.objects.push_back(std::move(*g));
   }
   label_objects(result.objects);
   result.timings.objects_s = seconds_between(t_segmented, Clock::now());

@@ -201,6 +201,8 @@ struct CandidatePixels {
   std::vector<std::uint8_t> candidate;
   std::vector<std::uint8_t> seedable;
   std::vector<std::uint8_t> lab;  // lab_image of the frame (watershed-lccp with RGB), else empty
+  // table_colour_distance2 of the frame (watershed-lccp with RGB), else empty
+  std::vector<float> colour_d2;
 };
 CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud_cam,
                                  const std::vector<std::uint8_t>& valid, const CameraPlane& plane,
@@ -446,6 +448,20 @@ void join_attached_parts(std::vector<PixelCluster>& clusters, const TableGeometr
 // object (documented size limits: minimum visible area, extents, width).
 bool plausible_object(double area_m2, const GroundedObject& object,
                       const GroundingOptions& options);
+
+// 6a. A bar lying on the table (watershed-lccp with colour; before the filter): a cluster under
+// the minimum visible area is still an object when it is a thin bar of object colour lying flat
+// (a marker, a pen, a tube seen obliquely: its visible area is foreshortened and a marker's cap
+// of another colour may be a cluster of its own, so a 12 x 1.8 cm marker shows 9 cm^2). True when
+// the median pixel is not of the table's colour (colour_d2, as candidate_pixels: above
+// table_colour_sigmas^2), its pixels have flat_colour_bars' bar shape (footprint's minimum-area
+// rectangle on the table at least min_object_width_m wide, at most max_object_size_m long, at
+// least flat_bar_min_aspect times as long as wide; filling flat_bar_min_fill of the image
+// rectangle) and it lies: its top (99th height percentile) at most that width plus min_height_m
+// (the cross-section of a lying marker or tube is as high as wide; a strip of a standing object's
+// face is higher). False when flat_bar_min_aspect <= 0 (off) or colour_d2 is empty.
+bool lying_colour_bar(const PixelCluster& cluster, const std::vector<float>& colour_d2,
+                      const TableGeometry& table, const GroundingOptions& options);
 
 // 7. Label: objects sorted by image centroid (v, then u) and named object_0, object_1, ...
 void label_objects(std::vector<GroundedObject>& objects);

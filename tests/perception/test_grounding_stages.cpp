@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <set>
 #include <tuple>
 
 #include "organized_grid.hpp"
@@ -339,6 +340,59 @@ TEST(GroundingStages, LyingColourBarIsAFlatBarOfObjectColour) {
   EXPECT_FALSE(pd::lying_colour_bar(cluster(a), {}, t, o));  // no colour
   o.flat_bar_min_aspect = 0.0;
   EXPECT_FALSE(pd::lying_colour_bar(cluster(a), object_colour, t, o));
+}
+
+TEST(GroundingStages, RegionSplitCutsAFaceAtAConcaveCrease) {
+  // Seen from 1 m, two planes sloping at 45 degrees (1 px = 1/600 m across, 1/600 m of height per
+  // px) across the image, of which a 100 x 80 px rectangle is candidates: a valley (the two meet
+  // at a concave crease at u = 60, as a can's lid meets the box face behind it) and a ridge (a
+  // convex edge, as a box's top meets its side). The depth is continuous (1.7 mm per px, under the
+  // 2 % + 4 mm step), so the whole surface is one seed piece and one watershed region; without
+  // colour nothing else parts it. Cut at the crease, the valley's two faces (each about 50 x 80
+  // px, 100 cm^2) are two regions, and LCCP does not join them (90 degrees, concave): two
+  // segments, parted at u = 60. The ridge stays one segment (no concave crease), and so does the
+  // valley with the cut off, without a camera (no visible areas) or with faces under the minimum
+  // visible area.
+  auto surface = [](bool valley) {
+    return tasc::test::organized_cloud([valley](int u, int) {
+      const double slope = std::abs(u - 60) / kF;
+      return kTableZ - (valley ? 0.02 + slope : 0.12 - slope);
+    });
+  };
+  std::vector<std::uint8_t> cand(static_cast<std::size_t>(kW * kH), 0);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) cand[px(u, v)] = in_rect(u, v, 10, 10, 109, 89);
+  GroundingOptions o;
+  o.object_split = tasc::ObjectSplit::kWatershedLccp;
+  const tasc::CameraModel camera = tasc::test::grid_camera();
+  // The segment labels of the left (u <= 50) and right (u >= 70) faces, each one label.
+  auto faces = [&](const PointCloud& c, const GroundingOptions& opt, const tasc::CameraModel* cam) {
+    const std::vector<int> labels = pd::segment_regions(c, nullptr, cand, cand, {}, opt, {}, cam);
+    std::array<std::set<int>, 2> side;
+    for (int v = 12; v <= 87; ++v)
+      for (int u = 12; u <= 107; ++u)
+        if (u <= 50 || u >= 70) side[u >= 70 ? 1 : 0].insert(labels[px(u, v)]);
+    EXPECT_EQ(side[0].size(), 1u);
+    EXPECT_EQ(side[1].size(), 1u);
+    EXPECT_EQ(side[0].count(-1), 0u);
+    return std::pair{*side[0].begin(), *side[1].begin()};
+  };
+  ASSERT_GT(o.crease_angle_deg, 0.0);
+  ASSERT_LT(o.crease_angle_deg, 90.0);
+  const auto [left, right] = faces(surface(true), o, &camera);
+  EXPECT_NE(left, right);
+  const auto [ridge_l, ridge_r] = faces(surface(false), o, &camera);
+  EXPECT_EQ(ridge_l, ridge_r);
+  const auto [nocam_l, nocam_r] = faces(surface(true), o, nullptr);
+  EXPECT_EQ(nocam_l, nocam_r);
+  GroundingOptions off = o;
+  off.crease_angle_deg = 0.0;
+  const auto [off_l, off_r] = faces(surface(true), off, &camera);
+  EXPECT_EQ(off_l, off_r);
+  GroundingOptions big = o;
+  big.min_visible_area_m2 = 0.02;  // 200 cm^2: more than a face
+  const auto [big_l, big_r] = faces(surface(true), big, &camera);
+  EXPECT_EQ(big_l, big_r);
 }
 
 TEST(GroundingStages, RegionSplitKeepsAThinObjectThatNoSeedReaches) {

@@ -70,7 +70,8 @@ void write_stage_image(const tasc::Scene& scene, const tasc::GroundingOptions& o
       pd::candidate_pixels(scene, cloud, pd::valid_pixels(cloud), *plane, min_h, o);
   const std::vector<int> labels = pd::segment_regions(
       cloud, &scene.rgb, cand.candidate, cand.seedable,
-      pd::enclosed_floors(cand.candidate, cloud, pd::valid_pixels(cloud), *plane, min_h, o), o);
+      pd::enclosed_floors(cand.candidate, cloud, pd::valid_pixels(cloud), *plane, min_h, o), o,
+      cand.lab, &scene.camera);
   tasc::RgbImage img = scene.rgb;
   for (std::size_t i = 0; i < labels.size(); ++i) {
     std::uint8_t* c = &img.rgb[3 * i];
@@ -221,8 +222,10 @@ TEST(RealCaptures, TableA) {
                   {"teal bowl", 200, 350},
                   {"white bowl", 385, 345},
                   {"soup can", 540, 370}},
+                 // The soup can's lid is a face of its own (cut from the cracker box's region at
+                 // the concave crease where they meet), so the can has its own node.
                  {},
-                 {{"soup can", "cracker box"}}});
+                 {}});
 }
 TEST(RealCaptures, TableB) {
   check_capture({"table_b",

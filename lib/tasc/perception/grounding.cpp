@@ -212,7 +212,7 @@ void ground_geometric(const Context& c, const CameraPlane& plane,
       o.object_split == ObjectSplit::kDepth
           ? segment_candidates(c.cloud_cam, cand.candidate, o)
           : segment_regions(c.cloud_cam, scene.rgb.rgb.empty() ? nullptr : &scene.rgb,
-                            cand.candidate, cand.seedable, floors, o, cand.lab);
+                            cand.candidate, cand.seedable, floors, o, cand.lab, &scene.camera);
   const TableGeometry table(c.cloud_cam, plane, scene.camera);
   if (o.fill_floors) fill_enclosed_floors(labels, floors, table, o);
   ClusterSet set = make_clusters(labels, table, o.min_cluster_px);

@@ -164,8 +164,11 @@ struct GroundingOptions {
   int min_contact_pairs = 5;  // regions touch in 3-D with at least this many step-free
                               // pixel pairs across their boundary (and most pairs so)
   double concavity_tolerance_deg = 10.0;  // LCCP: concave connections up to this angle still join
-  double thin_min_height_m = 0.004;       // not table-coloured pixels count from this height (and
-                                          // 2x the table noise): markers lying flat
+  double crease_angle_deg = 35.0;    // watershed regions are cut at concave creases sharper than
+                                     // this (normals over normal_smoothing_px; a part of at least
+                                     // min_visible_area_m2 becomes a region); 0 = off
+  double thin_min_height_m = 0.004;  // not table-coloured pixels count from this height (and
+                                     // 2x the table noise): markers lying flat
   double thin_flank_noise_factor = 0.0;   // ... and their flanks from this x the table noise
                                           // when connected to such a pixel (0 = no flanks)
   int thin_flank_px = 4;                  // ... within this many pixels of it (640 px; scaled)

@@ -121,12 +121,19 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam,
 // touches a seeded region gets no contact in LCCP's graph (it joins an object only by the merge).
 // `lab`: rgb's lab_image when the caller has it (the frame is converted once, candidate_pixels
 // does it); empty: converted here.
+// With `camera` (its focal lengths give the pixels' visible areas) and crease_angle_deg > 0, the
+// watershed regions are cut at concave creases (surface normals over normal_smoothing_px, compared
+// on either side of a pixel, more than crease_angle_deg apart and meeting concavely): a part of a
+// region across a crease from its largest part, of at least min_visible_area_m2, is a region of
+// its own (a face the watershed flooded from a neighbour it meets at a concave edge: a can's lid
+// from the box face behind it).
 std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rgb,
                                  const std::vector<std::uint8_t>& candidate,
                                  const std::vector<std::uint8_t>& seedable,
                                  const std::vector<std::uint8_t>& floors,
                                  const GroundingOptions& options,
-                                 const std::vector<std::uint8_t>& lab = {});
+                                 const std::vector<std::uint8_t>& lab = {},
+                                 const CameraModel* camera = nullptr);
 
 // The image in CIE Lab, OpenCV's 8-bit scale (cv::COLOR_RGB2Lab): 3 bytes per pixel, row-major;
 // empty when rgb is.

@@ -56,6 +56,7 @@ using PointT = pcl::PointXYZRGBA;
 struct Crop : CandidateCrop {
   const PointCloud& cloud;
   const GroundingOptions& o;
+  double fx_fy_px2 = 0.0;  // fx * fy of the camera; 0 when unknown
   double z_at(int x, int y) const { return cloud.points(2, static_cast<Eigen::Index>(full(x, y))); }
   // A depth step between two readings (the depth path's link test).
   bool jump(double za, double zb) const {
@@ -186,6 +187,145 @@ std::vector<int> resolve_dams(const Crop& c, const std::vector<std::uint8_t>& ca
       if (m >= kFirstSeed) label[static_cast<std::size_t>(y * c.cw + x)] = m - kFirstSeed;
     }
   return label;
+}
+
+// Surface normals of the crop's candidates (crop-local columns; NaN where none): the cross product
+// of the mean 3-D gradients in u and in v over a (2 half_px + 1) square window (OpenCV box
+// filters), the gradient of a pixel being the difference of its two neighbours' points (twice the
+// one-sided difference where one neighbour is not a candidate or lies across a depth step; none
+// where neither is): PCL's AVERAGE_3D_GRADIENT integral-image normals. Oriented toward the
+// camera; NaN when fewer than half of the window's gradients exist.
+Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& cand, int half_px) {
+  cv::Mat gu(c.ch, c.cw, CV_32FC4, cv::Scalar::all(0)),
+      gv(c.ch, c.cw, CV_32FC4, cv::Scalar::all(0));
+  auto point = [&](int x, int y) {
+    return Eigen::Vector3f(c.cloud.points.col(c.full(x, y)).cast<float>());
+  };
+  auto usable = [&](int x, int y) {
+    return x >= 0 && y >= 0 && x < c.cw && y < c.ch && cand[c.full(x, y)] != 0;
+  };
+  for (int y = 0; y < c.ch; ++y)
+    for (int x = 0; x < c.cw; ++x) {
+      if (!usable(x, y)) continue;
+      for (int axis = 0; axis < 2; ++axis) {
+        const int dx = axis == 0 ? 1 : 0, dy = 1 - dx;
+        // Central difference, or one-sided (doubled) at the candidates' border and at a step.
+        const Eigen::Vector3f p = point(x, y);
+        const bool lo = usable(x - dx, y - dy) && !c.jump(point(x - dx, y - dy).z(), p.z());
+        const bool hi = usable(x + dx, y + dy) && !c.jump(point(x + dx, y + dy).z(), p.z());
+        if (!lo && !hi) continue;
+        const Eigen::Vector3f d =
+            lo && hi ? Eigen::Vector3f(point(x + dx, y + dy) - point(x - dx, y - dy))
+            : hi     ? Eigen::Vector3f(2.0f * (point(x + dx, y + dy) - p))
+                     : Eigen::Vector3f(2.0f * (p - point(x - dx, y - dy)));
+        cv::Vec4f& g = (axis == 0 ? gu : gv).at<cv::Vec4f>(y, x);
+        g = cv::Vec4f(d.x(), d.y(), d.z(), 1.0f);
+      }
+    }
+  const cv::Size window(2 * half_px + 1, 2 * half_px + 1);
+  cv::boxFilter(gu, gu, -1, window, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  cv::boxFilter(gv, gv, -1, window, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  const float min_count = 0.5f * static_cast<float>(window.area());
+  Eigen::Matrix3Xf out = Eigen::Matrix3Xf::Constant(3, static_cast<Eigen::Index>(c.cw) * c.ch,
+                                                    std::numeric_limits<float>::quiet_NaN());
+  for (int y = 0; y < c.ch; ++y)
+    for (int x = 0; x < c.cw; ++x) {
+      const cv::Vec4f& a = gu.at<cv::Vec4f>(y, x);
+      const cv::Vec4f& b = gv.at<cv::Vec4f>(y, x);
+      if (!usable(x, y) || a[3] < min_count || b[3] < min_count) continue;
+      Eigen::Vector3f n =
+          Eigen::Vector3f(a[0], a[1], a[2]).cross(Eigen::Vector3f(b[0], b[1], b[2]));
+      if (!(n.norm() > 0.0f)) continue;
+      n.normalize();
+      if (n.dot(point(x, y)) > 0.0f) n = -n;  // toward the camera
+      out.col(y * c.cw + x) = n;
+    }
+  return out;
+}
+
+// Concave creases (crop-local, 1 = crease): candidate pixels whose window_normals offset_px
+// before and after them (in u, in v) differ by more than angle_deg and meet concavely (LCCP's
+// criterion on the two points: (n_a - n_b) . (p_a - p_b) < 0).
+std::vector<std::uint8_t> concave_creases(const Crop& c, const std::vector<std::uint8_t>& cand,
+                                          const Eigen::Matrix3Xf& normals, double angle_deg,
+                                          int offset_px) {
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(c.cw) * c.ch, 0);
+  const float cos_max = static_cast<float>(std::cos(angle_deg * kPi / 180.0));
+  const int k = offset_px;
+  for (int y = 0; y < c.ch; ++y)
+    for (int x = 0; x < c.cw; ++x) {
+      if (!cand[c.full(x, y)]) continue;
+      for (const auto& [dx, dy] : {std::pair{k, 0}, std::pair{0, k}}) {
+        if (x - dx < 0 || y - dy < 0 || x + dx >= c.cw || y + dy >= c.ch) continue;
+        const int ja = (y - dy) * c.cw + x - dx, jb = (y + dy) * c.cw + x + dx;
+        const Eigen::Vector3f na = normals.col(ja), nb = normals.col(jb);
+        if (!na.allFinite() || !nb.allFinite() || na.dot(nb) >= cos_max) continue;
+        const Eigen::Vector3f pa = c.cloud.points.col(c.full(ja)).cast<float>(),
+                              pb = c.cloud.points.col(c.full(jb)).cast<float>();
+        if ((na - nb).dot(pa - pb) < 0.0f) out[static_cast<std::size_t>(y * c.cw + x)] = 1;
+      }
+    }
+  return out;
+}
+
+// Regions cut at concave creases (docs/perception.md, "Faces across a concave crease"): each
+// region's pixels off the creases in 8-connected components; the largest keeps the region, every
+// other of at least min_visible_area_m2 (sum of (z/fx)(z/fy)) becomes a region of its own,
+// numbered from n_regions on in order of region and first pixel. Crease pixels and smaller parts
+// stay. Returns the new number of regions.
+int split_at_creases(const Crop& c, const std::vector<std::uint8_t>& crease, int n_regions,
+                     std::vector<int>& label) {
+  const std::size_t n = static_cast<std::size_t>(c.cw) * static_cast<std::size_t>(c.ch);
+  std::vector<int> part_of(n, -1), stack;
+  // Parts of all regions at once (a part never leaves its region): part id per pixel, pixels and
+  // region per part.
+  std::vector<std::vector<int>> parts;
+  std::vector<int> region_of_part;
+  for (std::size_t j0 = 0; j0 < n; ++j0) {
+    const int r = label[j0];
+    if (r < 0 || crease[j0] || part_of[j0] >= 0) continue;
+    const int id = static_cast<int>(parts.size());
+    parts.emplace_back();
+    region_of_part.push_back(r);
+    stack.assign(1, static_cast<int>(j0));
+    part_of[j0] = id;
+    while (!stack.empty()) {
+      const int j = stack.back();
+      stack.pop_back();
+      parts.back().push_back(j);
+      const int x = j % c.cw, y = j / c.cw;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (x + dx < 0 || x + dx >= c.cw || y + dy < 0 || y + dy >= c.ch) continue;
+          const std::size_t q = static_cast<std::size_t>((y + dy) * c.cw + x + dx);
+          if (part_of[q] >= 0 || label[q] != r || crease[q]) continue;
+          part_of[q] = id;
+          stack.push_back(static_cast<int>(q));
+        }
+    }
+  }
+  // The largest part of each region keeps it.
+  std::vector<int> largest(static_cast<std::size_t>(n_regions), -1);
+  for (std::size_t p = 0; p < parts.size(); ++p) {
+    int& l = largest[static_cast<std::size_t>(region_of_part[p])];
+    if (l < 0 || parts[p].size() > parts[static_cast<std::size_t>(l)].size())
+      l = static_cast<int>(p);
+  }
+  int next = n_regions;
+  for (int r = 0; r < n_regions; ++r)
+    for (std::size_t p = 0; p < parts.size(); ++p) {
+      if (region_of_part[p] != r || static_cast<int>(p) == largest[static_cast<std::size_t>(r)])
+        continue;
+      double area_m2 = 0.0;
+      for (int j : parts[p]) {
+        const double z = c.z_at(j % c.cw, j / c.cw);
+        area_m2 += z * z / c.fx_fy_px2;
+      }
+      if (area_m2 < c.o.min_visible_area_m2) continue;
+      for (int j : parts[p]) label[static_cast<std::size_t>(j)] = next;
+      ++next;
+    }
+  return next;
 }
 
 // Seedable candidates that the background flooded (no seed reached them: an object thinner than
@@ -344,12 +484,13 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
                                  const std::vector<std::uint8_t>& candidate,
                                  const std::vector<std::uint8_t>& seedable,
                                  const std::vector<std::uint8_t>& floors, const GroundingOptions& o,
-                                 const std::vector<std::uint8_t>& lab) {
+                                 const std::vector<std::uint8_t>& lab, const CameraModel* camera) {
   std::vector<int> out(candidate.size(), -1);
   const std::optional<CandidateCrop> box =
       candidate_crop(candidate, cloud_cam.width_px, cloud_cam.height_px, kCropMarginPx);
   if (!box) return out;
-  const Crop c{*box, cloud_cam, o};
+  Crop c{*box, cloud_cam, o};
+  if (camera != nullptr) c.fx_fy_px2 = camera->K(0, 0) * camera->K(1, 1);
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   auto ms = [&]() { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); };
@@ -364,16 +505,26 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   if (n_seeded > 0) cv::watershed(image, markers);  // else every candidate is background
   const double t_watershed = ms();
   std::vector<int> label = resolve_dams(c, candidate, markers);
+  int n_faces = n_seeded;
+  if (o.crease_angle_deg > 0.0 && c.fx_fy_px2 > 0.0) {
+    // Normals over normal_smoothing_px; compared this far apart, their windows lie on either side.
+    const int half_px = static_cast<int>(std::lround(0.5 * o.normal_smoothing_px));
+    n_faces = split_at_creases(c,
+                               concave_creases(c, candidate, window_normals(c, candidate, half_px),
+                                               o.crease_angle_deg, half_px + 1),
+                               n_seeded, label);
+  }
+  const double t_faces = ms();
   std::vector<std::uint8_t> attached;
-  const int n_regions = unseeded_pieces(c, candidate, seedable, n_seeded, label, attached);
+  const int n_regions = unseeded_pieces(c, candidate, seedable, n_faces, label, attached);
   const RegionGraph graph = region_graph(c, rgb, label, n_regions, attached);
   const double t_regions = ms();
   const std::map<std::uint32_t, std::uint32_t> segment_of = lccp_segments(graph, o);
   spdlog::debug(
-      "segment_regions: {} seeds, {} unseeded pieces, {} contacts; edges {:.1f} ms, seeds {:.1f}, "
-      "watershed {:.1f}, regions {:.1f}, lccp {:.1f}",
-      n_seeded, n_regions - n_seeded, graph.adjacency.size() / 2, t_edges, t_seeds, t_watershed,
-      t_regions, ms());
+      "segment_regions: {} seeds, {} faces cut at creases, {} unseeded pieces, {} contacts; edges "
+      "{:.1f} ms, seeds {:.1f}, watershed {:.1f}, creases {:.1f}, regions {:.1f}, lccp {:.1f}",
+      n_seeded, n_faces - n_seeded, n_regions - n_faces, graph.adjacency.size() / 2, t_edges,
+      t_seeds, t_watershed, t_faces, t_regions, ms());
   // Segments numbered in order of their first pixel (deterministic); regions LCCP did not see
   // (no contact) are segments of their own.
   // Looked up once per region, not per pixel.

@@ -39,7 +39,7 @@ constexpr std::size_t kHashChunkBytes = 1 << 16;
 // added here (the size check below fails to compile until it is, on the usual 64-bit libstdc++).
 OrderedJson grounding_options_json(const GroundingOptions& o) {
 #if defined(__GLIBCXX__) && defined(__x86_64__)
-  static_assert(sizeof(GroundingOptions) == 472,
+  static_assert(sizeof(GroundingOptions) == 480,
                 "GroundingOptions changed: add the new field to grounding_options_json "
                 "(the prepared-scene key), then update this size");
 #endif
@@ -73,6 +73,7 @@ OrderedJson grounding_options_json(const GroundingOptions& o) {
   TASC_KEY_FIELD(min_seed_px);
   TASC_KEY_FIELD(min_contact_pairs);
   TASC_KEY_FIELD(concavity_tolerance_deg);
+  TASC_KEY_FIELD(crease_angle_deg);
   TASC_KEY_FIELD(thin_min_height_m);
   TASC_KEY_FIELD(thin_flank_noise_factor);
   TASC_KEY_FIELD(thin_flank_px);

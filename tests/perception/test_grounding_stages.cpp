@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <set>
 #include <tuple>
 
 #include "organized_grid.hpp"
@@ -299,6 +300,99 @@ TEST(GroundingStages, FlatColourBarsAreSolidBarsLyingAlone) {
   const std::vector<std::uint8_t> off =
       pd::flat_colour_bars(cand, tasc::test::finite_mask(c), table_only, colour_d2, t, o);
   EXPECT_EQ(std::count(off.begin(), off.end(), std::uint8_t{1}), 0);
+}
+
+TEST(GroundingStages, LyingColourBarIsAFlatBarOfObjectColour) {
+  // The table seen from 1 m (1 px = 1.67 mm on it) and four clusters on it: A, a bar 10 x 50 px
+  // (15 mm between its outer pixel centres across, 82 mm along: aspect 5.4) 15 mm high, of
+  // another colour than the table's (6 sigma); C, the same footprint 60 mm high (a standing slab,
+  // or a strip of a standing object's face); D, a 20 x 20 px square 15 mm high (aspect 1); E, a
+  // checkerboard bar 16 x 80 px 15 mm high (one cluster filling half of its rectangle). Only A is
+  // a lying bar: its top (15 mm) is within its width (15 mm) plus min_height_m; C's is not. A of
+  // the table's colour (1 sigma) is no bar either; nor is anything with the cue off.
+  auto a = [](int u, int v) { return in_rect(u, v, 5, 5, 14, 54); };
+  auto c_slab = [](int u, int v) { return in_rect(u, v, 25, 5, 34, 54); };
+  auto d = [](int u, int v) { return in_rect(u, v, 45, 5, 64, 24); };
+  auto e = [](int u, int v) { return in_rect(u, v, 80, 5, 95, 84) && (u + v) % 2 == 0; };
+  const PointCloud c = tasc::test::organized_cloud([&](int u, int v) {
+    if (c_slab(u, v)) return kTableZ - 0.060;
+    return a(u, v) || d(u, v) || e(u, v) ? kTableZ - 0.015 : kTableZ;
+  });
+  const pd::TableGeometry t(c, table_plane(c), tasc::test::grid_camera());
+  auto cluster = [&](auto in) {
+    std::vector<std::uint32_t> pixels;
+    for (int v = 0; v < kH; ++v)
+      for (int u = 0; u < kW; ++u)
+        if (in(u, v)) pixels.push_back(px(u, v));
+    return pd::cluster_of(pixels, t);
+  };
+  const std::size_t n = static_cast<std::size_t>(kW * kH);
+  std::vector<float> object_colour(n, 36.0f), table_colour(n, 1.0f);
+  GroundingOptions o;
+  ASSERT_GE(9.0 / kF, o.min_object_width_m);  // A's width between pixel centres
+  ASSERT_LE(0.015, 9.0 / kF * (1.0 - 0.015) + o.min_height_m);
+  ASSERT_GT(0.060, 9.0 / kF + o.min_height_m);
+  EXPECT_TRUE(pd::lying_colour_bar(cluster(a), object_colour, t, o));
+  EXPECT_FALSE(pd::lying_colour_bar(cluster(a), table_colour, t, o));
+  EXPECT_FALSE(pd::lying_colour_bar(cluster(c_slab), object_colour, t, o));
+  EXPECT_FALSE(pd::lying_colour_bar(cluster(d), object_colour, t, o));
+  EXPECT_FALSE(pd::lying_colour_bar(cluster(e), object_colour, t, o));
+  EXPECT_FALSE(pd::lying_colour_bar(cluster(a), {}, t, o));  // no colour
+  o.flat_bar_min_aspect = 0.0;
+  EXPECT_FALSE(pd::lying_colour_bar(cluster(a), object_colour, t, o));
+}
+
+TEST(GroundingStages, RegionSplitCutsAFaceAtAConcaveCrease) {
+  // Seen from 1 m, two planes sloping at 45 degrees (1 px = 1/600 m across, 1/600 m of height per
+  // px) across the image, of which a 100 x 80 px rectangle is candidates: a valley (the two meet
+  // at a concave crease at u = 60, as a can's lid meets the box face behind it) and a ridge (a
+  // convex edge, as a box's top meets its side). The depth is continuous (1.7 mm per px, under the
+  // 2 % + 4 mm step), so the whole surface is one seed piece and one watershed region; without
+  // colour nothing else parts it. Cut at the crease, the valley's two faces (each about 50 x 80
+  // px, 100 cm^2) are two regions, and LCCP does not join them (90 degrees, concave): two
+  // segments, parted at u = 60. The ridge stays one segment (no concave crease), and so does the
+  // valley with the cut off, without a camera (no visible areas) or with faces under the minimum
+  // visible area.
+  auto surface = [](bool valley) {
+    return tasc::test::organized_cloud([valley](int u, int) {
+      const double slope = std::abs(u - 60) / kF;
+      return kTableZ - (valley ? 0.02 + slope : 0.12 - slope);
+    });
+  };
+  std::vector<std::uint8_t> cand(static_cast<std::size_t>(kW * kH), 0);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) cand[px(u, v)] = in_rect(u, v, 10, 10, 109, 89);
+  GroundingOptions o;
+  o.object_split = tasc::ObjectSplit::kWatershedLccp;
+  const tasc::CameraModel camera = tasc::test::grid_camera();
+  // The segment labels of the left (u <= 50) and right (u >= 70) faces, each one label.
+  auto faces = [&](const PointCloud& c, const GroundingOptions& opt, const tasc::CameraModel* cam) {
+    const std::vector<int> labels = pd::segment_regions(c, nullptr, cand, cand, {}, opt, {}, cam);
+    std::array<std::set<int>, 2> side;
+    for (int v = 12; v <= 87; ++v)
+      for (int u = 12; u <= 107; ++u)
+        if (u <= 50 || u >= 70) side[u >= 70 ? 1 : 0].insert(labels[px(u, v)]);
+    EXPECT_EQ(side[0].size(), 1u);
+    EXPECT_EQ(side[1].size(), 1u);
+    EXPECT_EQ(side[0].count(-1), 0u);
+    return std::pair{*side[0].begin(), *side[1].begin()};
+  };
+  ASSERT_GT(o.crease_angle_deg, 0.0);
+  ASSERT_LT(o.crease_angle_deg, 90.0);
+  const auto [left, right] = faces(surface(true), o, &camera);
+  EXPECT_NE(left, right);
+  const auto [ridge_l, ridge_r] = faces(surface(false), o, &camera);
+  EXPECT_EQ(ridge_l, ridge_r);
+  const auto [nocam_l, nocam_r] = faces(surface(true), o, nullptr);
+  EXPECT_EQ(nocam_l, nocam_r);
+  GroundingOptions off = o;
+  off.crease_angle_deg = 0.0;
+  const auto [off_l, off_r] = faces(surface(true), off, &camera);
+  EXPECT_EQ(off_l, off_r);
+  GroundingOptions big = o;
+  big.min_visible_area_m2 = 0.02;  // 200 cm^2: more than a face
+  const auto [big_l, big_r] = faces(surface(true), big, &camera);
+  EXPECT_EQ(big_l, big_r);
 }
 
 TEST(GroundingStages, RegionSplitKeepsAThinObjectThatNoSeedReaches) {

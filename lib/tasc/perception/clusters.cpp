@@ -785,12 +785,17 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
       inside += inside_hull(base.footprint, t.on_table(piece.pixels[i])) ? 1 : 0;
     return static_cast<double>(inside) >= o.merge_footprint_fraction * static_cast<double>(tested);
   };
+  // The smaller image box at least half inside the other: the piece is the cluster with fewer
+  // pixels, but two halves of one object can have their pixel counts and box sizes in opposite
+  // order (a bowl's front wall and inside after reassign_bleed_pixels gave the wall the bowl pixels
+  // the can's region held: docs/perception.md, "Colour bleed").
   auto broken_piece = [&](const PixelCluster& piece, const PixelCluster& big) {
     const double iw =
         std::min(piece.box_px(2), big.box_px(2)) - std::max(piece.box_px(0), big.box_px(0)) + 1;
     const double ih =
         std::min(piece.box_px(3), big.box_px(3)) - std::max(piece.box_px(1), big.box_px(1)) + 1;
-    return iw > 0 && ih > 0 && iw * ih >= 0.5 * box_area(piece.box_px) &&
+    return iw > 0 && ih > 0 &&
+           iw * ih >= 0.5 * std::min(box_area(piece.box_px), box_area(big.box_px)) &&
            !distinct_appearance(piece, big, o) && colour_of(piece, big, o) &&
            gap_m(piece, big) <= o.merge_gap_m;
   };

@@ -315,7 +315,8 @@ void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb, bool 
 
 // 4. Merge: pieces of one object join a larger cluster (largest first) when stacked (at least
 // merge_footprint_fraction of the piece projects inside the larger one's footprint) or broken
-// (image box at least half inside the larger one's and within merge_gap_m in 3-D). With colours
+// (the smaller of the two image boxes at least half inside the other, and within merge_gap_m in
+// 3-D). With colours
 // (set_colours), a stacked piece whose mean colour differs from the larger one's by more than
 // merge_colour_distance is a different object standing on it (a box on a scale) and stays apart;
 // with surface colours (watershed-lccp), a piece that is distinct_surfaces from the larger one

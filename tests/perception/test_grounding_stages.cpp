@@ -676,6 +676,54 @@ TEST(GroundingStages, RegionsOfUniformlyDifferentColourStayApartInLccp) {
   EXPECT_EQ(segments(red_green, o), 1u);
 }
 
+TEST(GroundingStages, ColourBleedMovesANeighboursBandAcrossATrueColourBoundaryOnly) {
+  // Two regions side by side on the whole 120 x 100 frame (the crop): A (u < 60) white, B
+  // (u >= 60) yellow. The watershed gave A a 6 px band of dark yellow along their boundary
+  // (u 54..59: the banana's shaded underside in the plate's shadow region) and a 4 x 4 yellow
+  // speck far from B (u 10..13, v 10..13: print, not connected to B).
+  const pd::CandidateCrop crop{kW, 0, 0, kW, kH};
+  const std::array<std::uint8_t, 3> white{200, 200, 200}, yellow{220, 190, 40},
+      dark_yellow{110, 92, 20}, blue{40, 60, 200};
+  const auto band = [](int u) { return u >= 54 && u < 60; };
+  const auto speck = [](int u, int v) { return u >= 10 && u < 14 && v >= 10 && v < 14; };
+  const auto labels = [] {
+    std::vector<int> l(static_cast<std::size_t>(kW) * kH);
+    for (int v = 0; v < kH; ++v)
+      for (int u = 0; u < kW; ++u) l[px(u, v)] = u < 60 ? 0 : 1;
+    return l;
+  };
+  GroundingOptions o;
+  // (1) Plain white A: without the band it is distinct from B, so the band (and only it) moves.
+  const tasc::RgbImage img = rgb_image([&](int u, int v) {
+    return u >= 60 ? yellow : band(u) ? dark_yellow : speck(u, v) ? yellow : white;
+  });
+  std::vector<int> l = labels();
+  EXPECT_EQ(pd::reassign_bleed_pixels(img, crop, 2, o, l), static_cast<std::size_t>(6 * kH));
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u)
+      ASSERT_EQ(l[px(u, v)], u < 60 && !band(u) ? 0 : 1) << u << "," << v;
+  // (2) A printed A (every fourth column blue, 25 %): without the band its spread still explains
+  // yellow, so the band is no bleed and nothing moves.
+  const tasc::RgbImage printed = rgb_image([&](int u, int) {
+    return u >= 60 ? yellow : band(u) ? dark_yellow : u % 4 == 0 ? blue : white;
+  });
+  l = labels();
+  EXPECT_EQ(pd::reassign_bleed_pixels(printed, crop, 2, o, l), 0u);
+  EXPECT_EQ(l, labels());
+  // (3) Alike colours (B a warm white, under the 15 minimum difference from A): nothing moves.
+  const tasc::RgbImage alike = rgb_image([&](int u, int) {
+    return u >= 60   ? std::array<std::uint8_t, 3>{215, 200, 175}
+           : band(u) ? std::array<std::uint8_t, 3>{212, 200, 180}
+                     : white;
+  });
+  l = labels();
+  EXPECT_EQ(pd::reassign_bleed_pixels(alike, crop, 2, o, l), 0u);
+  // (4) The cue off: nothing moves.
+  o.surface_colour_min_difference = 0.0;
+  l = labels();
+  EXPECT_EQ(pd::reassign_bleed_pixels(img, crop, 2, o, l), 0u);
+}
+
 TEST(GroundingStages, DistinctLightnessNeedsAlikeNormalsAndARatioNeitherSpreadExplains) {
   GroundingOptions o;
   o.lightness_min_log_ratio = 1.1;

@@ -171,6 +171,20 @@ bool distinct_surfaces(const SurfaceColour& a, const SurfaceColour& b,
 bool distinct_lightness(const SurfaceColour& a, const SurfaceColour& b, double normal_angle_deg,
                         const GroundingOptions& options);
 
+// Colour bleed across a watershed boundary (docs/perception.md, "Colour bleed"): a region whose
+// seed floods past a dark or blurred colour boundary holds a band of its neighbour's pixels (the
+// banana's shaded underside in the plate's shadow region, a marker's cap in the mug's inside),
+// and that band's spread then explains the neighbour's colour for distinct_surfaces. `label`:
+// one region id (0 .. n_regions - 1, -1 none) per crop pixel (y * crop.cw + x), pixels of rgb
+// at crop.full(x, y). A band of region r for region n is the pixels of r 4-connected to n through
+// pixels of r whose chromaticity is nearer n's median than r's (medians as surface_colour). The
+// band moves to n when, without it, r is distinct_surfaces from n with it (the boundary is a true
+// colour boundary); otherwise nothing moves (a textured or printed region keeps its own pixels,
+// a pair of alike colours is never touched). One pass; returns the number of pixels moved. Does
+// nothing without rgb or with the appearance cue off (surface_colour_min_difference <= 0).
+std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop, int n_regions,
+                                  const GroundingOptions& options, std::vector<int>& label);
+
 // PCL statistical outlier removal; returns the indices (into the columns of points) kept.
 std::vector<int> statistical_inliers(const Eigen::Matrix3Xd& points, int k, double stddev);
 // The same statistic on the organized grid: each point's neighbours are the object's pixels

@@ -21,6 +21,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <opencv2/core.hpp>
@@ -242,6 +243,13 @@ int unseeded_pieces(const Crop& c, const std::vector<std::uint8_t>& cand,
   return n_regions + n_new;
 }
 
+// Chromaticity 100 (r, g, b) / (r + g + b + kChromaDarkOffset) of one pixel (surface_colour's).
+Eigen::Vector3d pixel_chroma(const RgbImage& rgb, std::size_t i) {
+  const std::uint8_t* p = &rgb.rgb[3 * i];
+  const Eigen::Vector3d c(p[0], p[1], p[2]);
+  return 100.0 * c / (c.sum() + kChromaDarkOffset);
+}
+
 // LCCP's input: one patch per region (centroid, PCA normal toward the camera) and the regions
 // that touch in 3-D (at least min_contact_pairs pixel pairs seed_edge_gap_px apart across their
 // boundary, most of them without a depth step), are not `attached` and, with colour, are not
@@ -366,14 +374,16 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   std::vector<int> label = resolve_dams(c, candidate, markers);
   std::vector<std::uint8_t> attached;
   const int n_regions = unseeded_pieces(c, candidate, seedable, n_seeded, label, attached);
+  if (rgb != nullptr) reassign_bleed_pixels(*rgb, c, n_regions, o, label);
+  const double t_bleed = ms();
   const RegionGraph graph = region_graph(c, rgb, label, n_regions, attached);
   const double t_regions = ms();
   const std::map<std::uint32_t, std::uint32_t> segment_of = lccp_segments(graph, o);
   spdlog::debug(
       "segment_regions: {} seeds, {} unseeded pieces, {} contacts; edges {:.1f} ms, seeds {:.1f}, "
-      "watershed {:.1f}, regions {:.1f}, lccp {:.1f}",
+      "watershed {:.1f}, unseeded + bleed {:.1f}, regions {:.1f}, lccp {:.1f}",
       n_seeded, n_regions - n_seeded, graph.adjacency.size() / 2, t_edges, t_seeds, t_watershed,
-      t_regions, ms());
+      t_bleed, t_regions, ms());
   // Segments numbered in order of their first pixel (deterministic); regions LCCP did not see
   // (no contact) are segments of their own.
   // Looked up once per region, not per pixel.
@@ -419,6 +429,115 @@ std::pair<double, double> median_and_spread(std::vector<double>& values) {
   return {median, values[q]};
 }
 }  // namespace
+
+namespace {
+// Per-channel median of the chromaticities of the given crop pixels and the 90th percentile of
+// their distances to it: surface_colour's chroma and spread, from precomputed chromaticities.
+std::pair<Eigen::Vector3d, double> chroma_median_spread(const std::vector<Eigen::Vector3d>& chroma,
+                                                        const std::vector<std::uint32_t>& js,
+                                                        std::vector<double>& scratch) {
+  const std::size_t n = js.size();
+  Eigen::Vector3d median = Eigen::Vector3d::Zero();
+  if (n == 0) return {median, 0.0};
+  scratch.resize(n);
+  for (int e = 0; e < 3; ++e) {
+    for (std::size_t k = 0; k < n; ++k) scratch[k] = chroma[js[k]](e);
+    std::nth_element(scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(n / 2),
+                     scratch.end());
+    median(e) = scratch[n / 2];
+  }
+  for (std::size_t k = 0; k < n; ++k) scratch[k] = (chroma[js[k]] - median).norm();
+  const std::size_t q = (9 * n) / 10;  // 90th percentile
+  std::nth_element(scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(q),
+                   scratch.end());
+  return {median, scratch[q]};
+}
+}  // namespace
+
+std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop, int n_regions,
+                                  const GroundingOptions& o, std::vector<int>& label) {
+  if (rgb.rgb.empty() || n_regions <= 1 || !(o.surface_colour_min_difference > 0.0)) return 0;
+  const int cw = crop.cw, ch = crop.ch;
+  std::vector<std::vector<std::uint32_t>> region_px(static_cast<std::size_t>(n_regions));
+  std::vector<Eigen::Vector3d> chroma(label.size());
+  for (int j = 0; j < cw * ch; ++j)
+    if (label[static_cast<std::size_t>(j)] >= 0) {
+      region_px[static_cast<std::size_t>(label[static_cast<std::size_t>(j)])].push_back(
+          static_cast<std::uint32_t>(j));
+      chroma[static_cast<std::size_t>(j)] =
+          pixel_chroma(rgb, static_cast<std::size_t>(crop.full(j)));
+    }
+  std::vector<double> scratch;
+  std::vector<Eigen::Vector3d> median(static_cast<std::size_t>(n_regions));
+  for (int k = 0; k < n_regions; ++k)
+    median[static_cast<std::size_t>(k)] =
+        chroma_median_spread(chroma, region_px[static_cast<std::size_t>(k)], scratch).first;
+  // A pixel j of region r fits region n better: nearer n's median than r's. (No test of the two
+  // medians here: a region holding much of n's colour has its median pulled toward n's.)
+  auto fits = [&](int j, int r, int n) {
+    const Eigen::Vector3d& c = chroma[static_cast<std::size_t>(j)];
+    return (c - median[static_cast<std::size_t>(n)]).norm() <
+           (c - median[static_cast<std::size_t>(r)]).norm();
+  };
+  std::vector<int> to(label.size(), -1);  // region a pixel would move to
+  std::vector<int> queue;
+  const std::array<std::pair<int, int>, 4> steps{{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
+  auto inside = [&](int x, int y) { return x >= 0 && x < cw && y >= 0 && y < ch; };
+  // Seeds: pixels of a region 4-adjacent to a pixel of another region whose colour they fit.
+  for (int y = 0; y < ch; ++y)
+    for (int x = 0; x < cw; ++x) {
+      const int j = y * cw + x, r = label[static_cast<std::size_t>(j)];
+      if (r < 0) continue;
+      for (const auto& [dx, dy] : steps) {
+        if (!inside(x + dx, y + dy)) continue;
+        const int n = label[static_cast<std::size_t>((y + dy) * cw + x + dx)];
+        if (n < 0 || n == r || !fits(j, r, n)) continue;
+        to[static_cast<std::size_t>(j)] = n;
+        queue.push_back(j);
+        break;
+      }
+    }
+  // Grown through 4-neighbours of the same region that fit the same neighbour.
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const int j = queue[head], x = j % cw, y = j / cw;
+    const int r = label[static_cast<std::size_t>(j)], n = to[static_cast<std::size_t>(j)];
+    for (const auto& [dx, dy] : steps) {
+      if (!inside(x + dx, y + dy)) continue;
+      const int q = (y + dy) * cw + x + dx;
+      if (label[static_cast<std::size_t>(q)] != r || to[static_cast<std::size_t>(q)] >= 0 ||
+          !fits(q, r, n))
+        continue;
+      to[static_cast<std::size_t>(q)] = n;
+      queue.push_back(q);
+    }
+  }
+  // Each band (the pixels of r that would move to n) moves when, without it, r and n (with it)
+  // are distinct_surfaces: the band was n's colour across a true colour boundary.
+  std::map<std::pair<int, int>, std::vector<std::uint32_t>> band;
+  for (int j : queue)
+    band[{label[static_cast<std::size_t>(j)], to[static_cast<std::size_t>(j)]}].push_back(
+        static_cast<std::uint32_t>(j));
+  std::size_t moved = 0;
+  std::vector<std::uint32_t> rest, grown;
+  for (auto& [rn, js] : band) {
+    const auto [r, n] = rn;
+    std::sort(js.begin(), js.end());
+    rest.clear();
+    std::set_difference(region_px[static_cast<std::size_t>(r)].begin(),
+                        region_px[static_cast<std::size_t>(r)].end(), js.begin(), js.end(),
+                        std::back_inserter(rest));
+    if (rest.empty()) continue;
+    grown = region_px[static_cast<std::size_t>(n)];
+    grown.insert(grown.end(), js.begin(), js.end());
+    SurfaceColour sr, sn;
+    std::tie(sr.chroma, sr.spread) = chroma_median_spread(chroma, rest, scratch);
+    std::tie(sn.chroma, sn.spread) = chroma_median_spread(chroma, grown, scratch);
+    if (!distinct_surfaces(sr, sn, o)) continue;
+    for (std::uint32_t j : js) label[j] = n;
+    moved += js.size();
+  }
+  return moved;
+}
 
 SurfaceColour surface_colour(const RgbImage& rgb, const std::vector<std::uint32_t>& pixels) {
   SurfaceColour out;

@@ -374,16 +374,18 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   std::vector<int> label = resolve_dams(c, candidate, markers);
   std::vector<std::uint8_t> attached;
   const int n_regions = unseeded_pieces(c, candidate, seedable, n_seeded, label, attached);
-  if (rgb != nullptr) reassign_bleed_pixels(*rgb, c, n_regions, o, label);
+  const std::size_t n_bleed =
+      rgb != nullptr ? reassign_bleed_pixels(*rgb, c, n_regions, o, label) : 0;
   const double t_bleed = ms();
   const RegionGraph graph = region_graph(c, rgb, label, n_regions, attached);
   const double t_regions = ms();
   const std::map<std::uint32_t, std::uint32_t> segment_of = lccp_segments(graph, o);
   spdlog::debug(
-      "segment_regions: {} seeds, {} unseeded pieces, {} contacts; edges {:.1f} ms, seeds {:.1f}, "
+      "segment_regions: {} seeds, {} unseeded pieces, {} bleed pixels moved, {} contacts; edges "
+      "{:.1f} ms, seeds {:.1f}, "
       "watershed {:.1f}, unseeded + bleed {:.1f}, regions {:.1f}, lccp {:.1f}",
-      n_seeded, n_regions - n_seeded, graph.adjacency.size() / 2, t_edges, t_seeds, t_watershed,
-      t_bleed, t_regions, ms());
+      n_seeded, n_regions - n_seeded, n_bleed, graph.adjacency.size() / 2, t_edges, t_seeds,
+      t_watershed, t_bleed, t_regions, ms());
   // Segments numbered in order of their first pixel (deterministic); regions LCCP did not see
   // (no contact) are segments of their own.
   // Looked up once per region, not per pixel.
@@ -431,14 +433,13 @@ std::pair<double, double> median_and_spread(std::vector<double>& values) {
 }  // namespace
 
 namespace {
-// Per-channel median of the chromaticities of the given crop pixels and the 90th percentile of
-// their distances to it: surface_colour's chroma and spread, from precomputed chromaticities.
-std::pair<Eigen::Vector3d, double> chroma_median_spread(const std::vector<Eigen::Vector3d>& chroma,
-                                                        const std::vector<std::uint32_t>& js,
-                                                        std::vector<double>& scratch) {
+// Per-channel median of the chromaticities of the given crop pixels (surface_colour's chroma,
+// from precomputed chromaticities).
+Eigen::Vector3d chroma_median(const std::vector<Eigen::Vector3d>& chroma,
+                              const std::vector<std::uint32_t>& js, std::vector<double>& scratch) {
   const std::size_t n = js.size();
   Eigen::Vector3d median = Eigen::Vector3d::Zero();
-  if (n == 0) return {median, 0.0};
+  if (n == 0) return median;
   scratch.resize(n);
   for (int e = 0; e < 3; ++e) {
     for (std::size_t k = 0; k < n; ++k) scratch[k] = chroma[js[k]](e);
@@ -446,11 +447,21 @@ std::pair<Eigen::Vector3d, double> chroma_median_spread(const std::vector<Eigen:
                      scratch.end());
     median(e) = scratch[n / 2];
   }
-  for (std::size_t k = 0; k < n; ++k) scratch[k] = (chroma[js[k]] - median).norm();
-  const std::size_t q = (9 * n) / 10;  // 90th percentile
-  std::nth_element(scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(q),
-                   scratch.end());
-  return {median, scratch[q]};
+  return median;
+}
+
+// Whether surface_colour's spread of the given pixels about `median` (the 90th percentile of their
+// distances to it, element (9 n) / 10 in ascending order) is below `limit`: true when at most
+// n - (9 n) / 10 - 1 distances reach it (one pass, stops early).
+bool spread_below(const std::vector<Eigen::Vector3d>& chroma, const std::vector<std::uint32_t>& js,
+                  const Eigen::Vector3d& median, double limit) {
+  const std::size_t n = js.size();
+  if (n == 0) return 0.0 < limit;
+  const std::size_t allowed = n - (9 * n) / 10 - 1;
+  std::size_t reach = 0;
+  for (std::uint32_t j : js)
+    if ((chroma[j] - median).norm() >= limit && ++reach > allowed) return false;
+  return true;
 }
 }  // namespace
 
@@ -471,7 +482,7 @@ std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop
   std::vector<Eigen::Vector3d> median(static_cast<std::size_t>(n_regions));
   for (int k = 0; k < n_regions; ++k)
     median[static_cast<std::size_t>(k)] =
-        chroma_median_spread(chroma, region_px[static_cast<std::size_t>(k)], scratch).first;
+        chroma_median(chroma, region_px[static_cast<std::size_t>(k)], scratch);
   // A pixel j of region r fits region n better: nearer n's median than r's. (No test of the two
   // medians here: a region holding much of n's colour has its median pulled toward n's.)
   auto fits = [&](int j, int r, int n) {
@@ -529,10 +540,15 @@ std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop
     if (rest.empty()) continue;
     grown = region_px[static_cast<std::size_t>(n)];
     grown.insert(grown.end(), js.begin(), js.end());
-    SurfaceColour sr, sn;
-    std::tie(sr.chroma, sr.spread) = chroma_median_spread(chroma, rest, scratch);
-    std::tie(sn.chroma, sn.spread) = chroma_median_spread(chroma, grown, scratch);
-    if (!distinct_surfaces(sr, sn, o)) continue;
+    // distinct_surfaces(rest, grown): medians more than surface_colour_min_difference apart and
+    // more than surface_colour_spread_factor x either spread.
+    const Eigen::Vector3d mr = chroma_median(chroma, rest, scratch);
+    const Eigen::Vector3d mn = chroma_median(chroma, grown, scratch);
+    const double d = (mr - mn).norm();
+    const double limit = d / o.surface_colour_spread_factor;
+    if (!(d > o.surface_colour_min_difference) || !spread_below(chroma, rest, mr, limit) ||
+        !spread_below(chroma, grown, mn, limit))
+      continue;
     for (std::uint32_t j : js) label[j] = n;
     moved += js.size();
   }

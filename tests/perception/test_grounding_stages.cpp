@@ -9,6 +9,7 @@
 #include <tuple>
 
 #include "organized_grid.hpp"
+#include "tasc/core/rng.hpp"
 #include "tasc/perception/perception_internal.hpp"
 
 namespace {
@@ -722,6 +723,73 @@ TEST(GroundingStages, ColourBleedMovesANeighboursBandAcrossATrueColourBoundaryOn
   o.surface_colour_min_difference = 0.0;
   l = labels();
   EXPECT_EQ(pd::reassign_bleed_pixels(img, crop, 2, o, l), 0u);
+}
+
+TEST(GroundingStages, BleedPrefilterMedianRangesHoldTheExactMedians) {
+  // Brute force: random channel values (few distinct ones, so ties occur, or continuous), a
+  // random subset of k removed, or k random values added (also outside the region's range); the
+  // median (element m / 2 of the m sorted values, sorted here with std::sort) of what is left
+  // must lie in median_range_without / median_range_with from a window built for some k_max >= k.
+  tasc::Rng rng(20261216);
+  const auto median_of = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  int lo_hits = 0, hi_hits = 0, trials_with = 0, hits_with = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    const auto n = static_cast<std::size_t>(rng.uniform_int(1, 60));
+    const bool ties = rng.bernoulli(0.5);
+    auto draw = [&](double lo, double hi) {
+      return ties ? std::round(rng.uniform(lo, hi) / 5.0) * 5.0 : rng.uniform(lo, hi);
+    };
+    std::vector<double> values(n);
+    for (double& x : values) x = draw(20.0, 50.0);
+    std::vector<double> sorted = values;
+    std::sort(sorted.begin(), sorted.end());
+    const auto k_max =
+        static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(n) + 5));
+    std::vector<double> scratch = values;
+    const pd::RankWindow w = pd::rank_window(scratch, k_max);
+    ASSERT_EQ(w.n, n);
+    for (std::size_t t = 0; t < w.values.size(); ++t)
+      ASSERT_EQ(w.values[t], sorted[w.first + t]) << trial;
+    const auto k = static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(k_max)));
+    // Removed: a random k-subset (k < n), by a partial Fisher-Yates shuffle.
+    if (k < n) {
+      std::vector<double> rest = values;
+      for (std::size_t t = 0; t < k; ++t) {
+        const auto pick = static_cast<std::size_t>(
+            rng.uniform_int(static_cast<std::int64_t>(t), static_cast<std::int64_t>(n) - 1));
+        std::swap(rest[t], rest[pick]);
+      }
+      rest.erase(rest.begin(), rest.begin() + static_cast<std::ptrdiff_t>(k));
+      const double m = median_of(rest);
+      const pd::ValueRange r = pd::median_range_without(w, k);
+      ASSERT_LE(r.lo, m) << trial;
+      ASSERT_LE(m, r.hi) << trial;
+      lo_hits += m == r.lo;
+      hi_hits += m == r.hi;
+    }
+    // Added: k values from a range that may reach outside the region's.
+    std::vector<double> added(k), grown = values;
+    const double a0 = rng.uniform(0.0, 70.0), a1 = a0 + rng.uniform(0.0, 20.0);
+    for (double& x : added) x = draw(a0, a1);
+    if (k == 0) continue;
+    grown.insert(grown.end(), added.begin(), added.end());
+    const double m = median_of(grown);
+    const pd::ValueRange g =
+        pd::median_range_with(w, k, *std::min_element(added.begin(), added.end()),
+                              *std::max_element(added.begin(), added.end()));
+    ASSERT_LE(g.lo, m) << trial;
+    ASSERT_LE(m, g.hi) << trial;
+    ++trials_with;
+    hits_with += m == g.lo || m == g.hi;
+  }
+  // The bounds are not vacuous: the removal bounds are reached (removing the k largest or
+  // smallest values), and the added bounds often.
+  EXPECT_GT(lo_hits, 100);
+  EXPECT_GT(hi_hits, 100);
+  EXPECT_GT(hits_with, trials_with / 10);
 }
 
 TEST(GroundingStages, DistinctLightnessNeedsAlikeNormalsAndARatioNeitherSpreadExplains) {

@@ -465,6 +465,41 @@ bool spread_below(const std::vector<Eigen::Vector3d>& chroma, const std::vector<
 }
 }  // namespace
 
+RankWindow rank_window(std::vector<double>& values, std::size_t k_max) {
+  RankWindow w;
+  w.n = values.size();
+  if (w.n == 0) return w;
+  const std::size_t k = std::min(k_max, w.n);
+  w.first = (w.n - k) / 2;
+  const std::size_t last = std::min((w.n + k) / 2, w.n - 1);
+  const auto first_it = values.begin() + static_cast<std::ptrdiff_t>(w.first);
+  const auto last_it = values.begin() + static_cast<std::ptrdiff_t>(last);
+  std::nth_element(values.begin(), first_it, values.end());
+  if (last > w.first) {
+    std::nth_element(first_it + 1, last_it, values.end());
+    std::sort(first_it + 1, last_it);
+  }
+  w.values.assign(first_it, last_it + 1);
+  return w;
+}
+
+ValueRange median_range_without(const RankWindow& w, std::size_t k) {
+  const std::size_t i = (w.n - k) / 2;
+  return {w.at(i), w.at(i + k)};
+}
+
+ValueRange median_range_with(const RankWindow& w, std::size_t k, double added_min,
+                             double added_max) {
+  const std::size_t i = (w.n + k) / 2;
+  const bool below = i >= k, at = i < w.n;  // ranks i - k and i exist
+  ValueRange out;
+  out.lo = at ? std::min(w.at(i), added_min) : added_min;
+  if (below) out.lo = std::max(out.lo, w.at(i - k));
+  out.hi = below ? std::max(w.at(i - k), added_max) : added_max;
+  if (at) out.hi = std::min(out.hi, w.at(i));
+  return out;
+}
+
 std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop, int n_regions,
                                   const GroundingOptions& o, std::vector<int>& label) {
   if (rgb.rgb.empty() || n_regions <= 1 || !(o.surface_colour_min_difference > 0.0)) return 0;
@@ -528,10 +563,50 @@ std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop
   for (int j : queue)
     band[{label[static_cast<std::size_t>(j)], to[static_cast<std::size_t>(j)]}].push_back(
         static_cast<std::uint32_t>(j));
+  // Prefilter (exact): each region's channel values of the ranks around its median that a band
+  // of up to its largest band's size can reach; a band whose medians cannot get more than
+  // surface_colour_min_difference apart is skipped without computing them.
+  std::vector<std::size_t> k_max(static_cast<std::size_t>(n_regions), 0);
+  for (const auto& [rn, js] : band)
+    for (int q : {rn.first, rn.second})
+      k_max[static_cast<std::size_t>(q)] = std::max(k_max[static_cast<std::size_t>(q)], js.size());
+  std::vector<std::array<RankWindow, 3>> window(static_cast<std::size_t>(n_regions));
+  for (int q = 0; q < n_regions; ++q) {
+    const std::vector<std::uint32_t>& px = region_px[static_cast<std::size_t>(q)];
+    if (k_max[static_cast<std::size_t>(q)] == 0 || px.empty()) continue;
+    for (int e = 0; e < 3; ++e) {
+      scratch.resize(px.size());
+      for (std::size_t t = 0; t < px.size(); ++t) scratch[t] = chroma[px[t]](e);
+      window[static_cast<std::size_t>(q)][static_cast<std::size_t>(e)] =
+          rank_window(scratch, k_max[static_cast<std::size_t>(q)]);
+    }
+  }
+  // Whether |median(r without js) - median(n with js)| can exceed surface_colour_min_difference:
+  // per channel the largest difference between the two ranges (>= the medians' difference, and
+  // rounding is monotone, so its norm bounds the exact test's d).
+  auto may_differ = [&](int r, int n, const std::vector<std::uint32_t>& js) {
+    const std::size_t k = js.size();
+    if (k >= region_px[static_cast<std::size_t>(r)].size()) return false;  // nothing rests
+    Eigen::Vector3d added_min = chroma[js[0]], added_max = chroma[js[0]];
+    for (std::uint32_t j : js) {
+      added_min = added_min.cwiseMin(chroma[j]);
+      added_max = added_max.cwiseMax(chroma[j]);
+    }
+    Eigen::Vector3d gap;
+    for (int e = 0; e < 3; ++e) {
+      const auto ue = static_cast<std::size_t>(e);
+      const ValueRange a = median_range_without(window[static_cast<std::size_t>(r)][ue], k);
+      const ValueRange b =
+          median_range_with(window[static_cast<std::size_t>(n)][ue], k, added_min(e), added_max(e));
+      gap(e) = std::max(a.hi - b.lo, b.hi - a.lo);
+    }
+    return gap.norm() > o.surface_colour_min_difference;
+  };
   std::size_t moved = 0;
   std::vector<std::uint32_t> rest, grown;
   for (auto& [rn, js] : band) {
     const auto [r, n] = rn;
+    if (!may_differ(r, n, js)) continue;
     std::sort(js.begin(), js.end());
     rest.clear();
     std::set_difference(region_px[static_cast<std::size_t>(r)].begin(),

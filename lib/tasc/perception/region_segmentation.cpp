@@ -450,19 +450,6 @@ Eigen::Vector3d chroma_median(const std::vector<Eigen::Vector3d>& chroma,
   return median;
 }
 
-// Whether surface_colour's spread of the given pixels about `median` (the 90th percentile of their
-// distances to it, element (9 n) / 10 in ascending order) is below `limit`: true when at most
-// n - (9 n) / 10 - 1 distances reach it (one pass, stops early).
-bool spread_below(const std::vector<Eigen::Vector3d>& chroma, const std::vector<std::uint32_t>& js,
-                  const Eigen::Vector3d& median, double limit) {
-  const std::size_t n = js.size();
-  if (n == 0) return 0.0 < limit;
-  const std::size_t allowed = n - (9 * n) / 10 - 1;
-  std::size_t reach = 0;
-  for (std::uint32_t j : js)
-    if ((chroma[j] - median).norm() >= limit && ++reach > allowed) return false;
-  return true;
-}
 }  // namespace
 
 RankWindow rank_window(std::vector<double>& values, std::size_t k_max) {
@@ -603,26 +590,57 @@ std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop
     return gap.norm() > o.surface_colour_min_difference;
   };
   std::size_t moved = 0;
-  std::vector<std::uint32_t> rest, grown;
+  // r without the band and n with it, visited in place (the band's pixels of r are those whose
+  // `to` is n): medians as chroma_median, spreads as spread_below, without copying either set.
+  const auto visit = [&](int r, int n, bool grown, const std::vector<std::uint32_t>& js,
+                         const auto& f) {
+    if (grown) {
+      for (std::uint32_t j : region_px[static_cast<std::size_t>(n)])
+        if (!f(j)) return;
+      for (std::uint32_t j : js)
+        if (!f(j)) return;
+    } else {
+      for (std::uint32_t j : region_px[static_cast<std::size_t>(r)])
+        if (to[j] != n && !f(j)) return;
+    }
+  };
+  const auto median_of = [&](int r, int n, bool grown, const std::vector<std::uint32_t>& js) {
+    Eigen::Vector3d m;
+    for (int e = 0; e < 3; ++e) {
+      scratch.clear();
+      visit(r, n, grown, js, [&](std::uint32_t j) {
+        scratch.push_back(chroma[j](e));
+        return true;
+      });
+      const std::size_t h = scratch.size() / 2;
+      std::nth_element(scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(h),
+                       scratch.end());
+      m(e) = scratch[h];
+    }
+    return m;
+  };
+  const auto spread_under = [&](int r, int n, bool grown, const std::vector<std::uint32_t>& js,
+                                std::size_t count, const Eigen::Vector3d& m, double limit) {
+    const std::size_t allowed = count - (9 * count) / 10 - 1;
+    std::size_t reach = 0;
+    visit(r, n, grown, js,
+          [&](std::uint32_t j) { return !((chroma[j] - m).norm() >= limit && ++reach > allowed); });
+    return reach <= allowed;
+  };
   for (auto& [rn, js] : band) {
     const auto [r, n] = rn;
-    if (!may_differ(r, n, js)) continue;
-    std::sort(js.begin(), js.end());
-    rest.clear();
-    std::set_difference(region_px[static_cast<std::size_t>(r)].begin(),
-                        region_px[static_cast<std::size_t>(r)].end(), js.begin(), js.end(),
-                        std::back_inserter(rest));
-    if (rest.empty()) continue;
-    grown = region_px[static_cast<std::size_t>(n)];
-    grown.insert(grown.end(), js.begin(), js.end());
+    if (!may_differ(r, n, js)) continue;  // also when nothing of r rests
+    const std::size_t n_rest = region_px[static_cast<std::size_t>(r)].size() - js.size();
+    const std::size_t n_grown = region_px[static_cast<std::size_t>(n)].size() + js.size();
     // distinct_surfaces(rest, grown): medians more than surface_colour_min_difference apart and
     // more than surface_colour_spread_factor x either spread.
-    const Eigen::Vector3d mr = chroma_median(chroma, rest, scratch);
-    const Eigen::Vector3d mn = chroma_median(chroma, grown, scratch);
+    const Eigen::Vector3d mr = median_of(r, n, false, js);
+    const Eigen::Vector3d mn = median_of(r, n, true, js);
     const double d = (mr - mn).norm();
     const double limit = d / o.surface_colour_spread_factor;
-    if (!(d > o.surface_colour_min_difference) || !spread_below(chroma, rest, mr, limit) ||
-        !spread_below(chroma, grown, mn, limit))
+    if (!(d > o.surface_colour_min_difference) ||
+        !spread_under(r, n, false, js, n_rest, mr, limit) ||
+        !spread_under(r, n, true, js, n_grown, mn, limit))
       continue;
     for (std::uint32_t j : js) label[j] = n;
     moved += js.size();

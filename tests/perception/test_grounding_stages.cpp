@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "organized_grid.hpp"
+#include "tasc/core/rng.hpp"
 #include "tasc/perception/perception_internal.hpp"
 
 namespace {
@@ -768,6 +769,121 @@ TEST(GroundingStages, RegionsOfUniformlyDifferentColourStayApartInLccp) {
   // With the cue off, LCCP joins the red and the green box (flat contact).
   o.surface_colour_min_difference = 0.0;
   EXPECT_EQ(segments(red_green, o), 1u);
+}
+
+TEST(GroundingStages, ColourBleedMovesANeighboursBandAcrossATrueColourBoundaryOnly) {
+  // Two regions side by side on the whole 120 x 100 frame (the crop): A (u < 60) white, B
+  // (u >= 60) yellow. The watershed gave A a 6 px band of dark yellow along their boundary
+  // (u 54..59: the banana's shaded underside in the plate's shadow region) and a 4 x 4 yellow
+  // speck far from B (u 10..13, v 10..13: print, not connected to B).
+  const pd::CandidateCrop crop{kW, 0, 0, kW, kH};
+  const std::array<std::uint8_t, 3> white{200, 200, 200}, yellow{220, 190, 40},
+      dark_yellow{110, 92, 20}, blue{40, 60, 200};
+  const auto band = [](int u) { return u >= 54 && u < 60; };
+  const auto speck = [](int u, int v) { return u >= 10 && u < 14 && v >= 10 && v < 14; };
+  const auto labels = [] {
+    std::vector<int> l(static_cast<std::size_t>(kW) * kH);
+    for (int v = 0; v < kH; ++v)
+      for (int u = 0; u < kW; ++u) l[px(u, v)] = u < 60 ? 0 : 1;
+    return l;
+  };
+  GroundingOptions o;
+  // (1) Plain white A: without the band it is distinct from B, so the band (and only it) moves.
+  const tasc::RgbImage img = rgb_image([&](int u, int v) {
+    return u >= 60 ? yellow : band(u) ? dark_yellow : speck(u, v) ? yellow : white;
+  });
+  std::vector<int> l = labels();
+  EXPECT_EQ(pd::reassign_bleed_pixels(img, crop, 2, o, l), static_cast<std::size_t>(6 * kH));
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u)
+      ASSERT_EQ(l[px(u, v)], u < 60 && !band(u) ? 0 : 1) << u << "," << v;
+  // (2) A printed A (every fourth column blue, 25 %): without the band its spread still explains
+  // yellow, so the band is no bleed and nothing moves.
+  const tasc::RgbImage printed = rgb_image([&](int u, int) {
+    return u >= 60 ? yellow : band(u) ? dark_yellow : u % 4 == 0 ? blue : white;
+  });
+  l = labels();
+  EXPECT_EQ(pd::reassign_bleed_pixels(printed, crop, 2, o, l), 0u);
+  EXPECT_EQ(l, labels());
+  // (3) Alike colours (B a warm white, under the 15 minimum difference from A): nothing moves.
+  const tasc::RgbImage alike = rgb_image([&](int u, int) {
+    return u >= 60   ? std::array<std::uint8_t, 3>{215, 200, 175}
+           : band(u) ? std::array<std::uint8_t, 3>{212, 200, 180}
+                     : white;
+  });
+  l = labels();
+  EXPECT_EQ(pd::reassign_bleed_pixels(alike, crop, 2, o, l), 0u);
+  // (4) The cue off: nothing moves.
+  o.surface_colour_min_difference = 0.0;
+  l = labels();
+  EXPECT_EQ(pd::reassign_bleed_pixels(img, crop, 2, o, l), 0u);
+}
+
+TEST(GroundingStages, BleedPrefilterMedianRangesHoldTheExactMedians) {
+  // Brute force: random channel values (few distinct ones, so ties occur, or continuous), a
+  // random subset of k removed, or k random values added (also outside the region's range); the
+  // median (element m / 2 of the m sorted values, sorted here with std::sort) of what is left
+  // must lie in median_range_without / median_range_with from a window built for some k_max >= k.
+  tasc::Rng rng(20261216);
+  const auto median_of = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  int lo_hits = 0, hi_hits = 0, trials_with = 0, hits_with = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    const auto n = static_cast<std::size_t>(rng.uniform_int(1, 60));
+    const bool ties = rng.bernoulli(0.5);
+    auto draw = [&](double lo, double hi) {
+      return ties ? std::round(rng.uniform(lo, hi) / 5.0) * 5.0 : rng.uniform(lo, hi);
+    };
+    std::vector<double> values(n);
+    for (double& x : values) x = draw(20.0, 50.0);
+    std::vector<double> sorted = values;
+    std::sort(sorted.begin(), sorted.end());
+    const auto k_max =
+        static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(n) + 5));
+    std::vector<double> scratch = values;
+    const pd::RankWindow w = pd::rank_window(scratch, k_max);
+    ASSERT_EQ(w.n, n);
+    for (std::size_t t = 0; t < w.values.size(); ++t)
+      ASSERT_EQ(w.values[t], sorted[w.first + t]) << trial;
+    const auto k = static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(k_max)));
+    // Removed: a random k-subset (k < n), by a partial Fisher-Yates shuffle.
+    if (k < n) {
+      std::vector<double> rest = values;
+      for (std::size_t t = 0; t < k; ++t) {
+        const auto pick = static_cast<std::size_t>(
+            rng.uniform_int(static_cast<std::int64_t>(t), static_cast<std::int64_t>(n) - 1));
+        std::swap(rest[t], rest[pick]);
+      }
+      rest.erase(rest.begin(), rest.begin() + static_cast<std::ptrdiff_t>(k));
+      const double m = median_of(rest);
+      const pd::ValueRange r = pd::median_range_without(w, k);
+      ASSERT_LE(r.lo, m) << trial;
+      ASSERT_LE(m, r.hi) << trial;
+      lo_hits += m == r.lo;
+      hi_hits += m == r.hi;
+    }
+    // Added: k values from a range that may reach outside the region's.
+    std::vector<double> added(k), grown = values;
+    const double a0 = rng.uniform(0.0, 70.0), a1 = a0 + rng.uniform(0.0, 20.0);
+    for (double& x : added) x = draw(a0, a1);
+    if (k == 0) continue;
+    grown.insert(grown.end(), added.begin(), added.end());
+    const double m = median_of(grown);
+    const pd::ValueRange g =
+        pd::median_range_with(w, k, *std::min_element(added.begin(), added.end()),
+                              *std::max_element(added.begin(), added.end()));
+    ASSERT_LE(g.lo, m) << trial;
+    ASSERT_LE(m, g.hi) << trial;
+    ++trials_with;
+    hits_with += m == g.lo || m == g.hi;
+  }
+  // The bounds are not vacuous: the removal bounds are reached (removing the k largest or
+  // smallest values), and the added bounds often.
+  EXPECT_GT(lo_hits, 100);
+  EXPECT_GT(hi_hits, 100);
+  EXPECT_GT(hits_with, trials_with / 10);
 }
 
 TEST(GroundingStages, DistinctLightnessNeedsAlikeNormalsAndARatioNeitherSpreadExplains) {

@@ -189,6 +189,44 @@ bool distinct_surfaces(const SurfaceColour& a, const SurfaceColour& b,
 bool distinct_lightness(const SurfaceColour& a, const SurfaceColour& b, double normal_angle_deg,
                         const GroundingOptions& options);
 
+// Colour bleed across a watershed boundary (docs/perception.md, "Colour bleed"): a region whose
+// seed floods past a dark or blurred colour boundary holds a band of its neighbour's pixels (the
+// banana's shaded underside in the plate's shadow region, a marker's cap in the mug's inside),
+// and that band's spread then explains the neighbour's colour for distinct_surfaces. `label`:
+// one region id (0 .. n_regions - 1, -1 none) per crop pixel (y * crop.cw + x), pixels of rgb
+// at crop.full(x, y). A band of region r for region n is the pixels of r 4-connected to n through
+// pixels of r whose chromaticity is nearer n's median than r's (medians as surface_colour). The
+// band moves to n when, without it, r is distinct_surfaces from n with it (the boundary is a true
+// colour boundary); otherwise nothing moves (a textured or printed region keeps its own pixels,
+// a pair of alike colours is never touched). One pass; returns the number of pixels moved. Does
+// nothing without rgb or with the appearance cue off (surface_colour_min_difference <= 0).
+std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop, int n_regions,
+                                  const GroundingOptions& options, std::vector<int>& label);
+// reassign_bleed_pixels' prefilter (docs/perception.md, "Colour bleed"): bounds on one channel's
+// median (element m / 2 of the m values in ascending order, as surface_colour's) once k of a
+// region's n values are removed or k values are added, from the region's values of ranks
+// (n - k) / 2 .. (n + k) / 2 alone. RankWindow holds those ranks (ascending, clamped to the n
+// values) for every k up to the one it was built for.
+struct RankWindow {
+  std::size_t n = 0, first = 0;
+  std::vector<double> values;  // ranks first .. first + values.size() - 1
+  double at(std::size_t rank) const { return values[rank - first]; }
+};
+// Reorders `values`; k_max: the largest k the window will be asked about.
+RankWindow rank_window(std::vector<double>& values, std::size_t k_max);
+struct ValueRange {
+  double lo = 0.0, hi = 0.0;
+};
+// k of the window's n values removed (k < n): element i = (n - k) / 2 of the rest lies between
+// ranks i and i + k of the n values.
+ValueRange median_range_without(const RankWindow& w, std::size_t k);
+// k values in [added_min, added_max] added (n > 0): element i = (n + k) / 2 of the union lies
+// between max(rank i - k, min(rank i, added_min)) and min(rank i, max(rank i - k, added_max)),
+// ranks outside 0 .. n - 1 dropped. Both bounds exact (no slack); the unit test checks them
+// against brute force.
+ValueRange median_range_with(const RankWindow& w, std::size_t k, double added_min,
+                             double added_max);
+
 // PCL statistical outlier removal; returns the indices (into the columns of points) kept.
 std::vector<int> statistical_inliers(const Eigen::Matrix3Xd& points, int k, double stddev);
 // The same statistic on the organized grid: each point's neighbours are the object's pixels
@@ -335,7 +373,8 @@ void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb, bool 
 
 // 4. Merge: pieces of one object join a larger cluster (largest first) when stacked (at least
 // merge_footprint_fraction of the piece projects inside the larger one's footprint) or broken
-// (image box at least half inside the larger one's and within merge_gap_m in 3-D). With colours
+// (the smaller of the two image boxes at least half inside the other, and within merge_gap_m in
+// 3-D). With colours
 // (set_colours), a stacked piece whose mean colour differs from the larger one's by more than
 // merge_colour_distance is a different object standing on it (a box on a scale) and stays apart;
 // with surface colours (watershed-lccp), a piece that is distinct_surfaces from the larger one

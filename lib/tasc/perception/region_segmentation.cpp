@@ -21,6 +21,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <opencv2/core.hpp>
@@ -382,6 +383,13 @@ int unseeded_pieces(const Crop& c, const std::vector<std::uint8_t>& cand,
   return n_regions + n_new;
 }
 
+// Chromaticity 100 (r, g, b) / (r + g + b + kChromaDarkOffset) of one pixel (surface_colour's).
+Eigen::Vector3d pixel_chroma(const RgbImage& rgb, std::size_t i) {
+  const std::uint8_t* p = &rgb.rgb[3 * i];
+  const Eigen::Vector3d c(p[0], p[1], p[2]);
+  return 100.0 * c / (c.sum() + kChromaDarkOffset);
+}
+
 // LCCP's input: one patch per region (centroid, PCA normal toward the camera) and the regions
 // that touch in 3-D (at least min_contact_pairs pixel pairs seed_edge_gap_px apart across their
 // boundary, most of them without a depth step), are not `attached` and, with colour, are not
@@ -517,14 +525,18 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   const double t_faces = ms();
   std::vector<std::uint8_t> attached;
   const int n_regions = unseeded_pieces(c, candidate, seedable, n_faces, label, attached);
+  const std::size_t n_bleed =
+      rgb != nullptr ? reassign_bleed_pixels(*rgb, c, n_regions, o, label) : 0;
+  const double t_bleed = ms();
   const RegionGraph graph = region_graph(c, rgb, label, n_regions, attached);
   const double t_regions = ms();
   const std::map<std::uint32_t, std::uint32_t> segment_of = lccp_segments(graph, o);
   spdlog::debug(
-      "segment_regions: {} seeds, {} faces cut at creases, {} unseeded pieces, {} contacts; edges "
-      "{:.1f} ms, seeds {:.1f}, watershed {:.1f}, creases {:.1f}, regions {:.1f}, lccp {:.1f}",
-      n_seeded, n_faces - n_seeded, n_regions - n_faces, graph.adjacency.size() / 2, t_edges,
-      t_seeds, t_watershed, t_faces, t_regions, ms());
+      "segment_regions: {} seeds, {} faces cut at creases, {} unseeded pieces, {} bleed pixels "
+      "moved, {} contacts; edges {:.1f} ms, seeds {:.1f}, watershed {:.1f}, creases {:.1f}, "
+      "unseeded + bleed {:.1f}, regions {:.1f}, lccp {:.1f}",
+      n_seeded, n_faces - n_seeded, n_regions - n_faces, n_bleed, graph.adjacency.size() / 2,
+      t_edges, t_seeds, t_watershed, t_faces, t_bleed, t_regions, ms());
   // Segments numbered in order of their first pixel (deterministic); regions LCCP did not see
   // (no contact) are segments of their own.
   // Looked up once per region, not per pixel.
@@ -570,6 +582,222 @@ std::pair<double, double> median_and_spread(std::vector<double>& values) {
   return {median, values[q]};
 }
 }  // namespace
+
+namespace {
+// Per-channel median of the chromaticities of the given crop pixels (surface_colour's chroma,
+// from precomputed chromaticities).
+Eigen::Vector3d chroma_median(const std::vector<Eigen::Vector3d>& chroma,
+                              const std::vector<std::uint32_t>& js, std::vector<double>& scratch) {
+  const std::size_t n = js.size();
+  Eigen::Vector3d median = Eigen::Vector3d::Zero();
+  if (n == 0) return median;
+  scratch.resize(n);
+  for (int e = 0; e < 3; ++e) {
+    for (std::size_t k = 0; k < n; ++k) scratch[k] = chroma[js[k]](e);
+    std::nth_element(scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(n / 2),
+                     scratch.end());
+    median(e) = scratch[n / 2];
+  }
+  return median;
+}
+
+}  // namespace
+
+RankWindow rank_window(std::vector<double>& values, std::size_t k_max) {
+  RankWindow w;
+  w.n = values.size();
+  if (w.n == 0) return w;
+  const std::size_t k = std::min(k_max, w.n);
+  w.first = (w.n - k) / 2;
+  const std::size_t last = std::min((w.n + k) / 2, w.n - 1);
+  const auto first_it = values.begin() + static_cast<std::ptrdiff_t>(w.first);
+  const auto last_it = values.begin() + static_cast<std::ptrdiff_t>(last);
+  std::nth_element(values.begin(), first_it, values.end());
+  if (last > w.first) {
+    std::nth_element(first_it + 1, last_it, values.end());
+    std::sort(first_it + 1, last_it);
+  }
+  w.values.assign(first_it, last_it + 1);
+  return w;
+}
+
+ValueRange median_range_without(const RankWindow& w, std::size_t k) {
+  const std::size_t i = (w.n - k) / 2;
+  return {w.at(i), w.at(i + k)};
+}
+
+ValueRange median_range_with(const RankWindow& w, std::size_t k, double added_min,
+                             double added_max) {
+  const std::size_t i = (w.n + k) / 2;
+  const bool below = i >= k, at = i < w.n;  // ranks i - k and i exist
+  ValueRange out;
+  out.lo = at ? std::min(w.at(i), added_min) : added_min;
+  if (below) out.lo = std::max(out.lo, w.at(i - k));
+  out.hi = below ? std::max(w.at(i - k), added_max) : added_max;
+  if (at) out.hi = std::min(out.hi, w.at(i));
+  return out;
+}
+
+std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop, int n_regions,
+                                  const GroundingOptions& o, std::vector<int>& label) {
+  if (rgb.rgb.empty() || n_regions <= 1 || !(o.surface_colour_min_difference > 0.0)) return 0;
+  const int cw = crop.cw, ch = crop.ch;
+  std::vector<std::vector<std::uint32_t>> region_px(static_cast<std::size_t>(n_regions));
+  std::vector<Eigen::Vector3d> chroma(label.size());
+  for (int j = 0; j < cw * ch; ++j)
+    if (label[static_cast<std::size_t>(j)] >= 0) {
+      region_px[static_cast<std::size_t>(label[static_cast<std::size_t>(j)])].push_back(
+          static_cast<std::uint32_t>(j));
+      chroma[static_cast<std::size_t>(j)] =
+          pixel_chroma(rgb, static_cast<std::size_t>(crop.full(j)));
+    }
+  std::vector<double> scratch;
+  std::vector<Eigen::Vector3d> median(static_cast<std::size_t>(n_regions));
+  for (int k = 0; k < n_regions; ++k)
+    median[static_cast<std::size_t>(k)] =
+        chroma_median(chroma, region_px[static_cast<std::size_t>(k)], scratch);
+  // A pixel j of region r fits region n better: nearer n's median than r's. (No test of the two
+  // medians here: a region holding much of n's colour has its median pulled toward n's.)
+  auto fits = [&](int j, int r, int n) {
+    const Eigen::Vector3d& c = chroma[static_cast<std::size_t>(j)];
+    return (c - median[static_cast<std::size_t>(n)]).norm() <
+           (c - median[static_cast<std::size_t>(r)]).norm();
+  };
+  std::vector<int> to(label.size(), -1);  // region a pixel would move to
+  std::vector<int> queue;
+  const std::array<std::pair<int, int>, 4> steps{{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
+  auto inside = [&](int x, int y) { return x >= 0 && x < cw && y >= 0 && y < ch; };
+  // Seeds: pixels of a region 4-adjacent to a pixel of another region whose colour they fit.
+  for (int y = 0; y < ch; ++y)
+    for (int x = 0; x < cw; ++x) {
+      const int j = y * cw + x, r = label[static_cast<std::size_t>(j)];
+      if (r < 0) continue;
+      for (const auto& [dx, dy] : steps) {
+        if (!inside(x + dx, y + dy)) continue;
+        const int n = label[static_cast<std::size_t>((y + dy) * cw + x + dx)];
+        if (n < 0 || n == r || !fits(j, r, n)) continue;
+        to[static_cast<std::size_t>(j)] = n;
+        queue.push_back(j);
+        break;
+      }
+    }
+  // Grown through 4-neighbours of the same region that fit the same neighbour.
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const int j = queue[head], x = j % cw, y = j / cw;
+    const int r = label[static_cast<std::size_t>(j)], n = to[static_cast<std::size_t>(j)];
+    for (const auto& [dx, dy] : steps) {
+      if (!inside(x + dx, y + dy)) continue;
+      const int q = (y + dy) * cw + x + dx;
+      if (label[static_cast<std::size_t>(q)] != r || to[static_cast<std::size_t>(q)] >= 0 ||
+          !fits(q, r, n))
+        continue;
+      to[static_cast<std::size_t>(q)] = n;
+      queue.push_back(q);
+    }
+  }
+  // Each band (the pixels of r that would move to n) moves when, without it, r and n (with it)
+  // are distinct_surfaces: the band was n's colour across a true colour boundary.
+  std::map<std::pair<int, int>, std::vector<std::uint32_t>> band;
+  for (int j : queue)
+    band[{label[static_cast<std::size_t>(j)], to[static_cast<std::size_t>(j)]}].push_back(
+        static_cast<std::uint32_t>(j));
+  // Prefilter (exact): each region's channel values of the ranks around its median that a band
+  // of up to its largest band's size can reach; a band whose medians cannot get more than
+  // surface_colour_min_difference apart is skipped without computing them.
+  std::vector<std::size_t> k_max(static_cast<std::size_t>(n_regions), 0);
+  for (const auto& [rn, js] : band)
+    for (int q : {rn.first, rn.second})
+      k_max[static_cast<std::size_t>(q)] = std::max(k_max[static_cast<std::size_t>(q)], js.size());
+  std::vector<std::array<RankWindow, 3>> window(static_cast<std::size_t>(n_regions));
+  for (int q = 0; q < n_regions; ++q) {
+    const std::vector<std::uint32_t>& px = region_px[static_cast<std::size_t>(q)];
+    if (k_max[static_cast<std::size_t>(q)] == 0 || px.empty()) continue;
+    for (int e = 0; e < 3; ++e) {
+      scratch.resize(px.size());
+      for (std::size_t t = 0; t < px.size(); ++t) scratch[t] = chroma[px[t]](e);
+      window[static_cast<std::size_t>(q)][static_cast<std::size_t>(e)] =
+          rank_window(scratch, k_max[static_cast<std::size_t>(q)]);
+    }
+  }
+  // Whether |median(r without js) - median(n with js)| can exceed surface_colour_min_difference:
+  // per channel the largest difference between the two ranges (>= the medians' difference, and
+  // rounding is monotone, so its norm bounds the exact test's d).
+  auto may_differ = [&](int r, int n, const std::vector<std::uint32_t>& js) {
+    const std::size_t k = js.size();
+    if (k >= region_px[static_cast<std::size_t>(r)].size()) return false;  // nothing rests
+    Eigen::Vector3d added_min = chroma[js[0]], added_max = chroma[js[0]];
+    for (std::uint32_t j : js) {
+      added_min = added_min.cwiseMin(chroma[j]);
+      added_max = added_max.cwiseMax(chroma[j]);
+    }
+    Eigen::Vector3d gap;
+    for (int e = 0; e < 3; ++e) {
+      const auto ue = static_cast<std::size_t>(e);
+      const ValueRange a = median_range_without(window[static_cast<std::size_t>(r)][ue], k);
+      const ValueRange b =
+          median_range_with(window[static_cast<std::size_t>(n)][ue], k, added_min(e), added_max(e));
+      gap(e) = std::max(a.hi - b.lo, b.hi - a.lo);
+    }
+    return gap.norm() > o.surface_colour_min_difference;
+  };
+  std::size_t moved = 0;
+  // r without the band and n with it, visited in place (the band's pixels of r are those whose
+  // `to` is n): medians as chroma_median, spreads as spread_below, without copying either set.
+  const auto visit = [&](int r, int n, bool grown, const std::vector<std::uint32_t>& js,
+                         const auto& f) {
+    if (grown) {
+      for (std::uint32_t j : region_px[static_cast<std::size_t>(n)])
+        if (!f(j)) return;
+      for (std::uint32_t j : js)
+        if (!f(j)) return;
+    } else {
+      for (std::uint32_t j : region_px[static_cast<std::size_t>(r)])
+        if (to[j] != n && !f(j)) return;
+    }
+  };
+  const auto median_of = [&](int r, int n, bool grown, const std::vector<std::uint32_t>& js) {
+    Eigen::Vector3d m;
+    for (int e = 0; e < 3; ++e) {
+      scratch.clear();
+      visit(r, n, grown, js, [&](std::uint32_t j) {
+        scratch.push_back(chroma[j](e));
+        return true;
+      });
+      const std::size_t h = scratch.size() / 2;
+      std::nth_element(scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(h),
+                       scratch.end());
+      m(e) = scratch[h];
+    }
+    return m;
+  };
+  const auto spread_under = [&](int r, int n, bool grown, const std::vector<std::uint32_t>& js,
+                                std::size_t count, const Eigen::Vector3d& m, double limit) {
+    const std::size_t allowed = count - (9 * count) / 10 - 1;
+    std::size_t reach = 0;
+    visit(r, n, grown, js,
+          [&](std::uint32_t j) { return !((chroma[j] - m).norm() >= limit && ++reach > allowed); });
+    return reach <= allowed;
+  };
+  for (auto& [rn, js] : band) {
+    const auto [r, n] = rn;
+    if (!may_differ(r, n, js)) continue;  // also when nothing of r rests
+    const std::size_t n_rest = region_px[static_cast<std::size_t>(r)].size() - js.size();
+    const std::size_t n_grown = region_px[static_cast<std::size_t>(n)].size() + js.size();
+    // distinct_surfaces(rest, grown): medians more than surface_colour_min_difference apart and
+    // more than surface_colour_spread_factor x either spread.
+    const Eigen::Vector3d mr = median_of(r, n, false, js);
+    const Eigen::Vector3d mn = median_of(r, n, true, js);
+    const double d = (mr - mn).norm();
+    const double limit = d / o.surface_colour_spread_factor;
+    if (!(d > o.surface_colour_min_difference) ||
+        !spread_under(r, n, false, js, n_rest, mr, limit) ||
+        !spread_under(r, n, true, js, n_grown, mn, limit))
+      continue;
+    for (std::uint32_t j : js) label[j] = n;
+    moved += js.size();
+  }
+  return moved;
+}
 
 SurfaceColour surface_colour(const RgbImage& rgb, const std::vector<std::uint32_t>& pixels) {
   SurfaceColour out;

@@ -383,11 +383,9 @@ int unseeded_pieces(const Crop& c, const std::vector<std::uint8_t>& cand,
   return n_regions + n_new;
 }
 
-// Chromaticity 100 (r, g, b) / (r + g + b + kChromaDarkOffset) of one pixel (surface_colour's).
+// Pixel i of rgb's pixel_chroma (surface_colour's chromaticity).
 Eigen::Vector3d pixel_chroma(const RgbImage& rgb, std::size_t i) {
-  const std::uint8_t* p = &rgb.rgb[3 * i];
-  const Eigen::Vector3d c(p[0], p[1], p[2]);
-  return 100.0 * c / (c.sum() + kChromaDarkOffset);
+  return perception_detail::pixel_chroma(&rgb.rgb[3 * i]);
 }
 
 // LCCP's input: one patch per region (centroid, PCA normal toward the camera) and the regions

@@ -91,7 +91,7 @@ TEST_P(ClutterGrounding, DISABLED_MatchesTheTruthMasksAndCentres) {
     const tasc::Scene& s = clutter_scenes()[k].scene;
     const tasc::GroundingResult r = tasc::ground_objects(s, go);
     // Set TASC_PERCEPTION_OVERLAY_DIR to look at the nodes (docs/perception.md, "Looking at it").
-    if (const char* dir = std::getenv("TASC_PERCEPTION_OVERLAY_DIR"))
+    if (const char* dir = std::getenv("TASC_PERCEPTION_OVERLAY_DIR"); dir && *dir)
       tasc::write_grounding_overlay(
           s, r, fs::path(dir) / ("clutter-" + GetParam() + "-" + ms.id + ".png"));
     const SceneGroundingScore score = tasc::test::score_grounding(s, r.objects);

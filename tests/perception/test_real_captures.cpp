@@ -186,7 +186,7 @@ void check_capture(const Frame& f) {
   ASSERT_TRUE(r.table.has_value());
   EXPECT_TRUE(r.world_from_table);
   // Set TASC_PERCEPTION_OVERLAY_DIR to look at the clusters (docs/perception.md).
-  if (const char* out = std::getenv("TASC_PERCEPTION_OVERLAY_DIR")) {
+  if (const char* out = std::getenv("TASC_PERCEPTION_OVERLAY_DIR"); out && *out) {
     tasc::write_grounding_overlay(scene, r, fs::path(out) / ("perception-" + name + ".png"));
     write_stage_image(scene, options, fs::path(out) / ("segments-" + name + ".png"));
   }

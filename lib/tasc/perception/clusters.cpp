@@ -1218,17 +1218,15 @@ void join_attached_parts(std::vector<PixelCluster>& clusters, const TableGeometr
         if (b == a) continue;
         ++outline[static_cast<std::size_t>(a)];
         if (b < a) continue;  // counted from the lower index, once per pair
-        const double za = t.cloud_cam.points(2, px), zb = t.cloud_cam.points(2, q);
         auto& ct = contact[{a, b}];
         ++ct.first;
-        if (std::abs(za - zb) <= o.depth_jump_ratio * std::min(za, zb) + o.depth_jump_min_m)
-          ++ct.second;
+        if (!depth_step(t.cloud_cam.points(2, px), t.cloud_cam.points(2, q), o)) ++ct.second;
       }
     }
   // Per cluster: the clusters it touches in 3-D with their step-free pairs.
   std::vector<std::vector<std::pair<int, int>>> touching(clusters.size());
   for (const auto& [ab, ct] : contact) {
-    if (ct.first < o.min_contact_pairs || 2 * ct.second < ct.first) continue;
+    if (!touch_in_3d(ct.first, ct.second, o)) continue;
     touching[static_cast<std::size_t>(ab.first)].emplace_back(ab.second, ct.second);
     touching[static_cast<std::size_t>(ab.second)].emplace_back(ab.first, ct.second);
   }

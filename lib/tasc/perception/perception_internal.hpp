@@ -1,6 +1,8 @@
 #pragma once
 // Internal pieces of the perception module shared between its .cpp files (not installed API).
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -38,6 +40,18 @@ struct CameraPlane {
   bool supports(const CameraModel& camera, const PointCloud& cloud_cam,
                 const Eigen::Vector3d& p_cam, double h_m, double tolerance_m) const;
 };
+
+// A depth step between two readings za, zb (m): they differ by more than depth_jump_ratio of
+// the nearer plus depth_jump_min_m (the depth path's link test; LCCP's and the attached parts'
+// step-free contacts).
+inline bool depth_step(double za, double zb, const GroundingOptions& o) {
+  return std::abs(za - zb) > o.depth_jump_ratio * std::min(za, zb) + o.depth_jump_min_m;
+}
+// Two regions or clusters touch in 3-D: at least min_contact_pairs neighbouring pixel pairs join
+// them, and at least half of those have no depth_step.
+inline bool touch_in_3d(int pairs, int step_free, const GroundingOptions& o) {
+  return pairs >= o.min_contact_pairs && 2 * step_free >= pairs;
+}
 
 // Depth margin of CameraPlane::supports at depth z_m: plane_distance_m + depth_jump_ratio * z_m.
 double see_through_tolerance_m(const GroundingOptions& options, double z_m);

@@ -60,9 +60,7 @@ struct Crop : CandidateCrop {
   double fx_fy_px2 = 0.0;  // fx * fy of the camera; 0 when unknown
   double z_at(int x, int y) const { return cloud.points(2, static_cast<Eigen::Index>(full(x, y))); }
   // A depth step between two readings (the depth path's link test).
-  bool jump(double za, double zb) const {
-    return std::abs(za - zb) > o.depth_jump_ratio * std::min(za, zb) + o.depth_jump_min_m;
-  }
+  bool jump(double za, double zb) const { return depth_step(za, zb, o); }
 };
 
 // The watershed image (L, (a + b) / 2 of CIE Lab and the depth code) and Canny colour edges.
@@ -452,7 +450,7 @@ RegionGraph region_graph(const Crop& c, const RgbImage* rgb, const std::vector<i
     for (const std::vector<std::uint32_t>& px : region_px)
       surface.push_back(surface_colour(*rgb, px));
   for (const auto& [ab, ct] : contact) {
-    if (ct.first < c.o.min_contact_pairs || 2 * ct.second < ct.first) continue;
+    if (!touch_in_3d(ct.first, ct.second, c.o)) continue;
     const auto a = static_cast<std::uint32_t>(ab.first), b = static_cast<std::uint32_t>(ab.second);
     if (!out.patches.count(a) || !out.patches.count(b)) continue;
     if (attached[a] || attached[b]) continue;  // no contact: see unseeded_pieces

@@ -137,9 +137,7 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam,
   auto linked = [&](int ja, int jb) {
     const int a = c.full(ja), b = c.full(jb);
     const Eigen::Vector3d pa = cloud_cam.points.col(a), pb = cloud_cam.points.col(b);
-    const double z = std::min(pa.z(), pb.z());
-    if (std::abs(pa.z() - pb.z()) > options.depth_jump_ratio * z + options.depth_jump_min_m)
-      return false;
+    if (depth_step(pa.z(), pb.z(), options)) return false;
     if (use_colour) {
       const Eigen::Vector3d ca = cloud_cam.rgb.col(a).cast<double>(),
                             cb = cloud_cam.rgb.col(b).cast<double>();

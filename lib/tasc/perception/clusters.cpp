@@ -874,17 +874,22 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
                      return a.pixels.size() > b.pixels.size();
                    });
   auto box_area = [](const Eigen::Vector4d& b) { return (b(2) - b(0) + 1) * (b(3) - b(1) + 1); };
-  auto gap_m = [&](const PixelCluster& a, const PixelCluster& b) {
-    // Subsampled brute force: only run for the few pairs whose boxes overlap.
+  // The 3-D gap between two clusters (of every 400th-part of their pixels) at most merge_gap_m.
+  auto within_gap = [&](const PixelCluster& a, const PixelCluster& b) {
+    // Subsampled brute force: only run for the few pairs whose boxes overlap. It stops at the
+    // first point of a with a point of b within the gap (speed: most pairs tested are; the
+    // answer is that of the closest pair).
     const std::size_t sa = std::max<std::size_t>(1, a.pixels.size() / 400);
     const std::size_t sb = std::max<std::size_t>(1, b.pixels.size() / 400);
-    double best = kInf;
-    for (std::size_t i = 0; i < a.pixels.size(); i += sa)
+    for (std::size_t i = 0; i < a.pixels.size(); i += sa) {
+      double best = kInf;
       for (std::size_t j = 0; j < b.pixels.size(); j += sb)
         best = std::min(best,
                         (t.cloud_cam.points.col(a.pixels[i]) - t.cloud_cam.points.col(b.pixels[j]))
                             .squaredNorm());
-    return std::sqrt(best);
+      if (std::sqrt(best) <= o.merge_gap_m) return true;
+    }
+    return false;
   };
   auto other_colour = [&](const PixelCluster& a, const PixelCluster& b) {
     if (distinct_appearance(a, b, o)) return true;
@@ -925,7 +930,7 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
     return iw > 0 && ih > 0 &&
            iw * ih >= 0.5 * std::min(box_area(piece.box_px), box_area(big.box_px)) &&
            !distinct_appearance(piece, big, o) && colour_of(piece, big, o) &&
-           gap_m(piece, big) <= o.merge_gap_m;
+           within_gap(piece, big);
   };
   for (std::size_t k = clusters.size(); k-- > 1;) {
     for (std::size_t j = 0; j < k; ++j) {

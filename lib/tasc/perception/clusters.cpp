@@ -711,12 +711,26 @@ void support_heights(std::vector<PixelCluster>& clusters, const TableGeometry& t
     for (const Eigen::Vector2d& v : c.footprint) r = std::max(r, (v - axis).norm());
     return r;
   };
+  std::vector<std::uint8_t> may_support(clusters.size(), 0);
   for (std::size_t k = 0; k < clusters.size(); ++k) {
     PixelCluster& child = clusters[k];
     if (child.pixels.empty()) continue;
     Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
     for (std::uint32_t px : child.pixels) centroid += t.on_table(px);
     centroid /= static_cast<double>(child.pixels.size());
+    // The clusters it may stand on: lower, their footprint holding its centroid (the first test
+    // on each neighbour below, made first for every cluster: most have none, and then need no
+    // neighbour heights; speed).
+    bool any_support = false;
+    for (std::size_t b = 0; b < clusters.size(); ++b) {
+      const PixelCluster& base = clusters[b];
+      may_support[b] = b != k && !base.pixels.empty() && !(base.top_m >= child.top_m) &&
+                               base.footprint.size() >= 3 && inside_hull(base.footprint, centroid)
+                           ? 1
+                           : 0;
+      any_support |= may_support[b] != 0;
+    }
+    if (!any_support) continue;
     // Its low end (5th percentile of its heights): nothing of a stacked child is seen below the
     // surface it stands on (an object beside a lower one shows its side or its inner floor).
     std::vector<double> own;
@@ -724,7 +738,7 @@ void support_heights(std::vector<PixelCluster>& clusters, const TableGeometry& t
     for (std::uint32_t px : child.pixels) own.push_back(t.height_m(px));
     std::nth_element(own.begin(), own.begin() + own.size() / 20, own.end());
     const double low_m = own[own.size() / 20];
-    // Heights of each other cluster's pixels next to the child.
+    // Heights of each other cluster's pixels next to the child (those it may stand on).
     std::map<int, std::vector<double>> next_to;
     const int self = static_cast<int>(k);
     for (std::uint32_t px : child.pixels) {
@@ -738,7 +752,8 @@ void support_heights(std::vector<PixelCluster>& clusters, const TableGeometry& t
         for (int du = du0; du <= du1; ++du) {
           const std::uint32_t q = row + static_cast<std::uint32_t>(du);
           const int b = owner[q];
-          if (b >= 0 && b != self) next_to[b].push_back(t.height_m(q));
+          if (b >= 0 && b != self && may_support[static_cast<std::size_t>(b)])
+            next_to[b].push_back(t.height_m(q));
         }
       }
     }

@@ -147,6 +147,9 @@ Eigen::Vector3d cluster_normal(const PixelCluster& c, const TableGeometry& t) {
 bool distinct_albedo(const PixelCluster& a, const PixelCluster& b, const TableGeometry& t,
                      const GroundingOptions& o) {
   if (!a.surface || !b.surface || !(o.lightness_min_log_ratio > 0.0)) return false;
+  // The lightness test first, at the angle that passes it when any does (the normals are the
+  // costly part; speed).
+  if (!distinct_lightness(*a.surface, *b.surface, 0.0, o)) return false;
   const double cos_angle = std::min(1.0, std::abs(cluster_normal(a, t).dot(cluster_normal(b, t))));
   return distinct_lightness(*a.surface, *b.surface, std::acos(cos_angle) * 180.0 / kPi, o);
 }
@@ -1055,29 +1058,33 @@ void join_hollow_insides(std::vector<PixelCluster>& clusters, const TableGeometr
                          const GroundingOptions& o) {
   if (!(o.hollow_inside_fraction > 0.0)) return;
   const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
-  bool joined = true;
-  while (joined) {  // a hollow object in three pieces (a floor cut off) joins in two steps
-    joined = false;
-    std::vector<int> owner(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), -1);
-    std::vector<double> top_m(clusters.size(), 0.0);
-    for (std::size_t k = 0; k < clusters.size(); ++k) {
-      if (clusters[k].pixels.empty()) continue;
-      for (std::uint32_t px : clusters[k].pixels) owner[px] = static_cast<int>(k);
-      top_m[k] = top_quantile_m(clusters[k], t);  // the rim's height: not the noisiest reading
-    }
-    std::set<std::pair<int, int>> touching;  // (a < b), 4-neighbours in the image
-    for (std::size_t a = 0; a < clusters.size(); ++a)
-      for (std::uint32_t px : clusters[a].pixels) {
-        const int u = static_cast<int>(px % static_cast<std::uint32_t>(W)),
-                  v = static_cast<int>(px / static_cast<std::uint32_t>(W));
-        for (const auto& [du, dv] : {std::pair{1, 0}, std::pair{0, 1}}) {
-          if (u + du >= W || v + dv >= H) continue;
-          const int b = owner[static_cast<std::size_t>((v + dv) * W + u + du)];
-          if (b >= 0 && b != static_cast<int>(a))
-            touching.emplace(std::min(static_cast<int>(a), b), std::max(static_cast<int>(a), b));
-        }
+  // Owners, tops and touching pairs once, then updated at each join (the same as recomputing them
+  // from the clusters: a join moves one cluster's pixels to another); a pair tested apart is not
+  // tested again until one of its clusters changes (its test depends on the two alone; speed).
+  std::vector<int> owner(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), -1);
+  std::vector<double> top_m(clusters.size(), 0.0);
+  for (std::size_t k = 0; k < clusters.size(); ++k) {
+    if (clusters[k].pixels.empty()) continue;
+    for (std::uint32_t px : clusters[k].pixels) owner[px] = static_cast<int>(k);
+    top_m[k] = top_quantile_m(clusters[k], t);  // the rim's height: not the noisiest reading
+  }
+  std::set<std::pair<int, int>> touching;  // (a < b), 4-neighbours in the image
+  for (std::size_t a = 0; a < clusters.size(); ++a)
+    for (std::uint32_t px : clusters[a].pixels) {
+      const int u = static_cast<int>(px % static_cast<std::uint32_t>(W)),
+                v = static_cast<int>(px / static_cast<std::uint32_t>(W));
+      for (const auto& [du, dv] : {std::pair{1, 0}, std::pair{0, 1}}) {
+        if (u + du >= W || v + dv >= H) continue;
+        const int b = owner[static_cast<std::size_t>((v + dv) * W + u + du)];
+        if (b >= 0 && b != static_cast<int>(a))
+          touching.emplace(std::min(static_cast<int>(a), b), std::max(static_cast<int>(a), b));
       }
+    }
+  std::set<std::pair<int, int>> apart;  // touching pairs tested and not joined
+  for (;;) {  // a hollow object in three pieces (a floor cut off) joins in two steps
+    int keep = -1, gone = -1;
     for (const auto& [a, b] : touching) {
+      if (!apart.emplace(a, b).second) continue;
       PixelCluster& pa = clusters[static_cast<std::size_t>(a)];
       PixelCluster& pb = clusters[static_cast<std::size_t>(b)];
       const double ta = top_m[static_cast<std::size_t>(a)], tb = top_m[static_cast<std::size_t>(b)];
@@ -1089,11 +1096,26 @@ void join_hollow_insides(std::vector<PixelCluster>& clusters, const TableGeometr
                seen_through_rim(inside, wall, rim_m, o.min_height_m, t) >= o.hollow_inside_fraction;
       };
       if (!inside_of(pa, ta, pb, tb) && !inside_of(pb, tb, pa, ta)) continue;
-      join_clusters(pa.pixels.size() >= pb.pixels.size() ? pa : pb,
-                    pa.pixels.size() >= pb.pixels.size() ? pb : pa);
-      joined = true;
+      keep = pa.pixels.size() >= pb.pixels.size() ? a : b;
+      gone = keep == a ? b : a;
       break;
     }
+    if (keep < 0) break;
+    PixelCluster& dst = clusters[static_cast<std::size_t>(keep)];
+    for (std::uint32_t px : clusters[static_cast<std::size_t>(gone)].pixels) owner[px] = keep;
+    join_clusters(dst, clusters[static_cast<std::size_t>(gone)]);
+    top_m[static_cast<std::size_t>(keep)] = top_quantile_m(dst, t);
+    top_m[static_cast<std::size_t>(gone)] = 0.0;
+    std::set<std::pair<int, int>> moved;  // gone's pairs are keep's now
+    for (const auto& [x, y] : touching) {
+      const int x2 = x == gone ? keep : x, y2 = y == gone ? keep : y;
+      if (x2 != y2) moved.emplace(std::min(x2, y2), std::max(x2, y2));
+    }
+    touching.swap(moved);
+    for (auto it = apart.begin(); it != apart.end();)
+      it = it->first == keep || it->second == keep || it->first == gone || it->second == gone
+               ? apart.erase(it)
+               : std::next(it);
   }
 }
 

@@ -1013,12 +1013,22 @@ double seen_through_rim(const PixelCluster& inside, const PixelCluster& wall, do
   // does not see past (hidden behind something nearer, out of the image): an object in front of
   // the rim hides part of its ring, which does not open it. The pad is beyond both footprints.
   std::vector<std::uint8_t> blocked(rim_cells);
-  for (int j = 1; j + 1 < gh; ++j)
-    for (int i = 1; i + 1 < gw; ++i) {
-      const Eigen::Vector2d xy(box(0) + (i - kPadCells + 0.5) * cell_m,
-                               box(1) + (j - kPadCells + 0.5) * cell_m);
-      if (!t.seen_beyond(xy, rim_m, band_m)) blocked[static_cast<std::size_t>(j * gw + i)] = 1;
-    }
+  auto block_if_hidden = [&](int i, int j) {
+    std::uint8_t& b = blocked[static_cast<std::size_t>(j * gw + i)];
+    if (b) return;  // a rim cell
+    const Eigen::Vector2d xy(box(0) + (i - kPadCells + 0.5) * cell_m,
+                             box(1) + (j - kPadCells + 0.5) * cell_m);
+    if (!t.seen_beyond(xy, rim_m, band_m)) b = 1;
+  };
+  // The inner loop along the grid axis nearer the image's rows (the depth readings it looks up
+  // lie near each other in memory; speed).
+  if (std::abs(t.e1.x()) >= std::abs(t.e2.x())) {
+    for (int j = 1; j + 1 < gh; ++j)
+      for (int i = 1; i + 1 < gw; ++i) block_if_hidden(i, j);
+  } else {
+    for (int i = 1; i + 1 < gw; ++i)
+      for (int j = 1; j + 1 < gh; ++j) block_if_hidden(i, j);
+  }
   std::vector<std::uint8_t> closed;
   const std::vector<std::uint8_t> outside = outside_of(blocked, gw, gh, 1, &closed);
   // The opening: the enclosed cells that the same closing leaves open (not the one-cell gaps

@@ -232,13 +232,18 @@ MirrorAxis mirror_axis(const std::vector<Eigen::Vector2d>& hull) {
   std::array<double, 2 * kN> twice{};
   for (int k = 0; k < 2 * kN; ++k)
     twice[static_cast<std::size_t>(k)] = radius[static_cast<std::size_t>(k % kN)];
+  // Every theta's sum at once, each over k in ascending order as one sum per theta would add
+  // them (the inner loop over theta vectorizes; speed).
+  std::array<double, kN> sum{};
+  for (int k = 0; k < kN; ++k) {
+    const double r = radius[static_cast<std::size_t>(k)];
+    const double* reflected = twice.data() + (kN - k);  // [j]: twice[j - k + kN]
+    for (int j = 0; j < kN; ++j) sum[static_cast<std::size_t>(j)] += std::abs(r - reflected[j]);
+  }
   double best = std::numeric_limits<double>::infinity();
   int best_j = 0;
   for (int j = 0; j < kN; ++j) {
-    double s = 0.0;
-    for (int k = 0; k < kN; ++k)
-      s += std::abs(radius[static_cast<std::size_t>(k)] -
-                    twice[static_cast<std::size_t>(j - k + kN)]);
+    const double s = sum[static_cast<std::size_t>(j)];
     if (s < best) {
       best = s;
       best_j = j;

@@ -126,34 +126,59 @@ std::vector<Eigen::Vector2d> approximate_hull(const Eigen::Matrix2Xd& q) {
     for (int k = 0; k < kDirections; ++k)
       lower[static_cast<std::size_t>(k)] =
           std::max(lower[static_cast<std::size_t>(k)], project(k, b0));
+  std::array<double, kDirections> reach = lower;  // max(lower, best)
   for (Eigen::Index b0 = 0; b0 < q.cols(); b0 += kBlock) {
     const Eigen::Index b1 = std::min<Eigen::Index>(q.cols(), b0 + kBlock);
     const Eigen::Vector2d lo = q.middleCols(b0, b1 - b0).rowwise().minCoeff();
     const Eigen::Vector2d hi = q.middleCols(b0, b1 - b0).rowwise().maxCoeff();
     const double margin = 1e-9 * (std::max(std::abs(lo.x()), std::abs(hi.x())) +
                                   std::max(std::abs(lo.y()), std::abs(hi.y())) + 1.0);
-    bool reachable = false;
-    for (int k = 0; k < kDirections && !reachable; ++k) {
-      const double bound = (dirs(k, 0) >= 0.0 ? dirs(k, 0) * hi.x() : dirs(k, 0) * lo.x()) +
-                           (dirs(k, 1) >= 0.0 ? dirs(k, 1) * hi.y() : dirs(k, 1) * lo.y());
-      reachable = !(bound + margin < lower[static_cast<std::size_t>(k)]);  // NaN: reachable
+    // The directions whose maximum the block's box may reach: its corner ahead (per axis the
+    // larger product: the same rounding as a point's, so no point's projection exceeds it) not
+    // below the lower bound nor the best so far (a point's projection too: a point below it cannot
+    // replace it, and one equal to it comes later). Branch-free over the directions, then the
+    // few that a block on the outline reaches.
+    std::array<double, kDirections> bound;
+    bool any_open = false;
+    for (int k = 0; k < kDirections; ++k) {
+      const std::size_t kk = static_cast<std::size_t>(k);
+      bound[kk] = std::max(dirs(k, 0) * lo.x(), dirs(k, 0) * hi.x()) +
+                  std::max(dirs(k, 1) * lo.y(), dirs(k, 1) * hi.y()) + margin;
+      any_open |= !(bound[kk] < reach[kk]);  // NaN: open
     }
-    if (!reachable) continue;
-    // Each direction's maximum over the block first (branch-free, vectorized), then, only where
-    // it beats the best so far, the block's first point that attains it: the same first
-    // maximising point as testing the points one by one (the same products; NaN never wins).
+    if (!any_open) continue;
+    std::array<int, kDirections> open;
+    int n_open = 0;
+    for (int k = 0; k < kDirections; ++k)
+      if (!(bound[static_cast<std::size_t>(k)] < reach[static_cast<std::size_t>(k)]))
+        open[static_cast<std::size_t>(n_open++)] = k;
+    // Each direction's maximum over the block first, then, only where it beats the best so far,
+    // the block's first point that attains it: the same first maximising point as testing the
+    // points one by one (the same products; NaN never wins). Few open directions one by one,
+    // many all at once (branch-free, vectorized).
     std::array<double, kDirections> block_max;
     block_max.fill(-std::numeric_limits<double>::infinity());
-    for (Eigen::Index i = b0; i < b1; ++i)
-      for (int k = 0; k < kDirections; ++k)
-        block_max[static_cast<std::size_t>(k)] =
-            std::max(block_max[static_cast<std::size_t>(k)], project(k, i));
+    constexpr int kManyOpen = kDirections / 4;
+    if (n_open > kManyOpen) {
+      for (Eigen::Index i = b0; i < b1; ++i)
+        for (int k = 0; k < kDirections; ++k)
+          block_max[static_cast<std::size_t>(k)] =
+              std::max(block_max[static_cast<std::size_t>(k)], project(k, i));
+    } else {
+      for (int o = 0; o < n_open; ++o) {
+        const int k = open[static_cast<std::size_t>(o)];
+        double m = -std::numeric_limits<double>::infinity();
+        for (Eigen::Index i = b0; i < b1; ++i) m = std::max(m, project(k, i));
+        block_max[static_cast<std::size_t>(k)] = m;
+      }
+    }
     for (int k = 0; k < kDirections; ++k) {
       const double m = block_max[static_cast<std::size_t>(k)];
       if (!(m > best[static_cast<std::size_t>(k)])) continue;
       Eigen::Index i = b0;
       while (!(project(k, i) == m)) ++i;
       best[static_cast<std::size_t>(k)] = m;
+      reach[static_cast<std::size_t>(k)] = std::max(reach[static_cast<std::size_t>(k)], m);
       arg[static_cast<std::size_t>(k)] = i;
     }
   }

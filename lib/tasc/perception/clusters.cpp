@@ -515,13 +515,14 @@ void fill_enclosed_floors(std::vector<int>& labels, const std::vector<std::uint8
   for (int l = 1; l < n; ++l)
     if (joins[static_cast<std::size_t>(l)] >= 0) wall_px[joins[static_cast<std::size_t>(l)]];
   if (wall_px.empty()) return;
-  // One pass over the image for all the walls (not one per wall), by label value.
-  const int max_label = *std::max_element(labels.begin(), labels.end());
-  std::vector<std::vector<std::uint32_t>*> wall_of(static_cast<std::size_t>(max_label) + 1,
-                                                   nullptr);
+  // One pass over the image for all the walls (not one per wall), by label value up to the
+  // largest wall's.
+  const std::size_t max_wall = static_cast<std::size_t>(wall_px.rbegin()->first);
+  std::vector<std::vector<std::uint32_t>*> wall_of(max_wall + 1, nullptr);
   for (auto& [q, px] : wall_px) wall_of[static_cast<std::size_t>(q)] = &px;
   for (std::size_t i = 0; i < labels.size(); ++i)
-    if (labels[i] >= 0 && wall_of[static_cast<std::size_t>(labels[i])])
+    if (labels[i] >= 0 && static_cast<std::size_t>(labels[i]) <= max_wall &&
+        wall_of[static_cast<std::size_t>(labels[i])])
       wall_of[static_cast<std::size_t>(labels[i])]->push_back(static_cast<std::uint32_t>(i));
   for (const auto& [q, wall] : wall_px) {
     std::vector<Eigen::Vector2d>& hull = footprint[q];
@@ -1213,7 +1214,9 @@ void absorb_fragments(std::vector<PixelCluster>& clusters,
       }
     return -1;
   };
-  std::vector<std::uint8_t> grown(clusters.size(), 0);
+  // Each cluster's own pixels (ascending); the fragments it takes are appended after them.
+  std::vector<std::size_t> own_px(clusters.size());
+  for (std::size_t k = 0; k < clusters.size(); ++k) own_px[k] = clusters[k].pixels.size();
   for (int pass = 0; pass < 3; ++pass) {  // a few passes let a chain of fragments reach its cluster
     bool changed = false;
     for (std::vector<std::uint32_t>& f : fragments) {
@@ -1234,14 +1237,20 @@ void absorb_fragments(std::vector<PixelCluster>& clusters,
         add_pixel(dst, px, t);
         owner[px] = target;
       }
-      grown[static_cast<std::size_t>(target)] = 1;
       f.clear();
       changed = true;
     }
     if (!changed) break;
   }
-  for (std::size_t k = 0; k < clusters.size(); ++k)
-    if (grown[k]) std::sort(clusters[k].pixels.begin(), clusters[k].pixels.end());
+  // Ascending again: the appended pixels sorted and merged with the own ones (speed: a sort of
+  // the few appended pixels, not of the whole cluster).
+  for (std::size_t k = 0; k < clusters.size(); ++k) {
+    std::vector<std::uint32_t>& px = clusters[k].pixels;
+    if (px.size() == own_px[k]) continue;
+    const auto appended = px.begin() + static_cast<std::ptrdiff_t>(own_px[k]);
+    std::sort(appended, px.end());
+    std::inplace_merge(px.begin(), appended, px.end());
+  }
 }
 
 void join_attached_parts(std::vector<PixelCluster>& clusters, const TableGeometry& t,

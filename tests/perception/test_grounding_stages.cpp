@@ -819,18 +819,19 @@ TEST(GroundingStages, ColourBleedMovesANeighboursBandAcrossATrueColourBoundaryOn
   EXPECT_EQ(pd::reassign_bleed_pixels(img, crop, 2, o, l), 0u);
 }
 
-TEST(GroundingStages, BleedPrefilterMedianRangesHoldTheExactMedians) {
-  // Brute force: random channel values (few distinct ones, so ties occur, or continuous), a
-  // random subset of k removed, or k random values added (also outside the region's range); the
-  // median (element m / 2 of the m sorted values, sorted here with std::sort) of what is left
-  // must lie in median_range_without / median_range_with from a window built for some k_max >= k.
+TEST(GroundingStages, BleedBandMediansFromRankWindowsEqualBruteForce) {
+  // Brute force: random channel values (few distinct ones, so ties occur, also at the window's
+  // ends, or continuous), a random subset of k removed, or k random values added (also outside
+  // the region's range); the median (element m / 2 of the m values sorted here with std::sort)
+  // of what is left must equal median_without / median_with from a window built for some
+  // k_max >= k.
   tasc::Rng rng(20261216);
   const auto median_of = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
   };
-  int lo_hits = 0, hi_hits = 0, trials_with = 0, hits_with = 0;
-  for (int trial = 0; trial < 4000; ++trial) {
+  int trials_without = 0, trials_with = 0, outside = 0;
+  for (int trial = 0; trial < 6000; ++trial) {
     const auto n = static_cast<std::size_t>(rng.uniform_int(1, 60));
     const bool ties = rng.bernoulli(0.5);
     auto draw = [&](double lo, double hi) {
@@ -856,34 +857,26 @@ TEST(GroundingStages, BleedPrefilterMedianRangesHoldTheExactMedians) {
             rng.uniform_int(static_cast<std::int64_t>(t), static_cast<std::int64_t>(n) - 1));
         std::swap(rest[t], rest[pick]);
       }
+      std::vector<double> removed(rest.begin(), rest.begin() + static_cast<std::ptrdiff_t>(k));
+      std::sort(removed.begin(), removed.end());
       rest.erase(rest.begin(), rest.begin() + static_cast<std::ptrdiff_t>(k));
-      const double m = median_of(rest);
-      const pd::ValueRange r = pd::median_range_without(w, k);
-      ASSERT_LE(r.lo, m) << trial;
-      ASSERT_LE(m, r.hi) << trial;
-      lo_hits += m == r.lo;
-      hi_hits += m == r.hi;
+      ASSERT_EQ(pd::median_without(w, removed), median_of(rest)) << trial;
+      ++trials_without;
     }
     // Added: k values from a range that may reach outside the region's.
     std::vector<double> added(k), grown = values;
     const double a0 = rng.uniform(0.0, 70.0), a1 = a0 + rng.uniform(0.0, 20.0);
     for (double& x : added) x = draw(a0, a1);
-    if (k == 0) continue;
+    std::sort(added.begin(), added.end());
     grown.insert(grown.end(), added.begin(), added.end());
     const double m = median_of(grown);
-    const pd::ValueRange g =
-        pd::median_range_with(w, k, *std::min_element(added.begin(), added.end()),
-                              *std::max_element(added.begin(), added.end()));
-    ASSERT_LE(g.lo, m) << trial;
-    ASSERT_LE(m, g.hi) << trial;
+    ASSERT_EQ(pd::median_with(w, added), m) << trial;
     ++trials_with;
-    hits_with += m == g.lo || m == g.hi;
+    outside += m < sorted.front() || m > sorted.back();
   }
-  // The bounds are not vacuous: the removal bounds are reached (removing the k largest or
-  // smallest values), and the added bounds often.
-  EXPECT_GT(lo_hits, 100);
-  EXPECT_GT(hi_hits, 100);
-  EXPECT_GT(hits_with, trials_with / 10);
+  EXPECT_GT(trials_without, 3000);
+  EXPECT_GT(trials_with, 5000);
+  EXPECT_GT(outside, 100);  // medians that the added values carry outside the region's range
 }
 
 TEST(GroundingStages, DistinctLightnessNeedsAlikeNormalsAndARatioNeitherSpreadExplains) {

@@ -216,11 +216,11 @@ bool distinct_lightness(const SurfaceColour& a, const SurfaceColour& b, double n
 // nothing without rgb or with the appearance cue off (surface_colour_min_difference <= 0).
 std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop, int n_regions,
                                   const GroundingOptions& options, std::vector<int>& label);
-// reassign_bleed_pixels' prefilter (docs/perception.md, "Colour bleed"): bounds on one channel's
-// median (element m / 2 of the m values in ascending order, as surface_colour's) once k of a
-// region's n values are removed or k values are added, from the region's values of ranks
-// (n - k) / 2 .. (n + k) / 2 alone. RankWindow holds those ranks (ascending, clamped to the n
-// values) for every k up to the one it was built for.
+// reassign_bleed_pixels' band medians (docs/perception.md, "Colour bleed"): one channel's median
+// (element m / 2 of the m values in ascending order, as surface_colour's) once k of a region's n
+// values are removed or k values are added lies between the region's ranks (n - k) / 2 and
+// (n + k) / 2, so it follows from those ranks and the k values alone. RankWindow holds those
+// ranks (ascending, clamped to the n values) for every k up to the one it was built for.
 struct RankWindow {
   std::size_t n = 0, first = 0;
   std::vector<double> values;  // ranks first .. first + values.size() - 1
@@ -228,18 +228,12 @@ struct RankWindow {
 };
 // Reorders `values`; k_max: the largest k the window will be asked about.
 RankWindow rank_window(std::vector<double>& values, std::size_t k_max);
-struct ValueRange {
-  double lo = 0.0, hi = 0.0;
-};
-// k of the window's n values removed (k < n): element i = (n - k) / 2 of the rest lies between
-// ranks i and i + k of the n values.
-ValueRange median_range_without(const RankWindow& w, std::size_t k);
-// k values in [added_min, added_max] added (n > 0): element i = (n + k) / 2 of the union lies
-// between max(rank i - k, min(rank i, added_min)) and min(rank i, max(rank i - k, added_max)),
-// ranks outside 0 .. n - 1 dropped. Both bounds exact (no slack); the unit test checks them
-// against brute force.
-ValueRange median_range_with(const RankWindow& w, std::size_t k, double added_min,
-                             double added_max);
+// The median of the window's n values without `removed` (ascending, k of the n values, k < n,
+// k <= the window's k_max): exactly element (n - k) / 2 of the rest.
+double median_without(const RankWindow& w, const std::vector<double>& removed);
+// The median of the window's n values (n > 0) with `added` (ascending, k <= the window's k_max
+// values from anywhere): exactly element (n + k) / 2 of the union.
+double median_with(const RankWindow& w, const std::vector<double>& added);
 
 // PCL statistical outlier removal; returns the indices (into the columns of points) kept.
 std::vector<int> statistical_inliers(const Eigen::Matrix3Xd& points, int k, double stddev);

@@ -617,21 +617,58 @@ RankWindow rank_window(std::vector<double>& values, std::size_t k_max) {
   return w;
 }
 
-ValueRange median_range_without(const RankWindow& w, std::size_t k) {
-  const std::size_t i = (w.n - k) / 2;
-  return {w.at(i), w.at(i + k)};
+namespace {
+// Values below rank w.first are <= its front, above its last rank >= its back; so the number of
+// the n values <= v is exact from the window for front <= v < back, and for v >= back too when
+// the window reaches the top rank.
+std::size_t count_at_most(const RankWindow& w, double v) {
+  return w.first + static_cast<std::size_t>(std::upper_bound(w.values.begin(), w.values.end(), v) -
+                                            w.values.begin());
+}
+std::size_t count_at_most(const std::vector<double>& sorted, double v) {
+  return static_cast<std::size_t>(std::upper_bound(sorted.begin(), sorted.end(), v) -
+                                  sorted.begin());
+}
+// The smallest of the ascending `candidates` below `below` with `reaches` true, or nullopt;
+// `reaches` is monotone (false then true) over them.
+template <class Reaches>
+std::optional<double> first_reaching(const std::vector<double>& candidates, double below,
+                                     const Reaches& reaches) {
+  const auto end = std::lower_bound(candidates.begin(), candidates.end(), below);
+  const auto it =
+      std::partition_point(candidates.begin(), end, [&](double v) { return !reaches(v); });
+  if (it == end) return std::nullopt;
+  return *it;
+}
+}  // namespace
+
+double median_without(const RankWindow& w, const std::vector<double>& removed) {
+  // The rest's element h = (n - k) / 2 is the region's rank j for some j in h .. h + k, inside
+  // the window: the smallest window value v with (values <= v) - (removed <= v) > h. Counts are
+  // exact below the window's back; when no smaller value reaches, the back is the answer.
+  const std::size_t h = (w.n - removed.size()) / 2;
+  const std::optional<double> v = first_reaching(w.values, w.values.back(), [&](double x) {
+    return count_at_most(w, x) - count_at_most(removed, x) > h;
+  });
+  return v ? *v : w.values.back();
 }
 
-ValueRange median_range_with(const RankWindow& w, std::size_t k, double added_min,
-                             double added_max) {
-  const std::size_t i = (w.n + k) / 2;
-  const bool below = i >= k, at = i < w.n;  // ranks i - k and i exist
-  ValueRange out;
-  out.lo = at ? std::min(w.at(i), added_min) : added_min;
-  if (below) out.lo = std::max(out.lo, w.at(i - k));
-  out.hi = below ? std::max(w.at(i - k), added_max) : added_max;
-  if (at) out.hi = std::min(out.hi, w.at(i));
-  return out;
+double median_with(const RankWindow& w, const std::vector<double>& added) {
+  // The union's element h = (n + k) / 2: the smallest value v of the window or of `added` with
+  // (values <= v) + (added <= v) > h. Below the window's front the count taken is first +
+  // (added <= v): exact when first is 0, else at most first + k <= h (the window was built for
+  // k_max >= k < n), so never reaching, as the true count; exact from the front up below the
+  // back, and everywhere when the window reaches the top rank, the only case where h can pass
+  // the back.
+  const std::size_t h = (w.n + added.size()) / 2;
+  const bool top = w.first + w.values.size() == w.n;
+  const double below = top ? std::numeric_limits<double>::infinity() : w.values.back();
+  const auto reaches = [&](double x) { return count_at_most(w, x) + count_at_most(added, x) > h; };
+  const std::optional<double> a = first_reaching(w.values, below, reaches);
+  const std::optional<double> b = first_reaching(added, below, reaches);
+  if (a && b) return std::min(*a, *b);
+  if (a || b) return a ? *a : *b;
+  return w.values.back();
 }
 
 std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop, int n_regions,
@@ -697,9 +734,8 @@ std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop
   for (int j : queue)
     band[{label[static_cast<std::size_t>(j)], to[static_cast<std::size_t>(j)]}].push_back(
         static_cast<std::uint32_t>(j));
-  // Prefilter (exact): each region's channel values of the ranks around its median that a band
-  // of up to its largest band's size can reach; a band whose medians cannot get more than
-  // surface_colour_min_difference apart is skipped without computing them.
+  // Each region's three channels around its median (the ranks a band of up to its largest
+  // band's size can reach): the band medians below come from these and the band's own values.
   std::vector<std::size_t> k_max(static_cast<std::size_t>(n_regions), 0);
   for (const auto& [rn, js] : band)
     for (int q : {rn.first, rn.second})
@@ -715,30 +751,9 @@ std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop
           rank_window(scratch, k_max[static_cast<std::size_t>(q)]);
     }
   }
-  // Whether |median(r without js) - median(n with js)| can exceed surface_colour_min_difference:
-  // per channel the largest difference between the two ranges (>= the medians' difference, and
-  // rounding is monotone, so its norm bounds the exact test's d).
-  auto may_differ = [&](int r, int n, const std::vector<std::uint32_t>& js) {
-    const std::size_t k = js.size();
-    if (k >= region_px[static_cast<std::size_t>(r)].size()) return false;  // nothing rests
-    Eigen::Vector3d added_min = chroma[js[0]], added_max = chroma[js[0]];
-    for (std::uint32_t j : js) {
-      added_min = added_min.cwiseMin(chroma[j]);
-      added_max = added_max.cwiseMax(chroma[j]);
-    }
-    Eigen::Vector3d gap;
-    for (int e = 0; e < 3; ++e) {
-      const auto ue = static_cast<std::size_t>(e);
-      const ValueRange a = median_range_without(window[static_cast<std::size_t>(r)][ue], k);
-      const ValueRange b =
-          median_range_with(window[static_cast<std::size_t>(n)][ue], k, added_min(e), added_max(e));
-      gap(e) = std::max(a.hi - b.lo, b.hi - a.lo);
-    }
-    return gap.norm() > o.surface_colour_min_difference;
-  };
   std::size_t moved = 0;
   // r without the band and n with it, visited in place (the band's pixels of r are those whose
-  // `to` is n): medians as chroma_median, spreads as spread_below, without copying either set.
+  // `to` is n) for their spreads, without copying either set.
   const auto visit = [&](int r, int n, bool grown, const std::vector<std::uint32_t>& js,
                          const auto& f) {
     if (grown) {
@@ -751,21 +766,6 @@ std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop
         if (to[j] != n && !f(j)) return;
     }
   };
-  const auto median_of = [&](int r, int n, bool grown, const std::vector<std::uint32_t>& js) {
-    Eigen::Vector3d m;
-    for (int e = 0; e < 3; ++e) {
-      scratch.clear();
-      visit(r, n, grown, js, [&](std::uint32_t j) {
-        scratch.push_back(chroma[j](e));
-        return true;
-      });
-      const std::size_t h = scratch.size() / 2;
-      std::nth_element(scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(h),
-                       scratch.end());
-      m(e) = scratch[h];
-    }
-    return m;
-  };
   const auto spread_under = [&](int r, int n, bool grown, const std::vector<std::uint32_t>& js,
                                 std::size_t count, const Eigen::Vector3d& m, double limit) {
     const std::size_t allowed = count - (9 * count) / 10 - 1;
@@ -776,13 +776,20 @@ std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop
   };
   for (auto& [rn, js] : band) {
     const auto [r, n] = rn;
-    if (!may_differ(r, n, js)) continue;  // also when nothing of r rests
     const std::size_t n_rest = region_px[static_cast<std::size_t>(r)].size() - js.size();
+    if (n_rest == 0) continue;  // nothing of r rests
     const std::size_t n_grown = region_px[static_cast<std::size_t>(n)].size() + js.size();
     // distinct_surfaces(rest, grown): medians more than surface_colour_min_difference apart and
     // more than surface_colour_spread_factor x either spread.
-    const Eigen::Vector3d mr = median_of(r, n, false, js);
-    const Eigen::Vector3d mn = median_of(r, n, true, js);
+    Eigen::Vector3d mr, mn;
+    for (int e = 0; e < 3; ++e) {
+      scratch.resize(js.size());
+      for (std::size_t t = 0; t < js.size(); ++t) scratch[t] = chroma[js[t]](e);
+      std::sort(scratch.begin(), scratch.end());
+      const auto ue = static_cast<std::size_t>(e);
+      mr(e) = median_without(window[static_cast<std::size_t>(r)][ue], scratch);
+      mn(e) = median_with(window[static_cast<std::size_t>(n)][ue], scratch);
+    }
     const double d = (mr - mn).norm();
     const double limit = d / o.surface_colour_spread_factor;
     if (!(d > o.surface_colour_min_difference) ||

@@ -819,6 +819,44 @@ TEST(GroundingStages, ColourBleedMovesANeighboursBandAcrossATrueColourBoundaryOn
   EXPECT_EQ(pd::reassign_bleed_pixels(img, crop, 2, o, l), 0u);
 }
 
+TEST(GroundingStages, RankRangeByCountingEqualsSorting) {
+  // Against std::sort of the whole set: random sets small and large (the counting path starts at
+  // a few hundred values), continuous, with heavy ties (8-bit chromaticities take few values),
+  // concentrated in one narrow mode with far outliers (most values in one bin), all equal; random
+  // rank ranges, single ranks (medians, 90th percentiles) and whole sets.
+  tasc::Rng rng(20261217);
+  int counted = 0;
+  for (int trial = 0; trial < 800; ++trial) {
+    const auto n = static_cast<std::size_t>(rng.bernoulli(0.3) ? rng.uniform_int(1, 300)
+                                                               : rng.uniform_int(300, 8000));
+    const int kind = static_cast<int>(rng.uniform_int(0, 3));
+    std::vector<double> values(n);
+    for (double& x : values) {
+      const double u = rng.uniform(0.0, 90.0);
+      x = kind == 0   ? u
+          : kind == 1 ? 100.0 * std::round(u * 2.55) / (std::round(rng.uniform(0.0, 765.0)) + 30.0)
+          : kind == 2 ? (rng.bernoulli(0.01) ? rng.uniform(-1e3, 1e3) : 40.0 + 1e-9 * u)
+                      : 7.5;
+    }
+    std::vector<double> sorted = values;
+    std::sort(sorted.begin(), sorted.end());
+    auto first = static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(n) - 1));
+    auto last = static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(n) - 1));
+    if (first > last) std::swap(first, last);
+    if (rng.bernoulli(0.3)) last = first + std::min<std::size_t>(n - 1 - first, 3);
+    if (rng.bernoulli(0.05)) first = 0, last = n - 1;
+    std::vector<double> out{1.0, 2.0};  // overwritten
+    pd::rank_range(values, first, last, out);
+    ASSERT_EQ(out.size(), last - first + 1) << trial;
+    for (std::size_t t = 0; t < out.size(); ++t) ASSERT_EQ(out[t], sorted[first + t]) << trial;
+    std::vector<double> scratch;
+    ASSERT_EQ(pd::rank_value(values, n / 2, scratch), sorted[n / 2]) << trial;
+    ASSERT_EQ(pd::rank_value(values, (9 * n) / 10, scratch), sorted[(9 * n) / 10]) << trial;
+    counted += n >= 300;
+  }
+  EXPECT_GT(counted, 450);
+}
+
 TEST(GroundingStages, BleedBandMediansFromRankWindowsEqualBruteForce) {
   // Brute force: random channel values (few distinct ones, so ties occur, also at the window's
   // ends, or continuous), a random subset of k removed, or k random values added (also outside

@@ -216,6 +216,17 @@ bool distinct_lightness(const SurfaceColour& a, const SurfaceColour& b, double n
 // nothing without rgb or with the appearance cue off (surface_colour_min_difference <= 0).
 std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop, int n_regions,
                                   const GroundingOptions& options, std::vector<int>& label);
+// Elements first .. last (0-based, first <= last < values.size()) of `values` in ascending
+// order, the values std::sort would put there, into `out` (resized). Large sets are counted into
+// equal-width bins between their min and max (bin of v: (v - min) * bins / (max - min),
+// truncated: monotone in v, so every value of a bin is below every value of a later one) and
+// only the bins that hold ranks first .. last are sorted (std::nth_element, std::sort): a
+// selection in a few passes instead of nth_element's partitions.
+void rank_range(const std::vector<double>& values, std::size_t first, std::size_t last,
+                std::vector<double>& out);
+// Element k of `values` in ascending order (rank_range of k .. k; scratch: its buffer).
+double rank_value(const std::vector<double>& values, std::size_t k, std::vector<double>& scratch);
+
 // reassign_bleed_pixels' band medians (docs/perception.md, "Colour bleed"): one channel's median
 // (element m / 2 of the m values in ascending order, as surface_colour's) once k of a region's n
 // values are removed or k values are added lies between the region's ranks (n - k) / 2 and
@@ -226,8 +237,8 @@ struct RankWindow {
   std::vector<double> values;  // ranks first .. first + values.size() - 1
   double at(std::size_t rank) const { return values[rank - first]; }
 };
-// Reorders `values`; k_max: the largest k the window will be asked about.
-RankWindow rank_window(std::vector<double>& values, std::size_t k_max);
+// k_max: the largest k the window will be asked about.
+RankWindow rank_window(const std::vector<double>& values, std::size_t k_max);
 // The median of the window's n values without `removed` (ascending, k of the n values, k < n,
 // k <= the window's k_max): exactly element (n - k) / 2 of the rest.
 double median_without(const RankWindow& w, const std::vector<double>& removed);

@@ -555,6 +555,82 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
 }
 
 namespace {
+// rank_range's bin count, and the set size under which it sorts the whole set.
+constexpr std::size_t kRankBins = 1024;
+constexpr std::size_t kRankBinsFromSize = 256;
+
+// Keeps ranks first .. last of g, in ascending order.
+void keep_ranks(std::vector<double>& g, std::size_t first, std::size_t last) {
+  const auto f = g.begin() + static_cast<std::ptrdiff_t>(first);
+  const auto l = g.begin() + static_cast<std::ptrdiff_t>(last);
+  std::nth_element(g.begin(), f, g.end());
+  if (last > first) {
+    std::nth_element(f + 1, l, g.end());
+    std::sort(f + 1, l);
+  }
+  g.erase(l + 1, g.end());
+  g.erase(g.begin(), f);
+}
+}  // namespace
+
+void rank_range(const std::vector<double>& values, std::size_t first, std::size_t last,
+                std::vector<double>& out) {
+  const std::size_t n = values.size();
+  // Min and max in four independent lanes (std::minmax_element branches on every value).
+  std::array<double, 4> lo4, hi4;
+  lo4.fill(values[0]);
+  hi4.fill(values[0]);
+  const std::size_t n4 = n - n % 4;
+  for (std::size_t i = 0; i < n4; i += 4)
+    for (std::size_t t = 0; t < 4; ++t) {
+      lo4[t] = std::min(lo4[t], values[i + t]);
+      hi4[t] = std::max(hi4[t], values[i + t]);
+    }
+  for (std::size_t i = n4; i < n; ++i) {
+    lo4[0] = std::min(lo4[0], values[i]);
+    hi4[0] = std::max(hi4[0], values[i]);
+  }
+  const double lo = std::min(std::min(lo4[0], lo4[1]), std::min(lo4[2], lo4[3]));
+  const double hi = std::max(std::max(hi4[0], hi4[1]), std::max(hi4[2], hi4[3]));
+  const double scale = static_cast<double>(kRankBins) / (hi - lo);
+  if (n < kRankBinsFromSize || !std::isfinite(scale)) {  // small, or all values equal
+    out = values;
+    keep_ranks(out, first, last);
+    return;
+  }
+  // Bins in 0 .. kRankBins (the max may round to kRankBins: it joins the last bin).
+  constexpr int kLastBin = static_cast<int>(kRankBins) - 1;
+  std::vector<std::uint16_t> bin(n);
+  std::array<std::uint32_t, kRankBins> count{};
+  for (std::size_t i = 0; i < n; ++i) {
+    bin[i] =
+        static_cast<std::uint16_t>(std::min(kLastBin, static_cast<int>((values[i] - lo) * scale)));
+    ++count[bin[i]];
+  }
+  // The bins holding ranks first and last, and the number of values below the first of them.
+  std::size_t below = 0, b_first = 0;
+  while (below + count[b_first] <= first) below += count[b_first++];
+  std::size_t upto = below, b_last = b_first;
+  while (upto + count[b_last] <= last) upto += count[b_last++];
+  // Gathered without a branch per value (one spare slot for the last write).
+  const std::size_t m = upto + count[b_last] - below;
+  out.resize(m + 1);
+  const auto span = static_cast<std::uint32_t>(b_last - b_first);
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    out[k] = values[i];
+    k += static_cast<std::uint32_t>(bin[i] - b_first) <= span;
+  }
+  out.resize(m);
+  keep_ranks(out, first - below, last - below);
+}
+
+double rank_value(const std::vector<double>& values, std::size_t k, std::vector<double>& scratch) {
+  rank_range(values, k, k, scratch);
+  return scratch[0];
+}
+
+namespace {
 // ln(s + kChromaDarkOffset) for every sum s = r + g + b of an 8-bit pixel.
 const std::array<double, 766>& log_intensity_table() {
   static const std::array<double, 766> table = [] {
@@ -566,16 +642,13 @@ const std::array<double, 766>& log_intensity_table() {
   return table;
 }
 
-// The median of `values` and the 90th percentile of their distances to it (reorders values).
-std::pair<double, double> median_and_spread(std::vector<double>& values) {
+// The median of `values` and the 90th percentile of their distances to it (overwrites values).
+std::pair<double, double> median_and_spread(std::vector<double>& values,
+                                            std::vector<double>& scratch) {
   const std::size_t n = values.size();
-  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(n / 2),
-                   values.end());
-  const double median = values[n / 2];
+  const double median = rank_value(values, n / 2, scratch);
   for (double& x : values) x = std::abs(x - median);
-  const std::size_t q = (9 * n) / 10;  // 90th percentile
-  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(q), values.end());
-  return {median, values[q]};
+  return {median, rank_value(values, (9 * n) / 10, scratch)};  // 90th percentile
 }
 }  // namespace
 
@@ -583,37 +656,28 @@ namespace {
 // Per-channel median of the chromaticities of the given crop pixels (surface_colour's chroma,
 // from precomputed chromaticities).
 Eigen::Vector3d chroma_median(const std::vector<Eigen::Vector3d>& chroma,
-                              const std::vector<std::uint32_t>& js, std::vector<double>& scratch) {
+                              const std::vector<std::uint32_t>& js, std::vector<double>& values,
+                              std::vector<double>& scratch) {
   const std::size_t n = js.size();
   Eigen::Vector3d median = Eigen::Vector3d::Zero();
   if (n == 0) return median;
-  scratch.resize(n);
+  values.resize(n);
   for (int e = 0; e < 3; ++e) {
-    for (std::size_t k = 0; k < n; ++k) scratch[k] = chroma[js[k]](e);
-    std::nth_element(scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(n / 2),
-                     scratch.end());
-    median(e) = scratch[n / 2];
+    for (std::size_t k = 0; k < n; ++k) values[k] = chroma[js[k]](e);
+    median(e) = rank_value(values, n / 2, scratch);
   }
   return median;
 }
 
 }  // namespace
 
-RankWindow rank_window(std::vector<double>& values, std::size_t k_max) {
+RankWindow rank_window(const std::vector<double>& values, std::size_t k_max) {
   RankWindow w;
   w.n = values.size();
   if (w.n == 0) return w;
   const std::size_t k = std::min(k_max, w.n);
   w.first = (w.n - k) / 2;
-  const std::size_t last = std::min((w.n + k) / 2, w.n - 1);
-  const auto first_it = values.begin() + static_cast<std::ptrdiff_t>(w.first);
-  const auto last_it = values.begin() + static_cast<std::ptrdiff_t>(last);
-  std::nth_element(values.begin(), first_it, values.end());
-  if (last > w.first) {
-    std::nth_element(first_it + 1, last_it, values.end());
-    std::sort(first_it + 1, last_it);
-  }
-  w.values.assign(first_it, last_it + 1);
+  rank_range(values, w.first, std::min((w.n + k) / 2, w.n - 1), w.values);
   return w;
 }
 
@@ -684,11 +748,11 @@ std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop
       chroma[static_cast<std::size_t>(j)] =
           pixel_chroma(rgb, static_cast<std::size_t>(crop.full(j)));
     }
-  std::vector<double> scratch;
+  std::vector<double> scratch, values;
   std::vector<Eigen::Vector3d> median(static_cast<std::size_t>(n_regions));
   for (int k = 0; k < n_regions; ++k)
     median[static_cast<std::size_t>(k)] =
-        chroma_median(chroma, region_px[static_cast<std::size_t>(k)], scratch);
+        chroma_median(chroma, region_px[static_cast<std::size_t>(k)], values, scratch);
   // A pixel j of region r fits region n better: nearer n's median than r's. (No test of the two
   // medians here: a region holding much of n's colour has its median pulled toward n's.)
   auto fits = [&](int j, int r, int n) {
@@ -817,18 +881,13 @@ SurfaceColour surface_colour(const RgbImage& rgb, const std::vector<std::uint32_
     for (int e = 0; e < 3; ++e) channel[static_cast<std::size_t>(e)][k] = chroma[k](e);
     lightness[k] = log_intensity[static_cast<std::size_t>(p[0] + p[1] + p[2])];
   }
-  for (int e = 0; e < 3; ++e) {
-    std::vector<double>& ch = channel[static_cast<std::size_t>(e)];
-    std::nth_element(ch.begin(), ch.begin() + static_cast<std::ptrdiff_t>(n / 2), ch.end());
-    out.chroma(e) = ch[n / 2];
-  }
+  std::vector<double> scratch;
+  for (int e = 0; e < 3; ++e)
+    out.chroma(e) = rank_value(channel[static_cast<std::size_t>(e)], n / 2, scratch);
   std::vector<double>& distance = channel[0];
   for (std::size_t k = 0; k < n; ++k) distance[k] = (chroma[k] - out.chroma).norm();
-  const std::size_t q = (9 * n) / 10;  // 90th percentile
-  std::nth_element(distance.begin(), distance.begin() + static_cast<std::ptrdiff_t>(q),
-                   distance.end());
-  out.spread = distance[q];
-  std::tie(out.lightness, out.lightness_spread) = median_and_spread(lightness);
+  out.spread = rank_value(distance, (9 * n) / 10, scratch);  // 90th percentile
+  std::tie(out.lightness, out.lightness_spread) = median_and_spread(lightness, scratch);
   return out;
 }
 

@@ -819,18 +819,57 @@ TEST(GroundingStages, ColourBleedMovesANeighboursBandAcrossATrueColourBoundaryOn
   EXPECT_EQ(pd::reassign_bleed_pixels(img, crop, 2, o, l), 0u);
 }
 
-TEST(GroundingStages, BleedPrefilterMedianRangesHoldTheExactMedians) {
-  // Brute force: random channel values (few distinct ones, so ties occur, or continuous), a
-  // random subset of k removed, or k random values added (also outside the region's range); the
-  // median (element m / 2 of the m sorted values, sorted here with std::sort) of what is left
-  // must lie in median_range_without / median_range_with from a window built for some k_max >= k.
+TEST(GroundingStages, RankRangeByCountingEqualsSorting) {
+  // Against std::sort of the whole set: random sets small and large (the counting path starts at
+  // a few hundred values), continuous, with heavy ties (8-bit chromaticities take few values),
+  // concentrated in one narrow mode with far outliers (most values in one bin), all equal; random
+  // rank ranges, single ranks (medians, 90th percentiles) and whole sets.
+  tasc::Rng rng(20261217);
+  int counted = 0;
+  for (int trial = 0; trial < 800; ++trial) {
+    const auto n = static_cast<std::size_t>(rng.bernoulli(0.3) ? rng.uniform_int(1, 300)
+                                                               : rng.uniform_int(300, 8000));
+    const int kind = static_cast<int>(rng.uniform_int(0, 3));
+    std::vector<double> values(n);
+    for (double& x : values) {
+      const double u = rng.uniform(0.0, 90.0);
+      x = kind == 0   ? u
+          : kind == 1 ? 100.0 * std::round(u * 2.55) / (std::round(rng.uniform(0.0, 765.0)) + 30.0)
+          : kind == 2 ? (rng.bernoulli(0.01) ? rng.uniform(-1e3, 1e3) : 40.0 + 1e-9 * u)
+                      : 7.5;
+    }
+    std::vector<double> sorted = values;
+    std::sort(sorted.begin(), sorted.end());
+    auto first = static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(n) - 1));
+    auto last = static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(n) - 1));
+    if (first > last) std::swap(first, last);
+    if (rng.bernoulli(0.3)) last = first + std::min<std::size_t>(n - 1 - first, 3);
+    if (rng.bernoulli(0.05)) first = 0, last = n - 1;
+    std::vector<double> out{1.0, 2.0};  // overwritten
+    pd::rank_range(values, first, last, out);
+    ASSERT_EQ(out.size(), last - first + 1) << trial;
+    for (std::size_t t = 0; t < out.size(); ++t) ASSERT_EQ(out[t], sorted[first + t]) << trial;
+    std::vector<double> scratch;
+    ASSERT_EQ(pd::rank_value(values, n / 2, scratch), sorted[n / 2]) << trial;
+    ASSERT_EQ(pd::rank_value(values, (9 * n) / 10, scratch), sorted[(9 * n) / 10]) << trial;
+    counted += n >= 300;
+  }
+  EXPECT_GT(counted, 450);
+}
+
+TEST(GroundingStages, BleedBandMediansFromRankWindowsEqualBruteForce) {
+  // Brute force: random channel values (few distinct ones, so ties occur, also at the window's
+  // ends, or continuous), a random subset of k removed, or k random values added (also outside
+  // the region's range); the median (element m / 2 of the m values sorted here with std::sort)
+  // of what is left must equal median_without / median_with from a window built for some
+  // k_max >= k.
   tasc::Rng rng(20261216);
   const auto median_of = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
   };
-  int lo_hits = 0, hi_hits = 0, trials_with = 0, hits_with = 0;
-  for (int trial = 0; trial < 4000; ++trial) {
+  int trials_without = 0, trials_with = 0, outside = 0;
+  for (int trial = 0; trial < 6000; ++trial) {
     const auto n = static_cast<std::size_t>(rng.uniform_int(1, 60));
     const bool ties = rng.bernoulli(0.5);
     auto draw = [&](double lo, double hi) {
@@ -856,34 +895,26 @@ TEST(GroundingStages, BleedPrefilterMedianRangesHoldTheExactMedians) {
             rng.uniform_int(static_cast<std::int64_t>(t), static_cast<std::int64_t>(n) - 1));
         std::swap(rest[t], rest[pick]);
       }
+      std::vector<double> removed(rest.begin(), rest.begin() + static_cast<std::ptrdiff_t>(k));
+      std::sort(removed.begin(), removed.end());
       rest.erase(rest.begin(), rest.begin() + static_cast<std::ptrdiff_t>(k));
-      const double m = median_of(rest);
-      const pd::ValueRange r = pd::median_range_without(w, k);
-      ASSERT_LE(r.lo, m) << trial;
-      ASSERT_LE(m, r.hi) << trial;
-      lo_hits += m == r.lo;
-      hi_hits += m == r.hi;
+      ASSERT_EQ(pd::median_without(w, removed), median_of(rest)) << trial;
+      ++trials_without;
     }
     // Added: k values from a range that may reach outside the region's.
     std::vector<double> added(k), grown = values;
     const double a0 = rng.uniform(0.0, 70.0), a1 = a0 + rng.uniform(0.0, 20.0);
     for (double& x : added) x = draw(a0, a1);
-    if (k == 0) continue;
+    std::sort(added.begin(), added.end());
     grown.insert(grown.end(), added.begin(), added.end());
     const double m = median_of(grown);
-    const pd::ValueRange g =
-        pd::median_range_with(w, k, *std::min_element(added.begin(), added.end()),
-                              *std::max_element(added.begin(), added.end()));
-    ASSERT_LE(g.lo, m) << trial;
-    ASSERT_LE(m, g.hi) << trial;
+    ASSERT_EQ(pd::median_with(w, added), m) << trial;
     ++trials_with;
-    hits_with += m == g.lo || m == g.hi;
+    outside += m < sorted.front() || m > sorted.back();
   }
-  // The bounds are not vacuous: the removal bounds are reached (removing the k largest or
-  // smallest values), and the added bounds often.
-  EXPECT_GT(lo_hits, 100);
-  EXPECT_GT(hi_hits, 100);
-  EXPECT_GT(hits_with, trials_with / 10);
+  EXPECT_GT(trials_without, 3000);
+  EXPECT_GT(trials_with, 5000);
+  EXPECT_GT(outside, 100);  // medians that the added values carry outside the region's range
 }
 
 TEST(GroundingStages, DistinctLightnessNeedsAlikeNormalsAndARatioNeitherSpreadExplains) {

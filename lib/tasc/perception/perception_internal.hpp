@@ -216,30 +216,35 @@ bool distinct_lightness(const SurfaceColour& a, const SurfaceColour& b, double n
 // nothing without rgb or with the appearance cue off (surface_colour_min_difference <= 0).
 std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop, int n_regions,
                                   const GroundingOptions& options, std::vector<int>& label);
-// reassign_bleed_pixels' prefilter (docs/perception.md, "Colour bleed"): bounds on one channel's
-// median (element m / 2 of the m values in ascending order, as surface_colour's) once k of a
-// region's n values are removed or k values are added, from the region's values of ranks
-// (n - k) / 2 .. (n + k) / 2 alone. RankWindow holds those ranks (ascending, clamped to the n
-// values) for every k up to the one it was built for.
+// Elements first .. last (0-based, first <= last < values.size()) of `values` in ascending
+// order, the values std::sort would put there, into `out` (resized). Large sets are counted into
+// equal-width bins between their min and max (bin of v: (v - min) * bins / (max - min),
+// truncated: monotone in v, so every value of a bin is below every value of a later one) and
+// only the bins that hold ranks first .. last are sorted (std::nth_element, std::sort): a
+// selection in a few passes instead of nth_element's partitions.
+void rank_range(const std::vector<double>& values, std::size_t first, std::size_t last,
+                std::vector<double>& out);
+// Element k of `values` in ascending order (rank_range of k .. k; scratch: its buffer).
+double rank_value(const std::vector<double>& values, std::size_t k, std::vector<double>& scratch);
+
+// reassign_bleed_pixels' band medians (docs/perception.md, "Colour bleed"): one channel's median
+// (element m / 2 of the m values in ascending order, as surface_colour's) once k of a region's n
+// values are removed or k values are added lies between the region's ranks (n - k) / 2 and
+// (n + k) / 2, so it follows from those ranks and the k values alone. RankWindow holds those
+// ranks (ascending, clamped to the n values) for every k up to the one it was built for.
 struct RankWindow {
   std::size_t n = 0, first = 0;
   std::vector<double> values;  // ranks first .. first + values.size() - 1
   double at(std::size_t rank) const { return values[rank - first]; }
 };
-// Reorders `values`; k_max: the largest k the window will be asked about.
-RankWindow rank_window(std::vector<double>& values, std::size_t k_max);
-struct ValueRange {
-  double lo = 0.0, hi = 0.0;
-};
-// k of the window's n values removed (k < n): element i = (n - k) / 2 of the rest lies between
-// ranks i and i + k of the n values.
-ValueRange median_range_without(const RankWindow& w, std::size_t k);
-// k values in [added_min, added_max] added (n > 0): element i = (n + k) / 2 of the union lies
-// between max(rank i - k, min(rank i, added_min)) and min(rank i, max(rank i - k, added_max)),
-// ranks outside 0 .. n - 1 dropped. Both bounds exact (no slack); the unit test checks them
-// against brute force.
-ValueRange median_range_with(const RankWindow& w, std::size_t k, double added_min,
-                             double added_max);
+// k_max: the largest k the window will be asked about.
+RankWindow rank_window(const std::vector<double>& values, std::size_t k_max);
+// The median of the window's n values without `removed` (ascending, k of the n values, k < n,
+// k <= the window's k_max): exactly element (n - k) / 2 of the rest.
+double median_without(const RankWindow& w, const std::vector<double>& removed);
+// The median of the window's n values (n > 0) with `added` (ascending, k <= the window's k_max
+// values from anywhere): exactly element (n + k) / 2 of the union.
+double median_with(const RankWindow& w, const std::vector<double>& added);
 
 // PCL statistical outlier removal; returns the indices (into the columns of points) kept.
 std::vector<int> statistical_inliers(const Eigen::Matrix3Xd& points, int k, double stddev);

@@ -1661,3 +1661,102 @@ TEST(GroundingStages, APartEnclosedBetweenTwoJoinsTheOneWhoseColourItHas) {
   stepped[1].height_m = 0.01;
   EXPECT_EQ(sizes_after_attached_parts(stepped, o), (std::vector<std::size_t>{48, 600, 600}));
 }
+
+namespace {
+
+// Seen straight down (table 1 m away): a base 30 x 30 px (u, v 10..39) 5 cm high and a block 8 cm
+// high lying across it as a band (u 14..41, v 18..23: past the base's right edge by 2 px).
+// Labels: 0 the base's visible part below the band with its left column (u 10..13) up to the top,
+// 1 the block, 2 the base's part above the band (u 14..39, v 10..17: a piece that the
+// segmentation cut off), 3 a box 5 cm high beside the base (u 46..51, v 30..35: table between).
+// With `strip`, the block's label also holds the base's two rows under the band (u 14..39,
+// v 24..25, 5 cm: what a shadow gave the block) and a ledge past the base's edge at 5.2 cm
+// (u 42..43, v 18..23: the block's own, outside the base), and label 0 the base's right column
+// (u 36..39) up to the top as well (label 2 is u 14..35 then), so that the base's footprint holds
+// the strip.
+struct BandOnBase {
+  PointCloud cloud;
+  std::vector<int> labels;
+  pd::CameraPlane plane;
+};
+BandOnBase band_across_base(bool strip) {
+  const auto height_m = [](int u, int v) {
+    if (in_rect(u, v, 14, 18, 41, 23)) return 0.08;
+    if (in_rect(u, v, 42, 18, 43, 23)) return 0.052;
+    if (in_rect(u, v, 10, 10, 39, 39) || in_rect(u, v, 46, 30, 51, 35)) return 0.05;
+    return 0.0;
+  };
+  const auto label = [&](int u, int v) {
+    if (in_rect(u, v, 14, 18, 41, 23)) return 1;
+    if (in_rect(u, v, 42, 18, 43, 23)) return strip ? 1 : -1;
+    if (strip && in_rect(u, v, 14, 24, 39, 25)) return 1;
+    if (in_rect(u, v, 14, 10, strip ? 35 : 39, 17)) return 2;
+    if (in_rect(u, v, 10, 10, 39, 39)) return 0;
+    if (in_rect(u, v, 46, 30, 51, 35)) return 3;
+    return -1;
+  };
+  BandOnBase s;
+  s.cloud = tasc::test::organized_cloud([&](int u, int v) { return kTableZ - height_m(u, v); });
+  s.labels.assign(static_cast<std::size_t>(kW * kH), -1);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) s.labels[px(u, v)] = label(u, v);
+  s.plane = table_plane(s.cloud);
+  return s;
+}
+
+}  // namespace
+
+TEST(GroundingStages, SupportTopInTheChildsNodeGoesBackToTheSupport) {
+  // The block stands on the base (support_heights: base_m 5 cm, support 0). Of its label, the two
+  // base rows under the band (26 x 2 px at the base's top, level, over the base) go back to the
+  // base; the ledge past the base's edge (2 x 6 px) is over no support and stays the block's, as do
+  // its own 28 x 6 px at 8 cm.
+  const BandOnBase scene = band_across_base(/*strip=*/true);
+  const pd::TableGeometry t(scene.cloud, scene.plane, tasc::test::grid_camera());
+  pd::ClusterSet set = pd::make_clusters(scene.labels, t, 10);
+  ASSERT_EQ(set.clusters.size(), 4u);
+  const GroundingOptions o;
+  pd::support_heights(set.clusters, t, o);
+  ASSERT_EQ(set.clusters[1].support, 0);
+  EXPECT_NEAR(set.clusters[1].base_m, 0.05, 1e-9);
+  const std::size_t base_px = set.clusters[0].pixels.size();
+  pd::return_support_surfaces(set.clusters, t, o);
+  EXPECT_EQ(set.clusters[1].pixels.size(), 28u * 6u + 2u * 6u);
+  EXPECT_EQ(set.clusters[0].pixels.size(), base_px + 26u * 2u);
+  EXPECT_TRUE(std::is_sorted(set.clusters[0].pixels.begin(), set.clusters[0].pixels.end()));
+  for (std::uint32_t p : set.clusters[1].pixels) EXPECT_GT(t.height_m(p), 0.051);
+  EXPECT_NEAR(set.clusters[1].top_m, 0.08, 1e-9);
+  EXPECT_NEAR(set.clusters[1].base_m, 0.05, 1e-9);  // kept
+  // Its box starts at the block's first row now, and the base's footprint reaches the strip.
+  EXPECT_EQ(set.clusters[1].box_px(1), 18.0);
+  EXPECT_EQ(set.clusters[1].box_px(3), 23.0);
+  EXPECT_TRUE(pd::inside_hull(set.clusters[0].footprint, t.on_table(px(26, 24))));
+}
+
+TEST(GroundingStages, SupportTopBeyondItsChildJoinsTheSupport) {
+  // The base's part above the band (26 x 8 px) is cut off from the rest by the block standing on
+  // the base: what lies between them is under the block. It joins the base. The box beside the
+  // base at the same height has seen table between them: it stays apart, and so does the block.
+  const BandOnBase scene = band_across_base(/*strip=*/false);
+  const pd::TableGeometry t(scene.cloud, scene.plane, tasc::test::grid_camera());
+  pd::ClusterSet set = pd::make_clusters(scene.labels, t, 10);
+  ASSERT_EQ(set.clusters.size(), 4u);
+  const GroundingOptions o;
+  pd::support_heights(set.clusters, t, o);
+  ASSERT_EQ(set.clusters[1].support, 0);
+  EXPECT_EQ(set.clusters[2].support, -1);
+  const std::size_t base_px = 30u * 30u - 26u * 6u - 26u * 8u;
+  ASSERT_EQ(set.clusters[0].pixels.size(), base_px);
+  pd::join_support_remnants(set.clusters, t, o);
+  EXPECT_EQ(set.clusters[0].pixels.size(), base_px + 26u * 8u);
+  EXPECT_TRUE(set.clusters[2].pixels.empty());
+  EXPECT_EQ(set.clusters[1].pixels.size(), 28u * 6u);
+  EXPECT_EQ(set.clusters[3].pixels.size(), 36u);
+  // Off with the crossed-objects cue.
+  pd::ClusterSet off = pd::make_clusters(scene.labels, t, 10);
+  GroundingOptions no_gap;
+  no_gap.crossed_gap_fraction = 0.0;
+  pd::support_heights(off.clusters, t, no_gap);
+  pd::join_support_remnants(off.clusters, t, no_gap);
+  EXPECT_EQ(off.clusters[2].pixels.size(), 26u * 8u);
+}

@@ -4,12 +4,14 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <set>
+#include <utility>
 
 #include "tasc/perception/perception_internal.hpp"
 
@@ -202,6 +204,59 @@ std::optional<double> bar_width_m(const std::vector<std::uint32_t>& px, const Ta
       static_cast<double>(px.size()) < o.flat_bar_min_fill * rect_px)
     return std::nullopt;
   return width_m;
+}
+
+// Whether the surface at (x, y) of a mask over an image box (bw x bh, origin u0 v0) is one to
+// stand on: the PCA normal of the mask's points within kLevelWindowPx of it tilted at most
+// kMaxSupportTiltRad from the table's normal; false with fewer than kMinLevelPoints points.
+constexpr int kLevelWindowPx = 3;
+constexpr std::size_t kMinLevelPoints = 6;
+bool level_at(const std::vector<std::uint8_t>& mask, int u0, int v0, int bw, int bh, int x, int y,
+              const TableGeometry& t) {
+  const int W = t.cloud_cam.width_px;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+  std::size_t n = 0;
+  for (int yy = std::max(0, y - kLevelWindowPx); yy <= std::min(bh - 1, y + kLevelWindowPx); ++yy)
+    for (int xx = std::max(0, x - kLevelWindowPx); xx <= std::min(bw - 1, x + kLevelWindowPx);
+         ++xx) {
+      if (!mask[static_cast<std::size_t>(yy) * static_cast<std::size_t>(bw) +
+                static_cast<std::size_t>(xx)])
+        continue;
+      const Eigen::Vector3d p =
+          t.cloud_cam.points.col(static_cast<Eigen::Index>((v0 + yy) * W + u0 + xx));
+      sum += p;
+      outer += p * p.transpose();
+      ++n;
+    }
+  if (n < kMinLevelPoints) return false;
+  const Eigen::Vector3d mean = sum / static_cast<double>(n);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(outer / static_cast<double>(n) -
+                                                          mean * mean.transpose());
+  return std::abs(es.eigenvectors().col(0).dot(t.n_cam)) >= std::cos(kMaxSupportTiltRad);
+}
+
+// The share of the joint hull of a and b (`joint`, its box `jb`; sampled on a kGapSamples grid)
+// that neither covers and `across` covers or hides at height_m (TableGeometry::seen_beyond false
+// with tolerance min_height_m); -1 when the joint hull adds nothing to the two (no gap between
+// them). rejoin_crossed_pieces, join_support_remnants.
+constexpr int kGapSamples = 32;  // grid of the two parts' joint hull box, per axis
+double gap_covered(const PixelCluster& a, const PixelCluster& b,
+                   const std::vector<Eigen::Vector2d>& joint, const Eigen::Vector4d& jb,
+                   const PixelCluster& across, double height_m, const TableGeometry& t,
+                   const GroundingOptions& o) {
+  int gap = 0, covered = 0;
+  for (int i = 0; i < kGapSamples; ++i)
+    for (int j = 0; j < kGapSamples; ++j) {
+      const Eigen::Vector2d p(jb(0) + (i + 0.5) * (jb(2) - jb(0)) / kGapSamples,
+                              jb(1) + (j + 0.5) * (jb(3) - jb(1)) / kGapSamples);
+      if (!inside_hull(joint, p) || inside_hull(a.footprint, p) || inside_hull(b.footprint, p))
+        continue;
+      ++gap;
+      covered +=
+          inside_hull(across.footprint, p) || !t.seen_beyond(p, height_m, o.min_height_m) ? 1 : 0;
+    }
+  return gap == 0 ? -1.0 : static_cast<double>(covered) / gap;
 }
 
 }  // namespace
@@ -771,13 +826,19 @@ void support_heights(std::vector<PixelCluster>& clusters, const TableGeometry& t
       if (inside.hollow() && (centroid - inside.axis).norm() < inside.radius_m) {
         // Nested: on the inner surface where it is as wide as the child.
         const std::optional<double> h = inside.height_at(farthest_from(child, inside.axis));
-        if (h && std::min(*h, low_m) > child.base_m) child.base_m = std::min(*h, low_m);
+        if (h && std::min(*h, low_m) > child.base_m) {
+          child.base_m = std::min(*h, low_m);
+          child.support = -1;
+        }
         continue;
       }
       std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
       const double h = heights[heights.size() / 2];
       if (h >= o.stacked_top_fraction * top && low_m >= h - o.min_height_m) {
-        if (h > child.base_m) child.base_m = h;
+        if (h > child.base_m) {
+          child.base_m = h;
+          child.support = b;
+        }
       } else if (!inside.circular && low_m >= top - o.min_height_m) {
         // Nothing of the child below the support's top: on its top, whose height is that of the
         // neighbours within stacked_top_fraction of it (not of its lower faces next to the child).
@@ -786,7 +847,100 @@ void support_heights(std::vector<PixelCluster>& clusters, const TableGeometry& t
           if (x >= o.stacked_top_fraction * top) at_top.push_back(x);
         if (at_top.empty()) continue;
         std::nth_element(at_top.begin(), at_top.begin() + at_top.size() / 2, at_top.end());
-        if (at_top[at_top.size() / 2] > child.base_m) child.base_m = at_top[at_top.size() / 2];
+        if (at_top[at_top.size() / 2] > child.base_m) {
+          child.base_m = at_top[at_top.size() / 2];
+          child.support = b;
+        }
+      }
+    }
+  }
+}
+
+void return_support_surfaces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
+                             const GroundingOptions& o) {
+  const int W = t.cloud_cam.width_px;
+  for (PixelCluster& child : clusters) {
+    if (child.support < 0 || child.pixels.empty()) continue;
+    PixelCluster& support = clusters[static_cast<std::size_t>(child.support)];
+    if (support.pixels.empty()) continue;
+    // The child's pixels at its support's top: within min_height_m of base_m (the candidates' rule
+    // for what is an object above a surface), on a mask over the child's image box.
+    const int u0 = static_cast<int>(child.box_px(0)), v0 = static_cast<int>(child.box_px(1));
+    const int bw = static_cast<int>(child.box_px(2)) - u0 + 1,
+              bh = static_cast<int>(child.box_px(3)) - v0 + 1;
+    std::vector<std::uint8_t> at_base(static_cast<std::size_t>(bw) * static_cast<std::size_t>(bh),
+                                      0);
+    auto cell = [&](std::uint32_t px) {
+      return static_cast<std::size_t>(static_cast<int>(px / static_cast<std::uint32_t>(W)) - v0) *
+                 static_cast<std::size_t>(bw) +
+             static_cast<std::size_t>(static_cast<int>(px % static_cast<std::uint32_t>(W)) - u0);
+    };
+    // Only over the support (its footprint): a child's part beyond the support's edge (a rod's
+    // end past the box it lies across) is the child's whatever its height.
+    bool any = false;
+    for (std::uint32_t px : child.pixels)
+      if (std::abs(t.height_m(px) - child.base_m) <= o.min_height_m &&
+          inside_hull(support.footprint, t.on_table(px))) {
+        at_base[cell(px)] = 1;
+        any = true;
+      }
+    if (!any) continue;
+    // Of those, the ones on a surface to stand on (level_at) are the support's top; the others
+    // (the foot of the child's own side faces, the contact's mixed windows) are no object by the
+    // candidates' rule and leave the child.
+    std::vector<std::uint32_t> kept, moved;
+    for (std::uint32_t px : child.pixels) {
+      if (!at_base[cell(px)]) {
+        kept.push_back(px);
+      } else if (level_at(at_base, u0, v0, bw, bh,
+                          static_cast<int>(px % static_cast<std::uint32_t>(W)) - u0,
+                          static_cast<int>(px / static_cast<std::uint32_t>(W)) - v0, t)) {
+        moved.push_back(px);
+      }
+    }
+    if (kept.size() == child.pixels.size() || kept.empty()) continue;
+    std::vector<std::uint32_t> joined;
+    joined.reserve(support.pixels.size() + moved.size());
+    std::merge(support.pixels.begin(), support.pixels.end(), moved.begin(), moved.end(),
+               std::back_inserter(joined));
+    for (auto [c, px] : {std::pair<PixelCluster*, std::vector<std::uint32_t>*>{&child, &kept},
+                         {&support, &joined}}) {
+      PixelCluster r = cluster_of(*px, t);
+      r.lab = c->lab;
+      r.surface = c->surface;
+      r.base_m = c->base_m;
+      r.support = c->support;
+      *c = std::move(r);
+    }
+  }
+}
+
+void join_support_remnants(std::vector<PixelCluster>& clusters, const TableGeometry& t,
+                           const GroundingOptions& o) {
+  if (!(o.crossed_gap_fraction > 0.0)) return;
+  for (std::size_t s = 0; s < clusters.size(); ++s) {
+    PixelCluster& support = clusters[s];
+    if (support.pixels.empty() || support.footprint.size() < 3) continue;
+    const double top = top_quantile_m(support, t);
+    for (PixelCluster& piece : clusters) {
+      if (&piece == &support || piece.pixels.empty() || piece.support >= 0 ||
+          piece.footprint.size() < 3 || piece.pixels.size() >= support.pixels.size() ||
+          distinct_appearance(piece, support, o))
+        continue;
+      // More of the support's top (of either level of a two-level top: a scale's body beside its
+      // platform): no part of it an object above that top (the candidates' rule).
+      if (!(top_quantile_m(piece, t) <= top + o.min_height_m)) continue;
+      // What lies between them is under a child of the support or hidden by it.
+      const std::vector<Eigen::Vector2d> joint = hull_of_both(support.footprint, piece.footprint);
+      Eigen::Vector4d jb = empty_box();
+      for (const Eigen::Vector2d& h : joint) grow_box(jb, h);
+      const double height_m = std::min(top, top_quantile_m(piece, t));
+      for (const PixelCluster& child : clusters) {
+        if (child.support != static_cast<int>(s) || child.pixels.empty() ||
+            gap_covered(support, piece, joint, jb, child, height_m, t, o) < o.crossed_gap_fraction)
+          continue;
+        join_clusters(support, piece);
+        break;
       }
     }
   }
@@ -852,30 +1006,9 @@ bool is_support_of(const PixelCluster& lower, const PixelCluster& upper, const T
   if (!(own[own.size() / 2] >= h + o.min_height_m)) return false;
   // Level: at at least half the contact pixels, lower's own surface (PCA normal of its points
   // within kNormalWindowPx) is tilted at most kMaxSupportTiltRad from the table's normal.
-  constexpr int kNormalWindowPx = 3;
-  constexpr std::size_t kMinNormalPoints = 6;
-  const double cos_max_tilt = std::cos(kMaxSupportTiltRad);
   std::size_t level = 0;
-  for (const Eigen::Vector2i& q : contact) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
-    std::size_t n = 0;
-    for (int y = std::max(0, q.y() - kNormalWindowPx);
-         y <= std::min(bh - 1, q.y() + kNormalWindowPx); ++y)
-      for (int x = std::max(0, q.x() - kNormalWindowPx);
-           x <= std::min(bw - 1, q.x() + kNormalWindowPx); ++x) {
-        if (!in_lower[cell(x, y)]) continue;
-        const Eigen::Vector3d p = t.cloud_cam.points.col(full(x, y));
-        sum += p;
-        outer += p * p.transpose();
-        ++n;
-      }
-    if (n < kMinNormalPoints) continue;
-    const Eigen::Vector3d mean = sum / static_cast<double>(n);
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(outer / static_cast<double>(n) -
-                                                            mean * mean.transpose());
-    if (std::abs(es.eigenvectors().col(0).dot(t.n_cam)) >= cos_max_tilt) ++level;
-  }
+  for (const Eigen::Vector2i& q : contact)
+    if (level_at(in_lower, u0, v0, bw, bh, q.x(), q.y(), t)) ++level;
   if (2 * level < contact.size()) return false;
   // Not its inside: a bowl's or a mug's floor is level under the wall too, but seen through the
   // rim's opening.
@@ -1133,28 +1266,8 @@ void join_hollow_insides(std::vector<PixelCluster>& clusters, const TableGeometr
 void rejoin_crossed_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
                            const GroundingOptions& o) {
   if (!(o.crossed_gap_fraction > 0.0)) return;
-  constexpr int kGapSamples = 32;  // grid of the two parts' joint hull box, per axis
   auto boxes_overlap = [](const Eigen::Vector4d& a, const Eigen::Vector4d& b) {
     return a(0) <= b(2) && b(0) <= a(2) && a(1) <= b(3) && b(1) <= a(3);
-  };
-  // The share of the joint hull of a and b that neither covers and `across` covers or hides; -1
-  // when the joint hull adds nothing to the two (no gap between them).
-  auto gap_covered = [&](const PixelCluster& a, const PixelCluster& b,
-                         const std::vector<Eigen::Vector2d>& joint, const Eigen::Vector4d& jb,
-                         const PixelCluster& across) {
-    const double top_m = std::min(a.top_m, b.top_m);
-    int gap = 0, covered = 0;
-    for (int i = 0; i < kGapSamples; ++i)
-      for (int j = 0; j < kGapSamples; ++j) {
-        const Eigen::Vector2d p(jb(0) + (i + 0.5) * (jb(2) - jb(0)) / kGapSamples,
-                                jb(1) + (j + 0.5) * (jb(3) - jb(1)) / kGapSamples);
-        if (!inside_hull(joint, p) || inside_hull(a.footprint, p) || inside_hull(b.footprint, p))
-          continue;
-        ++gap;
-        covered +=
-            inside_hull(across.footprint, p) || !t.seen_beyond(p, top_m, o.min_height_m) ? 1 : 0;
-      }
-    return gap == 0 ? -1.0 : static_cast<double>(covered) / gap;
   };
   bool joined = true;
   while (joined) {  // a part rejoined may meet its next part (a box under two rods)
@@ -1176,7 +1289,9 @@ void rejoin_crossed_pieces(std::vector<PixelCluster>& clusters, const TableGeome
               across.top_m < std::max(pa.top_m, pb.top_m) + o.min_height_m ||
               !boxes_overlap(across.footprint_box, jb))
             continue;
-          if (gap_covered(pa, pb, joint, jb, across) < o.crossed_gap_fraction) continue;
+          if (gap_covered(pa, pb, joint, jb, across, std::min(pa.top_m, pb.top_m), t, o) <
+              o.crossed_gap_fraction)
+            continue;
           join_clusters(pa.pixels.size() >= pb.pixels.size() ? pa : pb,
                         pa.pixels.size() >= pb.pixels.size() ? pb : pa);
           joined = true;

@@ -227,6 +227,8 @@ void ground_geometric(const Context& c, const CameraPlane& plane,
   absorb_fragments(set.clusters, set.fragments, table, o);
   join_attached_parts(set.clusters, table, o);
   support_heights(set.clusters, table, o);
+  return_support_surfaces(set.clusters, table, o);
+  join_support_remnants(set.clusters, table, o);
   const auto t_segmented = Clock::now();
   result.timings.segmentation_s = seconds_between(t_start, t_segmented);
   for (const PixelCluster& cl : set.clusters) {

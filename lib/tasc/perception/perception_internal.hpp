@@ -370,6 +370,9 @@ struct PixelCluster {
   // Height above the table of the surface it stands on: 0 on the table, the top of the object
   // under it when stacked (support_heights).
   double base_m = 0.0;
+  // The cluster it stands on (index in the same vector) when base_m is that one's top; -1 on the
+  // table or nested in a hollow one (support_heights).
+  int support = -1;
 };
 
 // 3. Clusters: the segmentation's labels grouped (label order); groups under min_cluster_px are
@@ -488,6 +491,31 @@ void rejoin_crossed_pieces(std::vector<PixelCluster>& clusters, const TableGeome
 // heights within stacked_top_fraction of the top.
 void support_heights(std::vector<PixelCluster>& clusters, const TableGeometry& table,
                      const GroundingOptions& options);
+
+// 4b''. A support's top back to it (after support_heights; docs/perception.md, "A support's top
+// in its child's node"): a child standing on another cluster (support >= 0) keeps none of the
+// surface it stands on. Its pixels within min_height_m of base_m (the candidates' rule: nothing
+// less than that above a surface is an object on it) where that surface is one to stand on (the
+// PCA normal of those pixels within 3 px tilted at most kMaxSupportTiltRad from the table's
+// normal; the foot of the child's own side faces is steep) move to the support. Both clusters
+// are rebuilt from their pixels (cluster_of; colours, base_m and support kept). Nothing moves
+// when the child would keep no pixel.
+void return_support_surfaces(std::vector<PixelCluster>& clusters, const TableGeometry& table,
+                             const GroundingOptions& options);
+
+// 4b'''. A support's top beyond its children (after return_support_surfaces; docs/perception.md,
+// "A support's top in its child's node"): an object that carries others extends under them, so
+// a smaller cluster that is more of its top seen past a child (a scale's corner behind the box
+// on it, cut off from the rest of the scale in the image by the box) joins it: the piece stands
+// on nothing itself (support < 0), is not distinct_surfaces from the support, no part of it is an
+// object above the support's top (its 99th height percentile at most min_height_m above the
+// support's; lower is allowed: a two-level top, a scale's body beside its platform), and at least
+// crossed_gap_fraction of the gap between the two footprints (their joint hull that neither
+// covers) is under the footprint of a cluster standing on the support or hidden by it at the lower
+// of the two tops (rejoin_crossed_pieces' test, with the child as the crossing object).
+// 0 = off (crossed_gap_fraction).
+void join_support_remnants(std::vector<PixelCluster>& clusters, const TableGeometry& table,
+                           const GroundingOptions& options);
 
 // 4b'. The inside of a hollow support (support_heights): a cluster whose footprint is round
 // (footprint_circle with drop_outside: a handle is not the body) and of whose pixels at least

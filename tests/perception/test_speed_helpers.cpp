@@ -1,11 +1,13 @@
 // Helpers that the speed work of issue 15 shares between stages: the candidates' crop
 // (segment_candidates and segment_regions), checked against a brute force over random masks, and
 // the frame's CIE Lab image (converted once for candidate_pixels and segment_regions), checked
-// against closed-form colours and against converting each pixel on its own.
+// against closed-form colours and against converting each pixel on its own, and the grid outlier
+// statistic of the per-object frames against its window loop.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -164,6 +166,70 @@ TEST(SpeedHelpers, OutsideOfEqualsTheWholeImageClosingAndFlood) {
       EXPECT_EQ(closed_out[i] != 0, closed[i] != 0) << "trial " << trial << " pixel " << i;
     }
   }
+}
+
+// grid_statistical_inliers reuses each neighbour pair's distance; the brute force below is the
+// statistic as documented: per object pixel the mean distance to the object's pixels among its
+// 8 neighbours, summed in window order (none: an outlier), kept within mean + stddev * sigma of
+// those means. Random objects with holes, empty rows, isolated pixels and far points, on clouds
+// of random points.
+TEST(SpeedHelpers, GridStatisticalInliersIsTheWindowStatistic) {
+  tasc::Rng rng(23);
+  const int W = 31, H = 19;
+  std::size_t dropped = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    tasc::PointCloud cloud;
+    cloud.width_px = W;
+    cloud.height_px = H;
+    cloud.organized = true;
+    cloud.points.resize(3, W * H);
+    for (int i = 0; i < W * H; ++i) {
+      const double far = rng.uniform() < 0.05 ? rng.uniform(0.05, 0.3) : 0.0;
+      cloud.points.col(i) << 0.002 * (i % W), 0.002 * (i / W), 1.0 + 0.003 * rng.uniform() + far;
+    }
+    const double fill = rng.uniform(0.3, 0.95);
+    const int skip_row = static_cast<int>(rng.uniform_int(0, H - 1));
+    std::vector<std::uint32_t> pixels;
+    for (int i = 0; i < W * H; ++i)
+      if (i / W != skip_row && rng.uniform() < fill)
+        pixels.push_back(static_cast<std::uint32_t>(i));
+    const double stddev = rng.uniform(0.0, 2.0);
+    const std::vector<int> fast = pd::grid_statistical_inliers(cloud, pixels, stddev);
+    std::vector<std::uint8_t> in(static_cast<std::size_t>(W * H), 0);
+    for (std::uint32_t px : pixels) in[px] = 1;
+    std::vector<double> mean_d(pixels.size(), -1.0);
+    double sum = 0.0, sum2 = 0.0;
+    std::size_t counted = 0;
+    for (std::size_t k = 0; k < pixels.size(); ++k) {
+      const int u = static_cast<int>(pixels[k]) % W, v = static_cast<int>(pixels[k]) / W;
+      double s = 0.0;
+      int m = 0;
+      for (int dv = -1; dv <= 1; ++dv)
+        for (int du = -1; du <= 1; ++du) {
+          if ((du == 0 && dv == 0) || u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H ||
+              !in[static_cast<std::size_t>((v + dv) * W + u + du)])
+            continue;
+          s += (cloud.points.col((v + dv) * W + u + du) - cloud.points.col(pixels[k])).norm();
+          ++m;
+        }
+      if (m == 0) continue;
+      mean_d[k] = s / m;
+      sum += mean_d[k];
+      sum2 += mean_d[k] * mean_d[k];
+      ++counted;
+    }
+    std::vector<int> slow;
+    if (counted > 0) {
+      const double mu = sum / static_cast<double>(counted);
+      const double sigma = std::sqrt(std::max(0.0, sum2 / static_cast<double>(counted) - mu * mu));
+      for (std::size_t k = 0; k < pixels.size(); ++k)
+        if (mean_d[k] >= 0.0 && mean_d[k] <= mu + stddev * sigma)
+          slow.push_back(static_cast<int>(k));
+    }
+    ASSERT_EQ(fast, slow) << "trial " << trial;
+    dropped += pixels.size() - slow.size();
+  }
+  EXPECT_GT(dropped, 0u);  // the statistic removed outliers (the test is not vacuous)
 }
 
 }  // namespace

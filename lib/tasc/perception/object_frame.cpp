@@ -39,7 +39,6 @@ std::vector<int> statistical_inliers(const Eigen::Matrix3Xd& points, int k, doub
 std::vector<int> grid_statistical_inliers(const PointCloud& cloud,
                                           const std::vector<std::uint32_t>& pixels, double stddev) {
   const int W = cloud.width_px, H = cloud.height_px;
-  constexpr int kR = 1;  // 3x3 window; 5x5 and 7x7 measured no better on the real captures
   const std::size_t n = pixels.size();
   std::vector<double> mean_d(n, -1.0);
   // Membership by a bitmap over the object's bounding rows (cheaper than a search per neighbour).
@@ -53,21 +52,49 @@ std::vector<int> grid_statistical_inliers(const PointCloud& cloud,
   };
   double sum = 0.0, sum2 = 0.0;
   std::size_t counted = 0;
+  // Each neighbour pair's distance once: a pixel's distances to the neighbours after it (right,
+  // below left, below, below right) are kept for its row and the row above, and are those
+  // neighbours' distances to it (|q - p| = |p - q| bit for bit); the sum adds the window's
+  // distances in the same order as one loop over it (speed: half the square roots).
+  constexpr int kAhead = 4;
+  constexpr int kAheadDu[kAhead] = {1, -1, 0, 1}, kAheadDv[kAhead] = {0, 1, 1, 1};
+  std::vector<double> ahead_row(static_cast<std::size_t>(kAhead * W)),
+      ahead_above(static_cast<std::size_t>(kAhead * W));
+  int row = -1;
   for (std::size_t k = 0; k < n; ++k) {
     const int u = static_cast<int>(pixels[k] % static_cast<std::uint32_t>(W));
     const int v = static_cast<int>(pixels[k] / static_cast<std::uint32_t>(W));
+    if (v != row) {  // pixels ascending: the row above, when it has members, was the last one
+      ahead_above.swap(ahead_row);
+      row = v;
+    }
+    auto in_object = [&](int du, int dv) {
+      return u + du >= 0 && u + du < W && v + dv >= 0 && v + dv < H &&
+             index_of(static_cast<std::uint32_t>((v + dv) * W + (u + du))) >= 0;
+    };
     const Eigen::Vector3d p = cloud.points.col(pixels[k]);
+    double* ahead = ahead_row.data() + static_cast<std::size_t>(kAhead * u);
+    bool ahead_member[kAhead];
+    for (int a = 0; a < kAhead; ++a) {
+      ahead_member[a] = in_object(kAheadDu[a], kAheadDv[a]);
+      if (ahead_member[a])
+        ahead[a] =
+            (cloud.points.col(static_cast<std::uint32_t>((v + kAheadDv[a]) * W + u + kAheadDu[a])) -
+             p)
+                .norm();
+    }
+    // The 3 x 3 window in row order (5 x 5 and 7 x 7 measured no better on the real captures):
+    // above left, above and above right (entries 3, 2, 1 of theirs), left (entry 0 of its),
+    // then this pixel's own four.
     double s = 0.0;
     int m = 0;
-    for (int dv = -kR; dv <= kR; ++dv)
-      for (int du = -kR; du <= kR; ++du) {
-        if ((du == 0 && dv == 0) || u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H)
-          continue;
-        const std::uint32_t q = static_cast<std::uint32_t>((v + dv) * W + (u + du));
-        if (index_of(q) < 0) continue;
-        s += (cloud.points.col(q) - p).norm();
-        ++m;
-      }
+    const double* above = ahead_above.data() + static_cast<std::size_t>(kAhead * u);
+    if (in_object(-1, -1)) s += above[-kAhead + 3], ++m;
+    if (in_object(0, -1)) s += above[2], ++m;
+    if (in_object(1, -1)) s += above[kAhead + 1], ++m;
+    if (in_object(-1, 0)) s += ahead[-kAhead], ++m;
+    for (int a = 0; a < kAhead; ++a)
+      if (ahead_member[a]) s += ahead[a], ++m;
     if (m == 0) continue;  // isolated pixel: outlier
     mean_d[k] = s / m;
     sum += mean_d[k];

@@ -38,18 +38,23 @@ std::vector<int> statistical_inliers(const Eigen::Matrix3Xd& points, int k, doub
 
 std::vector<int> grid_statistical_inliers(const PointCloud& cloud,
                                           const std::vector<std::uint32_t>& pixels, double stddev) {
-  const int W = cloud.width_px, H = cloud.height_px;
+  const int W = cloud.width_px;
   const std::size_t n = pixels.size();
   std::vector<double> mean_d(n, -1.0);
-  // Membership by a bitmap over the object's bounding rows (cheaper than a search per neighbour).
-  const std::uint32_t first_row =
-      pixels.empty() ? 0 : pixels.front() / static_cast<std::uint32_t>(W);
-  const std::uint32_t base = first_row * static_cast<std::uint32_t>(W);
-  std::vector<std::uint8_t> member(pixels.empty() ? 0 : pixels.back() - base + 1, 0);
-  for (std::uint32_t px : pixels) member[px - base] = 1;
-  auto index_of = [&](std::uint32_t px) -> long {
-    return px >= base && px - base < member.size() && member[px - base] ? 0 : -1;
+  // Membership by a bitmap over the object's bounding rows, padded by one pixel on every side
+  // (cheaper than a search per neighbour; the pad makes every neighbour a lookup without bounds
+  // tests: off the image is not in the object).
+  const int first_row = pixels.empty() ? 0 : static_cast<int>(pixels.front()) / W;
+  const int rows = pixels.empty() ? 0 : static_cast<int>(pixels.back()) / W - first_row + 1;
+  const int PW = W + 2;
+  std::vector<std::uint8_t> member(
+      static_cast<std::size_t>(PW) * static_cast<std::size_t>(rows + 2), 0);
+  auto padded = [&](int u, int v) {
+    return static_cast<std::size_t>(v - first_row + 1) * static_cast<std::size_t>(PW) +
+           static_cast<std::size_t>(u + 1);
   };
+  for (std::uint32_t px : pixels)
+    member[padded(static_cast<int>(px) % W, static_cast<int>(px) / W)] = 1;
   double sum = 0.0, sum2 = 0.0;
   std::size_t counted = 0;
   // Each neighbour pair's distance once: a pixel's distances to the neighbours after it (right,
@@ -68,10 +73,8 @@ std::vector<int> grid_statistical_inliers(const PointCloud& cloud,
       ahead_above.swap(ahead_row);
       row = v;
     }
-    auto in_object = [&](int du, int dv) {
-      return u + du >= 0 && u + du < W && v + dv >= 0 && v + dv < H &&
-             index_of(static_cast<std::uint32_t>((v + dv) * W + (u + du))) >= 0;
-    };
+    const std::uint8_t* at = member.data() + padded(u, v);
+    auto in_object = [&](int du, int dv) { return at[dv * PW + du] != 0; };
     const Eigen::Vector3d p = cloud.points.col(pixels[k]);
     double* ahead = ahead_row.data() + static_cast<std::size_t>(kAhead * u);
     bool ahead_member[kAhead];

@@ -197,48 +197,61 @@ std::vector<int> resolve_dams(const Crop& c, const std::vector<std::uint8_t>& ca
 Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& cand, int half_px) {
   cv::Mat gu(c.ch, c.cw, CV_32FC4, cv::Scalar::all(0)),
       gv(c.ch, c.cw, CV_32FC4, cv::Scalar::all(0));
-  auto point = [&](int x, int y) {
-    return Eigen::Vector3f(c.cloud.points.col(c.full(x, y)).cast<float>());
+  // Crop pixel (x, y)'s point (as float) from its image index; image rows are W points apart.
+  const double* points = c.cloud.points.data();
+  const auto point = [&](std::size_t i) {
+    return Eigen::Vector3f(static_cast<float>(points[3 * i]), static_cast<float>(points[3 * i + 1]),
+                           static_cast<float>(points[3 * i + 2]));
   };
-  auto usable = [&](int x, int y) {
-    return x >= 0 && y >= 0 && x < c.cw && y < c.ch && cand[c.full(x, y)] != 0;
-  };
-  for (int y = 0; y < c.ch; ++y)
+  const auto W = static_cast<std::size_t>(c.W);
+  for (int y = 0; y < c.ch; ++y) {
+    const std::size_t row = c.full(0, y);
+    cv::Vec4f* gu_row = gu.ptr<cv::Vec4f>(y);
+    cv::Vec4f* gv_row = gv.ptr<cv::Vec4f>(y);
     for (int x = 0; x < c.cw; ++x) {
-      if (!usable(x, y)) continue;
-      for (int axis = 0; axis < 2; ++axis) {
-        const int dx = axis == 0 ? 1 : 0, dy = 1 - dx;
-        // Central difference, or one-sided (doubled) at the candidates' border and at a step.
-        const Eigen::Vector3f p = point(x, y);
-        const bool lo = usable(x - dx, y - dy) && !c.jump(point(x - dx, y - dy).z(), p.z());
-        const bool hi = usable(x + dx, y + dy) && !c.jump(point(x + dx, y + dy).z(), p.z());
-        if (!lo && !hi) continue;
-        const Eigen::Vector3f d =
-            lo && hi ? Eigen::Vector3f(point(x + dx, y + dy) - point(x - dx, y - dy))
-            : hi     ? Eigen::Vector3f(2.0f * (point(x + dx, y + dy) - p))
-                     : Eigen::Vector3f(2.0f * (p - point(x - dx, y - dy)));
-        cv::Vec4f& g = (axis == 0 ? gu : gv).at<cv::Vec4f>(y, x);
+      const std::size_t i = row + static_cast<std::size_t>(x);
+      if (!cand[i]) continue;
+      const Eigen::Vector3f p = point(i);
+      // Central difference, or one-sided (doubled) at the candidates' border and at a step.
+      const auto gradient = [&](bool has_lo, std::size_t i_lo, bool has_hi, std::size_t i_hi,
+                                cv::Vec4f& g) {
+        Eigen::Vector3f p_lo = p, p_hi = p;
+        bool lo = has_lo && cand[i_lo] != 0, hi = has_hi && cand[i_hi] != 0;
+        if (lo) p_lo = point(i_lo), lo = !c.jump(p_lo.z(), p.z());
+        if (hi) p_hi = point(i_hi), hi = !c.jump(p_hi.z(), p.z());
+        if (!lo && !hi) return;
+        const Eigen::Vector3f d = lo && hi ? Eigen::Vector3f(p_hi - p_lo)
+                                  : hi     ? Eigen::Vector3f(2.0f * (p_hi - p))
+                                           : Eigen::Vector3f(2.0f * (p - p_lo));
         g = cv::Vec4f(d.x(), d.y(), d.z(), 1.0f);
-      }
+      };
+      gradient(x > 0, i - 1, x + 1 < c.cw, i + 1, gu_row[x]);
+      gradient(y > 0, i - W, y + 1 < c.ch, i + W, gv_row[x]);
     }
+  }
   const cv::Size window(2 * half_px + 1, 2 * half_px + 1);
   cv::boxFilter(gu, gu, -1, window, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
   cv::boxFilter(gv, gv, -1, window, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
   const float min_count = 0.5f * static_cast<float>(window.area());
   Eigen::Matrix3Xf out = Eigen::Matrix3Xf::Constant(3, static_cast<Eigen::Index>(c.cw) * c.ch,
                                                     std::numeric_limits<float>::quiet_NaN());
-  for (int y = 0; y < c.ch; ++y)
+  for (int y = 0; y < c.ch; ++y) {
+    const std::size_t row = c.full(0, y);
+    const cv::Vec4f* gu_row = gu.ptr<cv::Vec4f>(y);
+    const cv::Vec4f* gv_row = gv.ptr<cv::Vec4f>(y);
     for (int x = 0; x < c.cw; ++x) {
-      const cv::Vec4f& a = gu.at<cv::Vec4f>(y, x);
-      const cv::Vec4f& b = gv.at<cv::Vec4f>(y, x);
-      if (!usable(x, y) || a[3] < min_count || b[3] < min_count) continue;
+      const cv::Vec4f& a = gu_row[x];
+      const cv::Vec4f& b = gv_row[x];
+      const std::size_t i = row + static_cast<std::size_t>(x);
+      if (!cand[i] || a[3] < min_count || b[3] < min_count) continue;
       Eigen::Vector3f n =
           Eigen::Vector3f(a[0], a[1], a[2]).cross(Eigen::Vector3f(b[0], b[1], b[2]));
       if (!(n.norm() > 0.0f)) continue;
       n.normalize();
-      if (n.dot(point(x, y)) > 0.0f) n = -n;  // toward the camera
+      if (n.dot(point(i)) > 0.0f) n = -n;  // toward the camera
       out.col(y * c.cw + x) = n;
     }
+  }
   return out;
 }
 

@@ -857,37 +857,34 @@ TEST(GroundingStages, RankRangeByCountingEqualsSorting) {
   EXPECT_GT(counted, 450);
 }
 
-TEST(GroundingStages, BleedBandMediansFromRankWindowsEqualBruteForce) {
-  // Brute force: random channel values (few distinct ones, so ties occur, also at the window's
-  // ends, or continuous), a random subset of k removed, or k random values added (also outside
-  // the region's range); the median (element m / 2 of the m values sorted here with std::sort)
-  // of what is left must equal median_without / median_with from a window built for some
-  // k_max >= k.
+TEST(GroundingStages, BleedBandMediansFromBinnedValuesEqualBruteForce) {
+  // Brute force: random channel values (few distinct ones, so ties occur, also across bin
+  // edges, or continuous; small sets in one bin and large ones in many), a random subset of k
+  // removed, or k random values added (also far outside the set's range, into its end bins); the
+  // median (element m / 2 of the m values sorted here with std::sort) of what is left must equal
+  // median_without / median_with.
   tasc::Rng rng(20261216);
   const auto median_of = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
   };
-  int trials_without = 0, trials_with = 0, outside = 0;
+  int trials_without = 0, outside = 0, many_bins = 0;
+  pd::BinScratch scratch;
   for (int trial = 0; trial < 6000; ++trial) {
-    const auto n = static_cast<std::size_t>(rng.uniform_int(1, 60));
+    const auto n = static_cast<std::size_t>(rng.bernoulli(0.8) ? rng.uniform_int(1, 60)
+                                                               : rng.uniform_int(60, 3000));
     const bool ties = rng.bernoulli(0.5);
     auto draw = [&](double lo, double hi) {
       return ties ? std::round(rng.uniform(lo, hi) / 5.0) * 5.0 : rng.uniform(lo, hi);
     };
     std::vector<double> values(n);
     for (double& x : values) x = draw(20.0, 50.0);
-    std::vector<double> sorted = values;
-    std::sort(sorted.begin(), sorted.end());
-    const auto k_max =
-        static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(n) + 5));
-    std::vector<double> scratch = values;
-    const pd::RankWindow w = pd::rank_window(scratch, k_max);
-    ASSERT_EQ(w.n, n);
-    for (std::size_t t = 0; t < w.values.size(); ++t)
-      ASSERT_EQ(w.values[t], sorted[w.first + t]) << trial;
-    const auto k = static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(k_max)));
-    // Removed: a random k-subset (k < n), by a partial Fisher-Yates shuffle.
+    const pd::BinnedValues w = pd::binned_values(values);
+    ASSERT_EQ(w.values.size(), n);
+    many_bins += w.bins.bins > 4;
+    ASSERT_EQ(pd::median_without(w, {}, scratch), median_of(values)) << trial;
+    const auto k = static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(n) + 5));
+    // Removed: a random k-subset (k < n, any order), by a partial Fisher-Yates shuffle.
     if (k < n) {
       std::vector<double> rest = values;
       for (std::size_t t = 0; t < k; ++t) {
@@ -895,26 +892,25 @@ TEST(GroundingStages, BleedBandMediansFromRankWindowsEqualBruteForce) {
             rng.uniform_int(static_cast<std::int64_t>(t), static_cast<std::int64_t>(n) - 1));
         std::swap(rest[t], rest[pick]);
       }
-      std::vector<double> removed(rest.begin(), rest.begin() + static_cast<std::ptrdiff_t>(k));
-      std::sort(removed.begin(), removed.end());
+      const std::vector<double> removed(rest.begin(),
+                                        rest.begin() + static_cast<std::ptrdiff_t>(k));
       rest.erase(rest.begin(), rest.begin() + static_cast<std::ptrdiff_t>(k));
-      ASSERT_EQ(pd::median_without(w, removed), median_of(rest)) << trial;
+      ASSERT_EQ(pd::median_without(w, removed, scratch), median_of(rest)) << trial;
       ++trials_without;
     }
-    // Added: k values from a range that may reach outside the region's.
+    // Added: k values from a range that may reach outside the set's.
     std::vector<double> added(k), grown = values;
     const double a0 = rng.uniform(0.0, 70.0), a1 = a0 + rng.uniform(0.0, 20.0);
     for (double& x : added) x = draw(a0, a1);
-    std::sort(added.begin(), added.end());
     grown.insert(grown.end(), added.begin(), added.end());
     const double m = median_of(grown);
-    ASSERT_EQ(pd::median_with(w, added), m) << trial;
-    ++trials_with;
-    outside += m < sorted.front() || m > sorted.back();
+    ASSERT_EQ(pd::median_with(w, added, scratch), m) << trial;
+    outside += m < *std::min_element(values.begin(), values.end()) ||
+               m > *std::max_element(values.begin(), values.end());
   }
   EXPECT_GT(trials_without, 3000);
-  EXPECT_GT(trials_with, 5000);
-  EXPECT_GT(outside, 100);  // medians that the added values carry outside the region's range
+  EXPECT_GT(outside, 100);  // medians that the added values carry outside the set's range
+  EXPECT_GT(many_bins, 1000);
 }
 
 TEST(GroundingStages, DistinctLightnessNeedsAlikeNormalsAndARatioNeitherSpreadExplains) {

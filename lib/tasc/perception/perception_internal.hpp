@@ -216,35 +216,50 @@ bool distinct_lightness(const SurfaceColour& a, const SurfaceColour& b, double n
 // nothing without rgb or with the appearance cue off (surface_colour_min_difference <= 0).
 std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop, int n_regions,
                                   const GroundingOptions& options, std::vector<int>& label);
+// Equal-width bins from lo, `scale` bins per unit (rank_range, BinnedValues): the bin of v is
+// (v - lo) * scale truncated and clamped to 0 .. bins - 1, monotone in v, so every value of a
+// bin is below every value of a later bin. One bin when scale is 0.
+struct ValueBins {
+  double lo = 0.0, scale = 0.0;
+  int bins = 1;
+  ValueBins() = default;
+  // `bins` bins from min to max (one when they are equal).
+  ValueBins(double min, double max, int bins);
+  int of(double v) const {
+    return static_cast<int>(std::min(std::max(0.0, (v - lo) * scale), bins - 1.0));
+  }
+};
 // Elements first .. last (0-based, first <= last < values.size()) of `values` in ascending
 // order, the values std::sort would put there, into `out` (resized). Large sets are counted into
-// equal-width bins between their min and max (bin of v: (v - min) * bins / (max - min),
-// truncated: monotone in v, so every value of a bin is below every value of a later one) and
-// only the bins that hold ranks first .. last are sorted (std::nth_element, std::sort): a
-// selection in a few passes instead of nth_element's partitions.
+// ValueBins between their min and max and only the bins that hold ranks first .. last are sorted
+// (std::nth_element, std::sort): a selection in a few passes instead of nth_element's partitions.
 void rank_range(const std::vector<double>& values, std::size_t first, std::size_t last,
                 std::vector<double>& out);
 // Element k of `values` in ascending order (rank_range of k .. k; scratch: its buffer).
 double rank_value(const std::vector<double>& values, std::size_t k, std::vector<double>& scratch);
 
-// reassign_bleed_pixels' band medians (docs/perception.md, "Colour bleed"): one channel's median
-// (element m / 2 of the m values in ascending order, as surface_colour's) once k of a region's n
-// values are removed or k values are added lies between the region's ranks (n - k) / 2 and
-// (n + k) / 2, so it follows from those ranks and the k values alone. RankWindow holds those
-// ranks (ascending, clamped to the n values) for every k up to the one it was built for.
-struct RankWindow {
-  std::size_t n = 0, first = 0;
-  std::vector<double> values;  // ranks first .. first + values.size() - 1
-  double at(std::size_t rank) const { return values[rank - first]; }
+// reassign_bleed_pixels' band medians (docs/perception.md, "Colour bleed"): one channel's
+// median (element m / 2 of the m values in ascending order, as surface_colour's) of a region
+// without a band of its pixels, or of a region with a band of another's, from the region's values
+// grouped by ValueBins (about 8 a bin): the bin counts less or plus the band's give the bin that
+// holds the median, and only that bin's values are sorted.
+struct BinnedValues {
+  ValueBins bins;
+  std::vector<std::uint32_t> start;  // bin b holds values[start[b] .. start[b + 1])
+  std::vector<double> values;        // grouped by bin
 };
-// k_max: the largest k the window will be asked about.
-RankWindow rank_window(const std::vector<double>& values, std::size_t k_max);
-// The median of the window's n values without `removed` (ascending, k of the n values, k < n,
-// k <= the window's k_max): exactly element (n - k) / 2 of the rest.
-double median_without(const RankWindow& w, const std::vector<double>& removed);
-// The median of the window's n values (n > 0) with `added` (ascending, k <= the window's k_max
-// values from anywhere): exactly element (n + k) / 2 of the union.
-double median_with(const RankWindow& w, const std::vector<double>& added);
+BinnedValues binned_values(const std::vector<double>& values);
+// Buffers of the two queries.
+struct BinScratch {
+  std::vector<std::uint32_t> count;
+  std::vector<double> a, b;
+};
+// Exactly element (n - k) / 2 of the n values without `removed` (k of them, any order, k < n);
+// with none removed, the median of the n values.
+double median_without(const BinnedValues& w, const std::vector<double>& removed,
+                      BinScratch& scratch);
+// Exactly element (n + k) / 2 of the n values with `added` (k values from anywhere, any order).
+double median_with(const BinnedValues& w, const std::vector<double>& added, BinScratch& scratch);
 
 // PCL statistical outlier removal; returns the indices (into the columns of points) kept.
 std::vector<int> statistical_inliers(const Eigen::Matrix3Xd& points, int k, double stddev);

@@ -569,8 +569,10 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
 
 namespace {
 // rank_range's bin count, and the set size under which it sorts the whole set.
-constexpr std::size_t kRankBins = 1024;
+constexpr int kRankBins = 1024;
 constexpr std::size_t kRankBinsFromSize = 256;
+// BinnedValues' values per bin.
+constexpr std::size_t kValuesPerBin = 8;
 
 // Keeps ranks first .. last of g, in ascending order.
 void keep_ranks(std::vector<double>& g, std::size_t first, std::size_t last) {
@@ -584,42 +586,58 @@ void keep_ranks(std::vector<double>& g, std::size_t first, std::size_t last) {
   g.erase(l + 1, g.end());
   g.erase(g.begin(), f);
 }
+
+// Min and max of a non-empty set in four independent lanes (std::minmax_element branches on
+// every value).
+std::pair<double, double> min_max(const std::vector<double>& values) {
+  const std::size_t n = values.size();
+  std::array<double, 4> lo, hi;
+  lo.fill(values[0]);
+  hi.fill(values[0]);
+  const std::size_t n4 = n - n % 4;
+  for (std::size_t i = 0; i < n4; i += 4)
+    for (std::size_t t = 0; t < 4; ++t) {
+      lo[t] = std::min(lo[t], values[i + t]);
+      hi[t] = std::max(hi[t], values[i + t]);
+    }
+  for (std::size_t i = n4; i < n; ++i) {
+    lo[0] = std::min(lo[0], values[i]);
+    hi[0] = std::max(hi[0], values[i]);
+  }
+  return {std::min(std::min(lo[0], lo[1]), std::min(lo[2], lo[3])),
+          std::max(std::max(hi[0], hi[1]), std::max(hi[2], hi[3]))};
+}
+
+// Bin of every value and the count of every bin.
+void count_bins(const ValueBins& bins, const std::vector<double>& values,
+                std::vector<std::uint16_t>& bin, std::vector<std::uint32_t>& count) {
+  bin.resize(values.size());
+  count.assign(static_cast<std::size_t>(bins.bins), 0);
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    bin[i] = static_cast<std::uint16_t>(bins.of(values[i]));
+    ++count[bin[i]];
+  }
+}
 }  // namespace
+
+ValueBins::ValueBins(double min, double max, int n_bins) : lo(min), bins(n_bins) {
+  scale = static_cast<double>(n_bins) / (max - min);
+  if (!std::isfinite(scale) || n_bins <= 1) scale = 0.0, bins = 1;
+}
 
 void rank_range(const std::vector<double>& values, std::size_t first, std::size_t last,
                 std::vector<double>& out) {
   const std::size_t n = values.size();
-  // Min and max in four independent lanes (std::minmax_element branches on every value).
-  std::array<double, 4> lo4, hi4;
-  lo4.fill(values[0]);
-  hi4.fill(values[0]);
-  const std::size_t n4 = n - n % 4;
-  for (std::size_t i = 0; i < n4; i += 4)
-    for (std::size_t t = 0; t < 4; ++t) {
-      lo4[t] = std::min(lo4[t], values[i + t]);
-      hi4[t] = std::max(hi4[t], values[i + t]);
-    }
-  for (std::size_t i = n4; i < n; ++i) {
-    lo4[0] = std::min(lo4[0], values[i]);
-    hi4[0] = std::max(hi4[0], values[i]);
-  }
-  const double lo = std::min(std::min(lo4[0], lo4[1]), std::min(lo4[2], lo4[3]));
-  const double hi = std::max(std::max(hi4[0], hi4[1]), std::max(hi4[2], hi4[3]));
-  const double scale = static_cast<double>(kRankBins) / (hi - lo);
-  if (n < kRankBinsFromSize || !std::isfinite(scale)) {  // small, or all values equal
+  const auto [lo, hi] = min_max(values);
+  const ValueBins bins(lo, hi, kRankBins);
+  if (n < kRankBinsFromSize || bins.bins == 1) {  // small, or all values equal
     out = values;
     keep_ranks(out, first, last);
     return;
   }
-  // Bins in 0 .. kRankBins (the max may round to kRankBins: it joins the last bin).
-  constexpr int kLastBin = static_cast<int>(kRankBins) - 1;
-  std::vector<std::uint16_t> bin(n);
-  std::array<std::uint32_t, kRankBins> count{};
-  for (std::size_t i = 0; i < n; ++i) {
-    bin[i] =
-        static_cast<std::uint16_t>(std::min(kLastBin, static_cast<int>((values[i] - lo) * scale)));
-    ++count[bin[i]];
-  }
+  std::vector<std::uint16_t> bin;
+  std::vector<std::uint32_t> count;
+  count_bins(bins, values, bin, count);
   // The bins holding ranks first and last, and the number of values below the first of them.
   std::size_t below = 0, b_first = 0;
   while (below + count[b_first] <= first) below += count[b_first++];
@@ -641,6 +659,77 @@ void rank_range(const std::vector<double>& values, std::size_t first, std::size_
 double rank_value(const std::vector<double>& values, std::size_t k, std::vector<double>& scratch) {
   rank_range(values, k, k, scratch);
   return scratch[0];
+}
+
+BinnedValues binned_values(const std::vector<double>& values) {
+  BinnedValues w;
+  if (values.empty()) {
+    w.start.assign(2, 0);
+    return w;
+  }
+  const auto [lo, hi] = min_max(values);
+  w.bins = ValueBins(lo, hi,
+                     static_cast<int>(std::clamp<std::size_t>(
+                         values.size() / kValuesPerBin, 1, static_cast<std::size_t>(kRankBins))));
+  std::vector<std::uint16_t> bin;
+  std::vector<std::uint32_t> count;
+  count_bins(w.bins, values, bin, count);
+  w.start.assign(count.size() + 1, 0);
+  for (std::size_t b = 0; b < count.size(); ++b) w.start[b + 1] = w.start[b] + count[b];
+  std::vector<std::uint32_t> next(w.start.begin(), w.start.end() - 1);
+  w.values.resize(values.size());
+  for (std::size_t i = 0; i < values.size(); ++i) w.values[next[bin[i]]++] = values[i];
+  return w;
+}
+
+double median_without(const BinnedValues& w, const std::vector<double>& removed,
+                      BinScratch& scratch) {
+  // The bin where the rest's count first passes h, then the rest's element of that bin.
+  const std::size_t h = (w.values.size() - removed.size()) / 2;
+  scratch.count.assign(static_cast<std::size_t>(w.bins.bins), 0);
+  for (double v : removed) ++scratch.count[static_cast<std::size_t>(w.bins.of(v))];
+  std::size_t below = 0, b = 0;
+  for (;; ++b) {
+    const std::size_t in_bin = w.start[b + 1] - w.start[b] - scratch.count[b];
+    if (below + in_bin > h) break;
+    below += in_bin;
+  }
+  scratch.a.assign(w.values.begin() + w.start[b], w.values.begin() + w.start[b + 1]);
+  scratch.b.clear();
+  for (double v : removed)
+    if (static_cast<std::size_t>(w.bins.of(v)) == b) scratch.b.push_back(v);
+  std::sort(scratch.a.begin(), scratch.a.end());
+  std::sort(scratch.b.begin(), scratch.b.end());
+  // The bin's values less the removed ones (a sub-multiset, both ascending).
+  std::size_t t = h - below, j = 0;
+  for (double v : scratch.a) {
+    if (j < scratch.b.size() && scratch.b[j] == v) {
+      ++j;
+      continue;
+    }
+    if (t-- == 0) return v;
+  }
+  return scratch.a.back();  // not reached: the bin holds element h of the rest
+}
+
+double median_with(const BinnedValues& w, const std::vector<double>& added, BinScratch& scratch) {
+  // The bin where the union's count first passes h (added values beyond the set's range fall in
+  // its first or last bin), then the union's element of that bin.
+  const std::size_t h = (w.values.size() + added.size()) / 2;
+  scratch.count.assign(static_cast<std::size_t>(w.bins.bins), 0);
+  for (double v : added) ++scratch.count[static_cast<std::size_t>(w.bins.of(v))];
+  std::size_t below = 0, b = 0;
+  for (;; ++b) {
+    const std::size_t in_bin = w.start[b + 1] - w.start[b] + scratch.count[b];
+    if (below + in_bin > h) break;
+    below += in_bin;
+  }
+  scratch.a.assign(w.values.begin() + w.start[b], w.values.begin() + w.start[b + 1]);
+  for (double v : added)
+    if (static_cast<std::size_t>(w.bins.of(v)) == b) scratch.a.push_back(v);
+  const auto nth = scratch.a.begin() + static_cast<std::ptrdiff_t>(h - below);
+  std::nth_element(scratch.a.begin(), nth, scratch.a.end());
+  return *nth;
 }
 
 namespace {
@@ -665,89 +754,6 @@ std::pair<double, double> median_and_spread(std::vector<double>& values,
 }
 }  // namespace
 
-namespace {
-// Per-channel median of the chromaticities of the given crop pixels (surface_colour's chroma,
-// from precomputed chromaticities).
-Eigen::Vector3d chroma_median(const std::vector<Eigen::Vector3d>& chroma,
-                              const std::vector<std::uint32_t>& js, std::vector<double>& values,
-                              std::vector<double>& scratch) {
-  const std::size_t n = js.size();
-  Eigen::Vector3d median = Eigen::Vector3d::Zero();
-  if (n == 0) return median;
-  values.resize(n);
-  for (int e = 0; e < 3; ++e) {
-    for (std::size_t k = 0; k < n; ++k) values[k] = chroma[js[k]](e);
-    median(e) = rank_value(values, n / 2, scratch);
-  }
-  return median;
-}
-
-}  // namespace
-
-RankWindow rank_window(const std::vector<double>& values, std::size_t k_max) {
-  RankWindow w;
-  w.n = values.size();
-  if (w.n == 0) return w;
-  const std::size_t k = std::min(k_max, w.n);
-  w.first = (w.n - k) / 2;
-  rank_range(values, w.first, std::min((w.n + k) / 2, w.n - 1), w.values);
-  return w;
-}
-
-namespace {
-// Values below rank w.first are <= its front, above its last rank >= its back; so the number of
-// the n values <= v is exact from the window for front <= v < back, and for v >= back too when
-// the window reaches the top rank.
-std::size_t count_at_most(const RankWindow& w, double v) {
-  return w.first + static_cast<std::size_t>(std::upper_bound(w.values.begin(), w.values.end(), v) -
-                                            w.values.begin());
-}
-std::size_t count_at_most(const std::vector<double>& sorted, double v) {
-  return static_cast<std::size_t>(std::upper_bound(sorted.begin(), sorted.end(), v) -
-                                  sorted.begin());
-}
-// The smallest of the ascending `candidates` below `below` with `reaches` true, or nullopt;
-// `reaches` is monotone (false then true) over them.
-template <class Reaches>
-std::optional<double> first_reaching(const std::vector<double>& candidates, double below,
-                                     const Reaches& reaches) {
-  const auto end = std::lower_bound(candidates.begin(), candidates.end(), below);
-  const auto it =
-      std::partition_point(candidates.begin(), end, [&](double v) { return !reaches(v); });
-  if (it == end) return std::nullopt;
-  return *it;
-}
-}  // namespace
-
-double median_without(const RankWindow& w, const std::vector<double>& removed) {
-  // The rest's element h = (n - k) / 2 is the region's rank j for some j in h .. h + k, inside
-  // the window: the smallest window value v with (values <= v) - (removed <= v) > h. Counts are
-  // exact below the window's back; when no smaller value reaches, the back is the answer.
-  const std::size_t h = (w.n - removed.size()) / 2;
-  const std::optional<double> v = first_reaching(w.values, w.values.back(), [&](double x) {
-    return count_at_most(w, x) - count_at_most(removed, x) > h;
-  });
-  return v ? *v : w.values.back();
-}
-
-double median_with(const RankWindow& w, const std::vector<double>& added) {
-  // The union's element h = (n + k) / 2: the smallest value v of the window or of `added` with
-  // (values <= v) + (added <= v) > h. Below the window's front the count taken is first +
-  // (added <= v): exact when first is 0, else at most first + k <= h (the window was built for
-  // k_max >= k < n), so never reaching, as the true count; exact from the front up below the
-  // back, and everywhere when the window reaches the top rank, the only case where h can pass
-  // the back.
-  const std::size_t h = (w.n + added.size()) / 2;
-  const bool top = w.first + w.values.size() == w.n;
-  const double below = top ? std::numeric_limits<double>::infinity() : w.values.back();
-  const auto reaches = [&](double x) { return count_at_most(w, x) + count_at_most(added, x) > h; };
-  const std::optional<double> a = first_reaching(w.values, below, reaches);
-  const std::optional<double> b = first_reaching(added, below, reaches);
-  if (a && b) return std::min(*a, *b);
-  if (a || b) return a ? *a : *b;
-  return w.values.back();
-}
-
 std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop, int n_regions,
                                   const GroundingOptions& o, std::vector<int>& label) {
   if (rgb.rgb.empty() || n_regions <= 1 || !(o.surface_colour_min_difference > 0.0)) return 0;
@@ -761,11 +767,22 @@ std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop
       chroma[static_cast<std::size_t>(j)] =
           pixel_chroma(rgb, static_cast<std::size_t>(crop.full(j)));
     }
-  std::vector<double> scratch, values;
-  std::vector<Eigen::Vector3d> median(static_cast<std::size_t>(n_regions));
-  for (int k = 0; k < n_regions; ++k)
-    median[static_cast<std::size_t>(k)] =
-        chroma_median(chroma, region_px[static_cast<std::size_t>(k)], values, scratch);
+  // Each region's three channels, binned (BinnedValues): its medians, and below those of the
+  // regions with and without a band.
+  std::vector<double> values;
+  BinScratch scratch;
+  std::vector<std::array<BinnedValues, 3>> binned(static_cast<std::size_t>(n_regions));
+  std::vector<Eigen::Vector3d> median(static_cast<std::size_t>(n_regions), Eigen::Vector3d::Zero());
+  for (std::size_t k = 0; k < binned.size(); ++k) {
+    const std::vector<std::uint32_t>& px = region_px[k];
+    if (px.empty()) continue;
+    values.resize(px.size());
+    for (int e = 0; e < 3; ++e) {
+      for (std::size_t t = 0; t < px.size(); ++t) values[t] = chroma[px[t]](e);
+      binned[k][static_cast<std::size_t>(e)] = binned_values(values);
+      median[k](e) = median_without(binned[k][static_cast<std::size_t>(e)], {}, scratch);
+    }
+  }
   // A pixel j of region r fits region n better: nearer n's median than r's. (No test of the two
   // medians here: a region holding much of n's colour has its median pulled toward n's.)
   auto fits = [&](int j, int r, int n) {
@@ -811,23 +828,6 @@ std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop
   for (int j : queue)
     band[{label[static_cast<std::size_t>(j)], to[static_cast<std::size_t>(j)]}].push_back(
         static_cast<std::uint32_t>(j));
-  // Each region's three channels around its median (the ranks a band of up to its largest
-  // band's size can reach): the band medians below come from these and the band's own values.
-  std::vector<std::size_t> k_max(static_cast<std::size_t>(n_regions), 0);
-  for (const auto& [rn, js] : band)
-    for (int q : {rn.first, rn.second})
-      k_max[static_cast<std::size_t>(q)] = std::max(k_max[static_cast<std::size_t>(q)], js.size());
-  std::vector<std::array<RankWindow, 3>> window(static_cast<std::size_t>(n_regions));
-  for (int q = 0; q < n_regions; ++q) {
-    const std::vector<std::uint32_t>& px = region_px[static_cast<std::size_t>(q)];
-    if (k_max[static_cast<std::size_t>(q)] == 0 || px.empty()) continue;
-    for (int e = 0; e < 3; ++e) {
-      scratch.resize(px.size());
-      for (std::size_t t = 0; t < px.size(); ++t) scratch[t] = chroma[px[t]](e);
-      window[static_cast<std::size_t>(q)][static_cast<std::size_t>(e)] =
-          rank_window(scratch, k_max[static_cast<std::size_t>(q)]);
-    }
-  }
   std::size_t moved = 0;
   // r without the band and n with it, visited in place (the band's pixels of r are those whose
   // `to` is n) for their spreads, without copying either set.
@@ -859,13 +859,12 @@ std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop
     // distinct_surfaces(rest, grown): medians more than surface_colour_min_difference apart and
     // more than surface_colour_spread_factor x either spread.
     Eigen::Vector3d mr, mn;
+    values.resize(js.size());
     for (int e = 0; e < 3; ++e) {
-      scratch.resize(js.size());
-      for (std::size_t t = 0; t < js.size(); ++t) scratch[t] = chroma[js[t]](e);
-      std::sort(scratch.begin(), scratch.end());
+      for (std::size_t t = 0; t < js.size(); ++t) values[t] = chroma[js[t]](e);
       const auto ue = static_cast<std::size_t>(e);
-      mr(e) = median_without(window[static_cast<std::size_t>(r)][ue], scratch);
-      mn(e) = median_with(window[static_cast<std::size_t>(n)][ue], scratch);
+      mr(e) = median_without(binned[static_cast<std::size_t>(r)][ue], values, scratch);
+      mn(e) = median_with(binned[static_cast<std::size_t>(n)][ue], values, scratch);
     }
     const double d = (mr - mn).norm();
     const double limit = d / o.surface_colour_spread_factor;

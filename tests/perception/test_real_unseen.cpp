@@ -1,0 +1,362 @@
+// Frames we do not have, made from the five real captures (real_frames.hpp): the same camera
+// mirrored left-right, cropped (the table filling more of the view), relit (gain and offset on
+// the colour, clipped), re-noised at the RealSense depth noise level, stored in a finer depth
+// unit, and resampled (a 320x240 and a 1280x960 camera). Each is a physically valid RGB-D frame
+// with its own intrinsics, and the hand annotations are carried over by the same pixel map (not
+// re-annotated, not taken from the code's output): every answer of the real-capture test must
+// hold, the known shortfalls included (asserted both ways, so a transform that fixes one shows
+// too). An answer that changes under a mirror is an order dependence or an asymmetric rule; under
+// a crop or a resampling, a rule tied to the image size rather than to the scene.
+// docs/perception.md, "Frames we do not have". Skipped when ../shared/real-captures is absent.
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <functional>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "real_frames.hpp"
+#include "tasc/core/rng.hpp"
+
+namespace {
+
+using tasc::Scene;
+using tasc::test::Frame;
+using tasc::test::Listed;
+using tasc::test::PixelBox;
+
+// A transform: the new frame, and where a pixel (u, v) of the original lands in it.
+struct Unseen {
+  std::string name;
+  std::function<Scene(const Scene&)> frame;
+  std::function<std::array<int, 2>(int u, int v, const Scene& original)> pixel;
+};
+
+std::array<int, 2> same_pixel(int u, int v, const Scene&) { return {u, v}; }
+
+cv::Mat rgb_mat(tasc::RgbImage& im) { return {im.height_px, im.width_px, CV_8UC3, im.rgb.data()}; }
+cv::Mat depth_mat(tasc::DepthImage& d) {
+  return {d.height_px, d.width_px, CV_16UC1, d.raw.data()};
+}
+
+// Images and camera of a new size; the caller fills the pixels and the intrinsics.
+Scene resized_like(const Scene& s, int width_px, int height_px) {
+  Scene t = s;
+  t.camera.width_px = t.rgb.width_px = t.depth.width_px = width_px;
+  t.camera.height_px = t.rgb.height_px = t.depth.height_px = height_px;
+  const std::size_t n = static_cast<std::size_t>(width_px) * static_cast<std::size_t>(height_px);
+  t.rgb.rgb.assign(3 * n, 0);
+  t.depth.raw.assign(n, 0);
+  return t;
+}
+
+// Left-right mirror: the image columns reversed, cx' = w - 1 - cx (a pixel u -> w - 1 - u). The
+// mirrored world is left-handed, but every rule of the grounding is about image neighbourhoods,
+// depths and colours, none about handedness: the answers must not change.
+Scene mirrored(const Scene& s) {
+  Scene t = s;
+  cv::flip(rgb_mat(const_cast<Scene&>(s).rgb), rgb_mat(t.rgb), 1);
+  cv::flip(depth_mat(const_cast<Scene&>(s).depth), depth_mat(t.depth), 1);
+  t.camera.K(0, 2) = s.camera.width_px - 1 - s.camera.K(0, 2);
+  return t;
+}
+
+// The window [u0, u0 + w) x [v0, v0 + h) of the frame: the principal point shifts by its origin.
+Scene cropped(const Scene& s, int u0, int v0, int w, int h) {
+  Scene t = resized_like(s, w, h);
+  const cv::Rect window(u0, v0, w, h);
+  rgb_mat(const_cast<Scene&>(s).rgb)(window).copyTo(rgb_mat(t.rgb));
+  depth_mat(const_cast<Scene&>(s).depth)(window).copyTo(depth_mat(t.depth));
+  t.camera.K(0, 2) -= u0;
+  t.camera.K(1, 2) -= v0;
+  return t;
+}
+
+// Colour c -> clip(gain * c + offset): a longer or shorter exposure, or haze.
+Scene relit(const Scene& s, double gain, double offset) {
+  Scene t = s;
+  rgb_mat(const_cast<Scene&>(s).rgb).convertTo(rgb_mat(t.rgb), CV_8UC3, gain, offset);
+  return t;
+}
+
+// RealSense D400 depth noise: RMS = z^2 * subpixel / (focal * baseline) for stereo depth, with
+// the D435's 50 mm baseline, 0.08 px subpixel accuracy and its depth imager's focal length (about
+// 380 px at 640 px wide, scaled with the width): 2.7 mm at 0.8 m. Added on top of the capture's
+// own noise (seeded), rounded to the depth unit; no reading stays no reading.
+constexpr double kStereoBaselineM = 0.050;
+constexpr std::uint64_t kNoiseSeed = 15;
+constexpr double kSubpixelRms = 0.08;
+constexpr double kDepthFocalPxAt640 = 380.0;
+Scene renoised(const Scene& s, std::uint64_t seed) {
+  Scene t = s;
+  tasc::Rng rng(seed);
+  const double focal_px = kDepthFocalPxAt640 * s.camera.width_px / 640.0;
+  for (std::uint16_t& raw : t.depth.raw) {
+    if (raw == 0) continue;
+    const double z_m = raw / s.depth.depth_scale;
+    const double sigma_m = z_m * z_m * kSubpixelRms / (focal_px * kStereoBaselineM);
+    const double noisy = std::round((z_m + rng.normal(0.0, sigma_m)) * s.depth.depth_scale);
+    raw = static_cast<std::uint16_t>(std::clamp(noisy, 1.0, 65535.0));
+  }
+  return t;
+}
+
+// The same depths in a finer unit (0.1 mm, as RealSense's high-accuracy presets and the D405
+// store them): raw x 10, depth_scale x 10; readings beyond the 16-bit range (6.5 m) become "no
+// reading", as the sensor would report them.
+constexpr int kFinerUnit = 10;
+Scene finer_depth_unit(const Scene& s) {
+  Scene t = s;
+  for (std::uint16_t& raw : t.depth.raw)
+    raw = raw * kFinerUnit > 65535 ? 0 : static_cast<std::uint16_t>(raw * kFinerUnit);
+  t.depth.depth_scale *= kFinerUnit;
+  t.camera.depth_scale *= kFinerUnit;
+  return t;
+}
+
+// A camera of half the resolution on the same lens: colour averaged over 2x2 blocks (OpenCV's
+// area resampling), depth the median of each block's valid readings (the RealSense decimation
+// filter), fx/2, fy/2, and the principal point where the block centres put it: u' = (u + 0.5)/2 -
+// 0.5.
+Scene half_resolution(const Scene& s) {
+  const int w = s.camera.width_px / 2, h = s.camera.height_px / 2;
+  Scene t = resized_like(s, w, h);
+  cv::resize(rgb_mat(const_cast<Scene&>(s).rgb), rgb_mat(t.rgb), cv::Size(w, h), 0, 0,
+             cv::INTER_AREA);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      std::array<std::uint16_t, 4> block{};
+      int n = 0;
+      for (int dv = 0; dv < 2; ++dv)
+        for (int du = 0; du < 2; ++du) {
+          const std::uint16_t raw =
+              s.depth.raw[static_cast<std::size_t>(2 * v + dv) * s.depth.width_px + 2 * u + du];
+          if (raw != 0) block[n++] = raw;
+        }
+      std::sort(block.begin(), block.begin() + n);
+      t.depth.raw[static_cast<std::size_t>(v) * w + u] = n == 0 ? 0 : block[(n - 1) / 2];
+    }
+  t.camera.K(0, 0) /= 2.0;
+  t.camera.K(1, 1) /= 2.0;
+  t.camera.K(0, 2) = (s.camera.K(0, 2) + 0.5) / 2.0 - 0.5;
+  t.camera.K(1, 2) = (s.camera.K(1, 2) + 0.5) / 2.0 - 0.5;
+  return t;
+}
+
+// A camera of twice the resolution: colour interpolated bilinearly, depth from the nearest
+// reading (no depth invented between an object and the background), 2 fx, 2 fy, u' = 2u + 0.5.
+Scene double_resolution(const Scene& s) {
+  const int w = 2 * s.camera.width_px, h = 2 * s.camera.height_px;
+  Scene t = resized_like(s, w, h);
+  cv::resize(rgb_mat(const_cast<Scene&>(s).rgb), rgb_mat(t.rgb), cv::Size(w, h), 0, 0,
+             cv::INTER_LINEAR);
+  cv::resize(depth_mat(const_cast<Scene&>(s).depth), depth_mat(t.depth), cv::Size(w, h), 0, 0,
+             cv::INTER_NEAREST);
+  t.camera.K(0, 0) *= 2.0;
+  t.camera.K(1, 1) *= 2.0;
+  t.camera.K(0, 2) = 2.0 * s.camera.K(0, 2) + 0.5;
+  t.camera.K(1, 2) = 2.0 * s.camera.K(1, 2) + 0.5;
+  return t;
+}
+
+// Crops as fractions of the frame: a strip off one side, or a centred window.
+struct Window {
+  double u0, v0, u1, v1;  // fractions of width and height
+};
+Unseen crop(const std::string& name, Window w) {
+  auto rect = [w](const Scene& s) {
+    const int u0 = static_cast<int>(std::lround(w.u0 * s.camera.width_px));
+    const int v0 = static_cast<int>(std::lround(w.v0 * s.camera.height_px));
+    const int u1 = static_cast<int>(std::lround(w.u1 * s.camera.width_px));
+    const int v1 = static_cast<int>(std::lround(w.v1 * s.camera.height_px));
+    return cv::Rect(u0, v0, u1 - u0, v1 - v0);
+  };
+  return {name,
+          [rect](const Scene& s) {
+            const cv::Rect r = rect(s);
+            return cropped(s, r.x, r.y, r.width, r.height);
+          },
+          [rect](int u, int v, const Scene& s) -> std::array<int, 2> {
+            const cv::Rect r = rect(s);
+            return {u - r.x, v - r.y};
+          }};
+}
+
+const std::vector<Unseen>& unseen_transforms() {
+  static const std::vector<Unseen> transforms = {
+      {"mirror", mirrored,
+       [](int u, int v, const Scene& s) -> std::array<int, 2> {
+         return {s.camera.width_px - 1 - u, v};
+       }},
+      crop("crop-left", {0.15, 0.0, 1.0, 1.0}),
+      crop("crop-right", {0.0, 0.0, 0.85, 1.0}),
+      crop("crop-top", {0.0, 0.15, 1.0, 1.0}),
+      crop("crop-bottom", {0.0, 0.0, 1.0, 0.85}),
+      crop("crop-centre", {0.1, 0.1, 0.9, 0.9}),
+      {"gain-0.8", [](const Scene& s) { return relit(s, 0.8, 0.0); }, same_pixel},
+      {"gain-1.2", [](const Scene& s) { return relit(s, 1.2, 0.0); }, same_pixel},
+      {"haze+20", [](const Scene& s) { return relit(s, 1.0, 20.0); }, same_pixel},
+      {"depth-noise", [](const Scene& s) { return renoised(s, kNoiseSeed); }, same_pixel},
+      {"depth-0.1mm", finer_depth_unit, same_pixel},
+      {"half-320x240", half_resolution,
+       [](int u, int v, const Scene&) -> std::array<int, 2> { return {u / 2, v / 2}; }},
+      {"double-1280x960", double_resolution,
+       [](int u, int v, const Scene&) -> std::array<int, 2> { return {2 * u, 2 * v}; }},
+  };
+  return transforms;
+}
+
+// What a transform changes, seen in the overlays (docs/perception.md, "Frames we do not have"):
+// recorded so that it cannot grow and a fix shows, asserted both ways like the capture's own
+// shortfalls.
+struct Changed {
+  const char* frame;
+  const char* transform;
+  std::vector<const char*> lost;                             // listed objects without a node
+  std::vector<std::pair<const char*, const char*>> merged;  // listed pairs sharing a node
+  std::vector<std::pair<const char*, const char*>> apart;   // the capture's known merges undone
+  std::size_t extra_spurious = 0;                            // more nodes holding no listed object
+};
+const std::vector<Changed>& changed_answers() {
+  static const std::vector<Changed> changed = {
+      // Overexposed: the marker's white body saturates and comes within the table colour model.
+      {"table_e", "gain-1.2", {"black marker"}, {}, {}, 0},
+      // Twice the sensor's noise: the black marker (1.5 mm above the table in the capture) gets
+      // noise candidates beside it; the toy block leaves the long container for the back cup.
+      {"table_d", "depth-noise", {}, {}, {}, 1},
+      {"table_e",
+       "depth-noise",
+       {"black marker"},
+       {{"purple cup (back)", "toy block"}},
+       {{"toy block", "long container"}},
+       0},
+      // Half resolution: objects in two nodes (the dark blue cup's inside, the meat can's lid,
+      // the white mug's handle); the green marker under the minimum visible area.
+      {"table_a", "half-320x240", {}, {}, {}, 2},
+      {"table_c", "half-320x240", {}, {}, {}, 1},
+      {"table_e", "half-320x240", {"green marker"}, {}, {}, 0},
+      // Double resolution (depth upsampled nearest: 2x2 blocks, no finer edges than the capture).
+      {"table_c", "double-1280x960", {}, {{"drill", "dark blue mug"}}, {}, 0},
+      {"table_e", "double-1280x960", {"green marker"}, {{"robot tin", "eraser"}}, {}, 0},
+  };
+  return changed;
+}
+
+bool same_pair(const std::pair<const char*, const char*>& a,
+               const std::pair<const char*, const char*>& b) {
+  const std::string a0 = a.first, a1 = a.second;
+  return (a0 == b.first && a1 == b.second) || (a0 == b.second && a1 == b.first);
+}
+
+// The capture's shortfalls with the transform's changes.
+void apply_changes(Frame& g, const std::string& frame, const std::string& transform) {
+  for (const Changed& c : changed_answers()) {
+    if (frame != c.frame || transform != c.transform) continue;
+    g.known_lost.insert(g.known_lost.end(), c.lost.begin(), c.lost.end());
+    g.known_merged.insert(g.known_merged.end(), c.merged.begin(), c.merged.end());
+    for (const auto& a : c.apart)
+      g.known_merged.erase(std::remove_if(g.known_merged.begin(), g.known_merged.end(),
+                                          [&](const auto& m) { return same_pair(a, m); }),
+                           g.known_merged.end());
+    g.known_extra_spurious += c.extra_spurious;
+  }
+}
+
+bool names(const std::vector<const char*>& cut, const char* name) {
+  return std::any_of(cut.begin(), cut.end(), [&](const char* c) { return std::string(c) == name; });
+}
+
+PixelBox carried_box(const PixelBox& b, const Unseen& t, const Scene& original) {
+  const auto p = t.pixel(b.u0, b.v0, original);
+  const auto q = t.pixel(b.u1, b.v1, original);
+  return {std::min(p[0], q[0]), std::min(p[1], q[1]), std::max(p[0], q[0]), std::max(p[1], q[1])};
+}
+
+// An annotated object stays listed when its box, carried over, lies inside the new frame and
+// keeps this margin from every border the transform made (a crop's edge); a side that touched
+// the capture's own border (table_c's cracker box at the top) may touch it still.
+constexpr int kCropMarginPx = 2;
+bool cut_by(const PixelBox& box, const PixelBox& frame, const PixelBox& capture) {
+  const std::array<int, 4> b{box.u0, box.v0, -box.u1, -box.v1};
+  const std::array<int, 4> f{frame.u0, frame.v0, -frame.u1, -frame.v1};
+  const std::array<int, 4> c{capture.u0, capture.v0, -capture.u1, -capture.v1};
+  for (int side = 0; side < 4; ++side) {
+    if (b[side] < f[side]) return true;  // outside the new frame
+    if (b[side] < f[side] + kCropMarginPx && b[side] >= c[side] + kCropMarginPx) return true;
+  }
+  return false;
+}
+
+Frame carried_over(const Frame& f, const Unseen& t, const Scene& original, const Scene& image) {
+  Frame g;
+  g.name = f.name + "/" + t.name;
+  g.known_extra_spurious = f.known_extra_spurious;
+  const PixelBox frame{0, 0, image.camera.width_px - 1, image.camera.height_px - 1};
+  const PixelBox capture = carried_box(
+      {0, 0, original.camera.width_px - 1, original.camera.height_px - 1}, t, original);
+  std::vector<const char*> cut;
+  for (const Listed& o : f.objects) {
+    const PixelBox box = carried_box(o.box, t, original);
+    if (cut_by(box, frame, capture)) {
+      cut.push_back(o.name);
+      continue;
+    }
+  const auto p = t.pixel(o.u, o.v, original);
+    g.objects.push_back({o.name, p[0], p[1], box, o.on});
+  }
+  g.cut = cut.size();
+  std::printf("%s: %zu listed, %zu cut by the new border\n", g.name.c_str(), g.objects.size(),
+              g.cut);
+  for (const char* n : f.known_lost)
+    if (!names(cut, n)) g.known_lost.push_back(n);
+  for (const auto& m : f.known_merged)
+    if (!names(cut, m.first) && !names(cut, m.second)) g.known_merged.push_back(m);
+  apply_changes(g, f.name, t.name);
+  return g;
+}
+
+class UnseenFrames : public ::testing::TestWithParam<std::tuple<std::string, std::string>> {};
+
+TEST_P(UnseenFrames, SameAnswers) {
+  if (!tasc::test::captures_present())
+    GTEST_SKIP() << "no real captures at " << tasc::test::captures_dir();
+  const auto& [frame_name, transform_name] = GetParam();
+  const Scene original = tasc::test::load_real_frame(frame_name);
+  const auto& ts = unseen_transforms();
+  const Unseen& t = *std::find_if(ts.begin(), ts.end(),
+                                  [&](const Unseen& u) { return u.name == transform_name; });
+  const Scene image = t.frame(original);
+  tasc::test::ground_and_check(
+      image, carried_over(tasc::test::real_frame(frame_name), t, original, image));
+}
+
+std::vector<std::string> transform_names() {
+  std::vector<std::string> n;
+  for (const Unseen& t : unseen_transforms()) n.push_back(t.name);
+  return n;
+}
+
+std::string unseen_test_name(
+    const ::testing::TestParamInfo<std::tuple<std::string, std::string>>& info) {
+  std::string n = std::get<0>(info.param) + "_" + std::get<1>(info.param);
+  for (char& c : n)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return n;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    RealCaptures, UnseenFrames,
+    ::testing::Combine(::testing::Values("table_a", "table_b", "table_c", "table_d", "table_e"),
+                       ::testing::ValuesIn(transform_names())),
+    unseen_test_name);
+
+}  // namespace

@@ -133,6 +133,9 @@ SceneOutcome build_one(const Scene& scene, VlmProvider& vlm, const BuildGraphArg
   // folders (synthetic, sharp depth) keep the depth-step components (docs/perception.md).
   o.grounding.object_split =
       a.object_split_choice.value_or(a.capture ? ObjectSplit::kWatershedLccp : ObjectSplit::kDepth);
+  // Captures: a real table is not quite flat, so RANSAC's winning plane depends on its sample;
+  // the plane refitted to its region does not (docs/perception.md, "Frames we do not have").
+  o.grounding.plane_refit = a.capture;
   o.grounding.seed = a.seed;
   o.prompt_folder = a.prompts;
   const auto t_start = std::chrono::steady_clock::now();

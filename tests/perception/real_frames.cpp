@@ -130,8 +130,7 @@ int node_at(const std::vector<GroundedObject>& objects, int width_px, int u, int
 // Debug image of the segmentation before merges and filters (TASC_PERCEPTION_OVERLAY_DIR): each
 // segment of the split in its own colour over the dimmed RGB, candidate pixels that may not seed
 // a region darker, the chosen table's region tinted blue.
-void write_stage_image(const Scene& scene, const GroundingOptions& o,
-                       const fs::path& path) {
+void write_stage_image(const Scene& scene, const GroundingOptions& o, const fs::path& path) {
   namespace pd = perception_detail;
   DepthToCloudOptions dc;
   dc.min_depth_m = o.min_depth_m;
@@ -171,7 +170,8 @@ bool listed_in(const std::vector<const char*>& names, const std::string& name) {
 
 }  // namespace
 
-void check_listed_objects(const Frame& f, int width_px, const std::vector<GroundedObject>& objects) {
+void check_listed_objects(const Frame& f, int width_px,
+                          const std::vector<GroundedObject>& objects) {
   std::map<std::string, int> node_of;            // listed object -> node (-1: none)
   std::map<int, std::vector<std::string>> held;  // node -> listed objects in it
   for (const Listed& o : f.objects) {
@@ -204,6 +204,11 @@ void check_listed_objects(const Frame& f, int width_px, const std::vector<Ground
     EXPECT_TRUE(node_of[x] >= 0 && node_of[x] == node_of[y])
         << f.name << ": " << x << " and " << y << " are apart now; update known_merged";
   std::size_t spurious = objects.size() - held.size();
+  std::size_t lost = 0, shared = 0;
+  for (const auto& [name, k] : node_of) lost += k < 0 ? 1 : 0;
+  for (const auto& [k, names] : held) shared += names.size() - 1;
+  std::printf("%s: %zu nodes, %zu listed objects without a node, %zu sharing one, %zu spurious\n",
+              f.name.c_str(), objects.size(), lost, shared, spurious);
   for (const auto& [k, names] : held)
     for (std::size_t i = 0; i < names.size(); ++i)
       for (std::size_t j = i + 1; j < names.size(); ++j)
@@ -234,6 +239,7 @@ void ground_and_check(const Scene& scene, const Frame& f) {
   if (std::getenv("TASC_PERCEPTION_DEBUG")) spdlog::set_level(spdlog::level::debug);
   GroundingOptions options;
   options.object_split = ObjectSplit::kWatershedLccp;  // what build-graph uses for captures
+  options.plane_refit = true;                          // (cli/build_graph.cpp)
   if (const char* o = std::getenv("TASC_PERCEPTION_OUTLIERS"))
     options.outlier_removal = *outlier_removal_from_string(o);
   const GroundingResult r = ground_objects(scene, options);
@@ -260,6 +266,5 @@ void ground_and_check(const Scene& scene, const Frame& f) {
         << g.label;  // table_d: glossy table remnants widen one box
   }
 }
-
 
 }  // namespace tasc::test

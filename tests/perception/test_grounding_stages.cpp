@@ -9,6 +9,8 @@
 #include <set>
 #include <tuple>
 
+#include <Eigen/SVD>
+
 #include "organized_grid.hpp"
 #include "tasc/core/rng.hpp"
 #include "tasc/perception/perception_internal.hpp"
@@ -1759,4 +1761,68 @@ TEST(GroundingStages, SupportTopBeyondItsChildJoinsTheSupport) {
   pd::support_heights(off.clusters, t, no_gap);
   pd::join_support_remnants(off.clusters, t, no_gap);
   EXPECT_EQ(off.clusters[2].pixels.size(), 26u * 8u);
+}
+
+namespace {
+
+// A table 1 m below the camera, bowed by up to 6 mm across the view (a real table is not quite
+// flat: within RANSAC's 1 cm band, but each hypothesis's band holds other points), with a box on
+// its left: depth z(u, v); mirrored = the same scene seen with the image columns reversed (the
+// principal point is the image centre, so the mirror is x -> -x in the camera frame).
+double bowed_table_z(int u, int v) {
+  const double x = (u - 0.5 * (kW - 1)) / (0.5 * kW), y = (v - 0.5 * (kH - 1)) / (0.5 * kH);
+  if (in_rect(u, v, 15, 30, 40, 60)) return kTableZ - 0.05;  // a box 5 cm high
+  return kTableZ + 0.004 * x * x + 0.002 * y * y * y + 0.0015 * x;
+}
+
+// The orthogonal least-squares plane of the region's points by a second algorithm: the right
+// singular vector of the centred points' matrix with the smallest singular value (Eigen's
+// JacobiSVD), toward the camera.
+std::pair<Eigen::Vector3d, double> least_squares_plane(const PointCloud& c,
+                                                       const std::vector<std::uint8_t>& region) {
+  std::vector<int> idx;
+  for (int i = 0; i < kW * kH; ++i)
+    if (region[static_cast<std::size_t>(i)]) idx.push_back(i);
+  Eigen::MatrixX3d a(static_cast<Eigen::Index>(idx.size()), 3);
+  for (std::size_t k = 0; k < idx.size(); ++k)
+    a.row(static_cast<Eigen::Index>(k)) = c.points.col(idx[k]).transpose();
+  const Eigen::RowVector3d mean = a.colwise().mean();
+  a.rowwise() -= mean;
+  Eigen::Vector3d n = Eigen::JacobiSVD<Eigen::MatrixX3d>(a, Eigen::ComputeThinV).matrixV().col(2);
+  double d = -n.dot(mean.transpose());
+  if (d < 0.0) n = -n, d = -d;
+  return {n, d};
+}
+
+}  // namespace
+
+TEST(GroundingStages, RefittedPlaneIsItsRegionsLeastSquaresPlaneWhateverTheSample) {
+  const PointCloud cloud = tasc::test::organized_cloud(bowed_table_z);
+  const PointCloud mirrored =
+      tasc::test::organized_cloud([](int u, int v) { return bowed_table_z(kW - 1 - u, v); });
+  GroundingOptions o;
+  o.plane_refit = true;
+  const auto plane = pd::find_support_plane(cloud, tasc::test::grid_camera(), std::nullopt, {}, o);
+  const auto mplane =
+      pd::find_support_plane(mirrored, tasc::test::grid_camera(), std::nullopt, {}, o);
+  ASSERT_TRUE(plane && mplane);
+  // A fixpoint: the plane is the least-squares plane of its own region, and the region is every
+  // table pixel (all within 1 cm of it), not the box.
+  const auto [n_ls, d_ls] = least_squares_plane(cloud, plane->table_px);
+  EXPECT_NEAR(plane->n_cam.dot(n_ls), 1.0, 1e-12);  // within 1.4 microradians
+  EXPECT_NEAR(plane->d, d_ls, 1e-9);
+  std::size_t table_pixels = 0;
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      const bool box = in_rect(u, v, 15, 30, 40, 60);
+      table_pixels += box ? 0 : 1;
+      EXPECT_EQ(plane->table_px[static_cast<std::size_t>(px(u, v))], box ? 0 : 1) << u << " " << v;
+    }
+  EXPECT_EQ(plane->inliers, table_pixels);
+  // The mirrored scene's strided RANSAC sample holds the other columns (odd for even), yet the
+  // refitted plane is the mirror image: n = (-nx, ny, nz), the same d.
+  EXPECT_NEAR(mplane->n_cam.x(), -plane->n_cam.x(), 1e-9);
+  EXPECT_NEAR(mplane->n_cam.y(), plane->n_cam.y(), 1e-9);
+  EXPECT_NEAR(mplane->n_cam.z(), plane->n_cam.z(), 1e-9);
+  EXPECT_NEAR(mplane->d, plane->d, 1e-9);
 }

@@ -44,9 +44,7 @@ struct Unseen {
 std::array<int, 2> same_pixel(int u, int v, const Scene&) { return {u, v}; }
 
 cv::Mat rgb_mat(tasc::RgbImage& im) { return {im.height_px, im.width_px, CV_8UC3, im.rgb.data()}; }
-cv::Mat depth_mat(tasc::DepthImage& d) {
-  return {d.height_px, d.width_px, CV_16UC1, d.raw.data()};
-}
+cv::Mat depth_mat(tasc::DepthImage& d) { return {d.height_px, d.width_px, CV_16UC1, d.raw.data()}; }
 
 // Images and camera of a new size; the caller fills the pixels and the intrinsics.
 Scene resized_like(const Scene& s, int width_px, int height_px) {
@@ -208,9 +206,13 @@ const std::vector<Unseen>& unseen_transforms() {
       {"depth-noise", [](const Scene& s) { return renoised(s, kNoiseSeed); }, same_pixel},
       {"depth-0.1mm", finer_depth_unit, same_pixel},
       {"half-320x240", half_resolution,
-       [](int u, int v, const Scene&) -> std::array<int, 2> { return {u / 2, v / 2}; }},
+       [](int u, int v, const Scene&) -> std::array<int, 2> {
+         return {u / 2, v / 2};
+       }},
       {"double-1280x960", double_resolution,
-       [](int u, int v, const Scene&) -> std::array<int, 2> { return {2 * u, 2 * v}; }},
+       [](int u, int v, const Scene&) -> std::array<int, 2> {
+         return {2 * u, 2 * v};
+       }},
   };
   return transforms;
 }
@@ -221,17 +223,16 @@ const std::vector<Unseen>& unseen_transforms() {
 struct Changed {
   const char* frame;
   const char* transform;
-  std::vector<const char*> lost;                             // listed objects without a node
+  std::vector<const char*> lost;                            // listed objects without a node
   std::vector<std::pair<const char*, const char*>> merged;  // listed pairs sharing a node
   std::vector<std::pair<const char*, const char*>> apart;   // the capture's known merges undone
-  std::size_t extra_spurious = 0;                            // more nodes holding no listed object
+  std::size_t extra_spurious = 0;                           // more nodes holding no listed object
 };
 const std::vector<Changed>& changed_answers() {
   static const std::vector<Changed> changed = {
-      // Overexposed: the marker's white body saturates and comes within the table colour model.
-      {"table_e", "gain-1.2", {"black marker"}, {}, {}, 0},
-      // Twice the sensor's noise: the black marker (1.5 mm above the table in the capture) gets
-      // noise candidates beside it; the toy block leaves the long container for the back cup.
+      // Twice the sensor's noise: the black marker (1.5 mm above the table in the capture, found
+      // by its colour alone) gets noise candidates beside it and is no longer a bar lying alone;
+      // the toy block leaves the long container for the back cup; table_d gains a speck node.
       {"table_d", "depth-noise", {}, {}, {}, 1},
       {"table_e",
        "depth-noise",
@@ -240,13 +241,14 @@ const std::vector<Changed>& changed_answers() {
        {{"toy block", "long container"}},
        0},
       // Half resolution: objects in two nodes (the dark blue cup's inside, the meat can's lid,
-      // the white mug's handle); the green marker under the minimum visible area.
+      // the white mug's handle; the cashew can's lid, the purple cup's rim).
       {"table_a", "half-320x240", {}, {}, {}, 2},
+      {"table_b", "half-320x240", {}, {}, {}, 1},
       {"table_c", "half-320x240", {}, {}, {}, 1},
-      {"table_e", "half-320x240", {"green marker"}, {}, {}, 0},
-      // Double resolution (depth upsampled nearest: 2x2 blocks, no finer edges than the capture).
+      // Double resolution (depth upsampled nearest: 2x2 blocks, no finer edges than the capture):
+      // the drill and the mug meet in one node; the black marker's bar is not found.
       {"table_c", "double-1280x960", {}, {{"drill", "dark blue mug"}}, {}, 0},
-      {"table_e", "double-1280x960", {"green marker"}, {{"robot tin", "eraser"}}, {}, 0},
+      {"table_e", "double-1280x960", {"black marker"}, {}, {}, 0},
   };
   return changed;
 }
@@ -301,8 +303,8 @@ Frame carried_over(const Frame& f, const Unseen& t, const Scene& original, const
   g.name = f.name + "/" + t.name;
   g.known_extra_spurious = f.known_extra_spurious;
   const PixelBox frame{0, 0, image.camera.width_px - 1, image.camera.height_px - 1};
-  const PixelBox capture = carried_box(
-      {0, 0, original.camera.width_px - 1, original.camera.height_px - 1}, t, original);
+  const PixelBox capture =
+      carried_box({0, 0, original.camera.width_px - 1, original.camera.height_px - 1}, t, original);
   std::vector<const char*> cut;
   for (const Listed& o : f.objects) {
     const PixelBox box = carried_box(o.box, t, original);
@@ -310,7 +312,7 @@ Frame carried_over(const Frame& f, const Unseen& t, const Scene& original, const
       cut.push_back(o.name);
       continue;
     }
-  const auto p = t.pixel(o.u, o.v, original);
+    const auto p = t.pixel(o.u, o.v, original);
     g.objects.push_back({o.name, p[0], p[1], box, o.on});
   }
   g.cut = cut.size();
@@ -353,10 +355,10 @@ std::string unseen_test_name(
   return n;
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    RealCaptures, UnseenFrames,
-    ::testing::Combine(::testing::Values("table_a", "table_b", "table_c", "table_d", "table_e"),
-                       ::testing::ValuesIn(transform_names())),
-    unseen_test_name);
+INSTANTIATE_TEST_SUITE_P(RealCaptures, UnseenFrames,
+                         ::testing::Combine(::testing::Values("table_a", "table_b", "table_c",
+                                                              "table_d", "table_e"),
+                                            ::testing::ValuesIn(transform_names())),
+                         unseen_test_name);
 
 }  // namespace

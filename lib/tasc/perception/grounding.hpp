@@ -150,6 +150,9 @@ struct GroundingOptions {
   int local_table_window_px = 61;        // heights are taken above the local table surface: the
                                          // table pixels' mean offset from the fitted plane in this
                                          // window (640 px; scaled with the width); 0 = the plane
+  bool plane_refit = false;  // the chosen plane refitted by least squares to its own region until
+                             // the region stops changing (order-free: a mirrored or cropped frame
+                             // gets the same plane); build-graph's choice for captures
   double plane_max_tilt_deg = 60.0;  // with a known world frame, the plane normal must be within
                                      // this angle of world z (else the floor/wall is refused)
 

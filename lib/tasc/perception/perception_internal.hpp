@@ -63,12 +63,21 @@ double see_through_tolerance_m(const GroundingOptions& options, double z_m);
 // its hull). When up_cam is given the normals are constrained to within plane_max_tilt_deg of
 // it. `exclude` (may be empty) marks pixels not to fit planes to (e.g. mask pixels); they still
 // count as support evidence (they are the objects standing on it). nullopt when no plane has enough
-// support.
+// support. With plane_refit the chosen plane is then refit_to_region's.
 std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
                                               const CameraModel& camera,
                                               const std::optional<Eigen::Vector3d>& up_cam,
                                               const std::vector<std::uint8_t>& exclude,
                                               const GroundingOptions& options);
+
+// `plane` refitted to its own region: the least-squares plane (centroid, smallest principal axis)
+// of its table_px points, its largest connected inlier region (plane_distance_m, full resolution)
+// recomputed for it, repeated until the region no longer changes (at most 3 rounds). The result
+// depends on the table's points only, not on the RANSAC hypothesis it started from (a mirrored or
+// cropped frame samples other pixels of the same table). `candidates` is kept; noise_m is not
+// recomputed. Returns `plane` unchanged when its region has too few points.
+CameraPlane refit_to_region(const PointCloud& cloud_cam, CameraPlane plane,
+                            const GroundingOptions& o);
 
 // RANSAC's inner loop (table_plane.cpp): the number of the n points (x, y, z arrays) whose
 // distance |plane . (p, 1)| is below threshold_m, bit-identical to PCL 1.13's

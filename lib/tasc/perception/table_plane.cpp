@@ -7,6 +7,8 @@
 // candidate with the most such points wins. A floor below a table gets the table's legs, not the
 // objects (the table is nearer under them); a wall or a box face gets little; the dominant plane
 // is not necessarily the support (a carpet filling the view around a low table).
+#include <Eigen/Eigenvalues>
+
 #include <pcl/ModelCoefficients.h>
 #include <pcl/console/print.h>
 #include <pcl/point_types.h>
@@ -33,6 +35,8 @@
 namespace tasc::perception_detail {
 
 namespace {
+// refit_to_region's rounds (the region stops changing after one or two on the real captures).
+constexpr int kMaxPlaneRefits = 3;
 // A plane needs at least this many sampled inliers to be a candidate (of the strided cloud).
 constexpr std::size_t kMinSampledInliers = 50;
 // RANSAC: probability of drawing at least one all-inlier sample (PCL's default), and the share
@@ -555,6 +559,39 @@ std::vector<std::size_t> support_evidence(const PointCloud& cloud_cam, const Cam
 
 }  // namespace
 
+// On a table that is not quite flat each RANSAC hypothesis's 1 cm band holds other points, and
+// the winner depends on the strided sample (which pixels, in which order); the least-squares fit
+// to the region, iterated, depends on the table's points only.
+CameraPlane refit_to_region(const PointCloud& cloud_cam, CameraPlane plane,
+                            const GroundingOptions& o) {
+  for (int round = 0; round < kMaxPlaneRefits; ++round) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < plane.table_px.size(); ++i) {
+      if (!plane.table_px[i]) continue;
+      const Eigen::Vector3d p = cloud_cam.points.col(static_cast<Eigen::Index>(i));
+      sum += p;
+      outer += p * p.transpose();
+      ++n;
+    }
+    if (n < kMinSampledInliers) return plane;
+    const Eigen::Vector3d mean = sum / static_cast<double>(n);
+    const Eigen::Matrix3d cov = outer / static_cast<double>(n) - mean * mean.transpose();
+    Eigen::Vector3d normal =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(0);
+    if (normal.dot(plane.n_cam) < 0.0) normal = -normal;
+    double d = -normal.dot(mean);
+    if (!normal.allFinite() || !std::isfinite(d) || d <= 0.0) return plane;
+    CameraPlane next = std::move(plane_regions(cloud_cam, {{normal, d}}, 1, o).front());
+    const bool same_region = next.table_px == plane.table_px;
+    next.candidates = std::move(plane.candidates);
+    plane = std::move(next);
+    if (same_region) break;
+  }
+  return plane;
+}
+
 std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
                                               const CameraModel& camera,
                                               const std::optional<Eigen::Vector3d>& up_cam,
@@ -622,6 +659,7 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
   // The chosen plane's region at full resolution (the grid region's plane: the same n, d).
   CameraPlane chosen = std::move(
       plane_regions(cloud_cam, {{candidates[best].n_cam, candidates[best].d}}, 1, o).front());
+  if (o.plane_refit) chosen = refit_to_region(cloud_cam, std::move(chosen), o);
   for (std::size_t k = 0; k < candidates.size(); ++k) {
     const CameraPlane& c = k == best ? chosen : candidates[k];
     PlaneCandidate e;

@@ -65,6 +65,7 @@ OrderedJson grounding_options_json(const GroundingOptions& o) {
   TASC_KEY_FIELD(plane_evidence_stride_px);
   TASC_KEY_FIELD(plane_noise_factor);
   TASC_KEY_FIELD(local_table_window_px);
+  TASC_KEY_FIELD(plane_refit);
   TASC_KEY_FIELD(plane_max_tilt_deg);
   TASC_KEY_NAME(object_split);
   TASC_KEY_FIELD(canny_low);

@@ -1,5 +1,6 @@
 // Helpers that the speed work of issue 15 shares between stages: the candidates' crop
-// (segment_candidates and segment_regions), checked against a brute force over random masks, and
+// (segment_candidates and segment_regions), checked against a brute force over random masks, the
+// areas of labelled components (against one count per pixel), and
 // the frame's CIE Lab image (converted once for candidate_pixels and segment_regions), checked
 // against closed-form colours and against converting each pixel on its own, and the grid outlier
 // statistic of the per-object frames against its window loop.
@@ -53,6 +54,25 @@ TEST(SpeedHelpers, CandidateCropIsTheBoundingBoxPlusMarginClippedToTheImage) {
     for (int j = 0; j < crop->cw * crop->ch; ++j)
       inside += cand[static_cast<std::size_t>(crop->full(j))];
     EXPECT_EQ(inside, static_cast<std::size_t>(std::count(cand.begin(), cand.end(), 1)));
+  }
+}
+
+// label_areas counts run by run; checked against one count per pixel on random label images
+// with long runs, single pixels, an empty image and labels that do not occur.
+TEST(SpeedHelpers, LabelAreasCountEveryPixelOfEachLabel) {
+  tasc::Rng rng(3);
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n_labels = static_cast<int>(rng.uniform_int(1, 9));
+    const std::size_t n = static_cast<std::size_t>(rng.uniform_int(0, 400));
+    std::vector<int> labels;
+    while (labels.size() < n) {
+      const int l = static_cast<int>(rng.uniform_int(0, n_labels - 1));
+      const std::size_t run = static_cast<std::size_t>(rng.uniform_int(1, trial % 2 ? 1 : 30));
+      for (std::size_t k = 0; k < run && labels.size() < n; ++k) labels.push_back(l);
+    }
+    std::vector<int> expected(static_cast<std::size_t>(n_labels), 0);
+    for (std::size_t i = 0; i < n; ++i) expected[static_cast<std::size_t>(labels[i])] += 1;
+    EXPECT_EQ(pd::label_areas(labels.data(), n, n_labels), expected) << "trial " << trial;
   }
 }
 

@@ -392,8 +392,7 @@ std::vector<std::uint8_t> flat_colour_bars(const std::vector<std::uint8_t>& cand
   // cv::connectedComponents numbers the components as connectedComponentsWithStats does (the
   // same algorithm); the areas are counted here (its statistics cost ~4x the labelling: profile).
   const int n = cv::connectedComponents(off, comp, 8, CV_32S);
-  std::vector<int> area(static_cast<std::size_t>(n), 0);
-  for (std::size_t i = 0; i < n_px; ++i) ++area[static_cast<std::size_t>(comp.ptr<int>()[i])];
+  const std::vector<int> area = label_areas(comp.ptr<int>(), n_px, n);
   // Per component of at least min_cluster_px: its pixels, and whether a candidate is near.
   std::vector<std::vector<std::uint32_t>> pixels(static_cast<std::size_t>(n));
   std::vector<std::uint8_t> touches(static_cast<std::size_t>(n), 0);

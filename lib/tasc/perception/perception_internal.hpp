@@ -110,6 +110,11 @@ struct CandidateCrop {
   }
   int full(int j) const { return (v0 + j / cw) * W + u0 + j % cw; }
 };
+// Pixels per label of n labels (0 .. n_labels - 1, as cv::connectedComponents numbers them),
+// counted run by run (a run of one label is one addition; a per-pixel ++area[label] waits on
+// its own previous store: profile, a quarter of the plane candidates' regions).
+std::vector<int> label_areas(const int* labels, std::size_t n, int n_labels);
+
 // nullopt when no pixel is a candidate.
 std::optional<CandidateCrop> candidate_crop(const std::vector<std::uint8_t>& candidate,
                                             int width_px, int height_px, int margin_px);

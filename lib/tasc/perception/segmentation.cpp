@@ -115,6 +115,18 @@ std::optional<CandidateCrop> candidate_crop(const std::vector<std::uint8_t>& can
   return c;
 }
 
+std::vector<int> label_areas(const int* labels, std::size_t n, int n_labels) {
+  std::vector<int> area(static_cast<std::size_t>(std::max(0, n_labels)), 0);
+  for (std::size_t i = 0; i < n;) {
+    const int l = labels[i];
+    std::size_t j = i + 1;
+    while (j < n && labels[j] == l) ++j;
+    area[static_cast<std::size_t>(l)] += static_cast<int>(j - i);
+    i = j;
+  }
+  return area;
+}
+
 std::vector<int> segment_candidates(const PointCloud& cloud_cam,
                                     const std::vector<std::uint8_t>& candidate,
                                     const GroundingOptions& options) {

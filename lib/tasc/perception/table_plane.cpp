@@ -359,11 +359,10 @@ std::vector<CameraPlane> plane_regions(const PointCloud& cloud_cam,
       roi = cv::Rect(origin.x, origin.y, box[k][2] - origin.x + 1, box[k][3] - origin.y + 1);
       n_labels = cv::connectedComponents(masks[k](roi), labels, 8, CV_32S);
     }
-    std::vector<int> area(static_cast<std::size_t>(n_labels), 0);
-    for (int y = 0; y < roi.height; ++y) {
-      const int* lab = labels.ptr<int>(y);
-      for (int x = 0; x < roi.width; ++x) ++area[static_cast<std::size_t>(lab[x])];
-    }
+    // (connectedComponents' output is one continuous block.)
+    const std::vector<int> area = box[k][2] >= 0
+                                      ? label_areas(labels.ptr<int>(), labels.total(), n_labels)
+                                      : std::vector<int>(1, 0);
     int best = -1, best_area = 0;
     for (int l = 1; l < n_labels; ++l) {
       const int a = area[static_cast<std::size_t>(l)];

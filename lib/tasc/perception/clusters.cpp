@@ -29,41 +29,94 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // The window (local_table_window_px) is wider than a lying marker (~15 px across) so that one
 // does not lift the table under it, and narrow enough to follow the bias (several mm over ~10 cm
 // on table_e).
-std::vector<float> local_table_offset_m(const PointCloud& cloud, const CameraPlane& plane,
-                                        int window_px) {
-  const int W = cloud.width_px, H = cloud.height_px;
-  if (window_px <= 0) return std::vector<float>(static_cast<std::size_t>(W) * H, 0.0f);
-  // On the grid of every step-th pixel (2 at 640 px: the support evidence's grid), the window
-  // scaled to it; each pixel takes its nearest grid point's value (speed: the offset is smooth
-  // over the window, which is 15-30x the step; docs/perception.md "Speed, session 5").
-  const int step = std::max(1, static_cast<int>(std::lround(2.0 * W / kReferenceWidthPx)));
-  const int Ws = (W + step - 1) / step, Hs = (H + step - 1) / step;
-  cv::Mat h(Hs, Ws, CV_32F, cv::Scalar(0)), w(Hs, Ws, CV_32F, cv::Scalar(0));
-  for (int y = 0; y < Hs; ++y)
-    for (int x = 0; x < Ws; ++x) {
-      const int i = y * step * W + x * step;
-      if (!plane.table_px[static_cast<std::size_t>(i)]) continue;
-      h.at<float>(y, x) = static_cast<float>(plane.n_cam.dot(cloud.points.col(i)) + plane.d);
-      w.at<float>(y, x) = 1.0f;
-    }
-  int k = static_cast<int>(std::lround(window_px * W / kReferenceWidthPx / step));
-  k |= 1;
-  cv::boxFilter(h, h, -1, cv::Size(k, k), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
-  cv::boxFilter(w, w, -1, cv::Size(k, k), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
-  // At least a tenth of the window must be table for a local estimate.
-  const float min_weight = 0.1f * static_cast<float>(k * k);
-  cv::Mat grid(Hs, Ws, CV_32F, cv::Scalar(0));
-  for (int y = 0; y < Hs; ++y)
-    for (int x = 0; x < Ws; ++x)
-      if (w.at<float>(y, x) >= min_weight)
-        grid.at<float>(y, x) = h.at<float>(y, x) / w.at<float>(y, x);
-  std::vector<float> out(static_cast<std::size_t>(W) * H);
-  for (int v = 0; v < H; ++v) {
-    const float* row = grid.ptr<float>(std::min(Hs - 1, (v + step / 2) / step));
+// On the grid of every step-th pixel (2 at 640 px: the support evidence's grid), the window
+// scaled to it; each pixel takes its nearest grid point's value (speed: the offset is smooth over
+// the window, which is 15-30x the step; docs/perception.md "Speed, session 5"). Kept on the grid
+// (row(v)[column(u)] is pixel (u, v)'s value), not expanded to a full-image array.
+class LocalTableOffset {
+ public:
+  LocalTableOffset(const PointCloud& cloud, const CameraPlane& plane, int window_px) {
+    const int W = cloud.width_px, H = cloud.height_px;
+    step_ = std::max(1, static_cast<int>(std::lround(2.0 * W / kReferenceWidthPx)));
+    const int Ws = (W + step_ - 1) / step_, Hs = (H + step_ - 1) / step_;
+    grid_ = cv::Mat(Hs, Ws, CV_32F, cv::Scalar(0));
+    column_.resize(static_cast<std::size_t>(W));
     for (int u = 0; u < W; ++u)
-      out[static_cast<std::size_t>(v * W + u)] = row[std::min(Ws - 1, (u + step / 2) / step)];
+      column_[static_cast<std::size_t>(u)] = std::min(Ws - 1, (u + step_ / 2) / step_);
+    if (window_px <= 0) return;  // 0 everywhere
+    cv::Mat h(Hs, Ws, CV_32F, cv::Scalar(0)), w(Hs, Ws, CV_32F, cv::Scalar(0));
+    for (int y = 0; y < Hs; ++y)
+      for (int x = 0; x < Ws; ++x) {
+        const int i = y * step_ * W + x * step_;
+        if (!plane.table_px[static_cast<std::size_t>(i)]) continue;
+        h.at<float>(y, x) = static_cast<float>(plane.n_cam.dot(cloud.points.col(i)) + plane.d);
+        w.at<float>(y, x) = 1.0f;
+      }
+    int k = static_cast<int>(std::lround(window_px * W / kReferenceWidthPx / step_));
+    k |= 1;
+    cv::boxFilter(h, h, -1, cv::Size(k, k), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+    cv::boxFilter(w, w, -1, cv::Size(k, k), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+    // At least a tenth of the window must be table for a local estimate.
+    const float min_weight = 0.1f * static_cast<float>(k * k);
+    for (int y = 0; y < Hs; ++y)
+      for (int x = 0; x < Ws; ++x)
+        if (w.at<float>(y, x) >= min_weight)
+          grid_.at<float>(y, x) = h.at<float>(y, x) / w.at<float>(y, x);
   }
-  return out;
+  // The grid row that image row v takes its values from.
+  const float* row(int v) const {
+    return grid_.ptr<float>(std::min(grid_.rows - 1, (v + step_ / 2) / step_));
+  }
+  // The grid column of image column u.
+  int column(int u) const { return column_[static_cast<std::size_t>(u)]; }
+
+ private:
+  int step_ = 1;
+  cv::Mat grid_;
+  std::vector<int> column_;
+};
+
+// thin_object_pixels' first classification of a valid pixel not of the table's colour, at height
+// h_m above the local table: 2 = core, 1 = flank (in the table region), 0 = neither.
+std::uint8_t thin_kind(double h_m, bool table_px, double core_m, double flank_m) {
+  if (h_m >= core_m) return 2;
+  return flank_m > 0.0 && h_m >= flank_m && table_px ? 1 : 0;
+}
+
+// thin_object_pixels' core and flank heights.
+double thin_core_m(double noise_m, const GroundingOptions& o) {
+  return std::max(o.thin_min_height_m, 2.0 * noise_m);
+}
+double thin_flank_m(double noise_m, const GroundingOptions& o) {
+  return o.thin_flank_noise_factor * noise_m;
+}
+
+// thin_object_pixels' hysteresis on `kind` (thin_kind per pixel; `front`: the cores' pixels in
+// ascending order): flanks 8-connected to a core through flanks join it, up to thin_flank_px
+// (scaled) steps from it (breadth first; a marker's flank is a few pixels wide, a shadow is not).
+// Returns 1 per core or joined flank.
+std::vector<std::uint8_t> thin_hysteresis(std::vector<std::uint8_t> kind,
+                                          std::vector<std::size_t> front, int W,
+                                          const GroundingOptions& o) {
+  const int H = static_cast<int>(kind.size() / static_cast<std::size_t>(W));
+  const int max_steps = static_cast<int>(std::lround(o.thin_flank_px * W / kReferenceWidthPx));
+  std::vector<std::size_t> next;
+  for (int step = 0; step < max_steps && !front.empty(); ++step) {
+    next.clear();
+    for (std::size_t i : front) {
+      const int u = static_cast<int>(i % static_cast<std::size_t>(W)),
+                v = static_cast<int>(i / static_cast<std::size_t>(W));
+      for (int dv = -1; dv <= 1; ++dv)
+        for (int du = -1; du <= 1; ++du) {
+          if (u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) continue;
+          const std::size_t q = static_cast<std::size_t>((v + dv) * W + u + du);
+          if (kind[q] == 1) kind[q] = 2, next.push_back(q);
+        }
+    }
+    front.swap(next);
+  }
+  for (std::uint8_t& k : kind) k = k == 2 ? 1 : 0;
+  return kind;
 }
 
 Eigen::Vector2d pixel_uv(std::uint32_t px, int width_px) {
@@ -274,6 +327,7 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
                                  const std::vector<std::uint8_t>& valid, const CameraPlane& plane,
                                  double min_height_m, const GroundingOptions& o) {
   const std::size_t n_px = valid.size();
+  const int W = cloud.width_px, H = cloud.height_px;
   CandidatePixels out;
   out.candidate.assign(n_px, 0);
   out.seedable.assign(n_px, 0);
@@ -288,35 +342,53 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
     colour_d2 =
         table_colour_distance2(out.lab, scene.rgb.width_px, scene.rgb.height_px, plane.table_px);
   }
+  const bool colour = !colour_d2.empty();
   const double seed_min_height_m = o.seed_height_factor * min_height_m;
   const double colour_d2_min = o.table_colour_sigmas * o.table_colour_sigmas;
-  const std::vector<float> ground_m = local_table_offset_m(cloud, plane, o.local_table_window_px);
-  // Above the local table surface (the height above the plane is recomputed where it is needed,
-  // the same expression: a second full-image array of doubles cost more than the products).
-  std::vector<double> height_m(n_px, 0.0);
-  for (std::size_t i = 0; i < n_px; ++i)
-    if (valid[i])
-      height_m[i] = (plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(i))) + plane.d) -
-                    static_cast<double>(ground_m[i]);
+  const double core_m = thin_core_m(plane.noise_m, o), flank_m = thin_flank_m(plane.noise_m, o);
+  const LocalTableOffset ground_m(cloud, plane, o.local_table_window_px);
+  // One pass computes each valid pixel's height above the local table once and keeps what the
+  // rules below test of it (kAbove: >= min_height_m, kTooHigh: > max_object_size_m, kSeedHigh: >=
+  // seed height) in a byte, with thin_object_pixels' first classification of the pixels not of
+  // the table's colour (a full-image array of double heights cost more than the products: the
+  // height above the plane is recomputed, the same expression, only where supports needs it).
+  constexpr std::uint8_t kValid = 1, kAbove = 2, kTooHigh = 4, kSeedHigh = 8;
+  std::vector<std::uint8_t> level(n_px, 0), kind;
+  std::vector<std::size_t> cores;
+  if (colour) kind.assign(n_px, 0);
+  for (int v = 0; v < H; ++v) {
+    const float* ground_row = ground_m.row(v);
+    for (int u = 0; u < W; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * W + u;
+      if (!valid[i]) continue;
+      const double h = (plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(i))) + plane.d) -
+                       static_cast<double>(ground_row[ground_m.column(u)]);
+      level[i] = kValid | (h >= min_height_m ? kAbove : 0) | (h > max_height_m ? kTooHigh : 0) |
+                 (h >= seed_min_height_m ? kSeedHigh : 0);
+      if (colour && static_cast<double>(colour_d2[i]) > colour_d2_min) {
+        kind[i] = thin_kind(h, plane.table_px[i] != 0, core_m, flank_m);
+        if (kind[i] == 2) cores.push_back(i);
+      }
+    }
+  }
   const std::vector<std::uint8_t> thin =
-      colour_d2.empty() ? std::vector<std::uint8_t>(n_px, 0)
-                        : thin_object_pixels(height_m, valid, plane.table_px, colour_d2,
-                                             cloud.width_px, plane.noise_m, o);
+      colour ? thin_hysteresis(std::move(kind), std::move(cores), W, o)
+             : std::vector<std::uint8_t>();
   for (std::size_t i = 0; i < n_px; ++i) {
-    if (!valid[i]) continue;
-    if (plane.table_px[i] && !thin[i]) continue;
-    const double h = height_m[i];
-    if ((h < min_height_m && !thin[i]) || h > max_height_m) continue;
-    const bool off_table_colour =
-        !colour_d2.empty() && static_cast<double>(colour_d2[i]) > colour_d2_min;
-    out.seedable[i] = h >= seed_min_height_m || off_table_colour;
+    const std::uint8_t l = level[i];
+    if (!(l & kValid)) continue;
+    const bool thin_px = colour && thin[i];
+    if (plane.table_px[i] && !thin_px) continue;
+    if ((!(l & kAbove) && !thin_px) || (l & kTooHigh)) continue;
+    const bool off_table_colour = colour && static_cast<double>(colour_d2[i]) > colour_d2_min;
+    out.seedable[i] = (l & kSeedHigh) || off_table_colour;
     const Eigen::Vector3d p = cloud.points.col(static_cast<Eigen::Index>(i));
     const double h_plane = plane.n_cam.dot(p) + plane.d;
     if (!plane.supports(scene.camera, cloud, p, h_plane, see_through_tolerance_m(o, p.z())))
       continue;  // never beside the table
     out.candidate[i] = 1;
   }
-  if (!colour_d2.empty() && o.flat_bar_min_aspect > 0.0) {
+  if (colour && o.flat_bar_min_aspect > 0.0) {
     const std::vector<std::uint8_t> bars =
         flat_colour_bars(out.candidate, valid, plane.table_px, colour_d2,
                          TableGeometry(cloud, plane, scene.camera), o);
@@ -333,42 +405,18 @@ std::vector<std::uint8_t> thin_object_pixels(const std::vector<double>& height_m
                                              const std::vector<float>& colour_d2, int width_px,
                                              double noise_m, const GroundingOptions& o) {
   const std::size_t n_px = valid.size();
-  const int W = width_px, H = static_cast<int>(n_px / static_cast<std::size_t>(W));
-  const double core_m = std::max(o.thin_min_height_m, 2.0 * noise_m);
-  const double flank_m = o.thin_flank_noise_factor * noise_m;
+  const double core_m = thin_core_m(noise_m, o), flank_m = thin_flank_m(noise_m, o);
   const double colour_d2_min = o.table_colour_sigmas * o.table_colour_sigmas;
-  const int max_steps = static_cast<int>(std::lround(o.thin_flank_px * W / kReferenceWidthPx));
   // 1 = flank (not table-coloured, at least flank_m high, in the table region), 2 = core (at
   // least core_m high) or a flank reached from one.
   std::vector<std::uint8_t> kind(n_px, 0);
-  std::vector<std::size_t> front, next;
+  std::vector<std::size_t> front;
   for (std::size_t i = 0; i < n_px; ++i) {
     if (!valid[i] || static_cast<double>(colour_d2[i]) <= colour_d2_min) continue;
-    if (height_m[i] >= core_m) {
-      kind[i] = 2;
-      front.push_back(i);
-    } else if (flank_m > 0.0 && height_m[i] >= flank_m && table_px[i]) {
-      kind[i] = 1;
-    }
+    kind[i] = thin_kind(height_m[i], table_px[i] != 0, core_m, flank_m);
+    if (kind[i] == 2) front.push_back(i);
   }
-  // Hysteresis: flanks 8-connected to a core through flanks join it, up to max_steps pixels
-  // from it (breadth first; a marker's flank is a few pixels wide, a shadow is not).
-  for (int step = 0; step < max_steps && !front.empty(); ++step) {
-    next.clear();
-    for (std::size_t i : front) {
-      const int u = static_cast<int>(i % static_cast<std::size_t>(W)),
-                v = static_cast<int>(i / static_cast<std::size_t>(W));
-      for (int dv = -1; dv <= 1; ++dv)
-        for (int du = -1; du <= 1; ++du) {
-          if (u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) continue;
-          const std::size_t q = static_cast<std::size_t>((v + dv) * W + u + du);
-          if (kind[q] == 1) kind[q] = 2, next.push_back(q);
-        }
-    }
-    front.swap(next);
-  }
-  for (std::uint8_t& k : kind) k = k == 2 ? 1 : 0;
-  return kind;
+  return thin_hysteresis(std::move(kind), std::move(front), width_px, o);
 }
 
 std::vector<std::uint8_t> flat_colour_bars(const std::vector<std::uint8_t>& candidate,

@@ -19,6 +19,7 @@ namespace {
 
 using tasc::perception_detail::count_plane_inliers;
 using tasc::perception_detail::grid_radius_neighbours;
+using tasc::perception_detail::local_ransac_inliers;
 using tasc::perception_detail::pcl_plane_inlier_count;
 using tasc::perception_detail::pcl_radius_neighbours;
 
@@ -203,6 +204,47 @@ TEST(PlaneSampleNeighbours, GridSearchReturnsPclKdTreeList) {
       EXPECT_GT(neighbours, (radius >= 0.15 ? 10 : 2) * compared);
     }
   }
+}
+
+// RANSAC's local draws take the two neighbours by rank from the unsorted list (getSamples in
+// table_plane.cpp): the same random numbers and swaps as PCL's drawIndexSampleRadius on its sorted
+// list, so the whole RANSAC must return exactly what PCL's SACSegmentation with its own sampler
+// and a sorted KdTree returns. Clouds of a table plane, a second plane, clutter above the table,
+// duplicated points (ties in distance) and sparse points (neighbour lists of one or two).
+TEST(PlaneSampleNeighbours, RankDrawsGiveThePclRansacResult) {
+  tasc::Rng rng(21);
+  std::size_t compared = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    Soa pts;
+    const Eigen::Vector3f n = random_unit(rng);
+    const Eigen::Vector3f n2 = random_unit(rng);
+    const int count = static_cast<int>(rng.uniform_int(200, 2500));
+    for (int k = 0; k < count; ++k) {
+      Eigen::Vector3f q(static_cast<float>(rng.uniform(-0.8, 0.8)),
+                        static_cast<float>(rng.uniform(-0.6, 0.6)),
+                        static_cast<float>(rng.uniform(0.5, 1.5)));
+      const double kind = rng.uniform();
+      const float noise = static_cast<float>(rng.normal() * 0.003);
+      if (kind < 0.5)
+        q -= (n.dot(q) - 0.1f + noise) * n;  // the table
+      else if (kind < 0.7)
+        q -= (n2.dot(q) + 0.2f + noise) * n2;  // a second plane
+      else if (kind < 0.75)
+        q *= static_cast<float>(rng.uniform(2.0, 6.0));  // sparse, far away
+      pts.push(q);
+    }
+    for (int k = 0; k < 40; ++k) pts.push({pts.x[k], pts.y[k], pts.z[k]});  // duplicates
+    for (double radius : {0.15, 0.05}) {
+      const std::vector<int> ours = local_ransac_inliers(pts.x.data(), pts.y.data(), pts.z.data(),
+                                                         pts.size(), radius, 0.01, 300, false);
+      const std::vector<int> pcl = local_ransac_inliers(pts.x.data(), pts.y.data(), pts.z.data(),
+                                                        pts.size(), radius, 0.01, 300, true);
+      ASSERT_EQ(ours, pcl) << "trial " << trial << ", radius " << radius;
+      EXPECT_GT(ours.size(), pts.size() / 5);  // a plane was found
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 24u);
 }
 
 }  // namespace

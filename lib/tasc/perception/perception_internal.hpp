@@ -95,6 +95,14 @@ std::vector<int> grid_radius_neighbours(const float* x, const float* y, const fl
 std::vector<int> pcl_radius_neighbours(const float* x, const float* y, const float* z,
                                        std::size_t n, std::size_t query, double radius_m);
 
+// RANSAC with local samples (plane model, radius_m, threshold_m, max_iterations, one thread) on the
+// n points (x, y, z arrays): the inliers of PCL's SACSegmentation as ransac_plane runs it (the grid
+// search, the neighbours drawn by rank without sorting, the structure-of-arrays count), or with
+// pcl_reference PCL's own sampler, sorted KdTree and count (for tests).
+std::vector<int> local_ransac_inliers(const float* x, const float* y, const float* z, std::size_t n,
+                                      double radius_m, double threshold_m, int max_iterations,
+                                      bool pcl_reference);
+
 // True when (u, v) lies inside the convex polygon (either orientation; image pixels or any 2-D
 // coordinates).
 bool inside_hull(const std::vector<Eigen::Vector2d>& hull_px, const Eigen::Vector2d& uv);

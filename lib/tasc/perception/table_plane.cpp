@@ -44,61 +44,6 @@ constexpr std::size_t kMinSampledInliers = 50;
 constexpr double kRansacConfidence = 0.99;
 constexpr double kLocalInlierShare = 0.5;
 
-// PCL's plane models with RANSAC's inner loop, countWithinDistance, over a structure-of-arrays
-// copy of the cloud (the compiler vectorizes it: 4 points per SSE instruction) instead of PCL's
-// per-point gather through the index list (profile: that loop was half of a capture's grounding
-// time). The count is bit-identical to PCL 1.13's countWithinDistanceStandard, which Debian's
-// build uses (no SSE4.1): the same float operations in the same order, (c0 x + c2 z) + (c1 y +
-// c3) (Eigen's 4-lane dot product: the products summed as lanes 0+2, 1+3, then the two), and the
-// same strict comparison with the double threshold (against the smallest float >= it, which is
-// equivalent for float distances). Everything else (sampling, model fit, refinement) is PCL's.
-template <class PclModel>
-class SoaCountModel : public PclModel {
- public:
-  SoaCountModel(const typename PclModel::PointCloudConstPtr& cloud, const pcl::Indices& indices,
-                bool random)
-      : PclModel(cloud, indices, random) {
-    x_.reserve(indices.size());
-    y_.reserve(indices.size());
-    z_.reserve(indices.size());
-    for (pcl::index_t i : indices) {
-      x_.push_back((*cloud)[static_cast<std::size_t>(i)].x);
-      y_.push_back((*cloud)[static_cast<std::size_t>(i)].y);
-      z_.push_back((*cloud)[static_cast<std::size_t>(i)].z);
-    }
-  }
-  std::size_t countWithinDistance(const Eigen::VectorXf& c, const double threshold) const override {
-    if (!this->isModelValid(c)) return 0;
-    return count_plane_inliers(x_.data(), y_.data(), z_.data(), x_.size(),
-                               Eigen::Vector4f(c[0], c[1], c[2], c[3]), threshold);
-  }
-
- private:
-  std::vector<float> x_, y_, z_;
-};
-
-// SACSegmentation whose plane models count with SoaCountModel (axis and angle set as PCL's
-// initSACModel does).
-class SoaPlaneSegmentation : public pcl::SACSegmentation<pcl::PointXYZ> {
- protected:
-  bool initSACModel(const int model_type) override {
-    model_.reset();
-    if (model_type == pcl::SACMODEL_PLANE) {
-      model_.reset(new SoaCountModel<pcl::SampleConsensusModelPlane<pcl::PointXYZ>>(
-          input_, *indices_, random_));
-      return true;
-    }
-    if (model_type != pcl::SACMODEL_PERPENDICULAR_PLANE)
-      return pcl::SACSegmentation<pcl::PointXYZ>::initSACModel(model_type);
-    using Perpendicular = pcl::SampleConsensusModelPerpendicularPlane<pcl::PointXYZ>;
-    auto model = std::make_shared<SoaCountModel<Perpendicular>>(input_, *indices_, random_);
-    if (axis_ != Eigen::Vector3f::Zero() && model->getAxis() != axis_) model->setAxis(axis_);
-    if (eps_angle_ != 0.0 && model->getEpsAngle() != eps_angle_) model->setEpsAngle(eps_angle_);
-    model_ = model;
-    return true;
-  }
-};
-
 // RANSAC's local sampling (PCL's drawIndexSampleRadius) asks for every point within
 // plane_sample_radius_m of the first sample point, sorted, and picks two by rank. This search
 // returns what PCL's KdTree (FLANN, sorted) returns: the points whose float squared distance,
@@ -144,6 +89,12 @@ class GridRadiusSearch : public pcl::search::Search<pcl::PointXYZ> {
   }
   int radiusSearch(const pcl::PointXYZ& p, double radius, pcl::Indices& k_indices,
                    std::vector<float>& k_sqr_distances, unsigned int max_nn = 0) const override {
+    collect(p, radius);
+    return emit(max_nn, k_indices, k_sqr_distances);
+  }
+  // The points within `radius` of p, unordered; returns their number. index_at_rank then gives
+  // the point that radiusSearch's list holds at a rank, without sorting the list.
+  std::size_t collect(const pcl::PointXYZ& p, double radius) const {
     const float r2 = static_cast<float>(radius * radius);
     const int reach = std::max(1, static_cast<int>(std::ceil(radius / cell_m_)));
     const int c[3] = {coord(p.x, 0), coord(p.y, 1), coord(p.z, 2)};
@@ -168,7 +119,15 @@ class GridRadiusSearch : public pcl::search::Search<pcl::PointXYZ> {
                              static_cast<std::uint32_t>(i));
           }
         }
-    return emit(max_nn, k_indices, k_sqr_distances);
+    return found_.size();
+  }
+  // The index of the point at `rank` (0-based, < collect's count) of the last collect's points
+  // in radiusSearch's order (distance, then index: the keys are distinct, so the selection is
+  // the sorted list's entry whatever order found_ was left in).
+  int index_at_rank(std::size_t rank) const {
+    std::nth_element(found_.begin(), found_.begin() + static_cast<std::ptrdiff_t>(rank),
+                     found_.end());
+    return static_cast<int>(found_[rank] & 0xffffffffu);
   }
   // Not used by the sampler: the k nearest, by brute force.
   int nearestKSearch(const pcl::PointXYZ& p, int k, pcl::Indices& k_indices,
@@ -217,6 +176,122 @@ class GridRadiusSearch : public pcl::search::Search<pcl::PointXYZ> {
   int n_[3] = {1, 1, 1};
   std::vector<int> start_, order_;  // points by cell: order_[start_[c] .. start_[c + 1])
   mutable std::vector<std::uint64_t> found_;
+};
+
+// PCL's plane models with RANSAC's inner loop, countWithinDistance, over a structure-of-arrays
+// copy of the cloud (the compiler vectorizes it: 4 points per SSE instruction) instead of PCL's
+// per-point gather through the index list (profile: that loop was half of a capture's grounding
+// time). The count is bit-identical to PCL 1.13's countWithinDistanceStandard, which Debian's
+// build uses (no SSE4.1): the same float operations in the same order, (c0 x + c2 z) + (c1 y +
+// c3) (Eigen's 4-lane dot product: the products summed as lanes 0+2, 1+3, then the two), and the
+// same strict comparison with the double threshold (against the smallest float >= it, which is
+// equivalent for float distances). Everything else (model fit, refinement, the random draws) is
+// PCL's; the local samples' neighbours are taken by rank without sorting (getSamples).
+template <class PclModel>
+class SoaCountModel : public PclModel {
+ public:
+  SoaCountModel(const typename PclModel::PointCloudConstPtr& cloud, const pcl::Indices& indices,
+                bool random)
+      : PclModel(cloud, indices, random) {
+    x_.reserve(indices.size());
+    y_.reserve(indices.size());
+    z_.reserve(indices.size());
+    for (pcl::index_t i : indices) {
+      x_.push_back((*cloud)[static_cast<std::size_t>(i)].x);
+      y_.push_back((*cloud)[static_cast<std::size_t>(i)].y);
+      z_.push_back((*cloud)[static_cast<std::size_t>(i)].z);
+    }
+  }
+  std::size_t countWithinDistance(const Eigen::VectorXf& c, const double threshold) const override {
+    if (!this->isModelValid(c)) return 0;
+    return count_plane_inliers(x_.data(), y_.data(), z_.data(), x_.size(),
+                               Eigen::Vector4f(c[0], c[1], c[2], c[3]), threshold);
+  }
+  // PCL 1.13's getSamples with its local draw (drawIndexSampleRadius) when the radius search is
+  // a GridRadiusSearch: the same random numbers in the same order, the same swaps, but the two
+  // neighbours taken by rank from the unsorted neighbour list (index_at_rank) instead of from a
+  // sorted copy of it (profile: the sort was a third of RANSAC's time).
+  // (The plane models override the base's protected, virtual isSampleGood as private: called
+  // through the base's declaration it still dispatches to theirs.)
+  using pcl::SampleConsensusModel<pcl::PointXYZ>::isSampleGood;
+  void getSamples(int& iterations, pcl::Indices& samples) override {
+    const auto* grid = dynamic_cast<const GridRadiusSearch*>(this->samples_radius_search_.get());
+    if (grid == nullptr || this->samples_radius_ < std::numeric_limits<double>::epsilon() ||
+        this->indices_->size() < this->getSampleSize()) {
+      PclModel::getSamples(iterations, samples);
+      return;
+    }
+    samples.resize(this->getSampleSize());
+    for (unsigned int iter = 0; iter < this->max_sample_checks_; ++iter) {
+      draw_local_sample(*grid, samples);
+      if (this->isSampleGood(samples)) return;
+    }
+    samples.clear();
+  }
+
+ private:
+  // drawIndexSampleRadius: a random first point; PCL then swaps its sorted neighbour list's entry
+  // i with a random one of i .. n-1 for i = 0 .. sample_size - 2 and takes entries
+  // 0 .. sample_size - 2. Here the swaps move ranks (`moved`: position -> rank of the entries
+  // swapped so far; every other position holds its own rank).
+  void draw_local_sample(const GridRadiusSearch& grid, pcl::Indices& sample) {
+    const std::size_t sample_size = sample.size();
+    pcl::Indices& shuffled = this->shuffled_indices_;
+    std::swap(shuffled[0], shuffled[0 + (this->rnd() % (shuffled.size() - 0))]);
+    const std::size_t n = grid.collect(this->input_->at(shuffled[0]), this->samples_radius_);
+    if (n < sample_size - 1) {
+      for (std::size_t i = 1; i < sample_size; ++i) shuffled[i] = shuffled[0];
+    } else {
+      std::vector<std::pair<std::size_t, std::size_t>> moved;
+      auto rank_at = [&moved](std::size_t pos) {
+        for (const auto& [p, r] : moved)
+          if (p == pos) return r;
+        return pos;
+      };
+      auto set_rank = [&moved](std::size_t pos, std::size_t rank) {
+        for (auto& [p, r] : moved)
+          if (p == pos) {
+            r = rank;
+            return;
+          }
+        moved.emplace_back(pos, rank);
+      };
+      for (std::size_t i = 0; i < sample_size - 1; ++i) {
+        const std::size_t j = i + (this->rnd() % (n - i));
+        const std::size_t ri = rank_at(i), rj = rank_at(j);
+        set_rank(i, rj);
+        set_rank(j, ri);
+      }
+      for (std::size_t i = 1; i < sample_size; ++i)
+        shuffled[i] = grid.index_at_rank(rank_at(i - 1));
+    }
+    std::copy(shuffled.cbegin(), shuffled.cbegin() + static_cast<std::ptrdiff_t>(sample_size),
+              sample.begin());
+  }
+
+  std::vector<float> x_, y_, z_;
+};
+
+// SACSegmentation whose plane models count with SoaCountModel (axis and angle set as PCL's
+// initSACModel does).
+class SoaPlaneSegmentation : public pcl::SACSegmentation<pcl::PointXYZ> {
+ protected:
+  bool initSACModel(const int model_type) override {
+    model_.reset();
+    if (model_type == pcl::SACMODEL_PLANE) {
+      model_.reset(new SoaCountModel<pcl::SampleConsensusModelPlane<pcl::PointXYZ>>(
+          input_, *indices_, random_));
+      return true;
+    }
+    if (model_type != pcl::SACMODEL_PERPENDICULAR_PLANE)
+      return pcl::SACSegmentation<pcl::PointXYZ>::initSACModel(model_type);
+    using Perpendicular = pcl::SampleConsensusModelPerpendicularPlane<pcl::PointXYZ>;
+    auto model = std::make_shared<SoaCountModel<Perpendicular>>(input_, *indices_, random_);
+    if (axis_ != Eigen::Vector3f::Zero() && model->getAxis() != axis_) model->setAxis(axis_);
+    if (eps_angle_ != 0.0 && model->getEpsAngle() != eps_angle_) model->setEpsAngle(eps_angle_);
+    model_ = model;
+    return true;
+  }
 };
 
 int scaled_stride(int stride_px, int width_px) {
@@ -449,6 +524,35 @@ std::size_t pcl_plane_inlier_count(const float* x, const float* y, const float* 
   Eigen::VectorXf c(4);
   c << plane[0], plane[1], plane[2], plane[3];
   return model.countWithinDistance(c, threshold);
+}
+
+std::vector<int> local_ransac_inliers(const float* x, const float* y, const float* z, std::size_t n,
+                                      double radius_m, double threshold_m, int max_iterations,
+                                      bool pcl_reference) {
+  const pcl::PointCloud<pcl::PointXYZ>::Ptr pc = cloud_of(x, y, z, n);
+  std::unique_ptr<pcl::SACSegmentation<pcl::PointXYZ>> seg;
+  if (pcl_reference) {
+    seg = std::make_unique<pcl::SACSegmentation<pcl::PointXYZ>>();
+    auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();  // sorted
+    tree->setInputCloud(pc);
+    seg->setSamplesMaxDist(radius_m, tree);
+  } else {
+    seg = std::make_unique<SoaPlaneSegmentation>();
+    seg->setSamplesMaxDist(radius_m, std::make_shared<GridRadiusSearch>(pc, radius_m));
+  }
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+  seg->setOptimizeCoefficients(true);
+  seg->setModelType(pcl::SACMODEL_PLANE);
+  seg->setMethodType(pcl::SAC_RANSAC);
+  seg->setDistanceThreshold(threshold_m);
+  seg->setMaxIterations(max_iterations);
+  seg->setProbability(kRansacConfidence);
+  seg->setNumberOfThreads(1);
+  seg->setInputCloud(pc);
+  pcl::PointIndices inl;
+  pcl::ModelCoefficients coef;
+  seg->segment(inl, coef);
+  return std::vector<int>(inl.indices.begin(), inl.indices.end());
 }
 
 std::vector<int> grid_radius_neighbours(const float* x, const float* y, const float* z,

@@ -76,6 +76,36 @@ TEST(SpeedHelpers, LabelAreasCountEveryPixelOfEachLabel) {
   }
 }
 
+// round_half_away is std::lround: on halves and their float neighbours either side, integers,
+// negative values, values beyond 2^52 and random values.
+TEST(SpeedHelpers, RoundHalfAwayIsLround) {
+  std::vector<double> xs = {0.0,
+                            -0.0,
+                            0.5,
+                            -0.5,
+                            1.5,
+                            -1.5,
+                            2.5,
+                            -2.5,
+                            0.49999999999999994,
+                            -0.49999999999999994,
+                            1e15 + 0.5,
+                            4503599627370495.5,
+                            4503599627370496.0,
+                            9007199254740993.0,
+                            -9007199254740993.0,
+                            1e18};
+  tasc::Rng rng(9);
+  for (int k = 0; k < 2000; ++k) {
+    const double half = static_cast<double>(rng.uniform_int(-3000, 3000)) + 0.5;
+    xs.push_back(half);
+    xs.push_back(std::nextafter(half, 1e300));
+    xs.push_back(std::nextafter(half, -1e300));
+    xs.push_back(rng.uniform(-2000.0, 2000.0));
+  }
+  for (double x : xs) EXPECT_EQ(pd::round_half_away(x), std::lround(x)) << x;
+}
+
 tasc::RgbImage one_pixel(const std::uint8_t* rgb) {
   tasc::RgbImage im;
   im.width_px = im.height_px = 1;

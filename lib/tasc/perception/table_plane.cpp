@@ -584,7 +584,7 @@ bool CameraPlane::supports(const CameraModel& camera, const PointCloud& cloud_ca
   const Eigen::Vector3d foot = p_cam - h_m * n_cam;
   if (!(foot.z() > 0.0)) return false;
   const Eigen::Vector3d h = camera.K * foot;  // project_to_pixel, inlined (per candidate pixel)
-  const long u = std::lround(h.x() / h.z()), v = std::lround(h.y() / h.z());
+  const long u = round_half_away(h.x() / h.z()), v = round_half_away(h.y() / h.z());
   if (u < 0 || v < 0 || u >= camera.width_px || v >= camera.height_px) return false;
   const std::size_t i = static_cast<std::size_t>(v * camera.width_px + u);
   if (!hull_mask[i]) return false;

@@ -380,9 +380,10 @@ std::optional<std::pair<Eigen::Vector3d, double>> ransac_plane(
 
 // Each candidate's inliers on the grid of every step-th pixel in u and v (step 1: every pixel),
 // their largest 8-connected region on that grid, its image hull and the hull rasterised at full
-// resolution. table_px marks the region's grid pixels; inliers counts them times step^2 (pixels
-// the region stands for). One pass over the cloud tests every plane (the cloud is read once, not
-// once per candidate: that pass is memory-bound).
+// resolution. table_px marks the region on the grid (Ws x Hs, grid pixel (x, y) is image pixel
+// (x step, y step): with step 1 the image, as CameraPlane has it); inliers counts them times
+// step^2 (pixels the region stands for). One pass over the cloud tests every plane (the cloud is
+// read once, not once per candidate: that pass is memory-bound).
 std::vector<CameraPlane> plane_regions(const PointCloud& cloud_cam,
                                        const std::vector<std::pair<Eigen::Vector3d, double>>& nd,
                                        int step, const GroundingOptions& o) {
@@ -446,7 +447,7 @@ std::vector<CameraPlane> plane_regions(const PointCloud& cloud_cam,
         best = l;
       }
     }
-    plane.table_px.assign(static_cast<std::size_t>(W) * H, 0);
+    plane.table_px.assign(static_cast<std::size_t>(Ws) * Hs, 0);
     plane.hull_mask.assign(static_cast<std::size_t>(W) * H, 0);
     if (best < 0) continue;
     // The hull of a pixel set is the hull of each row's leftmost and rightmost pixels: at most 2H
@@ -455,11 +456,12 @@ std::vector<CameraPlane> plane_regions(const PointCloud& cloud_cam,
     for (int y = 0; y < roi.height; ++y) {
       const int* lab = labels.ptr<int>(y);
       const int v = (roi.y + y) * step;
+      std::uint8_t* region = plane.table_px.data() + static_cast<std::ptrdiff_t>(roi.y + y) * Ws;
       int first = -1, last = -1;
       for (int x = 0; x < roi.width; ++x)
         if (lab[x] == best) {
           const int u = (roi.x + x) * step;
-          plane.table_px[static_cast<std::size_t>(v * W + u)] = 1;
+          region[roi.x + x] = 1;
           if (first < 0) first = u;
           last = u;
         }
@@ -601,17 +603,18 @@ std::vector<std::uint8_t> same_surface_duplicates(const PointCloud& cloud_cam,
                                                   const std::vector<CameraPlane>& candidates,
                                                   int step, const GroundingOptions& o) {
   const int W = cloud_cam.width_px, H = cloud_cam.height_px;
+  const int Ws = (W + step - 1) / step, Hs = (H + step - 1) / step;  // the regions' grid
   std::vector<std::uint8_t> duplicate(candidates.size(), 0);
   const double cos_same = std::cos(o.plane_same_surface_deg * kPi / 180.0);
   for (std::size_t k = 0; k < candidates.size(); ++k)
     for (std::size_t j = 0; j < candidates.size() && !duplicate[k]; ++j) {
       if (j == k || duplicate[j] || candidates[j].inliers <= candidates[k].inliers) continue;
       if (candidates[j].n_cam.dot(candidates[k].n_cam) < cos_same) continue;
-      std::vector<double> dist;  // over the region's grid pixels (the regions' grid)
-      for (int v = 0; v < H; v += step)
-        for (int u = 0; u < W; u += step) {
-          const int i = v * W + u;
-          if (candidates[k].table_px[static_cast<std::size_t>(i)])
+      std::vector<double> dist;  // over the region's grid pixels
+      for (int y = 0; y < Hs; ++y)
+        for (int x = 0; x < Ws; ++x) {
+          const int i = y * step * W + x * step;
+          if (candidates[k].table_px[static_cast<std::size_t>(y * Ws + x)])
             dist.push_back(
                 std::abs(candidates[j].n_cam.dot(cloud_cam.points.col(i)) + candidates[j].d));
         }
@@ -623,25 +626,30 @@ std::vector<std::uint8_t> same_surface_duplicates(const PointCloud& cloud_cam,
   return duplicate;
 }
 
-// The support evidence per candidate: the off-plane points (every estride-th pixel in u and v)
-// for which it is the nearest candidate below (not a duplicate; height in [min_height_m,
-// max_object_size_m]; CameraPlane::supports).
+// The support evidence per candidate: the off-plane points (every estride-th pixel in u and v,
+// the candidates' regions' grid) for which it is the nearest candidate below (not a duplicate;
+// height in [min_height_m, max_object_size_m]; CameraPlane::supports).
 std::vector<std::size_t> support_evidence(const PointCloud& cloud_cam, const CameraModel& camera,
                                           const std::vector<CameraPlane>& candidates,
                                           const std::vector<std::uint8_t>& duplicate, int estride,
                                           const GroundingOptions& o) {
   const int W = cloud_cam.width_px, H = cloud_cam.height_px;
-  std::vector<std::uint8_t> on_plane(static_cast<std::size_t>(W) * H, 0);
-  for (const CameraPlane& c : candidates)
-    for (std::size_t i = 0; i < on_plane.size(); ++i) on_plane[i] |= c.table_px[i];
+  const int Ws = (W + estride - 1) / estride, Hs = (H + estride - 1) / estride;
+  std::vector<std::uint8_t> on_plane(static_cast<std::size_t>(Ws) * Hs, 0);
+  for (const CameraPlane& c : candidates) {
+    const std::uint8_t* region = c.table_px.data();
+    std::uint8_t* on = on_plane.data();
+    for (std::size_t g = 0; g < on_plane.size(); ++g) on[g] |= region[g];
+  }
   std::vector<std::size_t> supported(candidates.size(), 0);
-  for (int v = 0; v < H; v += estride)
-    for (int u = 0; u < W; u += estride) {
-      const std::size_t i = static_cast<std::size_t>(v * W + u);
+  for (int y = 0; y < Hs; ++y)
+    for (int x = 0; x < Ws; ++x) {
+      const std::size_t g = static_cast<std::size_t>(y * Ws + x);
+      const std::size_t i = static_cast<std::size_t>(y * estride * W + x * estride);
       // Excluded (mask) pixels count: they are the objects whose support is sought. Leaving
       // them out left only the table's own sides as evidence, and with a floor in view the
       // masks path chose the floor (every centre 0.22 m low on the clutter set).
-      if (on_plane[i] || !std::isfinite(cloud_cam.points(2, static_cast<Eigen::Index>(i))))
+      if (on_plane[g] || !std::isfinite(cloud_cam.points(2, static_cast<Eigen::Index>(i))))
         continue;
       const Eigen::Vector3d p = cloud_cam.points.col(static_cast<Eigen::Index>(i));
       int below = -1;

@@ -1702,6 +1702,14 @@ BandOnBase band_across_base(bool strip) {
   return s;
 }
 
+// The scene's clusters after support_heights, as the support-top stages get them.
+pd::ClusterSet supported_clusters(const BandOnBase& s, const pd::TableGeometry& t,
+                                  const GroundingOptions& o) {
+  pd::ClusterSet set = pd::make_clusters(s.labels, t, 10);
+  pd::support_heights(set.clusters, t, o);
+  return set;
+}
+
 }  // namespace
 
 TEST(GroundingStages, SupportTopInTheChildsNodeGoesBackToTheSupport) {
@@ -1711,10 +1719,9 @@ TEST(GroundingStages, SupportTopInTheChildsNodeGoesBackToTheSupport) {
   // its own 28 x 6 px at 8 cm.
   const BandOnBase scene = band_across_base(/*strip=*/true);
   const pd::TableGeometry t(scene.cloud, scene.plane, tasc::test::grid_camera());
-  pd::ClusterSet set = pd::make_clusters(scene.labels, t, 10);
-  ASSERT_EQ(set.clusters.size(), 4u);
   const GroundingOptions o;
-  pd::support_heights(set.clusters, t, o);
+  pd::ClusterSet set = supported_clusters(scene, t, o);
+  ASSERT_EQ(set.clusters.size(), 4u);
   ASSERT_EQ(set.clusters[1].support, 0);
   EXPECT_NEAR(set.clusters[1].base_m, 0.05, 1e-9);
   const std::size_t base_px = set.clusters[0].pixels.size();
@@ -1737,10 +1744,9 @@ TEST(GroundingStages, SupportTopBeyondItsChildJoinsTheSupport) {
   // base at the same height has seen table between them: it stays apart, and so does the block.
   const BandOnBase scene = band_across_base(/*strip=*/false);
   const pd::TableGeometry t(scene.cloud, scene.plane, tasc::test::grid_camera());
-  pd::ClusterSet set = pd::make_clusters(scene.labels, t, 10);
-  ASSERT_EQ(set.clusters.size(), 4u);
   const GroundingOptions o;
-  pd::support_heights(set.clusters, t, o);
+  pd::ClusterSet set = supported_clusters(scene, t, o);
+  ASSERT_EQ(set.clusters.size(), 4u);
   ASSERT_EQ(set.clusters[1].support, 0);
   EXPECT_EQ(set.clusters[2].support, -1);
   const std::size_t base_px = 30u * 30u - 26u * 6u - 26u * 8u;

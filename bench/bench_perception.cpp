@@ -106,9 +106,7 @@ void BM_RealCapture(benchmark::State& state, const std::string& name) {
                       tasc::load_capture(dir / (name + "-color.png"), dir / (name + "-depth.png"),
                                          dir / "camera_params.json"))
              .first;
-  tasc::GroundingOptions o;
-  o.object_split = tasc::ObjectSplit::kWatershedLccp;
-  run(state, it->second, o);
+  run(state, it->second, tasc::capture_grounding_options());  // what build-graph runs on captures
 }
 BENCHMARK_CAPTURE(BM_RealCapture, table_a, std::string("table_a"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_RealCapture, table_b, std::string("table_b"))->Unit(benchmark::kMillisecond);

@@ -112,9 +112,7 @@ void digest_real() {
     }
     const tasc::Scene scene = tasc::load_capture(dir / (n + "-color.png"), dir / (n + "-depth.png"),
                                                  dir / "camera_params.json");
-    tasc::GroundingOptions o;
-    o.object_split = tasc::ObjectSplit::kWatershedLccp;  // what build-graph uses for captures
-    digest("real", scene, o);
+    digest("real", scene, tasc::capture_grounding_options());  // what build-graph runs on captures
   }
 }
 

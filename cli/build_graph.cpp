@@ -125,17 +125,13 @@ void write_run_json(const GraphBuildResult& r, double build_s, double outputs_s,
 SceneOutcome build_one(const Scene& scene, VlmProvider& vlm, const BuildGraphArgs& a,
                        const fs::path& out_folder, bool have_graphviz) {
   GraphBuildOptions o;
+  if (a.capture) o.grounding = capture_grounding_options();
   // auto: masks when the scene has them.
   o.grounding.segmentation = a.segmentation_choice.value_or(
       scene.masks.empty() ? Segmentation::kGeometric : Segmentation::kMasks);
   o.grounding.axes = a.axes_choice;
-  // Captures: real sensor depth, smoothed across object boundaries -> watershed + LCCP; scene
-  // folders (synthetic, sharp depth) keep the depth-step components (docs/perception.md).
-  o.grounding.object_split =
-      a.object_split_choice.value_or(a.capture ? ObjectSplit::kWatershedLccp : ObjectSplit::kDepth);
-  // Captures: a real table is not quite flat, so RANSAC's winning plane depends on its sample;
-  // the plane refitted to its region does not (docs/perception.md, "Frames we do not have").
-  o.grounding.plane_refit = a.capture;
+  // auto: the capture's split (capture_grounding_options) or the scene folders' depth steps.
+  o.grounding.object_split = a.object_split_choice.value_or(o.grounding.object_split);
   o.grounding.seed = a.seed;
   o.prompt_folder = a.prompts;
   const auto t_start = std::chrono::steady_clock::now();

@@ -237,9 +237,7 @@ void ground_and_check(const Scene& scene, const Frame& f) {
   std::replace(name.begin(), name.end(), '/', '-');
   // TASC_PERCEPTION_DEBUG=1 logs the plane candidates, the choice and the stage times.
   if (std::getenv("TASC_PERCEPTION_DEBUG")) spdlog::set_level(spdlog::level::debug);
-  GroundingOptions options;
-  options.object_split = ObjectSplit::kWatershedLccp;  // what build-graph uses for captures
-  options.plane_refit = true;                          // (cli/build_graph.cpp)
+  GroundingOptions options = capture_grounding_options();  // what build-graph uses for captures
   if (const char* o = std::getenv("TASC_PERCEPTION_OUTLIERS"))
     options.outlier_removal = *outlier_removal_from_string(o);
   const GroundingResult r = ground_objects(scene, options);

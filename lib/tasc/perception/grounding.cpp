@@ -270,6 +270,12 @@ void ground_masks(const Context& c, const CameraPlane* plane,
 
 }  // namespace
 
+GroundingOptions capture_grounding_options(GroundingOptions o) {
+  o.object_split = ObjectSplit::kWatershedLccp;
+  o.plane_refit = true;
+  return o;
+}
+
 GroundingResult ground_objects(const Scene& scene, const GroundingOptions& o) {
   const std::string source = scene.id.empty() ? std::string("<scene>") : scene.id;
   check_options(o, source);

@@ -268,6 +268,13 @@ struct GroundingOptions {
 // can be found. Masks with too few valid points are skipped with an spdlog warning.
 GroundingResult ground_objects(const Scene& scene, const GroundingOptions& options = {});
 
+// `o` with what a real capture needs (docs/perception.md): sensor depth is smoothed across object
+// boundaries, so objects are split by watershed + LCCP (scene folders, synthetic with sharp depth,
+// keep the depth-step components), and a real table is not quite flat, so the support plane is
+// refitted to its own region ("Frames we do not have"). build-graph, the real-frame tests and
+// the benchmark take their capture options from here.
+GroundingOptions capture_grounding_options(GroundingOptions o = {});
+
 // Matching named objects (e.g. the VLM's) to grounded ones by 2-D hints.
 struct NamedHint {
   std::string name;

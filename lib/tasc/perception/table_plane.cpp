@@ -294,6 +294,20 @@ class SoaPlaneSegmentation : public pcl::SACSegmentation<pcl::PointXYZ> {
   }
 };
 
+// PCL's own SACSegmentation and plane model (the reference of local_ransac_inliers), with the
+// model built in this translation unit: PCL's precompiled initSACModel allocates it with Eigen's
+// aligned_malloc, and the model's destructor instantiated here frees it with operator delete
+// (AddressSanitizer: alloc-dealloc-mismatch). SoaPlaneSegmentation builds its models here too.
+class PclPlaneSegmentation : public pcl::SACSegmentation<pcl::PointXYZ> {
+ protected:
+  bool initSACModel(const int model_type) override {
+    if (model_type != pcl::SACMODEL_PLANE)
+      return pcl::SACSegmentation<pcl::PointXYZ>::initSACModel(model_type);
+    model_.reset(new pcl::SampleConsensusModelPlane<pcl::PointXYZ>(input_, *indices_, random_));
+    return true;
+  }
+};
+
 int scaled_stride(int stride_px, int width_px) {
   return std::max(
       1, static_cast<int>(std::lround(std::max(1, stride_px) * width_px / kReferenceWidthPx)));
@@ -534,7 +548,7 @@ std::vector<int> local_ransac_inliers(const float* x, const float* y, const floa
   const pcl::PointCloud<pcl::PointXYZ>::Ptr pc = cloud_of(x, y, z, n);
   std::unique_ptr<pcl::SACSegmentation<pcl::PointXYZ>> seg;
   if (pcl_reference) {
-    seg = std::make_unique<pcl::SACSegmentation<pcl::PointXYZ>>();
+    seg = std::make_unique<PclPlaneSegmentation>();
     auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();  // sorted
     tree->setInputCloud(pc);
     seg->setSamplesMaxDist(radius_m, tree);

@@ -17,6 +17,14 @@
 
 namespace tasc::perception_detail {
 
+Eigen::Vector3d PointMoments::normal() const {
+  const Eigen::Vector3d m = mean();
+  const double count = static_cast<double>(n);
+  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(outer / count - m * m.transpose())
+      .eigenvectors()
+      .col(0);
+}
+
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -184,17 +192,9 @@ bool distinct_appearance(const PixelCluster& a, const PixelCluster& b, const Gro
 
 // The PCA normal of a cluster's camera points (unit; sign arbitrary).
 Eigen::Vector3d cluster_normal(const PixelCluster& c, const TableGeometry& t) {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
-  for (std::uint32_t px : c.pixels) {
-    const Eigen::Vector3d p = t.cloud_cam.points.col(px);
-    sum += p;
-    outer += p * p.transpose();
-  }
-  const double n = static_cast<double>(c.pixels.size());
-  const Eigen::Vector3d mean = sum / n;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(outer / n - mean * mean.transpose());
-  return es.eigenvectors().col(0);
+  PointMoments m;
+  for (std::uint32_t px : c.pixels) m.add(t.cloud_cam.points.col(px));
+  return m.normal();
 }
 
 // Two clusters (surface colours set) of alike normals whose lightnesses are distinct_lightness:
@@ -267,26 +267,17 @@ constexpr std::size_t kMinLevelPoints = 6;
 bool level_at(const std::vector<std::uint8_t>& mask, int u0, int v0, int bw, int bh, int x, int y,
               const TableGeometry& t) {
   const int W = t.cloud_cam.width_px;
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
-  std::size_t n = 0;
+  PointMoments m;
   for (int yy = std::max(0, y - kLevelWindowPx); yy <= std::min(bh - 1, y + kLevelWindowPx); ++yy)
     for (int xx = std::max(0, x - kLevelWindowPx); xx <= std::min(bw - 1, x + kLevelWindowPx);
          ++xx) {
       if (!mask[static_cast<std::size_t>(yy) * static_cast<std::size_t>(bw) +
                 static_cast<std::size_t>(xx)])
         continue;
-      const Eigen::Vector3d p =
-          t.cloud_cam.points.col(static_cast<Eigen::Index>((v0 + yy) * W + u0 + xx));
-      sum += p;
-      outer += p * p.transpose();
-      ++n;
+      m.add(t.cloud_cam.points.col(static_cast<Eigen::Index>((v0 + yy) * W + u0 + xx)));
     }
-  if (n < kMinLevelPoints) return false;
-  const Eigen::Vector3d mean = sum / static_cast<double>(n);
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(outer / static_cast<double>(n) -
-                                                          mean * mean.transpose());
-  return std::abs(es.eigenvectors().col(0).dot(t.n_cam)) >= std::cos(kMaxSupportTiltRad);
+  if (m.n < kMinLevelPoints) return false;
+  return std::abs(m.normal().dot(t.n_cam)) >= std::cos(kMaxSupportTiltRad);
 }
 
 // The share of the joint hull of a and b (`joint`, its box `jb`; sampled on a kGapSamples grid)

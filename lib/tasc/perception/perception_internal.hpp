@@ -15,6 +15,22 @@
 
 namespace tasc::perception_detail {
 
+// Running first and second moments of camera points: their mean and their covariance's smallest
+// axis (the PCA normal; unit, sign arbitrary; clusters.cpp). cluster_normal, level_at and
+// refit_to_region accumulate with it.
+struct PointMoments {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+  std::size_t n = 0;
+  void add(const Eigen::Vector3d& p) {
+    sum += p;
+    outer += p * p.transpose();
+    ++n;
+  }
+  Eigen::Vector3d mean() const { return sum / static_cast<double>(n); }
+  Eigen::Vector3d normal() const;
+};
+
 // Image width the pixel-scaled options (strides, windows) are given for; wider images scale them.
 inline constexpr double kReferenceWidthPx = 640.0;
 

@@ -690,23 +690,13 @@ std::vector<std::size_t> support_evidence(const PointCloud& cloud_cam, const Cam
 CameraPlane refit_to_region(const PointCloud& cloud_cam, CameraPlane plane,
                             const GroundingOptions& o) {
   for (int round = 0; round < kMaxPlaneRefits; ++round) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < plane.table_px.size(); ++i) {
-      if (!plane.table_px[i]) continue;
-      const Eigen::Vector3d p = cloud_cam.points.col(static_cast<Eigen::Index>(i));
-      sum += p;
-      outer += p * p.transpose();
-      ++n;
-    }
-    if (n < kMinSampledInliers) return plane;
-    const Eigen::Vector3d mean = sum / static_cast<double>(n);
-    const Eigen::Matrix3d cov = outer / static_cast<double>(n) - mean * mean.transpose();
-    Eigen::Vector3d normal =
-        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(0);
+    PointMoments m;
+    for (std::size_t i = 0; i < plane.table_px.size(); ++i)
+      if (plane.table_px[i]) m.add(cloud_cam.points.col(static_cast<Eigen::Index>(i)));
+    if (m.n < kMinSampledInliers) return plane;
+    Eigen::Vector3d normal = m.normal();
     if (normal.dot(plane.n_cam) < 0.0) normal = -normal;
-    double d = -normal.dot(mean);
+    const double d = -normal.dot(m.mean());
     if (!normal.allFinite() || !std::isfinite(d) || d <= 0.0) return plane;
     CameraPlane next = std::move(plane_regions(cloud_cam, {{normal, d}}, 1, o).front());
     const bool same_region = next.table_px == plane.table_px;

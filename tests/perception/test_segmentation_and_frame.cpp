@@ -6,9 +6,11 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
+#include <queue>
 #include <set>
 
 #include "organized_grid.hpp"
+#include "tasc/core/rng.hpp"
 #include "tasc/perception/perception_internal.hpp"
 
 namespace {
@@ -70,6 +72,91 @@ TEST(Segmentation, WiderWindowDoesNotLinkAcrossADepthJump) {
     const std::size_t n = labels_of(pd::segment_candidates(c, valid_pixels(c), o)).size();
     EXPECT_EQ(n, far > 0.93 ? 2u : 1u) << "far patch at " << far << " m";
   }
+}
+
+// segment_candidates skips a pair whose pixels are joined already; its labels must be those of
+// the graph of every pair: here a breadth-first search over all pixel pairs of the disc of radius
+// link_radius_px (both directions, no skipping), numbered in order of each component's first
+// pixel. Random clouds: depth levels near the depth-step threshold, noise, dropouts, candidates a
+// random subset of the valid pixels; with and without the colour cut.
+TEST(Segmentation, LabelsEqualBreadthFirstComponentsOfEveryPair) {
+  tasc::Rng rng(15);
+  int differing = 0, compared = 0, components = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    const int w = 40 + 7 * (trial % 5), h = 30 + 5 * (trial % 3);
+    // Depth: 6 x 6 px blocks at one of four levels 28 mm apart at 0.8 m, +-5 mm noise (the
+    // threshold there is 20-22 mm: blocks of neighbouring levels are cut, but for a few pairs
+    // near the threshold that link them), 15 % dropouts.
+    std::vector<double> level(static_cast<std::size_t>(w * h));
+    std::vector<double> block(64);
+    for (double& b : block) b = 0.8 + 0.028 * static_cast<double>(rng.uniform_int(0, 3));
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u)
+        level[static_cast<std::size_t>(v * w + u)] =
+            rng.bernoulli(0.15) ? 0.0
+                                : block[static_cast<std::size_t>((u / 6) % 8 + 8 * ((v / 6) % 8))] +
+                                      rng.uniform(-0.005, 0.005);
+    PointCloud c = organized_cloud(
+        [&](int u, int v) { return level[static_cast<std::size_t>(v * w + u)]; }, w, h, 600.0);
+    const bool colour = trial % 2 == 1;
+    if (colour) {
+      c.rgb.resize(3, w * h);
+      for (int i = 0; i < w * h; ++i)
+        for (int k = 0; k < 3; ++k)
+          c.rgb(k, i) =
+              static_cast<std::uint8_t>(100 + 60 * ((i / 9 + k) % 2) + rng.uniform_int(0, 20));
+    }
+    std::vector<std::uint8_t> cand(static_cast<std::size_t>(w * h), 0);
+    for (int i = 0; i < w * h; ++i)
+      cand[static_cast<std::size_t>(i)] =
+          std::isfinite(c.points(2, i)) && !rng.bernoulli(0.1) ? 1 : 0;
+    GroundingOptions o;
+    o.link_radius_px = 1 + trial % 4;
+    if (colour) o.colour_distance = 50.0;
+    const int r = o.link_radius_px;
+    auto linked = [&](int a, int b) {
+      if (pd::depth_step(c.points(2, a), c.points(2, b), o)) return false;
+      if (!colour) return true;
+      const Eigen::Vector3d ca = c.rgb.col(a).cast<double>(), cb = c.rgb.col(b).cast<double>();
+      return (ca - cb).norm() <= o.colour_distance;
+    };
+    std::vector<int> expected(static_cast<std::size_t>(w * h), -1);
+    int next = 0;
+    for (int start = 0; start < w * h; ++start) {
+      if (!cand[static_cast<std::size_t>(start)] || expected[static_cast<std::size_t>(start)] >= 0)
+        continue;
+      std::queue<int> q;
+      q.push(start);
+      expected[static_cast<std::size_t>(start)] = next;
+      while (!q.empty()) {
+        const int a = q.front();
+        q.pop();
+        const int ua = a % w, va = a / w;
+        for (int dv = -r; dv <= r; ++dv)
+          for (int du = -r; du <= r; ++du) {
+            const int u = ua + du, v = va + dv;
+            if ((du == 0 && dv == 0) || du * du + dv * dv > r * r) continue;
+            if (u < 0 || u >= w || v < 0 || v >= h) continue;
+            const int b = v * w + u;
+            if (!cand[static_cast<std::size_t>(b)] || expected[static_cast<std::size_t>(b)] >= 0 ||
+                !linked(a, b))
+              continue;
+            expected[static_cast<std::size_t>(b)] = next;
+            q.push(b);
+          }
+      }
+      ++next;
+    }
+    EXPECT_GT(next, 1) << "trial " << trial << ": the depth levels should cut the cloud";
+    components += next;
+    const std::vector<int> labels = pd::segment_candidates(c, cand, o);
+    ++compared;
+    if (labels != expected) ++differing;
+    EXPECT_EQ(labels, expected) << "trial " << trial << ", link radius " << r
+                                << (colour ? ", colour cut" : "");
+  }
+  EXPECT_EQ(differing, 0) << "of " << compared;
+  EXPECT_GT(components, 5 * compared) << "the depth steps should cut most clouds into many pieces";
 }
 
 TEST(ObjectFrame, MugLikeFootprintBoxFollowsTheHandle) {

@@ -30,7 +30,10 @@ namespace tasc::perception_detail {
 namespace {
 
 // Disjoint sets over crop-local indices with path halving; the smaller index becomes the root,
-// so the final labels do not depend on the order links are found in.
+// so the final labels do not depend on the order links are found in (a root is its component's
+// smallest index). Pixels that are not candidates have parent kNotCandidate and are never looked
+// up.
+constexpr int kNotCandidate = -1;
 struct DisjointSets {
   std::vector<int> parent;
   explicit DisjointSets(int n) : parent(static_cast<std::size_t>(n)) {
@@ -44,14 +47,14 @@ struct DisjointSets {
     }
     return a;
   }
-  void unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a == b) return;
-    if (a < b)
-      parent[static_cast<std::size_t>(b)] = a;
-    else
-      parent[static_cast<std::size_t>(a)] = b;
+  // Joins two different roots; returns the root of the union (the smaller).
+  int unite_roots(int ra, int rb) {
+    if (ra < rb) {
+      parent[static_cast<std::size_t>(rb)] = ra;
+      return ra;
+    }
+    parent[static_cast<std::size_t>(ra)] = rb;
+    return rb;
   }
 };
 }  // namespace
@@ -139,20 +142,32 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam,
   const double cos_normal = std::cos(options.normal_angle_deg * kPi / 180.0);
   const bool use_colour = options.colour_distance > 0.0 && cloud_cam.has_rgb();
 
-  // The link test between two candidate pixels (crop indices).
-  auto linked = [&](int ja, int jb) {
-    const int a = c.full(ja), b = c.full(jb);
-    const Eigen::Vector3d pa = cloud_cam.points.col(a), pb = cloud_cam.points.col(b);
-    if (depth_step(pa.z(), pb.z(), options)) return false;
+  // The crop's depths, row by row (crop index j = y cw + x is image pixel c.full(x, y)).
+  std::vector<double> z(static_cast<std::size_t>(cw) * ch);
+  DisjointSets sets(cw * ch);
+  for (int y = 0; y < ch; ++y) {
+    const std::size_t row = c.full(0, y);
+    for (int x = 0; x < cw; ++x) {
+      const std::size_t j = static_cast<std::size_t>(y) * cw + x;
+      z[j] = cloud_cam.points(2, static_cast<Eigen::Index>(row + x));
+      if (!candidate[row + x]) sets.parent[j] = kNotCandidate;
+    }
+  }
+  // The link test between two candidate pixels (crop indices ja, jb; image indices a, b).
+  auto linked = [&](int ja, int jb, std::size_t a, std::size_t b) {
+    if (depth_step(z[static_cast<std::size_t>(ja)], z[static_cast<std::size_t>(jb)], options))
+      return false;
     if (use_colour) {
-      const Eigen::Vector3d ca = cloud_cam.rgb.col(a).cast<double>(),
-                            cb = cloud_cam.rgb.col(b).cast<double>();
+      const Eigen::Vector3d ca = cloud_cam.rgb.col(static_cast<Eigen::Index>(a)).cast<double>(),
+                            cb = cloud_cam.rgb.col(static_cast<Eigen::Index>(b)).cast<double>();
       if ((ca - cb).norm() > options.colour_distance) return false;
     }
     if (use_normals) {
       const pcl::Normal& na = normals[static_cast<std::size_t>(ja)];
       const pcl::Normal& nb = normals[static_cast<std::size_t>(jb)];
       if (std::isfinite(na.normal_x) && std::isfinite(nb.normal_x)) {
+        const Eigen::Vector3d pa = cloud_cam.points.col(static_cast<Eigen::Index>(a)),
+                              pb = cloud_cam.points.col(static_cast<Eigen::Index>(b));
         const Eigen::Vector3d ea = na.getNormalVector3fMap().cast<double>(),
                               eb = nb.getNormalVector3fMap().cast<double>();
         // Concave (LCCP's criterion: convex when (n_a - n_b) . (p_a - p_b) > 0) and sharp.
@@ -162,35 +177,54 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam,
     return true;
   };
 
-  std::vector<std::uint8_t> cand(static_cast<std::size_t>(cw) * ch, 0);
-  for (int j = 0; j < cw * ch; ++j)
-    cand[static_cast<std::size_t>(j)] = candidate[static_cast<std::size_t>(c.full(j))];
-  const int r = std::max(1, options.link_radius_px);
-  DisjointSets sets(cw * ch);
   // Each unordered pair once: the forward half of the (2r+1)^2 window (same row to the right,
   // then the rows below), restricted to the disc of radius r.
-  for (int y = 0; y < ch; ++y)
+  const int r = std::max(1, options.link_radius_px);
+  struct Offset {
+    int dx, dy, crop, image;
+  };
+  std::vector<Offset> window;
+  for (int dy = 0; dy <= r; ++dy)
+    for (int dx = -r; dx <= r; ++dx)
+      if ((dy > 0 || dx > 0) && dx * dx + dy * dy <= r * r)
+        window.push_back({dx, dy, dy * cw + dx, dy * W + dx});
+  // A pair is tested only when its pixels are not joined yet. The root of the pixel is kept
+  // (ra; unite makes the smaller root the root) and a neighbour whose parent is that root is
+  // joined without a find: most pairs inside a surface end there. The partition, and so the
+  // labels, are those of testing every pair: a pair is skipped only when already joined.
+  for (int y = 0; y < ch; ++y) {
+    const std::size_t row = c.full(0, y);
     for (int x = 0; x < cw; ++x) {
       const int ja = y * cw + x;
-      if (!cand[static_cast<std::size_t>(ja)]) continue;
-      for (int dy = 0; dy <= r && y + dy < ch; ++dy)
-        for (int dx = -r; dx <= r; ++dx) {
-          if (dy == 0 && dx <= 0) continue;
-          if (dx * dx + dy * dy > r * r) continue;
-          if (x + dx < 0 || x + dx >= cw) continue;
-          const int jb = (y + dy) * cw + x + dx;
-          if (!cand[static_cast<std::size_t>(jb)] || sets.find(ja) == sets.find(jb)) continue;
-          if (linked(ja, jb)) sets.unite(ja, jb);
-        }
+      if (sets.parent[static_cast<std::size_t>(ja)] == kNotCandidate) continue;
+      const bool inside = x >= r && x + r < cw && y + r < ch;  // every offset within the crop
+      int ra = sets.find(ja);
+      for (const Offset& d : window) {
+        if (!inside && (x + d.dx < 0 || x + d.dx >= cw || y + d.dy >= ch)) continue;
+        const int jb = ja + d.crop;
+        const int pb = sets.parent[static_cast<std::size_t>(jb)];
+        if (pb == ra || pb == kNotCandidate) continue;
+        const int rb = sets.find(jb);
+        if (rb == ra) continue;
+        const std::size_t a = row + static_cast<std::size_t>(x);
+        if (!linked(ja, jb, a, static_cast<std::size_t>(static_cast<std::ptrdiff_t>(a) + d.image)))
+          continue;
+        ra = sets.unite_roots(ra, rb);
+      }
     }
+  }
   // Labels 0, 1, ... in order of each component's first pixel.
   std::vector<int> label_of_root(static_cast<std::size_t>(cw) * ch, -1);
   int next = 0;
-  for (int j = 0; j < cw * ch; ++j) {
-    if (!cand[static_cast<std::size_t>(j)]) continue;
-    int& l = label_of_root[static_cast<std::size_t>(sets.find(j))];
-    if (l < 0) l = next++;
-    out[static_cast<std::size_t>(c.full(j))] = l;
+  for (int y = 0; y < ch; ++y) {
+    const std::size_t row = c.full(0, y);
+    for (int x = 0; x < cw; ++x) {
+      const int j = y * cw + x;
+      if (sets.parent[static_cast<std::size_t>(j)] == kNotCandidate) continue;
+      int& l = label_of_root[static_cast<std::size_t>(sets.find(j))];
+      if (l < 0) l = next++;
+      out[row + static_cast<std::size_t>(x)] = l;
+    }
   }
   return out;
 }

@@ -183,23 +183,36 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam,
   struct Offset {
     int dx, dy, crop, image;
   };
-  std::vector<Offset> window;
-  for (int dy = 0; dy <= r; ++dy)
+  std::vector<Offset> window, front;  // front: each window row's rightmost offset
+  for (int dy = 0; dy <= r; ++dy) {
     for (int dx = -r; dx <= r; ++dx)
       if ((dy > 0 || dx > 0) && dx * dx + dy * dy <= r * r)
         window.push_back({dx, dy, dy * cw + dx, dy * W + dx});
-  // A pair is tested only when its pixels are not joined yet. The root of the pixel is kept
-  // (ra; unite makes the smaller root the root) and a neighbour whose parent is that root is
-  // joined without a find: most pairs inside a surface end there. The partition, and so the
-  // labels, are those of testing every pair: a pair is skipped only when already joined.
+    front.push_back(window.back());
+  }
+  // A pair is tested only when its pixels are not joined yet (the partition, and so the labels,
+  // are those of testing every pair):
+  // * the root of the pixel is kept (ra; unite makes the smaller root the root), and a neighbour
+  //   whose parent is that root is joined without a find;
+  // * when every candidate of the previous pixel's window was joined with it (`clean`: no link
+  //   failed there) and this pixel is one of them, only the offsets that the window gains by the
+  //   step to the right (each row's rightmost, `front`) can hold a pixel not joined yet: 5 of 24
+  //   pairs at radius 4, 3 of 6 at radius 2. Inside a surface most pixels are such.
   for (int y = 0; y < ch; ++y) {
     const std::size_t row = c.full(0, y);
+    bool clean = false;  // the previous pixel's window all joined with it
+    int ra = -1;         // the previous, then this pixel's root
     for (int x = 0; x < cw; ++x) {
       const int ja = y * cw + x;
-      if (sets.parent[static_cast<std::size_t>(ja)] == kNotCandidate) continue;
+      if (sets.parent[static_cast<std::size_t>(ja)] == kNotCandidate) {
+        clean = false;
+        continue;
+      }
       const bool inside = x >= r && x + r < cw && y + r < ch;  // every offset within the crop
-      int ra = sets.find(ja);
-      for (const Offset& d : window) {
+      const bool shifted = clean && inside;  // (the previous pixel's window may be cut at x < 0)
+      if (!shifted) ra = sets.find(ja);
+      clean = true;
+      for (const Offset& d : shifted ? front : window) {
         if (!inside && (x + d.dx < 0 || x + d.dx >= cw || y + d.dy >= ch)) continue;
         const int jb = ja + d.crop;
         const int pb = sets.parent[static_cast<std::size_t>(jb)];
@@ -207,8 +220,10 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam,
         const int rb = sets.find(jb);
         if (rb == ra) continue;
         const std::size_t a = row + static_cast<std::size_t>(x);
-        if (!linked(ja, jb, a, static_cast<std::size_t>(static_cast<std::ptrdiff_t>(a) + d.image)))
+        if (!linked(ja, jb, a, static_cast<std::size_t>(static_cast<std::ptrdiff_t>(a) + d.image))) {
+          clean = false;
           continue;
+        }
         ra = sets.unite_roots(ra, rb);
       }
     }

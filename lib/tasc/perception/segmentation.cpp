@@ -17,7 +17,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
+#include <limits>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -36,8 +36,14 @@ namespace {
 constexpr int kNotCandidate = -1;
 struct DisjointSets {
   std::vector<int> parent;
-  explicit DisjointSets(int n) : parent(static_cast<std::size_t>(n)) {
-    std::iota(parent.begin(), parent.end(), 0);
+  // One set per candidate pixel of the crop.
+  DisjointSets(const CandidateCrop& c, const std::vector<std::uint8_t>& candidate)
+      : parent(static_cast<std::size_t>(c.cw) * static_cast<std::size_t>(c.ch)) {
+    for (int y = 0; y < c.ch; ++y) {
+      const std::uint8_t* cand = candidate.data() + c.full(0, y);
+      int* p = parent.data() + static_cast<std::ptrdiff_t>(y) * c.cw;
+      for (int x = 0; x < c.cw; ++x) p[x] = cand[x] ? y * c.cw + x : kNotCandidate;
+    }
   }
   int find(int a) {
     while (parent[static_cast<std::size_t>(a)] != a) {
@@ -142,20 +148,12 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam,
   const double cos_normal = std::cos(options.normal_angle_deg * kPi / 180.0);
   const bool use_colour = options.colour_distance > 0.0 && cloud_cam.has_rgb();
 
-  // The crop's depths, row by row (crop index j = y cw + x is image pixel c.full(x, y)).
-  std::vector<double> z(static_cast<std::size_t>(cw) * ch);
-  DisjointSets sets(cw * ch);
-  for (int y = 0; y < ch; ++y) {
-    const std::size_t row = c.full(0, y);
-    for (int x = 0; x < cw; ++x) {
-      const std::size_t j = static_cast<std::size_t>(y) * cw + x;
-      z[j] = cloud_cam.points(2, static_cast<Eigen::Index>(row + x));
-      if (!candidate[row + x]) sets.parent[j] = kNotCandidate;
-    }
-  }
+  // Disjoint sets over the crop (crop index j = y cw + x is image pixel c.full(x, y)).
+  DisjointSets sets(c, candidate);
   // The link test between two candidate pixels (crop indices ja, jb; image indices a, b).
   auto linked = [&](int ja, int jb, std::size_t a, std::size_t b) {
-    if (depth_step(z[static_cast<std::size_t>(ja)], z[static_cast<std::size_t>(jb)], options))
+    if (depth_step(cloud_cam.points(2, static_cast<Eigen::Index>(a)),
+                   cloud_cam.points(2, static_cast<Eigen::Index>(b)), options))
       return false;
     if (use_colour) {
       const Eigen::Vector3d ca = cloud_cam.rgb.col(static_cast<Eigen::Index>(a)).cast<double>(),
@@ -220,7 +218,8 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam,
         const int rb = sets.find(jb);
         if (rb == ra) continue;
         const std::size_t a = row + static_cast<std::size_t>(x);
-        if (!linked(ja, jb, a, static_cast<std::size_t>(static_cast<std::ptrdiff_t>(a) + d.image))) {
+        if (!linked(ja, jb, a,
+                    static_cast<std::size_t>(static_cast<std::ptrdiff_t>(a) + d.image))) {
           clean = false;
           continue;
         }
@@ -228,17 +227,18 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam,
       }
     }
   }
-  // Labels 0, 1, ... in order of each component's first pixel.
-  std::vector<int> label_of_root(static_cast<std::size_t>(cw) * ch, -1);
+  // Labels 0, 1, ... in order of each component's first pixel, which is its root (its smallest
+  // index). In ascending order every parent (not larger than its child) already holds its label:
+  // parent[j] becomes a root's new label or its parent's label.
   int next = 0;
   for (int y = 0; y < ch; ++y) {
     const std::size_t row = c.full(0, y);
+    int* parent = sets.parent.data() + static_cast<std::ptrdiff_t>(y) * cw;
     for (int x = 0; x < cw; ++x) {
-      const int j = y * cw + x;
-      if (sets.parent[static_cast<std::size_t>(j)] == kNotCandidate) continue;
-      int& l = label_of_root[static_cast<std::size_t>(sets.find(j))];
-      if (l < 0) l = next++;
-      out[row + static_cast<std::size_t>(x)] = l;
+      const int j = y * cw + x, p = parent[x];
+      if (p == kNotCandidate) continue;
+      parent[x] = p == j ? next++ : sets.parent[static_cast<std::size_t>(p)];
+      out[row + static_cast<std::size_t>(x)] = parent[x];
     }
   }
   return out;

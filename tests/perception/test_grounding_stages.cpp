@@ -215,13 +215,12 @@ TEST(GroundingStages, FragmentsJoinOnlyTheSameSurface) {
 
 TEST(GroundingStages, ThinObjectsAreColourRidgesWithACore) {
   // Heights above the table with a table noise of 2 mm (core from max(4 mm, 2 x 2 mm), flanks
-  // from 1 x 2 mm, within 6 steps of a core: thin_flank_px = 32 at 640 px is 6 px at this
-  // image's 120 px): A, a marker's blurred ridge, not table-coloured: a 3 px core 6 mm high
-  // between 3 mm flanks 2 px wide; F, A's flank running on below its end for 10 rows (its first
-  // 6 rows are within 6 steps of the core); B, a stain not of the table's colour, 3 mm high (no
-  // core); C, a ridge like A but of the table's colour; D, a 3 mm flank pixel column next to A
-  // but table-coloured; E, a 3 mm column next to A that is not of the table region (a standing
-  // object's side). Only A and F's first 6 rows are thin.
+  // from 1 x 2 mm, within thin_flank_px = 6 steps of a core): A, a marker's blurred ridge, not
+  // table-coloured: a 3 px core 6 mm high between 3 mm flanks 2 px wide; F, A's flank running on
+  // below its end for 10 rows (its first 6 rows are within 6 steps of the core); B, a stain not of
+  // the table's colour, 3 mm high (no core); C, a ridge like A but of the table's colour; D, a 3 mm
+  // flank pixel column next to A but table-coloured; E, a 3 mm column next to A that is not of the
+  // table region (a standing object's side). Only A and F's first 6 rows are thin.
   const std::size_t n = static_cast<std::size_t>(kW * kH);
   std::vector<double> h(n, 0.0);
   std::vector<float> colour_d2(n, 1.0f);  // 1 sigma: the table's colour
@@ -242,7 +241,7 @@ TEST(GroundingStages, ThinObjectsAreColourRidgesWithACore) {
   GroundingOptions o;
   o.thin_min_height_m = 0.004;
   o.thin_flank_noise_factor = 1.0;
-  o.thin_flank_px = 32;
+  o.thin_flank_px = 6;
   const std::vector<std::uint8_t> thin =
       pd::thin_object_pixels(h, valid, table, colour_d2, kW, 0.002, o);
   for (int v = 0; v < kH; ++v)
@@ -2021,6 +2020,10 @@ TEST(GroundingStages, PixelOptionsFollowTheFocalLength) {
   EXPECT_DOUBLE_EQ(twice.normal_smoothing_px, 20.0);
   EXPECT_EQ(twice.min_seed_px, 80);
   EXPECT_EQ(twice.min_cluster_px, 200);
+  EXPECT_EQ(twice.plane_stride_px, 16);
+  EXPECT_EQ(twice.plane_evidence_stride_px, 4);
+  EXPECT_EQ(twice.local_table_window_px, 122);
+  EXPECT_EQ(twice.thin_flank_px, 8);
   const GroundingOptions half = pd::pixel_options_for_camera(o, camera(307.5, 307.5));
   EXPECT_EQ(half.seed_edge_gap_px, 1);
   EXPECT_EQ(half.min_contact_pairs, 3);  // 2.5, rounded half away from zero
@@ -2029,6 +2032,10 @@ TEST(GroundingStages, PixelOptionsFollowTheFocalLength) {
   EXPECT_DOUBLE_EQ(half.normal_smoothing_px, 5.0);
   EXPECT_EQ(half.min_seed_px, 5);
   EXPECT_EQ(half.min_cluster_px, 13);  // 12.5
+  EXPECT_EQ(half.plane_stride_px, 4);
+  EXPECT_EQ(half.plane_evidence_stride_px, 1);
+  EXPECT_EQ(half.local_table_window_px, 31);  // 30.5
+  EXPECT_EQ(half.thin_flank_px, 2);
   // The real captures' camera (fx 612.937, fy 613.173): every integer option as given.
   const GroundingOptions d435 = pd::pixel_options_for_camera(o, camera(612.937, 613.173));
   EXPECT_EQ(d435.seed_edge_gap_px, o.seed_edge_gap_px);
@@ -2037,6 +2044,10 @@ TEST(GroundingStages, PixelOptionsFollowTheFocalLength) {
   EXPECT_EQ(d435.fragment_link_radius_px, o.fragment_link_radius_px);
   EXPECT_EQ(d435.min_seed_px, o.min_seed_px);
   EXPECT_EQ(d435.min_cluster_px, o.min_cluster_px);
+  EXPECT_EQ(d435.plane_stride_px, o.plane_stride_px);
+  EXPECT_EQ(d435.plane_evidence_stride_px, o.plane_evidence_stride_px);
+  EXPECT_EQ(d435.local_table_window_px, o.local_table_window_px);
+  EXPECT_EQ(d435.thin_flank_px, o.thin_flank_px);
   EXPECT_EQ(std::lround(0.5 * d435.normal_smoothing_px), std::lround(0.5 * o.normal_smoothing_px));
   // Anisotropic pixels: the geometric mean of fx and fy; the link radius stays within 1..8; a
   // fragment radius of 0 (fragments dropped) stays 0; no focal length: unchanged.
@@ -2044,9 +2055,13 @@ TEST(GroundingStages, PixelOptionsFollowTheFocalLength) {
   GroundingOptions wide = o;
   wide.link_radius_px = 6;
   wide.fragment_link_radius_px = 0;
+  wide.local_table_window_px = 0;  // the local table off: stays off
+  wide.thin_flank_px = 0;          // no flanks: stays so
   const GroundingOptions wide2 = pd::pixel_options_for_camera(wide, camera(1230.0, 1230.0));
   EXPECT_EQ(wide2.link_radius_px, 8);
   EXPECT_EQ(wide2.fragment_link_radius_px, 0);
+  EXPECT_EQ(wide2.local_table_window_px, 0);
+  EXPECT_EQ(wide2.thin_flank_px, 0);
   EXPECT_EQ(pd::pixel_options_for_camera(o, camera(0.0, 0.0)).min_cluster_px, 50);
 }
 

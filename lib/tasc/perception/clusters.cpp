@@ -37,15 +37,16 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // The window (local_table_window_px) is wider than a lying marker (~15 px across) so that one
 // does not lift the table under it, and narrow enough to follow the bias (several mm over ~10 cm
 // on table_e).
-// On the grid of every step-th pixel (2 at 640 px: the support evidence's grid), the window
-// scaled to it; each pixel takes its nearest grid point's value (speed: the offset is smooth over
-// the window, which is 15-30x the step; docs/perception.md "Speed, session 5"). Kept on the grid
-// (row(v)[column(u)] is pixel (u, v)'s value), not expanded to a full-image array.
+// On the grid of every step-th pixel (the support evidence's grid, plane_evidence_stride_px), the
+// window scaled to it; each pixel takes its nearest grid point's value (speed: the offset is
+// smooth over the window, which is 15-30x the step; docs/perception.md "Speed, session 5"). Kept
+// on the grid (row(v)[column(u)] is pixel (u, v)'s value), not expanded to a full-image array.
+// Both are in this camera's pixels (pixel_options_for_camera).
 class LocalTableOffset {
  public:
-  LocalTableOffset(const PointCloud& cloud, const CameraPlane& plane, int window_px) {
+  LocalTableOffset(const PointCloud& cloud, const CameraPlane& plane, int window_px, int step_px) {
     const int W = cloud.width_px, H = cloud.height_px;
-    step_ = std::max(1, static_cast<int>(std::lround(2.0 * W / kReferenceWidthPx)));
+    step_ = std::max(1, step_px);
     const int Ws = (W + step_ - 1) / step_, Hs = (H + step_ - 1) / step_;
     grid_ = cv::Mat(Hs, Ws, CV_32F, cv::Scalar(0));
     column_.resize(static_cast<std::size_t>(W));
@@ -60,7 +61,7 @@ class LocalTableOffset {
         h.at<float>(y, x) = static_cast<float>(plane.n_cam.dot(cloud.points.col(i)) + plane.d);
         w.at<float>(y, x) = 1.0f;
       }
-    int k = static_cast<int>(std::lround(window_px * W / kReferenceWidthPx / step_));
+    int k = static_cast<int>(std::lround(static_cast<double>(window_px) / step_));
     k |= 1;
     cv::boxFilter(h, h, -1, cv::Size(k, k), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
     cv::boxFilter(w, w, -1, cv::Size(k, k), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
@@ -107,7 +108,7 @@ std::vector<std::uint8_t> thin_hysteresis(std::vector<std::uint8_t> kind,
                                           std::vector<std::size_t> front, int W,
                                           const GroundingOptions& o) {
   const int H = static_cast<int>(kind.size() / static_cast<std::size_t>(W));
-  const int max_steps = static_cast<int>(std::lround(o.thin_flank_px * W / kReferenceWidthPx));
+  const int max_steps = o.thin_flank_px;
   std::vector<std::size_t> next;
   for (int step = 0; step < max_steps && !front.empty(); ++step) {
     next.clear();
@@ -378,7 +379,8 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
   const double seed_min_height_m = o.seed_height_factor * min_height_m;
   const double colour_d2_min = o.table_colour_sigmas * o.table_colour_sigmas;
   const double core_m = thin_core_m(plane.noise_m, o), flank_m = thin_flank_m(plane.noise_m, o);
-  const LocalTableOffset ground_m(cloud, plane, o.local_table_window_px);
+  const LocalTableOffset ground_m(cloud, plane, o.local_table_window_px,
+                                  o.plane_evidence_stride_px);
   // One pass computes each valid pixel's height above the local table once and keeps what the
   // rules below test of it (kAbove: >= min_height_m, kTooHigh: > max_object_size_m, kSeedHigh: >=
   // seed height) in a byte, with thin_object_pixels' first classification of the pixels not of

@@ -286,6 +286,13 @@ GroundingOptions pixel_options_for_camera(GroundingOptions o, const CameraModel&
   o.normal_smoothing_px *= s;
   o.min_seed_px = scaled(o.min_seed_px, s * s);
   o.min_cluster_px = scaled(o.min_cluster_px, s * s);
+  // The support plane's sampling grids, the local table window and the thin objects' flanks:
+  // lengths in the image too (given for the same 640x480 cameras; scaled with the image width
+  // until session 8, which a crop changes without changing the camera).
+  o.plane_stride_px = scaled(o.plane_stride_px, s);
+  o.plane_evidence_stride_px = scaled(o.plane_evidence_stride_px, s);
+  if (o.local_table_window_px > 0) o.local_table_window_px = scaled(o.local_table_window_px, s);
+  if (o.thin_flank_px > 0) o.thin_flank_px = scaled(o.thin_flank_px, s);
   return o;
 }
 }  // namespace perception_detail

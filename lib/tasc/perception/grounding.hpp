@@ -140,16 +140,16 @@ struct GroundingOptions {
   double plane_sample_radius_m = 0.15;  // RANSAC draws its 2nd and 3rd points within this of the
                                         // 1st (local sampling; 0 = uniform over the cloud)
   int plane_stride_px = 8;              // analyse every n-th pixel in u and v (speed; for a
-                                        // 640 px wide image, scaled with the width)
+                                        // 615 px focal length, scaled with it)
   int plane_candidates = 5;          // planes found by sequential RANSAC, then the support chosen
   double plane_min_fraction = 0.04;  // a candidate needs this fraction of the sampled points
   double plane_same_surface_deg = 10.0;  // a smaller candidate this parallel to a larger one and
   double plane_same_surface_m = 0.02;    // this close (median over its region) is the same surface
-  int plane_evidence_stride_px = 2;      // support evidence from every n-th pixel (640 px; scaled)
+  int plane_evidence_stride_px = 2;      // support evidence from every n-th pixel (615 px; scaled)
   double plane_noise_factor = 3.0;       // objects start at max(min_height_m, this * table noise)
   int local_table_window_px = 61;        // heights are taken above the local table surface: the
                                          // table pixels' mean offset from the fitted plane in this
-                                         // window (640 px; scaled with the width); 0 = the plane
+                                         // window (615 px focal; scaled); 0 = the plane
   bool plane_refit = false;  // the chosen plane refitted by least squares to its own region until
                              // the region stops changing (order-free: a mirrored or cropped frame
                              // gets the same plane); build-graph's choice for captures
@@ -177,7 +177,7 @@ struct GroundingOptions {
                                      // 2x the table noise): markers lying flat
   double thin_flank_noise_factor = 0.0;   // ... and their flanks from this x the table noise
                                           // when connected to such a pixel (0 = no flanks)
-  int thin_flank_px = 4;                  // ... within this many pixels of it (640 px; scaled)
+  int thin_flank_px = 4;                  // ... within this many pixels of it (615 px; scaled)
   double table_colour_sigmas = 4.0;       // "not table-coloured": Mahalanobis distance in CIE Lab
   double flat_bar_min_aspect = 4.0;       // a bar of not-table-coloured table pixels lying alone
                                           // (no candidate next to it) at least this many times

@@ -38,23 +38,22 @@ struct PointMoments {
   Eigen::Vector3d normal() const;
 };
 
-// Image width the pixel-scaled options (strides, windows) are given for; wider images scale them.
-inline constexpr double kReferenceWidthPx = 640.0;
 // Focal length (pixels) the segmentation's pixel options are given for: the 640x480 cameras they
 // were chosen on (the synthetic sets' 615 px, the RealSense D435 colour stream's ~613 px).
 inline constexpr double kReferenceFocalPx = 615.0;
 
-// `o` with its segmentation options in pixels converted from a kReferenceFocalPx camera to
-// `camera` (docs/perception.md, "Frames we do not have"): s = sqrt(fx fy) / kReferenceFocalPx,
-// each rounded to the nearest integer (at least 1). Lengths in the image scale with s (an object
-// or a depth ramp spans s times as many pixels): seed_edge_gap_px, min_contact_pairs (a count
-// along a boundary), link_radius_px (at most 8), fragment_link_radius_px (0 stays off),
-// normal_smoothing_px (not rounded). Areas scale with s^2: min_seed_px, min_cluster_px.
-// Unchanged: options already in metres or scaled with the image width (plane strides,
-// local_table_window_px, thin_flank_px), Canny's gradient thresholds (a sharp edge's gradient
-// does not depend on the resolution), min_object_points (a count of samples for the object's
-// frame). `o` unchanged when the camera has no positive, finite focal length. Idempotent only at
-// s = 1: ground_objects applies it once.
+// `o` with its options in pixels converted from a kReferenceFocalPx camera to `camera`
+// (docs/perception.md, "Frames we do not have"): s = sqrt(fx fy) / kReferenceFocalPx, each
+// rounded to the nearest integer (at least 1). Lengths in the image scale with s (an object or a
+// depth ramp spans s times as many pixels): seed_edge_gap_px, min_contact_pairs (a count along a
+// boundary), link_radius_px (at most 8), fragment_link_radius_px (0 stays off),
+// normal_smoothing_px (not rounded), and since session 8 the support plane's strides
+// (plane_stride_px, plane_evidence_stride_px), local_table_window_px and thin_flank_px (0 stays
+// off; scaled with the image width before, which a crop changes without changing the camera).
+// Areas scale with s^2: min_seed_px, min_cluster_px. Unchanged: options already in metres,
+// Canny's gradient thresholds (a sharp edge's gradient does not depend on the resolution),
+// min_object_points (a count of samples for the object's frame). `o` unchanged when the camera
+// has no positive, finite focal length. Idempotent only at s = 1: ground_objects applies it once.
 GroundingOptions pixel_options_for_camera(GroundingOptions o, const CameraModel& camera);
 
 // Table plane in the camera frame: n_cam . p_cam + d = 0, n_cam unit and pointing toward the

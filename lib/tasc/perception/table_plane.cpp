@@ -308,11 +308,6 @@ class PclPlaneSegmentation : public pcl::SACSegmentation<pcl::PointXYZ> {
   }
 };
 
-int scaled_stride(int stride_px, int width_px) {
-  return std::max(
-      1, static_cast<int>(std::lround(std::max(1, stride_px) * width_px / kReferenceWidthPx)));
-}
-
 // One RANSAC plane of `sample` (pixel indices); nullopt when it has too few inliers. Removes the
 // inliers from `sample`.
 std::optional<std::pair<Eigen::Vector3d, double>> ransac_plane(
@@ -740,8 +735,8 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
                                               const std::vector<std::uint8_t>& exclude,
                                               const GroundingOptions& o) {
   const int W = cloud_cam.width_px, H = cloud_cam.height_px;
-  const int stride = scaled_stride(o.plane_stride_px, W);
-  std::vector<int> sample;  // pixel indices
+  const int stride = std::max(1, o.plane_stride_px);  // this camera's (pixel_options_for_camera)
+  std::vector<int> sample;                            // pixel indices
   for (int v = 0; v < H; v += stride)
     for (int u = 0; u < W; u += stride) {
       const int i = v * W + u;
@@ -765,7 +760,7 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
   // drawn (the rounds do not depend on the regions, so this is plane-by-plane order).
   // The candidates' regions and their support evidence on the evidence grid (every estride-th
   // pixel); only the chosen plane's region at full resolution (speed: docs/perception.md).
-  const int estride = scaled_stride(o.plane_evidence_stride_px, W);
+  const int estride = std::max(1, o.plane_evidence_stride_px);
   const std::size_t wanted = static_cast<std::size_t>(std::max(1, o.plane_candidates));
   std::vector<CameraPlane> candidates;
   bool exhausted = false;

@@ -248,16 +248,20 @@ struct Changed {
 const std::vector<Changed>& changed_answers() {
   static const std::vector<Changed> changed = {
       // The sensor's disparity noise again over its own (about 1.4x), quantised: table_d's small
-      // container's node takes noisy points beside it (0.41 m long; 0.35 m on the capture);
-      // table_e's robot tin and the eraser (both on the small container) meet in one node.
+      // container's node, 0.388 m long on the capture (its lid's far edge smeared into the table
+      // behind it: mixed depths 1-5 cm high), reaches 0.406 m; table_e's robot tin and the eraser
+      // (both on the small container) meet in one node (merge_pieces' broken-piece rule).
       {"table_d", "depth-noise", {}, {}, {}, 0, 0.42},
       {"table_e", "depth-noise", {}, {{"robot tin", "eraser"}}, {}, 0},
       // Half resolution (pixel options scaled with the focal length): the toy block's and the
       // purple cup's pieces stay apart (two spurious nodes where one is allowed). Both
-      // resolutions: the robot tin joins the small container's node, which holds the eraser
-      // (merge_pieces' stacked rule: the tin stands on the container, whose segment holds the
-      // eraser's white and blue; at 640x480 the container's pieces are smaller than the tin and
-      // join it later). Each is a stacked pair that may be missed; the tin and the eraser are not.
+      // resolutions: the robot tin joins the small container's node, which holds the eraser (one
+      // segment in every frame, the capture's too): at 320x240 by merge_pieces' stacked rule
+      // (90.4 % of the tin's footprint inside the container's, 83 % on the capture), at 1280x960
+      // in one segment before any merge; the support veto misses it because the container's
+      // cluster has two levels (its lid, the eraser's top). Not the clusters' size order: the tin
+      // is the smaller cluster on the capture too (docs/perception.md, "Frames we do not have",
+      // session 8). Each is a stacked pair that may be missed; the tin and the eraser are not.
       {"table_b", "half-320x240", {}, {}, {}, 1},
       {"table_e", "half-320x240", {}, {{"robot tin", "eraser"}}, {}, 0},
       {"table_e", "double-1280x960", {}, {{"robot tin", "eraser"}}, {}, 0},

@@ -908,6 +908,67 @@ TEST(GroundingStages, ColourBleedMovesANeighboursBandAcrossATrueColourBoundaryOn
   EXPECT_EQ(pd::reassign_bleed_pixels(img, crop, 2, o, l), 0u);
 }
 
+TEST(GroundingStages, WatershedPixelsAcrossADepthStepGoBackToTheSurfaceTheyContinue) {
+  // A near surface (z 0.8 m) left of column `edge`, a far one (z 1.0 m) right of it: a 0.2 m step,
+  // far over depth_step's 2 % + 4 mm. Labels are given as the watershed would leave them (the
+  // whole 120 x 100 frame is the crop); each case's answer is by construction.
+  const pd::CandidateCrop crop{kW, 0, 0, kW, kH};
+  const GroundingOptions o;  // min_seed_px 20, min_cluster_px 50
+  const auto cloud = [](int edge) {
+    return tasc::test::organized_cloud([edge](int u, int) { return u < edge ? 0.8 : 1.0; });
+  };
+  const auto labels = [](auto region_of) {
+    std::vector<int> l(static_cast<std::size_t>(kW) * kH);
+    for (int v = 0; v < kH; ++v)
+      for (int u = 0; u < kW; ++u) l[px(u, v)] = region_of(u, v);
+    return l;
+  };
+  const auto at = [](int u, int v) { return v * kW + u; };  // crop-local index
+  const PointCloud step60 = cloud(60);
+  const std::vector<int> seeds{at(10, 50), at(100, 50)};
+  // (1) Region 0 (seeded on the near surface) flooded a 6-column band of the far one (u 60..65);
+  // region 1 holds the rest of the far surface: the band (600 px) continues region 1 and goes to
+  // it.
+  int n = 2;
+  std::vector<int> l = labels([](int u, int) { return u < 66 ? 0 : 1; });
+  EXPECT_EQ(pd::reassign_across_depth_steps(step60, crop, o, seeds, n, l), 600u);
+  EXPECT_EQ(n, 2);
+  EXPECT_EQ(l, labels([](int u, int) { return u < 60 ? 0 : 1; }));
+  // (2) No region beyond the band (u >= 66 unlabelled): the band is a surface no seed reached, a
+  // region of its own (600 >= min_cluster_px).
+  l = labels([](int u, int) { return u < 66 ? 0 : -1; });
+  EXPECT_EQ(pd::reassign_across_depth_steps(step60, crop, o, seeds, n, l), 600u);
+  EXPECT_EQ(n, 3);
+  EXPECT_EQ(l, labels([](int u, int) { return u < 60 ? 0 : u < 66 ? 2 : -1; }));
+  // (3) A band under min_seed_px (2 x 5 = 10 px at u 60..61, v 0..4): mixed pixels, it stays.
+  n = 2;
+  const auto small_band = [](int u, int v) { return u < 60 || (u < 62 && v < 5) ? 0 : 1; };
+  l = labels(small_band);
+  EXPECT_EQ(pd::reassign_across_depth_steps(step60, crop, o, seeds, n, l), 0u);
+  EXPECT_EQ(l, labels(small_band));
+  // (4) A part of region 0 on the far surface (u 70..75) cut off from its seed's part only by
+  // unlabelled pixels (u 50..69), not across a step: no crossing, it stays although it continues
+  // region 1 (u >= 76).
+  const auto gap = [](int u, int) { return u < 50 ? 0 : u < 70 ? -1 : u < 76 ? 0 : 1; };
+  l = labels(gap);
+  EXPECT_EQ(pd::reassign_across_depth_steps(step60, crop, o, seeds, n, l), 0u);
+  EXPECT_EQ(l, labels(gap));
+  // (5) The seed's part keeps the region, not the largest: one region over a step at u 30, seeded
+  // at u 5 (near, 3000 px); the far part (9000 px) becomes region 1.
+  const PointCloud step30 = cloud(30);
+  n = 1;
+  l = labels([](int, int) { return 0; });
+  EXPECT_EQ(pd::reassign_across_depth_steps(step30, crop, o, {at(5, 50)}, n, l), 9000u);
+  EXPECT_EQ(n, 2);
+  EXPECT_EQ(l, labels([](int u, int) { return u < 30 ? 0 : 1; }));
+  // (6) Without a seed pixel the largest part keeps it: the near part (3000 px) leaves.
+  n = 1;
+  l = labels([](int, int) { return 0; });
+  EXPECT_EQ(pd::reassign_across_depth_steps(step30, crop, o, {}, n, l), 3000u);
+  EXPECT_EQ(n, 2);
+  EXPECT_EQ(l, labels([](int u, int) { return u < 30 ? 1 : 0; }));
+}
+
 TEST(GroundingStages, RankRangeByCountingEqualsSorting) {
   // Against std::sort of the whole set: random sets small and large (the counting path starts at
   // a few hundred values), continuous, with heavy ties (8-bit chromaticities take few values),

@@ -286,6 +286,29 @@ bool distinct_lightness(const SurfaceColour& a, const SurfaceColour& b, double n
 // nothing without rgb or with the appearance cue off (surface_colour_min_difference <= 0).
 std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop, int n_regions,
                                   const GroundingOptions& options, std::vector<int>& label);
+// Pixels a watershed region took across a depth step (segment_regions, after the watershed;
+// docs/perception.md, "Centres of partly seen objects", session 8). OpenCV's watershed fixes a
+// pixel's flooding priority when it first enters the queue and labels it from its neighbours when
+// it leaves, so a region can flood past a depth step into a surface that its own seed has not
+// reached yet (a cup's rim band seen against the plate behind it; the mug behind a can). `label`:
+// one region id (0 .. n_regions - 1, -1 none) per crop pixel (y * crop.cw + x), points of
+// cloud_cam at crop.full(x, y); `seed_pixel[r]`: a crop pixel of region r's seed (regions without
+// one keep their largest part). Each region's pixels fall into parts 8-connected without a
+// depth_step; the part holding the seed pixel keeps the region. Another part of at least
+// min_seed_px pixels (a smaller one is mixed pixels of a blurred or noisy boundary) that meets the
+// rest of its region across a depth step (at least one such 8-neighbour pair: the flood crossed
+// there; a part cut off only by pixels without a label stays) goes
+//  - to the other region it shares the most step-free 8-neighbour pairs with: it continues that
+//    surface;
+//  - when it meets no other region without a step, to a region of its own (numbered from
+//    n_regions on in order of first pixel; n_regions is updated) if it has at least
+//    min_cluster_px pixels (a smaller one would be a fragment, dropped, where in its region it
+//    is kept); else it stays.
+// One pass; returns the number of pixels moved.
+std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const CandidateCrop& crop,
+                                        const GroundingOptions& options,
+                                        const std::vector<int>& seed_pixel, int& n_regions,
+                                        std::vector<int>& label);
 // Equal-width bins from lo, `scale` bins per unit (rank_range, BinnedValues): the bin of v is
 // (v - lo) * scale truncated and clamped to 0 .. bins - 1, monotone in v, so every value of a
 // bin is below every value of a later bin. One bin when scale is 0.

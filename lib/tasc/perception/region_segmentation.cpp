@@ -132,10 +132,11 @@ std::vector<std::size_t> piece_sizes(const std::vector<int>& pieces) {
 // Watershed markers: every non-candidate pixel but the enclosed floors is the background (a floor
 // would flood its hollow object's inner wall as background; it is flooded instead and filled after
 // the split); each depth-connected piece of seedable candidates away from the edges (at least
-// min_seed_px) is one seed. Returns the number of seeds.
+// min_seed_px) is one seed. Returns the number of seeds; `seed_pixel` gets the first pixel
+// (crop-local index) of each.
 int seed_markers(const Crop& c, const std::vector<std::uint8_t>& cand,
                  const std::vector<std::uint8_t>& seedable, const std::vector<std::uint8_t>& floors,
-                 const cv::Mat& edges, cv::Mat& markers) {
+                 const cv::Mat& edges, cv::Mat& markers, std::vector<int>& seed_pixel) {
   std::vector<std::uint8_t> seed_px(cand.size(), 0);
   for (int y = 0; y < c.ch; ++y)
     for (int x = 0; x < c.cw; ++x)
@@ -146,6 +147,7 @@ int seed_markers(const Crop& c, const std::vector<std::uint8_t>& cand,
   markers = cv::Mat(c.ch, c.cw, CV_32S, cv::Scalar(0));
   std::vector<int> seed_of_piece(piece_size.size(), 0);  // 0: no seed yet
   int n_seeds = 0;
+  seed_pixel.clear();
   for (int y = 0; y < c.ch; ++y)
     for (int x = 0; x < c.cw; ++x) {
       const std::size_t i = c.full(x, y);
@@ -157,7 +159,10 @@ int seed_markers(const Crop& c, const std::vector<std::uint8_t>& cand,
       if (l < 0 || static_cast<int>(piece_size[static_cast<std::size_t>(l)]) < c.o.min_seed_px)
         continue;
       int& seed = seed_of_piece[static_cast<std::size_t>(l)];
-      if (seed == 0) seed = kFirstSeed + n_seeds++;
+      if (seed == 0) {
+        seed = kFirstSeed + n_seeds++;
+        seed_pixel.push_back(y * c.cw + x);
+      }
       markers.at<int>(y, x) = seed;
     }
   return n_seeds;
@@ -187,6 +192,107 @@ std::vector<int> resolve_dams(const Crop& c, const std::vector<std::uint8_t>& ca
     }
   return label;
 }
+
+}  // namespace
+
+std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const CandidateCrop& crop,
+                                        const GroundingOptions& o,
+                                        const std::vector<int>& seed_pixel, int& n_regions,
+                                        std::vector<int>& label) {
+  const int cw = crop.cw, ch = crop.ch;
+  const std::size_t n = static_cast<std::size_t>(cw) * static_cast<std::size_t>(ch);
+  std::vector<double> z(n, std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t j = 0; j < n; ++j)
+    if (label[j] >= 0)
+      z[j] = cloud_cam.points(2, static_cast<Eigen::Index>(crop.full(static_cast<int>(j))));
+  const auto step_free = [&](std::size_t a, std::size_t b) { return !depth_step(z[a], z[b], o); };
+  // Parts: 8-connected, same region, no depth step between neighbours.
+  std::vector<int> part(n, -1), stack;
+  std::vector<int> region_of_part;
+  std::vector<std::vector<int>> part_px;
+  for (std::size_t j0 = 0; j0 < n; ++j0) {
+    if (label[j0] < 0 || part[j0] >= 0) continue;
+    const int id = static_cast<int>(part_px.size());
+    part_px.emplace_back();
+    region_of_part.push_back(label[j0]);
+    part[j0] = id;
+    stack.assign(1, static_cast<int>(j0));
+    while (!stack.empty()) {
+      const int j = stack.back();
+      stack.pop_back();
+      part_px.back().push_back(j);
+      const int x = j % cw, y = j / cw;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          if ((dx == 0 && dy == 0) || x + dx < 0 || x + dx >= cw || y + dy < 0 || y + dy >= ch)
+            continue;
+          const auto q = static_cast<std::size_t>((y + dy) * cw + x + dx);
+          if (part[q] >= 0 || label[q] != label[j0] || !step_free(static_cast<std::size_t>(j), q))
+            continue;
+          part[q] = id;
+          stack.push_back(static_cast<int>(q));
+        }
+    }
+  }
+  if (part_px.empty()) return 0;
+  // The part that keeps each region: its seed's (a region without a seed keeps its largest).
+  std::vector<int> keeper(part_px.size(), 0);
+  std::vector<int> largest;
+  for (std::size_t p = 0; p < part_px.size(); ++p) {
+    const auto r = static_cast<std::size_t>(region_of_part[p]);
+    if (r >= largest.size()) largest.resize(r + 1, -1);
+    if (largest[r] < 0 || part_px[p].size() > part_px[static_cast<std::size_t>(largest[r])].size())
+      largest[r] = static_cast<int>(p);
+  }
+  for (std::size_t r = 0; r < largest.size(); ++r) {
+    int k = largest[r];
+    if (r < seed_pixel.size() &&
+        label[static_cast<std::size_t>(seed_pixel[r])] == static_cast<int>(r))
+      k = part[static_cast<std::size_t>(seed_pixel[r])];
+    if (k >= 0) keeper[static_cast<std::size_t>(k)] = 1;
+  }
+  std::size_t moved = 0;
+  std::vector<int> to(part_px.size(), -1);
+  for (std::size_t p = 0; p < part_px.size(); ++p) {
+    if (keeper[p] || static_cast<int>(part_px[p].size()) < o.min_seed_px) continue;
+    const int r = region_of_part[p];
+    bool crossed = false;           // meets the rest of its region across a depth step
+    std::map<int, int> free_pairs;  // other region -> step-free pixel pairs
+    for (int j : part_px[p]) {
+      const int x = j % cw, y = j / cw;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          if ((dx == 0 && dy == 0) || x + dx < 0 || x + dx >= cw || y + dy < 0 || y + dy >= ch)
+            continue;
+          const auto q = static_cast<std::size_t>((y + dy) * cw + x + dx);
+          const int lq = label[q];
+          if (lq < 0 || part[q] == static_cast<int>(p)) continue;
+          if (lq == r) {
+            crossed = true;
+          } else if (step_free(static_cast<std::size_t>(j), q)) {
+            ++free_pairs[lq];
+          }
+        }
+    }
+    if (!crossed) continue;
+    if (free_pairs.empty()) {
+      if (static_cast<int>(part_px[p].size()) >= o.min_cluster_px) to[p] = n_regions++;
+      continue;
+    }
+    int best = -1, best_pairs = 0;
+    for (const auto& [lq, pairs] : free_pairs)
+      if (pairs > best_pairs) best = lq, best_pairs = pairs;
+    to[p] = best;
+  }
+  for (std::size_t p = 0; p < part_px.size(); ++p) {
+    if (to[p] < 0) continue;
+    for (int j : part_px[p]) label[static_cast<std::size_t>(j)] = to[p];
+    moved += part_px[p].size();
+  }
+  return moved;
+}
+
+namespace {
 
 // Surface normals of the crop's candidates (crop-local columns; NaN where none): the cross product
 // of the mean 3-D gradients in u and in v over a (2 half_px + 1) square window (OpenCV box
@@ -520,19 +626,23 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   watershed_image(c, rgb, lab.empty() ? own_lab : lab, candidate, image, edges);
   add_depth_steps(c, candidate, edges);
   const double t_edges = ms();
-  const int n_seeded = seed_markers(c, candidate, seedable, floors, edges, markers);
+  std::vector<int> seed_pixel;
+  const int n_seeded = seed_markers(c, candidate, seedable, floors, edges, markers, seed_pixel);
   const double t_seeds = ms();
   if (n_seeded > 0) cv::watershed(image, markers);  // else every candidate is background
   const double t_watershed = ms();
   std::vector<int> label = resolve_dams(c, candidate, markers);
-  int n_faces = n_seeded;
+  int n_stepped_regions = n_seeded;
+  const std::size_t n_stepped =
+      reassign_across_depth_steps(cloud_cam, c, o, seed_pixel, n_stepped_regions, label);
+  int n_faces = n_stepped_regions;
   if (o.crease_angle_deg > 0.0 && c.fx_fy_px2 > 0.0) {
     // Normals over normal_smoothing_px; compared this far apart, their windows lie on either side.
     const int half_px = static_cast<int>(std::lround(0.5 * o.normal_smoothing_px));
     n_faces = split_at_creases(c,
                                concave_creases(c, candidate, window_normals(c, candidate, half_px),
                                                o.crease_angle_deg, half_px + 1),
-                               n_seeded, label);
+                               n_stepped_regions, label);
   }
   const double t_faces = ms();
   std::vector<std::uint8_t> attached;
@@ -544,11 +654,11 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   const double t_regions = ms();
   const std::map<std::uint32_t, std::uint32_t> segment_of = lccp_segments(graph, o);
   spdlog::debug(
-      "segment_regions: {} seeds, {} faces cut at creases, {} unseeded pieces, {} bleed pixels "
-      "moved, {} contacts; edges {:.1f} ms, seeds {:.1f}, watershed {:.1f}, creases {:.1f}, "
-      "unseeded + bleed {:.1f}, regions {:.1f}, lccp {:.1f}",
-      n_seeded, n_faces - n_seeded, n_regions - n_faces, n_bleed, graph.adjacency.size() / 2,
-      t_edges, t_seeds, t_watershed, t_faces, t_bleed, t_regions, ms());
+      "segment_regions: {} seeds, {} pixels back across depth steps, {} faces cut at creases, {} "
+      "unseeded pieces, {} bleed pixels moved, {} contacts; edges {:.1f} ms, seeds {:.1f}, "
+      "watershed {:.1f}, creases {:.1f}, unseeded + bleed {:.1f}, regions {:.1f}, lccp {:.1f}",
+      n_seeded, n_stepped, n_faces - n_stepped_regions, n_regions - n_faces, n_bleed,
+      graph.adjacency.size() / 2, t_edges, t_seeds, t_watershed, t_faces, t_bleed, t_regions, ms());
   // Segments numbered in order of their first pixel (deterministic); regions LCCP did not see
   // (no contact) are segments of their own.
   // Looked up once per region, not per pixel.

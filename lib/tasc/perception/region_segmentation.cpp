@@ -206,21 +206,23 @@ std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const Candi
     if (label[j] >= 0)
       z[j] = cloud_cam.points(2, static_cast<Eigen::Index>(crop.full(static_cast<int>(j))));
   const auto step_free = [&](std::size_t a, std::size_t b) { return !depth_step(z[a], z[b], o); };
-  // Parts: 8-connected, same region, no depth step between neighbours.
-  std::vector<int> part(n, -1), stack;
+  // Parts: 8-connected, same region, no depth step between neighbours. Part p's pixels are
+  // order[start[p] .. start[p + 1]) (one array, no allocation per part: most parts are single
+  // mixed pixels).
+  std::vector<int> part(n, -1), stack, order, start;
   std::vector<int> region_of_part;
-  std::vector<std::vector<int>> part_px;
+  order.reserve(n);
   for (std::size_t j0 = 0; j0 < n; ++j0) {
     if (label[j0] < 0 || part[j0] >= 0) continue;
-    const int id = static_cast<int>(part_px.size());
-    part_px.emplace_back();
+    const int id = static_cast<int>(start.size());
+    start.push_back(static_cast<int>(order.size()));
     region_of_part.push_back(label[j0]);
     part[j0] = id;
     stack.assign(1, static_cast<int>(j0));
     while (!stack.empty()) {
       const int j = stack.back();
       stack.pop_back();
-      part_px.back().push_back(j);
+      order.push_back(j);
       const int x = j % cw, y = j / cw;
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
@@ -234,14 +236,22 @@ std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const Candi
         }
     }
   }
-  if (part_px.empty()) return 0;
+  const std::size_t n_parts = start.size();
+  start.push_back(static_cast<int>(order.size()));
+  const auto part_size = [&](std::size_t p) {
+    return static_cast<std::size_t>(start[p + 1] - start[p]);
+  };
+  const auto pixels_of = [&](std::size_t p) {
+    return std::pair{order.begin() + start[p], order.begin() + start[p + 1]};
+  };
+  if (n_parts == 0) return 0;
   // The part that keeps each region: its seed's (a region without a seed keeps its largest).
-  std::vector<int> keeper(part_px.size(), 0);
+  std::vector<int> keeper(n_parts, 0);
   std::vector<int> largest;
-  for (std::size_t p = 0; p < part_px.size(); ++p) {
+  for (std::size_t p = 0; p < n_parts; ++p) {
     const auto r = static_cast<std::size_t>(region_of_part[p]);
     if (r >= largest.size()) largest.resize(r + 1, -1);
-    if (largest[r] < 0 || part_px[p].size() > part_px[static_cast<std::size_t>(largest[r])].size())
+    if (largest[r] < 0 || part_size(p) > part_size(static_cast<std::size_t>(largest[r])))
       largest[r] = static_cast<int>(p);
   }
   for (std::size_t r = 0; r < largest.size(); ++r) {
@@ -252,14 +262,14 @@ std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const Candi
     if (k >= 0) keeper[static_cast<std::size_t>(k)] = 1;
   }
   std::size_t moved = 0;
-  std::vector<int> to(part_px.size(), -1);
-  for (std::size_t p = 0; p < part_px.size(); ++p) {
-    if (keeper[p] || static_cast<int>(part_px[p].size()) < o.min_seed_px) continue;
+  std::vector<int> to(n_parts, -1);
+  for (std::size_t p = 0; p < n_parts; ++p) {
+    if (keeper[p] || static_cast<int>(part_size(p)) < o.min_seed_px) continue;
     const int r = region_of_part[p];
     bool crossed = false;           // meets the rest of its region across a depth step
     std::map<int, int> free_pairs;  // other region -> step-free pixel pairs
-    for (int j : part_px[p]) {
-      const int x = j % cw, y = j / cw;
+    for (auto [it, end] = pixels_of(p); it != end; ++it) {
+      const int j = *it, x = j % cw, y = j / cw;
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           if ((dx == 0 && dy == 0) || x + dx < 0 || x + dx >= cw || y + dy < 0 || y + dy >= ch)
@@ -276,7 +286,7 @@ std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const Candi
     }
     if (!crossed) continue;
     if (free_pairs.empty()) {
-      if (static_cast<int>(part_px[p].size()) >= o.min_cluster_px) to[p] = n_regions++;
+      if (static_cast<int>(part_size(p)) >= o.min_cluster_px) to[p] = n_regions++;
       continue;
     }
     int best = -1, best_pairs = 0;
@@ -284,10 +294,11 @@ std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const Candi
       if (pairs > best_pairs) best = lq, best_pairs = pairs;
     to[p] = best;
   }
-  for (std::size_t p = 0; p < part_px.size(); ++p) {
+  for (std::size_t p = 0; p < n_parts; ++p) {
     if (to[p] < 0) continue;
-    for (int j : part_px[p]) label[static_cast<std::size_t>(j)] = to[p];
-    moved += part_px[p].size();
+    for (auto [it, end] = pixels_of(p); it != end; ++it)
+      label[static_cast<std::size_t>(*it)] = to[p];
+    moved += part_size(p);
   }
   return moved;
 }
@@ -635,6 +646,7 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   int n_stepped_regions = n_seeded;
   const std::size_t n_stepped =
       reassign_across_depth_steps(cloud_cam, c, o, seed_pixel, n_stepped_regions, label);
+  const double t_steps = ms();
   int n_faces = n_stepped_regions;
   if (o.crease_angle_deg > 0.0 && c.fx_fy_px2 > 0.0) {
     // Normals over normal_smoothing_px; compared this far apart, their windows lie on either side.
@@ -656,9 +668,11 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   spdlog::debug(
       "segment_regions: {} seeds, {} pixels back across depth steps, {} faces cut at creases, {} "
       "unseeded pieces, {} bleed pixels moved, {} contacts; edges {:.1f} ms, seeds {:.1f}, "
-      "watershed {:.1f}, creases {:.1f}, unseeded + bleed {:.1f}, regions {:.1f}, lccp {:.1f}",
+      "watershed {:.1f}, steps {:.1f}, creases {:.1f}, unseeded + bleed {:.1f}, regions {:.1f}, "
+      "lccp {:.1f}",
       n_seeded, n_stepped, n_faces - n_stepped_regions, n_regions - n_faces, n_bleed,
-      graph.adjacency.size() / 2, t_edges, t_seeds, t_watershed, t_faces, t_bleed, t_regions, ms());
+      graph.adjacency.size() / 2, t_edges, t_seeds, t_watershed, t_steps, t_faces, t_bleed,
+      t_regions, ms());
   // Segments numbered in order of their first pixel (deterministic); regions LCCP did not see
   // (no contact) are segments of their own.
   // Looked up once per region, not per pixel.

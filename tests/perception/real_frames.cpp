@@ -128,8 +128,8 @@ int node_at(const std::vector<GroundedObject>& objects, int width_px, int u, int
 }
 
 // Debug image of the segmentation before merges and filters (TASC_PERCEPTION_OVERLAY_DIR): each
-// segment of the split in its own colour over the dimmed RGB, candidate pixels that may not seed
-// a region darker, the chosen table's region tinted blue.
+// segment of the split (segment_regions, then split_colour_modes) in its own colour over the dimmed
+// RGB, candidate pixels that may not seed a region darker, the chosen table's region tinted blue.
 void write_stage_image(const Scene& scene, const GroundingOptions& options, const fs::path& path) {
   namespace pd = perception_detail;
   const GroundingOptions o = pd::pixel_options_for_camera(options, scene.camera);
@@ -144,10 +144,11 @@ void write_stage_image(const Scene& scene, const GroundingOptions& options, cons
   const double min_h = std::max(o.min_height_m, o.plane_noise_factor * plane->noise_m);
   const pd::CandidatePixels cand =
       pd::candidate_pixels(scene, cloud, pd::valid_pixels(cloud), *plane, min_h, o);
-  const std::vector<int> labels = pd::segment_regions(
+  std::vector<int> labels = pd::segment_regions(
       cloud, &scene.rgb, cand.candidate, cand.seedable,
       pd::enclosed_floors(cand.candidate, cloud, pd::valid_pixels(cloud), *plane, min_h, o), o,
       cand.lab, &scene.camera);
+  pd::split_colour_modes(labels, scene.rgb, pd::TableGeometry(cloud, *plane, scene.camera), o);
   RgbImage img = scene.rgb;
   for (std::size_t i = 0; i < labels.size(); ++i) {
     std::uint8_t* c = &img.rgb[3 * i];

@@ -969,6 +969,124 @@ TEST(GroundingStages, WatershedPixelsAcrossADepthStepGoBackToTheSurfaceTheyConti
   EXPECT_EQ(l, labels([](int u, int) { return u < 30 ? 1 : 0; }));
 }
 
+namespace {
+
+// split_colour_modes on one segment (label 0: the pixels where `in_segment`) of a frame whose
+// depth is z(u, v) and colour colour(u, v): the label of every pixel afterwards (-1 none).
+template <class Depth, class InSegment, class Colour>
+std::vector<int> after_colour_modes(Depth z, InSegment in_segment, Colour colour,
+                                    const GroundingOptions& o, int* n_cut = nullptr) {
+  const PointCloud c = tasc::test::organized_cloud(z);
+  const pd::TableGeometry t(c, table_plane(c), tasc::test::grid_camera());
+  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u)
+      if (in_segment(u, v)) labels[px(u, v)] = 0;
+  const int cut = pd::split_colour_modes(labels, rgb_image(colour), t, o);
+  if (n_cut) *n_cut = cut;
+  return labels;
+}
+
+}  // namespace
+
+TEST(GroundingStages, ColourModesCutTwoUniformObjectsSideBySideAtTheirColourBoundary) {
+  // Seen from 1 m (1 px = 1/600 m: 10 cm^2 = 360 px), two 30 x 30 px boxes (25 cm^2 each), 4 cm
+  // high, touching side by side (u 20..49 and 50..79, v 30..59), given as one segment (one
+  // watershed seed flooded both): a yellow one and a red one, with a blurred band between them
+  // (u 47..52: the two colours mixed 0.9, 0.8, 0.7 | 0.3, 0.2, 0.1 yellow, the steepest step at
+  // the boxes' boundary). Their chromaticities are over 25 apart, each uniform (Ashman's D
+  // infinite): two objects, cut at the colour boundary (u 49 | 50).
+  const std::array<std::uint8_t, 3> yellow{220, 190, 40}, red{200, 60, 60}, table{180, 150, 110};
+  ASSERT_GT((chroma_of(220, 190, 40) - chroma_of(200, 60, 60)).norm(), 25.0);
+  const auto boxes = [](int u, int v) { return in_rect(u, v, 20, 30, 79, 59); };
+  const auto z = [&](int u, int v) { return boxes(u, v) ? kTableZ - 0.04 : kTableZ; };
+  const auto mix = [](std::array<std::uint8_t, 3> a, std::array<std::uint8_t, 3> b, double w) {
+    std::array<std::uint8_t, 3> m{};
+    for (int e = 0; e < 3; ++e)
+      m[static_cast<std::size_t>(e)] = static_cast<std::uint8_t>(std::lround(
+          w * a[static_cast<std::size_t>(e)] + (1 - w) * b[static_cast<std::size_t>(e)]));
+    return m;
+  };
+  const auto two_colours = [&](std::array<std::uint8_t, 3> left,
+                               std::array<std::uint8_t, 3> right) {
+    return [=](int u, int v) {
+      if (!boxes(u, v)) return table;
+      if (u < 47) return left;
+      if (u > 52) return right;
+      return mix(left, right, u < 50 ? (56 - u) / 10.0 : (53 - u) / 10.0);
+    };
+  };
+  GroundingOptions o;
+  o.colour_mode_split = true;  // off by default
+  int n_cut = 0;
+  const std::vector<int> l = after_colour_modes(z, boxes, two_colours(yellow, red), o, &n_cut);
+  EXPECT_EQ(n_cut, 1);
+  const int a = l[px(30, 45)], b = l[px(70, 45)];
+  EXPECT_NE(a, b);
+  EXPECT_TRUE(a == 0 || b == 0);  // one keeps the segment's label, the other is new (1)
+  EXPECT_EQ(std::max(a, b), 1);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u)
+      ASSERT_EQ(l[px(u, v)], !boxes(u, v) ? -1 : u <= 49 ? a : b) << u << "," << v;
+  // Alike colours (a warm white beside a white: under surface_colour_min_difference): one object.
+  const std::vector<int> alike =
+      after_colour_modes(z, boxes, two_colours({200, 200, 200}, {215, 200, 175}), o, &n_cut);
+  EXPECT_EQ(n_cut, 0);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) ASSERT_EQ(alike[px(u, v)], boxes(u, v) ? 0 : -1);
+  // One spread of colours: the two boxes painted as one ramp from the yellow (u 20) to the red
+  // (u 79), linearly. The ramp's ends are as far apart as the two colours, but every colour in
+  // between is there too: no two compact colours, one object.
+  const std::vector<int> ramp = after_colour_modes(
+      z, boxes,
+      [&](int u, int v) { return boxes(u, v) ? mix(yellow, red, (79 - u) / 59.0) : table; }, o,
+      &n_cut);
+  EXPECT_EQ(n_cut, 0);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) ASSERT_EQ(ramp[px(u, v)], boxes(u, v) ? 0 : -1);
+  // Both boxes printed: a 3 x 3 px blue dot every 6 px on white (each dot its own piece, so the
+  // blue's largest piece holds under colour_mode_coherence of the blue; the white's holds all
+  // of the white): the print is no part, one object.
+  const auto printed = [&](int u, int v) {
+    if (!boxes(u, v)) return table;
+    return (u - 20) % 6 < 3 && (v - 30) % 6 < 3 ? std::array<std::uint8_t, 3>{40, 60, 200}
+                                                : std::array<std::uint8_t, 3>{200, 200, 200};
+  };
+  const std::vector<int> print = after_colour_modes(z, boxes, printed, o, &n_cut);
+  EXPECT_EQ(n_cut, 0);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) ASSERT_EQ(print[px(u, v)], boxes(u, v) ? 0 : -1);
+  // A yellow block 24 x 24 px (576 px, 14 cm^2 at 0.94 m) standing on a red base 40 x 40 px, 2 cm
+  // high: uniform and distinct, but all of the block's feet are inside the base's footprint
+  // (stacked parts, a lid on its container): one object. With any overlap allowed, two.
+  const auto base = [](int u, int v) { return in_rect(u, v, 30, 30, 69, 69); };
+  const auto block = [](int u, int v) { return in_rect(u, v, 38, 38, 61, 61); };
+  const auto stacked_z = [&](int u, int v) {
+    return block(u, v) ? kTableZ - 0.06 : base(u, v) ? kTableZ - 0.02 : kTableZ;
+  };
+  const auto stacked_colour = [&](int u, int v) {
+    return block(u, v) ? yellow : base(u, v) ? red : table;
+  };
+  const std::vector<int> stacked = after_colour_modes(stacked_z, base, stacked_colour, o, &n_cut);
+  EXPECT_EQ(n_cut, 0);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) ASSERT_EQ(stacked[px(u, v)], base(u, v) ? 0 : -1);
+  GroundingOptions any_overlap = o;
+  any_overlap.colour_mode_max_overlap = 1.0;
+  const std::vector<int> cut_anyway =
+      after_colour_modes(stacked_z, base, stacked_colour, any_overlap, &n_cut);
+  EXPECT_EQ(n_cut, 1);
+  EXPECT_NE(cut_anyway[px(50, 50)], cut_anyway[px(32, 32)]);
+  // Parts under the minimum visible area (30 cm^2: more than either box): one object.
+  GroundingOptions big = o;
+  big.min_visible_area_m2 = 0.003;
+  after_colour_modes(z, boxes, two_colours(yellow, red), big, &n_cut);
+  EXPECT_EQ(n_cut, 0);
+  // The stage off (the default).
+  after_colour_modes(z, boxes, two_colours(yellow, red), GroundingOptions{}, &n_cut);
+  EXPECT_EQ(n_cut, 0);
+}
+
 TEST(GroundingStages, RankRangeByCountingEqualsSorting) {
   // Against std::sort of the whole set: random sets small and large (the counting path starts at
   // a few hundred values), continuous, with heavy ties (8-bit chromaticities take few values),

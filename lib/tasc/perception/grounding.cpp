@@ -74,6 +74,12 @@ void check_options(const GroundingOptions& o, const std::string& source) {
                      "expected 1..8 pixels, got " + std::to_string(o.link_radius_px));
   if (!(o.merge_footprint_fraction > 0.0 && o.merge_footprint_fraction <= 1.0))
     throw InputError(source, "merge_footprint_fraction", "expected a fraction in (0, 1]");
+  if (!(o.colour_mode_coherence >= 0.0 && o.colour_mode_coherence <= 1.0))
+    throw InputError(source, "colour_mode_coherence", "expected a share in [0, 1]");
+  if (!(o.colour_mode_min_separation >= 0.0))
+    throw InputError(source, "colour_mode_min_separation", "expected >= 0");
+  if (!(o.colour_mode_max_overlap >= 0.0 && o.colour_mode_max_overlap <= 1.0))
+    throw InputError(source, "colour_mode_max_overlap", "expected a share in [0, 1]");
   if (!(o.min_object_size_m >= 0.0) || !(o.max_object_size_m > o.min_object_size_m))
     throw InputError(source, "min_object_size_m/max_object_size_m", "expected 0 <= min < max");
 }
@@ -214,6 +220,8 @@ void ground_geometric(const Context& c, const CameraPlane& plane,
           : segment_regions(c.cloud_cam, scene.rgb.rgb.empty() ? nullptr : &scene.rgb,
                             cand.candidate, cand.seedable, floors, o, cand.lab, &scene.camera);
   const TableGeometry table(c.cloud_cam, plane, scene.camera);
+  if (o.object_split == ObjectSplit::kWatershedLccp)
+    split_colour_modes(labels, scene.rgb, table, o);
   if (o.fill_floors) fill_enclosed_floors(labels, floors, table, o);
   ClusterSet set = make_clusters(labels, table, o.min_cluster_px);
   const bool surfaces =

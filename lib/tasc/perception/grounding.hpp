@@ -258,6 +258,25 @@ struct GroundingOptions {
   // handle), or (b) at least this share of its outline touches other segments in 3-D (a drill's
   // handle between its body and its battery: more joint than free outline). 0 = off.
   double attached_part_share = 0.5;
+  // Colour modes (watershed-lccp with colours; split_colour_modes, after the split): one
+  // watershed seed can flood two touching objects across a blurred colour boundary (table_e's
+  // toy block and the long container's lid), and LCCP's colour test never compares them then. A
+  // segment whose pixels fall in colours (k-means on their chromaticities, 4 modes) is cut along
+  // the colour boundary between two colours' largest connected pieces (parts) when each holds at
+  // least colour_mode_coherence of its colour's pixels (print is scattered) and has at least
+  // min_visible_area_m2, their medians are more than surface_colour_min_difference apart and
+  // Ashman's D between them (their distance over their pooled robust spread along it, x sqrt 2)
+  // is above colour_mode_min_separation (two compact colours, not one spread of colours cut in
+  // two), and they stand side by side: at most colour_mode_max_overlap of either's feet (its
+  // pixels projected on the table) lie inside the other's footprint hull (a lid over its base, a
+  // cap on its bottle, a label's bands on one can are stacked: one object). Off by default
+  // (colour_mode_split): measured in session 8, it cuts table_e's block from the container but
+  // merge_pieces joins them again, and it cuts table_a's meat can and table_d's small container
+  // (walls seen obliquely: their feet are not inside the other part's hull); docs/perception.md.
+  bool colour_mode_split = false;
+  double colour_mode_coherence = 0.8;
+  double colour_mode_min_separation = 2.0;
+  double colour_mode_max_overlap = 0.5;
   double stacked_top_fraction = 0.8;  // a child stands on a lower object whose pixels next to
                                       // it are this high (share of its top): the child's base
 

@@ -471,6 +471,29 @@ std::vector<std::uint8_t> flat_colour_bars(const std::vector<std::uint8_t>& cand
 void fill_enclosed_floors(std::vector<int>& labels, const std::vector<std::uint8_t>& floors,
                           const TableGeometry& table, const GroundingOptions& options);
 
+// 2b'. Colour modes (watershed-lccp with colour; after the split, before the floor fill;
+// colour_modes.cpp, docs/perception.md "Real captures", session 8): each segment of at least
+// twice min_visible_area_m2 whose pixels' chromaticities (pixel_chroma) fall in colours (OpenCV
+// k-means, 4 clusters fitted to at most 4096 evenly spaced pixels, started from their principal
+// chromaticity axis cut in equal ranges; every pixel to its nearest centre), of which two or more
+// have a largest 8-connected piece holding colour_mode_coherence of the colour's pixels and at
+// least min_visible_area_m2 (a part), is cut when two parts are apart: the per-channel medians of
+// their cores (the piece eroded by one pixel, 3 x 3) more than surface_colour_min_difference
+// apart, Ashman's D along the line through them (sqrt(2) d / sqrt(sa^2 + sb^2), s = 1.4826 x the
+// median absolute deviation of the core's chromaticities projected on it) above
+// colour_mode_min_separation, and neither with more than colour_mode_max_overlap of its feet
+// (on_table, at most 200 pixels sampled) inside the other's footprint hull (cluster_of); parts
+// not apart are one object (union over pairs). The cut is OpenCV's watershed on the colour image
+// in the segment's box (plus a pixel) from each object's parts' cores, the pixels outside the
+// segment a background marker; segment pixels on a dam or taken by the background go to the
+// object of the part of nearest median. The object of most pixels keeps the segment's label, the
+// others get new labels after the largest one. `labels`: one per image pixel (-1 none). Returns
+// the number of segments cut; nothing without rgb, without colour_mode_split (off by default),
+// with colour_mode_coherence <= 0 or with the appearance cue off (surface_colour_min_difference
+// <= 0).
+int split_colour_modes(std::vector<int>& labels, const RgbImage& rgb, const TableGeometry& table,
+                       const GroundingOptions& options);
+
 // A segment with what the merge and filter stages need: pixels (ascending), image box (u_min,
 // v_min, u_max, v_max), top height above the table, visible area, footprint hull on the table and
 // its box (e1_min, e2_min, e1_max, e2_max).

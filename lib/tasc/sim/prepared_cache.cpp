@@ -39,7 +39,7 @@ constexpr std::size_t kHashChunkBytes = 1 << 16;
 // added here (the size check below fails to compile until it is, on the usual 64-bit libstdc++).
 OrderedJson grounding_options_json(const GroundingOptions& o) {
 #if defined(__GLIBCXX__) && defined(__x86_64__)
-  static_assert(sizeof(GroundingOptions) == 480,
+  static_assert(sizeof(GroundingOptions) == 512,
                 "GroundingOptions changed: add the new field to grounding_options_json "
                 "(the prepared-scene key), then update this size");
 #endif
@@ -110,6 +110,10 @@ OrderedJson grounding_options_json(const GroundingOptions& o) {
   TASC_KEY_FIELD(crossed_gap_fraction);
   TASC_KEY_FIELD(hollow_inside_fraction);
   TASC_KEY_FIELD(attached_part_share);
+  TASC_KEY_FIELD(colour_mode_split);
+  TASC_KEY_FIELD(colour_mode_coherence);
+  TASC_KEY_FIELD(colour_mode_min_separation);
+  TASC_KEY_FIELD(colour_mode_max_overlap);
   TASC_KEY_FIELD(stacked_top_fraction);
   TASC_KEY_FIELD(min_object_points);
 #undef TASC_KEY_FIELD

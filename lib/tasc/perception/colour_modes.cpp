@@ -1,0 +1,356 @@
+// Colour modes within one segment (docs/perception.md, "Real captures", session 8): the watershed
+// can flood two touching objects from one seed across a blurred colour boundary, and LCCP never
+// compares them then (table_e's yellow toy block and the red lid of the container beside it: one
+// segment before any merge, no depth step between them). split_colour_modes looks at the colours
+// of each segment: OpenCV k-means on the pixels' chromaticities, each colour mode's largest
+// connected piece; two pieces of different, compact colours (Ashman's D) that stand side by side
+// (neither's feet inside the other's footprint) are different objects, and the segment is cut
+// between them by OpenCV's watershed on the colour image, from the pieces' interiors: the cut
+// follows the colour boundary.
+#include <spdlog/spdlog.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <limits>
+#include <numeric>
+#include <optional>
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "tasc/perception/perception_internal.hpp"
+
+namespace tasc::perception_detail {
+
+namespace {
+
+// k-means clusters per segment: up to four colours (table_e's container: its lid's face, its
+// saturated rim and its blue base, and the block beside it; with three, k-means put the block
+// in the lid face's mode), a blurred band between two colours, or one colour's lit and shaded
+// halves (one object again below: not apart).
+constexpr int kColourModes = 4;
+constexpr int kKmeansIterations = 20;
+constexpr double kKmeansEpsilon = 0.01;  // chromaticity units (0..100 scale)
+// k-means is fitted to at most this many of a segment's pixels (chroma_share samples as many).
+constexpr std::size_t kMaxModeSamples = 4096;
+// A part's feet inside another's footprint hull: at most this many of its pixels tested, evenly
+// spaced (merge_pieces' stacked rule samples as many).
+constexpr std::size_t kFootSamples = 200;
+
+// Union-find over a few elements (modes, parts).
+struct Groups {
+  std::vector<int> parent;
+  explicit Groups(int n) : parent(static_cast<std::size_t>(n)) {
+    std::iota(parent.begin(), parent.end(), 0);
+  }
+  int find(int a) {
+    while (parent[static_cast<std::size_t>(a)] != a) a = parent[static_cast<std::size_t>(a)];
+    return a;
+  }
+  void join(int a, int b) {
+    a = find(a), b = find(b);
+    if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+  }
+  // Group number (0, 1, ... in order of first element) per element, and the number of groups.
+  std::pair<std::vector<int>, int> numbered() {
+    std::vector<int> out(parent.size(), -1), number(parent.size(), -1);
+    int n = 0;
+    for (std::size_t k = 0; k < parent.size(); ++k) {
+      int& g = number[static_cast<std::size_t>(find(static_cast<int>(k)))];
+      if (g < 0) g = n++;
+      out[k] = g;
+    }
+    return {out, n};
+  }
+};
+
+// A segment's image box plus one pixel (clipped to the image): OpenCV's watershed marks the
+// border of its image as dams.
+struct SegmentBox {
+  int u0 = 0, v0 = 0, w = 0, h = 0, W = 0;
+  int local(std::uint32_t px) const {
+    return (static_cast<int>(px) / W - v0) * w + static_cast<int>(px) % W - u0;
+  }
+  std::uint32_t full(int j) const {
+    return static_cast<std::uint32_t>((v0 + j / w) * W + u0 + j % w);
+  }
+};
+SegmentBox box_of(const std::vector<std::uint32_t>& px, int W, int H) {
+  int u0 = W, v0 = H, u1 = -1, v1 = -1;
+  for (std::uint32_t p : px) {
+    const int u = static_cast<int>(p) % W, v = static_cast<int>(p) / W;
+    u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+  }
+  u0 = std::max(0, u0 - 1), v0 = std::max(0, v0 - 1);
+  u1 = std::min(W - 1, u1 + 1), v1 = std::min(H - 1, v1 + 1);
+  return {u0, v0, u1 - u0 + 1, v1 - v0 + 1, W};
+}
+
+// Colour modes of a segment's pixels: OpenCV k-means (kColourModes clusters) on the
+// chromaticities of at most kMaxModeSamples of them (evenly spaced; speed), started from the
+// segment's principal chromaticity axis cut into equal ranges (deterministic: no random centres),
+// then every pixel to its nearest centre. Mode per pixel (0 .. kColourModes - 1; a mode may be
+// empty); all 0 when the colours do not spread along any axis. Modes are not joined here by
+// their centres' distance: a blurred band between two colours is a mode near both, and would
+// chain them; alike parts are one object below (split_segment), and a band is no part.
+std::vector<int> colour_modes(const std::vector<Eigen::Vector3d>& chroma) {
+  const std::size_t step = (chroma.size() + kMaxModeSamples - 1) / kMaxModeSamples;
+  std::vector<Eigen::Vector3d> sample;
+  for (std::size_t k = 0; k < chroma.size(); k += step) sample.push_back(chroma[k]);
+  const int n = static_cast<int>(sample.size());
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& c : sample) mean += c;
+  mean /= n;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& c : sample) cov += (c - mean) * (c - mean).transpose();
+  const Eigen::Vector3d axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov / n)
+                                   .eigenvectors()
+                                   .col(2);  // largest eigenvalue's
+  std::vector<double> t(sample.size());
+  for (std::size_t k = 0; k < sample.size(); ++k) t[k] = (sample[k] - mean).dot(axis);
+  const auto [lo, hi] = std::minmax_element(t.begin(), t.end());
+  if (!(*hi - *lo > 0.0)) return std::vector<int>(chroma.size(), 0);
+  cv::Mat data(n, 3, CV_32F), labels(n, 1, CV_32S), centres;
+  for (int k = 0; k < n; ++k) {
+    for (int e = 0; e < 3; ++e)
+      data.at<float>(k, e) = static_cast<float>(sample[static_cast<std::size_t>(k)](e));
+    labels.at<int>(k) = std::min(
+        kColourModes - 1,
+        static_cast<int>(kColourModes * (t[static_cast<std::size_t>(k)] - *lo) / (*hi - *lo)));
+  }
+  cv::kmeans(data, kColourModes, labels,
+             cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, kKmeansIterations,
+                              kKmeansEpsilon),
+             1, cv::KMEANS_USE_INITIAL_LABELS, centres);
+  std::vector<Eigen::Vector3d> centre(static_cast<std::size_t>(kColourModes));
+  for (int m = 0; m < kColourModes; ++m)
+    for (int e = 0; e < 3; ++e)
+      centre[static_cast<std::size_t>(m)](e) = static_cast<double>(centres.at<float>(m, e));
+  std::vector<int> out(chroma.size(), 0);
+  for (std::size_t k = 0; k < chroma.size(); ++k) {
+    double best = std::numeric_limits<double>::infinity();
+    for (int m = 0; m < kColourModes; ++m) {
+      const double d = (chroma[k] - centre[static_cast<std::size_t>(m)]).squaredNorm();
+      if (d < best) best = d, out[k] = m;
+    }
+  }
+  return out;
+}
+
+// One colour's largest 8-connected piece in the segment's box: its pixels (ascending) and the
+// share of the colour's pixels it holds.
+std::pair<std::vector<std::uint32_t>, double> largest_piece(const std::vector<std::uint32_t>& px,
+                                                            const std::vector<int>& mode, int m,
+                                                            const SegmentBox& b) {
+  cv::Mat mask(b.h, b.w, CV_8U, cv::Scalar(0)), comp;
+  std::size_t count = 0;
+  for (std::size_t k = 0; k < px.size(); ++k)
+    if (mode[k] == m) mask.ptr<std::uint8_t>()[b.local(px[k])] = 1, ++count;
+  if (count == 0) return {{}, 0.0};
+  cv::Mat stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, comp, stats, centroids, 8, CV_32S);
+  int best = 1;
+  for (int c = 2; c < n; ++c)
+    if (stats.at<int>(c, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) best = c;
+  std::vector<std::uint32_t> out;
+  for (int j = 0; j < b.w * b.h; ++j)
+    if (comp.ptr<int>()[j] == best) out.push_back(b.full(j));
+  std::sort(out.begin(), out.end());
+  return {out, static_cast<double>(out.size()) / static_cast<double>(count)};
+}
+
+// The share of `part`'s pixels (every step-th) whose foot on the table lies inside `other`'s
+// footprint hull.
+double feet_inside(const PixelCluster& part, const PixelCluster& other, const TableGeometry& t) {
+  if (other.footprint.size() < 3) return 0.0;
+  const std::size_t step = std::max<std::size_t>(1, part.pixels.size() / kFootSamples);
+  std::size_t inside = 0, tested = 0;
+  for (std::size_t i = 0; i < part.pixels.size(); i += step, ++tested)
+    inside += inside_hull(other.footprint, t.on_table(part.pixels[i])) ? 1 : 0;
+  return static_cast<double>(inside) / static_cast<double>(tested);
+}
+
+double area_of(const std::vector<std::uint32_t>& px, const TableGeometry& t) {
+  double a = 0.0;
+  for (std::uint32_t p : px) a += t.area_m2(p);
+  return a;
+}
+
+// A colour's part of a segment: its largest piece (as a cluster: footprint, pixels) and that
+// piece's core, the piece eroded by one pixel (off the blurred colour boundary: the colour image
+// is blurred over a pixel or two), with its chromaticities and their per-channel median.
+struct Part {
+  PixelCluster piece;
+  std::vector<int> core;  // box-local indices
+  std::vector<Eigen::Vector3d> chroma;
+  Eigen::Vector3d median = Eigen::Vector3d::Zero();
+};
+
+double median_of(std::vector<double> v) {
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+// The part of colour m, or nullopt when the colour has no core.
+std::optional<Part> part_of(const std::vector<std::uint32_t>& piece, const RgbImage& rgb,
+                            const SegmentBox& b, const TableGeometry& t) {
+  cv::Mat mask(b.h, b.w, CV_8U, cv::Scalar(0));
+  for (std::uint32_t p : piece) mask.ptr<std::uint8_t>()[b.local(p)] = 1;
+  cv::erode(mask, mask, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+  Part part;
+  for (int j = 0; j < b.w * b.h; ++j)
+    if (mask.ptr<std::uint8_t>()[j]) {
+      part.core.push_back(j);
+      part.chroma.push_back(pixel_chroma(&rgb.rgb[3 * static_cast<std::size_t>(b.full(j))]));
+    }
+  if (part.core.empty()) return std::nullopt;
+  std::vector<double> channel(part.chroma.size());
+  for (int e = 0; e < 3; ++e) {
+    for (std::size_t k = 0; k < part.chroma.size(); ++k) channel[k] = part.chroma[k](e);
+    part.median(e) = median_of(channel);
+  }
+  part.piece = cluster_of(piece, t);
+  return part;
+}
+
+// The robust spread (1.4826 x the median absolute deviation: a normal distribution's sigma) of a
+// part's core chromaticities projected on the unit direction u.
+double sigma_along(const Part& p, const Eigen::Vector3d& u) {
+  std::vector<double> x(p.chroma.size());
+  for (std::size_t k = 0; k < x.size(); ++k) x[k] = p.chroma[k].dot(u);
+  const double m = median_of(x);
+  for (double& v : x) v = std::abs(v - m);
+  return 1.4826 * median_of(x);
+}
+
+// Two parts' colours: the distance of their core medians and Ashman's D along the line through
+// them, sqrt(2) d / sqrt(sigma_a^2 + sigma_b^2) (Ashman, Bird and Zepf 1994: two modes of a
+// mixture are cleanly apart for D > 2).
+std::pair<double, double> separation(const Part& a, const Part& b) {
+  const Eigen::Vector3d delta = b.median - a.median;
+  const double d = delta.norm();
+  if (!(d > 0.0)) return {0.0, 0.0};
+  const Eigen::Vector3d u = delta / d;
+  const double sa = sigma_along(a, u), sb = sigma_along(b, u);
+  const double pooled = std::sqrt(sa * sa + sb * sb);
+  return {d, pooled > 0.0 ? std::sqrt(2.0) * d / pooled : std::numeric_limits<double>::infinity()};
+}
+
+// The objects of one segment (object per pixel of px, 0 keeping the segment), or empty when it
+// stays whole.
+std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px, const RgbImage& rgb,
+                               const TableGeometry& t, const GroundingOptions& o) {
+  std::vector<Eigen::Vector3d> chroma(px.size());
+  for (std::size_t k = 0; k < px.size(); ++k) chroma[k] = pixel_chroma(&rgb.rgb[3 * px[k]]);
+  const std::vector<int> mode = colour_modes(chroma);
+  const SegmentBox b = box_of(px, rgb.width_px, rgb.height_px);
+  // The parts: each colour's largest piece, when it holds colour_mode_coherence of the colour
+  // (print is scattered) and is an object's size.
+  std::vector<Part> parts;
+  for (int m = 0; m < kColourModes; ++m) {
+    const auto [piece, share] = largest_piece(px, mode, m, b);
+    if (piece.empty()) continue;
+    const double area = area_of(piece, t);
+    std::optional<Part> part = part_of(piece, rgb, b, t);
+    spdlog::debug(
+        "split_colour_modes: segment {} ({} px, box u {}..{} v {}..{}): colour {}: largest piece "
+        "{} px ({:.2f} of the colour), {:.1f} cm2, core {} px, median chroma ({:.1f} {:.1f} "
+        "{:.1f})",
+        s, px.size(), b.u0, b.u0 + b.w - 1, b.v0, b.v0 + b.h - 1, m, piece.size(), share,
+        1e4 * area, part ? part->core.size() : 0, part ? part->median.x() : 0.0,
+        part ? part->median.y() : 0.0, part ? part->median.z() : 0.0);
+    if (part && share >= o.colour_mode_coherence && area >= o.min_visible_area_m2)
+      parts.push_back(std::move(*part));
+  }
+  if (parts.size() < 2) return {};
+  // Parts apart: different colours (medians more than surface_colour_min_difference apart, each
+  // compact beside that difference: Ashman's D over colour_mode_min_separation), standing side by
+  // side. The others are one object.
+  const int n_parts = static_cast<int>(parts.size());
+  Groups together(n_parts);
+  for (int i = 0; i < n_parts; ++i)
+    for (int j = i + 1; j < n_parts; ++j) {
+      const Part &a = parts[static_cast<std::size_t>(i)], &c = parts[static_cast<std::size_t>(j)];
+      const auto [d, ashman_d] = separation(a, c);
+      const double a_in_c = feet_inside(a.piece, c.piece, t), c_in_a = feet_inside(c.piece, a.piece, t);
+      const bool apart = d > o.surface_colour_min_difference &&
+                         ashman_d > o.colour_mode_min_separation &&
+                         a_in_c <= o.colour_mode_max_overlap && c_in_a <= o.colour_mode_max_overlap;
+      spdlog::debug(
+          "split_colour_modes: segment {}: parts {} and {}: chroma {:.1f} apart, Ashman's D "
+          "{:.1f}, feet inside the other {:.2f} / {:.2f}: {}",
+          s, i, j, d, ashman_d, a_in_c, c_in_a, apart ? "apart" : "one object");
+      if (!apart) together.join(i, j);
+    }
+  const auto [object_of_part, n_objects] = together.numbered();
+  if (n_objects < 2) return {};
+  // The cut: OpenCV watershed on the colour image in the segment's box, from each object's parts'
+  // cores; pixels outside the segment are a background marker. Segment pixels the background or
+  // a dam took go to the object of the part of nearest median chromaticity.
+  const int background = n_objects + 1;
+  cv::Mat image(b.h, b.w, CV_8UC3), markers(b.h, b.w, CV_32S, cv::Scalar(background));
+  for (int y = 0; y < b.h; ++y)
+    std::copy_n(&rgb.rgb[3 * (static_cast<std::size_t>(b.v0 + y) * rgb.width_px + b.u0)],
+                3 * b.w, image.ptr<std::uint8_t>(y));
+  for (std::uint32_t p : px) markers.ptr<int>()[b.local(p)] = 0;
+  for (int i = 0; i < n_parts; ++i)
+    for (int j : parts[static_cast<std::size_t>(i)].core)
+      markers.ptr<int>()[j] = 1 + object_of_part[static_cast<std::size_t>(i)];
+  cv::watershed(image, markers);
+  std::vector<int> object(px.size());
+  for (std::size_t k = 0; k < px.size(); ++k) {
+    const int m = markers.ptr<int>()[b.local(px[k])];
+    if (m >= 1 && m <= n_objects) {
+      object[k] = m - 1;
+      continue;
+    }
+    double best = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < n_parts; ++i) {
+      const double d = (chroma[k] - parts[static_cast<std::size_t>(i)].median).norm();
+      if (d < best) best = d, object[k] = object_of_part[static_cast<std::size_t>(i)];
+    }
+  }
+  // The object of most pixels keeps the segment's number.
+  std::vector<std::size_t> count(static_cast<std::size_t>(n_objects), 0);
+  for (int g : object) ++count[static_cast<std::size_t>(g)];
+  const int keeper =
+      static_cast<int>(std::max_element(count.begin(), count.end()) - count.begin());
+  for (int& g : object) g = g == keeper ? 0 : g < keeper ? g + 1 : g;
+  spdlog::debug("split_colour_modes: segment {} cut into {} objects", s, n_objects);
+  return object;
+}
+
+}  // namespace
+
+int split_colour_modes(std::vector<int>& labels, const RgbImage& rgb, const TableGeometry& table,
+                       const GroundingOptions& o) {
+  if (rgb.rgb.empty() || !o.colour_mode_split || !(o.colour_mode_coherence > 0.0) ||
+      !(o.surface_colour_min_difference > 0.0))
+    return 0;
+  const int max_label = labels.empty() ? -1 : *std::max_element(labels.begin(), labels.end());
+  std::vector<std::vector<std::uint32_t>> segment(static_cast<std::size_t>(max_label + 1));
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    if (labels[i] >= 0) segment[static_cast<std::size_t>(labels[i])].push_back(
+        static_cast<std::uint32_t>(i));
+  int next = max_label + 1, n_split = 0;
+  for (int s = 0; s <= max_label; ++s) {
+    const std::vector<std::uint32_t>& px = segment[static_cast<std::size_t>(s)];
+    // Two parts of an object's size at least.
+    if (px.size() < 2 || area_of(px, table) < 2.0 * o.min_visible_area_m2) continue;
+    const std::vector<int> object = split_segment(s, px, rgb, table, o);
+    if (object.empty()) continue;
+    ++n_split;
+    const int first_new = next;
+    int n_new = 0;
+    for (std::size_t k = 0; k < px.size(); ++k)
+      if (object[k] > 0) {
+        labels[px[k]] = first_new + object[k] - 1;
+        n_new = std::max(n_new, object[k]);
+      }
+    next += n_new;
+  }
+  return n_split;
+}
+
+}  // namespace tasc::perception_detail

@@ -11,12 +11,12 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <numeric>
-#include <optional>
-#include <cmath>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "tasc/perception/perception_internal.hpp"
 
@@ -103,9 +103,9 @@ std::vector<int> colour_modes(const std::vector<Eigen::Vector3d>& chroma) {
   mean /= n;
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   for (const Eigen::Vector3d& c : sample) cov += (c - mean) * (c - mean).transpose();
-  const Eigen::Vector3d axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov / n)
-                                   .eigenvectors()
-                                   .col(2);  // largest eigenvalue's
+  const Eigen::Vector3d axis =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov / n).eigenvectors().col(
+          2);  // largest eigenvalue's
   std::vector<double> t(sample.size());
   for (std::size_t k = 0; k < sample.size(); ++k) t[k] = (sample[k] - mean).dot(axis);
   const auto [lo, hi] = std::minmax_element(t.begin(), t.end());
@@ -273,7 +273,8 @@ std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px, cons
     for (int j = i + 1; j < n_parts; ++j) {
       const Part &a = parts[static_cast<std::size_t>(i)], &c = parts[static_cast<std::size_t>(j)];
       const auto [d, ashman_d] = separation(a, c);
-      const double a_in_c = feet_inside(a.piece, c.piece, t), c_in_a = feet_inside(c.piece, a.piece, t);
+      const double a_in_c = feet_inside(a.piece, c.piece, t),
+                   c_in_a = feet_inside(c.piece, a.piece, t);
       const bool apart = d > o.surface_colour_min_difference &&
                          ashman_d > o.colour_mode_min_separation &&
                          a_in_c <= o.colour_mode_max_overlap && c_in_a <= o.colour_mode_max_overlap;
@@ -291,8 +292,8 @@ std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px, cons
   const int background = n_objects + 1;
   cv::Mat image(b.h, b.w, CV_8UC3), markers(b.h, b.w, CV_32S, cv::Scalar(background));
   for (int y = 0; y < b.h; ++y)
-    std::copy_n(&rgb.rgb[3 * (static_cast<std::size_t>(b.v0 + y) * rgb.width_px + b.u0)],
-                3 * b.w, image.ptr<std::uint8_t>(y));
+    std::copy_n(&rgb.rgb[3 * (static_cast<std::size_t>(b.v0 + y) * rgb.width_px + b.u0)], 3 * b.w,
+                image.ptr<std::uint8_t>(y));
   for (std::uint32_t p : px) markers.ptr<int>()[b.local(p)] = 0;
   for (int i = 0; i < n_parts; ++i)
     for (int j : parts[static_cast<std::size_t>(i)].core)
@@ -314,8 +315,7 @@ std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px, cons
   // The object of most pixels keeps the segment's number.
   std::vector<std::size_t> count(static_cast<std::size_t>(n_objects), 0);
   for (int g : object) ++count[static_cast<std::size_t>(g)];
-  const int keeper =
-      static_cast<int>(std::max_element(count.begin(), count.end()) - count.begin());
+  const int keeper = static_cast<int>(std::max_element(count.begin(), count.end()) - count.begin());
   for (int& g : object) g = g == keeper ? 0 : g < keeper ? g + 1 : g;
   spdlog::debug("split_colour_modes: segment {} cut into {} objects", s, n_objects);
   return object;
@@ -331,8 +331,8 @@ int split_colour_modes(std::vector<int>& labels, const RgbImage& rgb, const Tabl
   const int max_label = labels.empty() ? -1 : *std::max_element(labels.begin(), labels.end());
   std::vector<std::vector<std::uint32_t>> segment(static_cast<std::size_t>(max_label + 1));
   for (std::size_t i = 0; i < labels.size(); ++i)
-    if (labels[i] >= 0) segment[static_cast<std::size_t>(labels[i])].push_back(
-        static_cast<std::uint32_t>(i));
+    if (labels[i] >= 0)
+      segment[static_cast<std::size_t>(labels[i])].push_back(static_cast<std::uint32_t>(i));
   int next = max_label + 1, n_split = 0;
   for (int s = 0; s <= max_label; ++s) {
     const std::vector<std::uint32_t>& px = segment[static_cast<std::size_t>(s)];

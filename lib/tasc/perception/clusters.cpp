@@ -387,42 +387,56 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
   // the table's colour (a full-image array of double heights cost more than the products: the
   // height above the plane is recomputed, the same expression, only where supports needs it).
   constexpr std::uint8_t kValid = 1, kAbove = 2, kTooHigh = 4, kSeedHigh = 8;
-  std::vector<std::uint8_t> level(n_px, 0), kind;
-  std::vector<std::size_t> cores;
-  if (colour) kind.assign(n_px, 0);
-  for (int v = 0; v < H; ++v) {
-    const float* ground_row = ground_m.row(v);
-    for (int u = 0; u < W; ++u) {
-      const std::size_t i = static_cast<std::size_t>(v) * W + u;
-      if (!valid[i]) continue;
-      const double h = (plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(i))) + plane.d) -
-                       static_cast<double>(ground_row[ground_m.column(u)]);
-      level[i] = kValid | (h >= min_height_m ? kAbove : 0) | (h > max_height_m ? kTooHigh : 0) |
-                 (h >= seed_min_height_m ? kSeedHigh : 0);
-      if (colour && static_cast<double>(colour_d2[i]) > colour_d2_min) {
-        kind[i] = thin_kind(h, plane.table_px[i] != 0, core_m, flank_m);
-        if (kind[i] == 2) cores.push_back(i);
-      }
-    }
-  }
-  const std::vector<std::uint8_t> thin =
-      colour ? thin_hysteresis(std::move(kind), std::move(cores), W, o)
-             : std::vector<std::uint8_t>();
-  for (std::size_t i = 0; i < n_px; ++i) {
-    const std::uint8_t l = level[i];
-    if (!(l & kValid)) continue;
-    const bool thin_px = colour && thin[i];
-    if (plane.table_px[i] && !thin_px) continue;
-    if ((!(l & kAbove) && !thin_px) || (l & kTooHigh)) continue;
+  auto level_of = [&](double h) -> std::uint8_t {
+    return kValid | (h >= min_height_m ? kAbove : 0) | (h > max_height_m ? kTooHigh : 0) |
+           (h >= seed_min_height_m ? kSeedHigh : 0);
+  };
+  // The rules for a valid pixel i of level l: above the table (or thin) and not beside it.
+  auto keep = [&](std::size_t i, std::uint8_t l, bool thin_px) {
+    if (plane.table_px[i] && !thin_px) return;
+    if ((!(l & kAbove) && !thin_px) || (l & kTooHigh)) return;
     const bool off_table_colour = colour && static_cast<double>(colour_d2[i]) > colour_d2_min;
     out.seedable[i] = (l & kSeedHigh) || off_table_colour;
     const Eigen::Vector3d p = cloud.points.col(static_cast<Eigen::Index>(i));
     const double h_plane = plane.n_cam.dot(p) + plane.d;
     if (!plane.supports(scene.camera, cloud, p, h_plane, see_through_tolerance_m(o, p.z())))
-      continue;  // never beside the table
+      return;  // never beside the table
     out.candidate[i] = 1;
+  };
+  auto height_m = [&](std::size_t i, const float* ground_row, int u) {
+    return (plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(i))) + plane.d) -
+           static_cast<double>(ground_row[ground_m.column(u)]);
+  };
+  if (!colour) {
+    // No thin objects: the rules need nothing but the pixel's own height, in the same pass.
+    for (int v = 0; v < H; ++v) {
+      const float* ground_row = ground_m.row(v);
+      for (int u = 0; u < W; ++u) {
+        const std::size_t i = static_cast<std::size_t>(v) * W + u;
+        if (valid[i]) keep(i, level_of(height_m(i, ground_row, u)), false);
+      }
+    }
+    return out;
   }
-  if (colour && o.flat_bar_min_aspect > 0.0) {
+  std::vector<std::uint8_t> level(n_px, 0), kind(n_px, 0);
+  std::vector<std::size_t> cores;
+  for (int v = 0; v < H; ++v) {
+    const float* ground_row = ground_m.row(v);
+    for (int u = 0; u < W; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * W + u;
+      if (!valid[i]) continue;
+      const double h = height_m(i, ground_row, u);
+      level[i] = level_of(h);
+      if (static_cast<double>(colour_d2[i]) > colour_d2_min) {
+        kind[i] = thin_kind(h, plane.table_px[i] != 0, core_m, flank_m);
+        if (kind[i] == 2) cores.push_back(i);
+      }
+    }
+  }
+  const std::vector<std::uint8_t> thin = thin_hysteresis(std::move(kind), std::move(cores), W, o);
+  for (std::size_t i = 0; i < n_px; ++i)
+    if (level[i] & kValid) keep(i, level[i], thin[i] != 0);
+  if (o.flat_bar_min_aspect > 0.0) {
     const std::vector<std::uint8_t> bars =
         flat_colour_bars(out.candidate, valid, plane.table_px, colour_d2,
                          TableGeometry(cloud, plane, scene.camera), o);

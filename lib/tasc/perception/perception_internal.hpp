@@ -102,7 +102,25 @@ inline long round_half_away(double x) {
 }
 
 // Depth margin of CameraPlane::supports at depth z_m: plane_distance_m + depth_jump_ratio * z_m.
-double see_through_tolerance_m(const GroundingOptions& options, double z_m);
+inline double see_through_tolerance_m(const GroundingOptions& options, double z_m) {
+  return options.plane_distance_m + options.depth_jump_ratio * z_m;
+}
+
+// (Inline: called per candidate pixel and per evidence pixel; a call each was a few % of a
+// 1280x720 frame.)
+inline bool CameraPlane::supports(const CameraModel& camera, const PointCloud& cloud_cam,
+                                  const Eigen::Vector3d& p_cam, double h_m,
+                                  double tolerance_m) const {
+  const Eigen::Vector3d foot = p_cam - h_m * n_cam;
+  if (!(foot.z() > 0.0)) return false;
+  const Eigen::Vector3d h = camera.K * foot;  // project_to_pixel, inlined
+  const long u = round_half_away(h.x() / h.z()), v = round_half_away(h.y() / h.z());
+  if (u < 0 || v < 0 || u >= camera.width_px || v >= camera.height_px) return false;
+  const std::size_t i = static_cast<std::size_t>(v * camera.width_px + u);
+  if (!hull_mask[i]) return false;
+  const double z_seen = cloud_cam.points(2, static_cast<Eigen::Index>(i));
+  return !(std::isfinite(z_seen) && z_seen > foot.z() + tolerance_m);
+}
 
 // The support plane (docs/perception.md, "Support plane"): up to plane_candidates planes by
 // sequential seeded RANSAC (PCL SACSegmentation) on every stride-th valid pixel (stride scaled

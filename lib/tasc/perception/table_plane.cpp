@@ -608,23 +608,6 @@ std::vector<int> pcl_radius_neighbours(const float* x, const float* y, const flo
   return std::vector<int>(indices.begin(), indices.end());
 }
 
-double see_through_tolerance_m(const GroundingOptions& o, double z_m) {
-  return o.plane_distance_m + o.depth_jump_ratio * z_m;
-}
-
-bool CameraPlane::supports(const CameraModel& camera, const PointCloud& cloud_cam,
-                           const Eigen::Vector3d& p_cam, double h_m, double tolerance_m) const {
-  const Eigen::Vector3d foot = p_cam - h_m * n_cam;
-  if (!(foot.z() > 0.0)) return false;
-  const Eigen::Vector3d h = camera.K * foot;  // project_to_pixel, inlined (per candidate pixel)
-  const long u = round_half_away(h.x() / h.z()), v = round_half_away(h.y() / h.z());
-  if (u < 0 || v < 0 || u >= camera.width_px || v >= camera.height_px) return false;
-  const std::size_t i = static_cast<std::size_t>(v * camera.width_px + u);
-  if (!hull_mask[i]) return false;
-  const double z_seen = cloud_cam.points(2, static_cast<Eigen::Index>(i));
-  return !(std::isfinite(z_seen) && z_seen > foot.z() + tolerance_m);
-}
-
 namespace {
 
 // A candidate that is a slice of a larger one (a noisy or slightly curved table cut by a tilted

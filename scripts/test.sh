@@ -30,10 +30,17 @@ TASC_BUILD_DIR="$BUILD_DIR" bash scripts/slurm/test-local-cluster.sh
 # (the fastest build ASan is reliable at), of the binary and the unit tests except the two slowest
 # to build and run under ASan (test_synth: the CGAL renderer; test_cli: end-to-end runs, whose
 # error paths test_badinput covers under ASan). Both run in the normal pass above.
-# TASC_ASAN_EXCLUDE: a further ctest -E regex; measured times in docs/reliability.md.
+# TASC_ASAN_EXCLUDE replaces the ctest -E regex below; measured times in docs/reliability.md.
 ASAN_DIR=${TASC_ASAN_BUILD_DIR:-build-asan}
-# BagEndToEnd reruns replay and build-graph through the binary (test_cli's ground): normal pass only.
-ASAN_EXCLUDE=${TASC_ASAN_EXCLUDE:-BagEndToEnd}
+# Normal pass only: BagEndToEnd reruns replay and build-graph through the binary (test_cli's ground);
+# six tests whose independent references are brute force took 130-625 s each under ASan (2 cores,
+# 2026-12-17; 6-33 s in the normal pass), 1536 of the 2268 s of sanitizer test time: Collision's
+# winding-number depth over every triangle (HeldMarker, HandPassing), GraspEvidence over every task
+# and scene, and ClutterSet's 13 scenes through the CGAL renderer (why test_synth is left out). The
+# collision, grasp and grounding code runs instrumented in the other Collision, GraspEvidence,
+# Antipodal and perception tests (docs/reliability.md).
+ASAN_SLOW='Collision.HeldMarkerEnteringTheMugsOpening|Collision.HandPassingFiveMillimetres|GraspEvidence.EveryActorOf|ClutterSet.HasEveryFailureMode|ClutterSet.MasksPathStands'
+ASAN_EXCLUDE=${TASC_ASAN_EXCLUDE:-BagEndToEnd|$ASAN_SLOW}
 export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
 cmake -S . -B "$ASAN_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG" \
   -DTASC_SANITIZE=ON -DTASC_BUILD_BENCH=OFF >/dev/null

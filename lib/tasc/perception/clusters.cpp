@@ -350,9 +350,9 @@ double gap_covered(const PixelCluster& a, const PixelCluster& b,
 std::vector<std::uint8_t> valid_pixels(const PointCloud& cloud_cam) {
   const std::size_t n =
       static_cast<std::size_t>(cloud_cam.width_px) * static_cast<std::size_t>(cloud_cam.height_px);
-  std::vector<std::uint8_t> valid(n, 0);
-  for (std::size_t i = 0; i < n; ++i)
-    valid[i] = std::isfinite(cloud_cam.points(2, static_cast<Eigen::Index>(i))) ? 1 : 0;
+  std::vector<std::uint8_t> valid(n);
+  const double* z = cloud_cam.points.data() + 2;  // (x, y, z) per column
+  for (std::size_t i = 0; i < n; ++i) valid[i] = std::isfinite(z[3 * i]) ? 1 : 0;
   return valid;
 }
 
@@ -407,13 +407,15 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
     return (plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(i))) + plane.d) -
            static_cast<double>(ground_row[ground_m.column(u)]);
   };
+  // A table pixel that is not thin is never a candidate (keep): its height is not needed.
+  const std::uint8_t* table = plane.table_px.data();
   if (!colour) {
     // No thin objects: the rules need nothing but the pixel's own height, in the same pass.
     for (int v = 0; v < H; ++v) {
       const float* ground_row = ground_m.row(v);
       for (int u = 0; u < W; ++u) {
         const std::size_t i = static_cast<std::size_t>(v) * W + u;
-        if (valid[i]) keep(i, level_of(height_m(i, ground_row, u)), false);
+        if (valid[i] && !table[i]) keep(i, level_of(height_m(i, ground_row, u)), false);
       }
     }
     return out;
@@ -425,6 +427,11 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
     for (int u = 0; u < W; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * W + u;
       if (!valid[i]) continue;
+      // A table pixel of the table's colour is not thin (kind 0): only its validity is kept.
+      if (table[i] && !(static_cast<double>(colour_d2[i]) > colour_d2_min)) {
+        level[i] = kValid;
+        continue;
+      }
       const double h = height_m(i, ground_row, u);
       level[i] = level_of(h);
       if (static_cast<double>(colour_d2[i]) > colour_d2_min) {
@@ -552,8 +559,11 @@ std::vector<std::uint8_t> outside_of(const std::vector<std::uint8_t>& mask, int 
   if (!box) return out;
   const CandidateCrop& c = *box;
   cv::Mat closed(c.ch, c.cw, CV_8U);
-  for (int y = 0; y < c.ch; ++y)
-    for (int x = 0; x < c.cw; ++x) closed.at<std::uint8_t>(y, x) = mask[c.full(x, y)] ? 1 : 0;
+  for (int y = 0; y < c.ch; ++y) {
+    const std::uint8_t* src = mask.data() + c.full(0, y);
+    std::uint8_t* dst = closed.ptr<std::uint8_t>(y);
+    for (int x = 0; x < c.cw; ++x) dst[x] = src[x] ? 1 : 0;
+  }
   if (closing_px > 0)
     cv::morphologyEx(closed, closed, cv::MORPH_CLOSE,
                      cv::getStructuringElement(cv::MORPH_RECT,
@@ -567,8 +577,11 @@ std::vector<std::uint8_t> outside_of(const std::vector<std::uint8_t>& mask, int 
   for (int x = 0; x < c.cw; ++x) border[comp.at<int>(0, x)] = border[comp.at<int>(c.ch - 1, x)] = 1;
   for (int y = 0; y < c.ch; ++y) border[comp.at<int>(y, 0)] = border[comp.at<int>(y, c.cw - 1)] = 1;
   border[0] = 0;  // component 0: the closed mask itself
-  for (int y = 0; y < c.ch; ++y)
-    for (int x = 0; x < c.cw; ++x) out[c.full(x, y)] = border[comp.at<int>(y, x)];
+  for (int y = 0; y < c.ch; ++y) {
+    const int* l = comp.ptr<int>(y);
+    std::uint8_t* dst = out.data() + c.full(0, y);
+    for (int x = 0; x < c.cw; ++x) dst[x] = border[static_cast<std::size_t>(l[x])];
+  }
   return out;
 }
 
@@ -593,19 +606,22 @@ std::vector<std::uint8_t> enclosed_floors(const std::vector<std::uint8_t>& candi
     std::copy_n(enclosed_px.data() + c.full(0, y), c.cw, enclosed.ptr<std::uint8_t>(y));
   const int n = cv::connectedComponents(enclosed, comp, 4, CV_32S);
   // Per enclosed component: the heights of its valid pixels in the floor's range (those pixels
-  // marked, each height computed once).
-  std::vector<std::uint8_t> in_range(static_cast<std::size_t>(W) * H, 0);
+  // marked on the crop, each height computed once).
+  std::vector<std::uint8_t> in_range(static_cast<std::size_t>(c.cw) * c.ch, 0);
   std::vector<std::vector<double>> heights(static_cast<std::size_t>(n));
-  for (int y = 0; y < c.ch; ++y)
+  for (int y = 0; y < c.ch; ++y) {
+    const int* lab = comp.ptr<int>(y);
+    const std::size_t row = c.full(0, y);
     for (int x = 0; x < c.cw; ++x) {
-      const int l = comp.at<int>(y, x);
-      const std::size_t k = c.full(x, y);
+      const int l = lab[x];
+      const std::size_t k = row + static_cast<std::size_t>(x);
       if (l == 0 || !valid[k]) continue;
       const double h = plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(k))) + plane.d;
       if (!(h >= -o.plane_distance_m && h < min_height_m)) continue;
-      in_range[k] = 1;
+      in_range[static_cast<std::size_t>(y) * c.cw + x] = 1;
       heights[static_cast<std::size_t>(l)].push_back(h);
     }
+  }
   // A floor stands above the table (median at least floor_min_height_factor x its noise); the
   // table seen through a handle or a gap between objects does not.
   std::vector<std::uint8_t> is_floor(static_cast<std::size_t>(n), 0);
@@ -616,11 +632,13 @@ std::vector<std::uint8_t> enclosed_floors(const std::vector<std::uint8_t>& candi
     is_floor[static_cast<std::size_t>(l)] =
         h[h.size() / 2] >= o.floor_min_height_factor * plane.noise_m ? 1 : 0;
   }
-  for (int y = 0; y < c.ch; ++y)
-    for (int x = 0; x < c.cw; ++x) {
-      const std::size_t k = c.full(x, y);
-      out[k] = is_floor[static_cast<std::size_t>(comp.at<int>(y, x))] && in_range[k] ? 1 : 0;
-    }
+  for (int y = 0; y < c.ch; ++y) {
+    const int* lab = comp.ptr<int>(y);
+    const std::uint8_t* in = in_range.data() + static_cast<std::size_t>(y) * c.cw;
+    std::uint8_t* dst = out.data() + c.full(0, y);
+    for (int x = 0; x < c.cw; ++x)
+      dst[x] = is_floor[static_cast<std::size_t>(lab[x])] && in[x] ? 1 : 0;
+  }
   return out;
 }
 

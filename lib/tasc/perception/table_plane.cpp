@@ -395,12 +395,19 @@ void region_hull(CameraPlane& plane, int Ws, int step, int W, int H, int y0, int
   std::vector<cv::Point> pts;
   for (int y = y0; y < y1; ++y) {
     const std::uint8_t* region = plane.table_px.data() + static_cast<std::ptrdiff_t>(y) * Ws;
+    // The row's leftmost and rightmost region pixels, scanned from either end.
     int first = -1, last = -1;
     for (int x = 0; x < Ws; ++x)
       if (region[x]) {
-        if (first < 0) first = x * step;
-        last = x * step;
+        first = x * step;
+        break;
       }
+    if (first >= 0)
+      for (int x = Ws - 1;; --x)
+        if (region[x]) {
+          last = x * step;
+          break;
+        }
     if (first >= 0) {
       pts.emplace_back(first, y * step);
       if (last != first) pts.emplace_back(last, y * step);
@@ -450,13 +457,15 @@ void region_of_mask(const cv::Mat& mask, const cv::Vec4i& box, int step, int W, 
     }
   }
   plane.table_px.assign(static_cast<std::size_t>(Ws) * Hs, 0);
-  if (with_hull) plane.hull_mask.assign(static_cast<std::size_t>(W) * H, 0);
-  if (best < 0) return;
+  if (best < 0) {
+    if (with_hull) plane.hull_mask.assign(static_cast<std::size_t>(W) * H, 0);
+    return;  // (with a region, region_hull writes the whole hull mask)
+  }
   for (int y = 0; y < roi.height; ++y) {
     const int* lab = labels.ptr<int>(y);
-    std::uint8_t* region = plane.table_px.data() + static_cast<std::ptrdiff_t>(roi.y + y) * Ws;
-    for (int x = 0; x < roi.width; ++x)
-      if (lab[x] == best) region[roi.x + x] = 1;
+    std::uint8_t* region =
+        plane.table_px.data() + static_cast<std::ptrdiff_t>(roi.y + y) * Ws + roi.x;
+    for (int x = 0; x < roi.width; ++x) region[x] = lab[x] == best ? 1 : 0;
   }
   plane.inliers = static_cast<std::size_t>(best_area) * static_cast<std::size_t>(step * step);
   if (with_hull) region_hull(plane, Ws, step, W, H, roi.y, roi.y + roi.height);
@@ -486,17 +495,18 @@ std::vector<CameraPlane> plane_regions(const PointCloud& cloud_cam,
       const Eigen::Vector3d n = nd[k].first;
       const double d = nd[k].second;
       std::uint8_t* m = masks[k].ptr<std::uint8_t>(y);
-      int first = Ws, last = -1;
-      for (int x = 0; x < Ws; ++x) {
-        const bool in = std::abs(n.dot(Eigen::Map<const Eigen::Vector3d>(row + 3 * x * step)) +
-                                 d) <= o.plane_distance_m;
-        m[x] = in ? 1 : 0;
-        if (in) {
-          first = std::min(first, x);
-          last = x;
-        }
-      }
-      if (last < 0) continue;
+      const double threshold = o.plane_distance_m;
+      for (int x = 0; x < Ws; ++x)
+        m[x] =
+            std::abs(n.dot(Eigen::Map<const Eigen::Vector3d>(row + 3 * x * step)) + d) <= threshold
+                ? 1
+                : 0;
+      // The row's first and last inlier (scanned from either end, not tracked per pixel).
+      int first = 0;
+      while (first < Ws && !m[first]) ++first;
+      if (first == Ws) continue;
+      int last = Ws - 1;
+      while (!m[last]) --last;
       cv::Vec4i& b = box[k];
       b[0] = std::min(b[0], first), b[1] = std::min(b[1], y), b[2] = std::max(b[2], last), b[3] = y;
     }
@@ -708,7 +718,11 @@ CameraPlane refit_to_region(const PointCloud& cloud_cam, CameraPlane plane,
     refitted = true;
     if (same_region) break;
   }
-  if (refitted) region_hull(plane, W, 1, W, H, 0, H);
+  // (find_support_plane hands its choice over without a hull when it refits.)
+  if (refitted || (plane.hull_mask.empty() && plane.inliers > 0))
+    region_hull(plane, W, 1, W, H, 0, H);
+  else if (plane.hull_mask.empty())
+    plane.hull_mask.assign(static_cast<std::size_t>(W) * H, 0);
   return plane;
 }
 
@@ -777,8 +791,10 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
       best = k;
   }
   // The chosen plane's region at full resolution (the grid region's plane: the same n, d).
+  // With the refit its hull is the refitted region's (refit_to_region adds it).
   CameraPlane chosen = std::move(
-      plane_regions(cloud_cam, {{candidates[best].n_cam, candidates[best].d}}, 1, o).front());
+      plane_regions(cloud_cam, {{candidates[best].n_cam, candidates[best].d}}, 1, o, !o.plane_refit)
+          .front());
   if (o.plane_refit) chosen = refit_to_region(cloud_cam, std::move(chosen), o);
   for (std::size_t k = 0; k < candidates.size(); ++k) {
     const CameraPlane& c = k == best ? chosen : candidates[k];

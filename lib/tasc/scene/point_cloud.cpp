@@ -79,31 +79,44 @@ PointCloud depth_to_cloud(const DepthImage& depth, const CameraModel& camera, co
   // x_n = (u - cx) / fx per column (u - cx - s y_n with s y_n = +-0): the same numbers.
   const double fx = camera.K(0, 0), fy = camera.K(1, 1), skew = camera.K(0, 1), cx = camera.K(0, 2),
                cy = camera.K(1, 2);
-  std::vector<double> xn_of_column;
-  if (skew == 0.0) {
-    xn_of_column.resize(static_cast<std::size_t>(w));
-    for (int u = 0; u < w; ++u) xn_of_column[static_cast<std::size_t>(u)] = (u - cx) / fx;
-  }
-  Eigen::Index k = 0;
+  // x_n per column, for each row (computed once when there is no skew).
+  std::vector<double> xn_of_column(static_cast<std::size_t>(w));
+  const auto fill_xn = [&](double yn) {
+    for (int u = 0; u < w; ++u)
+      xn_of_column[static_cast<std::size_t>(u)] =
+          skew == 0.0 ? (u - cx) / fx : (u - cx - skew * yn) / fx;
+  };
+  if (skew == 0.0) fill_xn(0.0);
+  // Row by row through raw pointers (the points' columns are contiguous: x, y, z).
+  double* pts = cloud.points.data();
+  std::uint32_t* index = cloud.pixel_index.data();
+  std::uint8_t* rgb_out = colour ? cloud.rgb.data() : nullptr;
+  const double scale = depth.depth_scale;
   for (int v = 0; v < h; ++v) {
     const double yn = (v - cy) / fy;
+    if (skew != 0.0) fill_xn(yn);
+    const std::size_t row = static_cast<std::size_t>(v) * w;
+    const std::uint16_t* raw_row = depth.raw.data() + row;
     for (int u = 0; u < w; ++u) {
-      const std::size_t i = static_cast<std::size_t>(v) * w + u;
-      const double z = depth.raw[i] / depth.depth_scale;
-      const bool ok = valid_depth(depth.raw[i], z, options);
+      const std::uint16_t raw = raw_row[u];
+      const double z = raw / scale;
+      const bool ok = valid_depth(raw, z, options);
       if (!ok && !options.organized) continue;
       if (ok) {
-        const double xn = xn_of_column.empty() ? (u - cx - skew * yn) / fx
-                                               : xn_of_column[static_cast<std::size_t>(u)];
-        cloud.points.col(k) << xn * z, yn * z, z;  // back_project(camera, u, v, z)
+        const double xn = xn_of_column[static_cast<std::size_t>(u)];
+        pts[0] = xn * z;  // back_project(camera, u, v, z)
+        pts[1] = yn * z;
+        pts[2] = z;
       } else {
-        cloud.points.col(k).setConstant(nan);
+        pts[0] = pts[1] = pts[2] = nan;
       }
-      cloud.pixel_index[static_cast<std::size_t>(k)] = static_cast<std::uint32_t>(i);
-      if (colour) {
-        for (int c = 0; c < 3; ++c) cloud.rgb(c, k) = rgb->rgb[3 * i + static_cast<std::size_t>(c)];
+      pts += 3;
+      const std::size_t i = row + static_cast<std::size_t>(u);
+      *index++ = static_cast<std::uint32_t>(i);
+      if (rgb_out) {
+        for (int c = 0; c < 3; ++c) rgb_out[c] = rgb->rgb[3 * i + static_cast<std::size_t>(c)];
+        rgb_out += 3;
       }
-      ++k;
     }
   }
   if (options.frame == CloudFrame::kWorld)

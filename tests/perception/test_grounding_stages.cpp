@@ -940,12 +940,33 @@ TEST(GroundingStages, WatershedPixelsAcrossADepthStepGoBackToTheSurfaceTheyConti
   EXPECT_EQ(pd::reassign_across_depth_steps(step60, crop, o, seeds, n, l), 600u);
   EXPECT_EQ(n, 3);
   EXPECT_EQ(l, labels([](int u, int) { return u < 60 ? 0 : u < 66 ? 2 : -1; }));
-  // (3) A band under min_seed_px (2 x 5 = 10 px at u 60..61, v 0..4): mixed pixels, it stays.
+  // (3) A band under min_seed_px (2 x 5 = 10 px at u 60..61, v 0..4) on the far surface: every
+  // pair across the step (14, to u 59) is the full 0.2 m, over twice depth_step's threshold
+  // (0.02 m at 0.8 m), and it shares 18 step-free pairs with region 1 (14 to u 62, 4 to v 5): it
+  // continues that surface and goes to it (a cup's rim band in the plate's region).
   n = 2;
   const auto small_band = [](int u, int v) { return u < 60 || (u < 62 && v < 5) ? 0 : 1; };
   l = labels(small_band);
-  EXPECT_EQ(pd::reassign_across_depth_steps(step60, crop, o, seeds, n, l), 0u);
+  EXPECT_EQ(pd::reassign_across_depth_steps(step60, crop, o, seeds, n, l), 10u);
+  EXPECT_EQ(l, labels([](int u, int) { return u < 60 ? 0 : 1; }));
+  // (3b) The same band with its own region's pixels next to it between the two depths (u 59,
+  // v 0..5 at 0.97 m, the rest of u 59 near: a smoothed boundary): the band's pairs across to them
+  // are steps (0.03 m over 0.023) but not clean ones (under 0.047): mixed pixels, it stays.
+  const PointCloud ramp = tasc::test::organized_cloud([](int u, int v) {
+    return u < 59 ? 0.8 : u == 59 ? (v <= 5 ? 0.97 : 0.8) : 1.0;
+  });
+  l = labels(small_band);
+  EXPECT_EQ(pd::reassign_across_depth_steps(ramp, crop, o, seeds, n, l), 0u);
   EXPECT_EQ(l, labels(small_band));
+  // (3c) The band touching region 1 by one pixel only (u 62, v 2; u 60..65 otherwise unlabelled,
+  // region 1 from u 66): 3 step-free pairs, under min_contact_pairs (5): no contact, it stays.
+  const auto one_pixel = [](int u, int v) {
+    if (u < 60 || (u < 62 && v < 5)) return 0;
+    return u >= 66 || (u == 62 && v == 2) ? 1 : -1;
+  };
+  l = labels(one_pixel);
+  EXPECT_EQ(pd::reassign_across_depth_steps(step60, crop, o, seeds, n, l), 0u);
+  EXPECT_EQ(l, labels(one_pixel));
   // (4) A part of region 0 on the far surface (u 70..75) cut off from its seed's part only by
   // unlabelled pixels (u 50..69), not across a step: no crossing, it stays although it continues
   // region 1 (u >= 76).

@@ -313,15 +313,22 @@ std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop
 // cloud_cam at crop.full(x, y); `seed_pixel[r]`: a crop pixel of region r's seed (regions without
 // one keep their largest part). Each region's pixels fall into parts 8-connected without a
 // depth_step; the part holding the seed pixel keeps the region. Another part of at least
-// min_seed_px pixels (a smaller one is mixed pixels of a blurred or noisy boundary) that meets the
-// rest of its region across a depth step (at least one such 8-neighbour pair: the flood crossed
-// there; a part cut off only by pixels without a label stays) goes
+// min_seed_px pixels that meets the rest of its region across a depth step (at least one such
+// 8-neighbour pair: the flood crossed there; a part cut off only by pixels without a label stays)
+// goes
 //  - to the other region it shares the most step-free 8-neighbour pairs with: it continues that
 //    surface;
 //  - when it meets no other region without a step, to a region of its own (numbered from
 //    n_regions on in order of first pixel; n_regions is updated) if it has at least
 //    min_cluster_px pixels (a smaller one would be a fragment, dropped, where in its region it
 //    is kept); else it stays.
+// A smaller part is most often mixed pixels of a blurred or noisy boundary, which lie between the
+// two surfaces' depths; it goes to the region it continues only when it continues it as a surface
+// does (session 9: a cup's rim band of 23-32 px at 1280 x 720 in the plate's region 9 cm behind):
+// every pair across the step to its own region is a step of at least twice depth_step's
+// threshold (no pixel between the two depths), it shares at least min_contact_pairs step-free
+// pairs with that region (touch_in_3d's count; a stray pixel pair is no contact), and more than
+// it has across the step. Otherwise it stays.
 // One pass; returns the number of pixels moved.
 std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const CandidateCrop& crop,
                                         const GroundingOptions& options,

@@ -44,6 +44,11 @@ constexpr double kDepthCodeStepM = 0.002;
 constexpr std::uint32_t kUnmergedSegment = 1000000u;
 // The crop keeps this many pixels around the candidates' bounding box.
 constexpr int kCropMarginPx = 2;
+// reassign_across_depth_steps: a part under min_seed_px moves only across steps of at least this
+// many times depth_step's threshold (a mixed pixel of a smoothed boundary lies between the two
+// surfaces, so some of its pairs are barely steps; docs/perception.md, "Centres of partly seen
+// objects", session 9).
+constexpr double kCleanStepFactor = 2.0;
 
 struct Region {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -263,11 +268,20 @@ std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const Candi
   }
   std::size_t moved = 0;
   std::vector<int> to(n_parts, -1);
+  // A clean step: at least kCleanStepFactor times depth_step's threshold (see the header).
+  const auto clean_step = [&](std::size_t a, std::size_t b) {
+    return std::abs(z[a] - z[b]) >=
+           kCleanStepFactor * (o.depth_jump_ratio * std::min(z[a], z[b]) + o.depth_jump_min_m);
+  };
+  // Other region -> step-free pixel pairs (a short list, reused: most parts are single pixels).
+  std::vector<std::pair<int, int>> free_pairs;
   for (std::size_t p = 0; p < n_parts; ++p) {
-    if (keeper[p] || static_cast<int>(part_size(p)) < o.min_seed_px) continue;
+    if (keeper[p]) continue;
+    const bool small = static_cast<int>(part_size(p)) < o.min_seed_px;
     const int r = region_of_part[p];
-    bool crossed = false;           // meets the rest of its region across a depth step
-    std::map<int, int> free_pairs;  // other region -> step-free pixel pairs
+    int crossing = 0;       // pairs meeting the rest of its region across a depth step
+    bool all_clean = true;  // every crossing pair a clean step
+    free_pairs.clear();
     for (auto [it, end] = pixels_of(p); it != end; ++it) {
       const int j = *it, x = j % cw, y = j / cw;
       for (int dy = -1; dy <= 1; ++dy)
@@ -278,20 +292,26 @@ std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const Candi
           const int lq = label[q];
           if (lq < 0 || part[q] == static_cast<int>(p)) continue;
           if (lq == r) {
-            crossed = true;
+            ++crossing;
+            all_clean = all_clean && clean_step(static_cast<std::size_t>(j), q);
           } else if (step_free(static_cast<std::size_t>(j), q)) {
-            ++free_pairs[lq];
+            auto f = std::find_if(free_pairs.begin(), free_pairs.end(),
+                                  [lq](const std::pair<int, int>& e) { return e.first == lq; });
+            if (f == free_pairs.end()) f = free_pairs.insert(free_pairs.end(), {lq, 0});
+            ++f->second;
           }
         }
     }
-    if (!crossed) continue;
+    if (crossing == 0) continue;
     if (free_pairs.empty()) {
-      if (static_cast<int>(part_size(p)) >= o.min_cluster_px) to[p] = n_regions++;
+      if (!small && static_cast<int>(part_size(p)) >= o.min_cluster_px) to[p] = n_regions++;
       continue;
     }
-    int best = -1, best_pairs = 0;
+    int best = -1, best_pairs = 0;  // the most pairs; of equal counts the lowest region
     for (const auto& [lq, pairs] : free_pairs)
-      if (pairs > best_pairs) best = lq, best_pairs = pairs;
+      if (pairs > best_pairs || (pairs == best_pairs && lq < best)) best = lq, best_pairs = pairs;
+    if (small && !(all_clean && best_pairs >= o.min_contact_pairs && best_pairs > crossing))
+      continue;
     to[p] = best;
   }
   for (std::size_t p = 0; p < n_parts; ++p) {

@@ -778,6 +778,40 @@ std::size_t segment_count(const PointCloud& c, const tasc::RgbImage& img,
 
 }  // namespace
 
+TEST(GroundingStages, SurfaceColourLightnessIsTheSortedMedianAndPercentile) {
+  // Against a sort of the pixels' lightnesses ln(r + g + b + kChromaDarkOffset): element n / 2,
+  // then element 9 n / 10 of the distances to it, on random images and pixel sets (1 to all
+  // pixels; narrow and wide intensity ranges, so that many pixels share a sum).
+  tasc::Rng rng(20261217);
+  for (int trial = 0; trial < 60; ++trial) {
+    const int lo = static_cast<int>(rng.uniform_int(0, 200));
+    const int hi = lo + static_cast<int>(rng.uniform_int(0, 55));
+    const tasc::RgbImage img = rgb_image([&](int, int) {
+      return std::array<std::uint8_t, 3>{static_cast<std::uint8_t>(rng.uniform_int(lo, hi)),
+                                         static_cast<std::uint8_t>(rng.uniform_int(lo, hi)),
+                                         static_cast<std::uint8_t>(rng.uniform_int(lo, hi))};
+    });
+    std::vector<std::uint32_t> pixels;
+    const double share = trial % 3 == 0 ? 0.01 : rng.uniform(0.05, 1.0);
+    for (std::uint32_t i = 0; i < static_cast<std::uint32_t>(kW * kH); ++i)
+      if (rng.bernoulli(share)) pixels.push_back(i);
+    if (pixels.empty()) pixels.push_back(static_cast<std::uint32_t>(trial));
+    std::vector<double> l;
+    for (std::uint32_t i : pixels) {
+      const std::uint8_t* c = &img.rgb[3 * static_cast<std::size_t>(i)];
+      l.push_back(std::log(static_cast<double>(c[0] + c[1] + c[2]) + pd::kChromaDarkOffset));
+    }
+    std::sort(l.begin(), l.end());
+    const double median = l[l.size() / 2];
+    std::vector<double> d;
+    for (double x : l) d.push_back(std::abs(x - median));
+    std::sort(d.begin(), d.end());
+    const pd::SurfaceColour s = pd::surface_colour(img, pixels);
+    EXPECT_EQ(s.lightness, median) << "trial " << trial;
+    EXPECT_EQ(s.lightness_spread, d[(9 * d.size()) / 10]) << "trial " << trial;
+  }
+}
+
 TEST(GroundingStages, SurfaceColourIsTheMedianChromaticityAndItsSpread) {
   // Row v of a 10-row patch: rows 0..7 orange (200, 100, 50), rows 8..9 blue (40, 60, 200).
   const auto [img, all, orange] = two_colour_patch({200, 100, 50}, {40, 60, 200});

@@ -1072,28 +1072,38 @@ void return_support_surfaces(std::vector<PixelCluster>& clusters, const TableGeo
 void join_support_remnants(std::vector<PixelCluster>& clusters, const TableGeometry& t,
                            const GroundingOptions& o) {
   if (!(o.crossed_gap_fraction > 0.0)) return;
+  // Each cluster's top_quantile_m, computed when first needed and again after the cluster grows
+  // (the same values as computing it at every use; speed: it was computed twice per pair).
+  std::vector<double> top_of(clusters.size(), kInf);
+  const auto robust_top = [&](std::size_t k) {
+    if (top_of[k] == kInf) top_of[k] = top_quantile_m(clusters[k], t);
+    return top_of[k];
+  };
   for (std::size_t s = 0; s < clusters.size(); ++s) {
     PixelCluster& support = clusters[s];
     if (support.pixels.empty() || support.footprint.size() < 3) continue;
-    const double top = top_quantile_m(support, t);
-    for (PixelCluster& piece : clusters) {
+    const double top = robust_top(s);
+    for (std::size_t p = 0; p < clusters.size(); ++p) {
+      PixelCluster& piece = clusters[p];
       if (&piece == &support || piece.pixels.empty() || piece.support >= 0 ||
           piece.footprint.size() < 3 || piece.pixels.size() >= support.pixels.size() ||
           distinct_appearance(piece, support, o))
         continue;
       // More of the support's top (of either level of a two-level top: a scale's body beside its
       // platform): no part of it an object above that top (the candidates' rule).
-      if (!(top_quantile_m(piece, t) <= top + o.min_height_m)) continue;
+      const double piece_top = robust_top(p);
+      if (!(piece_top <= top + o.min_height_m)) continue;
       // What lies between them is under a child of the support or hidden by it.
       const std::vector<Eigen::Vector2d> joint = hull_of_both(support.footprint, piece.footprint);
       Eigen::Vector4d jb = empty_box();
       for (const Eigen::Vector2d& h : joint) grow_box(jb, h);
-      const double height_m = std::min(top, top_quantile_m(piece, t));
+      const double height_m = std::min(top, piece_top);
       for (const PixelCluster& child : clusters) {
         if (child.support != static_cast<int>(s) || child.pixels.empty() ||
             gap_covered(support, piece, joint, jb, child, height_m, t, o) < o.crossed_gap_fraction)
           continue;
         join_clusters(support, piece);
+        top_of[s] = kInf;  // grown (`top` above stays the value it had before, as it did)
         break;
       }
     }

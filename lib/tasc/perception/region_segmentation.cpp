@@ -898,10 +898,13 @@ double median_with(const BinnedValues& w, const std::vector<double>& added, BinS
 }
 
 namespace {
+// Intensity sums r + g + b of an 8-bit pixel: 0 .. kIntensitySums - 1.
+constexpr std::size_t kIntensitySums = 766;
+
 // ln(s + kChromaDarkOffset) for every sum s = r + g + b of an 8-bit pixel.
-const std::array<double, 766>& log_intensity_table() {
-  static const std::array<double, 766> table = [] {
-    std::array<double, 766> t{};
+const std::array<double, kIntensitySums>& log_intensity_table() {
+  static const std::array<double, kIntensitySums> table = [] {
+    std::array<double, kIntensitySums> t{};
     for (std::size_t s = 0; s < t.size(); ++s)
       t[s] = std::log(static_cast<double>(s) + kChromaDarkOffset);
     return t;
@@ -909,13 +912,33 @@ const std::array<double, 766>& log_intensity_table() {
   return table;
 }
 
-// The median of `values` and the 90th percentile of their distances to it (overwrites values).
-std::pair<double, double> median_and_spread(std::vector<double>& values,
-                                            std::vector<double>& scratch) {
-  const std::size_t n = values.size();
-  const double median = rank_value(values, n / 2, scratch);
-  for (double& x : values) x = std::abs(x - median);
-  return {median, rank_value(values, (9 * n) / 10, scratch)};  // 90th percentile
+// The median of the lightnesses ln(s + kChromaDarkOffset) of n pixels whose intensity sums s are
+// counted in `count`, and the 90th percentile of their distances to it: the values rank_value
+// takes from the n lightnesses, from the counts (speed: no pass over n values). The lightness
+// rises with s, so element t of the lightnesses is that of element t of the sums; the distance
+// |l(s) - median| (as rounded) does not fall with s above the median's sum nor below it as s
+// falls, so the two runs merged from the median's sum outward are the distances in ascending
+// order, each with its count.
+std::pair<double, double> lightness_median_and_spread(
+    const std::array<std::uint32_t, kIntensitySums>& count, std::size_t n,
+    const std::array<double, kIntensitySums>& log_intensity) {
+  std::size_t below = 0, s_median = 0;
+  while (below + count[s_median] <= n / 2) below += count[s_median++];
+  const double median = log_intensity[s_median];
+  const std::size_t t = (9 * n) / 10;  // 90th percentile
+  const auto distance = [&](std::size_t s) { return std::abs(log_intensity[s] - median); };
+  constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  std::size_t up = s_median, down = s_median;  // next sums above (up) and below (down - 1)
+  below = 0;
+  for (;;) {
+    while (up < kIntensitySums && count[up] == 0) ++up;
+    while (down > 0 && count[down - 1] == 0) --down;
+    const double d_up = up < kIntensitySums ? distance(up) : kInfinity;
+    const double d_down = down > 0 ? distance(down - 1) : kInfinity;
+    const std::size_t s = d_up <= d_down ? up++ : --down;
+    if (below + count[s] > t) return {median, std::min(d_up, d_down)};
+    below += count[s];
+  }
 }
 }  // namespace
 
@@ -1047,16 +1070,16 @@ SurfaceColour surface_colour(const RgbImage& rgb, const std::vector<std::uint32_
   SurfaceColour out;
   if (pixels.empty()) return out;
   const std::size_t n = pixels.size();
-  const std::array<double, 766>& log_intensity = log_intensity_table();
+  const std::array<double, kIntensitySums>& log_intensity = log_intensity_table();
   std::vector<Eigen::Vector3d> chroma(n);
   std::array<std::vector<double>, 3> channel;
   for (auto& ch : channel) ch.resize(n);
-  std::vector<double> lightness(n);
+  std::array<std::uint32_t, kIntensitySums> sum_count{};
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint8_t* p = &rgb.rgb[3 * static_cast<std::size_t>(pixels[k])];
     chroma[k] = pixel_chroma(p);
     for (int e = 0; e < 3; ++e) channel[static_cast<std::size_t>(e)][k] = chroma[k](e);
-    lightness[k] = log_intensity[static_cast<std::size_t>(p[0] + p[1] + p[2])];
+    ++sum_count[static_cast<std::size_t>(p[0] + p[1] + p[2])];
   }
   std::vector<double> scratch;
   for (int e = 0; e < 3; ++e)
@@ -1064,7 +1087,8 @@ SurfaceColour surface_colour(const RgbImage& rgb, const std::vector<std::uint32_
   std::vector<double>& distance = channel[0];
   for (std::size_t k = 0; k < n; ++k) distance[k] = (chroma[k] - out.chroma).norm();
   out.spread = rank_value(distance, (9 * n) / 10, scratch);  // 90th percentile
-  std::tie(out.lightness, out.lightness_spread) = median_and_spread(lightness, scratch);
+  std::tie(out.lightness, out.lightness_spread) =
+      lightness_median_and_spread(sum_count, n, log_intensity);
   return out;
 }
 

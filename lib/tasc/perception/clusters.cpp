@@ -492,31 +492,53 @@ std::vector<std::uint8_t> flat_colour_bars(const std::vector<std::uint8_t>& cand
   }
   // Only candidates of a piece that can be a segment (at least min_cluster_px, 8-connected) are
   // neighbours: a speck of a few pixels that the depth noise lifted over the height threshold
-  // beside the bar (or on it) is no object it adjoins.
-  {
+  // beside the bar (or on it) is no object it adjoins. (Labelled inside the bounding box of the
+  // pixels only, here and below: every use is per component, so the numbering does not matter.)
+  const cv::Rect near_box = cv::boundingRect(near);
+  if (near_box.area() > 0) {
     cv::Mat pieces;
-    const int n_pieces = cv::connectedComponents(near, pieces, 8, CV_32S);
-    const std::vector<int> piece_px = label_areas(pieces.ptr<int>(), n_px, n_pieces);
-    for (std::size_t i = 0; i < n_px; ++i) {
-      const int l = pieces.ptr<int>()[i];
-      if (l != 0 && piece_px[static_cast<std::size_t>(l)] < o.min_cluster_px)
-        near.ptr<std::uint8_t>()[i] = 0;
+    cv::Mat near_crop = near(near_box);
+    const int n_pieces = cv::connectedComponents(near_crop, pieces, 8, CV_32S);
+    const std::vector<int> piece_px = label_areas(pieces.ptr<int>(), pieces.total(), n_pieces);
+    for (int y = 0; y < near_box.height; ++y) {
+      const int* l = pieces.ptr<int>(y);
+      std::uint8_t* m = near_crop.ptr<std::uint8_t>(y);
+      for (int x = 0; x < near_box.width; ++x)
+        if (l[x] != 0 && piece_px[static_cast<std::size_t>(l[x])] < o.min_cluster_px) m[x] = 0;
     }
   }
   const int r = std::max(1, o.link_radius_px);
-  cv::dilate(near, near, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 2 * r + 1)));
+  // Dilated within the box grown by r (beyond it the dilation of zeros is zero).
+  if (near_box.area() > 0) {
+    const cv::Rect grown =
+        cv::Rect(near_box.x - r, near_box.y - r, near_box.width + 2 * r, near_box.height + 2 * r) &
+        cv::Rect(0, 0, W, H);
+    cv::Mat near_grown = near(grown);
+    cv::dilate(near_grown, near_grown,
+               cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 2 * r + 1)));
+  }
   // cv::connectedComponents numbers the components as connectedComponentsWithStats does (the
   // same algorithm); the areas are counted here (its statistics cost ~4x the labelling: profile).
-  const int n = cv::connectedComponents(off, comp, 8, CV_32S);
-  const std::vector<int> area = label_areas(comp.ptr<int>(), n_px, n);
+  const cv::Rect off_box = cv::boundingRect(off);
+  int n = 1;
+  std::vector<int> area(1, 0);
+  if (off_box.area() > 0) {
+    n = cv::connectedComponents(off(off_box), comp, 8, CV_32S);
+    area = label_areas(comp.ptr<int>(), comp.total(), n);
+  }
   // Per component of at least min_cluster_px: its pixels, and whether a candidate is near.
   std::vector<std::vector<std::uint32_t>> pixels(static_cast<std::size_t>(n));
   std::vector<std::uint8_t> touches(static_cast<std::size_t>(n), 0);
-  for (std::size_t i = 0; i < n_px; ++i) {
-    const int l = comp.ptr<int>()[i];
-    if (l == 0 || area[static_cast<std::size_t>(l)] < o.min_cluster_px) continue;
-    pixels[static_cast<std::size_t>(l)].push_back(static_cast<std::uint32_t>(i));
-    touches[static_cast<std::size_t>(l)] |= near.ptr<std::uint8_t>()[i];
+  for (int y = 0; y < off_box.height; ++y) {
+    const int* lab = comp.ptr<int>(y);
+    const std::uint8_t* nr = near.ptr<std::uint8_t>(off_box.y + y) + off_box.x;
+    const std::uint32_t row = static_cast<std::uint32_t>((off_box.y + y) * W + off_box.x);
+    for (int x = 0; x < off_box.width; ++x) {
+      const int l = lab[x];
+      if (l == 0 || area[static_cast<std::size_t>(l)] < o.min_cluster_px) continue;
+      pixels[static_cast<std::size_t>(l)].push_back(row + static_cast<std::uint32_t>(x));
+      touches[static_cast<std::size_t>(l)] |= nr[x];
+    }
   }
   for (int l = 1; l < n; ++l) {
     const std::vector<std::uint32_t>& px = pixels[static_cast<std::size_t>(l)];
@@ -594,7 +616,7 @@ std::vector<std::uint8_t> enclosed_floors(const std::vector<std::uint8_t>& candi
   const std::vector<std::uint8_t> outside = outside_of(candidate, W, H, o.link_radius_px);
   std::vector<std::uint8_t> enclosed_px(static_cast<std::size_t>(W) * H, 0);
   for (std::size_t k = 0; k < enclosed_px.size(); ++k)
-    enclosed_px[k] = !candidate[k] && !outside[k] ? 1 : 0;
+    enclosed_px[k] = (candidate[k] | outside[k]) == 0 ? 1 : 0;  // neither (branch-free)
   std::vector<std::uint8_t> out(static_cast<std::size_t>(W) * H, 0);
   // Labelled inside the enclosed pixels' bounding box only (every use is per component, so the
   // numbering does not matter).

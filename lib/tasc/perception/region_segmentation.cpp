@@ -1152,12 +1152,27 @@ std::vector<float> table_colour_distance2(const std::vector<std::uint8_t>& lab_p
   // Regularised: at least one grey level of spread per channel (a flat synthetic table).
   const Eigen::Matrix3d cov = outer / n - mean * mean.transpose() + Eigen::Matrix3d::Identity();
   const Eigen::Matrix3d inv = cov.inverse();
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) {
-      const cv::Vec3b& c = lab.at<cv::Vec3b>(v, u);
-      const Eigen::Vector3d x = Eigen::Vector3d(c[0], c[1], c[2]) - mean;
-      d2[static_cast<std::size_t>(v * W + u)] = static_cast<float>(x.dot(inv * x));
+  // Each colour's distance is computed when the colour is not in a direct-mapped cache keyed by
+  // it (neighbouring pixels repeat colours: the 3 x 3 product per pixel was most of the stage;
+  // the same expression, so the same floats).
+  struct Cached {
+    std::uint32_t key = std::numeric_limits<std::uint32_t>::max();  // no 24-bit colour
+    float d2 = 0.0f;
+  };
+  constexpr int kCacheBits = 16;
+  std::vector<Cached> cache(std::size_t{1} << kCacheBits);
+  const std::uint8_t* px = lab_px.data();
+  for (std::size_t i = 0; i < d2.size(); ++i, px += 3) {
+    const std::uint32_t key = (static_cast<std::uint32_t>(px[0]) << 16) |
+                              (static_cast<std::uint32_t>(px[1]) << 8) | px[2];
+    Cached& e = cache[(key * 2654435761u) >> (32 - kCacheBits)];  // Knuth's multiplicative hash
+    if (e.key != key) {
+      const Eigen::Vector3d x = Eigen::Vector3d(px[0], px[1], px[2]) - mean;
+      e.key = key;
+      e.d2 = static_cast<float>(x.dot(inv * x));
     }
+    d2[i] = e.d2;
+  }
   return d2;
 }
 

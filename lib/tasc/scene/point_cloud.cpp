@@ -91,7 +91,12 @@ PointCloud depth_to_cloud(const DepthImage& depth, const CameraModel& camera, co
   double* pts = cloud.points.data();
   std::uint32_t* index = cloud.pixel_index.data();
   std::uint8_t* rgb_out = colour ? cloud.rgb.data() : nullptr;
+  // Locals: the stores through `pts` could alias the options' doubles (reloaded per pixel).
   const double scale = depth.depth_scale;
+  DepthToCloudOptions range;
+  range.min_depth_m = options.min_depth_m;
+  range.max_depth_m = options.max_depth_m;
+  const bool organized = options.organized;
   for (int v = 0; v < h; ++v) {
     const double yn = (v - cy) / fy;
     if (skew != 0.0) fill_xn(yn);
@@ -100,8 +105,8 @@ PointCloud depth_to_cloud(const DepthImage& depth, const CameraModel& camera, co
     for (int u = 0; u < w; ++u) {
       const std::uint16_t raw = raw_row[u];
       const double z = raw / scale;
-      const bool ok = valid_depth(raw, z, options);
-      if (!ok && !options.organized) continue;
+      const bool ok = valid_depth(raw, z, range);
+      if (!ok && !organized) continue;
       if (ok) {
         const double xn = xn_of_column[static_cast<std::size_t>(u)];
         pts[0] = xn * z;  // back_project(camera, u, v, z)

@@ -1809,8 +1809,10 @@ TEST(GroundingStages, RejoinCrossedJoinsABoxCutByARodButNotTwoBoxes) {
   // A box (5 cm) with a rod (8 cm top) lying across it from v = 20 to 59 (beyond the box on both
   // sides): the rod cuts the box's visible top into two parts of one colour. Built by hand: one
   // box and one rod. With a table gap between two boxes instead (the rod across both), the camera
-  // sees the table between them (free space at the boxes' height): they stay two.
-  const auto scene_with = [](int left_u1, int right_u0) {
+  // sees the table between them (free space at the boxes' height): they stay two. `mixed_px`:
+  // that many pixels of the left part's edge next to the rod read the rod's depth (mixed pixels a
+  // segmentation leaves in the part; its top surface is still at 5 cm).
+  const auto scene_with = [](int left_u1, int right_u0, int mixed_px = 0) {
     const auto shape = [=](int u, int v) {
       if (in_rect(u, v, 44, 20, 47, 59)) return 1;  // the rod
       if (in_rect(u, v, 30, 30, left_u1, 49)) return 0;
@@ -1820,7 +1822,8 @@ TEST(GroundingStages, RejoinCrossedJoinsABoxCutByARodButNotTwoBoxes) {
     BlockOnBase s;
     s.cloud = tasc::test::organized_cloud([&](int u, int v) {
       const int k = shape(u, v);
-      return k < 0 ? kTableZ : kTableZ - (k == 1 ? 0.08 : 0.05);
+      const bool mixed = k == 0 && u == left_u1 && v >= 30 && v < 30 + mixed_px;
+      return k < 0 ? kTableZ : kTableZ - (k == 1 || mixed ? 0.08 : 0.05);
     });
     s.labels.assign(static_cast<std::size_t>(kW * kH), -1);
     for (int v = 0; v < kH; ++v)
@@ -1850,6 +1853,13 @@ TEST(GroundingStages, RejoinCrossedJoinsABoxCutByARodButNotTwoBoxes) {
   // Two boxes 10 px apart with the rod between them: the table is seen in the gap.
   const BlockOnBase two_boxes = scene_with(39, 52);
   EXPECT_EQ(clusters_after(two_boxes, 25.0), (std::vector<std::size_t>{160, 200, 200}));
+  // Two mixed pixels at the rod's height in the left part (280 px): its highest reading is the
+  // rod's, its 99th height percentile the box top's, so the parts are one top and join.
+  EXPECT_EQ(clusters_after(scene_with(43, 48, 2), 25.0), (std::vector<std::size_t>{160, 560}));
+  // Its whole column by the rod at the rod's height (20 of 280 px, over 1 %): the part's top is
+  // 8 cm, not one top with the right part.
+  EXPECT_EQ(clusters_after(scene_with(43, 48, 20), 25.0),
+            (std::vector<std::size_t>{160, 280, 280}));
 }
 
 TEST(GroundingStages, HollowInsideJoinsItsRimButNotANeighbourOrANestedObject) {

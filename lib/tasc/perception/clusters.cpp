@@ -1517,6 +1517,13 @@ void rejoin_crossed_pieces(std::vector<PixelCluster>& clusters, const TableGeome
   auto boxes_overlap = [](const Eigen::Vector4d& a, const Eigen::Vector4d& b) {
     return a(0) <= b(2) && b(0) <= a(2) && a(1) <= b(3) && b(1) <= a(3);
   };
+  // The two parts' tops are their 99th height percentiles (top_quantile_m), not their highest
+  // readings: a part's edge next to a taller object holds a few of its mixed pixels (a peg block's
+  // top beside its peg: highest reading 73 mm, 99th percentile 44 mm), which would put one top
+  // surface at two heights.
+  std::vector<double> level_m(clusters.size(), 0.0);
+  for (std::size_t k = 0; k < clusters.size(); ++k)
+    if (!clusters[k].pixels.empty()) level_m[k] = top_quantile_m(clusters[k], t);
   bool joined = true;
   while (joined) {  // a part rejoined may meet its next part (a box under two rods)
     joined = false;
@@ -1526,22 +1533,25 @@ void rejoin_crossed_pieces(std::vector<PixelCluster>& clusters, const TableGeome
         PixelCluster& pb = clusters[b];
         if (pa.pixels.empty() || pb.pixels.empty() || !pa.surface || !pb.surface ||
             pa.footprint.size() < 3 || pb.footprint.size() < 3 || distinct_appearance(pa, pb, o) ||
-            std::abs(pa.top_m - pb.top_m) > o.min_height_m)
+            std::abs(level_m[a] - level_m[b]) > o.min_height_m)
           continue;
+        const double level_a = level_m[a], level_b = level_m[b];
         const std::vector<Eigen::Vector2d> joint = hull_of_both(pa.footprint, pb.footprint);
         Eigen::Vector4d jb = empty_box();
         for (const Eigen::Vector2d& h : joint) grow_box(jb, h);
         for (std::size_t c = 0; c < clusters.size() && !joined; ++c) {
           const PixelCluster& across = clusters[c];
           if (c == a || c == b || across.pixels.empty() || across.footprint.size() < 3 ||
-              across.top_m < std::max(pa.top_m, pb.top_m) + o.min_height_m ||
+              across.top_m < std::max(level_a, level_b) + o.min_height_m ||
               !boxes_overlap(across.footprint_box, jb))
             continue;
-          if (gap_covered(pa, pb, joint, jb, across, std::min(pa.top_m, pb.top_m), t, o) <
+          if (gap_covered(pa, pb, joint, jb, across, std::min(level_a, level_b), t, o) <
               o.crossed_gap_fraction)
             continue;
-          join_clusters(pa.pixels.size() >= pb.pixels.size() ? pa : pb,
-                        pa.pixels.size() >= pb.pixels.size() ? pb : pa);
+          const bool a_keeps = pa.pixels.size() >= pb.pixels.size();
+          join_clusters(a_keeps ? pa : pb, a_keeps ? pb : pa);
+          level_m[a_keeps ? a : b] = top_quantile_m(a_keeps ? pa : pb, t);
+          level_m[a_keeps ? b : a] = 0.0;
           joined = true;
         }
       }

@@ -645,7 +645,8 @@ double seen_through_rim(const PixelCluster& inside, const PixelCluster& wall, do
 
 // 4a. Crossed objects: an object with another lying across it (a box under a rod) is seen as
 // two parts on either side of the crossing one. Two clusters (surface colours set) that are not
-// distinct_surfaces, whose tops are within min_height_m of each other (one top surface), join when
+// distinct_surfaces, whose tops (99th height percentiles: a few mixed pixels of a taller
+// neighbour do not move a top) are within min_height_m of each other (one top surface), join when
 // for a third cluster whose top is at least min_height_m above both, at least
 // crossed_gap_fraction of the gap between them (of the convex hull of their two footprints, the
 // part neither footprint covers; sampled on a 32 x 32 grid) is under its footprint or hidden from

@@ -1142,6 +1142,59 @@ TEST(GroundingStages, ColourModesCutTwoUniformObjectsSideBySideAtTheirColourBoun
   EXPECT_EQ(n_cut, 0);
 }
 
+TEST(GroundingStages, ColourModesKeepAWallBandUnderItsLidAsOneObject) {
+  // A red lid 40 x 60 px, 6 cm high (u 20..59, v 20..79), and beside it in the image a yellow band
+  // 7 px wide (u 60..66), 2 cm high: a can's side wall seen obliquely, whose feet lie on its lid's
+  // outline, here 1.6 .. 11 mm outside the lid's footprint hull (1 px = 1.6 mm at 0.98 m): within
+  // merge_gap_m (15 mm), so a band of the lid's object, not an object beside it, however
+  // distinct the colours; with no tolerance (merge_gap_m 0) none of either's feet is in the
+  // other's hull and the two are cut.
+  const std::array<std::uint8_t, 3> yellow{220, 190, 40}, red{200, 60, 60}, table{180, 150, 110};
+  const auto lid = [](int u, int v) { return in_rect(u, v, 20, 20, 59, 79); };
+  const auto band = [](int u, int v) { return in_rect(u, v, 60, 20, 66, 79); };
+  const auto segment = [&](int u, int v) { return lid(u, v) || band(u, v); };
+  const auto z = [&](int u, int v) {
+    return lid(u, v) ? kTableZ - 0.06 : band(u, v) ? kTableZ - 0.02 : kTableZ;
+  };
+  const auto colour = [&](int u, int v) { return lid(u, v) ? red : band(u, v) ? yellow : table; };
+  GroundingOptions o;
+  o.colour_mode_split = true;  // off by default
+  ASSERT_NEAR(o.merge_gap_m, 0.015, 1e-12);
+  int n_cut = -1;
+  const std::vector<int> one = after_colour_modes(z, segment, colour, o, &n_cut);
+  EXPECT_EQ(n_cut, 0);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) ASSERT_EQ(one[px(u, v)], segment(u, v) ? 0 : -1);
+  GroundingOptions no_tolerance = o;
+  no_tolerance.merge_gap_m = 0.0;
+  const std::vector<int> cut = after_colour_modes(z, segment, colour, no_tolerance, &n_cut);
+  EXPECT_EQ(n_cut, 1);
+  EXPECT_NE(cut[px(40, 50)], cut[px(63, 50)]);
+}
+
+TEST(GroundingStages, MergeAndAttachedPartsDoNotJoinWhatAColourCutParted) {
+  // The scene of MergeJoinsAStackedPieceButNotANeighbour (a block standing on a base, a box
+  // beside them): the block joins the base, unless split_colour_modes cut the two from one
+  // segment (the same colour_cut, given to make_clusters per label): then they stay apart, in
+  // merge_pieces and in join_attached_parts.
+  const BlockOnBase scene = block_on_base_beside_box(41);
+  const pd::TableGeometry t(scene.cloud, scene.plane, tasc::test::grid_camera());
+  GroundingOptions o;
+  const int max_label = *std::max_element(scene.labels.begin(), scene.labels.end());
+  const std::vector<int> one_cut(static_cast<std::size_t>(max_label + 1), 7);
+  pd::ClusterSet set = pd::make_clusters(scene.labels, t, 10, &one_cut);
+  ASSERT_EQ(set.clusters.size(), 3u);
+  for (const pd::PixelCluster& cl : set.clusters) EXPECT_EQ(cl.colour_cut, 7);
+  pd::merge_pieces(set.clusters, t, o);
+  pd::join_attached_parts(set.clusters, t, o);
+  EXPECT_EQ(sorted_sizes(set.clusters), (std::vector<std::size_t>{36, 100, 364}));
+  // Not cut (no colour_cut, or -1 per label): the block joins the base.
+  const std::vector<int> no_cut(static_cast<std::size_t>(max_label + 1), -1);
+  pd::ClusterSet whole = pd::make_clusters(scene.labels, t, 10, &no_cut);
+  pd::merge_pieces(whole.clusters, t, o);
+  EXPECT_EQ(sorted_sizes(whole.clusters), (std::vector<std::size_t>{100, 400}));
+}
+
 TEST(GroundingStages, RankRangeByCountingEqualsSorting) {
   // Against std::sort of the whole set: random sets small and large (the counting path starts at
   // a few hundred values), continuous, with heavy ties (8-bit chromaticities take few values),

@@ -182,6 +182,7 @@ void join_clusters(PixelCluster& dst, PixelCluster& small) {
     dst.lab = (wd * *dst.lab + ws * *small.lab) / (wd + ws);
   }
   set_footprint(dst, hull_of_both(dst.footprint, small.footprint));
+  if (dst.colour_cut < 0) dst.colour_cut = small.colour_cut;
   small.pixels.clear();
 }
 
@@ -793,8 +794,8 @@ double TableGeometry::area_m2(std::uint32_t px) const {
   return (z / fx_px) * (z / fy_px);
 }
 
-ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& t,
-                         int min_cluster_px) {
+ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& t, int min_cluster_px,
+                         const std::vector<int>* colour_cut) {
   // Pixels per label in an array indexed by label (labels are small: 0, 1, ... from the split),
   // in label order as a map would give them, empty labels skipped.
   const int max_label = labels.empty() ? -1 : *std::max_element(labels.begin(), labels.end());
@@ -803,13 +804,15 @@ ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& t,
     if (labels[i] >= 0)
       groups[static_cast<std::size_t>(labels[i])].push_back(static_cast<std::uint32_t>(i));
   ClusterSet out;
-  for (std::vector<std::uint32_t>& pixels : groups) {
+  for (std::size_t l = 0; l < groups.size(); ++l) {
+    std::vector<std::uint32_t>& pixels = groups[l];
     if (pixels.empty()) continue;
     if (static_cast<int>(pixels.size()) < min_cluster_px) {
       out.fragments.push_back(std::move(pixels));
       continue;
     }
     out.clusters.push_back(cluster_of(pixels, t));
+    if (colour_cut && l < colour_cut->size()) out.clusters.back().colour_cut = (*colour_cut)[l];
   }
   return out;
 }
@@ -1323,7 +1326,7 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
     double into_gap_m = kInf;
     for (std::size_t j = 0; j < k; ++j) {
       PixelCluster& dst = clusters[j];
-      if (dst.pixels.empty()) continue;
+      if (dst.pixels.empty() || apart_by_colour_cut(small, dst)) continue;
       const bool st = stands_on(small, dst);
       std::optional<double> broken_gap_m;
       if (!st && !(broken_gap_m = broken_piece_gap_m(small, dst))) continue;
@@ -1674,7 +1677,8 @@ void join_attached_parts(std::vector<PixelCluster>& clusters, const TableGeometr
     for (const auto& [b, pairs] : near) {
       joint += static_cast<std::size_t>(pairs);
       const PixelCluster& whole = clusters[static_cast<std::size_t>(b)];
-      if (!whole.surface || distinct_appearance(part, whole, o) || !colour_of(part, whole, o))
+      if (!whole.surface || distinct_appearance(part, whole, o) || !colour_of(part, whole, o) ||
+          apart_by_colour_cut(part, whole))
         continue;
       ++wholes;
       if (whole.pixels.size() <= part.pixels.size() || pairs <= best_pairs) continue;

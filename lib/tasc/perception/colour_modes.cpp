@@ -160,13 +160,25 @@ std::pair<std::vector<std::uint32_t>, double> largest_piece(const std::vector<st
 }
 
 // The share of `part`'s pixels (every step-th) whose foot on the table lies inside `other`'s
-// footprint hull.
-double feet_inside(const PixelCluster& part, const PixelCluster& other, const TableGeometry& t) {
+// footprint hull or within `tolerance_m` of it (OpenCV's pointPolygonTest distance): a can's side
+// wall seen obliquely is a thin crescent whose feet lie on its lid's outline, half of them just
+// outside the lid's hull (table_a's meat can, table_d's small container: "Real captures",
+// session 9).
+double feet_inside(const PixelCluster& part, const PixelCluster& other, const TableGeometry& t,
+                   double tolerance_m) {
   if (other.footprint.size() < 3) return 0.0;
+  std::vector<cv::Point2f> hull;
+  hull.reserve(other.footprint.size());
+  for (const Eigen::Vector2d& h : other.footprint)
+    hull.emplace_back(static_cast<float>(h.x()), static_cast<float>(h.y()));
   const std::size_t step = std::max<std::size_t>(1, part.pixels.size() / kFootSamples);
   std::size_t inside = 0, tested = 0;
-  for (std::size_t i = 0; i < part.pixels.size(); i += step, ++tested)
-    inside += inside_hull(other.footprint, t.on_table(part.pixels[i])) ? 1 : 0;
+  for (std::size_t i = 0; i < part.pixels.size(); i += step, ++tested) {
+    const Eigen::Vector2d f = t.on_table(part.pixels[i]);
+    const double d = cv::pointPolygonTest(
+        hull, cv::Point2f(static_cast<float>(f.x()), static_cast<float>(f.y())), true);
+    inside += d >= -tolerance_m ? 1 : 0;
+  }
   return static_cast<double>(inside) / static_cast<double>(tested);
 }
 
@@ -237,6 +249,53 @@ std::pair<double, double> separation(const Part& a, const Part& b) {
   return {d, pooled > 0.0 ? std::sqrt(2.0) * d / pooled : std::numeric_limits<double>::infinity()};
 }
 
+// Each object of a cut segment one connected piece: the watershed on the colour image can leave
+// a strip of one object's outline (a dark edge or a shadow of neither colour) to the other's
+// marker, flooded around the object between (table_e: a strip of 1-6 px along the toy block's
+// left edge went to the container, a piece apart from the container's own, and made the
+// container's footprint hull cover the block: "Real captures", session 9). Every 8-connected
+// piece of an object but its largest goes to the object it shares most 4-neighbour pixel pairs
+// with (in the segment; a piece touching no other object stays). Pieces are taken in order of
+// their object and their first pixel (deterministic).
+void keep_objects_connected(std::vector<int>& object, int n_objects,
+                            const std::vector<std::uint32_t>& px, const SegmentBox& b) {
+  cv::Mat of(b.h, b.w, CV_32S, cv::Scalar(-1));
+  for (std::size_t k = 0; k < px.size(); ++k) of.ptr<int>()[b.local(px[k])] = object[k];
+  for (int g = 0; g < n_objects; ++g) {
+    cv::Mat mask = of == g, comp, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(mask, comp, stats, centroids, 8, CV_32S);
+    if (n <= 2) continue;
+    int largest = 1;
+    for (int c = 2; c < n; ++c)
+      if (stats.at<int>(c, cv::CC_STAT_AREA) > stats.at<int>(largest, cv::CC_STAT_AREA))
+        largest = c;
+    // Per piece, its contact pairs with every other object.
+    std::vector<std::vector<int>> pairs(static_cast<std::size_t>(n),
+                                        std::vector<int>(static_cast<std::size_t>(n_objects), 0));
+    for (int y = 0; y < b.h; ++y)
+      for (int x = 0; x < b.w; ++x) {
+        const int c = comp.at<int>(y, x);
+        if (c == 0 || c == largest) continue;
+        for (const auto& [dx, dy] :
+             {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+          if (x + dx < 0 || x + dx >= b.w || y + dy < 0 || y + dy >= b.h) continue;
+          const int h = of.at<int>(y + dy, x + dx);
+          if (h >= 0 && h != g) ++pairs[static_cast<std::size_t>(c)][static_cast<std::size_t>(h)];
+        }
+      }
+    for (int c = 1; c < n; ++c) {
+      if (c == largest) continue;
+      const std::vector<int>& pc = pairs[static_cast<std::size_t>(c)];
+      const int to = static_cast<int>(std::max_element(pc.begin(), pc.end()) - pc.begin());
+      if (pc[static_cast<std::size_t>(to)] == 0) continue;
+      for (int y = 0; y < b.h; ++y)
+        for (int x = 0; x < b.w; ++x)
+          if (comp.at<int>(y, x) == c) of.at<int>(y, x) = to;
+    }
+  }
+  for (std::size_t k = 0; k < px.size(); ++k) object[k] = of.ptr<int>()[b.local(px[k])];
+}
+
 // The objects of one segment (object per pixel of px, 0 keeping the segment), or empty when it
 // stays whole.
 std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px, const RgbImage& rgb,
@@ -273,8 +332,8 @@ std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px, cons
     for (int j = i + 1; j < n_parts; ++j) {
       const Part &a = parts[static_cast<std::size_t>(i)], &c = parts[static_cast<std::size_t>(j)];
       const auto [d, ashman_d] = separation(a, c);
-      const double a_in_c = feet_inside(a.piece, c.piece, t),
-                   c_in_a = feet_inside(c.piece, a.piece, t);
+      const double a_in_c = feet_inside(a.piece, c.piece, t, o.merge_gap_m),
+                   c_in_a = feet_inside(c.piece, a.piece, t, o.merge_gap_m);
       const bool apart = d > o.surface_colour_min_difference &&
                          ashman_d > o.colour_mode_min_separation &&
                          a_in_c <= o.colour_mode_max_overlap && c_in_a <= o.colour_mode_max_overlap;
@@ -312,6 +371,7 @@ std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px, cons
       if (d < best) best = d, object[k] = object_of_part[static_cast<std::size_t>(i)];
     }
   }
+  keep_objects_connected(object, n_objects, px, b);
   // The object of most pixels keeps the segment's number.
   std::vector<std::size_t> count(static_cast<std::size_t>(n_objects), 0);
   for (int g : object) ++count[static_cast<std::size_t>(g)];
@@ -324,7 +384,7 @@ std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px, cons
 }  // namespace
 
 int split_colour_modes(std::vector<int>& labels, const RgbImage& rgb, const TableGeometry& table,
-                       const GroundingOptions& o) {
+                       const GroundingOptions& o, std::vector<int>* cut_from) {
   if (rgb.rgb.empty() || !o.colour_mode_split || !(o.colour_mode_coherence > 0.0) ||
       !(o.surface_colour_min_difference > 0.0))
     return 0;
@@ -349,7 +409,13 @@ int split_colour_modes(std::vector<int>& labels, const RgbImage& rgb, const Tabl
         n_new = std::max(n_new, object[k]);
       }
     next += n_new;
+    if (cut_from) {
+      cut_from->resize(static_cast<std::size_t>(next), -1);
+      (*cut_from)[static_cast<std::size_t>(s)] = s;
+      for (int l = first_new; l < next; ++l) (*cut_from)[static_cast<std::size_t>(l)] = s;
+    }
   }
+  if (cut_from) cut_from->resize(static_cast<std::size_t>(next), -1);
   return n_split;
 }
 

@@ -220,10 +220,11 @@ void ground_geometric(const Context& c, const CameraPlane& plane,
           : segment_regions(c.cloud_cam, scene.rgb.rgb.empty() ? nullptr : &scene.rgb,
                             cand.candidate, cand.seedable, floors, o, cand.lab, &scene.camera);
   const TableGeometry table(c.cloud_cam, plane, scene.camera);
+  std::vector<int> colour_cut;  // per label, the segment a colour-mode cut made it from
   if (o.object_split == ObjectSplit::kWatershedLccp)
-    split_colour_modes(labels, scene.rgb, table, o);
+    split_colour_modes(labels, scene.rgb, table, o, &colour_cut);
   if (o.fill_floors) fill_enclosed_floors(labels, floors, table, o);
-  ClusterSet set = make_clusters(labels, table, o.min_cluster_px);
+  ClusterSet set = make_clusters(labels, table, o.min_cluster_px, &colour_cut);
   const bool surfaces =
       o.object_split == ObjectSplit::kWatershedLccp && o.surface_colour_min_difference > 0.0;
   if (!scene.rgb.rgb.empty() && (o.merge_colour_distance > 0.0 || surfaces))

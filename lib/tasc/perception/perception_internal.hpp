@@ -507,17 +507,23 @@ void fill_enclosed_floors(std::vector<int>& labels, const std::vector<std::uint8
 // apart, Ashman's D along the line through them (sqrt(2) d / sqrt(sa^2 + sb^2), s = 1.4826 x the
 // median absolute deviation of the core's chromaticities projected on it) above
 // colour_mode_min_separation, and neither with more than colour_mode_max_overlap of its feet
-// (on_table, at most 200 pixels sampled) inside the other's footprint hull (cluster_of); parts
-// not apart are one object (union over pairs). The cut is OpenCV's watershed on the colour image
-// in the segment's box (plus a pixel) from each object's parts' cores, the pixels outside the
+// (on_table, at most 200 pixels sampled) inside or within merge_gap_m of the other's footprint
+// hull (cluster_of; the tolerance: an oblique wall's feet lie on its top's outline, session 9);
+// parts not apart are one object (union over pairs). The cut is OpenCV's watershed on the colour
+// image in the segment's box (plus a pixel) from each object's parts' cores, the pixels outside the
 // segment a background marker; segment pixels on a dam or taken by the background go to the
-// object of the part of nearest median. The object of most pixels keeps the segment's label, the
+// object of the part of nearest median; every 8-connected piece of an object but its largest goes
+// to the object it shares most 4-neighbour pairs with (a strip of one object's outline flooded
+// from the other's marker). The object of most pixels keeps the segment's label, the
 // others get new labels after the largest one. `labels`: one per image pixel (-1 none). Returns
 // the number of segments cut; nothing without rgb, without colour_mode_split (off by default),
 // with colour_mode_coherence <= 0 or with the appearance cue off (surface_colour_min_difference
 // <= 0).
+// `cut_from` (when given): per label (resized to the labels' largest + 1), the segment a cut made
+// it from (the segment's own label and the new ones), -1 for labels not cut; make_clusters
+// carries it to PixelCluster::colour_cut.
 int split_colour_modes(std::vector<int>& labels, const RgbImage& rgb, const TableGeometry& table,
-                       const GroundingOptions& options);
+                       const GroundingOptions& options, std::vector<int>* cut_from = nullptr);
 
 // A segment with what the merge and filter stages need: pixels (ascending), image box (u_min,
 // v_min, u_max, v_max), top height above the table, visible area, footprint hull on the table and
@@ -538,7 +544,15 @@ struct PixelCluster {
   // The cluster it stands on (index in the same vector) when base_m is that one's top; -1 on the
   // table or nested in a hollow one (support_heights).
   int support = -1;
+  // The segment split_colour_modes cut it from (-1: none). Two clusters of one cut are different
+  // objects by their colours; merge_pieces and join_attached_parts do not join them again
+  // (apart_by_colour_cut).
+  int colour_cut = -1;
 };
+// Whether a and b were cut apart by split_colour_modes (the same colour_cut, not -1).
+inline bool apart_by_colour_cut(const PixelCluster& a, const PixelCluster& b) {
+  return a.colour_cut >= 0 && a.colour_cut == b.colour_cut;
+}
 
 // 3. Clusters: the segmentation's labels grouped (label order); groups under min_cluster_px are
 // returned as fragments instead.
@@ -546,8 +560,10 @@ struct ClusterSet {
   std::vector<PixelCluster> clusters;
   std::vector<std::vector<std::uint32_t>> fragments;
 };
+// `colour_cut`: per label, the segment split_colour_modes cut it from (its cut_from; none: no
+// cut), copied to each cluster's colour_cut.
 ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& table,
-                         int min_cluster_px);
+                         int min_cluster_px, const std::vector<int>* colour_cut = nullptr);
 // One cluster of the given pixels (ascending): box, top, area and footprint hull.
 PixelCluster cluster_of(const std::vector<std::uint32_t>& pixels, const TableGeometry& table);
 
@@ -573,8 +589,9 @@ void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb, bool 
 // one's pixels have (chroma_share within surface_colour_min_difference of the piece's median): a
 // green box on a black scale whose print and a banana beside it widen its spread past the box's
 // colour. A piece that is the larger one's support (is_support_of: a scale under a box) joins it
-// by neither rule. The merged cluster keeps the larger one's colours. Merged-away clusters are
-// left empty (pixels cleared).
+// by neither rule, nor does a piece that split_colour_modes cut from the larger one
+// (apart_by_colour_cut). The merged cluster keeps the larger one's colours. Merged-away clusters
+// are left empty (pixels cleared).
 // kMinColourShare: the share of a surface's pixels that its spread (90th percentile) leaves out.
 inline constexpr double kMinColourShare = 0.1;
 void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& table,
@@ -754,7 +771,8 @@ void absorb_fragments(std::vector<PixelCluster>& clusters,
 // pairs to clusters it touches in 3-D: more joint than free outline (Hoffman and Singh's
 // protrusion below 1), so it lies between parts, not beside them; it joins the one of longest
 // step-free contact. Decided on the clusters as they come in, then applied (a chain of parts goes
-// to its last larger one). Clusters without a surface colour are left alone. 0 = off.
+// to its last larger one). Clusters without a surface colour are left alone, and no cluster
+// joins one split_colour_modes cut it from (apart_by_colour_cut). 0 = off.
 void join_attached_parts(std::vector<PixelCluster>& clusters, const TableGeometry& table,
                          const GroundingOptions& options);
 

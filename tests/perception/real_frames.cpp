@@ -95,7 +95,7 @@ const std::vector<Frame>& real_frames() {
         {"green marker", 590, 290, {558, 246, 622, 332}},
         {"purple cup (front)", 530, 380, {490, 333, 575, 438}}},
        {},
-       {{"toy block", "long container"}}},
+       {}},
   };
   return frames;
 }

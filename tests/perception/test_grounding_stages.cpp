@@ -1072,7 +1072,7 @@ TEST(GroundingStages, ColourModesCutTwoUniformObjectsSideBySideAtTheirColourBoun
     };
   };
   GroundingOptions o;
-  o.colour_mode_split = true;  // off by default
+  ASSERT_TRUE(o.colour_mode_split);  // on by default (session 9)
   int n_cut = 0;
   const std::vector<int> l = after_colour_modes(z, boxes, two_colours(yellow, red), o, &n_cut);
   EXPECT_EQ(n_cut, 1);
@@ -1137,8 +1137,10 @@ TEST(GroundingStages, ColourModesCutTwoUniformObjectsSideBySideAtTheirColourBoun
   big.min_visible_area_m2 = 0.003;
   after_colour_modes(z, boxes, two_colours(yellow, red), big, &n_cut);
   EXPECT_EQ(n_cut, 0);
-  // The stage off (the default).
-  after_colour_modes(z, boxes, two_colours(yellow, red), GroundingOptions{}, &n_cut);
+  // The stage off.
+  GroundingOptions off = o;
+  off.colour_mode_split = false;
+  after_colour_modes(z, boxes, two_colours(yellow, red), off, &n_cut);
   EXPECT_EQ(n_cut, 0);
 }
 
@@ -1158,7 +1160,6 @@ TEST(GroundingStages, ColourModesKeepAWallBandUnderItsLidAsOneObject) {
   };
   const auto colour = [&](int u, int v) { return lid(u, v) ? red : band(u, v) ? yellow : table; };
   GroundingOptions o;
-  o.colour_mode_split = true;  // off by default
   ASSERT_NEAR(o.merge_gap_m, 0.015, 1e-12);
   int n_cut = -1;
   const std::vector<int> one = after_colour_modes(z, segment, colour, o, &n_cut);

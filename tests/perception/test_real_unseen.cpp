@@ -265,6 +265,12 @@ const std::vector<Changed>& changed_answers() {
       {"table_b", "half-320x240", {}, {}, {}, 1},
       {"table_e", "half-320x240", {}, {{"robot tin", "eraser"}}, {}, 0},
       {"table_e", "double-1280x960", {}, {{"robot tin", "eraser"}}, {}, 0},
+      // The toy block and the long container, apart on the capture since session 9
+      // (split_colour_modes), share a node again in the three relit frames (docs/perception.md,
+      // "Real captures", session 9; in crop-right and crop-centre the container is cut).
+      {"table_e", "gain-0.8", {}, {{"toy block", "long container"}}, {}, 0},
+      {"table_e", "gain-1.2", {}, {{"toy block", "long container"}}, {}, 0},
+      {"table_e", "haze+20", {}, {{"toy block", "long container"}}, {}, 0},
   };
   return changed;
 }

@@ -269,11 +269,13 @@ struct GroundingOptions {
   // is above colour_mode_min_separation (two compact colours, not one spread of colours cut in
   // two), and they stand side by side: at most colour_mode_max_overlap of either's feet (its
   // pixels projected on the table) lie inside the other's footprint hull (a lid over its base, a
-  // cap on its bottle, a label's bands on one can are stacked: one object). Off by default
-  // (colour_mode_split): measured in session 8, it cuts table_e's block from the container but
-  // merge_pieces joins them again, and it cuts table_a's meat can and table_d's small container
-  // (walls seen obliquely: their feet are not inside the other part's hull); docs/perception.md.
-  bool colour_mode_split = false;
+  // cap on its bottle, a label's bands on one can are stacked: one object; feet within
+  // merge_gap_m of the hull count as inside, as an oblique wall's feet lie on its lid's outline).
+  // Each cut object is one connected piece, and merge_pieces and join_attached_parts do not join
+  // the objects of one cut again. On by default since session 9 (colour_mode_split): table_e's
+  // block apart from the container, table_a..d unchanged, the clutter set 139 of 143 (138 off);
+  // docs/perception.md, "Real captures", session 9.
+  bool colour_mode_split = true;
   double colour_mode_coherence = 0.8;
   double colour_mode_min_separation = 2.0;
   double colour_mode_max_overlap = 0.5;

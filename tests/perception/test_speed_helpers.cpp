@@ -13,6 +13,9 @@
 #include <utility>
 #include <vector>
 
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include "tasc/core/rng.hpp"
 #include "tasc/perception/perception_internal.hpp"
 
@@ -148,6 +151,44 @@ TEST(SpeedHelpers, LabImageIsPerPixel) {
     for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(lab[i + k], alone[k]) << "pixel " << i / 3;
   }
   EXPECT_TRUE(pd::lab_image(tasc::RgbImage{}).empty());
+}
+
+// rgb_to_lab8 (our copy of OpenCV's 8-bit conversion, without cv::cvtColor's one-time table build)
+// against cv::cvtColor itself on every one of the 2^24 RGB colours: byte for byte (the bound
+// measured, docs/perception.md "Speed, session 9"), and on random pixels through lab_image.
+TEST(SpeedHelpers, RgbToLab8IsCvtColorOnEveryColour) {
+  constexpr int kSide = 4096;  // 4096 x 4096 pixels: every 24-bit colour once
+  cv::Mat rgb(kSide, kSide, CV_8UC3);
+  for (int v = 0; v < kSide; ++v)
+    for (int u = 0; u < kSide; ++u) {
+      const std::uint32_t c = static_cast<std::uint32_t>(v) * kSide + static_cast<std::uint32_t>(u);
+      std::uint8_t* p = rgb.ptr<std::uint8_t>(v) + 3 * u;
+      p[0] = static_cast<std::uint8_t>(c >> 16);
+      p[1] = static_cast<std::uint8_t>(c >> 8);
+      p[2] = static_cast<std::uint8_t>(c);
+    }
+  cv::Mat want, got(kSide, kSide, CV_8UC3);
+  cv::cvtColor(rgb, want, cv::COLOR_RGB2Lab);
+  pd::rgb_to_lab8(rgb.ptr<std::uint8_t>(0), static_cast<std::size_t>(kSide) * kSide,
+                  got.ptr<std::uint8_t>(0));
+  cv::Mat diff;
+  cv::absdiff(got.reshape(1), want.reshape(1), diff);
+  double max_diff = 0.0;
+  cv::minMaxLoc(diff, nullptr, &max_diff);
+  EXPECT_EQ(max_diff, 0.0);
+  EXPECT_EQ(cv::countNonZero(diff), 0);
+
+  tasc::Rng rng(17);
+  tasc::RgbImage frame;
+  frame.width_px = 97;
+  frame.height_px = 13;
+  for (int k = 0; k < 3 * 97 * 13; ++k)
+    frame.rgb.push_back(static_cast<std::uint8_t>(rng.uniform_int(0, 255)));
+  const std::vector<std::uint8_t> lab = pd::lab_image(frame);
+  cv::Mat src(13, 97, CV_8UC3, frame.rgb.data()), ref;
+  cv::cvtColor(src, ref, cv::COLOR_RGB2Lab);
+  ASSERT_EQ(lab.size(), ref.total() * 3);
+  for (std::size_t i = 0; i < lab.size(); ++i) EXPECT_EQ(lab[i], ref.data[i]) << "byte " << i;
 }
 
 // outside_of works on the mask's bounding box plus a margin; checked against a brute force on

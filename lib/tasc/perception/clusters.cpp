@@ -838,11 +838,12 @@ void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb, bool 
     if (c.pixels.empty()) continue;
     if (surfaces) c.surface = surface_colour(rgb, c.pixels);
     if (!mean_lab) continue;
-    cv::Mat src(1, static_cast<int>(c.pixels.size()), CV_8UC3), lab;
+    cv::Mat src(1, static_cast<int>(c.pixels.size()), CV_8UC3),
+        lab(1, static_cast<int>(c.pixels.size()), CV_8UC3);
     for (std::size_t k = 0; k < c.pixels.size(); ++k)
       std::copy_n(&rgb.rgb[3 * static_cast<std::size_t>(c.pixels[k])], 3,
                   src.ptr<std::uint8_t>(0) + 3 * k);
-    cv::cvtColor(src, lab, cv::COLOR_RGB2Lab);
+    rgb_to_lab8(src.ptr<std::uint8_t>(0), c.pixels.size(), lab.ptr<std::uint8_t>(0));
     const cv::Scalar m = cv::mean(lab);
     c.lab = Eigen::Vector3d(m[0], m[1], m[2]);
   }

@@ -237,8 +237,13 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
                                  const std::vector<std::uint8_t>& lab = {},
                                  const CameraModel* camera = nullptr);
 
-// The image in CIE Lab, OpenCV's 8-bit scale (cv::COLOR_RGB2Lab): 3 bytes per pixel, row-major;
-// empty when rgb is.
+// n RGB pixels (3 bytes each) to CIE Lab on OpenCV's 8-bit scale, byte for byte what
+// cv::cvtColor(..., cv::COLOR_RGB2Lab) gives on CV_8UC3 (test: every one of the 2^24 colours)
+// without its one-time table build (~0.5 s; docs/perception.md, "Speed, session 9").
+void rgb_to_lab8(const std::uint8_t* rgb, std::size_t n, std::uint8_t* lab);
+
+// The image in CIE Lab, OpenCV's 8-bit scale (cv::COLOR_RGB2Lab, computed by rgb_to_lab8): 3 bytes
+// per pixel, row-major; empty when rgb is.
 std::vector<std::uint8_t> lab_image(const RgbImage& rgb);
 
 // Squared Mahalanobis distance of every pixel's CIE Lab colour (`lab`: lab_image of a

@@ -25,6 +25,7 @@
 #include <limits>
 #include <map>
 #include <opencv2/core.hpp>
+#include <opencv2/core/softfloat.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <tuple>
@@ -1119,12 +1120,105 @@ bool distinct_lightness(const SurfaceColour& a, const SurfaceColour& b, double n
          d > o.surface_colour_spread_factor * std::max(a.lightness_spread, b.lightness_spread);
 }
 
+namespace {
+
+// OpenCV 4.6's 8-bit RGB -> Lab (cv::COLOR_RGB2Lab on CV_8UC3) is fixed-point arithmetic on three
+// small tables: the sRGB gamma of each byte (scale 255 * 2^kLabGammaShift), the Lab f(t) of each
+// descaled XYZ value (scale 2^kLabShift2) and the sRGB -> XYZ matrix over the D65 white point
+// (scale 2^kLabXyzShift). cv::cvtColor builds them in its first call together with tables the 8-bit
+// conversion never reads (the float and Luv interpolation grids): ~1.35 G instructions, ~0.5 s,
+// most of a one-frame run (docs/perception.md, "Speed, session 9"). These are the same three
+// tables, built with OpenCV's own soft-float (cv::softfloat, cv::cbrt, cv::pow) so that every entry
+// rounds as OpenCV's does: ~3,300 soft-float evaluations instead of ~70,000.
+constexpr int kLabXyzShift = 12;
+constexpr int kLabGammaShift = 3;
+constexpr int kLabShift2 = kLabXyzShift + kLabGammaShift;
+constexpr int kLabCbrtTableSize = 256 * 3 / 2 * (1 << kLabGammaShift);
+
+struct Lab8Tables {
+  std::array<int, 256> gamma{};
+  std::array<int, kLabCbrtTableSize> f{};
+  std::array<int, 9> rgb_to_xyz{};  // row-major, R G B columns, each row over the white point
+};
+
+Lab8Tables build_lab8_tables() {
+  using cv::softdouble;
+  using cv::softfloat;
+  Lab8Tables t;
+  const softfloat f255(255);
+  // sRGB gamma: linear = c / 12.92 up to 0.04045, ((c + 0.055) / 1.055)^2.4 above.
+  const softdouble gamma_threshold = softdouble(809) / softdouble(20000);
+  const softdouble gamma_low_scale = softdouble(323) / softdouble(25);
+  const softdouble gamma_power = softdouble(12) / softdouble(5);
+  const softdouble gamma_shift = softdouble(11) / softdouble(200);
+  const softfloat gamma_scale(255 * (1 << kLabGammaShift));
+  for (int i = 0; i < 256; ++i) {
+    const softdouble c = softdouble(softfloat(i) / f255);
+    const softfloat linear =
+        c <= gamma_threshold ? softfloat(c / gamma_low_scale)
+                             : softfloat(cv::pow((c + gamma_shift) / (softdouble::one() + gamma_shift),
+                                                 gamma_power));
+    t.gamma[static_cast<std::size_t>(i)] = cvRound(gamma_scale * linear);
+  }
+  // CIE f(t): t^(1/3) above (6/29)^3, t * (29/6)^2 / 3 + 4/29 below.
+  const softfloat f_threshold = softfloat(216) / softfloat(24389);
+  const softfloat f_slope = softfloat(841) / softfloat(108);
+  const softfloat f_bias = softfloat(16) / softfloat(116);
+  const softfloat step = softfloat::one() / (f255 * softfloat(1 << kLabGammaShift));
+  const softfloat f_scale(1 << kLabShift2);
+  for (int i = 0; i < kLabCbrtTableSize; ++i) {
+    const softfloat x = step * softfloat(i);
+    const softfloat f = x < f_threshold ? cv::mulAdd(x, f_slope, f_bias) : cv::cbrt(x);
+    t.f[static_cast<std::size_t>(i)] = cvRound(f_scale * f);
+  }
+  // sRGB -> XYZ (D65; 0.412453 0.357580 0.180423 / 0.212671 0.715160 0.072169 / 0.019334 0.119193
+  // 0.950227) and the D65 white (0.950456, 1, 1.088754), as OpenCV spells them bit for bit.
+  static constexpr std::array<std::uint64_t, 9> kRgbToXyzRaw = {
+      0x3fda65a14488c60d, 0x3fd6e297396d0918, 0x3fc71819d2391d58,
+      0x3fcb38cda6e75ff6, 0x3fe6e297396d0918, 0x3fb279aae6c8f755,
+      0x3f93cc4ac6cdaf4b, 0x3fbe836eb4e98138, 0x3fee68427418d691};
+  const std::array<softdouble, 3> white = {softdouble::fromRaw(0x3fee6a22b3892ee8),
+                                           softdouble::one(),
+                                           softdouble::fromRaw(0x3ff16b8950763a19)};
+  const softdouble xyz_scale(1 << kLabXyzShift);
+  for (std::size_t k = 0; k < kRgbToXyzRaw.size(); ++k)
+    t.rgb_to_xyz[k] = cvRound(xyz_scale * softdouble::fromRaw(kRgbToXyzRaw[k]) / white[k / 3]);
+  return t;
+}
+
+const Lab8Tables& lab8_tables() {
+  static const Lab8Tables tables = build_lab8_tables();
+  return tables;
+}
+
+constexpr int descale(int v, int shift) { return (v + (1 << (shift - 1))) >> shift; }
+
+std::uint8_t saturate_u8(int v) { return static_cast<std::uint8_t>(std::clamp(v, 0, 255)); }
+
+}  // namespace
+
+void rgb_to_lab8(const std::uint8_t* rgb, std::size_t n, std::uint8_t* lab) {
+  const Lab8Tables& t = lab8_tables();
+  const auto& m = t.rgb_to_xyz;
+  // L = 116 f(Y) - 16 and a = 500 (f(X) - f(Y)), b = 200 (f(Y) - f(Z)) + 128, on the 8-bit scale
+  // (L * 255 / 100), in OpenCV's integer constants.
+  constexpr int kLScale = (116 * 255 + 50) / 100;
+  constexpr int kLOffset = -((16 * 255 * (1 << kLabShift2) + 50) / 100);
+  constexpr int kAbOffset = 128 * (1 << kLabShift2);
+  for (std::size_t i = 0; i < n; ++i, rgb += 3, lab += 3) {
+    const int r = t.gamma[rgb[0]], g = t.gamma[rgb[1]], b = t.gamma[rgb[2]];
+    const int fx = t.f[static_cast<std::size_t>(descale(r * m[0] + g * m[1] + b * m[2], kLabXyzShift))];
+    const int fy = t.f[static_cast<std::size_t>(descale(r * m[3] + g * m[4] + b * m[5], kLabXyzShift))];
+    const int fz = t.f[static_cast<std::size_t>(descale(r * m[6] + g * m[7] + b * m[8], kLabXyzShift))];
+    lab[0] = saturate_u8(descale(kLScale * fy + kLOffset, kLabShift2));
+    lab[1] = saturate_u8(descale(500 * (fx - fy) + kAbOffset, kLabShift2));
+    lab[2] = saturate_u8(descale(200 * (fy - fz) + kAbOffset, kLabShift2));
+  }
+}
+
 std::vector<std::uint8_t> lab_image(const RgbImage& rgb) {
   std::vector<std::uint8_t> out(rgb.rgb.size());
-  if (rgb.rgb.empty()) return out;
-  cv::Mat src(rgb.height_px, rgb.width_px, CV_8UC3, const_cast<std::uint8_t*>(rgb.rgb.data()));
-  cv::Mat lab(rgb.height_px, rgb.width_px, CV_8UC3, out.data());
-  cv::cvtColor(src, lab, cv::COLOR_RGB2Lab);
+  rgb_to_lab8(rgb.rgb.data(), rgb.rgb.size() / 3, out.data());
   return out;
 }
 

@@ -125,6 +125,17 @@ tasc::RgbImage one_pixel(const std::uint8_t* rgb) {
   return im;
 }
 
+// A width x height frame of uniformly random bytes (seeded).
+tasc::RgbImage random_frame(std::uint64_t seed, int width_px, int height_px) {
+  tasc::Rng rng(seed);
+  tasc::RgbImage frame;
+  frame.width_px = width_px;
+  frame.height_px = height_px;
+  for (int k = 0; k < 3 * width_px * height_px; ++k)
+    frame.rgb.push_back(static_cast<std::uint8_t>(rng.uniform_int(0, 255)));
+  return frame;
+}
+
 TEST(SpeedHelpers, LabImageIsPerPixel) {
   // Closed form on OpenCV's 8-bit scale (L * 255 / 100, a + 128, b + 128): white, black, grey.
   for (const auto& [rgb, lab] : {std::pair{std::array<std::uint8_t, 3>{255, 255, 255},
@@ -138,12 +149,7 @@ TEST(SpeedHelpers, LabImageIsPerPixel) {
   }
   // A frame's conversion (OpenCV's vectorized rows) equals each pixel converted alone, so a
   // crop of it is the crop's conversion.
-  tasc::Rng rng(5);
-  tasc::RgbImage frame;
-  frame.width_px = 61;
-  frame.height_px = 7;
-  for (int k = 0; k < 3 * 61 * 7; ++k)
-    frame.rgb.push_back(static_cast<std::uint8_t>(rng.uniform_int(0, 255)));
+  const tasc::RgbImage frame = random_frame(5, 61, 7);
   const std::vector<std::uint8_t> lab = pd::lab_image(frame);
   ASSERT_EQ(lab.size(), frame.rgb.size());
   for (std::size_t i = 0; i < lab.size(); i += 3) {
@@ -178,12 +184,7 @@ TEST(SpeedHelpers, RgbToLab8IsCvtColorOnEveryColour) {
   EXPECT_EQ(max_diff, 0.0);
   EXPECT_EQ(cv::countNonZero(diff), 0);
 
-  tasc::Rng rng(17);
-  tasc::RgbImage frame;
-  frame.width_px = 97;
-  frame.height_px = 13;
-  for (int k = 0; k < 3 * 97 * 13; ++k)
-    frame.rgb.push_back(static_cast<std::uint8_t>(rng.uniform_int(0, 255)));
+  tasc::RgbImage frame = random_frame(17, 97, 13);
   const std::vector<std::uint8_t> lab = pd::lab_image(frame);
   cv::Mat src(13, 97, CV_8UC3, frame.rgb.data()), ref;
   cv::cvtColor(src, ref, cv::COLOR_RGB2Lab);

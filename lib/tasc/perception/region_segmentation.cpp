@@ -1155,9 +1155,10 @@ Lab8Tables build_lab8_tables() {
   for (int i = 0; i < 256; ++i) {
     const softdouble c = softdouble(softfloat(i) / f255);
     const softfloat linear =
-        c <= gamma_threshold ? softfloat(c / gamma_low_scale)
-                             : softfloat(cv::pow((c + gamma_shift) / (softdouble::one() + gamma_shift),
-                                                 gamma_power));
+        c <= gamma_threshold
+            ? softfloat(c / gamma_low_scale)
+            : softfloat(
+                  cv::pow((c + gamma_shift) / (softdouble::one() + gamma_shift), gamma_power));
     t.gamma[static_cast<std::size_t>(i)] = cvRound(gamma_scale * linear);
   }
   // CIE f(t): t^(1/3) above (6/29)^3, t * (29/6)^2 / 3 + 4/29 below.
@@ -1207,9 +1208,12 @@ void rgb_to_lab8(const std::uint8_t* rgb, std::size_t n, std::uint8_t* lab) {
   constexpr int kAbOffset = 128 * (1 << kLabShift2);
   for (std::size_t i = 0; i < n; ++i, rgb += 3, lab += 3) {
     const int r = t.gamma[rgb[0]], g = t.gamma[rgb[1]], b = t.gamma[rgb[2]];
-    const int fx = t.f[static_cast<std::size_t>(descale(r * m[0] + g * m[1] + b * m[2], kLabXyzShift))];
-    const int fy = t.f[static_cast<std::size_t>(descale(r * m[3] + g * m[4] + b * m[5], kLabXyzShift))];
-    const int fz = t.f[static_cast<std::size_t>(descale(r * m[6] + g * m[7] + b * m[8], kLabXyzShift))];
+    const int fx =
+        t.f[static_cast<std::size_t>(descale(r * m[0] + g * m[1] + b * m[2], kLabXyzShift))];
+    const int fy =
+        t.f[static_cast<std::size_t>(descale(r * m[3] + g * m[4] + b * m[5], kLabXyzShift))];
+    const int fz =
+        t.f[static_cast<std::size_t>(descale(r * m[6] + g * m[7] + b * m[8], kLabXyzShift))];
     lab[0] = saturate_u8(descale(kLScale * fy + kLOffset, kLabShift2));
     lab[1] = saturate_u8(descale(500 * (fx - fy) + kAbOffset, kLabShift2));
     lab[2] = saturate_u8(descale(200 * (fy - fz) + kAbOffset, kLabShift2));

@@ -33,7 +33,7 @@ TASC_BUILD_DIR="$BUILD_DIR" bash scripts/slurm/test-local-cluster.sh
 # TASC_ASAN_EXCLUDE replaces the ctest -E regex below; measured times in docs/reliability.md.
 ASAN_DIR=${TASC_ASAN_BUILD_DIR:-build-asan}
 # Normal pass only: BagEndToEnd reruns replay and build-graph through the binary (test_cli's ground);
-# six tests whose independent references are brute force took 130-625 s each under ASan (2 cores,
+# six tests slow under the sanitizers took 130-625 s each under ASan (2 cores,
 # 2026-12-17; 6-33 s in the normal pass), 1536 of the 2268 s of sanitizer test time: Collision's
 # winding-number depth over every triangle (HeldMarker, HandPassing), GraspEvidence over every task
 # and scene, and ClutterSet's 13 scenes through the CGAL renderer (why test_synth is left out). The

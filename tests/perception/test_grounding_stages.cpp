@@ -1176,8 +1176,8 @@ TEST(GroundingStages, ColourModesKeepAWallBandUnderItsLidAsOneObject) {
 TEST(GroundingStages, MergeAndAttachedPartsDoNotJoinWhatAColourCutParted) {
   // The scene of MergeJoinsAStackedPieceButNotANeighbour (a block standing on a base, a box
   // beside them): the block joins the base, unless split_colour_modes cut the two from one
-  // segment (the same colour_cut, given to make_clusters per label): then they stay apart, in
-  // merge_pieces and in join_attached_parts.
+  // segment (the same colour_cut, given to make_clusters per label): then they stay apart in
+  // merge_pieces (join_attached_parts: AttachedPartsDoNotJoinAHandleTheColourCutParted).
   const BlockOnBase scene = block_on_base_beside_box(41);
   const pd::TableGeometry t(scene.cloud, scene.plane, tasc::test::grid_camera());
   GroundingOptions o;
@@ -1187,7 +1187,6 @@ TEST(GroundingStages, MergeAndAttachedPartsDoNotJoinWhatAColourCutParted) {
   ASSERT_EQ(set.clusters.size(), 3u);
   for (const pd::PixelCluster& cl : set.clusters) EXPECT_EQ(cl.colour_cut, 7);
   pd::merge_pieces(set.clusters, t, o);
-  pd::join_attached_parts(set.clusters, t, o);
   EXPECT_EQ(sorted_sizes(set.clusters), (std::vector<std::size_t>{36, 100, 364}));
   // Not cut (no colour_cut, or -1 per label): the block joins the base.
   const std::vector<int> no_cut(static_cast<std::size_t>(max_label + 1), -1);
@@ -2046,17 +2045,20 @@ PartsScene parts_scene(const std::vector<Part>& parts) {
   s.plane = table_plane(s.cloud);
   return s;
 }
+// `colour_cuts` (when given): each part's PixelCluster::colour_cut, through make_clusters.
 std::vector<std::size_t> sizes_after_attached_parts(const std::vector<Part>& parts,
-                                                    const GroundingOptions& o) {
+                                                    const GroundingOptions& o,
+                                                    const std::vector<int>* colour_cuts = nullptr) {
   const PartsScene s = parts_scene(parts);
   const pd::TableGeometry t(s.cloud, s.plane, tasc::test::grid_camera());
-  pd::ClusterSet set = pd::make_clusters(s.labels, t, 10);
+  pd::ClusterSet set = pd::make_clusters(s.labels, t, 10, colour_cuts);
   EXPECT_EQ(set.clusters.size(), parts.size());  // labels in order, none a fragment
   for (std::size_t k = 0; k < parts.size(); ++k) {
     pd::SurfaceColour c;
     c.chroma = parts[k].chroma;
     c.spread = parts[k].spread;
     set.clusters[k].surface = c;
+    if (colour_cuts) EXPECT_EQ(set.clusters[k].colour_cut, (*colour_cuts)[k]);
   }
   pd::join_attached_parts(set.clusters, t, o);
   for (const pd::PixelCluster& cl : set.clusters)
@@ -2103,6 +2105,28 @@ TEST(GroundingStages, ASmallPartTouchingOnlyItsWholeInThreeDJoinsIt) {
   for (const Part& p : parts) apart.push_back(area_px(p));
   std::sort(apart.begin(), apart.end());
   EXPECT_EQ(sizes_after_attached_parts(parts, off), apart);
+}
+
+TEST(GroundingStages, AttachedPartsDoNotJoinAHandleTheColourCutParted) {
+  // A body and a handle of its colour touching only it (which join_attached_parts joins, as in
+  // ASmallPartTouchingOnlyItsWholeInThreeDJoinsIt), with colour_cut per part: the same cut (the
+  // two objects split_colour_modes made from one segment) keeps them apart; different cuts, or
+  // none, do not.
+  const Eigen::Vector3d grey(30, 30, 30);
+  const std::vector<Part> parts{
+      {20, 20, 49, 49, 0.05, grey},  // 0: body, 900 px
+      {50, 30, 55, 37, 0.04, grey},  // 1: handle, 48 px
+  };
+  const GroundingOptions o;
+  const std::size_t body = area_px(parts[0]), handle = area_px(parts[1]);
+  EXPECT_EQ(sizes_after_attached_parts(parts, o), (std::vector<std::size_t>{body + handle}));
+  const std::vector<int> one_cut{3, 3}, two_cuts{3, 4}, one_side{3, -1};
+  EXPECT_EQ(sizes_after_attached_parts(parts, o, &one_cut),
+            (std::vector<std::size_t>{handle, body}));
+  EXPECT_EQ(sizes_after_attached_parts(parts, o, &two_cuts),
+            (std::vector<std::size_t>{body + handle}));
+  EXPECT_EQ(sizes_after_attached_parts(parts, o, &one_side),
+            (std::vector<std::size_t>{body + handle}));
 }
 
 TEST(GroundingStages, APartEnclosedBetweenTwoJoinsTheOneWhoseColourItHas) {

@@ -147,14 +147,15 @@ TEST(SpeedHelpers, LabImageIsPerPixel) {
     for (int k = 0; k < 3; ++k)
       EXPECT_EQ(got[static_cast<std::size_t>(k)], lab[static_cast<std::size_t>(k)]);
   }
-  // A frame's conversion (OpenCV's vectorized rows) equals each pixel converted alone, so a
-  // crop of it is the crop's conversion.
-  const tasc::RgbImage frame = random_frame(5, 61, 7);
+  // A frame's conversion equals each pixel converted alone by cv::cvtColor (a 1 x 1 image: no
+  // vectorized rows), so a crop of it is the crop's conversion.
+  tasc::RgbImage frame = random_frame(5, 61, 7);
   const std::vector<std::uint8_t> lab = pd::lab_image(frame);
   ASSERT_EQ(lab.size(), frame.rgb.size());
   for (std::size_t i = 0; i < lab.size(); i += 3) {
-    const std::vector<std::uint8_t> alone = pd::lab_image(one_pixel(&frame.rgb[i]));
-    for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(lab[i + k], alone[k]) << "pixel " << i / 3;
+    cv::Mat one(1, 1, CV_8UC3, &frame.rgb[i]), alone;
+    cv::cvtColor(one, alone, cv::COLOR_RGB2Lab);
+    for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(lab[i + k], alone.data[k]) << "pixel " << i / 3;
   }
   EXPECT_TRUE(pd::lab_image(tasc::RgbImage{}).empty());
 }

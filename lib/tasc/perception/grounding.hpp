@@ -221,7 +221,8 @@ struct GroundingOptions {
   // merge_footprint_fraction of the piece's points project (on the table plane) inside the larger
   // cluster's footprint hull (stacked parts: a peg on its block, the inside of a bowl), or (b)
   // its image box lies mostly (>= half) inside the larger one's box and the two come within
-  // merge_gap_m in 3-D (a hollow rim broken by dropouts).
+  // merge_gap_m in 3-D (a hollow rim broken by dropouts). merge_gap_m is also the tolerance of
+  // colour_mode_split's side-by-side test (feet that near the other part's hull count as inside).
   bool merge_contained = true;
   double merge_footprint_fraction = 0.9;
   double merge_gap_m = 0.015;
@@ -271,10 +272,12 @@ struct GroundingOptions {
   // pixels projected on the table) lie inside the other's footprint hull (a lid over its base, a
   // cap on its bottle, a label's bands on one can are stacked: one object; feet within
   // merge_gap_m of the hull count as inside, as an oblique wall's feet lie on its lid's outline).
-  // Each cut object is one connected piece, and merge_pieces and join_attached_parts do not join
-  // the objects of one cut again. On by default since session 9 (colour_mode_split): table_e's
-  // block apart from the container, table_a..d unchanged, the clutter set 139 of 143 (138 off);
-  // docs/perception.md, "Real captures", session 9.
+  // Each cut object is one connected piece (a smaller piece goes to the object it shares most
+  // 4-neighbour pairs with; one with no such pair stays), and merge_pieces and join_attached_parts
+  // do not join the objects of one cut again (the later joins do not look at the cut). On by
+  // default since session 9 (colour_mode_split): table_e's block apart from the container,
+  // table_a..d unchanged, the clutter set 139 of 143 (138 off); docs/perception.md, "Real
+  // captures", session 9.
   bool colour_mode_split = true;
   double colour_mode_coherence = 0.8;
   double colour_mode_min_separation = 2.0;

@@ -521,7 +521,7 @@ void fill_enclosed_floors(std::vector<int>& labels, const std::vector<std::uint8
 // to the object it shares most 4-neighbour pairs with (a strip of one object's outline flooded
 // from the other's marker). The object of most pixels keeps the segment's label, the
 // others get new labels after the largest one. `labels`: one per image pixel (-1 none). Returns
-// the number of segments cut; nothing without rgb, without colour_mode_split (off by default),
+// the number of segments cut; nothing without rgb, without colour_mode_split (on by default),
 // with colour_mode_coherence <= 0 or with the appearance cue off (surface_colour_min_difference
 // <= 0).
 // `cut_from` (when given): per label (resized to the labels' largest + 1), the segment a cut made

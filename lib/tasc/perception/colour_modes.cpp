@@ -283,15 +283,20 @@ void keep_objects_connected(std::vector<int>& object, int n_objects,
           if (h >= 0 && h != g) ++pairs[static_cast<std::size_t>(c)][static_cast<std::size_t>(h)];
         }
       }
+    // Each piece's new object (-1: stays), then one pass over the box.
+    std::vector<int> to(static_cast<std::size_t>(n), -1);
     for (int c = 1; c < n; ++c) {
       if (c == largest) continue;
       const std::vector<int>& pc = pairs[static_cast<std::size_t>(c)];
-      const int to = static_cast<int>(std::max_element(pc.begin(), pc.end()) - pc.begin());
-      if (pc[static_cast<std::size_t>(to)] == 0) continue;
-      for (int y = 0; y < b.h; ++y)
-        for (int x = 0; x < b.w; ++x)
-          if (comp.at<int>(y, x) == c) of.at<int>(y, x) = to;
+      const auto most = std::max_element(pc.begin(), pc.end());
+      if (*most > 0) to[static_cast<std::size_t>(c)] = static_cast<int>(most - pc.begin());
     }
+    for (int y = 0; y < b.h; ++y)
+      for (int x = 0; x < b.w; ++x) {
+        const int c = comp.at<int>(y, x);
+        if (c > 0 && to[static_cast<std::size_t>(c)] >= 0)
+          of.at<int>(y, x) = to[static_cast<std::size_t>(c)];
+      }
   }
   for (std::size_t k = 0; k < px.size(); ++k) object[k] = of.ptr<int>()[b.local(px[k])];
 }

@@ -82,8 +82,11 @@ struct CameraPlane {
 // A depth step between two readings za, zb (m): they differ by more than depth_jump_ratio of
 // the nearer plus depth_jump_min_m (the depth path's link test; LCCP's and the attached parts'
 // step-free contacts).
+inline double depth_step_threshold_m(double za, double zb, const GroundingOptions& o) {
+  return o.depth_jump_ratio * std::min(za, zb) + o.depth_jump_min_m;
+}
 inline bool depth_step(double za, double zb, const GroundingOptions& o) {
-  return std::abs(za - zb) > o.depth_jump_ratio * std::min(za, zb) + o.depth_jump_min_m;
+  return std::abs(za - zb) > depth_step_threshold_m(za, zb, o);
 }
 // Two regions or clusters touch in 3-D: at least min_contact_pairs neighbouring pixel pairs join
 // them, and at least half of those have no depth_step.

@@ -271,8 +271,7 @@ std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const Candi
   std::vector<int> to(n_parts, -1);
   // A clean step: at least kCleanStepFactor times depth_step's threshold (see the header).
   const auto clean_step = [&](std::size_t a, std::size_t b) {
-    return std::abs(z[a] - z[b]) >=
-           kCleanStepFactor * (o.depth_jump_ratio * std::min(z[a], z[b]) + o.depth_jump_min_m);
+    return std::abs(z[a] - z[b]) >= kCleanStepFactor * depth_step_threshold_m(z[a], z[b], o);
   };
   // Other region -> step-free pixel pairs (a short list, reused: most parts are single pixels).
   std::vector<std::pair<int, int>> free_pairs;

@@ -1173,10 +1173,122 @@ TEST(GroundingStages, ColourModesKeepAWallBandUnderItsLidAsOneObject) {
   EXPECT_NE(cut[px(40, 50)], cut[px(63, 50)]);
 }
 
+TEST(GroundingStages, ColourModesCutFromMapsEachCutObjectToItsSegment) {
+  // Three segments of boxes 4 cm high, 30 rows tall, apart on the table: segment 0 (u 5..64,
+  // v 5..34) yellow on u 5..37 and red on u 38..64; segment 1 (u 70..114, v 5..34) all grey;
+  // segment 2 (u 5..64, v 50..79) blue on u 5..31 and green on u 32..64. Each half is 27 or 33
+  // columns (over 20 cm^2 at 0.96 m) of one uniform colour, the halves side by side: segments 0
+  // and 2 are cut at their colour boundary, the larger half (33 columns) keeping the segment's
+  // label, the other taking the next new label in segment order (red 3, blue 4); segment 1
+  // stays. cut_from: per label, the segment a cut made it from, -1 for label 1.
+  const std::array<std::uint8_t, 3> yellow{220, 190, 40}, red{200, 60, 60}, grey{150, 150, 150},
+      blue{40, 60, 200}, green{60, 170, 60}, table{180, 150, 110};
+  const auto segment_of = [](int u, int v) {
+    if (in_rect(u, v, 5, 5, 64, 34)) return 0;
+    if (in_rect(u, v, 70, 5, 114, 34)) return 1;
+    if (in_rect(u, v, 5, 50, 64, 79)) return 2;
+    return -1;
+  };
+  const auto colour = [&](int u, int v) {
+    switch (segment_of(u, v)) {
+      case 0:
+        return u <= 37 ? yellow : red;
+      case 1:
+        return grey;
+      case 2:
+        return u <= 31 ? blue : green;
+      default:
+        return table;
+    }
+  };
+  const auto expected_label = [&](int u, int v) {
+    const int s = segment_of(u, v);
+    if (s == 0 && u >= 38) return 3;
+    if (s == 2 && u <= 31) return 4;
+    return s;
+  };
+  const PointCloud c = tasc::test::organized_cloud(
+      [&](int u, int v) { return segment_of(u, v) >= 0 ? kTableZ - 0.04 : kTableZ; });
+  const pd::TableGeometry t(c, table_plane(c), tasc::test::grid_camera());
+  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) labels[px(u, v)] = segment_of(u, v);
+  const tasc::RgbImage img = rgb_image(colour);
+  const GroundingOptions o;
+  std::vector<int> cut_from;
+  std::vector<int> l = labels;
+  EXPECT_EQ(pd::split_colour_modes(l, img, t, o, &cut_from), 2);
+  EXPECT_EQ(cut_from, (std::vector<int>{0, -1, 2, 0, 2}));
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) ASSERT_EQ(l[px(u, v)], expected_label(u, v)) << u << "," << v;
+  // A vector that held something before: the same answer (per label, nothing kept from before).
+  std::vector<int> reused(9, 7);
+  l = labels;
+  pd::split_colour_modes(l, img, t, o, &reused);
+  EXPECT_EQ(reused, (std::vector<int>{0, -1, 2, 0, 2}));
+  // The split off: no label cut, one -1 per label.
+  GroundingOptions off = o;
+  off.colour_mode_split = false;
+  l = labels;
+  EXPECT_EQ(pd::split_colour_modes(l, img, t, off, &reused), 0);
+  EXPECT_EQ(reused, (std::vector<int>{-1, -1, -1}));
+  EXPECT_EQ(l, labels);
+}
+
+TEST(GroundingStages, ColourModesKeepEachCutObjectOnePieceJoiningStraysToTheirMostTouched) {
+  // A cut segment (u 10..44, v 10..29, and a 2 x 2 px block at u 60..61, v 10..11 apart from
+  // it) in three objects: 0 on u 10..24, 1 on u 25..34, 2 on u 35..44 and the block, with
+  //  - an island of 1 (u 14..16, v 14..16) inside 0: touches only 0, joins it;
+  //  - an island of 0 (u 33..35, v 20..22) across the 1 | 2 boundary: 7 pixel pairs with 1
+  //    (3 to its left, 2 above and 2 below u 33..34), 5 with 2 (3 to its right, 1 above and 1
+  //    below u 35): joins 1;
+  //  - 0 and 1 swapped at (24, 25) | (25, 25): each pixel touches its own object's largest piece
+  //    at two corners (8-connected), so both stay;
+  //  - the block of 2: 2's second piece, touching no other object (outside the segment all
+  //    round): stays.
+  const auto in_segment = [](int u, int v) {
+    return in_rect(u, v, 10, 10, 44, 29) || in_rect(u, v, 60, 10, 61, 11);
+  };
+  const auto region = [](int u, int) { return u <= 24 ? 0 : u <= 34 ? 1 : 2; };
+  const auto given = [&](int u, int v) {
+    if (in_rect(u, v, 14, 14, 16, 16)) return 1;
+    if (in_rect(u, v, 33, 20, 35, 22)) return 0;
+    if (u == 24 && v == 25) return 1;
+    if (u == 25 && v == 25) return 0;
+    return region(u, v);
+  };
+  const auto expected = [&](int u, int v) {
+    if (in_rect(u, v, 14, 14, 16, 16)) return 0;
+    if (in_rect(u, v, 33, 20, 35, 22)) return 1;
+    return given(u, v);
+  };
+  std::vector<std::uint32_t> segment;
+  std::vector<int> object;
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u)
+      if (in_segment(u, v)) {
+        segment.push_back(px(u, v));
+        object.push_back(given(u, v));
+      }
+  pd::keep_objects_connected(object, 3, segment, kW, kH);
+  ASSERT_EQ(object.size(), segment.size());
+  for (std::size_t k = 0; k < segment.size(); ++k) {
+    const int u = static_cast<int>(segment[k]) % kW, v = static_cast<int>(segment[k]) / kW;
+    EXPECT_EQ(object[k], expected(u, v)) << u << "," << v;
+  }
+  // Each object one piece already: nothing moves.
+  std::vector<int> regions;
+  for (std::uint32_t p : segment)
+    regions.push_back(region(static_cast<int>(p) % kW, static_cast<int>(p) / kW));
+  std::vector<int> same = regions;
+  pd::keep_objects_connected(same, 3, segment, kW, kH);
+  EXPECT_EQ(same, regions);
+}
+
 TEST(GroundingStages, MergeAndAttachedPartsDoNotJoinWhatAColourCutParted) {
   // The scene of MergeJoinsAStackedPieceButNotANeighbour (a block standing on a base, a box
   // beside them): the block joins the base, unless split_colour_modes cut the two from one
-  // segment (the same colour_cut, given to make_clusters per label): then they stay apart in
+  // segment (the same cut segment, given to make_clusters per label): then they stay apart in
   // merge_pieces (join_attached_parts: AttachedPartsDoNotJoinAHandleTheColourCutParted).
   const BlockOnBase scene = block_on_base_beside_box(41);
   const pd::TableGeometry t(scene.cloud, scene.plane, tasc::test::grid_camera());
@@ -1185,14 +1297,54 @@ TEST(GroundingStages, MergeAndAttachedPartsDoNotJoinWhatAColourCutParted) {
   const std::vector<int> one_cut(static_cast<std::size_t>(max_label + 1), 7);
   pd::ClusterSet set = pd::make_clusters(scene.labels, t, 10, &one_cut);
   ASSERT_EQ(set.clusters.size(), 3u);
-  for (const pd::PixelCluster& cl : set.clusters) EXPECT_EQ(cl.colour_cut, 7);
+  for (std::size_t k = 0; k < set.clusters.size(); ++k)  // labels 0, 1, 2 in order
+    EXPECT_EQ(set.clusters[k].colour_cuts,
+              (std::vector<pd::ColourCutObject>{{7, static_cast<int>(k)}}));
   pd::merge_pieces(set.clusters, t, o);
   EXPECT_EQ(sorted_sizes(set.clusters), (std::vector<std::size_t>{36, 100, 364}));
-  // Not cut (no colour_cut, or -1 per label): the block joins the base.
+  // Not cut (-1 per label): the block joins the base.
   const std::vector<int> no_cut(static_cast<std::size_t>(max_label + 1), -1);
   pd::ClusterSet whole = pd::make_clusters(scene.labels, t, 10, &no_cut);
   pd::merge_pieces(whole.clusters, t, o);
   EXPECT_EQ(sorted_sizes(whole.clusters), (std::vector<std::size_t>{100, 400}));
+}
+
+TEST(GroundingStages, MergeKeepsWhatAColourCutPartedApartThroughAnAbsorbedPiece) {
+  // A tower seen from above: label 0 a base 20 x 20 px at 5 cm (300 px seen), label 1 a block
+  // 10 x 10 px on it at 8 cm (84 px seen), label 2 a cap 4 x 4 px on the block at 11 cm (16 px).
+  // Each stands inside the footprints under it, so without cuts merge_pieces stacks all three
+  // into the base (the cap is taken first: the base is skipped when a cut parted the two, then
+  // the block takes it). When one cut made the base and the cap (two objects of segment 5), the
+  // cap joins the block, and the block (now holding the cap) must not join the base, whether
+  // the block was cut from another segment (6) or not cut at all: a cut parted a piece of it from
+  // the base. Different cuts for base and cap part nothing.
+  const auto shape = [](int u, int v) {
+    if (in_rect(u, v, 28, 28, 31, 31)) return 2;
+    if (in_rect(u, v, 25, 25, 34, 34)) return 1;
+    if (in_rect(u, v, 20, 20, 39, 39)) return 0;
+    return -1;
+  };
+  constexpr double kHeight_m[3] = {0.05, 0.08, 0.11};
+  const PointCloud cloud = tasc::test::organized_cloud([&](int u, int v) {
+    const int k = shape(u, v);
+    return k < 0 ? kTableZ : kTableZ - kHeight_m[k];
+  });
+  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) labels[px(u, v)] = shape(u, v);
+  const pd::TableGeometry t(cloud, table_plane(cloud), tasc::test::grid_camera());
+  const GroundingOptions o;
+  const auto merged = [&](const std::vector<int>& cut_from) {
+    pd::ClusterSet set = pd::make_clusters(labels, t, 10, &cut_from);
+    EXPECT_EQ(set.clusters.size(), 3u);
+    pd::merge_pieces(set.clusters, t, o);
+    return sorted_sizes(set.clusters);
+  };
+  const std::vector<std::size_t> one{400}, parted{100, 300};
+  EXPECT_EQ(merged({-1, -1, -1}), one);
+  EXPECT_EQ(merged({5, 7, 6}), one);      // three cuts: nothing parted
+  EXPECT_EQ(merged({5, -1, 5}), parted);  // the block not cut
+  EXPECT_EQ(merged({5, 6, 5}), parted);   // the block cut from another segment
 }
 
 TEST(GroundingStages, RankRangeByCountingEqualsSorting) {
@@ -2045,7 +2197,8 @@ PartsScene parts_scene(const std::vector<Part>& parts) {
   s.plane = table_plane(s.cloud);
   return s;
 }
-// `colour_cuts` (when given): each part's PixelCluster::colour_cut, through make_clusters.
+// `colour_cuts` (when given): per part, the segment a colour-mode cut made it from (-1 none), to
+// make_clusters: part k holds the cut object (colour_cuts[k], k).
 std::vector<std::size_t> sizes_after_attached_parts(const std::vector<Part>& parts,
                                                     const GroundingOptions& o,
                                                     const std::vector<int>* colour_cuts = nullptr) {
@@ -2058,7 +2211,12 @@ std::vector<std::size_t> sizes_after_attached_parts(const std::vector<Part>& par
     c.chroma = parts[k].chroma;
     c.spread = parts[k].spread;
     set.clusters[k].surface = c;
-    if (colour_cuts) EXPECT_EQ(set.clusters[k].colour_cut, (*colour_cuts)[k]);
+    if (colour_cuts) {
+      const int cut = (*colour_cuts)[k];
+      std::vector<pd::ColourCutObject> held;
+      if (cut >= 0) held.push_back({cut, static_cast<int>(k)});
+      EXPECT_EQ(set.clusters[k].colour_cuts, held);
+    }
   }
   pd::join_attached_parts(set.clusters, t, o);
   for (const pd::PixelCluster& cl : set.clusters)
@@ -2109,7 +2267,7 @@ TEST(GroundingStages, ASmallPartTouchingOnlyItsWholeInThreeDJoinsIt) {
 
 TEST(GroundingStages, AttachedPartsDoNotJoinAHandleTheColourCutParted) {
   // A body and a handle of its colour touching only it (which join_attached_parts joins, as in
-  // ASmallPartTouchingOnlyItsWholeInThreeDJoinsIt), with colour_cut per part: the same cut (the
+  // ASmallPartTouchingOnlyItsWholeInThreeDJoinsIt), with a cut segment per part: the same (the
   // two objects split_colour_modes made from one segment) keeps them apart; different cuts, or
   // none, do not.
   const Eigen::Vector3d grey(30, 30, 30);
@@ -2127,6 +2285,40 @@ TEST(GroundingStages, AttachedPartsDoNotJoinAHandleTheColourCutParted) {
             (std::vector<std::size_t>{body + handle}));
   EXPECT_EQ(sizes_after_attached_parts(parts, o, &one_side),
             (std::vector<std::size_t>{body + handle}));
+}
+
+TEST(GroundingStages, AttachedPartsDoNotChainWhatAColourCutParted) {
+  // A chain of attached parts, all grey: a body C (label 0), a handle B (label 1, 6 x 12 px)
+  // between it and a stub A (label 2, 2 px wide). A is small and touches only B in 3-D: it
+  // joins B; B's outline is 36 pixel pairs, 20 of them step-free contact with C and A (0.56,
+  // over attached_part_share): it joins C, the larger. Without cuts all three are one.
+  // When one cut made C and A (two objects of segment 5), they must not end in one cluster,
+  // though no single join pairs them: the stronger attachment (more step-free pairs) is kept,
+  // the other not made.
+  const Eigen::Vector3d grey(30, 30, 30);
+  // (1) B touches C along 12 rows, A along 8: B joins C, A stays alone.
+  const std::vector<Part> to_body{
+      {20, 20, 49, 49, 0.05, grey},  // C: 900 px
+      {50, 28, 55, 39, 0.04, grey},  // B: 72 px, 12 pairs with C
+      {56, 30, 57, 37, 0.04, grey},  // A: 16 px, 8 pairs with B
+  };
+  // (2) C ends at row 35: B touches it along 8 rows and A (now 12 rows) along 12: A joins B,
+  // and B (holding A) does not join C.
+  const std::vector<Part> to_stub{
+      {20, 20, 49, 35, 0.05, grey},  // C: 480 px
+      {50, 28, 55, 39, 0.04, grey},  // B: 72 px, 8 pairs with C
+      {56, 28, 57, 39, 0.04, grey},  // A: 24 px, 12 pairs with B
+  };
+  const GroundingOptions o;
+  ASSERT_NEAR(o.attached_part_share, 0.5, 1e-12);
+  EXPECT_EQ(sizes_after_attached_parts(to_body, o), (std::vector<std::size_t>{988}));
+  EXPECT_EQ(sizes_after_attached_parts(to_stub, o), (std::vector<std::size_t>{576}));
+  const std::vector<int> other_cuts{5, -1, 6}, c_and_a{5, -1, 5}, b_cut_too{5, 6, 5};
+  EXPECT_EQ(sizes_after_attached_parts(to_body, o, &other_cuts), (std::vector<std::size_t>{988}));
+  for (const std::vector<int>* cuts : {&c_and_a, &b_cut_too}) {
+    EXPECT_EQ(sizes_after_attached_parts(to_body, o, cuts), (std::vector<std::size_t>{16, 972}));
+    EXPECT_EQ(sizes_after_attached_parts(to_stub, o, cuts), (std::vector<std::size_t>{96, 480}));
+  }
 }
 
 TEST(GroundingStages, APartEnclosedBetweenTwoJoinsTheOneWhoseColourItHas) {

@@ -7,6 +7,7 @@
 #include <iterator>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -182,7 +183,8 @@ void join_clusters(PixelCluster& dst, PixelCluster& small) {
     dst.lab = (wd * *dst.lab + ws * *small.lab) / (wd + ws);
   }
   set_footprint(dst, hull_of_both(dst.footprint, small.footprint));
-  if (dst.colour_cut < 0) dst.colour_cut = small.colour_cut;
+  if (!small.colour_cuts.empty())
+    dst.colour_cuts = union_of_cuts(dst.colour_cuts, small.colour_cuts);
   small.pixels.clear();
 }
 
@@ -789,6 +791,14 @@ bool TableGeometry::seen_beyond(const Eigen::Vector2d& xy, double height_m,
   return std::isfinite(z) && z > p.z() + tolerance_m;
 }
 
+std::vector<ColourCutObject> union_of_cuts(const std::vector<ColourCutObject>& a,
+                                           const std::vector<ColourCutObject>& b) {
+  std::vector<ColourCutObject> out;
+  out.reserve(a.size() + b.size());
+  std::set_union(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(out));
+  return out;
+}
+
 double TableGeometry::area_m2(std::uint32_t px) const {
   const double z = cloud_cam.points(2, px);
   return (z / fx_px) * (z / fy_px);
@@ -812,7 +822,8 @@ ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& t,
       continue;
     }
     out.clusters.push_back(cluster_of(pixels, t));
-    if (colour_cut && l < colour_cut->size()) out.clusters.back().colour_cut = (*colour_cut)[l];
+    if (colour_cut && l < colour_cut->size() && (*colour_cut)[l] >= 0)
+      out.clusters.back().colour_cuts = {{(*colour_cut)[l], static_cast<int>(l)}};
   }
   return out;
 }
@@ -1630,6 +1641,43 @@ void absorb_fragments(std::vector<PixelCluster>& clusters,
   }
 }
 
+namespace {
+// join_attached_parts' joins (target per cluster, -1 none; a whole is larger than its part) as
+// groups, the joins of most step-free pairs first (then cluster order): a join whose part's group
+// and whole's group hold two objects of one colour-mode cut is not made (its target cleared), so
+// a chain A -> B -> C never puts objects a cut parted in one cluster, though each join alone
+// passed apart_by_colour_cut. Without cuts every join is made.
+void keep_chains_apart_by_colour_cut(const std::vector<PixelCluster>& clusters,
+                                     std::vector<int>& target,
+                                     const std::vector<int>& target_pairs) {
+  std::vector<int> joins;
+  for (std::size_t a = 0; a < clusters.size(); ++a)
+    if (target[a] >= 0) joins.push_back(static_cast<int>(a));
+  std::stable_sort(joins.begin(), joins.end(), [&](int a, int b) {
+    return target_pairs[static_cast<std::size_t>(a)] > target_pairs[static_cast<std::size_t>(b)];
+  });
+  // Per cluster the group it is in (following the joins made so far) and, per group, its cuts.
+  std::vector<int> group(clusters.size());
+  std::iota(group.begin(), group.end(), 0);
+  std::vector<std::vector<ColourCutObject>> cuts(clusters.size());
+  for (std::size_t k = 0; k < clusters.size(); ++k) cuts[k] = clusters[k].colour_cuts;
+  const auto root = [&](int k) {
+    while (group[static_cast<std::size_t>(k)] != k) k = group[static_cast<std::size_t>(k)];
+    return static_cast<std::size_t>(k);
+  };
+  for (int a : joins) {
+    int& to = target[static_cast<std::size_t>(a)];
+    const std::size_t ra = root(a), rb = root(to);
+    if (apart_by_colour_cut(cuts[ra], cuts[rb])) {
+      to = -1;
+      continue;
+    }
+    group[ra] = static_cast<int>(rb);
+    if (!cuts[ra].empty()) cuts[rb] = union_of_cuts(cuts[rb], cuts[ra]);
+  }
+}
+}  // namespace
+
 void join_attached_parts(std::vector<PixelCluster>& clusters, const TableGeometry& t,
                          const GroundingOptions& o) {
   if (!(o.attached_part_share > 0.0)) return;
@@ -1668,7 +1716,7 @@ void join_attached_parts(std::vector<PixelCluster>& clusters, const TableGeometr
     touching[static_cast<std::size_t>(ab.first)].emplace_back(ab.second, ct.second);
     touching[static_cast<std::size_t>(ab.second)].emplace_back(ab.first, ct.second);
   }
-  std::vector<int> target(clusters.size(), -1);
+  std::vector<int> target(clusters.size(), -1), target_pairs(clusters.size(), 0);
   for (int a = 0; a < n; ++a) {
     const PixelCluster& part = clusters[static_cast<std::size_t>(a)];
     const auto& near = touching[static_cast<std::size_t>(a)];
@@ -1691,8 +1739,12 @@ void join_attached_parts(std::vector<PixelCluster>& clusters, const TableGeometr
     const bool enclosed =
         static_cast<double>(joint) >=
         o.attached_part_share * static_cast<double>(outline[static_cast<std::size_t>(a)]);
-    if (small_alone || enclosed) target[static_cast<std::size_t>(a)] = best;
+    if (small_alone || enclosed) {
+      target[static_cast<std::size_t>(a)] = best;
+      target_pairs[static_cast<std::size_t>(a)] = best_pairs;
+    }
   }
+  keep_chains_apart_by_colour_cut(clusters, target, target_pairs);
   // A whole is larger than its part, so the targets form no cycle: each part goes to the end of
   // its chain.
   for (int a = 0; a < n; ++a) {

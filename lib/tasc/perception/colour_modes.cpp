@@ -388,12 +388,18 @@ std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px, cons
 
 }  // namespace
 
+void keep_objects_connected(std::vector<int>& object, int n_objects,
+                            const std::vector<std::uint32_t>& px, int width_px, int height_px) {
+  keep_objects_connected(object, n_objects, px, box_of(px, width_px, height_px));
+}
+
 int split_colour_modes(std::vector<int>& labels, const RgbImage& rgb, const TableGeometry& table,
                        const GroundingOptions& o, std::vector<int>* cut_from) {
+  const int max_label = labels.empty() ? -1 : *std::max_element(labels.begin(), labels.end());
+  if (cut_from) cut_from->assign(static_cast<std::size_t>(max_label + 1), -1);
   if (rgb.rgb.empty() || !o.colour_mode_split || !(o.colour_mode_coherence > 0.0) ||
       !(o.surface_colour_min_difference > 0.0))
     return 0;
-  const int max_label = labels.empty() ? -1 : *std::max_element(labels.begin(), labels.end());
   std::vector<std::vector<std::uint32_t>> segment(static_cast<std::size_t>(max_label + 1));
   for (std::size_t i = 0; i < labels.size(); ++i)
     if (labels[i] >= 0)

@@ -527,11 +527,30 @@ void fill_enclosed_floors(std::vector<int>& labels, const std::vector<std::uint8
 // the number of segments cut; nothing without rgb, without colour_mode_split (on by default),
 // with colour_mode_coherence <= 0 or with the appearance cue off (surface_colour_min_difference
 // <= 0).
-// `cut_from` (when given): per label (resized to the labels' largest + 1), the segment a cut made
-// it from (the segment's own label and the new ones), -1 for labels not cut; make_clusters
-// carries it to PixelCluster::colour_cut.
+// `cut_from` (when given; whatever it held before): per label (the labels' largest + 1 after the
+// cut, also when nothing is cut), the segment a cut made it from (the segment's own label and the
+// new ones), -1 for labels not cut; make_clusters carries it to PixelCluster::colour_cuts.
 int split_colour_modes(std::vector<int>& labels, const RgbImage& rgb, const TableGeometry& table,
                        const GroundingOptions& options, std::vector<int>* cut_from = nullptr);
+// split_colour_modes' last step on one cut segment: `object` per pixel of `px` (the segment's
+// pixels in a width_px x height_px image; objects 0 .. n_objects - 1). Every 8-connected piece of
+// an object but its largest goes to the object it shares most 4-neighbour pixel pairs with (pairs
+// within the segment; a piece touching no other object stays), objects in order, each object's
+// pieces in order of their first pixel (row-major in the segment's box).
+void keep_objects_connected(std::vector<int>& object, int n_objects,
+                            const std::vector<std::uint32_t>& px, int width_px, int height_px);
+
+// One object of a colour-mode cut (split_colour_modes): the segment that was cut and the label the
+// object has after the cut (the segment's own label for the object that kept it).
+struct ColourCutObject {
+  int segment = -1, label = -1;
+  bool operator<(const ColourCutObject& o) const {
+    return segment != o.segment ? segment < o.segment : label < o.label;
+  }
+  bool operator==(const ColourCutObject& o) const {
+    return segment == o.segment && label == o.label;
+  }
+};
 
 // A segment with what the merge and filter stages need: pixels (ascending), image box (u_min,
 // v_min, u_max, v_max), top height above the table, visible area, footprint hull on the table and
@@ -552,15 +571,28 @@ struct PixelCluster {
   // The cluster it stands on (index in the same vector) when base_m is that one's top; -1 on the
   // table or nested in a hollow one (support_heights).
   int support = -1;
-  // The segment split_colour_modes cut it from (-1: none). Two clusters of one cut are different
-  // objects by their colours; merge_pieces and join_attached_parts do not join them again
-  // (apart_by_colour_cut).
-  int colour_cut = -1;
+  // The objects of split_colour_modes cuts whose pixels it holds (make_clusters: one per cut
+  // label; join_clusters: the union of both clusters'), sorted, each once; empty: none. Two
+  // objects of one cut are different objects by their colours; merge_pieces and
+  // join_attached_parts do not join two clusters holding them (apart_by_colour_cut), also after
+  // either absorbed a piece of a cut (session 10: one segment per cluster until then).
+  std::vector<ColourCutObject> colour_cuts;
 };
-// Whether a and b were cut apart by split_colour_modes (the same colour_cut, not -1).
-inline bool apart_by_colour_cut(const PixelCluster& a, const PixelCluster& b) {
-  return a.colour_cut >= 0 && a.colour_cut == b.colour_cut;
+// Whether some cut parted a and b: a holds one object of a cut segment and b another object of
+// the same segment.
+inline bool apart_by_colour_cut(const std::vector<ColourCutObject>& a,
+                                const std::vector<ColourCutObject>& b) {
+  for (const ColourCutObject& x : a)
+    for (const ColourCutObject& y : b)
+      if (x.segment == y.segment && x.label != y.label) return true;
+  return false;
 }
+inline bool apart_by_colour_cut(const PixelCluster& a, const PixelCluster& b) {
+  return apart_by_colour_cut(a.colour_cuts, b.colour_cuts);
+}
+// a's cut objects plus b's (sorted, each once).
+std::vector<ColourCutObject> union_of_cuts(const std::vector<ColourCutObject>& a,
+                                           const std::vector<ColourCutObject>& b);
 
 // 3. Clusters: the segmentation's labels grouped (label order); groups under min_cluster_px are
 // returned as fragments instead.
@@ -569,7 +601,7 @@ struct ClusterSet {
   std::vector<std::vector<std::uint32_t>> fragments;
 };
 // `colour_cut`: per label, the segment split_colour_modes cut it from (its cut_from; none: no
-// cut), copied to each cluster's colour_cut.
+// cut): a cluster of a cut label l holds the cut object (colour_cut[l], l) in its colour_cuts.
 ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& table,
                          int min_cluster_px, const std::vector<int>* colour_cut = nullptr);
 // One cluster of the given pixels (ascending): box, top, area and footprint hull.
@@ -780,7 +812,9 @@ void absorb_fragments(std::vector<PixelCluster>& clusters,
 // protrusion below 1), so it lies between parts, not beside them; it joins the one of longest
 // step-free contact. Decided on the clusters as they come in, then applied (a chain of parts goes
 // to its last larger one). Clusters without a surface colour are left alone, and no cluster
-// joins one split_colour_modes cut it from (apart_by_colour_cut). 0 = off.
+// joins one split_colour_modes cut it from (apart_by_colour_cut); nor does a chain (A joins B, B
+// joins C) put two objects of one cut together: the joins are grouped in order of most step-free
+// pairs (then cluster order), and one whose two groups a cut parted is not made. 0 = off.
 void join_attached_parts(std::vector<PixelCluster>& clusters, const TableGeometry& table,
                          const GroundingOptions& options);
 

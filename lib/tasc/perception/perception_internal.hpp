@@ -629,8 +629,9 @@ void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb, bool 
 // one's pixels have (chroma_share within surface_colour_min_difference of the piece's median): a
 // green box on a black scale whose print and a banana beside it widen its spread past the box's
 // colour. A piece that is the larger one's support (is_support_of: a scale under a box) joins it
-// by neither rule, nor does a piece that split_colour_modes cut from the larger one
-// (apart_by_colour_cut). The merged cluster keeps the larger one's colours. Merged-away clusters
+// by neither rule, nor does a piece that holds an object of a split_colour_modes cut whose other
+// object the larger one holds (apart_by_colour_cut; also a piece either absorbed earlier). The
+// merged cluster keeps the larger one's colours. Merged-away clusters
 // are left empty (pixels cleared).
 // kMinColourShare: the share of a surface's pixels that its spread (90th percentile) leaves out.
 inline constexpr double kMinColourShare = 0.1;

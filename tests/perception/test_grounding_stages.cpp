@@ -1144,6 +1144,55 @@ TEST(GroundingStages, ColourModesCutTwoUniformObjectsSideBySideAtTheirColourBoun
   EXPECT_EQ(n_cut, 0);
 }
 
+TEST(GroundingStages, ColourModesCutTheSameUnderAGainAndAHaze) {
+  // The two boxes of ColourModesCutTwoUniformObjectsSideBySideAtTheirColourBoundary (u 20..49 and
+  // 50..79, v 30..59, one segment, a blurred band u 47..52) in table_e's toy block's and its
+  // container lid's colours (the capture's medians, (201, 191, 95) and (174, 106, 122)), and a
+  // shadow along the frame's top row (the frame's darkest pixels, as every capture has). Relit as
+  // test_real_unseen does, c -> clip(g c + h): the same two objects, cut at the same column, at
+  // every gain and haze. In pixel_chroma (dark offset 30) the two colours are 15.9 apart at the
+  // capture but 14.2 apart, under surface_colour_min_difference (15), with haze +20.
+  const Eigen::Vector3d block(201, 191, 95), lid(174, 106, 122), table(180, 150, 110),
+      shadow(12, 10, 8);
+  GroundingOptions o;
+  ASSERT_GT((chroma_of(201, 191, 95) - chroma_of(174, 106, 122)).norm(),
+            o.surface_colour_min_difference);
+  ASSERT_LT((chroma_of(221, 211, 115) - chroma_of(194, 126, 142)).norm(),
+            o.surface_colour_min_difference);
+  const auto boxes = [](int u, int v) { return in_rect(u, v, 20, 30, 79, 59); };
+  const auto z = [&](int u, int v) { return boxes(u, v) ? kTableZ - 0.04 : kTableZ; };
+  for (const auto& [gain, haze] :
+       {std::pair{1.0, 0.0}, std::pair{0.6, 0.0}, std::pair{0.8, 0.0}, std::pair{1.2, 0.0},
+        std::pair{1.0, 20.0}, std::pair{1.0, 40.0}, std::pair{0.8, 20.0}}) {
+    const auto relit = [&, gain = gain, haze = haze](const Eigen::Vector3d& c) {
+      std::array<std::uint8_t, 3> out{};
+      for (int e = 0; e < 3; ++e)
+        out[static_cast<std::size_t>(e)] =
+            static_cast<std::uint8_t>(std::clamp(std::lround(gain * c(e) + haze), 0L, 255L));
+      return out;
+    };
+    const auto colour = [&](int u, int v) {
+      if (v == 0) return relit(shadow);
+      if (!boxes(u, v)) return relit(table);
+      if (u < 47) return relit(block);
+      if (u > 52) return relit(lid);
+      const double w = u < 50 ? (56 - u) / 10.0 : (53 - u) / 10.0;
+      return relit(w * block + (1 - w) * lid);
+    };
+    int n_cut = 0;
+    const std::vector<int> l = after_colour_modes(z, boxes, colour, o, &n_cut);
+    EXPECT_EQ(n_cut, 1) << "gain " << gain << ", haze " << haze;
+    const int a = l[px(30, 45)], b = l[px(70, 45)];
+    EXPECT_NE(a, b) << "gain " << gain << ", haze " << haze;
+    for (int v = 0; v < kH; ++v)
+      for (int u = 0; u < kW; ++u)
+        ASSERT_EQ(l[px(u, v)], !boxes(u, v) ? -1
+                               : u <= 49    ? a
+                                            : b)
+            << u << "," << v << ", gain " << gain << ", haze " << haze;
+  }
+}
+
 TEST(GroundingStages, ColourModesKeepAWallBandUnderItsLidAsOneObject) {
   // A red lid 40 x 60 px, 6 cm high (u 20..59, v 20..79), and beside it in the image a yellow band
   // 7 px wide (u 60..66), 2 cm high: a can's side wall seen obliquely, whose feet lie on its lid's

@@ -266,11 +266,12 @@ const std::vector<Changed>& changed_answers() {
       {"table_e", "half-320x240", {}, {{"robot tin", "eraser"}}, {}, 0},
       {"table_e", "double-1280x960", {}, {{"robot tin", "eraser"}}, {}, 0},
       // The toy block and the long container, apart on the capture since session 9
-      // (split_colour_modes), share a node again in the three relit frames (docs/perception.md,
-      // "Real captures", session 9; in crop-right and crop-centre the container is cut).
-      {"table_e", "gain-0.8", {}, {{"toy block", "long container"}}, {}, 0},
+      // (split_colour_modes; at gain 0.8 and with haze +20 too since session 10, its colour test
+      // over the frame's black level), share a node again at gain 1.2: there segment_regions
+      // parts them itself, so no colour cut is recorded, and merge_pieces' broken-piece rule
+      // joins them (docs/perception.md, "Frames we do not have", session 10; in crop-right and
+      // crop-centre the container is cut).
       {"table_e", "gain-1.2", {}, {{"toy block", "long container"}}, {}, 0},
-      {"table_e", "haze+20", {}, {{"toy block", "long container"}}, {}, 0},
   };
   return changed;
 }

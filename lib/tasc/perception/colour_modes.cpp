@@ -11,6 +11,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -36,6 +37,44 @@ constexpr std::size_t kMaxModeSamples = 4096;
 // A part's feet inside another's footprint hull: at most this many of its pixels tested, evenly
 // spaced (merge_pieces' stacked rule samples as many).
 constexpr std::size_t kFootSamples = 200;
+// The frame's black level: the kBlackLevelShare quantile of its pixels' darkest channel (an
+// 8-bit level). Haze adds a constant to every channel and moves this quantile by as much; a gain
+// scales it (0 stays 0). It assumes that some of the frame is nearly black in one channel
+// (shadows, dark objects: the five captures' quantile is 0-4); in a frame with none it is the
+// darkest colour's.
+constexpr double kBlackLevelShare = 0.001;
+
+int black_level(const RgbImage& rgb) {
+  std::array<std::size_t, 256> count{};
+  const std::size_t n = rgb.rgb.size() / 3;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t* p = &rgb.rgb[3 * i];
+    ++count[std::min({p[0], p[1], p[2]})];
+  }
+  const double wanted = kBlackLevelShare * static_cast<double>(n);
+  std::size_t below = 0;
+  for (int level = 0; level < 256; ++level) {
+    below += count[static_cast<std::size_t>(level)];
+    if (static_cast<double>(below) > wanted) return level;
+  }
+  return 255;
+}
+
+// A pixel's chromaticity over the frame's black level, 100 (c - k) / sum(c - k): the same under
+// a global gain (c -> g c, k -> g k) and a haze (c -> c + h, k -> k + h), which pixel_chroma's
+// dark offset and its sum are not (table_e's toy block and its container's lid, the parts' core
+// medians: 15.2 apart at the capture, 15.0 at gain 0.8 and 13.5 with haze +20 in pixel_chroma,
+// against surface_colour_min_difference 15; 16.3 in all three in this one: docs/perception.md,
+// "Frames we do not have", session 10). No dark offset: a dark part's chromaticities spread
+// wide, and Ashman's D (separation) does not take it apart. A pixel at the black level has no
+// colour: neutral. The parts' test and the cut's leftover pixels use it; the k-means
+// (colour_modes) stays on pixel_chroma (its modes are relative to each other).
+Eigen::Vector3d relit_chroma(const std::uint8_t* p, int black) {
+  const Eigen::Vector3d c(std::max(0, p[0] - black), std::max(0, p[1] - black),
+                          std::max(0, p[2] - black));
+  const double sum = c.sum();
+  return sum > 0.0 ? Eigen::Vector3d(100.0 * c / sum) : Eigen::Vector3d::Constant(100.0 / 3.0);
+}
 
 // Union-find over a few elements (modes, parts).
 struct Groups {
@@ -205,7 +244,7 @@ double median_of(std::vector<double> v) {
 }
 
 // The part of colour m, or nullopt when the colour has no core.
-std::optional<Part> part_of(const std::vector<std::uint32_t>& piece, const RgbImage& rgb,
+std::optional<Part> part_of(const std::vector<std::uint32_t>& piece, const RgbImage& rgb, int black,
                             const SegmentBox& b, const TableGeometry& t) {
   cv::Mat mask(b.h, b.w, CV_8U, cv::Scalar(0));
   for (std::uint32_t p : piece) mask.ptr<std::uint8_t>()[b.local(p)] = 1;
@@ -214,7 +253,7 @@ std::optional<Part> part_of(const std::vector<std::uint32_t>& piece, const RgbIm
   for (int j = 0; j < b.w * b.h; ++j)
     if (mask.ptr<std::uint8_t>()[j]) {
       part.core.push_back(j);
-      part.chroma.push_back(pixel_chroma(&rgb.rgb[3 * static_cast<std::size_t>(b.full(j))]));
+      part.chroma.push_back(relit_chroma(&rgb.rgb[3 * static_cast<std::size_t>(b.full(j))], black));
     }
   if (part.core.empty()) return std::nullopt;
   std::vector<double> channel(part.chroma.size());
@@ -304,7 +343,7 @@ void keep_objects_connected(std::vector<int>& object, int n_objects,
 // The objects of one segment (object per pixel of px, 0 keeping the segment), or empty when it
 // stays whole.
 std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px, const RgbImage& rgb,
-                               const TableGeometry& t, const GroundingOptions& o) {
+                               int black, const TableGeometry& t, const GroundingOptions& o) {
   std::vector<Eigen::Vector3d> chroma(px.size());
   for (std::size_t k = 0; k < px.size(); ++k) chroma[k] = pixel_chroma(&rgb.rgb[3 * px[k]]);
   const std::vector<int> mode = colour_modes(chroma);
@@ -316,7 +355,7 @@ std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px, cons
     const auto [piece, share] = largest_piece(px, mode, m, b);
     if (piece.empty()) continue;
     const double area = area_of(piece, t);
-    std::optional<Part> part = part_of(piece, rgb, b, t);
+    std::optional<Part> part = part_of(piece, rgb, black, b, t);
     spdlog::debug(
         "split_colour_modes: segment {} ({} px, box u {}..{} v {}..{}): colour {}: largest piece "
         "{} px ({:.2f} of the colour), {:.1f} cm2, core {} px, median chroma ({:.1f} {:.1f} "
@@ -371,8 +410,9 @@ std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px, cons
       continue;
     }
     double best = std::numeric_limits<double>::infinity();
+    const Eigen::Vector3d c = relit_chroma(&rgb.rgb[3 * px[k]], black);
     for (int i = 0; i < n_parts; ++i) {
-      const double d = (chroma[k] - parts[static_cast<std::size_t>(i)].median).norm();
+      const double d = (c - parts[static_cast<std::size_t>(i)].median).norm();
       if (d < best) best = d, object[k] = object_of_part[static_cast<std::size_t>(i)];
     }
   }
@@ -404,12 +444,14 @@ int split_colour_modes(std::vector<int>& labels, const RgbImage& rgb, const Tabl
   for (std::size_t i = 0; i < labels.size(); ++i)
     if (labels[i] >= 0)
       segment[static_cast<std::size_t>(labels[i])].push_back(static_cast<std::uint32_t>(i));
+  const int black = black_level(rgb);
+  spdlog::debug("split_colour_modes: black level {}", black);
   int next = max_label + 1, n_split = 0;
   for (int s = 0; s <= max_label; ++s) {
     const std::vector<std::uint32_t>& px = segment[static_cast<std::size_t>(s)];
     // Two parts of an object's size at least.
     if (px.size() < 2 || area_of(px, table) < 2.0 * o.min_visible_area_m2) continue;
-    const std::vector<int> object = split_segment(s, px, rgb, table, o);
+    const std::vector<int> object = split_segment(s, px, rgb, black, table, o);
     if (object.empty()) continue;
     ++n_split;
     const int first_new = next;

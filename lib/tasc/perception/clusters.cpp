@@ -691,8 +691,12 @@ void fill_enclosed_floors(std::vector<int>& labels, const std::vector<std::uint8
   // Piece of
   // Piece of full-image pixel (u, v) inside the box (0: none).
   auto piece = [&](int u, int v) { return comp.at<int>(v - v0, u - u0); };
-  // Per floor piece: how many of its 4-neighbours each label holds.
+  // Per floor piece: how many of its 4-neighbours each label holds. Neighbouring pixels mostly
+  // count the same (piece, label) pair, so the last pair's counter is kept (speed: a map look-up
+  // per labelled neighbour otherwise; the same counts).
   std::vector<std::map<int, std::size_t>> border(static_cast<std::size_t>(n));
+  int last_l = -1, last_q = -1;
+  std::size_t* last_count = nullptr;
   for (int v = v0; v <= v1; ++v)
     for (int u = u0; u <= u1; ++u) {
       const int l = piece(u, v);
@@ -701,7 +705,12 @@ void fill_enclosed_floors(std::vector<int>& labels, const std::vector<std::uint8
            {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
         if (u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) continue;
         const int q = labels[static_cast<std::size_t>((v + dv) * W + u + du)];
-        if (q >= 0) ++border[static_cast<std::size_t>(l)][q];
+        if (q < 0) continue;
+        if (l != last_l || q != last_q) {
+          last_l = l, last_q = q;
+          last_count = &border[static_cast<std::size_t>(l)][q];
+        }
+        ++*last_count;
       }
     }
   std::vector<int> joins(static_cast<std::size_t>(n), -1);
@@ -731,19 +740,23 @@ void fill_enclosed_floors(std::vector<int>& labels, const std::vector<std::uint8
     if (labels[i] >= 0 && static_cast<std::size_t>(labels[i]) <= max_wall &&
         wall_of[static_cast<std::size_t>(labels[i])])
       wall_of[static_cast<std::size_t>(labels[i])]->push_back(static_cast<std::uint32_t>(i));
+  // Each joined wall's footprint by label value (a map look-up per floor pixel otherwise).
+  std::vector<const std::vector<Eigen::Vector2d>*> footprint_of(max_wall + 1, nullptr);
   for (const auto& [q, wall] : wall_px) {
     std::vector<Eigen::Vector2d>& hull = footprint[q];
     Eigen::Matrix2Xd foot(2, static_cast<Eigen::Index>(wall.size()));
     for (std::size_t k = 0; k < wall.size(); ++k)
       foot.col(static_cast<Eigen::Index>(k)) = t.on_table(wall[k]);
     hull = approximate_hull(foot);
+    footprint_of[static_cast<std::size_t>(q)] = &hull;
   }
   for (int v = v0; v <= v1; ++v)
     for (int u = u0; u <= u1; ++u) {
       const int l = piece(u, v);
       const int q = l != 0 ? joins[static_cast<std::size_t>(l)] : -1;
       const std::uint32_t i = static_cast<std::uint32_t>(v * W + u);
-      if (q >= 0 && inside_hull(footprint[q], t.on_table(i))) labels[i] = q;
+      if (q >= 0 && inside_hull(*footprint_of[static_cast<std::size_t>(q)], t.on_table(i)))
+        labels[i] = q;
     }
 }
 

@@ -141,7 +141,7 @@ std::vector<Eigen::Vector2d> approximate_hull(const Eigen::Matrix2Xd& q) {
   best.fill(-std::numeric_limits<double>::infinity());
   std::array<Eigen::Index, kDirections> arg{};
   // Points in blocks (consecutive pixels: a short stretch of an image row, small on the table).
-  // Lower bounds of every direction's maximum come first, from each block's first point; then a
+  // Lower bounds of every direction's maximum come first, from some blocks' first points; then a
   // block whose bounding box cannot reach any of them is skipped whole. The box bound is its
   // corner's projection plus a margin far above the rounding error of d . p (1e-9 of the
   // coordinates' magnitude), so no skipped point attains a maximum, and the first point that does
@@ -149,10 +149,14 @@ std::vector<Eigen::Vector2d> approximate_hull(const Eigen::Matrix2Xd& q) {
   // in fewer tests (a footprint's interior never reaches its hull; the points of a vertical face
   // all project onto a hull edge, though, and are all tested).
   constexpr Eigen::Index kBlock = 16;
+  // The lower bounds from every fourth block's first point: any point's projection is a valid
+  // lower bound (the result does not depend on which), and fewer of them cost less than the few
+  // more blocks a slightly lower bound leaves open (speed, callgrind).
+  constexpr Eigen::Index kLowerStride = 4 * kBlock;
   auto project = [&](int k, Eigen::Index i) { return dirs(k, 0) * q(0, i) + dirs(k, 1) * q(1, i); };
   std::array<double, kDirections> lower;
   lower.fill(-std::numeric_limits<double>::infinity());
-  for (Eigen::Index b0 = 0; b0 < q.cols(); b0 += kBlock)
+  for (Eigen::Index b0 = 0; b0 < q.cols(); b0 += kLowerStride)
     for (int k = 0; k < kDirections; ++k)
       lower[static_cast<std::size_t>(k)] =
           std::max(lower[static_cast<std::size_t>(k)], project(k, b0));

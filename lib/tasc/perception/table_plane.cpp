@@ -814,18 +814,18 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
 
 bool inside_hull(const std::vector<Eigen::Vector2d>& hull_px, const Eigen::Vector2d& uv) {
   if (hull_px.size() < 3) return false;
-  // Convex polygon (either orientation): inside when all edge cross products share a sign.
-  int sign = 0;
-  for (std::size_t k = 0; k < hull_px.size(); ++k) {
-    const Eigen::Vector2d& a = hull_px[k];
-    const Eigen::Vector2d& b = hull_px[(k + 1) % hull_px.size()];
-    const double c = (b.x() - a.x()) * (uv.y() - a.y()) - (b.y() - a.y()) * (uv.x() - a.x());
-    if (c == 0.0) continue;
-    const int s = c > 0 ? 1 : -1;
-    if (sign == 0)
-      sign = s;
-    else if (s != sign)
-      return false;
+  // Convex polygon (either orientation): inside when all edge cross products share a sign (zero
+  // ones do not count). Which edge comes first does not matter, so the closing edge (last vertex
+  // to first) is tested first and the others follow without an index modulo (speed: a division
+  // per edge in a test called per pixel and per sample point; the same products, the same answer).
+  bool pos = false, neg = false;
+  const Eigen::Vector2d* a = &hull_px.back();
+  for (const Eigen::Vector2d& b : hull_px) {
+    const double c = (b.x() - a->x()) * (uv.y() - a->y()) - (b.y() - a->y()) * (uv.x() - a->x());
+    pos |= c > 0.0;
+    neg |= !(c >= 0.0);  // NaN counts as negative, as it always has
+    if (pos && neg) return false;
+    a = &b;
   }
   return true;
 }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <queue>
@@ -230,6 +231,48 @@ TEST(ObjectFrame, ApproximateHullOfACircle) {
     const Eigen::Vector2d shrunk = c + (1.0 - 1.3e-3) * (Eigen::Vector2d(q.col(i)) - c);
     EXPECT_TRUE(pd::inside_hull(h, shrunk)) << i;
   }
+}
+
+TEST(ObjectFrame, InsideHullIsTheRegularPolygonsHalfPlanesInEitherOrientation) {
+  // Regular n-gons (3..64 vertices, random centre, radius and rotation), counter-clockwise and
+  // reversed: a point is inside exactly when it is within the apothem along every edge's outward
+  // normal (an independent test; points within 1e-9 of an edge line are left out), and every
+  // vertex counts as inside (its two zero cross products do not count).
+  tasc::Rng rng(20261217);
+  int inside = 0, outside = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const int n = 3 + static_cast<int>(rng.uniform_int(0, 61));
+    const Eigen::Vector2d c(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0));
+    const double r = rng.uniform(0.01, 0.5), a0 = rng.uniform(0.0, 2.0 * kPi);
+    std::vector<Eigen::Vector2d> hull;
+    for (int k = 0; k < n; ++k)
+      hull.push_back(c + r * Eigen::Vector2d(std::cos(a0 + 2.0 * kPi * k / n),
+                                             std::sin(a0 + 2.0 * kPi * k / n)));
+    const double apothem = r * std::cos(kPi / n);
+    for (int reversed = 0; reversed < 2; ++reversed) {
+      for (int i = 0; i < 200; ++i) {
+        const Eigen::Vector2d p =
+            c + Eigen::Vector2d(rng.uniform(-1.3 * r, 1.3 * r), rng.uniform(-1.3 * r, 1.3 * r));
+        double worst = -std::numeric_limits<double>::infinity();
+        for (int k = 0; k < n; ++k) {
+          const double a = a0 + kPi * (2 * k + 1) / n;  // outward normal of edge k
+          worst = std::max(worst, (p - c).dot(Eigen::Vector2d(std::cos(a), std::sin(a))) - apothem);
+        }
+        if (std::abs(worst) < 1e-9) continue;
+        const bool expected = worst < 0.0;
+        EXPECT_EQ(pd::inside_hull(hull, p), expected) << trial << " " << i << " n " << n;
+        ++(expected ? inside : outside);
+      }
+      for (int k = 0; k < n; ++k) {
+        EXPECT_TRUE(pd::inside_hull(hull, hull[static_cast<std::size_t>(k)])) << trial << " " << k;
+      }
+      std::reverse(hull.begin(), hull.end());
+    }
+  }
+  EXPECT_GT(inside, 5000);
+  EXPECT_GT(outside, 5000);
+  EXPECT_FALSE(pd::inside_hull({Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 0)}, {0.5, 0.0}))
+      << "fewer than three vertices: never inside";
 }
 
 namespace {

@@ -2116,6 +2116,66 @@ TEST(GroundingStages, RejoinCrossedJoinsABoxCutByARodButNotTwoBoxes) {
             (std::vector<std::size_t>{160, 280, 280}));
 }
 
+TEST(GroundingStages, RejoinCrossedFragmentsJoinsACornerSeenPastTheRod) {
+  // The box (5 cm, u 30..43 left of the rod) and the rod (8 cm, u 44..47, v 20..59) of
+  // RejoinCrossedJoinsABoxCutByARodButNotTwoBoxes, but what is seen of the box right of the rod
+  // is a strip of 3 x 20 px (u right_u0..right_u0 + 2, v 30..49: 60 px): under min_cluster_px
+  // (100 here) it is a fragment, which rejoin_crossed_pieces (clusters only) never sees. Colours
+  // from an RGB image by set_colours: box and rod as given, the strip `strip_rgb`.
+  using Rgb = std::array<std::uint8_t, 3>;
+  const Rgb box_rgb{200, 100, 100}, rod_rgb{100, 100, 200}, other_rgb{100, 200, 100};
+  struct Outcome {
+    std::vector<std::size_t> sizes;
+    std::size_t fragment_px = 0;  // the strip's pixels still a fragment after the stage
+  };
+  const auto run = [&](int right_u0, Rgb strip_rgb, int min_seed_px) {
+    const auto shape = [=](int u, int v) {
+      if (in_rect(u, v, 44, 20, 47, 59)) return 1;  // the rod
+      if (in_rect(u, v, 30, 30, 43, 49)) return 0;
+      if (in_rect(u, v, right_u0, 30, right_u0 + 2, 49)) return 2;
+      return -1;
+    };
+    const PointCloud cloud = tasc::test::organized_cloud([&](int u, int v) {
+      const int k = shape(u, v);
+      return k < 0 ? kTableZ : kTableZ - (k == 1 ? 0.08 : 0.05);
+    });
+    std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+    for (int v = 0; v < kH; ++v)
+      for (int u = 0; u < kW; ++u) labels[px(u, v)] = shape(u, v);
+    const tasc::RgbImage img = rgb_image([&](int u, int v) {
+      const int k = shape(u, v);
+      return k == 0 ? box_rgb : k == 1 ? rod_rgb : k == 2 ? strip_rgb : Rgb{128, 128, 128};
+    });
+    const pd::TableGeometry t(cloud, table_plane(cloud), tasc::test::grid_camera());
+    pd::ClusterSet set = pd::make_clusters(labels, t, 100);
+    EXPECT_EQ(set.fragments.size(), 1u);
+    pd::set_colours(set.clusters, img, true, false);
+    GroundingOptions o;
+    o.min_seed_px = min_seed_px;
+    pd::rejoin_crossed_fragments(set.clusters, set.fragments, t, o, img);
+    Outcome out{sorted_sizes(set.clusters), 0};
+    for (const auto& f : set.fragments) out.fragment_px += f.size();
+    return out;
+  };
+  // The strip next to the rod: the box's top is one surface across the rod; it joins the box.
+  const Outcome joined = run(48, box_rgb, 20);
+  EXPECT_EQ(joined.sizes, (std::vector<std::size_t>{160, 340}));
+  EXPECT_EQ(joined.fragment_px, 0u);
+  // Of another colour: another object's piece; it stays a fragment.
+  const Outcome other = run(48, other_rgb, 20);
+  EXPECT_EQ(other.sizes, (std::vector<std::size_t>{160, 280}));
+  EXPECT_EQ(other.fragment_px, 60u);
+  // Four columns of table between the rod and the strip (u 48..51): free space seen at the box's
+  // height, not one surface; it stays.
+  const Outcome apart = run(52, box_rgb, 20);
+  EXPECT_EQ(apart.sizes, (std::vector<std::size_t>{160, 280}));
+  EXPECT_EQ(apart.fragment_px, 60u);
+  // Under min_seed_px: too few pixels to stand for a surface; it stays.
+  const Outcome small = run(48, box_rgb, 61);
+  EXPECT_EQ(small.sizes, (std::vector<std::size_t>{160, 280}));
+  EXPECT_EQ(small.fragment_px, 60u);
+}
+
 TEST(GroundingStages, HollowInsideJoinsItsRimButNotANeighbourOrANestedObject) {
   // Seen straight down (table 1 m away, 1 px = 1.67 mm there). Built by hand, labels 0..8:
   //   cup A at (25, 25): rim 9 <= r <= 12 px, 8 cm high (0); floor r < 9 px, 1 cm high (1);

@@ -1539,12 +1539,38 @@ void join_hollow_insides(std::vector<PixelCluster>& clusters, const TableGeometr
   }
 }
 
-void rejoin_crossed_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
-                           const GroundingOptions& o) {
-  if (!(o.crossed_gap_fraction > 0.0)) return;
+namespace {
+
+// Whether a third cluster of `clusters` (neither pa nor pb) lies across the gap between two parts
+// of one top surface (their tops level_a, level_b): its top at least min_height_m above both, and
+// at least crossed_gap_fraction of the gap between their footprints under its footprint or hidden
+// at their top height (rejoin_crossed_pieces' test).
+bool crossed_between(const PixelCluster& pa, const PixelCluster& pb, double level_a, double level_b,
+                     const std::vector<PixelCluster>& clusters, const TableGeometry& t,
+                     const GroundingOptions& o) {
   auto boxes_overlap = [](const Eigen::Vector4d& a, const Eigen::Vector4d& b) {
     return a(0) <= b(2) && b(0) <= a(2) && a(1) <= b(3) && b(1) <= a(3);
   };
+  const std::vector<Eigen::Vector2d> joint = hull_of_both(pa.footprint, pb.footprint);
+  Eigen::Vector4d jb = empty_box();
+  for (const Eigen::Vector2d& h : joint) grow_box(jb, h);
+  for (const PixelCluster& across : clusters) {
+    if (&across == &pa || &across == &pb || across.pixels.empty() || across.footprint.size() < 3 ||
+        across.top_m < std::max(level_a, level_b) + o.min_height_m ||
+        !boxes_overlap(across.footprint_box, jb))
+      continue;
+    if (gap_covered(pa, pb, joint, jb, across, std::min(level_a, level_b), t, o) >=
+        o.crossed_gap_fraction)
+      return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+void rejoin_crossed_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
+                           const GroundingOptions& o) {
+  if (!(o.crossed_gap_fraction > 0.0)) return;
   // The two parts' tops are their 99th height percentiles (top_quantile_m), not their highest
   // readings: a part's edge next to a taller object holds a few of its mixed pixels (a peg block's
   // top beside its peg: highest reading 73 mm, 99th percentile 44 mm), which would put one top
@@ -1563,26 +1589,45 @@ void rejoin_crossed_pieces(std::vector<PixelCluster>& clusters, const TableGeome
             pa.footprint.size() < 3 || pb.footprint.size() < 3 || distinct_appearance(pa, pb, o) ||
             std::abs(level_m[a] - level_m[b]) > o.min_height_m)
           continue;
-        const double level_a = level_m[a], level_b = level_m[b];
-        const std::vector<Eigen::Vector2d> joint = hull_of_both(pa.footprint, pb.footprint);
-        Eigen::Vector4d jb = empty_box();
-        for (const Eigen::Vector2d& h : joint) grow_box(jb, h);
-        for (std::size_t c = 0; c < clusters.size() && !joined; ++c) {
-          const PixelCluster& across = clusters[c];
-          if (c == a || c == b || across.pixels.empty() || across.footprint.size() < 3 ||
-              across.top_m < std::max(level_a, level_b) + o.min_height_m ||
-              !boxes_overlap(across.footprint_box, jb))
-            continue;
-          if (gap_covered(pa, pb, joint, jb, across, std::min(level_a, level_b), t, o) <
-              o.crossed_gap_fraction)
-            continue;
-          const bool a_keeps = pa.pixels.size() >= pb.pixels.size();
-          join_clusters(a_keeps ? pa : pb, a_keeps ? pb : pa);
-          level_m[a_keeps ? a : b] = top_quantile_m(a_keeps ? pa : pb, t);
-          level_m[a_keeps ? b : a] = 0.0;
-          joined = true;
-        }
+        if (!crossed_between(pa, pb, level_m[a], level_m[b], clusters, t, o)) continue;
+        const bool a_keeps = pa.pixels.size() >= pb.pixels.size();
+        join_clusters(a_keeps ? pa : pb, a_keeps ? pb : pa);
+        level_m[a_keeps ? a : b] = top_quantile_m(a_keeps ? pa : pb, t);
+        level_m[a_keeps ? b : a] = 0.0;
+        joined = true;
       }
+    }
+  }
+}
+
+void rejoin_crossed_fragments(std::vector<PixelCluster>& clusters,
+                              std::vector<std::vector<std::uint32_t>>& fragments,
+                              const TableGeometry& t, const GroundingOptions& o,
+                              const RgbImage& rgb) {
+  if (!(o.crossed_gap_fraction > 0.0) || rgb.rgb.empty() ||
+      !(o.surface_colour_min_difference > 0.0))
+    return;
+  std::vector<double> level_m(clusters.size(), kInf);  // top_quantile_m, when first needed
+  for (std::vector<std::uint32_t>& f : fragments) {
+    if (static_cast<int>(f.size()) < o.min_seed_px) continue;
+    std::vector<PixelCluster> one{cluster_of(f, t)};
+    set_colours(one, rgb, true, false);
+    PixelCluster& piece = one.front();
+    if (!piece.surface || piece.footprint.size() < 3) continue;
+    const double piece_level = top_quantile_m(piece, t);
+    for (std::size_t a = 0; a < clusters.size(); ++a) {
+      PixelCluster& part = clusters[a];
+      if (part.pixels.empty() || !part.surface || part.footprint.size() < 3 ||
+          distinct_appearance(part, piece, o))
+        continue;
+      if (level_m[a] == kInf) level_m[a] = top_quantile_m(part, t);
+      if (std::abs(level_m[a] - piece_level) > o.min_height_m ||
+          !crossed_between(part, piece, level_m[a], piece_level, clusters, t, o))
+        continue;
+      join_clusters(part, piece);
+      level_m[a] = kInf;  // grown
+      f.clear();
+      break;
     }
   }
 }

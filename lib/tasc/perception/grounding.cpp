@@ -199,8 +199,9 @@ void log_plane_candidates(const std::string& source, const std::vector<PlaneCand
 }
 
 // The geometric path's stages after the support plane (docs/perception.md, "Stages"): candidate
-// pixels, enclosed floors, split, floor fill, clusters, colours, merge, fragments, support heights,
-// objects, filter, label. Fills result.objects and the segmentation / objects timings.
+// pixels, enclosed floors, split, floor fill, clusters, colours, merge, fragments (and crossed
+// fragments), support heights, objects, filter, label. Fills result.objects and the segmentation /
+// objects timings.
 void ground_geometric(const Context& c, const CameraPlane& plane,
                       const std::vector<std::uint8_t>& valid, GroundingResult& result) {
   const GroundingOptions& o = c.o;
@@ -234,6 +235,8 @@ void ground_geometric(const Context& c, const CameraPlane& plane,
   join_hollow_insides(set.clusters, table, o);
   rejoin_crossed_pieces(set.clusters, table, o);
   absorb_fragments(set.clusters, set.fragments, table, o);
+  if (o.object_split == ObjectSplit::kWatershedLccp)
+    rejoin_crossed_fragments(set.clusters, set.fragments, table, o, scene.rgb);
   join_attached_parts(set.clusters, table, o);
   support_heights(set.clusters, table, o);
   return_support_surfaces(set.clusters, table, o);

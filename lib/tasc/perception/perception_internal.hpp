@@ -790,6 +790,18 @@ struct InnerSurface {
 InnerSurface inner_surface(const PixelCluster& cluster, const TableGeometry& table, double rim_m,
                            const GroundingOptions& options);
 
+// 5'. Crossed fragments (after absorb_fragments; watershed-lccp with surface colours): a part of
+// one top surface cut off by an object lying across it can be under min_cluster_px (a box's corner
+// seen past the box stacked on it, in a top view), so rejoin_crossed_pieces, which joins clusters,
+// never sees it and absorb_fragments finds no cluster next to it on its surface. Each fragment left
+// with at least min_seed_px pixels (a piece large enough to be a seed) joins the first cluster, in
+// cluster order, that passes rejoin_crossed_pieces' test with it: not distinct_surfaces, tops (99th
+// height percentiles) within min_height_m, and a third cluster across the gap between them.
+void rejoin_crossed_fragments(std::vector<PixelCluster>& clusters,
+                              std::vector<std::vector<std::uint32_t>>& fragments,
+                              const TableGeometry& table, const GroundingOptions& options,
+                              const RgbImage& rgb);
+
 // 5. Fragments: each joins the cluster of a pixel within fragment_link_radius_px whose depth
 // differs by at most fragment_depth_step_m (a few passes for chains); the rest stay unassigned.
 // Only fragments move: two clusters are never joined here.

@@ -2116,6 +2116,49 @@ TEST(GroundingStages, RejoinCrossedJoinsABoxCutByARodButNotTwoBoxes) {
             (std::vector<std::size_t>{160, 280, 280}));
 }
 
+TEST(GroundingStages, RejoinCrossedTakesAPieceStandingOnTheTopMadeWhole) {
+  // The rod-over-a-box scene of RejoinCrossedJoinsABoxCutByARodButNotTwoBoxes (box 5 cm, u 30..43
+  // and 48..61, v 30..49; rod 8 cm, u 44..47, v 20..59) with a peg (9 cm, u 50..53, v 36..41:
+  // 24 px) on the right part, a cluster of its own. Surface colours by hand; no RGB (no share
+  // test). The two parts join; the peg, of the box's colour, stands on the joined top by
+  // merge_pieces' stacked rule and joins it: 256 + 280 + 24 = 560 px. Of another colour, or with
+  // merge_contained off, it stays.
+  const auto sizes_after = [](double peg_chroma_b, bool merge_contained) {
+    const auto shape = [](int u, int v) {
+      if (in_rect(u, v, 44, 20, 47, 59)) return 1;
+      if (in_rect(u, v, 50, 36, 53, 41)) return 3;
+      if (in_rect(u, v, 30, 30, 43, 49)) return 0;
+      if (in_rect(u, v, 48, 30, 61, 49)) return 2;
+      return -1;
+    };
+    const PointCloud cloud = tasc::test::organized_cloud([&](int u, int v) {
+      const int k = shape(u, v);
+      return k < 0 ? kTableZ : kTableZ - (k == 1 ? 0.08 : k == 3 ? 0.09 : 0.05);
+    });
+    std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+    for (int v = 0; v < kH; ++v)
+      for (int u = 0; u < kW; ++u) labels[px(u, v)] = shape(u, v);
+    const pd::TableGeometry t(cloud, table_plane(cloud), tasc::test::grid_camera());
+    pd::ClusterSet set = pd::make_clusters(labels, t, 10);
+    EXPECT_EQ(set.clusters.size(), 4u);
+    pd::SurfaceColour box, rod, peg;
+    box.chroma = Eigen::Vector3d(50, 25, 25);
+    rod.chroma = Eigen::Vector3d(25, 25, 50);
+    peg.chroma = Eigen::Vector3d(50, 25, peg_chroma_b);
+    set.clusters[0].surface = box;
+    set.clusters[1].surface = rod;
+    set.clusters[2].surface = box;
+    set.clusters[3].surface = peg;
+    GroundingOptions o;
+    o.merge_contained = merge_contained;
+    pd::rejoin_crossed_pieces(set.clusters, t, o);
+    return sorted_sizes(set.clusters);
+  };
+  EXPECT_EQ(sizes_after(25.0, true), (std::vector<std::size_t>{160, 560}));
+  EXPECT_EQ(sizes_after(50.0, true), (std::vector<std::size_t>{24, 160, 536}));
+  EXPECT_EQ(sizes_after(25.0, false), (std::vector<std::size_t>{24, 160, 536}));
+}
+
 TEST(GroundingStages, RejoinCrossedFragmentsJoinsACornerSeenPastTheRod) {
   // The box (5 cm, u 30..43 left of the rod) and the rod (8 cm, u 44..47, v 20..59) of
   // RejoinCrossedJoinsABoxCutByARodButNotTwoBoxes, but what is seen of the box right of the rod

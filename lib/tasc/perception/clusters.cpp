@@ -1275,6 +1275,46 @@ bool occluded_support_of(const PixelCluster& lower, const PixelCluster& upper,
   return pairs >= o.min_contact_pairs && 2 * behind > pairs;
 }
 
+namespace {
+
+// merge_pieces' colour test: distinct surfaces, or mean Lab colours (lightness halved) farther
+// than merge_colour_distance.
+bool other_colour(const PixelCluster& a, const PixelCluster& b, const GroundingOptions& o) {
+  if (distinct_appearance(a, b, o)) return true;
+  if (!a.lab || !b.lab || !(o.merge_colour_distance > 0.0)) return false;
+  Eigen::Vector3d d = *a.lab - *b.lab;
+  d.x() *= 0.5;  // lightness varies with shading across one object's faces
+  return d.norm() > o.merge_colour_distance;
+}
+
+// merge_pieces' stacked rule: not of another colour, and at least merge_footprint_fraction of the
+// piece's pixels (every 200th part) project inside base's footprint.
+bool stands_on_piece(const PixelCluster& piece, const PixelCluster& base, const TableGeometry& t,
+                     const GroundingOptions& o) {
+  if (base.footprint.size() < 3 || other_colour(piece, base, o)) return false;
+  const Eigen::Vector4d& b = base.footprint_box;
+  const Eigen::Vector4d& p = piece.footprint_box;
+  if (p(0) > b(2) || p(2) < b(0) || p(1) > b(3) || p(3) < b(1)) return false;
+  const std::size_t step = std::max<std::size_t>(1, piece.pixels.size() / 200);
+  std::size_t inside = 0, tested = 0;
+  for (std::size_t i = 0; i < piece.pixels.size(); i += step, ++tested)
+    inside += inside_hull(base.footprint, t.on_table(piece.pixels[i])) ? 1 : 0;
+  return static_cast<double>(inside) >= o.merge_footprint_fraction * static_cast<double>(tested);
+}
+
+// Either merge rule: a piece of the larger one has a colour that at least kMinColourShare of the
+// larger one's pixels have (pixel_chroma within surface_colour_min_difference of the piece's
+// median; true without RGB, surface colours or with the cue off).
+bool holds_colour_share(const PixelCluster& piece, const PixelCluster& big, const RgbImage* rgb,
+                        const GroundingOptions& o) {
+  if (!rgb || !piece.surface || !big.surface || !(o.surface_colour_min_difference > 0.0))
+    return true;
+  return chroma_share(*rgb, big.pixels, piece.surface->chroma, o.surface_colour_min_difference) >=
+         kMinColourShare;
+}
+
+}  // namespace
+
 void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
                   const GroundingOptions& o, const RgbImage* rgb) {
   // Largest first, so a piece goes to the largest cluster it stands on (a broken piece: to the
@@ -1299,32 +1339,11 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
                             .squaredNorm());
     return std::sqrt(best);
   };
-  auto other_colour = [&](const PixelCluster& a, const PixelCluster& b) {
-    if (distinct_appearance(a, b, o)) return true;
-    if (!a.lab || !b.lab || !(o.merge_colour_distance > 0.0)) return false;
-    Eigen::Vector3d d = *a.lab - *b.lab;
-    d.x() *= 0.5;  // lightness varies with shading across one object's faces
-    return d.norm() > o.merge_colour_distance;
-  };
   auto stands_on = [&](const PixelCluster& piece, const PixelCluster& base) {
-    if (base.footprint.size() < 3 || other_colour(piece, base)) return false;
-    const Eigen::Vector4d& b = base.footprint_box;
-    const Eigen::Vector4d& p = piece.footprint_box;
-    if (p(0) > b(2) || p(2) < b(0) || p(1) > b(3) || p(3) < b(1)) return false;
-    const std::size_t step = std::max<std::size_t>(1, piece.pixels.size() / 200);
-    std::size_t inside = 0, tested = 0;
-    for (std::size_t i = 0; i < piece.pixels.size(); i += step, ++tested)
-      inside += inside_hull(base.footprint, t.on_table(piece.pixels[i])) ? 1 : 0;
-    return static_cast<double>(inside) >= o.merge_footprint_fraction * static_cast<double>(tested);
+    return stands_on_piece(piece, base, t, o);
   };
-  // Either rule: a piece of the larger one has a colour that at least kMinColourShare of the
-  // larger one's pixels have (pixel_chroma within surface_colour_min_difference of the piece's
-  // median; true without RGB, surface colours or with the cue off).
   auto holds_colour_of = [&](const PixelCluster& piece, const PixelCluster& big) {
-    if (!rgb || !piece.surface || !big.surface || !(o.surface_colour_min_difference > 0.0))
-      return true;
-    return chroma_share(*rgb, big.pixels, piece.surface->chroma, o.surface_colour_min_difference) >=
-           kMinColourShare;
+    return holds_colour_share(piece, big, rgb, o);
   };
   // The smaller image box at least half inside the other: the piece is the cluster with fewer
   // pixels, but two halves of one object can have their pixel counts and box sizes in opposite
@@ -1569,8 +1588,9 @@ bool crossed_between(const PixelCluster& pa, const PixelCluster& pb, double leve
 }  // namespace
 
 void rejoin_crossed_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
-                           const GroundingOptions& o) {
+                           const GroundingOptions& o, const RgbImage* rgb) {
   if (!(o.crossed_gap_fraction > 0.0)) return;
+  std::vector<std::uint8_t> grown(clusters.size(), 0);  // rejoined here
   // The two parts' tops are their 99th height percentiles (top_quantile_m), not their highest
   // readings: a part's edge next to a taller object holds a few of its mixed pixels (a peg block's
   // top beside its peg: highest reading 73 mm, 99th percentile 44 mm), which would put one top
@@ -1592,10 +1612,28 @@ void rejoin_crossed_pieces(std::vector<PixelCluster>& clusters, const TableGeome
         if (!crossed_between(pa, pb, level_m[a], level_m[b], clusters, t, o)) continue;
         const bool a_keeps = pa.pixels.size() >= pb.pixels.size();
         join_clusters(a_keeps ? pa : pb, a_keeps ? pb : pa);
+        grown[a_keeps ? a : b] = 1;
         level_m[a_keeps ? a : b] = top_quantile_m(a_keeps ? pa : pb, t);
         level_m[a_keeps ? b : a] = 0.0;
         joined = true;
       }
+    }
+  }
+  if (!o.merge_contained) return;
+  // A piece standing on a top made whole here (a peg block's peg, whose foot the crossing mug
+  // hides: its footprint is inside the block's only once both parts of the top are one cluster)
+  // joins it by merge_pieces' stacked rule, with its vetoes.
+  for (std::size_t r = 0; r < clusters.size(); ++r) {
+    if (!grown[r]) continue;
+    for (std::size_t p = 0; p < clusters.size(); ++p) {
+      PixelCluster& piece = clusters[p];
+      PixelCluster& whole = clusters[r];
+      if (p == r || piece.pixels.empty() || piece.pixels.size() >= whole.pixels.size() ||
+          apart_by_colour_cut(piece, whole) || !stands_on_piece(piece, whole, t, o) ||
+          is_support_of(piece, whole, t, o) || occluded_support_of(piece, whole, t, o) ||
+          !holds_colour_share(piece, whole, rgb, o))
+        continue;
+      join_clusters(whole, piece);
     }
   }
 }

@@ -711,8 +711,12 @@ double seen_through_rim(const PixelCluster& inside, const PixelCluster& wall, do
 // the camera at their top height (TableGeometry::seen_beyond false): the two parts and the strip
 // the crossing object covers or hides would be one convex surface, and no free space seen between
 // them. Repeated until nothing joins; the larger part keeps the merged cluster. 0 = off.
+// Then a cluster that stands on a top made whole here (merge_pieces' stacked rule and its
+// vetoes: is_support_of, occluded_support_of, the colour share; `rgb` for the share, none: no
+// share test) joins it: its footprint lies inside that top's only now (a peg whose foot the
+// crossing object hides). Only when merge_contained.
 void rejoin_crossed_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& table,
-                           const GroundingOptions& options);
+                           const GroundingOptions& options, const RgbImage* rgb = nullptr);
 
 // 4b. Support heights: a cluster whose footprint centroid lies inside a lower cluster's footprint,
 // that touches it in the image where that cluster is flat at its top (median height of its

@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -332,6 +333,73 @@ TEST(SpeedHelpers, GridStatisticalInliersIsTheWindowStatistic) {
     dropped += pixels.size() - slow.size();
   }
   EXPECT_GT(dropped, 0u);  // the statistic removed outliers (the test is not vacuous)
+}
+
+// kmeans_from_labels (cv::kmeans's iterations with initial labels, without its per-point calls)
+// against cv::kmeans itself: the same labels and bit-identical centres, on random points in a box,
+// on mixtures of colour blobs with duplicated (8-bit) values as split_colour_modes sees them, from
+// random initial labels and from labels leaving clusters empty (all in one: OpenCV's empty-cluster
+// step), for 1 to 5 clusters, 1 to 30 iterations and epsilons 0 to 1.
+TEST(SpeedHelpers, KmeansFromLabelsIsCvKmeans) {
+  tasc::Rng rng(41);
+  int empty_starts = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int k = static_cast<int>(rng.uniform_int(1, 5));
+    const int n = static_cast<int>(rng.uniform_int(k, trial % 10 == 0 ? 5000 : 600));
+    const int blobs = static_cast<int>(rng.uniform_int(1, 6));
+    std::vector<std::array<double, 3>> blob(static_cast<std::size_t>(blobs));
+    for (auto& b : blob)
+      for (double& x : b) x = rng.uniform(0.0, 100.0);
+    std::vector<std::array<float, 3>> points(static_cast<std::size_t>(n));
+    for (auto& p : points) {
+      const auto& b = blob[static_cast<std::size_t>(rng.uniform_int(0, blobs - 1))];
+      for (std::size_t e = 0; e < 3; ++e) {
+        const double x = trial % 3 == 0 ? rng.uniform(0.0, 100.0) : b[e] + rng.normal(0.0, 4.0);
+        // Every other trial quantised as chromaticities of 8-bit colours: many equal points.
+        p[e] = static_cast<float>(trial % 2 == 0 ? 100.0 * std::round(2.55 * x) / 255.0 : x);
+      }
+    }
+    std::vector<int> labels(static_cast<std::size_t>(n));
+    const bool one_label = trial % 7 == 0;
+    for (int& l : labels) l = one_label ? 0 : static_cast<int>(rng.uniform_int(0, k - 1));
+    empty_starts += one_label && k > 1 ? 1 : 0;
+    const int iterations = static_cast<int>(rng.uniform_int(1, 30));
+    const double epsilon = trial % 5 == 0 ? 0.0 : rng.uniform(0.0, 1.0);
+
+    cv::Mat data(n, 3, CV_32F), want_labels(n, 1, CV_32S), want_centres;
+    for (int i = 0; i < n; ++i) {
+      for (int e = 0; e < 3; ++e)
+        data.at<float>(i, e) = points[static_cast<std::size_t>(i)][static_cast<std::size_t>(e)];
+      want_labels.at<int>(i) = labels[static_cast<std::size_t>(i)];
+    }
+    cv::kmeans(
+        data, k, want_labels,
+        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, iterations, epsilon), 1,
+        cv::KMEANS_USE_INITIAL_LABELS, want_centres);
+    const std::vector<std::array<float, 3>> centres =
+        pd::kmeans_from_labels(points, k, labels, iterations, epsilon);
+    ASSERT_EQ(centres.size(), static_cast<std::size_t>(k));
+    for (int i = 0; i < n; ++i)
+      ASSERT_EQ(labels[static_cast<std::size_t>(i)], want_labels.at<int>(i))
+          << "trial " << trial << " point " << i;
+    for (int m = 0; m < k; ++m)
+      for (int e = 0; e < 3; ++e)  // bit for bit: == on floats
+        ASSERT_EQ(centres[static_cast<std::size_t>(m)][static_cast<std::size_t>(e)],
+                  want_centres.at<float>(m, e))
+            << "trial " << trial << " centre " << m;
+  }
+  EXPECT_GT(empty_starts, 10);  // the empty-cluster step ran
+
+  std::vector<int> labels{0, 1};
+  EXPECT_THROW(pd::kmeans_from_labels({{0.f, 0.f, 0.f}, {1.f, 1.f, 1.f}}, 3, labels, 10, 0.1),
+               std::invalid_argument);
+  labels = {0, 3};
+  EXPECT_THROW(pd::kmeans_from_labels({{0.f, 0.f, 0.f}, {1.f, 1.f, 1.f}}, 2, labels, 10, 0.1),
+               std::invalid_argument);
+  labels = {0, 1};
+  EXPECT_THROW(
+      pd::kmeans_from_labels({{0.f, std::nanf(""), 0.f}, {1.f, 1.f, 1.f}}, 2, labels, 10, 0.1),
+      std::invalid_argument);
 }
 
 }  // namespace

@@ -18,6 +18,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <stdexcept>
 
 #include "tasc/perception/perception_internal.hpp"
 
@@ -125,13 +126,14 @@ SegmentBox box_of(const std::vector<std::uint32_t>& px, int W, int H) {
   return {u0, v0, u1 - u0 + 1, v1 - v0 + 1, W};
 }
 
-// Colour modes of a segment's pixels: OpenCV k-means (kColourModes clusters) on the
-// chromaticities of at most kMaxModeSamples of them (evenly spaced; speed), started from the
-// segment's principal chromaticity axis cut into equal ranges (deterministic: no random centres),
-// then every pixel to its nearest centre. Mode per pixel (0 .. kColourModes - 1; a mode may be
-// empty); all 0 when the colours do not spread along any axis. Modes are not joined here by
-// their centres' distance: a blurred band between two colours is a mode near both, and would
-// chain them; alike parts are one object below (split_segment), and a band is no part.
+// Colour modes of a segment's pixels: OpenCV's k-means (kColourModes clusters; kmeans_from_labels,
+// its iterations bit for bit) on the chromaticities of at most kMaxModeSamples of them (evenly
+// spaced; speed), started from the segment's principal chromaticity axis cut into equal ranges
+// (deterministic: no random centres), then every pixel to its nearest centre. Mode per pixel (0 ..
+// kColourModes - 1; a mode may be empty); all 0 when the colours do not spread along any axis.
+// Modes are not joined here by their centres' distance: a blurred band between two colours is a
+// mode near both, and would chain them; alike parts are one object below (split_segment), and a
+// band is no part.
 std::vector<int> colour_modes(const std::vector<Eigen::Vector3d>& chroma) {
   const std::size_t step = (chroma.size() + kMaxModeSamples - 1) / kMaxModeSamples;
   std::vector<Eigen::Vector3d> sample;
@@ -149,22 +151,20 @@ std::vector<int> colour_modes(const std::vector<Eigen::Vector3d>& chroma) {
   for (std::size_t k = 0; k < sample.size(); ++k) t[k] = (sample[k] - mean).dot(axis);
   const auto [lo, hi] = std::minmax_element(t.begin(), t.end());
   if (!(*hi - *lo > 0.0)) return std::vector<int>(chroma.size(), 0);
-  cv::Mat data(n, 3, CV_32F), labels(n, 1, CV_32S), centres;
-  for (int k = 0; k < n; ++k) {
+  std::vector<std::array<float, 3>> data(sample.size());
+  std::vector<int> labels(sample.size());
+  for (std::size_t k = 0; k < sample.size(); ++k) {
     for (int e = 0; e < 3; ++e)
-      data.at<float>(k, e) = static_cast<float>(sample[static_cast<std::size_t>(k)](e));
-    labels.at<int>(k) = std::min(
-        kColourModes - 1,
-        static_cast<int>(kColourModes * (t[static_cast<std::size_t>(k)] - *lo) / (*hi - *lo)));
+      data[k][static_cast<std::size_t>(e)] = static_cast<float>(sample[k](e));
+    labels[k] =
+        std::min(kColourModes - 1, static_cast<int>(kColourModes * (t[k] - *lo) / (*hi - *lo)));
   }
-  cv::kmeans(data, kColourModes, labels,
-             cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, kKmeansIterations,
-                              kKmeansEpsilon),
-             1, cv::KMEANS_USE_INITIAL_LABELS, centres);
+  const std::vector<std::array<float, 3>> centres =
+      kmeans_from_labels(data, kColourModes, labels, kKmeansIterations, kKmeansEpsilon);
   std::vector<Eigen::Vector3d> centre(static_cast<std::size_t>(kColourModes));
-  for (int m = 0; m < kColourModes; ++m)
+  for (std::size_t m = 0; m < centre.size(); ++m)
     for (int e = 0; e < 3; ++e)
-      centre[static_cast<std::size_t>(m)](e) = static_cast<double>(centres.at<float>(m, e));
+      centre[m](e) = static_cast<double>(centres[m][static_cast<std::size_t>(e)]);
   std::vector<int> out(chroma.size(), 0);
   for (std::size_t k = 0; k < chroma.size(); ++k) {
     double best = std::numeric_limits<double>::infinity();
@@ -431,6 +431,105 @@ std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px, cons
 void keep_objects_connected(std::vector<int>& object, int n_objects,
                             const std::vector<std::uint32_t>& px, int width_px, int height_px) {
   keep_objects_connected(object, n_objects, px, box_of(px, width_px, height_px));
+}
+
+std::vector<std::array<float, 3>> kmeans_from_labels(
+    const std::vector<std::array<float, 3>>& points, int k, std::vector<int>& labels,
+    int max_iterations, double epsilon) {
+  using Centre = std::array<float, 3>;
+  const std::size_t n = points.size(), n_centres = static_cast<std::size_t>(std::max(k, 0));
+  if (k < 1 || n < n_centres)
+    throw std::invalid_argument("kmeans_from_labels: k must be 1 .. the number of points");
+  if (labels.size() != n)
+    throw std::invalid_argument("kmeans_from_labels: labels must hold one per point");
+  for (int l : labels)
+    if (l < 0 || l >= k)
+      throw std::invalid_argument("kmeans_from_labels: labels must be in 0 .. k - 1");
+  for (const Centre& p : points)
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+      throw std::invalid_argument("kmeans_from_labels: points must be finite");
+  // OpenCV's criteria: the squared epsilon; 2 .. 100 iterations (2 for one cluster).
+  const double epsilon2 = std::max(epsilon, 0.0) * std::max(epsilon, 0.0);
+  const int iterations = k == 1 ? 2 : std::min(std::max(max_iterations, 2), 100);
+  // hal::normL2Sqr_ on 3 floats: its SIMD blocks of 4 do not run; the float sum in order.
+  const auto dist2 = [](const Centre& a, const Centre& b) {
+    float d = 0.f;
+    for (std::size_t e = 0; e < 3; ++e) {
+      const float t = a[e] - b[e];
+      d += t * t;
+    }
+    return static_cast<double>(d);
+  };
+  std::vector<Centre> centres(n_centres), old(n_centres);
+  std::vector<int> count(n_centres);
+  std::vector<float> x(n), y(n), z(n), best(n);
+  for (std::size_t i = 0; i < n; ++i) x[i] = points[i][0], y[i] = points[i][1], z[i] = points[i][2];
+  for (int iter = 0;;) {
+    double max_shift = iter == 0 ? std::numeric_limits<double>::max() : 0.0;
+    std::swap(centres, old);
+    // The centres of the current labels: float sums in point order.
+    std::fill(centres.begin(), centres.end(), Centre{0.f, 0.f, 0.f});
+    std::fill(count.begin(), count.end(), 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t m = static_cast<std::size_t>(labels[i]);
+      for (std::size_t e = 0; e < 3; ++e) centres[m][e] += points[i][e];
+      ++count[m];
+    }
+    // An empty cluster takes the point of the largest cluster farthest from that one's centre
+    // (the last such point).
+    for (std::size_t m = 0; m < n_centres; ++m) {
+      if (count[m] != 0) continue;
+      std::size_t largest = 0;
+      for (std::size_t m1 = 1; m1 < n_centres; ++m1)
+        if (count[largest] < count[m1]) largest = m1;
+      const float scale = 1.f / static_cast<float>(count[largest]);
+      Centre base;
+      for (std::size_t e = 0; e < 3; ++e) base[e] = centres[largest][e] * scale;
+      double max_d = 0.0;
+      std::size_t farthest = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (static_cast<std::size_t>(labels[i]) != largest) continue;
+        const double d = dist2(points[i], base);
+        if (max_d <= d) max_d = d, farthest = i;
+      }
+      --count[largest];
+      ++count[m];
+      labels[farthest] = static_cast<int>(m);
+      for (std::size_t e = 0; e < 3; ++e) {
+        centres[largest][e] -= points[farthest][e];
+        centres[m][e] += points[farthest][e];
+      }
+    }
+    for (std::size_t m = 0; m < n_centres; ++m) {
+      const float scale = 1.f / static_cast<float>(count[m]);
+      for (std::size_t e = 0; e < 3; ++e) centres[m][e] *= scale;
+      if (iter > 0) {
+        double d = 0.0;
+        for (std::size_t e = 0; e < 3; ++e) {
+          const double t = static_cast<double>(centres[m][e] - old[m][e]);
+          d += t * t;
+        }
+        max_shift = std::max(max_shift, d);
+      }
+    }
+    // The last iteration keeps its labels (OpenCV only measures the distances then).
+    if (++iter == iterations || max_shift <= epsilon2) break;
+    // Each point to its nearest centre, the first on a tie (OpenCV's `min_dist > dist` from
+    // DBL_MAX: for distances that are not NaN, the same as starting from centre 0's), one centre
+    // at a time over the points (a loop the compiler vectorises).
+    for (std::size_t m = 0; m < n_centres; ++m) {
+      const float cx = centres[m][0], cy = centres[m][1], cz = centres[m][2];
+      const int label = static_cast<int>(m);
+      for (std::size_t i = 0; i < n; ++i) {
+        const float tx = x[i] - cx, ty = y[i] - cy, tz = z[i] - cz;
+        const float d = tx * tx + ty * ty + tz * tz;  // = normL2Sqr_'s 0 + tx^2 + ...: tx^2 >= +0
+        const bool nearer = m == 0 || d < best[i];
+        best[i] = nearer ? d : best[i];
+        labels[i] = nearer ? label : labels[i];
+      }
+    }
+  }
+  return centres;
 }
 
 int split_colour_modes(std::vector<int>& labels, const RgbImage& rgb, const TableGeometry& table,

@@ -2,6 +2,7 @@
 // Internal pieces of the perception module shared between its .cpp files (not installed API).
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -551,6 +552,21 @@ struct ColourCutObject {
     return segment == o.segment && label == o.label;
   }
 };
+
+// cv::kmeans on 3-D float points with cv::KMEANS_USE_INITIAL_LABELS, one attempt and the
+// criteria COUNT + EPS (max_iterations, epsilon), operation for operation in the same float and
+// double arithmetic and order as OpenCV 4.6 (modules/core/src/kmeans.cpp: centres as the float
+// sums of their points in point order times 1.f / count, an empty cluster taking the point of the
+// largest one farthest from its centre, the shift test on the squared largest centre move, the
+// last centres from the last assignment; hal::normL2Sqr_'s float sum for 3 dimensions), so its
+// labels and centres are bit for bit OpenCV's (test: SpeedHelpers.KmeansFromLabelsIsCvKmeans),
+// without the per-point distance calls and the thread dispatch of every iteration (a third of
+// the instructions on the real frames; docs/perception.md, "Speed, session 10:
+// split_colour_modes"). `labels`: one per point in 0 .. k - 1 on entry, the final assignment on
+// return. Returns the k centres. Needs finite points, at least k of them (cv::kmeans: k points).
+std::vector<std::array<float, 3>> kmeans_from_labels(
+    const std::vector<std::array<float, 3>>& points, int k, std::vector<int>& labels,
+    int max_iterations, double epsilon);
 
 // A segment with what the merge and filter stages need: pixels (ascending), image box (u_min,
 // v_min, u_max, v_max), top height above the table, visible area, footprint hull on the table and

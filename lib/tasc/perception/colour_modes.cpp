@@ -191,10 +191,9 @@ std::pair<std::vector<std::uint32_t>, double> largest_piece(const std::vector<st
   int best = 1;
   for (int c = 2; c < n; ++c)
     if (stats.at<int>(c, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) best = c;
-  std::vector<std::uint32_t> out;
+  std::vector<std::uint32_t> out;  // ascending: full() grows with the box index
   for (int j = 0; j < b.w * b.h; ++j)
     if (comp.ptr<int>()[j] == best) out.push_back(b.full(j));
-  std::sort(out.begin(), out.end());
   return {out, static_cast<double>(out.size()) / static_cast<double>(count)};
 }
 
@@ -203,17 +202,17 @@ std::pair<std::vector<std::uint32_t>, double> largest_piece(const std::vector<st
 // wall seen obliquely is a thin crescent whose feet lie on its lid's outline, half of them just
 // outside the lid's hull (table_a's meat can, table_d's small container: "Real captures",
 // session 9).
-double feet_inside(const PixelCluster& part, const PixelCluster& other, const TableGeometry& t,
-                   double tolerance_m) {
+double feet_inside(const std::vector<std::uint32_t>& part, const PixelCluster& other,
+                   const TableGeometry& t, double tolerance_m) {
   if (other.footprint.size() < 3) return 0.0;
   std::vector<cv::Point2f> hull;
   hull.reserve(other.footprint.size());
   for (const Eigen::Vector2d& h : other.footprint)
     hull.emplace_back(static_cast<float>(h.x()), static_cast<float>(h.y()));
-  const std::size_t step = std::max<std::size_t>(1, part.pixels.size() / kFootSamples);
+  const std::size_t step = std::max<std::size_t>(1, part.size() / kFootSamples);
   std::size_t inside = 0, tested = 0;
-  for (std::size_t i = 0; i < part.pixels.size(); i += step, ++tested) {
-    const Eigen::Vector2d f = t.on_table(part.pixels[i]);
+  for (std::size_t i = 0; i < part.size(); i += step, ++tested) {
+    const Eigen::Vector2d f = t.on_table(part[i]);
     const double d = cv::pointPolygonTest(
         hull, cv::Point2f(static_cast<float>(f.x()), static_cast<float>(f.y())), true);
     inside += d >= -tolerance_m ? 1 : 0;
@@ -227,11 +226,13 @@ double area_of(const std::vector<std::uint32_t>& px, const TableGeometry& t) {
   return a;
 }
 
-// A colour's part of a segment: its largest piece (as a cluster: footprint, pixels) and that
-// piece's core, the piece eroded by one pixel (off the blurred colour boundary: the colour image
-// is blurred over a pixel or two), with its chromaticities and their per-channel median.
+// A colour's part of a segment: its largest piece (pixels; as a cluster, footprint and all, only
+// when a pair's feet are tested: piece_cluster) and that piece's core, the piece eroded by one
+// pixel (off the blurred colour boundary: the colour image is blurred over a pixel or two), with
+// its chromaticities and their per-channel median.
 struct Part {
-  PixelCluster piece;
+  std::vector<std::uint32_t> pixels;
+  std::optional<PixelCluster> piece;
   std::vector<int> core;  // box-local indices
   std::vector<Eigen::Vector3d> chroma;
   Eigen::Vector3d median = Eigen::Vector3d::Zero();
@@ -245,7 +246,7 @@ double median_of(std::vector<double> v) {
 
 // The part of colour m, or nullopt when the colour has no core.
 std::optional<Part> part_of(const std::vector<std::uint32_t>& piece, const RgbImage& rgb, int black,
-                            const SegmentBox& b, const TableGeometry& t) {
+                            const SegmentBox& b) {
   cv::Mat mask(b.h, b.w, CV_8U, cv::Scalar(0));
   for (std::uint32_t p : piece) mask.ptr<std::uint8_t>()[b.local(p)] = 1;
   cv::erode(mask, mask, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
@@ -261,8 +262,13 @@ std::optional<Part> part_of(const std::vector<std::uint32_t>& piece, const RgbIm
     for (std::size_t k = 0; k < part.chroma.size(); ++k) channel[k] = part.chroma[k](e);
     part.median(e) = median_of(channel);
   }
-  part.piece = cluster_of(piece, t);
+  part.pixels = piece;
   return part;
+}
+
+const PixelCluster& piece_cluster(Part& p, const TableGeometry& t) {
+  if (!p.piece) p.piece = cluster_of(p.pixels, t);
+  return *p.piece;
 }
 
 // The robust spread (1.4826 x the median absolute deviation: a normal distribution's sigma) of a
@@ -355,16 +361,18 @@ std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px, cons
     const auto [piece, share] = largest_piece(px, mode, m, b);
     if (piece.empty()) continue;
     const double area = area_of(piece, t);
-    std::optional<Part> part = part_of(piece, rgb, black, b, t);
+    // The core only for a piece that can be a part (speed).
+    std::optional<Part> part = share >= o.colour_mode_coherence && area >= o.min_visible_area_m2
+                                   ? part_of(piece, rgb, black, b)
+                                   : std::nullopt;
     spdlog::debug(
         "split_colour_modes: segment {} ({} px, box u {}..{} v {}..{}): colour {}: largest piece "
         "{} px ({:.2f} of the colour), {:.1f} cm2, core {} px, median chroma ({:.1f} {:.1f} "
-        "{:.1f})",
+        "{:.1f}){}",
         s, px.size(), b.u0, b.u0 + b.w - 1, b.v0, b.v0 + b.h - 1, m, piece.size(), share,
         1e4 * area, part ? part->core.size() : 0, part ? part->median.x() : 0.0,
-        part ? part->median.y() : 0.0, part ? part->median.z() : 0.0);
-    if (part && share >= o.colour_mode_coherence && area >= o.min_visible_area_m2)
-      parts.push_back(std::move(*part));
+        part ? part->median.y() : 0.0, part ? part->median.z() : 0.0, part ? "" : ": no part");
+    if (part) parts.push_back(std::move(*part));
   }
   if (parts.size() < 2) return {};
   // Parts apart: different colours (medians more than surface_colour_min_difference apart, each
@@ -374,13 +382,17 @@ std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px, cons
   Groups together(n_parts);
   for (int i = 0; i < n_parts; ++i)
     for (int j = i + 1; j < n_parts; ++j) {
-      const Part &a = parts[static_cast<std::size_t>(i)], &c = parts[static_cast<std::size_t>(j)];
+      Part &a = parts[static_cast<std::size_t>(i)], &c = parts[static_cast<std::size_t>(j)];
       const auto [d, ashman_d] = separation(a, c);
-      const double a_in_c = feet_inside(a.piece, c.piece, t, o.merge_gap_m),
-                   c_in_a = feet_inside(c.piece, a.piece, t, o.merge_gap_m);
-      const bool apart = d > o.surface_colour_min_difference &&
-                         ashman_d > o.colour_mode_min_separation &&
-                         a_in_c <= o.colour_mode_max_overlap && c_in_a <= o.colour_mode_max_overlap;
+      const bool colours_apart =
+          d > o.surface_colour_min_difference && ashman_d > o.colour_mode_min_separation;
+      // The feet (footprint hulls) only for different colours (speed); -1 when not tested.
+      const double a_in_c =
+          colours_apart ? feet_inside(a.pixels, piece_cluster(c, t), t, o.merge_gap_m) : -1.0;
+      const double c_in_a =
+          colours_apart ? feet_inside(c.pixels, piece_cluster(a, t), t, o.merge_gap_m) : -1.0;
+      const bool apart = colours_apart && a_in_c <= o.colour_mode_max_overlap &&
+                         c_in_a <= o.colour_mode_max_overlap;
       spdlog::debug(
           "split_colour_modes: segment {}: parts {} and {}: chroma {:.1f} apart, Ashman's D "
           "{:.1f}, feet inside the other {:.2f} / {:.2f}: {}",

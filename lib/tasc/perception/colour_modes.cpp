@@ -186,11 +186,14 @@ std::pair<std::vector<std::uint32_t>, double> largest_piece(const std::vector<st
   for (std::size_t k = 0; k < px.size(); ++k)
     if (mode[k] == m) mask.ptr<std::uint8_t>()[b.local(px[k])] = 1, ++count;
   if (count == 0) return {{}, 0.0};
-  cv::Mat stats, centroids;
-  const int n = cv::connectedComponentsWithStats(mask, comp, stats, centroids, 8, CV_32S);
+  // The components' sizes counted here: connectedComponentsWithStats' bounding boxes and
+  // centroids are not needed (speed; the same labels).
+  const int n = cv::connectedComponents(mask, comp, 8, CV_32S);
+  std::vector<int> size(static_cast<std::size_t>(n), 0);
+  for (int j = 0; j < b.w * b.h; ++j) ++size[static_cast<std::size_t>(comp.ptr<int>()[j])];
   int best = 1;
   for (int c = 2; c < n; ++c)
-    if (stats.at<int>(c, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) best = c;
+    if (size[static_cast<std::size_t>(c)] > size[static_cast<std::size_t>(best)]) best = c;
   std::vector<std::uint32_t> out;  // ascending: full() grows with the box index
   for (int j = 0; j < b.w * b.h; ++j)
     if (comp.ptr<int>()[j] == best) out.push_back(b.full(j));
@@ -356,8 +359,18 @@ std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px, cons
   const SegmentBox b = box_of(px, rgb.width_px, rgb.height_px);
   // The parts: each colour's largest piece, when it holds colour_mode_coherence of the colour
   // (print is scattered) and is an object's size.
+  // A colour of less than min_visible_area_m2 has no part (its largest piece has less; the areas
+  // summed in the same pixel order), and a segment without two other colours stays whole (speed:
+  // no components).
+  std::array<double, kColourModes> colour_area{};
+  for (std::size_t k = 0; k < px.size(); ++k)
+    colour_area[static_cast<std::size_t>(mode[k])] += t.area_m2(px[k]);
+  if (std::count_if(colour_area.begin(), colour_area.end(),
+                    [&](double a) { return !(a < o.min_visible_area_m2); }) < 2)
+    return {};
   std::vector<Part> parts;
   for (int m = 0; m < kColourModes; ++m) {
+    if (colour_area[static_cast<std::size_t>(m)] < o.min_visible_area_m2) continue;
     const auto [piece, share] = largest_piece(px, mode, m, b);
     if (piece.empty()) continue;
     const double area = area_of(piece, t);

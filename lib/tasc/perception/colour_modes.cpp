@@ -310,13 +310,14 @@ void keep_objects_connected(std::vector<int>& object, int n_objects,
   cv::Mat of(b.h, b.w, CV_32S, cv::Scalar(-1));
   for (std::size_t k = 0; k < px.size(); ++k) of.ptr<int>()[b.local(px[k])] = object[k];
   for (int g = 0; g < n_objects; ++g) {
-    cv::Mat mask = of == g, comp, stats, centroids;
-    const int n = cv::connectedComponentsWithStats(mask, comp, stats, centroids, 8, CV_32S);
+    cv::Mat mask = of == g, comp;
+    const int n = cv::connectedComponents(mask, comp, 8, CV_32S);  // sizes counted (speed)
     if (n <= 2) continue;
+    std::vector<int> size(static_cast<std::size_t>(n), 0);
+    for (int j = 0; j < b.w * b.h; ++j) ++size[static_cast<std::size_t>(comp.ptr<int>()[j])];
     int largest = 1;
     for (int c = 2; c < n; ++c)
-      if (stats.at<int>(c, cv::CC_STAT_AREA) > stats.at<int>(largest, cv::CC_STAT_AREA))
-        largest = c;
+      if (size[static_cast<std::size_t>(c)] > size[static_cast<std::size_t>(largest)]) largest = c;
     // Per piece, its contact pairs with every other object.
     std::vector<std::vector<int>> pairs(static_cast<std::size_t>(n),
                                         std::vector<int>(static_cast<std::size_t>(n_objects), 0));

@@ -176,6 +176,19 @@ std::vector<int> colour_modes(const std::vector<Eigen::Vector3d>& chroma) {
   return out;
 }
 
+// The 8-connected components of a 0/1 mask (cv::connectedComponents' labels, 0 the background,
+// into `comp`): their number with the background, and the label of the largest, the first on a
+// tie (0 for an empty mask). The sizes are counted here, and only for more than one component:
+// connectedComponentsWithStats' boxes and centroids are not needed (speed; the same labels).
+std::pair<int, int> largest_component(const cv::Mat& mask, cv::Mat& comp) {
+  const int n = cv::connectedComponents(mask, comp, 8, CV_32S);
+  if (n <= 2) return {n, n - 1};
+  std::vector<int> size(static_cast<std::size_t>(n), 0);
+  const int* c = comp.ptr<int>();
+  for (std::size_t j = 0; j < comp.total(); ++j) ++size[static_cast<std::size_t>(c[j])];
+  return {n, static_cast<int>(std::max_element(size.begin() + 1, size.end()) - size.begin())};
+}
+
 // One colour's largest 8-connected piece in the segment's box: its pixels (ascending) and the
 // share of the colour's pixels it holds.
 std::pair<std::vector<std::uint32_t>, double> largest_piece(const std::vector<std::uint32_t>& px,
@@ -186,14 +199,7 @@ std::pair<std::vector<std::uint32_t>, double> largest_piece(const std::vector<st
   for (std::size_t k = 0; k < px.size(); ++k)
     if (mode[k] == m) mask.ptr<std::uint8_t>()[b.local(px[k])] = 1, ++count;
   if (count == 0) return {{}, 0.0};
-  // The components' sizes counted here: connectedComponentsWithStats' bounding boxes and
-  // centroids are not needed (speed; the same labels).
-  const int n = cv::connectedComponents(mask, comp, 8, CV_32S);
-  std::vector<int> size(static_cast<std::size_t>(n), 0);
-  for (int j = 0; j < b.w * b.h; ++j) ++size[static_cast<std::size_t>(comp.ptr<int>()[j])];
-  int best = 1;
-  for (int c = 2; c < n; ++c)
-    if (size[static_cast<std::size_t>(c)] > size[static_cast<std::size_t>(best)]) best = c;
+  const int best = largest_component(mask, comp).second;
   std::vector<std::uint32_t> out;  // ascending: full() grows with the box index
   for (int j = 0; j < b.w * b.h; ++j)
     if (comp.ptr<int>()[j] == best) out.push_back(b.full(j));
@@ -311,13 +317,8 @@ void keep_objects_connected(std::vector<int>& object, int n_objects,
   for (std::size_t k = 0; k < px.size(); ++k) of.ptr<int>()[b.local(px[k])] = object[k];
   for (int g = 0; g < n_objects; ++g) {
     cv::Mat mask = of == g, comp;
-    const int n = cv::connectedComponents(mask, comp, 8, CV_32S);  // sizes counted (speed)
+    const auto [n, largest] = largest_component(mask, comp);
     if (n <= 2) continue;
-    std::vector<int> size(static_cast<std::size_t>(n), 0);
-    for (int j = 0; j < b.w * b.h; ++j) ++size[static_cast<std::size_t>(comp.ptr<int>()[j])];
-    int largest = 1;
-    for (int c = 2; c < n; ++c)
-      if (size[static_cast<std::size_t>(c)] > size[static_cast<std::size_t>(largest)]) largest = c;
     // Per piece, its contact pairs with every other object.
     std::vector<std::vector<int>> pairs(static_cast<std::size_t>(n),
                                         std::vector<int>(static_cast<std::size_t>(n_objects), 0));

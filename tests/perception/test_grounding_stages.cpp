@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <set>
+#include <string>
 #include <tuple>
 
 #include <Eigen/SVD>
@@ -1332,6 +1333,45 @@ TEST(GroundingStages, ColourModesKeepEachCutObjectOnePieceJoiningStraysToTheirMo
   std::vector<int> same = regions;
   pd::keep_objects_connected(same, 3, segment, kW, kH);
   EXPECT_EQ(same, regions);
+}
+
+// keep_objects_connected's checks on what a caller gives it (split_colour_modes' own call
+// passes them by construction): each throw names the field and the value, and an empty segment
+// returns without work (its box would be empty: cv::Mat of negative size).
+TEST(GroundingStages, KeepObjectsConnectedRejectsObjectsThatDoNotFitTheSegment) {
+  const auto thrown = [](const auto& call) -> std::string {
+    try {
+      call();
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "(nothing thrown)";
+  };
+  const auto contains = [](const std::string& text, const std::string& part) {
+    return text.find(part) != std::string::npos;
+  };
+  const std::vector<std::uint32_t> segment{px(1, 1), px(2, 1), px(3, 1)};
+  std::vector<int> object{0, 1};  // one short
+  std::string what = thrown([&] { pd::keep_objects_connected(object, 2, segment, kW, kH); });
+  EXPECT_TRUE(contains(what, "object holds 2 entries, px 3")) << what;
+  object = {0, 2, 1};  // object 2 of two
+  what = thrown([&] { pd::keep_objects_connected(object, 2, segment, kW, kH); });
+  EXPECT_TRUE(contains(what, "object[1] = 2 is outside 0 .. n_objects - 1 (2 objects)")) << what;
+  object = {0, 1, -1};
+  what = thrown([&] { pd::keep_objects_connected(object, 2, segment, kW, kH); });
+  EXPECT_TRUE(contains(what, "object[2] = -1")) << what;
+  object = {0, 1, 1};
+  const std::vector<std::uint32_t> outside{px(1, 1), px(2, 1), static_cast<std::uint32_t>(kW * kH)};
+  what = thrown([&] { pd::keep_objects_connected(object, 2, outside, kW, kH); });
+  EXPECT_TRUE(contains(what, "px[2] = " + std::to_string(kW * kH) + " is outside")) << what;
+  what = thrown([&] { pd::keep_objects_connected(object, 2, segment, 0, kH); });
+  EXPECT_TRUE(contains(what, "width_px 0")) << what;
+  // The same input, fitting: nothing thrown, nothing moved (each object one piece).
+  pd::keep_objects_connected(object, 2, segment, kW, kH);
+  EXPECT_EQ(object, (std::vector<int>{0, 1, 1}));
+  std::vector<int> none;
+  EXPECT_NO_THROW(pd::keep_objects_connected(none, 2, {}, kW, kH));
+  EXPECT_TRUE(none.empty());
 }
 
 TEST(GroundingStages, MergeAndAttachedPartsDoNotJoinWhatAColourCutParted) {

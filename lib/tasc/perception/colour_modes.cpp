@@ -19,6 +19,7 @@
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <stdexcept>
+#include <string>
 
 #include "tasc/perception/perception_internal.hpp"
 
@@ -457,6 +458,26 @@ std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px, cons
 
 void keep_objects_connected(std::vector<int>& object, int n_objects,
                             const std::vector<std::uint32_t>& px, int width_px, int height_px) {
+  if (object.size() != px.size())
+    throw std::invalid_argument("keep_objects_connected: object holds " +
+                                std::to_string(object.size()) + " entries, px " +
+                                std::to_string(px.size()) + ": one per pixel");
+  if (width_px < 1 || height_px < 1)
+    throw std::invalid_argument("keep_objects_connected: width_px " + std::to_string(width_px) +
+                                " x height_px " + std::to_string(height_px) + " is no image");
+  const std::size_t n_px = static_cast<std::size_t>(width_px) * static_cast<std::size_t>(height_px);
+  for (std::size_t k = 0; k < px.size(); ++k) {
+    if (object[k] < 0 || object[k] >= n_objects)
+      throw std::invalid_argument("keep_objects_connected: object[" + std::to_string(k) + "] = " +
+                                  std::to_string(object[k]) + " is outside 0 .. n_objects - 1 (" +
+                                  std::to_string(n_objects) + " objects)");
+    if (px[k] >= n_px)
+      throw std::invalid_argument("keep_objects_connected: px[" + std::to_string(k) +
+                                  "] = " + std::to_string(px[k]) + " is outside the " +
+                                  std::to_string(width_px) + " x " + std::to_string(height_px) +
+                                  " image");
+  }
+  if (px.empty()) return;
   keep_objects_connected(object, n_objects, px, box_of(px, width_px, height_px));
 }
 

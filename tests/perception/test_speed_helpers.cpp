@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -389,17 +390,49 @@ TEST(SpeedHelpers, KmeansFromLabelsIsCvKmeans) {
             << "trial " << trial << " centre " << m;
   }
   EXPECT_GT(empty_starts, 10);  // the empty-cluster step ran
+}
 
+// kmeans_from_labels' checks: each throw names the field and the values (k, the number of points,
+// the offending index).
+TEST(SpeedHelpers, KmeansFromLabelsNamesTheFieldAndTheValues) {
+  const auto thrown = [](const auto& call) -> std::string {
+    try {
+      call();
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "(nothing thrown)";
+  };
+  const auto contains = [](const std::string& text, const std::string& part) {
+    return text.find(part) != std::string::npos;
+  };
+  const std::vector<std::array<float, 3>> two{{0.f, 0.f, 0.f}, {1.f, 1.f, 1.f}};
   std::vector<int> labels{0, 1};
-  EXPECT_THROW(pd::kmeans_from_labels({{0.f, 0.f, 0.f}, {1.f, 1.f, 1.f}}, 3, labels, 10, 0.1),
-               std::invalid_argument);
+  std::string what = thrown([&] { pd::kmeans_from_labels(two, 3, labels, 10, 0.1); });
+  EXPECT_TRUE(contains(what, "k = 3") && contains(what, "n = 2")) << what;
+  what = thrown([&] { pd::kmeans_from_labels(two, 0, labels, 10, 0.1); });
+  EXPECT_TRUE(contains(what, "k = 0")) << what;
+  labels = {0, 1, 1};
+  what = thrown([&] { pd::kmeans_from_labels(two, 2, labels, 10, 0.1); });
+  EXPECT_TRUE(contains(what, "labels holds 3 entries, points 2")) << what;
+  labels = {0};
+  what = thrown([&] { pd::kmeans_from_labels(two, 2, labels, 10, 0.1); });
+  EXPECT_TRUE(contains(what, "labels holds 1 entries, points 2")) << what;
   labels = {0, 3};
-  EXPECT_THROW(pd::kmeans_from_labels({{0.f, 0.f, 0.f}, {1.f, 1.f, 1.f}}, 2, labels, 10, 0.1),
-               std::invalid_argument);
+  what = thrown([&] { pd::kmeans_from_labels(two, 2, labels, 10, 0.1); });
+  EXPECT_TRUE(contains(what, "labels[1] = 3") && contains(what, "k = 2")) << what;
+  labels = {-1, 0};
+  what = thrown([&] { pd::kmeans_from_labels(two, 2, labels, 10, 0.1); });
+  EXPECT_TRUE(contains(what, "labels[0] = -1")) << what;
   labels = {0, 1};
-  EXPECT_THROW(
-      pd::kmeans_from_labels({{0.f, std::nanf(""), 0.f}, {1.f, 1.f, 1.f}}, 2, labels, 10, 0.1),
-      std::invalid_argument);
+  what = thrown([&] {
+    pd::kmeans_from_labels({{0.f, 0.f, 0.f}, {1.f, std::nanf(""), 1.f}}, 2, labels, 10, 0.1);
+  });
+  EXPECT_TRUE(contains(what, "points[1][1]") && contains(what, "not finite")) << what;
+  // Fitting input: no throw, the two points their own centres.
+  labels = {0, 1};
+  EXPECT_EQ(pd::kmeans_from_labels(two, 2, labels, 10, 0.1), two);
+  EXPECT_EQ(labels, (std::vector<int>{0, 1}));
 }
 
 }  // namespace

@@ -481,21 +481,43 @@ void keep_objects_connected(std::vector<int>& object, int n_objects,
   keep_objects_connected(object, n_objects, px, box_of(px, width_px, height_px));
 }
 
+// cv::kmeans's iterations rewritten (perception_internal.hpp says which). Its gate is the
+// bit-exact test against cv::kmeans itself (SpeedHelpers.KmeansFromLabelsIsCvKmeans,
+// tests/perception/test_speed_helpers.cpp: labels and centres == on 300 random sets): it mirrors
+// OpenCV 4.6's modules/core/src/kmeans.cpp, so an OpenCV upgrade that changes that arithmetic
+// fails that test first, before any answer moves. It relies on no floating-point contraction
+// (no FMA: this file is built with -ffp-contract=off, and x86-64 without -march has none).
+// Why not cv::kmeans under cv::setNumThreads(1): that drops the thread dispatch, not the cost,
+// since each point's distance to each centre is still an hal::normL2Sqr_ call (measured,
+// callgrind, 10 sets of 2,000-4,096 quantised chromaticities, k 4, 20 iterations: cv::kmeans
+// under setNumThreads(1) 84.1 M instructions, 1.14 M normL2Sqr_ calls and 110 parallel_for_ run
+// in place; this function 23.0 M; docs/perception.md, "Speed, session 10: split_colour_modes"),
+// and setNumThreads changes OpenCV's global state for the whole process (every other parallel
+// OpenCV call of a caller's, e.g. cv::Canny).
 std::vector<std::array<float, 3>> kmeans_from_labels(
     const std::vector<std::array<float, 3>>& points, int k, std::vector<int>& labels,
     int max_iterations, double epsilon) {
   using Centre = std::array<float, 3>;
   const std::size_t n = points.size(), n_centres = static_cast<std::size_t>(std::max(k, 0));
   if (k < 1 || n < n_centres)
-    throw std::invalid_argument("kmeans_from_labels: k must be 1 .. the number of points");
+    throw std::invalid_argument("kmeans_from_labels: k = " + std::to_string(k) +
+                                " must be 1 .. the number of points (n = " + std::to_string(n) +
+                                ")");
   if (labels.size() != n)
-    throw std::invalid_argument("kmeans_from_labels: labels must hold one per point");
-  for (int l : labels)
-    if (l < 0 || l >= k)
-      throw std::invalid_argument("kmeans_from_labels: labels must be in 0 .. k - 1");
-  for (const Centre& p : points)
-    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
-      throw std::invalid_argument("kmeans_from_labels: points must be finite");
+    throw std::invalid_argument("kmeans_from_labels: labels holds " +
+                                std::to_string(labels.size()) + " entries, points " +
+                                std::to_string(n) + ": one per point");
+  for (std::size_t i = 0; i < n; ++i)
+    if (labels[i] < 0 || labels[i] >= k)
+      throw std::invalid_argument("kmeans_from_labels: labels[" + std::to_string(i) +
+                                  "] = " + std::to_string(labels[i]) +
+                                  " is outside 0 .. k - 1 (k = " + std::to_string(k) + ")");
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t e = 0; e < 3; ++e)
+      if (!std::isfinite(points[i][e]))
+        throw std::invalid_argument("kmeans_from_labels: points[" + std::to_string(i) + "][" +
+                                    std::to_string(e) + "] = " + std::to_string(points[i][e]) +
+                                    " is not finite");
   // OpenCV's criteria: the squared epsilon; 2 .. 100 iterations (2 for one cluster).
   const double epsilon2 = std::max(epsilon, 0.0) * std::max(epsilon, 0.0);
   const int iterations = k == 1 ? 2 : std::min(std::max(max_iterations, 2), 100);

@@ -265,19 +265,24 @@ struct GroundingOptions {
   // segment whose pixels fall in colours (k-means on their chromaticities, 4 modes) is cut along
   // the colour boundary between two colours' largest connected pieces (parts) when each holds at
   // least colour_mode_coherence of its colour's pixels (print is scattered) and has at least
-  // min_visible_area_m2, their medians are more than surface_colour_min_difference apart and
-  // Ashman's D between them (their distance over their pooled robust spread along it, x sqrt 2)
-  // is above colour_mode_min_separation (two compact colours, not one spread of colours cut in
-  // two), and they stand side by side: at most colour_mode_max_overlap of either's feet (its
-  // pixels projected on the table) lie inside the other's footprint hull (a lid over its base, a
-  // cap on its bottle, a label's bands on one can are stacked: one object; feet within
-  // merge_gap_m of the hull count as inside, as an oblique wall's feet lie on its lid's outline).
-  // Each cut object is one connected piece (a smaller piece goes to the object it shares most
-  // 4-neighbour pairs with; one with no such pair stays), and merge_pieces and join_attached_parts
-  // do not join the objects of one cut again (the later joins do not look at the cut). On by
-  // default since session 9 (colour_mode_split): table_e's block apart from the container,
-  // table_a..d unchanged, the clutter set 139 of 143 (138 off); docs/perception.md, "Real
-  // captures", session 9.
+  // min_visible_area_m2, their cores' median chromaticities are more than
+  // surface_colour_min_difference apart and Ashman's D between them (their distance over their
+  // pooled robust spread along it, x sqrt 2) is above colour_mode_min_separation (two compact
+  // colours, not one spread of colours cut in two), and they stand side by side: at most
+  // colour_mode_max_overlap of either's feet (its pixels projected on the table) lie inside the
+  // other's footprint hull (a lid over its base, a cap on its bottle, a label's bands on one can
+  // are stacked: one object; feet within merge_gap_m of the hull count as inside, as an oblique
+  // wall's feet lie on its lid's outline). The parts' chromaticity is taken over the frame's
+  // black level (100 (c - k) / sum(c - k), k its 0.1 % quantile of the darkest channel; no dark
+  // offset), not the appearance cue's pixel_chroma (dark offset 30): a global gain or a haze
+  // does not move it (session 10); the k-means stays on pixel_chroma. Each cut object is one
+  // connected piece (a smaller piece goes to the object it shares most 4-neighbour pairs with;
+  // one with no such pair stays). merge_pieces (both rules), rejoin_crossed_pieces' stacked-piece
+  // step and join_attached_parts (a chain of joins too) do not join two objects of one cut again
+  // (PixelCluster::colour_cuts); join_hollow_insides, absorb_fragments and the support stages do
+  // not look at the cut. On by default since session 9 (colour_mode_split): table_e's block
+  // apart from the container, table_a..d unchanged, the clutter set 139 of 143 (138 off);
+  // docs/perception.md, "Real captures", sessions 9 and 10.
   bool colour_mode_split = true;
   double colour_mode_coherence = 0.8;
   double colour_mode_min_separation = 2.0;

@@ -537,7 +537,9 @@ int split_colour_modes(std::vector<int>& labels, const RgbImage& rgb, const Tabl
 // pixels in a width_px x height_px image; objects 0 .. n_objects - 1). Every 8-connected piece of
 // an object but its largest goes to the object it shares most 4-neighbour pixel pairs with (pairs
 // within the segment; a piece touching no other object stays), objects in order, each object's
-// pieces in order of their first pixel (row-major in the segment's box).
+// pieces in order of their first pixel (row-major in the segment's box). Throws
+// std::invalid_argument (naming the field and value) unless `object` holds one entry per pixel,
+// each in 0 .. n_objects - 1, and every pixel lies in the image; an empty `px` returns at once.
 void keep_objects_connected(std::vector<int>& object, int n_objects,
                             const std::vector<std::uint32_t>& px, int width_px, int height_px);
 
@@ -563,7 +565,8 @@ struct ColourCutObject {
 // without the per-point distance calls and the thread dispatch of every iteration (a third of
 // the instructions on the real frames; docs/perception.md, "Speed, session 10:
 // split_colour_modes"). `labels`: one per point in 0 .. k - 1 on entry, the final assignment on
-// return. Returns the k centres. Needs finite points, at least k of them (cv::kmeans: k points).
+// return. Returns the k centres. Needs finite points, at least k of them (cv::kmeans: k points);
+// throws std::invalid_argument naming k, the number of points or the offending index otherwise.
 std::vector<std::array<float, 3>> kmeans_from_labels(
     const std::vector<std::array<float, 3>>& points, int k, std::vector<int>& labels,
     int max_iterations, double epsilon);

@@ -2156,47 +2156,78 @@ TEST(GroundingStages, RejoinCrossedJoinsABoxCutByARodButNotTwoBoxes) {
             (std::vector<std::size_t>{160, 280, 280}));
 }
 
-TEST(GroundingStages, RejoinCrossedTakesAPieceStandingOnTheTopMadeWhole) {
+TEST(GroundingStages, RejoinedTopTakesAPieceStandingOnNeitherPartAlone) {
   // The rod-over-a-box scene of RejoinCrossedJoinsABoxCutByARodButNotTwoBoxes (box 5 cm, u 30..43
-  // and 48..61, v 30..49; rod 8 cm, u 44..47, v 20..59) with a peg (9 cm, u 50..53, v 36..41:
-  // 24 px) on the right part, a cluster of its own. Surface colours by hand; no RGB (no share
-  // test). The two parts join; the peg, of the box's colour, stands on the joined top by
-  // merge_pieces' stacked rule and joins it: 256 + 280 + 24 = 560 px. Of another colour, or with
-  // merge_contained off, it stays.
-  const auto sizes_after = [](double peg_chroma_b, bool merge_contained) {
-    const auto shape = [](int u, int v) {
-      if (in_rect(u, v, 44, 20, 47, 59)) return 1;
-      if (in_rect(u, v, 50, 36, 53, 41)) return 3;
-      if (in_rect(u, v, 30, 30, 43, 49)) return 0;
-      if (in_rect(u, v, 48, 30, 61, 49)) return 2;
-      return -1;
-    };
-    const PointCloud cloud = tasc::test::organized_cloud([&](int u, int v) {
-      const int k = shape(u, v);
-      return k < 0 ? kTableZ : kTableZ - (k == 1 ? 0.08 : k == 3 ? 0.09 : 0.05);
-    });
-    std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
-    for (int v = 0; v < kH; ++v)
-      for (int u = 0; u < kW; ++u) labels[px(u, v)] = shape(u, v);
-    const pd::TableGeometry t(cloud, table_plane(cloud), tasc::test::grid_camera());
+  // and 48..61, v 30..49; rod 8 cm, u 44..47, v 20..59) with a peg (9 cm, u 42..49, v 36..41:
+  // 48 px) across the seam, seen over the rod, a cluster of its own; and a second box (5 cm,
+  // u 70..85, v 30..49) that nothing crosses, with a peg of its own (9 cm, u 75..78, v 36..41:
+  // 24 px) inside its footprint. Surface colours by hand; no RGB (no share test). The two parts
+  // join (rejoin_crossed_pieces); the peg across the seam, of the box's colour, stands on the
+  // joined top by merge_pieces' stacked rule and joins it (join_pieces_on_rejoined_tops):
+  // 268 + 268 + 48 = 584 px. Of another colour, or with merge_contained off, it stays. The second
+  // box did not grow here, so its peg stays (merge_pieces decides on it, not this stage).
+  const auto shape = [](int u, int v) {
+    if (in_rect(u, v, 42, 36, 49, 41)) return 3;
+    if (in_rect(u, v, 44, 20, 47, 59)) return 1;
+    if (in_rect(u, v, 30, 30, 43, 49)) return 0;
+    if (in_rect(u, v, 48, 30, 61, 49)) return 2;
+    if (in_rect(u, v, 75, 36, 78, 41)) return 5;
+    if (in_rect(u, v, 70, 30, 85, 49)) return 4;
+    return -1;
+  };
+  const PointCloud cloud = tasc::test::organized_cloud([&](int u, int v) {
+    const int k = shape(u, v);
+    return k < 0 ? kTableZ : kTableZ - (k == 1 ? 0.08 : k == 3 || k == 5 ? 0.09 : 0.05);
+  });
+  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) labels[px(u, v)] = shape(u, v);
+  const pd::TableGeometry t(cloud, table_plane(cloud), tasc::test::grid_camera());
+  const GroundingOptions defaults;
+  // The stacked rule's precondition by hand: the share of a peg's points (camera x, y: the table
+  // is the plane z = kTableZ seen straight down) inside the axis-aligned rectangle of the given
+  // labels' points (each box part's footprint; both parts': the joined top's, one v range).
+  const auto share_inside = [&](int peg, std::initializer_list<int> under) {
+    Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e9), hi = -lo;
+    for (int i = 0; i < kW * kH; ++i)
+      for (int l : under)
+        if (labels[static_cast<std::size_t>(i)] == l) {
+          lo = lo.cwiseMin(cloud.points.col(i).head<2>());
+          hi = hi.cwiseMax(cloud.points.col(i).head<2>());
+        }
+    int inside = 0, n = 0;
+    for (int i = 0; i < kW * kH; ++i) {
+      if (labels[static_cast<std::size_t>(i)] != peg) continue;
+      const Eigen::Vector2d p = cloud.points.col(i).head<2>();
+      inside += (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all() ? 1 : 0;
+      ++n;
+    }
+    return static_cast<double>(inside) / n;
+  };
+  EXPECT_LT(share_inside(3, {0}), 0.5 * defaults.merge_footprint_fraction);
+  EXPECT_LT(share_inside(3, {2}), 0.5 * defaults.merge_footprint_fraction);
+  EXPECT_DOUBLE_EQ(share_inside(3, {0, 2}), 1.0);
+  EXPECT_DOUBLE_EQ(share_inside(5, {4}), 1.0);
+  const auto sizes_after = [&](double peg_chroma_b, bool merge_contained) {
     pd::ClusterSet set = pd::make_clusters(labels, t, 10);
-    EXPECT_EQ(set.clusters.size(), 4u);
+    EXPECT_EQ(set.clusters.size(), 6u);
     pd::SurfaceColour box, rod, peg;
     box.chroma = Eigen::Vector3d(50, 25, 25);
     rod.chroma = Eigen::Vector3d(25, 25, 50);
     peg.chroma = Eigen::Vector3d(50, 25, peg_chroma_b);
-    set.clusters[0].surface = box;
+    for (pd::PixelCluster& cl : set.clusters) cl.surface = box;  // labels 0..5 in order
     set.clusters[1].surface = rod;
-    set.clusters[2].surface = box;
     set.clusters[3].surface = peg;
     GroundingOptions o;
     o.merge_contained = merge_contained;
-    pd::rejoin_crossed_pieces(set.clusters, t, o);
+    const std::vector<std::uint8_t> grown = pd::rejoin_crossed_pieces(set.clusters, t, o);
+    EXPECT_EQ(grown, (std::vector<std::uint8_t>{1, 0, 0, 0, 0, 0}));  // the left part kept it
+    pd::join_pieces_on_rejoined_tops(set.clusters, grown, t, o);
     return sorted_sizes(set.clusters);
   };
-  EXPECT_EQ(sizes_after(25.0, true), (std::vector<std::size_t>{160, 560}));
-  EXPECT_EQ(sizes_after(50.0, true), (std::vector<std::size_t>{24, 160, 536}));
-  EXPECT_EQ(sizes_after(25.0, false), (std::vector<std::size_t>{24, 160, 536}));
+  EXPECT_EQ(sizes_after(25.0, true), (std::vector<std::size_t>{24, 136, 296, 584}));
+  EXPECT_EQ(sizes_after(50.0, true), (std::vector<std::size_t>{24, 48, 136, 296, 536}));
+  EXPECT_EQ(sizes_after(25.0, false), (std::vector<std::size_t>{24, 48, 136, 296, 536}));
 }
 
 TEST(GroundingStages, RejoinCrossedFragmentsJoinsACornerSeenPastTheRod) {

@@ -1313,6 +1313,17 @@ bool holds_colour_share(const PixelCluster& piece, const PixelCluster& big, cons
          kMinColourShare;
 }
 
+// merge_pieces' vetoes on a piece that stands on `whole` or is broken off it (also
+// join_pieces_on_rejoined_tops'): a colour-mode cut parted the two (apart_by_colour_cut), the
+// piece is the object whole stands on, not a piece of it, its top seen or hidden by whole
+// (is_support_of, occluded_support_of), or it is an object of another colour on whole
+// (holds_colour_share false).
+bool vetoed_piece(const PixelCluster& piece, const PixelCluster& whole, const TableGeometry& t,
+                  const GroundingOptions& o, const RgbImage* rgb) {
+  return apart_by_colour_cut(piece, whole) || is_support_of(piece, whole, t, o) ||
+         occluded_support_of(piece, whole, t, o) || !holds_colour_share(piece, whole, rgb, o);
+}
+
 }  // namespace
 
 void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
@@ -1339,12 +1350,6 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
                             .squaredNorm());
     return std::sqrt(best);
   };
-  auto stands_on = [&](const PixelCluster& piece, const PixelCluster& base) {
-    return stands_on_piece(piece, base, t, o);
-  };
-  auto holds_colour_of = [&](const PixelCluster& piece, const PixelCluster& big) {
-    return holds_colour_share(piece, big, rgb, o);
-  };
   // The smaller image box at least half inside the other: the piece is the cluster with fewer
   // pixels, but two halves of one object can have their pixel counts and box sizes in opposite
   // order (a bowl's front wall and inside after reassign_bleed_pixels gave the wall the bowl pixels
@@ -1370,13 +1375,11 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
     double into_gap_m = kInf;
     for (std::size_t j = 0; j < k; ++j) {
       PixelCluster& dst = clusters[j];
-      if (dst.pixels.empty() || apart_by_colour_cut(small, dst)) continue;
-      const bool st = stands_on(small, dst);
+      if (dst.pixels.empty()) continue;
+      const bool st = stands_on_piece(small, dst, t, o);
       std::optional<double> broken_gap_m;
       if (!st && !(broken_gap_m = broken_piece_gap_m(small, dst))) continue;
-      if (is_support_of(small, dst, t, o)) continue;        // the object it stands on, not a piece
-      if (occluded_support_of(small, dst, t, o)) continue;  // the same, its top hidden by it
-      if (!holds_colour_of(small, dst)) continue;           // an object of another colour on it
+      if (vetoed_piece(small, dst, t, o, rgb)) continue;
       // A piece standing on a cluster goes to the largest such one. A broken piece that several
       // clusters could hold (a sliver of one object's side wall that no seed reached, beside a
       // larger neighbour whose image box covers it) goes to the nearest in 3-D, the object it
@@ -1587,10 +1590,10 @@ bool crossed_between(const PixelCluster& pa, const PixelCluster& pb, double leve
 
 }  // namespace
 
-void rejoin_crossed_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
-                           const GroundingOptions& o, const RgbImage* rgb) {
-  if (!(o.crossed_gap_fraction > 0.0)) return;
-  std::vector<std::uint8_t> grown(clusters.size(), 0);  // rejoined here
+std::vector<std::uint8_t> rejoin_crossed_pieces(std::vector<PixelCluster>& clusters,
+                                                const TableGeometry& t, const GroundingOptions& o) {
+  std::vector<std::uint8_t> grown(clusters.size(), 0);
+  if (!(o.crossed_gap_fraction > 0.0)) return grown;
   // The two parts' tops are their 99th height percentiles (top_quantile_m), not their highest
   // readings: a part's edge next to a taller object holds a few of its mixed pixels (a peg block's
   // top beside its peg: highest reading 73 mm, 99th percentile 44 mm), which would put one top
@@ -1619,19 +1622,20 @@ void rejoin_crossed_pieces(std::vector<PixelCluster>& clusters, const TableGeome
       }
     }
   }
+  return grown;
+}
+
+void join_pieces_on_rejoined_tops(std::vector<PixelCluster>& clusters,
+                                  const std::vector<std::uint8_t>& grown, const TableGeometry& t,
+                                  const GroundingOptions& o, const RgbImage* rgb) {
   if (!o.merge_contained) return;
-  // A piece standing on a top made whole here (a peg block's peg, whose foot the crossing mug
-  // hides: its footprint is inside the block's only once both parts of the top are one cluster)
-  // joins it by merge_pieces' stacked rule, with its vetoes.
-  for (std::size_t r = 0; r < clusters.size(); ++r) {
+  for (std::size_t r = 0; r < clusters.size() && r < grown.size(); ++r) {
     if (!grown[r]) continue;
     for (std::size_t p = 0; p < clusters.size(); ++p) {
       PixelCluster& piece = clusters[p];
       PixelCluster& whole = clusters[r];
       if (p == r || piece.pixels.empty() || piece.pixels.size() >= whole.pixels.size() ||
-          apart_by_colour_cut(piece, whole) || !stands_on_piece(piece, whole, t, o) ||
-          is_support_of(piece, whole, t, o) || occluded_support_of(piece, whole, t, o) ||
-          !holds_colour_share(piece, whole, rgb, o))
+          !stands_on_piece(piece, whole, t, o) || vetoed_piece(piece, whole, t, o, rgb))
         continue;
       join_clusters(whole, piece);
     }

@@ -233,7 +233,9 @@ void ground_geometric(const Context& c, const CameraPlane& plane,
   if (o.merge_contained)
     merge_pieces(set.clusters, table, o, scene.rgb.rgb.empty() ? nullptr : &scene.rgb);
   join_hollow_insides(set.clusters, table, o);
-  rejoin_crossed_pieces(set.clusters, table, o, scene.rgb.rgb.empty() ? nullptr : &scene.rgb);
+  const std::vector<std::uint8_t> rejoined = rejoin_crossed_pieces(set.clusters, table, o);
+  join_pieces_on_rejoined_tops(set.clusters, rejoined, table, o,
+                               scene.rgb.rgb.empty() ? nullptr : &scene.rgb);
   absorb_fragments(set.clusters, set.fragments, table, o);
   if (o.object_split == ObjectSplit::kWatershedLccp)
     rejoin_crossed_fragments(set.clusters, set.fragments, table, o, scene.rgb);

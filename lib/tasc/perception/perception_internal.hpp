@@ -729,13 +729,23 @@ double seen_through_rim(const PixelCluster& inside, const PixelCluster& wall, do
 // part neither footprint covers; sampled on a 32 x 32 grid) is under its footprint or hidden from
 // the camera at their top height (TableGeometry::seen_beyond false): the two parts and the strip
 // the crossing object covers or hides would be one convex surface, and no free space seen between
-// them. Repeated until nothing joins; the larger part keeps the merged cluster. 0 = off.
-// Then a cluster that stands on a top made whole here (merge_pieces' stacked rule and its
-// vetoes: is_support_of, occluded_support_of, the colour share; `rgb` for the share, none: no
-// share test) joins it: its footprint lies inside that top's only now (a peg whose foot the
-// crossing object hides). Only when merge_contained.
-void rejoin_crossed_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& table,
-                           const GroundingOptions& options, const RgbImage* rgb = nullptr);
+// them. Repeated until nothing joins; the larger part keeps the merged cluster. 0 = off. Returns,
+// per cluster, 1 when it grew here (join_pieces_on_rejoined_tops' input).
+std::vector<std::uint8_t> rejoin_crossed_pieces(std::vector<PixelCluster>& clusters,
+                                                const TableGeometry& table,
+                                                const GroundingOptions& options);
+
+// 4a'. Pieces on rejoined tops (right after rejoin_crossed_pieces): a smaller cluster that
+// stands on a top rejoin_crossed_pieces made whole (`grown`: its return) joins it by
+// merge_pieces' stacked rule and its vetoes (apart_by_colour_cut, is_support_of,
+// occluded_support_of, the colour share; `rgb` for the share, none: no share test): its
+// footprint lies inside that top's only now (a peg block's peg, whose foot the crossing mug
+// hides, stands on neither part alone). Tops in cluster order, pieces in cluster order; a
+// cluster that did not grow takes nothing here (merge_pieces saw it). Only when merge_contained.
+void join_pieces_on_rejoined_tops(std::vector<PixelCluster>& clusters,
+                                  const std::vector<std::uint8_t>& grown,
+                                  const TableGeometry& table, const GroundingOptions& options,
+                                  const RgbImage* rgb = nullptr);
 
 // 4b. Support heights: a cluster whose footprint centroid lies inside a lower cluster's footprint,
 // that touches it in the image where that cluster is flat at its top (median height of its

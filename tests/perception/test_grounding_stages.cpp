@@ -2156,6 +2156,44 @@ TEST(GroundingStages, RejoinCrossedJoinsABoxCutByARodButNotTwoBoxes) {
             (std::vector<std::size_t>{160, 280, 280}));
 }
 
+TEST(GroundingStages, RejoinCrossedDoesNotJoinWhatAColourCutParted) {
+  // The rod-over-a-box scene of RejoinCrossedJoinsABoxCutByARodButNotTwoBoxes (box 5 cm, u 30..43
+  // and 48..61, v 30..49; rod 8 cm, u 44..47, v 20..59), both parts of the box's surface colour.
+  // When split_colour_modes made the two parts two objects of one segment (cut 5, given to
+  // make_clusters per label), they are two objects by their colours and stay apart, though the
+  // rod covers the gap; without a cut, or with two different cuts, they join.
+  const auto shape = [](int u, int v) {
+    if (in_rect(u, v, 44, 20, 47, 59)) return 1;
+    if (in_rect(u, v, 30, 30, 43, 49)) return 0;
+    if (in_rect(u, v, 48, 30, 61, 49)) return 2;
+    return -1;
+  };
+  const PointCloud cloud = tasc::test::organized_cloud([&](int u, int v) {
+    const int k = shape(u, v);
+    return k < 0 ? kTableZ : kTableZ - (k == 1 ? 0.08 : 0.05);
+  });
+  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) labels[px(u, v)] = shape(u, v);
+  const pd::TableGeometry t(cloud, table_plane(cloud), tasc::test::grid_camera());
+  const auto sizes_after = [&](const std::vector<int>& cut_per_label) {
+    pd::ClusterSet set = pd::make_clusters(labels, t, 10, &cut_per_label);
+    EXPECT_EQ(set.clusters.size(), 3u);
+    pd::SurfaceColour box, rod;
+    box.chroma = Eigen::Vector3d(50, 25, 25);
+    rod.chroma = Eigen::Vector3d(25, 25, 50);
+    set.clusters[0].surface = box;
+    set.clusters[1].surface = rod;
+    set.clusters[2].surface = box;
+    const GroundingOptions o;
+    pd::rejoin_crossed_pieces(set.clusters, t, o);
+    return sorted_sizes(set.clusters);
+  };
+  EXPECT_EQ(sizes_after({5, -1, 5}), (std::vector<std::size_t>{160, 280, 280}));
+  EXPECT_EQ(sizes_after({-1, -1, -1}), (std::vector<std::size_t>{160, 560}));
+  EXPECT_EQ(sizes_after({5, -1, 6}), (std::vector<std::size_t>{160, 560}));
+}
+
 TEST(GroundingStages, RejoinedTopTakesAPieceStandingOnNeitherPartAlone) {
   // The rod-over-a-box scene of RejoinCrossedJoinsABoxCutByARodButNotTwoBoxes (box 5 cm, u 30..43
   // and 48..61, v 30..49; rod 8 cm, u 44..47, v 20..59) with a peg (9 cm, u 42..49, v 36..41:

@@ -1609,8 +1609,8 @@ std::vector<std::uint8_t> rejoin_crossed_pieces(std::vector<PixelCluster>& clust
         PixelCluster& pa = clusters[a];
         PixelCluster& pb = clusters[b];
         if (pa.pixels.empty() || pb.pixels.empty() || !pa.surface || !pb.surface ||
-            pa.footprint.size() < 3 || pb.footprint.size() < 3 || distinct_appearance(pa, pb, o) ||
-            std::abs(level_m[a] - level_m[b]) > o.min_height_m)
+            pa.footprint.size() < 3 || pb.footprint.size() < 3 || apart_by_colour_cut(pa, pb) ||
+            distinct_appearance(pa, pb, o) || std::abs(level_m[a] - level_m[b]) > o.min_height_m)
           continue;
         if (!crossed_between(pa, pb, level_m[a], level_m[b], clusters, t, o)) continue;
         const bool a_keeps = pa.pixels.size() >= pb.pixels.size();

@@ -729,8 +729,9 @@ double seen_through_rim(const PixelCluster& inside, const PixelCluster& wall, do
 // part neither footprint covers; sampled on a 32 x 32 grid) is under its footprint or hidden from
 // the camera at their top height (TableGeometry::seen_beyond false): the two parts and the strip
 // the crossing object covers or hides would be one convex surface, and no free space seen between
-// them. Repeated until nothing joins; the larger part keeps the merged cluster. 0 = off. Returns,
-// per cluster, 1 when it grew here (join_pieces_on_rejoined_tops' input).
+// them. Two clusters apart_by_colour_cut stay apart (two objects by their colours). Repeated
+// until nothing joins; the larger part keeps the merged cluster. 0 = off. Returns, per cluster, 1
+// when it grew here (join_pieces_on_rejoined_tops' input).
 std::vector<std::uint8_t> rejoin_crossed_pieces(std::vector<PixelCluster>& clusters,
                                                 const TableGeometry& table,
                                                 const GroundingOptions& options);

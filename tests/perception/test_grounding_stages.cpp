@@ -2280,7 +2280,10 @@ TEST(GroundingStages, RejoinCrossedFragmentsJoinsACornerSeenPastTheRod) {
     std::vector<std::size_t> sizes;
     std::size_t fragment_px = 0;  // the strip's pixels still a fragment after the stage
   };
-  const auto run = [&](int right_u0, Rgb strip_rgb, int min_seed_px) {
+  // `cut_per_label` (when given, to make_clusters): the segment a colour-mode cut made each label
+  // from (-1 none).
+  const auto run = [&](int right_u0, Rgb strip_rgb, int min_seed_px,
+                       const std::vector<int>* cut_per_label = nullptr) {
     const auto shape = [=](int u, int v) {
       if (in_rect(u, v, 44, 20, 47, 59)) return 1;  // the rod
       if (in_rect(u, v, 30, 30, 43, 49)) return 0;
@@ -2299,12 +2302,15 @@ TEST(GroundingStages, RejoinCrossedFragmentsJoinsACornerSeenPastTheRod) {
       return k == 0 ? box_rgb : k == 1 ? rod_rgb : k == 2 ? strip_rgb : Rgb{128, 128, 128};
     });
     const pd::TableGeometry t(cloud, table_plane(cloud), tasc::test::grid_camera());
-    pd::ClusterSet set = pd::make_clusters(labels, t, 100);
+    pd::ClusterSet set = pd::make_clusters(labels, t, 100, cut_per_label);
     EXPECT_EQ(set.fragments.size(), 1u);
+    std::vector<pd::ColourCutObject> strip_cuts;  // label 2's, by hand
+    if (cut_per_label && (*cut_per_label)[2] >= 0) strip_cuts.push_back({(*cut_per_label)[2], 2});
+    EXPECT_EQ(set.fragment_cuts, (std::vector<std::vector<pd::ColourCutObject>>{strip_cuts}));
     pd::set_colours(set.clusters, img, true, false);
     GroundingOptions o;
     o.min_seed_px = min_seed_px;
-    pd::rejoin_crossed_fragments(set.clusters, set.fragments, t, o, img);
+    pd::rejoin_crossed_fragments(set, t, o, img);
     Outcome out{sorted_sizes(set.clusters), 0};
     for (const auto& f : set.fragments) out.fragment_px += f.size();
     return out;
@@ -2326,6 +2332,15 @@ TEST(GroundingStages, RejoinCrossedFragmentsJoinsACornerSeenPastTheRod) {
   const Outcome small = run(48, box_rgb, 61);
   EXPECT_EQ(small.sizes, (std::vector<std::size_t>{160, 280}));
   EXPECT_EQ(small.fragment_px, 60u);
+  // The box and the strip two objects of one colour-mode cut (segment 5): they stay apart, though
+  // of one colour next to the rod; with different cuts (5 and 6) the strip joins the box.
+  const std::vector<int> one_cut{5, -1, 5}, two_cuts{5, -1, 6};
+  const Outcome cut = run(48, box_rgb, 20, &one_cut);
+  EXPECT_EQ(cut.sizes, (std::vector<std::size_t>{160, 280}));
+  EXPECT_EQ(cut.fragment_px, 60u);
+  const Outcome cuts = run(48, box_rgb, 20, &two_cuts);
+  EXPECT_EQ(cuts.sizes, (std::vector<std::size_t>{160, 340}));
+  EXPECT_EQ(cuts.fragment_px, 0u);
 }
 
 TEST(GroundingStages, HollowInsideJoinsItsRimButNotANeighbourOrANestedObject) {

@@ -830,13 +830,16 @@ ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& t,
   for (std::size_t l = 0; l < groups.size(); ++l) {
     std::vector<std::uint32_t>& pixels = groups[l];
     if (pixels.empty()) continue;
+    std::vector<ColourCutObject> cuts;
+    if (colour_cut && l < colour_cut->size() && (*colour_cut)[l] >= 0)
+      cuts = {{(*colour_cut)[l], static_cast<int>(l)}};
     if (static_cast<int>(pixels.size()) < min_cluster_px) {
       out.fragments.push_back(std::move(pixels));
+      out.fragment_cuts.push_back(std::move(cuts));
       continue;
     }
     out.clusters.push_back(cluster_of(pixels, t));
-    if (colour_cut && l < colour_cut->size() && (*colour_cut)[l] >= 0)
-      out.clusters.back().colour_cuts = {{(*colour_cut)[l], static_cast<int>(l)}};
+    out.clusters.back().colour_cuts = std::move(cuts);
   }
   return out;
 }
@@ -1642,25 +1645,26 @@ void join_pieces_on_rejoined_tops(std::vector<PixelCluster>& clusters,
   }
 }
 
-void rejoin_crossed_fragments(std::vector<PixelCluster>& clusters,
-                              std::vector<std::vector<std::uint32_t>>& fragments,
-                              const TableGeometry& t, const GroundingOptions& o,
+void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& t, const GroundingOptions& o,
                               const RgbImage& rgb) {
   if (!(o.crossed_gap_fraction > 0.0) || rgb.rgb.empty() ||
       !(o.surface_colour_min_difference > 0.0))
     return;
+  std::vector<PixelCluster>& clusters = set.clusters;
   std::vector<double> level_m(clusters.size(), kInf);  // top_quantile_m, when first needed
-  for (std::vector<std::uint32_t>& f : fragments) {
-    if (static_cast<int>(f.size()) < o.min_seed_px) continue;
+  for (std::size_t k = 0; k < set.fragments.size(); ++k) {
+    std::vector<std::uint32_t>& f = set.fragments[k];
+    if (f.empty() || static_cast<int>(f.size()) < o.min_seed_px) continue;
     std::vector<PixelCluster> one{cluster_of(f, t)};
     set_colours(one, rgb, true, false);
     PixelCluster& piece = one.front();
     if (!piece.surface || piece.footprint.size() < 3) continue;
+    if (k < set.fragment_cuts.size()) piece.colour_cuts = set.fragment_cuts[k];
     const double piece_level = top_quantile_m(piece, t);
     for (std::size_t a = 0; a < clusters.size(); ++a) {
       PixelCluster& part = clusters[a];
       if (part.pixels.empty() || !part.surface || part.footprint.size() < 3 ||
-          distinct_appearance(part, piece, o))
+          apart_by_colour_cut(part, piece) || distinct_appearance(part, piece, o))
         continue;
       if (level_m[a] == kInf) level_m[a] = top_quantile_m(part, t);
       if (std::abs(level_m[a] - piece_level) > o.min_height_m ||

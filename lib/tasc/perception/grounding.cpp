@@ -238,7 +238,7 @@ void ground_geometric(const Context& c, const CameraPlane& plane,
                                scene.rgb.rgb.empty() ? nullptr : &scene.rgb);
   absorb_fragments(set.clusters, set.fragments, table, o);
   if (o.object_split == ObjectSplit::kWatershedLccp)
-    rejoin_crossed_fragments(set.clusters, set.fragments, table, o, scene.rgb);
+    rejoin_crossed_fragments(set, table, o, scene.rgb);
   join_attached_parts(set.clusters, table, o);
   support_heights(set.clusters, table, o);
   return_support_surfaces(set.clusters, table, o);

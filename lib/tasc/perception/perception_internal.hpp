@@ -618,9 +618,13 @@ std::vector<ColourCutObject> union_of_cuts(const std::vector<ColourCutObject>& a
 struct ClusterSet {
   std::vector<PixelCluster> clusters;
   std::vector<std::vector<std::uint32_t>> fragments;
+  // Per fragment (same order), the cut objects it holds, as PixelCluster::colour_cuts (a fragment
+  // of a cut label l: (colour_cut[l], l)); empty: none. rejoin_crossed_fragments carries them.
+  std::vector<std::vector<ColourCutObject>> fragment_cuts;
 };
 // `colour_cut`: per label, the segment split_colour_modes cut it from (its cut_from; none: no
-// cut): a cluster of a cut label l holds the cut object (colour_cut[l], l) in its colour_cuts.
+// cut): a cluster (a fragment) of a cut label l holds the cut object (colour_cut[l], l) in its
+// colour_cuts (ClusterSet::fragment_cuts).
 ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& table,
                          int min_cluster_px, const std::vector<int>* colour_cut = nullptr);
 // One cluster of the given pixels (ascending): box, top, area and footprint hull.
@@ -829,12 +833,13 @@ InnerSurface inner_surface(const PixelCluster& cluster, const TableGeometry& tab
 // seen past the box stacked on it, in a top view), so rejoin_crossed_pieces, which joins clusters,
 // never sees it and absorb_fragments finds no cluster next to it on its surface. Each fragment left
 // with at least min_seed_px pixels (a piece large enough to be a seed) joins the first cluster, in
-// cluster order, that passes rejoin_crossed_pieces' test with it: not distinct_surfaces, tops (99th
-// height percentiles) within min_height_m, and a third cluster across the gap between them.
-void rejoin_crossed_fragments(std::vector<PixelCluster>& clusters,
-                              std::vector<std::vector<std::uint32_t>>& fragments,
-                              const TableGeometry& table, const GroundingOptions& options,
-                              const RgbImage& rgb);
+// cluster order, that passes rejoin_crossed_pieces' test with it: not apart_by_colour_cut (the
+// fragment's cut objects: ClusterSet::fragment_cuts; the cluster then holds them too), not
+// distinct_surfaces, tops (99th height percentiles) within min_height_m, and a third cluster
+// across the gap between them. Fragments emptied before (absorb_fragments) are skipped.
+// (absorb_fragments does not carry a fragment's cut to the cluster it joins.)
+void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& table,
+                              const GroundingOptions& options, const RgbImage& rgb);
 
 // 5. Fragments: each joins the cluster of a pixel within fragment_link_radius_px whose depth
 // differs by at most fragment_depth_step_m (a few passes for chains); the rest stay unassigned.

@@ -277,8 +277,9 @@ struct GroundingOptions {
   // offset), not the appearance cue's pixel_chroma (dark offset 30): a global gain or a haze
   // does not move it (session 10); the k-means stays on pixel_chroma. Each cut object is one
   // connected piece (a smaller piece goes to the object it shares most 4-neighbour pairs with;
-  // one with no such pair stays). merge_pieces (both rules), rejoin_crossed_pieces' stacked-piece
-  // step and join_attached_parts (a chain of joins too) do not join two objects of one cut again
+  // one with no such pair stays). merge_pieces (both rules), rejoin_crossed_pieces,
+  // join_pieces_on_rejoined_tops, rejoin_crossed_fragments (a fragment keeps its cut) and
+  // join_attached_parts (a chain of joins too) do not join two objects of one cut again
   // (PixelCluster::colour_cuts); join_hollow_insides, absorb_fragments and the support stages do
   // not look at the cut. On by default since session 9 (colour_mode_split): table_e's block
   // apart from the container, table_a..d unchanged, the clutter set 139 of 143 (138 off);

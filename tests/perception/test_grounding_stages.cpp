@@ -14,6 +14,7 @@
 #include <Eigen/SVD>
 
 #include "organized_grid.hpp"
+#include "support/test_support.hpp"
 #include "tasc/core/rng.hpp"
 #include "tasc/perception/perception_internal.hpp"
 
@@ -62,6 +63,25 @@ bool in_rect(int u, int v, int u0, int v0, int u1, int v1) {
 }
 
 std::uint32_t px(int u, int v) { return static_cast<std::uint32_t>(v * kW + u); }
+
+// The label image of a hand-made scene: shape(u, v) per pixel (-1: no object).
+template <class Shape>
+std::vector<int> label_image(const Shape& shape) {
+  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) labels[px(u, v)] = shape(u, v);
+  return labels;
+}
+
+// The cloud of a hand-made scene: the table where shape(u, v) < 0, else object k = shape(u, v)
+// standing height_m(k) above it.
+template <class Shape, class Height>
+PointCloud box_cloud(const Shape& shape, const Height& height_m) {
+  return tasc::test::organized_cloud([&](int u, int v) {
+    const int k = shape(u, v);
+    return k < 0 ? kTableZ : kTableZ - height_m(k);
+  });
+}
 
 // The pixel counts of the clusters a merge left non-empty, ascending.
 std::vector<std::size_t> sorted_sizes(const std::vector<pd::PixelCluster>& clusters) {
@@ -150,13 +170,8 @@ BlockOnBase block_on_base_beside_box(int box_u0) {
   };
   constexpr double kHeight_m[3] = {0.05, 0.08, 0.12};
   BlockOnBase s;
-  s.cloud = tasc::test::organized_cloud([&](int u, int v) {
-    const int k = shape(u, v);
-    return k < 0 ? kTableZ : kTableZ - kHeight_m[k];
-  });
-  s.labels.assign(static_cast<std::size_t>(kW * kH), -1);
-  for (int v = 0; v < kH; ++v)
-    for (int u = 0; u < kW; ++u) s.labels[px(u, v)] = shape(u, v);
+  s.cloud = box_cloud(shape, [&](int k) { return kHeight_m[k]; });
+  s.labels = label_image(shape);
   s.plane = table_plane(s.cloud);
   return s;
 }
@@ -1339,17 +1354,8 @@ TEST(GroundingStages, ColourModesKeepEachCutObjectOnePieceJoiningStraysToTheirMo
 // passes them by construction): each throw names the field and the value, and an empty segment
 // returns without work (its box would be empty: cv::Mat of negative size).
 TEST(GroundingStages, KeepObjectsConnectedRejectsObjectsThatDoNotFitTheSegment) {
-  const auto thrown = [](const auto& call) -> std::string {
-    try {
-      call();
-    } catch (const std::invalid_argument& e) {
-      return e.what();
-    }
-    return "(nothing thrown)";
-  };
-  const auto contains = [](const std::string& text, const std::string& part) {
-    return text.find(part) != std::string::npos;
-  };
+  using tasc::test::contains;
+  const auto thrown = [](const auto& call) { return tasc::test::invalid_argument_message(call); };
   const std::vector<std::uint32_t> segment{px(1, 1), px(2, 1), px(3, 1)};
   std::vector<int> object{0, 1};  // one short
   std::string what = thrown([&] { pd::keep_objects_connected(object, 2, segment, kW, kH); });
@@ -1414,13 +1420,8 @@ TEST(GroundingStages, MergeKeepsWhatAColourCutPartedApartThroughAnAbsorbedPiece)
     return -1;
   };
   constexpr double kHeight_m[3] = {0.05, 0.08, 0.11};
-  const PointCloud cloud = tasc::test::organized_cloud([&](int u, int v) {
-    const int k = shape(u, v);
-    return k < 0 ? kTableZ : kTableZ - kHeight_m[k];
-  });
-  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
-  for (int v = 0; v < kH; ++v)
-    for (int u = 0; u < kW; ++u) labels[px(u, v)] = shape(u, v);
+  const PointCloud cloud = box_cloud(shape, [&](int k) { return kHeight_m[k]; });
+  std::vector<int> labels = label_image(shape);
   const pd::TableGeometry t(cloud, table_plane(cloud), tasc::test::grid_camera());
   const GroundingOptions o;
   const auto merged = [&](const std::vector<int>& cut_from) {
@@ -1744,13 +1745,8 @@ TEST(GroundingStages, SupportIsALevelTopUnderTheObjectNotABoxBesideAFlankOrAnIns
       const int d2 = (u - 60) * (u - 60) + (v - 50) * (v - 50);
       return d2 < 81 ? 1 : d2 <= 144 ? 0 : -1;
     };
-    const PointCloud c = tasc::test::organized_cloud([&](int u, int v) {
-      const int k = shape(u, v);
-      return k < 0 ? kTableZ : kTableZ - (k == 0 ? 0.08 : 0.01);
-    });
-    std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
-    for (int v = 0; v < kH; ++v)
-      for (int u = 0; u < kW; ++u) labels[px(u, v)] = shape(u, v);
+    const PointCloud c = box_cloud(shape, [&](int k) { return k == 0 ? 0.08 : 0.01; });
+    std::vector<int> labels = label_image(shape);
     const pd::TableGeometry t(c, table_plane(c), tasc::test::grid_camera());
     const pd::ClusterSet set = pd::make_clusters(labels, t, 10);
     ASSERT_EQ(set.clusters.size(), 2u);
@@ -2087,9 +2083,7 @@ TEST(GroundingStages, SupportHeightOnATwoLevelTopIsItsUpperLevel) {
     if (in_rect(u, v, 45, 42, 66, 57)) return kTableZ - 0.03;
     return shape(u, v) == 0 ? kTableZ - 0.02 : kTableZ;
   });
-  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
-  for (int v = 0; v < kH; ++v)
-    for (int u = 0; u < kW; ++u) labels[px(u, v)] = shape(u, v);
+  std::vector<int> labels = label_image(shape);
   const pd::TableGeometry t(c, table_plane(c), tasc::test::grid_camera());
   pd::ClusterSet set = pd::make_clusters(labels, t, 10);
   ASSERT_EQ(set.clusters.size(), 2u);
@@ -2119,9 +2113,7 @@ TEST(GroundingStages, RejoinCrossedJoinsABoxCutByARodButNotTwoBoxes) {
       const bool mixed = k == 0 && u == left_u1 && v >= 30 && v < 30 + mixed_px;
       return k < 0 ? kTableZ : kTableZ - (k == 1 || mixed ? 0.08 : 0.05);
     });
-    s.labels.assign(static_cast<std::size_t>(kW * kH), -1);
-    for (int v = 0; v < kH; ++v)
-      for (int u = 0; u < kW; ++u) s.labels[px(u, v)] = shape(u, v);
+    s.labels = label_image(shape);
     s.plane = table_plane(s.cloud);
     return s;
   };
@@ -2168,13 +2160,8 @@ TEST(GroundingStages, RejoinCrossedDoesNotJoinWhatAColourCutParted) {
     if (in_rect(u, v, 48, 30, 61, 49)) return 2;
     return -1;
   };
-  const PointCloud cloud = tasc::test::organized_cloud([&](int u, int v) {
-    const int k = shape(u, v);
-    return k < 0 ? kTableZ : kTableZ - (k == 1 ? 0.08 : 0.05);
-  });
-  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
-  for (int v = 0; v < kH; ++v)
-    for (int u = 0; u < kW; ++u) labels[px(u, v)] = shape(u, v);
+  const PointCloud cloud = box_cloud(shape, [&](int k) { return k == 1 ? 0.08 : 0.05; });
+  std::vector<int> labels = label_image(shape);
   const pd::TableGeometry t(cloud, table_plane(cloud), tasc::test::grid_camera());
   const auto sizes_after = [&](const std::vector<int>& cut_per_label) {
     pd::ClusterSet set = pd::make_clusters(labels, t, 10, &cut_per_label);
@@ -2213,13 +2200,10 @@ TEST(GroundingStages, RejoinedTopTakesAPieceStandingOnNeitherPartAlone) {
     if (in_rect(u, v, 70, 30, 85, 49)) return 4;
     return -1;
   };
-  const PointCloud cloud = tasc::test::organized_cloud([&](int u, int v) {
-    const int k = shape(u, v);
-    return k < 0 ? kTableZ : kTableZ - (k == 1 ? 0.08 : k == 3 || k == 5 ? 0.09 : 0.05);
+  const PointCloud cloud = box_cloud(shape, [&](int k) {
+    return k == 1 ? 0.08 : k == 3 || k == 5 ? 0.09 : 0.05;
   });
-  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
-  for (int v = 0; v < kH; ++v)
-    for (int u = 0; u < kW; ++u) labels[px(u, v)] = shape(u, v);
+  std::vector<int> labels = label_image(shape);
   const pd::TableGeometry t(cloud, table_plane(cloud), tasc::test::grid_camera());
   const GroundingOptions defaults;
   // The stacked rule's precondition by hand: the share of a peg's points (camera x, y: the table
@@ -2290,13 +2274,8 @@ TEST(GroundingStages, RejoinCrossedFragmentsJoinsACornerSeenPastTheRod) {
       if (in_rect(u, v, right_u0, 30, right_u0 + 2, 49)) return 2;
       return -1;
     };
-    const PointCloud cloud = tasc::test::organized_cloud([&](int u, int v) {
-      const int k = shape(u, v);
-      return k < 0 ? kTableZ : kTableZ - (k == 1 ? 0.08 : 0.05);
-    });
-    std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
-    for (int v = 0; v < kH; ++v)
-      for (int u = 0; u < kW; ++u) labels[px(u, v)] = shape(u, v);
+    const PointCloud cloud = box_cloud(shape, [&](int k) { return k == 1 ? 0.08 : 0.05; });
+    std::vector<int> labels = label_image(shape);
     const tasc::RgbImage img = rgb_image([&](int u, int v) {
       const int k = shape(u, v);
       return k == 0 ? box_rgb : k == 1 ? rod_rgb : k == 2 ? strip_rgb : Rgb{128, 128, 128};
@@ -2388,10 +2367,7 @@ TEST(GroundingStages, HollowInsideJoinsItsRimButNotANeighbourOrANestedObject) {
         return 0.08;
     }
   };
-  const PointCloud c = tasc::test::organized_cloud([&](int u, int v) {
-    const int k = shape(u, v);
-    return k < 0 ? kTableZ : kTableZ - height_m(k);
-  });
+  const PointCloud c = box_cloud(shape, height_m);
   std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
   std::array<std::size_t, 9> n{};
   for (int v = 0; v < kH; ++v)

@@ -18,6 +18,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "support/test_support.hpp"
 #include "tasc/core/rng.hpp"
 #include "tasc/perception/perception_internal.hpp"
 
@@ -395,17 +396,8 @@ TEST(SpeedHelpers, KmeansFromLabelsIsCvKmeans) {
 // kmeans_from_labels' checks: each throw names the field and the values (k, the number of points,
 // the offending index).
 TEST(SpeedHelpers, KmeansFromLabelsNamesTheFieldAndTheValues) {
-  const auto thrown = [](const auto& call) -> std::string {
-    try {
-      call();
-    } catch (const std::invalid_argument& e) {
-      return e.what();
-    }
-    return "(nothing thrown)";
-  };
-  const auto contains = [](const std::string& text, const std::string& part) {
-    return text.find(part) != std::string::npos;
-  };
+  using tasc::test::contains;
+  const auto thrown = [](const auto& call) { return tasc::test::invalid_argument_message(call); };
   const std::vector<std::array<float, 3>> two{{0.f, 0.f, 0.f}, {1.f, 1.f, 1.f}};
   std::vector<int> labels{0, 1};
   std::string what = thrown([&] { pd::kmeans_from_labels(two, 3, labels, 10, 0.1); });

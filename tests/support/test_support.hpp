@@ -9,10 +9,27 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace tasc::test {
+
+// The message of the std::invalid_argument that call() throws, or "(nothing thrown)".
+template <class Call>
+std::string invalid_argument_message(const Call& call) {
+  try {
+    call();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "(nothing thrown)";
+}
+
+// Whether text holds part.
+inline bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 // A fresh folder under the system temp dir, removed when the object dies.
 class TempDir {

@@ -726,7 +726,6 @@ void fill_enclosed_floors(std::vector<int>& labels, const std::vector<std::uint8
   // The footprint (hull on the table) of each wall a floor joins: a floor pixel whose point lies
   // outside it is not that object's inside (a reading through the opening at the table's height
   // far behind the wall, on a real frame).
-  std::map<int, std::vector<Eigen::Vector2d>> footprint;
   std::map<int, std::vector<std::uint32_t>> wall_px;  // the joined walls' pixels, ascending
   for (int l = 1; l < n; ++l)
     if (joins[static_cast<std::size_t>(l)] >= 0) wall_px[joins[static_cast<std::size_t>(l)]];
@@ -741,21 +740,19 @@ void fill_enclosed_floors(std::vector<int>& labels, const std::vector<std::uint8
         wall_of[static_cast<std::size_t>(labels[i])])
       wall_of[static_cast<std::size_t>(labels[i])]->push_back(static_cast<std::uint32_t>(i));
   // Each joined wall's footprint by label value (a map look-up per floor pixel otherwise).
-  std::vector<const std::vector<Eigen::Vector2d>*> footprint_of(max_wall + 1, nullptr);
+  std::vector<std::vector<Eigen::Vector2d>> footprint_of(max_wall + 1);
   for (const auto& [q, wall] : wall_px) {
-    std::vector<Eigen::Vector2d>& hull = footprint[q];
     Eigen::Matrix2Xd foot(2, static_cast<Eigen::Index>(wall.size()));
     for (std::size_t k = 0; k < wall.size(); ++k)
       foot.col(static_cast<Eigen::Index>(k)) = t.on_table(wall[k]);
-    hull = approximate_hull(foot);
-    footprint_of[static_cast<std::size_t>(q)] = &hull;
+    footprint_of[static_cast<std::size_t>(q)] = approximate_hull(foot);
   }
   for (int v = v0; v <= v1; ++v)
     for (int u = u0; u <= u1; ++u) {
       const int l = piece(u, v);
       const int q = l != 0 ? joins[static_cast<std::size_t>(l)] : -1;
       const std::uint32_t i = static_cast<std::uint32_t>(v * W + u);
-      if (q >= 0 && inside_hull(*footprint_of[static_cast<std::size_t>(q)], t.on_table(i)))
+      if (q >= 0 && inside_hull(footprint_of[static_cast<std::size_t>(q)], t.on_table(i)))
         labels[i] = q;
     }
 }
@@ -1291,14 +1288,14 @@ bool other_colour(const PixelCluster& a, const PixelCluster& b, const GroundingO
 }
 
 // merge_pieces' stacked rule: not of another colour, and at least merge_footprint_fraction of the
-// piece's pixels (every 200th part) project inside base's footprint.
+// piece's pixels (at most kFootSamples of them, evenly spaced) project inside base's footprint.
 bool stands_on_piece(const PixelCluster& piece, const PixelCluster& base, const TableGeometry& t,
                      const GroundingOptions& o) {
   if (base.footprint.size() < 3 || other_colour(piece, base, o)) return false;
   const Eigen::Vector4d& b = base.footprint_box;
   const Eigen::Vector4d& p = piece.footprint_box;
   if (p(0) > b(2) || p(2) < b(0) || p(1) > b(3) || p(3) < b(1)) return false;
-  const std::size_t step = std::max<std::size_t>(1, piece.pixels.size() / 200);
+  const std::size_t step = std::max<std::size_t>(1, piece.pixels.size() / kFootSamples);
   std::size_t inside = 0, tested = 0;
   for (std::size_t i = 0; i < piece.pixels.size(); i += step, ++tested)
     inside += inside_hull(base.footprint, t.on_table(piece.pixels[i])) ? 1 : 0;

@@ -36,9 +36,6 @@ constexpr int kKmeansIterations = 20;
 constexpr double kKmeansEpsilon = 0.01;  // chromaticity units (0..100 scale)
 // k-means is fitted to at most this many of a segment's pixels (chroma_share samples as many).
 constexpr std::size_t kMaxModeSamples = 4096;
-// A part's feet inside another's footprint hull: at most this many of its pixels tested, evenly
-// spaced (merge_pieces' stacked rule samples as many).
-constexpr std::size_t kFootSamples = 200;
 // The frame's black level: the kBlackLevelShare quantile of its pixels' darkest channel (an
 // 8-bit level). Haze adds a constant to every channel and moves this quantile by as much; a gain
 // scales it (0 stays 0). It assumes that some of the frame is nearly black in one channel

@@ -658,6 +658,9 @@ void set_colours(std::vector<PixelCluster>& clusters, const RgbImage& rgb, bool 
 // are left empty (pixels cleared).
 // kMinColourShare: the share of a surface's pixels that its spread (90th percentile) leaves out.
 inline constexpr double kMinColourShare = 0.1;
+// kFootSamples: the stacked rule tests at most this many of a piece's pixels (evenly spaced) for
+// their feet inside the base's footprint hull; split_colour_modes' feet test of two parts as many.
+inline constexpr std::size_t kFootSamples = 200;
 void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& table,
                   const GroundingOptions& options, const RgbImage* rgb = nullptr);
 

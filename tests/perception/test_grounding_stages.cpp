@@ -2864,3 +2864,52 @@ TEST(GroundingStages, ScaledLinkRadiusBridgesTheSameDropoutAtTwiceTheResolution)
   EXPECT_EQ(pieces(fine, pd::pixel_options_for_camera(o, fine_cam)), 1u);
   EXPECT_EQ(pieces(fine, o), 2u);
 }
+
+TEST(GroundingStages, ExposureLevelFollowsAGainAndIgnoresAHaze) {
+  // Canny's thresholds scale with exposure_level (docs/perception.md, "Frames we do not have",
+  // session 11). Against a sort of the crop's brightest channels (element 9 (n - 1) / 10, less
+  // the black level) on a random frame, its gain 1.2 and its haze +20 (relit as test_real_unseen
+  // does, c -> clip(g c + h)): the same level with the haze, 1.2 x the level (to the rounding)
+  // with the gain. Only the crop's pixels count: the frame outside it is white.
+  tasc::Rng rng(20261217);
+  const int w = 40, h = 30;
+  tasc::RgbImage frame;
+  frame.width_px = w;
+  frame.height_px = h;
+  frame.rgb.assign(static_cast<std::size_t>(3 * w * h), 255);
+  pd::CandidateCrop crop;
+  crop.W = w;
+  crop.u0 = 5;
+  crop.v0 = 4;
+  crop.cw = 25;
+  crop.ch = 20;
+  for (int y = 0; y < crop.ch; ++y)
+    for (int x = 0; x < crop.cw; ++x)
+      for (int k = 0; k < 3; ++k)
+        frame.rgb[3 * crop.full(x, y) + static_cast<std::size_t>(k)] =
+            static_cast<std::uint8_t>(rng.uniform_int(0, 200));
+  const auto by_sort = [&](const tasc::RgbImage& im, int black) {
+    std::vector<int> v;
+    for (int y = 0; y < crop.ch; ++y)
+      for (int x = 0; x < crop.cw; ++x) {
+        const std::uint8_t* p = &im.rgb[3 * crop.full(x, y)];
+        v.push_back(std::max({p[0], p[1], p[2]}));
+      }
+    std::sort(v.begin(), v.end());
+    return static_cast<double>(v[9 * (v.size() - 1) / 10] - black);
+  };
+  const auto relit = [&](double gain, int haze) {
+    tasc::RgbImage t = frame;
+    for (std::uint8_t& c : t.rgb)
+      c = static_cast<std::uint8_t>(std::min(255L, std::lround(gain * c) + haze));
+    return t;
+  };
+  const double level = pd::exposure_level(frame, crop, 0);
+  EXPECT_EQ(level, by_sort(frame, 0));
+  EXPECT_GT(level, 150.0);
+  const tasc::RgbImage hazy = relit(1.0, 20), bright = relit(1.2, 0);
+  EXPECT_EQ(pd::exposure_level(hazy, crop, 20), by_sort(hazy, 20));
+  EXPECT_EQ(pd::exposure_level(hazy, crop, 20), level);
+  EXPECT_EQ(pd::exposure_level(bright, crop, 0), by_sort(bright, 0));
+  EXPECT_NEAR(pd::exposure_level(bright, crop, 0), 1.2 * level, 0.5);
+}

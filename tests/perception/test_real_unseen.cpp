@@ -253,25 +253,20 @@ const std::vector<Changed>& changed_answers() {
       // (both on the small container) meet in one node (merge_pieces' broken-piece rule).
       {"table_d", "depth-noise", {}, {}, {}, 0, 0.42},
       {"table_e", "depth-noise", {}, {{"robot tin", "eraser"}}, {}, 0},
-      // Half resolution (pixel options scaled with the focal length): the toy block's and the
-      // purple cup's pieces stay apart (two spurious nodes where one is allowed). Both
-      // resolutions: the robot tin joins the small container's node, which holds the eraser (one
+      // Both resolutions (pixel options scaled with the focal length): the robot tin joins the
+      // small container's node, which holds the eraser (one
       // segment in every frame, the capture's too): at 320x240 by merge_pieces' stacked rule
       // (90.4 % of the tin's footprint inside the container's, 83 % on the capture), at 1280x960
       // in one segment before any merge; the support veto misses it because the container's
       // cluster has two levels (its lid, the eraser's top). Not the clusters' size order: the tin
       // is the smaller cluster on the capture too (docs/perception.md, "Frames we do not have",
       // session 8). Each is a stacked pair that may be missed; the tin and the eraser are not.
-      {"table_b", "half-320x240", {}, {}, {}, 1},
       {"table_e", "half-320x240", {}, {{"robot tin", "eraser"}}, {}, 0},
       {"table_e", "double-1280x960", {}, {{"robot tin", "eraser"}}, {}, 0},
-      // The toy block and the long container, apart on the capture since session 9
-      // (split_colour_modes; at gain 0.8 and with haze +20 too since session 10, its colour test
-      // over the frame's black level), share a node again at gain 1.2: there segment_regions
-      // parts them itself, so no colour cut is recorded, and merge_pieces' broken-piece rule
-      // joins them (docs/perception.md, "Frames we do not have", session 10; in crop-right and
-      // crop-centre the container is cut).
-      {"table_e", "gain-1.2", {}, {{"toy block", "long container"}}, {}, 0},
+      // Held since session 11 (segment_regions' Canny: thresholds follow the crop's exposure
+      // level, and a coarser camera's crop is upsampled to the reference scale first): table_e
+      // gain-1.2 (the toy block apart from the long container) and table_b half-320x240 (the
+      // toy block in one node; the purple cup's rim still a node of its own, 1 spurious).
   };
   return changed;
 }

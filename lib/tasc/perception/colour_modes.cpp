@@ -43,6 +43,8 @@ constexpr std::size_t kMaxModeSamples = 4096;
 // darkest colour's.
 constexpr double kBlackLevelShare = 0.001;
 
+}  // namespace
+
 int black_level(const RgbImage& rgb) {
   std::array<std::size_t, 256> count{};
   const std::size_t n = rgb.rgb.size() / 3;
@@ -58,6 +60,8 @@ int black_level(const RgbImage& rgb) {
   }
   return 255;
 }
+
+namespace {
 
 // A pixel's chromaticity over the frame's black level, 100 (c - k) / sum(c - k): the same under
 // a global gain (c -> g c, k -> g k) and a haze (c -> c + h, k -> k + h), which pixel_chroma's

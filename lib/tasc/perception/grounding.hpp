@@ -164,8 +164,14 @@ struct GroundingOptions {
   // choice for captures) or kDepth (default: connected components cut at depth steps only).
   ObjectSplit object_split = ObjectSplit::kDepth;
   double canny_low = 40.0, canny_high = 120.0;  // Canny hysteresis thresholds (colour edges)
-  int seed_edge_gap_px = 2;   // depth steps tested between pixels this far apart; seeds
-                              // keep this far from any edge
+  double canny_reference_level = 196.0;  // ... for a crop of this exposure level (its pixels'
+                                         // brightest channel, 90 % quantile, over the frame's
+                                         // black level: the median of the five captures', 191-213,
+                                         // on which 40 / 120 were set); each frame's thresholds
+                                         // scale with its own level, so a gain does not add
+                                         // edges; 0 = the thresholds as they are
+  int seed_edge_gap_px = 2;              // depth steps tested between pixels this far apart; seeds
+                                         // keep this far from any edge
   int min_seed_px = 20;       // smaller seed pieces are not seeds (flooded by neighbours)
   int min_contact_pairs = 5;  // regions touch in 3-D with at least this many step-free
                               // pixel pairs across their boundary (and most pairs so)

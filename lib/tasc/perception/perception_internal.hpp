@@ -188,6 +188,13 @@ struct CandidateCrop {
   }
   int full(int j) const { return (v0 + j / cw) * W + u0 + j % cw; }
 };
+// The brightness level Canny's thresholds follow (segment_regions; docs/perception.md, "Frames
+// we do not have", session 11): a high quantile (kCannyLevelShare) of the crop's pixels' brightest
+// channel, less the frame's black level (black_level). A gain scales it (until the quantile clips
+// at 255), a haze moves it and the black level alike.
+double exposure_level(const RgbImage& rgb, const CandidateCrop& crop, int black);
+// The frame's black level: the 0.1 % quantile of its pixels' darkest channel (colour_modes.cpp).
+int black_level(const RgbImage& rgb);
 // Pixels per label of n labels (0 .. n_labels - 1, as cv::connectedComponents numbers them),
 // counted run by run (a run of one label is one addition; a per-pixel ++area[label] waits on
 // its own previous store: profile, a quarter of the plane candidates' regions).

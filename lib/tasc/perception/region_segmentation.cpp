@@ -50,6 +50,8 @@ constexpr int kCropMarginPx = 2;
 // surfaces, so some of its pairs are barely steps; docs/perception.md, "Centres of partly seen
 // objects", session 9).
 constexpr double kCleanStepFactor = 2.0;
+// exposure_level: this quantile of the crop's pixels' brightest channel.
+constexpr double kCannyLevelShare = 0.9;
 
 struct Region {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -69,6 +71,38 @@ struct Crop : CandidateCrop {
   bool jump(double za, double zb) const { return depth_step(za, zb, o); }
 };
 
+// Canny colour edges of the crop (docs/perception.md, "Frames we do not have", session 11): the
+// thresholds follow the crop's exposure level, and a camera an octave or more coarser than
+// kReferenceFocalPx has its crop upsampled to that scale first (bilinear, by 2 per octave), the
+// edges mapped back (a pixel is an edge when any of its upsampled pixels is). A shading ramp's
+// gradient per pixel grows as the pixels grow, a step's does not: at 320x240 Canny closes rings
+// round a toy block's stud shading that it leaves open at 640x480. A finer camera keeps its own
+// scale (a ramp's gradient only falls; an area average to the reference scale lost clutter
+// objects at 1280x720, session 11). Canny runs on a copy of the crop (its border rule, not the
+// pixels beyond the crop).
+cv::Mat canny_edges(const RgbImage& rgb, const CandidateCrop& crop, const GroundingOptions& o,
+                    double focal_px, int black) {
+  cv::Mat crop_rgb(crop.ch, crop.cw, CV_8UC3);
+  for (int y = 0; y < crop.ch; ++y)
+    std::copy_n(&rgb.rgb[3 * crop.full(0, y)], 3 * crop.cw, crop_rgb.ptr<std::uint8_t>(y));
+  const double level = exposure_level(rgb, crop, black);
+  const double gain =
+      o.canny_reference_level > 0.0 && level > 0.0 ? level / o.canny_reference_level : 1.0;
+  const int octaves =
+      focal_px > 0.0 ? static_cast<int>(std::lround(-std::log2(focal_px / kReferenceFocalPx))) : 0;
+  cv::Mat edges;
+  if (octaves <= 0) {
+    cv::Canny(crop_rgb, edges, gain * o.canny_low, gain * o.canny_high, 3, true);
+    return edges;
+  }
+  const int m = 1 << octaves;
+  cv::Mat fine, fine_edges, back;
+  cv::resize(crop_rgb, fine, cv::Size(m * crop.cw, m * crop.ch), 0, 0, cv::INTER_LINEAR);
+  cv::Canny(fine, fine_edges, gain * o.canny_low, gain * o.canny_high, 3, true);
+  cv::resize(fine_edges, back, crop_rgb.size(), 0, 0, cv::INTER_AREA);
+  return back > 0;
+}
+
 // The watershed image (L, (a + b) / 2 of CIE Lab and the depth code) and Canny colour edges.
 void watershed_image(const Crop& c, const RgbImage* rgb, const std::vector<std::uint8_t>& lab_px,
                      const std::vector<std::uint8_t>& cand, cv::Mat& image, cv::Mat& edges) {
@@ -82,10 +116,8 @@ void watershed_image(const Crop& c, const RgbImage* rgb, const std::vector<std::
   if (have_rgb) {
     // Canny on a copy of the crop (its border rule, not the pixels beyond the crop); the Lab
     // channels come from the frame's conversion (per pixel: the same as the crop's).
-    cv::Mat crop_rgb(c.ch, c.cw, CV_8UC3);
-    for (int y = 0; y < c.ch; ++y)
-      std::copy_n(&rgb->rgb[3 * c.full(0, y)], 3 * c.cw, crop_rgb.ptr<std::uint8_t>(y));
-    cv::Canny(crop_rgb, edges, c.o.canny_low, c.o.canny_high, 3, true);
+    edges = canny_edges(*rgb, c, c.o, c.fx_fy_px2 > 0.0 ? std::sqrt(c.fx_fy_px2) : 0.0,
+                        black_level(*rgb));
   }
   for (int y = 0; y < c.ch; ++y)
     for (int x = 0; x < c.cw; ++x) {
@@ -636,6 +668,24 @@ std::map<std::uint32_t, std::uint32_t> lccp_segments(const RegionGraph& graph,
 }
 
 }  // namespace
+
+double exposure_level(const RgbImage& rgb, const CandidateCrop& crop, int black) {
+  std::array<std::size_t, 256> count{};
+  for (int y = 0; y < crop.ch; ++y) {
+    const std::uint8_t* p = &rgb.rgb[3 * crop.full(0, y)];
+    for (int x = 0; x < crop.cw; ++x, p += 3) ++count[std::max({p[0], p[1], p[2]})];
+  }
+  const std::size_t n = static_cast<std::size_t>(crop.cw) * static_cast<std::size_t>(crop.ch);
+  if (n == 0) return 0.0;
+  // The value at this index of the sorted brightest channels (as std::nth_element).
+  const auto at = static_cast<std::size_t>(kCannyLevelShare * static_cast<double>(n - 1));
+  std::size_t below = 0;
+  for (int level = 0; level < 256; ++level) {
+    below += count[static_cast<std::size_t>(level)];
+    if (below > at) return static_cast<double>(level - black);
+  }
+  return static_cast<double>(255 - black);
+}
 
 std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rgb,
                                  const std::vector<std::uint8_t>& candidate,

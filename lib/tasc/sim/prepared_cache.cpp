@@ -39,7 +39,7 @@ constexpr std::size_t kHashChunkBytes = 1 << 16;
 // added here (the size check below fails to compile until it is, on the usual 64-bit libstdc++).
 OrderedJson grounding_options_json(const GroundingOptions& o) {
 #if defined(__GLIBCXX__) && defined(__x86_64__)
-  static_assert(sizeof(GroundingOptions) == 512,
+  static_assert(sizeof(GroundingOptions) == 520,
                 "GroundingOptions changed: add the new field to grounding_options_json "
                 "(the prepared-scene key), then update this size");
 #endif
@@ -70,6 +70,7 @@ OrderedJson grounding_options_json(const GroundingOptions& o) {
   TASC_KEY_NAME(object_split);
   TASC_KEY_FIELD(canny_low);
   TASC_KEY_FIELD(canny_high);
+  TASC_KEY_FIELD(canny_reference_level);
   TASC_KEY_FIELD(seed_edge_gap_px);
   TASC_KEY_FIELD(min_seed_px);
   TASC_KEY_FIELD(min_contact_pairs);

@@ -216,7 +216,7 @@ TEST(GroundingStages, FragmentsJoinOnlyTheSameSurface) {
   ASSERT_EQ(set.clusters.size(), 1u);
   ASSERT_EQ(set.fragments.size(), 2u);
   GroundingOptions o;
-  pd::absorb_fragments(set.clusters, set.fragments, t, o);
+  pd::absorb_fragments(set, t, o);
   const pd::PixelCluster& cl = set.clusters[0];
   EXPECT_EQ(cl.pixels.size(), 104u);
   EXPECT_TRUE(std::is_sorted(cl.pixels.begin(), cl.pixels.end()));
@@ -225,8 +225,59 @@ TEST(GroundingStages, FragmentsJoinOnlyTheSameSurface) {
   EXPECT_EQ(set.fragments[1].size(), 4u);
   o.fragment_link_radius_px = 0;  // off: fragments are never joined
   pd::ClusterSet again = pd::make_clusters(labels, t, 50);
-  pd::absorb_fragments(again.clusters, again.fragments, t, o);
+  pd::absorb_fragments(again, t, o);
   EXPECT_EQ(again.clusters[0].pixels.size(), 100u);
+}
+
+TEST(GroundingStages, FragmentsCarryTheirColourCutToTheClusterTheyJoin) {
+  // The scene of FragmentsJoinOnlyTheSameSurface (cluster 0 at 5 cm, fragment 1 2 px to its right
+  // on its surface, fragment 2 a depth step off) and a second box at 5 cm far from them (label 3,
+  // u 50..59, v 20..29). split_colour_modes cut one segment (3) into labels 3 and 1: fragment 1
+  // and box 3 are two objects by their colours. Fragment 1 joins cluster 0 (absorb_fragments), so
+  // cluster 0 now holds cut object (3, 1), which a cut parted from box 3: the later joins must see
+  // it (apart_by_colour_cut). With a cut of its own (label 0 cut from segment 0), cluster 0 holds
+  // both, sorted. Fragment 2 stays with its cut.
+  const PointCloud c = tasc::test::organized_cloud([](int u, int v) {
+    if (in_rect(u, v, 20, 20, 29, 29) || in_rect(u, v, 32, 24, 33, 25) ||
+        in_rect(u, v, 50, 20, 59, 29))
+      return kTableZ - 0.05;
+    if (in_rect(u, v, 24, 32, 25, 33)) return kTableZ - 0.08;
+    return kTableZ;
+  });
+  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      if (in_rect(u, v, 20, 20, 29, 29)) labels[px(u, v)] = 0;
+      if (in_rect(u, v, 32, 24, 33, 25)) labels[px(u, v)] = 1;
+      if (in_rect(u, v, 24, 32, 25, 33)) labels[px(u, v)] = 2;
+      if (in_rect(u, v, 50, 20, 59, 29)) labels[px(u, v)] = 3;
+    }
+  const pd::CameraPlane plane = table_plane(c);
+  const pd::TableGeometry t(c, plane, tasc::test::grid_camera());
+  const GroundingOptions o;
+  using Cuts = std::vector<pd::ColourCutObject>;
+  const auto after = [&](const std::vector<int>& cut_per_label) {
+    pd::ClusterSet set = pd::make_clusters(labels, t, 50, &cut_per_label);
+    EXPECT_EQ(set.clusters.size(), 2u);
+    EXPECT_EQ(set.fragments.size(), 2u);
+    pd::absorb_fragments(set, t, o);
+    EXPECT_EQ(set.clusters[0].pixels.size(), 104u);  // fragment 1 joined, as without cuts
+    EXPECT_TRUE(set.fragments[0].empty());
+    EXPECT_EQ(set.fragments[1].size(), 4u);
+    return set;
+  };
+  const pd::ClusterSet one = after({-1, 3, 9, 3});
+  EXPECT_EQ(one.clusters[0].colour_cuts, (Cuts{{3, 1}}));
+  EXPECT_EQ(one.clusters[1].colour_cuts, (Cuts{{3, 3}}));
+  EXPECT_TRUE(pd::apart_by_colour_cut(one.clusters[0], one.clusters[1]));
+  EXPECT_EQ(one.fragment_cuts[1], (Cuts{{9, 2}}));  // the fragment left keeps its own
+  const pd::ClusterSet both = after({0, 3, -1, 3});
+  EXPECT_EQ(both.clusters[0].colour_cuts, (Cuts{{0, 0}, {3, 1}}));
+  EXPECT_TRUE(pd::apart_by_colour_cut(both.clusters[0], both.clusters[1]));
+  // Without cuts nothing is apart.
+  const pd::ClusterSet none = after({-1, -1, -1, -1});
+  EXPECT_TRUE(none.clusters[0].colour_cuts.empty());
+  EXPECT_FALSE(pd::apart_by_colour_cut(none.clusters[0], none.clusters[1]));
 }
 
 TEST(GroundingStages, ThinObjectsAreColourRidgesWithACore) {
@@ -2320,6 +2371,52 @@ TEST(GroundingStages, RejoinCrossedFragmentsJoinsACornerSeenPastTheRod) {
   const Outcome cuts = run(48, box_rgb, 20, &two_cuts);
   EXPECT_EQ(cuts.sizes, (std::vector<std::size_t>{160, 340}));
   EXPECT_EQ(cuts.fragment_px, 0u);
+}
+
+TEST(GroundingStages, RejoinCrossedFragmentsNeedsTheFragmentToBorderTheObjectAcross) {
+  // The scene of RejoinCrossedFragmentsJoinsACornerSeenPastTheRod (box 5 cm, u 30..43; rod 8 cm,
+  // u 44..47, v 20..59; a strip of the box's colour at 5 cm, 3 x 20 px, min_cluster_px 100), but
+  // between the rod and the strip `gap_cols` columns (v 20..59) have no depth reading. Pixels
+  // without a reading count as hidden in the gap test, so the gap is covered whatever their
+  // number; what says the strip is seen past the rod is that it borders the rod in the image
+  // (a pixel within fragment_link_radius_px, 4 here). The strip never touches the box part: the
+  // rod lies between them, which is the case the stage exists for.
+  using Rgb = std::array<std::uint8_t, 3>;
+  const Rgb box_rgb{200, 100, 100}, rod_rgb{100, 100, 200};
+  const GroundingOptions o;
+  ASSERT_EQ(o.fragment_link_radius_px, 4);
+  const auto strip_px_left = [&](int gap_cols) {
+    const int u0 = 48 + gap_cols;  // the strip's first column
+    const auto shape = [=](int u, int v) {
+      if (in_rect(u, v, 44, 20, 47, 59)) return 1;
+      if (in_rect(u, v, 30, 30, 43, 49)) return 0;
+      if (in_rect(u, v, u0, 30, u0 + 2, 49)) return 2;
+      return -1;
+    };
+    const PointCloud cloud = tasc::test::organized_cloud([=](int u, int v) {
+      if (gap_cols > 0 && in_rect(u, v, 48, 20, u0 - 1, 59)) return -1.0;  // no reading
+      const int k = shape(u, v);
+      return k < 0 ? kTableZ : kTableZ - (k == 1 ? 0.08 : 0.05);
+    });
+    const std::vector<int> labels = label_image(shape);
+    const tasc::RgbImage img = rgb_image([&](int u, int v) {
+      const int k = shape(u, v);
+      return k == 1 ? rod_rgb : k >= 0 ? box_rgb : Rgb{128, 128, 128};
+    });
+    const pd::TableGeometry t(cloud, table_plane(cloud), tasc::test::grid_camera());
+    pd::ClusterSet set = pd::make_clusters(labels, t, 100);
+    EXPECT_EQ(set.clusters.size(), 2u);
+    EXPECT_EQ(set.fragments.size(), 1u);
+    pd::set_colours(set.clusters, img, true, false);
+    pd::rejoin_crossed_fragments(set, t, o, img);
+    std::size_t left = 0;
+    for (const auto& f : set.fragments) left += f.size();
+    return left;
+  };
+  EXPECT_EQ(strip_px_left(0), 0u);   // next to the rod: joins the box
+  EXPECT_EQ(strip_px_left(3), 0u);   // 4 columns from the rod's last one: borders it
+  EXPECT_EQ(strip_px_left(4), 60u);  // 5 columns: borders nothing, stays
+  EXPECT_EQ(strip_px_left(12), 60u);
 }
 
 TEST(GroundingStages, HollowInsideJoinsItsRimButNotANeighbourOrANestedObject) {

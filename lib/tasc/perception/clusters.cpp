@@ -1566,17 +1566,21 @@ namespace {
 // Whether a third cluster of `clusters` (neither pa nor pb) lies across the gap between two parts
 // of one top surface (their tops level_a, level_b): its top at least min_height_m above both, and
 // at least crossed_gap_fraction of the gap between their footprints under its footprint or hidden
-// at their top height (rejoin_crossed_pieces' test).
+// at their top height (rejoin_crossed_pieces' test). `may_cross` (when given): per cluster, whether
+// it may be the one across (rejoin_crossed_fragments: those the fragment borders in the image).
 bool crossed_between(const PixelCluster& pa, const PixelCluster& pb, double level_a, double level_b,
                      const std::vector<PixelCluster>& clusters, const TableGeometry& t,
-                     const GroundingOptions& o) {
+                     const GroundingOptions& o,
+                     const std::vector<std::uint8_t>* may_cross = nullptr) {
   auto boxes_overlap = [](const Eigen::Vector4d& a, const Eigen::Vector4d& b) {
     return a(0) <= b(2) && b(0) <= a(2) && a(1) <= b(3) && b(1) <= a(3);
   };
   const std::vector<Eigen::Vector2d> joint = hull_of_both(pa.footprint, pb.footprint);
   Eigen::Vector4d jb = empty_box();
   for (const Eigen::Vector2d& h : joint) grow_box(jb, h);
-  for (const PixelCluster& across : clusters) {
+  for (std::size_t k = 0; k < clusters.size(); ++k) {
+    const PixelCluster& across = clusters[k];
+    if (may_cross && !(*may_cross)[k]) continue;
     if (&across == &pa || &across == &pb || across.pixels.empty() || across.footprint.size() < 3 ||
         across.top_m < std::max(level_a, level_b) + o.min_height_m ||
         !boxes_overlap(across.footprint_box, jb))
@@ -1649,9 +1653,36 @@ void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& t, const Gro
     return;
   std::vector<PixelCluster>& clusters = set.clusters;
   std::vector<double> level_m(clusters.size(), kInf);  // top_quantile_m, when first needed
+  const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
+  const int R = std::max(1, o.fragment_link_radius_px);
+  std::vector<int> owner;  // cluster per pixel (-1 none), made when a fragment first needs it
+  std::vector<std::uint8_t> borders(clusters.size(), 0);
   for (std::size_t k = 0; k < set.fragments.size(); ++k) {
     std::vector<std::uint32_t>& f = set.fragments[k];
     if (f.empty() || static_cast<int>(f.size()) < o.min_seed_px) continue;
+    if (owner.empty()) {
+      owner.assign(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), -1);
+      for (std::size_t c = 0; c < clusters.size(); ++c)
+        for (std::uint32_t px : clusters[c].pixels) owner[px] = static_cast<int>(c);
+    }
+    // The clusters the fragment borders: a pixel within R of one of its pixels (it is seen past
+    // one of them, which must be the one across the gap).
+    std::fill(borders.begin(), borders.end(), 0);
+    bool any = false;
+    for (std::uint32_t px : f) {
+      const int u = static_cast<int>(px % static_cast<std::uint32_t>(W)),
+                v = static_cast<int>(px / static_cast<std::uint32_t>(W));
+      for (int dv = -R; dv <= R; ++dv)
+        for (int du = -R; du <= R; ++du) {
+          if (du * du + dv * dv > R * R || u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H)
+            continue;
+          const int c = owner[static_cast<std::size_t>((v + dv) * W + u + du)];
+          if (c < 0) continue;
+          borders[static_cast<std::size_t>(c)] = 1;
+          any = true;
+        }
+    }
+    if (!any) continue;
     std::vector<PixelCluster> one{cluster_of(f, t)};
     set_colours(one, rgb, true, false);
     PixelCluster& piece = one.front();
@@ -1665,8 +1696,9 @@ void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& t, const Gro
         continue;
       if (level_m[a] == kInf) level_m[a] = top_quantile_m(part, t);
       if (std::abs(level_m[a] - piece_level) > o.min_height_m ||
-          !crossed_between(part, piece, level_m[a], piece_level, clusters, t, o))
+          !crossed_between(part, piece, level_m[a], piece_level, clusters, t, o, &borders))
         continue;
+      for (std::uint32_t px : piece.pixels) owner[px] = static_cast<int>(a);
       join_clusters(part, piece);
       level_m[a] = kInf;  // grown
       f.clear();
@@ -1675,9 +1707,9 @@ void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& t, const Gro
   }
 }
 
-void absorb_fragments(std::vector<PixelCluster>& clusters,
-                      std::vector<std::vector<std::uint32_t>>& fragments, const TableGeometry& t,
-                      const GroundingOptions& o) {
+void absorb_fragments(ClusterSet& set, const TableGeometry& t, const GroundingOptions& o) {
+  std::vector<PixelCluster>& clusters = set.clusters;
+  std::vector<std::vector<std::uint32_t>>& fragments = set.fragments;
   if (o.fragment_link_radius_px <= 0 || clusters.empty()) return;
   const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
   // Deterministic: fragments in label order, the first linked pixel in window order wins.
@@ -1708,7 +1740,8 @@ void absorb_fragments(std::vector<PixelCluster>& clusters,
   for (std::size_t k = 0; k < clusters.size(); ++k) own_px[k] = clusters[k].pixels.size();
   for (int pass = 0; pass < 3; ++pass) {  // a few passes let a chain of fragments reach its cluster
     bool changed = false;
-    for (std::vector<std::uint32_t>& f : fragments) {
+    for (std::size_t k = 0; k < fragments.size(); ++k) {
+      std::vector<std::uint32_t>& f = fragments[k];
       if (f.empty()) continue;
       // Cheap rejection: no cluster's image box within R of the fragment's.
       Eigen::Vector4d fb = empty_box();
@@ -1725,6 +1758,9 @@ void absorb_fragments(std::vector<PixelCluster>& clusters,
       for (std::uint32_t px : f) {
         add_pixel(dst, px, t);
         owner[px] = target;
+      }
+      if (k < set.fragment_cuts.size() && !set.fragment_cuts[k].empty()) {
+        dst.colour_cuts = union_of_cuts(dst.colour_cuts, set.fragment_cuts[k]);
       }
       f.clear();
       changed = true;

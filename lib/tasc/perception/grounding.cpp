@@ -236,7 +236,7 @@ void ground_geometric(const Context& c, const CameraPlane& plane,
   const std::vector<std::uint8_t> rejoined = rejoin_crossed_pieces(set.clusters, table, o);
   join_pieces_on_rejoined_tops(set.clusters, rejoined, table, o,
                                scene.rgb.rgb.empty() ? nullptr : &scene.rgb);
-  absorb_fragments(set.clusters, set.fragments, table, o);
+  absorb_fragments(set, table, o);
   if (o.object_split == ObjectSplit::kWatershedLccp)
     rejoin_crossed_fragments(set, table, o, scene.rgb);
   join_attached_parts(set.clusters, table, o);

@@ -598,10 +598,11 @@ struct PixelCluster {
   // table or nested in a hollow one (support_heights).
   int support = -1;
   // The objects of split_colour_modes cuts whose pixels it holds (make_clusters: one per cut
-  // label; join_clusters: the union of both clusters'), sorted, each once; empty: none. Two
-  // objects of one cut are different objects by their colours; merge_pieces and
-  // join_attached_parts do not join two clusters holding them (apart_by_colour_cut), also after
-  // either absorbed a piece of a cut (session 10: one segment per cluster until then).
+  // label; join_clusters and absorb_fragments: the union of both clusters' or the fragment's),
+  // sorted, each once; empty: none. Two objects of one cut are different objects by their colours;
+  // merge_pieces and join_attached_parts do not join two clusters holding them
+  // (apart_by_colour_cut), also after either absorbed a piece of a cut (session 10: one segment per
+  // cluster until then).
   std::vector<ColourCutObject> colour_cuts;
 };
 // Whether some cut parted a and b: a holds one object of a cut segment and b another object of
@@ -846,17 +847,22 @@ InnerSurface inner_surface(const PixelCluster& cluster, const TableGeometry& tab
 // cluster order, that passes rejoin_crossed_pieces' test with it: not apart_by_colour_cut (the
 // fragment's cut objects: ClusterSet::fragment_cuts; the cluster then holds them too), not
 // distinct_surfaces, tops (99th height percentiles) within min_height_m, and a third cluster
-// across the gap between them. Fragments emptied before (absorb_fragments) are skipped.
-// (absorb_fragments does not carry a fragment's cut to the cluster it joins.)
+// across the gap between them that the fragment borders in the image (a pixel of it within
+// fragment_link_radius_px of one of the fragment's): the fragment is seen past that object. The
+// fragment need not touch the cluster it joins (the object across lies between them in the image:
+// the case the stage is for); without the border test a fragment ringed by pixels without a depth
+// reading would join too, since unread pixels count as hidden in the gap test. Fragments emptied
+// before (absorb_fragments) are skipped.
 void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& table,
                               const GroundingOptions& options, const RgbImage& rgb);
 
 // 5. Fragments: each joins the cluster of a pixel within fragment_link_radius_px whose depth
 // differs by at most fragment_depth_step_m (a few passes for chains); the rest stay unassigned.
-// Only fragments move: two clusters are never joined here.
-void absorb_fragments(std::vector<PixelCluster>& clusters,
-                      std::vector<std::vector<std::uint32_t>>& fragments,
-                      const TableGeometry& table, const GroundingOptions& options);
+// Only fragments move: two clusters are never joined here. The cluster takes the fragment's cut
+// objects too (ClusterSet::fragment_cuts, union_of_cuts, as join_clusters), so the later joins
+// (rejoin_crossed_fragments, join_attached_parts) still keep it apart from another object of a
+// cut whose piece it absorbed.
+void absorb_fragments(ClusterSet& set, const TableGeometry& table, const GroundingOptions& options);
 
 // 5a. Attached parts (after the fragments; watershed-lccp with surface colours; docs/perception.md,
 // "Attached parts"): LCCP cuts an object at a concave junction between its parts (a mug's body and

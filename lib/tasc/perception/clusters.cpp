@@ -418,7 +418,10 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
       const float* ground_row = ground_m.row(v);
       for (int u = 0; u < W; ++u) {
         const std::size_t i = static_cast<std::size_t>(v) * W + u;
-        if (valid[i] && !table[i]) keep(i, level_of(height_m(i, ground_row, u)), false);
+        if (!valid[i] || table[i]) continue;
+        const std::uint8_t l = level_of(height_m(i, ground_row, u));
+        // keep's own first test, here: the call (not inlined) only for pixels it can keep.
+        if ((l & kAbove) && !(l & kTooHigh)) keep(i, l, false);
       }
     }
     return out;
@@ -444,8 +447,14 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
     }
   }
   const std::vector<std::uint8_t> thin = thin_hysteresis(std::move(kind), std::move(cores), W, o);
-  for (std::size_t i = 0; i < n_px; ++i)
-    if (level[i] & kValid) keep(i, level[i], thin[i] != 0);
+  for (std::size_t i = 0; i < n_px; ++i) {
+    const std::uint8_t l = level[i];
+    const bool thin_px = thin[i] != 0;
+    // keep's own first tests, here: the call (not inlined) only for pixels it can keep.
+    if (!(l & kValid) || (table[i] && !thin_px) || (!(l & kAbove) && !thin_px) || (l & kTooHigh))
+      continue;
+    keep(i, l, thin_px);
+  }
   if (o.flat_bar_min_aspect > 0.0) {
     const std::vector<std::uint8_t> bars =
         flat_colour_bars(out.candidate, valid, plane.table_px, colour_d2,
@@ -487,7 +496,7 @@ std::vector<std::uint8_t> flat_colour_bars(const std::vector<std::uint8_t>& cand
   std::vector<std::uint8_t> out(n_px, 0);
   if (colour_d2.empty() || !(o.flat_bar_min_aspect > 0.0)) return out;
   const double colour_d2_min = o.table_colour_sigmas * o.table_colour_sigmas;
-  cv::Mat off(H, W, CV_8U, cv::Scalar(0)), near(H, W, CV_8U, cv::Scalar(0)), comp;
+  cv::Mat off(H, W, CV_8U), near(H, W, CV_8U), comp;  // every pixel written below
   for (std::size_t i = 0; i < n_px; ++i) {
     const bool o_i = valid[i] && table_px[i] && static_cast<double>(colour_d2[i]) > colour_d2_min;
     off.ptr<std::uint8_t>()[i] = o_i ? 1 : 0;

@@ -163,6 +163,32 @@ TEST(SpeedHelpers, LabImageIsPerPixel) {
   EXPECT_TRUE(pd::lab_image(tasc::RgbImage{}).empty());
 }
 
+// lab_image keeps converted colours in a direct-mapped cache: a frame whose pixels repeat colours
+// from a palette larger than the cache (so that colours evict each other) against cv::cvtColor.
+TEST(SpeedHelpers, LabImageOfRepeatedColoursIsCvtColor) {
+  constexpr int kWidth = 400, kHeight = 300, kPalette = 100000;
+  tasc::Rng rng(23);
+  std::vector<std::array<std::uint8_t, 3>> palette(kPalette);
+  for (auto& c : palette)
+    for (auto& b : c) b = static_cast<std::uint8_t>(rng.uniform_int(0, 255));
+  tasc::RgbImage frame;
+  frame.width_px = kWidth;
+  frame.height_px = kHeight;
+  for (int k = 0; k < kWidth * kHeight; ++k) {
+    // Runs of one colour and returns to recent ones, as a camera frame has.
+    const auto& c =
+        palette[static_cast<std::size_t>(rng.uniform_int(0, k % 7 == 0 ? kPalette - 1 : 50))];
+    frame.rgb.insert(frame.rgb.end(), c.begin(), c.end());
+  }
+  const std::vector<std::uint8_t> lab = pd::lab_image(frame);
+  cv::Mat src(kHeight, kWidth, CV_8UC3, frame.rgb.data()), ref;
+  cv::cvtColor(src, ref, cv::COLOR_RGB2Lab);
+  ASSERT_EQ(lab.size(), ref.total() * 3);
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < lab.size(); ++i) differ += lab[i] != ref.data[i] ? 1 : 0;
+  EXPECT_EQ(differ, 0u);
+}
+
 // rgb_to_lab8 (our copy of OpenCV's 8-bit conversion, without cv::cvtColor's one-time table build)
 // against cv::cvtColor itself on every one of the 2^24 RGB colours: byte for byte (the bound
 // measured, docs/perception.md "Speed, session 9"), and on random pixels through lab_image.

@@ -187,7 +187,8 @@ std::pair<int, int> largest_component(const cv::Mat& mask, cv::Mat& comp) {
   if (n <= 2) return {n, n - 1};
   std::vector<int> size(static_cast<std::size_t>(n), 0);
   const int* c = comp.ptr<int>();
-  for (std::size_t j = 0; j < comp.total(); ++j) ++size[static_cast<std::size_t>(c[j])];
+  for (std::size_t j = 0, total = comp.total(); j < total; ++j)
+    ++size[static_cast<std::size_t>(c[j])];
   return {n, static_cast<int>(std::max_element(size.begin() + 1, size.end()) - size.begin())};
 }
 
@@ -203,8 +204,9 @@ std::pair<std::vector<std::uint32_t>, double> largest_piece(const std::vector<st
   if (count == 0) return {{}, 0.0};
   const int best = largest_component(mask, comp).second;
   std::vector<std::uint32_t> out;  // ascending: full() grows with the box index
+  const int* c = comp.ptr<int>();
   for (int j = 0; j < b.w * b.h; ++j)
-    if (comp.ptr<int>()[j] == best) out.push_back(b.full(j));
+    if (c[j] == best) out.push_back(b.full(j));
   return {out, static_cast<double>(out.size()) / static_cast<double>(count)};
 }
 

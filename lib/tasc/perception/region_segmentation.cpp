@@ -154,16 +154,21 @@ void add_depth_steps(const Crop& c, const std::vector<std::uint8_t>& cand, cv::M
              cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * g + 1, 2 * g + 1)));
 }
 
-// Pixels per piece of a segment_candidates labelling (pieces are numbered 0, 1, ...: an array
-// indexed by piece, not a map per pixel).
-std::vector<std::size_t> piece_sizes(const std::vector<int>& pieces) {
+// Pixels per piece of a segment_candidates labelling of candidates inside crop `c` (pieces are
+// numbered 0, 1, ...: an array indexed by piece, not a map per pixel; only the crop's rows are
+// read, the image outside it holds no piece).
+std::vector<std::size_t> piece_sizes(const CandidateCrop& c, const std::vector<int>& pieces) {
   std::vector<std::size_t> size;
-  for (int l : pieces)
-    if (l >= 0) {
+  for (int y = 0; y < c.ch; ++y) {
+    const int* row = pieces.data() + c.full(0, y);
+    for (int x = 0; x < c.cw; ++x) {
+      const int l = row[x];
+      if (l < 0) continue;
       if (static_cast<std::size_t>(l) >= size.size())
         size.resize(static_cast<std::size_t>(l) + 1, 0);
       ++size[static_cast<std::size_t>(l)];
     }
+  }
   return size;
 }
 
@@ -181,7 +186,7 @@ int seed_markers(const Crop& c, const std::vector<std::uint8_t>& cand,
       if (cand[c.full(x, y)] && seedable[c.full(x, y)] && !edges.at<std::uint8_t>(y, x))
         seed_px[c.full(x, y)] = 1;
   const std::vector<int> pieces = segment_candidates(c.cloud, seed_px, c.o);
-  const std::vector<std::size_t> piece_size = piece_sizes(pieces);
+  const std::vector<std::size_t> piece_size = piece_sizes(c, pieces);
   markers = cv::Mat(c.ch, c.cw, CV_32S, cv::Scalar(0));
   std::vector<int> seed_of_piece(piece_size.size(), 0);  // 0: no seed yet
   int n_seeds = 0;
@@ -536,7 +541,7 @@ int unseeded_pieces(const Crop& c, const std::vector<std::uint8_t>& cand,
     }
   if (!any) return n_regions;
   const std::vector<int> pieces = segment_candidates(c.cloud, orphan, c.o);
-  const std::vector<std::size_t> piece_size = piece_sizes(pieces);
+  const std::vector<std::size_t> piece_size = piece_sizes(c, pieces);
   // Pieces next to a seeded region (8-neighbours): rims, remnants.
   std::vector<std::uint8_t> touching(piece_size.size(), 0);
   for (int y = 0; y < c.ch; ++y)
@@ -1247,31 +1252,61 @@ std::uint8_t saturate_u8(int v) { return static_cast<std::uint8_t>(std::clamp(v,
 
 }  // namespace
 
-void rgb_to_lab8(const std::uint8_t* rgb, std::size_t n, std::uint8_t* lab) {
-  const Lab8Tables& t = lab8_tables();
+namespace {
+
+// One pixel of rgb_to_lab8.
+void lab8_pixel(const Lab8Tables& t, const std::uint8_t* rgb, std::uint8_t* lab) {
   const auto& m = t.rgb_to_xyz;
   // L = 116 f(Y) - 16 and a = 500 (f(X) - f(Y)), b = 200 (f(Y) - f(Z)) + 128, on the 8-bit scale
   // (L * 255 / 100), in OpenCV's integer constants.
   constexpr int kLScale = (116 * 255 + 50) / 100;
   constexpr int kLOffset = -((16 * 255 * (1 << kLabShift2) + 50) / 100);
   constexpr int kAbOffset = 128 * (1 << kLabShift2);
-  for (std::size_t i = 0; i < n; ++i, rgb += 3, lab += 3) {
-    const int r = t.gamma[rgb[0]], g = t.gamma[rgb[1]], b = t.gamma[rgb[2]];
-    const int fx =
-        t.f[static_cast<std::size_t>(descale(r * m[0] + g * m[1] + b * m[2], kLabXyzShift))];
-    const int fy =
-        t.f[static_cast<std::size_t>(descale(r * m[3] + g * m[4] + b * m[5], kLabXyzShift))];
-    const int fz =
-        t.f[static_cast<std::size_t>(descale(r * m[6] + g * m[7] + b * m[8], kLabXyzShift))];
-    lab[0] = saturate_u8(descale(kLScale * fy + kLOffset, kLabShift2));
-    lab[1] = saturate_u8(descale(500 * (fx - fy) + kAbOffset, kLabShift2));
-    lab[2] = saturate_u8(descale(200 * (fy - fz) + kAbOffset, kLabShift2));
-  }
+  const int r = t.gamma[rgb[0]], g = t.gamma[rgb[1]], b = t.gamma[rgb[2]];
+  const int fx =
+      t.f[static_cast<std::size_t>(descale(r * m[0] + g * m[1] + b * m[2], kLabXyzShift))];
+  const int fy =
+      t.f[static_cast<std::size_t>(descale(r * m[3] + g * m[4] + b * m[5], kLabXyzShift))];
+  const int fz =
+      t.f[static_cast<std::size_t>(descale(r * m[6] + g * m[7] + b * m[8], kLabXyzShift))];
+  lab[0] = saturate_u8(descale(kLScale * fy + kLOffset, kLabShift2));
+  lab[1] = saturate_u8(descale(500 * (fx - fy) + kAbOffset, kLabShift2));
+  lab[2] = saturate_u8(descale(200 * (fy - fz) + kAbOffset, kLabShift2));
+}
+
+// lab_image's colour cache: 2^kLabCacheBits direct-mapped entries, each (colour + 1) << 24 | Lab
+// (0: empty). A real frame repeats colours (measured with this hash: 77 % of table_a's 307,200
+// pixels and 58 % of table_e's find their colour in it).
+constexpr int kLabCacheBits = 16;
+
+}  // namespace
+
+void rgb_to_lab8(const std::uint8_t* rgb, std::size_t n, std::uint8_t* lab) {
+  const Lab8Tables& t = lab8_tables();
+  for (std::size_t i = 0; i < n; ++i, rgb += 3, lab += 3) lab8_pixel(t, rgb, lab);
 }
 
 std::vector<std::uint8_t> lab_image(const RgbImage& rgb) {
   std::vector<std::uint8_t> out(rgb.rgb.size());
-  rgb_to_lab8(rgb.rgb.data(), rgb.rgb.size() / 3, out.data());
+  const Lab8Tables& t = lab8_tables();
+  // Each colour is converted when it is not in the cache (speed; the same bytes: rgb_to_lab8's).
+  std::vector<std::uint64_t> cache(std::size_t{1} << kLabCacheBits, 0);
+  const std::uint8_t* px = rgb.rgb.data();
+  std::uint8_t* lab = out.data();
+  for (std::size_t i = 0, n = rgb.rgb.size() / 3; i < n; ++i, px += 3, lab += 3) {
+    const std::uint32_t key = (static_cast<std::uint32_t>(px[0]) << 16) |
+                              (static_cast<std::uint32_t>(px[1]) << 8) | px[2];
+    std::uint64_t& e = cache[(key * 2654435761u) >> (32 - kLabCacheBits)];  // Knuth's hash
+    if (e >> 24 == std::uint64_t{key} + 1) {
+      lab[0] = static_cast<std::uint8_t>(e >> 16);
+      lab[1] = static_cast<std::uint8_t>(e >> 8);
+      lab[2] = static_cast<std::uint8_t>(e);
+      continue;
+    }
+    lab8_pixel(t, px, lab);
+    e = (std::uint64_t{key} + 1) << 24 | std::uint64_t{lab[0]} << 16 | std::uint64_t{lab[1]} << 8 |
+        lab[2];
+  }
   return out;
 }
 

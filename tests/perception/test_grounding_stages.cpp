@@ -1555,7 +1555,7 @@ TEST(GroundingStages, BleedBandMediansFromBinnedValuesEqualBruteForce) {
     };
     std::vector<double> values(n);
     for (double& x : values) x = draw(20.0, 50.0);
-    const pd::BinnedValues w = pd::binned_values(values);
+    pd::BinnedValues w = pd::binned_values(values);  // the queries reorder values within bins
     ASSERT_EQ(w.values.size(), n);
     many_bins += w.bins.bins > 4;
     for (std::size_t b = 0; b + 1 < w.start.size(); ++b)

@@ -386,14 +386,15 @@ BinnedValues binned_values(const std::vector<double>& values);
 // Buffers of the two queries.
 struct BinScratch {
   std::vector<std::uint32_t> count;
-  std::vector<double> a, b;
+  std::vector<double> b;
 };
 // Exactly element (n - k) / 2 of the n values without `removed` (k of them, any order, k < n);
-// with none removed, the median of the n values.
-double median_without(const BinnedValues& w, const std::vector<double>& removed,
-                      BinScratch& scratch);
+// with none removed, the median of the n values. Both queries select within w's bin in place
+// (speed: no copy of the bin), so they reorder the values inside that bin, never across bins:
+// w holds the same multiset per bin, and later queries give the same answers.
+double median_without(BinnedValues& w, const std::vector<double>& removed, BinScratch& scratch);
 // Exactly element (n + k) / 2 of the n values with `added` (k values from anywhere, any order).
-double median_with(const BinnedValues& w, const std::vector<double>& added, BinScratch& scratch);
+double median_with(BinnedValues& w, const std::vector<double>& added, BinScratch& scratch);
 
 // PCL statistical outlier removal; returns the indices (into the columns of points) kept.
 std::vector<int> statistical_inliers(const Eigen::Matrix3Xd& points, int k, double stddev);

@@ -821,14 +821,14 @@ void count_bins(const ValueBins& bins, const std::vector<double>& values,
   }
 }
 
-// Element t (0-based, ascending) of the multiset a less b (b a sub-multiset of a, t < |a| - |b|):
-// a three-way quickselect over both at once (expected linear; a sort of a bin that holds most of
-// a region's values, a uniformly coloured face, was the bleed's largest cost on the clutter
-// frames). The elements below, equal to and above a pivot of a are counted in a less those in b,
-// which names the part that holds element t; both sets are reordered.
-double select_without(std::vector<double>& a, std::vector<double>& b, std::size_t t) {
-  auto a_lo = a.begin(), a_hi = a.end();
-  auto b_lo = b.begin(), b_hi = b.end();
+// Element t (0-based, ascending) of the multiset [a_lo, a_hi) less [b_lo, b_hi) (b a
+// sub-multiset of a, t < |a| - |b|): a three-way quickselect over both at once (expected linear;
+// a sort of a bin that holds most of a region's values, a uniformly coloured face, was the
+// bleed's largest cost on the clutter frames). The elements below, equal to and above a pivot of
+// a are counted in a less those in b, which names the part that holds element t; both ranges are
+// reordered.
+template <typename It>
+double select_without(It a_lo, It a_hi, It b_lo, It b_hi, std::size_t t) {
   while (b_lo != b_hi) {
     const double p = a_lo[(a_hi - a_lo) / 2];
     const auto a_lt = std::partition(a_lo, a_hi, [p](double v) { return v < p; });
@@ -846,6 +846,33 @@ double select_without(std::vector<double>& a, std::vector<double>& b, std::size_
       a_lo = a_eq, b_lo = b_eq;
     }
   }
+  std::nth_element(a_lo, a_lo + static_cast<std::ptrdiff_t>(t), a_hi);
+  return a_lo[static_cast<std::ptrdiff_t>(t)];
+}
+
+// Element t (0-based, ascending) of the multiset [a_lo, a_hi) plus [b_lo, b_hi) (t < |a| + |b|):
+// select_without's quickselect with the two ranges' counts added (no copy of a into one range
+// with b); both ranges are reordered.
+template <typename It>
+double select_with(It a_lo, It a_hi, It b_lo, It b_hi, std::size_t t) {
+  while (b_lo != b_hi && a_lo != a_hi) {
+    const double p = a_lo[(a_hi - a_lo) / 2];
+    const auto a_lt = std::partition(a_lo, a_hi, [p](double v) { return v < p; });
+    const auto a_eq = std::partition(a_lt, a_hi, [p](double v) { return !(p < v); });
+    const auto b_lt = std::partition(b_lo, b_hi, [p](double v) { return v < p; });
+    const auto b_eq = std::partition(b_lt, b_hi, [p](double v) { return !(p < v); });
+    const auto below = static_cast<std::size_t>((a_lt - a_lo) + (b_lt - b_lo));
+    const auto equal = static_cast<std::size_t>((a_eq - a_lt) + (b_eq - b_lt));
+    if (t < below) {
+      a_hi = a_lt, b_hi = b_lt;
+    } else if (t < below + equal) {
+      return p;
+    } else {
+      t -= below + equal;
+      a_lo = a_eq, b_lo = b_eq;
+    }
+  }
+  if (a_lo == a_hi) a_lo = b_lo, a_hi = b_hi;  // only b's part left (or only a's)
   std::nth_element(a_lo, a_lo + static_cast<std::ptrdiff_t>(t), a_hi);
   return a_lo[static_cast<std::ptrdiff_t>(t)];
 }
@@ -913,8 +940,7 @@ BinnedValues binned_values(const std::vector<double>& values) {
   return w;
 }
 
-double median_without(const BinnedValues& w, const std::vector<double>& removed,
-                      BinScratch& scratch) {
+double median_without(BinnedValues& w, const std::vector<double>& removed, BinScratch& scratch) {
   // The bin where the rest's count first passes h, then the rest's element of that bin.
   const std::size_t h = (w.values.size() - removed.size()) / 2;
   scratch.count.assign(static_cast<std::size_t>(w.bins.bins), 0);
@@ -925,14 +951,15 @@ double median_without(const BinnedValues& w, const std::vector<double>& removed,
     if (below + in_bin > h) break;
     below += in_bin;
   }
-  scratch.a.assign(w.values.begin() + w.start[b], w.values.begin() + w.start[b + 1]);
+  // Selected in place: the order of the values within a bin is no part of the set.
   scratch.b.clear();
   for (double v : removed)
     if (static_cast<std::size_t>(w.bins.of(v)) == b) scratch.b.push_back(v);
-  return select_without(scratch.a, scratch.b, h - below);
+  return select_without(w.values.begin() + w.start[b], w.values.begin() + w.start[b + 1],
+                        scratch.b.begin(), scratch.b.end(), h - below);
 }
 
-double median_with(const BinnedValues& w, const std::vector<double>& added, BinScratch& scratch) {
+double median_with(BinnedValues& w, const std::vector<double>& added, BinScratch& scratch) {
   // The bin where the union's count first passes h (added values beyond the set's range fall in
   // its first or last bin), then the union's element of that bin.
   const std::size_t h = (w.values.size() + added.size()) / 2;
@@ -944,12 +971,13 @@ double median_with(const BinnedValues& w, const std::vector<double>& added, BinS
     if (below + in_bin > h) break;
     below += in_bin;
   }
-  scratch.a.assign(w.values.begin() + w.start[b], w.values.begin() + w.start[b + 1]);
+  // The bin's values in place (their order within the bin is no part of the set), the added
+  // ones of that bin beside them.
+  scratch.b.clear();
   for (double v : added)
-    if (static_cast<std::size_t>(w.bins.of(v)) == b) scratch.a.push_back(v);
-  const auto nth = scratch.a.begin() + static_cast<std::ptrdiff_t>(h - below);
-  std::nth_element(scratch.a.begin(), nth, scratch.a.end());
-  return *nth;
+    if (static_cast<std::size_t>(w.bins.of(v)) == b) scratch.b.push_back(v);
+  return select_with(w.values.begin() + w.start[b], w.values.begin() + w.start[b + 1],
+                     scratch.b.begin(), scratch.b.end(), h - below);
 }
 
 namespace {

@@ -172,6 +172,23 @@ std::vector<std::size_t> piece_sizes(const CandidateCrop& c, const std::vector<i
   return size;
 }
 
+// Calls f(q) for each 8-neighbour q (crop index) of crop pixel (x, y) inside the cw x ch crop,
+// in the order dy = -1, 0, 1 (outer), dx = -1, 0, 1 (inner): for a pixel off the crop's border
+// without a bounds test per neighbour (speed; the same neighbours in the same order).
+template <typename F>
+void for_each_neighbour8(int x, int y, int cw, int ch, F&& f) {
+  const int j = y * cw + x;
+  if (x > 0 && y > 0 && x + 1 < cw && y + 1 < ch) {
+    const std::array<int, 8> offsets = {-cw - 1, -cw, -cw + 1, -1, 1, cw - 1, cw, cw + 1};
+    for (int o : offsets) f(static_cast<std::size_t>(j + o));
+    return;
+  }
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx)
+      if (!(dx == 0 && dy == 0) && x + dx >= 0 && x + dx < cw && y + dy >= 0 && y + dy < ch)
+        f(static_cast<std::size_t>((y + dy) * cw + x + dx));
+}
+
 // Watershed markers: every non-candidate pixel but the enclosed floors is the background (a floor
 // would flood its hollow object's inner wall as background; it is flooded instead and filled after
 // the split); each depth-connected piece of seedable candidates away from the edges (at least
@@ -266,17 +283,12 @@ std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const Candi
       const int j = stack.back();
       stack.pop_back();
       order.push_back(j);
-      const int x = j % cw, y = j / cw;
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          if ((dx == 0 && dy == 0) || x + dx < 0 || x + dx >= cw || y + dy < 0 || y + dy >= ch)
-            continue;
-          const auto q = static_cast<std::size_t>((y + dy) * cw + x + dx);
-          if (part[q] >= 0 || label[q] != label[j0] || !step_free(static_cast<std::size_t>(j), q))
-            continue;
-          part[q] = id;
-          stack.push_back(static_cast<int>(q));
-        }
+      for_each_neighbour8(j % cw, j / cw, cw, ch, [&](std::size_t q) {
+        if (part[q] >= 0 || label[q] != label[j0] || !step_free(static_cast<std::size_t>(j), q))
+          return;
+        part[q] = id;
+        stack.push_back(static_cast<int>(q));
+      });
     }
   }
   const std::size_t n_parts = start.size();
@@ -482,15 +494,12 @@ int split_at_creases(const Crop& c, const std::vector<std::uint8_t>& crease, int
       const int j = stack.back();
       stack.pop_back();
       parts.back().push_back(j);
-      const int x = j % c.cw, y = j / c.cw;
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          if (x + dx < 0 || x + dx >= c.cw || y + dy < 0 || y + dy >= c.ch) continue;
-          const std::size_t q = static_cast<std::size_t>((y + dy) * c.cw + x + dx);
-          if (part_of[q] >= 0 || label[q] != r || crease[q]) continue;
-          part_of[q] = id;
-          stack.push_back(static_cast<int>(q));
-        }
+      // (Pixel j itself is in the part already: its 8-neighbours only.)
+      for_each_neighbour8(j % c.cw, j / c.cw, c.cw, c.ch, [&](std::size_t q) {
+        if (part_of[q] >= 0 || label[q] != r || crease[q]) return;
+        part_of[q] = id;
+        stack.push_back(static_cast<int>(q));
+      });
     }
   }
   // The largest part of each region keeps it.

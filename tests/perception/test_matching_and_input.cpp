@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <limits>
 #include <numeric>
 
 #include "tasc/core/error.hpp"
@@ -118,6 +119,19 @@ TEST(BadInput, UnknownOptionsAndMissingMasks) {
   o.merge_footprint_fraction = 1.5;
   EXPECT_THROW(tasc::ground_objects(s, o), tasc::InputError);
   o.merge_footprint_fraction = 0.9;
+  for (const double bad :
+       {-1.0, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    o.canny_reference_level = bad;  // inf: thresholds x 0, every gradient an edge
+    try {
+      tasc::ground_objects(s, o);
+      ADD_FAILURE() << "canny_reference_level " << bad << " accepted";
+    } catch (const tasc::InputError& e) {
+      EXPECT_EQ(e.field(), "canny_reference_level");
+    }
+  }
+  o.canny_reference_level = 0.0;  // off: the thresholds as they are
+  EXPECT_NO_THROW(tasc::ground_objects(s, o));
+  o.canny_reference_level = tasc::GroundingOptions{}.canny_reference_level;
   EXPECT_NO_THROW(tasc::ground_objects(s, o));
   s.masks.clear();
   EXPECT_THROW(tasc::ground_objects(s, o), tasc::InputError);

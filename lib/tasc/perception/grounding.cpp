@@ -80,6 +80,9 @@ void check_options(const GroundingOptions& o, const std::string& source) {
     throw InputError(source, "colour_mode_min_separation", "expected >= 0");
   if (!(o.colour_mode_max_overlap >= 0.0 && o.colour_mode_max_overlap <= 1.0))
     throw InputError(source, "colour_mode_max_overlap", "expected a share in [0, 1]");
+  if (!(o.canny_reference_level >= 0.0) || !std::isfinite(o.canny_reference_level))
+    throw InputError(source, "canny_reference_level",
+                     "expected a finite level >= 0 (0: the thresholds as they are)");
   if (!(o.min_object_size_m >= 0.0) || !(o.max_object_size_m > o.min_object_size_m))
     throw InputError(source, "min_object_size_m/max_object_size_m", "expected 0 <= min < max");
 }

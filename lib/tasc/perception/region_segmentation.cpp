@@ -52,6 +52,11 @@ constexpr int kCropMarginPx = 2;
 constexpr double kCleanStepFactor = 2.0;
 // exposure_level: this quantile of the crop's pixels' brightest channel.
 constexpr double kCannyLevelShare = 0.9;
+// canny_edges upsamples a coarse camera's crop by at most 2^kMaxCannyOctaves per side (memory
+// grows with its square: a valid 640x480 camera of f = 10 px would ask for 4096 x the crop's
+// pixels, f = 1 px for 2^18 x); below the cap INTER_AREA's "> 0" is exactly "any of the block"
+// (255 / 4^k rounds to >= 1 while k <= 4).
+constexpr int kMaxCannyOctaves = 2;
 
 struct Region {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -72,14 +77,14 @@ struct Crop : CandidateCrop {
 };
 
 // Canny colour edges of the crop (docs/perception.md, "Frames we do not have", session 11): the
-// thresholds follow the crop's exposure level, and a camera an octave or more coarser than
-// kReferenceFocalPx has its crop upsampled to that scale first (bilinear, by 2 per octave), the
-// edges mapped back (a pixel is an edge when any of its upsampled pixels is). A shading ramp's
-// gradient per pixel grows as the pixels grow, a step's does not: at 320x240 Canny closes rings
-// round a toy block's stud shading that it leaves open at 640x480. A finer camera keeps its own
-// scale (a ramp's gradient only falls; an area average to the reference scale lost clutter
-// objects at 1280x720, session 11). Canny runs on a copy of the crop (its border rule, not the
-// pixels beyond the crop).
+// thresholds follow the crop's exposure level, and a camera k = round(-log2(f / kReferenceFocalPx))
+// >= 1 octaves coarser (f < 435 px) has its crop upsampled by 2^k (bilinear; k at most
+// kMaxCannyOctaves) first, the edges mapped back (a pixel is an edge when any of its upsampled
+// pixels is). A shading ramp's gradient per pixel grows as the pixels grow, a step's does not:
+// at 320x240 Canny closes rings round a toy block's stud shading that it leaves open at 640x480.
+// A finer camera keeps its own scale (a ramp's gradient only falls; an area average to the
+// reference scale lost clutter objects at 1280x720, session 11). Canny runs on a copy of the crop
+// (its border rule, not the pixels beyond the crop).
 cv::Mat canny_edges(const RgbImage& rgb, const CandidateCrop& crop, const GroundingOptions& o,
                     double focal_px, int black) {
   cv::Mat crop_rgb(crop.ch, crop.cw, CV_8UC3);
@@ -89,7 +94,10 @@ cv::Mat canny_edges(const RgbImage& rgb, const CandidateCrop& crop, const Ground
   const double gain =
       o.canny_reference_level > 0.0 && level > 0.0 ? level / o.canny_reference_level : 1.0;
   const int octaves =
-      focal_px > 0.0 ? static_cast<int>(std::lround(-std::log2(focal_px / kReferenceFocalPx))) : 0;
+      focal_px > 0.0 && std::isfinite(focal_px)
+          ? std::min(kMaxCannyOctaves,
+                     static_cast<int>(std::lround(-std::log2(focal_px / kReferenceFocalPx))))
+          : 0;
   cv::Mat edges;
   if (octaves <= 0) {
     cv::Canny(crop_rgb, edges, gain * o.canny_low, gain * o.canny_high, 3, true);

@@ -1657,13 +1657,15 @@ void join_pieces_on_rejoined_tops(std::vector<PixelCluster>& clusters,
 
 void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& t, const GroundingOptions& o,
                               const RgbImage& rgb) {
+  // fragment_link_radius_px 0 = fragments are dropped (GroundingOptions), here as in
+  // absorb_fragments.
   if (!(o.crossed_gap_fraction > 0.0) || rgb.rgb.empty() ||
-      !(o.surface_colour_min_difference > 0.0))
+      !(o.surface_colour_min_difference > 0.0) || o.fragment_link_radius_px <= 0)
     return;
   std::vector<PixelCluster>& clusters = set.clusters;
   std::vector<double> level_m(clusters.size(), kInf);  // top_quantile_m, when first needed
   const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
-  const int R = std::max(1, o.fragment_link_radius_px);
+  const int R = o.fragment_link_radius_px;
   std::vector<int> owner;  // cluster per pixel (-1 none), made when a fragment first needs it
   std::vector<std::uint8_t> borders(clusters.size(), 0);
   for (std::size_t k = 0; k < set.fragments.size(); ++k) {
@@ -1711,6 +1713,7 @@ void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& t, const Gro
       join_clusters(part, piece);
       level_m[a] = kInf;  // grown
       f.clear();
+      if (k < set.fragment_cuts.size()) set.fragment_cuts[k].clear();
       break;
     }
   }
@@ -1770,6 +1773,7 @@ void absorb_fragments(ClusterSet& set, const TableGeometry& t, const GroundingOp
       }
       if (k < set.fragment_cuts.size() && !set.fragment_cuts[k].empty()) {
         dst.colour_cuts = union_of_cuts(dst.colour_cuts, set.fragment_cuts[k]);
+        set.fragment_cuts[k].clear();
       }
       f.clear();
       changed = true;

@@ -57,6 +57,12 @@ constexpr double kCannyLevelShare = 0.9;
 // pixels, f = 1 px for 2^18 x); below the cap INTER_AREA's "> 0" is exactly "any of the block"
 // (255 / 4^k rounds to >= 1 while k <= 4).
 constexpr int kMaxCannyOctaves = 2;
+// canny_edges' exposure gain is clamped to this band: a near-black crop (level of a few grey
+// values over the black level) would otherwise scale the thresholds to a fraction of one grey
+// value and make every quantisation step an edge. The transformed real frames span 0.78-1.30
+// (docs/perception.md, "Frames we do not have", session 11), well inside.
+constexpr double kMinCannyGain = 0.5;
+constexpr double kMaxCannyGain = 2.0;
 
 struct Region {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -92,7 +98,9 @@ cv::Mat canny_edges(const RgbImage& rgb, const CandidateCrop& crop, const Ground
     std::copy_n(&rgb.rgb[3 * crop.full(0, y)], 3 * crop.cw, crop_rgb.ptr<std::uint8_t>(y));
   const double level = exposure_level(rgb, crop, black);
   const double gain =
-      o.canny_reference_level > 0.0 && level > 0.0 ? level / o.canny_reference_level : 1.0;
+      o.canny_reference_level > 0.0 && level > 0.0
+          ? std::clamp(level / o.canny_reference_level, kMinCannyGain, kMaxCannyGain)
+          : 1.0;
   const int octaves =
       focal_px > 0.0 && std::isfinite(focal_px)
           ? std::min(kMaxCannyOctaves,

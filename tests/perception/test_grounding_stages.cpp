@@ -1847,6 +1847,48 @@ TEST(GroundingStages, MergeKeepsTheSupportUnderTheLargerClusterApart) {
   }
 }
 
+TEST(GroundingStages, AnObjectStandsOnOneLevelOfAClusterWithTwo) {
+  // Seen straight down, table 1 m away. One cluster with two levels: a lid 60 x 50 px at 6 cm
+  // (1 px = 1.57 mm there) and a block lying on it, 20 x 20 px at 10 cm (its top is the cluster's
+  // 99th height percentile). A box 26 x 26 px at `box_m` stands on the lid beside the block, 2 px
+  // of lid between them in the image (visible area 12 cm^2 at 20 cm, over min_visible_area_m2).
+  // The contact (lid pixels within 2 px of the box) is the lid's, under stacked_top_fraction 0.8
+  // of the block's top, so is_support_of's one contact height does not see it standing there; on
+  // the lid's level (3924 px level, 9.6e-3 m^2) it does. A box at 6.5 cm is a flat piece of the
+  // lid (median under 6 + 0.8 cm): not an object on it.
+  const auto lid = [](int u, int v) { return in_rect(u, v, 20, 20, 79, 69); };
+  const auto block = [](int u, int v) { return in_rect(u, v, 50, 25, 69, 44); };
+  const auto box = [](int u, int v) { return in_rect(u, v, 22, 22, 47, 47); };
+  for (const double box_m : {0.20, 0.065}) {
+    const PointCloud c = tasc::test::organized_cloud([&](int u, int v) {
+      if (box(u, v)) return kTableZ - box_m;
+      if (block(u, v)) return kTableZ - 0.10;
+      return lid(u, v) ? kTableZ - 0.06 : kTableZ;
+    });
+    std::vector<int> labels = label_image([&](int u, int v) {
+      return box(u, v) ? 1 : lid(u, v) ? 0 : -1;
+    });
+    const pd::TableGeometry t(c, table_plane(c), tasc::test::grid_camera());
+    pd::ClusterSet set = pd::make_clusters(labels, t, 10);
+    ASSERT_EQ(set.clusters.size(), 2u);
+    const GroundingOptions o;
+    const pd::PixelCluster& two_levels = set.clusters[0];
+    const pd::PixelCluster& upper = set.clusters[1];
+    ASSERT_EQ(two_levels.pixels.size(), 60u * 50u - 26u * 26u);
+    EXPECT_FALSE(pd::is_support_of(two_levels, upper, t, o)) << box_m;
+    const bool stands = box_m > 0.1;
+    EXPECT_EQ(pd::stands_on_level_of(two_levels, upper, t, o), stands) << box_m;
+    EXPECT_FALSE(pd::stands_on_level_of(upper, two_levels, t, o)) << box_m;
+    // The merge: the box's footprint lies inside the cluster's (the stacked rule); standing on
+    // the lid, it stays apart; the flat piece joins.
+    pd::merge_pieces(set.clusters, t, o);
+    EXPECT_EQ(sorted_sizes(set.clusters),
+              stands ? (std::vector<std::size_t>{26u * 26u, 60u * 50u - 26u * 26u})
+                     : (std::vector<std::size_t>{60u * 50u}))
+        << box_m;
+  }
+}
+
 TEST(GroundingStages, ChromaShareIsTheShareOfPixelsNearAColour) {
   // Red where (v * kW + u) % 10 < 3, blue elsewhere: 30 % of every run of 10 pixels, and of every
   // 3rd pixel (the whole image is 12000 pixels: sampled with step 3, 3 of each 30 are red).

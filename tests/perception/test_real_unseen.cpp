@@ -249,19 +249,16 @@ const std::vector<Changed>& changed_answers() {
   static const std::vector<Changed> changed = {
       // The sensor's disparity noise again over its own (about 1.4x), quantised: table_d's small
       // container's node, 0.388 m long on the capture (its lid's far edge smeared into the table
-      // behind it: mixed depths 1-5 cm high), reaches 0.406 m; table_e's robot tin and the eraser
-      // (both on the small container) meet in one node (merge_pieces' broken-piece rule).
+      // behind it: mixed depths 1-5 cm high), reaches 0.406 m. (table_e's robot tin, joined to the
+      // small container + eraser by merge_pieces' broken-piece rule until session 11, stands on
+      // the container's lid level: stands_on_level_of keeps it apart.)
       {"table_d", "depth-noise", {}, {}, {}, 0, 0.42},
-      {"table_e", "depth-noise", {}, {{"robot tin", "eraser"}}, {}, 0},
-      // Both resolutions (pixel options scaled with the focal length): the robot tin joins the
-      // small container's node, which holds the eraser (one
-      // segment in every frame, the capture's too): at 320x240 by merge_pieces' stacked rule
-      // (90.4 % of the tin's footprint inside the container's, 83 % on the capture), at 1280x960
-      // in one segment before any merge; the support veto misses it because the container's
-      // cluster has two levels (its lid, the eraser's top). Not the clusters' size order: the tin
-      // is the smaller cluster on the capture too (docs/perception.md, "Frames we do not have",
-      // session 8). Each is a stacked pair that may be missed; the tin and the eraser are not.
-      {"table_e", "half-320x240", {}, {{"robot tin", "eraser"}}, {}, 0},
+      // At 1280x960 the robot tin joins the small container's node, which holds the eraser (one
+      // segment in every frame, the capture's too), in one segment before any merge (one LCCP
+      // edge convex by 1.1 deg). Under depth noise and at 320x240 merge_pieces took the tin too
+      // (the broken-piece and the stacked rule) until session 11: it stands on the container's
+      // lid level, one of the cluster's two (stands_on_level_of; docs/perception.md, "Frames we
+      // do not have", session 11). A stacked pair may be missed; the tin and the eraser are not.
       {"table_e", "double-1280x960", {}, {{"robot tin", "eraser"}}, {}, 0},
       // Held since session 11 (segment_regions' Canny: thresholds follow the crop's exposure
       // level, and a coarser camera's crop is upsampled to the reference scale first): table_e

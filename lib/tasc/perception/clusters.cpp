@@ -1169,6 +1169,45 @@ void join_support_remnants(std::vector<PixelCluster>& clusters, const TableGeome
   }
 }
 
+namespace {
+
+// Lower's pixels within kNextToPx of upper's in the image, each once, as (x, y) in lower's image
+// box (`in_lower`: lower's box_mask). is_support_of, stands_on_level_of.
+constexpr int kNextToPx = 2;
+std::vector<Eigen::Vector2i> contact_in_box(const PixelCluster& lower,
+                                            const std::vector<std::uint8_t>& in_lower,
+                                            const PixelCluster& upper, int width_px) {
+  const int u0 = static_cast<int>(lower.box_px(0)), v0 = static_cast<int>(lower.box_px(1));
+  const int bw = static_cast<int>(lower.box_px(2)) - u0 + 1,
+            bh = static_cast<int>(lower.box_px(3)) - v0 + 1;
+  auto cell = [&](int x, int y) {
+    return static_cast<std::size_t>(y) * static_cast<std::size_t>(bw) + static_cast<std::size_t>(x);
+  };
+  std::vector<std::uint8_t> in_contact(in_lower.size(), 0);
+  std::vector<Eigen::Vector2i> contact;
+  const auto W = static_cast<std::uint32_t>(width_px);
+  for (std::uint32_t px : upper.pixels) {
+    const int u = static_cast<int>(px % W) - u0, v = static_cast<int>(px / W) - v0;
+    for (int y = std::max(0, v - kNextToPx); y <= std::min(bh - 1, v + kNextToPx); ++y)
+      for (int x = std::max(0, u - kNextToPx); x <= std::min(bw - 1, u + kNextToPx); ++x) {
+        if (!in_lower[cell(x, y)] || in_contact[cell(x, y)]) continue;
+        in_contact[cell(x, y)] = 1;
+        contact.emplace_back(x, y);
+      }
+  }
+  return contact;
+}
+
+// The element of rank v.size() / divisor of `v` (reordered; v non-empty): 20, the 5th percentile
+// as is_support_of takes it; 2, the median.
+double rank_of(std::vector<double>& v, std::size_t divisor) {
+  const std::size_t k = v.size() / divisor;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+}  // namespace
+
 bool is_support_of(const PixelCluster& lower, const PixelCluster& upper, const TableGeometry& t,
                    const GroundingOptions& o) {
   if (lower.pixels.empty() || upper.pixels.empty() || !(lower.top_m < upper.top_m) ||
@@ -1179,29 +1218,11 @@ bool is_support_of(const PixelCluster& lower, const PixelCluster& upper, const T
   for (std::uint32_t px : upper.pixels) centroid += t.on_table(px);
   centroid /= static_cast<double>(upper.pixels.size());
   if (!inside_hull(lower.footprint, centroid)) return false;
-  // The contact: lower's pixels within kNextToPx of upper's in the image, each once (a mask over
-  // lower's image box).
-  constexpr int kNextToPx = 2;
+  // The contact: lower's pixels within kNextToPx of upper's in the image, each once.
   const int W = t.cloud_cam.width_px;
   const int u0 = static_cast<int>(lower.box_px(0)), v0 = static_cast<int>(lower.box_px(1));
-  const int bw = static_cast<int>(lower.box_px(2)) - u0 + 1,
-            bh = static_cast<int>(lower.box_px(3)) - v0 + 1;
-  auto cell = [&](int x, int y) {
-    return static_cast<std::size_t>(y) * static_cast<std::size_t>(bw) + static_cast<std::size_t>(x);
-  };
   const std::vector<std::uint8_t> in_lower = box_mask(lower, W);
-  std::vector<std::uint8_t> in_contact(in_lower.size(), 0);
-  std::vector<Eigen::Vector2i> contact;  // (x, y) in lower's image box
-  for (std::uint32_t px : upper.pixels) {
-    const int u = static_cast<int>(px % static_cast<std::uint32_t>(W)) - u0,
-              v = static_cast<int>(px / static_cast<std::uint32_t>(W)) - v0;
-    for (int y = std::max(0, v - kNextToPx); y <= std::min(bh - 1, v + kNextToPx); ++y)
-      for (int x = std::max(0, u - kNextToPx); x <= std::min(bw - 1, u + kNextToPx); ++x) {
-        if (!in_lower[cell(x, y)] || in_contact[cell(x, y)]) continue;
-        in_contact[cell(x, y)] = 1;
-        contact.emplace_back(x, y);
-      }
-  }
+  const std::vector<Eigen::Vector2i> contact = contact_in_box(lower, in_lower, upper, W);
   if (contact.empty()) return false;
   auto full = [&](int x, int y) { return static_cast<std::uint32_t>((v0 + y) * W + u0 + x); };
   // At lower's top (median contact height h at least stacked_top_fraction of its top).
@@ -1232,6 +1253,86 @@ bool is_support_of(const PixelCluster& lower, const PixelCluster& upper, const T
          o.hollow_inside_fraction;
 }
 
+bool stands_on_level_of(const PixelCluster& lower, const PixelCluster& upper,
+                        const TableGeometry& t, const GroundingOptions& o) {
+  if (lower.pixels.empty() || upper.pixels.empty() || upper.area_m2 < o.min_visible_area_m2 ||
+      !(lower.top_m < upper.top_m) || lower.footprint.size() < 3)
+    return false;
+  // Over it: upper's footprint centroid inside lower's footprint.
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+  for (std::uint32_t px : upper.pixels) centroid += t.on_table(px);
+  centroid /= static_cast<double>(upper.pixels.size());
+  if (!inside_hull(lower.footprint, centroid)) return false;
+  // Upper's 5th height percentile and median: a level L holds it when nothing of it is seen more
+  // than min_height_m below L and it is an object above L (median at least L + min_height_m), so
+  // L is at most hi_m, and only lower's pixels up to hi_m + min_height_m can count for it.
+  std::vector<double> own;
+  own.reserve(upper.pixels.size());
+  for (std::uint32_t px : upper.pixels) own.push_back(t.height_m(px));
+  const double low_m = rank_of(own, 20), median_m = rank_of(own, 2);
+  const double dh = o.min_height_m;
+  const double hi_m = std::min(low_m + dh, median_m - dh), reach_m = hi_m + dh;
+  // The contact's heights (sorted), those up to reach_m.
+  const int W = t.cloud_cam.width_px;
+  const int u0 = static_cast<int>(lower.box_px(0)), v0 = static_cast<int>(lower.box_px(1));
+  const int bw = static_cast<int>(lower.box_px(2)) - u0 + 1,
+            bh = static_cast<int>(lower.box_px(3)) - v0 + 1;
+  const std::vector<std::uint8_t> in_lower = box_mask(lower, W);
+  std::vector<double> touch;
+  for (const Eigen::Vector2i& q : contact_in_box(lower, in_lower, upper, W)) {
+    const double h = t.height_m(static_cast<std::uint32_t>((v0 + q.y()) * W + u0 + q.x()));
+    if (h <= reach_m) touch.push_back(h);
+  }
+  if (touch.size() < static_cast<std::size_t>(o.min_contact_pairs)) return false;
+  std::sort(touch.begin(), touch.end());
+  // Lower's level pixels up to reach_m (level_at over its box mask): heights (sorted), areas.
+  std::vector<std::pair<double, double>> level;
+  for (std::uint32_t px : lower.pixels) {
+    const double h = t.height_m(px);
+    if (h <= reach_m && level_at(in_lower, u0, v0, bw, bh,
+                                 static_cast<int>(px % static_cast<std::uint32_t>(W)) - u0,
+                                 static_cast<int>(px / static_cast<std::uint32_t>(W)) - v0, t))
+      level.emplace_back(h, t.area_m2(px));
+  }
+  if (level.empty()) return false;
+  std::sort(level.begin(), level.end());
+  std::vector<double> cum(level.size() + 1, 0.0);
+  for (std::size_t k = 0; k < level.size(); ++k) cum[k + 1] = cum[k] + level[k].second;
+  const auto first_at = [&](double h) {
+    return static_cast<std::size_t>(
+        std::lower_bound(level.begin(), level.end(), std::make_pair(h, -kInf)) - level.begin());
+  };
+  const auto first_over = [&](double h) {
+    return static_cast<std::size_t>(
+        std::upper_bound(level.begin(), level.end(), std::make_pair(h, kInf)) - level.begin());
+  };
+  // Lower's levels: the modes of its level heights (mean shift with the median of the heights
+  // within min_height_m, from starts min_height_m apart; it stops where the median stays). A level
+  // holds upper when it is seen over at least min_visible_area_m2 (a surface an object of its own
+  // could be seen on) within min_height_m of L, at least min_contact_pairs of the contact pixels
+  // lie within min_height_m of L, and upper stands above it (above).
+  constexpr int kMaxShiftSteps = 32;  // the median stays after a few steps; a bound, not a tuning
+  for (double start_m = level.front().first; start_m <= level.back().first + dh; start_m += dh) {
+    double at_m = start_m;
+    for (int step = 0; step < kMaxShiftSteps; ++step) {
+      const std::size_t a = first_at(at_m - dh), b = first_over(at_m + dh);
+      if (a >= b) break;
+      const double next_m = level[a + (b - a - 1) / 2].first;
+      if (next_m == at_m) break;
+      at_m = next_m;
+    }
+    if (!(low_m >= at_m - dh && median_m >= at_m + dh)) continue;
+    const double area_m2 = cum[first_over(at_m + dh)] - cum[first_at(at_m - dh)];
+    const auto touching = std::upper_bound(touch.begin(), touch.end(), at_m + dh) -
+                          std::lower_bound(touch.begin(), touch.end(), at_m - dh);
+    if (area_m2 >= o.min_visible_area_m2 && touching >= o.min_contact_pairs)
+      // Not its inside (as is_support_of).
+      return seen_through_rim(lower, upper, top_quantile_m(upper, t), o.min_height_m, t) <
+             o.hollow_inside_fraction;
+  }
+  return false;
+}
+
 bool occluded_support_of(const PixelCluster& lower, const PixelCluster& upper,
                          const TableGeometry& t, const GroundingOptions& o) {
   // Lower an object by itself (the minimum visible area): a part of one object under an overhang
@@ -1247,7 +1348,6 @@ bool occluded_support_of(const PixelCluster& lower, const PixelCluster& upper,
   if (!(own[own.size() / 20] >= top_quantile_m(lower, t) - o.min_height_m)) return false;
   // Upper's edge hides lower: lower's pixels within kNextToPx of upper's in the image, each once,
   // against the nearest upper reading next to it; most of them farther by a depth_step.
-  constexpr int kNextToPx = 2;
   const int W = t.cloud_cam.width_px;
   const int u0 = static_cast<int>(lower.box_px(0)), v0 = static_cast<int>(lower.box_px(1));
   const int bw = static_cast<int>(lower.box_px(2)) - u0 + 1,
@@ -1330,7 +1430,8 @@ bool holds_colour_share(const PixelCluster& piece, const PixelCluster& big, cons
 bool vetoed_piece(const PixelCluster& piece, const PixelCluster& whole, const TableGeometry& t,
                   const GroundingOptions& o, const RgbImage* rgb) {
   return apart_by_colour_cut(piece, whole) || is_support_of(piece, whole, t, o) ||
-         occluded_support_of(piece, whole, t, o) || !holds_colour_share(piece, whole, rgb, o);
+         occluded_support_of(piece, whole, t, o) || !holds_colour_share(piece, whole, rgb, o) ||
+         stands_on_level_of(whole, piece, t, o);
 }
 
 }  // namespace

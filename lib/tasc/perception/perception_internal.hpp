@@ -693,6 +693,23 @@ inline constexpr double kMaxSupportTiltRad = 0.46364760900080611;  // atan(0.5)
 bool is_support_of(const PixelCluster& lower, const PixelCluster& upper, const TableGeometry& table,
                    const GroundingOptions& options);
 
+// 4'''. An object standing on one level of a cluster with several (merge_pieces' veto with the
+// larger cluster as `lower`; docs/perception.md, "Frames we do not have", session 11): true when
+// upper is an object by itself (visible area at least min_visible_area_m2), lower is lower
+// (top_m), upper's footprint centroid lies inside lower's footprint, and one of lower's levels L
+// holds it: nothing of upper is seen more than min_height_m below L (5th height percentile b) and
+// upper is an object above L (median at least L + min_height_m); lower's level pixels (level_at:
+// PCA normal within kMaxSupportTiltRad of the table's) within min_height_m of L are seen over at
+// least min_visible_area_m2; at least min_contact_pairs of lower's pixels within 2 px of upper's
+// in the image lie within min_height_m of L; and lower is not upper's inside (seen_through_rim
+// below hollow_inside_fraction). The levels are the modes of the level pixels' heights up to
+// upper's reach (b + 2 min_height_m; mean shift with the median of the heights within
+// min_height_m, from starts min_height_m apart). is_support_of tests one contact height, the
+// contact's median, against lower's top, and a cluster with two levels mixes them (table_e: a
+// lid with an eraser lying on it, the robot tin standing on the lid beside the eraser).
+bool stands_on_level_of(const PixelCluster& lower, const PixelCluster& upper,
+                        const TableGeometry& table, const GroundingOptions& options);
+
 // 4''. Support seen behind its load (merge_pieces; docs/perception.md, "Centres of partly seen
 // objects", session 7): true when `upper` is seen floating over `lower`, whose top it hides, so
 // lower is what it stands on: lower is an object by itself (visible area at least

@@ -1285,15 +1285,26 @@ bool stands_on_level_of(const PixelCluster& lower, const PixelCluster& upper,
   }
   if (touch.size() < static_cast<std::size_t>(o.min_contact_pairs)) return false;
   std::sort(touch.begin(), touch.end());
-  // Lower's level pixels up to reach_m (level_at over its box mask): heights (sorted), areas.
-  std::vector<std::pair<double, double>> level;
+  // L lies within min_height_m of contact pixels, so only lower's pixels from the lowest contact
+  // height - 2 min_height_m count for it; fewer than min_visible_area_m2 of them, level or not:
+  // no level (the level test per pixel, a PCA of its window, is the costly part).
+  const double from_m = touch.front() - 2.0 * dh;
+  std::vector<std::uint32_t> band;
+  double band_m2 = 0.0;
   for (std::uint32_t px : lower.pixels) {
     const double h = t.height_m(px);
-    if (h <= reach_m && level_at(in_lower, u0, v0, bw, bh,
-                                 static_cast<int>(px % static_cast<std::uint32_t>(W)) - u0,
-                                 static_cast<int>(px / static_cast<std::uint32_t>(W)) - v0, t))
-      level.emplace_back(h, t.area_m2(px));
+    if (h < from_m || h > reach_m) continue;
+    band.push_back(px);
+    band_m2 += t.area_m2(px);
   }
+  if (band_m2 < o.min_visible_area_m2) return false;
+  // Lower's level pixels in that band (level_at over its box mask): heights (sorted), areas.
+  std::vector<std::pair<double, double>> level;
+  for (std::uint32_t px : band)
+    if (level_at(in_lower, u0, v0, bw, bh,
+                 static_cast<int>(px % static_cast<std::uint32_t>(W)) - u0,
+                 static_cast<int>(px / static_cast<std::uint32_t>(W)) - v0, t))
+      level.emplace_back(t.height_m(px), t.area_m2(px));
   if (level.empty()) return false;
   std::sort(level.begin(), level.end());
   std::vector<double> cum(level.size() + 1, 0.0);

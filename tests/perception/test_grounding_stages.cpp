@@ -195,21 +195,40 @@ TEST(GroundingStages, MergeJoinsAStackedPieceButNotANeighbour) {
   }
 }
 
-TEST(GroundingStages, FragmentsJoinOnlyTheSameSurface) {
-  // A cluster at 5 cm; fragment A 2 px to its right at the same depth joins; fragment B 2 px
-  // below it 3 cm higher (a depth step) does not.
-  const PointCloud c = tasc::test::organized_cloud([](int u, int v) {
-    if (in_rect(u, v, 20, 20, 29, 29) || in_rect(u, v, 32, 24, 33, 25)) return kTableZ - 0.05;
-    if (in_rect(u, v, 24, 32, 25, 33)) return kTableZ - 0.08;
-    return kTableZ;
-  });
-  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+// The fragments' scene: a cluster at 5 cm (label 0, u/v 20..29), fragment 1 2 px to its right
+// at the same depth, fragment 2 2 px below it 3 cm higher (a depth step); with far_box, a second
+// box at 5 cm far from them (label 3, u 50..59, v 20..29).
+struct FragmentsScene {
+  PointCloud cloud;
+  std::vector<int> labels;
+};
+FragmentsScene fragments_scene(bool far_box) {
+  const auto in_far_box = [far_box](int u, int v) {
+    return far_box && in_rect(u, v, 50, 20, 59, 29);
+  };
+  FragmentsScene s{
+      tasc::test::organized_cloud([&](int u, int v) {
+        if (in_rect(u, v, 20, 20, 29, 29) || in_rect(u, v, 32, 24, 33, 25) || in_far_box(u, v))
+          return kTableZ - 0.05;
+        if (in_rect(u, v, 24, 32, 25, 33)) return kTableZ - 0.08;
+        return kTableZ;
+      }),
+      std::vector<int>(static_cast<std::size_t>(kW * kH), -1)};
   for (int v = 0; v < kH; ++v)
     for (int u = 0; u < kW; ++u) {
-      if (in_rect(u, v, 20, 20, 29, 29)) labels[px(u, v)] = 0;
-      if (in_rect(u, v, 32, 24, 33, 25)) labels[px(u, v)] = 1;
-      if (in_rect(u, v, 24, 32, 25, 33)) labels[px(u, v)] = 2;
+      if (in_rect(u, v, 20, 20, 29, 29)) s.labels[px(u, v)] = 0;
+      if (in_rect(u, v, 32, 24, 33, 25)) s.labels[px(u, v)] = 1;
+      if (in_rect(u, v, 24, 32, 25, 33)) s.labels[px(u, v)] = 2;
+      if (in_far_box(u, v)) s.labels[px(u, v)] = 3;
     }
+  return s;
+}
+
+TEST(GroundingStages, FragmentsJoinOnlyTheSameSurface) {
+  // Fragment 1 (on the cluster's surface) joins; fragment 2 (a depth step off) does not.
+  const FragmentsScene scene = fragments_scene(false);
+  const PointCloud& c = scene.cloud;
+  const std::vector<int>& labels = scene.labels;
   const pd::CameraPlane plane = table_plane(c);
   const pd::TableGeometry t(c, plane, tasc::test::grid_camera());
   pd::ClusterSet set = pd::make_clusters(labels, t, 50);
@@ -237,21 +256,9 @@ TEST(GroundingStages, FragmentsCarryTheirColourCutToTheClusterTheyJoin) {
   // cluster 0 now holds cut object (3, 1), which a cut parted from box 3: the later joins must see
   // it (apart_by_colour_cut). With a cut of its own (label 0 cut from segment 0), cluster 0 holds
   // both, sorted. Fragment 2 stays with its cut.
-  const PointCloud c = tasc::test::organized_cloud([](int u, int v) {
-    if (in_rect(u, v, 20, 20, 29, 29) || in_rect(u, v, 32, 24, 33, 25) ||
-        in_rect(u, v, 50, 20, 59, 29))
-      return kTableZ - 0.05;
-    if (in_rect(u, v, 24, 32, 25, 33)) return kTableZ - 0.08;
-    return kTableZ;
-  });
-  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
-  for (int v = 0; v < kH; ++v)
-    for (int u = 0; u < kW; ++u) {
-      if (in_rect(u, v, 20, 20, 29, 29)) labels[px(u, v)] = 0;
-      if (in_rect(u, v, 32, 24, 33, 25)) labels[px(u, v)] = 1;
-      if (in_rect(u, v, 24, 32, 25, 33)) labels[px(u, v)] = 2;
-      if (in_rect(u, v, 50, 20, 59, 29)) labels[px(u, v)] = 3;
-    }
+  const FragmentsScene scene = fragments_scene(true);
+  const PointCloud& c = scene.cloud;
+  const std::vector<int>& labels = scene.labels;
   const pd::CameraPlane plane = table_plane(c);
   const pd::TableGeometry t(c, plane, tasc::test::grid_camera());
   const GroundingOptions o;

@@ -846,57 +846,50 @@ void count_bins(const ValueBins& bins, const std::vector<double>& values,
   }
 }
 
+// One step of select_without / select_with, a three-way quickselect over two ranges at once: both
+// are partitioned round a pivot of a, and the elements below, equal to and above it are counted in
+// a plus kSign times those in b (kSign -1: b is a sub-multiset taken out of a; +1: b's values are
+// added). Returns the pivot when it is element t; otherwise narrows the ranges (and t) to the part
+// that holds element t and returns nothing.
+template <int kSign, typename It>
+std::optional<double> select_step(It& a_lo, It& a_hi, It& b_lo, It& b_hi, std::size_t& t) {
+  const double p = a_lo[(a_hi - a_lo) / 2];
+  const auto a_lt = std::partition(a_lo, a_hi, [p](double v) { return v < p; });
+  const auto a_eq = std::partition(a_lt, a_hi, [p](double v) { return !(p < v); });
+  const auto b_lt = std::partition(b_lo, b_hi, [p](double v) { return v < p; });
+  const auto b_eq = std::partition(b_lt, b_hi, [p](double v) { return !(p < v); });
+  const auto below = static_cast<std::size_t>((a_lt - a_lo) + kSign * (b_lt - b_lo));
+  const auto equal = static_cast<std::size_t>((a_eq - a_lt) + kSign * (b_eq - b_lt));
+  if (t < below) {
+    a_hi = a_lt, b_hi = b_lt;
+  } else if (t < below + equal) {
+    return p;
+  } else {
+    t -= below + equal;
+    a_lo = a_eq, b_lo = b_eq;
+  }
+  return std::nullopt;
+}
+
 // Element t (0-based, ascending) of the multiset [a_lo, a_hi) less [b_lo, b_hi) (b a
-// sub-multiset of a, t < |a| - |b|): a three-way quickselect over both at once (expected linear;
-// a sort of a bin that holds most of a region's values, a uniformly coloured face, was the
-// bleed's largest cost on the clutter frames). The elements below, equal to and above a pivot of
-// a are counted in a less those in b, which names the part that holds element t; both ranges are
-// reordered.
+// sub-multiset of a, t < |a| - |b|): select_step until b is used up (expected linear; a sort of a
+// bin that holds most of a region's values, a uniformly coloured face, was the bleed's largest
+// cost on the clutter frames); both ranges are reordered.
 template <typename It>
 double select_without(It a_lo, It a_hi, It b_lo, It b_hi, std::size_t t) {
-  while (b_lo != b_hi) {
-    const double p = a_lo[(a_hi - a_lo) / 2];
-    const auto a_lt = std::partition(a_lo, a_hi, [p](double v) { return v < p; });
-    const auto a_eq = std::partition(a_lt, a_hi, [p](double v) { return !(p < v); });
-    const auto b_lt = std::partition(b_lo, b_hi, [p](double v) { return v < p; });
-    const auto b_eq = std::partition(b_lt, b_hi, [p](double v) { return !(p < v); });
-    const auto below = static_cast<std::size_t>((a_lt - a_lo) - (b_lt - b_lo));
-    const auto equal = static_cast<std::size_t>((a_eq - a_lt) - (b_eq - b_lt));
-    if (t < below) {
-      a_hi = a_lt, b_hi = b_lt;
-    } else if (t < below + equal) {
-      return p;
-    } else {
-      t -= below + equal;
-      a_lo = a_eq, b_lo = b_eq;
-    }
-  }
+  while (b_lo != b_hi)
+    if (const auto p = select_step<-1>(a_lo, a_hi, b_lo, b_hi, t)) return *p;
   std::nth_element(a_lo, a_lo + static_cast<std::ptrdiff_t>(t), a_hi);
   return a_lo[static_cast<std::ptrdiff_t>(t)];
 }
 
 // Element t (0-based, ascending) of the multiset [a_lo, a_hi) plus [b_lo, b_hi) (t < |a| + |b|):
-// select_without's quickselect with the two ranges' counts added (no copy of a into one range
-// with b); both ranges are reordered.
+// select_step with the two ranges' counts added (no copy of a into one range with b); both
+// ranges are reordered.
 template <typename It>
 double select_with(It a_lo, It a_hi, It b_lo, It b_hi, std::size_t t) {
-  while (b_lo != b_hi && a_lo != a_hi) {
-    const double p = a_lo[(a_hi - a_lo) / 2];
-    const auto a_lt = std::partition(a_lo, a_hi, [p](double v) { return v < p; });
-    const auto a_eq = std::partition(a_lt, a_hi, [p](double v) { return !(p < v); });
-    const auto b_lt = std::partition(b_lo, b_hi, [p](double v) { return v < p; });
-    const auto b_eq = std::partition(b_lt, b_hi, [p](double v) { return !(p < v); });
-    const auto below = static_cast<std::size_t>((a_lt - a_lo) + (b_lt - b_lo));
-    const auto equal = static_cast<std::size_t>((a_eq - a_lt) + (b_eq - b_lt));
-    if (t < below) {
-      a_hi = a_lt, b_hi = b_lt;
-    } else if (t < below + equal) {
-      return p;
-    } else {
-      t -= below + equal;
-      a_lo = a_eq, b_lo = b_eq;
-    }
-  }
+  while (b_lo != b_hi && a_lo != a_hi)
+    if (const auto p = select_step<1>(a_lo, a_hi, b_lo, b_hi, t)) return *p;
   if (a_lo == a_hi) a_lo = b_lo, a_hi = b_hi;  // only b's part left (or only a's)
   std::nth_element(a_lo, a_lo + static_cast<std::ptrdiff_t>(t), a_hi);
   return a_lo[static_cast<std::ptrdiff_t>(t)];

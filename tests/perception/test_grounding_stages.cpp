@@ -1861,8 +1861,8 @@ TEST(GroundingStages, AnObjectStandsOnOneLevelOfAClusterWithTwo) {
   // of lid between them in the image (visible area 12 cm^2 at 20 cm, over min_visible_area_m2).
   // The contact (lid pixels within 2 px of the box) is the lid's, under stacked_top_fraction 0.8
   // of the block's top, so is_support_of's one contact height does not see it standing there; on
-  // the lid's level (3924 px level, 9.6e-3 m^2) it does. A box at 6.5 cm is a flat piece of the
-  // lid (median under 6 + 0.8 cm): not an object on it.
+  // the lid's level (1924 level pixels, about 4.7e-3 m^2) it does. A box at 6.5 cm is a flat
+  // piece of the lid (median under 6 + 0.8 cm): not an object on it.
   const auto lid = [](int u, int v) { return in_rect(u, v, 20, 20, 79, 69); };
   const auto block = [](int u, int v) { return in_rect(u, v, 50, 25, 69, 44); };
   const auto box = [](int u, int v) { return in_rect(u, v, 22, 22, 47, 47); };
@@ -1893,6 +1893,40 @@ TEST(GroundingStages, AnObjectStandsOnOneLevelOfAClusterWithTwo) {
               stands ? (std::vector<std::size_t>{26u * 26u, 60u * 50u - 26u * 26u})
                      : (std::vector<std::size_t>{60u * 50u}))
         << box_m;
+  }
+}
+
+TEST(GroundingStages, StandingOnALevelNeedsTheMedianAboveIt) {
+  // The scene of AnObjectStandsOnOneLevelOfAClusterWithTwo, the box's left 16 of 26 columns at
+  // 6.5 cm (a flat piece of the lid) and the rest at 20 cm: its top (20 cm) is over the cluster's
+  // (10 cm) and nothing of it is below the lid's level, so only the median test (6.5 cm against
+  // the lid's 6 + 0.8 cm) says it is no object standing there. With the left part at 10 cm (its
+  // median) it stands. A part seen at 3 cm (under the lid's level less 0.8 cm: 5th percentile)
+  // makes it no box standing on the lid either.
+  const auto lid = [](int u, int v) { return in_rect(u, v, 20, 20, 79, 69); };
+  const auto block = [](int u, int v) { return in_rect(u, v, 50, 25, 69, 44); };
+  const auto box = [](int u, int v) { return in_rect(u, v, 22, 22, 47, 47); };
+  const auto box_left = [](int u, int v) { return in_rect(u, v, 22, 22, 37, 47); };
+  struct Case {
+    double left_m;
+    bool stands;
+  };
+  for (const Case k : {Case{0.065, false}, Case{0.10, true}, Case{0.03, false}}) {
+    const PointCloud c = tasc::test::organized_cloud([&](int u, int v) {
+      if (box_left(u, v)) return kTableZ - k.left_m;
+      if (box(u, v)) return kTableZ - 0.20;
+      if (block(u, v)) return kTableZ - 0.10;
+      return lid(u, v) ? kTableZ - 0.06 : kTableZ;
+    });
+    std::vector<int> labels = label_image([&](int u, int v) {
+      return box(u, v) ? 1 : lid(u, v) ? 0 : -1;
+    });
+    const pd::TableGeometry t(c, table_plane(c), tasc::test::grid_camera());
+    const pd::ClusterSet set = pd::make_clusters(labels, t, 10);
+    ASSERT_EQ(set.clusters.size(), 2u);
+    EXPECT_EQ(pd::stands_on_level_of(set.clusters[0], set.clusters[1], t, GroundingOptions{}),
+              k.stands)
+        << k.left_m;
   }
 }
 

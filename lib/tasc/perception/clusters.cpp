@@ -1198,8 +1198,12 @@ std::vector<Eigen::Vector2i> contact_in_box(const PixelCluster& lower,
   return contact;
 }
 
-// The element of rank v.size() / divisor of `v` (reordered; v non-empty): 20, the 5th percentile
-// as is_support_of takes it; 2, the median.
+// rank_of's divisors: the 5th percentile (the lowest of an object seen, as the support tests take
+// it) and the median.
+constexpr std::size_t kLowRankDivisor = 20;
+constexpr std::size_t kMedianRankDivisor = 2;
+
+// The element of rank v.size() / divisor of `v` (reordered; v non-empty).
 double rank_of(std::vector<double>& v, std::size_t divisor) {
   const std::size_t k = v.size() / divisor;
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
@@ -1238,12 +1242,8 @@ bool is_support_of(const PixelCluster& lower, const PixelCluster& upper, const T
   std::vector<double> own;
   own.reserve(upper.pixels.size());
   for (std::uint32_t px : upper.pixels) own.push_back(t.height_m(px));
-  std::nth_element(own.begin(), own.begin() + static_cast<std::ptrdiff_t>(own.size() / 20),
-                   own.end());
-  if (!(own[own.size() / 20] >= h - o.min_height_m)) return false;
-  std::nth_element(own.begin(), own.begin() + static_cast<std::ptrdiff_t>(own.size() / 2),
-                   own.end());
-  if (!(own[own.size() / 2] >= h + o.min_height_m)) return false;
+  if (!(rank_of(own, kLowRankDivisor) >= h - o.min_height_m)) return false;
+  if (!(rank_of(own, kMedianRankDivisor) >= h + o.min_height_m)) return false;
   // Level: at at least half the contact pixels, lower's own surface (PCA normal of its points
   // within kNormalWindowPx) is tilted at most kMaxSupportTiltRad from the table's normal.
   if (!mostly_level(in_lower, lower, contact, t)) return false;
@@ -1255,8 +1255,10 @@ bool is_support_of(const PixelCluster& lower, const PixelCluster& upper, const T
 
 bool stands_on_level_of(const PixelCluster& lower, const PixelCluster& upper,
                         const TableGeometry& t, const GroundingOptions& o) {
+  // min_height_m steps the level search below: it must be a positive length.
   if (lower.pixels.empty() || upper.pixels.empty() || upper.area_m2 < o.min_visible_area_m2 ||
-      !(lower.top_m < upper.top_m) || lower.footprint.size() < 3)
+      !(lower.top_m < upper.top_m) || lower.footprint.size() < 3 ||
+      !(o.min_height_m > 0.0 && std::isfinite(o.min_height_m)))
     return false;
   // Over it: upper's footprint centroid inside lower's footprint.
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
@@ -1269,7 +1271,7 @@ bool stands_on_level_of(const PixelCluster& lower, const PixelCluster& upper,
   std::vector<double> own;
   own.reserve(upper.pixels.size());
   for (std::uint32_t px : upper.pixels) own.push_back(t.height_m(px));
-  const double low_m = rank_of(own, 20), median_m = rank_of(own, 2);
+  const double low_m = rank_of(own, kLowRankDivisor), median_m = rank_of(own, kMedianRankDivisor);
   const double dh = o.min_height_m;
   const double hi_m = std::min(low_m + dh, median_m - dh), reach_m = hi_m + dh;
   // The contact's heights (sorted), those up to reach_m.
@@ -1283,7 +1285,8 @@ bool stands_on_level_of(const PixelCluster& lower, const PixelCluster& upper,
     const double h = t.height_m(static_cast<std::uint32_t>((v0 + q.y()) * W + u0 + q.x()));
     if (h <= reach_m) touch.push_back(h);
   }
-  if (touch.size() < static_cast<std::size_t>(o.min_contact_pairs)) return false;
+  if (touch.empty() || touch.size() < static_cast<std::size_t>(std::max(1, o.min_contact_pairs)))
+    return false;
   std::sort(touch.begin(), touch.end());
   // L lies within min_height_m of contact pixels, so only lower's pixels from the lowest contact
   // height - 2 min_height_m count for it; fewer than min_visible_area_m2 of them, level or not:
@@ -1293,7 +1296,7 @@ bool stands_on_level_of(const PixelCluster& lower, const PixelCluster& upper,
   double band_m2 = 0.0;
   for (std::uint32_t px : lower.pixels) {
     const double h = t.height_m(px);
-    if (h < from_m || h > reach_m) continue;
+    if (!(h >= from_m && h <= reach_m)) continue;  // (a NaN height is no level)
     band.push_back(px);
     band_m2 += t.area_m2(px);
   }
@@ -1354,9 +1357,7 @@ bool occluded_support_of(const PixelCluster& lower, const PixelCluster& upper,
   std::vector<double> own;
   own.reserve(upper.pixels.size());
   for (std::uint32_t px : upper.pixels) own.push_back(t.height_m(px));
-  std::nth_element(own.begin(), own.begin() + static_cast<std::ptrdiff_t>(own.size() / 20),
-                   own.end());
-  if (!(own[own.size() / 20] >= top_quantile_m(lower, t) - o.min_height_m)) return false;
+  if (!(rank_of(own, kLowRankDivisor) >= top_quantile_m(lower, t) - o.min_height_m)) return false;
   // Upper's edge hides lower: lower's pixels within kNextToPx of upper's in the image, each once,
   // against the nearest upper reading next to it; most of them farther by a depth_step.
   const int W = t.cloud_cam.width_px;
@@ -1436,8 +1437,9 @@ bool holds_colour_share(const PixelCluster& piece, const PixelCluster& big, cons
 // merge_pieces' vetoes on a piece that stands on `whole` or is broken off it (also
 // join_pieces_on_rejoined_tops'): a colour-mode cut parted the two (apart_by_colour_cut), the
 // piece is the object whole stands on, not a piece of it, its top seen or hidden by whole
-// (is_support_of, occluded_support_of), or it is an object of another colour on whole
-// (holds_colour_share false).
+// (is_support_of, occluded_support_of), it is an object of another colour on whole
+// (holds_colour_share false), or it stands on one level of whole, a cluster of two levels
+// (stands_on_level_of).
 bool vetoed_piece(const PixelCluster& piece, const PixelCluster& whole, const TableGeometry& t,
                   const GroundingOptions& o, const RgbImage* rgb) {
   return apart_by_colour_cut(piece, whole) || is_support_of(piece, whole, t, o) ||

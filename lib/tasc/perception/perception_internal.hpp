@@ -703,7 +703,8 @@ bool is_support_of(const PixelCluster& lower, const PixelCluster& upper, const T
 // least min_visible_area_m2; at least min_contact_pairs of lower's pixels within 2 px of upper's
 // in the image lie within min_height_m of L; and lower is not upper's inside (seen_through_rim
 // below hollow_inside_fraction). The levels are the modes of the level pixels' heights from the
-// lowest contact height - 2 min_height_m up to upper's reach (b + 2 min_height_m; mean shift with
+// lowest contact height - 2 min_height_m up to upper's reach (min(b + min_height_m, median -
+// min_height_m) + min_height_m; mean shift with
 // the median of the heights within min_height_m, from starts min_height_m apart). is_support_of
 // tests one contact height, the contact's median, against lower's top, and a cluster with two
 // levels mixes them (table_e: a lid with an eraser lying on it, the robot tin standing on the lid

@@ -395,9 +395,13 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
            (h >= seed_min_height_m ? kSeedHigh : 0);
   };
   // The rules for a valid pixel i of level l: above the table (or thin) and not beside it.
+  // can_keep: the tests on the pixel's level and kind alone, which the loops below make before
+  // they call keep (the call is not inlined: made only for pixels it can keep).
+  auto can_keep = [](std::uint8_t l, bool table_px, bool thin_px) {
+    return !(table_px && !thin_px) && ((l & kAbove) || thin_px) && !(l & kTooHigh);
+  };
   auto keep = [&](std::size_t i, std::uint8_t l, bool thin_px) {
-    if (plane.table_px[i] && !thin_px) return;
-    if ((!(l & kAbove) && !thin_px) || (l & kTooHigh)) return;
+    if (!can_keep(l, plane.table_px[i] != 0, thin_px)) return;
     const bool off_table_colour = colour && static_cast<double>(colour_d2[i]) > colour_d2_min;
     out.seedable[i] = (l & kSeedHigh) || off_table_colour;
     const Eigen::Vector3d p = cloud.points.col(static_cast<Eigen::Index>(i));
@@ -420,8 +424,7 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
         const std::size_t i = static_cast<std::size_t>(v) * W + u;
         if (!valid[i] || table[i]) continue;
         const std::uint8_t l = level_of(height_m(i, ground_row, u));
-        // keep's own first test, here: the call (not inlined) only for pixels it can keep.
-        if ((l & kAbove) && !(l & kTooHigh)) keep(i, l, false);
+        if (can_keep(l, false, false)) keep(i, l, false);
       }
     }
     return out;
@@ -450,10 +453,7 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
   for (std::size_t i = 0; i < n_px; ++i) {
     const std::uint8_t l = level[i];
     const bool thin_px = thin[i] != 0;
-    // keep's own first tests, here: the call (not inlined) only for pixels it can keep.
-    if (!(l & kValid) || (table[i] && !thin_px) || (!(l & kAbove) && !thin_px) || (l & kTooHigh))
-      continue;
-    keep(i, l, thin_px);
+    if ((l & kValid) && can_keep(l, table[i] != 0, thin_px)) keep(i, l, thin_px);
   }
   if (o.flat_bar_min_aspect > 0.0) {
     const std::vector<std::uint8_t> bars =
@@ -1198,6 +1198,14 @@ std::vector<Eigen::Vector2i> contact_in_box(const PixelCluster& lower,
   return contact;
 }
 
+// Over it: upper's footprint centroid (upper non-empty) inside lower's footprint.
+bool centred_over(const PixelCluster& lower, const PixelCluster& upper, const TableGeometry& t) {
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+  for (std::uint32_t px : upper.pixels) centroid += t.on_table(px);
+  centroid /= static_cast<double>(upper.pixels.size());
+  return inside_hull(lower.footprint, centroid);
+}
+
 // rank_of's divisors: the 5th percentile (the lowest of an object seen, as the support tests take
 // it) and the median.
 constexpr std::size_t kLowRankDivisor = 20;
@@ -1217,11 +1225,7 @@ bool is_support_of(const PixelCluster& lower, const PixelCluster& upper, const T
   if (lower.pixels.empty() || upper.pixels.empty() || !(lower.top_m < upper.top_m) ||
       lower.footprint.size() < 3)
     return false;
-  // Over it: upper's footprint centroid inside lower's footprint.
-  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
-  for (std::uint32_t px : upper.pixels) centroid += t.on_table(px);
-  centroid /= static_cast<double>(upper.pixels.size());
-  if (!inside_hull(lower.footprint, centroid)) return false;
+  if (!centred_over(lower, upper, t)) return false;
   // The contact: lower's pixels within kNextToPx of upper's in the image, each once.
   const int W = t.cloud_cam.width_px;
   const int u0 = static_cast<int>(lower.box_px(0)), v0 = static_cast<int>(lower.box_px(1));
@@ -1260,11 +1264,7 @@ bool stands_on_level_of(const PixelCluster& lower, const PixelCluster& upper,
       !(lower.top_m < upper.top_m) || lower.footprint.size() < 3 ||
       !(o.min_height_m > 0.0 && std::isfinite(o.min_height_m)))
     return false;
-  // Over it: upper's footprint centroid inside lower's footprint.
-  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
-  for (std::uint32_t px : upper.pixels) centroid += t.on_table(px);
-  centroid /= static_cast<double>(upper.pixels.size());
-  if (!inside_hull(lower.footprint, centroid)) return false;
+  if (!centred_over(lower, upper, t)) return false;
   // Upper's 5th height percentile and median: a level L holds it when nothing of it is seen more
   // than min_height_m below L and it is an object above L (median at least L + min_height_m), so
   // L is at most hi_m, and only lower's pixels up to hi_m + min_height_m can count for it.

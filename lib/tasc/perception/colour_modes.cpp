@@ -52,11 +52,15 @@ int black_level(const RgbImage& rgb) {
     const std::uint8_t* p = &rgb.rgb[3 * i];
     ++count[std::min({p[0], p[1], p[2]})];
   }
-  const double wanted = kBlackLevelShare * static_cast<double>(n);
+  // A count exceeds kBlackLevelShare n exactly when it exceeds its floor.
+  return level_of_rank(count, static_cast<std::size_t>(kBlackLevelShare * static_cast<double>(n)));
+}
+
+int level_of_rank(const std::array<std::size_t, 256>& count, std::size_t rank) {
   std::size_t below = 0;
   for (int level = 0; level < 256; ++level) {
     below += count[static_cast<std::size_t>(level)];
-    if (static_cast<double>(below) > wanted) return level;
+    if (below > rank) return level;
   }
   return 255;
 }

@@ -195,6 +195,10 @@ struct CandidateCrop {
 double exposure_level(const RgbImage& rgb, const CandidateCrop& crop, int black);
 // The frame's black level: the 0.1 % quantile of its pixels' darkest channel (colour_modes.cpp).
 int black_level(const RgbImage& rgb);
+// The 8-bit level of rank `rank` (0-based, ascending) among the values counted per level in
+// `count`, as std::nth_element would pick it: the first level whose running count exceeds rank;
+// 255 when the counts hold no more than rank values (exposure_level, black_level).
+int level_of_rank(const std::array<std::size_t, 256>& count, std::size_t rank);
 // Pixels per label of n labels (0 .. n_labels - 1, as cv::connectedComponents numbers them),
 // counted run by run (a run of one label is one addition; a per-pixel ++area[label] waits on
 // its own previous store: profile, a quarter of the plane candidates' regions).

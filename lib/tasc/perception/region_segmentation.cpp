@@ -709,12 +709,7 @@ double exposure_level(const RgbImage& rgb, const CandidateCrop& crop, int black)
   if (n == 0) return 0.0;
   // The value at this index of the sorted brightest channels (as std::nth_element).
   const auto at = static_cast<std::size_t>(kCannyLevelShare * static_cast<double>(n - 1));
-  std::size_t below = 0;
-  for (int level = 0; level < 256; ++level) {
-    below += count[static_cast<std::size_t>(level)];
-    if (below > at) return static_cast<double>(level - black);
-  }
-  return static_cast<double>(255 - black);
+  return static_cast<double>(level_of_rank(count, at) - black);
 }
 
 std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rgb,

@@ -1854,29 +1854,41 @@ TEST(GroundingStages, MergeKeepsTheSupportUnderTheLargerClusterApart) {
   }
 }
 
+// The scene of the stands_on_level_of tests, seen straight down, table 1 m away (1 px = 1.57 mm
+// there): a lid 60 x 50 px at 6 cm with a block 20 x 20 px at 10 cm lying on it (label 0: one
+// cluster, two levels) and a box 26 x 26 px on the lid beside the block, 2 px of lid between them
+// (label 1), box_m(u, v) high at its pixel (u, v).
+struct LidScene {
+  PointCloud cloud;
+  std::vector<int> labels;
+};
+bool in_lid(int u, int v) { return in_rect(u, v, 20, 20, 79, 69); }
+bool in_lid_block(int u, int v) { return in_rect(u, v, 50, 25, 69, 44); }
+bool in_lid_box(int u, int v) { return in_rect(u, v, 22, 22, 47, 47); }
+template <typename F>
+LidScene lid_scene(F box_m) {
+  return {tasc::test::organized_cloud([&](int u, int v) {
+            if (in_lid_box(u, v)) return kTableZ - box_m(u, v);
+            if (in_lid_block(u, v)) return kTableZ - 0.10;
+            return in_lid(u, v) ? kTableZ - 0.06 : kTableZ;
+          }),
+          label_image([](int u, int v) { return in_lid_box(u, v) ? 1
+                                                : in_lid(u, v)   ? 0
+                                                                 : -1; })};
+}
+
 TEST(GroundingStages, AnObjectStandsOnOneLevelOfAClusterWithTwo) {
-  // Seen straight down, table 1 m away. One cluster with two levels: a lid 60 x 50 px at 6 cm
-  // (1 px = 1.57 mm there) and a block lying on it, 20 x 20 px at 10 cm (its top is the cluster's
-  // 99th height percentile). A box 26 x 26 px at `box_m` stands on the lid beside the block, 2 px
-  // of lid between them in the image (visible area 12 cm^2 at 20 cm, over min_visible_area_m2).
+  // lid_scene: the block's top is the cluster's 99th height percentile. A box at `box_m` stands
+  // on the lid beside the block (visible area 12 cm^2 at 20 cm, over min_visible_area_m2).
   // The contact (lid pixels within 2 px of the box) is the lid's, under stacked_top_fraction 0.8
   // of the block's top, so is_support_of's one contact height does not see it standing there; on
   // the lid's level (1924 level pixels, about 4.7e-3 m^2) it does. A box at 6.5 cm is a flat
   // piece of the lid (median under 6 + 0.8 cm): not an object on it.
-  const auto lid = [](int u, int v) { return in_rect(u, v, 20, 20, 79, 69); };
-  const auto block = [](int u, int v) { return in_rect(u, v, 50, 25, 69, 44); };
-  const auto box = [](int u, int v) { return in_rect(u, v, 22, 22, 47, 47); };
   for (const double box_m : {0.20, 0.065}) {
-    const PointCloud c = tasc::test::organized_cloud([&](int u, int v) {
-      if (box(u, v)) return kTableZ - box_m;
-      if (block(u, v)) return kTableZ - 0.10;
-      return lid(u, v) ? kTableZ - 0.06 : kTableZ;
-    });
-    std::vector<int> labels = label_image([&](int u, int v) {
-      return box(u, v) ? 1 : lid(u, v) ? 0 : -1;
-    });
+    const LidScene scene = lid_scene([&](int, int) { return box_m; });
+    const PointCloud& c = scene.cloud;
     const pd::TableGeometry t(c, table_plane(c), tasc::test::grid_camera());
-    pd::ClusterSet set = pd::make_clusters(labels, t, 10);
+    pd::ClusterSet set = pd::make_clusters(scene.labels, t, 10);
     ASSERT_EQ(set.clusters.size(), 2u);
     const GroundingOptions o;
     const pd::PixelCluster& two_levels = set.clusters[0];
@@ -1897,32 +1909,23 @@ TEST(GroundingStages, AnObjectStandsOnOneLevelOfAClusterWithTwo) {
 }
 
 TEST(GroundingStages, StandingOnALevelNeedsTheMedianAboveIt) {
-  // The scene of AnObjectStandsOnOneLevelOfAClusterWithTwo, the box's left 16 of 26 columns at
+  // lid_scene with the box's left 16 of 26 columns at
   // 6.5 cm (a flat piece of the lid) and the rest at 20 cm: its top (20 cm) is over the cluster's
   // (10 cm) and nothing of it is below the lid's level, so only the median test (6.5 cm against
   // the lid's 6 + 0.8 cm) says it is no object standing there. With the left part at 10 cm (its
   // median) it stands. A part seen at 3 cm (under the lid's level less 0.8 cm: 5th percentile)
   // makes it no box standing on the lid either.
-  const auto lid = [](int u, int v) { return in_rect(u, v, 20, 20, 79, 69); };
-  const auto block = [](int u, int v) { return in_rect(u, v, 50, 25, 69, 44); };
-  const auto box = [](int u, int v) { return in_rect(u, v, 22, 22, 47, 47); };
   const auto box_left = [](int u, int v) { return in_rect(u, v, 22, 22, 37, 47); };
   struct Case {
     double left_m;
     bool stands;
   };
   for (const Case k : {Case{0.065, false}, Case{0.10, true}, Case{0.03, false}}) {
-    const PointCloud c = tasc::test::organized_cloud([&](int u, int v) {
-      if (box_left(u, v)) return kTableZ - k.left_m;
-      if (box(u, v)) return kTableZ - 0.20;
-      if (block(u, v)) return kTableZ - 0.10;
-      return lid(u, v) ? kTableZ - 0.06 : kTableZ;
-    });
-    std::vector<int> labels = label_image([&](int u, int v) {
-      return box(u, v) ? 1 : lid(u, v) ? 0 : -1;
-    });
+    const LidScene scene =
+        lid_scene([&](int u, int v) { return box_left(u, v) ? k.left_m : 0.20; });
+    const PointCloud& c = scene.cloud;
     const pd::TableGeometry t(c, table_plane(c), tasc::test::grid_camera());
-    const pd::ClusterSet set = pd::make_clusters(labels, t, 10);
+    const pd::ClusterSet set = pd::make_clusters(scene.labels, t, 10);
     ASSERT_EQ(set.clusters.size(), 2u);
     EXPECT_EQ(pd::stands_on_level_of(set.clusters[0], set.clusters[1], t, GroundingOptions{}),
               k.stands)

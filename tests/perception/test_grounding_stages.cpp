@@ -12,6 +12,8 @@
 #include <tuple>
 
 #include <Eigen/SVD>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "organized_grid.hpp"
 #include "support/test_support.hpp"
@@ -3095,4 +3097,147 @@ TEST(GroundingStages, ExposureLevelFollowsAGainAndIgnoresAHaze) {
   EXPECT_EQ(pd::exposure_level(hazy, crop, 20), level);
   EXPECT_EQ(pd::exposure_level(bright, crop, 0), by_sort(bright, 0));
   EXPECT_NEAR(pd::exposure_level(bright, crop, 0), 1.2 * level, 0.5);
+}
+
+// canny_edges' stage tests (docs/perception.md, "Review leftovers, session 12"): a 60 x 40 frame,
+// white outside a 40 x 30 crop at (5, 4) of 5 x 5 px blocks of random grey levels in lo..hi
+// (each channel within 4 of the block's grey): steps of every contrast up to hi - lo, so Canny's
+// thresholds decide which of them are edges.
+struct CannyFrame {
+  tasc::RgbImage rgb;
+  pd::CandidateCrop crop;
+};
+CannyFrame canny_frame(int lo, int hi) {
+  tasc::Rng rng(20261217);
+  CannyFrame f;
+  f.rgb.width_px = 60;
+  f.rgb.height_px = 40;
+  f.rgb.rgb.assign(static_cast<std::size_t>(3 * 60 * 40), 255);
+  f.crop.W = 60;
+  f.crop.u0 = 5;
+  f.crop.v0 = 4;
+  f.crop.cw = 40;
+  f.crop.ch = 30;
+  std::vector<int> grey(8 * 6);
+  for (int& g : grey) g = rng.uniform_int(lo, hi);
+  for (int y = 0; y < f.crop.ch; ++y)
+    for (int x = 0; x < f.crop.cw; ++x)
+      for (int k = 0; k < 3; ++k)
+        f.rgb.rgb[3 * f.crop.full(x, y) + static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(
+            grey[static_cast<std::size_t>((y / 5) * 8 + x / 5)] + rng.uniform_int(-4, 4));
+  return f;
+}
+// The crop as OpenCV sees the frame (a view of its buffer, cut and copied by cv::Mat itself).
+cv::Mat crop_of(const CannyFrame& f) {
+  const cv::Mat frame(f.rgb.height_px, f.rgb.width_px, CV_8UC3,
+                      const_cast<std::uint8_t*>(f.rgb.rgb.data()));
+  return frame(cv::Rect(f.crop.u0, f.crop.v0, f.crop.cw, f.crop.ch)).clone();
+}
+// The documented level, by a sort: element 9 (n - 1) / 10 of the crop's brightest channels, less
+// the black level.
+double level_by_sort(const CannyFrame& f, int black) {
+  std::vector<int> v;
+  for (int y = 0; y < f.crop.ch; ++y)
+    for (int x = 0; x < f.crop.cw; ++x) {
+      const std::uint8_t* p = &f.rgb.rgb[3 * f.crop.full(x, y)];
+      v.push_back(std::max({p[0], p[1], p[2]}));
+    }
+  std::sort(v.begin(), v.end());
+  return static_cast<double>(v[9 * (v.size() - 1) / 10] - black);
+}
+cv::Mat canny_at(const cv::Mat& image, double gain, const GroundingOptions& o) {
+  cv::Mat e;
+  cv::Canny(image, e, gain * o.canny_low, gain * o.canny_high, 3, true);
+  return e;
+}
+bool same_edges(const cv::Mat& a, const cv::Mat& b) {
+  return a.size() == b.size() && a.type() == b.type() && cv::countNonZero(a != b) == 0;
+}
+
+TEST(GroundingStages, CannyEdgesScaleTheirThresholdsByTheExposureGain) {
+  // Thresholds gain x (canny_low, canny_high), gain = level / canny_reference_level clamped to
+  // kMinCannyGain .. kMaxCannyGain: against cv::Canny on the crop with the thresholds worked out
+  // from the sorted level. The unscaled thresholds give other edges (the case can fail).
+  const CannyFrame f = canny_frame(100, 150);
+  const cv::Mat crop = crop_of(f);
+  GroundingOptions o;
+  const int black = 30;
+  const double level = level_by_sort(f, black);
+  const double gain = level / o.canny_reference_level;
+  ASSERT_GT(gain, pd::kMinCannyGain);
+  ASSERT_LT(gain, 0.75);
+  const cv::Mat edges = pd::canny_edges(f.rgb, f.crop, o, 0.0, black);
+  EXPECT_TRUE(same_edges(edges, canny_at(crop, gain, o)));
+  EXPECT_FALSE(same_edges(edges, canny_at(crop, 1.0, o)));
+  EXPECT_GT(cv::countNonZero(edges), cv::countNonZero(canny_at(crop, 1.0, o)));
+  // A black level near the crop's level: gain under kMinCannyGain, clamped to it.
+  const int near_black = static_cast<int>(level_by_sort(f, 0)) - 5;
+  const double low_gain = level_by_sort(f, near_black) / o.canny_reference_level;
+  ASSERT_LT(low_gain, pd::kMinCannyGain);
+  const cv::Mat clamped_low = pd::canny_edges(f.rgb, f.crop, o, 0.0, near_black);
+  EXPECT_TRUE(same_edges(clamped_low, canny_at(crop, pd::kMinCannyGain, o)));
+  EXPECT_FALSE(same_edges(clamped_low, canny_at(crop, low_gain, o)));
+  // A reference level a third of the crop's (steps of up to 200 grey values): gain 3, over
+  // kMaxCannyGain, clamped to it.
+  const CannyFrame g = canny_frame(0, 200);
+  const cv::Mat g_crop = crop_of(g);
+  o.canny_reference_level = level_by_sort(g, 0) / 3.0;
+  const cv::Mat clamped_high = pd::canny_edges(g.rgb, g.crop, o, 0.0, 0);
+  EXPECT_TRUE(same_edges(clamped_high, canny_at(g_crop, pd::kMaxCannyGain, o)));
+  EXPECT_FALSE(same_edges(clamped_high, canny_at(g_crop, 3.0, o)));
+  // canny_reference_level 0: thresholds as given.
+  o.canny_reference_level = 0.0;
+  EXPECT_TRUE(same_edges(pd::canny_edges(f.rgb, f.crop, o, 0.0, black), canny_at(crop, 1.0, o)));
+}
+
+TEST(GroundingStages, CannyEdgesOfADoubledExposureAreTheOriginalOnes) {
+  // Every value doubled (no value over 127: nothing clips; black level 0): the level doubles, so
+  // the thresholds do, and the squared Sobel magnitudes grow by 4 as the squared thresholds do:
+  // the same edges exactly. With fixed thresholds the doubled image has more (its weak steps
+  // pass them).
+  const CannyFrame f = canny_frame(60, 110);
+  CannyFrame doubled = f;
+  for (std::uint8_t& c : doubled.rgb.rgb)
+    if (c != 255) c = static_cast<std::uint8_t>(2 * c);
+  const GroundingOptions o;
+  ASSERT_EQ(level_by_sort(doubled, 0), 2.0 * level_by_sort(f, 0));
+  ASSERT_GT(level_by_sort(f, 0) / o.canny_reference_level, pd::kMinCannyGain);
+  ASSERT_LT(level_by_sort(doubled, 0) / o.canny_reference_level, pd::kMaxCannyGain);
+  const cv::Mat edges = pd::canny_edges(f.rgb, f.crop, o, 0.0, 0);
+  EXPECT_GT(cv::countNonZero(edges), 0);
+  EXPECT_TRUE(same_edges(pd::canny_edges(doubled.rgb, doubled.crop, o, 0.0, 0), edges));
+  EXPECT_FALSE(same_edges(canny_at(crop_of(doubled), 1.0, o), canny_at(crop_of(f), 1.0, o)));
+}
+
+TEST(GroundingStages, CannyEdgesOfACoarseCameraRunOnTheCropUpsampled) {
+  // A camera k = round(log2(kReferenceFocalPx / f)) octaves coarser: the crop bilinearly upsampled
+  // by 2^min(k, kMaxCannyOctaves), Canny there (the same scaled thresholds), and a crop pixel an
+  // edge when any pixel of its 2^k x 2^k block is (worked out here block by block). k <= 0 (a
+  // camera within half an octave of the reference or finer) and an unknown focal length (0, NaN):
+  // Canny on the crop itself.
+  const CannyFrame f = canny_frame(100, 150);
+  const cv::Mat crop = crop_of(f);
+  const GroundingOptions o;
+  const double gain = level_by_sort(f, 0) / o.canny_reference_level;
+  const auto upsampled = [&](int m) {
+    cv::Mat fine, fine_edges;
+    cv::resize(crop, fine, cv::Size(m * crop.cols, m * crop.rows), 0, 0, cv::INTER_LINEAR);
+    fine_edges = canny_at(fine, gain, o);
+    cv::Mat back(crop.size(), CV_8U, cv::Scalar(0));
+    for (int y = 0; y < fine_edges.rows; ++y)
+      for (int x = 0; x < fine_edges.cols; ++x)
+        if (fine_edges.at<std::uint8_t>(y, x)) back.at<std::uint8_t>(y / m, x / m) = 255;
+    return back;
+  };
+  const cv::Mat plain = canny_at(crop, gain, o);
+  const double ref = pd::kReferenceFocalPx;
+  const cv::Mat one_octave = pd::canny_edges(f.rgb, f.crop, o, ref / 2.0, 0);
+  EXPECT_TRUE(same_edges(one_octave, upsampled(2)));
+  EXPECT_FALSE(same_edges(one_octave, plain));
+  // 3 octaves asked for, kMaxCannyOctaves = 2 taken.
+  ASSERT_EQ(pd::kMaxCannyOctaves, 2);
+  EXPECT_TRUE(same_edges(pd::canny_edges(f.rgb, f.crop, o, ref / 8.0, 0), upsampled(4)));
+  EXPECT_FALSE(same_edges(upsampled(4), upsampled(2)));
+  for (const double focal : {ref / 1.3, ref, 2.0 * ref, 0.0, std::nan("")})
+    EXPECT_TRUE(same_edges(pd::canny_edges(f.rgb, f.crop, o, focal, 0), plain)) << focal;
 }

@@ -14,6 +14,10 @@
 #include "tasc/perception/grounding.hpp"
 #include "tasc/scene/point_cloud.hpp"
 
+namespace cv {
+class Mat;
+}
+
 namespace tasc::perception_detail {
 
 // Running first and second moments of camera points: their mean and their covariance's smallest
@@ -193,6 +197,29 @@ struct CandidateCrop {
 // channel, less the frame's black level (black_level). A gain scales it (until the quantile clips
 // at 255), a haze moves it and the black level alike.
 double exposure_level(const RgbImage& rgb, const CandidateCrop& crop, int black);
+// canny_edges upsamples a coarse camera's crop by at most 2^kMaxCannyOctaves per side (memory
+// grows with its square: a valid 640x480 camera of f = 10 px would ask for 4096 x the crop's
+// pixels, f = 1 px for 2^18 x); below the cap INTER_AREA's "> 0" is exactly "any of the block"
+// (255 / 4^k rounds to >= 1 while k <= 4).
+inline constexpr int kMaxCannyOctaves = 2;
+// canny_edges' exposure gain is clamped to this band: a near-black crop (level of a few grey
+// values over the black level) would otherwise scale the thresholds to a fraction of one grey
+// value and make every quantisation step an edge. The transformed real frames span 0.78-1.30
+// (docs/perception.md, "Frames we do not have", session 11), well inside.
+inline constexpr double kMinCannyGain = 0.5;
+inline constexpr double kMaxCannyGain = 2.0;
+// Canny colour edges of the crop (docs/perception.md, "Frames we do not have", session 11): the
+// thresholds follow the crop's exposure level, and a camera k = round(-log2(f / kReferenceFocalPx))
+// >= 1 octaves coarser (f < 435 px) has its crop upsampled by 2^k (bilinear; k at most
+// kMaxCannyOctaves) first, the edges mapped back (a pixel is an edge when any of its upsampled
+// pixels is). A shading ramp's gradient per pixel grows as the pixels grow, a step's does not:
+// at 320x240 Canny closes rings round a toy block's stud shading that it leaves open at 640x480.
+// A finer camera keeps its own scale (a ramp's gradient only falls; an area average to the
+// reference scale lost clutter objects at 1280x720, session 11). Canny runs on a copy of the crop
+// (its border rule, not the pixels beyond the crop). black: the frame's black_level; focal_px 0
+// or not finite: no upsampling. Returns CV_8U 0/255 edges of the crop's size.
+cv::Mat canny_edges(const RgbImage& rgb, const CandidateCrop& crop, const GroundingOptions& o,
+                    double focal_px, int black);
 // The frame's black level: the 0.1 % quantile of its pixels' darkest channel (colour_modes.cpp).
 int black_level(const RgbImage& rgb);
 // The 8-bit level of rank `rank` (0-based, ascending) among the values counted per level in

@@ -52,17 +52,6 @@ constexpr int kCropMarginPx = 2;
 constexpr double kCleanStepFactor = 2.0;
 // exposure_level: this quantile of the crop's pixels' brightest channel.
 constexpr double kCannyLevelShare = 0.9;
-// canny_edges upsamples a coarse camera's crop by at most 2^kMaxCannyOctaves per side (memory
-// grows with its square: a valid 640x480 camera of f = 10 px would ask for 4096 x the crop's
-// pixels, f = 1 px for 2^18 x); below the cap INTER_AREA's "> 0" is exactly "any of the block"
-// (255 / 4^k rounds to >= 1 while k <= 4).
-constexpr int kMaxCannyOctaves = 2;
-// canny_edges' exposure gain is clamped to this band: a near-black crop (level of a few grey
-// values over the black level) would otherwise scale the thresholds to a fraction of one grey
-// value and make every quantisation step an edge. The transformed real frames span 0.78-1.30
-// (docs/perception.md, "Frames we do not have", session 11), well inside.
-constexpr double kMinCannyGain = 0.5;
-constexpr double kMaxCannyGain = 2.0;
 
 struct Region {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -82,15 +71,8 @@ struct Crop : CandidateCrop {
   bool jump(double za, double zb) const { return depth_step(za, zb, o); }
 };
 
-// Canny colour edges of the crop (docs/perception.md, "Frames we do not have", session 11): the
-// thresholds follow the crop's exposure level, and a camera k = round(-log2(f / kReferenceFocalPx))
-// >= 1 octaves coarser (f < 435 px) has its crop upsampled by 2^k (bilinear; k at most
-// kMaxCannyOctaves) first, the edges mapped back (a pixel is an edge when any of its upsampled
-// pixels is). A shading ramp's gradient per pixel grows as the pixels grow, a step's does not:
-// at 320x240 Canny closes rings round a toy block's stud shading that it leaves open at 640x480.
-// A finer camera keeps its own scale (a ramp's gradient only falls; an area average to the
-// reference scale lost clutter objects at 1280x720, session 11). Canny runs on a copy of the crop
-// (its border rule, not the pixels beyond the crop).
+}  // namespace
+
 cv::Mat canny_edges(const RgbImage& rgb, const CandidateCrop& crop, const GroundingOptions& o,
                     double focal_px, int black) {
   cv::Mat crop_rgb(crop.ch, crop.cw, CV_8UC3);
@@ -118,6 +100,8 @@ cv::Mat canny_edges(const RgbImage& rgb, const CandidateCrop& crop, const Ground
   cv::resize(fine_edges, back, crop_rgb.size(), 0, 0, cv::INTER_AREA);
   return back > 0;
 }
+
+namespace {
 
 // The watershed image (L, (a + b) / 2 of CIE Lab and the depth code) and Canny colour edges.
 void watershed_image(const Crop& c, const RgbImage* rgb, const std::vector<std::uint8_t>& lab_px,

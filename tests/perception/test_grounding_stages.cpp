@@ -3241,3 +3241,48 @@ TEST(GroundingStages, CannyEdgesOfACoarseCameraRunOnTheCropUpsampled) {
   for (const double focal : {ref / 1.3, ref, 2.0 * ref, 0.0, std::nan("")})
     EXPECT_TRUE(same_edges(pd::canny_edges(f.rgb, f.crop, o, focal, 0), plain)) << focal;
 }
+
+TEST(GroundingStages, FragmentsDoNotJoinAnObjectTheirColourCutPartedThemFrom) {
+  // A cluster at 5 cm (label 0, u/v 20..29), a fragment 2 px right of it at the same depth
+  // (label 1, u 32..33, v 24..25) and a second cluster at 5 cm 3 px right of the fragment
+  // (label 3, u 36..45, v 20..29). split_colour_modes cut one segment (5) into labels 0 and 1:
+  // the fragment is an object of its own colour, under min_cluster_px. In window order the
+  // fragment's first linked pixel is cluster 0's (u 29, 3 px left and 2 up); with the cut it
+  // joins cluster 3 (not parted from it), or stays when cluster 3 is cut from it too. Without
+  // cuts it joins cluster 0 as before.
+  const PointCloud c = tasc::test::organized_cloud([](int u, int v) {
+    return in_rect(u, v, 20, 20, 29, 29) || in_rect(u, v, 32, 24, 33, 25) ||
+                   in_rect(u, v, 36, 20, 45, 29)
+               ? kTableZ - 0.05
+               : kTableZ;
+  });
+  const std::vector<int> labels = label_image([](int u, int v) {
+    return in_rect(u, v, 20, 20, 29, 29)   ? 0
+           : in_rect(u, v, 32, 24, 33, 25) ? 1
+           : in_rect(u, v, 36, 20, 45, 29) ? 3
+                                           : -1;
+  });
+  const pd::TableGeometry t(c, table_plane(c), tasc::test::grid_camera());
+  const GroundingOptions o;
+  using Cuts = std::vector<pd::ColourCutObject>;
+  struct Case {
+    std::vector<int> cut_per_label;
+    std::size_t cluster0_px, cluster3_px, fragment_px;
+  };
+  for (const Case& k : {Case{{-1, -1, -1, -1}, 104, 100, 0}, Case{{5, 5, -1, -1}, 100, 104, 0},
+                        Case{{5, 5, -1, 5}, 100, 100, 4}}) {
+    pd::ClusterSet set = pd::make_clusters(labels, t, 50, &k.cut_per_label);
+    ASSERT_EQ(set.clusters.size(), 2u);
+    ASSERT_EQ(set.fragments.size(), 1u);
+    pd::absorb_fragments(set, t, o);
+    EXPECT_EQ(set.clusters[0].pixels.size(), k.cluster0_px) << k.cut_per_label[3];
+    EXPECT_EQ(set.clusters[1].pixels.size(), k.cluster3_px) << k.cut_per_label[3];
+    EXPECT_EQ(set.fragments[0].size(), k.fragment_px) << k.cut_per_label[3];
+  }
+  // The fragment that joined cluster 3 took its cut object along; cluster 0 stays apart from it.
+  const std::vector<int> cut{5, 5, -1, -1};
+  pd::ClusterSet set = pd::make_clusters(labels, t, 50, &cut);
+  pd::absorb_fragments(set, t, o);
+  EXPECT_EQ(set.clusters[1].colour_cuts, (Cuts{{5, 1}}));
+  EXPECT_TRUE(pd::apart_by_colour_cut(set.clusters[0], set.clusters[1]));
+}

@@ -1843,8 +1843,9 @@ void absorb_fragments(ClusterSet& set, const TableGeometry& t, const GroundingOp
   for (std::size_t k = 0; k < clusters.size(); ++k)
     for (std::uint32_t px : clusters[k].pixels) owner[px] = static_cast<int>(k);
   const int R = o.fragment_link_radius_px;
-  // The cluster of a pixel within R of (u, v) on the same surface (depth within the step), or -1.
-  auto linked_cluster = [&](std::uint32_t px) {
+  // The cluster of a pixel within R of (u, v) on the same surface (depth within the step) that no
+  // colour-mode cut parted from the fragment's cut objects (`cuts`), or -1.
+  auto linked_cluster = [&](std::uint32_t px, const std::vector<ColourCutObject>& cuts) {
     const int u = static_cast<int>(px % static_cast<std::uint32_t>(W)),
               v = static_cast<int>(px / static_cast<std::uint32_t>(W));
     const double z = t.cloud_cam.points(2, px);
@@ -1855,7 +1856,8 @@ void absorb_fragments(ClusterSet& set, const TableGeometry& t, const GroundingOp
         const std::size_t q = static_cast<std::size_t>((v + dv) * W + u + du);
         if (owner[q] < 0) continue;
         if (std::abs(z - t.cloud_cam.points(2, static_cast<Eigen::Index>(q))) >
-            o.fragment_depth_step_m)
+                o.fragment_depth_step_m ||
+            apart_by_colour_cut(clusters[static_cast<std::size_t>(owner[q])].colour_cuts, cuts))
           continue;
         return owner[q];
       }
@@ -1864,6 +1866,7 @@ void absorb_fragments(ClusterSet& set, const TableGeometry& t, const GroundingOp
   // Each cluster's own pixels (ascending); the fragments it takes are appended after them.
   std::vector<std::size_t> own_px(clusters.size());
   for (std::size_t k = 0; k < clusters.size(); ++k) own_px[k] = clusters[k].pixels.size();
+  const std::vector<ColourCutObject> no_cuts;
   for (int pass = 0; pass < 3; ++pass) {  // a few passes let a chain of fragments reach its cluster
     bool changed = false;
     for (std::size_t k = 0; k < fragments.size(); ++k) {
@@ -1877,8 +1880,10 @@ void absorb_fragments(ClusterSet& set, const TableGeometry& t, const GroundingOp
         near |= !cl.pixels.empty() && fb(0) <= cl.box_px(2) + R && fb(2) >= cl.box_px(0) - R &&
                 fb(1) <= cl.box_px(3) + R && fb(3) >= cl.box_px(1) - R;
       if (!near) continue;
+      const std::vector<ColourCutObject>& cuts =
+          k < set.fragment_cuts.size() ? set.fragment_cuts[k] : no_cuts;
       int target = -1;
-      for (std::size_t i = 0; i < f.size() && target < 0; ++i) target = linked_cluster(f[i]);
+      for (std::size_t i = 0; i < f.size() && target < 0; ++i) target = linked_cluster(f[i], cuts);
       if (target < 0) continue;
       PixelCluster& dst = clusters[static_cast<std::size_t>(target)];
       for (std::uint32_t px : f) {

@@ -284,10 +284,10 @@ struct GroundingOptions {
   // does not move it (session 10); the k-means stays on pixel_chroma. Each cut object is one
   // connected piece (a smaller piece goes to the object it shares most 4-neighbour pairs with;
   // one with no such pair stays). merge_pieces (both rules), rejoin_crossed_pieces,
-  // join_pieces_on_rejoined_tops, rejoin_crossed_fragments (a fragment keeps its cut) and
-  // join_attached_parts (a chain of joins too) do not join two objects of one cut again
-  // (PixelCluster::colour_cuts); join_hollow_insides, absorb_fragments and the support stages do
-  // not look at the cut. On by default since session 9 (colour_mode_split): table_e's block
+  // join_pieces_on_rejoined_tops, absorb_fragments and rejoin_crossed_fragments (a fragment keeps
+  // its cut) and join_attached_parts (a chain of joins too) do not join two objects of one cut
+  // again (PixelCluster::colour_cuts); join_hollow_insides and the support stages do not look at
+  // the cut. On by default since session 9 (colour_mode_split): table_e's block
   // apart from the container, table_a..d unchanged, the clutter set 139 of 143 (138 off);
   // docs/perception.md, "Real captures", sessions 9 and 10.
   bool colour_mode_split = true;

@@ -908,11 +908,13 @@ void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& table,
                               const GroundingOptions& options, const RgbImage& rgb);
 
 // 5. Fragments: each joins the cluster of a pixel within fragment_link_radius_px whose depth
-// differs by at most fragment_depth_step_m (a few passes for chains); the rest stay unassigned.
-// Only fragments move: two clusters are never joined here. The cluster takes the fragment's cut
-// objects too (ClusterSet::fragment_cuts, union_of_cuts, as join_clusters), so the later joins
-// (rejoin_crossed_fragments, join_attached_parts) still keep it apart from another object of a
-// cut whose piece it absorbed.
+// differs by at most fragment_depth_step_m and that no colour-mode cut parted from it (not
+// apart_by_colour_cut with the fragment's cut objects, ClusterSet::fragment_cuts: a cut object
+// under min_cluster_px does not go back to the object its cut parted it from; session 12), the
+// first such pixel in window order (a few passes for chains); the rest stay unassigned. Only
+// fragments move: two clusters are never joined here. The cluster takes the fragment's cut
+// objects too (union_of_cuts, as join_clusters), so the later joins (rejoin_crossed_fragments,
+// join_attached_parts) still keep it apart from another object of a cut whose piece it absorbed.
 void absorb_fragments(ClusterSet& set, const TableGeometry& table, const GroundingOptions& options);
 
 // 5a. Attached parts (after the fragments; watershed-lccp with surface colours; docs/perception.md,

@@ -3286,3 +3286,39 @@ TEST(GroundingStages, FragmentsDoNotJoinAnObjectTheirColourCutPartedThemFrom) {
   EXPECT_EQ(set.clusters[1].colour_cuts, (Cuts{{5, 1}}));
   EXPECT_TRUE(pd::apart_by_colour_cut(set.clusters[0], set.clusters[1]));
 }
+
+TEST(GroundingStages, ASteppedObjectStaysTwoPiecesWhenItsUpperPartCouldBeAnObject) {
+  // One object of two levels seen straight down, the two levels two segments (LCCP cuts at the
+  // concave step): a lower part 60 x 50 px at 6 cm (label 0) with a raised part at 10 cm on it
+  // (label 1). Geometrically this is a box standing on a larger box of the same colour, which
+  // stands_on_level_of keeps apart (session 11): a raised part with the visible area of an
+  // object (26 x 26 px: 676 (0.9 m / 600)^2 = 1.5e-3 m^2 >= min_visible_area_m2) stays a piece
+  // of its own; a smaller one (20 x 20 px: 9.0e-4 m^2) joins (the stacked rule). The choice is
+  // stated in docs/perception.md, "Review leftovers, session 12".
+  for (const int side : {26, 20}) {
+    const auto in_raised = [side](int u, int v) {
+      return in_rect(u, v, 45, 30, 45 + side - 1, 30 + side - 1);
+    };
+    const PointCloud c = tasc::test::organized_cloud([&](int u, int v) {
+      return in_raised(u, v) ? kTableZ - 0.10 : in_lid(u, v) ? kTableZ - 0.06 : kTableZ;
+    });
+    const std::vector<int> labels = label_image([&](int u, int v) {
+      return in_raised(u, v) ? 1 : in_lid(u, v) ? 0 : -1;
+    });
+    const pd::TableGeometry t(c, table_plane(c), tasc::test::grid_camera());
+    pd::ClusterSet set = pd::make_clusters(labels, t, 10);
+    ASSERT_EQ(set.clusters.size(), 2u);
+    const GroundingOptions o;
+    const std::size_t raised = static_cast<std::size_t>(side * side), all = 60u * 50u;
+    const double raised_m2 = static_cast<double>(raised) * (0.9 / 600.0) * (0.9 / 600.0);
+    const bool object_sized = raised_m2 >= o.min_visible_area_m2;
+    EXPECT_EQ(object_sized, side == 26);
+    EXPECT_NEAR(set.clusters[1].area_m2, raised_m2, 0.02 * raised_m2) << side;
+    EXPECT_EQ(pd::stands_on_level_of(set.clusters[0], set.clusters[1], t, o), object_sized) << side;
+    pd::merge_pieces(set.clusters, t, o);
+    EXPECT_EQ(sorted_sizes(set.clusters), object_sized
+                                              ? (std::vector<std::size_t>{raised, all - raised})
+                                              : (std::vector<std::size_t>{all}))
+        << side;
+  }
+}

@@ -350,6 +350,95 @@ TEST(ObjectFrame, BoxesAndCurvedObjectsAreNotCircles) {
   EXPECT_FALSE(pd::footprint_circle(hull_of(matrix_of(banana))).round());
 }
 
+// A can's side wall seen alone over `arc_deg` about direction 30 degrees (a can under a wider can
+// seen from above: a crescent of its wall, its top hidden), radius 30.7 mm, from z0 to z1 above
+// the table z = 0, centre c; each wall point also 1 mm and 2 mm inside (the depth noise of the
+// wall's pixels).
+std::vector<Eigen::Vector3d> wall_crescent(const Eigen::Vector2d& c, double arc_deg, double z0,
+                                           double z1) {
+  const double r = 0.0307, mid = 30.0 * kPi / 180.0;
+  std::vector<Eigen::Vector3d> pts;
+  for (double a = -0.5 * arc_deg; a <= 0.5 * arc_deg + 1e-9; a += 1.0) {
+    const double t = mid + a * kPi / 180.0;
+    for (const double inside : {0.0, 0.001, 0.002})
+      for (double z = z0; z <= z1 + 1e-12; z += 0.005)
+        pts.emplace_back(c.x() + (r - inside) * std::cos(t), c.y() + (r - inside) * std::sin(t), z);
+  }
+  return pts;
+}
+
+TEST(ObjectFrame, AWallSeenAloneIsBoxedByItsCircle) {
+  // 126 degrees of a 97 mm high wall (stack10-top-02's can_1 under can_2 shows 2.2 rad): under
+  // round()'s coverage, but every point is on the wall, so the frame is the circle's: centre c
+  // (the crescent's own box is 11 mm off), in-plane extents 2 r.
+  const Eigen::Vector2d c(0.34, 0.31);
+  const Eigen::Matrix3Xd m = matrix_of(wall_crescent(c, 126.0, 0.0, 0.097));
+  const Eigen::Vector2d box_centre =
+      0.5 * (m.topRows<2>().rowwise().minCoeff() + m.topRows<2>().rowwise().maxCoeff());
+  ASSERT_GT((box_centre - c).norm(), 0.01) << "the case is hard: the crescent's box is off";
+  const pd::FootprintCircle circle = pd::footprint_circle(hull_of(m));
+  ASSERT_FALSE(circle.round()) << "round() alone would box it already";
+  const pd::ObjectFrame f = pd::pca_frame(m, Eigen::Vector3d::UnitZ(), 0.0);
+  // (The hull's ends take the 2 mm inner points: the fit's radius is 29.6 mm.)
+  EXPECT_NEAR((f.centre.head<2>() - c).norm(), 0.0, 0.002);
+  EXPECT_NEAR(f.extents(0), 2 * 0.0307, 0.003);
+  EXPECT_NEAR(f.extents(1), 2 * 0.0307, 0.003);
+  // Not a wall: the same arc 20 mm high (under the radius: a low curved outline), or 60 degrees
+  // of it (under a quarter turn): the crescent's own box.
+  for (const Eigen::Matrix3Xd& n : {matrix_of(wall_crescent(c, 126.0, 0.0, 0.02)),
+                                    matrix_of(wall_crescent(c, 60.0, 0.0, 0.097))}) {
+    const pd::ObjectFrame g = pd::pca_frame(n, Eigen::Vector3d::UnitZ(), 0.0);
+    EXPECT_FALSE(pd::wall_arc(pd::footprint_circle(hull_of(n)), n.topRows<2>(),
+                              n.row(2).maxCoeff() - n.row(2).minCoeff()));
+    EXPECT_GT((g.centre.head<2>() - c).norm(), 0.01);
+    EXPECT_LT(g.extents(1), 2 * 0.0307 - 0.01);
+  }
+  // A band that fills 28 mm inside a 100 mm arc of 110 degrees (a banana's outline), however
+  // high: its points are not on one wall.
+  std::vector<Eigen::Vector3d> band;
+  for (double a = -55.0; a <= 55.0; a += 1.0)
+    for (double s = -0.028; s <= 1e-12; s += 0.002)
+      for (double z = 0.0; z <= 0.11; z += 0.01) {
+        const double ar = a * kPi / 180.0;
+        band.emplace_back((0.1 + s) * std::cos(ar), (0.1 + s) * std::sin(ar), z);
+      }
+  const Eigen::Matrix3Xd mb = matrix_of(band);
+  const pd::FootprintCircle bc = pd::footprint_circle(hull_of(mb));
+  EXPECT_FALSE(pd::wall_arc(bc, mb.topRows<2>(), 0.11));
+  const pd::ObjectFrame fb = pd::pca_frame(mb, Eigen::Vector3d::UnitZ(), 0.0);
+  EXPECT_GT(fb.centre.head<2>().norm(), 0.05) << "boxed by the 100 mm circle about the origin";
+}
+
+TEST(ObjectFrame, ASupportReachesTheBaseOfItsLoad) {
+  // A can whose wall is seen up to 97 mm carries another one standing at 126 mm: its box reaches
+  // 126 mm (centre z 63 mm); a load based below its seen top changes nothing.
+  const Eigen::Matrix3Xd m =
+      matrix_of(wall_crescent(Eigen::Vector2d(0.34, 0.31), 180.0, 0.0, 0.095));
+  const pd::ObjectFrame f = pd::pca_frame(m, Eigen::Vector3d::UnitZ(), 0.0, 0.126);
+  EXPECT_NEAR(f.extents(2), 0.126, 1e-9);
+  EXPECT_NEAR(f.centre.z(), 0.063, 1e-9);
+  const pd::ObjectFrame g = pd::pca_frame(m, Eigen::Vector3d::UnitZ(), 0.0, 0.05);
+  EXPECT_NEAR(g.extents(2), 0.095, 1e-9);
+  // load_bases: the highest base among the clusters standing on one (support), none for a
+  // cluster nothing stands on or a nested child's container (support -1), none from an empty one.
+  std::vector<pd::PixelCluster> cl(5);
+  for (pd::PixelCluster& k : cl) k.pixels = {1};
+  cl[1].support = 0;
+  cl[1].base_m = 0.08;
+  cl[2].support = 0;
+  cl[2].base_m = 0.11;
+  cl[3].support = -1;
+  cl[3].base_m = 0.02;  // nested
+  cl[4].support = 1;
+  cl[4].base_m = 0.2;
+  cl[4].pixels.clear();  // joined into another cluster
+  const std::vector<std::optional<double>> loads = pd::load_bases(cl);
+  ASSERT_EQ(loads.size(), 5u);
+  ASSERT_TRUE(loads[0].has_value());
+  EXPECT_DOUBLE_EQ(*loads[0], 0.11);
+  for (int k = 1; k < 5; ++k) EXPECT_FALSE(loads[k].has_value()) << k;
+}
+
 TEST(ObjectFrame, FootprintCircleOfAFullDisc) {
   // The hull of a dense disc: the circle through it is the disc's (within the 64-direction hull's
   // sampling), covering the whole turn.

@@ -128,7 +128,8 @@ struct Context {
 // base_m: height above the table of the surface the object stands on (stacked objects).
 std::optional<GroundedObject> build_object(const Context& c, const std::string& label,
                                            const std::vector<std::uint32_t>& pixels,
-                                           double base_m = 0.0) {
+                                           double base_m = 0.0,
+                                           std::optional<double> load_base_m = std::nullopt) {
   const int min_points = std::max(c.o.min_object_points, c.o.axes == ObjectAxes::kObb ? 4 : 1);
   if (static_cast<int>(pixels.size()) < min_points) {
     spdlog::warn("{}: object \"{}\" skipped: {} valid depth points, need at least {}", c.source,
@@ -178,9 +179,12 @@ std::optional<GroundedObject> build_object(const Context& c, const std::string& 
   const ObjectFrame f =
       c.o.axes == ObjectAxes::kObb
           ? obb_frame(g.points_world, c.up_world, c.o.seed, c.source + ": " + label)
-          : pca_frame(g.points_world, c.up_world,
-                      c.table_height_m ? std::optional<double>(*c.table_height_m + base_m)
-                                       : std::nullopt);
+          : pca_frame(
+                g.points_world, c.up_world,
+                c.table_height_m ? std::optional<double>(*c.table_height_m + base_m) : std::nullopt,
+                c.table_height_m && load_base_m
+                    ? std::optional<double>(*c.table_height_m + *load_base_m)
+                    : std::nullopt);
   g.centre_world = f.centre;
   g.axes_world = f.axes;
   g.extents_m = f.extents;
@@ -248,13 +252,15 @@ void ground_geometric(const Context& c, const CameraPlane& plane,
   join_support_remnants(set.clusters, table, o);
   const auto t_segmented = Clock::now();
   result.timings.segmentation_s = seconds_between(t_start, t_segmented);
-  for (const PixelCluster& cl : set.clusters) {
+  const std::vector<std::optional<double>> loads = load_bases(set.clusters);
+  for (std::size_t k = 0; k < set.clusters.size(); ++k) {
+    const PixelCluster& cl = set.clusters[k];
     if (cl.pixels.empty()) continue;
     // A bar lying on the table is an object under the minimum visible area too.
     const bool small = cl.area_m2 < o.min_visible_area_m2;
     if (small && !lying_colour_bar(cl, cand.colour_d2, table, o)) continue;
     const double area_m2 = small ? o.min_visible_area_m2 : cl.area_m2;
-    std::optional<GroundedObject> g = build_object(c, "cluster", cl.pixels, cl.base_m);
+    std::optional<GroundedObject> g = build_object(c, "cluster", cl.pixels, cl.base_m, loads[k]);
     if (g && plausible_object(area_m2, *g, o)) result.objects.push_back(std::move(*g));
   }
   label_objects(result.objects);
@@ -272,6 +278,7 @@ void ground_masks(const Context& c, const CameraPlane* plane,
     for (std::size_t i = 0; i < valid.size(); ++i)
       if (masks[k].mask[i] && valid[i]) pixels[k].push_back(static_cast<std::uint32_t>(i));
   std::vector<double> base_m(masks.size(), 0.0);
+  std::vector<std::optional<double>> loads(masks.size());
   if (plane) {
     const TableGeometry table(c.cloud_cam, *plane, c.scene.camera);
     std::vector<PixelCluster> clusters;
@@ -279,9 +286,10 @@ void ground_masks(const Context& c, const CameraPlane* plane,
     for (const std::vector<std::uint32_t>& p : pixels) clusters.push_back(cluster_of(p, table));
     support_heights(clusters, table, c.o);
     for (std::size_t k = 0; k < masks.size(); ++k) base_m[k] = clusters[k].base_m;
+    loads = load_bases(clusters);
   }
   for (std::size_t k = 0; k < masks.size(); ++k)
-    if (auto g = build_object(c, masks[k].object, pixels[k], base_m[k]))
+    if (auto g = build_object(c, masks[k].object, pixels[k], base_m[k], loads[k]))
       result.objects.push_back(std::move(*g));
 }
 

@@ -397,8 +397,22 @@ bool FootprintCircle::circular() const {
   return relative_residual <= kMaxCircleResidual && second_gap_rad <= kMaxCircularGapRad;
 }
 
+bool wall_arc(const FootprintCircle& circle, const Eigen::Matrix2Xd& footprint_points,
+              double height_span_m) {
+  if (!(circle.relative_residual <= kMaxCircleResidual) || circle.second_gap_rad > kMaxArcGapRad ||
+      circle.coverage_rad < kMinWallArcRad || height_span_m < circle.radius_m ||
+      footprint_points.cols() == 0)
+    return false;
+  Eigen::Index on_wall = 0;
+  for (Eigen::Index i = 0; i < footprint_points.cols(); ++i)
+    if ((footprint_points.col(i) - circle.centre).norm() >= (1.0 - kMaxWallBand) * circle.radius_m)
+      ++on_wall;
+  return static_cast<double>(on_wall) >=
+         kMinWallShare * static_cast<double>(footprint_points.cols());
+}
+
 ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& up_world,
-                      std::optional<double> table_height_m) {
+                      std::optional<double> table_height_m, std::optional<double> load_base_m) {
   ObjectFrame f;
   const Eigen::Vector3d z = up_world.normalized();
   // Any in-plane basis (e1, e2) to express the 2-D problem in.
@@ -446,12 +460,14 @@ ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3
       lo[k] = std::min(lo[k], s);
       hi[k] = std::max(hi[k], s);
     }
+  const double points_lo_up = lo[2];
   if (table_height_m && *table_height_m < hi[2]) lo[2] = *table_height_m;  // resting on the table
+  if (load_base_m && *load_base_m > hi[2]) hi[2] = *load_base_m;  // its top hidden under its load
   // A round footprint (a solid of revolution: can, bottle, cup, bowl, plate): its box is the
   // widest circle's, of which an oblique view shows only the near half when the top does not
   // cover it (a bottle's body under its shoulder, a can under another one).
   const FootprintCircle circle = footprint_circle(hull);
-  if (circle.round()) {
+  if (circle.round() || wall_arc(circle, q, hi[2] - points_lo_up)) {
     const Eigen::Vector3d circle_centre = circle.centre.x() * e1 + circle.centre.y() * e2;
     for (int k = 0; k < 2; ++k) {
       const double ck = f.axes.col(k).dot(circle_centre);
@@ -463,6 +479,17 @@ ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3
   f.centre = Eigen::Vector3d::Zero();
   for (int k = 0; k < 3; ++k) f.centre += 0.5 * (lo[k] + hi[k]) * f.axes.col(k);
   return f;
+}
+
+std::vector<std::optional<double>> load_bases(const std::vector<PixelCluster>& clusters) {
+  std::vector<std::optional<double>> out(clusters.size());
+  for (const PixelCluster& c : clusters) {
+    if (c.pixels.empty() || c.support < 0 || c.support >= static_cast<int>(clusters.size()))
+      continue;
+    std::optional<double>& b = out[static_cast<std::size_t>(c.support)];
+    b = b ? std::max(*b, c.base_m) : c.base_m;
+  }
+  return out;
 }
 
 }  // namespace tasc::perception_detail

@@ -987,14 +987,35 @@ struct FootprintCircle {
 FootprintCircle footprint_circle(const std::vector<Eigen::Vector2d>& hull,
                                  bool drop_outside = false);
 
+// A curved wall seen alone (a can under a wider can seen from above shows a crescent of its side
+// wall, its top hidden; pca_frame boxes it by its circle): the hull's arc is a circle (residual
+// and second gap as round()) over at least kMinWallArcRad, which is less than round() asks, and
+// the points are the wall, not a surface inside it: at least kMinWallShare of footprint_points
+// (the points on the table plane) lie within kMaxWallBand of the radius inside the circle, and
+// the points span at least the radius in height (a wall standing on the table; a banana's or a
+// tube's curved outline lies low and its points fill the band inside it).
+inline constexpr double kMinWallArcRad = kPi / 2.0;
+inline constexpr double kMaxWallBand = 2.0 * kMaxCircleResidual;
+inline constexpr double kMinWallShare = 0.9;
+bool wall_arc(const FootprintCircle& circle, const Eigen::Matrix2Xd& footprint_points,
+              double height_span_m);
+
 // Canonical frame of a point set (TASC): see grounding.hpp. table_height_m along `up`.
+// load_base_m (along `up`, as table_height_m): the base of an object standing on this one
+// (support_heights); the box reaches at least that high (a support carries its load: a can under
+// a wider can seen from above, whose top the upper can hides). nullopt: nothing stands on it.
 struct ObjectFrame {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
   Eigen::Vector3d extents = Eigen::Vector3d::Zero();
 };
 ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& up_world,
-                      std::optional<double> table_height_m);
+                      std::optional<double> table_height_m,
+                      std::optional<double> load_base_m = std::nullopt);
+
+// Per cluster, the highest base_m of the clusters standing on it (support == its index; what
+// support_heights set), or nullopt when none does. A nested child (support -1) is not counted.
+std::vector<std::optional<double>> load_bases(const std::vector<PixelCluster>& clusters);
 // CGAL optimal oriented bounding box (seeded), axes re-ordered/signed by the TASC rule.
 // Throws InputError(source, "points", ...) for fewer than 4 points.
 ObjectFrame obb_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& up_world,

@@ -3123,8 +3123,10 @@ CannyFrame canny_frame(int lo, int hi) {
   for (int y = 0; y < f.crop.ch; ++y)
     for (int x = 0; x < f.crop.cw; ++x)
       for (int k = 0; k < 3; ++k)
-        f.rgb.rgb[3 * f.crop.full(x, y) + static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(
-            grey[static_cast<std::size_t>((y / 5) * 8 + x / 5)] + rng.uniform_int(-4, 4));
+        f.rgb.rgb[3 * f.crop.full(x, y) + static_cast<std::size_t>(k)] =
+            static_cast<std::uint8_t>(std::clamp<std::int64_t>(
+                grey[static_cast<std::size_t>((y / 5) * 8 + x / 5)] + rng.uniform_int(-4, 4), 0,
+                255));
   return f;
 }
 // The crop as OpenCV sees the frame (a view of its buffer, cut and copied by cv::Mat itself).
@@ -3165,7 +3167,7 @@ TEST(GroundingStages, CannyEdgesScaleTheirThresholdsByTheExposureGain) {
   const double level = level_by_sort(f, black);
   const double gain = level / o.canny_reference_level;
   ASSERT_GT(gain, pd::kMinCannyGain);
-  ASSERT_LT(gain, 0.75);
+  ASSERT_LT(gain, pd::kMaxCannyGain);
   const cv::Mat edges = pd::canny_edges(f.rgb, f.crop, o, 0.0, black);
   EXPECT_TRUE(same_edges(edges, canny_at(crop, gain, o)));
   EXPECT_FALSE(same_edges(edges, canny_at(crop, 1.0, o)));
@@ -3177,6 +3179,9 @@ TEST(GroundingStages, CannyEdgesScaleTheirThresholdsByTheExposureGain) {
   const cv::Mat clamped_low = pd::canny_edges(f.rgb, f.crop, o, 0.0, near_black);
   EXPECT_TRUE(same_edges(clamped_low, canny_at(crop, pd::kMinCannyGain, o)));
   EXPECT_FALSE(same_edges(clamped_low, canny_at(crop, low_gain, o)));
+  // A black level over the crop's level (the level <= 0): the lowest gain too, not 1.
+  EXPECT_TRUE(same_edges(pd::canny_edges(f.rgb, f.crop, o, 0.0, 255),
+                         canny_at(crop, pd::kMinCannyGain, o)));
   // A reference level a third of the crop's (steps of up to 200 grey values): gain 3, over
   // kMaxCannyGain, clamped to it.
   const CannyFrame g = canny_frame(0, 200);
@@ -3219,6 +3224,8 @@ TEST(GroundingStages, CannyEdgesOfACoarseCameraRunOnTheCropUpsampled) {
   const cv::Mat crop = crop_of(f);
   const GroundingOptions o;
   const double gain = level_by_sort(f, 0) / o.canny_reference_level;
+  ASSERT_GT(gain, pd::kMinCannyGain);  // inside the clamp: the gain as worked out here
+  ASSERT_LT(gain, pd::kMaxCannyGain);
   const auto upsampled = [&](int m) {
     cv::Mat fine, fine_edges;
     cv::resize(crop, fine, cv::Size(m * crop.cols, m * crop.rows), 0, 0, cv::INTER_LINEAR);
@@ -3234,10 +3241,12 @@ TEST(GroundingStages, CannyEdgesOfACoarseCameraRunOnTheCropUpsampled) {
   const cv::Mat one_octave = pd::canny_edges(f.rgb, f.crop, o, ref / 2.0, 0);
   EXPECT_TRUE(same_edges(one_octave, upsampled(2)));
   EXPECT_FALSE(same_edges(one_octave, plain));
-  // 3 octaves asked for, kMaxCannyOctaves = 2 taken.
-  ASSERT_EQ(pd::kMaxCannyOctaves, 2);
-  EXPECT_TRUE(same_edges(pd::canny_edges(f.rgb, f.crop, o, ref / 8.0, 0), upsampled(4)));
-  EXPECT_FALSE(same_edges(upsampled(4), upsampled(2)));
+  // One octave more than kMaxCannyOctaves asked for, the cap taken (and the cap's upsampling
+  // differs from the next octave's, so a looser cap would fail here).
+  const int cap = pd::kMaxCannyOctaves;
+  const cv::Mat beyond_cap = pd::canny_edges(f.rgb, f.crop, o, ref / std::ldexp(1.0, cap + 1), 0);
+  EXPECT_TRUE(same_edges(beyond_cap, upsampled(1 << cap)));
+  EXPECT_FALSE(same_edges(upsampled(2 << cap), upsampled(1 << cap)));
   for (const double focal : {ref / 1.3, ref, 2.0 * ref, 0.0, std::nan("")})
     EXPECT_TRUE(same_edges(pd::canny_edges(f.rgb, f.crop, o, focal, 0), plain)) << focal;
 }
@@ -3309,8 +3318,11 @@ TEST(GroundingStages, ASteppedObjectStaysTwoPiecesWhenItsUpperPartCouldBeAnObjec
     pd::ClusterSet set = pd::make_clusters(labels, t, 10);
     ASSERT_EQ(set.clusters.size(), 2u);
     const GroundingOptions o;
-    const std::size_t raised = static_cast<std::size_t>(side * side), all = 60u * 50u;
-    const double raised_m2 = static_cast<double>(raised) * (0.9 / 600.0) * (0.9 / 600.0);
+    const std::size_t raised = static_cast<std::size_t>(side * side);
+    const std::size_t all = static_cast<std::size_t>(
+        std::count_if(labels.begin(), labels.end(), [](int l) { return l >= 0; }));
+    const double raised_z = kTableZ - 0.10;  // the raised part's depth, as in the cloud above
+    const double raised_m2 = static_cast<double>(raised) * (raised_z / kF) * (raised_z / kF);
     const bool object_sized = raised_m2 >= o.min_visible_area_m2;
     EXPECT_EQ(object_sized, side == 26);
     EXPECT_NEAR(set.clusters[1].area_m2, raised_m2, 0.02 * raised_m2) << side;

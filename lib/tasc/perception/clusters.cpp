@@ -1857,7 +1857,8 @@ void absorb_fragments(ClusterSet& set, const TableGeometry& t, const GroundingOp
         if (owner[q] < 0) continue;
         if (std::abs(z - t.cloud_cam.points(2, static_cast<Eigen::Index>(q))) >
                 o.fragment_depth_step_m ||
-            apart_by_colour_cut(clusters[static_cast<std::size_t>(owner[q])].colour_cuts, cuts))
+            (!cuts.empty() &&
+             apart_by_colour_cut(clusters[static_cast<std::size_t>(owner[q])].colour_cuts, cuts)))
           continue;
         return owner[q];
       }

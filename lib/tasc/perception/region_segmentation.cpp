@@ -80,8 +80,8 @@ cv::Mat canny_edges(const RgbImage& rgb, const CandidateCrop& crop, const Ground
     std::copy_n(&rgb.rgb[3 * crop.full(0, y)], 3 * crop.cw, crop_rgb.ptr<std::uint8_t>(y));
   const double level = exposure_level(rgb, crop, black);
   const double gain =
-      o.canny_reference_level > 0.0 && level > 0.0
-          ? std::clamp(level / o.canny_reference_level, kMinCannyGain, kMaxCannyGain)
+      o.canny_reference_level > 0.0
+          ? std::clamp(std::max(level, 0.0) / o.canny_reference_level, kMinCannyGain, kMaxCannyGain)
           : 1.0;
   const int octaves =
       focal_px > 0.0 && std::isfinite(focal_px)

@@ -429,31 +429,37 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
     }
     return out;
   }
-  std::vector<std::uint8_t> level(n_px, 0), kind(n_px, 0);
+  // A pixel's thin status is known in this pass unless it is a flank (kind 1: thin when the
+  // hysteresis reaches it; kind 0 never thin, a core always), and keep depends on the pixel alone,
+  // so every other pixel is kept here and the flanks after the hysteresis (speed: no full-image
+  // level array and second pass over it; the same pixels, callgrind).
+  std::vector<std::uint8_t> kind(n_px, 0);
   std::vector<std::size_t> cores;
+  std::vector<std::pair<std::size_t, std::uint8_t>> flanks;  // (pixel, level)
   for (int v = 0; v < H; ++v) {
     const float* ground_row = ground_m.row(v);
     for (int u = 0; u < W; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * W + u;
       if (!valid[i]) continue;
-      // A table pixel of the table's colour is not thin (kind 0): only its validity is kept.
-      if (table[i] && !(static_cast<double>(colour_d2[i]) > colour_d2_min)) {
-        level[i] = kValid;
+      // A table pixel of the table's colour is not thin (kind 0), so never kept.
+      const bool off_colour = static_cast<double>(colour_d2[i]) > colour_d2_min;
+      if (table[i] && !off_colour) continue;
+      const double h = height_m(i, ground_row, u);
+      const std::uint8_t l = level_of(h);
+      const std::uint8_t k = off_colour ? thin_kind(h, table[i] != 0, core_m, flank_m) : 0;
+      kind[i] = k;
+      if (k == 1) {
+        flanks.emplace_back(i, l);
         continue;
       }
-      const double h = height_m(i, ground_row, u);
-      level[i] = level_of(h);
-      if (static_cast<double>(colour_d2[i]) > colour_d2_min) {
-        kind[i] = thin_kind(h, plane.table_px[i] != 0, core_m, flank_m);
-        if (kind[i] == 2) cores.push_back(i);
-      }
+      if (k == 2) cores.push_back(i);
+      if (can_keep(l, table[i] != 0, k == 2)) keep(i, l, k == 2);
     }
   }
   const std::vector<std::uint8_t> thin = thin_hysteresis(std::move(kind), std::move(cores), W, o);
-  for (std::size_t i = 0; i < n_px; ++i) {
-    const std::uint8_t l = level[i];
+  for (const auto& [i, l] : flanks) {
     const bool thin_px = thin[i] != 0;
-    if ((l & kValid) && can_keep(l, table[i] != 0, thin_px)) keep(i, l, thin_px);
+    if (can_keep(l, table[i] != 0, thin_px)) keep(i, l, thin_px);
   }
   if (o.flat_bar_min_aspect > 0.0) {
     const std::vector<std::uint8_t> bars =

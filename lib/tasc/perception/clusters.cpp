@@ -1404,6 +1404,53 @@ bool occluded_support_of(const PixelCluster& lower, const PixelCluster& upper,
 
 namespace {
 
+// The smallest distance between the points of every sa-th pixel of `a` and every sb-th of `b`:
+// the minimum of the same squared norms as testing every pair, in fewer tests. b's points are
+// sorted by x, and from each of a's points the scan goes outward in x until dx^2 alone reaches the
+// best so far (a pair's squared norm, a sum of non-negative rounded squares, is never below its
+// rounded dx^2, so no skipped pair is below the minimum; the minimum of the same values does not
+// depend on their order). A non-finite coordinate (never a cluster pixel's): every pair, as
+// before (speed: merge_pieces' pairs cost 1.6 M instructions each by brute force, callgrind).
+double nearest_gap_m(const PointCloud& cloud, const std::vector<std::uint32_t>& a, std::size_t sa,
+                     const std::vector<std::uint32_t>& b, std::size_t sb) {
+  auto point = [&](std::uint32_t px) -> Eigen::Vector3d { return cloud.points.col(px); };
+  std::vector<std::uint32_t> bs;
+  bs.reserve(b.size() / sb + 1);
+  bool finite = true;
+  for (std::size_t j = 0; j < b.size(); j += sb) {
+    bs.push_back(b[j]);
+    finite &= point(b[j]).allFinite();
+  }
+  for (std::size_t i = 0; i < a.size() && finite; i += sa) finite &= point(a[i]).allFinite();
+  double best = kInf;
+  if (!finite) {
+    for (std::size_t i = 0; i < a.size(); i += sa)
+      for (std::uint32_t q : bs) best = std::min(best, (point(a[i]) - point(q)).squaredNorm());
+    return std::sqrt(best);
+  }
+  std::sort(bs.begin(), bs.end(), [&](std::uint32_t p, std::uint32_t q) {
+    return cloud.points(0, p) < cloud.points(0, q);
+  });
+  std::vector<double> bx(bs.size());
+  for (std::size_t j = 0; j < bs.size(); ++j) bx[j] = cloud.points(0, bs[j]);
+  for (std::size_t i = 0; i < a.size(); i += sa) {
+    const Eigen::Vector3d p = point(a[i]);
+    const std::size_t mid =
+        static_cast<std::size_t>(std::lower_bound(bx.begin(), bx.end(), p.x()) - bx.begin());
+    for (std::size_t j = mid; j < bs.size(); ++j) {
+      const double dx = p.x() - bx[j];
+      if (dx * dx > best) break;
+      best = std::min(best, (p - point(bs[j])).squaredNorm());
+    }
+    for (std::size_t j = mid; j-- > 0;) {
+      const double dx = p.x() - bx[j];
+      if (dx * dx > best) break;
+      best = std::min(best, (p - point(bs[j])).squaredNorm());
+    }
+  }
+  return std::sqrt(best);
+}
+
 // merge_pieces' colour test: distinct surfaces, or mean Lab colours (lightness halved) farther
 // than merge_colour_distance.
 bool other_colour(const PixelCluster& a, const PixelCluster& b, const GroundingOptions& o) {
@@ -1466,18 +1513,11 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
                      return a.pixels.size() > b.pixels.size();
                    });
   auto box_area = [](const Eigen::Vector4d& b) { return (b(2) - b(0) + 1) * (b(3) - b(1) + 1); };
-  // The 3-D gap between two clusters, of every 400th-part of their pixels (subsampled brute
-  // force: only run for the few pairs whose boxes overlap).
+  // The 3-D gap between two clusters, of every 400th-part of their pixels (subsampled: only run
+  // for the few pairs whose boxes overlap): nearest_gap_m.
   auto gap_m = [&](const PixelCluster& a, const PixelCluster& b) {
-    const std::size_t sa = std::max<std::size_t>(1, a.pixels.size() / 400);
-    const std::size_t sb = std::max<std::size_t>(1, b.pixels.size() / 400);
-    double best = kInf;
-    for (std::size_t i = 0; i < a.pixels.size(); i += sa)
-      for (std::size_t j = 0; j < b.pixels.size(); j += sb)
-        best = std::min(best,
-                        (t.cloud_cam.points.col(a.pixels[i]) - t.cloud_cam.points.col(b.pixels[j]))
-                            .squaredNorm());
-    return std::sqrt(best);
+    return nearest_gap_m(t.cloud_cam, a.pixels, std::max<std::size_t>(1, a.pixels.size() / 400),
+                         b.pixels, std::max<std::size_t>(1, b.pixels.size() / 400));
   };
   // The smaller image box at least half inside the other: the piece is the cluster with fewer
   // pixels, but two halves of one object can have their pixel counts and box sizes in opposite

@@ -330,22 +330,36 @@ bool level_contact(const PixelCluster& lower, const std::vector<std::uint32_t>& 
 // with tolerance min_height_m); -1 when the joint hull adds nothing to the two (no gap between
 // them). rejoin_crossed_pieces, join_support_remnants.
 constexpr int kGapSamples = 32;  // grid of the two parts' joint hull box, per axis
-double gap_covered(const PixelCluster& a, const PixelCluster& b,
-                   const std::vector<Eigen::Vector2d>& joint, const Eigen::Vector4d& jb,
-                   const PixelCluster& across, double height_m, const TableGeometry& t,
-                   const GroundingOptions& o) {
-  int gap = 0, covered = 0;
+// gap_covered's sample points in the joint hull that neither a nor b covers (they do not depend
+// on `across`: crossed_between tests several against one pair).
+std::vector<Eigen::Vector2d> gap_samples(const PixelCluster& a, const PixelCluster& b,
+                                         const std::vector<Eigen::Vector2d>& joint,
+                                         const Eigen::Vector4d& jb) {
+  std::vector<Eigen::Vector2d> gap;
   for (int i = 0; i < kGapSamples; ++i)
     for (int j = 0; j < kGapSamples; ++j) {
       const Eigen::Vector2d p(jb(0) + (i + 0.5) * (jb(2) - jb(0)) / kGapSamples,
                               jb(1) + (j + 0.5) * (jb(3) - jb(1)) / kGapSamples);
       if (!inside_hull(joint, p) || inside_hull(a.footprint, p) || inside_hull(b.footprint, p))
         continue;
-      ++gap;
-      covered +=
-          inside_hull(across.footprint, p) || !t.seen_beyond(p, height_m, o.min_height_m) ? 1 : 0;
+      gap.push_back(p);
     }
-  return gap == 0 ? -1.0 : static_cast<double>(covered) / gap;
+  return gap;
+}
+// gap_covered from the gap's samples (gap_samples).
+double gap_share_covered(const std::vector<Eigen::Vector2d>& gap, const PixelCluster& across,
+                         double height_m, const TableGeometry& t, const GroundingOptions& o) {
+  int covered = 0;
+  for (const Eigen::Vector2d& p : gap)
+    covered +=
+        inside_hull(across.footprint, p) || !t.seen_beyond(p, height_m, o.min_height_m) ? 1 : 0;
+  return gap.empty() ? -1.0 : static_cast<double>(covered) / static_cast<double>(gap.size());
+}
+double gap_covered(const PixelCluster& a, const PixelCluster& b,
+                   const std::vector<Eigen::Vector2d>& joint, const Eigen::Vector4d& jb,
+                   const PixelCluster& across, double height_m, const TableGeometry& t,
+                   const GroundingOptions& o) {
+  return gap_share_covered(gap_samples(a, b, joint, jb), across, height_m, t, o);
 }
 
 }  // namespace
@@ -1747,6 +1761,7 @@ bool crossed_between(const PixelCluster& pa, const PixelCluster& pb, double leve
   const std::vector<Eigen::Vector2d> joint = hull_of_both(pa.footprint, pb.footprint);
   Eigen::Vector4d jb = empty_box();
   for (const Eigen::Vector2d& h : joint) grow_box(jb, h);
+  std::optional<std::vector<Eigen::Vector2d>> gap;  // gap_samples, when first needed
   for (std::size_t k = 0; k < clusters.size(); ++k) {
     const PixelCluster& across = clusters[k];
     if (may_cross && !(*may_cross)[k]) continue;
@@ -1754,8 +1769,8 @@ bool crossed_between(const PixelCluster& pa, const PixelCluster& pb, double leve
         across.top_m < std::max(level_a, level_b) + o.min_height_m ||
         !boxes_overlap(across.footprint_box, jb))
       continue;
-    if (gap_covered(pa, pb, joint, jb, across, std::min(level_a, level_b), t, o) >=
-        o.crossed_gap_fraction)
+    if (!gap) gap = gap_samples(pa, pb, joint, jb);
+    if (gap_share_covered(*gap, across, std::min(level_a, level_b), t, o) >= o.crossed_gap_fraction)
       return true;
   }
   return false;

@@ -3,6 +3,7 @@
 // fragments, filter, label. ground_objects (grounding.cpp) runs them in that order.
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <iterator>
 #include <limits>
@@ -84,6 +85,54 @@ class LocalTableOffset {
   int step_ = 1;
   cv::Mat grid_;
   std::vector<int> column_;
+};
+
+// A full-image map from pixel to cluster index (-1: none), for the stages after the split that
+// look up their neighbours' clusters. It is lent from a per-thread buffer that is -1 everywhere
+// between uses: a stage sets only pixels of `clusters` (its pixels end in some cluster: the
+// stages move pixels between clusters and add fragments to them, never drop one), and the
+// destructor resets the pixels `clusters` then hold (speed: a full-image allocation and fill per
+// stage otherwise, 1.2 M instructions of memset each at 640x480, 3.7 M at 1280x720, callgrind).
+// A nested use gets a buffer of its own.
+class PixelOwners {
+ public:
+  PixelOwners(std::size_t n_px, const std::vector<PixelCluster>& clusters) : clusters_(clusters) {
+    Buffer& b = thread_buffer();
+    if (!b.lent) {
+      b.lent = true;
+      buffer_ = &b;
+      if (b.owner.size() != n_px) b.owner.assign(n_px, -1);
+    } else {
+      buffer_ = &own_;
+      own_.owner.assign(n_px, -1);
+    }
+    owner_ = buffer_->owner.data();
+  }
+  ~PixelOwners() {
+    for (const PixelCluster& c : clusters_)
+      for (std::uint32_t px : c.pixels) owner_[px] = -1;
+    assert(std::find_if(buffer_->owner.begin(), buffer_->owner.end(),
+                        [](int k) { return k >= 0; }) == buffer_->owner.end());
+    buffer_->lent = false;
+  }
+  PixelOwners(const PixelOwners&) = delete;
+  PixelOwners& operator=(const PixelOwners&) = delete;
+  int operator[](std::size_t px) const { return owner_[px]; }
+  int& operator[](std::size_t px) { return owner_[px]; }
+
+ private:
+  struct Buffer {
+    std::vector<int> owner;  // -1 between uses
+    bool lent = false;
+  };
+  static Buffer& thread_buffer() {
+    thread_local Buffer b;
+    return b;
+  }
+  const std::vector<PixelCluster>& clusters_;
+  Buffer own_;
+  Buffer* buffer_ = nullptr;
+  int* owner_ = nullptr;  // buffer_->owner.data()
 };
 
 // thin_object_pixels' first classification of a valid pixel not of the table's colour, at height
@@ -961,7 +1010,7 @@ InnerSurface inner_surface(const PixelCluster& c, const TableGeometry& t, double
 void support_heights(std::vector<PixelCluster>& clusters, const TableGeometry& t,
                      const GroundingOptions& o) {
   const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
-  std::vector<int> owner(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), -1);
+  PixelOwners owner(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), clusters);
   for (std::size_t k = 0; k < clusters.size(); ++k)
     for (std::uint32_t px : clusters[k].pixels) owner[px] = static_cast<int>(k);
   constexpr int kNextToPx = 2;  // "next to": within this many pixels in the image
@@ -1686,7 +1735,7 @@ void join_hollow_insides(std::vector<PixelCluster>& clusters, const TableGeometr
   // Owners, tops and touching pairs once, then updated at each join (the same as recomputing them
   // from the clusters: a join moves one cluster's pixels to another); a pair tested apart is not
   // tested again until one of its clusters changes (its test depends on the two alone; speed).
-  std::vector<int> owner(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), -1);
+  PixelOwners owner(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), clusters);
   std::vector<double> top_m(clusters.size(), 0.0);
   for (std::size_t k = 0; k < clusters.size(); ++k) {
     if (clusters[k].pixels.empty()) continue;
@@ -1841,15 +1890,15 @@ void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& t, const Gro
   std::vector<double> level_m(clusters.size(), kInf);  // top_quantile_m, when first needed
   const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
   const int R = o.fragment_link_radius_px;
-  std::vector<int> owner;  // cluster per pixel (-1 none), made when a fragment first needs it
+  std::optional<PixelOwners> owner;  // cluster per pixel, made when a fragment first needs it
   std::vector<std::uint8_t> borders(clusters.size(), 0);
   for (std::size_t k = 0; k < set.fragments.size(); ++k) {
     std::vector<std::uint32_t>& f = set.fragments[k];
     if (f.empty() || static_cast<int>(f.size()) < o.min_seed_px) continue;
-    if (owner.empty()) {
-      owner.assign(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), -1);
+    if (!owner) {
+      owner.emplace(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), clusters);
       for (std::size_t c = 0; c < clusters.size(); ++c)
-        for (std::uint32_t px : clusters[c].pixels) owner[px] = static_cast<int>(c);
+        for (std::uint32_t px : clusters[c].pixels) (*owner)[px] = static_cast<int>(c);
     }
     // The clusters the fragment borders: a pixel within R of one of its pixels (it is seen past
     // one of them, which must be the one across the gap).
@@ -1862,7 +1911,7 @@ void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& t, const Gro
         for (int du = -R; du <= R; ++du) {
           if (du * du + dv * dv > R * R || u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H)
             continue;
-          const int c = owner[static_cast<std::size_t>((v + dv) * W + u + du)];
+          const int c = (*owner)[static_cast<std::size_t>((v + dv) * W + u + du)];
           if (c < 0) continue;
           borders[static_cast<std::size_t>(c)] = 1;
           any = true;
@@ -1884,7 +1933,7 @@ void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& t, const Gro
       if (std::abs(level_m[a] - piece_level) > o.min_height_m ||
           !crossed_between(part, piece, level_m[a], piece_level, clusters, t, o, &borders))
         continue;
-      for (std::uint32_t px : piece.pixels) owner[px] = static_cast<int>(a);
+      for (std::uint32_t px : piece.pixels) (*owner)[px] = static_cast<int>(a);
       join_clusters(part, piece);
       level_m[a] = kInf;  // grown
       f.clear();
@@ -1900,7 +1949,7 @@ void absorb_fragments(ClusterSet& set, const TableGeometry& t, const GroundingOp
   if (o.fragment_link_radius_px <= 0 || clusters.empty()) return;
   const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
   // Deterministic: fragments in label order, the first linked pixel in window order wins.
-  std::vector<int> owner(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), -1);
+  PixelOwners owner(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), clusters);
   for (std::size_t k = 0; k < clusters.size(); ++k)
     for (std::uint32_t px : clusters[k].pixels) owner[px] = static_cast<int>(k);
   const int R = o.fragment_link_radius_px;
@@ -2014,7 +2063,7 @@ void join_attached_parts(std::vector<PixelCluster>& clusters, const TableGeometr
   if (!(o.attached_part_share > 0.0)) return;
   const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
   const int n = static_cast<int>(clusters.size());
-  std::vector<int> owner(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), -1);
+  PixelOwners owner(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), clusters);
   for (int k = 0; k < n; ++k)
     for (std::uint32_t px : clusters[static_cast<std::size_t>(k)].pixels) owner[px] = k;
   // Outline pairs per cluster; per pair of clusters (a < b) their pixel pairs and step-free ones.

@@ -3334,3 +3334,37 @@ TEST(GroundingStages, ASteppedObjectStaysTwoPiecesWhenItsUpperPartCouldBeAnObjec
         << side;
   }
 }
+
+TEST(GroundingStages, NearestGapIsTheBruteForceMinimum) {
+  // nearest_gap_m against every pair of the same subsampled points: equal bit for bit (the same
+  // minimum of the same squared norms). Points on a coarse x lattice give many equal x (ties at
+  // the scan's break), the clouds overlap or stand apart, and a NaN point takes the every-pair
+  // path.
+  tasc::Rng rng(20261217);
+  for (int trial = 0; trial < 200; ++trial) {
+    PointCloud cloud;
+    const int n = 1 + static_cast<int>(rng.uniform_int(0, 300));
+    cloud.points.resize(3, n);
+    const double shift = rng.uniform(0.0, 0.3);
+    for (int i = 0; i < n; ++i) {
+      const double x = 0.01 * static_cast<double>(rng.uniform_int(0, 20));
+      cloud.points.col(i) << x + (i % 2 ? shift : 0.0), rng.uniform(-0.1, 0.1),
+          rng.uniform(0.5, 1.0);
+    }
+    if (trial % 10 == 9) cloud.points(1, 0) = std::nan("");
+    std::vector<std::uint32_t> a, b;
+    for (int i = 0; i < n; ++i) (i % 2 ? b : a).push_back(static_cast<std::uint32_t>(i));
+    const std::size_t sa = 1 + static_cast<std::size_t>(rng.uniform_int(0, 3));
+    const std::size_t sb = 1 + static_cast<std::size_t>(rng.uniform_int(0, 3));
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < a.size(); i += sa)
+      for (std::size_t j = 0; j < b.size(); j += sb)
+        best = std::min(best, (cloud.points.col(a[i]) - cloud.points.col(b[j])).squaredNorm());
+    const double brute = std::sqrt(best);
+    const double gap = pd::nearest_gap_m(cloud, a, sa, b, sb);
+    if (std::isnan(brute))
+      EXPECT_TRUE(std::isnan(gap)) << trial;
+    else
+      EXPECT_EQ(gap, brute) << trial;
+  }
+}

@@ -1465,15 +1465,7 @@ bool occluded_support_of(const PixelCluster& lower, const PixelCluster& upper,
   return pairs >= o.min_contact_pairs && 2 * behind > pairs;
 }
 
-namespace {
-
-// The smallest distance between the points of every sa-th pixel of `a` and every sb-th of `b`:
-// the minimum of the same squared norms as testing every pair, in fewer tests. b's points are
-// sorted by x, and from each of a's points the scan goes outward in x until dx^2 alone reaches the
-// best so far (a pair's squared norm, a sum of non-negative rounded squares, is never below its
-// rounded dx^2, so no skipped pair is below the minimum; the minimum of the same values does not
-// depend on their order). A non-finite coordinate (never a cluster pixel's): every pair, as
-// before (speed: merge_pieces' pairs cost 1.6 M instructions each by brute force, callgrind).
+// nearest_gap_m: see perception_internal.hpp.
 double nearest_gap_m(const PointCloud& cloud, const std::vector<std::uint32_t>& a, std::size_t sa,
                      const std::vector<std::uint32_t>& b, std::size_t sb) {
   auto point = [&](std::uint32_t px) -> Eigen::Vector3d { return cloud.points.col(px); };
@@ -1513,6 +1505,8 @@ double nearest_gap_m(const PointCloud& cloud, const std::vector<std::uint32_t>& 
   }
   return std::sqrt(best);
 }
+
+namespace {
 
 // merge_pieces' colour test: distinct surfaces, or mean Lab colours (lightness halved) farther
 // than merge_colour_distance.

@@ -724,6 +724,16 @@ inline constexpr double kMaxSupportTiltRad = 0.46364760900080611;  // atan(0.5)
 bool is_support_of(const PixelCluster& lower, const PixelCluster& upper, const TableGeometry& table,
                    const GroundingOptions& options);
 
+// The smallest distance between the points of every sa-th pixel of `a` and every sb-th of `b`:
+// the minimum of the same squared norms as testing every pair, in fewer tests. b's points are
+// sorted by x, and from each of a's points the scan goes outward in x until dx^2 alone reaches the
+// best so far (a pair's squared norm, a sum of non-negative rounded squares, is never below its
+// rounded dx^2, so no skipped pair is below the minimum; the minimum of the same values does not
+// depend on their order). A non-finite coordinate (never a cluster pixel's): every pair, as
+// before (speed: merge_pieces' pairs cost 1.6 M instructions each by brute force, callgrind).
+double nearest_gap_m(const PointCloud& cloud, const std::vector<std::uint32_t>& a, std::size_t sa,
+                     const std::vector<std::uint32_t>& b, std::size_t sb);
+
 // 4'''. An object standing on one level of a cluster with several (merge_pieces' veto with the
 // larger cluster as `lower`; docs/perception.md, "Frames we do not have", session 11): true when
 // upper is an object by itself (visible area at least min_visible_area_m2), lower is lower

@@ -144,11 +144,13 @@ void write_stage_image(const Scene& scene, const GroundingOptions& options, cons
   const double min_h = std::max(o.min_height_m, o.plane_noise_factor * plane->noise_m);
   const pd::CandidatePixels cand =
       pd::candidate_pixels(scene, cloud, pd::valid_pixels(cloud), *plane, min_h, o);
+  const int black = pd::black_level(scene.rgb);  // once for both stages, as ground_objects
   std::vector<int> labels = pd::segment_regions(
       cloud, &scene.rgb, cand.candidate, cand.seedable,
       pd::enclosed_floors(cand.candidate, cloud, pd::valid_pixels(cloud), *plane, min_h, o), o,
-      cand.lab, &scene.camera);
-  pd::split_colour_modes(labels, scene.rgb, pd::TableGeometry(cloud, *plane, scene.camera), o);
+      cand.lab, &scene.camera, black);
+  pd::split_colour_modes(labels, scene.rgb, pd::TableGeometry(cloud, *plane, scene.camera), o,
+                         nullptr, black);
   RgbImage img = scene.rgb;
   for (std::size_t i = 0; i < labels.size(); ++i) {
     std::uint8_t* c = &img.rgb[3 * i];

@@ -1351,6 +1351,18 @@ TEST(GroundingStages, ColourModesCutFromMapsEachCutObjectToItsSegment) {
   l = labels;
   pd::split_colour_modes(l, img, t, o, &reused);
   EXPECT_EQ(reused, (std::vector<int>{0, -1, 2, 0, 2}));
+  // The frame's black level handed in (the pipeline computes it once for segment_regions and
+  // this stage): its own black level (40: the yellow and blue boxes' darkest channel, over 0.1 %
+  // of the frame) gives the same cut; 255 relights every pixel to neutral grey, so no two parts
+  // differ in colour and nothing is cut.
+  ASSERT_EQ(pd::black_level(img), 40);
+  l = labels;
+  EXPECT_EQ(pd::split_colour_modes(l, img, t, o, &reused, 40), 2);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) ASSERT_EQ(l[px(u, v)], expected_label(u, v)) << u << "," << v;
+  l = labels;
+  EXPECT_EQ(pd::split_colour_modes(l, img, t, o, &reused, 255), 0);
+  EXPECT_EQ(l, labels);
   // The split off: no label cut, one -1 per label.
   GroundingOptions off = o;
   off.colour_mode_split = false;

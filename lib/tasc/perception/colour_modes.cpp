@@ -610,7 +610,8 @@ std::vector<std::array<float, 3>> kmeans_from_labels(
 }
 
 int split_colour_modes(std::vector<int>& labels, const RgbImage& rgb, const TableGeometry& table,
-                       const GroundingOptions& o, std::vector<int>* cut_from) {
+                       const GroundingOptions& o, std::vector<int>* cut_from,
+                       std::optional<int> black_given) {
   const int max_label = labels.empty() ? -1 : *std::max_element(labels.begin(), labels.end());
   if (cut_from) cut_from->assign(static_cast<std::size_t>(max_label + 1), -1);
   if (rgb.rgb.empty() || !o.colour_mode_split || !(o.colour_mode_coherence > 0.0) ||
@@ -620,7 +621,7 @@ int split_colour_modes(std::vector<int>& labels, const RgbImage& rgb, const Tabl
   for (std::size_t i = 0; i < labels.size(); ++i)
     if (labels[i] >= 0)
       segment[static_cast<std::size_t>(labels[i])].push_back(static_cast<std::uint32_t>(i));
-  const int black = black_level(rgb);
+  const int black = black_given ? *black_given : black_level(rgb);
   spdlog::debug("split_colour_modes: black level {}", black);
   int next = max_label + 1, n_split = 0;
   for (int s = 0; s <= max_label; ++s) {

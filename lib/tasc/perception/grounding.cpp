@@ -222,15 +222,21 @@ void ground_geometric(const Context& c, const CameraPlane& plane,
   const std::vector<std::uint8_t> floors =
       o.fill_floors ? enclosed_floors(cand.candidate, c.cloud_cam, valid, plane, min_height_m, o)
                     : std::vector<std::uint8_t>();
+  // The frame's black level, one pass for both of the watershed-lccp stages that read it.
+  const std::optional<int> black =
+      o.object_split == ObjectSplit::kWatershedLccp && !scene.rgb.rgb.empty()
+          ? std::optional<int>(black_level(scene.rgb))
+          : std::nullopt;
   std::vector<int> labels =
       o.object_split == ObjectSplit::kDepth
           ? segment_candidates(c.cloud_cam, cand.candidate, o)
           : segment_regions(c.cloud_cam, scene.rgb.rgb.empty() ? nullptr : &scene.rgb,
-                            cand.candidate, cand.seedable, floors, o, cand.lab, &scene.camera);
+                            cand.candidate, cand.seedable, floors, o, cand.lab, &scene.camera,
+                            black);
   const TableGeometry table(c.cloud_cam, plane, scene.camera);
   std::vector<int> colour_cut;  // per label, the segment a colour-mode cut made it from
   if (o.object_split == ObjectSplit::kWatershedLccp)
-    split_colour_modes(labels, scene.rgb, table, o, &colour_cut);
+    split_colour_modes(labels, scene.rgb, table, o, &colour_cut, black);
   if (o.fill_floors) fill_enclosed_floors(labels, floors, table, o);
   ClusterSet set = make_clusters(labels, table, o.min_cluster_px, &colour_cut);
   const bool surfaces =

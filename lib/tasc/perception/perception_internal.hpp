@@ -264,20 +264,19 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam,
 // regions of their own, one per depth-connected piece of at least min_seed_px; a piece that
 // touches a seeded region gets no contact in LCCP's graph (it joins an object only by the merge).
 // `lab`: rgb's lab_image when the caller has it (the frame is converted once, candidate_pixels
-// does it); empty: converted here.
+// does it); empty: converted here. `black`: rgb's black_level when the caller has it (the frame's
+// pass is made once, for this stage and split_colour_modes); nullopt: computed here.
 // With `camera` (its focal lengths give the pixels' visible areas) and crease_angle_deg > 0, the
 // watershed regions are cut at concave creases (surface normals over normal_smoothing_px, compared
 // on either side of a pixel, more than crease_angle_deg apart and meeting concavely): a part of a
 // region across a crease from its largest part, of at least min_visible_area_m2, is a region of
 // its own (a face the watershed flooded from a neighbour it meets at a concave edge: a can's lid
 // from the box face behind it).
-std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rgb,
-                                 const std::vector<std::uint8_t>& candidate,
-                                 const std::vector<std::uint8_t>& seedable,
-                                 const std::vector<std::uint8_t>& floors,
-                                 const GroundingOptions& options,
-                                 const std::vector<std::uint8_t>& lab = {},
-                                 const CameraModel* camera = nullptr);
+std::vector<int> segment_regions(
+    const PointCloud& cloud_cam, const RgbImage* rgb, const std::vector<std::uint8_t>& candidate,
+    const std::vector<std::uint8_t>& seedable, const std::vector<std::uint8_t>& floors,
+    const GroundingOptions& options, const std::vector<std::uint8_t>& lab = {},
+    const CameraModel* camera = nullptr, std::optional<int> black = std::nullopt);
 
 // n RGB pixels (3 bytes each) to CIE Lab on OpenCV's 8-bit scale, byte for byte what
 // cv::cvtColor(..., cv::COLOR_RGB2Lab) gives on CV_8UC3 (test: every one of the 2^24 colours)
@@ -570,8 +569,11 @@ void fill_enclosed_floors(std::vector<int>& labels, const std::vector<std::uint8
 // `cut_from` (when given; whatever it held before): per label (the labels' largest + 1 after the
 // cut, also when nothing is cut), the segment a cut made it from (the segment's own label and the
 // new ones), -1 for labels not cut; make_clusters carries it to PixelCluster::colour_cuts.
+// `black`: rgb's black_level when the caller has it (segment_regions reads it too); nullopt:
+// computed here.
 int split_colour_modes(std::vector<int>& labels, const RgbImage& rgb, const TableGeometry& table,
-                       const GroundingOptions& options, std::vector<int>* cut_from = nullptr);
+                       const GroundingOptions& options, std::vector<int>* cut_from = nullptr,
+                       std::optional<int> black = std::nullopt);
 // split_colour_modes' last step on one cut segment: `object` per pixel of `px` (the segment's
 // pixels in a width_px x height_px image; objects 0 .. n_objects - 1). Every 8-connected piece of
 // an object but its largest goes to the object it shares most 4-neighbour pixel pairs with (pairs

@@ -105,7 +105,8 @@ namespace {
 
 // The watershed image (L, (a + b) / 2 of CIE Lab and the depth code) and Canny colour edges.
 void watershed_image(const Crop& c, const RgbImage* rgb, const std::vector<std::uint8_t>& lab_px,
-                     const std::vector<std::uint8_t>& cand, cv::Mat& image, cv::Mat& edges) {
+                     const std::vector<std::uint8_t>& cand, std::optional<int> black,
+                     cv::Mat& image, cv::Mat& edges) {
   image = cv::Mat(c.ch, c.cw, CV_8UC3, cv::Scalar(0, 0, 0));
   edges = cv::Mat(c.ch, c.cw, CV_8U, cv::Scalar(0));
   double z_min = std::numeric_limits<double>::infinity();
@@ -117,7 +118,7 @@ void watershed_image(const Crop& c, const RgbImage* rgb, const std::vector<std::
     // Canny on a copy of the crop (its border rule, not the pixels beyond the crop); the Lab
     // channels come from the frame's conversion (per pixel: the same as the crop's).
     edges = canny_edges(*rgb, c, c.o, c.fx_fy_px2 > 0.0 ? std::sqrt(c.fx_fy_px2) : 0.0,
-                        black_level(*rgb));
+                        black ? *black : black_level(*rgb));
   }
   for (int y = 0; y < c.ch; ++y)
     for (int x = 0; x < c.cw; ++x) {
@@ -700,7 +701,8 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
                                  const std::vector<std::uint8_t>& candidate,
                                  const std::vector<std::uint8_t>& seedable,
                                  const std::vector<std::uint8_t>& floors, const GroundingOptions& o,
-                                 const std::vector<std::uint8_t>& lab, const CameraModel* camera) {
+                                 const std::vector<std::uint8_t>& lab, const CameraModel* camera,
+                                 std::optional<int> black) {
   std::vector<int> out(candidate.size(), -1);
   const std::optional<CandidateCrop> box =
       candidate_crop(candidate, cloud_cam.width_px, cloud_cam.height_px, kCropMarginPx);
@@ -713,7 +715,7 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   cv::Mat image, edges, markers;
   std::vector<std::uint8_t> own_lab;
   if (rgb != nullptr && !rgb->rgb.empty() && lab.empty()) own_lab = lab_image(*rgb);
-  watershed_image(c, rgb, lab.empty() ? own_lab : lab, candidate, image, edges);
+  watershed_image(c, rgb, lab.empty() ? own_lab : lab, candidate, black, image, edges);
   add_depth_steps(c, candidate, edges);
   const double t_edges = ms();
   std::vector<int> seed_pixel;

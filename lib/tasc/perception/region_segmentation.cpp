@@ -66,6 +66,10 @@ struct Crop : CandidateCrop {
   const PointCloud& cloud;
   const GroundingOptions& o;
   double fx_fy_px2 = 0.0;  // fx * fy of the camera; 0 when unknown
+  // The candidates' crop pixels (x, y), row-major: the passes that only read or write candidates
+  // walk this list, not the crop (speed: table_a's crop holds 231k pixels, 70k of them
+  // candidates; the same pixels in the same order).
+  std::vector<cv::Point> cand_px;
   double z_at(int x, int y) const { return cloud.points(2, static_cast<Eigen::Index>(full(x, y))); }
   // A depth step between two readings (the depth path's link test).
   bool jump(double za, double zb) const { return depth_step(za, zb, o); }
@@ -105,14 +109,11 @@ namespace {
 
 // The watershed image (L, (a + b) / 2 of CIE Lab and the depth code) and Canny colour edges.
 void watershed_image(const Crop& c, const RgbImage* rgb, const std::vector<std::uint8_t>& lab_px,
-                     const std::vector<std::uint8_t>& cand, std::optional<int> black,
-                     cv::Mat& image, cv::Mat& edges) {
+                     std::optional<int> black, cv::Mat& image, cv::Mat& edges) {
   image = cv::Mat(c.ch, c.cw, CV_8UC3, cv::Scalar(0, 0, 0));
   edges = cv::Mat(c.ch, c.cw, CV_8U, cv::Scalar(0));
   double z_min = std::numeric_limits<double>::infinity();
-  for (int y = 0; y < c.ch; ++y)
-    for (int x = 0; x < c.cw; ++x)
-      if (cand[c.full(x, y)]) z_min = std::min(z_min, c.z_at(x, y));
+  for (const cv::Point& q : c.cand_px) z_min = std::min(z_min, c.z_at(q.x, q.y));
   const bool have_rgb = rgb != nullptr && !rgb->rgb.empty();
   if (have_rgb) {
     // Canny on a copy of the crop (its border rule, not the pixels beyond the crop); the Lab
@@ -136,21 +137,20 @@ void watershed_image(const Crop& c, const RgbImage* rgb, const std::vector<std::
 
 // Adds the depth steps (and missing readings) between candidates seed_edge_gap_px apart to the
 // edge map, then widens it by that gap: seeds keep this far from any edge.
-void add_depth_steps(const Crop& c, const std::vector<std::uint8_t>& cand, cv::Mat& edges) {
+void add_depth_steps(const Crop& c, cv::Mat& edges) {
   const int g = std::max(1, c.o.seed_edge_gap_px);
-  for (int y = 0; y < c.ch; ++y)
-    for (int x = 0; x < c.cw; ++x) {
-      if (!cand[c.full(x, y)]) continue;
-      const double z = c.z_at(x, y);
-      for (const auto& [dx, dy] : {std::pair{g, 0}, std::pair{0, g}}) {
-        if (x + dx >= c.cw || y + dy >= c.ch) continue;
-        const double zq = c.z_at(x + dx, y + dy);
-        if (!std::isfinite(zq) || c.jump(z, zq)) {
-          edges.at<std::uint8_t>(y, x) = 255;
-          edges.at<std::uint8_t>(y + dy, x + dx) = 255;
-        }
+  for (const cv::Point& q : c.cand_px) {
+    const int x = q.x, y = q.y;
+    const double z = c.z_at(x, y);
+    for (const auto& [dx, dy] : {std::pair{g, 0}, std::pair{0, g}}) {
+      if (x + dx >= c.cw || y + dy >= c.ch) continue;
+      const double zq = c.z_at(x + dx, y + dy);
+      if (!std::isfinite(zq) || c.jump(z, zq)) {
+        edges.at<std::uint8_t>(y, x) = 255;
+        edges.at<std::uint8_t>(y + dy, x + dx) = 255;
       }
     }
+  }
   cv::dilate(edges, edges,
              cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * g + 1, 2 * g + 1)));
 }
@@ -199,10 +199,10 @@ int seed_markers(const Crop& c, const std::vector<std::uint8_t>& cand,
                  const std::vector<std::uint8_t>& seedable, const std::vector<std::uint8_t>& floors,
                  const cv::Mat& edges, cv::Mat& markers, std::vector<int>& seed_pixel) {
   std::vector<std::uint8_t> seed_px(cand.size(), 0);
-  for (int y = 0; y < c.ch; ++y)
-    for (int x = 0; x < c.cw; ++x)
-      if (cand[c.full(x, y)] && seedable[c.full(x, y)] && !edges.at<std::uint8_t>(y, x))
-        seed_px[c.full(x, y)] = 1;
+  for (const cv::Point& q : c.cand_px) {
+    const std::size_t i = c.full(q.x, q.y);
+    if (seedable[i] && !edges.at<std::uint8_t>(q.y, q.x)) seed_px[i] = 1;
+  }
   const std::vector<int> pieces = segment_candidates(c.cloud, seed_px, c.o);
   const std::vector<std::size_t> piece_size = piece_sizes(c, pieces);
   markers = cv::Mat(c.ch, c.cw, CV_32S, cv::Scalar(0));
@@ -231,26 +231,24 @@ int seed_markers(const Crop& c, const std::vector<std::uint8_t>& cand,
 
 // Region per crop pixel (0, 1, ...; -1 = none) from the flooded markers: dams (-1) between
 // regions go to a neighbouring region of the nearest depth.
-std::vector<int> resolve_dams(const Crop& c, const std::vector<std::uint8_t>& cand,
-                              const cv::Mat& markers) {
+std::vector<int> resolve_dams(const Crop& c, const cv::Mat& markers) {
   std::vector<int> label(static_cast<std::size_t>(c.cw) * c.ch, -1);
-  for (int y = 0; y < c.ch; ++y)
-    for (int x = 0; x < c.cw; ++x) {
-      if (!cand[c.full(x, y)]) continue;
-      int m = markers.at<int>(y, x);
-      if (m == -1) {
-        double best = std::numeric_limits<double>::infinity();
-        for (const auto& [dx, dy] :
-             {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
-          if (x + dx < 0 || x + dx >= c.cw || y + dy < 0 || y + dy >= c.ch) continue;
-          const int q = markers.at<int>(y + dy, x + dx);
-          if (q < kFirstSeed) continue;
-          const double dz = std::abs(c.z_at(x + dx, y + dy) - c.z_at(x, y));
-          if (dz < best) best = dz, m = q;
-        }
+  for (const cv::Point& px : c.cand_px) {
+    const int x = px.x, y = px.y;
+    int m = markers.at<int>(y, x);
+    if (m == -1) {
+      double best = std::numeric_limits<double>::infinity();
+      for (const auto& [dx, dy] :
+           {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+        if (x + dx < 0 || x + dx >= c.cw || y + dy < 0 || y + dy >= c.ch) continue;
+        const int q = markers.at<int>(y + dy, x + dx);
+        if (q < kFirstSeed) continue;
+        const double dz = std::abs(c.z_at(x + dx, y + dy) - c.z_at(x, y));
+        if (dz < best) best = dz, m = q;
       }
-      if (m >= kFirstSeed) label[static_cast<std::size_t>(y * c.cw + x)] = m - kFirstSeed;
     }
+    if (m >= kFirstSeed) label[static_cast<std::size_t>(y * c.cw + x)] = m - kFirstSeed;
+  }
   return label;
 }
 
@@ -448,25 +446,23 @@ Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& 
 // Concave creases (crop-local, 1 = crease): candidate pixels whose window_normals offset_px
 // before and after them (in u, in v) differ by more than angle_deg and meet concavely (LCCP's
 // criterion on the two points: (n_a - n_b) . (p_a - p_b) < 0).
-std::vector<std::uint8_t> concave_creases(const Crop& c, const std::vector<std::uint8_t>& cand,
-                                          const Eigen::Matrix3Xf& normals, double angle_deg,
-                                          int offset_px) {
+std::vector<std::uint8_t> concave_creases(const Crop& c, const Eigen::Matrix3Xf& normals,
+                                          double angle_deg, int offset_px) {
   std::vector<std::uint8_t> out(static_cast<std::size_t>(c.cw) * c.ch, 0);
   const float cos_max = static_cast<float>(std::cos(angle_deg * kPi / 180.0));
   const int k = offset_px;
-  for (int y = 0; y < c.ch; ++y)
-    for (int x = 0; x < c.cw; ++x) {
-      if (!cand[c.full(x, y)]) continue;
-      for (const auto& [dx, dy] : {std::pair{k, 0}, std::pair{0, k}}) {
-        if (x - dx < 0 || y - dy < 0 || x + dx >= c.cw || y + dy >= c.ch) continue;
-        const int ja = (y - dy) * c.cw + x - dx, jb = (y + dy) * c.cw + x + dx;
-        const Eigen::Vector3f na = normals.col(ja), nb = normals.col(jb);
-        if (!na.allFinite() || !nb.allFinite() || na.dot(nb) >= cos_max) continue;
-        const Eigen::Vector3f pa = c.cloud.points.col(c.full(ja)).cast<float>(),
-                              pb = c.cloud.points.col(c.full(jb)).cast<float>();
-        if ((na - nb).dot(pa - pb) < 0.0f) out[static_cast<std::size_t>(y * c.cw + x)] = 1;
-      }
+  for (const cv::Point& q : c.cand_px) {
+    const int x = q.x, y = q.y;
+    for (const auto& [dx, dy] : {std::pair{k, 0}, std::pair{0, k}}) {
+      if (x - dx < 0 || y - dy < 0 || x + dx >= c.cw || y + dy >= c.ch) continue;
+      const int ja = (y - dy) * c.cw + x - dx, jb = (y + dy) * c.cw + x + dx;
+      const Eigen::Vector3f na = normals.col(ja), nb = normals.col(jb);
+      if (!na.allFinite() || !nb.allFinite() || na.dot(nb) >= cos_max) continue;
+      const Eigen::Vector3f pa = c.cloud.points.col(c.full(ja)).cast<float>(),
+                            pb = c.cloud.points.col(c.full(jb)).cast<float>();
+      if ((na - nb).dot(pa - pb) < 0.0f) out[static_cast<std::size_t>(y * c.cw + x)] = 1;
     }
+  }
   return out;
 }
 
@@ -543,12 +539,11 @@ int unseeded_pieces(const Crop& c, const std::vector<std::uint8_t>& cand,
   attached.assign(static_cast<std::size_t>(n_regions), 0);
   std::vector<std::uint8_t> orphan(cand.size(), 0);
   bool any = false;
-  for (int y = 0; y < c.ch; ++y)
-    for (int x = 0; x < c.cw; ++x) {
-      const std::size_t i = c.full(x, y);
-      if (cand[i] && seedable[i] && label[static_cast<std::size_t>(y * c.cw + x)] < 0)
-        orphan[i] = 1, any = true;
-    }
+  for (const cv::Point& q : c.cand_px) {
+    const std::size_t i = c.full(q.x, q.y);
+    if (seedable[i] && label[static_cast<std::size_t>(q.y * c.cw + q.x)] < 0)
+      orphan[i] = 1, any = true;
+  }
   if (!any) return n_regions;
   const std::vector<int> pieces = segment_candidates(c.cloud, orphan, c.o);
   const std::vector<std::size_t> piece_size = piece_sizes(c, pieces);
@@ -707,23 +702,28 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   const std::optional<CandidateCrop> box =
       candidate_crop(candidate, cloud_cam.width_px, cloud_cam.height_px, kCropMarginPx);
   if (!box) return out;
-  Crop c{*box, cloud_cam, o};
+  Crop c{*box, cloud_cam, o, 0.0, {}};
   if (camera != nullptr) c.fx_fy_px2 = camera->K(0, 0) * camera->K(1, 1);
+  for (int y = 0; y < c.ch; ++y) {
+    const std::uint8_t* row = candidate.data() + c.full(0, y);
+    for (int x = 0; x < c.cw; ++x)
+      if (row[x]) c.cand_px.emplace_back(x, y);
+  }
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   auto ms = [&]() { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); };
   cv::Mat image, edges, markers;
   std::vector<std::uint8_t> own_lab;
   if (rgb != nullptr && !rgb->rgb.empty() && lab.empty()) own_lab = lab_image(*rgb);
-  watershed_image(c, rgb, lab.empty() ? own_lab : lab, candidate, black, image, edges);
-  add_depth_steps(c, candidate, edges);
+  watershed_image(c, rgb, lab.empty() ? own_lab : lab, black, image, edges);
+  add_depth_steps(c, edges);
   const double t_edges = ms();
   std::vector<int> seed_pixel;
   const int n_seeded = seed_markers(c, candidate, seedable, floors, edges, markers, seed_pixel);
   const double t_seeds = ms();
   if (n_seeded > 0) cv::watershed(image, markers);  // else every candidate is background
   const double t_watershed = ms();
-  std::vector<int> label = resolve_dams(c, candidate, markers);
+  std::vector<int> label = resolve_dams(c, markers);
   int n_stepped_regions = n_seeded;
   const std::size_t n_stepped =
       reassign_across_depth_steps(cloud_cam, c, o, seed_pixel, n_stepped_regions, label);
@@ -732,10 +732,10 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   if (o.crease_angle_deg > 0.0 && c.fx_fy_px2 > 0.0) {
     // Normals over normal_smoothing_px; compared this far apart, their windows lie on either side.
     const int half_px = static_cast<int>(std::lround(0.5 * o.normal_smoothing_px));
-    n_faces = split_at_creases(c,
-                               concave_creases(c, candidate, window_normals(c, candidate, half_px),
-                                               o.crease_angle_deg, half_px + 1),
-                               n_stepped_regions, label);
+    n_faces = split_at_creases(
+        c,
+        concave_creases(c, window_normals(c, candidate, half_px), o.crease_angle_deg, half_px + 1),
+        n_stepped_regions, label);
   }
   const double t_faces = ms();
   std::vector<std::uint8_t> attached;

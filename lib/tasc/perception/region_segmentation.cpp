@@ -547,32 +547,33 @@ int unseeded_pieces(const Crop& c, const std::vector<std::uint8_t>& cand,
   if (!any) return n_regions;
   const std::vector<int> pieces = segment_candidates(c.cloud, orphan, c.o);
   const std::vector<std::size_t> piece_size = piece_sizes(c, pieces);
-  // Pieces next to a seeded region (8-neighbours): rims, remnants.
+  // Pieces next to a seeded region (8-neighbours): rims, remnants. (Pieces hold orphans only,
+  // which are candidates: the candidates' list, in the crop's order.)
   std::vector<std::uint8_t> touching(piece_size.size(), 0);
-  for (int y = 0; y < c.ch; ++y)
-    for (int x = 0; x < c.cw; ++x) {
-      const int l = pieces[c.full(x, y)];
-      if (l < 0 || touching[static_cast<std::size_t>(l)]) continue;
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx)
-          if (x + dx >= 0 && x + dx < c.cw && y + dy >= 0 && y + dy < c.ch &&
-              label[static_cast<std::size_t>((y + dy) * c.cw + x + dx)] >= 0)
-            touching[static_cast<std::size_t>(l)] = 1;
-    }
+  for (const cv::Point& q : c.cand_px) {
+    const int x = q.x, y = q.y;
+    const int l = pieces[c.full(x, y)];
+    if (l < 0 || touching[static_cast<std::size_t>(l)]) continue;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx)
+        if (x + dx >= 0 && x + dx < c.cw && y + dy >= 0 && y + dy < c.ch &&
+            label[static_cast<std::size_t>((y + dy) * c.cw + x + dx)] >= 0)
+          touching[static_cast<std::size_t>(l)] = 1;
+  }
   std::vector<int> region_of(piece_size.size(), -1);  // -1: not numbered yet
   int n_new = 0;
-  for (int y = 0; y < c.ch; ++y)
-    for (int x = 0; x < c.cw; ++x) {
-      const int l = pieces[c.full(x, y)];
-      if (l < 0) continue;
-      const std::size_t k = static_cast<std::size_t>(l);
-      if (static_cast<int>(piece_size[k]) < c.o.min_seed_px) continue;
-      if (region_of[k] < 0) {
-        region_of[k] = n_regions + n_new++;
-        attached.push_back(touching[k]);
-      }
-      label[static_cast<std::size_t>(y * c.cw + x)] = region_of[k];
+  for (const cv::Point& q : c.cand_px) {
+    const int x = q.x, y = q.y;
+    const int l = pieces[c.full(x, y)];
+    if (l < 0) continue;
+    const std::size_t k = static_cast<std::size_t>(l);
+    if (static_cast<int>(piece_size[k]) < c.o.min_seed_px) continue;
+    if (region_of[k] < 0) {
+      region_of[k] = n_regions + n_new++;
+      attached.push_back(touching[k]);
     }
+    label[static_cast<std::size_t>(y * c.cw + x)] = region_of[k];
+  }
   return n_regions + n_new;
 }
 

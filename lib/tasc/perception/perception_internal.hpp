@@ -146,10 +146,11 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
 
 // `plane` refitted to its own region: the least-squares plane (centroid, smallest principal axis)
 // of its table_px points, its largest connected inlier region (plane_distance_m, full resolution)
-// recomputed for it, repeated until the region no longer changes (at most 3 rounds). The result
-// depends on the table's points only, not on the RANSAC hypothesis it started from (a mirrored or
-// cropped frame samples other pixels of the same table). `candidates` is kept; noise_m is not
-// recomputed. Returns `plane` unchanged when its region has too few points.
+// recomputed for it, repeated until the region no longer changes (at most kMaxPlaneRefits = 20
+// rounds; find_support_plane runs the rounds on its evidence grid first, then calls this). The
+// result depends on the table's points only, not on the RANSAC hypothesis it started from (a
+// mirrored or cropped frame samples other pixels of the same table). `candidates` is kept; noise_m
+// is not recomputed. Returns `plane` unchanged when its region has too few points.
 CameraPlane refit_to_region(const PointCloud& cloud_cam, CameraPlane plane,
                             const GroundingOptions& o);
 

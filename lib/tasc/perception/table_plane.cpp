@@ -35,8 +35,10 @@
 namespace tasc::perception_detail {
 
 namespace {
-// refit_to_region's rounds (the region stops changing after one or two on the real captures).
-constexpr int kMaxPlaneRefits = 3;
+// refit_to_region's rounds at most (on each grid). They stop when the region repeats: on the five
+// real captures and their 65 transformed frames after 2 to 10 rounds at full resolution (session
+// 12; the cap of 3 until then stopped before that in 3 of the 5 captures).
+constexpr int kMaxPlaneRefits = 20;
 // A plane needs at least this many sampled inliers to be a candidate (of the strided cloud).
 constexpr std::size_t kMinSampledInliers = 50;
 // RANSAC: probability of drawing at least one all-inlier sample (PCL's default), and the share
@@ -697,27 +699,46 @@ std::vector<std::size_t> support_evidence(const PointCloud& cloud_cam, const Cam
 // On a table that is not quite flat each RANSAC hypothesis's 1 cm band holds other points, and
 // the winner depends on the strided sample (which pixels, in which order); the least-squares fit
 // to the region, iterated, depends on the table's points only.
-CameraPlane refit_to_region(const PointCloud& cloud_cam, CameraPlane plane,
-                            const GroundingOptions& o) {
+namespace {
+// refit_to_region's rounds on the grid of every step-th pixel (plane.table_px on that grid; step
+// 1: full resolution): the least-squares plane of the region's points, then that plane's largest
+// connected inlier region on the grid, until the region repeats (a fixed point: the plane is its
+// region's least-squares plane, the region is its plane's) or kMaxPlaneRefits rounds. Returns
+// whether a round replaced the plane.
+bool refit_rounds(const PointCloud& cloud_cam, CameraPlane& plane, int step,
+                  const GroundingOptions& o) {
   const int W = cloud_cam.width_px, H = cloud_cam.height_px;
-  // The regions' hull only for the plane returned (the rounds compare regions).
+  const int Ws = (W + step - 1) / step, Hs = (H + step - 1) / step;
   bool refitted = false;
   for (int round = 0; round < kMaxPlaneRefits; ++round) {
     PointMoments m;
-    for (std::size_t i = 0; i < plane.table_px.size(); ++i)
-      if (plane.table_px[i]) m.add(cloud_cam.points.col(static_cast<Eigen::Index>(i)));
+    for (int y = 0; y < Hs; ++y) {
+      const std::uint8_t* region = plane.table_px.data() + static_cast<std::ptrdiff_t>(y) * Ws;
+      const Eigen::Index row = static_cast<Eigen::Index>(y) * step * W;
+      for (int x = 0; x < Ws; ++x)
+        if (region[x]) m.add(cloud_cam.points.col(row + static_cast<Eigen::Index>(x) * step));
+    }
     if (m.n < kMinSampledInliers) break;
     Eigen::Vector3d normal = m.normal();
     if (normal.dot(plane.n_cam) < 0.0) normal = -normal;
     const double d = -normal.dot(m.mean());
     if (!normal.allFinite() || !std::isfinite(d) || d <= 0.0) break;
-    CameraPlane next = std::move(plane_regions(cloud_cam, {{normal, d}}, 1, o, false).front());
+    CameraPlane next = std::move(plane_regions(cloud_cam, {{normal, d}}, step, o, false).front());
     const bool same_region = next.table_px == plane.table_px;
     next.candidates = std::move(plane.candidates);
     plane = std::move(next);
     refitted = true;
     if (same_region) break;
   }
+  return refitted;
+}
+}  // namespace
+
+CameraPlane refit_to_region(const PointCloud& cloud_cam, CameraPlane plane,
+                            const GroundingOptions& o) {
+  const int W = cloud_cam.width_px, H = cloud_cam.height_px;
+  // The regions' hull only for the plane returned (the rounds compare regions).
+  const bool refitted = refit_rounds(cloud_cam, plane, 1, o);
   // (find_support_plane hands its choice over without a hull when it refits.)
   if (refitted || (plane.hull_mask.empty() && plane.inliers > 0))
     region_hull(plane, W, 1, W, H, 0, H);
@@ -792,9 +813,20 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
   }
   // The chosen plane's region at full resolution (the grid region's plane: the same n, d).
   // With the refit its hull is the refitted region's (refit_to_region adds it).
-  CameraPlane chosen = std::move(
-      plane_regions(cloud_cam, {{candidates[best].n_cam, candidates[best].d}}, 1, o, !o.plane_refit)
-          .front());
+  // With the refit, its rounds run on the evidence grid first (from the candidate's grid region)
+  // and then at full resolution from the grid's plane: full-resolution rounds cost four times a
+  // grid round, and from the grid's plane 1 to 7 of them reach a region that repeats (from the
+  // candidate's plane 2 to 10).
+  std::pair<Eigen::Vector3d, double> start(candidates[best].n_cam, candidates[best].d);
+  if (o.plane_refit) {
+    CameraPlane grid;
+    grid.n_cam = candidates[best].n_cam;
+    grid.d = candidates[best].d;
+    grid.table_px = candidates[best].table_px;
+    refit_rounds(cloud_cam, grid, estride, o);
+    start = {grid.n_cam, grid.d};
+  }
+  CameraPlane chosen = std::move(plane_regions(cloud_cam, {start}, 1, o, !o.plane_refit).front());
   if (o.plane_refit) chosen = refit_to_region(cloud_cam, std::move(chosen), o);
   for (std::size_t k = 0; k < candidates.size(); ++k) {
     const CameraPlane& c = k == best ? chosen : candidates[k];

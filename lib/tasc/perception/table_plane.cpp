@@ -473,6 +473,24 @@ void region_of_mask(const cv::Mat& mask, const cv::Vec4i& box, int step, int W, 
   if (with_hull) region_hull(plane, Ws, step, W, H, roi.y, roi.y + roi.height);
 }
 
+// One grid row of a plane's inlier mask (m[x] = 1 where |n . p + d| <= threshold for the row's
+// grid points p, row: the image row's points) and the mask's bounding box `box` grown by it.
+void classify_row(const double* row, const Eigen::Vector3d& n, double d, double threshold, int Ws,
+                  int step, int y, std::uint8_t* m, cv::Vec4i& box) {
+  for (int x = 0; x < Ws; ++x)
+    m[x] = std::abs(n.dot(Eigen::Map<const Eigen::Vector3d>(row + 3 * x * step)) + d) <= threshold
+               ? 1
+               : 0;
+  // The row's first and last inlier (scanned from either end, not tracked per pixel).
+  int first = 0;
+  while (first < Ws && !m[first]) ++first;
+  if (first == Ws) return;
+  int last = Ws - 1;
+  while (!m[last]) --last;
+  box[0] = std::min(box[0], first), box[1] = std::min(box[1], y), box[2] = std::max(box[2], last),
+  box[3] = y;
+}
+
 // Each candidate's inliers on the grid of every step-th pixel in u and v (step 1: every pixel),
 // their largest 8-connected region on that grid, its image hull and the hull rasterised at full
 // resolution. table_px marks the region on the grid (Ws x Hs, grid pixel (x, y) is image pixel
@@ -493,25 +511,9 @@ std::vector<CameraPlane> plane_regions(const PointCloud& cloud_cam,
   std::vector<cv::Vec4i> box(nd.size(), cv::Vec4i(Ws, Hs, -1, -1));
   for (int y = 0; y < Hs; ++y) {
     const double* row = cloud_cam.points.data() + 3 * static_cast<std::ptrdiff_t>(y) * step * W;
-    for (std::size_t k = 0; k < nd.size(); ++k) {
-      const Eigen::Vector3d n = nd[k].first;
-      const double d = nd[k].second;
-      std::uint8_t* m = masks[k].ptr<std::uint8_t>(y);
-      const double threshold = o.plane_distance_m;
-      for (int x = 0; x < Ws; ++x)
-        m[x] =
-            std::abs(n.dot(Eigen::Map<const Eigen::Vector3d>(row + 3 * x * step)) + d) <= threshold
-                ? 1
-                : 0;
-      // The row's first and last inlier (scanned from either end, not tracked per pixel).
-      int first = 0;
-      while (first < Ws && !m[first]) ++first;
-      if (first == Ws) continue;
-      int last = Ws - 1;
-      while (!m[last]) --last;
-      cv::Vec4i& b = box[k];
-      b[0] = std::min(b[0], first), b[1] = std::min(b[1], y), b[2] = std::max(b[2], last), b[3] = y;
-    }
+    for (std::size_t k = 0; k < nd.size(); ++k)
+      classify_row(row, nd[k].first, nd[k].second, o.plane_distance_m, Ws, step, y,
+                   masks[k].ptr<std::uint8_t>(y), box[k]);
   }
   std::vector<CameraPlane> out;
   for (std::size_t k = 0; k < nd.size(); ++k) {
@@ -700,51 +702,96 @@ std::vector<std::size_t> support_evidence(const PointCloud& cloud_cam, const Cam
 // the winner depends on the strided sample (which pixels, in which order); the least-squares fit
 // to the region, iterated, depends on the table's points only.
 namespace {
+// The moments of the region's points (table_px on the grid of every step-th pixel, Ws x Hs):
+// PointMoments::add's sums in the same order, kept in locals (the symmetric entries are the same
+// sums) instead of in the struct's memory (speed: half of a refit round's instructions).
+PointMoments region_moments(const PointCloud& cloud_cam, const std::vector<std::uint8_t>& table_px,
+                            int step, int Ws, int Hs) {
+  const int W = cloud_cam.width_px;
+  double sx = 0, sy = 0, sz = 0, xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+  std::size_t n = 0;
+  for (int y = 0; y < Hs; ++y) {
+    const std::uint8_t* region = table_px.data() + static_cast<std::ptrdiff_t>(y) * Ws;
+    const double* row = cloud_cam.points.data() + 3 * static_cast<std::ptrdiff_t>(y) * step * W;
+    for (int x = 0; x < Ws; ++x) {
+      if (!region[x]) continue;
+      const double* p = row + 3 * static_cast<std::ptrdiff_t>(x) * step;
+      const double px = p[0], py = p[1], pz = p[2];
+      sx += px, sy += py, sz += pz;
+      xx += px * px, xy += px * py, xz += px * pz;
+      yy += py * py, yz += py * pz, zz += pz * pz;
+      ++n;
+    }
+  }
+  PointMoments m;
+  m.sum = Eigen::Vector3d(sx, sy, sz);
+  m.outer << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+  m.n = n;
+  return m;
+}
+
 // refit_to_region's rounds on the grid of every step-th pixel (plane.table_px on that grid; step
 // 1: full resolution): the least-squares plane of the region's points, then that plane's largest
 // connected inlier region on the grid, until the region repeats (a fixed point: the plane is its
-// region's least-squares plane, the region is its plane's) or kMaxPlaneRefits rounds. Returns
+// region's least-squares plane, the region is its plane's) or kMaxPlaneRefits rounds. `mask`:
+// the inlier mask whose largest region plane.table_px is, if known (empty: not known); a round
+// whose mask repeats it has the same region (its components are not labelled again). Returns
 // whether a round replaced the plane.
 bool refit_rounds(const PointCloud& cloud_cam, CameraPlane& plane, int step,
-                  const GroundingOptions& o) {
+                  const GroundingOptions& o, cv::Mat mask = cv::Mat()) {
   const int W = cloud_cam.width_px, H = cloud_cam.height_px;
   const int Ws = (W + step - 1) / step, Hs = (H + step - 1) / step;
   bool refitted = false;
+  cv::Mat next_mask(Hs, Ws, CV_8U);  // all written
   for (int round = 0; round < kMaxPlaneRefits; ++round) {
-    PointMoments m;
-    for (int y = 0; y < Hs; ++y) {
-      const std::uint8_t* region = plane.table_px.data() + static_cast<std::ptrdiff_t>(y) * Ws;
-      const Eigen::Index row = static_cast<Eigen::Index>(y) * step * W;
-      for (int x = 0; x < Ws; ++x)
-        if (region[x]) m.add(cloud_cam.points.col(row + static_cast<Eigen::Index>(x) * step));
-    }
+    const PointMoments m = region_moments(cloud_cam, plane.table_px, step, Ws, Hs);
     if (m.n < kMinSampledInliers) break;
     Eigen::Vector3d normal = m.normal();
     if (normal.dot(plane.n_cam) < 0.0) normal = -normal;
     const double d = -normal.dot(m.mean());
     if (!normal.allFinite() || !std::isfinite(d) || d <= 0.0) break;
-    CameraPlane next = std::move(plane_regions(cloud_cam, {{normal, d}}, step, o, false).front());
+    cv::Vec4i box(Ws, Hs, -1, -1);
+    for (int y = 0; y < Hs; ++y)
+      classify_row(cloud_cam.points.data() + 3 * static_cast<std::ptrdiff_t>(y) * step * W, normal,
+                   d, o.plane_distance_m, Ws, step, y, next_mask.ptr<std::uint8_t>(y), box);
+    refitted = true;
+    if (!mask.empty() && std::equal(next_mask.datastart, next_mask.dataend, mask.datastart)) {
+      plane.n_cam = normal;  // the same mask: the same region
+      plane.d = d;
+      break;
+    }
+    CameraPlane next;
+    next.n_cam = normal;
+    next.d = d;
+    region_of_mask(next_mask, box, step, W, H, false, next);
     const bool same_region = next.table_px == plane.table_px;
     next.candidates = std::move(plane.candidates);
     plane = std::move(next);
-    refitted = true;
     if (same_region) break;
+    std::swap(mask, next_mask);
+    if (next_mask.empty()) next_mask.create(Hs, Ws, CV_8U);
   }
   return refitted;
 }
-}  // namespace
 
-CameraPlane refit_to_region(const PointCloud& cloud_cam, CameraPlane plane,
-                            const GroundingOptions& o) {
+// refit_to_region with the full-resolution inlier mask of plane's region, if known (refit_rounds).
+CameraPlane refit_at_full_resolution(const PointCloud& cloud_cam, CameraPlane plane,
+                                     const GroundingOptions& o, cv::Mat mask) {
   const int W = cloud_cam.width_px, H = cloud_cam.height_px;
   // The regions' hull only for the plane returned (the rounds compare regions).
-  const bool refitted = refit_rounds(cloud_cam, plane, 1, o);
+  const bool refitted = refit_rounds(cloud_cam, plane, 1, o, std::move(mask));
   // (find_support_plane hands its choice over without a hull when it refits.)
   if (refitted || (plane.hull_mask.empty() && plane.inliers > 0))
     region_hull(plane, W, 1, W, H, 0, H);
   else if (plane.hull_mask.empty())
     plane.hull_mask.assign(static_cast<std::size_t>(W) * H, 0);
   return plane;
+}
+}  // namespace
+
+CameraPlane refit_to_region(const PointCloud& cloud_cam, CameraPlane plane,
+                            const GroundingOptions& o) {
+  return refit_at_full_resolution(cloud_cam, std::move(plane), o, cv::Mat());
 }
 
 std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
@@ -826,8 +873,22 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
     refit_rounds(cloud_cam, grid, estride, o);
     start = {grid.n_cam, grid.d};
   }
-  CameraPlane chosen = std::move(plane_regions(cloud_cam, {start}, 1, o, !o.plane_refit).front());
-  if (o.plane_refit) chosen = refit_to_region(cloud_cam, std::move(chosen), o);
+  CameraPlane chosen;
+  if (o.plane_refit) {
+    // The start plane's full-resolution region (plane_regions' pass), its mask kept for the
+    // rounds' test of a repeated region.
+    cv::Mat mask(H, W, CV_8U);
+    cv::Vec4i box(W, H, -1, -1);
+    for (int y = 0; y < H; ++y)
+      classify_row(cloud_cam.points.data() + 3 * static_cast<std::ptrdiff_t>(y) * W, start.first,
+                   start.second, o.plane_distance_m, W, 1, y, mask.ptr<std::uint8_t>(y), box);
+    chosen.n_cam = start.first;
+    chosen.d = start.second;
+    region_of_mask(mask, box, 1, W, H, false, chosen);
+    chosen = refit_at_full_resolution(cloud_cam, std::move(chosen), o, std::move(mask));
+  } else {
+    chosen = std::move(plane_regions(cloud_cam, {start}, 1, o).front());
+  }
   for (std::size_t k = 0; k < candidates.size(); ++k) {
     const CameraPlane& c = k == best ? chosen : candidates[k];
     PlaneCandidate e;

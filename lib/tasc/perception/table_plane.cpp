@@ -730,19 +730,115 @@ PointMoments region_moments(const PointCloud& cloud_cam, const std::vector<std::
   return m;
 }
 
+// A refit round re-tests only the grid pixels whose distance was within this of the inlier
+// threshold at the last full pass, while the plane has moved by less than it at every point of the
+// cloud (|dn| max|p| + |dd|: Cauchy-Schwarz); the other pixels keep their side of the threshold.
+// The same masks as a full pass (the same expression for the pixels re-tested); after the first
+// rounds a round moves the plane by under 0.1 mm (session 12).
+constexpr double kRefitBandM = 0.001;
+
+// A plane's inlier mask on the grid of every step-th pixel for refit_rounds (classify_row's
+// test), computed in full only when the plane has moved by kRefitBandM since the last full pass.
+class RefitMasks {
+ public:
+  RefitMasks(const PointCloud& cloud_cam, int step, double threshold_m)
+      : cloud_(cloud_cam), step_(step), threshold_(threshold_m) {
+    Ws_ = (cloud_cam.width_px + step - 1) / step;
+    Hs_ = (cloud_cam.height_px + step - 1) / step;
+    last_.create(Hs_, Ws_, CV_8U);
+  }
+  // The mask of plane (n, d) into `out` (Hs x Ws, CV_8U, continuous); returns its bounding box
+  // (x_min, y_min, x_max, y_max; x_max < 0: empty), as plane_regions' rows give it.
+  cv::Vec4i classify(const Eigen::Vector3d& n, double d, cv::Mat& out) {
+    const bool near =
+        full_pass_done_ &&
+        (n - n_ref_).norm() * max_norm_ + std::abs(d - d_ref_) + kRoundingM < kRefitBandM;
+    if (near)
+      band_pass(n, d);
+    else
+      full_pass(n, d);
+    last_.copyTo(out);
+    cv::Vec4i box(Ws_, Hs_, -1, -1);
+    for (int y = 0; y < Hs_; ++y) {
+      const std::uint8_t* m = last_.ptr<std::uint8_t>(y);
+      int first = 0;
+      while (first < Ws_ && !m[first]) ++first;
+      if (first == Ws_) continue;
+      int last = Ws_ - 1;
+      while (!m[last]) --last;
+      box[0] = std::min(box[0], first), box[1] = std::min(box[1], y);
+      box[2] = std::max(box[2], last), box[3] = y;
+    }
+    return box;
+  }
+
+ private:
+  static constexpr double kRoundingM = 1e-9;  // far above the residuals' rounding (~1e-15 m)
+  const double* point(int x, int y) const {
+    return cloud_.points.data() + 3 * (static_cast<std::ptrdiff_t>(y) * step_ * cloud_.width_px +
+                                       static_cast<std::ptrdiff_t>(x) * step_);
+  }
+  bool inlier(const Eigen::Vector3d& n, double d, const double* p, double& distance) const {
+    distance = std::abs(n.dot(Eigen::Map<const Eigen::Vector3d>(p)) + d);
+    return distance <= threshold_;
+  }
+  void full_pass(const Eigen::Vector3d& n, double d) {
+    band_.clear();
+    double max_norm2 = 0.0;
+    for (int y = 0; y < Hs_; ++y) {
+      std::uint8_t* m = last_.ptr<std::uint8_t>(y);
+      for (int x = 0; x < Ws_; ++x) {
+        const double* p = point(x, y);
+        double distance;
+        m[x] = inlier(n, d, p, distance) ? 1 : 0;
+        if (std::abs(distance - threshold_) <= kRefitBandM) band_.push_back(y * Ws_ + x);
+        const double norm2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+        if (norm2 > max_norm2 && std::isfinite(norm2)) max_norm2 = norm2;
+      }
+    }
+    max_norm_ = std::sqrt(max_norm2);
+    n_ref_ = n;
+    d_ref_ = d;
+    full_pass_done_ = true;
+  }
+  void band_pass(const Eigen::Vector3d& n, double d) {
+    std::uint8_t* m = last_.ptr<std::uint8_t>(0);
+    for (int g : band_) {
+      double distance;
+      m[g] = inlier(n, d, point(g % Ws_, g / Ws_), distance) ? 1 : 0;
+    }
+  }
+
+  const PointCloud& cloud_;
+  int step_;
+  double threshold_;
+  int Ws_ = 0, Hs_ = 0;
+  cv::Mat last_;           // the last mask
+  std::vector<int> band_;  // grid pixels within kRefitBandM of the threshold at the full pass
+  Eigen::Vector3d n_ref_ = Eigen::Vector3d::Zero();
+  double d_ref_ = 0.0, max_norm_ = 0.0;
+  bool full_pass_done_ = false;
+};
+
 // refit_to_region's rounds on the grid of every step-th pixel (plane.table_px on that grid; step
 // 1: full resolution): the least-squares plane of the region's points, then that plane's largest
 // connected inlier region on the grid, until the region repeats (a fixed point: the plane is its
-// region's least-squares plane, the region is its plane's) or kMaxPlaneRefits rounds. `mask`:
-// the inlier mask whose largest region plane.table_px is, if known (empty: not known); a round
-// whose mask repeats it has the same region (its components are not labelled again). Returns
-// whether a round replaced the plane.
+// region's least-squares plane, the region is its plane's) or kMaxPlaneRefits rounds. With
+// `from_plane` plane's region is first computed from its n_cam, d (plane_regions' region). A
+// round whose inlier mask repeats the last one has the same region (its components are not
+// labelled again). Returns whether a round replaced the plane.
 bool refit_rounds(const PointCloud& cloud_cam, CameraPlane& plane, int step,
-                  const GroundingOptions& o, cv::Mat mask = cv::Mat()) {
+                  const GroundingOptions& o, bool from_plane) {
   const int W = cloud_cam.width_px, H = cloud_cam.height_px;
   const int Ws = (W + step - 1) / step, Hs = (H + step - 1) / step;
+  RefitMasks masks(cloud_cam, step, o.plane_distance_m);
+  cv::Mat mask;  // the mask whose largest region plane.table_px is, when known
+  cv::Mat next_mask(Hs, Ws, CV_8U);
+  if (from_plane) {
+    mask.create(Hs, Ws, CV_8U);
+    region_of_mask(mask, masks.classify(plane.n_cam, plane.d, mask), step, W, H, false, plane);
+  }
   bool refitted = false;
-  cv::Mat next_mask(Hs, Ws, CV_8U);  // all written
   for (int round = 0; round < kMaxPlaneRefits; ++round) {
     const PointMoments m = region_moments(cloud_cam, plane.table_px, step, Ws, Hs);
     if (m.n < kMinSampledInliers) break;
@@ -750,10 +846,7 @@ bool refit_rounds(const PointCloud& cloud_cam, CameraPlane& plane, int step,
     if (normal.dot(plane.n_cam) < 0.0) normal = -normal;
     const double d = -normal.dot(m.mean());
     if (!normal.allFinite() || !std::isfinite(d) || d <= 0.0) break;
-    cv::Vec4i box(Ws, Hs, -1, -1);
-    for (int y = 0; y < Hs; ++y)
-      classify_row(cloud_cam.points.data() + 3 * static_cast<std::ptrdiff_t>(y) * step * W, normal,
-                   d, o.plane_distance_m, Ws, step, y, next_mask.ptr<std::uint8_t>(y), box);
+    const cv::Vec4i box = masks.classify(normal, d, next_mask);
     refitted = true;
     if (!mask.empty() && std::equal(next_mask.datastart, next_mask.dataend, mask.datastart)) {
       plane.n_cam = normal;  // the same mask: the same region
@@ -774,12 +867,12 @@ bool refit_rounds(const PointCloud& cloud_cam, CameraPlane& plane, int step,
   return refitted;
 }
 
-// refit_to_region with the full-resolution inlier mask of plane's region, if known (refit_rounds).
+// refit_to_region, with `from_plane` from plane's n_cam, d (refit_rounds).
 CameraPlane refit_at_full_resolution(const PointCloud& cloud_cam, CameraPlane plane,
-                                     const GroundingOptions& o, cv::Mat mask) {
+                                     const GroundingOptions& o, bool from_plane) {
   const int W = cloud_cam.width_px, H = cloud_cam.height_px;
   // The regions' hull only for the plane returned (the rounds compare regions).
-  const bool refitted = refit_rounds(cloud_cam, plane, 1, o, std::move(mask));
+  const bool refitted = refit_rounds(cloud_cam, plane, 1, o, from_plane);
   // (find_support_plane hands its choice over without a hull when it refits.)
   if (refitted || (plane.hull_mask.empty() && plane.inliers > 0))
     region_hull(plane, W, 1, W, H, 0, H);
@@ -791,7 +884,7 @@ CameraPlane refit_at_full_resolution(const PointCloud& cloud_cam, CameraPlane pl
 
 CameraPlane refit_to_region(const PointCloud& cloud_cam, CameraPlane plane,
                             const GroundingOptions& o) {
-  return refit_at_full_resolution(cloud_cam, std::move(plane), o, cv::Mat());
+  return refit_at_full_resolution(cloud_cam, std::move(plane), o, false);
 }
 
 std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
@@ -870,22 +963,14 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
     grid.n_cam = candidates[best].n_cam;
     grid.d = candidates[best].d;
     grid.table_px = candidates[best].table_px;
-    refit_rounds(cloud_cam, grid, estride, o);
+    refit_rounds(cloud_cam, grid, estride, o, false);
     start = {grid.n_cam, grid.d};
   }
   CameraPlane chosen;
   if (o.plane_refit) {
-    // The start plane's full-resolution region (plane_regions' pass), its mask kept for the
-    // rounds' test of a repeated region.
-    cv::Mat mask(H, W, CV_8U);
-    cv::Vec4i box(W, H, -1, -1);
-    for (int y = 0; y < H; ++y)
-      classify_row(cloud_cam.points.data() + 3 * static_cast<std::ptrdiff_t>(y) * W, start.first,
-                   start.second, o.plane_distance_m, W, 1, y, mask.ptr<std::uint8_t>(y), box);
-    chosen.n_cam = start.first;
+    chosen.n_cam = start.first;  // its full-resolution region first (refit_rounds)
     chosen.d = start.second;
-    region_of_mask(mask, box, 1, W, H, false, chosen);
-    chosen = refit_at_full_resolution(cloud_cam, std::move(chosen), o, std::move(mask));
+    chosen = refit_at_full_resolution(cloud_cam, std::move(chosen), o, true);
   } else {
     chosen = std::move(plane_regions(cloud_cam, {start}, 1, o).front());
   }

@@ -17,6 +17,7 @@
 #include <iostream>
 #include <set>
 #include <string>
+#include <thread>
 
 #include "perception/grounding_score.hpp"
 #include "tasc/perception/grounding.hpp"
@@ -234,3 +235,38 @@ TEST(ClutterSet, MasksPathStandsTheObjectsOnTheTable) {
 }
 
 }  // namespace
+
+// The stages after the split borrow a per-thread pixel-owner buffer that must be back to "none"
+// after each use (PixelOwners, clusters.cpp): a grounding must not depend on what the thread
+// grounded before. A 640x480 scene grounded after a 1280x720 one and after another 640x480 one,
+// and on a fresh thread, gives the same objects bit for bit.
+TEST(ClutterSet, AGroundingDoesNotDependOnTheThreadsEarlierFrames) {
+  const tasc::SynthManifest& m = clutter_manifest();
+  std::size_t wide = m.scenes.size(), small_a = m.scenes.size(), small_b = m.scenes.size();
+  for (std::size_t k = 0; k < m.scenes.size(); ++k) {
+    const tasc::Scene& s = clutter_scenes()[k].scene;
+    if (s.camera.width_px > 640 && wide == m.scenes.size()) wide = k;
+    if (s.camera.width_px == 640 && small_a == m.scenes.size())
+      small_a = k;
+    else if (s.camera.width_px == 640 && small_b == m.scenes.size())
+      small_b = k;
+  }
+  ASSERT_LT(wide, m.scenes.size());
+  ASSERT_LT(small_b, m.scenes.size());
+  tasc::GroundingOptions go;
+  go.segmentation = tasc::Segmentation::kGeometric;
+  go.object_split = tasc::ObjectSplit::kWatershedLccp;
+  const tasc::Scene& target = clutter_scenes()[small_b].scene;
+  tasc::GroundingResult fresh;
+  std::thread([&] { fresh = tasc::ground_objects(target, go); }).join();
+  ASSERT_FALSE(fresh.objects.empty());
+  for (const std::size_t before : {wide, small_a}) {
+    (void)tasc::ground_objects(clutter_scenes()[before].scene, go);
+    const tasc::GroundingResult again = tasc::ground_objects(target, go);
+    ASSERT_EQ(again.objects.size(), fresh.objects.size()) << m.scenes[before].id;
+    for (std::size_t i = 0; i < fresh.objects.size(); ++i) {
+      EXPECT_EQ(again.objects[i].pixels, fresh.objects[i].pixels) << i;
+      EXPECT_EQ(again.objects[i].centre_world, fresh.objects[i].centre_world) << i;
+    }
+  }
+}

@@ -3372,11 +3372,7 @@ TEST(GroundingStages, NearestGapIsTheBruteForceMinimum) {
     for (std::size_t i = 0; i < a.size(); i += sa)
       for (std::size_t j = 0; j < b.size(); j += sb)
         best = std::min(best, (cloud.points.col(a[i]) - cloud.points.col(b[j])).squaredNorm());
-    const double brute = std::sqrt(best);
-    const double gap = pd::nearest_gap_m(cloud, a, sa, b, sb);
-    if (std::isnan(brute))
-      EXPECT_TRUE(std::isnan(gap)) << trial;
-    else
-      EXPECT_EQ(gap, brute) << trial;
+    // (std::min keeps the best over a NaN norm, in both: never NaN.)
+    EXPECT_EQ(pd::nearest_gap_m(cloud, a, sa, b, sb), std::sqrt(best)) << trial;
   }
 }

@@ -392,6 +392,10 @@ TEST(ObjectFrame, AWallSeenAloneIsBoxedByItsCircle) {
                               n.row(2).maxCoeff() - n.row(2).minCoeff()));
     EXPECT_GT((g.centre.head<2>() - c).norm(), 0.01);
     EXPECT_LT(g.extents(1), 2 * 0.0307 - 0.01);
+    // A load standing on it raises its box's top, not its points' height span: still no wall.
+    const pd::ObjectFrame h = pd::pca_frame(n, Eigen::Vector3d::UnitZ(), 0.0, 0.2);
+    EXPECT_GT((h.centre.head<2>() - c).norm(), 0.01);
+    EXPECT_NEAR(h.extents(2), 0.2, 1e-9);
   }
   // A band that fills 28 mm inside a 100 mm arc of 110 degrees (a banana's outline), however
   // high: its points are not on one wall.
@@ -432,11 +436,18 @@ TEST(ObjectFrame, ASupportReachesTheBaseOfItsLoad) {
   cl[4].support = 1;
   cl[4].base_m = 0.2;
   cl[4].pixels.clear();  // joined into another cluster
-  const std::vector<std::optional<double>> loads = pd::load_bases(cl);
+  const std::vector<std::optional<double>> loads = pd::load_bases(cl, 0.0);
   ASSERT_EQ(loads.size(), 5u);
   ASSERT_TRUE(loads[0].has_value());
   EXPECT_DOUBLE_EQ(*loads[0], 0.11);
   for (int k = 1; k < 5; ++k) EXPECT_FALSE(loads[k].has_value()) << k;
+  // A load under the minimum area (a speck the grounding drops) does not count: cl[2] is too
+  // small, cl[1] is not, so cluster 0's load base is cl[1]'s.
+  cl[1].area_m2 = 2e-3;
+  cl[2].area_m2 = 5e-4;
+  const std::vector<std::optional<double>> kept = pd::load_bases(cl, 1e-3);
+  ASSERT_TRUE(kept[0].has_value());
+  EXPECT_DOUBLE_EQ(*kept[0], 0.08);
 }
 
 TEST(ObjectFrame, FootprintCircleOfAFullDisc) {

@@ -99,9 +99,9 @@ class PixelOwners {
   PixelOwners(std::size_t n_px, const std::vector<PixelCluster>& clusters) : clusters_(clusters) {
     Buffer& b = thread_buffer();
     if (!b.lent) {
-      b.lent = true;
-      buffer_ = &b;
       if (b.owner.size() != n_px) b.owner.assign(n_px, -1);
+      b.lent = true;  // after the assign: a bad_alloc leaves the buffer free
+      buffer_ = &b;
     } else {
       buffer_ = &own_;
       own_.owner.assign(n_px, -1);
@@ -1927,8 +1927,8 @@ void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& t, const Gro
       if (std::abs(level_m[a] - piece_level) > o.min_height_m ||
           !crossed_between(part, piece, level_m[a], piece_level, clusters, t, o, &borders))
         continue;
-      for (std::uint32_t px : piece.pixels) (*owner)[px] = static_cast<int>(a);
-      join_clusters(part, piece);
+      join_clusters(part, piece);  // first: owners only for pixels a cluster holds (PixelOwners)
+      for (std::uint32_t px : f) (*owner)[px] = static_cast<int>(a);
       level_m[a] = kInf;  // grown
       f.clear();
       if (k < set.fragment_cuts.size()) set.fragment_cuts[k].clear();

@@ -258,7 +258,7 @@ void ground_geometric(const Context& c, const CameraPlane& plane,
   join_support_remnants(set.clusters, table, o);
   const auto t_segmented = Clock::now();
   result.timings.segmentation_s = seconds_between(t_start, t_segmented);
-  const std::vector<std::optional<double>> loads = load_bases(set.clusters);
+  const std::vector<std::optional<double>> loads = load_bases(set.clusters, o.min_visible_area_m2);
   for (std::size_t k = 0; k < set.clusters.size(); ++k) {
     const PixelCluster& cl = set.clusters[k];
     if (cl.pixels.empty()) continue;
@@ -292,7 +292,7 @@ void ground_masks(const Context& c, const CameraPlane* plane,
     for (const std::vector<std::uint32_t>& p : pixels) clusters.push_back(cluster_of(p, table));
     support_heights(clusters, table, c.o);
     for (std::size_t k = 0; k < masks.size(); ++k) base_m[k] = clusters[k].base_m;
-    loads = load_bases(clusters);
+    loads = load_bases(clusters, 0.0);
   }
   for (std::size_t k = 0; k < masks.size(); ++k)
     if (auto g = build_object(c, masks[k].object, pixels[k], base_m[k], loads[k]))

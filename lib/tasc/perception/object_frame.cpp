@@ -400,7 +400,7 @@ bool FootprintCircle::circular() const {
 bool wall_arc(const FootprintCircle& circle, const Eigen::Matrix2Xd& footprint_points,
               double height_span_m) {
   if (!(circle.relative_residual <= kMaxCircleResidual) || circle.second_gap_rad > kMaxArcGapRad ||
-      circle.coverage_rad < kMinWallArcRad || height_span_m < circle.radius_m ||
+      circle.coverage_rad < kMinWallArcRad || !(height_span_m >= circle.radius_m) ||
       footprint_points.cols() == 0)
     return false;
   Eigen::Index on_wall = 0;
@@ -460,14 +460,14 @@ ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3
       lo[k] = std::min(lo[k], s);
       hi[k] = std::max(hi[k], s);
     }
-  const double points_lo_up = lo[2];
+  const double points_lo_up = lo[2], points_hi_up = hi[2];
   if (table_height_m && *table_height_m < hi[2]) lo[2] = *table_height_m;  // resting on the table
   if (load_base_m && *load_base_m > hi[2]) hi[2] = *load_base_m;  // its top hidden under its load
   // A round footprint (a solid of revolution: can, bottle, cup, bowl, plate): its box is the
   // widest circle's, of which an oblique view shows only the near half when the top does not
   // cover it (a bottle's body under its shoulder, a can under another one).
   const FootprintCircle circle = footprint_circle(hull);
-  if (circle.round() || wall_arc(circle, q, hi[2] - points_lo_up)) {
+  if (circle.round() || wall_arc(circle, q, points_hi_up - points_lo_up)) {
     const Eigen::Vector3d circle_centre = circle.centre.x() * e1 + circle.centre.y() * e2;
     for (int k = 0; k < 2; ++k) {
       const double ck = f.axes.col(k).dot(circle_centre);
@@ -481,10 +481,12 @@ ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3
   return f;
 }
 
-std::vector<std::optional<double>> load_bases(const std::vector<PixelCluster>& clusters) {
+std::vector<std::optional<double>> load_bases(const std::vector<PixelCluster>& clusters,
+                                              double min_area_m2) {
   std::vector<std::optional<double>> out(clusters.size());
   for (const PixelCluster& c : clusters) {
-    if (c.pixels.empty() || c.support < 0 || c.support >= static_cast<int>(clusters.size()))
+    if (c.pixels.empty() || c.support < 0 || c.support >= static_cast<int>(clusters.size()) ||
+        c.area_m2 < min_area_m2)
       continue;
     std::optional<double>& b = out[static_cast<std::size_t>(c.support)];
     b = b ? std::max(*b, c.base_m) : c.base_m;

@@ -146,9 +146,10 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
 
 // `plane` refitted to its own region: the least-squares plane (centroid, smallest principal axis)
 // of its table_px points, its largest connected inlier region (plane_distance_m, full resolution)
-// recomputed for it, repeated until the region no longer changes (at most kMaxPlaneRefits = 20
-// rounds; find_support_plane runs the rounds on its evidence grid first, then calls this). The
-// result depends on the table's points only, not on the RANSAC hypothesis it started from (a
+// recomputed for it, repeated until the region no longer changes (at most kMaxPlaneRefits rounds
+// per grid, logged at debug level when the cap ends them; find_support_plane runs the rounds on
+// its evidence grid first, then calls this). Ended before the cap, the result depends on the
+// table's points only, not on the RANSAC hypothesis it started from (a
 // mirrored or cropped frame samples other pixels of the same table). `candidates` is kept; noise_m
 // is not recomputed. Returns `plane` unchanged when its region has too few points.
 CameraPlane refit_to_region(const PointCloud& cloud_cam, CameraPlane plane,
@@ -1027,8 +1028,11 @@ ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3
                       std::optional<double> load_base_m = std::nullopt);
 
 // Per cluster, the highest base_m of the clusters standing on it (support == its index; what
-// support_heights set), or nullopt when none does. A nested child (support -1) is not counted.
-std::vector<std::optional<double>> load_bases(const std::vector<PixelCluster>& clusters);
+// support_heights set), or nullopt when none does. A nested child (support -1) is not counted,
+// nor one of area_m2 under min_area_m2 (ground_geometric: min_visible_area_m2, so a speck that
+// is dropped as no object does not lift its support's box; the masks path: 0, every mask).
+std::vector<std::optional<double>> load_bases(const std::vector<PixelCluster>& clusters,
+                                              double min_area_m2);
 // CGAL optimal oriented bounding box (seeded), axes re-ordered/signed by the TASC rule.
 // Throws InputError(source, "points", ...) for fewer than 4 points.
 ObjectFrame obb_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& up_world,

@@ -20,6 +20,7 @@
 #include <pcl/search/search.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
+#include <spdlog/spdlog.h>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -839,7 +840,8 @@ bool refit_rounds(const PointCloud& cloud_cam, CameraPlane& plane, int step,
     region_of_mask(mask, masks.classify(plane.n_cam, plane.d, mask), step, W, H, false, plane);
   }
   bool refitted = false;
-  for (int round = 0; round < kMaxPlaneRefits; ++round) {
+  int round = 0;
+  for (; round < kMaxPlaneRefits; ++round) {
     const PointMoments m = region_moments(cloud_cam, plane.table_px, step, Ws, Hs);
     if (m.n < kMinSampledInliers) break;
     Eigen::Vector3d normal = m.normal();
@@ -864,6 +866,11 @@ bool refit_rounds(const PointCloud& cloud_cam, CameraPlane& plane, int step,
     std::swap(mask, next_mask);
     if (next_mask.empty()) next_mask.create(Hs, Ws, CV_8U);
   }
+  if (round == kMaxPlaneRefits)
+    spdlog::debug(
+        "plane refit: {} rounds on every {}. pixel without the region repeating (the "
+        "cap kMaxPlaneRefits): the last round's plane is kept",
+        kMaxPlaneRefits, step);
   return refitted;
 }
 

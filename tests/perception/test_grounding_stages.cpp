@@ -11,6 +11,7 @@
 #include <string>
 #include <tuple>
 
+#include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -2963,6 +2964,291 @@ TEST(GroundingStages, RefittedPlaneIsItsRegionsLeastSquaresPlaneWhateverTheSampl
   EXPECT_NEAR(mplane->n_cam.y(), plane->n_cam.y(), 1e-9);
   EXPECT_NEAR(mplane->n_cam.z(), plane->n_cam.z(), 1e-9);
   EXPECT_NEAR(mplane->d, plane->d, 1e-9);
+}
+
+namespace {
+
+// A floor 0.5 m below a camera looking along it (a grazing view, f = 120 px on a 120 x 100 image):
+// rows below the horizon see it from 0.6 m out to 7 m. Each point's signed distance to the floor
+// plane n0 = (0, -1, 0), d0 = 0.5 is e(u, v) = +-(threshold + a seeded offset within 2 mm), so many
+// points lie near the inlier threshold and a plane move of under a millimetre at 7 m moves some of
+// them across it. Points farther than 7 m are missing (NaN).
+constexpr double kGrazingF = 120.0, kFloorBelowM = 0.5, kGrazingFarM = 7.0;
+PointCloud grazing_floor(double threshold_m) {
+  tasc::Rng rng(15);
+  std::vector<double> e(static_cast<std::size_t>(kW * kH));
+  for (double& x : e) {
+    const double offset = rng.uniform(-0.002, 0.002);
+    x = (rng.uniform() < 0.5 ? -1.0 : 1.0) * (threshold_m + offset);
+  }
+  return tasc::test::organized_cloud(
+      [&](int u, int v) {
+        const double ry = (v - 0.5 * (kH - 1)) / kGrazingF;  // the ray's y per unit depth
+        if (ry <= 0.0) return -1.0;
+        // On the ray: n0 . p + d0 = -y + 0.5 = e, y = z ry.
+        const double z = (kFloorBelowM - e[static_cast<std::size_t>(v * kW + u)]) / ry;
+        return z <= kGrazingFarM ? z : -1.0;
+      },
+      kW, kH, kGrazingF);
+}
+
+// n0 = (0, -1, 0) turned by theta about the camera's x axis, and d0 + dd.
+std::pair<Eigen::Vector3d, double> floor_turned(double theta_rad, double dd_m) {
+  return {Eigen::Vector3d(0.0, -std::cos(theta_rad), std::sin(theta_rad)), kFloorBelowM + dd_m};
+}
+
+}  // namespace
+
+// RefitMasks' band pass (only the pixels within a margin of the threshold re-tested while the
+// plane has moved by less than that margin at every cloud point) gives the masks a full
+// classification gives, against a per-pixel |n . p + d| <= threshold written out here: planes
+// turned by 0.05 to 0.08 mrad (0.35 to 0.56 mm at 7 m: band passes that move points across the
+// threshold), by 0.3 mrad (2.1 mm at 7 m but 0.3 mm at 1 m: a full pass is needed, the bound must
+// count the farthest point), then near that one again (a band pass from the new full pass), then
+// back. On every pixel and on the grid of every 2nd pixel; the boxes as the masks'.
+TEST(GroundingStages, RefitBandPassEqualsAFullClassification) {
+  const double threshold = GroundingOptions{}.plane_distance_m;
+  const PointCloud cloud = grazing_floor(threshold);
+  const std::vector<std::pair<Eigen::Vector3d, double>> planes = {
+      floor_turned(0.0, 0.0),    floor_turned(8e-5, 0.0),     floor_turned(-5e-5, 2e-4),
+      floor_turned(3e-4, 0.0),   floor_turned(3.8e-4, -1e-4), floor_turned(0.0, 0.0),
+      floor_turned(-6e-5, -2e-4)};
+  // Which ones may re-test only the band (the move bound |dn| max|p| + |dd| < 1 mm from the last
+  // full pass, max|p| about 7.9 m here): worked out from the list above.
+  const std::vector<bool> band_expected = {false, true, true, false, true, false, true};
+  for (const int step : {1, 2}) {
+    const int Ws = (kW + step - 1) / step, Hs = (kH + step - 1) / step;
+    auto full_mask = [&](const Eigen::Vector3d& n, double d) {
+      std::vector<std::uint8_t> m(static_cast<std::size_t>(Ws * Hs), 0);
+      for (int y = 0; y < Hs; ++y)
+        for (int x = 0; x < Ws; ++x) {
+          const Eigen::Index i = static_cast<Eigen::Index>(y * step * kW + x * step);
+          const double px_ = cloud.points(0, i), py = cloud.points(1, i), pz = cloud.points(2, i);
+          if (!std::isfinite(pz)) continue;
+          const double dist = std::abs(n.x() * px_ + n.y() * py + n.z() * pz + d);
+          m[static_cast<std::size_t>(y * Ws + x)] = dist <= threshold ? 1 : 0;
+        }
+      return m;
+    };
+    const std::vector<pd::RefitMask> got = pd::refit_masks(cloud, step, threshold, planes);
+    ASSERT_EQ(got.size(), planes.size());
+    const std::vector<std::uint8_t> first = full_mask(planes[0].first, planes[0].second);
+    for (std::size_t k = 0; k < planes.size(); ++k) {
+      SCOPED_TRACE("step " + std::to_string(step) + ", plane " + std::to_string(k));
+      const std::vector<std::uint8_t> want = full_mask(planes[k].first, planes[k].second);
+      EXPECT_EQ(got[k].band_pass, band_expected[k]);
+      int wrong = 0, crossed = 0, crossed_far = 0;
+      std::array<int, 4> box = {Ws, Hs, -1, -1};
+      for (int y = 0; y < Hs; ++y)
+        for (int x = 0; x < Ws; ++x) {
+          const std::size_t g = static_cast<std::size_t>(y * Ws + x);
+          wrong += got[k].mask[g] != want[g] ? 1 : 0;
+          if (want[g] != first[g]) {
+            ++crossed;
+            const double z = cloud.points(2, static_cast<Eigen::Index>(y * step * kW + x * step));
+            crossed_far += z > 4.0 ? 1 : 0;
+          }
+          if (want[g])
+            box = {std::min(box[0], x), std::min(box[1], y), std::max(box[2], x),
+                   std::max(box[3], y)};
+        }
+      EXPECT_EQ(wrong, 0);
+      EXPECT_EQ(got[k].box, box);
+      // The test means something: every plane but the first's twin moves pixels (far ones too)
+      // across the threshold relative to the first.
+      if (k != 0 && k != 5) {
+        EXPECT_GT(crossed, 10 / step);
+        EXPECT_GT(crossed_far, 0);
+      }
+    }
+  }
+}
+
+namespace {
+
+// A table seen obliquely (the camera 0.8 m above it, pitched 40 degrees down; 160 x 120, f = 150
+// px), 1.2 m wide and 1.5 m deep from 0.4 m in front of the camera, bowed (up 6 mm at its sides,
+// down 3 mm at its near and far edges: the rounds take 2 or 3 to repeat their region), a floor
+// 0.75 m below it beyond its edges, three boxes' tops 4 to 12 cm above it; depth noise 1.5 mm per
+// metre (seeded). `table` marks the pixels on the table, `box` those on a box top.
+constexpr int kObliqueW = 160, kObliqueH = 120;
+constexpr double kObliqueF = 150.0, kCameraAboveM = 0.8, kPitchRad = 40.0 * tasc::kPi / 180.0;
+struct ObliqueTable {
+  PointCloud cloud;
+  std::vector<std::uint8_t> table, box;
+  Eigen::Vector3d up;  // the table's normal toward the camera (d = kCameraAboveM)
+};
+ObliqueTable oblique_table() {
+  ObliqueTable s;
+  s.up = Eigen::Vector3d(0.0, -std::cos(kPitchRad), -std::sin(kPitchRad));
+  // The table's in-plane axes: lateral (the camera's x) and forward (away from the camera).
+  const Eigen::Vector3d lateral = Eigen::Vector3d::UnitX(), forward = s.up.cross(lateral);
+  const Eigen::Vector3d below = -kCameraAboveM * s.up;  // the camera's foot on the table
+  struct Box {
+    double a0, a1, f0, f1, h;  // lateral, forward extent (m), height (m)
+  };
+  const std::array<Box, 3> boxes = {
+      {{-0.35, -0.15, 0.7, 0.9, 0.12}, {0.05, 0.2, 0.9, 1.0, 0.04}, {0.25, 0.45, 1.2, 1.4, 0.08}}};
+  const int n = kObliqueW * kObliqueH;
+  s.table.assign(static_cast<std::size_t>(n), 0);
+  s.box.assign(static_cast<std::size_t>(n), 0);
+  tasc::Rng rng(7);
+  s.cloud.organized = true;
+  s.cloud.width_px = kObliqueW;
+  s.cloud.height_px = kObliqueH;
+  s.cloud.points.setConstant(3, n, std::numeric_limits<double>::quiet_NaN());
+  for (int v = 0; v < kObliqueH; ++v)
+    for (int u = 0; u < kObliqueW; ++u) {
+      const Eigen::Vector3d r((u - 0.5 * (kObliqueW - 1)) / kObliqueF,
+                              (v - 0.5 * (kObliqueH - 1)) / kObliqueF, 1.0);
+      const double ur = s.up.dot(r);
+      const double noise = rng.normal();
+      if (ur >= 0.0) continue;  // above the horizon
+      // The ray meets the plane at height h above the table at t r, t = (kCameraAboveM - h) / -ur.
+      auto at_height = [&](double h) { return r * ((kCameraAboveM - h) / -ur); };
+      auto coords = [&](const Eigen::Vector3d& p) {
+        return std::pair<double, double>((p - below).dot(lateral), (p - below).dot(forward));
+      };
+      Eigen::Vector3d p = at_height(0.0);
+      const auto [a, f] = coords(p);
+      const bool on_table = std::abs(a) < 0.6 && f > 0.4 && f < 1.9;
+      if (on_table) {
+        const double x = a / 0.6, y = (f - 1.15) / 0.75;
+        p = at_height(0.006 * x * x - 0.003 * y * y);  // the bow
+        s.table[static_cast<std::size_t>(v * kObliqueW + u)] = 1;
+      } else {
+        p = at_height(-0.75);  // the floor
+      }
+      for (const Box& b : boxes) {
+        const Eigen::Vector3d top = at_height(b.h);
+        const auto [ta, tf] = coords(top);
+        if (ta > b.a0 && ta < b.a1 && tf > b.f0 && tf < b.f1 && top.z() < p.z()) {
+          p = top;
+          s.table[static_cast<std::size_t>(v * kObliqueW + u)] = 0;
+          s.box[static_cast<std::size_t>(v * kObliqueW + u)] = 1;
+        }
+      }
+      if (p.z() > 8.0) continue;
+      s.cloud.points.col(v * kObliqueW + u) = p * (1.0 + 0.0015 * noise);
+    }
+  return s;
+}
+
+// The largest 8-connected set of `mask`'s pixels (W x H), by breadth-first search.
+std::vector<std::uint8_t> largest_component(const std::vector<std::uint8_t>& mask, int w, int h) {
+  std::vector<int> label(mask.size(), 0);
+  std::vector<std::uint8_t> best;
+  std::size_t best_size = 0;
+  int next = 0;
+  for (int s = 0; s < w * h; ++s) {
+    if (!mask[static_cast<std::size_t>(s)] || label[static_cast<std::size_t>(s)]) continue;
+    ++next;
+    std::vector<int> queue = {s};
+    label[static_cast<std::size_t>(s)] = next;
+    for (std::size_t q = 0; q < queue.size(); ++q) {
+      const int x = queue[q] % w, y = queue[q] / w;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int xx = x + dx, yy = y + dy;
+          if (xx < 0 || yy < 0 || xx >= w || yy >= h) continue;
+          const std::size_t j = static_cast<std::size_t>(yy * w + xx);
+          if (!mask[j] || label[j]) continue;
+          label[j] = next;
+          queue.push_back(yy * w + xx);
+        }
+    }
+    if (queue.size() > best_size) {
+      best_size = queue.size();
+      best.assign(mask.size(), 0);
+      for (int i : queue) best[static_cast<std::size_t>(i)] = 1;
+    }
+  }
+  if (best.empty()) best.assign(mask.size(), 0);
+  return best;
+}
+
+}  // namespace
+
+// refit_to_region's result does not depend on its start: an oblique, bowed, noisy table with
+// boxes on it, refitted from its true plane turned by 1.5 degrees either way about the camera's
+// x axis and about its forward axis (through the table's middle; each start's region its inliers,
+// computed here), ends in the same region, plane and inlier count, bit for bit. The common answer
+// is checked against computations written out here: it is the least-squares plane (SVD) of its
+// region and the region is that plane's largest 8-connected inlier set (a fixed point: the rounds
+// ended before the cap), holding no box pixel and nearly every table pixel.
+TEST(GroundingStages, RefitToRegionEndsTheSameFromPlanesTiltedEitherWay) {
+  const ObliqueTable s = oblique_table();
+  const PointCloud& c = s.cloud;
+  const int n = kObliqueW * kObliqueH;
+  GroundingOptions o;
+  const double threshold = o.plane_distance_m;
+  auto inliers_of = [&](const Eigen::Vector3d& nn, double d) {
+    std::vector<std::uint8_t> m(static_cast<std::size_t>(n), 0);
+    for (int i = 0; i < n; ++i)
+      if (std::isfinite(c.points(2, i)))
+        m[static_cast<std::size_t>(i)] = std::abs(nn.dot(c.points.col(i)) + d) <= threshold;
+    return m;
+  };
+  // The table's middle (1.15 m forward of the camera's foot) as the pivot.
+  const Eigen::Vector3d forward = s.up.cross(Eigen::Vector3d::UnitX());
+  const Eigen::Vector3d mid = -kCameraAboveM * s.up + 1.15 * forward;
+  const double tilt = 1.5 * tasc::kPi / 180.0;
+  std::vector<pd::CameraPlane> results;
+  std::vector<std::vector<std::uint8_t>> starts;
+  for (const Eigen::Vector3d& axis : {Eigen::Vector3d(Eigen::Vector3d::UnitX()), forward})
+    for (const double sign : {-1.0, 1.0}) {
+      pd::CameraPlane start;
+      start.n_cam = Eigen::AngleAxisd(sign * tilt, axis) * s.up;
+      start.d = -start.n_cam.dot(mid);
+      start.table_px = inliers_of(start.n_cam, start.d);
+      starts.push_back(start.table_px);
+      results.push_back(pd::refit_to_region(c, start, o));
+    }
+  // The starts differ (each a band of the table across its own tilt).
+  for (std::size_t k = 1; k < starts.size(); ++k) {
+    int differ = 0;
+    for (int i = 0; i < n; ++i)
+      differ += starts[k][static_cast<std::size_t>(i)] != starts[0][static_cast<std::size_t>(i)];
+    EXPECT_GT(differ, n / 20) << "start " << k;
+  }
+  const pd::CameraPlane& r = results[0];
+  for (std::size_t k = 1; k < results.size(); ++k) {
+    SCOPED_TRACE("start " + std::to_string(k));
+    EXPECT_EQ(results[k].n_cam.x(), r.n_cam.x());
+    EXPECT_EQ(results[k].n_cam.y(), r.n_cam.y());
+    EXPECT_EQ(results[k].n_cam.z(), r.n_cam.z());
+    EXPECT_EQ(results[k].d, r.d);
+    EXPECT_EQ(results[k].inliers, r.inliers);
+    EXPECT_TRUE(results[k].table_px == r.table_px);
+  }
+  // The common answer: its region's least-squares plane by SVD ...
+  std::vector<int> idx;
+  for (int i = 0; i < n; ++i)
+    if (r.table_px[static_cast<std::size_t>(i)]) idx.push_back(i);
+  ASSERT_GT(idx.size(), 1000u);
+  Eigen::MatrixX3d a(static_cast<Eigen::Index>(idx.size()), 3);
+  for (std::size_t k = 0; k < idx.size(); ++k)
+    a.row(static_cast<Eigen::Index>(k)) = c.points.col(idx[k]).transpose();
+  const Eigen::RowVector3d mean = a.colwise().mean();
+  a.rowwise() -= mean;
+  Eigen::Vector3d n_ls =
+      Eigen::JacobiSVD<Eigen::MatrixX3d>(a, Eigen::ComputeThinV).matrixV().col(2);
+  if (n_ls.dot(r.n_cam) < 0.0) n_ls = -n_ls;
+  EXPECT_NEAR(r.n_cam.dot(n_ls), 1.0, 1e-12);
+  EXPECT_NEAR(r.d, -n_ls.dot(mean.transpose()), 1e-9);
+  // ... and the region is that plane's largest connected inlier set.
+  EXPECT_TRUE(largest_component(inliers_of(r.n_cam, r.d), kObliqueW, kObliqueH) == r.table_px);
+  EXPECT_EQ(r.inliers, idx.size());
+  std::size_t on_box = 0, table = 0, table_in = 0;
+  for (int i = 0; i < n; ++i) {
+    const std::size_t j = static_cast<std::size_t>(i);
+    on_box += s.box[j] && r.table_px[j];
+    table += s.table[j];
+    table_in += s.table[j] && r.table_px[j];
+  }
+  EXPECT_EQ(on_box, 0u);
+  EXPECT_GT(table_in, table * 99 / 100);
+  EXPECT_EQ(idx.size(), table_in);  // nothing off the table (the floor is 0.75 m below)
 }
 
 // The pixel options for a camera of focal length f are the reference camera's (615 px) times

@@ -8,6 +8,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tasc/core/math_constants.hpp"
@@ -154,6 +155,19 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
 // is not recomputed. Returns `plane` unchanged when its region has too few points.
 CameraPlane refit_to_region(const PointCloud& cloud_cam, CameraPlane plane,
                             const GroundingOptions& o);
+
+// For tests: the inlier masks refit_rounds' classifier (RefitMasks, table_plane.cpp) gives the
+// planes (n, d) classified in order by one classifier on the grid of every step-th pixel: a full
+// pass, then only the pixels within a band of threshold_m re-tested while a plane is near the last
+// full pass's. Each mask is Hs x Ws, row-major, 1 where |n . p + d| <= threshold_m; its box is
+// (x_min, y_min, x_max, y_max), x_max < 0 when empty; band_pass: only the band was re-tested.
+struct RefitMask {
+  std::vector<std::uint8_t> mask;
+  std::array<int, 4> box{};
+  bool band_pass = false;
+};
+std::vector<RefitMask> refit_masks(const PointCloud& cloud_cam, int step, double threshold_m,
+                                   const std::vector<std::pair<Eigen::Vector3d, double>>& planes);
 
 // RANSAC's inner loop (table_plane.cpp): the number of the n points (x, y, z arrays) whose
 // distance |plane . (p, 1)| is below threshold_m, bit-identical to PCL 1.13's

@@ -754,6 +754,7 @@ class RefitMasks {
     const bool near =
         full_pass_done_ &&
         (n - n_ref_).norm() * max_norm_ + std::abs(d - d_ref_) + kRoundingM < kRefitBandM;
+    last_was_band_ = near;
     if (near)
       band_pass(n, d);
     else
@@ -772,6 +773,8 @@ class RefitMasks {
     }
     return box;
   }
+  // Whether the last classify re-tested only the band (for tests: refit_masks).
+  bool last_was_band() const { return last_was_band_; }
 
  private:
   static constexpr double kRoundingM = 1e-9;  // far above the residuals' rounding (~1e-15 m)
@@ -819,6 +822,7 @@ class RefitMasks {
   Eigen::Vector3d n_ref_ = Eigen::Vector3d::Zero();
   double d_ref_ = 0.0, max_norm_ = 0.0;
   bool full_pass_done_ = false;
+  bool last_was_band_ = false;
 };
 
 // refit_to_region's rounds on the grid of every step-th pixel (plane.table_px on that grid; step
@@ -892,6 +896,21 @@ CameraPlane refit_at_full_resolution(const PointCloud& cloud_cam, CameraPlane pl
 CameraPlane refit_to_region(const PointCloud& cloud_cam, CameraPlane plane,
                             const GroundingOptions& o) {
   return refit_at_full_resolution(cloud_cam, std::move(plane), o, false);
+}
+
+std::vector<RefitMask> refit_masks(const PointCloud& cloud_cam, int step, double threshold_m,
+                                   const std::vector<std::pair<Eigen::Vector3d, double>>& planes) {
+  RefitMasks masks(cloud_cam, step, threshold_m);
+  cv::Mat mask;
+  std::vector<RefitMask> out;
+  for (const auto& [n, d] : planes) {
+    const cv::Vec4i box = masks.classify(n, d, mask);
+    RefitMask& r = out.emplace_back();
+    r.mask.assign(mask.datastart, mask.dataend);
+    r.box = {box[0], box[1], box[2], box[3]};
+    r.band_pass = masks.last_was_band();
+  }
+  return out;
 }
 
 std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,

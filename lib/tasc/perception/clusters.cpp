@@ -88,11 +88,12 @@ class LocalTableOffset {
 };
 
 // A full-image map from pixel to cluster index (-1: none), for the stages after the split that
-// look up their neighbours' clusters. It is lent from a per-thread buffer that is -1 everywhere
-// between uses: a stage sets only pixels of `clusters` (its pixels end in some cluster: the
-// stages move pixels between clusters and add fragments to them, never drop one), and the
-// destructor resets the pixels `clusters` then hold (speed: a full-image allocation and fill per
-// stage otherwise, 1.2 M instructions of memset each at 640x480, 3.7 M at 1280x720, callgrind).
+// look up their neighbours' clusters; made with each pixel of clusters[k] set to k (ascending k:
+// of overlapping clusters, a pixel is the last one's). It is lent from a per-thread buffer that is
+// -1 everywhere between uses: a stage sets only pixels of `clusters` (its pixels end in some
+// cluster: the stages move pixels between clusters and add fragments to them, never drop one), and
+// the destructor resets the pixels `clusters` then hold (speed: a full-image allocation and fill
+// per stage otherwise, 1.2 M instructions of memset each at 640x480, 3.7 M at 1280x720, callgrind).
 // A nested use gets a buffer of its own.
 class PixelOwners {
  public:
@@ -107,6 +108,8 @@ class PixelOwners {
       own_.owner.assign(n_px, -1);
     }
     owner_ = buffer_->owner.data();
+    for (std::size_t k = 0; k < clusters.size(); ++k)
+      for (std::uint32_t px : clusters[k].pixels) owner_[px] = static_cast<int>(k);
   }
   ~PixelOwners() {
     for (const PixelCluster& c : clusters_)
@@ -275,10 +278,16 @@ bool colour_of(const PixelCluster& piece, const PixelCluster& big, const Groundi
 // table, not the highest reading, which is ~3 sigma of depth noise above the surface (7 mm on the
 // synthetic scale, whose top then looked 25 % higher than the box standing on it saw it).
 constexpr double kTopQuantile = 0.99;
-double top_quantile_m(const PixelCluster& c, const TableGeometry& t) {
+// The heights above the table of c's pixels, in pixel order.
+std::vector<double> pixel_heights_m(const PixelCluster& c, const TableGeometry& t) {
   std::vector<double> hs;
   hs.reserve(c.pixels.size());
   for (std::uint32_t px : c.pixels) hs.push_back(t.height_m(px));
+  return hs;
+}
+
+double top_quantile_m(const PixelCluster& c, const TableGeometry& t) {
+  std::vector<double> hs = pixel_heights_m(c, t);
   const std::size_t q = static_cast<std::size_t>(kTopQuantile * static_cast<double>(hs.size() - 1));
   std::nth_element(hs.begin(), hs.begin() + static_cast<std::ptrdiff_t>(q), hs.end());
   return hs[q];
@@ -1011,8 +1020,6 @@ void support_heights(std::vector<PixelCluster>& clusters, const TableGeometry& t
                      const GroundingOptions& o) {
   const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
   PixelOwners owner(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), clusters);
-  for (std::size_t k = 0; k < clusters.size(); ++k)
-    for (std::uint32_t px : clusters[k].pixels) owner[px] = static_cast<int>(k);
   constexpr int kNextToPx = 2;  // "next to": within this many pixels in the image
   // Each cluster's top for the flat-top test (top_quantile_m), computed when first needed.
   std::vector<double> robust_top_m(clusters.size(), kInf);
@@ -1056,9 +1063,7 @@ void support_heights(std::vector<PixelCluster>& clusters, const TableGeometry& t
     if (!any_support) continue;
     // Its low end (5th percentile of its heights): nothing of a stacked child is seen below the
     // surface it stands on (an object beside a lower one shows its side or its inner floor).
-    std::vector<double> own;
-    own.reserve(child.pixels.size());
-    for (std::uint32_t px : child.pixels) own.push_back(t.height_m(px));
+    std::vector<double> own = pixel_heights_m(child, t);
     std::nth_element(own.begin(), own.begin() + own.size() / 20, own.end());
     const double low_m = own[own.size() / 20];
     // Its lowest reading but noise (1st percentile), for the hidden joint below.
@@ -1312,9 +1317,7 @@ bool is_support_of(const PixelCluster& lower, const PixelCluster& upper, const T
   // Standing on h: nothing of upper seen more than min_height_m below it (5th height percentile),
   // and upper an object on that surface by the candidates' own rule (its median height at least
   // min_height_m above it), not more of one level surface.
-  std::vector<double> own;
-  own.reserve(upper.pixels.size());
-  for (std::uint32_t px : upper.pixels) own.push_back(t.height_m(px));
+  std::vector<double> own = pixel_heights_m(upper, t);
   if (!(rank_of(own, kLowRankDivisor) >= h - o.min_height_m)) return false;
   if (!(rank_of(own, kMedianRankDivisor) >= h + o.min_height_m)) return false;
   // Level: at at least half the contact pixels, lower's own surface (PCA normal of its points
@@ -1337,9 +1340,7 @@ bool stands_on_level_of(const PixelCluster& lower, const PixelCluster& upper,
   // Upper's 5th height percentile and median: a level L holds it when nothing of it is seen more
   // than min_height_m below L and it is an object above L (median at least L + min_height_m), so
   // L is at most hi_m, and only lower's pixels up to hi_m + min_height_m can count for it.
-  std::vector<double> own;
-  own.reserve(upper.pixels.size());
-  for (std::uint32_t px : upper.pixels) own.push_back(t.height_m(px));
+  std::vector<double> own = pixel_heights_m(upper, t);
   const double low_m = rank_of(own, kLowRankDivisor), median_m = rank_of(own, kMedianRankDivisor);
   const double dh = o.min_height_m;
   const double hi_m = std::min(low_m + dh, median_m - dh), reach_m = hi_m + dh;
@@ -1423,9 +1424,7 @@ bool occluded_support_of(const PixelCluster& lower, const PixelCluster& upper,
   if (lower.pixels.empty() || upper.pixels.size() < 20 || lower.area_m2 < o.min_visible_area_m2)
     return false;
   // Upper floats over lower: nothing of it seen below lower's top (5th height percentile).
-  std::vector<double> own;
-  own.reserve(upper.pixels.size());
-  for (std::uint32_t px : upper.pixels) own.push_back(t.height_m(px));
+  std::vector<double> own = pixel_heights_m(upper, t);
   if (!(rank_of(own, kLowRankDivisor) >= top_quantile_m(lower, t) - o.min_height_m)) return false;
   // Upper's edge hides lower: lower's pixels within kNextToPx of upper's in the image, each once,
   // against the nearest upper reading next to it; most of them farther by a depth_step.
@@ -1733,7 +1732,6 @@ void join_hollow_insides(std::vector<PixelCluster>& clusters, const TableGeometr
   std::vector<double> top_m(clusters.size(), 0.0);
   for (std::size_t k = 0; k < clusters.size(); ++k) {
     if (clusters[k].pixels.empty()) continue;
-    for (std::uint32_t px : clusters[k].pixels) owner[px] = static_cast<int>(k);
     top_m[k] = top_quantile_m(clusters[k], t);  // the rim's height: not the noisiest reading
   }
   std::set<std::pair<int, int>> touching;  // (a < b), 4-neighbours in the image
@@ -1889,11 +1887,7 @@ void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& t, const Gro
   for (std::size_t k = 0; k < set.fragments.size(); ++k) {
     std::vector<std::uint32_t>& f = set.fragments[k];
     if (f.empty() || static_cast<int>(f.size()) < o.min_seed_px) continue;
-    if (!owner) {
-      owner.emplace(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), clusters);
-      for (std::size_t c = 0; c < clusters.size(); ++c)
-        for (std::uint32_t px : clusters[c].pixels) (*owner)[px] = static_cast<int>(c);
-    }
+    if (!owner) owner.emplace(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), clusters);
     // The clusters the fragment borders: a pixel within R of one of its pixels (it is seen past
     // one of them, which must be the one across the gap).
     std::fill(borders.begin(), borders.end(), 0);
@@ -1944,8 +1938,6 @@ void absorb_fragments(ClusterSet& set, const TableGeometry& t, const GroundingOp
   const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
   // Deterministic: fragments in label order, the first linked pixel in window order wins.
   PixelOwners owner(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), clusters);
-  for (std::size_t k = 0; k < clusters.size(); ++k)
-    for (std::uint32_t px : clusters[k].pixels) owner[px] = static_cast<int>(k);
   const int R = o.fragment_link_radius_px;
   // The cluster of a pixel within R of (u, v) on the same surface (depth within the step) that no
   // colour-mode cut parted from the fragment's cut objects (`cuts`), or -1.
@@ -2058,8 +2050,6 @@ void join_attached_parts(std::vector<PixelCluster>& clusters, const TableGeometr
   const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
   const int n = static_cast<int>(clusters.size());
   PixelOwners owner(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), clusters);
-  for (int k = 0; k < n; ++k)
-    for (std::uint32_t px : clusters[static_cast<std::size_t>(k)].pixels) owner[px] = k;
   // Outline pairs per cluster; per pair of clusters (a < b) their pixel pairs and step-free ones.
   std::vector<std::size_t> outline(clusters.size(), 0);
   std::map<std::pair<int, int>, std::pair<int, int>> contact;

@@ -474,6 +474,18 @@ void region_of_mask(const cv::Mat& mask, const cv::Vec4i& box, int step, int W, 
   if (with_hull) region_hull(plane, Ws, step, W, H, roi.y, roi.y + roi.height);
 }
 
+// A mask's bounding box `box` (x_min, y_min, x_max, y_max) grown by its row y (m, Ws wide): the
+// row's first and last inlier, scanned from either end (not tracked per pixel).
+void grow_box_by_row(const std::uint8_t* m, int Ws, int y, cv::Vec4i& box) {
+  int first = 0;
+  while (first < Ws && !m[first]) ++first;
+  if (first == Ws) return;
+  int last = Ws - 1;
+  while (!m[last]) --last;
+  box[0] = std::min(box[0], first), box[1] = std::min(box[1], y), box[2] = std::max(box[2], last),
+  box[3] = y;
+}
+
 // One grid row of a plane's inlier mask (m[x] = 1 where |n . p + d| <= threshold for the row's
 // grid points p, row: the image row's points) and the mask's bounding box `box` grown by it.
 void classify_row(const double* row, const Eigen::Vector3d& n, double d, double threshold, int Ws,
@@ -482,14 +494,7 @@ void classify_row(const double* row, const Eigen::Vector3d& n, double d, double 
     m[x] = std::abs(n.dot(Eigen::Map<const Eigen::Vector3d>(row + 3 * x * step)) + d) <= threshold
                ? 1
                : 0;
-  // The row's first and last inlier (scanned from either end, not tracked per pixel).
-  int first = 0;
-  while (first < Ws && !m[first]) ++first;
-  if (first == Ws) return;
-  int last = Ws - 1;
-  while (!m[last]) --last;
-  box[0] = std::min(box[0], first), box[1] = std::min(box[1], y), box[2] = std::max(box[2], last),
-  box[3] = y;
+  grow_box_by_row(m, Ws, y, box);
 }
 
 // Each candidate's inliers on the grid of every step-th pixel in u and v (step 1: every pixel),
@@ -761,16 +766,7 @@ class RefitMasks {
       full_pass(n, d);
     last_.copyTo(out);
     cv::Vec4i box(Ws_, Hs_, -1, -1);
-    for (int y = 0; y < Hs_; ++y) {
-      const std::uint8_t* m = last_.ptr<std::uint8_t>(y);
-      int first = 0;
-      while (first < Ws_ && !m[first]) ++first;
-      if (first == Ws_) continue;
-      int last = Ws_ - 1;
-      while (!m[last]) --last;
-      box[0] = std::min(box[0], first), box[1] = std::min(box[1], y);
-      box[2] = std::max(box[2], last), box[3] = y;
-    }
+    for (int y = 0; y < Hs_; ++y) grow_box_by_row(last_.ptr<std::uint8_t>(y), Ws_, y, box);
     return box;
   }
   // Whether the last classify re-tested only the band (for tests: refit_masks).
@@ -983,22 +979,19 @@ std::optional<CameraPlane> find_support_plane(const PointCloud& cloud_cam,
   // and then at full resolution from the grid's plane: full-resolution rounds cost four times a
   // grid round, and from the grid's plane 1 to 7 of them reach a region that repeats (from the
   // candidate's plane 2 to 10).
-  std::pair<Eigen::Vector3d, double> start(candidates[best].n_cam, candidates[best].d);
+  CameraPlane chosen;
   if (o.plane_refit) {
     CameraPlane grid;
     grid.n_cam = candidates[best].n_cam;
     grid.d = candidates[best].d;
     grid.table_px = candidates[best].table_px;
     refit_rounds(cloud_cam, grid, estride, o, false);
-    start = {grid.n_cam, grid.d};
-  }
-  CameraPlane chosen;
-  if (o.plane_refit) {
-    chosen.n_cam = start.first;  // its full-resolution region first (refit_rounds)
-    chosen.d = start.second;
+    chosen.n_cam = grid.n_cam;  // its full-resolution region first (refit_rounds)
+    chosen.d = grid.d;
     chosen = refit_at_full_resolution(cloud_cam, std::move(chosen), o, true);
   } else {
-    chosen = std::move(plane_regions(cloud_cam, {start}, 1, o).front());
+    chosen = std::move(
+        plane_regions(cloud_cam, {{candidates[best].n_cam, candidates[best].d}}, 1, o).front());
   }
   for (std::size_t k = 0; k < candidates.size(); ++k) {
     const CameraPlane& c = k == best ? chosen : candidates[k];

@@ -533,11 +533,10 @@ int split_at_creases(const Crop& c, const std::vector<std::uint8_t>& crease, int
 // linked objects through them (table_e: the robot tin and the back cup through a remnant between
 // them; a sliver's patch normal is noise), and join a cluster only by merge_pieces' rules.
 // Returns the new number of regions.
-int unseeded_pieces(const Crop& c, const std::vector<std::uint8_t>& cand,
-                    const std::vector<std::uint8_t>& seedable, int n_regions,
+int unseeded_pieces(const Crop& c, const std::vector<std::uint8_t>& seedable, int n_regions,
                     std::vector<int>& label, std::vector<std::uint8_t>& attached) {
   attached.assign(static_cast<std::size_t>(n_regions), 0);
-  std::vector<std::uint8_t> orphan(cand.size(), 0);
+  std::vector<std::uint8_t> orphan(seedable.size(), 0);  // an image mask, as seedable
   bool any = false;
   for (const cv::Point& q : c.cand_px) {
     const std::size_t i = c.full(q.x, q.y);
@@ -740,7 +739,7 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   }
   const double t_faces = ms();
   std::vector<std::uint8_t> attached;
-  const int n_regions = unseeded_pieces(c, candidate, seedable, n_faces, label, attached);
+  const int n_regions = unseeded_pieces(c, seedable, n_faces, label, attached);
   const std::size_t n_bleed =
       rgb != nullptr ? reassign_bleed_pixels(*rgb, c, n_regions, o, label) : 0;
   const double t_bleed = ms();

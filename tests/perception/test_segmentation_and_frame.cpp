@@ -5,10 +5,14 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <queue>
 #include <set>
+#include <tuple>
+#include <utility>
 
 #include "organized_grid.hpp"
 #include "tasc/core/rng.hpp"
@@ -423,31 +427,50 @@ TEST(ObjectFrame, ASupportReachesTheBaseOfItsLoad) {
   EXPECT_NEAR(f.centre.z(), 0.063, 1e-9);
   const pd::ObjectFrame g = pd::pca_frame(m, Eigen::Vector3d::UnitZ(), 0.0, 0.05);
   EXPECT_NEAR(g.extents(2), 0.095, 1e-9);
-  // load_bases: the highest base among the clusters standing on one (support), none for a
-  // cluster nothing stands on or a nested child's container (support -1), none from an empty one.
-  std::vector<pd::PixelCluster> cl(5);
+}
+
+TEST(ObjectFrame, OnlyALoadThatIsAnObjectLiftsItsSupport) {
+  // objects_loads_first: each cluster is made after the clusters standing on it (support), with
+  // the highest base of those whose objects were made. Cluster 0 carries 1 (base 0.08, an object)
+  // and 2 (base 0.11, dropped: a sliver); 3 is nested (support -1) and carries 5 (0.15), which
+  // carries 6 (0.3, dropped), which carries 7 (0.4); 4 stands on 1 but has no pixels (joined
+  // into another cluster). The indices put every support before its loads.
+  std::vector<pd::PixelCluster> cl(8);
   for (pd::PixelCluster& k : cl) k.pixels = {1};
-  cl[1].support = 0;
-  cl[1].base_m = 0.08;
-  cl[2].support = 0;
-  cl[2].base_m = 0.11;
-  cl[3].support = -1;
-  cl[3].base_m = 0.02;  // nested
-  cl[4].support = 1;
-  cl[4].base_m = 0.2;
-  cl[4].pixels.clear();  // joined into another cluster
-  const std::vector<std::optional<double>> loads = pd::load_bases(cl, 0.0);
-  ASSERT_EQ(loads.size(), 5u);
-  ASSERT_TRUE(loads[0].has_value());
-  EXPECT_DOUBLE_EQ(*loads[0], 0.11);
-  for (int k = 1; k < 5; ++k) EXPECT_FALSE(loads[k].has_value()) << k;
-  // A load under the minimum area (a speck the grounding drops) does not count: cl[2] is too
-  // small, cl[1] is not, so cluster 0's load base is cl[1]'s.
-  cl[1].area_m2 = 2e-3;
-  cl[2].area_m2 = 5e-4;
-  const std::vector<std::optional<double>> kept = pd::load_bases(cl, 1e-3);
-  ASSERT_TRUE(kept[0].has_value());
-  EXPECT_DOUBLE_EQ(*kept[0], 0.08);
+  const std::array<std::pair<int, double>, 8> on{
+      {{-1, 0.0}, {0, 0.08}, {0, 0.11}, {-1, 0.02}, {1, 0.2}, {3, 0.15}, {5, 0.3}, {6, 0.4}}};
+  for (std::size_t k = 0; k < cl.size(); ++k) std::tie(cl[k].support, cl[k].base_m) = on[k];
+  cl[4].pixels.clear();
+  const std::set<std::size_t> objects{0, 1, 3, 5, 7};  // 2 and 6 are dropped by the filter
+  std::vector<std::size_t> order;
+  std::map<std::size_t, std::optional<double>> load_of;
+  const std::vector<std::optional<tasc::GroundedObject>> out = pd::objects_loads_first(
+      cl, [&](std::size_t k, std::optional<double> load) -> std::optional<tasc::GroundedObject> {
+        order.push_back(k);
+        load_of[k] = load;
+        if (!objects.count(k)) return std::nullopt;
+        return tasc::GroundedObject{};
+      });
+  ASSERT_EQ(out.size(), cl.size());
+  for (std::size_t k = 0; k < cl.size(); ++k) EXPECT_EQ(out[k].has_value(), objects.count(k) == 1);
+  EXPECT_EQ(order.size(), 7u) << "once per cluster with pixels";
+  EXPECT_EQ(load_of.count(4), 0u);
+  const auto position = [&](std::size_t k) {
+    return std::find(order.begin(), order.end(), k) - order.begin();
+  };
+  for (const auto& [load, support] :
+       {std::pair<std::size_t, std::size_t>{1, 0}, {2, 0}, {5, 3}, {6, 5}, {7, 6}})
+    EXPECT_LT(position(load), position(support)) << load << " on " << support;
+  // The dropped sliver (0.11) does not lift cluster 0: the object at 0.08 does.
+  ASSERT_TRUE(load_of[0].has_value());
+  EXPECT_DOUBLE_EQ(*load_of[0], 0.08);
+  EXPECT_FALSE(load_of[1].has_value()) << "its load has no pixels";
+  ASSERT_TRUE(load_of[3].has_value()) << "a nested cluster carries a load too";
+  EXPECT_DOUBLE_EQ(*load_of[3], 0.15);
+  EXPECT_FALSE(load_of[5].has_value()) << "its load was dropped";
+  ASSERT_TRUE(load_of[6].has_value()) << "a dropped cluster is still made with its loads";
+  EXPECT_DOUBLE_EQ(*load_of[6], 0.4);
+  for (std::size_t k : {2u, 7u}) EXPECT_FALSE(load_of[k].has_value()) << k;
 }
 
 TEST(ObjectFrame, FootprintCircleOfAFullDisc) {

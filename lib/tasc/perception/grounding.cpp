@@ -258,17 +258,22 @@ void ground_geometric(const Context& c, const CameraPlane& plane,
   join_support_remnants(set.clusters, table, o);
   const auto t_segmented = Clock::now();
   result.timings.segmentation_s = seconds_between(t_start, t_segmented);
-  const std::vector<std::optional<double>> loads = load_bases(set.clusters, o.min_visible_area_m2);
-  for (std::size_t k = 0; k < set.clusters.size(); ++k) {
-    const PixelCluster& cl = set.clusters[k];
-    if (cl.pixels.empty()) continue;
-    // A bar lying on the table is an object under the minimum visible area too.
-    const bool small = cl.area_m2 < o.min_visible_area_m2;
-    if (small && !lying_colour_bar(cl, cand.colour_d2, table, o)) continue;
-    const double area_m2 = small ? o.min_visible_area_m2 : cl.area_m2;
-    std::optional<GroundedObject> g = build_object(c, "cluster", cl.pixels, cl.base_m, loads[k]);
-    if (g && plausible_object(area_m2, *g, o)) result.objects.push_back(std::move(*g));
-  }
+  // Only a load that is an object lifts its support's box (objects_loads_first).
+  std::vector<std::optional<GroundedObject>> objects = objects_loads_first(
+      set.clusters,
+      [&](std::size_t k, std::optional<double> load_base_m) -> std::optional<GroundedObject> {
+        const PixelCluster& cl = set.clusters[k];
+        // A bar lying on the table is an object under the minimum visible area too.
+        const bool small = cl.area_m2 < o.min_visible_area_m2;
+        if (small && !lying_colour_bar(cl, cand.colour_d2, table, o)) return std::nullopt;
+        const double area_m2 = small ? o.min_visible_area_m2 : cl.area_m2;
+        std::optional<GroundedObject> g =
+            build_object(c, "cluster", cl.pixels, cl.base_m, load_base_m);
+        if (g && plausible_object(area_m2, *g, o)) return g;
+        return std::nullopt;
+      });
+  for (std::optional<GroundedObject>& g : objects)
+    if (g) result.objects.push_back(std::move(*g));
   label_objects(result.objects);
   result.timings.objects_s = seconds_between(t_segmented, Clock::now());
 }
@@ -283,20 +288,26 @@ void ground_masks(const Context& c, const CameraPlane* plane,
   for (std::size_t k = 0; k < masks.size(); ++k)
     for (std::size_t i = 0; i < valid.size(); ++i)
       if (masks[k].mask[i] && valid[i]) pixels[k].push_back(static_cast<std::uint32_t>(i));
-  std::vector<double> base_m(masks.size(), 0.0);
-  std::vector<std::optional<double>> loads(masks.size());
-  if (plane) {
-    const TableGeometry table(c.cloud_cam, *plane, c.scene.camera);
-    std::vector<PixelCluster> clusters;
-    clusters.reserve(masks.size());
-    for (const std::vector<std::uint32_t>& p : pixels) clusters.push_back(cluster_of(p, table));
-    support_heights(clusters, table, c.o);
-    for (std::size_t k = 0; k < masks.size(); ++k) base_m[k] = clusters[k].base_m;
-    loads = load_bases(clusters, 0.0);
+  if (!plane) {
+    for (std::size_t k = 0; k < masks.size(); ++k)
+      if (auto g = build_object(c, masks[k].object, pixels[k]))
+        result.objects.push_back(std::move(*g));
+    return;
   }
-  for (std::size_t k = 0; k < masks.size(); ++k)
-    if (auto g = build_object(c, masks[k].object, pixels[k], base_m[k], loads[k]))
-      result.objects.push_back(std::move(*g));
+  const TableGeometry table(c.cloud_cam, *plane, c.scene.camera);
+  std::vector<PixelCluster> clusters;
+  clusters.reserve(masks.size());
+  for (const std::vector<std::uint32_t>& p : pixels) clusters.push_back(cluster_of(p, table));
+  support_heights(clusters, table, c.o);
+  // Every mask is an object; one whose build fails (too few points) is no load.
+  std::vector<std::optional<GroundedObject>> objects =
+      objects_loads_first(clusters, [&](std::size_t k, std::optional<double> load_base_m) {
+        return build_object(c, masks[k].object, pixels[k], clusters[k].base_m, load_base_m);
+      });
+  for (std::size_t k = 0; k < masks.size(); ++k) {
+    if (pixels[k].empty()) objects[k] = build_object(c, masks[k].object, pixels[k]);  // warns
+    if (objects[k]) result.objects.push_back(std::move(*objects[k]));
+  }
 }
 
 }  // namespace

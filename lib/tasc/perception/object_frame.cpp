@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <functional>
 #include <limits>
 
 #include "tasc/core/math_constants.hpp"
@@ -481,16 +483,33 @@ ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3
   return f;
 }
 
-std::vector<std::optional<double>> load_bases(const std::vector<PixelCluster>& clusters,
-                                              double min_area_m2) {
-  std::vector<std::optional<double>> out(clusters.size());
-  for (const PixelCluster& c : clusters) {
-    if (c.pixels.empty() || c.support < 0 || c.support >= static_cast<int>(clusters.size()) ||
-        c.area_m2 < min_area_m2)
-      continue;
-    std::optional<double>& b = out[static_cast<std::size_t>(c.support)];
-    b = b ? std::max(*b, c.base_m) : c.base_m;
+std::vector<std::optional<GroundedObject>> objects_loads_first(
+    const std::vector<PixelCluster>& clusters,
+    const std::function<std::optional<GroundedObject>(std::size_t, std::optional<double>)>& make) {
+  const std::size_t n = clusters.size();
+  std::vector<std::vector<std::size_t>> loads(n);  // clusters standing on each
+  for (std::size_t k = 0; k < n; ++k) {
+    const int s = clusters[k].support;
+    if (!clusters[k].pixels.empty() && s >= 0 && s < static_cast<int>(n) &&
+        static_cast<std::size_t>(s) != k)
+      loads[static_cast<std::size_t>(s)].push_back(k);
   }
+  std::vector<std::optional<GroundedObject>> out(n);
+  std::vector<std::uint8_t> visited(n, 0);
+  // Depth-first: a cluster's loads are made before it (a cycle of support links, which
+  // support_heights does not make, is cut where it is first entered).
+  const std::function<void(std::size_t)> visit = [&](std::size_t k) {
+    if (visited[k]) return;
+    visited[k] = 1;
+    for (std::size_t l : loads[k]) visit(l);
+    if (clusters[k].pixels.empty()) return;
+    std::optional<double> load_base;
+    for (std::size_t l : loads[k])
+      if (out[l])
+        load_base = load_base ? std::max(*load_base, clusters[l].base_m) : clusters[l].base_m;
+    out[k] = make(k, load_base);
+  };
+  for (std::size_t k = 0; k < n; ++k) visit(k);
   return out;
 }
 

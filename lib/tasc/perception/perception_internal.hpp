@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <optional>
 #include <string>
@@ -1041,12 +1042,17 @@ ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3
                       std::optional<double> table_height_m,
                       std::optional<double> load_base_m = std::nullopt);
 
-// Per cluster, the highest base_m of the clusters standing on it (support == its index; what
-// support_heights set), or nullopt when none does. A nested child (support -1) is not counted,
-// nor one of area_m2 under min_area_m2 (ground_geometric: min_visible_area_m2, so a speck that
-// is dropped as no object does not lift its support's box; the masks path: 0, every mask).
-std::vector<std::optional<double>> load_bases(const std::vector<PixelCluster>& clusters,
-                                              double min_area_m2);
+// The object of each cluster (nullopt: none), built loads first: make(k, load_base_m) builds
+// cluster k's object (nullopt when it is no object: too few points, or dropped by the caller's
+// filter), load_base_m being the highest base_m of the clusters standing on it (support == k;
+// what support_heights set) whose objects were made, or nullopt when none was. So a cluster that
+// is dropped as no object (a speck, a sliver, one of implausible size) does not lift its
+// support's box, and one that is kept under the area floor (a lying bar) does. Every cluster is
+// made after all that stand on it (depth-first over the support links; a nested child, support
+// -1, is no load); clusters without pixels are not made. Called once per cluster.
+std::vector<std::optional<GroundedObject>> objects_loads_first(
+    const std::vector<PixelCluster>& clusters,
+    const std::function<std::optional<GroundedObject>(std::size_t, std::optional<double>)>& make);
 // CGAL optimal oriented bounding box (seeded), axes re-ordered/signed by the TASC rule.
 // Throws InputError(source, "points", ...) for fewer than 4 points.
 ObjectFrame obb_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& up_world,

@@ -1101,6 +1101,55 @@ TEST(GroundingStages, WatershedPixelsAcrossADepthStepGoBackToTheSurfaceTheyConti
   EXPECT_EQ(l, labels([](int u, int) { return u < 30 ? 1 : 0; }));
 }
 
+TEST(GroundingStages, RegionContactsCountOnlyPixelsOnTheirRegionsSurface) {
+  // A near surface (z 0.8 m) left of u = 60, a far one (z 1.0 m) from it: a 0.2 m step (depth_step
+  // 2 % + 4 mm). Pairs are seed_edge_gap_px = 2 apart in u and in v; the whole 120 x 100 frame is
+  // the crop. Counts by construction.
+  const pd::CandidateCrop crop{kW, 0, 0, kW, kH};
+  const GroundingOptions o;
+  ASSERT_EQ(o.seed_edge_gap_px, 2);
+  const auto labels = [](auto region_of) {
+    std::vector<int> l(static_cast<std::size_t>(kW) * kH);
+    for (int v = 0; v < kH; ++v)
+      for (int u = 0; u < kW; ++u) l[px(u, v)] = region_of(u, v);
+    return l;
+  };
+  // (1) Region 0 holds the near surface and a band of the far one (u 60..61, v < 60: its flood
+  // went across the step); region 1 the rest of the far surface. Rows 60..99 give 2 u-pairs each
+  // across the step (u 58 -> 60, 59 -> 61): 80 pairs, none step-free. The band's pairs with
+  // region 1 (120 in u, 60 -> 62 and 61 -> 63 in rows 0..59; 4 in v, at u 60 and 61 from v 58
+  // and 59) are step-free but the band is not region 0's surface: they are no contact, and the
+  // regions do not touch (with them: 204 pairs, 124 step-free, touching).
+  const PointCloud step =
+      tasc::test::organized_cloud([](int u, int) { return u < 60 ? 0.8 : 1.0; });
+  const pd::RegionContacts c1 = pd::region_contacts(
+      step, crop, o, labels([](int u, int v) { return u < 60 || (u < 62 && v < 60) ? 0 : 1; }));
+  ASSERT_EQ(c1.size(), 1u);
+  ASSERT_EQ(c1.count({0, 1}), 1u);
+  EXPECT_EQ(c1.at({0, 1}), std::make_pair(80, 0));
+  EXPECT_FALSE(pd::touch_in_3d(c1.at({0, 1}).first, c1.at({0, 1}).second, o));
+  // (2) Both regions on one surface side by side (region 0 u < 60, region 1 the rest, all at
+  // 1.0 m): 2 u-pairs per row, all step-free, touching.
+  const PointCloud flat = tasc::test::organized_cloud([](int, int) { return 1.0; });
+  const pd::RegionContacts c2 =
+      pd::region_contacts(flat, crop, o, labels([](int u, int) { return u < 60 ? 0 : 1; }));
+  ASSERT_EQ(c2.count({0, 1}), 1u);
+  EXPECT_EQ(c2.at({0, 1}), std::make_pair(200, 200));
+  EXPECT_TRUE(pd::touch_in_3d(200, 200, o));
+  // (3) The band as region 0's largest part (its near side only the column u = 0, 100 px, against
+  // the band's 120; region 1 on the far surface on both sides of the band): the band is its
+  // surface and the column is not, so the band's pairs are contact (u 58 -> 60, 59 -> 61,
+  // 60 -> 62, 61 -> 63 in rows 0..59, and 4 in v: 244, all step-free) and the column's (u 0 -> 2)
+  // none.
+  const PointCloud step1 =
+      tasc::test::organized_cloud([](int u, int) { return u < 1 ? 0.8 : 1.0; });
+  const pd::RegionContacts c3 = pd::region_contacts(
+      step1, crop, o,
+      labels([](int u, int v) { return u < 1 || (u >= 60 && u < 62 && v < 60) ? 0 : 1; }));
+  ASSERT_EQ(c3.count({0, 1}), 1u);
+  EXPECT_EQ(c3.at({0, 1}), std::make_pair(244, 244));
+}
+
 namespace {
 
 // split_colour_modes on one segment (label 0: the pixels where `in_segment`) of a frame whose

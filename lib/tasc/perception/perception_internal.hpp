@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <map>
 #include <optional>
 #include <string>
 #include <utility>
@@ -397,6 +398,19 @@ std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const Candi
                                         const GroundingOptions& options,
                                         const std::vector<int>& seed_pixel, int& n_regions,
                                         std::vector<int>& label);
+// Regions that touch, as segment_regions' region graph counts it (docs/perception.md, "Centres
+// of partly seen objects", session 13): for each pair a < b of regions (`label` as in
+// reassign_across_depth_steps), (pairs, step_free): the pixel pairs seed_edge_gap_px apart in u
+// or in v with one pixel in each, and how many of them have no depth_step (touch_in_3d decides).
+// Only pixels on their region's surface count: its largest part 8-connected without a
+// depth_step. A part its flood took across a step (mixed pixels, or pixels of the surface behind
+// that reassign_across_depth_steps left where they were, under min_seed_px) is not where the
+// region is, so its step-free pairs with the surface it lies on are no contact of the two
+// (mixed15-oblique-09: 4 px of box_1's face in box_2's face region made their corner contact 10
+// of 20 step-free, enough for LCCP to join the two boxes; without them 8 of 18).
+using RegionContacts = std::map<std::pair<int, int>, std::pair<int, int>>;
+RegionContacts region_contacts(const PointCloud& cloud_cam, const CandidateCrop& crop,
+                               const GroundingOptions& options, const std::vector<int>& label);
 // Equal-width bins from lo, `scale` bins per unit (rank_range, BinnedValues): the bin of v is
 // (v - lo) * scale truncated and clamped to 0 .. bins - 1, monotone in v, so every value of a
 // bin is below every value of a later bin. One bin when scale is 0.

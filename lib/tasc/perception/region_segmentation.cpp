@@ -596,12 +596,71 @@ double normal_angle_deg(const pcl::Supervoxel<PointT>& a, const pcl::Supervoxel<
   return std::acos(std::clamp(na.normalized().dot(nb.normalized()), -1.0, 1.0)) * 180.0 / kPi;
 }
 
+// Each region's surface (crop-local, 1 = on it): its largest part 8-connected without a
+// depth_step (ties: the first in row-major order). The other parts are pixels its flood took
+// across a step and reassign_across_depth_steps left (mixed pixels, parts under min_seed_px).
+std::vector<std::uint8_t> region_surfaces(const Crop& c, const std::vector<int>& label,
+                                          int n_regions) {
+  const std::size_t n = static_cast<std::size_t>(c.cw) * static_cast<std::size_t>(c.ch);
+  std::vector<int> part_of(n, -1), stack;
+  std::vector<std::size_t> part_size;
+  std::vector<int> largest(static_cast<std::size_t>(n_regions), -1);
+  for (std::size_t j0 = 0; j0 < n; ++j0) {
+    const int r = label[j0];
+    if (r < 0 || part_of[j0] >= 0) continue;
+    const int id = static_cast<int>(part_size.size());
+    part_size.push_back(0);
+    stack.assign(1, static_cast<int>(j0));
+    part_of[j0] = id;
+    while (!stack.empty()) {
+      const int j = stack.back();
+      stack.pop_back();
+      ++part_size.back();
+      const double zj = c.z_at(j % c.cw, j / c.cw);
+      for_each_neighbour8(j % c.cw, j / c.cw, c.cw, c.ch, [&](std::size_t q) {
+        const int qi = static_cast<int>(q);
+        if (part_of[q] >= 0 || label[q] != r || c.jump(zj, c.z_at(qi % c.cw, qi / c.cw))) return;
+        part_of[q] = id;
+        stack.push_back(qi);
+      });
+    }
+    int& l = largest[static_cast<std::size_t>(r)];
+    if (l < 0 || part_size.back() > part_size[static_cast<std::size_t>(l)]) l = id;
+  }
+  std::vector<std::uint8_t> out(n, 0);
+  for (std::size_t j = 0; j < n; ++j)
+    if (label[j] >= 0 && part_of[j] == largest[static_cast<std::size_t>(label[j])]) out[j] = 1;
+  return out;
+}
+
+// region_contacts on the crop.
+RegionContacts contacts_of(const Crop& c, const std::vector<int>& label, int n_regions) {
+  const int g = std::max(1, c.o.seed_edge_gap_px);
+  const std::vector<std::uint8_t> on_surface = region_surfaces(c, label, n_regions);
+  RegionContacts contact;
+  for (int y = 0; y < c.ch; ++y)
+    for (int x = 0; x < c.cw; ++x) {
+      const std::size_t j = static_cast<std::size_t>(y * c.cw + x);
+      const int a = label[j];
+      if (a < 0 || !on_surface[j]) continue;
+      const double za = c.z_at(x, y);
+      for (const auto& [dx, dy] : {std::pair{g, 0}, std::pair{0, g}}) {
+        if (x + dx >= c.cw || y + dy >= c.ch) continue;
+        const std::size_t k = static_cast<std::size_t>((y + dy) * c.cw + x + dx);
+        const int b = label[k];
+        if (b < 0 || b == a || !on_surface[k]) continue;
+        auto& ct = contact[{std::min(a, b), std::max(a, b)}];
+        ++ct.first;
+        if (!c.jump(za, c.z_at(x + dx, y + dy))) ++ct.second;
+      }
+    }
+  return contact;
+}
+
 RegionGraph region_graph(const Crop& c, const RgbImage* rgb, const std::vector<int>& label,
                          int n_regions, const std::vector<std::uint8_t>& attached) {
-  const int g = std::max(1, c.o.seed_edge_gap_px);
   std::vector<Region> regions(static_cast<std::size_t>(n_regions));
   std::vector<std::vector<std::uint32_t>> region_px(static_cast<std::size_t>(n_regions));
-  std::map<std::pair<int, int>, std::pair<int, int>> contact;  // (a < b) -> (pairs, continuous)
   for (int y = 0; y < c.ch; ++y)
     for (int x = 0; x < c.cw; ++x) {
       const int a = label[static_cast<std::size_t>(y * c.cw + x)];
@@ -612,15 +671,8 @@ RegionGraph region_graph(const Crop& c, const RgbImage* rgb, const std::vector<i
       r.outer += p * p.transpose();
       ++r.n;
       region_px[static_cast<std::size_t>(a)].push_back(static_cast<std::uint32_t>(c.full(x, y)));
-      for (const auto& [dx, dy] : {std::pair{g, 0}, std::pair{0, g}}) {
-        if (x + dx >= c.cw || y + dy >= c.ch) continue;
-        const int b = label[static_cast<std::size_t>((y + dy) * c.cw + x + dx)];
-        if (b < 0 || b == a) continue;
-        auto& ct = contact[{std::min(a, b), std::max(a, b)}];
-        ++ct.first;
-        if (!c.jump(p.z(), c.z_at(x + dx, y + dy))) ++ct.second;
-      }
     }
+  const RegionContacts contact = contacts_of(c, label, n_regions);
   RegionGraph out;
   for (int k = 0; k < n_regions; ++k) {
     const Region& r = regions[static_cast<std::size_t>(k)];
@@ -678,6 +730,13 @@ std::map<std::uint32_t, std::uint32_t> lccp_segments(const RegionGraph& graph,
 }
 
 }  // namespace
+
+RegionContacts region_contacts(const PointCloud& cloud_cam, const CandidateCrop& crop,
+                               const GroundingOptions& o, const std::vector<int>& label) {
+  int n_regions = 0;
+  for (int l : label) n_regions = std::max(n_regions, l + 1);
+  return contacts_of(Crop{crop, cloud_cam, o, 0.0, {}}, label, n_regions);
+}
 
 double exposure_level(const RgbImage& rgb, const CandidateCrop& crop, int black) {
   std::array<std::size_t, 256> count{};

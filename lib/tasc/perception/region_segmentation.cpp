@@ -582,9 +582,9 @@ Eigen::Vector3d pixel_chroma(const RgbImage& rgb, std::size_t i) {
 }
 
 // LCCP's input: one patch per region (centroid, PCA normal toward the camera) and the regions
-// that touch in 3-D (at least min_contact_pairs pixel pairs seed_edge_gap_px apart across their
-// boundary, most of them without a depth step), are not `attached` and, with colour, are not
-// distinct_surfaces.
+// that touch in 3-D (region_contacts: at least min_contact_pairs pixel pairs seed_edge_gap_px
+// apart across their boundary, between pixels on their regions' surfaces, at least half of them
+// without a depth step), are not `attached` and, with colour, are not distinct_surfaces.
 struct RegionGraph {
   std::map<std::uint32_t, pcl::Supervoxel<PointT>::Ptr> patches;
   std::multimap<std::uint32_t, std::uint32_t> adjacency;

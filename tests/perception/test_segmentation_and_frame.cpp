@@ -254,6 +254,7 @@ TEST(ObjectFrame, InsideHullIsTheRegularPolygonsHalfPlanesInEitherOrientation) {
                                              std::sin(a0 + 2.0 * kPi * k / n)));
     const double apothem = r * std::cos(kPi / n);
     for (int reversed = 0; reversed < 2; ++reversed) {
+      const pd::HullTest in_hull(hull);  // inside_hull for many points
       for (int i = 0; i < 200; ++i) {
         const Eigen::Vector2d p =
             c + Eigen::Vector2d(rng.uniform(-1.3 * r, 1.3 * r), rng.uniform(-1.3 * r, 1.3 * r));
@@ -265,11 +266,20 @@ TEST(ObjectFrame, InsideHullIsTheRegularPolygonsHalfPlanesInEitherOrientation) {
         if (std::abs(worst) < 1e-9) continue;
         const bool expected = worst < 0.0;
         EXPECT_EQ(pd::inside_hull(hull, p), expected) << trial << " " << i << " n " << n;
+        EXPECT_EQ(in_hull.inside(p), expected) << "HullTest " << trial << " " << i << " n " << n;
         ++(expected ? inside : outside);
       }
       for (int k = 0; k < n; ++k) {
         EXPECT_TRUE(pd::inside_hull(hull, hull[static_cast<std::size_t>(k)])) << trial << " " << k;
+        EXPECT_TRUE(in_hull.inside(hull[static_cast<std::size_t>(k)])) << trial << " " << k;
+        // An edge's midpoint (its cross product rounds to either sign or zero) and a NaN point
+        // (every product NaN: negative only): HullTest as inside_hull.
+        const Eigen::Vector2d mid =
+            0.5 * (hull[static_cast<std::size_t>(k)] + hull[static_cast<std::size_t>((k + 1) % n)]);
+        EXPECT_EQ(in_hull.inside(mid), pd::inside_hull(hull, mid)) << trial << " " << k;
       }
+      const Eigen::Vector2d nan_p(std::numeric_limits<double>::quiet_NaN(), c.y());
+      EXPECT_EQ(in_hull.inside(nan_p), pd::inside_hull(hull, nan_p)) << trial;
       std::reverse(hull.begin(), hull.end());
     }
   }
@@ -277,6 +287,8 @@ TEST(ObjectFrame, InsideHullIsTheRegularPolygonsHalfPlanesInEitherOrientation) {
   EXPECT_GT(outside, 5000);
   EXPECT_FALSE(pd::inside_hull({Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 0)}, {0.5, 0.0}))
       << "fewer than three vertices: never inside";
+  EXPECT_FALSE(pd::HullTest({Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 0)}).inside({0.5, 0.0}))
+      << "HullTest: fewer than three vertices: never inside";
 }
 
 namespace {

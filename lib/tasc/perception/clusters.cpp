@@ -394,12 +394,12 @@ std::vector<Eigen::Vector2d> gap_samples(const PixelCluster& a, const PixelClust
                                          const std::vector<Eigen::Vector2d>& joint,
                                          const Eigen::Vector4d& jb) {
   std::vector<Eigen::Vector2d> gap;
+  const HullTest in_joint(joint), in_a(a.footprint), in_b(b.footprint);
   for (int i = 0; i < kGapSamples; ++i)
     for (int j = 0; j < kGapSamples; ++j) {
       const Eigen::Vector2d p(jb(0) + (i + 0.5) * (jb(2) - jb(0)) / kGapSamples,
                               jb(1) + (j + 0.5) * (jb(3) - jb(1)) / kGapSamples);
-      if (!inside_hull(joint, p) || inside_hull(a.footprint, p) || inside_hull(b.footprint, p))
-        continue;
+      if (!in_joint.inside(p) || in_a.inside(p) || in_b.inside(p)) continue;
       gap.push_back(p);
     }
   return gap;
@@ -408,9 +408,9 @@ std::vector<Eigen::Vector2d> gap_samples(const PixelCluster& a, const PixelClust
 double gap_share_covered(const std::vector<Eigen::Vector2d>& gap, const PixelCluster& across,
                          double height_m, const TableGeometry& t, const GroundingOptions& o) {
   int covered = 0;
+  const HullTest in_across(across.footprint);
   for (const Eigen::Vector2d& p : gap)
-    covered +=
-        inside_hull(across.footprint, p) || !t.seen_beyond(p, height_m, o.min_height_m) ? 1 : 0;
+    covered += in_across.inside(p) || !t.seen_beyond(p, height_m, o.min_height_m) ? 1 : 0;
   return gap.empty() ? -1.0 : static_cast<double>(covered) / static_cast<double>(gap.size());
 }
 double gap_covered(const PixelCluster& a, const PixelCluster& b,
@@ -827,20 +827,19 @@ void fill_enclosed_floors(std::vector<int>& labels, const std::vector<std::uint8
         wall_of[static_cast<std::size_t>(labels[i])])
       wall_of[static_cast<std::size_t>(labels[i])]->push_back(static_cast<std::uint32_t>(i));
   // Each joined wall's footprint by label value (a map look-up per floor pixel otherwise).
-  std::vector<std::vector<Eigen::Vector2d>> footprint_of(max_wall + 1);
+  std::vector<std::optional<HullTest>> footprint_of(max_wall + 1);
   for (const auto& [q, wall] : wall_px) {
     Eigen::Matrix2Xd foot(2, static_cast<Eigen::Index>(wall.size()));
     for (std::size_t k = 0; k < wall.size(); ++k)
       foot.col(static_cast<Eigen::Index>(k)) = t.on_table(wall[k]);
-    footprint_of[static_cast<std::size_t>(q)] = approximate_hull(foot);
+    footprint_of[static_cast<std::size_t>(q)].emplace(approximate_hull(foot));
   }
   for (int v = v0; v <= v1; ++v)
     for (int u = u0; u <= u1; ++u) {
       const int l = piece(u, v);
       const int q = l != 0 ? joins[static_cast<std::size_t>(l)] : -1;
       const std::uint32_t i = static_cast<std::uint32_t>(v * W + u);
-      if (q >= 0 && inside_hull(footprint_of[static_cast<std::size_t>(q)], t.on_table(i)))
-        labels[i] = q;
+      if (q >= 0 && footprint_of[static_cast<std::size_t>(q)]->inside(t.on_table(i))) labels[i] = q;
     }
 }
 
@@ -1165,9 +1164,10 @@ void return_support_surfaces(std::vector<PixelCluster>& clusters, const TableGeo
     // Only over the support (its footprint): a child's part beyond the support's edge (a rod's
     // end past the box it lies across) is the child's whatever its height.
     bool any = false;
+    const HullTest in_support(support.footprint);
     for (std::uint32_t px : child.pixels)
       if (std::abs(t.height_m(px) - child.base_m) <= o.min_height_m &&
-          inside_hull(support.footprint, t.on_table(px))) {
+          in_support.inside(t.on_table(px))) {
         at_base[cell(px)] = 1;
         any = true;
       }
@@ -1527,8 +1527,9 @@ bool stands_on_piece(const PixelCluster& piece, const PixelCluster& base, const 
   if (p(0) > b(2) || p(2) < b(0) || p(1) > b(3) || p(3) < b(1)) return false;
   const std::size_t step = std::max<std::size_t>(1, piece.pixels.size() / kFootSamples);
   std::size_t inside = 0, tested = 0;
+  const HullTest in_base(base.footprint);
   for (std::size_t i = 0; i < piece.pixels.size(); i += step, ++tested)
-    inside += inside_hull(base.footprint, t.on_table(piece.pixels[i])) ? 1 : 0;
+    inside += in_base.inside(t.on_table(piece.pixels[i])) ? 1 : 0;
   return static_cast<double>(inside) >= o.merge_footprint_fraction * static_cast<double>(tested);
 }
 

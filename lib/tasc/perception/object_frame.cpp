@@ -12,6 +12,9 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "tasc/core/math_constants.hpp"
 #include "tasc/perception/perception_internal.hpp"
@@ -123,6 +126,47 @@ Eigen::Vector3d canonical_sign(const Eigen::Vector3d& a) {
     if (a(c) < -kTie) return -a;
   }
   return a;
+}
+
+HullTest::HullTest(const std::vector<Eigen::Vector2d>& hull) {
+  if (hull.size() < 3) return;  // inside nothing, as inside_hull
+  const std::size_t n = hull.size(), padded = n + n % 2;
+  ax_.resize(padded), ay_.resize(padded), ex_.resize(padded), ey_.resize(padded);
+  for (std::size_t k = 0; k < padded; ++k) {
+    const std::size_t kb = std::min(k, n - 1);
+    const Eigen::Vector2d& a = hull[(kb + n - 1) % n];
+    const Eigen::Vector2d& b = hull[kb];
+    ax_[k] = a.x(), ay_[k] = a.y(), ex_[k] = b.x() - a.x(), ey_[k] = b.y() - a.y();
+  }
+}
+
+bool HullTest::inside(const Eigen::Vector2d& uv) const {
+  const std::size_t n = ax_.size();
+  if (n == 0) return false;
+    // inside_hull's test: no edge cross product positive while another is negative or NaN.
+#if defined(__SSE2__)
+  const __m128d x = _mm_set1_pd(uv.x()), y = _mm_set1_pd(uv.y()), zero = _mm_setzero_pd();
+  __m128d pos = zero, neg = zero;
+  constexpr std::size_t kCheckEvery = 8;  // edges between the early exits (a point outside)
+  for (std::size_t k = 0; k < n; k += 2) {
+    const __m128d c =
+        _mm_sub_pd(_mm_mul_pd(_mm_loadu_pd(&ex_[k]), _mm_sub_pd(y, _mm_loadu_pd(&ay_[k]))),
+                   _mm_mul_pd(_mm_loadu_pd(&ey_[k]), _mm_sub_pd(x, _mm_loadu_pd(&ax_[k]))));
+    pos = _mm_or_pd(pos, _mm_cmpgt_pd(c, zero));
+    neg = _mm_or_pd(neg, _mm_cmpnge_pd(c, zero));  // NaN counts as negative
+    if ((k + 2) % kCheckEvery == 0 && _mm_movemask_pd(pos) && _mm_movemask_pd(neg)) return false;
+  }
+  return !(_mm_movemask_pd(pos) && _mm_movemask_pd(neg));
+#else
+  bool pos = false, neg = false;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double c = ex_[k] * (uv.y() - ay_[k]) - ey_[k] * (uv.x() - ax_[k]);
+    pos |= c > 0.0;
+    neg |= !(c >= 0.0);
+    if (pos && neg) return false;
+  }
+  return true;
+#endif
 }
 
 std::vector<Eigen::Vector2d> approximate_hull(const Eigen::Matrix2Xd& q) {

@@ -199,6 +199,21 @@ std::vector<int> local_ransac_inliers(const float* x, const float* y, const floa
 // coordinates).
 bool inside_hull(const std::vector<Eigen::Vector2d>& hull_px, const Eigen::Vector2d& uv);
 
+// inside_hull for many points against one polygon: its edges precomputed once (the same products
+// per edge, so the same answer as inside_hull for every point), tested two edges at a time
+// (SSE2, part of every x86-64; scalar elsewhere). Speed: fill_enclosed_floors tests every floor
+// pixel against its wall's footprint.
+class HullTest {
+ public:
+  explicit HullTest(const std::vector<Eigen::Vector2d>& hull);
+  bool inside(const Eigen::Vector2d& uv) const;
+
+ private:
+  // Per edge k (from vertex k - 1 to vertex k, the closing edge first): its start and its
+  // direction, padded to an even count by repeating the last edge (the same sign again).
+  std::vector<double> ax_, ay_, ex_, ey_;
+};
+
 // The candidates' bounding box plus margin_px on every side, clipped to the image: the window
 // that the split stages (segment_candidates, segment_regions) work in. Crop pixel (x, y), or
 // crop-local index j = y * cw + x, is image pixel full(x, y) / full(j).

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstring>
 #include <iterator>
 #include <limits>
 #include <map>
@@ -757,25 +758,35 @@ std::vector<std::uint8_t> enclosed_floors(const std::vector<std::uint8_t>& candi
 void fill_enclosed_floors(std::vector<int>& labels, const std::vector<std::uint8_t>& floors,
                           const TableGeometry& t, const GroundingOptions& o) {
   const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
-  // The floor pieces are labelled inside the bounding box of the unlabelled floor pixels only
-  // (every use below is per piece, so the pieces' numbering does not matter); none: nothing to do.
-  int u0 = W, v0 = H, u1 = -1, v1 = -1;
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) {
-      const std::size_t i = static_cast<std::size_t>(v * W + u);
-      if (floors[i] && labels[i] < 0)
-        u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = v;
+  // The unlabelled floor pixels, ascending (the image's rows in order): every pass below visits
+  // them only, not their bounding box (speed; the same pixels in the same order). The floor mask
+  // is mostly zeros: eight of its bytes are tested at once.
+  std::vector<std::uint32_t> open_px;
+  const std::size_t n_px = floors.size();
+  for (std::size_t i0 = 0; i0 < n_px; i0 += 8) {
+    if (i0 + 8 <= n_px) {
+      std::uint64_t eight;
+      std::memcpy(&eight, floors.data() + i0, sizeof eight);
+      if (eight == 0) continue;
     }
-  if (u1 < 0) return;
-  const cv::Rect roi(u0, v0, u1 - u0 + 1, v1 - v0 + 1);
-  cv::Mat mask(roi.height, roi.width, CV_8U), comp;
-  for (int v = v0; v <= v1; ++v)
-    for (int u = u0; u <= u1; ++u) {
-      const std::size_t i = static_cast<std::size_t>(v * W + u);
-      mask.at<std::uint8_t>(v - v0, u - u0) = floors[i] && labels[i] < 0 ? 1 : 0;
-    }
+    for (std::size_t i = i0; i < std::min(n_px, i0 + 8); ++i)
+      if (floors[i] && labels[i] < 0) open_px.push_back(static_cast<std::uint32_t>(i));
+  }
+  if (open_px.empty()) return;  // nothing to do
+  // The floor pieces are labelled inside the bounding box of those pixels only (every use below
+  // is per piece, so the pieces' numbering does not matter).
+  int u0 = W, u1 = -1;
+  for (std::uint32_t i : open_px) {
+    const int u = static_cast<int>(i % static_cast<std::uint32_t>(W));
+    u0 = std::min(u0, u), u1 = std::max(u1, u);
+  }
+  const int v0 = static_cast<int>(open_px.front() / static_cast<std::uint32_t>(W)),
+            v1 = static_cast<int>(open_px.back() / static_cast<std::uint32_t>(W));
+  cv::Mat mask = cv::Mat::zeros(v1 - v0 + 1, u1 - u0 + 1, CV_8U), comp;
+  for (std::uint32_t i : open_px)
+    mask.at<std::uint8_t>(static_cast<int>(i / static_cast<std::uint32_t>(W)) - v0,
+                          static_cast<int>(i % static_cast<std::uint32_t>(W)) - u0) = 1;
   const int n = cv::connectedComponents(mask, comp, 4, CV_32S);
-  // Piece of
   // Piece of full-image pixel (u, v) inside the box (0: none).
   auto piece = [&](int u, int v) { return comp.at<int>(v - v0, u - u0); };
   // Per floor piece: how many of its 4-neighbours each label holds. Neighbouring pixels mostly
@@ -784,22 +795,22 @@ void fill_enclosed_floors(std::vector<int>& labels, const std::vector<std::uint8
   std::vector<std::map<int, std::size_t>> border(static_cast<std::size_t>(n));
   int last_l = -1, last_q = -1;
   std::size_t* last_count = nullptr;
-  for (int v = v0; v <= v1; ++v)
-    for (int u = u0; u <= u1; ++u) {
-      const int l = piece(u, v);
-      if (l == 0) continue;
-      for (const auto& [du, dv] :
-           {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
-        if (u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) continue;
-        const int q = labels[static_cast<std::size_t>((v + dv) * W + u + du)];
-        if (q < 0) continue;
-        if (l != last_l || q != last_q) {
-          last_l = l, last_q = q;
-          last_count = &border[static_cast<std::size_t>(l)][q];
-        }
-        ++*last_count;
+  for (std::uint32_t i : open_px) {
+    const int u = static_cast<int>(i % static_cast<std::uint32_t>(W)),
+              v = static_cast<int>(i / static_cast<std::uint32_t>(W));
+    const int l = piece(u, v);
+    for (const auto& [du, dv] :
+         {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+      if (u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) continue;
+      const int q = labels[static_cast<std::size_t>((v + dv) * W + u + du)];
+      if (q < 0) continue;
+      if (l != last_l || q != last_q) {
+        last_l = l, last_q = q;
+        last_count = &border[static_cast<std::size_t>(l)][q];
       }
+      ++*last_count;
     }
+  }
   std::vector<int> joins(static_cast<std::size_t>(n), -1);
   for (int l = 1; l < n; ++l) {
     std::size_t total = 0, best_n = 0;
@@ -834,13 +845,12 @@ void fill_enclosed_floors(std::vector<int>& labels, const std::vector<std::uint8
       foot.col(static_cast<Eigen::Index>(k)) = t.on_table(wall[k]);
     footprint_of[static_cast<std::size_t>(q)].emplace(approximate_hull(foot));
   }
-  for (int v = v0; v <= v1; ++v)
-    for (int u = u0; u <= u1; ++u) {
-      const int l = piece(u, v);
-      const int q = l != 0 ? joins[static_cast<std::size_t>(l)] : -1;
-      const std::uint32_t i = static_cast<std::uint32_t>(v * W + u);
-      if (q >= 0 && footprint_of[static_cast<std::size_t>(q)]->inside(t.on_table(i))) labels[i] = q;
-    }
+  for (std::uint32_t i : open_px) {
+    const int q =
+        joins[static_cast<std::size_t>(piece(static_cast<int>(i % static_cast<std::uint32_t>(W)),
+                                             static_cast<int>(i / static_cast<std::uint32_t>(W))))];
+    if (q >= 0 && footprint_of[static_cast<std::size_t>(q)]->inside(t.on_table(i))) labels[i] = q;
+  }
 }
 
 TableGeometry::TableGeometry(const PointCloud& cloud, const CameraPlane& plane,

@@ -706,8 +706,14 @@ std::vector<std::uint8_t> enclosed_floors(const std::vector<std::uint8_t>& candi
   const int W = cloud.width_px, H = cloud.height_px;
   const std::vector<std::uint8_t> outside = outside_of(candidate, W, H, o.link_radius_px);
   std::vector<std::uint8_t> enclosed_px(static_cast<std::size_t>(W) * H, 0);
-  for (std::size_t k = 0; k < enclosed_px.size(); ++k)
-    enclosed_px[k] = (candidate[k] | outside[k]) == 0 ? 1 : 0;  // neither (branch-free)
+  {
+    // Neither (branch-free; through raw pointers, which the compiler vectorizes).
+    const std::uint8_t* __restrict cand = candidate.data();
+    const std::uint8_t* __restrict out = outside.data();
+    std::uint8_t* __restrict enc = enclosed_px.data();
+    for (std::size_t k = 0; k < enclosed_px.size(); ++k)
+      enc[k] = static_cast<std::uint8_t>((cand[k] | out[k]) == 0);
+  }
   std::vector<std::uint8_t> out(static_cast<std::size_t>(W) * H, 0);
   // Labelled inside the enclosed pixels' bounding box only (every use is per component, so the
   // numbering does not matter).
@@ -1750,12 +1756,13 @@ void join_hollow_insides(std::vector<PixelCluster>& clusters, const TableGeometr
     for (std::uint32_t px : clusters[a].pixels) {
       const int u = static_cast<int>(px % static_cast<std::uint32_t>(W)),
                 v = static_cast<int>(px / static_cast<std::uint32_t>(W));
-      for (const auto& [du, dv] : {std::pair{1, 0}, std::pair{0, 1}}) {
-        if (u + du >= W || v + dv >= H) continue;
-        const int b = owner[static_cast<std::size_t>((v + dv) * W + u + du)];
+      auto neighbour = [&](std::size_t q) {
+        const int b = owner[q];
         if (b >= 0 && b != static_cast<int>(a))
           touching.emplace(std::min(static_cast<int>(a), b), std::max(static_cast<int>(a), b));
-      }
+      };
+      if (u + 1 < W) neighbour(px + 1u);  // right, then below
+      if (v + 1 < H) neighbour(px + static_cast<std::size_t>(W));
     }
   std::set<std::pair<int, int>> apart;  // touching pairs tested and not joined
   for (;;) {  // a hollow object in three pieces (a floor cut off) joins in two steps
@@ -2068,21 +2075,25 @@ void join_attached_parts(std::vector<PixelCluster>& clusters, const TableGeometr
     for (std::uint32_t px : clusters[static_cast<std::size_t>(a)].pixels) {
       const int u = static_cast<int>(px % static_cast<std::uint32_t>(W)),
                 v = static_cast<int>(px / static_cast<std::uint32_t>(W));
-      for (const auto& [du, dv] :
-           {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
-        if (u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) {
+      // The 4-neighbour at image index q (in_image false: off the image, an outline pair).
+      auto neighbour = [&](bool in_image, std::size_t q) {
+        if (!in_image) {
           ++outline[static_cast<std::size_t>(a)];
-          continue;
+          return;
         }
-        const std::size_t q = static_cast<std::size_t>((v + dv) * W + u + du);
         const int b = owner[q];
-        if (b == a) continue;
+        if (b == a) return;
         ++outline[static_cast<std::size_t>(a)];
-        if (b < a) continue;  // counted from the lower index, once per pair
+        if (b < a) return;  // counted from the lower index, once per pair
         auto& ct = contact[{a, b}];
         ++ct.first;
         if (!depth_step(t.cloud_cam.points(2, px), t.cloud_cam.points(2, q), o)) ++ct.second;
-      }
+      };
+      // Right, left, below, above (one bounds test each; speed).
+      neighbour(u + 1 < W, px + 1u);
+      neighbour(u > 0, px - 1u);
+      neighbour(v + 1 < H, px + static_cast<std::uint32_t>(W));
+      neighbour(v > 0, px - static_cast<std::uint32_t>(W));
     }
   // Per cluster: the clusters it touches in 3-D with their step-free pairs.
   std::vector<std::vector<std::pair<int, int>>> touching(clusters.size());

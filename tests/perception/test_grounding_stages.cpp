@@ -3048,6 +3048,108 @@ std::pair<Eigen::Vector3d, double> floor_turned(double theta_rad, double dd_m) {
 
 }  // namespace
 
+namespace {
+// The largest 8-connected set of a mask's pixels, by breadth-first search (defined below).
+std::vector<std::uint8_t> largest_component(const std::vector<std::uint8_t>& mask, int w, int h);
+}  // namespace
+
+// refit_rounds follows a round's few changed pixels instead of labelling the mask again
+// (follow_flips): its region must be the largest component of every mask, against a search
+// written out here, in the cases it follows (a pixel leaving or joining the region, a peninsula
+// cut off and joined again, a second blob joined over a bridge, the region cut in two with the
+// smaller half within the flood bound) and those it must hand back to the labelling (cut in two
+// large halves, a block beyond the flood bound, the region shrunk below another component); then
+// random flips along a noisy disc's edge.
+TEST(GroundingStages, FollowedRegionIsTheLargestComponent) {
+  constexpr int Ws = 160, Hs = 90;
+  auto at = [](std::vector<std::uint8_t>& m, int x, int y) -> std::uint8_t& {
+    return m[static_cast<std::size_t>(y * Ws + x)];
+  };
+  std::vector<std::vector<std::uint8_t>> masks;
+  std::vector<std::uint8_t> m(static_cast<std::size_t>(Ws * Hs), 0);
+  for (int y = 5; y <= 65; ++y)
+    for (int x = 5; x <= 84; ++x) at(m, x, y) = 1;  // the region: 80 x 61
+  for (int y = 5; y <= 14; ++y)
+    for (int x = 100; x <= 109; ++x) at(m, x, y) = 1;  // a blob of 100
+  for (int x = 85; x <= 90; ++x) at(m, x, 40) = 1;     // a peninsula: 6 + 9 pixels
+  for (int y = 39; y <= 41; ++y)
+    for (int x = 91; x <= 93; ++x) at(m, x, y) = 1;
+  at(m, 150, 80) = 1;  // a speck
+  masks.push_back(m);
+  // 1: the peninsula cut off, a pixel joining the region's edge, an interior pixel leaving, a
+  // new speck, the old speck leaving.
+  at(m, 85, 40) = 0, at(m, 4, 20) = 1, at(m, 30, 30) = 0, at(m, 130, 70) = 1, at(m, 150, 80) = 0;
+  masks.push_back(m);
+  // 2: the peninsula joined again, the blob joined over a bridge at row 8.
+  at(m, 85, 40) = 1;
+  for (int x = 85; x <= 99; ++x) at(m, x, 8) = 1;
+  masks.push_back(m);
+  // 3: column 20 removed: the left part (15 x 61 + 1) is cut off within the flood bound.
+  for (int y = 5; y <= 65; ++y) at(m, 20, y) = 0;
+  masks.push_back(m);
+  // 4: column 52 removed: two parts of 31 and 32 columns, both beyond the flood bound.
+  for (int y = 5; y <= 65; ++y) at(m, 52, y) = 0;
+  masks.push_back(m);
+  // 5: a block of 3199 pixels appears (beyond the flood bound), 6: the region (it) grows.
+  for (int y = 70; y <= 89; ++y)
+    for (int x = 0; x <= 159; ++x) at(m, x, y) = y == 70 && x == 60 ? 0 : 1;
+  masks.push_back(m);
+  at(m, 60, 70) = 1;
+  masks.push_back(m);
+  // 7: the region (the block) shrinks to its last row, 160 pixels, smaller than the parts cut
+  // off before (the area test hands it to the labelling); the blob grows by 40.
+  for (int y = 15; y <= 18; ++y)
+    for (int x = 100; x <= 109; ++x) at(m, x, y) = 1;
+  for (int y = 70; y <= 88; ++y)
+    for (int x = 0; x <= 159; ++x) at(m, x, y) = 0;
+  masks.push_back(m);
+  const std::vector<bool> must_follow = {false, true, true, true, false, false, true, false};
+  const std::vector<pd::FollowedRegion> got = pd::followed_regions(Ws, Hs, masks);
+  ASSERT_EQ(got.size(), masks.size());
+  for (std::size_t k = 0; k < masks.size(); ++k) {
+    SCOPED_TRACE("mask " + std::to_string(k));
+    EXPECT_EQ(got[k].region, largest_component(masks[k], Ws, Hs));
+    EXPECT_EQ(got[k].followed, must_follow[k]);
+  }
+  // The cases differ: the peninsula's 15 pixels leave and join, the blob and bridge join, the
+  // left part leaves.
+  auto count = [](const std::vector<std::uint8_t>& r) {
+    return std::count(r.begin(), r.end(), std::uint8_t{1});
+  };
+  EXPECT_EQ(count(got[0].region), 80 * 61 + 15);
+  EXPECT_EQ(count(got[1].region), 80 * 61 + 1 - 1);
+  EXPECT_EQ(count(got[2].region), 80 * 61 + 15 + 15 + 100);
+  EXPECT_EQ(count(got[3].region), 80 * 61 + 15 + 15 + 100 - 16 * 61 - 1);
+
+  // Random flips along the edge of a disc with specks around it, 40 rounds.
+  tasc::Rng rng(7);
+  std::vector<std::uint8_t> d(static_cast<std::size_t>(Ws * Hs), 0);
+  auto edge = [](int x, int y) { return std::hypot(x - 80.0, y - 45.0) - 35.0; };
+  for (int y = 0; y < Hs; ++y)
+    for (int x = 0; x < Ws; ++x) {
+      const double e = edge(x, y);
+      d[static_cast<std::size_t>(y * Ws + x)] =
+          e < 0.0 || (e < 4.0 && rng.uniform_int(0, 2) == 0) ? 1 : 0;
+    }
+  std::vector<std::vector<std::uint8_t>> rounds = {d};
+  for (int r = 0; r < 40; ++r) {
+    for (int f = 0; f < 30; ++f) {
+      const int x = static_cast<int>(rng.uniform_int(40, 120)),
+                y = static_cast<int>(rng.uniform_int(5, 85));
+      if (std::abs(edge(x, y)) < 4.0) d[static_cast<std::size_t>(y * Ws + x)] ^= 1;
+    }
+    rounds.push_back(d);
+  }
+  const std::vector<pd::FollowedRegion> flips = pd::followed_regions(Ws, Hs, rounds);
+  int followed = 0;
+  for (std::size_t k = 0; k < rounds.size(); ++k) {
+    SCOPED_TRACE("round " + std::to_string(k));
+    EXPECT_EQ(flips[k].region, largest_component(rounds[k], Ws, Hs));
+    followed += flips[k].followed ? 1 : 0;
+  }
+  EXPECT_GT(followed, 20);  // the test means something: most rounds are followed
+}
+
 // RefitMasks' band pass (only the pixels within a margin of the threshold re-tested while the
 // plane has moved by less than that margin at every cloud point) gives the masks a full
 // classification gives, against a per-pixel |n . p + d| <= threshold written out here: planes

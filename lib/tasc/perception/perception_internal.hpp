@@ -171,6 +171,18 @@ struct RefitMask {
 std::vector<RefitMask> refit_masks(const PointCloud& cloud_cam, int step, double threshold_m,
                                    const std::vector<std::pair<Eigen::Vector3d, double>>& planes);
 
+// For tests: the region refit_rounds takes from each of `masks` (Hs x Ws, row-major, 1 =
+// inlier) in order: the first labelled (its largest 8-connected component,
+// cv::connectedComponents), each next one followed from the last one's region through the pixels
+// that changed (follow_flips, table_plane.cpp) where it can, else labelled. followed: whether it
+// was followed.
+struct FollowedRegion {
+  std::vector<std::uint8_t> region;
+  bool followed = false;
+};
+std::vector<FollowedRegion> followed_regions(int Ws, int Hs,
+                                             const std::vector<std::vector<std::uint8_t>>& masks);
+
 // RANSAC's inner loop (table_plane.cpp): the number of the n points (x, y, z arrays) whose
 // distance |plane . (p, 1)| is below threshold_m, bit-identical to PCL 1.13's
 // SampleConsensusModelPlane::countWithinDistance, which pcl_plane_inlier_count calls (for tests).

@@ -22,6 +22,7 @@
 
 #include <spdlog/spdlog.h>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -429,9 +430,10 @@ void region_hull(CameraPlane& plane, int Ws, int step, int W, int H, int y0, int
 // inlier) and the mask's bounding box `box` on it (x_min, y_min, x_max, y_max; x_max < 0: no
 // inlier): its largest 8-connected region (table_px), its image hull and the hull rasterised at
 // full resolution (W x H image), as plane_regions describes. Without `with_hull` hull_px and
-// hull_mask stay empty (region_hull adds them).
+// hull_mask stay empty (region_hull adds them). `runner_up_px`, when given, receives the largest
+// area among the mask's other components (0: none).
 void region_of_mask(const cv::Mat& mask, const cv::Vec4i& box, int step, int W, int H,
-                    bool with_hull, CameraPlane& plane) {
+                    bool with_hull, CameraPlane& plane, int* runner_up_px = nullptr) {
   const int Ws = mask.cols, Hs = mask.rows;
   // Connected components of the mask's bounding box only (profile: the full-image labelling of
   // every candidate was a sixth of a capture's grounding). Its origin is rounded down to even
@@ -458,6 +460,11 @@ void region_of_mask(const cv::Mat& mask, const cv::Vec4i& box, int step, int W, 
       best_area = a;
       best = l;
     }
+  }
+  if (runner_up_px != nullptr) {
+    *runner_up_px = 0;
+    for (int l = 1; l < n_labels; ++l)
+      if (l != best) *runner_up_px = std::max(*runner_up_px, area[static_cast<std::size_t>(l)]);
   }
   plane.table_px.assign(static_cast<std::size_t>(Ws) * Hs, 0);
   if (best < 0) {
@@ -760,6 +767,9 @@ class RefitMasks {
         full_pass_done_ &&
         (n - n_ref_).norm() * max_norm_ + std::abs(d - d_ref_) + kRoundingM < kRefitBandM;
     last_was_band_ = near;
+    flips_.clear();
+    flips_known_ = classified_;
+    classified_ = true;
     if (near)
       band_pass(n, d);
     else
@@ -771,9 +781,14 @@ class RefitMasks {
   }
   // Whether the last classify re-tested only the band (for tests: refit_masks).
   bool last_was_band() const { return last_was_band_; }
+  // The grid pixels (y Ws + x, ascending) whose side the last classify changed from the one
+  // before it; nullptr after the first classify or when more than kMaxTrackedFlips changed.
+  const std::vector<int>* flips() const { return flips_known_ ? &flips_ : nullptr; }
 
  private:
   static constexpr double kRoundingM = 1e-9;  // far above the residuals' rounding (~1e-15 m)
+  // flips() lists at most this many (a round changes 0 to ~80 of the band: session 13).
+  static constexpr std::size_t kMaxTrackedFlips = 4096;
   const double* point(int x, int y) const {
     return cloud_.points.data() + 3 * (static_cast<std::ptrdiff_t>(y) * step_ * cloud_.width_px +
                                        static_cast<std::ptrdiff_t>(x) * step_);
@@ -790,7 +805,9 @@ class RefitMasks {
       for (int x = 0; x < Ws_; ++x) {
         const double* p = point(x, y);
         double distance;
-        m[x] = inlier(n, d, p, distance) ? 1 : 0;
+        const std::uint8_t side = inlier(n, d, p, distance) ? 1 : 0;
+        if (side != m[x]) note_flip(y * Ws_ + x);
+        m[x] = side;
         if (std::abs(distance - threshold_) <= kRefitBandM) band_.push_back(y * Ws_ + x);
         const double norm2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
         if (norm2 > max_norm2 && std::isfinite(norm2)) max_norm2 = norm2;
@@ -805,7 +822,18 @@ class RefitMasks {
     std::uint8_t* m = last_.ptr<std::uint8_t>(0);
     for (int g : band_) {
       double distance;
-      m[g] = inlier(n, d, point(g % Ws_, g / Ws_), distance) ? 1 : 0;
+      const std::uint8_t side = inlier(n, d, point(g % Ws_, g / Ws_), distance) ? 1 : 0;
+      if (side != m[g]) note_flip(g);
+      m[g] = side;
+    }
+  }
+  void note_flip(int g) {
+    if (!flips_known_) return;
+    if (flips_.size() < kMaxTrackedFlips) {
+      flips_.push_back(g);
+    } else {
+      flips_known_ = false;
+      flips_.clear();
     }
   }
 
@@ -819,7 +847,185 @@ class RefitMasks {
   double d_ref_ = 0.0, max_norm_ = 0.0;
   bool full_pass_done_ = false;
   bool last_was_band_ = false;
+  bool classified_ = false;   // last_ holds a mask
+  std::vector<int> flips_;    // flips()
+  bool flips_known_ = false;  // flips_ lists every change of the last classify
 };
+
+// The 8 neighbours of a grid pixel, clockwise from the top left (bit k of a neighbourhood mask).
+constexpr int kRingDx[8] = {-1, 0, 1, 1, 1, 0, -1, -1}, kRingDy[8] = {-1, -1, -1, 0, 1, 1, 1, 0};
+
+// A component of a mask a flip cuts off or joins is followed by a flood fill of at most this
+// many grid pixels (the specks a band flip touches; a larger one is labelled: follow_flips).
+constexpr std::size_t kMaxFollowedPx = 1024;
+
+// follow_flips' state: the mask (Ws x Hs, 1 = inlier) and its largest component `region`.
+struct FollowedMask {
+  std::uint8_t* m;
+  std::uint8_t* region;
+  int Ws, Hs;
+  std::vector<std::uint8_t>& seen;  // Ws x Hs, 0 outside a flood (reset after each)
+  std::vector<int>& pixels;         // the last flood's pixels
+  // The set neighbours of grid pixel g (bits), and those in the region.
+  void neighbours(int g, unsigned& set, unsigned& in_region) const {
+    const int x = g % Ws, y = g / Ws;
+    set = in_region = 0;
+    for (int k = 0; k < 8; ++k) {
+      const int nx = x + kRingDx[k], ny = y + kRingDy[k];
+      if (nx < 0 || ny < 0 || nx >= Ws || ny >= Hs) continue;
+      const int q = ny * Ws + nx;
+      if (m[q]) set |= 1u << k;
+      if (region[q]) in_region |= 1u << k;
+    }
+  }
+  int neighbour(int g, int k) const { return g + kRingDy[k] * Ws + kRingDx[k]; }
+  // Flood fill (8-connected) from `seed` over the pixels with m set and region == in_region,
+  // marking them `mark` in seen; stops at a pixel marked otherwise (returns that mark) or beyond
+  // kMaxFollowedPx pixels (returns 255); 0 when the component is complete (pixels).
+  std::uint8_t flood(int seed, bool in_region, std::uint8_t mark) {
+    pixels.clear();
+    if (seen[static_cast<std::size_t>(seed)]) return seen[static_cast<std::size_t>(seed)];
+    seen[static_cast<std::size_t>(seed)] = mark;
+    pixels.push_back(seed);
+    for (std::size_t next = 0; next < pixels.size(); ++next) {
+      const int g = pixels[next], x = g % Ws, y = g / Ws;
+      for (int k = 0; k < 8; ++k) {
+        const int nx = x + kRingDx[k], ny = y + kRingDy[k];
+        if (nx < 0 || ny < 0 || nx >= Ws || ny >= Hs) continue;
+        const int q = ny * Ws + nx;
+        if (!m[q] || (region[q] != 0) != in_region) continue;
+        const std::uint8_t s = seen[static_cast<std::size_t>(q)];
+        if (s == mark) continue;
+        if (s != 0) return s;
+        if (pixels.size() == kMaxFollowedPx) return 255;
+        seen[static_cast<std::size_t>(q)] = mark;
+        pixels.push_back(q);
+      }
+    }
+    return 0;
+  }
+};
+
+// The set bits of an 8-neighbourhood (kRingDx, kRingDy; not none) 8-connected among themselves
+// to its lowest one.
+unsigned ring_group(unsigned bits) {
+  unsigned reached = bits & (~bits + 1);  // the lowest set bit, then its neighbours while new
+  for (unsigned last = 0; last != reached;) {
+    last = reached;
+    for (int k = 0; k < 8; ++k)
+      for (int j = 0; j < 8; ++j)
+        if ((reached >> k & 1u) && (bits >> j & 1u) && std::abs(kRingDx[k] - kRingDx[j]) <= 1 &&
+            std::abs(kRingDy[k] - kRingDy[j]) <= 1)
+          reached |= 1u << j;
+  }
+  return reached;
+}
+// Whether the set bits of an 8-neighbourhood are one 8-connected set among themselves (false for
+// none).
+bool ring_connected(unsigned bits) {
+  static const std::array<bool, 256> table = [] {
+    std::array<bool, 256> t{};
+    for (unsigned b = 1; b < 256; ++b) t[b] = ring_group(b) == b;
+    return t;
+  }();
+  return table[bits & 0xffu];
+}
+
+// refit_rounds' next region when a round's inlier mask differs from the last one (`mask`, Ws x
+// Hs, whose largest 8-connected component is `region`, `area` grid pixels; no other component
+// larger than `runner_up`) in the grid pixels `flips`: the flips followed one by one instead of
+// labelling the mask again (a round changes 0 to ~80 pixels of the band; labelling them was a
+// third of a round: session 13). Each flip is one of
+//  - a region pixel leaving: when its region neighbours are 8-connected among themselves every
+//    path through it goes around it (the region stays one component); otherwise each group of
+//    them is flood-filled in the region: the groups that end within kMaxFollowedPx are cut off
+//    (other components), at most one may not end (the region),
+//  - a pixel of another component leaving (that component shrinks or splits),
+//  - a pixel joining: the other components it touches (flood-filled, each within
+//    kMaxFollowedPx) join it, and all of them the region when it touches the region,
+// and the region must stay larger than every other component (strictly: the largest without a
+// tie, so the labels' numbering that breaks ties does not matter). Otherwise returns false and
+// the caller labels the mask (mask, region, area and runner_up are then partly updated).
+// `mask` becomes the new mask (each flip's neighbours are taken as they stand before it);
+// `changed`: whether the region changed.
+bool follow_flips(cv::Mat& mask, const std::vector<int>& flips, std::vector<std::uint8_t>& region,
+                  int& area, int& runner_up, bool& changed) {
+  std::vector<std::uint8_t> seen(region.size(), 0);
+  std::vector<int> pixels, cut;
+  FollowedMask f{mask.ptr<std::uint8_t>(0), region.data(), mask.cols, mask.rows, seen, pixels};
+  auto unsee = [&seen](const std::vector<int>& px) {
+    for (int q : px) seen[static_cast<std::size_t>(q)] = 0;
+  };
+  changed = false;
+  for (int g : flips) {
+    unsigned set = 0, in_region = 0;
+    f.neighbours(g, set, in_region);
+    const std::size_t gi = static_cast<std::size_t>(g);
+    if (f.m[g] && !region[gi]) {  // another component's pixel leaving
+      f.m[g] = 0;
+      continue;
+    }
+    if (f.m[g]) {  // a region pixel leaving
+      f.m[g] = 0;
+      region[gi] = 0;
+      --area;
+      changed = true;
+      if (ring_connected(in_region)) continue;
+      if (in_region == 0) return false;  // the region was this pixel
+      // Each group of region neighbours flood-filled (mark: its number); complete ones are cut off.
+      bool open = false;  // a group that did not end (the region, as far as it is followed)
+      std::vector<int> touched;
+      std::uint8_t mark = 0;
+      for (unsigned rest = in_region; rest != 0;) {
+        const unsigned group = ring_group(rest);
+        rest &= ~group;
+        int k = 0;
+        while (!(group >> k & 1u)) ++k;
+        const std::uint8_t end = f.flood(f.neighbour(g, k), true, ++mark);
+        touched.insert(touched.end(), pixels.begin(), pixels.end());
+        if (end == 0) {
+          cut.assign(pixels.begin(), pixels.end());
+          for (int q : cut) region[static_cast<std::size_t>(q)] = 0;
+          area -= static_cast<int>(cut.size());
+          runner_up = std::max(runner_up, static_cast<int>(cut.size()));
+        } else if (end == 255) {
+          if (open) {
+            unsee(touched);
+            return false;  // two groups that may be two large parts
+          }
+          open = true;
+        }  // else it reached an open group's pixels: the same part
+      }
+      unsee(touched);
+      if (!open) return false;
+      continue;
+    }
+    // joining: the other components among its neighbours flood-filled (one mark).
+    int joined = 1;
+    std::vector<int> touched;
+    for (int k = 0; k < 8; ++k) {
+      if (!(set >> k & 1u) || (in_region >> k & 1u)) continue;
+      const std::uint8_t end = f.flood(f.neighbour(g, k), false, 1);
+      touched.insert(touched.end(), pixels.begin(), pixels.end());
+      if (end == 255) {
+        unsee(touched);
+        return false;
+      }
+      joined += static_cast<int>(pixels.size());
+    }
+    unsee(touched);
+    f.m[g] = 1;
+    if (in_region != 0) {
+      region[gi] = 1;
+      for (int q : touched) region[static_cast<std::size_t>(q)] = 1;
+      area += joined;
+      changed = true;
+    } else {
+      runner_up = std::max(runner_up, joined);
+    }
+  }
+  return area > runner_up;
+}
 
 // refit_to_region's rounds on the grid of every step-th pixel (plane.table_px on that grid; step
 // 1: full resolution): the least-squares plane of the region's points, then that plane's largest
@@ -827,7 +1033,8 @@ class RefitMasks {
 // region's least-squares plane, the region is its plane's) or kMaxPlaneRefits rounds. With
 // `from_plane` plane's region is first computed from its n_cam, d (plane_regions' region). A
 // round whose inlier mask repeats the last one has the same region (its components are not
-// labelled again). Returns whether a round replaced the plane.
+// labelled again); one that changes a few pixels of it follows them (follow_flips). Returns
+// whether a round replaced the plane.
 bool refit_rounds(const PointCloud& cloud_cam, CameraPlane& plane, int step,
                   const GroundingOptions& o, bool from_plane) {
   const int W = cloud_cam.width_px, H = cloud_cam.height_px;
@@ -835,9 +1042,11 @@ bool refit_rounds(const PointCloud& cloud_cam, CameraPlane& plane, int step,
   RefitMasks masks(cloud_cam, step, o.plane_distance_m);
   cv::Mat mask;  // the mask whose largest region plane.table_px is, when known
   cv::Mat next_mask(Hs, Ws, CV_8U);
+  int runner_up = 0;  // with `mask`: the largest area of its components other than the region
   if (from_plane) {
     mask.create(Hs, Ws, CV_8U);
-    region_of_mask(mask, masks.classify(plane.n_cam, plane.d, mask), step, W, H, false, plane);
+    region_of_mask(mask, masks.classify(plane.n_cam, plane.d, mask), step, W, H, false, plane,
+                   &runner_up);
   }
   bool refitted = false;
   int round = 0;
@@ -850,7 +1059,11 @@ bool refit_rounds(const PointCloud& cloud_cam, CameraPlane& plane, int step,
     if (!normal.allFinite() || !std::isfinite(d) || d <= 0.0) break;
     const cv::Vec4i box = masks.classify(normal, d, next_mask);
     refitted = true;
-    if (!mask.empty() && std::equal(next_mask.datastart, next_mask.dataend, mask.datastart)) {
+    // (With `mask`, flips are next_mask's changes from it: the last classify's mask.)
+    const std::vector<int>* flips = mask.empty() ? nullptr : masks.flips();
+    if (!mask.empty() &&
+        (flips != nullptr ? flips->empty()
+                          : std::equal(next_mask.datastart, next_mask.dataend, mask.datastart))) {
       plane.n_cam = normal;  // the same mask: the same region
       plane.d = d;
       break;
@@ -858,8 +1071,22 @@ bool refit_rounds(const PointCloud& cloud_cam, CameraPlane& plane, int step,
     CameraPlane next;
     next.n_cam = normal;
     next.d = d;
-    region_of_mask(next_mask, box, step, W, H, false, next);
-    const bool same_region = next.table_px == plane.table_px;
+    bool same_region = false, followed = false;
+    if (flips != nullptr) {
+      next.table_px = plane.table_px;
+      const std::size_t per_px = static_cast<std::size_t>(step) * static_cast<std::size_t>(step);
+      int area = static_cast<int>(plane.inliers / per_px);
+      bool changed = false;
+      followed = follow_flips(mask, *flips, next.table_px, area, runner_up, changed);
+      if (followed) {
+        next.inliers = static_cast<std::size_t>(area) * per_px;
+        same_region = !changed;
+      }
+    }
+    if (!followed) {
+      region_of_mask(next_mask, box, step, W, H, false, next, &runner_up);
+      same_region = next.table_px == plane.table_px;
+    }
     next.candidates = std::move(plane.candidates);
     plane = std::move(next);
     if (same_region) break;
@@ -905,6 +1132,40 @@ std::vector<RefitMask> refit_masks(const PointCloud& cloud_cam, int step, double
     r.mask.assign(mask.datastart, mask.dataend);
     r.box = {box[0], box[1], box[2], box[3]};
     r.band_pass = masks.last_was_band();
+  }
+  return out;
+}
+
+std::vector<FollowedRegion> followed_regions(int Ws, int Hs,
+                                             const std::vector<std::vector<std::uint8_t>>& masks) {
+  std::vector<FollowedRegion> out;
+  cv::Mat last;
+  CameraPlane plane;
+  int runner_up = 0;
+  for (const std::vector<std::uint8_t>& m : masks) {
+    cv::Mat next = cv::Mat(Hs, Ws, CV_8U, const_cast<std::uint8_t*>(m.data())).clone();
+    FollowedRegion& r = out.emplace_back();
+    if (!last.empty()) {
+      std::vector<int> flips;
+      for (int g = 0; g < Ws * Hs; ++g)
+        if (last.data[g] != next.data[g]) flips.push_back(g);
+      std::vector<std::uint8_t> region = plane.table_px;
+      int area = static_cast<int>(plane.inliers);
+      bool changed = false;
+      r.followed = follow_flips(last, flips, region, area, runner_up, changed);
+      if (r.followed) {
+        plane.table_px = std::move(region);
+        plane.inliers = static_cast<std::size_t>(area);
+      }
+    }
+    if (!r.followed) {
+      cv::Vec4i box(Ws, Hs, -1, -1);
+      for (int y = 0; y < Hs; ++y) grow_box_by_row(next.ptr<std::uint8_t>(y), Ws, y, box);
+      plane = CameraPlane{};
+      region_of_mask(next, box, 1, Ws, Hs, false, plane, &runner_up);
+    }
+    r.region = plane.table_px;
+    last = next;
   }
   return out;
 }

@@ -798,6 +798,7 @@ class RefitMasks {
     return distance <= threshold_;
   }
   void full_pass(const Eigen::Vector3d& n, double d) {
+    if (flips_known_) last_.copyTo(before_);  // the flips from a word-by-word comparison after
     band_.clear();
     double max_norm2 = 0.0;
     for (int y = 0; y < Hs_; ++y) {
@@ -805,9 +806,7 @@ class RefitMasks {
       for (int x = 0; x < Ws_; ++x) {
         const double* p = point(x, y);
         double distance;
-        const std::uint8_t side = inlier(n, d, p, distance) ? 1 : 0;
-        if (side != m[x]) note_flip(y * Ws_ + x);
-        m[x] = side;
+        m[x] = inlier(n, d, p, distance) ? 1 : 0;
         if (std::abs(distance - threshold_) <= kRefitBandM) band_.push_back(y * Ws_ + x);
         const double norm2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
         if (norm2 > max_norm2 && std::isfinite(norm2)) max_norm2 = norm2;
@@ -817,6 +816,24 @@ class RefitMasks {
     n_ref_ = n;
     d_ref_ = d;
     full_pass_done_ = true;
+    if (flips_known_) note_flips(before_, last_);
+  }
+  // The pixels where masks a and b (continuous, of one size) differ, 8 bytes at a time
+  // (speed: a per-pixel test in the full pass cost 6 % of it).
+  void note_flips(const cv::Mat& a, const cv::Mat& b) {
+    const std::size_t n = a.total();
+    const std::uint8_t *pa = a.ptr<std::uint8_t>(0), *pb = b.ptr<std::uint8_t>(0);
+    std::size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+      std::uint64_t wa, wb;
+      std::memcpy(&wa, pa + i, sizeof wa);
+      std::memcpy(&wb, pb + i, sizeof wb);
+      if (wa == wb) continue;
+      for (std::size_t k = i; k < i + 8; ++k)
+        if (pa[k] != pb[k]) note_flip(static_cast<int>(k));
+    }
+    for (; i < n; ++i)
+      if (pa[i] != pb[i]) note_flip(static_cast<int>(i));
   }
   void band_pass(const Eigen::Vector3d& n, double d) {
     std::uint8_t* m = last_.ptr<std::uint8_t>(0);
@@ -842,6 +859,7 @@ class RefitMasks {
   double threshold_;
   int Ws_ = 0, Hs_ = 0;
   cv::Mat last_;           // the last mask
+  cv::Mat before_;         // the mask before a full pass (note_flips)
   std::vector<int> band_;  // grid pixels within kRefitBandM of the threshold at the full pass
   Eigen::Vector3d n_ref_ = Eigen::Vector3d::Zero();
   double d_ref_ = 0.0, max_norm_ = 0.0;

@@ -965,10 +965,9 @@ bool ring_connected(unsigned bits) {
 // tie, so the labels' numbering that breaks ties does not matter). Otherwise returns false and
 // the caller labels the mask (mask, region, area and runner_up are then partly updated).
 // `mask` becomes the new mask (each flip's neighbours are taken as they stand before it);
-// `changed`: whether the region changed.
+// `changed`: whether the region changed. `seen`: a buffer (the region's size, all 0; left so).
 bool follow_flips(cv::Mat& mask, const std::vector<int>& flips, std::vector<std::uint8_t>& region,
-                  int& area, int& runner_up, bool& changed) {
-  std::vector<std::uint8_t> seen(region.size(), 0);
+                  int& area, int& runner_up, bool& changed, std::vector<std::uint8_t>& seen) {
   std::vector<int> pixels, cut;
   FollowedMask f{mask.ptr<std::uint8_t>(0), region.data(), mask.cols, mask.rows, seen, pixels};
   auto unsee = [&seen](const std::vector<int>& px) {
@@ -1061,6 +1060,7 @@ bool refit_rounds(const PointCloud& cloud_cam, CameraPlane& plane, int step,
   cv::Mat mask;  // the mask whose largest region plane.table_px is, when known
   cv::Mat next_mask(Hs, Ws, CV_8U);
   int runner_up = 0;  // with `mask`: the largest area of its components other than the region
+  std::vector<std::uint8_t> seen;  // follow_flips' buffer
   if (from_plane) {
     mask.create(Hs, Ws, CV_8U);
     region_of_mask(mask, masks.classify(plane.n_cam, plane.d, mask), step, W, H, false, plane,
@@ -1095,7 +1095,8 @@ bool refit_rounds(const PointCloud& cloud_cam, CameraPlane& plane, int step,
       const std::size_t per_px = static_cast<std::size_t>(step) * static_cast<std::size_t>(step);
       int area = static_cast<int>(plane.inliers / per_px);
       bool changed = false;
-      followed = follow_flips(mask, *flips, next.table_px, area, runner_up, changed);
+      if (seen.empty()) seen.assign(static_cast<std::size_t>(Ws) * Hs, 0);
+      followed = follow_flips(mask, *flips, next.table_px, area, runner_up, changed, seen);
       if (followed) {
         next.inliers = static_cast<std::size_t>(area) * per_px;
         same_region = !changed;
@@ -1170,7 +1171,8 @@ std::vector<FollowedRegion> followed_regions(int Ws, int Hs,
       std::vector<std::uint8_t> region = plane.table_px;
       int area = static_cast<int>(plane.inliers);
       bool changed = false;
-      r.followed = follow_flips(last, flips, region, area, runner_up, changed);
+      std::vector<std::uint8_t> seen(region.size(), 0);
+      r.followed = follow_flips(last, flips, region, area, runner_up, changed, seen);
       if (r.followed) {
         plane.table_px = std::move(region);
         plane.inliers = static_cast<std::size_t>(area);

@@ -247,12 +247,6 @@ struct Changed {
 };
 const std::vector<Changed>& changed_answers() {
   static const std::vector<Changed> changed = {
-      // The sensor's disparity noise again over its own (about 1.4x), quantised: table_d's small
-      // container's node, 0.388 m long on the capture (its lid's far edge smeared into the table
-      // behind it: mixed depths 1-5 cm high), reaches 0.406 m. (table_e's robot tin, joined to the
-      // small container + eraser by merge_pieces' broken-piece rule until session 11, stands on
-      // the container's lid level: stands_on_level_of keeps it apart.)
-      {"table_d", "depth-noise", {}, {}, {}, 0, 0.42},
       // At 1280x960 the robot tin joins the small container's node, which holds the eraser (one
       // segment in every frame, the capture's too), in one segment before any merge (one LCCP
       // edge convex by 1.1 deg). Under depth noise and at 320x240 merge_pieces took the tin too
@@ -260,6 +254,9 @@ const std::vector<Changed>& changed_answers() {
       // lid level, one of the cluster's two (stands_on_level_of; docs/perception.md, "Frames we
       // do not have", session 11). A stacked pair may be missed; the tin and the eraser are not.
       {"table_e", "double-1280x960", {}, {{"robot tin", "eraser"}}, {}, 0},
+      // Held since session 13: table_d depth-noise (the small container's node was 0.406 m long:
+      // its lid's far edge mixed with the table's depth behind it, a thin tail of points on the
+      // rays; pca_frame's in-plane extents drop sparse end slices, dense_extent: 0.350 m).
       // Held since session 11 (segment_regions' Canny: thresholds follow the crop's exposure
       // level, and a coarser camera's crop is upsampled to the reference scale first): table_e
       // gain-1.2 (the toy block apart from the long container) and table_b half-320x240 (the

@@ -499,3 +499,31 @@ TEST(ObjectFrame, FootprintCircleOfAFullDisc) {
   EXPECT_NEAR(circle.radius_m, 0.04, 5e-4);
   EXPECT_GT(circle.coverage_rad, 1.9 * kPi);
 }
+
+TEST(ObjectFrame, AThinTailOfMixedPointsDoesNotLengthenTheBox) {
+  // A 240 x 120 mm lid at 67 mm, 2 mm point spacing (305 points per 1 cm slice), seen along its
+  // length: 120 mixed points past its far edge (x 0.24 .. 0.35, descending to 20 mm: depths
+  // between the edge and the table behind; table_d's small container has 2-22 per slice against
+  // about 210 there) hold 11 per slice, under 5 % of the median slice. The box is the lid's,
+  // 0.24 m long (centre x 0.12), not 0.35 m.
+  std::vector<Eigen::Vector3d> pts;
+  for (double x = 0.0; x <= 0.24 + 1e-9; x += 0.002)
+    for (double y = -0.06; y <= 0.06 + 1e-9; y += 0.002) pts.emplace_back(x, y, 0.067);
+  for (int i = 0; i < 120; ++i) {
+    const double t = (i + 0.5) / 120.0;
+    pts.emplace_back(0.24 + 0.11 * t, -0.05 + 0.1 * std::fmod(i * 0.37, 1.0), 0.067 - 0.047 * t);
+  }
+  const pd::ObjectFrame f = pd::pca_frame(matrix_of(pts), Eigen::Vector3d::UnitZ(), 0.0);
+  EXPECT_NEAR(f.extents(0), 0.24, 0.011);
+  EXPECT_NEAR(f.centre.x(), 0.12, 0.006);
+  EXPECT_NEAR(f.extents(1), 0.12, 1e-9);
+  // A hammer (a 250 x 25 mm handle, a 30 x 100 mm head at one end): the handle's slices are the
+  // median and the head's are denser, so nothing is cut: 280 mm long.
+  std::vector<Eigen::Vector3d> hammer;
+  for (double x = 0.0; x <= 0.25 + 1e-9; x += 0.002)
+    for (double y = -0.0125; y <= 0.0125 + 1e-9; y += 0.002) hammer.emplace_back(x, y, 0.02);
+  for (double x = 0.25 + 0.002; x <= 0.28 + 1e-9; x += 0.002)
+    for (double y = -0.05; y <= 0.05 + 1e-9; y += 0.002) hammer.emplace_back(x, y, 0.02);
+  const pd::ObjectFrame h = pd::pca_frame(matrix_of(hammer), Eigen::Vector3d::UnitZ(), 0.0);
+  EXPECT_NEAR(h.extents(0), 0.28, 1e-9);
+}

@@ -457,6 +457,38 @@ bool wall_arc(const FootprintCircle& circle, const Eigen::Matrix2Xd& footprint_p
          kMinWallShare * static_cast<double>(footprint_points.cols());
 }
 
+void dense_extent(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& axis, double& lo,
+                  double& hi) {
+  const int bins = static_cast<int>(std::ceil((hi - lo) / kExtentBinM));
+  if (bins < kMinExtentBins) return;
+  std::vector<double> s(static_cast<std::size_t>(points_world.cols()));
+  for (Eigen::Index i = 0; i < points_world.cols(); ++i)
+    s[static_cast<std::size_t>(i)] = axis.dot(points_world.col(i));
+  // Slices counted from either end (from_lo[j]: the j-th from lo), so that neither end has a
+  // partial slice; the median slice is taken over those from lo.
+  std::vector<int> from_lo(static_cast<std::size_t>(bins), 0),
+      from_hi(static_cast<std::size_t>(bins), 0);
+  for (double x : s) {
+    ++from_lo[static_cast<std::size_t>(
+        std::clamp(static_cast<int>((x - lo) / kExtentBinM), 0, bins - 1))];
+    ++from_hi[static_cast<std::size_t>(
+        std::clamp(static_cast<int>((hi - x) / kExtentBinM), 0, bins - 1))];
+  }
+  std::vector<int> sorted = from_lo;
+  std::nth_element(sorted.begin(), sorted.begin() + bins / 2, sorted.end());
+  const double floor_count = kMinEndDensityShare * sorted[static_cast<std::size_t>(bins / 2)];
+  int cut_lo = 0, cut_hi = 0;
+  while (cut_lo + cut_hi < bins - 1 && from_lo[static_cast<std::size_t>(cut_lo)] < floor_count)
+    ++cut_lo;
+  while (cut_lo + cut_hi < bins - 1 && from_hi[static_cast<std::size_t>(cut_hi)] < floor_count)
+    ++cut_hi;
+  const double new_lo = lo + cut_lo * kExtentBinM, new_hi = hi - cut_hi * kExtentBinM;
+  double a = std::numeric_limits<double>::infinity(), b = -a;
+  for (double x : s)
+    if (x >= new_lo && x <= new_hi) a = std::min(a, x), b = std::max(b, x);
+  if (a <= b) lo = a, hi = b;
+}
+
 ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& up_world,
                       std::optional<double> table_height_m, std::optional<double> load_base_m) {
   ObjectFrame f;
@@ -506,6 +538,7 @@ ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3
       lo[k] = std::min(lo[k], s);
       hi[k] = std::max(hi[k], s);
     }
+  for (int k = 0; k < 2; ++k) dense_extent(points_world, f.axes.col(k), lo[k], hi[k]);
   const double points_lo_up = lo[2], points_hi_up = hi[2];
   if (table_height_m && *table_height_m < hi[2]) lo[2] = *table_height_m;  // resting on the table
   if (load_base_m && *load_base_m > hi[2]) hi[2] = *load_base_m;  // its top hidden under its load

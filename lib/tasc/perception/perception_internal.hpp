@@ -1070,6 +1070,20 @@ inline constexpr double kMinWallShare = 0.9;
 bool wall_arc(const FootprintCircle& circle, const Eigen::Matrix2Xd& footprint_points,
               double height_span_m);
 
+// The in-plane extent along `axis` where the points are dense (lo, hi: the points' extent along it,
+// narrowed in place): from each end, kExtentBinM slices (counted from that end) holding fewer than
+// kMinEndDensityShare of the median slice's points are dropped. A real depth sensor's mixed
+// pixels past an edge seen along the line of sight (depths between the edge and the background
+// behind it) lie on the rays behind the object, a thin tail of a few points per slice
+// (docs/perception.md, "Frames we do not have", session 13: table_d's small container); a
+// handle, a tapering end or a partly hidden corner, sampled as densely as the rest, holds more.
+// Extents under kMinExtentBins slices are left as they are.
+inline constexpr double kExtentBinM = 0.01;
+inline constexpr int kMinExtentBins = 5;
+inline constexpr double kMinEndDensityShare = 0.05;
+void dense_extent(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& axis, double& lo,
+                  double& hi);
+
 // Canonical frame of a point set (TASC): see grounding.hpp. table_height_m along `up`.
 // load_base_m (along `up`, as table_height_m): the base of an object standing on this one
 // (support_heights); the box reaches at least that high (a support carries its load: a can under

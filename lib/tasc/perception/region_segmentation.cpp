@@ -596,62 +596,90 @@ double normal_angle_deg(const pcl::Supervoxel<PointT>& a, const pcl::Supervoxel<
   return std::acos(std::clamp(na.normalized().dot(nb.normalized()), -1.0, 1.0)) * 180.0 / kPi;
 }
 
-// Each region's surface (crop-local, 1 = on it): its largest part 8-connected without a
-// depth_step (ties: the first in row-major order). The other parts are pixels its flood took
-// across a step and reassign_across_depth_steps left (mixed pixels, parts under min_seed_px).
-std::vector<std::uint8_t> region_surfaces(const Crop& c, const std::vector<int>& label,
-                                          int n_regions) {
-  const std::size_t n = static_cast<std::size_t>(c.cw) * static_cast<std::size_t>(c.ch);
-  std::vector<int> part_of(n, -1), stack;
-  std::vector<std::size_t> part_size;
-  std::vector<int> largest(static_cast<std::size_t>(n_regions), -1);
-  for (std::size_t j0 = 0; j0 < n; ++j0) {
-    const int r = label[j0];
-    if (r < 0 || part_of[j0] >= 0) continue;
-    const int id = static_cast<int>(part_size.size());
-    part_size.push_back(0);
-    stack.assign(1, static_cast<int>(j0));
-    part_of[j0] = id;
-    while (!stack.empty()) {
-      const int j = stack.back();
-      stack.pop_back();
-      ++part_size.back();
-      const double zj = c.z_at(j % c.cw, j / c.cw);
-      for_each_neighbour8(j % c.cw, j / c.cw, c.cw, c.ch, [&](std::size_t q) {
-        const int qi = static_cast<int>(q);
-        if (part_of[q] >= 0 || label[q] != r || c.jump(zj, c.z_at(qi % c.cw, qi / c.cw))) return;
-        part_of[q] = id;
-        stack.push_back(qi);
-      });
-    }
-    int& l = largest[static_cast<std::size_t>(r)];
-    if (l < 0 || part_size.back() > part_size[static_cast<std::size_t>(l)]) l = id;
+// Each region's surface: its largest part 8-connected without a depth_step (ties: the first in
+// row-major order). The other parts are pixels its flood took across a step and
+// reassign_across_depth_steps left (mixed pixels, parts under min_seed_px), or pieces a later
+// stage gave it. The parts are flooded on a copy of the labels with a one-pixel border of -1 (no
+// bounds test per neighbour; speed): a pixel's entry is its region until a part takes it, then
+// -2 - that part, so one test per neighbour says "same region, in no part yet".
+class RegionSurfaces {
+ public:
+  RegionSurfaces(const Crop& c, const std::vector<int>& label, int n_regions)
+      : pw_(c.cw + 2),
+        state_(static_cast<std::size_t>(c.cw + 2) * static_cast<std::size_t>(c.ch + 2), -1),
+        largest_(static_cast<std::size_t>(n_regions), -1) {
+    for (int y = 0; y < c.ch; ++y)
+      std::copy_n(label.begin() + static_cast<std::ptrdiff_t>(y) * c.cw, c.cw,
+                  state_.begin() + static_cast<std::ptrdiff_t>(padded(0, y)));
+    const double* points = c.cloud.points.data();  // point i's z at 3 i + 2
+    const std::array<std::ptrdiff_t, 8> d_state = {-pw_ - 1, -pw_,    -pw_ + 1, -1,
+                                                   1,        pw_ - 1, pw_,      pw_ + 1};
+    const std::ptrdiff_t W = c.W;
+    const std::array<std::ptrdiff_t, 8> d_image = {-W - 1, -W, -W + 1, -1, 1, W - 1, W, W + 1};
+    std::vector<std::pair<std::ptrdiff_t, std::ptrdiff_t>> stack;  // (state index, image index)
+    std::vector<int> part_size;
+    for (int y = 0; y < c.ch; ++y)
+      for (int x = 0; x < c.cw; ++x) {
+        const std::ptrdiff_t s0 = padded(x, y);
+        const int r = state_[static_cast<std::size_t>(s0)];
+        if (r < 0) continue;
+        const int id = static_cast<int>(part_size.size());
+        const int mark = -2 - id;
+        state_[static_cast<std::size_t>(s0)] = mark;
+        stack.assign(1, {s0, static_cast<std::ptrdiff_t>(c.full(x, y))});
+        int size = 0;
+        while (!stack.empty()) {
+          const auto [s, i] = stack.back();
+          stack.pop_back();
+          ++size;
+          const double zj = points[3 * i + 2];
+          for (std::size_t k = 0; k < d_state.size(); ++k) {
+            const std::ptrdiff_t sq = s + d_state[k];
+            if (state_[static_cast<std::size_t>(sq)] != r) continue;
+            const std::ptrdiff_t iq = i + d_image[k];
+            if (c.jump(zj, points[3 * iq + 2])) continue;
+            state_[static_cast<std::size_t>(sq)] = mark;
+            stack.emplace_back(sq, iq);
+          }
+        }
+        part_size.push_back(size);
+        int& l = largest_[static_cast<std::size_t>(r)];
+        if (l < 0 || size > part_size[static_cast<std::size_t>(l)]) l = id;
+      }
   }
-  std::vector<std::uint8_t> out(n, 0);
-  for (std::size_t j = 0; j < n; ++j)
-    if (label[j] >= 0 && part_of[j] == largest[static_cast<std::size_t>(label[j])]) out[j] = 1;
-  return out;
-}
+  // Crop pixel (x, y), of region r, is on r's surface.
+  bool on(int x, int y, int r) const {
+    return state_[static_cast<std::size_t>(padded(x, y))] ==
+           -2 - largest_[static_cast<std::size_t>(r)];
+  }
 
-// region_contacts on the crop.
+ private:
+  std::ptrdiff_t padded(int x, int y) const {
+    return static_cast<std::ptrdiff_t>(y + 1) * pw_ + x + 1;
+  }
+  std::ptrdiff_t pw_;         // the copy's row length
+  std::vector<int> state_;    // region (no part yet), -1 (none, border) or -2 - part
+  std::vector<int> largest_;  // each region's largest part
+};
+
+// region_contacts on the crop. (The surface test only for pixel pairs of two regions: speed.)
 RegionContacts contacts_of(const Crop& c, const std::vector<int>& label, int n_regions) {
   const int g = std::max(1, c.o.seed_edge_gap_px);
-  const std::vector<std::uint8_t> on_surface = region_surfaces(c, label, n_regions);
+  const RegionSurfaces surface(c, label, n_regions);
   RegionContacts contact;
   for (int y = 0; y < c.ch; ++y)
     for (int x = 0; x < c.cw; ++x) {
       const std::size_t j = static_cast<std::size_t>(y * c.cw + x);
       const int a = label[j];
-      if (a < 0 || !on_surface[j]) continue;
-      const double za = c.z_at(x, y);
+      if (a < 0) continue;
       for (const auto& [dx, dy] : {std::pair{g, 0}, std::pair{0, g}}) {
         if (x + dx >= c.cw || y + dy >= c.ch) continue;
         const std::size_t k = static_cast<std::size_t>((y + dy) * c.cw + x + dx);
         const int b = label[k];
-        if (b < 0 || b == a || !on_surface[k]) continue;
+        if (b < 0 || b == a || !surface.on(x, y, a) || !surface.on(x + dx, y + dy, b)) continue;
         auto& ct = contact[{std::min(a, b), std::max(a, b)}];
         ++ct.first;
-        if (!c.jump(za, c.z_at(x + dx, y + dy))) ++ct.second;
+        if (!c.jump(c.z_at(x, y), c.z_at(x + dx, y + dy))) ++ct.second;
       }
     }
   return contact;

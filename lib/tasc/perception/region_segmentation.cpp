@@ -599,66 +599,88 @@ double normal_angle_deg(const pcl::Supervoxel<PointT>& a, const pcl::Supervoxel<
 // Each region's surface: its largest part 8-connected without a depth_step (ties: the first in
 // row-major order). The other parts are pixels its flood took across a step and
 // reassign_across_depth_steps left (mixed pixels, parts under min_seed_px), or pieces a later
-// stage gave it. The parts are flooded on a copy of the labels with a one-pixel border of -1 (no
-// bounds test per neighbour; speed): a pixel's entry is its region until a part takes it, then
-// -2 - that part, so one test per neighbour says "same region, in no part yet".
+// stage gave it. Found on runs (speed: one test per pixel, not eight): a run is a row's stretch
+// of one region without a step between neighbours; two runs of one region in neighbouring rows
+// are joined (union-find, the lower run number the root) when any 8-neighbour pair between them
+// has no step; a part is a set of joined runs, numbered by its first run (its first pixel).
 class RegionSurfaces {
  public:
   RegionSurfaces(const Crop& c, const std::vector<int>& label, int n_regions)
-      : pw_(c.cw + 2),
-        state_(static_cast<std::size_t>(c.cw + 2) * static_cast<std::size_t>(c.ch + 2), -1),
-        largest_(static_cast<std::size_t>(n_regions), -1) {
-    for (int y = 0; y < c.ch; ++y)
-      std::copy_n(label.begin() + static_cast<std::ptrdiff_t>(y) * c.cw, c.cw,
-                  state_.begin() + static_cast<std::ptrdiff_t>(padded(0, y)));
+      : cw_(c.cw), run_of_(label.size(), -1), largest_(static_cast<std::size_t>(n_regions), -1) {
     const double* points = c.cloud.points.data();  // point i's z at 3 i + 2
-    const std::array<std::ptrdiff_t, 8> d_state = {-pw_ - 1, -pw_,    -pw_ + 1, -1,
-                                                   1,        pw_ - 1, pw_,      pw_ + 1};
-    const std::ptrdiff_t W = c.W;
-    const std::array<std::ptrdiff_t, 8> d_image = {-W - 1, -W, -W + 1, -1, 1, W - 1, W, W + 1};
-    std::vector<std::pair<std::ptrdiff_t, std::ptrdiff_t>> stack;  // (state index, image index)
-    std::vector<int> part_size;
-    for (int y = 0; y < c.ch; ++y)
+    const auto z = [&](int x, int y) { return points[3 * c.full(x, y) + 2]; };
+    std::vector<int> row_start(static_cast<std::size_t>(c.ch) + 1, 0);
+    for (int y = 0; y < c.ch; ++y) {
+      row_start[static_cast<std::size_t>(y)] = static_cast<int>(runs_.size());
+      const int* l = label.data() + static_cast<std::ptrdiff_t>(y) * c.cw;
+      int* run = run_of_.data() + static_cast<std::ptrdiff_t>(y) * c.cw;
       for (int x = 0; x < c.cw; ++x) {
-        const std::ptrdiff_t s0 = padded(x, y);
-        const int r = state_[static_cast<std::size_t>(s0)];
-        if (r < 0) continue;
-        const int id = static_cast<int>(part_size.size());
-        const int mark = -2 - id;
-        state_[static_cast<std::size_t>(s0)] = mark;
-        stack.assign(1, {s0, static_cast<std::ptrdiff_t>(c.full(x, y))});
-        int size = 0;
-        while (!stack.empty()) {
-          const auto [s, i] = stack.back();
-          stack.pop_back();
-          ++size;
-          const double zj = points[3 * i + 2];
-          for (std::size_t k = 0; k < d_state.size(); ++k) {
-            const std::ptrdiff_t sq = s + d_state[k];
-            if (state_[static_cast<std::size_t>(sq)] != r) continue;
-            const std::ptrdiff_t iq = i + d_image[k];
-            if (c.jump(zj, points[3 * iq + 2])) continue;
-            state_[static_cast<std::size_t>(sq)] = mark;
-            stack.emplace_back(sq, iq);
-          }
-        }
-        part_size.push_back(size);
-        int& l = largest_[static_cast<std::size_t>(r)];
-        if (l < 0 || size > part_size[static_cast<std::size_t>(l)]) l = id;
+        if (l[x] < 0) continue;
+        if (x > 0 && l[x - 1] == l[x] && !c.jump(z(x - 1, y), z(x, y)))
+          ++runs_.back().x1;
+        else
+          runs_.push_back({x, x + 1, l[x]});
+        run[x] = static_cast<int>(runs_.size()) - 1;
       }
+    }
+    row_start[static_cast<std::size_t>(c.ch)] = static_cast<int>(runs_.size());
+    root_.resize(runs_.size());
+    for (std::size_t k = 0; k < root_.size(); ++k) root_[k] = static_cast<int>(k);
+    const auto find = [&](int k) {
+      while (root_[static_cast<std::size_t>(k)] != k)
+        k = root_[static_cast<std::size_t>(k)] =
+            root_[static_cast<std::size_t>(root_[static_cast<std::size_t>(k)])];
+      return k;
+    };
+    // Run a (row y - 1) and run b (row y) have a step-free 8-neighbour pair.
+    const auto linked = [&](const Run& a, const Run& b, int y) {
+      for (int xb = std::max(b.x0, a.x0 - 1); xb <= std::min(b.x1 - 1, a.x1); ++xb)
+        for (int xa = std::max(a.x0, xb - 1); xa <= std::min(a.x1 - 1, xb + 1); ++xa)
+          if (!c.jump(z(xb, y), z(xa, y - 1))) return true;
+      return false;
+    };
+    for (int y = 1; y < c.ch; ++y) {
+      int first = row_start[static_cast<std::size_t>(y) - 1];
+      const int above_end = row_start[static_cast<std::size_t>(y)];
+      for (int b = above_end; b < row_start[static_cast<std::size_t>(y) + 1]; ++b) {
+        const Run& rb = runs_[static_cast<std::size_t>(b)];
+        // Runs above in x order: those ending left of rb's neighbours reach no later run either.
+        while (first < above_end && runs_[static_cast<std::size_t>(first)].x1 < rb.x0) ++first;
+        for (int a = first; a < above_end && runs_[static_cast<std::size_t>(a)].x0 <= rb.x1; ++a) {
+          const Run& ra = runs_[static_cast<std::size_t>(a)];
+          if (ra.r != rb.r) continue;
+          const int fa = find(a), fb = find(b);
+          if (fa == fb || !linked(ra, rb, y)) continue;
+          root_[static_cast<std::size_t>(std::max(fa, fb))] = std::min(fa, fb);
+        }
+      }
+    }
+    std::vector<int> size(runs_.size(), 0);
+    for (std::size_t k = 0; k < runs_.size(); ++k) {
+      root_[k] = find(static_cast<int>(k));
+      size[static_cast<std::size_t>(root_[k])] += runs_[k].x1 - runs_[k].x0;
+    }
+    for (std::size_t k = 0; k < runs_.size(); ++k) {
+      if (root_[k] != static_cast<int>(k)) continue;
+      int& l = largest_[static_cast<std::size_t>(runs_[k].r)];
+      if (l < 0 || size[k] > size[static_cast<std::size_t>(l)]) l = static_cast<int>(k);
+    }
   }
   // Crop pixel (x, y), of region r, is on r's surface.
   bool on(int x, int y, int r) const {
-    return state_[static_cast<std::size_t>(padded(x, y))] ==
-           -2 - largest_[static_cast<std::size_t>(r)];
+    const int run = run_of_[static_cast<std::size_t>(y) * static_cast<std::size_t>(cw_) +
+                            static_cast<std::size_t>(x)];
+    return root_[static_cast<std::size_t>(run)] == largest_[static_cast<std::size_t>(r)];
   }
 
  private:
-  std::ptrdiff_t padded(int x, int y) const {
-    return static_cast<std::ptrdiff_t>(y + 1) * pw_ + x + 1;
-  }
-  std::ptrdiff_t pw_;         // the copy's row length
-  std::vector<int> state_;    // region (no part yet), -1 (none, border) or -2 - part
+  struct Run {
+    int x0, x1, r;  // pixels x0 .. x1 - 1 of its row, region r
+  };
+  int cw_;
+  std::vector<Run> runs_;     // in row-major order of their first pixel
+  std::vector<int> run_of_;   // each crop pixel's run (-1: none)
+  std::vector<int> root_;     // each run's part: its lowest run
   std::vector<int> largest_;  // each region's largest part
 };
 

@@ -7,9 +7,11 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <set>
 #include <string>
 #include <tuple>
+#include <utility>
 
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
@@ -1148,6 +1150,55 @@ TEST(GroundingStages, RegionContactsCountOnlyPixelsOnTheirRegionsSurface) {
       labels([](int u, int v) { return u < 1 || (u >= 60 && u < 62 && v < 60) ? 0 : 1; }));
   ASSERT_EQ(c3.count({0, 1}), 1u);
   EXPECT_EQ(c3.at({0, 1}), std::make_pair(244, 244));
+}
+
+TEST(GroundingStages, RegionSurfacesJoinDiagonallyAndAroundAStep) {
+  // A surface is its region's largest part 8-connected without a depth step. Region 0: A (u 0..9,
+  // v 0..9), B (u 10..19, v 10..29) and E (u 0..9, v 30..39) meet only at B's two diagonal
+  // corners (up-left and down-left): 400 px joined, against C (u 90..109, v 80..96: 340 px), so
+  // A + B + E is its surface (with either diagonal missed at most 300, and C would be). Region 2:
+  // W (u 40..79, v 40..69) whose column u = 60 from v 50 on is 0.2 m nearer (a step: W's rows
+  // 50..69 fall in two runs either side of it, which join only through rows 40..49): 1180 px
+  // without the column, against D (u 85..119, v 0..29: 1050 px) and the column (20 px). The rest
+  // is region 1 (one part). Expected: the pairs seed_edge_gap_px apart between region 1 and the
+  // surfaces of 0 and 2, counted here by brute force; all flat (1.0 m), so all step-free.
+  const pd::CandidateCrop crop{kW, 0, 0, kW, kH};
+  const GroundingOptions o;
+  const auto in = [](int u, int v, int u0, int u1, int v0, int v1) {
+    return u >= u0 && u <= u1 && v >= v0 && v <= v1;
+  };
+  const auto column = [&](int u, int v) { return in(u, v, 60, 60, 50, 69); };
+  const auto region = [&](int u, int v) {
+    if (in(u, v, 0, 9, 0, 9) || in(u, v, 10, 19, 10, 29) || in(u, v, 0, 9, 30, 39) ||
+        in(u, v, 90, 109, 80, 96))
+      return 0;
+    return in(u, v, 40, 79, 40, 69) || in(u, v, 85, 119, 0, 29) ? 2 : 1;
+  };
+  const auto surface = [&](int u, int v) {
+    return region(u, v) == 1 || (region(u, v) == 0 && !in(u, v, 90, 109, 80, 96)) ||
+           (in(u, v, 40, 79, 40, 69) && !column(u, v));
+  };
+  const PointCloud cloud =
+      tasc::test::organized_cloud([&](int u, int v) { return column(u, v) ? 0.8 : 1.0; });
+  std::vector<int> label(static_cast<std::size_t>(kW) * kH);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) label[px(u, v)] = region(u, v);
+  const int g = o.seed_edge_gap_px;
+  std::map<int, int> pairs;  // with region 1: region -> pairs
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u)
+      for (const auto& [du, dv] : {std::pair{g, 0}, std::pair{0, g}}) {
+        if (u + du >= kW || v + dv >= kH) continue;
+        const int a = region(u, v), b = region(u + du, v + dv);
+        if (a != b && (a == 1 || b == 1) && surface(u, v) && surface(u + du, v + dv))
+          ++pairs[a == 1 ? b : a];
+      }
+  ASSERT_EQ(pairs.size(), 2u);
+  const pd::RegionContacts c = pd::region_contacts(cloud, crop, o, label);
+  ASSERT_EQ(c.count({0, 1}), 1u);
+  ASSERT_EQ(c.count({1, 2}), 1u);
+  EXPECT_EQ(c.at({0, 1}), std::make_pair(pairs[0], pairs[0]));
+  EXPECT_EQ(c.at({1, 2}), std::make_pair(pairs[2], pairs[2]));
 }
 
 namespace {

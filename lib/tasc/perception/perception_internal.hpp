@@ -1104,7 +1104,8 @@ ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3
 // is dropped as no object (a speck, a sliver, one of implausible size) does not lift its
 // support's box, and one that is kept under the area floor (a lying bar) does. Every cluster is
 // made after all that stand on it (depth-first over the support links; a nested child, support
-// -1, is no load); clusters without pixels are not made. Called once per cluster.
+// -1, is no load); clusters without pixels are not made; make is called once for each of the
+// others.
 std::vector<std::optional<GroundedObject>> objects_loads_first(
     const std::vector<PixelCluster>& clusters,
     const std::function<std::optional<GroundedObject>(std::size_t, std::optional<double>)>& make);

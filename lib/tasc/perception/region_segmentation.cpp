@@ -479,7 +479,8 @@ int split_at_creases(const Crop& c, const std::vector<std::uint8_t>& crease, int
   // region per part.
   std::vector<std::vector<int>> parts;
   std::vector<int> region_of_part;
-  for (std::size_t j0 = 0; j0 < n; ++j0) {
+  for (const cv::Point& q0 : c.cand_px) {  // labelled pixels are candidates (see segment_regions)
+    const auto j0 = static_cast<std::size_t>(q0.y * c.cw + q0.x);
     const int r = label[j0];
     if (r < 0 || crease[j0] || part_of[j0] >= 0) continue;
     const int id = static_cast<int>(parts.size());
@@ -711,17 +712,18 @@ RegionGraph region_graph(const Crop& c, const RgbImage* rgb, const std::vector<i
                          int n_regions, const std::vector<std::uint8_t>& attached) {
   std::vector<Region> regions(static_cast<std::size_t>(n_regions));
   std::vector<std::vector<std::uint32_t>> region_px(static_cast<std::size_t>(n_regions));
-  for (int y = 0; y < c.ch; ++y)
-    for (int x = 0; x < c.cw; ++x) {
-      const int a = label[static_cast<std::size_t>(y * c.cw + x)];
-      if (a < 0) continue;
-      const Eigen::Vector3d p = c.cloud.points.col(static_cast<Eigen::Index>(c.full(x, y)));
-      Region& r = regions[static_cast<std::size_t>(a)];
-      r.sum += p;
-      r.outer += p * p.transpose();
-      ++r.n;
-      region_px[static_cast<std::size_t>(a)].push_back(static_cast<std::uint32_t>(c.full(x, y)));
-    }
+  // Labelled pixels are candidates (see segment_regions): the candidates' list.
+  for (const cv::Point& q : c.cand_px) {
+    const int x = q.x, y = q.y;
+    const int a = label[static_cast<std::size_t>(y * c.cw + x)];
+    if (a < 0) continue;
+    const Eigen::Vector3d p = c.cloud.points.col(static_cast<Eigen::Index>(c.full(x, y)));
+    Region& r = regions[static_cast<std::size_t>(a)];
+    r.sum += p;
+    r.outer += p * p.transpose();
+    ++r.n;
+    region_px[static_cast<std::size_t>(a)].push_back(static_cast<std::uint32_t>(c.full(x, y)));
+  }
   const RegionContacts contact = contacts_of(c, label, n_regions);
   RegionGraph out;
   for (int k = 0; k < n_regions; ++k) {
@@ -864,23 +866,26 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
       graph.adjacency.size() / 2, t_edges, t_seeds, t_watershed, t_steps, t_faces, t_bleed,
       t_regions, ms());
   // Segments numbered in order of their first pixel (deterministic); regions LCCP did not see
-  // (no contact) are segments of their own.
+  // (no contact) are segments of their own. Only candidates are ever labelled (resolve_dams labels
+  // the candidates' list, unseeded_pieces orphans, which are candidates, and the other stages move
+  // labelled pixels between regions), so this pass, region_graph's and split_at_creases' walk the
+  // candidates' list in the crop's order.
   // Looked up once per region, not per pixel.
   std::map<std::uint32_t, int> number;
   std::vector<int> number_of_region(static_cast<std::size_t>(n_regions), -1);
-  for (int y = 0; y < c.ch; ++y)
-    for (int x = 0; x < c.cw; ++x) {
-      const int a = label[static_cast<std::size_t>(y * c.cw + x)];
-      if (a < 0) continue;
-      int& na = number_of_region[static_cast<std::size_t>(a)];
-      if (na < 0) {
-        const auto it = segment_of.find(static_cast<std::uint32_t>(a));
-        const std::uint32_t s =
-            it == segment_of.end() ? kUnmergedSegment + static_cast<std::uint32_t>(a) : it->second;
-        na = number.emplace(s, static_cast<int>(number.size())).first->second;
-      }
-      out[c.full(x, y)] = na;
+  for (const cv::Point& q : c.cand_px) {
+    const int x = q.x, y = q.y;
+    const int a = label[static_cast<std::size_t>(y * c.cw + x)];
+    if (a < 0) continue;
+    int& na = number_of_region[static_cast<std::size_t>(a)];
+    if (na < 0) {
+      const auto it = segment_of.find(static_cast<std::uint32_t>(a));
+      const std::uint32_t s =
+          it == segment_of.end() ? kUnmergedSegment + static_cast<std::uint32_t>(a) : it->second;
+      na = number.emplace(s, static_cast<int>(number.size())).first->second;
     }
+    out[c.full(x, y)] = na;
+  }
   return out;
 }
 

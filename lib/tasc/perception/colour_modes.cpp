@@ -196,22 +196,30 @@ std::pair<int, int> largest_component(const cv::Mat& mask, cv::Mat& comp) {
   return {n, static_cast<int>(std::max_element(size.begin() + 1, size.end()) - size.begin())};
 }
 
-// One colour's largest 8-connected piece in the segment's box: its pixels (ascending) and the
-// share of the colour's pixels it holds.
-std::pair<std::vector<std::uint32_t>, double> largest_piece(const std::vector<std::uint32_t>& px,
-                                                            const std::vector<int>& mode, int m,
-                                                            const SegmentBox& b) {
+// One colour's largest 8-connected piece in the segment's box: its pixels (ascending), the
+// share of the colour's pixels it holds and its area (px_area: each pixel's area_m2, summed in the
+// piece's order).
+struct Piece {
+  std::vector<std::uint32_t> pixels;
+  double share = 0.0, area_m2 = 0.0;
+};
+Piece largest_piece(const std::vector<std::uint32_t>& px, const std::vector<double>& px_area,
+                    const std::vector<int>& mode, int m, const SegmentBox& b) {
   cv::Mat mask(b.h, b.w, CV_8U, cv::Scalar(0)), comp;
   std::size_t count = 0;
   for (std::size_t k = 0; k < px.size(); ++k)
     if (mode[k] == m) mask.ptr<std::uint8_t>()[b.local(px[k])] = 1, ++count;
-  if (count == 0) return {{}, 0.0};
+  if (count == 0) return {};
   const int best = largest_component(mask, comp).second;
-  std::vector<std::uint32_t> out;  // ascending: full() grows with the box index
+  // The component's pixels are the colour's pixels of px labelled best: px's order, ascending
+  // (speed: the colour's pixels, not the box).
+  Piece out;
   const int* c = comp.ptr<int>();
-  for (int j = 0; j < b.w * b.h; ++j)
-    if (c[j] == best) out.push_back(b.full(j));
-  return {out, static_cast<double>(out.size()) / static_cast<double>(count)};
+  for (std::size_t k = 0; k < px.size(); ++k)
+    if (mode[k] == m && c[b.local(px[k])] == best)
+      out.pixels.push_back(px[k]), out.area_m2 += px_area[k];
+  out.share = static_cast<double>(out.pixels.size()) / static_cast<double>(count);
+  return out;
 }
 
 // The share of `part`'s pixels (every step-th) whose foot on the table lies inside `other`'s
@@ -235,12 +243,6 @@ double feet_inside(const std::vector<std::uint32_t>& part, const PixelCluster& o
     inside += d >= -tolerance_m ? 1 : 0;
   }
   return static_cast<double>(inside) / static_cast<double>(tested);
-}
-
-double area_of(const std::vector<std::uint32_t>& px, const TableGeometry& t) {
-  double a = 0.0;
-  for (std::uint32_t p : px) a += t.area_m2(p);
-  return a;
 }
 
 // A colour's part of a segment: its largest piece (pixels; as a cluster, footprint and all, only
@@ -268,11 +270,15 @@ std::optional<Part> part_of(const std::vector<std::uint32_t>& piece, const RgbIm
   for (std::uint32_t p : piece) mask.ptr<std::uint8_t>()[b.local(p)] = 1;
   cv::erode(mask, mask, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
   Part part;
-  for (int j = 0; j < b.w * b.h; ++j)
+  // The core lies in the piece (an erosion keeps no pixel the piece has not): the piece's pixels
+  // in their (ascending) order, the box's order (speed: the piece, not the box).
+  for (std::uint32_t p : piece) {
+    const int j = b.local(p);
     if (mask.ptr<std::uint8_t>()[j]) {
       part.core.push_back(j);
-      part.chroma.push_back(relit_chroma(&rgb.rgb[3 * static_cast<std::size_t>(b.full(j))], black));
+      part.chroma.push_back(relit_chroma(&rgb.rgb[3 * static_cast<std::size_t>(p)], black));
     }
+  }
   if (part.core.empty()) return std::nullopt;
   std::vector<double> channel(part.chroma.size());
   for (int e = 0; e < 3; ++e) {
@@ -359,10 +365,11 @@ void keep_objects_connected(std::vector<int>& object, int n_objects,
   for (std::size_t k = 0; k < px.size(); ++k) object[k] = of.ptr<int>()[b.local(px[k])];
 }
 
-// The objects of one segment (object per pixel of px, 0 keeping the segment), or empty when it
-// stays whole.
-std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px, const RgbImage& rgb,
-                               int black, const TableGeometry& t, const GroundingOptions& o) {
+// The objects of one segment (object per pixel of px, 0 keeping the segment; px_area: each
+// pixel's area_m2), or empty when it stays whole.
+std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px,
+                               const std::vector<double>& px_area, const RgbImage& rgb, int black,
+                               const TableGeometry& t, const GroundingOptions& o) {
   std::vector<Eigen::Vector3d> chroma(px.size());
   for (std::size_t k = 0; k < px.size(); ++k) chroma[k] = pixel_chroma(&rgb.rgb[3 * px[k]]);
   const std::vector<int> mode = colour_modes(chroma);
@@ -374,16 +381,15 @@ std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px, cons
   // no components).
   std::array<double, kColourModes> colour_area{};
   for (std::size_t k = 0; k < px.size(); ++k)
-    colour_area[static_cast<std::size_t>(mode[k])] += t.area_m2(px[k]);
+    colour_area[static_cast<std::size_t>(mode[k])] += px_area[k];
   if (std::count_if(colour_area.begin(), colour_area.end(),
                     [&](double a) { return !(a < o.min_visible_area_m2); }) < 2)
     return {};
   std::vector<Part> parts;
   for (int m = 0; m < kColourModes; ++m) {
     if (colour_area[static_cast<std::size_t>(m)] < o.min_visible_area_m2) continue;
-    const auto [piece, share] = largest_piece(px, mode, m, b);
+    const auto [piece, share, area] = largest_piece(px, px_area, mode, m, b);
     if (piece.empty()) continue;
-    const double area = area_of(piece, t);
     // The core only for a piece that can be a part (speed).
     std::optional<Part> part = share >= o.colour_mode_coherence && area >= o.min_visible_area_m2
                                    ? part_of(piece, rgb, black, b)
@@ -624,11 +630,17 @@ int split_colour_modes(std::vector<int>& labels, const RgbImage& rgb, const Tabl
   const int black = black_given ? *black_given : black_level(rgb);
   spdlog::debug("split_colour_modes: black level {}", black);
   int next = max_label + 1, n_split = 0;
+  std::vector<double> px_area;  // one segment's pixels' areas (reused)
   for (int s = 0; s <= max_label; ++s) {
     const std::vector<std::uint32_t>& px = segment[static_cast<std::size_t>(s)];
     // Two parts of an object's size at least.
-    if (px.size() < 2 || area_of(px, table) < 2.0 * o.min_visible_area_m2) continue;
-    const std::vector<int> object = split_segment(s, px, rgb, black, table, o);
+    if (px.size() < 2) continue;
+    // Each pixel's area once (the sums below add them in the same orders as before).
+    px_area.resize(px.size());
+    double area = 0.0;
+    for (std::size_t k = 0; k < px.size(); ++k) area += px_area[k] = table.area_m2(px[k]);
+    if (area < 2.0 * o.min_visible_area_m2) continue;
+    const std::vector<int> object = split_segment(s, px, px_area, rgb, black, table, o);
     if (object.empty()) continue;
     ++n_split;
     const int first_new = next;

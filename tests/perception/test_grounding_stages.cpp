@@ -999,6 +999,19 @@ TEST(GroundingStages, ColourBleedMovesANeighboursBandAcrossATrueColourBoundaryOn
   for (int v = 0; v < kH; ++v)
     for (int u = 0; u < kW; ++u)
       ASSERT_EQ(l[px(u, v)], u < 60 && !band(u) ? 0 : 1) << u << "," << v;
+  // (1b) The same given the list of the labelled pixels (row-major, column 0 unlabelled and off
+  // the list): the same band moves.
+  std::vector<cv::Point> listed;
+  l = labels();
+  for (int v = 0; v < kH; ++v) {
+    l[px(0, v)] = -1;
+    for (int u = 1; u < kW; ++u) listed.emplace_back(u, v);
+  }
+  EXPECT_EQ(pd::reassign_bleed_pixels(img, crop, 2, o, l, &listed),
+            static_cast<std::size_t>(6 * kH));
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u)
+      ASSERT_EQ(l[px(u, v)], u == 0 ? -1 : u < 60 && !band(u) ? 0 : 1) << u << "," << v;
   // (2) A printed A (every fourth column blue, 25 %): without the band its spread still explains
   // yellow, so the band is no bleed and nothing moves.
   const tasc::RgbImage printed = rgb_image([&](int u, int) {
@@ -1051,6 +1064,15 @@ TEST(GroundingStages, WatershedPixelsAcrossADepthStepGoBackToTheSurfaceTheyConti
   // region of its own (600 >= min_cluster_px).
   l = labels([](int u, int) { return u < 66 ? 0 : -1; });
   EXPECT_EQ(pd::reassign_across_depth_steps(step60, crop, o, seeds, n, l), 600u);
+  EXPECT_EQ(n, 3);
+  EXPECT_EQ(l, labels([](int u, int) { return u < 60 ? 0 : u < 66 ? 2 : -1; }));
+  // (2b) The same given the list of the labelled pixels (u < 66, row-major).
+  std::vector<cv::Point> listed;
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < 66; ++u) listed.emplace_back(u, v);
+  n = 2;
+  l = labels([](int u, int) { return u < 66 ? 0 : -1; });
+  EXPECT_EQ(pd::reassign_across_depth_steps(step60, crop, o, seeds, n, l, &listed), 600u);
   EXPECT_EQ(n, 3);
   EXPECT_EQ(l, labels([](int u, int) { return u < 60 ? 0 : u < 66 ? 2 : -1; }));
   // (3) A band under min_seed_px (2 x 5 = 10 px at u 60..61, v 0..4) on the far surface: every

@@ -19,7 +19,9 @@
 
 namespace cv {
 class Mat;
-}
+template <typename T>
+class Point_;  // cv::Point is Point_<int>
+}  // namespace cv
 
 namespace tasc::perception_detail {
 
@@ -393,8 +395,10 @@ bool distinct_lightness(const SurfaceColour& a, const SurfaceColour& b, double n
 // colour boundary); otherwise nothing moves (a textured or printed region keeps its own pixels,
 // a pair of alike colours is never touched). One pass; returns the number of pixels moved. Does
 // nothing without rgb or with the appearance cue off (surface_colour_min_difference <= 0).
+// `labelled_px` as reassign_across_depth_steps'.
 std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop, int n_regions,
-                                  const GroundingOptions& options, std::vector<int>& label);
+                                  const GroundingOptions& options, std::vector<int>& label,
+                                  const std::vector<cv::Point_<int>>* labelled_px = nullptr);
 // Pixels a watershed region took across a depth step (segment_regions, after the watershed;
 // docs/perception.md, "Centres of partly seen objects", session 8). OpenCV's watershed fixes a
 // pixel's flooding priority when it first enters the queue and labels it from its neighbours when
@@ -420,11 +424,14 @@ std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop
 // threshold (no pixel between the two depths), it shares at least min_contact_pairs step-free
 // pairs with that region (touch_in_3d's count; a stray pixel pair is no contact), and more than
 // it has across the step. Otherwise it stays.
-// One pass; returns the number of pixels moved.
+// One pass; returns the number of pixels moved. `labelled_px` (optional): crop pixels (x, y),
+// row-major, that hold every label (segment_regions' candidates' list): walked instead of the
+// crop (speed; the same pixels in the same order).
 std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const CandidateCrop& crop,
                                         const GroundingOptions& options,
                                         const std::vector<int>& seed_pixel, int& n_regions,
-                                        std::vector<int>& label);
+                                        std::vector<int>& label,
+                                        const std::vector<cv::Point_<int>>* labelled_px = nullptr);
 // Regions that touch, as segment_regions' region graph counts it (docs/perception.md, "Centres
 // of partly seen objects", session 13): for each pair a < b of regions (`label` as in
 // reassign_across_depth_steps), (pairs, step_free): the pixel pairs seed_edge_gap_px apart in u

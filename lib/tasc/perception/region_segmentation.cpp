@@ -257,13 +257,23 @@ std::vector<int> resolve_dams(const Crop& c, const cv::Mat& markers) {
 std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const CandidateCrop& crop,
                                         const GroundingOptions& o,
                                         const std::vector<int>& seed_pixel, int& n_regions,
-                                        std::vector<int>& label) {
+                                        std::vector<int>& label,
+                                        const std::vector<cv::Point>* labelled_px) {
   const int cw = crop.cw, ch = crop.ch;
   const std::size_t n = static_cast<std::size_t>(cw) * static_cast<std::size_t>(ch);
+  // The crop pixels that may hold a label, in row-major order: the list, or every pixel.
+  const auto for_each_labelled = [&](const auto& f) {
+    if (labelled_px) {
+      for (const cv::Point& q : *labelled_px) f(static_cast<std::size_t>(q.y * cw + q.x));
+      return;
+    }
+    for (std::size_t j = 0; j < n; ++j) f(j);
+  };
   std::vector<double> z(n, std::numeric_limits<double>::quiet_NaN());
-  for (std::size_t j = 0; j < n; ++j)
+  for_each_labelled([&](std::size_t j) {
     if (label[j] >= 0)
       z[j] = cloud_cam.points(2, static_cast<Eigen::Index>(crop.full(static_cast<int>(j))));
+  });
   const auto step_free = [&](std::size_t a, std::size_t b) { return !depth_step(z[a], z[b], o); };
   // Parts: 8-connected, same region, no depth step between neighbours. Part p's pixels are
   // order[start[p] .. start[p + 1]) (one array, no allocation per part: most parts are single
@@ -271,8 +281,8 @@ std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const Candi
   std::vector<int> part(n, -1), stack, order, start;
   std::vector<int> region_of_part;
   order.reserve(n);
-  for (std::size_t j0 = 0; j0 < n; ++j0) {
-    if (label[j0] < 0 || part[j0] >= 0) continue;
+  for_each_labelled([&](std::size_t j0) {
+    if (label[j0] < 0 || part[j0] >= 0) return;
     const int id = static_cast<int>(start.size());
     start.push_back(static_cast<int>(order.size()));
     region_of_part.push_back(label[j0]);
@@ -289,7 +299,7 @@ std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const Candi
         stack.push_back(static_cast<int>(q));
       });
     }
-  }
+  });
   const std::size_t n_parts = start.size();
   start.push_back(static_cast<int>(order.size()));
   const auto part_size = [&](std::size_t p) {
@@ -836,8 +846,8 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   const double t_watershed = ms();
   std::vector<int> label = resolve_dams(c, markers);
   int n_stepped_regions = n_seeded;
-  const std::size_t n_stepped =
-      reassign_across_depth_steps(cloud_cam, c, o, seed_pixel, n_stepped_regions, label);
+  const std::size_t n_stepped = reassign_across_depth_steps(cloud_cam, c, o, seed_pixel,
+                                                            n_stepped_regions, label, &c.cand_px);
   const double t_steps = ms();
   int n_faces = n_stepped_regions;
   if (o.crease_angle_deg > 0.0 && c.fx_fy_px2 > 0.0) {
@@ -852,7 +862,7 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   std::vector<std::uint8_t> attached;
   const int n_regions = unseeded_pieces(c, seedable, n_faces, label, attached);
   const std::size_t n_bleed =
-      rgb != nullptr ? reassign_bleed_pixels(*rgb, c, n_regions, o, label) : 0;
+      rgb != nullptr ? reassign_bleed_pixels(*rgb, c, n_regions, o, label, &c.cand_px) : 0;
   const double t_bleed = ms();
   const RegionGraph graph = region_graph(c, rgb, label, n_regions, attached);
   const double t_regions = ms();
@@ -1139,18 +1149,30 @@ std::pair<double, double> lightness_median_and_spread(
 }  // namespace
 
 std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop, int n_regions,
-                                  const GroundingOptions& o, std::vector<int>& label) {
+                                  const GroundingOptions& o, std::vector<int>& label,
+                                  const std::vector<cv::Point>* labelled_px) {
   if (rgb.rgb.empty() || n_regions <= 1 || !(o.surface_colour_min_difference > 0.0)) return 0;
   const int cw = crop.cw, ch = crop.ch;
+  // The crop pixels (x, y) that may hold a label, in row-major order: the list, or every pixel.
+  const auto for_each_labelled = [&](const auto& f) {
+    if (labelled_px) {
+      for (const cv::Point& q : *labelled_px) f(q.x, q.y);
+      return;
+    }
+    for (int y = 0; y < ch; ++y)
+      for (int x = 0; x < cw; ++x) f(x, y);
+  };
   std::vector<std::vector<std::uint32_t>> region_px(static_cast<std::size_t>(n_regions));
   std::vector<Eigen::Vector3d> chroma(label.size());
-  for (int j = 0; j < cw * ch; ++j)
+  for_each_labelled([&](int x, int y) {
+    const int j = y * cw + x;
     if (label[static_cast<std::size_t>(j)] >= 0) {
       region_px[static_cast<std::size_t>(label[static_cast<std::size_t>(j)])].push_back(
           static_cast<std::uint32_t>(j));
       chroma[static_cast<std::size_t>(j)] =
           pixel_chroma(rgb, static_cast<std::size_t>(crop.full(j)));
     }
+  });
   // Each region's three channels, binned (BinnedValues): its medians, and below those of the
   // regions with and without a band.
   std::vector<double> values;
@@ -1179,19 +1201,18 @@ std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop
   const std::array<std::pair<int, int>, 4> steps{{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
   auto inside = [&](int x, int y) { return x >= 0 && x < cw && y >= 0 && y < ch; };
   // Seeds: pixels of a region 4-adjacent to a pixel of another region whose colour they fit.
-  for (int y = 0; y < ch; ++y)
-    for (int x = 0; x < cw; ++x) {
-      const int j = y * cw + x, r = label[static_cast<std::size_t>(j)];
-      if (r < 0) continue;
-      for (const auto& [dx, dy] : steps) {
-        if (!inside(x + dx, y + dy)) continue;
-        const int n = label[static_cast<std::size_t>((y + dy) * cw + x + dx)];
-        if (n < 0 || n == r || !fits(j, r, n)) continue;
-        to[static_cast<std::size_t>(j)] = n;
-        queue.push_back(j);
-        break;
-      }
+  for_each_labelled([&](int x, int y) {
+    const int j = y * cw + x, r = label[static_cast<std::size_t>(j)];
+    if (r < 0) return;
+    for (const auto& [dx, dy] : steps) {
+      if (!inside(x + dx, y + dy)) continue;
+      const int n = label[static_cast<std::size_t>((y + dy) * cw + x + dx)];
+      if (n < 0 || n == r || !fits(j, r, n)) continue;
+      to[static_cast<std::size_t>(j)] = n;
+      queue.push_back(j);
+      break;
     }
+  });
   // Grown through 4-neighbours of the same region that fit the same neighbour.
   for (std::size_t head = 0; head < queue.size(); ++head) {
     const int j = queue[head], x = j % cw, y = j / cw;

@@ -1066,15 +1066,6 @@ TEST(GroundingStages, WatershedPixelsAcrossADepthStepGoBackToTheSurfaceTheyConti
   EXPECT_EQ(pd::reassign_across_depth_steps(step60, crop, o, seeds, n, l), 600u);
   EXPECT_EQ(n, 3);
   EXPECT_EQ(l, labels([](int u, int) { return u < 60 ? 0 : u < 66 ? 2 : -1; }));
-  // (2b) The same given the list of the labelled pixels (u < 66, row-major).
-  std::vector<cv::Point> listed;
-  for (int v = 0; v < kH; ++v)
-    for (int u = 0; u < 66; ++u) listed.emplace_back(u, v);
-  n = 2;
-  l = labels([](int u, int) { return u < 66 ? 0 : -1; });
-  EXPECT_EQ(pd::reassign_across_depth_steps(step60, crop, o, seeds, n, l, &listed), 600u);
-  EXPECT_EQ(n, 3);
-  EXPECT_EQ(l, labels([](int u, int) { return u < 60 ? 0 : u < 66 ? 2 : -1; }));
   // (3) A band under min_seed_px (2 x 5 = 10 px at u 60..61, v 0..4) on the far surface: every
   // pair across the step (14, to u 59) is the full 0.2 m, over twice depth_step's threshold
   // (0.02 m at 0.8 m), and it shares 18 step-free pairs with region 1 (14 to u 62, 4 to v 5): it

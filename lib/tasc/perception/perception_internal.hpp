@@ -395,7 +395,9 @@ bool distinct_lightness(const SurfaceColour& a, const SurfaceColour& b, double n
 // colour boundary); otherwise nothing moves (a textured or printed region keeps its own pixels,
 // a pair of alike colours is never touched). One pass; returns the number of pixels moved. Does
 // nothing without rgb or with the appearance cue off (surface_colour_min_difference <= 0).
-// `labelled_px` as reassign_across_depth_steps'.
+// `labelled_px` (optional): crop pixels (x, y), row-major, that hold every label
+// (segment_regions' candidates' list): walked instead of the crop (speed; the same pixels in the
+// same order).
 std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop, int n_regions,
                                   const GroundingOptions& options, std::vector<int>& label,
                                   const std::vector<cv::Point_<int>>* labelled_px = nullptr);
@@ -424,14 +426,11 @@ std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop
 // threshold (no pixel between the two depths), it shares at least min_contact_pairs step-free
 // pairs with that region (touch_in_3d's count; a stray pixel pair is no contact), and more than
 // it has across the step. Otherwise it stays.
-// One pass; returns the number of pixels moved. `labelled_px` (optional): crop pixels (x, y),
-// row-major, that hold every label (segment_regions' candidates' list): walked instead of the
-// crop (speed; the same pixels in the same order).
+// One pass; returns the number of pixels moved.
 std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const CandidateCrop& crop,
                                         const GroundingOptions& options,
                                         const std::vector<int>& seed_pixel, int& n_regions,
-                                        std::vector<int>& label,
-                                        const std::vector<cv::Point_<int>>* labelled_px = nullptr);
+                                        std::vector<int>& label);
 // Regions that touch, as segment_regions' region graph counts it (docs/perception.md, "Centres
 // of partly seen objects", session 13): for each pair a < b of regions (`label` as in
 // reassign_across_depth_steps), (pairs, step_free): the pixel pairs seed_edge_gap_px apart in u

@@ -257,23 +257,13 @@ std::vector<int> resolve_dams(const Crop& c, const cv::Mat& markers) {
 std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const CandidateCrop& crop,
                                         const GroundingOptions& o,
                                         const std::vector<int>& seed_pixel, int& n_regions,
-                                        std::vector<int>& label,
-                                        const std::vector<cv::Point>* labelled_px) {
+                                        std::vector<int>& label) {
   const int cw = crop.cw, ch = crop.ch;
   const std::size_t n = static_cast<std::size_t>(cw) * static_cast<std::size_t>(ch);
-  // The crop pixels that may hold a label, in row-major order: the list, or every pixel.
-  const auto for_each_labelled = [&](const auto& f) {
-    if (labelled_px) {
-      for (const cv::Point& q : *labelled_px) f(static_cast<std::size_t>(q.y * cw + q.x));
-      return;
-    }
-    for (std::size_t j = 0; j < n; ++j) f(j);
-  };
   std::vector<double> z(n, std::numeric_limits<double>::quiet_NaN());
-  for_each_labelled([&](std::size_t j) {
+  for (std::size_t j = 0; j < n; ++j)
     if (label[j] >= 0)
       z[j] = cloud_cam.points(2, static_cast<Eigen::Index>(crop.full(static_cast<int>(j))));
-  });
   const auto step_free = [&](std::size_t a, std::size_t b) { return !depth_step(z[a], z[b], o); };
   // Parts: 8-connected, same region, no depth step between neighbours. Part p's pixels are
   // order[start[p] .. start[p + 1]) (one array, no allocation per part: most parts are single
@@ -281,8 +271,8 @@ std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const Candi
   std::vector<int> part(n, -1), stack, order, start;
   std::vector<int> region_of_part;
   order.reserve(n);
-  for_each_labelled([&](std::size_t j0) {
-    if (label[j0] < 0 || part[j0] >= 0) return;
+  for (std::size_t j0 = 0; j0 < n; ++j0) {
+    if (label[j0] < 0 || part[j0] >= 0) continue;
     const int id = static_cast<int>(start.size());
     start.push_back(static_cast<int>(order.size()));
     region_of_part.push_back(label[j0]);
@@ -299,7 +289,7 @@ std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const Candi
         stack.push_back(static_cast<int>(q));
       });
     }
-  });
+  }
   const std::size_t n_parts = start.size();
   start.push_back(static_cast<int>(order.size()));
   const auto part_size = [&](std::size_t p) {
@@ -846,8 +836,8 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   const double t_watershed = ms();
   std::vector<int> label = resolve_dams(c, markers);
   int n_stepped_regions = n_seeded;
-  const std::size_t n_stepped = reassign_across_depth_steps(cloud_cam, c, o, seed_pixel,
-                                                            n_stepped_regions, label, &c.cand_px);
+  const std::size_t n_stepped =
+      reassign_across_depth_steps(cloud_cam, c, o, seed_pixel, n_stepped_regions, label);
   const double t_steps = ms();
   int n_faces = n_stepped_regions;
   if (o.crease_angle_deg > 0.0 && c.fx_fy_px2 > 0.0) {

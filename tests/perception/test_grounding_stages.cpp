@@ -3174,6 +3174,7 @@ TEST(GroundingStages, FollowedRegionIsTheLargestComponent) {
     SCOPED_TRACE("mask " + std::to_string(k));
     EXPECT_EQ(got[k].region, largest_component(masks[k], Ws, Hs));
     EXPECT_EQ(got[k].followed, must_follow[k]);
+    EXPECT_TRUE(got[k].seen_clean) << "the flood buffer is shared by the rounds";
   }
   // The cases differ: the peninsula's 15 pixels leave and join, the blob and bridge join, the
   // left part leaves.
@@ -3209,6 +3210,7 @@ TEST(GroundingStages, FollowedRegionIsTheLargestComponent) {
   for (std::size_t k = 0; k < rounds.size(); ++k) {
     SCOPED_TRACE("round " + std::to_string(k));
     EXPECT_EQ(flips[k].region, largest_component(rounds[k], Ws, Hs));
+    EXPECT_TRUE(flips[k].seen_clean);
     followed += flips[k].followed ? 1 : 0;
   }
   EXPECT_GT(followed, 20);  // the test means something: most rounds are followed
@@ -3248,6 +3250,8 @@ TEST(GroundingStages, RefitBandPassEqualsAFullClassification) {
     const std::vector<pd::RefitMask> got = pd::refit_masks(cloud, step, threshold, planes);
     ASSERT_EQ(got.size(), planes.size());
     const std::vector<std::uint8_t> first = full_mask(planes[0].first, planes[0].second);
+    std::vector<std::uint8_t> before;    // the mask of the plane before (want)
+    int band_flips = 0, full_flips = 0;  // rounds whose flips were listed, by pass
     for (std::size_t k = 0; k < planes.size(); ++k) {
       SCOPED_TRACE("step " + std::to_string(step) + ", plane " + std::to_string(k));
       const std::vector<std::uint8_t> want = full_mask(planes[k].first, planes[k].second);
@@ -3269,6 +3273,22 @@ TEST(GroundingStages, RefitBandPassEqualsAFullClassification) {
         }
       EXPECT_EQ(wrong, 0);
       EXPECT_EQ(got[k].box, box);
+      // The flips refit_rounds follows: the pixels that changed from the mask before (written
+      // out), none listed for the first mask; a list too long for the classifier may be withheld.
+      if (k == 0) {
+        EXPECT_FALSE(got[k].flips.has_value());
+      } else {
+        std::vector<int> changed;
+        for (std::size_t g = 0; g < want.size(); ++g)
+          if (want[g] != before[g]) changed.push_back(static_cast<int>(g));
+        if (got[k].flips.has_value()) {
+          EXPECT_EQ(*got[k].flips, changed);
+          if (!changed.empty()) ++(got[k].band_pass ? band_flips : full_flips);
+        } else {
+          EXPECT_GT(changed.size(), 4096u) << "only a long list is withheld";
+        }
+      }
+      before = want;
       // The test means something: every plane but the first's twin moves pixels (far ones too)
       // across the threshold relative to the first.
       if (k != 0 && k != 5) {
@@ -3276,6 +3296,9 @@ TEST(GroundingStages, RefitBandPassEqualsAFullClassification) {
         EXPECT_GT(crossed_far, 0);
       }
     }
+    // The test means something: flips listed by band passes and by full passes.
+    EXPECT_GT(band_flips, 0);
+    EXPECT_GT(full_flips, 0);
   }
 }
 

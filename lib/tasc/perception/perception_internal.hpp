@@ -164,11 +164,14 @@ CameraPlane refit_to_region(const PointCloud& cloud_cam, CameraPlane plane,
 // planes (n, d) classified in order by one classifier on the grid of every step-th pixel: a full
 // pass, then only the pixels within a band of threshold_m re-tested while a plane is near the last
 // full pass's. Each mask is Hs x Ws, row-major, 1 where |n . p + d| <= threshold_m; its box is
-// (x_min, y_min, x_max, y_max), x_max < 0 when empty; band_pass: only the band was re-tested.
+// (x_min, y_min, x_max, y_max), x_max < 0 when empty; band_pass: only the band was re-tested;
+// flips: the pixels (y Ws + x, ascending) the classifier reports as changed from the mask before
+// (refit_rounds follows them), nullopt when it reports none (the first mask, or too many).
 struct RefitMask {
   std::vector<std::uint8_t> mask;
   std::array<int, 4> box{};
   bool band_pass = false;
+  std::optional<std::vector<int>> flips;
 };
 std::vector<RefitMask> refit_masks(const PointCloud& cloud_cam, int step, double threshold_m,
                                    const std::vector<std::pair<Eigen::Vector3d, double>>& planes);
@@ -177,10 +180,12 @@ std::vector<RefitMask> refit_masks(const PointCloud& cloud_cam, int step, double
 // inlier) in order: the first labelled (its largest 8-connected component,
 // cv::connectedComponents), each next one followed from the last one's region through the pixels
 // that changed (follow_flips, table_plane.cpp) where it can, else labelled. followed: whether it
-// was followed.
+// was followed. One flood buffer serves every mask, as in refit_rounds; seen_clean: it was all
+// zeros again after this mask's follow (refit_rounds relies on that).
 struct FollowedRegion {
   std::vector<std::uint8_t> region;
   bool followed = false;
+  bool seen_clean = true;
 };
 std::vector<FollowedRegion> followed_regions(int Ws, int Hs,
                                              const std::vector<std::vector<std::uint8_t>>& masks);

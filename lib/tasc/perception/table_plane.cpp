@@ -1151,6 +1151,7 @@ std::vector<RefitMask> refit_masks(const PointCloud& cloud_cam, int step, double
     r.mask.assign(mask.datastart, mask.dataend);
     r.box = {box[0], box[1], box[2], box[3]};
     r.band_pass = masks.last_was_band();
+    if (const std::vector<int>* flips = masks.flips()) r.flips = *flips;
   }
   return out;
 }
@@ -1161,6 +1162,7 @@ std::vector<FollowedRegion> followed_regions(int Ws, int Hs,
   cv::Mat last;
   CameraPlane plane;
   int runner_up = 0;
+  std::vector<std::uint8_t> seen(static_cast<std::size_t>(Ws) * Hs, 0);  // refit_rounds': one
   for (const std::vector<std::uint8_t>& m : masks) {
     cv::Mat next = cv::Mat(Hs, Ws, CV_8U, const_cast<std::uint8_t*>(m.data())).clone();
     FollowedRegion& r = out.emplace_back();
@@ -1171,8 +1173,8 @@ std::vector<FollowedRegion> followed_regions(int Ws, int Hs,
       std::vector<std::uint8_t> region = plane.table_px;
       int area = static_cast<int>(plane.inliers);
       bool changed = false;
-      std::vector<std::uint8_t> seen(region.size(), 0);
       r.followed = follow_flips(last, flips, region, area, runner_up, changed, seen);
+      r.seen_clean = std::all_of(seen.begin(), seen.end(), [](std::uint8_t v) { return v == 0; });
       if (r.followed) {
         plane.table_px = std::move(region);
         plane.inliers = static_cast<std::size_t>(area);

@@ -3,12 +3,15 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <limits>
 #include <numeric>
+#include <set>
 
 #include "tasc/core/error.hpp"
 #include "tasc/core/rng.hpp"
+#include "tasc/perception/box_projection.hpp"
 #include "tasc/perception/grounding.hpp"
 #include "tasc/synth/generate.hpp"
 
@@ -181,6 +184,67 @@ TEST(Overlay, WritesAPngWithTintedObjects) {
   ASSERT_TRUE(std::filesystem::exists(png));
   EXPECT_GT(std::filesystem::file_size(png), 100u);
   std::filesystem::remove_all(dir);
+}
+
+// The overlay's 3-D box corners against the pinhole projection written out by hand.
+TEST(Overlay, BoxCornersAreTheProjectedCornersOfTheBox) {
+  namespace pd = tasc::perception_detail;
+  tasc::CameraModel cam;
+  cam.width_px = 640, cam.height_px = 480;
+  cam.K << 500.0, 0.0, 320.0, 0.0, 400.0, 240.0, 0.0, 0.0, 1.0;
+  tasc::GroundedObject g;
+  g.centre_world = Eigen::Vector3d(0.1, -0.05, 1.0);
+  g.extents_m = Eigen::Vector3d(0.2, 0.1, 0.3);
+  // World = camera frame: corner k at centre +- half extents along x, y, z by bits 0, 1, 2.
+  const pd::BoxCorners same = pd::box_corners_px(g, tasc::Pose::Identity(), cam);
+  for (int k = 0; k < 8; ++k) {
+    const double x = 0.1 + ((k & 1) ? 0.1 : -0.1), y = -0.05 + ((k & 2) ? 0.05 : -0.05),
+                 z = 1.0 + ((k & 4) ? 0.15 : -0.15);
+    ASSERT_TRUE(same[static_cast<std::size_t>(k)].has_value()) << k;
+    EXPECT_NEAR(same[static_cast<std::size_t>(k)]->x(), 500.0 * x / z + 320.0, 1e-9) << k;
+    EXPECT_NEAR(same[static_cast<std::size_t>(k)]->y(), 400.0 * y / z + 240.0, 1e-9) << k;
+  }
+  // A camera turned +90 degrees about x and moved: world = (xc, -zc, yc) + t, so a world point
+  // is at xc = xw - tx, yc = zw - tz, zc = ty - yw. The box's axes are the world's, swapped.
+  tasc::Pose w_from_c = tasc::Pose::Identity();
+  w_from_c.linear() << 1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0;
+  w_from_c.translation() = Eigen::Vector3d(0.3, 2.0, 0.5);
+  g.centre_world = Eigen::Vector3d(0.25, 1.2, 0.55);
+  g.axes_world.col(0) = Eigen::Vector3d(0.0, 1.0, 0.0);
+  g.axes_world.col(1) = Eigen::Vector3d(0.0, 0.0, 1.0);
+  g.axes_world.col(2) = Eigen::Vector3d(1.0, 0.0, 0.0);
+  const pd::BoxCorners turned = pd::box_corners_px(g, w_from_c, cam);
+  for (int k = 0; k < 8; ++k) {
+    const double xw = 0.25 + ((k & 4) ? 0.15 : -0.15), yw = 1.2 + ((k & 1) ? 0.1 : -0.1),
+                 zw = 0.55 + ((k & 2) ? 0.05 : -0.05);
+    const double xc = xw - 0.3, yc = zw - 0.5, zc = 2.0 - yw;
+    ASSERT_TRUE(turned[static_cast<std::size_t>(k)].has_value()) << k;
+    EXPECT_NEAR(turned[static_cast<std::size_t>(k)]->x(), 500.0 * xc / zc + 320.0, 1e-9) << k;
+    EXPECT_NEAR(turned[static_cast<std::size_t>(k)]->y(), 400.0 * yc / zc + 240.0, 1e-9) << k;
+  }
+  // A box reaching behind the camera: its near corners are not projected, its far ones are.
+  g.axes_world = Eigen::Matrix3d::Identity();
+  g.centre_world = Eigen::Vector3d(0.0, 0.0, 0.05);
+  g.extents_m = Eigen::Vector3d(0.1, 0.1, 0.2);
+  const pd::BoxCorners behind = pd::box_corners_px(g, tasc::Pose::Identity(), cam);
+  for (int k = 0; k < 8; ++k)
+    EXPECT_EQ(behind[static_cast<std::size_t>(k)].has_value(), (k & 4) != 0) << k;
+}
+
+TEST(Overlay, BoxEdgesAreTheTwelveEdgesOfACube) {
+  std::set<std::pair<int, int>> seen;
+  std::array<int, 8> degree{};
+  for (const auto& [i, j] : tasc::perception_detail::box_edges()) {
+    EXPECT_LT(i, j);
+    EXPECT_GE(i, 0);
+    EXPECT_LT(j, 8);
+    const int d = i ^ j;
+    EXPECT_TRUE(d == 1 || d == 2 || d == 4) << i << " " << j;  // one bit: one axis
+    seen.insert({i, j});
+    ++degree[static_cast<std::size_t>(i)], ++degree[static_cast<std::size_t>(j)];
+  }
+  EXPECT_EQ(seen.size(), 12u);
+  for (int d : degree) EXPECT_EQ(d, 3);
 }
 
 TEST(OptionNames, EveryChoiceRoundTripsAndUnknownNamesAreRefused) {

@@ -800,19 +800,31 @@ class RefitMasks {
   void full_pass(const Eigen::Vector3d& n, double d) {
     if (flips_known_) last_.copyTo(before_);  // the flips from a word-by-word comparison after
     band_.clear();
-    double max_norm2 = 0.0;
-    for (int y = 0; y < Hs_; ++y) {
-      std::uint8_t* m = last_.ptr<std::uint8_t>(y);
-      for (int x = 0; x < Ws_; ++x) {
-        const double* p = point(x, y);
-        double distance;
-        m[x] = inlier(n, d, p, distance) ? 1 : 0;
-        if (std::abs(distance - threshold_) <= kRefitBandM) band_.push_back(y * Ws_ + x);
-        const double norm2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
-        if (norm2 > max_norm2 && std::isfinite(norm2)) max_norm2 = norm2;
+    if (full_pass_done_) {
+      // (max_norm_ is the grid points' own: the first full pass's holds for every later one.)
+      for (int y = 0; y < Hs_; ++y) {
+        std::uint8_t* m = last_.ptr<std::uint8_t>(y);
+        for (int x = 0; x < Ws_; ++x) {
+          double distance;
+          m[x] = inlier(n, d, point(x, y), distance) ? 1 : 0;
+          if (std::abs(distance - threshold_) <= kRefitBandM) band_.push_back(y * Ws_ + x);
+        }
       }
+    } else {
+      double max_norm2 = 0.0;
+      for (int y = 0; y < Hs_; ++y) {
+        std::uint8_t* m = last_.ptr<std::uint8_t>(y);
+        for (int x = 0; x < Ws_; ++x) {
+          const double* p = point(x, y);
+          double distance;
+          m[x] = inlier(n, d, p, distance) ? 1 : 0;
+          if (std::abs(distance - threshold_) <= kRefitBandM) band_.push_back(y * Ws_ + x);
+          const double norm2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+          if (norm2 > max_norm2 && std::isfinite(norm2)) max_norm2 = norm2;
+        }
+      }
+      max_norm_ = std::sqrt(max_norm2);
     }
-    max_norm_ = std::sqrt(max_norm2);
     n_ref_ = n;
     d_ref_ = d;
     full_pass_done_ = true;

@@ -763,6 +763,12 @@ class RefitMasks {
   // The mask of plane (n, d) into `out` (Hs x Ws, CV_8U, continuous); returns its bounding box
   // (x_min, y_min, x_max, y_max; x_max < 0: empty), as plane_regions' rows give it.
   cv::Vec4i classify(const Eigen::Vector3d& n, double d, cv::Mat& out) {
+    classify(n, d).copyTo(out);
+    return box();
+  }
+  // The mask of plane (n, d), held until the next classify (refit_rounds copies it only for a
+  // round that labels it: follow_flips updates its own copy).
+  const cv::Mat& classify(const Eigen::Vector3d& n, double d) {
     const bool near =
         full_pass_done_ &&
         (n - n_ref_).norm() * max_norm_ + std::abs(d - d_ref_) + kRoundingM < kRefitBandM;
@@ -774,7 +780,10 @@ class RefitMasks {
       band_pass(n, d);
     else
       full_pass(n, d);
-    last_.copyTo(out);
+    return last_;
+  }
+  // The last mask's bounding box, as classify(n, d, out) returns it.
+  cv::Vec4i box() const {
     cv::Vec4i box(Ws_, Hs_, -1, -1);
     for (int y = 0; y < Hs_; ++y) grow_box_by_row(last_.ptr<std::uint8_t>(y), Ws_, y, box);
     return box;
@@ -1069,8 +1078,7 @@ bool refit_rounds(const PointCloud& cloud_cam, CameraPlane& plane, int step,
   const int W = cloud_cam.width_px, H = cloud_cam.height_px;
   const int Ws = (W + step - 1) / step, Hs = (H + step - 1) / step;
   RefitMasks masks(cloud_cam, step, o.plane_distance_m);
-  cv::Mat mask;  // the mask whose largest region plane.table_px is, when known
-  cv::Mat next_mask(Hs, Ws, CV_8U);
+  cv::Mat mask;       // the mask whose largest region plane.table_px is, when known
   int runner_up = 0;  // with `mask`: the largest area of its components other than the region
   std::vector<std::uint8_t> seen;  // follow_flips' buffer
   if (from_plane) {
@@ -1087,7 +1095,7 @@ bool refit_rounds(const PointCloud& cloud_cam, CameraPlane& plane, int step,
     if (normal.dot(plane.n_cam) < 0.0) normal = -normal;
     const double d = -normal.dot(m.mean());
     if (!normal.allFinite() || !std::isfinite(d) || d <= 0.0) break;
-    const cv::Vec4i box = masks.classify(normal, d, next_mask);
+    const cv::Mat& next_mask = masks.classify(normal, d);
     refitted = true;
     // (With `mask`, flips are next_mask's changes from it: the last classify's mask.)
     const std::vector<int>* flips = mask.empty() ? nullptr : masks.flips();
@@ -1115,14 +1123,13 @@ bool refit_rounds(const PointCloud& cloud_cam, CameraPlane& plane, int step,
       }
     }
     if (!followed) {
-      region_of_mask(next_mask, box, step, W, H, false, next, &runner_up);
+      region_of_mask(next_mask, masks.box(), step, W, H, false, next, &runner_up);
       same_region = next.table_px == plane.table_px;
     }
     next.candidates = std::move(plane.candidates);
     plane = std::move(next);
     if (same_region) break;
-    std::swap(mask, next_mask);
-    if (next_mask.empty()) next_mask.create(Hs, Ws, CV_8U);
+    if (!followed) next_mask.copyTo(mask);  // (followed: follow_flips made mask next_mask)
   }
   if (round == kMaxPlaneRefits)
     spdlog::debug(

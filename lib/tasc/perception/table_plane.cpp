@@ -20,6 +20,7 @@
 #include <pcl/search/search.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
+#include <emmintrin.h>
 #include <spdlog/spdlog.h>
 #include <algorithm>
 #include <array>
@@ -721,7 +722,12 @@ namespace {
 PointMoments region_moments(const PointCloud& cloud_cam, const std::vector<std::uint8_t>& table_px,
                             int step, int Ws, int Hs) {
   const int W = cloud_cam.width_px;
-  double sx = 0, sy = 0, sz = 0, xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+  // Two sums per SSE2 lane pair, each lane the same products and additions in the same order as
+  // one scalar sum (no FMA: no -march), so bit-identical (speed: 8 M fewer instructions on
+  // table_e).
+  __m128d s_xy = _mm_setzero_pd(), xx_xy = _mm_setzero_pd(), xz_yz = _mm_setzero_pd(),
+          yy_zz = _mm_setzero_pd();
+  double sz = 0;
   std::size_t n = 0;
   for (int y = 0; y < Hs; ++y) {
     const std::uint8_t* region = table_px.data() + static_cast<std::ptrdiff_t>(y) * Ws;
@@ -729,15 +735,24 @@ PointMoments region_moments(const PointCloud& cloud_cam, const std::vector<std::
     for (int x = 0; x < Ws; ++x) {
       if (!region[x]) continue;
       const double* p = row + 3 * static_cast<std::ptrdiff_t>(x) * step;
-      const double px = p[0], py = p[1], pz = p[2];
-      sx += px, sy += py, sz += pz;
-      xx += px * px, xy += px * py, xz += px * pz;
-      yy += py * py, yz += py * pz, zz += pz * pz;
+      const __m128d pxy = _mm_loadu_pd(p), pyz = _mm_loadu_pd(p + 1);
+      const __m128d pxx = _mm_unpacklo_pd(pxy, pxy), pzz = _mm_unpackhi_pd(pyz, pyz);
+      s_xy = _mm_add_pd(s_xy, pxy);
+      sz += p[2];
+      xx_xy = _mm_add_pd(xx_xy, _mm_mul_pd(pxx, pxy));
+      xz_yz = _mm_add_pd(xz_yz, _mm_mul_pd(pxy, pzz));
+      yy_zz = _mm_add_pd(yy_zz, _mm_mul_pd(pyz, pyz));
       ++n;
     }
   }
+  double sum_xy[2], xxy[2], xyz[2], yzz[2];
+  _mm_storeu_pd(sum_xy, s_xy);
+  _mm_storeu_pd(xxy, xx_xy);
+  _mm_storeu_pd(xyz, xz_yz);
+  _mm_storeu_pd(yzz, yy_zz);
+  const double xx = xxy[0], xy = xxy[1], xz = xyz[0], yz = xyz[1], yy = yzz[0], zz = yzz[1];
   PointMoments m;
-  m.sum = Eigen::Vector3d(sx, sy, sz);
+  m.sum = Eigen::Vector3d(sum_xy[0], sum_xy[1], sz);
   m.outer << xx, xy, xz, xy, yy, yz, xz, yz, zz;
   m.n = n;
   return m;

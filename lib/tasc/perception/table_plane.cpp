@@ -826,23 +826,36 @@ class RefitMasks {
     band_.clear();
     if (full_pass_done_) {
       // (max_norm_ is the grid points' own: the first full pass's holds for every later one.)
+      // The plane and threshold in locals: the mask's byte stores may alias any member, which
+      // made the compiler reload them per pixel. The same expression as inlier().
+      const Eigen::Vector3d nl = n;
+      const double dl = d, threshold = threshold_;
+      const int Ws = Ws_, step = step_, W = cloud_.width_px;
+      const double* points = cloud_.points.data();
       for (int y = 0; y < Hs_; ++y) {
         std::uint8_t* m = last_.ptr<std::uint8_t>(y);
-        for (int x = 0; x < Ws_; ++x) {
-          double distance;
-          m[x] = inlier(n, d, point(x, y), distance) ? 1 : 0;
-          if (std::abs(distance - threshold_) <= kRefitBandM) band_.push_back(y * Ws_ + x);
+        const double* row = points + 3 * static_cast<std::ptrdiff_t>(y) * step * W;
+        for (int x = 0; x < Ws; ++x) {
+          const double* p = row + 3 * static_cast<std::ptrdiff_t>(x) * step;
+          const double distance = std::abs(nl.dot(Eigen::Map<const Eigen::Vector3d>(p)) + dl);
+          m[x] = distance <= threshold ? 1 : 0;
+          if (std::abs(distance - threshold) <= kRefitBandM) band_.push_back(y * Ws + x);
         }
       }
     } else {
+      const Eigen::Vector3d nl = n;  // (locals: as above)
+      const double dl = d, threshold = threshold_;
+      const int Ws = Ws_, step = step_, W = cloud_.width_px;
+      const double* points = cloud_.points.data();
       double max_norm2 = 0.0;
       for (int y = 0; y < Hs_; ++y) {
         std::uint8_t* m = last_.ptr<std::uint8_t>(y);
-        for (int x = 0; x < Ws_; ++x) {
-          const double* p = point(x, y);
-          double distance;
-          m[x] = inlier(n, d, p, distance) ? 1 : 0;
-          if (std::abs(distance - threshold_) <= kRefitBandM) band_.push_back(y * Ws_ + x);
+        const double* row = points + 3 * static_cast<std::ptrdiff_t>(y) * step * W;
+        for (int x = 0; x < Ws; ++x) {
+          const double* p = row + 3 * static_cast<std::ptrdiff_t>(x) * step;
+          const double distance = std::abs(nl.dot(Eigen::Map<const Eigen::Vector3d>(p)) + dl);
+          m[x] = distance <= threshold ? 1 : 0;
+          if (std::abs(distance - threshold) <= kRefitBandM) band_.push_back(y * Ws + x);
           const double norm2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
           if (norm2 > max_norm2 && std::isfinite(norm2)) max_norm2 = norm2;
         }

@@ -582,6 +582,21 @@ Eigen::Vector3d pixel_chroma(const RgbImage& rgb, std::size_t i) {
   return perception_detail::pixel_chroma(&rgb.rgb[3 * i]);
 }
 
+// Each region's chroma medians as reassign_bleed_pixels took them (speed: region_graph's
+// surface_colour reuses them for the regions no band moved from or to, whose pixels are the same
+// set, so element n / 2 of each channel is the same value).
+struct BleedMedians {
+  std::vector<Eigen::Vector3d> median;
+  std::vector<std::uint8_t> same;  // the region's pixels after the bleed are those it was given
+};
+std::size_t reassign_bleed_pixels_with(const RgbImage& rgb, const CandidateCrop& crop,
+                                       int n_regions, const GroundingOptions& o,
+                                       std::vector<int>& label,
+                                       const std::vector<cv::Point>* labelled_px,
+                                       BleedMedians* medians);
+SurfaceColour surface_colour_with(const RgbImage& rgb, const std::vector<std::uint32_t>& pixels,
+                                  const Eigen::Vector3d* chroma_median);
+
 // LCCP's input: one patch per region (centroid, PCA normal toward the camera) and the regions
 // that touch in 3-D (region_contacts: at least min_contact_pairs pixel pairs seed_edge_gap_px
 // apart across their boundary, between pixels on their regions' surfaces, at least half of them
@@ -709,7 +724,8 @@ RegionContacts contacts_of(const Crop& c, const std::vector<int>& label, int n_r
 }
 
 RegionGraph region_graph(const Crop& c, const RgbImage* rgb, const std::vector<int>& label,
-                         int n_regions, const std::vector<std::uint8_t>& attached) {
+                         int n_regions, const std::vector<std::uint8_t>& attached,
+                         const BleedMedians& bleed) {
   std::vector<Region> regions(static_cast<std::size_t>(n_regions));
   std::vector<std::vector<std::uint32_t>> region_px(static_cast<std::size_t>(n_regions));
   // Labelled pixels are candidates (see segment_regions): the candidates' list.
@@ -746,8 +762,10 @@ RegionGraph region_graph(const Crop& c, const RgbImage* rgb, const std::vector<i
   const bool colour = rgb != nullptr && !rgb->rgb.empty() && c.o.surface_colour_min_difference > 0;
   std::vector<SurfaceColour> surface;
   if (colour)
-    for (const std::vector<std::uint32_t>& px : region_px)
-      surface.push_back(surface_colour(*rgb, px));
+    for (std::size_t k = 0; k < region_px.size(); ++k) {
+      const bool same = k < bleed.same.size() && bleed.same[k];
+      surface.push_back(surface_colour_with(*rgb, region_px[k], same ? &bleed.median[k] : nullptr));
+    }
   for (const auto& [ab, ct] : contact) {
     if (!touch_in_3d(ct.first, ct.second, c.o)) continue;
     const auto a = static_cast<std::uint32_t>(ab.first), b = static_cast<std::uint32_t>(ab.second);
@@ -851,10 +869,12 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   const double t_faces = ms();
   std::vector<std::uint8_t> attached;
   const int n_regions = unseeded_pieces(c, seedable, n_faces, label, attached);
+  BleedMedians bleed;
   const std::size_t n_bleed =
-      rgb != nullptr ? reassign_bleed_pixels(*rgb, c, n_regions, o, label, &c.cand_px) : 0;
+      rgb != nullptr ? reassign_bleed_pixels_with(*rgb, c, n_regions, o, label, &c.cand_px, &bleed)
+                     : 0;
   const double t_bleed = ms();
-  const RegionGraph graph = region_graph(c, rgb, label, n_regions, attached);
+  const RegionGraph graph = region_graph(c, rgb, label, n_regions, attached, bleed);
   const double t_regions = ms();
   const std::map<std::uint32_t, std::uint32_t> segment_of = lccp_segments(graph, o);
   spdlog::debug(
@@ -1141,6 +1161,15 @@ std::pair<double, double> lightness_median_and_spread(
 std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop, int n_regions,
                                   const GroundingOptions& o, std::vector<int>& label,
                                   const std::vector<cv::Point>* labelled_px) {
+  return reassign_bleed_pixels_with(rgb, crop, n_regions, o, label, labelled_px, nullptr);
+}
+
+namespace {
+std::size_t reassign_bleed_pixels_with(const RgbImage& rgb, const CandidateCrop& crop,
+                                       int n_regions, const GroundingOptions& o,
+                                       std::vector<int>& label,
+                                       const std::vector<cv::Point>* labelled_px,
+                                       BleedMedians* medians) {
   if (rgb.rgb.empty() || n_regions <= 1 || !(o.surface_colour_min_difference > 0.0)) return 0;
   const int cw = crop.cw, ch = crop.ch;
   // The crop pixels (x, y) that may hold a label, in row-major order: the list, or every pixel.
@@ -1224,6 +1253,7 @@ std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop
     band[{label[static_cast<std::size_t>(j)], to[static_cast<std::size_t>(j)]}].push_back(
         static_cast<std::uint32_t>(j));
   std::size_t moved = 0;
+  std::vector<std::uint8_t> same(medians != nullptr ? static_cast<std::size_t>(n_regions) : 0, 1);
   // r without the band and n with it, visited in place (the band's pixels of r are those whose
   // `to` is n) for their spreads, without copying either set.
   const auto visit = [&](int r, int n, bool grown, const std::vector<std::uint32_t>& js,
@@ -1269,11 +1299,25 @@ std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop
       continue;
     for (std::uint32_t j : js) label[j] = n;
     moved += js.size();
+    if (medians != nullptr)
+      same[static_cast<std::size_t>(r)] = same[static_cast<std::size_t>(n)] = 0;
+  }
+  if (medians != nullptr) {
+    medians->median = std::move(median);
+    medians->same = std::move(same);
   }
   return moved;
 }
+}  // namespace
 
 SurfaceColour surface_colour(const RgbImage& rgb, const std::vector<std::uint32_t>& pixels) {
+  return surface_colour_with(rgb, pixels, nullptr);
+}
+
+namespace {
+// surface_colour; `chroma_median` (optional): the pixels' chroma medians, known.
+SurfaceColour surface_colour_with(const RgbImage& rgb, const std::vector<std::uint32_t>& pixels,
+                                  const Eigen::Vector3d* chroma_median) {
   SurfaceColour out;
   if (pixels.empty()) return out;
   const std::size_t n = pixels.size();
@@ -1284,13 +1328,16 @@ SurfaceColour surface_colour(const RgbImage& rgb, const std::vector<std::uint32_
   std::array<std::uint32_t, kIntensitySums> sum_count{};
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint8_t* p = &rgb.rgb[3 * static_cast<std::size_t>(pixels[k])];
-    chroma[k] = pixel_chroma(p);
+    chroma[k] = perception_detail::pixel_chroma(p);
     for (int e = 0; e < 3; ++e) channel[static_cast<std::size_t>(e)][k] = chroma[k](e);
     ++sum_count[static_cast<std::size_t>(p[0] + p[1] + p[2])];
   }
   std::vector<double> scratch;
-  for (int e = 0; e < 3; ++e)
-    out.chroma(e) = rank_value(channel[static_cast<std::size_t>(e)], n / 2, scratch);
+  if (chroma_median != nullptr)
+    out.chroma = *chroma_median;
+  else
+    for (int e = 0; e < 3; ++e)
+      out.chroma(e) = rank_value(channel[static_cast<std::size_t>(e)], n / 2, scratch);
   std::vector<double>& distance = channel[0];
   for (std::size_t k = 0; k < n; ++k) distance[k] = (chroma[k] - out.chroma).norm();
   out.spread = rank_value(distance, (9 * n) / 10, scratch);  // 90th percentile
@@ -1298,6 +1345,7 @@ SurfaceColour surface_colour(const RgbImage& rgb, const std::vector<std::uint32_
       lightness_median_and_spread(sum_count, n, log_intensity);
   return out;
 }
+}  // namespace
 
 double chroma_share(const RgbImage& rgb, const std::vector<std::uint32_t>& pixels,
                     const Eigen::Vector3d& chroma, double radius) {

@@ -760,20 +760,25 @@ RegionGraph region_graph(const Crop& c, const RgbImage* rgb, const std::vector<i
     out.patches[static_cast<std::uint32_t>(k)] = sv;
   }
   const bool colour = rgb != nullptr && !rgb->rgb.empty() && c.o.surface_colour_min_difference > 0;
-  std::vector<SurfaceColour> surface;
-  if (colour)
-    for (std::size_t k = 0; k < region_px.size(); ++k) {
+  // Each region's surface_colour when a contact first asks for it (speed: regions without a
+  // contact that passes the tests above never need one).
+  std::vector<std::optional<SurfaceColour>> surface(region_px.size());
+  const auto surface_of = [&](std::uint32_t k) -> const SurfaceColour& {
+    std::optional<SurfaceColour>& s = surface[k];
+    if (!s) {
       const bool same = k < bleed.same.size() && bleed.same[k];
-      surface.push_back(surface_colour_with(*rgb, region_px[k], same ? &bleed.median[k] : nullptr));
+      s = surface_colour_with(*rgb, region_px[k], same ? &bleed.median[k] : nullptr);
     }
+    return *s;
+  };
   for (const auto& [ab, ct] : contact) {
     if (!touch_in_3d(ct.first, ct.second, c.o)) continue;
     const auto a = static_cast<std::uint32_t>(ab.first), b = static_cast<std::uint32_t>(ab.second);
     if (!out.patches.count(a) || !out.patches.count(b)) continue;
     if (attached[a] || attached[b]) continue;  // no contact: see unseeded_pieces
     if (colour &&
-        (distinct_surfaces(surface[a], surface[b], c.o) ||
-         distinct_lightness(surface[a], surface[b],
+        (distinct_surfaces(surface_of(a), surface_of(b), c.o) ||
+         distinct_lightness(surface_of(a), surface_of(b),
                             normal_angle_deg(*out.patches.at(a), *out.patches.at(b)), c.o)))
       continue;
     out.adjacency.emplace(a, b);
@@ -1322,6 +1327,21 @@ SurfaceColour surface_colour_with(const RgbImage& rgb, const std::vector<std::ui
   if (pixels.empty()) return out;
   const std::size_t n = pixels.size();
   const std::array<double, kIntensitySums>& log_intensity = log_intensity_table();
+  std::vector<double> scratch;
+  if (chroma_median != nullptr) {  // the distances in the one pass, no chroma kept
+    out.chroma = *chroma_median;
+    std::vector<double> distance(n);
+    std::array<std::uint32_t, kIntensitySums> sum_count{};
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::uint8_t* p = &rgb.rgb[3 * static_cast<std::size_t>(pixels[k])];
+      distance[k] = (perception_detail::pixel_chroma(p) - out.chroma).norm();
+      ++sum_count[static_cast<std::size_t>(p[0] + p[1] + p[2])];
+    }
+    out.spread = rank_value(distance, (9 * n) / 10, scratch);  // 90th percentile
+    std::tie(out.lightness, out.lightness_spread) =
+        lightness_median_and_spread(sum_count, n, log_intensity);
+    return out;
+  }
   std::vector<Eigen::Vector3d> chroma(n);
   std::array<std::vector<double>, 3> channel;
   for (auto& ch : channel) ch.resize(n);
@@ -1332,12 +1352,8 @@ SurfaceColour surface_colour_with(const RgbImage& rgb, const std::vector<std::ui
     for (int e = 0; e < 3; ++e) channel[static_cast<std::size_t>(e)][k] = chroma[k](e);
     ++sum_count[static_cast<std::size_t>(p[0] + p[1] + p[2])];
   }
-  std::vector<double> scratch;
-  if (chroma_median != nullptr)
-    out.chroma = *chroma_median;
-  else
-    for (int e = 0; e < 3; ++e)
-      out.chroma(e) = rank_value(channel[static_cast<std::size_t>(e)], n / 2, scratch);
+  for (int e = 0; e < 3; ++e)
+    out.chroma(e) = rank_value(channel[static_cast<std::size_t>(e)], n / 2, scratch);
   std::vector<double>& distance = channel[0];
   for (std::size_t k = 0; k < n; ++k) distance[k] = (chroma[k] - out.chroma).norm();
   out.spread = rank_value(distance, (9 * n) / 10, scratch);  // 90th percentile

@@ -701,25 +701,34 @@ class RegionSurfaces {
 };
 
 // region_contacts on the crop. (The surface test only for pixel pairs of two regions: speed.)
-RegionContacts contacts_of(const Crop& c, const std::vector<int>& label, int n_regions) {
+// `labelled_px` (optional): the crop pixels (x, y), row-major, that hold every label
+// (segment_regions' candidates' list): walked instead of the crop (speed; the same labelled
+// pixels in the same order).
+RegionContacts contacts_of(const Crop& c, const std::vector<int>& label, int n_regions,
+                           const std::vector<cv::Point>* labelled_px = nullptr) {
   const int g = std::max(1, c.o.seed_edge_gap_px);
   const RegionSurfaces surface(c, label, n_regions);
   RegionContacts contact;
-  for (int y = 0; y < c.ch; ++y)
-    for (int x = 0; x < c.cw; ++x) {
-      const std::size_t j = static_cast<std::size_t>(y * c.cw + x);
-      const int a = label[j];
-      if (a < 0) continue;
-      for (const auto& [dx, dy] : {std::pair{g, 0}, std::pair{0, g}}) {
-        if (x + dx >= c.cw || y + dy >= c.ch) continue;
-        const std::size_t k = static_cast<std::size_t>((y + dy) * c.cw + x + dx);
-        const int b = label[k];
-        if (b < 0 || b == a || !surface.on(x, y, a) || !surface.on(x + dx, y + dy, b)) continue;
-        auto& ct = contact[{std::min(a, b), std::max(a, b)}];
-        ++ct.first;
-        if (!c.jump(c.z_at(x, y), c.z_at(x + dx, y + dy))) ++ct.second;
-      }
+  const auto visit = [&](int x, int y) {
+    const std::size_t j = static_cast<std::size_t>(y * c.cw + x);
+    const int a = label[j];
+    if (a < 0) return;
+    for (const auto& [dx, dy] : {std::pair{g, 0}, std::pair{0, g}}) {
+      if (x + dx >= c.cw || y + dy >= c.ch) continue;
+      const std::size_t k = static_cast<std::size_t>((y + dy) * c.cw + x + dx);
+      const int b = label[k];
+      if (b < 0 || b == a || !surface.on(x, y, a) || !surface.on(x + dx, y + dy, b)) continue;
+      auto& ct = contact[{std::min(a, b), std::max(a, b)}];
+      ++ct.first;
+      if (!c.jump(c.z_at(x, y), c.z_at(x + dx, y + dy))) ++ct.second;
     }
+  };
+  if (labelled_px != nullptr) {
+    for (const cv::Point& q : *labelled_px) visit(q.x, q.y);
+    return contact;
+  }
+  for (int y = 0; y < c.ch; ++y)
+    for (int x = 0; x < c.cw; ++x) visit(x, y);
   return contact;
 }
 
@@ -740,7 +749,7 @@ RegionGraph region_graph(const Crop& c, const RgbImage* rgb, const std::vector<i
     ++r.n;
     region_px[static_cast<std::size_t>(a)].push_back(static_cast<std::uint32_t>(c.full(x, y)));
   }
-  const RegionContacts contact = contacts_of(c, label, n_regions);
+  const RegionContacts contact = contacts_of(c, label, n_regions, &c.cand_px);
   RegionGraph out;
   for (int k = 0; k < n_regions; ++k) {
     const Region& r = regions[static_cast<std::size_t>(k)];

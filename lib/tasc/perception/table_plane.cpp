@@ -19,8 +19,10 @@
 #include <pcl/search/kdtree.h>
 #include <pcl/search/search.h>
 #include <pcl/segmentation/sac_segmentation.h>
-
+#if defined(__SSE2__)
 #include <emmintrin.h>
+#endif
+
 #include <spdlog/spdlog.h>
 #include <algorithm>
 #include <array>
@@ -722,13 +724,14 @@ namespace {
 PointMoments region_moments(const PointCloud& cloud_cam, const std::vector<std::uint8_t>& table_px,
                             int step, int Ws, int Hs) {
   const int W = cloud_cam.width_px;
+  std::size_t n = 0;
+#if defined(__SSE2__)
   // Two sums per SSE2 lane pair, each lane the same products and additions in the same order as
-  // one scalar sum (no FMA: no -march), so bit-identical (speed: 8 M fewer instructions on
+  // one scalar sum below (no FMA: no -march), so bit-identical (speed: 8 M fewer instructions on
   // table_e).
   __m128d s_xy = _mm_setzero_pd(), xx_xy = _mm_setzero_pd(), xz_yz = _mm_setzero_pd(),
           yy_zz = _mm_setzero_pd();
   double sz = 0;
-  std::size_t n = 0;
   for (int y = 0; y < Hs; ++y) {
     const std::uint8_t* region = table_px.data() + static_cast<std::ptrdiff_t>(y) * Ws;
     const double* row = cloud_cam.points.data() + 3 * static_cast<std::ptrdiff_t>(y) * step * W;
@@ -750,9 +753,26 @@ PointMoments region_moments(const PointCloud& cloud_cam, const std::vector<std::
   _mm_storeu_pd(xxy, xx_xy);
   _mm_storeu_pd(xyz, xz_yz);
   _mm_storeu_pd(yzz, yy_zz);
+  const double sx = sum_xy[0], sy = sum_xy[1];
   const double xx = xxy[0], xy = xxy[1], xz = xyz[0], yz = xyz[1], yy = yzz[0], zz = yzz[1];
+#else
+  double sx = 0, sy = 0, sz = 0, xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+  for (int y = 0; y < Hs; ++y) {
+    const std::uint8_t* region = table_px.data() + static_cast<std::ptrdiff_t>(y) * Ws;
+    const double* row = cloud_cam.points.data() + 3 * static_cast<std::ptrdiff_t>(y) * step * W;
+    for (int x = 0; x < Ws; ++x) {
+      if (!region[x]) continue;
+      const double* p = row + 3 * static_cast<std::ptrdiff_t>(x) * step;
+      const double px = p[0], py = p[1], pz = p[2];
+      sx += px, sy += py, sz += pz;
+      xx += px * px, xy += px * py, xz += px * pz;
+      yy += py * py, yz += py * pz, zz += pz * pz;
+      ++n;
+    }
+  }
+#endif
   PointMoments m;
-  m.sum = Eigen::Vector3d(sum_xy[0], sum_xy[1], sz);
+  m.sum = Eigen::Vector3d(sx, sy, sz);
   m.outer << xx, xy, xz, xy, yy, yz, xz, yz, zz;
   m.n = n;
   return m;
@@ -821,46 +841,40 @@ class RefitMasks {
     distance = std::abs(n.dot(Eigen::Map<const Eigen::Vector3d>(p)) + d);
     return distance <= threshold_;
   }
-  void full_pass(const Eigen::Vector3d& n, double d) {
-    if (flips_known_) last_.copyTo(before_);  // the flips from a word-by-word comparison after
-    band_.clear();
-    if (full_pass_done_) {
-      // (max_norm_ is the grid points' own: the first full pass's holds for every later one.)
-      // The plane and threshold in locals: the mask's byte stores may alias any member, which
-      // made the compiler reload them per pixel. The same expression as inlier().
-      const Eigen::Vector3d nl = n;
-      const double dl = d, threshold = threshold_;
-      const int Ws = Ws_, step = step_, W = cloud_.width_px;
-      const double* points = cloud_.points.data();
-      for (int y = 0; y < Hs_; ++y) {
-        std::uint8_t* m = last_.ptr<std::uint8_t>(y);
-        const double* row = points + 3 * static_cast<std::ptrdiff_t>(y) * step * W;
-        for (int x = 0; x < Ws; ++x) {
-          const double* p = row + 3 * static_cast<std::ptrdiff_t>(x) * step;
-          const double distance = std::abs(nl.dot(Eigen::Map<const Eigen::Vector3d>(p)) + dl);
-          m[x] = distance <= threshold ? 1 : 0;
-          if (std::abs(distance - threshold) <= kRefitBandM) band_.push_back(y * Ws + x);
-        }
-      }
-    } else {
-      const Eigen::Vector3d nl = n;  // (locals: as above)
-      const double dl = d, threshold = threshold_;
-      const int Ws = Ws_, step = step_, W = cloud_.width_px;
-      const double* points = cloud_.points.data();
-      double max_norm2 = 0.0;
-      for (int y = 0; y < Hs_; ++y) {
-        std::uint8_t* m = last_.ptr<std::uint8_t>(y);
-        const double* row = points + 3 * static_cast<std::ptrdiff_t>(y) * step * W;
-        for (int x = 0; x < Ws; ++x) {
-          const double* p = row + 3 * static_cast<std::ptrdiff_t>(x) * step;
-          const double distance = std::abs(nl.dot(Eigen::Map<const Eigen::Vector3d>(p)) + dl);
-          m[x] = distance <= threshold ? 1 : 0;
-          if (std::abs(distance - threshold) <= kRefitBandM) band_.push_back(y * Ws + x);
+  // Every grid pixel's mask bit and the band; with kNorm, the points' largest squared norm
+  // (returned; else 0). The plane and threshold in locals: the mask's byte stores may alias any
+  // member, which made the compiler reload them per pixel. The same expression as inlier().
+  template <bool kNorm>
+  double classify_all(const Eigen::Vector3d& n, double d) {
+    const Eigen::Vector3d nl = n;
+    const double dl = d, threshold = threshold_;
+    const int Ws = Ws_, step = step_, W = cloud_.width_px;
+    const double* points = cloud_.points.data();
+    double max_norm2 = 0.0;
+    for (int y = 0; y < Hs_; ++y) {
+      std::uint8_t* m = last_.ptr<std::uint8_t>(y);
+      const double* row = points + 3 * static_cast<std::ptrdiff_t>(y) * step * W;
+      for (int x = 0; x < Ws; ++x) {
+        const double* p = row + 3 * static_cast<std::ptrdiff_t>(x) * step;
+        const double distance = std::abs(nl.dot(Eigen::Map<const Eigen::Vector3d>(p)) + dl);
+        m[x] = distance <= threshold ? 1 : 0;
+        if (std::abs(distance - threshold) <= kRefitBandM) band_.push_back(y * Ws + x);
+        if constexpr (kNorm) {
           const double norm2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
           if (norm2 > max_norm2 && std::isfinite(norm2)) max_norm2 = norm2;
         }
       }
-      max_norm_ = std::sqrt(max_norm2);
+    }
+    return max_norm2;
+  }
+  void full_pass(const Eigen::Vector3d& n, double d) {
+    if (flips_known_) last_.copyTo(before_);  // the flips from a word-by-word comparison after
+    band_.clear();
+    // max_norm_ is the grid points' own: the first full pass's holds for every later one.
+    if (full_pass_done_) {
+      classify_all<false>(n, d);
+    } else {
+      max_norm_ = std::sqrt(classify_all<true>(n, d));
     }
     n_ref_ = n;
     d_ref_ = d;

@@ -51,6 +51,23 @@ constexpr std::size_t kMinSampledInliers = 50;
 constexpr double kRansacConfidence = 0.99;
 constexpr double kLocalInlierShare = 0.5;
 
+// Calls f(x) for each x in [0, n) with row[x] != 0, in ascending order, skipping 8 zero bytes at
+// a time (a plane's region or mask is a fraction of the frame: a per-byte test of every pixel was
+// most of a refit round's moments; callgrind, session 14).
+template <class F>
+void for_each_set(const std::uint8_t* row, int n, F&& f) {
+  int x = 0;
+  for (; x + 8 <= n; x += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, row + x, sizeof word);
+    if (word == 0) continue;
+    for (int k = x; k < x + 8; ++k)
+      if (row[k]) f(k);
+  }
+  for (; x < n; ++x)
+    if (row[x]) f(x);
+}
+
 // RANSAC's local sampling (PCL's drawIndexSampleRadius) asks for every point within
 // plane_sample_radius_m of the first sample point, sorted, and picks two by rank. This search
 // returns what PCL's KdTree (FLANN, sorted) returns: the points whose float squared distance,
@@ -488,9 +505,17 @@ void region_of_mask(const cv::Mat& mask, const cv::Vec4i& box, int step, int W, 
 // row's first and last inlier, scanned from either end (not tracked per pixel).
 void grow_box_by_row(const std::uint8_t* m, int Ws, int y, cv::Vec4i& box) {
   int first = 0;
+  for (std::uint64_t word; first + 8 <= Ws; first += 8) {  // zero bytes 8 at a time
+    std::memcpy(&word, m + first, sizeof word);
+    if (word != 0) break;
+  }
   while (first < Ws && !m[first]) ++first;
   if (first == Ws) return;
   int last = Ws - 1;
+  for (std::uint64_t word; last - 7 > first; last -= 8) {
+    std::memcpy(&word, m + last - 7, sizeof word);
+    if (word != 0) break;
+  }
   while (!m[last]) --last;
   box[0] = std::min(box[0], first), box[1] = std::min(box[1], y), box[2] = std::max(box[2], last),
   box[3] = y;
@@ -656,12 +681,12 @@ std::vector<std::uint8_t> same_surface_duplicates(const PointCloud& cloud_cam,
       if (candidates[j].n_cam.dot(candidates[k].n_cam) < cos_same) continue;
       std::vector<double> dist;  // over the region's grid pixels
       for (int y = 0; y < Hs; ++y)
-        for (int x = 0; x < Ws; ++x) {
-          const int i = y * step * W + x * step;
-          if (candidates[k].table_px[static_cast<std::size_t>(y * Ws + x)])
-            dist.push_back(
-                std::abs(candidates[j].n_cam.dot(cloud_cam.points.col(i)) + candidates[j].d));
-        }
+        for_each_set(
+            candidates[k].table_px.data() + static_cast<std::ptrdiff_t>(y) * Ws, Ws, [&](int x) {
+              const int i = y * step * W + x * step;
+              dist.push_back(
+                  std::abs(candidates[j].n_cam.dot(cloud_cam.points.col(i)) + candidates[j].d));
+            });
       if (dist.empty()) continue;
       std::nth_element(dist.begin(), dist.begin() + static_cast<std::ptrdiff_t>(dist.size() / 2),
                        dist.end());
@@ -735,8 +760,7 @@ PointMoments region_moments(const PointCloud& cloud_cam, const std::vector<std::
   for (int y = 0; y < Hs; ++y) {
     const std::uint8_t* region = table_px.data() + static_cast<std::ptrdiff_t>(y) * Ws;
     const double* row = cloud_cam.points.data() + 3 * static_cast<std::ptrdiff_t>(y) * step * W;
-    for (int x = 0; x < Ws; ++x) {
-      if (!region[x]) continue;
+    for_each_set(region, Ws, [&](int x) {
       const double* p = row + 3 * static_cast<std::ptrdiff_t>(x) * step;
       const __m128d pxy = _mm_loadu_pd(p), pyz = _mm_loadu_pd(p + 1);
       const __m128d pxx = _mm_unpacklo_pd(pxy, pxy), pzz = _mm_unpackhi_pd(pyz, pyz);
@@ -746,7 +770,7 @@ PointMoments region_moments(const PointCloud& cloud_cam, const std::vector<std::
       xz_yz = _mm_add_pd(xz_yz, _mm_mul_pd(pxy, pzz));
       yy_zz = _mm_add_pd(yy_zz, _mm_mul_pd(pyz, pyz));
       ++n;
-    }
+    });
   }
   double sum_xy[2], xxy[2], xyz[2], yzz[2];
   _mm_storeu_pd(sum_xy, s_xy);
@@ -760,15 +784,14 @@ PointMoments region_moments(const PointCloud& cloud_cam, const std::vector<std::
   for (int y = 0; y < Hs; ++y) {
     const std::uint8_t* region = table_px.data() + static_cast<std::ptrdiff_t>(y) * Ws;
     const double* row = cloud_cam.points.data() + 3 * static_cast<std::ptrdiff_t>(y) * step * W;
-    for (int x = 0; x < Ws; ++x) {
-      if (!region[x]) continue;
+    for_each_set(region, Ws, [&](int x) {
       const double* p = row + 3 * static_cast<std::ptrdiff_t>(x) * step;
       const double px = p[0], py = p[1], pz = p[2];
       sx += px, sy += py, sz += pz;
       xx += px * px, xy += px * py, xz += px * pz;
       yy += py * py, yz += py * pz, zz += pz * pz;
       ++n;
-    }
+    });
   }
 #endif
   PointMoments m;

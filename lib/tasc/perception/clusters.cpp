@@ -139,6 +139,13 @@ class PixelOwners {
   int* owner_ = nullptr;  // buffer_->owner.data()
 };
 
+// The largest float f0 not above `m`: for every float f, f > f0 exactly when double(f) > m.
+float float_not_above(double m) {
+  float f0 = static_cast<float>(m);
+  if (static_cast<double>(f0) > m) f0 = std::nextafter(f0, -std::numeric_limits<float>::infinity());
+  return f0;
+}
+
 // thin_object_pixels' first classification of a valid pixel not of the table's colour, at height
 // h_m above the local table: 2 = core, 1 = flank (in the table region), 0 = neither.
 std::uint8_t thin_kind(double h_m, bool table_px, double core_m, double flank_m) {
@@ -169,6 +176,16 @@ std::vector<std::uint8_t> thin_hysteresis(std::vector<std::uint8_t> kind,
     for (std::size_t i : front) {
       const int u = static_cast<int>(i % static_cast<std::size_t>(W)),
                 v = static_cast<int>(i / static_cast<std::size_t>(W));
+      if (u > 0 && u + 1 < W && v > 0 && v + 1 < H) {
+        // Inside the image: the same neighbours in the same order, without the bounds tests
+        // (speed: they were a third of the stage; callgrind, session 14).
+        for (int dv = -1; dv <= 1; ++dv)
+          for (int du = -1; du <= 1; ++du) {
+            const std::size_t q = static_cast<std::size_t>((v + dv) * W + u + du);
+            if (kind[q] == 1) kind[q] = 2, next.push_back(q);
+          }
+        continue;
+      }
       for (int dv = -1; dv <= 1; ++dv)
         for (int du = -1; du <= 1; ++du) {
           if (u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H) continue;
@@ -538,8 +555,12 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
     const std::vector<std::uint8_t> bars =
         flat_colour_bars(out.candidate, valid, plane.table_px, colour_d2,
                          TableGeometry(cloud, plane, scene.camera), o);
-    for (std::size_t i = 0; i < n_px; ++i)
-      if (bars[i]) out.candidate[i] = out.seedable[i] = 1;
+    // (0 or 1 each: the same bytes as setting both where bars[i]; a loop the compiler vectorizes)
+    std::uint8_t *candidate = out.candidate.data(), *seedable = out.seedable.data();
+    for (std::size_t i = 0; i < n_px; ++i) {
+      candidate[i] |= bars[i];
+      seedable[i] |= bars[i];
+    }
   }
   out.colour_d2 = std::move(colour_d2);
   return out;
@@ -576,10 +597,20 @@ std::vector<std::uint8_t> flat_colour_bars(const std::vector<std::uint8_t>& cand
   if (colour_d2.empty() || !(o.flat_bar_min_aspect > 0.0)) return out;
   const double colour_d2_min = o.table_colour_sigmas * o.table_colour_sigmas;
   cv::Mat off(H, W, CV_8U), near(H, W, CV_8U), comp;  // every pixel written below
-  for (std::size_t i = 0; i < n_px; ++i) {
-    const bool o_i = valid[i] && table_px[i] && static_cast<double>(colour_d2[i]) > colour_d2_min;
-    off.ptr<std::uint8_t>()[i] = o_i ? 1 : 0;
-    near.ptr<std::uint8_t>()[i] = candidate[i] && !o_i ? 1 : 0;
+  {
+    // Without branches, through raw pointers (the compiler vectorizes it; speed: per-pixel
+    // branches were a third of the stage, callgrind, session 14): the colour test in float
+    // against the largest float not above colour_d2_min, the same answer as in double.
+    const float d2_min = float_not_above(colour_d2_min);
+    const std::uint8_t *va = valid.data(), *ta = table_px.data(), *ca = candidate.data();
+    const float* d2 = colour_d2.data();
+    std::uint8_t *off_px = off.ptr<std::uint8_t>(), *near_px = near.ptr<std::uint8_t>();
+    for (std::size_t i = 0; i < n_px; ++i) {
+      const std::uint8_t o_i =
+          static_cast<std::uint8_t>((va[i] != 0) & (ta[i] != 0) & (d2[i] > d2_min));
+      off_px[i] = o_i;
+      near_px[i] = static_cast<std::uint8_t>((ca[i] != 0) & (o_i ^ 1u));
+    }
   }
   // Only candidates of a piece that can be a segment (at least min_cluster_px, 8-connected) are
   // neighbours: a speck of a few pixels that the depth noise lifted over the height threshold

@@ -14,6 +14,9 @@
 // test would cut. Union-find over the links; labels are numbered in pixel order (deterministic).
 #include <pcl/features/integral_image_normal.h>
 #include <pcl/point_types.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include <algorithm>
 #include <cmath>
@@ -123,6 +126,15 @@ std::vector<int> label_areas(const int* labels, std::size_t n, int n_labels) {
   for (std::size_t i = 0; i < n;) {
     const int l = labels[i];
     std::size_t j = i + 1;
+#if defined(__SSE2__)
+    // A run's labels 4 at a time (the same run ends: integers; speed: label images are long runs,
+    // callgrind, session 14).
+    const __m128i run = _mm_set1_epi32(l);
+    for (; j + 4 <= n; j += 4) {
+      const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(labels + j));
+      if (_mm_movemask_epi8(_mm_cmpeq_epi32(v, run)) != 0xffff) break;
+    }
+#endif
     while (j < n && labels[j] == l) ++j;
     area[static_cast<std::size_t>(l)] += static_cast<int>(j - i);
     i = j;

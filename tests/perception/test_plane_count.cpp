@@ -163,6 +163,37 @@ TEST(ApproximateHull, SameAsTestingEveryPoint) {
   }
 }
 
+// The same on the sets where blocks stay open in many directions or the last block is short:
+// small sets (1 to 80 points: one or a few blocks, an odd count), the wall of a cylinder seen from
+// the side (every point within depth noise of the hull's arc) and exact repeats of points.
+TEST(ApproximateHull, SameAsTestingEveryPointOnSmallSetsAndWalls) {
+  tasc::Rng rng(23);
+  for (int trial = 0; trial < 400; ++trial) {
+    const int n = 1 + trial % 80;
+    const bool wall = trial % 2 == 1;
+    std::vector<Eigen::Vector2d> pts;
+    for (int i = 0; i < n; ++i) {
+      if (i > 0 && rng.uniform() < 0.1) {
+        pts.push_back(pts[static_cast<std::size_t>(rng.uniform() * i)]);  // an exact repeat
+        continue;
+      }
+      if (wall) {
+        const double a = rng.uniform(0.0, tasc::kPi), r = 0.04 + rng.uniform(-1e-3, 1e-3);
+        pts.emplace_back(0.3 + r * std::cos(a), -0.2 + r * std::sin(a));
+      } else {
+        pts.emplace_back(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
+      }
+    }
+    Eigen::Matrix2Xd q(2, static_cast<Eigen::Index>(pts.size()));
+    for (std::size_t i = 0; i < pts.size(); ++i) q.col(static_cast<Eigen::Index>(i)) = pts[i];
+    const std::vector<Eigen::Vector2d> fast = tasc::perception_detail::approximate_hull(q);
+    const std::vector<Eigen::Vector2d> slow = brute_force_support_hull(q);
+    ASSERT_EQ(fast.size(), slow.size()) << "trial " << trial;
+    for (std::size_t k = 0; k < fast.size(); ++k)
+      ASSERT_EQ(fast[k], slow[k]) << "trial " << trial << " vertex " << k;  // bit-exact
+  }
+}
+
 // RANSAC's local samples are drawn by rank from the sorted neighbour list, so the grid search must
 // return PCL's KdTree list exactly: the same points (rounding at the radius decides) in the same
 // order (ties in distance by index). Points placed at the radius plus a few float ulps either way

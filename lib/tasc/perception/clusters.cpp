@@ -1739,8 +1739,14 @@ double seen_through_rim(const PixelCluster& inside, const PixelCluster& wall, do
   // The opening: the enclosed cells that the same closing leaves open (not the one-cell gaps
   // between a flat top's sparse readings).
   std::vector<std::uint8_t> open_cell(static_cast<std::size_t>(gw) * gh, 0);
-  for (std::size_t k = 0; k < open_cell.size(); ++k)
+  std::uint8_t any_open = 0;
+  for (std::size_t k = 0; k < open_cell.size(); ++k) {
     open_cell[k] = !closed[k] && !outside[k] ? 1 : 0;
+    any_open |= open_cell[k];
+  }
+  // No opening (a solid top: most touching pairs): no pixel is seen through it, and the wall test
+  // below would find no wall point near it either; the answer is 0 without them (speed).
+  if (!any_open) return 0.0;
   // The wall must be that rim's wall: most of its points (its outer surface below the rim) lie on
   // the table within kMaxRimWidthM of the opening (a plate's own rim encloses its inside; the
   // scale it touches has most of its footprint far from it). A mug's handle may stick out.

@@ -923,12 +923,30 @@ Eigen::Vector2d TableGeometry::ray_on_table(std::uint32_t px) const {
   return Eigen::Vector2d(e1.dot(p), e2.dot(p));
 }
 
+namespace {
+
+// std::lround(x) for |x| < 2^52 without the library call (speed: seen_beyond runs per cell of
+// seen_through_rim's grid): x - trunc(x) is exact there, and a half rounds away from zero.
+// Returns false for larger |x| and NaN, whose lround would lie outside any image as well.
+bool lround_small(double x, long& out) {
+  constexpr double kExactBelow = 0x1p52;
+  if (!(std::abs(x) < kExactBelow)) return false;
+  const long t = static_cast<long>(x);  // towards zero
+  const double frac = x - static_cast<double>(t);
+  out = t + (frac >= 0.5 ? 1 : 0) - (frac <= -0.5 ? 1 : 0);
+  return true;
+}
+
+}  // namespace
+
 bool TableGeometry::seen_beyond(const Eigen::Vector2d& xy, double height_m,
                                 double tolerance_m) const {
   const Eigen::Vector3d p = xy.x() * e1 + xy.y() * e2 + (height_m - d_m) * n_cam;
   if (!(p.z() > 0.0)) return false;
-  const long u = std::lround(fx_px * p.x() / p.z() + cx_px),
-             v = std::lround(fy_px * p.y() / p.z() + cy_px);
+  long u = 0, v = 0;
+  if (!lround_small(fx_px * p.x() / p.z() + cx_px, u) ||
+      !lround_small(fy_px * p.y() / p.z() + cy_px, v))
+    return false;  // far outside the image
   if (u < 0 || v < 0 || u >= cloud_cam.width_px || v >= cloud_cam.height_px) return false;
   const double z = cloud_cam.points(2, static_cast<Eigen::Index>(v * cloud_cam.width_px + u));
   return std::isfinite(z) && z > p.z() + tolerance_m;

@@ -599,16 +599,32 @@ std::vector<std::array<float, 3>> kmeans_from_labels(
     if (++iter == iterations || max_shift <= epsilon2) break;
     // Each point to its nearest centre, the first on a tie (OpenCV's `min_dist > dist` from
     // DBL_MAX: for distances that are not NaN, the same as starting from centre 0's), one centre
-    // at a time over the points (a loop the compiler vectorises).
+    // at a time over the points (loops the compiler vectorises: the arrays through restrict
+    // pointers, the label's select as a bit mask; with `nearer ? label : labels[i]` GCC 12 kept
+    // the loop of centres 1.. scalar with a branch per point: "control flow in loop").
+    const float* __restrict xs = x.data();
+    const float* __restrict ys = y.data();
+    const float* __restrict zs = z.data();
+    float* __restrict best_d = best.data();
+    int* __restrict label_of = labels.data();
     for (std::size_t m = 0; m < n_centres; ++m) {
       const float cx = centres[m][0], cy = centres[m][1], cz = centres[m][2];
       const int label = static_cast<int>(m);
+      if (m == 0) {
+        for (std::size_t i = 0; i < n; ++i) {
+          const float tx = xs[i] - cx, ty = ys[i] - cy, tz = zs[i] - cz;
+          best_d[i] = tx * tx + ty * ty + tz * tz;  // = normL2Sqr_'s 0 + tx^2 + ...: tx^2 >= +0
+          label_of[i] = 0;
+        }
+        continue;
+      }
       for (std::size_t i = 0; i < n; ++i) {
-        const float tx = x[i] - cx, ty = y[i] - cy, tz = z[i] - cz;
-        const float d = tx * tx + ty * ty + tz * tz;  // = normL2Sqr_'s 0 + tx^2 + ...: tx^2 >= +0
-        const bool nearer = m == 0 || d < best[i];
-        best[i] = nearer ? d : best[i];
-        labels[i] = nearer ? label : labels[i];
+        const float tx = xs[i] - cx, ty = ys[i] - cy, tz = zs[i] - cz;
+        const float d = tx * tx + ty * ty + tz * tz;
+        const float b = best_d[i];
+        const int nearer = -static_cast<int>(d < b);  // all bits set when nearer
+        best_d[i] = std::min(b, d);                   // d < b ? d : b
+        label_of[i] = (label & nearer) | (label_of[i] & ~nearer);
       }
     }
   }

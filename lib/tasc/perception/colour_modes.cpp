@@ -131,6 +131,12 @@ SegmentBox box_of(const std::vector<std::uint32_t>& px, int W, int H) {
   u1 = std::min(W - 1, u1 + 1), v1 = std::min(H - 1, v1 + 1);
   return {u0, v0, u1 - u0 + 1, v1 - v0 + 1, W};
 }
+// Each pixel's box-local index (b.local), once per segment (speed: a division per call).
+std::vector<int> local_of(const std::vector<std::uint32_t>& px, const SegmentBox& b) {
+  std::vector<int> local(px.size());
+  for (std::size_t k = 0; k < px.size(); ++k) local[k] = b.local(px[k]);
+  return local;
+}
 
 // Colour modes of a segment's pixels: OpenCV's k-means (kColourModes clusters; kmeans_from_labels,
 // its iterations bit for bit) on the chromaticities of at most kMaxModeSamples of them (evenly
@@ -186,39 +192,48 @@ std::vector<int> colour_modes(const std::vector<Eigen::Vector3d>& chroma) {
 // into `comp`): their number with the background, and the label of the largest, the first on a
 // tie (0 for an empty mask). The sizes are counted here, and only for more than one component:
 // connectedComponentsWithStats' boxes and centroids are not needed (speed; the same labels).
-std::pair<int, int> largest_component(const cv::Mat& mask, cv::Mat& comp) {
+// `set`: the mask's set pixels (box-local indices, any order; speed: the sizes of the
+// components counted over them, not over the box).
+std::pair<int, int> largest_component(const cv::Mat& mask, cv::Mat& comp,
+                                      const std::vector<int>& set) {
   const int n = cv::connectedComponents(mask, comp, 8, CV_32S);
   if (n <= 2) return {n, n - 1};
   std::vector<int> size(static_cast<std::size_t>(n), 0);
   const int* c = comp.ptr<int>();
-  for (std::size_t j = 0, total = comp.total(); j < total; ++j)
-    ++size[static_cast<std::size_t>(c[j])];
+  for (int j : set) ++size[static_cast<std::size_t>(c[j])];
   return {n, static_cast<int>(std::max_element(size.begin() + 1, size.end()) - size.begin())};
 }
 
-// One colour's largest 8-connected piece in the segment's box: its pixels (ascending), the
-// share of the colour's pixels it holds and its area (px_area: each pixel's area_m2, summed in the
-// piece's order).
+// One colour's largest 8-connected piece in the segment's box: its pixels (ascending) and their
+// box-local indices, the share of the colour's pixels it holds and its area (px_area: each
+// pixel's area_m2, summed in the piece's order). `colour`: the indices k (into px, ascending) of
+// the colour's pixels; local: each pixel's box-local index.
 struct Piece {
   std::vector<std::uint32_t> pixels;
+  std::vector<int> local;
   double share = 0.0, area_m2 = 0.0;
 };
-Piece largest_piece(const std::vector<std::uint32_t>& px, const std::vector<double>& px_area,
-                    const std::vector<int>& mode, int m, const SegmentBox& b) {
+Piece largest_piece(const std::vector<std::uint32_t>& px, const std::vector<int>& local,
+                    const std::vector<double>& px_area, const std::vector<std::uint32_t>& colour,
+                    const SegmentBox& b) {
+  if (colour.empty()) return {};
   cv::Mat mask(b.h, b.w, CV_8U, cv::Scalar(0)), comp;
-  std::size_t count = 0;
-  for (std::size_t k = 0; k < px.size(); ++k)
-    if (mode[k] == m) mask.ptr<std::uint8_t>()[b.local(px[k])] = 1, ++count;
-  if (count == 0) return {};
-  const int best = largest_component(mask, comp).second;
+  std::vector<int> set(colour.size());
+  for (std::size_t i = 0; i < colour.size(); ++i) {
+    set[i] = local[colour[i]];
+    mask.ptr<std::uint8_t>()[set[i]] = 1;
+  }
+  const int best = largest_component(mask, comp, set).second;
   // The component's pixels are the colour's pixels of px labelled best: px's order, ascending
   // (speed: the colour's pixels, not the box).
   Piece out;
   const int* c = comp.ptr<int>();
-  for (std::size_t k = 0; k < px.size(); ++k)
-    if (mode[k] == m && c[b.local(px[k])] == best)
-      out.pixels.push_back(px[k]), out.area_m2 += px_area[k];
-  out.share = static_cast<double>(out.pixels.size()) / static_cast<double>(count);
+  for (std::size_t i = 0; i < colour.size(); ++i)
+    if (c[set[i]] == best) {
+      const std::uint32_t k = colour[i];
+      out.pixels.push_back(px[k]), out.local.push_back(set[i]), out.area_m2 += px_area[k];
+    }
+  out.share = static_cast<double>(out.pixels.size()) / static_cast<double>(colour.size());
   return out;
 }
 
@@ -264,19 +279,20 @@ double median_of(std::vector<double> v) {
 }
 
 // The part of colour m, or nullopt when the colour has no core.
-std::optional<Part> part_of(const std::vector<std::uint32_t>& piece, const RgbImage& rgb, int black,
+std::optional<Part> part_of(const Piece& piece, const RgbImage& rgb, int black,
                             const SegmentBox& b) {
   cv::Mat mask(b.h, b.w, CV_8U, cv::Scalar(0));
-  for (std::uint32_t p : piece) mask.ptr<std::uint8_t>()[b.local(p)] = 1;
+  for (int j : piece.local) mask.ptr<std::uint8_t>()[j] = 1;
   cv::erode(mask, mask, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
   Part part;
   // The core lies in the piece (an erosion keeps no pixel the piece has not): the piece's pixels
   // in their (ascending) order, the box's order (speed: the piece, not the box).
-  for (std::uint32_t p : piece) {
-    const int j = b.local(p);
+  for (std::size_t i = 0; i < piece.pixels.size(); ++i) {
+    const int j = piece.local[i];
     if (mask.ptr<std::uint8_t>()[j]) {
       part.core.push_back(j);
-      part.chroma.push_back(relit_chroma(&rgb.rgb[3 * static_cast<std::size_t>(p)], black));
+      part.chroma.push_back(
+          relit_chroma(&rgb.rgb[3 * static_cast<std::size_t>(piece.pixels[i])], black));
     }
   }
   if (part.core.empty()) return std::nullopt;
@@ -285,7 +301,7 @@ std::optional<Part> part_of(const std::vector<std::uint32_t>& piece, const RgbIm
     for (std::size_t k = 0; k < part.chroma.size(); ++k) channel[k] = part.chroma[k](e);
     part.median(e) = median_of(channel);
   }
-  part.pixels = piece;
+  part.pixels = piece.pixels;
   return part;
 }
 
@@ -325,13 +341,19 @@ std::pair<double, double> separation(const Part& a, const Part& b) {
 // piece of an object but its largest goes to the object it shares most 4-neighbour pixel pairs
 // with (in the segment; a piece touching no other object stays). Pieces are taken in order of
 // their object and their first pixel (deterministic).
-void keep_objects_connected(std::vector<int>& object, int n_objects,
-                            const std::vector<std::uint32_t>& px, const SegmentBox& b) {
+// local: each pixel's box-local index in b.
+void keep_objects_connected(std::vector<int>& object, int n_objects, const std::vector<int>& local,
+                            const SegmentBox& b) {
   cv::Mat of(b.h, b.w, CV_32S, cv::Scalar(-1));
-  for (std::size_t k = 0; k < px.size(); ++k) of.ptr<int>()[b.local(px[k])] = object[k];
+  for (std::size_t k = 0; k < local.size(); ++k) of.ptr<int>()[local[k]] = object[k];
+  std::vector<int> set;
   for (int g = 0; g < n_objects; ++g) {
     cv::Mat mask = of == g, comp;
-    const auto [n, largest] = largest_component(mask, comp);
+    // The object's pixels now (of is -1 off the segment).
+    set.clear();
+    for (int j : local)
+      if (of.ptr<int>()[j] == g) set.push_back(j);
+    const auto [n, largest] = largest_component(mask, comp, set);
     if (n <= 2) continue;
     // Per piece, its contact pairs with every other object.
     std::vector<std::vector<int>> pairs(static_cast<std::size_t>(n),
@@ -362,7 +384,7 @@ void keep_objects_connected(std::vector<int>& object, int n_objects,
           of.at<int>(y, x) = to[static_cast<std::size_t>(c)];
       }
   }
-  for (std::size_t k = 0; k < px.size(); ++k) object[k] = of.ptr<int>()[b.local(px[k])];
+  for (std::size_t k = 0; k < local.size(); ++k) object[k] = of.ptr<int>()[local[k]];
 }
 
 // The objects of one segment (object per pixel of px, 0 keeping the segment; px_area: each
@@ -373,7 +395,6 @@ std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px,
   std::vector<Eigen::Vector3d> chroma(px.size());
   for (std::size_t k = 0; k < px.size(); ++k) chroma[k] = pixel_chroma(&rgb.rgb[3 * px[k]]);
   const std::vector<int> mode = colour_modes(chroma);
-  const SegmentBox b = box_of(px, rgb.width_px, rgb.height_px);
   // The parts: each colour's largest piece, when it holds colour_mode_coherence of the colour
   // (print is scattered) and is an object's size.
   // A colour of less than min_visible_area_m2 has no part (its largest piece has less; the areas
@@ -385,11 +406,18 @@ std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px,
   if (std::count_if(colour_area.begin(), colour_area.end(),
                     [&](double a) { return !(a < o.min_visible_area_m2); }) < 2)
     return {};
+  // Each colour's pixels (their k, ascending) and each pixel's box-local index, once (speed).
+  std::array<std::vector<std::uint32_t>, kColourModes> colour;
+  for (std::size_t k = 0; k < px.size(); ++k)
+    colour[static_cast<std::size_t>(mode[k])].push_back(static_cast<std::uint32_t>(k));
+  const SegmentBox b = box_of(px, rgb.width_px, rgb.height_px);
+  const std::vector<int> local = local_of(px, b);
   std::vector<Part> parts;
   for (int m = 0; m < kColourModes; ++m) {
     if (colour_area[static_cast<std::size_t>(m)] < o.min_visible_area_m2) continue;
-    const auto [piece, share, area] = largest_piece(px, px_area, mode, m, b);
-    if (piece.empty()) continue;
+    const Piece piece = largest_piece(px, local, px_area, colour[static_cast<std::size_t>(m)], b);
+    const double share = piece.share, area = piece.area_m2;
+    if (piece.pixels.empty()) continue;
     // The core only for a piece that can be a part (speed).
     std::optional<Part> part = share >= o.colour_mode_coherence && area >= o.min_visible_area_m2
                                    ? part_of(piece, rgb, black, b)
@@ -398,7 +426,7 @@ std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px,
         "split_colour_modes: segment {} ({} px, box u {}..{} v {}..{}): colour {}: largest piece "
         "{} px ({:.2f} of the colour), {:.1f} cm2, core {} px, median chroma ({:.1f} {:.1f} "
         "{:.1f}){}",
-        s, px.size(), b.u0, b.u0 + b.w - 1, b.v0, b.v0 + b.h - 1, m, piece.size(), share,
+        s, px.size(), b.u0, b.u0 + b.w - 1, b.v0, b.v0 + b.h - 1, m, piece.pixels.size(), share,
         1e4 * area, part ? part->core.size() : 0, part ? part->median.x() : 0.0,
         part ? part->median.y() : 0.0, part ? part->median.z() : 0.0, part ? "" : ": no part");
     if (part) parts.push_back(std::move(*part));
@@ -438,14 +466,14 @@ std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px,
   for (int y = 0; y < b.h; ++y)
     std::copy_n(&rgb.rgb[3 * (static_cast<std::size_t>(b.v0 + y) * rgb.width_px + b.u0)], 3 * b.w,
                 image.ptr<std::uint8_t>(y));
-  for (std::uint32_t p : px) markers.ptr<int>()[b.local(p)] = 0;
+  for (int j : local) markers.ptr<int>()[j] = 0;
   for (int i = 0; i < n_parts; ++i)
     for (int j : parts[static_cast<std::size_t>(i)].core)
       markers.ptr<int>()[j] = 1 + object_of_part[static_cast<std::size_t>(i)];
   cv::watershed(image, markers);
   std::vector<int> object(px.size());
   for (std::size_t k = 0; k < px.size(); ++k) {
-    const int m = markers.ptr<int>()[b.local(px[k])];
+    const int m = markers.ptr<int>()[local[k]];
     if (m >= 1 && m <= n_objects) {
       object[k] = m - 1;
       continue;
@@ -457,7 +485,7 @@ std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px,
       if (d < best) best = d, object[k] = object_of_part[static_cast<std::size_t>(i)];
     }
   }
-  keep_objects_connected(object, n_objects, px, b);
+  keep_objects_connected(object, n_objects, local, b);
   // The object of most pixels keeps the segment's number.
   std::vector<std::size_t> count(static_cast<std::size_t>(n_objects), 0);
   for (int g : object) ++count[static_cast<std::size_t>(g)];
@@ -491,7 +519,8 @@ void keep_objects_connected(std::vector<int>& object, int n_objects,
                                   " image");
   }
   if (px.empty()) return;
-  keep_objects_connected(object, n_objects, px, box_of(px, width_px, height_px));
+  const SegmentBox b = box_of(px, width_px, height_px);
+  keep_objects_connected(object, n_objects, local_of(px, b), b);
 }
 
 // cv::kmeans's iterations rewritten (perception_internal.hpp says which). Its gate is the

@@ -42,6 +42,9 @@ constexpr std::size_t kMaxModeSamples = 4096;
 // (shadows, dark objects: the five captures' quantile is 0-4); in a frame with none it is the
 // darkest colour's.
 constexpr double kBlackLevelShare = 0.001;
+// feet_inside: a foot farther than this beyond the tolerance from the hull's box is outside it
+// (metres; pointPolygonTest's float rounding on table coordinates is about 1e-7 m).
+constexpr double kFootBoxMargin_m = 1e-3;
 
 }  // namespace
 
@@ -241,32 +244,43 @@ Piece largest_piece(const std::vector<std::uint32_t>& px, const std::vector<int>
 // footprint hull or within `tolerance_m` of it (OpenCV's pointPolygonTest distance): a can's side
 // wall seen obliquely is a thin crescent whose feet lie on its lid's outline, half of them just
 // outside the lid's hull (table_a's meat can, table_d's small container: "Real captures",
-// session 9).
-double feet_inside(const std::vector<std::uint32_t>& part, const PixelCluster& other,
-                   const TableGeometry& t, double tolerance_m) {
-  if (other.footprint.size() < 3) return 0.0;
+// session 9). `footprint`: the other's footprint hull (approximate_hull of its pixels' feet, as
+// cluster_of's).
+double feet_inside(const std::vector<std::uint32_t>& part,
+                   const std::vector<Eigen::Vector2d>& footprint, const TableGeometry& t,
+                   double tolerance_m) {
+  if (footprint.size() < 3) return 0.0;
   std::vector<cv::Point2f> hull;
-  hull.reserve(other.footprint.size());
-  for (const Eigen::Vector2d& h : other.footprint)
+  hull.reserve(footprint.size());
+  for (const Eigen::Vector2d& h : footprint)
     hull.emplace_back(static_cast<float>(h.x()), static_cast<float>(h.y()));
+  // A foot beyond the hull's box by more than the tolerance (and a millimetre, far above the
+  // float rounding of pointPolygonTest's distance) is outside and farther than the tolerance:
+  // pointPolygonTest would say so (speed: no call for it).
+  const float reach = static_cast<float>(std::max(tolerance_m, 0.0) + kFootBoxMargin_m);
+  float x0 = hull[0].x, x1 = hull[0].x, y0 = hull[0].y, y1 = hull[0].y;
+  for (const cv::Point2f& h : hull)
+    x0 = std::min(x0, h.x), x1 = std::max(x1, h.x), y0 = std::min(y0, h.y), y1 = std::max(y1, h.y);
+  x0 -= reach, x1 += reach, y0 -= reach, y1 += reach;
   const std::size_t step = std::max<std::size_t>(1, part.size() / kFootSamples);
   std::size_t inside = 0, tested = 0;
   for (std::size_t i = 0; i < part.size(); i += step, ++tested) {
     const Eigen::Vector2d f = t.on_table(part[i]);
-    const double d = cv::pointPolygonTest(
-        hull, cv::Point2f(static_cast<float>(f.x()), static_cast<float>(f.y())), true);
+    const cv::Point2f foot(static_cast<float>(f.x()), static_cast<float>(f.y()));
+    if (foot.x < x0 || foot.x > x1 || foot.y < y0 || foot.y > y1) continue;
+    const double d = cv::pointPolygonTest(hull, foot, true);
     inside += d >= -tolerance_m ? 1 : 0;
   }
   return static_cast<double>(inside) / static_cast<double>(tested);
 }
 
-// A colour's part of a segment: its largest piece (pixels; as a cluster, footprint and all, only
-// when a pair's feet are tested: piece_cluster) and that piece's core, the piece eroded by one
-// pixel (off the blurred colour boundary: the colour image is blurred over a pixel or two), with
-// its chromaticities and their per-channel median.
+// A colour's part of a segment: its largest piece (pixels; its footprint hull only when a pair's
+// feet are tested: piece_footprint) and that piece's core, the piece eroded by one pixel (off the
+// blurred colour boundary: the colour image is blurred over a pixel or two), with its
+// chromaticities and their per-channel median.
 struct Part {
   std::vector<std::uint32_t> pixels;
-  std::optional<PixelCluster> piece;
+  std::optional<std::vector<Eigen::Vector2d>> footprint;
   std::vector<int> core;  // box-local indices
   std::vector<Eigen::Vector3d> chroma;
   Eigen::Vector3d median = Eigen::Vector3d::Zero();
@@ -305,9 +319,16 @@ std::optional<Part> part_of(const Piece& piece, const RgbImage& rgb, int black,
   return part;
 }
 
-const PixelCluster& piece_cluster(Part& p, const TableGeometry& t) {
-  if (!p.piece) p.piece = cluster_of(p.pixels, t);
-  return *p.piece;
+// The piece's footprint hull: cluster_of's (approximate_hull of the pixels' feet, in their
+// order), without the cluster's box, top and area (speed).
+const std::vector<Eigen::Vector2d>& piece_footprint(Part& p, const TableGeometry& t) {
+  if (!p.footprint) {
+    Eigen::Matrix2Xd foot(2, static_cast<Eigen::Index>(p.pixels.size()));
+    for (std::size_t k = 0; k < p.pixels.size(); ++k)
+      foot.col(static_cast<Eigen::Index>(k)) = t.on_table(p.pixels[k]);
+    p.footprint = approximate_hull(foot);
+  }
+  return *p.footprint;
 }
 
 // The robust spread (1.4826 x the median absolute deviation: a normal distribution's sigma) of a
@@ -445,9 +466,9 @@ std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px,
           d > o.surface_colour_min_difference && ashman_d > o.colour_mode_min_separation;
       // The feet (footprint hulls) only for different colours (speed); -1 when not tested.
       const double a_in_c =
-          colours_apart ? feet_inside(a.pixels, piece_cluster(c, t), t, o.merge_gap_m) : -1.0;
+          colours_apart ? feet_inside(a.pixels, piece_footprint(c, t), t, o.merge_gap_m) : -1.0;
       const double c_in_a =
-          colours_apart ? feet_inside(c.pixels, piece_cluster(a, t), t, o.merge_gap_m) : -1.0;
+          colours_apart ? feet_inside(c.pixels, piece_footprint(a, t), t, o.merge_gap_m) : -1.0;
       const bool apart = colours_apart && a_in_c <= o.colour_mode_max_overlap &&
                          c_in_a <= o.colour_mode_max_overlap;
       spdlog::debug(

@@ -597,17 +597,24 @@ std::vector<std::array<float, 3>> kmeans_from_labels(
   std::vector<int> count(n_centres);
   std::vector<float> x(n), y(n), z(n), best(n);
   for (std::size_t i = 0; i < n; ++i) x[i] = points[i][0], y[i] = points[i][1], z[i] = points[i][2];
+  // The points padded to 4 floats (the 4th 0), for the centre sums in one vector add per point
+  // (each lane the same float sum in point order; speed).
+  using Sum = std::array<float, 4>;
+  std::vector<Sum> padded(n);
+  for (std::size_t i = 0; i < n; ++i) padded[i] = {points[i][0], points[i][1], points[i][2], 0.f};
+  std::vector<Sum> sum(n_centres);
   for (int iter = 0;;) {
     double max_shift = iter == 0 ? std::numeric_limits<double>::max() : 0.0;
     std::swap(centres, old);
     // The centres of the current labels: float sums in point order.
-    std::fill(centres.begin(), centres.end(), Centre{0.f, 0.f, 0.f});
+    std::fill(sum.begin(), sum.end(), Sum{0.f, 0.f, 0.f, 0.f});
     std::fill(count.begin(), count.end(), 0);
     for (std::size_t i = 0; i < n; ++i) {
       const std::size_t m = static_cast<std::size_t>(labels[i]);
-      for (std::size_t e = 0; e < 3; ++e) centres[m][e] += points[i][e];
+      for (std::size_t e = 0; e < 4; ++e) sum[m][e] += padded[i][e];
       ++count[m];
     }
+    for (std::size_t m = 0; m < n_centres; ++m) centres[m] = {sum[m][0], sum[m][1], sum[m][2]};
     // An empty cluster takes the point of the largest cluster farthest from that one's centre
     // (the last such point).
     for (std::size_t m = 0; m < n_centres; ++m) {
@@ -657,6 +664,32 @@ std::vector<std::array<float, 3>> kmeans_from_labels(
     const float* __restrict zs = z.data();
     float* __restrict best_d = best.data();
     int* __restrict label_of = labels.data();
+    if (n_centres == static_cast<std::size_t>(kColourModes)) {
+      // colour_modes' k: all centres per point (one pass, no stores of the best distance; the
+      // same distances, compared in the same centre order).
+      static_assert(kColourModes == 4, "the pass below is written for 4 centres");
+      const Centre c0 = centres[0], c1 = centres[1], c2 = centres[2], c3 = centres[3];
+      for (std::size_t i = 0; i < n; ++i) {
+        const float px = xs[i], py = ys[i], pz = zs[i];
+        const auto dist2_to = [&](const Centre& c) {
+          const float tx = px - c[0], ty = py - c[1], tz = pz - c[2];
+          return tx * tx + ty * ty + tz * tz;
+        };
+        float b = dist2_to(c0);
+        int label = 0;
+        const auto nearer = [&](const Centre& c, int m) {
+          const float d = dist2_to(c);
+          const int mask = -static_cast<int>(d < b);  // all bits set when nearer
+          b = std::min(b, d);                         // d < b ? d : b
+          label = (m & mask) | (label & ~mask);
+        };
+        nearer(c1, 1);
+        nearer(c2, 2);
+        nearer(c3, 3);
+        label_of[i] = label;
+      }
+      continue;
+    }
     for (std::size_t m = 0; m < n_centres; ++m) {
       const float cx = centres[m][0], cy = centres[m][1], cz = centres[m][2];
       const int label = static_cast<int>(m);

@@ -51,9 +51,18 @@ constexpr double kFootBoxMargin_m = 1e-3;
 int black_level(const RgbImage& rgb) {
   std::array<std::size_t, 256> count{};
   const std::size_t n = rgb.rgb.size() / 3;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint8_t* p = &rgb.rgb[3 * i];
-    ++count[std::min({p[0], p[1], p[2]})];
+  if (n > 0) {
+    // Each pixel's darkest channel: OpenCV's split and per-element minimum (vectorised; speed),
+    // then the count of each level.
+    const cv::Mat pixels(1, static_cast<int>(n), CV_8UC3,
+                         const_cast<std::uint8_t*>(rgb.rgb.data()));
+    std::array<cv::Mat, 3> channel;
+    cv::split(pixels, channel.data());
+    cv::Mat darkest;
+    cv::min(channel[0], channel[1], darkest);
+    cv::min(darkest, channel[2], darkest);
+    const std::uint8_t* d = darkest.ptr<std::uint8_t>();
+    for (std::size_t i = 0; i < n; ++i) ++count[d[i]];
   }
   // A count exceeds kBlackLevelShare n exactly when it exceeds its floor.
   return level_of_rank(count, static_cast<std::size_t>(kBlackLevelShare * static_cast<double>(n)));
@@ -343,11 +352,13 @@ double sigma_along(const Part& p, const Eigen::Vector3d& u) {
 
 // Two parts' colours: the distance of their core medians and Ashman's D along the line through
 // them, sqrt(2) d / sqrt(sigma_a^2 + sigma_b^2) (Ashman, Bird and Zepf 1994: two modes of a
-// mixture are cleanly apart for D > 2).
-std::pair<double, double> separation(const Part& a, const Part& b) {
+// mixture are cleanly apart for D > 2). D is 0 (not computed: speed) for medians no more than
+// min_difference apart, unless debug lines are logged (they print it).
+std::pair<double, double> separation(const Part& a, const Part& b, double min_difference) {
   const Eigen::Vector3d delta = b.median - a.median;
   const double d = delta.norm();
   if (!(d > 0.0)) return {0.0, 0.0};
+  if (!(d > min_difference) && !spdlog::should_log(spdlog::level::debug)) return {d, 0.0};
   const Eigen::Vector3d u = delta / d;
   const double sa = sigma_along(a, u), sb = sigma_along(b, u);
   const double pooled = std::sqrt(sa * sa + sb * sb);
@@ -461,7 +472,7 @@ std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px,
   for (int i = 0; i < n_parts; ++i)
     for (int j = i + 1; j < n_parts; ++j) {
       Part &a = parts[static_cast<std::size_t>(i)], &c = parts[static_cast<std::size_t>(j)];
-      const auto [d, ashman_d] = separation(a, c);
+      const auto [d, ashman_d] = separation(a, c, o.surface_colour_min_difference);
       const bool colours_apart =
           d > o.surface_colour_min_difference && ashman_d > o.colour_mode_min_separation;
       // The feet (footprint hulls) only for different colours (speed); -1 when not tested.

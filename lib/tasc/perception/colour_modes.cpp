@@ -14,6 +14,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -158,10 +159,13 @@ std::vector<int> local_of(const std::vector<std::uint32_t>& px, const SegmentBox
 // Modes are not joined here by their centres' distance: a blurred band between two colours is a
 // mode near both, and would chain them; alike parts are one object below (split_segment), and a
 // band is no part.
-std::vector<int> colour_modes(const std::vector<Eigen::Vector3d>& chroma) {
-  const std::size_t step = (chroma.size() + kMaxModeSamples - 1) / kMaxModeSamples;
+// The n_px chromaticities come as three arrays (component 0, 1, 2 per pixel; speed: the
+// nearest-centre pass below is vectorised over them).
+std::vector<int> colour_modes(const std::array<const double*, 3>& chroma, std::size_t n_px) {
+  const std::size_t step = (n_px + kMaxModeSamples - 1) / kMaxModeSamples;
   std::vector<Eigen::Vector3d> sample;
-  for (std::size_t k = 0; k < chroma.size(); k += step) sample.push_back(chroma[k]);
+  for (std::size_t k = 0; k < n_px; k += step)
+    sample.emplace_back(chroma[0][k], chroma[1][k], chroma[2][k]);
   const int n = static_cast<int>(sample.size());
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const Eigen::Vector3d& c : sample) mean += c;
@@ -174,7 +178,7 @@ std::vector<int> colour_modes(const std::vector<Eigen::Vector3d>& chroma) {
   std::vector<double> t(sample.size());
   for (std::size_t k = 0; k < sample.size(); ++k) t[k] = (sample[k] - mean).dot(axis);
   const auto [lo, hi] = std::minmax_element(t.begin(), t.end());
-  if (!(*hi - *lo > 0.0)) return std::vector<int>(chroma.size(), 0);
+  if (!(*hi - *lo > 0.0)) return std::vector<int>(n_px, 0);
   std::vector<std::array<float, 3>> data(sample.size());
   std::vector<int> labels(sample.size());
   for (std::size_t k = 0; k < sample.size(); ++k) {
@@ -185,18 +189,41 @@ std::vector<int> colour_modes(const std::vector<Eigen::Vector3d>& chroma) {
   }
   const std::vector<std::array<float, 3>> centres =
       kmeans_from_labels(data, kColourModes, labels, kKmeansIterations, kKmeansEpsilon);
-  std::vector<Eigen::Vector3d> centre(static_cast<std::size_t>(kColourModes));
+  using Centre = std::array<double, 3>;
+  std::array<Centre, kColourModes> centre;
   for (std::size_t m = 0; m < centre.size(); ++m)
-    for (int e = 0; e < 3; ++e)
-      centre[m](e) = static_cast<double>(centres[m][static_cast<std::size_t>(e)]);
-  std::vector<int> out(chroma.size(), 0);
-  for (std::size_t k = 0; k < chroma.size(); ++k) {
-    double best = std::numeric_limits<double>::infinity();
-    for (int m = 0; m < kColourModes; ++m) {
-      const double d = (chroma[k] - centre[static_cast<std::size_t>(m)]).squaredNorm();
-      if (d < best) best = d, out[k] = m;
-    }
+    for (std::size_t e = 0; e < 3; ++e) centre[m][e] = static_cast<double>(centres[m][e]);
+  // Every pixel to its nearest centre, the first on a tie: (x - c)^2 summed x, y, z in double
+  // (Eigen's squaredNorm of the difference, in its order), centres compared in order from the
+  // first's distance (the same as from infinity: the distances are finite). The mode is carried
+  // as a double so that the loop vectorises (speed), then converted.
+  static_assert(kColourModes == 4, "the pass below is written for 4 centres");
+  const double* __restrict xs = chroma[0];
+  const double* __restrict ys = chroma[1];
+  const double* __restrict zs = chroma[2];
+  const std::unique_ptr<double[]> nearest(new double[n_px]);  // not zeroed (speed)
+  double* __restrict near_of = nearest.get();
+  const Centre c0 = centre[0], c1 = centre[1], c2 = centre[2], c3 = centre[3];
+  for (std::size_t k = 0; k < n_px; ++k) {
+    const double px = xs[k], py = ys[k], pz = zs[k];
+    const auto dist2_to = [&](const Centre& c) {
+      const double tx = px - c[0], ty = py - c[1], tz = pz - c[2];
+      return tx * tx + ty * ty + tz * tz;
+    };
+    double b = dist2_to(c0), mode = 0.0;
+    const auto nearer = [&](const Centre& c, double m) {
+      const double d = dist2_to(c);
+      const bool is_nearer = d < b;
+      b = std::min(b, d);  // d < b ? d : b
+      mode = is_nearer ? m : mode;
+    };
+    nearer(c1, 1.0);
+    nearer(c2, 2.0);
+    nearer(c3, 3.0);
+    near_of[k] = mode;
   }
+  std::vector<int> out(n_px);
+  for (std::size_t k = 0; k < n_px; ++k) out[k] = static_cast<int>(nearest[k]);
   return out;
 }
 
@@ -424,9 +451,14 @@ void keep_objects_connected(std::vector<int>& object, int n_objects, const std::
 std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px,
                                const std::vector<double>& px_area, const RgbImage& rgb, int black,
                                const TableGeometry& t, const GroundingOptions& o) {
-  std::vector<Eigen::Vector3d> chroma(px.size());
-  for (std::size_t k = 0; k < px.size(); ++k) chroma[k] = pixel_chroma(&rgb.rgb[3 * px[k]]);
-  const std::vector<int> mode = colour_modes(chroma);
+  // Each pixel's pixel_chroma, as three arrays (not zeroed first: speed).
+  const std::size_t n = px.size();
+  const std::unique_ptr<double[]> chroma(new double[3 * n]);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Eigen::Vector3d c = pixel_chroma(&rgb.rgb[3 * px[k]]);
+    chroma[k] = c(0), chroma[n + k] = c(1), chroma[2 * n + k] = c(2);
+  }
+  const std::vector<int> mode = colour_modes({&chroma[0], &chroma[n], &chroma[2 * n]}, n);
   // The parts: each colour's largest piece, when it holds colour_mode_coherence of the colour
   // (print is scattered) and is an object's size.
   // A colour of less than min_visible_area_m2 has no part (its largest piece has less; the areas

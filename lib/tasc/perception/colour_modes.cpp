@@ -322,7 +322,9 @@ struct Part {
   Eigen::Vector3d median = Eigen::Vector3d::Zero();
 };
 
-double median_of(std::vector<double> v) {
+// Element n/2 of v in order (v is reordered: its callers refill it or, for the absolute
+// deviations, use it in an order-free way; speed: no copy).
+double median_of(std::vector<double>& v) {
   const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
   std::nth_element(v.begin(), mid, v.end());
   return *mid;

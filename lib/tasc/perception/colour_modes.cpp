@@ -266,6 +266,7 @@ Piece largest_piece(const std::vector<std::uint32_t>& px, const std::vector<int>
   // The component's pixels are the colour's pixels of px labelled best: px's order, ascending
   // (speed: the colour's pixels, not the box).
   Piece out;
+  out.pixels.reserve(colour.size()), out.local.reserve(colour.size());
   const int* c = comp.ptr<int>();
   for (std::size_t i = 0; i < colour.size(); ++i)
     if (c[set[i]] == best) {
@@ -337,6 +338,7 @@ std::optional<Part> part_of(const Piece& piece, const RgbImage& rgb, int black,
   for (int j : piece.local) mask.ptr<std::uint8_t>()[j] = 1;
   cv::erode(mask, mask, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
   Part part;
+  part.core.reserve(piece.pixels.size()), part.chroma.reserve(piece.pixels.size());
   // The core lies in the piece (an erosion keeps no pixel the piece has not): the piece's pixels
   // in their (ascending) order, the box's order (speed: the piece, not the box).
   for (std::size_t i = 0; i < piece.pixels.size(); ++i) {
@@ -467,13 +469,17 @@ std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px,
   // summed in the same pixel order), and a segment without two other colours stays whole (speed:
   // no components).
   std::array<double, kColourModes> colour_area{};
-  for (std::size_t k = 0; k < px.size(); ++k)
+  std::array<std::size_t, kColourModes> colour_size{};
+  for (std::size_t k = 0; k < px.size(); ++k) {
     colour_area[static_cast<std::size_t>(mode[k])] += px_area[k];
+    ++colour_size[static_cast<std::size_t>(mode[k])];
+  }
   if (std::count_if(colour_area.begin(), colour_area.end(),
                     [&](double a) { return !(a < o.min_visible_area_m2); }) < 2)
     return {};
   // Each colour's pixels (their k, ascending) and each pixel's box-local index, once (speed).
   std::array<std::vector<std::uint32_t>, kColourModes> colour;
+  for (std::size_t m = 0; m < colour.size(); ++m) colour[m].reserve(colour_size[m]);
   for (std::size_t k = 0; k < px.size(); ++k)
     colour[static_cast<std::size_t>(mode[k])].push_back(static_cast<std::uint32_t>(k));
   const SegmentBox b = box_of(px, rgb.width_px, rgb.height_px);

@@ -2572,7 +2572,9 @@ TEST(GroundingStages, RejoinCrossedFragmentsJoinsACornerSeenPastTheRod) {
   const Outcome apart = run(52, box_rgb, 20);
   EXPECT_EQ(apart.sizes, (std::vector<std::size_t>{160, 280}));
   EXPECT_EQ(apart.fragment_px, 60u);
-  // Under min_seed_px: too few pixels to stand for a surface; it stays.
+  // Under min_seed_px (61 here): a small fragment joins only a part that is an object by its
+  // visible area (RejoinCrossedFragmentsTakesASmallSliverOnlyBehindTheRodOfThePartsColour); the
+  // box part's 280 px at 0.95 m are 7.0e-4 m^2, under the default 1e-3: it stays.
   const Outcome small = run(48, box_rgb, 61);
   EXPECT_EQ(small.sizes, (std::vector<std::size_t>{160, 280}));
   EXPECT_EQ(small.fragment_px, 60u);
@@ -2631,6 +2633,131 @@ TEST(GroundingStages, RejoinCrossedFragmentsNeedsTheFragmentToBorderTheObjectAcr
   EXPECT_EQ(strip_px_left(3), 0u);   // 4 columns from the rod's last one: borders it
   EXPECT_EQ(strip_px_left(4), 60u);  // 5 columns: borders nothing, stays
   EXPECT_EQ(strip_px_left(12), 60u);
+}
+
+TEST(GroundingStages, RejoinCrossedFragmentsTakesASmallSliverOnlyBehindTheRodOfThePartsColour) {
+  // The scene of RejoinCrossedFragmentsJoinsACornerSeenPastTheRod (box 5 cm, u 30..43, v 30..49:
+  // 280 px; rod 8 cm, u 44..47, v 20..59; min_cluster_px 100), with what is seen of the box right
+  // of the rod a sliver of one column, u 48, v 30..41: 12 px, under min_seed_px (20), as the
+  // slivers add_unlabelled_pieces gives back are. The box is textured: every fifth column
+  // (u 30, 35, 40: 3 of its 14) of colour B, chromaticity 10.3 from its colour A (100 (r, g, b) /
+  // (r + g + b + 30): A (46.5, 23.3, 23.3)), so its spread (90th percentile) is 10.3.
+  // A sliver this small joins only (a) when it is behind the cluster it borders (the rod nearer
+  // by a depth step in more than half of their pixel pairs within fragment_link_radius_px, 4),
+  // (b) of a colour the part has (within max(15, spread) of its median) and (c) into a part that
+  // is an object by its visible area (280 px at 0.95 m, f = 600 px: 280 (0.95 / 600)^2 =
+  // 7.0e-4 m^2). A sliver of min_seed_px or more needs none of these.
+  using Rgb = std::array<std::uint8_t, 3>;
+  const Rgb a_rgb{200, 100, 100}, b_rgb{164, 118, 118}, rod_rgb{100, 100, 200};
+  // Chromaticity 19.9 from A: not distinct_surfaces (4 x 10.3 = 41 > 19.9), not colour_of (> 15).
+  const Rgb near_rgb{130, 135, 135};
+  const auto chroma = [](const Rgb& c) {
+    const double s = c[0] + c[1] + c[2] + 30.0;
+    return Eigen::Vector3d(100.0 * c[0] / s, 100.0 * c[1] / s, 100.0 * c[2] / s);
+  };
+  ASSERT_NEAR((chroma(b_rgb) - chroma(a_rgb)).norm(), 10.25, 0.01);
+  ASSERT_NEAR((chroma(near_rgb) - chroma(a_rgb)).norm(), 19.9, 0.05);
+  struct Case {
+    Rgb sliver_rgb;
+    int min_seed_px = 20;
+    double min_visible_area_m2 = 2e-4;  // the part (7.0e-4 m^2) is an object
+    double rod_edge_m = 0.08;           // the height of the rod's columns u 46..47
+  };
+  const auto sliver_px_left = [&](const Case& k) {
+    const auto shape = [](int u, int v) {
+      if (in_rect(u, v, 44, 20, 47, 59)) return 1;  // the rod
+      if (in_rect(u, v, 30, 30, 43, 49)) return 0;
+      if (in_rect(u, v, 48, 30, 48, 41)) return 2;
+      return -1;
+    };
+    const PointCloud cloud = tasc::test::organized_cloud([&](int u, int v) {
+      const int l = shape(u, v);
+      if (l == 1) return kTableZ - (u >= 46 ? k.rod_edge_m : 0.08);
+      return l < 0 ? kTableZ : kTableZ - 0.05;
+    });
+    const std::vector<int> labels = label_image(shape);
+    const tasc::RgbImage img = rgb_image([&](int u, int v) {
+      const int l = shape(u, v);
+      return l == 0   ? (u % 5 == 0 ? b_rgb : a_rgb)
+             : l == 1 ? rod_rgb
+             : l == 2 ? k.sliver_rgb
+                      : Rgb{128, 128, 128};
+    });
+    const pd::TableGeometry t(cloud, table_plane(cloud), tasc::test::grid_camera());
+    pd::ClusterSet set = pd::make_clusters(labels, t, 100);
+    EXPECT_EQ(set.clusters.size(), 2u);
+    EXPECT_EQ(set.fragments.size(), 1u);
+    pd::set_colours(set.clusters, img, true, false);
+    GroundingOptions o;
+    o.min_seed_px = k.min_seed_px;
+    o.min_visible_area_m2 = k.min_visible_area_m2;
+    pd::rejoin_crossed_fragments(set, t, o, img);
+    std::size_t left = 0;
+    for (const auto& f : set.fragments) left += f.size();
+    return left;
+  };
+  EXPECT_EQ(sliver_px_left({a_rgb}), 0u);  // behind the rod, of A: joins the box
+  EXPECT_EQ(sliver_px_left({b_rgb}), 0u);  // of B, a colour the box has: joins
+  // (b) Of a colour the box does not have, though not distinct from it: stays; as a sliver of
+  // min_seed_px or more (12 >= 10) it joins (not distinct is enough there).
+  EXPECT_EQ(sliver_px_left({near_rgb}), 12u);
+  EXPECT_EQ(sliver_px_left({near_rgb, 10}), 0u);
+  // (c) The part under the minimum visible area: stays; not small: joins.
+  EXPECT_EQ(sliver_px_left({a_rgb, 20, 1e-3}), 12u);
+  EXPECT_EQ(sliver_px_left({a_rgb, 10, 1e-3}), 0u);
+  // (a) The rod's two columns next to the sliver at the sliver's 5 cm (its top is still 8 cm):
+  // of the sliver pixel's pairs with the rod within the radius (u 44: 1, u 45: 5, u 46: 7,
+  // u 47: 7 per sliver pixel), 6 of 20 across a step: it continues that surface rather than
+  // being seen past the rod. Stays; not small: joins.
+  EXPECT_EQ(sliver_px_left({a_rgb, 20, 2e-4, 0.05}), 12u);
+  EXPECT_EQ(sliver_px_left({a_rgb, 10, 2e-4, 0.05}), 0u);
+}
+
+TEST(GroundingStages, UnlabelledPiecesUnderTheSeedSizeBecomeFragments) {
+  // Seen straight down, table 1 m away. Label 0: a box (5 cm, u 10..29, v 10..29), a cluster.
+  // Unlabelled candidates: piece P (5 cm, u 40..44, v 10..12: 15 px), piece Q (u 40..49,
+  // v 20..22: 30 px, over min_seed_px 20), piece R and S (one 3 x 3 block each, u 60..62, v 10..12
+  // at 5 cm and u 63..65, v 10..12 at 9 cm: a depth step between them, two pieces of 9 px), and
+  // T (u 70..74, v 10..12, 15 px) not seedable. Expected fragments: the existing one (label 1,
+  // u 10..12, v 40..41: 6 px), then P, R, S in order of first pixel; Q is a seed's size (a region
+  // by unseeded_pieces already, were it seedable at that stage) and T not seedable.
+  const auto height = [](int u, int v) {
+    if (in_rect(u, v, 10, 10, 29, 29) || in_rect(u, v, 10, 40, 12, 41) ||
+        in_rect(u, v, 40, 10, 44, 12) || in_rect(u, v, 40, 20, 49, 22) ||
+        in_rect(u, v, 60, 10, 62, 12) || in_rect(u, v, 70, 10, 74, 12))
+      return 0.05;
+    if (in_rect(u, v, 63, 10, 65, 12)) return 0.09;
+    return 0.0;
+  };
+  const PointCloud cloud =
+      tasc::test::organized_cloud([&](int u, int v) { return kTableZ - height(u, v); });
+  std::vector<int> labels(static_cast<std::size_t>(kW * kH), -1);
+  std::vector<std::uint8_t> candidate(labels.size(), 0), seedable(labels.size(), 0);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      const std::size_t i = px(u, v);
+      if (height(u, v) > 0.0) candidate[i] = 1, seedable[i] = !in_rect(u, v, 70, 10, 74, 12);
+      if (in_rect(u, v, 10, 10, 29, 29)) labels[i] = 0;
+      if (in_rect(u, v, 10, 40, 12, 41)) labels[i] = 1;
+    }
+  const pd::TableGeometry t(cloud, table_plane(cloud), tasc::test::grid_camera());
+  pd::ClusterSet set = pd::make_clusters(labels, t, 100);
+  ASSERT_EQ(set.fragments.size(), 1u);
+  GroundingOptions o;
+  ASSERT_EQ(o.min_seed_px, 20);
+  pd::add_unlabelled_pieces(set, labels, candidate, seedable, cloud, o);
+  std::vector<std::vector<std::uint32_t>> want(4);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      if (in_rect(u, v, 10, 40, 12, 41)) want[0].push_back(px(u, v));
+      if (in_rect(u, v, 40, 10, 44, 12)) want[1].push_back(px(u, v));
+      if (in_rect(u, v, 60, 10, 62, 12)) want[2].push_back(px(u, v));
+      if (in_rect(u, v, 63, 10, 65, 12)) want[3].push_back(px(u, v));
+    }
+  EXPECT_EQ(set.fragments, want);
+  EXPECT_EQ(set.fragment_cuts.size(), 4u);
+  for (const auto& c : set.fragment_cuts) EXPECT_TRUE(c.empty());
+  EXPECT_EQ(set.clusters.size(), 1u);  // clusters untouched
 }
 
 TEST(GroundingStages, HollowInsideJoinsItsRimButNotANeighbourOrANestedObject) {

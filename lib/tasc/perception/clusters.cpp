@@ -1957,27 +1957,50 @@ void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& t, const Gro
   const int R = o.fragment_link_radius_px;
   std::optional<PixelOwners> owner;  // cluster per pixel, made when a fragment first needs it
   std::vector<std::uint8_t> borders(clusters.size(), 0);
+  // Per cluster, the fragment's pixel pairs within R with it and those of them behind it.
+  std::vector<int> pairs(clusters.size(), 0), behind(clusters.size(), 0);
   for (std::size_t k = 0; k < set.fragments.size(); ++k) {
     std::vector<std::uint32_t>& f = set.fragments[k];
-    if (f.empty() || static_cast<int>(f.size()) < o.min_seed_px) continue;
+    if (f.empty()) continue;
+    // Under min_seed_px the fragment is too small to stand for a surface by itself (the pieces
+    // add_unlabelled_pieces gives back, slivers of a top between an object and the table): it
+    // joins only with evidence that it is seen past the object across (behind it) and is of the
+    // part's colour, and only a part that is an object by its own visible area (see the header).
+    const bool small = static_cast<int>(f.size()) < o.min_seed_px;
     if (!owner) owner.emplace(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), clusters);
     // The clusters the fragment borders: a pixel within R of one of its pixels (it is seen past
-    // one of them, which must be the one across the gap).
+    // one of them, which must be the one across the gap); for a small fragment, only those
+    // nearer the camera by a depth_step in more than half of those pairs (it is behind them).
     std::fill(borders.begin(), borders.end(), 0);
+    if (small) {
+      std::fill(pairs.begin(), pairs.end(), 0);
+      std::fill(behind.begin(), behind.end(), 0);
+    }
     bool any = false;
     for (std::uint32_t px : f) {
       const int u = static_cast<int>(px % static_cast<std::uint32_t>(W)),
                 v = static_cast<int>(px / static_cast<std::uint32_t>(W));
+      const double z = t.cloud_cam.points(2, px);
       for (int dv = -R; dv <= R; ++dv)
         for (int du = -R; du <= R; ++du) {
           if (du * du + dv * dv > R * R || u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H)
             continue;
-          const int c = (*owner)[static_cast<std::size_t>((v + dv) * W + u + du)];
+          const std::size_t q = static_cast<std::size_t>((v + dv) * W + u + du);
+          const int c = (*owner)[q];
           if (c < 0) continue;
+          if (small) {
+            const double zq = t.cloud_cam.points(2, static_cast<Eigen::Index>(q));
+            ++pairs[static_cast<std::size_t>(c)];
+            if (z > zq && depth_step(z, zq, o)) ++behind[static_cast<std::size_t>(c)];
+            continue;
+          }
           borders[static_cast<std::size_t>(c)] = 1;
           any = true;
         }
     }
+    if (small)
+      for (std::size_t c = 0; c < clusters.size(); ++c)
+        if (pairs[c] > 0 && 2 * behind[c] > pairs[c]) borders[c] = 1, any = true;
     if (!any) continue;
     std::vector<PixelCluster> one{cluster_of(f, t)};
     set_colours(one, rgb, true, false);
@@ -1988,7 +2011,8 @@ void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& t, const Gro
     for (std::size_t a = 0; a < clusters.size(); ++a) {
       PixelCluster& part = clusters[a];
       if (part.pixels.empty() || !part.surface || part.footprint.size() < 3 ||
-          apart_by_colour_cut(part, piece) || distinct_appearance(part, piece, o))
+          apart_by_colour_cut(part, piece) || distinct_appearance(part, piece, o) ||
+          (small && (part.area_m2 < o.min_visible_area_m2 || !colour_of(piece, part, o))))
         continue;
       if (level_m[a] == kInf) level_m[a] = top_quantile_m(part, t);
       if (std::abs(level_m[a] - piece_level) > o.min_height_m ||
@@ -2001,6 +2025,30 @@ void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& t, const Gro
       if (k < set.fragment_cuts.size()) set.fragment_cuts[k].clear();
       break;
     }
+  }
+}
+
+void add_unlabelled_pieces(ClusterSet& set, const std::vector<int>& labels,
+                           const std::vector<std::uint8_t>& candidate,
+                           const std::vector<std::uint8_t>& seedable, const PointCloud& cloud_cam,
+                           const GroundingOptions& o) {
+  std::vector<std::uint8_t> unlabelled(labels.size(), 0);
+  bool any = false;
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    if (labels[i] < 0 && candidate[i] && seedable[i]) unlabelled[i] = 1, any = true;
+  if (!any) return;
+  const std::vector<int> pieces = segment_candidates(cloud_cam, unlabelled, o);
+  const int n_pieces = *std::max_element(pieces.begin(), pieces.end()) + 1;
+  std::vector<std::vector<std::uint32_t>> px(static_cast<std::size_t>(std::max(0, n_pieces)));
+  for (std::size_t i = 0; i < pieces.size(); ++i)
+    if (pieces[i] >= 0)
+      px[static_cast<std::size_t>(pieces[i])].push_back(static_cast<std::uint32_t>(i));
+  // Fragments and their cuts stay index-aligned (ClusterSet).
+  set.fragment_cuts.resize(set.fragments.size());
+  for (std::vector<std::uint32_t>& p : px) {
+    if (p.empty() || static_cast<int>(p.size()) >= o.min_seed_px) continue;
+    set.fragments.push_back(std::move(p));
+    set.fragment_cuts.emplace_back();
   }
 }
 

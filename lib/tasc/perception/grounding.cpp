@@ -250,8 +250,10 @@ void ground_geometric(const Context& c, const CameraPlane& plane,
   join_pieces_on_rejoined_tops(set.clusters, rejoined, table, o,
                                scene.rgb.rgb.empty() ? nullptr : &scene.rgb);
   absorb_fragments(set, table, o);
-  if (o.object_split == ObjectSplit::kWatershedLccp)
+  if (o.object_split == ObjectSplit::kWatershedLccp) {
+    add_unlabelled_pieces(set, labels, cand.candidate, cand.seedable, c.cloud_cam, o);
     rejoin_crossed_fragments(set, table, o, scene.rgb);
+  }
   join_attached_parts(set.clusters, table, o);
   support_heights(set.clusters, table, o);
   return_support_surfaces(set.clusters, table, o);

@@ -971,11 +971,26 @@ struct InnerSurface {
 InnerSurface inner_surface(const PixelCluster& cluster, const TableGeometry& table, double rim_m,
                            const GroundingOptions& options);
 
+// 5'0. Unlabelled pieces (watershed-lccp, after absorb_fragments, before rejoin_crossed_fragments;
+// docs/perception.md, "Centres of partly seen objects", session 14): the seedable candidates in
+// no label after the split (no seed reached them and unseeded_pieces made no region of them),
+// in depth-connected pieces (segment_candidates' links); each piece under min_seed_px is appended
+// to set.fragments (no cut objects), in order of its first pixel. A sliver of a top seen past an
+// object lying on it, one or two pixels wide between that object and the table and broken by
+// dropouts, is such a piece (mixed15-oblique-09's box_1: 11 px, which give its far extent).
+// Only rejoin_crossed_fragments' test may join them: absorb_fragments' (a pixel within
+// fragment_link_radius_px at a depth within fragment_depth_step_m) took the mixed pixels of
+// objects' edges into their neighbours (session 10, when they were regions).
+void add_unlabelled_pieces(ClusterSet& set, const std::vector<int>& labels,
+                           const std::vector<std::uint8_t>& candidate,
+                           const std::vector<std::uint8_t>& seedable, const PointCloud& cloud_cam,
+                           const GroundingOptions& options);
+
 // 5'. Crossed fragments (after absorb_fragments; watershed-lccp with surface colours): a part of
 // one top surface cut off by an object lying across it can be under min_cluster_px (a box's corner
 // seen past the box stacked on it, in a top view), so rejoin_crossed_pieces, which joins clusters,
-// never sees it and absorb_fragments finds no cluster next to it on its surface. Each fragment left
-// with at least min_seed_px pixels (a piece large enough to be a seed) joins the first cluster, in
+// never sees it and absorb_fragments finds no cluster next to it on its surface. Each fragment
+// left joins the first cluster, in
 // cluster order, that passes rejoin_crossed_pieces' test with it: not apart_by_colour_cut (the
 // fragment's cut objects: ClusterSet::fragment_cuts; the cluster then holds them too), not
 // distinct_surfaces, tops (99th height percentiles) within min_height_m, and a third cluster
@@ -984,7 +999,14 @@ InnerSurface inner_surface(const PixelCluster& cluster, const TableGeometry& tab
 // fragment need not touch the cluster it joins (the object across lies between them in the image:
 // the case the stage is for); without the border test a fragment ringed by pixels without a depth
 // reading would join too, since unread pixels count as hidden in the gap test. Fragments emptied
-// before (absorb_fragments) are skipped.
+// before (absorb_fragments) are skipped. A fragment under min_seed_px (too few pixels to be a
+// seed: its top and colour are a few readings; add_unlabelled_pieces' slivers) needs positive
+// evidence too (session 14): the clusters it borders are only those it is seen behind (more than
+// half of its pixel pairs within the radius with that cluster nearer the camera by a
+// depth_step: an occlusion edge, not a surface it continues), it has the part's colour
+// (colour_of, not only not distinct_surfaces), and the part is an object by its own visible
+// area (min_visible_area_m2: a smaller cluster is kept only as a bar lying on the table, a shape
+// that a piece seen past an occluder breaks; mixed15-oblique-1280-11's tube lost its node).
 void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& table,
                               const GroundingOptions& options, const RgbImage& rgb);
 

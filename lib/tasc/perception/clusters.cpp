@@ -2033,16 +2033,20 @@ void add_unlabelled_pieces(ClusterSet& set, const std::vector<int>& labels,
                            const std::vector<std::uint8_t>& seedable, const PointCloud& cloud_cam,
                            const GroundingOptions& o) {
   std::vector<std::uint8_t> unlabelled(labels.size(), 0);
-  bool any = false;
+  std::vector<std::uint32_t> list;  // the unlabelled pixels, ascending (speed: grouped from it)
   for (std::size_t i = 0; i < labels.size(); ++i)
-    if (labels[i] < 0 && candidate[i] && seedable[i]) unlabelled[i] = 1, any = true;
-  if (!any) return;
+    if (labels[i] < 0 && candidate[i] && seedable[i]) {
+      unlabelled[i] = 1;
+      list.push_back(static_cast<std::uint32_t>(i));
+    }
+  if (list.empty()) return;
+  // segment_candidates labels only the mask's pixels: each piece's pixels, ascending.
   const std::vector<int> pieces = segment_candidates(cloud_cam, unlabelled, o);
-  const int n_pieces = *std::max_element(pieces.begin(), pieces.end()) + 1;
-  std::vector<std::vector<std::uint32_t>> px(static_cast<std::size_t>(std::max(0, n_pieces)));
-  for (std::size_t i = 0; i < pieces.size(); ++i)
-    if (pieces[i] >= 0)
-      px[static_cast<std::size_t>(pieces[i])].push_back(static_cast<std::uint32_t>(i));
+  int n_pieces = 0;
+  for (std::uint32_t i : list) n_pieces = std::max(n_pieces, pieces[i] + 1);
+  std::vector<std::vector<std::uint32_t>> px(static_cast<std::size_t>(n_pieces));
+  for (std::uint32_t i : list)
+    if (pieces[i] >= 0) px[static_cast<std::size_t>(pieces[i])].push_back(i);
   // Fragments and their cuts stay index-aligned (ClusterSet).
   set.fragment_cuts.resize(set.fragments.size());
   for (std::vector<std::uint32_t>& p : px) {

@@ -121,18 +121,24 @@ void watershed_image(const Crop& c, const RgbImage* rgb, const std::vector<std::
     edges = canny_edges(*rgb, c, c.o, c.fx_fy_px2 > 0.0 ? std::sqrt(c.fx_fy_px2) : 0.0,
                         black ? *black : black_level(*rgb));
   }
-  for (int y = 0; y < c.ch; ++y)
+  const double* points = c.cloud.points.data();  // point i's z at 3 i + 2
+  for (int y = 0; y < c.ch; ++y) {
+    // Row pointers (speed; the same pixels in the same order).
+    const std::size_t row = c.full(0, y);
+    cv::Vec3b* image_row = image.ptr<cv::Vec3b>(y);
     for (int x = 0; x < c.cw; ++x) {
-      cv::Vec3b& px = image.at<cv::Vec3b>(y, x);
+      cv::Vec3b& px = image_row[x];
+      const std::size_t i = row + static_cast<std::size_t>(x);
       if (have_rgb) {
-        const std::uint8_t* l = &lab_px[3 * c.full(x, y)];
+        const std::uint8_t* l = &lab_px[3 * i];
         px[0] = l[0];
         px[1] = static_cast<std::uint8_t>((l[1] + l[2]) / 2);
       }
-      const double z = c.z_at(x, y);
+      const double z = points[3 * i + 2];
       px[2] =
           std::isfinite(z) ? cv::saturate_cast<std::uint8_t>((z - z_min) / kDepthCodeStepM) : 255;
     }
+  }
 }
 
 // Adds the depth steps (and missing readings) between candidates seed_edge_gap_px apart to the
@@ -156,19 +162,16 @@ void add_depth_steps(const Crop& c, cv::Mat& edges) {
 }
 
 // Pixels per piece of a segment_candidates labelling of candidates inside crop `c` (pieces are
-// numbered 0, 1, ...: an array indexed by piece, not a map per pixel; only the crop's rows are
-// read, the image outside it holds no piece).
-std::vector<std::size_t> piece_sizes(const CandidateCrop& c, const std::vector<int>& pieces) {
+// numbered 0, 1, ...: an array indexed by piece, not a map per pixel). Only the crop's candidates
+// are read: the pieces label a subset of them (seed pixels, orphans), the image outside holds
+// none (speed: the candidates' list, not the crop's rows; counts, so the order is no part).
+std::vector<std::size_t> piece_sizes(const Crop& c, const std::vector<int>& pieces) {
   std::vector<std::size_t> size;
-  for (int y = 0; y < c.ch; ++y) {
-    const int* row = pieces.data() + c.full(0, y);
-    for (int x = 0; x < c.cw; ++x) {
-      const int l = row[x];
-      if (l < 0) continue;
-      if (static_cast<std::size_t>(l) >= size.size())
-        size.resize(static_cast<std::size_t>(l) + 1, 0);
-      ++size[static_cast<std::size_t>(l)];
-    }
+  for (const cv::Point& q : c.cand_px) {
+    const int l = pieces[c.full(q.x, q.y)];
+    if (l < 0) continue;
+    if (static_cast<std::size_t>(l) >= size.size()) size.resize(static_cast<std::size_t>(l) + 1, 0);
+    ++size[static_cast<std::size_t>(l)];
   }
   return size;
 }
@@ -209,14 +212,19 @@ int seed_markers(const Crop& c, const std::vector<std::uint8_t>& cand,
   std::vector<int> seed_of_piece(piece_size.size(), 0);  // 0: no seed yet
   int n_seeds = 0;
   seed_pixel.clear();
-  for (int y = 0; y < c.ch; ++y)
+  for (int y = 0; y < c.ch; ++y) {
+    // Row pointers (speed; the same pixels in the same order).
+    const std::size_t row = c.full(0, y);
+    const std::uint8_t* cand_row = cand.data() + row;
+    const std::uint8_t* floor_row = floors.empty() ? nullptr : floors.data() + row;
+    const int* piece_row = pieces.data() + row;
+    int* marker_row = markers.ptr<int>(y);
     for (int x = 0; x < c.cw; ++x) {
-      const std::size_t i = c.full(x, y);
-      if (!cand[i]) {
-        if (floors.empty() || !floors[i]) markers.at<int>(y, x) = kBackground;
+      if (!cand_row[x]) {
+        if (floor_row == nullptr || !floor_row[x]) marker_row[x] = kBackground;
         continue;
       }
-      const int l = pieces[i];
+      const int l = piece_row[x];
       if (l < 0 || static_cast<int>(piece_size[static_cast<std::size_t>(l)]) < c.o.min_seed_px)
         continue;
       int& seed = seed_of_piece[static_cast<std::size_t>(l)];
@@ -224,8 +232,9 @@ int seed_markers(const Crop& c, const std::vector<std::uint8_t>& cand,
         seed = kFirstSeed + n_seeds++;
         seed_pixel.push_back(y * c.cw + x);
       }
-      markers.at<int>(y, x) = seed;
+      marker_row[x] = seed;
     }
+  }
   return n_seeds;
 }
 

@@ -261,18 +261,29 @@ std::vector<int> resolve_dams(const Crop& c, const cv::Mat& markers) {
   return label;
 }
 
-}  // namespace
-
-std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const CandidateCrop& crop,
-                                        const GroundingOptions& o,
-                                        const std::vector<int>& seed_pixel, int& n_regions,
-                                        std::vector<int>& label) {
+// reassign_across_depth_steps; `labelled_px` (optional): the crop pixels (x, y), row-major, that
+// hold every label (segment_regions' candidates' list): walked instead of the crop (speed; the
+// same labelled pixels in the same order).
+std::size_t reassign_across_depth_steps_with(const PointCloud& cloud_cam, const CandidateCrop& crop,
+                                             const GroundingOptions& o,
+                                             const std::vector<int>& seed_pixel, int& n_regions,
+                                             std::vector<int>& label,
+                                             const std::vector<cv::Point>* labelled_px) {
   const int cw = crop.cw, ch = crop.ch;
   const std::size_t n = static_cast<std::size_t>(cw) * static_cast<std::size_t>(ch);
+  // The crop-local indices of the pixels that may hold a label, ascending.
+  const auto for_each_labelled = [&](const auto& f) {
+    if (labelled_px) {
+      for (const cv::Point& q : *labelled_px) f(static_cast<std::size_t>(q.y * cw + q.x));
+      return;
+    }
+    for (std::size_t j = 0; j < n; ++j) f(j);
+  };
   std::vector<double> z(n, std::numeric_limits<double>::quiet_NaN());
-  for (std::size_t j = 0; j < n; ++j)
+  for_each_labelled([&](std::size_t j) {
     if (label[j] >= 0)
       z[j] = cloud_cam.points(2, static_cast<Eigen::Index>(crop.full(static_cast<int>(j))));
+  });
   const auto step_free = [&](std::size_t a, std::size_t b) { return !depth_step(z[a], z[b], o); };
   // Parts: 8-connected, same region, no depth step between neighbours. Part p's pixels are
   // order[start[p] .. start[p + 1]) (one array, no allocation per part: most parts are single
@@ -280,8 +291,8 @@ std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const Candi
   std::vector<int> part(n, -1), stack, order, start;
   std::vector<int> region_of_part;
   order.reserve(n);
-  for (std::size_t j0 = 0; j0 < n; ++j0) {
-    if (label[j0] < 0 || part[j0] >= 0) continue;
+  for_each_labelled([&](std::size_t j0) {
+    if (label[j0] < 0 || part[j0] >= 0) return;
     const int id = static_cast<int>(start.size());
     start.push_back(static_cast<int>(order.size()));
     region_of_part.push_back(label[j0]);
@@ -298,7 +309,7 @@ std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const Candi
         stack.push_back(static_cast<int>(q));
       });
     }
-  }
+  });
   const std::size_t n_parts = start.size();
   start.push_back(static_cast<int>(order.size()));
   const auto part_size = [&](std::size_t p) {
@@ -378,6 +389,16 @@ std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const Candi
     moved += part_size(p);
   }
   return moved;
+}
+
+}  // namespace
+
+std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const CandidateCrop& crop,
+                                        const GroundingOptions& o,
+                                        const std::vector<int>& seed_pixel, int& n_regions,
+                                        std::vector<int>& label) {
+  return reassign_across_depth_steps_with(cloud_cam, crop, o, seed_pixel, n_regions, label,
+                                          nullptr);
 }
 
 namespace {
@@ -754,10 +775,14 @@ RegionGraph region_graph(const Crop& c, const RgbImage* rgb, const std::vector<i
     const Eigen::Vector3d p = c.cloud.points.col(static_cast<Eigen::Index>(c.full(x, y)));
     Region& r = regions[static_cast<std::size_t>(a)];
     r.sum += p;
-    r.outer += p * p.transpose();
+    // The upper triangle only (speed): p_i p_j and p_j p_i are the same double, so the lower one's
+    // sum is the upper one's, mirrored below.
+    for (int i = 0; i < 3; ++i)
+      for (int k = i; k < 3; ++k) r.outer(i, k) += p(i) * p(k);
     ++r.n;
     region_px[static_cast<std::size_t>(a)].push_back(static_cast<std::uint32_t>(c.full(x, y)));
   }
+  for (Region& r : regions) r.outer.triangularView<Eigen::StrictlyLower>() = r.outer.transpose();
   const RegionContacts contact = contacts_of(c, label, n_regions, &c.cand_px);
   RegionGraph out;
   for (int k = 0; k < n_regions; ++k) {
@@ -877,8 +902,8 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   const double t_watershed = ms();
   std::vector<int> label = resolve_dams(c, markers);
   int n_stepped_regions = n_seeded;
-  const std::size_t n_stepped =
-      reassign_across_depth_steps(cloud_cam, c, o, seed_pixel, n_stepped_regions, label);
+  const std::size_t n_stepped = reassign_across_depth_steps_with(
+      cloud_cam, c, o, seed_pixel, n_stepped_regions, label, &c.cand_px);
   const double t_steps = ms();
   int n_faces = n_stepped_regions;
   if (o.crease_angle_deg > 0.0 && c.fx_fy_px2 > 0.0) {
@@ -1243,12 +1268,16 @@ std::size_t reassign_bleed_pixels_with(const RgbImage& rgb, const CandidateCrop&
   const std::array<std::pair<int, int>, 4> steps{{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
   auto inside = [&](int x, int y) { return x >= 0 && x < cw && y >= 0 && y < ch; };
   // Seeds: pixels of a region 4-adjacent to a pixel of another region whose colour they fit.
+  // (Off the crop's border without a bounds test per neighbour: speed; the same neighbours in the
+  // same order.)
+  const std::array<int, 4> step_offsets{{1, -1, cw, -cw}};
   for_each_labelled([&](int x, int y) {
     const int j = y * cw + x, r = label[static_cast<std::size_t>(j)];
     if (r < 0) return;
-    for (const auto& [dx, dy] : steps) {
-      if (!inside(x + dx, y + dy)) continue;
-      const int n = label[static_cast<std::size_t>((y + dy) * cw + x + dx)];
+    const bool interior = x > 0 && y > 0 && x + 1 < cw && y + 1 < ch;
+    for (std::size_t s = 0; s < steps.size(); ++s) {
+      if (!interior && !inside(x + steps[s].first, y + steps[s].second)) continue;
+      const int n = label[static_cast<std::size_t>(j + step_offsets[s])];
       if (n < 0 || n == r || !fits(j, r, n)) continue;
       to[static_cast<std::size_t>(j)] = n;
       queue.push_back(j);

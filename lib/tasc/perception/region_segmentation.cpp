@@ -271,19 +271,20 @@ std::size_t reassign_across_depth_steps_with(const PointCloud& cloud_cam, const 
                                              const std::vector<cv::Point>* labelled_px) {
   const int cw = crop.cw, ch = crop.ch;
   const std::size_t n = static_cast<std::size_t>(cw) * static_cast<std::size_t>(ch);
-  // The crop-local indices of the pixels that may hold a label, ascending.
-  const auto for_each_labelled = [&](const auto& f) {
-    if (labelled_px) {
-      for (const cv::Point& q : *labelled_px) f(static_cast<std::size_t>(q.y * cw + q.x));
-      return;
-    }
-    for (std::size_t j = 0; j < n; ++j) f(j);
+  // The crop-local indices of the pixels that may hold a label, ascending: labelled(t) for t <
+  // n_labelled (a loop, not a callback: the flood below stays inline).
+  const std::size_t n_labelled = labelled_px ? labelled_px->size() : n;
+  const auto labelled = [&](std::size_t t) {
+    if (!labelled_px) return t;
+    const cv::Point& q = (*labelled_px)[t];
+    return static_cast<std::size_t>(q.y * cw + q.x);
   };
   std::vector<double> z(n, std::numeric_limits<double>::quiet_NaN());
-  for_each_labelled([&](std::size_t j) {
+  for (std::size_t t = 0; t < n_labelled; ++t) {
+    const std::size_t j = labelled(t);
     if (label[j] >= 0)
       z[j] = cloud_cam.points(2, static_cast<Eigen::Index>(crop.full(static_cast<int>(j))));
-  });
+  }
   const auto step_free = [&](std::size_t a, std::size_t b) { return !depth_step(z[a], z[b], o); };
   // Parts: 8-connected, same region, no depth step between neighbours. Part p's pixels are
   // order[start[p] .. start[p + 1]) (one array, no allocation per part: most parts are single
@@ -291,8 +292,9 @@ std::size_t reassign_across_depth_steps_with(const PointCloud& cloud_cam, const 
   std::vector<int> part(n, -1), stack, order, start;
   std::vector<int> region_of_part;
   order.reserve(n);
-  for_each_labelled([&](std::size_t j0) {
-    if (label[j0] < 0 || part[j0] >= 0) return;
+  for (std::size_t t = 0; t < n_labelled; ++t) {
+    const std::size_t j0 = labelled(t);
+    if (label[j0] < 0 || part[j0] >= 0) continue;
     const int id = static_cast<int>(start.size());
     start.push_back(static_cast<int>(order.size()));
     region_of_part.push_back(label[j0]);
@@ -309,7 +311,7 @@ std::size_t reassign_across_depth_steps_with(const PointCloud& cloud_cam, const 
         stack.push_back(static_cast<int>(q));
       });
     }
-  });
+  }
   const std::size_t n_parts = start.size();
   start.push_back(static_cast<int>(order.size()));
   const auto part_size = [&](std::size_t p) {

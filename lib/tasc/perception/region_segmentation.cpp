@@ -353,24 +353,21 @@ std::size_t reassign_across_depth_steps_with(const PointCloud& cloud_cam, const 
     bool all_clean = true;  // every crossing pair a clean step
     free_pairs.clear();
     for (auto [it, end] = pixels_of(p); it != end; ++it) {
-      const int j = *it, x = j % cw, y = j / cw;
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          if ((dx == 0 && dy == 0) || x + dx < 0 || x + dx >= cw || y + dy < 0 || y + dy >= ch)
-            continue;
-          const auto q = static_cast<std::size_t>((y + dy) * cw + x + dx);
-          const int lq = label[q];
-          if (lq < 0 || part[q] == static_cast<int>(p)) continue;
-          if (lq == r) {
-            ++crossing;
-            all_clean = all_clean && clean_step(static_cast<std::size_t>(j), q);
-          } else if (step_free(static_cast<std::size_t>(j), q)) {
-            auto f = std::find_if(free_pairs.begin(), free_pairs.end(),
-                                  [lq](const std::pair<int, int>& e) { return e.first == lq; });
-            if (f == free_pairs.end()) f = free_pairs.insert(free_pairs.end(), {lq, 0});
-            ++f->second;
-          }
+      const int j = *it;
+      // (8-neighbours in the same order as a dy, dx loop: for_each_neighbour8.)
+      for_each_neighbour8(j % cw, j / cw, cw, ch, [&](std::size_t q) {
+        const int lq = label[q];
+        if (lq < 0 || part[q] == static_cast<int>(p)) return;
+        if (lq == r) {
+          ++crossing;
+          all_clean = all_clean && clean_step(static_cast<std::size_t>(j), q);
+        } else if (step_free(static_cast<std::size_t>(j), q)) {
+          auto f = std::find_if(free_pairs.begin(), free_pairs.end(),
+                                [lq](const std::pair<int, int>& e) { return e.first == lq; });
+          if (f == free_pairs.end()) f = free_pairs.insert(free_pairs.end(), {lq, 0});
+          ++f->second;
         }
+      });
     }
     if (crossing == 0) continue;
     if (free_pairs.empty()) {

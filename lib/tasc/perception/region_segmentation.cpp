@@ -738,19 +738,20 @@ RegionContacts contacts_of(const Crop& c, const std::vector<int>& label, int n_r
   const int g = std::max(1, c.o.seed_edge_gap_px);
   const RegionSurfaces surface(c, label, n_regions);
   RegionContacts contact;
+  // The pair (x, y), (xb, yb) of region a (a pair in u, then one in v: two calls, not a loop
+  // over a list of offsets; speed, the same pairs in the same order).
+  const auto pair_with = [&](int x, int y, int a, int xb, int yb) {
+    const int b = label[static_cast<std::size_t>(yb * c.cw + xb)];
+    if (b < 0 || b == a || !surface.on(x, y, a) || !surface.on(xb, yb, b)) return;
+    auto& ct = contact[{std::min(a, b), std::max(a, b)}];
+    ++ct.first;
+    if (!c.jump(c.z_at(x, y), c.z_at(xb, yb))) ++ct.second;
+  };
   const auto visit = [&](int x, int y) {
-    const std::size_t j = static_cast<std::size_t>(y * c.cw + x);
-    const int a = label[j];
+    const int a = label[static_cast<std::size_t>(y * c.cw + x)];
     if (a < 0) return;
-    for (const auto& [dx, dy] : {std::pair{g, 0}, std::pair{0, g}}) {
-      if (x + dx >= c.cw || y + dy >= c.ch) continue;
-      const std::size_t k = static_cast<std::size_t>((y + dy) * c.cw + x + dx);
-      const int b = label[k];
-      if (b < 0 || b == a || !surface.on(x, y, a) || !surface.on(x + dx, y + dy, b)) continue;
-      auto& ct = contact[{std::min(a, b), std::max(a, b)}];
-      ++ct.first;
-      if (!c.jump(c.z_at(x, y), c.z_at(x + dx, y + dy))) ++ct.second;
-    }
+    if (x + g < c.cw) pair_with(x, y, a, x + g, y);
+    if (y + g < c.ch) pair_with(x, y, a, x, y + g);
   };
   if (labelled_px != nullptr) {
     for (const cv::Point& q : *labelled_px) visit(q.x, q.y);
@@ -1287,9 +1288,10 @@ std::size_t reassign_bleed_pixels_with(const RgbImage& rgb, const CandidateCrop&
   for (std::size_t head = 0; head < queue.size(); ++head) {
     const int j = queue[head], x = j % cw, y = j / cw;
     const int r = label[static_cast<std::size_t>(j)], n = to[static_cast<std::size_t>(j)];
-    for (const auto& [dx, dy] : steps) {
-      if (!inside(x + dx, y + dy)) continue;
-      const int q = (y + dy) * cw + x + dx;
+    const bool interior = x > 0 && y > 0 && x + 1 < cw && y + 1 < ch;  // (as the seeds above)
+    for (std::size_t s = 0; s < steps.size(); ++s) {
+      if (!interior && !inside(x + steps[s].first, y + steps[s].second)) continue;
+      const int q = j + step_offsets[s];
       if (label[static_cast<std::size_t>(q)] != r || to[static_cast<std::size_t>(q)] >= 0 ||
           !fits(q, r, n))
         continue;

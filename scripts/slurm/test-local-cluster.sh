@@ -185,10 +185,18 @@ for _ in $(seq 1200); do
 done
 [ -f "$partial" ] || fail "task ${array3}_2 wrote no partial file"
 scontrol requeue "${array3}_2"
+requeued_s=$(date +%s)
 # Slurm holds a requeued job back for a while (its begin time moves ~2 minutes ahead); a real
-# preemption waits the same. The test moves it to now once the job is pending again.
+# preemption waits the same. The test moves it to now once the job is pending again, but not
+# within the second of the requeue: slurmd refuses a job credential created no later than the
+# second its job's credential was revoked (slurm_cred_revoked: ctime <= revoked, whole seconds),
+# so a relaunch in that second fails the task with "Job credential revoked" (seen once under
+# load in session 14's CI: 0.6 s between the requeue and the relaunch).
 for _ in $(seq 100); do
-  [ "$(job_state "${array3}_2")" = PENDING ] && scontrol update JobId="${array3}_2" StartTime=now 2>/dev/null && break
+  if [ "$(job_state "${array3}_2")" = PENDING ]; then
+    while [ "$(date +%s)" -le $((requeued_s + 1)) ]; do sleep 0.1; done
+    scontrol update JobId="${array3}_2" StartTime=now 2>/dev/null && break
+  fi
   sleep 0.1
 done
 say "requeued running task ${array3}_2 with $(($(wc -l < "$partial") - 1)) trials in its partial file"

@@ -13,6 +13,9 @@
 // contact (a plate beside a scale, a marker against a hammer) regardless of colour.
 #include <pcl/point_types.h>
 #include <pcl/segmentation/lccp_segmentation.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include <spdlog/spdlog.h>
 
@@ -1003,7 +1006,25 @@ void count_bins(const ValueBins& bins, const std::vector<double>& values,
                 std::vector<std::uint16_t>& bin, std::vector<std::uint32_t>& count) {
   bin.resize(values.size());
   count.assign(static_cast<std::size_t>(bins.bins), 0);
-  for (std::size_t i = 0; i < values.size(); ++i) {
+  std::size_t i = 0;
+#if defined(__SSE2__)
+  // Two values per SSE2 step, each lane ValueBins::of's operations: (v - lo) * scale, then
+  // max(v, 0) as std::max(0.0, v) picks ((v > 0) ? v : 0), min(top, v) as std::min(v, top) picks
+  // ((top < v) ? top : v), and a truncation (speed: the same bins; no FMA without -march).
+  const __m128d lo = _mm_set1_pd(bins.lo), scale = _mm_set1_pd(bins.scale);
+  const __m128d zero = _mm_setzero_pd(), top = _mm_set1_pd(bins.bins - 1.0);
+  for (; i + 2 <= values.size(); i += 2) {
+    const __m128d x = _mm_mul_pd(_mm_sub_pd(_mm_loadu_pd(values.data() + i), lo), scale);
+    const __m128i b = _mm_cvttpd_epi32(_mm_min_pd(top, _mm_max_pd(x, zero)));
+    const auto b0 = static_cast<std::uint16_t>(_mm_cvtsi128_si32(b));
+    const auto b1 = static_cast<std::uint16_t>(_mm_cvtsi128_si32(_mm_srli_si128(b, 4)));
+    bin[i] = b0;
+    bin[i + 1] = b1;
+    ++count[b0];
+    ++count[b1];
+  }
+#endif
+  for (; i < values.size(); ++i) {
     bin[i] = static_cast<std::uint16_t>(bins.of(values[i]));
     ++count[bin[i]];
   }

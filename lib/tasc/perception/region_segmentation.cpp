@@ -988,11 +988,26 @@ std::pair<double, double> min_max(const std::vector<double>& values) {
   lo.fill(values[0]);
   hi.fill(values[0]);
   const std::size_t n4 = n - n % 4;
+#if defined(__SSE2__)
+  // The four lanes as two SSE2 pairs: _mm_min_pd(v, lo) picks ((v < lo) ? v : lo) as
+  // std::min(lo, v), _mm_max_pd(v, hi) picks ((v > hi) ? v : hi) as std::max(hi, v) (speed; the
+  // same lanes).
+  __m128d lo01 = _mm_loadu_pd(lo.data()), lo23 = _mm_loadu_pd(lo.data() + 2);
+  __m128d hi01 = _mm_loadu_pd(hi.data()), hi23 = _mm_loadu_pd(hi.data() + 2);
+  for (std::size_t i = 0; i < n4; i += 4) {
+    const __m128d v01 = _mm_loadu_pd(values.data() + i), v23 = _mm_loadu_pd(values.data() + i + 2);
+    lo01 = _mm_min_pd(v01, lo01), lo23 = _mm_min_pd(v23, lo23);
+    hi01 = _mm_max_pd(v01, hi01), hi23 = _mm_max_pd(v23, hi23);
+  }
+  _mm_storeu_pd(lo.data(), lo01), _mm_storeu_pd(lo.data() + 2, lo23);
+  _mm_storeu_pd(hi.data(), hi01), _mm_storeu_pd(hi.data() + 2, hi23);
+#else
   for (std::size_t i = 0; i < n4; i += 4)
     for (std::size_t t = 0; t < 4; ++t) {
       lo[t] = std::min(lo[t], values[i + t]);
       hi[t] = std::max(hi[t], values[i + t]);
     }
+#endif
   for (std::size_t i = n4; i < n; ++i) {
     lo[0] = std::min(lo[0], values[i]);
     hi[0] = std::max(hi[0], values[i]);

@@ -1278,17 +1278,22 @@ std::size_t reassign_bleed_pixels_with(const RgbImage& rgb, const CandidateCrop&
   });
   // Each region's three channels, binned (BinnedValues): its medians, and below those of the
   // regions with and without a band.
-  std::vector<double> values;
+  // One vector per channel, the three gathered in one pass over the pixels (speed; the same
+  // values in the same order).
+  std::array<std::vector<double>, 3> values;
   BinScratch scratch;
   std::vector<std::array<BinnedValues, 3>> binned(static_cast<std::size_t>(n_regions));
   std::vector<Eigen::Vector3d> median(static_cast<std::size_t>(n_regions), Eigen::Vector3d::Zero());
   for (std::size_t k = 0; k < binned.size(); ++k) {
     const std::vector<std::uint32_t>& px = region_px[k];
     if (px.empty()) continue;
-    values.resize(px.size());
+    for (std::vector<double>& v : values) v.resize(px.size());
+    for (std::size_t t = 0; t < px.size(); ++t) {
+      const Eigen::Vector3d& c = chroma[px[t]];
+      values[0][t] = c(0), values[1][t] = c(1), values[2][t] = c(2);
+    }
     for (int e = 0; e < 3; ++e) {
-      for (std::size_t t = 0; t < px.size(); ++t) values[t] = chroma[px[t]](e);
-      binned[k][static_cast<std::size_t>(e)] = binned_values(values);
+      binned[k][static_cast<std::size_t>(e)] = binned_values(values[static_cast<std::size_t>(e)]);
       median[k](e) = median_without(binned[k][static_cast<std::size_t>(e)], {}, scratch);
     }
   }
@@ -1373,12 +1378,15 @@ std::size_t reassign_bleed_pixels_with(const RgbImage& rgb, const CandidateCrop&
     // distinct_surfaces(rest, grown): medians more than surface_colour_min_difference apart and
     // more than surface_colour_spread_factor x either spread.
     Eigen::Vector3d mr, mn;
-    values.resize(js.size());
+    for (std::vector<double>& v : values) v.resize(js.size());
+    for (std::size_t t = 0; t < js.size(); ++t) {
+      const Eigen::Vector3d& c = chroma[js[t]];
+      values[0][t] = c(0), values[1][t] = c(1), values[2][t] = c(2);
+    }
     for (int e = 0; e < 3; ++e) {
-      for (std::size_t t = 0; t < js.size(); ++t) values[t] = chroma[js[t]](e);
       const auto ue = static_cast<std::size_t>(e);
-      mr(e) = median_without(binned[static_cast<std::size_t>(r)][ue], values, scratch);
-      mn(e) = median_with(binned[static_cast<std::size_t>(n)][ue], values, scratch);
+      mr(e) = median_without(binned[static_cast<std::size_t>(r)][ue], values[ue], scratch);
+      mn(e) = median_with(binned[static_cast<std::size_t>(n)][ue], values[ue], scratch);
     }
     const double d = (mr - mn).norm();
     const double limit = d / o.surface_colour_spread_factor;

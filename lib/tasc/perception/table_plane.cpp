@@ -110,6 +110,9 @@ class GridRadiusSearch : public pcl::search::Search<pcl::PointXYZ> {
     for (std::size_t i = 0; i < cloud->size(); ++i)
       order_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of[i])]++)] =
           static_cast<int>(i);
+    by_cell_.reserve(cloud->size());
+    for (int i : order_) by_cell_.push_back((*cloud)[static_cast<std::size_t>(i)]);
+    found_.resize(cloud->size());
   }
   int radiusSearch(const pcl::PointXYZ& p, double radius, pcl::Indices& k_indices,
                    std::vector<float>& k_sqr_distances, unsigned int max_nn = 0) const override {
@@ -127,42 +130,47 @@ class GridRadiusSearch : public pcl::search::Search<pcl::PointXYZ> {
       lo[e] = std::max(0, c[e] - reach);
       hi[e] = std::min(n_[e] - 1, c[e] + reach);
     }
-    found_.clear();  // (distance bits << 32) | index: ordered by distance, then index
+    // (distance bits << 32) | index: ordered by distance, then index. The cells iz = lo .. hi
+    // of one (ix, iy) are one run of the points in cell order (by_cell_), each point's key
+    // written and kept when within the radius, without a branch (speed: the per-point branch and
+    // push_back, and the gather through order_, were most of RANSAC's sampling, callgrind,
+    // session 14; the same keys in the same order).
+    std::uint64_t* out = found_.data();
+    std::size_t m = 0;
     for (int ix = lo[0]; ix <= hi[0]; ++ix)
-      for (int iy = lo[1]; iy <= hi[1]; ++iy)
-        for (int iz = lo[2]; iz <= hi[2]; ++iz) {
-          const int cell = cell_index(ix, iy, iz);
-          for (int k = start_[static_cast<std::size_t>(cell)];
-               k < start_[static_cast<std::size_t>(cell) + 1]; ++k) {
-            const int i = order_[static_cast<std::size_t>(k)];
-            const float dist = flann_distance(p, (*input_)[static_cast<std::size_t>(i)]);
-            if (!(dist < r2)) continue;
-            std::uint32_t bits;
-            std::memcpy(&bits, &dist, sizeof bits);  // non-negative floats order as their bits
-            found_.push_back((static_cast<std::uint64_t>(bits) << 32) |
-                             static_cast<std::uint32_t>(i));
-          }
+      for (int iy = lo[1]; iy <= hi[1]; ++iy) {
+        const int k0 = start_[static_cast<std::size_t>(cell_index(ix, iy, lo[2]))];
+        const int k1 = start_[static_cast<std::size_t>(cell_index(ix, iy, hi[2])) + 1];
+        for (int k = k0; k < k1; ++k) {
+          const float dist = flann_distance(p, by_cell_[static_cast<std::size_t>(k)]);
+          std::uint32_t bits;
+          std::memcpy(&bits, &dist, sizeof bits);  // non-negative floats order as their bits
+          out[m] = (static_cast<std::uint64_t>(bits) << 32) |
+                   static_cast<std::uint32_t>(order_[static_cast<std::size_t>(k)]);
+          m += dist < r2 ? 1 : 0;
         }
-    return found_.size();
+      }
+    n_found_ = m;
+    return m;
   }
   // The index of the point at `rank` (0-based, < collect's count) of the last collect's points
   // in radiusSearch's order (distance, then index: the keys are distinct, so the selection is
   // the sorted list's entry whatever order found_ was left in).
   int index_at_rank(std::size_t rank) const {
     std::nth_element(found_.begin(), found_.begin() + static_cast<std::ptrdiff_t>(rank),
-                     found_.end());
+                     found_.begin() + static_cast<std::ptrdiff_t>(n_found_));
     return static_cast<int>(found_[rank] & 0xffffffffu);
   }
   // Not used by the sampler: the k nearest, by brute force.
   int nearestKSearch(const pcl::PointXYZ& p, int k, pcl::Indices& k_indices,
                      std::vector<float>& k_sqr_distances) const override {
-    found_.clear();
     for (std::size_t i = 0; i < input_->size(); ++i) {
       const float dist = flann_distance(p, (*input_)[i]);
       std::uint32_t bits;
       std::memcpy(&bits, &dist, sizeof bits);
-      found_.push_back((static_cast<std::uint64_t>(bits) << 32) | static_cast<std::uint32_t>(i));
+      found_[i] = (static_cast<std::uint64_t>(bits) << 32) | static_cast<std::uint32_t>(i);
     }
+    n_found_ = input_->size();
     return emit(static_cast<unsigned int>(std::max(0, k)), k_indices, k_sqr_distances);
   }
 
@@ -184,22 +192,26 @@ class GridRadiusSearch : public pcl::search::Search<pcl::PointXYZ> {
   int cell_index(int ix, int iy, int iz) const { return (ix * n_[1] + iy) * n_[2] + iz; }
   int emit(unsigned int max_nn, pcl::Indices& k_indices,
            std::vector<float>& k_sqr_distances) const {
-    std::sort(found_.begin(), found_.end());
-    if (max_nn > 0 && found_.size() > max_nn) found_.resize(max_nn);
-    k_indices.resize(found_.size());
-    k_sqr_distances.resize(found_.size());
-    for (std::size_t k = 0; k < found_.size(); ++k) {
+    const auto end = found_.begin() + static_cast<std::ptrdiff_t>(n_found_);
+    std::sort(found_.begin(), end);
+    const std::size_t n = max_nn > 0 ? std::min<std::size_t>(n_found_, max_nn) : n_found_;
+    k_indices.resize(n);
+    k_sqr_distances.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
       k_indices[k] = static_cast<int>(found_[k] & 0xffffffffu);
       const std::uint32_t bits = static_cast<std::uint32_t>(found_[k] >> 32);
       std::memcpy(&k_sqr_distances[k], &bits, sizeof bits);
     }
-    return static_cast<int>(found_.size());
+    return static_cast<int>(n);
   }
   Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
   double cell_m_ = 1.0;
   int n_[3] = {1, 1, 1};
-  std::vector<int> start_, order_;  // points by cell: order_[start_[c] .. start_[c + 1])
+  std::vector<int> start_, order_;      // points by cell: order_[start_[c] .. start_[c + 1])
+  std::vector<pcl::PointXYZ> by_cell_;  // the points in that order: by_cell_[k] = cloud[order_[k]]
+  // The last search's keys: found_[0 .. n_found_) (sized for every point once).
   mutable std::vector<std::uint64_t> found_;
+  mutable std::size_t n_found_ = 0;
 };
 
 // PCL's plane models with RANSAC's inner loop, countWithinDistance, over a structure-of-arrays

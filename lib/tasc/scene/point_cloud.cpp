@@ -1,7 +1,9 @@
 #include "tasc/scene/point_cloud.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <numeric>
 #include <vector>
 
 #include "tasc/core/error.hpp"
@@ -97,7 +99,32 @@ PointCloud depth_to_cloud(const DepthImage& depth, const CameraModel& camera, co
   range.min_depth_m = options.min_depth_m;
   range.max_depth_m = options.max_depth_m;
   const bool organized = options.organized;
-  for (int v = 0; v < h; ++v) {
+  if (organized) {
+    // Every pixel is a point, in pixel order: the index is the pixel's and the colours are the
+    // image's bytes as they are (speed: a per-byte copy and index store per pixel, whose byte
+    // stores made the compiler reload the loop's pointers, were a third of the function,
+    // callgrind, session 14).
+    std::iota(cloud.pixel_index.begin(), cloud.pixel_index.end(), std::uint32_t{0});
+    if (colour) std::memcpy(rgb_out, rgb->rgb.data(), 3 * n_px);
+    for (int v = 0; v < h; ++v) {
+      const double yn = (v - cy) / fy;
+      if (skew != 0.0) fill_xn(yn);
+      const std::uint16_t* raw_row = depth.raw.data() + static_cast<std::size_t>(v) * w;
+      const double* xn_row = xn_of_column.data();
+      for (int u = 0; u < w; ++u, pts += 3) {
+        const std::uint16_t raw = raw_row[u];
+        const double z = raw / scale;
+        if (valid_depth(raw, z, range)) {
+          pts[0] = xn_row[u] * z;  // back_project(camera, u, v, z)
+          pts[1] = yn * z;
+          pts[2] = z;
+        } else {
+          pts[0] = pts[1] = pts[2] = nan;
+        }
+      }
+    }
+  }
+  for (int v = 0; v < h && !organized; ++v) {
     const double yn = (v - cy) / fy;
     if (skew != 0.0) fill_xn(yn);
     const std::size_t row = static_cast<std::size_t>(v) * w;

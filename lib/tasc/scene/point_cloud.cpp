@@ -100,6 +100,24 @@ PointCloud depth_to_cloud(const DepthImage& depth, const CameraModel& camera, co
   range.max_depth_m = options.max_depth_m;
   const bool organized = options.organized;
   if (organized) {
+    // valid_depth(raw, raw / scale) is raw in [raw_lo, raw_hi], raw != 0: raw / scale is finite
+    // for a positive finite scale and does not decrease with raw (a correctly rounded division),
+    // so the bounds are the first raw at or above min_depth_m and the last at or below
+    // max_depth_m, found by bisection with the same test (speed: three double tests per pixel).
+    const auto first_raw = [&](auto&& at_or_above) {  // the first raw value (0 .. 65536) for which
+      std::uint32_t lo = 0, hi = 65536;               // at_or_above(raw / scale) holds
+      while (lo < hi) {
+        const std::uint32_t mid = (lo + hi) / 2;
+        if (at_or_above(static_cast<std::uint16_t>(mid) / scale))
+          hi = mid;
+        else
+          lo = mid + 1;
+      }
+      return lo;
+    };
+    const std::uint32_t raw_lo =
+        std::max<std::uint32_t>(1, first_raw([&](double z) { return z >= range.min_depth_m; }));
+    const std::uint32_t raw_end = first_raw([&](double z) { return z > range.max_depth_m; });
     // Every pixel is a point, in pixel order: the index is the pixel's and the colours are the
     // image's bytes as they are (speed: a per-byte copy and index store per pixel, whose byte
     // stores made the compiler reload the loop's pointers, were a third of the function,
@@ -114,8 +132,8 @@ PointCloud depth_to_cloud(const DepthImage& depth, const CameraModel& camera, co
       for (int u = 0; u < w; ++u, pts += 3) {
         const std::uint16_t raw = raw_row[u];
         const double z = raw / scale;
-        if (valid_depth(raw, z, range)) {
-          pts[0] = xn_row[u] * z;  // back_project(camera, u, v, z)
+        if (raw >= raw_lo && raw < raw_end) {  // valid_depth(raw, z, range)
+          pts[0] = xn_row[u] * z;              // back_project(camera, u, v, z)
           pts[1] = yn * z;
           pts[2] = z;
         } else {

@@ -107,6 +107,54 @@ TEST(PointCloud, InvalidPixelsAreDroppedOrNaN) {
   EXPECT_DOUBLE_EQ(s.min_depth_m, (240240.0 / 16) / 10000.0);
 }
 
+TEST(PointCloud, OrganizedValidityIsTheRuleOnEveryRawValue) {
+  // Every raw value 0 .. 65535 once (a 256 x 256 image), with scales and ranges whose bounds fall
+  // between, on and next to raw values: an organized point is NaN exactly when the rule
+  // (raw != 0, min_depth_m <= raw / scale <= max_depth_m) fails for its reading, computed here
+  // per reading; its colour is its pixel's.
+  CameraModel cam;
+  cam.width_px = cam.height_px = 256;
+  cam.K << 300.0, 0.0, 128.0, 0.0, 300.0, 128.0, 0.0, 0.0, 1.0;
+  DepthImage depth;
+  depth.width_px = depth.height_px = 256;
+  depth.raw.resize(65536);
+  for (std::size_t i = 0; i < depth.raw.size(); ++i)
+    depth.raw[i] = static_cast<std::uint16_t>((i * 40503u) % 65536u);  // a permutation
+  tasc::RgbImage rgb;
+  rgb.width_px = rgb.height_px = 256;
+  rgb.rgb.resize(3 * 65536);
+  for (std::size_t i = 0; i < rgb.rgb.size(); ++i) rgb.rgb[i] = static_cast<std::uint8_t>(i * 7);
+  const struct {
+    double scale, min_m, max_m;
+  } cases[] = {{1000.0, 0.5, 2.5},   {1000.0, 0.0, 10.0},        {4000.0, 0.1, 16.0},
+               {999.7, 0.3001, 3.3}, {1.0 / 0.000125, 0.0, 0.0}, {3.0, 0.1, 0.1 + 1.0 / 3.0},
+               {1000.0, 70.0, 80.0}, {1000.0, 0.0, 65.535}};
+  for (const auto& k : cases) {
+    depth.depth_scale = k.scale;
+    tasc::DepthToCloudOptions o;
+    o.min_depth_m = k.min_m;
+    o.max_depth_m = k.max_m;
+    o.organized = true;
+    const PointCloud g = tasc::depth_to_cloud(depth, cam, &rgb, o);
+    ASSERT_EQ(g.size(), 65536u);
+    std::size_t mismatched = 0, valid = 0;
+    for (std::size_t i = 0; i < 65536; ++i) {
+      const double z = depth.raw[i] / k.scale;
+      const bool ok = depth.raw[i] != 0 && z >= k.min_m && z <= k.max_m;
+      valid += ok ? 1 : 0;
+      const double zi = g.points(2, static_cast<Eigen::Index>(i));
+      if (ok ? !(zi == z) : !std::isnan(zi)) ++mismatched;
+      if (g.pixel_index[i] != i) ++mismatched;
+      for (int c = 0; c < 3; ++c)
+        if (g.rgb(c, static_cast<Eigen::Index>(i)) != rgb.rgb[3 * i + static_cast<std::size_t>(c)])
+          ++mismatched;
+    }
+    EXPECT_EQ(mismatched, 0u) << k.scale << " " << k.min_m << " " << k.max_m;
+    o.organized = false;  // the other path counts the same readings
+    EXPECT_EQ(tasc::depth_to_cloud(depth, cam, &rgb, o).size(), valid) << k.scale;
+  }
+}
+
 TEST(PointCloud, EveryPointIsBackProjectOfItsPixelBitForBit) {
   // depth_to_cloud computes the normalized coordinates per row and column; back_project, per
   // pixel, is the definition. Without skew and with one.

@@ -110,8 +110,11 @@ class GridRadiusSearch : public pcl::search::Search<pcl::PointXYZ> {
     for (std::size_t i = 0; i < cloud->size(); ++i)
       order_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of[i])]++)] =
           static_cast<int>(i);
-    by_cell_.reserve(cloud->size());
-    for (int i : order_) by_cell_.push_back((*cloud)[static_cast<std::size_t>(i)]);
+    for (std::vector<float>* a : {&x_, &y_, &z_}) a->reserve(cloud->size());
+    for (int i : order_) {
+      const pcl::PointXYZ& q = (*cloud)[static_cast<std::size_t>(i)];
+      x_.push_back(q.x), y_.push_back(q.y), z_.push_back(q.z);
+    }
     found_.resize(cloud->size());
   }
   int radiusSearch(const pcl::PointXYZ& p, double radius, pcl::Indices& k_indices,
@@ -131,23 +134,45 @@ class GridRadiusSearch : public pcl::search::Search<pcl::PointXYZ> {
       hi[e] = std::min(n_[e] - 1, c[e] + reach);
     }
     // (distance bits << 32) | index: ordered by distance, then index. The cells iz = lo .. hi
-    // of one (ix, iy) are one run of the points in cell order (by_cell_), each point's key
-    // written and kept when within the radius, without a branch (speed: the per-point branch and
-    // push_back, and the gather through order_, were most of RANSAC's sampling, callgrind,
-    // session 14; the same keys in the same order).
+    // of one (ix, iy) are one run of the points in cell order (x_, y_, z_), whose distances are
+    // computed 4 at a time with SSE2 (the same float operations as flann_distance: (0 + dx dx)
+    // is dx dx, then + dy dy, + dz dz); most of the points in the 27 cells are beyond the radius
+    // (speed: the per-point branch and push_back, and the gather through order_, were most of
+    // RANSAC's sampling, callgrind, session 14; the same keys in the same order).
     std::uint64_t* out = found_.data();
     std::size_t m = 0;
+    auto add = [&](float dist, int k) {
+      std::uint32_t bits;
+      std::memcpy(&bits, &dist, sizeof bits);  // non-negative floats order as their bits
+      out[m++] = (static_cast<std::uint64_t>(bits) << 32) |
+                 static_cast<std::uint32_t>(order_[static_cast<std::size_t>(k)]);
+    };
+    const float *xs = x_.data(), *ys = y_.data(), *zs = z_.data();
     for (int ix = lo[0]; ix <= hi[0]; ++ix)
       for (int iy = lo[1]; iy <= hi[1]; ++iy) {
         const int k0 = start_[static_cast<std::size_t>(cell_index(ix, iy, lo[2]))];
         const int k1 = start_[static_cast<std::size_t>(cell_index(ix, iy, hi[2])) + 1];
-        for (int k = k0; k < k1; ++k) {
-          const float dist = flann_distance(p, by_cell_[static_cast<std::size_t>(k)]);
-          std::uint32_t bits;
-          std::memcpy(&bits, &dist, sizeof bits);  // non-negative floats order as their bits
-          out[m] = (static_cast<std::uint64_t>(bits) << 32) |
-                   static_cast<std::uint32_t>(order_[static_cast<std::size_t>(k)]);
-          m += dist < r2 ? 1 : 0;
+        int k = k0;
+#if defined(__SSE2__)
+        const __m128 qx = _mm_set1_ps(p.x), qy = _mm_set1_ps(p.y), qz = _mm_set1_ps(p.z),
+                     r2s = _mm_set1_ps(r2);
+        for (; k + 4 <= k1; k += 4) {
+          const __m128 dx = _mm_sub_ps(qx, _mm_loadu_ps(xs + k)),
+                       dy = _mm_sub_ps(qy, _mm_loadu_ps(ys + k)),
+                       dz = _mm_sub_ps(qz, _mm_loadu_ps(zs + k));
+          const __m128 d =
+              _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+          const int within = _mm_movemask_ps(_mm_cmplt_ps(d, r2s));
+          if (within == 0) continue;
+          alignas(16) float dist[4];
+          _mm_store_ps(dist, d);
+          for (int j = 0; j < 4; ++j)
+            if (within & (1 << j)) add(dist[j], k + j);
+        }
+#endif
+        for (; k < k1; ++k) {
+          const float dist = flann_distance(p, pcl::PointXYZ(xs[k], ys[k], zs[k]));
+          if (dist < r2) add(dist, k);
         }
       }
     n_found_ = m;
@@ -207,8 +232,9 @@ class GridRadiusSearch : public pcl::search::Search<pcl::PointXYZ> {
   Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
   double cell_m_ = 1.0;
   int n_[3] = {1, 1, 1};
-  std::vector<int> start_, order_;      // points by cell: order_[start_[c] .. start_[c + 1])
-  std::vector<pcl::PointXYZ> by_cell_;  // the points in that order: by_cell_[k] = cloud[order_[k]]
+  std::vector<int> start_, order_;  // points by cell: order_[start_[c] .. start_[c + 1])
+  std::vector<float> x_, y_,
+      z_;  // the points in that order: (x_[k], y_[k], z_[k]) = cloud[order_[k]]
   // The last search's keys: found_[0 .. n_found_) (sized for every point once).
   mutable std::vector<std::uint64_t> found_;
   mutable std::size_t n_found_ = 0;

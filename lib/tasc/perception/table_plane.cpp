@@ -304,7 +304,9 @@ class SoaCountModel : public PclModel {
     if (n < sample_size - 1) {
       for (std::size_t i = 1; i < sample_size; ++i) shuffled[i] = shuffled[0];
     } else {
-      std::vector<std::pair<std::size_t, std::size_t>> moved;
+      // (one buffer for every draw: an allocation per draw was 0.6 M, callgrind, session 14)
+      std::vector<std::pair<std::size_t, std::size_t>>& moved = moved_;
+      moved.clear();
       auto rank_at = [&moved](std::size_t pos) {
         for (const auto& [p, r] : moved)
           if (p == pos) return r;
@@ -332,6 +334,7 @@ class SoaCountModel : public PclModel {
   }
 
   std::vector<float> x_, y_, z_;
+  std::vector<std::pair<std::size_t, std::size_t>> moved_;  // draw_local_sample's swaps
 };
 
 // SACSegmentation whose plane models count with SoaCountModel (axis and angle set as PCL's

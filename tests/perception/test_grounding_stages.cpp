@@ -2713,6 +2713,68 @@ TEST(GroundingStages, RejoinCrossedFragmentsTakesASmallSliverOnlyBehindTheRodOfT
   EXPECT_EQ(sliver_px_left({a_rgb, 10, 2e-4, 0.05}), 0u);
 }
 
+TEST(GroundingStages, RejoinCrossedFragmentsTakesALineOfPixelsAndTheTopClearOfTheRod) {
+  // The scene of RejoinCrossedFragmentsTakesASmallSliverOnlyBehindTheRodOfThePartsColour (box
+  // 5 cm, u 30..43, v 30..49; rod 8 cm, u 44..47, v 20..59; min_cluster_px 100, min_seed_px 20,
+  // one colour), with two changes, each of a rule of that stage:
+  // (1) the sliver is 2 px, (48, 39) and (48, 40): its footprint has fewer than 3 points (a
+  //     segment; checked below), as pixels whose feet lie on one line have. It is behind the rod
+  //     and of the box's colour and height: it joins.
+  // (2) the box's column next to the rod (u 43, 20 px of 280) reads `edge_m` (the rod's edge
+  //     mixed into the box's region), which puts the box's 99th height percentile there. Those
+  //     pixels, and the box's within fragment_link_radius_px (4) of the rod, have a rod pixel
+  //     nearer by more than fragment_depth_step_m (4 mm): the box's top clear of them is its
+  //     5 cm, the sliver's (the 12 px column u 48, v 30..41) too: it joins. Not small (min_seed_px
+  //     10) the sliver is compared with the 99th percentile of all the box's pixels: it stays.
+  using Rgb = std::array<std::uint8_t, 3>;
+  const Rgb box_rgb{200, 100, 100}, rod_rgb{100, 100, 200};
+  const auto pair = [](int u, int v) { return in_rect(u, v, 48, 39, 48, 40); };
+  const auto column = [](int u, int v) { return in_rect(u, v, 48, 30, 48, 41); };
+  struct Case {
+    bool pair = false;
+    double edge_m = 0.05;
+    int min_seed_px = 20;
+  };
+  const auto sliver_px_left = [&](const Case& k) {
+    const auto shape = [&](int u, int v) {
+      if (in_rect(u, v, 44, 20, 47, 59)) return 1;
+      if (in_rect(u, v, 30, 30, 43, 49)) return 0;
+      if (k.pair ? pair(u, v) : column(u, v)) return 2;
+      return -1;
+    };
+    const PointCloud cloud = tasc::test::organized_cloud([&](int u, int v) {
+      const int l = shape(u, v);
+      if (l == 1) return kTableZ - 0.08;
+      if (l == 0 && u == 43) return kTableZ - k.edge_m;
+      return l < 0 ? kTableZ : kTableZ - 0.05;
+    });
+    const std::vector<int> labels = label_image(shape);
+    const tasc::RgbImage img = rgb_image([&](int u, int v) {
+      const int l = shape(u, v);
+      return l == 1 ? rod_rgb : l >= 0 ? box_rgb : Rgb{128, 128, 128};
+    });
+    const pd::TableGeometry t(cloud, table_plane(cloud), tasc::test::grid_camera());
+    pd::ClusterSet set = pd::make_clusters(labels, t, 100);
+    EXPECT_EQ(set.clusters.size(), 2u);
+    EXPECT_EQ(set.fragments.size(), 1u);
+    if (k.pair) EXPECT_LT(pd::cluster_of(set.fragments.front(), t).footprint.size(), 3u);
+    pd::set_colours(set.clusters, img, true, false);
+    GroundingOptions o;
+    o.min_seed_px = k.min_seed_px;
+    o.min_visible_area_m2 = 2e-4;            // the box (7.0e-4 m^2) is an object
+    EXPECT_GT(0.07 - 0.05, o.min_height_m);  // the edge's 7 cm: over min_height_m above the top
+    pd::rejoin_crossed_fragments(set, t, o, img);
+    std::size_t left = 0;
+    for (const auto& f : set.fragments) left += f.size();
+    return left;
+  };
+  EXPECT_EQ(sliver_px_left({true}), 0u);              // (1) a segment's footprint: joins
+  EXPECT_EQ(sliver_px_left({false}), 0u);             // the column, no edge: joins
+  EXPECT_EQ(sliver_px_left({false, 0.07}), 0u);       // (2) the top clear of the rod: joins
+  EXPECT_EQ(sliver_px_left({false, 0.07, 10}), 12u);  // not small: all the box's pixels
+  EXPECT_EQ(sliver_px_left({true, 0.07}), 0u);        // both
+}
+
 TEST(GroundingStages, UnlabelledPiecesUnderTheSeedSizeBecomeFragments) {
   // Seen straight down, table 1 m away. Label 0: a box (5 cm, u 10..29, v 10..29), a cluster.
   // Unlabelled candidates: piece P (5 cm, u 40..44, v 10..12: 15 px), piece Q (u 40..49,

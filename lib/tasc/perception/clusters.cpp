@@ -1944,6 +1944,42 @@ void join_pieces_on_rejoined_tops(std::vector<PixelCluster>& clusters,
   }
 }
 
+namespace {
+// top_quantile_m of cluster k's pixels that are not at an occlusion edge: those with no pixel of
+// another cluster within fragment_link_radius_px nearer the camera by more than
+// fragment_depth_step_m. A pixel there mixes the two depths (mixed15-top-08's box_1: 23 px of
+// box_2's edge in its region, 54-92 mm high, put its 99th percentile at 58.1 mm; its top is 48.4 mm
+// and its pixels clear of box_2 give 52.0). All of k's pixels when none is clear.
+double top_clear_of_nearer_m(const std::vector<PixelCluster>& clusters, std::size_t k,
+                             const PixelOwners& owner, const TableGeometry& t,
+                             const GroundingOptions& o) {
+  const PixelCluster& c = clusters[k];
+  const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px, R = o.fragment_link_radius_px;
+  std::vector<double> hs;
+  hs.reserve(c.pixels.size());
+  for (std::uint32_t px : c.pixels) {
+    const int u = static_cast<int>(px % static_cast<std::uint32_t>(W)),
+              v = static_cast<int>(px / static_cast<std::uint32_t>(W));
+    const double z_near = t.cloud_cam.points(2, px) - o.fragment_depth_step_m;
+    bool edge = false;
+    for (int dv = -R; dv <= R && !edge; ++dv)
+      for (int du = -R; du <= R && !edge; ++du) {
+        if (du * du + dv * dv > R * R || u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H)
+          continue;
+        const std::size_t q = static_cast<std::size_t>((v + dv) * W + u + du);
+        const int oq = owner[q];
+        edge = oq >= 0 && static_cast<std::size_t>(oq) != k &&
+               t.cloud_cam.points(2, static_cast<Eigen::Index>(q)) < z_near;
+      }
+    if (!edge) hs.push_back(t.height_m(px));
+  }
+  if (hs.empty()) return top_quantile_m(c, t);
+  const std::size_t q = static_cast<std::size_t>(kTopQuantile * static_cast<double>(hs.size() - 1));
+  std::nth_element(hs.begin(), hs.begin() + static_cast<std::ptrdiff_t>(q), hs.end());
+  return hs[q];
+}
+}  // namespace
+
 void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& t, const GroundingOptions& o,
                               const RgbImage& rgb) {
   // fragment_link_radius_px 0 = fragments are dropped (GroundingOptions), here as in
@@ -1952,7 +1988,8 @@ void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& t, const Gro
       !(o.surface_colour_min_difference > 0.0) || o.fragment_link_radius_px <= 0)
     return;
   std::vector<PixelCluster>& clusters = set.clusters;
-  std::vector<double> level_m(clusters.size(), kInf);  // top_quantile_m, when first needed
+  std::vector<double> level_m(clusters.size(), kInf);        // top_quantile_m, when first needed
+  std::vector<double> clear_level_m(clusters.size(), kInf);  // top_clear_of_nearer_m, likewise
   const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
   const int R = o.fragment_link_radius_px;
   std::optional<PixelOwners> owner;  // cluster per pixel, made when a fragment first needs it
@@ -2005,7 +2042,10 @@ void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& t, const Gro
     std::vector<PixelCluster> one{cluster_of(f, t)};
     set_colours(one, rgb, true, false);
     PixelCluster& piece = one.front();
-    if (!piece.surface || piece.footprint.size() < 3) continue;
+    // A footprint of fewer than 3 points (one pixel; pixels on one line, mixed15-top-08's box_1
+    // corner tip) is a point or a segment: the joint hull with a part's footprint is an area all
+    // the same, and crossed_between's gap is that hull less the part's.
+    if (!piece.surface || piece.footprint.empty()) continue;
     if (k < set.fragment_cuts.size()) piece.colour_cuts = set.fragment_cuts[k];
     const double piece_level = top_quantile_m(piece, t);
     for (std::size_t a = 0; a < clusters.size(); ++a) {
@@ -2014,13 +2054,18 @@ void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& t, const Gro
           apart_by_colour_cut(part, piece) || distinct_appearance(part, piece, o) ||
           (small && (part.area_m2 < o.min_visible_area_m2 || !colour_of(piece, part, o))))
         continue;
-      if (level_m[a] == kInf) level_m[a] = top_quantile_m(part, t);
-      if (std::abs(level_m[a] - piece_level) > o.min_height_m ||
-          !crossed_between(part, piece, level_m[a], piece_level, clusters, t, o, &borders))
+      // A small fragment is a few readings of a top seen past a nearer object: the part's top it
+      // is compared with leaves out the part's pixels at an occlusion edge (a few of the nearer
+      // object's edge pixels in the part's region would raise it).
+      double& level = small ? clear_level_m[a] : level_m[a];
+      if (level == kInf)
+        level = small ? top_clear_of_nearer_m(clusters, a, *owner, t, o) : top_quantile_m(part, t);
+      if (std::abs(level - piece_level) > o.min_height_m ||
+          !crossed_between(part, piece, level, piece_level, clusters, t, o, &borders))
         continue;
       join_clusters(part, piece);  // first: owners only for pixels a cluster holds (PixelOwners)
       for (std::uint32_t px : f) (*owner)[px] = static_cast<int>(a);
-      level_m[a] = kInf;  // grown
+      level_m[a] = clear_level_m[a] = kInf;  // grown
       f.clear();
       if (k < set.fragment_cuts.size()) set.fragment_cuts[k].clear();
       break;

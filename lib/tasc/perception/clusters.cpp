@@ -1955,11 +1955,35 @@ double top_clear_of_nearer_m(const std::vector<PixelCluster>& clusters, std::siz
                              const GroundingOptions& o) {
   const PixelCluster& c = clusters[k];
   const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px, R = o.fragment_link_radius_px;
+  // Speed (exact): a pixel whose whole window is k's or no cluster's is no edge. Those are the
+  // ones left set by eroding that mask (the window's disc as kernel; outside the image counts as
+  // set, as the scan skips it) over k's box plus R + 1 on every side.
+  const int u0 = std::max(0, static_cast<int>(c.box_px(0)) - R - 1),
+            v0 = std::max(0, static_cast<int>(c.box_px(1)) - R - 1),
+            u1 = std::min(W - 1, static_cast<int>(c.box_px(2)) + R + 1),
+            v1 = std::min(H - 1, static_cast<int>(c.box_px(3)) + R + 1);
+  cv::Mat own(v1 - v0 + 1, u1 - u0 + 1, CV_8U), interior;
+  for (int v = v0; v <= v1; ++v) {
+    std::uint8_t* row = own.ptr<std::uint8_t>(v - v0);
+    for (int u = u0; u <= u1; ++u) {
+      const int oq = owner[static_cast<std::size_t>(v * W + u)];
+      row[u - u0] = oq < 0 || static_cast<std::size_t>(oq) == k ? 255 : 0;
+    }
+  }
+  cv::Mat disc = cv::Mat::zeros(2 * R + 1, 2 * R + 1, CV_8U);
+  for (int dv = -R; dv <= R; ++dv)
+    for (int du = -R; du <= R; ++du)
+      if (du * du + dv * dv <= R * R) disc.at<std::uint8_t>(dv + R, du + R) = 1;
+  cv::erode(own, interior, disc);
   std::vector<double> hs;
   hs.reserve(c.pixels.size());
   for (std::uint32_t px : c.pixels) {
     const int u = static_cast<int>(px % static_cast<std::uint32_t>(W)),
               v = static_cast<int>(px / static_cast<std::uint32_t>(W));
+    if (interior.at<std::uint8_t>(v - v0, u - u0)) {
+      hs.push_back(t.height_m(px));
+      continue;
+    }
     const double z_near = t.cloud_cam.points(2, px) - o.fragment_depth_step_m;
     bool edge = false;
     for (int dv = -R; dv <= R && !edge; ++dv)

@@ -11,6 +11,9 @@
 #include <map>
 #include <numeric>
 #include <opencv2/core.hpp>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <set>
@@ -350,15 +353,49 @@ constexpr std::size_t kMinLevelPoints = 6;
 bool level_at(const std::vector<std::uint8_t>& mask, int u0, int v0, int bw, int bh, int x, int y,
               const TableGeometry& t) {
   const int W = t.cloud_cam.width_px;
+  const double* points = t.cloud_cam.points.data();  // (x, y, z) per column
   PointMoments m;
-  for (int yy = std::max(0, y - kLevelWindowPx); yy <= std::min(bh - 1, y + kLevelWindowPx); ++yy)
+#if defined(__SSE2__)
+  // PointMoments::add's nine sums in SSE2 lanes, each lane one sum in the same order with the
+  // same products (x y = y x), so the same moments bit for bit (speed: the window is 7 x 7 and
+  // the test runs per band pixel, stands_on_level_of): (sum x, sum y), (sum z, xx), (xy, xz),
+  // (yy, yz), zz.
+  __m128d s_xy = _mm_setzero_pd(), s_zxx = _mm_setzero_pd(), s_xyxz = _mm_setzero_pd(),
+          s_yyyz = _mm_setzero_pd();
+  double s_zz = 0.0;
+  std::size_t n = 0;
+#endif
+  for (int yy = std::max(0, y - kLevelWindowPx); yy <= std::min(bh - 1, y + kLevelWindowPx); ++yy) {
+    const std::uint8_t* row =
+        mask.data() + static_cast<std::size_t>(yy) * static_cast<std::size_t>(bw);
     for (int xx = std::max(0, x - kLevelWindowPx); xx <= std::min(bw - 1, x + kLevelWindowPx);
          ++xx) {
-      if (!mask[static_cast<std::size_t>(yy) * static_cast<std::size_t>(bw) +
-                static_cast<std::size_t>(xx)])
-        continue;
-      m.add(t.cloud_cam.points.col(static_cast<Eigen::Index>((v0 + yy) * W + u0 + xx)));
+      if (!row[xx]) continue;
+      const double* p = points + 3 * static_cast<std::size_t>((v0 + yy) * W + u0 + xx);
+#if defined(__SSE2__)
+      const __m128d xy = _mm_loadu_pd(p);
+      const __m128d yz = _mm_loadu_pd(p + 1);
+      const __m128d xx2 = _mm_unpacklo_pd(xy, xy), yy2 = _mm_unpackhi_pd(xy, xy);
+      const __m128d z_x = _mm_shuffle_pd(yz, xy, 0x1);  // (z, x), times (1, x) below: z exactly
+      s_xy = _mm_add_pd(s_xy, xy);
+      s_zxx = _mm_add_pd(s_zxx, _mm_mul_pd(z_x, _mm_unpacklo_pd(_mm_set_sd(1.0), xy)));
+      s_xyxz = _mm_add_pd(s_xyxz, _mm_mul_pd(xx2, yz));
+      s_yyyz = _mm_add_pd(s_yyyz, _mm_mul_pd(yy2, yz));
+      s_zz += p[2] * p[2];
+      ++n;
+#else
+      m.add(Eigen::Vector3d(p[0], p[1], p[2]));
+#endif
     }
+  }
+#if defined(__SSE2__)
+  double a[2], b[2], c[2], d[2];
+  _mm_storeu_pd(a, s_xy), _mm_storeu_pd(b, s_zxx), _mm_storeu_pd(c, s_xyxz),
+      _mm_storeu_pd(d, s_yyyz);
+  m.sum = Eigen::Vector3d(a[0], a[1], b[0]);
+  m.outer << b[1], c[0], c[1], c[0], d[0], d[1], c[1], d[1], s_zz;
+  m.n = n;
+#endif
   if (m.n < kMinLevelPoints) return false;
   return std::abs(m.normal().dot(t.n_cam)) >= std::cos(kMaxSupportTiltRad);
 }

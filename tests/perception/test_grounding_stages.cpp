@@ -4062,9 +4062,10 @@ TEST(GroundingStages, ASteppedObjectStaysTwoPiecesWhenItsUpperPartCouldBeAnObjec
 
 TEST(GroundingStages, NearestGapIsTheBruteForceMinimum) {
   // nearest_gap_m against every pair of the same subsampled points: equal bit for bit (the same
-  // minimum of the same squared norms). Points on a coarse x lattice give many equal x (ties at
-  // the scan's break), the clouds overlap or stand apart, and a NaN point takes the every-pair
-  // path.
+  // minimum of the same squared norms). Points on a coarse lattice along one axis give many equal
+  // coordinates (ties at the scan's break), the clouds overlap or stand apart along it, the axis
+  // is x, y or z in turn (the scan runs along the axis of the centroids' largest difference), and
+  // a NaN point takes the every-pair path.
   tasc::Rng rng(20261217);
   for (int trial = 0; trial < 200; ++trial) {
     PointCloud cloud;
@@ -4075,6 +4076,7 @@ TEST(GroundingStages, NearestGapIsTheBruteForceMinimum) {
       const double x = 0.01 * static_cast<double>(rng.uniform_int(0, 20));
       cloud.points.col(i) << x + (i % 2 ? shift : 0.0), rng.uniform(-0.1, 0.1),
           rng.uniform(0.5, 1.0);
+      std::swap(cloud.points(0, i), cloud.points(trial % 3, i));
     }
     if (trial % 10 == 9) cloud.points(1, 0) = std::nan("");
     std::vector<std::uint32_t> a, b;

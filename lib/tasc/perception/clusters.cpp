@@ -1584,23 +1584,37 @@ double nearest_gap_m(const PointCloud& cloud, const std::vector<std::uint32_t>& 
       for (std::uint32_t q : bs) best = std::min(best, (point(a[i]) - point(q)).squaredNorm());
     return std::sqrt(best);
   }
+  // The scan's axis: the one along which the two sets' centroids lie farthest apart (x on a tie),
+  // where one coordinate's difference alone soonest exceeds the best so far (any axis bounds the
+  // squared norm the same way; the minimum is the same whichever: speed).
+  Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
+  std::size_t na = 0;
+  for (std::size_t i = 0; i < a.size(); i += sa, ++na) ca += point(a[i]);
+  for (std::uint32_t q : bs) cb += point(q);
+  const Eigen::Vector3d apart = (ca / static_cast<double>(std::max<std::size_t>(1, na)) -
+                                 cb / static_cast<double>(std::max<std::size_t>(1, bs.size())))
+                                    .cwiseAbs();
+  int k = 0;
+  for (int e = 1; e < 3; ++e)
+    if (apart(e) > apart(k)) k = e;
   std::sort(bs.begin(), bs.end(), [&](std::uint32_t p, std::uint32_t q) {
-    return cloud.points(0, p) < cloud.points(0, q);
+    return cloud.points(k, p) < cloud.points(k, q);
   });
-  std::vector<double> bx(bs.size());
-  for (std::size_t j = 0; j < bs.size(); ++j) bx[j] = cloud.points(0, bs[j]);
+  std::vector<double> bk(bs.size());
+  for (std::size_t j = 0; j < bs.size(); ++j) bk[j] = cloud.points(k, bs[j]);
   for (std::size_t i = 0; i < a.size(); i += sa) {
     const Eigen::Vector3d p = point(a[i]);
+    const double pk = p(k);
     const std::size_t mid =
-        static_cast<std::size_t>(std::lower_bound(bx.begin(), bx.end(), p.x()) - bx.begin());
+        static_cast<std::size_t>(std::lower_bound(bk.begin(), bk.end(), pk) - bk.begin());
     for (std::size_t j = mid; j < bs.size(); ++j) {
-      const double dx = p.x() - bx[j];
-      if (dx * dx > best) break;
+      const double dk = pk - bk[j];
+      if (dk * dk > best) break;
       best = std::min(best, (p - point(bs[j])).squaredNorm());
     }
     for (std::size_t j = mid; j-- > 0;) {
-      const double dx = p.x() - bx[j];
-      if (dx * dx > best) break;
+      const double dk = pk - bk[j];
+      if (dk * dk > best) break;
       best = std::min(best, (p - point(bs[j])).squaredNorm());
     }
   }

@@ -1558,6 +1558,16 @@ TEST(GroundingStages, KeepObjectsConnectedRejectsObjectsThatDoNotFitTheSegment) 
   EXPECT_TRUE(contains(what, "px[2] = " + std::to_string(kW * kH) + " is outside")) << what;
   what = thrown([&] { pd::keep_objects_connected(object, 2, segment, 0, kH); });
   EXPECT_TRUE(contains(what, "width_px 0")) << what;
+  // A pixel listed twice (it would count twice in its piece's size), and one out of order.
+  const std::vector<std::uint32_t> repeated{px(1, 1), px(2, 1), px(2, 1)};
+  what = thrown([&] { pd::keep_objects_connected(object, 2, repeated, kW, kH); });
+  EXPECT_TRUE(contains(what, "px[2] = " + std::to_string(px(2, 1)) +
+                                 " is not above px[1] = " + std::to_string(px(2, 1))))
+      << what;
+  const std::vector<std::uint32_t> unordered{px(2, 1), px(1, 1), px(3, 1)};
+  what = thrown([&] { pd::keep_objects_connected(object, 2, unordered, kW, kH); });
+  EXPECT_TRUE(contains(what, "px[1] = " + std::to_string(px(1, 1)) + " is not above px[0]"))
+      << what;
   // The same input, fitting: nothing thrown, nothing moved (each object one piece).
   pd::keep_objects_connected(object, 2, segment, kW, kH);
   EXPECT_EQ(object, (std::vector<int>{0, 1, 1}));

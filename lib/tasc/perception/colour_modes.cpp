@@ -589,6 +589,13 @@ void keep_objects_connected(std::vector<int>& object, int n_objects,
                                   "] = " + std::to_string(px[k]) + " is outside the " +
                                   std::to_string(width_px) + " x " + std::to_string(height_px) +
                                   " image");
+    // Strictly ascending: each pixel once (the component sizes are counted over px, so a pixel
+    // listed twice would count twice), in the order split_colour_modes' segments have.
+    if (k > 0 && px[k] <= px[k - 1])
+      throw std::invalid_argument("keep_objects_connected: px[" + std::to_string(k) +
+                                  "] = " + std::to_string(px[k]) + " is not above px[" +
+                                  std::to_string(k - 1) + "] = " + std::to_string(px[k - 1]) +
+                                  ": the pixels must be strictly ascending");
   }
   if (px.empty()) return;
   const SegmentBox b = box_of(px, width_px, height_px);

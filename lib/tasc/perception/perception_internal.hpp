@@ -649,7 +649,8 @@ int split_colour_modes(std::vector<int>& labels, const RgbImage& rgb, const Tabl
 // within the segment; a piece touching no other object stays), objects in order, each object's
 // pieces in order of their first pixel (row-major in the segment's box). Throws
 // std::invalid_argument (naming the field and value) unless `object` holds one entry per pixel,
-// each in 0 .. n_objects - 1, and every pixel lies in the image; an empty `px` returns at once.
+// each in 0 .. n_objects - 1, every pixel lies in the image and `px` is strictly ascending (each
+// pixel once: piece sizes are counted over px); an empty `px` returns at once.
 void keep_objects_connected(std::vector<int>& object, int n_objects,
                             const std::vector<std::uint32_t>& px, int width_px, int height_px);
 

@@ -169,11 +169,40 @@ bool HullTest::inside(const Eigen::Vector2d& uv) const {
 #endif
 }
 
-std::vector<Eigen::Vector2d> approximate_hull(const Eigen::Matrix2Xd& q) {
-  constexpr int kDirections = kHullDirections;
-  static_assert(kDirections == 64, "a block's open directions are one 64-bit mask");
-  std::vector<Eigen::Vector2d> hull;
-  if (q.cols() == 0) return hull;
+namespace {
+
+// The two bit counts approximate_hull's direction masks need, the compiler's builtins in one
+// place (a portable loop elsewhere). ctz64: v != 0.
+inline int ctz64(std::uint64_t v) {
+#if defined(__GNUC__)
+  return __builtin_ctzll(v);
+#else
+  int n = 0;
+  for (; (v & 1) == 0; v >>= 1) ++n;
+  return n;
+#endif
+}
+inline int popcount64(std::uint64_t v) {
+#if defined(__GNUC__)
+  return __builtin_popcountll(v);
+#else
+  int n = 0;
+  for (; v != 0; v &= v - 1) ++n;
+  return n;
+#endif
+}
+
+constexpr int kDirections = kHullDirections;
+static_assert(kDirections == 64, "a block's open directions are one 64-bit mask");
+using DirectionValues = std::array<double, kDirections>;
+// Points in blocks (consecutive pixels: a short stretch of an image row, small on the table).
+constexpr Eigen::Index kBlock = 16;
+// Groups of kGroup blocks (approximate_hull says why).
+constexpr int kGroup = 8;
+
+// approximate_hull's kDirections unit directions (angle 2 pi k / kDirections), column-major: all
+// cosines, then all sines.
+const Eigen::Matrix<double, kDirections, 2>& hull_directions() {
   static const Eigen::Matrix<double, kDirections, 2> dirs = [] {
     Eigen::Matrix<double, kDirections, 2> d;
     for (int k = 0; k < kDirections; ++k) {
@@ -183,13 +212,150 @@ std::vector<Eigen::Vector2d> approximate_hull(const Eigen::Matrix2Xd& q) {
     }
     return d;
   }();
+  return dirs;
+}
+
+// Lower bounds of every direction's maximum over q, from every fourth block's first point: any
+// point's projection is a valid lower bound (the result does not depend on which), and fewer of
+// them cost less than the few more blocks a slightly lower bound leaves open (speed, callgrind).
+void lower_bounds(const Eigen::Matrix2Xd& q, const Eigen::Matrix<double, kDirections, 2>& dirs,
+                  DirectionValues& lower) {
+  constexpr Eigen::Index kLowerStride = 4 * kBlock;
+  auto project = [&](int k, Eigen::Index i) { return dirs(k, 0) * q(0, i) + dirs(k, 1) * q(1, i); };
+  lower.fill(-std::numeric_limits<double>::infinity());
+  for (Eigen::Index b0 = 0; b0 < q.cols(); b0 += kLowerStride)
+    for (int k = 0; k < kDirections; ++k)
+      lower[static_cast<std::size_t>(k)] =
+          std::max(lower[static_cast<std::size_t>(k)], project(k, b0));
+}
+
+// The directions (dx, dy: cosines, sines) whose maximum the box [lo, hi] may reach, as a bit
+// mask: its corner ahead (per axis the larger product: the same rounding as a point's, so no
+// point's projection exceeds it) plus the margin not below the reach (a point's projection too:
+// a point below it cannot replace it, and one equal to it comes later; NaN: open). Only the
+// direction pairs with a bit in `among` are tested; the caller knows the others are closed. Two
+// directions per SSE2 step (the same products and sums as one at a time; SSE2 is part of every
+// x86-64). `reach`: 16-byte aligned.
+std::uint64_t open_in(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, std::uint64_t among,
+                      const double* dx, const double* dy, const DirectionValues& reach) {
+  const double margin = 1e-9 * (std::max(std::abs(lo.x()), std::abs(hi.x())) +
+                                std::max(std::abs(lo.y()), std::abs(hi.y())) + 1.0);
+#if defined(__SSE2__)
+  const __m128d lx = _mm_set1_pd(lo.x()), hx = _mm_set1_pd(hi.x()), ly = _mm_set1_pd(lo.y()),
+                hy = _mm_set1_pd(hi.y()), mg = _mm_set1_pd(margin);
+  auto pair_open = [&](int k) {
+    const __m128d cx = _mm_loadu_pd(dx + k), cy = _mm_loadu_pd(dy + k);
+    // std::max(a, b) is maxpd(b, a) (NaN or equal operands give a).
+    const __m128d bound = _mm_add_pd(_mm_add_pd(_mm_max_pd(_mm_mul_pd(cx, hx), _mm_mul_pd(cx, lx)),
+                                                _mm_max_pd(_mm_mul_pd(cy, hy), _mm_mul_pd(cy, ly))),
+                                     mg);
+    return static_cast<std::uint64_t>(
+               _mm_movemask_pd(_mm_cmpnlt_pd(bound, _mm_load_pd(reach.data() + k))))
+           << k;
+  };
+#else
+  auto pair_open = [&](int k) {
+    std::uint64_t m = 0;
+    for (int kk = k; kk < k + 2; ++kk) {
+      const double bound = std::max(dx[kk] * lo.x(), dx[kk] * hi.x()) +
+                           std::max(dy[kk] * lo.y(), dy[kk] * hi.y()) + margin;
+      if (!(bound < reach[static_cast<std::size_t>(kk)])) m |= std::uint64_t{1} << kk;
+    }
+    return m;
+  };
+#endif
+  constexpr std::uint64_t kEven = 0x5555555555555555ull;
+  std::uint64_t pairs = (among | (among >> 1)) & kEven;  // each pair's first direction
+  std::uint64_t open = 0;
+  if (pairs == kEven) {
+    for (int k = 0; k < kDirections; k += 2) open |= pair_open(k);
+  } else {
+    for (; pairs != 0; pairs &= pairs - 1) open |= pair_open(ctz64(pairs));
+  }
+  return open;
+}
+
+// One group's blocks from point g0 on (up to kGroup blocks of kBlock points): each block's box
+// [blo, bhi], the group's box [glo, ghi] (their union) and whether a box holds a NaN. Returns the
+// number of blocks.
+struct GroupBoxes {
+  std::array<Eigen::Vector2d, kGroup> blo, bhi;
+  Eigen::Vector2d glo, ghi;
+  bool nan_box = false;
+};
+int group_boxes(const Eigen::Matrix2Xd& q, Eigen::Index g0, GroupBoxes& g) {
+  int n_blocks = 0;
+  g.nan_box = false;
+  for (Eigen::Index b0 = g0; b0 < q.cols() && n_blocks < kGroup; b0 += kBlock, ++n_blocks) {
+    const Eigen::Index b1 = std::min<Eigen::Index>(q.cols(), b0 + kBlock);
+    const std::size_t bi = static_cast<std::size_t>(n_blocks);
+    g.blo[bi] = q.middleCols(b0, b1 - b0).rowwise().minCoeff();
+    g.bhi[bi] = q.middleCols(b0, b1 - b0).rowwise().maxCoeff();
+    g.nan_box |= g.blo[bi].hasNaN() || g.bhi[bi].hasNaN();
+    g.glo = n_blocks == 0 ? g.blo[0] : Eigen::Vector2d(g.glo.cwiseMin(g.blo[bi]));
+    g.ghi = n_blocks == 0 ? g.bhi[0] : Eigen::Vector2d(g.ghi.cwiseMax(g.bhi[bi]));
+  }
+  return n_blocks;
+}
+
+// The block of nb points from b0 on, in its open directions: the block's coordinates apart (x
+// and y each contiguous, padded to an even count with its last point, which changes no maximum);
+// each open direction's maximum over the block, two points at a time (the same products and sums
+// as lower_bounds' projections; a NaN projection never wins), then, only where it beats the best
+// so far, the block's first point that attains it (into best, reach, arg): the same first
+// maximising point as testing the points one by one.
+void block_maxima(const Eigen::Matrix2Xd& q, Eigen::Index b0, int nb, std::uint64_t open,
+                  const double* dx, const double* dy, DirectionValues& best, DirectionValues& reach,
+                  std::array<Eigen::Index, kDirections>& arg) {
+  alignas(16) double bx[kBlock], by[kBlock];
+  for (int j = 0; j < nb; ++j) bx[j] = q(0, b0 + j), by[j] = q(1, b0 + j);
+  const int padded = nb + nb % 2;
+  if (padded != nb) bx[nb] = bx[nb - 1], by[nb] = by[nb - 1];
+  for (std::uint64_t rest = open; rest != 0; rest &= rest - 1) {
+    const int k = ctz64(rest);
+    const std::size_t kk = static_cast<std::size_t>(k);
+    int j = 0;
+#if defined(__SSE2__)
+    const __m128d cx = _mm_set1_pd(dx[k]), cy = _mm_set1_pd(dy[k]);
+    auto projections = [&](int at) {
+      return _mm_add_pd(_mm_mul_pd(cx, _mm_load_pd(bx + at)), _mm_mul_pd(cy, _mm_load_pd(by + at)));
+    };
+    __m128d mm = _mm_set1_pd(-std::numeric_limits<double>::infinity());
+    for (int at = 0; at < padded; at += 2) mm = _mm_max_pd(projections(at), mm);
+    const double m = std::max(_mm_cvtsd_f64(mm), _mm_cvtsd_f64(_mm_unpackhi_pd(mm, mm)));
+    if (!(m > best[kk])) continue;
+    const __m128d target = _mm_set1_pd(m);
+    for (;; j += 2) {
+      const int eq = _mm_movemask_pd(_mm_cmpeq_pd(projections(j), target));
+      if (eq != 0) {
+        j += (eq & 1) ? 0 : 1;
+        break;
+      }
+    }
+#else
+    double m = -std::numeric_limits<double>::infinity();
+    for (int at = 0; at < nb; ++at) m = std::max(m, dx[k] * bx[at] + dy[k] * by[at]);
+    if (!(m > best[kk])) continue;
+    while (!(dx[k] * bx[j] + dy[k] * by[j] == m)) ++j;
+#endif
+    best[kk] = m;
+    reach[kk] = std::max(reach[kk], m);
+    arg[kk] = b0 + j;
+  }
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector2d> approximate_hull(const Eigen::Matrix2Xd& q) {
+  std::vector<Eigen::Vector2d> hull;
+  if (q.cols() == 0) return hull;
+  const Eigen::Matrix<double, kDirections, 2>& dirs = hull_directions();
   const double* dx = dirs.data();  // column-major: all cosines, then all sines
   const double* dy = dirs.data() + kDirections;
   // Support point per direction; the first point wins ties (deterministic).
-  std::array<double, kDirections> best;
+  DirectionValues best;
   best.fill(-std::numeric_limits<double>::infinity());
   std::array<Eigen::Index, kDirections> arg{};
-  // Points in blocks (consecutive pixels: a short stretch of an image row, small on the table).
   // Lower bounds of every direction's maximum come first, from some blocks' first points; then a
   // block whose bounding box cannot reach any of them is skipped whole. The box bound is its
   // corner's projection plus a margin far above the rounding error of d . p (1e-9 of the
@@ -197,139 +363,32 @@ std::vector<Eigen::Vector2d> approximate_hull(const Eigen::Matrix2Xd& q) {
   // is found among the others in index order as before: the same result as testing every point,
   // in fewer tests (a footprint's interior never reaches its hull; the points of a vertical face
   // all project onto a hull edge, though, and are all tested).
-  constexpr Eigen::Index kBlock = 16;
-  // The lower bounds from every fourth block's first point: any point's projection is a valid
-  // lower bound (the result does not depend on which), and fewer of them cost less than the few
-  // more blocks a slightly lower bound leaves open (speed, callgrind).
-  constexpr Eigen::Index kLowerStride = 4 * kBlock;
-  auto project = [&](int k, Eigen::Index i) { return dirs(k, 0) * q(0, i) + dirs(k, 1) * q(1, i); };
-  alignas(16) std::array<double, kDirections> lower;
-  lower.fill(-std::numeric_limits<double>::infinity());
-  for (Eigen::Index b0 = 0; b0 < q.cols(); b0 += kLowerStride)
-    for (int k = 0; k < kDirections; ++k)
-      lower[static_cast<std::size_t>(k)] =
-          std::max(lower[static_cast<std::size_t>(k)], project(k, b0));
-  alignas(16) std::array<double, kDirections> reach = lower;  // max(lower, best)
-  // The directions whose maximum the box [lo, hi] may reach, as a bit mask: its corner ahead (per
-  // axis the larger product: the same rounding as a point's, so no point's projection exceeds
-  // it) plus the margin not below the reach (a point's projection too: a point below it cannot
-  // replace it, and one equal to it comes later; NaN: open). Only the direction pairs with a bit
-  // in `among` are tested; the caller knows the others are closed. Two directions per SSE2 step
-  // (the same products and sums as one at a time; SSE2 is part of every x86-64).
-  auto open_in = [&](const Eigen::Vector2d& lo, const Eigen::Vector2d& hi,
-                     std::uint64_t among) -> std::uint64_t {
-    const double margin = 1e-9 * (std::max(std::abs(lo.x()), std::abs(hi.x())) +
-                                  std::max(std::abs(lo.y()), std::abs(hi.y())) + 1.0);
-#if defined(__SSE2__)
-    const __m128d lx = _mm_set1_pd(lo.x()), hx = _mm_set1_pd(hi.x()), ly = _mm_set1_pd(lo.y()),
-                  hy = _mm_set1_pd(hi.y()), mg = _mm_set1_pd(margin);
-    auto pair_open = [&](int k) {
-      const __m128d cx = _mm_loadu_pd(dx + k), cy = _mm_loadu_pd(dy + k);
-      // std::max(a, b) is maxpd(b, a) (NaN or equal operands give a).
-      const __m128d bound =
-          _mm_add_pd(_mm_add_pd(_mm_max_pd(_mm_mul_pd(cx, hx), _mm_mul_pd(cx, lx)),
-                                _mm_max_pd(_mm_mul_pd(cy, hy), _mm_mul_pd(cy, ly))),
-                     mg);
-      return static_cast<std::uint64_t>(
-                 _mm_movemask_pd(_mm_cmpnlt_pd(bound, _mm_load_pd(reach.data() + k))))
-             << k;
-    };
-#else
-    auto pair_open = [&](int k) {
-      std::uint64_t m = 0;
-      for (int kk = k; kk < k + 2; ++kk) {
-        const double bound = std::max(dx[kk] * lo.x(), dx[kk] * hi.x()) +
-                             std::max(dy[kk] * lo.y(), dy[kk] * hi.y()) + margin;
-        if (!(bound < reach[static_cast<std::size_t>(kk)])) m |= std::uint64_t{1} << kk;
-      }
-      return m;
-    };
-#endif
-    constexpr std::uint64_t kEven = 0x5555555555555555ull;
-    std::uint64_t pairs = (among | (among >> 1)) & kEven;  // each pair's first direction
-    std::uint64_t open = 0;
-    if (pairs == kEven) {
-      for (int k = 0; k < kDirections; k += 2) open |= pair_open(k);
-    } else {
-      for (; pairs != 0; pairs &= pairs - 1) open |= pair_open(__builtin_ctzll(pairs));
-    }
-    return open;
-  };
+  alignas(16) DirectionValues lower;
+  lower_bounds(q, dirs, lower);
+  alignas(16) DirectionValues reach = lower;  // max(lower, best)
   // Groups of kGroup blocks: the group's box (the union of its blocks' boxes) first; a block's
   // directions are a subset of its group's (its box inside the group's, its margin not larger, the
   // reach not lower later on), so only the group's open pairs are tested for each block, and a
   // closed group skips its blocks' tests (speed, callgrind).
-  constexpr int kGroup = 8;
+  GroupBoxes g;
   for (Eigen::Index g0 = 0; g0 < q.cols(); g0 += kGroup * kBlock) {
-    std::array<Eigen::Vector2d, kGroup> blo, bhi;
-    int n_blocks = 0;
-    bool nan_box = false;
-    Eigen::Vector2d glo, ghi;
-    for (Eigen::Index b0 = g0; b0 < q.cols() && n_blocks < kGroup; b0 += kBlock, ++n_blocks) {
-      const Eigen::Index b1 = std::min<Eigen::Index>(q.cols(), b0 + kBlock);
-      const std::size_t bi = static_cast<std::size_t>(n_blocks);
-      blo[bi] = q.middleCols(b0, b1 - b0).rowwise().minCoeff();
-      bhi[bi] = q.middleCols(b0, b1 - b0).rowwise().maxCoeff();
-      nan_box |= blo[bi].hasNaN() || bhi[bi].hasNaN();
-      glo = n_blocks == 0 ? blo[0] : Eigen::Vector2d(glo.cwiseMin(blo[bi]));
-      ghi = n_blocks == 0 ? bhi[0] : Eigen::Vector2d(ghi.cwiseMax(bhi[bi]));
-    }
+    const int n_blocks = group_boxes(q, g0, g);
     // A NaN in a block's box opens its directions (in the block's own test); the union could
     // drop it, so such a group is tested block by block.
     const std::uint64_t group_open =
-        nan_box ? ~std::uint64_t{0} : open_in(glo, ghi, ~std::uint64_t{0});
+        g.nan_box ? ~std::uint64_t{0} : open_in(g.glo, g.ghi, ~std::uint64_t{0}, dx, dy, reach);
     if (group_open == 0) continue;
     for (int bi = 0; bi < n_blocks; ++bi) {
       const Eigen::Index b0 = g0 + bi * kBlock;
       const int nb = static_cast<int>(std::min<Eigen::Index>(q.cols(), b0 + kBlock) - b0);
-      std::uint64_t open =
-          open_in(blo[static_cast<std::size_t>(bi)], bhi[static_cast<std::size_t>(bi)], group_open);
+      std::uint64_t open = open_in(g.blo[static_cast<std::size_t>(bi)],
+                                   g.bhi[static_cast<std::size_t>(bi)], group_open, dx, dy, reach);
       if (open == 0) continue;
       // A block open in many directions is searched in all of them, as before the masks (the
       // same answer also where a NaN point made its box leave out some of its points).
       constexpr int kManyOpen = kDirections / 4;
-      if (__builtin_popcountll(open) > kManyOpen) open = ~std::uint64_t{0};
-      // The block's coordinates apart (x and y each contiguous, padded to an even count with its
-      // last point, which changes no maximum); each open direction's maximum over the block, two
-      // points at a time (the same products and sums as project; a NaN projection never wins),
-      // then, only where it beats the best so far, the block's first point that attains it: the
-      // same first maximising point as testing the points one by one.
-      alignas(16) double bx[kBlock], by[kBlock];
-      for (int j = 0; j < nb; ++j) bx[j] = q(0, b0 + j), by[j] = q(1, b0 + j);
-      const int padded = nb + nb % 2;
-      if (padded != nb) bx[nb] = bx[nb - 1], by[nb] = by[nb - 1];
-      for (std::uint64_t rest = open; rest != 0; rest &= rest - 1) {
-        const int k = __builtin_ctzll(rest);
-        const std::size_t kk = static_cast<std::size_t>(k);
-        int j = 0;
-#if defined(__SSE2__)
-        const __m128d cx = _mm_set1_pd(dx[k]), cy = _mm_set1_pd(dy[k]);
-        auto projections = [&](int at) {
-          return _mm_add_pd(_mm_mul_pd(cx, _mm_load_pd(bx + at)),
-                            _mm_mul_pd(cy, _mm_load_pd(by + at)));
-        };
-        __m128d mm = _mm_set1_pd(-std::numeric_limits<double>::infinity());
-        for (int at = 0; at < padded; at += 2) mm = _mm_max_pd(projections(at), mm);
-        const double m = std::max(_mm_cvtsd_f64(mm), _mm_cvtsd_f64(_mm_unpackhi_pd(mm, mm)));
-        if (!(m > best[kk])) continue;
-        const __m128d target = _mm_set1_pd(m);
-        for (;; j += 2) {
-          const int eq = _mm_movemask_pd(_mm_cmpeq_pd(projections(j), target));
-          if (eq != 0) {
-            j += (eq & 1) ? 0 : 1;
-            break;
-          }
-        }
-#else
-        double m = -std::numeric_limits<double>::infinity();
-        for (int at = 0; at < nb; ++at) m = std::max(m, dx[k] * bx[at] + dy[k] * by[at]);
-        if (!(m > best[kk])) continue;
-        while (!(dx[k] * bx[j] + dy[k] * by[j] == m)) ++j;
-#endif
-        best[kk] = m;
-        reach[kk] = std::max(reach[kk], m);
-        arg[kk] = b0 + j;
-      }
+      if (popcount64(open) > kManyOpen) open = ~std::uint64_t{0};
+      block_maxima(q, b0, nb, open, dx, dy, best, reach, arg);
     }
   }
   // Support points of increasing direction angle run counter-clockwise around the hull.

@@ -133,6 +133,18 @@ std::vector<Eigen::Vector2d> brute_force_support_hull(const Eigen::Matrix2Xd& q)
   return hull;
 }
 
+// approximate_hull of `pts` is, vertex for vertex and bit for bit, the hull found by testing every
+// point (brute_force_support_hull).
+void expect_hull_is_brute_force(const std::vector<Eigen::Vector2d>& pts, int trial) {
+  Eigen::Matrix2Xd q(2, static_cast<Eigen::Index>(pts.size()));
+  for (std::size_t i = 0; i < pts.size(); ++i) q.col(static_cast<Eigen::Index>(i)) = pts[i];
+  const std::vector<Eigen::Vector2d> fast = tasc::perception_detail::approximate_hull(q);
+  const std::vector<Eigen::Vector2d> slow = brute_force_support_hull(q);
+  ASSERT_EQ(fast.size(), slow.size()) << "trial " << trial;
+  for (std::size_t k = 0; k < fast.size(); ++k)
+    ASSERT_EQ(fast[k], slow[k]) << "trial " << trial << " vertex " << k;  // bit-exact
+}
+
 TEST(ApproximateHull, SameAsTestingEveryPoint) {
   tasc::Rng rng(17);
   for (int trial = 0; trial < 40; ++trial) {
@@ -153,13 +165,7 @@ TEST(ApproximateHull, SameAsTestingEveryPoint) {
     if (trial % 4 == 1)
       pts.insert(pts.begin() + static_cast<std::ptrdiff_t>(pts.size() / 2),
                  Eigen::Vector2d(cx + 3 * rx, cy));
-    Eigen::Matrix2Xd q(2, static_cast<Eigen::Index>(pts.size()));
-    for (std::size_t i = 0; i < pts.size(); ++i) q.col(static_cast<Eigen::Index>(i)) = pts[i];
-    const std::vector<Eigen::Vector2d> fast = tasc::perception_detail::approximate_hull(q);
-    const std::vector<Eigen::Vector2d> slow = brute_force_support_hull(q);
-    ASSERT_EQ(fast.size(), slow.size()) << "trial " << trial;
-    for (std::size_t k = 0; k < fast.size(); ++k)
-      ASSERT_EQ(fast[k], slow[k]) << "trial " << trial << " vertex " << k;  // bit-exact
+    ASSERT_NO_FATAL_FAILURE(expect_hull_is_brute_force(pts, trial));
   }
 }
 
@@ -184,13 +190,7 @@ TEST(ApproximateHull, SameAsTestingEveryPointOnSmallSetsAndWalls) {
         pts.emplace_back(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
       }
     }
-    Eigen::Matrix2Xd q(2, static_cast<Eigen::Index>(pts.size()));
-    for (std::size_t i = 0; i < pts.size(); ++i) q.col(static_cast<Eigen::Index>(i)) = pts[i];
-    const std::vector<Eigen::Vector2d> fast = tasc::perception_detail::approximate_hull(q);
-    const std::vector<Eigen::Vector2d> slow = brute_force_support_hull(q);
-    ASSERT_EQ(fast.size(), slow.size()) << "trial " << trial;
-    for (std::size_t k = 0; k < fast.size(); ++k)
-      ASSERT_EQ(fast[k], slow[k]) << "trial " << trial << " vertex " << k;  // bit-exact
+    ASSERT_NO_FATAL_FAILURE(expect_hull_is_brute_force(pts, trial));
   }
 }
 

@@ -307,11 +307,16 @@ std::vector<double> pixel_heights_m(const PixelCluster& c, const TableGeometry& 
   return hs;
 }
 
-double top_quantile_m(const PixelCluster& c, const TableGeometry& t) {
-  std::vector<double> hs = pixel_heights_m(c, t);
+// The kTopQuantile-th of heights `hs` (not empty; nth_element reorders them).
+double top_quantile_of(std::vector<double>& hs) {
   const std::size_t q = static_cast<std::size_t>(kTopQuantile * static_cast<double>(hs.size() - 1));
   std::nth_element(hs.begin(), hs.begin() + static_cast<std::ptrdiff_t>(q), hs.end());
   return hs[q];
+}
+
+double top_quantile_m(const PixelCluster& c, const TableGeometry& t) {
+  std::vector<double> hs = pixel_heights_m(c, t);
+  return top_quantile_of(hs);
 }
 
 // The shape test of a bar lying on the table (flat_colour_bars, lying_colour_bar): the
@@ -2048,10 +2053,7 @@ double top_clear_of_nearer_m(const std::vector<PixelCluster>& clusters, std::siz
       }
     if (!edge) hs.push_back(t.height_m(px));
   }
-  if (hs.empty()) return top_quantile_m(c, t);
-  const std::size_t q = static_cast<std::size_t>(kTopQuantile * static_cast<double>(hs.size() - 1));
-  std::nth_element(hs.begin(), hs.begin() + static_cast<std::ptrdiff_t>(q), hs.end());
-  return hs[q];
+  return hs.empty() ? top_quantile_m(c, t) : top_quantile_of(hs);
 }
 }  // namespace
 

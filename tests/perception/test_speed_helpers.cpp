@@ -834,4 +834,49 @@ TEST(SpeedHelpers, RegionPartsAreTheEightNeighbourFlood) {
   EXPECT_GT(split, 150u);
 }
 
+// nearest_zero_pixels (depth_halos' nearest object pixels: OpenCV's two chamfer passes, the
+// in-row compare after the other rows', AVX2 where the CPU has it) against cv::distanceTransform's
+// DIST_LABEL_PIXEL labels on random masks, both paths: the same zero pixel for every pixel (label
+// k is the k-th zero pixel in row-major order), ties between equally near zero pixels included
+// (sparse, dense and gridded zeros, 1 x 1 to 131 x 97, no zero pixel at all).
+TEST(SpeedHelpers, NearestZeroPixelsAreDistanceTransformsLabels) {
+  tasc::Rng rng(29);
+  std::size_t far = 0;  // pixels whose nearest zero pixel is not an 8-neighbour
+  for (int trial = 0; trial < 400; ++trial) {
+    const int w = static_cast<int>(rng.uniform_int(1, 131));
+    const int h = static_cast<int>(rng.uniform_int(1, 97));
+    const double p = trial % 5 == 0 ? 0.0 : std::pow(rng.uniform(), 2.0);
+    const int grid = static_cast<int>(rng.uniform_int(1, 9));
+    std::vector<std::uint8_t> src(static_cast<std::size_t>(w) * h, 255);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        if (rng.uniform() < p && (trial % 3 != 1 || (x % grid == 0 && y % grid == 0)))
+          src[static_cast<std::size_t>(y * w + x)] = 0;
+    cv::Mat dist, labels;
+    cv::distanceTransform(cv::Mat(h, w, CV_8U, src.data()), dist, labels, cv::DIST_L2,
+                          cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
+    std::vector<int> zero_at(1, -1);  // label -> pixel index
+    for (int i = 0; i < w * h; ++i)
+      if (src[static_cast<std::size_t>(i)] == 0) zero_at.push_back(i);
+    std::vector<int> want(static_cast<std::size_t>(w) * h);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const int k = labels.at<int>(y, x);
+        ASSERT_LT(k, static_cast<int>(zero_at.size()));
+        want[static_cast<std::size_t>(y * w + x)] = zero_at[static_cast<std::size_t>(k)];
+      }
+    for (const bool avx2 : {true, false}) {
+      tasc::cpu::avx2_allowed() = avx2;
+      const std::vector<int> got = pd::nearest_zero_pixels(src, w, h);
+      tasc::cpu::avx2_allowed() = true;
+      ASSERT_EQ(got, want) << "trial " << trial << " " << w << "x" << h << " avx2 allowed " << avx2;
+    }
+    for (int i = 0; i < w * h; ++i) {
+      const int k = want[static_cast<std::size_t>(i)];
+      far += k >= 0 && (std::abs(k % w - i % w) > 1 || std::abs(k / w - i / w) > 1) ? 1 : 0;
+    }
+  }
+  EXPECT_GT(far, 100000u);  // not vacuous: most labels come from afar
+}
+
 }  // namespace

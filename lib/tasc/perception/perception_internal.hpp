@@ -490,6 +490,11 @@ std::vector<int> sparse_depth_pieces(const PointCloud& cloud_cam, const Candidat
 void region_parts(const PointCloud& cloud_cam, const CandidateCrop& crop,
                   const GroundingOptions& options, const std::vector<int>& label, int n_regions,
                   std::vector<int>& part, std::vector<int>& size, std::vector<int>& region);
+// Each pixel's nearest zero pixel of the w x h byte mask `src` (row-major; zero or not), as
+// cv::distanceTransform(src, dist, labels, DIST_L2, DIST_MASK_5, DIST_LABEL_PIXEL) picks it: its
+// index y w + x (-1 where there is no zero pixel). OpenCV's two chamfer passes, compare for
+// compare (depth_halos' nearest object pixels). Exposed for its test against cv::distanceTransform.
+std::vector<int> nearest_zero_pixels(const std::vector<std::uint8_t>& src, int w, int h);
 // Regions that touch, as segment_regions' region graph counts it (docs/perception.md, "Centres
 // of partly seen objects", session 13): for each pair a < b of regions (`label` as in
 // reassign_across_depth_steps), (pairs, step_free): the pixel pairs seed_edge_gap_px apart in u

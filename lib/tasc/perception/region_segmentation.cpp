@@ -31,6 +31,7 @@
 #include <iterator>
 #include <limits>
 #include <map>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/core/softfloat.hpp>
 #include <opencv2/imgproc.hpp>
@@ -1073,6 +1074,136 @@ double exposure_level(const RgbImage& rgb, const CandidateCrop& crop, int black)
 
 namespace {
 
+// nearest_zero_pixels: OpenCV's chamfer distances for DIST_L2 with a 5 x 5 mask (distransform.cpp,
+// getDistanceTransformMask and distanceTransformEx_5x5): fixed point with kChamferShift fraction
+// bits, the horizontal / vertical, diagonal and knight's-move steps, "no distance yet", and the
+// border the 5 x 5 mask reads beyond the image.
+constexpr int kChamferShift = 16;
+const int kChamferHv = cvRound(1.0f * (1 << kChamferShift));
+const int kChamferDiag = cvRound(1.4f * (1 << kChamferShift));
+const int kChamferLong = cvRound(2.1969f * (1 << kChamferShift));
+constexpr int kChamferInit = std::numeric_limits<int>::max() >> 2;
+constexpr int kChamferBorder = 2;
+constexpr int kChamferRowCandidates = 7;  // of the mask's 8, those in the two rows before or after
+
+// One row's (n pixels') distances t and labels l relaxed over kChamferRowCandidates other-row
+// neighbours (offsets `off`, steps `step`) in OpenCV's order, each replacing the pixel's when its
+// distance plus the step is smaller (strictly: the first of equal ones stays).
+void relax_row_scalar(int* t, int* l, int n, const std::array<int, kChamferRowCandidates>& off,
+                      const std::array<int, kChamferRowCandidates>& step) {
+  for (int x = 0; x < n; ++x) {
+    int t0 = t[x], l0 = l[x];
+    for (int k = 0; k < kChamferRowCandidates; ++k) {
+      const int tk = t[x + off[k]] + step[k];
+      if (t0 > tk) t0 = tk, l0 = l[x + off[k]];
+    }
+    t[x] = t0, l[x] = l0;
+  }
+}
+
+#if TASC_AVX2_DISPATCH
+// relax_row_scalar for 8 pixels per step (speed: each lane the same compares in the same order;
+// integers). Returns the number of pixels done (a multiple of 8).
+__attribute__((target("avx2"))) int relax_row_avx2(
+    int* t, int* l, int n, const std::array<int, kChamferRowCandidates>& off,
+    const std::array<int, kChamferRowCandidates>& step) {
+  int x = 0;
+  for (; x + 8 <= n; x += 8) {
+    __m256i t0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(t + x));
+    __m256i l0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(l + x));
+    for (int k = 0; k < kChamferRowCandidates; ++k) {
+      const __m256i tk =
+          _mm256_add_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(t + x + off[k])),
+                           _mm256_set1_epi32(step[k]));
+      const __m256i lk = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(l + x + off[k]));
+      const __m256i smaller = _mm256_cmpgt_epi32(t0, tk);
+      t0 = _mm256_min_epi32(t0, tk);
+      l0 = _mm256_blendv_epi8(l0, lk, smaller);
+    }
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(t + x), t0);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(l + x), l0);
+  }
+  return x;
+}
+#endif
+
+void relax_row(int* t, int* l, int n, const std::array<int, kChamferRowCandidates>& off,
+               const std::array<int, kChamferRowCandidates>& step) {
+  int x = 0;
+#if TASC_AVX2_DISPATCH
+  if (cpu::use_avx2()) x = relax_row_avx2(t, l, n, off, step);
+#endif
+  relax_row_scalar(t + x, l + x, n - x, off, step);
+}
+
+// One of OpenCV's two passes over the w x h pixels of t and l (at pixel (0, 0), rows `stride`
+// apart): the forward pass visits, per pixel, the neighbours two rows up (x - 1, x + 1), one
+// row up (x - 2 .. x + 2), then x - 1 in its own row; the backward pass (rows bottom-up, pixels
+// right to left) the mirror image. A row's first seven compares read other rows only, so they run
+// over the whole row first (relax_row), then the in-row one in the pass's direction. No distance
+// is below kChamferHv but a zero pixel's 0, so OpenCV's "t0 > HV_DIST" guard of the backward pass
+// changes nothing, and a zero pixel keeps its 0 and its own label.
+void chamfer_pass(int* t, int* l, int w, int h, int stride, bool forward) {
+  const int s = forward ? -stride : stride, d = forward ? -1 : 1;  // toward the rows done
+  const std::array<int, kChamferRowCandidates> off = {2 * s + d, 2 * s - d, s + 2 * d, s + d,
+                                                      s,         s - d,     s - 2 * d};
+  const std::array<int, kChamferRowCandidates> step = {kChamferLong, kChamferLong, kChamferLong,
+                                                       kChamferDiag, kChamferHv,   kChamferDiag,
+                                                       kChamferLong};
+  for (int k = 0; k < h; ++k) {
+    const int y = forward ? k : h - 1 - k;
+    int* tr = t + static_cast<std::ptrdiff_t>(y) * stride;
+    int* lr = l + static_cast<std::ptrdiff_t>(y) * stride;
+    relax_row(tr, lr, w, off, step);
+    for (int i = 0; i < w; ++i) {
+      const int x = forward ? i : w - 1 - i;
+      if (tr[x] > tr[x + d] + kChamferHv) tr[x] = tr[x + d] + kChamferHv, lr[x] = lr[x + d];
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<int> nearest_zero_pixels(const std::vector<std::uint8_t>& src, int w, int h) {
+  if (w <= 0 || h <= 0) return {};
+  // Distances and labels (the zero pixel's index) on the image with kChamferBorder pixels of "no
+  // distance yet" around it (its 5 x 5 mask reads there; such a neighbour never wins), each entry
+  // written once (speed: no fill before; the rows' pixels branch-free).
+  const int b = kChamferBorder, stride = w + 2 * b;
+  const std::size_t size = static_cast<std::size_t>(stride) * static_cast<std::size_t>(h + 2 * b);
+  const std::unique_ptr<int[]> t_buffer(new int[size]), l_buffer(new int[size]);
+  int* const t = t_buffer.get();
+  int* const l = l_buffer.get();
+  const auto at = [&](int x, int y) {
+    return static_cast<std::size_t>(y + b) * static_cast<std::size_t>(stride) +
+           static_cast<std::size_t>(x + b);
+  };
+  const auto border = [&](std::size_t from, std::size_t n) {
+    std::fill_n(t + from, n, kChamferInit);
+    std::fill_n(l + from, n, -1);
+  };
+  border(0, at(0, 0));  // the rows above, and the first row's left border
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* s_row = src.data() + static_cast<std::size_t>(y) * w;
+    int* t_row = t + at(0, y);
+    int* l_row = l + at(0, y);
+    for (int x = 0; x < w; ++x) {
+      t_row[x] = s_row[x] ? kChamferInit : 0;
+      l_row[x] = s_row[x] ? -1 : y * w + x;
+    }
+    border(at(w, y), 2 * static_cast<std::size_t>(b));  // right border, next row's left one
+  }
+  border(at(w, h - 1) + 2 * static_cast<std::size_t>(b), size - at(w, h - 1) - 2 * b);
+  chamfer_pass(t + at(0, 0), l + at(0, 0), w, h, stride, true);
+  chamfer_pass(t + at(0, 0), l + at(0, 0), w, h, stride, false);
+  std::vector<int> out;  // the rows appended (speed: no fill before the copy)
+  out.reserve(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+  for (int y = 0; y < h; ++y) out.insert(out.end(), l + at(0, y), l + at(w, y));
+  return out;
+}
+
+namespace {
+
 // Depth halos (docs/perception.md, "Frames we do not have", session 15): table-coloured pixels
 // that carry an object's depth (stereo edge fattening on the far side of an occluding edge), in
 // watershed regions of their own that LCCP joins to the object. A region is a halo when more
@@ -1106,21 +1237,16 @@ std::vector<std::uint8_t> depth_halos(const Crop& c, const std::vector<int>& lab
     any = any || table_coloured[r];
   }
   if (!any) return halo;
-  // Each pixel's nearest object pixel (a labelled pixel of a region not table-coloured).
-  cv::Mat src(c.ch, c.cw, CV_8U, cv::Scalar(255));
+  // Each pixel's nearest object pixel (a labelled pixel of a region not table-coloured), as
+  // cv::distanceTransform's DIST_LABEL_PIXEL labels pick it (nearest_zero_pixels: its compares,
+  // AVX2 where there is AVX2, and the pixel itself for a label; speed).
+  std::vector<std::uint8_t> src(static_cast<std::size_t>(c.cw) * c.ch, 255);
   for (const cv::Point& q : c.cand_px) {
     const int l = label[static_cast<std::size_t>(q.y * c.cw + q.x)];
-    if (l >= 0 && !table_coloured[static_cast<std::size_t>(l)]) src.at<std::uint8_t>(q) = 0;
+    if (l >= 0 && !table_coloured[static_cast<std::size_t>(l)])
+      src[static_cast<std::size_t>(q.y * c.cw + q.x)] = 0;
   }
-  cv::Mat dist, nearest;
-  cv::distanceTransform(src, dist, nearest, cv::DIST_L2, cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
-  std::vector<cv::Point> zero_at(1, cv::Point(-1, -1));  // DIST_LABEL_PIXEL label -> pixel
-  for (const cv::Point& q : c.cand_px)  // object pixels are labelled, so candidates
-    if (src.at<std::uint8_t>(q) == 0) {
-      const auto k = static_cast<std::size_t>(nearest.at<int>(q));
-      if (k >= zero_at.size()) zero_at.resize(k + 1, cv::Point(-1, -1));
-      zero_at[k] = q;
-    }
+  const std::vector<int> nearest = nearest_zero_pixels(src, c.cw, c.ch);
   // Per table-coloured region: pixels behind / nearer than their nearest object pixel by more
   // than depth_jump_min_m, and its step-free contact pairs with object regions.
   std::vector<std::size_t> n_measured(n, 0), n_behind(n, 0), n_nearer(n, 0);
@@ -1131,9 +1257,9 @@ std::vector<std::uint8_t> depth_halos(const Crop& c, const std::vector<int>& lab
     if (l < 0 || !table_coloured[static_cast<std::size_t>(l)]) continue;
     const auto r = static_cast<std::size_t>(l);
     const double z = c.z_at(q.x, q.y);
-    const auto k = static_cast<std::size_t>(nearest.at<int>(q));
-    if (k < zero_at.size() && zero_at[k].x >= 0) {
-      const double dz = z - c.z_at(zero_at[k].x, zero_at[k].y);
+    const int k = nearest[static_cast<std::size_t>(q.y * c.cw + q.x)];
+    if (k >= 0) {
+      const double dz = z - c.z_at(k % c.cw, k / c.cw);
       if (std::isfinite(dz)) {
         ++n_measured[r];
         n_behind[r] += dz > c.o.depth_jump_min_m;

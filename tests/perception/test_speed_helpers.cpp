@@ -709,16 +709,21 @@ TEST(SpeedHelpers, WindowNormalsAreTheBoxFilterFormBitForBit) {
       ++nan_candidates;
     }
     const Eigen::Matrix3Xf want = box_filter_normals(cloud, c, o, cand, half_px);
-    const Eigen::Matrix3Xf got = pd::crop_window_normals(cloud, c, o, cand, half_px);
-    ASSERT_EQ(got.cols(), want.cols());
-    for (Eigen::Index j = 0; j < got.cols(); ++j) {
-      finite += want.col(j).allFinite() ? 1 : 0;
-      ++compared;
-      // Bit for bit (NaN where either has no normal).
-      ASSERT_EQ(std::memcmp(got.col(j).data(), want.col(j).data(), 3 * sizeof(float)), 0)
-          << "trial " << trial << " W " << W << " H " << H << " crop " << c.u0 << "," << c.v0 << " "
-          << c.cw << "x" << c.ch << " half_px " << half_px << " pixel " << j << ": got "
-          << got.col(j).transpose() << ", want " << want.col(j).transpose();
+    for (const bool avx2 : {true, false}) {  // both paths (AVX2 sums where the CPU has it)
+      tasc::cpu::avx2_allowed() = avx2;
+      const Eigen::Matrix3Xf got = pd::crop_window_normals(cloud, c, o, cand, half_px);
+      tasc::cpu::avx2_allowed() = true;
+      ASSERT_EQ(got.cols(), want.cols());
+      for (Eigen::Index j = 0; j < got.cols(); ++j) {
+        finite += want.col(j).allFinite() ? 1 : 0;
+        ++compared;
+        // Bit for bit (NaN where either has no normal).
+        ASSERT_EQ(std::memcmp(got.col(j).data(), want.col(j).data(), 3 * sizeof(float)), 0)
+            << "trial " << trial << " W " << W << " H " << H << " crop " << c.u0 << "," << c.v0
+            << " " << c.cw << "x" << c.ch << " half_px " << half_px << " pixel " << j
+            << " avx2 allowed " << avx2 << ": got " << got.col(j).transpose() << ", want "
+            << want.col(j).transpose();
+      }
     }
   }
   // Not vacuous: many normals exist, the NaN candidates were there.

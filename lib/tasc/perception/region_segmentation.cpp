@@ -530,19 +530,60 @@ namespace {
 // window_normals' sums per pixel: the gradient in u (x, y, z, 1), then in v.
 constexpr std::size_t kGradientSums = 8;
 
+#if TASC_AVX2_DISPATCH
+// window_row_sums' running sums for x = 1 .. cw - 1 from s (the sums at x = 0), the eight sums
+// as two AVX2 quadruples (speed; each lane the same operations as the SSE2 pairs).
+__attribute__((target("avx2"))) void running_row_sums_avx2(const float* padded, int cw, int h,
+                                                           const double* s, double* out) {
+  const std::size_t K = kGradientSums;
+  __m256d s03 = _mm256_loadu_pd(s), s47 = _mm256_loadu_pd(s + 4);
+  for (int x = 0; x + 1 < cw; ++x) {
+    const float* in = padded + static_cast<std::size_t>(x + 2 * h + 1) * K;
+    const float* old = padded + static_cast<std::size_t>(x) * K;
+    s03 = _mm256_add_pd(
+        s03, _mm256_sub_pd(_mm256_cvtps_pd(_mm_loadu_ps(in)), _mm256_cvtps_pd(_mm_loadu_ps(old))));
+    s47 = _mm256_add_pd(s47, _mm256_sub_pd(_mm256_cvtps_pd(_mm_loadu_ps(in + 4)),
+                                           _mm256_cvtps_pd(_mm_loadu_ps(old + 4))));
+    double* o = out + static_cast<std::size_t>(x + 1) * K;
+    _mm256_storeu_pd(o, s03), _mm256_storeu_pd(o + 4, s47);
+  }
+}
+
+// window_normals' column step for a row of n pixels, four doubles per AVX2 step: s = SUM + R(y +
+// h) as float into `sums`, SUM = s - R(y - h) (speed; the SSE2 pairs' operations lane for lane,
+// every pixel converted).
+__attribute__((target("avx2"))) void column_sums_avx2(double* column, const double* plus,
+                                                      const double* minus, std::size_t n,
+                                                      float* sums) {
+  for (std::size_t k = 0; k < n * kGradientSums; k += 4) {
+    const __m256d s = _mm256_add_pd(_mm256_loadu_pd(column + k), _mm256_loadu_pd(plus + k));
+    _mm256_storeu_pd(column + k, _mm256_sub_pd(s, _mm256_loadu_pd(minus + k)));
+    _mm_storeu_ps(sums + k, _mm256_cvtpd_ps(s));
+  }
+}
+#endif
+
 // Row sums of one row for window_normals: the sums (doubles) of 2 h + 1 consecutive pixels'
 // kGradientSums floats of `padded` (the row with h zero pixels either side), for each of the row's
 // cw pixels, in the order of OpenCV's box filter (cv::boxFilter on CV_32F sums in double; its row
 // sum): s = 0 + P[0] + ... + P[2 h], then s += P[x + 2 h + 1] - P[x] (each difference in double);
 // (for a 3- or 5-wide window with a NaN in it the result differs from cv::boxFilter's: the running
 // sum carries the NaN on; production gradients are finite, docs/perception.md "Speed, session 15
-// (regions)").
-void window_row_sums(const float* padded, int cw, int h, double* out) {
+// (regions)"); the running sums with AVX2 where `avx2`.
+void window_row_sums(const float* padded, int cw, int h, bool avx2, double* out) {
   const std::size_t K = kGradientSums;
   std::array<double, kGradientSums> s{};
   for (int j = 0; j <= 2 * h; ++j)
     for (std::size_t k = 0; k < K; ++k) s[k] += static_cast<double>(padded[j * K + k]);
   for (std::size_t k = 0; k < K; ++k) out[k] = s[k];
+#if TASC_AVX2_DISPATCH
+  if (avx2) {
+    running_row_sums_avx2(padded, cw, h, s.data(), out);
+    return;
+  }
+#else
+  (void)avx2;
+#endif
   int x = 0;
 #if defined(__SSE2__)
   // The eight sums as four SSE2 pairs (speed; each lane the same operations).
@@ -631,11 +672,22 @@ Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& 
   // Every column is written below (NaN where there is no normal): no fill beforehand.
   Eigen::Matrix3Xf out(3, static_cast<Eigen::Index>(cw) * ch);
   const Eigen::Vector3f none = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+  // Column `col`'s normal from candidate i's window sums f (as floats).
+  const auto set_normal = [&](const float* f, std::size_t i, Eigen::Index col) {
+    if (f[3] < min_count || f[7] < min_count) return;
+    Eigen::Vector3f n = Eigen::Vector3f(f[0], f[1], f[2]).cross(Eigen::Vector3f(f[4], f[5], f[6]));
+    if (!(n.norm() > 0.0f)) return;
+    n.normalize();
+    if (n.dot(point(i)) > 0.0f) n = -n;  // toward the camera
+    out.col(col) = n;
+  };
+  const bool avx2 = cpu::use_avx2();
+  std::vector<float> row_floats(avx2 ? ucw * K : 0);  // the AVX2 column step's float sums
   for (int r = 0; r < ch + h; ++r) {
     const double* plus = zero_row.data();  // R(r), zero beyond the crop
     if (r < ch) {
       gradients_of_row(r);
-      window_row_sums(padded.data(), cw, h, ring_row(r));
+      window_row_sums(padded.data(), cw, h, avx2, ring_row(r));
       plus = ring_row(r);
     }
     if (r < h) {  // SUM = R(0) + ... + R(h - 1)
@@ -645,6 +697,18 @@ Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& 
     const int y = r - h;
     const double* minus = y - h >= 0 ? ring_row(y - h) : zero_row.data();
     const std::size_t row = c.full(0, y);
+#if TASC_AVX2_DISPATCH
+    if (avx2) {
+      column_sums_avx2(column.data(), plus, minus, ucw, row_floats.data());
+      for (int x = 0; x < cw; ++x) {
+        const auto col = static_cast<Eigen::Index>(y * cw + x);
+        out.col(col) = none;
+        const std::size_t i = row + static_cast<std::size_t>(x);
+        if (cand[i]) set_normal(row_floats.data() + static_cast<std::size_t>(x) * K, i, col);
+      }
+      continue;
+    }
+#endif
     for (int x = 0; x < cw; ++x) {
       const std::size_t k0 = static_cast<std::size_t>(x) * K;
       const std::size_t i = row + static_cast<std::size_t>(x);
@@ -672,13 +736,7 @@ Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& 
       if (!cand[i]) continue;
       for (std::size_t k = 0; k < K; ++k) f[k] = static_cast<float>(s[k]);
 #endif
-      if (f[3] < min_count || f[7] < min_count) continue;
-      Eigen::Vector3f n =
-          Eigen::Vector3f(f[0], f[1], f[2]).cross(Eigen::Vector3f(f[4], f[5], f[6]));
-      if (!(n.norm() > 0.0f)) continue;
-      n.normalize();
-      if (n.dot(point(i)) > 0.0f) n = -n;  // toward the camera
-      out.col(col) = n;
+      set_normal(f.data(), i, col);
     }
   }
   return out;

@@ -122,8 +122,8 @@ namespace {
 // The watershed image (L, (a + b) / 2 of CIE Lab and the depth code) and Canny colour edges.
 void watershed_image(const Crop& c, const RgbImage* rgb, const std::vector<std::uint8_t>& lab_px,
                      std::optional<int> black, cv::Mat& image, cv::Mat& edges) {
-  image = cv::Mat(c.ch, c.cw, CV_8UC3, cv::Scalar(0, 0, 0));
-  edges = cv::Mat(c.ch, c.cw, CV_8U, cv::Scalar(0));
+  // Every pixel of the image is written below (speed: no fill before).
+  image = cv::Mat(c.ch, c.cw, CV_8UC3);
   double z_min = std::numeric_limits<double>::infinity();
   for (const cv::Point& q : c.cand_px) z_min = std::min(z_min, c.z_at(q.x, q.y));
   const bool have_rgb = rgb != nullptr && !rgb->rgb.empty();
@@ -132,6 +132,8 @@ void watershed_image(const Crop& c, const RgbImage* rgb, const std::vector<std::
     // channels come from the frame's conversion (per pixel: the same as the crop's).
     edges = canny_edges(*rgb, c, c.o, c.fx_fy_px2 > 0.0 ? std::sqrt(c.fx_fy_px2) : 0.0,
                         black ? *black : black_level(*rgb));
+  } else {
+    edges = cv::Mat(c.ch, c.cw, CV_8U, cv::Scalar(0));
   }
   const double* points = c.cloud.points.data();  // point i's z at 3 i + 2
   for (int y = 0; y < c.ch; ++y) {
@@ -145,6 +147,8 @@ void watershed_image(const Crop& c, const RgbImage* rgb, const std::vector<std::
         const std::uint8_t* l = &lab_px[3 * i];
         px[0] = l[0];
         px[1] = static_cast<std::uint8_t>((l[1] + l[2]) / 2);
+      } else {
+        px[0] = px[1] = 0;
       }
       const double z = points[3 * i + 2];
       px[2] =
@@ -220,7 +224,7 @@ int seed_markers(const Crop& c, const std::vector<std::uint8_t>& cand,
   }
   const std::vector<int> pieces = segment_candidates(c.cloud, seed_px, c.o);
   const std::vector<std::size_t> piece_size = piece_sizes(c, pieces);
-  markers = cv::Mat(c.ch, c.cw, CV_32S, cv::Scalar(0));
+  markers = cv::Mat(c.ch, c.cw, CV_32S);  // every pixel written below (speed: no fill before)
   std::vector<int> seed_of_piece(piece_size.size(), 0);  // 0: no seed yet
   int n_seeds = 0;
   seed_pixel.clear();
@@ -232,19 +236,20 @@ int seed_markers(const Crop& c, const std::vector<std::uint8_t>& cand,
     const int* piece_row = pieces.data() + row;
     int* marker_row = markers.ptr<int>(y);
     for (int x = 0; x < c.cw; ++x) {
+      int marker = 0;  // flooded: an enclosed floor, or a candidate in no seed
       if (!cand_row[x]) {
-        if (floor_row == nullptr || !floor_row[x]) marker_row[x] = kBackground;
-        continue;
+        if (floor_row == nullptr || !floor_row[x]) marker = kBackground;
+      } else if (const int l = piece_row[x];
+                 l >= 0 &&
+                 static_cast<int>(piece_size[static_cast<std::size_t>(l)]) >= c.o.min_seed_px) {
+        int& seed = seed_of_piece[static_cast<std::size_t>(l)];
+        if (seed == 0) {
+          seed = kFirstSeed + n_seeds++;
+          seed_pixel.push_back(y * c.cw + x);
+        }
+        marker = seed;
       }
-      const int l = piece_row[x];
-      if (l < 0 || static_cast<int>(piece_size[static_cast<std::size_t>(l)]) < c.o.min_seed_px)
-        continue;
-      int& seed = seed_of_piece[static_cast<std::size_t>(l)];
-      if (seed == 0) {
-        seed = kFirstSeed + n_seeds++;
-        seed_pixel.push_back(y * c.cw + x);
-      }
-      marker_row[x] = seed;
+      marker_row[x] = marker;
     }
   }
   return n_seeds;
@@ -301,14 +306,17 @@ void unite_roots(std::vector<int>& parent, int ra, int rb) {
 class RegionSurfaces {
  public:
   RegionSurfaces(const Crop& c, const std::vector<int>& label, int n_regions)
-      : cw_(c.cw), run_of_(label.size(), -1), largest_(static_cast<std::size_t>(n_regions), -1) {
+      : cw_(c.cw),
+        ch_(c.ch),
+        run_of_(new int[label.size()]),
+        largest_(static_cast<std::size_t>(n_regions), -1) {
     const double* points = c.cloud.points.data();  // point i's z at 3 i + 2
     const auto z = [&](int x, int y) { return points[3 * c.full(x, y) + 2]; };
     std::vector<int> row_start(static_cast<std::size_t>(c.ch) + 1, 0);
     for (int y = 0; y < c.ch; ++y) {
       row_start[static_cast<std::size_t>(y)] = static_cast<int>(runs_.size());
       const int* l = label.data() + static_cast<std::ptrdiff_t>(y) * c.cw;
-      int* run = run_of_.data() + static_cast<std::ptrdiff_t>(y) * c.cw;
+      int* run = run_of_.get() + static_cast<std::ptrdiff_t>(y) * c.cw;
       for (int x = 0; x < c.cw; ++x) {
         if (l[x] < 0) continue;
         if (x > 0 && l[x - 1] == l[x] && !c.jump(z(x - 1, y), z(x, y)))
@@ -366,14 +374,14 @@ class RegionSurfaces {
       size.push_back(size_[k]);
       region.push_back(runs_[k].r);
     }
-    part.assign(run_of_.size(), -1);
+    part.assign(static_cast<std::size_t>(cw_) * static_cast<std::size_t>(ch_), -1);
     for (std::size_t k = 0; k < runs_.size(); ++k) {
       const Run& run = runs_[k];
       int* row = part.data() + static_cast<std::ptrdiff_t>(run.y) * cw_;
       std::fill(row + run.x0, row + run.x1, id[static_cast<std::size_t>(root_[k])]);
     }
   }
-  // Crop pixel (x, y), of region r, is on r's surface.
+  // Crop pixel (x, y), labelled r, is on r's surface.
   bool on(int x, int y, int r) const {
     const int run = run_of_[static_cast<std::size_t>(y) * static_cast<std::size_t>(cw_) +
                             static_cast<std::size_t>(x)];
@@ -384,9 +392,10 @@ class RegionSurfaces {
   struct Run {
     int x0, x1, y, r;  // pixels x0 .. x1 - 1 of row y, region r
   };
-  int cw_;
-  std::vector<Run> runs_;     // in row-major order of their first pixel
-  std::vector<int> run_of_;   // each crop pixel's run (-1: none)
+  int cw_, ch_;
+  std::vector<Run> runs_;  // in row-major order of their first pixel
+  // Each labelled crop pixel's run (speed: no fill; the others are never read).
+  std::unique_ptr<int[]> run_of_;
   std::vector<int> root_;     // each run's part: its lowest run
   std::vector<int> size_;     // each root run's part's pixel count
   std::vector<int> largest_;  // each region's largest part
@@ -639,7 +648,9 @@ Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& 
   // ring), a row of zeros (the rows beyond the crop) and the column sums.
   std::vector<float> padded((ucw + 2 * static_cast<std::size_t>(h)) * K, 0.0f);
   const std::size_t ring = 2 * static_cast<std::size_t>(h) + 1;
-  std::vector<double> row_sums(ring * ucw * K), zero_row(ucw * K, 0.0), column(ucw * K, 0.0);
+  // (Each ring row is written before it is read: no fill; speed.)
+  const std::unique_ptr<double[]> row_sums(new double[ring * ucw * K]);
+  std::vector<double> zero_row(ucw * K, 0.0), column(ucw * K, 0.0);
   const auto gradients_of_row = [&](int y) {
     const std::size_t row = c.full(0, y);
     for (int x = 0; x < cw; ++x) {
@@ -666,7 +677,7 @@ Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& 
     }
   };
   const auto ring_row = [&](int r) {
-    return row_sums.data() + static_cast<std::size_t>(r) % ring * ucw * K;
+    return row_sums.get() + static_cast<std::size_t>(r) % ring * ucw * K;
   };
   const float min_count = 0.5f * static_cast<float>((2 * h + 1) * (2 * h + 1));
   // Every column is written below (NaN where there is no normal): no fill beforehand.

@@ -767,7 +767,9 @@ std::vector<std::uint8_t> concave_creases(const Crop& c, const Eigen::Matrix3Xf&
       if (x - dx < 0 || y - dy < 0 || x + dx >= c.cw || y + dy >= c.ch) continue;
       const int ja = (y - dy) * c.cw + x - dx, jb = (y + dy) * c.cw + x + dx;
       const Eigen::Vector3f na = normals.col(ja), nb = normals.col(jb);
-      if (!na.allFinite() || !nb.allFinite() || na.dot(nb) >= cos_max) continue;
+      // (A missing normal is NaN in every component and makes the dot product NaN: no crease.
+      // window_normals' normals have no infinite component. Speed: no allFinite tests.)
+      if (!(na.dot(nb) < cos_max)) continue;
       const Eigen::Vector3f pa = c.cloud.points.col(c.full(ja)).cast<float>(),
                             pb = c.cloud.points.col(c.full(jb)).cast<float>();
       if ((na - nb).dot(pa - pb) < 0.0f) out[static_cast<std::size_t>(y * c.cw + x)] = 1;

@@ -839,6 +839,41 @@ TEST(SpeedHelpers, RegionPartsAreTheEightNeighbourFlood) {
   EXPECT_GT(split, 150u);
 }
 
+// exposure_level (the crop's 90th-percentile brightest channel, counted 16 pixels per AVX2 step
+// where the CPU has it) against std::nth_element over every crop pixel's brightest channel, both
+// paths, on random frames and crops (1 to 70 pixels wide: the vector steps and the tails).
+TEST(SpeedHelpers, ExposureLevelIsTheSortedBrightestChannel) {
+  tasc::Rng rng(31);
+  for (int trial = 0; trial < 300; ++trial) {
+    const int W = static_cast<int>(rng.uniform_int(1, 70)),
+              H = static_cast<int>(rng.uniform_int(1, 20));
+    tasc::RgbImage frame;
+    frame.width_px = W, frame.height_px = H;
+    const int lo = static_cast<int>(rng.uniform_int(0, 255)),
+              hi = static_cast<int>(rng.uniform_int(lo, 255));
+    for (int k = 0; k < 3 * W * H; ++k)
+      frame.rgb.push_back(static_cast<std::uint8_t>(rng.uniform_int(lo, hi)));
+    const auto c = random_crop(rng, W, H, trial % 4);
+    std::vector<int> brightest;
+    for (int y = 0; y < c.ch; ++y)
+      for (int x = 0; x < c.cw; ++x) {
+        const std::uint8_t* p = &frame.rgb[3 * c.full(x, y)];
+        brightest.push_back(std::max({p[0], p[1], p[2]}));
+      }
+    const auto at = static_cast<std::size_t>(0.9 * static_cast<double>(brightest.size() - 1));
+    std::nth_element(brightest.begin(), brightest.begin() + static_cast<std::ptrdiff_t>(at),
+                     brightest.end());
+    const int black = static_cast<int>(rng.uniform_int(0, 40));
+    for (const bool avx2 : {true, false}) {
+      tasc::cpu::avx2_allowed() = avx2;
+      const double level = pd::exposure_level(frame, c, black);
+      tasc::cpu::avx2_allowed() = true;
+      ASSERT_EQ(level, static_cast<double>(brightest[at] - black))
+          << "trial " << trial << " crop " << c.cw << "x" << c.ch << " avx2 allowed " << avx2;
+    }
+  }
+}
+
 // nearest_zero_pixels (depth_halos' nearest object pixels: OpenCV's two chamfer passes, the
 // in-row compare after the other rows', AVX2 where the CPU has it) against cv::distanceTransform's
 // DIST_LABEL_PIXEL labels on random masks, both paths: the same zero pixel for every pixel (label

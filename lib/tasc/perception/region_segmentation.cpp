@@ -1130,11 +1130,62 @@ RegionContacts region_contacts(const PointCloud& cloud_cam, const CandidateCrop&
   return contacts_of(Crop{crop, cloud_cam, o, 0.0, {}}, label, n_regions);
 }
 
+namespace {
+#if TASC_AVX2_DISPATCH
+// One channel of 16 RGB pixels (48 bytes a, b, c) by the shuffles s0, s1, s2 of each 16.
+__attribute__((target("avx2"))) __m128i gather_channel(__m128i a, __m128i b, __m128i c, __m128i s0,
+                                                       __m128i s1, __m128i s2) {
+  return _mm_or_si128(_mm_or_si128(_mm_shuffle_epi8(a, s0), _mm_shuffle_epi8(b, s1)),
+                      _mm_shuffle_epi8(c, s2));
+}
+
+// exposure_level's count of each pixel's brightest channel over n RGB pixels, 16 per step (each
+// channel of the step's 48 bytes gathered by three byte shuffles, the maximum by byte; speed: the
+// same bytes counted). Returns the number of pixels counted (a multiple of 16).
+__attribute__((target("avx2"))) std::size_t count_brightest_avx2(
+    const std::uint8_t* p, std::size_t n, std::array<std::size_t, 256>& count) {
+  constexpr char kZ = -1;  // pshufb: a zero byte
+  // Pixel k's channel e is byte 3 k + e of the 48: pixels 0-5 / 0-4 in the first 16 bytes, the
+  // next five or six in the second, the rest in the third.
+  const __m128i r0 = _mm_setr_epi8(0, 3, 6, 9, 12, 15, kZ, kZ, kZ, kZ, kZ, kZ, kZ, kZ, kZ, kZ);
+  const __m128i r1 = _mm_setr_epi8(kZ, kZ, kZ, kZ, kZ, kZ, 2, 5, 8, 11, 14, kZ, kZ, kZ, kZ, kZ);
+  const __m128i r2 = _mm_setr_epi8(kZ, kZ, kZ, kZ, kZ, kZ, kZ, kZ, kZ, kZ, kZ, 1, 4, 7, 10, 13);
+  const __m128i g0 = _mm_setr_epi8(1, 4, 7, 10, 13, kZ, kZ, kZ, kZ, kZ, kZ, kZ, kZ, kZ, kZ, kZ);
+  const __m128i g1 = _mm_setr_epi8(kZ, kZ, kZ, kZ, kZ, 0, 3, 6, 9, 12, 15, kZ, kZ, kZ, kZ, kZ);
+  const __m128i g2 = _mm_setr_epi8(kZ, kZ, kZ, kZ, kZ, kZ, kZ, kZ, kZ, kZ, kZ, 2, 5, 8, 11, 14);
+  const __m128i b0 = _mm_setr_epi8(2, 5, 8, 11, 14, kZ, kZ, kZ, kZ, kZ, kZ, kZ, kZ, kZ, kZ, kZ);
+  const __m128i b1 = _mm_setr_epi8(kZ, kZ, kZ, kZ, kZ, 1, 4, 7, 10, 13, kZ, kZ, kZ, kZ, kZ, kZ);
+  const __m128i b2 = _mm_setr_epi8(kZ, kZ, kZ, kZ, kZ, kZ, kZ, kZ, kZ, kZ, 0, 3, 6, 9, 12, 15);
+  std::array<std::uint8_t, 16> brightest;
+  std::size_t i = 0;
+  for (; i + 16 <= n; i += 16, p += 48) {
+    const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+    const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16));
+    const __m128i c = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 32));
+    const __m128i m = _mm_max_epu8(
+        _mm_max_epu8(gather_channel(a, b, c, r0, r1, r2), gather_channel(a, b, c, g0, g1, g2)),
+        gather_channel(a, b, c, b0, b1, b2));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(brightest.data()), m);
+    for (std::uint8_t v : brightest) ++count[v];
+  }
+  return i;
+}
+#endif
+}  // namespace
+
 double exposure_level(const RgbImage& rgb, const CandidateCrop& crop, int black) {
   std::array<std::size_t, 256> count{};
+  const bool avx2 = cpu::use_avx2();
   for (int y = 0; y < crop.ch; ++y) {
     const std::uint8_t* p = &rgb.rgb[3 * crop.full(0, y)];
-    for (int x = 0; x < crop.cw; ++x, p += 3) ++count[std::max({p[0], p[1], p[2]})];
+    std::size_t x = 0;
+#if TASC_AVX2_DISPATCH
+    if (avx2) x = count_brightest_avx2(p, static_cast<std::size_t>(crop.cw), count);
+#else
+    (void)avx2;
+#endif
+    for (p += 3 * x; x < static_cast<std::size_t>(crop.cw); ++x, p += 3)
+      ++count[std::max({p[0], p[1], p[2]})];
   }
   const std::size_t n = static_cast<std::size_t>(crop.cw) * static_cast<std::size_t>(crop.ch);
   if (n == 0) return 0.0;
@@ -1226,10 +1277,14 @@ void chamfer_pass(int* t, int* l, int w, int h, int stride, bool forward) {
     int* tr = t + static_cast<std::ptrdiff_t>(y) * stride;
     int* lr = l + static_cast<std::ptrdiff_t>(y) * stride;
     relax_row(tr, lr, w, off, step);
-    for (int i = 0; i < w; ++i) {
-      const int x = forward ? i : w - 1 - i;
+    // The in-row compare from the pixel before (x + d), a loop per direction (speed).
+    const auto from_before = [&](int x) {
       if (tr[x] > tr[x + d] + kChamferHv) tr[x] = tr[x + d] + kChamferHv, lr[x] = lr[x + d];
-    }
+    };
+    if (forward)
+      for (int x = 0; x < w; ++x) from_before(x);
+    else
+      for (int x = w - 1; x >= 0; --x) from_before(x);
   }
 }
 

@@ -22,6 +22,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "tasc/core/cpu_features.hpp"
 #include "tasc/perception/perception_internal.hpp"
 
 namespace tasc::perception_detail {
@@ -79,6 +80,32 @@ Label nearest_of_four(T px, T py, T pz, const Centre& c0, const Centre& c1, cons
   nearer(c2, Label{2});
   nearer(c3, Label{3});
   return label;
+}
+
+// nearest_of_four over n points given as three arrays, into label_of: the two callers' passes,
+// each compiled twice (TASC_AVX2_CLONES: the loop vectorises, with AVX2 twice the points per
+// step; the same operations per point in every lane, so the same labels; speed).
+template <class Label, class T, class Centre>
+inline void nearest_of_four_pass(const T* __restrict xs, const T* __restrict ys,
+                                 const T* __restrict zs, std::size_t n, const Centre c0,
+                                 const Centre c1, const Centre c2, const Centre c3,
+                                 Label* __restrict label_of) {
+  for (std::size_t k = 0; k < n; ++k)
+    label_of[k] = nearest_of_four<Label>(xs[k], ys[k], zs[k], c0, c1, c2, c3);
+}
+// colour_modes' pixels (double chromaticities, the label as a double: see nearest_of_four).
+TASC_AVX2_CLONES
+void nearest_of_four_pixels(const double* xs, const double* ys, const double* zs, std::size_t n,
+                            std::array<double, 3> c0, std::array<double, 3> c1,
+                            std::array<double, 3> c2, std::array<double, 3> c3, double* label_of) {
+  nearest_of_four_pass(xs, ys, zs, n, c0, c1, c2, c3, label_of);
+}
+// kmeans_from_labels' points (floats, int labels).
+TASC_AVX2_CLONES
+void nearest_of_four_points(const float* xs, const float* ys, const float* zs, std::size_t n,
+                            std::array<float, 3> c0, std::array<float, 3> c1,
+                            std::array<float, 3> c2, std::array<float, 3> c3, int* label_of) {
+  nearest_of_four_pass(xs, ys, zs, n, c0, c1, c2, c3, label_of);
 }
 
 }  // namespace
@@ -231,14 +258,9 @@ std::vector<int> colour_modes(const std::array<const double*, 3>& chroma, std::s
   // z in double, Eigen's squaredNorm of the difference in its order). The mode is carried as a
   // double so that the loop vectorises (speed), then converted.
   static_assert(kColourModes == 4, "the pass below is written for 4 centres");
-  const double* __restrict xs = chroma[0];
-  const double* __restrict ys = chroma[1];
-  const double* __restrict zs = chroma[2];
   const std::unique_ptr<double[]> nearest(new double[n_px]);  // not zeroed (speed)
-  double* __restrict near_of = nearest.get();
-  const Centre c0 = centre[0], c1 = centre[1], c2 = centre[2], c3 = centre[3];
-  for (std::size_t k = 0; k < n_px; ++k)
-    near_of[k] = nearest_of_four<double>(xs[k], ys[k], zs[k], c0, c1, c2, c3);
+  nearest_of_four_pixels(chroma[0], chroma[1], chroma[2], n_px, centre[0], centre[1], centre[2],
+                         centre[3], nearest.get());
   std::vector<int> out(n_px);
   for (std::size_t k = 0; k < n_px; ++k) out[k] = static_cast<int>(nearest[k]);
   return out;
@@ -743,9 +765,8 @@ std::vector<std::array<float, 3>> kmeans_from_labels(
       // colour_modes' k: all centres per point (nearest_of_four in float: one pass, no stores of
       // the best distance; the same distances, compared in the same centre order).
       static_assert(kColourModes == 4, "the pass below is written for 4 centres");
-      const Centre c0 = centres[0], c1 = centres[1], c2 = centres[2], c3 = centres[3];
-      for (std::size_t i = 0; i < n; ++i)
-        label_of[i] = nearest_of_four<int>(xs[i], ys[i], zs[i], c0, c1, c2, c3);
+      nearest_of_four_points(xs, ys, zs, n, centres[0], centres[1], centres[2], centres[3],
+                             label_of);
       continue;
     }
     for (std::size_t m = 0; m < n_centres; ++m) {

@@ -425,6 +425,38 @@ TEST(SpeedHelpers, GridStatisticalInliersIsTheWindowStatistic) {
   EXPECT_GT(dropped, 0u);  // the statistic removed outliers (the test is not vacuous)
 }
 
+// pca_frame's mirror residuals (mirror_residual_sums: blocks of sums over k, AVX2 where the CPU has
+// it) against one sum per axis written out, bit for bit: random radii, radii with ties and zeros
+// (runs of equal values), one value, and radii symmetric about 0 degrees (that axis's sum 0).
+TEST(SpeedHelpers, MirrorResidualSumsAreOneSumPerAxis) {
+  constexpr int n = pd::kMirrorSamples;
+  tasc::Rng rng(41);
+  for (int trial = 0; trial < 40; ++trial) {
+    std::vector<double> radius(static_cast<std::size_t>(n));
+    for (int k = 0; k < n; ++k) {
+      double r = rng.uniform(0.0, 0.3);
+      if (trial % 4 == 1) r = 0.01 * std::floor(r / 0.05);  // ties and zeros
+      if (trial % 4 == 2) r = 0.07;                         // one value
+      radius[static_cast<std::size_t>(k)] = r;
+    }
+    if (trial % 4 == 3)  // symmetric about the axis at 0 degrees: r(-alpha) = r(alpha)
+      for (int k = 1; k < n / 2; ++k)
+        radius[static_cast<std::size_t>(n - k)] = radius[static_cast<std::size_t>(k)];
+    std::vector<double> fast(static_cast<std::size_t>(n), -1.0);
+    pd::mirror_residual_sums(radius.data(), fast.data());
+    for (int j = 0; j < n; ++j) {
+      double slow = 0.0;
+      for (int k = 0; k < n; ++k)
+        slow += std::abs(radius[static_cast<std::size_t>(k)] -
+                         radius[static_cast<std::size_t>(((j - k) % n + n) % n)]);
+      ASSERT_EQ(fast[static_cast<std::size_t>(j)], slow) << "trial " << trial << ", axis " << j;
+    }
+    if (trial % 4 >= 2) {
+      EXPECT_EQ(fast[0], 0.0);  // a perfect mirror about 0 degrees
+    }
+  }
+}
+
 // kmeans_from_labels (cv::kmeans's iterations with initial labels, without its per-point calls)
 // against cv::kmeans itself: the same labels and bit-identical centres, on random points in a box,
 // on mixtures of colour blobs with duplicated (8-bit) values as split_colour_modes sees them, from

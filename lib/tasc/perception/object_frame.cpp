@@ -443,6 +443,38 @@ std::vector<Eigen::Vector2d> approximate_hull(const Eigen::Matrix2Xd& q) {
 
 namespace {
 
+// mirror_residual_sums' loop, `twice` holding the radius twice over so that (j - k) mod
+// kMirrorSamples = j - k + kMirrorSamples indexes it without a modulo. kBlock sums at a time stay
+// in registers or the stack frame over the k loop (the loop over them vectorises; TASC_AVX2_CLONES:
+// with AVX2 4 doubles per step instead of 2, the same operations per lane; speed: it was a load and
+// a store of each sum per term, 3.5 instructions per term, callgrind).
+TASC_AVX2_CLONES
+void reflection_sums(const double* radius, const double* twice, double* sum) {
+  constexpr int kBlock = 24;
+  static_assert(kMirrorSamples % kBlock == 0, "whole blocks of sums");
+  for (int j0 = 0; j0 < kMirrorSamples; j0 += kBlock) {
+    double acc[kBlock] = {};
+    for (int k = 0; k < kMirrorSamples; ++k) {
+      const double r = radius[k];
+      const double* reflected =
+          twice + (kMirrorSamples - k + j0);  // [t]: twice[j0 + t - k + kMirrorSamples]
+      for (int t = 0; t < kBlock; ++t) acc[t] += std::abs(r - reflected[t]);
+    }
+    std::copy_n(acc, kBlock, sum + j0);
+  }
+}
+
+}  // namespace
+
+void mirror_residual_sums(const double* radius, double* sum) {
+  std::array<double, 2 * kMirrorSamples> twice;
+  std::copy_n(radius, kMirrorSamples, twice.data());
+  std::copy_n(radius, kMirrorSamples, twice.data() + kMirrorSamples);
+  reflection_sums(radius, twice.data(), sum);
+}
+
+namespace {
+
 // Footprints with a larger residual asymmetry (mean |r(a) - r(2 theta - a)| / mean r) have no
 // mirror axis and use PCA. Measured on the synthetic library objects (top view, noise): <= 0.033.
 constexpr double kMaxMirrorAsymmetry = 0.05;
@@ -474,7 +506,7 @@ MirrorAxis mirror_axis(const std::vector<Eigen::Vector2d>& hull) {
   // r(alpha): the ray from the centroid (inside the convex hull) leaves it through exactly one
   // edge. Vertex angles about the centroid are monotonic along the hull, so one walk around it
   // finds each sample direction's edge.
-  constexpr int kN = 360;
+  constexpr int kN = kMirrorSamples;
   std::vector<double> vertex_angle(m);
   for (std::size_t k = 0; k < m; ++k)
     vertex_angle[k] = std::atan2(hull[k].y() - centroid.y(), hull[k].x() - centroid.x());
@@ -501,19 +533,9 @@ MirrorAxis mirror_axis(const std::vector<Eigen::Vector2d>& hull) {
   }
   for (double r : radius) radius_sum += r;
   if (!(radius_sum > 0.0)) return out;
-  // Reflection about the axis at theta = j / 2 degrees maps direction k to (j - k) mod 360;
-  // `twice` holds r twice so that (j - k) mod 360 = j - k + 360 indexes it without a modulo.
-  std::array<double, 2 * kN> twice{};
-  for (int k = 0; k < 2 * kN; ++k)
-    twice[static_cast<std::size_t>(k)] = radius[static_cast<std::size_t>(k % kN)];
-  // Every theta's sum at once, each over k in ascending order as one sum per theta would add
-  // them (the inner loop over theta vectorizes; speed).
-  std::array<double, kN> sum{};
-  for (int k = 0; k < kN; ++k) {
-    const double r = radius[static_cast<std::size_t>(k)];
-    const double* reflected = twice.data() + (kN - k);  // [j]: twice[j - k + kN]
-    for (int j = 0; j < kN; ++j) sum[static_cast<std::size_t>(j)] += std::abs(r - reflected[j]);
-  }
+  // Reflection about the axis at theta = j / 2 degrees maps direction k to (j - k) mod 360.
+  std::array<double, kN> sum;
+  mirror_residual_sums(radius.data(), sum.data());
   double best = std::numeric_limits<double>::infinity();
   int best_j = 0;
   for (int j = 0; j < kN; ++j) {

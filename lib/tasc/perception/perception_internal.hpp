@@ -1192,6 +1192,14 @@ inline constexpr double kMinEndDensityShare = 0.05;
 void dense_extent(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& axis, double& lo,
                   double& hi);
 
+// pca_frame's mirror axis (object_frame.cpp): the footprint hull's radius about its centroid
+// sampled every degree (kMirrorSamples values), and the residual of the reflection about each axis
+// theta = j / 2 degrees, sum[j] = the sum over k = 0, 1, ... (in that order) of |radius[k] -
+// radius[(j - k) mod kMirrorSamples]|, j = 0 .. kMirrorSamples - 1. Exposed for its test against
+// that sum written out.
+inline constexpr int kMirrorSamples = 360;
+void mirror_residual_sums(const double* radius, double* sum);
+
 // Canonical frame of a point set (TASC): see grounding.hpp. table_height_m along `up`.
 // load_base_m (along `up`, as table_height_m): the base of an object standing on this one
 // (support_heights); the box reaches at least that high (a support carries its load: a can under

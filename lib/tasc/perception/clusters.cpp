@@ -599,18 +599,39 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
     return (plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(i))) + plane.d) -
            static_cast<double>(ground_row[ground_m.column(u)]);
   };
-  // A table pixel that is not thin is never a candidate (keep): its height is not needed.
+  // A table pixel that is not thin is never a candidate (keep): its height is not needed. Each
+  // row's pixels whose height is needed, first (`classify`: valid, and not of the table region or
+  // not of the table's colour: a table pixel of the table's colour is not thin, kind 0), in a
+  // branch-free pass the compiler vectorises (the colour test in float against the largest float
+  // not above colour_d2_min, the same answer as in double), then those pixels alone (speed: the
+  // two tests per pixel were half of the pass, more than half of the pixels are table or invalid;
+  // callgrind, session 16).
   const std::uint8_t* table = plane.table_px.data();
+  std::vector<std::uint8_t> classify(static_cast<std::size_t>(W));
+  const float d2_min = float_not_above(colour_d2_min);
+  auto classified_row = [&](int v) {
+    const std::size_t row = static_cast<std::size_t>(v) * W;
+    const std::uint8_t *va = valid.data() + row, *ta = table + row;
+    std::uint8_t* ca = classify.data();
+    if (!colour) {
+      for (int u = 0; u < W; ++u) ca[u] = static_cast<std::uint8_t>((va[u] != 0) & (ta[u] == 0));
+    } else {
+      const float* da = colour_d2.data() + row;
+      for (int u = 0; u < W; ++u)
+        ca[u] = static_cast<std::uint8_t>((va[u] != 0) & ((ta[u] == 0) | (da[u] > d2_min)));
+    }
+    return ca;
+  };
   if (!colour) {
     // No thin objects: the rules need nothing but the pixel's own height, in the same pass.
     for (int v = 0; v < H; ++v) {
       const float* ground_row = ground_m.row(v);
-      for (int u = 0; u < W; ++u) {
-        const std::size_t i = static_cast<std::size_t>(v) * W + u;
-        if (!valid[i] || table[i]) continue;
+      const std::size_t row = static_cast<std::size_t>(v) * W;
+      for_each_set(classified_row(v), W, [&](int u) {
+        const std::size_t i = row + static_cast<std::size_t>(u);
         const std::uint8_t l = level_of(height_m(i, ground_row, u));
         if (can_keep(l, false, false)) keep(i, l, false);
-      }
+      });
     }
     return out;
   }
@@ -623,23 +644,21 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
   std::vector<std::pair<std::size_t, std::uint8_t>> flanks;  // (pixel, level)
   for (int v = 0; v < H; ++v) {
     const float* ground_row = ground_m.row(v);
-    for (int u = 0; u < W; ++u) {
-      const std::size_t i = static_cast<std::size_t>(v) * W + u;
-      if (!valid[i]) continue;
-      // A table pixel of the table's colour is not thin (kind 0), so never kept.
+    const std::size_t row = static_cast<std::size_t>(v) * W;
+    for_each_set(classified_row(v), W, [&](int u) {
+      const std::size_t i = row + static_cast<std::size_t>(u);
       const bool off_colour = static_cast<double>(colour_d2[i]) > colour_d2_min;
-      if (table[i] && !off_colour) continue;
       const double h = height_m(i, ground_row, u);
       const std::uint8_t l = level_of(h);
       const std::uint8_t k = off_colour ? thin_kind(h, table[i] != 0, core_m, flank_m) : 0;
       kind[i] = k;
       if (k == 1) {
         flanks.emplace_back(i, l);
-        continue;
+        return;
       }
       if (k == 2) cores.push_back(i);
       if (can_keep(l, table[i] != 0, k == 2)) keep(i, l, k == 2);
-    }
+    });
   }
   const std::vector<std::uint8_t> thin = thin_hysteresis(std::move(kind), std::move(cores), W, o);
   for (const auto& [i, l] : flanks) {

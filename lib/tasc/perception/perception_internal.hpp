@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <map>
@@ -112,6 +113,23 @@ inline long round_half_away(double x) {
   const long r = static_cast<long>(x);
   const double f = x - static_cast<double>(r);
   return f >= 0.5 ? r + 1 : f <= -0.5 ? r - 1 : r;
+}
+
+// Calls f(x) for each x in [0, n) with row[x] != 0, in ascending order, skipping 8 zero bytes at
+// a time (a plane's region or mask is a fraction of the frame: a per-byte test of every pixel was
+// most of a refit round's moments; callgrind, session 14; candidate_pixels' pixels to classify).
+template <class F>
+void for_each_set(const std::uint8_t* row, int n, F&& f) {
+  int x = 0;
+  for (; x + 8 <= n; x += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, row + x, sizeof word);
+    if (word == 0) continue;
+    for (int k = x; k < x + 8; ++k)
+      if (row[k]) f(k);
+  }
+  for (; x < n; ++x)
+    if (row[x]) f(x);
 }
 
 // Depth margin of CameraPlane::supports at depth z_m: plane_distance_m + depth_jump_ratio * z_m.

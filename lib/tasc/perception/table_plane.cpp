@@ -55,23 +55,6 @@ constexpr std::size_t kMinSampledInliers = 50;
 constexpr double kRansacConfidence = 0.99;
 constexpr double kLocalInlierShare = 0.5;
 
-// Calls f(x) for each x in [0, n) with row[x] != 0, in ascending order, skipping 8 zero bytes at
-// a time (a plane's region or mask is a fraction of the frame: a per-byte test of every pixel was
-// most of a refit round's moments; callgrind, session 14).
-template <class F>
-void for_each_set(const std::uint8_t* row, int n, F&& f) {
-  int x = 0;
-  for (; x + 8 <= n; x += 8) {
-    std::uint64_t word;
-    std::memcpy(&word, row + x, sizeof word);
-    if (word == 0) continue;
-    for (int k = x; k < x + 8; ++k)
-      if (row[k]) f(k);
-  }
-  for (; x < n; ++x)
-    if (row[x]) f(x);
-}
-
 // Calls f(k) for each k in [0, n) with a[k] != b[k], in ascending order, comparing 8 bytes at a
 // time (two masks or regions of one refit differ in a few pixels of ~10^5).
 template <class F>

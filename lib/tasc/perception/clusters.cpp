@@ -54,18 +54,23 @@ class LocalTableOffset {
     const int W = cloud.width_px, H = cloud.height_px;
     step_ = std::max(1, step_px);
     const int Ws = (W + step_ - 1) / step_, Hs = (H + step_ - 1) / step_;
-    grid_ = cv::Mat(Hs, Ws, CV_32F, cv::Scalar(0));
     column_.resize(static_cast<std::size_t>(W));
     for (int u = 0; u < W; ++u)
       column_[static_cast<std::size_t>(u)] = std::min(Ws - 1, (u + step_ / 2) / step_);
-    if (window_px <= 0) return;  // 0 everywhere
-    cv::Mat h(Hs, Ws, CV_32F, cv::Scalar(0)), w(Hs, Ws, CV_32F, cv::Scalar(0));
+    if (window_px <= 0) {
+      grid_ = cv::Mat(Hs, Ws, CV_32F, cv::Scalar(0));  // 0 everywhere
+      return;
+    }
+    // Every cell of the three grids is written below (speed: not zeroed first).
+    grid_ = cv::Mat(Hs, Ws, CV_32F);
+    cv::Mat h(Hs, Ws, CV_32F), w(Hs, Ws, CV_32F);
     for (int y = 0; y < Hs; ++y)
       for (int x = 0; x < Ws; ++x) {
         const int i = y * step_ * W + x * step_;
-        if (!plane.table_px[static_cast<std::size_t>(i)]) continue;
-        h.at<float>(y, x) = static_cast<float>(plane.n_cam.dot(cloud.points.col(i)) + plane.d);
-        w.at<float>(y, x) = 1.0f;
+        const bool table = plane.table_px[static_cast<std::size_t>(i)] != 0;
+        h.at<float>(y, x) =
+            table ? static_cast<float>(plane.n_cam.dot(cloud.points.col(i)) + plane.d) : 0.0f;
+        w.at<float>(y, x) = table ? 1.0f : 0.0f;
       }
     int k = static_cast<int>(std::lround(static_cast<double>(window_px) / step_));
     k |= 1;
@@ -75,8 +80,8 @@ class LocalTableOffset {
     const float min_weight = 0.1f * static_cast<float>(k * k);
     for (int y = 0; y < Hs; ++y)
       for (int x = 0; x < Ws; ++x)
-        if (w.at<float>(y, x) >= min_weight)
-          grid_.at<float>(y, x) = h.at<float>(y, x) / w.at<float>(y, x);
+        grid_.at<float>(y, x) =
+            w.at<float>(y, x) >= min_weight ? h.at<float>(y, x) / w.at<float>(y, x) : 0.0f;
   }
   // The grid row that image row v takes its values from.
   const float* row(int v) const {

@@ -261,9 +261,8 @@ std::vector<int> colour_modes(const std::array<const double*, 3>& chroma, std::s
   const std::unique_ptr<double[]> nearest(new double[n_px]);  // not zeroed (speed)
   nearest_of_four_pixels(chroma[0], chroma[1], chroma[2], n_px, centre[0], centre[1], centre[2],
                          centre[3], nearest.get());
-  std::vector<int> out(n_px);
-  for (std::size_t k = 0; k < n_px; ++k) out[k] = static_cast<int>(nearest[k]);
-  return out;
+  // (Converted as the vector is made: no zero fill first; the modes 0 .. 3 are exact doubles.)
+  return std::vector<int>(nearest.get(), nearest.get() + n_px);
 }
 
 // The 8-connected components of a 0/1 mask (cv::connectedComponents' labels, 0 the background,
@@ -692,12 +691,15 @@ std::vector<std::array<float, 3>> kmeans_from_labels(
   };
   std::vector<Centre> centres(n_centres), old(n_centres);
   std::vector<int> count(n_centres);
-  std::vector<float> x(n), y(n), z(n), best(n);
+  // The points' coordinates as three arrays and each point's best distance so far (not zeroed:
+  // every entry is written before it is read; speed).
+  const std::unique_ptr<float[]> coordinates(new float[4 * n]);
+  float *x = coordinates.get(), *y = x + n, *z = y + n, *best = z + n;
   for (std::size_t i = 0; i < n; ++i) x[i] = points[i][0], y[i] = points[i][1], z[i] = points[i][2];
   // The points padded to 4 floats (the 4th 0), for the centre sums in one vector add per point
   // (each lane the same float sum in point order; speed).
   using Sum = std::array<float, 4>;
-  std::vector<Sum> padded(n);
+  const std::unique_ptr<Sum[]> padded(new Sum[n]);
   for (std::size_t i = 0; i < n; ++i) padded[i] = {points[i][0], points[i][1], points[i][2], 0.f};
   std::vector<Sum> sum(n_centres);
   for (int iter = 0;;) {
@@ -756,10 +758,10 @@ std::vector<std::array<float, 3>> kmeans_from_labels(
     // at a time over the points (loops the compiler vectorises: the arrays through restrict
     // pointers, the label's select as a bit mask; with `nearer ? label : labels[i]` GCC 12 kept
     // the loop of centres 1.. scalar with a branch per point: "control flow in loop").
-    const float* __restrict xs = x.data();
-    const float* __restrict ys = y.data();
-    const float* __restrict zs = z.data();
-    float* __restrict best_d = best.data();
+    const float* __restrict xs = x;
+    const float* __restrict ys = y;
+    const float* __restrict zs = z;
+    float* __restrict best_d = best;
     int* __restrict label_of = labels.data();
     if (n_centres == static_cast<std::size_t>(kColourModes)) {
       // colour_modes' k: all centres per point (nearest_of_four in float: one pass, no stores of

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <memory>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -49,7 +50,7 @@ std::vector<int> grid_statistical_inliers(const PointCloud& cloud,
                                           const std::vector<std::uint32_t>& pixels, double stddev) {
   const int W = cloud.width_px;
   const std::size_t n = pixels.size();
-  std::vector<double> mean_d(n, -1.0);
+  const std::unique_ptr<double[]> mean_d(new double[n]);  // -1: an isolated pixel (each written)
   // Membership by a bitmap over the object's bounding rows, padded by one pixel on every side
   // (cheaper than a search per neighbour; the pad makes every neighbour a lookup without bounds
   // tests: off the image is not in the object).
@@ -70,10 +71,11 @@ std::vector<int> grid_statistical_inliers(const PointCloud& cloud,
   // below left, below, below right) are kept for its row and the row above, and are those
   // neighbours' distances to it (|q - p| = |p - q| bit for bit); the sum adds the window's
   // distances in the same order as one loop over it (speed: half the square roots).
+  // (Not zeroed: an entry is read only for a member neighbour, whose pixel wrote it; speed.)
   constexpr int kAhead = 4;
   constexpr int kAheadDu[kAhead] = {1, -1, 0, 1}, kAheadDv[kAhead] = {0, 1, 1, 1};
-  std::vector<double> ahead_row(static_cast<std::size_t>(kAhead * W)),
-      ahead_above(static_cast<std::size_t>(kAhead * W));
+  std::unique_ptr<double[]> ahead_row(new double[static_cast<std::size_t>(kAhead * W)]),
+      ahead_above(new double[static_cast<std::size_t>(kAhead * W)]);
   int row = -1;
   for (std::size_t k = 0; k < n; ++k) {
     const int u = static_cast<int>(pixels[k] % static_cast<std::uint32_t>(W));
@@ -85,7 +87,7 @@ std::vector<int> grid_statistical_inliers(const PointCloud& cloud,
     const std::uint8_t* at = member.data() + padded(u, v);
     auto in_object = [&](int du, int dv) { return at[dv * PW + du] != 0; };
     const Eigen::Vector3d p = cloud.points.col(pixels[k]);
-    double* ahead = ahead_row.data() + static_cast<std::size_t>(kAhead * u);
+    double* ahead = ahead_row.get() + static_cast<std::size_t>(kAhead * u);
     bool ahead_member[kAhead];
     for (int a = 0; a < kAhead; ++a) {
       ahead_member[a] = in_object(kAheadDu[a], kAheadDv[a]);
@@ -100,14 +102,17 @@ std::vector<int> grid_statistical_inliers(const PointCloud& cloud,
     // then this pixel's own four.
     double s = 0.0;
     int m = 0;
-    const double* above = ahead_above.data() + static_cast<std::size_t>(kAhead * u);
+    const double* above = ahead_above.get() + static_cast<std::size_t>(kAhead * u);
     if (in_object(-1, -1)) s += above[-kAhead + 3], ++m;
     if (in_object(0, -1)) s += above[2], ++m;
     if (in_object(1, -1)) s += above[kAhead + 1], ++m;
     if (in_object(-1, 0)) s += ahead[-kAhead], ++m;
     for (int a = 0; a < kAhead; ++a)
       if (ahead_member[a]) s += ahead[a], ++m;
-    if (m == 0) continue;  // isolated pixel: outlier
+    if (m == 0) {  // isolated pixel: outlier
+      mean_d[k] = -1.0;
+      continue;
+    }
     mean_d[k] = s / m;
     sum += mean_d[k];
     sum2 += mean_d[k] * mean_d[k];
@@ -652,14 +657,16 @@ void dense_extent(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& a
                   double& hi) {
   const int bins = static_cast<int>(std::ceil((hi - lo) / kExtentBinM));
   if (bins < kMinExtentBins) return;
-  std::vector<double> s(static_cast<std::size_t>(points_world.cols()));
+  const std::size_t n = static_cast<std::size_t>(points_world.cols());
+  const std::unique_ptr<double[]> s(new double[n]);  // every entry written next (speed: not zeroed)
   for (Eigen::Index i = 0; i < points_world.cols(); ++i)
     s[static_cast<std::size_t>(i)] = axis.dot(points_world.col(i));
   // Slices counted from either end (from_lo[j]: the j-th from lo), so that neither end has a
   // partial slice; the median slice is taken over those from lo.
   std::vector<int> from_lo(static_cast<std::size_t>(bins), 0),
       from_hi(static_cast<std::size_t>(bins), 0);
-  for (double x : s) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = s[i];
     ++from_lo[static_cast<std::size_t>(
         std::clamp(static_cast<int>((x - lo) / kExtentBinM), 0, bins - 1))];
     ++from_hi[static_cast<std::size_t>(
@@ -675,8 +682,8 @@ void dense_extent(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& a
     ++cut_hi;
   const double new_lo = lo + cut_lo * kExtentBinM, new_hi = hi - cut_hi * kExtentBinM;
   double a = std::numeric_limits<double>::infinity(), b = -a;
-  for (double x : s)
-    if (x >= new_lo && x <= new_hi) a = std::min(a, x), b = std::max(b, x);
+  for (std::size_t i = 0; i < n; ++i)
+    if (s[i] >= new_lo && s[i] <= new_hi) a = std::min(a, s[i]), b = std::max(b, s[i]);
   if (a <= b) lo = a, hi = b;
 }
 

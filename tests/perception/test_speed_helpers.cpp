@@ -387,6 +387,10 @@ TEST(SpeedHelpers, GridStatisticalInliersIsTheWindowStatistic) {
       if (i / W != skip_row && rng.uniform() < fill)
         pixels.push_back(static_cast<std::uint32_t>(i));
     const double stddev = rng.uniform(0.0, 2.0);
+    // Both paths (the four distances after a pixel 4 at a time in AVX2 where the CPU has it).
+    tasc::cpu::avx2_allowed() = false;
+    const std::vector<int> baseline = pd::grid_statistical_inliers(cloud, pixels, stddev);
+    tasc::cpu::avx2_allowed() = true;
     const std::vector<int> fast = pd::grid_statistical_inliers(cloud, pixels, stddev);
     std::vector<std::uint8_t> in(static_cast<std::size_t>(W * H), 0);
     for (std::uint32_t px : pixels) in[px] = 1;
@@ -420,6 +424,7 @@ TEST(SpeedHelpers, GridStatisticalInliersIsTheWindowStatistic) {
           slow.push_back(static_cast<int>(k));
     }
     ASSERT_EQ(fast, slow) << "trial " << trial;
+    ASSERT_EQ(baseline, slow) << "trial " << trial << ", baseline path";
     dropped += pixels.size() - slow.size();
   }
   EXPECT_GT(dropped, 0u);  // the statistic removed outliers (the test is not vacuous)

@@ -46,10 +46,37 @@ std::vector<int> statistical_inliers(const Eigen::Matrix3Xd& points, int k, doub
   return out;
 }
 
+namespace {
+#if TASC_AVX2_DISPATCH
+// grid_statistical_inliers' distances from point i (the cloud's points, x y z per column) to its
+// four neighbours after it, i + 1, i + W - 1, i + W and i + W + 1 (all in the cloud), into
+// ahead[0 .. 3], one per lane: Eigen's (q - p).norm(), sqrt((dx dx + dy dy) + dz dz), in the
+// same operations (speed: the four were ~90 instructions a pixel, scalar).
+__attribute__((target("avx2"))) void ahead_distances_avx2(const double* points, std::size_t i,
+                                                          std::size_t W, double* ahead) {
+  const __m256i q = _mm256_set_epi64x(
+      static_cast<long long>(3 * (i + W + 1)), static_cast<long long>(3 * (i + W)),
+      static_cast<long long>(3 * (i + W - 1)), static_cast<long long>(3 * (i + 1)));
+  const double* p = points + 3 * i;
+  const __m256d dx = _mm256_sub_pd(_mm256_i64gather_pd(points, q, 8), _mm256_set1_pd(p[0]));
+  const __m256d dy = _mm256_sub_pd(_mm256_i64gather_pd(points + 1, q, 8), _mm256_set1_pd(p[1]));
+  const __m256d dz = _mm256_sub_pd(_mm256_i64gather_pd(points + 2, q, 8), _mm256_set1_pd(p[2]));
+  const __m256d d2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                   _mm256_mul_pd(dz, dz));
+  _mm256_storeu_pd(ahead, _mm256_sqrt_pd(d2));
+}
+#endif
+}  // namespace
+
 std::vector<int> grid_statistical_inliers(const PointCloud& cloud,
                                           const std::vector<std::uint32_t>& pixels, double stddev) {
-  const int W = cloud.width_px;
+  const int W = cloud.width_px, H = cloud.height_px;
   const std::size_t n = pixels.size();
+#if TASC_AVX2_DISPATCH
+  const bool avx2 = cpu::use_avx2();
+#else
+  constexpr bool avx2 = false;
+#endif
   const std::unique_ptr<double[]> mean_d(new double[n]);  // -1: an isolated pixel (each written)
   // Membership by a bitmap over the object's bounding rows, padded by one pixel on every side
   // (cheaper than a search per neighbour; the pad makes every neighbour a lookup without bounds
@@ -70,7 +97,9 @@ std::vector<int> grid_statistical_inliers(const PointCloud& cloud,
   // Each neighbour pair's distance once: a pixel's distances to the neighbours after it (right,
   // below left, below, below right) are kept for its row and the row above, and are those
   // neighbours' distances to it (|q - p| = |p - q| bit for bit); the sum adds the window's
-  // distances in the same order as one loop over it (speed: half the square roots).
+  // distances in the same order as one loop over it (speed: half the square roots). With AVX2 a
+  // pixel inside the image computes all four in one step, members or not (an entry is read only
+  // for a member).
   // (Not zeroed: an entry is read only for a member neighbour, whose pixel wrote it; speed.)
   constexpr int kAhead = 4;
   constexpr int kAheadDu[kAhead] = {1, -1, 0, 1}, kAheadDv[kAhead] = {0, 1, 1, 1};
@@ -86,16 +115,21 @@ std::vector<int> grid_statistical_inliers(const PointCloud& cloud,
     }
     const std::uint8_t* at = member.data() + padded(u, v);
     auto in_object = [&](int du, int dv) { return at[dv * PW + du] != 0; };
-    const Eigen::Vector3d p = cloud.points.col(pixels[k]);
     double* ahead = ahead_row.get() + static_cast<std::size_t>(kAhead * u);
     bool ahead_member[kAhead];
-    for (int a = 0; a < kAhead; ++a) {
-      ahead_member[a] = in_object(kAheadDu[a], kAheadDv[a]);
-      if (ahead_member[a])
-        ahead[a] =
-            (cloud.points.col(static_cast<std::uint32_t>((v + kAheadDv[a]) * W + u + kAheadDu[a])) -
-             p)
-                .norm();
+    for (int a = 0; a < kAhead; ++a) ahead_member[a] = in_object(kAheadDu[a], kAheadDv[a]);
+    if (avx2 && u > 0 && u + 1 < W && v + 1 < H) {
+#if TASC_AVX2_DISPATCH
+      ahead_distances_avx2(cloud.points.data(), pixels[k], static_cast<std::size_t>(W), ahead);
+#endif
+    } else {
+      const Eigen::Vector3d p = cloud.points.col(pixels[k]);
+      for (int a = 0; a < kAhead; ++a)
+        if (ahead_member[a])
+          ahead[a] = (cloud.points.col(
+                          static_cast<std::uint32_t>((v + kAheadDv[a]) * W + u + kAheadDu[a])) -
+                      p)
+                         .norm();
     }
     // The 3 x 3 window in row order (5 x 5 and 7 x 7 measured no better on the real captures):
     // above left, above and above right (entries 3, 2, 1 of theirs), left (entry 0 of its),

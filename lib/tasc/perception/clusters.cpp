@@ -1832,16 +1832,24 @@ double seen_through_rim(const PixelCluster& inside, const PixelCluster& wall, do
   // neither cluster holds, a dam or an arc no seed reached, count too), rasterised on the table in
   // cells of twice the mean pixel footprint (z / fx) at the rim's depth, so that a rim one pixel
   // wide is a connected ring.
+  // (The box, the points and the plane in locals: rim.push_back could alias them, so the loop
+  // reloaded them per pixel; the height is height_m's expression. Speed, callgrind.)
   std::vector<std::uint32_t> rim;
   double z_sum = 0.0;
   const int W = t.cloud_cam.width_px;
-  for (int v = static_cast<int>(std::min(inside.box_px(1), wall.box_px(1)));
-       v <= static_cast<int>(std::max(inside.box_px(3), wall.box_px(3))); ++v)
-    for (int u = static_cast<int>(std::min(inside.box_px(0), wall.box_px(0)));
-         u <= static_cast<int>(std::max(inside.box_px(2), wall.box_px(2))); ++u) {
+  const int v0 = static_cast<int>(std::min(inside.box_px(1), wall.box_px(1))),
+            v1 = static_cast<int>(std::max(inside.box_px(3), wall.box_px(3))),
+            u0 = static_cast<int>(std::min(inside.box_px(0), wall.box_px(0))),
+            u1 = static_cast<int>(std::max(inside.box_px(2), wall.box_px(2)));
+  const double* points = t.cloud_cam.points.data();
+  const Eigen::Vector3d n = t.n_cam;
+  const double d = t.d_m;
+  for (int v = v0; v <= v1; ++v)
+    for (int u = u0; u <= u1; ++u) {
       const std::uint32_t px = static_cast<std::uint32_t>(v * W + u);
-      const double z = t.cloud_cam.points(2, px);
-      if (!std::isfinite(z) || std::abs(t.height_m(px) - rim_m) > band_m) continue;
+      const Eigen::Map<const Eigen::Vector3d> p(points + 3 * static_cast<std::size_t>(px));
+      const double z = p.z();
+      if (!std::isfinite(z) || std::abs((n.dot(p) + d) - rim_m) > band_m) continue;
       rim.push_back(px);
       z_sum += z;
     }

@@ -419,7 +419,8 @@ std::size_t reassign_across_depth_steps_with(const PointCloud& cloud_cam, const 
     const cv::Point& q = (*labelled_px)[t];
     return static_cast<std::size_t>(q.y * cw + q.x);
   };
-  std::vector<double> z(n, std::numeric_limits<double>::quiet_NaN());
+  // Each labelled pixel's depth (speed: no fill; only labelled pixels' depths are read below).
+  const std::unique_ptr<double[]> z(new double[n]);
   for (std::size_t t = 0; t < n_labelled; ++t) {
     const std::size_t j = labelled(t);
     if (label[j] >= 0)
@@ -1842,6 +1843,9 @@ std::size_t reassign_bleed_pixels_with(const RgbImage& rgb, const CandidateCrop&
   };
   std::vector<std::vector<std::uint32_t>> region_px(static_cast<std::size_t>(n_regions));
   std::vector<Eigen::Vector3d> chroma(label.size());
+  // The region a labelled pixel would move to (-1: none; speed: set for labelled pixels only,
+  // the only ones read).
+  const std::unique_ptr<int[]> to(new int[label.size()]);
   for_each_labelled([&](int x, int y) {
     const int j = y * cw + x;
     if (label[static_cast<std::size_t>(j)] >= 0) {
@@ -1849,6 +1853,7 @@ std::size_t reassign_bleed_pixels_with(const RgbImage& rgb, const CandidateCrop&
           static_cast<std::uint32_t>(j));
       chroma[static_cast<std::size_t>(j)] =
           pixel_chroma(rgb, static_cast<std::size_t>(crop.full(j)));
+      to[static_cast<std::size_t>(j)] = -1;
     }
   });
   // Each region's three channels, binned (BinnedValues): its medians, and below those of the
@@ -1879,7 +1884,6 @@ std::size_t reassign_bleed_pixels_with(const RgbImage& rgb, const CandidateCrop&
     return (c - median[static_cast<std::size_t>(n)]).norm() <
            (c - median[static_cast<std::size_t>(r)]).norm();
   };
-  std::vector<int> to(label.size(), -1);  // region a pixel would move to
   std::vector<int> queue;
   const std::array<std::pair<int, int>, 4> steps{{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
   auto inside = [&](int x, int y) { return x >= 0 && x < cw && y >= 0 && y < ch; };

@@ -786,29 +786,32 @@ std::vector<std::uint8_t> concave_creases(const Crop& c, const Eigen::Matrix3Xf&
 // stay. Returns the new number of regions.
 int split_at_creases(const Crop& c, const std::vector<std::uint8_t>& crease, int n_regions,
                      std::vector<int>& label) {
-  const std::size_t n = static_cast<std::size_t>(c.cw) * static_cast<std::size_t>(c.ch);
-  std::vector<int> part_of(n, -1), stack;
-  // Parts of all regions at once (a part never leaves its region): part id per pixel, pixels and
-  // region per part.
+  // Each pixel's region while no part holds it yet, -1 when one does, on a crease or unlabelled
+  // (speed: one test per neighbour, not three; the same pixels in the same order).
+  std::vector<int> open = label, stack;
+  for (const cv::Point& q : c.cand_px) {  // labelled pixels are candidates (see segment_regions)
+    const auto j = static_cast<std::size_t>(q.y * c.cw + q.x);
+    if (crease[j]) open[j] = -1;
+  }
+  // Parts of all regions at once (a part never leaves its region): pixels and region per part.
   std::vector<std::vector<int>> parts;
   std::vector<int> region_of_part;
-  for (const cv::Point& q0 : c.cand_px) {  // labelled pixels are candidates (see segment_regions)
+  for (const cv::Point& q0 : c.cand_px) {
     const auto j0 = static_cast<std::size_t>(q0.y * c.cw + q0.x);
-    const int r = label[j0];
-    if (r < 0 || crease[j0] || part_of[j0] >= 0) continue;
-    const int id = static_cast<int>(parts.size());
+    const int r = open[j0];
+    if (r < 0) continue;
     parts.emplace_back();
     region_of_part.push_back(r);
     stack.assign(1, static_cast<int>(j0));
-    part_of[j0] = id;
+    open[j0] = -1;
     while (!stack.empty()) {
       const int j = stack.back();
       stack.pop_back();
       parts.back().push_back(j);
       // (Pixel j itself is in the part already: its 8-neighbours only.)
       for_each_neighbour8(j % c.cw, j / c.cw, c.cw, c.ch, [&](std::size_t q) {
-        if (part_of[q] >= 0 || label[q] != r || crease[q]) return;
-        part_of[q] = id;
+        if (open[q] != r) return;
+        open[q] = -1;
         stack.push_back(static_cast<int>(q));
       });
     }

@@ -430,6 +430,63 @@ TEST(SpeedHelpers, GridStatisticalInliersIsTheWindowStatistic) {
   EXPECT_GT(dropped, 0u);  // the statistic removed outliers (the test is not vacuous)
 }
 
+// seen_through_rim's rim readings (4 pixels at a time in AVX2 where the CPU has it) against the
+// rule per pixel, both paths: the same pixels in the same order and the same depth sum, bit for
+// bit, on random clouds (NaN depths, a NaN x with a finite depth, heights at the band's edges) and
+// random boxes (1 to 37 pixels wide, touching the image's borders).
+TEST(SpeedHelpers, RimReadingsAreTheRulePerPixel) {
+  tasc::Rng rng(53);
+  const int W = 37, H = 23;
+  std::size_t kept_total = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    tasc::PointCloud cloud;
+    cloud.width_px = W;
+    cloud.height_px = H;
+    cloud.organized = true;
+    cloud.points.resize(3, W * H);
+    const Eigen::Vector3d n =
+        Eigen::Vector3d(rng.uniform(-0.3, 0.3), rng.uniform(-1.0, -0.5), rng.uniform(-0.8, -0.2))
+            .normalized();
+    const double d = rng.uniform(0.5, 1.0), rim_m = rng.uniform(0.02, 0.1);
+    const double band_m = trial % 3 == 0 ? 0.0 : rng.uniform(0.001, 0.03);
+    for (int i = 0; i < W * H; ++i) {
+      Eigen::Vector3d p(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(0.4, 1.2));
+      const double r = rng.uniform();
+      if (r < 0.05) p.z() = std::numeric_limits<double>::quiet_NaN();
+      if (r > 0.97) p.x() = std::numeric_limits<double>::quiet_NaN();
+      if (r > 0.3 && r < 0.5) {  // on the band's edge or inside it: move p along n to a height
+        const double want = rim_m + (r < 0.4 ? band_m : -band_m) * rng.uniform(0.9, 1.1);
+        p += (want - (n.dot(p) + d)) * n;
+      }
+      cloud.points.col(i) = p;
+    }
+    const int u0 = static_cast<int>(rng.uniform_int(0, W - 1)),
+              u1 = static_cast<int>(rng.uniform_int(u0, W - 1)),
+              v0 = static_cast<int>(rng.uniform_int(0, H - 1)),
+              v1 = static_cast<int>(rng.uniform_int(v0, H - 1));
+    std::vector<std::uint32_t> want;
+    double want_sum = 0.0;
+    for (int v = v0; v <= v1; ++v)
+      for (int u = u0; u <= u1; ++u) {
+        const Eigen::Vector3d p = cloud.points.col(v * W + u);
+        if (!std::isfinite(p.z()) || std::abs((n.dot(p) + d) - rim_m) > band_m) continue;
+        want.push_back(static_cast<std::uint32_t>(v * W + u));
+        want_sum += p.z();
+      }
+    for (const bool avx2 : {true, false}) {
+      tasc::cpu::avx2_allowed() = avx2;
+      double z_sum = -1.0;
+      const std::vector<std::uint32_t> got =
+          pd::rim_readings(cloud, n, d, u0, v0, u1, v1, rim_m, band_m, z_sum);
+      tasc::cpu::avx2_allowed() = true;
+      ASSERT_EQ(got, want) << "trial " << trial << ", avx2 allowed: " << avx2;
+      ASSERT_EQ(z_sum, want_sum) << "trial " << trial << ", avx2 allowed: " << avx2;
+    }
+    kept_total += want.size();
+  }
+  EXPECT_GT(kept_total, 1000u);  // the rim is not empty throughout (the test is not vacuous)
+}
+
 // pca_frame's mirror residuals (mirror_residual_sums: blocks of sums over k, AVX2 where the CPU has
 // it) against one sum per axis written out, bit for bit: random radii, radii with ties and zeros
 // (runs of equal values), one value, and radii symmetric about 0 degrees (that axis's sum 0).

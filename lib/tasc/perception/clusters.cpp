@@ -19,6 +19,10 @@
 #include <set>
 #include <utility>
 
+#include "tasc/core/cpu_features.hpp"
+#if TASC_AVX2_DISPATCH
+#include <immintrin.h>
+#endif
 #include "tasc/perception/perception_internal.hpp"
 
 namespace tasc::perception_detail {
@@ -1825,6 +1829,78 @@ void merge_pieces(std::vector<PixelCluster>& clusters, const TableGeometry& t,
 // most this wide, seen from above: a mug's or cup's wall is 3-5 mm, a bowl's flared rim ~1 cm.
 constexpr double kMaxRimWidthM = 0.01;
 
+namespace {
+#if TASC_AVX2_DISPATCH
+// rim_readings' test on the `count` pixels from i (one row), 4 at a time: the points gathered, the
+// height ((n0 x + n1 y) + n2 z) + d as Eigen's dot and height_m sum it, the same operations per
+// lane; the kept pixels pushed and their depths summed in ascending order. Returns how many
+// pixels it tested (a multiple of 4; the caller tests the rest).
+__attribute__((target("avx2"))) int rim_row_avx2(const double* points, std::uint32_t i, int count,
+                                                 const Eigen::Vector3d& n, double d, double rim_m,
+                                                 double band_m, std::vector<std::uint32_t>& rim,
+                                                 double& z_sum) {
+  const __m256i lanes = _mm256_set_epi64x(9, 6, 3, 0);
+  const __m256d n0 = _mm256_set1_pd(n.x()), n1 = _mm256_set1_pd(n.y()), n2 = _mm256_set1_pd(n.z()),
+                dd = _mm256_set1_pd(d), rim4 = _mm256_set1_pd(rim_m),
+                band4 = _mm256_set1_pd(band_m),
+                inf = _mm256_set1_pd(std::numeric_limits<double>::infinity()),
+                abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
+  int k = 0;
+  for (; k + 4 <= count; k += 4) {
+    const double* p = points + 3 * static_cast<std::size_t>(i + static_cast<std::uint32_t>(k));
+    const __m256d x = _mm256_i64gather_pd(p, lanes, 8), y = _mm256_i64gather_pd(p + 1, lanes, 8),
+                  z = _mm256_i64gather_pd(p + 2, lanes, 8);
+    const __m256d h =
+        _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(n0, x), _mm256_mul_pd(n1, y)),
+                                    _mm256_mul_pd(n2, z)),
+                      dd);
+    const __m256d off = _mm256_and_pd(_mm256_sub_pd(h, rim4), abs_mask);
+    const __m256d keep = _mm256_and_pd(_mm256_cmp_pd(_mm256_and_pd(z, abs_mask), inf, _CMP_LT_OQ),
+                                       _mm256_cmp_pd(off, band4, _CMP_NGT_UQ));  // !(off > band)
+    int bits = _mm256_movemask_pd(keep);
+    for (int lane = 0; bits != 0; ++lane, bits >>= 1)
+      if (bits & 1) {
+        rim.push_back(i + static_cast<std::uint32_t>(k + lane));
+        z_sum += p[3 * lane + 2];
+      }
+  }
+  return k;
+}
+#endif
+}  // namespace
+
+std::vector<std::uint32_t> rim_readings(const PointCloud& cloud_cam, const Eigen::Vector3d& n,
+                                        double d, int u0, int v0, int u1, int v1, double rim_m,
+                                        double band_m, double& z_sum) {
+  // (The points and the plane in locals: rim.push_back could alias them, so a loop through
+  // cloud_cam reloaded them per pixel. Speed, callgrind.)
+  std::vector<std::uint32_t> rim;
+  z_sum = 0.0;
+  const int W = cloud_cam.width_px;
+  const double* points = cloud_cam.points.data();
+  const Eigen::Vector3d normal = n;
+#if TASC_AVX2_DISPATCH
+  const bool avx2 = cpu::use_avx2();
+#endif
+  for (int v = v0; v <= v1; ++v) {
+    int u = u0;
+#if TASC_AVX2_DISPATCH
+    if (avx2)
+      u += rim_row_avx2(points, static_cast<std::uint32_t>(v * W + u0), u1 - u0 + 1, normal, d,
+                        rim_m, band_m, rim, z_sum);
+#endif
+    for (; u <= u1; ++u) {
+      const std::uint32_t px = static_cast<std::uint32_t>(v * W + u);
+      const Eigen::Map<const Eigen::Vector3d> p(points + 3 * static_cast<std::size_t>(px));
+      const double z = p.z();
+      if (!std::isfinite(z) || std::abs((normal.dot(p) + d) - rim_m) > band_m) continue;
+      rim.push_back(px);
+      z_sum += z;
+    }
+  }
+  return rim;
+}
+
 double seen_through_rim(const PixelCluster& inside, const PixelCluster& wall, double rim_m,
                         double band_m, const TableGeometry& t) {
   if (inside.pixels.empty()) return 0.0;
@@ -1832,27 +1908,12 @@ double seen_through_rim(const PixelCluster& inside, const PixelCluster& wall, do
   // neither cluster holds, a dam or an arc no seed reached, count too), rasterised on the table in
   // cells of twice the mean pixel footprint (z / fx) at the rim's depth, so that a rim one pixel
   // wide is a connected ring.
-  // (The box, the points and the plane in locals: rim.push_back could alias them, so the loop
-  // reloaded them per pixel; the height is height_m's expression. Speed, callgrind.)
-  std::vector<std::uint32_t> rim;
   double z_sum = 0.0;
-  const int W = t.cloud_cam.width_px;
-  const int v0 = static_cast<int>(std::min(inside.box_px(1), wall.box_px(1))),
-            v1 = static_cast<int>(std::max(inside.box_px(3), wall.box_px(3))),
-            u0 = static_cast<int>(std::min(inside.box_px(0), wall.box_px(0))),
-            u1 = static_cast<int>(std::max(inside.box_px(2), wall.box_px(2)));
-  const double* points = t.cloud_cam.points.data();
-  const Eigen::Vector3d n = t.n_cam;
-  const double d = t.d_m;
-  for (int v = v0; v <= v1; ++v)
-    for (int u = u0; u <= u1; ++u) {
-      const std::uint32_t px = static_cast<std::uint32_t>(v * W + u);
-      const Eigen::Map<const Eigen::Vector3d> p(points + 3 * static_cast<std::size_t>(px));
-      const double z = p.z();
-      if (!std::isfinite(z) || std::abs((n.dot(p) + d) - rim_m) > band_m) continue;
-      rim.push_back(px);
-      z_sum += z;
-    }
+  const std::vector<std::uint32_t> rim = rim_readings(
+      t.cloud_cam, t.n_cam, t.d_m, static_cast<int>(std::min(inside.box_px(0), wall.box_px(0))),
+      static_cast<int>(std::min(inside.box_px(1), wall.box_px(1))),
+      static_cast<int>(std::max(inside.box_px(2), wall.box_px(2))),
+      static_cast<int>(std::max(inside.box_px(3), wall.box_px(3))), rim_m, band_m, z_sum);
   if (rim.empty()) return 0.0;
   const double cell_m = 2.0 * (z_sum / static_cast<double>(rim.size())) / t.fx_px;
   constexpr int kPadCells = 2;  // the grid's border cells are outside the rim

@@ -956,6 +956,13 @@ std::vector<double> join_hollow_insides(std::vector<PixelCluster>& clusters,
 // inside of a hollow object is seen that way.
 double seen_through_rim(const PixelCluster& inside, const PixelCluster& wall, double rim_m,
                         double band_m, const TableGeometry& table);
+// seen_through_rim's rim readings: the pixels of the image box [u0, u1] x [v0, v1] (inside the
+// image) with a finite depth whose height n . p + d is not more than band_m from rim_m, in
+// ascending order, and the sum of their depths in that order (z_sum). Exposed for its test (both
+// paths against the rule per pixel).
+std::vector<std::uint32_t> rim_readings(const PointCloud& cloud_cam, const Eigen::Vector3d& n,
+                                        double d, int u0, int v0, int u1, int v1, double rim_m,
+                                        double band_m, double& z_sum);
 
 // 4a. Crossed objects: an object with another lying across it (a box under a rod) is seen as
 // two parts on either side of the crossing one. Two clusters (surface colours set) that are not

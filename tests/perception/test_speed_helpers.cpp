@@ -35,6 +35,18 @@ namespace {
 
 namespace pd = tasc::perception_detail;
 
+// An organized W x H cloud of point(i) at each pixel index i (called in ascending i).
+template <class Point>
+tasc::PointCloud cloud_of_points(int W, int H, Point point) {
+  tasc::PointCloud cloud;
+  cloud.width_px = W;
+  cloud.height_px = H;
+  cloud.organized = true;
+  cloud.points.resize(3, W * H);
+  for (int i = 0; i < W * H; ++i) cloud.points.col(i) = point(i);
+  return cloud;
+}
+
 TEST(SpeedHelpers, CandidateCropIsTheBoundingBoxPlusMarginClippedToTheImage) {
   tasc::Rng rng(11);
   for (int trial = 0; trial < 400; ++trial) {
@@ -371,15 +383,10 @@ TEST(SpeedHelpers, GridStatisticalInliersIsTheWindowStatistic) {
   const int W = 31, H = 19;
   std::size_t dropped = 0;
   for (int trial = 0; trial < 200; ++trial) {
-    tasc::PointCloud cloud;
-    cloud.width_px = W;
-    cloud.height_px = H;
-    cloud.organized = true;
-    cloud.points.resize(3, W * H);
-    for (int i = 0; i < W * H; ++i) {
+    const tasc::PointCloud cloud = cloud_of_points(W, H, [&](int i) {
       const double far = rng.uniform() < 0.05 ? rng.uniform(0.05, 0.3) : 0.0;
-      cloud.points.col(i) << 0.002 * (i % W), 0.002 * (i / W), 1.0 + 0.003 * rng.uniform() + far;
-    }
+      return Eigen::Vector3d(0.002 * (i % W), 0.002 * (i / W), 1.0 + 0.003 * rng.uniform() + far);
+    });
     const double fill = rng.uniform(0.3, 0.95);
     const int skip_row = static_cast<int>(rng.uniform_int(0, H - 1));
     std::vector<std::uint32_t> pixels;
@@ -439,17 +446,12 @@ TEST(SpeedHelpers, RimReadingsAreTheRulePerPixel) {
   const int W = 37, H = 23;
   std::size_t kept_total = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    tasc::PointCloud cloud;
-    cloud.width_px = W;
-    cloud.height_px = H;
-    cloud.organized = true;
-    cloud.points.resize(3, W * H);
     const Eigen::Vector3d n =
         Eigen::Vector3d(rng.uniform(-0.3, 0.3), rng.uniform(-1.0, -0.5), rng.uniform(-0.8, -0.2))
             .normalized();
     const double d = rng.uniform(0.5, 1.0), rim_m = rng.uniform(0.02, 0.1);
     const double band_m = trial % 3 == 0 ? 0.0 : rng.uniform(0.001, 0.03);
-    for (int i = 0; i < W * H; ++i) {
+    const tasc::PointCloud cloud = cloud_of_points(W, H, [&](int) {
       Eigen::Vector3d p(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(0.4, 1.2));
       const double r = rng.uniform();
       if (r < 0.05) p.z() = std::numeric_limits<double>::quiet_NaN();
@@ -458,8 +460,8 @@ TEST(SpeedHelpers, RimReadingsAreTheRulePerPixel) {
         const double want = rim_m + (r < 0.4 ? band_m : -band_m) * rng.uniform(0.9, 1.1);
         p += (want - (n.dot(p) + d)) * n;
       }
-      cloud.points.col(i) = p;
-    }
+      return p;
+    });
     const int u0 = static_cast<int>(rng.uniform_int(0, W - 1)),
               u1 = static_cast<int>(rng.uniform_int(u0, W - 1)),
               v0 = static_cast<int>(rng.uniform_int(0, H - 1)),

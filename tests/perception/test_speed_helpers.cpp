@@ -1013,6 +1013,15 @@ TEST(SpeedHelpers, NearestZeroPixelsAreDistanceTransformsLabels) {
     }
   }
   EXPECT_GT(far, 100000u);  // not vacuous: most labels come from afar
+  // Rows wider than the fixed-point distances reach (~8192 px; review R2): one zero pixel at the
+  // start, every pixel's nearest is it, as cv::distanceTransform says.
+  for (const int w : {8000, 9000}) {
+    std::vector<std::uint8_t> src(static_cast<std::size_t>(w), 255);
+    src[0] = 0;
+    const std::vector<int> got = pd::nearest_zero_pixels(src, w, 1);
+    ASSERT_EQ(got.size(), src.size());
+    EXPECT_EQ(std::count(got.begin(), got.end(), 0), w) << w << " px";
+  }
 }
 
 }  // namespace

@@ -511,7 +511,9 @@ void region_parts(const PointCloud& cloud_cam, const CandidateCrop& crop,
 // Each pixel's nearest zero pixel of the w x h byte mask `src` (row-major; zero or not), as
 // cv::distanceTransform(src, dist, labels, DIST_L2, DIST_MASK_5, DIST_LABEL_PIXEL) picks it: its
 // index y w + x (-1 where there is no zero pixel). OpenCV's two chamfer passes, compare for
-// compare (depth_halos' nearest object pixels). Exposed for its test against cv::distanceTransform.
+// compare (depth_halos' nearest object pixels); images with w + h over ~8192 px, where its
+// fixed-point distances would not fit, through cv::distanceTransform itself. Exposed for its test
+// against cv::distanceTransform.
 std::vector<int> nearest_zero_pixels(const std::vector<std::uint8_t>& src, int w, int h);
 // Regions that touch, as segment_regions' region graph counts it (docs/perception.md, "Centres
 // of partly seen objects", session 13): for each pair a < b of regions (`label` as in

@@ -769,8 +769,11 @@ std::vector<std::uint8_t> concave_creases(const Crop& c, const Eigen::Matrix3Xf&
       const int ja = (y - dy) * c.cw + x - dx, jb = (y + dy) * c.cw + x + dx;
       const Eigen::Vector3f na = normals.col(ja), nb = normals.col(jb);
       // (A missing normal is NaN in every component and makes the dot product NaN: no crease.
-      // window_normals' normals have no infinite component. Speed: no allFinite tests.)
-      if (!(na.dot(nb) < cos_max)) continue;
+      // window_normals' normals have no infinite component. Speed: no allFinite tests. The NaN
+      // test on its own, so that a NaN cos_max (an infinite crease angle) lets pairs through as
+      // the allFinite tests did; review R2.)
+      const float dot = na.dot(nb);
+      if (std::isnan(dot) || dot >= cos_max) continue;
       const Eigen::Vector3f pa = c.cloud.points.col(c.full(ja)).cast<float>(),
                             pb = c.cloud.points.col(c.full(jb)).cast<float>();
       if ((na - nb).dot(pa - pb) < 0.0f) out[static_cast<std::size_t>(y * c.cw + x)] = 1;
@@ -1294,8 +1297,41 @@ void chamfer_pass(int* t, int* l, int w, int h, int stride, bool forward) {
 
 }  // namespace
 
+namespace {
+
+// nearest_zero_pixels' fixed-point distances stay below kChamferInit while a path of horizontal and
+// vertical steps across the whole image does: w + h under ~8192 px (OpenCV's own "no distance yet"
+// is unsigned and larger). Review R2: a pixel farther than that from every zero pixel would keep no
+// label here and get one from OpenCV.
+bool chamfer_fits(int w, int h) {
+  return static_cast<long long>(w) + h <
+         (static_cast<long long>(kChamferInit) - kChamferLong) / static_cast<long long>(kChamferHv);
+}
+
+// cv::distanceTransform's labels turned into the zero pixels' indices (images too large for
+// chamfer_fits).
+std::vector<int> distance_transform_nearest(const std::vector<std::uint8_t>& src, int w, int h) {
+  cv::Mat dist, labels;
+  cv::distanceTransform(cv::Mat(h, w, CV_8U, const_cast<std::uint8_t*>(src.data())), dist, labels,
+                        cv::DIST_L2, cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
+  std::vector<int> zero_at(1, -1);  // label -> pixel index (labels count the zero pixels from 1)
+  for (std::size_t i = 0; i < src.size(); ++i)
+    if (src[i] == 0) zero_at.push_back(static_cast<int>(i));
+  std::vector<int> out(src.size(), -1);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const int k = labels.at<int>(y, x);
+      if (k >= 0 && k < static_cast<int>(zero_at.size()))
+        out[static_cast<std::size_t>(y) * w + x] = zero_at[static_cast<std::size_t>(k)];
+    }
+  return out;
+}
+
+}  // namespace
+
 std::vector<int> nearest_zero_pixels(const std::vector<std::uint8_t>& src, int w, int h) {
   if (w <= 0 || h <= 0) return {};
+  if (!chamfer_fits(w, h)) return distance_transform_nearest(src, w, h);
   // Distances and labels (the zero pixel's index) on the image with kChamferBorder pixels of "no
   // distance yet" around it (its 5 x 5 mask reads there; such a neighbour never wins), each entry
   // written once (speed: no fill before; the rows' pixels branch-free).

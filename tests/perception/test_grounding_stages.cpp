@@ -1323,15 +1323,22 @@ TEST(GroundingStages, ColourModesCutTwoUniformObjectsSideBySideAtTheirColourBoun
   GroundingOptions o;
   ASSERT_TRUE(o.colour_mode_split);  // on by default (session 9)
   int n_cut = 0;
-  const std::vector<int> l = after_colour_modes(z, boxes, two_colours(yellow, red), o, &n_cut);
-  EXPECT_EQ(n_cut, 1);
-  const int a = l[px(30, 45)], b = l[px(70, 45)];
-  EXPECT_NE(a, b);
-  EXPECT_TRUE(a == 0 || b == 0);  // one keeps the segment's label, the other is new (1)
-  EXPECT_EQ(std::max(a, b), 1);
-  for (int v = 0; v < kH; ++v)
-    for (int u = 0; u < kW; ++u)
-      ASSERT_EQ(l[px(u, v)], !boxes(u, v) ? -1 : u <= 49 ? a : b) << u << "," << v;
+  for (const bool avx2 : {true, false}) {  // both copies of the nearest-of-four passes
+    tasc::cpu::avx2_allowed() = avx2;
+    const std::vector<int> l = after_colour_modes(z, boxes, two_colours(yellow, red), o, &n_cut);
+    tasc::cpu::avx2_allowed() = true;
+    EXPECT_EQ(n_cut, 1) << "avx2 allowed " << avx2;
+    const int a = l[px(30, 45)], b = l[px(70, 45)];
+    EXPECT_NE(a, b);
+    EXPECT_TRUE(a == 0 || b == 0);  // one keeps the segment's label, the other is new (1)
+    EXPECT_EQ(std::max(a, b), 1);
+    for (int v = 0; v < kH; ++v)
+      for (int u = 0; u < kW; ++u)
+        ASSERT_EQ(l[px(u, v)], !boxes(u, v) ? -1
+                               : u <= 49    ? a
+                                            : b)
+            << u << "," << v << " avx2 allowed " << avx2;
+  }
   // Alike colours (a warm white beside a white: under surface_colour_min_difference): one object.
   const std::vector<int> alike =
       after_colour_modes(z, boxes, two_colours({200, 200, 200}, {215, 200, 175}), o, &n_cut);
@@ -2826,7 +2833,9 @@ TEST(GroundingStages, RejoinCrossedFragmentsTakesALineOfPixelsAndTheTopClearOfTh
     pd::ClusterSet set = pd::make_clusters(labels, t, 100);
     EXPECT_EQ(set.clusters.size(), 2u);
     EXPECT_EQ(set.fragments.size(), 1u);
-    if (k.pair) EXPECT_LT(pd::cluster_of(set.fragments.front(), t).footprint.size(), 3u);
+    if (k.pair) {
+      EXPECT_LT(pd::cluster_of(set.fragments.front(), t).footprint.size(), 3u);
+    }
     pd::set_colours(set.clusters, img, true, false);
     GroundingOptions o;
     o.min_seed_px = k.min_seed_px;

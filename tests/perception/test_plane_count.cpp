@@ -11,6 +11,7 @@
 #include <limits>
 #include <vector>
 
+#include "tasc/core/cpu_features.hpp"
 #include "tasc/core/math_constants.hpp"
 #include "tasc/core/rng.hpp"
 #include "tasc/perception/perception_internal.hpp"
@@ -62,11 +63,16 @@ TEST(PlaneInlierCount, MatchesPclOnPointsAtTheThreshold) {
         pts.push(q - (n.dot(q) + d - h) * n);
       }
       const Eigen::Vector4f plane(n.x(), n.y(), n.z(), d);
-      const std::size_t ours = count_plane_inliers(pts.x.data(), pts.y.data(), pts.z.data(),
-                                                   pts.size(), plane, threshold);
       const std::size_t pcl = pcl_plane_inlier_count(pts.x.data(), pts.y.data(), pts.z.data(),
                                                      pts.size(), plane, threshold);
-      ASSERT_EQ(ours, pcl) << "threshold " << threshold << " trial " << trial;
+      for (const bool avx2 : {true, false}) {  // both copies of the count
+        tasc::cpu::avx2_allowed() = avx2;
+        const std::size_t ours = count_plane_inliers(pts.x.data(), pts.y.data(), pts.z.data(),
+                                                     pts.size(), plane, threshold);
+        tasc::cpu::avx2_allowed() = true;
+        ASSERT_EQ(ours, pcl) << "threshold " << threshold << " trial " << trial << " avx2 allowed "
+                             << avx2;
+      }
       ASSERT_GT(pcl, 0u);
       ASSERT_LT(pcl, pts.size());
     }

@@ -506,17 +506,22 @@ TEST(SpeedHelpers, MirrorResidualSumsAreOneSumPerAxis) {
     if (trial % 4 == 3)  // symmetric about the axis at 0 degrees: r(-alpha) = r(alpha)
       for (int k = 1; k < n / 2; ++k)
         radius[static_cast<std::size_t>(n - k)] = radius[static_cast<std::size_t>(k)];
-    std::vector<double> fast(static_cast<std::size_t>(n), -1.0);
-    pd::mirror_residual_sums(radius.data(), fast.data());
-    for (int j = 0; j < n; ++j) {
-      double slow = 0.0;
-      for (int k = 0; k < n; ++k)
-        slow += std::abs(radius[static_cast<std::size_t>(k)] -
-                         radius[static_cast<std::size_t>(((j - k) % n + n) % n)]);
-      ASSERT_EQ(fast[static_cast<std::size_t>(j)], slow) << "trial " << trial << ", axis " << j;
-    }
-    if (trial % 4 >= 2) {
-      EXPECT_EQ(fast[0], 0.0);  // a perfect mirror about 0 degrees
+    for (const bool avx2 : {true, false}) {  // both copies of the sums
+      std::vector<double> fast(static_cast<std::size_t>(n), -1.0);
+      tasc::cpu::avx2_allowed() = avx2;
+      pd::mirror_residual_sums(radius.data(), fast.data());
+      tasc::cpu::avx2_allowed() = true;
+      for (int j = 0; j < n; ++j) {
+        double slow = 0.0;
+        for (int k = 0; k < n; ++k)
+          slow += std::abs(radius[static_cast<std::size_t>(k)] -
+                           radius[static_cast<std::size_t>(((j - k) % n + n) % n)]);
+        ASSERT_EQ(fast[static_cast<std::size_t>(j)], slow)
+            << "trial " << trial << ", axis " << j << " avx2 allowed " << avx2;
+      }
+      if (trial % 4 >= 2) {
+        EXPECT_EQ(fast[0], 0.0);  // a perfect mirror about 0 degrees
+      }
     }
   }
 }
@@ -610,17 +615,22 @@ TEST(SpeedHelpers, KmeansFromLabelsIsCvKmeans) {
         data, k, want_labels,
         cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, iterations, epsilon), 1,
         cv::KMEANS_USE_INITIAL_LABELS, want_centres);
-    const std::vector<std::array<float, 3>> centres =
-        pd::kmeans_from_labels(points, k, labels, iterations, epsilon);
-    ASSERT_EQ(centres.size(), static_cast<std::size_t>(k));
-    for (int i = 0; i < n; ++i)
-      ASSERT_EQ(labels[static_cast<std::size_t>(i)], want_labels.at<int>(i))
-          << "trial " << trial << " point " << i;
-    for (int m = 0; m < k; ++m)
-      for (int e = 0; e < 3; ++e)  // bit for bit: == on floats
-        ASSERT_EQ(centres[static_cast<std::size_t>(m)][static_cast<std::size_t>(e)],
-                  want_centres.at<float>(m, e))
-            << "trial " << trial << " centre " << m;
+    for (const bool avx2 : {true, false}) {  // both copies of the nearest-of-four pass
+      std::vector<int> got = labels;
+      tasc::cpu::avx2_allowed() = avx2;
+      const std::vector<std::array<float, 3>> centres =
+          pd::kmeans_from_labels(points, k, got, iterations, epsilon);
+      tasc::cpu::avx2_allowed() = true;
+      ASSERT_EQ(centres.size(), static_cast<std::size_t>(k));
+      for (int i = 0; i < n; ++i)
+        ASSERT_EQ(got[static_cast<std::size_t>(i)], want_labels.at<int>(i))
+            << "trial " << trial << " point " << i << " avx2 allowed " << avx2;
+      for (int m = 0; m < k; ++m)
+        for (int e = 0; e < 3; ++e)  // bit for bit: == on floats
+          ASSERT_EQ(centres[static_cast<std::size_t>(m)][static_cast<std::size_t>(e)],
+                    want_centres.at<float>(m, e))
+              << "trial " << trial << " centre " << m << " avx2 allowed " << avx2;
+    }
   }
   EXPECT_GT(empty_starts, 10);  // the empty-cluster step ran
 }

@@ -12,13 +12,17 @@
 #define TASC_AVX2_DISPATCH 0
 #endif
 
-// A function compiled twice, for AVX2 and for the baseline, the loader picking one by the CPU
-// (GCC's function multi-versioning, an ifunc): for a loop the compiler vectorises, twice the lanes
-// where the CPU has AVX2. avx2_allowed() does not reach these (the choice is made at load time).
+// A loop the compiler vectorises, compiled twice: its body a TASC_AVX2_BODY function, inlined
+// into a TASC_AVX2 copy and into a baseline one, the caller choosing by use_avx2() (twice the
+// lanes where the CPU has AVX2). Not GCC's target_clones: the loader picks a clone, so
+// avx2_allowed() could not reach it and the tests could not run the baseline copy on an AVX2
+// machine (review R2).
 #if TASC_AVX2_DISPATCH
-#define TASC_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
+#define TASC_AVX2 __attribute__((target("avx2")))
+#define TASC_AVX2_BODY inline __attribute__((always_inline))
 #else
-#define TASC_AVX2_CLONES
+#define TASC_AVX2
+#define TASC_AVX2_BODY inline
 #endif
 
 namespace tasc::cpu {

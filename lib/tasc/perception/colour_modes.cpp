@@ -83,29 +83,47 @@ Label nearest_of_four(T px, T py, T pz, const Centre& c0, const Centre& c1, cons
 }
 
 // nearest_of_four over n points given as three arrays, into label_of: the two callers' passes,
-// each compiled twice (TASC_AVX2_CLONES: the loop vectorises, with AVX2 twice the points per
-// step; the same operations per point in every lane, so the same labels; speed).
+// each compiled twice (TASC_AVX2_BODY: the loop vectorises, with AVX2 twice the points per step;
+// the same operations per point in every lane, so the same labels; speed).
 template <class Label, class T, class Centre>
-inline void nearest_of_four_pass(const T* __restrict xs, const T* __restrict ys,
-                                 const T* __restrict zs, std::size_t n, const Centre c0,
-                                 const Centre c1, const Centre c2, const Centre c3,
-                                 Label* __restrict label_of) {
+TASC_AVX2_BODY void nearest_of_four_pass(const T* __restrict xs, const T* __restrict ys,
+                                         const T* __restrict zs, std::size_t n, const Centre c0,
+                                         const Centre c1, const Centre c2, const Centre c3,
+                                         Label* __restrict label_of) {
   for (std::size_t k = 0; k < n; ++k)
     label_of[k] = nearest_of_four<Label>(xs[k], ys[k], zs[k], c0, c1, c2, c3);
 }
+// The pass compiled for AVX2 and for the baseline, chosen by cpu::use_avx2().
+template <class Label, class T, class Centre>
+TASC_AVX2 void nearest_of_four_avx2(const T* xs, const T* ys, const T* zs, std::size_t n,
+                                    const Centre c0, const Centre c1, const Centre c2,
+                                    const Centre c3, Label* label_of) {
+  nearest_of_four_pass(xs, ys, zs, n, c0, c1, c2, c3, label_of);
+}
+template <class Label, class T, class Centre>
+void nearest_of_four_baseline(const T* xs, const T* ys, const T* zs, std::size_t n, const Centre c0,
+                              const Centre c1, const Centre c2, const Centre c3, Label* label_of) {
+  nearest_of_four_pass(xs, ys, zs, n, c0, c1, c2, c3, label_of);
+}
+template <class Label, class T, class Centre>
+void nearest_of_four_each(const T* xs, const T* ys, const T* zs, std::size_t n, const Centre c0,
+                          const Centre c1, const Centre c2, const Centre c3, Label* label_of) {
+  if (cpu::use_avx2())
+    nearest_of_four_avx2(xs, ys, zs, n, c0, c1, c2, c3, label_of);
+  else
+    nearest_of_four_baseline(xs, ys, zs, n, c0, c1, c2, c3, label_of);
+}
 // colour_modes' pixels (double chromaticities, the label as a double: see nearest_of_four).
-TASC_AVX2_CLONES
 void nearest_of_four_pixels(const double* xs, const double* ys, const double* zs, std::size_t n,
                             std::array<double, 3> c0, std::array<double, 3> c1,
                             std::array<double, 3> c2, std::array<double, 3> c3, double* label_of) {
-  nearest_of_four_pass(xs, ys, zs, n, c0, c1, c2, c3, label_of);
+  nearest_of_four_each(xs, ys, zs, n, c0, c1, c2, c3, label_of);
 }
 // kmeans_from_labels' points (floats, int labels).
-TASC_AVX2_CLONES
 void nearest_of_four_points(const float* xs, const float* ys, const float* zs, std::size_t n,
                             std::array<float, 3> c0, std::array<float, 3> c1,
                             std::array<float, 3> c2, std::array<float, 3> c3, int* label_of) {
-  nearest_of_four_pass(xs, ys, zs, n, c0, c1, c2, c3, label_of);
+  nearest_of_four_each(xs, ys, zs, n, c0, c1, c2, c3, label_of);
 }
 
 }  // namespace

@@ -484,11 +484,10 @@ namespace {
 
 // mirror_residual_sums' loop, `twice` holding the radius twice over so that (j - k) mod
 // kMirrorSamples = j - k + kMirrorSamples indexes it without a modulo. kBlock sums at a time stay
-// in registers or the stack frame over the k loop (the loop over them vectorises; TASC_AVX2_CLONES:
+// in registers or the stack frame over the k loop (the loop over them vectorises; TASC_AVX2_BODY:
 // with AVX2 4 doubles per step instead of 2, the same operations per lane; speed: it was a load and
 // a store of each sum per term, 3.5 instructions per term, callgrind).
-TASC_AVX2_CLONES
-void reflection_sums(const double* radius, const double* twice, double* sum) {
+TASC_AVX2_BODY void reflection_sums_body(const double* radius, const double* twice, double* sum) {
   constexpr int kBlock = 24;
   static_assert(kMirrorSamples % kBlock == 0, "whole blocks of sums");
   for (int j0 = 0; j0 < kMirrorSamples; j0 += kBlock) {
@@ -502,6 +501,12 @@ void reflection_sums(const double* radius, const double* twice, double* sum) {
     std::copy_n(acc, kBlock, sum + j0);
   }
 }
+TASC_AVX2 void reflection_sums_avx2(const double* radius, const double* twice, double* sum) {
+  reflection_sums_body(radius, twice, sum);
+}
+void reflection_sums_baseline(const double* radius, const double* twice, double* sum) {
+  reflection_sums_body(radius, twice, sum);
+}
 
 }  // namespace
 
@@ -509,7 +514,10 @@ void mirror_residual_sums(const double* radius, double* sum) {
   std::array<double, 2 * kMirrorSamples> twice;
   std::copy_n(radius, kMirrorSamples, twice.data());
   std::copy_n(radius, kMirrorSamples, twice.data() + kMirrorSamples);
-  reflection_sums(radius, twice.data(), sum);
+  if (cpu::use_avx2())
+    reflection_sums_avx2(radius, twice.data(), sum);
+  else
+    reflection_sums_baseline(radius, twice.data(), sum);
 }
 
 namespace {

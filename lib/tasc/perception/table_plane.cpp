@@ -692,13 +692,11 @@ double region_noise_m(const PointCloud& cloud_cam, const CameraPlane& plane, int
   return 1.4826 * r[r.size() / 2];
 }
 
-// count_plane_inliers' loop (AVX2 clone: 8 points per step instead of SSE2's 4, the same float
-// operations per point). A function of its own, defined before its only use: clang makes a
-// multiversioned function only of one whose first declaration and every use follow the attribute
-// (count_plane_inliers is declared in perception_internal.hpp and used above; review R1).
-TASC_AVX2_CLONES
-std::size_t count_plane_inliers_loop(const float* x, const float* y, const float* z, std::size_t n,
-                                     const Eigen::Vector4f& plane, double threshold) {
+// count_plane_inliers' loop (AVX2: 8 points per step instead of SSE2's 4, the same float
+// operations per point), compiled twice (TASC_AVX2_BODY).
+TASC_AVX2_BODY std::size_t count_plane_inliers_body(const float* x, const float* y, const float* z,
+                                                    std::size_t n, const Eigen::Vector4f& plane,
+                                                    double threshold) {
   float t = static_cast<float>(threshold);
   if (static_cast<double>(t) < threshold)
     t = std::nextafter(t, std::numeric_limits<float>::infinity());
@@ -710,11 +708,22 @@ std::size_t count_plane_inliers_loop(const float* x, const float* y, const float
   }
   return count;
 }
+TASC_AVX2 std::size_t count_plane_inliers_avx2(const float* x, const float* y, const float* z,
+                                               std::size_t n, const Eigen::Vector4f& plane,
+                                               double threshold) {
+  return count_plane_inliers_body(x, y, z, n, plane, threshold);
+}
+std::size_t count_plane_inliers_baseline(const float* x, const float* y, const float* z,
+                                         std::size_t n, const Eigen::Vector4f& plane,
+                                         double threshold) {
+  return count_plane_inliers_body(x, y, z, n, plane, threshold);
+}
 }  // namespace
 
 std::size_t count_plane_inliers(const float* x, const float* y, const float* z, std::size_t n,
                                 const Eigen::Vector4f& plane, double threshold) {
-  return count_plane_inliers_loop(x, y, z, n, plane, threshold);
+  return cpu::use_avx2() ? count_plane_inliers_avx2(x, y, z, n, plane, threshold)
+                         : count_plane_inliers_baseline(x, y, z, n, plane, threshold);
 }
 
 namespace {

@@ -1,10 +1,11 @@
 # Google Benchmark targets: built in CI, run by hand (see README "Benchmarks").
 find_package(benchmark REQUIRED)
 file(GLOB _bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+# entry_point.cpp: benchmark_main's main() after the CLI's heap policy (tasc/core/heap_policy.hpp).
 foreach(src ${_bench_srcs})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE tasc::synth tasc::robot benchmark::benchmark benchmark::benchmark_main)
+  add_executable(${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/entry_point.cpp)
+  target_link_libraries(${name} PRIVATE tasc::synth tasc::robot benchmark::benchmark)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # tests/support helpers
 endforeach()
 target_link_libraries(bench_perception PRIVATE tasc::perception)  # grounding benchmark

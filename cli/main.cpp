@@ -7,6 +7,7 @@
 
 #include "cli/command.hpp"
 #include "tasc/core/error.hpp"
+#include "tasc/core/heap_policy.hpp"
 #include "tasc/core/logging.hpp"
 #include "tasc/core/version.hpp"
 
@@ -133,6 +134,7 @@ std::string one_line(const char* what) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  tasc::keep_freed_heap_memory();  // before any thread or frame buffer (heap_policy.hpp)
   try {
     return tasc::cli::run(argc, argv);
   } catch (const tasc::UsageError& e) {

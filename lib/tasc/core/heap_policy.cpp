@@ -1,0 +1,43 @@
+#include "tasc/core/heap_policy.hpp"
+
+#include <cstdlib>
+#include <cstring>
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
+namespace tasc {
+
+const char* to_string(HeapPolicy policy) {
+  switch (policy) {
+    case HeapPolicy::kApplied:
+      return "applied";
+    case HeapPolicy::kUserTunables:
+      return "user-tunables";
+    case HeapPolicy::kNotGlibc:
+      return "not-glibc";
+    case HeapPolicy::kRejected:
+      return "rejected";
+  }
+  return "unknown";
+}
+
+HeapPolicy keep_freed_heap_memory() {
+#if defined(__GLIBC__)
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  if (tunables != nullptr && std::strstr(tunables, "glibc.malloc.") != nullptr)
+    return HeapPolicy::kUserTunables;
+  // Setting either threshold also turns glibc's dynamic adjustment off, so both are set: the trim
+  // threshold alone leaves the mmap threshold at its 128 KiB start, every frame buffer mapped and
+  // unmapped per call (73.6 K page faults in one benchmark run on the session-17 VM, against
+  // 29-34 K with the defaults and 14 K with both set).
+  const bool mmap_set = mallopt(M_MMAP_THRESHOLD, static_cast<int>(kHeapMmapThresholdBytes)) == 1;
+  const bool trim_set = mallopt(M_TRIM_THRESHOLD, static_cast<int>(kHeapTrimThresholdBytes)) == 1;
+  return mmap_set && trim_set ? HeapPolicy::kApplied : HeapPolicy::kRejected;
+#else
+  return HeapPolicy::kNotGlibc;
+#endif
+}
+
+}  // namespace tasc

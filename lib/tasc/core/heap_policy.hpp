@@ -1,6 +1,6 @@
 // Process-wide heap policy for the tasc binaries (the CLI and the benchmarks; the library never
-// sets it: it is the application's choice, as in the ROS 2 real-time guidance of fixing glibc's
-// malloc thresholds at start-up).
+// sets it: it is the application's choice, as the Linux Foundation real-time wiki's memory
+// guidance fixes glibc's trim and mmap behaviour at start-up).
 //
 // Why: one grounding allocates and frees ~10 MB of image-sized buffers. With glibc's default
 // dynamic thresholds, buffers over the mmap threshold are mapped and unmapped per call, and the

@@ -45,10 +45,13 @@ struct DisjointSets {
   // One set per candidate pixel of the crop.
   DisjointSets(const CandidateCrop& c, const std::vector<std::uint8_t>& candidate)
       : parent(new int[static_cast<std::size_t>(c.cw) * static_cast<std::size_t>(c.ch)]) {
-    for (int y = 0; y < c.ch; ++y) {
+    // (The crop's size in locals: an int store may alias c, so the loop reloaded c.cw per pixel
+    // and was not vectorised; callgrind, session 17.)
+    const int cw = c.cw, ch = c.ch;
+    for (int y = 0; y < ch; ++y) {
       const std::uint8_t* cand = candidate.data() + c.full(0, y);
-      int* p = parent.get() + static_cast<std::ptrdiff_t>(y) * c.cw;
-      for (int x = 0; x < c.cw; ++x) p[x] = cand[x] ? y * c.cw + x : kNotCandidate;
+      int* p = parent.get() + static_cast<std::ptrdiff_t>(y) * cw;
+      for (int x = 0; x < cw; ++x) p[x] = cand[x] ? y * cw + x : kNotCandidate;
     }
   }
   int find(int a) {
@@ -211,16 +214,18 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam,
   //   failed there) and this pixel is one of them, only the offsets that the window gains by the
   //   step to the right (each row's rightmost, `front`) can hold a pixel not joined yet: 5 of 24
   //   pairs at radius 4, 3 of 6 at radius 2. Inside a surface most pixels are such.
+  // The candidates of each crop row come from the candidate mask, skipping 8 non-candidates at
+  // a time (for_each_set; the same pixels in the same order: the scan of the crop's
+  // non-candidates, most of its pixels, was most of the stage, callgrind, session 17).
   for (int y = 0; y < ch; ++y) {
     const std::size_t row = c.full(0, y);
     bool clean = false;  // the previous pixel's window all joined with it
     int ra = -1;         // the previous, then this pixel's root
-    for (int x = 0; x < cw; ++x) {
+    int last = -2;       // the previous candidate's x
+    for_each_set(candidate.data() + row, cw, [&](int x) {
       const int ja = y * cw + x;
-      if (sets.parent[static_cast<std::size_t>(ja)] == kNotCandidate) {
-        clean = false;
-        continue;
-      }
+      if (x != last + 1) clean = false;  // a non-candidate between
+      last = x;
       const bool inside = x >= r && x + r < cw && y + r < ch;  // every offset within the crop
       const bool shifted = clean && inside;  // (the previous pixel's window may be cut at x < 0)
       if (!shifted) ra = sets.find(ja);
@@ -240,7 +245,7 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam,
         }
         ra = sets.unite_roots(ra, rb);
       }
-    }
+    });
   }
   // Labels 0, 1, ... in order of each component's first pixel, which is its root (its smallest
   // index). In ascending order every parent (not larger than its child) already holds its label:
@@ -249,12 +254,11 @@ std::vector<int> segment_candidates(const PointCloud& cloud_cam,
   for (int y = 0; y < ch; ++y) {
     const std::size_t row = c.full(0, y);
     int* parent = sets.parent.get() + static_cast<std::ptrdiff_t>(y) * cw;
-    for (int x = 0; x < cw; ++x) {
+    for_each_set(candidate.data() + row, cw, [&](int x) {
       const int j = y * cw + x, p = parent[x];
-      if (p == kNotCandidate) continue;
       parent[x] = p == j ? next++ : sets.parent[static_cast<std::size_t>(p)];
       out[row + static_cast<std::size_t>(x)] = parent[x];
-    }
+    });
   }
   return out;
 }

@@ -536,11 +536,14 @@ void region_of_mask(const cv::Mat& mask, const cv::Vec4i& box, int step, int W, 
     if (with_hull) plane.hull_mask.assign(static_cast<std::size_t>(W) * H, 0);
     return;  // (with a region, region_hull writes the whole hull mask)
   }
+  // (The width in a local: a byte store may alias roi, so the loop reloaded its bound per pixel
+  // and was not vectorised; callgrind, session 17.)
+  const int roi_width = roi.width;
   for (int y = 0; y < roi.height; ++y) {
     const int* lab = labels.ptr<int>(y);
     std::uint8_t* region =
         plane.table_px.data() + static_cast<std::ptrdiff_t>(roi.y + y) * Ws + roi.x;
-    for (int x = 0; x < roi.width; ++x) region[x] = lab[x] == best ? 1 : 0;
+    for (int x = 0; x < roi_width; ++x) region[x] = lab[x] == best ? 1 : 0;
   }
   plane.inliers = static_cast<std::size_t>(best_area) * static_cast<std::size_t>(step * step);
   if (with_hull) region_hull(plane, Ws, step, W, H, roi.y, roi.y + roi.height);

@@ -4176,3 +4176,53 @@ TEST(GroundingStages, NearestGapIsTheBruteForceMinimum) {
     EXPECT_EQ(pd::nearest_gap_m(cloud, a, sa, b, sb), std::sqrt(best)) << trial;
   }
 }
+
+TEST(GroundingStages, MakeClustersIsEveryLabelledPixelInOrder) {
+  // make_clusters (its skip of 8 unlabelled pixels at a time; cluster_of's box, top and area kept
+  // in locals) against grouping every pixel by its label and add_pixel's rules in pixel order, bit
+  // for bit: runs of labels of 1-20 pixels at every offset of the 8-pixel groups among unlabelled
+  // ones, label images not a multiple of 8 long (the scalar tail), a label on the last pixel.
+  tasc::Rng rng(20261218);
+  const PointCloud c = tasc::test::organized_cloud(
+      [](int u, int v) { return kTableZ - 0.001 * static_cast<double>((7 * u + 3 * v) % 50); });
+  const pd::TableGeometry t(c, table_plane(c), tasc::test::grid_camera());
+  for (int trial = 0; trial < 64; ++trial) {
+    const std::size_t n = static_cast<std::size_t>(kW * kH - trial % 8);
+    const int n_labels = 1 + static_cast<int>(rng.uniform_int(0, 6));
+    std::vector<int> labels(n, -1);
+    const int runs = static_cast<int>(rng.uniform_int(0, 300));
+    for (int r = 0; r < runs; ++r) {
+      const std::size_t start = static_cast<std::size_t>(rng.uniform_int(0, kW * kH - 1));
+      const std::size_t len = static_cast<std::size_t>(rng.uniform_int(1, 20));
+      const int label = static_cast<int>(rng.uniform_int(-1, n_labels - 1));
+      for (std::size_t i = start; i < std::min(n, start + len); ++i) labels[i] = label;
+    }
+    if (trial % 4 == 0) labels.back() = n_labels - 1;
+    const pd::ClusterSet set = pd::make_clusters(labels, t, 1);
+    std::vector<std::vector<std::uint32_t>> groups(static_cast<std::size_t>(n_labels));
+    for (std::size_t i = 0; i < n; ++i)
+      if (labels[i] >= 0)
+        groups[static_cast<std::size_t>(labels[i])].push_back(static_cast<std::uint32_t>(i));
+    std::size_t k = 0;
+    for (const std::vector<std::uint32_t>& g : groups) {
+      if (g.empty()) continue;
+      ASSERT_LT(k, set.clusters.size()) << trial;
+      const pd::PixelCluster& cl = set.clusters[k++];
+      const double inf = std::numeric_limits<double>::infinity();
+      Eigen::Vector4d box(inf, inf, -inf, -inf);
+      double top = -inf, area = 0.0;
+      for (std::uint32_t p : g) {
+        const double u = static_cast<double>(p % kW), v = static_cast<double>(p / kW);
+        box << std::min(box(0), u), std::min(box(1), v), std::max(box(2), u), std::max(box(3), v);
+        top = std::max(top, t.height_m(p));
+        area += t.area_m2(p);
+      }
+      EXPECT_EQ(cl.pixels, g) << trial;
+      EXPECT_EQ(cl.box_px, box) << trial;
+      EXPECT_EQ(cl.top_m, top) << trial;
+      EXPECT_EQ(cl.area_m2, area) << trial;
+    }
+    EXPECT_EQ(k, set.clusters.size()) << trial;
+    EXPECT_TRUE(set.fragments.empty()) << trial;
+  }
+}

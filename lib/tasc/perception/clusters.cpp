@@ -39,6 +39,27 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// Calls f(i) for each i with labels[i] >= 0, in ascending order, skipping 8 negative labels at a
+// time (SSE2: the sign bits of two groups of 4 ANDed; a label image is mostly unlabelled, and the
+// per-pixel test was most of make_clusters' own pass, callgrind, session 17).
+template <class F>
+void for_each_labelled(const std::vector<int>& labels, F&& f) {
+  const int* l = labels.data();
+  const std::size_t n = labels.size();
+  std::size_t i = 0;
+#if defined(__SSE2__)
+  for (; i + 8 <= n; i += 8) {
+    const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(l + i));
+    const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(l + i + 4));
+    if (_mm_movemask_ps(_mm_castsi128_ps(_mm_and_si128(a, b))) == 0xF) continue;
+    for (std::size_t k = i; k < i + 8; ++k)
+      if (l[k] >= 0) f(k);
+  }
+#endif
+  for (; i < n; ++i)
+    if (l[i] >= 0) f(i);
+}
+
 // The table's local offset from its fitted plane at every pixel: the mean height of the table
 // region's pixels in a window around it (normalized box filter); 0 where no table pixel is near.
 // The fitted plane is one global least-squares fit; a real table seen by a RealSense bends away
@@ -549,7 +570,10 @@ std::vector<std::uint8_t> valid_pixels(const PointCloud& cloud_cam) {
       static_cast<std::size_t>(cloud_cam.width_px) * static_cast<std::size_t>(cloud_cam.height_px);
   std::vector<std::uint8_t> valid(n);
   const double* z = cloud_cam.points.data() + 2;  // (x, y, z) per column
-  for (std::size_t i = 0; i < n; ++i) valid[i] = std::isfinite(z[3 * i]) ? 1 : 0;
+  // (Through a raw pointer: a byte store through valid[i] may alias the vector's own pointer,
+  // which was then reloaded per pixel; callgrind, session 17.)
+  std::uint8_t* out = valid.data();
+  for (std::size_t i = 0; i < n; ++i) out[i] = std::isfinite(z[3 * i]) ? 1 : 0;
   return valid;
 }
 
@@ -993,10 +1017,11 @@ void fill_enclosed_floors(std::vector<int>& labels, const std::vector<std::uint8
   const std::size_t max_wall = static_cast<std::size_t>(wall_px.rbegin()->first);
   std::vector<std::vector<std::uint32_t>*> wall_of(max_wall + 1, nullptr);
   for (auto& [q, px] : wall_px) wall_of[static_cast<std::size_t>(q)] = &px;
-  for (std::size_t i = 0; i < labels.size(); ++i)
-    if (labels[i] >= 0 && static_cast<std::size_t>(labels[i]) <= max_wall &&
+  for_each_labelled(labels, [&](std::size_t i) {
+    if (static_cast<std::size_t>(labels[i]) <= max_wall &&
         wall_of[static_cast<std::size_t>(labels[i])])
       wall_of[static_cast<std::size_t>(labels[i])]->push_back(static_cast<std::uint32_t>(i));
+  });
   // Each joined wall's footprint by label value (a map look-up per floor pixel otherwise).
   std::vector<std::optional<HullTest>> footprint_of(max_wall + 1);
   for (const auto& [q, wall] : wall_px) {
@@ -1094,9 +1119,9 @@ ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& t,
   // in label order as a map would give them, empty labels skipped.
   const int max_label = labels.empty() ? -1 : *std::max_element(labels.begin(), labels.end());
   std::vector<std::vector<std::uint32_t>> groups(static_cast<std::size_t>(max_label + 1));
-  for (std::size_t i = 0; i < labels.size(); ++i)
-    if (labels[i] >= 0)
-      groups[static_cast<std::size_t>(labels[i])].push_back(static_cast<std::uint32_t>(i));
+  for_each_labelled(labels, [&](std::size_t i) {
+    groups[static_cast<std::size_t>(labels[i])].push_back(static_cast<std::uint32_t>(i));
+  });
   ClusterSet out;
   for (std::size_t l = 0; l < groups.size(); ++l) {
     std::vector<std::uint32_t>& pixels = groups[l];
@@ -1117,14 +1142,23 @@ ClusterSet make_clusters(const std::vector<int>& labels, const TableGeometry& t,
 
 PixelCluster cluster_of(const std::vector<std::uint32_t>& pixels, const TableGeometry& t) {
   PixelCluster c;
-  c.box_px = empty_box();
-  c.top_m = -kInf;
-  c.pixels.reserve(pixels.size());
+  // add_pixel for every pixel, its box, top and area kept in locals (the same operations in the
+  // same order; speed: a call per pixel that loaded and stored them in c, callgrind, session 17).
+  Eigen::Vector4d box = empty_box();
+  double top_m = -kInf, area_m2 = c.area_m2;
+  const int W = t.cloud_cam.width_px;
   Eigen::Matrix2Xd foot(2, static_cast<Eigen::Index>(pixels.size()));
   for (std::size_t k = 0; k < pixels.size(); ++k) {
-    add_pixel(c, pixels[k], t);
-    foot.col(static_cast<Eigen::Index>(k)) = t.on_table(pixels[k]);
+    const std::uint32_t px = pixels[k];
+    grow_box(box, pixel_uv(px, W));
+    top_m = std::max(top_m, t.height_m(px));
+    area_m2 += t.area_m2(px);
+    foot.col(static_cast<Eigen::Index>(k)) = t.on_table(px);
   }
+  c.box_px = box;
+  c.top_m = top_m;
+  c.area_m2 = area_m2;
+  c.pixels = pixels;
   set_footprint(c, approximate_hull(foot));
   return c;
 }
@@ -2305,13 +2339,20 @@ void add_unlabelled_pieces(ClusterSet& set, const std::vector<int>& labels,
                            const std::vector<std::uint8_t>& candidate,
                            const std::vector<std::uint8_t>& seedable, const PointCloud& cloud_cam,
                            const GroundingOptions& o) {
-  std::vector<std::uint8_t> unlabelled(labels.size(), 0);
+  // The mask without branches (a loop the compiler vectorises), then its pixels 8 zero bytes at a
+  // time (speed: a branch per pixel, callgrind, session 17).
+  const std::size_t n_px = labels.size();
+  std::vector<std::uint8_t> unlabelled(n_px);
+  {
+    const int* l = labels.data();
+    const std::uint8_t *ca = candidate.data(), *sa = seedable.data();
+    std::uint8_t* u = unlabelled.data();
+    for (std::size_t i = 0; i < n_px; ++i)
+      u[i] = static_cast<std::uint8_t>((l[i] < 0) & (ca[i] != 0) & (sa[i] != 0));
+  }
   std::vector<std::uint32_t> list;  // the unlabelled pixels, ascending (speed: grouped from it)
-  for (std::size_t i = 0; i < labels.size(); ++i)
-    if (labels[i] < 0 && candidate[i] && seedable[i]) {
-      unlabelled[i] = 1;
-      list.push_back(static_cast<std::uint32_t>(i));
-    }
+  for_each_set(unlabelled.data(), static_cast<int>(n_px),
+               [&](int i) { list.push_back(static_cast<std::uint32_t>(i)); });
   if (list.empty()) return;
   // segment_candidates labels only the mask's pixels: each piece's pixels, ascending.
   const std::vector<int> pieces = segment_candidates(cloud_cam, unlabelled, o);

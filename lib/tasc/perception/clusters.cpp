@@ -2258,6 +2258,18 @@ void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& t, const Gro
   std::vector<std::uint8_t> borders(clusters.size(), 0);
   // Per cluster, the fragment's pixel pairs within R with it and those of them behind it.
   std::vector<int> pairs(clusters.size(), 0), behind(clusters.size(), 0);
+  // The offsets within R of a pixel in the window's order (rows, then columns), with their image
+  // index step; a pixel at least R from the image's edges needs no bounds test (speed: the disc
+  // and bounds tests per offset were most of the stage's own cost, callgrind, session 17).
+  struct DiscOffset {
+    int du, dv;
+    std::ptrdiff_t step;
+  };
+  std::vector<DiscOffset> disc;
+  for (int dv = -R; dv <= R; ++dv)
+    for (int du = -R; du <= R; ++du)
+      if (du * du + dv * dv <= R * R)
+        disc.push_back({du, dv, static_cast<std::ptrdiff_t>(dv) * W + du});
   for (std::size_t k = 0; k < set.fragments.size(); ++k) {
     std::vector<std::uint32_t>& f = set.fragments[k];
     if (f.empty()) continue;
@@ -2280,22 +2292,21 @@ void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& t, const Gro
       const int u = static_cast<int>(px % static_cast<std::uint32_t>(W)),
                 v = static_cast<int>(px / static_cast<std::uint32_t>(W));
       const double z = t.cloud_cam.points(2, px);
-      for (int dv = -R; dv <= R; ++dv)
-        for (int du = -R; du <= R; ++du) {
-          if (du * du + dv * dv > R * R || u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H)
-            continue;
-          const std::size_t q = static_cast<std::size_t>((v + dv) * W + u + du);
-          const int c = (*owner)[q];
-          if (c < 0) continue;
-          if (small) {
-            const double zq = t.cloud_cam.points(2, static_cast<Eigen::Index>(q));
-            ++pairs[static_cast<std::size_t>(c)];
-            if (z > zq && depth_step(z, zq, o)) ++behind[static_cast<std::size_t>(c)];
-            continue;
-          }
-          borders[static_cast<std::size_t>(c)] = 1;
-          any = true;
+      const bool inside = u >= R && u + R < W && v >= R && v + R < H;
+      for (const DiscOffset& d : disc) {
+        if (!inside && (u + d.du < 0 || u + d.du >= W || v + d.dv < 0 || v + d.dv >= H)) continue;
+        const std::size_t q = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(px) + d.step);
+        const int c = (*owner)[q];
+        if (c < 0) continue;
+        if (small) {
+          const double zq = t.cloud_cam.points(2, static_cast<Eigen::Index>(q));
+          ++pairs[static_cast<std::size_t>(c)];
+          if (z > zq && depth_step(z, zq, o)) ++behind[static_cast<std::size_t>(c)];
+          continue;
         }
+        borders[static_cast<std::size_t>(c)] = 1;
+        any = true;
+      }
     }
     if (small)
       for (std::size_t c = 0; c < clusters.size(); ++c)

@@ -2186,6 +2186,31 @@ void join_pieces_on_rejoined_tops(std::vector<PixelCluster>& clusters,
 }
 
 namespace {
+// The offsets within radius r of a pixel (du^2 + dv^2 <= r^2) in a window's order (rows, then
+// columns), with their image index step in a W-wide image: a window walked by this list needs the
+// bounds tests only for a pixel nearer than r to the image's edges (speed: the disc and bounds
+// tests per offset of the (2r+1)^2 window were most of the window scans, callgrind, session 17).
+struct DiscOffset {
+  int du, dv;
+  std::ptrdiff_t step;
+};
+std::vector<DiscOffset> disc_offsets(int r, int W) {
+  std::vector<DiscOffset> disc;
+  for (int dv = -r; dv <= r; ++dv)
+    for (int du = -r; du <= r; ++du)
+      if (du * du + dv * dv <= r * r)
+        disc.push_back({du, dv, static_cast<std::ptrdiff_t>(dv) * W + du});
+  return disc;
+}
+// Whether the window of radius r around pixel (u, v) lies inside a W x H image.
+bool window_inside(int u, int v, int r, int W, int H) {
+  return u >= r && u + r < W && v >= r && v + r < H;
+}
+// Whether (u, v) + d lies inside a W x H image.
+bool offset_inside(int u, int v, const DiscOffset& d, int W, int H) {
+  return u + d.du >= 0 && u + d.du < W && v + d.dv >= 0 && v + d.dv < H;
+}
+
 // top_quantile_m of cluster k's pixels that are not at an occlusion edge: those with no pixel of
 // another cluster within fragment_link_radius_px nearer the camera by more than
 // fragment_depth_step_m. A pixel there mixes the two depths (mixed15-top-08's box_1: 23 px of
@@ -2218,6 +2243,7 @@ double top_clear_of_nearer_m(const std::vector<PixelCluster>& clusters, std::siz
   cv::erode(own, interior, disc);
   std::vector<double> hs;
   hs.reserve(c.pixels.size());
+  const std::vector<DiscOffset> window = disc_offsets(R, W);
   for (std::uint32_t px : c.pixels) {
     const int u = static_cast<int>(px % static_cast<std::uint32_t>(W)),
               v = static_cast<int>(px / static_cast<std::uint32_t>(W));
@@ -2226,16 +2252,16 @@ double top_clear_of_nearer_m(const std::vector<PixelCluster>& clusters, std::siz
       continue;
     }
     const double z_near = t.cloud_cam.points(2, px) - o.fragment_depth_step_m;
+    const bool inside = window_inside(u, v, R, W, H);
     bool edge = false;
-    for (int dv = -R; dv <= R && !edge; ++dv)
-      for (int du = -R; du <= R && !edge; ++du) {
-        if (du * du + dv * dv > R * R || u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H)
-          continue;
-        const std::size_t q = static_cast<std::size_t>((v + dv) * W + u + du);
-        const int oq = owner[q];
-        edge = oq >= 0 && static_cast<std::size_t>(oq) != k &&
-               t.cloud_cam.points(2, static_cast<Eigen::Index>(q)) < z_near;
-      }
+    for (const DiscOffset& d : window) {
+      if (!inside && !offset_inside(u, v, d, W, H)) continue;
+      const std::size_t q = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(px) + d.step);
+      const int oq = owner[q];
+      edge = oq >= 0 && static_cast<std::size_t>(oq) != k &&
+             t.cloud_cam.points(2, static_cast<Eigen::Index>(q)) < z_near;
+      if (edge) break;
+    }
     if (!edge) hs.push_back(t.height_m(px));
   }
   return hs.empty() ? top_quantile_m(c, t) : top_quantile_of(hs);
@@ -2258,18 +2284,7 @@ void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& t, const Gro
   std::vector<std::uint8_t> borders(clusters.size(), 0);
   // Per cluster, the fragment's pixel pairs within R with it and those of them behind it.
   std::vector<int> pairs(clusters.size(), 0), behind(clusters.size(), 0);
-  // The offsets within R of a pixel in the window's order (rows, then columns), with their image
-  // index step; a pixel at least R from the image's edges needs no bounds test (speed: the disc
-  // and bounds tests per offset were most of the stage's own cost, callgrind, session 17).
-  struct DiscOffset {
-    int du, dv;
-    std::ptrdiff_t step;
-  };
-  std::vector<DiscOffset> disc;
-  for (int dv = -R; dv <= R; ++dv)
-    for (int du = -R; du <= R; ++du)
-      if (du * du + dv * dv <= R * R)
-        disc.push_back({du, dv, static_cast<std::ptrdiff_t>(dv) * W + du});
+  const std::vector<DiscOffset> disc = disc_offsets(R, W);
   for (std::size_t k = 0; k < set.fragments.size(); ++k) {
     std::vector<std::uint32_t>& f = set.fragments[k];
     if (f.empty()) continue;
@@ -2292,9 +2307,9 @@ void rejoin_crossed_fragments(ClusterSet& set, const TableGeometry& t, const Gro
       const int u = static_cast<int>(px % static_cast<std::uint32_t>(W)),
                 v = static_cast<int>(px / static_cast<std::uint32_t>(W));
       const double z = t.cloud_cam.points(2, px);
-      const bool inside = u >= R && u + R < W && v >= R && v + R < H;
+      const bool inside = window_inside(u, v, R, W, H);
       for (const DiscOffset& d : disc) {
-        if (!inside && (u + d.du < 0 || u + d.du >= W || v + d.dv < 0 || v + d.dv >= H)) continue;
+        if (!inside && !offset_inside(u, v, d, W, H)) continue;
         const std::size_t q = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(px) + d.step);
         const int c = (*owner)[q];
         if (c < 0) continue;

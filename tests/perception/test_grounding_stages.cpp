@@ -4226,3 +4226,22 @@ TEST(GroundingStages, MakeClustersIsEveryLabelledPixelInOrder) {
     EXPECT_TRUE(set.fragments.empty()) << trial;
   }
 }
+
+TEST(GroundingStages, FloorToIntIsTheLibraryFloor) {
+  // floor_to_int against static_cast<int>(std::floor(x)) on every integer and half in
+  // [-3000, 3000] and their neighbours one ulp either side, signed zeros, values near +-2^31 and
+  // random values of every magnitude up to 2^31.
+  std::vector<double> xs = {0.0,           -0.0,          2147483647.0,   2147483646.75,
+                            -2147483647.0, -2147483647.5, -2147483647.75, 1e-300,
+                            -1e-300};
+  for (int k = -6000; k <= 6000; ++k) {
+    const double x = 0.5 * k;
+    xs.insert(xs.end(), {x, std::nextafter(x, -1e9), std::nextafter(x, 1e9)});
+  }
+  tasc::Rng rng(20261218);
+  for (int k = 0; k < 100000; ++k) {
+    const double x = std::ldexp(rng.uniform(-1.0, 1.0), static_cast<int>(rng.uniform_int(-40, 31)));
+    xs.push_back(x);
+  }
+  for (const double x : xs) EXPECT_EQ(pd::floor_to_int(x), static_cast<int>(std::floor(x))) << x;
+}

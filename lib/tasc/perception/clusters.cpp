@@ -1959,8 +1959,8 @@ double seen_through_rim(const PixelCluster& inside, const PixelCluster& wall, do
   constexpr int kMaxCells = 1 << 20;  // an object's outline, not a table's
   if (!(gw > 0 && gh > 0) || static_cast<double>(gw) * gh > kMaxCells) return 0.0;
   auto cell_of = [&](const Eigen::Vector2d& xy) {
-    const int i = static_cast<int>(std::floor((xy.x() - box(0)) / cell_m)) + kPadCells;
-    const int j = static_cast<int>(std::floor((xy.y() - box(1)) / cell_m)) + kPadCells;
+    const int i = floor_to_int((xy.x() - box(0)) / cell_m) + kPadCells;
+    const int j = floor_to_int((xy.y() - box(1)) / cell_m) + kPadCells;
     return i < 0 || j < 0 || i >= gw || j >= gh ? -1 : j * gw + i;
   };
   std::vector<std::uint8_t> rim_cells(static_cast<std::size_t>(gw) * gh, 0);

@@ -115,6 +115,16 @@ inline long round_half_away(double x) {
   return f >= 0.5 ? r + 1 : f <= -0.5 ? r - 1 : r;
 }
 
+// static_cast<int>(std::floor(x)), inline (glibc's floor is a library call per rim pixel in
+// seen_through_rim's grid; callgrind, session 17): for |x| < 2^31 the truncation is exact and
+// floor is one less where x lies below it; beyond that (and NaN) it is the expression itself.
+inline int floor_to_int(double x) {
+  constexpr double kIntRange = 2147483648.0;  // 2^31
+  if (!(std::abs(x) < kIntRange)) return static_cast<int>(std::floor(x));
+  const int t = static_cast<int>(x);
+  return x < static_cast<double>(t) ? t - 1 : t;
+}
+
 // Calls f(x) for each x in [0, n) with row[x] != 0, in ascending order, skipping 8 zero bytes at
 // a time (a plane's region or mask is a fraction of the frame: a per-byte test of every pixel was
 // most of a refit round's moments; callgrind, session 14; candidate_pixels' pixels to classify).

@@ -215,7 +215,7 @@ class GridRadiusSearch : public pcl::search::Search<pcl::PointXYZ> {
     return result;
   }
   int coord(float v, int axis) const {
-    const int c = static_cast<int>(std::floor((static_cast<double>(v) - origin_(axis)) / cell_m_));
+    const int c = floor_to_int((static_cast<double>(v) - origin_(axis)) / cell_m_);
     return std::min(std::max(c, 0), n_[axis] - 1);
   }
   int cell_index(int ix, int iy, int iz) const { return (ix * n_[1] + iy) * n_[2] + iz; }

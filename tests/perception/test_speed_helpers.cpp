@@ -1034,4 +1034,52 @@ TEST(SpeedHelpers, NearestZeroPixelsAreDistanceTransformsLabels) {
   }
 }
 
+// The watershed image's depth codes (depth_codes: 8 readings per AVX2 step where the CPU has it)
+// against cv::saturate_cast per reading, both paths, bit for bit: random readings three doubles
+// apart (the other two NaN) with NaN and infinite ones, codes below 0 and above 255, quotients
+// beyond int's range (cvRound's 0x80000000: code 0), halves (round to even), 0 to 40 readings.
+TEST(SpeedHelpers, DepthCodesAreSaturateCastPerReading) {
+  tasc::Rng rng(71);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  std::size_t halves = 0, clamped = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const auto n = static_cast<std::size_t>(rng.uniform_int(0, 40));
+    const double z_min = rng.uniform(0.2, 1.5);
+    const double step = trial % 4 == 0 ? 0.002 : rng.uniform(0.0005, 0.01);
+    std::vector<double> z(3 * n + 1, nan);
+    for (std::size_t k = 0; k < n; ++k) {
+      const double r = rng.uniform();
+      double v = z_min + rng.uniform(-0.1, 0.6);
+      if (r < 0.05)
+        v = nan;
+      else if (r < 0.08)
+        v = r < 0.065 ? inf : -inf;
+      else if (r < 0.11)
+        v = z_min + rng.uniform(1e7, 1e9) * step * (r < 0.095 ? 1.0 : -1.0);
+      else if (r < 0.3)
+        v = z_min + (static_cast<double>(rng.uniform_int(-4, 300)) + 0.5) * step;
+      z[3 * k + 1] = v;
+    }
+    std::vector<std::uint8_t> want(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const double v = z[3 * k + 1], q = (v - z_min) / step;
+      want[k] = std::isfinite(v) ? cv::saturate_cast<std::uint8_t>(q) : 255;
+      halves += std::isfinite(q) && q - std::floor(q) == 0.5 ? 1 : 0;
+      clamped += std::isfinite(q) && (q < -0.5 || q > 255.5) ? 1 : 0;
+    }
+    for (const bool avx2 : {true, false}) {
+      tasc::cpu::avx2_allowed() = avx2;
+      std::vector<std::uint8_t> got(n + 1, 7);
+      pd::depth_codes(z.data() + 1, n, z_min, step, got.data());
+      tasc::cpu::avx2_allowed() = true;
+      EXPECT_EQ(got[n], 7) << "trial " << trial << ": a code past the end";
+      got.resize(n);
+      ASSERT_EQ(got, want) << "trial " << trial << ", " << n << " readings, avx2 allowed " << avx2;
+    }
+  }
+  EXPECT_GT(halves, 500u);  // not vacuous: ties to round and codes to clamp
+  EXPECT_GT(clamped, 500u);
+}
+
 }  // namespace

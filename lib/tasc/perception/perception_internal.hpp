@@ -518,6 +518,10 @@ std::vector<int> sparse_depth_pieces(const PointCloud& cloud_cam, const Candidat
 void region_parts(const PointCloud& cloud_cam, const CandidateCrop& crop,
                   const GroundingOptions& options, const std::vector<int>& label, int n_regions,
                   std::vector<int>& part, std::vector<int>& size, std::vector<int>& region);
+// The watershed image's depth channel (segment_regions): for each of n readings z[3 k] (a point
+// cloud's z, three doubles apart), cv::saturate_cast<uint8>((z - z_min) / step_m), 255 where z is
+// not finite. Exposed for its test against that rule on both paths (AVX2 8 readings per step).
+void depth_codes(const double* z, std::size_t n, double z_min, double step_m, std::uint8_t* code);
 // Each pixel's nearest zero pixel of the w x h byte mask `src` (row-major; zero or not), as
 // cv::distanceTransform(src, dist, labels, DIST_L2, DIST_MASK_5, DIST_LABEL_PIXEL) picks it: its
 // index y w + x (-1 where there is no zero pixel). OpenCV's two chamfer passes, compare for

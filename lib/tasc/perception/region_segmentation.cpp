@@ -118,6 +118,49 @@ cv::Mat canny_edges(const RgbImage& rgb, const CandidateCrop& crop, const Ground
 }
 
 namespace {
+#if TASC_AVX2_DISPATCH
+// depth_codes' rule for the four readings p[0], p[3], p[6], p[9], each lane the scalar rule's
+// operations: the finite test as |z| <= DBL_MAX (false for NaN), the same subtraction and
+// division, the rounding of cv::saturate_cast (cvRound's cvtsd2si, to nearest by MXCSR; out of
+// range 0x80000000 as there), 255.0 in the lanes not finite. (Its constants are hoisted out of
+// depth_codes_avx2's loop, where it is inlined.)
+TASC_AVX2 inline __m128i depth_codes4(const double* p, double z_min, double step_m) {
+  const __m256d magnitude = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffff));
+  const __m256d largest = _mm256_set1_pd(std::numeric_limits<double>::max());
+  const __m256d v = _mm256_set_pd(p[9], p[6], p[3], p[0]);
+  const __m256d finite = _mm256_cmp_pd(_mm256_and_pd(v, magnitude), largest, _CMP_LE_OQ);
+  const __m256d q = _mm256_div_pd(_mm256_sub_pd(v, _mm256_set1_pd(z_min)), _mm256_set1_pd(step_m));
+  return _mm256_cvtpd_epi32(_mm256_blendv_pd(_mm256_set1_pd(255.0), q, finite));
+}
+
+// depth_codes 8 readings per AVX2 step (depth_codes4 twice), clamped to 0 .. 255 by two
+// saturating packs (int32 -> int16 -> uint8: saturate_cast<uchar>(int)'s clamp). Returns the
+// number coded (a multiple of 8).
+TASC_AVX2 std::size_t depth_codes_avx2(const double* z, std::size_t n, double z_min, double step_m,
+                                       std::uint8_t* code) {
+  std::size_t k = 0;
+  for (; k + 8 <= n; k += 8, z += 24) {
+    const __m128i c16 =
+        _mm_packs_epi32(depth_codes4(z, z_min, step_m), depth_codes4(z + 12, z_min, step_m));
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(code + k), _mm_packus_epi16(c16, c16));
+  }
+  return k;
+}
+#endif
+}  // namespace
+
+void depth_codes(const double* z, std::size_t n, double z_min, double step_m, std::uint8_t* code) {
+  std::size_t k = 0;
+#if TASC_AVX2_DISPATCH
+  if (cpu::use_avx2()) k = depth_codes_avx2(z, n, z_min, step_m, code);
+#endif
+  for (; k < n; ++k) {
+    const double v = z[3 * k];
+    code[k] = std::isfinite(v) ? cv::saturate_cast<std::uint8_t>((v - z_min) / step_m) : 255;
+  }
+}
+
+namespace {
 
 // The watershed image (L, (a + b) / 2 of CIE Lab and the depth code) and Canny colour edges.
 void watershed_image(const Crop& c, const RgbImage* rgb, const std::vector<std::uint8_t>& lab_px,
@@ -136,23 +179,24 @@ void watershed_image(const Crop& c, const RgbImage* rgb, const std::vector<std::
     edges = cv::Mat(c.ch, c.cw, CV_8U, cv::Scalar(0));
   }
   const double* points = c.cloud.points.data();  // point i's z at 3 i + 2
+  const auto cw = static_cast<std::size_t>(c.cw);
+  // A row's depth codes first, then the row's pixels (speed: depth_codes takes 8 readings per
+  // AVX2 step; the same bytes).
+  std::vector<std::uint8_t> code(cw);
   for (int y = 0; y < c.ch; ++y) {
     // Row pointers (speed; the same pixels in the same order).
     const std::size_t row = c.full(0, y);
-    cv::Vec3b* image_row = image.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < c.cw; ++x) {
-      cv::Vec3b& px = image_row[x];
-      const std::size_t i = row + static_cast<std::size_t>(x);
-      if (have_rgb) {
-        const std::uint8_t* l = &lab_px[3 * i];
+    depth_codes(points + 3 * row + 2, cw, z_min, kDepthCodeStepM, code.data());
+    std::uint8_t* px = image.ptr<std::uint8_t>(y);
+    if (have_rgb) {
+      const std::uint8_t* l = &lab_px[3 * row];
+      for (std::size_t x = 0; x < cw; ++x, l += 3, px += 3) {
         px[0] = l[0];
         px[1] = static_cast<std::uint8_t>((l[1] + l[2]) / 2);
-      } else {
-        px[0] = px[1] = 0;
+        px[2] = code[x];
       }
-      const double z = points[3 * i + 2];
-      px[2] =
-          std::isfinite(z) ? cv::saturate_cast<std::uint8_t>((z - z_min) / kDepthCodeStepM) : 255;
+    } else {
+      for (std::size_t x = 0; x < cw; ++x, px += 3) px[0] = px[1] = 0, px[2] = code[x];
     }
   }
 }

@@ -205,12 +205,19 @@ void watershed_image(const Crop& c, const RgbImage* rgb, const std::vector<std::
 // edge map, then widens it by that gap: seeds keep this far from any edge.
 void add_depth_steps(const Crop& c, cv::Mat& edges) {
   const int g = std::max(1, c.o.seed_edge_gap_px);
+  // The readings by image index (point i's z at 3 i + 2) and each neighbour's index offset
+  // (speed: no index from (x, y) per neighbour; the same pairs in the same order).
+  const double* points = c.cloud.points.data();
+  const std::array<std::size_t, 2> offset = {static_cast<std::size_t>(g),
+                                             static_cast<std::size_t>(g) * c.W};
   for (const cv::Point& q : c.cand_px) {
     const int x = q.x, y = q.y;
-    const double z = c.z_at(x, y);
-    for (const auto& [dx, dy] : {std::pair{g, 0}, std::pair{0, g}}) {
+    const std::size_t i = c.full(x, y);
+    const double z = points[3 * i + 2];
+    for (std::size_t s = 0; s < offset.size(); ++s) {
+      const int dx = s == 0 ? g : 0, dy = s == 0 ? 0 : g;
       if (x + dx >= c.cw || y + dy >= c.ch) continue;
-      const double zq = c.z_at(x + dx, y + dy);
+      const double zq = points[3 * (i + offset[s]) + 2];
       if (!std::isfinite(zq) || c.jump(z, zq)) {
         edges.at<std::uint8_t>(y, x) = 255;
         edges.at<std::uint8_t>(y + dy, x + dx) = 255;

@@ -276,32 +276,33 @@ int seed_markers(const Crop& c, const std::vector<std::uint8_t>& cand,
   const std::vector<int> pieces = segment_candidates(c.cloud, seed_px, c.o);
   const std::vector<std::size_t> piece_size = piece_sizes(c, pieces);
   markers = cv::Mat(c.ch, c.cw, CV_32S);  // every pixel written below (speed: no fill before)
+  // The background first, row by row without a branch (0, flooded: an enclosed floor, or a
+  // candidate in no seed), then the seeds over the candidates' list (speed: the crop's pixels
+  // are mostly not candidates; the list is row-major, so the seeds keep their numbers).
+  for (int y = 0; y < c.ch; ++y) {
+    const std::size_t row = c.full(0, y);
+    const std::uint8_t* cand_row = cand.data() + row;
+    int* marker_row = markers.ptr<int>(y);
+    if (floors.empty()) {
+      for (int x = 0; x < c.cw; ++x) marker_row[x] = cand_row[x] ? 0 : kBackground;
+    } else {
+      const std::uint8_t* floor_row = floors.data() + row;
+      for (int x = 0; x < c.cw; ++x) marker_row[x] = cand_row[x] | floor_row[x] ? 0 : kBackground;
+    }
+  }
   std::vector<int> seed_of_piece(piece_size.size(), 0);  // 0: no seed yet
   int n_seeds = 0;
   seed_pixel.clear();
-  for (int y = 0; y < c.ch; ++y) {
-    // Row pointers (speed; the same pixels in the same order).
-    const std::size_t row = c.full(0, y);
-    const std::uint8_t* cand_row = cand.data() + row;
-    const std::uint8_t* floor_row = floors.empty() ? nullptr : floors.data() + row;
-    const int* piece_row = pieces.data() + row;
-    int* marker_row = markers.ptr<int>(y);
-    for (int x = 0; x < c.cw; ++x) {
-      int marker = 0;  // flooded: an enclosed floor, or a candidate in no seed
-      if (!cand_row[x]) {
-        if (floor_row == nullptr || !floor_row[x]) marker = kBackground;
-      } else if (const int l = piece_row[x];
-                 l >= 0 &&
-                 static_cast<int>(piece_size[static_cast<std::size_t>(l)]) >= c.o.min_seed_px) {
-        int& seed = seed_of_piece[static_cast<std::size_t>(l)];
-        if (seed == 0) {
-          seed = kFirstSeed + n_seeds++;
-          seed_pixel.push_back(y * c.cw + x);
-        }
-        marker = seed;
-      }
-      marker_row[x] = marker;
+  for (const cv::Point& q : c.cand_px) {
+    const int l = pieces[c.full(q.x, q.y)];
+    if (l < 0 || static_cast<int>(piece_size[static_cast<std::size_t>(l)]) < c.o.min_seed_px)
+      continue;
+    int& seed = seed_of_piece[static_cast<std::size_t>(l)];
+    if (seed == 0) {
+      seed = kFirstSeed + n_seeds++;
+      seed_pixel.push_back(q.y * c.cw + q.x);
     }
+    markers.at<int>(q.y, q.x) = seed;
   }
   return n_seeds;
 }

@@ -364,14 +364,19 @@ class RegionSurfaces {
         largest_(static_cast<std::size_t>(n_regions), -1) {
     const double* points = c.cloud.points.data();  // point i's z at 3 i + 2
     const auto z = [&](int x, int y) { return points[3 * c.full(x, y) + 2]; };
+    // depth_step's options copied and the crop's width in a local (speed: a store to the runs
+    // could alias them through the references, so they were reloaded per pixel; the same tests).
+    const GroundingOptions o = c.o;
+    const int cw = c.cw;
     std::vector<int> row_start(static_cast<std::size_t>(c.ch) + 1, 0);
     for (int y = 0; y < c.ch; ++y) {
       row_start[static_cast<std::size_t>(y)] = static_cast<int>(runs_.size());
-      const int* l = label.data() + static_cast<std::ptrdiff_t>(y) * c.cw;
-      int* run = run_of_.get() + static_cast<std::ptrdiff_t>(y) * c.cw;
-      for (int x = 0; x < c.cw; ++x) {
+      const int* l = label.data() + static_cast<std::ptrdiff_t>(y) * cw;
+      int* run = run_of_.get() + static_cast<std::ptrdiff_t>(y) * cw;
+      const double* zr = points + 3 * c.full(0, y) + 2;  // pixel x's z at zr[3 x]
+      for (int x = 0; x < cw; ++x) {
         if (l[x] < 0) continue;
-        if (x > 0 && l[x - 1] == l[x] && !c.jump(z(x - 1, y), z(x, y)))
+        if (x > 0 && l[x - 1] == l[x] && !depth_step(zr[3 * (x - 1)], zr[3 * x], o))
           ++runs_.back().x1;
         else
           runs_.push_back({x, x + 1, y, l[x]});
@@ -385,7 +390,7 @@ class RegionSurfaces {
     const auto linked = [&](const Run& a, const Run& b, int y) {
       for (int xb = std::max(b.x0, a.x0 - 1); xb <= std::min(b.x1 - 1, a.x1); ++xb)
         for (int xa = std::max(a.x0, xb - 1); xa <= std::min(a.x1 - 1, xb + 1); ++xa)
-          if (!c.jump(z(xb, y), z(xa, y - 1))) return true;
+          if (!depth_step(z(xb, y), z(xa, y - 1), o)) return true;
       return false;
     };
     for (int y = 1; y < c.ch; ++y) {

@@ -1947,8 +1947,7 @@ std::size_t reassign_bleed_pixels_with(const RgbImage& rgb, const CandidateCrop&
     if (label[static_cast<std::size_t>(j)] >= 0) {
       region_px[static_cast<std::size_t>(label[static_cast<std::size_t>(j)])].push_back(
           static_cast<std::uint32_t>(j));
-      chroma[static_cast<std::size_t>(j)] =
-          pixel_chroma(rgb, static_cast<std::size_t>(crop.full(j)));
+      chroma[static_cast<std::size_t>(j)] = pixel_chroma(rgb, crop.full(x, y));  // (no division)
       to[static_cast<std::size_t>(j)] = -1;
     }
   });
@@ -2018,9 +2017,16 @@ std::size_t reassign_bleed_pixels_with(const RgbImage& rgb, const CandidateCrop&
   // Each band (the pixels of r that would move to n) moves when, without it, r and n (with it)
   // are distinct_surfaces: the band was n's colour across a true colour boundary.
   std::map<std::pair<int, int>, std::vector<std::uint32_t>> band;
-  for (int j : queue)
-    band[{label[static_cast<std::size_t>(j)], to[static_cast<std::size_t>(j)]}].push_back(
-        static_cast<std::uint32_t>(j));
+  // (A pixel's band looked up only when it is not the previous pixel's: a seed's growth queues
+  // runs of one band; speed, the same pixels in the same order.)
+  std::vector<std::uint32_t>* last = nullptr;
+  std::pair<int, int> last_rn{-1, -1};
+  for (int j : queue) {
+    const std::pair<int, int> rn{label[static_cast<std::size_t>(j)],
+                                 to[static_cast<std::size_t>(j)]};
+    if (last == nullptr || rn != last_rn) last = &band[rn], last_rn = rn;
+    last->push_back(static_cast<std::uint32_t>(j));
+  }
   std::size_t moved = 0;
   std::vector<std::uint8_t> same(medians != nullptr ? static_cast<std::size_t>(n_regions) : 0, 1);
   // r without the band and n with it, visited in place (the band's pixels of r are those whose

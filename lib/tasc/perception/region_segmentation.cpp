@@ -848,53 +848,64 @@ int split_at_creases(const Crop& c, const std::vector<std::uint8_t>& crease, int
                      std::vector<int>& label) {
   // Each pixel's region while no part holds it yet, -1 when one does, on a crease or unlabelled
   // (speed: one test per neighbour, not three; the same pixels in the same order).
-  std::vector<int> open = label, stack;
+  std::vector<int> open = label;
   for (const cv::Point& q : c.cand_px) {  // labelled pixels are candidates (see segment_regions)
     const auto j = static_cast<std::size_t>(q.y * c.cw + q.x);
     if (crease[j]) open[j] = -1;
   }
-  // Parts of all regions at once (a part never leaves its region): pixels and region per part.
-  std::vector<std::vector<int>> parts;
+  // Parts of all regions at once (a part never leaves its region): part p's pixels are
+  // member[start[p] .. start[p + 1]) in flood order, and its region. (Speed: one array for all
+  // parts and one for the stack, no vector per part, each pixel in them at most once; the flood's
+  // arrays and counters in locals, not reloaded after each store; the same pixels in the same
+  // order.)
+  const int cw = c.cw, ch = c.ch;
+  const std::unique_ptr<int[]> member(new int[label.size()]), stack(new int[label.size()]);
+  int* const open_px = open.data();
+  std::vector<std::size_t> start(1, 0);
   std::vector<int> region_of_part;
+  std::size_t n_members = 0;
   for (const cv::Point& q0 : c.cand_px) {
-    const auto j0 = static_cast<std::size_t>(q0.y * c.cw + q0.x);
-    const int r = open[j0];
+    const auto j0 = static_cast<std::size_t>(q0.y * cw + q0.x);
+    const int r = open_px[j0];
     if (r < 0) continue;
-    parts.emplace_back();
     region_of_part.push_back(r);
-    stack.assign(1, static_cast<int>(j0));
-    open[j0] = -1;
-    while (!stack.empty()) {
-      const int j = stack.back();
-      stack.pop_back();
-      parts.back().push_back(j);
+    std::size_t top = 0;
+    stack[top++] = static_cast<int>(j0);
+    open_px[j0] = -1;
+    while (top > 0) {
+      const int j = stack[--top];
+      member[n_members++] = j;
       // (Pixel j itself is in the part already: its 8-neighbours only.)
-      for_each_neighbour8(j % c.cw, j / c.cw, c.cw, c.ch, [&](std::size_t q) {
-        if (open[q] != r) return;
-        open[q] = -1;
-        stack.push_back(static_cast<int>(q));
+      for_each_neighbour8(j % cw, j / cw, cw, ch, [&](std::size_t q) {
+        if (open_px[q] != r) return;
+        open_px[q] = -1;
+        stack[top++] = static_cast<int>(q);
       });
     }
+    start.push_back(n_members);
   }
+  const std::size_t n_parts = region_of_part.size();
+  const auto part_size = [&](std::size_t p) { return start[p + 1] - start[p]; };
   // The largest part of each region keeps it.
   std::vector<int> largest(static_cast<std::size_t>(n_regions), -1);
-  for (std::size_t p = 0; p < parts.size(); ++p) {
+  for (std::size_t p = 0; p < n_parts; ++p) {
     int& l = largest[static_cast<std::size_t>(region_of_part[p])];
-    if (l < 0 || parts[p].size() > parts[static_cast<std::size_t>(l)].size())
-      l = static_cast<int>(p);
+    if (l < 0 || part_size(p) > part_size(static_cast<std::size_t>(l))) l = static_cast<int>(p);
   }
   int next = n_regions;
   for (int r = 0; r < n_regions; ++r)
-    for (std::size_t p = 0; p < parts.size(); ++p) {
+    for (std::size_t p = 0; p < n_parts; ++p) {
       if (region_of_part[p] != r || static_cast<int>(p) == largest[static_cast<std::size_t>(r)])
         continue;
       double area_m2 = 0.0;
-      for (int j : parts[p]) {
-        const double z = c.z_at(j % c.cw, j / c.cw);
+      for (std::size_t t = start[p]; t < start[p + 1]; ++t) {
+        const int j = member[t];
+        const double z = c.z_at(j % cw, j / cw);
         area_m2 += z * z / c.fx_fy_px2;
       }
       if (area_m2 < c.o.min_visible_area_m2) continue;
-      for (int j : parts[p]) label[static_cast<std::size_t>(j)] = next;
+      for (std::size_t t = start[p]; t < start[p + 1]; ++t)
+        label[static_cast<std::size_t>(member[t])] = next;
       ++next;
     }
   return next;

@@ -1082,4 +1082,32 @@ TEST(SpeedHelpers, DepthCodesAreSaturateCastPerReading) {
   EXPECT_GT(clamped, 500u);
 }
 
+// The watershed image's pixels (watershed_pixels: 16 per AVX2 step where the CPU has it) against
+// the rule per pixel, both paths, byte for byte: random Lab bytes (all odd and even sums of a and
+// b among them) and depth codes, 0 to 70 pixels, nothing written past the last pixel.
+TEST(SpeedHelpers, WatershedPixelsAreTheRulePerPixel) {
+  tasc::Rng rng(73);
+  for (int trial = 0; trial < 300; ++trial) {
+    const auto n = static_cast<std::size_t>(rng.uniform_int(0, 70));
+    std::vector<std::uint8_t> lab(3 * n), code(n);
+    for (std::uint8_t& v : lab) v = static_cast<std::uint8_t>(rng.uniform_int(0, 255));
+    for (std::uint8_t& v : code) v = static_cast<std::uint8_t>(rng.uniform_int(0, 255));
+    std::vector<std::uint8_t> want(3 * n);
+    for (std::size_t k = 0; k < n; ++k) {
+      want[3 * k] = lab[3 * k];
+      want[3 * k + 1] = static_cast<std::uint8_t>((lab[3 * k + 1] + lab[3 * k + 2]) >> 1);
+      want[3 * k + 2] = code[k];
+    }
+    for (const bool avx2 : {true, false}) {
+      tasc::cpu::avx2_allowed() = avx2;
+      std::vector<std::uint8_t> got(3 * n + 1, 7);
+      pd::watershed_pixels(lab.data(), code.data(), n, got.data());
+      tasc::cpu::avx2_allowed() = true;
+      EXPECT_EQ(got[3 * n], 7) << "trial " << trial << ": a byte past the end";
+      got.resize(3 * n);
+      ASSERT_EQ(got, want) << "trial " << trial << ", " << n << " pixels, avx2 allowed " << avx2;
+    }
+  }
+}
+
 }  // namespace

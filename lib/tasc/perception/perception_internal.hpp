@@ -522,6 +522,11 @@ void region_parts(const PointCloud& cloud_cam, const CandidateCrop& crop,
 // cloud's z, three doubles apart), cv::saturate_cast<uint8>((z - z_min) / step_m), 255 where z is
 // not finite. Exposed for its test against that rule on both paths (AVX2 8 readings per step).
 void depth_codes(const double* z, std::size_t n, double z_min, double step_m, std::uint8_t* code);
+// The watershed image's pixels (segment_regions): for each of n pixels, L and (a + b) / 2 of its
+// CIE Lab bytes lab[3 k ..] and its depth code code[k], into out[3 k ..]. Exposed for its test
+// against that rule on both paths (AVX2 16 pixels per step).
+void watershed_pixels(const std::uint8_t* lab, const std::uint8_t* code, std::size_t n,
+                      std::uint8_t* out);
 // Each pixel's nearest zero pixel of the w x h byte mask `src` (row-major; zero or not), as
 // cv::distanceTransform(src, dist, labels, DIST_L2, DIST_MASK_5, DIST_LABEL_PIXEL) picks it: its
 // index y w + x (-1 where there is no zero pixel). OpenCV's two chamfer passes, compare for

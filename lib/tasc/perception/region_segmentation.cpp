@@ -180,8 +180,8 @@ void watershed_image(const Crop& c, const RgbImage* rgb, const std::vector<std::
   }
   const double* points = c.cloud.points.data();  // point i's z at 3 i + 2
   const auto cw = static_cast<std::size_t>(c.cw);
-  // A row's depth codes first, then the row's pixels (speed: depth_codes takes 8 readings per
-  // AVX2 step; the same bytes).
+  // A row's depth codes first, then the row's pixels (speed: depth_codes takes 8 readings,
+  // watershed_pixels 16 pixels per AVX2 step; the same bytes).
   std::vector<std::uint8_t> code(cw);
   for (int y = 0; y < c.ch; ++y) {
     // Row pointers (speed; the same pixels in the same order).
@@ -189,12 +189,7 @@ void watershed_image(const Crop& c, const RgbImage* rgb, const std::vector<std::
     depth_codes(points + 3 * row + 2, cw, z_min, kDepthCodeStepM, code.data());
     std::uint8_t* px = image.ptr<std::uint8_t>(y);
     if (have_rgb) {
-      const std::uint8_t* l = &lab_px[3 * row];
-      for (std::size_t x = 0; x < cw; ++x, l += 3, px += 3) {
-        px[0] = l[0];
-        px[1] = static_cast<std::uint8_t>((l[1] + l[2]) / 2);
-        px[2] = code[x];
-      }
+      watershed_pixels(&lab_px[3 * row], code.data(), cw, px);
     } else {
       for (std::size_t x = 0; x < cw; ++x, px += 3) px[0] = px[1] = 0, px[2] = code[x];
     }
@@ -1267,6 +1262,79 @@ double exposure_level(const RgbImage& rgb, const CandidateCrop& crop, int black)
   // The value at this index of the sorted brightest channels (as std::nth_element).
   const auto at = static_cast<std::size_t>(kCannyLevelShare * static_cast<double>(n - 1));
   return static_cast<double>(level_of_rank(count, at) - black);
+}
+
+namespace {
+#if TASC_AVX2_DISPATCH
+// Byte shuffles between 16 pixels of 3 bytes (48 bytes, three blocks of 16) and their channels:
+// kToChannel[3 t + e] takes channel e's bytes from block t (zero where another block holds
+// them), kFromChannel[3 t + e] puts channel e's bytes where block t holds them.
+using ByteShuffles = std::array<std::array<std::int8_t, 16>, 9>;
+constexpr std::int8_t kZeroByte = -1;  // pshufb: a zero byte
+constexpr ByteShuffles kToChannel = [] {
+  ByteShuffles s{};
+  for (int t = 0; t < 3; ++t)
+    for (int e = 0; e < 3; ++e)
+      for (int k = 0; k < 16; ++k) {
+        const int b = 3 * k + e;  // pixel k's channel e
+        s[3 * t + e][k] = static_cast<std::int8_t>(b / 16 == t ? b % 16 : kZeroByte);
+      }
+  return s;
+}();
+constexpr ByteShuffles kFromChannel = [] {
+  ByteShuffles s{};
+  for (int t = 0; t < 3; ++t)
+    for (int e = 0; e < 3; ++e)
+      for (int i = 0; i < 16; ++i) {
+        const int b = 16 * t + i;  // pixel b / 3's channel b % 3
+        s[3 * t + e][i] = static_cast<std::int8_t>(b % 3 == e ? b / 3 : kZeroByte);
+      }
+  return s;
+}();
+TASC_AVX2 inline __m128i byte_shuffle(__m128i v, const ByteShuffles& s, int k) {
+  return _mm_shuffle_epi8(v, _mm_loadu_si128(reinterpret_cast<const __m128i*>(s[k].data())));
+}
+
+// watershed_pixels 16 per step: the Lab channels gathered by byte shuffles, (a + b) / 2 as the
+// rounded-up byte mean less the odd sums' 1 (the same floor), the three channels put back by
+// shuffles. Returns the number done (a multiple of 16).
+TASC_AVX2 std::size_t watershed_pixels_avx2(const std::uint8_t* lab, const std::uint8_t* code,
+                                            std::size_t n, std::uint8_t* out) {
+  const __m128i one = _mm_set1_epi8(1);
+  std::size_t k = 0;
+  for (; k + 16 <= n; k += 16, lab += 48, out += 48) {
+    __m128i in[3], channel[3];
+    for (int t = 0; t < 3; ++t)
+      in[t] = _mm_loadu_si128(reinterpret_cast<const __m128i*>(lab + 16 * t));
+    for (int e = 0; e < 3; ++e)
+      channel[e] = _mm_or_si128(
+          _mm_or_si128(byte_shuffle(in[0], kToChannel, e), byte_shuffle(in[1], kToChannel, 3 + e)),
+          byte_shuffle(in[2], kToChannel, 6 + e));
+    const __m128i a = channel[1], b = channel[2];
+    channel[1] = _mm_sub_epi8(_mm_avg_epu8(a, b), _mm_and_si128(_mm_xor_si128(a, b), one));
+    channel[2] = _mm_loadu_si128(reinterpret_cast<const __m128i*>(code + k));
+    for (int t = 0; t < 3; ++t)
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 16 * t),
+                       _mm_or_si128(_mm_or_si128(byte_shuffle(channel[0], kFromChannel, 3 * t),
+                                                 byte_shuffle(channel[1], kFromChannel, 3 * t + 1)),
+                                    byte_shuffle(channel[2], kFromChannel, 3 * t + 2)));
+  }
+  return k;
+}
+#endif
+}  // namespace
+
+void watershed_pixels(const std::uint8_t* lab, const std::uint8_t* code, std::size_t n,
+                      std::uint8_t* out) {
+  std::size_t k = 0;
+#if TASC_AVX2_DISPATCH
+  if (cpu::use_avx2()) k = watershed_pixels_avx2(lab, code, n, out);
+#endif
+  for (lab += 3 * k, out += 3 * k; k < n; ++k, lab += 3, out += 3) {
+    out[0] = lab[0];
+    out[1] = static_cast<std::uint8_t>((lab[1] + lab[2]) / 2);
+    out[2] = code[k];
+  }
 }
 
 namespace {

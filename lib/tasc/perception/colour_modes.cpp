@@ -321,15 +321,24 @@ Piece largest_piece(const std::vector<std::uint32_t>& px, const std::vector<int>
   const int best = largest_component(mask, comp, set).second;
   // The component's pixels are the colour's pixels of px labelled best: px's order, ascending
   // (speed: the colour's pixels, not the box).
+  // (Written by index into arrays of the colour's size, cut to the piece's after, the area summed
+  // in a local: push_back's growth path kept the vectors and the sum in memory, reloaded and
+  // stored per pixel; speed, the same pixels and the same sum.)
   Piece out;
-  out.pixels.reserve(colour.size()), out.local.reserve(colour.size());
+  out.pixels.resize(colour.size()), out.local.resize(colour.size());
+  std::uint32_t* pixels = out.pixels.data();
+  int* local_px = out.local.data();
   const int* c = comp.ptr<int>();
+  std::size_t m = 0;
+  double area_m2 = 0.0;
   for (std::size_t i = 0; i < colour.size(); ++i)
     if (c[set[i]] == best) {
       const std::uint32_t k = colour[i];
-      out.pixels.push_back(px[k]), out.local.push_back(set[i]), out.area_m2 += px_area[k];
+      pixels[m] = px[k], local_px[m] = set[i], ++m, area_m2 += px_area[k];
     }
-  out.share = static_cast<double>(out.pixels.size()) / static_cast<double>(colour.size());
+  out.pixels.resize(m), out.local.resize(m);
+  out.area_m2 = area_m2;
+  out.share = static_cast<double>(m) / static_cast<double>(colour.size());
   return out;
 }
 

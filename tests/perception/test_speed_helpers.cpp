@@ -1110,4 +1110,37 @@ TEST(SpeedHelpers, WatershedPixelsAreTheRulePerPixel) {
   }
 }
 
+// split_colour_modes' chromaticities (pixel_chromas: 4 pixels per AVX2 step where the CPU has it)
+// against pixel_chroma per pixel, both paths, bit for bit: random colours (black, white and one
+// channel 0 or 255 among them) at random pixels of an image, 0 to 40 pixels, nothing written past
+// the last.
+TEST(SpeedHelpers, PixelChromasArePixelChromaPerPixel) {
+  tasc::Rng rng(79);
+  const int W = 23, H = 11;
+  std::vector<std::uint8_t> rgb(3 * W * H);
+  for (int trial = 0; trial < 300; ++trial) {
+    for (std::uint8_t& v : rgb) {
+      const double r = rng.uniform();
+      v = r < 0.1 ? 0 : r < 0.2 ? 255 : static_cast<std::uint8_t>(rng.uniform_int(0, 255));
+    }
+    const auto n = static_cast<std::size_t>(rng.uniform_int(0, 40));
+    std::vector<std::uint32_t> px(n);
+    for (std::uint32_t& p : px) p = static_cast<std::uint32_t>(rng.uniform_int(0, W * H - 1));
+    for (const bool avx2 : {true, false}) {
+      tasc::cpu::avx2_allowed() = avx2;
+      std::vector<double> got(3 * n + 1, -1.0);
+      pd::pixel_chromas(rgb.data(), px.data(), n, got.data(), got.data() + n, got.data() + 2 * n);
+      tasc::cpu::avx2_allowed() = true;
+      EXPECT_EQ(got[3 * n], -1.0) << "trial " << trial << ": a value past the end";
+      for (std::size_t k = 0; k < n; ++k) {
+        const Eigen::Vector3d want = pd::pixel_chroma(&rgb[3 * px[k]]);
+        for (std::size_t e = 0; e < 3; ++e)
+          ASSERT_EQ(got[e * n + k], want(static_cast<Eigen::Index>(e)))
+              << "trial " << trial << ", pixel " << k << ", channel " << e << ", avx2 allowed "
+              << avx2;
+      }
+    }
+  }
+}
+
 }  // namespace

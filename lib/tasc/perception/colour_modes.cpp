@@ -23,6 +23,9 @@
 #include <string>
 
 #include "tasc/core/cpu_features.hpp"
+#if TASC_AVX2_DISPATCH
+#include <immintrin.h>
+#endif
 #include "tasc/perception/perception_internal.hpp"
 
 namespace tasc::perception_detail {
@@ -56,6 +59,29 @@ inline int select_nearer(bool nearer, int a, int b) {
   const int mask = -static_cast<int>(nearer);  // all bits set when nearer
   return (a & mask) | (b & ~mask);
 }
+
+#if TASC_AVX2_DISPATCH
+// pixel_chromas 4 pixels per AVX2 step, each lane pixel_chroma's operations: the channels as
+// doubles, their sum (r + g) + b plus kChromaDarkOffset, 100 c / that sum per channel. Returns
+// the number done (a multiple of 4).
+TASC_AVX2 std::size_t pixel_chromas_avx2(const std::uint8_t* rgb, const std::uint32_t* px,
+                                         std::size_t n, double* c0, double* c1, double* c2) {
+  const __m256d hundred = _mm256_set1_pd(100.0), offset = _mm256_set1_pd(kChromaDarkOffset);
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    std::array<const std::uint8_t*, 4> p;
+    for (std::size_t t = 0; t < 4; ++t) p[t] = rgb + 3 * static_cast<std::size_t>(px[k + t]);
+    const __m256d r = _mm256_cvtepi32_pd(_mm_setr_epi32(p[0][0], p[1][0], p[2][0], p[3][0]));
+    const __m256d g = _mm256_cvtepi32_pd(_mm_setr_epi32(p[0][1], p[1][1], p[2][1], p[3][1]));
+    const __m256d b = _mm256_cvtepi32_pd(_mm_setr_epi32(p[0][2], p[1][2], p[2][2], p[3][2]));
+    const __m256d sum = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(r, g), b), offset);
+    _mm256_storeu_pd(c0 + k, _mm256_div_pd(_mm256_mul_pd(hundred, r), sum));
+    _mm256_storeu_pd(c1 + k, _mm256_div_pd(_mm256_mul_pd(hundred, g), sum));
+    _mm256_storeu_pd(c2 + k, _mm256_div_pd(_mm256_mul_pd(hundred, b), sum));
+  }
+  return k;
+}
+#endif
 
 // The index of the nearest of four centres to (px, py, pz), the first on a tie: the squared
 // distances (x - c)^2 summed x, y, z in T, compared in centre order from the first's (the same as
@@ -127,6 +153,18 @@ void nearest_of_four_points(const float* xs, const float* ys, const float* zs, s
 }
 
 }  // namespace
+
+void pixel_chromas(const std::uint8_t* rgb, const std::uint32_t* px, std::size_t n, double* c0,
+                   double* c1, double* c2) {
+  std::size_t k = 0;
+#if TASC_AVX2_DISPATCH
+  if (cpu::use_avx2()) k = pixel_chromas_avx2(rgb, px, n, c0, c1, c2);
+#endif
+  for (; k < n; ++k) {
+    const Eigen::Vector3d c = pixel_chroma(rgb + 3 * static_cast<std::size_t>(px[k]));
+    c0[k] = c(0), c1[k] = c(1), c2[k] = c(2);
+  }
+}
 
 int black_level(const RgbImage& rgb) {
   std::array<std::size_t, 256> count{};
@@ -520,13 +558,11 @@ void keep_objects_connected(std::vector<int>& object, int n_objects, const std::
 std::vector<int> split_segment(int s, const std::vector<std::uint32_t>& px,
                                const std::vector<double>& px_area, const RgbImage& rgb, int black,
                                const TableGeometry& t, const GroundingOptions& o) {
-  // Each pixel's pixel_chroma, as three arrays (not zeroed first: speed).
+  // Each pixel's pixel_chroma, as three arrays (not zeroed first; pixel_chromas: AVX2 4 pixels
+  // per step; speed).
   const std::size_t n = px.size();
   const std::unique_ptr<double[]> chroma(new double[3 * n]);
-  for (std::size_t k = 0; k < n; ++k) {
-    const Eigen::Vector3d c = pixel_chroma(&rgb.rgb[3 * px[k]]);
-    chroma[k] = c(0), chroma[n + k] = c(1), chroma[2 * n + k] = c(2);
-  }
+  pixel_chromas(rgb.rgb.data(), px.data(), n, &chroma[0], &chroma[n], &chroma[2 * n]);
   const std::vector<int> mode = colour_modes({&chroma[0], &chroma[n], &chroma[2 * n]}, n);
   // The parts: each colour's largest piece, when it holds colour_mode_coherence of the colour
   // (print is scattered) and is an object's size.

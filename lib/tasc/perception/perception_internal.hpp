@@ -422,6 +422,10 @@ inline Eigen::Vector3d pixel_chroma(const std::uint8_t* rgb) {
   const Eigen::Vector3d c(rgb[0], rgb[1], rgb[2]);
   return 100.0 * c / (c.sum() + kChromaDarkOffset);
 }
+// pixel_chroma of the n pixels rgb[3 px[k] ..] into three arrays (split_colour_modes' colour
+// modes; AVX2 4 pixels per step). Exposed for its test against pixel_chroma on both paths.
+void pixel_chromas(const std::uint8_t* rgb, const std::uint32_t* px, std::size_t n, double* c0,
+                   double* c1, double* c2);
 // The share of the given pixels (v * width + u of rgb) whose pixel_chroma lies within radius of
 // `chroma`, over every step-th pixel (at most kMaxChromaShareSamples evenly spaced; a share to
 // within ~1 %); 0 when empty.

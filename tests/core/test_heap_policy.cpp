@@ -8,6 +8,7 @@
 #include <iterator>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "tasc/core/heap_policy.hpp"
 
@@ -17,8 +18,18 @@
 
 namespace {
 
+// ASan's allocator replaces glibc's (its mallopt returns 0). GCC defines __SANITIZE_ADDRESS__,
+// clang only answers __has_feature(address_sanitizer).
 #if defined(__SANITIZE_ADDRESS__)
-constexpr bool kGlibcHeap = false;  // ASan's allocator replaces glibc's: mallopt is not its policy
+#define TASC_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define TASC_TEST_ASAN 1
+#endif
+#endif
+
+#if defined(TASC_TEST_ASAN)
+constexpr bool kGlibcHeap = false;
 #elif defined(__GLIBC__)
 constexpr bool kGlibcHeap = true;
 #else
@@ -28,26 +39,55 @@ constexpr bool kGlibcHeap = false;
 // glibc's first mmap threshold (M_MMAP_THRESHOLD's default, before any dynamic adjustment).
 constexpr std::size_t kGlibcDefaultMmapThresholdBytes = std::size_t{128} << 10;
 
-TEST(HeapPolicy, KeepsTheUsersMallocTunables) {
-  const char* before = std::getenv("GLIBC_TUNABLES");
+// The malloc variables glibc 2.36 reads at start-up besides GLIBC_TUNABLES (malloc/arena.c,
+// ptmalloc_init), listed here on their own so that a name missing from the library's list fails.
+constexpr const char* kGlibcMallocVariables[] = {"MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_",
+                                                 "MALLOC_TOP_PAD_", "MALLOC_MMAP_MAX_"};
+
+// Whether the user set malloc: a glibc.malloc tunable or one of the variables.
+bool user_set_malloc() {
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  if (tunables && std::strstr(tunables, "glibc.malloc.")) return true;
+  for (const char* variable : kGlibcMallocVariables)
+    if (std::getenv(variable)) return true;
+  return false;
+}
+
+// The policy's answer with `variable` set to `value` for the call (glibc reads both at start-up
+// only: setting them here changes nothing in malloc), the variable restored after it.
+tasc::HeapPolicy policy_with(const char* variable, const char* value) {
+  const char* before = std::getenv(variable);
   const std::string saved = before ? before : "";
-  // Tunables are read at start-up only: setting the variable here changes nothing in malloc.
-  ASSERT_EQ(setenv("GLIBC_TUNABLES", "glibc.malloc.trim_threshold=1048576", 1), 0);
-  const tasc::HeapPolicy with_tunables = tasc::keep_freed_heap_memory();
+  EXPECT_EQ(setenv(variable, value, 1), 0);
+  const tasc::HeapPolicy policy = tasc::keep_freed_heap_memory();
   if (before)
-    setenv("GLIBC_TUNABLES", saved.c_str(), 1);
+    setenv(variable, saved.c_str(), 1);
   else
-    unsetenv("GLIBC_TUNABLES");
+    unsetenv(variable);
+  return policy;
+}
+
+TEST(HeapPolicy, KeepsTheUsersMallocSettings) {
+  const tasc::HeapPolicy tunables =
+      policy_with("GLIBC_TUNABLES", "glibc.malloc.trim_threshold=1048576");
+  const tasc::HeapPolicy unrelated_tunable = policy_with("GLIBC_TUNABLES", "glibc.rtld.nns=4");
+  std::vector<tasc::HeapPolicy> variables;
+  for (const char* variable : kGlibcMallocVariables)
+    variables.push_back(policy_with(variable, "65536"));
   if (!kGlibcHeap) GTEST_SKIP() << "not glibc's allocator";
-  EXPECT_EQ(with_tunables, tasc::HeapPolicy::kUserTunables);
-  EXPECT_STREQ(tasc::to_string(with_tunables), "user-tunables");
+  EXPECT_EQ(tunables, tasc::HeapPolicy::kUserTunables);
+  EXPECT_STREQ(tasc::to_string(tunables), "user-tunables");
+  for (std::size_t k = 0; k < variables.size(); ++k)
+    EXPECT_EQ(variables[k], tasc::HeapPolicy::kUserTunables) << kGlibcMallocVariables[k];
+  if (!user_set_malloc()) {
+    EXPECT_EQ(unrelated_tunable, tasc::HeapPolicy::kApplied);
+  }
 }
 
 TEST(HeapPolicy, FrameSizedBlocksStayOnTheHeapAndLargerOnesAreMapped) {
   if (!kGlibcHeap) GTEST_SKIP() << "not glibc's allocator";
-#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
-  const char* tunables = std::getenv("GLIBC_TUNABLES");
-  if (tunables && std::strstr(tunables, "glibc.malloc.")) GTEST_SKIP() << "user malloc tunables set";
+#if defined(__GLIBC__) && !defined(TASC_TEST_ASAN)
+  if (user_set_malloc()) GTEST_SKIP() << "the user set malloc";
   ASSERT_EQ(tasc::keep_freed_heap_memory(), tasc::HeapPolicy::kApplied);
 
   // 8 MiB: 64x glibc's first mmap threshold, a quarter of the fixed one (a 640x480 float image is
@@ -66,7 +106,9 @@ TEST(HeapPolicy, FrameSizedBlocksStayOnTheHeapAndLargerOnesAreMapped) {
   EXPECT_GE(freed.fordblks, frame_bytes) << "the freed block was given back to the kernel";
   EXPECT_GE(freed.arena, start.arena) << "the heap shrank";
 
-  // Over the fixed threshold: mapped on its own, unmapped when freed.
+  // Over the fixed threshold: mapped on its own, unmapped when freed (the heap's top is ~8 MiB
+  // here, too small to hold it; glibc's own dynamic limit is 32 MiB too, so this half checks the
+  // value, not that the call was made).
   const std::size_t large_bytes = tasc::kHeapMmapThresholdBytes + frame_bytes;
   auto* large = static_cast<char*>(std::malloc(large_bytes));
   ASSERT_NE(large, nullptr);

@@ -28,10 +28,13 @@ HeapPolicy keep_freed_heap_memory() {
   const char* tunables = std::getenv("GLIBC_TUNABLES");
   if (tunables != nullptr && std::strstr(tunables, "glibc.malloc.") != nullptr)
     return HeapPolicy::kUserTunables;
+  for (const char* variable : kUserMallocVariables)
+    if (std::getenv(variable) != nullptr) return HeapPolicy::kUserTunables;
   // Setting either threshold also turns glibc's dynamic adjustment off, so both are set: the trim
   // threshold alone leaves the mmap threshold at its 128 KiB start, every frame buffer mapped and
-  // unmapped per call (73.6 K page faults in one benchmark run on the session-17 VM, against
-  // 29-34 K with the defaults and 14 K with both set).
+  // unmapped per call (`bench_perception --benchmark_filter='RealCapture/table_a$'
+  // --benchmark_min_time=1` on the session-17 VM: 73.6 K page faults, against 29-34 K with the
+  // defaults and 14 K with both set).
   const bool mmap_set = mallopt(M_MMAP_THRESHOLD, static_cast<int>(kHeapMmapThresholdBytes)) == 1;
   const bool trim_set = mallopt(M_TRIM_THRESHOLD, static_cast<int>(kHeapTrimThresholdBytes)) == 1;
   return mmap_set && trim_set ? HeapPolicy::kApplied : HeapPolicy::kRejected;

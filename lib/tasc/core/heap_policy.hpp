@@ -6,30 +6,39 @@
 // dynamic thresholds, buffers over the mmap threshold are mapped and unmapped per call, and the
 // heap top is trimmed back to the kernel whenever its free tail passes the trim threshold; the
 // next call faults the same pages in again. On the session-17 VM that was ~2.4 K page faults per
-// `table_a` grounding and 59 -> 86 ms from one run to the next (docs/perception.md, "Speed,
-// session 17"). Fixed thresholds keep freed memory in the process for the next call.
+// `table_a` grounding and 59 or 86 ms from one run to the next (docs/perception.md, "Speed,
+// session 17: the heap policy"). Fixed thresholds keep freed memory in the process for the next
+// call.
 #pragma once
 
 #include <cstddef>
 
 namespace tasc {
 
-// Blocks at least this large are still mapped on their own (glibc's largest dynamic mmap
-// threshold on 64-bit, DEFAULT_MMAP_THRESHOLD_MAX): a frame's buffers stay on the heap.
+// Blocks under this size come from the heap (glibc's largest dynamic mmap threshold on 64-bit,
+// DEFAULT_MMAP_THRESHOLD_MAX): a frame's buffers stay there. Larger ones are mapped on their own
+// unless a free chunk or the heap's top already holds them.
 inline constexpr std::size_t kHeapMmapThresholdBytes = std::size_t{32} << 20;
-// The free tail of the heap is given back to the kernel only beyond this.
+// The free tail of a heap (per malloc arena: a threaded process can keep this much in each) is
+// given back to the kernel only beyond this.
 inline constexpr std::size_t kHeapTrimThresholdBytes = std::size_t{512} << 20;
 
 enum class HeapPolicy {
-  kApplied,         // the two thresholds above are set
-  kUserTunables,    // GLIBC_TUNABLES names a glibc.malloc setting: the user's choice is kept
-  kNotGlibc,        // another C library: nothing to set
-  kRejected,        // mallopt refused a value
+  kApplied,       // the two thresholds above are set
+  kUserTunables,  // the user set malloc (GLIBC_TUNABLES' glibc.malloc.*, or one of
+                  // kUserMallocVariables): the user's choice is kept
+  kNotGlibc,      // another C library: nothing to set
+  kRejected,      // mallopt refused a value
 };
 const char* to_string(HeapPolicy policy);
 
-// Sets the two thresholds (mallopt) unless the user set malloc tunables. Call once, first thing in
-// main(), before threads start.
+// The environment variables through which glibc 2.36 also takes these settings (mallopt would
+// overwrite them).
+inline constexpr const char* kUserMallocVariables[] = {
+    "MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_", "MALLOC_TOP_PAD_", "MALLOC_MMAP_MAX_"};
+
+// Sets the two thresholds (mallopt) unless the user set malloc (kUserTunables). Call once, first
+// thing in main(), before threads start.
 HeapPolicy keep_freed_heap_memory();
 
 }  // namespace tasc

@@ -606,31 +606,37 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
   // rules below test of it (kAbove: >= min_height_m, kTooHigh: > max_object_size_m, kSeedHigh: >=
   // seed height) in a byte, with thin_object_pixels' first classification of the pixels not of
   // the table's colour (a full-image array of double heights cost more than the products: the
-  // height above the plane is recomputed, the same expression, only where supports needs it).
+  // height above the plane is recomputed, the same expression, only for the flanks kept after the
+  // hysteresis).
   constexpr std::uint8_t kValid = 1, kAbove = 2, kTooHigh = 4, kSeedHigh = 8;
   auto level_of = [&](double h) -> std::uint8_t {
     return kValid | (h >= min_height_m ? kAbove : 0) | (h > max_height_m ? kTooHigh : 0) |
            (h >= seed_min_height_m ? kSeedHigh : 0);
   };
+  // The points through a local map (its data pointer stays in a register: through `cloud` it was
+  // reloaded per pixel after every byte store, which may alias it; callgrind, session 17).
+  const Eigen::Map<const Eigen::Matrix3Xd> points(cloud.points.data(), 3, cloud.points.cols());
+  auto plane_height = [&](std::size_t i) {  // above the fitted plane
+    return plane.n_cam.dot(points.col(static_cast<Eigen::Index>(i))) + plane.d;
+  };
   // The rules for a valid pixel i of level l: above the table (or thin) and not beside it.
   // can_keep: the tests on the pixel's level and kind alone, which the loops below make before
-  // they call keep (the call is not inlined: made only for pixels it can keep).
+  // they call keep, which does not repeat them. h_plane: plane_height(i), which the caller has
+  // (speed: keep recomputed both, ~20 of its ~150 instructions per call; callgrind, session 17).
   auto can_keep = [](std::uint8_t l, bool table_px, bool thin_px) {
     return !(table_px && !thin_px) && ((l & kAbove) || thin_px) && !(l & kTooHigh);
   };
-  auto keep = [&](std::size_t i, std::uint8_t l, bool thin_px) {
-    if (!can_keep(l, plane.table_px[i] != 0, thin_px)) return;
+  auto keep = [&](std::size_t i, std::uint8_t l, double h_plane) {
     const bool off_table_colour = colour && static_cast<double>(colour_d2[i]) > colour_d2_min;
     out.seedable[i] = (l & kSeedHigh) || off_table_colour;
-    const Eigen::Vector3d p = cloud.points.col(static_cast<Eigen::Index>(i));
-    const double h_plane = plane.n_cam.dot(p) + plane.d;
+    const Eigen::Vector3d p = points.col(static_cast<Eigen::Index>(i));
     if (!plane.supports(scene.camera, cloud, p, h_plane, see_through_tolerance_m(o, p.z())))
       return;  // never beside the table
     out.candidate[i] = 1;
   };
-  auto height_m = [&](std::size_t i, const float* ground_row, int u) {
-    return (plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(i))) + plane.d) -
-           static_cast<double>(ground_row[ground_m.column(u)]);
+  // The height above the local table from the height above the plane.
+  auto height_m = [&](double h_plane, const float* ground_row, int u) {
+    return h_plane - static_cast<double>(ground_row[ground_m.column(u)]);
   };
   // A table pixel that is not thin is never a candidate (keep): its height is not needed. Each
   // row's pixels whose height is needed, first (`classify`: valid, and not of the table region or
@@ -662,8 +668,9 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
       const std::size_t row = static_cast<std::size_t>(v) * W;
       for_each_set(classified_row(v), W, [&](int u) {
         const std::size_t i = row + static_cast<std::size_t>(u);
-        const std::uint8_t l = level_of(height_m(i, ground_row, u));
-        if (can_keep(l, false, false)) keep(i, l, false);
+        const double h_plane = plane_height(i);
+        const std::uint8_t l = level_of(height_m(h_plane, ground_row, u));
+        if (can_keep(l, false, false)) keep(i, l, h_plane);
       });
     }
     return out;
@@ -681,7 +688,8 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
     for_each_set(classified_row(v), W, [&](int u) {
       const std::size_t i = row + static_cast<std::size_t>(u);
       const bool off_colour = static_cast<double>(colour_d2[i]) > colour_d2_min;
-      const double h = height_m(i, ground_row, u);
+      const double h_plane = plane_height(i);
+      const double h = height_m(h_plane, ground_row, u);
       const std::uint8_t l = level_of(h);
       const std::uint8_t k = off_colour ? thin_kind(h, table[i] != 0, core_m, flank_m) : 0;
       kind[i] = k;
@@ -690,13 +698,13 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
         return;
       }
       if (k == 2) cores.push_back(i);
-      if (can_keep(l, table[i] != 0, k == 2)) keep(i, l, k == 2);
+      if (can_keep(l, table[i] != 0, k == 2)) keep(i, l, h_plane);
     });
   }
   const std::vector<std::uint8_t> thin = thin_hysteresis(std::move(kind), std::move(cores), W, o);
   for (const auto& [i, l] : flanks) {
     const bool thin_px = thin[i] != 0;
-    if (can_keep(l, table[i] != 0, thin_px)) keep(i, l, thin_px);
+    if (can_keep(l, table[i] != 0, thin_px)) keep(i, l, plane_height(i));
   }
   if (o.flat_bar_min_aspect > 0.0) {
     const std::vector<std::uint8_t> bars =

@@ -4189,12 +4189,17 @@ TEST(GroundingStages, MakeClustersIsEveryLabelledPixelInOrder) {
   for (int trial = 0; trial < 64; ++trial) {
     const std::size_t n = static_cast<std::size_t>(kW * kH - trial % 8);
     const int n_labels = 1 + static_cast<int>(rng.uniform_int(0, 6));
-    std::vector<int> labels(n, -1);
+    // Any negative label is unlabelled (the skip tests sign bits): -1, -2 and INT_MIN in turn.
+    const int unlabelled = trial % 3 == 0   ? -1
+                           : trial % 3 == 1 ? -2
+                                            : std::numeric_limits<int>::min();
+    std::vector<int> labels(n, unlabelled);
     const int runs = static_cast<int>(rng.uniform_int(0, 300));
     for (int r = 0; r < runs; ++r) {
       const std::size_t start = static_cast<std::size_t>(rng.uniform_int(0, kW * kH - 1));
       const std::size_t len = static_cast<std::size_t>(rng.uniform_int(1, 20));
-      const int label = static_cast<int>(rng.uniform_int(-1, n_labels - 1));
+      const int drawn = static_cast<int>(rng.uniform_int(-1, n_labels - 1));
+      const int label = drawn < 0 ? unlabelled : drawn;
       for (std::size_t i = start; i < std::min(n, start + len); ++i) labels[i] = label;
     }
     if (trial % 4 == 0) labels.back() = n_labels - 1;

@@ -24,6 +24,7 @@
 #include <immintrin.h>
 #endif
 #include "tasc/perception/perception_internal.hpp"
+#include "tasc/scene/scene_io.hpp"
 
 namespace tasc::perception_detail {
 
@@ -2385,6 +2386,9 @@ void add_unlabelled_pieces(ClusterSet& set, const std::vector<int>& labels,
       u[i] = static_cast<std::uint8_t>((l[i] < 0) & (ca[i] != 0) & (sa[i] != 0));
   }
   std::vector<std::uint32_t> list;  // the unlabelled pixels, ascending (speed: grouped from it)
+  // (for_each_set counts in int, x + 8 <= n included: the scene readers' largest frame fits.)
+  static_assert(std::int64_t{kMaxImageSidePx} * kMaxImageSidePx <
+                std::int64_t{std::numeric_limits<int>::max()} - 8);
   for_each_set(unlabelled.data(), static_cast<int>(n_px),
                [&](int i) { list.push_back(static_cast<std::uint32_t>(i)); });
   if (list.empty()) return;
@@ -2414,23 +2418,24 @@ void absorb_fragments(ClusterSet& set, const TableGeometry& t, const GroundingOp
   const int R = o.fragment_link_radius_px;
   // The cluster of a pixel within R of (u, v) on the same surface (depth within the step) that no
   // colour-mode cut parted from the fragment's cut objects (`cuts`), or -1.
+  // (The window by disc_offsets, as rejoin_crossed_fragments': the same offsets in the same order.)
+  const std::vector<DiscOffset> window = disc_offsets(R, W);
   auto linked_cluster = [&](std::uint32_t px, const std::vector<ColourCutObject>& cuts) {
     const int u = static_cast<int>(px % static_cast<std::uint32_t>(W)),
               v = static_cast<int>(px / static_cast<std::uint32_t>(W));
     const double z = t.cloud_cam.points(2, px);
-    for (int dv = -R; dv <= R; ++dv)
-      for (int du = -R; du <= R; ++du) {
-        if (du * du + dv * dv > R * R || u + du < 0 || u + du >= W || v + dv < 0 || v + dv >= H)
-          continue;
-        const std::size_t q = static_cast<std::size_t>((v + dv) * W + u + du);
-        if (owner[q] < 0) continue;
-        if (std::abs(z - t.cloud_cam.points(2, static_cast<Eigen::Index>(q))) >
-                o.fragment_depth_step_m ||
-            (!cuts.empty() &&
-             apart_by_colour_cut(clusters[static_cast<std::size_t>(owner[q])].colour_cuts, cuts)))
-          continue;
-        return owner[q];
-      }
+    const bool inside = window_inside(u, v, R, W, H);
+    for (const DiscOffset& d : window) {
+      if (!inside && !offset_inside(u, v, d, W, H)) continue;
+      const std::size_t q = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(px) + d.step);
+      if (owner[q] < 0) continue;
+      if (std::abs(z - t.cloud_cam.points(2, static_cast<Eigen::Index>(q))) >
+              o.fragment_depth_step_m ||
+          (!cuts.empty() &&
+           apart_by_colour_cut(clusters[static_cast<std::size_t>(owner[q])].colour_cuts, cuts)))
+        continue;
+      return owner[q];
+    }
     return -1;
   };
   // Each cluster's own pixels (ascending); the fragments it takes are appended after them.

@@ -82,6 +82,9 @@ struct Crop : CandidateCrop {
   // walk this list, not the crop (speed: table_a's crop holds 231k pixels, 70k of them
   // candidates; the same pixels in the same order).
   std::vector<cv::Point> cand_px;
+  // The least depth reading of cand_px (watershed_image's depth code origin), found as the list is
+  // built (speed: one pass over the candidates fewer; the same minimum in the same order).
+  double cand_z_min = std::numeric_limits<double>::infinity();
   double z_at(int x, int y) const { return cloud.points(2, static_cast<Eigen::Index>(full(x, y))); }
   // A depth step between two readings (the depth path's link test).
   bool jump(double za, double zb) const { return depth_step(za, zb, o); }
@@ -167,8 +170,7 @@ void watershed_image(const Crop& c, const RgbImage* rgb, const std::vector<std::
                      std::optional<int> black, cv::Mat& image, cv::Mat& edges) {
   // Every pixel of the image is written below (speed: no fill before).
   image = cv::Mat(c.ch, c.cw, CV_8UC3);
-  double z_min = std::numeric_limits<double>::infinity();
-  for (const cv::Point& q : c.cand_px) z_min = std::min(z_min, c.z_at(q.x, q.y));
+  const double z_min = c.cand_z_min;
   const bool have_rgb = rgb != nullptr && !rgb->rgb.empty();
   if (have_rgb) {
     // Canny on a copy of the crop (its border rule, not the pixels beyond the crop); the Lab
@@ -303,8 +305,13 @@ int seed_markers(const Crop& c, const std::vector<std::uint8_t>& cand,
 }
 
 // Region per crop pixel (0, 1, ...; -1 = none) from the flooded markers: dams (-1) between
-// regions go to a neighbouring region of the nearest depth.
-std::vector<int> resolve_dams(const Crop& c, const cv::Mat& markers) {
+// regions go to a neighbouring region of the nearest depth. `orphans` gets the seedable
+// candidates left without a region, row-major (unseeded_pieces' input: the later stages before it
+// move labelled pixels between regions and label no other pixel, so these are the pixels it
+// would find; speed: no pass of its own over the candidates).
+std::vector<int> resolve_dams(const Crop& c, const cv::Mat& markers,
+                              const std::vector<std::uint8_t>& seedable,
+                              std::vector<cv::Point>& orphans) {
   std::vector<int> label(static_cast<std::size_t>(c.cw) * c.ch, -1);
   for (const cv::Point& px : c.cand_px) {
     const int x = px.x, y = px.y;
@@ -320,7 +327,10 @@ std::vector<int> resolve_dams(const Crop& c, const cv::Mat& markers) {
         if (dz < best) best = dz, m = q;
       }
     }
-    if (m >= kFirstSeed) label[static_cast<std::size_t>(y * c.cw + x)] = m - kFirstSeed;
+    if (m >= kFirstSeed)
+      label[static_cast<std::size_t>(y * c.cw + x)] = m - kFirstSeed;
+    else if (seedable[c.full(x, y)])
+      orphans.push_back(px);
   }
   return label;
 }
@@ -806,12 +816,14 @@ Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& 
   return out;
 }
 
-// Concave creases (crop-local, 1 = crease): candidate pixels whose window_normals offset_px
-// before and after them (in u, in v) differ by more than angle_deg and meet concavely (LCCP's
-// criterion on the two points: (n_a - n_b) . (p_a - p_b) < 0).
-std::vector<std::uint8_t> concave_creases(const Crop& c, const Eigen::Matrix3Xf& normals,
-                                          double angle_deg, int offset_px) {
-  std::vector<std::uint8_t> out(static_cast<std::size_t>(c.cw) * c.ch, 0);
+// Concave creases: candidate pixels whose window_normals offset_px before and after them (in u,
+// in v) differ by more than angle_deg and meet concavely (LCCP's criterion on the two points:
+// (n_a - n_b) . (p_a - p_b) < 0), set to -1 in `open` (crop-local; split_at_creases' regions off
+// the creases: speed, the creases written where split_at_creases reads them, not in a mask of
+// their own that a further pass over the candidates copied; each pixel's test reads the normals
+// only, so the same pixels).
+void mark_concave_creases(const Crop& c, const Eigen::Matrix3Xf& normals, double angle_deg,
+                          int offset_px, std::vector<int>& open) {
   const float cos_max = static_cast<float>(std::cos(angle_deg * kPi / 180.0));
   const int k = offset_px;
   for (const cv::Point& q : c.cand_px) {
@@ -828,26 +840,20 @@ std::vector<std::uint8_t> concave_creases(const Crop& c, const Eigen::Matrix3Xf&
       if (std::isnan(dot) || dot >= cos_max) continue;
       const Eigen::Vector3f pa = c.cloud.points.col(c.full(ja)).cast<float>(),
                             pb = c.cloud.points.col(c.full(jb)).cast<float>();
-      if ((na - nb).dot(pa - pb) < 0.0f) out[static_cast<std::size_t>(y * c.cw + x)] = 1;
+      if ((na - nb).dot(pa - pb) < 0.0f) open[static_cast<std::size_t>(y * c.cw + x)] = -1;
     }
   }
-  return out;
 }
 
 // Regions cut at concave creases (docs/perception.md, "Faces across a concave crease"): each
 // region's pixels off the creases in 8-connected components; the largest keeps the region, every
 // other of at least min_visible_area_m2 (sum of (z/fx)(z/fy)) becomes a region of its own,
 // numbered from n_regions on in order of region and first pixel. Crease pixels and smaller parts
-// stay. Returns the new number of regions.
-int split_at_creases(const Crop& c, const std::vector<std::uint8_t>& crease, int n_regions,
-                     std::vector<int>& label) {
-  // Each pixel's region while no part holds it yet, -1 when one does, on a crease or unlabelled
-  // (speed: one test per neighbour, not three; the same pixels in the same order).
-  std::vector<int> open = label;
-  for (const cv::Point& q : c.cand_px) {  // labelled pixels are candidates (see segment_regions)
-    const auto j = static_cast<std::size_t>(q.y * c.cw + q.x);
-    if (crease[j]) open[j] = -1;
-  }
+// stay. `open`: label with -1 on the creases (mark_concave_creases). Returns the new number of
+// regions.
+int split_at_creases(const Crop& c, std::vector<int> open, int n_regions, std::vector<int>& label) {
+  // open: each pixel's region while no part holds it yet, -1 when one does, on a crease or
+  // unlabelled (speed: one test per neighbour, not three; the same pixels in the same order).
   // Parts of all regions at once (a part never leaves its region): part p's pixels are
   // member[start[p] .. start[p + 1]) in flood order, and its region. (Speed: one array for all
   // parts and one for the stack, no vector per part, each pixel in them at most once; the flood's
@@ -968,14 +974,11 @@ std::vector<int> sparse_pieces(const Crop& c, const std::vector<cv::Point>& px, 
   return piece;
 }
 
-int unseeded_pieces(const Crop& c, const std::vector<std::uint8_t>& seedable, int n_regions,
-                    std::vector<int>& label, std::vector<std::uint8_t>& attached) {
+int unseeded_pieces(const Crop& c, const std::vector<std::uint8_t>& seedable,
+                    const std::vector<cv::Point>& orphans, int n_regions, std::vector<int>& label,
+                    std::vector<std::uint8_t>& attached) {
   attached.assign(static_cast<std::size_t>(n_regions), 0);
-  // The orphans (row-major, as the candidates' list) and their pieces.
-  std::vector<cv::Point> orphans;
-  for (const cv::Point& q : c.cand_px)
-    if (seedable[c.full(q.x, q.y)] && label[static_cast<std::size_t>(q.y * c.cw + q.x)] < 0)
-      orphans.push_back(q);
+  // The orphans (row-major, as the candidates' list; resolve_dams) and their pieces.
   if (orphans.empty()) return n_regions;
   std::vector<int> piece;
   int n_pieces = 0;
@@ -1628,8 +1631,12 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   if (camera != nullptr) c.fx_fy_px2 = camera->K(0, 0) * camera->K(1, 1);
   for (int y = 0; y < c.ch; ++y) {
     const std::uint8_t* row = candidate.data() + c.full(0, y);
+    const double* zr = cloud_cam.points.data() + 3 * c.full(0, y) + 2;  // pixel x's z at zr[3 x]
     for (int x = 0; x < c.cw; ++x)
-      if (row[x]) c.cand_px.emplace_back(x, y);
+      if (row[x]) {
+        c.cand_px.emplace_back(x, y);
+        c.cand_z_min = std::min(c.cand_z_min, zr[3 * x]);
+      }
   }
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
@@ -1645,7 +1652,8 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   const double t_seeds = ms();
   if (n_seeded > 0) cv::watershed(image, markers);  // else every candidate is background
   const double t_watershed = ms();
-  std::vector<int> label = resolve_dams(c, markers);
+  std::vector<cv::Point> orphans;
+  std::vector<int> label = resolve_dams(c, markers, seedable, orphans);
   int n_stepped_regions = n_seeded;
   const std::size_t n_stepped = reassign_across_depth_steps_with(
       cloud_cam, c, o, seed_pixel, n_stepped_regions, label, &c.cand_px);
@@ -1654,14 +1662,14 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   if (o.crease_angle_deg > 0.0 && c.fx_fy_px2 > 0.0) {
     // Normals over normal_smoothing_px; compared this far apart, their windows lie on either side.
     const int half_px = static_cast<int>(std::lround(0.5 * o.normal_smoothing_px));
-    n_faces = split_at_creases(
-        c,
-        concave_creases(c, window_normals(c, candidate, half_px), o.crease_angle_deg, half_px + 1),
-        n_stepped_regions, label);
+    std::vector<int> open = label;
+    mark_concave_creases(c, window_normals(c, candidate, half_px), o.crease_angle_deg, half_px + 1,
+                         open);
+    n_faces = split_at_creases(c, std::move(open), n_stepped_regions, label);
   }
   const double t_faces = ms();
   std::vector<std::uint8_t> attached;
-  const int n_regions = unseeded_pieces(c, seedable, n_faces, label, attached);
+  const int n_regions = unseeded_pieces(c, seedable, orphans, n_faces, label, attached);
   BleedMedians bleed;
   const std::size_t n_bleed =
       rgb != nullptr ? reassign_bleed_pixels_with(*rgb, c, n_regions, o, label, &c.cand_px, &bleed)

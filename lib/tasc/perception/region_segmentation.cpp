@@ -360,9 +360,13 @@ void unite_roots(std::vector<int>& parent, int ra, int rb) {
 // of one region without a step between neighbours; two runs of one region in neighbouring rows
 // are joined (union-find, the lower run number the root) when any 8-neighbour pair between them
 // has no step; a part is a set of joined runs, numbered by its first run (its first pixel).
+// `labelled_px` (optional): the crop pixels (x, y), row-major, that hold every label
+// (segment_regions' candidates' list): the runs are built from it instead of the crop's rows
+// (speed; the same labelled pixels in the same order, so the same runs).
 class RegionSurfaces {
  public:
-  RegionSurfaces(const Crop& c, const std::vector<int>& label, int n_regions)
+  RegionSurfaces(const Crop& c, const std::vector<int>& label, int n_regions,
+                 const std::vector<cv::Point>* labelled_px = nullptr)
       : cw_(c.cw),
         ch_(c.ch),
         run_of_(new int[label.size()]),
@@ -374,18 +378,41 @@ class RegionSurfaces {
     const GroundingOptions o = c.o;
     const int cw = c.cw;
     std::vector<int> row_start(static_cast<std::size_t>(c.ch) + 1, 0);
-    for (int y = 0; y < c.ch; ++y) {
-      row_start[static_cast<std::size_t>(y)] = static_cast<int>(runs_.size());
-      const int* l = label.data() + static_cast<std::ptrdiff_t>(y) * cw;
-      int* run = run_of_.get() + static_cast<std::ptrdiff_t>(y) * cw;
-      const double* zr = points + 3 * c.full(0, y) + 2;  // pixel x's z at zr[3 x]
-      for (int x = 0; x < cw; ++x) {
-        if (l[x] < 0) continue;
-        if (x > 0 && l[x - 1] == l[x] && !depth_step(zr[3 * (x - 1)], zr[3 * x], o))
-          ++runs_.back().x1;
-        else
-          runs_.push_back({x, x + 1, y, l[x]});
-        run[x] = static_cast<int>(runs_.size()) - 1;
+    // Labelled pixel x of row y (l, run, zr: the row's labels, runs and z at zr[3 x]) extends the
+    // run of pixel x - 1 or starts one.
+    const auto add = [&](int x, int y, const int* l, int* run, const double* zr) {
+      if (x > 0 && l[x - 1] == l[x] && !depth_step(zr[3 * (x - 1)], zr[3 * x], o))
+        ++runs_.back().x1;
+      else
+        runs_.push_back({x, x + 1, y, l[x]});
+      run[x] = static_cast<int>(runs_.size()) - 1;
+    };
+    const auto row_of = [&](int y, const int*& l, int*& run, const double*& zr) {
+      l = label.data() + static_cast<std::ptrdiff_t>(y) * cw;
+      run = run_of_.get() + static_cast<std::ptrdiff_t>(y) * cw;
+      zr = points + 3 * c.full(0, y) + 2;
+    };
+    const int* row_label = nullptr;
+    int* row_run = nullptr;
+    const double* row_z = nullptr;
+    if (labelled_px != nullptr) {
+      int next_row = 0;  // rows before it have their start
+      for (const cv::Point& q : *labelled_px) {
+        if (q.y >= next_row) {
+          while (next_row <= q.y)
+            row_start[static_cast<std::size_t>(next_row++)] = static_cast<int>(runs_.size());
+          row_of(q.y, row_label, row_run, row_z);
+        }
+        if (row_label[q.x] >= 0) add(q.x, q.y, row_label, row_run, row_z);
+      }
+      while (next_row < c.ch)
+        row_start[static_cast<std::size_t>(next_row++)] = static_cast<int>(runs_.size());
+    } else {
+      for (int y = 0; y < c.ch; ++y) {
+        row_start[static_cast<std::size_t>(y)] = static_cast<int>(runs_.size());
+        row_of(y, row_label, row_run, row_z);
+        for (int x = 0; x < cw; ++x)
+          if (row_label[x] >= 0) add(x, y, row_label, row_run, row_z);
       }
     }
     row_start[static_cast<std::size_t>(c.ch)] = static_cast<int>(runs_.size());
@@ -497,7 +524,7 @@ std::size_t reassign_across_depth_steps_with(const PointCloud& cloud_cam, const 
   for (std::size_t t = 0; t < n_labelled; ++t)
     n_labels = std::max(n_labels, label[labelled(t)] + 1);
   std::vector<int> part, size_of_part, region_of_part;
-  RegionSurfaces(Crop{crop, cloud_cam, o, 0.0, {}}, label, n_labels)
+  RegionSurfaces(Crop{crop, cloud_cam, o, 0.0, {}}, label, n_labels, labelled_px)
       .parts(part, size_of_part, region_of_part);
   const std::size_t n_parts = size_of_part.size();
   std::vector<int> start(n_parts + 1, 0), order(static_cast<std::size_t>(n_labelled));
@@ -1064,7 +1091,7 @@ double normal_angle_deg(const pcl::Supervoxel<PointT>& a, const pcl::Supervoxel<
 RegionContacts contacts_of(const Crop& c, const std::vector<int>& label, int n_regions,
                            const std::vector<cv::Point>* labelled_px = nullptr) {
   const int g = std::max(1, c.o.seed_edge_gap_px);
-  const RegionSurfaces surface(c, label, n_regions);
+  const RegionSurfaces surface(c, label, n_regions, labelled_px);
   RegionContacts contact;
   // The pair (x, y), (xb, yb) of region a (a pair in u, then one in v: two calls, not a loop
   // over a list of offsets; speed, the same pairs in the same order).
@@ -1192,7 +1219,14 @@ std::vector<int> sparse_depth_pieces(const PointCloud& cloud_cam, const Candidat
 void region_parts(const PointCloud& cloud_cam, const CandidateCrop& crop,
                   const GroundingOptions& options, const std::vector<int>& label, int n_regions,
                   std::vector<int>& part, std::vector<int>& size, std::vector<int>& region) {
-  RegionSurfaces(Crop{crop, cloud_cam, options, 0.0, {}}, label, n_regions)
+  // The runs from the list of labelled pixels, as segment_regions builds them (its test covers
+  // that path; the crop's rows are the original's, which region_contacts' and
+  // reassign_across_depth_steps' tests walk).
+  std::vector<cv::Point> labelled;
+  for (int y = 0; y < crop.ch; ++y)
+    for (int x = 0; x < crop.cw; ++x)
+      if (label[static_cast<std::size_t>(y * crop.cw + x)] >= 0) labelled.emplace_back(x, y);
+  RegionSurfaces(Crop{crop, cloud_cam, options, 0.0, {}}, label, n_regions, &labelled)
       .parts(part, size, region);
 }
 
@@ -1629,15 +1663,22 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   if (!box) return out;
   Crop c{*box, cloud_cam, o, 0.0, {}};
   if (camera != nullptr) c.fx_fy_px2 = camera->K(0, 0) * camera->K(1, 1);
+  // (The minimum and the crop's width in locals, and each point built from copies of x and y,
+  // not from references to them: otherwise kept in memory, stored per crop pixel; speed. The
+  // minimum as std::min(z_min, z): z when z < z_min, so a NaN reading never takes it.)
+  double z_min = c.cand_z_min;
+  const int cw = c.cw;
   for (int y = 0; y < c.ch; ++y) {
     const std::uint8_t* row = candidate.data() + c.full(0, y);
     const double* zr = cloud_cam.points.data() + 3 * c.full(0, y) + 2;  // pixel x's z at zr[3 x]
-    for (int x = 0; x < c.cw; ++x)
+    for (int x = 0; x < cw; ++x)
       if (row[x]) {
-        c.cand_px.emplace_back(x, y);
-        c.cand_z_min = std::min(c.cand_z_min, zr[3 * x]);
+        c.cand_px.push_back(cv::Point(x, y));
+        const double z = zr[3 * x];
+        z_min = z < z_min ? z : z_min;
       }
   }
+  c.cand_z_min = z_min;
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   auto ms = [&]() { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); };
@@ -1675,26 +1716,17 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
       rgb != nullptr ? reassign_bleed_pixels_with(*rgb, c, n_regions, o, label, &c.cand_px, &bleed)
                      : 0;
   const double t_bleed = ms();
-  std::size_t n_halo = 0;
-  if (halo_px != nullptr && colour_d2 != nullptr && rgb != nullptr) {
-    const std::vector<std::uint8_t> halo = depth_halos(c, label, n_regions, *colour_d2);
-    for (const cv::Point& q : c.cand_px) {
-      const int l = label[static_cast<std::size_t>(q.y * c.cw + q.x)];
-      if (l >= 0 && halo[static_cast<std::size_t>(l)]) (*halo_px)[c.full(q.x, q.y)] = 1, ++n_halo;
-    }
-  }
+  // Each region's halo flag (none: no halo pass); its pixels are marked in halo_px by the
+  // numbering pass below (speed: no pass of its own; no stage between reads halo_px or changes a
+  // label).
+  std::vector<std::uint8_t> halo;
+  if (halo_px != nullptr && colour_d2 != nullptr && rgb != nullptr)
+    halo = depth_halos(c, label, n_regions, *colour_d2);
   const double t_halo = ms();
   const RegionGraph graph = region_graph(c, rgb, label, n_regions, attached, bleed);
   const double t_regions = ms();
   const std::map<std::uint32_t, std::uint32_t> segment_of = lccp_segments(graph, o);
-  spdlog::debug(
-      "segment_regions: {} seeds, {} pixels back across depth steps, {} faces cut at creases, {} "
-      "unseeded pieces, {} bleed pixels moved, {} depth-halo pixels, {} contacts; edges {:.1f} "
-      "ms, seeds {:.1f}, watershed {:.1f}, steps {:.1f}, creases {:.1f}, unseeded + bleed {:.1f}, "
-      "halos {:.1f}, regions {:.1f}, lccp {:.1f}",
-      n_seeded, n_stepped, n_faces - n_stepped_regions, n_regions - n_faces, n_bleed, n_halo,
-      graph.adjacency.size() / 2, t_edges, t_seeds, t_watershed, t_steps, t_faces, t_bleed, t_halo,
-      t_regions, ms());
+  const double t_lccp = ms();
   // Segments numbered in order of their first pixel (deterministic); regions LCCP did not see
   // (no contact) are segments of their own. Only candidates are ever labelled (resolve_dams labels
   // the candidates' list, unseeded_pieces orphans, which are candidates, and the other stages move
@@ -1703,6 +1735,11 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   // Looked up once per region, not per pixel.
   std::map<std::uint32_t, int> number;
   std::vector<int> number_of_region(static_cast<std::size_t>(n_regions), -1);
+  std::size_t n_halo = 0;
+  // The halo flags and marks by pointer (none: no halo pass; speed: a mark's byte store could
+  // alias the vectors' members, so they were reloaded per pixel).
+  const std::uint8_t* const halo_of = halo.empty() ? nullptr : halo.data();
+  std::uint8_t* const halo_mark = halo_of != nullptr ? halo_px->data() : nullptr;
   for (const cv::Point& q : c.cand_px) {
     const int x = q.x, y = q.y;
     const int a = label[static_cast<std::size_t>(y * c.cw + x)];
@@ -1714,8 +1751,18 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
           it == segment_of.end() ? kUnmergedSegment + static_cast<std::uint32_t>(a) : it->second;
       na = number.emplace(s, static_cast<int>(number.size())).first->second;
     }
-    out[c.full(x, y)] = na;
+    const std::size_t i = c.full(x, y);
+    out[i] = na;
+    if (halo_of != nullptr && halo_of[a]) halo_mark[i] = 1, ++n_halo;
   }
+  spdlog::debug(
+      "segment_regions: {} seeds, {} pixels back across depth steps, {} faces cut at creases, {} "
+      "unseeded pieces, {} bleed pixels moved, {} depth-halo pixels, {} contacts; edges {:.1f} "
+      "ms, seeds {:.1f}, watershed {:.1f}, steps {:.1f}, creases {:.1f}, unseeded + bleed {:.1f}, "
+      "halos {:.1f}, regions {:.1f}, lccp {:.1f}",
+      n_seeded, n_stepped, n_faces - n_stepped_regions, n_regions - n_faces, n_bleed, n_halo,
+      graph.adjacency.size() / 2, t_edges, t_seeds, t_watershed, t_steps, t_faces, t_bleed, t_halo,
+      t_regions, t_lccp);
   return out;
 }
 

@@ -508,21 +508,21 @@ std::size_t reassign_across_depth_steps_with(const PointCloud& cloud_cam, const 
     const cv::Point& q = (*labelled_px)[t];
     return static_cast<std::size_t>(q.y * cw + q.x);
   };
-  // Each labelled pixel's depth (speed: no fill; only labelled pixels' depths are read below).
+  // Each labelled pixel's depth (speed: no fill; only labelled pixels' depths are read below), and
+  // the number of labels, in one pass (speed; each reads the pixel's own label only).
   const std::unique_ptr<double[]> z(new double[n]);
+  int n_labels = 0;
   for (std::size_t t = 0; t < n_labelled; ++t) {
     const std::size_t j = labelled(t);
-    if (label[j] >= 0)
-      z[j] = cloud_cam.points(2, static_cast<Eigen::Index>(crop.full(static_cast<int>(j))));
+    if (label[j] < 0) continue;
+    z[j] = cloud_cam.points(2, static_cast<Eigen::Index>(crop.full(static_cast<int>(j))));
+    n_labels = std::max(n_labels, label[j] + 1);
   }
   const auto step_free = [&](std::size_t a, std::size_t b) { return !depth_step(z[a], z[b], o); };
   // Parts: 8-connected, same region, no depth step between neighbours (RegionSurfaces' parts,
   // numbered in order of their first pixel). Part p's pixels are order[start[p] .. start[p + 1])
   // (one array, no allocation per part: most parts are single mixed pixels; in row-major order
   // within a part, which no test below depends on: counts, and the best region by count).
-  int n_labels = 0;
-  for (std::size_t t = 0; t < n_labelled; ++t)
-    n_labels = std::max(n_labels, label[labelled(t)] + 1);
   std::vector<int> part, size_of_part, region_of_part;
   RegionSurfaces(Crop{crop, cloud_cam, o, 0.0, {}}, label, n_labels, labelled_px)
       .parts(part, size_of_part, region_of_part);

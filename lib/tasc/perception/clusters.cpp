@@ -2245,14 +2245,13 @@ double top_clear_of_nearer_m(const std::vector<PixelCluster>& clusters, std::siz
       row[u - u0] = oq < 0 || static_cast<std::size_t>(oq) == k ? 255 : 0;
     }
   }
+  // The erosion's kernel is the edge test's window (one definition of the disc: disc_offsets).
+  const std::vector<DiscOffset> window = disc_offsets(R, W);
   cv::Mat disc = cv::Mat::zeros(2 * R + 1, 2 * R + 1, CV_8U);
-  for (int dv = -R; dv <= R; ++dv)
-    for (int du = -R; du <= R; ++du)
-      if (du * du + dv * dv <= R * R) disc.at<std::uint8_t>(dv + R, du + R) = 1;
+  for (const DiscOffset& d : window) disc.at<std::uint8_t>(d.dv + R, d.du + R) = 1;
   cv::erode(own, interior, disc);
   std::vector<double> hs;
   hs.reserve(c.pixels.size());
-  const std::vector<DiscOffset> window = disc_offsets(R, W);
   for (std::uint32_t px : c.pixels) {
     const int u = static_cast<int>(px % static_cast<std::uint32_t>(W)),
               v = static_cast<int>(px / static_cast<std::uint32_t>(W));

@@ -8,6 +8,8 @@
 int main(int argc, char** argv) {
   tasc::keep_freed_heap_memory();
   benchmark::Initialize(&argc, argv);
+  // In the report's context (console header and JSON), so a time is read with its heap policy.
+  benchmark::AddCustomContext("heap_policy", tasc::to_string(tasc::heap_policy_in_effect()));
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

@@ -19,6 +19,7 @@
 #include "tasc/core/csv.hpp"
 #include "tasc/core/error.hpp"
 #include "tasc/core/formats.hpp"
+#include "tasc/core/heap_policy.hpp"
 #include "tasc/core/json_io.hpp"
 #include "tasc/core/number_format.hpp"
 #include "tasc/core/parallel.hpp"
@@ -116,6 +117,8 @@ void write_run_json(const GraphBuildResult& r, double build_s, double outputs_s,
   run["timings_s"] = {
       {"cloud", t.cloud_s},     {"plane", t.plane_s},     {"segmentation", t.segmentation_s},
       {"objects", t.objects_s}, {"graph_total", build_s}, {"outputs", outputs_s}};
+  // The times depend on it (docs/architecture.md, "Heap policy").
+  run["heap_policy"] = to_string(heap_policy_in_effect());
   spdlog::debug("{}: build-graph times: grounding+graph {:.1f} ms, outputs {:.1f} ms",
                 r.graph.scene, 1e3 * build_s, 1e3 * outputs_s);
   write_json_file(path, run);

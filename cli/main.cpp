@@ -89,7 +89,10 @@ int run(int argc, char** argv) {
       ->capture_default_str();
   app.require_subcommand(1);
   app.fallthrough();  // global options (--log-level) may also follow the subcommand
-  app.parse_complete_callback([&] { configure_logging(log_level); });
+  app.parse_complete_callback([&] {
+    configure_logging(log_level);
+    spdlog::debug("heap policy: {}", to_string(heap_policy_in_effect()));
+  });
   for (const CommandSpec& spec : kCommands) spec.add(*app.add_subcommand(spec.name, spec.summary));
 
   try {

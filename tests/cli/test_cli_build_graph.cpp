@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 
@@ -102,6 +103,36 @@ TEST(CliBuildGraph, NoVlmOnARealStyleCaptureWritesNodesOnly) {
   const std::string graph = slurp(dir / "out/clutter-6/graph.json");
   EXPECT_NE(graph.find("\"id\": \"object_0\""), std::string::npos);
   EXPECT_NE(graph.find("\"edges\": []"), std::string::npos);
+}
+
+// run.json and the debug log say which heap policy the times were taken with: the thresholds set,
+// or the user's malloc setting kept (docs/architecture.md, "Heap policy").
+TEST(CliBuildGraph, RunJsonRecordsTheHeapPolicy) {
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  const std::string saved = tunables ? tunables : "";
+  const auto policy_of_a_run = [](const TempDir& dir, const char* name) {
+    const RunResult r = run_tasc({"build-graph", "--scene", (kFixtures / "clutter-6").string(),
+                                  "--out", (dir / name).string(), "--vlm", "none", "--segmentation",
+                                  "geometric", "--log-level", "debug"});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    const auto run = nlohmann::json::parse(slurp(dir / name / "clutter-6/run.json"));
+    const std::string policy = run.value("heap_policy", std::string("(none)"));
+    EXPECT_NE(r.err.find("heap policy: " + policy), std::string::npos) << r.err;
+    return policy;
+  };
+  TempDir dir;
+  ASSERT_EQ(unsetenv("GLIBC_TUNABLES"), 0);
+  const std::string plain = policy_of_a_run(dir, "plain");
+  const bool malloc_variables = user_set_malloc();  // GLIBC_TUNABLES is unset here
+  ASSERT_EQ(setenv("GLIBC_TUNABLES", "glibc.malloc.check=0", 1), 0);
+  const std::string user = policy_of_a_run(dir, "user");
+  if (tunables)
+    setenv("GLIBC_TUNABLES", saved.c_str(), 1);
+  else
+    unsetenv("GLIBC_TUNABLES");
+  EXPECT_EQ(user, "user-tunables");
+  if (malloc_variables) GTEST_SKIP() << "a MALLOC_*_ variable is set in the test's environment";
+  EXPECT_EQ(plain, kAddressSanitizer ? "rejected" : "applied");
 }
 
 TEST(CliBuildGraph, MalformedRecordedReplyIsExit3NamingTheFileAndWritesNothing) {

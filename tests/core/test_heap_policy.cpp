@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "support/test_support.hpp"
 #include "tasc/core/heap_policy.hpp"
 
 #if defined(__GLIBC__)
@@ -18,15 +19,8 @@
 
 namespace {
 
-// ASan's allocator replaces glibc's (its mallopt returns 0). GCC defines __SANITIZE_ADDRESS__,
-// clang only answers __has_feature(address_sanitizer).
-#if defined(__SANITIZE_ADDRESS__)
-#define TASC_TEST_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define TASC_TEST_ASAN 1
-#endif
-#endif
+using tasc::test::kGlibcMallocVariables;
+using tasc::test::user_set_malloc;
 
 #if defined(TASC_TEST_ASAN)
 constexpr bool kGlibcHeap = false;
@@ -38,20 +32,6 @@ constexpr bool kGlibcHeap = false;
 
 // glibc's first mmap threshold (M_MMAP_THRESHOLD's default, before any dynamic adjustment).
 constexpr std::size_t kGlibcDefaultMmapThresholdBytes = std::size_t{128} << 10;
-
-// The malloc variables glibc 2.36 reads at start-up besides GLIBC_TUNABLES (malloc/arena.c,
-// ptmalloc_init), listed here on their own so that a name missing from the library's list fails.
-constexpr const char* kGlibcMallocVariables[] = {"MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_",
-                                                 "MALLOC_TOP_PAD_", "MALLOC_MMAP_MAX_"};
-
-// Whether the user set malloc: a glibc.malloc tunable or one of the variables.
-bool user_set_malloc() {
-  const char* tunables = std::getenv("GLIBC_TUNABLES");
-  if (tunables && std::strstr(tunables, "glibc.malloc.")) return true;
-  for (const char* variable : kGlibcMallocVariables)
-    if (std::getenv(variable)) return true;
-  return false;
-}
 
 // The policy's answer with `variable` set to `value` for the call (glibc reads both at start-up
 // only: setting them here changes nothing in malloc), the variable restored after it.
@@ -119,9 +99,26 @@ TEST(HeapPolicy, FrameSizedBlocksStayOnTheHeapAndLargerOnesAreMapped) {
 #endif
 }
 
+// What the records carry (run.json, the benchmarks' context): applied thresholds stay in effect
+// after a later call that keeps a user's setting; without glibc's allocator, the last answer.
+TEST(HeapPolicy, InEffectIsWhatTheCallsLeft) {
+  if (user_set_malloc()) GTEST_SKIP() << "the user set malloc";
+  const tasc::HeapPolicy first = tasc::keep_freed_heap_memory();
+  EXPECT_EQ(tasc::heap_policy_in_effect(), first);
+  const tasc::HeapPolicy kept = policy_with("GLIBC_TUNABLES", "glibc.malloc.check=0");
+  EXPECT_EQ(kept, tasc::HeapPolicy::kUserTunables);
+  if (kGlibcHeap) {
+    EXPECT_EQ(first, tasc::HeapPolicy::kApplied);
+    EXPECT_EQ(tasc::heap_policy_in_effect(), tasc::HeapPolicy::kApplied);
+  } else {
+    EXPECT_EQ(tasc::heap_policy_in_effect(), tasc::HeapPolicy::kUserTunables);
+  }
+}
+
 TEST(HeapPolicy, EveryPolicyHasItsOwnName) {
   const tasc::HeapPolicy all[] = {tasc::HeapPolicy::kApplied, tasc::HeapPolicy::kUserTunables,
-                                  tasc::HeapPolicy::kNotGlibc, tasc::HeapPolicy::kRejected};
+                                  tasc::HeapPolicy::kNotGlibc, tasc::HeapPolicy::kRejected,
+                                  tasc::HeapPolicy::kNotSet};
   std::set<std::string> names;
   for (const auto policy : all) names.insert(tasc::to_string(policy));
   EXPECT_EQ(names.size(), std::size(all));

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -13,7 +14,37 @@
 #include <string>
 #include <vector>
 
+// Whether this build runs under AddressSanitizer, whose allocator replaces glibc's (its mallopt
+// returns 0). GCC defines __SANITIZE_ADDRESS__, clang only answers __has_feature.
+#if defined(__SANITIZE_ADDRESS__)
+#define TASC_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define TASC_TEST_ASAN 1
+#endif
+#endif
+
 namespace tasc::test {
+
+#if defined(TASC_TEST_ASAN)
+inline constexpr bool kAddressSanitizer = true;
+#else
+inline constexpr bool kAddressSanitizer = false;
+#endif
+
+// The malloc variables glibc 2.36 reads at start-up besides GLIBC_TUNABLES (malloc/arena.c,
+// ptmalloc_init), listed here on their own so that a name missing from the library's list fails.
+inline constexpr const char* kGlibcMallocVariables[] = {
+    "MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_", "MALLOC_TOP_PAD_", "MALLOC_MMAP_MAX_"};
+
+// Whether the user set malloc: a glibc.malloc tunable or one of the variables.
+inline bool user_set_malloc() {
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  if (tunables && std::strstr(tunables, "glibc.malloc.")) return true;
+  for (const char* variable : kGlibcMallocVariables)
+    if (std::getenv(variable)) return true;
+  return false;
+}
 
 // The message of the std::invalid_argument that call() throws, or "(nothing thrown)".
 template <class Call>

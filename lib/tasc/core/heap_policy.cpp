@@ -1,5 +1,6 @@
 #include "tasc/core/heap_policy.hpp"
 
+#include <atomic>
 #include <cstdlib>
 #include <cstring>
 
@@ -19,11 +20,25 @@ const char* to_string(HeapPolicy policy) {
       return "not-glibc";
     case HeapPolicy::kRejected:
       return "rejected";
+    case HeapPolicy::kNotSet:
+      return "not-set";
   }
   return "unknown";
 }
 
-HeapPolicy keep_freed_heap_memory() {
+namespace {
+
+std::atomic<HeapPolicy> g_in_effect{HeapPolicy::kNotSet};
+
+// Records a call's answer; applied thresholds stay in effect whatever a later call answers.
+HeapPolicy record(HeapPolicy answer) {
+  HeapPolicy before = g_in_effect.load();
+  while (before != HeapPolicy::kApplied && !g_in_effect.compare_exchange_weak(before, answer)) {
+  }
+  return answer;
+}
+
+HeapPolicy decide() {
 #if defined(__GLIBC__)
   const char* tunables = std::getenv("GLIBC_TUNABLES");
   if (tunables != nullptr && std::strstr(tunables, "glibc.malloc.") != nullptr)
@@ -42,5 +57,11 @@ HeapPolicy keep_freed_heap_memory() {
   return HeapPolicy::kNotGlibc;
 #endif
 }
+
+}  // namespace
+
+HeapPolicy keep_freed_heap_memory() { return record(decide()); }
+
+HeapPolicy heap_policy_in_effect() { return g_in_effect.load(); }
 
 }  // namespace tasc

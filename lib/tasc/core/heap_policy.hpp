@@ -28,7 +28,8 @@ enum class HeapPolicy {
   kUserTunables,  // the user set malloc (GLIBC_TUNABLES' glibc.malloc.*, or one of
                   // kUserMallocVariables): the user's choice is kept
   kNotGlibc,      // another C library: nothing to set
-  kRejected,      // mallopt refused a value
+  kRejected,      // mallopt refused a value (also under ASan, whose allocator is not glibc's)
+  kNotSet,        // keep_freed_heap_memory was never called (a program of the library's user)
 };
 const char* to_string(HeapPolicy policy);
 
@@ -40,5 +41,10 @@ inline constexpr const char* kUserMallocVariables[] = {
 // Sets the two thresholds (mallopt) unless the user set malloc (kUserTunables). Call once, first
 // thing in main(), before threads start.
 HeapPolicy keep_freed_heap_memory();
+
+// What this process runs with, for the records that carry timings (build-graph's run.json, the
+// benchmarks' context): kApplied once a call applied the thresholds (a later call cannot undo
+// them), else the last call's answer, kNotSet before any call.
+HeapPolicy heap_policy_in_effect();
 
 }  // namespace tasc

@@ -1,9 +1,10 @@
 // Frames we do not have, made from the five real captures (real_frames.hpp): the same camera
 // mirrored left-right, cropped (the table filling more of the view), relit (gain and offset on
 // the colour, clipped), re-noised at the RealSense depth noise level, stored in a finer depth
-// unit, and resampled (a 320x240 and a 1280x960 camera). Each is a physically valid RGB-D frame
-// with its own intrinsics, and the hand annotations are carried over by the same pixel map (not
-// re-annotated, not taken from the code's output): every answer of the real-capture test must
+// unit, resampled (a 320x240 and a 1280x960 camera), rolled about the optical axis (10 and 20 deg
+// either way) and in the RealSense's 848x480 and 1280x720 modes. Each is a physically valid RGB-D
+// frame with its own intrinsics, and the hand annotations are carried over by the same pixel map
+// (not re-annotated, not taken from the code's output): every answer of the real-capture test must
 // hold, the known shortfalls included (asserted both ways, so a transform that fixes one shows
 // too). An answer that changes under a mirror is an order dependence or an asymmetric rule; under
 // a crop or a resampling, a rule tied to the image size rather than to the scene.
@@ -20,6 +21,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -182,6 +184,136 @@ Scene double_resolution(const Scene& s) {
   return t;
 }
 
+// A camera rolled about its optical axis by t (a hand-held or tilted mount). A point's depth z is
+// unchanged by the roll and its pixel moves by p' = K' R_z(t) K^-1 p: in normalised coordinates
+// (x, y) = ((u - cx) / fx, (v - cy) / fy) a rotation, in pixels an affine map (fx != fy). The
+// rolled view is cropped to the largest axis-aligned rectangle inside the turned frame, centred on
+// it (a real camera has no black corners, and their edges would fake colour edges), on the same
+// fx, fy, with the principal point where the crop puts it. Depth from the nearest source pixel
+// (never interpolated across an object's edge), colour bilinear; a pixel without a source (none
+// inside the crop, to rounding) would get no reading. Positive t turns the image content
+// clockwise as seen (v points down).
+struct Roll {
+  double cos_t, sin_t;
+  int width_px, height_px;
+  double cx, cy;  // the rolled camera's principal point
+};
+Roll roll_frame(const Scene& s, double degrees) {
+  const double t = degrees * M_PI / 180.0;
+  Roll r{std::cos(t), std::sin(t), 0, 0, 0.0, 0.0};
+  const double fx = s.camera.K(0, 0), fy = s.camera.K(1, 1);
+  const double cx = s.camera.K(0, 2), cy = s.camera.K(1, 2);
+  // The frame's pixel centres span [0, w - 1] x [0, h - 1]: in normalised units a rectangle of
+  // sides a x b around (xc, yc). The largest axis-aligned rectangle inside it turned by t (of the
+  // largest area; centred on the turned centre by symmetry).
+  const double a = (s.camera.width_px - 1) / fx, b = (s.camera.height_px - 1) / fy;
+  const double xc = ((s.camera.width_px - 1) / 2.0 - cx) / fx;
+  const double yc = ((s.camera.height_px - 1) / 2.0 - cy) / fy;
+  const double c = std::abs(r.cos_t), sn = std::abs(r.sin_t);
+  const double longer = std::max(a, b), shorter = std::min(a, b);
+  double wr = 0.0, hr = 0.0;
+  if (shorter <= 2.0 * sn * c * longer) {  // only the shorter side's half fits: a square's corner
+    const double x = 0.5 * shorter;
+    wr = a >= b ? x / sn : x / c;
+    hr = a >= b ? x / c : x / sn;
+  } else {
+    const double cos_2t = c * c - sn * sn;
+    wr = (a * c - b * sn) / cos_2t;
+    hr = (b * c - a * sn) / cos_2t;
+  }
+  // Whole pixels whose centres span at most the rectangle, one pixel in from its border (the
+  // bilinear colour then reads no pixel outside the capture).
+  r.width_px = static_cast<int>(std::floor(wr * fx));
+  r.height_px = static_cast<int>(std::floor(hr * fy));
+  r.cx = (r.width_px - 1) / 2.0 - fx * (r.cos_t * xc - r.sin_t * yc);
+  r.cy = (r.height_px - 1) / 2.0 - fy * (r.sin_t * xc + r.cos_t * yc);
+  return r;
+}
+std::array<int, 2> rolled_pixel(int u, int v, const Scene& s, double degrees) {
+  const Roll r = roll_frame(s, degrees);
+  const double x = (u - s.camera.K(0, 2)) / s.camera.K(0, 0);
+  const double y = (v - s.camera.K(1, 2)) / s.camera.K(1, 1);
+  return {static_cast<int>(std::lround(s.camera.K(0, 0) * (r.cos_t * x - r.sin_t * y) + r.cx)),
+          static_cast<int>(std::lround(s.camera.K(1, 1) * (r.sin_t * x + r.cos_t * y) + r.cy))};
+}
+Scene rolled(const Scene& s, double degrees) {
+  const Roll r = roll_frame(s, degrees);
+  Scene t = resized_like(s, r.width_px, r.height_px);
+  const double fx = s.camera.K(0, 0), fy = s.camera.K(1, 1);
+  cv::Mat map_u(r.height_px, r.width_px, CV_32FC1), map_v(r.height_px, r.width_px, CV_32FC1);
+  for (int v = 0; v < r.height_px; ++v)
+    for (int u = 0; u < r.width_px; ++u) {
+      const double x = (u - r.cx) / fx, y = (v - r.cy) / fy;  // R_z(-t) back to the capture
+      const double su = fx * (r.cos_t * x + r.sin_t * y) + s.camera.K(0, 2);
+      const double sv = fy * (-r.sin_t * x + r.cos_t * y) + s.camera.K(1, 2);
+      map_u.at<float>(v, u) = static_cast<float>(su);
+      map_v.at<float>(v, u) = static_cast<float>(sv);
+      const long nu = std::lround(su), nv = std::lround(sv);
+      if (nu >= 0 && nv >= 0 && nu < s.camera.width_px && nv < s.camera.height_px)
+        t.depth.raw[static_cast<std::size_t>(v) * r.width_px + u] =
+            s.depth.raw[static_cast<std::size_t>(nv) * s.depth.width_px + nu];
+    }
+  cv::remap(rgb_mat(const_cast<Scene&>(s).rgb), rgb_mat(t.rgb), map_u, map_v, cv::INTER_LINEAR,
+            cv::BORDER_CONSTANT);
+  t.camera.K(0, 2) = r.cx;
+  t.camera.K(1, 2) = r.cy;
+  return t;
+}
+Unseen roll(const std::string& name, double degrees) {
+  return {name, [degrees](const Scene& s) { return rolled(s, degrees); },
+          [degrees](int u, int v, const Scene& s) { return rolled_pixel(u, v, s, degrees); }};
+}
+
+// The RealSense's other modes, as valid pinhole frames of their own made from the 640x480 one.
+// 848x480 (the D435's native depth mode, 16:9): the frame resampled by 848 / 640 = 1.325 in both
+// axes (fx, fy x 1.325, u' = 1.325 (u + 0.5) - 0.5; colour bilinear, depth from the source pixel
+// holding the new pixel's centre) to 848x636, and the centred 848x480 window (cy shifted): the
+// capture's width on a narrower vertical view. 1280x720 (the colour sensor's and the depth
+// imager's largest mode): the 1280x960 camera above (nearest colour and depth), the centred
+// 1280x720 window.
+constexpr int kWideWidthPx = 848, kWideHeightPx = 480;
+constexpr double kWideFactor = static_cast<double>(kWideWidthPx) / 640.0;
+constexpr int kHdHeightPx = 720;
+Scene upsampled(const Scene& s, double factor) {
+  const int w = static_cast<int>(std::lround(s.camera.width_px * factor));
+  const int h = static_cast<int>(std::lround(s.camera.height_px * factor));
+  Scene t = resized_like(s, w, h);
+  cv::resize(rgb_mat(const_cast<Scene&>(s).rgb), rgb_mat(t.rgb), cv::Size(w, h), 0, 0,
+             cv::INTER_LINEAR);
+  for (int v = 0; v < h; ++v) {
+    const int sv = std::min(s.camera.height_px - 1, static_cast<int>((v + 0.5) / factor));
+    for (int u = 0; u < w; ++u) {
+      const int su = std::min(s.camera.width_px - 1, static_cast<int>((u + 0.5) / factor));
+      t.depth.raw[static_cast<std::size_t>(v) * w + u] =
+          s.depth.raw[static_cast<std::size_t>(sv) * s.depth.width_px + su];
+    }
+  }
+  t.camera.K(0, 0) *= factor;
+  t.camera.K(1, 1) *= factor;
+  t.camera.K(0, 2) = factor * (s.camera.K(0, 2) + 0.5) - 0.5;
+  t.camera.K(1, 2) = factor * (s.camera.K(1, 2) + 0.5) - 0.5;
+  return t;
+}
+int centred_top(int height_px, int window_px) { return (height_px - window_px) / 2; }
+Scene wide_848x480(const Scene& s) {
+  const Scene t = upsampled(s, kWideFactor);
+  return cropped(t, 0, centred_top(t.camera.height_px, kWideHeightPx), kWideWidthPx, kWideHeightPx);
+}
+std::array<int, 2> wide_pixel(int u, int v, const Scene& s) {
+  const int top =
+      centred_top(static_cast<int>(std::lround(s.camera.height_px * kWideFactor)), kWideHeightPx);
+  return {static_cast<int>(std::lround(kWideFactor * (u + 0.5) - 0.5)),
+          static_cast<int>(std::lround(kWideFactor * (v + 0.5) - 0.5)) - top};
+}
+Scene hd_1280x720(const Scene& s) {
+  const Scene t = double_resolution(s);
+  return cropped(t, 0, centred_top(t.camera.height_px, kHdHeightPx), t.camera.width_px,
+                 kHdHeightPx);
+}
+std::array<int, 2> hd_pixel(int u, int v, const Scene& s) {
+  return {2 * u, 2 * v - centred_top(2 * s.camera.height_px, kHdHeightPx)};
+}
+
 // Crops as fractions of the frame: a strip off one side, or a centred window.
 struct Window {
   double u0, v0, u1, v1;  // fractions of width and height
@@ -229,6 +361,12 @@ const std::vector<Unseen>& unseen_transforms() {
        [](int u, int v, const Scene&) -> std::array<int, 2> {
          return {2 * u, 2 * v};
        }},
+      roll("roll-cw10", 10.0),
+      roll("roll-ccw10", -10.0),
+      roll("roll-cw20", 20.0),
+      roll("roll-ccw20", -20.0),
+      {"mode-848x480", wide_848x480, wide_pixel},
+      {"mode-1280x720", hd_1280x720, hd_pixel},
   };
   return transforms;
 }
@@ -254,6 +392,30 @@ const std::vector<Changed>& changed_answers() {
       // lid level, one of the cluster's two (stands_on_level_of; docs/perception.md, "Frames we
       // do not have", session 11). A stacked pair may be missed; the tin and the eraser are not.
       {"table_e", "double-1280x960", {}, {{"robot tin", "eraser"}}, {}, 0},
+      // 1280x720 is the 1280x960 camera cropped: the same join (session 18).
+      {"table_e", "mode-1280x720", {}, {{"robot tin", "eraser"}}, {}, 0},
+      // At 848x480 the back purple cup's regions join the long container's (and the toy
+      // block's) in one LCCP segment, which split_colour_modes keeps whole (its four colour
+      // modes now shared by three objects). It follows the colour resampling: with nearest
+      // colour the toy block joins the container and the robot tin the eraser, with bicubic
+      // every answer holds, with Lanczos table_c's mustard bottle joins the meat can: weak
+      // colour edges at a 1.325x magnification, not a size rule (session 18).
+      {"table_e",
+       "mode-848x480",
+       {},
+       {{"purple cup (back)", "toy block"},
+        {"purple cup (back)", "long container"},
+        {"toy block", "long container"}},
+       {},
+       0},
+      // Rolled 20 deg anticlockwise the purple cup's inside is a node apart from its wall:
+      // merge_pieces' broken-piece rule asks that the smaller image box lie at least half in
+      // the other's, and boxes along the image axes overlap less when the cup is turned (0.40
+      // of the inside's box here, 0.57 on the capture). The same at roll-ccw10, hidden there
+      // by a cut object's allowance, and table_d's sliver between the coffee bag and the small
+      // container at roll-ccw10 (within the one spurious node allowed). A rule on image axes
+      // (session 18).
+      {"table_b", "roll-ccw20", {}, {}, {}, 1},
       // Held since session 13: table_d depth-noise (the small container's node was 0.406 m long:
       // its lid's far edge mixed with the table's depth behind it, a thin tail of points on the
       // rays; pca_frame's in-plane extents drop sparse end slices, dense_extent: 0.350 m).
@@ -290,10 +452,16 @@ bool names(const std::vector<const char*>& cut, const char* name) {
   return std::any_of(cut.begin(), cut.end(), [&](const char* c) { return std::string(c) == name; });
 }
 
+// The box around the four corners carried over (a roll turns the box: the box around it).
 PixelBox carried_box(const PixelBox& b, const Unseen& t, const Scene& original) {
-  const auto p = t.pixel(b.u0, b.v0, original);
-  const auto q = t.pixel(b.u1, b.v1, original);
-  return {std::min(p[0], q[0]), std::min(p[1], q[1]), std::max(p[0], q[0]), std::max(p[1], q[1])};
+  PixelBox c{std::numeric_limits<int>::max(), std::numeric_limits<int>::max(),
+             std::numeric_limits<int>::min(), std::numeric_limits<int>::min()};
+  for (const auto& [u, v] : {std::array<int, 2>{b.u0, b.v0}, std::array<int, 2>{b.u1, b.v0},
+                             std::array<int, 2>{b.u0, b.v1}, std::array<int, 2>{b.u1, b.v1}}) {
+    const auto p = t.pixel(u, v, original);
+    c = {std::min(c.u0, p[0]), std::min(c.v0, p[1]), std::max(c.u1, p[0]), std::max(c.v1, p[1])};
+  }
+  return c;
 }
 
 // An annotated object stays listed when its box, carried over, lies inside the new frame and

@@ -26,6 +26,8 @@
 #include <tuple>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "real_frames.hpp"
 #include "tasc/core/rng.hpp"
 
@@ -520,6 +522,87 @@ TEST_P(UnseenFrames, SameAnswers) {
   const Scene image = t.frame(original);
   tasc::test::ground_and_check(
       image, carried_over(tasc::test::real_frame(frame_name), t, original, image));
+}
+
+// The rolled and the mode frames are pinhole frames of the same scene: every depth reading of the
+// new frame, back-projected with the new intrinsics (and turned back by R_z(-t) for a roll: the
+// camera turned, the scene not), projects with the capture's intrinsics into the capture's pixel
+// that holds the same reading (nearest: within half a pixel of its centre). A synthetic capture
+// whose readings differ between neighbours (no real frame needed), the camera of the captures.
+Scene patterned_capture() {
+  Scene s;
+  s.camera.width_px = s.rgb.width_px = s.depth.width_px = 640;
+  s.camera.height_px = s.rgb.height_px = s.depth.height_px = 480;
+  s.camera.K << 612.937, 0.0, 322.549, 0.0, 613.173, 248.158, 0.0, 0.0, 1.0;
+  s.rgb.rgb.assign(3u * 640u * 480u, 128);
+  s.depth.raw.resize(640u * 480u);
+  for (int v = 0; v < 480; ++v)
+    for (int u = 0; u < 640; ++u)
+      s.depth.raw[static_cast<std::size_t>(v) * 640 + u] =
+          static_cast<std::uint16_t>(500 + (u + 641 * v) % 3000);
+  return s;
+}
+
+void expect_same_scene(const Scene& capture, const Scene& image, double roll_deg) {
+  const Eigen::Matrix3d back =
+      Eigen::AngleAxisd(-roll_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d to_capture = capture.camera.K * back * image.camera.K.inverse();
+  std::size_t read = 0, wrong = 0;
+  for (int v = 0; v < image.camera.height_px; ++v)
+    for (int u = 0; u < image.camera.width_px; ++u) {
+      const std::uint16_t raw =
+          image.depth.raw[static_cast<std::size_t>(v) * image.depth.width_px + u];
+      if (raw == 0) continue;
+      ++read;
+      const Eigen::Vector3d p = to_capture * Eigen::Vector3d(u, v, 1.0);
+      // The nearest pixel; on a tie (a half to within rounding) either of the two.
+      auto holds = [&](double du, double dv) {
+        const long su = std::lround(p.x() / p.z() + du), sv = std::lround(p.y() / p.z() + dv);
+        return su >= 0 && sv >= 0 && su < capture.camera.width_px &&
+               sv < capture.camera.height_px &&
+               capture.depth.raw[static_cast<std::size_t>(sv) * capture.depth.width_px +
+                                 static_cast<std::size_t>(su)] == raw;
+      };
+      constexpr double kTie = 1e-6;
+      if (!holds(0, 0) && !holds(kTie, kTie) && !holds(kTie, -kTie) && !holds(-kTie, kTie) &&
+          !holds(-kTie, -kTie))
+        ++wrong;
+    }
+  // Every pixel has a source (the crop lies inside the turned frame): no reading lost.
+  EXPECT_EQ(read, static_cast<std::size_t>(image.camera.width_px) * image.camera.height_px);
+  EXPECT_EQ(wrong, 0u);
+}
+
+TEST(UnseenFrameTransforms, RolledAndModeFramesAreTheCapturesScene) {
+  const Scene capture = patterned_capture();
+  for (double deg : {10.0, -10.0, 20.0, -20.0}) {
+    SCOPED_TRACE(deg);
+    expect_same_scene(capture, rolled(capture, deg), deg);
+  }
+  const Scene wide = wide_848x480(capture), hd = hd_1280x720(capture);
+  EXPECT_EQ(wide.camera.width_px, kWideWidthPx);
+  EXPECT_EQ(wide.camera.height_px, kWideHeightPx);
+  EXPECT_EQ(hd.camera.height_px, kHdHeightPx);
+  expect_same_scene(capture, wide, 0.0);
+  expect_same_scene(capture, hd, 0.0);
+  // The annotations' pixel maps agree with the frames' intrinsics (within a pixel: they round).
+  for (const auto& [u, v] :
+       {std::array<int, 2>{100, 120}, std::array<int, 2>{320, 240}, std::array<int, 2>{500, 400}}) {
+    for (double deg : {10.0, -20.0}) {
+      const Scene r = rolled(capture, deg);
+      const Eigen::Matrix3d turn =
+          Eigen::AngleAxisd(deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      const Eigen::Vector3d p =
+          r.camera.K * turn * capture.camera.K.inverse() * Eigen::Vector3d(u, v, 1.0);
+      const auto q = rolled_pixel(u, v, capture, deg);
+      EXPECT_NEAR(q[0], p.x() / p.z(), 0.5 + 1e-9);
+      EXPECT_NEAR(q[1], p.y() / p.z(), 0.5 + 1e-9);
+    }
+    const Eigen::Vector3d w =
+        wide.camera.K * capture.camera.K.inverse() * Eigen::Vector3d(u, v, 1.0);
+    EXPECT_NEAR(wide_pixel(u, v, capture)[0], w.x(), 0.5 + 1e-9);
+    EXPECT_NEAR(wide_pixel(u, v, capture)[1], w.y(), 0.5 + 1e-9);
+  }
 }
 
 std::vector<std::string> transform_names() {

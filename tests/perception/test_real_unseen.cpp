@@ -410,13 +410,16 @@ const std::vector<Changed>& changed_answers() {
         {"toy block", "long container"}},
        {},
        0},
-      // Rolled 20 deg anticlockwise the purple cup's inside is a node apart from its wall:
-      // merge_pieces' broken-piece rule asks that the smaller image box lie at least half in
-      // the other's, and boxes along the image axes overlap less when the cup is turned (0.40
-      // of the inside's box here, 0.57 on the capture). The same at roll-ccw10, hidden there
-      // by a cut object's allowance, and table_d's sliver between the coffee bag and the small
-      // container at roll-ccw10 (within the one spurious node allowed). A rule on image axes
-      // (session 18).
+      // Rolled 20 deg anticlockwise the purple cup's inside is a node apart from its wall. They
+      // join only by merge_pieces' broken-piece rule, whose smaller image box must lie at least
+      // half inside the other's: 0.57 on the capture, 0.496 here and 0.40 at roll-ccw10 (hidden
+      // there by a cut object's allowance), as the axis-aligned box of a turned ellipse grows. A
+      // rule on image axes; boxes along the table normal's image direction fix the rolls but
+      // move 7 digest runs (docs/perception.md, "Frames we do not have, session 18"). Within
+      // the one spurious node allowed: table_d's sliver between the coffee bag and the small
+      // container at roll-ccw10 (the same rule, 0.43) and table_e's wipes canister's shaded side
+      // at roll-ccw10 (its lid in the body's LCCP segment, so the colour modes lose the mode
+      // that bridged the two sides).
       {"table_b", "roll-ccw20", {}, {}, {}, 1},
       // Held since session 13: table_d depth-noise (the small container's node was 0.406 m long:
       // its lid's far edge mixed with the table's depth behind it, a thin tail of points on the

@@ -1143,4 +1143,56 @@ TEST(SpeedHelpers, PixelChromasArePixelChromaPerPixel) {
   }
 }
 
+// pca_frame's in-plane extents (the projections on its axes kept for dense_extent, which leaves
+// an extent as it is without its last pass when it drops no slice) against dense_extent itself
+// (which always takes that pass) on the points' extents along the same axes, bit for bit, and
+// the centre from them: boxes of random size and yaw, some with a sparse tail past one end or
+// both (so that some extents drop slices and some do not), footprints no circle fits.
+TEST(SpeedHelpers, PcaFrameExtentsAreDenseExtentOfTheProjections) {
+  tasc::Rng rng(89);
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  int cut = 0, kept = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const double a = rng.uniform(0.06, 0.3), b = rng.uniform(0.02, 0.5) * a;
+    const double yaw = rng.uniform(0.0, 3.14159), h = rng.uniform(0.02, 0.2);
+    const int n = static_cast<int>(rng.uniform_int(200, 3000));
+    const int tail = trial % 4 == 0 ? 0 : static_cast<int>(rng.uniform_int(1, 12));
+    Eigen::Matrix3Xd pts(3, n + tail);
+    const Eigen::Vector2d ax(std::cos(yaw), std::sin(yaw)), ay(-ax.y(), ax.x());
+    for (int i = 0; i < n + tail; ++i) {
+      // The tail: a few points up to 8 cm past the end of the long side (either end or both).
+      const double s =
+          i < n ? rng.uniform(-0.5, 0.5) * a
+                : (trial % 3 == 0 && i % 2 ? -1.0 : 1.0) * (0.5 * a + rng.uniform(0.0, 0.08));
+      const double t = rng.uniform(-0.5, 0.5) * b;
+      const Eigen::Vector2d xy = s * ax + t * ay;
+      pts.col(i) << xy.x(), xy.y(), rng.uniform(0.0, h);
+    }
+    const pd::ObjectFrame f = pd::pca_frame(pts, up, std::nullopt);
+    double lo[3], hi[3];
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::numeric_limits<double>::infinity();
+      hi[k] = -lo[k];
+      for (int i = 0; i < pts.cols(); ++i) {
+        const double p = f.axes.col(k).dot(pts.col(i));
+        lo[k] = std::min(lo[k], p);
+        hi[k] = std::max(hi[k], p);
+      }
+    }
+    for (int k = 0; k < 2; ++k) {
+      const double lo0 = lo[k], hi0 = hi[k];
+      pd::dense_extent(pts, f.axes.col(k), lo[k], hi[k]);
+      (lo[k] == lo0 && hi[k] == hi0 ? kept : cut) += 1;
+    }
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_EQ(f.extents(k), hi[k] - lo[k]) << "trial " << trial << ", axis " << k;
+      centre += 0.5 * (lo[k] + hi[k]) * f.axes.col(k);
+    }
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(f.centre(k), centre(k)) << "trial " << trial;
+  }
+  EXPECT_GT(cut, 40);
+  EXPECT_GT(kept, 40);
+}
+
 }  // namespace

@@ -136,13 +136,19 @@ std::optional<GroundedObject> build_object(const Context& c, const std::string& 
                  label, pixels.size(), min_points);
     return std::nullopt;
   }
-  Eigen::Matrix3Xd pts(3, static_cast<Eigen::Index>(pixels.size()));
-  for (std::size_t k = 0; k < pixels.size(); ++k)
-    pts.col(static_cast<Eigen::Index>(k)) =
-        c.world_from_cam * Eigen::Vector3d(c.cloud_cam.points.col(pixels[k]));
+  const auto world_point = [&](std::uint32_t px) -> Eigen::Vector3d {
+    return c.world_from_cam * Eigen::Vector3d(c.cloud_cam.points.col(px));
+  };
+  // Every pixel's world point only for PCL's filter, which reads them all; the grid filter works
+  // on the camera cloud, so the others transform only the points they keep (speed: the same
+  // transform of each kept point, no copy of the rest).
+  Eigen::Matrix3Xd pts;
   std::vector<int> kept;
   switch (c.o.outlier_removal) {
     case OutlierRemoval::kPcl:
+      pts.resize(3, static_cast<Eigen::Index>(pixels.size()));
+      for (std::size_t k = 0; k < pixels.size(); ++k)
+        pts.col(static_cast<Eigen::Index>(k)) = world_point(pixels[k]);
       kept = statistical_inliers(pts, c.o.outlier_k, c.o.outlier_stddev);
       break;
     case OutlierRemoval::kGrid:
@@ -169,7 +175,8 @@ std::optional<GroundedObject> build_object(const Context& c, const std::string& 
   for (std::size_t k = 0; k < kept.size(); ++k) {
     const std::uint32_t px = pixels[static_cast<std::size_t>(kept[k])];
     g.pixels.push_back(px);
-    g.points_world.col(static_cast<Eigen::Index>(k)) = pts.col(kept[k]);
+    g.points_world.col(static_cast<Eigen::Index>(k)) =
+        pts.size() > 0 ? Eigen::Vector3d(pts.col(kept[k])) : world_point(px);
     const double u = px % static_cast<std::uint32_t>(W), v = px / static_cast<std::uint32_t>(W);
     sum += Eigen::Vector2d(u, v);
     g.box_px << std::min(g.box_px(0), u), std::min(g.box_px(1), v), std::max(g.box_px(2), u),

@@ -695,14 +695,15 @@ bool wall_arc(const FootprintCircle& circle, const Eigen::Matrix2Xd& footprint_p
          kMinWallShare * static_cast<double>(footprint_points.cols());
 }
 
-void dense_extent(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& axis, double& lo,
-                  double& hi) {
+namespace {
+// dense_extent on the points' projections s[0 .. n) on the axis. `exact_ends`: lo and hi are the
+// minimum and the maximum of those projections (std::min and std::max over them in order, as
+// pca_frame takes them); when no slice is dropped they stay as they are without the pass that
+// takes the extent of the points kept (speed: that pass would find the same two values, the same
+// comparisons over the same values in the same order).
+void dense_extent_of(const double* s, std::size_t n, bool exact_ends, double& lo, double& hi) {
   const int bins = static_cast<int>(std::ceil((hi - lo) / kExtentBinM));
   if (bins < kMinExtentBins) return;
-  const std::size_t n = static_cast<std::size_t>(points_world.cols());
-  const std::unique_ptr<double[]> s(new double[n]);  // every entry written next (speed: not zeroed)
-  for (Eigen::Index i = 0; i < points_world.cols(); ++i)
-    s[static_cast<std::size_t>(i)] = axis.dot(points_world.col(i));
   // Slices counted from either end (from_lo[j]: the j-th from lo), so that neither end has a
   // partial slice; the median slice is taken over those from lo.
   std::vector<int> from_lo(static_cast<std::size_t>(bins), 0),
@@ -722,11 +723,22 @@ void dense_extent(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& a
     ++cut_lo;
   while (cut_lo + cut_hi < bins - 1 && from_hi[static_cast<std::size_t>(cut_hi)] < floor_count)
     ++cut_hi;
+  if (exact_ends && cut_lo == 0 && cut_hi == 0) return;
   const double new_lo = lo + cut_lo * kExtentBinM, new_hi = hi - cut_hi * kExtentBinM;
   double a = std::numeric_limits<double>::infinity(), b = -a;
   for (std::size_t i = 0; i < n; ++i)
     if (s[i] >= new_lo && s[i] <= new_hi) a = std::min(a, s[i]), b = std::max(b, s[i]);
   if (a <= b) lo = a, hi = b;
+}
+}  // namespace
+
+void dense_extent(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& axis, double& lo,
+                  double& hi) {
+  const std::size_t n = static_cast<std::size_t>(points_world.cols());
+  const std::unique_ptr<double[]> s(new double[n]);  // every entry written next (speed: not zeroed)
+  for (Eigen::Index i = 0; i < points_world.cols(); ++i)
+    s[static_cast<std::size_t>(i)] = axis.dot(points_world.col(i));
+  dense_extent_of(s.get(), n, false, lo, hi);
 }
 
 ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& up_world,
@@ -772,13 +784,19 @@ ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3
     lo[k] = std::numeric_limits<double>::infinity();
     hi[k] = -lo[k];
   }
+  // The in-plane projections are kept for dense_extent (speed: computed once; the same dot
+  // products, Eigen's ((a0 b0 + a1 b1) + a2 b2) for a column of the axes as for a copy of it).
+  const std::unique_ptr<double[]> along(new double[2 * static_cast<std::size_t>(n)]);
   for (Eigen::Index i = 0; i < n; ++i)
     for (int k = 0; k < 3; ++k) {
       const double s = f.axes.col(k).dot(points_world.col(i));
+      if (k < 2) along[static_cast<std::size_t>(k * n + i)] = s;
       lo[k] = std::min(lo[k], s);
       hi[k] = std::max(hi[k], s);
     }
-  for (int k = 0; k < 2; ++k) dense_extent(points_world, f.axes.col(k), lo[k], hi[k]);
+  for (int k = 0; k < 2; ++k)
+    dense_extent_of(along.get() + static_cast<std::size_t>(k * n), static_cast<std::size_t>(n),
+                    true, lo[k], hi[k]);
   const double points_lo_up = lo[2], points_hi_up = hi[2];
   if (table_height_m && *table_height_m < hi[2]) lo[2] = *table_height_m;  // resting on the table
   if (load_base_m && *load_base_m > hi[2]) hi[2] = *load_base_m;  // its top hidden under its load

@@ -1143,6 +1143,66 @@ TEST(SpeedHelpers, PixelChromasArePixelChromaPerPixel) {
   }
 }
 
+// surface_colour (chromaticities by pixel_chromas into three arrays, the distances two per SSE2
+// step, the selections over those arrays) against the rule written out as it was: pixel_chroma
+// per pixel, each channel's element n / 2 and the distances' (Eigen's norm to the medians)
+// element 9 n / 10 by std::nth_element; bit for bit, both paths. Sets of 1 to 3000 pixels (the
+// selection counts bins from 256 values), of random colours, of a few colours (ties) and of one.
+TEST(SpeedHelpers, SurfaceColourIsTheMediansAndPercentileOfItsPixels) {
+  tasc::Rng rng(83);
+  const int W = 97, H = 61;
+  tasc::RgbImage image;
+  image.width_px = W;
+  image.height_px = H;
+  image.rgb.resize(3 * W * H);
+  const auto element = [](std::vector<double> v, std::size_t k) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+    return v[k];
+  };
+  for (int trial = 0; trial < 240; ++trial) {
+    const int kind = trial % 3;  // 0 any colours, 1 a few, 2 one
+    std::vector<std::array<std::uint8_t, 3>> palette(kind == 0 ? 0 : kind == 1 ? 3 : 1);
+    for (auto& c : palette)
+      for (std::uint8_t& v : c) v = static_cast<std::uint8_t>(rng.uniform_int(0, 255));
+    for (std::size_t i = 0; i < image.rgb.size(); i += 3) {
+      if (palette.empty()) {
+        for (std::size_t e = 0; e < 3; ++e)
+          image.rgb[i + e] = static_cast<std::uint8_t>(rng.uniform_int(0, 255));
+        continue;
+      }
+      const auto& c = palette[static_cast<std::size_t>(
+          rng.uniform_int(0, static_cast<int>(palette.size()) - 1))];
+      std::copy(c.begin(), c.end(), image.rgb.begin() + static_cast<std::ptrdiff_t>(i));
+    }
+    const auto n = static_cast<std::size_t>(trial < 120 ? rng.uniform_int(1, 300)
+                                                        : rng.uniform_int(256, 3000));
+    std::vector<std::uint32_t> px(n);
+    for (std::uint32_t& p : px) p = static_cast<std::uint32_t>(rng.uniform_int(0, W * H - 1));
+    std::vector<Eigen::Vector3d> chroma(n);
+    std::array<std::vector<double>, 3> channel;
+    for (auto& ch : channel) ch.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      chroma[k] = pd::pixel_chroma(&image.rgb[3 * px[k]]);
+      for (std::size_t e = 0; e < 3; ++e) channel[e][k] = chroma[k](static_cast<Eigen::Index>(e));
+    }
+    Eigen::Vector3d median;
+    for (std::size_t e = 0; e < 3; ++e)
+      median(static_cast<Eigen::Index>(e)) = element(channel[e], n / 2);
+    std::vector<double> distance(n);
+    for (std::size_t k = 0; k < n; ++k) distance[k] = (chroma[k] - median).norm();
+    const double spread = element(distance, (9 * n) / 10);
+    for (const bool avx2 : {true, false}) {
+      tasc::cpu::avx2_allowed() = avx2;
+      const pd::SurfaceColour got = pd::surface_colour(image, px);
+      tasc::cpu::avx2_allowed() = true;
+      for (Eigen::Index e = 0; e < 3; ++e)
+        ASSERT_EQ(got.chroma(e), median(e))
+            << "trial " << trial << ", " << n << " pixels, channel " << e << ", avx2 " << avx2;
+      ASSERT_EQ(got.spread, spread) << "trial " << trial << ", " << n << " pixels, avx2 " << avx2;
+    }
+  }
+}
+
 // pca_frame's in-plane extents (the projections on its axes kept for dense_extent, which leaves
 // an extent as it is without its last pass when it drops no slice) against dense_extent itself
 // (which always takes that pass) on the points' extents along the same axes, bit for bit, and

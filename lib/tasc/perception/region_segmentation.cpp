@@ -1788,8 +1788,7 @@ void keep_ranks(std::vector<double>& g, std::size_t first, std::size_t last) {
 
 // Min and max of a non-empty set in four independent lanes (std::minmax_element branches on
 // every value).
-std::pair<double, double> min_max(const std::vector<double>& values) {
-  const std::size_t n = values.size();
+std::pair<double, double> min_max(const double* values, std::size_t n) {
   std::array<double, 4> lo, hi;
   lo.fill(values[0]);
   hi.fill(values[0]);
@@ -1801,7 +1800,7 @@ std::pair<double, double> min_max(const std::vector<double>& values) {
   __m128d lo01 = _mm_loadu_pd(lo.data()), lo23 = _mm_loadu_pd(lo.data() + 2);
   __m128d hi01 = _mm_loadu_pd(hi.data()), hi23 = _mm_loadu_pd(hi.data() + 2);
   for (std::size_t i = 0; i < n4; i += 4) {
-    const __m128d v01 = _mm_loadu_pd(values.data() + i), v23 = _mm_loadu_pd(values.data() + i + 2);
+    const __m128d v01 = _mm_loadu_pd(values + i), v23 = _mm_loadu_pd(values + i + 2);
     lo01 = _mm_min_pd(v01, lo01), lo23 = _mm_min_pd(v23, lo23);
     hi01 = _mm_max_pd(v01, hi01), hi23 = _mm_max_pd(v23, hi23);
   }
@@ -1822,10 +1821,10 @@ std::pair<double, double> min_max(const std::vector<double>& values) {
           std::max(std::max(hi[0], hi[1]), std::max(hi[2], hi[3]))};
 }
 
-// Bin of every value and the count of every bin.
-void count_bins(const ValueBins& bins, const std::vector<double>& values,
-                std::vector<std::uint16_t>& bin, std::vector<std::uint32_t>& count) {
-  bin.resize(values.size());
+// Bin of every value (into bin[0 .. n), not zeroed first: every entry is written) and the count
+// of every bin.
+void count_bins(const ValueBins& bins, const double* values, std::size_t n, std::uint16_t* bin,
+                std::vector<std::uint32_t>& count) {
   count.assign(static_cast<std::size_t>(bins.bins), 0);
   std::size_t i = 0;
 #if defined(__SSE2__)
@@ -1834,8 +1833,8 @@ void count_bins(const ValueBins& bins, const std::vector<double>& values,
   // ((top < v) ? top : v), and a truncation (speed: the same bins; no FMA without -march).
   const __m128d lo = _mm_set1_pd(bins.lo), scale = _mm_set1_pd(bins.scale);
   const __m128d zero = _mm_setzero_pd(), top = _mm_set1_pd(bins.bins - 1.0);
-  for (; i + 2 <= values.size(); i += 2) {
-    const __m128d x = _mm_mul_pd(_mm_sub_pd(_mm_loadu_pd(values.data() + i), lo), scale);
+  for (; i + 2 <= n; i += 2) {
+    const __m128d x = _mm_mul_pd(_mm_sub_pd(_mm_loadu_pd(values + i), lo), scale);
     const __m128i b = _mm_cvttpd_epi32(_mm_min_pd(top, _mm_max_pd(x, zero)));
     const auto b0 = static_cast<std::uint16_t>(_mm_cvtsi128_si32(b));
     const auto b1 = static_cast<std::uint16_t>(_mm_cvtsi128_si32(_mm_srli_si128(b, 4)));
@@ -1845,7 +1844,7 @@ void count_bins(const ValueBins& bins, const std::vector<double>& values,
     ++count[b1];
   }
 #endif
-  for (; i < values.size(); ++i) {
+  for (; i < n; ++i) {
     bin[i] = static_cast<std::uint16_t>(bins.of(values[i]));
     ++count[bin[i]];
   }
@@ -1906,19 +1905,20 @@ ValueBins::ValueBins(double min, double max, int n_bins) : lo(min), bins(n_bins)
   if (!std::isfinite(scale) || n_bins <= 1) scale = 0.0, bins = 1;
 }
 
-void rank_range(const std::vector<double>& values, std::size_t first, std::size_t last,
-                std::vector<double>& out) {
-  const std::size_t n = values.size();
-  const auto [lo, hi] = min_max(values);
+namespace {
+// rank_range of the n values at `values` (speed: callers' arrays need not be vectors).
+void rank_range_of(const double* values, std::size_t n, std::size_t first, std::size_t last,
+                   std::vector<double>& out) {
+  const auto [lo, hi] = min_max(values, n);
   const ValueBins bins(lo, hi, kRankBins);
   if (n < kRankBinsFromSize || bins.bins == 1) {  // small, or all values equal
-    out = values;
+    out.assign(values, values + n);
     keep_ranks(out, first, last);
     return;
   }
-  std::vector<std::uint16_t> bin;
+  const std::unique_ptr<std::uint16_t[]> bin(new std::uint16_t[n]);  // count_bins writes each
   std::vector<std::uint32_t> count;
-  count_bins(bins, values, bin, count);
+  count_bins(bins, values, n, bin.get(), count);
   // The bins holding ranks first and last, and the number of values below the first of them.
   std::size_t below = 0, b_first = 0;
   while (below + count[b_first] <= first) below += count[b_first++];
@@ -1937,9 +1937,20 @@ void rank_range(const std::vector<double>& values, std::size_t first, std::size_
   keep_ranks(out, first - below, last - below);
 }
 
-double rank_value(const std::vector<double>& values, std::size_t k, std::vector<double>& scratch) {
-  rank_range(values, k, k, scratch);
+double rank_value_of(const double* values, std::size_t n, std::size_t k,
+                     std::vector<double>& scratch) {
+  rank_range_of(values, n, k, k, scratch);
   return scratch[0];
+}
+}  // namespace
+
+void rank_range(const std::vector<double>& values, std::size_t first, std::size_t last,
+                std::vector<double>& out) {
+  rank_range_of(values.data(), values.size(), first, last, out);
+}
+
+double rank_value(const std::vector<double>& values, std::size_t k, std::vector<double>& scratch) {
+  return rank_value_of(values.data(), values.size(), k, scratch);
 }
 
 BinnedValues binned_values(const std::vector<double>& values) {
@@ -1948,13 +1959,13 @@ BinnedValues binned_values(const std::vector<double>& values) {
     w.start.assign(2, 0);
     return w;
   }
-  const auto [lo, hi] = min_max(values);
+  const auto [lo, hi] = min_max(values.data(), values.size());
   w.bins = ValueBins(lo, hi,
                      static_cast<int>(std::clamp<std::size_t>(
                          values.size() / kValuesPerBin, 1, static_cast<std::size_t>(kRankBins))));
-  std::vector<std::uint16_t> bin;
+  const std::unique_ptr<std::uint16_t[]> bin(new std::uint16_t[values.size()]);  // each written
   std::vector<std::uint32_t> count;
-  count_bins(w.bins, values, bin, count);
+  count_bins(w.bins, values.data(), values.size(), bin.get(), count);
   w.start.assign(count.size() + 1, 0);
   for (std::size_t b = 0; b < count.size(); ++b) w.start[b + 1] = w.start[b] + count[b];
   std::vector<std::uint32_t> next(w.start.begin(), w.start.end() - 1);
@@ -2227,43 +2238,57 @@ SurfaceColour surface_colour(const RgbImage& rgb, const std::vector<std::uint32_
 }
 
 namespace {
+// Each pixel's distance to `median` from its chromaticities given as three arrays, into
+// distance (which may be c0): Eigen's (chroma - median).norm(), sqrt((d0 d0 + d1 d1) + d2 d2),
+// two pixels per SSE2 step (speed: the same operations in each lane; the square root is IEEE's
+// correctly rounded one in either form).
+void chroma_distances(const double* c0, const double* c1, const double* c2, std::size_t n,
+                      const Eigen::Vector3d& median, double* distance) {
+  std::size_t k = 0;
+#if defined(__SSE2__)
+  const __m128d m0 = _mm_set1_pd(median(0)), m1 = _mm_set1_pd(median(1)),
+                m2 = _mm_set1_pd(median(2));
+  for (; k + 2 <= n; k += 2) {
+    const __m128d d0 = _mm_sub_pd(_mm_loadu_pd(c0 + k), m0);
+    const __m128d d1 = _mm_sub_pd(_mm_loadu_pd(c1 + k), m1);
+    const __m128d d2 = _mm_sub_pd(_mm_loadu_pd(c2 + k), m2);
+    const __m128d d2sum =
+        _mm_add_pd(_mm_add_pd(_mm_mul_pd(d0, d0), _mm_mul_pd(d1, d1)), _mm_mul_pd(d2, d2));
+    _mm_storeu_pd(distance + k, _mm_sqrt_pd(d2sum));
+  }
+#endif
+  for (; k < n; ++k) distance[k] = (Eigen::Vector3d(c0[k], c1[k], c2[k]) - median).norm();
+}
+
 // surface_colour; `chroma_median` (optional): the pixels' chroma medians, known.
+// The chromaticities come from pixel_chromas (AVX2 4 pixels per step) into three arrays, from
+// which the medians and the distances are taken (speed: no per-pixel vector of them; the same
+// values, so the same medians, distances and percentiles).
 SurfaceColour surface_colour_with(const RgbImage& rgb, const std::vector<std::uint32_t>& pixels,
                                   const Eigen::Vector3d* chroma_median) {
   SurfaceColour out;
   if (pixels.empty()) return out;
   const std::size_t n = pixels.size();
   const std::array<double, kIntensitySums>& log_intensity = log_intensity_table();
-  std::vector<double> scratch;
-  if (chroma_median != nullptr) {  // the distances in the one pass, no chroma kept
-    out.chroma = *chroma_median;
-    std::vector<double> distance(n);
-    std::array<std::uint32_t, kIntensitySums> sum_count{};
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::uint8_t* p = &rgb.rgb[3 * static_cast<std::size_t>(pixels[k])];
-      distance[k] = (perception_detail::pixel_chroma(p) - out.chroma).norm();
-      ++sum_count[static_cast<std::size_t>(p[0] + p[1] + p[2])];
-    }
-    out.spread = rank_value(distance, (9 * n) / 10, scratch);  // 90th percentile
-    std::tie(out.lightness, out.lightness_spread) =
-        lightness_median_and_spread(sum_count, n, log_intensity);
-    return out;
-  }
-  std::vector<Eigen::Vector3d> chroma(n);
-  std::array<std::vector<double>, 3> channel;
-  for (auto& ch : channel) ch.resize(n);
+  // The three channels, each entry written by pixel_chromas (not zeroed first; speed).
+  const std::unique_ptr<double[]> chroma(new double[3 * n]);
+  double *c0 = chroma.get(), *c1 = c0 + n, *c2 = c1 + n;
+  pixel_chromas(rgb.rgb.data(), pixels.data(), n, c0, c1, c2);
   std::array<std::uint32_t, kIntensitySums> sum_count{};
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint8_t* p = &rgb.rgb[3 * static_cast<std::size_t>(pixels[k])];
-    chroma[k] = perception_detail::pixel_chroma(p);
-    for (int e = 0; e < 3; ++e) channel[static_cast<std::size_t>(e)][k] = chroma[k](e);
     ++sum_count[static_cast<std::size_t>(p[0] + p[1] + p[2])];
   }
-  for (int e = 0; e < 3; ++e)
-    out.chroma(e) = rank_value(channel[static_cast<std::size_t>(e)], n / 2, scratch);
-  std::vector<double>& distance = channel[0];
-  for (std::size_t k = 0; k < n; ++k) distance[k] = (chroma[k] - out.chroma).norm();
-  out.spread = rank_value(distance, (9 * n) / 10, scratch);  // 90th percentile
+  std::vector<double> scratch;
+  if (chroma_median != nullptr)
+    out.chroma = *chroma_median;
+  else
+    for (std::size_t e = 0; e < 3; ++e)
+      out.chroma(static_cast<Eigen::Index>(e)) =
+          rank_value_of(chroma.get() + e * n, n, n / 2, scratch);
+  double* distance = c0;  // each entry read before it is written
+  chroma_distances(c0, c1, c2, n, out.chroma, distance);
+  out.spread = rank_value_of(distance, n, (9 * n) / 10, scratch);  // 90th percentile
   std::tie(out.lightness, out.lightness_spread) =
       lightness_median_and_spread(sum_count, n, log_intensity);
   return out;

@@ -40,27 +40,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Calls f(i) for each i with labels[i] >= 0, in ascending order, skipping 8 negative labels at a
-// time (SSE2: the sign bits of two groups of 4 ANDed; a label image is mostly unlabelled, and the
-// per-pixel test was most of make_clusters' own pass, callgrind, session 17).
-template <class F>
-void for_each_labelled(const std::vector<int>& labels, F&& f) {
-  const int* l = labels.data();
-  const std::size_t n = labels.size();
-  std::size_t i = 0;
-#if defined(__SSE2__)
-  for (; i + 8 <= n; i += 8) {
-    const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(l + i));
-    const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(l + i + 4));
-    if (_mm_movemask_ps(_mm_castsi128_ps(_mm_and_si128(a, b))) == 0xF) continue;
-    for (std::size_t k = i; k < i + 8; ++k)
-      if (l[k] >= 0) f(k);
-  }
-#endif
-  for (; i < n; ++i)
-    if (l[i] >= 0) f(i);
-}
-
 // The table's local offset from its fitted plane at every pixel: the mean height of the table
 // region's pixels in a window around it (normalized box filter); 0 where no table pixel is near.
 // The fitted plane is one global least-squares fit; a real table seen by a RealSense bends away

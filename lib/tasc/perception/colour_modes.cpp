@@ -861,27 +861,25 @@ std::vector<std::array<float, 3>> kmeans_from_labels(
 int split_colour_modes(std::vector<int>& labels, const RgbImage& rgb, const TableGeometry& table,
                        const GroundingOptions& o, std::vector<int>* cut_from,
                        std::optional<int> black_given) {
-  // The largest label (-1 for none; a plain max, which the compiler vectorises: speed).
-  int max_label = -1;
-  for (int l : labels) max_label = std::max(max_label, l);
-  if (cut_from) cut_from->assign(static_cast<std::size_t>(max_label + 1), -1);
   if (rgb.rgb.empty() || !o.colour_mode_split || !(o.colour_mode_coherence > 0.0) ||
-      !(o.surface_colour_min_difference > 0.0))
+      !(o.surface_colour_min_difference > 0.0)) {
+    // The largest label (-1 for none; a plain max, which the compiler vectorises: speed).
+    int max_label = -1;
+    for (int l : labels) max_label = std::max(max_label, l);
+    if (cut_from) cut_from->assign(static_cast<std::size_t>(max_label + 1), -1);
     return 0;
-  // Each segment's pixels, ascending; blocks of kLabelBlock labels that are all negative (most of
-  // the frame: no segment) are passed over with one test (the AND of negative ints is negative).
-  std::vector<std::vector<std::uint32_t>> segment(static_cast<std::size_t>(max_label + 1));
-  constexpr std::size_t kLabelBlock = 8;
-  const std::size_t n_labels = labels.size();
-  for (std::size_t i0 = 0; i0 < n_labels; i0 += kLabelBlock) {
-    const std::size_t i1 = std::min(n_labels, i0 + kLabelBlock);
-    int all = -1;
-    for (std::size_t i = i0; i < i1; ++i) all &= labels[i];
-    if (all < 0) continue;
-    for (std::size_t i = i0; i < i1; ++i)
-      if (labels[i] >= 0)
-        segment[static_cast<std::size_t>(labels[i])].push_back(static_cast<std::uint32_t>(i));
   }
+  // Each segment's pixels, ascending (for_each_labelled: 8 negative labels, most of the frame,
+  // passed over per SSE2 test), numbered up to the largest label met (speed: one pass, no
+  // separate pass for the maximum).
+  std::vector<std::vector<std::uint32_t>> segment;
+  for_each_labelled(labels, [&](std::size_t i) {
+    const auto l = static_cast<std::size_t>(labels[i]);
+    if (l >= segment.size()) segment.resize(l + 1);
+    segment[l].push_back(static_cast<std::uint32_t>(i));
+  });
+  const int max_label = static_cast<int>(segment.size()) - 1;
+  if (cut_from) cut_from->assign(segment.size(), -1);
   const int black = black_given ? *black_given : black_level(rgb);
   spdlog::debug("split_colour_modes: black level {}", black);
   int next = max_label + 1, n_split = 0;

@@ -13,6 +13,9 @@
 #include <string>
 #include <utility>
 #include <vector>
+#if defined(__SSE2__)
+#include <emmintrin.h>  // for_each_labelled
+#endif
 
 #include "tasc/core/math_constants.hpp"
 #include "tasc/perception/grounding.hpp"
@@ -140,6 +143,28 @@ void for_each_set(const std::uint8_t* row, int n, F&& f) {
   }
   for (; x < n; ++x)
     if (row[x]) f(x);
+}
+
+// Calls f(i) for each i with labels[i] >= 0, in ascending order, skipping 8 negative labels at a
+// time (SSE2: the sign bits of two groups of 4 ANDed; a label image is mostly unlabelled, and the
+// per-pixel test was most of make_clusters' own pass, callgrind, session 17; split_colour_modes'
+// segments).
+template <class F>
+void for_each_labelled(const std::vector<int>& labels, F&& f) {
+  const int* l = labels.data();
+  const std::size_t n = labels.size();
+  std::size_t i = 0;
+#if defined(__SSE2__)
+  for (; i + 8 <= n; i += 8) {
+    const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(l + i));
+    const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(l + i + 4));
+    if (_mm_movemask_ps(_mm_castsi128_ps(_mm_and_si128(a, b))) == 0xF) continue;
+    for (std::size_t k = i; k < i + 8; ++k)
+      if (l[k] >= 0) f(k);
+  }
+#endif
+  for (; i < n; ++i)
+    if (l[i] >= 0) f(i);
 }
 
 // Depth margin of CameraPlane::supports at depth z_m: plane_distance_m + depth_jump_ratio * z_m.

@@ -154,6 +154,7 @@ std::vector<int> grid_statistical_inliers(const PointCloud& cloud,
   }
   std::vector<int> kept;
   if (counted == 0) return kept;
+  kept.reserve(counted);  // at most the pixels counted (speed: no regrowth)
   const double mu = sum / static_cast<double>(counted);
   const double sigma = std::sqrt(std::max(0.0, sum2 / static_cast<double>(counted) - mu * mu));
   const double limit = mu + stddev * sigma;

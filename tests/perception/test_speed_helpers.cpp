@@ -1151,10 +1151,7 @@ TEST(SpeedHelpers, PixelChromasArePixelChromaPerPixel) {
 TEST(SpeedHelpers, SurfaceColourIsTheMediansAndPercentileOfItsPixels) {
   tasc::Rng rng(83);
   const int W = 97, H = 61;
-  tasc::RgbImage image;
-  image.width_px = W;
-  image.height_px = H;
-  image.rgb.resize(3 * W * H);
+  tasc::RgbImage image{W, H, std::vector<std::uint8_t>(3 * W * H)};
   const auto element = [](std::vector<double> v, std::size_t k) {
     std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
     return v[k];

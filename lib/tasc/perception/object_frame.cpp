@@ -68,15 +68,15 @@ __attribute__((target("avx2"))) void ahead_distances_avx2(const double* points, 
 #endif
 }  // namespace
 
-std::vector<int> grid_statistical_inliers(const PointCloud& cloud,
-                                          const std::vector<std::uint32_t>& pixels, double stddev) {
+namespace {
+// grid_statistical_inliers, compiled twice (kAvx2: inlined into an AVX2 copy, whose per-pixel
+// distance step is then inlined too, no call per pixel; speed: the same operations in both).
+template <bool kAvx2>
+TASC_AVX2_BODY std::vector<int> grid_inliers(const PointCloud& cloud,
+                                             const std::vector<std::uint32_t>& pixels,
+                                             double stddev) {
   const int W = cloud.width_px, H = cloud.height_px;
   const std::size_t n = pixels.size();
-#if TASC_AVX2_DISPATCH
-  const bool avx2 = cpu::use_avx2();
-#else
-  constexpr bool avx2 = false;
-#endif
   const std::unique_ptr<double[]> mean_d(new double[n]);  // -1: an isolated pixel (each written)
   // Membership by a bitmap over the object's bounding rows, padded by one pixel on every side
   // (cheaper than a search per neighbour; the pad makes every neighbour a lookup without bounds
@@ -118,11 +118,15 @@ std::vector<int> grid_statistical_inliers(const PointCloud& cloud,
     double* ahead = ahead_row.get() + static_cast<std::size_t>(kAhead * u);
     bool ahead_member[kAhead];
     for (int a = 0; a < kAhead; ++a) ahead_member[a] = in_object(kAheadDu[a], kAheadDv[a]);
-    if (avx2 && u > 0 && u + 1 < W && v + 1 < H) {
+    bool ahead_done = false;
 #if TASC_AVX2_DISPATCH
-      ahead_distances_avx2(cloud.points.data(), pixels[k], static_cast<std::size_t>(W), ahead);
+    if constexpr (kAvx2)
+      if (u > 0 && u + 1 < W && v + 1 < H) {
+        ahead_distances_avx2(cloud.points.data(), pixels[k], static_cast<std::size_t>(W), ahead);
+        ahead_done = true;
+      }
 #endif
-    } else {
+    if (!ahead_done) {
       const Eigen::Vector3d p = cloud.points.col(pixels[k]);
       for (int a = 0; a < kAhead; ++a)
         if (ahead_member[a])
@@ -161,6 +165,23 @@ std::vector<int> grid_statistical_inliers(const PointCloud& cloud,
   for (std::size_t k = 0; k < n; ++k)
     if (mean_d[k] >= 0.0 && mean_d[k] <= limit) kept.push_back(static_cast<int>(k));
   return kept;
+}
+
+#if TASC_AVX2_DISPATCH
+TASC_AVX2 std::vector<int> grid_inliers_avx2(const PointCloud& cloud,
+                                             const std::vector<std::uint32_t>& pixels,
+                                             double stddev) {
+  return grid_inliers<true>(cloud, pixels, stddev);
+}
+#endif
+}  // namespace
+
+std::vector<int> grid_statistical_inliers(const PointCloud& cloud,
+                                          const std::vector<std::uint32_t>& pixels, double stddev) {
+#if TASC_AVX2_DISPATCH
+  if (cpu::use_avx2()) return grid_inliers_avx2(cloud, pixels, stddev);
+#endif
+  return grid_inliers<false>(cloud, pixels, stddev);
 }
 
 Eigen::Vector3d canonical_sign(const Eigen::Vector3d& a) {

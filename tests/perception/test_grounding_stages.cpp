@@ -1725,13 +1725,21 @@ TEST(GroundingStages, RankRangeByCountingEqualsSorting) {
     if (first > last) std::swap(first, last);
     if (rng.bernoulli(0.3)) last = first + std::min<std::size_t>(n - 1 - first, 3);
     if (rng.bernoulli(0.05)) first = 0, last = n - 1;
-    std::vector<double> out{1.0, 2.0};  // overwritten
-    pd::rank_range(values, first, last, out);
-    ASSERT_EQ(out.size(), last - first + 1) << trial;
-    for (std::size_t t = 0; t < out.size(); ++t) ASSERT_EQ(out[t], sorted[first + t]) << trial;
-    std::vector<double> scratch;
-    ASSERT_EQ(pd::rank_value(values, n / 2, scratch), sorted[n / 2]) << trial;
-    ASSERT_EQ(pd::rank_value(values, (9 * n) / 10, scratch), sorted[(9 * n) / 10]) << trial;
+    // Both paths (the bins and the extremes 4 values per AVX2 step where the CPU has it).
+    for (const bool avx2 : {true, false}) {
+      tasc::cpu::avx2_allowed() = avx2;
+      std::vector<double> out{1.0, 2.0};  // overwritten
+      pd::rank_range(values, first, last, out);
+      std::vector<double> scratch;
+      const double median = pd::rank_value(values, n / 2, scratch);
+      const double p90 = pd::rank_value(values, (9 * n) / 10, scratch);
+      tasc::cpu::avx2_allowed() = true;
+      ASSERT_EQ(out.size(), last - first + 1) << trial << ", avx2 " << avx2;
+      for (std::size_t t = 0; t < out.size(); ++t)
+        ASSERT_EQ(out[t], sorted[first + t]) << trial << ", avx2 " << avx2;
+      ASSERT_EQ(median, sorted[n / 2]) << trial << ", avx2 " << avx2;
+      ASSERT_EQ(p90, sorted[(9 * n) / 10]) << trial << ", avx2 " << avx2;
+    }
     counted += n >= 300;
   }
   EXPECT_GT(counted, 450);
@@ -1766,7 +1774,11 @@ TEST(GroundingStages, BleedBandMediansFromBinnedValuesEqualBruteForce) {
     };
     std::vector<double> values(n);
     for (double& x : values) x = draw(20.0, 50.0);
+    // Both paths for the bins (4 values per AVX2 step where the CPU has it; the queries bin their
+    // values one at a time, ValueBins::of, so the two must agree), alternate trials.
+    tasc::cpu::avx2_allowed() = trial % 2 == 0;
     pd::BinnedValues w = pd::binned_values(values);  // the queries reorder values within bins
+    tasc::cpu::avx2_allowed() = true;
     ASSERT_EQ(w.values.size(), n);
     many_bins += w.bins.bins > 4;
     for (std::size_t b = 0; b + 1 < w.start.size(); ++b)

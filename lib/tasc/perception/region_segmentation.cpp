@@ -1786,6 +1786,19 @@ void keep_ranks(std::vector<double>& g, std::size_t first, std::size_t last) {
   g.erase(g.begin(), f);
 }
 
+#if TASC_AVX2_DISPATCH
+// min_max's four lanes over values[0 .. n4) in one AVX2 register (lane t: the values i = t mod
+// 4, _mm256_min_pd / _mm256_max_pd picking as the SSE2 pairs below do; speed, the same lanes).
+TASC_AVX2 void min_max_lanes_avx2(const double* values, std::size_t n4, double* lo, double* hi) {
+  __m256d l = _mm256_loadu_pd(lo), h = _mm256_loadu_pd(hi);
+  for (std::size_t i = 0; i < n4; i += 4) {
+    const __m256d v = _mm256_loadu_pd(values + i);
+    l = _mm256_min_pd(v, l), h = _mm256_max_pd(v, h);
+  }
+  _mm256_storeu_pd(lo, l), _mm256_storeu_pd(hi, h);
+}
+#endif
+
 // Min and max of a non-empty set in four independent lanes (std::minmax_element branches on
 // every value).
 std::pair<double, double> min_max(const double* values, std::size_t n) {
@@ -1793,26 +1806,34 @@ std::pair<double, double> min_max(const double* values, std::size_t n) {
   lo.fill(values[0]);
   hi.fill(values[0]);
   const std::size_t n4 = n - n % 4;
-#if defined(__SSE2__)
-  // The four lanes as two SSE2 pairs: _mm_min_pd(v, lo) picks ((v < lo) ? v : lo) as
-  // std::min(lo, v), _mm_max_pd(v, hi) picks ((v > hi) ? v : hi) as std::max(hi, v) (speed; the
-  // same lanes).
-  __m128d lo01 = _mm_loadu_pd(lo.data()), lo23 = _mm_loadu_pd(lo.data() + 2);
-  __m128d hi01 = _mm_loadu_pd(hi.data()), hi23 = _mm_loadu_pd(hi.data() + 2);
-  for (std::size_t i = 0; i < n4; i += 4) {
-    const __m128d v01 = _mm_loadu_pd(values + i), v23 = _mm_loadu_pd(values + i + 2);
-    lo01 = _mm_min_pd(v01, lo01), lo23 = _mm_min_pd(v23, lo23);
-    hi01 = _mm_max_pd(v01, hi01), hi23 = _mm_max_pd(v23, hi23);
-  }
-  _mm_storeu_pd(lo.data(), lo01), _mm_storeu_pd(lo.data() + 2, lo23);
-  _mm_storeu_pd(hi.data(), hi01), _mm_storeu_pd(hi.data() + 2, hi23);
+#if TASC_AVX2_DISPATCH
+  const bool avx2 = cpu::use_avx2();
+  if (avx2) min_max_lanes_avx2(values, n4, lo.data(), hi.data());
 #else
-  for (std::size_t i = 0; i < n4; i += 4)
-    for (std::size_t t = 0; t < 4; ++t) {
-      lo[t] = std::min(lo[t], values[i + t]);
-      hi[t] = std::max(hi[t], values[i + t]);
-    }
+  constexpr bool avx2 = false;
 #endif
+  if (!avx2) {
+#if defined(__SSE2__)
+    // The four lanes as two SSE2 pairs: _mm_min_pd(v, lo) picks ((v < lo) ? v : lo) as
+    // std::min(lo, v), _mm_max_pd(v, hi) picks ((v > hi) ? v : hi) as std::max(hi, v) (speed; the
+    // same lanes).
+    __m128d lo01 = _mm_loadu_pd(lo.data()), lo23 = _mm_loadu_pd(lo.data() + 2);
+    __m128d hi01 = _mm_loadu_pd(hi.data()), hi23 = _mm_loadu_pd(hi.data() + 2);
+    for (std::size_t i = 0; i < n4; i += 4) {
+      const __m128d v01 = _mm_loadu_pd(values + i), v23 = _mm_loadu_pd(values + i + 2);
+      lo01 = _mm_min_pd(v01, lo01), lo23 = _mm_min_pd(v23, lo23);
+      hi01 = _mm_max_pd(v01, hi01), hi23 = _mm_max_pd(v23, hi23);
+    }
+    _mm_storeu_pd(lo.data(), lo01), _mm_storeu_pd(lo.data() + 2, lo23);
+    _mm_storeu_pd(hi.data(), hi01), _mm_storeu_pd(hi.data() + 2, hi23);
+#else
+    for (std::size_t i = 0; i < n4; i += 4)
+      for (std::size_t t = 0; t < 4; ++t) {
+        lo[t] = std::min(lo[t], values[i + t]);
+        hi[t] = std::max(hi[t], values[i + t]);
+      }
+#endif
+  }
   for (std::size_t i = n4; i < n; ++i) {
     lo[0] = std::min(lo[0], values[i]);
     hi[0] = std::max(hi[0], values[i]);
@@ -1821,12 +1842,37 @@ std::pair<double, double> min_max(const double* values, std::size_t n) {
           std::max(std::max(hi[0], hi[1]), std::max(hi[2], hi[3]))};
 }
 
+#if TASC_AVX2_DISPATCH
+// count_bins 4 values per AVX2 step, each lane the SSE2 step's operations (below); returns the
+// number done (a multiple of 4).
+TASC_AVX2 std::size_t count_bins_avx2(const ValueBins& bins, const double* values, std::size_t n,
+                                      std::uint16_t* bin, std::uint32_t* count) {
+  const __m256d lo = _mm256_set1_pd(bins.lo), scale = _mm256_set1_pd(bins.scale);
+  const __m256d zero = _mm256_setzero_pd(), top = _mm256_set1_pd(bins.bins - 1.0);
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    const __m256d x = _mm256_mul_pd(_mm256_sub_pd(_mm256_loadu_pd(values + i), lo), scale);
+    const __m128i b = _mm256_cvttpd_epi32(_mm256_min_pd(top, _mm256_max_pd(x, zero)));
+    const auto b0 = static_cast<std::uint16_t>(_mm_cvtsi128_si32(b));
+    const auto b1 = static_cast<std::uint16_t>(_mm_extract_epi32(b, 1));
+    const auto b2 = static_cast<std::uint16_t>(_mm_extract_epi32(b, 2));
+    const auto b3 = static_cast<std::uint16_t>(_mm_extract_epi32(b, 3));
+    bin[i] = b0, bin[i + 1] = b1, bin[i + 2] = b2, bin[i + 3] = b3;
+    ++count[b0], ++count[b1], ++count[b2], ++count[b3];
+  }
+  return i;
+}
+#endif
+
 // Bin of every value (into bin[0 .. n), not zeroed first: every entry is written) and the count
 // of every bin.
 void count_bins(const ValueBins& bins, const double* values, std::size_t n, std::uint16_t* bin,
                 std::vector<std::uint32_t>& count) {
   count.assign(static_cast<std::size_t>(bins.bins), 0);
   std::size_t i = 0;
+#if TASC_AVX2_DISPATCH
+  if (cpu::use_avx2()) i = count_bins_avx2(bins, values, n, bin, count.data());
+#endif
 #if defined(__SSE2__)
   // Two values per SSE2 step, each lane ValueBins::of's operations: (v - lo) * scale, then
   // max(v, 0) as std::max(0.0, v) picks ((v > 0) ? v : 0), min(top, v) as std::min(v, top) picks

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <map>
 
 #include <spdlog/spdlog.h>
@@ -172,7 +173,76 @@ bool listed_in(const std::vector<const char*>& names, const std::string& name) {
   return std::any_of(names.begin(), names.end(), [&](const char* n) { return name == n; });
 }
 
+// A node holding no listed object is a cut object's remnant when at least half of its pixels lie
+// on that object's remainder (a node across the border of a generous box is still mostly on it;
+// one beside the box, a sliver between two objects or another object's part, is not).
+constexpr double kRemnantShare = 0.5;
+
+// The nodes holding no listed object that are cut objects' remnants, one node per cut object at
+// most (as many as can be paired: a maximum matching, so the order of the nodes does not decide).
+// Prints each such node's share on each cut object's remainder.
+std::size_t remnant_nodes(const std::vector<CutObject>& cut,
+                          const std::vector<GroundedObject>& objects, int width_px,
+                          const std::vector<int>& spurious) {
+  std::vector<std::vector<std::size_t>> on(spurious.size());  // node -> cut objects it lies on
+  for (std::size_t i = 0; i < spurious.size(); ++i) {
+    const GroundedObject& g = objects[static_cast<std::size_t>(spurious[i])];
+    std::printf("  spurious %s px=%zu box=(%g %g %g %g)", g.label.c_str(), g.pixels.size(),
+                g.box_px(0), g.box_px(1), g.box_px(2), g.box_px(3));
+    for (std::size_t c = 0; c < cut.size(); ++c) {
+      std::size_t n = 0;
+      for (std::uint32_t px : g.pixels)
+        n += cut[c].holds(static_cast<int>(px % static_cast<std::uint32_t>(width_px)),
+                          static_cast<int>(px / static_cast<std::uint32_t>(width_px)))
+                 ? 1
+                 : 0;
+      const double share = static_cast<double>(n) / static_cast<double>(g.pixels.size());
+      std::printf(" on %s %.3f", cut[c].name, share);
+      if (share >= kRemnantShare) on[i].push_back(c);
+    }
+    std::printf("\n");
+  }
+  // Augmenting paths (Kuhn): a handful of nodes and cut objects.
+  std::vector<int> node_of_cut(cut.size(), -1);
+  std::function<bool(std::size_t, std::vector<bool>&)> pair = [&](std::size_t i,
+                                                                  std::vector<bool>& seen) {
+    for (std::size_t c : on[i]) {
+      if (seen[c]) continue;
+      seen[c] = true;
+      if (node_of_cut[c] < 0 || pair(static_cast<std::size_t>(node_of_cut[c]), seen)) {
+        node_of_cut[c] = static_cast<int>(i);
+        return true;
+      }
+    }
+    return false;
+  };
+  std::size_t paired = 0;
+  for (std::size_t i = 0; i < spurious.size(); ++i) {
+    std::vector<bool> seen(cut.size(), false);
+    paired += pair(i, seen) ? 1 : 0;
+  }
+  return paired;
+}
+
 }  // namespace
+
+bool CutObject::holds(int u, int v) const {
+  if (u < 0 || v < 0 || u >= width_px || v >= height_px) return false;
+  // Inside the convex quadrilateral: on the same side of its four edges (either orientation: a
+  // mirror reverses it).
+  int sign = 0;
+  for (std::size_t k = 0; k < corners.size(); ++k) {
+    const auto& a = corners[k];
+    const auto& b = corners[(k + 1) % corners.size()];
+    const long cross =
+        static_cast<long>(b[0] - a[0]) * (v - a[1]) - static_cast<long>(b[1] - a[1]) * (u - a[0]);
+    if (cross == 0) continue;
+    const int s = cross > 0 ? 1 : -1;
+    if (sign != 0 && s != sign) return false;
+    sign = s;
+  }
+  return true;
+}
 
 void check_listed_objects(const Frame& f, int width_px,
                           const std::vector<GroundedObject>& objects) {
@@ -207,23 +277,31 @@ void check_listed_objects(const Frame& f, int width_px,
   for (const auto& [x, y] : f.known_merged)
     EXPECT_TRUE(node_of[x] >= 0 && node_of[x] == node_of[y])
         << f.name << ": " << x << " and " << y << " are apart now; update known_merged";
-  std::size_t spurious = objects.size() - held.size();
+  std::vector<int> spurious_nodes;
+  for (std::size_t k = 0; k < objects.size(); ++k)
+    if (held.count(static_cast<int>(k)) == 0) spurious_nodes.push_back(static_cast<int>(k));
+  const std::size_t remnants = remnant_nodes(f.cut, objects, width_px, spurious_nodes);
+  const std::size_t spurious = spurious_nodes.size() - remnants;
   std::size_t lost = 0, shared = 0;
   for (const auto& [name, k] : node_of) lost += k < 0 ? 1 : 0;
   for (const auto& [k, names] : held) shared += names.size() - 1;
-  std::printf("%s: %zu nodes, %zu listed objects without a node, %zu sharing one, %zu spurious\n",
-              f.name.c_str(), objects.size(), lost, shared, spurious);
+  std::printf(
+      "%s: %zu nodes, %zu listed objects without a node, %zu sharing one, %zu spurious, %zu "
+      "remnants of %zu cut objects\n",
+      f.name.c_str(), objects.size(), lost, shared, spurious, remnants, f.cut.size());
   for (const auto& [k, names] : held)
     for (std::size_t i = 0; i < names.size(); ++i)
       for (std::size_t j = i + 1; j < names.size(); ++j)
         EXPECT_TRUE(stacked_pair(names[i], names[j]) || known_merged(names[i], names[j]))
             << f.name << ": " << names[i] << " and " << names[j] << " share "
             << objects[static_cast<std::size_t>(k)].label;
-  // A cut object's remnant may be a node of its own (its annotated pixel may lie outside).
-  EXPECT_LE(spurious, kMaxSpurious + f.known_extra_spurious + f.cut)
-      << f.name << ": nodes holding no listed object";
-  if (f.known_extra_spurious > 0 && f.cut == 0) {
-    EXPECT_GT(spurious, kMaxSpurious) << f.name << ": spurious nodes fixed; update the frame";
+  // A cut object's remnant may be a node of its own (its annotated pixel may lie outside); any
+  // other node holding no listed object is spurious, as on the capture.
+  EXPECT_LE(spurious, kMaxSpurious + f.known_extra_spurious)
+      << f.name << ": nodes holding no listed object (besides cut objects' remnants)";
+  if (f.known_extra_spurious > 0) {
+    EXPECT_GE(spurious, kMaxSpurious + f.known_extra_spurious)
+        << f.name << ": spurious nodes fixed; update the frame";
   }
   // The node count per frame follows: at least one per listed object less the stacked or nested
   // ones and the known shortfalls, at most one more than listed.
@@ -232,7 +310,7 @@ void check_listed_objects(const Frame& f, int width_px,
   EXPECT_GE(objects.size() + stacked + f.known_lost.size() + f.known_merged.size(),
             f.objects.size())
       << f.name;
-  EXPECT_LE(objects.size(), f.objects.size() + kMaxSpurious + f.known_extra_spurious + f.cut)
+  EXPECT_LE(objects.size(), f.objects.size() + kMaxSpurious + f.known_extra_spurious + remnants)
       << f.name;
 }
 

@@ -9,6 +9,7 @@
 // too). An answer that changes under a mirror is an order dependence or an asymmetric rule; under
 // a crop or a resampling, a rule tied to the image size rather than to the scene.
 // docs/perception.md, "Frames we do not have". Skipped when ../shared/real-captures is absent.
+#include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 
 #include <opencv2/core.hpp>
@@ -33,6 +34,7 @@
 
 namespace {
 
+using tasc::GroundedObject;
 using tasc::Scene;
 using tasc::test::Frame;
 using tasc::test::Listed;
@@ -412,14 +414,21 @@ const std::vector<Changed>& changed_answers() {
        0},
       // Rolled 20 deg anticlockwise the purple cup's inside is a node apart from its wall. They
       // join only by merge_pieces' broken-piece rule, whose smaller image box must lie at least
-      // half inside the other's: 0.57 on the capture, 0.496 here and 0.40 at roll-ccw10 (hidden
-      // there by a cut object's allowance), as the axis-aligned box of a turned ellipse grows. A
-      // rule on image axes; boxes along the table normal's image direction fix the rolls but
-      // move 7 digest runs (docs/perception.md, "Frames we do not have, session 18"). Within
-      // the one spurious node allowed: table_d's sliver between the coffee bag and the small
-      // container at roll-ccw10 (the same rule, 0.43) and table_e's wipes canister's shaded side
-      // at roll-ccw10 (its lid in the body's LCCP segment, so the colour modes lose the mode
-      // that bridged the two sides).
+      // half inside the other's: 0.57 on the capture, 0.496 here and 0.40 at roll-ccw10, as the
+      // axis-aligned box of a turned ellipse grows. A rule on image axes; boxes along the table
+      // normal's image direction fix the rolls but move 7 digest runs (docs/perception.md,
+      // "Frames we do not have, session 18"). Here the cup's inside (3783 px, 0.09 of it on the
+      // cut cashew can's remainder beside it) is the second of two spurious nodes; the first, the
+      // cashew can's remnant in a second node (both wholly on its remainder).
+      // The frame's one spurious node allowed, on no cut object's remainder (the capture has
+      // none): the cup's inside at roll-ccw10; table_d's sliver between the coffee bag and the
+      // small container at roll-ccw10 (the same rule, 0.43), a node over the same gap at both
+      // modes and at roll-ccw20 (0.54, 0.58, 0.35 of it on the cut coffee bag's remainder,
+      // whose remnant is another node); table_e's wipes canister's shaded side at roll-ccw10
+      // (its lid in the body's LCCP segment, so the colour modes lose the mode that bridged the
+      // two sides). A cut object's remnant in two nodes, the second the frame's one spurious:
+      // table_d's coffee bag at roll-cw10, table_b's purple cup at roll-cw20, table_e's wipes
+      // canister at roll-cw20 and its coffee bag at crop-left.
       {"table_b", "roll-ccw20", {}, {}, {}, 1},
       // Held since session 13: table_d depth-noise (the small container's node was 0.406 m long:
       // its lid's far edge mixed with the table's depth behind it, a thin tail of points on the
@@ -457,15 +466,19 @@ bool names(const std::vector<const char*>& cut, const char* name) {
   return std::any_of(cut.begin(), cut.end(), [&](const char* c) { return std::string(c) == name; });
 }
 
+// The box's four corners carried over, in order around it.
+std::array<std::array<int, 2>, 4> carried_corners(const PixelBox& b, const Unseen& t,
+                                                  const Scene& original) {
+  return {t.pixel(b.u0, b.v0, original), t.pixel(b.u1, b.v0, original),
+          t.pixel(b.u1, b.v1, original), t.pixel(b.u0, b.v1, original)};
+}
+
 // The box around the four corners carried over (a roll turns the box: the box around it).
 PixelBox carried_box(const PixelBox& b, const Unseen& t, const Scene& original) {
   PixelBox c{std::numeric_limits<int>::max(), std::numeric_limits<int>::max(),
              std::numeric_limits<int>::min(), std::numeric_limits<int>::min()};
-  for (const auto& [u, v] : {std::array<int, 2>{b.u0, b.v0}, std::array<int, 2>{b.u1, b.v0},
-                             std::array<int, 2>{b.u0, b.v1}, std::array<int, 2>{b.u1, b.v1}}) {
-    const auto p = t.pixel(u, v, original);
+  for (const auto& p : carried_corners(b, t, original))
     c = {std::min(c.u0, p[0]), std::min(c.v0, p[1]), std::max(c.u1, p[0]), std::max(c.v1, p[1])};
-  }
   return c;
 }
 
@@ -496,14 +509,15 @@ Frame carried_over(const Frame& f, const Unseen& t, const Scene& original, const
     const PixelBox box = carried_box(o.box, t, original);
     if (cut_by(box, frame, capture)) {
       cut.push_back(o.name);
+      g.cut.push_back({o.name, carried_corners(o.box, t, original), image.camera.width_px,
+                       image.camera.height_px});
       continue;
     }
     const auto p = t.pixel(o.u, o.v, original);
     g.objects.push_back({o.name, p[0], p[1], box, o.on});
   }
-  g.cut = cut.size();
   std::printf("%s: %zu listed, %zu cut by the new border\n", g.name.c_str(), g.objects.size(),
-              g.cut);
+              g.cut.size());
   for (const char* n : f.known_lost)
     if (!names(cut, n)) g.known_lost.push_back(n);
   for (const auto& m : f.known_merged)
@@ -606,6 +620,65 @@ TEST(UnseenFrameTransforms, RolledAndModeFramesAreTheCapturesScene) {
     EXPECT_NEAR(wide_pixel(u, v, capture)[0], w.x(), 0.5 + 1e-9);
     EXPECT_NEAR(wide_pixel(u, v, capture)[1], w.y(), 0.5 + 1e-9);
   }
+}
+
+// The remnant allowance, on made-up nodes (no real frame needed): a node is a cut object's remnant
+// only when it lies on the cut object's remainder (the turned box, inside the frame), one node per
+// cut object; every other node holding no listed object counts against the one spurious node
+// allowed, and a frame recorded with more must still have them.
+GroundedObject pixel_node(const char* label, int width_px, int u0, int v0, int u1, int v1) {
+  GroundedObject g;
+  g.label = label;
+  for (int v = v0; v <= v1; ++v)
+    for (int u = u0; u <= u1; ++u) g.pixels.push_back(static_cast<std::uint32_t>(v * width_px + u));
+  g.box_px << u0, v0, u1, v1;
+  return g;
+}
+
+// The failures check_listed_objects reports (gtest's own reporter kept out of it).
+std::vector<std::string> acceptance_failures(const Frame& f, int width_px,
+                                             const std::vector<GroundedObject>& nodes) {
+  ::testing::TestPartResultArray results;
+  {
+    ::testing::ScopedFakeTestPartResultReporter reporter(
+        ::testing::ScopedFakeTestPartResultReporter::INTERCEPT_ONLY_CURRENT_THREAD, &results);
+    tasc::test::check_listed_objects(f, width_px, nodes);
+  }
+  std::vector<std::string> messages;
+  for (int i = 0; i < results.size(); ++i)
+    messages.push_back(results.GetTestPartResult(i).message());
+  return messages;
+}
+
+TEST(UnseenFrameTransforms, CutObjectExcusesOneNodeOnItsRemainder) {
+  constexpr int kWidth = 100, kHeight = 80;
+  Frame f;
+  f.name = "made-up";
+  f.objects.push_back({"cup", 50, 40, {45, 35, 55, 45}});
+  // A box turned and cut by the frame's left border: its remainder is the quadrilateral's part at
+  // u >= 0 (about u 0..25, v 5..40).
+  f.cut.push_back({"bag", {{{-10, 10}, {20, 5}, {25, 35}, {-5, 40}}}, kWidth, kHeight});
+  EXPECT_TRUE(f.cut[0].holds(0, 20));
+  EXPECT_TRUE(f.cut[0].holds(24, 33));
+  EXPECT_FALSE(f.cut[0].holds(-1, 20));  // outside the frame
+  EXPECT_FALSE(f.cut[0].holds(24, 10));  // inside the box around the turned box, not in it
+  const GroundedObject cup = pixel_node("cup", kWidth, 44, 34, 56, 46);
+  const GroundedObject remnant = pixel_node("remnant", kWidth, 0, 15, 15, 30);
+  const GroundedObject also_on_it = pixel_node("also on it", kWidth, 2, 32, 12, 36);
+  // Across the remainder's right edge (u 20.5 .. 22 at these rows): 0.67 and 0.42 of it on it.
+  const GroundedObject across = pixel_node("across", kWidth, 5, 12, 30, 20);
+  const GroundedObject beside = pixel_node("beside", kWidth, 12, 12, 36, 20);
+  const GroundedObject spurious = pixel_node("spurious", kWidth, 70, 60, 80, 70);
+  EXPECT_TRUE(acceptance_failures(f, kWidth, {cup, remnant, spurious}).empty());
+  EXPECT_TRUE(acceptance_failures(f, kWidth, {cup, across, spurious}).empty());
+  // Two nodes on one cut object's remainder: the second counts as spurious.
+  EXPECT_FALSE(acceptance_failures(f, kWidth, {cup, remnant, also_on_it, spurious}).empty());
+  // A node mostly off the remainder is no remnant.
+  EXPECT_FALSE(acceptance_failures(f, kWidth, {cup, beside, spurious}).empty());
+  // Recorded with one spurious node more than allowed: must have it, the remnant not counted.
+  f.known_extra_spurious = 1;
+  EXPECT_TRUE(acceptance_failures(f, kWidth, {cup, remnant, also_on_it, spurious}).empty());
+  EXPECT_FALSE(acceptance_failures(f, kWidth, {cup, remnant, spurious}).empty());
 }
 
 std::vector<std::string> transform_names() {

@@ -422,13 +422,15 @@ const std::vector<Changed>& changed_answers() {
       // cashew can's remnant in a second node (both wholly on its remainder).
       // The frame's one spurious node allowed, on no cut object's remainder (the capture has
       // none): the cup's inside at roll-ccw10; table_d's sliver between the coffee bag and the
-      // small container at roll-ccw10 (the same rule, 0.43), a node over the same gap at both
-      // modes and at roll-ccw20 (0.54, 0.58, 0.35 of it on the cut coffee bag's remainder,
-      // whose remnant is another node); table_e's wipes canister's shaded side at roll-ccw10
-      // (its lid in the body's LCCP segment, so the colour modes lose the mode that bridged the
-      // two sides). A cut object's remnant in two nodes, the second the frame's one spurious:
-      // table_d's coffee bag at roll-cw10, table_b's purple cup at roll-cw20, table_e's wipes
-      // canister at roll-cw20 and its coffee bag at crop-left.
+      // small container at roll-ccw10, roll-ccw20, gain-0.8 and 848x480 (the same rule: its box
+      // 0.44, 0.36, 0.44, 0.42 inside the container's; on the capture 0.94, once a piece below it
+      // has joined the container at 0.59 and widened that box to the sliver: at gain-0.8 that
+      // piece stays apart, 0.40), at 1280x720 a piece over the gap and the bag's end (0.49 inside
+      // the bag's box); table_e's wipes canister's shaded side at roll-ccw10 (its lid in the
+      // body's LCCP segment, so the colour modes lose the mode that bridged the two sides). A
+      // cut object's remnant in two nodes, the second the frame's one spurious: table_d's coffee
+      // bag at roll-cw10 (0.20), table_b's purple cup at roll-cw20, table_e's wipes canister at
+      // roll-cw20 and its coffee bag at crop-left.
       {"table_b", "roll-ccw20", {}, {}, {}, 1},
       // Held since session 13: table_d depth-noise (the small container's node was 0.406 m long:
       // its lid's far edge mixed with the table's depth behind it, a thin tail of points on the

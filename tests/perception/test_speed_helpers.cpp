@@ -1252,4 +1252,72 @@ TEST(SpeedHelpers, PcaFrameExtentsAreDenseExtentOfTheProjections) {
   EXPECT_GT(kept, 40);
 }
 
+// refit_rounds' region moments (AVX2 with whole words of 8 region bytes, or SSE2) against
+// PointMoments::add over the region's points in ascending pixel order, bit for bit: regions
+// dense, sparse and in runs, widths that are no multiple of 8, steps 1-3, the cloud's last point
+// in the region (the AVX2 load is masked there), non-zero bytes other than 1 (a whole word only
+// when all 8 are 1). The points' magnitudes vary over 10^4, so another summation order gives
+// other bits (asserted: the reverse order differs in most trials).
+TEST(SpeedHelpers, RegionMomentsArePointMomentsAddInPixelOrder) {
+  tasc::Rng rng(83);
+  int order_matters = 0;
+  constexpr int kTrials = 400;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const int step = static_cast<int>(rng.uniform_int(1, 3));
+    // Every other trial the cloud's last point is a grid point: (W - 1) and (H - 1) multiples
+    // of the step.
+    const bool last_on_grid = trial % 2 == 0;
+    int W = static_cast<int>(rng.uniform_int(3, 90)), H = static_cast<int>(rng.uniform_int(2, 12));
+    if (last_on_grid) {
+      W = step * static_cast<int>(rng.uniform_int(1, 40)) + 1;
+      H = step * static_cast<int>(rng.uniform_int(1, 6)) + 1;
+    }
+    const tasc::PointCloud cloud = cloud_of_points(W, H, [&](int) {
+      const double scale = std::pow(10.0, rng.uniform(-2.0, 2.0));
+      return Eigen::Vector3d(scale * rng.uniform(-1.0, 1.0), scale * rng.uniform(-1.0, 1.0),
+                             scale * rng.uniform(0.1, 2.0));
+    });
+    const int Ws = (W + step - 1) / step, Hs = (H + step - 1) / step;
+    std::vector<std::uint8_t> region(static_cast<std::size_t>(Ws * Hs), 0);
+    const int kind = trial % 4;  // sparse, dense, runs, all
+    const double density = kind == 0 ? rng.uniform(0.02, 0.3) : rng.uniform(0.8, 1.0);
+    for (int g = 0; g < Ws * Hs;) {
+      if (kind == 2) {  // runs of 1 to 30 set bytes between gaps of 0 to 10
+        const int run = static_cast<int>(rng.uniform_int(1, 30));
+        for (int k = 0; k < run && g < Ws * Hs; ++k) region[static_cast<std::size_t>(g++)] = 1;
+        g += static_cast<int>(rng.uniform_int(0, 10));
+        continue;
+      }
+      region[static_cast<std::size_t>(g++)] = kind == 3 || rng.uniform() < density ? 1 : 0;
+    }
+    if (trial % 5 == 1)  // other non-zero bytes
+      for (int k = 0; k < 4; ++k)
+        region[static_cast<std::size_t>(rng.uniform_int(0, Ws * Hs - 1))] =
+            static_cast<std::uint8_t>(rng.uniform_int(2, 255));
+    if (last_on_grid) region.back() = 1;
+    pd::PointMoments want, reverse;
+    std::vector<Eigen::Vector3d> in_order;
+    for (int gy = 0; gy < Hs; ++gy)
+      for (int gx = 0; gx < Ws; ++gx)
+        if (region[static_cast<std::size_t>(gy * Ws + gx)])
+          in_order.push_back(cloud.points.col(gy * step * W + gx * step));
+    for (const Eigen::Vector3d& p : in_order) want.add(p);
+    for (auto it = in_order.rbegin(); it != in_order.rend(); ++it) reverse.add(*it);
+    if (reverse.sum != want.sum || reverse.outer != want.outer) ++order_matters;
+    for (const bool avx2 : {true, false}) {
+      tasc::cpu::avx2_allowed() = avx2;
+      const pd::PointMoments got = pd::region_moments_of(cloud, region, step);
+      tasc::cpu::avx2_allowed() = true;
+      ASSERT_EQ(got.n, want.n) << "trial " << trial << ", avx2 allowed " << avx2;
+      for (int e = 0; e < 3; ++e)
+        ASSERT_EQ(got.sum(e), want.sum(e))
+            << "trial " << trial << ", sum " << e << ", avx2 allowed " << avx2;
+      for (int e = 0; e < 9; ++e)
+        ASSERT_EQ(got.outer(e), want.outer(e))
+            << "trial " << trial << ", outer " << e << ", avx2 allowed " << avx2;
+    }
+  }
+  EXPECT_GT(order_matters, kTrials / 2);
+}
+
 }  // namespace

@@ -225,6 +225,11 @@ struct PlaneRowPass {
 };
 PlaneRowPass plane_row_pass(const double* row, int step, int Ws, const Eigen::Vector3d& n, double d,
                             double threshold_m, double band_m, bool with_band, bool with_norm);
+// For tests: the moments refit_rounds sums over a region (table_plane.cpp; `region` on the grid of
+// every step-th pixel, row-major, non-zero = in it): PointMoments::add of its points in ascending
+// pixel order, bit for bit (AVX2 or SSE2 lanes, chosen by cpu::use_avx2()).
+PointMoments region_moments_of(const PointCloud& cloud_cam, const std::vector<std::uint8_t>& region,
+                               int step);
 // For tests: refit_rounds (table_plane.cpp) on the grid of every step-th pixel from `plane`
 // (from_plane: its region first computed from its n_cam, d), with or without `incremental`
 // (moments updated round to round). trace: with `incremental`, the plane of the updated moments

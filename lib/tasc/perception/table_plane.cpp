@@ -876,11 +876,81 @@ std::vector<std::size_t> support_evidence(const PointCloud& cloud_cam, const Cam
 // the winner depends on the strided sample (which pixels, in which order); the least-squares fit
 // to the region, iterated, depends on the table's points only.
 namespace {
+#if TASC_AVX2_DISPATCH
+// One point's terms added to region_moments_avx2's sums: (sum x, sum y, sum z) += (x, y, z),
+// (xx, yy, zz) += (x, y, z) (x, y, z), (xy, yz, zx) += (x, y, z) (y, z, x) (the fourth lane
+// masked off at the load: the cloud's last point has nothing after it); each lane one of
+// PointMoments::add's sums with its product (z x = x z).
+__attribute__((target("avx2"), always_inline)) inline void add_moments_avx2(
+    const double* p, __m256i xyz_lanes, __m256d& sum, __m256d& squares, __m256d& cross) {
+  const __m256d v = _mm256_maskload_pd(p, xyz_lanes);
+  sum = _mm256_add_pd(sum, v);
+  squares = _mm256_add_pd(squares, _mm256_mul_pd(v, v));
+  cross = _mm256_add_pd(cross, _mm256_mul_pd(v, _mm256_permute4x64_pd(v, 0xC9)));  // (y, z, x, 0)
+}
+
+// region_moments in AVX2: the nine sums in three registers (add_moments_avx2), each lane the
+// scalar sum's products and additions in the same pixel order (no FMA), so the same moments bit
+// for bit; a word of 8 region bytes that are all 1 (most of a table region's rows) adds its 8
+// points without a test per byte (speed: the per-byte test and the SSE2 shuffles were ~22
+// instructions per region pixel, and region_moments a third of refit_rounds; callgrind, session
+// 18).
+__attribute__((target("avx2"))) PointMoments region_moments_avx2(
+    const PointCloud& cloud_cam, const std::vector<std::uint8_t>& table_px, int step, int Ws,
+    int Hs) {
+  const int W = cloud_cam.width_px;
+  const __m256i xyz_lanes = _mm256_setr_epi64x(-1, -1, -1, 0);
+  __m256d sum = _mm256_setzero_pd(), squares = _mm256_setzero_pd(), cross = _mm256_setzero_pd();
+  std::size_t n = 0;
+  const std::ptrdiff_t stride = 3 * static_cast<std::ptrdiff_t>(step);  // doubles per grid point
+  constexpr std::uint64_t kAllSet = 0x0101010101010101ULL;
+  for (int y = 0; y < Hs; ++y) {
+    const std::uint8_t* region = table_px.data() + static_cast<std::ptrdiff_t>(y) * Ws;
+    const double* row = cloud_cam.points.data() + 3 * static_cast<std::ptrdiff_t>(y) * step * W;
+    int x = 0;
+    for (; x + 8 <= Ws; x += 8) {
+      std::uint64_t word;
+      std::memcpy(&word, region + x, sizeof word);
+      if (word == 0) continue;
+      const double* p = row + x * stride;
+      if (word == kAllSet) {
+        for (int k = 0; k < 8; ++k, p += stride)
+          add_moments_avx2(p, xyz_lanes, sum, squares, cross);
+        n += 8;
+        continue;
+      }
+      for (int k = 0; k < 8; ++k, p += stride)
+        if (region[x + k]) {
+          add_moments_avx2(p, xyz_lanes, sum, squares, cross);
+          ++n;
+        }
+    }
+    for (; x < Ws; ++x)
+      if (region[x]) {
+        add_moments_avx2(row + x * stride, xyz_lanes, sum, squares, cross);
+        ++n;
+      }
+  }
+  alignas(32) double s[4], sq[4], c[4];
+  _mm256_store_pd(s, sum);
+  _mm256_store_pd(sq, squares);
+  _mm256_store_pd(c, cross);
+  PointMoments m;
+  m.sum = Eigen::Vector3d(s[0], s[1], s[2]);
+  m.outer << sq[0], c[0], c[2], c[0], sq[1], c[1], c[2], c[1], sq[2];
+  m.n = n;
+  return m;
+}
+#endif
+
 // The moments of the region's points (table_px on the grid of every step-th pixel, Ws x Hs):
 // PointMoments::add's sums in the same order, kept in locals (the symmetric entries are the same
 // sums) instead of in the struct's memory (speed: half of a refit round's instructions).
 PointMoments region_moments(const PointCloud& cloud_cam, const std::vector<std::uint8_t>& table_px,
                             int step, int Ws, int Hs) {
+#if TASC_AVX2_DISPATCH
+  if (cpu::use_avx2()) return region_moments_avx2(cloud_cam, table_px, step, Ws, Hs);
+#endif
   const int W = cloud_cam.width_px;
   std::size_t n = 0;
 #if defined(__SSE2__)
@@ -1514,6 +1584,13 @@ PlaneRowPass plane_row_pass(const double* row, int step, int Ws, const Eigen::Ve
   else
     r.max_norm2 = classify_points<false, false>(row, step, Ws, n, d, threshold_m, band_m, m, band);
   return r;
+}
+
+PointMoments region_moments_of(const PointCloud& cloud_cam, const std::vector<std::uint8_t>& region,
+                               int step) {
+  const int Ws = (cloud_cam.width_px + step - 1) / step,
+            Hs = (cloud_cam.height_px + step - 1) / step;
+  return region_moments(cloud_cam, region, step, Ws, Hs);
 }
 
 RefitRoundsResult refit_rounds_result(const PointCloud& cloud_cam, CameraPlane plane, int step,

@@ -13,6 +13,7 @@
 
 #include <Eigen/Geometry>
 
+#include "tasc/core/cpu_features.hpp"
 #include "tasc/core/rng.hpp"
 #include "tasc/perception/perception_internal.hpp"
 
@@ -65,7 +66,8 @@ pd::PlaneRowPass scalar_pass(const std::vector<double>& row, int step, int Ws,
 // heights, near the threshold and its band edges, exactly one threshold off the plane, invalid
 // (NaN, one NaN coordinate), infinite, and finite with an overflowing squared norm. The data can
 // fail an order change: points whose answer differs when n . p is summed n0 x + (n1 y + n2 z)
-// are counted and must occur.
+// are counted and must occur. The inlier pass alone (plane_regions' rows) also has an AVX2 copy
+// (4 points a step): both paths are run.
 TEST(PlaneExact, TwoPointPassEqualsTheScalarEigenExpression) {
   tasc::Rng rng(1515);
   const std::vector<Eigen::Vector3d> axes = {Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitX(),
@@ -131,21 +133,25 @@ TEST(PlaneExact, TwoPointPassEqualsTheScalarEigenExpression) {
     }
     const pd::PlaneRowPass want = scalar_pass(row, step, Ws, n, d, threshold, band_m);
     for (const bool with_band : {false, true})
-      for (const bool with_norm : {false, true}) {
-        SCOPED_TRACE("trial " + std::to_string(trial) + " band " + std::to_string(with_band) +
-                     " norm " + std::to_string(with_norm));
-        const pd::PlaneRowPass got =
-            pd::plane_row_pass(row.data(), step, Ws, n, d, threshold, band_m, with_band, with_norm);
-        ASSERT_EQ(got.inlier, want.inlier);
-        if (with_band) {
-          ASSERT_EQ(got.band, want.band);
-        } else {
-          ASSERT_TRUE(got.band.empty());
+      for (const bool with_norm : {false, true})
+        for (const bool avx2 : {true, false}) {  // (the inlier pass alone has an AVX2 copy)
+          SCOPED_TRACE("trial " + std::to_string(trial) + " band " + std::to_string(with_band) +
+                       " norm " + std::to_string(with_norm) + " avx2 allowed " +
+                       std::to_string(avx2));
+          tasc::cpu::avx2_allowed() = avx2;
+          const pd::PlaneRowPass got = pd::plane_row_pass(row.data(), step, Ws, n, d, threshold,
+                                                          band_m, with_band, with_norm);
+          tasc::cpu::avx2_allowed() = true;
+          ASSERT_EQ(got.inlier, want.inlier);
+          if (with_band) {
+            ASSERT_EQ(got.band, want.band);
+          } else {
+            ASSERT_TRUE(got.band.empty());
+          }
+          if (with_norm) {
+            ASSERT_EQ(bits(got.max_norm2), bits(want.max_norm2));
+          }
         }
-        if (with_norm) {
-          ASSERT_EQ(bits(got.max_norm2), bits(want.max_norm2));
-        }
-      }
     for (int x = 0; x < Ws; ++x) {
       const double* p = row.data() + 3 * static_cast<std::ptrdiff_t>(x) * step;
       inliers += want.inlier[static_cast<std::size_t>(x)];

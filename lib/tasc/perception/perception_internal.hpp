@@ -217,7 +217,8 @@ CameraPlane refit_to_region(const PointCloud& cloud_cam, CameraPlane plane,
 // plane's full pass over one grid row (Ws grid points, every step-th point of `row`, 3 doubles a
 // point): inlier[x] = 1 where |n . p + d| <= threshold_m, else 0; with_band: band lists each x
 // whose distance is within band_m of threshold_m (ascending); with_norm: max_norm2 is the largest
-// finite squared norm of the points (else 0).
+// finite squared norm of the points (else 0). Without either it is plane_regions' row pass
+// (classify_inliers: its AVX2 copy where cpu::use_avx2(), session 18).
 struct PlaneRowPass {
   std::vector<std::uint8_t> inlier;
   std::vector<int> band;

@@ -635,11 +635,60 @@ double classify_points(const double* row, int step, int Ws, const Eigen::Vector3
   return max_norm2;
 }
 
+#if TASC_AVX2_DISPATCH
+// Byte k of entry b: bit k of b (4 mask bytes from a 4-bit compare mask).
+constexpr std::array<std::uint32_t, 16> kSpreadBits = {
+    0x00000000, 0x00000001, 0x00000100, 0x00000101, 0x00010000, 0x00010001, 0x00010100, 0x00010101,
+    0x01000000, 0x01000001, 0x01000100, 0x01000101, 0x01010000, 0x01010001, 0x01010100, 0x01010101};
+
+// classify_points' inlier bytes (no band, no norm) in AVX2: 4 grid points per step, gathered,
+// each lane the same products and sums, |(n0 x + n1 y) + n2 z + d| (no FMA), so the same bytes;
+// the row's last Ws % 4 points through classify_points itself (speed: plane_regions' rows of
+// the 5 candidates were 8.5 instructions a point in SSE2; callgrind, session 18).
+__attribute__((target("avx2"))) void classify_inliers_avx2(const double* row, int step, int Ws,
+                                                           const Eigen::Vector3d& n, double d,
+                                                           double threshold, std::uint8_t* m) {
+  const __m256d n0 = _mm256_set1_pd(n(0)), n1 = _mm256_set1_pd(n(1)), n2 = _mm256_set1_pd(n(2)),
+                dd = _mm256_set1_pd(d), thr = _mm256_set1_pd(threshold),
+                sign = _mm256_set1_pd(-0.0);
+  const long long s = 3LL * step;  // doubles between grid points
+  const __m256i lanes = _mm256_setr_epi64x(0, s, 2 * s, 3 * s);
+  int x = 0;
+  for (; x + 4 <= Ws; x += 4) {
+    const double* p = row + x * s;
+    const __m256d px = _mm256_i64gather_pd(p, lanes, 8);
+    const __m256d py = _mm256_i64gather_pd(p + 1, lanes, 8);
+    const __m256d pz = _mm256_i64gather_pd(p + 2, lanes, 8);
+    const __m256d dot = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(n0, px), _mm256_mul_pd(n1, py)),
+                                      _mm256_mul_pd(n2, pz));
+    const __m256d distance = _mm256_andnot_pd(sign, _mm256_add_pd(dot, dd));
+    const int in = _mm256_movemask_pd(_mm256_cmp_pd(distance, thr, _CMP_LE_OQ));
+    std::memcpy(m + x, &kSpreadBits[static_cast<std::size_t>(in)], 4);
+  }
+  if (x < Ws)
+    classify_points<false, false>(row + x * s, step, Ws - x, n, d, threshold, 0.0, m + x,
+                                  [](int) {});
+}
+#endif
+
+// One grid row's inlier bytes: classify_points without the band and the norm (its AVX2 copy where
+// the CPU has it: the same bytes).
+void classify_inliers(const double* row, int step, int Ws, const Eigen::Vector3d& n, double d,
+                      double threshold, std::uint8_t* m) {
+#if TASC_AVX2_DISPATCH
+  if (cpu::use_avx2()) {
+    classify_inliers_avx2(row, step, Ws, n, d, threshold, m);
+    return;
+  }
+#endif
+  classify_points<false, false>(row, step, Ws, n, d, threshold, 0.0, m, [](int) {});
+}
+
 // One grid row of a plane's inlier mask (m[x] = 1 where |n . p + d| <= threshold for the row's
 // grid points p, row: the image row's points) and the mask's bounding box `box` grown by it.
 void classify_row(const double* row, const Eigen::Vector3d& n, double d, double threshold, int Ws,
                   int step, int y, std::uint8_t* m, cv::Vec4i& box) {
-  classify_points<false, false>(row, step, Ws, n, d, threshold, 0.0, m, [](int) {});
+  classify_inliers(row, step, Ws, n, d, threshold, m);
   grow_box_by_row(m, Ws, y, box);
 }
 
@@ -1029,11 +1078,6 @@ __attribute__((target("avx2"))) double classify_grid_avx2(const double* points, 
                 inf = _mm256_set1_pd(std::numeric_limits<double>::infinity());
   const long long s = 3LL * step;  // doubles between grid points
   const __m256i lanes = _mm256_setr_epi64x(0, s, 2 * s, 3 * s);
-  // Byte k of entry b: bit k of b (4 mask bytes from a 4-bit compare mask).
-  static constexpr std::array<std::uint32_t, 16> kSpread = {
-      0x00000000, 0x00000001, 0x00000100, 0x00000101, 0x00010000, 0x00010001,
-      0x00010100, 0x00010101, 0x01000000, 0x01000001, 0x01000100, 0x01000101,
-      0x01010000, 0x01010001, 0x01010100, 0x01010101};
   __m256d max4 = _mm256_setzero_pd();
   double max_norm2 = 0.0;
   for (int y = 0; y < Hs; ++y) {
@@ -1049,7 +1093,7 @@ __attribute__((target("avx2"))) double classify_grid_avx2(const double* points, 
                                         _mm256_mul_pd(n2, pz));
       const __m256d distance = _mm256_andnot_pd(sign, _mm256_add_pd(dot, dd));
       const int in = _mm256_movemask_pd(_mm256_cmp_pd(distance, thr, _CMP_LE_OQ));
-      std::memcpy(m + x, &kSpread[static_cast<std::size_t>(in)], 4);
+      std::memcpy(m + x, &kSpreadBits[static_cast<std::size_t>(in)], 4);
       int near = _mm256_movemask_pd(
           _mm256_cmp_pd(_mm256_andnot_pd(sign, _mm256_sub_pd(distance, thr)), band_m, _CMP_LE_OQ));
       for (; near != 0; near &= near - 1) band.push_back(y * Ws + x + __builtin_ctz(near));
@@ -1582,7 +1626,7 @@ PlaneRowPass plane_row_pass(const double* row, int step, int Ws, const Eigen::Ve
   else if (with_norm)
     r.max_norm2 = classify_points<false, true>(row, step, Ws, n, d, threshold_m, band_m, m, band);
   else
-    r.max_norm2 = classify_points<false, false>(row, step, Ws, n, d, threshold_m, band_m, m, band);
+    classify_inliers(row, step, Ws, n, d, threshold_m, m);  // (plane_regions' rows)
   return r;
 }
 

@@ -1,6 +1,7 @@
 // Depth -> point cloud: exact back-projection on an analytic plane, validity rules, frames, PLY.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -8,7 +9,9 @@
 
 #include "scene/scene_fixture.hpp"
 #include "support/test_support.hpp"
+#include "tasc/core/cpu_features.hpp"
 #include "tasc/core/error.hpp"
+#include "tasc/core/rng.hpp"
 #include "tasc/geometry/so3.hpp"
 #include "tasc/scene/point_cloud.hpp"
 
@@ -135,21 +138,29 @@ TEST(PointCloud, OrganizedValidityIsTheRuleOnEveryRawValue) {
     o.min_depth_m = k.min_m;
     o.max_depth_m = k.max_m;
     o.organized = true;
-    const PointCloud g = tasc::depth_to_cloud(depth, cam, &rgb, o);
-    ASSERT_EQ(g.size(), 65536u);
-    std::size_t mismatched = 0, valid = 0;
-    for (std::size_t i = 0; i < 65536; ++i) {
-      const double z = depth.raw[i] / k.scale;
-      const bool ok = depth.raw[i] != 0 && z >= k.min_m && z <= k.max_m;
-      valid += ok ? 1 : 0;
-      const double zi = g.points(2, static_cast<Eigen::Index>(i));
-      if (ok ? !(zi == z) : !std::isnan(zi)) ++mismatched;
-      if (g.pixel_index[i] != i) ++mismatched;
-      for (int c = 0; c < 3; ++c)
-        if (g.rgb(c, static_cast<Eigen::Index>(i)) != rgb.rgb[3 * i + static_cast<std::size_t>(c)])
-          ++mismatched;
+    std::size_t valid = 0;
+    for (const bool avx2 : {true, false}) {  // (the organized rows have an AVX2 copy)
+      tasc::cpu::avx2_allowed() = avx2;
+      const PointCloud g = tasc::depth_to_cloud(depth, cam, &rgb, o);
+      tasc::cpu::avx2_allowed() = true;
+      ASSERT_EQ(g.size(), 65536u);
+      std::size_t mismatched = 0;
+      valid = 0;
+      for (std::size_t i = 0; i < 65536; ++i) {
+        const double z = depth.raw[i] / k.scale;
+        const bool ok = depth.raw[i] != 0 && z >= k.min_m && z <= k.max_m;
+        valid += ok ? 1 : 0;
+        const double zi = g.points(2, static_cast<Eigen::Index>(i));
+        if (ok ? !(zi == z) : !std::isnan(zi)) ++mismatched;
+        if (g.pixel_index[i] != i) ++mismatched;
+        for (int c = 0; c < 3; ++c)
+          if (g.rgb(c, static_cast<Eigen::Index>(i)) !=
+              rgb.rgb[3 * i + static_cast<std::size_t>(c)])
+            ++mismatched;
+      }
+      EXPECT_EQ(mismatched, 0u) << k.scale << " " << k.min_m << " " << k.max_m << " avx2 allowed "
+                                << avx2;
     }
-    EXPECT_EQ(mismatched, 0u) << k.scale << " " << k.min_m << " " << k.max_m;
     o.organized = false;  // the other path counts the same readings
     EXPECT_EQ(tasc::depth_to_cloud(depth, cam, &rgb, o).size(), valid) << k.scale;
   }
@@ -175,6 +186,66 @@ TEST(PointCloud, EveryPointIsBackProjectOfItsPixelBitForBit) {
           EXPECT_EQ(g.points(c, static_cast<Eigen::Index>(i)), q(c))
               << "skew " << skew << " pixel " << u << "," << v;
       }
+  }
+}
+
+TEST(PointCloud, OrganizedPointsAreBackProjectOrNaNOnBothPaths) {
+  // The organized rows 4 pixels per AVX2 step and the scalar loop against back_project per pixel
+  // and the validity rule per reading: widths that are no multiple of 4, readings on and next to
+  // the range's bounds, 0 and 65535, skew and none; every coordinate bit for bit (NaN: all
+  // three).
+  tasc::Rng rng(1218);
+  for (int trial = 0; trial < 60; ++trial) {
+    CameraModel cam;
+    cam.width_px = static_cast<int>(rng.uniform_int(1, 37));
+    cam.height_px = static_cast<int>(rng.uniform_int(1, 9));
+    const double skew = trial % 3 == 0 ? rng.uniform(-0.5, 0.5) : 0.0;
+    cam.K << rng.uniform(200.0, 900.0), skew, rng.uniform(0.0, 40.0), 0.0,
+        rng.uniform(200.0, 900.0), rng.uniform(0.0, 10.0), 0.0, 0.0, 1.0;
+    DepthImage depth;
+    depth.width_px = cam.width_px;
+    depth.height_px = cam.height_px;
+    depth.depth_scale = trial % 2 == 0 ? 1000.0 : rng.uniform(100.0, 8000.0);
+    tasc::DepthToCloudOptions o;
+    o.min_depth_m = rng.uniform(0.0, 1.0);
+    o.max_depth_m = o.min_depth_m + rng.uniform(0.0, 6.0);
+    o.organized = true;
+    const auto raw_at = [&](double z_m) {  // a reading near depth z_m, clamped to 16 bits
+      return static_cast<std::uint16_t>(
+          std::clamp(std::lround(z_m * depth.depth_scale), 0L, 65535L));
+    };
+    for (int i = 0; i < cam.width_px * cam.height_px; ++i) {
+      const int pick = static_cast<int>(rng.uniform_int(0, 7));
+      const std::uint16_t raw =
+          pick == 0   ? 0
+          : pick == 1 ? 65535
+          : pick == 2 ? static_cast<std::uint16_t>(raw_at(o.min_depth_m) + rng.uniform_int(-1, 1))
+          : pick == 3 ? static_cast<std::uint16_t>(raw_at(o.max_depth_m) + rng.uniform_int(-1, 1))
+                      : static_cast<std::uint16_t>(rng.uniform_int(1, 12000));
+      depth.raw.push_back(raw);
+    }
+    for (const bool avx2 : {true, false}) {
+      tasc::cpu::avx2_allowed() = avx2;
+      const PointCloud g = tasc::depth_to_cloud(depth, cam, nullptr, o);
+      tasc::cpu::avx2_allowed() = true;
+      ASSERT_EQ(g.size(), depth.raw.size());
+      for (int v = 0; v < cam.height_px; ++v)
+        for (int u = 0; u < cam.width_px; ++u) {
+          const auto i = static_cast<std::size_t>(v * cam.width_px + u);
+          const double z = depth.raw[i] / depth.depth_scale;
+          const bool ok = depth.raw[i] != 0 && z >= o.min_depth_m && z <= o.max_depth_m;
+          const Eigen::Vector3d q = tasc::back_project(cam, u, v, z);
+          for (int c = 0; c < 3; ++c) {
+            const double got = g.points(c, static_cast<Eigen::Index>(i));
+            if (ok)
+              ASSERT_EQ(got, q(c)) << "trial " << trial << " pixel " << u << "," << v
+                                   << " coordinate " << c << " avx2 allowed " << avx2;
+            else
+              ASSERT_TRUE(std::isnan(got))
+                  << "trial " << trial << " pixel " << u << "," << v << " avx2 allowed " << avx2;
+          }
+        }
+    }
   }
 }
 

@@ -6,7 +6,12 @@
 #include <numeric>
 #include <vector>
 
+#include "tasc/core/cpu_features.hpp"
 #include "tasc/core/error.hpp"
+
+#if TASC_AVX2_DISPATCH
+#include <immintrin.h>
+#endif
 
 namespace tasc {
 
@@ -24,6 +29,43 @@ void check_options(const DepthToCloudOptions& o) {
 bool valid_depth(std::uint16_t raw, double z, const DepthToCloudOptions& o) {
   return raw != 0 && std::isfinite(z) && z >= o.min_depth_m && z <= o.max_depth_m;
 }
+
+#if TASC_AVX2_DISPATCH
+// One row of the organized cloud (depth_to_cloud's loop), 4 pixels per AVX2 step: z = raw / scale
+// (a correctly rounded division in each lane, as the scalar one), the validity test raw in
+// [raw_lo, raw_end) on the integers, x = xn z, y = yn z, NaN where invalid, the three lanes
+// interleaved into the points' x, y, z order: the same doubles as the scalar loop (speed: ~20
+// instructions a pixel, a sixtieth of a capture's grounding; callgrind, session 18). Returns the
+// number of pixels done (a multiple of 4); the caller does the rest.
+__attribute__((target("avx2"))) int organized_row_avx2(const std::uint16_t* raw, int w,
+                                                       double scale, std::uint32_t raw_lo,
+                                                       std::uint32_t raw_end, const double* xn,
+                                                       double yn, double* pts) {
+  const __m256d scale4 = _mm256_set1_pd(scale), yn4 = _mm256_set1_pd(yn),
+                nan4 = _mm256_set1_pd(std::numeric_limits<double>::quiet_NaN());
+  // raw >= raw_lo as raw > raw_lo - 1, raw < raw_end (both within [0, 65536]: signed compares)
+  const __m128i below = _mm_set1_epi32(static_cast<int>(raw_lo) - 1),
+                end = _mm_set1_epi32(static_cast<int>(raw_end));
+  int u = 0;
+  for (; u + 4 <= w; u += 4, pts += 12) {
+    const __m128i r32 =
+        _mm_cvtepu16_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(raw + u)));
+    const __m128i ok32 = _mm_and_si128(_mm_cmpgt_epi32(r32, below), _mm_cmpgt_epi32(end, r32));
+    const __m256d ok = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(ok32));
+    const __m256d z = _mm256_div_pd(_mm256_cvtepi32_pd(r32), scale4);
+    const __m256d X = _mm256_blendv_pd(nan4, _mm256_mul_pd(_mm256_loadu_pd(xn + u), z), ok);
+    const __m256d Y = _mm256_blendv_pd(nan4, _mm256_mul_pd(yn4, z), ok);
+    const __m256d Z = _mm256_blendv_pd(nan4, z, ok);
+    // (x0 y0 | x2 y2), (z0 x1 | z2 x3), (y1 z1 | y3 z3), then the halves in point order
+    const __m256d xy = _mm256_unpacklo_pd(X, Y), zx = _mm256_shuffle_pd(Z, X, 0xA),
+                  yz = _mm256_shuffle_pd(Y, Z, 0xF);
+    _mm256_storeu_pd(pts, _mm256_permute2f128_pd(xy, zx, 0x20));      // x0 y0 z0 x1
+    _mm256_storeu_pd(pts + 4, _mm256_permute2f128_pd(yz, xy, 0x30));  // y1 z1 x2 y2
+    _mm256_storeu_pd(pts + 8, _mm256_permute2f128_pd(zx, yz, 0x31));  // z2 x3 y3 z3
+  }
+  return u;
+}
+#endif
 
 }  // namespace
 
@@ -129,7 +171,14 @@ PointCloud depth_to_cloud(const DepthImage& depth, const CameraModel& camera, co
       if (skew != 0.0) fill_xn(yn);
       const std::uint16_t* raw_row = depth.raw.data() + static_cast<std::size_t>(v) * w;
       const double* xn_row = xn_of_column.data();
-      for (int u = 0; u < w; ++u, pts += 3) {
+      int u = 0;
+#if TASC_AVX2_DISPATCH
+      if (cpu::use_avx2()) {
+        u = organized_row_avx2(raw_row, w, scale, raw_lo, raw_end, xn_row, yn, pts);
+        pts += 3 * static_cast<std::ptrdiff_t>(u);
+      }
+#endif
+      for (; u < w; ++u, pts += 3) {
         const std::uint16_t raw = raw_row[u];
         const double z = raw / scale;
         if (raw >= raw_lo && raw < raw_end) {  // valid_depth(raw, z, range)

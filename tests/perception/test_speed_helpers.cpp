@@ -1320,4 +1320,42 @@ TEST(SpeedHelpers, RegionMomentsArePointMomentsAddInPixelOrder) {
   EXPECT_GT(order_matters, kTrials / 2);
 }
 
+// The plane's row scans (row_extent: a mask's bounding box, as refit_masks reports it, and the
+// region hull's row ends) against a brute-force box: sparse masks of 1 to 70 columns whose rows
+// hold a few inliers anywhere, the top or bottom byte of an 8-byte word among them, and rows with
+// none (the scan skips zero words from either end).
+TEST(SpeedHelpers, RefitMaskBoxesAreTheInliersBoundingBox) {
+  tasc::Rng rng(1818);
+  const Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
+  constexpr double kThreshold = 0.01;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int W = static_cast<int>(rng.uniform_int(1, 70)),
+              H = static_cast<int>(rng.uniform_int(1, 9));
+    std::vector<std::uint8_t> want(static_cast<std::size_t>(W * H), 0);
+    for (int y = 0; y < H; ++y) {
+      const int count = static_cast<int>(rng.uniform_int(0, 3));
+      for (int k = 0; k < count; ++k) {
+        const int x = rng.bernoulli(0.5)
+                          ? static_cast<int>(rng.uniform_int(0, W - 1))
+                          : std::min(W - 1, 8 * static_cast<int>(rng.uniform_int(0, W / 8)) +
+                                                (rng.bernoulli(0.5) ? 7 : 0));
+        want[static_cast<std::size_t>(y * W + x)] = 1;
+      }
+    }
+    // Inliers of the plane z = 1 (n . p + d with d = -1) where want is set.
+    const tasc::PointCloud cloud = cloud_of_points(W, H, [&](int i) {
+      return Eigen::Vector3d(0.1, 0.2, want[static_cast<std::size_t>(i)] ? 1.0 : 2.0);
+    });
+    const std::vector<pd::RefitMask> got = pd::refit_masks(cloud, 1, kThreshold, {{n, -1.0}});
+    ASSERT_EQ(got.size(), 1u);
+    ASSERT_EQ(got[0].mask, want) << "trial " << trial;
+    std::array<int, 4> box = {W, H, -1, -1};
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x)
+        if (want[static_cast<std::size_t>(y * W + x)])
+          box = {std::min(box[0], x), std::min(box[1], y), std::max(box[2], x), y};
+    EXPECT_EQ(got[0].box, box) << "trial " << trial << " width " << W;
+  }
+}
+
 }  // namespace

@@ -456,6 +456,25 @@ std::optional<std::pair<Eigen::Vector3d, double>> ransac_plane(
   return std::make_pair(n, d);
 }
 
+// The first and last non-zero byte of row m (Ws wide), scanned from either end, zero bytes 8 at a
+// time; false when there is none.
+bool row_extent(const std::uint8_t* m, int Ws, int& first, int& last) {
+  first = 0;
+  for (std::uint64_t word; first + 8 <= Ws; first += 8) {
+    std::memcpy(&word, m + first, sizeof word);
+    if (word != 0) break;
+  }
+  while (first < Ws && !m[first]) ++first;
+  if (first == Ws) return false;
+  last = Ws - 1;
+  for (std::uint64_t word; last - 7 > first; last -= 8) {
+    std::memcpy(&word, m + last - 7, sizeof word);
+    if (word != 0) break;
+  }
+  while (!m[last]) --last;
+  return true;
+}
+
 // The image hull of plane's region (table_px on the grid of every step-th pixel, Ws wide, its
 // pixels in grid rows [y0, y1)) and that hull rasterised at full resolution (W x H). The hull of a
 // pixel set is the hull of each row's leftmost and rightmost pixels: at most 2H points instead of
@@ -464,22 +483,12 @@ void region_hull(CameraPlane& plane, int Ws, int step, int W, int H, int y0, int
   std::vector<cv::Point> pts;
   for (int y = y0; y < y1; ++y) {
     const std::uint8_t* region = plane.table_px.data() + static_cast<std::ptrdiff_t>(y) * Ws;
-    // The row's leftmost and rightmost region pixels, scanned from either end.
-    int first = -1, last = -1;
-    for (int x = 0; x < Ws; ++x)
-      if (region[x]) {
-        first = x * step;
-        break;
-      }
-    if (first >= 0)
-      for (int x = Ws - 1;; --x)
-        if (region[x]) {
-          last = x * step;
-          break;
-        }
-    if (first >= 0) {
-      pts.emplace_back(first, y * step);
-      if (last != first) pts.emplace_back(last, y * step);
+    // The row's leftmost and rightmost region pixels (speed: scanned byte by byte, 1.9 M on
+    // table_e's six hulls; callgrind, session 18).
+    int first = 0, last = 0;
+    if (row_extent(region, Ws, first, last)) {
+      pts.emplace_back(first * step, y * step);
+      if (last != first) pts.emplace_back(last * step, y * step);
     }
   }
   std::vector<cv::Point> hull;
@@ -550,21 +559,10 @@ void region_of_mask(const cv::Mat& mask, const cv::Vec4i& box, int step, int W, 
 }
 
 // A mask's bounding box `box` (x_min, y_min, x_max, y_max) grown by its row y (m, Ws wide): the
-// row's first and last inlier, scanned from either end (not tracked per pixel).
+// row's first and last inlier (row_extent; not tracked per pixel).
 void grow_box_by_row(const std::uint8_t* m, int Ws, int y, cv::Vec4i& box) {
-  int first = 0;
-  for (std::uint64_t word; first + 8 <= Ws; first += 8) {  // zero bytes 8 at a time
-    std::memcpy(&word, m + first, sizeof word);
-    if (word != 0) break;
-  }
-  while (first < Ws && !m[first]) ++first;
-  if (first == Ws) return;
-  int last = Ws - 1;
-  for (std::uint64_t word; last - 7 > first; last -= 8) {
-    std::memcpy(&word, m + last - 7, sizeof word);
-    if (word != 0) break;
-  }
-  while (!m[last]) --last;
+  int first = 0, last = 0;
+  if (!row_extent(m, Ws, first, last)) return;
   box[0] = std::min(box[0], first), box[1] = std::min(box[1], y), box[2] = std::max(box[2], last),
   box[3] = y;
 }

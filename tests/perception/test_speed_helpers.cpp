@@ -1358,4 +1358,46 @@ TEST(SpeedHelpers, RefitMaskBoxesAreTheInliersBoundingBox) {
   }
 }
 
+// The pixels a full pass reports as changed (RefitMasks' flips: the two masks compared 32 bytes
+// at a time with AVX2, else 8) against a brute-force comparison, in ascending order: two planes
+// z = 1 and z = 1.5 over a cloud whose points lie on either or neither, so the masks differ
+// exactly where a point is on one of them; images of 1 to 3000 pixels (whole and partial
+// 32-byte blocks), differences sparse, dense, in runs and on block edges.
+TEST(SpeedHelpers, RefitFlipsAreTheMasksDifferingPixels) {
+  tasc::Rng rng(1819);
+  const Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
+  for (int trial = 0; trial < 300; ++trial) {
+    const int W = static_cast<int>(rng.uniform_int(1, 100)),
+              H = static_cast<int>(rng.uniform_int(1, 30));
+    const int kind = trial % 3;  // sparse, dense, runs
+    std::vector<double> z(static_cast<std::size_t>(W * H), 3.0);
+    for (std::size_t i = 0; i < z.size(); ++i) {
+      const double r = rng.uniform();
+      const bool differ = kind == 0   ? r < 0.02
+                          : kind == 1 ? r < 0.6
+                                      : (i / 37) % 3 == 0 || i % 32 == 0 || i % 32 == 31;
+      if (differ)
+        z[i] = rng.bernoulli(0.5) ? 1.0 : 1.5;
+      else if (rng.bernoulli(0.3))
+        z[i] = 3.5;
+    }
+    const tasc::PointCloud cloud = cloud_of_points(
+        W, H, [&](int i) { return Eigen::Vector3d(0.0, 0.0, z[static_cast<std::size_t>(i)]); });
+    std::vector<int> want;
+    for (int i = 0; i < W * H; ++i)
+      if (z[static_cast<std::size_t>(i)] < 2.0) want.push_back(i);
+    for (const bool avx2 : {true, false}) {
+      tasc::cpu::avx2_allowed() = avx2;
+      const std::vector<pd::RefitMask> got =
+          pd::refit_masks(cloud, 1, 0.01, {{n, -1.0}, {n, -1.5}});
+      tasc::cpu::avx2_allowed() = true;
+      ASSERT_EQ(got.size(), 2u);
+      ASSERT_FALSE(got[1].band_pass) << "trial " << trial;
+      ASSERT_TRUE(got[1].flips.has_value()) << "trial " << trial;
+      EXPECT_EQ(*got[1].flips, want)
+          << "trial " << trial << " " << W << " x " << H << ", avx2 allowed " << avx2;
+    }
+  }
+}
+
 }  // namespace

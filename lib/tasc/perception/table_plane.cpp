@@ -666,6 +666,27 @@ constexpr std::array<std::uint32_t, 16> kSpreadBits = {
     0x00000000, 0x00000001, 0x00000100, 0x00000101, 0x00010000, 0x00010001, 0x00010100, 0x00010101,
     0x01000000, 0x01000001, 0x01000100, 0x01000101, 0x01010000, 0x01010001, 0x01010100, 0x01010101};
 
+// Four grid points (p + k s, k = 0..3, s in `lanes`) gathered, their distances |(n0 x + n1 y) +
+// n2 z + d| (classify_points' products and sums, no FMA) and their 4 inlier bytes (distance <=
+// thr) stored at m: the step of the plane's AVX2 passes.
+struct GridPoints4 {
+  __m256d x, y, z, distance;
+};
+__attribute__((target("avx2"), always_inline)) inline GridPoints4 classify4_avx2(
+    const double* p, __m256i lanes, __m256d n0, __m256d n1, __m256d n2, __m256d dd, __m256d thr,
+    std::uint8_t* m) {
+  GridPoints4 g;
+  g.x = _mm256_i64gather_pd(p, lanes, 8);
+  g.y = _mm256_i64gather_pd(p + 1, lanes, 8);
+  g.z = _mm256_i64gather_pd(p + 2, lanes, 8);
+  const __m256d dot = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(n0, g.x), _mm256_mul_pd(n1, g.y)),
+                                    _mm256_mul_pd(n2, g.z));
+  g.distance = _mm256_andnot_pd(_mm256_set1_pd(-0.0), _mm256_add_pd(dot, dd));
+  const int in = _mm256_movemask_pd(_mm256_cmp_pd(g.distance, thr, _CMP_LE_OQ));
+  std::memcpy(m, &kSpreadBits[static_cast<std::size_t>(in)], 4);
+  return g;
+}
+
 // classify_points' inlier bytes (no band, no norm) in AVX2: 4 grid points per step, gathered,
 // each lane the same products and sums, |(n0 x + n1 y) + n2 z + d| (no FMA), so the same bytes;
 // the row's last Ws % 4 points through classify_points itself (speed: plane_regions' rows of
@@ -674,22 +695,11 @@ __attribute__((target("avx2"))) void classify_inliers_avx2(const double* row, in
                                                            const Eigen::Vector3d& n, double d,
                                                            double threshold, std::uint8_t* m) {
   const __m256d n0 = _mm256_set1_pd(n(0)), n1 = _mm256_set1_pd(n(1)), n2 = _mm256_set1_pd(n(2)),
-                dd = _mm256_set1_pd(d), thr = _mm256_set1_pd(threshold),
-                sign = _mm256_set1_pd(-0.0);
+                dd = _mm256_set1_pd(d), thr = _mm256_set1_pd(threshold);
   const long long s = 3LL * step;  // doubles between grid points
   const __m256i lanes = _mm256_setr_epi64x(0, s, 2 * s, 3 * s);
   int x = 0;
-  for (; x + 4 <= Ws; x += 4) {
-    const double* p = row + x * s;
-    const __m256d px = _mm256_i64gather_pd(p, lanes, 8);
-    const __m256d py = _mm256_i64gather_pd(p + 1, lanes, 8);
-    const __m256d pz = _mm256_i64gather_pd(p + 2, lanes, 8);
-    const __m256d dot = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(n0, px), _mm256_mul_pd(n1, py)),
-                                      _mm256_mul_pd(n2, pz));
-    const __m256d distance = _mm256_andnot_pd(sign, _mm256_add_pd(dot, dd));
-    const int in = _mm256_movemask_pd(_mm256_cmp_pd(distance, thr, _CMP_LE_OQ));
-    std::memcpy(m + x, &kSpreadBits[static_cast<std::size_t>(in)], 4);
-  }
+  for (; x + 4 <= Ws; x += 4) classify4_avx2(row + x * s, lanes, n0, n1, n2, dd, thr, m + x);
   if (x < Ws)
     classify_points<false, false>(row + x * s, step, Ws - x, n, d, threshold, 0.0, m + x,
                                   [](int) {});
@@ -1110,21 +1120,15 @@ __attribute__((target("avx2"))) double classify_grid_avx2(const double* points, 
     const double* row = points + 3 * static_cast<std::ptrdiff_t>(y) * step * W;
     int x = 0;
     for (; x + 4 <= Ws; x += 4) {
-      const double* p = row + 3 * static_cast<std::ptrdiff_t>(x) * step;
-      const __m256d px = _mm256_i64gather_pd(p, lanes, 8);
-      const __m256d py = _mm256_i64gather_pd(p + 1, lanes, 8);
-      const __m256d pz = _mm256_i64gather_pd(p + 2, lanes, 8);
-      const __m256d dot = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(n0, px), _mm256_mul_pd(n1, py)),
-                                        _mm256_mul_pd(n2, pz));
-      const __m256d distance = _mm256_andnot_pd(sign, _mm256_add_pd(dot, dd));
-      const int in = _mm256_movemask_pd(_mm256_cmp_pd(distance, thr, _CMP_LE_OQ));
-      std::memcpy(m + x, &kSpreadBits[static_cast<std::size_t>(in)], 4);
-      int near = _mm256_movemask_pd(
-          _mm256_cmp_pd(_mm256_andnot_pd(sign, _mm256_sub_pd(distance, thr)), band_m, _CMP_LE_OQ));
+      const GridPoints4 g = classify4_avx2(row + 3 * static_cast<std::ptrdiff_t>(x) * step, lanes,
+                                           n0, n1, n2, dd, thr, m + x);
+      int near = _mm256_movemask_pd(_mm256_cmp_pd(
+          _mm256_andnot_pd(sign, _mm256_sub_pd(g.distance, thr)), band_m, _CMP_LE_OQ));
       for (; near != 0; near &= near - 1) band.push_back(y * Ws + x + __builtin_ctz(near));
       if constexpr (kNorm) {
-        const __m256d norm2 = _mm256_add_pd(
-            _mm256_add_pd(_mm256_mul_pd(px, px), _mm256_mul_pd(py, py)), _mm256_mul_pd(pz, pz));
+        const __m256d norm2 =
+            _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(g.x, g.x), _mm256_mul_pd(g.y, g.y)),
+                          _mm256_mul_pd(g.z, g.z));
         const __m256d finite = _mm256_cmp_pd(norm2, inf, _CMP_LT_OQ);
         max4 = _mm256_max_pd(max4, _mm256_and_pd(norm2, finite));
       }

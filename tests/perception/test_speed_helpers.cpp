@@ -1358,6 +1358,70 @@ TEST(SpeedHelpers, RefitMaskBoxesAreTheInliersBoundingBox) {
   }
 }
 
+// The region hull (region_hull: the hull of each row's first and last pixel, found by
+// row_extent skipping zero words) against the hull of every region pixel (cv::convexHull) and
+// that hull rasterised: regions of 1 to 70 grid columns on grids of step 1 to 3, their rows
+// empty, of 1 or 2 pixels, runs, or scattered pixels, many on the first or last byte of an
+// 8-byte word, the hull's rows the region's or all of the grid's.
+TEST(SpeedHelpers, RegionHullIsTheHullOfEveryRegionPixel) {
+  tasc::Rng rng(1820);
+  for (int trial = 0; trial < 400; ++trial) {
+    const int Ws = static_cast<int>(rng.uniform_int(1, 70)),
+              Hs = static_cast<int>(rng.uniform_int(1, 9)),
+              step = static_cast<int>(rng.uniform_int(1, 3));
+    const auto column = [&] {
+      return rng.bernoulli(0.5)
+                 ? static_cast<int>(rng.uniform_int(0, Ws - 1))
+                 : std::min(Ws - 1, 8 * static_cast<int>(rng.uniform_int(0, Ws / 8)) +
+                                        (rng.bernoulli(0.5) ? 7 : 0));
+    };
+    std::vector<std::uint8_t> region(static_cast<std::size_t>(Ws * Hs), 0);
+    for (int y = 0; y < Hs; ++y) {
+      std::uint8_t* row = region.data() + y * Ws;
+      switch (rng.uniform_int(0, 4)) {
+        case 0:  // empty
+          break;
+        case 1:  // one pixel
+          row[column()] = 1;
+          break;
+        case 2: {  // two pixels, next to each other where there is room
+          const int x = column();
+          row[x] = 1;
+          row[x + 1 < Ws ? x + 1 : std::max(0, x - 1)] = 1;
+          break;
+        }
+        case 3: {  // a run between two columns
+          const int a = column(), b = column();
+          std::fill(row + std::min(a, b), row + std::max(a, b) + 1, 1);
+          break;
+        }
+        default:  // a few anywhere
+          for (int k = static_cast<int>(rng.uniform_int(2, 4)); k > 0; --k) row[column()] = 1;
+      }
+    }
+    if (std::count(region.begin(), region.end(), 1) == 0) region[column()] = 1;  // (a region)
+    std::vector<cv::Point> pixels;
+    for (int y = 0; y < Hs; ++y)
+      for (int x = 0; x < Ws; ++x)
+        if (region[static_cast<std::size_t>(y * Ws + x)]) pixels.emplace_back(x * step, y * step);
+    const int y0 = rng.bernoulli(0.5) ? 0 : pixels.front().y / step,
+              y1 = rng.bernoulli(0.5) ? Hs : pixels.back().y / step + 1;
+    const int W = (Ws - 1) * step + 1 + static_cast<int>(rng.uniform_int(0, 2)),
+              H = (Hs - 1) * step + 1 + static_cast<int>(rng.uniform_int(0, 2));
+    std::vector<cv::Point> want;
+    cv::convexHull(pixels, want);
+    std::vector<std::uint8_t> want_mask(static_cast<std::size_t>(W * H), 0);
+    cv::Mat want_mat(H, W, CV_8U, want_mask.data());
+    cv::fillConvexPoly(want_mat, want, cv::Scalar(1));
+    const pd::CameraPlane got = pd::plane_with_region_hull(region, Ws, step, W, H, y0, y1);
+    ASSERT_EQ(got.hull_px.size(), want.size()) << "trial " << trial << ", " << Ws << " x " << Hs;
+    for (std::size_t k = 0; k < want.size(); ++k)
+      EXPECT_EQ(got.hull_px[k], Eigen::Vector2d(want[k].x, want[k].y))
+          << "trial " << trial << ", vertex " << k;
+    EXPECT_EQ(got.hull_mask, want_mask) << "trial " << trial;
+  }
+}
+
 // The pixels a full pass reports as changed (RefitMasks' flips: the two masks compared 32 bytes
 // at a time with AVX2, else 8) against a brute-force comparison, in ascending order: two planes
 // z = 1 and z = 1.5 over a cloud whose points lie on either or neither, so the masks differ

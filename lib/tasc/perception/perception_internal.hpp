@@ -265,6 +265,12 @@ struct RefitMask {
 std::vector<RefitMask> refit_masks(const PointCloud& cloud_cam, int step, double threshold_m,
                                    const std::vector<std::pair<Eigen::Vector3d, double>>& planes);
 
+// For tests: the plane whose region is `table_px` (on the grid of every step-th pixel, Ws wide,
+// row-major, 1 = region, at least one pixel, all in grid rows [y0, y1)) with the image hull and
+// the W x H hull mask region_hull (table_plane.cpp) gives it from each row's end pixels.
+CameraPlane plane_with_region_hull(std::vector<std::uint8_t> table_px, int Ws, int step, int W,
+                                   int H, int y0, int y1);
+
 // For tests: the region refit_rounds takes from each of `masks` (Hs x Ws, row-major, 1 =
 // inlier) in order: the first labelled (its largest 8-connected component,
 // cv::connectedComponents), each next one followed from the last one's region through the pixels

@@ -1691,6 +1691,14 @@ std::vector<RefitMask> refit_masks(const PointCloud& cloud_cam, int step, double
   return out;
 }
 
+CameraPlane plane_with_region_hull(std::vector<std::uint8_t> table_px, int Ws, int step, int W,
+                                   int H, int y0, int y1) {
+  CameraPlane plane;
+  plane.table_px = std::move(table_px);
+  region_hull(plane, Ws, step, W, H, y0, y1);
+  return plane;
+}
+
 std::vector<FollowedRegion> followed_regions(int Ws, int Hs,
                                              const std::vector<std::vector<std::uint8_t>>& masks) {
   std::vector<FollowedRegion> out;

@@ -1148,6 +1148,8 @@ TEST(SpeedHelpers, PixelChromasArePixelChromaPerPixel) {
 // per pixel, each channel's element n / 2 and the distances' (Eigen's norm to the medians)
 // element 9 n / 10 by std::nth_element; bit for bit, both paths. Sets of 1 to 3000 pixels (the
 // selection counts bins from 256 values), of random colours, of a few colours (ties) and of one.
+// Also with the chroma medians given (surface_colour_with's `chroma_median`, which LCCP's contacts
+// pass from the bleed pass): the computed medians and another centre, the spread about it.
 TEST(SpeedHelpers, SurfaceColourIsTheMediansAndPercentileOfItsPixels) {
   tasc::Rng rng(83);
   const int W = 97, H = 61;
@@ -1185,17 +1187,37 @@ TEST(SpeedHelpers, SurfaceColourIsTheMediansAndPercentileOfItsPixels) {
     Eigen::Vector3d median;
     for (std::size_t e = 0; e < 3; ++e)
       median(static_cast<Eigen::Index>(e)) = element(channel[e], n / 2);
-    std::vector<double> distance(n);
-    for (std::size_t k = 0; k < n; ++k) distance[k] = (chroma[k] - median).norm();
-    const double spread = element(distance, (9 * n) / 10);
+    // The spread about a given centre: the distances' element 9 n / 10.
+    const auto spread_about = [&](const Eigen::Vector3d& centre) {
+      std::vector<double> distance(n);
+      for (std::size_t k = 0; k < n; ++k) distance[k] = (chroma[k] - centre).norm();
+      return element(distance, (9 * n) / 10);
+    };
+    const double spread = spread_about(median);
+    // A centre other than the medians (the given medians must be the ones used; a fixed
+    // offset: the trials draw what they drew before).
+    const Eigen::Vector3d other = median + Eigen::Vector3d(0.05, -0.03, 0.02);
+    const double other_spread = spread_about(other);
     for (const bool avx2 : {true, false}) {
       tasc::cpu::avx2_allowed() = avx2;
       const pd::SurfaceColour got = pd::surface_colour(image, px);
+      // With the medians given (LCCP's contacts pass the bleed pass's): the computed ones and
+      // another centre.
+      const pd::SurfaceColour given = pd::surface_colour(image, px, median);
+      const pd::SurfaceColour given_other = pd::surface_colour(image, px, other);
       tasc::cpu::avx2_allowed() = true;
-      for (Eigen::Index e = 0; e < 3; ++e)
+      for (Eigen::Index e = 0; e < 3; ++e) {
         ASSERT_EQ(got.chroma(e), median(e))
             << "trial " << trial << ", " << n << " pixels, channel " << e << ", avx2 " << avx2;
+        ASSERT_EQ(given.chroma(e), median(e)) << "trial " << trial << ", avx2 " << avx2;
+        ASSERT_EQ(given_other.chroma(e), other(e)) << "trial " << trial << ", avx2 " << avx2;
+      }
       ASSERT_EQ(got.spread, spread) << "trial " << trial << ", " << n << " pixels, avx2 " << avx2;
+      ASSERT_EQ(given.spread, spread) << "trial " << trial << ", medians given, avx2 " << avx2;
+      ASSERT_EQ(given_other.spread, other_spread)
+          << "trial " << trial << ", other centre given, avx2 " << avx2;
+      EXPECT_EQ(given.lightness, got.lightness) << "trial " << trial;
+      EXPECT_EQ(given.lightness_spread, got.lightness_spread) << "trial " << trial;
     }
   }
 }

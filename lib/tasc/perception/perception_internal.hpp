@@ -476,6 +476,11 @@ struct SurfaceColour {
 };
 // Over the given pixel indices (v * width + u) of rgb; zero chroma and spread when empty.
 SurfaceColour surface_colour(const RgbImage& rgb, const std::vector<std::uint32_t>& pixels);
+// For tests: the same with the pixels' chroma medians given (`chroma_median`, as LCCP's contacts
+// pass a region's medians from the bleed pass when its pixels did not change): chroma is
+// chroma_median and spread the 90th percentile of the pixels' distances to it.
+SurfaceColour surface_colour(const RgbImage& rgb, const std::vector<std::uint32_t>& pixels,
+                             const Eigen::Vector3d& chroma_median);
 // Felzenszwalb-style external vs internal difference: true when two surfaces are uniformly
 // different, i.e. their chromaticities differ by more than surface_colour_min_difference and
 // by more than surface_colour_spread_factor x the larger of their spreads (a difference that

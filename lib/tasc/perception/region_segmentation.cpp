@@ -2282,6 +2282,10 @@ std::size_t reassign_bleed_pixels_with(const RgbImage& rgb, const CandidateCrop&
 SurfaceColour surface_colour(const RgbImage& rgb, const std::vector<std::uint32_t>& pixels) {
   return surface_colour_with(rgb, pixels, nullptr);
 }
+SurfaceColour surface_colour(const RgbImage& rgb, const std::vector<std::uint32_t>& pixels,
+                             const Eigen::Vector3d& chroma_median) {
+  return surface_colour_with(rgb, pixels, &chroma_median);
+}
 
 namespace {
 // Each pixel's distance to `median` from its chromaticities given as three arrays, into

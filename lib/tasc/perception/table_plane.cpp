@@ -56,13 +56,17 @@ constexpr double kRansacConfidence = 0.99;
 constexpr double kLocalInlierShare = 0.5;
 
 #if TASC_AVX2_DISPATCH
-// The first k in [i, n - n % 32) at which a and b differ, 32 bytes per AVX2 step; that end when
-// they do not (for_each_differing compares the rest).
+// The bytes next_differing_avx2 compares per step (one AVX2 register; one bit each in its mask).
+constexpr std::size_t kAvx2Bytes = sizeof(__m256i);
+static_assert(kAvx2Bytes == std::numeric_limits<std::uint32_t>::digits,
+              "next_differing_avx2's mask: one bit per byte compared");
+// The first k in [i, end) at which a and b differ, kAvx2Bytes per AVX2 step (`end`: a multiple
+// of kAvx2Bytes, which for_each_differing computes once: its scalar loops compare the rest);
+// end when they do not.
 __attribute__((target("avx2"))) std::size_t next_differing_avx2(const std::uint8_t* a,
                                                                 const std::uint8_t* b,
-                                                                std::size_t i, std::size_t n) {
-  const std::size_t end = n - n % 32;
-  for (std::size_t block = i - i % 32; block < end; block += 32) {
+                                                                std::size_t i, std::size_t end) {
+  for (std::size_t block = i - i % kAvx2Bytes; block < end; block += kAvx2Bytes) {
     const __m256i va = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(a + block));
     const __m256i vb = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b + block));
     auto differ = ~static_cast<std::uint32_t>(_mm256_movemask_epi8(_mm256_cmpeq_epi8(va, vb)));
@@ -73,16 +77,17 @@ __attribute__((target("avx2"))) std::size_t next_differing_avx2(const std::uint8
 }
 #endif
 
-// Calls f(k) for each k in [0, n) with a[k] != b[k], in ascending order, comparing 32 bytes at a
-// time with AVX2 (next_differing_avx2), else 8 (two masks or regions of one refit differ in a few
-// pixels of ~10^5; speed: the 8-byte scans were ~3 M of table_e's refit, callgrind, session 18).
+// Calls f(k) for each k in [0, n) with a[k] != b[k], in ascending order, comparing kAvx2Bytes
+// (32) at a time with AVX2 (next_differing_avx2), else 8 (two masks or regions of one refit
+// differ in a few pixels of ~10^5; speed: the 8-byte scans were ~3 M of table_e's refit,
+// callgrind, session 18).
 template <class F>
 void for_each_differing(const std::uint8_t* a, const std::uint8_t* b, std::size_t n, F&& f) {
   std::size_t i = 0;
 #if TASC_AVX2_DISPATCH
   if (cpu::use_avx2()) {
-    const std::size_t end = n - n % 32;
-    for (i = next_differing_avx2(a, b, 0, n); i < end; i = next_differing_avx2(a, b, i + 1, n))
+    const std::size_t end = n - n % kAvx2Bytes;  // (whole AVX2 blocks)
+    for (i = next_differing_avx2(a, b, 0, end); i < end; i = next_differing_avx2(a, b, i + 1, end))
       f(i);
     i = end;
   }

@@ -671,23 +671,36 @@ constexpr std::array<std::uint32_t, 16> kSpreadBits = {
     0x00000000, 0x00000001, 0x00000100, 0x00000101, 0x00010000, 0x00010001, 0x00010100, 0x00010101,
     0x01000000, 0x01000001, 0x01000100, 0x01000101, 0x01010000, 0x01010001, 0x01010100, 0x01010101};
 
-// Four grid points (p + k s, k = 0..3, s in `lanes`) gathered, their distances |(n0 x + n1 y) +
-// n2 z + d| (classify_points' products and sums, no FMA) and their 4 inlier bytes (distance <=
-// thr) stored at m: the step of the plane's AVX2 passes.
+// A plane and a grid step broadcast for the plane's AVX2 passes: the normal's components, d and
+// the inlier threshold in every lane, and the offsets (in doubles) of 4 consecutive grid points.
+struct PlaneLanes {
+  __m256d n0, n1, n2, dd, thr;
+  __m256i lanes;
+};
+__attribute__((target("avx2"), always_inline)) inline PlaneLanes plane_lanes(
+    const Eigen::Vector3d& n, double d, double threshold, int step) {
+  const long long s = 3LL * step;  // doubles between grid points
+  return {_mm256_set1_pd(n(0)), _mm256_set1_pd(n(1)),      _mm256_set1_pd(n(2)),
+          _mm256_set1_pd(d),    _mm256_set1_pd(threshold), _mm256_setr_epi64x(0, s, 2 * s, 3 * s)};
+}
+
+// Four grid points (p + k s, k = 0..3, s in the plane's `lanes`) gathered, their distances
+// |(n0 x + n1 y) + n2 z + d| (classify_points' products and sums, no FMA) and their 4 inlier
+// bytes (distance <= thr) stored at m: the step of the plane's AVX2 passes.
 struct GridPoints4 {
   __m256d x, y, z, distance;
 };
 __attribute__((target("avx2"), always_inline)) inline GridPoints4 classify4_avx2(
-    const double* p, __m256i lanes, __m256d n0, __m256d n1, __m256d n2, __m256d dd, __m256d thr,
-    std::uint8_t* m) {
+    const double* p, const PlaneLanes& pl, std::uint8_t* m) {
   GridPoints4 g;
-  g.x = _mm256_i64gather_pd(p, lanes, 8);
-  g.y = _mm256_i64gather_pd(p + 1, lanes, 8);
-  g.z = _mm256_i64gather_pd(p + 2, lanes, 8);
-  const __m256d dot = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(n0, g.x), _mm256_mul_pd(n1, g.y)),
-                                    _mm256_mul_pd(n2, g.z));
-  g.distance = _mm256_andnot_pd(_mm256_set1_pd(-0.0), _mm256_add_pd(dot, dd));
-  const int in = _mm256_movemask_pd(_mm256_cmp_pd(g.distance, thr, _CMP_LE_OQ));
+  g.x = _mm256_i64gather_pd(p, pl.lanes, 8);
+  g.y = _mm256_i64gather_pd(p + 1, pl.lanes, 8);
+  g.z = _mm256_i64gather_pd(p + 2, pl.lanes, 8);
+  const __m256d dot =
+      _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(pl.n0, g.x), _mm256_mul_pd(pl.n1, g.y)),
+                    _mm256_mul_pd(pl.n2, g.z));
+  g.distance = _mm256_andnot_pd(_mm256_set1_pd(-0.0), _mm256_add_pd(dot, pl.dd));
+  const int in = _mm256_movemask_pd(_mm256_cmp_pd(g.distance, pl.thr, _CMP_LE_OQ));
   std::memcpy(m, &kSpreadBits[static_cast<std::size_t>(in)], 4);
   return g;
 }
@@ -699,12 +712,10 @@ __attribute__((target("avx2"), always_inline)) inline GridPoints4 classify4_avx2
 __attribute__((target("avx2"))) void classify_inliers_avx2(const double* row, int step, int Ws,
                                                            const Eigen::Vector3d& n, double d,
                                                            double threshold, std::uint8_t* m) {
-  const __m256d n0 = _mm256_set1_pd(n(0)), n1 = _mm256_set1_pd(n(1)), n2 = _mm256_set1_pd(n(2)),
-                dd = _mm256_set1_pd(d), thr = _mm256_set1_pd(threshold);
-  const long long s = 3LL * step;  // doubles between grid points
-  const __m256i lanes = _mm256_setr_epi64x(0, s, 2 * s, 3 * s);
+  const PlaneLanes pl = plane_lanes(n, d, threshold, step);
+  const std::ptrdiff_t s = 3 * static_cast<std::ptrdiff_t>(step);  // doubles between grid points
   int x = 0;
-  for (; x + 4 <= Ws; x += 4) classify4_avx2(row + x * s, lanes, n0, n1, n2, dd, thr, m + x);
+  for (; x + 4 <= Ws; x += 4) classify4_avx2(row + x * s, pl, m + x);
   if (x < Ws)
     classify_points<false, false>(row + x * s, step, Ws - x, n, d, threshold, 0.0, m + x,
                                   [](int) {});
@@ -1112,12 +1123,9 @@ __attribute__((target("avx2"))) double classify_grid_avx2(const double* points, 
                                                           const Eigen::Vector3d& n, double d,
                                                           double threshold, cv::Mat& mask,
                                                           std::vector<int>& band) {
-  const __m256d n0 = _mm256_set1_pd(n(0)), n1 = _mm256_set1_pd(n(1)), n2 = _mm256_set1_pd(n(2)),
-                dd = _mm256_set1_pd(d), thr = _mm256_set1_pd(threshold),
-                band_m = _mm256_set1_pd(kRefitBandM), sign = _mm256_set1_pd(-0.0),
+  const PlaneLanes pl = plane_lanes(n, d, threshold, step);
+  const __m256d band_m = _mm256_set1_pd(kRefitBandM), sign = _mm256_set1_pd(-0.0),
                 inf = _mm256_set1_pd(std::numeric_limits<double>::infinity());
-  const long long s = 3LL * step;  // doubles between grid points
-  const __m256i lanes = _mm256_setr_epi64x(0, s, 2 * s, 3 * s);
   __m256d max4 = _mm256_setzero_pd();
   double max_norm2 = 0.0;
   for (int y = 0; y < Hs; ++y) {
@@ -1125,10 +1133,10 @@ __attribute__((target("avx2"))) double classify_grid_avx2(const double* points, 
     const double* row = points + 3 * static_cast<std::ptrdiff_t>(y) * step * W;
     int x = 0;
     for (; x + 4 <= Ws; x += 4) {
-      const GridPoints4 g = classify4_avx2(row + 3 * static_cast<std::ptrdiff_t>(x) * step, lanes,
-                                           n0, n1, n2, dd, thr, m + x);
+      const GridPoints4 g =
+          classify4_avx2(row + 3 * static_cast<std::ptrdiff_t>(x) * step, pl, m + x);
       int near = _mm256_movemask_pd(_mm256_cmp_pd(
-          _mm256_andnot_pd(sign, _mm256_sub_pd(g.distance, thr)), band_m, _CMP_LE_OQ));
+          _mm256_andnot_pd(sign, _mm256_sub_pd(g.distance, pl.thr)), band_m, _CMP_LE_OQ));
       for (; near != 0; near &= near - 1) band.push_back(y * Ws + x + __builtin_ctz(near));
       if constexpr (kNorm) {
         const __m256d norm2 =

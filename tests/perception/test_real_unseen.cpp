@@ -2,7 +2,8 @@
 // mirrored left-right, cropped (the table filling more of the view), relit (gain and offset on
 // the colour, clipped), re-noised at the RealSense depth noise level, stored in a finer depth
 // unit, resampled (a 320x240 and a 1280x960 camera), rolled about the optical axis (10 and 20 deg
-// either way) and in the RealSense's 848x480 and 1280x720 modes. Each is a physically valid RGB-D
+// either way; a quarter turn either way and a half turn, exact permutations of the pixels) and in
+// the RealSense's 848x480 and 1280x720 modes. Each is a physically valid RGB-D
 // frame with its own intrinsics, and the hand annotations are carried over by the same pixel map
 // (not re-annotated, not taken from the code's output): every answer of the real-capture test must
 // hold, the known shortfalls included (asserted both ways, so a transform that fixes one shows
@@ -268,6 +269,43 @@ Unseen roll(const std::string& name, double degrees) {
           [degrees](int u, int v, const Scene& s) { return rolled_pixel(u, v, s, degrees); }};
 }
 
+// The camera turned a quarter or a half turn about its optical axis (portrait, or a wrist camera
+// upside down): the pixel grid turns with it, so the frame is the capture's pixels permuted, no
+// resampling, and every rule of the grounding must give the same answers; one that does not is
+// tied to the image's axes or its scan order. Turned clockwise as seen (quarter_turns = 1, the
+// roll's +90 deg, x' = -y, y' = x): a pixel (u, v) -> (h - 1 - v, u), fx' = fy, fy' = fx,
+// cx' = h - 1 - cy, cy' = cx; anticlockwise (-1): (u, v) -> (v, w - 1 - u); a half turn (2):
+// (u, v) -> (w - 1 - u, h - 1 - v).
+std::array<int, 2> turned_pixel(int u, int v, const Scene& s, int quarter_turns) {
+  const int w = s.camera.width_px, h = s.camera.height_px;
+  if (quarter_turns == 1) return {h - 1 - v, u};
+  if (quarter_turns == -1) return {v, w - 1 - u};
+  return {w - 1 - u, h - 1 - v};
+}
+Scene turned(const Scene& s, int quarter_turns) {
+  const bool quarter = quarter_turns != 2;
+  const int w = s.camera.width_px, h = s.camera.height_px;
+  Scene t = resized_like(s, quarter ? h : w, quarter ? w : h);
+  const int code = quarter_turns == 1    ? cv::ROTATE_90_CLOCKWISE
+                   : quarter_turns == -1 ? cv::ROTATE_90_COUNTERCLOCKWISE
+                                         : cv::ROTATE_180;
+  cv::rotate(rgb_mat(const_cast<Scene&>(s).rgb), rgb_mat(t.rgb), code);
+  cv::rotate(depth_mat(const_cast<Scene&>(s).depth), depth_mat(t.depth), code);
+  const double fx = s.camera.K(0, 0), fy = s.camera.K(1, 1);
+  const double cx = s.camera.K(0, 2), cy = s.camera.K(1, 2);
+  t.camera.K(0, 0) = quarter ? fy : fx;
+  t.camera.K(1, 1) = quarter ? fx : fy;
+  t.camera.K(0, 2) = quarter_turns == 1 ? h - 1 - cy : quarter_turns == -1 ? cy : w - 1 - cx;
+  t.camera.K(1, 2) = quarter_turns == 1 ? cx : quarter_turns == -1 ? w - 1 - cx : h - 1 - cy;
+  return t;
+}
+Unseen turn(const std::string& name, int quarter_turns) {
+  return {name, [quarter_turns](const Scene& s) { return turned(s, quarter_turns); },
+          [quarter_turns](int u, int v, const Scene& s) {
+            return turned_pixel(u, v, s, quarter_turns);
+          }};
+}
+
 // The RealSense's other modes, as valid pinhole frames of their own made from the 640x480 one.
 // 848x480 (the D435's native depth mode, 16:9): the frame resampled by 848 / 640 = 1.325 in both
 // axes (fx, fy x 1.325, u' = 1.325 (u + 0.5) - 0.5; colour bilinear, depth from the source pixel
@@ -371,6 +409,9 @@ const std::vector<Unseen>& unseen_transforms() {
       roll("roll-ccw20", -20.0),
       {"mode-848x480", wide_848x480, wide_pixel},
       {"mode-1280x720", hd_1280x720, hd_pixel},
+      turn("turn-cw90", 1),
+      turn("turn-ccw90", -1),
+      turn("turn-180", 2),
   };
   return transforms;
 }
@@ -604,6 +645,11 @@ TEST(UnseenFrameTransforms, RolledAndModeFramesAreTheCapturesScene) {
   EXPECT_EQ(hd.camera.height_px, kHdHeightPx);
   expect_same_scene(capture, wide, 0.0);
   expect_same_scene(capture, hd, 0.0);
+  for (const auto& [quarter_turns, deg] :
+       {std::pair<int, double>{1, 90.0}, {-1, -90.0}, {2, 180.0}}) {
+    SCOPED_TRACE(deg);
+    expect_same_scene(capture, turned(capture, quarter_turns), deg);
+  }
   // The annotations' pixel maps agree with the frames' intrinsics (within a pixel: they round).
   for (const auto& [u, v] :
        {std::array<int, 2>{100, 120}, std::array<int, 2>{320, 240}, std::array<int, 2>{500, 400}}) {
@@ -616,6 +662,17 @@ TEST(UnseenFrameTransforms, RolledAndModeFramesAreTheCapturesScene) {
       const auto q = rolled_pixel(u, v, capture, deg);
       EXPECT_NEAR(q[0], p.x() / p.z(), 0.5 + 1e-9);
       EXPECT_NEAR(q[1], p.y() / p.z(), 0.5 + 1e-9);
+    }
+    for (const auto& [quarter_turns, deg] :
+         {std::pair<int, double>{1, 90.0}, {-1, -90.0}, {2, 180.0}}) {
+      const Scene r = turned(capture, quarter_turns);
+      const Eigen::Matrix3d turn =
+          Eigen::AngleAxisd(deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      const Eigen::Vector3d p =
+          r.camera.K * turn * capture.camera.K.inverse() * Eigen::Vector3d(u, v, 1.0);
+      const auto q = turned_pixel(u, v, capture, quarter_turns);
+      EXPECT_NEAR(q[0], p.x() / p.z(), 1e-9);  // a permutation: exact
+      EXPECT_NEAR(q[1], p.y() / p.z(), 1e-9);
     }
     const Eigen::Vector3d w =
         wide.camera.K * capture.camera.K.inverse() * Eigen::Vector3d(u, v, 1.0);

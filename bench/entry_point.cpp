@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   // In the report's context (console header and JSON), so a time is read with its heap policy.
   benchmark::AddCustomContext("heap_policy", tasc::to_string(tasc::heap_policy_in_effect()));
+  benchmark::AddCustomContext("heap_huge_pages", tasc::to_string(tasc::huge_pages_in_effect()));
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

@@ -119,6 +119,7 @@ void write_run_json(const GraphBuildResult& r, double build_s, double outputs_s,
       {"objects", t.objects_s}, {"graph_total", build_s}, {"outputs", outputs_s}};
   // The times depend on it (docs/architecture.md, "Heap policy").
   run["heap_policy"] = to_string(heap_policy_in_effect());
+  run["heap_huge_pages"] = to_string(huge_pages_in_effect());
   spdlog::debug("{}: build-graph times: grounding+graph {:.1f} ms, outputs {:.1f} ms",
                 r.graph.scene, 1e3 * build_s, 1e3 * outputs_s);
   write_json_file(path, run);

@@ -91,7 +91,8 @@ int run(int argc, char** argv) {
   app.fallthrough();  // global options (--log-level) may also follow the subcommand
   app.parse_complete_callback([&] {
     configure_logging(log_level);
-    spdlog::debug("heap policy: {}", to_string(heap_policy_in_effect()));
+    spdlog::debug("heap policy: {}, huge pages: {}", to_string(heap_policy_in_effect()),
+                  to_string(huge_pages_in_effect()));
   });
   for (const CommandSpec& spec : kCommands) spec.add(*app.add_subcommand(spec.name, spec.summary));
 

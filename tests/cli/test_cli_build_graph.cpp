@@ -117,7 +117,14 @@ TEST(CliBuildGraph, RunJsonRecordsTheHeapPolicy) {
     EXPECT_EQ(r.exit_code, 0) << r.err;
     const auto run = nlohmann::json::parse(slurp(dir / name / "clutter-6/run.json"));
     const std::string policy = run.value("heap_policy", std::string("(none)"));
-    EXPECT_NE(r.err.find("heap policy: " + policy), std::string::npos) << r.err;
+    const std::string pages = run.value("heap_huge_pages", std::string("(none)"));
+    EXPECT_NE(r.err.find("heap policy: " + policy + ", huge pages: " + pages), std::string::npos)
+        << r.err;
+    // Huge pages are advised only with the thresholds applied: a user's malloc setting is kept
+    // whole.
+    if (policy != "applied") {
+      EXPECT_EQ(pages, "not-set");
+    }
     return policy;
   };
   TempDir dir;

@@ -3,10 +3,14 @@
 // over the fixed threshold is still mapped on its own; malloc tunables of the user are kept.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <iterator>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -86,10 +90,12 @@ TEST(HeapPolicy, FrameSizedBlocksStayOnTheHeapAndLargerOnesAreMapped) {
   EXPECT_GE(freed.fordblks, frame_bytes) << "the freed block was given back to the kernel";
   EXPECT_GE(freed.arena, start.arena) << "the heap shrank";
 
-  // Over the fixed threshold: mapped on its own, unmapped when freed (the heap's top is ~8 MiB
-  // here, too small to hold it; glibc's own dynamic limit is 32 MiB too, so this half checks the
-  // value, not that the call was made).
-  const std::size_t large_bytes = tasc::kHeapMmapThresholdBytes + frame_bytes;
+  // Over the fixed threshold: mapped on its own, unmapped when freed, when the heap's top cannot
+  // hold it (the top pad leaves up to ~80 MiB free there, mallinfo2's keepcost; a block the top
+  // holds comes from it whatever its size). glibc's own dynamic limit is 32 MiB too, so this half
+  // checks the value, not that the call was made.
+  const std::size_t large_bytes =
+      std::max(tasc::kHeapMmapThresholdBytes, mallinfo2().keepcost) + frame_bytes;
   auto* large = static_cast<char*>(std::malloc(large_bytes));
   ASSERT_NE(large, nullptr);
   large[0] = large[large_bytes - 1] = 1;
@@ -113,6 +119,76 @@ TEST(HeapPolicy, InEffectIsWhatTheCallsLeft) {
   } else {
     EXPECT_EQ(tasc::heap_policy_in_effect(), tasc::HeapPolicy::kUserTunables);
   }
+}
+
+// The kernel's transparent huge page mode as its sysfs line shows it: the bracketed word.
+std::string kernel_thp_mode() {
+  std::ifstream in("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string line;
+  std::getline(in, line);
+  const std::size_t open = line.find('['), close = line.find(']');
+  return open == std::string::npos || close == std::string::npos
+             ? std::string()
+             : line.substr(open + 1, close - open - 1);
+}
+
+// Bytes of the process's heap mappings that the kernel has flagged for huge pages ("hg" among an
+// smaps entry's VmFlags: madvise(MADV_HUGEPAGE) took effect there), read from /proc/self/smaps.
+std::size_t heap_bytes_advised_for_huge_pages() {
+  std::ifstream in("/proc/self/smaps");
+  std::string line;
+  std::size_t advised = 0, size = 0;
+  bool heap = false;
+  while (std::getline(in, line)) {
+    std::istringstream fields(line);
+    std::string first;
+    fields >> first;
+    if (first.find('-') != std::string::npos && first.find(':') == std::string::npos) {
+      unsigned long long lo = 0, hi = 0;
+      std::sscanf(first.c_str(), "%llx-%llx", &lo, &hi);
+      size = static_cast<std::size_t>(hi - lo);
+      heap = line.find("[heap]") != std::string::npos;
+    } else if (first == "VmFlags:" && heap) {
+      for (std::string flag; fields >> flag;)
+        if (flag == "hg") advised += size;
+    }
+  }
+  return advised;
+}
+
+// In the kernel's madvise mode the heap's top is advised: the kernel's own record (smaps) shows
+// at least the block the call took from the heap as huge-page memory. In the other modes there is
+// nothing to do, and the answer says which.
+TEST(HeapPolicy, AdvisesTheHeapForHugePagesInTheKernelsMadviseMode) {
+  if (!kGlibcHeap) GTEST_SKIP() << "not glibc's allocator";
+  if (user_set_malloc()) GTEST_SKIP() << "the user set malloc";
+  ASSERT_EQ(tasc::keep_freed_heap_memory(), tasc::HeapPolicy::kApplied);
+  const std::string mode = kernel_thp_mode();
+  const tasc::HugePages pages = tasc::huge_pages_in_effect();
+  if (mode == "never") {
+    EXPECT_EQ(pages, tasc::HugePages::kKernelNever);
+  } else if (mode == "always") {
+    EXPECT_EQ(pages, tasc::HugePages::kKernelAlways);
+  } else if (mode == "madvise") {
+    EXPECT_EQ(pages, tasc::HugePages::kAdvised);
+    // The advised range runs from the block (half the mmap threshold) to the program break, in
+    // whole huge pages: two pages at most are lost to the rounding at its ends.
+    constexpr std::size_t kLargestHugePageBytes = std::size_t{2} << 20;
+    EXPECT_GE(heap_bytes_advised_for_huge_pages(),
+              tasc::kHeapMmapThresholdBytes / 2 - 2 * kLargestHugePageBytes);
+  } else {
+    EXPECT_EQ(pages, tasc::HugePages::kUnavailable) << "mode '" << mode << "'";
+  }
+}
+
+TEST(HeapPolicy, EveryHugePagesAnswerHasItsOwnName) {
+  const tasc::HugePages all[] = {tasc::HugePages::kAdvised, tasc::HugePages::kKernelAlways,
+                                 tasc::HugePages::kKernelNever, tasc::HugePages::kUnavailable,
+                                 tasc::HugePages::kNotSet};
+  std::set<std::string> names;
+  for (const auto pages : all) names.insert(tasc::to_string(pages));
+  EXPECT_EQ(names.size(), std::size(all));
+  EXPECT_EQ(names.count("unknown"), 0u);
 }
 
 TEST(HeapPolicy, EveryPolicyHasItsOwnName) {

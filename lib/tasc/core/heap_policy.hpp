@@ -38,13 +38,36 @@ const char* to_string(HeapPolicy policy);
 inline constexpr const char* kUserMallocVariables[] = {
     "MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_", "MALLOC_TOP_PAD_", "MALLOC_MMAP_MAX_"};
 
-// Sets the two thresholds (mallopt) unless the user set malloc (kUserTunables). Call once, first
-// thing in main(), before threads start.
+// With the thresholds applied, the heap's top also grows this much past each request (M_TOP_PAD),
+// so the first growth after start-up holds a grounding's buffers (~30 MB touched by the first
+// 640x480 frame) and is advised for transparent huge pages at once (below).
+inline constexpr std::size_t kHeapTopPadBytes = std::size_t{64} << 20;
+
+// Transparent huge pages for the heap. The first grounding in a process faults its buffers in
+// page by page: ~7 K faults of 4 KiB on `table_e`, about 40 % of that call's time on the
+// session-19 VM (docs/perception.md, "The first grounding in a process"). With the heap's top
+// advised (madvise MADV_HUGEPAGE, as glibc's own glibc.malloc.hugetlb=1 does), 2 MiB pages
+// serve it. Only what the kernel's `madvise` mode needs is done; the answers do not depend on it.
+enum class HugePages {
+  kAdvised,       // the heap's top, grown by kHeapTopPadBytes, is advised for huge pages
+  kKernelAlways,  // the kernel gives every anonymous mapping huge pages already
+  kKernelNever,   // transparent huge pages are off in the kernel
+  kUnavailable,   // no transparent huge pages here (no sysfs entry) or madvise refused
+  kNotSet,        // the thresholds were not applied (the user's malloc setting, not glibc, ASan)
+};
+const char* to_string(HugePages pages);
+
+// Sets the two thresholds (mallopt) unless the user set malloc (kUserTunables), and when they are
+// set, the top pad and the huge-page advice. Call once, first thing in main(), before threads
+// start.
 HeapPolicy keep_freed_heap_memory();
 
 // What this process runs with, for the records that carry timings (build-graph's run.json, the
 // benchmarks' context): kApplied once a call applied the thresholds (a later call cannot undo
 // them), else the last call's answer, kNotSet before any call.
 HeapPolicy heap_policy_in_effect();
+
+// The huge-page answer of the call that applied the thresholds (kNotSet before, or when none did).
+HugePages huge_pages_in_effect();
 
 }  // namespace tasc

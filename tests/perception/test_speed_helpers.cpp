@@ -981,7 +981,9 @@ TEST(SpeedHelpers, ExposureLevelIsTheSortedBrightestChannel) {
 }
 
 // nearest_zero_pixels (depth_halos' nearest object pixels: OpenCV's two chamfer passes, the
-// in-row compare after the other rows', AVX2 where the CPU has it) against cv::distanceTransform's
+// in-row compare after the other rows', both 8 pixels per AVX2 step where the CPU has it, the
+// in-row one as a scan within the 8; it fails with the scan's ties or the carried pixel's tie
+// going the other way) against cv::distanceTransform's
 // DIST_LABEL_PIXEL labels on random masks, both paths: the same zero pixel for every pixel (label
 // k is the k-th zero pixel in row-major order), ties between equally near zero pixels included
 // (sparse, dense and gridded zeros, 1 x 1 to 131 x 97, no zero pixel at all).

@@ -1438,6 +1438,73 @@ void relax_row(int* t, int* l, int n, const std::array<int, kChamferRowCandidate
   relax_row_scalar(t + x, l + x, n - x, off, step);
 }
 
+#if TASC_AVX2_DISPATCH
+// One step of in_row_avx2's scan within 8 pixels: each lane's distance against that of the lane
+// kShift before it in the pass's direction (lane index - kShift forward, + kShift backward: the
+// lane order `from`; kNone's bits the lanes without one, which get kChamferInit and never win)
+// plus kShift steps, replacing it (and its label) when strictly smaller.
+template <int kShift, int kNone>
+TASC_AVX2 inline void in_row_step(__m256i& t, __m256i& l, __m256i from) {
+  const __m256i shifted =
+      _mm256_add_epi32(_mm256_blend_epi32(_mm256_permutevar8x32_epi32(t, from),
+                                          _mm256_set1_epi32(kChamferInit), kNone),
+                       _mm256_set1_epi32(kShift * kChamferHv));
+  const __m256i smaller = _mm256_cmpgt_epi32(t, shifted);
+  t = _mm256_min_epi32(t, shifted);
+  l = _mm256_blendv_epi8(l, _mm256_permutevar8x32_epi32(l, from), smaller);
+}
+
+// chamfer_pass' in-row compare (t[x] against t[x - d] + kChamferHv, d = 1 forward, -1 backward,
+// in the pass's direction, the labels following) 8 pixels per AVX2 step, from the row's start in
+// that direction; returns the number of pixels done (a multiple of 8: x = 0 .. done - 1 forward,
+// n - done .. n - 1 backward). The sequential compares leave at each pixel the least of t[x - k d]
+// + k kChamferHv over k >= 0 with the label of the least such k (a pixel takes its predecessor's
+// only when strictly smaller, and that one holds its own least k). Here: the lanes' scan over
+// the 8 pixels in three steps, 1, 2 and 4 lanes back (after the step of s lanes each lane holds
+// that least over itself and the 2 s - 1 lanes before it, the nearer ones winning ties), then
+// the pixel before the 8 (already final) at k = lane distance + 1, which wins only when strictly
+// smaller (speed; integers, so the same distances and labels).
+TASC_AVX2 int in_row_avx2(int* t, int* l, int n, bool forward) {
+  const __m256i back1 = forward ? _mm256_setr_epi32(0, 0, 1, 2, 3, 4, 5, 6)
+                                : _mm256_setr_epi32(1, 2, 3, 4, 5, 6, 7, 7);
+  const __m256i back2 = forward ? _mm256_setr_epi32(0, 0, 0, 1, 2, 3, 4, 5)
+                                : _mm256_setr_epi32(2, 3, 4, 5, 6, 7, 7, 7);
+  const __m256i back4 = forward ? _mm256_setr_epi32(0, 0, 0, 0, 0, 1, 2, 3)
+                                : _mm256_setr_epi32(4, 5, 6, 7, 7, 7, 7, 7);
+  const int h = kChamferHv;
+  const __m256i carry_steps =
+      forward ? _mm256_setr_epi32(h, 2 * h, 3 * h, 4 * h, 5 * h, 6 * h, 7 * h, 8 * h)
+              : _mm256_setr_epi32(8 * h, 7 * h, 6 * h, 5 * h, 4 * h, 3 * h, 2 * h, h);
+  // The pixel before the block: t[-1] forward, t[n] backward (the border at a row's start).
+  const __m256i last = _mm256_set1_epi32(forward ? 7 : 0);
+  const int before = forward ? -1 : n;
+  __m256i ct = _mm256_set1_epi32(t[before]), cl = _mm256_set1_epi32(l[before]);
+  int done = 0;
+  for (; done + 8 <= n; done += 8) {
+    const int x = forward ? done : n - done - 8;
+    __m256i tv = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(t + x));
+    __m256i lv = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(l + x));
+    if (forward) {
+      in_row_step<1, 0x01>(tv, lv, back1);
+      in_row_step<2, 0x03>(tv, lv, back2);
+      in_row_step<4, 0x0f>(tv, lv, back4);
+    } else {
+      in_row_step<1, 0x80>(tv, lv, back1);
+      in_row_step<2, 0xc0>(tv, lv, back2);
+      in_row_step<4, 0xf0>(tv, lv, back4);
+    }
+    const __m256i from_carry = _mm256_add_epi32(ct, carry_steps);
+    const __m256i smaller = _mm256_cmpgt_epi32(tv, from_carry);
+    tv = _mm256_min_epi32(tv, from_carry);
+    lv = _mm256_blendv_epi8(lv, cl, smaller);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(t + x), tv);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(l + x), lv);
+    ct = _mm256_permutevar8x32_epi32(tv, last), cl = _mm256_permutevar8x32_epi32(lv, last);
+  }
+  return done;
+}
+#endif
+
 // One of OpenCV's two passes over the w x h pixels of t and l (at pixel (0, 0), rows `stride`
 // apart): the forward pass visits, per pixel, the neighbours two rows up (x - 1, x + 1), one
 // row up (x - 2 .. x + 2), then x - 1 in its own row; the backward pass (rows bottom-up, pixels
@@ -1452,19 +1519,25 @@ void chamfer_pass(int* t, int* l, int w, int h, int stride, bool forward) {
   const std::array<int, kChamferRowCandidates> step = {kChamferLong, kChamferLong, kChamferLong,
                                                        kChamferDiag, kChamferHv,   kChamferDiag,
                                                        kChamferLong};
+  [[maybe_unused]] const bool avx2 = cpu::use_avx2();
   for (int k = 0; k < h; ++k) {
     const int y = forward ? k : h - 1 - k;
     int* tr = t + static_cast<std::ptrdiff_t>(y) * stride;
     int* lr = l + static_cast<std::ptrdiff_t>(y) * stride;
     relax_row(tr, lr, w, off, step);
-    // The in-row compare from the pixel before (x + d), a loop per direction (speed).
+    // The in-row compare from the pixel before (x + d), a loop per direction (speed), after the
+    // pixels in_row_avx2 did.
+    int done = 0;
+#if TASC_AVX2_DISPATCH
+    if (avx2) done = in_row_avx2(tr, lr, w, forward);
+#endif
     const auto from_before = [&](int x) {
       if (tr[x] > tr[x + d] + kChamferHv) tr[x] = tr[x + d] + kChamferHv, lr[x] = lr[x + d];
     };
     if (forward)
-      for (int x = 0; x < w; ++x) from_before(x);
+      for (int x = done; x < w; ++x) from_before(x);
     else
-      for (int x = w - 1; x >= 0; --x) from_before(x);
+      for (int x = w - 1 - done; x >= 0; --x) from_before(x);
   }
 }
 

@@ -853,22 +853,27 @@ void mark_concave_creases(const Crop& c, const Eigen::Matrix3Xf& normals, double
                           int offset_px, std::vector<int>& open) {
   const float cos_max = static_cast<float>(std::cos(angle_deg * kPi / 180.0));
   const int k = offset_px;
+  // The crop's size and the arrays in locals (speed: a store to `open` could alias the crop's
+  // members and the vectors', so they were reloaded per pixel; the same tests in the same order).
+  const int cw = c.cw, ch = c.ch;
+  int* const open_px = open.data();
+  // Pixel j's pair ja, jb (offset_px before and after it) is a concave crease.
+  const auto crease = [&](int j, int ja, int jb) {
+    const Eigen::Vector3f na = normals.col(ja), nb = normals.col(jb);
+    // (A missing normal is NaN in every component and makes the dot product NaN: no crease.
+    // window_normals' normals have no infinite component. Speed: no allFinite tests. The NaN
+    // test on its own, so that a NaN cos_max (an infinite crease angle) lets pairs through as
+    // the allFinite tests did; review R2.)
+    const float dot = na.dot(nb);
+    if (std::isnan(dot) || dot >= cos_max) return;
+    const Eigen::Vector3f pa = c.cloud.points.col(c.full(ja)).cast<float>(),
+                          pb = c.cloud.points.col(c.full(jb)).cast<float>();
+    if ((na - nb).dot(pa - pb) < 0.0f) open_px[j] = -1;
+  };
   for (const cv::Point& q : c.cand_px) {
-    const int x = q.x, y = q.y;
-    for (const auto& [dx, dy] : {std::pair{k, 0}, std::pair{0, k}}) {
-      if (x - dx < 0 || y - dy < 0 || x + dx >= c.cw || y + dy >= c.ch) continue;
-      const int ja = (y - dy) * c.cw + x - dx, jb = (y + dy) * c.cw + x + dx;
-      const Eigen::Vector3f na = normals.col(ja), nb = normals.col(jb);
-      // (A missing normal is NaN in every component and makes the dot product NaN: no crease.
-      // window_normals' normals have no infinite component. Speed: no allFinite tests. The NaN
-      // test on its own, so that a NaN cos_max (an infinite crease angle) lets pairs through as
-      // the allFinite tests did; review R2.)
-      const float dot = na.dot(nb);
-      if (std::isnan(dot) || dot >= cos_max) continue;
-      const Eigen::Vector3f pa = c.cloud.points.col(c.full(ja)).cast<float>(),
-                            pb = c.cloud.points.col(c.full(jb)).cast<float>();
-      if ((na - nb).dot(pa - pb) < 0.0f) open[static_cast<std::size_t>(y * c.cw + x)] = -1;
-    }
+    const int x = q.x, y = q.y, j = y * cw + x;
+    if (x >= k && x + k < cw) crease(j, j - k, j + k);            // in u
+    if (y >= k && y + k < ch) crease(j, j - k * cw, j + k * cw);  // in v
   }
 }
 
@@ -2250,10 +2255,16 @@ std::size_t reassign_bleed_pixels_with(const RgbImage& rgb, const CandidateCrop&
   // (Off the crop's border without a bounds test per neighbour: speed; the same neighbours in the
   // same order.)
   const std::array<int, 4> step_offsets{{1, -1, cw, -cw}};
+  const int* const label_px = label.data();
   for_each_labelled([&](int x, int y) {
-    const int j = y * cw + x, r = label[static_cast<std::size_t>(j)];
+    const int j = y * cw + x, r = label_px[j];
     if (r < 0) return;
     const bool interior = x > 0 && y > 0 && x + 1 < cw && y + 1 < ch;
+    // A pixel inside its region (all four neighbours r) seeds nothing: every step below would
+    // find n == r (speed: one test of the four; the same seeds in the same order).
+    if (interior && label_px[j + 1] == r && label_px[j - 1] == r && label_px[j + cw] == r &&
+        label_px[j - cw] == r)
+      return;
     for (std::size_t s = 0; s < steps.size(); ++s) {
       if (!interior && !inside(x + steps[s].first, y + steps[s].second)) continue;
       const int n = label[static_cast<std::size_t>(j + step_offsets[s])];

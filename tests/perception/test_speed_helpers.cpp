@@ -945,6 +945,115 @@ TEST(SpeedHelpers, RegionPartsAreTheEightNeighbourFlood) {
   EXPECT_GT(split, 150u);
 }
 
+// split_at_creases as it was before the parts came from runs: every part flooded from its first
+// pixel in the candidates' order (8-neighbours, dy then dx), the largest of each region (the
+// first of equal sizes) keeping it, every other's visible area summed in flood order (into
+// `areas` when given).
+int flood_split_at_creases(const tasc::PointCloud& cloud,
+                           const tasc::perception_detail::CandidateCrop& c, double min_area_m2,
+                           double fx_fy_px2, const std::vector<cv::Point>& labelled_px,
+                           std::vector<int> open, int n_regions, std::vector<int>& label,
+                           std::vector<double>* areas = nullptr) {
+  std::vector<std::vector<int>> member;
+  std::vector<int> region_of_part;
+  for (const cv::Point& q0 : labelled_px) {
+    const int j0 = q0.y * c.cw + q0.x, r = open[static_cast<std::size_t>(j0)];
+    if (r < 0) continue;
+    region_of_part.push_back(r);
+    member.emplace_back();
+    std::vector<int> stack{j0};
+    open[static_cast<std::size_t>(j0)] = -1;
+    while (!stack.empty()) {
+      const int j = stack.back();
+      stack.pop_back();
+      member.back().push_back(j);
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int x = j % c.cw + dx, y = j / c.cw + dy;
+          if ((dx == 0 && dy == 0) || x < 0 || y < 0 || x >= c.cw || y >= c.ch) continue;
+          const auto q = static_cast<std::size_t>(y * c.cw + x);
+          if (open[q] != r) continue;
+          open[q] = -1;
+          stack.push_back(static_cast<int>(q));
+        }
+    }
+  }
+  std::vector<int> largest(static_cast<std::size_t>(n_regions), -1);
+  for (std::size_t p = 0; p < member.size(); ++p) {
+    int& l = largest[static_cast<std::size_t>(region_of_part[p])];
+    if (l < 0 || member[p].size() > member[static_cast<std::size_t>(l)].size())
+      l = static_cast<int>(p);
+  }
+  int next = n_regions;
+  for (int r = 0; r < n_regions; ++r)
+    for (std::size_t p = 0; p < member.size(); ++p) {
+      if (region_of_part[p] != r || static_cast<int>(p) == largest[static_cast<std::size_t>(r)])
+        continue;
+      double area_m2 = 0.0;
+      for (const int j : member[p]) {
+        const double z = cloud.points(2, static_cast<Eigen::Index>(c.full(j % c.cw, j / c.cw)));
+        area_m2 += z * z / fx_fy_px2;
+      }
+      if (areas != nullptr) areas->push_back(area_m2);
+      if (area_m2 < min_area_m2) continue;
+      for (const int j : member[p]) label[static_cast<std::size_t>(j)] = next;
+      ++next;
+    }
+  return next;
+}
+
+// split_at_creases (parts from runs, only the parts that leave their region flooded) against the
+// flood over every part, on random block regions with stray pixels, crease marks and unlabelled
+// pixels in the candidates' list: the same labels and region count, the visible areas summed in
+// the same order (thresholds near the parts' areas).
+TEST(SpeedHelpers, SplitAtCreasesIsTheFloodOfEveryPart) {
+  tasc::Rng rng(37);
+  std::size_t split = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const PlateauTrial image = plateau_trial(rng, trial);
+    const tasc::PointCloud& cloud = image.cloud;
+    const auto& c = image.c;
+    const int n_regions = static_cast<int>(rng.uniform_int(1, 5));
+    const int block = static_cast<int>(rng.uniform_int(2, 12));
+    const int bw = c.cw / block + 1;
+    std::vector<int> block_label(static_cast<std::size_t>(bw) * (c.ch / block + 1));
+    for (int& l : block_label) l = static_cast<int>(rng.uniform_int(-1, n_regions - 1));
+    const double stray = rng.uniform(0.0, 0.3), crease = rng.uniform(0.0, 0.2);
+    std::vector<int> label(static_cast<std::size_t>(c.cw) * c.ch);
+    std::vector<cv::Point> labelled;  // the labelled pixels and some unlabelled ones
+    for (int y = 0; y < c.ch; ++y)
+      for (int x = 0; x < c.cw; ++x) {
+        int& l = label[static_cast<std::size_t>(y * c.cw + x)];
+        l = rng.uniform() < stray
+                ? static_cast<int>(rng.uniform_int(-1, n_regions - 1))
+                : block_label[static_cast<std::size_t>(y / block * bw + x / block)];
+        if (l >= 0 || rng.uniform() < 0.5) labelled.emplace_back(x, y);
+      }
+    std::vector<int> open = label;
+    for (int& l : open)
+      if (rng.uniform() < crease) l = -1;
+    const double fx_fy_px2 = 500.0 * 500.0;
+    tasc::GroundingOptions o;
+    o.min_visible_area_m2 = rng.uniform(0.0, 12.0) / fx_fy_px2;  // up to ~12 pixels at 1 m
+    // Half the trials at one part's own area, which a sum in another order can miss by a bit.
+    std::vector<double> areas;
+    std::vector<int> scratch = label;
+    flood_split_at_creases(cloud, c, 0.0, fx_fy_px2, labelled, open, n_regions, scratch, &areas);
+    if (trial % 2 == 0 && !areas.empty())
+      o.min_visible_area_m2 =
+          areas[static_cast<std::size_t>(rng.uniform_int(0, static_cast<int>(areas.size()) - 1))];
+    std::vector<int> got = label, want = label;
+    const int n_got =
+        pd::split_at_crease_marks(cloud, c, o, fx_fy_px2, labelled, open, n_regions, got);
+    const int n_want = flood_split_at_creases(cloud, c, o.min_visible_area_m2, fx_fy_px2, labelled,
+                                              open, n_regions, want);
+    ASSERT_EQ(n_got, n_want) << "trial " << trial << " crop " << c.cw << "x" << c.ch;
+    ASSERT_EQ(got, want) << "trial " << trial << " crop " << c.cw << "x" << c.ch;
+    split += n_want > n_regions ? 1 : 0;
+  }
+  EXPECT_GT(split, 100u);  // not vacuous: parts become regions
+}
+
 // exposure_level (the crop's 90th-percentile brightest channel, counted 16 pixels per AVX2 step
 // where the CPU has it) against std::nth_element over every crop pixel's brightest channel, both
 // paths, on random frames and crops (1 to 70 pixels wide: the vector steps and the tails).

@@ -564,6 +564,17 @@ std::vector<int> sparse_depth_pieces(const PointCloud& cloud_cam, const Candidat
 void region_parts(const PointCloud& cloud_cam, const CandidateCrop& crop,
                   const GroundingOptions& options, const std::vector<int>& label, int n_regions,
                   std::vector<int>& part, std::vector<int>& size, std::vector<int>& region);
+// segment_regions' cut at concave creases (region_segmentation.cpp's split_at_creases) on `crop`
+// of `cloud_cam`: `open` is `label` (regions 0 .. n_regions - 1, -1: none) with -1 on the crease
+// pixels; each region's 8-connected parts of its open pixels, the largest keeping the region and
+// every other of at least min_visible_area_m2 (sum of z^2 / fx_fy_px2, in flood order from its
+// first pixel) relabelled in `label` from n_regions on. `labelled_px`: the crop pixels (x, y),
+// row-major, that hold every label. Returns the new number of regions. Exposed for its test
+// against the flood over every part it replaced.
+int split_at_crease_marks(const PointCloud& cloud_cam, const CandidateCrop& crop,
+                          const GroundingOptions& options, double fx_fy_px2,
+                          const std::vector<cv::Point_<int>>& labelled_px,
+                          const std::vector<int>& open, int n_regions, std::vector<int>& label);
 // The watershed image's depth channel (segment_regions): for each of n readings z[3 k] (a point
 // cloud's z, three doubles apart), cv::saturate_cast<uint8>((z - z_min) / step_m), 255 where z is
 // not finite. Exposed for its test against that rule on both paths (AVX2 8 readings per step).

@@ -362,26 +362,74 @@ void unite_roots(std::vector<int>& parent, int ra, int rb) {
 // has no step; a part is a set of joined runs, numbered by its first run (its first pixel).
 // `labelled_px` (optional): the crop pixels (x, y), row-major, that hold every label
 // (segment_regions' candidates' list): the runs are built from it instead of the crop's rows
-// (speed; the same labelled pixels in the same order, so the same runs).
+// (speed; the same labelled pixels in the same order, so the same runs). With `steps` false, no
+// pair is a step: the parts are each region's 8-connected components (split_at_creases).
 class RegionSurfaces {
  public:
   RegionSurfaces(const Crop& c, const std::vector<int>& label, int n_regions,
-                 const std::vector<cv::Point>* labelled_px = nullptr)
+                 const std::vector<cv::Point>* labelled_px = nullptr, bool steps = true)
       : cw_(c.cw),
         ch_(c.ch),
         run_of_(new int[label.size()]),
         largest_(static_cast<std::size_t>(n_regions), -1) {
+    if (steps)
+      build<true>(c, label, labelled_px);
+    else
+      build<false>(c, label, labelled_px);
+  }
+  // Every part in order of its first pixel: f(part, x, y, region, size), part the number of its
+  // first run, (x, y) its first pixel.
+  template <typename F>
+  void for_each_part(F&& f) const {
+    for (std::size_t k = 0; k < runs_.size(); ++k)
+      if (root_[k] == static_cast<int>(k))
+        f(static_cast<int>(k), runs_[k].x0, runs_[k].y, runs_[k].r, size_[k]);
+  }
+  // Region r's largest part (as for_each_part numbers it; -1: r has no pixel).
+  int largest_part(int r) const { return largest_[static_cast<std::size_t>(r)]; }
+  // Every part, numbered in order of its first pixel (row-major; a part's first run is its
+  // root): each crop pixel's part (-1: none), and each part's pixel count and region.
+  void parts(std::vector<int>& part, std::vector<int>& size, std::vector<int>& region) const {
+    std::vector<int> id(runs_.size(), -1);
+    size.clear(), region.clear();
+    for (std::size_t k = 0; k < runs_.size(); ++k) {
+      if (root_[k] != static_cast<int>(k)) continue;
+      id[k] = static_cast<int>(size.size());
+      size.push_back(size_[k]);
+      region.push_back(runs_[k].r);
+    }
+    part.assign(static_cast<std::size_t>(cw_) * static_cast<std::size_t>(ch_), -1);
+    for (std::size_t k = 0; k < runs_.size(); ++k) {
+      const Run& run = runs_[k];
+      int* row = part.data() + static_cast<std::ptrdiff_t>(run.y) * cw_;
+      std::fill(row + run.x0, row + run.x1, id[static_cast<std::size_t>(root_[k])]);
+    }
+  }
+  // Crop pixel (x, y), labelled r, is on r's surface.
+  bool on(int x, int y, int r) const {
+    const int run = run_of_[static_cast<std::size_t>(y) * static_cast<std::size_t>(cw_) +
+                            static_cast<std::size_t>(x)];
+    return root_[static_cast<std::size_t>(run)] == largest_[static_cast<std::size_t>(r)];
+  }
+
+ private:
+  // The runs, their parts and each region's largest part; kSteps: pairs across a depth_step are
+  // not linked (a compile-time choice: speed, no test of it per pair).
+  template <bool kSteps>
+  void build(const Crop& c, const std::vector<int>& label,
+             const std::vector<cv::Point>* labelled_px) {
     const double* points = c.cloud.points.data();  // point i's z at 3 i + 2
     const auto z = [&](int x, int y) { return points[3 * c.full(x, y) + 2]; };
     // depth_step's options copied and the crop's width in a local (speed: a store to the runs
     // could alias them through the references, so they were reloaded per pixel; the same tests).
     const GroundingOptions o = c.o;
     const int cw = c.cw;
+    const auto step = [&](double za, double zb) { return kSteps && depth_step(za, zb, o); };
     std::vector<int> row_start(static_cast<std::size_t>(c.ch) + 1, 0);
     // Labelled pixel x of row y (l, run, zr: the row's labels, runs and z at zr[3 x]) extends the
     // run of pixel x - 1 or starts one.
     const auto add = [&](int x, int y, const int* l, int* run, const double* zr) {
-      if (x > 0 && l[x - 1] == l[x] && !depth_step(zr[3 * (x - 1)], zr[3 * x], o))
+      if (x > 0 && l[x - 1] == l[x] && !step(zr[3 * (x - 1)], zr[3 * x]))
         ++runs_.back().x1;
       else
         runs_.push_back({x, x + 1, y, l[x]});
@@ -422,7 +470,7 @@ class RegionSurfaces {
     const auto linked = [&](const Run& a, const Run& b, int y) {
       for (int xb = std::max(b.x0, a.x0 - 1); xb <= std::min(b.x1 - 1, a.x1); ++xb)
         for (int xa = std::max(a.x0, xb - 1); xa <= std::min(a.x1 - 1, xb + 1); ++xa)
-          if (!depth_step(z(xb, y), z(xa, y - 1), o)) return true;
+          if (!step(z(xb, y), z(xa, y - 1))) return true;
       return false;
     };
     for (int y = 1; y < c.ch; ++y) {
@@ -452,32 +500,6 @@ class RegionSurfaces {
       if (l < 0 || size_[k] > size_[static_cast<std::size_t>(l)]) l = static_cast<int>(k);
     }
   }
-  // Every part, numbered in order of its first pixel (row-major; a part's first run is its
-  // root): each crop pixel's part (-1: none), and each part's pixel count and region.
-  void parts(std::vector<int>& part, std::vector<int>& size, std::vector<int>& region) const {
-    std::vector<int> id(runs_.size(), -1);
-    size.clear(), region.clear();
-    for (std::size_t k = 0; k < runs_.size(); ++k) {
-      if (root_[k] != static_cast<int>(k)) continue;
-      id[k] = static_cast<int>(size.size());
-      size.push_back(size_[k]);
-      region.push_back(runs_[k].r);
-    }
-    part.assign(static_cast<std::size_t>(cw_) * static_cast<std::size_t>(ch_), -1);
-    for (std::size_t k = 0; k < runs_.size(); ++k) {
-      const Run& run = runs_[k];
-      int* row = part.data() + static_cast<std::ptrdiff_t>(run.y) * cw_;
-      std::fill(row + run.x0, row + run.x1, id[static_cast<std::size_t>(root_[k])]);
-    }
-  }
-  // Crop pixel (x, y), labelled r, is on r's surface.
-  bool on(int x, int y, int r) const {
-    const int run = run_of_[static_cast<std::size_t>(y) * static_cast<std::size_t>(cw_) +
-                            static_cast<std::size_t>(x)];
-    return root_[static_cast<std::size_t>(run)] == largest_[static_cast<std::size_t>(r)];
-  }
-
- private:
   struct Run {
     int x0, x1, y, r;  // pixels x0 .. x1 - 1 of row y, region r
   };
@@ -884,61 +906,52 @@ void mark_concave_creases(const Crop& c, const Eigen::Matrix3Xf& normals, double
 // stay. `open`: label with -1 on the creases (mark_concave_creases). Returns the new number of
 // regions.
 int split_at_creases(const Crop& c, std::vector<int> open, int n_regions, std::vector<int>& label) {
-  // open: each pixel's region while no part holds it yet, -1 when one does, on a crease or
-  // unlabelled (speed: one test per neighbour, not three; the same pixels in the same order).
-  // Parts of all regions at once (a part never leaves its region): part p's pixels are
-  // member[start[p] .. start[p + 1]) in flood order, and its region. (Speed: one array for all
-  // parts and one for the stack, no vector per part, each pixel in them at most once; the flood's
-  // arrays and counters in locals, not reloaded after each store; the same pixels in the same
-  // order.)
+  // The parts (8-connected, one region, off the creases) and each region's largest from runs
+  // (RegionSurfaces without steps: numbered by first pixel, the first of equal sizes the largest,
+  // as a flood from each part's first pixel in row-major order numbers them). Only the parts that
+  // leave their region are flooded (speed: the largest parts, most pixels, are not), from their
+  // first pixel as before, so each visible-area sum adds its pixels in the same order.
+  const RegionSurfaces parts(c, open, n_regions, &c.cand_px, false);
+  std::vector<std::vector<int>> other_parts(static_cast<std::size_t>(n_regions));
+  std::vector<int> first_px;  // per part number (its first run): its first pixel
+  parts.for_each_part([&](int p, int x, int y, int r, int) {
+    if (p == parts.largest_part(r)) return;
+    other_parts[static_cast<std::size_t>(r)].push_back(p);
+    if (static_cast<std::size_t>(p) >= first_px.size())
+      first_px.resize(static_cast<std::size_t>(p) + 1);
+    first_px[static_cast<std::size_t>(p)] = y * c.cw + x;
+  });
+  // open: each pixel's region while no flood holds it yet, -1 when one does, on a crease or
+  // unlabelled (speed: one test per neighbour, not three). The flood's pixels in member, its
+  // stack in stack, with pointers and counters in locals (speed: not reloaded after each store).
   const int cw = c.cw, ch = c.ch;
   const std::unique_ptr<int[]> member(new int[label.size()]), stack(new int[label.size()]);
   int* const open_px = open.data();
-  std::vector<std::size_t> start(1, 0);
-  std::vector<int> region_of_part;
-  std::size_t n_members = 0;
-  for (const cv::Point& q0 : c.cand_px) {
-    const auto j0 = static_cast<std::size_t>(q0.y * cw + q0.x);
-    const int r = open_px[j0];
-    if (r < 0) continue;
-    region_of_part.push_back(r);
-    std::size_t top = 0;
-    stack[top++] = static_cast<int>(j0);
-    open_px[j0] = -1;
-    while (top > 0) {
-      const int j = stack[--top];
-      member[n_members++] = j;
-      // (Pixel j itself is in the part already: its 8-neighbours only.)
-      for_each_neighbour8(j % cw, j / cw, cw, ch, [&](std::size_t q) {
-        if (open_px[q] != r) return;
-        open_px[q] = -1;
-        stack[top++] = static_cast<int>(q);
-      });
-    }
-    start.push_back(n_members);
-  }
-  const std::size_t n_parts = region_of_part.size();
-  const auto part_size = [&](std::size_t p) { return start[p + 1] - start[p]; };
-  // The largest part of each region keeps it.
-  std::vector<int> largest(static_cast<std::size_t>(n_regions), -1);
-  for (std::size_t p = 0; p < n_parts; ++p) {
-    int& l = largest[static_cast<std::size_t>(region_of_part[p])];
-    if (l < 0 || part_size(p) > part_size(static_cast<std::size_t>(l))) l = static_cast<int>(p);
-  }
   int next = n_regions;
   for (int r = 0; r < n_regions; ++r)
-    for (std::size_t p = 0; p < n_parts; ++p) {
-      if (region_of_part[p] != r || static_cast<int>(p) == largest[static_cast<std::size_t>(r)])
-        continue;
+    for (const int p : other_parts[static_cast<std::size_t>(r)]) {
+      const int j0 = first_px[static_cast<std::size_t>(p)];
+      std::size_t top = 0, n_members = 0;
+      stack[top++] = j0;
+      open_px[j0] = -1;
+      while (top > 0) {
+        const int j = stack[--top];
+        member[n_members++] = j;
+        // (Pixel j itself is in the part already: its 8-neighbours only.)
+        for_each_neighbour8(j % cw, j / cw, cw, ch, [&](std::size_t q) {
+          if (open_px[q] != r) return;
+          open_px[q] = -1;
+          stack[top++] = static_cast<int>(q);
+        });
+      }
       double area_m2 = 0.0;
-      for (std::size_t t = start[p]; t < start[p + 1]; ++t) {
+      for (std::size_t t = 0; t < n_members; ++t) {
         const int j = member[t];
         const double z = c.z_at(j % cw, j / cw);
         area_m2 += z * z / c.fx_fy_px2;
       }
       if (area_m2 < c.o.min_visible_area_m2) continue;
-      for (std::size_t t = start[p]; t < start[p + 1]; ++t)
-        label[static_cast<std::size_t>(member[t])] = next;
+      for (std::size_t t = 0; t < n_members; ++t) label[static_cast<std::size_t>(member[t])] = next;
       ++next;
     }
   return next;
@@ -1233,6 +1246,14 @@ void region_parts(const PointCloud& cloud_cam, const CandidateCrop& crop,
       if (label[static_cast<std::size_t>(y * crop.cw + x)] >= 0) labelled.emplace_back(x, y);
   RegionSurfaces(Crop{crop, cloud_cam, options, 0.0, {}}, label, n_regions, &labelled)
       .parts(part, size, region);
+}
+
+int split_at_crease_marks(const PointCloud& cloud_cam, const CandidateCrop& crop,
+                          const GroundingOptions& options, double fx_fy_px2,
+                          const std::vector<cv::Point>& labelled_px, const std::vector<int>& open,
+                          int n_regions, std::vector<int>& label) {
+  Crop c{crop, cloud_cam, options, fx_fy_px2, labelled_px};
+  return split_at_creases(c, open, n_regions, label);
 }
 
 RegionContacts region_contacts(const PointCloud& cloud_cam, const CandidateCrop& crop,

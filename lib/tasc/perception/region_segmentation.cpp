@@ -985,29 +985,38 @@ std::vector<int> sparse_pieces(const Crop& c, const std::vector<cv::Point>& px, 
   for (const cv::Point& q : px) ++row_start[static_cast<std::size_t>(q.y) + 1];
   for (int y = 0; y < c.ch; ++y)
     row_start[static_cast<std::size_t>(y) + 1] += row_start[static_cast<std::size_t>(y)];
-  // The index in px of pixel (x, y), or -1.
-  const auto index_of = [&](int x, int y) {
-    const auto lo = px.begin() + row_start[static_cast<std::size_t>(y)];
-    const auto hi = px.begin() + row_start[static_cast<std::size_t>(y) + 1];
-    const auto it =
-        std::lower_bound(lo, hi, x, [](const cv::Point& q, int xq) { return q.x < xq; });
-    return it != hi && it->x == x ? static_cast<int>(it - px.begin()) : -1;
-  };
+  // The forward half of the disc of radius r, as segment_candidates' window, in its order (dy,
+  // then dx ascending).
+  std::vector<std::array<int, 2>> window;
+  for (int dy = 0; dy <= r; ++dy)
+    for (int dx = -r; dx <= r; ++dx)
+      if ((dy > 0 || dx > 0) && dx * dx + dy * dy <= r * r) window.push_back({dx, dy});
   std::vector<int> parent = singleton_sets(px.size());
   const auto find = [&](int a) { return lowest_root(parent, a); };
+  const auto by_x = [](const cv::Point& q, int xq) { return q.x < xq; };
   for (std::size_t t = 0; t < px.size(); ++t) {
     const int x = px[t].x, y = px[t].y;
     const double z = c.z_at(x, y);
-    // The forward half of the disc of radius r, as segment_candidates' window.
-    for (int dy = 0; dy <= r; ++dy)
-      for (int dx = -r; dx <= r; ++dx) {
-        if (!(dy > 0 || dx > 0) || dx * dx + dy * dy > r * r) continue;
-        if (x + dx < 0 || x + dx >= c.cw || y + dy >= c.ch) continue;
-        const int b = index_of(x + dx, y + dy);
-        if (b < 0 || c.jump(z, c.z_at(x + dx, y + dy))) continue;
-        const int ra = find(static_cast<int>(t)), rb = find(b);
-        if (ra != rb) unite_roots(parent, ra, rb);
+    // A window row's pixels are found by one binary search in px's part of that row, then by
+    // walking on (speed: its x rise along the row, as the listed pixels' do; the same pairs in the
+    // same order).
+    int row_dy = -1;
+    std::vector<cv::Point>::const_iterator it, hi;
+    for (const auto& [dx, dy] : window) {
+      if (x + dx < 0 || x + dx >= c.cw || y + dy >= c.ch) continue;
+      if (dy != row_dy) {
+        row_dy = dy;
+        hi = px.begin() + row_start[static_cast<std::size_t>(y + dy) + 1];
+        it = std::lower_bound(px.begin() + row_start[static_cast<std::size_t>(y + dy)], hi, x + dx,
+                              by_x);
       }
+      while (it != hi && it->x < x + dx) ++it;
+      if (it == hi || it->x != x + dx) continue;
+      const int b = static_cast<int>(it - px.begin());
+      if (c.jump(z, c.z_at(x + dx, y + dy))) continue;
+      const int ra = find(static_cast<int>(t)), rb = find(b);
+      if (ra != rb) unite_roots(parent, ra, rb);
+    }
   }
   std::vector<int> piece(px.size(), -1), id(px.size(), -1);
   n_pieces = 0;

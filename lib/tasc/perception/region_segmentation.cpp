@@ -763,13 +763,25 @@ Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& 
   // (Each ring row is written before it is read: no fill; speed.)
   const std::unique_ptr<double[]> row_sums(new double[ring * ucw * K]);
   std::vector<double> zero_row(ucw * K, 0.0), column(ucw * K, 0.0);
+  // Row y's candidates: c.cand_px[first .. last) (the list is row-major; rows are visited in
+  // order, so a cursor finds them: speed, the rows' other pixels are not visited).
+  const std::vector<cv::Point>& cand_px = c.cand_px;
+  const auto row_candidates = [&](std::size_t& cursor, int y) {
+    const std::size_t first = cursor;
+    while (cursor < cand_px.size() && cand_px[cursor].y == y) ++cursor;
+    return std::pair{first, cursor};
+  };
+  std::size_t gradient_cursor = 0;
+  [[maybe_unused]] std::size_t normal_cursor = 0;  // (the AVX2 column step's)
+  // Row y's gradients into `padded`, at its candidates only: every other entry is zero (written
+  // only here, and zeroed again by clear_row after the row's sums; speed: no fill per pixel).
   const auto gradients_of_row = [&](int y) {
     const std::size_t row = c.full(0, y);
-    for (int x = 0; x < cw; ++x) {
+    const auto [first, last] = row_candidates(gradient_cursor, y);
+    for (std::size_t t = first; t < last; ++t) {
+      const int x = cand_px[t].x;
       const std::size_t i = row + static_cast<std::size_t>(x);
       float* g = padded.data() + static_cast<std::size_t>(x + h) * K;
-      std::fill_n(g, K, 0.0f);
-      if (!cand[i]) continue;
       const Eigen::Vector3f p = point(i);
       // Central difference, or one-sided (doubled) at the candidates' border and at a step.
       const auto gradient = [&](bool has_lo, std::size_t i_lo, bool has_hi, std::size_t i_hi,
@@ -787,6 +799,11 @@ Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& 
       gradient(x > 0, i - 1, x + 1 < cw, i + 1, g);
       gradient(y > 0, i - W, y + 1 < ch, i + W, g + 4);
     }
+    return std::pair{first, last};
+  };
+  const auto clear_row = [&](std::pair<std::size_t, std::size_t> range) {
+    for (std::size_t t = range.first; t < range.second; ++t)
+      std::fill_n(padded.data() + static_cast<std::size_t>(cand_px[t].x + h) * K, K, 0.0f);
   };
   const auto ring_row = [&](int r) {
     return row_sums.get() + static_cast<std::size_t>(r) % ring * ucw * K;
@@ -809,8 +826,9 @@ Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& 
   for (int r = 0; r < ch + h; ++r) {
     const double* plus = zero_row.data();  // R(r), zero beyond the crop
     if (r < ch) {
-      gradients_of_row(r);
+      const auto range = gradients_of_row(r);
       window_row_sums(padded.data(), cw, h, avx2, ring_row(r));
+      clear_row(range);
       plus = ring_row(r);
     }
     if (r < h) {  // SUM = R(0) + ... + R(h - 1)
@@ -823,11 +841,14 @@ Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& 
 #if TASC_AVX2_DISPATCH
     if (avx2) {
       column_sums_avx2(column.data(), plus, minus, ucw, row_floats.data());
-      for (int x = 0; x < cw; ++x) {
-        const auto col = static_cast<Eigen::Index>(y * cw + x);
-        out.col(col) = none;
-        const std::size_t i = row + static_cast<std::size_t>(x);
-        if (cand[i]) set_normal(row_floats.data() + static_cast<std::size_t>(x) * K, i, col);
+      // The row's columns NaN, then its candidates' normals (speed: the fill vectorised, the
+      // other pixels not visited; the same columns).
+      std::fill_n(out.data() + 3 * static_cast<std::size_t>(y) * ucw, 3 * ucw, none.x());
+      const auto [first, last] = row_candidates(normal_cursor, y);
+      for (std::size_t t = first; t < last; ++t) {
+        const int x = cand_px[t].x;
+        set_normal(row_floats.data() + static_cast<std::size_t>(x) * K,
+                   row + static_cast<std::size_t>(x), static_cast<Eigen::Index>(y * cw + x));
       }
       continue;
     }
@@ -1234,7 +1255,12 @@ std::map<std::uint32_t, std::uint32_t> lccp_segments(const RegionGraph& graph,
 Eigen::Matrix3Xf crop_window_normals(const PointCloud& cloud_cam, const CandidateCrop& crop,
                                      const GroundingOptions& options,
                                      const std::vector<std::uint8_t>& cand, int half_px) {
-  return window_normals(Crop{crop, cloud_cam, options, 0.0, {}}, cand, half_px);
+  // The candidates' list as segment_regions builds it (row-major crop pixels of `cand`).
+  Crop c{crop, cloud_cam, options, 0.0, {}};
+  for (int y = 0; y < crop.ch; ++y)
+    for (int x = 0; x < crop.cw; ++x)
+      if (cand[crop.full(x, y)]) c.cand_px.emplace_back(x, y);
+  return window_normals(c, cand, half_px);
 }
 
 std::vector<int> sparse_depth_pieces(const PointCloud& cloud_cam, const CandidateCrop& crop,

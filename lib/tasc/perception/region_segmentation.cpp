@@ -1125,6 +1125,12 @@ struct RegionGraph {
   std::map<std::uint32_t, pcl::Supervoxel<PointT>::Ptr> patches;
   std::multimap<std::uint32_t, std::uint32_t> adjacency;
 };
+// Each region's labelled pixels and those of them table-coloured (colour_d2 within
+// table_colour_sigmas): depth_halos' shares, counted in region_graph's pass over the candidates
+// (speed: no pass of their own; the same labels).
+struct RegionCounts {
+  std::vector<std::size_t> n_px, n_table;
+};
 // Angle between two patches' normals, in degrees.
 double normal_angle_deg(const pcl::Supervoxel<PointT>& a, const pcl::Supervoxel<PointT>& b) {
   const Eigen::Vector3d na(a.normal_.normal_x, a.normal_.normal_y, a.normal_.normal_z);
@@ -1165,16 +1171,23 @@ RegionContacts contacts_of(const Crop& c, const std::vector<int>& label, int n_r
   return contact;
 }
 
+// `colour_d2` (optional: the frame's colour_d2): the RegionCounts into `counts`.
 RegionGraph region_graph(const Crop& c, const RgbImage* rgb, const std::vector<int>& label,
                          int n_regions, const std::vector<std::uint8_t>& attached,
-                         const BleedMedians& bleed) {
+                         const BleedMedians& bleed, const std::vector<float>* colour_d2,
+                         RegionCounts& counts) {
   std::vector<Region> regions(static_cast<std::size_t>(n_regions));
   std::vector<std::vector<std::uint32_t>> region_px(static_cast<std::size_t>(n_regions));
+  const double table_d2 = c.o.table_colour_sigmas * c.o.table_colour_sigmas;
+  const float* const d2 = colour_d2 != nullptr ? colour_d2->data() : nullptr;
+  counts.n_table.assign(d2 != nullptr ? static_cast<std::size_t>(n_regions) : 0, 0);
   // Labelled pixels are candidates (see segment_regions): the candidates' list.
   for (const cv::Point& q : c.cand_px) {
     const int x = q.x, y = q.y;
     const int a = label[static_cast<std::size_t>(y * c.cw + x)];
     if (a < 0) continue;
+    if (d2 != nullptr && static_cast<double>(d2[c.full(x, y)]) <= table_d2)
+      ++counts.n_table[static_cast<std::size_t>(a)];
     const Eigen::Vector3d p = c.cloud.points.col(static_cast<Eigen::Index>(c.full(x, y)));
     Region& r = regions[static_cast<std::size_t>(a)];
     r.sum += p;
@@ -1186,6 +1199,8 @@ RegionGraph region_graph(const Crop& c, const RgbImage* rgb, const std::vector<i
     region_px[static_cast<std::size_t>(a)].push_back(static_cast<std::uint32_t>(c.full(x, y)));
   }
   for (Region& r : regions) r.outer.triangularView<Eigen::StrictlyLower>() = r.outer.transpose();
+  counts.n_px.resize(regions.size());
+  for (std::size_t k = 0; k < regions.size(); ++k) counts.n_px[k] = regions[k].n;
   const RegionContacts contact = contacts_of(c, label, n_regions, &c.cand_px);
   RegionGraph out;
   for (int k = 0; k < n_regions; ++k) {
@@ -1688,20 +1703,16 @@ namespace {
 // on until no region is added) a halo region. A table-coloured face of an object in front of
 // its other faces (a white bowl's outer wall before its inside, a mug's wall) lies nearer: not a
 // halo. Returns one flag per region.
+// `counts`: each region's labelled and table-coloured pixels (RegionCounts, counted by
+// region_graph's pass over the candidates).
 std::vector<std::uint8_t> depth_halos(const Crop& c, const std::vector<int>& label, int n_regions,
-                                      const std::vector<float>& colour_d2) {
+                                      const std::vector<float>& colour_d2,
+                                      const RegionCounts& counts) {
   const auto n = static_cast<std::size_t>(n_regions);
   std::vector<std::uint8_t> halo(n, 0);
   if (n == 0 || colour_d2.empty()) return halo;
-  const double table_d2 = c.o.table_colour_sigmas * c.o.table_colour_sigmas;
-  std::vector<std::size_t> n_px(n, 0), n_table(n, 0);
-  for (const cv::Point& q : c.cand_px) {
-    const int l = label[static_cast<std::size_t>(q.y * c.cw + q.x)];
-    if (l < 0) continue;
-    ++n_px[static_cast<std::size_t>(l)];
-    if (static_cast<double>(colour_d2[c.full(q.x, q.y)]) <= table_d2)
-      ++n_table[static_cast<std::size_t>(l)];
-  }
+  const std::vector<std::size_t>& n_px = counts.n_px;
+  const std::vector<std::size_t>& n_table = counts.n_table;
   std::vector<std::uint8_t> table_coloured(n, 0);
   bool any = false;
   for (std::size_t r = 0; r < n; ++r) {
@@ -1850,15 +1861,19 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
       rgb != nullptr ? reassign_bleed_pixels_with(*rgb, c, n_regions, o, label, &c.cand_px, &bleed)
                      : 0;
   const double t_bleed = ms();
+  // The region graph before the halos (neither reads the other's result): its pass over the
+  // candidates counts the halos' shares (speed: no pass of their own).
+  const bool halos = halo_px != nullptr && colour_d2 != nullptr && rgb != nullptr;
+  RegionCounts counts;
+  const RegionGraph graph =
+      region_graph(c, rgb, label, n_regions, attached, bleed, halos ? colour_d2 : nullptr, counts);
+  const double t_regions = ms();
   // Each region's halo flag (none: no halo pass); its pixels are marked in halo_px by the
   // numbering pass below (speed: no pass of its own; no stage between reads halo_px or changes a
   // label).
   std::vector<std::uint8_t> halo;
-  if (halo_px != nullptr && colour_d2 != nullptr && rgb != nullptr)
-    halo = depth_halos(c, label, n_regions, *colour_d2);
+  if (halos) halo = depth_halos(c, label, n_regions, *colour_d2, counts);
   const double t_halo = ms();
-  const RegionGraph graph = region_graph(c, rgb, label, n_regions, attached, bleed);
-  const double t_regions = ms();
   const std::map<std::uint32_t, std::uint32_t> segment_of = lccp_segments(graph, o);
   const double t_lccp = ms();
   // Segments numbered in order of their first pixel (deterministic); regions LCCP did not see
@@ -1893,10 +1908,10 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
       "segment_regions: {} seeds, {} pixels back across depth steps, {} faces cut at creases, {} "
       "unseeded pieces, {} bleed pixels moved, {} depth-halo pixels, {} contacts; edges {:.1f} "
       "ms, seeds {:.1f}, watershed {:.1f}, steps {:.1f}, creases {:.1f}, unseeded + bleed {:.1f}, "
-      "halos {:.1f}, regions {:.1f}, lccp {:.1f}",
+      "regions {:.1f}, halos {:.1f}, lccp {:.1f}",
       n_seeded, n_stepped, n_faces - n_stepped_regions, n_regions - n_faces, n_bleed, n_halo,
-      graph.adjacency.size() / 2, t_edges, t_seeds, t_watershed, t_steps, t_faces, t_bleed, t_halo,
-      t_regions, t_lccp);
+      graph.adjacency.size() / 2, t_edges, t_seeds, t_watershed, t_steps, t_faces, t_bleed,
+      t_regions, t_halo, t_lccp);
   return out;
 }
 

@@ -908,29 +908,47 @@ void flood_parts(const tasc::PointCloud& cloud, const tasc::perception_detail::C
   }
 }
 
+// Regions 0 .. n_regions - 1 (-1: none) of crop `c` in random blocks (so runs are long and span
+// the plateaus' steps), with unlabelled and stray pixels.
+std::vector<int> block_regions(tasc::Rng& rng, const tasc::perception_detail::CandidateCrop& c,
+                               int n_regions) {
+  const int block = static_cast<int>(rng.uniform_int(2, 12));
+  const int bw = c.cw / block + 1;
+  std::vector<int> block_label(static_cast<std::size_t>(bw) * (c.ch / block + 1));
+  for (int& l : block_label) l = static_cast<int>(rng.uniform_int(-1, n_regions - 1));
+  const double stray = rng.uniform(0.0, 0.3);
+  std::vector<int> label(static_cast<std::size_t>(c.cw) * c.ch);
+  for (int y = 0; y < c.ch; ++y)
+    for (int x = 0; x < c.cw; ++x)
+      label[static_cast<std::size_t>(y * c.cw + x)] =
+          rng.uniform() < stray ? static_cast<int>(rng.uniform_int(-1, n_regions - 1))
+                                : block_label[static_cast<std::size_t>(y / block * bw + x / block)];
+  return label;
+}
+// A plateau trial with 1 to 5 block_regions on its crop.
+struct RegionTrial {
+  PlateauTrial image;
+  int n_regions = 0;
+  std::vector<int> label;
+};
+RegionTrial region_trial(tasc::Rng& rng, int trial) {
+  RegionTrial t;
+  t.image = plateau_trial(rng, trial);
+  t.n_regions = static_cast<int>(rng.uniform_int(1, 5));
+  t.label = block_regions(rng, t.image.c, t.n_regions);
+  return t;
+}
+
 TEST(SpeedHelpers, RegionPartsAreTheEightNeighbourFlood) {
   tasc::Rng rng(17);
   const tasc::GroundingOptions o;
   std::size_t split = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    const PlateauTrial image = plateau_trial(rng, trial);
-    const tasc::PointCloud& cloud = image.cloud;
-    const auto& c = image.c;
-    // Regions in blocks (so runs are long and span the plateaus' steps), with unlabelled and
-    // stray pixels.
-    const int n_regions = static_cast<int>(rng.uniform_int(1, 5));
-    const int block = static_cast<int>(rng.uniform_int(2, 12));
-    const int bw = c.cw / block + 1;
-    std::vector<int> block_label(static_cast<std::size_t>(bw) * (c.ch / block + 1));
-    for (int& l : block_label) l = static_cast<int>(rng.uniform_int(-1, n_regions - 1));
-    const double stray = rng.uniform(0.0, 0.3);
-    std::vector<int> label(static_cast<std::size_t>(c.cw) * c.ch);
-    for (int y = 0; y < c.ch; ++y)
-      for (int x = 0; x < c.cw; ++x)
-        label[static_cast<std::size_t>(y * c.cw + x)] =
-            rng.uniform() < stray
-                ? static_cast<int>(rng.uniform_int(-1, n_regions - 1))
-                : block_label[static_cast<std::size_t>(y / block * bw + x / block)];
+    const RegionTrial t = region_trial(rng, trial);
+    const tasc::PointCloud& cloud = t.image.cloud;
+    const auto& c = t.image.c;
+    const int n_regions = t.n_regions;
+    const std::vector<int>& label = t.label;
     std::vector<int> part, size, region, want_part, want_size, want_region;
     pd::region_parts(cloud, c, o, label, n_regions, part, size, region);
     flood_parts(cloud, c, o, label, want_part, want_size, want_region);
@@ -1010,25 +1028,14 @@ TEST(SpeedHelpers, SplitAtCreasesIsTheFloodOfEveryPart) {
   tasc::Rng rng(37);
   std::size_t split = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    const PlateauTrial image = plateau_trial(rng, trial);
-    const tasc::PointCloud& cloud = image.cloud;
-    const auto& c = image.c;
-    const int n_regions = static_cast<int>(rng.uniform_int(1, 5));
-    const int block = static_cast<int>(rng.uniform_int(2, 12));
-    const int bw = c.cw / block + 1;
-    std::vector<int> block_label(static_cast<std::size_t>(bw) * (c.ch / block + 1));
-    for (int& l : block_label) l = static_cast<int>(rng.uniform_int(-1, n_regions - 1));
-    const double stray = rng.uniform(0.0, 0.3), crease = rng.uniform(0.0, 0.2);
-    std::vector<int> label(static_cast<std::size_t>(c.cw) * c.ch);
+    const auto [image, n_regions, label] = region_trial(rng, trial);
+    const tasc::perception_detail::CandidateCrop& c = image.c;
+    const double crease = rng.uniform(0.0, 0.2);
     std::vector<cv::Point> labelled;  // the labelled pixels and some unlabelled ones
     for (int y = 0; y < c.ch; ++y)
-      for (int x = 0; x < c.cw; ++x) {
-        int& l = label[static_cast<std::size_t>(y * c.cw + x)];
-        l = rng.uniform() < stray
-                ? static_cast<int>(rng.uniform_int(-1, n_regions - 1))
-                : block_label[static_cast<std::size_t>(y / block * bw + x / block)];
-        if (l >= 0 || rng.uniform() < 0.5) labelled.emplace_back(x, y);
-      }
+      for (int x = 0; x < c.cw; ++x)
+        if (label[static_cast<std::size_t>(y * c.cw + x)] >= 0 || rng.uniform() < 0.5)
+          labelled.emplace_back(x, y);
     std::vector<int> open = label;
     for (int& l : open)
       if (rng.uniform() < crease) l = -1;
@@ -1038,15 +1045,16 @@ TEST(SpeedHelpers, SplitAtCreasesIsTheFloodOfEveryPart) {
     // Half the trials at one part's own area, which a sum in another order can miss by a bit.
     std::vector<double> areas;
     std::vector<int> scratch = label;
-    flood_split_at_creases(cloud, c, 0.0, fx_fy_px2, labelled, open, n_regions, scratch, &areas);
+    flood_split_at_creases(image.cloud, c, 0.0, fx_fy_px2, labelled, open, n_regions, scratch,
+                           &areas);
     if (trial % 2 == 0 && !areas.empty())
       o.min_visible_area_m2 =
           areas[static_cast<std::size_t>(rng.uniform_int(0, static_cast<int>(areas.size()) - 1))];
     std::vector<int> got = label, want = label;
     const int n_got =
-        pd::split_at_crease_marks(cloud, c, o, fx_fy_px2, labelled, open, n_regions, got);
-    const int n_want = flood_split_at_creases(cloud, c, o.min_visible_area_m2, fx_fy_px2, labelled,
-                                              open, n_regions, want);
+        pd::split_at_crease_marks(image.cloud, c, o, fx_fy_px2, labelled, open, n_regions, got);
+    const int n_want = flood_split_at_creases(image.cloud, c, o.min_visible_area_m2, fx_fy_px2,
+                                              labelled, open, n_regions, want);
     ASSERT_EQ(n_got, n_want) << "trial " << trial << " crop " << c.cw << "x" << c.ch;
     ASSERT_EQ(got, want) << "trial " << trial << " crop " << c.cw << "x" << c.ch;
     split += n_want > n_regions ? 1 : 0;

@@ -362,26 +362,74 @@ void unite_roots(std::vector<int>& parent, int ra, int rb) {
 // has no step; a part is a set of joined runs, numbered by its first run (its first pixel).
 // `labelled_px` (optional): the crop pixels (x, y), row-major, that hold every label
 // (segment_regions' candidates' list): the runs are built from it instead of the crop's rows
-// (speed; the same labelled pixels in the same order, so the same runs).
+// (speed; the same labelled pixels in the same order, so the same runs). With `steps` false, no
+// pair is a step: the parts are each region's 8-connected components (split_at_creases).
 class RegionSurfaces {
  public:
   RegionSurfaces(const Crop& c, const std::vector<int>& label, int n_regions,
-                 const std::vector<cv::Point>* labelled_px = nullptr)
+                 const std::vector<cv::Point>* labelled_px = nullptr, bool steps = true)
       : cw_(c.cw),
         ch_(c.ch),
         run_of_(new int[label.size()]),
         largest_(static_cast<std::size_t>(n_regions), -1) {
+    if (steps)
+      build<true>(c, label, labelled_px);
+    else
+      build<false>(c, label, labelled_px);
+  }
+  // Every part in order of its first pixel: f(part, x, y, region, size), part the number of its
+  // first run, (x, y) its first pixel.
+  template <typename F>
+  void for_each_part(F&& f) const {
+    for (std::size_t k = 0; k < runs_.size(); ++k)
+      if (root_[k] == static_cast<int>(k))
+        f(static_cast<int>(k), runs_[k].x0, runs_[k].y, runs_[k].r, size_[k]);
+  }
+  // Region r's largest part (as for_each_part numbers it; -1: r has no pixel).
+  int largest_part(int r) const { return largest_[static_cast<std::size_t>(r)]; }
+  // Every part, numbered in order of its first pixel (row-major; a part's first run is its
+  // root): each crop pixel's part (-1: none), and each part's pixel count and region.
+  void parts(std::vector<int>& part, std::vector<int>& size, std::vector<int>& region) const {
+    std::vector<int> id(runs_.size(), -1);
+    size.clear(), region.clear();
+    for (std::size_t k = 0; k < runs_.size(); ++k) {
+      if (root_[k] != static_cast<int>(k)) continue;
+      id[k] = static_cast<int>(size.size());
+      size.push_back(size_[k]);
+      region.push_back(runs_[k].r);
+    }
+    part.assign(static_cast<std::size_t>(cw_) * static_cast<std::size_t>(ch_), -1);
+    for (std::size_t k = 0; k < runs_.size(); ++k) {
+      const Run& run = runs_[k];
+      int* row = part.data() + static_cast<std::ptrdiff_t>(run.y) * cw_;
+      std::fill(row + run.x0, row + run.x1, id[static_cast<std::size_t>(root_[k])]);
+    }
+  }
+  // Crop pixel (x, y), labelled r, is on r's surface.
+  bool on(int x, int y, int r) const {
+    const int run = run_of_[static_cast<std::size_t>(y) * static_cast<std::size_t>(cw_) +
+                            static_cast<std::size_t>(x)];
+    return root_[static_cast<std::size_t>(run)] == largest_[static_cast<std::size_t>(r)];
+  }
+
+ private:
+  // The runs, their parts and each region's largest part; kSteps: pairs across a depth_step are
+  // not linked (a compile-time choice: speed, no test of it per pair).
+  template <bool kSteps>
+  void build(const Crop& c, const std::vector<int>& label,
+             const std::vector<cv::Point>* labelled_px) {
     const double* points = c.cloud.points.data();  // point i's z at 3 i + 2
     const auto z = [&](int x, int y) { return points[3 * c.full(x, y) + 2]; };
     // depth_step's options copied and the crop's width in a local (speed: a store to the runs
     // could alias them through the references, so they were reloaded per pixel; the same tests).
     const GroundingOptions o = c.o;
     const int cw = c.cw;
+    const auto step = [&](double za, double zb) { return kSteps && depth_step(za, zb, o); };
     std::vector<int> row_start(static_cast<std::size_t>(c.ch) + 1, 0);
     // Labelled pixel x of row y (l, run, zr: the row's labels, runs and z at zr[3 x]) extends the
     // run of pixel x - 1 or starts one.
     const auto add = [&](int x, int y, const int* l, int* run, const double* zr) {
-      if (x > 0 && l[x - 1] == l[x] && !depth_step(zr[3 * (x - 1)], zr[3 * x], o))
+      if (x > 0 && l[x - 1] == l[x] && !step(zr[3 * (x - 1)], zr[3 * x]))
         ++runs_.back().x1;
       else
         runs_.push_back({x, x + 1, y, l[x]});
@@ -422,7 +470,7 @@ class RegionSurfaces {
     const auto linked = [&](const Run& a, const Run& b, int y) {
       for (int xb = std::max(b.x0, a.x0 - 1); xb <= std::min(b.x1 - 1, a.x1); ++xb)
         for (int xa = std::max(a.x0, xb - 1); xa <= std::min(a.x1 - 1, xb + 1); ++xa)
-          if (!depth_step(z(xb, y), z(xa, y - 1), o)) return true;
+          if (!step(z(xb, y), z(xa, y - 1))) return true;
       return false;
     };
     for (int y = 1; y < c.ch; ++y) {
@@ -452,32 +500,6 @@ class RegionSurfaces {
       if (l < 0 || size_[k] > size_[static_cast<std::size_t>(l)]) l = static_cast<int>(k);
     }
   }
-  // Every part, numbered in order of its first pixel (row-major; a part's first run is its
-  // root): each crop pixel's part (-1: none), and each part's pixel count and region.
-  void parts(std::vector<int>& part, std::vector<int>& size, std::vector<int>& region) const {
-    std::vector<int> id(runs_.size(), -1);
-    size.clear(), region.clear();
-    for (std::size_t k = 0; k < runs_.size(); ++k) {
-      if (root_[k] != static_cast<int>(k)) continue;
-      id[k] = static_cast<int>(size.size());
-      size.push_back(size_[k]);
-      region.push_back(runs_[k].r);
-    }
-    part.assign(static_cast<std::size_t>(cw_) * static_cast<std::size_t>(ch_), -1);
-    for (std::size_t k = 0; k < runs_.size(); ++k) {
-      const Run& run = runs_[k];
-      int* row = part.data() + static_cast<std::ptrdiff_t>(run.y) * cw_;
-      std::fill(row + run.x0, row + run.x1, id[static_cast<std::size_t>(root_[k])]);
-    }
-  }
-  // Crop pixel (x, y), labelled r, is on r's surface.
-  bool on(int x, int y, int r) const {
-    const int run = run_of_[static_cast<std::size_t>(y) * static_cast<std::size_t>(cw_) +
-                            static_cast<std::size_t>(x)];
-    return root_[static_cast<std::size_t>(run)] == largest_[static_cast<std::size_t>(r)];
-  }
-
- private:
   struct Run {
     int x0, x1, y, r;  // pixels x0 .. x1 - 1 of row y, region r
   };
@@ -741,13 +763,25 @@ Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& 
   // (Each ring row is written before it is read: no fill; speed.)
   const std::unique_ptr<double[]> row_sums(new double[ring * ucw * K]);
   std::vector<double> zero_row(ucw * K, 0.0), column(ucw * K, 0.0);
+  // Row y's candidates: c.cand_px[first .. last) (the list is row-major; rows are visited in
+  // order, so a cursor finds them: speed, the rows' other pixels are not visited).
+  const std::vector<cv::Point>& cand_px = c.cand_px;
+  const auto row_candidates = [&](std::size_t& cursor, int y) {
+    const std::size_t first = cursor;
+    while (cursor < cand_px.size() && cand_px[cursor].y == y) ++cursor;
+    return std::pair{first, cursor};
+  };
+  std::size_t gradient_cursor = 0;
+  [[maybe_unused]] std::size_t normal_cursor = 0;  // (the AVX2 column step's)
+  // Row y's gradients into `padded`, at its candidates only: every other entry is zero (written
+  // only here, and zeroed again by clear_row after the row's sums; speed: no fill per pixel).
   const auto gradients_of_row = [&](int y) {
     const std::size_t row = c.full(0, y);
-    for (int x = 0; x < cw; ++x) {
+    const auto [first, last] = row_candidates(gradient_cursor, y);
+    for (std::size_t t = first; t < last; ++t) {
+      const int x = cand_px[t].x;
       const std::size_t i = row + static_cast<std::size_t>(x);
       float* g = padded.data() + static_cast<std::size_t>(x + h) * K;
-      std::fill_n(g, K, 0.0f);
-      if (!cand[i]) continue;
       const Eigen::Vector3f p = point(i);
       // Central difference, or one-sided (doubled) at the candidates' border and at a step.
       const auto gradient = [&](bool has_lo, std::size_t i_lo, bool has_hi, std::size_t i_hi,
@@ -765,6 +799,11 @@ Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& 
       gradient(x > 0, i - 1, x + 1 < cw, i + 1, g);
       gradient(y > 0, i - W, y + 1 < ch, i + W, g + 4);
     }
+    return std::pair{first, last};
+  };
+  const auto clear_row = [&](std::pair<std::size_t, std::size_t> range) {
+    for (std::size_t t = range.first; t < range.second; ++t)
+      std::fill_n(padded.data() + static_cast<std::size_t>(cand_px[t].x + h) * K, K, 0.0f);
   };
   const auto ring_row = [&](int r) {
     return row_sums.get() + static_cast<std::size_t>(r) % ring * ucw * K;
@@ -787,8 +826,9 @@ Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& 
   for (int r = 0; r < ch + h; ++r) {
     const double* plus = zero_row.data();  // R(r), zero beyond the crop
     if (r < ch) {
-      gradients_of_row(r);
+      const auto range = gradients_of_row(r);
       window_row_sums(padded.data(), cw, h, avx2, ring_row(r));
+      clear_row(range);
       plus = ring_row(r);
     }
     if (r < h) {  // SUM = R(0) + ... + R(h - 1)
@@ -801,11 +841,14 @@ Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& 
 #if TASC_AVX2_DISPATCH
     if (avx2) {
       column_sums_avx2(column.data(), plus, minus, ucw, row_floats.data());
-      for (int x = 0; x < cw; ++x) {
-        const auto col = static_cast<Eigen::Index>(y * cw + x);
-        out.col(col) = none;
-        const std::size_t i = row + static_cast<std::size_t>(x);
-        if (cand[i]) set_normal(row_floats.data() + static_cast<std::size_t>(x) * K, i, col);
+      // The row's columns NaN, then its candidates' normals (speed: the fill vectorised, the
+      // other pixels not visited; the same columns).
+      std::fill_n(out.data() + 3 * static_cast<std::size_t>(y) * ucw, 3 * ucw, none.x());
+      const auto [first, last] = row_candidates(normal_cursor, y);
+      for (std::size_t t = first; t < last; ++t) {
+        const int x = cand_px[t].x;
+        set_normal(row_floats.data() + static_cast<std::size_t>(x) * K,
+                   row + static_cast<std::size_t>(x), static_cast<Eigen::Index>(y * cw + x));
       }
       continue;
     }
@@ -853,22 +896,27 @@ void mark_concave_creases(const Crop& c, const Eigen::Matrix3Xf& normals, double
                           int offset_px, std::vector<int>& open) {
   const float cos_max = static_cast<float>(std::cos(angle_deg * kPi / 180.0));
   const int k = offset_px;
+  // The crop's size and the arrays in locals (speed: a store to `open` could alias the crop's
+  // members and the vectors', so they were reloaded per pixel; the same tests in the same order).
+  const int cw = c.cw, ch = c.ch;
+  int* const open_px = open.data();
+  // Pixel j's pair ja, jb (offset_px before and after it) is a concave crease.
+  const auto crease = [&](int j, int ja, int jb) {
+    const Eigen::Vector3f na = normals.col(ja), nb = normals.col(jb);
+    // (A missing normal is NaN in every component and makes the dot product NaN: no crease.
+    // window_normals' normals have no infinite component. Speed: no allFinite tests. The NaN
+    // test on its own, so that a NaN cos_max (an infinite crease angle) lets pairs through as
+    // the allFinite tests did; review R2.)
+    const float dot = na.dot(nb);
+    if (std::isnan(dot) || dot >= cos_max) return;
+    const Eigen::Vector3f pa = c.cloud.points.col(c.full(ja)).cast<float>(),
+                          pb = c.cloud.points.col(c.full(jb)).cast<float>();
+    if ((na - nb).dot(pa - pb) < 0.0f) open_px[j] = -1;
+  };
   for (const cv::Point& q : c.cand_px) {
-    const int x = q.x, y = q.y;
-    for (const auto& [dx, dy] : {std::pair{k, 0}, std::pair{0, k}}) {
-      if (x - dx < 0 || y - dy < 0 || x + dx >= c.cw || y + dy >= c.ch) continue;
-      const int ja = (y - dy) * c.cw + x - dx, jb = (y + dy) * c.cw + x + dx;
-      const Eigen::Vector3f na = normals.col(ja), nb = normals.col(jb);
-      // (A missing normal is NaN in every component and makes the dot product NaN: no crease.
-      // window_normals' normals have no infinite component. Speed: no allFinite tests. The NaN
-      // test on its own, so that a NaN cos_max (an infinite crease angle) lets pairs through as
-      // the allFinite tests did; review R2.)
-      const float dot = na.dot(nb);
-      if (std::isnan(dot) || dot >= cos_max) continue;
-      const Eigen::Vector3f pa = c.cloud.points.col(c.full(ja)).cast<float>(),
-                            pb = c.cloud.points.col(c.full(jb)).cast<float>();
-      if ((na - nb).dot(pa - pb) < 0.0f) open[static_cast<std::size_t>(y * c.cw + x)] = -1;
-    }
+    const int x = q.x, y = q.y, j = y * cw + x;
+    if (x >= k && x + k < cw) crease(j, j - k, j + k);            // in u
+    if (y >= k && y + k < ch) crease(j, j - k * cw, j + k * cw);  // in v
   }
 }
 
@@ -879,61 +927,52 @@ void mark_concave_creases(const Crop& c, const Eigen::Matrix3Xf& normals, double
 // stay. `open`: label with -1 on the creases (mark_concave_creases). Returns the new number of
 // regions.
 int split_at_creases(const Crop& c, std::vector<int> open, int n_regions, std::vector<int>& label) {
-  // open: each pixel's region while no part holds it yet, -1 when one does, on a crease or
-  // unlabelled (speed: one test per neighbour, not three; the same pixels in the same order).
-  // Parts of all regions at once (a part never leaves its region): part p's pixels are
-  // member[start[p] .. start[p + 1]) in flood order, and its region. (Speed: one array for all
-  // parts and one for the stack, no vector per part, each pixel in them at most once; the flood's
-  // arrays and counters in locals, not reloaded after each store; the same pixels in the same
-  // order.)
+  // The parts (8-connected, one region, off the creases) and each region's largest from runs
+  // (RegionSurfaces without steps: numbered by first pixel, the first of equal sizes the largest,
+  // as a flood from each part's first pixel in row-major order numbers them). Only the parts that
+  // leave their region are flooded (speed: the largest parts, most pixels, are not), from their
+  // first pixel as before, so each visible-area sum adds its pixels in the same order.
+  const RegionSurfaces parts(c, open, n_regions, &c.cand_px, false);
+  std::vector<std::vector<int>> other_parts(static_cast<std::size_t>(n_regions));
+  std::vector<int> first_px;  // per part number (its first run): its first pixel
+  parts.for_each_part([&](int p, int x, int y, int r, int) {
+    if (p == parts.largest_part(r)) return;
+    other_parts[static_cast<std::size_t>(r)].push_back(p);
+    if (static_cast<std::size_t>(p) >= first_px.size())
+      first_px.resize(static_cast<std::size_t>(p) + 1);
+    first_px[static_cast<std::size_t>(p)] = y * c.cw + x;
+  });
+  // open: each pixel's region while no flood holds it yet, -1 when one does, on a crease or
+  // unlabelled (speed: one test per neighbour, not three). The flood's pixels in member, its
+  // stack in stack, with pointers and counters in locals (speed: not reloaded after each store).
   const int cw = c.cw, ch = c.ch;
   const std::unique_ptr<int[]> member(new int[label.size()]), stack(new int[label.size()]);
   int* const open_px = open.data();
-  std::vector<std::size_t> start(1, 0);
-  std::vector<int> region_of_part;
-  std::size_t n_members = 0;
-  for (const cv::Point& q0 : c.cand_px) {
-    const auto j0 = static_cast<std::size_t>(q0.y * cw + q0.x);
-    const int r = open_px[j0];
-    if (r < 0) continue;
-    region_of_part.push_back(r);
-    std::size_t top = 0;
-    stack[top++] = static_cast<int>(j0);
-    open_px[j0] = -1;
-    while (top > 0) {
-      const int j = stack[--top];
-      member[n_members++] = j;
-      // (Pixel j itself is in the part already: its 8-neighbours only.)
-      for_each_neighbour8(j % cw, j / cw, cw, ch, [&](std::size_t q) {
-        if (open_px[q] != r) return;
-        open_px[q] = -1;
-        stack[top++] = static_cast<int>(q);
-      });
-    }
-    start.push_back(n_members);
-  }
-  const std::size_t n_parts = region_of_part.size();
-  const auto part_size = [&](std::size_t p) { return start[p + 1] - start[p]; };
-  // The largest part of each region keeps it.
-  std::vector<int> largest(static_cast<std::size_t>(n_regions), -1);
-  for (std::size_t p = 0; p < n_parts; ++p) {
-    int& l = largest[static_cast<std::size_t>(region_of_part[p])];
-    if (l < 0 || part_size(p) > part_size(static_cast<std::size_t>(l))) l = static_cast<int>(p);
-  }
   int next = n_regions;
   for (int r = 0; r < n_regions; ++r)
-    for (std::size_t p = 0; p < n_parts; ++p) {
-      if (region_of_part[p] != r || static_cast<int>(p) == largest[static_cast<std::size_t>(r)])
-        continue;
+    for (const int p : other_parts[static_cast<std::size_t>(r)]) {
+      const int j0 = first_px[static_cast<std::size_t>(p)];
+      std::size_t top = 0, n_members = 0;
+      stack[top++] = j0;
+      open_px[j0] = -1;
+      while (top > 0) {
+        const int j = stack[--top];
+        member[n_members++] = j;
+        // (Pixel j itself is in the part already: its 8-neighbours only.)
+        for_each_neighbour8(j % cw, j / cw, cw, ch, [&](std::size_t q) {
+          if (open_px[q] != r) return;
+          open_px[q] = -1;
+          stack[top++] = static_cast<int>(q);
+        });
+      }
       double area_m2 = 0.0;
-      for (std::size_t t = start[p]; t < start[p + 1]; ++t) {
+      for (std::size_t t = 0; t < n_members; ++t) {
         const int j = member[t];
         const double z = c.z_at(j % cw, j / cw);
         area_m2 += z * z / c.fx_fy_px2;
       }
       if (area_m2 < c.o.min_visible_area_m2) continue;
-      for (std::size_t t = start[p]; t < start[p + 1]; ++t)
-        label[static_cast<std::size_t>(member[t])] = next;
+      for (std::size_t t = 0; t < n_members; ++t) label[static_cast<std::size_t>(member[t])] = next;
       ++next;
     }
   return next;
@@ -967,29 +1006,38 @@ std::vector<int> sparse_pieces(const Crop& c, const std::vector<cv::Point>& px, 
   for (const cv::Point& q : px) ++row_start[static_cast<std::size_t>(q.y) + 1];
   for (int y = 0; y < c.ch; ++y)
     row_start[static_cast<std::size_t>(y) + 1] += row_start[static_cast<std::size_t>(y)];
-  // The index in px of pixel (x, y), or -1.
-  const auto index_of = [&](int x, int y) {
-    const auto lo = px.begin() + row_start[static_cast<std::size_t>(y)];
-    const auto hi = px.begin() + row_start[static_cast<std::size_t>(y) + 1];
-    const auto it =
-        std::lower_bound(lo, hi, x, [](const cv::Point& q, int xq) { return q.x < xq; });
-    return it != hi && it->x == x ? static_cast<int>(it - px.begin()) : -1;
-  };
+  // The forward half of the disc of radius r, as segment_candidates' window, in its order (dy,
+  // then dx ascending).
+  std::vector<std::array<int, 2>> window;
+  for (int dy = 0; dy <= r; ++dy)
+    for (int dx = -r; dx <= r; ++dx)
+      if ((dy > 0 || dx > 0) && dx * dx + dy * dy <= r * r) window.push_back({dx, dy});
   std::vector<int> parent = singleton_sets(px.size());
   const auto find = [&](int a) { return lowest_root(parent, a); };
+  const auto by_x = [](const cv::Point& q, int xq) { return q.x < xq; };
   for (std::size_t t = 0; t < px.size(); ++t) {
     const int x = px[t].x, y = px[t].y;
     const double z = c.z_at(x, y);
-    // The forward half of the disc of radius r, as segment_candidates' window.
-    for (int dy = 0; dy <= r; ++dy)
-      for (int dx = -r; dx <= r; ++dx) {
-        if (!(dy > 0 || dx > 0) || dx * dx + dy * dy > r * r) continue;
-        if (x + dx < 0 || x + dx >= c.cw || y + dy >= c.ch) continue;
-        const int b = index_of(x + dx, y + dy);
-        if (b < 0 || c.jump(z, c.z_at(x + dx, y + dy))) continue;
-        const int ra = find(static_cast<int>(t)), rb = find(b);
-        if (ra != rb) unite_roots(parent, ra, rb);
+    // A window row's pixels are found by one binary search in px's part of that row, then by
+    // walking on (speed: its x rise along the row, as the listed pixels' do; the same pairs in the
+    // same order).
+    int row_dy = -1;
+    std::vector<cv::Point>::const_iterator it, hi;
+    for (const auto& [dx, dy] : window) {
+      if (x + dx < 0 || x + dx >= c.cw || y + dy >= c.ch) continue;
+      if (dy != row_dy) {
+        row_dy = dy;
+        hi = px.begin() + row_start[static_cast<std::size_t>(y + dy) + 1];
+        it = std::lower_bound(px.begin() + row_start[static_cast<std::size_t>(y + dy)], hi, x + dx,
+                              by_x);
       }
+      while (it != hi && it->x < x + dx) ++it;
+      if (it == hi || it->x != x + dx) continue;
+      const int b = static_cast<int>(it - px.begin());
+      if (c.jump(z, c.z_at(x + dx, y + dy))) continue;
+      const int ra = find(static_cast<int>(t)), rb = find(b);
+      if (ra != rb) unite_roots(parent, ra, rb);
+    }
   }
   std::vector<int> piece(px.size(), -1), id(px.size(), -1);
   n_pieces = 0;
@@ -1077,6 +1125,12 @@ struct RegionGraph {
   std::map<std::uint32_t, pcl::Supervoxel<PointT>::Ptr> patches;
   std::multimap<std::uint32_t, std::uint32_t> adjacency;
 };
+// Each region's labelled pixels and those of them table-coloured (colour_d2 within
+// table_colour_sigmas): depth_halos' shares, counted in region_graph's pass over the candidates
+// (speed: no pass of their own; the same labels).
+struct RegionCounts {
+  std::vector<std::size_t> n_px, n_table;
+};
 // Angle between two patches' normals, in degrees.
 double normal_angle_deg(const pcl::Supervoxel<PointT>& a, const pcl::Supervoxel<PointT>& b) {
   const Eigen::Vector3d na(a.normal_.normal_x, a.normal_.normal_y, a.normal_.normal_z);
@@ -1117,16 +1171,23 @@ RegionContacts contacts_of(const Crop& c, const std::vector<int>& label, int n_r
   return contact;
 }
 
+// `colour_d2` (optional: the frame's colour_d2): the RegionCounts into `counts`.
 RegionGraph region_graph(const Crop& c, const RgbImage* rgb, const std::vector<int>& label,
                          int n_regions, const std::vector<std::uint8_t>& attached,
-                         const BleedMedians& bleed) {
+                         const BleedMedians& bleed, const std::vector<float>* colour_d2,
+                         RegionCounts& counts) {
   std::vector<Region> regions(static_cast<std::size_t>(n_regions));
   std::vector<std::vector<std::uint32_t>> region_px(static_cast<std::size_t>(n_regions));
+  const double table_d2 = c.o.table_colour_sigmas * c.o.table_colour_sigmas;
+  const float* const d2 = colour_d2 != nullptr ? colour_d2->data() : nullptr;
+  counts.n_table.assign(d2 != nullptr ? static_cast<std::size_t>(n_regions) : 0, 0);
   // Labelled pixels are candidates (see segment_regions): the candidates' list.
   for (const cv::Point& q : c.cand_px) {
     const int x = q.x, y = q.y;
     const int a = label[static_cast<std::size_t>(y * c.cw + x)];
     if (a < 0) continue;
+    if (d2 != nullptr && static_cast<double>(d2[c.full(x, y)]) <= table_d2)
+      ++counts.n_table[static_cast<std::size_t>(a)];
     const Eigen::Vector3d p = c.cloud.points.col(static_cast<Eigen::Index>(c.full(x, y)));
     Region& r = regions[static_cast<std::size_t>(a)];
     r.sum += p;
@@ -1138,6 +1199,8 @@ RegionGraph region_graph(const Crop& c, const RgbImage* rgb, const std::vector<i
     region_px[static_cast<std::size_t>(a)].push_back(static_cast<std::uint32_t>(c.full(x, y)));
   }
   for (Region& r : regions) r.outer.triangularView<Eigen::StrictlyLower>() = r.outer.transpose();
+  counts.n_px.resize(regions.size());
+  for (std::size_t k = 0; k < regions.size(); ++k) counts.n_px[k] = regions[k].n;
   const RegionContacts contact = contacts_of(c, label, n_regions, &c.cand_px);
   RegionGraph out;
   for (int k = 0; k < n_regions; ++k) {
@@ -1207,7 +1270,12 @@ std::map<std::uint32_t, std::uint32_t> lccp_segments(const RegionGraph& graph,
 Eigen::Matrix3Xf crop_window_normals(const PointCloud& cloud_cam, const CandidateCrop& crop,
                                      const GroundingOptions& options,
                                      const std::vector<std::uint8_t>& cand, int half_px) {
-  return window_normals(Crop{crop, cloud_cam, options, 0.0, {}}, cand, half_px);
+  // The candidates' list as segment_regions builds it (row-major crop pixels of `cand`).
+  Crop c{crop, cloud_cam, options, 0.0, {}};
+  for (int y = 0; y < crop.ch; ++y)
+    for (int x = 0; x < crop.cw; ++x)
+      if (cand[crop.full(x, y)]) c.cand_px.emplace_back(x, y);
+  return window_normals(c, cand, half_px);
 }
 
 std::vector<int> sparse_depth_pieces(const PointCloud& cloud_cam, const CandidateCrop& crop,
@@ -1228,6 +1296,14 @@ void region_parts(const PointCloud& cloud_cam, const CandidateCrop& crop,
       if (label[static_cast<std::size_t>(y * crop.cw + x)] >= 0) labelled.emplace_back(x, y);
   RegionSurfaces(Crop{crop, cloud_cam, options, 0.0, {}}, label, n_regions, &labelled)
       .parts(part, size, region);
+}
+
+int split_at_crease_marks(const PointCloud& cloud_cam, const CandidateCrop& crop,
+                          const GroundingOptions& options, double fx_fy_px2,
+                          const std::vector<cv::Point>& labelled_px, const std::vector<int>& open,
+                          int n_regions, std::vector<int>& label) {
+  Crop c{crop, cloud_cam, options, fx_fy_px2, labelled_px};
+  return split_at_creases(c, open, n_regions, label);
 }
 
 RegionContacts region_contacts(const PointCloud& cloud_cam, const CandidateCrop& crop,
@@ -1438,6 +1514,73 @@ void relax_row(int* t, int* l, int n, const std::array<int, kChamferRowCandidate
   relax_row_scalar(t + x, l + x, n - x, off, step);
 }
 
+#if TASC_AVX2_DISPATCH
+// One step of in_row_avx2's scan within 8 pixels: each lane's distance against that of the lane
+// kShift before it in the pass's direction (lane index - kShift forward, + kShift backward: the
+// lane order `from`; kNone's bits the lanes without one, which get kChamferInit and never win)
+// plus kShift steps, replacing it (and its label) when strictly smaller.
+template <int kShift, int kNone>
+TASC_AVX2 inline void in_row_step(__m256i& t, __m256i& l, __m256i from) {
+  const __m256i shifted =
+      _mm256_add_epi32(_mm256_blend_epi32(_mm256_permutevar8x32_epi32(t, from),
+                                          _mm256_set1_epi32(kChamferInit), kNone),
+                       _mm256_set1_epi32(kShift * kChamferHv));
+  const __m256i smaller = _mm256_cmpgt_epi32(t, shifted);
+  t = _mm256_min_epi32(t, shifted);
+  l = _mm256_blendv_epi8(l, _mm256_permutevar8x32_epi32(l, from), smaller);
+}
+
+// chamfer_pass' in-row compare (t[x] against t[x - d] + kChamferHv, d = 1 forward, -1 backward,
+// in the pass's direction, the labels following) 8 pixels per AVX2 step, from the row's start in
+// that direction; returns the number of pixels done (a multiple of 8: x = 0 .. done - 1 forward,
+// n - done .. n - 1 backward). The sequential compares leave at each pixel the least of t[x - k d]
+// + k kChamferHv over k >= 0 with the label of the least such k (a pixel takes its predecessor's
+// only when strictly smaller, and that one holds its own least k). Here: the lanes' scan over
+// the 8 pixels in three steps, 1, 2 and 4 lanes back (after the step of s lanes each lane holds
+// that least over itself and the 2 s - 1 lanes before it, the nearer ones winning ties), then
+// the pixel before the 8 (already final) at k = lane distance + 1, which wins only when strictly
+// smaller (speed; integers, so the same distances and labels).
+TASC_AVX2 int in_row_avx2(int* t, int* l, int n, bool forward) {
+  const __m256i back1 = forward ? _mm256_setr_epi32(0, 0, 1, 2, 3, 4, 5, 6)
+                                : _mm256_setr_epi32(1, 2, 3, 4, 5, 6, 7, 7);
+  const __m256i back2 = forward ? _mm256_setr_epi32(0, 0, 0, 1, 2, 3, 4, 5)
+                                : _mm256_setr_epi32(2, 3, 4, 5, 6, 7, 7, 7);
+  const __m256i back4 = forward ? _mm256_setr_epi32(0, 0, 0, 0, 0, 1, 2, 3)
+                                : _mm256_setr_epi32(4, 5, 6, 7, 7, 7, 7, 7);
+  const int h = kChamferHv;
+  const __m256i carry_steps =
+      forward ? _mm256_setr_epi32(h, 2 * h, 3 * h, 4 * h, 5 * h, 6 * h, 7 * h, 8 * h)
+              : _mm256_setr_epi32(8 * h, 7 * h, 6 * h, 5 * h, 4 * h, 3 * h, 2 * h, h);
+  // The pixel before the block: t[-1] forward, t[n] backward (the border at a row's start).
+  const __m256i last = _mm256_set1_epi32(forward ? 7 : 0);
+  const int before = forward ? -1 : n;
+  __m256i ct = _mm256_set1_epi32(t[before]), cl = _mm256_set1_epi32(l[before]);
+  int done = 0;
+  for (; done + 8 <= n; done += 8) {
+    const int x = forward ? done : n - done - 8;
+    __m256i tv = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(t + x));
+    __m256i lv = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(l + x));
+    if (forward) {
+      in_row_step<1, 0x01>(tv, lv, back1);
+      in_row_step<2, 0x03>(tv, lv, back2);
+      in_row_step<4, 0x0f>(tv, lv, back4);
+    } else {
+      in_row_step<1, 0x80>(tv, lv, back1);
+      in_row_step<2, 0xc0>(tv, lv, back2);
+      in_row_step<4, 0xf0>(tv, lv, back4);
+    }
+    const __m256i from_carry = _mm256_add_epi32(ct, carry_steps);
+    const __m256i smaller = _mm256_cmpgt_epi32(tv, from_carry);
+    tv = _mm256_min_epi32(tv, from_carry);
+    lv = _mm256_blendv_epi8(lv, cl, smaller);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(t + x), tv);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(l + x), lv);
+    ct = _mm256_permutevar8x32_epi32(tv, last), cl = _mm256_permutevar8x32_epi32(lv, last);
+  }
+  return done;
+}
+#endif
+
 // One of OpenCV's two passes over the w x h pixels of t and l (at pixel (0, 0), rows `stride`
 // apart): the forward pass visits, per pixel, the neighbours two rows up (x - 1, x + 1), one
 // row up (x - 2 .. x + 2), then x - 1 in its own row; the backward pass (rows bottom-up, pixels
@@ -1452,19 +1595,25 @@ void chamfer_pass(int* t, int* l, int w, int h, int stride, bool forward) {
   const std::array<int, kChamferRowCandidates> step = {kChamferLong, kChamferLong, kChamferLong,
                                                        kChamferDiag, kChamferHv,   kChamferDiag,
                                                        kChamferLong};
+  [[maybe_unused]] const bool avx2 = cpu::use_avx2();
   for (int k = 0; k < h; ++k) {
     const int y = forward ? k : h - 1 - k;
     int* tr = t + static_cast<std::ptrdiff_t>(y) * stride;
     int* lr = l + static_cast<std::ptrdiff_t>(y) * stride;
     relax_row(tr, lr, w, off, step);
-    // The in-row compare from the pixel before (x + d), a loop per direction (speed).
+    // The in-row compare from the pixel before (x + d), a loop per direction (speed), after the
+    // pixels in_row_avx2 did.
+    int done = 0;
+#if TASC_AVX2_DISPATCH
+    if (avx2) done = in_row_avx2(tr, lr, w, forward);
+#endif
     const auto from_before = [&](int x) {
       if (tr[x] > tr[x + d] + kChamferHv) tr[x] = tr[x + d] + kChamferHv, lr[x] = lr[x + d];
     };
     if (forward)
-      for (int x = 0; x < w; ++x) from_before(x);
+      for (int x = done; x < w; ++x) from_before(x);
     else
-      for (int x = w - 1; x >= 0; --x) from_before(x);
+      for (int x = w - 1 - done; x >= 0; --x) from_before(x);
   }
 }
 
@@ -1554,20 +1703,16 @@ namespace {
 // on until no region is added) a halo region. A table-coloured face of an object in front of
 // its other faces (a white bowl's outer wall before its inside, a mug's wall) lies nearer: not a
 // halo. Returns one flag per region.
+// `counts`: each region's labelled and table-coloured pixels (RegionCounts, counted by
+// region_graph's pass over the candidates).
 std::vector<std::uint8_t> depth_halos(const Crop& c, const std::vector<int>& label, int n_regions,
-                                      const std::vector<float>& colour_d2) {
+                                      const std::vector<float>& colour_d2,
+                                      const RegionCounts& counts) {
   const auto n = static_cast<std::size_t>(n_regions);
   std::vector<std::uint8_t> halo(n, 0);
   if (n == 0 || colour_d2.empty()) return halo;
-  const double table_d2 = c.o.table_colour_sigmas * c.o.table_colour_sigmas;
-  std::vector<std::size_t> n_px(n, 0), n_table(n, 0);
-  for (const cv::Point& q : c.cand_px) {
-    const int l = label[static_cast<std::size_t>(q.y * c.cw + q.x)];
-    if (l < 0) continue;
-    ++n_px[static_cast<std::size_t>(l)];
-    if (static_cast<double>(colour_d2[c.full(q.x, q.y)]) <= table_d2)
-      ++n_table[static_cast<std::size_t>(l)];
-  }
+  const std::vector<std::size_t>& n_px = counts.n_px;
+  const std::vector<std::size_t>& n_table = counts.n_table;
   std::vector<std::uint8_t> table_coloured(n, 0);
   bool any = false;
   for (std::size_t r = 0; r < n; ++r) {
@@ -1716,15 +1861,19 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
       rgb != nullptr ? reassign_bleed_pixels_with(*rgb, c, n_regions, o, label, &c.cand_px, &bleed)
                      : 0;
   const double t_bleed = ms();
+  // The region graph before the halos (neither reads the other's result): its pass over the
+  // candidates counts the halos' shares (speed: no pass of their own).
+  const bool halos = halo_px != nullptr && colour_d2 != nullptr && rgb != nullptr;
+  RegionCounts counts;
+  const RegionGraph graph =
+      region_graph(c, rgb, label, n_regions, attached, bleed, halos ? colour_d2 : nullptr, counts);
+  const double t_regions = ms();
   // Each region's halo flag (none: no halo pass); its pixels are marked in halo_px by the
   // numbering pass below (speed: no pass of its own; no stage between reads halo_px or changes a
   // label).
   std::vector<std::uint8_t> halo;
-  if (halo_px != nullptr && colour_d2 != nullptr && rgb != nullptr)
-    halo = depth_halos(c, label, n_regions, *colour_d2);
+  if (halos) halo = depth_halos(c, label, n_regions, *colour_d2, counts);
   const double t_halo = ms();
-  const RegionGraph graph = region_graph(c, rgb, label, n_regions, attached, bleed);
-  const double t_regions = ms();
   const std::map<std::uint32_t, std::uint32_t> segment_of = lccp_segments(graph, o);
   const double t_lccp = ms();
   // Segments numbered in order of their first pixel (deterministic); regions LCCP did not see
@@ -1759,10 +1908,10 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
       "segment_regions: {} seeds, {} pixels back across depth steps, {} faces cut at creases, {} "
       "unseeded pieces, {} bleed pixels moved, {} depth-halo pixels, {} contacts; edges {:.1f} "
       "ms, seeds {:.1f}, watershed {:.1f}, steps {:.1f}, creases {:.1f}, unseeded + bleed {:.1f}, "
-      "halos {:.1f}, regions {:.1f}, lccp {:.1f}",
+      "regions {:.1f}, halos {:.1f}, lccp {:.1f}",
       n_seeded, n_stepped, n_faces - n_stepped_regions, n_regions - n_faces, n_bleed, n_halo,
-      graph.adjacency.size() / 2, t_edges, t_seeds, t_watershed, t_steps, t_faces, t_bleed, t_halo,
-      t_regions, t_lccp);
+      graph.adjacency.size() / 2, t_edges, t_seeds, t_watershed, t_steps, t_faces, t_bleed,
+      t_regions, t_halo, t_lccp);
   return out;
 }
 
@@ -2177,10 +2326,16 @@ std::size_t reassign_bleed_pixels_with(const RgbImage& rgb, const CandidateCrop&
   // (Off the crop's border without a bounds test per neighbour: speed; the same neighbours in the
   // same order.)
   const std::array<int, 4> step_offsets{{1, -1, cw, -cw}};
+  const int* const label_px = label.data();
   for_each_labelled([&](int x, int y) {
-    const int j = y * cw + x, r = label[static_cast<std::size_t>(j)];
+    const int j = y * cw + x, r = label_px[j];
     if (r < 0) return;
     const bool interior = x > 0 && y > 0 && x + 1 < cw && y + 1 < ch;
+    // A pixel inside its region (all four neighbours r) seeds nothing: every step below would
+    // find n == r (speed: one test of the four; the same seeds in the same order).
+    if (interior && label_px[j + 1] == r && label_px[j - 1] == r && label_px[j + cw] == r &&
+        label_px[j - cw] == r)
+      return;
     for (std::size_t s = 0; s < steps.size(); ++s) {
       if (!interior && !inside(x + steps[s].first, y + steps[s].second)) continue;
       const int n = label[static_cast<std::size_t>(j + step_offsets[s])];

@@ -1486,4 +1486,114 @@ TEST(SpeedHelpers, RefitFlipsAreTheMasksDifferingPixels) {
   }
 }
 
+// region_of_mask's labelling before session 19 (the reference): cv::connectedComponents of the
+// mask's bounding box, its origin rounded down to even coordinates, each label's area counted,
+// the first label of the largest area kept, the largest other area the runner-up.
+pd::MaskComponent labelled_largest_component(const std::vector<std::uint8_t>& mask, int Ws,
+                                             int Hs) {
+  pd::MaskComponent want;
+  want.region.assign(mask.size(), 0);
+  int x0 = Ws, y0 = Hs, x1 = -1, y1 = -1;
+  for (int y = 0; y < Hs; ++y)
+    for (int x = 0; x < Ws; ++x)
+      if (mask[static_cast<std::size_t>(y * Ws + x)]) {
+        x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
+      }
+  if (x1 < 0) return want;
+  const cv::Mat m(Hs, Ws, CV_8U, const_cast<std::uint8_t*>(mask.data()));
+  const cv::Rect roi(x0 & ~1, y0 & ~1, x1 - (x0 & ~1) + 1, y1 - (y0 & ~1) + 1);
+  cv::Mat labels;
+  const int n = cv::connectedComponents(m(roi), labels, 8, CV_32S);
+  std::vector<int> area(static_cast<std::size_t>(n), 0);
+  for (int y = 0; y < labels.rows; ++y)
+    for (int x = 0; x < labels.cols; ++x) ++area[static_cast<std::size_t>(labels.at<int>(y, x))];
+  int best = -1;
+  for (int l = 1; l < n; ++l)
+    if (best < 0 || area[static_cast<std::size_t>(l)] > area[static_cast<std::size_t>(best)])
+      best = l;
+  for (int l = 1; l < n; ++l)
+    if (l != best) want.runner_up = std::max(want.runner_up, area[static_cast<std::size_t>(l)]);
+  want.area = area[static_cast<std::size_t>(best)];
+  for (int y = 0; y < labels.rows; ++y)
+    for (int x = 0; x < labels.cols; ++x)
+      if (labels.at<int>(y, x) == best)
+        want.region[static_cast<std::size_t>((roi.y + y) * Ws + roi.x + x)] = 1;
+  return want;
+}
+
+// region_of_mask's largest component by runs against the labelling it replaced, on 3000 random
+// masks (1 x 1 to 90 x 60, odd sizes): noise of densities 0.05-0.9, rectangles, diagonal
+// strokes (8- but not 4-connected), set bytes other than 1, and equal-area components placed
+// so that the first in pixel order is not the first in OpenCV's 2 x 2 block order (the ties
+// decide which is kept; asserted to occur).
+TEST(SpeedHelpers, LargestMaskComponentIsTheLabelledOne) {
+  tasc::Rng rng(1919);
+  int ties = 0, block_order_ties = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const int Ws = static_cast<int>(rng.uniform_int(1, 90)),
+              Hs = static_cast<int>(rng.uniform_int(1, 60));
+    std::vector<std::uint8_t> mask(static_cast<std::size_t>(Ws * Hs), 0);
+    const auto set = [&](int x, int y, std::uint8_t v) {
+      if (x >= 0 && y >= 0 && x < Ws && y < Hs) mask[static_cast<std::size_t>(y * Ws + x)] = v;
+    };
+    const std::uint8_t value = rng.bernoulli(0.1) ? 255 : 1;
+    switch (trial % 4) {
+      case 0: {  // noise
+        const double p = rng.uniform(0.05, 0.9);
+        for (auto& b : mask) b = rng.bernoulli(p) ? value : 0;
+        break;
+      }
+      case 1:  // rectangles and strokes
+        for (int k = static_cast<int>(rng.uniform_int(1, 8)); k > 0; --k) {
+          const int x = static_cast<int>(rng.uniform_int(0, Ws - 1)),
+                    y = static_cast<int>(rng.uniform_int(0, Hs - 1));
+          const int w = static_cast<int>(rng.uniform_int(1, 20)),
+                    h = static_cast<int>(rng.uniform_int(1, 12));
+          if (rng.bernoulli(0.5)) {
+            for (int v = y; v < y + h; ++v)
+              for (int u = x; u < x + w; ++u) set(u, v, value);
+          } else {
+            const int dx = rng.bernoulli(0.5) ? 1 : -1;
+            for (int t = 0; t < w; ++t) set(x + dx * t, y + t, value);
+          }
+        }
+        break;
+      default: {  // copies of one small shape: equal areas
+        std::vector<std::pair<int, int>> shape;
+        for (int k = static_cast<int>(rng.uniform_int(1, 4)); k > 0; --k)
+          shape.emplace_back(static_cast<int>(rng.uniform_int(0, 2)),
+                             static_cast<int>(rng.uniform_int(0, 2)));
+        for (int k = static_cast<int>(rng.uniform_int(2, 6)); k > 0; --k) {
+          const int x = static_cast<int>(rng.uniform_int(0, Ws - 1)),
+                    y = static_cast<int>(rng.uniform_int(0, Hs - 1));
+          for (const auto& [dx, dy] : shape) set(x + dx, y + dy, value);
+        }
+        if (rng.bernoulli(0.3))
+          for (auto& b : mask) b = b == 0 && rng.bernoulli(0.05) ? value : b;
+      }
+    }
+    const pd::MaskComponent want = labelled_largest_component(mask, Ws, Hs);
+    const pd::MaskComponent got = pd::largest_mask_component(mask, Ws, Hs);
+    ASSERT_EQ(got.area, want.area) << "trial " << trial << ", " << Ws << " x " << Hs;
+    ASSERT_EQ(got.runner_up, want.runner_up) << "trial " << trial;
+    ASSERT_EQ(got.region, want.region) << "trial " << trial << ", " << Ws << " x " << Hs;
+    if (want.area > 0 && want.runner_up == want.area) {
+      ++ties;
+      // A tie whose kept component does not hold the mask's first set pixel (row order).
+      std::size_t first = 0;
+      while (!mask[first]) ++first;
+      if (!want.region[first]) ++block_order_ties;
+    }
+  }
+  EXPECT_GT(ties, 200);
+  EXPECT_GT(block_order_ties, 20);
+  // Two single pixels: (10, 1) comes first in 2 x 2 block order, (30, 0) in pixel order.
+  std::vector<std::uint8_t> two(40 * 3, 0);
+  two[1 * 40 + 10] = 1;
+  two[0 * 40 + 30] = 1;
+  const pd::MaskComponent got = pd::largest_mask_component(two, 40, 3);
+  EXPECT_EQ(got.region, labelled_largest_component(two, 40, 3).region);
+  EXPECT_EQ(got.region[1 * 40 + 10], 1);
+}
+
 }  // namespace

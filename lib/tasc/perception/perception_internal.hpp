@@ -271,6 +271,17 @@ std::vector<RefitMask> refit_masks(const PointCloud& cloud_cam, int step, double
 CameraPlane plane_with_region_hull(std::vector<std::uint8_t> table_px, int Ws, int step, int W,
                                    int H, int y0, int y1);
 
+// For tests: the largest 8-connected component of a Hs x Ws mask (row-major, non-zero = set) as
+// region_of_mask takes it (table_plane.cpp, largest_component: by runs, as cv::connectedComponents
+// labels it; of equal areas the first label): region (1 = in it, else 0), its area (0: the mask
+// is empty) and runner_up, the largest area among the other components (0: none).
+struct MaskComponent {
+  std::vector<std::uint8_t> region;
+  int area = 0;
+  int runner_up = 0;
+};
+MaskComponent largest_mask_component(const std::vector<std::uint8_t>& mask, int Ws, int Hs);
+
 // For tests: the region refit_rounds takes from each of `masks` (Hs x Ws, row-major, 1 =
 // inlier) in order: the first labelled (its largest 8-connected component,
 // cv::connectedComponents), each next one followed from the last one's region through the pixels

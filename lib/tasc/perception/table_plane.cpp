@@ -532,62 +532,130 @@ void region_hull(CameraPlane& plane, int Ws, int step, int W, int H, int y0, int
   cv::fillConvexPoly(hull_mask, hull, cv::Scalar(1));
 }
 
+// A run of set bytes [x0, x1) of one mask row y, and its component (union-find over runs).
+struct MaskRun {
+  int y, x0, x1;
+  int parent;  // a run of its component with a smaller index, or itself (a root)
+};
+
+// Appends row y's runs of set (non-zero) bytes in [xa, xb) of m (the row) to runs, skipping 8
+// bytes at a time where they are all 0 or all 1.
+void append_row_runs(const std::uint8_t* m, int y, int xa, int xb, std::vector<MaskRun>& runs) {
+  constexpr std::uint64_t kAllSet = 0x0101010101010101ULL;
+  std::uint64_t word = 0;
+  int x = xa;
+  while (x < xb) {
+    for (; x + 8 <= xb; x += 8) {
+      std::memcpy(&word, m + x, sizeof word);
+      if (word != 0) break;
+    }
+    while (x < xb && !m[x]) ++x;
+    if (x == xb) return;
+    const int x0 = x;
+    for (; x + 8 <= xb; x += 8) {
+      std::memcpy(&word, m + x, sizeof word);
+      if (word != kAllSet) break;
+    }
+    while (x < xb && m[x]) ++x;
+    runs.push_back({y, x0, x, static_cast<int>(runs.size())});
+  }
+}
+
+int run_root(std::vector<MaskRun>& runs, int r) {
+  while (runs[static_cast<std::size_t>(r)].parent != r) {  // path halving
+    MaskRun& run = runs[static_cast<std::size_t>(r)];
+    run.parent = runs[static_cast<std::size_t>(run.parent)].parent;
+    r = run.parent;
+  }
+  return r;
+}
+
+// The largest 8-connected component of mask (rows mask_step bytes apart, non-zero = set; its set
+// bytes within box = (x_min, y_min, x_max, y_max), x_max < 0: none) as cv::connectedComponents
+// labels it and region_of_mask chose it: the largest area, of equal ones the first label. Written
+// as 1s into region (rows Ws bytes apart, all 0); returns its area (0: no component) and in
+// runner_up_px the largest area among the other components (0: none). Labelled by runs: each row's
+// runs of set bytes, joined with the runs of the row above they touch (8-connected: their column
+// ranges overlap when widened by one), summed per component. OpenCV scans the image in 2 x 2 blocks
+// and numbers a component when it meets the component's first block in that scan (its union-find
+// keeps the smaller provisional label as the root, then numbers the roots in order), so the first
+// label of equal areas is the one whose first block (y / 2, x / 2) comes first; every set pixel of
+// a block is 8-adjacent to the others, so no two components share a block. (Speed: OpenCV's
+// labelling of each candidate's mask box, its label image and label_areas' pass over it were ~13 M
+// of find_support_plane's 69 M on table_e, about 18 instructions a pixel; callgrind, session 19.)
+int largest_component(const std::uint8_t* mask, std::size_t mask_step, const cv::Vec4i& box,
+                      std::uint8_t* region, int Ws, int& runner_up_px) {
+  runner_up_px = 0;
+  if (box[2] < 0) return 0;
+  std::vector<MaskRun> runs;
+  std::size_t above = 0, above_end = 0;  // the runs of row y - 1: [above, above_end)
+  for (int y = box[1]; y <= box[3]; ++y) {
+    const std::size_t begin = runs.size();
+    append_row_runs(mask + static_cast<std::size_t>(y) * mask_step, y, box[0], box[2] + 1, runs);
+    if (above_end > above && runs[above].y + 1 == y) {
+      std::size_t q = above;
+      for (std::size_t r = begin; r < runs.size(); ++r) {
+        const int x0 = runs[r].x0, x1 = runs[r].x1;
+        while (q < above_end && runs[q].x1 < x0) ++q;  // ends left of r's reach
+        for (std::size_t k = q; k < above_end && runs[k].x0 <= x1; ++k) {
+          const int a = run_root(runs, static_cast<int>(r)),
+                    b = run_root(runs, static_cast<int>(k));
+          if (a != b) runs[static_cast<std::size_t>(std::max(a, b))].parent = std::min(a, b);
+        }
+      }
+    }
+    above = begin;
+    above_end = runs.size();
+  }
+  // Per root: the area and the first block, (y / 2) * 2^32 + x / 2 (a run's first is its start's).
+  std::vector<int> area(runs.size(), 0);
+  std::vector<std::uint64_t> first(runs.size(), std::numeric_limits<std::uint64_t>::max());
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const int root = run_root(runs, static_cast<int>(r));
+    const MaskRun& run = runs[r];
+    area[static_cast<std::size_t>(root)] += run.x1 - run.x0;
+    const std::uint64_t block =
+        static_cast<std::uint64_t>(run.y >> 1) << 32 | static_cast<std::uint32_t>(run.x0 >> 1);
+    first[static_cast<std::size_t>(root)] = std::min(first[static_cast<std::size_t>(root)], block);
+  }
+  int best = -1;
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    if (runs[r].parent != static_cast<int>(r)) continue;
+    if (best < 0 || area[r] > area[static_cast<std::size_t>(best)] ||
+        (area[r] == area[static_cast<std::size_t>(best)] &&
+         first[r] < first[static_cast<std::size_t>(best)]))
+      best = static_cast<int>(r);
+  }
+  for (std::size_t r = 0; r < runs.size(); ++r)
+    if (runs[r].parent == static_cast<int>(r) && static_cast<int>(r) != best)
+      runner_up_px = std::max(runner_up_px, area[r]);
+  for (std::size_t r = 0; r < runs.size(); ++r)
+    if (run_root(runs, static_cast<int>(r)) == best)
+      std::memset(region + static_cast<std::ptrdiff_t>(runs[r].y) * Ws + runs[r].x0, 1,
+                  static_cast<std::size_t>(runs[r].x1 - runs[r].x0));
+  return best < 0 ? 0 : area[static_cast<std::size_t>(best)];
+}
+
 // One plane's region from its inlier mask on the grid of every step-th pixel (Ws x Hs, 1 =
 // inlier) and the mask's bounding box `box` on it (x_min, y_min, x_max, y_max; x_max < 0: no
-// inlier): its largest 8-connected region (table_px), its image hull and the hull rasterised at
-// full resolution (W x H image), as plane_regions describes. Without `with_hull` hull_px and
-// hull_mask stay empty (region_hull adds them). `runner_up_px`, when given, receives the largest
-// area among the mask's other components (0: none).
+// inlier): its largest 8-connected region (table_px; largest_component), its image hull and the
+// hull rasterised at full resolution (W x H image), as plane_regions describes. Without
+// `with_hull` hull_px and hull_mask stay empty (region_hull adds them). `runner_up_px`, when
+// given, receives the largest area among the mask's other components (0: none).
 void region_of_mask(const cv::Mat& mask, const cv::Vec4i& box, int step, int W, int H,
                     bool with_hull, CameraPlane& plane, int* runner_up_px = nullptr) {
   const int Ws = mask.cols, Hs = mask.rows;
-  // Connected components of the mask's bounding box only (profile: the full-image labelling of
-  // every candidate was a sixth of a capture's grounding). Its origin is rounded down to even
-  // coordinates so that OpenCV's 2x2-block scan sees the same blocks in the same order as on
-  // the whole image: the same components, numbered in the same order (the tie-break below).
-  // cv::connectedComponents labels as connectedComponentsWithStats does (the same algorithm);
-  // the areas are counted here (its statistics took four times the labelling: profile).
-  cv::Mat labels;
-  int n_labels = 1;
-  cv::Rect roi(0, 0, 0, 0);
-  if (box[2] >= 0) {
-    const cv::Point origin(box[0] & ~1, box[1] & ~1);
-    roi = cv::Rect(origin.x, origin.y, box[2] - origin.x + 1, box[3] - origin.y + 1);
-    n_labels = cv::connectedComponents(mask(roi), labels, 8, CV_32S);
-  }
-  // (connectedComponents' output is one continuous block.)
-  const std::vector<int> area = box[2] >= 0
-                                    ? label_areas(labels.ptr<int>(), labels.total(), n_labels)
-                                    : std::vector<int>(1, 0);
-  int best = -1, best_area = 0;
-  for (int l = 1; l < n_labels; ++l) {
-    const int a = area[static_cast<std::size_t>(l)];
-    if (a > best_area) {
-      best_area = a;
-      best = l;
-    }
-  }
-  if (runner_up_px != nullptr) {
-    *runner_up_px = 0;
-    for (int l = 1; l < n_labels; ++l)
-      if (l != best) *runner_up_px = std::max(*runner_up_px, area[static_cast<std::size_t>(l)]);
-  }
   plane.table_px.assign(static_cast<std::size_t>(Ws) * Hs, 0);
-  if (best < 0) {
+  int runner_up = 0;
+  const int area = largest_component(mask.ptr<std::uint8_t>(0), mask.step[0], box,
+                                     plane.table_px.data(), Ws, runner_up);
+  if (runner_up_px != nullptr) *runner_up_px = runner_up;
+  if (area == 0) {
     if (with_hull) plane.hull_mask.assign(static_cast<std::size_t>(W) * H, 0);
     return;  // (with a region, region_hull writes the whole hull mask)
   }
-  // (The width in a local: a byte store may alias roi, so the loop reloaded its bound per pixel
-  // and was not vectorised; callgrind, session 17.)
-  const int roi_width = roi.width;
-  for (int y = 0; y < roi.height; ++y) {
-    const int* lab = labels.ptr<int>(y);
-    std::uint8_t* region =
-        plane.table_px.data() + static_cast<std::ptrdiff_t>(roi.y + y) * Ws + roi.x;
-    for (int x = 0; x < roi_width; ++x) region[x] = lab[x] == best ? 1 : 0;
-  }
-  plane.inliers = static_cast<std::size_t>(best_area) * static_cast<std::size_t>(step * step);
-  if (with_hull) region_hull(plane, Ws, step, W, H, roi.y, roi.y + roi.height);
+  plane.inliers = static_cast<std::size_t>(area) * static_cast<std::size_t>(step * step);
+  if (with_hull) region_hull(plane, Ws, step, W, H, box[1], box[3] + 1);
 }
 
 // A mask's bounding box `box` (x_min, y_min, x_max, y_max) grown by its row y (m, Ws wide): the
@@ -1710,6 +1778,17 @@ CameraPlane plane_with_region_hull(std::vector<std::uint8_t> table_px, int Ws, i
   plane.table_px = std::move(table_px);
   region_hull(plane, Ws, step, W, H, y0, y1);
   return plane;
+}
+
+MaskComponent largest_mask_component(const std::vector<std::uint8_t>& mask, int Ws, int Hs) {
+  cv::Vec4i box(Ws, Hs, -1, -1);
+  for (int y = 0; y < Hs; ++y)
+    grow_box_by_row(mask.data() + static_cast<std::ptrdiff_t>(y) * Ws, Ws, y, box);
+  MaskComponent c;
+  c.region.assign(mask.size(), 0);
+  c.area = largest_component(mask.data(), static_cast<std::size_t>(Ws), box, c.region.data(), Ws,
+                             c.runner_up);
+  return c;
 }
 
 std::vector<FollowedRegion> followed_regions(int Ws, int Hs,

@@ -212,14 +212,23 @@ class GridRadiusSearch : public pcl::search::Search<pcl::PointXYZ> {
         }
       }
     n_found_ = m;
+    selected_ = kNoneSelected;
     return m;
   }
   // The index of the point at `rank` (0-based, < collect's count) of the last collect's points
   // in radiusSearch's order (distance, then index: the keys are distinct, so the selection is
-  // the sorted list's entry whatever order found_ was left in).
+  // the sorted list's entry whatever order found_ was left in). After a selection the keys are
+  // partitioned about its rank, so the next one selects only on the side that holds its rank
+  // (speed: the sampler's second rank selected over every key again; callgrind, session 19).
   int index_at_rank(std::size_t rank) const {
-    std::nth_element(found_.begin(), found_.begin() + static_cast<std::ptrdiff_t>(rank),
-                     found_.begin() + static_cast<std::ptrdiff_t>(n_found_));
+    auto first = found_.begin(), last = found_.begin() + static_cast<std::ptrdiff_t>(n_found_);
+    if (selected_ < n_found_) {
+      if (rank > selected_) first += static_cast<std::ptrdiff_t>(selected_ + 1);
+      if (rank < selected_) last = found_.begin() + static_cast<std::ptrdiff_t>(selected_);
+    }
+    if (rank != selected_)
+      std::nth_element(first, found_.begin() + static_cast<std::ptrdiff_t>(rank), last);
+    selected_ = rank;
     return static_cast<int>(found_[rank] & 0xffffffffu);
   }
   // Not used by the sampler: the k nearest, by brute force.
@@ -232,6 +241,7 @@ class GridRadiusSearch : public pcl::search::Search<pcl::PointXYZ> {
       found_[i] = (static_cast<std::uint64_t>(bits) << 32) | static_cast<std::uint32_t>(i);
     }
     n_found_ = input_->size();
+    selected_ = kNoneSelected;
     return emit(static_cast<unsigned int>(std::max(0, k)), k_indices, k_sqr_distances);
   }
 
@@ -274,6 +284,9 @@ class GridRadiusSearch : public pcl::search::Search<pcl::PointXYZ> {
   // The last search's keys: found_[0 .. n_found_) (sized for every point once).
   mutable std::vector<std::uint64_t> found_;
   mutable std::size_t n_found_ = 0;
+  // The rank index_at_rank selected last since the last search (kNoneSelected: none).
+  static constexpr std::size_t kNoneSelected = std::numeric_limits<std::size_t>::max();
+  mutable std::size_t selected_ = kNoneSelected;
 };
 
 // PCL's plane models with RANSAC's inner loop, countWithinDistance, over a structure-of-arrays

@@ -1596,4 +1596,52 @@ TEST(SpeedHelpers, LargestMaskComponentIsTheLabelledOne) {
   EXPECT_EQ(got.region[1 * 40 + 10], 1);
 }
 
+// refit_rounds' followed regions (follow_flips: floods without bounds tests off the grid's
+// border) against the labelling, on small grids where most flips are on or next to the border
+// (a neighbour past a row's end must not wrap to the next row): 400 runs of 12 masks, each the
+// last with 1-4 pixels flipped; a followed region is the unique largest component.
+TEST(SpeedHelpers, FollowedRegionsAreTheLabelledOnesAtTheGridBorder) {
+  tasc::Rng rng(1921);
+  int followed = 0, followed_at_border = 0;
+  for (int run = 0; run < 400; ++run) {
+    const int Ws = static_cast<int>(rng.uniform_int(2, 24)),
+              Hs = static_cast<int>(rng.uniform_int(2, 16));
+    std::vector<std::uint8_t> m(static_cast<std::size_t>(Ws * Hs), 0);
+    for (int y = 0; y < Hs; ++y)
+      for (int x = 0; x < Ws; ++x)
+        m[static_cast<std::size_t>(y * Ws + x)] =
+            (x < Ws / 2 + 1 && y > 0) || rng.bernoulli(0.25) ? 1 : 0;
+    std::vector<std::vector<std::uint8_t>> masks = {m};
+    std::vector<bool> border_flip = {false};
+    for (int r = 1; r < 12; ++r) {
+      bool border = false;
+      for (int f = static_cast<int>(rng.uniform_int(1, 4)); f > 0; --f) {
+        int x = static_cast<int>(rng.uniform_int(0, Ws - 1)),
+            y = static_cast<int>(rng.uniform_int(0, Hs - 1));
+        if (rng.bernoulli(0.7)) {
+          if (rng.bernoulli(0.5))
+            x = rng.bernoulli(0.5) ? 0 : Ws - 1;
+          else
+            y = rng.bernoulli(0.5) ? 0 : Hs - 1;
+        }
+        border = border || x <= 1 || y <= 1 || x >= Ws - 2 || y >= Hs - 2;
+        m[static_cast<std::size_t>(y * Ws + x)] ^= 1;
+      }
+      masks.push_back(m);
+      border_flip.push_back(border);
+    }
+    const std::vector<pd::FollowedRegion> got = pd::followed_regions(Ws, Hs, masks);
+    ASSERT_EQ(got.size(), masks.size());
+    for (std::size_t k = 0; k < masks.size(); ++k) {
+      ASSERT_EQ(got[k].region, labelled_largest_component(masks[k], Ws, Hs).region)
+          << "run " << run << ", mask " << k << ", " << Ws << " x " << Hs;
+      ASSERT_TRUE(got[k].seen_clean) << "run " << run << ", mask " << k;
+      followed += got[k].followed ? 1 : 0;
+      followed_at_border += got[k].followed && border_flip[k] ? 1 : 0;
+    }
+  }
+  EXPECT_GT(followed, 1000);
+  EXPECT_GT(followed_at_border, 800);
+}
+
 }  // namespace

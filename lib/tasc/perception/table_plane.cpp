@@ -1418,12 +1418,20 @@ struct FollowedMask {
     if (seen[static_cast<std::size_t>(seed)]) return seen[static_cast<std::size_t>(seed)];
     seen[static_cast<std::size_t>(seed)] = mark;
     pixels.push_back(seed);
+    int offset[8];  // neighbour(g, k) - g
+    for (int k = 0; k < 8; ++k) offset[k] = kRingDy[k] * Ws + kRingDx[k];
     for (std::size_t next = 0; next < pixels.size(); ++next) {
       const int g = pixels[next], x = g % Ws, y = g / Ws;
+      // Off the grid's border every neighbour is in it: the same neighbours in the same order
+      // without the bounds tests (speed: they were a third of the floods; callgrind, session 19).
+      const bool inside = x > 0 && y > 0 && x + 1 < Ws && y + 1 < Hs;
       for (int k = 0; k < 8; ++k) {
-        const int nx = x + kRingDx[k], ny = y + kRingDy[k];
-        if (nx < 0 || ny < 0 || nx >= Ws || ny >= Hs) continue;
-        const int q = ny * Ws + nx;
+        int q = g + offset[k];
+        if (!inside) {
+          const int nx = x + kRingDx[k], ny = y + kRingDy[k];
+          if (nx < 0 || ny < 0 || nx >= Ws || ny >= Hs) continue;
+          q = ny * Ws + nx;
+        }
         if (!m[q] || (region[q] != 0) != in_region) continue;
         const std::uint8_t s = seen[static_cast<std::size_t>(q)];
         if (s == mark) continue;

@@ -1599,10 +1599,13 @@ TEST(SpeedHelpers, LargestMaskComponentIsTheLabelledOne) {
 // refit_rounds' followed regions (follow_flips: floods without bounds tests off the grid's
 // border) against the labelling, on small grids where most flips are on or next to the border
 // (a neighbour past a row's end must not wrap to the next row): 400 runs of 12 masks, each the
-// last with 1-4 pixels flipped; a followed region is the unique largest component.
+// last with 1-4 pixels flipped; a followed region is the unique largest component. Also the
+// region changes refit_rounds works from (follow_flips logs them, the region is followed in
+// place): a followed mask's changed pixels are the two regions' differing ones (a pixel
+// changed twice is not one), a failed follow's changes undone give the region before.
 TEST(SpeedHelpers, FollowedRegionsAreTheLabelledOnesAtTheGridBorder) {
   tasc::Rng rng(1921);
-  int followed = 0, followed_at_border = 0;
+  int followed = 0, followed_at_border = 0, undone_writes = 0;
   for (int run = 0; run < 400; ++run) {
     const int Ws = static_cast<int>(rng.uniform_int(2, 24)),
               Hs = static_cast<int>(rng.uniform_int(2, 16));
@@ -1636,12 +1639,44 @@ TEST(SpeedHelpers, FollowedRegionsAreTheLabelledOnesAtTheGridBorder) {
       ASSERT_EQ(got[k].region, labelled_largest_component(masks[k], Ws, Hs).region)
           << "run " << run << ", mask " << k << ", " << Ws << " x " << Hs;
       ASSERT_TRUE(got[k].seen_clean) << "run " << run << ", mask " << k;
+      if (k > 0 && got[k].followed) {
+        std::vector<int> differ;
+        for (int g = 0; g < Ws * Hs; ++g)
+          if (got[k].region[static_cast<std::size_t>(g)] !=
+              got[k - 1].region[static_cast<std::size_t>(g)])
+            differ.push_back(g);
+        ASSERT_EQ(got[k].changed_px, differ) << "run " << run << ", mask " << k;
+      }
+      ASSERT_TRUE(got[k].undone) << "run " << run << ", mask " << k;
       followed += got[k].followed ? 1 : 0;
       followed_at_border += got[k].followed && border_flip[k] ? 1 : 0;
+      undone_writes += !got[k].followed && got[k].writes > 0 ? 1 : 0;
     }
   }
   EXPECT_GT(followed, 1000);
   EXPECT_GT(followed_at_border, 800);
+  EXPECT_GT(undone_writes, 50);  // failed follows that had changed the region
+
+  // One round cuts a peninsula off (its bridge leaves) and joins it again (a pixel next to it
+  // and the region joins): its pixels change twice and are back, the two flips change once.
+  // (The region is larger than a flood may grow: it is the open part.)
+  constexpr int Ws = 60, Hs = 40;
+  std::vector<std::uint8_t> m(Ws * Hs, 0);
+  const auto at = [&](std::vector<std::uint8_t>& mask, int x, int y) -> std::uint8_t& {
+    return mask[static_cast<std::size_t>(y * Ws + x)];
+  };
+  for (int y = 5; y <= 35; ++y)
+    for (int x = 5; x <= 50; ++x) at(m, x, y) = 1;
+  for (int x = 51; x <= 55; ++x) at(m, x, 10) = 1;  // the bridge (51) and the peninsula
+  std::vector<std::vector<std::uint8_t>> masks = {m};
+  at(m, 51, 10) = 0;
+  at(m, 51, 11) = 1;
+  masks.push_back(m);
+  const std::vector<pd::FollowedRegion> got = pd::followed_regions(Ws, Hs, masks);
+  ASSERT_TRUE(got[1].followed);
+  EXPECT_EQ(got[1].region, labelled_largest_component(masks[1], Ws, Hs).region);
+  EXPECT_EQ(got[1].changed_px, (std::vector<int>{10 * Ws + 51, 11 * Ws + 51}));
+  EXPECT_EQ(got[1].writes, 2u + 2u * 4u);
 }
 
 }  // namespace

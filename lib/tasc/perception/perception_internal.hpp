@@ -287,11 +287,18 @@ MaskComponent largest_mask_component(const std::vector<std::uint8_t>& mask, int 
 // cv::connectedComponents), each next one followed from the last one's region through the pixels
 // that changed (follow_flips, table_plane.cpp) where it can, else labelled. followed: whether it
 // was followed. One flood buffer serves every mask, as in refit_rounds; seen_clean: it was all
-// zeros again after this mask's follow (refit_rounds relies on that).
+// zeros again after this mask's follow (refit_rounds relies on that). changed_px: for a followed
+// mask, the pixels refit_rounds updates its moments by (ascending: those follow_flips changed an
+// odd number of times, update_moments_by); writes: how many changes follow_flips logged;
+// undone: for a mask not followed, the region with those changes undone is the last one again
+// (undo_writes: refit_rounds then labels the mask).
 struct FollowedRegion {
   std::vector<std::uint8_t> region;
   bool followed = false;
   bool seen_clean = true;
+  std::vector<int> changed_px;
+  std::size_t writes = 0;
+  bool undone = true;
 };
 std::vector<FollowedRegion> followed_regions(int Ws, int Hs,
                                              const std::vector<std::vector<std::uint8_t>>& masks);

@@ -1487,10 +1487,19 @@ bool ring_connected(unsigned bits) {
 // the caller labels the mask (mask, region, area and runner_up are then partly updated).
 // `mask` becomes the new mask (each flip's neighbours are taken as they stand before it);
 // `changed`: whether the region changed. `seen`: a buffer (the region's size, all 0; left so).
+// `written`, when given, receives each pixel whose region byte it changed, once per change (a
+// pixel changed twice is back to its value), followed or not.
 bool follow_flips(cv::Mat& mask, const std::vector<int>& flips, std::vector<std::uint8_t>& region,
-                  int& area, int& runner_up, bool& changed, std::vector<std::uint8_t>& seen) {
+                  int& area, int& runner_up, bool& changed, std::vector<std::uint8_t>& seen,
+                  std::vector<int>* written = nullptr) {
   std::vector<int> pixels, cut;
   FollowedMask f{mask.ptr<std::uint8_t>(0), region.data(), mask.cols, mask.rows, seen, pixels};
+  auto set_region = [&region, written](int q, std::uint8_t v) {
+    std::uint8_t& r = region[static_cast<std::size_t>(q)];
+    if (r == v) return;
+    r = v;
+    if (written != nullptr) written->push_back(q);
+  };
   auto unsee = [&seen](const std::vector<int>& px) {
     for (int q : px) seen[static_cast<std::size_t>(q)] = 0;
   };
@@ -1505,7 +1514,7 @@ bool follow_flips(cv::Mat& mask, const std::vector<int>& flips, std::vector<std:
     }
     if (f.m[g]) {  // a region pixel leaving
       f.m[g] = 0;
-      region[gi] = 0;
+      set_region(g, 0);
       --area;
       changed = true;
       if (ring_connected(in_region)) continue;
@@ -1523,7 +1532,7 @@ bool follow_flips(cv::Mat& mask, const std::vector<int>& flips, std::vector<std:
         touched.insert(touched.end(), pixels.begin(), pixels.end());
         if (end == 0) {
           cut.assign(pixels.begin(), pixels.end());
-          for (int q : cut) region[static_cast<std::size_t>(q)] = 0;
+          for (int q : cut) set_region(q, 0);
           area -= static_cast<int>(cut.size());
           runner_up = std::max(runner_up, static_cast<int>(cut.size()));
         } else if (end == 255) {
@@ -1554,8 +1563,8 @@ bool follow_flips(cv::Mat& mask, const std::vector<int>& flips, std::vector<std:
     unsee(touched);
     f.m[g] = 1;
     if (in_region != 0) {
-      region[gi] = 1;
-      for (int q : touched) region[static_cast<std::size_t>(q)] = 1;
+      set_region(g, 1);
+      for (int q : touched) set_region(q, 1);
       area += joined;
       changed = true;
     } else {
@@ -1565,34 +1574,71 @@ bool follow_flips(cv::Mat& mask, const std::vector<int>& flips, std::vector<std:
   return area > runner_up;
 }
 
+// PointMoments' sums changed by grid pixel g (on the grid of every step-th pixel, Ws wide) that
+// a region gained (`added`) or lost.
+void change_moments(PointMoments& m, const PointCloud& cloud_cam, std::size_t g, bool added,
+                    int step, int Ws) {
+  const int W = cloud_cam.width_px;
+  const int x = static_cast<int>(g % static_cast<std::size_t>(Ws)),
+            y = static_cast<int>(g / static_cast<std::size_t>(Ws));
+  const double* p = cloud_cam.points.data() + 3 * (static_cast<std::ptrdiff_t>(y) * step * W +
+                                                   static_cast<std::ptrdiff_t>(x) * step);
+  const double s = added ? 1.0 : -1.0;
+  const double px = p[0], py = p[1], pz = p[2];
+  m.sum += s * Eigen::Vector3d(px, py, pz);
+  const double xx = px * px, xy = px * py, xz = px * pz, yy = py * py, yz = py * pz, zz = pz * pz;
+  m.outer(0, 0) += s * xx, m.outer(0, 1) += s * xy, m.outer(0, 2) += s * xz;
+  m.outer(1, 0) += s * xy, m.outer(1, 1) += s * yy, m.outer(1, 2) += s * yz;
+  m.outer(2, 0) += s * xz, m.outer(2, 1) += s * yz, m.outer(2, 2) += s * zz;
+  if (added)
+    ++m.n;
+  else
+    --m.n;
+}
+
 // PointMoments' sums changed by the grid pixels where two regions (table_px on the grid of every
-// step-th pixel, Ws x Hs) differ: a pixel of `after` only is added, one of `before` only taken
-// out. Compared 8 bytes at a time (a round changes tens to a few thousand pixels of a region of
-// ~10^5).
+// step-th pixel, Ws x Hs) differ, in ascending order: a pixel of `after` only is added, one of
+// `before` only taken out. Compared 8 bytes at a time (a round changes tens to a few thousand
+// pixels of a region of ~10^5).
 void update_moments(PointMoments& m, const PointCloud& cloud_cam,
                     const std::vector<std::uint8_t>& before, const std::vector<std::uint8_t>& after,
                     int step, int Ws) {
-  const int W = cloud_cam.width_px;
-  const std::size_t n = after.size();
-  const std::uint8_t *pb = before.data(), *pa = after.data();
-  auto change = [&](std::size_t g) {
-    const int x = static_cast<int>(g % static_cast<std::size_t>(Ws)),
-              y = static_cast<int>(g / static_cast<std::size_t>(Ws));
-    const double* p = cloud_cam.points.data() + 3 * (static_cast<std::ptrdiff_t>(y) * step * W +
-                                                     static_cast<std::ptrdiff_t>(x) * step);
-    const double s = pa[g] ? 1.0 : -1.0;
-    const double px = p[0], py = p[1], pz = p[2];
-    m.sum += s * Eigen::Vector3d(px, py, pz);
-    const double xx = px * px, xy = px * py, xz = px * pz, yy = py * py, yz = py * pz, zz = pz * pz;
-    m.outer(0, 0) += s * xx, m.outer(0, 1) += s * xy, m.outer(0, 2) += s * xz;
-    m.outer(1, 0) += s * xy, m.outer(1, 1) += s * yy, m.outer(1, 2) += s * yz;
-    m.outer(2, 0) += s * xz, m.outer(2, 1) += s * yz, m.outer(2, 2) += s * zz;
-    if (pa[g])
-      ++m.n;
-    else
-      --m.n;
-  };
-  for_each_differing(pb, pa, n, change);
+  const std::uint8_t* pa = after.data();
+  for_each_differing(before.data(), pa, after.size(),
+                     [&](std::size_t g) { change_moments(m, cloud_cam, g, pa[g] != 0, step, Ws); });
+}
+
+// A region (0/1 bytes) before follow_flips' changes (`written`: each change once): each byte
+// written turned back (a failed follow; refit_rounds then labels the mask).
+void undo_writes(std::vector<std::uint8_t>& region, const std::vector<int>& written) {
+  for (int g : written) region[static_cast<std::size_t>(g)] ^= 1;
+}
+
+// The pixels follow_flips' changes (`written`: each change of a 0/1 byte once, in any order)
+// leave changed: those changed an odd number of times, ascending (written is sorted, then
+// compacted to them).
+void changed_pixels(std::vector<int>& written) {
+  std::sort(written.begin(), written.end());
+  std::size_t out = 0;
+  for (std::size_t k = 0; k < written.size();) {
+    std::size_t j = k + 1;
+    while (j < written.size() && written[j] == written[k]) ++j;
+    if ((j - k) % 2 == 1) written[out++] = written[k];
+    k = j;
+  }
+  written.resize(out);
+}
+
+// update_moments from the pixels follow_flips changed in `after` (`written`, changed_pixels:
+// the pixels where after differs from the region before, in ascending order, as update_moments
+// takes them).
+void update_moments_by(PointMoments& m, const PointCloud& cloud_cam,
+                       const std::vector<std::uint8_t>& after, std::vector<int>& written, int step,
+                       int Ws) {
+  changed_pixels(written);
+  for (int g : written)
+    change_moments(m, cloud_cam, static_cast<std::size_t>(g),
+                   after[static_cast<std::size_t>(g)] != 0, step, Ws);
 }
 
 // The least-squares plane of moments m, its normal on the side of `towards`; false when it is not
@@ -1634,6 +1680,7 @@ bool refit_rounds(const PointCloud& cloud_cam, CameraPlane& plane, int step,
   cv::Mat mask;       // the mask whose largest region plane.table_px is, when known
   int runner_up = 0;  // with `mask`: the largest area of its components other than the region
   std::vector<std::uint8_t> seen;  // follow_flips' buffer
+  std::vector<int> written;        // the region pixels follow_flips changed
   if (from_plane) {
     mask.create(Hs, Ws, CV_8U);
     region_of_mask(mask, masks.classify(plane.n_cam, plane.d, mask), step, W, H, false, plane,
@@ -1665,23 +1712,35 @@ bool refit_rounds(const PointCloud& cloud_cam, CameraPlane& plane, int step,
     next.d = d;
     bool same_region = false, followed = false;
     if (flips != nullptr) {
-      next.table_px = plane.table_px;
+      // The region is followed in place, its changes logged: a failed follow is undone by them
+      // and a followed one updates the moments by them (speed: a copy of the region per round
+      // and a comparison of the two; callgrind, session 19).
+      next.table_px = std::move(plane.table_px);
+      written.clear();
       const std::size_t per_px = static_cast<std::size_t>(step) * static_cast<std::size_t>(step);
       int area = static_cast<int>(plane.inliers / per_px);
       bool changed = false;
       if (seen.empty()) seen.assign(static_cast<std::size_t>(Ws) * Hs, 0);
-      followed = follow_flips(mask, *flips, next.table_px, area, runner_up, changed, seen);
+      followed =
+          follow_flips(mask, *flips, next.table_px, area, runner_up, changed, seen, &written);
       if (followed) {
         next.inliers = static_cast<std::size_t>(area) * per_px;
         same_region = !changed;
+      } else {
+        undo_writes(next.table_px, written);
+        plane.table_px = std::move(next.table_px);
       }
     }
     if (!followed) {
       region_of_mask(next_mask, masks.box(), step, W, H, false, next, &runner_up);
       same_region = next.table_px == plane.table_px;
     }
-    if (incremental && !same_region)
-      update_moments(m, cloud_cam, plane.table_px, next.table_px, step, Ws);
+    if (incremental && !same_region) {
+      if (followed)
+        update_moments_by(m, cloud_cam, next.table_px, written, step, Ws);
+      else
+        update_moments(m, cloud_cam, plane.table_px, next.table_px, step, Ws);
+    }
     next.candidates = std::move(plane.candidates);
     plane = std::move(next);
     if (same_region) {
@@ -1829,8 +1888,16 @@ std::vector<FollowedRegion> followed_regions(int Ws, int Hs,
       std::vector<std::uint8_t> region = plane.table_px;
       int area = static_cast<int>(plane.inliers);
       bool changed = false;
-      r.followed = follow_flips(last, flips, region, area, runner_up, changed, seen);
+      std::vector<int> written;
+      r.followed = follow_flips(last, flips, region, area, runner_up, changed, seen, &written);
       r.seen_clean = std::all_of(seen.begin(), seen.end(), [](std::uint8_t v) { return v == 0; });
+      r.writes = written.size();
+      if (!r.followed) {
+        undo_writes(region, written);
+        r.undone = region == plane.table_px;
+      }
+      changed_pixels(written);
+      r.changed_px = std::move(written);
       if (r.followed) {
         plane.table_px = std::move(region);
         plane.inliers = static_cast<std::size_t>(area);

@@ -212,14 +212,23 @@ class GridRadiusSearch : public pcl::search::Search<pcl::PointXYZ> {
         }
       }
     n_found_ = m;
+    selected_ = kNoneSelected;
     return m;
   }
   // The index of the point at `rank` (0-based, < collect's count) of the last collect's points
   // in radiusSearch's order (distance, then index: the keys are distinct, so the selection is
-  // the sorted list's entry whatever order found_ was left in).
+  // the sorted list's entry whatever order found_ was left in). After a selection the keys are
+  // partitioned about its rank, so the next one selects only on the side that holds its rank
+  // (speed: the sampler's second rank selected over every key again; callgrind, session 19).
   int index_at_rank(std::size_t rank) const {
-    std::nth_element(found_.begin(), found_.begin() + static_cast<std::ptrdiff_t>(rank),
-                     found_.begin() + static_cast<std::ptrdiff_t>(n_found_));
+    auto first = found_.begin(), last = found_.begin() + static_cast<std::ptrdiff_t>(n_found_);
+    if (selected_ < n_found_) {
+      if (rank > selected_) first += static_cast<std::ptrdiff_t>(selected_ + 1);
+      if (rank < selected_) last = found_.begin() + static_cast<std::ptrdiff_t>(selected_);
+    }
+    if (rank != selected_)
+      std::nth_element(first, found_.begin() + static_cast<std::ptrdiff_t>(rank), last);
+    selected_ = rank;
     return static_cast<int>(found_[rank] & 0xffffffffu);
   }
   // Not used by the sampler: the k nearest, by brute force.
@@ -232,6 +241,7 @@ class GridRadiusSearch : public pcl::search::Search<pcl::PointXYZ> {
       found_[i] = (static_cast<std::uint64_t>(bits) << 32) | static_cast<std::uint32_t>(i);
     }
     n_found_ = input_->size();
+    selected_ = kNoneSelected;
     return emit(static_cast<unsigned int>(std::max(0, k)), k_indices, k_sqr_distances);
   }
 
@@ -274,6 +284,9 @@ class GridRadiusSearch : public pcl::search::Search<pcl::PointXYZ> {
   // The last search's keys: found_[0 .. n_found_) (sized for every point once).
   mutable std::vector<std::uint64_t> found_;
   mutable std::size_t n_found_ = 0;
+  // The rank index_at_rank selected last since the last search (kNoneSelected: none).
+  static constexpr std::size_t kNoneSelected = std::numeric_limits<std::size_t>::max();
+  mutable std::size_t selected_ = kNoneSelected;
 };
 
 // PCL's plane models with RANSAC's inner loop, countWithinDistance, over a structure-of-arrays
@@ -532,62 +545,130 @@ void region_hull(CameraPlane& plane, int Ws, int step, int W, int H, int y0, int
   cv::fillConvexPoly(hull_mask, hull, cv::Scalar(1));
 }
 
+// A run of set bytes [x0, x1) of one mask row y, and its component (union-find over runs).
+struct MaskRun {
+  int y, x0, x1;
+  int parent;  // a run of its component with a smaller index, or itself (a root)
+};
+
+// Appends row y's runs of set (non-zero) bytes in [xa, xb) of m (the row) to runs, skipping 8
+// bytes at a time where they are all 0 or all 1.
+void append_row_runs(const std::uint8_t* m, int y, int xa, int xb, std::vector<MaskRun>& runs) {
+  constexpr std::uint64_t kAllSet = 0x0101010101010101ULL;
+  std::uint64_t word = 0;
+  int x = xa;
+  while (x < xb) {
+    for (; x + 8 <= xb; x += 8) {
+      std::memcpy(&word, m + x, sizeof word);
+      if (word != 0) break;
+    }
+    while (x < xb && !m[x]) ++x;
+    if (x == xb) return;
+    const int x0 = x;
+    for (; x + 8 <= xb; x += 8) {
+      std::memcpy(&word, m + x, sizeof word);
+      if (word != kAllSet) break;
+    }
+    while (x < xb && m[x]) ++x;
+    runs.push_back({y, x0, x, static_cast<int>(runs.size())});
+  }
+}
+
+int run_root(std::vector<MaskRun>& runs, int r) {
+  while (runs[static_cast<std::size_t>(r)].parent != r) {  // path halving
+    MaskRun& run = runs[static_cast<std::size_t>(r)];
+    run.parent = runs[static_cast<std::size_t>(run.parent)].parent;
+    r = run.parent;
+  }
+  return r;
+}
+
+// The largest 8-connected component of mask (rows mask_step bytes apart, non-zero = set; its set
+// bytes within box = (x_min, y_min, x_max, y_max), x_max < 0: none) as cv::connectedComponents
+// labels it and region_of_mask chose it: the largest area, of equal ones the first label. Written
+// as 1s into region (rows Ws bytes apart, all 0); returns its area (0: no component) and in
+// runner_up_px the largest area among the other components (0: none). Labelled by runs: each row's
+// runs of set bytes, joined with the runs of the row above they touch (8-connected: their column
+// ranges overlap when widened by one), summed per component. OpenCV scans the image in 2 x 2 blocks
+// and numbers a component when it meets the component's first block in that scan (its union-find
+// keeps the smaller provisional label as the root, then numbers the roots in order), so the first
+// label of equal areas is the one whose first block (y / 2, x / 2) comes first; every set pixel of
+// a block is 8-adjacent to the others, so no two components share a block. (Speed: OpenCV's
+// labelling of each candidate's mask box, its label image and label_areas' pass over it were ~13 M
+// of find_support_plane's 69 M on table_e, about 18 instructions a pixel; callgrind, session 19.)
+int largest_component(const std::uint8_t* mask, std::size_t mask_step, const cv::Vec4i& box,
+                      std::uint8_t* region, int Ws, int& runner_up_px) {
+  runner_up_px = 0;
+  if (box[2] < 0) return 0;
+  std::vector<MaskRun> runs;
+  std::size_t above = 0, above_end = 0;  // the runs of row y - 1: [above, above_end)
+  for (int y = box[1]; y <= box[3]; ++y) {
+    const std::size_t begin = runs.size();
+    append_row_runs(mask + static_cast<std::size_t>(y) * mask_step, y, box[0], box[2] + 1, runs);
+    if (above_end > above && runs[above].y + 1 == y) {
+      std::size_t q = above;
+      for (std::size_t r = begin; r < runs.size(); ++r) {
+        const int x0 = runs[r].x0, x1 = runs[r].x1;
+        while (q < above_end && runs[q].x1 < x0) ++q;  // ends left of r's reach
+        for (std::size_t k = q; k < above_end && runs[k].x0 <= x1; ++k) {
+          const int a = run_root(runs, static_cast<int>(r)),
+                    b = run_root(runs, static_cast<int>(k));
+          if (a != b) runs[static_cast<std::size_t>(std::max(a, b))].parent = std::min(a, b);
+        }
+      }
+    }
+    above = begin;
+    above_end = runs.size();
+  }
+  // Per root: the area and the first block, (y / 2) * 2^32 + x / 2 (a run's first is its start's).
+  std::vector<int> area(runs.size(), 0);
+  std::vector<std::uint64_t> first(runs.size(), std::numeric_limits<std::uint64_t>::max());
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const int root = run_root(runs, static_cast<int>(r));
+    const MaskRun& run = runs[r];
+    area[static_cast<std::size_t>(root)] += run.x1 - run.x0;
+    const std::uint64_t block =
+        static_cast<std::uint64_t>(run.y >> 1) << 32 | static_cast<std::uint32_t>(run.x0 >> 1);
+    first[static_cast<std::size_t>(root)] = std::min(first[static_cast<std::size_t>(root)], block);
+  }
+  int best = -1;
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    if (runs[r].parent != static_cast<int>(r)) continue;
+    if (best < 0 || area[r] > area[static_cast<std::size_t>(best)] ||
+        (area[r] == area[static_cast<std::size_t>(best)] &&
+         first[r] < first[static_cast<std::size_t>(best)]))
+      best = static_cast<int>(r);
+  }
+  for (std::size_t r = 0; r < runs.size(); ++r)
+    if (runs[r].parent == static_cast<int>(r) && static_cast<int>(r) != best)
+      runner_up_px = std::max(runner_up_px, area[r]);
+  for (std::size_t r = 0; r < runs.size(); ++r)
+    if (run_root(runs, static_cast<int>(r)) == best)
+      std::memset(region + static_cast<std::ptrdiff_t>(runs[r].y) * Ws + runs[r].x0, 1,
+                  static_cast<std::size_t>(runs[r].x1 - runs[r].x0));
+  return best < 0 ? 0 : area[static_cast<std::size_t>(best)];
+}
+
 // One plane's region from its inlier mask on the grid of every step-th pixel (Ws x Hs, 1 =
 // inlier) and the mask's bounding box `box` on it (x_min, y_min, x_max, y_max; x_max < 0: no
-// inlier): its largest 8-connected region (table_px), its image hull and the hull rasterised at
-// full resolution (W x H image), as plane_regions describes. Without `with_hull` hull_px and
-// hull_mask stay empty (region_hull adds them). `runner_up_px`, when given, receives the largest
-// area among the mask's other components (0: none).
+// inlier): its largest 8-connected region (table_px; largest_component), its image hull and the
+// hull rasterised at full resolution (W x H image), as plane_regions describes. Without
+// `with_hull` hull_px and hull_mask stay empty (region_hull adds them). `runner_up_px`, when
+// given, receives the largest area among the mask's other components (0: none).
 void region_of_mask(const cv::Mat& mask, const cv::Vec4i& box, int step, int W, int H,
                     bool with_hull, CameraPlane& plane, int* runner_up_px = nullptr) {
   const int Ws = mask.cols, Hs = mask.rows;
-  // Connected components of the mask's bounding box only (profile: the full-image labelling of
-  // every candidate was a sixth of a capture's grounding). Its origin is rounded down to even
-  // coordinates so that OpenCV's 2x2-block scan sees the same blocks in the same order as on
-  // the whole image: the same components, numbered in the same order (the tie-break below).
-  // cv::connectedComponents labels as connectedComponentsWithStats does (the same algorithm);
-  // the areas are counted here (its statistics took four times the labelling: profile).
-  cv::Mat labels;
-  int n_labels = 1;
-  cv::Rect roi(0, 0, 0, 0);
-  if (box[2] >= 0) {
-    const cv::Point origin(box[0] & ~1, box[1] & ~1);
-    roi = cv::Rect(origin.x, origin.y, box[2] - origin.x + 1, box[3] - origin.y + 1);
-    n_labels = cv::connectedComponents(mask(roi), labels, 8, CV_32S);
-  }
-  // (connectedComponents' output is one continuous block.)
-  const std::vector<int> area = box[2] >= 0
-                                    ? label_areas(labels.ptr<int>(), labels.total(), n_labels)
-                                    : std::vector<int>(1, 0);
-  int best = -1, best_area = 0;
-  for (int l = 1; l < n_labels; ++l) {
-    const int a = area[static_cast<std::size_t>(l)];
-    if (a > best_area) {
-      best_area = a;
-      best = l;
-    }
-  }
-  if (runner_up_px != nullptr) {
-    *runner_up_px = 0;
-    for (int l = 1; l < n_labels; ++l)
-      if (l != best) *runner_up_px = std::max(*runner_up_px, area[static_cast<std::size_t>(l)]);
-  }
   plane.table_px.assign(static_cast<std::size_t>(Ws) * Hs, 0);
-  if (best < 0) {
+  int runner_up = 0;
+  const int area = largest_component(mask.ptr<std::uint8_t>(0), mask.step[0], box,
+                                     plane.table_px.data(), Ws, runner_up);
+  if (runner_up_px != nullptr) *runner_up_px = runner_up;
+  if (area == 0) {
     if (with_hull) plane.hull_mask.assign(static_cast<std::size_t>(W) * H, 0);
     return;  // (with a region, region_hull writes the whole hull mask)
   }
-  // (The width in a local: a byte store may alias roi, so the loop reloaded its bound per pixel
-  // and was not vectorised; callgrind, session 17.)
-  const int roi_width = roi.width;
-  for (int y = 0; y < roi.height; ++y) {
-    const int* lab = labels.ptr<int>(y);
-    std::uint8_t* region =
-        plane.table_px.data() + static_cast<std::ptrdiff_t>(roi.y + y) * Ws + roi.x;
-    for (int x = 0; x < roi_width; ++x) region[x] = lab[x] == best ? 1 : 0;
-  }
-  plane.inliers = static_cast<std::size_t>(best_area) * static_cast<std::size_t>(step * step);
-  if (with_hull) region_hull(plane, Ws, step, W, H, roi.y, roi.y + roi.height);
+  plane.inliers = static_cast<std::size_t>(area) * static_cast<std::size_t>(step * step);
+  if (with_hull) region_hull(plane, Ws, step, W, H, box[1], box[3] + 1);
 }
 
 // A mask's bounding box `box` (x_min, y_min, x_max, y_max) grown by its row y (m, Ws wide): the
@@ -1337,12 +1418,20 @@ struct FollowedMask {
     if (seen[static_cast<std::size_t>(seed)]) return seen[static_cast<std::size_t>(seed)];
     seen[static_cast<std::size_t>(seed)] = mark;
     pixels.push_back(seed);
+    int offset[8];  // neighbour(g, k) - g
+    for (int k = 0; k < 8; ++k) offset[k] = kRingDy[k] * Ws + kRingDx[k];
     for (std::size_t next = 0; next < pixels.size(); ++next) {
       const int g = pixels[next], x = g % Ws, y = g / Ws;
+      // Off the grid's border every neighbour is in it: the same neighbours in the same order
+      // without the bounds tests (speed: they were a third of the floods; callgrind, session 19).
+      const bool inside = x > 0 && y > 0 && x + 1 < Ws && y + 1 < Hs;
       for (int k = 0; k < 8; ++k) {
-        const int nx = x + kRingDx[k], ny = y + kRingDy[k];
-        if (nx < 0 || ny < 0 || nx >= Ws || ny >= Hs) continue;
-        const int q = ny * Ws + nx;
+        int q = g + offset[k];
+        if (!inside) {
+          const int nx = x + kRingDx[k], ny = y + kRingDy[k];
+          if (nx < 0 || ny < 0 || nx >= Ws || ny >= Hs) continue;
+          q = ny * Ws + nx;
+        }
         if (!m[q] || (region[q] != 0) != in_region) continue;
         const std::uint8_t s = seen[static_cast<std::size_t>(q)];
         if (s == mark) continue;
@@ -1398,10 +1487,19 @@ bool ring_connected(unsigned bits) {
 // the caller labels the mask (mask, region, area and runner_up are then partly updated).
 // `mask` becomes the new mask (each flip's neighbours are taken as they stand before it);
 // `changed`: whether the region changed. `seen`: a buffer (the region's size, all 0; left so).
+// `written`, when given, receives each pixel whose region byte it changed, once per change (a
+// pixel changed twice is back to its value), followed or not.
 bool follow_flips(cv::Mat& mask, const std::vector<int>& flips, std::vector<std::uint8_t>& region,
-                  int& area, int& runner_up, bool& changed, std::vector<std::uint8_t>& seen) {
+                  int& area, int& runner_up, bool& changed, std::vector<std::uint8_t>& seen,
+                  std::vector<int>* written = nullptr) {
   std::vector<int> pixels, cut;
   FollowedMask f{mask.ptr<std::uint8_t>(0), region.data(), mask.cols, mask.rows, seen, pixels};
+  auto set_region = [&region, written](int q, std::uint8_t v) {
+    std::uint8_t& r = region[static_cast<std::size_t>(q)];
+    if (r == v) return;
+    r = v;
+    if (written != nullptr) written->push_back(q);
+  };
   auto unsee = [&seen](const std::vector<int>& px) {
     for (int q : px) seen[static_cast<std::size_t>(q)] = 0;
   };
@@ -1416,7 +1514,7 @@ bool follow_flips(cv::Mat& mask, const std::vector<int>& flips, std::vector<std:
     }
     if (f.m[g]) {  // a region pixel leaving
       f.m[g] = 0;
-      region[gi] = 0;
+      set_region(g, 0);
       --area;
       changed = true;
       if (ring_connected(in_region)) continue;
@@ -1434,7 +1532,7 @@ bool follow_flips(cv::Mat& mask, const std::vector<int>& flips, std::vector<std:
         touched.insert(touched.end(), pixels.begin(), pixels.end());
         if (end == 0) {
           cut.assign(pixels.begin(), pixels.end());
-          for (int q : cut) region[static_cast<std::size_t>(q)] = 0;
+          for (int q : cut) set_region(q, 0);
           area -= static_cast<int>(cut.size());
           runner_up = std::max(runner_up, static_cast<int>(cut.size()));
         } else if (end == 255) {
@@ -1465,8 +1563,8 @@ bool follow_flips(cv::Mat& mask, const std::vector<int>& flips, std::vector<std:
     unsee(touched);
     f.m[g] = 1;
     if (in_region != 0) {
-      region[gi] = 1;
-      for (int q : touched) region[static_cast<std::size_t>(q)] = 1;
+      set_region(g, 1);
+      for (int q : touched) set_region(q, 1);
       area += joined;
       changed = true;
     } else {
@@ -1476,34 +1574,71 @@ bool follow_flips(cv::Mat& mask, const std::vector<int>& flips, std::vector<std:
   return area > runner_up;
 }
 
+// PointMoments' sums changed by grid pixel g (on the grid of every step-th pixel, Ws wide) that
+// a region gained (`added`) or lost.
+void change_moments(PointMoments& m, const PointCloud& cloud_cam, std::size_t g, bool added,
+                    int step, int Ws) {
+  const int W = cloud_cam.width_px;
+  const int x = static_cast<int>(g % static_cast<std::size_t>(Ws)),
+            y = static_cast<int>(g / static_cast<std::size_t>(Ws));
+  const double* p = cloud_cam.points.data() + 3 * (static_cast<std::ptrdiff_t>(y) * step * W +
+                                                   static_cast<std::ptrdiff_t>(x) * step);
+  const double s = added ? 1.0 : -1.0;
+  const double px = p[0], py = p[1], pz = p[2];
+  m.sum += s * Eigen::Vector3d(px, py, pz);
+  const double xx = px * px, xy = px * py, xz = px * pz, yy = py * py, yz = py * pz, zz = pz * pz;
+  m.outer(0, 0) += s * xx, m.outer(0, 1) += s * xy, m.outer(0, 2) += s * xz;
+  m.outer(1, 0) += s * xy, m.outer(1, 1) += s * yy, m.outer(1, 2) += s * yz;
+  m.outer(2, 0) += s * xz, m.outer(2, 1) += s * yz, m.outer(2, 2) += s * zz;
+  if (added)
+    ++m.n;
+  else
+    --m.n;
+}
+
 // PointMoments' sums changed by the grid pixels where two regions (table_px on the grid of every
-// step-th pixel, Ws x Hs) differ: a pixel of `after` only is added, one of `before` only taken
-// out. Compared 8 bytes at a time (a round changes tens to a few thousand pixels of a region of
-// ~10^5).
+// step-th pixel, Ws x Hs) differ, in ascending order: a pixel of `after` only is added, one of
+// `before` only taken out. Compared 8 bytes at a time (a round changes tens to a few thousand
+// pixels of a region of ~10^5).
 void update_moments(PointMoments& m, const PointCloud& cloud_cam,
                     const std::vector<std::uint8_t>& before, const std::vector<std::uint8_t>& after,
                     int step, int Ws) {
-  const int W = cloud_cam.width_px;
-  const std::size_t n = after.size();
-  const std::uint8_t *pb = before.data(), *pa = after.data();
-  auto change = [&](std::size_t g) {
-    const int x = static_cast<int>(g % static_cast<std::size_t>(Ws)),
-              y = static_cast<int>(g / static_cast<std::size_t>(Ws));
-    const double* p = cloud_cam.points.data() + 3 * (static_cast<std::ptrdiff_t>(y) * step * W +
-                                                     static_cast<std::ptrdiff_t>(x) * step);
-    const double s = pa[g] ? 1.0 : -1.0;
-    const double px = p[0], py = p[1], pz = p[2];
-    m.sum += s * Eigen::Vector3d(px, py, pz);
-    const double xx = px * px, xy = px * py, xz = px * pz, yy = py * py, yz = py * pz, zz = pz * pz;
-    m.outer(0, 0) += s * xx, m.outer(0, 1) += s * xy, m.outer(0, 2) += s * xz;
-    m.outer(1, 0) += s * xy, m.outer(1, 1) += s * yy, m.outer(1, 2) += s * yz;
-    m.outer(2, 0) += s * xz, m.outer(2, 1) += s * yz, m.outer(2, 2) += s * zz;
-    if (pa[g])
-      ++m.n;
-    else
-      --m.n;
-  };
-  for_each_differing(pb, pa, n, change);
+  const std::uint8_t* pa = after.data();
+  for_each_differing(before.data(), pa, after.size(),
+                     [&](std::size_t g) { change_moments(m, cloud_cam, g, pa[g] != 0, step, Ws); });
+}
+
+// A region (0/1 bytes) before follow_flips' changes (`written`: each change once): each byte
+// written turned back (a failed follow; refit_rounds then labels the mask).
+void undo_writes(std::vector<std::uint8_t>& region, const std::vector<int>& written) {
+  for (int g : written) region[static_cast<std::size_t>(g)] ^= 1;
+}
+
+// The pixels follow_flips' changes (`written`: each change of a 0/1 byte once, in any order)
+// leave changed: those changed an odd number of times, ascending (written is sorted, then
+// compacted to them).
+void changed_pixels(std::vector<int>& written) {
+  std::sort(written.begin(), written.end());
+  std::size_t out = 0;
+  for (std::size_t k = 0; k < written.size();) {
+    std::size_t j = k + 1;
+    while (j < written.size() && written[j] == written[k]) ++j;
+    if ((j - k) % 2 == 1) written[out++] = written[k];
+    k = j;
+  }
+  written.resize(out);
+}
+
+// update_moments from the pixels follow_flips changed in `after` (`written`, changed_pixels:
+// the pixels where after differs from the region before, in ascending order, as update_moments
+// takes them).
+void update_moments_by(PointMoments& m, const PointCloud& cloud_cam,
+                       const std::vector<std::uint8_t>& after, std::vector<int>& written, int step,
+                       int Ws) {
+  changed_pixels(written);
+  for (int g : written)
+    change_moments(m, cloud_cam, static_cast<std::size_t>(g),
+                   after[static_cast<std::size_t>(g)] != 0, step, Ws);
 }
 
 // The least-squares plane of moments m, its normal on the side of `towards`; false when it is not
@@ -1545,6 +1680,7 @@ bool refit_rounds(const PointCloud& cloud_cam, CameraPlane& plane, int step,
   cv::Mat mask;       // the mask whose largest region plane.table_px is, when known
   int runner_up = 0;  // with `mask`: the largest area of its components other than the region
   std::vector<std::uint8_t> seen;  // follow_flips' buffer
+  std::vector<int> written;        // the region pixels follow_flips changed
   if (from_plane) {
     mask.create(Hs, Ws, CV_8U);
     region_of_mask(mask, masks.classify(plane.n_cam, plane.d, mask), step, W, H, false, plane,
@@ -1576,23 +1712,35 @@ bool refit_rounds(const PointCloud& cloud_cam, CameraPlane& plane, int step,
     next.d = d;
     bool same_region = false, followed = false;
     if (flips != nullptr) {
-      next.table_px = plane.table_px;
+      // The region is followed in place, its changes logged: a failed follow is undone by them
+      // and a followed one updates the moments by them (speed: a copy of the region per round
+      // and a comparison of the two; callgrind, session 19).
+      next.table_px = std::move(plane.table_px);
+      written.clear();
       const std::size_t per_px = static_cast<std::size_t>(step) * static_cast<std::size_t>(step);
       int area = static_cast<int>(plane.inliers / per_px);
       bool changed = false;
       if (seen.empty()) seen.assign(static_cast<std::size_t>(Ws) * Hs, 0);
-      followed = follow_flips(mask, *flips, next.table_px, area, runner_up, changed, seen);
+      followed =
+          follow_flips(mask, *flips, next.table_px, area, runner_up, changed, seen, &written);
       if (followed) {
         next.inliers = static_cast<std::size_t>(area) * per_px;
         same_region = !changed;
+      } else {
+        undo_writes(next.table_px, written);
+        plane.table_px = std::move(next.table_px);
       }
     }
     if (!followed) {
       region_of_mask(next_mask, masks.box(), step, W, H, false, next, &runner_up);
       same_region = next.table_px == plane.table_px;
     }
-    if (incremental && !same_region)
-      update_moments(m, cloud_cam, plane.table_px, next.table_px, step, Ws);
+    if (incremental && !same_region) {
+      if (followed)
+        update_moments_by(m, cloud_cam, next.table_px, written, step, Ws);
+      else
+        update_moments(m, cloud_cam, plane.table_px, next.table_px, step, Ws);
+    }
     next.candidates = std::move(plane.candidates);
     plane = std::move(next);
     if (same_region) {
@@ -1712,6 +1860,17 @@ CameraPlane plane_with_region_hull(std::vector<std::uint8_t> table_px, int Ws, i
   return plane;
 }
 
+MaskComponent largest_mask_component(const std::vector<std::uint8_t>& mask, int Ws, int Hs) {
+  cv::Vec4i box(Ws, Hs, -1, -1);
+  for (int y = 0; y < Hs; ++y)
+    grow_box_by_row(mask.data() + static_cast<std::ptrdiff_t>(y) * Ws, Ws, y, box);
+  MaskComponent c;
+  c.region.assign(mask.size(), 0);
+  c.area = largest_component(mask.data(), static_cast<std::size_t>(Ws), box, c.region.data(), Ws,
+                             c.runner_up);
+  return c;
+}
+
 std::vector<FollowedRegion> followed_regions(int Ws, int Hs,
                                              const std::vector<std::vector<std::uint8_t>>& masks) {
   std::vector<FollowedRegion> out;
@@ -1729,8 +1888,16 @@ std::vector<FollowedRegion> followed_regions(int Ws, int Hs,
       std::vector<std::uint8_t> region = plane.table_px;
       int area = static_cast<int>(plane.inliers);
       bool changed = false;
-      r.followed = follow_flips(last, flips, region, area, runner_up, changed, seen);
+      std::vector<int> written;
+      r.followed = follow_flips(last, flips, region, area, runner_up, changed, seen, &written);
       r.seen_clean = std::all_of(seen.begin(), seen.end(), [](std::uint8_t v) { return v == 0; });
+      r.writes = written.size();
+      if (!r.followed) {
+        undo_writes(region, written);
+        r.undone = region == plane.table_px;
+      }
+      changed_pixels(written);
+      r.changed_px = std::move(written);
       if (r.followed) {
         plane.table_px = std::move(region);
         plane.inliers = static_cast<std::size_t>(area);

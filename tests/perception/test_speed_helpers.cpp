@@ -489,6 +489,48 @@ TEST(SpeedHelpers, RimReadingsAreTheRulePerPixel) {
   EXPECT_GT(kept_total, 1000u);  // the rim is not empty throughout (the test is not vacuous)
 }
 
+// heights_of (4 pixels per AVX2 step where the CPU has it) against TableGeometry::height_m per
+// pixel, both paths, bit for bit: random planes, clouds with NaN coordinates, pixel lists in any
+// order with repeats, of every length 0 to 41 (the AVX2 steps and the rest).
+TEST(SpeedHelpers, HeightsOfAreHeightMPerPixel) {
+  tasc::Rng rng(59);
+  const int W = 29, H = 17;
+  for (int trial = 0; trial < 200; ++trial) {
+    const tasc::PointCloud cloud = cloud_of_points(W, H, [&](int) {
+      Eigen::Vector3d p(rng.uniform(-0.4, 0.4), rng.uniform(-0.3, 0.3), rng.uniform(0.3, 1.5));
+      const double r = rng.uniform();
+      if (r < 0.04) p.z() = std::numeric_limits<double>::quiet_NaN();
+      if (r > 0.97) p.y() = std::numeric_limits<double>::quiet_NaN();
+      return p;
+    });
+    pd::CameraPlane plane;
+    plane.n_cam =
+        Eigen::Vector3d(rng.uniform(-0.3, 0.3), rng.uniform(-1.0, -0.4), rng.uniform(-0.9, -0.1))
+            .normalized();
+    plane.d = rng.uniform(0.3, 1.2);
+    const pd::TableGeometry t(cloud, plane, tasc::test::grid_camera());
+    std::vector<std::uint32_t> px(static_cast<std::size_t>(trial % 42));
+    for (std::uint32_t& p : px) p = static_cast<std::uint32_t>(rng.uniform_int(0, W * H - 1));
+    for (const bool avx2 : {true, false}) {
+      std::vector<double> got(px.size() + 1, -7.0);  // one past the end: not written
+      tasc::cpu::avx2_allowed() = avx2;
+      pd::heights_of(t, px.data(), px.size(), got.data());
+      tasc::cpu::avx2_allowed() = true;
+      for (std::size_t k = 0; k < px.size(); ++k) {
+        const double want = t.height_m(px[k]);
+        if (std::isnan(want)) {
+          ASSERT_TRUE(std::isnan(got[k])) << "trial " << trial << ", pixel " << k;
+          continue;
+        }
+        ASSERT_EQ(std::memcmp(&got[k], &want, sizeof want), 0)
+            << "trial " << trial << ", pixel " << k << ": " << got[k] << " against " << want
+            << ", avx2 allowed " << avx2;
+      }
+      ASSERT_EQ(got.back(), -7.0) << "trial " << trial;
+    }
+  }
+}
+
 // pca_frame's mirror residuals (mirror_residual_sums: blocks of sums over k, AVX2 where the CPU has
 // it) against one sum per axis written out, bit for bit: random radii, radii with ties and zeros
 // (runs of equal values), one value, and radii symmetric about 0 degrees (that axis's sum 0).

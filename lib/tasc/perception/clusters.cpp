@@ -309,11 +309,10 @@ bool colour_of(const PixelCluster& piece, const PixelCluster& big, const Groundi
 // table, not the highest reading, which is ~3 sigma of depth noise above the surface (7 mm on the
 // synthetic scale, whose top then looked 25 % higher than the box standing on it saw it).
 constexpr double kTopQuantile = 0.99;
-// The heights above the table of c's pixels, in pixel order.
+// The heights above the table of c's pixels, in pixel order (heights_of).
 std::vector<double> pixel_heights_m(const PixelCluster& c, const TableGeometry& t) {
-  std::vector<double> hs;
-  hs.reserve(c.pixels.size());
-  for (std::uint32_t px : c.pixels) hs.push_back(t.height_m(px));
+  std::vector<double> hs(c.pixels.size());
+  heights_of(t, c.pixels.data(), c.pixels.size(), hs.data());
   return hs;
 }
 
@@ -1043,6 +1042,41 @@ TableGeometry::TableGeometry(const PointCloud& cloud, const CameraPlane& plane,
 
 double TableGeometry::height_m(std::uint32_t px) const {
   return n_cam.dot(cloud_cam.points.col(px)) + d_m;
+}
+
+namespace {
+#if TASC_AVX2_DISPATCH
+// heights_of 4 pixels per AVX2 step: the points gathered, each lane height_m's operations (Eigen's
+// dot ((n0 x + n1 y) + n2 z), then + d). Returns the number done (a multiple of 4).
+TASC_AVX2 std::size_t heights_avx2(const double* points, const std::uint32_t* px, std::size_t n,
+                                   const Eigen::Vector3d& normal, double d, double* out) {
+  const __m256d n0 = _mm256_set1_pd(normal.x()), n1 = _mm256_set1_pd(normal.y()),
+                n2 = _mm256_set1_pd(normal.z()), dd = _mm256_set1_pd(d);
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    const __m256i i =
+        _mm256_cvtepu32_epi64(_mm_loadu_si128(reinterpret_cast<const __m128i*>(px + k)));
+    const __m256i first = _mm256_add_epi64(_mm256_add_epi64(i, i), i);  // 3 px: the point's x
+    const __m256d x = _mm256_i64gather_pd(points, first, 8),
+                  y = _mm256_i64gather_pd(points + 1, first, 8),
+                  z = _mm256_i64gather_pd(points + 2, first, 8);
+    _mm256_storeu_pd(
+        out + k,
+        _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(n0, x), _mm256_mul_pd(n1, y)),
+                                    _mm256_mul_pd(n2, z)),
+                      dd));
+  }
+  return k;
+}
+#endif
+}  // namespace
+
+void heights_of(const TableGeometry& t, const std::uint32_t* px, std::size_t n, double* out) {
+  std::size_t k = 0;
+#if TASC_AVX2_DISPATCH
+  if (cpu::use_avx2()) k = heights_avx2(t.cloud_cam.points.data(), px, n, t.n_cam, t.d_m, out);
+#endif
+  for (; k < n; ++k) out[k] = t.height_m(px[k]);
 }
 
 Eigen::Vector2d TableGeometry::on_table(std::uint32_t px) const {

@@ -725,6 +725,10 @@ struct TableGeometry {
   // False when it is hidden (something in front), out of the image or without depth.
   bool seen_beyond(const Eigen::Vector2d& xy, double height_m, double tolerance_m) const;
 };
+// The heights above the table (TableGeometry::height_m) of the n pixels px, into out: 4 pixels per
+// AVX2 step where the CPU has it, the same operations per lane (speed: top_quantile_m's and the
+// support tests' height lists). Exposed for its test (both paths against height_m).
+void heights_of(const TableGeometry& table, const std::uint32_t* px, std::size_t n, double* out);
 
 // 2d. Objects lying flat that the depth does not show (watershed-lccp with colour; part of
 // candidate_pixels, after the height rules): the sensor reads the table through a black marker

@@ -489,6 +489,87 @@ TEST(SpeedHelpers, RimReadingsAreTheRulePerPixel) {
   EXPECT_GT(kept_total, 1000u);  // the rim is not empty throughout (the test is not vacuous)
 }
 
+// seen_through_rim's hidden cells (block_hidden_cells: the products per row and column once)
+// against TableGeometry::seen_beyond per cell, the old rule, cell for cell: random planes (both
+// loop orders), depths near and far of the cells' points with NaN readings, grids reaching out of
+// the image and behind the camera, cells already set.
+TEST(SpeedHelpers, BlockHiddenCellsIsSeenBeyondPerCell) {
+  namespace tt = tasc::test;
+  tasc::Rng rng(61);
+  std::size_t seen = 0, hidden = 0, out_of_view = 0;
+  for (int trial = 0; trial < 120; ++trial) {
+    pd::CameraPlane plane;
+    plane.n_cam =
+        Eigen::Vector3d(rng.uniform(-1.2, 1.2), rng.uniform(-1.0, -0.3), rng.uniform(-1.0, -0.2))
+            .normalized();
+    plane.d = rng.uniform(0.5, 1.2);
+    // The table point on the optical axis: z = -d / n.z.
+    const double z_axis = -plane.d / plane.n_cam.z();
+    tasc::PointCloud cloud = tt::organized_cloud(
+        [&](int, int) { return rng.uniform() < 0.05 ? -1.0 : rng.uniform(0.6, 1.4) * z_axis; },
+        tt::kW, tt::kH, tt::kF);
+    const pd::TableGeometry t(cloud, plane, tt::grid_camera());
+    const Eigen::Vector3d on_axis(0.0, 0.0, z_axis);
+    const Eigen::Vector2d centre(t.e1.dot(on_axis), t.e2.dot(on_axis));
+    const double half_m = trial % 4 == 0 ? rng.uniform(0.5, 3.0) : rng.uniform(0.02, 0.15);
+    const Eigen::Vector4d box(
+        centre.x() - half_m * rng.uniform(0.3, 1.0), centre.y() - half_m * rng.uniform(0.3, 1.0),
+        centre.x() + half_m * rng.uniform(0.3, 1.0), centre.y() + half_m * rng.uniform(0.3, 1.0));
+    const double cell_m = half_m / rng.uniform(5.0, 30.0);
+    const int pad = static_cast<int>(rng.uniform_int(0, 3));
+    const int gw = static_cast<int>(std::ceil((box(2) - box(0)) / cell_m)) + 2 * pad + 1;
+    const int gh = static_cast<int>(std::ceil((box(3) - box(1)) / cell_m)) + 2 * pad + 1;
+    const double height_m = rng.uniform(0.0, 0.15), tolerance_m = rng.uniform(0.0, 0.01);
+    auto cell_xy = [&](int i, int j) {
+      return Eigen::Vector2d(box(0) + (i - pad + 0.5) * cell_m, box(1) + (j - pad + 0.5) * cell_m);
+    };
+    // seen_beyond's point of a cell and its pixel (-1: none).
+    auto point_of = [&](const Eigen::Vector2d& xy) -> Eigen::Vector3d {
+      return xy.x() * t.e1 + xy.y() * t.e2 + (height_m - t.d_m) * t.n_cam;
+    };
+    auto pixel_of = [&](const Eigen::Vector3d& p) -> long {
+      if (!(p.z() > 0.0)) return -1;
+      const double x = t.fx_px * p.x() / p.z() + t.cx_px, y = t.fy_px * p.y() / p.z() + t.cy_px;
+      if (!(std::abs(x) < 1e9 && std::abs(y) < 1e9)) return -1;
+      const long u = std::lround(x), v = std::lround(y);
+      return u < 0 || v < 0 || u >= tt::kW || v >= tt::kH ? -1 : v * tt::kW + u;
+    };
+    // Depths on the test's edge: some cells' pixels read exactly that cell's depth plus the
+    // tolerance (not beyond it), so that a point rounded differently (one unit in the last place)
+    // flips the answer.
+    for (int j = 1; j + 1 < gh; ++j)
+      for (int i = 1; i + 1 < gw; ++i) {
+        if (rng.uniform() >= 0.2) continue;
+        const Eigen::Vector3d p = point_of(cell_xy(i, j));
+        const long px = pixel_of(p);
+        if (px >= 0) cloud.points(2, px) = p.z() + tolerance_m;
+      }
+    std::vector<std::uint8_t> given(static_cast<std::size_t>(gw) * gh, 0);
+    for (std::uint8_t& b : given) b = rng.uniform() < 0.1 ? 1 : 0;
+    std::vector<std::uint8_t> want = given;
+    for (int j = 1; j + 1 < gh; ++j)
+      for (int i = 1; i + 1 < gw; ++i) {
+        std::uint8_t& b = want[static_cast<std::size_t>(j * gw + i)];
+        if (b) continue;
+        const Eigen::Vector2d xy = cell_xy(i, j);
+        if (!t.seen_beyond(xy, height_m, tolerance_m)) {
+          b = 1;
+          out_of_view += pixel_of(point_of(xy)) < 0 ? 1 : 0;
+          ++hidden;
+        } else {
+          ++seen;
+        }
+      }
+    std::vector<std::uint8_t> got = given;
+    pd::block_hidden_cells(t, box, cell_m, pad, gw, gh, height_m, tolerance_m, got);
+    ASSERT_EQ(got, want) << "trial " << trial << ", grid " << gw << " x " << gh;
+  }
+  // Every outcome occurs (the test is not vacuous).
+  EXPECT_GT(seen, 1000u);
+  EXPECT_GT(hidden, 1000u);
+  EXPECT_GT(out_of_view, 100u);
+}
+
 // heights_of (4 pixels per AVX2 step where the CPU has it) against TableGeometry::height_m per
 // pixel, both paths, bit for bit: random planes, clouds with NaN coordinates, pixel lists in any
 // order with repeats, of every length 0 to 41 (the AVX2 steps and the rest).

@@ -1122,6 +1122,48 @@ bool TableGeometry::seen_beyond(const Eigen::Vector2d& xy, double height_m,
   return std::isfinite(z) && z > p.z() + tolerance_m;
 }
 
+void block_hidden_cells(const TableGeometry& t, const Eigen::Vector4d& box, double cell_m, int pad,
+                        int gw, int gh, double height_m, double tolerance_m,
+                        std::vector<std::uint8_t>& blocked) {
+  // seen_beyond's point x e1 + y e2 + (height_m - d) n is ((x e1 + y e2) + c n) per component:
+  // the products x e1 once per column and y e2 once per row, c n once (the same products and sums
+  // as per cell; speed: the call per cell was most of seen_through_rim's own work, callgrind).
+  const double c = height_m - t.d_m;
+  const Eigen::Vector3d cn = c * t.n_cam;
+  std::vector<Eigen::Vector3d> xe1(static_cast<std::size_t>(gw)), ye2(static_cast<std::size_t>(gh));
+  for (int i = 0; i < gw; ++i)
+    xe1[static_cast<std::size_t>(i)] = (box(0) + (i - pad + 0.5) * cell_m) * t.e1;
+  for (int j = 0; j < gh; ++j)
+    ye2[static_cast<std::size_t>(j)] = (box(1) + (j - pad + 0.5) * cell_m) * t.e2;
+  const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
+  const double* points = t.cloud_cam.points.data();
+  auto block_if_hidden = [&](int i, int j) {
+    std::uint8_t& b = blocked[static_cast<std::size_t>(j * gw + i)];
+    if (b) return;
+    const Eigen::Vector3d& a = xe1[static_cast<std::size_t>(i)];
+    const Eigen::Vector3d& e = ye2[static_cast<std::size_t>(j)];
+    const double pz = (a.z() + e.z()) + cn.z();
+    long u = 0, v = 0;
+    const bool seen = pz > 0.0 &&
+                      lround_small(t.fx_px * ((a.x() + e.x()) + cn.x()) / pz + t.cx_px, u) &&
+                      lround_small(t.fy_px * ((a.y() + e.y()) + cn.y()) / pz + t.cy_px, v) &&
+                      u >= 0 && v >= 0 && u < W && v < H && [&] {
+                        const double z = points[3 * static_cast<std::size_t>(v * W + u) + 2];
+                        return std::isfinite(z) && z > pz + tolerance_m;
+                      }();
+    if (!seen) b = 1;
+  };
+  // The inner loop along the grid axis nearer the image's rows (the depth readings it looks up
+  // lie near each other in memory; speed).
+  if (std::abs(t.e1.x()) >= std::abs(t.e2.x())) {
+    for (int j = 1; j + 1 < gh; ++j)
+      for (int i = 1; i + 1 < gw; ++i) block_if_hidden(i, j);
+  } else {
+    for (int i = 1; i + 1 < gw; ++i)
+      for (int j = 1; j + 1 < gh; ++j) block_if_hidden(i, j);
+  }
+}
+
 std::vector<ColourCutObject> union_of_cuts(const std::vector<ColourCutObject>& a,
                                            const std::vector<ColourCutObject>& b) {
   std::vector<ColourCutObject> out;
@@ -1994,22 +2036,7 @@ double seen_through_rim(const PixelCluster& inside, const PixelCluster& wall, do
   // does not see past (hidden behind something nearer, out of the image): an object in front of
   // the rim hides part of its ring, which does not open it. The pad is beyond both footprints.
   std::vector<std::uint8_t> blocked(rim_cells);
-  auto block_if_hidden = [&](int i, int j) {
-    std::uint8_t& b = blocked[static_cast<std::size_t>(j * gw + i)];
-    if (b) return;  // a rim cell
-    const Eigen::Vector2d xy(box(0) + (i - kPadCells + 0.5) * cell_m,
-                             box(1) + (j - kPadCells + 0.5) * cell_m);
-    if (!t.seen_beyond(xy, rim_m, band_m)) b = 1;
-  };
-  // The inner loop along the grid axis nearer the image's rows (the depth readings it looks up
-  // lie near each other in memory; speed).
-  if (std::abs(t.e1.x()) >= std::abs(t.e2.x())) {
-    for (int j = 1; j + 1 < gh; ++j)
-      for (int i = 1; i + 1 < gw; ++i) block_if_hidden(i, j);
-  } else {
-    for (int i = 1; i + 1 < gw; ++i)
-      for (int j = 1; j + 1 < gh; ++j) block_if_hidden(i, j);
-  }
+  block_hidden_cells(t, box, cell_m, kPadCells, gw, gh, rim_m, band_m, blocked);
   std::vector<std::uint8_t> closed;
   const std::vector<std::uint8_t> outside = outside_of(blocked, gw, gh, 1, &closed);
   // The opening: the enclosed cells that the same closing leaves open (not the one-cell gaps

@@ -1034,6 +1034,14 @@ double seen_through_rim(const PixelCluster& inside, const PixelCluster& wall, do
 std::vector<std::uint32_t> rim_readings(const PointCloud& cloud_cam, const Eigen::Vector3d& n,
                                         double d, int u0, int v0, int u1, int v1, double rim_m,
                                         double band_m, double& z_sum);
+// seen_through_rim's hidden cells: every cell (i, j) of a gw x gh grid but its border ring whose
+// centre (box(0) + (i - pad + 0.5) cell_m, box(1) + (j - pad + 0.5) cell_m) on the table is not
+// seen beyond at height_m (TableGeometry::seen_beyond false with tolerance_m) is set in `blocked`
+// (gw x gh, row-major; set cells stay set and are not tested). Exposed for its test (against
+// seen_beyond per cell).
+void block_hidden_cells(const TableGeometry& table, const Eigen::Vector4d& box, double cell_m,
+                        int pad, int gw, int gh, double height_m, double tolerance_m,
+                        std::vector<std::uint8_t>& blocked);
 
 // 4a. Crossed objects: an object with another lying across it (a box under a rod) is seen as
 // two parts on either side of the crossing one. Two clusters (surface colours set) that are not

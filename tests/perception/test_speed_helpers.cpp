@@ -570,6 +570,67 @@ TEST(SpeedHelpers, BlockHiddenCellsIsSeenBeyondPerCell) {
   EXPECT_GT(out_of_view, 100u);
 }
 
+// cluster_of (the heights, areas and feet 4 pixels per AVX2 step where the CPU has it, the box in
+// integers) against its rule per pixel, the old loop (add_pixel's box, top and area in pixel
+// order, the feet on_table's into approximate_hull), both paths, bit for bit: random clouds with
+// NaN coordinates, pixel lists in any order of every length 0 to 45.
+TEST(SpeedHelpers, ClusterOfIsItsRulePerPixel) {
+  tasc::Rng rng(67);
+  const int W = 31, H = 19;
+  for (int trial = 0; trial < 300; ++trial) {
+    const tasc::PointCloud cloud = cloud_of_points(W, H, [&](int) {
+      Eigen::Vector3d p(rng.uniform(-0.4, 0.4), rng.uniform(-0.3, 0.3), rng.uniform(0.3, 1.5));
+      const double r = rng.uniform();
+      if (r < 0.03) p.z() = std::numeric_limits<double>::quiet_NaN();
+      if (r > 0.98) p.x() = std::numeric_limits<double>::quiet_NaN();
+      return p;
+    });
+    pd::CameraPlane plane;
+    plane.n_cam =
+        Eigen::Vector3d(rng.uniform(-0.3, 0.3), rng.uniform(-1.0, -0.4), rng.uniform(-0.9, -0.1))
+            .normalized();
+    plane.d = rng.uniform(0.3, 1.2);
+    tasc::CameraModel camera = tasc::test::grid_camera();
+    camera.K(1, 1) *= rng.uniform(0.8, 1.2);  // fx != fy: the area's two factors differ
+    const pd::TableGeometry t(cloud, plane, camera);
+    std::vector<std::uint32_t> px(static_cast<std::size_t>(trial % 46));
+    for (std::uint32_t& p : px) p = static_cast<std::uint32_t>(rng.uniform_int(0, W * H - 1));
+    // The rule per pixel (cluster_of before its fast path).
+    Eigen::Vector4d box(
+        std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+        -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity());
+    double top_m = -std::numeric_limits<double>::infinity(), area_m2 = 0.0;
+    Eigen::Matrix2Xd foot(2, static_cast<Eigen::Index>(px.size()));
+    for (std::size_t k = 0; k < px.size(); ++k) {
+      const double u = px[k] % static_cast<std::uint32_t>(W),
+                   v = px[k] / static_cast<std::uint32_t>(W);
+      box << std::min(box(0), u), std::min(box(1), v), std::max(box(2), u), std::max(box(3), v);
+      top_m = std::max(top_m, t.height_m(px[k]));
+      area_m2 += t.area_m2(px[k]);
+      foot.col(static_cast<Eigen::Index>(k)) = t.on_table(px[k]);
+    }
+    const std::vector<Eigen::Vector2d> hull = pd::approximate_hull(foot);
+    auto same = [](const void* a, const void* b, std::size_t bytes) {
+      return std::memcmp(a, b, bytes) == 0;
+    };
+    for (const bool avx2 : {true, false}) {
+      tasc::cpu::avx2_allowed() = avx2;
+      const pd::PixelCluster c = pd::cluster_of(px, t);
+      tasc::cpu::avx2_allowed() = true;
+      const std::string where =
+          "trial " + std::to_string(trial) + ", avx2 allowed " + std::to_string(avx2);
+      ASSERT_EQ(c.pixels, px) << where;
+      ASSERT_TRUE(same(c.box_px.data(), box.data(), sizeof(double) * 4)) << where;
+      ASSERT_TRUE(same(&c.top_m, &top_m, sizeof top_m)) << where << ": " << c.top_m << " " << top_m;
+      ASSERT_TRUE(same(&c.area_m2, &area_m2, sizeof area_m2)) << where;
+      ASSERT_EQ(c.footprint.size(), hull.size()) << where;
+      for (std::size_t i = 0; i < hull.size(); ++i)
+        ASSERT_TRUE(same(c.footprint[i].data(), hull[i].data(), sizeof(double) * 2))
+            << where << ", hull vertex " << i;
+    }
+  }
+}
+
 // heights_of (4 pixels per AVX2 step where the CPU has it) against TableGeometry::height_m per
 // pixel, both paths, bit for bit: random planes, clouds with NaN coordinates, pixel lists in any
 // order with repeats, of every length 0 to 41 (the AVX2 steps and the rest).

@@ -9,6 +9,7 @@
 #include <iterator>
 #include <limits>
 #include <map>
+#include <memory>
 #include <numeric>
 #include <opencv2/core.hpp>
 #if defined(__SSE2__)
@@ -1046,25 +1047,54 @@ double TableGeometry::height_m(std::uint32_t px) const {
 
 namespace {
 #if TASC_AVX2_DISPATCH
-// heights_of 4 pixels per AVX2 step: the points gathered, each lane height_m's operations (Eigen's
-// dot ((n0 x + n1 y) + n2 z), then + d). Returns the number done (a multiple of 4).
-TASC_AVX2 std::size_t heights_avx2(const double* points, const std::uint32_t* px, std::size_t n,
-                                   const Eigen::Vector3d& normal, double d, double* out) {
-  const __m256d n0 = _mm256_set1_pd(normal.x()), n1 = _mm256_set1_pd(normal.y()),
-                n2 = _mm256_set1_pd(normal.z()), dd = _mm256_set1_pd(d);
+// The points of pixels px[0..3], gathered into their coordinates per lane.
+TASC_AVX2 inline void gather_points_avx2(const double* points, const std::uint32_t* px, __m256d& x,
+                                         __m256d& y, __m256d& z) {
+  const __m256i i = _mm256_cvtepu32_epi64(_mm_loadu_si128(reinterpret_cast<const __m128i*>(px)));
+  const __m256i first = _mm256_add_epi64(_mm256_add_epi64(i, i), i);  // 3 px: the point's x
+  x = _mm256_i64gather_pd(points, first, 8);
+  y = _mm256_i64gather_pd(points + 1, first, 8);
+  z = _mm256_i64gather_pd(points + 2, first, 8);
+}
+// a . (x, y, z) per lane as Eigen's dot of two 3-vectors sums it: (a0 x + a1 y) + a2 z.
+TASC_AVX2 inline __m256d dot3_avx2(const Eigen::Vector3d& a, __m256d x, __m256d y, __m256d z) {
+  return _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(_mm256_set1_pd(a.x()), x),
+                                     _mm256_mul_pd(_mm256_set1_pd(a.y()), y)),
+                       _mm256_mul_pd(_mm256_set1_pd(a.z()), z));
+}
+// heights_of 4 pixels per AVX2 step, each lane height_m's operations (the dot, then + d). Returns
+// the number done (a multiple of 4).
+TASC_AVX2 std::size_t heights_avx2(const TableGeometry& t, const std::uint32_t* px, std::size_t n,
+                                   double* out) {
+  const double* points = t.cloud_cam.points.data();
+  const __m256d d = _mm256_set1_pd(t.d_m);
   std::size_t k = 0;
   for (; k + 4 <= n; k += 4) {
-    const __m256i i =
-        _mm256_cvtepu32_epi64(_mm_loadu_si128(reinterpret_cast<const __m128i*>(px + k)));
-    const __m256i first = _mm256_add_epi64(_mm256_add_epi64(i, i), i);  // 3 px: the point's x
-    const __m256d x = _mm256_i64gather_pd(points, first, 8),
-                  y = _mm256_i64gather_pd(points + 1, first, 8),
-                  z = _mm256_i64gather_pd(points + 2, first, 8);
-    _mm256_storeu_pd(
-        out + k,
-        _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(n0, x), _mm256_mul_pd(n1, y)),
-                                    _mm256_mul_pd(n2, z)),
-                      dd));
+    __m256d x, y, z;
+    gather_points_avx2(points, px + k, x, y, z);
+    _mm256_storeu_pd(out + k, _mm256_add_pd(dot3_avx2(t.n_cam, x, y, z), d));
+  }
+  return k;
+}
+// cluster_of's values of pixels px[0..n) 4 per AVX2 step, each lane the scalar operations: the
+// heights (height_m), areas (area_m2: (z / fx) (z / fy)) and feet (on_table: e1's and e2's dots,
+// into `foot`, a 2 x n column-major matrix's data). Returns the number done (a multiple of 4).
+TASC_AVX2 std::size_t pixel_values_avx2(const TableGeometry& t, const std::uint32_t* px,
+                                        std::size_t n, double* height, double* area, double* foot) {
+  const double* points = t.cloud_cam.points.data();
+  const __m256d d = _mm256_set1_pd(t.d_m), fx = _mm256_set1_pd(t.fx_px),
+                fy = _mm256_set1_pd(t.fy_px);
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    __m256d x, y, z;
+    gather_points_avx2(points, px + k, x, y, z);
+    _mm256_storeu_pd(height + k, _mm256_add_pd(dot3_avx2(t.n_cam, x, y, z), d));
+    _mm256_storeu_pd(area + k, _mm256_mul_pd(_mm256_div_pd(z, fx), _mm256_div_pd(z, fy)));
+    const __m256d f1 = dot3_avx2(t.e1, x, y, z), f2 = dot3_avx2(t.e2, x, y, z);
+    // (f1, f2) per pixel, in pixel order: lo (a0 b0 a2 b2), hi (a1 b1 a3 b3).
+    const __m256d lo = _mm256_unpacklo_pd(f1, f2), hi = _mm256_unpackhi_pd(f1, f2);
+    _mm256_storeu_pd(foot + 2 * k, _mm256_permute2f128_pd(lo, hi, 0x20));
+    _mm256_storeu_pd(foot + 2 * k + 4, _mm256_permute2f128_pd(lo, hi, 0x31));
   }
   return k;
 }
@@ -1074,7 +1104,7 @@ TASC_AVX2 std::size_t heights_avx2(const double* points, const std::uint32_t* px
 void heights_of(const TableGeometry& t, const std::uint32_t* px, std::size_t n, double* out) {
   std::size_t k = 0;
 #if TASC_AVX2_DISPATCH
-  if (cpu::use_avx2()) k = heights_avx2(t.cloud_cam.points.data(), px, n, t.n_cam, t.d_m, out);
+  if (cpu::use_avx2()) k = heights_avx2(t, px, n, out);
 #endif
   for (; k < n; ++k) out[k] = t.height_m(px[k]);
 }
@@ -1208,18 +1238,33 @@ PixelCluster cluster_of(const std::vector<std::uint32_t>& pixels, const TableGeo
   PixelCluster c;
   // add_pixel for every pixel, its box, top and area kept in locals (the same operations in the
   // same order; speed: a call per pixel that loaded and stored them in c, callgrind, session 17).
-  Eigen::Vector4d box = empty_box();
-  double top_m = -kInf, area_m2 = c.area_m2;
+  // The heights, areas and feet first, 4 pixels per AVX2 step where the CPU has it
+  // (pixel_values_avx2: the same operations per lane); then the top and the area in pixel order
+  // and the box in integers (the least and greatest column and row: the same values; speed).
+  const std::size_t n = pixels.size();
   const int W = t.cloud_cam.width_px;
-  Eigen::Matrix2Xd foot(2, static_cast<Eigen::Index>(pixels.size()));
-  for (std::size_t k = 0; k < pixels.size(); ++k) {
-    const std::uint32_t px = pixels[k];
-    grow_box(box, pixel_uv(px, W));
-    top_m = std::max(top_m, t.height_m(px));
-    area_m2 += t.area_m2(px);
-    foot.col(static_cast<Eigen::Index>(k)) = t.on_table(px);
+  Eigen::Matrix2Xd foot(2, static_cast<Eigen::Index>(n));
+  const std::unique_ptr<double[]> height(new double[n]), area(new double[n]);  // not zeroed
+  std::size_t done = 0;
+#if TASC_AVX2_DISPATCH
+  if (cpu::use_avx2())
+    done = pixel_values_avx2(t, pixels.data(), n, height.get(), area.get(), foot.data());
+#endif
+  for (std::size_t k = done; k < n; ++k) {
+    height[k] = t.height_m(pixels[k]);
+    area[k] = t.area_m2(pixels[k]);
+    foot.col(static_cast<Eigen::Index>(k)) = t.on_table(pixels[k]);
   }
-  c.box_px = box;
+  int u0 = std::numeric_limits<int>::max(), v0 = u0, u1 = -1, v1 = -1;
+  double top_m = -kInf, area_m2 = c.area_m2;
+  for (std::size_t k = 0; k < n; ++k) {
+    const int u = static_cast<int>(pixels[k] % static_cast<std::uint32_t>(W)),
+              v = static_cast<int>(pixels[k] / static_cast<std::uint32_t>(W));
+    u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
+    top_m = std::max(top_m, height[k]);
+    area_m2 += area[k];
+  }
+  c.box_px = n == 0 ? empty_box() : Eigen::Vector4d(u0, v0, u1, v1);
   c.top_m = top_m;
   c.area_m2 = area_m2;
   c.pixels = pixels;

@@ -489,8 +489,9 @@ TEST(SpeedHelpers, RimReadingsAreTheRulePerPixel) {
   EXPECT_GT(kept_total, 1000u);  // the rim is not empty throughout (the test is not vacuous)
 }
 
-// seen_through_rim's hidden cells (block_hidden_cells: the products per row and column once)
-// against TableGeometry::seen_beyond per cell, the old rule, cell for cell: random planes (both
+// seen_through_rim's hidden cells (block_hidden_cells: the products per row and column once, 4
+// cells per AVX2 step where the CPU has it) against TableGeometry::seen_beyond per cell, the old
+// rule, cell for cell, both paths: random planes (both
 // loop orders), depths near and far of the cells' points with NaN readings, grids reaching out of
 // the image and behind the camera, cells already set.
 TEST(SpeedHelpers, BlockHiddenCellsIsSeenBeyondPerCell) {
@@ -560,9 +561,14 @@ TEST(SpeedHelpers, BlockHiddenCellsIsSeenBeyondPerCell) {
           ++seen;
         }
       }
-    std::vector<std::uint8_t> got = given;
-    pd::block_hidden_cells(t, box, cell_m, pad, gw, gh, height_m, tolerance_m, got);
-    ASSERT_EQ(got, want) << "trial " << trial << ", grid " << gw << " x " << gh;
+    for (const bool avx2 : {true, false}) {
+      std::vector<std::uint8_t> got = given;
+      tasc::cpu::avx2_allowed() = avx2;
+      pd::block_hidden_cells(t, box, cell_m, pad, gw, gh, height_m, tolerance_m, got);
+      tasc::cpu::avx2_allowed() = true;
+      ASSERT_EQ(got, want) << "trial " << trial << ", grid " << gw << " x " << gh
+                           << ", avx2 allowed " << avx2;
+    }
   }
   // Every outcome occurs (the test is not vacuous).
   EXPECT_GT(seen, 1000u);

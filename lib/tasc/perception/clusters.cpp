@@ -1152,45 +1152,149 @@ bool TableGeometry::seen_beyond(const Eigen::Vector2d& xy, double height_m,
   return std::isfinite(z) && z > p.z() + tolerance_m;
 }
 
+namespace {
+// block_hidden_cells' cells along one grid axis: cell k's point has the products `var` (three
+// arrays: its x, y and z, at var[0][k], var[1][k], var[2][k]) of the axis that varies and `fixed`
+// of the other, and is (var + fixed) + c n per component (IEEE addition commutes: the same sums
+// as seen_beyond's (x e1 + y e2) + c n). Sets out[k * stride] for each of the `count` cells not
+// seen beyond (seen_beyond's test, tolerance_m); from cell `from` on.
+struct CellRun {
+  std::array<const double*, 3> var;
+  Eigen::Vector3d fixed;
+  int count = 0;
+  std::uint8_t* out = nullptr;
+  std::ptrdiff_t stride = 1;
+};
+void hidden_cells_from(const TableGeometry& t, const Eigen::Vector3d& cn, double tolerance_m,
+                       const CellRun& r, int from) {
+  const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
+  const double* points = t.cloud_cam.points.data();
+  for (int k = from; k < r.count; ++k) {
+    const double pz = (r.var[2][k] + r.fixed.z()) + cn.z();
+    long u = 0, v = 0;
+    const bool seen =
+        pz > 0.0 &&
+        lround_small(t.fx_px * ((r.var[0][k] + r.fixed.x()) + cn.x()) / pz + t.cx_px, u) &&
+        lround_small(t.fy_px * ((r.var[1][k] + r.fixed.y()) + cn.y()) / pz + t.cy_px, v) &&
+        u >= 0 && v >= 0 && u < W && v < H && [&] {
+          const double z = points[3 * static_cast<std::size_t>(v * W + u) + 2];
+          return std::isfinite(z) && z > pz + tolerance_m;
+        }();
+    if (!seen) r.out[k * r.stride] = 1;
+  }
+}
+#if TASC_AVX2_DISPATCH
+// lround_small per lane where |x| < 2^52 (`ok` cleared elsewhere): the truncation, +1 from a
+// fraction of 0.5 up, -1 from -0.5 down, in doubles (exact below 2^52).
+TASC_AVX2 inline __m256d lround_small_avx2(__m256d x, __m256d& ok) {
+  const __m256d one = _mm256_set1_pd(1.0);
+  const __m256d abs_x =
+      _mm256_and_pd(x, _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL)));
+  ok = _mm256_and_pd(ok, _mm256_cmp_pd(abs_x, _mm256_set1_pd(0x1p52), _CMP_LT_OQ));
+  const __m256d tr = _mm256_round_pd(x, _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC);
+  const __m256d frac = _mm256_sub_pd(x, tr);
+  return _mm256_sub_pd(
+      _mm256_add_pd(tr, _mm256_and_pd(_mm256_cmp_pd(frac, _mm256_set1_pd(0.5), _CMP_GE_OQ), one)),
+      _mm256_and_pd(_mm256_cmp_pd(frac, _mm256_set1_pd(-0.5), _CMP_LE_OQ), one));
+}
+// hidden_cells_from's test 4 cells per AVX2 step, each lane its operations: the point's sums, the
+// projection (f p / z + c), lround_small (lround_small_avx2), the bounds, the depth gathered where
+// all hold, isfinite and the comparison. Returns the number of cells done (a multiple of 4).
+TASC_AVX2 int hidden_cells_avx2(const TableGeometry& t, const Eigen::Vector3d& cn,
+                                double tolerance_m, const CellRun& r) {
+  const __m256d zero = _mm256_setzero_pd(),
+                inf = _mm256_set1_pd(std::numeric_limits<double>::infinity()),
+                abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
+  const __m256d fix_x = _mm256_set1_pd(r.fixed.x()), fix_y = _mm256_set1_pd(r.fixed.y()),
+                fix_z = _mm256_set1_pd(r.fixed.z()), cn_x = _mm256_set1_pd(cn.x()),
+                cn_y = _mm256_set1_pd(cn.y()), cn_z = _mm256_set1_pd(cn.z());
+  const __m256d fx = _mm256_set1_pd(t.fx_px), fy = _mm256_set1_pd(t.fy_px),
+                cx = _mm256_set1_pd(t.cx_px), cy = _mm256_set1_pd(t.cy_px),
+                width = _mm256_set1_pd(t.cloud_cam.width_px),
+                height = _mm256_set1_pd(t.cloud_cam.height_px), tol = _mm256_set1_pd(tolerance_m);
+  const __m128i two = _mm_set1_epi32(2);
+  const double* points = t.cloud_cam.points.data();
+  int k = 0;
+  for (; k + 4 <= r.count; k += 4) {
+    const __m256d px = _mm256_add_pd(_mm256_add_pd(_mm256_loadu_pd(r.var[0] + k), fix_x), cn_x);
+    const __m256d py = _mm256_add_pd(_mm256_add_pd(_mm256_loadu_pd(r.var[1] + k), fix_y), cn_y);
+    const __m256d pz = _mm256_add_pd(_mm256_add_pd(_mm256_loadu_pd(r.var[2] + k), fix_z), cn_z);
+    __m256d ok = _mm256_cmp_pd(pz, zero, _CMP_GT_OQ);
+    const __m256d u =
+        lround_small_avx2(_mm256_add_pd(_mm256_div_pd(_mm256_mul_pd(fx, px), pz), cx), ok);
+    const __m256d v =
+        lround_small_avx2(_mm256_add_pd(_mm256_div_pd(_mm256_mul_pd(fy, py), pz), cy), ok);
+    ok = _mm256_and_pd(
+        ok, _mm256_and_pd(_mm256_cmp_pd(u, zero, _CMP_GE_OQ), _mm256_cmp_pd(v, zero, _CMP_GE_OQ)));
+    ok = _mm256_and_pd(ok, _mm256_and_pd(_mm256_cmp_pd(u, width, _CMP_LT_OQ),
+                                         _mm256_cmp_pd(v, height, _CMP_LT_OQ)));
+    // The pixel v W + u (exact: integers far below 2^31 where ok), its depth 3 (v W + u) + 2.
+    const __m128i at =
+        _mm256_cvttpd_epi32(_mm256_and_pd(_mm256_add_pd(_mm256_mul_pd(v, width), u), ok));
+    const __m128i z_at = _mm_add_epi32(_mm_add_epi32(_mm_add_epi32(at, at), at), two);
+    const __m256d z = _mm256_mask_i32gather_pd(zero, points, z_at, ok, 8);
+    const __m256d seen =
+        _mm256_and_pd(ok, _mm256_and_pd(_mm256_cmp_pd(_mm256_and_pd(z, abs_mask), inf, _CMP_LT_OQ),
+                                        _mm256_cmp_pd(z, _mm256_add_pd(pz, tol), _CMP_GT_OQ)));
+    const int bits = _mm256_movemask_pd(seen);
+    for (int lane = 0; lane < 4; ++lane)
+      if (!(bits & (1 << lane))) r.out[(k + lane) * r.stride] = 1;
+  }
+  return k;
+}
+#endif
+}  // namespace
+
 void block_hidden_cells(const TableGeometry& t, const Eigen::Vector4d& box, double cell_m, int pad,
                         int gw, int gh, double height_m, double tolerance_m,
                         std::vector<std::uint8_t>& blocked) {
   // seen_beyond's point x e1 + y e2 + (height_m - d) n is ((x e1 + y e2) + c n) per component:
-  // the products x e1 once per column and y e2 once per row, c n once (the same products and sums
-  // as per cell; speed: the call per cell was most of seen_through_rim's own work, callgrind).
+  // the products x e1 once per column and y e2 once per row (coordinate by coordinate), c n once
+  // (the same products and sums as per cell; speed: the call per cell was most of
+  // seen_through_rim's own work, callgrind). A cell already set is set either way (the test has
+  // no other effect), so every cell but the border ring is tested, 4 at a time with AVX2.
   const double c = height_m - t.d_m;
   const Eigen::Vector3d cn = c * t.n_cam;
-  std::vector<Eigen::Vector3d> xe1(static_cast<std::size_t>(gw)), ye2(static_cast<std::size_t>(gh));
-  for (int i = 0; i < gw; ++i)
-    xe1[static_cast<std::size_t>(i)] = (box(0) + (i - pad + 0.5) * cell_m) * t.e1;
-  for (int j = 0; j < gh; ++j)
-    ye2[static_cast<std::size_t>(j)] = (box(1) + (j - pad + 0.5) * cell_m) * t.e2;
-  const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
-  const double* points = t.cloud_cam.points.data();
-  auto block_if_hidden = [&](int i, int j) {
-    std::uint8_t& b = blocked[static_cast<std::size_t>(j * gw + i)];
-    if (b) return;
-    const Eigen::Vector3d& a = xe1[static_cast<std::size_t>(i)];
-    const Eigen::Vector3d& e = ye2[static_cast<std::size_t>(j)];
-    const double pz = (a.z() + e.z()) + cn.z();
-    long u = 0, v = 0;
-    const bool seen = pz > 0.0 &&
-                      lround_small(t.fx_px * ((a.x() + e.x()) + cn.x()) / pz + t.cx_px, u) &&
-                      lround_small(t.fy_px * ((a.y() + e.y()) + cn.y()) / pz + t.cy_px, v) &&
-                      u >= 0 && v >= 0 && u < W && v < H && [&] {
-                        const double z = points[3 * static_cast<std::size_t>(v * W + u) + 2];
-                        return std::isfinite(z) && z > pz + tolerance_m;
-                      }();
-    if (!seen) b = 1;
+  std::vector<double> xe1(3 * static_cast<std::size_t>(gw)), ye2(3 * static_cast<std::size_t>(gh));
+  for (int i = 0; i < gw; ++i) {
+    const Eigen::Vector3d a = (box(0) + (i - pad + 0.5) * cell_m) * t.e1;
+    for (int e = 0; e < 3; ++e) xe1[static_cast<std::size_t>(e * gw + i)] = a(e);
+  }
+  for (int j = 0; j < gh; ++j) {
+    const Eigen::Vector3d a = (box(1) + (j - pad + 0.5) * cell_m) * t.e2;
+    for (int e = 0; e < 3; ++e) ye2[static_cast<std::size_t>(e * gh + j)] = a(e);
+  }
+#if TASC_AVX2_DISPATCH
+  const bool avx2 = cpu::use_avx2();
+#endif
+  auto run = [&](const CellRun& r) {
+    int from = 0;
+#if TASC_AVX2_DISPATCH
+    if (avx2) from = hidden_cells_avx2(t, cn, tolerance_m, r);
+#endif
+    hidden_cells_from(t, cn, tolerance_m, r, from);
   };
   // The inner loop along the grid axis nearer the image's rows (the depth readings it looks up
   // lie near each other in memory; speed).
+  if (gw < 3 || gh < 3) return;
   if (std::abs(t.e1.x()) >= std::abs(t.e2.x())) {
     for (int j = 1; j + 1 < gh; ++j)
-      for (int i = 1; i + 1 < gw; ++i) block_if_hidden(i, j);
+      run({{&xe1[1], &xe1[static_cast<std::size_t>(gw) + 1],
+            &xe1[2 * static_cast<std::size_t>(gw) + 1]},
+           Eigen::Vector3d(ye2[static_cast<std::size_t>(j)], ye2[static_cast<std::size_t>(gh + j)],
+                           ye2[static_cast<std::size_t>(2 * gh + j)]),
+           gw - 2,
+           &blocked[static_cast<std::size_t>(j * gw + 1)],
+           1});
   } else {
     for (int i = 1; i + 1 < gw; ++i)
-      for (int j = 1; j + 1 < gh; ++j) block_if_hidden(i, j);
+      run({{&ye2[1], &ye2[static_cast<std::size_t>(gh) + 1],
+            &ye2[2 * static_cast<std::size_t>(gh) + 1]},
+           Eigen::Vector3d(xe1[static_cast<std::size_t>(i)], xe1[static_cast<std::size_t>(gw + i)],
+                           xe1[static_cast<std::size_t>(2 * gw + i)]),
+           gh - 2,
+           &blocked[static_cast<std::size_t>(gw + i)],
+           gw});
   }
 }
 

@@ -47,6 +47,24 @@ tasc::PointCloud cloud_of_points(int W, int H, Point point) {
   return cloud;
 }
 
+// A random W x H cloud (some NaN coordinates) and a table plane under it, for the per-pixel
+// rules' tests.
+std::pair<tasc::PointCloud, pd::CameraPlane> random_cloud_and_plane(tasc::Rng& rng, int W, int H) {
+  const tasc::PointCloud cloud = cloud_of_points(W, H, [&](int) {
+    Eigen::Vector3d p(rng.uniform(-0.4, 0.4), rng.uniform(-0.3, 0.3), rng.uniform(0.3, 1.5));
+    const double r = rng.uniform();
+    if (r < 0.04) p.z() = std::numeric_limits<double>::quiet_NaN();
+    if (r > 0.97) (r > 0.985 ? p.x() : p.y()) = std::numeric_limits<double>::quiet_NaN();
+    return p;
+  });
+  pd::CameraPlane plane;
+  plane.n_cam =
+      Eigen::Vector3d(rng.uniform(-0.3, 0.3), rng.uniform(-1.0, -0.4), rng.uniform(-0.9, -0.1))
+          .normalized();
+  plane.d = rng.uniform(0.3, 1.2);
+  return {cloud, plane};
+}
+
 TEST(SpeedHelpers, CandidateCropIsTheBoundingBoxPlusMarginClippedToTheImage) {
   tasc::Rng rng(11);
   for (int trial = 0; trial < 400; ++trial) {
@@ -584,18 +602,7 @@ TEST(SpeedHelpers, ClusterOfIsItsRulePerPixel) {
   tasc::Rng rng(67);
   const int W = 31, H = 19;
   for (int trial = 0; trial < 300; ++trial) {
-    const tasc::PointCloud cloud = cloud_of_points(W, H, [&](int) {
-      Eigen::Vector3d p(rng.uniform(-0.4, 0.4), rng.uniform(-0.3, 0.3), rng.uniform(0.3, 1.5));
-      const double r = rng.uniform();
-      if (r < 0.03) p.z() = std::numeric_limits<double>::quiet_NaN();
-      if (r > 0.98) p.x() = std::numeric_limits<double>::quiet_NaN();
-      return p;
-    });
-    pd::CameraPlane plane;
-    plane.n_cam =
-        Eigen::Vector3d(rng.uniform(-0.3, 0.3), rng.uniform(-1.0, -0.4), rng.uniform(-0.9, -0.1))
-            .normalized();
-    plane.d = rng.uniform(0.3, 1.2);
+    const auto [cloud, plane] = random_cloud_and_plane(rng, W, H);
     tasc::CameraModel camera = tasc::test::grid_camera();
     camera.K(1, 1) *= rng.uniform(0.8, 1.2);  // fx != fy: the area's two factors differ
     const pd::TableGeometry t(cloud, plane, camera);
@@ -644,18 +651,7 @@ TEST(SpeedHelpers, HeightsOfAreHeightMPerPixel) {
   tasc::Rng rng(59);
   const int W = 29, H = 17;
   for (int trial = 0; trial < 200; ++trial) {
-    const tasc::PointCloud cloud = cloud_of_points(W, H, [&](int) {
-      Eigen::Vector3d p(rng.uniform(-0.4, 0.4), rng.uniform(-0.3, 0.3), rng.uniform(0.3, 1.5));
-      const double r = rng.uniform();
-      if (r < 0.04) p.z() = std::numeric_limits<double>::quiet_NaN();
-      if (r > 0.97) p.y() = std::numeric_limits<double>::quiet_NaN();
-      return p;
-    });
-    pd::CameraPlane plane;
-    plane.n_cam =
-        Eigen::Vector3d(rng.uniform(-0.3, 0.3), rng.uniform(-1.0, -0.4), rng.uniform(-0.9, -0.1))
-            .normalized();
-    plane.d = rng.uniform(0.3, 1.2);
+    const auto [cloud, plane] = random_cloud_and_plane(rng, W, H);
     const pd::TableGeometry t(cloud, plane, tasc::test::grid_camera());
     std::vector<std::uint32_t> px(static_cast<std::size_t>(trial % 42));
     for (std::uint32_t& p : px) p = static_cast<std::uint32_t>(rng.uniform_int(0, W * H - 1));

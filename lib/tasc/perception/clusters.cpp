@@ -1277,24 +1277,27 @@ void block_hidden_cells(const TableGeometry& t, const Eigen::Vector4d& box, doub
   // The inner loop along the grid axis nearer the image's rows (the depth readings it looks up
   // lie near each other in memory; speed).
   if (gw < 3 || gh < 3) return;
+  // The cells from 1 to n_var - 2 along the axis of `var` (n_var values per coordinate) at cell
+  // `at` of the other axis (`fixed`, n_fixed per coordinate).
+  auto along = [&](const std::vector<double>& var, int n_var, const std::vector<double>& fixed,
+                   int n_fixed, int at, std::uint8_t* out, std::ptrdiff_t stride) {
+    const auto of = [](const std::vector<double>& a, int n, int e, int k) {
+      return &a[static_cast<std::size_t>(e) * static_cast<std::size_t>(n) +
+                static_cast<std::size_t>(k)];
+    };
+    run({{of(var, n_var, 0, 1), of(var, n_var, 1, 1), of(var, n_var, 2, 1)},
+         Eigen::Vector3d(*of(fixed, n_fixed, 0, at), *of(fixed, n_fixed, 1, at),
+                         *of(fixed, n_fixed, 2, at)),
+         n_var - 2,
+         out,
+         stride});
+  };
   if (std::abs(t.e1.x()) >= std::abs(t.e2.x())) {
     for (int j = 1; j + 1 < gh; ++j)
-      run({{&xe1[1], &xe1[static_cast<std::size_t>(gw) + 1],
-            &xe1[2 * static_cast<std::size_t>(gw) + 1]},
-           Eigen::Vector3d(ye2[static_cast<std::size_t>(j)], ye2[static_cast<std::size_t>(gh + j)],
-                           ye2[static_cast<std::size_t>(2 * gh + j)]),
-           gw - 2,
-           &blocked[static_cast<std::size_t>(j * gw + 1)],
-           1});
+      along(xe1, gw, ye2, gh, j, &blocked[static_cast<std::size_t>(j * gw + 1)], 1);
   } else {
     for (int i = 1; i + 1 < gw; ++i)
-      run({{&ye2[1], &ye2[static_cast<std::size_t>(gh) + 1],
-            &ye2[2 * static_cast<std::size_t>(gh) + 1]},
-           Eigen::Vector3d(xe1[static_cast<std::size_t>(i)], xe1[static_cast<std::size_t>(gw + i)],
-                           xe1[static_cast<std::size_t>(2 * gw + i)]),
-           gh - 2,
-           &blocked[static_cast<std::size_t>(gw + i)],
-           gw});
+      along(ye2, gh, xe1, gw, i, &blocked[static_cast<std::size_t>(gw + i)], gw);
   }
 }
 

@@ -47,6 +47,24 @@ tasc::PointCloud cloud_of_points(int W, int H, Point point) {
   return cloud;
 }
 
+// A random W x H cloud (some NaN coordinates) and a table plane under it, for the per-pixel
+// rules' tests.
+std::pair<tasc::PointCloud, pd::CameraPlane> random_cloud_and_plane(tasc::Rng& rng, int W, int H) {
+  const tasc::PointCloud cloud = cloud_of_points(W, H, [&](int) {
+    Eigen::Vector3d p(rng.uniform(-0.4, 0.4), rng.uniform(-0.3, 0.3), rng.uniform(0.3, 1.5));
+    const double r = rng.uniform();
+    if (r < 0.04) p.z() = std::numeric_limits<double>::quiet_NaN();
+    if (r > 0.97) (r > 0.985 ? p.x() : p.y()) = std::numeric_limits<double>::quiet_NaN();
+    return p;
+  });
+  pd::CameraPlane plane;
+  plane.n_cam =
+      Eigen::Vector3d(rng.uniform(-0.3, 0.3), rng.uniform(-1.0, -0.4), rng.uniform(-0.9, -0.1))
+          .normalized();
+  plane.d = rng.uniform(0.3, 1.2);
+  return {cloud, plane};
+}
+
 TEST(SpeedHelpers, CandidateCropIsTheBoundingBoxPlusMarginClippedToTheImage) {
   tasc::Rng rng(11);
   for (int trial = 0; trial < 400; ++trial) {
@@ -487,6 +505,174 @@ TEST(SpeedHelpers, RimReadingsAreTheRulePerPixel) {
     kept_total += want.size();
   }
   EXPECT_GT(kept_total, 1000u);  // the rim is not empty throughout (the test is not vacuous)
+}
+
+// seen_through_rim's hidden cells (block_hidden_cells: the products per row and column once, 4
+// cells per AVX2 step where the CPU has it) against TableGeometry::seen_beyond per cell, the old
+// rule, cell for cell, both paths: random planes (both
+// loop orders), depths near and far of the cells' points with NaN readings, grids reaching out of
+// the image and behind the camera, cells already set.
+TEST(SpeedHelpers, BlockHiddenCellsIsSeenBeyondPerCell) {
+  namespace tt = tasc::test;
+  tasc::Rng rng(61);
+  std::size_t seen = 0, hidden = 0, out_of_view = 0;
+  for (int trial = 0; trial < 120; ++trial) {
+    pd::CameraPlane plane;
+    plane.n_cam =
+        Eigen::Vector3d(rng.uniform(-1.2, 1.2), rng.uniform(-1.0, -0.3), rng.uniform(-1.0, -0.2))
+            .normalized();
+    plane.d = rng.uniform(0.5, 1.2);
+    // The table point on the optical axis: z = -d / n.z.
+    const double z_axis = -plane.d / plane.n_cam.z();
+    tasc::PointCloud cloud = tt::organized_cloud(
+        [&](int, int) { return rng.uniform() < 0.05 ? -1.0 : rng.uniform(0.6, 1.4) * z_axis; },
+        tt::kW, tt::kH, tt::kF);
+    const pd::TableGeometry t(cloud, plane, tt::grid_camera());
+    const Eigen::Vector3d on_axis(0.0, 0.0, z_axis);
+    const Eigen::Vector2d centre(t.e1.dot(on_axis), t.e2.dot(on_axis));
+    const double half_m = trial % 4 == 0 ? rng.uniform(0.5, 3.0) : rng.uniform(0.02, 0.15);
+    const Eigen::Vector4d box(
+        centre.x() - half_m * rng.uniform(0.3, 1.0), centre.y() - half_m * rng.uniform(0.3, 1.0),
+        centre.x() + half_m * rng.uniform(0.3, 1.0), centre.y() + half_m * rng.uniform(0.3, 1.0));
+    const double cell_m = half_m / rng.uniform(5.0, 30.0);
+    const int pad = static_cast<int>(rng.uniform_int(0, 3));
+    const int gw = static_cast<int>(std::ceil((box(2) - box(0)) / cell_m)) + 2 * pad + 1;
+    const int gh = static_cast<int>(std::ceil((box(3) - box(1)) / cell_m)) + 2 * pad + 1;
+    const double height_m = rng.uniform(0.0, 0.15), tolerance_m = rng.uniform(0.0, 0.01);
+    auto cell_xy = [&](int i, int j) {
+      return Eigen::Vector2d(box(0) + (i - pad + 0.5) * cell_m, box(1) + (j - pad + 0.5) * cell_m);
+    };
+    // seen_beyond's point of a cell and its pixel (-1: none).
+    auto point_of = [&](const Eigen::Vector2d& xy) -> Eigen::Vector3d {
+      return xy.x() * t.e1 + xy.y() * t.e2 + (height_m - t.d_m) * t.n_cam;
+    };
+    auto pixel_of = [&](const Eigen::Vector3d& p) -> long {
+      if (!(p.z() > 0.0)) return -1;
+      const double x = t.fx_px * p.x() / p.z() + t.cx_px, y = t.fy_px * p.y() / p.z() + t.cy_px;
+      if (!(std::abs(x) < 1e9 && std::abs(y) < 1e9)) return -1;
+      const long u = std::lround(x), v = std::lround(y);
+      return u < 0 || v < 0 || u >= tt::kW || v >= tt::kH ? -1 : v * tt::kW + u;
+    };
+    // Depths on the test's edge: some cells' pixels read exactly that cell's depth plus the
+    // tolerance (not beyond it), so that a point rounded differently (one unit in the last place)
+    // flips the answer.
+    for (int j = 1; j + 1 < gh; ++j)
+      for (int i = 1; i + 1 < gw; ++i) {
+        if (rng.uniform() >= 0.2) continue;
+        const Eigen::Vector3d p = point_of(cell_xy(i, j));
+        const long px = pixel_of(p);
+        if (px >= 0) cloud.points(2, px) = p.z() + tolerance_m;
+      }
+    std::vector<std::uint8_t> given(static_cast<std::size_t>(gw) * gh, 0);
+    for (std::uint8_t& b : given) b = rng.uniform() < 0.1 ? 1 : 0;
+    std::vector<std::uint8_t> want = given;
+    for (int j = 1; j + 1 < gh; ++j)
+      for (int i = 1; i + 1 < gw; ++i) {
+        std::uint8_t& b = want[static_cast<std::size_t>(j * gw + i)];
+        if (b) continue;
+        const Eigen::Vector2d xy = cell_xy(i, j);
+        if (!t.seen_beyond(xy, height_m, tolerance_m)) {
+          b = 1;
+          out_of_view += pixel_of(point_of(xy)) < 0 ? 1 : 0;
+          ++hidden;
+        } else {
+          ++seen;
+        }
+      }
+    for (const bool avx2 : {true, false}) {
+      std::vector<std::uint8_t> got = given;
+      tasc::cpu::avx2_allowed() = avx2;
+      pd::block_hidden_cells(t, box, cell_m, pad, gw, gh, height_m, tolerance_m, got);
+      tasc::cpu::avx2_allowed() = true;
+      ASSERT_EQ(got, want) << "trial " << trial << ", grid " << gw << " x " << gh
+                           << ", avx2 allowed " << avx2;
+    }
+  }
+  // Every outcome occurs (the test is not vacuous).
+  EXPECT_GT(seen, 1000u);
+  EXPECT_GT(hidden, 1000u);
+  EXPECT_GT(out_of_view, 100u);
+}
+
+// cluster_of (the heights, areas and feet 4 pixels per AVX2 step where the CPU has it, the box in
+// integers) against its rule per pixel, the old loop (add_pixel's box, top and area in pixel
+// order, the feet on_table's into approximate_hull), both paths, bit for bit: random clouds with
+// NaN coordinates, pixel lists in any order of every length 0 to 45.
+TEST(SpeedHelpers, ClusterOfIsItsRulePerPixel) {
+  tasc::Rng rng(67);
+  const int W = 31, H = 19;
+  for (int trial = 0; trial < 300; ++trial) {
+    const auto [cloud, plane] = random_cloud_and_plane(rng, W, H);
+    tasc::CameraModel camera = tasc::test::grid_camera();
+    camera.K(1, 1) *= rng.uniform(0.8, 1.2);  // fx != fy: the area's two factors differ
+    const pd::TableGeometry t(cloud, plane, camera);
+    std::vector<std::uint32_t> px(static_cast<std::size_t>(trial % 46));
+    for (std::uint32_t& p : px) p = static_cast<std::uint32_t>(rng.uniform_int(0, W * H - 1));
+    // The rule per pixel (cluster_of before its fast path).
+    Eigen::Vector4d box(
+        std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+        -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity());
+    double top_m = -std::numeric_limits<double>::infinity(), area_m2 = 0.0;
+    Eigen::Matrix2Xd foot(2, static_cast<Eigen::Index>(px.size()));
+    for (std::size_t k = 0; k < px.size(); ++k) {
+      const double u = px[k] % static_cast<std::uint32_t>(W),
+                   v = px[k] / static_cast<std::uint32_t>(W);
+      box << std::min(box(0), u), std::min(box(1), v), std::max(box(2), u), std::max(box(3), v);
+      top_m = std::max(top_m, t.height_m(px[k]));
+      area_m2 += t.area_m2(px[k]);
+      foot.col(static_cast<Eigen::Index>(k)) = t.on_table(px[k]);
+    }
+    const std::vector<Eigen::Vector2d> hull = pd::approximate_hull(foot);
+    auto same = [](const void* a, const void* b, std::size_t bytes) {
+      return std::memcmp(a, b, bytes) == 0;
+    };
+    for (const bool avx2 : {true, false}) {
+      tasc::cpu::avx2_allowed() = avx2;
+      const pd::PixelCluster c = pd::cluster_of(px, t);
+      tasc::cpu::avx2_allowed() = true;
+      const std::string where =
+          "trial " + std::to_string(trial) + ", avx2 allowed " + std::to_string(avx2);
+      ASSERT_EQ(c.pixels, px) << where;
+      ASSERT_TRUE(same(c.box_px.data(), box.data(), sizeof(double) * 4)) << where;
+      ASSERT_TRUE(same(&c.top_m, &top_m, sizeof top_m)) << where << ": " << c.top_m << " " << top_m;
+      ASSERT_TRUE(same(&c.area_m2, &area_m2, sizeof area_m2)) << where;
+      ASSERT_EQ(c.footprint.size(), hull.size()) << where;
+      for (std::size_t i = 0; i < hull.size(); ++i)
+        ASSERT_TRUE(same(c.footprint[i].data(), hull[i].data(), sizeof(double) * 2))
+            << where << ", hull vertex " << i;
+    }
+  }
+}
+
+// heights_of (4 pixels per AVX2 step where the CPU has it) against TableGeometry::height_m per
+// pixel, both paths, bit for bit: random planes, clouds with NaN coordinates, pixel lists in any
+// order with repeats, of every length 0 to 41 (the AVX2 steps and the rest).
+TEST(SpeedHelpers, HeightsOfAreHeightMPerPixel) {
+  tasc::Rng rng(59);
+  const int W = 29, H = 17;
+  for (int trial = 0; trial < 200; ++trial) {
+    const auto [cloud, plane] = random_cloud_and_plane(rng, W, H);
+    const pd::TableGeometry t(cloud, plane, tasc::test::grid_camera());
+    std::vector<std::uint32_t> px(static_cast<std::size_t>(trial % 42));
+    for (std::uint32_t& p : px) p = static_cast<std::uint32_t>(rng.uniform_int(0, W * H - 1));
+    for (const bool avx2 : {true, false}) {
+      std::vector<double> got(px.size() + 1, -7.0);  // one past the end: not written
+      tasc::cpu::avx2_allowed() = avx2;
+      pd::heights_of(t, px.data(), px.size(), got.data());
+      tasc::cpu::avx2_allowed() = true;
+      for (std::size_t k = 0; k < px.size(); ++k) {
+        const double want = t.height_m(px[k]);
+        if (std::isnan(want)) {
+          ASSERT_TRUE(std::isnan(got[k])) << "trial " << trial << ", pixel " << k;
+          continue;
+        }
+        ASSERT_EQ(std::memcmp(&got[k], &want, sizeof want), 0)
+            << "trial " << trial << ", pixel " << k << ": " << got[k] << " against " << want
+            << ", avx2 allowed " << avx2;
+      }
+      ASSERT_EQ(got.back(), -7.0) << "trial " << trial;
+    }
+  }
 }
 
 // pca_frame's mirror residuals (mirror_residual_sums: blocks of sums over k, AVX2 where the CPU has

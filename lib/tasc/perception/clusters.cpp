@@ -9,6 +9,7 @@
 #include <iterator>
 #include <limits>
 #include <map>
+#include <memory>
 #include <numeric>
 #include <opencv2/core.hpp>
 #if defined(__SSE2__)
@@ -309,11 +310,10 @@ bool colour_of(const PixelCluster& piece, const PixelCluster& big, const Groundi
 // table, not the highest reading, which is ~3 sigma of depth noise above the surface (7 mm on the
 // synthetic scale, whose top then looked 25 % higher than the box standing on it saw it).
 constexpr double kTopQuantile = 0.99;
-// The heights above the table of c's pixels, in pixel order.
+// The heights above the table of c's pixels, in pixel order (heights_of).
 std::vector<double> pixel_heights_m(const PixelCluster& c, const TableGeometry& t) {
-  std::vector<double> hs;
-  hs.reserve(c.pixels.size());
-  for (std::uint32_t px : c.pixels) hs.push_back(t.height_m(px));
+  std::vector<double> hs(c.pixels.size());
+  heights_of(t, c.pixels.data(), c.pixels.size(), hs.data());
   return hs;
 }
 
@@ -1045,6 +1045,70 @@ double TableGeometry::height_m(std::uint32_t px) const {
   return n_cam.dot(cloud_cam.points.col(px)) + d_m;
 }
 
+namespace {
+#if TASC_AVX2_DISPATCH
+// The points of pixels px[0..3], gathered into their coordinates per lane.
+TASC_AVX2 inline void gather_points_avx2(const double* points, const std::uint32_t* px, __m256d& x,
+                                         __m256d& y, __m256d& z) {
+  const __m256i i = _mm256_cvtepu32_epi64(_mm_loadu_si128(reinterpret_cast<const __m128i*>(px)));
+  const __m256i first = _mm256_add_epi64(_mm256_add_epi64(i, i), i);  // 3 px: the point's x
+  x = _mm256_i64gather_pd(points, first, 8);
+  y = _mm256_i64gather_pd(points + 1, first, 8);
+  z = _mm256_i64gather_pd(points + 2, first, 8);
+}
+// a . (x, y, z) per lane as Eigen's dot of two 3-vectors sums it: (a0 x + a1 y) + a2 z.
+TASC_AVX2 inline __m256d dot3_avx2(const Eigen::Vector3d& a, __m256d x, __m256d y, __m256d z) {
+  return _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(_mm256_set1_pd(a.x()), x),
+                                     _mm256_mul_pd(_mm256_set1_pd(a.y()), y)),
+                       _mm256_mul_pd(_mm256_set1_pd(a.z()), z));
+}
+// heights_of 4 pixels per AVX2 step, each lane height_m's operations (the dot, then + d). Returns
+// the number done (a multiple of 4).
+TASC_AVX2 std::size_t heights_avx2(const TableGeometry& t, const std::uint32_t* px, std::size_t n,
+                                   double* out) {
+  const double* points = t.cloud_cam.points.data();
+  const __m256d d = _mm256_set1_pd(t.d_m);
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    __m256d x, y, z;
+    gather_points_avx2(points, px + k, x, y, z);
+    _mm256_storeu_pd(out + k, _mm256_add_pd(dot3_avx2(t.n_cam, x, y, z), d));
+  }
+  return k;
+}
+// cluster_of's values of pixels px[0..n) 4 per AVX2 step, each lane the scalar operations: the
+// heights (height_m), areas (area_m2: (z / fx) (z / fy)) and feet (on_table: e1's and e2's dots,
+// into `foot`, a 2 x n column-major matrix's data). Returns the number done (a multiple of 4).
+TASC_AVX2 std::size_t pixel_values_avx2(const TableGeometry& t, const std::uint32_t* px,
+                                        std::size_t n, double* height, double* area, double* foot) {
+  const double* points = t.cloud_cam.points.data();
+  const __m256d d = _mm256_set1_pd(t.d_m), fx = _mm256_set1_pd(t.fx_px),
+                fy = _mm256_set1_pd(t.fy_px);
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    __m256d x, y, z;
+    gather_points_avx2(points, px + k, x, y, z);
+    _mm256_storeu_pd(height + k, _mm256_add_pd(dot3_avx2(t.n_cam, x, y, z), d));
+    _mm256_storeu_pd(area + k, _mm256_mul_pd(_mm256_div_pd(z, fx), _mm256_div_pd(z, fy)));
+    const __m256d f1 = dot3_avx2(t.e1, x, y, z), f2 = dot3_avx2(t.e2, x, y, z);
+    // (f1, f2) per pixel, in pixel order: lo (a0 b0 a2 b2), hi (a1 b1 a3 b3).
+    const __m256d lo = _mm256_unpacklo_pd(f1, f2), hi = _mm256_unpackhi_pd(f1, f2);
+    _mm256_storeu_pd(foot + 2 * k, _mm256_permute2f128_pd(lo, hi, 0x20));
+    _mm256_storeu_pd(foot + 2 * k + 4, _mm256_permute2f128_pd(lo, hi, 0x31));
+  }
+  return k;
+}
+#endif
+}  // namespace
+
+void heights_of(const TableGeometry& t, const std::uint32_t* px, std::size_t n, double* out) {
+  std::size_t k = 0;
+#if TASC_AVX2_DISPATCH
+  if (cpu::use_avx2()) k = heights_avx2(t, px, n, out);
+#endif
+  for (; k < n; ++k) out[k] = t.height_m(px[k]);
+}
+
 Eigen::Vector2d TableGeometry::on_table(std::uint32_t px) const {
   const Eigen::Vector3d p = cloud_cam.points.col(px);
   return Eigen::Vector2d(e1.dot(p), e2.dot(p));
@@ -1086,6 +1150,155 @@ bool TableGeometry::seen_beyond(const Eigen::Vector2d& xy, double height_m,
   if (u < 0 || v < 0 || u >= cloud_cam.width_px || v >= cloud_cam.height_px) return false;
   const double z = cloud_cam.points(2, static_cast<Eigen::Index>(v * cloud_cam.width_px + u));
   return std::isfinite(z) && z > p.z() + tolerance_m;
+}
+
+namespace {
+// block_hidden_cells' cells along one grid axis: cell k's point has the products `var` (three
+// arrays: its x, y and z, at var[0][k], var[1][k], var[2][k]) of the axis that varies and `fixed`
+// of the other, and is (var + fixed) + c n per component (IEEE addition commutes: the same sums
+// as seen_beyond's (x e1 + y e2) + c n). Sets out[k * stride] for each of the `count` cells not
+// seen beyond (seen_beyond's test, tolerance_m); from cell `from` on.
+struct CellRun {
+  std::array<const double*, 3> var;
+  Eigen::Vector3d fixed;
+  int count = 0;
+  std::uint8_t* out = nullptr;
+  std::ptrdiff_t stride = 1;
+};
+void hidden_cells_from(const TableGeometry& t, const Eigen::Vector3d& cn, double tolerance_m,
+                       const CellRun& r, int from) {
+  const int W = t.cloud_cam.width_px, H = t.cloud_cam.height_px;
+  const double* points = t.cloud_cam.points.data();
+  for (int k = from; k < r.count; ++k) {
+    const double pz = (r.var[2][k] + r.fixed.z()) + cn.z();
+    long u = 0, v = 0;
+    const bool seen =
+        pz > 0.0 &&
+        lround_small(t.fx_px * ((r.var[0][k] + r.fixed.x()) + cn.x()) / pz + t.cx_px, u) &&
+        lround_small(t.fy_px * ((r.var[1][k] + r.fixed.y()) + cn.y()) / pz + t.cy_px, v) &&
+        u >= 0 && v >= 0 && u < W && v < H && [&] {
+          const double z = points[3 * static_cast<std::size_t>(v * W + u) + 2];
+          return std::isfinite(z) && z > pz + tolerance_m;
+        }();
+    if (!seen) r.out[k * r.stride] = 1;
+  }
+}
+#if TASC_AVX2_DISPATCH
+// lround_small per lane where |x| < 2^52 (`ok` cleared elsewhere): the truncation, +1 from a
+// fraction of 0.5 up, -1 from -0.5 down, in doubles (exact below 2^52).
+TASC_AVX2 inline __m256d lround_small_avx2(__m256d x, __m256d& ok) {
+  const __m256d one = _mm256_set1_pd(1.0);
+  const __m256d abs_x =
+      _mm256_and_pd(x, _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL)));
+  ok = _mm256_and_pd(ok, _mm256_cmp_pd(abs_x, _mm256_set1_pd(0x1p52), _CMP_LT_OQ));
+  const __m256d tr = _mm256_round_pd(x, _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC);
+  const __m256d frac = _mm256_sub_pd(x, tr);
+  return _mm256_sub_pd(
+      _mm256_add_pd(tr, _mm256_and_pd(_mm256_cmp_pd(frac, _mm256_set1_pd(0.5), _CMP_GE_OQ), one)),
+      _mm256_and_pd(_mm256_cmp_pd(frac, _mm256_set1_pd(-0.5), _CMP_LE_OQ), one));
+}
+// hidden_cells_from's test 4 cells per AVX2 step, each lane its operations: the point's sums, the
+// projection (f p / z + c), lround_small (lround_small_avx2), the bounds, the depth gathered where
+// all hold, isfinite and the comparison. Returns the number of cells done (a multiple of 4).
+TASC_AVX2 int hidden_cells_avx2(const TableGeometry& t, const Eigen::Vector3d& cn,
+                                double tolerance_m, const CellRun& r) {
+  const __m256d zero = _mm256_setzero_pd(),
+                inf = _mm256_set1_pd(std::numeric_limits<double>::infinity()),
+                abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
+  const __m256d fix_x = _mm256_set1_pd(r.fixed.x()), fix_y = _mm256_set1_pd(r.fixed.y()),
+                fix_z = _mm256_set1_pd(r.fixed.z()), cn_x = _mm256_set1_pd(cn.x()),
+                cn_y = _mm256_set1_pd(cn.y()), cn_z = _mm256_set1_pd(cn.z());
+  const __m256d fx = _mm256_set1_pd(t.fx_px), fy = _mm256_set1_pd(t.fy_px),
+                cx = _mm256_set1_pd(t.cx_px), cy = _mm256_set1_pd(t.cy_px),
+                width = _mm256_set1_pd(t.cloud_cam.width_px),
+                height = _mm256_set1_pd(t.cloud_cam.height_px), tol = _mm256_set1_pd(tolerance_m);
+  const __m128i two = _mm_set1_epi32(2);
+  const double* points = t.cloud_cam.points.data();
+  int k = 0;
+  for (; k + 4 <= r.count; k += 4) {
+    const __m256d px = _mm256_add_pd(_mm256_add_pd(_mm256_loadu_pd(r.var[0] + k), fix_x), cn_x);
+    const __m256d py = _mm256_add_pd(_mm256_add_pd(_mm256_loadu_pd(r.var[1] + k), fix_y), cn_y);
+    const __m256d pz = _mm256_add_pd(_mm256_add_pd(_mm256_loadu_pd(r.var[2] + k), fix_z), cn_z);
+    __m256d ok = _mm256_cmp_pd(pz, zero, _CMP_GT_OQ);
+    const __m256d u =
+        lround_small_avx2(_mm256_add_pd(_mm256_div_pd(_mm256_mul_pd(fx, px), pz), cx), ok);
+    const __m256d v =
+        lround_small_avx2(_mm256_add_pd(_mm256_div_pd(_mm256_mul_pd(fy, py), pz), cy), ok);
+    ok = _mm256_and_pd(
+        ok, _mm256_and_pd(_mm256_cmp_pd(u, zero, _CMP_GE_OQ), _mm256_cmp_pd(v, zero, _CMP_GE_OQ)));
+    ok = _mm256_and_pd(ok, _mm256_and_pd(_mm256_cmp_pd(u, width, _CMP_LT_OQ),
+                                         _mm256_cmp_pd(v, height, _CMP_LT_OQ)));
+    // The pixel v W + u (exact: integers far below 2^31 where ok), its depth 3 (v W + u) + 2.
+    const __m128i at =
+        _mm256_cvttpd_epi32(_mm256_and_pd(_mm256_add_pd(_mm256_mul_pd(v, width), u), ok));
+    const __m128i z_at = _mm_add_epi32(_mm_add_epi32(_mm_add_epi32(at, at), at), two);
+    const __m256d z = _mm256_mask_i32gather_pd(zero, points, z_at, ok, 8);
+    const __m256d seen =
+        _mm256_and_pd(ok, _mm256_and_pd(_mm256_cmp_pd(_mm256_and_pd(z, abs_mask), inf, _CMP_LT_OQ),
+                                        _mm256_cmp_pd(z, _mm256_add_pd(pz, tol), _CMP_GT_OQ)));
+    const int bits = _mm256_movemask_pd(seen);
+    for (int lane = 0; lane < 4; ++lane)
+      if (!(bits & (1 << lane))) r.out[(k + lane) * r.stride] = 1;
+  }
+  return k;
+}
+#endif
+}  // namespace
+
+void block_hidden_cells(const TableGeometry& t, const Eigen::Vector4d& box, double cell_m, int pad,
+                        int gw, int gh, double height_m, double tolerance_m,
+                        std::vector<std::uint8_t>& blocked) {
+  // seen_beyond's point x e1 + y e2 + (height_m - d) n is ((x e1 + y e2) + c n) per component:
+  // the products x e1 once per column and y e2 once per row (coordinate by coordinate), c n once
+  // (the same products and sums as per cell; speed: the call per cell was most of
+  // seen_through_rim's own work, callgrind). A cell already set is set either way (the test has
+  // no other effect), so every cell but the border ring is tested, 4 at a time with AVX2.
+  const double c = height_m - t.d_m;
+  const Eigen::Vector3d cn = c * t.n_cam;
+  std::vector<double> xe1(3 * static_cast<std::size_t>(gw)), ye2(3 * static_cast<std::size_t>(gh));
+  for (int i = 0; i < gw; ++i) {
+    const Eigen::Vector3d a = (box(0) + (i - pad + 0.5) * cell_m) * t.e1;
+    for (int e = 0; e < 3; ++e) xe1[static_cast<std::size_t>(e * gw + i)] = a(e);
+  }
+  for (int j = 0; j < gh; ++j) {
+    const Eigen::Vector3d a = (box(1) + (j - pad + 0.5) * cell_m) * t.e2;
+    for (int e = 0; e < 3; ++e) ye2[static_cast<std::size_t>(e * gh + j)] = a(e);
+  }
+#if TASC_AVX2_DISPATCH
+  const bool avx2 = cpu::use_avx2();
+#endif
+  auto run = [&](const CellRun& r) {
+    int from = 0;
+#if TASC_AVX2_DISPATCH
+    if (avx2) from = hidden_cells_avx2(t, cn, tolerance_m, r);
+#endif
+    hidden_cells_from(t, cn, tolerance_m, r, from);
+  };
+  // The inner loop along the grid axis nearer the image's rows (the depth readings it looks up
+  // lie near each other in memory; speed).
+  if (gw < 3 || gh < 3) return;
+  // The cells from 1 to n_var - 2 along the axis of `var` (n_var values per coordinate) at cell
+  // `at` of the other axis (`fixed`, n_fixed per coordinate).
+  auto along = [&](const std::vector<double>& var, int n_var, const std::vector<double>& fixed,
+                   int n_fixed, int at, std::uint8_t* out, std::ptrdiff_t stride) {
+    const auto of = [](const std::vector<double>& a, int n, int e, int k) {
+      return &a[static_cast<std::size_t>(e) * static_cast<std::size_t>(n) +
+                static_cast<std::size_t>(k)];
+    };
+    run({{of(var, n_var, 0, 1), of(var, n_var, 1, 1), of(var, n_var, 2, 1)},
+         Eigen::Vector3d(*of(fixed, n_fixed, 0, at), *of(fixed, n_fixed, 1, at),
+                         *of(fixed, n_fixed, 2, at)),
+         n_var - 2,
+         out,
+         stride});
+  };
+  if (std::abs(t.e1.x()) >= std::abs(t.e2.x())) {
+    for (int j = 1; j + 1 < gh; ++j)
+      along(xe1, gw, ye2, gh, j, &blocked[static_cast<std::size_t>(j * gw + 1)], 1);
+  } else {
+    for (int i = 1; i + 1 < gw; ++i)
+      along(ye2, gh, xe1, gw, i, &blocked[static_cast<std::size_t>(gw + i)], gw);
+  }
 }
 
 std::vector<ColourCutObject> union_of_cuts(const std::vector<ColourCutObject>& a,
@@ -1132,18 +1345,33 @@ PixelCluster cluster_of(const std::vector<std::uint32_t>& pixels, const TableGeo
   PixelCluster c;
   // add_pixel for every pixel, its box, top and area kept in locals (the same operations in the
   // same order; speed: a call per pixel that loaded and stored them in c, callgrind, session 17).
-  Eigen::Vector4d box = empty_box();
-  double top_m = -kInf, area_m2 = c.area_m2;
+  // The heights, areas and feet first, 4 pixels per AVX2 step where the CPU has it
+  // (pixel_values_avx2: the same operations per lane); then the top and the area in pixel order
+  // and the box in integers (the least and greatest column and row: the same values; speed).
+  const std::size_t n = pixels.size();
   const int W = t.cloud_cam.width_px;
-  Eigen::Matrix2Xd foot(2, static_cast<Eigen::Index>(pixels.size()));
-  for (std::size_t k = 0; k < pixels.size(); ++k) {
-    const std::uint32_t px = pixels[k];
-    grow_box(box, pixel_uv(px, W));
-    top_m = std::max(top_m, t.height_m(px));
-    area_m2 += t.area_m2(px);
-    foot.col(static_cast<Eigen::Index>(k)) = t.on_table(px);
+  Eigen::Matrix2Xd foot(2, static_cast<Eigen::Index>(n));
+  const std::unique_ptr<double[]> height(new double[n]), area(new double[n]);  // not zeroed
+  std::size_t done = 0;
+#if TASC_AVX2_DISPATCH
+  if (cpu::use_avx2())
+    done = pixel_values_avx2(t, pixels.data(), n, height.get(), area.get(), foot.data());
+#endif
+  for (std::size_t k = done; k < n; ++k) {
+    height[k] = t.height_m(pixels[k]);
+    area[k] = t.area_m2(pixels[k]);
+    foot.col(static_cast<Eigen::Index>(k)) = t.on_table(pixels[k]);
   }
-  c.box_px = box;
+  int u0 = std::numeric_limits<int>::max(), v0 = u0, u1 = -1, v1 = -1;
+  double top_m = -kInf, area_m2 = c.area_m2;
+  for (std::size_t k = 0; k < n; ++k) {
+    const int u = static_cast<int>(pixels[k] % static_cast<std::uint32_t>(W)),
+              v = static_cast<int>(pixels[k] / static_cast<std::uint32_t>(W));
+    u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
+    top_m = std::max(top_m, height[k]);
+    area_m2 += area[k];
+  }
+  c.box_px = n == 0 ? empty_box() : Eigen::Vector4d(u0, v0, u1, v1);
   c.top_m = top_m;
   c.area_m2 = area_m2;
   c.pixels = pixels;
@@ -1960,22 +2188,7 @@ double seen_through_rim(const PixelCluster& inside, const PixelCluster& wall, do
   // does not see past (hidden behind something nearer, out of the image): an object in front of
   // the rim hides part of its ring, which does not open it. The pad is beyond both footprints.
   std::vector<std::uint8_t> blocked(rim_cells);
-  auto block_if_hidden = [&](int i, int j) {
-    std::uint8_t& b = blocked[static_cast<std::size_t>(j * gw + i)];
-    if (b) return;  // a rim cell
-    const Eigen::Vector2d xy(box(0) + (i - kPadCells + 0.5) * cell_m,
-                             box(1) + (j - kPadCells + 0.5) * cell_m);
-    if (!t.seen_beyond(xy, rim_m, band_m)) b = 1;
-  };
-  // The inner loop along the grid axis nearer the image's rows (the depth readings it looks up
-  // lie near each other in memory; speed).
-  if (std::abs(t.e1.x()) >= std::abs(t.e2.x())) {
-    for (int j = 1; j + 1 < gh; ++j)
-      for (int i = 1; i + 1 < gw; ++i) block_if_hidden(i, j);
-  } else {
-    for (int i = 1; i + 1 < gw; ++i)
-      for (int j = 1; j + 1 < gh; ++j) block_if_hidden(i, j);
-  }
+  block_hidden_cells(t, box, cell_m, kPadCells, gw, gh, rim_m, band_m, blocked);
   std::vector<std::uint8_t> closed;
   const std::vector<std::uint8_t> outside = outside_of(blocked, gw, gh, 1, &closed);
   // The opening: the enclosed cells that the same closing leaves open (not the one-cell gaps

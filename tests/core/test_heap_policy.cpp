@@ -181,24 +181,27 @@ TEST(HeapPolicy, AdvisesTheHeapForHugePagesInTheKernelsMadviseMode) {
   }
 }
 
+// Every value of a closed set has a name of its own, none of them to_string's fallback.
+template <typename Enum, std::size_t N>
+void expect_distinct_names(const Enum (&all)[N]) {
+  std::set<std::string> names;
+  for (const Enum value : all) names.insert(tasc::to_string(value));
+  EXPECT_EQ(names.size(), N);
+  EXPECT_EQ(names.count("unknown"), 0u);
+}
+
 TEST(HeapPolicy, EveryHugePagesAnswerHasItsOwnName) {
   const tasc::HugePages all[] = {tasc::HugePages::kAdvised, tasc::HugePages::kKernelAlways,
                                  tasc::HugePages::kKernelNever, tasc::HugePages::kUnavailable,
                                  tasc::HugePages::kNotSet};
-  std::set<std::string> names;
-  for (const auto pages : all) names.insert(tasc::to_string(pages));
-  EXPECT_EQ(names.size(), std::size(all));
-  EXPECT_EQ(names.count("unknown"), 0u);
+  expect_distinct_names(all);
 }
 
 TEST(HeapPolicy, EveryPolicyHasItsOwnName) {
   const tasc::HeapPolicy all[] = {tasc::HeapPolicy::kApplied, tasc::HeapPolicy::kUserTunables,
                                   tasc::HeapPolicy::kNotGlibc, tasc::HeapPolicy::kRejected,
                                   tasc::HeapPolicy::kNotSet};
-  std::set<std::string> names;
-  for (const auto policy : all) names.insert(tasc::to_string(policy));
-  EXPECT_EQ(names.size(), std::size(all));
-  EXPECT_EQ(names.count("unknown"), 0u);
+  expect_distinct_names(all);
 }
 
 }  // namespace

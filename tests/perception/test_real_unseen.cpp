@@ -653,27 +653,22 @@ TEST(UnseenFrameTransforms, RolledAndModeFramesAreTheCapturesScene) {
   // The annotations' pixel maps agree with the frames' intrinsics (within a pixel: they round).
   for (const auto& [u, v] :
        {std::array<int, 2>{100, 120}, std::array<int, 2>{320, 240}, std::array<int, 2>{500, 400}}) {
-    for (double deg : {10.0, -20.0}) {
-      const Scene r = rolled(capture, deg);
+    // The pixel q the map gives against K' R_z(deg) K^-1 (u, v, 1) of the new frame's camera.
+    const auto expect_map = [&](const Scene& image, double deg, std::array<int, 2> q,
+                                double tolerance_px) {
       const Eigen::Matrix3d turn =
           Eigen::AngleAxisd(deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
       const Eigen::Vector3d p =
-          r.camera.K * turn * capture.camera.K.inverse() * Eigen::Vector3d(u, v, 1.0);
-      const auto q = rolled_pixel(u, v, capture, deg);
-      EXPECT_NEAR(q[0], p.x() / p.z(), 0.5 + 1e-9);
-      EXPECT_NEAR(q[1], p.y() / p.z(), 0.5 + 1e-9);
-    }
+          image.camera.K * turn * capture.camera.K.inverse() * Eigen::Vector3d(u, v, 1.0);
+      EXPECT_NEAR(q[0], p.x() / p.z(), tolerance_px);
+      EXPECT_NEAR(q[1], p.y() / p.z(), tolerance_px);
+    };
+    for (double deg : {10.0, -20.0})
+      expect_map(rolled(capture, deg), deg, rolled_pixel(u, v, capture, deg), 0.5 + 1e-9);
     for (const auto& [quarter_turns, deg] :
-         {std::pair<int, double>{1, 90.0}, {-1, -90.0}, {2, 180.0}}) {
-      const Scene r = turned(capture, quarter_turns);
-      const Eigen::Matrix3d turn =
-          Eigen::AngleAxisd(deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-      const Eigen::Vector3d p =
-          r.camera.K * turn * capture.camera.K.inverse() * Eigen::Vector3d(u, v, 1.0);
-      const auto q = turned_pixel(u, v, capture, quarter_turns);
-      EXPECT_NEAR(q[0], p.x() / p.z(), 1e-9);  // a permutation: exact
-      EXPECT_NEAR(q[1], p.y() / p.z(), 1e-9);
-    }
+         {std::pair<int, double>{1, 90.0}, {-1, -90.0}, {2, 180.0}})  // a permutation: exact
+      expect_map(turned(capture, quarter_turns), deg, turned_pixel(u, v, capture, quarter_turns),
+                 1e-9);
     const Eigen::Vector3d w =
         wide.camera.K * capture.camera.K.inverse() * Eigen::Vector3d(u, v, 1.0);
     EXPECT_NEAR(wide_pixel(u, v, capture)[0], w.x(), 0.5 + 1e-9);

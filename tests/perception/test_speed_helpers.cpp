@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <optional>
 #include <stdexcept>
@@ -28,6 +29,7 @@
 #include "organized_grid.hpp"
 #include "support/test_support.hpp"
 #include "tasc/core/cpu_features.hpp"
+#include "tasc/core/math_constants.hpp"
 #include "tasc/core/rng.hpp"
 #include "tasc/perception/perception_internal.hpp"
 
@@ -1246,6 +1248,147 @@ TEST(SpeedHelpers, SplitAtCreasesIsTheFloodOfEveryPart) {
     split += n_want > n_regions ? 1 : 0;
   }
   EXPECT_GT(split, 100u);  // not vacuous: parts become regions
+}
+
+// mark_concave_creases as it was before 0a59372: each candidate pixel's pair in u, then in v,
+// each with its four bounds tests, open and the crop's size read per pixel.
+void per_pair_creases(const tasc::PointCloud& cloud,
+                      const tasc::perception_detail::CandidateCrop& c,
+                      const std::vector<cv::Point>& cand_px, const Eigen::Matrix3Xf& normals,
+                      double angle_deg, int k, std::vector<int>& open) {
+  const float cos_max = static_cast<float>(std::cos(angle_deg * tasc::kPi / 180.0));
+  for (const cv::Point& q : cand_px) {
+    const int x = q.x, y = q.y;
+    for (const auto& [dx, dy] : {std::pair{k, 0}, std::pair{0, k}}) {
+      if (x - dx < 0 || y - dy < 0 || x + dx >= c.cw || y + dy >= c.ch) continue;
+      const int ja = (y - dy) * c.cw + x - dx, jb = (y + dy) * c.cw + x + dx;
+      const Eigen::Vector3f na = normals.col(ja), nb = normals.col(jb);
+      const float dot = na.dot(nb);
+      if (std::isnan(dot) || dot >= cos_max) continue;
+      const Eigen::Vector3f pa = cloud.points.col(c.full(ja)).cast<float>(),
+                            pb = cloud.points.col(c.full(jb)).cast<float>();
+      if ((na - nb).dot(pa - pb) < 0.0f) open[static_cast<std::size_t>(y * c.cw + x)] = -1;
+    }
+  }
+}
+
+// mark_concave_creases (one bounds test per pair, 0a59372) against the per-pair loop with four,
+// on crops of the whole image or clipped at its right and bottom edges, offsets near half the
+// crop's width and height (the largest with pairs: the pixel at x = cw - k is the last whose pair
+// in u is inside), random normals (some missing) and crease angles: the same crease pixels.
+// Fails with the bound x + k <= cw (review R1's M9: pairs wrapped into the next row).
+TEST(SpeedHelpers, ConcaveCreaseMarksAreThePerPairLoop) {
+  tasc::Rng rng(41);
+  std::size_t marked = 0, at_bound = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const int W = static_cast<int>(rng.uniform_int(1, 60)),
+              H = static_cast<int>(rng.uniform_int(1, 50));
+    const tasc::PointCloud cloud = plateau_cloud(rng, W, H, 0.05);
+    const auto c = random_crop(rng, W, H, trial % 2 == 0 ? 0 : 2);
+    Eigen::Matrix3Xf normals(3, c.cw * c.ch);
+    for (Eigen::Index i = 0; i < normals.cols(); ++i) {
+      const Eigen::Vector3f n(static_cast<float>(rng.uniform(-1.0, 1.0)),
+                              static_cast<float>(rng.uniform(-1.0, 1.0)),
+                              static_cast<float>(rng.uniform(-1.0, 0.2)));
+      normals.col(i) = rng.uniform() < 0.1
+                           ? Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN())
+                           : Eigen::Vector3f(n.normalized());
+    }
+    std::vector<cv::Point> cand_px;
+    std::vector<int> open(static_cast<std::size_t>(c.cw) * c.ch);
+    for (int y = 0; y < c.ch; ++y)
+      for (int x = 0; x < c.cw; ++x) {
+        open[static_cast<std::size_t>(y * c.cw + x)] = static_cast<int>(rng.uniform_int(-1, 3));
+        if (rng.uniform() < 0.8) cand_px.emplace_back(x, y);
+      }
+    const int span = trial % 3 == 0 ? c.ch : c.cw;
+    const int k = std::max(1, span / 2 - static_cast<int>(rng.uniform_int(0, 1)));
+    const double angle_deg = rng.uniform(5.0, 90.0);
+    std::vector<int> got = open, want = open;
+    pd::concave_crease_marks(cloud, c, cand_px, normals, angle_deg, k, got);
+    per_pair_creases(cloud, c, cand_px, normals, angle_deg, k, want);
+    ASSERT_EQ(got, want) << "trial " << trial << " crop " << c.cw << "x" << c.ch << " k " << k;
+    for (std::size_t j = 0; j < want.size(); ++j) marked += want[j] < 0 && open[j] >= 0 ? 1 : 0;
+    at_bound += c.cw - k >= k || c.ch - k >= k ? 1 : 0;
+  }
+  EXPECT_GT(marked, 500u);    // not vacuous: creases marked
+  EXPECT_GT(at_bound, 300u);  // and the bounds' last pair inside the crop
+}
+
+// reassign_bleed_pixels' seed loop as it was before 0a59372: every labelled pixel's four
+// neighbours tested, in the order right, left, below, above.
+std::vector<int> every_neighbour_seeds(const std::vector<int>& label, int cw, int ch,
+                                       const std::vector<cv::Point>* labelled_px,
+                                       const std::function<bool(int, int, int)>& fits,
+                                       std::vector<int>& to) {
+  to.assign(label.size(), -1);
+  std::vector<int> queue;
+  const auto seed = [&](int x, int y) {
+    const int j = y * cw + x, r = label[static_cast<std::size_t>(j)];
+    if (r < 0) return;
+    for (const auto& [dx, dy] :
+         {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+      if (x + dx < 0 || x + dx >= cw || y + dy < 0 || y + dy >= ch) continue;
+      const int n = label[static_cast<std::size_t>((y + dy) * cw + x + dx)];
+      if (n < 0 || n == r || !fits(j, r, n)) continue;
+      to[static_cast<std::size_t>(j)] = n;
+      queue.push_back(j);
+      break;
+    }
+  };
+  if (labelled_px) {
+    for (const cv::Point& q : *labelled_px) seed(q.x, q.y);
+  } else {
+    for (int y = 0; y < ch; ++y)
+      for (int x = 0; x < cw; ++x) seed(x, y);
+  }
+  return queue;
+}
+
+// The bleed's seeds (inner pixels skipped, 0a59372) against the loop over every pixel's four
+// neighbours, on random block regions (vertical and horizontal boundaries, stray pixels) with
+// random colours, every pixel or a list with unlabelled pixels: the same regions each seed would
+// move to, the same number of seeds in the same order. Fails when the skip ignores the neighbour
+// below (review R1's M10) or above.
+TEST(SpeedHelpers, BleedSeedsAreEveryNeighbourTested) {
+  tasc::Rng rng(43);
+  std::size_t seeds = 0, below = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const auto [image, n_regions, label] = region_trial(rng, trial);
+    const int cw = image.c.cw, ch = image.c.ch;
+    // A colour per region and per pixel (its region's, some noise, some another's).
+    std::vector<double> median(static_cast<std::size_t>(n_regions)), colour(label.size());
+    for (double& m : median) m = rng.uniform(0.0, 1.0);
+    for (std::size_t j = 0; j < label.size(); ++j)
+      colour[j] = label[j] >= 0 && rng.uniform() < 0.5
+                      ? median[static_cast<std::size_t>(label[j])] + rng.uniform(-0.2, 0.2)
+                      : rng.uniform(0.0, 1.0);
+    const std::function<bool(int, int, int)> fits = [&](int j, int r, int n) {
+      const double cj = colour[static_cast<std::size_t>(j)];
+      return std::abs(cj - median[static_cast<std::size_t>(n)]) <
+             std::abs(cj - median[static_cast<std::size_t>(r)]);
+    };
+    std::vector<cv::Point> labelled;  // the labelled pixels and some unlabelled ones
+    for (int y = 0; y < ch; ++y)
+      for (int x = 0; x < cw; ++x)
+        if (label[static_cast<std::size_t>(y * cw + x)] >= 0 || rng.uniform() < 0.5)
+          labelled.emplace_back(x, y);
+    const std::vector<cv::Point>* px = trial % 2 == 0 ? &labelled : nullptr;
+    std::vector<int> to_got, to_want;
+    const std::vector<int> got = pd::bleed_seeds(label, cw, ch, px, fits, to_got);
+    const std::vector<int> want = every_neighbour_seeds(label, cw, ch, px, fits, to_want);
+    ASSERT_EQ(got.size(), want.size()) << "trial " << trial << " crop " << cw << "x" << ch;
+    ASSERT_EQ(got, want) << "trial " << trial;
+    ASSERT_EQ(to_got, to_want) << "trial " << trial;
+    seeds += want.size();
+    for (int j : want)  // seeds toward the region below
+      below += j + cw < cw * ch && to_want[static_cast<std::size_t>(j)] ==
+                                       label[static_cast<std::size_t>(j + cw)]
+                   ? 1
+                   : 0;
+  }
+  EXPECT_GT(seeds, 2000u);  // not vacuous
+  EXPECT_GT(below, 200u);   // seeds across horizontal boundaries
 }
 
 // exposure_level (the crop's 90th-percentile brightest channel, counted 16 pixels per AVX2 step

@@ -533,6 +533,14 @@ bool distinct_lightness(const SurfaceColour& a, const SurfaceColour& b, double n
 std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop, int n_regions,
                                   const GroundingOptions& options, std::vector<int>& label,
                                   const std::vector<cv::Point_<int>>* labelled_px = nullptr);
+// reassign_bleed_pixels' seeds: each pixel j of a region r (`labelled_px`'s crop pixels (x, y),
+// row-major, or every pixel of the cw x ch crop when null; `label` one per crop pixel, -1: none)
+// 4-adjacent to a pixel of another region n (right, left, below, above: the first) for which
+// fits(j, r, n): to[j] = n (to: one per crop pixel, -1 elsewhere). Returns the seeds in order.
+// Exposed for its test against the seed loop that tested every pixel's four neighbours.
+std::vector<int> bleed_seeds(const std::vector<int>& label, int cw, int ch,
+                             const std::vector<cv::Point_<int>>* labelled_px,
+                             const std::function<bool(int, int, int)>& fits, std::vector<int>& to);
 // Pixels a watershed region took across a depth step (segment_regions, after the watershed;
 // docs/perception.md, "Centres of partly seen objects", session 8). OpenCV's watershed fixes a
 // pixel's flooding priority when it first enters the queue and labels it from its neighbours when
@@ -569,6 +577,15 @@ std::size_t reassign_across_depth_steps(const PointCloud& cloud_cam, const Candi
 Eigen::Matrix3Xf crop_window_normals(const PointCloud& cloud_cam, const CandidateCrop& crop,
                                      const GroundingOptions& options,
                                      const std::vector<std::uint8_t>& cand, int half_px);
+// segment_regions' concave creases (region_segmentation.cpp's mark_concave_creases) on `crop` of
+// `cloud_cam`: each candidate pixel of `cand_px` (crop pixels (x, y), row-major) whose `normals`
+// (one column per crop pixel) offset_px before and after it, in u and in v, differ by more than
+// angle_deg and meet concavely set to -1 in `open` (one per crop pixel). Exposed for its test
+// against the per-pair loop with four bounds tests it replaced.
+void concave_crease_marks(const PointCloud& cloud_cam, const CandidateCrop& crop,
+                          const std::vector<cv::Point_<int>>& cand_px,
+                          const Eigen::Matrix3Xf& normals, double angle_deg, int offset_px,
+                          std::vector<int>& open);
 // unseeded_pieces' depth-only pieces of crop pixels `px` (row-major, inside `crop`): the piece of
 // each, numbered by first pixel, as segment_candidates' (neither colour nor normal cut on).
 // Exposed for its test against segment_candidates.

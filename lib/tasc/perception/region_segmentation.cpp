@@ -1278,6 +1278,14 @@ Eigen::Matrix3Xf crop_window_normals(const PointCloud& cloud_cam, const Candidat
   return window_normals(c, cand, half_px);
 }
 
+void concave_crease_marks(const PointCloud& cloud_cam, const CandidateCrop& crop,
+                          const std::vector<cv::Point>& cand_px, const Eigen::Matrix3Xf& normals,
+                          double angle_deg, int offset_px, std::vector<int>& open) {
+  const GroundingOptions options;  // (mark_concave_creases reads none)
+  mark_concave_creases(Crop{crop, cloud_cam, options, 0.0, cand_px}, normals, angle_deg, offset_px,
+                       open);
+}
+
 std::vector<int> sparse_depth_pieces(const PointCloud& cloud_cam, const CandidateCrop& crop,
                                      const GroundingOptions& options,
                                      const std::vector<cv::Point>& px, int& n_pieces) {
@@ -2210,6 +2218,54 @@ double median_with(BinnedValues& w, const std::vector<double>& added, BinScratch
 }
 
 namespace {
+// The crop pixels (x, y) of a cw x ch crop that may hold a label, in row-major order, each to f:
+// the list, or every pixel.
+template <class F>
+void for_each_labelled_px(int cw, int ch, const std::vector<cv::Point>* labelled_px, const F& f) {
+  if (labelled_px) {
+    for (const cv::Point& q : *labelled_px) f(q.x, q.y);
+    return;
+  }
+  for (int y = 0; y < ch; ++y)
+    for (int x = 0; x < cw; ++x) f(x, y);
+}
+
+// The bleed's 4-neighbour steps (seeds and growth, in this order) and their index offsets in a
+// crop cw wide.
+constexpr std::array<std::pair<int, int>, 4> kBleedSteps{{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
+std::array<int, 4> bleed_step_offsets(int cw) { return {{1, -1, cw, -cw}}; }
+
+// The bleed's seeds (reassign_bleed_pixels_with): each pixel j of a region r (labelled_px's, or
+// every pixel of the cw x ch crop, in row-major order; label_px one per crop pixel, -1: none)
+// 4-adjacent to a pixel of another region n whose colour it fits (fits(j, r, n)), the first such n
+// in kBleedSteps' order: to[j] = n and j appended to `queue`.
+template <class Fits>
+void seed_bleed(const int* label_px, int cw, int ch, const std::vector<cv::Point>* labelled_px,
+                const Fits& fits, int* to, std::vector<int>& queue) {
+  // (Off the crop's border without a bounds test per neighbour: speed; the same neighbours in the
+  // same order.)
+  const std::array<int, 4> step_offsets = bleed_step_offsets(cw);
+  for_each_labelled_px(cw, ch, labelled_px, [&](int x, int y) {
+    const int j = y * cw + x, r = label_px[j];
+    if (r < 0) return;
+    const bool interior = x > 0 && y > 0 && x + 1 < cw && y + 1 < ch;
+    // A pixel inside its region (all four neighbours r) seeds nothing: every step below would
+    // find n == r (speed: one test of the four; the same seeds in the same order).
+    if (interior && label_px[j + 1] == r && label_px[j - 1] == r && label_px[j + cw] == r &&
+        label_px[j - cw] == r)
+      return;
+    for (std::size_t s = 0; s < kBleedSteps.size(); ++s) {
+      const int xs = x + kBleedSteps[s].first, ys = y + kBleedSteps[s].second;
+      if (!interior && !(xs >= 0 && xs < cw && ys >= 0 && ys < ch)) continue;
+      const int n = label_px[j + step_offsets[s]];
+      if (n < 0 || n == r || !fits(j, r, n)) continue;
+      to[j] = n;
+      queue.push_back(j);
+      break;
+    }
+  });
+}
+
 // Intensity sums r + g + b of an 8-bit pixel: 0 .. kIntensitySums - 1.
 constexpr std::size_t kIntensitySums = 766;
 
@@ -2260,6 +2316,15 @@ std::size_t reassign_bleed_pixels(const RgbImage& rgb, const CandidateCrop& crop
   return reassign_bleed_pixels_with(rgb, crop, n_regions, o, label, labelled_px, nullptr);
 }
 
+std::vector<int> bleed_seeds(const std::vector<int>& label, int cw, int ch,
+                             const std::vector<cv::Point>* labelled_px,
+                             const std::function<bool(int, int, int)>& fits, std::vector<int>& to) {
+  to.assign(label.size(), -1);
+  std::vector<int> queue;
+  seed_bleed(label.data(), cw, ch, labelled_px, fits, to.data(), queue);
+  return queue;
+}
+
 namespace {
 std::size_t reassign_bleed_pixels_with(const RgbImage& rgb, const CandidateCrop& crop,
                                        int n_regions, const GroundingOptions& o,
@@ -2268,14 +2333,8 @@ std::size_t reassign_bleed_pixels_with(const RgbImage& rgb, const CandidateCrop&
                                        BleedMedians* medians) {
   if (rgb.rgb.empty() || n_regions <= 1 || !(o.surface_colour_min_difference > 0.0)) return 0;
   const int cw = crop.cw, ch = crop.ch;
-  // The crop pixels (x, y) that may hold a label, in row-major order: the list, or every pixel.
   const auto for_each_labelled = [&](const auto& f) {
-    if (labelled_px) {
-      for (const cv::Point& q : *labelled_px) f(q.x, q.y);
-      return;
-    }
-    for (int y = 0; y < ch; ++y)
-      for (int x = 0; x < cw; ++x) f(x, y);
+    for_each_labelled_px(cw, ch, labelled_px, f);
   };
   std::vector<std::vector<std::uint32_t>> region_px(static_cast<std::size_t>(n_regions));
   std::vector<Eigen::Vector3d> chroma(label.size());
@@ -2319,32 +2378,12 @@ std::size_t reassign_bleed_pixels_with(const RgbImage& rgb, const CandidateCrop&
     return (c - median[static_cast<std::size_t>(n)]).norm() <
            (c - median[static_cast<std::size_t>(r)]).norm();
   };
-  std::vector<int> queue;
-  const std::array<std::pair<int, int>, 4> steps{{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
-  auto inside = [&](int x, int y) { return x >= 0 && x < cw && y >= 0 && y < ch; };
   // Seeds: pixels of a region 4-adjacent to a pixel of another region whose colour they fit.
-  // (Off the crop's border without a bounds test per neighbour: speed; the same neighbours in the
-  // same order.)
-  const std::array<int, 4> step_offsets{{1, -1, cw, -cw}};
-  const int* const label_px = label.data();
-  for_each_labelled([&](int x, int y) {
-    const int j = y * cw + x, r = label_px[j];
-    if (r < 0) return;
-    const bool interior = x > 0 && y > 0 && x + 1 < cw && y + 1 < ch;
-    // A pixel inside its region (all four neighbours r) seeds nothing: every step below would
-    // find n == r (speed: one test of the four; the same seeds in the same order).
-    if (interior && label_px[j + 1] == r && label_px[j - 1] == r && label_px[j + cw] == r &&
-        label_px[j - cw] == r)
-      return;
-    for (std::size_t s = 0; s < steps.size(); ++s) {
-      if (!interior && !inside(x + steps[s].first, y + steps[s].second)) continue;
-      const int n = label[static_cast<std::size_t>(j + step_offsets[s])];
-      if (n < 0 || n == r || !fits(j, r, n)) continue;
-      to[static_cast<std::size_t>(j)] = n;
-      queue.push_back(j);
-      break;
-    }
-  });
+  std::vector<int> queue;
+  seed_bleed(label.data(), cw, ch, labelled_px, fits, to.get(), queue);
+  const auto& steps = kBleedSteps;
+  auto inside = [&](int x, int y) { return x >= 0 && x < cw && y >= 0 && y < ch; };
+  const std::array<int, 4> step_offsets = bleed_step_offsets(cw);
   // Grown through 4-neighbours of the same region that fit the same neighbour.
   for (std::size_t head = 0; head < queue.size(); ++head) {
     const int j = queue[head], x = j % cw, y = j / cw;

@@ -362,17 +362,19 @@ void unite_roots(std::vector<int>& parent, int ra, int rb) {
 // has no step; a part is a set of joined runs, numbered by its first run (its first pixel).
 // `labelled_px` (optional): the crop pixels (x, y), row-major, that hold every label
 // (segment_regions' candidates' list): the runs are built from it instead of the crop's rows
-// (speed; the same labelled pixels in the same order, so the same runs). With `steps` false, no
-// pair is a step: the parts are each region's 8-connected components (split_at_creases).
+// (speed; the same labelled pixels in the same order, so the same runs). With PartBreaks::kNone,
+// no pair is a step: the parts are each region's 8-connected components (split_at_creases).
+enum class PartBreaks { kDepthSteps, kNone };
 class RegionSurfaces {
  public:
   RegionSurfaces(const Crop& c, const std::vector<int>& label, int n_regions,
-                 const std::vector<cv::Point>* labelled_px = nullptr, bool steps = true)
+                 const std::vector<cv::Point>* labelled_px = nullptr,
+                 PartBreaks breaks = PartBreaks::kDepthSteps)
       : cw_(c.cw),
         ch_(c.ch),
         run_of_(new int[label.size()]),
         largest_(static_cast<std::size_t>(n_regions), -1) {
-    if (steps)
+    if (breaks == PartBreaks::kDepthSteps)
       build<true>(c, label, labelled_px);
     else
       build<false>(c, label, labelled_px);
@@ -932,7 +934,7 @@ int split_at_creases(const Crop& c, std::vector<int> open, int n_regions, std::v
   // as a flood from each part's first pixel in row-major order numbers them). Only the parts that
   // leave their region are flooded (speed: the largest parts, most pixels, are not), from their
   // first pixel as before, so each visible-area sum adds its pixels in the same order.
-  const RegionSurfaces parts(c, open, n_regions, &c.cand_px, false);
+  const RegionSurfaces parts(c, open, n_regions, &c.cand_px, PartBreaks::kNone);
   std::vector<std::vector<int>> other_parts(static_cast<std::size_t>(n_regions));
   std::vector<int> first_px;  // per part number (its first run): its first pixel
   parts.for_each_part([&](int p, int x, int y, int r, int) {

@@ -1129,8 +1129,7 @@ namespace {
 // seen_through_rim's grid): x - trunc(x) is exact there, and a half rounds away from zero.
 // Returns false for larger |x| and NaN, whose lround would lie outside any image as well.
 bool lround_small(double x, long& out) {
-  constexpr double kExactBelow = 0x1p52;
-  if (!(std::abs(x) < kExactBelow)) return false;
+  if (!(std::abs(x) < kRoundExactBelow)) return false;
   const long t = static_cast<long>(x);  // towards zero
   const double frac = x - static_cast<double>(t);
   out = t + (frac >= 0.5 ? 1 : 0) - (frac <= -0.5 ? 1 : 0);
@@ -1184,13 +1183,15 @@ void hidden_cells_from(const TableGeometry& t, const Eigen::Vector3d& cn, double
   }
 }
 #if TASC_AVX2_DISPATCH
+// |x| per lane: the sign bit cleared (as std::abs; NaN stays NaN).
+TASC_AVX2 inline __m256d abs_pd(__m256d x) {
+  return _mm256_and_pd(x, _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL)));
+}
 // lround_small per lane where |x| < 2^52 (`ok` cleared elsewhere): the truncation, +1 from a
 // fraction of 0.5 up, -1 from -0.5 down, in doubles (exact below 2^52).
 TASC_AVX2 inline __m256d lround_small_avx2(__m256d x, __m256d& ok) {
   const __m256d one = _mm256_set1_pd(1.0);
-  const __m256d abs_x =
-      _mm256_and_pd(x, _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL)));
-  ok = _mm256_and_pd(ok, _mm256_cmp_pd(abs_x, _mm256_set1_pd(0x1p52), _CMP_LT_OQ));
+  ok = _mm256_and_pd(ok, _mm256_cmp_pd(abs_pd(x), _mm256_set1_pd(kRoundExactBelow), _CMP_LT_OQ));
   const __m256d tr = _mm256_round_pd(x, _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC);
   const __m256d frac = _mm256_sub_pd(x, tr);
   return _mm256_sub_pd(
@@ -1203,8 +1204,7 @@ TASC_AVX2 inline __m256d lround_small_avx2(__m256d x, __m256d& ok) {
 TASC_AVX2 int hidden_cells_avx2(const TableGeometry& t, const Eigen::Vector3d& cn,
                                 double tolerance_m, const CellRun& r) {
   const __m256d zero = _mm256_setzero_pd(),
-                inf = _mm256_set1_pd(std::numeric_limits<double>::infinity()),
-                abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
+                inf = _mm256_set1_pd(std::numeric_limits<double>::infinity());
   const __m256d fix_x = _mm256_set1_pd(r.fixed.x()), fix_y = _mm256_set1_pd(r.fixed.y()),
                 fix_z = _mm256_set1_pd(r.fixed.z()), cn_x = _mm256_set1_pd(cn.x()),
                 cn_y = _mm256_set1_pd(cn.y()), cn_z = _mm256_set1_pd(cn.z());
@@ -1234,7 +1234,7 @@ TASC_AVX2 int hidden_cells_avx2(const TableGeometry& t, const Eigen::Vector3d& c
     const __m128i z_at = _mm_add_epi32(_mm_add_epi32(_mm_add_epi32(at, at), at), two);
     const __m256d z = _mm256_mask_i32gather_pd(zero, points, z_at, ok, 8);
     const __m256d seen =
-        _mm256_and_pd(ok, _mm256_and_pd(_mm256_cmp_pd(_mm256_and_pd(z, abs_mask), inf, _CMP_LT_OQ),
+        _mm256_and_pd(ok, _mm256_and_pd(_mm256_cmp_pd(abs_pd(z), inf, _CMP_LT_OQ),
                                         _mm256_cmp_pd(z, _mm256_add_pd(pz, tol), _CMP_GT_OQ)));
     const int bits = _mm256_movemask_pd(seen);
     for (int lane = 0; lane < 4; ++lane)
@@ -1253,6 +1253,7 @@ void block_hidden_cells(const TableGeometry& t, const Eigen::Vector4d& box, doub
   // (the same products and sums as per cell; speed: the call per cell was most of
   // seen_through_rim's own work, callgrind). A cell already set is set either way (the test has
   // no other effect), so every cell but the border ring is tested, 4 at a time with AVX2.
+  if (gw < 3 || gh < 3) return;  // no cell inside the border ring
   const double c = height_m - t.d_m;
   const Eigen::Vector3d cn = c * t.n_cam;
   std::vector<double> xe1(3 * static_cast<std::size_t>(gw)), ye2(3 * static_cast<std::size_t>(gh));
@@ -1276,7 +1277,6 @@ void block_hidden_cells(const TableGeometry& t, const Eigen::Vector4d& box, doub
   };
   // The inner loop along the grid axis nearer the image's rows (the depth readings it looks up
   // lie near each other in memory; speed).
-  if (gw < 3 || gh < 3) return;
   // The cells from 1 to n_var - 2 along the axis of `var` (n_var values per coordinate) at cell
   // `at` of the other axis (`fixed`, n_fixed per coordinate).
   auto along = [&](const std::vector<double>& var, int n_var, const std::vector<double>& fixed,
@@ -2093,8 +2093,7 @@ __attribute__((target("avx2"))) int rim_row_avx2(const double* points, std::uint
   const __m256d n0 = _mm256_set1_pd(n.x()), n1 = _mm256_set1_pd(n.y()), n2 = _mm256_set1_pd(n.z()),
                 dd = _mm256_set1_pd(d), rim4 = _mm256_set1_pd(rim_m),
                 band4 = _mm256_set1_pd(band_m),
-                inf = _mm256_set1_pd(std::numeric_limits<double>::infinity()),
-                abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
+                inf = _mm256_set1_pd(std::numeric_limits<double>::infinity());
   int k = 0;
   for (; k + 4 <= count; k += 4) {
     const double* p = points + 3 * static_cast<std::size_t>(i + static_cast<std::uint32_t>(k));
@@ -2104,8 +2103,8 @@ __attribute__((target("avx2"))) int rim_row_avx2(const double* points, std::uint
         _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(n0, x), _mm256_mul_pd(n1, y)),
                                     _mm256_mul_pd(n2, z)),
                       dd);
-    const __m256d off = _mm256_and_pd(_mm256_sub_pd(h, rim4), abs_mask);
-    const __m256d keep = _mm256_and_pd(_mm256_cmp_pd(_mm256_and_pd(z, abs_mask), inf, _CMP_LT_OQ),
+    const __m256d off = abs_pd(_mm256_sub_pd(h, rim4));
+    const __m256d keep = _mm256_and_pd(_mm256_cmp_pd(abs_pd(z), inf, _CMP_LT_OQ),
                                        _mm256_cmp_pd(off, band4, _CMP_NGT_UQ));  // !(off > band)
     int bits = _mm256_movemask_pd(keep);
     for (int lane = 0; bits != 0; ++lane, bits >>= 1)

@@ -108,11 +108,15 @@ inline bool touch_in_3d(int pairs, int step_free, const GroundingOptions& o) {
   return pairs >= o.min_contact_pairs && 2 * step_free >= pairs;
 }
 
+// Below this |x| a double's fraction x - trunc(x) is exact (every double from 2^52 on is an
+// integer), so the rounding helpers' half-way tests are exact there.
+constexpr double kRoundExactBelow = 0x1p52;
+
 // std::lround(x), inline (glibc's lround is a library call per pixel in the projection tests):
 // x - trunc(x) is exact below 2^52, so the half-way test is exact; beyond that (and NaN) it is
 // std::lround itself.
 inline long round_half_away(double x) {
-  if (!(std::abs(x) < 4503599627370496.0)) return std::lround(x);
+  if (!(std::abs(x) < kRoundExactBelow)) return std::lround(x);
   const long r = static_cast<long>(x);
   const double f = x - static_cast<double>(r);
   return f >= 0.5 ? r + 1 : f <= -0.5 ? r - 1 : r;

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <cstring>
 #include <functional>
+#include <ios>
 #include <limits>
 #include <optional>
 #include <stdexcept>
@@ -594,6 +595,65 @@ TEST(SpeedHelpers, BlockHiddenCellsIsSeenBeyondPerCell) {
   EXPECT_GT(seen, 1000u);
   EXPECT_GT(hidden, 1000u);
   EXPECT_GT(out_of_view, 100u);
+}
+
+// seen_beyond's rounding of a projected coordinate (lround_small and its AVX2 lanes, which
+// block_hidden_cells uses) against std::lround, both paths, each value in each of the 4 lanes:
+// the halves (a half rounds away from zero, not to even, and a fraction of 0.5 on either side
+// counts: the comparisons >= 0.5 and <= -0.5), their neighbours one unit in the last place away,
+// -0.0, the largest doubles below 2^52 (where x - trunc(x) is still exact) and 2^52 itself, and
+// what lies outside any image (|x| >= 2^52, infinities, NaN: not ok).
+TEST(SpeedHelpers, RoundToPixelIsLround) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const double big = pd::kRoundExactBelow;  // 2^52
+  const double nan = std::numeric_limits<double>::quiet_NaN(),
+               max = std::numeric_limits<double>::max();
+  std::vector<double> values = {
+      0.0,   -0.0,      1.0,        -1.0,      2.5,          -2.5,      639.5,        -639.5,
+      479.5, 1e6 + 0.5, -1e6 - 0.5, big - 0.5, -(big - 0.5), big - 1.0, -(big - 1.0), big,
+      -big,  2 * big,   -2 * big,   max,       inf,          -inf,      nan,          -nan};
+  for (const double half : {0.5, 1.5, 2.5, 639.5}) {
+    for (const double x : {half, -half}) {
+      values.push_back(x);
+      values.push_back(std::nextafter(x, 0.0));
+      values.push_back(std::nextafter(x, 2 * x));
+    }
+  }
+  values.push_back(std::nextafter(big, 0.0));
+  values.push_back(std::nextafter(-big, 0.0));
+  values.push_back(std::nextafter(0.0, 1.0));
+  values.push_back(std::nextafter(-0.0, -1.0));
+  std::size_t rounded = 0;
+  for (const double x : values) {
+    const bool want_ok = std::abs(x) < big;
+    const long want = want_ok ? std::lround(x) : 0;
+    for (std::size_t lane = 0; lane < 4; ++lane) {
+      // x in lane `lane` of one AVX2 step, the others and a scalar tail of 3 filled with 7.25.
+      std::vector<double> in(7, 7.25);
+      in[lane] = x;
+      in[4 + lane % 3] = x;
+      for (const bool avx2 : {true, false}) {
+        std::vector<long> out(in.size(), -99);
+        std::vector<std::uint8_t> ok(in.size(), 9);
+        tasc::cpu::avx2_allowed() = avx2;
+        pd::round_to_pixel(in.data(), in.size(), out.data(), ok.data());
+        tasc::cpu::avx2_allowed() = true;
+        SCOPED_TRACE(testing::Message() << "x " << x << " (hex " << std::hexfloat << x
+                                        << std::defaultfloat << "), avx2 allowed " << avx2);
+        for (const std::size_t at : {lane, 4 + lane % 3}) {
+          ASSERT_EQ(ok[at], want_ok ? 1 : 0) << "at " << at;
+          ASSERT_EQ(out[at], want) << "at " << at;
+        }
+        for (std::size_t at = 0; at < in.size(); ++at) {
+          if (at != lane && at != 4 + lane % 3) {
+            ASSERT_EQ(out[at], 7) << "filler at " << at;
+          }
+        }
+      }
+      rounded += want_ok ? 1 : 0;
+    }
+  }
+  EXPECT_GT(rounded, 100u);  // most values are in range (the test is not vacuous)
 }
 
 // cluster_of (the heights, areas and feet 4 pixels per AVX2 step where the CPU has it, the box in

@@ -1242,8 +1242,38 @@ TASC_AVX2 int hidden_cells_avx2(const TableGeometry& t, const Eigen::Vector3d& c
   }
   return k;
 }
+// round_to_pixel's AVX2 lanes (lround_small_avx2 on 4 values per step, every lane ok at first,
+// as hidden_cells_avx2 calls it). Returns the number of values done (a multiple of 4).
+TASC_AVX2 std::size_t round_to_pixel_avx2(const double* x, std::size_t n, long* out,
+                                          std::uint8_t* ok) {
+  const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    __m256d lane_ok = all;
+    alignas(32) double rounded[4];
+    _mm256_store_pd(rounded, lround_small_avx2(_mm256_loadu_pd(x + k), lane_ok));
+    const int bits = _mm256_movemask_pd(lane_ok);
+    for (std::size_t lane = 0; lane < 4; ++lane) {
+      ok[k + lane] = (bits >> lane) & 1 ? 1 : 0;
+      out[k + lane] = ok[k + lane] ? static_cast<long>(rounded[lane]) : 0;
+    }
+  }
+  return k;
+}
 #endif
 }  // namespace
+
+void round_to_pixel(const double* x, std::size_t n, long* out, std::uint8_t* ok) {
+  std::size_t k = 0;
+#if TASC_AVX2_DISPATCH
+  if (cpu::use_avx2()) k = round_to_pixel_avx2(x, n, out, ok);
+#endif
+  for (; k < n; ++k) {
+    long r = 0;
+    ok[k] = lround_small(x[k], r) ? 1 : 0;
+    out[k] = ok[k] ? r : 0;
+  }
+}
 
 void block_hidden_cells(const TableGeometry& t, const Eigen::Vector4d& box, double cell_m, int pad,
                         int gw, int gh, double height_m, double tolerance_m,

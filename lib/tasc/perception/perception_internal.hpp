@@ -618,6 +618,11 @@ int split_at_crease_marks(const PointCloud& cloud_cam, const CandidateCrop& crop
 // cloud's z, three doubles apart), cv::saturate_cast<uint8>((z - z_min) / step_m), 255 where z is
 // not finite. Exposed for its test against that rule on both paths (AVX2 8 readings per step).
 void depth_codes(const double* z, std::size_t n, double z_min, double step_m, std::uint8_t* code);
+// For tests: seen_beyond's rounding of a projected coordinate (lround_small, clusters.cpp; its
+// AVX2 lanes, 4 values per step, where cpu::use_avx2()) on each of the n values x[k]: ok[k] = 1
+// and out[k] = std::lround(x[k]) where |x[k]| < 2^52, else ok[k] = 0 and out[k] = 0 (larger
+// values, infinities and NaN lie outside any image).
+void round_to_pixel(const double* x, std::size_t n, long* out, std::uint8_t* ok);
 // The watershed image's pixels (segment_regions): for each of n pixels, L and (a + b) / 2 of its
 // CIE Lab bytes lab[3 k ..] and its depth code code[k], into out[3 k ..]. Exposed for its test
 // against that rule on both paths (AVX2 16 pixels per step).

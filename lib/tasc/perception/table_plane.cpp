@@ -55,6 +55,8 @@ constexpr std::size_t kMinSampledInliers = 50;
 // of a first point's neighbours (within plane_sample_radius_m) assumed to lie on its plane.
 constexpr double kRansacConfidence = 0.99;
 constexpr double kLocalInlierShare = 0.5;
+// Eight mask bytes that are all set (1), read as one word: the runs and moments skip them whole.
+constexpr std::uint64_t kAllSetWord = 0x0101010101010101ULL;
 
 #if TASC_AVX2_DISPATCH
 // The bytes next_differing_avx2 compares per step (one AVX2 register; one bit each in its mask).
@@ -506,8 +508,7 @@ std::optional<std::pair<Eigen::Vector3d, double>> ransac_plane(
 // when it is true; end when there is none. 8 bytes at a time while they are all 0, or all 1 (the
 // masks' set value), then byte by byte.
 int skip_bytes(const std::uint8_t* m, int x, int end, bool set) {
-  constexpr std::uint64_t kAllSet = 0x0101010101010101ULL;
-  const std::uint64_t skipped = set ? kAllSet : 0;
+  const std::uint64_t skipped = set ? kAllSetWord : 0;
   for (std::uint64_t word; x + 8 <= end; x += 8) {
     std::memcpy(&word, m + x, sizeof word);
     if (word != skipped) break;
@@ -1109,7 +1110,6 @@ __attribute__((target("avx2"))) PointMoments region_moments_avx2(
   __m256d sum = _mm256_setzero_pd(), squares = _mm256_setzero_pd(), cross = _mm256_setzero_pd();
   std::size_t n = 0;
   const std::ptrdiff_t stride = 3 * static_cast<std::ptrdiff_t>(step);  // doubles per grid point
-  constexpr std::uint64_t kAllSet = 0x0101010101010101ULL;
   for (int y = 0; y < Hs; ++y) {
     const std::uint8_t* region = table_px.data() + static_cast<std::ptrdiff_t>(y) * Ws;
     const double* row = cloud_cam.points.data() + 3 * static_cast<std::ptrdiff_t>(y) * step * W;
@@ -1119,7 +1119,7 @@ __attribute__((target("avx2"))) PointMoments region_moments_avx2(
       std::memcpy(&word, region + x, sizeof word);
       if (word == 0) continue;
       const double* p = row + x * stride;
-      if (word == kAllSet) {
+      if (word == kAllSetWord) {
         for (int k = 0; k < 8; ++k, p += stride)
           add_moments_avx2(p, xyz_lanes, sum, squares, cross);
         n += 8;

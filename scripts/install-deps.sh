@@ -10,7 +10,9 @@ PACKAGES=(
   libcli11-dev           # command-line parsing, subcommand dispatch
   nlohmann-json3-dev     # JSON formats (scene.json, graph.json, tool outputs)
   libspdlog-dev          # logging to stderr
-  libopencv-dev          # PNG I/O for RGB/depth/masks, overlay drawing
+  libopencv-dev          # image processing (Canny, watershed, morphology), overlay drawing; imgcodecs in tests only
+  libpng-dev             # PNG reading and writing (lib/tasc/scene/image_codec.cpp)
+  libjpeg62-turbo-dev    # JPEG decoding of ROS CompressedImage messages (image_codec.cpp)
   libcgal-dev            # AABB-tree ray casting for the synthetic renderer, oriented boxes
   libpcl-dev             # point-cloud processing: RANSAC plane, clustering, PLY
   libcpp-httplib-dev     # HTTP client for live OpenAI-compatible VLM servers (and the test server)

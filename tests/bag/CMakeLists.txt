@@ -6,4 +6,6 @@ find_package(SQLite3 REQUIRED)
 tasc_test(NAME bag DEPS tasc::bag tasc::scene tasc::trace SQLite::SQLite3)
 if(TARGET test_bag)
   add_dependencies(test_bag tasc)
+  # test_compressed_images.cpp checks the CompressedImage decoding against OpenCV's imgcodecs.
+  target_link_libraries(test_bag PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
 endif()

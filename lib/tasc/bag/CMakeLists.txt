@@ -8,4 +8,4 @@ find_library(TASC_ZSTD_LIBRARY NAMES zstd REQUIRED)
 find_library(TASC_LZ4_LIBRARY NAMES lz4 REQUIRED)
 tasc_module(NAME bag DEPS tasc::core tasc::scene tasc::trace tasc::robot
             PRIVATE_DEPS SQLite::SQLite3 ZLIB::ZLIB ${TASC_ZSTD_LIBRARY} ${TASC_LZ4_LIBRARY} yaml-cpp
-                         opencv_core opencv_imgcodecs spdlog::spdlog)
+                         spdlog::spdlog)

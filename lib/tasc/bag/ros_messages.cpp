@@ -1,13 +1,12 @@
-// Typed views of decoded ROS 2 messages and image conversions (OpenCV only here, for
-// CompressedImage).
+// Typed views of decoded ROS 2 messages and image conversions (CompressedImage: PNG or JPEG,
+// decoded by image_codec.hpp).
 #include "tasc/bag/ros_messages.hpp"
-
-#include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
 #include <cstring>
 
 #include "tasc/core/error.hpp"
+#include "tasc/scene/image_codec.hpp"
 #include "tasc/scene/png_io.hpp"
 #include "tasc/scene/scene_io.hpp"
 
@@ -205,22 +204,27 @@ DepthImage to_depth_image(const ImageMsg& m, double depth_scale_16u, double dept
 }
 
 namespace {
-cv::Mat decode_compressed(const CompressedImageMsg& m, const std::string& source,
-                          const std::string& field) {
-  if (m.data.size() >= 8 && m.data[0] == 0x89 && m.data[1] == 'P')
-    check_png_structure(m.data, source + " (" + field + ")");
-  const cv::Mat buf(1, static_cast<int>(m.data.size()), CV_8UC1,
-                    const_cast<std::uint8_t*>(m.data.data()));
-  cv::Mat img;
+// The message's PNG or JPEG (told apart by their signatures, as cv::imdecode did), colour as
+// R, G, B.
+DecodedImage decode_compressed(const CompressedImageMsg& m, const std::string& source,
+                               const std::string& field) {
+  const std::uint8_t* bytes = m.data.data();
+  const std::size_t n = m.data.size();
+  const bool png = is_png(bytes, n);
+  if (png) check_png_structure(m.data, source + " (" + field + ")");
+  DecodedImage img;
   try {
-    img = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception&) {
-    img.release();
+    if (png)
+      img = decode_png(bytes, n, ChannelOrder::rgb);
+    else if (is_jpeg(bytes, n))
+      img = decode_jpeg(bytes, n, ChannelOrder::rgb);
+  } catch (const CodecError&) {
+    img = DecodedImage{};
   }
-  if (img.empty())
+  if (img.data.empty())
     throw InputError(source, field + ", data",
                      "CompressedImage (format '" + m.format + "') does not decode as PNG/JPEG");
-  if (img.cols > kMaxImageSidePx || img.rows > kMaxImageSidePx)
+  if (img.width_px > kMaxImageSidePx || img.height_px > kMaxImageSidePx)
     throw InputError(source, field + ", data",
                      "image larger than " + std::to_string(kMaxImageSidePx) + " px a side");
   return img;
@@ -229,37 +233,32 @@ cv::Mat decode_compressed(const CompressedImageMsg& m, const std::string& source
 
 RgbImage to_rgb_image(const CompressedImageMsg& m, const std::string& source,
                       const std::string& field) {
-  const cv::Mat img = decode_compressed(m, source, field);
-  if (img.depth() != CV_8U || (img.channels() != 3 && img.channels() != 4))
-    throw InputError(source, field + ", data", "compressed colour image is not 8-bit BGR/BGRA");
+  const DecodedImage img = decode_compressed(m, source, field);
+  if (img.bit_depth != 8 || (img.channels != 3 && img.channels != 4))
+    throw InputError(source, field + ", data", "compressed colour image is not 8-bit RGB/RGBA");
   RgbImage out;
-  out.width_px = img.cols;
-  out.height_px = img.rows;
-  out.rgb.resize(static_cast<std::size_t>(img.cols) * img.rows * 3);
-  const int ch = img.channels();
-  for (int v = 0; v < img.rows; ++v)
-    for (int u = 0; u < img.cols; ++u) {
-      const std::uint8_t* px = img.ptr<std::uint8_t>(v) + u * ch;  // OpenCV decodes to BGR
-      std::uint8_t* o = out.rgb.data() + (static_cast<std::size_t>(v) * img.cols + u) * 3;
-      o[0] = px[2], o[1] = px[1], o[2] = px[0];
-    }
+  out.width_px = img.width_px;
+  out.height_px = img.height_px;
+  const std::size_t n_px = static_cast<std::size_t>(img.width_px) * img.height_px;
+  out.rgb.resize(n_px * 3);
+  const std::size_t ch = static_cast<std::size_t>(img.channels);
+  for (std::size_t i = 0; i < n_px; ++i)
+    std::memcpy(out.rgb.data() + 3 * i, img.data.data() + ch * i, 3);  // alpha dropped
   return out;
 }
 
 DepthImage to_depth_image(const CompressedImageMsg& m, double depth_scale_16u,
                           const std::string& source, const std::string& field) {
-  const cv::Mat img = decode_compressed(m, source, field);
-  if (img.depth() != CV_16U || img.channels() != 1)
+  const DecodedImage img = decode_compressed(m, source, field);
+  if (img.bit_depth != 16 || img.channels != 1)
     throw InputError(source, field + ", data",
                      "compressed depth image is not a 16-bit single-channel PNG");
   DepthImage out;
-  out.width_px = img.cols;
-  out.height_px = img.rows;
+  out.width_px = img.width_px;
+  out.height_px = img.height_px;
   out.depth_scale = depth_scale_16u;
-  out.raw.resize(static_cast<std::size_t>(img.cols) * img.rows);
-  for (int v = 0; v < img.rows; ++v)
-    std::memcpy(out.raw.data() + static_cast<std::size_t>(v) * img.cols, img.ptr<std::uint16_t>(v),
-                static_cast<std::size_t>(img.cols) * 2);
+  out.raw.resize(static_cast<std::size_t>(img.width_px) * img.height_px);
+  std::memcpy(out.raw.data(), img.data.data(), 2 * out.raw.size());
   return out;
 }
 

@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
 #include "tasc/core/error.hpp"
+#include "tasc/scene/image_codec.hpp"
 
 namespace tasc {
 
@@ -97,8 +97,8 @@ std::string render_axis_overlay_png(const OverlayObject& actor, const OverlayObj
   draw_panel(front, View{0, 2, 1.0, 1.0, "front (x right, z up)"}, objs, o);
   cv::line(image, cv::Point(o.panel_px, 0), cv::Point(o.panel_px, o.panel_px - 1),
            cv::Scalar(0, 0, 0), 1);
-  std::vector<uchar> png;
-  if (!cv::imencode(".png", image, png)) throw Error("internal: PNG encoding failed");
+  const std::vector<std::uint8_t> png = encode_png(
+      ImageView{image.data, image.cols, image.rows, 3, 8, image.step[0], ChannelOrder::bgr});
   return std::string(png.begin(), png.end());
 }
 

@@ -4,14 +4,13 @@
 
 #include <algorithm>
 #include <iomanip>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <set>
 #include <sstream>
 
 #include "tasc/core/error.hpp"
 #include "tasc/core/text.hpp"
 #include "tasc/graph/axis_overlay.hpp"
+#include "tasc/scene/image_codec.hpp"
 
 namespace tasc {
 
@@ -19,11 +18,9 @@ namespace {
 
 std::string encode_rgb_png(const RgbImage& rgb) {
   if (rgb.rgb.empty()) return {};
-  cv::Mat img(rgb.height_px, rgb.width_px, CV_8UC3, const_cast<std::uint8_t*>(rgb.rgb.data()));
-  cv::Mat bgr;
-  cv::cvtColor(img, bgr, cv::COLOR_RGB2BGR);
-  std::vector<uchar> png;
-  if (!cv::imencode(".png", bgr, png)) throw Error("internal: PNG encoding failed");
+  const std::vector<std::uint8_t> png =
+      encode_png(ImageView{rgb.rgb.data(), rgb.width_px, rgb.height_px, 3, 8,
+                           3 * static_cast<std::size_t>(rgb.width_px), ChannelOrder::rgb});
   return std::string(png.begin(), png.end());
 }
 

@@ -12,7 +12,7 @@ endforeach()
 find_library(TASC_FLANN_CPP_LIBRARY NAMES flann_cpp REQUIRED)
 tasc_module(NAME perception DEPS tasc::scene
             PRIVATE_DEPS ${_tasc_pcl_libs} ${TASC_FLANN_CPP_LIBRARY} CGAL::CGAL
-                         opencv_core opencv_imgproc opencv_imgcodecs spdlog::spdlog)
+                         opencv_core opencv_imgproc spdlog::spdlog)
 target_include_directories(tasc_perception SYSTEM PRIVATE ${TASC_PCL_INCLUDE_DIR})
 target_compile_definitions(tasc_perception PRIVATE CGAL_EIGEN3_ENABLED)
 # kmeans_from_labels (colour_modes.cpp) is cv::kmeans bit for bit only without floating-point

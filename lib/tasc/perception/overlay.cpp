@@ -3,13 +3,13 @@
 #include <algorithm>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "tasc/core/atomic_file.hpp"
 #include "tasc/core/error.hpp"
 #include "tasc/perception/box_projection.hpp"
 #include "tasc/perception/grounding.hpp"
+#include "tasc/scene/image_codec.hpp"
 #include "tasc/scene/point_cloud.hpp"
 
 namespace tasc {
@@ -87,7 +87,11 @@ void write_grounding_overlay(const Scene& scene, const GroundingResult& result,
                 0.4, c, 1, cv::LINE_AA);
   }
   std::vector<std::uint8_t> png;
-  if (!cv::imencode(".png", img, png)) throw OutputError(png_path.string(), "PNG encoding failed");
+  try {
+    png = encode_png(ImageView{img.data, img.cols, img.rows, 3, 8, img.step[0], ChannelOrder::bgr});
+  } catch (const CodecError& e) {
+    throw OutputError(png_path.string(), std::string("PNG encoding failed: ") + e.what());
+  }
   write_file_atomically(
       png_path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()), true);
 }

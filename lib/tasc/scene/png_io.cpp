@@ -3,12 +3,11 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <string>
 
 #include "tasc/core/atomic_file.hpp"
 #include "tasc/core/error.hpp"
+#include "tasc/scene/image_codec.hpp"
 #include "tasc/scene/scene_io.hpp"
 
 namespace fs = std::filesystem;
@@ -70,44 +69,45 @@ std::string describe(const PngHeader& h) {
   return std::to_string(h.bit_depth) + "-bit " + kind;
 }
 
-// Validates the header, checks the expected pixel format, then decodes.
-cv::Mat decode(const fs::path& path, int want_bit_depth, int want_color_type, int want_cv_type,
-               const char* want_text) {
+// Validates the header, checks the expected pixel format, then decodes (colour as R, G, B).
+DecodedImage decode(const fs::path& path, int want_bit_depth, int want_color_type,
+                    int want_channels, const char* want_text) {
   const std::vector<std::uint8_t> bytes = read_bytes(path);
   const PngHeader h = check_png_structure(bytes, path);
   if (h.bit_depth != want_bit_depth || h.color_type != want_color_type) {
     throw InputError(path.string(), "pixel format",
                      std::string("expected ") + want_text + ", got " + describe(h));
   }
-  cv::Mat image;
+  DecodedImage image;
   try {
-    const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8UC1,
-                      const_cast<std::uint8_t*>(bytes.data()));
-    // IMREAD_UNCHANGED: the default flag silently converts 16-bit depth to 8-bit.
-    image = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
+    image = decode_png(bytes.data(), bytes.size(), ChannelOrder::rgb);
+  } catch (const CodecError& e) {
     throw InputError(path.string(), "PNG data", std::string("cannot decode: ") + e.what());
   }
-  if (image.empty())
-    throw InputError(path.string(), "PNG data", "cannot decode (corrupt image data)");
-  if (image.type() != want_cv_type || image.cols != h.width_px || image.rows != h.height_px) {
+  if (image.channels != want_channels || image.bit_depth != want_bit_depth ||
+      image.width_px != h.width_px || image.height_px != h.height_px) {
     throw InputError(path.string(), "pixel format",
                      std::string("expected ") + want_text + " after decoding");
   }
   return image;
 }
 
-void write_encoded(const fs::path& path, const cv::Mat& image) {
+void write_encoded(const fs::path& path, const ImageView& image) {
   std::vector<std::uint8_t> buf;
-  bool ok = false;
   try {
-    ok = cv::imencode(".png", image, buf);
-  } catch (const cv::Exception& e) {
+    buf = encode_png(image);
+  } catch (const CodecError& e) {
     throw OutputError(path.string(), std::string("cannot encode PNG: ") + e.what());
   }
-  if (!ok) throw OutputError(path.string(), "cannot encode PNG");
   write_file_atomically(
       path, std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()), true);
+}
+
+// 16-bit samples of a decoded image (machine byte order) as values.
+std::vector<std::uint16_t> samples16(const DecodedImage& image) {
+  std::vector<std::uint16_t> out(image.data.size() / 2);
+  std::memcpy(out.data(), image.data.data(), 2 * out.size());
+  return out;
 }
 
 void check_buffer(const fs::path& path, int w, int h, std::size_t values, std::size_t have) {
@@ -121,9 +121,8 @@ void check_buffer(const fs::path& path, int w, int h, std::size_t values, std::s
 }  // namespace
 
 PngHeader check_png_structure(const std::vector<std::uint8_t>& b, const fs::path& source) {
-  static const std::uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   const std::string src = source.string();
-  if (b.size() < 8 || std::memcmp(b.data(), kSignature, 8) != 0) {
+  if (!is_png(b.data(), b.size())) {
     throw InputError(src, "PNG header", "not a PNG file (bad signature)");
   }
   // IHDR must be the first chunk: length 13, then width, height, bit depth, colour type, ...
@@ -164,85 +163,55 @@ PngHeader check_png_structure(const std::vector<std::uint8_t>& b, const fs::path
 }
 
 RgbImage read_png_rgb(const fs::path& path) {
-  const cv::Mat bgr = decode(path, 8, 2, CV_8UC3, "8-bit RGB (3 channels)");
+  DecodedImage rgb = decode(path, 8, 2, 3, "8-bit RGB (3 channels)");
   RgbImage out;
-  out.width_px = bgr.cols;
-  out.height_px = bgr.rows;
-  out.rgb.resize(static_cast<std::size_t>(bgr.cols) * bgr.rows * 3);
-  std::size_t i = 0;
-  for (int v = 0; v < bgr.rows; ++v) {
-    const auto* row = bgr.ptr<cv::Vec3b>(v);
-    for (int u = 0; u < bgr.cols; ++u) {  // OpenCV holds B,G,R
-      out.rgb[i++] = row[u][2];
-      out.rgb[i++] = row[u][1];
-      out.rgb[i++] = row[u][0];
-    }
-  }
+  out.width_px = rgb.width_px;
+  out.height_px = rgb.height_px;
+  out.rgb = std::move(rgb.data);
   return out;
 }
 
 DepthImage read_png_depth(const fs::path& path) {
-  const cv::Mat d = decode(path, 16, 0, CV_16UC1, "16-bit grayscale (1 channel)");
+  const DecodedImage d = decode(path, 16, 0, 1, "16-bit grayscale (1 channel)");
   DepthImage out;
-  out.width_px = d.cols;
-  out.height_px = d.rows;
-  out.raw.resize(static_cast<std::size_t>(d.cols) * d.rows);
-  for (int v = 0; v < d.rows; ++v) {
-    const auto* row = d.ptr<std::uint16_t>(v);
-    std::copy(row, row + d.cols, out.raw.begin() + static_cast<std::ptrdiff_t>(v) * d.cols);
-  }
+  out.width_px = d.width_px;
+  out.height_px = d.height_px;
+  out.raw = samples16(d);
   return out;
 }
 
 std::vector<std::uint8_t> read_png_gray8(const fs::path& path, int* width_px, int* height_px) {
-  const cv::Mat m = decode(path, 8, 0, CV_8UC1, "8-bit grayscale (1 channel)");
-  *width_px = m.cols;
-  *height_px = m.rows;
-  std::vector<std::uint8_t> out(static_cast<std::size_t>(m.cols) * m.rows);
-  for (int v = 0; v < m.rows; ++v) {
-    const auto* row = m.ptr<std::uint8_t>(v);
-    std::copy(row, row + m.cols, out.begin() + static_cast<std::ptrdiff_t>(v) * m.cols);
-  }
-  return out;
+  DecodedImage m = decode(path, 8, 0, 1, "8-bit grayscale (1 channel)");
+  *width_px = m.width_px;
+  *height_px = m.height_px;
+  return std::move(m.data);
 }
 
 std::vector<std::uint16_t> read_png_gray16(const fs::path& path, int* width_px, int* height_px) {
-  const cv::Mat m = decode(path, 16, 0, CV_16UC1, "16-bit grayscale (1 channel)");
-  *width_px = m.cols;
-  *height_px = m.rows;
-  std::vector<std::uint16_t> out(static_cast<std::size_t>(m.cols) * m.rows);
-  for (int v = 0; v < m.rows; ++v) {
-    const auto* row = m.ptr<std::uint16_t>(v);
-    std::copy(row, row + m.cols, out.begin() + static_cast<std::ptrdiff_t>(v) * m.cols);
-  }
-  return out;
+  const DecodedImage m = decode(path, 16, 0, 1, "16-bit grayscale (1 channel)");
+  *width_px = m.width_px;
+  *height_px = m.height_px;
+  return samples16(m);
 }
 
 void write_png_rgb(const fs::path& path, const RgbImage& image) {
   check_buffer(path, image.width_px, image.height_px, 3, image.rgb.size());
-  cv::Mat bgr(image.height_px, image.width_px, CV_8UC3);
-  std::size_t i = 0;
-  for (int v = 0; v < image.height_px; ++v) {
-    auto* row = bgr.ptr<cv::Vec3b>(v);
-    for (int u = 0; u < image.width_px; ++u, i += 3) {
-      row[u] = cv::Vec3b(image.rgb[i + 2], image.rgb[i + 1], image.rgb[i]);
-    }
-  }
-  write_encoded(path, bgr);
+  write_encoded(path, ImageView{image.rgb.data(), image.width_px, image.height_px, 3, 8,
+                                3 * static_cast<std::size_t>(image.width_px), ChannelOrder::rgb});
 }
 
 void write_png_gray8(const fs::path& path, int width_px, int height_px,
                      const std::vector<std::uint8_t>& pixels) {
   check_buffer(path, width_px, height_px, 1, pixels.size());
-  const cv::Mat m(height_px, width_px, CV_8UC1, const_cast<std::uint8_t*>(pixels.data()));
-  write_encoded(path, m);
+  write_encoded(path, ImageView{pixels.data(), width_px, height_px, 1, 8,
+                                static_cast<std::size_t>(width_px), ChannelOrder::rgb});
 }
 
 void write_png_gray16(const fs::path& path, int width_px, int height_px,
                       const std::vector<std::uint16_t>& pixels) {
   check_buffer(path, width_px, height_px, 1, pixels.size());
-  const cv::Mat m(height_px, width_px, CV_16UC1, const_cast<std::uint16_t*>(pixels.data()));
-  write_encoded(path, m);
+  write_encoded(path, ImageView{pixels.data(), width_px, height_px, 1, 16,
+                                2 * static_cast<std::size_t>(width_px), ChannelOrder::rgb});
 }
 
 }  // namespace tasc

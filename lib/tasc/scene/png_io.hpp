@@ -1,5 +1,5 @@
 #pragma once
-// PNG reading and writing for the scene module (OpenCV stays in png_io.cpp).
+// PNG reading and writing for the scene module (the codec itself: image_codec.hpp).
 //
 // Reading validates before decoding: PNG signature, IHDR, the claimed width/height against
 // kMaxImageSidePx (so a hostile header cannot make the decoder allocate gigabytes), the chunk
@@ -34,7 +34,7 @@ std::vector<std::uint8_t> read_png_gray8(const std::filesystem::path& path, int*
 std::vector<std::uint16_t> read_png_gray16(const std::filesystem::path& path, int* width_px,
                                            int* height_px);
 
-// Writers: encode with OpenCV and write atomically. OutputError on failure.
+// Writers: encode with libpng (image_codec.hpp) and write atomically. OutputError on failure.
 void write_png_rgb(const std::filesystem::path& path, const RgbImage& image);
 void write_png_gray8(const std::filesystem::path& path, int width_px, int height_px,
                      const std::vector<std::uint8_t>& pixels);

@@ -38,8 +38,8 @@ cv::Mat random_image(int rows, int cols, int type, std::mt19937& rng) {
 }
 
 ImageView view_of(const cv::Mat& m, ChannelOrder order) {
-  return ImageView{m.data, m.cols, m.rows, m.channels(), m.depth() == CV_16U ? 16 : 8, m.step[0],
-                   order};
+  return ImageView{m.data,    m.cols, m.rows, m.channels(), m.depth() == CV_16U ? 16 : 8,
+                   m.step[0], order};
 }
 
 std::vector<std::uint8_t> cv_encode(const cv::Mat& m, const std::vector<int>& params = {}) {
@@ -113,7 +113,8 @@ TEST(ImageCodec, DecodesRgbOrderAsTheSwappedImage) {
   const std::vector<std::uint8_t> png = cv_encode(bgr);
   cv::Mat rgb;
   cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-  EXPECT_TRUE(same_pixels(as_mat(tasc::decode_png(png.data(), png.size(), ChannelOrder::rgb)), rgb));
+  EXPECT_TRUE(
+      same_pixels(as_mat(tasc::decode_png(png.data(), png.size(), ChannelOrder::rgb)), rgb));
 }
 
 TEST(ImageCodec, ExpandsBilevelGrayTo8BitsAsOpenCv) {
@@ -161,7 +162,8 @@ TEST(ImageCodec, CorruptDataIsACodecErrorNotACrash) {
   flipped[png.size() / 2] ^= 0x5a;  // inside IDAT: a CRC error on a critical chunk
   EXPECT_THROW(tasc::decode_png(flipped.data(), flipped.size(), ChannelOrder::rgb), CodecError);
   EXPECT_THROW(tasc::decode_jpeg(jpg.data(), 100, ChannelOrder::rgb), CodecError);
-  const std::vector<std::uint8_t> text = {'n', 'o', 't', ' ', 'a', 'n', ' ', 'i', 'm', 'a', 'g', 'e'};
+  const std::vector<std::uint8_t> text = {'n', 'o', 't', ' ', 'a', 'n',
+                                          ' ', 'i', 'm', 'a', 'g', 'e'};
   EXPECT_THROW(tasc::decode_png(text.data(), text.size(), ChannelOrder::rgb), CodecError);
   EXPECT_THROW(tasc::decode_jpeg(text.data(), text.size(), ChannelOrder::rgb), CodecError);
   EXPECT_FALSE(tasc::is_png(text.data(), text.size()));

@@ -69,8 +69,7 @@ void request_png_layout(png_structp png, png_infop info, ChannelOrder order) {
   png_read_update_info(png, info);
 }
 
-bool read_png(PngSource& src, ChannelOrder order, DecodedImage& out,
-              std::vector<png_bytep>& rows) {
+bool read_png(PngSource& src, ChannelOrder order, DecodedImage& out, std::vector<png_bytep>& rows) {
   png_structp png =
       png_create_read_struct(PNG_LIBPNG_VER_STRING, &src, png_on_error, png_on_warning);
   if (png == nullptr) {
@@ -124,8 +123,9 @@ void png_write_to_memory(png_structp png, png_bytep from, png_size_t n) {
 void png_flush_memory(png_structp) {}
 
 int png_colour_type(int channels) {
-  return channels == 1 ? PNG_COLOR_TYPE_GRAY
-                       : channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_RGB_ALPHA;
+  return channels == 1   ? PNG_COLOR_TYPE_GRAY
+         : channels == 3 ? PNG_COLOR_TYPE_RGB
+                         : PNG_COLOR_TYPE_RGB_ALPHA;
 }
 
 bool write_png(PngSink& sink, const ImageView& image, std::vector<png_bytep>& rows) {
@@ -248,13 +248,12 @@ DecodedImage decode_jpeg(const std::uint8_t* bytes, std::size_t size, ChannelOrd
 }
 
 std::vector<std::uint8_t> encode_png(const ImageView& image) {
-  const bool channels_ok =
-      image.channels == 1 || image.channels == 3 || image.channels == 4;
+  const bool channels_ok = image.channels == 1 || image.channels == 3 || image.channels == 4;
   const bool depth_ok = image.bit_depth == 8 || image.bit_depth == 16;
   if (image.data == nullptr || image.width_px <= 0 || image.height_px <= 0 || !channels_ok ||
       !depth_ok ||
-      image.row_bytes < static_cast<std::size_t>(image.width_px) * image.channels *
-                            (image.bit_depth / 8)) {
+      image.row_bytes <
+          static_cast<std::size_t>(image.width_px) * image.channels * (image.bit_depth / 8)) {
     throw CodecError("PNG: the image to encode is empty or not 8/16-bit with 1, 3 or 4 channels");
   }
   std::vector<std::uint8_t> bytes;

@@ -8,8 +8,8 @@
 //
 // Decoding takes the file in memory and throws CodecError with libpng's or libjpeg's message;
 // callers (png_io.cpp, the bag reader) turn it into an InputError naming the file and field.
-// Encoding writes PNG with the settings cv::imencode(".png") uses by default (filter SUB, zlib level
-// Z_BEST_SPEED, strategy Z_RLE), so the files are byte for byte those OpenCV wrote before
+// Encoding writes PNG with the settings cv::imencode(".png") uses by default (filter SUB, zlib
+// level Z_BEST_SPEED, strategy Z_RLE), so the files are byte for byte those OpenCV wrote before
 // (tests/scene/test_image_codec.cpp compares with cv::imencode).
 #include <cstddef>
 #include <cstdint>

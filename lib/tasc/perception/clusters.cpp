@@ -731,7 +731,7 @@ std::vector<std::uint8_t> flat_colour_bars(const std::vector<std::uint8_t>& cand
   std::vector<std::uint8_t> out(n_px, 0);
   if (colour_d2.empty() || !(o.flat_bar_min_aspect > 0.0)) return out;
   const double colour_d2_min = o.table_colour_sigmas * o.table_colour_sigmas;
-  cv::Mat off(H, W, CV_8U), near(H, W, CV_8U), comp;  // every pixel written below
+  cv::Mat off(H, W, CV_8U), near(H, W, CV_8U);  // every pixel written below
   {
     // Without branches, through raw pointers (the compiler vectorizes it; speed: per-pixel
     // branches were a third of the stage, callgrind, session 14): the colour test in float
@@ -749,20 +749,20 @@ std::vector<std::uint8_t> flat_colour_bars(const std::vector<std::uint8_t>& cand
   }
   // Only candidates of a piece that can be a segment (at least min_cluster_px, 8-connected) are
   // neighbours: a speck of a few pixels that the depth noise lifted over the height threshold
-  // beside the bar (or on it) is no object it adjoins. (Labelled inside the bounding box of the
-  // pixels only, here and below: every use is per component, so the numbering does not matter.)
+  // beside the bar (or on it) is no object it adjoins. (The pieces from the mask's runs, a small
+  // one's runs cleared: components.cpp; every use is per piece, so their numbering does not
+  // matter. Speed: no label image.)
   const cv::Rect near_box = cv::boundingRect(near);
   if (near_box.area() > 0) {
-    cv::Mat pieces;
-    cv::Mat near_crop = near(near_box);
-    const int n_pieces = cv::connectedComponents(near_crop, pieces, 8, CV_32S);
-    const std::vector<int> piece_px = label_areas(pieces.ptr<int>(), pieces.total(), n_pieces);
-    for (int y = 0; y < near_box.height; ++y) {
-      const int* l = pieces.ptr<int>(y);
-      std::uint8_t* m = near_crop.ptr<std::uint8_t>(y);
-      for (int x = 0; x < near_box.width; ++x)
-        if (l[x] != 0 && piece_px[static_cast<std::size_t>(l[x])] < o.min_cluster_px) m[x] = 0;
-    }
+    std::vector<MaskRun> runs =
+        joined_mask_runs(near.ptr<std::uint8_t>(0), near.step[0], near_box.x, near_box.y,
+                         near_box.x + near_box.width, near_box.y + near_box.height, 8);
+    std::vector<int> piece;
+    const std::vector<int> piece_px = component_areas(runs, piece, label_by_first_run(runs, piece));
+    for (std::size_t k = 0; k < runs.size(); ++k)
+      if (piece_px[static_cast<std::size_t>(piece[k])] < o.min_cluster_px)
+        std::memset(near.ptr<std::uint8_t>(runs[k].y) + runs[k].x0, 0,
+                    static_cast<std::size_t>(runs[k].x1 - runs[k].x0));
   }
   const int r = std::max(1, o.link_radius_px);
   // Dilated within the box grown by r (beyond it the dilation of zeros is zero).
@@ -774,27 +774,28 @@ std::vector<std::uint8_t> flat_colour_bars(const std::vector<std::uint8_t>& cand
     cv::dilate(near_grown, near_grown,
                cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 2 * r + 1)));
   }
-  // cv::connectedComponents numbers the components as connectedComponentsWithStats does (the
-  // same algorithm); the areas are counted here (its statistics cost ~4x the labelling: profile).
+  // Labelled from the mask's runs as cv::connectedComponents numbers the components (the same
+  // algorithm as connectedComponentsWithStats; components.cpp); the areas are summed over the
+  // runs (speed: OpenCV's statistics cost ~4x its labelling, its labelling ~18 instructions a
+  // pixel; profile).
   const cv::Rect off_box = cv::boundingRect(off);
-  int n = 1;
-  std::vector<int> area(1, 0);
-  if (off_box.area() > 0) {
-    n = cv::connectedComponents(off(off_box), comp, 8, CV_32S);
-    area = label_areas(comp.ptr<int>(), comp.total(), n);
-  }
-  // Per component of at least min_cluster_px: its pixels, and whether a candidate is near.
+  MaskComponents comp;
+  if (off_box.area() > 0) comp = mask_components(off(off_box), 8);
+  const int n = comp.n;
+  const std::vector<int> area = component_areas(comp.runs, comp.label, n);
+  // Per component of at least min_cluster_px: its pixels (in the image's order: the runs are),
+  // and whether a candidate is near.
   std::vector<std::vector<std::uint32_t>> pixels(static_cast<std::size_t>(n));
   std::vector<std::uint8_t> touches(static_cast<std::size_t>(n), 0);
-  for (int y = 0; y < off_box.height; ++y) {
-    const int* lab = comp.ptr<int>(y);
-    const std::uint8_t* nr = near.ptr<std::uint8_t>(off_box.y + y) + off_box.x;
-    const std::uint32_t row = static_cast<std::uint32_t>((off_box.y + y) * W + off_box.x);
-    for (int x = 0; x < off_box.width; ++x) {
-      const int l = lab[x];
-      if (l == 0 || area[static_cast<std::size_t>(l)] < o.min_cluster_px) continue;
-      pixels[static_cast<std::size_t>(l)].push_back(row + static_cast<std::uint32_t>(x));
-      touches[static_cast<std::size_t>(l)] |= nr[x];
+  for (std::size_t k = 0; k < comp.runs.size(); ++k) {
+    const MaskRun& run = comp.runs[k];
+    const auto l = static_cast<std::size_t>(comp.label[k]);
+    if (area[l] < o.min_cluster_px) continue;
+    const std::uint8_t* nr = near.ptr<std::uint8_t>(off_box.y + run.y) + off_box.x;
+    const std::uint32_t row = static_cast<std::uint32_t>((off_box.y + run.y) * W + off_box.x);
+    for (int x = run.x0; x < run.x1; ++x) {
+      pixels[l].push_back(row + static_cast<std::uint32_t>(x));
+      touches[l] |= nr[x];
     }
   }
   for (int l = 1; l < n; ++l) {
@@ -850,17 +851,21 @@ std::vector<std::uint8_t> outside_of(const std::vector<std::uint8_t>& mask, int 
   if (closed_out)
     for (int y = 0; y < c.ch; ++y)
       std::copy_n(closed.ptr<std::uint8_t>(y), c.cw, closed_out->data() + c.full(0, y));
-  cv::Mat open = closed == 0, comp;
-  const int n = cv::connectedComponents(open, comp, 4, CV_32S);
+  // The open pixels' 4-connected components from their runs (components.cpp; speed: no label
+  // image), those with a run on the crop's edge outside; the closed mask is not.
+  const cv::Mat open = closed == 0;
+  std::vector<MaskRun> runs =
+      joined_mask_runs(open.ptr<std::uint8_t>(0), open.step[0], 0, 0, c.cw, c.ch, 4);
+  std::vector<int> label;
+  const int n = label_by_first_run(runs, label);
   std::vector<std::uint8_t> border(static_cast<std::size_t>(n), 0);
-  for (int x = 0; x < c.cw; ++x) border[comp.at<int>(0, x)] = border[comp.at<int>(c.ch - 1, x)] = 1;
-  for (int y = 0; y < c.ch; ++y) border[comp.at<int>(y, 0)] = border[comp.at<int>(y, c.cw - 1)] = 1;
-  border[0] = 0;  // component 0: the closed mask itself
-  for (int y = 0; y < c.ch; ++y) {
-    const int* l = comp.ptr<int>(y);
-    std::uint8_t* dst = out.data() + c.full(0, y);
-    for (int x = 0; x < c.cw; ++x) dst[x] = border[static_cast<std::size_t>(l[x])];
-  }
+  for (std::size_t k = 0; k < runs.size(); ++k)
+    if (runs[k].y == 0 || runs[k].y == c.ch - 1 || runs[k].x0 == 0 || runs[k].x1 == c.cw)
+      border[static_cast<std::size_t>(label[k])] = 1;
+  for (int y = 0; y < c.ch; ++y) std::fill_n(out.data() + c.full(0, y), c.cw, 0);
+  for (std::size_t k = 0; k < runs.size(); ++k)
+    if (border[static_cast<std::size_t>(label[k])])
+      std::fill_n(out.data() + c.full(runs[k].x0, runs[k].y), runs[k].x1 - runs[k].x0, 1);
   return out;
 }
 
@@ -881,30 +886,37 @@ std::vector<std::uint8_t> enclosed_floors(const std::vector<std::uint8_t>& candi
       enc[k] = static_cast<std::uint8_t>((cand[k] | out[k]) == 0);
   }
   std::vector<std::uint8_t> out(static_cast<std::size_t>(W) * H, 0);
-  // Labelled inside the enclosed pixels' bounding box only (every use is per component, so the
-  // numbering does not matter).
+  // Labelled inside the enclosed pixels' bounding box only, from their runs (components.cpp;
+  // every use is per component, so the numbering does not matter; speed: no label image).
   const std::optional<CandidateCrop> box = candidate_crop(enclosed_px, W, H, 0);
   if (!box) return out;
   const CandidateCrop& c = *box;
-  cv::Mat enclosed(c.ch, c.cw, CV_8U), comp;
-  for (int y = 0; y < c.ch; ++y)
-    std::copy_n(enclosed_px.data() + c.full(0, y), c.cw, enclosed.ptr<std::uint8_t>(y));
-  const int n = cv::connectedComponents(enclosed, comp, 4, CV_32S);
+  std::vector<MaskRun> runs = joined_mask_runs(enclosed_px.data(), static_cast<std::size_t>(W),
+                                               c.u0, c.v0, c.u0 + c.cw, c.v0 + c.ch, 4);
+  std::vector<int> label;
+  const int n = label_by_first_run(runs, label);
   // Per enclosed component: the heights of its valid pixels in the floor's range (those pixels
-  // marked on the crop, each height computed once).
+  // marked on the crop, each height computed once), in the image's order (the runs').
   std::vector<std::uint8_t> in_range(static_cast<std::size_t>(c.cw) * c.ch, 0);
+  // A run's first pixel's index in the image and on the crop.
+  const auto image_at = [&](const MaskRun& run) {
+    return static_cast<std::size_t>(run.y) * static_cast<std::size_t>(W) +
+           static_cast<std::size_t>(run.x0);
+  };
+  const auto crop_at = [&](const MaskRun& run) {
+    return static_cast<std::size_t>(run.y - c.v0) * static_cast<std::size_t>(c.cw) +
+           static_cast<std::size_t>(run.x0 - c.u0);
+  };
   std::vector<std::vector<double>> heights(static_cast<std::size_t>(n));
-  for (int y = 0; y < c.ch; ++y) {
-    const int* lab = comp.ptr<int>(y);
-    const std::size_t row = c.full(0, y);
-    for (int x = 0; x < c.cw; ++x) {
-      const int l = lab[x];
-      const std::size_t k = row + static_cast<std::size_t>(x);
-      if (l == 0 || !valid[k]) continue;
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const std::size_t k0 = image_at(runs[r]), j0 = crop_at(runs[r]);
+    for (int x = 0; x < runs[r].x1 - runs[r].x0; ++x) {
+      const std::size_t k = k0 + static_cast<std::size_t>(x);
+      if (!valid[k]) continue;
       const double h = plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(k))) + plane.d;
       if (!(h >= -o.plane_distance_m && h < min_height_m)) continue;
-      in_range[static_cast<std::size_t>(y) * c.cw + x] = 1;
-      heights[static_cast<std::size_t>(l)].push_back(h);
+      in_range[j0 + static_cast<std::size_t>(x)] = 1;
+      heights[static_cast<std::size_t>(label[r])].push_back(h);
     }
   }
   // A floor stands above the table (median at least floor_min_height_factor x its noise); the
@@ -917,13 +929,10 @@ std::vector<std::uint8_t> enclosed_floors(const std::vector<std::uint8_t>& candi
     is_floor[static_cast<std::size_t>(l)] =
         h[h.size() / 2] >= o.floor_min_height_factor * plane.noise_m ? 1 : 0;
   }
-  for (int y = 0; y < c.ch; ++y) {
-    const int* lab = comp.ptr<int>(y);
-    const std::uint8_t* in = in_range.data() + static_cast<std::size_t>(y) * c.cw;
-    std::uint8_t* dst = out.data() + c.full(0, y);
-    for (int x = 0; x < c.cw; ++x)
-      dst[x] = is_floor[static_cast<std::size_t>(lab[x])] && in[x] ? 1 : 0;
-  }
+  for (std::size_t r = 0; r < runs.size(); ++r)
+    if (is_floor[static_cast<std::size_t>(label[r])])
+      std::copy_n(in_range.data() + crop_at(runs[r]), runs[r].x1 - runs[r].x0,
+                  out.data() + image_at(runs[r]));
   return out;
 }
 
@@ -958,7 +967,7 @@ void fill_enclosed_floors(std::vector<int>& labels, const std::vector<std::uint8
   for (std::uint32_t i : open_px)
     mask.at<std::uint8_t>(static_cast<int>(i / static_cast<std::uint32_t>(W)) - v0,
                           static_cast<int>(i % static_cast<std::uint32_t>(W)) - u0) = 1;
-  const int n = cv::connectedComponents(mask, comp, 4, CV_32S);
+  const int n = connected_components(mask, comp, 4);  // (components.cpp; speed)
   // Piece of full-image pixel (u, v) inside the box (0: none).
   auto piece = [&](int u, int v) { return comp.at<int>(v - v0, u - u0); };
   // Per floor piece: how many of its 4-neighbours each label holds. Neighbouring pixels mostly

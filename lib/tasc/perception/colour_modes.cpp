@@ -323,18 +323,15 @@ std::vector<int> colour_modes(const std::array<const double*, 3>& chroma, std::s
 
 // The 8-connected components of a 0/1 mask (cv::connectedComponents' labels, 0 the background,
 // into `comp`): their number with the background, and the label of the largest, the first on a
-// tie (0 for an empty mask). The sizes are counted here, and only for more than one component:
-// connectedComponentsWithStats' boxes and centroids are not needed (speed; the same labels).
-// `set`: the mask's set pixels (box-local indices, any order; speed: the sizes of the
-// components counted over them, not over the box).
-std::pair<int, int> largest_component(const cv::Mat& mask, cv::Mat& comp,
-                                      const std::vector<int>& set) {
-  const int n = cv::connectedComponents(mask, comp, 8, CV_32S);
-  if (n <= 2) return {n, n - 1};
-  std::vector<int> size(static_cast<std::size_t>(n), 0);
-  const int* c = comp.ptr<int>();
-  for (int j : set) ++size[static_cast<std::size_t>(c[j])];
-  return {n, static_cast<int>(std::max_element(size.begin() + 1, size.end()) - size.begin())};
+// tie (0 for an empty mask). Labelled from the mask's runs, the sizes summed over them
+// (connected_components' labels: components.cpp; speed: OpenCV's labelling was 7.0 M on table_e,
+// 31 calls; callgrind, session 20).
+std::pair<int, int> largest_component(const cv::Mat& mask, cv::Mat& comp) {
+  const MaskComponents c = mask_components(mask, 8);
+  label_image(c, mask.rows, mask.cols, comp);
+  if (c.n <= 2) return {c.n, c.n - 1};
+  const std::vector<int> size = component_areas(c.runs, c.label, c.n);
+  return {c.n, static_cast<int>(std::max_element(size.begin() + 1, size.end()) - size.begin())};
 }
 
 // One colour's largest 8-connected piece in the segment's box: its pixels (ascending) and their
@@ -356,7 +353,7 @@ Piece largest_piece(const std::vector<std::uint32_t>& px, const std::vector<int>
     set[i] = local[colour[i]];
     mask.ptr<std::uint8_t>()[set[i]] = 1;
   }
-  const int best = largest_component(mask, comp, set).second;
+  const int best = largest_component(mask, comp).second;
   // The component's pixels are the colour's pixels of px labelled best: px's order, ascending
   // (speed: the colour's pixels, not the box).
   // (Written by index into arrays of the colour's size, cut to the piece's after, the area summed
@@ -512,14 +509,9 @@ void keep_objects_connected(std::vector<int>& object, int n_objects, const std::
                             const SegmentBox& b) {
   cv::Mat of(b.h, b.w, CV_32S, cv::Scalar(-1));
   for (std::size_t k = 0; k < local.size(); ++k) of.ptr<int>()[local[k]] = object[k];
-  std::vector<int> set;
   for (int g = 0; g < n_objects; ++g) {
     cv::Mat mask = of == g, comp;
-    // The object's pixels now (of is -1 off the segment).
-    set.clear();
-    for (int j : local)
-      if (of.ptr<int>()[j] == g) set.push_back(j);
-    const auto [n, largest] = largest_component(mask, comp, set);
+    const auto [n, largest] = largest_component(mask, comp);
     if (n <= 2) continue;
     // Per piece, its contact pairs with every other object.
     std::vector<std::vector<int>> pairs(static_cast<std::size_t>(n),

@@ -400,6 +400,49 @@ int level_of_rank(const std::array<std::size_t, 256>& count, std::size_t rank);
 // its own previous store: profile, a quarter of the plane candidates' regions).
 std::vector<int> label_areas(const int* labels, std::size_t n, int n_labels);
 
+// Connected components from runs (components.cpp): the same labels as
+// cv::connectedComponents(mask, labels, connectivity, CV_32S), for 4- and 8-connectivity.
+// The first x in [x, end) of row m whose byte is set (non-zero) when `set` is false, or clear
+// when it is true; end when there is none. 8 bytes at a time while they are all 0, or all
+// non-zero, then byte by byte.
+int skip_bytes(const std::uint8_t* m, int x, int end, bool set);
+// A run of set bytes [x0, x1) of one mask row y, and its component (union-find over runs).
+struct MaskRun {
+  int y, x0, x1;
+  int parent;  // a run of its component with a smaller index, or itself (a root)
+};
+// The root of run r's component (path halving).
+int run_root(std::vector<MaskRun>& runs, int r);
+// The runs of set (non-zero) bytes of mask (rows mask_step bytes apart) in columns [x_begin,
+// x_end) of rows [y_begin, y_end), row by row (coordinates from the mask's origin), each joined
+// with the runs of the row above that it touches with `connectivity` (4 or 8): a component's root
+// is its first run.
+std::vector<MaskRun> joined_mask_runs(const std::uint8_t* mask, std::size_t mask_step, int x_begin,
+                                      int y_begin, int x_end, int y_end, int connectivity);
+// Each run's component label (into `label`), 1 .. n - 1 in order of the components' first runs
+// (their roots; the raster order of their first pixels); returns n (with the background, 0).
+int label_by_first_run(std::vector<MaskRun>& runs, std::vector<int>& label);
+// Each run's component label (into `label`), 1 .. n - 1 numbered as cv::connectedComponents
+// numbers a mask whose origin is the runs' origin; returns n (the components and the
+// background, 0).
+int number_components(std::vector<MaskRun>& runs, int connectivity, std::vector<int>& label);
+// Pixels per label 0 .. n - 1 of numbered runs (0, the background: 0).
+std::vector<int> component_areas(const std::vector<MaskRun>& runs, const std::vector<int>& label,
+                                 int n);
+// A mask's (CV_8U, non-zero = set) joined runs, each run's label and their number n (with the
+// background), as number_components gives them.
+struct MaskComponents {
+  std::vector<MaskRun> runs;
+  std::vector<int> label;
+  int n = 1;
+};
+MaskComponents mask_components(const cv::Mat& mask, int connectivity);
+// The rows x cols label image (CV_32S, 0 off the runs) of numbered components.
+void label_image(const MaskComponents& c, int rows, int cols, cv::Mat& labels);
+// cv::connectedComponents(mask, labels, connectivity, CV_32S) from runs: the same labels (CV_32S)
+// and the same return value.
+int connected_components(const cv::Mat& mask, cv::Mat& labels, int connectivity);
+
 // nullopt when no pixel is a candidate.
 std::optional<CandidateCrop> candidate_crop(const std::vector<std::uint8_t>& candidate,
                                             int width_px, int height_px, int margin_px);

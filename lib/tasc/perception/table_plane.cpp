@@ -55,7 +55,7 @@ constexpr std::size_t kMinSampledInliers = 50;
 // of a first point's neighbours (within plane_sample_radius_m) assumed to lie on its plane.
 constexpr double kRansacConfidence = 0.99;
 constexpr double kLocalInlierShare = 0.5;
-// Eight mask bytes that are all set (1), read as one word: the runs and moments skip them whole.
+// Eight mask bytes that are all set (1), read as one word: the moments skip them whole.
 constexpr std::uint64_t kAllSetWord = 0x0101010101010101ULL;
 
 #if TASC_AVX2_DISPATCH
@@ -504,19 +504,6 @@ std::optional<std::pair<Eigen::Vector3d, double>> ransac_plane(
   return std::make_pair(n, d);
 }
 
-// The first x in [x, end) of row m whose byte is set (non-zero) when `set` is false, or clear
-// when it is true; end when there is none. 8 bytes at a time while they are all 0, or all 1 (the
-// masks' set value), then byte by byte.
-int skip_bytes(const std::uint8_t* m, int x, int end, bool set) {
-  const std::uint64_t skipped = set ? kAllSetWord : 0;
-  for (std::uint64_t word; x + 8 <= end; x += 8) {
-    std::memcpy(&word, m + x, sizeof word);
-    if (word != skipped) break;
-  }
-  while (x < end && (m[x] != 0) == set) ++x;
-  return x;
-}
-
 // The first and last non-zero byte of row m (Ws wide), scanned from either end, zero bytes 8 at a
 // time; false when there is none.
 bool row_extent(const std::uint8_t* m, int Ws, int& first, int& last) {
@@ -556,123 +543,33 @@ void region_hull(CameraPlane& plane, int Ws, int step, int W, int H, int y0, int
   cv::fillConvexPoly(hull_mask, hull, cv::Scalar(1));
 }
 
-// A run of set bytes [x0, x1) of one mask row y, and its component (union-find over runs).
-struct MaskRun {
-  int y, x0, x1;
-  int parent;  // a run of its component with a smaller index, or itself (a root)
-};
-
-// Appends row y's runs of set (non-zero) bytes in [xa, xb) of m (the row) to runs, skipping 8
-// bytes at a time where they are all 0 or all 1.
-void append_row_runs(const std::uint8_t* m, int y, int xa, int xb, std::vector<MaskRun>& runs) {
-  for (int x = xa; x < xb;) {
-    const int x0 = skip_bytes(m, x, xb, false);
-    if (x0 == xb) return;
-    x = skip_bytes(m, x0, xb, true);
-    runs.push_back({y, x0, x, static_cast<int>(runs.size())});
-  }
-}
-
-int run_root(std::vector<MaskRun>& runs, int r) {
-  while (runs[static_cast<std::size_t>(r)].parent != r) {  // path halving
-    MaskRun& run = runs[static_cast<std::size_t>(r)];
-    run.parent = runs[static_cast<std::size_t>(run.parent)].parent;
-    r = run.parent;
-  }
-  return r;
-}
-
-// largest_component's first stage: the mask's runs within box, row by row, each joined with the
-// runs of the row above that it touches (union-find: the smaller index is the root).
-std::vector<MaskRun> joined_row_runs(const std::uint8_t* mask, std::size_t mask_step,
-                                     const cv::Vec4i& box) {
-  std::vector<MaskRun> runs;
-  std::size_t above = 0, above_end = 0;  // the runs of row y - 1: [above, above_end)
-  for (int y = box[1]; y <= box[3]; ++y) {
-    const std::size_t begin = runs.size();
-    append_row_runs(mask + static_cast<std::size_t>(y) * mask_step, y, box[0], box[2] + 1, runs);
-    if (above_end > above && runs[above].y + 1 == y) {
-      std::size_t q = above;
-      for (std::size_t r = begin; r < runs.size(); ++r) {
-        const int x0 = runs[r].x0, x1 = runs[r].x1;
-        while (q < above_end && runs[q].x1 < x0) ++q;  // ends left of r's reach
-        for (std::size_t k = q; k < above_end && runs[k].x0 <= x1; ++k) {
-          const int a = run_root(runs, static_cast<int>(r)),
-                    b = run_root(runs, static_cast<int>(k));
-          if (a != b) runs[static_cast<std::size_t>(std::max(a, b))].parent = std::min(a, b);
-        }
-      }
-    }
-    above = begin;
-    above_end = runs.size();
-  }
-  return runs;
-}
-
-// Per root run of a component: its area and its first block, (y / 2) * 2^32 + x / 2 (a run's
-// first block is its start's); entries of non-root runs are unused.
-struct ComponentTally {
-  std::vector<int> area;
-  std::vector<std::uint64_t> first_block;
-};
-ComponentTally tally_components(std::vector<MaskRun>& runs) {
-  ComponentTally t{
-      std::vector<int>(runs.size(), 0),
-      std::vector<std::uint64_t>(runs.size(), std::numeric_limits<std::uint64_t>::max())};
-  for (std::size_t r = 0; r < runs.size(); ++r) {
-    const auto root = static_cast<std::size_t>(run_root(runs, static_cast<int>(r)));
-    const MaskRun& run = runs[r];
-    t.area[root] += run.x1 - run.x0;
-    const std::uint64_t block =
-        static_cast<std::uint64_t>(run.y >> 1) << 32 | static_cast<std::uint32_t>(run.x0 >> 1);
-    t.first_block[root] = std::min(t.first_block[root], block);
-  }
-  return t;
-}
-
-// The root of the largest component, of equal areas the first block's (-1: none), and in
-// runner_up_px the largest area among the others (0: none).
-int pick_largest(const std::vector<MaskRun>& runs, const ComponentTally& t, int& runner_up_px) {
-  int best = -1;
-  for (std::size_t r = 0; r < runs.size(); ++r) {
-    if (runs[r].parent != static_cast<int>(r)) continue;
-    const auto b = static_cast<std::size_t>(best);
-    if (best < 0 || t.area[r] > t.area[b] ||
-        (t.area[r] == t.area[b] && t.first_block[r] < t.first_block[b]))
-      best = static_cast<int>(r);
-  }
-  runner_up_px = 0;
-  for (std::size_t r = 0; r < runs.size(); ++r)
-    if (runs[r].parent == static_cast<int>(r) && static_cast<int>(r) != best)
-      runner_up_px = std::max(runner_up_px, t.area[r]);
-  return best;
-}
-
 // The largest 8-connected component of mask (rows mask_step bytes apart, non-zero = set; its set
 // bytes within box = (x_min, y_min, x_max, y_max), x_max < 0: none) as cv::connectedComponents
 // labels it and region_of_mask chose it: the largest area, of equal ones the first label. Written
 // as 1s into region (rows Ws bytes apart, all 0); returns its area (0: no component) and in
-// runner_up_px the largest area among the other components (0: none). Labelled by runs: each row's
-// runs of set bytes, joined with the runs of the row above they touch (8-connected: their column
-// ranges overlap when widened by one), summed per component. OpenCV scans the image in 2 x 2 blocks
-// and numbers a component when it meets the component's first block in that scan (its union-find
-// keeps the smaller provisional label as the root, then numbers the roots in order), so the first
-// label of equal areas is the one whose first block (y / 2, x / 2) comes first; every set pixel of
-// a block is 8-adjacent to the others, so no two components share a block. (Speed: OpenCV's
+// runner_up_px the largest area among the other components (0: none). Labelled by runs, numbered
+// as OpenCV numbers them (joined_mask_runs, number_components: components.cpp). (Speed: OpenCV's
 // labelling of each candidate's mask box, its label image and label_areas' pass over it were ~13 M
 // of find_support_plane's 69 M on table_e, about 18 instructions a pixel; callgrind, session 19.)
 int largest_component(const std::uint8_t* mask, std::size_t mask_step, const cv::Vec4i& box,
                       std::uint8_t* region, int Ws, int& runner_up_px) {
   runner_up_px = 0;
   if (box[2] < 0) return 0;
-  std::vector<MaskRun> runs = joined_row_runs(mask, mask_step, box);
-  const ComponentTally tally = tally_components(runs);
-  const int best = pick_largest(runs, tally, runner_up_px);
+  std::vector<MaskRun> runs =
+      joined_mask_runs(mask, mask_step, box[0], box[1], box[2] + 1, box[3] + 1, 8);
+  std::vector<int> label;
+  const int n = number_components(runs, 8, label);
+  if (n < 2) return 0;
+  const std::vector<int> area = component_areas(runs, label, n);
+  // The first label of the largest area (max_element: the first), the largest other area.
+  const auto best = static_cast<int>(std::max_element(area.begin() + 1, area.end()) - area.begin());
+  for (int l = 1; l < n; ++l)
+    if (l != best) runner_up_px = std::max(runner_up_px, area[static_cast<std::size_t>(l)]);
   for (std::size_t r = 0; r < runs.size(); ++r)  // the region written as 1s
-    if (run_root(runs, static_cast<int>(r)) == best)
+    if (label[r] == best)
       std::memset(region + static_cast<std::ptrdiff_t>(runs[r].y) * Ws + runs[r].x0, 1,
                   static_cast<std::size_t>(runs[r].x1 - runs[r].x0));
-  return best < 0 ? 0 : tally.area[static_cast<std::size_t>(best)];
+  return area[static_cast<std::size_t>(best)];
 }
 
 // One plane's region from its inlier mask on the grid of every step-th pixel (Ws x Hs, 1 =

@@ -706,6 +706,82 @@ TEST(SpeedHelpers, ClusterOfIsItsRulePerPixel) {
   }
 }
 
+// approximate_hull's rule, every point tested: per direction 2 pi k / kHullDirections the first
+// point of the largest d . p, consecutive repeats dropped.
+std::vector<Eigen::Vector2d> support_hull_of_every_point(const Eigen::Matrix2Xd& q) {
+  std::vector<Eigen::Vector2d> hull;
+  if (q.cols() == 0) return hull;
+  for (int k = 0; k < pd::kHullDirections; ++k) {
+    const double a = 2.0 * tasc::kPi * k / pd::kHullDirections;
+    const double dx = std::cos(a), dy = std::sin(a);
+    Eigen::Index arg = 0;
+    double best = -std::numeric_limits<double>::infinity();
+    for (Eigen::Index i = 0; i < q.cols(); ++i) {
+      const double s = dx * q(0, i) + dy * q(1, i);
+      if (s > best) best = s, arg = i;
+    }
+    if (!hull.empty() && (hull.back() - Eigen::Vector2d(q.col(arg))).squaredNorm() == 0.0) continue;
+    hull.emplace_back(q.col(arg));
+  }
+  while (hull.size() > 1 && (hull.back() - hull.front()).squaredNorm() == 0.0) hull.pop_back();
+  return hull;
+}
+
+// approximate_hull (its block maxima 4 points and its open directions 4 at a time per AVX2 step
+// where the CPU has it, 2 per SSE2 step otherwise) against every point tested, both paths, bit for
+// bit: footprint-like blobs in row order (most blocks skipped, sparse direction masks), the wall
+// of a cylinder (blocks open in many directions), every size 1 to 99 (blocks and AVX2 steps cut
+// short), points on a coarse grid (ties between points) and exact repeats. No NaN: the callers'
+// points are valid readings, and a NaN beside a block's extreme point can hide that point from the
+// block's box (Eigen's minCoeff), on both paths alike.
+TEST(SpeedHelpers, ApproximateHullIsTheSupportPointsOfEveryPoint) {
+  tasc::Rng rng(71);
+  std::size_t vertices = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    const int kind = trial % 3;  // 0: blob, 1: wall, 2: small scatter
+    std::vector<Eigen::Vector2d> pts;
+    if (kind == 0) {
+      const double cx = rng.uniform(-0.5, 0.5), cy = rng.uniform(-0.5, 0.5);
+      const double rx = rng.uniform(0.01, 0.2), ry = rng.uniform(0.01, 0.2);
+      const int r = static_cast<int>(rng.uniform_int(3, 40));
+      for (int v = -r; v <= r; ++v)
+        for (int u = -r; u <= r; ++u)
+          if (u * u + v * v <= r * r && rng.uniform() > 0.1)
+            pts.emplace_back(cx + rx * u / r + 1e-4 * v, cy + ry * v / r);
+    } else {
+      const int n = 1 + (trial / 3) % 99;
+      for (int i = 0; i < n; ++i) {
+        if (kind == 1) {
+          const double a = rng.uniform(0.0, tasc::kPi), rr = 0.04 + rng.uniform(-1e-3, 1e-3);
+          pts.emplace_back(0.3 + rr * std::cos(a), -0.2 + rr * std::sin(a));
+        } else {
+          pts.emplace_back(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
+        }
+      }
+    }
+    if (trial % 4 == 0)  // a coarse grid: exact ties
+      for (Eigen::Vector2d& p : pts) p = (p * 100.0).array().round() / 100.0;
+    for (std::size_t i = 1; i < pts.size(); ++i)
+      if (rng.uniform() < 0.05) pts[i] = pts[static_cast<std::size_t>(rng.uniform() * i)];
+    Eigen::Matrix2Xd q(2, static_cast<Eigen::Index>(pts.size()));
+    for (std::size_t i = 0; i < pts.size(); ++i) q.col(static_cast<Eigen::Index>(i)) = pts[i];
+    const std::vector<Eigen::Vector2d> want = support_hull_of_every_point(q);
+    vertices += want.size();
+    for (const bool avx2 : {true, false}) {
+      tasc::cpu::avx2_allowed() = avx2;
+      const std::vector<Eigen::Vector2d> got = pd::approximate_hull(q);
+      tasc::cpu::avx2_allowed() = true;
+      const std::string where =
+          "trial " + std::to_string(trial) + ", avx2 allowed " + std::to_string(avx2);
+      ASSERT_EQ(got.size(), want.size()) << where;
+      for (std::size_t i = 0; i < want.size(); ++i)
+        ASSERT_EQ(std::memcmp(got[i].data(), want[i].data(), sizeof(double) * 2), 0)
+            << where << ", vertex " << i;
+    }
+  }
+  EXPECT_GT(vertices, 600u * 8);  // hulls of many vertices (the test is not vacuous)
+}
+
 // heights_of (4 pixels per AVX2 step where the CPU has it) against TableGeometry::height_m per
 // pixel, both paths, bit for bit: random planes, clouds with NaN coordinates, pixel lists in any
 // order with repeats, of every length 0 to 41 (the AVX2 steps and the rest).

@@ -300,6 +300,10 @@ using DirectionValues = std::array<double, kDirections>;
 constexpr Eigen::Index kBlock = 16;
 // Groups of kGroup blocks (approximate_hull says why).
 constexpr int kGroup = 8;
+// Doubles per AVX2 step (block_maxima_avx2, open_in_avx2).
+constexpr int kAvx2Lanes = 4;
+static_assert(kBlock % kAvx2Lanes == 0, "a block pads to whole AVX2 steps");
+static_assert(kDirections % kAvx2Lanes == 0, "the directions are whole AVX2 steps");
 
 // approximate_hull's kDirections unit directions (angle 2 pi k / kDirections), column-major: all
 // cosines, then all sines.
@@ -337,10 +341,14 @@ void lower_bounds(const Eigen::Matrix2Xd& q, const Eigen::Matrix<double, kDirect
 // direction pairs with a bit in `among` are tested; the caller knows the others are closed. Two
 // directions per SSE2 step (the same products and sums as one at a time; SSE2 is part of every
 // x86-64). `reach`: 16-byte aligned.
+// The margin of open_in's bound: far above the rounding error of d . p over the box [lo, hi].
+double box_margin(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+  return 1e-9 * (std::max(std::abs(lo.x()), std::abs(hi.x())) +
+                 std::max(std::abs(lo.y()), std::abs(hi.y())) + 1.0);
+}
 std::uint64_t open_in(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, std::uint64_t among,
                       const double* dx, const double* dy, const DirectionValues& reach) {
-  const double margin = 1e-9 * (std::max(std::abs(lo.x()), std::abs(hi.x())) +
-                                std::max(std::abs(lo.y()), std::abs(hi.y())) + 1.0);
+  const double margin = box_margin(lo, hi);
 #if defined(__SSE2__)
   const __m128d lx = _mm_set1_pd(lo.x()), hx = _mm_set1_pd(hi.x()), ly = _mm_set1_pd(lo.y()),
                 hy = _mm_set1_pd(hi.y()), mg = _mm_set1_pd(margin);
@@ -375,6 +383,45 @@ std::uint64_t open_in(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, std:
   }
   return open;
 }
+
+#if TASC_AVX2_DISPATCH
+// open_in four directions per AVX2 step: the same bound per direction (the same products, maxima
+// and sums), so each direction it tests has the same bit. The mask may hold more directions
+// outside `among` (a quad's others, as a pair's other already is): an open direction only makes a
+// block's maxima searched there, which finds the same first maximising points (the true maximum's
+// blocks are open in every case; speed: half the steps, callgrind).
+TASC_AVX2 std::uint64_t quad_open(int k, __m256d lx, __m256d hx, __m256d ly, __m256d hy, __m256d mg,
+                                  const double* dx, const double* dy,
+                                  const DirectionValues& reach) {
+  const __m256d cx = _mm256_loadu_pd(dx + k), cy = _mm256_loadu_pd(dy + k);
+  // std::max(a, b) is maxpd(b, a), as in open_in.
+  const __m256d bound =
+      _mm256_add_pd(_mm256_add_pd(_mm256_max_pd(_mm256_mul_pd(cx, hx), _mm256_mul_pd(cx, lx)),
+                                  _mm256_max_pd(_mm256_mul_pd(cy, hy), _mm256_mul_pd(cy, ly))),
+                    mg);
+  return static_cast<std::uint64_t>(_mm256_movemask_pd(
+             _mm256_cmp_pd(bound, _mm256_loadu_pd(reach.data() + k), _CMP_NLT_UQ)))
+         << k;
+}
+TASC_AVX2 std::uint64_t open_in_avx2(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi,
+                                     std::uint64_t among, const double* dx, const double* dy,
+                                     const DirectionValues& reach) {
+  const __m256d lx = _mm256_set1_pd(lo.x()), hx = _mm256_set1_pd(hi.x()),
+                ly = _mm256_set1_pd(lo.y()), hy = _mm256_set1_pd(hi.y()),
+                mg = _mm256_set1_pd(box_margin(lo, hi));
+  constexpr std::uint64_t kFirstOfFour = 0x1111111111111111ull;
+  std::uint64_t quads = (among | (among >> 1) | (among >> 2) | (among >> 3)) & kFirstOfFour;
+  std::uint64_t open = 0;
+  if (quads == kFirstOfFour) {
+    for (int k = 0; k < kDirections; k += kAvx2Lanes)
+      open |= quad_open(k, lx, hx, ly, hy, mg, dx, dy, reach);
+  } else {
+    for (; quads != 0; quads &= quads - 1)
+      open |= quad_open(ctz64(quads), lx, hx, ly, hy, mg, dx, dy, reach);
+  }
+  return open;
+}
+#endif
 
 // One group's blocks from point g0 on (up to kGroup blocks of kBlock points): each block's box
 // [blo, bhi], the group's box [glo, ghi] (their union) and whether a box holds a NaN. Returns the
@@ -445,6 +492,52 @@ void block_maxima(const Eigen::Matrix2Xd& q, Eigen::Index b0, int nb, std::uint6
   }
 }
 
+#if TASC_AVX2_DISPATCH
+// block_maxima four points per AVX2 step (padded to a multiple of 4 with the block's last point):
+// the same product and sum per point, a NaN projection never wins (maxpd keeps its second operand
+// then), and the first point equal to the maximum is the same point. The maximum's value can
+// differ from the SSE2 order's only in the sign of a zero, which no comparison here sees (speed:
+// half the steps of the per-direction search, callgrind).
+TASC_AVX2 __m256d block_projections(__m256d cx, __m256d cy, const double* bx, const double* by,
+                                    int at) {
+  return _mm256_add_pd(_mm256_mul_pd(cx, _mm256_load_pd(bx + at)),
+                       _mm256_mul_pd(cy, _mm256_load_pd(by + at)));
+}
+TASC_AVX2 void block_maxima_avx2(const Eigen::Matrix2Xd& q, Eigen::Index b0, int nb,
+                                 std::uint64_t open, const double* dx, const double* dy,
+                                 DirectionValues& best, DirectionValues& reach,
+                                 std::array<Eigen::Index, kDirections>& arg) {
+  alignas(32) double bx[kBlock], by[kBlock];
+  for (int j = 0; j < nb; ++j) bx[j] = q(0, b0 + j), by[j] = q(1, b0 + j);
+  const int padded = (nb + kAvx2Lanes - 1) / kAvx2Lanes * kAvx2Lanes;
+  for (int j = nb; j < padded; ++j) bx[j] = bx[nb - 1], by[j] = by[nb - 1];
+  for (std::uint64_t rest = open; rest != 0; rest &= rest - 1) {
+    const int k = ctz64(rest);
+    const std::size_t kk = static_cast<std::size_t>(k);
+    const __m256d cx = _mm256_set1_pd(dx[k]), cy = _mm256_set1_pd(dy[k]);
+    __m256d mm = _mm256_set1_pd(-std::numeric_limits<double>::infinity());
+    for (int at = 0; at < padded; at += kAvx2Lanes)
+      mm = _mm256_max_pd(block_projections(cx, cy, bx, by, at), mm);
+    const __m128d half = _mm_max_pd(_mm256_castpd256_pd128(mm), _mm256_extractf128_pd(mm, 1));
+    const double m = std::max(_mm_cvtsd_f64(half), _mm_cvtsd_f64(_mm_unpackhi_pd(half, half)));
+    if (!(m > best[kk])) continue;
+    const __m256d target = _mm256_set1_pd(m);
+    int j = 0;
+    for (;; j += kAvx2Lanes) {
+      const int eq = _mm256_movemask_pd(
+          _mm256_cmp_pd(block_projections(cx, cy, bx, by, j), target, _CMP_EQ_OQ));
+      if (eq != 0) {
+        j += ctz64(static_cast<std::uint64_t>(eq));
+        break;
+      }
+    }
+    best[kk] = m;
+    reach[kk] = std::max(reach[kk], m);
+    arg[kk] = b0 + j;
+  }
+}
+#endif
+
 }  // namespace
 
 std::vector<Eigen::Vector2d> approximate_hull(const Eigen::Matrix2Xd& q) {
@@ -472,24 +565,42 @@ std::vector<Eigen::Vector2d> approximate_hull(const Eigen::Matrix2Xd& q) {
   // reach not lower later on), so only the group's open pairs are tested for each block, and a
   // closed group skips its blocks' tests (speed, callgrind).
   GroupBoxes g;
+  // Four directions or points per step where the CPU has AVX2 (the same answers, above).
+#if TASC_AVX2_DISPATCH
+  const bool avx2 = cpu::use_avx2();
+  const auto open = [&](const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, std::uint64_t among) {
+    return avx2 ? open_in_avx2(lo, hi, among, dx, dy, reach)
+                : open_in(lo, hi, among, dx, dy, reach);
+  };
+#else
+  const auto open = [&](const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, std::uint64_t among) {
+    return open_in(lo, hi, among, dx, dy, reach);
+  };
+#endif
   for (Eigen::Index g0 = 0; g0 < q.cols(); g0 += kGroup * kBlock) {
     const int n_blocks = group_boxes(q, g0, g);
     // A NaN in a block's box opens its directions (in the block's own test); the union could
     // drop it, so such a group is tested block by block.
     const std::uint64_t group_open =
-        g.nan_box ? ~std::uint64_t{0} : open_in(g.glo, g.ghi, ~std::uint64_t{0}, dx, dy, reach);
+        g.nan_box ? ~std::uint64_t{0} : open(g.glo, g.ghi, ~std::uint64_t{0});
     if (group_open == 0) continue;
     for (int bi = 0; bi < n_blocks; ++bi) {
       const Eigen::Index b0 = g0 + bi * kBlock;
       const int nb = static_cast<int>(std::min<Eigen::Index>(q.cols(), b0 + kBlock) - b0);
-      std::uint64_t open = open_in(g.blo[static_cast<std::size_t>(bi)],
-                                   g.bhi[static_cast<std::size_t>(bi)], group_open, dx, dy, reach);
-      if (open == 0) continue;
+      std::uint64_t directions = open(g.blo[static_cast<std::size_t>(bi)],
+                                      g.bhi[static_cast<std::size_t>(bi)], group_open);
+      if (directions == 0) continue;
       // A block open in many directions is searched in all of them, as before the masks (the
       // same answer also where a NaN point made its box leave out some of its points).
       constexpr int kManyOpen = kDirections / 4;
-      if (popcount64(open) > kManyOpen) open = ~std::uint64_t{0};
-      block_maxima(q, b0, nb, open, dx, dy, best, reach, arg);
+      if (popcount64(directions) > kManyOpen) directions = ~std::uint64_t{0};
+#if TASC_AVX2_DISPATCH
+      if (avx2) {
+        block_maxima_avx2(q, b0, nb, directions, dx, dy, best, reach, arg);
+        continue;
+      }
+#endif
+      block_maxima(q, b0, nb, directions, dx, dy, best, reach, arg);
     }
   }
   // Support points of increasing direction angle run counter-clockwise around the hull.

@@ -1810,10 +1810,13 @@ TEST(SpeedHelpers, SurfaceColourIsTheMediansAndPercentileOfItsPixels) {
 // an extent as it is without its last pass when it drops no slice) against dense_extent itself
 // (which always takes that pass) on the points' extents along the same axes, bit for bit, and
 // the centre from them: boxes of random size and yaw, some with a sparse tail past one end or
-// both (so that some extents drop slices and some do not), footprints no circle fits.
+// both (so that some extents drop slices and some do not), footprints no circle fits. Both paths
+// (the in-plane coordinates and the projections 4 points per AVX2 step where the CPU has it), and
+// the two frames bit for bit the same; some flat sets of x, y < 0 with heights +0 and -0 at random
+// (projections on the up axis +0 and -0 only: the frame's bits, signs of zero included, are the
+// rule's whichever zero the lanes keep as the ends).
 TEST(SpeedHelpers, PcaFrameExtentsAreDenseExtentOfTheProjections) {
   tasc::Rng rng(89);
-  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   int cut = 0, kept = 0;
   for (int trial = 0; trial < 200; ++trial) {
     const double a = rng.uniform(0.06, 0.3), b = rng.uniform(0.02, 0.5) * a;
@@ -1830,8 +1833,35 @@ TEST(SpeedHelpers, PcaFrameExtentsAreDenseExtentOfTheProjections) {
       const double t = rng.uniform(-0.5, 0.5) * b;
       const Eigen::Vector2d xy = s * ax + t * ay;
       pts.col(i) << xy.x(), xy.y(), rng.uniform(0.0, h);
+      if (trial % 10 == 5)
+        pts.col(i) << xy.x() - 1.0, xy.y() - 1.0, rng.uniform() < 0.5 ? 0.0 : -0.0;
     }
-    const pd::ObjectFrame f = pd::pca_frame(pts, up, std::nullopt);
+    // Every other set but the flat ones tilted (up and the points turned together): axes with
+    // three non-zero components, so that the dot products' order shows in their bits.
+    Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+    if (trial % 2 == 1 && trial % 10 != 5) {
+      const Eigen::Matrix3d r =
+          Eigen::AngleAxisd(
+              rng.uniform(0.1, 0.6),
+              Eigen::Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), 0.3).normalized())
+              .toRotationMatrix();
+      up = r * up;
+      pts = r * pts;
+    }
+    std::array<pd::ObjectFrame, 2> frames;
+    for (const bool avx2 : {true, false}) {
+      tasc::cpu::avx2_allowed() = avx2;
+      frames[avx2 ? 0 : 1] = pd::pca_frame(pts, up, std::nullopt);
+      tasc::cpu::avx2_allowed() = true;
+    }
+    const pd::ObjectFrame& f = frames[0];
+    ASSERT_EQ(std::memcmp(frames[0].axes.data(), frames[1].axes.data(), sizeof(double) * 9), 0)
+        << "trial " << trial;
+    ASSERT_EQ(std::memcmp(frames[0].extents.data(), frames[1].extents.data(), sizeof(double) * 3),
+              0)
+        << "trial " << trial;
+    ASSERT_EQ(std::memcmp(frames[0].centre.data(), frames[1].centre.data(), sizeof(double) * 3), 0)
+        << "trial " << trial;
     double lo[3], hi[3];
     for (int k = 0; k < 3; ++k) {
       lo[k] = std::numeric_limits<double>::infinity();
@@ -1850,9 +1880,14 @@ TEST(SpeedHelpers, PcaFrameExtentsAreDenseExtentOfTheProjections) {
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();
     for (int k = 0; k < 3; ++k) {
       ASSERT_EQ(f.extents(k), hi[k] - lo[k]) << "trial " << trial << ", axis " << k;
+      ASSERT_EQ(std::signbit(f.extents(k)), std::signbit(hi[k] - lo[k]))
+          << "trial " << trial << ", axis " << k;
       centre += 0.5 * (lo[k] + hi[k]) * f.axes.col(k);
     }
-    for (int k = 0; k < 3; ++k) ASSERT_EQ(f.centre(k), centre(k)) << "trial " << trial;
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_EQ(f.centre(k), centre(k)) << "trial " << trial;
+      ASSERT_EQ(std::signbit(f.centre(k)), std::signbit(centre(k))) << "trial " << trial;
+    }
   }
   EXPECT_GT(cut, 40);
   EXPECT_GT(kept, 40);

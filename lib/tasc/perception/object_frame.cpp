@@ -334,6 +334,12 @@ void lower_bounds(const Eigen::Matrix2Xd& q, const Eigen::Matrix<double, kDirect
           std::max(lower[static_cast<std::size_t>(k)], project(k, b0));
 }
 
+// The margin of open_in's bound: far above the rounding error of d . p over the box [lo, hi].
+double box_margin(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+  return 1e-9 * (std::max(std::abs(lo.x()), std::abs(hi.x())) +
+                 std::max(std::abs(lo.y()), std::abs(hi.y())) + 1.0);
+}
+
 // The directions (dx, dy: cosines, sines) whose maximum the box [lo, hi] may reach, as a bit
 // mask: its corner ahead (per axis the larger product: the same rounding as a point's, so no
 // point's projection exceeds it) plus the margin not below the reach (a point's projection too:
@@ -341,11 +347,6 @@ void lower_bounds(const Eigen::Matrix2Xd& q, const Eigen::Matrix<double, kDirect
 // direction pairs with a bit in `among` are tested; the caller knows the others are closed. Two
 // directions per SSE2 step (the same products and sums as one at a time; SSE2 is part of every
 // x86-64). `reach`: 16-byte aligned.
-// The margin of open_in's bound: far above the rounding error of d . p over the box [lo, hi].
-double box_margin(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
-  return 1e-9 * (std::max(std::abs(lo.x()), std::abs(hi.x())) +
-                 std::max(std::abs(lo.y()), std::abs(hi.y())) + 1.0);
-}
 std::uint64_t open_in(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, std::uint64_t among,
                       const double* dx, const double* dy, const DirectionValues& reach) {
   const double margin = box_margin(lo, hi);
@@ -874,6 +875,86 @@ void dense_extent(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& a
   dense_extent_of(s.get(), n, false, lo, hi);
 }
 
+namespace {
+#if TASC_AVX2_DISPATCH
+constexpr Eigen::Index kPointLanes = 4;  // points per AVX2 step
+// Four points' 12 coordinates from p (x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3) as x, y and z lanes
+// (each blended into the lanes in another order, then put in point order).
+TASC_AVX2 void point_lanes(const double* p, __m256d& x, __m256d& y, __m256d& z) {
+  const __m256d r0 = _mm256_loadu_pd(p), r1 = _mm256_loadu_pd(p + 4), r2 = _mm256_loadu_pd(p + 8);
+  x = _mm256_permute4x64_pd(_mm256_blend_pd(_mm256_blend_pd(r0, r1, 0x4), r2, 0x2),
+                            0x6C);  // (x0 x3 x2 x1) -> (x0 x1 x2 x3)
+  y = _mm256_permute4x64_pd(_mm256_blend_pd(_mm256_blend_pd(r0, r1, 0x9), r2, 0x4),
+                            0xB1);  // (y1 y0 y3 y2) -> (y0 y1 y2 y3)
+  z = _mm256_permute4x64_pd(_mm256_blend_pd(_mm256_blend_pd(r0, r1, 0x2), r2, 0x9),
+                            0xC6);  // (z2 z1 z0 z3) -> (z0 z1 z2 z3)
+}
+// Eigen's dot product of a 3-vector (a: its broadcast components) with each lane's point,
+// ((a0 x + a1 y) + a2 z).
+TASC_AVX2 __m256d dot_lanes(const __m256d* a, __m256d x, __m256d y, __m256d z) {
+  return _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(a[0], x), _mm256_mul_pd(a[1], y)),
+                       _mm256_mul_pd(a[2], z));
+}
+// pca_frame's in-plane coordinates (e1 . p, e2 . p) of the points (x, y, z per column, n of
+// them) into q (2 x n), 4 points per AVX2 step: the same dot products. Returns the number of
+// points done (whole steps; speed, callgrind).
+TASC_AVX2 Eigen::Index plane_coordinates_avx2(const double* p, Eigen::Index n,
+                                              const Eigen::Vector3d& e1, const Eigen::Vector3d& e2,
+                                              double* q) {
+  const __m256d a1[3] = {_mm256_set1_pd(e1.x()), _mm256_set1_pd(e1.y()), _mm256_set1_pd(e1.z())};
+  const __m256d a2[3] = {_mm256_set1_pd(e2.x()), _mm256_set1_pd(e2.y()), _mm256_set1_pd(e2.z())};
+  Eigen::Index i = 0;
+  for (; i + kPointLanes <= n; i += kPointLanes) {
+    __m256d x, y, z;
+    point_lanes(p + 3 * i, x, y, z);
+    const __m256d s1 = dot_lanes(a1, x, y, z), s2 = dot_lanes(a2, x, y, z);
+    // (s1_0 s2_0 s1_1 s2_1 | s1_2 s2_2 s1_3 s2_3): the columns of q in order.
+    const __m256d lo = _mm256_unpacklo_pd(s1, s2), hi = _mm256_unpackhi_pd(s1, s2);
+    _mm256_storeu_pd(q + 2 * i, _mm256_permute2f128_pd(lo, hi, 0x20));
+    _mm256_storeu_pd(q + 2 * i + 4, _mm256_permute2f128_pd(lo, hi, 0x31));
+  }
+  return i;
+}
+// pca_frame's projections of the points (x, y, z per column, n of them) on the three axes (the
+// columns of `axes`), 4 points per AVX2 step: the same dot product per point as Eigen's for a
+// column of the axes, ((a0 x + a1 y) + a2 z); those on axes 0 and 1 into along[k n + i]; lo and hi
+// (from +-infinity) the least and greatest per axis over the points done, the same values as
+// std::min and std::max in point order (a NaN never taken). Only the sign of a zero end can differ
+// (of +0 and -0 the lanes keep each lane's first), and only when the other end is not zero (all
+// projections zero: lane 0's first is point 0's, the end in order), where nothing sees it: the
+// extent hi - lo, the centre's lo + hi, dense_extent_of's differences and every comparison give
+// the same bits. Returns the number of points done (whole steps; speed, callgrind).
+TASC_AVX2 Eigen::Index axis_projections_avx2(const double* p, Eigen::Index n,
+                                             const Eigen::Matrix3d& axes, double* along, double* lo,
+                                             double* hi) {
+  __m256d a[3][3], l[3], h[3];
+  for (int k = 0; k < 3; ++k) {
+    for (int e = 0; e < 3; ++e) a[k][e] = _mm256_set1_pd(axes(e, k));
+    l[k] = _mm256_set1_pd(std::numeric_limits<double>::infinity());
+    h[k] = _mm256_set1_pd(-std::numeric_limits<double>::infinity());
+  }
+  Eigen::Index i = 0;
+  for (; i + kPointLanes <= n; i += kPointLanes) {
+    __m256d x, y, z;
+    point_lanes(p + 3 * i, x, y, z);
+    for (int k = 0; k < 3; ++k) {
+      const __m256d s = dot_lanes(a[k], x, y, z);
+      if (k < 2) _mm256_storeu_pd(along + k * n + i, s);
+      l[k] = _mm256_min_pd(s, l[k]);  // std::min(lo, s): s < lo ? s : lo
+      h[k] = _mm256_max_pd(s, h[k]);  // std::max(hi, s): hi < s ? s : hi
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    alignas(32) double ll[kPointLanes], hh[kPointLanes];
+    _mm256_store_pd(ll, l[k]), _mm256_store_pd(hh, h[k]);
+    for (Eigen::Index j = 0; j < kPointLanes; ++j)
+      lo[k] = std::min(lo[k], ll[j]), hi[k] = std::max(hi[k], hh[j]);
+  }
+  return i;
+}
+#endif
+}  // namespace
+
 ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& up_world,
                       std::optional<double> table_height_m, std::optional<double> load_base_m) {
   ObjectFrame f;
@@ -885,7 +966,11 @@ ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3
   const Eigen::Vector3d e2 = z.cross(e1);
   const Eigen::Index n = points_world.cols();
   Eigen::Matrix2Xd q(2, n);
-  for (Eigen::Index i = 0; i < n; ++i)
+  Eigen::Index in_plane = 0;  // points done in AVX2 steps
+#if TASC_AVX2_DISPATCH
+  if (cpu::use_avx2()) in_plane = plane_coordinates_avx2(points_world.data(), n, e1, e2, q.data());
+#endif
+  for (Eigen::Index i = in_plane; i < n; ++i)
     q.col(i) << e1.dot(points_world.col(i)), e2.dot(points_world.col(i));
   const Eigen::Vector2d mean = q.rowwise().mean();
   const Eigen::Matrix2Xd c = q.colwise() - mean;
@@ -920,7 +1005,12 @@ ObjectFrame pca_frame(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3
   // The in-plane projections are kept for dense_extent (speed: computed once; the same dot
   // products, Eigen's ((a0 b0 + a1 b1) + a2 b2) for a column of the axes as for a copy of it).
   const std::unique_ptr<double[]> along(new double[2 * static_cast<std::size_t>(n)]);
-  for (Eigen::Index i = 0; i < n; ++i)
+  Eigen::Index done = 0;
+#if TASC_AVX2_DISPATCH
+  if (cpu::use_avx2())
+    done = axis_projections_avx2(points_world.data(), n, f.axes, along.get(), lo, hi);
+#endif
+  for (Eigen::Index i = done; i < n; ++i)
     for (int k = 0; k < 3; ++k) {
       const double s = f.axes.col(k).dot(points_world.col(i));
       if (k < 2) along[static_cast<std::size_t>(k * n + i)] = s;

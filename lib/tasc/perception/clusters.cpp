@@ -378,6 +378,13 @@ constexpr double kLevelMargin = 1e-6;
 constexpr double kBoundSlack = 1e-9;
 constexpr double kMinorShare = 1e-3;
 
+// cos(kMaxSupportTiltRad), the level tests' threshold, computed once (the same value; speed: a
+// libm call per window otherwise, as -frounding-math keeps the compiler from folding it).
+double cos_max_support_tilt() {
+  static const double c = std::cos(kMaxSupportTiltRad);
+  return c;
+}
+
 }  // namespace
 
 std::optional<bool> level_by_bounds(const PointMoments& m, const TableGeometry& t) {
@@ -399,7 +406,7 @@ std::optional<bool> level_by_bounds(const PointMoments& m, const TableGeometry& 
                     c(1, 1) * c(2, 2) - c(1, 2) * c(1, 2);
   const double l0_lo = (m2 >= kMinorShare * trace * trace ? c.determinant() / m2 : 0.0) - slack;
   const double l1_lo = mu - slack, s_hi = s + slack, s_lo = s - slack;
-  const double cos2 = std::cos(kMaxSupportTiltRad) * std::cos(kMaxSupportTiltRad);
+  const double cos2 = cos_max_support_tilt() * cos_max_support_tilt();
   // Level: c0 >= (l1 - s) / (l1 - l0), which grows with l0 and l1 (l0 <= s <= l1).
   if (l1_lo > l0_lo && l1_lo >= s_hi && (l1_lo - s_hi) / (l1_lo - l0_lo) >= cos2 + kLevelMargin)
     return true;
@@ -465,7 +472,7 @@ bool level_at(const std::vector<std::uint8_t>& mask, int u0, int v0, int bw, int
 #endif
   if (m.n < kMinLevelPoints) return false;
   if (const std::optional<bool> level = level_by_bounds(m, t)) return *level;  // the solve's too
-  return std::abs(m.normal().dot(t.n_cam)) >= std::cos(kMaxSupportTiltRad);
+  return std::abs(m.normal().dot(t.n_cam)) >= cos_max_support_tilt();
 }
 
 // `c`'s pixels as a mask over its image box (box_px; rows of the box's width).

@@ -140,15 +140,26 @@ std::vector<Eigen::Vector2d> brute_force_support_hull(const Eigen::Matrix2Xd& q)
 }
 
 // approximate_hull of `pts` is, vertex for vertex and bit for bit, the hull found by testing every
-// point (brute_force_support_hull).
-void expect_hull_is_brute_force(const std::vector<Eigen::Vector2d>& pts, int trial) {
+// point (brute_force_support_hull), on both paths (its block maxima 4 points and its open
+// directions 4 at a time per AVX2 step where the CPU has it, 2 per SSE2 step otherwise). Returns
+// the number of vertices.
+std::size_t expect_hull_is_brute_force(const std::vector<Eigen::Vector2d>& pts, int trial) {
   Eigen::Matrix2Xd q(2, static_cast<Eigen::Index>(pts.size()));
   for (std::size_t i = 0; i < pts.size(); ++i) q.col(static_cast<Eigen::Index>(i)) = pts[i];
-  const std::vector<Eigen::Vector2d> fast = tasc::perception_detail::approximate_hull(q);
   const std::vector<Eigen::Vector2d> slow = brute_force_support_hull(q);
-  ASSERT_EQ(fast.size(), slow.size()) << "trial " << trial;
-  for (std::size_t k = 0; k < fast.size(); ++k)
-    ASSERT_EQ(fast[k], slow[k]) << "trial " << trial << " vertex " << k;  // bit-exact
+  for (const bool avx2 : {true, false}) {
+    tasc::cpu::avx2_allowed() = avx2;
+    const std::vector<Eigen::Vector2d> fast = tasc::perception_detail::approximate_hull(q);
+    tasc::cpu::avx2_allowed() = true;
+    EXPECT_EQ(fast.size(), slow.size()) << "trial " << trial << ", avx2 allowed " << avx2;
+    if (fast.size() != slow.size()) return slow.size();
+    for (std::size_t k = 0; k < fast.size(); ++k)
+      EXPECT_TRUE(fast[k].x() == slow[k].x() && fast[k].y() == slow[k].y() &&
+                  std::signbit(fast[k].x()) == std::signbit(slow[k].x()) &&
+                  std::signbit(fast[k].y()) == std::signbit(slow[k].y()))
+          << "trial " << trial << " vertex " << k << ", avx2 allowed " << avx2;  // bit-exact
+  }
+  return slow.size();
 }
 
 TEST(ApproximateHull, SameAsTestingEveryPoint) {
@@ -171,7 +182,8 @@ TEST(ApproximateHull, SameAsTestingEveryPoint) {
     if (trial % 4 == 1)
       pts.insert(pts.begin() + static_cast<std::ptrdiff_t>(pts.size() / 2),
                  Eigen::Vector2d(cx + 3 * rx, cy));
-    ASSERT_NO_FATAL_FAILURE(expect_hull_is_brute_force(pts, trial));
+    expect_hull_is_brute_force(pts, trial);
+    if (HasFailure()) return;
   }
 }
 
@@ -196,8 +208,49 @@ TEST(ApproximateHull, SameAsTestingEveryPointOnSmallSetsAndWalls) {
         pts.emplace_back(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
       }
     }
-    ASSERT_NO_FATAL_FAILURE(expect_hull_is_brute_force(pts, trial));
+    expect_hull_is_brute_force(pts, trial);
+    if (HasFailure()) return;
   }
+}
+
+// The same on both paths' step edges: footprint-like blobs in row order of every radius 3 to 40
+// (most blocks skipped, sparse direction masks), walls and scatters of every size 1 to 99 (blocks
+// and AVX2 steps cut short), points on a coarse grid (ties) and exact repeats. No NaN: the callers'
+// points are valid readings, and a NaN beside a block's extreme point can hide that point from the
+// block's box (Eigen's minCoeff), on both paths alike.
+TEST(ApproximateHull, SameAsTestingEveryPointAtStepEdges) {
+  tasc::Rng rng(71);
+  std::size_t vertices = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    const int kind = trial % 3;  // 0: blob, 1: wall, 2: small scatter
+    std::vector<Eigen::Vector2d> pts;
+    if (kind == 0) {
+      const double cx = rng.uniform(-0.5, 0.5), cy = rng.uniform(-0.5, 0.5);
+      const double rx = rng.uniform(0.01, 0.2), ry = rng.uniform(0.01, 0.2);
+      const int r = static_cast<int>(rng.uniform_int(3, 40));
+      for (int v = -r; v <= r; ++v)
+        for (int u = -r; u <= r; ++u)
+          if (u * u + v * v <= r * r && rng.uniform() > 0.1)
+            pts.emplace_back(cx + rx * u / r + 1e-4 * v, cy + ry * v / r);
+    } else {
+      const int n = 1 + (trial / 3) % 99;
+      for (int i = 0; i < n; ++i) {
+        if (kind == 1) {
+          const double a = rng.uniform(0.0, tasc::kPi), rr = 0.04 + rng.uniform(-1e-3, 1e-3);
+          pts.emplace_back(0.3 + rr * std::cos(a), -0.2 + rr * std::sin(a));
+        } else {
+          pts.emplace_back(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
+        }
+      }
+    }
+    if (trial % 4 == 0)  // a coarse grid: exact ties
+      for (Eigen::Vector2d& p : pts) p = (p * 100.0).array().round() / 100.0;
+    for (std::size_t i = 1; i < pts.size(); ++i)
+      if (rng.uniform() < 0.05) pts[i] = pts[static_cast<std::size_t>(rng.uniform() * i)];
+    vertices += expect_hull_is_brute_force(pts, trial);
+    if (HasFailure()) return;
+  }
+  EXPECT_GT(vertices, 600u * 8);  // hulls of many vertices (the test is not vacuous)
 }
 
 // RANSAC's local samples are drawn by rank from the sorted neighbour list, so the grid search must

@@ -300,7 +300,7 @@ using DirectionValues = std::array<double, kDirections>;
 constexpr Eigen::Index kBlock = 16;
 // Groups of kGroup blocks (approximate_hull says why).
 constexpr int kGroup = 8;
-// Doubles per AVX2 step (block_maxima_avx2, open_in_avx2).
+// Doubles per AVX2 step (block_maxima_avx2, open_in_avx2, the pca_frame loops).
 constexpr int kAvx2Lanes = 4;
 static_assert(kBlock % kAvx2Lanes == 0, "a block pads to whole AVX2 steps");
 static_assert(kDirections % kAvx2Lanes == 0, "the directions are whole AVX2 steps");
@@ -877,7 +877,8 @@ void dense_extent(const Eigen::Matrix3Xd& points_world, const Eigen::Vector3d& a
 
 namespace {
 #if TASC_AVX2_DISPATCH
-constexpr Eigen::Index kPointLanes = 4;  // points per AVX2 step
+// Points per AVX2 step: kAvx2Lanes doubles, as an index.
+constexpr Eigen::Index kPointLanes = kAvx2Lanes;
 // Four points' 12 coordinates from p (x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3) as x, y and z lanes
 // (each blended into the lanes in another order, then put in point order).
 TASC_AVX2 void point_lanes(const double* p, __m256d& x, __m256d& y, __m256d& z) {

@@ -775,31 +775,54 @@ Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& 
   };
   std::size_t gradient_cursor = 0;
   [[maybe_unused]] std::size_t normal_cursor = 0;  // (the AVX2 column step's)
+  // Each pixel's step-free link to the pixel below (set at row y's candidates, read at row y + 1's
+  // where the pixel above is a candidate, so never stale): the row above's and this row's.
+  std::vector<std::uint8_t> link_up(ucw), link_down(ucw);
   // Row y's gradients into `padded`, at its candidates only: every other entry is zero (written
   // only here, and zeroed again by clear_row after the row's sums; speed: no fill per pixel).
+  // Each pair of neighbouring candidates is tested for a depth step once, not from both ends (the
+  // left one's test carried to the right one, the upper one's kept in link_down; depth_step is
+  // symmetric, NaN readings included: speed, the same links, points and floats).
   const auto gradients_of_row = [&](int y) {
     const std::size_t row = c.full(0, y);
     const auto [first, last] = row_candidates(gradient_cursor, y);
+    std::swap(link_up, link_down);
+    int left_x = -2;  // the last candidate of the row (its point and its link to the right)
+    Eigen::Vector3f left_p = Eigen::Vector3f::Zero();
+    bool left_link = false;
     for (std::size_t t = first; t < last; ++t) {
       const int x = cand_px[t].x;
       const std::size_t i = row + static_cast<std::size_t>(x);
       float* g = padded.data() + static_cast<std::size_t>(x + h) * K;
       const Eigen::Vector3f p = point(i);
+      // Whether neighbour j (lo or hi; `has`: inside the crop) is a candidate without a depth step
+      // to p, its point into q when it is a candidate.
+      const auto linked = [&](bool has, std::size_t j, Eigen::Vector3f& q) {
+        if (!has || cand[j] == 0) return false;
+        q = point(j);
+        return !c.jump(q.z(), p.z());
+      };
       // Central difference, or one-sided (doubled) at the candidates' border and at a step.
-      const auto gradient = [&](bool has_lo, std::size_t i_lo, bool has_hi, std::size_t i_hi,
-                                float* gk) {
-        Eigen::Vector3f p_lo = p, p_hi = p;
-        bool lo = has_lo && cand[i_lo] != 0, hi = has_hi && cand[i_hi] != 0;
-        if (lo) p_lo = point(i_lo), lo = !c.jump(p_lo.z(), p.z());
-        if (hi) p_hi = point(i_hi), hi = !c.jump(p_hi.z(), p.z());
+      const auto gradient = [&](bool lo, const Eigen::Vector3f& p_lo, bool hi,
+                                const Eigen::Vector3f& p_hi, float* gk) {
         if (!lo && !hi) return;
         const Eigen::Vector3f d = lo && hi ? Eigen::Vector3f(p_hi - p_lo)
                                   : hi     ? Eigen::Vector3f(2.0f * (p_hi - p))
                                            : Eigen::Vector3f(2.0f * (p - p_lo));
         gk[0] = d.x(), gk[1] = d.y(), gk[2] = d.z(), gk[3] = 1.0f;
       };
-      gradient(x > 0, i - 1, x + 1 < cw, i + 1, g);
-      gradient(y > 0, i - W, y + 1 < ch, i + W, g + 4);
+      Eigen::Vector3f p_hi = p;
+      const bool lo_u = left_x == x - 1 && left_link;
+      const bool hi_u = linked(x + 1 < cw, i + 1, p_hi);
+      gradient(lo_u, left_p, hi_u, p_hi, g);
+      left_x = x, left_p = p, left_link = hi_u;
+      Eigen::Vector3f p_lo = p;
+      p_hi = p;
+      const bool lo_v = y > 0 && cand[i - W] != 0 && link_up[static_cast<std::size_t>(x)] != 0;
+      if (lo_v) p_lo = point(i - W);
+      const bool hi_v = linked(y + 1 < ch, i + W, p_hi);
+      link_down[static_cast<std::size_t>(x)] = hi_v;
+      gradient(lo_v, p_lo, hi_v, p_hi, g + 4);
     }
     return std::pair{first, last};
   };

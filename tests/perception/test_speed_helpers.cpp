@@ -1542,6 +1542,178 @@ TEST(SpeedHelpers, NearestZeroPixelsAreDistanceTransformsLabels) {
   }
 }
 
+// depth_halos as it was before session 20: the growth of halo regions behind halo regions passed
+// over every candidate per step (now over the table-coloured regions' pixels only).
+std::vector<std::uint8_t> halo_regions_per_candidate(const tasc::PointCloud& cloud,
+                                                     const pd::CandidateCrop& c,
+                                                     const tasc::GroundingOptions& o,
+                                                     const std::vector<cv::Point>& cand_px,
+                                                     const std::vector<int>& label, int n_regions,
+                                                     const std::vector<float>& colour_d2) {
+  const auto n = static_cast<std::size_t>(n_regions);
+  const auto z_at = [&](int x, int y) {
+    return cloud.points(2, static_cast<Eigen::Index>(c.full(x, y)));
+  };
+  const auto at = [&](int x, int y) { return static_cast<std::size_t>(y * c.cw + x); };
+  const double table_d2 = o.table_colour_sigmas * o.table_colour_sigmas;
+  std::vector<std::size_t> n_px(n, 0), n_table(n, 0);
+  for (const cv::Point& q : cand_px) {
+    const int a = label[at(q.x, q.y)];
+    if (a < 0) continue;
+    ++n_px[static_cast<std::size_t>(a)];
+    if (static_cast<double>(colour_d2[c.full(q.x, q.y)]) <= table_d2)
+      ++n_table[static_cast<std::size_t>(a)];
+  }
+  std::vector<std::uint8_t> halo(n, 0), table_coloured(n, 0);
+  bool any = false;
+  for (std::size_t r = 0; r < n; ++r) {
+    table_coloured[r] = n_px[r] > 0 && static_cast<double>(n_table[r]) > 0.5 * n_px[r];
+    any = any || table_coloured[r];
+  }
+  if (!any) return halo;
+  std::vector<std::uint8_t> src(static_cast<std::size_t>(c.cw) * c.ch, 255);
+  for (const cv::Point& q : cand_px) {
+    const int l = label[at(q.x, q.y)];
+    if (l >= 0 && !table_coloured[static_cast<std::size_t>(l)]) src[at(q.x, q.y)] = 0;
+  }
+  const std::vector<int> nearest = pd::nearest_zero_pixels(src, c.cw, c.ch);
+  std::vector<std::size_t> n_measured(n, 0), n_behind(n, 0), n_nearer(n, 0);
+  std::vector<int> object_pairs(n, 0);
+  constexpr std::array<std::array<int, 2>, 4> kSteps{{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
+  for (const cv::Point& q : cand_px) {
+    const int l = label[at(q.x, q.y)];
+    if (l < 0 || !table_coloured[static_cast<std::size_t>(l)]) continue;
+    const auto r = static_cast<std::size_t>(l);
+    const double z = z_at(q.x, q.y);
+    const int k = nearest[at(q.x, q.y)];
+    if (k >= 0) {
+      const double dz = z - z_at(k % c.cw, k / c.cw);
+      if (std::isfinite(dz)) {
+        ++n_measured[r];
+        n_behind[r] += dz > o.depth_jump_min_m;
+        n_nearer[r] += dz < -o.depth_jump_min_m;
+      }
+    }
+    for (const auto& [dx, dy] : kSteps) {
+      const int x = q.x + dx, y = q.y + dy;
+      if (x < 0 || y < 0 || x >= c.cw || y >= c.ch) continue;
+      const int m = label[at(x, y)];
+      if (m >= 0 && !table_coloured[static_cast<std::size_t>(m)] &&
+          !pd::depth_step(z, z_at(x, y), o))
+        ++object_pairs[r];
+    }
+  }
+  std::vector<std::uint8_t> behind(n, 0);
+  for (std::size_t r = 0; r < n; ++r) {
+    behind[r] = table_coloured[r] && n_measured[r] > 0 && 2 * n_behind[r] > n_measured[r] &&
+                static_cast<double>(n_nearer[r]) <= 0.1 * static_cast<double>(n_measured[r]);
+    halo[r] = behind[r] && object_pairs[r] >= o.min_contact_pairs;
+  }
+  bool open = false;
+  for (std::size_t r = 0; r < n; ++r) open = open || (behind[r] && !halo[r]);
+  for (bool grew = open; grew;) {
+    grew = false;
+    std::vector<int> halo_pairs(n, 0);
+    for (const cv::Point& q : cand_px) {
+      const int l = label[at(q.x, q.y)];
+      if (l < 0 || !behind[static_cast<std::size_t>(l)] || halo[static_cast<std::size_t>(l)])
+        continue;
+      const double z = z_at(q.x, q.y);
+      for (const auto& [dx, dy] : kSteps) {
+        const int x = q.x + dx, y = q.y + dy;
+        if (x < 0 || y < 0 || x >= c.cw || y >= c.ch) continue;
+        const int m = label[at(x, y)];
+        if (m >= 0 && halo[static_cast<std::size_t>(m)] && !pd::depth_step(z, z_at(x, y), o))
+          ++halo_pairs[static_cast<std::size_t>(l)];
+      }
+    }
+    for (std::size_t r = 0; r < n; ++r)
+      if (behind[r] && !halo[r] && halo_pairs[r] >= o.min_contact_pairs) halo[r] = 1, grew = true;
+  }
+  return halo;
+}
+
+// depth_halos against the pass over every candidate per growth step, on crops of vertical stripes
+// (each a region, or two stacked): object stripes near, table-coloured ones mostly a little behind
+// them (chains of halos grown from halo to halo), some nearer, with holes, unlabelled candidates
+// and NaN readings; the same flag for every region, and halos grown beyond the first in many
+// trials.
+TEST(SpeedHelpers, DepthHalosAreThePassOverEveryCandidate) {
+  tasc::Rng rng(41);
+  const tasc::GroundingOptions o;
+  const double f = 500.0;
+  std::size_t grown = 0;  // trials with a halo region touching no object region
+  for (int trial = 0; trial < 300; ++trial) {
+    const int W = static_cast<int>(rng.uniform_int(4, 60)),
+              H = static_cast<int>(rng.uniform_int(4, 40));
+    const pd::CandidateCrop c = random_crop(rng, W, H, trial % 4);
+    // Stripes of 1-6 columns: each one region (or two, split at a random row), object or table-
+    // coloured, at its depth.
+    std::vector<int> stripe_region(static_cast<std::size_t>(c.cw) * c.ch, -1);
+    std::vector<double> region_z;
+    std::vector<std::uint8_t> region_table;
+    for (int x0 = 0; x0 < c.cw;) {
+      const int x1 = std::min(c.cw, x0 + static_cast<int>(rng.uniform_int(1, 6)));
+      const bool table = rng.uniform() < 0.6;
+      const int split = rng.uniform() < 0.3 ? static_cast<int>(rng.uniform_int(1, c.ch)) : c.ch;
+      for (int part = 0; part < (split < c.ch ? 2 : 1); ++part) {
+        const int r = static_cast<int>(region_z.size());
+        region_z.push_back(
+            table ? 1.0 + (rng.uniform() < 0.8 ? rng.uniform(0.005, 0.02) : rng.uniform(-0.02, 0.0))
+                  : 1.0 + rng.uniform(-0.003, 0.003));
+        region_table.push_back(table);
+        for (int y = part == 0 ? 0 : split; y < (part == 0 ? split : c.ch); ++y)
+          for (int x = x0; x < x1; ++x) stripe_region[static_cast<std::size_t>(y * c.cw + x)] = r;
+      }
+      x0 = x1;
+    }
+    const int n_regions = static_cast<int>(region_z.size());
+    tasc::PointCloud cloud;
+    cloud.organized = true;
+    cloud.width_px = W, cloud.height_px = H;
+    cloud.points.setConstant(3, static_cast<Eigen::Index>(W) * H, 2.0);
+    std::vector<float> colour_d2(static_cast<std::size_t>(W) * H, 100.0f);
+    std::vector<cv::Point> cand_px;
+    std::vector<int> label(static_cast<std::size_t>(c.cw) * c.ch, -1);
+    for (int y = 0; y < c.ch; ++y)
+      for (int x = 0; x < c.cw; ++x) {
+        const std::size_t j = static_cast<std::size_t>(y * c.cw + x), i = c.full(x, y);
+        const auto r = static_cast<std::size_t>(stripe_region[j]);
+        const double z = rng.uniform() < 0.02 ? std::numeric_limits<double>::quiet_NaN()
+                                              : region_z[r] + rng.uniform(-0.001, 0.001);
+        cloud.points.col(static_cast<Eigen::Index>(i)) =
+            Eigen::Vector3d((c.u0 + x - 0.5 * W) * z / f, (c.v0 + y - 0.5 * H) * z / f, z);
+        colour_d2[i] = (rng.uniform() < 0.85) == (region_table[r] != 0) ? 1.0f : 100.0f;
+        if (rng.uniform() < 0.05) continue;  // a hole: no candidate
+        cand_px.emplace_back(x, y);
+        if (rng.uniform() >= 0.03) label[j] = static_cast<int>(r);  // else a candidate in no region
+      }
+    const std::vector<std::uint8_t> want =
+        halo_regions_per_candidate(cloud, c, o, cand_px, label, n_regions, colour_d2);
+    const std::vector<std::uint8_t> got =
+        pd::depth_halo_regions(cloud, c, o, cand_px, label, n_regions, colour_d2);
+    ASSERT_EQ(got, want) << "trial " << trial << " crop " << c.cw << "x" << c.ch;
+    // A halo region with no object region beside it was grown from another halo.
+    for (int r = 0; r < n_regions; ++r) {
+      if (!want[static_cast<std::size_t>(r)]) continue;
+      bool beside_object = false;
+      for (int y = 0; y < c.ch; ++y)
+        for (int x = 0; x + 1 < c.cw; ++x) {
+          const int a = stripe_region[static_cast<std::size_t>(y * c.cw + x)],
+                    b = stripe_region[static_cast<std::size_t>(y * c.cw + x + 1)];
+          if ((a == r && !region_table[static_cast<std::size_t>(b)]) ||
+              (b == r && !region_table[static_cast<std::size_t>(a)]))
+            beside_object = true;
+        }
+      if (!beside_object) {
+        ++grown;
+        break;
+      }
+    }
+  }
+  EXPECT_GT(grown, 30u);  // not vacuous: the growth step decided many trials
+}
+
 // The watershed image's depth codes (depth_codes: 8 readings per AVX2 step where the CPU has it)
 // against cv::saturate_cast per reading, both paths, bit for bit: random readings three doubles
 // apart (the other two NaN) with NaN and infinite ones, codes below 0 and above 255, quotients

@@ -614,6 +614,16 @@ int split_at_crease_marks(const PointCloud& cloud_cam, const CandidateCrop& crop
                           const GroundingOptions& options, double fx_fy_px2,
                           const std::vector<cv::Point_<int>>& labelled_px,
                           const std::vector<int>& open, int n_regions, std::vector<int>& label);
+// segment_regions' depth-halo flags (region_segmentation.cpp's depth_halos), one per region of
+// `label` (one per crop pixel, -1: none; regions 0 .. n_regions - 1) on `crop` of `cloud_cam`, its
+// candidates `cand_px` (crop pixels (x, y), row-major, holding every label) and the frame's
+// colour_d2. Exposed for its test against the pass over every candidate per growth step it
+// replaced.
+std::vector<std::uint8_t> depth_halo_regions(const PointCloud& cloud_cam, const CandidateCrop& crop,
+                                             const GroundingOptions& options,
+                                             const std::vector<cv::Point_<int>>& cand_px,
+                                             const std::vector<int>& label, int n_regions,
+                                             const std::vector<float>& colour_d2);
 // The watershed image's depth channel (segment_regions): for each of n readings z[3 k] (a point
 // cloud's z, three doubles apart), cv::saturate_cast<uint8>((z - z_min) / step_m), 255 where z is
 // not finite. Exposed for its test against that rule on both paths (AVX2 8 readings per step).

@@ -1769,9 +1769,16 @@ std::vector<std::uint8_t> depth_halos(const Crop& c, const std::vector<int>& lab
   std::vector<std::size_t> n_measured(n, 0), n_behind(n, 0), n_nearer(n, 0);
   std::vector<int> object_pairs(n, 0);
   constexpr std::array<std::array<int, 2>, 4> kSteps{{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
+  // The pixels of table-coloured regions, in the candidates' order: the growth below walks these,
+  // not the candidates (speed: only its regions behind their object, all table-coloured, count).
+  std::vector<cv::Point> table_px;
+  std::size_t n_table_px = 0;
+  for (std::size_t r = 0; r < n; ++r) n_table_px += table_coloured[r] ? n_px[r] : 0;
+  table_px.reserve(n_table_px);
   for (const cv::Point& q : c.cand_px) {
     const int l = label[static_cast<std::size_t>(q.y * c.cw + q.x)];
     if (l < 0 || !table_coloured[static_cast<std::size_t>(l)]) continue;
+    table_px.push_back(q);
     const auto r = static_cast<std::size_t>(l);
     const double z = c.z_at(q.x, q.y);
     const int k = nearest[static_cast<std::size_t>(q.y * c.cw + q.x)];
@@ -1804,10 +1811,9 @@ std::vector<std::uint8_t> depth_halos(const Crop& c, const std::vector<int>& lab
   for (bool grew = open; grew;) {
     grew = false;
     std::vector<int> halo_pairs(n, 0);
-    for (const cv::Point& q : c.cand_px) {
+    for (const cv::Point& q : table_px) {
       const int l = label[static_cast<std::size_t>(q.y * c.cw + q.x)];
-      if (l < 0 || !behind[static_cast<std::size_t>(l)] || halo[static_cast<std::size_t>(l)])
-        continue;
+      if (!behind[static_cast<std::size_t>(l)] || halo[static_cast<std::size_t>(l)]) continue;
       const double z = c.z_at(q.x, q.y);
       for (const auto& [dx, dy] : kSteps) {
         const int x = q.x + dx, y = q.y + dy;
@@ -1826,6 +1832,27 @@ std::vector<std::uint8_t> depth_halos(const Crop& c, const std::vector<int>& lab
 }
 
 }  // namespace
+
+std::vector<std::uint8_t> depth_halo_regions(const PointCloud& cloud_cam, const CandidateCrop& crop,
+                                             const GroundingOptions& options,
+                                             const std::vector<cv::Point>& cand_px,
+                                             const std::vector<int>& label, int n_regions,
+                                             const std::vector<float>& colour_d2) {
+  const Crop c{crop, cloud_cam, options, 0.0, cand_px};
+  // The counts as region_graph's pass takes them.
+  RegionCounts counts;
+  counts.n_px.assign(static_cast<std::size_t>(n_regions), 0);
+  counts.n_table.assign(static_cast<std::size_t>(n_regions), 0);
+  const double table_d2 = options.table_colour_sigmas * options.table_colour_sigmas;
+  for (const cv::Point& q : cand_px) {
+    const int a = label[static_cast<std::size_t>(q.y * c.cw + q.x)];
+    if (a < 0) continue;
+    ++counts.n_px[static_cast<std::size_t>(a)];
+    if (static_cast<double>(colour_d2[c.full(q.x, q.y)]) <= table_d2)
+      ++counts.n_table[static_cast<std::size_t>(a)];
+  }
+  return depth_halos(c, label, n_regions, colour_d2, counts);
+}
 
 std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rgb,
                                  const std::vector<std::uint8_t>& candidate,

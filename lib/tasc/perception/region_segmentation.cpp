@@ -28,6 +28,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <iterator>
 #include <limits>
 #include <map>
@@ -774,7 +775,9 @@ Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& 
     return std::pair{first, cursor};
   };
   std::size_t gradient_cursor = 0;
-  [[maybe_unused]] std::size_t normal_cursor = 0;  // (the AVX2 column step's)
+  // Row y's candidates c.cand_px[row_first[y] .. row_first[y + 1]), as the gradient pass finds
+  // them (speed: the AVX2 column step, h rows behind, reads them without a cursor of its own).
+  std::vector<std::size_t> row_first(static_cast<std::size_t>(ch) + 1, 0);
   // Each pixel's step-free link to the pixel below (set at row y's candidates, read at row y + 1's
   // where the pixel above is a candidate, so never stale): the row above's and this row's.
   std::vector<std::uint8_t> link_up(ucw), link_down(ucw);
@@ -786,6 +789,8 @@ Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& 
   const auto gradients_of_row = [&](int y) {
     const std::size_t row = c.full(0, y);
     const auto [first, last] = row_candidates(gradient_cursor, y);
+    row_first[static_cast<std::size_t>(y)] = first,
+    row_first[static_cast<std::size_t>(y) + 1] = last;
     std::swap(link_up, link_down);
     int left_x = -2;  // the last candidate of the row (its point and its link to the right)
     Eigen::Vector3f left_p = Eigen::Vector3f::Zero();
@@ -826,9 +831,11 @@ Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& 
     }
     return std::pair{first, last};
   };
+  // (0.0f is all zero bits: memset's constant-size stores, not a loop of K floats; speed.)
   const auto clear_row = [&](std::pair<std::size_t, std::size_t> range) {
     for (std::size_t t = range.first; t < range.second; ++t)
-      std::fill_n(padded.data() + static_cast<std::size_t>(cand_px[t].x + h) * K, K, 0.0f);
+      std::memset(padded.data() + static_cast<std::size_t>(cand_px[t].x + h) * K, 0,
+                  kGradientSums * sizeof(float));
   };
   const auto ring_row = [&](int r) {
     return row_sums.get() + static_cast<std::size_t>(r) % ring * ucw * K;
@@ -869,7 +876,8 @@ Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& 
       // The row's columns NaN, then its candidates' normals (speed: the fill vectorised, the
       // other pixels not visited; the same columns).
       std::fill_n(out.data() + 3 * static_cast<std::size_t>(y) * ucw, 3 * ucw, none.x());
-      const auto [first, last] = row_candidates(normal_cursor, y);
+      const std::size_t first = row_first[static_cast<std::size_t>(y)],
+                        last = row_first[static_cast<std::size_t>(y) + 1];
       for (std::size_t t = first; t < last; ++t) {
         const int x = cand_px[t].x;
         set_normal(row_floats.data() + static_cast<std::size_t>(x) * K,

@@ -1714,6 +1714,52 @@ TEST(SpeedHelpers, DepthHalosAreThePassOverEveryCandidate) {
   EXPECT_GT(grown, 30u);  // not vacuous: the growth step decided many trials
 }
 
+// list_candidates (16 mask bytes per SSE2 step) against the loop over every crop pixel it
+// replaced: the same pixels in the same order and the same least reading, bit for bit (NaN
+// readings never taken, -0.0 and 0.0 taken in the order met), on crops 1-70 pixels wide at any
+// offset, masks of any density (empty and full rows included) with any nonzero byte set.
+TEST(SpeedHelpers, CandidateListIsTheLoopOverEveryCropPixel) {
+  tasc::Rng rng(43);
+  std::size_t listed = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const int W = static_cast<int>(rng.uniform_int(1, 70)),
+              H = static_cast<int>(rng.uniform_int(1, 12));
+    const pd::CandidateCrop c = random_crop(rng, W, H, trial % 4);
+    tasc::PointCloud cloud;
+    cloud.organized = true;
+    cloud.width_px = W, cloud.height_px = H;
+    cloud.points.resize(3, static_cast<Eigen::Index>(W) * H);
+    std::vector<std::uint8_t> mask(static_cast<std::size_t>(W) * H, 0);
+    const double share = trial % 5 == 0 ? 1.0 : rng.uniform(0.0, 1.0);
+    for (std::size_t i = 0; i < mask.size(); ++i) {
+      const double u = rng.uniform();
+      const double z = u < 0.05   ? std::numeric_limits<double>::quiet_NaN()
+                       : u < 0.1  ? -0.0
+                       : u < 0.15 ? 0.0
+                                  : rng.uniform(0.3, 2.0);
+      cloud.points.col(static_cast<Eigen::Index>(i)) = Eigen::Vector3d(0.1, -0.1, z);
+      if (rng.uniform() < share) mask[i] = static_cast<std::uint8_t>(rng.uniform_int(1, 255));
+    }
+    const double z_start = trial % 3 == 0 ? std::numeric_limits<double>::infinity() : 0.0;
+    std::vector<cv::Point> want;
+    double want_min = z_start;
+    for (int y = 0; y < c.ch; ++y)
+      for (int x = 0; x < c.cw; ++x)
+        if (mask[c.full(x, y)]) {
+          want.emplace_back(x, y);
+          const double z = cloud.points(2, static_cast<Eigen::Index>(c.full(x, y)));
+          want_min = z < want_min ? z : want_min;
+        }
+    double got_min = z_start;
+    const std::vector<cv::Point> got = pd::list_candidates(cloud, c, mask, got_min);
+    ASSERT_EQ(got, want) << "trial " << trial << " crop " << c.cw << "x" << c.ch;
+    ASSERT_EQ(std::memcmp(&got_min, &want_min, sizeof(double)), 0)
+        << "trial " << trial << ": " << got_min << " vs " << want_min;
+    listed += got.size();
+  }
+  EXPECT_GT(listed, 10000u);
+}
+
 // The watershed image's depth codes (depth_codes: 8 readings per AVX2 step where the CPU has it)
 // against cv::saturate_cast per reading, both paths, bit for bit: random readings three doubles
 // apart (the other two NaN) with NaN and infinite ones, codes below 0 and above 255, quotients

@@ -614,6 +614,13 @@ int split_at_crease_marks(const PointCloud& cloud_cam, const CandidateCrop& crop
                           const GroundingOptions& options, double fx_fy_px2,
                           const std::vector<cv::Point_<int>>& labelled_px,
                           const std::vector<int>& open, int n_regions, std::vector<int>& label);
+// segment_regions' candidates' list: the crop pixels (x, y) of `crop` where `candidate` (an image
+// mask) is set, row-major; z_min becomes the least of it and their depth readings, taken in that
+// order as z < z_min ? z : z_min (no NaN reading taken). Exposed for its test against the loop
+// over every crop pixel (16 mask bytes per SSE2 step).
+std::vector<cv::Point_<int>> list_candidates(const PointCloud& cloud_cam, const CandidateCrop& crop,
+                                             const std::vector<std::uint8_t>& candidate,
+                                             double& z_min);
 // segment_regions' depth-halo flags (region_segmentation.cpp's depth_halos), one per region of
 // `label` (one per crop pixel, -1: none; regions 0 .. n_regions - 1) on `crop` of `cloud_cam`, its
 // candidates `cand_px` (crop pixels (x, y), row-major, holding every label) and the frame's

@@ -1305,9 +1305,7 @@ Eigen::Matrix3Xf crop_window_normals(const PointCloud& cloud_cam, const Candidat
                                      const std::vector<std::uint8_t>& cand, int half_px) {
   // The candidates' list as segment_regions builds it (row-major crop pixels of `cand`).
   Crop c{crop, cloud_cam, options, 0.0, {}};
-  for (int y = 0; y < crop.ch; ++y)
-    for (int x = 0; x < crop.cw; ++x)
-      if (cand[crop.full(x, y)]) c.cand_px.emplace_back(x, y);
+  c.cand_px = list_candidates(cloud_cam, crop, cand, c.cand_z_min);
   return window_normals(c, cand, half_px);
 }
 
@@ -1841,6 +1839,42 @@ std::vector<std::uint8_t> depth_halos(const Crop& c, const std::vector<int>& lab
 
 }  // namespace
 
+std::vector<cv::Point> list_candidates(const PointCloud& cloud_cam, const CandidateCrop& crop,
+                                       const std::vector<std::uint8_t>& candidate, double& z_min) {
+  std::vector<cv::Point> px;
+  // (At most one per crop pixel: no growth while the list is built; speed. The minimum and the
+  // crop's width in locals, and each point built from copies of x and y, not from references to
+  // them: otherwise kept in memory, stored per pixel; speed. The minimum as std::min(z_min, z): z
+  // when z < z_min, so a NaN reading never takes it.)
+  px.reserve(static_cast<std::size_t>(crop.cw) * static_cast<std::size_t>(crop.ch));
+  double least = z_min;
+  const int cw = crop.cw;
+  for (int y = 0; y < crop.ch; ++y) {
+    const std::uint8_t* row = candidate.data() + crop.full(0, y);
+    const double* zr = cloud_cam.points.data() + 3 * crop.full(0, y) + 2;  // x's z at zr[3 x]
+    const auto add = [&](int x) {
+      px.push_back(cv::Point(x, y));
+      const double z = zr[3 * x];
+      least = z < least ? z : least;
+    };
+    int x = 0;
+#if defined(__SSE2__)
+    // 16 mask bytes per SSE2 step, their candidates in order from the set bits (speed: a step
+    // without a candidate is one test; the same pixels in the same order).
+    const __m128i zero = _mm_setzero_si128();
+    for (; x + 16 <= cw; x += 16) {
+      const __m128i bytes = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x));
+      auto set = static_cast<unsigned>(~_mm_movemask_epi8(_mm_cmpeq_epi8(bytes, zero)) & 0xFFFF);
+      for (; set != 0; set &= set - 1) add(x + __builtin_ctz(set));
+    }
+#endif
+    for (; x < cw; ++x)
+      if (row[x]) add(x);
+  }
+  z_min = least;
+  return px;
+}
+
 std::vector<std::uint8_t> depth_halo_regions(const PointCloud& cloud_cam, const CandidateCrop& crop,
                                              const GroundingOptions& options,
                                              const std::vector<cv::Point>& cand_px,
@@ -1876,22 +1910,7 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   if (!box) return out;
   Crop c{*box, cloud_cam, o, 0.0, {}};
   if (camera != nullptr) c.fx_fy_px2 = camera->K(0, 0) * camera->K(1, 1);
-  // (The minimum and the crop's width in locals, and each point built from copies of x and y,
-  // not from references to them: otherwise kept in memory, stored per crop pixel; speed. The
-  // minimum as std::min(z_min, z): z when z < z_min, so a NaN reading never takes it.)
-  double z_min = c.cand_z_min;
-  const int cw = c.cw;
-  for (int y = 0; y < c.ch; ++y) {
-    const std::uint8_t* row = candidate.data() + c.full(0, y);
-    const double* zr = cloud_cam.points.data() + 3 * c.full(0, y) + 2;  // pixel x's z at zr[3 x]
-    for (int x = 0; x < cw; ++x)
-      if (row[x]) {
-        c.cand_px.push_back(cv::Point(x, y));
-        const double z = zr[3 * x];
-        z_min = z < z_min ? z : z_min;
-      }
-  }
-  c.cand_z_min = z_min;
+  c.cand_px = list_candidates(cloud_cam, c, candidate, c.cand_z_min);
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   auto ms = [&]() { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); };

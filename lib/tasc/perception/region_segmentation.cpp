@@ -28,6 +28,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <iterator>
 #include <limits>
 #include <map>
@@ -774,38 +775,67 @@ Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& 
     return std::pair{first, cursor};
   };
   std::size_t gradient_cursor = 0;
-  [[maybe_unused]] std::size_t normal_cursor = 0;  // (the AVX2 column step's)
+  // Row y's candidates c.cand_px[row_first[y] .. row_first[y + 1]), as the gradient pass finds
+  // them (speed: the AVX2 column step, h rows behind, reads them without a cursor of its own).
+  std::vector<std::size_t> row_first(static_cast<std::size_t>(ch) + 1, 0);
+  // Each pixel's step-free link to the pixel below (set at row y's candidates, read at row y + 1's
+  // where the pixel above is a candidate, so never stale): the row above's and this row's.
+  std::vector<std::uint8_t> link_up(ucw), link_down(ucw);
   // Row y's gradients into `padded`, at its candidates only: every other entry is zero (written
   // only here, and zeroed again by clear_row after the row's sums; speed: no fill per pixel).
+  // Each pair of neighbouring candidates is tested for a depth step once, not from both ends (the
+  // left one's test carried to the right one, the upper one's kept in link_down; depth_step is
+  // symmetric, NaN readings included: speed, the same links, points and floats).
   const auto gradients_of_row = [&](int y) {
     const std::size_t row = c.full(0, y);
     const auto [first, last] = row_candidates(gradient_cursor, y);
+    row_first[static_cast<std::size_t>(y)] = first,
+    row_first[static_cast<std::size_t>(y) + 1] = last;
+    std::swap(link_up, link_down);
+    int left_x = -2;  // the last candidate of the row (its point and its link to the right)
+    Eigen::Vector3f left_p = Eigen::Vector3f::Zero();
+    bool left_link = false;
     for (std::size_t t = first; t < last; ++t) {
       const int x = cand_px[t].x;
       const std::size_t i = row + static_cast<std::size_t>(x);
       float* g = padded.data() + static_cast<std::size_t>(x + h) * K;
       const Eigen::Vector3f p = point(i);
+      // Whether neighbour j (lo or hi; `has`: inside the crop) is a candidate without a depth step
+      // to p, its point into q when it is a candidate.
+      const auto linked = [&](bool has, std::size_t j, Eigen::Vector3f& q) {
+        if (!has || cand[j] == 0) return false;
+        q = point(j);
+        return !c.jump(q.z(), p.z());
+      };
       // Central difference, or one-sided (doubled) at the candidates' border and at a step.
-      const auto gradient = [&](bool has_lo, std::size_t i_lo, bool has_hi, std::size_t i_hi,
-                                float* gk) {
-        Eigen::Vector3f p_lo = p, p_hi = p;
-        bool lo = has_lo && cand[i_lo] != 0, hi = has_hi && cand[i_hi] != 0;
-        if (lo) p_lo = point(i_lo), lo = !c.jump(p_lo.z(), p.z());
-        if (hi) p_hi = point(i_hi), hi = !c.jump(p_hi.z(), p.z());
+      const auto gradient = [&](bool lo, const Eigen::Vector3f& p_lo, bool hi,
+                                const Eigen::Vector3f& p_hi, float* gk) {
         if (!lo && !hi) return;
         const Eigen::Vector3f d = lo && hi ? Eigen::Vector3f(p_hi - p_lo)
                                   : hi     ? Eigen::Vector3f(2.0f * (p_hi - p))
                                            : Eigen::Vector3f(2.0f * (p - p_lo));
         gk[0] = d.x(), gk[1] = d.y(), gk[2] = d.z(), gk[3] = 1.0f;
       };
-      gradient(x > 0, i - 1, x + 1 < cw, i + 1, g);
-      gradient(y > 0, i - W, y + 1 < ch, i + W, g + 4);
+      Eigen::Vector3f p_hi = p;
+      const bool lo_u = left_x == x - 1 && left_link;
+      const bool hi_u = linked(x + 1 < cw, i + 1, p_hi);
+      gradient(lo_u, left_p, hi_u, p_hi, g);
+      left_x = x, left_p = p, left_link = hi_u;
+      Eigen::Vector3f p_lo = p;
+      p_hi = p;
+      const bool lo_v = y > 0 && cand[i - W] != 0 && link_up[static_cast<std::size_t>(x)] != 0;
+      if (lo_v) p_lo = point(i - W);
+      const bool hi_v = linked(y + 1 < ch, i + W, p_hi);
+      link_down[static_cast<std::size_t>(x)] = hi_v;
+      gradient(lo_v, p_lo, hi_v, p_hi, g + 4);
     }
     return std::pair{first, last};
   };
+  // (0.0f is all zero bits: memset's constant-size stores, not a loop of K floats; speed.)
   const auto clear_row = [&](std::pair<std::size_t, std::size_t> range) {
     for (std::size_t t = range.first; t < range.second; ++t)
-      std::fill_n(padded.data() + static_cast<std::size_t>(cand_px[t].x + h) * K, K, 0.0f);
+      std::memset(padded.data() + static_cast<std::size_t>(cand_px[t].x + h) * K, 0,
+                  kGradientSums * sizeof(float));
   };
   const auto ring_row = [&](int r) {
     return row_sums.get() + static_cast<std::size_t>(r) % ring * ucw * K;
@@ -846,7 +876,8 @@ Eigen::Matrix3Xf window_normals(const Crop& c, const std::vector<std::uint8_t>& 
       // The row's columns NaN, then its candidates' normals (speed: the fill vectorised, the
       // other pixels not visited; the same columns).
       std::fill_n(out.data() + 3 * static_cast<std::size_t>(y) * ucw, 3 * ucw, none.x());
-      const auto [first, last] = row_candidates(normal_cursor, y);
+      const std::size_t first = row_first[static_cast<std::size_t>(y)],
+                        last = row_first[static_cast<std::size_t>(y) + 1];
       for (std::size_t t = first; t < last; ++t) {
         const int x = cand_px[t].x;
         set_normal(row_floats.data() + static_cast<std::size_t>(x) * K,
@@ -1274,9 +1305,7 @@ Eigen::Matrix3Xf crop_window_normals(const PointCloud& cloud_cam, const Candidat
                                      const std::vector<std::uint8_t>& cand, int half_px) {
   // The candidates' list as segment_regions builds it (row-major crop pixels of `cand`).
   Crop c{crop, cloud_cam, options, 0.0, {}};
-  for (int y = 0; y < crop.ch; ++y)
-    for (int x = 0; x < crop.cw; ++x)
-      if (cand[crop.full(x, y)]) c.cand_px.emplace_back(x, y);
+  c.cand_px = list_candidates(cloud_cam, crop, cand, c.cand_z_min);
   return window_normals(c, cand, half_px);
 }
 
@@ -1746,9 +1775,16 @@ std::vector<std::uint8_t> depth_halos(const Crop& c, const std::vector<int>& lab
   std::vector<std::size_t> n_measured(n, 0), n_behind(n, 0), n_nearer(n, 0);
   std::vector<int> object_pairs(n, 0);
   constexpr std::array<std::array<int, 2>, 4> kSteps{{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
+  // The pixels of table-coloured regions, in the candidates' order: the growth below walks these,
+  // not the candidates (speed: only its regions behind their object, all table-coloured, count).
+  std::vector<cv::Point> table_px;
+  std::size_t n_table_px = 0;
+  for (std::size_t r = 0; r < n; ++r) n_table_px += table_coloured[r] ? n_px[r] : 0;
+  table_px.reserve(n_table_px);
   for (const cv::Point& q : c.cand_px) {
     const int l = label[static_cast<std::size_t>(q.y * c.cw + q.x)];
     if (l < 0 || !table_coloured[static_cast<std::size_t>(l)]) continue;
+    table_px.push_back(q);
     const auto r = static_cast<std::size_t>(l);
     const double z = c.z_at(q.x, q.y);
     const int k = nearest[static_cast<std::size_t>(q.y * c.cw + q.x)];
@@ -1781,10 +1817,9 @@ std::vector<std::uint8_t> depth_halos(const Crop& c, const std::vector<int>& lab
   for (bool grew = open; grew;) {
     grew = false;
     std::vector<int> halo_pairs(n, 0);
-    for (const cv::Point& q : c.cand_px) {
+    for (const cv::Point& q : table_px) {
       const int l = label[static_cast<std::size_t>(q.y * c.cw + q.x)];
-      if (l < 0 || !behind[static_cast<std::size_t>(l)] || halo[static_cast<std::size_t>(l)])
-        continue;
+      if (!behind[static_cast<std::size_t>(l)] || halo[static_cast<std::size_t>(l)]) continue;
       const double z = c.z_at(q.x, q.y);
       for (const auto& [dx, dy] : kSteps) {
         const int x = q.x + dx, y = q.y + dy;
@@ -1804,6 +1839,63 @@ std::vector<std::uint8_t> depth_halos(const Crop& c, const std::vector<int>& lab
 
 }  // namespace
 
+std::vector<cv::Point> list_candidates(const PointCloud& cloud_cam, const CandidateCrop& crop,
+                                       const std::vector<std::uint8_t>& candidate, double& z_min) {
+  std::vector<cv::Point> px;
+  // (At most one per crop pixel: no growth while the list is built; speed. The minimum and the
+  // crop's width in locals, and each point built from copies of x and y, not from references to
+  // them: otherwise kept in memory, stored per pixel; speed. The minimum as std::min(z_min, z): z
+  // when z < z_min, so a NaN reading never takes it.)
+  px.reserve(static_cast<std::size_t>(crop.cw) * static_cast<std::size_t>(crop.ch));
+  double least = z_min;
+  const int cw = crop.cw;
+  for (int y = 0; y < crop.ch; ++y) {
+    const std::uint8_t* row = candidate.data() + crop.full(0, y);
+    const double* zr = cloud_cam.points.data() + 3 * crop.full(0, y) + 2;  // x's z at zr[3 x]
+    const auto add = [&](int x) {
+      px.push_back(cv::Point(x, y));
+      const double z = zr[3 * x];
+      least = z < least ? z : least;
+    };
+    int x = 0;
+#if defined(__SSE2__)
+    // 16 mask bytes per SSE2 step, their candidates in order from the set bits (speed: a step
+    // without a candidate is one test; the same pixels in the same order).
+    const __m128i zero = _mm_setzero_si128();
+    for (; x + 16 <= cw; x += 16) {
+      const __m128i bytes = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x));
+      auto set = static_cast<unsigned>(~_mm_movemask_epi8(_mm_cmpeq_epi8(bytes, zero)) & 0xFFFF);
+      for (; set != 0; set &= set - 1) add(x + __builtin_ctz(set));
+    }
+#endif
+    for (; x < cw; ++x)
+      if (row[x]) add(x);
+  }
+  z_min = least;
+  return px;
+}
+
+std::vector<std::uint8_t> depth_halo_regions(const PointCloud& cloud_cam, const CandidateCrop& crop,
+                                             const GroundingOptions& options,
+                                             const std::vector<cv::Point>& cand_px,
+                                             const std::vector<int>& label, int n_regions,
+                                             const std::vector<float>& colour_d2) {
+  const Crop c{crop, cloud_cam, options, 0.0, cand_px};
+  // The counts as region_graph's pass takes them.
+  RegionCounts counts;
+  counts.n_px.assign(static_cast<std::size_t>(n_regions), 0);
+  counts.n_table.assign(static_cast<std::size_t>(n_regions), 0);
+  const double table_d2 = options.table_colour_sigmas * options.table_colour_sigmas;
+  for (const cv::Point& q : cand_px) {
+    const int a = label[static_cast<std::size_t>(q.y * c.cw + q.x)];
+    if (a < 0) continue;
+    ++counts.n_px[static_cast<std::size_t>(a)];
+    if (static_cast<double>(colour_d2[c.full(q.x, q.y)]) <= table_d2)
+      ++counts.n_table[static_cast<std::size_t>(a)];
+  }
+  return depth_halos(c, label, n_regions, colour_d2, counts);
+}
+
 std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rgb,
                                  const std::vector<std::uint8_t>& candidate,
                                  const std::vector<std::uint8_t>& seedable,
@@ -1818,22 +1910,7 @@ std::vector<int> segment_regions(const PointCloud& cloud_cam, const RgbImage* rg
   if (!box) return out;
   Crop c{*box, cloud_cam, o, 0.0, {}};
   if (camera != nullptr) c.fx_fy_px2 = camera->K(0, 0) * camera->K(1, 1);
-  // (The minimum and the crop's width in locals, and each point built from copies of x and y,
-  // not from references to them: otherwise kept in memory, stored per crop pixel; speed. The
-  // minimum as std::min(z_min, z): z when z < z_min, so a NaN reading never takes it.)
-  double z_min = c.cand_z_min;
-  const int cw = c.cw;
-  for (int y = 0; y < c.ch; ++y) {
-    const std::uint8_t* row = candidate.data() + c.full(0, y);
-    const double* zr = cloud_cam.points.data() + 3 * c.full(0, y) + 2;  // pixel x's z at zr[3 x]
-    for (int x = 0; x < cw; ++x)
-      if (row[x]) {
-        c.cand_px.push_back(cv::Point(x, y));
-        const double z = zr[3 * x];
-        z_min = z < z_min ? z : z_min;
-      }
-  }
-  c.cand_z_min = z_min;
+  c.cand_px = list_candidates(cloud_cam, c, candidate, c.cand_z_min);
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   auto ms = [&]() { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); };

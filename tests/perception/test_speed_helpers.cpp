@@ -2188,3 +2188,105 @@ TEST(SpeedHelpers, FollowedRegionsAreTheLabelledOnesAtTheGridBorder) {
 }
 
 }  // namespace
+
+// candidate_pixels' row pass (candidate_row: 4 pixels per AVX2 step where the CPU has it)
+// against its rules written out per pixel (level bits, thin_kind, can_keep as candidate_pixels
+// had them before the row pass), both paths, bytes and heights bit for bit: random rows of every
+// length 0 to 41 (the AVX2 steps and the rest) with NaN depths and coordinates, NaN local offsets,
+// thresholds equal to some pixels' heights (and the colour threshold to some distances), with and
+// without colour, flank heights 0 (no flanks) among them; nothing written past the row's end.
+TEST(SpeedHelpers, CandidateRowIsTheRulePerPixel) {
+  using R = pd::CandidateRowRule;
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  tasc::Rng rng(83);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const int W = trial % 42;
+    Eigen::Matrix3Xd points(3, std::max(W, 1));
+    std::vector<std::uint8_t> valid(W), table(W);
+    std::vector<float> d2(W), ground(8);
+    std::vector<int> column(W);
+    for (float& g : ground)
+      g = rng.uniform() < 0.1 ? std::numeric_limits<float>::quiet_NaN()
+                              : static_cast<float>(rng.uniform(-0.01, 0.01));
+    for (int u = 0; u < W; ++u) {
+      points.col(u) =
+          Eigen::Vector3d(rng.uniform(-0.4, 0.4), rng.uniform(-0.3, 0.3), rng.uniform(0.3, 1.5));
+      const double r = rng.uniform();
+      if (r < 0.05) points(2, u) = kNaN;
+      if (r > 0.95) points(r > 0.975 ? 0 : 1, u) = kNaN;
+      valid[u] = std::isfinite(points(2, u)) && rng.uniform() < 0.9 ? 1 : 0;
+      table[u] = rng.uniform() < 0.5 ? 1 : 0;
+      d2[u] = static_cast<float>(rng.uniform(0.0, 20.0));
+      column[u] = static_cast<int>(rng.uniform_int(0, 7));
+    }
+    R rule;
+    rule.n_cam =
+        Eigen::Vector3d(rng.uniform(-0.3, 0.3), rng.uniform(-1.0, -0.4), rng.uniform(-0.9, -0.1))
+            .normalized();
+    rule.d_m = rng.uniform(0.3, 1.2);
+    auto plane_height = [&](int u) { return rule.n_cam.dot(points.col(u)) + rule.d_m; };
+    auto height = [&](int u) { return plane_height(u) - static_cast<double>(ground[column[u]]); };
+    // A threshold: most often some pixel's height exactly (the comparisons' edges).
+    auto threshold = [&](double lo, double hi) {
+      if (W > 0 && rng.uniform() < 0.7) {
+        const double h = height(static_cast<int>(rng.uniform_int(0, W - 1)));
+        if (std::isfinite(h)) return h;
+      }
+      return rng.uniform(lo, hi);
+    };
+    rule.min_height_m = threshold(-0.5, 0.5);
+    rule.max_height_m = threshold(0.0, 1.0);
+    rule.seed_min_height_m = threshold(-0.5, 0.5);
+    rule.core_m = threshold(-0.5, 0.5);
+    rule.flank_m = rng.uniform() < 0.2 ? 0.0 : threshold(-0.5, 0.5);
+    rule.colour_d2_min = W > 0 && rng.uniform() < 0.5
+                             ? d2[static_cast<std::size_t>(rng.uniform_int(0, W - 1))]
+                             : static_cast<float>(rng.uniform(0.0, 20.0));
+    const bool colour = trial % 3 != 0;
+    pd::CandidateRow row;
+    row.points = points.data();
+    row.valid = valid.data();
+    row.table = table.data();
+    row.colour_d2 = colour ? d2.data() : nullptr;
+    row.ground = ground.data();
+    row.ground_column = column.data();
+    row.width_px = W;
+    for (const bool avx2 : {true, false}) {
+      std::vector<std::uint8_t> work(W + 1, 0xEE);
+      std::vector<double> h_plane(W + 1, -7.0);
+      tasc::cpu::avx2_allowed() = avx2;
+      pd::candidate_row(rule, row, work.data(), h_plane.data());
+      tasc::cpu::avx2_allowed() = true;
+      const std::string where =
+          "trial " + std::to_string(trial) + ", avx2 allowed " + std::to_string(avx2) + ", pixel ";
+      ASSERT_EQ(work[W], 0xEE) << where << W << " (past the end)";
+      ASSERT_EQ(h_plane[W], -7.0) << where << W << " (past the end)";
+      for (int u = 0; u < W; ++u) {
+        std::uint8_t want = 0;
+        const bool off =
+            colour && static_cast<double>(d2[u]) > static_cast<double>(rule.colour_d2_min);
+        if (valid[u] && (!table[u] || off)) {
+          const double h = height(u);
+          const std::uint8_t level = R::kValid | (h >= rule.min_height_m ? R::kAbove : 0) |
+                                     (h > rule.max_height_m ? R::kTooHigh : 0) |
+                                     (h >= rule.seed_min_height_m ? R::kSeedHigh : 0);
+          const int kind = !off                                                  ? 0
+                           : h >= rule.core_m                                    ? 2
+                           : rule.flank_m > 0.0 && h >= rule.flank_m && table[u] ? 1
+                                                                                 : 0;
+          const bool thin = kind == 2;
+          const bool keep =
+              !(table[u] && !thin) && ((level & R::kAbove) || thin) && !(level & R::kTooHigh);
+          if (kind != 0 || keep)
+            want = static_cast<std::uint8_t>(level | (kind == 1 ? R::kFlank : 0) |
+                                             (kind == 2 ? R::kCore : 0));
+        }
+        ASSERT_EQ(static_cast<int>(work[u]), static_cast<int>(want)) << where << u;
+        if (want == 0) continue;
+        const double h_want = plane_height(u);
+        ASSERT_EQ(std::memcmp(&h_plane[u], &h_want, sizeof h_want), 0)
+            << where << u << ": " << h_plane[u] << " against " << h_want;
+      }
+    }
+  }
+}

@@ -95,6 +95,7 @@ class LocalTableOffset {
   }
   // The grid column of image column u.
   int column(int u) const { return column_[static_cast<std::size_t>(u)]; }
+  const int* columns() const { return column_.data(); }  // column(u) for every u
 
  private:
   int step_ = 1;
@@ -557,6 +558,131 @@ std::vector<std::uint8_t> valid_pixels(const PointCloud& cloud_cam) {
   return valid;
 }
 
+namespace {
+
+// candidate_row's byte and h_plane of a pixel to classify (valid, and not of the table region or
+// not of the table's colour): the rules written out per pixel (the baseline path and the row's
+// end).
+std::uint8_t classified_byte(const CandidateRowRule& r, const CandidateRow& row, int u,
+                             double& h_plane) {
+  using R = CandidateRowRule;
+  const Eigen::Map<const Eigen::Matrix3Xd> points(row.points, 3, row.width_px);
+  const double h_p = r.n_cam.dot(points.col(u)) + r.d_m;
+  const double h = h_p - static_cast<double>(row.ground[row.ground_column[u]]);
+  const bool table = row.table[u] != 0;
+  const bool off_colour = row.colour_d2 && row.colour_d2[u] > r.colour_d2_min;
+  const std::uint8_t kind = off_colour ? thin_kind(h, table, r.core_m, r.flank_m) : 0;
+  const bool core = kind == 2;
+  const bool keep = !(table && !core) && (h >= r.min_height_m || core) && !(h > r.max_height_m);
+  if (kind == 0 && !keep) return 0;
+  h_plane = h_p;
+  return static_cast<std::uint8_t>(R::kValid | (h >= r.min_height_m ? R::kAbove : 0) |
+                                   (h > r.max_height_m ? R::kTooHigh : 0) |
+                                   (h >= r.seed_min_height_m ? R::kSeedHigh : 0) |
+                                   (kind == 1 ? R::kFlank : 0) | (core ? R::kCore : 0));
+}
+
+#if TASC_AVX2_DISPATCH
+// candidate_row 4 pixels per AVX2 step, each lane classified_byte's operations: the height above
+// the plane as Eigen's dot of two 3-vectors sums it, ((n0 x + n1 y) + n2 z) + d (the points of 4
+// pixels are 12 consecutive doubles, taken apart into x, y and z by permutes), the local offset
+// gathered and widened to double (exact), then the ordered comparisons (false for NaN, as the
+// scalar ones). The per-lane masks decide in integers which pixels have work; only those bytes are
+// made one by one (speed: most classified pixels are table or low; the scalar pass cost ~45
+// instructions a classified pixel, callgrind, session 20). Returns the number done (a multiple of
+// 4).
+TASC_AVX2 int candidate_row_avx2(const CandidateRowRule& r, const CandidateRow& row,
+                                 std::uint8_t* work, double* h_plane) {
+  using R = CandidateRowRule;
+  const int W = row.width_px;
+  const __m256d nx = _mm256_set1_pd(r.n_cam.x()), ny = _mm256_set1_pd(r.n_cam.y()),
+                nz = _mm256_set1_pd(r.n_cam.z()), d = _mm256_set1_pd(r.d_m);
+  const __m256d min_h = _mm256_set1_pd(r.min_height_m), max_h = _mm256_set1_pd(r.max_height_m),
+                seed_h = _mm256_set1_pd(r.seed_min_height_m), core_h = _mm256_set1_pd(r.core_m),
+                flank_h = _mm256_set1_pd(r.flank_m);
+  const bool flanks = r.flank_m > 0.0;
+  const __m128 d2_min = _mm_set1_ps(r.colour_d2_min);
+  const __m128i zero = _mm_setzero_si128();
+  // The 4 lanes' bits of 4 bytes: which are not 0.
+  auto nonzero = [&](const std::uint8_t* b) {
+    std::int32_t word;
+    std::memcpy(&word, b, sizeof word);
+    return ~_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_cvtsi32_si128(word), zero)) & 0xF;
+  };
+  int u = 0;
+  for (; u + 4 <= W; u += 4) {
+    std::memset(work + u, 0, 4);
+    const int table = nonzero(row.table + u);
+    const int off =
+        row.colour_d2 ? _mm_movemask_ps(_mm_cmpgt_ps(_mm_loadu_ps(row.colour_d2 + u), d2_min)) : 0;
+    const int classify = nonzero(row.valid + u) & (~table | off) & 0xF;
+    if (!classify) continue;
+    // a = (x0 y0 z0 x1), b = (y1 z1 x2 y2), c = (z2 x3 y3 z3)
+    const double* p = row.points + 3 * static_cast<std::size_t>(u);
+    const __m256d a = _mm256_loadu_pd(p), b = _mm256_loadu_pd(p + 4), c = _mm256_loadu_pd(p + 8);
+    const __m256d xy02 = _mm256_permute2f128_pd(a, b, 0x30);  // (x0 y0 x2 y2)
+    const __m256d zx13 = _mm256_permute2f128_pd(a, c, 0x21);  // (z0 x1 z2 x3)
+    const __m256d yz13 = _mm256_permute2f128_pd(b, c, 0x30);  // (y1 z1 y3 z3)
+    const __m256d x = _mm256_shuffle_pd(xy02, zx13, 0xA), y = _mm256_shuffle_pd(xy02, yz13, 0x5),
+                  z = _mm256_shuffle_pd(zx13, yz13, 0xA);
+    const __m256d h_p =
+        _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(nx, x), _mm256_mul_pd(ny, y)),
+                                    _mm256_mul_pd(nz, z)),
+                      d);
+    const __m128i column = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row.ground_column + u));
+    const __m256d h = _mm256_sub_pd(h_p, _mm256_cvtps_pd(_mm_i32gather_ps(row.ground, column, 4)));
+    const int above = _mm256_movemask_pd(_mm256_cmp_pd(h, min_h, _CMP_GE_OQ));
+    const int too_high = _mm256_movemask_pd(_mm256_cmp_pd(h, max_h, _CMP_GT_OQ));
+    const int core = off & _mm256_movemask_pd(_mm256_cmp_pd(h, core_h, _CMP_GE_OQ));
+    const int flank =
+        flanks ? off & ~core & table & _mm256_movemask_pd(_mm256_cmp_pd(h, flank_h, _CMP_GE_OQ))
+               : 0;
+    const int keep = ~(table & ~core) & (above | core) & ~too_high;
+    const int todo = classify & (core | flank | keep);
+    if (!todo) continue;
+    _mm256_storeu_pd(h_plane + u, h_p);
+    const int seed = _mm256_movemask_pd(_mm256_cmp_pd(h, seed_h, _CMP_GE_OQ));
+    for (int k = 0; k < 4; ++k) {
+      if (!(todo >> k & 1)) continue;
+      auto bit = [k](int lanes, std::uint8_t value) { return (lanes >> k & 1) ? value : 0; };
+      work[u + k] = static_cast<std::uint8_t>(R::kValid | bit(above, R::kAbove) |
+                                              bit(too_high, R::kTooHigh) | bit(seed, R::kSeedHigh) |
+                                              bit(flank, R::kFlank) | bit(core, R::kCore));
+    }
+  }
+  return u;
+}
+#endif
+
+}  // namespace
+
+void candidate_row(const CandidateRowRule& rule, const CandidateRow& row, std::uint8_t* work,
+                   double* h_plane) {
+  const int W = row.width_px;
+  int u = 0;
+#if TASC_AVX2_DISPATCH
+  if (cpu::use_avx2()) u = candidate_row_avx2(rule, row, work, h_plane);
+#endif
+  // The pixels to classify first, in a branch-free pass the compiler vectorises (the colour test
+  // in float against the largest float not above the threshold, the same answer as in double),
+  // then those pixels alone (speed: the two tests per pixel were half of the pass, more than half
+  // of the pixels are table or invalid; callgrind, session 16).
+  const std::uint8_t *va = row.valid, *ta = row.table;
+  if (!row.colour_d2) {
+    for (int x = u; x < W; ++x) work[x] = static_cast<std::uint8_t>((va[x] != 0) & (ta[x] == 0));
+  } else {
+    const float* da = row.colour_d2;
+    const float d2_min = rule.colour_d2_min;
+    for (int x = u; x < W; ++x)
+      work[x] = static_cast<std::uint8_t>((va[x] != 0) & ((ta[x] == 0) | (da[x] > d2_min)));
+  }
+  // (for_each_set reads each byte before f overwrites it.)
+  for_each_set(work + u, W - u, [&](int k) {
+    const int x = u + k;
+    work[x] = classified_byte(rule, row, x, h_plane[x]);
+  });
+}
+
 CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
                                  const std::vector<std::uint8_t>& valid, const CameraPlane& plane,
                                  double min_height_m, const GroundingOptions& o) {
@@ -565,7 +691,6 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
   CandidatePixels out;
   out.candidate.assign(n_px, 0);
   out.seedable.assign(n_px, 0);
-  const double max_height_m = o.max_object_size_m;
   // Real-clutter split: thin objects lying flat (a marker's smoothed depth is ~1 cm) are kept
   // where their colour is not the table's; table-coloured low pixels (remnants, blurred object
   // bases) may be flooded but never seed a region.
@@ -577,22 +702,24 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
         table_colour_distance2(out.lab, scene.rgb.width_px, scene.rgb.height_px, plane.table_px);
   }
   const bool colour = !colour_d2.empty();
-  const double seed_min_height_m = o.seed_height_factor * min_height_m;
   const double colour_d2_min = o.table_colour_sigmas * o.table_colour_sigmas;
-  const double core_m = thin_core_m(plane.noise_m, o), flank_m = thin_flank_m(plane.noise_m, o);
+  // One pass per row computes each classified pixel's height above the local table once and keeps
+  // what the rules below test of it (candidate_row: level bits, with thin_object_pixels' first
+  // classification of the pixels not of the table's colour) for the pixels that have work (a
+  // full-image array of double heights cost more than the products: the height above the plane
+  // is recomputed, the same expression, only for the flanks kept after the hysteresis).
+  using R = CandidateRowRule;
+  CandidateRowRule rule;
+  rule.n_cam = plane.n_cam;
+  rule.d_m = plane.d;
+  rule.min_height_m = min_height_m;
+  rule.max_height_m = o.max_object_size_m;
+  rule.seed_min_height_m = o.seed_height_factor * min_height_m;
+  rule.core_m = thin_core_m(plane.noise_m, o);
+  rule.flank_m = thin_flank_m(plane.noise_m, o);
+  rule.colour_d2_min = float_not_above(colour_d2_min);
   const LocalTableOffset ground_m(cloud, plane, o.local_table_window_px,
                                   o.plane_evidence_stride_px);
-  // One pass computes each valid pixel's height above the local table once and keeps what the
-  // rules below test of it (kAbove: >= min_height_m, kTooHigh: > max_object_size_m, kSeedHigh: >=
-  // seed height) in a byte, with thin_object_pixels' first classification of the pixels not of
-  // the table's colour (a full-image array of double heights cost more than the products: the
-  // height above the plane is recomputed, the same expression, only for the flanks kept after the
-  // hysteresis).
-  constexpr std::uint8_t kValid = 1, kAbove = 2, kTooHigh = 4, kSeedHigh = 8;
-  auto level_of = [&](double h) -> std::uint8_t {
-    return kValid | (h >= min_height_m ? kAbove : 0) | (h > max_height_m ? kTooHigh : 0) |
-           (h >= seed_min_height_m ? kSeedHigh : 0);
-  };
   // The points through a local map (its data pointer stays in a register: through `cloud` it was
   // reloaded per pixel after every byte store, which may alias it; callgrind, session 17).
   const Eigen::Map<const Eigen::Matrix3Xd> points(cloud.points.data(), 3, cloud.points.cols());
@@ -604,53 +731,42 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
   // they call keep, which does not repeat them. h_plane: plane_height(i), which the caller has
   // (speed: keep recomputed both, ~20 of its ~150 instructions per call; callgrind, session 17).
   auto can_keep = [](std::uint8_t l, bool table_px, bool thin_px) {
-    return !(table_px && !thin_px) && ((l & kAbove) || thin_px) && !(l & kTooHigh);
+    return !(table_px && !thin_px) && ((l & R::kAbove) || thin_px) && !(l & R::kTooHigh);
   };
   auto keep = [&](std::size_t i, std::uint8_t l, double h_plane) {
     const bool off_table_colour = colour && static_cast<double>(colour_d2[i]) > colour_d2_min;
-    out.seedable[i] = (l & kSeedHigh) || off_table_colour;
+    out.seedable[i] = (l & R::kSeedHigh) || off_table_colour;
     const Eigen::Vector3d p = points.col(static_cast<Eigen::Index>(i));
     if (!plane.supports(scene.camera, cloud, p, h_plane, see_through_tolerance_m(o, p.z())))
       return;  // never beside the table
     out.candidate[i] = 1;
   };
-  // The height above the local table from the height above the plane.
-  auto height_m = [&](double h_plane, const float* ground_row, int u) {
-    return h_plane - static_cast<double>(ground_row[ground_m.column(u)]);
-  };
-  // A table pixel that is not thin is never a candidate (keep): its height is not needed. Each
-  // row's pixels whose height is needed, first (`classify`: valid, and not of the table region or
-  // not of the table's colour: a table pixel of the table's colour is not thin, kind 0), in a
-  // branch-free pass the compiler vectorises (the colour test in float against the largest float
-  // not above colour_d2_min, the same answer as in double), then those pixels alone (speed: the
-  // two tests per pixel were half of the pass, more than half of the pixels are table or invalid;
-  // callgrind, session 16).
+  // A table pixel that is not thin is never a candidate (keep): its height is not needed
+  // (candidate_row classifies only the other valid pixels).
   const std::uint8_t* table = plane.table_px.data();
-  std::vector<std::uint8_t> classify(static_cast<std::size_t>(W));
-  const float d2_min = float_not_above(colour_d2_min);
-  auto classified_row = [&](int v) {
+  std::vector<std::uint8_t> work(static_cast<std::size_t>(W));
+  std::vector<double> h_row(static_cast<std::size_t>(W));
+  auto row_work = [&](int v) {
     const std::size_t row = static_cast<std::size_t>(v) * W;
-    const std::uint8_t *va = valid.data() + row, *ta = table + row;
-    std::uint8_t* ca = classify.data();
-    if (!colour) {
-      for (int u = 0; u < W; ++u) ca[u] = static_cast<std::uint8_t>((va[u] != 0) & (ta[u] == 0));
-    } else {
-      const float* da = colour_d2.data() + row;
-      for (int u = 0; u < W; ++u)
-        ca[u] = static_cast<std::uint8_t>((va[u] != 0) & ((ta[u] == 0) | (da[u] > d2_min)));
-    }
-    return ca;
+    CandidateRow r;
+    r.points = cloud.points.data() + 3 * row;
+    r.valid = valid.data() + row;
+    r.table = table + row;
+    r.colour_d2 = colour ? colour_d2.data() + row : nullptr;
+    r.ground = ground_m.row(v);
+    r.ground_column = ground_m.columns();
+    r.width_px = W;
+    candidate_row(rule, r, work.data(), h_row.data());
+    return work.data();
   };
   if (!colour) {
-    // No thin objects: the rules need nothing but the pixel's own height, in the same pass.
+    // No thin objects: the rules need nothing but the pixel's own height, in the same pass (the
+    // pixels with work are those to keep).
     for (int v = 0; v < H; ++v) {
-      const float* ground_row = ground_m.row(v);
       const std::size_t row = static_cast<std::size_t>(v) * W;
-      for_each_set(classified_row(v), W, [&](int u) {
-        const std::size_t i = row + static_cast<std::size_t>(u);
-        const double h_plane = plane_height(i);
-        const std::uint8_t l = level_of(height_m(h_plane, ground_row, u));
-        if (can_keep(l, false, false)) keep(i, l, h_plane);
+      const std::uint8_t* w = row_work(v);
+      for_each_set(w, W, [&](int u) {
+        keep(row + static_cast<std::size_t>(u), w[u] & R::kLevelBits, h_row[u]);
       });
     }
     return out;
@@ -663,22 +779,22 @@ CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud,
   std::vector<std::size_t> cores;
   std::vector<std::pair<std::size_t, std::uint8_t>> flanks;  // (pixel, level)
   for (int v = 0; v < H; ++v) {
-    const float* ground_row = ground_m.row(v);
     const std::size_t row = static_cast<std::size_t>(v) * W;
-    for_each_set(classified_row(v), W, [&](int u) {
+    const std::uint8_t* w = row_work(v);
+    for_each_set(w, W, [&](int u) {
       const std::size_t i = row + static_cast<std::size_t>(u);
-      const bool off_colour = static_cast<double>(colour_d2[i]) > colour_d2_min;
-      const double h_plane = plane_height(i);
-      const double h = height_m(h_plane, ground_row, u);
-      const std::uint8_t l = level_of(h);
-      const std::uint8_t k = off_colour ? thin_kind(h, table[i] != 0, core_m, flank_m) : 0;
-      kind[i] = k;
-      if (k == 1) {
+      const auto l = static_cast<std::uint8_t>(w[u] & R::kLevelBits);
+      if (w[u] & R::kFlank) {
+        kind[i] = 1;
         flanks.emplace_back(i, l);
         return;
       }
-      if (k == 2) cores.push_back(i);
-      if (can_keep(l, table[i] != 0, k == 2)) keep(i, l, h_plane);
+      const bool core = (w[u] & R::kCore) != 0;
+      if (core) {
+        kind[i] = 2;
+        cores.push_back(i);
+      }
+      if (can_keep(l, table[i] != 0, core)) keep(i, l, h_row[u]);
     });
   }
   const std::vector<std::uint8_t> thin = thin_hysteresis(std::move(kind), std::move(cores), W, o);

@@ -773,6 +773,40 @@ struct CandidatePixels {
 CandidatePixels candidate_pixels(const Scene& scene, const PointCloud& cloud_cam,
                                  const std::vector<std::uint8_t>& valid, const CameraPlane& plane,
                                  double min_height_m, const GroundingOptions& options);
+// candidate_pixels' per-pixel rules on one image row (declared here for the tests): a pixel is
+// classified when it is valid and not of the table region or not of the table's colour
+// (colour_d2 above colour_d2_min; never without colour); its height h above the local table is
+// its height above the plane (n_cam . p + d_m) less the local table offset
+// (ground[ground_column[u]]). Its level bits say h >= min_height_m (kAbove), h > max_height_m
+// (kTooHigh), h >= seed_min_height_m (kSeedHigh); its thin kind (thin_object_pixels' first
+// classification, off the table's colour only) h >= core_m (kCore), else flank_m > 0, h >= flank_m
+// and in the table region (kFlank).
+struct CandidateRowRule {
+  static constexpr std::uint8_t kValid = 1, kAbove = 2, kTooHigh = 4, kSeedHigh = 8, kFlank = 16,
+                                kCore = 32;
+  static constexpr std::uint8_t kLevelBits = kValid | kAbove | kTooHigh | kSeedHigh;
+  Eigen::Vector3d n_cam = Eigen::Vector3d::Zero();
+  double d_m = 0.0;
+  double min_height_m = 0.0, max_height_m = 0.0, seed_min_height_m = 0.0;
+  double core_m = 0.0, flank_m = 0.0;
+  float colour_d2_min = 0.0f;  // the largest float not above table_colour_sigmas^2
+};
+struct CandidateRow {
+  const double* points = nullptr;  // the row's width_px points, (x, y, z) each
+  const std::uint8_t* valid = nullptr;
+  const std::uint8_t* table = nullptr;
+  const float* colour_d2 = nullptr;  // nullptr: no colour
+  const float* ground = nullptr;
+  const int* ground_column = nullptr;
+  int width_px = 0;
+};
+// work[u]: 0 for a pixel that candidate_pixels does nothing with (not classified; or neither a
+// thin core nor flank and not to keep: in the table region and not a core, below min_height_m and
+// not a core, or too high), else its level bits (kValid set) and kind bits; h_plane[u] its height
+// above the plane for those pixels (other entries unspecified). 4 pixels per AVX2 step where the
+// CPU has it.
+void candidate_row(const CandidateRowRule& rule, const CandidateRow& row, std::uint8_t* work,
+                   double* h_plane);
 
 // 2a. Thin objects lying flat (watershed-lccp with colour; part of candidate_pixels): pixels not
 // of the table's colour (squared Mahalanobis distance colour_d2 above table_colour_sigmas^2)

@@ -583,72 +583,118 @@ std::uint8_t classified_byte(const CandidateRowRule& r, const CandidateRow& row,
 }
 
 #if TASC_AVX2_DISPATCH
-// candidate_row 4 pixels per AVX2 step, each lane classified_byte's operations: the height above
-// the plane as Eigen's dot of two 3-vectors sums it, ((n0 x + n1 y) + n2 z) + d (the points of 4
-// pixels are 12 consecutive doubles, taken apart into x, y and z by permutes), the local offset
-// gathered and widened to double (exact), then the ordered comparisons (false for NaN, as the
-// scalar ones). The per-lane masks decide in integers which pixels have work; only those bytes are
-// made one by one (speed: most classified pixels are table or low; the scalar pass cost ~45
-// instructions a classified pixel, callgrind, session 20). Returns the number done (a multiple of
-// 4).
+// candidate_row_avx2's rule in lanes: the plane, the thresholds and the colour threshold
+// broadcast.
+struct CandidateLanes {
+  __m256d nx, ny, nz, d, min_h, max_h, seed_h, core_h, flank_h;
+  bool flanks;  // flank_m > 0
+};
+// Bytes of 4 lanes, 0 or 1 each, from a lane mask (bit k: lane k).
+constexpr std::uint32_t kLaneBytes[16] = {
+    0x00000000, 0x00000001, 0x00000100, 0x00000101, 0x00010000, 0x00010001, 0x00010100, 0x00010101,
+    0x01000000, 0x01000001, 0x01000100, 0x01000101, 0x01010000, 0x01010001, 0x01010100, 0x01010101};
+// One step of candidate_row_avx2: pixels u..u+3 of the row, `classify`, `table` and `off` their
+// lane masks (classified; of the table region; off the table's colour). Each lane
+// classified_byte's operations: the height above the plane as Eigen's dot of two 3-vectors sums
+// it, ((n0 x + n1 y) + n2 z) + d (the 4 points are 12 consecutive doubles, taken apart into x, y
+// and z by permutes), the local offset gathered and widened to double (exact), then the ordered
+// comparisons (false for NaN, as the scalar ones); the bytes from the lane masks by a table
+// (kLaneBytes), no branch per lane.
+TASC_AVX2 inline void candidate_step_avx2(const CandidateLanes& c, const CandidateRow& row, int u,
+                                          int classify, int table, int off, std::uint8_t* work,
+                                          double* h_plane) {
+  using R = CandidateRowRule;
+  // a = (x0 y0 z0 x1), b = (y1 z1 x2 y2), c = (z2 x3 y3 z3)
+  const double* p = row.points + 3 * static_cast<std::size_t>(u);
+  const __m256d a = _mm256_loadu_pd(p), b = _mm256_loadu_pd(p + 4), e = _mm256_loadu_pd(p + 8);
+  const __m256d xy02 = _mm256_permute2f128_pd(a, b, 0x30);  // (x0 y0 x2 y2)
+  const __m256d zx13 = _mm256_permute2f128_pd(a, e, 0x21);  // (z0 x1 z2 x3)
+  const __m256d yz13 = _mm256_permute2f128_pd(b, e, 0x30);  // (y1 z1 y3 z3)
+  const __m256d x = _mm256_shuffle_pd(xy02, zx13, 0xA), y = _mm256_shuffle_pd(xy02, yz13, 0x5),
+                z = _mm256_shuffle_pd(zx13, yz13, 0xA);
+  const __m256d h_p =
+      _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(c.nx, x), _mm256_mul_pd(c.ny, y)),
+                                  _mm256_mul_pd(c.nz, z)),
+                    c.d);
+  const __m128i column = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row.ground_column + u));
+  const __m256d h = _mm256_sub_pd(h_p, _mm256_cvtps_pd(_mm_i32gather_ps(row.ground, column, 4)));
+  const int above = _mm256_movemask_pd(_mm256_cmp_pd(h, c.min_h, _CMP_GE_OQ));
+  const int too_high = _mm256_movemask_pd(_mm256_cmp_pd(h, c.max_h, _CMP_GT_OQ));
+  const int core = off & _mm256_movemask_pd(_mm256_cmp_pd(h, c.core_h, _CMP_GE_OQ));
+  const int flank =
+      c.flanks ? off & ~core & table & _mm256_movemask_pd(_mm256_cmp_pd(h, c.flank_h, _CMP_GE_OQ))
+               : 0;
+  const int keep = ~(table & ~core) & (above | core) & ~too_high;
+  const int todo = classify & (core | flank | keep);
+  if (!todo) return;
+  _mm256_storeu_pd(h_plane + u, h_p);
+  const int seed = _mm256_movemask_pd(_mm256_cmp_pd(h, c.seed_h, _CMP_GE_OQ));
+  // (Each byte of kLaneBytes 0 or 1: the shifts do not carry into the next lane.)
+  const std::uint32_t bytes = kLaneBytes[todo] | kLaneBytes[above & todo] << 1 |
+                              kLaneBytes[too_high & todo] << 2 | kLaneBytes[seed & todo] << 3 |
+                              kLaneBytes[flank & todo] << 4 | kLaneBytes[core & todo] << 5;
+  static_assert(R::kValid == 1 && R::kAbove == 2 && R::kTooHigh == 4 && R::kSeedHigh == 8 &&
+                    R::kFlank == 16 && R::kCore == 32,
+                "the shifts above");
+  std::memcpy(work + u, &bytes, sizeof bytes);
+}
+// The bits of 32 bytes (bit k: byte k) that are not 0.
+TASC_AVX2 inline std::uint32_t nonzero32_avx2(const std::uint8_t* bytes) {
+  return ~static_cast<std::uint32_t>(_mm256_movemask_epi8(_mm256_cmpeq_epi8(
+      _mm256_loadu_si256(reinterpret_cast<const __m256i*>(bytes)), _mm256_setzero_si256())));
+}
+// The bits of 8 floats (bit k: f[k]) above `m`.
+TASC_AVX2 inline std::uint32_t above8_avx2(const float* f, __m256 m) {
+  return static_cast<std::uint32_t>(
+      _mm256_movemask_ps(_mm256_cmp_ps(_mm256_loadu_ps(f), m, _CMP_GT_OQ)));
+}
+// candidate_row 4 pixels per AVX2 step (candidate_step_avx2), the masks of which pixels to
+// classify 32 at a time, steps only where one is (speed: most classified pixels are table or low;
+// the scalar pass cost ~45 instructions a classified pixel, callgrind, session 20). Returns the
+// number done (a multiple of 4).
 TASC_AVX2 int candidate_row_avx2(const CandidateRowRule& r, const CandidateRow& row,
                                  std::uint8_t* work, double* h_plane) {
-  using R = CandidateRowRule;
   const int W = row.width_px;
-  const __m256d nx = _mm256_set1_pd(r.n_cam.x()), ny = _mm256_set1_pd(r.n_cam.y()),
-                nz = _mm256_set1_pd(r.n_cam.z()), d = _mm256_set1_pd(r.d_m);
-  const __m256d min_h = _mm256_set1_pd(r.min_height_m), max_h = _mm256_set1_pd(r.max_height_m),
-                seed_h = _mm256_set1_pd(r.seed_min_height_m), core_h = _mm256_set1_pd(r.core_m),
-                flank_h = _mm256_set1_pd(r.flank_m);
-  const bool flanks = r.flank_m > 0.0;
-  const __m128 d2_min = _mm_set1_ps(r.colour_d2_min);
-  const __m128i zero = _mm_setzero_si128();
-  // The 4 lanes' bits of 4 bytes: which are not 0.
-  auto nonzero = [&](const std::uint8_t* b) {
-    std::int32_t word;
-    std::memcpy(&word, b, sizeof word);
-    return ~_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_cvtsi32_si128(word), zero)) & 0xF;
-  };
+  CandidateLanes c;
+  c.nx = _mm256_set1_pd(r.n_cam.x()), c.ny = _mm256_set1_pd(r.n_cam.y()),
+  c.nz = _mm256_set1_pd(r.n_cam.z()), c.d = _mm256_set1_pd(r.d_m);
+  c.min_h = _mm256_set1_pd(r.min_height_m), c.max_h = _mm256_set1_pd(r.max_height_m),
+  c.seed_h = _mm256_set1_pd(r.seed_min_height_m), c.core_h = _mm256_set1_pd(r.core_m),
+  c.flank_h = _mm256_set1_pd(r.flank_m);
+  c.flanks = r.flank_m > 0.0;
+  // (Local copies: a byte store through `work` may alias the row's pointers.)
+  const std::uint8_t *valid = row.valid, *table = row.table;
+  const float* d2 = row.colour_d2;
+  const __m256 d2_min = _mm256_set1_ps(r.colour_d2_min);
+  // Bit k of the masks: pixel u + k. The pixels to classify of 32: valid, and not of the table
+  // region or off the table's colour.
   int u = 0;
+  for (; u + 32 <= W; u += 32) {
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(work + u), _mm256_setzero_si256());
+    const std::uint32_t t = nonzero32_avx2(table + u);
+    const std::uint32_t off =
+        d2 ? above8_avx2(d2 + u, d2_min) | above8_avx2(d2 + u + 8, d2_min) << 8 |
+                 above8_avx2(d2 + u + 16, d2_min) << 16 | above8_avx2(d2 + u + 24, d2_min) << 24
+           : 0;
+    std::uint32_t classify = nonzero32_avx2(valid + u) & (~t | off);
+    while (classify) {
+      const int g = __builtin_ctz(classify) & ~3;
+      candidate_step_avx2(c, row, u + g, static_cast<int>(classify >> g & 0xF),
+                          static_cast<int>(t >> g & 0xF), static_cast<int>(off >> g & 0xF), work,
+                          h_plane);
+      classify &= ~(0xFu << g);
+    }
+  }
   for (; u + 4 <= W; u += 4) {
     std::memset(work + u, 0, 4);
-    const int table = nonzero(row.table + u);
-    const int off =
-        row.colour_d2 ? _mm_movemask_ps(_mm_cmpgt_ps(_mm_loadu_ps(row.colour_d2 + u), d2_min)) : 0;
-    const int classify = nonzero(row.valid + u) & (~table | off) & 0xF;
-    if (!classify) continue;
-    // a = (x0 y0 z0 x1), b = (y1 z1 x2 y2), c = (z2 x3 y3 z3)
-    const double* p = row.points + 3 * static_cast<std::size_t>(u);
-    const __m256d a = _mm256_loadu_pd(p), b = _mm256_loadu_pd(p + 4), c = _mm256_loadu_pd(p + 8);
-    const __m256d xy02 = _mm256_permute2f128_pd(a, b, 0x30);  // (x0 y0 x2 y2)
-    const __m256d zx13 = _mm256_permute2f128_pd(a, c, 0x21);  // (z0 x1 z2 x3)
-    const __m256d yz13 = _mm256_permute2f128_pd(b, c, 0x30);  // (y1 z1 y3 z3)
-    const __m256d x = _mm256_shuffle_pd(xy02, zx13, 0xA), y = _mm256_shuffle_pd(xy02, yz13, 0x5),
-                  z = _mm256_shuffle_pd(zx13, yz13, 0xA);
-    const __m256d h_p =
-        _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(nx, x), _mm256_mul_pd(ny, y)),
-                                    _mm256_mul_pd(nz, z)),
-                      d);
-    const __m128i column = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row.ground_column + u));
-    const __m256d h = _mm256_sub_pd(h_p, _mm256_cvtps_pd(_mm_i32gather_ps(row.ground, column, 4)));
-    const int above = _mm256_movemask_pd(_mm256_cmp_pd(h, min_h, _CMP_GE_OQ));
-    const int too_high = _mm256_movemask_pd(_mm256_cmp_pd(h, max_h, _CMP_GT_OQ));
-    const int core = off & _mm256_movemask_pd(_mm256_cmp_pd(h, core_h, _CMP_GE_OQ));
-    const int flank =
-        flanks ? off & ~core & table & _mm256_movemask_pd(_mm256_cmp_pd(h, flank_h, _CMP_GE_OQ))
-               : 0;
-    const int keep = ~(table & ~core) & (above | core) & ~too_high;
-    const int todo = classify & (core | flank | keep);
-    if (!todo) continue;
-    _mm256_storeu_pd(h_plane + u, h_p);
-    const int seed = _mm256_movemask_pd(_mm256_cmp_pd(h, seed_h, _CMP_GE_OQ));
+    int t = 0, off = 0, v = 0;
     for (int k = 0; k < 4; ++k) {
-      if (!(todo >> k & 1)) continue;
-      auto bit = [k](int lanes, std::uint8_t value) { return (lanes >> k & 1) ? value : 0; };
-      work[u + k] = static_cast<std::uint8_t>(R::kValid | bit(above, R::kAbove) |
-                                              bit(too_high, R::kTooHigh) | bit(seed, R::kSeedHigh) |
-                                              bit(flank, R::kFlank) | bit(core, R::kCore));
+      t |= (table[u + k] != 0) << k;
+      v |= (valid[u + k] != 0) << k;
+      off |= (d2 && d2[u + k] > r.colour_d2_min) << k;
     }
+    const int classify = v & (~t | off);
+    if (classify) candidate_step_avx2(c, row, u, classify, t, off, work, h_plane);
   }
   return u;
 }

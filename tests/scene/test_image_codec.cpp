@@ -13,6 +13,12 @@
 
 #include "tasc/scene/image_codec.hpp"
 
+// The layouts OpenCV cannot write are written with libpng and libjpeg directly.
+#include <png.h>
+
+#include <jpeglib.h>
+#include <cstdio>
+
 namespace {
 
 using tasc::ChannelOrder;
@@ -146,6 +152,169 @@ TEST(ImageCodec, DecodesJpegAsCvImdecode) {
               << "type " << type << " size " << size << " quality " << quality;
         }
       }
+}
+
+// --- Layouts cv::imencode cannot write, written with libpng ----------------------------------
+
+struct PngLayout {
+  const char* name;
+  int colour_type, bit_depth;
+  bool interlaced, trns;
+};
+
+void append_bytes(png_structp png, png_bytep data, png_size_t n) {
+  auto* out = static_cast<std::vector<std::uint8_t>*>(png_get_io_ptr(png));
+  out->insert(out->end(), data, data + n);
+}
+void no_flush(png_structp) {}
+
+// A w x h PNG of the layout, its samples a deterministic pattern over every byte value (palette
+// indices kept within the palette).
+std::vector<std::uint8_t> libpng_image(const PngLayout& l, int w, int h) {
+  std::vector<std::uint8_t> out;
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  if (setjmp(png_jmpbuf(png)) != 0) {
+    png_destroy_write_struct(&png, &info);
+    ADD_FAILURE() << l.name << ": libpng could not write the test image";
+    return {};
+  }
+  png_set_write_fn(png, &out, append_bytes, no_flush);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(w), static_cast<png_uint_32>(h), l.bit_depth,
+               l.colour_type, l.interlaced ? PNG_INTERLACE_ADAM7 : PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  const int palette_size =
+      l.colour_type == PNG_COLOR_TYPE_PALETTE ? std::min(16, 1 << l.bit_depth) : 0;
+  png_color palette[16];
+  for (int k = 0; k < palette_size; ++k)
+    palette[k] = png_color{static_cast<png_byte>(16 * k), static_cast<png_byte>(255 - 10 * k),
+                           static_cast<png_byte>(3 * k)};
+  if (palette_size > 0) png_set_PLTE(png, info, palette, palette_size);
+  if (l.trns) {
+    if (l.colour_type == PNG_COLOR_TYPE_PALETTE) {
+      png_byte alpha[4] = {0, 80, 160, 200};
+      png_set_tRNS(png, info, alpha, std::min(4, palette_size), nullptr);
+    } else {
+      png_color_16 key{};
+      key.red = key.green = key.blue = key.gray = 5;
+      png_set_tRNS(png, info, nullptr, 0, &key);
+    }
+  }
+  png_write_info(png, info);
+  const std::size_t row_bytes = png_get_rowbytes(png, info);
+  std::vector<std::uint8_t> samples(row_bytes * static_cast<std::size_t>(h));
+  const int index_mask = palette_size > 0 && l.bit_depth == 8 ? 0x0f : 0xff;
+  for (std::size_t y = 0; y < static_cast<std::size_t>(h); ++y)
+    for (std::size_t x = 0; x < row_bytes; ++x)
+      samples[y * row_bytes + x] =
+          static_cast<std::uint8_t>(((x * 7 + y * 13 + (x * y) % 11) & 0xff) & index_mask);
+  std::vector<png_bytep> rows(static_cast<std::size_t>(h));
+  for (std::size_t y = 0; y < rows.size(); ++y) rows[y] = samples.data() + y * row_bytes;
+  png_write_image(png, rows.data());
+  png_write_end(png, info);
+  png_destroy_write_struct(&png, &info);
+  return out;
+}
+
+TEST(ImageCodec, DecodesEveryPngLayoutAsCvImdecode) {
+  const PngLayout layouts[] = {
+      {"gray 8 interlaced", PNG_COLOR_TYPE_GRAY, 8, true, false},
+      {"gray 2", PNG_COLOR_TYPE_GRAY, 2, false, false},
+      {"gray 4 tRNS", PNG_COLOR_TYPE_GRAY, 4, false, true},
+      {"gray 8 tRNS", PNG_COLOR_TYPE_GRAY, 8, false, true},
+      {"gray 16 tRNS", PNG_COLOR_TYPE_GRAY, 16, false, true},
+      {"gray+alpha 8", PNG_COLOR_TYPE_GRAY_ALPHA, 8, false, false},
+      {"gray+alpha 16", PNG_COLOR_TYPE_GRAY_ALPHA, 16, false, false},
+      {"rgb 8 interlaced", PNG_COLOR_TYPE_RGB, 8, true, false},
+      {"rgb 16 interlaced", PNG_COLOR_TYPE_RGB, 16, true, false},
+      {"rgb 8 tRNS", PNG_COLOR_TYPE_RGB, 8, false, true},
+      {"rgb 16 tRNS", PNG_COLOR_TYPE_RGB, 16, false, true},
+      {"rgba 16 interlaced", PNG_COLOR_TYPE_RGB_ALPHA, 16, true, false},
+      {"palette 8", PNG_COLOR_TYPE_PALETTE, 8, false, false},
+      {"palette 4", PNG_COLOR_TYPE_PALETTE, 4, false, false},
+      {"palette 8 tRNS", PNG_COLOR_TYPE_PALETTE, 8, false, true},
+      {"palette 2 tRNS interlaced", PNG_COLOR_TYPE_PALETTE, 2, true, true},
+  };
+  for (const PngLayout& l : layouts)
+    for (const cv::Size& size : {cv::Size(13, 9), cv::Size(64, 33)}) {
+      const std::vector<std::uint8_t> png = libpng_image(l, size.width, size.height);
+      ASSERT_FALSE(png.empty());
+      const cv::Mat cv_decoded = cv::imdecode(png, cv::IMREAD_UNCHANGED);
+      ASSERT_FALSE(cv_decoded.empty()) << l.name;
+      const DecodedImage ours = tasc::decode_png(png.data(), png.size(), ChannelOrder::bgr);
+      EXPECT_TRUE(same_pixels(as_mat(ours), cv_decoded))
+          << l.name << " " << size << ": ours " << ours.channels << " x " << ours.bit_depth
+          << " bit, OpenCV " << cv_decoded.channels() << " x " << 8 * cv_decoded.elemSize1();
+    }
+}
+
+// --- JPEGs cv::imencode cannot write, written with libjpeg -----------------------------------
+
+std::vector<std::uint8_t> libjpeg_image(int w, int h, J_COLOR_SPACE space, int components,
+                                        bool progressive) {
+  jpeg_compress_struct c;
+  jpeg_error_mgr errors;
+  c.err = jpeg_std_error(&errors);
+  jpeg_create_compress(&c);
+  unsigned char* buffer = nullptr;
+  unsigned long size = 0;
+  jpeg_mem_dest(&c, &buffer, &size);
+  c.image_width = static_cast<JDIMENSION>(w);
+  c.image_height = static_cast<JDIMENSION>(h);
+  c.input_components = components;
+  c.in_color_space = space;
+  jpeg_set_defaults(&c);
+  if (progressive) jpeg_simple_progression(&c);
+  jpeg_start_compress(&c, TRUE);
+  std::vector<std::uint8_t> row(static_cast<std::size_t>(w) * components);
+  while (c.next_scanline < c.image_height) {
+    for (std::size_t x = 0; x < row.size(); ++x)
+      row[x] = static_cast<std::uint8_t>(x * 5 + c.next_scanline * 3);
+    JSAMPROW r = row.data();
+    jpeg_write_scanlines(&c, &r, 1);
+  }
+  jpeg_finish_compress(&c);
+  std::vector<std::uint8_t> out(buffer, buffer + size);
+  std::free(buffer);
+  jpeg_destroy_compress(&c);
+  return out;
+}
+
+TEST(ImageCodec, DecodesProgressiveJpegAsCvImdecode) {
+  for (int components : {1, 3}) {
+    const std::vector<std::uint8_t> jpg =
+        libjpeg_image(33, 17, components == 1 ? JCS_GRAYSCALE : JCS_RGB, components, true);
+    EXPECT_TRUE(same_pixels(as_mat(tasc::decode_jpeg(jpg.data(), jpg.size(), ChannelOrder::bgr)),
+                            cv::imdecode(jpg, cv::IMREAD_UNCHANGED)))
+        << components;
+  }
+}
+
+TEST(ImageCodec, AJpegCutShortIsRefusedWhereOpenCvFillsItWithGrey) {
+  for (bool progressive : {false, true}) {
+    const std::vector<std::uint8_t> whole = libjpeg_image(64, 64, JCS_RGB, 3, progressive);
+    for (int percent : {60, 67, 90}) {
+      std::vector<std::uint8_t> cut(whole.begin(), whole.begin() + whole.size() * percent / 100);
+      // OpenCV returns a cut baseline JPEG partly grey (a cut progressive one it refuses).
+      if (!progressive) EXPECT_FALSE(cv::imdecode(cut, cv::IMREAD_UNCHANGED).empty());
+      try {
+        tasc::decode_jpeg(cut.data(), cut.size(), ChannelOrder::rgb);
+        ADD_FAILURE() << "progressive " << progressive << ", " << percent << " %: decoded";
+      } catch (const CodecError& e) {
+        EXPECT_NE(std::string(e.what()).find("JPEG: "), std::string::npos) << e.what();
+      }
+    }
+  }
+}
+
+TEST(ImageCodec, ACmykJpegIsRefusedWithLibjpegsReason) {
+  const std::vector<std::uint8_t> jpg = libjpeg_image(16, 8, JCS_CMYK, 4, false);
+  try {
+    tasc::decode_jpeg(jpg.data(), jpg.size(), ChannelOrder::rgb);
+    ADD_FAILURE() << "a CMYK JPEG decoded";
+  } catch (const CodecError& e) {
+    EXPECT_NE(std::string(e.what()).find("colo"), std::string::npos) << e.what();
+  }
 }
 
 TEST(ImageCodec, CorruptDataIsACodecErrorNotACrash) {

@@ -213,17 +213,20 @@ DecodedImage decode_compressed(const CompressedImageMsg& m, const std::string& s
   const bool png = is_png(bytes, n);
   if (png) check_png_structure(m.data, source + " (" + field + ")");
   DecodedImage img;
+  std::string why = "neither a PNG nor a JPEG";
   try {
     if (png)
       img = decode_png(bytes, n, ChannelOrder::rgb);
     else if (is_jpeg(bytes, n))
       img = decode_jpeg(bytes, n, ChannelOrder::rgb);
-  } catch (const CodecError&) {
+  } catch (const CodecError& e) {
     img = DecodedImage{};
+    why = e.what();
   }
   if (img.data.empty())
-    throw InputError(source, field + ", data",
-                     "CompressedImage (format '" + m.format + "') does not decode as PNG/JPEG");
+    throw InputError(
+        source, field + ", data",
+        "CompressedImage (format '" + m.format + "') does not decode as PNG/JPEG: " + why);
   if (img.width_px > kMaxImageSidePx || img.height_px > kMaxImageSidePx)
     throw InputError(source, field + ", data",
                      "image larger than " + std::to_string(kMaxImageSidePx) + " px a side");

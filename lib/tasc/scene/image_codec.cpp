@@ -8,6 +8,7 @@
 #include <cstring>
 
 // jpeglib.h needs FILE and size_t declared before it.
+#include <jerror.h>
 #include <jpeglib.h>
 
 #include "tasc/scene/scene_io.hpp"
@@ -95,8 +96,13 @@ bool read_png(PngSource& src, ChannelOrder order, DecodedImage& out, std::vector
   out.channels = png_get_channels(png, info);
   out.bit_depth = png_get_bit_depth(png, info);
   const std::size_t row_bytes = png_get_rowbytes(png, info);
-  out.data.resize(row_bytes * static_cast<std::size_t>(out.height_px));
-  rows.resize(static_cast<std::size_t>(out.height_px));
+  try {
+    out.data.resize(row_bytes * static_cast<std::size_t>(out.height_px));
+    rows.resize(static_cast<std::size_t>(out.height_px));
+  } catch (...) {  // out of memory: the reader is freed before the exception goes on
+    png_destroy_read_struct(&png, &info, nullptr);
+    throw;
+  }
   for (std::size_t y = 0; y < rows.size(); ++y) rows[y] = out.data.data() + y * row_bytes;
   png_read_image(png, rows.data());
   png_read_end(png, nullptr);
@@ -118,7 +124,13 @@ void png_sink_error(png_structp png, png_const_charp message) {
 
 void png_write_to_memory(png_structp png, png_bytep from, png_size_t n) {
   auto* s = static_cast<PngSink*>(png_get_io_ptr(png));
-  s->bytes->insert(s->bytes->end(), from, from + n);
+  bool stored = true;
+  try {
+    s->bytes->insert(s->bytes->end(), from, from + n);
+  } catch (...) {  // no C++ exception may unwind through libpng: its error path instead
+    stored = false;
+  }
+  if (!stored) png_error(png, "out of memory");
 }
 void png_flush_memory(png_structp) {}
 
@@ -169,6 +181,7 @@ struct JpegErrors {
   jpeg_error_mgr mgr;  // first member: libjpeg passes &mgr, which is this object's address
   std::jmp_buf jump;
   char message[kMessageChars] = {};
+  bool truncated = false;  // libjpeg's warning that the data ended early (it fills the rest)
 };
 
 void jpeg_on_error(j_common_ptr cinfo) {
@@ -178,7 +191,19 @@ void jpeg_on_error(j_common_ptr cinfo) {
   copy_message(e->message, text);
   std::longjmp(e->jump, 1);
 }
-void jpeg_on_message(j_common_ptr, int) {}  // warnings and trace output: silent, as OpenCV
+// Warnings and trace output are silent, as OpenCV's, except the two that say the data ended
+// before the image: libjpeg then fills the rest with grey and finishes, where a truncated PNG is
+// refused (cv::imdecode returns such a JPEG; we do not hand on half an image).
+void jpeg_on_message(j_common_ptr cinfo, int level) {
+  const int code = cinfo->err->msg_code;
+  if (level < 0 && (code == JWRN_JPEG_EOF || code == JWRN_HIT_MARKER)) {
+    auto* e = reinterpret_cast<JpegErrors*>(cinfo->err);
+    e->truncated = true;
+    char text[JMSG_LENGTH_MAX];
+    (*cinfo->err->format_message)(cinfo, text);
+    copy_message(e->message, text);
+  }
+}
 
 bool read_jpeg(const std::uint8_t* bytes, std::size_t size, ChannelOrder order, JpegErrors& errors,
                jpeg_decompress_struct& cinfo, DecodedImage& out) {
@@ -207,14 +232,19 @@ bool read_jpeg(const std::uint8_t* bytes, std::size_t size, ChannelOrder order, 
   out.channels = cinfo.output_components;
   out.bit_depth = 8;
   const std::size_t row_bytes = static_cast<std::size_t>(out.width_px) * out.channels;
-  out.data.resize(row_bytes * static_cast<std::size_t>(out.height_px));
+  try {
+    out.data.resize(row_bytes * static_cast<std::size_t>(out.height_px));
+  } catch (...) {  // out of memory: the decoder is freed before the exception goes on
+    jpeg_destroy_decompress(&cinfo);
+    throw;
+  }
   while (cinfo.output_scanline < cinfo.output_height) {
     JSAMPROW row = out.data.data() + cinfo.output_scanline * row_bytes;
     jpeg_read_scanlines(&cinfo, &row, 1);
   }
   jpeg_finish_decompress(&cinfo);
   jpeg_destroy_decompress(&cinfo);
-  return true;
+  return !errors.truncated;
 }
 
 }  // namespace
@@ -225,7 +255,9 @@ bool is_png(const std::uint8_t* bytes, std::size_t size) {
 }
 
 bool is_jpeg(const std::uint8_t* bytes, std::size_t size) {
-  return size >= 3 && bytes[0] == 0xff && bytes[1] == 0xd8 && bytes[2] == 0xff;
+  // Start of image (FF D8), then the first marker's FF.
+  static const std::uint8_t kSignature[3] = {0xff, 0xd8, 0xff};
+  return size >= sizeof(kSignature) && std::memcmp(bytes, kSignature, sizeof(kSignature)) == 0;
 }
 
 DecodedImage decode_png(const std::uint8_t* bytes, std::size_t size, ChannelOrder order) {

@@ -55,14 +55,17 @@ class CodecError : public Error {
 // failure.
 std::vector<std::uint8_t> encode_png(const ImageView& image);
 
-// The PNG's pixels as stored (gray, gray + alpha, RGB or RGBA at 8 or 16 bits; a palette image is
-// expanded to RGB(A); 1-, 2- and 4-bit gray to 8 bits), colour in `order`, as
-// cv::imdecode(IMREAD_UNCHANGED) gives them except that gray + alpha stays 2 channels. No gamma or
-// colour conversion.
+// The PNG's pixels as cv::imdecode(IMREAD_UNCHANGED) gives them, colour in `order`: gray at 8 or 16
+// bits (1-, 2- and 4-bit gray expanded to 8), RGB or RGBA at 8 or 16 bits, a palette expanded to
+// RGB, gray + alpha to RGBA, and a tRNS colour of an RGB or palette image to an alpha channel;
+// interlaced images de-interlaced. No gamma or colour conversion.
 DecodedImage decode_png(const std::uint8_t* bytes, std::size_t size, ChannelOrder order);
 
 // The JPEG's pixels: 1 channel for a grayscale JPEG, else 3 in `order` (libjpeg's default integer
-// DCT and fancy upsampling, as cv::imdecode).
+// DCT and fancy upsampling, as cv::imdecode), baseline or progressive. Refused with CodecError,
+// where cv::imdecode differs: data that ends before the image does (OpenCV returns it filled with
+// grey), and CMYK / YCCK JPEGs (libjpeg does not convert them to RGB; OpenCV does; neither is a
+// camera's format).
 DecodedImage decode_jpeg(const std::uint8_t* bytes, std::size_t size, ChannelOrder order);
 
 // True when the bytes start with the PNG / JPEG signature.

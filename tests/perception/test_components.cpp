@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -158,6 +159,90 @@ TEST(Components, LabelsAreCvConnectedComponentsOnLargeMasks) {
       ASSERT_TRUE(same_labels(got, want)) << "trial " << trial << ", " << connectivity;
     }
   }
+}
+
+// A label image (CV_32S) renumbered in the raster order of each label's first pixel (0 stays 0).
+cv::Mat raster_numbered(const cv::Mat& labels, int n) {
+  std::vector<int> rank(static_cast<std::size_t>(n), 0);
+  int next = 1;
+  cv::Mat out(labels.size(), CV_32S);
+  for (int y = 0; y < labels.rows; ++y)
+    for (int x = 0; x < labels.cols; ++x) {
+      const int l = labels.at<int>(y, x);
+      if (l > 0 && rank[static_cast<std::size_t>(l)] == 0)
+        rank[static_cast<std::size_t>(l)] = next++;
+      out.at<int>(y, x) = rank[static_cast<std::size_t>(l)];
+    }
+  return out;
+}
+
+// The label image of numbered runs on a w x h rectangle at (x_begin, y_begin) of the runs'
+// coordinates (every run inside it, asserted by the caller).
+cv::Mat runs_label_image(const std::vector<pd::MaskRun>& runs, const std::vector<int>& label,
+                         int x_begin, int y_begin, int w, int h) {
+  cv::Mat out(h, w, CV_32S, cv::Scalar(0));
+  for (std::size_t r = 0; r < runs.size(); ++r)
+    for (int x = runs[r].x0; x < runs[r].x1; ++x)
+      out.at<int>(runs[r].y - y_begin, x - x_begin) = label[r];
+  return out;
+}
+
+// joined_mask_runs on a sub-rectangle (x_begin, y_begin non-zero, as flat_colour_bars,
+// enclosed_floors and largest_component call it) against cv::connectedComponents of the cropped
+// mask, on 3000 random masks (up to 97 x 71) with set pixels around the rectangle, both
+// connectivities: every run inside the rectangle, in mask coordinates; label_by_first_run's
+// labels those of OpenCV's components in raster order of their first pixels (OpenCV's own
+// numbering for 4-connectivity), their count and areas; number_components of the runs moved to
+// the rectangle's origin OpenCV's labels. Rectangles at odd offsets occur (asserted).
+TEST(Components, RunsOfASubRectangleAreItsComponents) {
+  tasc::Rng rng(2022);
+  int odd_offsets = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const int W = static_cast<int>(rng.uniform_int(2, 97)),
+              H = static_cast<int>(rng.uniform_int(2, 71));
+    const std::uint8_t value = rng.bernoulli(0.2) ? 255 : 1;
+    const cv::Mat mask = random_mask(rng, W, H, trial % 4, value);
+    const int x_begin = static_cast<int>(rng.uniform_int(1, W - 1)),
+              y_begin = static_cast<int>(rng.uniform_int(1, H - 1));
+    const int x_end = static_cast<int>(rng.uniform_int(x_begin + 1, W)),
+              y_end = static_cast<int>(rng.uniform_int(y_begin + 1, H));
+    const int w = x_end - x_begin, h = y_end - y_begin;
+    if (x_begin % 2 == 1 && y_begin % 2 == 1) ++odd_offsets;
+    const cv::Mat crop = mask(cv::Rect(x_begin, y_begin, w, h));
+    for (int connectivity : {4, 8}) {
+      const std::string where = "trial " + std::to_string(trial) + ", (" + std::to_string(x_begin) +
+                                ", " + std::to_string(y_begin) + ") " + std::to_string(w) + " x " +
+                                std::to_string(h) + ", " + std::to_string(connectivity) +
+                                "-connected";
+      cv::Mat want;
+      const int n_want = cv::connectedComponents(crop, want, connectivity, CV_32S);
+      std::vector<pd::MaskRun> runs = pd::joined_mask_runs(
+          mask.ptr<std::uint8_t>(0), mask.step[0], x_begin, y_begin, x_end, y_end, connectivity);
+      for (const pd::MaskRun& run : runs)
+        ASSERT_TRUE(run.y >= y_begin && run.y < y_end && run.x0 >= x_begin && run.x0 < run.x1 &&
+                    run.x1 <= x_end)
+            << where;
+      std::vector<int> label;
+      const int n = pd::label_by_first_run(runs, label);
+      ASSERT_EQ(n, n_want) << where;
+      const cv::Mat raster_want = raster_numbered(want, n_want);
+      ASSERT_TRUE(same_labels(runs_label_image(runs, label, x_begin, y_begin, w, h), raster_want))
+          << where;
+      if (connectivity == 4) {
+        ASSERT_TRUE(same_labels(raster_want, want)) << where;
+      }
+      std::vector<int> area(static_cast<std::size_t>(n_want), 0);
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+          if (want.at<int>(y, x) > 0) ++area[static_cast<std::size_t>(want.at<int>(y, x))];
+      // (number_components numbers a mask whose origin is the runs' origin: moved to the crop's.)
+      for (pd::MaskRun& run : runs) run.y -= y_begin, run.x0 -= x_begin, run.x1 -= x_begin;
+      ASSERT_EQ(pd::number_components(runs, connectivity, label), n_want) << where;
+      ASSERT_TRUE(same_labels(runs_label_image(runs, label, 0, 0, w, h), want)) << where;
+      ASSERT_EQ(pd::component_areas(runs, label, n_want), area) << where;
+    }
+  }
+  EXPECT_GT(odd_offsets, 300);
 }
 
 }  // namespace

@@ -14,7 +14,7 @@ namespace tasc::perception_detail {
 namespace {
 
 // Appends row y's runs of set (non-zero) bytes in [xa, xb) of m (the row) to runs, skipping 8
-// bytes at a time where they are all 0 or all 1.
+// bytes at a time where they are all zero or all non-zero (skip_bytes).
 void append_row_runs(const std::uint8_t* m, int y, int xa, int xb, std::vector<MaskRun>& runs) {
   for (int x = xa; x < xb;) {
     const int x0 = skip_bytes(m, x, xb, false);
@@ -93,11 +93,13 @@ int label_by_first_run(std::vector<MaskRun>& runs, std::vector<int>& label) {
 
 // OpenCV's union-find keeps the smaller provisional label as a component's root and numbers the
 // roots in order, so a component's label follows the first provisional label it got: where its
-// scan first meets it. With 4-connectivity (SAUF) the scan is the pixels' raster order: the
-// component's first run, its root here (the smaller index is the root). With 8-connectivity
-// (Spaghetti) it scans 2 x 2 blocks in raster order of the blocks: the component's first block,
-// the least over its runs (every set pixel of a block is 8-adjacent to the others, so no two
-// components share a block).
+// scan first meets it. With 4-connectivity (CCL_DEFAULT: Spaghetti4C, as OpenCV 4.6's
+// imgproc.hpp documents it) the labels follow the raster order of the components' first pixels:
+// the component's first run, its root here (the smaller index is the root); test_components.cpp
+// checks that numbering against cv::connectedComponents. With 8-connectivity (Spaghetti) it
+// scans 2 x 2 blocks in raster order of the blocks: the component's first block, the least over
+// its runs (every set pixel of a block is 8-adjacent to the others, so no two components share a
+// block).
 int number_components(std::vector<MaskRun>& runs, int connectivity, std::vector<int>& label) {
   const int n = label_by_first_run(runs, label);
   if (connectivity != 8 || n <= 2) return n;

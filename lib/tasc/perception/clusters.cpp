@@ -1038,6 +1038,44 @@ std::vector<std::uint8_t> outside_of(const std::vector<std::uint8_t>& mask, int 
   return out;
 }
 
+namespace {
+
+// A run's first pixel's index in the image (W wide) and on the crop c (c.cw wide).
+std::size_t run_image_at(const MaskRun& run, int W) {
+  return static_cast<std::size_t>(run.y) * static_cast<std::size_t>(W) +
+         static_cast<std::size_t>(run.x0);
+}
+std::size_t run_crop_at(const MaskRun& run, const CandidateCrop& c) {
+  return static_cast<std::size_t>(run.y - c.v0) * static_cast<std::size_t>(c.cw) +
+         static_cast<std::size_t>(run.x0 - c.u0);
+}
+
+// enclosed_floors' heights: per enclosed component (the runs' labels 1 .. n - 1, on the crop c
+// of the W wide image), the heights above the plane of its valid pixels in the floor's range
+// [-plane_distance_m, min_height_m), in the image's order (the runs'), each computed once; those
+// pixels marked 1 in in_range (c.cw x c.ch, all 0 before).
+std::vector<std::vector<double>> enclosed_heights(
+    const std::vector<MaskRun>& runs, const std::vector<int>& label, int n, const CandidateCrop& c,
+    int W, const PointCloud& cloud, const std::vector<std::uint8_t>& valid,
+    const CameraPlane& plane, double min_height_m, const GroundingOptions& o,
+    std::vector<std::uint8_t>& in_range) {
+  std::vector<std::vector<double>> heights(static_cast<std::size_t>(n));
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const std::size_t k0 = run_image_at(runs[r], W), j0 = run_crop_at(runs[r], c);
+    for (int x = 0; x < runs[r].x1 - runs[r].x0; ++x) {
+      const std::size_t k = k0 + static_cast<std::size_t>(x);
+      if (!valid[k]) continue;
+      const double h = plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(k))) + plane.d;
+      if (!(h >= -o.plane_distance_m && h < min_height_m)) continue;
+      in_range[j0 + static_cast<std::size_t>(x)] = 1;
+      heights[static_cast<std::size_t>(label[r])].push_back(h);
+    }
+  }
+  return heights;
+}
+
+}  // namespace
+
 std::vector<std::uint8_t> enclosed_floors(const std::vector<std::uint8_t>& candidate,
                                           const PointCloud& cloud,
                                           const std::vector<std::uint8_t>& valid,
@@ -1064,30 +1102,11 @@ std::vector<std::uint8_t> enclosed_floors(const std::vector<std::uint8_t>& candi
                                                c.u0, c.v0, c.u0 + c.cw, c.v0 + c.ch, 4);
   std::vector<int> label;
   const int n = label_by_first_run(runs, label);
-  // Per enclosed component: the heights of its valid pixels in the floor's range (those pixels
-  // marked on the crop, each height computed once), in the image's order (the runs').
+  // Per enclosed component: the heights of its valid pixels in the floor's range, those pixels
+  // marked on the crop (enclosed_heights).
   std::vector<std::uint8_t> in_range(static_cast<std::size_t>(c.cw) * c.ch, 0);
-  // A run's first pixel's index in the image and on the crop.
-  const auto image_at = [&](const MaskRun& run) {
-    return static_cast<std::size_t>(run.y) * static_cast<std::size_t>(W) +
-           static_cast<std::size_t>(run.x0);
-  };
-  const auto crop_at = [&](const MaskRun& run) {
-    return static_cast<std::size_t>(run.y - c.v0) * static_cast<std::size_t>(c.cw) +
-           static_cast<std::size_t>(run.x0 - c.u0);
-  };
-  std::vector<std::vector<double>> heights(static_cast<std::size_t>(n));
-  for (std::size_t r = 0; r < runs.size(); ++r) {
-    const std::size_t k0 = image_at(runs[r]), j0 = crop_at(runs[r]);
-    for (int x = 0; x < runs[r].x1 - runs[r].x0; ++x) {
-      const std::size_t k = k0 + static_cast<std::size_t>(x);
-      if (!valid[k]) continue;
-      const double h = plane.n_cam.dot(cloud.points.col(static_cast<Eigen::Index>(k))) + plane.d;
-      if (!(h >= -o.plane_distance_m && h < min_height_m)) continue;
-      in_range[j0 + static_cast<std::size_t>(x)] = 1;
-      heights[static_cast<std::size_t>(label[r])].push_back(h);
-    }
-  }
+  std::vector<std::vector<double>> heights =
+      enclosed_heights(runs, label, n, c, W, cloud, valid, plane, min_height_m, o, in_range);
   // A floor stands above the table (median at least floor_min_height_factor x its noise); the
   // table seen through a handle or a gap between objects does not.
   std::vector<std::uint8_t> is_floor(static_cast<std::size_t>(n), 0);
@@ -1100,8 +1119,8 @@ std::vector<std::uint8_t> enclosed_floors(const std::vector<std::uint8_t>& candi
   }
   for (std::size_t r = 0; r < runs.size(); ++r)
     if (is_floor[static_cast<std::size_t>(label[r])])
-      std::copy_n(in_range.data() + crop_at(runs[r]), runs[r].x1 - runs[r].x0,
-                  out.data() + image_at(runs[r]));
+      std::copy_n(in_range.data() + run_crop_at(runs[r], c), runs[r].x1 - runs[r].x0,
+                  out.data() + run_image_at(runs[r], W));
   return out;
 }
 

@@ -2035,6 +2035,55 @@ TEST(SpeedHelpers, PcaFrameExtentsAreDenseExtentOfTheProjections) {
   EXPECT_GT(kept, 40);
 }
 
+// pca_frame with one NaN coordinate (no caller passes one: a rule, not a use): the in-plane
+// axes are NaN, but the up axis is not, and its extent is that of the other points (a NaN
+// projection never taken, as by std::min(lo, s) and std::max(hi, s)); both paths give the same
+// frame bit for bit. The NaN point lies in the AVX2 steps (not the last), in any coordinate.
+TEST(SpeedHelpers, PcaFrameSkipsANanProjectionOnBothPaths) {
+  tasc::Rng rng(97);
+  for (int trial = 0; trial < 60; ++trial) {
+    const int n = static_cast<int>(rng.uniform_int(12, 400));
+    Eigen::Matrix3Xd pts(3, n);
+    for (int i = 0; i < n; ++i)
+      pts.col(i) << rng.uniform(-0.1, 0.1), rng.uniform(-0.05, 0.05), rng.uniform(0.0, 0.1);
+    Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+    if (trial % 2 == 1) {  // tilted: up and the points turned together
+      const Eigen::Matrix3d r =
+          Eigen::AngleAxisd(rng.uniform(0.1, 0.6), Eigen::Vector3d(0.6, -0.8, 0.0))
+              .toRotationMatrix();
+      up = r * up;
+      pts = r * pts;
+    }
+    const int nan_at = static_cast<int>(rng.uniform_int(0, (n / 4 - 1) * 4 - 1));
+    pts(static_cast<Eigen::Index>(rng.uniform_int(0, 2)), nan_at) =
+        std::numeric_limits<double>::quiet_NaN();
+    std::array<pd::ObjectFrame, 2> frames;
+    for (const bool avx2 : {true, false}) {
+      tasc::cpu::avx2_allowed() = avx2;
+      frames[avx2 ? 0 : 1] = pd::pca_frame(pts, up, std::nullopt);
+      tasc::cpu::avx2_allowed() = true;
+    }
+    ASSERT_EQ(std::memcmp(frames[0].axes.data(), frames[1].axes.data(), sizeof(double) * 9), 0)
+        << "trial " << trial;
+    ASSERT_EQ(std::memcmp(frames[0].extents.data(), frames[1].extents.data(), sizeof(double) * 3),
+              0)
+        << "trial " << trial << ", NaN at " << nan_at << " of " << n;
+    ASSERT_EQ(std::memcmp(frames[0].centre.data(), frames[1].centre.data(), sizeof(double) * 3), 0)
+        << "trial " << trial;
+    // The up extent over the other points (std::min and std::max skip the NaN: NaN < lo is
+    // false).
+    const Eigen::Vector3d z = frames[0].axes.col(2);
+    ASSERT_TRUE(z.allFinite()) << "trial " << trial;
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (int i = 0; i < n; ++i) {
+      const double p = z.dot(pts.col(i));
+      lo = std::min(lo, p);
+      hi = std::max(hi, p);
+    }
+    ASSERT_EQ(frames[0].extents(2), hi - lo) << "trial " << trial;
+  }
+}
+
 // refit_rounds' region moments (AVX2 with whole words of 8 region bytes, or SSE2) against
 // PointMoments::add over the region's points in ascending pixel order, bit for bit: regions
 // dense, sparse and in runs, widths that are no multiple of 8, steps 1-3, the cloud's last point

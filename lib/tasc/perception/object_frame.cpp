@@ -920,11 +920,14 @@ TASC_AVX2 Eigen::Index plane_coordinates_avx2(const double* p, Eigen::Index n,
 // columns of `axes`), 4 points per AVX2 step: the same dot product per point as Eigen's for a
 // column of the axes, ((a0 x + a1 y) + a2 z); those on axes 0 and 1 into along[k n + i]; lo and hi
 // (from +-infinity) the least and greatest per axis over the points done, the same values as
-// std::min and std::max in point order (a NaN never taken). Only the sign of a zero end can differ
-// (of +0 and -0 the lanes keep each lane's first), and only when the other end is not zero (all
-// projections zero: lane 0's first is point 0's, the end in order), where nothing sees it: the
-// extent hi - lo, the centre's lo + hi, dense_extent_of's differences and every comparison give
-// the same bits. Returns the number of points done (whole steps; speed, callgrind).
+// std::min and std::max in point order (a NaN projection never taken, as by std::min(lo, s): the
+// operands' order. No caller passes a NaN point: build_object's are of valid pixels, a finite
+// depth back-projected; with one the in-plane axes are NaN but the up axis's extent is that of
+// the other points, which test_speed_helpers.cpp checks on both paths). Only the sign of a zero
+// end can differ (of +0 and -0 the lanes keep each lane's first), and only when the other end is
+// not zero (all projections zero: lane 0's first is point 0's, the end in order), where nothing
+// sees it: the extent hi - lo, the centre's lo + hi, dense_extent_of's differences and every
+// comparison give the same bits. Returns the number of points done (whole steps; speed, callgrind).
 TASC_AVX2 Eigen::Index axis_projections_avx2(const double* p, Eigen::Index n,
                                              const Eigen::Matrix3d& axes, double* along, double* lo,
                                              double* hi) {

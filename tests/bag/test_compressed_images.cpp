@@ -87,6 +87,15 @@ TEST(CompressedImage, WrongKindsAreBadInputNamingTheField) {
   expect_bad(junk, false, "truncated JPEG");
   junk.data = {'B', 'M', 0, 0};
   expect_bad(junk, false, "a BMP");
+  // Over the side limit: refused by the decoder before its pixels are decoded, the limit named.
+  const tasc::CompressedImageMsg wide =
+      message("jpeg", cv::Mat(1, 8193, CV_8UC3, cv::Scalar::all(7)), ".jpg");
+  expect_bad(wide, false, "a JPEG 8193 px wide");
+  try {
+    tasc::to_rgb_image(wide, "bag.mcap", "/topic");
+  } catch (const tasc::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("8192 px a side"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -296,7 +296,9 @@ TEST(ImageCodec, AJpegCutShortIsRefusedWhereOpenCvFillsItWithGrey) {
     for (int percent : {60, 67, 90}) {
       std::vector<std::uint8_t> cut(whole.begin(), whole.begin() + whole.size() * percent / 100);
       // OpenCV returns a cut baseline JPEG partly grey (a cut progressive one it refuses).
-      if (!progressive) EXPECT_FALSE(cv::imdecode(cut, cv::IMREAD_UNCHANGED).empty());
+      if (!progressive) {
+        EXPECT_FALSE(cv::imdecode(cut, cv::IMREAD_UNCHANGED).empty());
+      }
       try {
         tasc::decode_jpeg(cut.data(), cut.size(), ChannelOrder::rgb);
         ADD_FAILURE() << "progressive " << progressive << ", " << percent << " %: decoded";

@@ -223,13 +223,12 @@ DecodedImage decode_compressed(const CompressedImageMsg& m, const std::string& s
     img = DecodedImage{};
     why = e.what();
   }
+  // Both decoders refuse an image over kMaxImageSidePx a side before decoding it (the reason is
+  // in `why`).
   if (img.data.empty())
     throw InputError(
         source, field + ", data",
         "CompressedImage (format '" + m.format + "') does not decode as PNG/JPEG: " + why);
-  if (img.width_px > kMaxImageSidePx || img.height_px > kMaxImageSidePx)
-    throw InputError(source, field + ", data",
-                     "image larger than " + std::to_string(kMaxImageSidePx) + " px a side");
   return img;
 }
 }  // namespace
@@ -260,8 +259,7 @@ DepthImage to_depth_image(const CompressedImageMsg& m, double depth_scale_16u,
   out.width_px = img.width_px;
   out.height_px = img.height_px;
   out.depth_scale = depth_scale_16u;
-  out.raw.resize(static_cast<std::size_t>(img.width_px) * img.height_px);
-  std::memcpy(out.raw.data(), img.data.data(), 2 * out.raw.size());
+  out.raw = samples16(img);
   return out;
 }
 

@@ -34,6 +34,14 @@ void copy_message(char* to, const char* from) {
   std::snprintf(to, kMessageChars, "%s", from != nullptr ? from : "unknown error");
 }
 
+// libpng's error handler for reading and writing alike: its error pointer is the caller's message
+// buffer (kMessageChars).
+void png_on_error(png_structp png, png_const_charp message) {
+  copy_message(static_cast<char*>(png_get_error_ptr(png)), message);
+  png_longjmp(png, 1);
+}
+void png_on_warning(png_structp, png_const_charp) {}  // warnings (bad ancillary CRC...) as OpenCV
+
 // --- PNG, reading ---------------------------------------------------------------------------
 
 struct PngSource {
@@ -41,12 +49,6 @@ struct PngSource {
   std::size_t size = 0, at = 0;
   char message[kMessageChars] = {};
 };
-
-void png_on_error(png_structp png, png_const_charp message) {
-  copy_message(static_cast<PngSource*>(png_get_error_ptr(png))->message, message);
-  png_longjmp(png, 1);
-}
-void png_on_warning(png_structp, png_const_charp) {}  // warnings (bad ancillary CRC...) as OpenCV
 
 void png_read_from_memory(png_structp png, png_bytep to, png_size_t n) {
   auto* s = static_cast<PngSource*>(png_get_io_ptr(png));
@@ -72,7 +74,7 @@ void request_png_layout(png_structp png, png_infop info, ChannelOrder order) {
 
 bool read_png(PngSource& src, ChannelOrder order, DecodedImage& out, std::vector<png_bytep>& rows) {
   png_structp png =
-      png_create_read_struct(PNG_LIBPNG_VER_STRING, &src, png_on_error, png_on_warning);
+      png_create_read_struct(PNG_LIBPNG_VER_STRING, src.message, png_on_error, png_on_warning);
   if (png == nullptr) {
     copy_message(src.message, "libpng: cannot allocate a reader");
     return false;
@@ -117,11 +119,6 @@ struct PngSink {
   char message[kMessageChars] = {};
 };
 
-void png_sink_error(png_structp png, png_const_charp message) {
-  copy_message(static_cast<PngSink*>(png_get_error_ptr(png))->message, message);
-  png_longjmp(png, 1);
-}
-
 void png_write_to_memory(png_structp png, png_bytep from, png_size_t n) {
   auto* s = static_cast<PngSink*>(png_get_io_ptr(png));
   bool stored = true;
@@ -142,7 +139,7 @@ int png_colour_type(int channels) {
 
 bool write_png(PngSink& sink, const ImageView& image, std::vector<png_bytep>& rows) {
   png_structp png =
-      png_create_write_struct(PNG_LIBPNG_VER_STRING, &sink, png_sink_error, png_on_warning);
+      png_create_write_struct(PNG_LIBPNG_VER_STRING, sink.message, png_on_error, png_on_warning);
   if (png == nullptr) {
     copy_message(sink.message, "libpng: cannot allocate a writer");
     return false;
@@ -184,25 +181,23 @@ struct JpegErrors {
   bool truncated = false;  // libjpeg's warning that the data ended early (it fills the rest)
 };
 
-void jpeg_on_error(j_common_ptr cinfo) {
-  auto* e = reinterpret_cast<JpegErrors*>(cinfo->err);
+// libjpeg's text for its current message, kept in the JpegErrors around cinfo->err.
+JpegErrors& keep_jpeg_message(j_common_ptr cinfo) {
+  auto& e = *reinterpret_cast<JpegErrors*>(cinfo->err);
   char text[JMSG_LENGTH_MAX];
   (*cinfo->err->format_message)(cinfo, text);
-  copy_message(e->message, text);
-  std::longjmp(e->jump, 1);
+  copy_message(e.message, text);
+  return e;
 }
+
+void jpeg_on_error(j_common_ptr cinfo) { std::longjmp(keep_jpeg_message(cinfo).jump, 1); }
 // Warnings and trace output are silent, as OpenCV's, except the two that say the data ended
 // before the image: libjpeg then fills the rest with grey and finishes, where a truncated PNG is
 // refused (cv::imdecode returns such a JPEG; we do not hand on half an image).
 void jpeg_on_message(j_common_ptr cinfo, int level) {
   const int code = cinfo->err->msg_code;
-  if (level < 0 && (code == JWRN_JPEG_EOF || code == JWRN_HIT_MARKER)) {
-    auto* e = reinterpret_cast<JpegErrors*>(cinfo->err);
-    e->truncated = true;
-    char text[JMSG_LENGTH_MAX];
-    (*cinfo->err->format_message)(cinfo, text);
-    copy_message(e->message, text);
-  }
+  if (level < 0 && (code == JWRN_JPEG_EOF || code == JWRN_HIT_MARKER))
+    keep_jpeg_message(cinfo).truncated = true;
 }
 
 bool read_jpeg(const std::uint8_t* bytes, std::size_t size, ChannelOrder order, JpegErrors& errors,
@@ -219,7 +214,7 @@ bool read_jpeg(const std::uint8_t* bytes, std::size_t size, ChannelOrder order, 
   jpeg_read_header(&cinfo, TRUE);
   if (cinfo.image_width > static_cast<JDIMENSION>(kMaxImageSidePx) ||
       cinfo.image_height > static_cast<JDIMENSION>(kMaxImageSidePx)) {
-    copy_message(errors.message, "image larger than the maximum side");
+    std::snprintf(errors.message, kMessageChars, "image larger than %d px a side", kMaxImageSidePx);
     jpeg_destroy_decompress(&cinfo);
     return false;
   }
@@ -276,6 +271,12 @@ DecodedImage decode_jpeg(const std::uint8_t* bytes, std::size_t size, ChannelOrd
   DecodedImage out;
   if (!read_jpeg(bytes, size, order, errors, cinfo, out))
     throw CodecError(std::string("JPEG: ") + errors.message);
+  return out;
+}
+
+std::vector<std::uint16_t> samples16(const DecodedImage& image) {
+  std::vector<std::uint16_t> out(image.data.size() / 2);
+  std::memcpy(out.data(), image.data.data(), 2 * out.size());
   return out;
 }
 

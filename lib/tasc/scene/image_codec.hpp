@@ -68,6 +68,9 @@ DecodedImage decode_png(const std::uint8_t* bytes, std::size_t size, ChannelOrde
 // camera's format).
 DecodedImage decode_jpeg(const std::uint8_t* bytes, std::size_t size, ChannelOrder order);
 
+// A 16-bit image's samples as values (they are in the machine's byte order already).
+std::vector<std::uint16_t> samples16(const DecodedImage& image);
+
 // True when the bytes start with the PNG / JPEG signature.
 bool is_png(const std::uint8_t* bytes, std::size_t size);
 bool is_jpeg(const std::uint8_t* bytes, std::size_t size);

@@ -103,13 +103,6 @@ void write_encoded(const fs::path& path, const ImageView& image) {
       path, std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()), true);
 }
 
-// 16-bit samples of a decoded image (machine byte order) as values.
-std::vector<std::uint16_t> samples16(const DecodedImage& image) {
-  std::vector<std::uint16_t> out(image.data.size() / 2);
-  std::memcpy(out.data(), image.data.data(), 2 * out.size());
-  return out;
-}
-
 void check_buffer(const fs::path& path, int w, int h, std::size_t values, std::size_t have) {
   if (w <= 0 || h <= 0 || w > kMaxImageSidePx || h > kMaxImageSidePx ||
       have != values * static_cast<std::size_t>(w) * static_cast<std::size_t>(h)) {

@@ -30,6 +30,17 @@ std::uint64_t first_block(const MaskRun& run) {
   return static_cast<std::uint64_t>(run.y >> 1) << 32 | static_cast<std::uint32_t>(run.x0 >> 1);
 }
 
+// The root of run r's component (path halving; the same find as region_segmentation.cpp's
+// lowest_root, over the runs' own parent fields).
+int run_root(std::vector<MaskRun>& runs, int r) {
+  while (runs[static_cast<std::size_t>(r)].parent != r) {  // path halving
+    MaskRun& run = runs[static_cast<std::size_t>(r)];
+    run.parent = runs[static_cast<std::size_t>(run.parent)].parent;
+    r = run.parent;
+  }
+  return r;
+}
+
 }  // namespace
 
 int skip_bytes(const std::uint8_t* m, int x, int end, bool set) {
@@ -42,15 +53,6 @@ int skip_bytes(const std::uint8_t* m, int x, int end, bool set) {
   }
   while (x < end && (m[x] != 0) == set) ++x;
   return x;
-}
-
-int run_root(std::vector<MaskRun>& runs, int r) {
-  while (runs[static_cast<std::size_t>(r)].parent != r) {  // path halving
-    MaskRun& run = runs[static_cast<std::size_t>(r)];
-    run.parent = runs[static_cast<std::size_t>(run.parent)].parent;
-    r = run.parent;
-  }
-  return r;
 }
 
 std::vector<MaskRun> joined_mask_runs(const std::uint8_t* mask, std::size_t mask_step, int x_begin,

@@ -411,8 +411,6 @@ struct MaskRun {
   int y, x0, x1;
   int parent;  // a run of its component with a smaller index, or itself (a root)
 };
-// The root of run r's component (path halving).
-int run_root(std::vector<MaskRun>& runs, int r);
 // The runs of set (non-zero) bytes of mask (rows mask_step bytes apart) in columns [x_begin,
 // x_end) of rows [y_begin, y_end), row by row (coordinates from the mask's origin), each joined
 // with the runs of the row above that it touches with `connectivity` (4 or 8): a component's root

@@ -52,7 +52,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // On the grid of every step-th pixel (the support evidence's grid, plane_evidence_stride_px), the
 // window scaled to it; each pixel takes its nearest grid point's value (speed: the offset is
 // smooth over the window, which is 15-30x the step; docs/perception.md "Speed, session 5"). Kept
-// on the grid (row(v)[column(u)] is pixel (u, v)'s value), not expanded to a full-image array.
+// on the grid (row(v)[columns()[u]] is pixel (u, v)'s value), not expanded to a full-image array.
 // Both are in this camera's pixels (pixel_options_for_camera).
 class LocalTableOffset {
  public:
@@ -93,9 +93,8 @@ class LocalTableOffset {
   const float* row(int v) const {
     return grid_.ptr<float>(std::min(grid_.rows - 1, (v + step_ / 2) / step_));
   }
-  // The grid column of image column u.
-  int column(int u) const { return column_[static_cast<std::size_t>(u)]; }
-  const int* columns() const { return column_.data(); }  // column(u) for every u
+  // The grid column of every image column u (columns()[u]).
+  const int* columns() const { return column_.data(); }
 
  private:
   int step_ = 1;

@@ -1752,14 +1752,15 @@ std::vector<std::uint8_t> depth_halos(const Crop& c, const std::vector<int>& lab
   if (n == 0 || colour_d2.empty()) return halo;
   const std::vector<std::size_t>& n_px = counts.n_px;
   const std::vector<std::size_t>& n_table = counts.n_table;
+  // The table-coloured regions, and their pixels in all (a table-coloured region has some).
   std::vector<std::uint8_t> table_coloured(n, 0);
-  bool any = false;
+  std::size_t n_table_px = 0;
   for (std::size_t r = 0; r < n; ++r) {
     table_coloured[r] = n_px[r] > 0 && static_cast<double>(n_table[r]) >
                                            kHaloTableShare * static_cast<double>(n_px[r]);
-    any = any || table_coloured[r];
+    n_table_px += table_coloured[r] ? n_px[r] : 0;
   }
-  if (!any) return halo;
+  if (n_table_px == 0) return halo;
   // Each pixel's nearest object pixel (a labelled pixel of a region not table-coloured), as
   // cv::distanceTransform's DIST_LABEL_PIXEL labels pick it (nearest_zero_pixels: its compares,
   // AVX2 where there is AVX2, and the pixel itself for a label; speed).
@@ -1778,8 +1779,6 @@ std::vector<std::uint8_t> depth_halos(const Crop& c, const std::vector<int>& lab
   // The pixels of table-coloured regions, in the candidates' order: the growth below walks these,
   // not the candidates (speed: only its regions behind their object, all table-coloured, count).
   std::vector<cv::Point> table_px;
-  std::size_t n_table_px = 0;
-  for (std::size_t r = 0; r < n; ++r) n_table_px += table_coloured[r] ? n_px[r] : 0;
   table_px.reserve(n_table_px);
   for (const cv::Point& q : c.cand_px) {
     const int l = label[static_cast<std::size_t>(q.y * c.cw + q.x)];

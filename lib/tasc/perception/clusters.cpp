@@ -589,6 +589,17 @@ std::uint8_t classified_byte(const CandidateRowRule& r, const CandidateRow& row,
 }
 
 #if TASC_AVX2_DISPATCH
+// a . (x, y, z) per lane as Eigen's dot of two 3-vectors sums it: (a0 x + a1 y) + a2 z, with a's
+// coordinates broadcast (ax, ay, az: hoisted by callers that run it per step), or from a.
+TASC_AVX2 inline __m256d dot3_avx2(__m256d ax, __m256d ay, __m256d az, __m256d x, __m256d y,
+                                   __m256d z) {
+  return _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(ax, x), _mm256_mul_pd(ay, y)),
+                       _mm256_mul_pd(az, z));
+}
+TASC_AVX2 inline __m256d dot3_avx2(const Eigen::Vector3d& a, __m256d x, __m256d y, __m256d z) {
+  return dot3_avx2(_mm256_set1_pd(a.x()), _mm256_set1_pd(a.y()), _mm256_set1_pd(a.z()), x, y, z);
+}
+
 // candidate_row_avx2's rule in lanes: the plane, the thresholds and the colour threshold
 // broadcast.
 struct CandidateLanes {
@@ -618,10 +629,7 @@ TASC_AVX2 inline void candidate_step_avx2(const CandidateLanes& c, const Candida
   const __m256d yz13 = _mm256_permute2f128_pd(b, e, 0x30);  // (y1 z1 y3 z3)
   const __m256d x = _mm256_shuffle_pd(xy02, zx13, 0xA), y = _mm256_shuffle_pd(xy02, yz13, 0x5),
                 z = _mm256_shuffle_pd(zx13, yz13, 0xA);
-  const __m256d h_p =
-      _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(c.nx, x), _mm256_mul_pd(c.ny, y)),
-                                  _mm256_mul_pd(c.nz, z)),
-                    c.d);
+  const __m256d h_p = _mm256_add_pd(dot3_avx2(c.nx, c.ny, c.nz, x, y, z), c.d);
   const __m128i column = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row.ground_column + u));
   const __m256d h = _mm256_sub_pd(h_p, _mm256_cvtps_pd(_mm_i32gather_ps(row.ground, column, 4)));
   const int above = _mm256_movemask_pd(_mm256_cmp_pd(h, c.min_h, _CMP_GE_OQ));
@@ -1251,12 +1259,6 @@ TASC_AVX2 inline void gather_points_avx2(const double* points, const std::uint32
   x = _mm256_i64gather_pd(points, first, 8);
   y = _mm256_i64gather_pd(points + 1, first, 8);
   z = _mm256_i64gather_pd(points + 2, first, 8);
-}
-// a . (x, y, z) per lane as Eigen's dot of two 3-vectors sums it: (a0 x + a1 y) + a2 z.
-TASC_AVX2 inline __m256d dot3_avx2(const Eigen::Vector3d& a, __m256d x, __m256d y, __m256d z) {
-  return _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(_mm256_set1_pd(a.x()), x),
-                                     _mm256_mul_pd(_mm256_set1_pd(a.y()), y)),
-                       _mm256_mul_pd(_mm256_set1_pd(a.z()), z));
 }
 // heights_of 4 pixels per AVX2 step, each lane height_m's operations (the dot, then + d). Returns
 // the number done (a multiple of 4).
